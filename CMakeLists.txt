@@ -1,0 +1,95 @@
+cmake_minimum_required(VERSION 3.18)
+project(uavpursuit VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+# No -ffast-math and no FMA contraction: trajectories must be bitwise reproducible (golden hashes).
+add_compile_options(-Wall -Wextra -ffp-contract=off)
+
+option(UAVP_WITH_TORCH "Build the LibTorch learners (nn/, rl/)" ON)
+option(UAVP_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(UAVP_BUILD_BENCH "Build the Google Benchmark programs" ON)
+
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+
+# ---- core: common, config, sim, env, policy, eval, report (no LibTorch) ----
+file(GLOB UAVP_CORE_SRC CONFIGURE_DEPENDS
+  src/uavpursuit/common/*.cc src/uavpursuit/config/*.cc src/uavpursuit/sim/*.cc
+  src/uavpursuit/env/*.cc src/uavpursuit/policy/*.cc src/uavpursuit/eval/*.cc
+  src/uavpursuit/report/*.cc)
+add_library(uavp_core STATIC ${UAVP_CORE_SRC})
+target_include_directories(uavp_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(uavp_core PUBLIC Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json Threads::Threads)
+target_compile_definitions(uavp_core PUBLIC UAVP_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+
+# ---- learning: nn, rl (LibTorch) ----
+set(UAVP_HAVE_TORCH OFF)
+if(UAVP_WITH_TORCH)
+  find_package(Torch QUIET)
+  if(Torch_FOUND)
+    set(UAVP_HAVE_TORCH ON)
+    file(GLOB UAVP_LEARN_SRC CONFIGURE_DEPENDS src/uavpursuit/nn/*.cc src/uavpursuit/rl/*.cc)
+    add_library(uavp_learn STATIC ${UAVP_LEARN_SRC})
+    target_link_libraries(uavp_learn PUBLIC uavp_core ${TORCH_LIBRARIES})
+    target_compile_definitions(uavp_learn PUBLIC UAVP_HAVE_TORCH=1)
+    # Torch headers are noisy; keep our warnings meaningful.
+    target_compile_options(uavp_learn PRIVATE -Wno-unused-parameter)
+  else()
+    message(WARNING "LibTorch not found: building the core only (no train, no learned policies)")
+  endif()
+endif()
+
+# ---- the one binary ----
+file(GLOB UAVP_APP_SRC CONFIGURE_DEPENDS apps/*.cc)
+add_executable(uavpursuit ${UAVP_APP_SRC})
+target_link_libraries(uavpursuit PRIVATE uavp_core CLI11::CLI11)
+target_include_directories(uavpursuit PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+if(UAVP_HAVE_TORCH)
+  target_link_libraries(uavpursuit PRIVATE uavp_learn)
+endif()
+set_target_properties(uavpursuit PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+# ---- tests ----
+if(UAVP_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  file(GLOB UAVP_CORE_TEST_SRC CONFIGURE_DEPENDS
+    tests/common/*_test.cc tests/config/*_test.cc tests/sim/*_test.cc tests/env/*_test.cc
+    tests/policy/*_test.cc tests/eval/*_test.cc tests/report/*_test.cc)
+  add_executable(core_tests ${UAVP_CORE_TEST_SRC})
+  target_link_libraries(core_tests PRIVATE uavp_core GTest::gtest_main)
+  gtest_discover_tests(core_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS core)
+  if(UAVP_HAVE_TORCH)
+    file(GLOB UAVP_LEARN_TEST_SRC CONFIGURE_DEPENDS tests/nn/*_test.cc tests/rl/*_test.cc)
+    if(UAVP_LEARN_TEST_SRC)
+      add_executable(learn_tests ${UAVP_LEARN_TEST_SRC})
+      target_link_libraries(learn_tests PRIVATE uavp_learn GTest::gtest_main)
+      gtest_discover_tests(learn_tests DISCOVERY_TIMEOUT 120 PROPERTIES LABELS learn)
+    endif()
+  endif()
+  # CLI tests drive the real binary (bad input -> exit 2, eval JSON determinism, plots).
+  file(GLOB UAVP_APP_TESTS CONFIGURE_DEPENDS tests/apps/*.sh)
+  foreach(t ${UAVP_APP_TESTS})
+    get_filename_component(n ${t} NAME_WE)
+    add_test(NAME cli.${n} COMMAND bash ${t} $<TARGET_FILE:uavpursuit> ${CMAKE_CURRENT_SOURCE_DIR})
+    set_tests_properties(cli.${n} PROPERTIES LABELS cli)
+  endforeach()
+endif()
+
+# ---- benchmarks ----
+if(UAVP_BUILD_BENCH)
+  find_package(benchmark QUIET)
+  if(benchmark_FOUND)
+    add_executable(sim_bench bench/sim_bench.cc)
+    target_link_libraries(sim_bench PRIVATE uavp_core benchmark::benchmark)
+  endif()
+endif()

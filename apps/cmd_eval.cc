@@ -1,0 +1,113 @@
+// `uavpursuit eval`: evaluate a pursuer policy on a scenario; table on stdout, JSON summary to --out.
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "apps/commands.h"
+#include "uavpursuit/common/atomic_file.h"
+#include "uavpursuit/common/error.h"
+#include "uavpursuit/eval/evaluator.h"
+
+namespace uavpursuit::apps {
+namespace {
+
+struct EvalFlags {
+  std::string scenario;
+  std::string policy = "heuristic";
+  int episodes = 1000;
+  uint64_t seed = 1;
+  std::string out;
+  std::string record;
+  int record_episodes = 1;
+  int threads = 0;
+};
+
+nlohmann::json Num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+void RunEval(const EvalFlags& f) {
+  if (f.episodes < 1) throw InputError("--episodes " + std::to_string(f.episodes) + ": must be >= 1");
+  if (f.threads < 0) throw InputError("--threads " + std::to_string(f.threads) + ": must be >= 0 (0 = all cores)");
+  if (f.record_episodes < 0) throw InputError("--record-episodes: must be >= 0");
+  const env::Scenario sc = env::LoadScenario(f.scenario);
+  const env::RewardConfig reward;
+  auto pol = MakePolicy(f.policy, sc);
+
+  eval::EvalOptions opt;
+  opt.episodes = f.episodes;
+  opt.seed = f.seed;
+  opt.threads = f.threads;
+  opt.record_episodes = f.record.empty() ? 0 : std::min(f.record_episodes, f.episodes);
+  opt.progress = [](int done, int total) {
+    Progress("eval: " + std::to_string(done) + "/" + std::to_string(total) + " episodes");
+  };
+  const eval::EvalRun run = eval::Evaluate(sc, reward, *pol, opt);
+  Progress("eval: done", true);
+  const eval::EvalSummary& s = run.summary;
+
+  std::printf("scenario %s  policy %s  episodes %d  seed %llu\n", sc.name.c_str(), pol->name().c_str(), s.episodes,
+              static_cast<unsigned long long>(f.seed));
+  std::printf("  %-28s %7.1f %%   [%.1f, %.1f] (Wilson 95%%)\n", "success rate", 100 * s.success_rate,
+              100 * s.success_ci95[0], 100 * s.success_ci95[1]);
+  std::printf("  %-28s %7.1f s   [%.1f, %.1f] (95%%, successful episodes)\n", "mean capture time",
+              s.mean_capture_time_s, s.capture_time_ci95[0], s.capture_time_ci95[1]);
+  std::printf("  %-28s %7.1f s\n", "median capture time", s.median_capture_time_s);
+  std::printf("  %-28s %7d   pursuers lost %d   numerical failures %d\n", "timeouts", s.timeouts,
+              s.pursuers_lost, s.numerical_failures);
+  std::printf("  %-28s %7.3f   ground impacts/episode %.3f\n", "collisions/episode", s.collisions_per_episode,
+              s.crashes_per_episode);
+  std::printf("  %-28s %7.2f s  (%.0f episodes/s)\n", "wall time", run.wall_s, s.episodes / std::max(run.wall_s, 1e-9));
+
+  if (!f.out.empty()) {
+    nlohmann::json j;
+    j["scenario"] = sc.name;
+    j["scenario_file"] = f.scenario;
+    j["policy"] = pol->name();
+    j["policy_spec"] = f.policy;
+    j["episodes"] = s.episodes;
+    j["seed"] = f.seed;
+    j["successes"] = s.successes;
+    j["success_rate"] = s.success_rate;
+    j["success_rate_ci95"] = {s.success_ci95[0], s.success_ci95[1]};
+    j["mean_capture_time_s"] = Num(s.mean_capture_time_s);
+    j["capture_time_ci95"] = {Num(s.capture_time_ci95[0]), Num(s.capture_time_ci95[1])};
+    j["median_capture_time_s"] = Num(s.median_capture_time_s);
+    j["collisions_per_episode"] = s.collisions_per_episode;
+    j["ground_impacts_per_episode"] = s.crashes_per_episode;
+    j["timeouts"] = s.timeouts;
+    j["pursuers_lost"] = s.pursuers_lost;
+    j["numerical_failures"] = s.numerical_failures;
+    j["mean_team_reward"] = s.mean_team_reward;
+    j["timing"] = {{"wall_time_s", run.wall_s}, {"episodes_per_s", s.episodes / std::max(run.wall_s, 1e-9)}};
+    WriteFileAtomic(f.out, j.dump(2) + "\n");
+    std::printf("wrote %s\n", f.out.c_str());
+  }
+  if (!f.record.empty()) {
+    eval::WriteTrajectoryCsv(f.record, sc, run.trajectory);
+    std::printf("wrote %s (%d episode%s)\n", f.record.c_str(), opt.record_episodes, opt.record_episodes == 1 ? "" : "s");
+  }
+}
+
+}  // namespace
+
+void RegisterEval(CLI::App& app) {
+  auto f = std::make_shared<EvalFlags>();
+  CLI::App* c = app.add_subcommand(
+      "eval",
+      "Evaluate a pursuer policy: runs --episodes episodes (episode i starts from seed DeriveSeed(--seed, i), so\n"
+      "every policy meets the same initial conditions), prints success rate, capture time, collisions and\n"
+      "timeouts, and writes a JSON summary. Same seed => identical JSON apart from the 'timing' object.");
+  c->add_option("--scenario", f->scenario, "Scenario YAML file (e.g. scenarios/3v1_fan.yaml)")->required();
+  c->add_option("--policy", f->policy, "'heuristic' or a policy file written by `uavpursuit train` (DIR/policy.pt)")
+      ->capture_default_str();
+  c->add_option("--episodes", f->episodes, "Number of evaluation episodes")->capture_default_str();
+  c->add_option("--seed", f->seed, "Root seed of the evaluation initial conditions")->capture_default_str();
+  c->add_option("--out", f->out, "Write the JSON summary here (atomic write)");
+  c->add_option("--record", f->record, "Write trajectories of the first --record-episodes episodes to this CSV");
+  c->add_option("--record-episodes", f->record_episodes, "How many episodes --record keeps")->capture_default_str();
+  c->add_option("--threads", f->threads, "Worker threads (0 = all cores); results do not depend on it")
+      ->capture_default_str();
+  c->callback([f] { RunEval(*f); });
+}
+
+}  // namespace uavpursuit::apps

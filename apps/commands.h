@@ -1,0 +1,27 @@
+// Subcommands of the one `uavpursuit` binary. Each Register* adds a CLI11 subcommand whose callback
+// validates its flags, calls the library and prints. apps/ is the only place that prints.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <memory>
+#include <string>
+
+#include "uavpursuit/env/reward.h"
+#include "uavpursuit/env/scenario.h"
+#include "uavpursuit/policy/pursuer_policy.h"
+
+namespace uavpursuit::apps {
+
+void RegisterEval(CLI::App& app);
+void RegisterPlot(CLI::App& app);
+void RegisterTrain(CLI::App& app);   // apps/cmd_train.cc (LibTorch builds; otherwise explains)
+void RegisterBench(CLI::App& app);
+
+/// "heuristic" or a policy file written by `uavpursuit train` (needs a LibTorch build).
+std::unique_ptr<policy::PursuerPolicy> MakePolicy(const std::string& spec, const env::Scenario& sc);
+
+/// Progress line on stderr ("\r..."), only when stderr is a terminal or UAVP_PROGRESS=1.
+void Progress(const std::string& line, bool final = false);
+
+}  // namespace uavpursuit::apps

@@ -1,0 +1,34 @@
+// uavpursuit: cooperative multi-UAV pursuit-evasion with multi-agent RL. One binary, subcommands.
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <iostream>
+
+#include "apps/commands.h"
+#include "uavpursuit/common/error.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"uavpursuit: cooperative multi-UAV pursuit-evasion (BRNN-RL, MADDPG, heuristic) on a 3-DOF\n"
+               "fixed-wing simulator. Run `uavpursuit <command> --help` for each command."};
+  app.require_subcommand(1);
+  app.set_help_all_flag("--help-all", "Print help for every command");
+  uavpursuit::apps::RegisterEval(app);
+  uavpursuit::apps::RegisterPlot(app);
+  uavpursuit::apps::RegisterTrain(app);
+  uavpursuit::apps::RegisterBench(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : uavpursuit::kExitBadInput;
+  } catch (const uavpursuit::InputError& e) {
+    std::fflush(stdout);
+    std::cerr << "\nerror: " << e.what() << "\n";
+    return uavpursuit::kExitBadInput;
+  } catch (const std::exception& e) {
+    std::fflush(stdout);
+    std::cerr << "\ninternal error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,18 @@
+// Atomic file writes: write to "<path>.tmp.<pid>", flush, then rename over <path>. A crash or an error never
+// leaves a half-written file where a finished one stood.
+#pragma once
+
+#include <string>
+
+namespace uavpursuit {
+
+/// Writes `content` to `path` atomically. Throws InputError naming the path if it cannot be written.
+void WriteFileAtomic(const std::string& path, const std::string& content);
+
+/// Reads a whole file. Throws InputError("<path>: cannot open ...") if missing/unreadable.
+std::string ReadFile(const std::string& path);
+
+/// Creates a directory and its parents if missing. Throws InputError on failure.
+void MakeDirs(const std::string& path);
+
+}  // namespace uavpursuit

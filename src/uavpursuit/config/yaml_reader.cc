@@ -1,0 +1,220 @@
+#include "uavpursuit/config/yaml_reader.h"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "uavpursuit/common/error.h"
+
+namespace uavpursuit::config {
+
+std::string Fmt(double v) {
+  std::ostringstream os;
+  os.precision(6);
+  os << v;
+  return os.str();
+}
+
+MapReader::MapReader(YAML::Node node, std::string file, std::string path)
+    : node_(std::move(node)), file_(std::move(file)), path_(std::move(path)) {
+  if (!node_.IsMap()) {
+    throw InputError(file_ + ": " + (path_.empty() ? std::string("<root>") : path_) + ": must be a map of key: value");
+  }
+}
+
+std::string MapReader::KeyPath(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+
+void MapReader::Fail(const std::string& key, const std::string& value, const std::string& rule) const {
+  std::string msg = file_ + ": " + KeyPath(key);
+  if (!value.empty()) msg += " = " + value;
+  throw InputError(msg + ": " + rule);
+}
+void MapReader::Fail(const std::string& key, double value, const std::string& rule) const {
+  Fail(key, Fmt(value), rule);
+}
+
+bool MapReader::Has(const std::string& key) const { return static_cast<bool>(node_[key]); }
+
+YAML::Node MapReader::Get(const std::string& key) const {
+  read_.insert(key);
+  YAML::Node n = node_[key];
+  if (!n) Fail(key, "", "required key is missing");
+  if (n.IsNull()) Fail(key, "null", "must have a value");
+  return n;
+}
+
+namespace {
+std::string Scalar(const YAML::Node& n) { return n.IsScalar() ? n.Scalar() : std::string("<non-scalar>"); }
+
+bool ParseDouble(const YAML::Node& n, double* out) {
+  if (!n.IsScalar()) return false;
+  const std::string& s = n.Scalar();
+  if (s == ".inf" || s == "inf" || s == ".Inf") { *out = INFINITY; return true; }
+  if (s == "-.inf" || s == "-inf") { *out = -INFINITY; return true; }
+  char* end = nullptr;
+  errno = 0;
+  const double v = std::strtod(s.c_str(), &end);
+  if (s.empty() || end != s.c_str() + s.size() || std::isnan(v)) return false;
+  *out = v;
+  return true;
+}
+}  // namespace
+
+double MapReader::Double(const std::string& key) const {
+  const YAML::Node n = Get(key);
+  double v;
+  if (!ParseDouble(n, &v)) Fail(key, Scalar(n), "must be a number");
+  return v;
+}
+double MapReader::Double(const std::string& key, double def) const {
+  read_.insert(key);
+  return Has(key) ? Double(key) : def;
+}
+
+int MapReader::Int(const std::string& key) const {
+  const YAML::Node n = Get(key);
+  double v;
+  if (!ParseDouble(n, &v) || v != std::floor(v) || std::fabs(v) > 2e9) Fail(key, Scalar(n), "must be an integer");
+  return static_cast<int>(v);
+}
+int MapReader::Int(const std::string& key, int def) const {
+  read_.insert(key);
+  return Has(key) ? Int(key) : def;
+}
+
+bool MapReader::Bool(const std::string& key) const {
+  const YAML::Node n = Get(key);
+  const std::string s = Scalar(n);
+  if (s == "true" || s == "True" || s == "yes") return true;
+  if (s == "false" || s == "False" || s == "no") return false;
+  Fail(key, s, "must be true or false");
+}
+bool MapReader::Bool(const std::string& key, bool def) const {
+  read_.insert(key);
+  return Has(key) ? Bool(key) : def;
+}
+
+std::string MapReader::String(const std::string& key) const {
+  const YAML::Node n = Get(key);
+  if (!n.IsScalar()) Fail(key, "<non-scalar>", "must be a string");
+  return n.Scalar();
+}
+std::string MapReader::String(const std::string& key, const std::string& def) const {
+  read_.insert(key);
+  return Has(key) ? String(key) : def;
+}
+
+std::string MapReader::Enum(const std::string& key, const std::vector<std::string>& choices) const {
+  const std::string s = String(key);
+  for (const auto& c : choices)
+    if (c == s) return s;
+  std::string list;
+  for (const auto& c : choices) list += (list.empty() ? "" : ", ") + c;
+  Fail(key, s, "must be one of {" + list + "}");
+}
+std::string MapReader::Enum(const std::string& key, const std::vector<std::string>& choices,
+                            const std::string& def) const {
+  read_.insert(key);
+  return Has(key) ? Enum(key, choices) : def;
+}
+
+std::vector<double> MapReader::Doubles(const std::string& key, int n) const {
+  const YAML::Node node = Get(key);
+  if (!node.IsSequence()) Fail(key, Scalar(node), "must be a list of numbers");
+  if (n >= 0 && static_cast<int>(node.size()) != n) Fail(key, "", "must be a list of exactly " + std::to_string(n) + " numbers");
+  if (node.size() == 0) Fail(key, "[]", "must not be empty");
+  std::vector<double> out;
+  for (size_t i = 0; i < node.size(); ++i) {
+    double v;
+    if (!ParseDouble(node[i], &v)) Fail(key + "[" + std::to_string(i) + "]", Scalar(node[i]), "must be a number");
+    out.push_back(v);
+  }
+  return out;
+}
+
+std::vector<std::string> MapReader::Strings(const std::string& key) const {
+  const YAML::Node node = Get(key);
+  if (node.IsScalar()) return {node.Scalar()};
+  if (!node.IsSequence() || node.size() == 0) Fail(key, "", "must be a string or a non-empty list of strings");
+  std::vector<std::string> out;
+  for (size_t i = 0; i < node.size(); ++i) {
+    if (!node[i].IsScalar()) Fail(key + "[" + std::to_string(i) + "]", "", "must be a string");
+    out.push_back(node[i].Scalar());
+  }
+  return out;
+}
+
+std::pair<double, double> MapReader::Range(const std::string& key) const {
+  const YAML::Node node = Get(key);
+  double lo, hi;
+  if (node.IsScalar() && ParseDouble(node, &lo)) return {lo, lo};  // a single number means a fixed value
+  const auto v = Doubles(key, 2);
+  lo = v[0];
+  hi = v[1];
+  if (!(std::isfinite(lo) && std::isfinite(hi))) Fail(key, "", "range bounds must be finite");
+  if (lo > hi) Fail(key, "[" + Fmt(lo) + ", " + Fmt(hi) + "]", "min must be <= max");
+  return {lo, hi};
+}
+
+MapReader MapReader::Map(const std::string& key) const {
+  const YAML::Node n = Get(key);
+  if (!n.IsMap()) Fail(key, Scalar(n), "must be a map of key: value");
+  return MapReader(n, file_, KeyPath(key));
+}
+
+std::vector<MapReader> MapReader::MapList(const std::string& key) const {
+  const YAML::Node n = Get(key);
+  if (!n.IsSequence() || n.size() == 0) Fail(key, "", "must be a non-empty list of maps");
+  std::vector<MapReader> out;
+  for (size_t i = 0; i < n.size(); ++i) {
+    const std::string k = KeyPath(key) + "[" + std::to_string(i) + "]";
+    if (!n[i].IsMap()) throw InputError(file_ + ": " + k + ": must be a map of key: value");
+    out.emplace_back(n[i], file_, k);
+  }
+  return out;
+}
+
+double MapReader::Positive(const std::string& key) const {
+  const double v = Double(key);
+  if (!(v > 0) || !std::isfinite(v)) Fail(key, v, "must be a finite number > 0");
+  return v;
+}
+
+double MapReader::InRange(const std::string& key, double lo, double hi) const {
+  const double v = Double(key);
+  if (!(v >= lo && v <= hi)) Fail(key, v, "must be in [" + Fmt(lo) + ", " + Fmt(hi) + "]");
+  return v;
+}
+
+double MapReader::InRange(const std::string& key, double lo, double hi, double def) const {
+  read_.insert(key);
+  return Has(key) ? InRange(key, lo, hi) : def;
+}
+
+void MapReader::CheckNoUnknownKeys() const {
+  for (const auto& kv : node_) {
+    const std::string k = kv.first.as<std::string>();
+    if (!read_.count(k)) Fail(k, "", "unknown key (check spelling; see docs/design.md)");
+  }
+}
+
+MapReader LoadYamlFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot open (missing or unreadable)");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ParseYaml(ss.str(), path);
+}
+
+MapReader ParseYaml(const std::string& text, const std::string& label) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw InputError(label + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML: " + e.msg);
+  }
+  if (!root || root.IsNull()) throw InputError(label + ": empty file");
+  return MapReader(root, label, "");
+}
+
+}  // namespace uavpursuit::config

@@ -1,0 +1,416 @@
+#include "uavpursuit/env/pursuit_env.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "uavpursuit/common/error.h"
+#include "uavpursuit/policy/evader.h"
+
+namespace uavpursuit::env {
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180.0;
+constexpr int kMaxUavs = 32;
+
+inline double Dist(const sim::UavState& a, const sim::UavState& b) {
+  const double dx = a.x_m - b.x_m, dy = a.y_m - b.y_m, dz = a.z_m - b.z_m;
+  return std::sqrt(dx * dx + dy * dy + dz * dz);
+}
+
+// Minimum distance over a substep of the relative position moving linearly from r0 to r1; tau in [0, 1].
+inline double SegmentMinDist(const double r0[3], const double r1[3], double* tau) {
+  const double d[3] = {r1[0] - r0[0], r1[1] - r0[1], r1[2] - r0[2]};
+  const double dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+  double t = 0;
+  if (dd > 1e-12) t = std::clamp(-(r0[0] * d[0] + r0[1] * d[1] + r0[2] * d[2]) / dd, 0.0, 1.0);
+  const double m[3] = {r0[0] + t * d[0], r0[1] + t * d[1], r0[2] + t * d[2]};
+  *tau = t;
+  return std::sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
+}
+}  // namespace
+
+const char* ToString(Status s) {
+  switch (s) {
+    case Status::kActive: return "active";
+    case Status::kCaptured: return "captured";
+    case Status::kCrashed: return "crashed";
+    case Status::kCollided: return "collided";
+  }
+  return "?";
+}
+
+const char* ToString(Outcome o) {
+  switch (o) {
+    case Outcome::kRunning: return "running";
+    case Outcome::kSuccess: return "success";
+    case Outcome::kPursuersLost: return "pursuers_lost";
+    case Outcome::kTimeout: return "timeout";
+    case Outcome::kNumericalFailure: return "numerical_failure";
+  }
+  return "?";
+}
+
+PursuitEnv::PursuitEnv(const Scenario* scenario, const RewardConfig* reward)
+    : scenario_(scenario), reward_(reward), n_p_(scenario->num_pursuers), n_e_(scenario->num_evaders) {
+  UAVP_CHECK(n_p_ + n_e_ <= kMaxUavs);
+  gains_.turn_gain_ps = scenario->autopilot_turn_gain_ps;
+  gains_.speed_gain_ps = scenario->autopilot_speed_gain_ps;
+  const int n = n_p_ + n_e_;
+  state_.uav.resize(n);
+  state_.control.resize(n);
+  state_.status.resize(n);
+  state_.level.assign(n, -1);
+  state_.target_dist_m.assign(n_p_, 0.0);
+  state_.contact.assign(n_p_ * n_p_, 0);
+  prev_dist_.resize(n_p_);
+  captured_by_.resize(n_e_);
+  lost_flag_.resize(n_p_);
+}
+
+void PursuitEnv::Reset(uint64_t seed) {
+  state_.t_s = 0;
+  state_.seed = seed;
+  state_.stats = EpisodeStats{};
+  std::fill(state_.status.begin(), state_.status.end(), Status::kActive);
+  std::fill(state_.level.begin(), state_.level.end(), -1);
+  std::fill(state_.contact.begin(), state_.contact.end(), 0);
+  Rng rng(seed);
+  PlaceInitial(rng);
+  for (int i = 0; i < n_p_; ++i) NearestEvader(i, &state_.target_dist_m[i]);
+}
+
+void PursuitEnv::PlaceInitial(Rng& rng) {
+  const InitialGeometry& g = scenario_->init;
+  // Evaders: a common heading, laterally spaced around a jittered centre.
+  const double psi_e = rng.Uniform(g.evader_heading_deg.first, g.evader_heading_deg.second) * kDeg;
+  double cx = 0, cy = 0, cz = 0;
+  for (int j = 0; j < n_e_; ++j) {
+    sim::UavState& e = state_.uav[n_p_ + j];
+    const double lateral = (j - 0.5 * (n_e_ - 1)) * g.evader_spacing_m;
+    e.x_m = g.evader_center_m[0] - std::sin(psi_e) * lateral + rng.Uniform(-1, 1) * g.evader_jitter_m[0];
+    e.y_m = g.evader_center_m[1] + std::cos(psi_e) * lateral + rng.Uniform(-1, 1) * g.evader_jitter_m[1];
+    e.z_m = g.evader_center_m[2] + rng.Uniform(-1, 1) * g.evader_jitter_m[2];
+    e.v_mps = rng.Uniform(g.evader_speed_mps.first, g.evader_speed_mps.second);
+    e.gamma_rad = 0;
+    e.psi_rad = sim::WrapPi(psi_e);
+    e.mu_rad = 0;
+    state_.control[n_p_ + j] = sim::Control{};
+    cx += e.x_m / n_e_;
+    cy += e.y_m / n_e_;
+    cz += e.z_m / n_e_;
+  }
+  // Pursuers: a fan ahead of/behind the evaders, or a regular polygon around them.
+  double base = 0, step = 0;
+  if (g.formation == Formation::kFan) {
+    state_.fan_placement = static_cast<int>(rng.Below(g.fan_placements.size()));
+    base = psi_e + (g.fan_placements[state_.fan_placement] == "behind" ? kPi : 0.0);
+    const double spread = g.fan_spread_deg * kDeg;
+    base -= (n_p_ > 1) ? 0.5 * spread : 0.0;
+    step = (n_p_ > 1) ? spread / (n_p_ - 1) : 0.0;
+  } else {
+    state_.fan_placement = 0;
+    base = rng.Uniform(0, 2 * kPi);
+    step = 2 * kPi / n_p_;
+  }
+  for (int i = 0; i < n_p_; ++i) {
+    sim::UavState& p = state_.uav[i];
+    const double bearing = base + step * i;
+    const double d = rng.Uniform(g.distance_m.first, g.distance_m.second);
+    p.x_m = cx + d * std::cos(bearing) + rng.Uniform(-1, 1) * g.position_jitter_m;
+    p.y_m = cy + d * std::sin(bearing) + rng.Uniform(-1, 1) * g.position_jitter_m;
+    p.z_m = cz + rng.Uniform(g.altitude_offset_m.first, g.altitude_offset_m.second);
+    p.z_m = std::clamp(p.z_m, scenario_->altitude_floor_m + 50, scenario_->arena_ceiling_m - 50);
+    p.v_mps = rng.Uniform(g.pursuer_speed_mps.first, g.pursuer_speed_mps.second);
+    p.gamma_rad = 0;
+    p.psi_rad = sim::WrapPi(std::atan2(cy - p.y_m, cx - p.x_m) +
+                            rng.Uniform(g.heading_jitter_deg.first, g.heading_jitter_deg.second) * kDeg);
+    p.mu_rad = 0;
+    state_.control[i] = sim::Control{};
+  }
+}
+
+int PursuitEnv::NearestEvader(int i, double* dist_m) const {
+  int best = -1;
+  double best_d = 1e300;
+  for (int j = 0; j < n_e_; ++j) {
+    if (state_.status[n_p_ + j] != Status::kActive) continue;
+    const double d = Dist(state_.uav[i], state_.uav[n_p_ + j]);
+    if (d < best_d) {
+      best_d = d;
+      best = j;
+    }
+  }
+  *dist_m = best >= 0 ? best_d : 0.0;
+  return best;
+}
+
+StepOutcome PursuitEnv::Step(const float* actions, float* rewards) {
+  UAVP_CHECK(!done());
+  const Scenario& sc = *scenario_;
+  const double dt_dec = sc.decision_interval_s;
+  // Pursuer actions -> autopilot commands.
+  for (int i = 0; i < n_p_; ++i) {
+    prev_dist_[i] = state_.target_dist_m[i];
+    lost_flag_[i] = 0;
+    if (state_.status[i] != Status::kActive) continue;
+    const sim::UavState& s = state_.uav[i];
+    const double a0 = std::clamp(static_cast<double>(actions[i * kActionDim + 0]), -1.0, 1.0);
+    const double a1 = std::clamp(static_cast<double>(actions[i * kActionDim + 1]), -1.0, 1.0);
+    const double a2 = std::clamp(static_cast<double>(actions[i * kActionDim + 2]), -1.0, 1.0);
+    const sim::UavType& t = sc.pursuer_type;
+    double dx, dy, dz;
+    sim::DirectionFromHeadingOffset(s, a0 * kMaxHeadingOffset_rad, a1 * t.max_gamma_rad, &dx, &dy, &dz);
+    const double v_cmd = t.min_speed_mps + 0.5 * (a2 + 1.0) * (t.max_speed_mps - t.min_speed_mps);
+    state_.control[i] = sim::Autopilot(t, gains_, s, dx, dy, dz, v_cmd, t.max_nz, dt_dec);
+  }
+  // Evaders decide by the threat table.
+  for (int j = 0; j < n_e_; ++j) {
+    const int k = n_p_ + j;
+    if (state_.status[k] != Status::kActive) continue;
+    state_.control[k] = policy::EvaderControl(sc, gains_, state_, k, &state_.level[k]);
+  }
+  std::fill(captured_by_.begin(), captured_by_.end(), -1);
+
+  const int n_sub = sc.substeps();
+  for (int k = 0; k < n_sub && state_.stats.outcome == Outcome::kRunning; ++k) Substep();
+
+  EpisodeStats& st = state_.stats;
+  st.decisions += 1;
+  if (st.outcome == Outcome::kRunning && state_.t_s >= sc.time_limit_s - 1e-9) st.outcome = Outcome::kTimeout;
+  st.duration_s = state_.t_s;
+
+  for (int i = 0; i < n_p_; ++i) {
+    if (state_.status[i] == Status::kActive) NearestEvader(i, &state_.target_dist_m[i]);
+  }
+  ComputeRewards(prev_dist_, captured_by_, lost_flag_, rewards);
+  double mean = 0;
+  for (int i = 0; i < n_p_; ++i) mean += rewards[i];
+  st.team_reward += mean / n_p_;
+
+  StepOutcome out;
+  out.terminated = st.outcome == Outcome::kSuccess || st.outcome == Outcome::kPursuersLost;
+  out.truncated = st.outcome == Outcome::kTimeout || st.outcome == Outcome::kNumericalFailure;
+  return out;
+}
+
+void PursuitEnv::Substep() {
+  const Scenario& sc = *scenario_;
+  const int n = n_p_ + n_e_;
+  const double dt = sc.dt_s;
+  double old_p[kMaxUavs][3];
+  // Integrate every live UAV with its held control.
+  for (int k = 0; k < n; ++k) {
+    if (state_.status[k] != Status::kActive) continue;
+    sim::UavState& s = state_.uav[k];
+    old_p[k][0] = s.x_m;
+    old_p[k][1] = s.y_m;
+    old_p[k][2] = s.z_m;
+    s = sim::Step(k < n_p_ ? sc.pursuer_type : sc.evader_type, s, state_.control[k], dt);
+    if (!sim::IsFinite(s)) {
+      state_.stats.outcome = Outcome::kNumericalFailure;
+      state_.t_s += dt;
+      return;
+    }
+  }
+  EpisodeStats& st = state_.stats;
+  // Ground impacts.
+  for (int k = 0; k < n; ++k) {
+    if (state_.status[k] == Status::kActive && state_.uav[k].z_m < sc.altitude_floor_m) {
+      state_.status[k] = Status::kCrashed;
+      st.crashes += 1;
+      if (k < n_p_) lost_flag_[k] = 2;
+    }
+  }
+  // Captures: closest approach along the substep (no tunnelling through the capture sphere).
+  const double rc = sc.capture_radius_m;
+  for (int j = 0; j < n_e_; ++j) {
+    const int e = n_p_ + j;
+    if (state_.status[e] != Status::kActive) continue;
+    int by = -1;
+    double best = rc, best_tau = 1;
+    for (int i = 0; i < n_p_; ++i) {
+      if (state_.status[i] != Status::kActive) continue;
+      const sim::UavState& p = state_.uav[i];
+      const sim::UavState& q = state_.uav[e];
+      const double r0[3] = {old_p[e][0] - old_p[i][0], old_p[e][1] - old_p[i][1], old_p[e][2] - old_p[i][2]};
+      const double r1[3] = {q.x_m - p.x_m, q.y_m - p.y_m, q.z_m - p.z_m};
+      double tau;
+      const double dmin = SegmentMinDist(r0, r1, &tau);
+      if (dmin < best) {
+        best = dmin;
+        best_tau = tau;
+        by = i;
+      }
+    }
+    if (by >= 0) {
+      state_.status[e] = Status::kCaptured;
+      captured_by_[j] = by;
+      st.captures += 1;
+      st.capture_time_s = state_.t_s + best_tau * dt;
+    }
+  }
+  // Pursuer-pursuer collisions.
+  const double rcol = sc.collision_radius_m;
+  if (rcol > 0) {
+    for (int a = 0; a < n_p_; ++a) {
+      if (state_.status[a] != Status::kActive) continue;
+      for (int b = a + 1; b < n_p_; ++b) {
+        if (state_.status[b] != Status::kActive) continue;
+        uint8_t& in_contact = state_.contact[a * n_p_ + b];
+        const bool touching = Dist(state_.uav[a], state_.uav[b]) < rcol;
+        if (touching && !in_contact) {
+          st.collisions += 1;
+          lost_flag_[a] = lost_flag_[b] = 1;
+        }
+        in_contact = touching;
+        if (touching && sc.remove_collided) {
+          state_.status[a] = state_.status[b] = Status::kCollided;
+          break;
+        }
+      }
+    }
+  }
+  state_.t_s += dt;
+  // Termination: every evader captured, or no pursuer left.
+  bool any_evader = false, any_pursuer = false;
+  for (int j = 0; j < n_e_; ++j) any_evader |= state_.status[n_p_ + j] == Status::kActive;
+  for (int i = 0; i < n_p_; ++i) any_pursuer |= state_.status[i] == Status::kActive;
+  if (!any_evader) {
+    st.outcome = Outcome::kSuccess;
+  } else if (!any_pursuer) {
+    st.outcome = Outcome::kPursuersLost;
+  }
+}
+
+void PursuitEnv::ComputeRewards(const std::vector<double>& prev_dist, const std::vector<int>& captured_by,
+                                const std::vector<int>& lost, float* rewards) const {
+  const Scenario& sc = *scenario_;
+  const RewardConfig& R = *reward_;
+  const double norm = sc.pursuer_type.max_speed_mps * sc.decision_interval_s;
+  int captures_now = 0;
+  for (int j = 0; j < n_e_; ++j) captures_now += captured_by[j] >= 0;
+  const bool success = state_.stats.outcome == Outcome::kSuccess;
+  const double remaining = std::max(0.0, 1.0 - state_.t_s / sc.time_limit_s);
+
+  // Angular spread of the live pursuers around each live evader (1 - resultant length of unit vectors).
+  double spread[kMaxUavs] = {0};
+  for (int j = 0; j < n_e_; ++j) {
+    const int e = n_p_ + j;
+    if (state_.status[e] != Status::kActive) continue;
+    double sx = 0, sy = 0, sz = 0;
+    int cnt = 0;
+    for (int i = 0; i < n_p_; ++i) {
+      if (state_.status[i] != Status::kActive) continue;
+      const double d = Dist(state_.uav[i], state_.uav[e]);
+      if (d > R.encircle_range_m || d < 1e-6) continue;
+      sx += (state_.uav[i].x_m - state_.uav[e].x_m) / d;
+      sy += (state_.uav[i].y_m - state_.uav[e].y_m) / d;
+      sz += (state_.uav[i].z_m - state_.uav[e].z_m) / d;
+      ++cnt;
+    }
+    if (cnt >= 2) spread[j] = 1.0 - std::sqrt(sx * sx + sy * sy + sz * sz) / cnt;
+  }
+
+  for (int i = 0; i < n_p_; ++i) {
+    double r = 0;
+    const bool was_active = state_.status[i] == Status::kActive || lost[i] != 0;
+    if (!was_active) {
+      rewards[i] = 0;
+      continue;
+    }
+    r -= R.time;
+    if (lost[i] == 1) r -= R.collision;
+    if (lost[i] == 2) r -= R.crash;
+    if (state_.status[i] == Status::kActive && !success) {
+      double d;
+      const int j = NearestEvader(i, &d);
+      if (j >= 0 && prev_dist[i] > 0) {
+        const double closing = (prev_dist[i] - d) / norm;
+        if (d > R.encircle_range_m) {
+          r += R.approach * closing;
+        } else {
+          r += R.approach_close * closing + R.encircle * spread[j];
+        }
+      }
+      if (R.proximity > 0) {
+        for (int k = 0; k < n_p_; ++k) {
+          if (k != i && state_.status[k] == Status::kActive &&
+              Dist(state_.uav[i], state_.uav[k]) < R.proximity_range_m) {
+            r -= R.proximity;
+            break;
+          }
+        }
+      }
+    }
+    r += R.capture_team * captures_now;
+    for (int j = 0; j < n_e_; ++j) r += (captured_by[j] == i) ? R.capture_own : 0.0;
+    if (success) r += R.success * (1.0 + remaining);
+    rewards[i] = static_cast<float>(r);
+  }
+}
+
+void PursuitEnv::Observe(float* obs) const {
+  const Scenario& sc = *scenario_;
+  const int D = obs_dim();
+  const double A = sc.arena_half_width_m;
+  const double H = sc.arena_ceiling_m - sc.altitude_floor_m;
+  const sim::UavType& t = sc.pursuer_type;
+  const double vmax = t.max_speed_mps;
+  const double dscale = 2.0 * sc.init.distance_m.second;
+  const double cap_scale = 10.0 * sc.capture_radius_m;
+  const double col_scale = 20.0 * std::max(sc.collision_radius_m, 5.0);
+  const double frac_t = state_.t_s / sc.time_limit_s;
+
+  for (int i = 0; i < n_p_; ++i) {
+    float* o = obs + static_cast<size_t>(i) * D;
+    std::fill(o, o + D, 0.0f);
+    const sim::UavState& s = state_.uav[i];
+    if (state_.status[i] != Status::kActive) {
+      o[8] = static_cast<float>(frac_t);
+      continue;
+    }
+    const double cp = std::cos(s.psi_rad), sp = std::sin(s.psi_rad);
+    const double cg = std::cos(s.gamma_rad), sg = std::sin(s.gamma_rad);
+    const double vx = s.v_mps * cg * cp, vy = s.v_mps * cg * sp, vz = s.v_mps * sg;
+    o[0] = static_cast<float>(s.x_m / A);
+    o[1] = static_cast<float>(s.y_m / A);
+    o[2] = static_cast<float>((s.z_m - sc.altitude_floor_m) / H);
+    o[3] = static_cast<float>(s.v_mps / vmax);
+    o[4] = static_cast<float>(s.gamma_rad / t.max_gamma_rad);
+    o[5] = static_cast<float>(cp);
+    o[6] = static_cast<float>(sp);
+    o[7] = 1.0f;
+    o[8] = static_cast<float>(frac_t);
+    // Relative block of UAV k in pursuer i's heading frame H (x forward-horizontal, y left, z up).
+    auto block = [&](float* b, int k, double prox_scale) {
+      const sim::UavState& q = state_.uav[k];
+      const double rx = q.x_m - s.x_m, ry = q.y_m - s.y_m, rz = q.z_m - s.z_m;
+      const double d = std::sqrt(rx * rx + ry * ry + rz * rz);
+      const double inv = d > 1e-9 ? 1.0 / d : 0.0;
+      const double cq = std::cos(q.gamma_rad);
+      const double wx = q.v_mps * cq * std::cos(q.psi_rad) - vx;
+      const double wy = q.v_mps * cq * std::sin(q.psi_rad) - vy;
+      const double wz = q.v_mps * std::sin(q.gamma_rad) - vz;
+      b[0] = static_cast<float>((cp * rx + sp * ry) * inv);
+      b[1] = static_cast<float>((-sp * rx + cp * ry) * inv);
+      b[2] = static_cast<float>(rz * inv);
+      b[3] = static_cast<float>(d / dscale);
+      b[4] = static_cast<float>(std::exp(-d / prox_scale));
+      b[5] = static_cast<float>((cp * wx + sp * wy) / vmax);
+      b[6] = static_cast<float>((-sp * wx + cp * wy) / vmax);
+      b[7] = static_cast<float>(wz / vmax);
+      b[8] = 1.0f;
+    };
+    float* b = o + kOwnFeatures;
+    for (int j = 0; j < n_e_; ++j, b += kEvaderFeatures) {
+      if (state_.status[n_p_ + j] == Status::kActive) block(b, n_p_ + j, cap_scale);
+    }
+    for (int k = 0; k < n_p_; ++k) {
+      if (k == i) continue;
+      if (state_.status[k] == Status::kActive) block(b, k, col_scale);
+      b += kMateFeatures;
+    }
+  }
+}
+
+}  // namespace uavpursuit::env

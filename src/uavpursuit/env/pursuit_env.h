@@ -1,0 +1,116 @@
+// One pursuit-evasion episode (docs/design.md "Episode rules", "Observation", "Action").
+// Pursuers act through a bounded action a in [-1, 1]^3 (heading offset, flight-path angle, speed) that the
+// shared autopilot turns into overloads; evaders follow the scenario's threat table (policy/evader.h).
+// State is a plain copyable struct: copying a PursuitEnv clones the episode.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "uavpursuit/common/rng.h"
+#include "uavpursuit/env/reward.h"
+#include "uavpursuit/env/scenario.h"
+#include "uavpursuit/sim/autopilot.h"
+#include "uavpursuit/sim/dynamics.h"
+
+namespace uavpursuit::env {
+
+/// What became of a UAV.
+enum class Status : uint8_t { kActive = 0, kCaptured = 1, kCrashed = 2, kCollided = 3 };
+const char* ToString(Status s);
+
+/// Number of action components per pursuer: heading offset, flight-path angle, speed (all in [-1, 1]).
+inline constexpr int kActionDim = 3;
+/// Heading offset at |a0| = 1 (rad): the autopilot turns at its limit beyond about this error.
+inline constexpr double kMaxHeadingOffset_rad = 1.5707963267948966;
+
+/// Per-pursuer observation layout: own block, then one block per evader, then one per teammate.
+inline constexpr int kOwnFeatures = 9;
+inline constexpr int kEvaderFeatures = 9;
+inline constexpr int kMateFeatures = 9;
+inline int ObservationDim(int num_pursuers, int num_evaders) {
+  return kOwnFeatures + kEvaderFeatures * num_evaders + kMateFeatures * (num_pursuers - 1);
+}
+/// Features a pursuer sees without its teammates (own + evaders): the BRNN actor's per-agent input.
+inline int LocalObservationDim(int num_evaders) { return kOwnFeatures + kEvaderFeatures * num_evaders; }
+
+/// Why an episode ended.
+enum class Outcome : uint8_t { kRunning = 0, kSuccess, kPursuersLost, kTimeout, kNumericalFailure };
+const char* ToString(Outcome o);
+
+/// Episode statistics, valid once Outcome != kRunning.
+struct EpisodeStats {
+  Outcome outcome = Outcome::kRunning;
+  double capture_time_s = 0;   ///< time of the last capture (success only)
+  double duration_s = 0;
+  int decisions = 0;
+  int captures = 0;
+  int collisions = 0;          ///< pursuer-pursuer collision events (contact onsets)
+  int crashes = 0;             ///< ground impacts (any UAV)
+  double team_reward = 0;      ///< sum over decisions of the mean pursuer reward
+  bool success() const { return outcome == Outcome::kSuccess; }
+};
+
+/// The plain-value state of an episode.
+struct EnvState {
+  std::vector<sim::UavState> uav;   ///< pursuers [0, N) then evaders [N, N+M)
+  std::vector<sim::Control> control;
+  std::vector<Status> status;
+  std::vector<int> level;           ///< evaders: current threat level index (-1 for pursuers)
+  std::vector<double> target_dist_m;  ///< pursuers: distance to their nearest live evader after the last step
+  std::vector<uint8_t> contact;      ///< pursuer pairs (a*N+b, a<b) in contact in the last substep
+  double t_s = 0;
+  int fan_placement = 0;            ///< index into init.fan_placements used this episode
+  uint64_t seed = 0;
+  EpisodeStats stats;
+};
+
+/// Result of one decision step, per pursuer where applicable.
+struct StepOutcome {
+  bool terminated = false;  ///< success or all pursuers lost: do not bootstrap
+  bool truncated = false;   ///< time limit or numerical failure: bootstrap from the final observation
+};
+
+class PursuitEnv {
+ public:
+  /// `scenario` and `reward` must outlive the env.
+  PursuitEnv(const Scenario* scenario, const RewardConfig* reward);
+
+  /// Draws the initial condition from `seed` (the only randomness of an episode).
+  void Reset(uint64_t seed);
+  /// Advances one decision interval. `actions` holds num_pursuers * kActionDim values in [-1, 1] (clamped);
+  /// `rewards` receives num_pursuers values. Must not be called once done().
+  StepOutcome Step(const float* actions, float* rewards);
+  /// Writes the observation of every pursuer: num_pursuers * obs_dim() floats.
+  void Observe(float* obs) const;
+
+  bool done() const { return state_.stats.outcome != Outcome::kRunning; }
+  int num_pursuers() const { return n_p_; }
+  int num_evaders() const { return n_e_; }
+  int obs_dim() const { return ObservationDim(n_p_, n_e_); }
+  const Scenario& scenario() const { return *scenario_; }
+  const EnvState& state() const { return state_; }
+  EnvState& mutable_state() { return state_; }
+  const EpisodeStats& stats() const { return state_.stats; }
+
+  /// Index of the nearest live evader to pursuer i (or -1), and its distance.
+  int NearestEvader(int pursuer, double* dist_m) const;
+
+ private:
+  void PlaceInitial(Rng& rng);
+  void Substep();
+  void ComputeRewards(const std::vector<double>& prev_dist, const std::vector<int>& captured_by,
+                      const std::vector<int>& newly_lost, float* rewards) const;
+
+  const Scenario* scenario_;
+  const RewardConfig* reward_;
+  int n_p_, n_e_;
+  sim::AutopilotGains gains_;
+  EnvState state_;
+  // Per-step scratch (kept to avoid allocation in the hot loop).
+  std::vector<double> prev_dist_;
+  std::vector<int> captured_by_;   ///< per evader: pursuer that captured it this step, else -1
+  std::vector<int> lost_flag_;     ///< per pursuer: 1 collided, 2 crashed this step
+};
+
+}  // namespace uavpursuit::env

@@ -1,0 +1,41 @@
+// Multi-stage pursuit reward (docs/design.md "Reward"). Every coefficient is a config value; the reward is
+// computed by the env from the state before and after a decision step.
+#pragma once
+
+#include <string>
+
+namespace uavpursuit::config {
+class MapReader;
+}
+
+namespace uavpursuit::env {
+
+struct RewardConfig {
+  // Approach stage (d > encircle_range_m): closing rate toward the pursuer's nearest live evader, normalised
+  // by the pursuer's max speed: r = approach * (d_prev - d) / (v_max * decision_interval).
+  double approach = 1.0;
+  // Encirclement stage (d <= encircle_range_m): team angular spread around the target in [0, 1]
+  // (1 - |mean of unit vectors target->pursuers|), r = encircle * spread; plus approach_close * closing rate.
+  double encircle = 0.5;
+  double approach_close = 1.0;
+  double encircle_range_m = 800;
+  // Capture stage: bonus to every pursuer when any evader is captured, extra to the capturer.
+  double capture_team = 10.0;
+  double capture_own = 5.0;
+  // Success bonus to every pursuer, scaled by (1 + remaining time fraction): faster capture pays more.
+  double success = 10.0;
+  // Penalties.
+  double collision = 10.0;   ///< per pursuer involved in a pursuer-pursuer collision
+  double crash = 10.0;       ///< ground impact
+  double time = 0.01;        ///< per decision per pursuer
+  double proximity = 0.0;    ///< per decision when a teammate is closer than proximity_range_m (anti-clustering)
+  double proximity_range_m = 100;
+
+  /// On failure writes "<key> = <value>: <rule>" into *error.
+  bool IsValid(std::string* error) const;
+};
+
+/// Reads a `reward:` map (unknown keys rejected); absent keys keep their defaults.
+RewardConfig ReadRewardConfig(const config::MapReader& m);
+
+}  // namespace uavpursuit::env

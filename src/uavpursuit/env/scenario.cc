@@ -1,0 +1,195 @@
+#include "uavpursuit/env/scenario.h"
+
+#include <cmath>
+
+#include "uavpursuit/common/error.h"
+#include "uavpursuit/config/yaml_reader.h"
+
+namespace uavpursuit::env {
+namespace {
+
+using config::Fmt;
+using config::MapReader;
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+sim::UavType ReadUavType(const MapReader& m) {
+  sim::UavType t;
+  t.min_speed_mps = m.Positive("min_speed_mps");
+  t.max_speed_mps = m.Positive("max_speed_mps");
+  if (!(t.max_speed_mps > t.min_speed_mps))
+    m.Fail("max_speed_mps", t.max_speed_mps, "must be > min_speed_mps (" + Fmt(t.min_speed_mps) + ")");
+  t.min_nx = m.InRange("min_nx", -10, -1e-9);
+  t.max_nx = m.InRange("max_nx", 1e-9, 10);
+  t.max_nz = m.InRange("max_nz", 1.01, 20);
+  t.max_bank_rad = m.InRange("max_bank_deg", 1, 89) * kDeg;
+  t.max_gamma_rad = m.InRange("max_gamma_deg", 1, 80) * kDeg;
+  t.max_bank_rate_rps = m.InRange("max_bank_rate_dps", 1, 1000) * kDeg;
+  m.CheckNoUnknownKeys();
+  std::string err;
+  if (!sim::IsValid(t, &err)) throw InputError(m.file() + ": " + m.KeyPath("") + err);
+  return t;
+}
+
+Range ReadRange(const MapReader& m, const std::string& key, double lo, double hi) {
+  const Range r = m.Range(key);
+  if (r.first < lo || r.second > hi)
+    m.Fail(key, "[" + Fmt(r.first) + ", " + Fmt(r.second) + "]", "must lie within [" + Fmt(lo) + ", " + Fmt(hi) + "]");
+  return r;
+}
+
+HeadingRule ReadHeading(const MapReader& m) {
+  const std::string s = m.Enum("heading", {"keep", "flee", "break"});
+  return s == "keep" ? HeadingRule::kKeep : s == "flee" ? HeadingRule::kFlee : HeadingRule::kBreak;
+}
+VerticalRule ReadVertical(const MapReader& m) {
+  const std::string s = m.Enum("vertical", {"level", "hold", "away", "climb", "dive"});
+  if (s == "level") return VerticalRule::kLevel;
+  if (s == "hold") return VerticalRule::kHold;
+  if (s == "away") return VerticalRule::kAway;
+  return s == "climb" ? VerticalRule::kClimb : VerticalRule::kDive;
+}
+
+Scenario Read(const MapReader& root) {
+  Scenario s;
+  s.source_path = root.file();
+  s.name = root.String("name");
+  if (s.name.empty()) root.Fail("name", "\"\"", "must not be empty");
+  s.description = root.String("description", "");
+
+  const MapReader teams = root.Map("teams");
+  s.num_pursuers = teams.Int("pursuers");
+  if (s.num_pursuers < 1 || s.num_pursuers > 16) teams.Fail("pursuers", s.num_pursuers, "must be in [1, 16]");
+  s.num_evaders = teams.Int("evaders");
+  if (s.num_evaders < 1 || s.num_evaders > 8) teams.Fail("evaders", s.num_evaders, "must be in [1, 8]");
+  teams.CheckNoUnknownKeys();
+
+  const MapReader time = root.Map("time");
+  s.dt_s = time.InRange("dt_s", 1e-4, 1.0);
+  s.decision_interval_s = time.Positive("decision_interval_s");
+  if (!(s.decision_interval_s > s.dt_s))
+    time.Fail("decision_interval_s", s.decision_interval_s, "must be > dt_s (" + Fmt(s.dt_s) + ")");
+  const double ratio = s.decision_interval_s / s.dt_s;
+  if (std::fabs(ratio - std::round(ratio)) > 1e-6)
+    time.Fail("decision_interval_s", s.decision_interval_s, "must be an integer multiple of dt_s (" + Fmt(s.dt_s) + ")");
+  s.time_limit_s = time.Positive("time_limit_s");
+  if (!(s.time_limit_s >= s.decision_interval_s) || s.time_limit_s > 36000)
+    time.Fail("time_limit_s", s.time_limit_s, "must be in [decision_interval_s, 36000]");
+  time.CheckNoUnknownKeys();
+
+  const MapReader rules = root.Map("rules");
+  s.capture_radius_m = rules.Positive("capture_radius_m");
+  s.collision_radius_m = rules.InRange("collision_radius_m", 0, 1e4);
+  s.remove_collided = rules.Bool("remove_collided");
+  rules.CheckNoUnknownKeys();
+
+  const MapReader arena = root.Map("arena");
+  s.arena_half_width_m = arena.Positive("half_width_m");
+  s.altitude_floor_m = arena.Double("altitude_floor_m");
+  s.arena_ceiling_m = arena.Double("ceiling_m");
+  if (!(s.arena_ceiling_m > s.altitude_floor_m))
+    arena.Fail("ceiling_m", s.arena_ceiling_m, "must be > altitude_floor_m (" + Fmt(s.altitude_floor_m) + ")");
+  arena.CheckNoUnknownKeys();
+
+  s.pursuer_type = ReadUavType(root.Map("pursuer_type"));
+  s.evader_type = ReadUavType(root.Map("evader_type"));
+
+  const MapReader ap = root.Map("autopilot");
+  s.autopilot_turn_gain_ps = ap.InRange("turn_gain_ps", 0.01, 100);
+  s.autopilot_speed_gain_ps = ap.InRange("speed_gain_ps", 0.01, 100);
+  ap.CheckNoUnknownKeys();
+
+  // Initial geometry.
+  const MapReader init = root.Map("initial");
+  {
+    const MapReader ev = init.Map("evaders");
+    const auto c = ev.Doubles("center_m", 3);
+    const auto j = ev.Doubles("jitter_m", 3);
+    for (int k = 0; k < 3; ++k) {
+      s.init.evader_center_m[k] = c[k];
+      if (!(j[k] >= 0)) ev.Fail("jitter_m", j[k], "every component must be >= 0");
+      s.init.evader_jitter_m[k] = j[k];
+    }
+    if (c[2] - j[2] <= s.altitude_floor_m || c[2] + j[2] >= s.arena_ceiling_m)
+      ev.Fail("center_m", c[2], "altitude +- jitter must lie strictly between arena.altitude_floor_m and arena.ceiling_m");
+    s.init.evader_spacing_m = ev.InRange("spacing_m", 0, 1e5);
+    s.init.evader_heading_deg = ReadRange(ev, "heading_deg", -360, 360);
+    s.init.evader_speed_mps = ReadRange(ev, "speed_mps", s.evader_type.min_speed_mps, s.evader_type.max_speed_mps);
+    ev.CheckNoUnknownKeys();
+  }
+  {
+    const MapReader pu = init.Map("pursuers");
+    const std::string f = pu.Enum("formation", {"fan", "polygon"});
+    s.init.formation = f == "fan" ? Formation::kFan : Formation::kPolygon;
+    if (s.init.formation == Formation::kFan) {
+      s.init.fan_placements = pu.Strings("fan_placements");
+      for (const auto& p : s.init.fan_placements)
+        if (p != "ahead" && p != "behind") pu.Fail("fan_placements", p, "each entry must be 'ahead' or 'behind'");
+      s.init.fan_spread_deg = pu.InRange("fan_spread_deg", 0, 359);
+    }
+    s.init.distance_m = ReadRange(pu, "distance_m", 0, 1e6);
+    if (s.init.distance_m.first <= s.capture_radius_m)
+      pu.Fail("distance_m", s.init.distance_m.first, "minimum must be > rules.capture_radius_m (" + Fmt(s.capture_radius_m) + ")");
+    s.init.altitude_offset_m = ReadRange(pu, "altitude_offset_m", -1e5, 1e5);
+    s.init.position_jitter_m = pu.InRange("position_jitter_m", 0, 1e5);
+    s.init.heading_jitter_deg = ReadRange(pu, "heading_jitter_deg", -180, 180);
+    s.init.pursuer_speed_mps = ReadRange(pu, "speed_mps", s.pursuer_type.min_speed_mps, s.pursuer_type.max_speed_mps);
+    pu.CheckNoUnknownKeys();
+  }
+  init.CheckNoUnknownKeys();
+
+  // The evaders' threat table.
+  const MapReader ep = root.Map("evader_policy");
+  s.evader_wall_margin_m = ep.InRange("wall_margin_m", 0, 1e5);
+  const auto levels = ep.MapList("levels");
+  double prev = 0;
+  for (size_t i = 0; i < levels.size(); ++i) {
+    const MapReader& l = levels[i];
+    ThreatLevel t;
+    t.name = l.String("name");
+    t.below_m = l.Double("below_m");
+    if (!(t.below_m > prev)) l.Fail("below_m", t.below_m, "must be > 0 and > the previous level's below_m (" + Fmt(prev) + ")");
+    prev = t.below_m;
+    t.heading = ReadHeading(l);
+    t.vertical = ReadVertical(l);
+    t.gamma_deg = l.InRange("gamma_deg", 0, s.evader_type.max_gamma_rad / kDeg);
+    t.speed_mps = l.InRange("speed_mps", s.evader_type.min_speed_mps, s.evader_type.max_speed_mps);
+    t.max_nz = l.InRange("max_nz", 1.0, s.evader_type.max_nz);
+    t.break_offset_deg = l.InRange("break_offset_deg", 0, 180, 90);
+    l.CheckNoUnknownKeys();
+    s.threat_levels.push_back(t);
+  }
+  if (std::isfinite(s.threat_levels.back().below_m))
+    levels.back().Fail("below_m", s.threat_levels.back().below_m, "the last level must have below_m: .inf (it covers every distance)");
+  ep.CheckNoUnknownKeys();
+
+  root.CheckNoUnknownKeys();
+  return s;
+}
+
+}  // namespace
+
+const char* ToString(HeadingRule r) {
+  switch (r) {
+    case HeadingRule::kKeep: return "keep course";
+    case HeadingRule::kFlee: return "turn away from line of sight";
+    case HeadingRule::kBreak: return "break turn";
+  }
+  return "?";
+}
+const char* ToString(VerticalRule r) {
+  switch (r) {
+    case VerticalRule::kLevel: return "level off";
+    case VerticalRule::kHold: return "hold flight-path angle";
+    case VerticalRule::kAway: return "climb/dive away from pursuer";
+    case VerticalRule::kClimb: return "climb";
+    case VerticalRule::kDive: return "dive";
+  }
+  return "?";
+}
+
+Scenario LoadScenario(const std::string& path) { return Read(config::LoadYamlFile(path)); }
+Scenario ParseScenario(const std::string& yaml_text, const std::string& label) {
+  return Read(config::ParseYaml(yaml_text, label));
+}
+
+}  // namespace uavpursuit::env

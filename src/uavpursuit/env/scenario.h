@@ -1,0 +1,96 @@
+// A pursuit-evasion scenario: teams, UAV types, initial geometry, rules, the evader's threat table.
+// Scenarios are data (scenarios/*.yaml); LoadScenario validates every key (docs/design.md "Scenario files").
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "uavpursuit/sim/dynamics.h"
+
+namespace uavpursuit::env {
+
+using Range = std::pair<double, double>;  ///< [lo, hi], drawn uniformly per episode
+
+/// Heading rule of one evader threat level.
+enum class HeadingRule { kKeep, kFlee, kBreak };
+/// Vertical rule of one evader threat level.
+enum class VerticalRule { kLevel, kHold, kAway, kClimb, kDive };
+
+/// One row of the evader's threat table (the project's Table 1).
+struct ThreatLevel {
+  std::string name;
+  double below_m = 1e300;          ///< level applies when d < below_m (and d >= the previous level's below_m)
+  HeadingRule heading = HeadingRule::kKeep;
+  VerticalRule vertical = VerticalRule::kLevel;
+  double gamma_deg = 0;            ///< magnitude of the climb/dive for kAway/kClimb/kDive (deg)
+  double speed_mps = 50;           ///< commanded speed (m/s), clamped to the evader type
+  double max_nz = 2;               ///< overload cap for this level (g), <= the evader type's max_nz
+  double break_offset_deg = 90;    ///< kBreak: heading offset from the line of sight away from the pursuer (deg)
+};
+
+/// Initial formation of the pursuers around the evaders' centroid.
+enum class Formation { kFan, kPolygon };
+
+struct InitialGeometry {
+  // Evaders: evader j starts at evader_center_m + j * evader_spacing_m (along the evaders' common heading's
+  // normal) + uniform jitter.
+  double evader_center_m[3] = {0, 0, 1000};
+  double evader_jitter_m[3] = {200, 200, 100};
+  double evader_spacing_m = 0;         ///< lateral spacing between evaders (m)
+  Range evader_heading_deg{-180, 180};
+  Range evader_speed_mps{50, 60};
+  // Pursuers.
+  Formation formation = Formation::kFan;
+  std::vector<std::string> fan_placements{"ahead", "behind"};  ///< fan: one chosen uniformly per episode
+  double fan_spread_deg = 60;          ///< fan: angular width of the arc holding the pursuers (deg)
+  Range distance_m{1500, 2500};        ///< distance from the evaders' centroid to each pursuer (m)
+  Range altitude_offset_m{-100, 100};  ///< pursuer altitude relative to the centroid (m)
+  double position_jitter_m = 50;       ///< per-pursuer horizontal jitter (m)
+  Range heading_jitter_deg{-15, 15};   ///< pursuer heading relative to pointing at the centroid (deg)
+  Range pursuer_speed_mps{60, 70};
+};
+
+struct Scenario {
+  std::string name;
+  std::string description;
+  std::string source_path;  ///< file it was loaded from (for messages)
+  int num_pursuers = 3;
+  int num_evaders = 1;
+  sim::UavType pursuer_type;
+  sim::UavType evader_type;
+  // Time.
+  double dt_s = 0.05;                ///< integration step (s)
+  double decision_interval_s = 0.25; ///< policy decision period (s), a multiple of dt_s
+  double time_limit_s = 120;         ///< episode time limit (s); reaching it is a timeout
+  // Rules.
+  double capture_radius_m = 30;
+  double collision_radius_m = 5;
+  bool remove_collided = true;       ///< collided pursuers leave the game
+  double altitude_floor_m = 0;       ///< ground: below it a UAV has crashed
+  double arena_half_width_m = 6000;  ///< |x|,|y| bound the evaders stay inside; also the observation scale
+  double arena_ceiling_m = 4000;     ///< altitude scale for observations and the evaders' ceiling
+  // Evaders' threat table, ordered by ascending below_m; the last has below_m = inf.
+  std::vector<ThreatLevel> threat_levels;
+  double evader_wall_margin_m = 800;   ///< evaders steer back inside when closer than this to a wall/floor/ceiling
+  // Initial conditions.
+  InitialGeometry init;
+  // Autopilot gains shared by every UAV.
+  double autopilot_turn_gain_ps = 1.5;  ///< commanded turn rate per rad of direction error (1/s)
+  double autopilot_speed_gain_ps = 0.5; ///< speed-hold gain (1/s)
+
+  int substeps() const { return static_cast<int>(decision_interval_s / dt_s + 0.5); }
+  int max_decisions() const { return static_cast<int>(time_limit_s / decision_interval_s + 0.5); }
+};
+
+/// Loads and validates a scenario file. Throws InputError("<file>: <key>: <rule>") on any problem.
+Scenario LoadScenario(const std::string& path);
+/// Same, from YAML text (tests).
+Scenario ParseScenario(const std::string& yaml_text, const std::string& label);
+
+/// Name of the heading/vertical rule for Table 1 printing.
+const char* ToString(HeadingRule r);
+const char* ToString(VerticalRule r);
+
+}  // namespace uavpursuit::env

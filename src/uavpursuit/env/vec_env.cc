@@ -1,0 +1,82 @@
+#include "uavpursuit/env/vec_env.h"
+
+#include <algorithm>
+
+#include "uavpursuit/common/error.h"
+#include "uavpursuit/common/parallel.h"
+#include "uavpursuit/common/rng.h"
+
+namespace uavpursuit::env {
+
+VecEnv::VecEnv(const Scenario* scenario, const RewardConfig* reward, int num_envs, uint64_t root_seed, int threads)
+    : n_p_(scenario->num_pursuers),
+      obs_dim_(ObservationDim(scenario->num_pursuers, scenario->num_evaders)),
+      threads_(std::max(1, threads)) {
+  UAVP_CHECK(num_envs >= 1);
+  envs_.reserve(num_envs);
+  for (int b = 0; b < num_envs; ++b) {
+    envs_.emplace_back(scenario, reward);
+    stream_seed_.push_back(DeriveSeed(root_seed, static_cast<uint64_t>(b)));
+  }
+  episode_counter_.assign(num_envs, 0);
+  substeps_per_env_.assign(num_envs, 0);
+  obs_.assign(static_cast<size_t>(num_envs) * n_p_ * obs_dim_, 0.0f);
+  rewards_.assign(static_cast<size_t>(num_envs) * n_p_, 0.0f);
+  terminated_.assign(num_envs, 0);
+  truncated_.assign(num_envs, 0);
+}
+
+void VecEnv::ResetOne(int b) {
+  envs_[b].Reset(DeriveSeed(stream_seed_[b], episode_counter_[b]++));
+  if (observe_) envs_[b].Observe(obs_.data() + static_cast<size_t>(b) * n_p_ * obs_dim_);
+}
+
+void VecEnv::ResetAll() {
+  for (int b = 0; b < num_envs(); ++b) ResetOne(b);
+  std::fill(terminated_.begin(), terminated_.end(), 0);
+  std::fill(truncated_.begin(), truncated_.end(), 0);
+}
+
+void VecEnv::Step(const float* actions) {
+  const int B = num_envs();
+  const int chunks = std::min(B, threads_);
+  const int per = (B + chunks - 1) / chunks;
+  const int n_sub = envs_.front().scenario().substeps();
+  ParallelFor(chunks, threads_, [&](int c, int) {
+    const int lo = c * per, hi = std::min(B, lo + per);
+    for (int b = lo; b < hi; ++b) {
+      PursuitEnv& e = envs_[b];
+      UAVP_DCHECK(!e.done());
+      int live = 0;
+      for (Status s : e.state().status) live += s == Status::kActive;
+      const StepOutcome out = e.Step(actions + static_cast<size_t>(b) * n_p_ * kActionDim,
+                                     rewards_.data() + static_cast<size_t>(b) * n_p_);
+      substeps_per_env_[b] += static_cast<uint64_t>(live) * n_sub;
+      terminated_[b] = out.terminated;
+      truncated_[b] = out.truncated;
+      if (observe_) e.Observe(obs_.data() + static_cast<size_t>(b) * n_p_ * obs_dim_);
+    }
+  });
+  completed_.clear();
+  for (int b = 0; b < B; ++b)
+    if (envs_[b].done()) completed_.push_back({b, envs_[b].stats()});
+}
+
+int VecEnv::ResetDone() {
+  int n = 0;
+  for (int b = 0; b < num_envs(); ++b) {
+    if (envs_[b].done()) {
+      ResetOne(b);
+      ++n;
+    }
+  }
+  return n;
+}
+
+uint64_t VecEnv::uav_substeps() const {
+  uint64_t s = 0;
+  for (uint64_t v : substeps_per_env_) s += v;
+  return s;
+}
+
+}  // namespace uavpursuit::env

@@ -1,0 +1,62 @@
+// A batch of independent PursuitEnvs stepped together (one decision for all of them per Step), with
+// per-env seed streams derived from one root seed, auto-reset on demand and flat output buffers that a
+// learner can wrap as tensors without copying: obs [B, N_p, D], rewards [B, N_p], flags [B].
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "uavpursuit/env/pursuit_env.h"
+
+namespace uavpursuit::env {
+
+struct CompletedEpisode {
+  int env_index;
+  EpisodeStats stats;
+};
+
+class VecEnv {
+ public:
+  /// Env b's k-th episode starts from seed DeriveSeed(DeriveSeed(root_seed, b), k).
+  VecEnv(const Scenario* scenario, const RewardConfig* reward, int num_envs, uint64_t root_seed, int threads = 1);
+
+  /// Resets every env to its next episode and observes.
+  void ResetAll();
+  /// One decision for every env. `actions` is [B, N_p, kActionDim]. Envs that are done must be reset first.
+  /// Afterwards obs() holds the post-step observation (the final one for envs that just ended).
+  void Step(const float* actions);
+  /// Resets the envs that ended in the last Step and overwrites their observation; returns how many.
+  int ResetDone();
+  /// Stats of the episodes that ended in the last Step (cleared by the next Step).
+  const std::vector<CompletedEpisode>& completed() const { return completed_; }
+
+  int num_envs() const { return static_cast<int>(envs_.size()); }
+  int num_pursuers() const { return n_p_; }
+  int obs_dim() const { return obs_dim_; }
+  const float* obs() const { return obs_.data(); }
+  float* mutable_obs() { return obs_.data(); }
+  const float* rewards() const { return rewards_.data(); }
+  const uint8_t* terminated() const { return terminated_.data(); }
+  const uint8_t* truncated() const { return truncated_.data(); }
+  PursuitEnv& env(int b) { return envs_[b]; }
+  const PursuitEnv& env(int b) const { return envs_[b]; }
+  /// Episode counters per env (for checkpoints: restoring them and the env states resumes exactly).
+  std::vector<uint64_t>& episode_counters() { return episode_counter_; }
+  /// UAV-substeps integrated so far (live UAVs x substeps), for throughput measurement.
+  uint64_t uav_substeps() const;
+  /// Skips observation writing (benchmarks of the pure simulator); default true.
+  void set_observe(bool on) { observe_ = on; }
+
+ private:
+  void ResetOne(int b);
+  std::vector<PursuitEnv> envs_;
+  std::vector<uint64_t> stream_seed_, episode_counter_;
+  std::vector<uint64_t> substeps_per_env_;
+  int n_p_, obs_dim_, threads_;
+  bool observe_ = true;
+  std::vector<float> obs_, rewards_;
+  std::vector<uint8_t> terminated_, truncated_;
+  std::vector<CompletedEpisode> completed_;
+};
+
+}  // namespace uavpursuit::env

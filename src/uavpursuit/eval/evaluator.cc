@@ -1,0 +1,161 @@
+#include "uavpursuit/eval/evaluator.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <mutex>
+#include <sstream>
+
+#include "uavpursuit/common/atomic_file.h"
+#include "uavpursuit/common/parallel.h"
+#include "uavpursuit/common/rng.h"
+#include "uavpursuit/report/stats.h"
+
+namespace uavpursuit::eval {
+
+std::string UavName(const env::Scenario& sc, int k) {
+  return k < sc.num_pursuers ? "PUAV" + std::to_string(k + 1) : "EUAV" + std::to_string(k - sc.num_pursuers + 1);
+}
+
+namespace {
+
+void Record(const env::PursuitEnv& e, int episode, std::vector<TrajectoryRow>* rows,
+            std::vector<env::Status>* last_status) {
+  const env::EnvState& st = e.state();
+  for (size_t k = 0; k < st.uav.size(); ++k) {
+    // A UAV removed earlier has already written its final row.
+    if ((*last_status)[k] != env::Status::kActive) continue;
+    const sim::UavState& s = st.uav[k];
+    rows->push_back(TrajectoryRow{episode, st.t_s, static_cast<int>(k), s.x_m, s.y_m, s.z_m, s.v_mps, st.status[k]});
+    (*last_status)[k] = st.status[k];
+  }
+}
+
+}  // namespace
+
+EvalRun Evaluate(const env::Scenario& sc, const env::RewardConfig& reward, const policy::PursuerPolicy& policy,
+                 const EvalOptions& opt) {
+  const auto t0 = std::chrono::steady_clock::now();
+  EvalRun run;
+  run.episodes.resize(opt.episodes);
+  const int unit = std::max(1, opt.unit_size);
+  const int n_units = (opt.episodes + unit - 1) / unit;
+  const int threads = opt.threads > 0 ? opt.threads : HardwareThreads();
+  std::vector<std::unique_ptr<policy::PursuerPolicy>> policies;
+  for (int t = 0; t < std::max(1, threads); ++t) policies.push_back(policy.Clone());
+  std::vector<std::vector<TrajectoryRow>> unit_rows(n_units);
+  std::mutex progress_mu;
+  int done = 0;
+
+  ParallelFor(n_units, threads, [&](int u, int tid) {
+    policy::PursuerPolicy& pol = *policies[tid];
+    const int first = u * unit, last = std::min(opt.episodes, first + unit);
+    std::vector<env::PursuitEnv> envs;
+    envs.reserve(last - first);
+    std::vector<std::vector<env::Status>> last_status;
+    for (int e = first; e < last; ++e) {
+      envs.emplace_back(&sc, &reward);
+      envs.back().Reset(DeriveSeed(opt.seed, static_cast<uint64_t>(e)));
+      last_status.emplace_back(envs.back().state().status.size(), env::Status::kActive);
+      if (e < opt.record_episodes) Record(envs.back(), e, &unit_rows[u], &last_status.back());
+    }
+    const int n_p = sc.num_pursuers;
+    const int D = envs.front().obs_dim();
+    std::vector<const env::PursuitEnv*> live;
+    std::vector<int> live_idx;
+    std::vector<float> obs, actions, rewards(n_p);
+    for (;;) {
+      live.clear();
+      live_idx.clear();
+      for (size_t b = 0; b < envs.size(); ++b) {
+        if (!envs[b].done()) {
+          live.push_back(&envs[b]);
+          live_idx.push_back(static_cast<int>(b));
+        }
+      }
+      if (live.empty()) break;
+      const int n = static_cast<int>(live.size());
+      obs.resize(static_cast<size_t>(n) * n_p * D);
+      actions.assign(static_cast<size_t>(n) * n_p * env::kActionDim, 0.0f);
+      if (pol.needs_observations())
+        for (int b = 0; b < n; ++b) live[b]->Observe(obs.data() + static_cast<size_t>(b) * n_p * D);
+      pol.Act(live.data(), n, obs.data(), actions.data());
+      for (int b = 0; b < n; ++b) {
+        env::PursuitEnv& e = envs[live_idx[b]];
+        e.Step(actions.data() + static_cast<size_t>(b) * n_p * env::kActionDim, rewards.data());
+        const int ep = first + live_idx[b];
+        if (ep < opt.record_episodes) Record(e, ep, &unit_rows[u], &last_status[live_idx[b]]);
+      }
+    }
+    for (size_t b = 0; b < envs.size(); ++b) {
+      EpisodeResult& r = run.episodes[first + b];
+      r.episode = first + static_cast<int>(b);
+      r.seed = envs[b].state().seed;
+      r.stats = envs[b].stats();
+    }
+    if (opt.progress) {
+      std::lock_guard<std::mutex> lock(progress_mu);
+      done += last - first;
+      opt.progress(done, opt.episodes);
+    }
+  });
+  for (auto& rows : unit_rows) run.trajectory.insert(run.trajectory.end(), rows.begin(), rows.end());
+  run.summary = Summarize(run.episodes);
+  run.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return run;
+}
+
+EvalSummary Summarize(const std::vector<EpisodeResult>& episodes) {
+  EvalSummary s;
+  s.episodes = static_cast<int>(episodes.size());
+  std::vector<double> times;
+  double collisions = 0, crashes = 0, reward = 0;
+  for (const auto& e : episodes) {
+    const auto& st = e.stats;
+    if (st.success()) {
+      ++s.successes;
+      times.push_back(st.capture_time_s);
+    }
+    s.timeouts += st.outcome == env::Outcome::kTimeout;
+    s.pursuers_lost += st.outcome == env::Outcome::kPursuersLost;
+    s.numerical_failures += st.outcome == env::Outcome::kNumericalFailure;
+    collisions += st.collisions;
+    crashes += st.crashes;
+    reward += st.team_reward;
+  }
+  const double n = std::max(1, s.episodes);
+  s.success_rate = s.successes / n;
+  const report::Interval w = report::WilsonInterval(s.successes, s.episodes);
+  s.success_ci95[0] = w.lo;
+  s.success_ci95[1] = w.hi;
+  const report::MeanCi m = report::MeanWithTInterval(times);
+  s.mean_capture_time_s = m.mean;
+  s.capture_time_ci95[0] = m.lo;
+  s.capture_time_ci95[1] = m.hi;
+  if (!times.empty()) {
+    std::vector<double> t = times;
+    std::sort(t.begin(), t.end());
+    const size_t h = t.size() / 2;
+    s.median_capture_time_s = t.size() % 2 ? t[h] : 0.5 * (t[h - 1] + t[h]);
+  } else {
+    s.median_capture_time_s = NAN;
+  }
+  s.collisions_per_episode = collisions / n;
+  s.crashes_per_episode = crashes / n;
+  s.mean_team_reward = reward / n;
+  return s;
+}
+
+void WriteTrajectoryCsv(const std::string& path, const env::Scenario& sc, const std::vector<TrajectoryRow>& rows) {
+  std::ostringstream os;
+  os.precision(10);
+  os << "episode,t_s,uav,role,x_m,y_m,z_m,v_mps,status\n";
+  for (const auto& r : rows) {
+    os << r.episode << ',' << r.t_s << ',' << UavName(sc, r.uav) << ','
+       << (r.uav < sc.num_pursuers ? "pursuer" : "evader") << ',' << r.x_m << ',' << r.y_m << ',' << r.z_m << ','
+       << r.v_mps << ',' << env::ToString(r.status) << '\n';
+  }
+  WriteFileAtomic(path, os.str());
+}
+
+}  // namespace uavpursuit::eval

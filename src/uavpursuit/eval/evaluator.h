@@ -1,0 +1,75 @@
+// Evaluation: runs episodes with fixed per-episode seeds DeriveSeed(root_seed, episode), so every policy
+// evaluated with the same root seed meets the same initial conditions (common random numbers).
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "uavpursuit/env/pursuit_env.h"
+#include "uavpursuit/policy/pursuer_policy.h"
+
+namespace uavpursuit::eval {
+
+/// One row of a recorded trajectory (one UAV at one decision time).
+struct TrajectoryRow {
+  int episode;
+  double t_s;
+  int uav;  ///< index: pursuers first
+  double x_m, y_m, z_m, v_mps;
+  env::Status status;
+};
+
+struct EpisodeResult {
+  int episode = 0;
+  uint64_t seed = 0;
+  env::EpisodeStats stats;
+};
+
+struct EvalOptions {
+  int episodes = 1000;
+  uint64_t seed = 1;
+  int threads = 0;            ///< 0 = all hardware threads
+  int record_episodes = 0;    ///< record trajectories of the first K episodes
+  int unit_size = 64;         ///< episodes per work unit (one policy batch); fixed so results ignore threads
+  std::function<void(int done, int total)> progress;  ///< optional, called from worker threads (serialised)
+};
+
+struct EvalSummary {
+  int episodes = 0;
+  int successes = 0;
+  double success_rate = 0;
+  double success_ci95[2] = {0, 0};       ///< Wilson
+  double mean_capture_time_s = 0;        ///< over successful episodes (NaN if none)
+  double capture_time_ci95[2] = {0, 0};  ///< t-interval of the mean over successful episodes
+  double median_capture_time_s = 0;
+  double collisions_per_episode = 0;
+  double crashes_per_episode = 0;
+  double mean_team_reward = 0;
+  int timeouts = 0;
+  int pursuers_lost = 0;
+  int numerical_failures = 0;
+};
+
+struct EvalRun {
+  std::vector<EpisodeResult> episodes;
+  std::vector<TrajectoryRow> trajectory;
+  EvalSummary summary;
+  double wall_s = 0;
+};
+
+/// Runs the evaluation. `policy` is cloned once per thread.
+EvalRun Evaluate(const env::Scenario& sc, const env::RewardConfig& reward, const policy::PursuerPolicy& policy,
+                 const EvalOptions& opt);
+
+/// Aggregates per-episode results.
+EvalSummary Summarize(const std::vector<EpisodeResult>& episodes);
+
+/// Writes the trajectory CSV (header: episode,t_s,uav,role,x_m,y_m,z_m,v_mps,status) atomically.
+void WriteTrajectoryCsv(const std::string& path, const env::Scenario& sc, const std::vector<TrajectoryRow>& rows);
+
+/// Name of UAV index k: PUAV1.. for pursuers, EUAV1.. for evaders.
+std::string UavName(const env::Scenario& sc, int k);
+
+}  // namespace uavpursuit::eval

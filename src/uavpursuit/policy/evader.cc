@@ -1,0 +1,105 @@
+#include "uavpursuit/policy/evader.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace uavpursuit::policy {
+namespace {
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+}
+
+int ThreatLevelIndex(const env::Scenario& sc, double d_m) {
+  const int n = static_cast<int>(sc.threat_levels.size());
+  for (int l = 0; l < n; ++l)
+    if (d_m < sc.threat_levels[l].below_m) return l;
+  return n - 1;
+}
+
+sim::Control EvaderControl(const env::Scenario& sc, const sim::AutopilotGains& gains, const env::EnvState& state,
+                           int k, int* level) {
+  const sim::UavState& s = state.uav[k];
+  const int n_p = sc.num_pursuers;
+  // Nearest live pursuer.
+  int near = -1;
+  double d = 1e300;
+  for (int i = 0; i < n_p; ++i) {
+    if (state.status[i] != env::Status::kActive) continue;
+    const double dx = s.x_m - state.uav[i].x_m, dy = s.y_m - state.uav[i].y_m, dz = s.z_m - state.uav[i].z_m;
+    const double di = std::sqrt(dx * dx + dy * dy + dz * dz);
+    if (di < d) {
+      d = di;
+      near = i;
+    }
+  }
+  const int l = ThreatLevelIndex(sc, d);
+  *level = l;
+  const env::ThreatLevel& L = sc.threat_levels[l];
+
+  // Horizontal desired direction (hx, hy), unit.
+  double hx = std::cos(s.psi_rad), hy = std::sin(s.psi_rad);
+  double rz = 0;  // pursuer altitude relative to the evader (m)
+  if (near >= 0 && L.heading != env::HeadingRule::kKeep) {
+    const sim::UavState& p = state.uav[near];
+    double ax = s.x_m - p.x_m, ay = s.y_m - p.y_m;  // away from the pursuer
+    const double an = std::sqrt(ax * ax + ay * ay);
+    if (an > 1e-6) {
+      ax /= an;
+      ay /= an;
+      if (L.heading == env::HeadingRule::kFlee) {
+        hx = ax;
+        hy = ay;
+      } else {
+        // Break: offset from the away direction, to the side needing the smaller turn from the current heading.
+        const double off = L.break_offset_deg * kDeg;
+        const double c = std::cos(off), sn = std::sin(off);
+        const double lx = c * ax - sn * ay, ly = sn * ax + c * ay;   // rotated left (+)
+        const double rx = c * ax + sn * ay, ry = -sn * ax + c * ay;  // rotated right (-)
+        const double cur_x = std::cos(s.psi_rad), cur_y = std::sin(s.psi_rad);
+        if (lx * cur_x + ly * cur_y >= rx * cur_x + ry * cur_y) {
+          hx = lx;
+          hy = ly;
+        } else {
+          hx = rx;
+          hy = ry;
+        }
+      }
+    }
+  }
+  if (near >= 0) rz = state.uav[near].z_m - s.z_m;
+
+  // Vertical rule.
+  double gamma = 0;
+  switch (L.vertical) {
+    case env::VerticalRule::kLevel: gamma = 0; break;
+    case env::VerticalRule::kHold: gamma = s.gamma_rad; break;
+    case env::VerticalRule::kAway: gamma = (rz > 0 ? -1.0 : 1.0) * L.gamma_deg * kDeg; break;
+    case env::VerticalRule::kClimb: gamma = L.gamma_deg * kDeg; break;
+    case env::VerticalRule::kDive: gamma = -L.gamma_deg * kDeg; break;
+  }
+
+  // Stay inside the arena: blend toward the centre near the walls, pull up near the floor, down near the ceiling.
+  const double m = sc.evader_wall_margin_m;
+  if (m > 0) {
+    const double A = sc.arena_half_width_m;
+    const double wx = std::clamp((std::fabs(s.x_m) - (A - m)) / m, 0.0, 1.0);
+    const double wy = std::clamp((std::fabs(s.y_m) - (A - m)) / m, 0.0, 1.0);
+    hx -= 2.0 * wx * (s.x_m > 0 ? 1.0 : -1.0);
+    hy -= 2.0 * wy * (s.y_m > 0 ? 1.0 : -1.0);
+    const double hn = std::sqrt(hx * hx + hy * hy);
+    if (hn > 1e-9) {
+      hx /= hn;
+      hy /= hn;
+    }
+    const double floor_w = std::clamp((sc.altitude_floor_m + m - s.z_m) / m, 0.0, 1.0);
+    const double ceil_w = std::clamp((s.z_m - (sc.arena_ceiling_m - m)) / m, 0.0, 1.0);
+    const double g_lim = 0.9 * sc.evader_type.max_gamma_rad;
+    if (floor_w > 0) gamma = std::max(gamma, (2.0 * floor_w - 1.0) * g_lim);
+    if (ceil_w > 0) gamma = std::min(gamma, -(2.0 * ceil_w - 1.0) * g_lim);
+  }
+
+  const double cg = std::cos(gamma);
+  return sim::Autopilot(sc.evader_type, gains, s, cg * hx, cg * hy, std::sin(gamma), L.speed_mps, L.max_nz,
+                        sc.decision_interval_s);
+}
+
+}  // namespace uavpursuit::policy

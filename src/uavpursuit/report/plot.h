@@ -1,0 +1,58 @@
+// Publication figures through gnuplot (pngcairo, falling back to the libgd "png" terminal).
+//
+//  - PlotTrajectory: the paper's Figures 8/10/12. A 2x2 multiplot: (a) 3D view, (b) XY, (c) XZ, (d) YZ.
+//    One colour per UAV (pursuers blues/greens, evaders reds/oranges), start points (filled circles),
+//    capture points (star at the evader's position on its "captured" row), crash/collision points (x).
+//    Input: the simulator's trajectory CSV, header exactly
+//      episode,t_s,uav,role,x_m,y_m,z_m,v_mps,status
+//  - PlotCurves: the paper's Figures 7/9/11. Two stacked panels, (a) average reward and (b) success rate (%)
+//    per episode, each a trailing moving average over `window` episodes. Several CSVs in one series are seeds
+//    of one method: the mean curve is drawn with a shaded min..max band across seeds.
+//    Input: metrics CSVs, header exactly
+//      episode,reward,success,capture_time_s,steps,collisions
+//
+// Errors: a malformed or inconsistent CSV, a missing episode or a bad option throws InputError
+// ("<path>:<line>: <rule>"). A missing gnuplot throws std::runtime_error("gnuplot not found: run
+// scripts/setup.sh"); a failing gnuplot throws std::runtime_error with gnuplot's first error line.
+// The PNG is rendered to "<png_path>.tmp.png" and renamed into place, so png_path is either the old file or
+// a complete new one. Parent directories of png_path are created if missing.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace uavpursuit::report {
+
+struct TrajectoryPlotOptions {
+  int episode = -1;  // -1 = first episode in the file
+  std::string title;
+  int width_px = 1600;
+  int height_px = 1200;
+};
+
+/// Renders the 2x2 trajectory figure of one episode of `csv_path` into `png_path`.
+void PlotTrajectory(const std::string& csv_path, const std::string& png_path, const TrajectoryPlotOptions& opt);
+
+/// One method: several paths = several seeds (mean curve + min..max band, over the common prefix length).
+struct CurveSeries {
+  std::string label;  // empty = the first CSV's file stem
+  std::vector<std::string> csv_paths;
+};
+
+struct CurvePlotOptions {
+  int window = 1000;  // trailing moving-average window in episodes (>= 1)
+  std::string title;
+  int width_px = 1400;
+  int height_px = 1000;
+};
+
+/// Renders the reward / success-rate training curves of all `series` into `png_path`.
+void PlotCurves(const std::vector<CurveSeries>& series, const std::string& png_path, const CurvePlotOptions& opt);
+
+/// Trailing moving average: y[i] = mean(x[max(0, i-window+1) .. i]). O(n). window < 1 -> InputError.
+std::vector<double> MovingAverage(const std::vector<double>& x, int window);
+
+/// True if a `gnuplot` executable is on PATH.
+bool GnuplotAvailable();
+
+}  // namespace uavpursuit::report

@@ -1,0 +1,24 @@
+// Autopilot: turns a commanded flight direction and speed into overload controls (n_x, n_z, mu), within the
+// UAV type's limits and roll-rate limit. Shared by the heuristic pursuers, the learners' action mapping and
+// the evaders, so every UAV flies with the same control law (docs/design.md "Autopilot").
+#pragma once
+
+#include "uavpursuit/sim/dynamics.h"
+
+namespace uavpursuit::sim {
+
+struct AutopilotGains {
+  double turn_gain_ps = 1.5;   ///< commanded turn rate per rad of direction error (1/s)
+  double speed_gain_ps = 0.5;  ///< speed-hold gain (1/s)
+};
+
+/// Control that turns the velocity toward unit direction (dx, dy, dz) (world frame) and holds `speed_mps`.
+/// `max_nz` caps the normal overload (<= type.max_nz); `dt_decision_s` sets the roll-rate limit window.
+Control Autopilot(const UavType& type, const AutopilotGains& gains, const UavState& s, double dx, double dy,
+                  double dz, double speed_mps, double max_nz, double dt_decision_s);
+
+/// Unit direction from a heading offset (rad, relative to the current heading) and flight-path angle (rad).
+void DirectionFromHeadingOffset(const UavState& s, double dpsi_rad, double gamma_rad, double* dx, double* dy,
+                                double* dz);
+
+}  // namespace uavpursuit::sim

@@ -1,0 +1,63 @@
+// 3-DOF point-mass fixed-wing flight model driven by overloads (docs/design.md "Flight model").
+// World frame W: x east, y north, z up (m). Heading psi from +x toward +y (rad); flight-path angle gamma
+// positive climbing (rad). Parameters are const (UavType); state is a plain copyable value (UavState);
+// Step() is a pure function.
+#pragma once
+
+#include <string>
+
+namespace uavpursuit::sim {
+
+inline constexpr double kGravity_mps2 = 9.80665;
+
+/// Performance limits of one UAV type (pursuer or evader), all SI.
+struct UavType {
+  double min_speed_mps = 40.0;     ///< stall-margin speed floor (m/s)
+  double max_speed_mps = 90.0;     ///< speed ceiling (m/s)
+  double min_nx = -0.5;            ///< tangential overload floor (g), negative = braking
+  double max_nx = 1.0;             ///< tangential overload ceiling (g)
+  double max_nz = 5.0;             ///< normal overload ceiling (g); floor is -max_nz/2 (not used by autopilot)
+  double max_bank_rad = 1.3;       ///< |bank angle| limit mu (rad)
+  double max_gamma_rad = 0.6;      ///< |flight-path angle| limit (rad)
+  double max_bank_rate_rps = 3.0;  ///< roll-rate limit applied by the autopilot (rad/s)
+};
+
+/// Kinematic state of one UAV.
+struct UavState {
+  double x_m = 0, y_m = 0, z_m = 0;  ///< position p_W (m)
+  double v_mps = 60;                  ///< airspeed (m/s)
+  double gamma_rad = 0;               ///< flight-path angle (rad)
+  double psi_rad = 0;                 ///< heading (rad), wrapped to (-pi, pi]
+  double mu_rad = 0;                  ///< current bank angle (rad); rate-limited by the autopilot
+};
+
+/// Overload controls, clamped to the UavType's limits by Step().
+struct Control {
+  double nx = 0;      ///< tangential overload (g)
+  double nz = 1;      ///< normal overload (g)
+  double mu_rad = 0;  ///< bank angle (rad)
+};
+
+/// Clamps a control to the type's limits (n_x, n_z, |mu|).
+Control ClampControl(const UavType& type, const Control& u);
+
+/// One RK4 step of dt_s with the (clamped) control held constant; afterwards speed and flight-path angle
+/// are clamped to their limits and heading is wrapped. The control's bank angle becomes the state's bank.
+UavState Step(const UavType& type, const UavState& s, const Control& u, double dt_s);
+
+/// One explicit-Euler step (used only by the integrator-order test).
+UavState StepEuler(const UavType& type, const UavState& s, const Control& u, double dt_s);
+
+/// Unclamped RK4 step (for convergence-order tests: limits would mask the truncation error).
+UavState StepRk4Raw(const UavState& s, const Control& u, double dt_s);
+
+/// True if every field is finite.
+bool IsFinite(const UavState& s);
+
+/// Checks the type's limits are consistent; on failure writes "<key>: <rule>" into *error.
+bool IsValid(const UavType& t, std::string* error);
+
+/// Wraps an angle to (-pi, pi].
+double WrapPi(double a_rad);
+
+}  // namespace uavpursuit::sim
