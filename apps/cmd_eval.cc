@@ -54,8 +54,8 @@ void RunEval(const EvalFlags& f) {
   std::printf("  %-28s %7.1f s\n", "median capture time", s.median_capture_time_s);
   std::printf("  %-28s %7d   pursuers lost %d   numerical failures %d\n", "timeouts", s.timeouts,
               s.pursuers_lost, s.numerical_failures);
-  std::printf("  %-28s %7.3f   ground impacts/episode %.3f\n", "collisions/episode", s.collisions_per_episode,
-              s.crashes_per_episode);
+  std::printf("  %-28s %7.3f   ground impacts/episode %.3f   failed episodes with a collision %d\n",
+              "collisions/episode", s.collisions_per_episode, s.crashes_per_episode, s.failures_with_collision);
   std::printf("  %-28s %7.2f s  (%.0f episodes/s)\n", "wall time", run.wall_s, s.episodes / std::max(run.wall_s, 1e-9));
 
   if (!f.out.empty()) {
@@ -77,6 +77,7 @@ void RunEval(const EvalFlags& f) {
     j["timeouts"] = s.timeouts;
     j["pursuers_lost"] = s.pursuers_lost;
     j["numerical_failures"] = s.numerical_failures;
+    j["failures_with_collision"] = s.failures_with_collision;
     j["mean_team_reward"] = s.mean_team_reward;
     j["timing"] = {{"wall_time_s", run.wall_s}, {"episodes_per_s", s.episodes / std::max(run.wall_s, 1e-9)}};
     WriteFileAtomic(f.out, j.dump(2) + "\n");

@@ -17,6 +17,7 @@ void RegisterEval(CLI::App& app);
 void RegisterPlot(CLI::App& app);
 void RegisterTrain(CLI::App& app);   // apps/cmd_train.cc (LibTorch builds; otherwise explains)
 void RegisterBench(CLI::App& app);
+void RegisterDemo(CLI::App& app);
 
 /// "heuristic" or a policy file written by `uavpursuit train` (needs a LibTorch build).
 std::unique_ptr<policy::PursuerPolicy> MakePolicy(const std::string& spec, const env::Scenario& sc);

@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   uavpursuit::apps::RegisterPlot(app);
   uavpursuit::apps::RegisterTrain(app);
   uavpursuit::apps::RegisterBench(app);
+  uavpursuit::apps::RegisterDemo(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -25,6 +26,10 @@ int main(int argc, char** argv) {
     std::fflush(stdout);
     std::cerr << "\nerror: " << e.what() << "\n";
     return uavpursuit::kExitBadInput;
+  } catch (const std::runtime_error& e) {
+    std::fflush(stdout);
+    std::cerr << "\nerror: " << e.what() << "\n";
+    return 1;
   } catch (const std::exception& e) {
     std::fflush(stdout);
     std::cerr << "\ninternal error: " << e.what() << "\n";

@@ -1,5 +1,6 @@
 #include "uavpursuit/config/yaml_reader.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -14,6 +15,20 @@ std::string Fmt(double v) {
   os << v;
   return os.str();
 }
+
+namespace {
+size_t EditDistance(const std::string& a, const std::string& b) {
+  std::vector<size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j)
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] != b[j - 1])});
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+}  // namespace
 
 MapReader::MapReader(YAML::Node node, std::string file, std::string path)
     : node_(std::move(node)), file_(std::move(file)), path_(std::move(path)) {
@@ -38,7 +53,15 @@ bool MapReader::Has(const std::string& key) const { return static_cast<bool>(nod
 YAML::Node MapReader::Get(const std::string& key) const {
   read_.insert(key);
   YAML::Node n = node_[key];
-  if (!n) Fail(key, "", "required key is missing");
+  if (!n) {
+    // A misspelt key is the usual cause: name it rather than the missing one.
+    for (const auto& kv : node_) {
+      const std::string k = kv.first.as<std::string>();
+      if (!read_.count(k) && EditDistance(k, key) <= 2)
+        Fail(k, "", "unknown key (did you mean '" + key + "'?)");
+    }
+    Fail(key, "", "required key is missing");
+  }
   if (n.IsNull()) Fail(key, "null", "must have a value");
   return n;
 }

@@ -120,6 +120,7 @@ EvalSummary Summarize(const std::vector<EpisodeResult>& episodes) {
     s.pursuers_lost += st.outcome == env::Outcome::kPursuersLost;
     s.numerical_failures += st.outcome == env::Outcome::kNumericalFailure;
     collisions += st.collisions;
+    s.failures_with_collision += (!st.success() && st.collisions > 0);
     crashes += st.crashes;
     reward += st.team_reward;
   }

@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# CLI bad input: every case must print one error line naming the file/flag and exit with code 2.
+set -u
+bin=$1; src=$2
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+fail=0
+expect2() {  # expect2 "<description>" "<substring of message>" cmd...
+  local desc=$1 want=$2; shift 2
+  "$@" >"$tmp/out" 2>"$tmp/err"; local rc=$?
+  local msg; msg=$(grep -v '^$' "$tmp/err" | tail -1)
+  if [[ $rc -ne 2 ]]; then echo "FAIL [$desc]: exit $rc, want 2 ($msg)"; fail=1; return; fi
+  if [[ "$msg" != *"$want"* ]]; then echo "FAIL [$desc]: message '$msg' lacks '$want'"; fail=1; return; fi
+  if grep -qi "segmentation\|terminate called\|abort" "$tmp/err"; then echo "FAIL [$desc]: crashed"; fail=1; return; fi
+  echo "ok   [$desc]: $msg"
+}
+fan="$src/scenarios/3v1_fan.yaml"
+mk() { sed -e "$1" "$fan" > "$tmp/$2"; echo "$tmp/$2"; }
+expect2 "missing scenario file" "nope.yaml: cannot open" "$bin" eval --scenario "$tmp/nope.yaml" --episodes 2
+printf 'name: [unclosed\n' > "$tmp/malformed.yaml"
+expect2 "malformed YAML" "malformed YAML" "$bin" eval --scenario "$tmp/malformed.yaml" --episodes 2
+expect2 "unknown key" "pursuer_type.max_speed_mpss: unknown key" "$bin" eval --scenario "$(mk 's/^  max_speed_mps: 100/  max_speed_mpss: 100/' unknown.yaml)" --episodes 2
+expect2 "wrong type" "rules.capture_radius_m = abc: must be a number" "$bin" eval --scenario "$(mk 's/capture_radius_m: 50/capture_radius_m: abc/' type.yaml)" --episodes 2
+expect2 "negative speed" "min_speed_mps = -3: must be a finite number > 0" "$bin" eval --scenario "$(mk '0,/min_speed_mps: 35/s//min_speed_mps: -3/' neg.yaml)" --episodes 2
+expect2 "min > max speed" "must be > min_speed_mps" "$bin" eval --scenario "$(mk '0,/min_speed_mps: 35/s//min_speed_mps: 120/' minmax.yaml)" --episodes 2
+expect2 "zero pursuers" "teams.pursuers = 0: must be in [1, 16]" "$bin" eval --scenario "$(mk 's/pursuers: 3/pursuers: 0/' zero.yaml)" --episodes 2
+expect2 "dt >= decision interval" "decision_interval_s = 0.05: must be > dt_s" "$bin" eval --scenario "$(mk 's/decision_interval_s: 0.25/decision_interval_s: 0.05/' dt.yaml)" --episodes 2
+expect2 "bad enum" "must be one of {keep, flee, break}" "$bin" eval --scenario "$(mk 's/heading: keep/heading: sideways/' enum.yaml)" --episodes 2
+expect2 "range min > max" "min must be <= max" "$bin" eval --scenario "$(mk 's/distance_m: \[2000, 3000\]/distance_m: [3000, 2000]/' range.yaml)" --episodes 2
+expect2 "bad --episodes" "--episodes 0: must be >= 1" "$bin" eval --scenario "$fan" --episodes 0
+expect2 "unknown flag" "" "$bin" eval --scenario "$fan" --bogus
+expect2 "missing policy file" "nope.pt" "$bin" eval --scenario "$fan" --policy "$tmp/nope.pt" --episodes 2
+echo garbage > "$tmp/bad.csv"
+expect2 "bad trajectory csv" "bad.csv:1" "$bin" plot trajectory --input "$tmp/bad.csv" --out "$tmp/x.png"
+# An atomic write never leaves a partial file: a failing eval must not clobber an existing --out.
+echo '{"keep": true}' > "$tmp/keep.json"
+"$bin" eval --scenario "$tmp/nope.yaml" --out "$tmp/keep.json" >/dev/null 2>&1
+grep -q keep "$tmp/keep.json" || { echo "FAIL: existing output was clobbered"; fail=1; }
+exit $fail
