@@ -652,7 +652,8 @@ void PlotTrajectory(const std::string& csv_path, const std::string& png_path, co
       << "set xlabel " << Quote(p.xl) << "\nset ylabel " << Quote(p.yl) << "\n"
       << "set xrange [" << Num(p.h.lo) << ":" << Num(p.h.hi) << "]\n"
       << "set yrange [" << Num(p.v.lo) << ":" << Num(p.v.hi) << "]\n"
-      << "set ytics " << (p.equal ? std::string("autofreq") : Num(NiceStep(p.v.span() / 4.0))) << "\n"
+      << "set xtics " << Num(NiceStep(p.h.span() / 6.0)) << "\n"
+      << "set ytics " << Num(NiceStep(p.v.span() / (p.equal ? 6.0 : 4.0))) << "\n"
       << "plot " << track_entries(p.cols, false) << marker_entries(p.cols) << "\n";
   }
   g << "unset multiplot\nset output\n";
