@@ -8,7 +8,8 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 # No -ffast-math and no FMA contraction: trajectories must be bitwise reproducible (golden hashes).
-add_compile_options(-Wall -Wextra -ffp-contract=off)
+# -fno-math-errno only lets sqrt compile to one instruction (results unchanged).
+add_compile_options(-Wall -Wextra -ffp-contract=off -fno-math-errno)
 
 option(UAVP_WITH_TORCH "Build the LibTorch learners (nn/, rl/)" ON)
 option(UAVP_BUILD_TESTS "Build the GoogleTest suite" ON)

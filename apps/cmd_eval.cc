@@ -77,6 +77,7 @@ void RunEval(const EvalFlags& f) {
     j["timeouts"] = s.timeouts;
     j["pursuers_lost"] = s.pursuers_lost;
     j["numerical_failures"] = s.numerical_failures;
+    j["evaders_lost"] = s.evaders_lost;
     j["failures_with_collision"] = s.failures_with_collision;
     j["mean_team_reward"] = s.mean_team_reward;
     j["timing"] = {{"wall_time_s", run.wall_s}, {"episodes_per_s", s.episodes / std::max(run.wall_s, 1e-9)}};

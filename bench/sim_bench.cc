@@ -1,6 +1,9 @@
 // Google Benchmark: batched env throughput (UAV-substeps/s), 256 envs of 3v1 fan with heuristic pursuers.
 #include <benchmark/benchmark.h>
 
+#include <cstdio>
+#include <cstdlib>
+#include <string>
 #include <vector>
 
 #include "uavpursuit/env/scenario.h"
@@ -32,4 +35,27 @@ BENCHMARK(BM_VecEnvStep)->Args({256, 1})->Args({256, 2})->UseRealTime()->Unit(be
 
 }  // namespace
 
-BENCHMARK_MAIN();
+// `sim_bench --fixed N`: run exactly N decisions of 256 envs on one thread and print the UAV-substeps done
+// (a fixed workload for instruction counting with valgrind --tool=callgrind).
+int main(int argc, char** argv) {
+  if (argc == 3 && std::string(argv[1]) == "--fixed") {
+    const auto sc = uavpursuit::env::LoadScenario(std::string(UAVP_SOURCE_DIR) + "/scenarios/3v1_fan.yaml");
+    const uavpursuit::env::RewardConfig reward;
+    uavpursuit::env::VecEnv venv(&sc, &reward, 256, 7, 1);
+    venv.ResetAll();
+    std::vector<float> actions(256 * sc.num_pursuers * uavpursuit::env::kActionDim);
+    const int n = std::atoi(argv[2]);
+    for (int k = 0; k < n; ++k) {
+      for (int b = 0; b < 256; ++b)
+        uavpursuit::policy::HeuristicActions(venv.env(b), actions.data() + b * sc.num_pursuers * 3);
+      venv.Step(actions.data());
+      venv.ResetDone();
+    }
+    std::printf("uav_substeps %llu\n", static_cast<unsigned long long>(venv.uav_substeps()));
+    return 0;
+  }
+  benchmark::Initialize(&argc, argv);
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -6,9 +6,9 @@ teams: {pursuers: 5, evaders: 2}
 time:
   dt_s: 0.05                # RK4 step
   decision_interval_s: 0.25 # policy/autopilot period (5 substeps)
-  time_limit_s: 180
+  time_limit_s: 120
 rules:
-  capture_radius_m: 50
+  capture_radius_m: 60
   collision_radius_m: 3
   remove_collided: true
 arena: {half_width_m: 6000, altitude_floor_m: 0, ceiling_m: 4000}
@@ -42,7 +42,7 @@ initial:
     formation: fan
     fan_placements: [ahead, behind]   # one chosen uniformly per episode
     fan_spread_deg: 160
-    distance_m: [3500, 4500]
+    distance_m: [2000, 3000]
     altitude_offset_m: [-150, 150]
     position_jitter_m: 100
     heading_jitter_deg: [-20, 20]
@@ -52,5 +52,5 @@ evader_policy:
   levels:   # Table 1: first level with d < below_m applies (d = distance to the nearest live pursuer)
     - {name: critical, below_m: 250,  heading: break, vertical: away,  gamma_deg: 20, speed_mps: 40, max_nz: 5, break_offset_deg: 90}
     - {name: high,     below_m: 1000, heading: flee,  vertical: away,  gamma_deg: 10, speed_mps: 65, max_nz: 4}
-    - {name: medium,   below_m: 2000, heading: flee,  vertical: level, gamma_deg: 0,  speed_mps: 55, max_nz: 2}
+    - {name: medium,   below_m: 3000, heading: flee,  vertical: level, gamma_deg: 0,  speed_mps: 55, max_nz: 2}
     - {name: low,      below_m: .inf, heading: keep,  vertical: level, gamma_deg: 0,  speed_mps: 45, max_nz: 1.5}

@@ -19,13 +19,13 @@ expect2 "missing scenario file" "nope.yaml: cannot open" "$bin" eval --scenario 
 printf 'name: [unclosed\n' > "$tmp/malformed.yaml"
 expect2 "malformed YAML" "malformed YAML" "$bin" eval --scenario "$tmp/malformed.yaml" --episodes 2
 expect2 "unknown key" "pursuer_type.max_speed_mpss: unknown key" "$bin" eval --scenario "$(mk 's/^  max_speed_mps: 100/  max_speed_mpss: 100/' unknown.yaml)" --episodes 2
-expect2 "wrong type" "rules.capture_radius_m = abc: must be a number" "$bin" eval --scenario "$(mk 's/capture_radius_m: 50/capture_radius_m: abc/' type.yaml)" --episodes 2
+expect2 "wrong type" "rules.capture_radius_m = abc: must be a number" "$bin" eval --scenario "$(mk 's/capture_radius_m: [0-9.]*/capture_radius_m: abc/' type.yaml)" --episodes 2
 expect2 "negative speed" "min_speed_mps = -3: must be a finite number > 0" "$bin" eval --scenario "$(mk '0,/min_speed_mps: 35/s//min_speed_mps: -3/' neg.yaml)" --episodes 2
 expect2 "min > max speed" "must be > min_speed_mps" "$bin" eval --scenario "$(mk '0,/min_speed_mps: 35/s//min_speed_mps: 120/' minmax.yaml)" --episodes 2
 expect2 "zero pursuers" "teams.pursuers = 0: must be in [1, 16]" "$bin" eval --scenario "$(mk 's/pursuers: 3/pursuers: 0/' zero.yaml)" --episodes 2
 expect2 "dt >= decision interval" "decision_interval_s = 0.05: must be > dt_s" "$bin" eval --scenario "$(mk 's/decision_interval_s: 0.25/decision_interval_s: 0.05/' dt.yaml)" --episodes 2
 expect2 "bad enum" "must be one of {keep, flee, break}" "$bin" eval --scenario "$(mk 's/heading: keep/heading: sideways/' enum.yaml)" --episodes 2
-expect2 "range min > max" "min must be <= max" "$bin" eval --scenario "$(mk 's/distance_m: \[2000, 3000\]/distance_m: [3000, 2000]/' range.yaml)" --episodes 2
+expect2 "range min > max" "min must be <= max" "$bin" eval --scenario "$(mk 's/distance_m: \[[0-9]*, [0-9]*\]/distance_m: [3000, 2000]/' range.yaml)" --episodes 2
 expect2 "bad --episodes" "--episodes 0: must be >= 1" "$bin" eval --scenario "$fan" --episodes 0
 expect2 "unknown flag" "" "$bin" eval --scenario "$fan" --bogus
 expect2 "missing policy file" "nope.pt" "$bin" eval --scenario "$fan" --policy "$tmp/nope.pt" --episodes 2

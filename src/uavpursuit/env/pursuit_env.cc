@@ -5,6 +5,7 @@
 
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/policy/evader.h"
+#include "uavpursuit/sim/fast_math.h"
 
 namespace uavpursuit::env {
 namespace {
@@ -17,15 +18,21 @@ inline double Dist(const sim::UavState& a, const sim::UavState& b) {
   return std::sqrt(dx * dx + dy * dy + dz * dz);
 }
 
-// Minimum distance over a substep of the relative position moving linearly from r0 to r1; tau in [0, 1].
-inline double SegmentMinDist(const double r0[3], const double r1[3], double* tau) {
+// Squared minimum distance over a substep of the relative position moving linearly from r0 to r1; the
+// parameter of the closest point goes to *tau (in [0, 1]).
+inline double SegmentMinDist2(const double r0[3], const double r1[3], double* tau) {
   const double d[3] = {r1[0] - r0[0], r1[1] - r0[1], r1[2] - r0[2]};
   const double dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
   double t = 0;
   if (dd > 1e-12) t = std::clamp(-(r0[0] * d[0] + r0[1] * d[1] + r0[2] * d[2]) / dd, 0.0, 1.0);
   const double m[3] = {r0[0] + t * d[0], r0[1] + t * d[1], r0[2] + t * d[2]};
   *tau = t;
-  return std::sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
+  return m[0] * m[0] + m[1] * m[1] + m[2] * m[2];
+}
+
+inline double Dist2(const sim::UavState& a, const sim::UavState& b) {
+  const double dx = a.x_m - b.x_m, dy = a.y_m - b.y_m, dz = a.z_m - b.z_m;
+  return dx * dx + dy * dy + dz * dz;
 }
 }  // namespace
 
@@ -46,6 +53,7 @@ const char* ToString(Outcome o) {
     case Outcome::kPursuersLost: return "pursuers_lost";
     case Outcome::kTimeout: return "timeout";
     case Outcome::kNumericalFailure: return "numerical_failure";
+    case Outcome::kEvadersLost: return "evaders_lost";
   }
   return "?";
 }
@@ -65,6 +73,9 @@ PursuitEnv::PursuitEnv(const Scenario* scenario, const RewardConfig* reward)
   prev_dist_.resize(n_p_);
   captured_by_.resize(n_e_);
   lost_flag_.resize(n_p_);
+  prepared_.resize(n);
+  cart_.resize(n);
+  moving_.resize(n);
 }
 
 void PursuitEnv::Reset(uint64_t seed) {
@@ -170,9 +181,25 @@ StepOutcome PursuitEnv::Step(const float* actions, float* rewards) {
     state_.control[k] = policy::EvaderControl(sc, gains_, state_, k, &state_.level[k]);
   }
   std::fill(captured_by_.begin(), captured_by_.end(), -1);
+  for (int k = 0; k < n_p_ + n_e_; ++k) {
+    moving_[k] = state_.status[k] == Status::kActive;
+    if (!moving_[k]) continue;
+    prepared_[k] = sim::Prepare(k < n_p_ ? sc.pursuer_type : sc.evader_type, state_.control[k]);
+    cart_[k] = sim::ToCartesian(state_.uav[k]);
+  }
 
+  // Substeps integrate the Cartesian states (positions are written back every substep for the rule checks);
+  // speed and angles are recovered once at the end of the decision.
   const int n_sub = sc.substeps();
   for (int k = 0; k < n_sub && state_.stats.outcome == Outcome::kRunning; ++k) Substep();
+  // After a numerical failure the states keep their last finite values (nothing non-finite leaks out).
+  if (state_.stats.outcome != Outcome::kNumericalFailure) {
+    for (int k = 0; k < n_p_ + n_e_; ++k) {
+      if (!moving_[k]) continue;
+      state_.uav[k] = sim::FromCartesianClamped(k < n_p_ ? sc.pursuer_type : sc.evader_type, cart_[k],
+                                                prepared_[k].mu_rad);
+    }
+  }
 
   EpisodeStats& st = state_.stats;
   st.decisions += 1;
@@ -188,7 +215,8 @@ StepOutcome PursuitEnv::Step(const float* actions, float* rewards) {
   st.team_reward += mean / n_p_;
 
   StepOutcome out;
-  out.terminated = st.outcome == Outcome::kSuccess || st.outcome == Outcome::kPursuersLost;
+  out.terminated = st.outcome == Outcome::kSuccess || st.outcome == Outcome::kPursuersLost ||
+                   st.outcome == Outcome::kEvadersLost;
   out.truncated = st.outcome == Outcome::kTimeout || st.outcome == Outcome::kNumericalFailure;
   return out;
 }
@@ -201,16 +229,23 @@ void PursuitEnv::Substep() {
   // Integrate every live UAV with its held control.
   for (int k = 0; k < n; ++k) {
     if (state_.status[k] != Status::kActive) continue;
-    sim::UavState& s = state_.uav[k];
-    old_p[k][0] = s.x_m;
-    old_p[k][1] = s.y_m;
-    old_p[k][2] = s.z_m;
-    s = sim::Step(k < n_p_ ? sc.pursuer_type : sc.evader_type, s, state_.control[k], dt);
-    if (!sim::IsFinite(s)) {
+    sim::CartesianState& c = cart_[k];
+    old_p[k][0] = c.p_W[0];
+    old_p[k][1] = c.p_W[1];
+    old_p[k][2] = c.p_W[2];
+    sim::StepCartesian(k < n_p_ ? sc.pursuer_type : sc.evader_type, &c, prepared_[k], dt);
+    if (!sim::IsFinite(c)) {
       state_.stats.outcome = Outcome::kNumericalFailure;
       state_.t_s += dt;
       return;
     }
+  }
+  for (int k = 0; k < n; ++k) {
+    if (state_.status[k] != Status::kActive) continue;
+    sim::UavState& s = state_.uav[k];
+    s.x_m = cart_[k].p_W[0];
+    s.y_m = cart_[k].p_W[1];
+    s.z_m = cart_[k].p_W[2];
   }
   EpisodeStats& st = state_.stats;
   // Ground impacts.
@@ -227,7 +262,7 @@ void PursuitEnv::Substep() {
     const int e = n_p_ + j;
     if (state_.status[e] != Status::kActive) continue;
     int by = -1;
-    double best = rc, best_tau = 1;
+    double best = rc * rc, best_tau = 1;
     for (int i = 0; i < n_p_; ++i) {
       if (state_.status[i] != Status::kActive) continue;
       const sim::UavState& p = state_.uav[i];
@@ -235,7 +270,7 @@ void PursuitEnv::Substep() {
       const double r0[3] = {old_p[e][0] - old_p[i][0], old_p[e][1] - old_p[i][1], old_p[e][2] - old_p[i][2]};
       const double r1[3] = {q.x_m - p.x_m, q.y_m - p.y_m, q.z_m - p.z_m};
       double tau;
-      const double dmin = SegmentMinDist(r0, r1, &tau);
+      const double dmin = SegmentMinDist2(r0, r1, &tau);
       if (dmin < best) {
         best = dmin;
         best_tau = tau;
@@ -257,7 +292,7 @@ void PursuitEnv::Substep() {
       for (int b = a + 1; b < n_p_; ++b) {
         if (state_.status[b] != Status::kActive) continue;
         uint8_t& in_contact = state_.contact[a * n_p_ + b];
-        const bool touching = Dist(state_.uav[a], state_.uav[b]) < rcol;
+        const bool touching = Dist2(state_.uav[a], state_.uav[b]) < rcol * rcol;
         if (touching && !in_contact) {
           st.collisions += 1;
           lost_flag_[a] = lost_flag_[b] = 1;
@@ -276,7 +311,7 @@ void PursuitEnv::Substep() {
   for (int j = 0; j < n_e_; ++j) any_evader |= state_.status[n_p_ + j] == Status::kActive;
   for (int i = 0; i < n_p_; ++i) any_pursuer |= state_.status[i] == Status::kActive;
   if (!any_evader) {
-    st.outcome = Outcome::kSuccess;
+    st.outcome = st.captures == n_e_ ? Outcome::kSuccess : Outcome::kEvadersLost;
   } else if (!any_pursuer) {
     st.outcome = Outcome::kPursuersLost;
   }
@@ -311,6 +346,10 @@ void PursuitEnv::ComputeRewards(const std::vector<double>& prev_dist, const std:
     if (cnt >= 2) spread[j] = 1.0 - std::sqrt(sx * sx + sy * sy + sz * sz) / cnt;
   }
 
+  if (state_.stats.outcome == Outcome::kNumericalFailure) {
+    for (int i = 0; i < n_p_; ++i) rewards[i] = static_cast<float>(-R.time);
+    return;
+  }
   for (int i = 0; i < n_p_; ++i) {
     double r = 0;
     const bool was_active = state_.status[i] == Status::kActive || lost[i] != 0;
@@ -361,6 +400,18 @@ void PursuitEnv::Observe(float* obs) const {
   const double col_scale = 20.0 * std::max(sc.collision_radius_m, 5.0);
   const double frac_t = state_.t_s / sc.time_limit_s;
 
+  // World-frame velocity of every UAV once (each appears in several pursuers' observations).
+  const int n = n_p_ + n_e_;
+  double vel[kMaxUavs][3];
+  for (int k = 0; k < n; ++k) {
+    const sim::UavState& q = state_.uav[k];
+    double sg, cg, sp, cp;
+    sim::FastSinCos(q.gamma_rad, &sg, &cg);
+    sim::FastSinCos(q.psi_rad, &sp, &cp);
+    vel[k][0] = q.v_mps * cg * cp;
+    vel[k][1] = q.v_mps * cg * sp;
+    vel[k][2] = q.v_mps * sg;
+  }
   for (int i = 0; i < n_p_; ++i) {
     float* o = obs + static_cast<size_t>(i) * D;
     std::fill(o, o + D, 0.0f);
@@ -369,9 +420,9 @@ void PursuitEnv::Observe(float* obs) const {
       o[8] = static_cast<float>(frac_t);
       continue;
     }
-    const double cp = std::cos(s.psi_rad), sp = std::sin(s.psi_rad);
-    const double cg = std::cos(s.gamma_rad), sg = std::sin(s.gamma_rad);
-    const double vx = s.v_mps * cg * cp, vy = s.v_mps * cg * sp, vz = s.v_mps * sg;
+    double sp, cp;
+    sim::FastSinCos(s.psi_rad, &sp, &cp);
+    const double vx = vel[i][0], vy = vel[i][1], vz = vel[i][2];
     o[0] = static_cast<float>(s.x_m / A);
     o[1] = static_cast<float>(s.y_m / A);
     o[2] = static_cast<float>((s.z_m - sc.altitude_floor_m) / H);
@@ -387,10 +438,7 @@ void PursuitEnv::Observe(float* obs) const {
       const double rx = q.x_m - s.x_m, ry = q.y_m - s.y_m, rz = q.z_m - s.z_m;
       const double d = std::sqrt(rx * rx + ry * ry + rz * rz);
       const double inv = d > 1e-9 ? 1.0 / d : 0.0;
-      const double cq = std::cos(q.gamma_rad);
-      const double wx = q.v_mps * cq * std::cos(q.psi_rad) - vx;
-      const double wy = q.v_mps * cq * std::sin(q.psi_rad) - vy;
-      const double wz = q.v_mps * std::sin(q.gamma_rad) - vz;
+      const double wx = vel[k][0] - vx, wy = vel[k][1] - vy, wz = vel[k][2] - vz;
       b[0] = static_cast<float>((cp * rx + sp * ry) * inv);
       b[1] = static_cast<float>((-sp * rx + cp * ry) * inv);
       b[2] = static_cast<float>(rz * inv);
@@ -410,6 +458,9 @@ void PursuitEnv::Observe(float* obs) const {
       if (state_.status[k] == Status::kActive) block(b, k, col_scale);
       b += kMateFeatures;
     }
+    // A state corrupted from outside (the env itself never keeps non-finite values) must not leak NaN.
+    for (int f = 0; f < D; ++f)
+      if (!std::isfinite(o[f])) o[f] = 0.0f;
   }
 }
 

@@ -34,8 +34,8 @@ inline int ObservationDim(int num_pursuers, int num_evaders) {
 /// Features a pursuer sees without its teammates (own + evaders): the BRNN actor's per-agent input.
 inline int LocalObservationDim(int num_evaders) { return kOwnFeatures + kEvaderFeatures * num_evaders; }
 
-/// Why an episode ended.
-enum class Outcome : uint8_t { kRunning = 0, kSuccess, kPursuersLost, kTimeout, kNumericalFailure };
+/// Why an episode ended. kEvadersLost: no evader left but not all captured (an evader hit the ground).
+enum class Outcome : uint8_t { kRunning = 0, kSuccess, kPursuersLost, kTimeout, kNumericalFailure, kEvadersLost };
 const char* ToString(Outcome o);
 
 /// Episode statistics, valid once Outcome != kRunning.
@@ -111,6 +111,9 @@ class PursuitEnv {
   std::vector<double> prev_dist_;
   std::vector<int> captured_by_;   ///< per evader: pursuer that captured it this step, else -1
   std::vector<int> lost_flag_;     ///< per pursuer: 1 collided, 2 crashed this step
+  std::vector<sim::PreparedControl> prepared_;  ///< per UAV: this decision's clamped control
+  std::vector<sim::CartesianState> cart_;       ///< per UAV: integrator state during a decision
+  std::vector<uint8_t> moving_;                 ///< per UAV: active at the start of this decision
 };
 
 }  // namespace uavpursuit::env

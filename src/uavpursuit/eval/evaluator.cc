@@ -119,6 +119,7 @@ EvalSummary Summarize(const std::vector<EpisodeResult>& episodes) {
     s.timeouts += st.outcome == env::Outcome::kTimeout;
     s.pursuers_lost += st.outcome == env::Outcome::kPursuersLost;
     s.numerical_failures += st.outcome == env::Outcome::kNumericalFailure;
+    s.evaders_lost += st.outcome == env::Outcome::kEvadersLost;
     collisions += st.collisions;
     s.failures_with_collision += (!st.success() && st.collisions > 0);
     crashes += st.crashes;

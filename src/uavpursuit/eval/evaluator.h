@@ -50,6 +50,7 @@ struct EvalSummary {
   int timeouts = 0;
   int pursuers_lost = 0;
   int numerical_failures = 0;
+  int evaders_lost = 0;             ///< episodes ended by evader ground impacts (not captures)
   int failures_with_collision = 0;  ///< failed episodes in which pursuers collided (diagnostic)
 };
 

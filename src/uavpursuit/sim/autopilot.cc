@@ -1,5 +1,7 @@
 #include "uavpursuit/sim/autopilot.h"
 
+#include "uavpursuit/sim/fast_math.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -7,60 +9,47 @@ namespace uavpursuit::sim {
 
 void DirectionFromHeadingOffset(const UavState& s, double dpsi_rad, double gamma_rad, double* dx, double* dy,
                                 double* dz) {
-  const double psi = s.psi_rad + dpsi_rad;
-  const double cg = std::cos(gamma_rad);
-  *dx = cg * std::cos(psi);
-  *dy = cg * std::sin(psi);
-  *dz = std::sin(gamma_rad);
+  double sg, cg, sp, cp;
+  FastSinCos(gamma_rad, &sg, &cg);
+  FastSinCos(s.psi_rad + dpsi_rad, &sp, &cp);
+  *dx = cg * cp;
+  *dy = cg * sp;
+  *dz = sg;
 }
 
 Control Autopilot(const UavType& t, const AutopilotGains& gains, const UavState& s, double dx, double dy,
                   double dz, double speed_mps, double max_nz, double dt_decision_s) {
-  const double cg = std::cos(s.gamma_rad), sg = std::sin(s.gamma_rad);
-  const double cp = std::cos(s.psi_rad), sp = std::sin(s.psi_rad);
-  // Body-ish frame: e_v along velocity, e_n "up" in the vertical plane, e_l horizontal to the left.
-  const double ev[3] = {cg * cp, cg * sp, sg};
-  const double en[3] = {-sg * cp, -sg * sp, cg};
-  const double el[3] = {-sp, cp, 0.0};
-
-  // Keep the commanded direction inside the flight-path-angle limit.
-  const double max_dz = std::sin(0.95 * t.max_gamma_rad);
-  if (dz > max_dz || dz < -max_dz) {
-    const double h = std::sqrt(std::max(dx * dx + dy * dy, 1e-12));
-    const double clamped = std::clamp(dz, -max_dz, max_dz);
-    const double sh = std::sqrt(1 - clamped * clamped) / h;
-    dx *= sh;
-    dy *= sh;
-    dz = clamped;
-  }
-
-  // Direction error and the unit normal toward the command.
-  const double c = std::clamp(dx * ev[0] + dy * ev[1] + dz * ev[2], -1.0, 1.0);
-  double wn = dx * en[0] + dy * en[1] + dz * en[2];
-  double wl = dx * el[0] + dy * el[1];
-  double wnorm = std::sqrt(wn * wn + wl * wl);
-  if (wnorm < 1e-9) {
-    // Command straight ahead (nothing to do) or straight behind: turn toward the current bank side.
-    wn = 0;
-    wl = s.mu_rad >= 0 ? 1.0 : -1.0;
-    wnorm = c > 0 ? 0.0 : 1.0;
-  }
-  const double angle_err = std::acos(c);
-  const double omega_rps = gains.turn_gain_ps * angle_err;
-  const double a_g = s.v_mps * omega_rps / kGravity_mps2;  // normal acceleration demand (g)
-  double ln = cg, ll = 0;                                   // lift that cancels gravity's normal part
-  if (wnorm > 0) {
-    ln += a_g * wn / wnorm;
-    ll += a_g * wl / wnorm;
-  }
+  double sg, cg;
+  FastSinCos(s.gamma_rad, &sg, &cg);
+  // Decoupled channels: flight-path angle and heading errors each set a commanded rate (turn gain), so a
+  // hard turn does not drag the nose up or down and a climb command does not change the heading.
+  const double h = std::sqrt(dx * dx + dy * dy);
+  const double gamma_c = std::clamp(std::atan2(dz, h), -0.95 * t.max_gamma_rad, 0.95 * t.max_gamma_rad);
+  double dpsi = (h > 1e-9) ? WrapPi(std::atan2(dy, dx) - s.psi_rad) : 0.0;
+  // A command straight behind: turn toward the side the UAV is already banked to.
+  if (std::fabs(dpsi) > 3.1415 && s.mu_rad != 0) dpsi = std::copysign(std::fabs(dpsi), s.mu_rad);
+  const double gamma_rate = gains.turn_gain_ps * (gamma_c - s.gamma_rad);
+  const double psi_rate = gains.turn_gain_ps * dpsi;
+  // Lift (in g) in the plane normal to the velocity: up component ln, left component ll.
+  double ln = cg + s.v_mps * gamma_rate / kGravity_mps2;
+  double ll = s.v_mps * cg * psi_rate / kGravity_mps2;
   ln = std::max(ln, 0.0);  // no negative-g pushes: dive by banking, as fixed-wing UAVs do
   const double nz_cap = std::min(max_nz, t.max_nz);
-  double nz = std::sqrt(ln * ln + ll * ll);
-  double mu = (nz > 1e-9) ? std::atan2(ll, ln) : s.mu_rad;
+  // Over the g limit, keep the vertical balance first and turn with what is left (vertical priority);
+  // otherwise a hard turn would let the nose drop or balloon.
+  if (ln * ln + ll * ll > nz_cap * nz_cap) {
+    ln = std::min(ln, nz_cap);
+    ll = std::copysign(std::sqrt(std::max(0.0, nz_cap * nz_cap - ln * ln)), ll);
+  }
+  const double n_wanted = std::sqrt(ln * ln + ll * ll);
+  const double mu_wanted = (n_wanted > 1e-9) ? std::atan2(ll, ln) : s.mu_rad;
   // Roll-rate limit over the decision window, then the bank limit.
   const double dmu = t.max_bank_rate_rps * dt_decision_s;
-  mu = std::clamp(mu, s.mu_rad - dmu, s.mu_rad + dmu);
+  double mu = std::clamp(mu_wanted, s.mu_rad - dmu, s.mu_rad + dmu);
   mu = std::clamp(mu, -t.max_bank_rad, t.max_bank_rad);
+  // While the bank lags the wanted one, hold the wanted vertical lift (a rate-limited level turn stays level).
+  double nz = n_wanted;
+  if (mu != mu_wanted) nz = ln / std::max(std::cos(mu), 0.05);
   nz = std::min(nz, nz_cap);
 
   Control u;

@@ -1,5 +1,7 @@
 #include "uavpursuit/sim/dynamics.h"
 
+#include "uavpursuit/sim/fast_math.h"
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -9,42 +11,98 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-// Time derivative of (x, y, z, v, gamma, psi) for a constant control.
-struct Deriv {
-  double dx, dy, dz, dv, dgamma, dpsi;
-};
-
-inline Deriv F(double v, double gamma, double psi, double nx, double nz_cos_mu, double nz_sin_mu) {
-  const double cg = std::cos(gamma), sg = std::sin(gamma);
-  const double cp = std::cos(psi), sp = std::sin(psi);
-  const double g_over_v = kGravity_mps2 / v;
-  return Deriv{v * cg * cp,
-               v * cg * sp,
-               v * sg,
-               kGravity_mps2 * (nx - sg),
-               g_over_v * (nz_cos_mu - cg),
-               g_over_v * nz_sin_mu / cg};
+// Acceleration (m/s^2, world frame) for world velocity V under overloads (nx, nz cos mu, nz sin mu):
+// a = g (n_x e_v + n_z cos(mu) e_n + n_z sin(mu) e_l) - g z, with e_v = V/|V|, e_l = z x e_v / |z x e_v|
+// (horizontal, to the left) and e_n = e_v x e_l (up in the vertical plane). Identical to the (v, gamma, psi)
+// equations of docs/design.md, but free of trigonometry, so RK4 stages cost a few flops and two sqrt.
+inline void Accel(const double V[3], double nx, double ncm, double nsm, double A[3]) {
+  const double inv_v = 1.0 / std::sqrt(V[0] * V[0] + V[1] * V[1] + V[2] * V[2]);
+  const double ex = V[0] * inv_v, ey = V[1] * inv_v, ez = V[2] * inv_v;
+  const double h = std::sqrt(ex * ex + ey * ey);
+  const double inv_h = 1.0 / h;
+  const double lx = -ey * inv_h, ly = ex * inv_h;
+  const double n_x = -ez * ex * inv_h, n_y = -ez * ey * inv_h, n_z = h;
+  A[0] = kGravity_mps2 * (nx * ex + ncm * n_x + nsm * lx);
+  A[1] = kGravity_mps2 * (nx * ey + ncm * n_y + nsm * ly);
+  A[2] = kGravity_mps2 * (nx * ez + ncm * n_z - 1.0);
 }
 
-inline UavState Rk4(const UavState& s, double nx, double nz, double mu, double dt) {
-  const double ncm = nz * std::cos(mu), nsm = nz * std::sin(mu);
-  const Deriv k1 = F(s.v_mps, s.gamma_rad, s.psi_rad, nx, ncm, nsm);
-  const double h2 = 0.5 * dt;
-  const Deriv k2 = F(s.v_mps + h2 * k1.dv, s.gamma_rad + h2 * k1.dgamma, s.psi_rad + h2 * k1.dpsi, nx, ncm, nsm);
-  const Deriv k3 = F(s.v_mps + h2 * k2.dv, s.gamma_rad + h2 * k2.dgamma, s.psi_rad + h2 * k2.dpsi, nx, ncm, nsm);
-  const Deriv k4 = F(s.v_mps + dt * k3.dv, s.gamma_rad + dt * k3.dgamma, s.psi_rad + dt * k3.dpsi, nx, ncm, nsm);
-  const double w = dt / 6.0;
-  UavState o = s;
-  o.x_m += w * (k1.dx + 2 * k2.dx + 2 * k3.dx + k4.dx);
-  o.y_m += w * (k1.dy + 2 * k2.dy + 2 * k3.dy + k4.dy);
-  o.z_m += w * (k1.dz + 2 * k2.dz + 2 * k3.dz + k4.dz);
-  o.v_mps += w * (k1.dv + 2 * k2.dv + 2 * k3.dv + k4.dv);
-  o.gamma_rad += w * (k1.dgamma + 2 * k2.dgamma + 2 * k3.dgamma + k4.dgamma);
-  o.psi_rad += w * (k1.dpsi + 2 * k2.dpsi + 2 * k3.dpsi + k4.dpsi);
-  o.mu_rad = mu;
+}  // namespace
+
+CartesianState ToCartesian(const UavState& s) {
+  double sg, cg, sp, cp;
+  FastSinCos(s.gamma_rad, &sg, &cg);
+  FastSinCos(s.psi_rad, &sp, &cp);
+  return CartesianState{{s.x_m, s.y_m, s.z_m}, {s.v_mps * cg * cp, s.v_mps * cg * sp, s.v_mps * sg}};
+}
+
+UavState FromCartesian(const CartesianState& c, double mu_rad) {
+  UavState o;
+  o.x_m = c.p_W[0];
+  o.y_m = c.p_W[1];
+  o.z_m = c.p_W[2];
+  const double h = std::sqrt(c.v_W[0] * c.v_W[0] + c.v_W[1] * c.v_W[1]);
+  o.v_mps = std::sqrt(h * h + c.v_W[2] * c.v_W[2]);
+  o.gamma_rad = std::atan2(c.v_W[2], h);
+  o.psi_rad = std::atan2(c.v_W[1], c.v_W[0]);
+  o.mu_rad = mu_rad;
   return o;
 }
 
+UavState FromCartesianClamped(const UavType& t, const CartesianState& c, double mu_rad) {
+  UavState o = FromCartesian(c, mu_rad);
+  // The Cartesian clamp holds the limits up to rounding; make them exact.
+  o.v_mps = std::clamp(o.v_mps, t.min_speed_mps, t.max_speed_mps);
+  o.gamma_rad = std::clamp(o.gamma_rad, -t.max_gamma_rad, t.max_gamma_rad);
+  return o;
+}
+
+void StepCartesianRaw(CartesianState* c, const PreparedControl& u, double dt) {
+  const double* V1 = c->v_W;
+  double A1[3], A2[3], A3[3], A4[3];
+  const double h2 = 0.5 * dt;
+  Accel(V1, u.nx, u.nz_cos_mu, u.nz_sin_mu, A1);
+  const double V2[3] = {V1[0] + h2 * A1[0], V1[1] + h2 * A1[1], V1[2] + h2 * A1[2]};
+  Accel(V2, u.nx, u.nz_cos_mu, u.nz_sin_mu, A2);
+  const double V3[3] = {V1[0] + h2 * A2[0], V1[1] + h2 * A2[1], V1[2] + h2 * A2[2]};
+  Accel(V3, u.nx, u.nz_cos_mu, u.nz_sin_mu, A3);
+  const double V4[3] = {V1[0] + dt * A3[0], V1[1] + dt * A3[1], V1[2] + dt * A3[2]};
+  Accel(V4, u.nx, u.nz_cos_mu, u.nz_sin_mu, A4);
+  const double w = dt / 6.0;
+  for (int i = 0; i < 3; ++i) {
+    c->p_W[i] += w * (V1[i] + 2 * V2[i] + 2 * V3[i] + V4[i]);
+    c->v_W[i] += w * (A1[i] + 2 * A2[i] + 2 * A3[i] + A4[i]);
+  }
+}
+
+void StepCartesian(const UavType& t, CartesianState* c, const PreparedControl& u, double dt) {
+  StepCartesianRaw(c, u, dt);
+  // Limits: speed into [min, max] (scale), flight-path angle into +-max_gamma (rotate in the vertical plane).
+  double* V = c->v_W;
+  const double h2 = V[0] * V[0] + V[1] * V[1];
+  const double v2 = h2 + V[2] * V[2];
+  const double vmin2 = t.min_speed_mps * t.min_speed_mps, vmax2 = t.max_speed_mps * t.max_speed_mps;
+  const double sin_max = u.sin_max_gamma;
+  if (v2 < vmin2 || v2 > vmax2 || V[2] * V[2] > sin_max * sin_max * v2) {
+    const double v = std::sqrt(v2);
+    const double vc = std::clamp(v, t.min_speed_mps, t.max_speed_mps);
+    double sz = V[2] / v;
+    sz = std::clamp(sz, -sin_max, sin_max);
+    const double hc = vc * std::sqrt(1.0 - sz * sz);
+    const double h = std::sqrt(h2);
+    const double k = h > 0 ? hc / h : 0.0;
+    V[0] *= k;
+    V[1] *= k;
+    V[2] = vc * sz;
+  }
+}
+
+bool IsFinite(const CartesianState& c) {
+  return std::isfinite(0.0 * c.p_W[0] + 0.0 * c.p_W[1] + 0.0 * c.p_W[2] + 0.0 * c.v_W[0] + 0.0 * c.v_W[1] +
+                       0.0 * c.v_W[2]);
+}
+
+namespace {
 }  // namespace
 
 double WrapPi(double a) {
@@ -64,33 +122,46 @@ Control ClampControl(const UavType& t, const Control& u) {
 }
 
 UavState StepRk4Raw(const UavState& s, const Control& u, double dt_s) {
-  return Rk4(s, u.nx, u.nz, u.mu_rad, dt_s);
+  CartesianState c = ToCartesian(s);
+  StepCartesianRaw(&c, PreparedControl{u.nx, u.nz * std::cos(u.mu_rad), u.nz * std::sin(u.mu_rad), u.mu_rad}, dt_s);
+  return FromCartesian(c, u.mu_rad);
+}
+
+PreparedControl Prepare(const UavType& t, const Control& u) {
+  const Control c = ClampControl(t, u);
+  double sm, cm;
+  FastSinCos(c.mu_rad, &sm, &cm);
+  return PreparedControl{c.nx, c.nz * cm, c.nz * sm, c.mu_rad, std::sin(t.max_gamma_rad)};
 }
 
 UavState Step(const UavType& t, const UavState& s, const Control& u, double dt_s) {
-  const Control c = ClampControl(t, u);
-  UavState o = Rk4(s, c.nx, c.nz, c.mu_rad, dt_s);
-  o.v_mps = std::clamp(o.v_mps, t.min_speed_mps, t.max_speed_mps);
-  o.gamma_rad = std::clamp(o.gamma_rad, -t.max_gamma_rad, t.max_gamma_rad);
-  o.psi_rad = WrapPi(o.psi_rad);
-  return o;
+  return Step(t, s, Prepare(t, u), dt_s);
+}
+
+UavState Step(const UavType& t, const UavState& s, const PreparedControl& c, double dt_s) {
+  CartesianState cs = ToCartesian(s);
+  StepCartesian(t, &cs, c, dt_s);
+  return FromCartesianClamped(t, cs, c.mu_rad);
 }
 
 UavState StepEuler(const UavType&, const UavState& s, const Control& u, double dt) {
-  const Deriv k = F(s.v_mps, s.gamma_rad, s.psi_rad, u.nx, u.nz * std::cos(u.mu_rad), u.nz * std::sin(u.mu_rad));
+  // The (v, gamma, psi) form of the equations, evaluated directly.
+  const double cg = std::cos(s.gamma_rad), sg = std::sin(s.gamma_rad);
+  const double g_over_v = kGravity_mps2 / s.v_mps;
   UavState o = s;
-  o.x_m += dt * k.dx;
-  o.y_m += dt * k.dy;
-  o.z_m += dt * k.dz;
-  o.v_mps += dt * k.dv;
-  o.gamma_rad += dt * k.dgamma;
-  o.psi_rad += dt * k.dpsi;
+  o.x_m += dt * s.v_mps * cg * std::cos(s.psi_rad);
+  o.y_m += dt * s.v_mps * cg * std::sin(s.psi_rad);
+  o.z_m += dt * s.v_mps * sg;
+  o.v_mps += dt * kGravity_mps2 * (u.nx - sg);
+  o.gamma_rad += dt * g_over_v * (u.nz * std::cos(u.mu_rad) - cg);
+  o.psi_rad += dt * g_over_v * u.nz * std::sin(u.mu_rad) / cg;
   return o;
 }
 
 bool IsFinite(const UavState& s) {
-  return std::isfinite(s.x_m) && std::isfinite(s.y_m) && std::isfinite(s.z_m) && std::isfinite(s.v_mps) &&
-         std::isfinite(s.gamma_rad) && std::isfinite(s.psi_rad) && std::isfinite(s.mu_rad);
+  // 0 * x is NaN exactly when x is NaN or infinite, so one test covers all fields.
+  return std::isfinite(0.0 * s.x_m + 0.0 * s.y_m + 0.0 * s.z_m + 0.0 * s.v_mps + 0.0 * s.gamma_rad +
+                       0.0 * s.psi_rad + 0.0 * s.mu_rad);
 }
 
 bool IsValid(const UavType& t, std::string* error) {

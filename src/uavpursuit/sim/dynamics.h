@@ -20,6 +20,7 @@ struct UavType {
   double max_bank_rad = 1.3;       ///< |bank angle| limit mu (rad)
   double max_gamma_rad = 0.6;      ///< |flight-path angle| limit (rad)
   double max_bank_rate_rps = 3.0;  ///< roll-rate limit applied by the autopilot (rad/s)
+
 };
 
 /// Kinematic state of one UAV.
@@ -44,6 +45,38 @@ Control ClampControl(const UavType& type, const Control& u);
 /// One RK4 step of dt_s with the (clamped) control held constant; afterwards speed and flight-path angle
 /// are clamped to their limits and heading is wrapped. The control's bank angle becomes the state's bank.
 UavState Step(const UavType& type, const UavState& s, const Control& u, double dt_s);
+
+/// A clamped control with its bank-angle trigonometry precomputed (held over a decision's substeps).
+struct PreparedControl {
+  double nx = 0;
+  double nz_cos_mu = 1;
+  double nz_sin_mu = 0;
+  double mu_rad = 0;
+  double sin_max_gamma = 1;  ///< sin of the type's flight-path-angle limit (for the Cartesian clamp)
+};
+
+/// Clamps `u` and precomputes n_z cos(mu), n_z sin(mu).
+PreparedControl Prepare(const UavType& type, const Control& u);
+
+/// Step() with a prepared control (the env's hot path: one Prepare per decision, Step per substep).
+UavState Step(const UavType& type, const UavState& s, const PreparedControl& u, double dt_s);
+
+/// Integrator form of the state: position and velocity in the world frame. The env integrates in this form
+/// over a decision's substeps (no trigonometry per substep) and converts back once per decision.
+struct CartesianState {
+  double p_W[3];  ///< position (m)
+  double v_W[3];  ///< velocity (m/s)
+};
+CartesianState ToCartesian(const UavState& s);
+/// Back to (position, v, gamma, psi) with the given bank angle.
+UavState FromCartesian(const CartesianState& c, double mu_rad);
+/// FromCartesian with speed and flight-path angle clamped exactly to the type's limits.
+UavState FromCartesianClamped(const UavType& type, const CartesianState& c, double mu_rad);
+/// One RK4 step of dt_s in Cartesian form, then the speed and flight-path-angle limits.
+void StepCartesian(const UavType& type, CartesianState* c, const PreparedControl& u, double dt_s);
+/// One RK4 step without limits (convergence tests).
+void StepCartesianRaw(CartesianState* c, const PreparedControl& u, double dt_s);
+bool IsFinite(const CartesianState& c);
 
 /// One explicit-Euler step (used only by the integrator-order test).
 UavState StepEuler(const UavType& type, const UavState& s, const Control& u, double dt_s);

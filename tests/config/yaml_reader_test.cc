@@ -1,0 +1,135 @@
+// Strict YAML reader: unknown keys, ranges, enums, integers, and messages that name file, key path and rule.
+#include "uavpursuit/config/yaml_reader.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "uavpursuit/common/error.h"
+
+namespace uavpursuit::config {
+namespace {
+
+// Runs `fn` and returns the InputError message (fails the test if nothing or something else is thrown).
+template <typename Fn>
+std::string ErrorOf(Fn fn) {
+  try {
+    fn();
+  } catch (const InputError& e) {
+    return e.what();
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "wrong exception type: " << e.what();
+    return "";
+  }
+  ADD_FAILURE() << "no InputError thrown";
+  return "";
+}
+
+#define EXPECT_CONTAINS(haystack, needle) \
+  EXPECT_NE(std::string(haystack).find(needle), std::string::npos) << "'" << (needle) << "' not in: " << (haystack)
+
+TEST(YamlReaderTest, UnknownKeyDetectedAfterReads) {
+  const MapReader m = ParseYaml("alpha: 1\nbeta: 2\ngamma: 3\n", "t.yaml");
+  EXPECT_EQ(m.Double("alpha"), 1.0);
+  EXPECT_EQ(m.Int("beta"), 2);
+  const std::string msg = ErrorOf([&] { m.CheckNoUnknownKeys(); });
+  EXPECT_CONTAINS(msg, "t.yaml: gamma");
+  EXPECT_CONTAINS(msg, "unknown key");
+  // Optional reads of absent keys and of present keys both count as read.
+  EXPECT_EQ(m.Double("delta", 4.0), 4.0);
+  EXPECT_EQ(m.Double("gamma", 9.0), 3.0);
+  EXPECT_NO_THROW(m.CheckNoUnknownKeys());
+}
+
+TEST(YamlReaderTest, NestedUnknownKeyNamesFullPath) {
+  const MapReader root = ParseYaml("outer:\n  inner:\n    a: 1\n    zz: 2\n", "n.yaml");
+  const MapReader outer = root.Map("outer");
+  const MapReader inner = outer.Map("inner");
+  EXPECT_EQ(inner.Double("a"), 1.0);
+  EXPECT_EQ(inner.KeyPath("a"), "outer.inner.a");
+  EXPECT_CONTAINS(ErrorOf([&] { inner.CheckNoUnknownKeys(); }), "n.yaml: outer.inner.zz: unknown key");
+  // A list of maps names the index.
+  const MapReader l = ParseYaml("items:\n  - {x: 1}\n  - {x: 2, y: 3}\n", "l.yaml");
+  const auto items = l.MapList("items");
+  ASSERT_EQ(items.size(), 2u);
+  EXPECT_EQ(items[1].Double("x"), 2.0);
+  EXPECT_CONTAINS(ErrorOf([&] { items[1].CheckNoUnknownKeys(); }), "l.yaml: items[1].y: unknown key");
+}
+
+TEST(YamlReaderTest, MissingAndNullKeys) {
+  const MapReader m = ParseYaml("a: 1\nb:\n", "m.yaml");
+  EXPECT_CONTAINS(ErrorOf([&] { m.Double("zzz"); }), "m.yaml: zzz: required key is missing");
+  EXPECT_CONTAINS(ErrorOf([&] { m.Double("b"); }), "m.yaml: b = null: must have a value");
+}
+
+TEST(YamlReaderTest, RangeValidation) {
+  const MapReader m = ParseYaml("ok: [1, 2]\nfixed: 5\nbad: [3, 1]\nthree: [1, 2, 3]\ninf: [1, .inf]\n"
+                                "word: [1, x]\n",
+                                "r.yaml");
+  EXPECT_EQ(m.Range("ok"), std::make_pair(1.0, 2.0));
+  EXPECT_EQ(m.Range("fixed"), std::make_pair(5.0, 5.0));
+  const std::string bad = ErrorOf([&] { m.Range("bad"); });
+  EXPECT_CONTAINS(bad, "r.yaml: bad");
+  EXPECT_CONTAINS(bad, "[3, 1]");
+  EXPECT_CONTAINS(bad, "min must be <= max");
+  EXPECT_CONTAINS(ErrorOf([&] { m.Range("three"); }), "exactly 2 numbers");
+  EXPECT_CONTAINS(ErrorOf([&] { m.Range("inf"); }), "must be finite");
+  EXPECT_CONTAINS(ErrorOf([&] { m.Range("word"); }), "r.yaml: word[1] = x: must be a number");
+}
+
+TEST(YamlReaderTest, EnumMessageListsChoices) {
+  const MapReader m = ParseYaml("mode: fast\nother: sideways\n", "e.yaml");
+  EXPECT_EQ(m.Enum("mode", {"slow", "fast"}), "fast");
+  const std::string msg = ErrorOf([&] { m.Enum("other", {"keep", "flee", "break"}); });
+  EXPECT_CONTAINS(msg, "e.yaml: other = sideways");
+  EXPECT_CONTAINS(msg, "must be one of {keep, flee, break}");
+  EXPECT_EQ(m.Enum("absent", {"a", "b"}, "b"), "b");
+}
+
+TEST(YamlReaderTest, IntegerCheck) {
+  const MapReader m = ParseYaml("i: 7\nneg: -3\nfrac: 2.5\nword: abc\nbig: 1e12\nsci: 1e3\n", "i.yaml");
+  EXPECT_EQ(m.Int("i"), 7);
+  EXPECT_EQ(m.Int("neg"), -3);
+  EXPECT_EQ(m.Int("sci"), 1000);
+  EXPECT_CONTAINS(ErrorOf([&] { m.Int("frac"); }), "i.yaml: frac = 2.5: must be an integer");
+  EXPECT_CONTAINS(ErrorOf([&] { m.Int("word"); }), "i.yaml: word = abc: must be an integer");
+  EXPECT_CONTAINS(ErrorOf([&] { m.Int("big"); }), "must be an integer");
+  EXPECT_EQ(m.Int("absent", 11), 11);
+}
+
+TEST(YamlReaderTest, NumbersBoolsStringsAndChecks) {
+  const MapReader m = ParseYaml(
+      "x: 1.5\ninf: .inf\nnan: .nan\nword: abc\nflag: yes\nnotflag: 2\ns: hello\nlist: [a, b]\n"
+      "neg: -1\nhigh: 11\n",
+      "v.yaml");
+  EXPECT_EQ(m.Double("x"), 1.5);
+  EXPECT_TRUE(std::isinf(m.Double("inf")));
+  EXPECT_CONTAINS(ErrorOf([&] { m.Double("nan"); }), "must be a number");
+  EXPECT_CONTAINS(ErrorOf([&] { m.Double("word"); }), "v.yaml: word = abc: must be a number");
+  EXPECT_TRUE(m.Bool("flag"));
+  EXPECT_CONTAINS(ErrorOf([&] { m.Bool("notflag"); }), "must be true or false");
+  EXPECT_EQ(m.String("s"), "hello");
+  EXPECT_EQ(m.Strings("list"), (std::vector<std::string>{"a", "b"}));
+  EXPECT_EQ(m.Strings("s"), (std::vector<std::string>{"hello"}));
+  EXPECT_CONTAINS(ErrorOf([&] { m.Positive("neg"); }), "v.yaml: neg = -1: must be a finite number > 0");
+  EXPECT_CONTAINS(ErrorOf([&] { m.Positive("inf"); }), "must be a finite number > 0");
+  EXPECT_CONTAINS(ErrorOf([&] { m.InRange("high", 0, 10); }), "v.yaml: high = 11: must be in [0, 10]");
+  EXPECT_EQ(m.InRange("x", 0, 10), 1.5);
+  EXPECT_CONTAINS(ErrorOf([&] { m.Map("x"); }), "v.yaml: x = 1.5: must be a map");
+}
+
+TEST(YamlReaderTest, ParseAndLoadErrors) {
+  EXPECT_CONTAINS(ErrorOf([] { ParseYaml("a: [1, 2\n", "p.yaml"); }), "p.yaml:");
+  EXPECT_CONTAINS(ErrorOf([] { ParseYaml("a: [1, 2\n", "p.yaml"); }), "malformed YAML");
+  EXPECT_CONTAINS(ErrorOf([] { ParseYaml("", "p.yaml"); }), "p.yaml: empty file");
+  EXPECT_CONTAINS(ErrorOf([] { ParseYaml("- 1\n- 2\n", "p.yaml"); }), "p.yaml: <root>: must be a map");
+  EXPECT_CONTAINS(ErrorOf([] { LoadYamlFile("/nonexistent/dir/x.yaml"); }),
+                  "/nonexistent/dir/x.yaml: cannot open");
+  EXPECT_EQ(Fmt(0.25), "0.25");
+  EXPECT_EQ(Fmt(100), "100");
+}
+
+}  // namespace
+}  // namespace uavpursuit::config

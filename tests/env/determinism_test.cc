@@ -1,0 +1,184 @@
+// Determinism: same seed -> bitwise-identical trajectories, other seed -> different, thread count never
+// changes results (VecEnv, Evaluate), and a golden hash pins the dynamics + scenario + rules.
+#include <gtest/gtest.h>
+
+#include <cinttypes>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "uavpursuit/common/hash.h"
+#include "uavpursuit/common/rng.h"
+#include "uavpursuit/env/pursuit_env.h"
+#include "uavpursuit/env/vec_env.h"
+#include "uavpursuit/eval/evaluator.h"
+#include "uavpursuit/policy/heuristic.h"
+
+namespace uavpursuit::env {
+namespace {
+
+Scenario Load(const std::string& name) {
+  return LoadScenario(std::string(UAVP_SOURCE_DIR) + "/scenarios/" + name + ".yaml");
+}
+
+void HashUavs(const EnvState& st, Fnv1a64* h) {
+  for (const sim::UavState& s : st.uav) h->AddValue(s);  // 7 doubles, no padding
+  for (Status s : st.status) h->AddValue(s);
+}
+
+// Hash of the raw bytes of every UavState after every step of a heuristic episode (at most max_steps).
+uint64_t TrajectoryHash(const Scenario& sc, uint64_t seed, int max_steps, int* steps_out = nullptr) {
+  static_assert(sizeof(sim::UavState) == 7 * sizeof(double), "UavState must have no padding to hash it");
+  const RewardConfig reward;
+  PursuitEnv env(&sc, &reward);
+  env.Reset(seed);
+  Fnv1a64 h;
+  HashUavs(env.state(), &h);
+  std::vector<float> a(sc.num_pursuers * kActionDim), r(sc.num_pursuers);
+  int steps = 0;
+  while (!env.done() && steps < max_steps) {
+    policy::HeuristicActions(env, a.data());
+    env.Step(a.data(), r.data());
+    ++steps;
+    HashUavs(env.state(), &h);
+    h.Add(r.data(), r.size() * sizeof(float));
+  }
+  if (steps_out) *steps_out = steps;
+  return h.digest();
+}
+
+TEST(DeterminismTest, SameSeedBitwiseIdenticalFullEpisode) {
+  const Scenario sc = Load("3v1_fan");
+  int steps1 = 0, steps2 = 0;
+  const uint64_t h1 = TrajectoryHash(sc, 42, 1 << 30, &steps1);
+  const uint64_t h2 = TrajectoryHash(sc, 42, 1 << 30, &steps2);
+  EXPECT_EQ(h1, h2);
+  EXPECT_EQ(steps1, steps2);
+  EXPECT_GT(steps1, 10);
+  // Cloning an env mid-episode and stepping both copies gives the same states.
+  const RewardConfig reward;
+  PursuitEnv a(&sc, &reward);
+  a.Reset(7);
+  std::vector<float> act(3 * kActionDim), r(3);
+  for (int k = 0; k < 20; ++k) {
+    policy::HeuristicActions(a, act.data());
+    a.Step(act.data(), r.data());
+  }
+  PursuitEnv b = a;
+  for (int k = 0; k < 50 && !a.done(); ++k) {
+    policy::HeuristicActions(a, act.data());
+    a.Step(act.data(), r.data());
+    policy::HeuristicActions(b, act.data());
+    b.Step(act.data(), r.data());
+  }
+  Fnv1a64 ha, hb;
+  HashUavs(a.state(), &ha);
+  HashUavs(b.state(), &hb);
+  EXPECT_EQ(ha.digest(), hb.digest());
+}
+
+TEST(DeterminismTest, OtherSeedDifferentTrajectory) {
+  const Scenario sc = Load("3v1_fan");
+  const uint64_t h42 = TrajectoryHash(sc, 42, 200);
+  EXPECT_NE(h42, TrajectoryHash(sc, 43, 200));
+  EXPECT_NE(h42, TrajectoryHash(sc, DeriveSeed(42, 0), 200));
+}
+
+TEST(DeterminismTest, GoldenHash3v1FanSeed42) {
+  // Pins dynamics + autopilot + evader + rules + scenarios/3v1_fan.yaml. Changes only in a commit that
+  // deliberately changes one of them; update the constant in that commit (the failure prints the new one).
+  constexpr uint64_t kGolden = 0x0B9AE77C0B8839CBULL;
+  const Scenario sc = Load("3v1_fan");
+  int steps = 0;
+  const uint64_t h = TrajectoryHash(sc, 42, 200, &steps);
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "0x%016" PRIX64 "ULL", h);
+  EXPECT_EQ(h, kGolden) << "golden hash changed: new value " << buf << " after " << steps << " decisions";
+}
+
+// Bytes of obs and rewards of a VecEnv over 200 steps with heuristic actions and auto-reset.
+uint64_t VecEnvHash(const Scenario& sc, int threads, int* episodes_done) {
+  const RewardConfig reward;
+  VecEnv venv(&sc, &reward, 6, 99, threads);
+  venv.ResetAll();
+  const int n_p = sc.num_pursuers;
+  std::vector<float> actions(6 * n_p * kActionDim);
+  Fnv1a64 h;
+  *episodes_done = 0;
+  for (int step = 0; step < 200; ++step) {
+    for (int b = 0; b < 6; ++b) policy::HeuristicActions(venv.env(b), actions.data() + b * n_p * kActionDim);
+    venv.Step(actions.data());
+    h.Add(venv.obs(), sizeof(float) * 6 * n_p * venv.obs_dim());
+    h.Add(venv.rewards(), sizeof(float) * 6 * n_p);
+    h.Add(venv.terminated(), 6);
+    h.Add(venv.truncated(), 6);
+    *episodes_done += static_cast<int>(venv.completed().size());
+    venv.ResetDone();
+    h.Add(venv.obs(), sizeof(float) * 6 * n_p * venv.obs_dim());
+  }
+  return h.digest();
+}
+
+TEST(DeterminismTest, VecEnvThreadCountDoesNotChangeResults) {
+  // 3v1_triangle with a shortened horizon would be nicer, but 3v1_fan episodes already end inside 200 steps
+  // often enough for auto-reset to be exercised.
+  const Scenario sc = Load("3v1_fan");
+  int done1 = 0, done2 = 0;
+  const uint64_t h1 = VecEnvHash(sc, 1, &done1);
+  const uint64_t h2 = VecEnvHash(sc, 2, &done2);
+  EXPECT_EQ(h1, h2);
+  EXPECT_EQ(done1, done2);
+  EXPECT_GT(done1, 0) << "no episode ended: auto-reset untested";
+}
+
+TEST(DeterminismTest, VecEnvEnvsUseDistinctSeeds) {
+  const Scenario sc = Load("3v1_fan");
+  const RewardConfig reward;
+  VecEnv venv(&sc, &reward, 3, 5, 1);
+  venv.ResetAll();
+  EXPECT_EQ(venv.env(0).state().seed, DeriveSeed(DeriveSeed(5, 0), 0));
+  EXPECT_EQ(venv.env(2).state().seed, DeriveSeed(DeriveSeed(5, 2), 0));
+  EXPECT_NE(venv.env(0).state().uav[0].x_m, venv.env(1).state().uav[0].x_m);
+}
+
+TEST(DeterminismTest, EvaluateThreadCountDoesNotChangeStats) {
+  const Scenario sc = Load("3v1_fan");
+  const RewardConfig reward;
+  policy::HeuristicPolicy pol;
+  eval::EvalOptions opt;
+  opt.episodes = 12;
+  opt.seed = 2024;
+  opt.unit_size = 2;
+  opt.threads = 1;
+  const eval::EvalRun a = eval::Evaluate(sc, reward, pol, opt);
+  opt.threads = 2;
+  const eval::EvalRun b = eval::Evaluate(sc, reward, pol, opt);
+  opt.threads = 1;
+  opt.unit_size = 64;  // batching does not change results either
+  const eval::EvalRun c = eval::Evaluate(sc, reward, pol, opt);
+  ASSERT_EQ(a.episodes.size(), 12u);
+  for (const eval::EvalRun* other : {&b, &c}) {
+    ASSERT_EQ(other->episodes.size(), a.episodes.size());
+    for (size_t e = 0; e < a.episodes.size(); ++e) {
+      const EpisodeStats& x = a.episodes[e].stats;
+      const EpisodeStats& y = other->episodes[e].stats;
+      EXPECT_EQ(a.episodes[e].episode, other->episodes[e].episode);
+      EXPECT_EQ(a.episodes[e].seed, other->episodes[e].seed);
+      EXPECT_EQ(a.episodes[e].seed, DeriveSeed(opt.seed, e));
+      EXPECT_EQ(x.outcome, y.outcome) << "episode " << e;
+      EXPECT_EQ(x.decisions, y.decisions) << "episode " << e;
+      EXPECT_EQ(x.captures, y.captures) << "episode " << e;
+      EXPECT_EQ(x.collisions, y.collisions) << "episode " << e;
+      EXPECT_EQ(x.crashes, y.crashes) << "episode " << e;
+      EXPECT_EQ(std::memcmp(&x.capture_time_s, &y.capture_time_s, sizeof(double)), 0) << "episode " << e;
+      EXPECT_EQ(std::memcmp(&x.duration_s, &y.duration_s, sizeof(double)), 0) << "episode " << e;
+      EXPECT_EQ(std::memcmp(&x.team_reward, &y.team_reward, sizeof(double)), 0) << "episode " << e;
+    }
+    EXPECT_EQ(a.summary.successes, other->summary.successes);
+  }
+  EXPECT_GT(a.summary.successes, 0);
+}
+
+}  // namespace
+}  // namespace uavpursuit::env

@@ -1,0 +1,146 @@
+// Evaluation summary statistics, trajectory CSV, UAV names.
+#include "uavpursuit/eval/evaluator.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "uavpursuit/common/atomic_file.h"
+#include "uavpursuit/common/rng.h"
+#include "uavpursuit/policy/heuristic.h"
+
+namespace uavpursuit::eval {
+namespace {
+
+EpisodeResult Ep(env::Outcome o, double capture_time, int collisions = 0, int crashes = 0, double reward = 0) {
+  EpisodeResult r;
+  r.stats.outcome = o;
+  r.stats.capture_time_s = capture_time;
+  r.stats.collisions = collisions;
+  r.stats.crashes = crashes;
+  r.stats.team_reward = reward;
+  return r;
+}
+
+env::Scenario Fan() { return env::LoadScenario(std::string(UAVP_SOURCE_DIR) + "/scenarios/3v1_fan.yaml"); }
+
+TEST(SummarizeTest, HandMadeResults) {
+  using env::Outcome;
+  // 3 successes (10, 20, 60 s), a timeout and a numerical failure with bogus capture times that must be
+  // ignored, and a pursuers-lost episode.
+  const std::vector<EpisodeResult> eps = {
+      Ep(Outcome::kSuccess, 10, 1, 0, 30), Ep(Outcome::kSuccess, 20, 0, 1, 20), Ep(Outcome::kSuccess, 60, 0, 0, 10),
+      Ep(Outcome::kTimeout, 999, 2, 0, -5), Ep(Outcome::kNumericalFailure, 888, 0, 0, 0),
+      Ep(Outcome::kPursuersLost, 777, 3, 2, -15)};
+  const EvalSummary s = Summarize(eps);
+  EXPECT_EQ(s.episodes, 6);
+  EXPECT_EQ(s.successes, 3);
+  EXPECT_DOUBLE_EQ(s.success_rate, 0.5);
+  EXPECT_GT(s.success_ci95[0], 0.0);
+  EXPECT_LT(s.success_ci95[0], s.success_rate);
+  EXPECT_GT(s.success_ci95[1], s.success_rate);
+  EXPECT_LT(s.success_ci95[1], 1.0);
+  EXPECT_NEAR(s.success_ci95[0] + s.success_ci95[1], 1.0, 1e-12) << "Wilson is symmetric at p = 0.5";
+  EXPECT_DOUBLE_EQ(s.mean_capture_time_s, 30.0);
+  EXPECT_DOUBLE_EQ(s.median_capture_time_s, 20.0);
+  EXPECT_LT(s.capture_time_ci95[0], 30.0);
+  EXPECT_GT(s.capture_time_ci95[1], 30.0);
+  EXPECT_EQ(s.timeouts, 1);
+  EXPECT_EQ(s.numerical_failures, 1);
+  EXPECT_EQ(s.pursuers_lost, 1);
+  EXPECT_DOUBLE_EQ(s.collisions_per_episode, 1.0);
+  EXPECT_DOUBLE_EQ(s.crashes_per_episode, 0.5);
+  EXPECT_DOUBLE_EQ(s.mean_team_reward, 40.0 / 6);
+}
+
+TEST(SummarizeTest, EvenCountMedianAndNoSuccesses) {
+  using env::Outcome;
+  const EvalSummary even = Summarize({Ep(Outcome::kSuccess, 10), Ep(Outcome::kSuccess, 30),
+                                      Ep(Outcome::kSuccess, 20), Ep(Outcome::kSuccess, 40)});
+  EXPECT_DOUBLE_EQ(even.median_capture_time_s, 25.0);
+  EXPECT_DOUBLE_EQ(even.success_rate, 1.0);
+  EXPECT_DOUBLE_EQ(even.success_ci95[1], 1.0);
+  EXPECT_LT(even.success_ci95[0], 1.0);
+  const EvalSummary none = Summarize({Ep(Outcome::kTimeout, 0), Ep(Outcome::kTimeout, 0)});
+  EXPECT_EQ(none.successes, 0);
+  EXPECT_EQ(none.success_ci95[0], 0.0);
+  EXPECT_GT(none.success_ci95[1], 0.0);
+  EXPECT_TRUE(std::isnan(none.mean_capture_time_s));
+  EXPECT_TRUE(std::isnan(none.median_capture_time_s));
+  EXPECT_EQ(none.timeouts, 2);
+  const EvalSummary empty = Summarize({});
+  EXPECT_EQ(empty.episodes, 0);
+  EXPECT_EQ(empty.success_rate, 0.0);
+}
+
+TEST(TrajectoryCsvTest, HeaderAndRows) {
+  const env::Scenario sc = Fan();
+  std::vector<TrajectoryRow> rows;
+  for (int t = 0; t < 5; ++t)
+    for (int k = 0; k < 4; ++k)
+      rows.push_back(TrajectoryRow{0, 0.25 * t, k, 1.0 * k, 2.0 * t, 1500, 60, env::Status::kActive});
+  rows.back().status = env::Status::kCaptured;
+  const std::string dir = ::testing::TempDir() + "uavp_eval_csv_test";
+  MakeDirs(dir);
+  const std::string path = dir + "/traj.csv";
+  WriteTrajectoryCsv(path, sc, rows);
+  std::ifstream in(path);
+  ASSERT_TRUE(in);
+  std::string line;
+  std::vector<std::string> lines;
+  while (std::getline(in, line)) lines.push_back(line);
+  ASSERT_EQ(lines.size(), rows.size() + 1);
+  EXPECT_EQ(lines[0], "episode,t_s,uav,role,x_m,y_m,z_m,v_mps,status");
+  EXPECT_EQ(lines[1], "0,0,PUAV1,pursuer,0,0,1500,60,active");
+  EXPECT_EQ(lines.back(), "0,1,EUAV1,evader,3,8,1500,60,captured");
+  for (size_t i = 1; i < lines.size(); ++i) EXPECT_EQ(std::count(lines[i].begin(), lines[i].end(), ','), 8);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(TrajectoryCsvTest, EvaluateRecordsEveryLiveUavOncePerDecision) {
+  const env::Scenario sc = Fan();
+  const env::RewardConfig reward;
+  policy::HeuristicPolicy pol;
+  EvalOptions opt;
+  opt.episodes = 3;
+  opt.seed = 5;
+  opt.threads = 1;
+  opt.record_episodes = 2;
+  const EvalRun run = Evaluate(sc, reward, pol, opt);
+  ASSERT_EQ(run.episodes.size(), 3u);
+  // Replay both recorded episodes: a row per UAV at the start, then after every decision one per UAV that
+  // was live before it (a UAV removed in a decision writes its final row, then no more).
+  size_t expected = 0;
+  for (int e = 0; e < 2; ++e) {
+    env::PursuitEnv env(&sc, &reward);
+    env.Reset(DeriveSeed(opt.seed, e));
+    EXPECT_EQ(env.state().seed, run.episodes[e].seed);
+    expected += 4;
+    std::vector<float> a(3 * env::kActionDim), r(3);
+    while (!env.done()) {
+      for (env::Status s : env.state().status) expected += s == env::Status::kActive;
+      policy::HeuristicActions(env, a.data());
+      env.Step(a.data(), r.data());
+    }
+    EXPECT_EQ(env.stats().decisions, run.episodes[e].stats.decisions);
+  }
+  EXPECT_EQ(run.trajectory.size(), expected);
+  for (const auto& r : run.trajectory) EXPECT_LT(r.episode, 2);
+  EXPECT_EQ(run.trajectory.front().t_s, 0.0);
+}
+
+TEST(UavNameTest, PursuersThenEvaders) {
+  const env::Scenario sc = Fan();
+  EXPECT_EQ(UavName(sc, 0), "PUAV1");
+  EXPECT_EQ(UavName(sc, 2), "PUAV3");
+  EXPECT_EQ(UavName(sc, 3), "EUAV1");
+}
+
+}  // namespace
+}  // namespace uavpursuit::eval

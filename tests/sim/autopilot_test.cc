@@ -1,0 +1,215 @@
+// Autopilot tests: direction commands give the expected bank sign and heading change, and the overload cap,
+// roll-rate limit and speed hold behave as documented.
+#include "uavpursuit/sim/autopilot.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "uavpursuit/common/rng.h"
+
+namespace uavpursuit::sim {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDt = 0.05;        // integration step (s)
+constexpr double kDecision = 0.25;  // decision interval (s)
+
+UavType PursuerType() {
+  UavType t;
+  t.min_speed_mps = 35;
+  t.max_speed_mps = 100;
+  t.min_nx = -0.5;
+  t.max_nx = 0.6;
+  t.max_nz = 6;
+  t.max_bank_rad = 75 * kPi / 180;
+  t.max_gamma_rad = 35 * kPi / 180;
+  t.max_bank_rate_rps = 120 * kPi / 180;
+  return t;
+}
+
+// Flies `decisions` decision intervals toward a heading offset `dpsi` (re-commanded every decision relative
+// to the initial heading, i.e. toward a fixed world direction).
+UavState FlyToward(const UavType& t, UavState s, double world_psi, double gamma, double speed, int decisions,
+                   double* max_nz = nullptr, double* max_dmu = nullptr) {
+  AutopilotGains g;
+  for (int d = 0; d < decisions; ++d) {
+    double dx, dy, dz;
+    DirectionFromHeadingOffset(s, WrapPi(world_psi - s.psi_rad), gamma, &dx, &dy, &dz);
+    const Control u = Autopilot(t, g, s, dx, dy, dz, speed, t.max_nz, kDecision);
+    if (max_nz) *max_nz = std::max(*max_nz, u.nz);
+    if (max_dmu) *max_dmu = std::max(*max_dmu, std::fabs(u.mu_rad - s.mu_rad));
+    for (int k = 0; k < 5; ++k) s = Step(t, s, u, kDt);
+  }
+  return s;
+}
+
+UavState Level(double psi, double v = 60) {
+  UavState s;
+  s.z_m = 1000;
+  s.v_mps = v;
+  s.psi_rad = psi;
+  return s;
+}
+
+TEST(DirectionFromHeadingOffsetTest, UnitVectorAtOffsetAndElevation) {
+  const UavState s = Level(0.4);
+  double dx, dy, dz;
+  DirectionFromHeadingOffset(s, 0.3, 0.2, &dx, &dy, &dz);
+  EXPECT_NEAR(dx * dx + dy * dy + dz * dz, 1.0, 1e-12);
+  EXPECT_NEAR(std::atan2(dy, dx), 0.7, 1e-12);
+  EXPECT_NEAR(std::asin(dz), 0.2, 1e-12);
+}
+
+TEST(AutopilotTest, StraightAheadKeepsHeadingWingsLevel) {
+  const UavType t = PursuerType();
+  const UavState s0 = Level(1.0);
+  double dx, dy, dz;
+  DirectionFromHeadingOffset(s0, 0.0, 0.0, &dx, &dy, &dz);
+  const Control u = Autopilot(t, AutopilotGains{}, s0, dx, dy, dz, 60, t.max_nz, kDecision);
+  EXPECT_NEAR(u.mu_rad, 0.0, 1e-12);
+  EXPECT_NEAR(u.nz, 1.0, 1e-12);  // cancels gravity in level flight
+  EXPECT_NEAR(u.nx, 0.0, 1e-12);  // on speed, level: no tangential overload
+  const UavState s = FlyToward(t, s0, 1.0, 0.0, 60, 40);
+  EXPECT_NEAR(s.psi_rad, 1.0, 1e-9);
+  EXPECT_NEAR(s.z_m, s0.z_m, 1e-6);
+  EXPECT_NEAR(s.v_mps, 60, 1e-9);
+}
+
+TEST(AutopilotTest, LeftTurnBanksPositiveRightTurnNegative) {
+  const UavType t = PursuerType();
+  const AutopilotGains g;
+  const UavState s0 = Level(0.0);
+  double dx, dy, dz;
+  // Left: +60 deg heading offset.
+  DirectionFromHeadingOffset(s0, kPi / 3, 0.0, &dx, &dy, &dz);
+  const Control left = Autopilot(t, g, s0, dx, dy, dz, 60, t.max_nz, kDecision);
+  EXPECT_GT(left.mu_rad, 0.1);
+  UavState s = s0;
+  for (int k = 0; k < 5; ++k) s = Step(t, s, left, kDt);
+  EXPECT_GT(s.psi_rad, s0.psi_rad);
+  // Right: -60 deg.
+  DirectionFromHeadingOffset(s0, -kPi / 3, 0.0, &dx, &dy, &dz);
+  const Control right = Autopilot(t, g, s0, dx, dy, dz, 60, t.max_nz, kDecision);
+  EXPECT_LT(right.mu_rad, -0.1);
+  s = s0;
+  for (int k = 0; k < 5; ++k) s = Step(t, s, right, kDt);
+  EXPECT_LT(s.psi_rad, s0.psi_rad);
+  // Mirror symmetry.
+  EXPECT_NEAR(left.mu_rad, -right.mu_rad, 1e-12);
+  EXPECT_NEAR(left.nz, right.nz, 1e-12);
+  // A held command converges onto the commanded heading.
+  const UavState end = FlyToward(t, s0, kPi / 3, 0.0, 60, 60);
+  EXPECT_NEAR(end.psi_rad, kPi / 3, 0.02);
+}
+
+TEST(AutopilotTest, ClimbCommandRaisesFlightPathAngle) {
+  const UavType t = PursuerType();
+  const UavState s0 = Level(0.0);
+  const UavState up = FlyToward(t, s0, 0.0, 0.3, 60, 20);
+  EXPECT_GT(up.gamma_rad, 0.2);
+  EXPECT_GT(up.z_m, s0.z_m + 50);
+  const UavState down = FlyToward(t, s0, 0.0, -0.3, 60, 20);
+  EXPECT_LT(down.gamma_rad, -0.2);
+  EXPECT_LT(down.z_m, s0.z_m - 50);
+}
+
+TEST(AutopilotTest, RollRateLimitedLevelTurnDoesNotPitchUp) {
+  // A level turn commanded from wings level: the roll-rate limit lets the bank grow only 30 deg per decision.
+  // The lift must then keep its vertical part at ~cos(gamma) (so the flight-path angle holds); pulling the
+  // full turn overload through a shallow bank instead turns the demanded turn into a climb.
+  const UavType t = PursuerType();
+  const AutopilotGains g;
+  UavState s = Level(0.0, 60);
+  double max_abs_gamma = 0;
+  for (int d = 0; d < 12; ++d) {
+    double dx, dy, dz;
+    DirectionFromHeadingOffset(s, WrapPi(kPi / 2 - s.psi_rad), 0.0, &dx, &dy, &dz);
+    const Control u = Autopilot(t, g, s, dx, dy, dz, 60, t.max_nz, kDecision);
+    EXPECT_LE(u.nz * std::cos(u.mu_rad), std::cos(s.gamma_rad) + 0.05)
+        << "decision " << d << ": vertical lift " << u.nz * std::cos(u.mu_rad) << " (nz " << u.nz << ", mu "
+        << u.mu_rad << ")";
+    for (int k = 0; k < 5; ++k) s = Step(t, s, u, kDt);
+    max_abs_gamma = std::max(max_abs_gamma, std::fabs(s.gamma_rad));
+  }
+  EXPECT_LT(max_abs_gamma, 0.02) << "a level turn command changed the flight-path angle";
+  EXPECT_NEAR(s.z_m, 1000, 10.0);
+  EXPECT_GT(s.psi_rad, 1.0) << "and it still turns";
+}
+
+TEST(AutopilotTest, NormalOverloadNeverExceedsCap) {
+  const UavType t = PursuerType();
+  const AutopilotGains g;
+  Rng rng(7);
+  for (int k = 0; k < 5000; ++k) {
+    UavState s = Level(rng.Uniform(-kPi, kPi), rng.Uniform(t.min_speed_mps, t.max_speed_mps));
+    s.gamma_rad = rng.Uniform(-t.max_gamma_rad, t.max_gamma_rad);
+    s.mu_rad = rng.Uniform(-t.max_bank_rad, t.max_bank_rad);
+    double dx, dy, dz;
+    DirectionFromHeadingOffset(s, rng.Uniform(-kPi, kPi), rng.Uniform(-1.0, 1.0), &dx, &dy, &dz);
+    const double cap = rng.Uniform(1.0, 8.0);
+    const Control u = Autopilot(t, g, s, dx, dy, dz, 60, cap, kDecision);
+    ASSERT_LE(u.nz, std::min(cap, t.max_nz)) << "k=" << k;
+    ASSERT_GE(u.nz, 0.0) << "no negative-g pushes";
+    ASSERT_LE(std::fabs(u.mu_rad), t.max_bank_rad);
+    ASSERT_GE(u.nx, t.min_nx);
+    ASSERT_LE(u.nx, t.max_nx);
+  }
+  // A hard pull-up (wings level, so neither bank limit binds) saturates at the cap, then at the type's limit.
+  const UavState s = Level(0.0, 90);
+  double dx, dy, dz;
+  DirectionFromHeadingOffset(s, 0.0, 0.5, &dx, &dy, &dz);
+  EXPECT_DOUBLE_EQ(Autopilot(t, g, s, dx, dy, dz, 90, 2.0, kDecision).nz, 2.0);
+  EXPECT_DOUBLE_EQ(Autopilot(t, g, s, dx, dy, dz, 90, 50.0, kDecision).nz, t.max_nz);
+}
+
+TEST(AutopilotTest, RollRateLimitRespected) {
+  const UavType t = PursuerType();
+  const AutopilotGains g;
+  const double max_dmu = t.max_bank_rate_rps * kDecision;
+  Rng rng(11);
+  int saturated = 0;
+  for (int k = 0; k < 5000; ++k) {
+    UavState s = Level(rng.Uniform(-kPi, kPi), rng.Uniform(t.min_speed_mps, t.max_speed_mps));
+    s.gamma_rad = rng.Uniform(-t.max_gamma_rad, t.max_gamma_rad);
+    s.mu_rad = rng.Uniform(-t.max_bank_rad, t.max_bank_rad);
+    double dx, dy, dz;
+    DirectionFromHeadingOffset(s, rng.Uniform(-kPi, kPi), rng.Uniform(-1.0, 1.0), &dx, &dy, &dz);
+    const Control u = Autopilot(t, g, s, dx, dy, dz, 60, t.max_nz, kDecision);
+    ASSERT_LE(std::fabs(u.mu_rad - s.mu_rad), max_dmu + 1e-12) << "k=" << k;
+    saturated += std::fabs(std::fabs(u.mu_rad - s.mu_rad) - max_dmu) < 1e-12;
+  }
+  EXPECT_GT(saturated, 100) << "the limit must actually bind in this sample";
+  // Reversing from a hard left bank to a hard right turn takes several decisions.
+  UavState s = Level(0.0);
+  s.mu_rad = 1.0;
+  double dx, dy, dz;
+  DirectionFromHeadingOffset(s, -1.5, 0.0, &dx, &dy, &dz);
+  const Control u = Autopilot(t, g, s, dx, dy, dz, 60, t.max_nz, kDecision);
+  EXPECT_NEAR(u.mu_rad, 1.0 - max_dmu, 1e-12);
+}
+
+TEST(AutopilotTest, SpeedHoldRaisesNxWhenSlowLowersWhenFast) {
+  const UavType t = PursuerType();
+  const AutopilotGains g;
+  for (double gamma : {-0.2, 0.0, 0.3}) {
+    UavState s = Level(0.0, 50);
+    s.gamma_rad = gamma;
+    double dx, dy, dz;
+    DirectionFromHeadingOffset(s, 0.0, gamma, &dx, &dy, &dz);
+    const Control slow = Autopilot(t, g, s, dx, dy, dz, 80, t.max_nz, kDecision);
+    const Control on = Autopilot(t, g, s, dx, dy, dz, 50, t.max_nz, kDecision);
+    const Control fast = Autopilot(t, g, s, dx, dy, dz, 40, t.max_nz, kDecision);
+    EXPECT_NEAR(on.nx, std::sin(gamma), 1e-12) << "on speed: nx only balances gravity";
+    EXPECT_GT(slow.nx, on.nx);
+    EXPECT_LT(fast.nx, on.nx);
+  }
+  // Held, the speed converges to the command (clamped to the type's range).
+  const UavState s = FlyToward(t, Level(0.0, 50), 0.0, 0.0, 80, 80);
+  EXPECT_NEAR(s.v_mps, 80, 0.5);
+  const UavState c = FlyToward(t, Level(0.0, 50), 0.0, 0.0, 500, 120);
+  EXPECT_NEAR(c.v_mps, t.max_speed_mps, 1.0);
+}
+
+}  // namespace
+}  // namespace uavpursuit::sim
