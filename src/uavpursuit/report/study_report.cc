@@ -1,0 +1,289 @@
+#include "uavpursuit/report/study_report.h"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "uavpursuit/common/atomic_file.h"
+#include "uavpursuit/common/error.h"
+#include "uavpursuit/report/paper_reference.h"
+#include "uavpursuit/report/plot.h"
+#include "uavpursuit/report/stats.h"
+
+namespace uavpursuit::report {
+namespace fs = std::filesystem;
+
+std::string EvalPath(const std::string& dir, const std::string& scenario, const std::string& method, int seed,
+                     const std::string& suffix) {
+  return dir + "/eval/" + scenario + "/" + method + "/seed" + std::to_string(seed) + suffix;
+}
+
+std::string RunDir(const std::string& dir, const std::string& scenario, const std::string& method, int seed) {
+  return dir + "/runs/" + scenario + "/" + method + "/seed" + std::to_string(seed);
+}
+
+void WriteStudyIndex(const std::string& dir, const StudyIndex& index) {
+  nlohmann::json j;
+  j["title"] = index.title;
+  j["scenarios"] = index.scenarios;
+  j["reference"] = index.reference;
+  j["eval_episodes"] = index.eval_episodes;
+  j["eval_seed"] = index.eval_seed;
+  j["command"] = index.command;
+  for (const auto& m : index.methods) j["methods"].push_back({{"name", m.name}, {"algo", m.algo}, {"seeds", m.seeds}});
+  WriteFileAtomic(dir + "/study.json", j.dump(2) + "\n");
+}
+
+StudyIndex ReadStudyIndex(const std::string& dir) {
+  const std::string path = dir + "/study.json";
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(ReadFile(path));
+    StudyIndex s;
+    s.title = j.value("title", "");
+    s.scenarios = j.at("scenarios").get<std::vector<std::string>>();
+    s.reference = j.value("reference", "");
+    s.eval_episodes = j.value("eval_episodes", 0);
+    s.eval_seed = j.value("eval_seed", 0ULL);
+    s.command = j.value("command", "");
+    for (const auto& m : j.at("methods"))
+      s.methods.push_back({m.at("name").get<std::string>(), m.at("algo").get<std::string>(),
+                           m.at("seeds").get<std::vector<int>>()});
+    return s;
+  } catch (const InputError&) {
+    throw InputError(dir + ": not an experiment directory (no study.json; run `uavpursuit experiment` first)");
+  } catch (const std::exception& e) {
+    throw InputError(path + ": corrupt study index (" + std::string(e.what()) + ")");
+  }
+}
+
+void WriteEpisodesCsv(const std::string& path, const std::vector<eval::EpisodeResult>& episodes) {
+  std::ostringstream os;
+  os.precision(10);
+  os << "episode,seed,outcome,success,capture_time_s,collisions,crashes,team_reward\n";
+  for (const auto& e : episodes) {
+    os << e.episode << ',' << e.seed << ',' << env::ToString(e.stats.outcome) << ',' << (e.stats.success() ? 1 : 0)
+       << ',' << (e.stats.success() ? e.stats.capture_time_s : NAN) << ',' << e.stats.collisions << ','
+       << e.stats.crashes << ',' << e.stats.team_reward << '\n';
+  }
+  WriteFileAtomic(path, os.str());
+}
+
+std::vector<eval::EpisodeResult> ReadEpisodesCsv(const std::string& path) {
+  std::istringstream in(ReadFile(path));
+  std::string line;
+  std::getline(in, line);
+  if (line != "episode,seed,outcome,success,capture_time_s,collisions,crashes,team_reward")
+    throw InputError(path + ":1: unexpected header");
+  std::vector<eval::EpisodeResult> out;
+  int lineno = 1;
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (line.empty()) continue;
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    std::string x;
+    while (std::getline(ss, x, ',')) f.push_back(x);
+    if (f.size() != 8) throw InputError(path + ":" + std::to_string(lineno) + ": expected 8 fields");
+    try {
+      eval::EpisodeResult r;
+      r.episode = std::stoi(f[0]);
+      r.seed = std::stoull(f[1]);
+      const bool ok = f[3] == "1";
+      r.stats.outcome = ok ? env::Outcome::kSuccess
+                           : (f[2] == "numerical_failure" ? env::Outcome::kNumericalFailure
+                              : f[2] == "pursuers_lost"   ? env::Outcome::kPursuersLost
+                              : f[2] == "evaders_lost"    ? env::Outcome::kEvadersLost
+                                                          : env::Outcome::kTimeout);
+      r.stats.capture_time_s = ok ? std::stod(f[4]) : 0.0;
+      r.stats.collisions = std::stoi(f[5]);
+      r.stats.crashes = std::stoi(f[6]);
+      r.stats.team_reward = std::stod(f[7]);
+      out.push_back(r);
+    } catch (const std::exception&) {
+      throw InputError(path + ":" + std::to_string(lineno) + ": malformed number");
+    }
+  }
+  return out;
+}
+
+namespace {
+
+std::string F(double v, int prec = 1) {
+  if (!std::isfinite(v)) return "n/a";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.*f", prec, v);
+  return b;
+}
+
+std::string P(double p) {
+  if (!std::isfinite(p)) return "n/a";
+  char b[32];
+  if (p < 1e-4) std::snprintf(b, sizeof b, "%.1e", p);
+  else std::snprintf(b, sizeof b, "%.4f", p);
+  return b;
+}
+
+// Everything measured for one method on one scenario.
+struct MethodData {
+  const StudyMethod* method = nullptr;
+  std::vector<int> seeds_found;
+  std::vector<double> seed_success;       // per seed, fraction
+  std::vector<double> seed_capture_mean;  // per seed, s (successful episodes)
+  int64_t successes = 0, n = 0;
+  std::vector<double> capture_times;      // pooled over seeds
+  double collisions = 0;
+  int timeouts = 0;
+};
+
+MethodData Collect(const std::string& dir, const std::string& scenario, const StudyMethod& m) {
+  MethodData d;
+  d.method = &m;
+  for (int seed : m.seeds) {
+    const std::string path = EvalPath(dir, scenario, m.name, seed, ".episodes.csv");
+    if (!fs::exists(path)) continue;
+    const auto eps = ReadEpisodesCsv(path);
+    if (eps.empty()) continue;
+    d.seeds_found.push_back(seed);
+    int succ = 0;
+    std::vector<double> times;
+    for (const auto& e : eps) {
+      if (e.stats.success()) {
+        ++succ;
+        times.push_back(e.stats.capture_time_s);
+      }
+      d.collisions += e.stats.collisions;
+      d.timeouts += e.stats.outcome == env::Outcome::kTimeout;
+    }
+    d.successes += succ;
+    d.n += static_cast<int64_t>(eps.size());
+    d.seed_success.push_back(static_cast<double>(succ) / eps.size());
+    d.seed_capture_mean.push_back(MeanWithTInterval(times).mean);
+    d.capture_times.insert(d.capture_times.end(), times.begin(), times.end());
+  }
+  return d;
+}
+
+// "mean [lo, hi]" across seeds (t-interval), or the pooled Wilson interval for a single seed.
+std::string SuccessCell(const MethodData& d) {
+  if (d.n == 0) return "not evaluated";
+  if (d.seed_success.size() >= 2) {
+    const MeanCi m = MeanWithTInterval(d.seed_success);
+    return F(100 * m.mean) + " [" + F(100 * m.lo) + ", " + F(100 * m.hi) + "]";
+  }
+  const Interval w = WilsonInterval(d.successes, d.n);
+  return F(100.0 * d.successes / d.n) + " [" + F(100 * w.lo) + ", " + F(100 * w.hi) + "]";
+}
+
+std::string CaptureCell(const MethodData& d) {
+  if (d.n == 0) return "n/a";
+  std::vector<double> finite;
+  for (double v : d.seed_capture_mean)
+    if (std::isfinite(v)) finite.push_back(v);
+  if (finite.size() >= 2) {
+    const MeanCi m = MeanWithTInterval(finite);
+    return F(m.mean) + " [" + F(m.lo) + ", " + F(m.hi) + "]";
+  }
+  const MeanCi m = MeanWithTInterval(d.capture_times);
+  return F(m.mean) + " [" + F(m.lo) + ", " + F(m.hi) + "]";
+}
+
+}  // namespace
+
+std::string WriteStudyReport(const std::string& dir, bool figures) {
+  const StudyIndex index = ReadStudyIndex(dir);
+  const std::string fig_dir = dir + "/figures";
+  if (figures) MakeDirs(fig_dir);
+  std::ostringstream md;
+  md << "# " << (index.title.empty() ? "uavpursuit study" : index.title) << "\n\n";
+  if (!index.command.empty()) md << "Produced by: `" << index.command << "`\n\n";
+  md << "Evaluation: " << index.eval_episodes << " episodes per trained policy (and for the heuristic), the same "
+     << "initial conditions for every method (episode i starts from seed DeriveSeed(" << index.eval_seed
+     << ", i)). Success and capture time are the mean across training seeds with a 95 % t-interval (a method "
+     << "with one run, such as the heuristic, shows its 95 % Wilson / t-interval over episodes). Capture time "
+     << "is averaged over successful episodes. Paper columns: the published Tables 2-4.\n\n";
+
+  for (const std::string& sc : index.scenarios) {
+    md << "## " << sc << "\n\n";
+    std::vector<MethodData> data;
+    for (const auto& m : index.methods) data.push_back(Collect(dir, sc, m));
+
+    md << "| method | runs | success % [95 % CI] | paper % | capture time s [95 % CI] | paper s | "
+          "collisions/episode | timeouts |\n|---|---|---|---|---|---|---|---|\n";
+    for (const auto& d : data) {
+      PaperFigure pf{NAN, NAN};
+      PaperReference(sc, d.method->algo, &pf);
+      md << "| " << d.method->name << " | " << d.seeds_found.size() << " | " << SuccessCell(d) << " | "
+         << F(pf.success_pct) << " | " << CaptureCell(d) << " | " << F(pf.capture_time_s) << " | "
+         << (d.n ? F(d.collisions / d.n, 2) : "n/a") << " | " << (d.n ? std::to_string(d.timeouts) : "n/a")
+         << " |\n";
+    }
+    md << "\n";
+
+    // Significance of the reference method against each other method.
+    const MethodData* ref = nullptr;
+    for (const auto& d : data)
+      if (d.method->name == index.reference) ref = &d;
+    if (ref != nullptr && ref->n > 0) {
+      md << "Significance, " << ref->method->name << " vs each baseline (pooled episodes: Fisher exact test on "
+         << "success, Mann-Whitney U on capture times of successful episodes; across seeds: Welch t-test on "
+         << "per-seed success rates; effect sizes: difference in success rate, Cohen's h, rank-biserial r "
+         << "(negative r: the reference captures faster)).\n\n"
+         << "| vs | Δ success (pts) | Fisher p | Cohen's h | Welch p (seeds) | capture Δ s | Mann-Whitney p | r |\n"
+         << "|---|---|---|---|---|---|---|---|\n";
+      for (const auto& d : data) {
+        if (&d == ref || d.n == 0) continue;
+        const TestResult fisher = FisherExactTwoSided(ref->successes, ref->n, d.successes, d.n);
+        const TestResult z = TwoProportionZTest(ref->successes, ref->n, d.successes, d.n);
+        std::string welch = "n/a (needs >= 2 seeds each)";
+        if (ref->seed_success.size() >= 2 && d.seed_success.size() >= 2)
+          welch = P(WelchTTest(ref->seed_success, d.seed_success).p_value);
+        const TestResult mw = MannWhitneyU(ref->capture_times, d.capture_times);
+        const double dt = MeanWithTInterval(ref->capture_times).mean - MeanWithTInterval(d.capture_times).mean;
+        md << "| " << d.method->name << " | " << F(100 * fisher.effect_size) << " | " << P(fisher.p_value) << " | "
+           << F(z.effect_size, 3) << " | " << welch << " | " << F(dt) << " | " << P(mw.p_value) << " | "
+           << F(mw.effect_size, 3) << " |\n";
+      }
+      md << "\n";
+    }
+
+    if (!figures) continue;
+    // Figures 7/9/11: training curves of the learners, mean and band across seeds.
+    std::vector<CurveSeries> curves;
+    for (const auto& m : index.methods) {
+      if (m.algo == "heuristic") continue;
+      CurveSeries s{m.name, {}};
+      for (int seed : m.seeds) {
+        const std::string p = RunDir(dir, sc, m.name, seed) + "/metrics.csv";
+        if (fs::exists(p) && fs::file_size(p) > 60) s.csv_paths.push_back(p);
+      }
+      if (!s.csv_paths.empty()) curves.push_back(s);
+    }
+    if (!curves.empty()) {
+      const std::string png = fig_dir + "/" + sc + "_curves.png";
+      CurvePlotOptions o;
+      o.title = sc + ": training reward and success rate";
+      PlotCurves(curves, png, o);
+      md << "![" << sc << " training curves](figures/" << sc << "_curves.png)\n\n";
+    }
+    // Figures 8/10/12: evaluation episode 0 (the same initial condition) for every method.
+    for (const auto& m : index.methods) {
+      if (m.seeds.empty()) continue;
+      const std::string csv = EvalPath(dir, sc, m.name, m.seeds.front(), ".trajectory.csv");
+      if (!fs::exists(csv)) continue;
+      const std::string png = fig_dir + "/" + sc + "_" + m.name + "_trajectory.png";
+      TrajectoryPlotOptions o;
+      o.title = sc + ", " + m.name + ": evaluation episode 0 (same initial condition for every method)";
+      PlotTrajectory(csv, png, o);
+      md << "![" << sc << " " << m.name << " trajectory](figures/" << sc << "_" << m.name << "_trajectory.png)\n\n";
+    }
+  }
+  const std::string out = dir + "/report.md";
+  WriteFileAtomic(out, md.str());
+  return out;
+}
+
+}  // namespace uavpursuit::report
