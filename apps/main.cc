@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   uavpursuit::apps::RegisterTrain(app);
   uavpursuit::apps::RegisterBench(app);
   uavpursuit::apps::RegisterDemo(app);
+  uavpursuit::apps::RegisterExperiment(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

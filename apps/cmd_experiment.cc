@@ -1,0 +1,92 @@
+// `uavpursuit experiment` (train + evaluate + report a whole study) and `uavpursuit report` (rebuild the
+// report of an experiment directory from its files).
+#include <cstdio>
+
+#include "apps/commands.h"
+#include "uavpursuit/common/error.h"
+#include "uavpursuit/report/study_report.h"
+#ifdef UAVP_HAVE_TORCH
+#include <torch/torch.h>
+
+#include "uavpursuit/study/experiment.h"
+#endif
+
+namespace uavpursuit::apps {
+
+namespace {
+std::string Hms(double s) {
+  char b[32];
+  const long t = static_cast<long>(s);
+  std::snprintf(b, sizeof b, "%ldh%02ldm%02lds", t / 3600, (t / 60) % 60, t % 60);
+  return b;
+}
+}  // namespace
+
+std::string RunExperimentCommand(const std::string& config, const std::string& out, double budget_scale,
+                                 bool figures, const std::string& command, int stop_after) {
+#ifdef UAVP_HAVE_TORCH
+  study::ExperimentConfig cfg = study::LoadExperimentConfig(config);
+  if (!(budget_scale > 0 && budget_scale <= 1))
+    throw InputError("--budget-scale " + std::to_string(budget_scale) + ": must be in (0, 1]");
+  cfg.budget_scale = budget_scale;
+  torch::set_num_threads(1);  // one core per training run; runs go in parallel (parallel_runs)
+  study::ExperimentOptions opt;
+  opt.out_dir = out;
+  opt.figures = figures;
+  opt.command = command;
+  opt.stop_after_episodes = stop_after;
+  const std::string report = study::RunExperiment(cfg, opt, [](const study::ExperimentProgress& p) {
+    char line[200];
+    std::snprintf(line, sizeof line, "experiment [%s] runs %d/%d  episodes %lld/%lld  ETA %s", p.stage.c_str(),
+                  p.runs_done, p.runs_total, static_cast<long long>(p.episodes_done),
+                  static_cast<long long>(p.episodes_total), Hms(p.eta_s).c_str());
+    Progress(line);
+  });
+  Progress("", true);
+  return report;
+#else
+  (void)config, (void)out, (void)budget_scale, (void)figures, (void)command, (void)stop_after;
+  throw InputError("experiment: this build has no LibTorch (run scripts/setup.sh, then rebuild)");
+#endif
+}
+
+void RegisterExperiment(CLI::App& app) {
+  struct Flags {
+    std::string config = std::string(UAVP_SOURCE_DIR) + "/configs/paper.yaml";
+    std::string out;
+    double budget_scale = 1.0;
+    bool figures = true;
+    int stop_after = 0;
+  };
+  auto f = std::make_shared<Flags>();
+  CLI::App* c = app.add_subcommand(
+      "experiment",
+      "Run a whole study: train every (scenario, method, seed) of --config, evaluate every method (the heuristic\n"
+      "included) on the same evaluation initial conditions, and write DIR/report.md with tables, significance\n"
+      "tests and figures. Restartable: rerunning skips finished runs and resumes interrupted ones; a directory\n"
+      "holding runs of a different config is refused.");
+  c->add_option("--config", f->config, "Experiment YAML (scenarios, methods, seeds, budgets, evaluation)")
+      ->capture_default_str();
+  c->add_option("--out", f->out, "Experiment directory")->required();
+  c->add_option("--budget-scale", f->budget_scale, "Scale every training budget (0, 1] for a quicker look")
+      ->capture_default_str();
+  c->add_flag("!--no-figures", f->figures, "Skip figures");
+  c->add_option("--stop-after", f->stop_after, "Testing: stop every run after N episodes (simulated interruption)")
+      ->group("");
+  c->callback([f] {
+    const std::string cmd = "uavpursuit experiment --config " + f->config + " --out " + f->out +
+                            (f->budget_scale != 1.0 ? " --budget-scale " + std::to_string(f->budget_scale) : "");
+    const std::string report =
+        RunExperimentCommand(f->config, f->out, f->budget_scale, f->figures, cmd, f->stop_after);
+    if (!report.empty()) std::printf("wrote %s\n", report.c_str());
+  });
+
+  auto dir = std::make_shared<std::string>();
+  auto figs = std::make_shared<bool>(true);
+  CLI::App* r = app.add_subcommand("report", "Rebuild DIR/report.md and DIR/figures from an experiment directory");
+  r->add_option("dir", *dir, "Experiment directory (written by `uavpursuit experiment`)")->required();
+  r->add_flag("!--no-figures", *figs, "Skip figures");
+  r->callback([dir, figs] { std::printf("wrote %s\n", report::WriteStudyReport(*dir, *figs).c_str()); });
+}
+
+}  // namespace uavpursuit::apps

@@ -1,0 +1,132 @@
+// `uavpursuit train`: train BRNN-RL or MADDPG pursuers on a scenario (LibTorch builds only).
+#ifdef UAVP_HAVE_TORCH
+#include <torch/torch.h>
+
+#include <malloc.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "apps/commands.h"
+#include "uavpursuit/common/error.h"
+#include "uavpursuit/common/parallel.h"
+#include "uavpursuit/rl/train_config.h"
+#include "uavpursuit/rl/trainer.h"
+
+namespace uavpursuit::apps {
+namespace {
+
+/// Exit code when training stopped on a non-finite loss (checkpoint and policy of the last finite state saved).
+constexpr int kExitNonFinite = 3;
+
+struct TrainFlags {
+  std::string scenario;
+  std::string algo = "brnn";
+  int episodes = 3000;
+  uint64_t seed = 1;
+  std::string out;
+  bool resume = false;
+  std::string config;
+  int threads = 1;
+  int stop_after = 0;
+};
+
+std::string Hms(double s) {
+  if (!std::isfinite(s) || s < 0) s = 0;
+  const long t = static_cast<long>(s + 0.5);
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", t / 3600, (t / 60) % 60, t % 60);
+  return buf;
+}
+
+void RunTrain(const TrainFlags& f) {
+  if (f.episodes < 1) throw InputError("--episodes " + std::to_string(f.episodes) + ": must be >= 1");
+  if (f.threads < 1) throw InputError("--threads " + std::to_string(f.threads) + ": must be >= 1");
+  if (f.out.empty()) throw InputError("--out: required");
+  const env::Scenario sc = env::LoadScenario(f.scenario);
+  // On --resume without --config the run's own resolved config is the config.
+  if (f.resume && !std::filesystem::exists(f.out + "/checkpoint.pt")) {
+    throw InputError(f.out + "/checkpoint.pt: --resume given but there is no checkpoint (run without --resume to start)");
+  }
+  std::string config_path = f.config;
+  if (config_path.empty() && f.resume) config_path = f.out + "/config.yaml";
+  const rl::TrainConfig cfg =
+      config_path.empty() ? rl::DefaultTrainConfig(f.algo) : rl::LoadTrainConfig(config_path, f.algo);
+
+  // Keep freed tensor memory in the heap: with glibc's defaults every minibatch re-faults its pages (~10% of
+  // a training run measured with perf here).
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  mallopt(M_MMAP_THRESHOLD, 1 << 26);
+  // Thread count is set once, here: torch intra-op threads and env stepping threads.
+  torch::set_num_threads(f.threads);
+  rl::TrainOptions opt;
+  opt.episodes = f.episodes;
+  opt.seed = f.seed;
+  opt.out_dir = f.out;
+  opt.resume = f.resume;
+  opt.env_threads = f.threads;
+  opt.stop_after_episodes = f.stop_after;
+
+  std::printf("train %s on %s (%dv%d): %d episodes, seed %llu, %d envs, %d thread%s -> %s\n", cfg.algo.c_str(),
+              sc.name.c_str(), sc.num_pursuers, sc.num_evaders, f.episodes, static_cast<unsigned long long>(f.seed),
+              cfg.num_envs, f.threads, f.threads == 1 ? "" : "s", f.out.c_str());
+  std::fflush(stdout);
+  const rl::TrainResult r = rl::Train(sc, cfg, opt, [](const rl::TrainProgress& p) {
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "episode %d/%d  %.1f eps/s  ETA %s  avg reward(1000) %.1f  success(1000) %.1f%%",
+                  p.episodes_done, p.episodes_total, p.episodes_per_s, Hms(p.eta_s).c_str(), p.avg_reward_1000,
+                  100 * p.success_1000);
+    Progress(buf);
+  });
+  Progress("train: done", true);
+  if (r.non_finite) {
+    std::fprintf(stderr, "error: %s; stopped after %d episodes (checkpoint, metrics and policy of the last finite "
+                 "state saved in %s)\n", r.message.c_str(), r.episodes_done, f.out.c_str());
+    std::exit(kExitNonFinite);
+  }
+  std::printf("episodes %d  env steps %lld  updates %lld  wall %.1f s  (%.1f episodes/s)\n", r.episodes_done,
+              static_cast<long long>(r.env_steps), static_cast<long long>(r.updates), r.wall_s, r.episodes_per_s);
+  std::printf("last %d episodes: avg team reward %.2f  success %.1f %%\n", std::min(1000, r.episodes_done),
+              r.avg_reward_1000, 100 * r.success_1000);
+  if (r.episodes_done >= f.episodes) {
+    std::printf("wrote %s/{config.yaml,metrics.csv,checkpoint.pt,policy.pt}\n", f.out.c_str());
+  } else {
+    std::printf("stopped at %d episodes (--stop-after); resume with --resume\n", r.episodes_done);
+  }
+}
+
+}  // namespace
+
+void RegisterTrain(CLI::App& app) {
+  auto f = std::make_shared<TrainFlags>();
+  CLI::App* c = app.add_subcommand(
+      "train",
+      "Train pursuers with BRNN-RL (BiCNet-style BiGRU-communicating actor-critic with phased optimisation) or\n"
+      "MADDPG (per-pursuer actors, centralized critics) on a scenario.\n"
+      "Writes into --out: config.yaml (every resolved value), metrics.csv (one row per episode:\n"
+      "episode,reward,success,capture_time_s,steps,collisions), checkpoint.pt (every checkpoint_every_episodes\n"
+      "and at the end: networks, optimizers, replay, RNG and env states) and policy.pt (for `eval --policy`).\n"
+      "--resume continues from checkpoint.pt and reproduces an uninterrupted run exactly (same --seed, same\n"
+      "--threads). Exit codes: 0 ok, 2 bad input (flags, files, missing checkpoint), 3 a loss became NaN/inf\n"
+      "(training stops; checkpoint and policy of the last finite state are saved), 1 internal error.");
+  c->add_option("--scenario", f->scenario, "Scenario YAML file (e.g. scenarios/3v1_fan.yaml)")->required();
+  c->add_option("--algo", f->algo, "brnn or maddpg")->check(CLI::IsMember({"brnn", "maddpg"}))->capture_default_str();
+  c->add_option("--episodes", f->episodes, "Total episode budget (a resumed run continues up to it)")
+      ->capture_default_str();
+  c->add_option("--seed", f->seed, "Root seed (envs, initial weights, replay sampling, exploration noise)")
+      ->capture_default_str();
+  c->add_option("--out", f->out, "Output directory (created if missing)")->required();
+  c->add_flag("--resume", f->resume, "Continue from --out/checkpoint.pt (error if there is none)");
+  c->add_option("--config", f->config,
+                "Training config YAML (configs/brnn.yaml, configs/maddpg.yaml); default: built-in defaults of\n"
+                "--algo, or --out/config.yaml with --resume");
+  c->add_option("--threads", f->threads, "Torch and env-stepping threads (results depend on it: keep it for resume)")
+      ->capture_default_str();
+  c->add_option("--stop-after", f->stop_after, "Testing: checkpoint and stop after this many episodes (0 = off)")
+      ->capture_default_str();
+  c->callback([f] { RunTrain(*f); });
+}
+
+}  // namespace uavpursuit::apps
+#endif  // UAVP_HAVE_TORCH

@@ -1,0 +1,19 @@
+# The paper's study (Sec. 4, Tables 2-4, Figs. 7-12): BRNN-RL vs MADDPG vs the rule-based heuristic on the
+# three scenarios, several independent training seeds, common evaluation initial conditions.
+#   build/uavpursuit experiment --config configs/paper.yaml --out out/paper
+# An ablation is another method entry, e.g.
+#   - {name: brnn_no_phases, algo: brnn, config: configs/brnn.yaml,
+#      overrides: {critic_warmup_episodes: 0, actor_delay: 1, lr_decay: 1.0}}
+title: "uavpursuit: reproduction of the paper's Tables 2-4"
+scenarios:
+  - {name: 3v1_fan,      file: scenarios/3v1_fan.yaml,      episodes: 30000}
+  - {name: 3v1_triangle, file: scenarios/3v1_triangle.yaml, episodes: 30000}
+  - {name: 5v2,          file: scenarios/5v2.yaml,          episodes: 50000}
+methods:
+  - {name: brnn,      algo: brnn,   config: configs/brnn.yaml}
+  - {name: maddpg,    algo: maddpg, config: configs/maddpg.yaml}
+  - {name: heuristic, algo: heuristic}
+reference: brnn
+seeds: [1, 2, 3, 4, 5]
+eval: {episodes: 1000, seed: 777}
+parallel_runs: 2

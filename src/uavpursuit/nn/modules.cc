@@ -1,0 +1,176 @@
+#include "uavpursuit/nn/modules.h"
+
+#include <cmath>
+#include <string>
+
+#include "uavpursuit/common/error.h"
+#include "uavpursuit/env/pursuit_env.h"
+
+namespace uavpursuit::nn {
+
+// ---- MLP ----
+
+MlpImpl::MlpImpl(const std::vector<int>& widths, bool output_layer) {
+  UAVP_CHECK(widths.size() >= 2);
+  for (size_t k = 0; k + 1 < widths.size(); ++k) {
+    // The last layer is named "out" so InitParameters can give it the small DDPG-style initial range.
+    const std::string name = (output_layer && k + 2 == widths.size()) ? "out" : "l" + std::to_string(k);
+    layers_.push_back(register_module(name, torch::nn::Linear(widths[k], widths[k + 1])));
+  }
+}
+
+torch::Tensor MlpImpl::forward(torch::Tensor x) {
+  for (size_t k = 0; k < layers_.size(); ++k) {
+    x = layers_[k]->forward(x);
+    if (k + 1 < layers_.size()) x = torch::relu(x);
+  }
+  return x;
+}
+
+// ---- BiGRU ----
+
+BiGruImpl::BiGruImpl(int input, int hidden) : hidden_(hidden) {
+  w_ih_fw_ = register_parameter("w_ih_fw", torch::zeros({3 * hidden, input}));
+  w_hh_fw_ = register_parameter("w_hh_fw", torch::zeros({3 * hidden, hidden}));
+  b_ih_fw_ = register_parameter("b_ih_fw", torch::zeros({3 * hidden}));
+  b_hh_fw_ = register_parameter("b_hh_fw", torch::zeros({3 * hidden}));
+  w_ih_bw_ = register_parameter("w_ih_bw", torch::zeros({3 * hidden, input}));
+  w_hh_bw_ = register_parameter("w_hh_bw", torch::zeros({3 * hidden, hidden}));
+  b_ih_bw_ = register_parameter("b_ih_bw", torch::zeros({3 * hidden}));
+  b_hh_bw_ = register_parameter("b_hh_bw", torch::zeros({3 * hidden}));
+}
+
+// gi [B, N, 3H] holds the input projections of every step (computed in one matmul); the recurrence only
+// multiplies the hidden state: one addmm per step.
+torch::Tensor BiGruImpl::Direction(const torch::Tensor& gi, const torch::Tensor& w_hh, const torch::Tensor& b_hh,
+                                   bool reverse) {
+  const int64_t B = gi.size(0), N = gi.size(1), H = hidden_;
+  torch::Tensor h = torch::zeros({B, H}, gi.options());
+  std::vector<torch::Tensor> out(static_cast<size_t>(N));
+  const torch::Tensor w_hh_t = w_hh.t();
+  for (int64_t s = 0; s < N; ++s) {
+    const int64_t t = reverse ? N - 1 - s : s;
+    const torch::Tensor gx = gi.select(1, t);              // [B, 3H]
+    const torch::Tensor gh = torch::addmm(b_hh, h, w_hh_t);  // [B, 3H]
+    const auto x3 = gx.chunk(3, 1);
+    const auto h3 = gh.chunk(3, 1);
+    const torch::Tensor r = torch::sigmoid(x3[0] + h3[0]);
+    const torch::Tensor z = torch::sigmoid(x3[1] + h3[1]);
+    const torch::Tensor n = torch::tanh(x3[2] + r * h3[2]);
+    h = n + z * (h - n);  // (1 - z) * n + z * h
+    out[static_cast<size_t>(t)] = h;
+  }
+  return torch::stack(out, 1);  // [B, N, H]
+}
+
+torch::Tensor BiGruImpl::forward(torch::Tensor x) {
+  const int64_t B = x.size(0), N = x.size(1);
+  const torch::Tensor flat = x.reshape({B * N, x.size(2)});
+  const torch::Tensor gi_fw = torch::addmm(b_ih_fw_, flat, w_ih_fw_.t()).view({B, N, 3 * hidden_});
+  const torch::Tensor gi_bw = torch::addmm(b_ih_bw_, flat, w_ih_bw_.t()).view({B, N, 3 * hidden_});
+  return torch::cat({Direction(gi_fw, w_hh_fw_, b_hh_fw_, false), Direction(gi_bw, w_hh_bw_, b_hh_bw_, true)}, 2);
+}
+
+// ---- BRNN-RL ----
+
+BrnnActorImpl::BrnnActorImpl(int local_dim, NetSizes sizes) : local_dim_(local_dim) {
+  encoder_ = register_module("encoder", Mlp(std::vector<int>{local_dim, sizes.hidden, sizes.hidden}, false));
+  gru_ = register_module("gru", BiGru(sizes.hidden, sizes.gru_hidden));
+  head_ = register_module("head", Mlp(std::vector<int>{sizes.hidden + 2 * sizes.gru_hidden, sizes.hidden,
+                                                       env::kActionDim}));
+}
+
+torch::Tensor BrnnActorImpl::forward(torch::Tensor obs) {
+  const torch::Tensor local = obs.narrow(2, 0, local_dim_);  // [B, N, L]
+  const torch::Tensor e = torch::relu(encoder_->forward(local));  // [B, N, H]
+  const torch::Tensor c = gru_->forward(e);                       // [B, N, 2G]
+  return torch::tanh(head_->forward(torch::cat({e, c}, 2)));      // [B, N, 3]
+}
+
+BrnnCriticImpl::BrnnCriticImpl(int obs_dim, NetSizes sizes) {
+  encoder_ = register_module("encoder", Mlp(std::vector<int>{obs_dim + env::kActionDim, sizes.hidden, sizes.hidden}, false));
+  gru_ = register_module("gru", BiGru(sizes.hidden, sizes.gru_hidden));
+  head_ = register_module("head", Mlp(std::vector<int>{sizes.hidden + 2 * sizes.gru_hidden, sizes.hidden, 1}));
+}
+
+torch::Tensor BrnnCriticImpl::forward(torch::Tensor obs, torch::Tensor act) {
+  const torch::Tensor e = torch::relu(encoder_->forward(torch::cat({obs, act}, 2)));  // [B, N, H]
+  const torch::Tensor c = gru_->forward(e);                                            // [B, N, 2G]
+  return head_->forward(torch::cat({e, c}, 2)).squeeze(2);                             // [B, N]
+}
+
+// ---- MADDPG ----
+
+MaddpgActorImpl::MaddpgActorImpl(int num_pursuers, int obs_dim, NetSizes sizes) {
+  for (int i = 0; i < num_pursuers; ++i) {
+    nets_.push_back(register_module("actor" + std::to_string(i),
+                                    Mlp(std::vector<int>{obs_dim, sizes.hidden, sizes.hidden, env::kActionDim})));
+  }
+}
+
+torch::Tensor MaddpgActorImpl::forward(torch::Tensor obs) {
+  std::vector<torch::Tensor> a;
+  for (size_t i = 0; i < nets_.size(); ++i) a.push_back(nets_[i]->forward(obs.select(1, static_cast<int64_t>(i))));
+  return torch::tanh(torch::stack(a, 1));
+}
+
+MaddpgCriticImpl::MaddpgCriticImpl(int num_pursuers, int obs_dim, NetSizes sizes) {
+  const int in = num_pursuers * (obs_dim + env::kActionDim);
+  for (int i = 0; i < num_pursuers; ++i) {
+    nets_.push_back(register_module("critic" + std::to_string(i),
+                                    Mlp(std::vector<int>{in, 2 * sizes.hidden, sizes.hidden, 1})));
+  }
+}
+
+torch::Tensor MaddpgCriticImpl::forward(torch::Tensor obs, torch::Tensor act) {
+  const int64_t B = obs.size(0);
+  const torch::Tensor joint = torch::cat({obs.reshape({B, -1}), act.reshape({B, -1})}, 1);
+  std::vector<torch::Tensor> q;
+  for (auto& n : nets_) q.push_back(n->forward(joint));
+  return torch::cat(q, 1);  // [B, N]
+}
+
+// ---- parameter utilities ----
+
+void InitParameters(torch::nn::Module& m, Rng& rng, double final_scale) {
+  torch::NoGradGuard no_grad;
+  for (auto& kv : m.named_parameters(/*recurse=*/true)) {
+    torch::Tensor p = kv.value();
+    const std::string& name = kv.key();
+    const bool is_final = name.find("out.") != std::string::npos;
+    const bool is_bias = p.dim() == 1;
+    double bound = 0;
+    if (is_final) {
+      bound = final_scale;
+    } else if (!is_bias) {
+      bound = 1.0 / std::sqrt(static_cast<double>(p.size(1)));
+    } else if (name.find("gru") != std::string::npos) {
+      bound = 0;  // GRU biases start at zero
+    }
+    std::vector<float> v(static_cast<size_t>(p.numel()));
+    for (float& x : v) x = bound == 0 ? 0.0f : static_cast<float>(rng.Uniform(-bound, bound));
+    p.copy_(torch::from_blob(v.data(), p.sizes(), torch::kFloat32));
+  }
+}
+
+void HardUpdate(torch::nn::Module& dst, const torch::nn::Module& src) {
+  torch::NoGradGuard no_grad;
+  const auto d = dst.parameters(), s = src.parameters();
+  UAVP_CHECK_EQ(d.size(), s.size());
+  for (size_t i = 0; i < d.size(); ++i) d[i].copy_(s[i]);
+}
+
+void SoftUpdate(torch::nn::Module& dst, const torch::nn::Module& src, double tau) {
+  torch::NoGradGuard no_grad;
+  const auto d = dst.parameters(), s = src.parameters();
+  UAVP_CHECK_EQ(d.size(), s.size());
+  for (size_t i = 0; i < d.size(); ++i) d[i].mul_(1.0 - tau).add_(s[i], tau);
+}
+
+int64_t CountParameters(const torch::nn::Module& m) {
+  int64_t n = 0;
+  for (const auto& p : m.parameters()) n += p.numel();
+  return n;
+}
+
+}  // namespace uavpursuit::nn

@@ -1,0 +1,118 @@
+// LibTorch modules of the learners: an MLP, a bidirectional GRU over the pursuer axis written from explicit
+// gate math (batched matmuls; faster than torch::nn::GRU for tiny batches through the C++ frontend, and the
+// sequence length N_p is just the loop count), the BRNN-RL (BiCNet-style) actor and critic, and the MADDPG
+// per-pursuer actors and centralized critics.
+//
+// No torch randomness: parameters are initialised by InitParameters() from the project's Rng, so a seed
+// fixes the initial weights bit for bit. Modules never read env internals; they see observation tensors only.
+#pragma once
+
+#include <torch/torch.h>
+
+#include <cstdint>
+#include <vector>
+
+#include "uavpursuit/common/rng.h"
+#include "uavpursuit/nn/net_sizes.h"
+
+namespace uavpursuit::nn {
+
+/// Fully connected net: in -> hidden (ReLU) x layers -> out (no output activation).
+class MlpImpl : public torch::nn::Module {
+ public:
+  /// `widths` = {in, h1, ..., out}; at least two entries. `output_layer`: name the last layer "out" so
+  /// InitParameters gives it the small output range (heads), else it is initialised like a hidden layer.
+  explicit MlpImpl(const std::vector<int>& widths, bool output_layer = true);
+  /// x [..., in] -> [..., out]
+  torch::Tensor forward(torch::Tensor x);
+
+ private:
+  std::vector<torch::nn::Linear> layers_;
+};
+TORCH_MODULE(Mlp);
+
+/// Bidirectional GRU over axis 1 (the pursuer axis), gates computed explicitly (PyTorch's GRU equations):
+///   r = s(W_ir x + b_ir + W_hr h + b_hr), z = s(W_iz x + b_iz + W_hz h + b_hz),
+///   n = tanh(W_in x + b_in + r * (W_hn h + b_hn)), h' = (1 - z) * n + z * h;  h_0 = 0.
+class BiGruImpl : public torch::nn::Module {
+ public:
+  BiGruImpl(int input, int hidden);
+  /// x [B, N, input] -> [B, N, 2 * hidden] (forward-direction state, then backward-direction state).
+  torch::Tensor forward(torch::Tensor x);
+  int hidden() const { return hidden_; }
+
+ private:
+  torch::Tensor Direction(const torch::Tensor& gi, const torch::Tensor& w_hh, const torch::Tensor& b_hh,
+                          bool reverse);
+  int hidden_;
+  // Weights are [3H, in] / [3H, H] (rows: r, z, n), biases [3H]; fw = forward direction, bw = backward.
+  torch::Tensor w_ih_fw_, w_hh_fw_, b_ih_fw_, b_hh_fw_;
+  torch::Tensor w_ih_bw_, w_hh_bw_, b_ih_bw_, b_hh_bw_;
+};
+TORCH_MODULE(BiGru);
+
+/// BRNN-RL actor: shared per-pursuer encoder on the local observation slice [.., :local_dim] (own + evader
+/// blocks), BiGRU over pursuers (communication), shared per-pursuer head, tanh. Parameters do not depend on N_p.
+class BrnnActorImpl : public torch::nn::Module {
+ public:
+  BrnnActorImpl(int local_dim, NetSizes sizes);
+  /// obs [B, N, D] with D >= local_dim -> actions [B, N, 3] in (-1, 1).
+  torch::Tensor forward(torch::Tensor obs);
+  int local_dim() const { return local_dim_; }
+
+ private:
+  int local_dim_;
+  Mlp encoder_{nullptr}, head_{nullptr};
+  BiGru gru_{nullptr};
+};
+TORCH_MODULE(BrnnActor);
+
+/// BRNN-RL critic: per-pursuer encoding of (obs_i, a_i), BiGRU over pursuers, per-pursuer Q head.
+class BrnnCriticImpl : public torch::nn::Module {
+ public:
+  BrnnCriticImpl(int obs_dim, NetSizes sizes);
+  /// obs [B, N, D], act [B, N, 3] -> Q [B, N].
+  torch::Tensor forward(torch::Tensor obs, torch::Tensor act);
+
+ private:
+  Mlp encoder_{nullptr}, head_{nullptr};
+  BiGru gru_{nullptr};
+};
+TORCH_MODULE(BrnnCritic);
+
+/// MADDPG actors: one independent MLP per pursuer on its own full observation (D).
+class MaddpgActorImpl : public torch::nn::Module {
+ public:
+  MaddpgActorImpl(int num_pursuers, int obs_dim, NetSizes sizes);
+  /// obs [B, N, D] -> actions [B, N, 3] in (-1, 1).
+  torch::Tensor forward(torch::Tensor obs);
+
+ private:
+  std::vector<Mlp> nets_;
+};
+TORCH_MODULE(MaddpgActor);
+
+/// MADDPG centralized critics: critic i sees all observations and all actions and returns Q_i.
+class MaddpgCriticImpl : public torch::nn::Module {
+ public:
+  MaddpgCriticImpl(int num_pursuers, int obs_dim, NetSizes sizes);
+  /// obs [B, N, D], act [B, N, 3] -> Q [B, N].
+  torch::Tensor forward(torch::Tensor obs, torch::Tensor act);
+
+ private:
+  std::vector<Mlp> nets_;
+};
+TORCH_MODULE(MaddpgCritic);
+
+/// Initialises every parameter from `rng` in named_parameters() order: weights U(+-1/sqrt(fan_in)), biases 0;
+/// parameters whose name contains "out." (final layers) U(+-final_scale).
+void InitParameters(torch::nn::Module& m, Rng& rng, double final_scale = 3e-3);
+
+/// Copies `src`'s parameters into `dst` (same architecture).
+void HardUpdate(torch::nn::Module& dst, const torch::nn::Module& src);
+/// dst <- (1 - tau) * dst + tau * src, in place.
+void SoftUpdate(torch::nn::Module& dst, const torch::nn::Module& src, double tau);
+/// Total number of scalar parameters.
+int64_t CountParameters(const torch::nn::Module& m);
+
+}  // namespace uavpursuit::nn

@@ -1,0 +1,193 @@
+#include "uavpursuit/rl/learner.h"
+
+#include <cmath>
+#include <sstream>
+
+#include "uavpursuit/common/error.h"
+#include "uavpursuit/env/pursuit_env.h"
+#include "uavpursuit/nn/modules.h"
+
+namespace uavpursuit::rl {
+namespace {
+
+void SetLr(torch::optim::Adam& opt, double lr) {
+  for (auto& g : opt.param_groups()) static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr);
+}
+
+void CheckFinite(const torch::Tensor& loss, const char* what, int64_t step) {
+  const double v = loss.item<double>();
+  if (!std::isfinite(v)) {
+    std::ostringstream os;
+    os << what << " loss is " << v << " at update step " << step;
+    throw NonFiniteLoss(os.str());
+  }
+}
+
+// Mean of x over the entries where mask is 1 (mask [B, N] of 0/1 floats).
+torch::Tensor MaskedMean(const torch::Tensor& x, const torch::Tensor& mask) {
+  return (x * mask).sum() / mask.sum().clamp_min(1.0);
+}
+
+// The shared DDPG-style learner; ActorT: obs [B,N,D] -> act [B,N,3]; CriticT: (obs, act) -> Q [B,N].
+// `per_agent_actor_loss` selects MADDPG's actor objective (agent i's own action from the policy, the others'
+// from the replay, maximising Q_i) instead of BiCNet's (all actions from the policy, sum of Q_i).
+template <class ActorT, class CriticT>
+class ActorCriticLearner : public Learner {
+ public:
+  ActorCriticLearner(const TrainConfig& cfg, ActorT actor, ActorT actor_target, CriticT critic,
+                     CriticT critic_target, Rng& init_rng, bool per_agent_actor_loss)
+      : cfg_(cfg),
+        actor_(std::move(actor)),
+        actor_target_(std::move(actor_target)),
+        critic_(std::move(critic)),
+        critic_target_(std::move(critic_target)),
+        per_agent_(per_agent_actor_loss),
+        actor_opt_(actor_->parameters(), torch::optim::AdamOptions(cfg.lr_actor)),
+        critic_opt_(critic_->parameters(), torch::optim::AdamOptions(cfg.lr_critic)) {
+    nn::InitParameters(*actor_, init_rng);
+    nn::InitParameters(*critic_, init_rng);
+    nn::HardUpdate(*actor_target_, *actor_);
+    nn::HardUpdate(*critic_target_, *critic_);
+    for (auto& p : actor_target_->parameters()) p.set_requires_grad(false);
+    for (auto& p : critic_target_->parameters()) p.set_requires_grad(false);
+  }
+
+  std::string algo() const override { return cfg_.algo; }
+
+  torch::Tensor Act(const torch::Tensor& obs) override {
+    torch::NoGradGuard no_grad;
+    return actor_->forward(obs);
+  }
+
+  UpdateStats Update(const Batch& b, bool update_actor, double lr_factor, int64_t step) override {
+    UpdateStats st;
+    SetLr(critic_opt_, cfg_.lr_critic * lr_factor);
+    SetLr(actor_opt_, cfg_.lr_actor * lr_factor);
+    const torch::Tensor alive = (b.obs.select(2, kAliveFeature) > 0.5).to(torch::kFloat32);           // [B, N]
+    const torch::Tensor alive_next = (b.next_obs.select(2, kAliveFeature) > 0.5).to(torch::kFloat32);  // [B, N]
+
+    // Critic: TD target from the target networks; a pursuer lost in this step has no future value.
+    torch::Tensor y;
+    {
+      torch::NoGradGuard no_grad;
+      const torch::Tensor q_next = critic_target_->forward(b.next_obs, actor_target_->forward(b.next_obs));
+      const torch::Tensor cont = (1.0 - b.terminated).unsqueeze(1) * alive_next;  // [B, N]
+      y = b.rew + cfg_.gamma * cont * q_next;
+    }
+    const torch::Tensor q = critic_->forward(b.obs, b.act);
+    const torch::Tensor td = cfg_.huber ? torch::nn::functional::huber_loss(
+                                              q, y, torch::nn::functional::HuberLossFuncOptions().reduction(torch::kNone))
+                                        : (q - y).pow(2);
+    const torch::Tensor critic_loss = MaskedMean(td, alive);
+    CheckFinite(critic_loss, "critic", step);
+    critic_opt_.zero_grad();
+    critic_loss.backward();
+    if (cfg_.grad_clip > 0) torch::nn::utils::clip_grad_norm_(critic_->parameters(), cfg_.grad_clip);
+    critic_opt_.step();
+    st.critic_loss = critic_loss.item<double>();
+
+    if (update_actor) {
+      const torch::Tensor a = actor_->forward(b.obs);  // [B, N, 3]
+      torch::Tensor q_pi;
+      if (!per_agent_) {
+        q_pi = critic_->forward(b.obs, a);  // [B, N]
+      } else {
+        // Block i of the [N*B] batch holds the replay actions with pursuer i's replaced by the policy's.
+        const int64_t B = b.obs.size(0), N = b.obs.size(1);
+        std::vector<torch::Tensor> acts, qs;
+        for (int64_t i = 0; i < N; ++i) {
+          const torch::Tensor onehot = torch::zeros({1, N, 1}).index_fill_(1, torch::tensor({i}), 1.0);
+          acts.push_back(b.act * (1.0 - onehot) + a * onehot);
+        }
+        const torch::Tensor q_all = critic_->forward(b.obs.repeat({N, 1, 1}), torch::cat(acts, 0));  // [N*B, N]
+        for (int64_t i = 0; i < N; ++i) qs.push_back(q_all.narrow(0, i * B, B).select(1, i));
+        q_pi = torch::stack(qs, 1);  // [B, N]
+      }
+      torch::Tensor actor_loss = -MaskedMean(q_pi, alive);
+      if (cfg_.action_l2 > 0) actor_loss = actor_loss + cfg_.action_l2 * MaskedMean(a.pow(2).sum(2), alive);
+      CheckFinite(actor_loss, "actor", step);
+      actor_opt_.zero_grad();
+      actor_loss.backward();
+      if (cfg_.grad_clip > 0) torch::nn::utils::clip_grad_norm_(actor_->parameters(), cfg_.grad_clip);
+      actor_opt_.step();
+      st.actor_loss = actor_loss.item<double>();
+      st.actor_updated = true;
+      nn::SoftUpdate(*actor_target_, *actor_, cfg_.tau);
+      nn::SoftUpdate(*critic_target_, *critic_, cfg_.tau);
+    }
+    return st;
+  }
+
+  torch::nn::Module& actor() override { return *actor_; }
+
+  void Save(torch::serialize::OutputArchive& a) const override {
+    torch::serialize::OutputArchive actor, actor_t, critic, critic_t, aopt, copt;
+    actor_->save(actor);
+    actor_target_->save(actor_t);
+    critic_->save(critic);
+    critic_target_->save(critic_t);
+    actor_opt_.save(aopt);
+    critic_opt_.save(copt);
+    a.write("actor", actor);
+    a.write("actor_target", actor_t);
+    a.write("critic", critic);
+    a.write("critic_target", critic_t);
+    a.write("actor_opt", aopt);
+    a.write("critic_opt", copt);
+  }
+
+  void Load(torch::serialize::InputArchive& a) override {
+    torch::serialize::InputArchive actor, actor_t, critic, critic_t, aopt, copt;
+    a.read("actor", actor);
+    a.read("actor_target", actor_t);
+    a.read("critic", critic);
+    a.read("critic_target", critic_t);
+    a.read("actor_opt", aopt);
+    a.read("critic_opt", copt);
+    actor_->load(actor);
+    actor_target_->load(actor_t);
+    critic_->load(critic);
+    critic_target_->load(critic_t);
+    actor_opt_.load(aopt);
+    critic_opt_.load(copt);
+  }
+
+ private:
+  TrainConfig cfg_;
+  ActorT actor_, actor_target_;
+  CriticT critic_, critic_target_;
+  bool per_agent_;
+  // mutable: torch's Optimizer::save is not const.
+  mutable torch::optim::Adam actor_opt_, critic_opt_;
+};
+
+}  // namespace
+
+/// BRNN-RL (BiCNet-style) learner.
+class BrnnTrainer : public ActorCriticLearner<nn::BrnnActor, nn::BrnnCritic> {
+ public:
+  BrnnTrainer(const TrainConfig& cfg, int num_pursuers, int num_evaders, Rng& init_rng)
+      : ActorCriticLearner(cfg, nn::BrnnActor(env::LocalObservationDim(num_evaders), cfg.net),
+                           nn::BrnnActor(env::LocalObservationDim(num_evaders), cfg.net),
+                           nn::BrnnCritic(env::ObservationDim(num_pursuers, num_evaders), cfg.net),
+                           nn::BrnnCritic(env::ObservationDim(num_pursuers, num_evaders), cfg.net), init_rng, false) {}
+};
+
+/// MADDPG learner.
+class MaddpgTrainer : public ActorCriticLearner<nn::MaddpgActor, nn::MaddpgCritic> {
+ public:
+  MaddpgTrainer(const TrainConfig& cfg, int num_pursuers, int num_evaders, Rng& init_rng)
+      : ActorCriticLearner(cfg, nn::MaddpgActor(num_pursuers, env::ObservationDim(num_pursuers, num_evaders), cfg.net),
+                           nn::MaddpgActor(num_pursuers, env::ObservationDim(num_pursuers, num_evaders), cfg.net),
+                           nn::MaddpgCritic(num_pursuers, env::ObservationDim(num_pursuers, num_evaders), cfg.net),
+                           nn::MaddpgCritic(num_pursuers, env::ObservationDim(num_pursuers, num_evaders), cfg.net),
+                           init_rng, true) {}
+};
+
+std::unique_ptr<Learner> MakeLearner(const TrainConfig& cfg, int num_pursuers, int num_evaders, Rng& init_rng) {
+  if (cfg.algo == "brnn") return std::make_unique<BrnnTrainer>(cfg, num_pursuers, num_evaders, init_rng);
+  if (cfg.algo == "maddpg") return std::make_unique<MaddpgTrainer>(cfg, num_pursuers, num_evaders, init_rng);
+  throw InputError("algo '" + cfg.algo + "': must be brnn or maddpg");
+}
+
+}  // namespace uavpursuit::rl

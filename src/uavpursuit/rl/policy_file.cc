@@ -1,0 +1,151 @@
+#include "uavpursuit/rl/policy_file.h"
+
+#include <torch/torch.h>
+
+#include <cstring>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "uavpursuit/common/atomic_file.h"
+#include "uavpursuit/common/error.h"
+#include "uavpursuit/env/pursuit_env.h"
+#include "uavpursuit/nn/modules.h"
+
+namespace uavpursuit::rl {
+namespace {
+
+constexpr const char* kFormat = "uavpursuit-policy";
+constexpr int kVersion = 1;
+
+std::string HeaderJson(const PolicyHeader& h) {
+  nlohmann::json j;
+  j["format"] = kFormat;
+  j["version"] = kVersion;
+  j["algo"] = h.algo;
+  j["scenario"] = h.scenario;
+  j["num_pursuers"] = h.num_pursuers;
+  j["num_evaders"] = h.num_evaders;
+  j["obs_dim"] = h.obs_dim;
+  j["hidden"] = h.net.hidden;
+  j["gru_hidden"] = h.net.gru_hidden;
+  return j.dump();
+}
+
+// Reads header and the serialized actor archive bytes; every failure names the file.
+PolicyHeader ReadFileParts(const std::string& path, std::string* actor_bytes) {
+  const std::string content = ReadFile(path);  // InputError if missing
+  PolicyHeader h;
+  try {
+    std::istringstream is(content);
+    torch::serialize::InputArchive a;
+    a.load_from(is);
+    c10::IValue header;
+    if (!a.try_read("header", header) || !header.isString()) throw InputError(path + ": not a uavpursuit policy file (no header)");
+    const nlohmann::json j = nlohmann::json::parse(header.toStringRef());
+    if (j.value("format", "") != kFormat) throw InputError(path + ": not a uavpursuit policy file (format)");
+    if (j.value("version", 0) != kVersion) {
+      throw InputError(path + ": policy file version " + std::to_string(j.value("version", 0)) + ", expected " +
+                       std::to_string(kVersion));
+    }
+    h.algo = j.at("algo").get<std::string>();
+    h.scenario = j.at("scenario").get<std::string>();
+    h.num_pursuers = j.at("num_pursuers").get<int>();
+    h.num_evaders = j.at("num_evaders").get<int>();
+    h.obs_dim = j.at("obs_dim").get<int>();
+    h.net.hidden = j.at("hidden").get<int>();
+    h.net.gru_hidden = j.at("gru_hidden").get<int>();
+    if (actor_bytes) {
+      c10::IValue actor;
+      if (!a.try_read("actor_bytes", actor) || !actor.isString()) throw InputError(path + ": policy file has no actor weights");
+      *actor_bytes = actor.toStringRef();
+    }
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {
+    std::string what = e.what();
+    what = what.substr(0, what.find('\n'));
+    throw InputError(path + ": corrupt or not a policy file (" + what + ")");
+  }
+  if (h.algo != "brnn" && h.algo != "maddpg") throw InputError(path + ": unknown algo '" + h.algo + "'");
+  return h;
+}
+
+// A trained actor as a PursuerPolicy: one batched forward per Act, no noise, no grad.
+class TorchPolicy : public policy::PursuerPolicy {
+ public:
+  TorchPolicy(PolicyHeader h, std::string actor_bytes, const std::string& path)
+      : h_(std::move(h)), bytes_(std::move(actor_bytes)) {
+    const int local = env::LocalObservationDim(h_.num_evaders);
+    if (h_.algo == "brnn") {
+      brnn_ = nn::BrnnActor(local, h_.net);
+    } else {
+      maddpg_ = nn::MaddpgActor(h_.num_pursuers, h_.obs_dim, h_.net);
+    }
+    try {
+      std::istringstream is(bytes_);
+      torch::serialize::InputArchive a;
+      a.load_from(is);
+      module().load(a);
+    } catch (const std::exception& e) {
+      std::string what = e.what();
+      throw InputError(path + ": actor weights do not match the header (" + what.substr(0, what.find('\n')) + ")");
+    }
+    module().eval();
+    path_ = path;
+  }
+
+  void Act(const env::PursuitEnv* const* /*envs*/, int n, const float* obs, float* actions) override {
+    if (n == 0) return;
+    torch::NoGradGuard no_grad;
+    const torch::Tensor o =
+        torch::from_blob(const_cast<float*>(obs), {n, h_.num_pursuers, h_.obs_dim}, torch::kFloat32);
+    const torch::Tensor a = (brnn_ ? brnn_->forward(o) : maddpg_->forward(o)).contiguous();
+    std::memcpy(actions, a.data_ptr<float>(), sizeof(float) * static_cast<size_t>(a.numel()));
+  }
+
+  std::unique_ptr<PursuerPolicy> Clone() const override { return std::make_unique<TorchPolicy>(h_, bytes_, path_); }
+  std::string name() const override { return h_.algo; }
+
+ private:
+  torch::nn::Module& module() { return brnn_ ? static_cast<torch::nn::Module&>(*brnn_) : *maddpg_; }
+  PolicyHeader h_;
+  std::string bytes_, path_;
+  nn::BrnnActor brnn_{nullptr};
+  nn::MaddpgActor maddpg_{nullptr};
+};
+
+}  // namespace
+
+void SavePolicyFile(const std::string& path, const PolicyHeader& header, torch::nn::Module& actor) {
+  // The actor goes in as its own archive's bytes so Clone/Load can rebuild it without re-reading the file.
+  torch::serialize::OutputArchive actor_archive;
+  actor.save(actor_archive);
+  std::ostringstream actor_os;
+  actor_archive.save_to(actor_os);
+  torch::serialize::OutputArchive a;
+  a.write("header", c10::IValue(HeaderJson(header)));
+  a.write("actor_bytes", c10::IValue(actor_os.str()));
+  std::ostringstream os;
+  a.save_to(os);
+  WriteFileAtomic(path, os.str());
+}
+
+PolicyHeader ReadPolicyHeader(const std::string& path) { return ReadFileParts(path, nullptr); }
+
+std::unique_ptr<policy::PursuerPolicy> LoadPolicyFile(const std::string& path, const env::Scenario& sc) {
+  std::string bytes;
+  const PolicyHeader h = ReadFileParts(path, &bytes);
+  if (h.scenario != sc.name) {
+    throw InputError(path + ": policy was trained on scenario '" + h.scenario + "', not '" + sc.name + "'");
+  }
+  const int obs_dim = env::ObservationDim(sc.num_pursuers, sc.num_evaders);
+  if (h.num_pursuers != sc.num_pursuers || h.num_evaders != sc.num_evaders || h.obs_dim != obs_dim) {
+    throw InputError(path + ": policy is for " + std::to_string(h.num_pursuers) + "v" + std::to_string(h.num_evaders) +
+                     " (obs dim " + std::to_string(h.obs_dim) + "), scenario " + sc.name + " is " +
+                     std::to_string(sc.num_pursuers) + "v" + std::to_string(sc.num_evaders) + " (obs dim " +
+                     std::to_string(obs_dim) + ")");
+  }
+  return std::make_unique<TorchPolicy>(h, std::move(bytes), path);
+}
+
+}  // namespace uavpursuit::rl

@@ -1,0 +1,37 @@
+// Trained-policy files (DIR/policy.pt): a torch archive holding a JSON header (format, algo, scenario,
+// N_p, N_e, obs dim, network sizes) and the actor weights. LoadPolicyFile validates the header against the
+// scenario and returns a deterministic batched PursuerPolicy.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "uavpursuit/env/scenario.h"
+#include "uavpursuit/nn/net_sizes.h"
+#include "uavpursuit/policy/pursuer_policy.h"
+
+namespace torch::nn {
+class Module;
+}
+
+namespace uavpursuit::rl {
+
+/// What a policy file declares about itself.
+struct PolicyHeader {
+  std::string algo;      ///< "brnn" or "maddpg"
+  std::string scenario;  ///< scenario name it was trained on
+  int num_pursuers = 0, num_evaders = 0, obs_dim = 0;
+  nn::NetSizes net;
+};
+
+/// Writes `actor` (a BrnnActor or MaddpgActor matching `header`) atomically to `path`.
+void SavePolicyFile(const std::string& path, const PolicyHeader& header, torch::nn::Module& actor);
+
+/// Loads a policy file for scenario `sc`. Missing/corrupt file, another algo family, another scenario or
+/// mismatched dimensions -> InputError("<path>: <reason>").
+std::unique_ptr<policy::PursuerPolicy> LoadPolicyFile(const std::string& path, const env::Scenario& sc);
+
+/// Reads only the header (same errors as LoadPolicyFile for missing/corrupt files).
+PolicyHeader ReadPolicyHeader(const std::string& path);
+
+}  // namespace uavpursuit::rl

@@ -1,0 +1,90 @@
+#include "uavpursuit/rl/replay_buffer.h"
+
+#include <cstring>
+
+#include "uavpursuit/common/error.h"
+#include "uavpursuit/env/pursuit_env.h"
+
+namespace uavpursuit::rl {
+
+ReplayBuffer::ReplayBuffer(int capacity, int num_pursuers, int obs_dim, uint64_t seed)
+    : capacity_(capacity), n_p_(num_pursuers), obs_dim_(obs_dim), rng_(seed) {
+  UAVP_CHECK(capacity >= 1);
+  obs_ = torch::zeros({capacity, n_p_, obs_dim_});
+  next_obs_ = torch::zeros({capacity, n_p_, obs_dim_});
+  act_ = torch::zeros({capacity, n_p_, env::kActionDim});
+  rew_ = torch::zeros({capacity, n_p_});
+  term_ = torch::zeros({capacity});
+}
+
+void ReplayBuffer::Add(int n, const float* obs, const float* act, const float* rew, const float* next_obs,
+                       const float* terminated) {
+  const size_t od = static_cast<size_t>(n_p_) * obs_dim_, ad = static_cast<size_t>(n_p_) * env::kActionDim;
+  float* po = obs_.data_ptr<float>();
+  float* pn = next_obs_.data_ptr<float>();
+  float* pa = act_.data_ptr<float>();
+  float* pr = rew_.data_ptr<float>();
+  float* pt = term_.data_ptr<float>();
+  for (int k = 0; k < n; ++k) {
+    const size_t h = static_cast<size_t>(head_);
+    std::memcpy(po + h * od, obs + k * od, od * sizeof(float));
+    std::memcpy(pn + h * od, next_obs + k * od, od * sizeof(float));
+    std::memcpy(pa + h * ad, act + k * ad, ad * sizeof(float));
+    std::memcpy(pr + h * n_p_, rew + static_cast<size_t>(k) * n_p_, n_p_ * sizeof(float));
+    pt[h] = terminated[k];
+    head_ = (head_ + 1) % capacity_;
+    if (size_ < capacity_) ++size_;
+  }
+}
+
+std::vector<int64_t> ReplayBuffer::SampleIndices(int batch) {
+  UAVP_CHECK(size_ >= 1);
+  std::vector<int64_t> idx(static_cast<size_t>(batch));
+  for (auto& i : idx) i = static_cast<int64_t>(rng_.Below(static_cast<uint64_t>(size_)));
+  return idx;
+}
+
+Batch ReplayBuffer::Sample(int batch) {
+  std::vector<int64_t> idx = SampleIndices(batch);
+  const torch::Tensor index = torch::from_blob(idx.data(), {batch}, torch::kInt64).clone();
+  return {obs_.index_select(0, index), act_.index_select(0, index), rew_.index_select(0, index),
+          next_obs_.index_select(0, index), term_.index_select(0, index)};
+}
+
+void ReplayBuffer::Save(torch::serialize::OutputArchive& a) const {
+  a.write("head", torch::tensor(static_cast<int64_t>(head_)));
+  a.write("size", torch::tensor(static_cast<int64_t>(size_)));
+  a.write("capacity", torch::tensor(static_cast<int64_t>(capacity_)));
+  a.write("obs", obs_.narrow(0, 0, size_).clone());
+  a.write("next_obs", next_obs_.narrow(0, 0, size_).clone());
+  a.write("act", act_.narrow(0, 0, size_).clone());
+  a.write("rew", rew_.narrow(0, 0, size_).clone());
+  a.write("term", term_.narrow(0, 0, size_).clone());
+}
+
+void ReplayBuffer::Load(torch::serialize::InputArchive& a, const std::string& what) {
+  torch::Tensor head, size, cap, o, no, ac, r, t;
+  a.read("head", head);
+  a.read("size", size);
+  a.read("capacity", cap);
+  a.read("obs", o);
+  a.read("next_obs", no);
+  a.read("act", ac);
+  a.read("rew", r);
+  a.read("term", t);
+  const int64_t n = size.item<int64_t>();
+  if (cap.item<int64_t>() != capacity_ || n > capacity_ || o.dim() != 3 || o.size(0) != n || o.size(1) != n_p_ ||
+      o.size(2) != obs_dim_) {
+    throw InputError(what + ": replay buffer shape disagrees with the config/scenario (capacity " +
+                     std::to_string(cap.item<int64_t>()) + " vs " + std::to_string(capacity_) + ")");
+  }
+  obs_.narrow(0, 0, n).copy_(o);
+  next_obs_.narrow(0, 0, n).copy_(no);
+  act_.narrow(0, 0, n).copy_(ac);
+  rew_.narrow(0, 0, n).copy_(r);
+  term_.narrow(0, 0, n).copy_(t);
+  size_ = static_cast<int>(n);
+  head_ = static_cast<int>(head.item<int64_t>());
+}
+
+}  // namespace uavpursuit::rl

@@ -1,0 +1,213 @@
+#include "uavpursuit/rl/train_config.h"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <iomanip>
+#include <sstream>
+
+#include "uavpursuit/common/error.h"
+#include "uavpursuit/config/yaml_reader.h"
+
+namespace uavpursuit::rl {
+namespace {
+
+// Range rules in one place: IsValid and the YAML reader both use them, so a bad value names its key.
+struct Rule {
+  const char* key;
+  double value;
+  double lo, hi;
+  bool lo_open;
+};
+
+std::vector<Rule> Rules(const TrainConfig& c) {
+  return {
+      {"hidden", double(c.net.hidden), 1, 4096, false},
+      {"gru_hidden", double(c.net.gru_hidden), 1, 4096, false},
+      {"lr_actor", c.lr_actor, 0, 1, true},
+      {"lr_critic", c.lr_critic, 0, 1, true},
+      {"gamma", c.gamma, 0, 1, false},
+      {"tau", c.tau, 0, 1, true},
+      {"batch_size", double(c.batch_size), 1, 1 << 20, false},
+      {"replay_capacity", double(c.replay_capacity), 1, 1e8, false},
+      {"num_envs", double(c.num_envs), 1, 4096, false},
+      {"updates_per_step", double(c.updates_per_step), 0, 1000, false},
+      {"steps_per_update", double(c.steps_per_update), 1, 1e6, false},
+      {"learning_starts", double(c.learning_starts), 0, 1e9, false},
+      {"noise_start", c.noise_start, 0, 10, false},
+      {"noise_end", c.noise_end, 0, 10, false},
+      {"noise_decay_episodes", double(c.noise_decay_episodes), 1, 1e9, false},
+      {"critic_warmup_episodes", double(c.critic_warmup_episodes), 0, 1e9, false},
+      {"actor_delay", double(c.actor_delay), 1, 1e6, false},
+      {"lr_decay", c.lr_decay, 0, 1, true},
+      {"lr_decay_episodes", double(c.lr_decay_episodes), 1, 1e9, false},
+      {"curriculum.start_fraction", c.curriculum.start_fraction, 0, 1, true},
+      {"curriculum.episodes", double(c.curriculum.episodes), 1, 1e9, false},
+      {"grad_clip", c.grad_clip, -1e9, 1e9, false},
+      {"reward_scale", c.reward_scale, 0, 1e6, true},
+      {"action_l2", c.action_l2, 0, 1e6, false},
+      {"checkpoint_every_episodes", double(c.checkpoint_every_episodes), 1, 1e9, false},
+  };
+}
+
+std::string RangeText(const Rule& r) {
+  return std::string("must be in ") + (r.lo_open ? "(" : "[") + config::Fmt(r.lo) + ", " + config::Fmt(r.hi) + "]";
+}
+
+bool Broken(const Rule& r) {
+  return !std::isfinite(r.value) || r.value > r.hi || (r.lo_open ? r.value <= r.lo : r.value < r.lo);
+}
+
+TrainConfig Read(const config::MapReader& m, const std::string& algo_default) {
+  TrainConfig c = DefaultTrainConfig(algo_default);
+  c.algo = m.Enum("algo", {"brnn", "maddpg"}, algo_default);
+  if (c.algo != algo_default) m.Fail("algo", c.algo, "disagrees with --algo " + algo_default);
+  c.net.hidden = m.Int("hidden", c.net.hidden);
+  c.net.gru_hidden = m.Int("gru_hidden", c.net.gru_hidden);
+  c.lr_actor = m.Double("lr_actor", c.lr_actor);
+  c.lr_critic = m.Double("lr_critic", c.lr_critic);
+  c.gamma = m.Double("gamma", c.gamma);
+  c.tau = m.Double("tau", c.tau);
+  c.batch_size = m.Int("batch_size", c.batch_size);
+  c.replay_capacity = m.Int("replay_capacity", c.replay_capacity);
+  c.num_envs = m.Int("num_envs", c.num_envs);
+  c.updates_per_step = m.Int("updates_per_step", c.updates_per_step);
+  c.steps_per_update = m.Int("steps_per_update", c.steps_per_update);
+  c.learning_starts = m.Int("learning_starts", c.learning_starts);
+  c.noise_start = m.Double("noise_start", c.noise_start);
+  c.noise_end = m.Double("noise_end", c.noise_end);
+  c.noise_decay_episodes = m.Int("noise_decay_episodes", c.noise_decay_episodes);
+  c.critic_warmup_episodes = m.Int("critic_warmup_episodes", c.critic_warmup_episodes);
+  c.actor_delay = m.Int("actor_delay", c.actor_delay);
+  c.lr_decay = m.Double("lr_decay", c.lr_decay);
+  c.lr_decay_episodes = m.Int("lr_decay_episodes", c.lr_decay_episodes);
+  if (m.Has("curriculum")) {
+    const config::MapReader cm = m.Map("curriculum");
+    c.curriculum.enabled = cm.Bool("enabled", c.curriculum.enabled);
+    c.curriculum.start_fraction = cm.Double("start_fraction", c.curriculum.start_fraction);
+    c.curriculum.episodes = cm.Int("episodes", c.curriculum.episodes);
+    cm.CheckNoUnknownKeys();
+  }
+  c.grad_clip = m.Double("grad_clip", c.grad_clip);
+  c.huber = m.Bool("huber", c.huber);
+  c.reward_scale = m.Double("reward_scale", c.reward_scale);
+  c.action_l2 = m.Double("action_l2", c.action_l2);
+  c.checkpoint_every_episodes = m.Int("checkpoint_every_episodes", c.checkpoint_every_episodes);
+  if (m.Has("reward")) c.reward = env::ReadRewardConfig(m.Map("reward"));
+  m.CheckNoUnknownKeys();
+  for (const Rule& r : Rules(c)) {
+    if (Broken(r)) throw InputError(m.file() + ": " + r.key + " = " + config::Fmt(r.value) + ": " + RangeText(r));
+  }
+  if (c.replay_capacity < c.batch_size) {
+    throw InputError(m.file() + ": replay_capacity = " + std::to_string(c.replay_capacity) +
+                     ": must be >= batch_size (" + std::to_string(c.batch_size) + ")");
+  }
+  return c;
+}
+
+// Shortest of %.15g / %.17g that reads back to the same double (config.yaml stays readable and exact).
+struct Num {
+  double v;
+};
+std::ostream& operator<<(std::ostream& os, Num n) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.15g", n.v);
+  if (std::strtod(buf, nullptr) != n.v) std::snprintf(buf, sizeof buf, "%.17g", n.v);
+  return os << buf;
+}
+
+}  // namespace
+
+bool TrainConfig::IsValid(std::string* error) const {
+  for (const Rule& r : Rules(*this)) {
+    if (Broken(r)) {
+      if (error) *error = std::string(r.key) + " = " + config::Fmt(r.value) + ": " + RangeText(r);
+      return false;
+    }
+  }
+  if (algo != "brnn" && algo != "maddpg") {
+    if (error) *error = "algo = " + algo + ": must be brnn or maddpg";
+    return false;
+  }
+  if (replay_capacity < batch_size) {
+    if (error) *error = "replay_capacity: must be >= batch_size";
+    return false;
+  }
+  return reward.IsValid(error);
+}
+
+TrainConfig DefaultTrainConfig(const std::string& algo) {
+  TrainConfig c;
+  c.algo = algo;
+  if (algo == "maddpg") {
+    // Plain MADDPG (Lowe et al. 2017): no phased optimisation.
+    c.critic_warmup_episodes = 0;
+    c.actor_delay = 1;
+    c.lr_decay = 1.0;
+    c.curriculum.enabled = false;
+  } else {
+    c.critic_warmup_episodes = 50;
+    c.actor_delay = 2;
+    c.lr_decay = 0.3;
+  }
+  return c;
+}
+
+TrainConfig LoadTrainConfig(const std::string& path, const std::string& algo_default) {
+  return Read(config::LoadYamlFile(path), algo_default);
+}
+
+TrainConfig ParseTrainConfig(const std::string& yaml_text, const std::string& label, const std::string& algo_default) {
+  return Read(config::ParseYaml(yaml_text, label), algo_default);
+}
+
+std::string TrainConfigToYaml(const TrainConfig& c) {
+  std::ostringstream os;
+  os << "# Resolved training configuration (every value; `uavpursuit train --config` reads it back).\n";
+  os << "algo: " << c.algo << "\n";
+  os << "hidden: " << c.net.hidden << "\n";
+  os << "gru_hidden: " << c.net.gru_hidden << "\n";
+  os << "lr_actor: " << Num{c.lr_actor} << "\n";
+  os << "lr_critic: " << Num{c.lr_critic} << "\n";
+  os << "gamma: " << Num{c.gamma} << "\n";
+  os << "tau: " << Num{c.tau} << "\n";
+  os << "batch_size: " << c.batch_size << "\n";
+  os << "replay_capacity: " << c.replay_capacity << "\n";
+  os << "num_envs: " << c.num_envs << "\n";
+  os << "updates_per_step: " << c.updates_per_step << "\n";
+  os << "steps_per_update: " << c.steps_per_update << "\n";
+  os << "learning_starts: " << c.learning_starts << "\n";
+  os << "noise_start: " << Num{c.noise_start} << "\n";
+  os << "noise_end: " << Num{c.noise_end} << "\n";
+  os << "noise_decay_episodes: " << c.noise_decay_episodes << "\n";
+  os << "critic_warmup_episodes: " << c.critic_warmup_episodes << "\n";
+  os << "actor_delay: " << c.actor_delay << "\n";
+  os << "lr_decay: " << Num{c.lr_decay} << "\n";
+  os << "lr_decay_episodes: " << c.lr_decay_episodes << "\n";
+  os << "curriculum:\n";
+  os << "  enabled: " << (c.curriculum.enabled ? "true" : "false") << "\n";
+  os << "  start_fraction: " << Num{c.curriculum.start_fraction} << "\n";
+  os << "  episodes: " << c.curriculum.episodes << "\n";
+  os << "grad_clip: " << Num{c.grad_clip} << "\n";
+  os << "huber: " << (c.huber ? "true" : "false") << "\n";
+  os << "reward_scale: " << Num{c.reward_scale} << "\n";
+  os << "action_l2: " << Num{c.action_l2} << "\n";
+  os << "checkpoint_every_episodes: " << c.checkpoint_every_episodes << "\n";
+  const env::RewardConfig& r = c.reward;
+  os << "reward:\n";
+  os << "  approach: " << Num{r.approach} << "\n";
+  os << "  encircle: " << Num{r.encircle} << "\n";
+  os << "  approach_close: " << Num{r.approach_close} << "\n";
+  os << "  encircle_range_m: " << Num{r.encircle_range_m} << "\n";
+  os << "  capture_team: " << Num{r.capture_team} << "\n";
+  os << "  capture_own: " << Num{r.capture_own} << "\n";
+  os << "  success: " << Num{r.success} << "\n";
+  os << "  collision: " << Num{r.collision} << "\n";
+  os << "  crash: " << Num{r.crash} << "\n";
+  os << "  time: " << Num{r.time} << "\n";
+  os << "  proximity: " << Num{r.proximity} << "\n";
+  os << "  proximity_range_m: " << Num{r.proximity_range_m} << "\n";
+  return os.str();
+}
+
+}  // namespace uavpursuit::rl

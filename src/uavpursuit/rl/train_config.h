@@ -1,0 +1,61 @@
+// Training configuration (configs/brnn.yaml, configs/maddpg.yaml): struct with defaults, IsValid, strict YAML
+// reading (unknown keys rejected, "<file>: <key> = <value>: <rule>" errors) and YAML writing of every resolved
+// value (saved as DIR/config.yaml beside each run).
+#pragma once
+
+#include <string>
+
+#include "uavpursuit/env/reward.h"
+#include "uavpursuit/nn/net_sizes.h"
+
+namespace uavpursuit::rl {
+
+struct CurriculumConfig {
+  bool enabled = false;
+  double start_fraction = 0.5;  ///< initial scale of scenario init.distance_m (0, 1]
+  int episodes = 1000;          ///< episodes over which the scale grows linearly to 1
+};
+
+// Defaults = configs/brnn.yaml (tuned on 3v1_fan); `train` without --config uses them.
+struct TrainConfig {
+  std::string algo = "brnn";  ///< "brnn" or "maddpg"
+  nn::NetSizes net;
+  double lr_actor = 3e-4;
+  double lr_critic = 1e-3;
+  double gamma = 0.99;
+  double tau = 0.01;
+  int batch_size = 256;
+  int replay_capacity = 100000;  ///< transitions (one per env per decision)
+  int num_envs = 16;
+  int updates_per_step = 1;      ///< gradient updates each time an update is due
+  int steps_per_update = 2;      ///< VecEnv steps (each = num_envs transitions) between updates
+  int learning_starts = 2000;    ///< transitions in the replay before the first update
+  double noise_start = 0.3;      ///< Gaussian exploration std on actions in [-1, 1]
+  double noise_end = 0.05;
+  int noise_decay_episodes = 1500;  ///< linear decay from noise_start to noise_end
+  int critic_warmup_episodes = 0;   ///< phased optimisation (a): critic-only updates before this many episodes
+  int actor_delay = 1;              ///< phased optimisation (b): one actor update per actor_delay critic updates
+  double lr_decay = 1.0;            ///< phased optimisation (c): final lr factor reached after lr_decay_episodes
+  int lr_decay_episodes = 3000;
+  CurriculumConfig curriculum;      ///< phased optimisation (d)
+  double grad_clip = 1.0;           ///< max global L2 norm per network (<= 0: off)
+  bool huber = true;                ///< Huber TD loss (else MSE)
+  double reward_scale = 0.1;        ///< rewards are multiplied by this before learning (metrics stay unscaled)
+  double action_l2 = 1e-3;          ///< actor penalty on mean squared action (keeps tanh out of saturation)
+  int checkpoint_every_episodes = 500;
+  env::RewardConfig reward;
+
+  bool IsValid(std::string* error) const;
+};
+
+/// Reads a config file; absent keys keep the defaults of `algo_default` (the --algo flag), "algo" in the file
+/// must agree with it if present. Throws InputError naming the file, key and rule.
+TrainConfig LoadTrainConfig(const std::string& path, const std::string& algo_default);
+/// Same from YAML text (tests).
+TrainConfig ParseTrainConfig(const std::string& yaml_text, const std::string& label, const std::string& algo_default);
+/// Defaults for an algorithm (no file).
+TrainConfig DefaultTrainConfig(const std::string& algo);
+/// Every resolved value as YAML that ParseTrainConfig reads back to the same config.
+std::string TrainConfigToYaml(const TrainConfig& c);
+
+}  // namespace uavpursuit::rl

@@ -1,0 +1,60 @@
+// The training loop shared by BRNN-RL and MADDPG: a VecEnv of cfg.num_envs envs steps in lockstep, one
+// batched actor forward per decision (plus seeded Gaussian exploration noise), transitions go to the replay,
+// gradient updates run on a fixed schedule (updates_per_step every steps_per_update VecEnv steps), with
+// phased optimisation (critic warm-up, delayed actor updates, noise and lr decay, distance curriculum).
+//
+// Outputs in opt.out_dir: config.yaml (resolved config), metrics.csv (one row per finished episode, episodes
+// of one VecEnv step ordered by env index), checkpoint.pt (every checkpoint_every_episodes and at the end),
+// policy.pt (final actor). Checkpoints are taken at VecEnv-step boundaries and hold every piece of state
+// (networks, targets, optimizers, replay, RNG states, env states and observations, episode counters,
+// counters, metrics), so resuming reproduces an uninterrupted run exactly (same seed, same --threads).
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "uavpursuit/env/scenario.h"
+#include "uavpursuit/rl/train_config.h"
+
+namespace uavpursuit::rl {
+
+struct TrainOptions {
+  int episodes = 1000;      ///< total episode budget (a resumed run continues up to it)
+  uint64_t seed = 1;
+  std::string out_dir;
+  bool resume = false;      ///< continue from out_dir/checkpoint.pt (InputError if missing)
+  int env_threads = 1;      ///< VecEnv stepping threads (results do not depend on it)
+  /// Test hook: stop (after checkpointing) once this many episodes are done; 0 = off. Simulates a kill.
+  int stop_after_episodes = 0;
+};
+
+/// Progress snapshot passed to the callback after every VecEnv step that finished episodes.
+struct TrainProgress {
+  int episodes_done = 0, episodes_total = 0;
+  double episodes_per_s = 0;   ///< since the (re)start of this process
+  double eta_s = 0;
+  double avg_reward_1000 = 0;  ///< mean team reward over the last <= 1000 episodes
+  double success_1000 = 0;     ///< success rate over the last <= 1000 episodes
+  int64_t updates = 0;
+  double noise = 0;
+};
+
+struct TrainResult {
+  int episodes_done = 0;
+  int64_t updates = 0;
+  int64_t env_steps = 0;
+  double wall_s = 0;
+  double episodes_per_s = 0;
+  bool non_finite = false;     ///< stopped on a NaN/inf loss (checkpoint of the state before it was saved)
+  std::string message;         ///< the non-finite loss message
+  double success_1000 = 0;
+  double avg_reward_1000 = 0;
+};
+
+/// Runs (or resumes) training. Throws InputError on bad input (including --resume without a checkpoint or a
+/// checkpoint that disagrees with the scenario/config/seed).
+TrainResult Train(const env::Scenario& scenario, const TrainConfig& cfg, const TrainOptions& opt,
+                  const std::function<void(const TrainProgress&)>& progress = {});
+
+}  // namespace uavpursuit::rl

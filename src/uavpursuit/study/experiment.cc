@@ -1,0 +1,299 @@
+#include "uavpursuit/study/experiment.h"
+
+#include <torch/torch.h>
+#include <yaml-cpp/yaml.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "uavpursuit/common/atomic_file.h"
+#include "uavpursuit/common/error.h"
+#include "uavpursuit/common/parallel.h"
+#include "uavpursuit/config/yaml_reader.h"
+#include "uavpursuit/env/scenario.h"
+#include "uavpursuit/eval/evaluator.h"
+#include "uavpursuit/policy/heuristic.h"
+#include "uavpursuit/report/study_report.h"
+#include "uavpursuit/rl/policy_file.h"
+#include "uavpursuit/rl/trainer.h"
+
+namespace uavpursuit::study {
+namespace fs = std::filesystem;
+
+namespace {
+
+// A path from the experiment file: as given (relative to the working directory), else relative to the
+// file's directory, else relative to the source tree.
+std::string ResolvePath(const std::string& p, const std::string& cfg_path) {
+  if (p.empty() || fs::path(p).is_absolute() || fs::exists(p)) return p;
+  const fs::path beside = fs::path(cfg_path).parent_path() / p;
+  if (fs::exists(beside)) return beside.string();
+  const fs::path src = fs::path(UAVP_SOURCE_DIR) / p;
+  if (fs::exists(src)) return src.string();
+  return p;
+}
+
+// Recursively merges `over` into `base` (maps merge key by key; anything else replaces).
+void Merge(YAML::Node base, const YAML::Node& over) {
+  for (const auto& kv : over) {
+    const std::string k = kv.first.as<std::string>();
+    if (kv.second.IsMap() && base[k] && base[k].IsMap()) {
+      Merge(base[k], kv.second);
+    } else {
+      base[k] = kv.second;
+    }
+  }
+}
+
+}  // namespace
+
+ExperimentConfig LoadExperimentConfig(const std::string& path) {
+  const config::MapReader root = config::LoadYamlFile(path);
+  ExperimentConfig c;
+  c.source_path = path;
+  c.title = root.String("title", c.title);
+  const auto scenarios = root.MapList("scenarios");
+  std::set<std::string> names;
+  for (const auto& s : scenarios) {
+    ScenarioEntry e;
+    e.name = s.String("name");
+    e.file = ResolvePath(s.String("file", "scenarios/" + e.name + ".yaml"), path);
+    if (!fs::exists(e.file)) s.Fail("file", e.file, "unknown scenario: no such file");
+    const env::Scenario sc = env::LoadScenario(e.file);  // validates the scenario itself
+    (void)sc;
+    e.episodes = s.Int("episodes");
+    if (e.episodes < 1) s.Fail("episodes", e.episodes, "training budget must be >= 1");
+    if (!names.insert(e.name).second) s.Fail("name", e.name, "duplicate scenario name");
+    s.CheckNoUnknownKeys();
+    c.scenarios.push_back(e);
+  }
+  const auto methods = root.MapList("methods");
+  names.clear();
+  for (size_t i = 0; i < methods.size(); ++i) {
+    const auto& m = methods[i];
+    MethodEntry e;
+    e.name = m.String("name");
+    e.algo = m.Enum("algo", {"brnn", "maddpg", "heuristic"});
+    if (!names.insert(e.name).second) m.Fail("name", e.name, "duplicate method name");
+    if (e.algo != "heuristic") {
+      YAML::Node base;
+      if (m.Has("config")) {
+        const std::string cp = ResolvePath(m.String("config"), path);
+        if (!fs::exists(cp)) m.Fail("config", cp, "no such file");
+        base = YAML::Load(ReadFile(cp));
+      } else {
+        base = YAML::Load(rl::TrainConfigToYaml(rl::DefaultTrainConfig(e.algo)));
+      }
+      if (m.Has("overrides")) {
+        const config::MapReader ov = m.Map("overrides");
+        Merge(base, ov.node());
+      }
+      YAML::Emitter em;
+      em << base;
+      e.config = rl::ParseTrainConfig(em.c_str(), path + ": " + m.KeyPath("overrides") + " (config + overrides)",
+                                      e.algo);
+    } else if (m.Has("config") || m.Has("overrides")) {
+      m.Fail("algo", "heuristic", "the heuristic takes no config or overrides");
+    }
+    m.CheckNoUnknownKeys();
+    c.methods.push_back(e);
+  }
+  c.reference = root.String("reference", "");
+  if (c.reference.empty()) {
+    for (const auto& m : c.methods)
+      if (m.algo == "brnn") {
+        c.reference = m.name;
+        break;
+      }
+  } else if (!names.count(c.reference)) {
+    root.Fail("reference", c.reference, "must name one of the methods");
+  }
+  if (root.Has("seeds")) {
+    c.seeds.clear();
+    for (double s : root.Doubles("seeds", -1)) {
+      if (s != std::floor(s) || s < 0 || s > 2e9) root.Fail("seeds", s, "seeds must be non-negative integers");
+      c.seeds.push_back(static_cast<int>(s));
+    }
+    if (std::set<int>(c.seeds.begin(), c.seeds.end()).size() != c.seeds.size())
+      root.Fail("seeds", "", "seeds must be distinct");
+  }
+  if (root.Has("eval")) {
+    const config::MapReader ev = root.Map("eval");
+    c.eval_episodes = ev.Int("episodes", c.eval_episodes);
+    if (c.eval_episodes < 1) ev.Fail("episodes", c.eval_episodes, "must be >= 1");
+    c.eval_seed = static_cast<uint64_t>(ev.InRange("seed", 0, 9e15, static_cast<double>(c.eval_seed)));
+    ev.CheckNoUnknownKeys();
+  }
+  c.parallel_runs = root.Int("parallel_runs", c.parallel_runs);
+  if (c.parallel_runs < 1 || c.parallel_runs > 64) root.Fail("parallel_runs", c.parallel_runs, "must be in [1, 64]");
+  root.CheckNoUnknownKeys();
+  return c;
+}
+
+std::string ExperimentConfig::Resolved() const {
+  std::ostringstream os;
+  os << "# resolved experiment configuration (a rerun into this directory must match it)\n";
+  os << "eval: {episodes: " << eval_episodes << ", seed: " << eval_seed << "}\nseeds: [";
+  for (size_t i = 0; i < seeds.size(); ++i) os << (i ? ", " : "") << seeds[i];
+  os << "]\nbudget_scale: " << budget_scale << "\nscenarios:\n";
+  for (const auto& s : scenarios) os << "  - {name: " << s.name << ", episodes: " << s.episodes << "}\n";
+  os << "methods:\n";
+  for (const auto& m : methods) {
+    os << "  - name: " << m.name << "\n    algo: " << m.algo << "\n";
+    if (m.algo != "heuristic") {
+      std::istringstream cfg(rl::TrainConfigToYaml(m.config));
+      std::string line;
+      os << "    config:\n";
+      while (std::getline(cfg, line)) os << "      " << line << "\n";
+    }
+  }
+  return os.str();
+}
+
+namespace {
+
+struct RunSpec {
+  const ScenarioEntry* scenario;
+  const MethodEntry* method;
+  int seed;
+  int episodes;
+  std::string dir;
+};
+
+bool RunFinished(const RunSpec& r) { return fs::exists(r.dir + "/done.json") && fs::exists(r.dir + "/policy.pt"); }
+
+}  // namespace
+
+std::string RunExperiment(const ExperimentConfig& cfg, const ExperimentOptions& opt,
+                          const std::function<void(const ExperimentProgress&)>& progress) {
+  const std::string& dir = opt.out_dir;
+  MakeDirs(dir);
+  // Refuse a directory that holds runs of another configuration; never overwrite what is there.
+  const std::string resolved_path = dir + "/experiment.resolved.yaml";
+  const std::string resolved = cfg.Resolved();
+  if (fs::exists(resolved_path)) {
+    if (ReadFile(resolved_path) != resolved)
+      throw InputError(dir + ": holds runs of a different experiment configuration (" + resolved_path +
+                       " differs from " + cfg.source_path + "); use another --out");
+  } else {
+    WriteFileAtomic(resolved_path, resolved);
+  }
+  report::StudyIndex index;
+  index.title = cfg.title;
+  index.reference = cfg.reference;
+  index.eval_episodes = cfg.eval_episodes;
+  index.eval_seed = cfg.eval_seed;
+  index.command = opt.command;
+  for (const auto& s : cfg.scenarios) index.scenarios.push_back(s.name);
+  for (const auto& m : cfg.methods)
+    index.methods.push_back({m.name, m.algo, m.algo == "heuristic" ? std::vector<int>{0} : cfg.seeds});
+  report::WriteStudyIndex(dir, index);
+
+  // Training runs.
+  std::vector<RunSpec> runs;
+  for (const auto& s : cfg.scenarios)
+    for (const auto& m : cfg.methods) {
+      if (m.algo == "heuristic") continue;
+      const int budget = std::max(1, static_cast<int>(std::lround(s.episodes * cfg.budget_scale)));
+      for (int seed : cfg.seeds) runs.push_back({&s, &m, seed, budget, report::RunDir(dir, s.name, m.name, seed)});
+    }
+  std::mutex mu;
+  ExperimentProgress prog;
+  prog.stage = "train";
+  prog.runs_total = static_cast<int>(runs.size());
+  std::vector<int64_t> run_done(runs.size(), 0);
+  for (size_t i = 0; i < runs.size(); ++i) {
+    prog.episodes_total += runs[i].episodes;
+    if (RunFinished(runs[i])) {
+      run_done[i] = runs[i].episodes;
+      ++prog.runs_done;
+    }
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  const int64_t done_at_start = [&] {
+    int64_t d = 0;
+    for (int64_t v : run_done) d += v;
+    return d;
+  }();
+  auto report_progress = [&] {
+    int64_t d = 0;
+    for (int64_t v : run_done) d += v;
+    prog.episodes_done = d;
+    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double rate = (d - done_at_start) / std::max(el, 1e-9);
+    prog.eta_s = rate > 0 ? (prog.episodes_total - d) / rate : 0;
+    if (progress) progress(prog);
+  };
+  report_progress();
+  // The app sets torch's intra-op threads to 1: one core per run, runs in parallel.
+  ParallelFor(static_cast<int>(runs.size()), cfg.parallel_runs, [&](int i, int) {
+    const RunSpec& r = runs[i];
+    if (RunFinished(r)) return;
+    MakeDirs(r.dir);
+    const env::Scenario sc = env::LoadScenario(r.scenario->file);
+    rl::TrainOptions to;
+    to.episodes = r.episodes;
+    to.seed = static_cast<uint64_t>(r.seed);
+    to.out_dir = r.dir;
+    to.resume = fs::exists(r.dir + "/checkpoint.pt");
+    to.env_threads = 1;
+    to.stop_after_episodes = opt.stop_after_episodes;
+    const rl::TrainResult res = rl::Train(sc, r.method->config, to, [&](const rl::TrainProgress& p) {
+      std::lock_guard<std::mutex> lock(mu);
+      run_done[i] = p.episodes_done;
+      report_progress();
+    });
+    std::lock_guard<std::mutex> lock(mu);
+    run_done[i] = res.episodes_done;
+    if (res.non_finite) throw std::runtime_error(r.dir + ": training stopped: " + res.message);
+    if (res.episodes_done >= r.episodes) {
+      nlohmann::json j{{"episodes", res.episodes_done}, {"updates", res.updates}, {"wall_s", res.wall_s},
+                       {"episodes_per_s", res.episodes_per_s}};
+      WriteFileAtomic(r.dir + "/done.json", j.dump(2) + "\n");
+      ++prog.runs_done;
+    }
+    report_progress();
+  });
+  if (opt.stop_after_episodes > 0) {
+    bool all = true;
+    for (const auto& r : runs) all &= RunFinished(r);
+    if (!all) return "";  // interrupted on purpose (tests)
+  }
+
+  // Evaluation: every method, every seed, the same initial conditions.
+  prog.stage = "eval";
+  report_progress();
+  const env::RewardConfig reward;
+  for (const auto& s : cfg.scenarios) {
+    const env::Scenario sc = env::LoadScenario(s.file);
+    for (const auto& m : cfg.methods) {
+      const std::vector<int> seeds = m.algo == "heuristic" ? std::vector<int>{0} : cfg.seeds;
+      for (int seed : seeds) {
+        const std::string episodes_csv = report::EvalPath(dir, s.name, m.name, seed, ".episodes.csv");
+        if (fs::exists(episodes_csv)) continue;
+        MakeDirs(fs::path(episodes_csv).parent_path().string());
+        std::unique_ptr<policy::PursuerPolicy> pol;
+        if (m.algo == "heuristic") pol = std::make_unique<policy::HeuristicPolicy>();
+        else pol = rl::LoadPolicyFile(report::RunDir(dir, s.name, m.name, seed) + "/policy.pt", sc);
+        eval::EvalOptions eo;
+        eo.episodes = cfg.eval_episodes;
+        eo.seed = cfg.eval_seed;
+        eo.threads = 0;
+        eo.record_episodes = 1;
+        const eval::EvalRun run = eval::Evaluate(sc, reward, *pol, eo);
+        eval::WriteTrajectoryCsv(report::EvalPath(dir, s.name, m.name, seed, ".trajectory.csv"), sc, run.trajectory);
+        report::WriteEpisodesCsv(episodes_csv, run.episodes);  // last: its presence marks the evaluation done
+      }
+    }
+  }
+  prog.stage = "report";
+  report_progress();
+  return report::WriteStudyReport(dir, opt.figures);
+}
+
+}  // namespace uavpursuit::study

@@ -1,0 +1,67 @@
+// The experiment runner (the paper's study end to end): trains every (scenario, method, seed), evaluates
+// every method -- the heuristic included -- on the same evaluation initial conditions, and writes the report.
+// Restartable: finished runs are skipped, interrupted ones resume from their checkpoints; a directory
+// holding runs of a different configuration is refused. Layout: see report/study_report.h.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "uavpursuit/rl/train_config.h"
+
+namespace uavpursuit::study {
+
+struct ScenarioEntry {
+  std::string name;
+  std::string file;   ///< resolved path of the scenario YAML
+  int episodes = 0;   ///< training budget
+};
+
+struct MethodEntry {
+  std::string name;
+  std::string algo;            ///< brnn | maddpg | heuristic
+  rl::TrainConfig config;      ///< resolved (config file + overrides); unused for the heuristic
+};
+
+struct ExperimentConfig {
+  std::string source_path;
+  std::string title = "uavpursuit study";
+  std::vector<ScenarioEntry> scenarios;
+  std::vector<MethodEntry> methods;
+  std::string reference;       ///< method compared with every other (default: the first brnn method)
+  std::vector<int> seeds{1, 2, 3, 4, 5};
+  int eval_episodes = 1000;
+  uint64_t eval_seed = 777;
+  int parallel_runs = 2;       ///< training runs at once (one core each)
+  /// Scales every training budget (tests and quick looks; 1 = the file's budgets).
+  double budget_scale = 1.0;
+
+  /// The resolved configuration as text; two runs of one directory must agree on it.
+  std::string Resolved() const;
+};
+
+/// Loads and validates an experiment file. Errors name the file, the entry and the rule (InputError).
+ExperimentConfig LoadExperimentConfig(const std::string& path);
+
+struct ExperimentProgress {
+  int runs_done = 0, runs_total = 0;
+  int64_t episodes_done = 0, episodes_total = 0;
+  double eta_s = 0;
+  std::string stage;  ///< "train", "eval", "report"
+};
+
+struct ExperimentOptions {
+  std::string out_dir;
+  std::string command;  ///< recorded in the report
+  bool figures = true;
+  /// Test hook: stop every training run after this many episodes (simulates an interruption); 0 = off.
+  int stop_after_episodes = 0;
+};
+
+/// Runs the whole study; returns the report path.
+std::string RunExperiment(const ExperimentConfig& cfg, const ExperimentOptions& opt,
+                          const std::function<void(const ExperimentProgress&)>& progress = {});
+
+}  // namespace uavpursuit::study

@@ -1,0 +1,66 @@
+#!/usr/bin/env bash
+# experiment/report/demo end to end on a tiny budget: every report section, restart skips finished runs,
+# an interrupted experiment resumes to the same result, common evaluation initial conditions, bad configs.
+set -u
+bin=$1; src=$2
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+fail() { echo "FAIL: $*"; exit 1; }
+"$bin" train --help > /dev/null 2>&1 || fail "train --help"
+if "$bin" experiment --help 2>&1 | grep -q "no LibTorch"; then echo "skip: no LibTorch"; exit 0; fi
+small='num_envs: 4, learning_starts: 64, batch_size: 32, checkpoint_every_episodes: 4'
+cat > "$tmp/exp.yaml" <<YAML
+title: tiny study
+scenarios:
+  - {name: 3v1_triangle, file: $src/scenarios/3v1_triangle.yaml, episodes: 12}
+methods:
+  - {name: brnn, algo: brnn, config: $src/configs/brnn.yaml, overrides: {$small}}
+  - {name: maddpg, algo: maddpg, config: $src/configs/maddpg.yaml, overrides: {$small}}
+  - {name: heuristic, algo: heuristic}
+seeds: [1, 2]
+eval: {episodes: 24, seed: 5}
+parallel_runs: 2
+YAML
+"$bin" experiment --config "$tmp/exp.yaml" --out "$tmp/a" > "$tmp/a.log" 2>&1 || { cat "$tmp/a.log"; fail "experiment"; }
+r="$tmp/a/report.md"
+for want in "## 3v1_triangle" "| brnn | 2 |" "| maddpg | 2 |" "| heuristic | 1 |" "Significance" "Fisher p" \
+            "Mann-Whitney p" "_curves.png" "brnn trajectory" "heuristic trajectory" "paper %"; do
+  grep -qF "$want" "$r" || fail "report lacks '$want'"
+done
+for f in figures/3v1_triangle_curves.png figures/3v1_triangle_brnn_trajectory.png; do
+  [[ -s "$tmp/a/$f" ]] || fail "missing $f"
+done
+# Same evaluation initial conditions for every method and seed (the per-episode seed column).
+base=$(cut -d, -f1,2 "$tmp/a/eval/3v1_triangle/heuristic/seed0.episodes.csv" | md5sum)
+for m in brnn/seed1 brnn/seed2 maddpg/seed1; do
+  [[ "$(cut -d, -f1,2 "$tmp/a/eval/3v1_triangle/$m.episodes.csv" | md5sum)" == "$base" ]] || fail "$m evaluated on other initial conditions"
+done
+# Restart: finished runs are skipped and nothing changes.
+sum_before=$(cat "$tmp"/a/runs/*/*/*/metrics.csv | md5sum)
+"$bin" experiment --config "$tmp/exp.yaml" --out "$tmp/a" > "$tmp/a2.log" 2>&1 || fail "rerun"
+[[ "$(cat "$tmp"/a/runs/*/*/*/metrics.csv | md5sum)" == "$sum_before" ]] || fail "rerun changed finished runs"
+"$bin" report "$tmp/a" > /dev/null || fail "report DIR"
+# Interrupted, then resumed: the same training results as the uninterrupted experiment.
+"$bin" experiment --config "$tmp/exp.yaml" --out "$tmp/b" --stop-after 4 > /dev/null 2>&1
+[[ -f "$tmp/b/report.md" ]] && fail "interrupted experiment wrote a report"
+"$bin" experiment --config "$tmp/exp.yaml" --out "$tmp/b" > /dev/null 2>&1 || fail "resume"
+[[ "$(cat "$tmp"/b/runs/*/*/*/metrics.csv | md5sum)" == "$sum_before" ]] || fail "resumed runs differ from uninterrupted ones"
+# A different config into the same directory is refused, and nothing is lost.
+sed 's/seed: 5/seed: 6/' "$tmp/exp.yaml" > "$tmp/exp2.yaml"
+"$bin" experiment --config "$tmp/exp2.yaml" --out "$tmp/a" > /dev/null 2> "$tmp/err"; rc=$?
+[[ $rc -eq 2 ]] && grep -q "different experiment configuration" "$tmp/err" || fail "different config not refused (rc $rc)"
+[[ "$(cat "$tmp"/a/runs/*/*/*/metrics.csv | md5sum)" == "$sum_before" ]] || fail "refused run touched the directory"
+# Bad experiment configs: exit 2 with the entry named.
+bad() {  # description sed-expression expected-substring
+  sed -e "$2" "$tmp/exp.yaml" > "$tmp/bad.yaml"
+  "$bin" experiment --config "$tmp/bad.yaml" --out "$tmp/bad_out" > /dev/null 2> "$tmp/err"; local rc=$?
+  [[ $rc -eq 2 ]] && grep -q "$3" "$tmp/err" || fail "$1: rc $rc, $(tail -1 "$tmp/err")"
+  echo "ok   [$1]: $(tail -1 "$tmp/err")"
+}
+bad "unknown algorithm" 's/algo: maddpg/algo: ppo/' "methods\[1\].algo = ppo: must be one of"
+bad "unknown scenario" 's|scenarios/3v1_triangle.yaml|scenarios/nope.yaml|' "unknown scenario"
+bad "non-positive budget" 's/episodes: 12/episodes: 0/' "budget must be >= 1"
+bad "unknown override key" 's/num_envs: 4/num_envz: 4/' "num_envz"
+# The demo on a reduced episode count.
+"$bin" demo --episodes 16 --out "$tmp/demo" > "$tmp/demo.log" 2>&1 || { cat "$tmp/demo.log"; fail "demo"; }
+grep -q "## 5v2" "$tmp/demo/report.md" || fail "demo report incomplete"
+echo "cli_experiment: ok"

@@ -1,0 +1,139 @@
+// Shapes, the explicit-gate BiGRU against torch::nn::GRU, communication, gradient flow, parameter counts.
+#include "uavpursuit/nn/modules.h"
+
+#include <gtest/gtest.h>
+
+#include "uavpursuit/env/pursuit_env.h"
+
+namespace uavpursuit::nn {
+namespace {
+
+torch::Tensor RandomObs(int64_t B, int64_t N, int64_t D, uint64_t seed) {
+  Rng rng(seed);
+  std::vector<float> v(static_cast<size_t>(B * N * D));
+  for (float& x : v) x = static_cast<float>(rng.Uniform(-1, 1));
+  return torch::from_blob(v.data(), {B, N, D}, torch::kFloat32).clone();
+}
+
+TEST(ModulesTest, ShapesForOneToEightPursuers) {
+  const int n_e = 2;
+  const NetSizes sizes{32, 16};
+  for (int n = 1; n <= 8; ++n) {
+    const int D = env::ObservationDim(n, n_e);
+    Rng rng(n);
+    BrnnActor actor(env::LocalObservationDim(n_e), sizes);
+    BrnnCritic critic(D, sizes);
+    MaddpgActor mactor(n, D, sizes);
+    MaddpgCritic mcritic(n, D, sizes);
+    InitParameters(*actor, rng);
+    const torch::Tensor obs = RandomObs(5, n, D, 7);
+    const torch::Tensor a = actor->forward(obs);
+    EXPECT_EQ(a.sizes(), (std::vector<int64_t>{5, n, 3})) << "n=" << n;
+    EXPECT_LE(a.abs().max().item<float>(), 1.0f);
+    EXPECT_EQ(critic->forward(obs, a).sizes(), (std::vector<int64_t>{5, n}));
+    EXPECT_EQ(mactor->forward(obs).sizes(), (std::vector<int64_t>{5, n, 3}));
+    EXPECT_EQ(mcritic->forward(obs, a).sizes(), (std::vector<int64_t>{5, n}));
+  }
+}
+
+TEST(ModulesTest, ActorParameterCountIndependentOfPursuers) {
+  const NetSizes sizes;
+  const int64_t p3 = CountParameters(*BrnnActor(env::LocalObservationDim(1), sizes));
+  const int64_t p8 = CountParameters(*BrnnActor(env::LocalObservationDim(1), sizes));
+  EXPECT_EQ(p3, p8);
+  // And the same actor runs on 3 and on 8 pursuers (the local slice does not depend on N_p).
+  BrnnActor actor(env::LocalObservationDim(1), sizes);
+  EXPECT_EQ(actor->forward(RandomObs(2, 3, env::ObservationDim(3, 1), 1)).size(1), 3);
+  EXPECT_EQ(actor->forward(RandomObs(2, 8, env::ObservationDim(8, 1), 1)).size(1), 8);
+  // MADDPG actors grow with N_p.
+  EXPECT_LT(CountParameters(*MaddpgActor(3, env::ObservationDim(3, 1), sizes)),
+            CountParameters(*MaddpgActor(8, env::ObservationDim(8, 1), sizes)));
+}
+
+TEST(ModulesTest, BiGruMatchesTorchGru) {
+  const int I = 6, H = 5;
+  BiGru mine(I, H);
+  Rng rng(3);
+  InitParameters(*mine, rng);
+  {
+    // Non-zero biases too, so every term of the gate equations is exercised.
+    torch::NoGradGuard g;
+    for (auto& p : mine->parameters())
+      if (p.dim() == 1) p.copy_(torch::linspace(-0.5, 0.5, p.numel()));
+  }
+  torch::nn::GRU ref(torch::nn::GRUOptions(I, H).batch_first(true).bidirectional(true));
+  {
+    torch::NoGradGuard g;
+    auto mp = mine->named_parameters();
+    auto rp = ref->named_parameters();
+    rp["weight_ih_l0"].copy_(mp["w_ih_fw"]);
+    rp["weight_hh_l0"].copy_(mp["w_hh_fw"]);
+    rp["bias_ih_l0"].copy_(mp["b_ih_fw"]);
+    rp["bias_hh_l0"].copy_(mp["b_hh_fw"]);
+    rp["weight_ih_l0_reverse"].copy_(mp["w_ih_bw"]);
+    rp["weight_hh_l0_reverse"].copy_(mp["w_hh_bw"]);
+    rp["bias_ih_l0_reverse"].copy_(mp["b_ih_bw"]);
+    rp["bias_hh_l0_reverse"].copy_(mp["b_hh_bw"]);
+  }
+  const torch::Tensor x = RandomObs(4, 7, I, 11);
+  const torch::Tensor want = std::get<0>(ref->forward(x));
+  const torch::Tensor got = mine->forward(x);
+  ASSERT_EQ(got.sizes(), want.sizes());
+  EXPECT_LT((got - want).abs().max().item<float>(), 1e-5f);
+}
+
+TEST(ModulesTest, ActorCommunicatesAcrossPursuers) {
+  const int n = 4, D = env::ObservationDim(n, 1);
+  BrnnActor actor(env::LocalObservationDim(1), NetSizes{32, 16});
+  Rng rng(5);
+  InitParameters(*actor, rng, /*final_scale=*/0.3);
+  torch::Tensor obs = RandomObs(1, n, D, 2);
+  const torch::Tensor a0 = actor->forward(obs);
+  // Changing only the last pursuer's local observation changes the first pursuer's action (via the BiGRU).
+  obs.select(1, n - 1).narrow(1, 0, env::LocalObservationDim(1)).mul_(-1.0);
+  const torch::Tensor a1 = actor->forward(obs);
+  EXPECT_GT((a1.select(1, 0) - a0.select(1, 0)).abs().max().item<float>(), 1e-6f);
+}
+
+TEST(ModulesTest, GradientsReachTheBiGru) {
+  const int n = 3, D = env::ObservationDim(n, 1);
+  const NetSizes sizes{32, 16};
+  BrnnActor actor(env::LocalObservationDim(1), sizes);
+  BrnnCritic critic(D, sizes);
+  Rng rng(9);
+  InitParameters(*actor, rng);
+  InitParameters(*critic, rng);
+  const torch::Tensor obs = RandomObs(8, n, D, 4);
+  const torch::Tensor loss = -critic->forward(obs, actor->forward(obs)).mean();
+  loss.backward();
+  int checked = 0;
+  for (auto& kv : actor->named_parameters()) {
+    if (kv.key().find("gru.w_") == std::string::npos) continue;
+    ASSERT_TRUE(kv.value().grad().defined()) << kv.key();
+    EXPECT_GT(kv.value().grad().abs().sum().item<float>(), 0.0f) << kv.key();
+    ++checked;
+  }
+  EXPECT_EQ(checked, 4);  // w_ih/w_hh of both directions
+}
+
+TEST(ModulesTest, InitIsSeededAndSoftUpdateMoves) {
+  const NetSizes sizes{16, 8};
+  BrnnActor a(env::LocalObservationDim(1), sizes), b(env::LocalObservationDim(1), sizes);
+  Rng r1(42), r2(42);
+  InitParameters(*a, r1);
+  InitParameters(*b, r2);
+  const torch::Tensor obs = RandomObs(3, 3, env::ObservationDim(3, 1), 1);
+  EXPECT_TRUE(torch::equal(a->forward(obs), b->forward(obs)));
+  BrnnActor c(env::LocalObservationDim(1), sizes);
+  Rng r3(43);
+  InitParameters(*c, r3);
+  const auto pa = a->parameters(), pc = c->parameters();
+  const float before = (pa[0] - pc[0]).abs().sum().item<float>();
+  SoftUpdate(*a, *c, 0.5);
+  EXPECT_NEAR((pa[0] - pc[0]).abs().sum().item<float>(), 0.5f * before, 1e-4f * before);
+  HardUpdate(*a, *c);
+  EXPECT_TRUE(torch::equal(a->forward(obs), c->forward(obs)));
+}
+
+}  // namespace
+}  // namespace uavpursuit::nn

@@ -1,0 +1,326 @@
+// Replay buffer, configs, policy files, training resume equality, bad inputs and a learning smoke test.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <limits>
+
+#include "uavpursuit/common/atomic_file.h"
+#include "uavpursuit/common/error.h"
+#include "uavpursuit/env/scenario.h"
+#include "uavpursuit/eval/evaluator.h"
+#include "uavpursuit/rl/learner.h"
+#include "uavpursuit/rl/policy_file.h"
+#include "uavpursuit/rl/replay_buffer.h"
+#include "uavpursuit/rl/train_config.h"
+#include "uavpursuit/rl/trainer.h"
+
+namespace uavpursuit::rl {
+namespace {
+
+std::string TempDir(const std::string& name) {
+  const std::string d = (std::filesystem::temp_directory_path() / ("uavp_rl_test_" + name)).string();
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d;
+}
+
+env::Scenario LoadSc(const std::string& name) {
+  return env::LoadScenario(std::string(UAVP_SOURCE_DIR) + "/scenarios/" + name + ".yaml");
+}
+
+// A tiny, fast training setup (2 envs, short episodes, small nets).
+TrainConfig TinyConfig(const std::string& algo) {
+  TrainConfig c = DefaultTrainConfig(algo);
+  c.net = {16, 8};
+  c.num_envs = 2;
+  c.batch_size = 32;
+  c.replay_capacity = 3000;
+  c.learning_starts = 64;
+  c.critic_warmup_episodes = algo == "brnn" ? 2 : 0;
+  c.checkpoint_every_episodes = 4;
+  c.curriculum = {algo == "brnn", 0.5, 10};
+  return c;
+}
+
+env::Scenario ShortScenario() {
+  env::Scenario sc = LoadSc("3v1_triangle");
+  sc.time_limit_s = 6;  // 24 decisions
+  return sc;
+}
+
+// ---- replay ----
+
+TEST(ReplayBufferTest, SamplingIsSeededAndInBounds) {
+  const int N = 3, D = 5;
+  ReplayBuffer a(10, N, D, 7), b(10, N, D, 7), c(10, N, D, 8);
+  std::vector<float> obs(4 * N * D), act(4 * N * 3), rew(4 * N), term(4, 0.0f);
+  for (int k = 0; k < 4; ++k) {
+    for (int j = 0; j < N * D; ++j) obs[k * N * D + j] = static_cast<float>(k);
+    for (int j = 0; j < N; ++j) rew[k * N + j] = static_cast<float>(k);
+  }
+  a.Add(4, obs.data(), act.data(), rew.data(), obs.data(), term.data());
+  b.Add(4, obs.data(), act.data(), rew.data(), obs.data(), term.data());
+  c.Add(4, obs.data(), act.data(), rew.data(), obs.data(), term.data());
+  EXPECT_EQ(a.size(), 4);
+  const auto ia = a.SampleIndices(200), ib = b.SampleIndices(200), ic = c.SampleIndices(200);
+  EXPECT_EQ(ia, ib);
+  EXPECT_NE(ia, ic);
+  for (int64_t i : ia) {
+    EXPECT_GE(i, 0);
+    EXPECT_LT(i, 4);
+  }
+  const Batch batch = a.Sample(16);
+  EXPECT_EQ(batch.obs.sizes(), (std::vector<int64_t>{16, N, D}));
+  EXPECT_EQ(batch.rew.sizes(), (std::vector<int64_t>{16, N}));
+  // Row contents are consistent (obs value k goes with reward k) and within what was stored.
+  EXPECT_TRUE(torch::equal(batch.obs.select(2, 0).select(1, 0), batch.rew.select(1, 0)));
+  EXPECT_LE(batch.rew.max().item<float>(), 3.0f);
+  // Wrap-around keeps the newest `capacity` transitions.
+  for (int r = 0; r < 3; ++r) a.Add(4, obs.data(), act.data(), rew.data(), obs.data(), term.data());
+  EXPECT_EQ(a.size(), 10);
+}
+
+// ---- learner ----
+
+TEST(LearnerTest, NonFiniteLossThrowsBeforeChangingWeights) {
+  for (const std::string algo : {"brnn", "maddpg"}) {
+    TrainConfig cfg = DefaultTrainConfig(algo);
+    Rng rng(1);
+    auto learner = MakeLearner(cfg, 3, 1, rng);
+    const int D = env::ObservationDim(3, 1);
+    Batch b;
+    b.obs = torch::zeros({8, 3, D});
+    b.obs.select(2, kAliveFeature).fill_(1.0);
+    b.next_obs = b.obs.clone();
+    b.act = torch::zeros({8, 3, 3});
+    b.rew = torch::zeros({8, 3});
+    b.terminated = torch::zeros({8});
+    EXPECT_NO_THROW(learner->Update(b, true, 1.0, 1));
+    const torch::Tensor obs = torch::rand({2, 3, D});
+    const torch::Tensor before = learner->Act(obs);
+    b.rew[0][1] = std::numeric_limits<float>::quiet_NaN();
+    try {
+      learner->Update(b, true, 1.0, 42);
+      ADD_FAILURE() << algo << ": no NonFiniteLoss";
+    } catch (const NonFiniteLoss& e) {
+      EXPECT_NE(std::string(e.what()).find("update step 42"), std::string::npos) << e.what();
+    }
+    EXPECT_TRUE(torch::equal(learner->Act(obs), before)) << algo;
+  }
+}
+
+// ---- config ----
+
+TEST(TrainConfigTest, YamlRoundTripAndBadValues) {
+  TrainConfig c = DefaultTrainConfig("brnn");
+  c.lr_actor = 3.25e-4;
+  c.curriculum.enabled = true;
+  c.reward.success = 17;
+  const std::string y = TrainConfigToYaml(c);
+  const TrainConfig back = ParseTrainConfig(y, "rt.yaml", "brnn");
+  EXPECT_EQ(TrainConfigToYaml(back), y);
+  EXPECT_EQ(back.reward.success, 17);
+
+  auto expect_error = [](const std::string& text, const std::string& needle) {
+    try {
+      ParseTrainConfig(text, "bad.yaml", "brnn");
+      ADD_FAILURE() << "no error for: " << text;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("bad.yaml"), std::string::npos) << e.what();
+    }
+  };
+  expect_error("gamma: 1.5\n", "gamma");
+  expect_error("lr_actor: -1\n", "lr_actor");
+  expect_error("batch_size: 0\n", "batch_size");
+  expect_error("no_such_key: 1\n", "no_such_key");
+  expect_error("algo: maddpg\n", "algo");
+  expect_error("reward: {success: -1}\n", "success");
+  expect_error("curriculum: {enabled: true, start_fraction: 0}\n", "start_fraction");
+  // The shipped configs parse.
+  EXPECT_NO_THROW(LoadTrainConfig(std::string(UAVP_SOURCE_DIR) + "/configs/brnn.yaml", "brnn"));
+  EXPECT_NO_THROW(LoadTrainConfig(std::string(UAVP_SOURCE_DIR) + "/configs/maddpg.yaml", "maddpg"));
+}
+
+// ---- policy files ----
+
+std::string SaveUntrainedPolicy(const std::string& algo, const env::Scenario& sc, const std::string& path,
+                                uint64_t seed) {
+  TrainConfig cfg = DefaultTrainConfig(algo);
+  Rng rng(seed);
+  auto learner = MakeLearner(cfg, sc.num_pursuers, sc.num_evaders, rng);
+  PolicyHeader h{algo, sc.name, sc.num_pursuers, sc.num_evaders,
+                 env::ObservationDim(sc.num_pursuers, sc.num_evaders), cfg.net};
+  SavePolicyFile(path, h, learner->actor());
+  return path;
+}
+
+TEST(PolicyFileTest, SaveLoadGivesIdenticalActions) {
+  const env::Scenario sc = LoadSc("3v1_fan");
+  const std::string dir = TempDir("policy");
+  for (const std::string algo : {"brnn", "maddpg"}) {
+    TrainConfig cfg = DefaultTrainConfig(algo);
+    Rng rng(3);
+    auto learner = MakeLearner(cfg, sc.num_pursuers, sc.num_evaders, rng);
+    const int D = env::ObservationDim(sc.num_pursuers, sc.num_evaders);
+    const std::string path = dir + "/" + algo + ".pt";
+    SavePolicyFile(path, {algo, sc.name, sc.num_pursuers, sc.num_evaders, D, cfg.net}, learner->actor());
+    auto pol = LoadPolicyFile(path, sc);
+    EXPECT_EQ(pol->name(), algo);
+    std::vector<float> obs(5 * sc.num_pursuers * D);
+    Rng orng(1);
+    for (float& x : obs) x = static_cast<float>(orng.Uniform(-1, 1));
+    const torch::Tensor want =
+        learner->Act(torch::from_blob(obs.data(), {5, sc.num_pursuers, D}, torch::kFloat32)).contiguous();
+    std::vector<float> got(5 * sc.num_pursuers * 3), got2(got.size());
+    pol->Act(nullptr, 5, obs.data(), got.data());
+    pol->Clone()->Act(nullptr, 5, obs.data(), got2.data());
+    for (size_t k = 0; k < got.size(); ++k) {
+      EXPECT_EQ(got[k], want.data_ptr<float>()[k]) << algo << " k=" << k;
+      EXPECT_EQ(got2[k], got[k]);
+    }
+  }
+}
+
+void ExpectInputError(const std::function<void()>& fn, const std::string& needle) {
+  try {
+    fn();
+    ADD_FAILURE() << "expected InputError containing '" << needle << "'";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << "one line: " << e.what();
+  }
+}
+
+TEST(PolicyFileTest, BadFilesAreInputErrors) {
+  const env::Scenario fan = LoadSc("3v1_fan"), tri = LoadSc("3v1_triangle"), big = LoadSc("5v2");
+  const std::string dir = TempDir("badpolicy");
+  const std::string good = SaveUntrainedPolicy("brnn", fan, dir + "/good.pt", 1);
+  ExpectInputError([&] { LoadPolicyFile(dir + "/missing.pt", fan); }, "missing.pt");
+  WriteFileAtomic(dir + "/garbage.pt", "this is not a policy");
+  ExpectInputError([&] { LoadPolicyFile(dir + "/garbage.pt", fan); }, "garbage.pt");
+  const std::string bytes = ReadFile(good);
+  WriteFileAtomic(dir + "/truncated.pt", bytes.substr(0, bytes.size() / 2));
+  ExpectInputError([&] { LoadPolicyFile(dir + "/truncated.pt", fan); }, "truncated.pt");
+  ExpectInputError([&] { LoadPolicyFile(good, tri); }, "3v1_triangle");
+  ExpectInputError([&] { LoadPolicyFile(good, big); }, "good.pt");
+  EXPECT_NO_THROW(LoadPolicyFile(good, fan));
+}
+
+// ---- training ----
+
+std::string Slurp(const std::string& p) { return ReadFile(p); }
+
+std::vector<float> PolicyActions(const std::string& path, const env::Scenario& sc) {
+  auto pol = LoadPolicyFile(path, sc);
+  const int D = env::ObservationDim(sc.num_pursuers, sc.num_evaders);
+  std::vector<float> obs(7 * sc.num_pursuers * D), act(7 * sc.num_pursuers * 3);
+  Rng r(5);
+  for (float& x : obs) x = static_cast<float>(r.Uniform(-1, 1));
+  pol->Act(nullptr, 7, obs.data(), act.data());
+  return act;
+}
+
+TEST(TrainTest, ResumeReproducesUninterruptedRun) {
+  torch::set_num_threads(1);
+  const env::Scenario sc = ShortScenario();
+  for (const std::string algo : {"brnn", "maddpg"}) {
+    const TrainConfig cfg = TinyConfig(algo);
+    TrainOptions opt;
+    opt.episodes = 14;
+    opt.seed = 3;
+    opt.out_dir = TempDir("full_" + algo);
+    const TrainResult full = Train(sc, cfg, opt);
+    ASSERT_EQ(full.episodes_done, 14);
+    ASSERT_GT(full.updates, 0);
+
+    TrainOptions part = opt;
+    part.out_dir = TempDir("part_" + algo);
+    part.stop_after_episodes = 6;
+    const TrainResult first = Train(sc, cfg, part);
+    EXPECT_GE(first.episodes_done, 6);
+    EXPECT_LT(first.episodes_done, 14);
+    EXPECT_FALSE(std::filesystem::exists(part.out_dir + "/policy.pt"));
+    part.stop_after_episodes = 0;
+    part.resume = true;
+    const TrainResult second = Train(sc, cfg, part);
+    EXPECT_EQ(second.episodes_done, 14);
+    EXPECT_EQ(second.updates, full.updates) << algo;
+    EXPECT_EQ(Slurp(part.out_dir + "/metrics.csv"), Slurp(opt.out_dir + "/metrics.csv")) << algo;
+    EXPECT_EQ(PolicyActions(part.out_dir + "/policy.pt", sc), PolicyActions(opt.out_dir + "/policy.pt", sc)) << algo;
+    // metrics.csv: header and one row per episode.
+    const std::string m = Slurp(opt.out_dir + "/metrics.csv");
+    EXPECT_EQ(m.substr(0, m.find('\n')), "episode,reward,success,capture_time_s,steps,collisions");
+    EXPECT_EQ(std::count(m.begin(), m.end(), '\n'), 15);
+    EXPECT_TRUE(std::filesystem::exists(opt.out_dir + "/config.yaml"));
+  }
+}
+
+TEST(TrainTest, ResumeWithoutCheckpointIsInputError) {
+  const env::Scenario sc = ShortScenario();
+  TrainOptions opt;
+  opt.episodes = 4;
+  opt.out_dir = TempDir("nockpt");
+  opt.resume = true;
+  ExpectInputError([&] { Train(sc, TinyConfig("brnn"), opt); }, "checkpoint");
+}
+
+TEST(TrainTest, ResumeWithOtherSeedOrConfigIsInputError) {
+  const env::Scenario sc = ShortScenario();
+  TrainOptions opt;
+  opt.episodes = 3;
+  opt.seed = 1;
+  opt.out_dir = TempDir("mismatch");
+  Train(sc, TinyConfig("brnn"), opt);
+  opt.episodes = 5;
+  opt.resume = true;
+  opt.seed = 2;
+  ExpectInputError([&] { Train(sc, TinyConfig("brnn"), opt); }, "seed");
+  opt.seed = 1;
+  TrainConfig other = TinyConfig("brnn");
+  other.gamma = 0.9;
+  ExpectInputError([&] { Train(sc, other, opt); }, "config");
+}
+
+// Learning smoke test: on an easy 3v1 (short distances, large capture radius) a briefly trained BRNN policy
+// captures clearly more often than its untrained initialisation. Thresholds are honest margins measured on
+// this seed, not best cases.
+TEST(TrainTest, BrnnLearnsOnEasyScenario) {
+  torch::set_num_threads(1);
+  env::Scenario sc = LoadSc("3v1_triangle");
+  sc.init.distance_m = {500, 800};
+  sc.capture_radius_m = 120;
+  sc.time_limit_s = 30;
+  TrainConfig cfg = DefaultTrainConfig("brnn");
+  cfg.net = {32, 16};
+  cfg.num_envs = 16;
+  cfg.batch_size = 128;
+  cfg.learning_starts = 500;
+  cfg.critic_warmup_episodes = 10;
+  cfg.noise_decay_episodes = 150;
+  cfg.noise_start = 0.4;
+  cfg.steps_per_update = 1;
+  cfg.lr_actor = 1e-3;
+  cfg.lr_critic = 2e-3;
+  cfg.checkpoint_every_episodes = 1000;
+  TrainOptions opt;
+  opt.episodes = 200;
+  opt.seed = 1;
+  opt.out_dir = TempDir("smoke");
+  Train(sc, cfg, opt);
+
+  const std::string untrained = SaveUntrainedPolicy("brnn", sc, opt.out_dir + "/untrained.pt", 12345);
+  eval::EvalOptions eo;
+  eo.episodes = 200;
+  eo.seed = 77;
+  eo.threads = 1;
+  const env::RewardConfig reward;
+  const double before = eval::Evaluate(sc, reward, *LoadPolicyFile(untrained, sc), eo).summary.success_rate;
+  const double after = eval::Evaluate(sc, reward, *LoadPolicyFile(opt.out_dir + "/policy.pt", sc), eo).summary.success_rate;
+  std::printf("smoke: untrained success %.3f, trained success %.3f\n", before, after);
+  EXPECT_GT(after, before + 0.2);
+}
+
+}  // namespace
+}  // namespace uavpursuit::rl
