@@ -88,7 +88,7 @@ TEST(DeterminismTest, OtherSeedDifferentTrajectory) {
 TEST(DeterminismTest, GoldenHash3v1FanSeed42) {
   // Pins dynamics + autopilot + evader + rules + scenarios/3v1_fan.yaml. Changes only in a commit that
   // deliberately changes one of them; update the constant in that commit (the failure prints the new one).
-  constexpr uint64_t kGolden = 0x0B9AE77C0B8839CBULL;
+  constexpr uint64_t kGolden = 0x0EDD730113C346FBULL;
   const Scenario sc = Load("3v1_fan");
   int steps = 0;
   const uint64_t h = TrajectoryHash(sc, 42, 200, &steps);

@@ -258,6 +258,10 @@ void PursuitEnv::Substep() {
   }
   // Captures: closest approach along the substep (no tunnelling through the capture sphere).
   const double rc = sc.capture_radius_m;
+  // A pair farther apart at the end of the substep than rc plus the most both can move in it cannot have
+  // come within rc during it: skip the segment test.
+  const double reach = rc + (sc.pursuer_type.max_speed_mps + sc.evader_type.max_speed_mps) * dt;
+  const double reach2 = reach * reach;
   for (int j = 0; j < n_e_; ++j) {
     const int e = n_p_ + j;
     if (state_.status[e] != Status::kActive) continue;
@@ -269,6 +273,7 @@ void PursuitEnv::Substep() {
       const sim::UavState& q = state_.uav[e];
       const double r0[3] = {old_p[e][0] - old_p[i][0], old_p[e][1] - old_p[i][1], old_p[e][2] - old_p[i][2]};
       const double r1[3] = {q.x_m - p.x_m, q.y_m - p.y_m, q.z_m - p.z_m};
+      if (r1[0] * r1[0] + r1[1] * r1[1] + r1[2] * r1[2] > reach2) continue;
       double tau;
       const double dmin = SegmentMinDist2(r0, r1, &tau);
       if (dmin < best) {

@@ -1,5 +1,7 @@
 #include "uavpursuit/policy/heuristic.h"
 
+#include "uavpursuit/sim/fast_math.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -22,8 +24,8 @@ void HeuristicActions(const env::PursuitEnv& env, float* actions) {
     const sim::UavState& e = st.uav[n_p + j];
     const double rx = e.x_m - p.x_m, ry = e.y_m - p.y_m, rz = e.z_m - p.z_m;
     // Pure pursuit: point the velocity along the line of sight.
-    const double dpsi = sim::WrapPi(std::atan2(ry, rx) - p.psi_rad);
-    const double elev = std::atan2(rz, std::sqrt(rx * rx + ry * ry));
+    const double dpsi = sim::WrapPi(sim::FastAtan2(ry, rx) - p.psi_rad);
+    const double elev = sim::FastAtan2(rz, std::sqrt(rx * rx + ry * ry));
     a[0] = static_cast<float>(std::clamp(dpsi / env::kMaxHeadingOffset_rad, -1.0, 1.0));
     a[1] = static_cast<float>(std::clamp(elev / sc.pursuer_type.max_gamma_rad, -1.0, 1.0));
   }

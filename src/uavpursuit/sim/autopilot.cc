@@ -24,8 +24,8 @@ Control Autopilot(const UavType& t, const AutopilotGains& gains, const UavState&
   // Decoupled channels: flight-path angle and heading errors each set a commanded rate (turn gain), so a
   // hard turn does not drag the nose up or down and a climb command does not change the heading.
   const double h = std::sqrt(dx * dx + dy * dy);
-  const double gamma_c = std::clamp(std::atan2(dz, h), -0.95 * t.max_gamma_rad, 0.95 * t.max_gamma_rad);
-  double dpsi = (h > 1e-9) ? WrapPi(std::atan2(dy, dx) - s.psi_rad) : 0.0;
+  const double gamma_c = std::clamp(FastAtan2(dz, h), -0.95 * t.max_gamma_rad, 0.95 * t.max_gamma_rad);
+  double dpsi = (h > 1e-9) ? WrapPi(FastAtan2(dy, dx) - s.psi_rad) : 0.0;
   // A command straight behind: turn toward the side the UAV is already banked to.
   if (std::fabs(dpsi) > 3.1415 && s.mu_rad != 0) dpsi = std::copysign(std::fabs(dpsi), s.mu_rad);
   const double gamma_rate = gains.turn_gain_ps * (gamma_c - s.gamma_rad);
@@ -42,7 +42,7 @@ Control Autopilot(const UavType& t, const AutopilotGains& gains, const UavState&
     ll = std::copysign(std::sqrt(std::max(0.0, nz_cap * nz_cap - ln * ln)), ll);
   }
   const double n_wanted = std::sqrt(ln * ln + ll * ll);
-  const double mu_wanted = (n_wanted > 1e-9) ? std::atan2(ll, ln) : s.mu_rad;
+  const double mu_wanted = (n_wanted > 1e-9) ? FastAtan2(ll, ln) : s.mu_rad;
   // Roll-rate limit over the decision window, then the bank limit.
   const double dmu = t.max_bank_rate_rps * dt_decision_s;
   double mu = std::clamp(mu_wanted, s.mu_rad - dmu, s.mu_rad + dmu);

@@ -16,15 +16,17 @@ constexpr double kPi = 3.14159265358979323846;
 // (horizontal, to the left) and e_n = e_v x e_l (up in the vertical plane). Identical to the (v, gamma, psi)
 // equations of docs/design.md, but free of trigonometry, so RK4 stages cost a few flops and two sqrt.
 inline void Accel(const double V[3], double nx, double ncm, double nsm, double A[3]) {
-  const double inv_v = 1.0 / std::sqrt(V[0] * V[0] + V[1] * V[1] + V[2] * V[2]);
+  // Two independent square roots (|V| and its horizontal part) keep the dependency chain short.
+  const double vh2 = V[0] * V[0] + V[1] * V[1];
+  const double inv_v = 1.0 / std::sqrt(vh2 + V[2] * V[2]);
+  const double inv_vh = 1.0 / std::sqrt(vh2);
   const double ex = V[0] * inv_v, ey = V[1] * inv_v, ez = V[2] * inv_v;
-  const double h = std::sqrt(ex * ex + ey * ey);
-  const double inv_h = 1.0 / h;
-  const double lx = -ey * inv_h, ly = ex * inv_h;
-  const double n_x = -ez * ex * inv_h, n_y = -ez * ey * inv_h, n_z = h;
-  A[0] = kGravity_mps2 * (nx * ex + ncm * n_x + nsm * lx);
-  A[1] = kGravity_mps2 * (nx * ey + ncm * n_y + nsm * ly);
-  A[2] = kGravity_mps2 * (nx * ez + ncm * n_z - 1.0);
+  const double cx = V[0] * inv_vh, cy = V[1] * inv_vh;  // horizontal unit vector of the velocity
+  // e_l = (-cy, cx, 0); e_n = (-ez cx, -ez cy, cos(gamma)) with cos(gamma) = |V_h| / |V|.
+  const double cos_g = vh2 * inv_vh * inv_v;
+  A[0] = kGravity_mps2 * (nx * ex - ncm * ez * cx - nsm * cy);
+  A[1] = kGravity_mps2 * (nx * ey - ncm * ez * cy + nsm * cx);
+  A[2] = kGravity_mps2 * (nx * ez + ncm * cos_g - 1.0);
 }
 
 }  // namespace
@@ -43,8 +45,8 @@ UavState FromCartesian(const CartesianState& c, double mu_rad) {
   o.z_m = c.p_W[2];
   const double h = std::sqrt(c.v_W[0] * c.v_W[0] + c.v_W[1] * c.v_W[1]);
   o.v_mps = std::sqrt(h * h + c.v_W[2] * c.v_W[2]);
-  o.gamma_rad = std::atan2(c.v_W[2], h);
-  o.psi_rad = std::atan2(c.v_W[1], c.v_W[0]);
+  o.gamma_rad = FastAtan2(c.v_W[2], h);
+  o.psi_rad = FastAtan2(c.v_W[1], c.v_W[0]);
   o.mu_rad = mu_rad;
   return o;
 }
