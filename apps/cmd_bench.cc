@@ -5,6 +5,11 @@
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/common/parallel.h"
 #include "uavpursuit/eval/sim_throughput.h"
+#ifdef UAVP_HAVE_TORCH
+#include <torch/torch.h>
+
+#include "uavpursuit/rl/bench.h"
+#endif
 
 namespace uavpursuit::apps {
 
@@ -13,6 +18,9 @@ void RegisterBench(CLI::App& app) {
     std::string scenario = std::string(UAVP_SOURCE_DIR) + "/scenarios/3v1_fan.yaml";
     int envs = 256;
     double seconds = 2.0;
+    bool sim_only = false;
+    bool full = false;
+    int train_episodes = 600;
   };
   auto f = std::make_shared<Flags>();
   CLI::App* c = app.add_subcommand(
@@ -21,6 +29,10 @@ void RegisterBench(CLI::App& app) {
   c->add_option("--scenario", f->scenario, "Scenario YAML")->capture_default_str();
   c->add_option("--envs", f->envs, "Envs in the batch")->capture_default_str();
   c->add_option("--seconds", f->seconds, "Minimum seconds per measurement")->capture_default_str();
+  c->add_flag("--sim-only", f->sim_only, "Only the simulator rows");
+  c->add_flag("--full", f->full, "End to end: train BRNN-RL on 3v1_fan for the paper's 30,000 episodes (else a\n"
+                                 "--train-episodes run, extrapolated, and labelled so)");
+  c->add_option("--train-episodes", f->train_episodes, "Episodes of the short training runs")->capture_default_str();
   c->callback([f] {
     if (f->envs < 1) throw InputError("--envs: must be >= 1");
     if (!(f->seconds > 0)) throw InputError("--seconds: must be > 0");
@@ -37,6 +49,50 @@ void RegisterBench(CLI::App& app) {
       if (threads > 1) std::printf("   (x%.2f)", r.uav_substeps_per_s / one);
       std::printf("\n");
     }
+#ifdef UAVP_HAVE_TORCH
+    if (f->sim_only) return;
+    if (f->train_episodes < 1) throw InputError("--train-episodes: must be >= 1");
+    torch::set_num_threads(1);
+    const env::Scenario s5 = env::LoadScenario(std::string(UAVP_SOURCE_DIR) + "/scenarios/5v2.yaml");
+    std::printf("\n%-44s %16s %14s\n", "inference (1 thread)", "decisions/s", "latency us");
+    for (const char* algo : {"brnn", "maddpg"}) {
+      for (int batch : {1, 64, 1024}) {
+        const rl::InferenceBench r = rl::MeasureInference(algo, sc, batch, f->seconds / 2);
+        char name[128];
+        std::snprintf(name, sizeof name, "%s actor, %s, batch %d", algo, sc.name.c_str(), batch);
+        std::printf("%-44s %16.3e %14.1f\n", name, r.pursuer_decisions_per_s, r.latency_us);
+      }
+    }
+    std::printf("\n%-44s %16s %14s\n", "gradient updates (batch from config)", "updates/s", "ms/update");
+    for (const char* algo : {"brnn", "maddpg"}) {
+      for (const env::Scenario* s : {&sc, &s5}) {
+        const rl::UpdateBench r = rl::MeasureUpdates(algo, *s, f->seconds);
+        char name[128];
+        std::snprintf(name, sizeof name, "%s update, %s", algo, s->name.c_str());
+        std::printf("%-44s %16.1f %14.2f\n", name, r.updates_per_s, r.ms_per_update);
+      }
+    }
+    std::printf("\n%-44s %12s %12s %12s %10s\n", "training (shipped configs, 1 thread)", "episodes/s", "env dec/s",
+                "updates/s", "RSS MiB");
+    for (const char* algo : {"brnn", "maddpg"}) {
+      for (const env::Scenario* s : {&sc, &s5}) {
+        const rl::TrainBench r = rl::MeasureTraining(algo, *s, f->train_episodes);
+        char name[128];
+        std::snprintf(name, sizeof name, "%s train, %s, %d episodes", algo, s->name.c_str(), r.episodes);
+        std::printf("%-44s %12.1f %12.0f %12.1f %10.0f\n", name, r.episodes_per_s, r.env_decisions_per_s,
+                    r.updates_per_s, r.peak_rss_mib);
+        if (std::string(algo) == "brnn" && s == &sc && !f->full)
+          std::printf("  -> extrapolated: 30,000 episodes of %s in %.1f min (from a %d-episode run; early episodes "
+                      "are longer than trained ones, so this overestimates)\n",
+                      sc.name.c_str(), 30000 / r.episodes_per_s / 60, r.episodes);
+      }
+    }
+    if (f->full) {
+      const rl::TrainBench r = rl::MeasureTraining("brnn", sc, 30000);
+      std::printf("%-44s %12.1f   wall %.1f min, peak RSS %.0f MiB\n", "brnn train, 30,000 episodes (--full)",
+                  r.episodes_per_s, r.wall_s / 60, r.peak_rss_mib);
+    }
+#endif
   });
 }
 

@@ -1,0 +1,98 @@
+#include "uavpursuit/rl/bench.h"
+
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+
+#include "uavpursuit/common/rng.h"
+#include "uavpursuit/env/pursuit_env.h"
+#include "uavpursuit/nn/modules.h"
+#include "uavpursuit/rl/learner.h"
+#include "uavpursuit/rl/replay_buffer.h"
+#include "uavpursuit/rl/train_config.h"
+#include "uavpursuit/rl/trainer.h"
+
+namespace uavpursuit::rl {
+namespace {
+using Clock = std::chrono::steady_clock;
+
+TrainConfig ShippedConfig(const std::string& algo) {
+  const std::string p = std::string(UAVP_SOURCE_DIR) + "/configs/" + algo + ".yaml";
+  return std::filesystem::exists(p) ? LoadTrainConfig(p, algo) : DefaultTrainConfig(algo);
+}
+}  // namespace
+
+InferenceBench MeasureInference(const std::string& algo, const env::Scenario& sc, int batch, double min_seconds) {
+  const TrainConfig cfg = ShippedConfig(algo);
+  Rng rng(1);
+  auto learner = MakeLearner(cfg, sc.num_pursuers, sc.num_evaders, rng);
+  const int D = env::ObservationDim(sc.num_pursuers, sc.num_evaders);
+  const torch::Tensor obs = torch::rand({batch, sc.num_pursuers, D}, torch::TensorOptions().dtype(torch::kFloat32));
+  learner->Act(obs);  // warm-up
+  int64_t calls = 0;
+  const auto t0 = Clock::now();
+  double el = 0;
+  do {
+    for (int k = 0; k < 20; ++k) learner->Act(obs);
+    calls += 20;
+    el = std::chrono::duration<double>(Clock::now() - t0).count();
+  } while (el < min_seconds);
+  InferenceBench r;
+  r.latency_us = 1e6 * el / calls;
+  r.pursuer_decisions_per_s = static_cast<double>(calls) * batch * sc.num_pursuers / el;
+  return r;
+}
+
+UpdateBench MeasureUpdates(const std::string& algo, const env::Scenario& sc, double min_seconds) {
+  const TrainConfig cfg = ShippedConfig(algo);
+  Rng rng(2);
+  auto learner = MakeLearner(cfg, sc.num_pursuers, sc.num_evaders, rng);
+  const int N = sc.num_pursuers, D = env::ObservationDim(sc.num_pursuers, sc.num_evaders);
+  ReplayBuffer replay(4096, N, D, 3);
+  const int n = 4096;
+  std::vector<float> obs(static_cast<size_t>(n) * N * D), act(static_cast<size_t>(n) * N * 3), rew(n * N), term(n);
+  Rng fill(4);
+  for (auto& v : obs) v = static_cast<float>(fill.Uniform(-1, 1));
+  for (auto& v : act) v = static_cast<float>(fill.Uniform(-1, 1));
+  for (auto& v : rew) v = static_cast<float>(fill.Uniform(-1, 1));
+  for (size_t i = 0; i < obs.size(); i += D) obs[i + kAliveFeature] = 1.0f;
+  replay.Add(n, obs.data(), act.data(), rew.data(), obs.data(), term.data());
+  learner->Update(replay.Sample(cfg.batch_size), true, 1.0, 0);  // warm-up
+  int64_t updates = 0;
+  const auto t0 = Clock::now();
+  double el = 0;
+  do {
+    for (int k = 0; k < 5; ++k) learner->Update(replay.Sample(cfg.batch_size), (updates + k) % cfg.actor_delay == 0, 1.0, updates + k);
+    updates += 5;
+    el = std::chrono::duration<double>(Clock::now() - t0).count();
+  } while (el < min_seconds);
+  return UpdateBench{updates / el, 1e3 * el / updates};
+}
+
+TrainBench MeasureTraining(const std::string& algo, const env::Scenario& sc, int episodes) {
+  TrainConfig cfg = ShippedConfig(algo);
+  cfg.checkpoint_every_episodes = 1 << 30;
+  const std::string dir = (std::filesystem::temp_directory_path() /
+                           ("uavp_bench_" + algo + "_" + sc.name + "_" + std::to_string(::getpid())))
+                              .string();
+  TrainOptions opt;
+  opt.episodes = episodes;
+  opt.seed = 1;
+  opt.out_dir = dir;
+  const TrainResult res = Train(sc, cfg, opt);
+  std::filesystem::remove_all(dir);
+  TrainBench b;
+  b.episodes = res.episodes_done;
+  b.wall_s = res.wall_s;
+  b.episodes_per_s = res.episodes_per_s;
+  b.env_decisions_per_s = static_cast<double>(res.env_steps) * cfg.num_envs / res.wall_s;
+  b.updates_per_s = res.updates / res.wall_s;
+  struct rusage ru {};
+  getrusage(RUSAGE_SELF, &ru);
+  b.peak_rss_mib = ru.ru_maxrss / 1024.0;
+  return b;
+}
+
+}  // namespace uavpursuit::rl

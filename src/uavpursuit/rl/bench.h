@@ -1,0 +1,39 @@
+// Learner throughput measurements for `uavpursuit bench` (docs/performance.md): actor inference at a batch
+// size, gradient updates at the training batch size, and short training runs.
+#pragma once
+
+#include <string>
+
+#include "uavpursuit/env/scenario.h"
+
+namespace uavpursuit::rl {
+
+struct InferenceBench {
+  double pursuer_decisions_per_s = 0;  ///< batch * N_p actions per forward
+  double latency_us = 0;               ///< per forward call
+};
+
+/// Deterministic actor forward (no grad) of `algo` on `batch` envs of scenario `sc`, for >= min_seconds.
+InferenceBench MeasureInference(const std::string& algo, const env::Scenario& sc, int batch, double min_seconds);
+
+struct UpdateBench {
+  double updates_per_s = 0;
+  double ms_per_update = 0;
+};
+
+/// Gradient updates (critic + actor + targets) at the config's batch size on random replay contents.
+UpdateBench MeasureUpdates(const std::string& algo, const env::Scenario& sc, double min_seconds);
+
+struct TrainBench {
+  int episodes = 0;
+  double wall_s = 0;
+  double episodes_per_s = 0;
+  double env_decisions_per_s = 0;  ///< env decision steps (one per env per VecEnv step)
+  double updates_per_s = 0;
+  double peak_rss_mib = 0;         ///< of this process so far
+};
+
+/// Trains `algo` with its shipped config (configs/<algo>.yaml) for `episodes` episodes into a temp dir.
+TrainBench MeasureTraining(const std::string& algo, const env::Scenario& sc, int episodes);
+
+}  // namespace uavpursuit::rl
