@@ -29,6 +29,8 @@ struct DemoFlags {
   uint64_t seed = 20250;
   int threads = 0;
   bool figures = true;
+  bool train = false;
+  std::string train_config = std::string(UAVP_SOURCE_DIR) + "/configs/paper.yaml";
 };
 
 std::string F1(double v) {
@@ -39,6 +41,14 @@ std::string F1(double v) {
 }
 
 void RunDemo(const DemoFlags& f) {
+  if (f.train) {
+    // The full study instead of the shipped policies: train, evaluate, report (restartable).
+    const std::string out = f.out + "/study";
+    const std::string report = RunExperimentCommand(f.train_config, out, 1.0, f.figures,
+                                                    "uavpursuit demo --train --train-config " + f.train_config);
+    std::printf("wrote %s\n", report.c_str());
+    return;
+  }
   if (f.episodes < 1) throw InputError("--episodes " + std::to_string(f.episodes) + ": must be >= 1");
   MakeDirs(f.out);
   std::ostringstream md;
@@ -56,6 +66,7 @@ void RunDemo(const DemoFlags& f) {
     for (const char* algo : {"maddpg", "brnn"}) {
       const std::string p = f.models + "/" + name + "/" + algo + "/policy.pt";
       if (fs::exists(p)) methods.emplace_back(algo, p);
+      else std::printf("note: no shipped %s policy for %s (%s)\n", algo, name.c_str(), p.c_str());
     }
     md << "## " << name << "\n\n"
        << "| method | success % [95 % CI] | paper success % | capture time s [95 % CI] | paper capture s | "
@@ -134,6 +145,9 @@ void RegisterDemo(CLI::App& app) {
   c->add_option("--scenarios", f->scenarios, "Scenario names (files in --scenarios-dir)")->capture_default_str();
   c->add_option("--scenarios-dir", f->scenarios_dir, "Directory holding <name>.yaml")->capture_default_str();
   c->add_flag("!--no-figures", f->figures, "Skip figures (tables only)");
+  c->add_flag("--train", f->train, "Run the full training study (--train-config, the paper's budgets) instead of\n"
+                                   "evaluating the shipped policies; writes <out>/study (restartable)");
+  c->add_option("--train-config", f->train_config, "Experiment config used by --train")->capture_default_str();
   c->callback([f] { RunDemo(*f); });
 }
 

@@ -2,7 +2,6 @@
 #ifdef UAVP_HAVE_TORCH
 #include <torch/torch.h>
 
-#include <malloc.h>
 
 #include <cmath>
 #include <cstdio>
@@ -54,10 +53,6 @@ void RunTrain(const TrainFlags& f) {
   const rl::TrainConfig cfg =
       config_path.empty() ? rl::DefaultTrainConfig(f.algo) : rl::LoadTrainConfig(config_path, f.algo);
 
-  // Keep freed tensor memory in the heap: with glibc's defaults every minibatch re-faults its pages (~10% of
-  // a training run measured with perf here).
-  mallopt(M_TRIM_THRESHOLD, 1 << 30);
-  mallopt(M_MMAP_THRESHOLD, 1 << 26);
   // Thread count is set once, here: torch intra-op threads and env stepping threads.
   torch::set_num_threads(f.threads);
   rl::TrainOptions opt;

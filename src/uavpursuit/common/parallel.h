@@ -3,6 +3,7 @@
 #pragma once
 
 #include <atomic>
+#include <condition_variable>
 #include <exception>
 #include <functional>
 #include <mutex>
@@ -41,6 +42,94 @@ inline void ParallelFor(int n, int threads, const std::function<void(int, int)>&
   for (auto& th : pool) th.join();
   if (error) std::rethrow_exception(error);
 }
+
+/// A persistent pool for short, repeated parallel loops (one VecEnv step is ~1 ms: starting threads per
+/// step would cost a large share of it). Run() blocks until every task is done; the calling thread works
+/// too. Tasks are claimed dynamically, so results must go to per-task slots (deterministic by design).
+class ThreadPool {
+ public:
+  /// `threads` total workers including the caller (>= 1).
+  explicit ThreadPool(int threads) {
+    for (int t = 1; t < threads; ++t) workers_.emplace_back([this, t] { WorkerLoop(t); });
+  }
+  ~ThreadPool() {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      stop_ = true;
+    }
+    cv_.notify_all();
+    for (auto& w : workers_) w.join();
+  }
+  ThreadPool(const ThreadPool&) = delete;
+  ThreadPool& operator=(const ThreadPool&) = delete;
+
+  int size() const { return static_cast<int>(workers_.size()) + 1; }
+
+  /// Runs fn(task, thread_id) for task in [0, n). Rethrows the first exception after all tasks stop.
+  void Run(int n, const std::function<void(int, int)>& fn) {
+    if (workers_.empty() || n <= 1) {
+      for (int i = 0; i < n; ++i) fn(i, 0);
+      return;
+    }
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      fn_ = &fn;
+      n_ = n;
+      next_.store(0);
+      busy_ = static_cast<int>(workers_.size());
+      error_ = nullptr;
+      ++generation_;
+    }
+    cv_.notify_all();
+    Work(0);
+    std::unique_lock<std::mutex> lock(mu_);
+    done_cv_.wait(lock, [this] { return busy_ == 0; });
+    fn_ = nullptr;
+    if (error_) std::rethrow_exception(error_);
+  }
+
+ private:
+  void Work(int tid) {
+    for (;;) {
+      const int i = next_.fetch_add(1);
+      if (i >= n_) return;
+      try {
+        (*fn_)(i, tid);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mu_);
+        if (!error_) error_ = std::current_exception();
+        next_.store(n_);
+      }
+    }
+  }
+  void WorkerLoop(int tid) {
+    int seen = 0;
+    for (;;) {
+      {
+        std::unique_lock<std::mutex> lock(mu_);
+        cv_.wait(lock, [&] { return stop_ || generation_ != seen; });
+        if (stop_) return;
+        seen = generation_;
+      }
+      Work(tid);
+      {
+        std::lock_guard<std::mutex> lock(mu_);
+        if (--busy_ == 0) done_cv_.notify_one();
+      }
+    }
+  }
+
+  std::vector<std::thread> workers_;
+  std::mutex mu_;
+  std::condition_variable cv_, done_cv_;
+  const std::function<void(int, int)>* fn_ = nullptr;
+  int n_ = 0;
+  std::atomic<int> next_{0};
+  int busy_ = 0;
+  int generation_ = 0;
+  bool stop_ = false;
+  std::exception_ptr error_;
+};
 
 /// Number of hardware threads (>= 1).
 inline int HardwareThreads() {

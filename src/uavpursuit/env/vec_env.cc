@@ -24,6 +24,7 @@ VecEnv::VecEnv(const Scenario* scenario, const RewardConfig* reward, int num_env
   rewards_.assign(static_cast<size_t>(num_envs) * n_p_, 0.0f);
   terminated_.assign(num_envs, 0);
   truncated_.assign(num_envs, 0);
+  if (threads_ > 1) pool_ = std::make_unique<ThreadPool>(threads_);
 }
 
 void VecEnv::ResetOne(int b) {
@@ -42,7 +43,7 @@ void VecEnv::Step(const float* actions) {
   const int chunks = std::min(B, threads_);
   const int per = (B + chunks - 1) / chunks;
   const int n_sub = envs_.front().scenario().substeps();
-  ParallelFor(chunks, threads_, [&](int c, int) {
+  auto step_chunk = [&](int c, int) {
     const int lo = c * per, hi = std::min(B, lo + per);
     for (int b = lo; b < hi; ++b) {
       PursuitEnv& e = envs_[b];
@@ -56,7 +57,9 @@ void VecEnv::Step(const float* actions) {
       truncated_[b] = out.truncated;
       if (observe_) e.Observe(obs_.data() + static_cast<size_t>(b) * n_p_ * obs_dim_);
     }
-  });
+  };
+  if (pool_) pool_->Run(chunks, step_chunk);
+  else for (int c = 0; c < chunks; ++c) step_chunk(c, 0);
   completed_.clear();
   for (int b = 0; b < B; ++b)
     if (envs_[b].done()) completed_.push_back({b, envs_[b].stats()});

@@ -4,8 +4,10 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
+#include "uavpursuit/common/parallel.h"
 #include "uavpursuit/env/pursuit_env.h"
 
 namespace uavpursuit::env {
@@ -57,6 +59,7 @@ class VecEnv {
   std::vector<float> obs_, rewards_;
   std::vector<uint8_t> terminated_, truncated_;
   std::vector<CompletedEpisode> completed_;
+  std::unique_ptr<ThreadPool> pool_;  ///< persistent workers when threads > 1
 };
 
 }  // namespace uavpursuit::env

@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Copies the seed-<S> policies of an experiment directory into models/<scenario>/<algo>/ (what the demo
+# evaluates), with their training log, resolved config and a manifest recording the command, config, seed,
+# source revision, training wall time and a fresh evaluation (1000 episodes, seed 999).
+# Usage: scripts/ship_models.sh EXPERIMENT_DIR [seed]     e.g. scripts/ship_models.sh out/quick 1
+set -euo pipefail
+cd "$(dirname "$0")/.."
+exp=${1:?usage: scripts/ship_models.sh EXPERIMENT_DIR [seed]}; seed=${2:-1}
+bin=build/uavpursuit
+rev=$(git rev-parse --short HEAD)
+cmd=$(grep -o '"command": "[^"]*"' "$exp/study.json" | cut -d'"' -f4)
+for run in "$exp"/runs/*/*/seed"$seed"; do
+  [[ -f "$run/done.json" && -f "$run/policy.pt" ]] || { echo "skip $run (not finished)"; continue; }
+  algo=$(basename "$(dirname "$run")"); sc=$(basename "$(dirname "$(dirname "$run")")")
+  dst="models/$sc/$algo"; mkdir -p "$dst"
+  cp "$run/policy.pt" "$run/config.yaml" "$run/metrics.csv" "$dst/"
+  "$bin" eval --scenario "scenarios/$sc.yaml" --policy "$dst/policy.pt" --episodes 1000 --seed 999 \
+      --out "$dst/eval.json" > /dev/null
+  wall=$(grep -o '"wall_s": [0-9.e+]*' "$run/done.json" | awk '{print $2}')
+  episodes=$(grep -o '"episodes": [0-9]*' "$run/done.json" | awk '{print $2}')
+  {
+    echo "{"
+    echo "  \"scenario\": \"$sc\", \"algo\": \"$algo\", \"seed\": $seed, \"episodes\": $episodes,"
+    echo "  \"command\": \"$cmd\","
+    echo "  \"run\": \"$run\","
+    echo "  \"config\": \"$dst/config.yaml\","
+    echo "  \"source_revision\": \"$rev\","
+    echo "  \"training_wall_time_s\": $wall,"
+    echo "  \"machine\": \"$(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')\","
+    echo "  \"evaluation_command\": \"$bin eval --scenario scenarios/$sc.yaml --policy $dst/policy.pt --episodes 1000 --seed 999\","
+    echo "  \"evaluation\": $(tr -d '\n' < "$dst/eval.json")"
+    echo "}"
+  } > "$dst/manifest.json"
+  echo "shipped $dst ($(du -h "$dst/policy.pt" | cut -f1) policy)"
+done
