@@ -227,14 +227,24 @@ void PursuitEnv::Substep() {
   const double dt = sc.dt_s;
   double old_p[kMaxUavs][3];
   // Integrate every live UAV with its held control.
+  const sim::UavType* types[kMaxUavs];
+  sim::CartesianState* states[kMaxUavs];
+  const sim::PreparedControl* controls[kMaxUavs];
+  int m = 0;
   for (int k = 0; k < n; ++k) {
     if (state_.status[k] != Status::kActive) continue;
     sim::CartesianState& c = cart_[k];
     old_p[k][0] = c.p_W[0];
     old_p[k][1] = c.p_W[1];
     old_p[k][2] = c.p_W[2];
-    sim::StepCartesian(k < n_p_ ? sc.pursuer_type : sc.evader_type, &c, prepared_[k], dt);
-    if (!sim::IsFinite(c)) {
+    types[m] = k < n_p_ ? &sc.pursuer_type : &sc.evader_type;
+    states[m] = &c;
+    controls[m] = &prepared_[k];
+    ++m;
+  }
+  sim::StepCartesianMany(m, types, states, controls, dt);
+  for (int k = 0; k < m; ++k) {
+    if (!sim::IsFinite(*states[k])) {
       state_.stats.outcome = Outcome::kNumericalFailure;
       state_.t_s += dt;
       return;

@@ -1,5 +1,6 @@
 #include "uavpursuit/report/study_report.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -239,8 +240,14 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
         const TestResult fisher = FisherExactTwoSided(ref->successes, ref->n, d.successes, d.n);
         const TestResult z = TwoProportionZTest(ref->successes, ref->n, d.successes, d.n);
         std::string welch = "n/a (needs >= 2 seeds each)";
-        if (ref->seed_success.size() >= 2 && d.seed_success.size() >= 2)
-          welch = P(WelchTTest(ref->seed_success, d.seed_success).p_value);
+        if (ref->seed_success.size() >= 2 && d.seed_success.size() >= 2) {
+          const auto spread = [](const std::vector<double>& v) {
+            return *std::max_element(v.begin(), v.end()) > *std::min_element(v.begin(), v.end());
+          };
+          welch = (spread(ref->seed_success) || spread(d.seed_success))
+                      ? P(WelchTTest(ref->seed_success, d.seed_success).p_value)
+                      : "n/a (no spread across seeds)";
+        }
         const TestResult mw = MannWhitneyU(ref->capture_times, d.capture_times);
         const double dt = MeanWithTInterval(ref->capture_times).mean - MeanWithTInterval(d.capture_times).mean;
         md << "| " << d.method->name << " | " << F(100 * fisher.effect_size) << " | " << P(fisher.p_value) << " | "

@@ -1,5 +1,6 @@
 #include "uavpursuit/sim/dynamics.h"
 
+#include "uavpursuit/common/error.h"
 #include "uavpursuit/sim/fast_math.h"
 
 #include <algorithm>
@@ -77,10 +78,10 @@ void StepCartesianRaw(CartesianState* c, const PreparedControl& u, double dt) {
   }
 }
 
-void StepCartesian(const UavType& t, CartesianState* c, const PreparedControl& u, double dt) {
-  StepCartesianRaw(c, u, dt);
-  // Limits: speed into [min, max] (scale), flight-path angle into +-max_gamma (rotate in the vertical plane).
-  double* V = c->v_W;
+namespace {
+// The speed and flight-path-angle limits on a Cartesian velocity: speed into [min, max] (scale), flight-path
+// angle into +-max_gamma (rotate in the vertical plane).
+inline void ClampVelocity(const UavType& t, const PreparedControl& u, double* V) {
   const double h2 = V[0] * V[0] + V[1] * V[1];
   const double v2 = h2 + V[2] * V[2];
   const double vmin2 = t.min_speed_mps * t.min_speed_mps, vmax2 = t.max_speed_mps * t.max_speed_mps;
@@ -96,6 +97,61 @@ void StepCartesian(const UavType& t, CartesianState* c, const PreparedControl& u
     V[0] *= k;
     V[1] *= k;
     V[2] = vc * sz;
+  }
+}
+}  // namespace
+
+void StepCartesian(const UavType& t, CartesianState* c, const PreparedControl& u, double dt) {
+  StepCartesianRaw(c, u, dt);
+  ClampVelocity(t, u, c->v_W);
+}
+
+void StepCartesianMany(int n, const UavType* const* types, CartesianState* const* states,
+                       const PreparedControl* const* controls, double dt) {
+  // Stage by stage across the UAVs: the same operations per UAV as StepCartesian (bitwise equal results),
+  // but independent UAVs' square-root/division chains now overlap in the CPU instead of running back to back.
+  constexpr int kMax = 64;
+  UAVP_CHECK(n <= kMax);
+  double A[4][kMax][3], Vs[kMax][3];
+  const double h2 = 0.5 * dt;
+  for (int k = 0; k < n; ++k) {
+    const PreparedControl& u = *controls[k];
+    Accel(states[k]->v_W, u.nx, u.nz_cos_mu, u.nz_sin_mu, A[0][k]);
+  }
+  for (int k = 0; k < n; ++k) {
+    const double* V1 = states[k]->v_W;
+    const PreparedControl& u = *controls[k];
+    const double V2[3] = {V1[0] + h2 * A[0][k][0], V1[1] + h2 * A[0][k][1], V1[2] + h2 * A[0][k][2]};
+    Accel(V2, u.nx, u.nz_cos_mu, u.nz_sin_mu, A[1][k]);
+  }
+  for (int k = 0; k < n; ++k) {
+    const double* V1 = states[k]->v_W;
+    const PreparedControl& u = *controls[k];
+    const double V3[3] = {V1[0] + h2 * A[1][k][0], V1[1] + h2 * A[1][k][1], V1[2] + h2 * A[1][k][2]};
+    Accel(V3, u.nx, u.nz_cos_mu, u.nz_sin_mu, A[2][k]);
+  }
+  for (int k = 0; k < n; ++k) {
+    const double* V1 = states[k]->v_W;
+    const PreparedControl& u = *controls[k];
+    Vs[k][0] = V1[0] + dt * A[2][k][0];
+    Vs[k][1] = V1[1] + dt * A[2][k][1];
+    Vs[k][2] = V1[2] + dt * A[2][k][2];
+    Accel(Vs[k], u.nx, u.nz_cos_mu, u.nz_sin_mu, A[3][k]);
+  }
+  const double w = dt / 6.0;
+  for (int k = 0; k < n; ++k) {
+    CartesianState* c = states[k];
+    const double* V1 = c->v_W;
+    double V2[3], V3[3];
+    for (int i = 0; i < 3; ++i) {
+      V2[i] = V1[i] + h2 * A[0][k][i];
+      V3[i] = V1[i] + h2 * A[1][k][i];
+    }
+    for (int i = 0; i < 3; ++i) {
+      c->p_W[i] += w * (V1[i] + 2 * V2[i] + 2 * V3[i] + Vs[k][i]);
+      c->v_W[i] += w * (A[0][k][i] + 2 * A[1][k][i] + 2 * A[2][k][i] + A[3][k][i]);
+    }
+    ClampVelocity(*types[k], *controls[k], c->v_W);
   }
 }
 

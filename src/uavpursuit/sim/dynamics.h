@@ -74,6 +74,10 @@ UavState FromCartesian(const CartesianState& c, double mu_rad);
 UavState FromCartesianClamped(const UavType& type, const CartesianState& c, double mu_rad);
 /// One RK4 step of dt_s in Cartesian form, then the speed and flight-path-angle limits.
 void StepCartesian(const UavType& type, CartesianState* c, const PreparedControl& u, double dt_s);
+/// StepCartesian for n UAVs at once (n <= 64), bitwise equal to calling it on each; faster because the
+/// independent UAVs' stages interleave.
+void StepCartesianMany(int n, const UavType* const* types, CartesianState* const* states,
+                       const PreparedControl* const* controls, double dt_s);
 /// One RK4 step without limits (convergence tests).
 void StepCartesianRaw(CartesianState* c, const PreparedControl& u, double dt_s);
 bool IsFinite(const CartesianState& c);
