@@ -473,9 +473,13 @@ void PursuitEnv::Observe(float* obs) const {
       if (state_.status[k] == Status::kActive) block(b, k, col_scale);
       b += kMateFeatures;
     }
-    // A state corrupted from outside (the env itself never keeps non-finite values) must not leak NaN.
-    for (int f = 0; f < D; ++f)
-      if (!std::isfinite(o[f])) o[f] = 0.0f;
+  }
+  // A state corrupted from outside (the env itself never keeps non-finite values) must not leak NaN.
+  bool finite = std::isfinite(frac_t);
+  for (int k = 0; k < n; ++k) finite &= sim::IsFinite(state_.uav[k]);
+  if (!finite) {
+    for (int f = 0; f < n_p_ * D; ++f)
+      if (!std::isfinite(obs[f])) obs[f] = 0.0f;
   }
 }
 
