@@ -56,7 +56,7 @@ void RegisterBench(CLI::App& app) {
     const env::Scenario s5 = env::LoadScenario(std::string(UAVP_SOURCE_DIR) + "/scenarios/5v2.yaml");
     std::printf("\n%-44s %16s %14s\n", "inference (1 thread)", "decisions/s", "latency us");
     for (const char* algo : {"brnn", "maddpg"}) {
-      for (int batch : {1, 64, 1024}) {
+      for (int batch : {1, 64, 256, 1024}) {
         const rl::InferenceBench r = rl::MeasureInference(algo, sc, batch, f->seconds / 2);
         char name[128];
         std::snprintf(name, sizeof name, "%s actor, %s, batch %d", algo, sc.name.c_str(), batch);

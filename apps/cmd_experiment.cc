@@ -23,7 +23,7 @@ std::string Hms(double s) {
 }  // namespace
 
 std::string RunExperimentCommand(const std::string& config, const std::string& out, double budget_scale,
-                                 bool figures, const std::string& command, int stop_after) {
+                                 bool figures, const std::string& command, int stop_after, bool partial) {
 #ifdef UAVP_HAVE_TORCH
   study::ExperimentConfig cfg = study::LoadExperimentConfig(config);
   if (!(budget_scale > 0 && budget_scale <= 1))
@@ -35,6 +35,7 @@ std::string RunExperimentCommand(const std::string& config, const std::string& o
   opt.figures = figures;
   opt.command = command;
   opt.stop_after_episodes = stop_after;
+  opt.partial = partial;
   const std::string report = study::RunExperiment(cfg, opt, [](const study::ExperimentProgress& p) {
     char line[200];
     std::snprintf(line, sizeof line, "experiment [%s] runs %d/%d  episodes %lld/%lld  ETA %s", p.stage.c_str(),
@@ -45,7 +46,7 @@ std::string RunExperimentCommand(const std::string& config, const std::string& o
   Progress("", true);
   return report;
 #else
-  (void)config, (void)out, (void)budget_scale, (void)figures, (void)command, (void)stop_after;
+  (void)config, (void)out, (void)budget_scale, (void)figures, (void)command, (void)stop_after, (void)partial;
   throw InputError("experiment: this build has no LibTorch (run scripts/setup.sh, then rebuild)");
 #endif
 }
@@ -57,6 +58,7 @@ void RegisterExperiment(CLI::App& app) {
     double budget_scale = 1.0;
     bool figures = true;
     int stop_after = 0;
+    bool partial = false;
   };
   auto f = std::make_shared<Flags>();
   CLI::App* c = app.add_subcommand(
@@ -73,11 +75,14 @@ void RegisterExperiment(CLI::App& app) {
   c->add_flag("!--no-figures", f->figures, "Skip figures");
   c->add_option("--stop-after", f->stop_after, "Testing: stop every run after N episodes (simulated interruption)")
       ->group("");
+  c->add_flag("--report-partial", f->partial,
+              "No training: evaluate the finished runs, report them (unfinished ones show as missing); a later\n"
+              "run without this flag resumes the unfinished runs");
   c->callback([f] {
     const std::string cmd = "uavpursuit experiment --config " + f->config + " --out " + f->out +
                             (f->budget_scale != 1.0 ? " --budget-scale " + std::to_string(f->budget_scale) : "");
     const std::string report =
-        RunExperimentCommand(f->config, f->out, f->budget_scale, f->figures, cmd, f->stop_after);
+        RunExperimentCommand(f->config, f->out, f->budget_scale, f->figures, cmd, f->stop_after, f->partial);
     if (!report.empty()) std::printf("wrote %s\n", report.c_str());
   });
 

@@ -73,7 +73,7 @@ UpdateBench MeasureUpdates(const std::string& algo, const env::Scenario& sc, dou
 
 TrainBench MeasureTraining(const std::string& algo, const env::Scenario& sc, int episodes) {
   TrainConfig cfg = ShippedConfig(algo);
-  cfg.checkpoint_every_episodes = 1 << 30;
+  cfg.checkpoint_every_episodes = 1000000000;  // no checkpoints inside the measurement
   const std::string dir = (std::filesystem::temp_directory_path() /
                            ("uavp_bench_" + algo + "_" + sc.name + "_" + std::to_string(::getpid())))
                               .string();

@@ -231,7 +231,7 @@ std::string RunExperiment(const ExperimentConfig& cfg, const ExperimentOptions& 
   };
   report_progress();
   // The app sets torch's intra-op threads to 1: one core per run, runs in parallel.
-  ParallelFor(static_cast<int>(runs.size()), cfg.parallel_runs, [&](int i, int) {
+  ParallelFor(opt.partial ? 0 : static_cast<int>(runs.size()), cfg.parallel_runs, [&](int i, int) {
     const RunSpec& r = runs[i];
     if (RunFinished(r)) return;
     MakeDirs(r.dir);
@@ -276,10 +276,12 @@ std::string RunExperiment(const ExperimentConfig& cfg, const ExperimentOptions& 
       for (int seed : seeds) {
         const std::string episodes_csv = report::EvalPath(dir, s.name, m.name, seed, ".episodes.csv");
         if (fs::exists(episodes_csv)) continue;
+        const std::string run_dir = report::RunDir(dir, s.name, m.name, seed);
+        if (m.algo != "heuristic" && !fs::exists(run_dir + "/done.json")) continue;  // unfinished (partial)
         MakeDirs(fs::path(episodes_csv).parent_path().string());
         std::unique_ptr<policy::PursuerPolicy> pol;
         if (m.algo == "heuristic") pol = std::make_unique<policy::HeuristicPolicy>();
-        else pol = rl::LoadPolicyFile(report::RunDir(dir, s.name, m.name, seed) + "/policy.pt", sc);
+        else pol = rl::LoadPolicyFile(run_dir + "/policy.pt", sc);
         eval::EvalOptions eo;
         eo.episodes = cfg.eval_episodes;
         eo.seed = cfg.eval_seed;

@@ -58,6 +58,9 @@ struct ExperimentOptions {
   bool figures = true;
   /// Test hook: stop every training run after this many episodes (simulates an interruption); 0 = off.
   int stop_after_episodes = 0;
+  /// No training: evaluate the finished runs only and write the report (unfinished runs are listed as
+  /// missing and resume on the next full invocation).
+  bool partial = false;
 };
 
 /// Runs the whole study; returns the report path.
