@@ -160,9 +160,6 @@ bool IsFinite(const CartesianState& c) {
                        0.0 * c.v_W[2]);
 }
 
-namespace {
-}  // namespace
-
 double WrapPi(double a) {
   if (a > kPi || a <= -kPi) {
     a = std::remainder(a, 2 * kPi);
