@@ -3,11 +3,12 @@
 # evaluates), with their training log, resolved config and a manifest recording the command, config, seed,
 # source revision, training wall time and a fresh evaluation (1000 episodes, seed 999).
 # Usage: scripts/ship_models.sh EXPERIMENT_DIR [seed]     e.g. scripts/ship_models.sh out/quick 1
+# TRAIN_REV=<commit> records the revision the runs were trained with (default: HEAD).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 exp=${1:?usage: scripts/ship_models.sh EXPERIMENT_DIR [seed]}; seed=${2:-1}
 bin=build/uavpursuit
-rev=$(git rev-parse --short HEAD)
+rev=${TRAIN_REV:-$(git rev-parse --short HEAD)}
 cmd=$(grep -o '"command": "[^"]*"' "$exp/study.json" | cut -d'"' -f4)
 for run in "$exp"/runs/*/*/seed"$seed"; do
   [[ -f "$run/done.json" && -f "$run/policy.pt" ]] || { echo "skip $run (not finished)"; continue; }
