@@ -72,6 +72,19 @@ void RegisterBench(CLI::App& app) {
         std::printf("%-44s %16.1f %14.2f\n", name, r.updates_per_s, r.ms_per_update);
       }
     }
+    // Cost of one update against its batch size and intra-op threads: what the update-to-data ratio
+    // (batch_size, steps_per_update) and --threads buy.
+    std::printf("\n%-44s %16s %14s\n", "brnn update vs batch size (3v1)", "samples/s", "ms/update");
+    for (int threads : {1, 2}) {
+      torch::set_num_threads(threads);
+      for (int batch : {256, 1024, 4096}) {
+        const rl::UpdateBench r = rl::MeasureUpdates("brnn", sc, f->seconds / 2, batch);
+        char name[128];
+        std::snprintf(name, sizeof name, "brnn update, batch %d, %d thread%s", batch, threads, threads == 1 ? "" : "s");
+        std::printf("%-44s %16.3e %14.2f\n", name, r.updates_per_s * batch, r.ms_per_update);
+      }
+    }
+    torch::set_num_threads(1);
     std::printf("\n%-44s %12s %12s %12s %10s\n", "training (shipped configs, 1 thread)", "episodes/s", "env dec/s",
                 "updates/s", "RSS MiB");
     for (const char* algo : {"brnn", "maddpg"}) {

@@ -1,5 +1,6 @@
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
@@ -14,9 +15,21 @@
 namespace uavpursuit::apps {
 
 void Progress(const std::string& line, bool final) {
-  static const bool enabled = ::isatty(2) || (std::getenv("UAVP_PROGRESS") != nullptr);
-  if (!enabled) return;
-  std::fprintf(stderr, "\r%-100s%s", line.c_str(), final ? "\n" : "");
+  // On a terminal (or with UAVP_PROGRESS set): one line redrawn in place. Otherwise (a log file, CI): the
+  // line with a newline at most every 30 s, so long runs under nohup still show where they are.
+  static const bool live = ::isatty(2) || (std::getenv("UAVP_PROGRESS") != nullptr);
+  if (live) {
+    std::fprintf(stderr, "\r%-100s%s", line.c_str(), final ? "\n" : "");
+    std::fflush(stderr);
+    return;
+  }
+  using Clock = std::chrono::steady_clock;
+  static Clock::time_point last = Clock::now();
+  if (line.empty()) return;
+  const Clock::time_point now = Clock::now();
+  if (!final && now - last < std::chrono::seconds(30)) return;
+  last = now;
+  std::fprintf(stderr, "%s\n", line.c_str());
   std::fflush(stderr);
 }
 

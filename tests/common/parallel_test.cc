@@ -37,5 +37,24 @@ TEST(ParallelForTest, CoversTheRange) {
   for (int i = 0; i < 100; ++i) EXPECT_EQ(v[i], i);
 }
 
+TEST(AsyncWorkerTest, RunsJobsInOrderAndRethrows) {
+  int init_calls = 0;
+  std::vector<int> seen;
+  AsyncWorker w([&] { ++init_calls; });
+  for (int k = 0; k < 50; ++k) {
+    w.Submit([&seen, k] { seen.push_back(k); });
+    w.Wait();
+  }
+  ASSERT_EQ(seen.size(), 50u);
+  for (int k = 0; k < 50; ++k) EXPECT_EQ(seen[k], k);
+  EXPECT_EQ(init_calls, 1);
+  w.Submit([] { throw std::runtime_error("job failed"); });
+  EXPECT_THROW(w.Wait(), std::runtime_error);
+  w.Wait();  // the error is reported once
+  w.Submit([&seen] { seen.push_back(99); });
+  w.Wait();
+  EXPECT_EQ(seen.back(), 99);
+}
+
 }  // namespace
 }  // namespace uavpursuit

@@ -98,6 +98,7 @@ TEST(LearnerTest, NonFiniteLossThrowsBeforeChangingWeights) {
     b.terminated = torch::zeros({8});
     EXPECT_NO_THROW(learner->Update(b, true, 1.0, 1));
     const torch::Tensor obs = torch::rand({2, 3, D});
+    learner->SyncActing();  // Act uses the acting copy of the actor
     const torch::Tensor before = learner->Act(obs);
     b.rew[0][1] = std::numeric_limits<float>::quiet_NaN();
     try {
@@ -106,6 +107,7 @@ TEST(LearnerTest, NonFiniteLossThrowsBeforeChangingWeights) {
     } catch (const NonFiniteLoss& e) {
       EXPECT_NE(std::string(e.what()).find("update step 42"), std::string::npos) << e.what();
     }
+    learner->SyncActing();
     EXPECT_TRUE(torch::equal(learner->Act(obs), before)) << algo;
   }
 }
@@ -255,6 +257,51 @@ TEST(TrainTest, ResumeReproducesUninterruptedRun) {
     EXPECT_EQ(std::count(m.begin(), m.end(), '\n'), 15);
     EXPECT_TRUE(std::filesystem::exists(opt.out_dir + "/config.yaml"));
   }
+}
+
+// overlap_updates: updates on a second thread while the envs step with the previous block's actor. The run
+// must still be a function of the seed (two runs agree), resume exactly, and differ from the sequential run
+// (the acting lag is real). steps_per_update 3 with 2 updates per block makes the blocks longer than a step.
+TEST(TrainTest, OverlappedUpdatesAreDeterministicAndResumeExactly) {
+  torch::set_num_threads(1);
+  const env::Scenario sc = ShortScenario();
+  TrainConfig cfg = TinyConfig("brnn");
+  cfg.steps_per_update = 3;
+  cfg.updates_per_step = 2;
+  cfg.overlap_updates = true;
+  TrainOptions opt;
+  opt.episodes = 14;
+  opt.seed = 5;
+  opt.out_dir = TempDir("ovl_a");
+  const TrainResult a = Train(sc, cfg, opt);
+  ASSERT_GT(a.updates, 0);
+  TrainOptions again = opt;
+  again.out_dir = TempDir("ovl_b");
+  const TrainResult b = Train(sc, cfg, again);
+  EXPECT_EQ(b.updates, a.updates);
+  EXPECT_EQ(Slurp(again.out_dir + "/metrics.csv"), Slurp(opt.out_dir + "/metrics.csv"));
+  EXPECT_EQ(PolicyActions(again.out_dir + "/policy.pt", sc), PolicyActions(opt.out_dir + "/policy.pt", sc));
+
+  TrainOptions part = opt;
+  part.out_dir = TempDir("ovl_part");
+  part.stop_after_episodes = 6;
+  Train(sc, cfg, part);
+  part.stop_after_episodes = 0;
+  part.resume = true;
+  const TrainResult c = Train(sc, cfg, part);
+  EXPECT_EQ(c.updates, a.updates);
+  EXPECT_EQ(Slurp(part.out_dir + "/metrics.csv"), Slurp(opt.out_dir + "/metrics.csv"));
+  EXPECT_EQ(PolicyActions(part.out_dir + "/policy.pt", sc), PolicyActions(opt.out_dir + "/policy.pt", sc));
+
+  TrainConfig seq = cfg;
+  seq.overlap_updates = false;
+  TrainOptions so = opt;
+  so.out_dir = TempDir("ovl_seq");
+  const TrainResult d = Train(sc, seq, so);
+  EXPECT_EQ(d.updates, a.updates);  // same schedule ...
+  EXPECT_NE(PolicyActions(so.out_dir + "/policy.pt", sc), PolicyActions(opt.out_dir + "/policy.pt", sc));  // ... other run
+  EXPECT_NE(Slurp(opt.out_dir + "/config.yaml").find("overlap_updates: true"), std::string::npos);
+  EXPECT_EQ(Slurp(so.out_dir + "/config.yaml").find("overlap_updates"), std::string::npos);
 }
 
 TEST(TrainTest, ResumeWithoutCheckpointIsInputError) {

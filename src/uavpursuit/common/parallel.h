@@ -131,6 +131,87 @@ class ThreadPool {
   std::exception_ptr error_;
 };
 
+/// One background thread that runs submitted jobs in order, one at a time (the trainer's overlapped learner:
+/// the caller keeps stepping envs while a block of updates runs). Wait() blocks until the submitted job is
+/// done and rethrows its exception. Determinism is the caller's: a job must not touch what the caller
+/// changes before the matching Wait().
+class AsyncWorker {
+ public:
+  /// `init` runs once on the worker thread before any job (e.g. per-thread compute settings).
+  explicit AsyncWorker(std::function<void()> init = {}) : thread_([this, init] {
+    if (init) init();
+    Loop();
+  }) {}
+  ~AsyncWorker() {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      stop_ = true;
+    }
+    cv_.notify_all();
+    thread_.join();
+  }
+  AsyncWorker(const AsyncWorker&) = delete;
+  AsyncWorker& operator=(const AsyncWorker&) = delete;
+
+  /// Starts `job`; the previous one must have been waited for.
+  void Submit(std::function<void()> job) {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      job_ = std::move(job);
+      pending_ = true;
+      error_ = nullptr;
+    }
+    cv_.notify_all();
+  }
+  /// Blocks until the submitted job (if any) finished; rethrows its exception once.
+  void Wait() {
+    std::unique_lock<std::mutex> lock(mu_);
+    done_cv_.wait(lock, [this] { return !pending_; });
+    if (error_) {
+      std::exception_ptr e = error_;
+      error_ = nullptr;
+      std::rethrow_exception(e);
+    }
+  }
+  bool busy() {
+    std::lock_guard<std::mutex> lock(mu_);
+    return pending_;
+  }
+
+ private:
+  void Loop() {
+    for (;;) {
+      std::function<void()> job;
+      {
+        std::unique_lock<std::mutex> lock(mu_);
+        cv_.wait(lock, [this] { return stop_ || (pending_ && job_); });
+        if (stop_) return;
+        job = std::move(job_);
+        job_ = nullptr;
+      }
+      std::exception_ptr err;
+      try {
+        job();
+      } catch (...) {
+        err = std::current_exception();
+      }
+      {
+        std::lock_guard<std::mutex> lock(mu_);
+        error_ = err;
+        pending_ = false;
+      }
+      done_cv_.notify_all();
+    }
+  }
+
+  std::mutex mu_;
+  std::condition_variable cv_, done_cv_;
+  std::function<void()> job_;
+  bool pending_ = false, stop_ = false;
+  std::exception_ptr error_;
+  std::thread thread_;  // last: starts after the members it uses exist
+};
+
 /// Number of hardware threads (>= 1).
 inline int HardwareThreads() {
   const unsigned n = std::thread::hardware_concurrency();

@@ -167,6 +167,8 @@ void SoftUpdate(torch::nn::Module& dst, const torch::nn::Module& src, double tau
   for (size_t i = 0; i < d.size(); ++i) d[i].mul_(1.0 - tau).add_(s[i], tau);
 }
 
+void SetComputeThreadsHere(int threads) { torch::set_num_threads(threads < 1 ? 1 : threads); }
+
 int64_t CountParameters(const torch::nn::Module& m) {
   int64_t n = 0;
   for (const auto& p : m.parameters()) n += p.numel();

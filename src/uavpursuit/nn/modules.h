@@ -115,4 +115,9 @@ void SoftUpdate(torch::nn::Module& dst, const torch::nn::Module& src, double tau
 /// Total number of scalar parameters.
 int64_t CountParameters(const torch::nn::Module& m);
 
+/// Sets `threads` compute threads for tensor work issued from the calling thread. OpenMP keeps the thread
+/// count per thread: a thread started by us (experiment runs, eval workers, the overlapped learner) otherwise
+/// lets OpenBLAS use every core inside each of its GEMMs, oversubscribing the machine.
+void SetComputeThreadsHere(int threads);
+
 }  // namespace uavpursuit::nn

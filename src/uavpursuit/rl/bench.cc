@@ -45,8 +45,9 @@ InferenceBench MeasureInference(const std::string& algo, const env::Scenario& sc
   return r;
 }
 
-UpdateBench MeasureUpdates(const std::string& algo, const env::Scenario& sc, double min_seconds) {
-  const TrainConfig cfg = ShippedConfig(algo);
+UpdateBench MeasureUpdates(const std::string& algo, const env::Scenario& sc, double min_seconds, int batch) {
+  TrainConfig cfg = ShippedConfig(algo);
+  if (batch > 0) cfg.batch_size = batch;
   Rng rng(2);
   auto learner = MakeLearner(cfg, sc.num_pursuers, sc.num_evaders, rng);
   const int N = sc.num_pursuers, D = env::ObservationDim(sc.num_pursuers, sc.num_evaders);

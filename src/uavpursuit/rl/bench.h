@@ -21,8 +21,8 @@ struct UpdateBench {
   double ms_per_update = 0;
 };
 
-/// Gradient updates (critic + actor + targets) at the config's batch size on random replay contents.
-UpdateBench MeasureUpdates(const std::string& algo, const env::Scenario& sc, double min_seconds);
+/// Gradient updates (critic + actor + targets) on random replay contents, at `batch` (0: the config's batch size).
+UpdateBench MeasureUpdates(const std::string& algo, const env::Scenario& sc, double min_seconds, int batch = 0);
 
 struct TrainBench {
   int episodes = 0;

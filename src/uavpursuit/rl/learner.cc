@@ -34,11 +34,12 @@ torch::Tensor MaskedMean(const torch::Tensor& x, const torch::Tensor& mask) {
 template <class ActorT, class CriticT>
 class ActorCriticLearner : public Learner {
  public:
-  ActorCriticLearner(const TrainConfig& cfg, ActorT actor, ActorT actor_target, CriticT critic,
+  ActorCriticLearner(const TrainConfig& cfg, ActorT actor, ActorT actor_target, ActorT actor_acting, CriticT critic,
                      CriticT critic_target, Rng& init_rng, bool per_agent_actor_loss)
       : cfg_(cfg),
         actor_(std::move(actor)),
         actor_target_(std::move(actor_target)),
+        actor_acting_(std::move(actor_acting)),
         critic_(std::move(critic)),
         critic_target_(std::move(critic_target)),
         per_agent_(per_agent_actor_loss),
@@ -47,8 +48,10 @@ class ActorCriticLearner : public Learner {
     nn::InitParameters(*actor_, init_rng);
     nn::InitParameters(*critic_, init_rng);
     nn::HardUpdate(*actor_target_, *actor_);
+    nn::HardUpdate(*actor_acting_, *actor_);
     nn::HardUpdate(*critic_target_, *critic_);
     for (auto& p : actor_target_->parameters()) p.set_requires_grad(false);
+    for (auto& p : actor_acting_->parameters()) p.set_requires_grad(false);
     for (auto& p : critic_target_->parameters()) p.set_requires_grad(false);
   }
 
@@ -56,8 +59,10 @@ class ActorCriticLearner : public Learner {
 
   torch::Tensor Act(const torch::Tensor& obs) override {
     torch::NoGradGuard no_grad;
-    return actor_->forward(obs);
+    return actor_acting_->forward(obs);
   }
+
+  void SyncActing() override { nn::HardUpdate(*actor_acting_, *actor_); }
 
   UpdateStats Update(const Batch& b, bool update_actor, double lr_factor, int64_t step) override {
     UpdateStats st;
@@ -121,15 +126,17 @@ class ActorCriticLearner : public Learner {
   torch::nn::Module& actor() override { return *actor_; }
 
   void Save(torch::serialize::OutputArchive& a) const override {
-    torch::serialize::OutputArchive actor, actor_t, critic, critic_t, aopt, copt;
+    torch::serialize::OutputArchive actor, actor_t, actor_act, critic, critic_t, aopt, copt;
     actor_->save(actor);
     actor_target_->save(actor_t);
+    actor_acting_->save(actor_act);
     critic_->save(critic);
     critic_target_->save(critic_t);
     actor_opt_.save(aopt);
     critic_opt_.save(copt);
     a.write("actor", actor);
     a.write("actor_target", actor_t);
+    a.write("actor_acting", actor_act);
     a.write("critic", critic);
     a.write("critic_target", critic_t);
     a.write("actor_opt", aopt);
@@ -150,11 +157,19 @@ class ActorCriticLearner : public Learner {
     critic_target_->load(critic_t);
     actor_opt_.load(aopt);
     critic_opt_.load(copt);
+    // Checkpoints from before the acting copy existed acted with the current actor.
+    torch::serialize::InputArchive actor_act;
+    if (a.try_read("actor_acting", actor_act)) {
+      actor_acting_->load(actor_act);
+    } else {
+      SyncActing();
+    }
   }
 
  private:
   TrainConfig cfg_;
   ActorT actor_, actor_target_;
+  ActorT actor_acting_;  // the weights the envs act with (Act); SyncActing copies actor_ into it
   CriticT critic_, critic_target_;
   bool per_agent_;
   // mutable: torch's Optimizer::save is not const.
@@ -169,6 +184,7 @@ class BrnnTrainer : public ActorCriticLearner<nn::BrnnActor, nn::BrnnCritic> {
   BrnnTrainer(const TrainConfig& cfg, int num_pursuers, int num_evaders, Rng& init_rng)
       : ActorCriticLearner(cfg, nn::BrnnActor(env::LocalObservationDim(num_evaders), cfg.net),
                            nn::BrnnActor(env::LocalObservationDim(num_evaders), cfg.net),
+                           nn::BrnnActor(env::LocalObservationDim(num_evaders), cfg.net),
                            nn::BrnnCritic(env::ObservationDim(num_pursuers, num_evaders), cfg.net),
                            nn::BrnnCritic(env::ObservationDim(num_pursuers, num_evaders), cfg.net), init_rng, false) {}
 };
@@ -178,6 +194,7 @@ class MaddpgTrainer : public ActorCriticLearner<nn::MaddpgActor, nn::MaddpgCriti
  public:
   MaddpgTrainer(const TrainConfig& cfg, int num_pursuers, int num_evaders, Rng& init_rng)
       : ActorCriticLearner(cfg, nn::MaddpgActor(num_pursuers, env::ObservationDim(num_pursuers, num_evaders), cfg.net),
+                           nn::MaddpgActor(num_pursuers, env::ObservationDim(num_pursuers, num_evaders), cfg.net),
                            nn::MaddpgActor(num_pursuers, env::ObservationDim(num_pursuers, num_evaders), cfg.net),
                            nn::MaddpgCritic(num_pursuers, env::ObservationDim(num_pursuers, num_evaders), cfg.net),
                            nn::MaddpgCritic(num_pursuers, env::ObservationDim(num_pursuers, num_evaders), cfg.net),

@@ -38,8 +38,11 @@ class Learner {
  public:
   virtual ~Learner() = default;
   virtual std::string algo() const = 0;
-  /// Deterministic actions (no noise, no grad): obs [B, N, D] -> [B, N, 3].
+  /// Deterministic actions (no noise, no grad) of the acting copy of the actor: obs [B, N, D] -> [B, N, 3].
+  /// The copy is separate from the trained actor so envs can act while an update runs on another thread.
   virtual torch::Tensor Act(const torch::Tensor& obs) = 0;
+  /// Copies the trained actor's weights into the acting copy.
+  virtual void SyncActing() = 0;
   /// One critic update and, if `update_actor`, one actor update plus target soft updates. `lr_factor`
   /// scales both learning rates (phased lr decay). Throws NonFiniteLoss naming `step`.
   virtual UpdateStats Update(const Batch& batch, bool update_actor, double lr_factor, int64_t step) = 0;

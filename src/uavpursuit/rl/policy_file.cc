@@ -96,6 +96,9 @@ class TorchPolicy : public policy::PursuerPolicy {
 
   void Act(const env::PursuitEnv* const* /*envs*/, int n, const float* obs, float* actions) override {
     if (n == 0) return;
+    // Evaluation runs one policy clone per worker thread: one compute thread each.
+    static thread_local const bool one_thread = (nn::SetComputeThreadsHere(1), true);
+    (void)one_thread;
     torch::NoGradGuard no_grad;
     const torch::Tensor o =
         torch::from_blob(const_cast<float*>(obs), {n, h_.num_pursuers, h_.obs_dim}, torch::kFloat32);

@@ -93,6 +93,7 @@ TrainConfig Read(const config::MapReader& m, const std::string& algo_default) {
   c.reward_scale = m.Double("reward_scale", c.reward_scale);
   c.action_l2 = m.Double("action_l2", c.action_l2);
   c.checkpoint_every_episodes = m.Int("checkpoint_every_episodes", c.checkpoint_every_episodes);
+  c.overlap_updates = m.Bool("overlap_updates", c.overlap_updates);
   if (m.Has("reward")) c.reward = env::ReadRewardConfig(m.Map("reward"));
   m.CheckNoUnknownKeys();
   for (const Rule& r : Rules(c)) {
@@ -193,6 +194,8 @@ std::string TrainConfigToYaml(const TrainConfig& c) {
   os << "reward_scale: " << Num{c.reward_scale} << "\n";
   os << "action_l2: " << Num{c.action_l2} << "\n";
   os << "checkpoint_every_episodes: " << c.checkpoint_every_episodes << "\n";
+  // Written only when on, so configs (and checkpoints) from before the key existed still compare equal.
+  if (c.overlap_updates) os << "overlap_updates: true\n";
   const env::RewardConfig& r = c.reward;
   os << "reward:\n";
   os << "  approach: " << Num{r.approach} << "\n";

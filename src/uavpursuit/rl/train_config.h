@@ -43,6 +43,10 @@ struct TrainConfig {
   double reward_scale = 0.1;        ///< rewards are multiplied by this before learning (metrics stay unscaled)
   double action_l2 = 1e-3;          ///< actor penalty on mean squared action (keeps tanh out of saturation)
   int checkpoint_every_episodes = 500;
+  /// Run each block of updates on a second thread while the envs keep stepping; the envs then act with the
+  /// actor of the previous block (one block = steps_per_update VecEnv steps of lag). Deterministic either way,
+  /// but the two settings give different runs.
+  bool overlap_updates = false;
   env::RewardConfig reward;
 
   bool IsValid(std::string* error) const;

@@ -14,8 +14,10 @@
 
 #include "uavpursuit/common/atomic_file.h"
 #include "uavpursuit/common/error.h"
+#include "uavpursuit/common/parallel.h"
 #include "uavpursuit/common/rng.h"
 #include "uavpursuit/env/vec_env.h"
+#include "uavpursuit/nn/modules.h"
 #include "uavpursuit/rl/learner.h"
 #include "uavpursuit/rl/policy_file.h"
 #include "uavpursuit/rl/replay_buffer.h"
@@ -217,7 +219,59 @@ class Run {
   Rng noise_rng_;
   std::string ckpt_path_;
   RunState st_;
+
+  // One block of updates (updates_per_step of them), fixed when it is due: batches sampled, phases decided.
+  struct Block {
+    std::vector<Batch> batches;
+    std::vector<char> actor;  // update the actor in update k?
+    double lr_factor = 1;
+    int64_t first_step = 1;   // update step number of batches[0] (critic updates so far + 1)
+    int done = 0;             // updates applied (a NonFiniteLoss stops the block)
+  };
+  Block PrepareBlock();
+  void RunBlock(Block& b);
+  /// Overlapped mode: waits for the in-flight block (no-op if none). Throws its NonFiniteLoss after
+  /// correcting the counters to the updates actually applied.
+  void WaitBlock();
+  std::unique_ptr<AsyncWorker> worker_;  // overlap_updates: the learner thread
+  Block inflight_;
+  bool has_inflight_ = false;
 };
+
+Run::Block Run::PrepareBlock() {
+  Block b;
+  b.lr_factor = LrFactor();
+  b.first_step = st_.critic_updates + 1;
+  for (int u = 0; u < cfg_.updates_per_step; ++u) {
+    b.batches.push_back(replay_.Sample(cfg_.batch_size));
+    const bool actor = st_.episodes_done >= cfg_.critic_warmup_episodes &&
+                       (st_.critic_updates + 1) % cfg_.actor_delay == 0;
+    b.actor.push_back(actor ? 1 : 0);
+    // Counted when scheduled; WaitBlock/the sequential path take back what a NonFiniteLoss left undone.
+    ++st_.critic_updates;
+    if (actor) ++st_.actor_updates;
+  }
+  return b;
+}
+
+void Run::RunBlock(Block& b) {
+  for (size_t u = 0; u < b.batches.size(); ++u) {
+    learner_->Update(b.batches[u], b.actor[u] != 0, b.lr_factor, b.first_step + static_cast<int64_t>(u));
+    ++b.done;
+  }
+}
+
+void Run::WaitBlock() {
+  if (!has_inflight_) return;
+  has_inflight_ = false;
+  try {
+    worker_->Wait();
+  } catch (const NonFiniteLoss&) {
+    st_.critic_updates = inflight_.first_step - 1 + inflight_.done;
+    for (size_t u = static_cast<size_t>(inflight_.done); u < inflight_.actor.size(); ++u) st_.actor_updates -= inflight_.actor[u];
+    throw;
+  }
+}
 
 std::string Run::MetaJson() const {
   nlohmann::json j;
@@ -385,6 +439,24 @@ TrainResult Run::Go(const std::function<void(const TrainProgress&)>& progress) {
     *succ = n ? s / n : 0;
   };
 
+  // A loss became NaN/inf: save what was learned so far (the failing update was not applied) and stop.
+  auto fail = [&](const NonFiniteLoss& e) {
+    SaveCheckpoint();
+    WriteMetrics();
+    SavePolicy();
+    res.non_finite = true;
+    res.message = e.what();
+    res.episodes_done = st_.episodes_done;
+    res.updates = st_.critic_updates;
+    res.env_steps = st_.env_steps;
+    res.wall_s = elapsed();
+    return res;
+  };
+  if (cfg_.overlap_updates) {
+    const int threads = torch::get_num_threads();
+    worker_ = std::make_unique<AsyncWorker>([threads] { nn::SetComputeThreadsHere(threads); });
+  }
+
   while (st_.episodes_done < opt_.episodes) {
     // Act: one batched forward for all envs, then seeded Gaussian noise, clamped to the action box.
     const double sigma = Noise();
@@ -416,28 +488,31 @@ TrainResult Run::Go(const std::function<void(const TrainProgress&)>& progress) {
     ++st_.env_steps;
 
     // Learn on the fixed schedule; phased: critic-only during warm-up, then one actor update per actor_delay.
-    if (replay_.size() >= std::max(cfg_.learning_starts, cfg_.batch_size) && st_.env_steps % cfg_.steps_per_update == 0) {
-      for (int u = 0; u < cfg_.updates_per_step; ++u) {
-        const Batch batch = replay_.Sample(cfg_.batch_size);
-        const bool actor = st_.episodes_done >= cfg_.critic_warmup_episodes &&
-                           (st_.critic_updates + 1) % cfg_.actor_delay == 0;
-        try {
-          const UpdateStats us = learner_->Update(batch, actor, LrFactor(), st_.critic_updates + 1);
-          (void)us;
-        } catch (const NonFiniteLoss& e) {
-          // Save what was learned so far (the update was not applied) and stop.
-          SaveCheckpoint();
-          WriteMetrics();
-          SavePolicy();
-          res.non_finite = true;
-          res.message = e.what();
-          res.episodes_done = st_.episodes_done;
-          res.updates = st_.critic_updates;
-          res.wall_s = elapsed();
-          return res;
+    // Sequential: the block runs now and the envs act with its result from the next step. Overlapped: the
+    // block runs on the learner thread until the next block is due; the envs act meanwhile with the actor
+    // of the block before (synced here, after waiting for it).
+    if (replay_.size() >= std::max(cfg_.learning_starts, cfg_.batch_size) && st_.env_steps % cfg_.steps_per_update == 0 &&
+        cfg_.updates_per_step > 0) {
+      try {
+        if (worker_) {
+          WaitBlock();
+          learner_->SyncActing();
+          inflight_ = PrepareBlock();
+          has_inflight_ = true;
+          worker_->Submit([this] { RunBlock(inflight_); });
+        } else {
+          Block b = PrepareBlock();
+          try {
+            RunBlock(b);
+          } catch (const NonFiniteLoss&) {
+            st_.critic_updates = b.first_step - 1 + b.done;
+            for (size_t u = static_cast<size_t>(b.done); u < b.actor.size(); ++u) st_.actor_updates -= b.actor[u];
+            throw;
+          }
+          learner_->SyncActing();
         }
-        ++st_.critic_updates;
-        if (actor) ++st_.actor_updates;
+      } catch (const NonFiniteLoss& e) {
+        return fail(e);
       }
     }
 
@@ -457,6 +532,11 @@ TrainResult Run::Go(const std::function<void(const TrainProgress&)>& progress) {
       const bool crossed = before / every != st_.episodes_done / every;
       const bool stop = opt_.stop_after_episodes > 0 && st_.episodes_done >= opt_.stop_after_episodes;
       if ((crossed || stop) && st_.episodes_done < opt_.episodes) {
+        try {
+          WaitBlock();  // a checkpoint holds no half-done block (resume continues identically)
+        } catch (const NonFiniteLoss& e) {
+          return fail(e);
+        }
         SaveCheckpoint();
         WriteMetrics();
       }
@@ -466,6 +546,11 @@ TrainResult Run::Go(const std::function<void(const TrainProgress&)>& progress) {
     }
   }
 
+  try {
+    WaitBlock();
+  } catch (const NonFiniteLoss& e) {
+    return fail(e);
+  }
   if (st_.episodes_done >= opt_.episodes) {
     SaveCheckpoint();
     WriteMetrics();

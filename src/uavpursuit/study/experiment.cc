@@ -17,6 +17,7 @@
 #include "uavpursuit/config/yaml_reader.h"
 #include "uavpursuit/env/scenario.h"
 #include "uavpursuit/eval/evaluator.h"
+#include "uavpursuit/nn/modules.h"
 #include "uavpursuit/policy/heuristic.h"
 #include "uavpursuit/report/study_report.h"
 #include "uavpursuit/rl/policy_file.h"
@@ -234,6 +235,7 @@ std::string RunExperiment(const ExperimentConfig& cfg, const ExperimentOptions& 
   ParallelFor(opt.partial ? 0 : static_cast<int>(runs.size()), cfg.parallel_runs, [&](int i, int) {
     const RunSpec& r = runs[i];
     if (RunFinished(r)) return;
+    nn::SetComputeThreadsHere(1);  // one core per run (this may be a worker thread)
     MakeDirs(r.dir);
     const env::Scenario sc = env::LoadScenario(r.scenario->file);
     rl::TrainOptions to;
