@@ -21,11 +21,11 @@ void BM_VecEnvStep(benchmark::State& state) {
   venv.ResetAll();
   std::vector<float> actions(static_cast<size_t>(envs) * sc.num_pursuers * uavpursuit::env::kActionDim);
   const uint64_t start = venv.uav_substeps();
+  const uavpursuit::env::VecEnv::ActionFn heuristic = [](int, const uavpursuit::env::PursuitEnv& e, float* a) {
+    uavpursuit::policy::HeuristicActions(e, a);
+  };
   for (auto _ : state) {
-    for (int b = 0; b < envs; ++b)
-      uavpursuit::policy::HeuristicActions(
-          venv.env(b), actions.data() + static_cast<size_t>(b) * sc.num_pursuers * uavpursuit::env::kActionDim);
-    venv.Step(actions.data());
+    venv.StepWith(actions.data(), heuristic);
     venv.ResetDone();
   }
   state.counters["uav_substeps_per_s"] =

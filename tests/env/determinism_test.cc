@@ -98,7 +98,8 @@ TEST(DeterminismTest, GoldenHash3v1FanSeed42) {
 }
 
 // Bytes of obs and rewards of a VecEnv over 200 steps with heuristic actions and auto-reset.
-uint64_t VecEnvHash(const Scenario& sc, int threads, int* episodes_done) {
+// step_with: the heuristic runs inside VecEnv::StepWith (on the stepping threads) instead of before Step.
+uint64_t VecEnvHash(const Scenario& sc, int threads, int* episodes_done, bool step_with = false) {
   const RewardConfig reward;
   VecEnv venv(&sc, &reward, 6, 99, threads);
   venv.ResetAll();
@@ -107,8 +108,12 @@ uint64_t VecEnvHash(const Scenario& sc, int threads, int* episodes_done) {
   Fnv1a64 h;
   *episodes_done = 0;
   for (int step = 0; step < 200; ++step) {
-    for (int b = 0; b < 6; ++b) policy::HeuristicActions(venv.env(b), actions.data() + b * n_p * kActionDim);
-    venv.Step(actions.data());
+    if (step_with) {
+      venv.StepWith(actions.data(), [](int, const PursuitEnv& e, float* a) { policy::HeuristicActions(e, a); });
+    } else {
+      for (int b = 0; b < 6; ++b) policy::HeuristicActions(venv.env(b), actions.data() + b * n_p * kActionDim);
+      venv.Step(actions.data());
+    }
     h.Add(venv.obs(), sizeof(float) * 6 * n_p * venv.obs_dim());
     h.Add(venv.rewards(), sizeof(float) * 6 * n_p);
     h.Add(venv.terminated(), 6);
@@ -130,6 +135,8 @@ TEST(DeterminismTest, VecEnvThreadCountDoesNotChangeResults) {
   EXPECT_EQ(h1, h2);
   EXPECT_EQ(done1, done2);
   EXPECT_GT(done1, 0) << "no episode ended: auto-reset untested";
+  int done3 = 0;
+  EXPECT_EQ(VecEnvHash(sc, 2, &done3, /*step_with=*/true), h1) << "StepWith differs from actions + Step";
 }
 
 TEST(DeterminismTest, VecEnvEnvsUseDistinctSeeds) {

@@ -38,7 +38,11 @@ void VecEnv::ResetAll() {
   std::fill(truncated_.begin(), truncated_.end(), 0);
 }
 
-void VecEnv::Step(const float* actions) {
+void VecEnv::Step(const float* actions) { StepImpl(actions, nullptr, nullptr); }
+
+void VecEnv::StepWith(float* actions, const ActionFn& policy) { StepImpl(actions, actions, &policy); }
+
+void VecEnv::StepImpl(const float* actions, float* write_actions, const ActionFn* policy) {
   const int B = num_envs();
   const int chunks = std::min(B, threads_);
   const int per = (B + chunks - 1) / chunks;
@@ -50,6 +54,7 @@ void VecEnv::Step(const float* actions) {
       UAVP_DCHECK(!e.done());
       int live = 0;
       for (Status s : e.state().status) live += s == Status::kActive;
+      if (policy) (*policy)(b, e, write_actions + static_cast<size_t>(b) * n_p_ * kActionDim);
       const StepOutcome out = e.Step(actions + static_cast<size_t>(b) * n_p_ * kActionDim,
                                      rewards_.data() + static_cast<size_t>(b) * n_p_);
       substeps_per_env_[b] += static_cast<uint64_t>(live) * n_sub;

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -27,6 +28,11 @@ class VecEnv {
   /// One decision for every env. `actions` is [B, N_p, kActionDim]. Envs that are done must be reset first.
   /// Afterwards obs() holds the post-step observation (the final one for envs that just ended).
   void Step(const float* actions);
+  /// Per-env actions from a rule (called for env b on the thread that steps it, just before its step),
+  /// written into `actions` [B, N_p, kActionDim]; then the same as Step(actions). The rule must only
+  /// read env b and write its own slice.
+  using ActionFn = std::function<void(int b, const PursuitEnv& env, float* actions_b)>;
+  void StepWith(float* actions, const ActionFn& policy);
   /// Resets the envs that ended in the last Step and overwrites their observation; returns how many.
   int ResetDone();
   /// Stats of the episodes that ended in the last Step (cleared by the next Step).
@@ -51,6 +57,7 @@ class VecEnv {
 
  private:
   void ResetOne(int b);
+  void StepImpl(const float* actions, float* write_actions, const ActionFn* policy);
   std::vector<PursuitEnv> envs_;
   std::vector<uint64_t> stream_seed_, episode_counter_;
   std::vector<uint64_t> substeps_per_env_;

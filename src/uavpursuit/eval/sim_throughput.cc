@@ -15,15 +15,15 @@ SimThroughput MeasureSimThroughput(const env::Scenario& sc, int num_envs, int th
   venv.ResetAll();
   const int n_p = sc.num_pursuers;
   std::vector<float> actions(static_cast<size_t>(num_envs) * n_p * env::kActionDim);
+  const env::VecEnv::ActionFn heuristic = [](int, const env::PursuitEnv& e, float* a) { policy::HeuristicActions(e, a); };
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
   uint64_t decisions = 0;
   double wall = 0;
   do {
     for (int rep = 0; rep < 20; ++rep) {
-      for (int b = 0; b < num_envs; ++b)
-        policy::HeuristicActions(venv.env(b), actions.data() + static_cast<size_t>(b) * n_p * env::kActionDim);
-      venv.Step(actions.data());
+      // The heuristic runs on the thread that steps its env (a full decision per env, all in parallel).
+      venv.StepWith(actions.data(), heuristic);
       venv.ResetDone();
       decisions += num_envs;
     }
