@@ -23,7 +23,7 @@ YAML
 "$bin" experiment --config "$tmp/exp.yaml" --out "$tmp/a" > "$tmp/a.log" 2>&1 || { cat "$tmp/a.log"; fail "experiment"; }
 r="$tmp/a/report.md"
 for want in "## 3v1_triangle" "| brnn | 2 |" "| maddpg | 2 |" "| heuristic | 1 |" "Significance" "Fisher p" \
-            "Mann-Whitney p" "_curves.png" "brnn trajectory" "heuristic trajectory" "paper %"; do
+            "Mann-Whitney p" "paired Δ s" "_curves.png" "brnn trajectory" "heuristic trajectory" "paper %"; do
   grep -qF "$want" "$r" || fail "report lacks '$want'"
 done
 for f in figures/3v1_triangle_curves.png figures/3v1_triangle_brnn_trajectory.png; do

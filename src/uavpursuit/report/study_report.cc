@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -138,7 +139,24 @@ struct MethodData {
   std::vector<double> capture_times;      // pooled over seeds
   double collisions = 0;
   int timeouts = 0;
+  std::map<int, std::vector<double>> seed_capture_by_episode;  // per seed: capture time of episode i, NaN if not captured
 };
+
+// Capture-time difference (a - b) over the evaluation episodes both methods captured, pairing the same
+// initial condition: seed s of `a` with seed s of `b` if `b` has it, else with b's first seed (the heuristic).
+MeanCi PairedCaptureDifference(const MethodData& a, const MethodData& b, size_t* pairs) {
+  std::vector<double> diffs;
+  for (const auto& [seed, ta] : a.seed_capture_by_episode) {
+    auto it = b.seed_capture_by_episode.find(seed);
+    if (it == b.seed_capture_by_episode.end()) it = b.seed_capture_by_episode.begin();
+    if (it == b.seed_capture_by_episode.end()) break;
+    const std::vector<double>& tb = it->second;
+    for (size_t i = 0; i < std::min(ta.size(), tb.size()); ++i)
+      if (std::isfinite(ta[i]) && std::isfinite(tb[i])) diffs.push_back(ta[i] - tb[i]);
+  }
+  *pairs = diffs.size();
+  return MeanWithTInterval(diffs);
+}
 
 MethodData Collect(const std::string& dir, const std::string& scenario, const StudyMethod& m) {
   MethodData d;
@@ -151,7 +169,11 @@ MethodData Collect(const std::string& dir, const std::string& scenario, const St
     d.seeds_found.push_back(seed);
     int succ = 0;
     std::vector<double> times;
+    std::vector<double>& by_ep = d.seed_capture_by_episode[seed];
+    by_ep.assign(eps.size(), NAN);
     for (const auto& e : eps) {
+      if (e.episode >= 0 && static_cast<size_t>(e.episode) < by_ep.size() && e.stats.success())
+        by_ep[static_cast<size_t>(e.episode)] = e.stats.capture_time_s;
       if (e.stats.success()) {
         ++succ;
         times.push_back(e.stats.capture_time_s);
@@ -232,9 +254,12 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
       md << "Significance, " << ref->method->name << " vs each baseline (pooled episodes: Fisher exact test on "
          << "success, Mann-Whitney U on capture times of successful episodes; across seeds: Welch t-test on "
          << "per-seed success rates; effect sizes: difference in success rate, Cohen's h, rank-biserial r "
-         << "(negative r: the reference captures faster)).\n\n"
-         << "| vs | Δ success (pts) | Fisher p | Cohen's h | Welch p (seeds) | capture Δ s | Mann-Whitney p | r |\n"
-         << "|---|---|---|---|---|---|---|---|\n";
+         << "(negative r: the reference captures faster)). Paired Δ: capture-time difference on the episodes both "
+         << "methods captured from the same initial condition (mean [95 % t-interval], number of pairs): the "
+         << "plain means above average over different episode sets when success rates differ.\n\n"
+         << "| vs | Δ success (pts) | Fisher p | Cohen's h | Welch p (seeds) | capture Δ s | Mann-Whitney p | r | "
+            "paired Δ s [95 % CI] (pairs) |\n"
+         << "|---|---|---|---|---|---|---|---|---|\n";
       for (const auto& d : data) {
         if (&d == ref || d.n == 0) continue;
         const TestResult fisher = FisherExactTwoSided(ref->successes, ref->n, d.successes, d.n);
@@ -250,9 +275,14 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
         }
         const TestResult mw = MannWhitneyU(ref->capture_times, d.capture_times);
         const double dt = MeanWithTInterval(ref->capture_times).mean - MeanWithTInterval(d.capture_times).mean;
+        size_t pairs = 0;
+        const MeanCi paired = PairedCaptureDifference(*ref, d, &pairs);
+        const std::string paired_cell =
+            pairs >= 2 ? F(paired.mean) + " [" + F(paired.lo) + ", " + F(paired.hi) + "] (" + std::to_string(pairs) + ")"
+                       : "n/a (" + std::to_string(pairs) + ")";
         md << "| " << d.method->name << " | " << F(100 * fisher.effect_size) << " | " << P(fisher.p_value) << " | "
            << F(z.effect_size, 3) << " | " << welch << " | " << F(dt) << " | " << P(mw.p_value) << " | "
-           << F(mw.effect_size, 3) << " |\n";
+           << F(mw.effect_size, 3) << " | " << paired_cell << " |\n";
       }
       md << "\n";
     }
