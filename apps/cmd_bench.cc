@@ -30,8 +30,8 @@ void RegisterBench(CLI::App& app) {
   c->add_option("--envs", f->envs, "Envs in the batch")->capture_default_str();
   c->add_option("--seconds", f->seconds, "Minimum seconds per measurement")->capture_default_str();
   c->add_flag("--sim-only", f->sim_only, "Only the simulator rows");
-  c->add_flag("--full", f->full, "End to end: train BRNN-RL on 3v1_fan for the paper's 30,000 episodes (else a\n"
-                                 "--train-episodes run, extrapolated, and labelled so)");
+  c->add_flag("--full", f->full, "End to end: train BRNN-RL on 3v1_fan for the paper's 30,000 episodes with the\n"
+                                 "study's settings, overlapped (else --train-episodes runs, extrapolated, labelled so)");
   c->add_option("--train-episodes", f->train_episodes, "Episodes of the short training runs")->capture_default_str();
   c->callback([f] {
     if (f->envs < 1) throw InputError("--envs: must be >= 1");
@@ -94,16 +94,42 @@ void RegisterBench(CLI::App& app) {
         std::snprintf(name, sizeof name, "%s train, %s, %d episodes", algo, s->name.c_str(), r.episodes);
         std::printf("%-44s %12.1f %12.0f %12.1f %10.0f\n", name, r.episodes_per_s, r.env_decisions_per_s,
                     r.updates_per_s, r.peak_rss_mib);
-        if (std::string(algo) == "brnn" && s == &sc && !f->full)
-          std::printf("  -> extrapolated: 30,000 episodes of %s in %.1f min (from a %d-episode run; early episodes "
-                      "are longer than trained ones, so this overestimates)\n",
-                      sc.name.c_str(), 30000 / r.episodes_per_s / 60, r.episodes);
+      }
+    }
+    // The paper-study settings (configs/paper_1seed.yaml: one update per 8 VecEnv steps), sequential and
+    // with the update blocks overlapped with env stepping on the second core.
+    auto paper = [](const std::string& algo, bool overlap) {
+      rl::TrainConfig c = rl::ShippedConfig(algo);
+      c.steps_per_update = 8;
+      c.overlap_updates = overlap;
+      return c;
+    };
+    std::printf("\n%-44s %12s %12s %12s %10s\n", "training (steps_per_update 8)", "episodes/s", "env dec/s",
+                "updates/s", "RSS MiB");
+    struct Row {
+      const char* algo;
+      const env::Scenario* s;
+      bool overlap;
+    };
+    for (const Row& row : {Row{"brnn", &sc, false}, Row{"brnn", &sc, true}, Row{"brnn", &s5, true},
+                           Row{"maddpg", &sc, true}, Row{"maddpg", &s5, true}}) {
+      const rl::TrainBench r = rl::MeasureTraining(paper(row.algo, row.overlap), *row.s, f->train_episodes);
+      char name[128];
+      std::snprintf(name, sizeof name, "%s train, %s%s", row.algo, row.s->name.c_str(),
+                    row.overlap ? ", overlapped" : "");
+      std::printf("%-44s %12.1f %12.0f %12.1f %10.0f\n", name, r.episodes_per_s, r.env_decisions_per_s,
+                  r.updates_per_s, r.peak_rss_mib);
+      if (row.overlap && !f->full) {
+        const int budget = row.s == &s5 ? 50000 : 30000;
+        std::printf("  -> extrapolated: %d episodes of %s in %.1f min (from a %d-episode run; early episodes are "
+                    "longer than trained ones, so this overestimates)\n",
+                    budget, row.s->name.c_str(), budget / r.episodes_per_s / 60, r.episodes);
       }
     }
     if (f->full) {
-      const rl::TrainBench r = rl::MeasureTraining("brnn", sc, 30000);
-      std::printf("%-44s %12.1f   wall %.1f min, peak RSS %.0f MiB\n", "brnn train, 30,000 episodes (--full)",
-                  r.episodes_per_s, r.wall_s / 60, r.peak_rss_mib);
+      const rl::TrainBench r = rl::MeasureTraining(paper("brnn", true), sc, 30000);
+      std::printf("%-44s %12.1f   wall %.1f min, peak RSS %.0f MiB\n",
+                  "brnn train, 30,000 episodes, overlapped (--full)", r.episodes_per_s, r.wall_s / 60, r.peak_rss_mib);
     }
 #endif
   });

@@ -17,12 +17,12 @@
 namespace uavpursuit::rl {
 namespace {
 using Clock = std::chrono::steady_clock;
+}  // namespace
 
 TrainConfig ShippedConfig(const std::string& algo) {
   const std::string p = std::string(UAVP_SOURCE_DIR) + "/configs/" + algo + ".yaml";
   return std::filesystem::exists(p) ? LoadTrainConfig(p, algo) : DefaultTrainConfig(algo);
 }
-}  // namespace
 
 InferenceBench MeasureInference(const std::string& algo, const env::Scenario& sc, int batch, double min_seconds) {
   const TrainConfig cfg = ShippedConfig(algo);
@@ -73,7 +73,11 @@ UpdateBench MeasureUpdates(const std::string& algo, const env::Scenario& sc, dou
 }
 
 TrainBench MeasureTraining(const std::string& algo, const env::Scenario& sc, int episodes) {
-  TrainConfig cfg = ShippedConfig(algo);
+  return MeasureTraining(ShippedConfig(algo), sc, episodes);
+}
+
+TrainBench MeasureTraining(TrainConfig cfg, const env::Scenario& sc, int episodes) {
+  const std::string algo = cfg.algo;
   cfg.checkpoint_every_episodes = 1000000000;  // no checkpoints inside the measurement
   const std::string dir = (std::filesystem::temp_directory_path() /
                            ("uavp_bench_" + algo + "_" + sc.name + "_" + std::to_string(::getpid())))

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "uavpursuit/env/scenario.h"
+#include "uavpursuit/rl/train_config.h"
 
 namespace uavpursuit::rl {
 
@@ -35,5 +36,9 @@ struct TrainBench {
 
 /// Trains `algo` with its shipped config (configs/<algo>.yaml) for `episodes` episodes into a temp dir.
 TrainBench MeasureTraining(const std::string& algo, const env::Scenario& sc, int episodes);
+/// Same with a given config (no checkpoints inside the measurement).
+TrainBench MeasureTraining(TrainConfig cfg, const env::Scenario& sc, int episodes);
+/// configs/<algo>.yaml (or the built-in defaults if the file is missing).
+TrainConfig ShippedConfig(const std::string& algo);
 
 }  // namespace uavpursuit::rl
