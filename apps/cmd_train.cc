@@ -82,6 +82,12 @@ void RunTrain(const TrainFlags& f) {
   }
   std::printf("episodes %d  env steps %lld  updates %lld  wall %.1f s  (%.1f episodes/s)\n", r.episodes_done,
               static_cast<long long>(r.env_steps), static_cast<long long>(r.updates), r.wall_s, r.episodes_per_s);
+  const rl::TrainResult::Split& sp = r.split;
+  const double w = std::max(r.wall_s, 1e-9);
+  std::printf("time: acting %.0f%%  env %.0f%%  replay %.0f%%  updates %.0f%%%s  writes %.0f%%  other %.0f%%\n",
+              100 * sp.act_s / w, 100 * sp.env_s / w, 100 * sp.replay_s / w, 100 * sp.update_s / w,
+              cfg.overlap_updates ? " (waiting for the learner thread)" : "", 100 * sp.io_s / w,
+              100 * (w - sp.act_s - sp.env_s - sp.replay_s - sp.update_s - sp.io_s) / w);
   std::printf("last %d episodes: avg team reward %.2f  success %.1f %%\n", std::min(1000, r.episodes_done),
               r.avg_reward_1000, 100 * r.success_1000);
   if (r.episodes_done >= f.episodes) {

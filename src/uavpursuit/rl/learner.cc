@@ -23,6 +23,22 @@ void CheckFinite(const torch::Tensor& loss, const char* what, int64_t step) {
   }
 }
 
+// Sets requires_grad(false) on a module's parameters for its lifetime, then back to true.
+class CriticFrozen {
+ public:
+  explicit CriticFrozen(torch::nn::Module& m) : params_(m.parameters()) {
+    for (auto& p : params_) p.set_requires_grad(false);
+  }
+  ~CriticFrozen() {
+    for (auto& p : params_) p.set_requires_grad(true);
+  }
+  CriticFrozen(const CriticFrozen&) = delete;
+  CriticFrozen& operator=(const CriticFrozen&) = delete;
+
+ private:
+  std::vector<torch::Tensor> params_;
+};
+
 // Mean of x over the entries where mask is 1 (mask [B, N] of 0/1 floats).
 torch::Tensor MaskedMean(const torch::Tensor& x, const torch::Tensor& mask) {
   return (x * mask).sum() / mask.sum().clamp_min(1.0);
@@ -92,6 +108,9 @@ class ActorCriticLearner : public Learner {
     st.critic_loss = critic_loss.item<double>();
 
     if (update_actor) {
+      // The actor loss differentiates through the critic's inputs only: with the critic's weights frozen
+      // while the graph is built, backward skips their gradients (about a sixth of an update's arithmetic).
+      CriticFrozen frozen(*critic_);
       const torch::Tensor a = actor_->forward(b.obs);  // [B, N, 3]
       torch::Tensor q_pi;
       if (!per_agent_) {

@@ -158,6 +158,19 @@ torch::Tensor U64Tensor(const std::vector<uint64_t>& v) {
   return t;
 }
 
+// Adds the seconds from construction to destruction to *acc.
+class ScopedTimer {
+ public:
+  explicit ScopedTimer(double* acc) : acc_(acc), t0_(std::chrono::steady_clock::now()) {}
+  ~ScopedTimer() { *acc_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count(); }
+  ScopedTimer(const ScopedTimer&) = delete;
+  ScopedTimer& operator=(const ScopedTimer&) = delete;
+
+ private:
+  double* acc_;
+  std::chrono::steady_clock::time_point t0_;
+};
+
 // Phased schedules (all functions of the number of finished episodes, so they resume exactly).
 double Lerp(double a, double b, double frac) { return a + (b - a) * std::min(1.0, std::max(0.0, frac)); }
 
@@ -462,17 +475,24 @@ TrainResult Run::Go(const std::function<void(const TrainProgress&)>& progress) {
     const double sigma = Noise();
     std::memcpy(prev_obs.data(), venv_.obs(), obs_n * sizeof(float));
     {
+      ScopedTimer timer(&res.split.act_s);
       const torch::Tensor o = torch::from_blob(prev_obs.data(), {B, n_p_, obs_dim_}, torch::kFloat32);
       const torch::Tensor a = learner_->Act(o).contiguous();
       std::memcpy(actions.data(), a.data_ptr<float>(), act_n * sizeof(float));
+      for (float& x : actions) x = static_cast<float>(std::clamp(x + sigma * noise_rng_.Normal(), -1.0, 1.0));
     }
-    for (float& x : actions) x = static_cast<float>(std::clamp(x + sigma * noise_rng_.Normal(), -1.0, 1.0));
 
     // Step, store the transitions (next obs is the post-step obs, before any reset), record episodes.
-    venv_.Step(actions.data());
+    {
+      ScopedTimer timer(&res.split.env_s);
+      venv_.Step(actions.data());
+    }
     for (size_t k = 0; k < rew.size(); ++k) rew[k] = static_cast<float>(venv_.rewards()[k] * cfg_.reward_scale);
     for (int b = 0; b < B; ++b) term[b] = venv_.terminated()[b] ? 1.0f : 0.0f;
-    replay_.Add(B, prev_obs.data(), actions.data(), rew.data(), venv_.obs(), term.data());
+    {
+      ScopedTimer timer(&res.split.replay_s);
+      replay_.Add(B, prev_obs.data(), actions.data(), rew.data(), venv_.obs(), term.data());
+    }
     done = venv_.completed();
     std::sort(done.begin(), done.end(), [](const auto& x, const auto& y) { return x.env_index < y.env_index; });
     const int before = st_.episodes_done;
@@ -484,7 +504,10 @@ TrainResult Run::Go(const std::function<void(const TrainProgress&)>& progress) {
       ++st_.episodes_done;
     }
     ApplyCurriculum();
-    venv_.ResetDone();
+    {
+      ScopedTimer timer(&res.split.env_s);
+      venv_.ResetDone();
+    }
     ++st_.env_steps;
 
     // Learn on the fixed schedule; phased: critic-only during warm-up, then one actor update per actor_delay.
@@ -495,13 +518,22 @@ TrainResult Run::Go(const std::function<void(const TrainProgress&)>& progress) {
         cfg_.updates_per_step > 0) {
       try {
         if (worker_) {
-          WaitBlock();
-          learner_->SyncActing();
+          {
+            ScopedTimer timer(&res.split.update_s);
+            WaitBlock();
+            learner_->SyncActing();
+          }
+          ScopedTimer timer(&res.split.replay_s);
           inflight_ = PrepareBlock();
           has_inflight_ = true;
           worker_->Submit([this] { RunBlock(inflight_); });
         } else {
-          Block b = PrepareBlock();
+          Block b;
+          {
+            ScopedTimer timer(&res.split.replay_s);
+            b = PrepareBlock();
+          }
+          ScopedTimer timer(&res.split.update_s);
           try {
             RunBlock(b);
           } catch (const NonFiniteLoss&) {
@@ -537,12 +569,16 @@ TrainResult Run::Go(const std::function<void(const TrainProgress&)>& progress) {
         } catch (const NonFiniteLoss& e) {
           return fail(e);
         }
+        ScopedTimer timer(&res.split.io_s);
         SaveCheckpoint();
         WriteMetrics();
       }
       if (stop && st_.episodes_done < opt_.episodes) break;
       // metrics.csv also between checkpoints, for monitoring (a resume rewrites it from the checkpoint).
-      if (!crossed && before / 100 != st_.episodes_done / 100) WriteMetrics();
+      if (!crossed && before / 100 != st_.episodes_done / 100) {
+        ScopedTimer timer(&res.split.io_s);
+        WriteMetrics();
+      }
     }
   }
 
@@ -552,6 +588,7 @@ TrainResult Run::Go(const std::function<void(const TrainProgress&)>& progress) {
     return fail(e);
   }
   if (st_.episodes_done >= opt_.episodes) {
+    ScopedTimer timer(&res.split.io_s);
     SaveCheckpoint();
     WriteMetrics();
     SavePolicy();

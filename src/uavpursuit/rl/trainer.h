@@ -50,6 +50,12 @@ struct TrainResult {
   std::string message;         ///< the non-finite loss message
   double success_1000 = 0;
   double avg_reward_1000 = 0;
+  /// Where the wall time went (s): actor forward for acting (+ noise), env steps, replay inserts and
+  /// minibatch sampling, updates (sequential: running them; overlapped: waiting for the learner thread),
+  /// checkpoint/metrics/policy writes.
+  struct Split {
+    double act_s = 0, env_s = 0, replay_s = 0, update_s = 0, io_s = 0;
+  } split;
 };
 
 /// Runs (or resumes) training. Throws InputError on bad input (including --resume without a checkpoint or a
