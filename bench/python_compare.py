@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """The same networks and update as src/uavpursuit/nn/modules.cc and rl/learner.cc, run from Python PyTorch
 (Debian python3-torch, the same libtorch 1.13.1), for the comparison in docs/performance.md.
-Usage: /usr/bin/python3 bench/python_compare.py   (one intra-op thread, batch 256, 3v1 shapes)"""
+Usage: bash scripts/setup.sh --python-bench && /usr/bin/python3 bench/python_compare.py
+(one intra-op thread, batch 256, 3v1 shapes)"""
 import time
 import torch
 import torch.nn as tnn
@@ -121,6 +122,9 @@ def update(actor, critic, actor_t, critic_t, aopt, copt, per_agent, b, update_ac
     tnn.utils.clip_grad_norm_(critic.parameters(), 1.0)
     copt.step()
     if update_actor:
+        # As the C++ learner: the critic's weights are frozen while the actor loss is built.
+        for p in critic.parameters():
+            p.requires_grad_(False)
         a = actor(obs)
         if not per_agent:
             q_pi = critic(obs, a)
@@ -134,6 +138,8 @@ def update(actor, critic, actor_t, critic_t, aopt, copt, per_agent, b, update_ac
         aloss = -masked_mean(q_pi, alive) + 1e-3 * masked_mean(a.pow(2).sum(2), alive)
         aopt.zero_grad()
         aloss.backward()
+        for p in critic.parameters():
+            p.requires_grad_(True)
         tnn.utils.clip_grad_norm_(actor.parameters(), 1.0)
         aopt.step()
         with torch.no_grad():
