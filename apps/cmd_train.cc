@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <vector>
 
 #include "apps/commands.h"
 #include "uavpursuit/common/error.h"
@@ -29,6 +30,7 @@ struct TrainFlags {
   std::string config;
   int threads = 1;
   int stop_after = 0;
+  std::vector<std::string> sets;  // --set KEY=VALUE
 };
 
 std::string Hms(double s) {
@@ -50,8 +52,8 @@ void RunTrain(const TrainFlags& f) {
   }
   std::string config_path = f.config;
   if (config_path.empty() && f.resume) config_path = f.out + "/config.yaml";
-  const rl::TrainConfig cfg =
-      config_path.empty() ? rl::DefaultTrainConfig(f.algo) : rl::LoadTrainConfig(config_path, f.algo);
+  const rl::TrainConfig cfg = rl::WithOverrides(
+      config_path.empty() ? rl::DefaultTrainConfig(f.algo) : rl::LoadTrainConfig(config_path, f.algo), f.sets);
 
   // Thread count is set once, here: torch intra-op threads and env stepping threads.
   torch::set_num_threads(f.threads);
@@ -122,6 +124,9 @@ void RegisterTrain(CLI::App& app) {
   c->add_option("--config", f->config,
                 "Training config YAML (configs/brnn.yaml, configs/maddpg.yaml); default: built-in defaults of\n"
                 "--algo, or --out/config.yaml with --resume");
+  c->add_option("--set", f->sets,
+                "Override a config value, KEY=VALUE (repeatable; nested keys with dots), e.g.\n"
+                "--set steps_per_update=8 --set overlap_updates=true --set reward.capture_team=20");
   c->add_option("--threads", f->threads, "Torch and env-stepping threads (results depend on it: keep it for resume)")
       ->capture_default_str();
   c->add_option("--stop-after", f->stop_after, "Testing: checkpoint and stop after this many episodes (0 = off)")

@@ -31,6 +31,13 @@ expect2 "unknown flag" "" "$bin" eval --scenario "$fan" --bogus
 expect2 "missing policy file" "nope.pt" "$bin" eval --scenario "$fan" --policy "$tmp/nope.pt" --episodes 2
 echo garbage > "$tmp/bad.csv"
 expect2 "bad trajectory csv" "bad.csv:1" "$bin" plot trajectory --input "$tmp/bad.csv" --out "$tmp/x.png"
+if ! "$bin" train --help 2>&1 | grep -q "needs a LibTorch build"; then
+  t="$tmp/train"
+  expect2 "train --set unknown key" "bogus: unknown key" "$bin" train --scenario "$fan" --episodes 1 --out "$t" --set bogus=1
+  expect2 "train --set bad value" "lr_actor = 5: must be in (0, 1]" "$bin" train --scenario "$fan" --episodes 1 --out "$t" --set lr_actor=5
+  expect2 "train --set without =" "expected KEY=VALUE" "$bin" train --scenario "$fan" --episodes 1 --out "$t" --set steps_per_update
+  expect2 "train --set into a scalar" "'huber' is not a map" "$bin" train --scenario "$fan" --episodes 1 --out "$t" --set huber.x=1
+fi
 # An atomic write never leaves a partial file: a failing eval must not clobber an existing --out.
 echo '{"keep": true}' > "$tmp/keep.json"
 "$bin" eval --scenario "$tmp/nope.yaml" --out "$tmp/keep.json" >/dev/null 2>&1

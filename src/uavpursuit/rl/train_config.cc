@@ -9,6 +9,8 @@
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/config/yaml_reader.h"
 
+#include <yaml-cpp/yaml.h>
+
 namespace uavpursuit::rl {
 namespace {
 
@@ -152,6 +154,41 @@ TrainConfig DefaultTrainConfig(const std::string& algo) {
     c.lr_decay = 0.3;
   }
   return c;
+}
+
+TrainConfig WithOverrides(const TrainConfig& base, const std::vector<std::string>& sets) {
+  if (sets.empty()) return base;
+  YAML::Node root = YAML::Load(TrainConfigToYaml(base));
+  for (const std::string& kv : sets) {
+    const size_t eq = kv.find('=');
+    if (eq == std::string::npos || eq == 0 || eq + 1 == kv.size())
+      throw InputError("--set " + kv + ": expected KEY=VALUE (nested keys with dots: curriculum.enabled=true)");
+    const std::string key = kv.substr(0, eq), value = kv.substr(eq + 1);
+    std::vector<std::string> parts;
+    std::stringstream ks(key);
+    for (std::string part; std::getline(ks, part, '.');) {
+      if (part.empty()) throw InputError("--set " + kv + ": empty key component");
+      parts.push_back(part);
+    }
+    YAML::Node value_node;
+    try {
+      value_node = YAML::Load(value);
+    } catch (const YAML::Exception&) {
+      throw InputError("--set " + kv + ": value is not a YAML scalar");
+    }
+    // Walk (and create) the nested maps with fresh handles: yaml-cpp's operator= on a Node handle would
+    // rebind the handle, so each level is reached from the root.
+    std::vector<YAML::Node> path{root};
+    for (size_t i = 0; i + 1 < parts.size(); ++i) {
+      YAML::Node next = path.back()[parts[i]];
+      if (next.IsDefined() && !next.IsMap()) throw InputError("--set " + kv + ": '" + parts[i] + "' is not a map");
+      path.push_back(next);
+    }
+    path.back()[parts.back()] = value_node;
+  }
+  YAML::Emitter em;
+  em << root;
+  return ParseTrainConfig(em.c_str(), "--set (config + overrides)", base.algo);
 }
 
 TrainConfig LoadTrainConfig(const std::string& path, const std::string& algo_default) {

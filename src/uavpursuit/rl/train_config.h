@@ -4,6 +4,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "uavpursuit/env/reward.h"
 #include "uavpursuit/nn/net_sizes.h"
@@ -57,6 +58,9 @@ struct TrainConfig {
 TrainConfig LoadTrainConfig(const std::string& path, const std::string& algo_default);
 /// Same from YAML text (tests).
 TrainConfig ParseTrainConfig(const std::string& yaml_text, const std::string& label, const std::string& algo_default);
+/// `base` with command-line overrides KEY=VALUE (nested keys with dots, e.g. curriculum.enabled=true,
+/// reward.capture_team=20), read and validated like a config file. Throws InputError naming the entry.
+TrainConfig WithOverrides(const TrainConfig& base, const std::vector<std::string>& sets);
 /// Defaults for an algorithm (no file).
 TrainConfig DefaultTrainConfig(const std::string& algo);
 /// Every resolved value as YAML that ParseTrainConfig reads back to the same config.
