@@ -90,6 +90,13 @@ void RunTrain(const TrainFlags& f) {
               100 * sp.act_s / w, 100 * sp.env_s / w, 100 * sp.replay_s / w, 100 * sp.update_s / w,
               cfg.overlap_updates ? " (waiting for the learner thread)" : "", 100 * sp.io_s / w,
               100 * (w - sp.act_s - sp.env_s - sp.replay_s - sp.update_s - sp.io_s) / w);
+  if (cfg.validation.every_episodes > 0 && r.best_episode >= 0 && r.episodes_done >= f.episodes) {
+    char cap[48] = "";
+    if (r.best_successes > 0) std::snprintf(cap, sizeof cap, ", mean capture %.1f s", r.best_capture_s);
+    std::printf("validation: kept the policy of episode %d (%d/%d validation episodes captured%s) as policy.pt; "
+                "the last one is policy_last.pt (validation.csv)\n",
+                r.best_episode, r.best_successes, cfg.validation.episodes, cap);
+  }
   std::printf("last %d episodes: avg team reward %.2f  success %.1f %%\n", std::min(1000, r.episodes_done),
               r.avg_reward_1000, 100 * r.success_1000);
   if (r.episodes_done >= f.episodes) {

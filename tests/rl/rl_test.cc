@@ -304,6 +304,46 @@ TEST(TrainTest, OverlappedUpdatesAreDeterministicAndResumeExactly) {
   EXPECT_EQ(Slurp(so.out_dir + "/config.yaml").find("overlap_updates"), std::string::npos);
 }
 
+// validation: the policy kept as policy.pt is the best validated one, the last one is policy_last.pt, and an
+// interrupted run resumes to the same files.
+TEST(TrainTest, ValidationKeepsTheBestPolicyAndResumesExactly) {
+  torch::set_num_threads(1);
+  const env::Scenario sc = ShortScenario();
+  TrainConfig cfg = TinyConfig("brnn");
+  cfg.validation = {4, 8, 11};
+  TrainOptions opt;
+  opt.episodes = 12;
+  opt.seed = 2;
+  opt.out_dir = TempDir("val_a");
+  const TrainResult a = Train(sc, cfg, opt);
+  const std::string csv = Slurp(opt.out_dir + "/validation.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 4) << csv;  // header + episodes 4, 8, 12
+  ASSERT_GE(a.best_episode, 4);
+  EXPECT_EQ(a.best_episode % 4, 0);
+  EXPECT_EQ(Slurp(opt.out_dir + "/policy.pt"), Slurp(opt.out_dir + "/policy_best.pt"));
+  EXPECT_TRUE(std::filesystem::exists(opt.out_dir + "/policy_last.pt"));
+  EXPECT_FALSE(std::filesystem::exists(opt.out_dir + "/policy_candidate.pt"));
+  // The kept policy scores what validation.csv says on the validation episodes.
+  const auto pol = LoadPolicyFile(opt.out_dir + "/policy.pt", sc);
+  eval::EvalOptions eo;
+  eo.episodes = 8;
+  eo.seed = 11;
+  eo.threads = 1;
+  EXPECT_EQ(eval::Evaluate(sc, cfg.reward, *pol, eo).summary.successes, a.best_successes);
+
+  TrainOptions part = opt;
+  part.out_dir = TempDir("val_part");
+  part.stop_after_episodes = 6;
+  Train(sc, cfg, part);
+  part.stop_after_episodes = 0;
+  part.resume = true;
+  const TrainResult b = Train(sc, cfg, part);
+  EXPECT_EQ(b.best_episode, a.best_episode);
+  EXPECT_EQ(Slurp(part.out_dir + "/validation.csv"), csv);
+  EXPECT_EQ(PolicyActions(part.out_dir + "/policy.pt", sc), PolicyActions(opt.out_dir + "/policy.pt", sc));
+  EXPECT_EQ(PolicyActions(part.out_dir + "/policy_last.pt", sc), PolicyActions(opt.out_dir + "/policy_last.pt", sc));
+}
+
 TEST(TrainTest, ResumeWithoutCheckpointIsInputError) {
   const env::Scenario sc = ShortScenario();
   TrainOptions opt;

@@ -49,6 +49,9 @@ std::vector<Rule> Rules(const TrainConfig& c) {
       {"reward_scale", c.reward_scale, 0, 1e6, true},
       {"action_l2", c.action_l2, 0, 1e6, false},
       {"checkpoint_every_episodes", double(c.checkpoint_every_episodes), 1, 1e9, false},
+      {"validation.every_episodes", double(c.validation.every_episodes), 0, 1e9, false},
+      {"validation.episodes", double(c.validation.episodes), 1, 1e6, false},
+      {"validation.seed", double(c.validation.seed), 0, 2147483647.0, false},
   };
 }
 
@@ -96,6 +99,13 @@ TrainConfig Read(const config::MapReader& m, const std::string& algo_default) {
   c.action_l2 = m.Double("action_l2", c.action_l2);
   c.checkpoint_every_episodes = m.Int("checkpoint_every_episodes", c.checkpoint_every_episodes);
   c.overlap_updates = m.Bool("overlap_updates", c.overlap_updates);
+  if (m.Has("validation")) {
+    const config::MapReader vm = m.Map("validation");
+    c.validation.every_episodes = vm.Int("every_episodes", c.validation.every_episodes);
+    c.validation.episodes = vm.Int("episodes", c.validation.episodes);
+    c.validation.seed = vm.Int("seed", c.validation.seed);
+    vm.CheckNoUnknownKeys();
+  }
   if (m.Has("reward")) c.reward = env::ReadRewardConfig(m.Map("reward"));
   m.CheckNoUnknownKeys();
   for (const Rule& r : Rules(c)) {
@@ -233,6 +243,12 @@ std::string TrainConfigToYaml(const TrainConfig& c) {
   os << "checkpoint_every_episodes: " << c.checkpoint_every_episodes << "\n";
   // Written only when on, so configs (and checkpoints) from before the key existed still compare equal.
   if (c.overlap_updates) os << "overlap_updates: true\n";
+  if (c.validation.every_episodes > 0) {  // likewise only when on
+    os << "validation:\n";
+    os << "  every_episodes: " << c.validation.every_episodes << "\n";
+    os << "  episodes: " << c.validation.episodes << "\n";
+    os << "  seed: " << c.validation.seed << "\n";
+  }
   const env::RewardConfig& r = c.reward;
   os << "reward:\n";
   os << "  approach: " << Num{r.approach} << "\n";

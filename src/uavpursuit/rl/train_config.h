@@ -17,6 +17,16 @@ struct CurriculumConfig {
   int episodes = 1000;          ///< episodes over which the scale grows linearly to 1
 };
 
+/// Model selection against policy oscillation: every `every_episodes` the current actor is evaluated on
+/// `episodes` fixed validation episodes (seed `seed`, not the evaluation seeds of a study) and the best one is
+/// kept (most captures, then the shortest mean capture time); at the end policy.pt is that best policy and
+/// policy_last.pt the last one. 0 = off (policy.pt is the last policy).
+struct ValidationConfig {
+  int every_episodes = 0;
+  int episodes = 200;
+  int seed = 4242;
+};
+
 // Defaults = configs/brnn.yaml (tuned on 3v1_fan); `train` without --config uses them.
 struct TrainConfig {
   std::string algo = "brnn";  ///< "brnn" or "maddpg"
@@ -48,6 +58,7 @@ struct TrainConfig {
   /// actor of the previous block (one block = steps_per_update VecEnv steps of lag). Deterministic either way,
   /// but the two settings give different runs.
   bool overlap_updates = false;
+  ValidationConfig validation;
   env::RewardConfig reward;
 
   bool IsValid(std::string* error) const;

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <deque>
 #include <filesystem>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <type_traits>
@@ -17,6 +18,7 @@
 #include "uavpursuit/common/parallel.h"
 #include "uavpursuit/common/rng.h"
 #include "uavpursuit/env/vec_env.h"
+#include "uavpursuit/eval/evaluator.h"
 #include "uavpursuit/nn/modules.h"
 #include "uavpursuit/rl/learner.h"
 #include "uavpursuit/rl/policy_file.h"
@@ -176,6 +178,11 @@ double Lerp(double a, double b, double frac) { return a + (b - a) * std::min(1.0
 
 // Everything the loop carries between VecEnv steps.
 struct RunState {
+  // Validation (cfg.validation): rows "episode,successes,episodes,mean_capture_time_s,best" and the best so far.
+  std::vector<std::string> validation_rows;
+  int best_episode = -1;
+  int best_successes = -1;
+  double best_capture_s = std::numeric_limits<double>::infinity();
   int episodes_done = 0;
   int64_t env_steps = 0;
   int64_t critic_updates = 0;
@@ -218,7 +225,10 @@ class Run {
   void SaveCheckpoint();
   void LoadCheckpoint();
   void WriteMetrics() const;
-  void SavePolicy();
+  void SavePolicy(const std::string& name = "policy.pt");
+  /// Evaluates the current actor on the validation episodes and keeps it as policy_best.pt if it is the best.
+  void Validate();
+  void WriteValidation() const;
 
   const env::Scenario base_;
   env::Scenario sc_;  // the envs' scenario (curriculum edits init.distance_m in place between steps)
@@ -317,6 +327,14 @@ void Run::SaveCheckpoint() {
   std::string metrics;
   for (const MetricsRow& r : st_.metrics) metrics += FormatRow(r);
   a.write("metrics", c10::IValue(metrics));
+  if (cfg_.validation.every_episodes > 0) {
+    std::string rows;
+    for (const std::string& r : st_.validation_rows) rows += r + "\n";
+    a.write("validation", c10::IValue(rows));
+    a.write("validation_best", torch::tensor({static_cast<double>(st_.best_episode),
+                                              static_cast<double>(st_.best_successes), st_.best_capture_s},
+                                             torch::kFloat64));
+  }
   std::ostringstream os;
   a.save_to(os);
   WriteFileAtomic(ckpt_path_, os.str());
@@ -397,6 +415,21 @@ void Run::LoadCheckpoint() {
       r.collisions = std::stoi(f[5]);
       st_.metrics.push_back(r);
     }
+    st_.validation_rows.clear();
+    if (cfg_.validation.every_episodes > 0) {
+      c10::IValue rows;
+      if (!a.try_read("validation", rows) || !rows.isString()) throw InputError(ckpt_path_ + ": no validation state");
+      std::istringstream vs(rows.toStringRef());
+      for (std::string l; std::getline(vs, l);) st_.validation_rows.push_back(l);
+      t = read("validation_best");
+      if (t.numel() != 3) throw InputError(ckpt_path_ + ": corrupt validation state");
+      const torch::Tensor vb = t.to(torch::kFloat64).contiguous();
+      st_.best_episode = static_cast<int>(vb[0].item<double>());
+      st_.best_successes = static_cast<int>(vb[1].item<double>());
+      st_.best_capture_s = vb[2].item<double>();
+      if (st_.best_episode >= 0 && !std::filesystem::exists(opt_.out_dir + "/policy_best.pt"))
+        throw InputError(opt_.out_dir + "/policy_best.pt: missing (the checkpoint records a validated best policy)");
+    }
   } catch (const InputError&) {
     throw;
   } catch (const std::exception& e) {
@@ -411,7 +444,7 @@ void Run::WriteMetrics() const {
   WriteFileAtomic(opt_.out_dir + "/metrics.csv", s);
 }
 
-void Run::SavePolicy() {
+void Run::SavePolicy(const std::string& name) {
   PolicyHeader h;
   h.algo = cfg_.algo;
   h.scenario = base_.name;
@@ -419,7 +452,39 @@ void Run::SavePolicy() {
   h.num_evaders = base_.num_evaders;
   h.obs_dim = obs_dim_;
   h.net = cfg_.net;
-  SavePolicyFile(opt_.out_dir + "/policy.pt", h, learner_->actor());
+  SavePolicyFile(opt_.out_dir + "/" + name, h, learner_->actor());
+}
+
+void Run::Validate() {
+  const std::string cand = opt_.out_dir + "/policy_candidate.pt";
+  SavePolicy("policy_candidate.pt");
+  const std::unique_ptr<policy::PursuerPolicy> pol = LoadPolicyFile(cand, base_);
+  eval::EvalOptions eo;
+  eo.episodes = cfg_.validation.episodes;
+  eo.seed = static_cast<uint64_t>(cfg_.validation.seed);
+  eo.threads = std::max(1, opt_.env_threads);
+  const eval::EvalSummary r = eval::Evaluate(base_, cfg_.reward, *pol, eo).summary;
+  const double cap = r.successes > 0 ? r.mean_capture_time_s : std::numeric_limits<double>::infinity();
+  const bool best = r.successes > st_.best_successes || (r.successes == st_.best_successes && cap < st_.best_capture_s);
+  if (best) {
+    std::filesystem::rename(cand, opt_.out_dir + "/policy_best.pt");
+    st_.best_episode = st_.episodes_done;
+    st_.best_successes = r.successes;
+    st_.best_capture_s = cap;
+  } else {
+    std::filesystem::remove(cand);
+  }
+  char row[160];
+  std::snprintf(row, sizeof row, "%d,%d,%d,%.3f,%d", st_.episodes_done, r.successes, r.episodes,
+                r.successes > 0 ? cap : 0.0, best ? 1 : 0);
+  st_.validation_rows.push_back(row);
+  WriteValidation();
+}
+
+void Run::WriteValidation() const {
+  std::string s = "episode,successes,episodes,mean_capture_time_s,best\n";
+  for (const std::string& r : st_.validation_rows) s += r + "\n";
+  WriteFileAtomic(opt_.out_dir + "/validation.csv", s);
 }
 
 TrainResult Run::Go(const std::function<void(const TrainProgress&)>& progress) {
@@ -559,6 +624,17 @@ TrainResult Run::Go(const std::function<void(const TrainProgress&)>& progress) {
       p.updates = st_.critic_updates;
       p.noise = sigma;
       if (progress) progress(p);
+      // Validation first: a checkpoint taken at the same step then already holds its outcome.
+      const int vevery = cfg_.validation.every_episodes;
+      if (vevery > 0 && (before / vevery != st_.episodes_done / vevery || st_.episodes_done >= opt_.episodes)) {
+        try {
+          WaitBlock();
+        } catch (const NonFiniteLoss& e) {
+          return fail(e);
+        }
+        ScopedTimer timer(&res.split.io_s);
+        Validate();
+      }
       // Checkpoint at the step where the episode counter crosses a multiple of checkpoint_every_episodes.
       const int every = cfg_.checkpoint_every_episodes;
       const bool crossed = before / every != st_.episodes_done / every;
@@ -591,7 +667,13 @@ TrainResult Run::Go(const std::function<void(const TrainProgress&)>& progress) {
     ScopedTimer timer(&res.split.io_s);
     SaveCheckpoint();
     WriteMetrics();
-    SavePolicy();
+    if (cfg_.validation.every_episodes > 0 && st_.best_episode >= 0) {
+      // policy.pt is the validated best; the last one stays available.
+      SavePolicy("policy_last.pt");
+      WriteFileAtomic(opt_.out_dir + "/policy.pt", ReadFile(opt_.out_dir + "/policy_best.pt"));
+    } else {
+      SavePolicy();
+    }
   }
   res.episodes_done = st_.episodes_done;
   res.updates = st_.critic_updates;
@@ -599,6 +681,9 @@ TrainResult Run::Go(const std::function<void(const TrainProgress&)>& progress) {
   res.wall_s = elapsed();
   res.episodes_per_s = (st_.episodes_done - start_episodes) / std::max(res.wall_s, 1e-9);
   window(&res.avg_reward_1000, &res.success_1000);
+  res.best_episode = st_.best_episode;
+  res.best_successes = st_.best_successes;
+  res.best_capture_s = st_.best_capture_s;
   return res;
 }
 

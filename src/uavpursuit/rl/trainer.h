@@ -50,6 +50,10 @@ struct TrainResult {
   std::string message;         ///< the non-finite loss message
   double success_1000 = 0;
   double avg_reward_1000 = 0;
+  /// With validation: the episode whose policy was kept (policy.pt), its validation successes (-1: none).
+  int best_episode = -1;
+  int best_successes = -1;
+  double best_capture_s = 0;
   /// Where the wall time went (s): actor forward for acting (+ noise), env steps, replay inserts and
   /// minibatch sampling, updates (sequential: running them; overlapped: waiting for the learner thread),
   /// checkpoint/metrics/policy writes.
