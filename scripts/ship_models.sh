@@ -3,7 +3,8 @@
 # evaluates), with their training log, resolved config and a manifest recording the command, config, seed,
 # source revision, training wall time and a fresh evaluation (1000 episodes, seed 999).
 # Usage: scripts/ship_models.sh EXPERIMENT_DIR [seed]     e.g. scripts/ship_models.sh out/quick 1
-# TRAIN_REV=<commit> records the revision the runs were trained with (default: HEAD).
+# TRAIN_REV=<commit> records the revision the runs were trained with (default: HEAD); NOTE="..." adds a
+# free-text note to every manifest (e.g. how the wall time was measured).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 exp=${1:?usage: scripts/ship_models.sh EXPERIMENT_DIR [seed]}; seed=${2:-1}
@@ -27,6 +28,7 @@ for run in "$exp"/runs/*/*/seed"$seed"; do
     echo "  \"config\": \"$dst/config.yaml\","
     echo "  \"source_revision\": \"$rev\","
     echo "  \"training_wall_time_s\": $wall,"
+    [[ -n "${NOTE:-}" ]] && echo "  \"note\": \"${NOTE//\"/\\\"}\","
     echo "  \"machine\": \"$(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')\","
     echo "  \"evaluation_command\": \"$bin eval --scenario scenarios/$sc.yaml --policy $dst/policy.pt --episodes 1000 --seed 999\","
     echo "  \"evaluation\": $(tr -d '\n' < "$dst/eval.json")"
