@@ -25,10 +25,12 @@ void Progress(const std::string& line, bool final) {
   }
   using Clock = std::chrono::steady_clock;
   static Clock::time_point last = Clock::now();
+  static bool printed = false;  // short commands stay quiet: the final line only follows earlier ones
   if (line.empty()) return;
   const Clock::time_point now = Clock::now();
-  if (!final && now - last < std::chrono::seconds(30)) return;
+  if (final ? !printed : now - last < std::chrono::seconds(30)) return;
   last = now;
+  printed = true;
   std::fprintf(stderr, "%s\n", line.c_str());
   std::fflush(stderr);
 }

@@ -15,6 +15,13 @@ for k in scenario policy episodes seed success_rate success_rate_ci95 mean_captu
 done
 [[ "$(strip "$tmp/a.json")" == "$(strip "$tmp/b.json")" ]] || { echo "FAIL: same seed, different JSON"; diff <(strip "$tmp/a.json") <(strip "$tmp/b.json"); exit 1; }
 [[ "$(strip "$tmp/a.json")" != "$(strip "$tmp/c.json")" ]] || { echo "FAIL: other seed gave identical JSON"; exit 1; }
+# A learned policy too: one compute thread per eval worker, so units give the same bits on any thread.
+pol="$src/models/3v1_fan/brnn/policy.pt"
+if [[ -f "$pol" ]] && ! "$bin" train --help 2>&1 | grep -q "needs a LibTorch build"; then
+  "$bin" eval --scenario "$sc" --policy "$pol" --episodes 256 --seed 5 --threads 1 --out "$tmp/p1.json" > /dev/null 2>&1
+  "$bin" eval --scenario "$sc" --policy "$pol" --episodes 256 --seed 5 --threads 2 --out "$tmp/p2.json" > /dev/null 2>&1
+  [[ "$(strip "$tmp/p1.json")" == "$(strip "$tmp/p2.json")" ]] || { echo "FAIL: learned policy, different JSON across threads"; exit 1; }
+fi
 python3 - "$tmp/a.json" <<'PY'
 import json, sys
 j = json.load(open(sys.argv[1]))
