@@ -256,9 +256,10 @@ class Run {
   /// Overlapped mode: waits for the in-flight block (no-op if none). Throws its NonFiniteLoss after
   /// correcting the counters to the updates actually applied.
   void WaitBlock();
-  std::unique_ptr<AsyncWorker> worker_;  // overlap_updates: the learner thread
   Block inflight_;
   bool has_inflight_ = false;
+  // Last member: destroyed (joined) first, before anything an in-flight block may still be using.
+  std::unique_ptr<AsyncWorker> worker_;  // overlap_updates: the learner thread
 };
 
 Run::Block Run::PrepareBlock() {
