@@ -442,5 +442,28 @@ TEST_F(RulesTest, ApproachRewardSignFollowsClosingRate) {
   EXPECT_NEAR(r[0], rc.approach * 10 * 0.25 / norm, 0.05);
 }
 
+TEST_F(RulesTest, VerticalPenaltyGrowsWithFlightPathAngle) {
+  RewardConfig off, on;
+  off.time = on.time = 0;
+  on.vertical = 2.0;
+  std::vector<float> r_off(3), r_on(3);
+  for (RewardConfig* rc : {&off, &on}) {
+    PursuitEnv env(&fan_, rc);
+    ResetSpread(env);
+    EnvState& st = env.mutable_state();
+    st.uav[0] = At(0, 0, 1500, 0.0, 60);
+    st.uav[0].gamma_rad = 0.3;  // climbing
+    st.uav[1] = At(0, 400, 1500, 0.0, 60);  // level
+    Refresh(env);
+    std::vector<float> a = Zeros(env);
+    env.Step(a.data(), (rc == &off ? r_off : r_on).data());
+  }
+  // The penalty uses the post-step flight-path angle; the climber pays more than the level flyer.
+  EXPECT_LT(r_on[0], r_off[0] - 0.01f);
+  EXPECT_LE(r_on[1], r_off[1]);
+  EXPECT_GT(r_off[0] - r_on[0], r_off[1] - r_on[1]);
+  EXPECT_LE(r_off[0] - r_on[0], static_cast<float>(on.vertical) + 1e-6f);  // sin^2 <= 1
+}
+
 }  // namespace
 }  // namespace uavpursuit::env

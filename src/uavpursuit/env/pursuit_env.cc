@@ -386,6 +386,10 @@ void PursuitEnv::ComputeRewards(const std::vector<double>& prev_dist, const std:
           r += R.approach_close * closing + R.encircle * spread[j];
         }
       }
+      if (R.vertical > 0) {
+        const double sg = std::sin(state_.uav[i].gamma_rad);
+        r -= R.vertical * sg * sg;
+      }
       if (R.proximity > 0) {
         for (int k = 0; k < n_p_; ++k) {
           if (k != i && state_.status[k] == Status::kActive &&

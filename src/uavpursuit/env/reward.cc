@@ -11,7 +11,8 @@ bool RewardConfig::IsValid(std::string* error) const {
   const std::pair<const char*, double> nonneg[] = {
       {"approach", approach}, {"encircle", encircle}, {"approach_close", approach_close},
       {"capture_team", capture_team}, {"capture_own", capture_own}, {"success", success},
-      {"collision", collision}, {"crash", crash}, {"time", time}, {"proximity", proximity}};
+      {"collision", collision}, {"crash", crash}, {"time", time}, {"proximity", proximity},
+      {"vertical", vertical}};
   for (const auto& [k, v] : nonneg) {
     if (!(v >= 0 && std::isfinite(v))) {
       if (error) *error = std::string(k) + " = " + config::Fmt(v) + ": must be finite and >= 0 (penalties are given as magnitudes)";
@@ -43,6 +44,7 @@ RewardConfig ReadRewardConfig(const config::MapReader& m) {
   r.time = m.Double("time", r.time);
   r.proximity = m.Double("proximity", r.proximity);
   r.proximity_range_m = m.Double("proximity_range_m", r.proximity_range_m);
+  r.vertical = m.Double("vertical", r.vertical);
   m.CheckNoUnknownKeys();
   std::string err;
   if (!r.IsValid(&err)) throw InputError(m.file() + ": " + m.KeyPath("") + err);

@@ -30,6 +30,9 @@ struct RewardConfig {
   double time = 0.01;        ///< per decision per pursuer
   double proximity = 0.0;    ///< per decision when a teammate is closer than proximity_range_m (anti-clustering)
   double proximity_range_m = 100;
+  /// Per decision: vertical * sin^2(gamma) of the pursuer's flight-path angle (vertical speed over airspeed,
+  /// squared): discourages porpoising climbs that trade speed for nothing. 0 = off (the default).
+  double vertical = 0.0;
 
   /// On failure writes "<key> = <value>: <rule>" into *error.
   bool IsValid(std::string* error) const;

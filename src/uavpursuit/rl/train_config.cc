@@ -263,6 +263,8 @@ std::string TrainConfigToYaml(const TrainConfig& c) {
   os << "  time: " << Num{r.time} << "\n";
   os << "  proximity: " << Num{r.proximity} << "\n";
   os << "  proximity_range_m: " << Num{r.proximity_range_m} << "\n";
+  // Written only when on, so configs from before the key existed still compare equal (resume).
+  if (r.vertical != 0) os << "  vertical: " << Num{r.vertical} << "\n";
   return os.str();
 }
 
