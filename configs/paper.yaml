@@ -10,7 +10,8 @@ scenarios:
   - {name: 3v1_triangle, file: scenarios/3v1_triangle.yaml, episodes: 30000}
   - {name: 5v2,          file: scenarios/5v2.yaml,          episodes: 50000}
 # Update-to-data ratio for these budgets: one update per 8 VecEnv steps (as configs/paper_1seed.yaml; see
-# docs/performance.md). About 7 h on a 2-core machine (30 runs, two at a time).
+# docs/performance.md). About 11 h on a 2-core machine (30 runs, two at a time; a 5v2 MADDPG run alone
+# takes about 2 h).
 methods:
   - {name: brnn,      algo: brnn,   config: configs/brnn.yaml,
      overrides: {steps_per_update: 8, checkpoint_every_episodes: 2500}}
