@@ -10,7 +10,7 @@ batch_size: 256
 replay_capacity: 100000
 num_envs: 16
 updates_per_step: 1
-steps_per_update: 2
+steps_per_update: 8
 learning_starts: 2000
 noise_start: 0.3
 noise_end: 0.05
@@ -27,7 +27,7 @@ grad_clip: 1
 huber: true
 reward_scale: 0.1
 action_l2: 0.001
-checkpoint_every_episodes: 500
+checkpoint_every_episodes: 2500
 reward:
   approach: 1
   encircle: 0.5
