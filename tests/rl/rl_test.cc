@@ -214,6 +214,18 @@ TEST(PolicyFileTest, BadFilesAreInputErrors) {
 
 std::string Slurp(const std::string& p) { return ReadFile(p); }
 
+// Trains `opt` again into a fresh dir `name`, interrupted after `stop_after` episodes and resumed; returns
+// the resumed run's result (its files are in the returned options' out_dir).
+TrainResult StopAndResume(const env::Scenario& sc, const TrainConfig& cfg, TrainOptions* opt,
+                          const std::string& name, int stop_after) {
+  opt->out_dir = TempDir(name);
+  opt->stop_after_episodes = stop_after;
+  Train(sc, cfg, *opt);
+  opt->stop_after_episodes = 0;
+  opt->resume = true;
+  return Train(sc, cfg, *opt);
+}
+
 std::vector<float> PolicyActions(const std::string& path, const env::Scenario& sc) {
   auto pol = LoadPolicyFile(path, sc);
   const int D = env::ObservationDim(sc.num_pursuers, sc.num_evaders);
@@ -283,12 +295,7 @@ TEST(TrainTest, OverlappedUpdatesAreDeterministicAndResumeExactly) {
   EXPECT_EQ(PolicyActions(again.out_dir + "/policy.pt", sc), PolicyActions(opt.out_dir + "/policy.pt", sc));
 
   TrainOptions part = opt;
-  part.out_dir = TempDir("ovl_part");
-  part.stop_after_episodes = 6;
-  Train(sc, cfg, part);
-  part.stop_after_episodes = 0;
-  part.resume = true;
-  const TrainResult c = Train(sc, cfg, part);
+  const TrainResult c = StopAndResume(sc, cfg, &part, "ovl_part", 6);
   EXPECT_EQ(c.updates, a.updates);
   EXPECT_EQ(Slurp(part.out_dir + "/metrics.csv"), Slurp(opt.out_dir + "/metrics.csv"));
   EXPECT_EQ(PolicyActions(part.out_dir + "/policy.pt", sc), PolicyActions(opt.out_dir + "/policy.pt", sc));
@@ -332,12 +339,7 @@ TEST(TrainTest, ValidationKeepsTheBestPolicyAndResumesExactly) {
   EXPECT_EQ(eval::Evaluate(sc, cfg.reward, *pol, eo).summary.successes, a.best_successes);
 
   TrainOptions part = opt;
-  part.out_dir = TempDir("val_part");
-  part.stop_after_episodes = 6;
-  Train(sc, cfg, part);
-  part.stop_after_episodes = 0;
-  part.resume = true;
-  const TrainResult b = Train(sc, cfg, part);
+  const TrainResult b = StopAndResume(sc, cfg, &part, "val_part", 6);
   EXPECT_EQ(b.best_episode, a.best_episode);
   EXPECT_EQ(Slurp(part.out_dir + "/validation.csv"), csv);
   EXPECT_EQ(PolicyActions(part.out_dir + "/policy.pt", sc), PolicyActions(opt.out_dir + "/policy.pt", sc));
