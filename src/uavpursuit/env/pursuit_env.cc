@@ -11,7 +11,7 @@ namespace uavpursuit::env {
 namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
-constexpr int kMaxUavs = 32;
+constexpr int kMaxUavs = PursuitEnv::kMaxUavs;
 
 inline double Dist(const sim::UavState& a, const sim::UavState& b) {
   const double dx = a.x_m - b.x_m, dy = a.y_m - b.y_m, dz = a.z_m - b.z_m;
@@ -156,6 +156,20 @@ int PursuitEnv::NearestEvader(int i, double* dist_m) const {
 }
 
 StepOutcome PursuitEnv::Step(const float* actions, float* rewards) {
+  BeginStep(actions);
+  const int n_sub = scenario_->substeps();
+  const sim::UavType* types[kMaxUavs];
+  sim::CartesianState* states[kMaxUavs];
+  const sim::PreparedControl* controls[kMaxUavs];
+  for (int k = 0; k < n_sub && !done(); ++k) {
+    const int m = CollectSubstep(types, states, controls);
+    sim::StepCartesianMany(m, types, states, controls, scenario_->dt_s);
+    FinishSubstep();
+  }
+  return EndStep(rewards);
+}
+
+void PursuitEnv::BeginStep(const float* actions) {
   UAVP_CHECK(!done());
   const Scenario& sc = *scenario_;
   const double dt_dec = sc.decision_interval_s;
@@ -187,11 +201,12 @@ StepOutcome PursuitEnv::Step(const float* actions, float* rewards) {
     prepared_[k] = sim::Prepare(k < n_p_ ? sc.pursuer_type : sc.evader_type, state_.control[k]);
     cart_[k] = sim::ToCartesian(state_.uav[k]);
   }
+  // Substeps (CollectSubstep, integrate, FinishSubstep) then integrate the Cartesian states; positions are
+  // written back every substep for the rule checks, speed and angles once at the end of the decision.
+}
 
-  // Substeps integrate the Cartesian states (positions are written back every substep for the rule checks);
-  // speed and angles are recovered once at the end of the decision.
-  const int n_sub = sc.substeps();
-  for (int k = 0; k < n_sub && state_.stats.outcome == Outcome::kRunning; ++k) Substep();
+StepOutcome PursuitEnv::EndStep(float* rewards) {
+  const Scenario& sc = *scenario_;
   // After a numerical failure the states keep their last finite values (nothing non-finite leaks out).
   if (state_.stats.outcome != Outcome::kNumericalFailure) {
     for (int k = 0; k < n_p_ + n_e_; ++k) {
@@ -221,30 +236,33 @@ StepOutcome PursuitEnv::Step(const float* actions, float* rewards) {
   return out;
 }
 
-void PursuitEnv::Substep() {
+int PursuitEnv::CollectSubstep(const sim::UavType** types, sim::CartesianState** states,
+                               const sim::PreparedControl** controls) {
   const Scenario& sc = *scenario_;
   const int n = n_p_ + n_e_;
-  const double dt = sc.dt_s;
-  double old_p[kMaxUavs][3];
-  // Integrate every live UAV with its held control.
-  const sim::UavType* types[kMaxUavs];
-  sim::CartesianState* states[kMaxUavs];
-  const sim::PreparedControl* controls[kMaxUavs];
+  // Every live UAV, with its held control; positions before the substep kept for the capture test.
   int m = 0;
   for (int k = 0; k < n; ++k) {
     if (state_.status[k] != Status::kActive) continue;
     sim::CartesianState& c = cart_[k];
-    old_p[k][0] = c.p_W[0];
-    old_p[k][1] = c.p_W[1];
-    old_p[k][2] = c.p_W[2];
+    old_p_[k][0] = c.p_W[0];
+    old_p_[k][1] = c.p_W[1];
+    old_p_[k][2] = c.p_W[2];
     types[m] = k < n_p_ ? &sc.pursuer_type : &sc.evader_type;
     states[m] = &c;
     controls[m] = &prepared_[k];
     ++m;
   }
-  sim::StepCartesianMany(m, types, states, controls, dt);
-  for (int k = 0; k < m; ++k) {
-    if (!sim::IsFinite(*states[k])) {
+  return m;
+}
+
+void PursuitEnv::FinishSubstep() {
+  const Scenario& sc = *scenario_;
+  const int n = n_p_ + n_e_;
+  const double dt = sc.dt_s;
+  const auto& old_p = old_p_;
+  for (int k = 0; k < n; ++k) {
+    if (state_.status[k] == Status::kActive && !sim::IsFinite(cart_[k])) {
       state_.stats.outcome = Outcome::kNumericalFailure;
       state_.t_s += dt;
       return;

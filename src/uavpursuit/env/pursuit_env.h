@@ -73,6 +73,7 @@ struct StepOutcome {
 
 class PursuitEnv {
  public:
+  static constexpr int kMaxUavs = 32;  ///< pursuers + evaders per env
   /// `scenario` and `reward` must outlive the env.
   PursuitEnv(const Scenario* scenario, const RewardConfig* reward);
 
@@ -81,6 +82,15 @@ class PursuitEnv {
   /// Advances one decision interval. `actions` holds num_pursuers * kActionDim values in [-1, 1] (clamped);
   /// `rewards` receives num_pursuers values. Must not be called once done().
   StepOutcome Step(const float* actions, float* rewards);
+  /// Step() in phases, for batching the integration across envs (VecEnv): BeginStep(actions); then per
+  /// substep while !done(): CollectSubstep lists the live UAVs to integrate (returns how many, <= 32),
+  /// the caller runs sim::StepCartesianMany on them (alone or together with other envs' UAVs), and
+  /// FinishSubstep applies the rules; EndStep(rewards) closes the decision. Bitwise the same as Step().
+  void BeginStep(const float* actions);
+  int CollectSubstep(const sim::UavType** types, sim::CartesianState** states,
+                     const sim::PreparedControl** controls);
+  void FinishSubstep();
+  StepOutcome EndStep(float* rewards);
   /// Writes the observation of every pursuer: num_pursuers * obs_dim() floats.
   void Observe(float* obs) const;
 
@@ -98,7 +108,6 @@ class PursuitEnv {
 
  private:
   void PlaceInitial(Rng& rng);
-  void Substep();
   void ComputeRewards(const std::vector<double>& prev_dist, const std::vector<int>& captured_by,
                       const std::vector<int>& newly_lost, float* rewards) const;
 
@@ -114,6 +123,7 @@ class PursuitEnv {
   std::vector<sim::PreparedControl> prepared_;  ///< per UAV: this decision's clamped control
   std::vector<sim::CartesianState> cart_;       ///< per UAV: integrator state during a decision
   std::vector<uint8_t> moving_;                 ///< per UAV: active at the start of this decision
+  double old_p_[kMaxUavs][3];                   ///< per UAV: position before the current substep (m)
 };
 
 }  // namespace uavpursuit::env

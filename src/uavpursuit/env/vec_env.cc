@@ -5,6 +5,7 @@
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/common/parallel.h"
 #include "uavpursuit/common/rng.h"
+#include "uavpursuit/sim/dynamics.h"
 
 namespace uavpursuit::env {
 
@@ -47,6 +48,8 @@ void VecEnv::StepImpl(const float* actions, float* write_actions, const ActionFn
   const int chunks = std::min(B, threads_);
   const int per = (B + chunks - 1) / chunks;
   const int n_sub = envs_.front().scenario().substeps();
+  const double dt = envs_.front().scenario().dt_s;
+  const int n_uav = n_p_ + envs_.front().num_evaders();  // <= PursuitEnv::kMaxUavs <= kBatch
   auto step_chunk = [&](int c, int) {
     const int lo = c * per, hi = std::min(B, lo + per);
     for (int b = lo; b < hi; ++b) {
@@ -55,9 +58,36 @@ void VecEnv::StepImpl(const float* actions, float* write_actions, const ActionFn
       int live = 0;
       for (Status s : e.state().status) live += s == Status::kActive;
       if (policy) (*policy)(b, e, write_actions + static_cast<size_t>(b) * n_p_ * kActionDim);
-      const StepOutcome out = e.Step(actions + static_cast<size_t>(b) * n_p_ * kActionDim,
-                                     rewards_.data() + static_cast<size_t>(b) * n_p_);
+      e.BeginStep(actions + static_cast<size_t>(b) * n_p_ * kActionDim);
       substeps_per_env_[b] += static_cast<uint64_t>(live) * n_sub;
+    }
+    // Substeps in lockstep over the chunk: the live UAVs of several envs integrate in one StepCartesianMany
+    // call (up to kBatch UAVs), so many independent UAVs share the SIMD kernel. Each env sees exactly the
+    // operations of PursuitEnv::Step.
+    constexpr int kBatch = 64;
+    const sim::UavType* types[kBatch];
+    sim::CartesianState* states[kBatch];
+    const sim::PreparedControl* controls[kBatch];
+    int group[kBatch];
+    for (int k = 0; k < n_sub; ++k) {
+      int m = 0, g = 0;
+      auto flush = [&] {
+        sim::StepCartesianMany(m, types, states, controls, dt);
+        for (int j = 0; j < g; ++j) envs_[group[j]].FinishSubstep();
+        m = g = 0;
+      };
+      for (int b = lo; b < hi; ++b) {
+        PursuitEnv& e = envs_[b];
+        if (e.done()) continue;
+        if (m + n_uav > kBatch) flush();
+        m += e.CollectSubstep(types + m, states + m, controls + m);
+        group[g++] = b;
+      }
+      if (g > 0) flush();
+    }
+    for (int b = lo; b < hi; ++b) {
+      PursuitEnv& e = envs_[b];
+      const StepOutcome out = e.EndStep(rewards_.data() + static_cast<size_t>(b) * n_p_);
       terminated_[b] = out.terminated;
       truncated_[b] = out.truncated;
       if (observe_) e.Observe(obs_.data() + static_cast<size_t>(b) * n_p_ * obs_dim_);

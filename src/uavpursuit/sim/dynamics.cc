@@ -106,8 +106,11 @@ void StepCartesian(const UavType& t, CartesianState* c, const PreparedControl& u
   ClampVelocity(t, u, c->v_W);
 }
 
-void StepCartesianMany(int n, const UavType* const* types, CartesianState* const* states,
-                       const PreparedControl* const* controls, double dt) {
+namespace {
+
+// The stage-by-stage scalar kernel (any x86-64 or other CPU).
+void StepCartesianManyScalar(int n, const UavType* const* types, CartesianState* const* states,
+                             const PreparedControl* const* controls, double dt) {
   // Stage by stage across the UAVs: the same operations per UAV as StepCartesian (bitwise equal results),
   // but independent UAVs' square-root/division chains now overlap in the CPU instead of running back to back.
   constexpr int kMax = 64;
@@ -153,6 +156,112 @@ void StepCartesianMany(int n, const UavType* const* types, CartesianState* const
     }
     ClampVelocity(*types[k], *controls[k], c->v_W);
   }
+}
+
+#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
+#define UAVP_HAVE_AVX_KERNEL 1
+// kLanes UAVs per vector (structure of arrays): the same IEEE operations in the same order as Accel and
+// StepCartesianRaw, one lane per UAV. Only add/sub/mul/div/sqrt are used and the function's target has no
+// FMA, so nothing is contracted and every lane is bitwise equal to the scalar kernel.
+constexpr int kLanes = 4;  // one AVX register per value (8 or 16 lanes measured no faster)
+typedef double VD __attribute__((vector_size(8 * kLanes)));
+
+__attribute__((target("avx"))) inline VD Splat(double x) {
+  VD v;
+  for (int l = 0; l < kLanes; ++l) v[l] = x;
+  return v;
+}
+
+__attribute__((target("avx"))) inline VD SqrtV(VD x) {
+  VD r;
+  for (int h = 0; h < kLanes / 4; ++h) {
+    typedef double V4 __attribute__((vector_size(32)));
+    V4 q;
+    __builtin_memcpy(&q, reinterpret_cast<const double*>(&x) + 4 * h, 32);
+    q = __builtin_ia32_sqrtpd256(q);
+    __builtin_memcpy(reinterpret_cast<double*>(&r) + 4 * h, &q, 32);
+  }
+  return r;
+}
+
+__attribute__((target("avx"))) inline void AccelV(const VD V[3], VD nx, VD ncm, VD nsm, VD A[3]) {
+  const VD one = Splat(1.0);
+  const VD g = Splat(kGravity_mps2);
+  const VD vh2 = V[0] * V[0] + V[1] * V[1];
+  const VD inv_v = one / SqrtV(vh2 + V[2] * V[2]);
+  const VD inv_vh = one / SqrtV(vh2);
+  const VD ex = V[0] * inv_v, ey = V[1] * inv_v, ez = V[2] * inv_v;
+  const VD cx = V[0] * inv_vh, cy = V[1] * inv_vh;
+  const VD cos_g = vh2 * inv_vh * inv_v;
+  A[0] = g * (nx * ex - ncm * ez * cx - nsm * cy);
+  A[1] = g * (nx * ey - ncm * ez * cy + nsm * cx);
+  A[2] = g * (nx * ez + ncm * cos_g - one);
+}
+
+__attribute__((target("avx"))) void StepCartesianManyAvx(int n, const UavType* const* types,
+                                                          CartesianState* const* states,
+                                                          const PreparedControl* const* controls, double dt) {
+  const VD h2 = Splat(0.5 * dt), dtv = Splat(dt), w = Splat(dt / 6.0), two = Splat(2.0);
+  for (int base = 0; base < n; base += kLanes) {
+    const int lanes = std::min(kLanes, n - base);
+    // Gather (unused lanes fly a harmless level state and are not written back).
+    VD P[3], V1[3], nx, ncm, nsm;
+    for (int l = 0; l < kLanes; ++l) {
+      if (l < lanes) {
+        const CartesianState& c = *states[base + l];
+        const PreparedControl& u = *controls[base + l];
+        for (int i = 0; i < 3; ++i) P[i][l] = c.p_W[i], V1[i][l] = c.v_W[i];
+        nx[l] = u.nx, ncm[l] = u.nz_cos_mu, nsm[l] = u.nz_sin_mu;
+      } else {
+        for (int i = 0; i < 3; ++i) P[i][l] = 0, V1[i][l] = i == 0 ? 60 : 0;
+        nx[l] = 0, ncm[l] = 1, nsm[l] = 0;
+      }
+    }
+    VD A1[3], A2[3], A3[3], A4[3], V2[3], V3[3], V4v[3];
+    AccelV(V1, nx, ncm, nsm, A1);
+    for (int i = 0; i < 3; ++i) V2[i] = V1[i] + h2 * A1[i];
+    AccelV(V2, nx, ncm, nsm, A2);
+    for (int i = 0; i < 3; ++i) V3[i] = V1[i] + h2 * A2[i];
+    AccelV(V3, nx, ncm, nsm, A3);
+    for (int i = 0; i < 3; ++i) V4v[i] = V1[i] + dtv * A3[i];
+    AccelV(V4v, nx, ncm, nsm, A4);
+    for (int i = 0; i < 3; ++i) {
+      P[i] += w * (V1[i] + two * V2[i] + two * V3[i] + V4v[i]);
+      V1[i] += w * (A1[i] + two * A2[i] + two * A3[i] + A4[i]);
+    }
+    for (int l = 0; l < lanes; ++l) {
+      CartesianState& c = *states[base + l];
+      for (int i = 0; i < 3; ++i) c.p_W[i] = P[i][l], c.v_W[i] = V1[i][l];
+      ClampVelocity(*types[base + l], *controls[base + l], c.v_W);
+    }
+  }
+}
+
+bool CpuHasAvx() {
+  static const bool has = __builtin_cpu_supports("avx");
+  return has;
+}
+#endif
+
+}  // namespace
+
+void StepCartesianMany(int n, const UavType* const* types, CartesianState* const* states,
+                       const PreparedControl* const* controls, double dt, StepKernel kernel) {
+  UAVP_CHECK(n >= 0 && n <= 64);
+#ifdef UAVP_HAVE_AVX_KERNEL
+  if (kernel != StepKernel::kScalar && CpuHasAvx()) return StepCartesianManyAvx(n, types, states, controls, dt);
+#endif
+  UAVP_CHECK(kernel != StepKernel::kAvx);  // the AVX kernel is not available on this CPU/compiler
+  StepCartesianManyScalar(n, types, states, controls, dt);
+}
+
+bool StepKernelAvailable(StepKernel kernel) {
+  if (kernel != StepKernel::kAvx) return true;
+#ifdef UAVP_HAVE_AVX_KERNEL
+  return CpuHasAvx();
+#else
+  return false;
+#endif
 }
 
 bool IsFinite(const CartesianState& c) {

@@ -74,10 +74,14 @@ UavState FromCartesian(const CartesianState& c, double mu_rad);
 UavState FromCartesianClamped(const UavType& type, const CartesianState& c, double mu_rad);
 /// One RK4 step of dt_s in Cartesian form, then the speed and flight-path-angle limits.
 void StepCartesian(const UavType& type, CartesianState* c, const PreparedControl& u, double dt_s);
-/// StepCartesian for n UAVs at once (n <= 64), bitwise equal to calling it on each; faster because the
-/// independent UAVs' stages interleave.
+/// Which StepCartesianMany kernel runs: kAuto picks the AVX one (four UAVs per register) when the CPU has
+/// AVX, else the scalar one; the others force one (tests compare them; kAvx requires StepKernelAvailable).
+enum class StepKernel { kAuto, kScalar, kAvx };
+bool StepKernelAvailable(StepKernel kernel);
+/// StepCartesian for n UAVs at once (n <= 64), bitwise equal to calling it on each (every kernel); faster
+/// because the independent UAVs' stages interleave (scalar) or share SIMD registers (AVX).
 void StepCartesianMany(int n, const UavType* const* types, CartesianState* const* states,
-                       const PreparedControl* const* controls, double dt_s);
+                       const PreparedControl* const* controls, double dt_s, StepKernel kernel = StepKernel::kAuto);
 /// One RK4 step without limits (convergence tests).
 void StepCartesianRaw(CartesianState* c, const PreparedControl& u, double dt_s);
 bool IsFinite(const CartesianState& c);
