@@ -229,6 +229,14 @@ class Run {
   /// Evaluates the current actor on the validation episodes and keeps it as policy_best.pt if it is the best.
   void Validate();
   void WriteValidation() const;
+  // One VecEnv step of the loop: act (batched forward + noise), step, store transitions, record episodes.
+  void ActAndStep(TrainResult::Split* split);
+  // The update block due at this step, if any (sequential or on the learner thread). Throws NonFiniteLoss.
+  void Learn(TrainResult::Split* split);
+  // After a step that finished episodes: validation, checkpoints, metrics. True: stop now (--stop-after).
+  bool AfterEpisodes(int episodes_before, TrainResult::Split* split);
+  // Moving averages of reward and success over the last 1000 episodes.
+  void Window(double* avg_reward, double* success) const;
 
   const env::Scenario base_;
   env::Scenario sc_;  // the envs' scenario (curriculum edits init.distance_m in place between steps)
@@ -242,6 +250,7 @@ class Run {
   Rng noise_rng_;
   std::string ckpt_path_;
   RunState st_;
+  std::vector<float> prev_obs_, actions_, rew_, term_;  // per-step buffers [B, N_p, ...]
 
   // One block of updates (updates_per_step of them), fixed when it is due: batches sampled, phases decided.
   struct Block {
@@ -488,6 +497,120 @@ void Run::WriteValidation() const {
   WriteFileAtomic(opt_.out_dir + "/validation.csv", s);
 }
 
+void Run::ActAndStep(TrainResult::Split* split) {
+  // Act: one batched forward for all envs, then seeded Gaussian noise, clamped to the action box.
+  const int B = cfg_.num_envs;
+  const double sigma = Noise();
+  std::memcpy(prev_obs_.data(), venv_.obs(), prev_obs_.size() * sizeof(float));
+  {
+    ScopedTimer timer(&split->act_s);
+    const torch::Tensor o = torch::from_blob(prev_obs_.data(), {B, n_p_, obs_dim_}, torch::kFloat32);
+    const torch::Tensor a = learner_->Act(o).contiguous();
+    std::memcpy(actions_.data(), a.data_ptr<float>(), actions_.size() * sizeof(float));
+    for (float& x : actions_) x = static_cast<float>(std::clamp(x + sigma * noise_rng_.Normal(), -1.0, 1.0));
+  }
+  // Step, store the transitions (next obs is the post-step obs, before any reset), record episodes.
+  {
+    ScopedTimer timer(&split->env_s);
+    venv_.Step(actions_.data());
+  }
+  for (size_t k = 0; k < rew_.size(); ++k) rew_[k] = static_cast<float>(venv_.rewards()[k] * cfg_.reward_scale);
+  for (int b = 0; b < B; ++b) term_[b] = venv_.terminated()[b] ? 1.0f : 0.0f;
+  {
+    ScopedTimer timer(&split->replay_s);
+    replay_.Add(B, prev_obs_.data(), actions_.data(), rew_.data(), venv_.obs(), term_.data());
+  }
+  std::vector<env::CompletedEpisode> done = venv_.completed();
+  std::sort(done.begin(), done.end(), [](const auto& x, const auto& y) { return x.env_index < y.env_index; });
+  for (const env::CompletedEpisode& c : done) {
+    if (st_.episodes_done >= opt_.episodes) break;
+    const env::EpisodeStats& e = c.stats;
+    st_.metrics.push_back({st_.episodes_done + 1, e.team_reward, e.success() ? 1 : 0, e.capture_time_s, e.decisions,
+                           e.collisions});
+    ++st_.episodes_done;
+  }
+  ApplyCurriculum();
+  {
+    ScopedTimer timer(&split->env_s);
+    venv_.ResetDone();
+  }
+  ++st_.env_steps;
+}
+
+void Run::Learn(TrainResult::Split* split) {
+  // Learn on the fixed schedule; phased: critic-only during warm-up, then one actor update per actor_delay.
+  // Sequential: the block runs now and the envs act with its result from the next step. Overlapped: the
+  // block runs on the learner thread until the next block is due; the envs act meanwhile with the actor
+  // of the block before (synced here, after waiting for it).
+  if (replay_.size() < std::max(cfg_.learning_starts, cfg_.batch_size) ||
+      st_.env_steps % cfg_.steps_per_update != 0 || cfg_.updates_per_step <= 0)
+    return;
+  if (worker_) {
+    {
+      ScopedTimer timer(&split->update_s);
+      WaitBlock();
+      learner_->SyncActing();
+    }
+    ScopedTimer timer(&split->replay_s);
+    inflight_ = PrepareBlock();
+    has_inflight_ = true;
+    worker_->Submit([this] { RunBlock(inflight_); });
+    return;
+  }
+  Block b;
+  {
+    ScopedTimer timer(&split->replay_s);
+    b = PrepareBlock();
+  }
+  ScopedTimer timer(&split->update_s);
+  try {
+    RunBlock(b);
+  } catch (const NonFiniteLoss&) {
+    st_.critic_updates = b.first_step - 1 + b.done;
+    for (size_t u = static_cast<size_t>(b.done); u < b.actor.size(); ++u) st_.actor_updates -= b.actor[u];
+    throw;
+  }
+  learner_->SyncActing();
+}
+
+bool Run::AfterEpisodes(int before, TrainResult::Split* split) {
+  // Validation first: a checkpoint taken at the same step then already holds its outcome.
+  const int vevery = cfg_.validation.every_episodes;
+  if (vevery > 0 && (before / vevery != st_.episodes_done / vevery || st_.episodes_done >= opt_.episodes)) {
+    WaitBlock();
+    ScopedTimer timer(&split->io_s);
+    Validate();
+  }
+  // Checkpoint at the step where the episode counter crosses a multiple of checkpoint_every_episodes.
+  const int every = cfg_.checkpoint_every_episodes;
+  const bool crossed = before / every != st_.episodes_done / every;
+  const bool stop = opt_.stop_after_episodes > 0 && st_.episodes_done >= opt_.stop_after_episodes;
+  if ((crossed || stop) && st_.episodes_done < opt_.episodes) {
+    WaitBlock();  // a checkpoint holds no half-done block (resume continues identically)
+    ScopedTimer timer(&split->io_s);
+    SaveCheckpoint();
+    WriteMetrics();
+  }
+  if (stop && st_.episodes_done < opt_.episodes) return true;
+  // metrics.csv also between checkpoints, for monitoring (a resume rewrites it from the checkpoint).
+  if (!crossed && before / 100 != st_.episodes_done / 100) {
+    ScopedTimer timer(&split->io_s);
+    WriteMetrics();
+  }
+  return false;
+}
+
+void Run::Window(double* avg_reward, double* success) const {
+  const size_t n = std::min<size_t>(1000, st_.metrics.size());
+  double r = 0, s = 0;
+  for (size_t k = st_.metrics.size() - n; k < st_.metrics.size(); ++k) {
+    r += st_.metrics[k].reward;
+    s += st_.metrics[k].success;
+  }
+  *avg_reward = n ? r / n : 0;
+  *success = n ? s / n : 0;
+}
+
 TrainResult Run::Go(const std::function<void(const TrainProgress&)>& progress) {
   MakeDirs(opt_.out_dir);
   if (opt_.resume) {
@@ -499,27 +622,41 @@ TrainResult Run::Go(const std::function<void(const TrainProgress&)>& progress) {
   WriteFileAtomic(opt_.out_dir + "/config.yaml", TrainConfigToYaml(cfg_));
 
   const int B = cfg_.num_envs;
-  const size_t obs_n = static_cast<size_t>(B) * n_p_ * obs_dim_;
-  const size_t act_n = static_cast<size_t>(B) * n_p_ * env::kActionDim;
-  std::vector<float> prev_obs(obs_n), actions(act_n), rew(static_cast<size_t>(B) * n_p_), term(B);
-  std::vector<env::CompletedEpisode> done;
+  prev_obs_.assign(static_cast<size_t>(B) * n_p_ * obs_dim_, 0.0f);
+  actions_.assign(static_cast<size_t>(B) * n_p_ * env::kActionDim, 0.0f);
+  rew_.assign(static_cast<size_t>(B) * n_p_, 0.0f);
+  term_.assign(B, 0.0f);
   const auto t0 = std::chrono::steady_clock::now();
   const int start_episodes = st_.episodes_done;
   TrainResult res;
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
-  auto window = [&](double* avg_r, double* succ) {
-    const size_t n = std::min<size_t>(1000, st_.metrics.size());
-    double r = 0, s = 0;
-    for (size_t k = st_.metrics.size() - n; k < st_.metrics.size(); ++k) {
-      r += st_.metrics[k].reward;
-      s += st_.metrics[k].success;
-    }
-    *avg_r = n ? r / n : 0;
-    *succ = n ? s / n : 0;
-  };
+  if (cfg_.overlap_updates) {
+    const int threads = torch::get_num_threads();
+    worker_ = std::make_unique<AsyncWorker>([threads] { nn::SetComputeThreadsHere(threads); });
+  }
 
-  // A loss became NaN/inf: save what was learned so far (the failing update was not applied) and stop.
-  auto fail = [&](const NonFiniteLoss& e) {
+  try {
+    while (st_.episodes_done < opt_.episodes) {
+      const double sigma = Noise();
+      const int before = st_.episodes_done;
+      ActAndStep(&res.split);
+      Learn(&res.split);
+      if (st_.episodes_done == before) continue;
+      const double el = elapsed();
+      TrainProgress p;
+      p.episodes_done = st_.episodes_done;
+      p.episodes_total = opt_.episodes;
+      p.episodes_per_s = (st_.episodes_done - start_episodes) / std::max(el, 1e-9);
+      p.eta_s = p.episodes_per_s > 0 ? (opt_.episodes - st_.episodes_done) / p.episodes_per_s : 0;
+      Window(&p.avg_reward_1000, &p.success_1000);
+      p.updates = st_.critic_updates;
+      p.noise = sigma;
+      if (progress) progress(p);
+      if (AfterEpisodes(before, &res.split)) break;
+    }
+    WaitBlock();
+  } catch (const NonFiniteLoss& e) {
+    // A loss became NaN/inf: save what was learned so far (the failing update was not applied) and stop.
     SaveCheckpoint();
     WriteMetrics();
     SavePolicy();
@@ -530,139 +667,6 @@ TrainResult Run::Go(const std::function<void(const TrainProgress&)>& progress) {
     res.env_steps = st_.env_steps;
     res.wall_s = elapsed();
     return res;
-  };
-  if (cfg_.overlap_updates) {
-    const int threads = torch::get_num_threads();
-    worker_ = std::make_unique<AsyncWorker>([threads] { nn::SetComputeThreadsHere(threads); });
-  }
-
-  while (st_.episodes_done < opt_.episodes) {
-    // Act: one batched forward for all envs, then seeded Gaussian noise, clamped to the action box.
-    const double sigma = Noise();
-    std::memcpy(prev_obs.data(), venv_.obs(), obs_n * sizeof(float));
-    {
-      ScopedTimer timer(&res.split.act_s);
-      const torch::Tensor o = torch::from_blob(prev_obs.data(), {B, n_p_, obs_dim_}, torch::kFloat32);
-      const torch::Tensor a = learner_->Act(o).contiguous();
-      std::memcpy(actions.data(), a.data_ptr<float>(), act_n * sizeof(float));
-      for (float& x : actions) x = static_cast<float>(std::clamp(x + sigma * noise_rng_.Normal(), -1.0, 1.0));
-    }
-
-    // Step, store the transitions (next obs is the post-step obs, before any reset), record episodes.
-    {
-      ScopedTimer timer(&res.split.env_s);
-      venv_.Step(actions.data());
-    }
-    for (size_t k = 0; k < rew.size(); ++k) rew[k] = static_cast<float>(venv_.rewards()[k] * cfg_.reward_scale);
-    for (int b = 0; b < B; ++b) term[b] = venv_.terminated()[b] ? 1.0f : 0.0f;
-    {
-      ScopedTimer timer(&res.split.replay_s);
-      replay_.Add(B, prev_obs.data(), actions.data(), rew.data(), venv_.obs(), term.data());
-    }
-    done = venv_.completed();
-    std::sort(done.begin(), done.end(), [](const auto& x, const auto& y) { return x.env_index < y.env_index; });
-    const int before = st_.episodes_done;
-    for (const env::CompletedEpisode& c : done) {
-      if (st_.episodes_done >= opt_.episodes) break;
-      const env::EpisodeStats& s = c.stats;
-      st_.metrics.push_back({st_.episodes_done + 1, s.team_reward, s.success() ? 1 : 0, s.capture_time_s, s.decisions,
-                             s.collisions});
-      ++st_.episodes_done;
-    }
-    ApplyCurriculum();
-    {
-      ScopedTimer timer(&res.split.env_s);
-      venv_.ResetDone();
-    }
-    ++st_.env_steps;
-
-    // Learn on the fixed schedule; phased: critic-only during warm-up, then one actor update per actor_delay.
-    // Sequential: the block runs now and the envs act with its result from the next step. Overlapped: the
-    // block runs on the learner thread until the next block is due; the envs act meanwhile with the actor
-    // of the block before (synced here, after waiting for it).
-    if (replay_.size() >= std::max(cfg_.learning_starts, cfg_.batch_size) && st_.env_steps % cfg_.steps_per_update == 0 &&
-        cfg_.updates_per_step > 0) {
-      try {
-        if (worker_) {
-          {
-            ScopedTimer timer(&res.split.update_s);
-            WaitBlock();
-            learner_->SyncActing();
-          }
-          ScopedTimer timer(&res.split.replay_s);
-          inflight_ = PrepareBlock();
-          has_inflight_ = true;
-          worker_->Submit([this] { RunBlock(inflight_); });
-        } else {
-          Block b;
-          {
-            ScopedTimer timer(&res.split.replay_s);
-            b = PrepareBlock();
-          }
-          ScopedTimer timer(&res.split.update_s);
-          try {
-            RunBlock(b);
-          } catch (const NonFiniteLoss&) {
-            st_.critic_updates = b.first_step - 1 + b.done;
-            for (size_t u = static_cast<size_t>(b.done); u < b.actor.size(); ++u) st_.actor_updates -= b.actor[u];
-            throw;
-          }
-          learner_->SyncActing();
-        }
-      } catch (const NonFiniteLoss& e) {
-        return fail(e);
-      }
-    }
-
-    if (st_.episodes_done != before) {
-      const double el = elapsed();
-      TrainProgress p;
-      p.episodes_done = st_.episodes_done;
-      p.episodes_total = opt_.episodes;
-      p.episodes_per_s = (st_.episodes_done - start_episodes) / std::max(el, 1e-9);
-      p.eta_s = p.episodes_per_s > 0 ? (opt_.episodes - st_.episodes_done) / p.episodes_per_s : 0;
-      window(&p.avg_reward_1000, &p.success_1000);
-      p.updates = st_.critic_updates;
-      p.noise = sigma;
-      if (progress) progress(p);
-      // Validation first: a checkpoint taken at the same step then already holds its outcome.
-      const int vevery = cfg_.validation.every_episodes;
-      if (vevery > 0 && (before / vevery != st_.episodes_done / vevery || st_.episodes_done >= opt_.episodes)) {
-        try {
-          WaitBlock();
-        } catch (const NonFiniteLoss& e) {
-          return fail(e);
-        }
-        ScopedTimer timer(&res.split.io_s);
-        Validate();
-      }
-      // Checkpoint at the step where the episode counter crosses a multiple of checkpoint_every_episodes.
-      const int every = cfg_.checkpoint_every_episodes;
-      const bool crossed = before / every != st_.episodes_done / every;
-      const bool stop = opt_.stop_after_episodes > 0 && st_.episodes_done >= opt_.stop_after_episodes;
-      if ((crossed || stop) && st_.episodes_done < opt_.episodes) {
-        try {
-          WaitBlock();  // a checkpoint holds no half-done block (resume continues identically)
-        } catch (const NonFiniteLoss& e) {
-          return fail(e);
-        }
-        ScopedTimer timer(&res.split.io_s);
-        SaveCheckpoint();
-        WriteMetrics();
-      }
-      if (stop && st_.episodes_done < opt_.episodes) break;
-      // metrics.csv also between checkpoints, for monitoring (a resume rewrites it from the checkpoint).
-      if (!crossed && before / 100 != st_.episodes_done / 100) {
-        ScopedTimer timer(&res.split.io_s);
-        WriteMetrics();
-      }
-    }
-  }
-
-  try {
-    WaitBlock();
-  } catch (const NonFiniteLoss& e) {
-    return fail(e);
   }
   if (st_.episodes_done >= opt_.episodes) {
     ScopedTimer timer(&res.split.io_s);
@@ -681,7 +685,7 @@ TrainResult Run::Go(const std::function<void(const TrainProgress&)>& progress) {
   res.env_steps = st_.env_steps;
   res.wall_s = elapsed();
   res.episodes_per_s = (st_.episodes_done - start_episodes) / std::max(res.wall_s, 1e-9);
-  window(&res.avg_reward_1000, &res.success_1000);
+  Window(&res.avg_reward_1000, &res.success_1000);
   res.best_episode = st_.best_episode;
   res.best_successes = st_.best_successes;
   res.best_capture_s = st_.best_capture_s;
