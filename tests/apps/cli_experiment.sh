@@ -14,7 +14,8 @@ scenarios:
   - {name: 3v1_triangle, file: $src/scenarios/3v1_triangle.yaml, episodes: 12}
 methods:
   - {name: brnn, algo: brnn, config: $src/configs/brnn.yaml, overrides: {$small}}
-  - {name: maddpg, algo: maddpg, config: $src/configs/maddpg.yaml, overrides: {$small}}
+  - {name: maddpg, algo: maddpg, config: $src/configs/maddpg.yaml,
+     overrides: {$small, validation: {every_episodes: 6, episodes: 4}}}
   - {name: heuristic, algo: heuristic}
 seeds: [1, 2]
 eval: {episodes: 24, seed: 5}
@@ -23,7 +24,8 @@ YAML
 "$bin" experiment --config "$tmp/exp.yaml" --out "$tmp/a" > "$tmp/a.log" 2>&1 || { cat "$tmp/a.log"; fail "experiment"; }
 r="$tmp/a/report.md"
 for want in "## 3v1_triangle" "| brnn | 2 |" "| maddpg | 2 |" "| heuristic | 1 |" "Significance" "Fisher p" \
-            "Mann-Whitney p" "paired Δ s" "_curves.png" "brnn trajectory" "heuristic trajectory" "paper %"; do
+            "Mann-Whitney p" "paired Δ s" "_curves.png" "brnn trajectory" "heuristic trajectory" "paper %" \
+            "Policy selection" "| maddpg | 2 | 2 |"; do
   grep -qF "$want" "$r" || fail "report lacks '$want'"
 done
 for f in figures/3v1_triangle_curves.png figures/3v1_triangle_brnn_trajectory.png; do

@@ -114,6 +114,32 @@ std::vector<eval::EpisodeResult> ReadEpisodesCsv(const std::string& path) {
 
 namespace {
 
+struct ValidationRow {
+  int episode = 0, successes = 0, episodes = 0;
+  double capture_s = 0;
+  bool best = false;
+};
+
+// validation.csv of a run ("episode,successes,episodes,mean_capture_time_s,best"), written by the trainer.
+std::vector<ValidationRow> ReadValidationCsv(const std::string& path) {
+  std::istringstream in(ReadFile(path));
+  std::string line;
+  std::vector<ValidationRow> rows;
+  std::getline(in, line);  // header
+  int n = 1;
+  while (std::getline(in, line)) {
+    ++n;
+    if (line.empty()) continue;
+    ValidationRow r;
+    int best = 0;
+    if (std::sscanf(line.c_str(), "%d,%d,%d,%lf,%d", &r.episode, &r.successes, &r.episodes, &r.capture_s, &best) != 5)
+      throw InputError(path + ":" + std::to_string(n) + ": expected episode,successes,episodes,mean_capture_time_s,best");
+    r.best = best != 0;
+    rows.push_back(r);
+  }
+  return rows;
+}
+
 std::string F(double v, int prec = 1) {
   if (!std::isfinite(v)) return "n/a";
   char b[32];
@@ -285,6 +311,36 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
            << F(mw.effect_size, 3) << " | " << paired_cell << " |\n";
       }
       md << "\n";
+    }
+
+    // Validated policy selection (runs trained with `validation:`): which snapshot became policy.pt.
+    std::ostringstream sel;
+    for (const auto& m : index.methods) {
+      for (int seed : m.seeds) {
+        const std::string p = RunDir(dir, sc, m.name, seed) + "/validation.csv";
+        if (!fs::exists(p)) continue;
+        const std::vector<ValidationRow> rows = ReadValidationCsv(p);
+        if (rows.empty()) continue;
+        const ValidationRow* best = nullptr;
+        for (const auto& r : rows)
+          if (r.best) best = &r;
+        const ValidationRow& last = rows.back();
+        auto cell = [](const ValidationRow& r) {
+          return F(100.0 * r.successes / std::max(1, r.episodes)) + " % / " +
+                 (r.successes > 0 ? F(r.capture_s) + " s" : "n/a");
+        };
+        sel << "| " << m.name << " | " << seed << " | " << rows.size() << " | "
+            << (best ? std::to_string(best->episode) : "none") << " | " << (best ? cell(*best) : "n/a") << " | "
+            << last.episode << " | " << cell(last) << " |\n";
+      }
+    }
+    if (!sel.str().empty()) {
+      md << "Policy selection (runs with `validation:`): policy.pt is the snapshot that captured most often on "
+         << "the fixed validation episodes, without exploration noise (ties: shorter mean capture time); the "
+         << "evaluation above uses other initial conditions, so it is not biased by the choice.\n\n"
+         << "| method | seed | validations | selected at episode | its validation success / capture | "
+            "last validation at episode | last success / capture |\n|---|---|---|---|---|---|---|\n"
+         << sel.str() << "\n";
     }
 
     if (!figures) continue;
