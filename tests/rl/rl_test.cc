@@ -9,6 +9,7 @@
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/env/scenario.h"
 #include "uavpursuit/eval/evaluator.h"
+#include "uavpursuit/policy/heuristic.h"
 #include "uavpursuit/rl/learner.h"
 #include "uavpursuit/rl/policy_file.h"
 #include "uavpursuit/rl/replay_buffer.h"
@@ -185,6 +186,47 @@ TEST(PolicyFileTest, SaveLoadGivesIdenticalActions) {
   }
 }
 
+TEST(PolicyFileTest, ResidualPolicyAddsTheHeuristicAction) {
+  // A residual policy flies clamp(actor + heuristic) per pursuer, on live envs; the flag survives the file.
+  const env::Scenario sc = LoadSc("3v1_triangle");
+  const std::string dir = TempDir("residual_policy");
+  TrainConfig cfg = DefaultTrainConfig("brnn");
+  Rng rng(4);
+  auto learner = MakeLearner(cfg, sc.num_pursuers, sc.num_evaders, rng);
+  const int D = env::ObservationDim(sc.num_pursuers, sc.num_evaders);
+  PolicyHeader h{"brnn", sc.name, sc.num_pursuers, sc.num_evaders, D, cfg.net};
+  h.residual_on_heuristic = true;
+  SavePolicyFile(dir + "/r.pt", h, learner->actor());
+  EXPECT_TRUE(ReadPolicyHeader(dir + "/r.pt").residual_on_heuristic);
+  auto pol = LoadPolicyFile(dir + "/r.pt", sc);
+  EXPECT_EQ(pol->name(), "brnn+heuristic");
+  const int n = 4;
+  std::vector<env::PursuitEnv> envs;
+  for (int b = 0; b < n; ++b) envs.emplace_back(&sc, &cfg.reward);
+  std::vector<const env::PursuitEnv*> ptrs;
+  std::vector<float> obs(static_cast<size_t>(n) * sc.num_pursuers * D);
+  for (int b = 0; b < n; ++b) {
+    envs[b].Reset(100 + b);
+    envs[b].Observe(obs.data() + static_cast<size_t>(b) * sc.num_pursuers * D);
+    ptrs.push_back(&envs[b]);
+  }
+  const torch::Tensor raw =
+      learner->Act(torch::from_blob(obs.data(), {n, sc.num_pursuers, D}, torch::kFloat32)).contiguous();
+  std::vector<float> got(static_cast<size_t>(n) * sc.num_pursuers * env::kActionDim);
+  pol->Act(ptrs.data(), n, obs.data(), got.data());
+  int differs_from_heuristic = 0;
+  for (int b = 0; b < n; ++b) {
+    float heur[3 * env::kActionDim];
+    policy::HeuristicActions(envs[b], heur);
+    for (int k = 0; k < sc.num_pursuers * env::kActionDim; ++k) {
+      const size_t i = static_cast<size_t>(b) * sc.num_pursuers * env::kActionDim + k;
+      EXPECT_EQ(got[i], std::clamp(raw.data_ptr<float>()[i] + heur[k], -1.0f, 1.0f)) << "b " << b << " k " << k;
+      differs_from_heuristic += got[i] != heur[k];
+    }
+  }
+  EXPECT_GT(differs_from_heuristic, 0);
+}
+
 void ExpectInputError(const std::function<void()>& fn, const std::string& needle) {
   try {
     fn();
@@ -344,6 +386,50 @@ TEST(TrainTest, ValidationKeepsTheBestPolicyAndResumesExactly) {
   EXPECT_EQ(Slurp(part.out_dir + "/validation.csv"), csv);
   EXPECT_EQ(PolicyActions(part.out_dir + "/policy.pt", sc), PolicyActions(opt.out_dir + "/policy.pt", sc));
   EXPECT_EQ(PolicyActions(part.out_dir + "/policy_last.pt", sc), PolicyActions(opt.out_dir + "/policy_last.pt", sc));
+}
+
+// A policy's actions on a few freshly reset envs (residual policies read the env state).
+std::vector<float> EnvActions(const std::string& path, const env::Scenario& sc) {
+  auto pol = LoadPolicyFile(path, sc);
+  const env::RewardConfig reward;
+  const int D = env::ObservationDim(sc.num_pursuers, sc.num_evaders), n = 3;
+  std::vector<env::PursuitEnv> envs;
+  for (int b = 0; b < n; ++b) envs.emplace_back(&sc, &reward);
+  std::vector<const env::PursuitEnv*> ptrs;
+  std::vector<float> obs(static_cast<size_t>(n) * sc.num_pursuers * D), act(obs.size() / D * env::kActionDim);
+  for (int b = 0; b < n; ++b) {
+    envs[b].Reset(7 + b);
+    envs[b].Observe(obs.data() + static_cast<size_t>(b) * sc.num_pursuers * D);
+    ptrs.push_back(&envs[b]);
+  }
+  pol->Act(ptrs.data(), n, obs.data(), act.data());
+  return act;
+}
+
+TEST(TrainTest, ResidualTrainingResumesExactly) {
+  torch::set_num_threads(1);
+  const env::Scenario sc = ShortScenario();
+  TrainConfig cfg = TinyConfig("brnn");
+  cfg.residual_on_heuristic = true;
+  cfg.validation = {4, 8, 11};
+  TrainOptions opt;
+  opt.episodes = 8;
+  opt.seed = 3;
+  opt.out_dir = TempDir("residual_a");
+  Train(sc, cfg, opt);
+  EXPECT_TRUE(ReadPolicyHeader(opt.out_dir + "/policy.pt").residual_on_heuristic);
+  EXPECT_NE(Slurp(opt.out_dir + "/config.yaml").find("residual_on_heuristic: true"), std::string::npos);
+  TrainOptions part = opt;
+  StopAndResume(sc, cfg, &part, "residual_part", 4);
+  EXPECT_EQ(Slurp(part.out_dir + "/metrics.csv"), Slurp(opt.out_dir + "/metrics.csv"));
+  EXPECT_EQ(EnvActions(part.out_dir + "/policy.pt", sc), EnvActions(opt.out_dir + "/policy.pt", sc));
+  // Not the same run as without the residual (the flag reaches the envs).
+  TrainConfig plain = cfg;
+  plain.residual_on_heuristic = false;
+  TrainOptions popt = opt;
+  popt.out_dir = TempDir("residual_plain");
+  Train(sc, plain, popt);
+  EXPECT_NE(Slurp(popt.out_dir + "/metrics.csv"), Slurp(opt.out_dir + "/metrics.csv"));
 }
 
 TEST(TrainTest, ResumeWithoutCheckpointIsInputError) {

@@ -31,6 +31,14 @@ void HeuristicActions(const env::PursuitEnv& env, float* actions) {
   }
 }
 
+void AddHeuristicActions(const env::PursuitEnv& env, float* actions) {
+  constexpr int kMax = env::PursuitEnv::kMaxUavs * env::kActionDim;
+  float h[kMax];
+  HeuristicActions(env, h);
+  const int n = env.num_pursuers() * env::kActionDim;
+  for (int k = 0; k < n; ++k) actions[k] = std::clamp(actions[k] + h[k], -1.0f, 1.0f);
+}
+
 void HeuristicPolicy::Act(const env::PursuitEnv* const* envs, int n, const float*, float* actions) {
   for (int b = 0; b < n; ++b) {
     HeuristicActions(*envs[b], actions + static_cast<size_t>(b) * envs[b]->num_pursuers() * env::kActionDim);

@@ -8,6 +8,8 @@ namespace uavpursuit::policy {
 
 /// Writes num_pursuers * kActionDim heuristic actions for one env.
 void HeuristicActions(const env::PursuitEnv& env, float* actions);
+/// Residual actions: actions[k] <- clamp(actions[k] + heuristic[k], -1, 1) for one env's pursuers.
+void AddHeuristicActions(const env::PursuitEnv& env, float* actions);
 
 class HeuristicPolicy : public PursuerPolicy {
  public:

@@ -10,6 +10,7 @@
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/env/pursuit_env.h"
 #include "uavpursuit/nn/modules.h"
+#include "uavpursuit/policy/heuristic.h"
 
 namespace uavpursuit::rl {
 namespace {
@@ -28,6 +29,7 @@ std::string HeaderJson(const PolicyHeader& h) {
   j["obs_dim"] = h.obs_dim;
   j["hidden"] = h.net.hidden;
   j["gru_hidden"] = h.net.gru_hidden;
+  if (h.residual_on_heuristic) j["residual_on_heuristic"] = true;  // absent in older files: false
   return j.dump();
 }
 
@@ -54,6 +56,7 @@ PolicyHeader ReadFileParts(const std::string& path, std::string* actor_bytes) {
     h.obs_dim = j.at("obs_dim").get<int>();
     h.net.hidden = j.at("hidden").get<int>();
     h.net.gru_hidden = j.at("gru_hidden").get<int>();
+    h.residual_on_heuristic = j.value("residual_on_heuristic", false);
     if (actor_bytes) {
       c10::IValue actor;
       if (!a.try_read("actor_bytes", actor) || !actor.isString()) throw InputError(path + ": policy file has no actor weights");
@@ -94,7 +97,7 @@ class TorchPolicy : public policy::PursuerPolicy {
     path_ = path;
   }
 
-  void Act(const env::PursuitEnv* const* /*envs*/, int n, const float* obs, float* actions) override {
+  void Act(const env::PursuitEnv* const* envs, int n, const float* obs, float* actions) override {
     if (n == 0) return;
     // Evaluation runs one policy clone per worker thread: one compute thread each.
     static thread_local const bool one_thread = (nn::SetComputeThreadsHere(1), true);
@@ -104,10 +107,14 @@ class TorchPolicy : public policy::PursuerPolicy {
         torch::from_blob(const_cast<float*>(obs), {n, h_.num_pursuers, h_.obs_dim}, torch::kFloat32);
     const torch::Tensor a = (brnn_ ? brnn_->forward(o) : maddpg_->forward(o)).contiguous();
     std::memcpy(actions, a.data_ptr<float>(), sizeof(float) * static_cast<size_t>(a.numel()));
+    if (h_.residual_on_heuristic) {
+      const size_t per = static_cast<size_t>(h_.num_pursuers) * env::kActionDim;
+      for (int b = 0; b < n; ++b) policy::AddHeuristicActions(*envs[b], actions + b * per);
+    }
   }
 
   std::unique_ptr<PursuerPolicy> Clone() const override { return std::make_unique<TorchPolicy>(h_, bytes_, path_); }
-  std::string name() const override { return h_.algo; }
+  std::string name() const override { return h_.residual_on_heuristic ? h_.algo + "+heuristic" : h_.algo; }
 
  private:
   torch::nn::Module& module() { return brnn_ ? static_cast<torch::nn::Module&>(*brnn_) : *maddpg_; }

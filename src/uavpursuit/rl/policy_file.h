@@ -22,6 +22,8 @@ struct PolicyHeader {
   std::string scenario;  ///< scenario name it was trained on
   int num_pursuers = 0, num_evaders = 0, obs_dim = 0;
   nn::NetSizes net;
+  /// The actor's output is a residual on the heuristic's action (TrainConfig::residual_on_heuristic).
+  bool residual_on_heuristic = false;
 };
 
 /// Writes `actor` (a BrnnActor or MaddpgActor matching `header`) atomically to `path`.

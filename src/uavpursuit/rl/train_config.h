@@ -58,6 +58,9 @@ struct TrainConfig {
   /// actor of the previous block (one block = steps_per_update VecEnv steps of lag). Deterministic either way,
   /// but the two settings give different runs.
   bool overlap_updates = false;
+  /// Residual actions: the pursuers fly clamp(heuristic action + actor action) to the box, so the actor learns
+  /// a correction to pure pursuit at maximum speed (zero output = the heuristic). The policy file records it.
+  bool residual_on_heuristic = false;
   ValidationConfig validation;
   env::RewardConfig reward;
 

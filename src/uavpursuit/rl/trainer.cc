@@ -22,6 +22,7 @@
 #include "uavpursuit/nn/modules.h"
 #include "uavpursuit/rl/learner.h"
 #include "uavpursuit/rl/policy_file.h"
+#include "uavpursuit/policy/heuristic.h"
 #include "uavpursuit/rl/replay_buffer.h"
 
 namespace uavpursuit::rl {
@@ -250,7 +251,7 @@ class Run {
   Rng noise_rng_;
   std::string ckpt_path_;
   RunState st_;
-  std::vector<float> prev_obs_, actions_, rew_, term_;  // per-step buffers [B, N_p, ...]
+  std::vector<float> prev_obs_, actions_, env_actions_, rew_, term_;  // per-step buffers [B, N_p, ...]
 
   // One block of updates (updates_per_step of them), fixed when it is due: batches sampled, phases decided.
   struct Block {
@@ -462,6 +463,7 @@ void Run::SavePolicy(const std::string& name) {
   h.num_evaders = base_.num_evaders;
   h.obs_dim = obs_dim_;
   h.net = cfg_.net;
+  h.residual_on_heuristic = cfg_.residual_on_heuristic;
   SavePolicyFile(opt_.out_dir + "/" + name, h, learner_->actor());
 }
 
@@ -512,7 +514,16 @@ void Run::ActAndStep(TrainResult::Split* split) {
   // Step, store the transitions (next obs is the post-step obs, before any reset), record episodes.
   {
     ScopedTimer timer(&split->env_s);
-    venv_.Step(actions_.data());
+    if (cfg_.residual_on_heuristic) {
+      // The envs fly clamp(heuristic + action); the replay keeps the actor's (residual) action.
+      const size_t per = static_cast<size_t>(n_p_) * env::kActionDim;
+      venv_.StepWith(env_actions_.data(), [this, per](int b, const env::PursuitEnv& e, float* a) {
+        std::memcpy(a, actions_.data() + b * per, per * sizeof(float));
+        policy::AddHeuristicActions(e, a);
+      });
+    } else {
+      venv_.Step(actions_.data());
+    }
   }
   for (size_t k = 0; k < rew_.size(); ++k) rew_[k] = static_cast<float>(venv_.rewards()[k] * cfg_.reward_scale);
   for (int b = 0; b < B; ++b) term_[b] = venv_.terminated()[b] ? 1.0f : 0.0f;
@@ -624,6 +635,7 @@ TrainResult Run::Go(const std::function<void(const TrainProgress&)>& progress) {
   const int B = cfg_.num_envs;
   prev_obs_.assign(static_cast<size_t>(B) * n_p_ * obs_dim_, 0.0f);
   actions_.assign(static_cast<size_t>(B) * n_p_ * env::kActionDim, 0.0f);
+  env_actions_.assign(actions_.size(), 0.0f);
   rew_.assign(static_cast<size_t>(B) * n_p_, 0.0f);
   term_.assign(B, 0.0f);
   const auto t0 = std::chrono::steady_clock::now();
