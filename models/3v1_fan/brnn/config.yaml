@@ -28,6 +28,10 @@ huber: true
 reward_scale: 0.1
 action_l2: 0.001
 checkpoint_every_episodes: 2500
+validation:
+  every_episodes: 1500
+  episodes: 200
+  seed: 4242
 reward:
   approach: 1
   encircle: 0.5
