@@ -11,12 +11,15 @@ scenarios:
   - {name: 5v2,          file: scenarios/5v2.yaml,          episodes: 50000}
 # Update-to-data ratio for these budgets: one update per 8 VecEnv steps (as configs/paper_1seed.yaml; see
 # docs/performance.md). About 11 h on a 2-core machine (30 runs, two at a time; a 5v2 MADDPG run alone
-# takes about 2 h).
+# takes about 2 h). Both learners keep their best validated policy (every 2500 episodes, 200 fixed validation
+# episodes, seed 4242): at one seed this took 5v2 BRNN-RL from 70.0 % to 98.0 % (docs/results.md).
 methods:
   - {name: brnn,      algo: brnn,   config: configs/brnn.yaml,
-     overrides: {steps_per_update: 8, checkpoint_every_episodes: 2500}}
+     overrides: {steps_per_update: 8, checkpoint_every_episodes: 2500,
+                 validation: {every_episodes: 2500, episodes: 200}}}
   - {name: maddpg,    algo: maddpg, config: configs/maddpg.yaml,
-     overrides: {steps_per_update: 8, checkpoint_every_episodes: 2500}}
+     overrides: {steps_per_update: 8, checkpoint_every_episodes: 2500,
+                 validation: {every_episodes: 2500, episodes: 200}}}
   - {name: heuristic, algo: heuristic}
 reference: brnn
 seeds: [1, 2, 3, 4, 5]
