@@ -201,8 +201,8 @@ void PursuitEnv::BeginStep(const float* actions) {
     prepared_[k] = sim::Prepare(k < n_p_ ? sc.pursuer_type : sc.evader_type, state_.control[k]);
     cart_[k] = sim::ToCartesian(state_.uav[k]);
   }
-  // Substeps (CollectSubstep, integrate, FinishSubstep) then integrate the Cartesian states; positions are
-  // written back every substep for the rule checks, speed and angles once at the end of the decision.
+  // The substeps (CollectSubstep -> sim::StepCartesianMany -> FinishSubstep) then integrate these Cartesian
+  // states; positions are written back every substep for the rule checks, speed and angles in EndStep.
 }
 
 StepOutcome PursuitEnv::EndStep(float* rewards) {

@@ -83,7 +83,7 @@ class PursuitEnv {
   /// `rewards` receives num_pursuers values. Must not be called once done().
   StepOutcome Step(const float* actions, float* rewards);
   /// Step() in phases, for batching the integration across envs (VecEnv): BeginStep(actions); then per
-  /// substep while !done(): CollectSubstep lists the live UAVs to integrate (returns how many, <= 32),
+  /// substep while !done(): CollectSubstep lists the live UAVs to integrate (returns how many, <= kMaxUavs),
   /// the caller runs sim::StepCartesianMany on them (alone or together with other envs' UAVs), and
   /// FinishSubstep applies the rules; EndStep(rewards) closes the decision. Bitwise the same as Step().
   void BeginStep(const float* actions);

@@ -108,6 +108,7 @@ class TorchPolicy : public policy::PursuerPolicy {
     const torch::Tensor a = (brnn_ ? brnn_->forward(o) : maddpg_->forward(o)).contiguous();
     std::memcpy(actions, a.data_ptr<float>(), sizeof(float) * static_cast<size_t>(a.numel()));
     if (h_.residual_on_heuristic) {
+      UAVP_CHECK(envs != nullptr);  // a residual policy reads the envs' states
       const size_t per = static_cast<size_t>(h_.num_pursuers) * env::kActionDim;
       for (int b = 0; b < n; ++b) policy::AddHeuristicActions(*envs[b], actions + b * per);
     }
