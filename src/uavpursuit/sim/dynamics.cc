@@ -172,17 +172,7 @@ __attribute__((target("avx"))) inline VD Splat(double x) {
   return v;
 }
 
-__attribute__((target("avx"))) inline VD SqrtV(VD x) {
-  VD r;
-  for (int h = 0; h < kLanes / 4; ++h) {
-    typedef double V4 __attribute__((vector_size(32)));
-    V4 q;
-    __builtin_memcpy(&q, reinterpret_cast<const double*>(&x) + 4 * h, 32);
-    q = __builtin_ia32_sqrtpd256(q);
-    __builtin_memcpy(reinterpret_cast<double*>(&r) + 4 * h, &q, 32);
-  }
-  return r;
-}
+__attribute__((target("avx"))) inline VD SqrtV(VD x) { return __builtin_ia32_sqrtpd256(x); }
 
 __attribute__((target("avx"))) inline void AccelV(const VD V[3], VD nx, VD ncm, VD nsm, VD A[3]) {
   const VD one = Splat(1.0);
