@@ -3,6 +3,7 @@
 // Each test resets an env, then places the UAVs by hand through mutable_state().
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -463,6 +464,54 @@ TEST_F(RulesTest, VerticalPenaltyGrowsWithFlightPathAngle) {
   EXPECT_LE(r_on[1], r_off[1]);
   EXPECT_GT(r_off[0] - r_on[0], r_off[1] - r_on[1]);
   EXPECT_LE(r_off[0] - r_on[0], static_cast<float>(on.vertical) + 1e-6f);  // sin^2 <= 1
+}
+
+// Sums per pursuer of (reward with the encirclement term) - (reward without it) over heuristic episodes of
+// the 3v1 fan scenario (the reward does not change the flight, so both runs fly the same trajectories).
+std::vector<double> EncircleTermSums(const Scenario& sc, EncircleShaping shaping, int episodes, int* decisions_near,
+                                     double* max_step_abs) {
+  RewardConfig with, without;
+  with.encircle_shaping = shaping;
+  without.encircle = 0;
+  PursuitEnv a(&sc, &with), b(&sc, &without);
+  const int n_p = sc.num_pursuers;
+  std::vector<double> sums(n_p, 0.0);
+  std::vector<float> act(n_p * kActionDim), ra(n_p), rb(n_p);
+  *decisions_near = 0;
+  *max_step_abs = 0;
+  for (int e = 0; e < episodes; ++e) {
+    a.Reset(100 + e);
+    b.Reset(100 + e);
+    while (!a.done()) {
+      policy::HeuristicActions(a, act.data());
+      a.Step(act.data(), ra.data());
+      b.Step(act.data(), rb.data());
+      for (int i = 0; i < n_p; ++i) {
+        sums[i] += static_cast<double>(ra[i]) - rb[i];
+        *max_step_abs = std::max(*max_step_abs, std::abs(static_cast<double>(ra[i]) - rb[i]));
+      }
+      *decisions_near += a.state().target_dist_m[0] <= with.encircle_range_m;
+    }
+    EXPECT_TRUE(b.done());
+  }
+  return sums;
+}
+
+TEST_F(RulesTest, PotentialEncirclementTelescopesLevelPaysForLoitering) {
+  // Episodes start 2-3 km out (Phi = 0) and end with Phi = 0, so the potential term sums to ~0 however long
+  // the pursuers spend around the evader; the level term pays every decision spent there.
+  int near_level = 0, near_potential = 0;
+  double step_level = 0, step_potential = 0;
+  const std::vector<double> level = EncircleTermSums(fan_, EncircleShaping::kLevel, 3, &near_level, &step_level);
+  const std::vector<double> potential =
+      EncircleTermSums(fan_, EncircleShaping::kPotential, 3, &near_potential, &step_potential);
+  EXPECT_GT(step_potential, 1e-3) << "the potential term pays (or charges) changes of the spread";
+  EXPECT_EQ(near_level, near_potential);
+  ASSERT_GT(near_level, 10) << "the heuristic episodes must reach the encirclement range";
+  for (size_t i = 0; i < level.size(); ++i) {
+    EXPECT_NEAR(potential[i], 0.0, 1e-3) << "pursuer " << i;
+    EXPECT_GT(level[i], 0.5) << "pursuer " << i;
+  }
 }
 
 }  // namespace

@@ -124,6 +124,11 @@ TEST(TrainConfigTest, YamlRoundTripAndBadValues) {
   const TrainConfig back = ParseTrainConfig(y, "rt.yaml", "brnn");
   EXPECT_EQ(TrainConfigToYaml(back), y);
   EXPECT_EQ(back.reward.success, 17);
+  EXPECT_EQ(back.reward.encircle_shaping, env::EncircleShaping::kLevel);
+  EXPECT_EQ(y.find("encircle_shaping"), std::string::npos) << "level (the default) is not written";
+  c.reward.encircle_shaping = env::EncircleShaping::kPotential;
+  const TrainConfig back2 = ParseTrainConfig(TrainConfigToYaml(c), "rt.yaml", "brnn");
+  EXPECT_EQ(back2.reward.encircle_shaping, env::EncircleShaping::kPotential);
 
   auto expect_error = [](const std::string& text, const std::string& needle) {
     try {
@@ -140,6 +145,7 @@ TEST(TrainConfigTest, YamlRoundTripAndBadValues) {
   expect_error("no_such_key: 1\n", "no_such_key");
   expect_error("algo: maddpg\n", "algo");
   expect_error("reward: {success: -1}\n", "success");
+  expect_error("reward: {encircle_shaping: sometimes}\n", "encircle_shaping");
   expect_error("curriculum: {enabled: true, start_fraction: 0}\n", "start_fraction");
   // The shipped configs parse.
   EXPECT_NO_THROW(LoadTrainConfig(std::string(UAVP_SOURCE_DIR) + "/configs/brnn.yaml", "brnn"));

@@ -173,6 +173,11 @@ void PursuitEnv::BeginStep(const float* actions) {
   UAVP_CHECK(!done());
   const Scenario& sc = *scenario_;
   const double dt_dec = sc.decision_interval_s;
+  if (reward_->encircle_shaping == EncircleShaping::kPotential) {
+    double spread[kMaxUavs];
+    EncircleSpread(spread);
+    for (int i = 0; i < n_p_; ++i) prev_potential_[i] = EncirclePotential(i, spread);
+  }
   // Pursuer actions -> autopilot commands.
   for (int i = 0; i < n_p_; ++i) {
     prev_dist_[i] = state_.target_dist_m[i];
@@ -350,6 +355,34 @@ void PursuitEnv::FinishSubstep() {
   }
 }
 
+void PursuitEnv::EncircleSpread(double* spread) const {
+  const double range_m = reward_->encircle_range_m;
+  for (int j = 0; j < n_e_; ++j) {
+    spread[j] = 0;
+    const int e = n_p_ + j;
+    if (state_.status[e] != Status::kActive) continue;
+    double sx = 0, sy = 0, sz = 0;
+    int cnt = 0;
+    for (int i = 0; i < n_p_; ++i) {
+      if (state_.status[i] != Status::kActive) continue;
+      const double d = Dist(state_.uav[i], state_.uav[e]);
+      if (d > range_m || d < 1e-6) continue;
+      sx += (state_.uav[i].x_m - state_.uav[e].x_m) / d;
+      sy += (state_.uav[i].y_m - state_.uav[e].y_m) / d;
+      sz += (state_.uav[i].z_m - state_.uav[e].z_m) / d;
+      ++cnt;
+    }
+    if (cnt >= 2) spread[j] = 1.0 - std::sqrt(sx * sx + sy * sy + sz * sz) / cnt;
+  }
+}
+
+double PursuitEnv::EncirclePotential(int pursuer, const double* spread) const {
+  if (state_.status[pursuer] != Status::kActive) return 0.0;
+  double d;
+  const int j = NearestEvader(pursuer, &d);
+  return (j >= 0 && d <= reward_->encircle_range_m) ? spread[j] : 0.0;
+}
+
 void PursuitEnv::ComputeRewards(const std::vector<double>& prev_dist, const std::vector<int>& captured_by,
                                 const std::vector<int>& lost, float* rewards) const {
   const Scenario& sc = *scenario_;
@@ -360,24 +393,9 @@ void PursuitEnv::ComputeRewards(const std::vector<double>& prev_dist, const std:
   const bool success = state_.stats.outcome == Outcome::kSuccess;
   const double remaining = std::max(0.0, 1.0 - state_.t_s / sc.time_limit_s);
 
-  // Angular spread of the live pursuers around each live evader (1 - resultant length of unit vectors).
   double spread[kMaxUavs] = {0};
-  for (int j = 0; j < n_e_; ++j) {
-    const int e = n_p_ + j;
-    if (state_.status[e] != Status::kActive) continue;
-    double sx = 0, sy = 0, sz = 0;
-    int cnt = 0;
-    for (int i = 0; i < n_p_; ++i) {
-      if (state_.status[i] != Status::kActive) continue;
-      const double d = Dist(state_.uav[i], state_.uav[e]);
-      if (d > R.encircle_range_m || d < 1e-6) continue;
-      sx += (state_.uav[i].x_m - state_.uav[e].x_m) / d;
-      sy += (state_.uav[i].y_m - state_.uav[e].y_m) / d;
-      sz += (state_.uav[i].z_m - state_.uav[e].z_m) / d;
-      ++cnt;
-    }
-    if (cnt >= 2) spread[j] = 1.0 - std::sqrt(sx * sx + sy * sy + sz * sz) / cnt;
-  }
+  EncircleSpread(spread);
+  const bool potential = R.encircle_shaping == EncircleShaping::kPotential;
 
   if (state_.stats.outcome == Outcome::kNumericalFailure) {
     for (int i = 0; i < n_p_; ++i) rewards[i] = static_cast<float>(-R.time);
@@ -391,6 +409,9 @@ void PursuitEnv::ComputeRewards(const std::vector<double>& prev_dist, const std:
       continue;
     }
     r -= R.time;
+    // Potential shaping: + encircle * (Phi(s') - Phi(s)); the Phi(s') part is added below for a pursuer still
+    // flying an unfinished episode (Phi = 0 after success or its loss).
+    if (potential) r -= R.encircle * prev_potential_[i];
     if (lost[i] == 1) r -= R.collision;
     if (lost[i] == 2) r -= R.crash;
     if (state_.status[i] == Status::kActive && !success) {
@@ -401,9 +422,10 @@ void PursuitEnv::ComputeRewards(const std::vector<double>& prev_dist, const std:
         if (d > R.encircle_range_m) {
           r += R.approach * closing;
         } else {
-          r += R.approach_close * closing + R.encircle * spread[j];
+          r += R.approach_close * closing + (potential ? 0.0 : R.encircle * spread[j]);
         }
       }
+      if (potential) r += R.encircle * EncirclePotential(i, spread);
       if (R.vertical > 0) {
         const double sg = std::sin(state_.uav[i].gamma_rad);
         r -= R.vertical * sg * sg;

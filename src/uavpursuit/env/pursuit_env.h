@@ -108,6 +108,12 @@ class PursuitEnv {
 
  private:
   void PlaceInitial(Rng& rng);
+  /// Angular spread of the live pursuers within encircle_range_m around each live evader, in [0, 1]
+  /// (1 - resultant length of their unit vectors; 0 with fewer than two), from the current state.
+  void EncircleSpread(double* spread) const;
+  /// Pursuer i's encirclement potential in the current state: spread around its nearest live evader when
+  /// within encircle_range_m and active, else 0.
+  double EncirclePotential(int pursuer, const double* spread) const;
   void ComputeRewards(const std::vector<double>& prev_dist, const std::vector<int>& captured_by,
                       const std::vector<int>& newly_lost, float* rewards) const;
 
@@ -118,6 +124,7 @@ class PursuitEnv {
   EnvState state_;
   // Per-step scratch (kept to avoid allocation in the hot loop).
   std::vector<double> prev_dist_;
+  double prev_potential_[kMaxUavs];  ///< per pursuer: EncirclePotential before this decision (potential shaping)
   std::vector<int> captured_by_;   ///< per evader: pursuer that captured it this step, else -1
   std::vector<int> lost_flag_;     ///< per pursuer: 1 collided, 2 crashed this step
   std::vector<sim::PreparedControl> prepared_;  ///< per UAV: this decision's clamped control

@@ -36,6 +36,9 @@ RewardConfig ReadRewardConfig(const config::MapReader& m) {
   r.encircle = m.Double("encircle", r.encircle);
   r.approach_close = m.Double("approach_close", r.approach_close);
   r.encircle_range_m = m.Double("encircle_range_m", r.encircle_range_m);
+  r.encircle_shaping = m.Enum("encircle_shaping", {"level", "potential"}, "level") == "potential"
+                           ? EncircleShaping::kPotential
+                           : EncircleShaping::kLevel;
   r.capture_team = m.Double("capture_team", r.capture_team);
   r.capture_own = m.Double("capture_own", r.capture_own);
   r.success = m.Double("success", r.success);

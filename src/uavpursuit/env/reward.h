@@ -10,6 +10,17 @@ class MapReader;
 
 namespace uavpursuit::env {
 
+/// How the encirclement spread enters the reward (docs/design.md "Reward").
+enum class EncircleShaping {
+  /// encircle * spread(s') every decision inside encircle_range_m: a per-decision income that also pays for
+  /// circling the target without capturing it (measured: 5v2 reward rose while success fell).
+  kLevel,
+  /// encircle * (Phi_i(s') - Phi_i(s)), Phi_i = spread around i's nearest live evader when within
+  /// encircle_range_m, else 0, and Phi = 0 once the pursuer or episode is done: potential-based shaping
+  /// (Ng et al. 1999), whose sum over an episode telescopes, so it cannot be farmed by loitering.
+  kPotential,
+};
+
 struct RewardConfig {
   // Approach stage (d > encircle_range_m): closing rate toward the pursuer's nearest live evader, normalised
   // by the pursuer's max speed: r = approach * (d_prev - d) / (v_max * decision_interval).
@@ -19,6 +30,8 @@ struct RewardConfig {
   double encircle = 0.5;
   double approach_close = 1.0;
   double encircle_range_m = 800;
+  /// `encircle_shaping: level | potential` (default level, the reward every shipped result was trained with).
+  EncircleShaping encircle_shaping = EncircleShaping::kLevel;
   // Capture stage: bonus to every pursuer when any evader is captured, extra to the capturer.
   double capture_team = 10.0;
   double capture_own = 5.0;

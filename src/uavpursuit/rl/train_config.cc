@@ -267,6 +267,7 @@ std::string TrainConfigToYaml(const TrainConfig& c) {
   os << "  proximity_range_m: " << Num{r.proximity_range_m} << "\n";
   // Written only when on, so configs from before the key existed still compare equal (resume).
   if (r.vertical != 0) os << "  vertical: " << Num{r.vertical} << "\n";
+  if (r.encircle_shaping == env::EncircleShaping::kPotential) os << "  encircle_shaping: potential\n";
   return os.str();
 }
 
