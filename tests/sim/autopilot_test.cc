@@ -5,8 +5,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
+#include <limits>
+#include <vector>
 
 #include "uavpursuit/common/rng.h"
+#include "uavpursuit/sim/fast_math.h"
 
 namespace uavpursuit::sim {
 namespace {
@@ -209,6 +213,83 @@ TEST(AutopilotTest, SpeedHoldRaisesNxWhenSlowLowersWhenFast) {
   EXPECT_NEAR(s.v_mps, 80, 0.5);
   const UavState c = FlyToward(t, Level(0.0, 50), 0.0, 0.0, 500, 120);
   EXPECT_NEAR(c.v_mps, t.max_speed_mps, 1.0);
+}
+
+std::vector<StepKernel> Kernels() {
+  std::vector<StepKernel> k = {StepKernel::kScalar, StepKernel::kAuto};
+  if (StepKernelAvailable(StepKernel::kAvx)) k.push_back(StepKernel::kAvx);
+  return k;
+}
+
+bool SameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+TEST(FastAtan2ManyTest, EveryKernelBitwiseEqualToScalarIncludingSpecialValues) {
+  const double inf = std::numeric_limits<double>::infinity(), nan = std::numeric_limits<double>::quiet_NaN();
+  const double special[] = {0.0, -0.0, 1.0, -1.0, 1e-310, -1e-310, 1e300, -1e300, inf, -inf, nan, 3.0, -2.5};
+  std::vector<double> y, x;
+  for (double a : special)
+    for (double b : special) y.push_back(a), x.push_back(b);
+  Rng rng(7);
+  for (int i = 0; i < 3001; ++i) {  // odd count: a scalar tail after the 4-lane blocks
+    y.push_back(rng.Uniform(-2, 2) * std::pow(10.0, rng.Uniform(-6, 6)));
+    x.push_back(rng.Uniform(-2, 2) * std::pow(10.0, rng.Uniform(-6, 6)));
+  }
+  for (StepKernel k : Kernels()) {
+    std::vector<double> out(y.size());
+    FastAtan2Many(static_cast<int>(y.size()), y.data(), x.data(), out.data(), k);
+    int bad = 0;
+    for (size_t i = 0; i < y.size(); ++i) {
+      const double ref = FastAtan2(y[i], x[i]);
+      if (!SameBits(out[i], ref) && !(std::isnan(out[i]) && std::isnan(ref))) {
+        if (++bad < 5) ADD_FAILURE() << "kernel " << static_cast<int>(k) << " atan2(" << y[i] << ", " << x[i]
+                                     << ") = " << out[i] << " vs " << ref;
+      }
+    }
+    EXPECT_EQ(bad, 0);
+  }
+}
+
+TEST(AutopilotManyTest, EveryKernelBitwiseEqualToOneUavAtATime) {
+  // 1..64 UAVs of two types with random states and commands (straight behind, vertical, over the g cap and
+  // beyond the roll-rate limit included): each control bitwise equal to Autopilot on that UAV alone.
+  UavType types[2] = {PursuerType(), PursuerType()};
+  types[1].max_nz = 4;
+  types[1].max_bank_rate_rps = 2.0;
+  AutopilotGains g;
+  Rng rng(99);
+  for (int n = 1; n <= kAutopilotMaxBatch; n += (n < 9 ? 1 : 5)) {
+    std::vector<UavState> st(n);
+    std::vector<AutopilotCommand> cmd(n);
+    std::vector<const UavType*> tp(n);
+    std::vector<const UavState*> sp(n);
+    for (int k = 0; k < n; ++k) {
+      tp[k] = &types[k % 2];
+      UavState& s = st[k];
+      s.v_mps = rng.Uniform(35, 100);
+      s.gamma_rad = rng.Uniform(-0.6, 0.6);
+      s.psi_rad = rng.Uniform(-kPi, kPi);
+      s.mu_rad = (k % 5 == 0) ? 0.0 : rng.Uniform(-1.3, 1.3);
+      sp[k] = &s;
+      AutopilotCommand& c = cmd[k];
+      const double az = (k % 7 == 3) ? s.psi_rad + kPi : rng.Uniform(-kPi, kPi);  // straight behind
+      const double el = (k % 11 == 4) ? kPi / 2 : rng.Uniform(-1.2, 1.2);         // straight up
+      c.dx = std::cos(el) * std::cos(az);
+      c.dy = std::cos(el) * std::sin(az);
+      c.dz = std::sin(el);
+      c.speed_mps = rng.Uniform(20, 120);
+      c.max_nz = rng.Uniform(1, 8);
+    }
+    for (StepKernel kern : Kernels()) {
+      std::vector<Control> out(n);
+      AutopilotMany(n, tp.data(), g, sp.data(), cmd.data(), kDecision, out.data(), kern);
+      for (int k = 0; k < n; ++k) {
+        const Control ref = Autopilot(*tp[k], g, st[k], cmd[k].dx, cmd[k].dy, cmd[k].dz, cmd[k].speed_mps,
+                                      cmd[k].max_nz, kDecision);
+        EXPECT_TRUE(SameBits(out[k].nx, ref.nx) && SameBits(out[k].nz, ref.nz) && SameBits(out[k].mu_rad, ref.mu_rad))
+            << "n " << n << " uav " << k << " kernel " << static_cast<int>(kern);
+      }
+    }
+  }
 }
 
 }  // namespace

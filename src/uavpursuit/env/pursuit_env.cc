@@ -178,7 +178,13 @@ void PursuitEnv::BeginStep(const float* actions) {
     EncircleSpread(spread);
     for (int i = 0; i < n_p_; ++i) prev_potential_[i] = EncirclePotential(i, spread);
   }
-  // Pursuer actions -> autopilot commands.
+  // Pursuer actions and the evaders' threat table -> autopilot commands, then one batched autopilot call.
+  const sim::UavType* types[kMaxUavs];
+  const sim::UavState* states[kMaxUavs];
+  sim::AutopilotCommand cmds[kMaxUavs];
+  sim::Control controls[kMaxUavs];
+  int who[kMaxUavs];
+  int m = 0;
   for (int i = 0; i < n_p_; ++i) {
     prev_dist_[i] = state_.target_dist_m[i];
     lost_flag_[i] = 0;
@@ -188,17 +194,24 @@ void PursuitEnv::BeginStep(const float* actions) {
     const double a1 = std::clamp(static_cast<double>(actions[i * kActionDim + 1]), -1.0, 1.0);
     const double a2 = std::clamp(static_cast<double>(actions[i * kActionDim + 2]), -1.0, 1.0);
     const sim::UavType& t = sc.pursuer_type;
-    double dx, dy, dz;
-    sim::DirectionFromHeadingOffset(s, a0 * kMaxHeadingOffset_rad, a1 * t.max_gamma_rad, &dx, &dy, &dz);
-    const double v_cmd = t.min_speed_mps + 0.5 * (a2 + 1.0) * (t.max_speed_mps - t.min_speed_mps);
-    state_.control[i] = sim::Autopilot(t, gains_, s, dx, dy, dz, v_cmd, t.max_nz, dt_dec);
+    sim::AutopilotCommand& c = cmds[m];
+    sim::DirectionFromHeadingOffset(s, a0 * kMaxHeadingOffset_rad, a1 * t.max_gamma_rad, &c.dx, &c.dy, &c.dz);
+    c.speed_mps = t.min_speed_mps + 0.5 * (a2 + 1.0) * (t.max_speed_mps - t.min_speed_mps);
+    c.max_nz = t.max_nz;
+    types[m] = &t;
+    states[m] = &s;
+    who[m++] = i;
   }
-  // Evaders decide by the threat table.
   for (int j = 0; j < n_e_; ++j) {
     const int k = n_p_ + j;
     if (state_.status[k] != Status::kActive) continue;
-    state_.control[k] = policy::EvaderControl(sc, gains_, state_, k, &state_.level[k]);
+    cmds[m] = policy::EvaderCommand(sc, state_, k, &state_.level[k]);
+    types[m] = &sc.evader_type;
+    states[m] = &state_.uav[k];
+    who[m++] = k;
   }
+  sim::AutopilotMany(m, types, gains_, states, cmds, dt_dec, controls);
+  for (int q = 0; q < m; ++q) state_.control[who[q]] = controls[q];
   std::fill(captured_by_.begin(), captured_by_.end(), -1);
   for (int k = 0; k < n_p_ + n_e_; ++k) {
     moving_[k] = state_.status[k] == Status::kActive;

@@ -17,6 +17,12 @@ int ThreatLevelIndex(const env::Scenario& sc, double d_m) {
 
 sim::Control EvaderControl(const env::Scenario& sc, const sim::AutopilotGains& gains, const env::EnvState& state,
                            int k, int* level) {
+  const sim::AutopilotCommand c = EvaderCommand(sc, state, k, level);
+  return sim::Autopilot(sc.evader_type, gains, state.uav[k], c.dx, c.dy, c.dz, c.speed_mps, c.max_nz,
+                        sc.decision_interval_s);
+}
+
+sim::AutopilotCommand EvaderCommand(const env::Scenario& sc, const env::EnvState& state, int k, int* level) {
   const sim::UavState& s = state.uav[k];
   const int n_p = sc.num_pursuers;
   // Nearest live pursuer.
@@ -98,8 +104,13 @@ sim::Control EvaderControl(const env::Scenario& sc, const sim::AutopilotGains& g
   }
 
   const double cg = std::cos(gamma);
-  return sim::Autopilot(sc.evader_type, gains, s, cg * hx, cg * hy, std::sin(gamma), L.speed_mps, L.max_nz,
-                        sc.decision_interval_s);
+  sim::AutopilotCommand c;
+  c.dx = cg * hx;
+  c.dy = cg * hy;
+  c.dz = std::sin(gamma);
+  c.speed_mps = L.speed_mps;
+  c.max_nz = L.max_nz;
+  return c;
 }
 
 }  // namespace uavpursuit::policy

@@ -7,7 +7,11 @@
 
 namespace uavpursuit::policy {
 
-/// Control for UAV `k` (an evader index into state.uav); writes the chosen threat level into *level.
+/// What evader `k` (an index into state.uav) asks its autopilot for under the threat table; writes the chosen
+/// threat level into *level.
+sim::AutopilotCommand EvaderCommand(const env::Scenario& sc, const env::EnvState& state, int k, int* level);
+
+/// Control for UAV `k` (an evader index into state.uav): the autopilot flying EvaderCommand.
 sim::Control EvaderControl(const env::Scenario& sc, const sim::AutopilotGains& gains, const env::EnvState& state,
                            int k, int* level);
 
