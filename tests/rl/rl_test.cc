@@ -438,6 +438,35 @@ TEST(TrainTest, ResidualTrainingResumesExactly) {
   EXPECT_NE(Slurp(popt.out_dir + "/metrics.csv"), Slurp(opt.out_dir + "/metrics.csv"));
 }
 
+// twin_critic (clipped double Q): both critics and their optimisers are in the checkpoint (an interrupted run
+// resumes to the same weights), and the second critic changes the run.
+TEST(TrainTest, TwinCriticTrainingResumesExactlyAndDiffers) {
+  torch::set_num_threads(1);
+  const env::Scenario sc = ShortScenario();
+  for (const std::string algo : {"brnn", "maddpg"}) {
+    TrainConfig cfg = TinyConfig(algo);
+    cfg.twin_critic = true;
+    TrainOptions opt;
+    opt.episodes = 8;
+    opt.seed = 4;
+    opt.out_dir = TempDir("twin_a_" + algo);
+    const TrainResult a = Train(sc, cfg, opt);
+    ASSERT_GT(a.updates, 0) << algo;
+    EXPECT_NE(Slurp(opt.out_dir + "/config.yaml").find("twin_critic: true"), std::string::npos);
+    TrainOptions part = opt;
+    StopAndResume(sc, cfg, &part, "twin_part_" + algo, 4);
+    EXPECT_EQ(Slurp(part.out_dir + "/metrics.csv"), Slurp(opt.out_dir + "/metrics.csv")) << algo;
+    EXPECT_EQ(PolicyActions(part.out_dir + "/policy.pt", sc), PolicyActions(opt.out_dir + "/policy.pt", sc)) << algo;
+    TrainConfig single = cfg;
+    single.twin_critic = false;
+    TrainOptions so = opt;
+    so.out_dir = TempDir("twin_single_" + algo);
+    Train(sc, single, so);
+    EXPECT_NE(PolicyActions(so.out_dir + "/policy.pt", sc), PolicyActions(opt.out_dir + "/policy.pt", sc)) << algo;
+    EXPECT_EQ(Slurp(so.out_dir + "/config.yaml").find("twin_critic"), std::string::npos);
+  }
+}
+
 TEST(TrainTest, ResumeWithoutCheckpointIsInputError) {
   const env::Scenario sc = ShortScenario();
   TrainOptions opt;

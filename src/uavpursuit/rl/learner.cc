@@ -50,6 +50,23 @@ torch::Tensor MaskedMean(const torch::Tensor& x, const torch::Tensor& mask) {
 template <class ActorT, class CriticT>
 class ActorCriticLearner : public Learner {
  public:
+  // make_critic() builds one critic; called two or four times (twin_critic).
+  template <class MakeCritic>
+  ActorCriticLearner(const TrainConfig& cfg, ActorT actor, ActorT actor_target, ActorT actor_acting,
+                     MakeCritic make_critic, Rng& init_rng, bool per_agent_actor_loss)
+      : ActorCriticLearner(cfg, std::move(actor), std::move(actor_target), std::move(actor_acting), make_critic(),
+                           make_critic(), init_rng, per_agent_actor_loss) {
+    if (cfg.twin_critic) {
+      critic2_ = make_critic();
+      critic2_target_ = make_critic();
+      nn::InitParameters(*critic2_, init_rng);
+      nn::HardUpdate(*critic2_target_, *critic2_);
+      for (auto& p : critic2_target_->parameters()) p.set_requires_grad(false);
+      critic2_opt_ = std::make_unique<torch::optim::Adam>(critic2_->parameters(),
+                                                          torch::optim::AdamOptions(cfg.lr_critic));
+    }
+  }
+
   ActorCriticLearner(const TrainConfig& cfg, ActorT actor, ActorT actor_target, ActorT actor_acting, CriticT critic,
                      CriticT critic_target, Rng& init_rng, bool per_agent_actor_loss)
       : cfg_(cfg),
@@ -84,6 +101,7 @@ class ActorCriticLearner : public Learner {
     UpdateStats st;
     SetLr(critic_opt_, cfg_.lr_critic * lr_factor);
     SetLr(actor_opt_, cfg_.lr_actor * lr_factor);
+    if (critic2_opt_) SetLr(*critic2_opt_, cfg_.lr_critic * lr_factor);
     const torch::Tensor alive = (b.obs.select(2, kAliveFeature) > 0.5).to(torch::kFloat32);           // [B, N]
     const torch::Tensor alive_next = (b.next_obs.select(2, kAliveFeature) > 0.5).to(torch::kFloat32);  // [B, N]
 
@@ -91,21 +109,14 @@ class ActorCriticLearner : public Learner {
     torch::Tensor y;
     {
       torch::NoGradGuard no_grad;
-      const torch::Tensor q_next = critic_target_->forward(b.next_obs, actor_target_->forward(b.next_obs));
+      const torch::Tensor a_next = actor_target_->forward(b.next_obs);
+      torch::Tensor q_next = critic_target_->forward(b.next_obs, a_next);
+      if (critic2_) q_next = torch::min(q_next, critic2_target_->forward(b.next_obs, a_next));  // clipped double Q
       const torch::Tensor cont = (1.0 - b.terminated).unsqueeze(1) * alive_next;  // [B, N]
       y = b.rew + cfg_.gamma * cont * q_next;
     }
-    const torch::Tensor q = critic_->forward(b.obs, b.act);
-    const torch::Tensor td = cfg_.huber ? torch::nn::functional::huber_loss(
-                                              q, y, torch::nn::functional::HuberLossFuncOptions().reduction(torch::kNone))
-                                        : (q - y).pow(2);
-    const torch::Tensor critic_loss = MaskedMean(td, alive);
-    CheckFinite(critic_loss, "critic", step);
-    critic_opt_.zero_grad();
-    critic_loss.backward();
-    if (cfg_.grad_clip > 0) torch::nn::utils::clip_grad_norm_(critic_->parameters(), cfg_.grad_clip);
-    critic_opt_.step();
-    st.critic_loss = critic_loss.item<double>();
+    st.critic_loss = CriticStep(critic_, critic_opt_, b, y, alive, "critic", step);
+    if (critic2_) CriticStep(critic2_, *critic2_opt_, b, y, alive, "second critic", step);
 
     if (update_actor) {
       // The actor loss differentiates through the critic's inputs only: with the critic's weights frozen
@@ -138,8 +149,25 @@ class ActorCriticLearner : public Learner {
       st.actor_updated = true;
       nn::SoftUpdate(*actor_target_, *actor_, cfg_.tau);
       nn::SoftUpdate(*critic_target_, *critic_, cfg_.tau);
+      if (critic2_) nn::SoftUpdate(*critic2_target_, *critic2_, cfg_.tau);
     }
     return st;
+  }
+
+  // One regression step of `critic` toward the TD target y; returns the loss.
+  double CriticStep(CriticT& critic, torch::optim::Adam& opt, const Batch& b, const torch::Tensor& y,
+                    const torch::Tensor& alive, const char* what, int64_t step) {
+    const torch::Tensor q = critic->forward(b.obs, b.act);
+    const torch::Tensor td = cfg_.huber ? torch::nn::functional::huber_loss(
+                                              q, y, torch::nn::functional::HuberLossFuncOptions().reduction(torch::kNone))
+                                        : (q - y).pow(2);
+    const torch::Tensor loss = MaskedMean(td, alive);
+    CheckFinite(loss, what, step);
+    opt.zero_grad();
+    loss.backward();
+    if (cfg_.grad_clip > 0) torch::nn::utils::clip_grad_norm_(critic->parameters(), cfg_.grad_clip);
+    opt.step();
+    return loss.item<double>();
   }
 
   torch::nn::Module& actor() override { return *actor_; }
@@ -160,6 +188,15 @@ class ActorCriticLearner : public Learner {
     a.write("critic_target", critic_t);
     a.write("actor_opt", aopt);
     a.write("critic_opt", copt);
+    if (critic2_) {
+      torch::serialize::OutputArchive c2, c2t, c2opt;
+      critic2_->save(c2);
+      critic2_target_->save(c2t);
+      critic2_opt_->save(c2opt);
+      a.write("critic2", c2);
+      a.write("critic2_target", c2t);
+      a.write("critic2_opt", c2opt);
+    }
   }
 
   void Load(torch::serialize::InputArchive& a) override {
@@ -176,6 +213,15 @@ class ActorCriticLearner : public Learner {
     critic_target_->load(critic_t);
     actor_opt_.load(aopt);
     critic_opt_.load(copt);
+    if (critic2_) {
+      torch::serialize::InputArchive c2, c2t, c2opt;
+      a.read("critic2", c2);
+      a.read("critic2_target", c2t);
+      a.read("critic2_opt", c2opt);
+      critic2_->load(c2);
+      critic2_target_->load(c2t);
+      critic2_opt_->load(c2opt);
+    }
     // Checkpoints from before the acting copy existed acted with the current actor.
     torch::serialize::InputArchive actor_act;
     if (a.try_read("actor_acting", actor_act)) {
@@ -190,9 +236,11 @@ class ActorCriticLearner : public Learner {
   ActorT actor_, actor_target_;
   ActorT actor_acting_;  // the weights the envs act with (Act); SyncActing copies actor_ into it
   CriticT critic_, critic_target_;
+  CriticT critic2_{nullptr}, critic2_target_{nullptr};  // twin_critic only
   bool per_agent_;
   // mutable: torch's Optimizer::save is not const.
   mutable torch::optim::Adam actor_opt_, critic_opt_;
+  mutable std::unique_ptr<torch::optim::Adam> critic2_opt_;  // twin_critic only
 };
 
 }  // namespace
@@ -204,8 +252,8 @@ class BrnnTrainer : public ActorCriticLearner<nn::BrnnActor, nn::BrnnCritic> {
       : ActorCriticLearner(cfg, nn::BrnnActor(env::LocalObservationDim(num_evaders), cfg.net),
                            nn::BrnnActor(env::LocalObservationDim(num_evaders), cfg.net),
                            nn::BrnnActor(env::LocalObservationDim(num_evaders), cfg.net),
-                           nn::BrnnCritic(env::ObservationDim(num_pursuers, num_evaders), cfg.net),
-                           nn::BrnnCritic(env::ObservationDim(num_pursuers, num_evaders), cfg.net), init_rng, false) {}
+                           [&] { return nn::BrnnCritic(env::ObservationDim(num_pursuers, num_evaders), cfg.net); },
+                           init_rng, false) {}
 };
 
 /// MADDPG learner.
@@ -215,8 +263,8 @@ class MaddpgTrainer : public ActorCriticLearner<nn::MaddpgActor, nn::MaddpgCriti
       : ActorCriticLearner(cfg, nn::MaddpgActor(num_pursuers, env::ObservationDim(num_pursuers, num_evaders), cfg.net),
                            nn::MaddpgActor(num_pursuers, env::ObservationDim(num_pursuers, num_evaders), cfg.net),
                            nn::MaddpgActor(num_pursuers, env::ObservationDim(num_pursuers, num_evaders), cfg.net),
-                           nn::MaddpgCritic(num_pursuers, env::ObservationDim(num_pursuers, num_evaders), cfg.net),
-                           nn::MaddpgCritic(num_pursuers, env::ObservationDim(num_pursuers, num_evaders), cfg.net),
+                           [&] { return nn::MaddpgCritic(num_pursuers, env::ObservationDim(num_pursuers, num_evaders),
+                                                          cfg.net); },
                            init_rng, true) {}
 };
 

@@ -53,6 +53,10 @@ struct TrainConfig {
   bool huber = true;                ///< Huber TD loss (else MSE)
   double reward_scale = 0.1;        ///< rewards are multiplied by this before learning (metrics stay unscaled)
   double action_l2 = 1e-3;          ///< actor penalty on mean squared action (keeps tanh out of saturation)
+  /// Clipped double Q (Fujimoto et al. 2018, TD3): two critics (and targets) trained on the same TD target
+  /// r + gamma * min(Q1', Q2'); the actor follows Q1. Counters the overestimation that lets DDPG-style learners
+  /// collapse. Off by default (every shipped result was trained with one critic).
+  bool twin_critic = false;
   int checkpoint_every_episodes = 500;
   /// Run each block of updates on a second thread while the envs keep stepping; the envs then act with the
   /// actor of the previous block (one block = steps_per_update VecEnv steps of lag). Deterministic either way,
