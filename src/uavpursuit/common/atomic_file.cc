@@ -32,6 +32,27 @@ void WriteFileAtomic(const std::string& path, const std::string& content) {
   }
 }
 
+void WriteFileAtomicWith(const std::string& path, const std::function<void(const std::string& tmp_path)>& write) {
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  try {
+    write(tmp);
+  } catch (...) {
+    std::remove(tmp.c_str());
+    throw;
+  }
+  std::FILE* f = std::fopen(tmp.c_str(), "rb+");
+  const bool ok = f != nullptr && ::fsync(::fileno(f)) == 0;
+  if (f != nullptr) std::fclose(f);
+  if (!ok) {
+    std::remove(tmp.c_str());
+    throw InputError(path + ": write failed (disk full?)");
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw InputError(path + ": cannot rename into place (" + std::strerror(errno) + ")");
+  }
+}
+
 std::string ReadFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open (missing or unreadable)");

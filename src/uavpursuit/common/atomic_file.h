@@ -2,12 +2,18 @@
 // leaves a half-written file where a finished one stood.
 #pragma once
 
+#include <functional>
 #include <string>
 
 namespace uavpursuit {
 
 /// Writes `content` to `path` atomically. Throws InputError naming the path if it cannot be written.
 void WriteFileAtomic(const std::string& path, const std::string& content);
+
+/// Atomic write by a writer that needs a file name (e.g. a streaming serializer): `write(tmp_path)` fills a
+/// temporary file beside `path`, which is then flushed to disk and renamed over `path`. Nothing of the
+/// content is held in memory here. If `write` throws, the temporary file is removed and the error propagates.
+void WriteFileAtomicWith(const std::string& path, const std::function<void(const std::string& tmp_path)>& write);
 
 /// Reads a whole file. Throws InputError("<path>: cannot open ...") if missing/unreadable.
 std::string ReadFile(const std::string& path);

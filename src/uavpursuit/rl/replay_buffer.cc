@@ -55,11 +55,14 @@ void ReplayBuffer::Save(torch::serialize::OutputArchive& a) const {
   a.write("head", torch::tensor(static_cast<int64_t>(head_)));
   a.write("size", torch::tensor(static_cast<int64_t>(size_)));
   a.write("capacity", torch::tensor(static_cast<int64_t>(capacity_)));
-  a.write("obs", obs_.narrow(0, 0, size_).clone());
-  a.write("next_obs", next_obs_.narrow(0, 0, size_).clone());
-  a.write("act", act_.narrow(0, 0, size_).clone());
-  a.write("rew", rew_.narrow(0, 0, size_).clone());
-  a.write("term", term_.narrow(0, 0, size_).clone());
+  // A partly filled buffer saves a copy of its filled rows (a view would save the whole storage); a full one
+  // saves its tensors as they are, without a second copy in memory.
+  auto rows = [&](const torch::Tensor& t) { return size_ == capacity_ ? t : t.narrow(0, 0, size_).clone(); };
+  a.write("obs", rows(obs_));
+  a.write("next_obs", rows(next_obs_));
+  a.write("act", rows(act_));
+  a.write("rew", rows(rew_));
+  a.write("term", rows(term_));
 }
 
 void ReplayBuffer::Load(torch::serialize::InputArchive& a, const std::string& what) {

@@ -346,20 +346,18 @@ void Run::SaveCheckpoint() {
                                               static_cast<double>(st_.best_successes), st_.best_capture_s},
                                              torch::kFloat64));
   }
-  std::ostringstream os;
-  a.save_to(os);
-  WriteFileAtomic(ckpt_path_, os.str());
+  // Streamed to the file: a checkpoint holds the replay buffer (1 GB at 400,000 5v2 transitions), so it is
+  // not assembled in memory first (that had tripled the process's peak RSS at every checkpoint).
+  WriteFileAtomicWith(ckpt_path_, [&](const std::string& tmp) { a.save_to(tmp); });
 }
 
 void Run::LoadCheckpoint() {
   if (!std::filesystem::exists(ckpt_path_)) {
     throw InputError(ckpt_path_ + ": --resume given but there is no checkpoint (run without --resume to start)");
   }
-  const std::string content = ReadFile(ckpt_path_);
   try {
-    std::istringstream is(content);
     torch::serialize::InputArchive a;
-    a.load_from(is);
+    a.load_from(ckpt_path_);  // read from the file, not a copy in memory (the replay buffer can be 1 GB)
     c10::IValue meta_v;
     if (!a.try_read("meta", meta_v) || !meta_v.isString()) throw InputError(ckpt_path_ + ": not a training checkpoint");
     const nlohmann::json meta = nlohmann::json::parse(meta_v.toStringRef());

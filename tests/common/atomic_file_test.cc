@@ -1,0 +1,57 @@
+// Atomic writes: a finished file is replaced only by a complete new one; a failed writer leaves the old file
+// and no temporary behind.
+#include "uavpursuit/common/atomic_file.h"
+
+#include <gtest/gtest.h>
+
+#include "uavpursuit/common/error.h"
+
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+#include <string>
+
+namespace uavpursuit {
+namespace {
+
+std::string TempPath(const std::string& name) {
+  const std::string dir = std::filesystem::temp_directory_path() / "uavp_atomic_test";
+  std::filesystem::create_directories(dir);
+  return dir + "/" + name;
+}
+
+int FilesIn(const std::string& dir) {
+  int n = 0;
+  for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir)) ++n;
+  return n;
+}
+
+TEST(AtomicFileTest, WriterByNameReplacesFileOnlyWhenItSucceeds) {
+  const std::string path = TempPath("with.bin");
+  const std::string dir = std::filesystem::path(path).parent_path();
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  WriteFileAtomic(path, "old");
+  WriteFileAtomicWith(path, [](const std::string& tmp) { std::ofstream(tmp) << "new content"; });
+  EXPECT_EQ(ReadFile(path), "new content");
+  EXPECT_EQ(FilesIn(dir), 1) << "no temporary file left";
+  EXPECT_THROW(WriteFileAtomicWith(path,
+                                   [](const std::string& tmp) {
+                                     std::ofstream(tmp) << "half";
+                                     throw std::runtime_error("writer failed");
+                                   }),
+               std::runtime_error);
+  EXPECT_EQ(ReadFile(path), "new content") << "the finished file survives a failed write";
+  EXPECT_EQ(FilesIn(dir), 1) << "the failed writer's temporary file is removed";
+  // A writer that produces no file: an InputError naming the path, the old file kept.
+  try {
+    WriteFileAtomicWith(path, [](const std::string&) {});
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(ReadFile(path), "new content");
+}
+
+}  // namespace
+}  // namespace uavpursuit
