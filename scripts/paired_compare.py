@@ -3,8 +3,8 @@
 
 Usage: scripts/paired_compare.py A_GLOB B_GLOB [--label-a A] [--label-b B]
 
-Each glob names `episodes.csv` files written by `uavpursuit experiment` (DIR/eval/SCENARIO/METHOD/seedK.episodes.csv)
-or `uavpursuit eval --episodes-csv`. Files are paired in sorted order (seed1 with seed1, ...); within a pair,
+Each glob names `episodes.csv` files written by `uavpursuit experiment` (DIR/eval/SCENARIO/METHOD/seedK.episodes.csv).
+Files are paired in sorted order (seed1 with seed1, ...); within a pair,
 episodes are matched by their `seed` column, so both sides must have been evaluated with the same eval seed.
 Prints, pooled over the pairs: success of each side, the episodes both captured, the mean paired capture-time
 difference B - A with a 95 % t interval, and a two-sided sign test on those differences.
