@@ -16,6 +16,8 @@ for run in "$exp"/runs/*/*/seed"$seed"; do
   algo=$(basename "$(dirname "$run")"); sc=$(basename "$(dirname "$(dirname "$run")")")
   dst="models/$sc/$algo"; mkdir -p "$dst"
   cp "$run/policy.pt" "$run/config.yaml" "$run/metrics.csv" "$dst/"
+  rm -f "$dst/validation.csv"
+  if [[ -f "$run/validation.csv" ]]; then cp "$run/validation.csv" "$dst/"; fi
   "$bin" eval --scenario "scenarios/$sc.yaml" --policy "$dst/policy.pt" --episodes 1000 --seed 999 \
       --out "$dst/eval.json" > /dev/null
   wall=$(grep -o '"wall_s": [0-9.e+]*' "$run/done.json" | awk '{print $2}')

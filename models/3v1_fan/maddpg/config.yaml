@@ -45,3 +45,4 @@ reward:
   time: 0.01
   proximity: 0
   proximity_range_m: 100
+  encircle_shaping: potential
