@@ -7,7 +7,7 @@ lr_critic: 0.001
 gamma: 0.99
 tau: 0.01
 batch_size: 256
-replay_capacity: 100000
+replay_capacity: 400000
 num_envs: 16
 updates_per_step: 1
 steps_per_update: 8
@@ -45,3 +45,4 @@ reward:
   time: 0.01
   proximity: 0
   proximity_range_m: 100
+  encircle_shaping: potential
