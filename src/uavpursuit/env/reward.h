@@ -30,7 +30,7 @@ struct RewardConfig {
   double encircle = 0.5;
   double approach_close = 1.0;
   double encircle_range_m = 800;
-  /// `encircle_shaping: level | potential` (default level, the reward every shipped result was trained with).
+  /// `encircle_shaping: level | potential` (default level, which the earlier documented results used).
   EncircleShaping encircle_shaping = EncircleShaping::kLevel;
   // Capture stage: bonus to every pursuer when any evader is captured, extra to the capturer.
   double capture_team = 10.0;
