@@ -496,6 +496,32 @@ TEST(TrainTest, ResumeWithOtherSeedOrConfigIsInputError) {
 // Learning smoke test: on an easy 3v1 (short distances, large capture radius) a briefly trained BRNN policy
 // captures clearly more often than its untrained initialisation. Thresholds are honest margins measured on
 // this seed, not best cases.
+// A checkpoint that is truncated, not a checkpoint at all, or made for another algorithm or scenario: a
+// one-line InputError naming the file, and the file is left as it was.
+TEST(TrainTest, CorruptOrForeignCheckpointIsInputError) {
+  const env::Scenario sc = ShortScenario();
+  TrainOptions opt;
+  opt.episodes = 3;
+  opt.seed = 1;
+  opt.out_dir = TempDir("bad_ckpt");
+  Train(sc, TinyConfig("brnn"), opt);
+  const std::string ckpt = opt.out_dir + "/checkpoint.pt";
+  const std::string good = Slurp(ckpt);
+  opt.episodes = 5;
+  opt.resume = true;
+  // Another algorithm and another scenario, with the right file.
+  ExpectInputError([&] { Train(sc, TinyConfig("maddpg"), opt); }, "algo");
+  env::Scenario five = LoadSc("5v2");
+  five.time_limit_s = 6;
+  ExpectInputError([&] { Train(five, TinyConfig("brnn"), opt); }, "scenario");
+  // Truncated and garbage files.
+  WriteFileAtomic(ckpt, good.substr(0, good.size() / 2));
+  ExpectInputError([&] { Train(sc, TinyConfig("brnn"), opt); }, "checkpoint.pt");
+  WriteFileAtomic(ckpt, "not a zip archive");
+  ExpectInputError([&] { Train(sc, TinyConfig("brnn"), opt); }, "checkpoint.pt");
+  EXPECT_EQ(Slurp(ckpt), "not a zip archive") << "a failed resume does not touch the checkpoint";
+}
+
 TEST(TrainTest, BrnnLearnsOnEasyScenario) {
   torch::set_num_threads(1);
   env::Scenario sc = LoadSc("3v1_triangle");
