@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # eval: JSON fields present; same seed => identical JSON apart from timing, whatever the thread count;
-# other seed => different; --record + plot trajectory produce a PNG.
+# other seed => different; --record + plot trajectory produce a PNG; scripts/intercept_bound.py on a hand-checked track.
 set -eu
 bin=$1; src=$2
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
@@ -38,4 +38,25 @@ if command -v gnuplot > /dev/null; then
 fi
 "$bin" --help | grep -q eval
 "$bin" eval --help | grep -q -- --record-episodes
+# Intercept bound (scripts/intercept_bound.py), a hand-checked case: a pursuer at 100 m/s flies straight at a
+# parked evader 1000 m away, so capture (60 m) and the bound are both at 9.4 s, i.e. the 9.5 s sample. The same
+# track recorded with a starting speed of 50 m/s is faster than the model allows: the script must refuse it.
+synth() { python3 - "$1" "$2" <<'PY'
+import sys
+out, v0 = sys.argv[1], float(sys.argv[2])
+with open(out, "w") as f:
+    f.write("episode,t_s,uav,role,x_m,y_m,z_m,v_mps,status\n")
+    for k in range(39):
+        t = 0.25 * k
+        st = "captured" if k == 38 else "active"
+        f.write(f"0,{t},PUAV1,pursuer,{100.0 * t},0,1000,{v0 if k == 0 else 100.0},active\n")
+        f.write(f"0,{t},EUAV1,evader,1000,0,1000,0,{st}\n")
+PY
+}
+synth "$tmp/b1.csv" 100; synth "$tmp/b2.csv" 50
+python3 "$src/scripts/intercept_bound.py" straight="$tmp/b1.csv" > "$tmp/bound.txt"
+grep -Eq '^straight +100.0 +9.50 +9.50 +1.000' "$tmp/bound.txt" || { echo "FAIL: intercept bound"; cat "$tmp/bound.txt"; exit 1; }
+if python3 "$src/scripts/intercept_bound.py" straight="$tmp/b2.csv" > /dev/null 2>&1; then
+  echo "FAIL: intercept_bound accepted a capture before its bound"; exit 1
+fi
 echo "cli_eval: ok"
