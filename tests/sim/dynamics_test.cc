@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <vector>
 
@@ -274,6 +275,50 @@ TEST(DynamicsTest, StepCartesianManyKernelsBitwiseEqualPerUavStep) {
     }
   }
   EXPECT_GT(clamped, 100);  // the limits were exercised, not only the smooth path
+}
+
+TEST(DynamicsTest, FromCartesianClampedManyBitwiseEqualPerUav) {
+  // 1..64 UAVs of two types, velocities beyond the speed and flight-path limits on both sides, straight up
+  // and down, zero horizontal and zero velocity: every kernel equals FromCartesianClamped on each UAV.
+  UavType types[2];
+  types[1].min_speed_mps = 30;
+  types[1].max_speed_mps = 70;
+  types[1].max_gamma_rad = 0.4;
+  std::vector<StepKernel> kernels = {StepKernel::kScalar, StepKernel::kAuto};
+  if (StepKernelAvailable(StepKernel::kAvx)) kernels.push_back(StepKernel::kAvx);
+  Rng rng(77);
+  int clamped = 0;
+  for (int n = 0; n <= 64; n += (n < 9 ? 1 : 11)) {
+    std::vector<const UavType*> tp(n);
+    std::vector<CartesianState> cs(n);
+    std::vector<const CartesianState*> cp(n);
+    std::vector<double> mu(n);
+    for (int k = 0; k < n; ++k) {
+      tp[k] = &types[k % 2];
+      for (int i = 0; i < 3; ++i) {
+        cs[k].p_W[i] = rng.Uniform(-5000, 5000);
+        cs[k].v_W[i] = rng.Uniform(-90, 90);
+      }
+      if (k % 7 == 3) cs[k].v_W[0] = cs[k].v_W[1] = 0;         // vertical
+      if (k % 11 == 5) cs[k].v_W[0] = cs[k].v_W[1] = cs[k].v_W[2] = 0;  // at rest
+      if (k % 5 == 1) cs[k].v_W[1] = -0.0;
+      mu[k] = rng.Uniform(-1, 1);
+      cp[k] = &cs[k];
+    }
+    for (StepKernel kernel : kernels) {
+      std::vector<UavState> got(n);
+      std::vector<UavState*> gp(n);
+      for (int k = 0; k < n; ++k) gp[k] = &got[k];
+      FromCartesianClampedMany(n, tp.data(), cp.data(), mu.data(), gp.data(), kernel);
+      for (int k = 0; k < n; ++k) {
+        const UavState want = FromCartesianClamped(*tp[k], cs[k], mu[k]);
+        const UavState raw = FromCartesian(cs[k], mu[k]);
+        clamped += raw.v_mps != want.v_mps || raw.gamma_rad != want.gamma_rad;
+        EXPECT_EQ(std::memcmp(&got[k], &want, sizeof want), 0) << "n " << n << " uav " << k;
+      }
+    }
+  }
+  EXPECT_GT(clamped, 100);  // the clamps were exercised
 }
 
 TEST(DynamicsTest, ClampControlClampsEveryComponent) {

@@ -227,11 +227,20 @@ StepOutcome PursuitEnv::EndStep(float* rewards) {
   const Scenario& sc = *scenario_;
   // After a numerical failure the states keep their last finite values (nothing non-finite leaks out).
   if (state_.stats.outcome != Outcome::kNumericalFailure) {
+    const sim::UavType* types[kMaxUavs];
+    const sim::CartesianState* carts[kMaxUavs];
+    double mus[kMaxUavs];
+    sim::UavState* outs[kMaxUavs];
+    int n = 0;
     for (int k = 0; k < n_p_ + n_e_; ++k) {
       if (!moving_[k]) continue;
-      state_.uav[k] = sim::FromCartesianClamped(k < n_p_ ? sc.pursuer_type : sc.evader_type, cart_[k],
-                                                prepared_[k].mu_rad);
+      types[n] = k < n_p_ ? &sc.pursuer_type : &sc.evader_type;
+      carts[n] = &cart_[k];
+      mus[n] = prepared_[k].mu_rad;
+      outs[n] = &state_.uav[k];
+      ++n;
     }
+    sim::FromCartesianClampedMany(n, types, carts, mus, outs);
   }
 
   EpisodeStats& st = state_.stats;

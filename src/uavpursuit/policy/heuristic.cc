@@ -1,5 +1,6 @@
 #include "uavpursuit/policy/heuristic.h"
 
+#include "uavpursuit/sim/autopilot.h"  // FastAtan2Many
 #include "uavpursuit/sim/fast_math.h"
 
 #include <algorithm>
@@ -11,6 +12,12 @@ void HeuristicActions(const env::PursuitEnv& env, float* actions) {
   const env::Scenario& sc = env.scenario();
   const env::EnvState& st = env.state();
   const int n_p = env.num_pursuers();
+  // Pure pursuit: point the velocity along the line of sight. The azimuths (in [0, m)) and elevations (in
+  // [m, 2m)) of the m pursuers with a target go through one FastAtan2Many call (bitwise the scalar values).
+  constexpr int kMax = env::PursuitEnv::kMaxUavs;
+  double r[kMax][3], ys[2 * kMax], xs[2 * kMax], angles[2 * kMax];
+  int who[kMax];
+  int m = 0;
   for (int i = 0; i < n_p; ++i) {
     float* a = actions + i * env::kActionDim;
     a[0] = 0;
@@ -22,10 +29,21 @@ void HeuristicActions(const env::PursuitEnv& env, float* actions) {
     if (j < 0) continue;
     const sim::UavState& p = st.uav[i];
     const sim::UavState& e = st.uav[n_p + j];
-    const double rx = e.x_m - p.x_m, ry = e.y_m - p.y_m, rz = e.z_m - p.z_m;
-    // Pure pursuit: point the velocity along the line of sight.
-    const double dpsi = sim::WrapPi(sim::FastAtan2(ry, rx) - p.psi_rad);
-    const double elev = sim::FastAtan2(rz, std::sqrt(rx * rx + ry * ry));
+    who[m] = i;
+    r[m][0] = e.x_m - p.x_m, r[m][1] = e.y_m - p.y_m, r[m][2] = e.z_m - p.z_m;
+    ++m;
+  }
+  if (m == 0) return;
+  for (int q = 0; q < m; ++q) {
+    ys[q] = r[q][1], xs[q] = r[q][0];
+    ys[m + q] = r[q][2], xs[m + q] = std::sqrt(r[q][0] * r[q][0] + r[q][1] * r[q][1]);
+  }
+  sim::FastAtan2Many(2 * m, ys, xs, angles);
+  for (int q = 0; q < m; ++q) {
+    const int i = who[q];
+    float* a = actions + i * env::kActionDim;
+    const double dpsi = sim::WrapPi(angles[q] - st.uav[i].psi_rad);
+    const double elev = angles[m + q];
     a[0] = static_cast<float>(std::clamp(dpsi / env::kMaxHeadingOffset_rad, -1.0, 1.0));
     a[1] = static_cast<float>(std::clamp(elev / sc.pursuer_type.max_gamma_rad, -1.0, 1.0));
   }

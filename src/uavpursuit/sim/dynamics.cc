@@ -1,6 +1,7 @@
 #include "uavpursuit/sim/dynamics.h"
 
 #include "uavpursuit/common/error.h"
+#include "uavpursuit/sim/autopilot.h"  // FastAtan2Many
 #include "uavpursuit/sim/fast_math.h"
 
 #include <algorithm>
@@ -58,6 +59,34 @@ UavState FromCartesianClamped(const UavType& t, const CartesianState& c, double 
   o.v_mps = std::clamp(o.v_mps, t.min_speed_mps, t.max_speed_mps);
   o.gamma_rad = std::clamp(o.gamma_rad, -t.max_gamma_rad, t.max_gamma_rad);
   return o;
+}
+
+void FromCartesianClampedMany(int n, const UavType* const* types, const CartesianState* const* states,
+                              const double* mu_rad, UavState* const* out, StepKernel kernel) {
+  UAVP_CHECK(n >= 0 && n <= 64);
+  if (n == 0) return;
+  // The same operations as FromCartesian + clamp, with the flight-path angles in [0, n) and the headings in
+  // [n, 2n) of one FastAtan2Many call.
+  double ys[128], xs[128], angles[128], h[64];
+  for (int k = 0; k < n; ++k) {
+    const double* v = states[k]->v_W;
+    h[k] = std::sqrt(v[0] * v[0] + v[1] * v[1]);
+    ys[k] = v[2], xs[k] = h[k];
+    ys[n + k] = v[1], xs[n + k] = v[0];
+  }
+  FastAtan2Many(2 * n, ys, xs, angles, kernel);
+  for (int k = 0; k < n; ++k) {
+    const UavType& t = *types[k];
+    const CartesianState& c = *states[k];
+    UavState& o = *out[k];
+    o.x_m = c.p_W[0];
+    o.y_m = c.p_W[1];
+    o.z_m = c.p_W[2];
+    o.v_mps = std::clamp(std::sqrt(h[k] * h[k] + c.v_W[2] * c.v_W[2]), t.min_speed_mps, t.max_speed_mps);
+    o.gamma_rad = std::clamp(angles[k], -t.max_gamma_rad, t.max_gamma_rad);
+    o.psi_rad = angles[n + k];
+    o.mu_rad = mu_rad[k];
+  }
 }
 
 void StepCartesianRaw(CartesianState* c, const PreparedControl& u, double dt) {

@@ -82,6 +82,11 @@ bool StepKernelAvailable(StepKernel kernel);
 /// because the independent UAVs' stages interleave (scalar) or share SIMD registers (AVX).
 void StepCartesianMany(int n, const UavType* const* types, CartesianState* const* states,
                        const PreparedControl* const* controls, double dt_s, StepKernel kernel = StepKernel::kAuto);
+/// FromCartesianClamped for n UAVs at once (n <= 64): out[k] bitwise equal to
+/// FromCartesianClamped(*types[k], *states[k], mu_rad[k]); the 2n arctangents share AVX registers
+/// (FastAtan2Many; `kernel` as above).
+void FromCartesianClampedMany(int n, const UavType* const* types, const CartesianState* const* states,
+                              const double* mu_rad, UavState* const* out, StepKernel kernel = StepKernel::kAuto);
 /// One RK4 step without limits (convergence tests).
 void StepCartesianRaw(CartesianState* c, const PreparedControl& u, double dt_s);
 bool IsFinite(const CartesianState& c);
