@@ -23,12 +23,16 @@ std::string Hms(double s) {
 }  // namespace
 
 std::string RunExperimentCommand(const std::string& config, const std::string& out, double budget_scale,
-                                 bool figures, const std::string& command, int stop_after, bool partial) {
+                                 bool figures, const std::string& command, int stop_after, bool partial,
+                                 int parallel_runs) {
 #ifdef UAVP_HAVE_TORCH
   study::ExperimentConfig cfg = study::LoadExperimentConfig(config);
   if (!(budget_scale > 0 && budget_scale <= 1))
     throw InputError("--budget-scale " + std::to_string(budget_scale) + ": must be in (0, 1]");
   cfg.budget_scale = budget_scale;
+  if (parallel_runs < 0 || parallel_runs > 64)
+    throw InputError("--parallel-runs " + std::to_string(parallel_runs) + ": must be in [0, 64] (0 = the config's)");
+  if (parallel_runs > 0) cfg.parallel_runs = parallel_runs;  // not part of the resolved config: any rerun may change it
   torch::set_num_threads(1);  // one core per training run; runs go in parallel (parallel_runs)
   study::ExperimentOptions opt;
   opt.out_dir = out;
@@ -46,7 +50,8 @@ std::string RunExperimentCommand(const std::string& config, const std::string& o
   Progress("", true);
   return report;
 #else
-  (void)config, (void)out, (void)budget_scale, (void)figures, (void)command, (void)stop_after, (void)partial;
+  (void)config, (void)out, (void)budget_scale, (void)figures, (void)command, (void)stop_after, (void)partial,
+      (void)parallel_runs;
   throw InputError("experiment: this build has no LibTorch (run scripts/setup.sh, then rebuild)");
 #endif
 }
@@ -59,6 +64,7 @@ void RegisterExperiment(CLI::App& app) {
     bool figures = true;
     int stop_after = 0;
     bool partial = false;
+    int parallel_runs = 0;
   };
   auto f = std::make_shared<Flags>();
   CLI::App* c = app.add_subcommand(
@@ -75,6 +81,9 @@ void RegisterExperiment(CLI::App& app) {
   c->add_flag("!--no-figures", f->figures, "Skip figures");
   c->add_option("--stop-after", f->stop_after, "Testing: stop every run after N episodes (simulated interruption)")
       ->group("");
+  c->add_option("--parallel-runs", f->parallel_runs,
+                "Training runs at once, one core each (0 = the config's parallel_runs); a rerun may use another value")
+      ->capture_default_str();
   c->add_flag("--report-partial", f->partial,
               "No training: evaluate the finished runs, report them (unfinished ones show as missing); a later\n"
               "run without this flag resumes the unfinished runs");
@@ -82,7 +91,8 @@ void RegisterExperiment(CLI::App& app) {
     const std::string cmd = "uavpursuit experiment --config " + f->config + " --out " + f->out +
                             (f->budget_scale != 1.0 ? " --budget-scale " + std::to_string(f->budget_scale) : "");
     const std::string report =
-        RunExperimentCommand(f->config, f->out, f->budget_scale, f->figures, cmd, f->stop_after, f->partial);
+        RunExperimentCommand(f->config, f->out, f->budget_scale, f->figures, cmd, f->stop_after, f->partial,
+                             f->parallel_runs);
     if (!report.empty()) std::printf("wrote %s\n", report.c_str());
   });
 

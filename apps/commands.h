@@ -22,7 +22,7 @@ void RegisterExperiment(CLI::App& app);  // experiment + report
 /// Runs an experiment config into `out` (LibTorch builds); returns the report path.
 std::string RunExperimentCommand(const std::string& config, const std::string& out, double budget_scale,
                                  bool figures, const std::string& command, int stop_after = 0,
-                                 bool partial = false);
+                                 bool partial = false, int parallel_runs = 0);
 
 /// "heuristic" or a policy file written by `uavpursuit train` (needs a LibTorch build).
 std::unique_ptr<policy::PursuerPolicy> MakePolicy(const std::string& spec, const env::Scenario& sc);

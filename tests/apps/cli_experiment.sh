@@ -38,14 +38,17 @@ for m in brnn/seed1 brnn/seed2 maddpg/seed1; do
 done
 # Restart: finished runs are skipped and nothing changes.
 sum_before=$(cat "$tmp"/a/runs/*/*/*/metrics.csv | md5sum)
-"$bin" experiment --config "$tmp/exp.yaml" --out "$tmp/a" > "$tmp/a2.log" 2>&1 || fail "rerun"
+"$bin" experiment --config "$tmp/exp.yaml" --out "$tmp/a" --parallel-runs 1 > "$tmp/a2.log" 2>&1 || fail "rerun"
 [[ "$(cat "$tmp"/a/runs/*/*/*/metrics.csv | md5sum)" == "$sum_before" ]] || fail "rerun changed finished runs"
 "$bin" report "$tmp/a" > /dev/null || fail "report DIR"
 # Interrupted, then resumed: the same training results as the uninterrupted experiment.
 "$bin" experiment --config "$tmp/exp.yaml" --out "$tmp/b" --stop-after 4 > /dev/null 2>&1
 [[ -f "$tmp/b/report.md" ]] && fail "interrupted experiment wrote a report"
-"$bin" experiment --config "$tmp/exp.yaml" --out "$tmp/b" > /dev/null 2>&1 || fail "resume"
+# (resumed one run at a time: the parallelism is not part of the results)
+"$bin" experiment --config "$tmp/exp.yaml" --out "$tmp/b" --parallel-runs 1 > /dev/null 2>&1 || fail "resume"
 [[ "$(cat "$tmp"/b/runs/*/*/*/metrics.csv | md5sum)" == "$sum_before" ]] || fail "resumed runs differ from uninterrupted ones"
+"$bin" experiment --config "$tmp/exp.yaml" --out "$tmp/b" --parallel-runs 65 > /dev/null 2> "$tmp/err"; rc=$?
+[[ $rc -eq 2 ]] && grep -q -- "--parallel-runs 65: must be in" "$tmp/err" || fail "--parallel-runs 65 not refused (rc $rc)"
 # A different config into the same directory is refused, and nothing is lost.
 sed 's/seed: 5/seed: 6/' "$tmp/exp.yaml" > "$tmp/exp2.yaml"
 "$bin" experiment --config "$tmp/exp2.yaml" --out "$tmp/a" > /dev/null 2> "$tmp/err"; rc=$?
