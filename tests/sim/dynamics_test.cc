@@ -223,15 +223,27 @@ TEST(DynamicsTest, LimitsNeverExceededUnderRandomControls) {
   EXPECT_GT(wraps, 0);
 }
 
+// The default UAV type and a slower, flatter one, so batched kernels see mixed limits.
+void TwoTestTypes(UavType types[2]) {
+  types[0] = UavType{};
+  types[1].min_speed_mps = 30;
+  types[1].max_speed_mps = 70;
+  types[1].max_gamma_rad = 0.4;
+}
+
+// Every kernel this CPU runs: scalar, auto, and AVX where available.
+std::vector<StepKernel> KernelsToCompare() {
+  std::vector<StepKernel> kernels = {StepKernel::kScalar, StepKernel::kAuto};
+  if (StepKernelAvailable(StepKernel::kAvx)) kernels.push_back(StepKernel::kAvx);
+  return kernels;
+}
+
 TEST(DynamicsTest, StepCartesianManyKernelsBitwiseEqualPerUavStep) {
   // Every kernel (scalar; AVX where the CPU has it) for 1..64 UAVs of two types, over steps that drive
   // speeds and flight-path angles into their limits: bitwise equal to StepCartesian on each UAV alone.
   UavType types[2];
-  types[1].min_speed_mps = 30;
-  types[1].max_speed_mps = 70;
-  types[1].max_gamma_rad = 0.4;
-  std::vector<StepKernel> kernels = {StepKernel::kScalar, StepKernel::kAuto};
-  if (StepKernelAvailable(StepKernel::kAvx)) kernels.push_back(StepKernel::kAvx);
+  TwoTestTypes(types);
+  const std::vector<StepKernel> kernels = KernelsToCompare();
   Rng rng(2024);
   int clamped = 0;
   for (int n = 1; n <= 64; n += (n < 9 ? 1 : 7)) {
@@ -281,11 +293,8 @@ TEST(DynamicsTest, FromCartesianClampedManyBitwiseEqualPerUav) {
   // 1..64 UAVs of two types, velocities beyond the speed and flight-path limits on both sides, straight up
   // and down, zero horizontal and zero velocity: every kernel equals FromCartesianClamped on each UAV.
   UavType types[2];
-  types[1].min_speed_mps = 30;
-  types[1].max_speed_mps = 70;
-  types[1].max_gamma_rad = 0.4;
-  std::vector<StepKernel> kernels = {StepKernel::kScalar, StepKernel::kAuto};
-  if (StepKernelAvailable(StepKernel::kAvx)) kernels.push_back(StepKernel::kAvx);
+  TwoTestTypes(types);
+  const std::vector<StepKernel> kernels = KernelsToCompare();
   Rng rng(77);
   int clamped = 0;
   for (int n = 0; n <= 64; n += (n < 9 ? 1 : 11)) {
