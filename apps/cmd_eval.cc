@@ -100,7 +100,7 @@ void RegisterEval(CLI::App& app) {
       "every policy meets the same initial conditions), prints success rate, capture time, collisions and\n"
       "timeouts, and writes a JSON summary. Same seed => identical JSON apart from the 'timing' object.");
   c->add_option("--scenario", f->scenario, "Scenario YAML file (e.g. scenarios/3v1_fan.yaml)")->required();
-  c->add_option("--policy", f->policy, "'heuristic' or a policy file written by `uavpursuit train` (DIR/policy.pt)")
+  c->add_option("--policy", f->policy, "'heuristic' (the paper's pure pursuit), 'intercept' (lead pursuit, a stronger rule-based reference) or a\npolicy file written by `uavpursuit train` (DIR/policy.pt)")
       ->capture_default_str();
   c->add_option("--episodes", f->episodes, "Number of evaluation episodes")->capture_default_str();
   c->add_option("--seed", f->seed, "Root seed of the evaluation initial conditions")->capture_default_str();

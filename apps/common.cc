@@ -37,11 +37,12 @@ void Progress(const std::string& line, bool final) {
 
 std::unique_ptr<policy::PursuerPolicy> MakePolicy(const std::string& spec, const env::Scenario& sc) {
   if (spec == "heuristic") return std::make_unique<policy::HeuristicPolicy>();
+  if (spec == "intercept") return std::make_unique<policy::InterceptPolicy>();
 #ifdef UAVP_HAVE_TORCH
   return rl::LoadPolicyFile(spec, sc);
 #else
   (void)sc;
-  throw InputError("--policy " + spec + ": this build has no LibTorch; only 'heuristic' is available");
+  throw InputError("--policy " + spec + ": this build has no LibTorch; only 'heuristic' and 'intercept' are available");
 #endif
 }
 

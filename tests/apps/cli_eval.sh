@@ -29,6 +29,9 @@ assert 0 <= j["success_rate"] <= 1, j
 lo, hi = j["success_rate_ci95"]; assert lo <= j["success_rate"] <= hi, j
 assert j["episodes"] == 64 and j["seed"] == 5
 PY
+# The lead-pursuit reference policy by name.
+"$bin" eval --scenario "$sc" --policy intercept --episodes 16 --seed 5 --threads 1 --out "$tmp/i.json" > /dev/null
+grep -q '"policy": "intercept"' "$tmp/i.json" || { echo "FAIL: --policy intercept"; exit 1; }
 "$bin" eval --scenario "$src/scenarios/5v2.yaml" --episodes 2 --seed 1 --record "$tmp/t.csv" --record-episodes 1 > /dev/null
 head -1 "$tmp/t.csv" | grep -q '^episode,t_s,uav,role,x_m,y_m,z_m,v_mps,status$'
 grep -q ',PUAV5,' "$tmp/t.csv" && grep -q ',EUAV2,' "$tmp/t.csv"

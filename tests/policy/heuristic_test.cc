@@ -124,5 +124,52 @@ TEST(HeuristicTest, CatchesAStraightFlyingTarget) {
   EXPECT_GE(successes, 5);
 }
 
+TEST(InterceptTest, LeadsACrossingTargetAndMatchesPurePursuitOnAParkedOne) {
+  const env::Scenario sc = Load("3v1_fan");
+  const env::RewardConfig reward;
+  env::PursuitEnv env(&sc, &reward);
+  std::vector<float> pure(3 * env::kActionDim), lead(3 * env::kActionDim);
+  env.Reset(5);
+  env::EnvState& st = env.mutable_state();
+  st.uav[0] = At(0, 0, 1500, 0.0);
+  st.uav[1] = At(-5000, 0, 1500, kPi / 2);
+  st.uav[2] = At(-5000, 3000, 1500, kPi / 2);
+  // Evader 2000 m ahead, crossing to the left (+y) at 50 m/s: the meeting point is to the left of the line
+  // of sight, at the angle asin(50/100 * sin 90 deg) = 30 deg for a pursuer at 100 m/s.
+  st.uav[3] = At(2000, 0, 1500, kPi / 2, 50);
+  HeuristicActions(env, pure.data());
+  InterceptActions(env, lead.data());
+  EXPECT_NEAR(pure[0], 0.0f, 1e-6);
+  EXPECT_NEAR(lead[0] * 90.0, 30.0, 0.01) << "heading offset (deg) toward the meeting point";
+  EXPECT_NEAR(lead[1], 0.0f, 1e-6);
+  EXPECT_EQ(lead[2], 1.0f);
+  // Parked evader (v = 0 is outside the type's limits but makes the point: no lead): the same command.
+  st.uav[3] = At(1000, 700, 1800, 0.0, 0.0);
+  HeuristicActions(env, pure.data());
+  InterceptActions(env, lead.data());
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(lead[k], pure[k], 1e-5) << "component " << k;
+}
+
+TEST(InterceptTest, CapturesWherePurePursuitOvershoots) {
+  // Closed loop on the paper's fan scenario: lead pursuit succeeds at least as often as pure pursuit.
+  const env::Scenario sc = Load("3v1_fan");
+  const env::RewardConfig reward;
+  env::PursuitEnv env(&sc, &reward);
+  std::vector<float> a(3 * env::kActionDim), r(3);
+  int pure = 0, lead = 0;
+  for (uint64_t seed = 0; seed < 40; ++seed) {
+    for (int mode = 0; mode < 2; ++mode) {
+      env.Reset(seed);
+      while (!env.done()) {
+        (mode == 0 ? HeuristicActions : InterceptActions)(env, a.data());
+        env.Step(a.data(), r.data());
+      }
+      (mode == 0 ? pure : lead) += env.stats().success();
+    }
+  }
+  EXPECT_GE(lead, 36);
+  EXPECT_GE(lead, pure);
+}
+
 }  // namespace
 }  // namespace uavpursuit::policy

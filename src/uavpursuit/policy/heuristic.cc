@@ -49,6 +49,48 @@ void HeuristicActions(const env::PursuitEnv& env, float* actions) {
   }
 }
 
+void InterceptActions(const env::PursuitEnv& env, float* actions) {
+  const env::Scenario& sc = env.scenario();
+  const env::EnvState& st = env.state();
+  const int n_p = env.num_pursuers();
+  const double v_p = sc.pursuer_type.max_speed_mps;
+  for (int i = 0; i < n_p; ++i) {
+    float* a = actions + i * env::kActionDim;
+    a[0] = 0;
+    a[1] = 0;
+    a[2] = 1;  // maximum speed
+    if (st.status[i] != env::Status::kActive) continue;
+    double d;
+    const int j = env.NearestEvader(i, &d);
+    if (j < 0) continue;
+    const sim::UavState& p = st.uav[i];
+    const sim::UavState& e = st.uav[n_p + j];
+    double r[3] = {e.x_m - p.x_m, e.y_m - p.y_m, e.z_m - p.z_m};
+    const double ve[3] = {e.v_mps * std::cos(e.gamma_rad) * std::cos(e.psi_rad),
+                          e.v_mps * std::cos(e.gamma_rad) * std::sin(e.psi_rad), e.v_mps * std::sin(e.gamma_rad)};
+    // (|v_e|^2 - v_p^2) t^2 + 2 (r . v_e) t + |r|^2 = 0 with a < 0 < c: one positive root.
+    const double qa = ve[0] * ve[0] + ve[1] * ve[1] + ve[2] * ve[2] - v_p * v_p;
+    const double qb = 2 * (r[0] * ve[0] + r[1] * ve[1] + r[2] * ve[2]);
+    const double qc = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+    if (qa < -1e-9) {
+      const double t = (-qb - std::sqrt(std::max(qb * qb - 4 * qa * qc, 0.0))) / (2 * qa);
+      if (t > 0) {
+        for (int k = 0; k < 3; ++k) r[k] += ve[k] * t;
+      }
+    }
+    const double dpsi = sim::WrapPi(std::atan2(r[1], r[0]) - p.psi_rad);
+    const double elev = std::atan2(r[2], std::sqrt(r[0] * r[0] + r[1] * r[1]));
+    a[0] = static_cast<float>(std::clamp(dpsi / env::kMaxHeadingOffset_rad, -1.0, 1.0));
+    a[1] = static_cast<float>(std::clamp(elev / sc.pursuer_type.max_gamma_rad, -1.0, 1.0));
+  }
+}
+
+void InterceptPolicy::Act(const env::PursuitEnv* const* envs, int n, const float*, float* actions) {
+  for (int b = 0; b < n; ++b) {
+    InterceptActions(*envs[b], actions + static_cast<size_t>(b) * envs[b]->num_pursuers() * env::kActionDim);
+  }
+}
+
 void AddHeuristicActions(const env::PursuitEnv& env, float* actions) {
   constexpr int kMax = env::PursuitEnv::kMaxUavs * env::kActionDim;
   float h[kMax];

@@ -8,6 +8,11 @@ namespace uavpursuit::policy {
 
 /// Writes num_pursuers * kActionDim heuristic actions for one env.
 void HeuristicActions(const env::PursuitEnv& env, float* actions);
+/// Intercept (lead) pursuit, a stronger rule-based reference than the paper's: each pursuer aims at the point
+/// where it would meet its nearest evader if that evader kept its current velocity and the pursuer flew at
+/// maximum speed (the earliest positive root of |r + v_e t| = v_max t), at maximum speed; pure pursuit when
+/// the evader is as fast as the pursuer. Not in the paper; `uavpursuit eval --policy intercept`.
+void InterceptActions(const env::PursuitEnv& env, float* actions);
 /// Residual actions: actions[k] <- clamp(actions[k] + heuristic[k], -1, 1) for one env's pursuers.
 void AddHeuristicActions(const env::PursuitEnv& env, float* actions);
 
@@ -16,6 +21,14 @@ class HeuristicPolicy : public PursuerPolicy {
   void Act(const env::PursuitEnv* const* envs, int n, const float* obs, float* actions) override;
   std::unique_ptr<PursuerPolicy> Clone() const override { return std::make_unique<HeuristicPolicy>(); }
   std::string name() const override { return "heuristic"; }
+  bool needs_observations() const override { return false; }
+};
+
+class InterceptPolicy : public PursuerPolicy {
+ public:
+  void Act(const env::PursuitEnv* const* envs, int n, const float* obs, float* actions) override;
+  std::unique_ptr<PursuerPolicy> Clone() const override { return std::make_unique<InterceptPolicy>(); }
+  std::string name() const override { return "intercept"; }
   bool needs_observations() const override { return false; }
 };
 
