@@ -62,7 +62,8 @@ void RunDemo(const DemoFlags& f) {
     const std::string sc_path = f.scenarios_dir + "/" + name + ".yaml";
     const env::Scenario sc = env::LoadScenario(sc_path);
     const env::RewardConfig reward;
-    std::vector<std::pair<std::string, std::string>> methods{{"heuristic", "heuristic"}};
+    // The paper's pure pursuit, a lead-pursuit reference (not in the paper), then the shipped learners.
+    std::vector<std::pair<std::string, std::string>> methods{{"heuristic", "heuristic"}, {"intercept", "intercept"}};
     for (const char* algo : {"maddpg", "brnn"}) {
       const std::string p = f.models + "/" + name + "/" + algo + "/policy.pt";
       if (fs::exists(p)) methods.emplace_back(algo, p);
@@ -111,7 +112,8 @@ void RunDemo(const DemoFlags& f) {
       }
       // Training curves of the shipped models, if their logs are shipped.
       std::vector<report::CurveSeries> curves;
-      for (size_t k = 1; k < methods.size(); ++k) {
+      for (size_t k = 0; k < methods.size(); ++k) {
+        if (!fs::exists(methods[k].second)) continue;  // a rule-based policy: no training log
         const std::string m = fs::path(methods[k].second).parent_path().string() + "/metrics.csv";
         if (fs::exists(m)) curves.push_back({methods[k].first, {m}});
       }

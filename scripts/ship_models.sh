@@ -4,7 +4,8 @@
 # source revision, training wall time and a fresh evaluation (1000 episodes, seed 999).
 # Usage: scripts/ship_models.sh EXPERIMENT_DIR [seed]     e.g. scripts/ship_models.sh out/quick 1
 # TRAIN_REV=<commit> records the revision the runs were trained with (default: HEAD); NOTE="..." adds a
-# free-text note to every manifest (e.g. how the wall time was measured).
+# free-text note to every manifest (e.g. how the wall time was measured); ALGO=brnn|maddpg ships only that
+# learner's policies.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 exp=${1:?usage: scripts/ship_models.sh EXPERIMENT_DIR [seed]}; seed=${2:-1}
@@ -14,6 +15,7 @@ cmd=$(grep -o '"command": "[^"]*"' "$exp/study.json" | cut -d'"' -f4)
 for run in "$exp"/runs/*/*/seed"$seed"; do
   [[ -f "$run/done.json" && -f "$run/policy.pt" ]] || { echo "skip $run (not finished)"; continue; }
   algo=$(basename "$(dirname "$run")"); sc=$(basename "$(dirname "$(dirname "$run")")")
+  [[ -n "${ALGO:-}" && "$algo" != "$ALGO" ]] && continue
   dst="models/$sc/$algo"; mkdir -p "$dst"
   cp "$run/policy.pt" "$run/config.yaml" "$run/metrics.csv" "$dst/"
   rm -f "$dst/validation.csv"

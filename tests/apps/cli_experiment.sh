@@ -67,5 +67,5 @@ bad "non-positive budget" 's/episodes: 12/episodes: 0/' "budget must be >= 1"
 bad "unknown override key" 's/num_envs: 4/num_envz: 4/' "num_envz"
 # The demo on a reduced episode count.
 "$bin" demo --episodes 16 --out "$tmp/demo" > "$tmp/demo.log" 2>&1 || { cat "$tmp/demo.log"; fail "demo"; }
-grep -q "## 5v2" "$tmp/demo/report.md" || fail "demo report incomplete"
+grep -q "## 5v2" "$tmp/demo/report.md" && grep -q "^| intercept |" "$tmp/demo/report.md" || fail "demo report incomplete"
 echo "cli_experiment: ok"
