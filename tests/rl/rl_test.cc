@@ -146,6 +146,7 @@ TEST(TrainConfigTest, YamlRoundTripAndBadValues) {
   expect_error("algo: maddpg\n", "algo");
   expect_error("reward: {success: -1}\n", "success");
   expect_error("reward: {encircle_shaping: sometimes}\n", "encircle_shaping");
+  expect_error("residual_on_heuristic: true\nresidual_on_intercept: true\n", "residual_on_intercept");
   expect_error("curriculum: {enabled: true, start_fraction: 0}\n", "start_fraction");
   // The shipped configs parse.
   EXPECT_NO_THROW(LoadTrainConfig(std::string(UAVP_SOURCE_DIR) + "/configs/brnn.yaml", "brnn"));
@@ -192,8 +193,11 @@ TEST(PolicyFileTest, SaveLoadGivesIdenticalActions) {
   }
 }
 
-TEST(PolicyFileTest, ResidualPolicyAddsTheHeuristicAction) {
-  // A residual policy flies clamp(actor + heuristic) per pursuer, on live envs; the flag survives the file.
+TEST(PolicyFileTest, ResidualPolicyAddsTheRuleAction) {
+  // A residual policy flies clamp(actor + rule) per pursuer, on live envs (rule: pure pursuit or intercept);
+  // the flag survives the file.
+  for (const bool intercept : {false, true}) {
+  SCOPED_TRACE(intercept ? "intercept" : "heuristic");
   const env::Scenario sc = LoadSc("3v1_triangle");
   const std::string dir = TempDir("residual_policy");
   TrainConfig cfg = DefaultTrainConfig("brnn");
@@ -201,11 +205,12 @@ TEST(PolicyFileTest, ResidualPolicyAddsTheHeuristicAction) {
   auto learner = MakeLearner(cfg, sc.num_pursuers, sc.num_evaders, rng);
   const int D = env::ObservationDim(sc.num_pursuers, sc.num_evaders);
   PolicyHeader h{"brnn", sc.name, sc.num_pursuers, sc.num_evaders, D, cfg.net};
-  h.residual_on_heuristic = true;
+  (intercept ? h.residual_on_intercept : h.residual_on_heuristic) = true;
   SavePolicyFile(dir + "/r.pt", h, learner->actor());
-  EXPECT_TRUE(ReadPolicyHeader(dir + "/r.pt").residual_on_heuristic);
+  EXPECT_EQ(ReadPolicyHeader(dir + "/r.pt").residual_on_heuristic, !intercept);
+  EXPECT_EQ(ReadPolicyHeader(dir + "/r.pt").residual_on_intercept, intercept);
   auto pol = LoadPolicyFile(dir + "/r.pt", sc);
-  EXPECT_EQ(pol->name(), "brnn+heuristic");
+  EXPECT_EQ(pol->name(), intercept ? "brnn+intercept" : "brnn+heuristic");
   const int n = 4;
   std::vector<env::PursuitEnv> envs;
   for (int b = 0; b < n; ++b) envs.emplace_back(&sc, &cfg.reward);
@@ -223,7 +228,7 @@ TEST(PolicyFileTest, ResidualPolicyAddsTheHeuristicAction) {
   int differs_from_heuristic = 0;
   for (int b = 0; b < n; ++b) {
     float heur[3 * env::kActionDim];
-    policy::HeuristicActions(envs[b], heur);
+    (intercept ? policy::InterceptActions : policy::HeuristicActions)(envs[b], heur);
     for (int k = 0; k < sc.num_pursuers * env::kActionDim; ++k) {
       const size_t i = static_cast<size_t>(b) * sc.num_pursuers * env::kActionDim + k;
       EXPECT_EQ(got[i], std::clamp(raw.data_ptr<float>()[i] + heur[k], -1.0f, 1.0f)) << "b " << b << " k " << k;
@@ -231,6 +236,7 @@ TEST(PolicyFileTest, ResidualPolicyAddsTheHeuristicAction) {
     }
   }
   EXPECT_GT(differs_from_heuristic, 0);
+  }
 }
 
 void ExpectInputError(const std::function<void()>& fn, const std::string& needle) {

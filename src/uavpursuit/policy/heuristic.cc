@@ -91,13 +91,15 @@ void InterceptPolicy::Act(const env::PursuitEnv* const* envs, int n, const float
   }
 }
 
-void AddHeuristicActions(const env::PursuitEnv& env, float* actions) {
+void AddRuleActions(bool intercept, const env::PursuitEnv& env, float* actions) {
   constexpr int kMax = env::PursuitEnv::kMaxUavs * env::kActionDim;
   float h[kMax];
-  HeuristicActions(env, h);
+  (intercept ? InterceptActions : HeuristicActions)(env, h);
   const int n = env.num_pursuers() * env::kActionDim;
   for (int k = 0; k < n; ++k) actions[k] = std::clamp(actions[k] + h[k], -1.0f, 1.0f);
 }
+
+void AddHeuristicActions(const env::PursuitEnv& env, float* actions) { AddRuleActions(false, env, actions); }
 
 void HeuristicPolicy::Act(const env::PursuitEnv* const* envs, int n, const float*, float* actions) {
   for (int b = 0; b < n; ++b) {

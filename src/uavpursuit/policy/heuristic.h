@@ -15,6 +15,8 @@ void HeuristicActions(const env::PursuitEnv& env, float* actions);
 void InterceptActions(const env::PursuitEnv& env, float* actions);
 /// Residual actions: actions[k] <- clamp(actions[k] + heuristic[k], -1, 1) for one env's pursuers.
 void AddHeuristicActions(const env::PursuitEnv& env, float* actions);
+/// AddHeuristicActions, or the same with InterceptActions when `intercept`.
+void AddRuleActions(bool intercept, const env::PursuitEnv& env, float* actions);
 
 class HeuristicPolicy : public PursuerPolicy {
  public:

@@ -30,6 +30,7 @@ std::string HeaderJson(const PolicyHeader& h) {
   j["hidden"] = h.net.hidden;
   j["gru_hidden"] = h.net.gru_hidden;
   if (h.residual_on_heuristic) j["residual_on_heuristic"] = true;  // absent in older files: false
+  if (h.residual_on_intercept) j["residual_on_intercept"] = true;  // likewise
   return j.dump();
 }
 
@@ -57,6 +58,7 @@ PolicyHeader ReadFileParts(const std::string& path, std::string* actor_bytes) {
     h.net.hidden = j.at("hidden").get<int>();
     h.net.gru_hidden = j.at("gru_hidden").get<int>();
     h.residual_on_heuristic = j.value("residual_on_heuristic", false);
+    h.residual_on_intercept = j.value("residual_on_intercept", false);
     if (actor_bytes) {
       c10::IValue actor;
       if (!a.try_read("actor_bytes", actor) || !actor.isString()) throw InputError(path + ": policy file has no actor weights");
@@ -107,15 +109,17 @@ class TorchPolicy : public policy::PursuerPolicy {
         torch::from_blob(const_cast<float*>(obs), {n, h_.num_pursuers, h_.obs_dim}, torch::kFloat32);
     const torch::Tensor a = (brnn_ ? brnn_->forward(o) : maddpg_->forward(o)).contiguous();
     std::memcpy(actions, a.data_ptr<float>(), sizeof(float) * static_cast<size_t>(a.numel()));
-    if (h_.residual_on_heuristic) {
+    if (h_.residual_on_heuristic || h_.residual_on_intercept) {
       UAVP_CHECK(envs != nullptr);  // a residual policy reads the envs' states
       const size_t per = static_cast<size_t>(h_.num_pursuers) * env::kActionDim;
-      for (int b = 0; b < n; ++b) policy::AddHeuristicActions(*envs[b], actions + b * per);
+      for (int b = 0; b < n; ++b) policy::AddRuleActions(h_.residual_on_intercept, *envs[b], actions + b * per);
     }
   }
 
   std::unique_ptr<PursuerPolicy> Clone() const override { return std::make_unique<TorchPolicy>(h_, bytes_, path_); }
-  std::string name() const override { return h_.residual_on_heuristic ? h_.algo + "+heuristic" : h_.algo; }
+  std::string name() const override {
+    return h_.residual_on_heuristic ? h_.algo + "+heuristic" : h_.residual_on_intercept ? h_.algo + "+intercept" : h_.algo;
+  }
 
  private:
   torch::nn::Module& module() { return brnn_ ? static_cast<torch::nn::Module&>(*brnn_) : *maddpg_; }

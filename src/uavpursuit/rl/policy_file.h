@@ -24,6 +24,8 @@ struct PolicyHeader {
   nn::NetSizes net;
   /// The actor's output is a residual on the heuristic's action (TrainConfig::residual_on_heuristic).
   bool residual_on_heuristic = false;
+  /// ... or on the intercept command (TrainConfig::residual_on_intercept).
+  bool residual_on_intercept = false;
 };
 
 /// Writes `actor` (a BrnnActor or MaddpgActor matching `header`) atomically to `path`.

@@ -100,6 +100,9 @@ TrainConfig Read(const config::MapReader& m, const std::string& algo_default) {
   c.checkpoint_every_episodes = m.Int("checkpoint_every_episodes", c.checkpoint_every_episodes);
   c.overlap_updates = m.Bool("overlap_updates", c.overlap_updates);
   c.residual_on_heuristic = m.Bool("residual_on_heuristic", c.residual_on_heuristic);
+  c.residual_on_intercept = m.Bool("residual_on_intercept", c.residual_on_intercept);
+  if (c.residual_on_heuristic && c.residual_on_intercept)
+    m.Fail("residual_on_intercept", "true", "at most one of residual_on_heuristic and residual_on_intercept");
   c.twin_critic = m.Bool("twin_critic", c.twin_critic);
   if (m.Has("validation")) {
     const config::MapReader vm = m.Map("validation");
@@ -246,6 +249,7 @@ std::string TrainConfigToYaml(const TrainConfig& c) {
   // Written only when on, so configs (and checkpoints) from before the key existed still compare equal.
   if (c.overlap_updates) os << "overlap_updates: true\n";
   if (c.residual_on_heuristic) os << "residual_on_heuristic: true\n";  // likewise only when on
+  if (c.residual_on_intercept) os << "residual_on_intercept: true\n";  // likewise
   if (c.twin_critic) os << "twin_critic: true\n";                      // likewise
   if (c.validation.every_episodes > 0) {  // likewise only when on
     os << "validation:\n";

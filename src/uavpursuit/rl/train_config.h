@@ -65,6 +65,8 @@ struct TrainConfig {
   /// Residual actions: the pursuers fly clamp(heuristic action + actor action) to the box, so the actor learns
   /// a correction to pure pursuit at maximum speed (zero output = the heuristic). The policy file records it.
   bool residual_on_heuristic = false;
+  /// The same on the intercept (lead-pursuit) command, policy::InterceptActions. At most one of the two.
+  bool residual_on_intercept = false;
   ValidationConfig validation;
   env::RewardConfig reward;
 

@@ -462,6 +462,7 @@ void Run::SavePolicy(const std::string& name) {
   h.obs_dim = obs_dim_;
   h.net = cfg_.net;
   h.residual_on_heuristic = cfg_.residual_on_heuristic;
+  h.residual_on_intercept = cfg_.residual_on_intercept;
   SavePolicyFile(opt_.out_dir + "/" + name, h, learner_->actor());
 }
 
@@ -512,12 +513,13 @@ void Run::ActAndStep(TrainResult::Split* split) {
   // Step, store the transitions (next obs is the post-step obs, before any reset), record episodes.
   {
     ScopedTimer timer(&split->env_s);
-    if (cfg_.residual_on_heuristic) {
-      // The envs fly clamp(heuristic + action); the replay keeps the actor's (residual) action.
+    if (cfg_.residual_on_heuristic || cfg_.residual_on_intercept) {
+      // The envs fly clamp(rule + action); the replay keeps the actor's (residual) action.
       const size_t per = static_cast<size_t>(n_p_) * env::kActionDim;
-      venv_.StepWith(env_actions_.data(), [this, per](int b, const env::PursuitEnv& e, float* a) {
+      const bool intercept = cfg_.residual_on_intercept;
+      venv_.StepWith(env_actions_.data(), [this, per, intercept](int b, const env::PursuitEnv& e, float* a) {
         std::memcpy(a, actions_.data() + b * per, per * sizeof(float));
-        policy::AddHeuristicActions(e, a);
+        policy::AddRuleActions(intercept, e, a);
       });
     } else {
       venv_.Step(actions_.data());
