@@ -8,15 +8,15 @@
 
 namespace uavpursuit::policy {
 
-void HeuristicActions(const env::PursuitEnv& env, float* actions) {
-  const env::Scenario& sc = env.scenario();
+namespace {
+
+constexpr int kMaxP = env::PursuitEnv::kMaxUavs;
+
+// Sets every pursuer's action to (0, 0, max speed) and lists the live pursuers with a live target: who[q]
+// and the line of sight r[q] to its nearest evader (world frame, m). Returns how many.
+int LinesOfSight(const env::PursuitEnv& env, float* actions, int* who, double (*r)[3]) {
   const env::EnvState& st = env.state();
   const int n_p = env.num_pursuers();
-  // Pure pursuit: point the velocity along the line of sight. The azimuths (in [0, m)) and elevations (in
-  // [m, 2m)) of the m pursuers with a target go through one FastAtan2Many call (bitwise the scalar values).
-  constexpr int kMax = env::PursuitEnv::kMaxUavs;
-  double r[kMax][3], ys[2 * kMax], xs[2 * kMax], angles[2 * kMax];
-  int who[kMax];
   int m = 0;
   for (int i = 0; i < n_p; ++i) {
     float* a = actions + i * env::kActionDim;
@@ -33,10 +33,18 @@ void HeuristicActions(const env::PursuitEnv& env, float* actions) {
     r[m][0] = e.x_m - p.x_m, r[m][1] = e.y_m - p.y_m, r[m][2] = e.z_m - p.z_m;
     ++m;
   }
+  return m;
+}
+
+// Points pursuer who[q] along aim[q]: heading offset and flight-path angle actions. The azimuths (in [0, m))
+// and elevations (in [m, 2m)) go through one FastAtan2Many call (bitwise the scalar values).
+void PointAlong(const env::PursuitEnv& env, int m, const int* who, const double (*aim)[3], float* actions) {
   if (m == 0) return;
+  const env::EnvState& st = env.state();
+  double ys[2 * kMaxP] = {}, xs[2 * kMaxP] = {}, angles[2 * kMaxP];  // zeroed: -Wmaybe-uninitialized
   for (int q = 0; q < m; ++q) {
-    ys[q] = r[q][1], xs[q] = r[q][0];
-    ys[m + q] = r[q][2], xs[m + q] = std::sqrt(r[q][0] * r[q][0] + r[q][1] * r[q][1]);
+    ys[q] = aim[q][1], xs[q] = aim[q][0];
+    ys[m + q] = aim[q][2], xs[m + q] = std::sqrt(aim[q][0] * aim[q][0] + aim[q][1] * aim[q][1]);
   }
   sim::FastAtan2Many(2 * m, ys, xs, angles);
   for (int q = 0; q < m; ++q) {
@@ -45,44 +53,43 @@ void HeuristicActions(const env::PursuitEnv& env, float* actions) {
     const double dpsi = sim::WrapPi(angles[q] - st.uav[i].psi_rad);
     const double elev = angles[m + q];
     a[0] = static_cast<float>(std::clamp(dpsi / env::kMaxHeadingOffset_rad, -1.0, 1.0));
-    a[1] = static_cast<float>(std::clamp(elev / sc.pursuer_type.max_gamma_rad, -1.0, 1.0));
+    a[1] = static_cast<float>(std::clamp(elev / env.scenario().pursuer_type.max_gamma_rad, -1.0, 1.0));
   }
 }
 
+}  // namespace
+
+void HeuristicActions(const env::PursuitEnv& env, float* actions) {
+  // Pure pursuit: point the velocity along the line of sight.
+  int who[kMaxP];
+  double r[kMaxP][3];
+  const int m = LinesOfSight(env, actions, who, r);
+  PointAlong(env, m, who, r, actions);
+}
+
 void InterceptActions(const env::PursuitEnv& env, float* actions) {
-  const env::Scenario& sc = env.scenario();
   const env::EnvState& st = env.state();
-  const int n_p = env.num_pursuers();
-  const double v_p = sc.pursuer_type.max_speed_mps;
-  for (int i = 0; i < n_p; ++i) {
-    float* a = actions + i * env::kActionDim;
-    a[0] = 0;
-    a[1] = 0;
-    a[2] = 1;  // maximum speed
-    if (st.status[i] != env::Status::kActive) continue;
+  const double v_p = env.scenario().pursuer_type.max_speed_mps;
+  int who[kMaxP];
+  double r[kMaxP][3];
+  const int m = LinesOfSight(env, actions, who, r);
+  for (int q = 0; q < m; ++q) {
     double d;
-    const int j = env.NearestEvader(i, &d);
-    if (j < 0) continue;
-    const sim::UavState& p = st.uav[i];
-    const sim::UavState& e = st.uav[n_p + j];
-    double r[3] = {e.x_m - p.x_m, e.y_m - p.y_m, e.z_m - p.z_m};
+    const sim::UavState& e = st.uav[env.num_pursuers() + env.NearestEvader(who[q], &d)];
     const double ve[3] = {e.v_mps * std::cos(e.gamma_rad) * std::cos(e.psi_rad),
                           e.v_mps * std::cos(e.gamma_rad) * std::sin(e.psi_rad), e.v_mps * std::sin(e.gamma_rad)};
-    // (|v_e|^2 - v_p^2) t^2 + 2 (r . v_e) t + |r|^2 = 0 with a < 0 < c: one positive root.
+    // (|v_e|^2 - v_p^2) t^2 + 2 (r . v_e) t + |r|^2 = 0 with a < 0 < c: one positive root; aim at r + v_e t.
     const double qa = ve[0] * ve[0] + ve[1] * ve[1] + ve[2] * ve[2] - v_p * v_p;
-    const double qb = 2 * (r[0] * ve[0] + r[1] * ve[1] + r[2] * ve[2]);
-    const double qc = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+    const double qb = 2 * (r[q][0] * ve[0] + r[q][1] * ve[1] + r[q][2] * ve[2]);
+    const double qc = r[q][0] * r[q][0] + r[q][1] * r[q][1] + r[q][2] * r[q][2];
     if (qa < -1e-9) {
       const double t = (-qb - std::sqrt(std::max(qb * qb - 4 * qa * qc, 0.0))) / (2 * qa);
       if (t > 0) {
-        for (int k = 0; k < 3; ++k) r[k] += ve[k] * t;
+        for (int k = 0; k < 3; ++k) r[q][k] += ve[k] * t;
       }
     }
-    const double dpsi = sim::WrapPi(std::atan2(r[1], r[0]) - p.psi_rad);
-    const double elev = std::atan2(r[2], std::sqrt(r[0] * r[0] + r[1] * r[1]));
-    a[0] = static_cast<float>(std::clamp(dpsi / env::kMaxHeadingOffset_rad, -1.0, 1.0));
-    a[1] = static_cast<float>(std::clamp(elev / sc.pursuer_type.max_gamma_rad, -1.0, 1.0));
   }
+  PointAlong(env, m, who, r, actions);
 }
 
 void InterceptPolicy::Act(const env::PursuitEnv* const* envs, int n, const float*, float* actions) {
