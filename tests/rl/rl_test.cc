@@ -499,9 +499,6 @@ TEST(TrainTest, ResumeWithOtherSeedOrConfigIsInputError) {
   ExpectInputError([&] { Train(sc, other, opt); }, "config");
 }
 
-// Learning smoke test: on an easy 3v1 (short distances, large capture radius) a briefly trained BRNN policy
-// captures clearly more often than its untrained initialisation. Thresholds are honest margins measured on
-// this seed, not best cases.
 // A checkpoint that is truncated, not a checkpoint at all, or made for another algorithm or scenario: a
 // one-line InputError naming the file, and the file is left as it was.
 TEST(TrainTest, CorruptOrForeignCheckpointIsInputError) {
@@ -528,6 +525,9 @@ TEST(TrainTest, CorruptOrForeignCheckpointIsInputError) {
   EXPECT_EQ(Slurp(ckpt), "not a zip archive") << "a failed resume does not touch the checkpoint";
 }
 
+// Learning smoke test: on an easy 3v1 (short distances, large capture radius) a briefly trained BRNN policy
+// captures clearly more often than its untrained initialisation. Thresholds are honest margins measured on
+// this seed, not best cases.
 TEST(TrainTest, BrnnLearnsOnEasyScenario) {
   torch::set_num_threads(1);
   env::Scenario sc = LoadSc("3v1_triangle");
