@@ -30,6 +30,14 @@ add_library(uavp_core STATIC ${UAVP_CORE_SRC})
 target_include_directories(uavp_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(uavp_core PUBLIC Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json Threads::Threads)
 target_compile_definitions(uavp_core PUBLIC UAVP_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+# The source revision, stamped at every build (common/build_info.h): results record the binary that made them.
+set(UAVP_REVISION_HEADER ${CMAKE_BINARY_DIR}/generated/uavpursuit/build_revision.h)
+add_custom_target(uavp_revision
+  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_CURRENT_SOURCE_DIR} -DOUT=${UAVP_REVISION_HEADER}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/build_revision.cmake
+  BYPRODUCTS ${UAVP_REVISION_HEADER})
+add_dependencies(uavp_core uavp_revision)
+target_include_directories(uavp_core PRIVATE ${CMAKE_BINARY_DIR}/generated)
 
 # ---- learning: nn, rl, study (LibTorch) ----
 set(UAVP_HAVE_TORCH OFF)

@@ -1,5 +1,8 @@
 // `uavpursuit bench`: throughput table (simulator now; inference and training where LibTorch is built).
+#include <algorithm>
 #include <cstdio>
+#include <string>
+#include <vector>
 
 #include "apps/commands.h"
 #include "uavpursuit/common/error.h"
@@ -19,6 +22,7 @@ void RegisterBench(CLI::App& app) {
     int envs = 256;
     double seconds = 2.0;
     bool sim_only = false;
+    std::vector<std::string> only;  // empty: every section
     bool full = false;
     int train_episodes = 600;
   };
@@ -29,17 +33,30 @@ void RegisterBench(CLI::App& app) {
   c->add_option("--scenario", f->scenario, "Scenario YAML")->capture_default_str();
   c->add_option("--envs", f->envs, "Envs in the batch")->capture_default_str();
   c->add_option("--seconds", f->seconds, "Minimum seconds per measurement")->capture_default_str();
-  c->add_flag("--sim-only", f->sim_only, "Only the simulator rows");
+  c->add_flag("--sim-only", f->sim_only, "Only the simulator rows (= --only sim)");
+  c->add_option("--only", f->only,
+                "Comma-separated sections to run: sim, inference, updates, batch (update cost vs batch size and\n"
+                "threads), training (short runs, and --full). Default: all")
+      ->delimiter(',');
   c->add_flag("--full", f->full, "End to end: train BRNN-RL on 3v1_fan for the paper's 30,000 episodes with the\n"
                                  "study's settings, overlapped (else --train-episodes runs, extrapolated, labelled so)");
   c->add_option("--train-episodes", f->train_episodes, "Episodes of the short training runs")->capture_default_str();
   c->callback([f] {
     if (f->envs < 1) throw InputError("--envs: must be >= 1");
     if (!(f->seconds > 0)) throw InputError("--seconds: must be > 0");
+    for (const std::string& x : f->only) {
+      if (x != "sim" && x != "inference" && x != "updates" && x != "batch" && x != "training")
+        throw InputError("--only " + x + ": must be one of sim, inference, updates, batch, training");
+    }
+    if (f->sim_only) f->only = {"sim"};
+    const auto want = [f](const char* section) {
+      return f->only.empty() || std::find(f->only.begin(), f->only.end(), section) != f->only.end();
+    };
     const env::Scenario sc = env::LoadScenario(f->scenario);
-    std::printf("%-44s %16s %14s\n", "benchmark", "UAV-substeps/s", "decisions/s");
+    if (want("sim")) std::printf("%-44s %16s %14s\n", "benchmark", "UAV-substeps/s", "decisions/s");
     double one = 0;
     for (int threads : {1, 2}) {
+      if (!want("sim")) break;
       const eval::SimThroughput r = eval::MeasureSimThroughput(sc, f->envs, threads, f->seconds);
       if (threads == 1) one = r.uav_substeps_per_s;
       char name[128];
@@ -50,12 +67,12 @@ void RegisterBench(CLI::App& app) {
       std::printf("\n");
     }
 #ifdef UAVP_HAVE_TORCH
-    if (f->sim_only) return;
     if (f->train_episodes < 1) throw InputError("--train-episodes: must be >= 1");
     torch::set_num_threads(1);
     const env::Scenario s5 = env::LoadScenario(std::string(UAVP_SOURCE_DIR) + "/scenarios/5v2.yaml");
-    std::printf("\n%-44s %16s %14s\n", "inference (1 thread)", "decisions/s", "latency us");
+    if (want("inference")) std::printf("\n%-44s %16s %14s\n", "inference (1 thread)", "decisions/s", "latency us");
     for (const char* algo : {"brnn", "maddpg"}) {
+      if (!want("inference")) break;
       for (int batch : {1, 64, 256, 1024}) {
         const rl::InferenceBench r = rl::MeasureInference(algo, sc, batch, f->seconds / 2);
         char name[128];
@@ -63,8 +80,11 @@ void RegisterBench(CLI::App& app) {
         std::printf("%-44s %16.3e %14.1f\n", name, r.pursuer_decisions_per_s, r.latency_us);
       }
     }
-    std::printf("\n%-44s %16s %14s\n", "gradient updates (batch from config)", "updates/s", "ms/update");
+    if (want("updates")) {
+      std::printf("\n%-44s %16s %14s\n", "gradient updates (batch from config)", "updates/s", "ms/update");
+    }
     for (const char* algo : {"brnn", "maddpg"}) {
+      if (!want("updates")) break;
       for (const env::Scenario* s : {&sc, &s5}) {
         const rl::UpdateBench r = rl::MeasureUpdates(algo, *s, f->seconds);
         char name[128];
@@ -74,8 +94,9 @@ void RegisterBench(CLI::App& app) {
     }
     // Cost of one update against its batch size and intra-op threads: what the update-to-data ratio
     // (batch_size, steps_per_update) and --threads buy.
-    std::printf("\n%-44s %16s %14s\n", "brnn update vs batch size (3v1)", "samples/s", "ms/update");
+    if (want("batch")) std::printf("\n%-44s %16s %14s\n", "brnn update vs batch size (3v1)", "samples/s", "ms/update");
     for (int threads : {1, 2}) {
+      if (!want("batch")) break;
       torch::set_num_threads(threads);
       for (int batch : {256, 1024, 4096}) {
         const rl::UpdateBench r = rl::MeasureUpdates("brnn", sc, f->seconds / 2, batch);
@@ -85,6 +106,7 @@ void RegisterBench(CLI::App& app) {
       }
     }
     torch::set_num_threads(1);
+    if (!want("training")) return;
     std::printf("\n%-44s %12s %12s %12s %10s\n", "training (shipped configs, 1 thread)", "episodes/s", "env dec/s",
                 "updates/s", "RSS MiB");
     for (const char* algo : {"brnn", "maddpg"}) {

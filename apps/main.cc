@@ -5,8 +5,10 @@
 
 #include <cstdio>
 #include <iostream>
+#include <string>
 
 #include "apps/commands.h"
+#include "uavpursuit/common/build_info.h"
 #include "uavpursuit/common/error.h"
 
 int main(int argc, char** argv) {
@@ -18,6 +20,8 @@ int main(int argc, char** argv) {
                "fixed-wing simulator. Run `uavpursuit <command> --help` for each command."};
   app.require_subcommand(1);
   app.set_help_all_flag("--help-all", "Print help for every command");
+  app.set_version_flag("--version", std::string("uavpursuit ") + uavpursuit::BuildRevision(),
+                       "Print the source revision this binary was built from and exit");
   uavpursuit::apps::RegisterEval(app);
   uavpursuit::apps::RegisterPlot(app);
   uavpursuit::apps::RegisterTrain(app);

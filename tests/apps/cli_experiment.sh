@@ -25,7 +25,7 @@ YAML
 r="$tmp/a/report.md"
 for want in "## 3v1_triangle" "| brnn | 2 |" "| maddpg | 2 |" "| heuristic | 1 |" "Significance" "Fisher p" \
             "Mann-Whitney p" "paired Δ s" "_curves.png" "brnn trajectory" "heuristic trajectory" "paper %" \
-            "Policy selection" "| maddpg | 2 | 2 |"; do
+            "Policy selection" "| maddpg | 2 | 2 |" "Training runs" "| brnn | 1 | 12 |"; do
   grep -qF "$want" "$r" || fail "report lacks '$want'"
 done
 for f in figures/3v1_triangle_curves.png figures/3v1_triangle_brnn_trajectory.png; do
@@ -36,6 +36,10 @@ base=$(cut -d, -f1,2 "$tmp/a/eval/3v1_triangle/heuristic/seed0.episodes.csv" | m
 for m in brnn/seed1 brnn/seed2 maddpg/seed1; do
   [[ "$(cut -d, -f1,2 "$tmp/a/eval/3v1_triangle/$m.episodes.csv" | md5sum)" == "$base" ]] || fail "$m evaluated on other initial conditions"
 done
+# Every run records the binary that trained it (done.json and the report).
+rev=$("$bin" --version | awk '{print $2}')
+[[ -n "$rev" ]] && grep -qF "\"$rev\"" "$tmp/a/runs/3v1_triangle/brnn/seed1/done.json" || fail "done.json lacks revision $rev"
+grep -qF "| $rev |" "$r" || fail "report lacks the training revision $rev"
 # Restart: finished runs are skipped and nothing changes.
 sum_before=$(cat "$tmp"/a/runs/*/*/*/metrics.csv | md5sum)
 "$bin" experiment --config "$tmp/exp.yaml" --out "$tmp/a" --parallel-runs 1 > "$tmp/a2.log" 2>&1 || fail "rerun"
@@ -47,6 +51,7 @@ sum_before=$(cat "$tmp"/a/runs/*/*/*/metrics.csv | md5sum)
 # (resumed one run at a time: the parallelism is not part of the results)
 "$bin" experiment --config "$tmp/exp.yaml" --out "$tmp/b" --parallel-runs 1 > /dev/null 2>&1 || fail "resume"
 [[ "$(cat "$tmp"/b/runs/*/*/*/metrics.csv | md5sum)" == "$sum_before" ]] || fail "resumed runs differ from uninterrupted ones"
+grep -q "^$rev resumed$" "$tmp/b/runs/3v1_triangle/brnn/seed1/revisions.txt" || fail "resume not recorded in revisions.txt"
 "$bin" experiment --config "$tmp/exp.yaml" --out "$tmp/b" --parallel-runs 65 > /dev/null 2> "$tmp/err"; rc=$?
 [[ $rc -eq 2 ]] && grep -q -- "--parallel-runs 65: must be in" "$tmp/err" || fail "--parallel-runs 65 not refused (rc $rc)"
 # A different config into the same directory is refused, and nothing is lost.

@@ -3,6 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <utility>
+#include <vector>
+
 #include "uavpursuit/env/pursuit_env.h"
 
 namespace uavpursuit::nn {
@@ -75,11 +78,30 @@ TEST(ModulesTest, BiGruMatchesTorchGru) {
     rp["bias_ih_l0_reverse"].copy_(mp["b_ih_bw"]);
     rp["bias_hh_l0_reverse"].copy_(mp["b_hh_bw"]);
   }
-  const torch::Tensor x = RandomObs(4, 7, I, 11);
-  const torch::Tensor want = std::get<0>(ref->forward(x));
-  const torch::Tensor got = mine->forward(x);
+  const torch::Tensor x0 = RandomObs(4, 7, I, 11);
+  const torch::Tensor x_ref = x0.clone().set_requires_grad(true), x_mine = x0.clone().set_requires_grad(true);
+  const torch::Tensor want = std::get<0>(ref->forward(x_ref));
+  const torch::Tensor got = mine->forward(x_mine);
   ASSERT_EQ(got.sizes(), want.sizes());
   EXPECT_LT((got - want).abs().max().item<float>(), 1e-5f);
+  // Gradients too (the recurrence runs both directions as one batch): a weighted sum so every output matters.
+  const torch::Tensor wts = RandomObs(4, 7, 2 * H, 12);
+  (want * wts).sum().backward();
+  (got * wts).sum().backward();
+  EXPECT_LT((x_mine.grad() - x_ref.grad()).abs().max().item<float>(), 1e-5f);
+  {
+    auto mp = mine->named_parameters();
+    auto rp = ref->named_parameters();
+    const std::pair<const char*, const char*> names[] = {
+        {"w_ih_fw", "weight_ih_l0"},         {"w_hh_fw", "weight_hh_l0"},         {"b_ih_fw", "bias_ih_l0"},
+        {"b_hh_fw", "bias_hh_l0"},           {"w_ih_bw", "weight_ih_l0_reverse"}, {"w_hh_bw", "weight_hh_l0_reverse"},
+        {"b_ih_bw", "bias_ih_l0_reverse"},   {"b_hh_bw", "bias_hh_l0_reverse"}};
+    for (const auto& [m, r] : names) {
+      ASSERT_TRUE(mp[m].grad().defined()) << m;
+      EXPECT_LT((mp[m].grad() - rp[r].grad()).abs().max().item<float>(), 1e-5f) << m;
+      EXPECT_GT(mp[m].grad().abs().sum().item<float>(), 0.0f) << m;
+    }
+  }
 }
 
 TEST(ModulesTest, ActorCommunicatesAcrossPursuers) {
@@ -114,6 +136,53 @@ TEST(ModulesTest, GradientsReachTheBiGru) {
     ++checked;
   }
   EXPECT_EQ(checked, 4);  // w_ih/w_hh of both directions
+}
+
+// MADDPG's actor objective: each critic on its own replaced-action batch gives the values, and the gradients
+// with respect to the policy's actions, of the formulation that stacks N copies of the batch through every
+// critic (the training code before this path existed), at the training shapes (batch 256). Equal to float
+// rounding, not bit for bit: OpenBLAS blocks a 256-row GEMM differently from an N*256-row one (measured
+// differences ~3e-8 in Q, ~4e-9 in the gradients).
+TEST(ModulesTest, MaddpgOwnActionReplacedEqualsStackedCopies) {
+  for (const auto& [n, n_e] : {std::pair{3, 1}, std::pair{5, 2}}) {
+    const int64_t B = 256, D = env::ObservationDim(n, n_e);
+    MaddpgCritic critic(n, static_cast<int>(D), NetSizes{});
+    Rng rng(11);
+    InitParameters(*critic, rng, /*final_scale=*/0.1);
+    const torch::Tensor obs = RandomObs(B, n, D, 5);
+    const torch::Tensor act = RandomObs(B, n, env::kActionDim, 6);
+    const torch::Tensor pol0 = RandomObs(B, n, env::kActionDim, 7);
+
+    const torch::Tensor pol_new = pol0.clone().set_requires_grad(true);
+    const torch::Tensor q_new = critic->ForwardOwnActionReplaced(obs, act, pol_new);
+    q_new.sum().backward();
+
+    const torch::Tensor pol_old = pol0.clone().set_requires_grad(true);
+    std::vector<torch::Tensor> acts, qs;
+    for (int64_t i = 0; i < n; ++i) {
+      const torch::Tensor onehot = torch::zeros({1, n, 1}).index_fill_(1, torch::tensor({i}), 1.0);
+      acts.push_back(act * (1.0 - onehot) + pol_old * onehot);
+    }
+    const torch::Tensor q_all = critic->forward(obs.repeat({n, 1, 1}), torch::cat(acts, 0));  // [n*B, n]
+    for (int64_t i = 0; i < n; ++i) qs.push_back(q_all.narrow(0, i * B, B).select(1, i));
+    const torch::Tensor q_old = torch::stack(qs, 1);
+    q_old.sum().backward();
+
+    ASSERT_EQ(q_new.sizes(), (std::vector<int64_t>{B, n}));
+    const auto close = [](const torch::Tensor& x, const torch::Tensor& y) {
+      return (x - y).abs().max().item<float>() <= 1e-6f * (1.0f + y.abs().max().item<float>());
+    };
+    EXPECT_TRUE(close(q_new, q_old)) << "n=" << n << " max diff " << (q_new - q_old).abs().max().item<float>();
+    EXPECT_TRUE(close(pol_new.grad(), pol_old.grad()))
+        << "n=" << n << " max diff " << (pol_new.grad() - pol_old.grad()).abs().max().item<float>();
+    EXPECT_GT(pol_new.grad().abs().sum().item<float>(), 0.0f);
+    // Column i depends on pursuer i's policy action only.
+    const torch::Tensor pol_other = pol0.clone();
+    pol_other.select(1, 0).add_(0.5);
+    const torch::Tensor q_moved = critic->ForwardOwnActionReplaced(obs, act, pol_other);
+    EXPECT_FALSE(torch::equal(q_moved.select(1, 0), q_new.select(1, 0)));
+    for (int64_t i = 1; i < n; ++i) EXPECT_TRUE(torch::equal(q_moved.select(1, i), q_new.select(1, i))) << i;
+  }
 }
 
 TEST(ModulesTest, InitIsSeededAndSoftUpdateMoves) {

@@ -130,6 +130,20 @@ torch::Tensor MaddpgCriticImpl::forward(torch::Tensor obs, torch::Tensor act) {
   return torch::cat(q, 1);  // [B, N]
 }
 
+torch::Tensor MaddpgCriticImpl::ForwardOwnActionReplaced(torch::Tensor obs, torch::Tensor act,
+                                                         torch::Tensor policy_act) {
+  const int64_t B = obs.size(0), N = static_cast<int64_t>(nets_.size());
+  const torch::Tensor obs_flat = obs.reshape({B, -1});
+  std::vector<torch::Tensor> q;
+  for (int64_t i = 0; i < N; ++i) {
+    // act * (1 - e_i) + policy_act * e_i: the replay actions with pursuer i's from the policy.
+    const torch::Tensor onehot = torch::zeros({1, N, 1}).index_fill_(1, torch::tensor({i}), 1.0);
+    const torch::Tensor act_i = act * (1.0 - onehot) + policy_act * onehot;
+    q.push_back(nets_[static_cast<size_t>(i)]->forward(torch::cat({obs_flat, act_i.reshape({B, -1})}, 1)));
+  }
+  return torch::cat(q, 1);  // [B, N]
+}
+
 // ---- parameter utilities ----
 
 void InitParameters(torch::nn::Module& m, Rng& rng, double final_scale) {

@@ -98,6 +98,11 @@ class MaddpgCriticImpl : public torch::nn::Module {
   MaddpgCriticImpl(int num_pursuers, int obs_dim, NetSizes sizes);
   /// obs [B, N, D], act [B, N, 3] -> Q [B, N].
   torch::Tensor forward(torch::Tensor obs, torch::Tensor act);
+  /// MADDPG's actor objective: column i is Q_i(obs, act with pursuer i's action replaced by policy_act's).
+  /// Critic i runs on its own joint input only; the same values as forward() on N stacked copies of the
+  /// batch (one per replaced pursuer) to float rounding, at 1/N of the arithmetic.
+  /// obs [B, N, D], act, policy_act [B, N, 3] -> [B, N].
+  torch::Tensor ForwardOwnActionReplaced(torch::Tensor obs, torch::Tensor act, torch::Tensor policy_act);
 
  private:
   std::vector<Mlp> nets_;

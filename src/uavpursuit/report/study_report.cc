@@ -343,6 +343,34 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
          << sel.str() << "\n";
     }
 
+    // The training runs: how long they took and which binaries trained them (done.json).
+    std::ostringstream runs;
+    for (const auto& m : index.methods) {
+      for (int seed : m.seeds) {
+        const std::string p = RunDir(dir, sc, m.name, seed) + "/done.json";
+        if (m.algo == "heuristic" || !fs::exists(p)) continue;
+        nlohmann::json j;
+        try {
+          j = nlohmann::json::parse(ReadFile(p));
+        } catch (const nlohmann::json::exception& e) {
+          throw InputError(p + ": not valid JSON (" + e.what() + ")");
+        }
+        std::string revs;
+        if (j.contains("revisions") && j["revisions"].is_array()) {
+          for (const auto& r : j["revisions"]) revs += (revs.empty() ? "" : " then ") + r.get<std::string>();
+        }
+        runs << "| " << m.name << " | " << seed << " | " << j.value("episodes", 0) << " | " << j.value("updates", 0)
+             << " | " << F(j.value("episodes_per_s", 0.0)) << " | " << (revs.empty() ? "not recorded" : revs)
+             << " |\n";
+      }
+    }
+    if (!runs.str().empty()) {
+      md << "Training runs (episodes/s of the last uninterrupted segment; \"trained by\": the revisions of the "
+         << "binaries that trained the run, from its revisions.txt):\n\n"
+         << "| method | seed | episodes | updates | episodes/s | trained by |\n|---|---|---|---|---|---|\n"
+         << runs.str() << "\n";
+    }
+
     if (!figures) continue;
     // Figures 7/9/11: training curves of the learners, mean and band across seeds.
     std::vector<CurveSeries> curves;

@@ -5,6 +5,8 @@
 //   DIR/eval/<scenario>/<method>/seed<s>.episodes.csv   per-episode evaluation results
 //   DIR/eval/<scenario>/<method>/seed<s>.trajectory.csv evaluation episode 0 (figures)
 //   DIR/runs/<scenario>/<method>/seed<s>/metrics.csv     training curves
+//   DIR/runs/<scenario>/<method>/seed<s>/done.json       a finished run: episodes, updates, speed, revisions
+//                                                        (the binaries that trained it, from revisions.txt)
 #pragma once
 
 #include <string>

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <sstream>
+#include <type_traits>
 
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/env/pursuit_env.h"
@@ -45,17 +46,19 @@ torch::Tensor MaskedMean(const torch::Tensor& x, const torch::Tensor& mask) {
 }
 
 // The shared DDPG-style learner; ActorT: obs [B,N,D] -> act [B,N,3]; CriticT: (obs, act) -> Q [B,N].
-// `per_agent_actor_loss` selects MADDPG's actor objective (agent i's own action from the policy, the others'
-// from the replay, maximising Q_i) instead of BiCNet's (all actions from the policy, sum of Q_i).
+// MADDPG's centralized critics select MADDPG's actor objective (agent i's own action from the policy, the
+// others' from the replay, maximising Q_i) instead of BiCNet's (all actions from the policy, sum of Q_i).
 template <class ActorT, class CriticT>
 class ActorCriticLearner : public Learner {
  public:
+  static constexpr bool kPerAgentActorLoss = std::is_same_v<CriticT, nn::MaddpgCritic>;
+
   // make_critic() builds one critic; called two or four times (twin_critic).
   template <class MakeCritic>
   ActorCriticLearner(const TrainConfig& cfg, ActorT actor, ActorT actor_target, ActorT actor_acting,
-                     MakeCritic make_critic, Rng& init_rng, bool per_agent_actor_loss)
+                     MakeCritic make_critic, Rng& init_rng)
       : ActorCriticLearner(cfg, std::move(actor), std::move(actor_target), std::move(actor_acting), make_critic(),
-                           make_critic(), init_rng, per_agent_actor_loss) {
+                           make_critic(), init_rng) {
     if (cfg.twin_critic) {
       critic2_ = make_critic();
       critic2_target_ = make_critic();
@@ -68,14 +71,13 @@ class ActorCriticLearner : public Learner {
   }
 
   ActorCriticLearner(const TrainConfig& cfg, ActorT actor, ActorT actor_target, ActorT actor_acting, CriticT critic,
-                     CriticT critic_target, Rng& init_rng, bool per_agent_actor_loss)
+                     CriticT critic_target, Rng& init_rng)
       : cfg_(cfg),
         actor_(std::move(actor)),
         actor_target_(std::move(actor_target)),
         actor_acting_(std::move(actor_acting)),
         critic_(std::move(critic)),
         critic_target_(std::move(critic_target)),
-        per_agent_(per_agent_actor_loss),
         actor_opt_(actor_->parameters(), torch::optim::AdamOptions(cfg.lr_actor)),
         critic_opt_(critic_->parameters(), torch::optim::AdamOptions(cfg.lr_critic)) {
     nn::InitParameters(*actor_, init_rng);
@@ -124,19 +126,10 @@ class ActorCriticLearner : public Learner {
       CriticFrozen frozen(*critic_);
       const torch::Tensor a = actor_->forward(b.obs);  // [B, N, 3]
       torch::Tensor q_pi;
-      if (!per_agent_) {
-        q_pi = critic_->forward(b.obs, a);  // [B, N]
+      if constexpr (kPerAgentActorLoss) {
+        q_pi = critic_->ForwardOwnActionReplaced(b.obs, b.act, a);  // [B, N]
       } else {
-        // Block i of the [N*B] batch holds the replay actions with pursuer i's replaced by the policy's.
-        const int64_t B = b.obs.size(0), N = b.obs.size(1);
-        std::vector<torch::Tensor> acts, qs;
-        for (int64_t i = 0; i < N; ++i) {
-          const torch::Tensor onehot = torch::zeros({1, N, 1}).index_fill_(1, torch::tensor({i}), 1.0);
-          acts.push_back(b.act * (1.0 - onehot) + a * onehot);
-        }
-        const torch::Tensor q_all = critic_->forward(b.obs.repeat({N, 1, 1}), torch::cat(acts, 0));  // [N*B, N]
-        for (int64_t i = 0; i < N; ++i) qs.push_back(q_all.narrow(0, i * B, B).select(1, i));
-        q_pi = torch::stack(qs, 1);  // [B, N]
+        q_pi = critic_->forward(b.obs, a);  // [B, N]
       }
       torch::Tensor actor_loss = -MaskedMean(q_pi, alive);
       if (cfg_.action_l2 > 0) actor_loss = actor_loss + cfg_.action_l2 * MaskedMean(a.pow(2).sum(2), alive);
@@ -237,7 +230,6 @@ class ActorCriticLearner : public Learner {
   ActorT actor_acting_;  // the weights the envs act with (Act); SyncActing copies actor_ into it
   CriticT critic_, critic_target_;
   CriticT critic2_{nullptr}, critic2_target_{nullptr};  // twin_critic only
-  bool per_agent_;
   // mutable: torch's Optimizer::save is not const.
   mutable torch::optim::Adam actor_opt_, critic_opt_;
   mutable std::unique_ptr<torch::optim::Adam> critic2_opt_;  // twin_critic only
@@ -253,7 +245,7 @@ class BrnnTrainer : public ActorCriticLearner<nn::BrnnActor, nn::BrnnCritic> {
                            nn::BrnnActor(env::LocalObservationDim(num_evaders), cfg.net),
                            nn::BrnnActor(env::LocalObservationDim(num_evaders), cfg.net),
                            [&] { return nn::BrnnCritic(env::ObservationDim(num_pursuers, num_evaders), cfg.net); },
-                           init_rng, false) {}
+                           init_rng) {}
 };
 
 /// MADDPG learner.
@@ -265,7 +257,7 @@ class MaddpgTrainer : public ActorCriticLearner<nn::MaddpgActor, nn::MaddpgCriti
                            nn::MaddpgActor(num_pursuers, env::ObservationDim(num_pursuers, num_evaders), cfg.net),
                            [&] { return nn::MaddpgCritic(num_pursuers, env::ObservationDim(num_pursuers, num_evaders),
                                                           cfg.net); },
-                           init_rng, true) {}
+                           init_rng) {}
 };
 
 std::unique_ptr<Learner> MakeLearner(const TrainConfig& cfg, int num_pursuers, int num_evaders, Rng& init_rng) {

@@ -3,6 +3,7 @@
 #include <torch/torch.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -10,8 +11,11 @@
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "uavpursuit/common/atomic_file.h"
+#include "uavpursuit/common/build_info.h"
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/common/parallel.h"
 #include "uavpursuit/config/yaml_reader.h"
@@ -243,6 +247,10 @@ std::string RunExperiment(const ExperimentConfig& cfg, const ExperimentOptions& 
     to.seed = static_cast<uint64_t>(r.seed);
     to.out_dir = r.dir;
     to.resume = fs::exists(r.dir + "/checkpoint.pt");
+    // Which binaries trained this run (a run resumed by another revision lists both; done.json keeps them).
+    const std::string rev_path = r.dir + "/revisions.txt";
+    WriteFileAtomic(rev_path, (fs::exists(rev_path) ? ReadFile(rev_path) : std::string()) + BuildRevision() +
+                                  (to.resume ? " resumed\n" : " started\n"));
     to.env_threads = 1;
     to.stop_after_episodes = opt.stop_after_episodes;
     const rl::TrainResult res = rl::Train(sc, r.method->config, to, [&](const rl::TrainProgress& p) {
@@ -254,8 +262,12 @@ std::string RunExperiment(const ExperimentConfig& cfg, const ExperimentOptions& 
     run_done[i] = res.episodes_done;
     if (res.non_finite) throw std::runtime_error(r.dir + ": training stopped: " + res.message);
     if (res.episodes_done >= r.episodes) {
+      std::vector<std::string> revisions;  // distinct, in order
+      std::istringstream lines(ReadFile(rev_path));
+      for (std::string rev, what; lines >> rev >> what;)
+        if (std::find(revisions.begin(), revisions.end(), rev) == revisions.end()) revisions.push_back(rev);
       nlohmann::json j{{"episodes", res.episodes_done}, {"updates", res.updates}, {"wall_s", res.wall_s},
-                       {"episodes_per_s", res.episodes_per_s}};
+                       {"episodes_per_s", res.episodes_per_s}, {"revisions", revisions}};
       WriteFileAtomic(r.dir + "/done.json", j.dump(2) + "\n");
       ++prog.runs_done;
     }
