@@ -12,9 +12,9 @@ namespace {
 
 constexpr int kMaxP = env::PursuitEnv::kMaxUavs;
 
-// Sets every pursuer's action to (0, 0, max speed) and lists the live pursuers with a live target: who[q]
-// and the line of sight r[q] to its nearest evader (world frame, m). Returns how many.
-int LinesOfSight(const env::PursuitEnv& env, float* actions, int* who, double (*r)[3]) {
+// Sets every pursuer's action to (0, 0, max speed) and lists the live pursuers with a live target: who[q],
+// its nearest evader's UAV index target[q] and the line of sight r[q] to it (world frame, m). Returns how many.
+int LinesOfSight(const env::PursuitEnv& env, float* actions, int* who, int* target, double (*r)[3]) {
   const env::EnvState& st = env.state();
   const int n_p = env.num_pursuers();
   int m = 0;
@@ -30,6 +30,7 @@ int LinesOfSight(const env::PursuitEnv& env, float* actions, int* who, double (*
     const sim::UavState& p = st.uav[i];
     const sim::UavState& e = st.uav[n_p + j];
     who[m] = i;
+    target[m] = n_p + j;
     r[m][0] = e.x_m - p.x_m, r[m][1] = e.y_m - p.y_m, r[m][2] = e.z_m - p.z_m;
     ++m;
   }
@@ -61,21 +62,20 @@ void PointAlong(const env::PursuitEnv& env, int m, const int* who, const double 
 
 void HeuristicActions(const env::PursuitEnv& env, float* actions) {
   // Pure pursuit: point the velocity along the line of sight.
-  int who[kMaxP];
+  int who[kMaxP], target[kMaxP];
   double r[kMaxP][3];
-  const int m = LinesOfSight(env, actions, who, r);
+  const int m = LinesOfSight(env, actions, who, target, r);
   PointAlong(env, m, who, r, actions);
 }
 
 void InterceptActions(const env::PursuitEnv& env, float* actions) {
   const env::EnvState& st = env.state();
   const double v_p = env.scenario().pursuer_type.max_speed_mps;
-  int who[kMaxP];
+  int who[kMaxP], target[kMaxP];
   double r[kMaxP][3];
-  const int m = LinesOfSight(env, actions, who, r);
+  const int m = LinesOfSight(env, actions, who, target, r);
   for (int q = 0; q < m; ++q) {
-    double d;
-    const sim::UavState& e = st.uav[env.num_pursuers() + env.NearestEvader(who[q], &d)];
+    const sim::UavState& e = st.uav[target[q]];
     const double ve[3] = {e.v_mps * std::cos(e.gamma_rad) * std::cos(e.psi_rad),
                           e.v_mps * std::cos(e.gamma_rad) * std::sin(e.psi_rad), e.v_mps * std::sin(e.gamma_rad)};
     // (|v_e|^2 - v_p^2) t^2 + 2 (r . v_e) t + |r|^2 = 0 with a < 0 < c: one positive root; aim at r + v_e t.
