@@ -315,6 +315,10 @@ TEST(TrainTest, ResumeReproducesUninterruptedRun) {
     const TrainResult second = Train(sc, cfg, part);
     EXPECT_EQ(second.episodes_done, 14);
     EXPECT_EQ(second.updates, full.updates) << algo;
+    // The run's wall time spans both processes (the checkpoint carries the first one's).
+    EXPECT_GE(full.wall_total_s, full.wall_s) << algo;
+    EXPECT_GT(second.wall_total_s, second.wall_s) << algo;
+    EXPECT_GE(second.wall_total_s, first.wall_total_s) << algo;
     EXPECT_EQ(Slurp(part.out_dir + "/metrics.csv"), Slurp(opt.out_dir + "/metrics.csv")) << algo;
     EXPECT_EQ(PolicyActions(part.out_dir + "/policy.pt", sc), PolicyActions(opt.out_dir + "/policy.pt", sc)) << algo;
     // metrics.csv: header and one row per episode.

@@ -359,15 +359,18 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
         if (j.contains("revisions") && j["revisions"].is_array()) {
           for (const auto& r : j["revisions"]) revs += (revs.empty() ? "" : " then ") + r.get<std::string>();
         }
+        const double wall_total_s = j.value("wall_s_total", -1.0);
         runs << "| " << m.name << " | " << seed << " | " << j.value("episodes", 0) << " | " << j.value("updates", 0)
-             << " | " << F(j.value("episodes_per_s", 0.0)) << " | " << (revs.empty() ? "not recorded" : revs)
-             << " |\n";
+             << " | " << (wall_total_s >= 0 ? F(wall_total_s / 60) : std::string("not recorded")) << " | "
+             << F(j.value("episodes_per_s", 0.0)) << " | " << (revs.empty() ? "not recorded" : revs) << " |\n";
       }
     }
     if (!runs.str().empty()) {
-      md << "Training runs (episodes/s of the last uninterrupted segment; \"trained by\": the revisions of the "
-         << "binaries that trained the run, from its revisions.txt):\n\n"
-         << "| method | seed | episodes | updates | episodes/s | trained by |\n|---|---|---|---|---|---|\n"
+      md << "Training runs (wall: the whole run across resumes, redone work after an interruption included; "
+         << "episodes/s: its last uninterrupted segment; \"trained by\": the revisions of the binaries that "
+         << "trained the run, from its revisions.txt):\n\n"
+         << "| method | seed | episodes | updates | wall min | episodes/s | trained by |\n"
+         << "|---|---|---|---|---|---|---|\n"
          << runs.str() << "\n";
     }
 

@@ -251,6 +251,16 @@ class Run {
   Rng noise_rng_;
   std::string ckpt_path_;
   RunState st_;
+  // Wall time of the whole run: this process's (since t0_) plus what the checkpoint recorded before it
+  // (unknown for checkpoints from before the key existed).
+  std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
+  double wall_before_s_ = 0;
+  bool wall_before_known_ = true;
+  double WallTotal() const {
+    return wall_before_known_
+               ? wall_before_s_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count()
+               : -1.0;
+  }
   std::vector<float> prev_obs_, actions_, env_actions_, rew_, term_;  // per-step buffers [B, N_p, ...]
 
   // One block of updates (updates_per_step of them), fixed when it is due: batches sampled, phases decided.
@@ -317,6 +327,7 @@ std::string Run::MetaJson() const {
   j["obs_dim"] = obs_dim_;
   j["seed"] = opt_.seed;
   j["config"] = TrainConfigToYaml(cfg_);
+  j["wall_s_total"] = WallTotal();  // not compared on resume
   return j.dump();
 }
 
@@ -372,6 +383,8 @@ void Run::LoadCheckpoint() {
                        ", not " + std::to_string(opt_.seed));
     if (meta.at("config").get<std::string>() != TrainConfigToYaml(cfg_))
       throw InputError(ckpt_path_ + ": the training config differs from the checkpoint's (resume with the run's config.yaml)");
+    wall_before_s_ = meta.value("wall_s_total", -1.0);
+    wall_before_known_ = wall_before_s_ >= 0;
     torch::serialize::InputArchive learner, replay;
     a.read("learner", learner);
     learner_->Load(learner);
@@ -639,6 +652,7 @@ TrainResult Run::Go(const std::function<void(const TrainProgress&)>& progress) {
   rew_.assign(static_cast<size_t>(B) * n_p_, 0.0f);
   term_.assign(B, 0.0f);
   const auto t0 = std::chrono::steady_clock::now();
+  t0_ = t0;
   const int start_episodes = st_.episodes_done;
   TrainResult res;
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
@@ -678,6 +692,7 @@ TrainResult Run::Go(const std::function<void(const TrainProgress&)>& progress) {
     res.updates = st_.critic_updates;
     res.env_steps = st_.env_steps;
     res.wall_s = elapsed();
+    res.wall_total_s = WallTotal();
     return res;
   }
   if (st_.episodes_done >= opt_.episodes) {
@@ -696,6 +711,7 @@ TrainResult Run::Go(const std::function<void(const TrainProgress&)>& progress) {
   res.updates = st_.critic_updates;
   res.env_steps = st_.env_steps;
   res.wall_s = elapsed();
+  res.wall_total_s = WallTotal();
   res.episodes_per_s = (st_.episodes_done - start_episodes) / std::max(res.wall_s, 1e-9);
   Window(&res.avg_reward_1000, &res.success_1000);
   res.best_episode = st_.best_episode;

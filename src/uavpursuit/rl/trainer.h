@@ -44,7 +44,10 @@ struct TrainResult {
   int episodes_done = 0;
   int64_t updates = 0;
   int64_t env_steps = 0;
-  double wall_s = 0;
+  double wall_s = 0;           ///< this process (since start or resume)
+  /// The whole run across resumes (from the checkpoint's record); -1 if a checkpoint from before that record
+  /// was resumed. Time between the last checkpoint and an interruption is not counted (that work is redone).
+  double wall_total_s = 0;
   double episodes_per_s = 0;
   bool non_finite = false;     ///< stopped on a NaN/inf loss (checkpoint of the state before it was saved)
   std::string message;         ///< the non-finite loss message

@@ -268,6 +268,7 @@ std::string RunExperiment(const ExperimentConfig& cfg, const ExperimentOptions& 
         if (std::find(revisions.begin(), revisions.end(), rev) == revisions.end()) revisions.push_back(rev);
       nlohmann::json j{{"episodes", res.episodes_done}, {"updates", res.updates}, {"wall_s", res.wall_s},
                        {"episodes_per_s", res.episodes_per_s}, {"revisions", revisions}};
+      if (res.wall_total_s >= 0) j["wall_s_total"] = res.wall_total_s;  // across resumes
       WriteFileAtomic(r.dir + "/done.json", j.dump(2) + "\n");
       ++prog.runs_done;
     }
