@@ -15,7 +15,8 @@ scenarios:
 # paid for loitering and a 10^5 replay let 5v2 training collapse; on 3v1 the larger replay cost 0.8-1.1 s
 # of capture time at one seed, kept so every scenario uses one config per method) and keep their best
 # validated policy (every 2500 episodes, 200 fixed validation episodes, seed 4242).
-# About 10 h on a 2-core machine (30 runs, two at a time; a 5v2 MADDPG run alone takes about 2 h);
+# About 6-10 h on a 2-core machine (30 runs, two at a time; measured: 3v1 runs 6-22 min each; 5v2 BRNN-RL
+# 40-60 min; 5v2 MADDPG 1.5-2 h before its actor step became 2x cheaper, abaeb16);
 # restartable, so it can run in pieces (`--parallel-runs 1` to leave a core free). The 5v2 BRNN-RL runs of
 # seeds 1 and 2 are those of configs/potential_replay_5v2_2seeds.yaml and the MADDPG ones those of
 # configs/potential_replay_5v2_all.yaml (same per-run configs: copy their runs/ in to skip them).
