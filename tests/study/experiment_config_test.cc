@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/config/yaml_reader.h"
@@ -49,6 +50,28 @@ TEST(ExperimentConfigTest, PaperConfigIsTheStudysShape) {
     EXPECT_EQ(m.config.reward.encircle_shaping, c.methods[0].config.reward.encircle_shaping) << m.name;
   }
   EXPECT_EQ(learners, 2);
+}
+
+// The progress display's ETA: rates per (scenario, method), falling back to the scenario, then to all runs.
+TEST(ExperimentEtaTest, UsesTheRateOfEachRunsGroup) {
+  // fan/brnn measured at 10 episodes/s, 5v2/brnn at 2 episodes/s; fan/maddpg unmeasured (scenario rate);
+  // tri/brnn unmeasured and its scenario too (overall rate: (100 + 20) / (10 + 10) = 6 episodes/s).
+  std::vector<RunProgress> runs{
+      {"fan", "brnn", 1000, 100, 100, 10.0},  // 900 left at 10/s: 90 s
+      {"5v2", "brnn", 500, 20, 20, 10.0},     // 480 left at 2/s: 240 s
+      {"fan", "maddpg", 600, 0, 0, 0.0},      // 600 at 10/s: 60 s
+      {"tri", "brnn", 600, 0, 0, 0.0},        // 600 at 6/s: 100 s
+      {"fan", "brnn", 500, 500, 0, 0.0},      // finished
+  };
+  EXPECT_NEAR(EstimateEtaSeconds(runs, 1), 90 + 240 + 60 + 100, 1e-9);
+  EXPECT_NEAR(EstimateEtaSeconds(runs, 2), (90 + 240 + 60 + 100) / 2.0, 1e-9);
+  // Many lanes: never less than the longest single run.
+  EXPECT_NEAR(EstimateEtaSeconds(runs, 16), 240, 1e-9);
+  // A resumed run's checkpoint episodes are not a rate: only measured episodes count.
+  std::vector<RunProgress> resumed{{"fan", "brnn", 1000, 900, 0, 5.0}};
+  EXPECT_EQ(EstimateEtaSeconds(resumed, 1), 0);
+  resumed[0].measured_episodes = 50;
+  EXPECT_NEAR(EstimateEtaSeconds(resumed, 1), 100 / 10.0, 1e-9);
 }
 
 }  // namespace

@@ -7,11 +7,13 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "uavpursuit/common/atomic_file.h"
@@ -174,6 +176,36 @@ bool RunFinished(const RunSpec& r) { return fs::exists(r.dir + "/done.json") && 
 
 }  // namespace
 
+double EstimateEtaSeconds(const std::vector<RunProgress>& runs, int lanes) {
+  // Rates (episodes/s per run) measured per (scenario, method), per scenario and overall.
+  std::map<std::pair<std::string, std::string>, std::pair<double, double>> by_method;
+  std::map<std::string, std::pair<double, double>> by_scenario;
+  std::pair<double, double> all{0, 0};
+  for (const RunProgress& r : runs) {
+    if (r.measured_s <= 0 || r.measured_episodes <= 0) continue;
+    for (auto* acc : {&by_method[{r.scenario, r.method}], &by_scenario[r.scenario], &all}) {
+      acc->first += static_cast<double>(r.measured_episodes);
+      acc->second += r.measured_s;
+    }
+  }
+  if (all.second <= 0) return 0;
+  double run_seconds = 0, longest = 0;
+  for (const RunProgress& r : runs) {
+    const int64_t left = r.episodes_total - r.episodes_done;
+    if (left <= 0) continue;
+    std::pair<double, double> rate = all;
+    if (auto it = by_method.find({r.scenario, r.method}); it != by_method.end()) {
+      rate = it->second;
+    } else if (auto is = by_scenario.find(r.scenario); is != by_scenario.end()) {
+      rate = is->second;
+    }
+    const double t = static_cast<double>(left) * rate.second / rate.first;
+    run_seconds += t;
+    longest = std::max(longest, t);
+  }
+  return std::max(run_seconds / std::max(1, lanes), longest);  // one run cannot use two lanes
+}
+
 std::string RunExperiment(const ExperimentConfig& cfg, const ExperimentOptions& opt,
                           const std::function<void(const ExperimentProgress&)>& progress) {
   const std::string& dir = opt.out_dir;
@@ -219,20 +251,40 @@ std::string RunExperiment(const ExperimentConfig& cfg, const ExperimentOptions& 
       ++prog.runs_done;
     }
   }
-  const auto t0 = std::chrono::steady_clock::now();
-  const int64_t done_at_start = [&] {
-    int64_t d = 0;
-    for (int64_t v : run_done) d += v;
-    return d;
-  }();
+  // What this process measured of each run: the first progress report of a run is its baseline (a
+  // resumed run starts at its checkpoint's episodes, which are not progress made here).
+  using Clock = std::chrono::steady_clock;
+  std::vector<int64_t> base_episodes(runs.size(), -1);
+  std::vector<Clock::time_point> base_time(runs.size());
+  std::vector<RunProgress> rp(runs.size());
+  for (size_t i = 0; i < runs.size(); ++i) {
+    rp[i].scenario = runs[i].scenario->name;
+    rp[i].method = runs[i].method->name;
+    rp[i].episodes_total = runs[i].episodes;
+  }
   auto report_progress = [&] {
     int64_t d = 0;
-    for (int64_t v : run_done) d += v;
+    const Clock::time_point now = Clock::now();
+    for (size_t i = 0; i < runs.size(); ++i) {
+      d += run_done[i];
+      rp[i].episodes_done = run_done[i];
+      if (base_episodes[i] >= 0) {
+        rp[i].measured_episodes = run_done[i] - base_episodes[i];
+        rp[i].measured_s = std::chrono::duration<double>(now - base_time[i]).count();
+      }
+    }
     prog.episodes_done = d;
-    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const double rate = (d - done_at_start) / std::max(el, 1e-9);
-    prog.eta_s = rate > 0 ? (prog.episodes_total - d) / rate : 0;
+    prog.eta_s = EstimateEtaSeconds(rp, cfg.parallel_runs);
     if (progress) progress(prog);
+  };
+  // Called with the lock held after run i reported `episodes`.
+  auto record = [&](size_t i, int64_t episodes) {
+    if (base_episodes[i] < 0) {
+      base_episodes[i] = episodes;
+      base_time[i] = Clock::now();
+    }
+    run_done[i] = episodes;
+    report_progress();
   };
   report_progress();
   // The app sets torch's intra-op threads to 1: one core per run, runs in parallel.
@@ -255,8 +307,7 @@ std::string RunExperiment(const ExperimentConfig& cfg, const ExperimentOptions& 
     to.stop_after_episodes = opt.stop_after_episodes;
     const rl::TrainResult res = rl::Train(sc, r.method->config, to, [&](const rl::TrainProgress& p) {
       std::lock_guard<std::mutex> lock(mu);
-      run_done[i] = p.episodes_done;
-      report_progress();
+      record(static_cast<size_t>(i), p.episodes_done);
     });
     std::lock_guard<std::mutex> lock(mu);
     run_done[i] = res.episodes_done;

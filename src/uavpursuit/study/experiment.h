@@ -42,6 +42,23 @@ struct ExperimentConfig {
   std::string Resolved() const;
 };
 
+/// One training run as the progress display sees it: its budget, how far it is, and what this process has
+/// measured of it (episodes trained here and the seconds they took; 0/0 if it has not run here yet).
+struct RunProgress {
+  std::string scenario, method;
+  int64_t episodes_total = 0, episodes_done = 0;
+  int64_t measured_episodes = 0;
+  double measured_s = 0;
+};
+
+/// Estimated seconds until every run is done with `lanes` runs at a time. A run's remaining episodes go at
+/// the rate measured on runs of its (scenario, method) in this process, else of its scenario, else of all
+/// runs (episodes per second per run); the total is spread over the lanes, but is never less than the
+/// longest single run's remaining time. 0 when nothing has been measured.
+/// Per-group rates matter: a 5v2 episode costs several 3v1 ones, and the episodes a resumed run already had
+/// are not progress made here.
+double EstimateEtaSeconds(const std::vector<RunProgress>& runs, int lanes);
+
 /// Loads and validates an experiment file. Errors name the file, the entry and the rule (InputError).
 ExperimentConfig LoadExperimentConfig(const std::string& path);
 
