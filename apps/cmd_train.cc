@@ -84,6 +84,13 @@ void RunTrain(const TrainFlags& f) {
   }
   std::printf("episodes %d  env steps %lld  updates %lld  wall %.1f s  (%.1f episodes/s)\n", r.episodes_done,
               static_cast<long long>(r.env_steps), static_cast<long long>(r.updates), r.wall_s, r.episodes_per_s);
+  if (f.resume) {
+    if (r.wall_total_s >= 0) {
+      std::printf("whole run across resumes: wall %.1f s\n", r.wall_total_s);
+    } else {
+      std::printf("whole run across resumes: wall not known (the checkpoint predates that record)\n");
+    }
+  }
   const rl::TrainResult::Split& sp = r.split;
   const double w = std::max(r.wall_s, 1e-9);
   std::printf("time: acting %.0f%%  env %.0f%%  replay %.0f%%  updates %.0f%%%s  writes %.0f%%  other %.0f%%\n",
