@@ -51,6 +51,19 @@ sum_before=$(cat "$tmp"/a/runs/*/*/*/metrics.csv | md5sum)
 "$bin" experiment --config "$tmp/exp.yaml" --out "$tmp/a" --parallel-runs 1 > "$tmp/a2.log" 2>&1 || fail "rerun"
 [[ "$(cat "$tmp"/a/runs/*/*/*/metrics.csv | md5sum)" == "$sum_before" ]] || fail "rerun changed finished runs"
 "$bin" report "$tmp/a" > /dev/null || fail "report DIR"
+# A damaged study.json or done.json: exit 2 naming the file, and the existing report is kept.
+cp -r "$tmp/a" "$tmp/damaged"
+cp "$tmp/damaged/report.md" "$tmp/report.before"
+echo '{"episodes": 12, "revisions": [7]}' > "$tmp/damaged/runs/3v1_triangle/brnn/seed1/done.json"
+"$bin" report "$tmp/damaged" > /dev/null 2> "$tmp/err"; rc=$?
+[[ $rc -eq 2 ]] && grep -q "seed1/done.json: unexpected field type" "$tmp/err" || fail "bad done.json: rc $rc, $(cat "$tmp/err")"
+cmp -s "$tmp/damaged/report.md" "$tmp/report.before" || fail "a refused report overwrote report.md"
+echo '{"scenarios": [' > "$tmp/damaged/study.json"
+"$bin" report "$tmp/damaged" > /dev/null 2> "$tmp/err"; rc=$?
+[[ $rc -eq 2 ]] && grep -q "study.json: not valid JSON" "$tmp/err" || fail "bad study.json: rc $rc, $(cat "$tmp/err")"
+rm -f "$tmp/damaged/study.json"
+"$bin" report "$tmp/damaged" > /dev/null 2> "$tmp/err"; rc=$?
+[[ $rc -eq 2 ]] && grep -q "not an experiment directory" "$tmp/err" || fail "no study.json: rc $rc, $(cat "$tmp/err")"
 # Interrupted, then resumed: the same training results as the uninterrupted experiment.
 "$bin" experiment --config "$tmp/exp.yaml" --out "$tmp/b" --stop-after 4 > /dev/null 2>&1
 [[ -f "$tmp/b/report.md" ]] && fail "interrupted experiment wrote a report"

@@ -11,6 +11,7 @@
 
 #include "uavpursuit/common/atomic_file.h"
 #include "uavpursuit/common/error.h"
+#include "uavpursuit/common/json_file.h"
 #include "uavpursuit/report/paper_reference.h"
 #include "uavpursuit/report/plot.h"
 #include "uavpursuit/report/stats.h"
@@ -41,9 +42,10 @@ void WriteStudyIndex(const std::string& dir, const StudyIndex& index) {
 
 StudyIndex ReadStudyIndex(const std::string& dir) {
   const std::string path = dir + "/study.json";
-  nlohmann::json j;
+  if (!fs::exists(path))
+    throw InputError(dir + ": not an experiment directory (no study.json; run `uavpursuit experiment` first)");
+  const nlohmann::json j = ReadJsonFile(path);
   try {
-    j = nlohmann::json::parse(ReadFile(path));
     StudyIndex s;
     s.title = j.value("title", "");
     s.scenarios = j.at("scenarios").get<std::vector<std::string>>();
@@ -55,9 +57,7 @@ StudyIndex ReadStudyIndex(const std::string& dir) {
       s.methods.push_back({m.at("name").get<std::string>(), m.at("algo").get<std::string>(),
                            m.at("seeds").get<std::vector<int>>()});
     return s;
-  } catch (const InputError&) {
-    throw InputError(dir + ": not an experiment directory (no study.json; run `uavpursuit experiment` first)");
-  } catch (const std::exception& e) {
+  } catch (const nlohmann::json::exception& e) {
     throw InputError(path + ": corrupt study index (" + std::string(e.what()) + ")");
   }
 }
@@ -349,20 +349,20 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
       for (int seed : m.seeds) {
         const std::string p = RunDir(dir, sc, m.name, seed) + "/done.json";
         if (m.algo == "heuristic" || !fs::exists(p)) continue;
-        nlohmann::json j;
+        const nlohmann::json j = ReadJsonFile(p);
         try {
-          j = nlohmann::json::parse(ReadFile(p));
+          std::string revs;
+          if (j.contains("revisions") && j["revisions"].is_array()) {
+            for (const auto& r : j["revisions"]) revs += (revs.empty() ? "" : " then ") + r.get<std::string>();
+          }
+          const double wall_total_s = j.value("wall_s_total", -1.0);
+          runs << "| " << m.name << " | " << seed << " | " << j.value("episodes", 0) << " | "
+               << j.value("updates", 0) << " | "
+               << (wall_total_s >= 0 ? F(wall_total_s / 60) : std::string("not recorded")) << " | "
+               << F(j.value("episodes_per_s", 0.0)) << " | " << (revs.empty() ? "not recorded" : revs) << " |\n";
         } catch (const nlohmann::json::exception& e) {
-          throw InputError(p + ": not valid JSON (" + e.what() + ")");
+          throw InputError(p + ": unexpected field type (" + std::string(e.what()) + ")");
         }
-        std::string revs;
-        if (j.contains("revisions") && j["revisions"].is_array()) {
-          for (const auto& r : j["revisions"]) revs += (revs.empty() ? "" : " then ") + r.get<std::string>();
-        }
-        const double wall_total_s = j.value("wall_s_total", -1.0);
-        runs << "| " << m.name << " | " << seed << " | " << j.value("episodes", 0) << " | " << j.value("updates", 0)
-             << " | " << (wall_total_s >= 0 ? F(wall_total_s / 60) : std::string("not recorded")) << " | "
-             << F(j.value("episodes_per_s", 0.0)) << " | " << (revs.empty() ? "not recorded" : revs) << " |\n";
       }
     }
     if (!runs.str().empty()) {
