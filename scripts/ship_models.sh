@@ -7,7 +7,8 @@
 # that trained them); TRAIN_REV=<commit> overrides it, and runs from before that record fall back to HEAD
 # with a warning. NOTE="..." adds a
 # free-text note to every manifest (e.g. how the wall time was measured); ALGO=brnn|maddpg ships only that
-# learner's policies. MODELS_DIR (default models), BIN (default build/uavpursuit) and EVAL_EPISODES (default
+# learner's policies, SCENARIO=<name> only that scenario's. MODELS_DIR (default models), BIN (default
+# build/uavpursuit) and EVAL_EPISODES (default
 # 1000) are for tests.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -20,6 +21,7 @@ for run in "$exp"/runs/*/*/seed"$seed"; do
   [[ -f "$run/done.json" && -f "$run/policy.pt" ]] || { echo "skip $run (not finished)"; continue; }
   algo=$(basename "$(dirname "$run")"); sc=$(basename "$(dirname "$(dirname "$run")")")
   [[ -n "${ALGO:-}" && "$algo" != "$ALGO" ]] && continue
+  [[ -n "${SCENARIO:-}" && "$sc" != "$SCENARIO" ]] && continue
   rev=${TRAIN_REV:-$(python3 -c 'import json, sys; print(" then ".join(json.load(open(sys.argv[1])).get("revisions", [])))' "$run/done.json")}
   if [[ -z "$rev" ]]; then
     rev=$(git rev-parse --short HEAD)

@@ -41,11 +41,13 @@ rev=$("$bin" --version | awk '{print $2}')
 [[ -n "$rev" ]] && grep -qF "\"$rev\"" "$tmp/a/runs/3v1_triangle/brnn/seed1/done.json" || fail "done.json lacks revision $rev"
 grep -qF "| $rev |" "$r" || fail "report lacks the training revision $rev"
 # Shipping a run: the manifest records the revision from done.json and is valid JSON.
-BIN="$bin" MODELS_DIR="$tmp/models" EVAL_EPISODES=8 ALGO=brnn bash "$src/scripts/ship_models.sh" "$tmp/a" 1 > /dev/null 2> "$tmp/ship.err" \
+BIN="$bin" MODELS_DIR="$tmp/models" EVAL_EPISODES=8 ALGO=brnn SCENARIO=3v1_triangle bash "$src/scripts/ship_models.sh" "$tmp/a" 1 > /dev/null 2> "$tmp/ship.err" \
   || { cat "$tmp/ship.err"; fail "ship_models.sh"; }
 python3 -c "import json,sys; m=json.load(open(sys.argv[1])); assert m['source_revision']==sys.argv[2] and m['evaluation']['episodes']==8, m" \
   "$tmp/models/3v1_triangle/brnn/manifest.json" "$rev" || fail "manifest lacks the run's revision"
 [[ ! -d "$tmp/models/3v1_triangle/maddpg" ]] || fail "ALGO=brnn shipped maddpg too"
+BIN="$bin" MODELS_DIR="$tmp/models_fan" SCENARIO=3v1_fan bash "$src/scripts/ship_models.sh" "$tmp/a" 1 > /dev/null 2>&1
+[[ ! -d "$tmp/models_fan" ]] || fail "SCENARIO=3v1_fan shipped another scenario's runs"
 # Restart: finished runs are skipped and nothing changes.
 sum_before=$(cat "$tmp"/a/runs/*/*/*/metrics.csv | md5sum)
 "$bin" experiment --config "$tmp/exp.yaml" --out "$tmp/a" --parallel-runs 1 > "$tmp/a2.log" 2>&1 || fail "rerun"

@@ -7,7 +7,7 @@ lr_critic: 0.001
 gamma: 0.99
 tau: 0.01
 batch_size: 256
-replay_capacity: 100000
+replay_capacity: 400000
 num_envs: 16
 updates_per_step: 1
 steps_per_update: 8
@@ -29,7 +29,7 @@ reward_scale: 0.1
 action_l2: 0.001
 checkpoint_every_episodes: 2500
 validation:
-  every_episodes: 1500
+  every_episodes: 2500
   episodes: 200
   seed: 4242
 reward:
