@@ -801,9 +801,9 @@ void PlotCurves(const std::vector<CurveSeries>& series, const std::string& png_p
   const size_t n_keys = prepared.size() + (any_band ? 1 : 0);
   // gnuplot sizes key columns as (longest title + samplen + width) character cells of ~0.96 font size, which
   // overestimates proportional text (~0.7); a negative `width` takes back part of that. Columns must fit the plot.
-  const int key_width_adj = -static_cast<int>(0.2 * static_cast<double>(max_label));
+  const int key_width_adj = -static_cast<int>(0.1 * static_cast<double>(max_label));
   const double key_col_px = 0.96 * fp * (static_cast<double>(max_label) + 2.5 + 1.0 + key_width_adj);
-  const double plot_w_px = W - fp * 7.8 - fp * 2.0;
+  const double plot_w_px = W - fp * 7.8 - fp * 3.0;
   const size_t key_cols = std::max<size_t>(1, std::min<size_t>(n_keys, static_cast<size_t>(plot_w_px / key_col_px)));
   const size_t key_rows = (n_keys + key_cols - 1) / key_cols;
   const double row_px = fp * 1.45;
@@ -822,7 +822,7 @@ void PlotCurves(const std::vector<CurveSeries>& series, const std::string& png_p
     << "set label 1 " << Quote(title) << " at screen 0.5, screen " << sy(fp * 1.5) << " center font 'Sans," << font + 4
     << "'\n"
     << "set label 2 " << Quote("(" + smooth + ")") << " at screen 0.5, screen " << sy(fp * 3.3) << " center\n"
-    << "set lmargin at screen " << Num(fp * 7.8 / W) << "\nset rmargin at screen " << Num(1.0 - fp * 2.0 / W) << "\n"
+    << "set lmargin at screen " << Num(fp * 7.8 / W) << "\nset rmargin at screen " << Num(1.0 - fp * 3.0 / W) << "\n"
     << "set key at screen 0.5, screen " << sy(key_top_px + 0.5 * key_px) << " center center horizontal Left reverse"
     << " maxrows " << key_rows << " samplen 2.5 spacing 1.15 width " << key_width_adj << "\n"
     << "set tmargin at screen " << sy(top_px) << "\nset bmargin at screen " << sy(top_px + panel_px) << "\n"
