@@ -125,7 +125,16 @@ TEST(TrainConfigTest, YamlRoundTripAndBadValues) {
   EXPECT_EQ(TrainConfigToYaml(back), y);
   EXPECT_EQ(back.reward.success, 17);
   EXPECT_EQ(back.reward.encircle_shaping, env::EncircleShaping::kLevel);
-  EXPECT_EQ(y.find("encircle_shaping"), std::string::npos) << "level (the default) is not written";
+  EXPECT_NE(y.find("encircle_shaping: level"), std::string::npos) << "every value is written, defaults too";
+  // A text from before a key existed (the key absent, so at its default) is the same configuration.
+  std::string older = y;
+  for (const std::string line : {"twin_critic: false\n", "overlap_updates: false\n", "  encircle_shaping: level\n"}) {
+    const size_t at = older.find(line);
+    ASSERT_NE(at, std::string::npos) << line;
+    older.erase(at, line.size());
+  }
+  EXPECT_EQ(CanonicalTrainConfigYaml(older, "old.yaml", "brnn"), y);
+  EXPECT_NE(CanonicalTrainConfigYaml(older + "twin_critic: true\n", "old.yaml", "brnn"), y);
   c.reward.encircle_shaping = env::EncircleShaping::kPotential;
   const TrainConfig back2 = ParseTrainConfig(TrainConfigToYaml(c), "rt.yaml", "brnn");
   EXPECT_EQ(back2.reward.encircle_shaping, env::EncircleShaping::kPotential);

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "uavpursuit/common/atomic_file.h"
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/config/yaml_reader.h"
 #include "uavpursuit/study/experiment.h"
@@ -50,6 +51,36 @@ TEST(ExperimentConfigTest, PaperConfigIsTheStudysShape) {
     EXPECT_EQ(m.config.reward.encircle_shaping, c.methods[0].config.reward.encircle_shaping) << m.name;
   }
   EXPECT_EQ(learners, 2);
+}
+
+// A directory written before every training-config key was written out (experiment.resolved.yaml of the
+// five-seed study, made by f2bda88, which omitted keys at their defaults) still matches configs/paper.yaml: the
+// comparison is on canonical configs, not text. A changed value is still a different experiment.
+// (If configs/paper.yaml changes on purpose, this fixture is the old study's record: update both together.)
+TEST(ExperimentConfigTest, ResolvedConfigsCompareCanonically) {
+  const std::string fixture_path = std::string(UAVP_SOURCE_DIR) + "/tests/study/data/paper_resolved_f2bda88.yaml";
+  const std::string old_text = ReadFile(fixture_path);
+  const ExperimentConfig c = LoadExperimentConfig(std::string(UAVP_SOURCE_DIR) + "/configs/paper.yaml");
+  const std::string now = c.Resolved();
+  EXPECT_NE(old_text, now) << "the fixture should be the older, shorter text";
+  EXPECT_NE(now.find("twin_critic: false"), std::string::npos) << "every key is written now";
+  EXPECT_TRUE(SameResolvedExperiment(old_text, fixture_path, now));
+
+  ExperimentConfig changed = c;
+  changed.methods[1].config.twin_critic = true;  // a key the old text left out (at its default, false)
+  EXPECT_FALSE(SameResolvedExperiment(old_text, fixture_path, changed.Resolved()));
+  changed = c;
+  changed.seeds.push_back(6);
+  EXPECT_FALSE(SameResolvedExperiment(old_text, fixture_path, changed.Resolved()));
+
+  try {
+    SameResolvedExperiment("methods: [{name: x, algo: brnn, config: {lr_actor: -1}}]", "dir/experiment.resolved.yaml",
+                           now);
+    ADD_FAILURE() << "an invalid resolved config was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("dir/experiment.resolved.yaml"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("lr_actor"), std::string::npos) << e.what();
+  }
 }
 
 // The progress display's ETA: rates per (scenario, method), falling back to the scenario, then to all runs.

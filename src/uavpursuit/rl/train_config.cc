@@ -246,17 +246,14 @@ std::string TrainConfigToYaml(const TrainConfig& c) {
   os << "reward_scale: " << Num{c.reward_scale} << "\n";
   os << "action_l2: " << Num{c.action_l2} << "\n";
   os << "checkpoint_every_episodes: " << c.checkpoint_every_episodes << "\n";
-  // Written only when on, so configs (and checkpoints) from before the key existed still compare equal.
-  if (c.overlap_updates) os << "overlap_updates: true\n";
-  if (c.residual_on_heuristic) os << "residual_on_heuristic: true\n";  // likewise only when on
-  if (c.residual_on_intercept) os << "residual_on_intercept: true\n";  // likewise
-  if (c.twin_critic) os << "twin_critic: true\n";                      // likewise
-  if (c.validation.every_episodes > 0) {  // likewise only when on
-    os << "validation:\n";
-    os << "  every_episodes: " << c.validation.every_episodes << "\n";
-    os << "  episodes: " << c.validation.episodes << "\n";
-    os << "  seed: " << c.validation.seed << "\n";
-  }
+  os << "overlap_updates: " << (c.overlap_updates ? "true" : "false") << "\n";
+  os << "residual_on_heuristic: " << (c.residual_on_heuristic ? "true" : "false") << "\n";
+  os << "residual_on_intercept: " << (c.residual_on_intercept ? "true" : "false") << "\n";
+  os << "twin_critic: " << (c.twin_critic ? "true" : "false") << "\n";
+  os << "validation:\n";
+  os << "  every_episodes: " << c.validation.every_episodes << "\n";
+  os << "  episodes: " << c.validation.episodes << "\n";
+  os << "  seed: " << c.validation.seed << "\n";
   const env::RewardConfig& r = c.reward;
   os << "reward:\n";
   os << "  approach: " << Num{r.approach} << "\n";
@@ -271,10 +268,15 @@ std::string TrainConfigToYaml(const TrainConfig& c) {
   os << "  time: " << Num{r.time} << "\n";
   os << "  proximity: " << Num{r.proximity} << "\n";
   os << "  proximity_range_m: " << Num{r.proximity_range_m} << "\n";
-  // Written only when on, so configs from before the key existed still compare equal (resume).
-  if (r.vertical != 0) os << "  vertical: " << Num{r.vertical} << "\n";
-  if (r.encircle_shaping == env::EncircleShaping::kPotential) os << "  encircle_shaping: potential\n";
+  os << "  vertical: " << Num{r.vertical} << "\n";
+  os << "  encircle_shaping: " << (r.encircle_shaping == env::EncircleShaping::kPotential ? "potential" : "level")
+     << "\n";
   return os.str();
+}
+
+std::string CanonicalTrainConfigYaml(const std::string& yaml_text, const std::string& label,
+                                     const std::string& algo_default) {
+  return TrainConfigToYaml(ParseTrainConfig(yaml_text, label, algo_default));
 }
 
 }  // namespace uavpursuit::rl

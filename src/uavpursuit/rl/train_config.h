@@ -85,5 +85,11 @@ TrainConfig WithOverrides(const TrainConfig& base, const std::vector<std::string
 TrainConfig DefaultTrainConfig(const std::string& algo);
 /// Every resolved value as YAML that ParseTrainConfig reads back to the same config.
 std::string TrainConfigToYaml(const TrainConfig& c);
+/// TrainConfigToYaml(ParseTrainConfig(yaml_text)): two config texts describe the same configuration iff their
+/// canonical texts are equal, whatever their key order, number format or comments, and a text written before a
+/// key existed (the key absent, so its default) equals one that writes the default. Resume and experiment
+/// directories compare configs this way. Throws InputError (naming `label`) if the text is not a valid config.
+std::string CanonicalTrainConfigYaml(const std::string& yaml_text, const std::string& label,
+                                     const std::string& algo_default);
 
 }  // namespace uavpursuit::rl

@@ -381,7 +381,8 @@ void Run::LoadCheckpoint() {
     if (meta.at("seed").get<uint64_t>() != opt_.seed)
       throw InputError(ckpt_path_ + ": checkpoint was made with --seed " + std::to_string(meta.at("seed").get<uint64_t>()) +
                        ", not " + std::to_string(opt_.seed));
-    if (meta.at("config").get<std::string>() != TrainConfigToYaml(cfg_))
+    if (CanonicalTrainConfigYaml(meta.at("config").get<std::string>(), ckpt_path_ + " (its training config)",
+                                 cfg_.algo) != TrainConfigToYaml(cfg_))
       throw InputError(ckpt_path_ + ": the training config differs from the checkpoint's (resume with the run's config.yaml)");
     wall_before_s_ = meta.value("wall_s_total", -1.0);
     wall_before_known_ = wall_before_s_ >= 0;

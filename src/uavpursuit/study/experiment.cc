@@ -164,6 +164,38 @@ std::string ExperimentConfig::Resolved() const {
 
 namespace {
 
+// The resolved text as YAML with each method's training config replaced by its canonical form.
+std::string CanonicalResolved(const std::string& text, const std::string& label) {
+  try {
+    YAML::Node root = YAML::Load(text);
+    if (!root.IsMap() || !root["methods"] || !root["methods"].IsSequence())
+      throw InputError(label + ": not a resolved experiment configuration (no methods list)");
+    YAML::Node methods = root["methods"];
+    for (std::size_t i = 0; i < methods.size(); ++i) {
+      if (!methods[i].IsMap() || !methods[i]["config"]) continue;
+      YAML::Emitter em;
+      em << methods[i]["config"];
+      const std::string algo = methods[i]["algo"] ? methods[i]["algo"].as<std::string>() : "";
+      methods[i]["config"] = YAML::Load(rl::CanonicalTrainConfigYaml(
+          em.c_str(), label + ": methods[" + std::to_string(i) + "].config", algo));
+    }
+    YAML::Emitter out;
+    out << root;
+    return out.c_str();
+  } catch (const YAML::Exception& e) {
+    throw InputError(label + ": not a valid resolved experiment configuration (" + std::string(e.what()) + ")");
+  }
+}
+
+}  // namespace
+
+bool SameResolvedExperiment(const std::string& a, const std::string& label_a, const std::string& b) {
+  if (a == b) return true;
+  return CanonicalResolved(a, label_a) == CanonicalResolved(b, "the resolved configuration");
+}
+
+namespace {
+
 struct RunSpec {
   const ScenarioEntry* scenario;
   const MethodEntry* method;
@@ -214,7 +246,7 @@ std::string RunExperiment(const ExperimentConfig& cfg, const ExperimentOptions& 
   const std::string resolved_path = dir + "/experiment.resolved.yaml";
   const std::string resolved = cfg.Resolved();
   if (fs::exists(resolved_path)) {
-    if (ReadFile(resolved_path) != resolved)
+    if (!SameResolvedExperiment(ReadFile(resolved_path), resolved_path, resolved))
       throw InputError(dir + ": holds runs of a different experiment configuration (" + resolved_path +
                        " differs from " + cfg.source_path + "); use another --out");
   } else {

@@ -38,9 +38,15 @@ struct ExperimentConfig {
   /// Scales every training budget (tests and quick looks; 1 = the file's budgets).
   double budget_scale = 1.0;
 
-  /// The resolved configuration as text; two runs of one directory must agree on it.
+  /// The resolved configuration as text; two runs of one directory must agree on it (SameResolvedExperiment).
   std::string Resolved() const;
 };
+
+/// Whether two resolved texts (ExperimentConfig::Resolved, e.g. one read back from a directory) describe the same
+/// experiment: equal as YAML with every method's training config compared canonically
+/// (rl::CanonicalTrainConfigYaml), so a directory written before a config key existed still matches when the
+/// key is at its default. `label_a` names the file `a` came from in errors (InputError if it is not valid).
+bool SameResolvedExperiment(const std::string& a, const std::string& label_a, const std::string& b);
 
 /// One training run as the progress display sees it: its budget, how far it is, and what this process has
 /// measured of it (episodes trained here and the seconds they took; 0/0 if it has not run here yet).
