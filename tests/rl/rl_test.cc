@@ -375,7 +375,7 @@ TEST(TrainTest, OverlappedUpdatesAreDeterministicAndResumeExactly) {
   EXPECT_EQ(d.updates, a.updates);  // same schedule ...
   EXPECT_NE(PolicyActions(so.out_dir + "/policy.pt", sc), PolicyActions(opt.out_dir + "/policy.pt", sc));  // ... other run
   EXPECT_NE(Slurp(opt.out_dir + "/config.yaml").find("overlap_updates: true"), std::string::npos);
-  EXPECT_EQ(Slurp(so.out_dir + "/config.yaml").find("overlap_updates"), std::string::npos);
+  EXPECT_NE(Slurp(so.out_dir + "/config.yaml").find("overlap_updates: false"), std::string::npos);
 }
 
 // validation: the policy kept as policy.pt is the best validated one, the last one is policy_last.pt, and an
@@ -482,7 +482,7 @@ TEST(TrainTest, TwinCriticTrainingResumesExactlyAndDiffers) {
     so.out_dir = TempDir("twin_single_" + algo);
     Train(sc, single, so);
     EXPECT_NE(PolicyActions(so.out_dir + "/policy.pt", sc), PolicyActions(opt.out_dir + "/policy.pt", sc)) << algo;
-    EXPECT_EQ(Slurp(so.out_dir + "/config.yaml").find("twin_critic"), std::string::npos);
+    EXPECT_NE(Slurp(so.out_dir + "/config.yaml").find("twin_critic: false"), std::string::npos);
   }
 }
 
