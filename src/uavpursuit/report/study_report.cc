@@ -149,6 +149,7 @@ std::string F(double v, int prec = 1) {
 
 std::string P(double p) {
   if (!std::isfinite(p)) return "n/a";
+  if (p < 1e-300) return "< 1e-300";  // below double range for the normal tail (e.g. Mann-Whitney z > 37): not 0
   char b[32];
   if (p < 1e-4) std::snprintf(b, sizeof b, "%.1e", p);
   else std::snprintf(b, sizeof b, "%.4f", p);
