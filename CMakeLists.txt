@@ -25,7 +25,9 @@ find_package(Threads REQUIRED)
 file(GLOB UAVP_CORE_SRC CONFIGURE_DEPENDS
   src/uavpursuit/common/*.cc src/uavpursuit/config/*.cc src/uavpursuit/sim/*.cc
   src/uavpursuit/env/*.cc src/uavpursuit/policy/*.cc src/uavpursuit/eval/*.cc
-  src/uavpursuit/report/*.cc)
+  src/uavpursuit/report/*.cc src/uavpursuit/study/*.cc)
+# study/: the directory layout, the report and the demo are core; the experiment runner trains (LibTorch).
+list(FILTER UAVP_CORE_SRC EXCLUDE REGEX "/study/experiment\\.cc$")
 add_library(uavp_core STATIC ${UAVP_CORE_SRC})
 target_include_directories(uavp_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(uavp_core PUBLIC Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json Threads::Threads)
@@ -38,16 +40,21 @@ add_custom_target(uavp_revision
   BYPRODUCTS ${UAVP_REVISION_HEADER})
 add_dependencies(uavp_core uavp_revision)
 target_include_directories(uavp_core PRIVATE ${CMAKE_BINARY_DIR}/generated)
+# Methods register themselves at static initialisation (policy/registry.h): link the libraries whole so no
+# registering object file is dropped for having no other referenced symbol.
+set(UAVP_CORE "$<LINK_LIBRARY:WHOLE_ARCHIVE,uavp_core>")
 
 # ---- learning: nn, rl, study (LibTorch) ----
 set(UAVP_HAVE_TORCH OFF)
 if(UAVP_WITH_TORCH)
   find_package(Torch QUIET)
-  file(GLOB UAVP_LEARN_SRC CONFIGURE_DEPENDS src/uavpursuit/nn/*.cc src/uavpursuit/rl/*.cc src/uavpursuit/study/*.cc)
+  file(GLOB UAVP_LEARN_SRC CONFIGURE_DEPENDS src/uavpursuit/nn/*.cc src/uavpursuit/rl/*.cc
+       src/uavpursuit/study/experiment.cc)
   if(Torch_FOUND AND UAVP_LEARN_SRC)
     set(UAVP_HAVE_TORCH ON)
     add_library(uavp_learn STATIC ${UAVP_LEARN_SRC})
-    target_link_libraries(uavp_learn PUBLIC uavp_core ${TORCH_LIBRARIES})
+    target_link_libraries(uavp_learn PUBLIC ${UAVP_CORE} ${TORCH_LIBRARIES})
+    set(UAVP_LEARN "$<LINK_LIBRARY:WHOLE_ARCHIVE,uavp_learn>")
     target_compile_definitions(uavp_learn PUBLIC UAVP_HAVE_TORCH=1)
     # Torch headers are noisy; keep our warnings meaningful.
     target_compile_options(uavp_learn PRIVATE -Wno-unused-parameter)
@@ -59,10 +66,12 @@ endif()
 # ---- the one binary ----
 file(GLOB UAVP_APP_SRC CONFIGURE_DEPENDS apps/*.cc)
 add_executable(uavpursuit ${UAVP_APP_SRC})
-target_link_libraries(uavpursuit PRIVATE uavp_core CLI11::CLI11)
+target_link_libraries(uavpursuit PRIVATE CLI11::CLI11)
 target_include_directories(uavpursuit PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 if(UAVP_HAVE_TORCH)
-  target_link_libraries(uavpursuit PRIVATE uavp_learn)
+  target_link_libraries(uavpursuit PRIVATE ${UAVP_LEARN})  # brings the core (once: it is whole-archived)
+else()
+  target_link_libraries(uavpursuit PRIVATE ${UAVP_CORE})
 endif()
 set_target_properties(uavpursuit PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
@@ -75,13 +84,13 @@ if(UAVP_BUILD_TESTS)
     tests/common/*_test.cc tests/config/*_test.cc tests/sim/*_test.cc tests/env/*_test.cc
     tests/policy/*_test.cc tests/eval/*_test.cc tests/report/*_test.cc)
   add_executable(core_tests ${UAVP_CORE_TEST_SRC})
-  target_link_libraries(core_tests PRIVATE uavp_core GTest::gtest_main)
+  target_link_libraries(core_tests PRIVATE ${UAVP_CORE} GTest::gtest_main)
   gtest_discover_tests(core_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS core)
   if(UAVP_HAVE_TORCH)
     file(GLOB UAVP_LEARN_TEST_SRC CONFIGURE_DEPENDS tests/nn/*_test.cc tests/rl/*_test.cc tests/study/*_test.cc)
     if(UAVP_LEARN_TEST_SRC)
       add_executable(learn_tests ${UAVP_LEARN_TEST_SRC})
-      target_link_libraries(learn_tests PRIVATE uavp_learn GTest::gtest_main)
+      target_link_libraries(learn_tests PRIVATE ${UAVP_LEARN} GTest::gtest_main)
       gtest_discover_tests(learn_tests DISCOVERY_TIMEOUT 120 PROPERTIES LABELS learn)
     endif()
   endif()
@@ -99,6 +108,6 @@ if(UAVP_BUILD_BENCH)
   find_package(benchmark QUIET)
   if(benchmark_FOUND)
     add_executable(sim_bench bench/sim_bench.cc)
-    target_link_libraries(sim_bench PRIVATE uavp_core benchmark::benchmark)
+    target_link_libraries(sim_bench PRIVATE ${UAVP_CORE} benchmark::benchmark)
   endif()
 endif()

@@ -2,12 +2,12 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
-#include <nlohmann/json.hpp>
 
 #include "apps/commands.h"
 #include "uavpursuit/common/atomic_file.h"
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/eval/evaluator.h"
+#include "uavpursuit/policy/registry.h"
 
 namespace uavpursuit::apps {
 namespace {
@@ -23,15 +23,13 @@ struct EvalFlags {
   int threads = 0;
 };
 
-nlohmann::json Num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
-
 void RunEval(const EvalFlags& f) {
   if (f.episodes < 1) throw InputError("--episodes " + std::to_string(f.episodes) + ": must be >= 1");
   if (f.threads < 0) throw InputError("--threads " + std::to_string(f.threads) + ": must be >= 0 (0 = all cores)");
   if (f.record_episodes < 0) throw InputError("--record-episodes: must be >= 0");
   const env::Scenario sc = env::LoadScenario(f.scenario);
   const env::RewardConfig reward;
-  auto pol = MakePolicy(f.policy, sc);
+  auto pol = policy::MakePolicy(f.policy, sc);
 
   eval::EvalOptions opt;
   opt.episodes = f.episodes;
@@ -59,29 +57,7 @@ void RunEval(const EvalFlags& f) {
   std::printf("  %-28s %7.2f s  (%.0f episodes/s)\n", "wall time", run.wall_s, s.episodes / std::max(run.wall_s, 1e-9));
 
   if (!f.out.empty()) {
-    nlohmann::json j;
-    j["scenario"] = sc.name;
-    j["scenario_file"] = f.scenario;
-    j["policy"] = pol->name();
-    j["policy_spec"] = f.policy;
-    j["episodes"] = s.episodes;
-    j["seed"] = f.seed;
-    j["successes"] = s.successes;
-    j["success_rate"] = s.success_rate;
-    j["success_rate_ci95"] = {s.success_ci95[0], s.success_ci95[1]};
-    j["mean_capture_time_s"] = Num(s.mean_capture_time_s);
-    j["capture_time_ci95"] = {Num(s.capture_time_ci95[0]), Num(s.capture_time_ci95[1])};
-    j["median_capture_time_s"] = Num(s.median_capture_time_s);
-    j["collisions_per_episode"] = s.collisions_per_episode;
-    j["ground_impacts_per_episode"] = s.crashes_per_episode;
-    j["timeouts"] = s.timeouts;
-    j["pursuers_lost"] = s.pursuers_lost;
-    j["numerical_failures"] = s.numerical_failures;
-    j["evaders_lost"] = s.evaders_lost;
-    j["failures_with_collision"] = s.failures_with_collision;
-    j["mean_team_reward"] = s.mean_team_reward;
-    j["timing"] = {{"wall_time_s", run.wall_s}, {"episodes_per_s", s.episodes / std::max(run.wall_s, 1e-9)}};
-    WriteFileAtomic(f.out, j.dump(2) + "\n");
+    WriteFileAtomic(f.out, eval::EvalSummaryJson(run, sc, f.scenario, pol->name(), f.policy, f.seed));
     std::printf("wrote %s\n", f.out.c_str());
   }
   if (!f.record.empty()) {
@@ -100,7 +76,11 @@ void RegisterEval(CLI::App& app) {
       "every policy meets the same initial conditions), prints success rate, capture time, collisions and\n"
       "timeouts, and writes a JSON summary. Same seed => identical JSON apart from the 'timing' object.");
   c->add_option("--scenario", f->scenario, "Scenario YAML file (e.g. scenarios/3v1_fan.yaml)")->required();
-  c->add_option("--policy", f->policy, "'heuristic' (the paper's pure pursuit), 'intercept' (lead pursuit, a stronger rule-based reference) or a\npolicy file written by `uavpursuit train` (DIR/policy.pt)")
+  std::string rules;
+  for (const policy::MethodInfo* m : policy::MethodRegistry::Global().OfKind(policy::MethodKind::kRule))
+    rules += "\n  " + m->name + ": " + m->summary;
+  c->add_option("--policy", f->policy,
+                "A rule or a policy file written by `uavpursuit train` (DIR/policy.pt). Rules:" + rules)
       ->capture_default_str();
   c->add_option("--episodes", f->episodes, "Number of evaluation episodes")->capture_default_str();
   c->add_option("--seed", f->seed, "Root seed of the evaluation initial conditions")->capture_default_str();

@@ -4,7 +4,7 @@
 
 #include "apps/commands.h"
 #include "uavpursuit/common/error.h"
-#include "uavpursuit/report/study_report.h"
+#include "uavpursuit/study/study_report.h"
 #ifdef UAVP_HAVE_TORCH
 #include <torch/torch.h>
 
@@ -12,15 +12,6 @@
 #endif
 
 namespace uavpursuit::apps {
-
-namespace {
-std::string Hms(double s) {
-  char b[32];
-  const long t = static_cast<long>(s);
-  std::snprintf(b, sizeof b, "%ldh%02ldm%02lds", t / 3600, (t / 60) % 60, t % 60);
-  return b;
-}
-}  // namespace
 
 std::string RunExperimentCommand(const std::string& config, const std::string& out, double budget_scale,
                                  bool figures, const std::string& command, int stop_after, bool partial,
@@ -101,7 +92,7 @@ void RegisterExperiment(CLI::App& app) {
   CLI::App* r = app.add_subcommand("report", "Rebuild DIR/report.md and DIR/figures from an experiment directory");
   r->add_option("dir", *dir, "Experiment directory (written by `uavpursuit experiment`)")->required();
   r->add_flag("!--no-figures", *figs, "Skip figures");
-  r->callback([dir, figs] { std::printf("wrote %s\n", report::WriteStudyReport(*dir, *figs).c_str()); });
+  r->callback([dir, figs] { std::printf("wrote %s\n", study::WriteStudyReport(*dir, *figs).c_str()); });
 }
 
 }  // namespace uavpursuit::apps

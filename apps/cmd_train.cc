@@ -11,6 +11,7 @@
 #include "apps/commands.h"
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/common/parallel.h"
+#include "uavpursuit/policy/registry.h"
 #include "uavpursuit/rl/train_config.h"
 #include "uavpursuit/rl/trainer.h"
 
@@ -32,14 +33,6 @@ struct TrainFlags {
   int stop_after = 0;
   std::vector<std::string> sets;  // --set KEY=VALUE
 };
-
-std::string Hms(double s) {
-  if (!std::isfinite(s) || s < 0) s = 0;
-  const long t = static_cast<long>(s + 0.5);
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", t / 3600, (t / 60) % 60, t % 60);
-  return buf;
-}
 
 void RunTrain(const TrainFlags& f) {
   if (f.episodes < 1) throw InputError("--episodes " + std::to_string(f.episodes) + ": must be >= 1");
@@ -119,8 +112,7 @@ void RegisterTrain(CLI::App& app) {
   auto f = std::make_shared<TrainFlags>();
   CLI::App* c = app.add_subcommand(
       "train",
-      "Train pursuers with BRNN-RL (BiCNet-style BiGRU-communicating actor-critic with phased optimisation) or\n"
-      "MADDPG (per-pursuer actors, centralized critics) on a scenario.\n"
+      "Train pursuers with a learned method (--algo) on a scenario.\n"
       "Writes into --out: config.yaml (every resolved value), metrics.csv (one row per episode:\n"
       "episode,reward,success,capture_time_s,steps,collisions), checkpoint.pt (every checkpoint_every_episodes\n"
       "and at the end: networks, optimizers, replay, RNG and env states) and policy.pt (for `eval --policy`).\n"
@@ -128,7 +120,13 @@ void RegisterTrain(CLI::App& app) {
       "--threads). Exit codes: 0 ok, 2 bad input (flags, files, missing checkpoint), 3 a loss became NaN/inf\n"
       "(training stops; checkpoint and policy of the last finite state are saved), 1 internal error.");
   c->add_option("--scenario", f->scenario, "Scenario YAML file (e.g. scenarios/3v1_fan.yaml)")->required();
-  c->add_option("--algo", f->algo, "brnn or maddpg")->check(CLI::IsMember({"brnn", "maddpg"}))->capture_default_str();
+  std::vector<std::string> learners;
+  std::string about;
+  for (const policy::MethodInfo* m : policy::MethodRegistry::Global().OfKind(policy::MethodKind::kLearned)) {
+    learners.push_back(m->name);
+    about += "\n  " + m->name + ": " + m->summary;
+  }
+  c->add_option("--algo", f->algo, "Learned method:" + about)->check(CLI::IsMember(learners))->capture_default_str();
   c->add_option("--episodes", f->episodes, "Total episode budget (a resumed run continues up to it)")
       ->capture_default_str();
   c->add_option("--seed", f->seed, "Root seed (envs, initial weights, replay sampling, exploration noise)")

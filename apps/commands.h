@@ -4,12 +4,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include <memory>
 #include <string>
-
-#include "uavpursuit/env/reward.h"
-#include "uavpursuit/env/scenario.h"
-#include "uavpursuit/policy/pursuer_policy.h"
 
 namespace uavpursuit::apps {
 
@@ -24,8 +19,8 @@ std::string RunExperimentCommand(const std::string& config, const std::string& o
                                  bool figures, const std::string& command, int stop_after = 0,
                                  bool partial = false, int parallel_runs = 0);
 
-/// "heuristic" or a policy file written by `uavpursuit train` (needs a LibTorch build).
-std::unique_ptr<policy::PursuerPolicy> MakePolicy(const std::string& spec, const env::Scenario& sc);
+/// Seconds as H:MM:SS (ETAs and wall times).
+std::string Hms(double s);
 
 /// Progress line on stderr ("\r..."), only when stderr is a terminal or UAVP_PROGRESS=1.
 void Progress(const std::string& line, bool final = false);

@@ -1,16 +1,12 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
 
 #include "apps/commands.h"
-#include "uavpursuit/common/error.h"
-#include "uavpursuit/policy/heuristic.h"
-#ifdef UAVP_HAVE_TORCH
-#include "uavpursuit/rl/policy_file.h"
-#endif
 
 namespace uavpursuit::apps {
 
@@ -35,15 +31,12 @@ void Progress(const std::string& line, bool final) {
   std::fflush(stderr);
 }
 
-std::unique_ptr<policy::PursuerPolicy> MakePolicy(const std::string& spec, const env::Scenario& sc) {
-  if (spec == "heuristic") return std::make_unique<policy::HeuristicPolicy>();
-  if (spec == "intercept") return std::make_unique<policy::InterceptPolicy>();
-#ifdef UAVP_HAVE_TORCH
-  return rl::LoadPolicyFile(spec, sc);
-#else
-  (void)sc;
-  throw InputError("--policy " + spec + ": this build has no LibTorch; only 'heuristic' and 'intercept' are available");
-#endif
+std::string Hms(double s) {
+  if (!std::isfinite(s) || s < 0) s = 0;
+  const long t = static_cast<long>(s + 0.5);
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", t / 3600, (t / 60) % 60, t % 60);
+  return buf;
 }
 
 }  // namespace uavpursuit::apps

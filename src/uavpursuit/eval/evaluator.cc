@@ -6,6 +6,8 @@
 #include <mutex>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
 #include "uavpursuit/common/atomic_file.h"
 #include "uavpursuit/common/parallel.h"
 #include "uavpursuit/common/rng.h"
@@ -158,6 +160,35 @@ void WriteTrajectoryCsv(const std::string& path, const env::Scenario& sc, const 
        << r.v_mps << ',' << env::ToString(r.status) << '\n';
   }
   WriteFileAtomic(path, os.str());
+}
+
+std::string EvalSummaryJson(const EvalRun& run, const env::Scenario& sc, const std::string& scenario_file,
+                            const std::string& policy_name, const std::string& policy_spec, uint64_t seed) {
+  const auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  const EvalSummary& s = run.summary;
+  nlohmann::json j;
+  j["scenario"] = sc.name;
+  j["scenario_file"] = scenario_file;
+  j["policy"] = policy_name;
+  j["policy_spec"] = policy_spec;
+  j["episodes"] = s.episodes;
+  j["seed"] = seed;
+  j["successes"] = s.successes;
+  j["success_rate"] = s.success_rate;
+  j["success_rate_ci95"] = {s.success_ci95[0], s.success_ci95[1]};
+  j["mean_capture_time_s"] = num(s.mean_capture_time_s);
+  j["capture_time_ci95"] = {num(s.capture_time_ci95[0]), num(s.capture_time_ci95[1])};
+  j["median_capture_time_s"] = num(s.median_capture_time_s);
+  j["collisions_per_episode"] = s.collisions_per_episode;
+  j["ground_impacts_per_episode"] = s.crashes_per_episode;
+  j["timeouts"] = s.timeouts;
+  j["pursuers_lost"] = s.pursuers_lost;
+  j["numerical_failures"] = s.numerical_failures;
+  j["evaders_lost"] = s.evaders_lost;
+  j["failures_with_collision"] = s.failures_with_collision;
+  j["mean_team_reward"] = s.mean_team_reward;
+  j["timing"] = {{"wall_time_s", run.wall_s}, {"episodes_per_s", s.episodes / std::max(run.wall_s, 1e-9)}};
+  return j.dump(2) + "\n";
 }
 
 }  // namespace uavpursuit::eval

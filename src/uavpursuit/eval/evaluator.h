@@ -68,6 +68,11 @@ EvalRun Evaluate(const env::Scenario& sc, const env::RewardConfig& reward, const
 /// Aggregates per-episode results.
 EvalSummary Summarize(const std::vector<EpisodeResult>& episodes);
 
+/// What `uavpursuit eval --out` writes: the run's summary as JSON (scenario, policy, counts, rates with their
+/// intervals; a non-finite mean is null) and a "timing" object, the only part that depends on the machine.
+std::string EvalSummaryJson(const EvalRun& run, const env::Scenario& sc, const std::string& scenario_file,
+                            const std::string& policy_name, const std::string& policy_spec, uint64_t seed);
+
 /// Writes the trajectory CSV (header: episode,t_s,uav,role,x_m,y_m,z_m,v_mps,status) atomically.
 void WriteTrajectoryCsv(const std::string& path, const env::Scenario& sc, const std::vector<TrajectoryRow>& rows);
 

@@ -1,5 +1,7 @@
 #include "uavpursuit/policy/heuristic.h"
 
+#include "uavpursuit/policy/registry.h"
+
 #include "uavpursuit/sim/autopilot.h"  // FastAtan2Many
 #include "uavpursuit/sim/fast_math.h"
 
@@ -114,4 +116,32 @@ void HeuristicPolicy::Act(const env::PursuitEnv* const* envs, int n, const float
   }
 }
 
+namespace {
+
+MethodInfo HeuristicMethod() {
+  MethodInfo m;
+  m.name = "heuristic";
+  m.kind = MethodKind::kRule;
+  m.summary = "the paper's rule-based baseline: pure pursuit of the nearest evader at maximum speed";
+  m.rank = 0;
+  m.team_size_independent = true;
+  m.make_rule = [](const env::Scenario&) { return std::make_unique<HeuristicPolicy>(); };
+  return m;
+}
+
+MethodInfo InterceptMethod() {
+  MethodInfo m;
+  m.name = "intercept";
+  m.kind = MethodKind::kRule;
+  m.summary = "lead pursuit: fly at the nearest evader's constant-velocity intercept point (not in the paper)";
+  m.rank = 10;
+  m.team_size_independent = true;
+  m.make_rule = [](const env::Scenario&) { return std::make_unique<InterceptPolicy>(); };
+  return m;
+}
+
+}  // namespace
 }  // namespace uavpursuit::policy
+
+UAVP_REGISTER_METHOD(heuristic, uavpursuit::policy::HeuristicMethod())
+UAVP_REGISTER_METHOD(intercept, uavpursuit::policy::InterceptMethod())

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <filesystem>
 
+#include "uavpursuit/common/data_path.h"
 #include "uavpursuit/common/rng.h"
 #include "uavpursuit/env/pursuit_env.h"
 #include "uavpursuit/nn/modules.h"
@@ -20,7 +21,7 @@ using Clock = std::chrono::steady_clock;
 }  // namespace
 
 TrainConfig ShippedConfig(const std::string& algo) {
-  const std::string p = std::string(UAVP_SOURCE_DIR) + "/configs/" + algo + ".yaml";
+  const std::string p = FindDataPath("configs/" + algo + ".yaml");
   return std::filesystem::exists(p) ? LoadTrainConfig(p, algo) : DefaultTrainConfig(algo);
 }
 

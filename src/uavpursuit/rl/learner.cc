@@ -7,6 +7,7 @@
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/env/pursuit_env.h"
 #include "uavpursuit/nn/modules.h"
+#include "uavpursuit/rl/learned_method.h"
 
 namespace uavpursuit::rl {
 namespace {
@@ -260,10 +261,16 @@ class MaddpgTrainer : public ActorCriticLearner<nn::MaddpgActor, nn::MaddpgCriti
                            init_rng) {}
 };
 
+std::unique_ptr<Learner> MakeBrnnRlLearner(const TrainConfig& cfg, int num_pursuers, int num_evaders, Rng& init_rng) {
+  return std::make_unique<BrnnTrainer>(cfg, num_pursuers, num_evaders, init_rng);
+}
+
+std::unique_ptr<Learner> MakeMaddpgLearner(const TrainConfig& cfg, int num_pursuers, int num_evaders, Rng& init_rng) {
+  return std::make_unique<MaddpgTrainer>(cfg, num_pursuers, num_evaders, init_rng);
+}
+
 std::unique_ptr<Learner> MakeLearner(const TrainConfig& cfg, int num_pursuers, int num_evaders, Rng& init_rng) {
-  if (cfg.algo == "brnn") return std::make_unique<BrnnTrainer>(cfg, num_pursuers, num_evaders, init_rng);
-  if (cfg.algo == "maddpg") return std::make_unique<MaddpgTrainer>(cfg, num_pursuers, num_evaders, init_rng);
-  throw InputError("algo '" + cfg.algo + "': must be brnn or maddpg");
+  return GetLearnedMethod(cfg.algo, "algo").MakeLearner(cfg, num_pursuers, num_evaders, init_rng);
 }
 
 }  // namespace uavpursuit::rl

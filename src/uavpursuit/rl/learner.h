@@ -53,8 +53,11 @@ class Learner {
   virtual void Load(torch::serialize::InputArchive& a) = 0;
 };
 
-/// Builds the learner of cfg.algo for a scenario with `num_pursuers` and observation dims; initial weights
-/// come from `init_rng`.
+/// Builds the learner of the registered method cfg.algo (policy/registry.h) for a scenario with
+/// `num_pursuers` and observation dims; initial weights come from `init_rng`.
 std::unique_ptr<Learner> MakeLearner(const TrainConfig& cfg, int num_pursuers, int num_evaders, Rng& init_rng);
+/// The two learners of the paper (registered in rl/brnn_rl.cc and rl/maddpg.cc).
+std::unique_ptr<Learner> MakeBrnnRlLearner(const TrainConfig& cfg, int num_pursuers, int num_evaders, Rng& init_rng);
+std::unique_ptr<Learner> MakeMaddpgLearner(const TrainConfig& cfg, int num_pursuers, int num_evaders, Rng& init_rng);
 
 }  // namespace uavpursuit::rl

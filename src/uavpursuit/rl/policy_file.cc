@@ -11,6 +11,8 @@
 #include "uavpursuit/env/pursuit_env.h"
 #include "uavpursuit/nn/modules.h"
 #include "uavpursuit/policy/heuristic.h"
+#include "uavpursuit/policy/registry.h"
+#include "uavpursuit/rl/learned_method.h"
 
 namespace uavpursuit::rl {
 namespace {
@@ -71,7 +73,11 @@ PolicyHeader ReadFileParts(const std::string& path, std::string* actor_bytes) {
     what = what.substr(0, what.find('\n'));
     throw InputError(path + ": corrupt or not a policy file (" + what + ")");
   }
-  if (h.algo != "brnn" && h.algo != "maddpg") throw InputError(path + ": unknown algo '" + h.algo + "'");
+  const policy::MethodInfo* method = policy::MethodRegistry::Global().Find(h.algo);
+  if (method == nullptr || method->learned == nullptr) {
+    throw InputError(path + ": unknown algo '" + h.algo + "' (learned methods: " +
+                     policy::MethodRegistry::Global().Names(policy::MethodKind::kLearned) + ")");
+  }
   return h;
 }
 
@@ -80,12 +86,7 @@ class TorchPolicy : public policy::PursuerPolicy {
  public:
   TorchPolicy(PolicyHeader h, std::string actor_bytes, const std::string& path)
       : h_(std::move(h)), bytes_(std::move(actor_bytes)) {
-    const int local = env::LocalObservationDim(h_.num_evaders);
-    if (h_.algo == "brnn") {
-      brnn_ = nn::BrnnActor(local, h_.net);
-    } else {
-      maddpg_ = nn::MaddpgActor(h_.num_pursuers, h_.obs_dim, h_.net);
-    }
+    actor_ = GetLearnedMethod(h_.algo, path + ": algo").MakeActor(h_.num_pursuers, h_.num_evaders, h_.net);
     try {
       std::istringstream is(bytes_);
       torch::serialize::InputArchive a;
@@ -107,7 +108,7 @@ class TorchPolicy : public policy::PursuerPolicy {
     torch::NoGradGuard no_grad;
     const torch::Tensor o =
         torch::from_blob(const_cast<float*>(obs), {n, h_.num_pursuers, h_.obs_dim}, torch::kFloat32);
-    const torch::Tensor a = (brnn_ ? brnn_->forward(o) : maddpg_->forward(o)).contiguous();
+    const torch::Tensor a = actor_->Forward(o).contiguous();
     std::memcpy(actions, a.data_ptr<float>(), sizeof(float) * static_cast<size_t>(a.numel()));
     if (h_.residual_on_heuristic || h_.residual_on_intercept) {
       UAVP_CHECK(envs != nullptr);  // a residual policy reads the envs' states
@@ -122,11 +123,10 @@ class TorchPolicy : public policy::PursuerPolicy {
   }
 
  private:
-  torch::nn::Module& module() { return brnn_ ? static_cast<torch::nn::Module&>(*brnn_) : *maddpg_; }
+  torch::nn::Module& module() { return actor_->module(); }
   PolicyHeader h_;
   std::string bytes_, path_;
-  nn::BrnnActor brnn_{nullptr};
-  nn::MaddpgActor maddpg_{nullptr};
+  std::unique_ptr<ActorNetwork> actor_;
 };
 
 }  // namespace
@@ -164,3 +164,9 @@ std::unique_ptr<policy::PursuerPolicy> LoadPolicyFile(const std::string& path, c
 }
 
 }  // namespace uavpursuit::rl
+
+// `--policy DIR/policy.pt` anywhere (policy::MakePolicy) loads through this.
+namespace {
+[[maybe_unused]] const bool uavp_policy_file_loader_installed = uavpursuit::policy::SetPolicyFileLoader(
+    [](const std::string& path, const uavpursuit::env::Scenario& sc) { return uavpursuit::rl::LoadPolicyFile(path, sc); });
+}

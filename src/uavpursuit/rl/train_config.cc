@@ -8,6 +8,8 @@
 
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/config/yaml_reader.h"
+#include "uavpursuit/policy/registry.h"
+#include "uavpursuit/rl/learned_method.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -65,7 +67,10 @@ bool Broken(const Rule& r) {
 
 TrainConfig Read(const config::MapReader& m, const std::string& algo_default) {
   TrainConfig c = DefaultTrainConfig(algo_default);
-  c.algo = m.Enum("algo", {"brnn", "maddpg"}, algo_default);
+  std::vector<std::string> learners;
+  for (const policy::MethodInfo* l : policy::MethodRegistry::Global().OfKind(policy::MethodKind::kLearned))
+    learners.push_back(l->name);
+  c.algo = m.Enum("algo", learners, algo_default);
   if (c.algo != algo_default) m.Fail("algo", c.algo, "disagrees with --algo " + algo_default);
   c.net.hidden = m.Int("hidden", c.net.hidden);
   c.net.gru_hidden = m.Int("gru_hidden", c.net.gru_hidden);
@@ -143,8 +148,12 @@ bool TrainConfig::IsValid(std::string* error) const {
       return false;
     }
   }
-  if (algo != "brnn" && algo != "maddpg") {
-    if (error) *error = "algo = " + algo + ": must be brnn or maddpg";
+  const policy::MethodInfo* method = policy::MethodRegistry::Global().Find(algo);
+  if (method == nullptr || method->kind != policy::MethodKind::kLearned) {
+    if (error) {
+      *error = "algo = " + algo + ": must be a learned method (" +
+               policy::MethodRegistry::Global().Names(policy::MethodKind::kLearned) + ")";
+    }
     return false;
   }
   if (replay_capacity < batch_size) {
@@ -154,22 +163,7 @@ bool TrainConfig::IsValid(std::string* error) const {
   return reward.IsValid(error);
 }
 
-TrainConfig DefaultTrainConfig(const std::string& algo) {
-  TrainConfig c;
-  c.algo = algo;
-  if (algo == "maddpg") {
-    // Plain MADDPG (Lowe et al. 2017): no phased optimisation.
-    c.critic_warmup_episodes = 0;
-    c.actor_delay = 1;
-    c.lr_decay = 1.0;
-    c.curriculum.enabled = false;
-  } else {
-    c.critic_warmup_episodes = 50;
-    c.actor_delay = 2;
-    c.lr_decay = 0.3;
-  }
-  return c;
-}
+TrainConfig DefaultTrainConfig(const std::string& algo) { return GetLearnedMethod(algo, "algo").DefaultConfig(); }
 
 TrainConfig WithOverrides(const TrainConfig& base, const std::vector<std::string>& sets) {
   if (sets.empty()) return base;

@@ -24,8 +24,10 @@
 #include "uavpursuit/env/scenario.h"
 #include "uavpursuit/eval/evaluator.h"
 #include "uavpursuit/nn/modules.h"
-#include "uavpursuit/policy/heuristic.h"
-#include "uavpursuit/report/study_report.h"
+#include "uavpursuit/eval/episodes_csv.h"
+#include "uavpursuit/policy/registry.h"
+#include "uavpursuit/study/layout.h"
+#include "uavpursuit/study/study_report.h"
 #include "uavpursuit/rl/policy_file.h"
 #include "uavpursuit/rl/trainer.h"
 
@@ -85,9 +87,13 @@ ExperimentConfig LoadExperimentConfig(const std::string& path) {
     const auto& m = methods[i];
     MethodEntry e;
     e.name = m.String("name");
-    e.algo = m.Enum("algo", {"brnn", "maddpg", "heuristic"});
+    e.algo = m.String("algo");
+    const policy::MethodInfo* method = policy::MethodRegistry::Global().Find(e.algo);
+    if (method == nullptr)
+      m.Fail("algo", e.algo, "unknown method (registered: " + policy::MethodRegistry::Global().Names() + ")");
+    e.learned = method->kind == policy::MethodKind::kLearned;
     if (!names.insert(e.name).second) m.Fail("name", e.name, "duplicate method name");
-    if (e.algo != "heuristic") {
+    if (e.learned) {
       YAML::Node base;
       if (m.Has("config")) {
         const std::string cp = ResolvePath(m.String("config"), path);
@@ -105,7 +111,7 @@ ExperimentConfig LoadExperimentConfig(const std::string& path) {
       e.config = rl::ParseTrainConfig(em.c_str(), path + ": " + m.KeyPath("overrides") + " (config + overrides)",
                                       e.algo);
     } else if (m.Has("config") || m.Has("overrides")) {
-      m.Fail("algo", "heuristic", "the heuristic takes no config or overrides");
+      m.Fail("algo", e.algo, "a rule takes no config or overrides");
     }
     m.CheckNoUnknownKeys();
     c.methods.push_back(e);
@@ -113,7 +119,7 @@ ExperimentConfig LoadExperimentConfig(const std::string& path) {
   c.reference = root.String("reference", "");
   if (c.reference.empty()) {
     for (const auto& m : c.methods)
-      if (m.algo == "brnn") {
+      if (m.learned) {
         c.reference = m.name;
         break;
       }
@@ -152,7 +158,7 @@ std::string ExperimentConfig::Resolved() const {
   os << "methods:\n";
   for (const auto& m : methods) {
     os << "  - name: " << m.name << "\n    algo: " << m.algo << "\n";
-    if (m.algo != "heuristic") {
+    if (m.learned) {
       std::istringstream cfg(rl::TrainConfigToYaml(m.config));
       std::string line;
       os << "    config:\n";
@@ -252,7 +258,7 @@ std::string RunExperiment(const ExperimentConfig& cfg, const ExperimentOptions& 
   } else {
     WriteFileAtomic(resolved_path, resolved);
   }
-  report::StudyIndex index;
+  StudyIndex index;
   index.title = cfg.title;
   index.reference = cfg.reference;
   index.eval_episodes = cfg.eval_episodes;
@@ -260,16 +266,16 @@ std::string RunExperiment(const ExperimentConfig& cfg, const ExperimentOptions& 
   index.command = opt.command;
   for (const auto& s : cfg.scenarios) index.scenarios.push_back(s.name);
   for (const auto& m : cfg.methods)
-    index.methods.push_back({m.name, m.algo, m.algo == "heuristic" ? std::vector<int>{0} : cfg.seeds});
-  report::WriteStudyIndex(dir, index);
+    index.methods.push_back({m.name, m.algo, m.learned ? cfg.seeds : std::vector<int>{0}, m.learned});
+  WriteStudyIndex(dir, index);
 
   // Training runs.
   std::vector<RunSpec> runs;
   for (const auto& s : cfg.scenarios)
     for (const auto& m : cfg.methods) {
-      if (m.algo == "heuristic") continue;
+      if (!m.learned) continue;
       const int budget = std::max(1, static_cast<int>(std::lround(s.episodes * cfg.budget_scale)));
-      for (int seed : cfg.seeds) runs.push_back({&s, &m, seed, budget, report::RunDir(dir, s.name, m.name, seed)});
+      for (int seed : cfg.seeds) runs.push_back({&s, &m, seed, budget, RunDir(dir, s.name, m.name, seed)});
     }
   std::mutex mu;
   ExperimentProgress prog;
@@ -370,30 +376,30 @@ std::string RunExperiment(const ExperimentConfig& cfg, const ExperimentOptions& 
   for (const auto& s : cfg.scenarios) {
     const env::Scenario sc = env::LoadScenario(s.file);
     for (const auto& m : cfg.methods) {
-      const std::vector<int> seeds = m.algo == "heuristic" ? std::vector<int>{0} : cfg.seeds;
+      const std::vector<int> seeds = m.learned ? cfg.seeds : std::vector<int>{0};
       for (int seed : seeds) {
-        const std::string episodes_csv = report::EvalPath(dir, s.name, m.name, seed, ".episodes.csv");
+        const std::string episodes_csv = EvalPath(dir, s.name, m.name, seed, ".episodes.csv");
         if (fs::exists(episodes_csv)) continue;
-        const std::string run_dir = report::RunDir(dir, s.name, m.name, seed);
-        if (m.algo != "heuristic" && !fs::exists(run_dir + "/done.json")) continue;  // unfinished (partial)
+        const std::string run_dir = RunDir(dir, s.name, m.name, seed);
+        if (m.learned && !fs::exists(run_dir + "/done.json")) continue;  // unfinished (partial)
         MakeDirs(fs::path(episodes_csv).parent_path().string());
         std::unique_ptr<policy::PursuerPolicy> pol;
-        if (m.algo == "heuristic") pol = std::make_unique<policy::HeuristicPolicy>();
-        else pol = rl::LoadPolicyFile(run_dir + "/policy.pt", sc);
+        if (m.learned) pol = rl::LoadPolicyFile(run_dir + "/policy.pt", sc);
+        else pol = policy::MakePolicy(m.algo, sc, "method " + m.name);
         eval::EvalOptions eo;
         eo.episodes = cfg.eval_episodes;
         eo.seed = cfg.eval_seed;
         eo.threads = 0;
         eo.record_episodes = 1;
         const eval::EvalRun run = eval::Evaluate(sc, reward, *pol, eo);
-        eval::WriteTrajectoryCsv(report::EvalPath(dir, s.name, m.name, seed, ".trajectory.csv"), sc, run.trajectory);
-        report::WriteEpisodesCsv(episodes_csv, run.episodes);  // last: its presence marks the evaluation done
+        eval::WriteTrajectoryCsv(EvalPath(dir, s.name, m.name, seed, ".trajectory.csv"), sc, run.trajectory);
+        eval::WriteEpisodesCsv(episodes_csv, run.episodes);  // last: its presence marks the evaluation done
       }
     }
   }
   prog.stage = "report";
   report_progress();
-  return report::WriteStudyReport(dir, opt.figures);
+  return WriteStudyReport(dir, opt.figures);
 }
 
 }  // namespace uavpursuit::study

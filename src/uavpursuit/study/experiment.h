@@ -1,7 +1,7 @@
 // The experiment runner (the paper's study end to end): trains every (scenario, method, seed), evaluates
-// every method -- the heuristic included -- on the same evaluation initial conditions, and writes the report.
+// every method -- rules included -- on the same evaluation initial conditions, and writes the report.
 // Restartable: finished runs are skipped, interrupted ones resume from their checkpoints; a directory
-// holding runs of a different configuration is refused. Layout: see report/study_report.h.
+// holding runs of a different configuration is refused. Layout: study/layout.h.
 #pragma once
 
 #include <cstdint>
@@ -21,8 +21,9 @@ struct ScenarioEntry {
 
 struct MethodEntry {
   std::string name;
-  std::string algo;            ///< brnn | maddpg | heuristic
-  rl::TrainConfig config;      ///< resolved (config file + overrides); unused for the heuristic
+  std::string algo;            ///< a registered method (policy/registry.h): a rule or a learner
+  bool learned = false;        ///< trained per seed (else a rule, evaluated once)
+  rl::TrainConfig config;      ///< resolved (config file + overrides); unused for rules
 };
 
 struct ExperimentConfig {
@@ -30,7 +31,7 @@ struct ExperimentConfig {
   std::string title = "uavpursuit study";
   std::vector<ScenarioEntry> scenarios;
   std::vector<MethodEntry> methods;
-  std::string reference;       ///< method compared with every other (default: the first brnn method)
+  std::string reference;       ///< method compared with every other (default: the first learned method)
   std::vector<int> seeds{1, 2, 3, 4, 5};
   int eval_episodes = 1000;
   uint64_t eval_seed = 777;

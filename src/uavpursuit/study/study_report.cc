@@ -1,4 +1,4 @@
-#include "uavpursuit/report/study_report.h"
+#include "uavpursuit/study/study_report.h"
 
 #include <algorithm>
 #include <cmath>
@@ -12,105 +12,17 @@
 #include "uavpursuit/common/atomic_file.h"
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/common/json_file.h"
+#include "uavpursuit/eval/episodes_csv.h"
+#include "uavpursuit/report/format.h"
 #include "uavpursuit/report/paper_reference.h"
 #include "uavpursuit/report/plot.h"
+#include "uavpursuit/report/plot.h"
 #include "uavpursuit/report/stats.h"
+#include "uavpursuit/study/layout.h"
 
-namespace uavpursuit::report {
+namespace uavpursuit::study {
 namespace fs = std::filesystem;
-
-std::string EvalPath(const std::string& dir, const std::string& scenario, const std::string& method, int seed,
-                     const std::string& suffix) {
-  return dir + "/eval/" + scenario + "/" + method + "/seed" + std::to_string(seed) + suffix;
-}
-
-std::string RunDir(const std::string& dir, const std::string& scenario, const std::string& method, int seed) {
-  return dir + "/runs/" + scenario + "/" + method + "/seed" + std::to_string(seed);
-}
-
-void WriteStudyIndex(const std::string& dir, const StudyIndex& index) {
-  nlohmann::json j;
-  j["title"] = index.title;
-  j["scenarios"] = index.scenarios;
-  j["reference"] = index.reference;
-  j["eval_episodes"] = index.eval_episodes;
-  j["eval_seed"] = index.eval_seed;
-  j["command"] = index.command;
-  for (const auto& m : index.methods) j["methods"].push_back({{"name", m.name}, {"algo", m.algo}, {"seeds", m.seeds}});
-  WriteFileAtomic(dir + "/study.json", j.dump(2) + "\n");
-}
-
-StudyIndex ReadStudyIndex(const std::string& dir) {
-  const std::string path = dir + "/study.json";
-  if (!fs::exists(path))
-    throw InputError(dir + ": not an experiment directory (no study.json; run `uavpursuit experiment` first)");
-  const nlohmann::json j = ReadJsonFile(path);
-  try {
-    StudyIndex s;
-    s.title = j.value("title", "");
-    s.scenarios = j.at("scenarios").get<std::vector<std::string>>();
-    s.reference = j.value("reference", "");
-    s.eval_episodes = j.value("eval_episodes", 0);
-    s.eval_seed = j.value("eval_seed", 0ULL);
-    s.command = j.value("command", "");
-    for (const auto& m : j.at("methods"))
-      s.methods.push_back({m.at("name").get<std::string>(), m.at("algo").get<std::string>(),
-                           m.at("seeds").get<std::vector<int>>()});
-    return s;
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(path + ": corrupt study index (" + std::string(e.what()) + ")");
-  }
-}
-
-void WriteEpisodesCsv(const std::string& path, const std::vector<eval::EpisodeResult>& episodes) {
-  std::ostringstream os;
-  os.precision(10);
-  os << "episode,seed,outcome,success,capture_time_s,collisions,crashes,team_reward\n";
-  for (const auto& e : episodes) {
-    os << e.episode << ',' << e.seed << ',' << env::ToString(e.stats.outcome) << ',' << (e.stats.success() ? 1 : 0)
-       << ',' << (e.stats.success() ? e.stats.capture_time_s : NAN) << ',' << e.stats.collisions << ','
-       << e.stats.crashes << ',' << e.stats.team_reward << '\n';
-  }
-  WriteFileAtomic(path, os.str());
-}
-
-std::vector<eval::EpisodeResult> ReadEpisodesCsv(const std::string& path) {
-  std::istringstream in(ReadFile(path));
-  std::string line;
-  std::getline(in, line);
-  if (line != "episode,seed,outcome,success,capture_time_s,collisions,crashes,team_reward")
-    throw InputError(path + ":1: unexpected header");
-  std::vector<eval::EpisodeResult> out;
-  int lineno = 1;
-  while (std::getline(in, line)) {
-    ++lineno;
-    if (line.empty()) continue;
-    std::vector<std::string> f;
-    std::stringstream ss(line);
-    std::string x;
-    while (std::getline(ss, x, ',')) f.push_back(x);
-    if (f.size() != 8) throw InputError(path + ":" + std::to_string(lineno) + ": expected 8 fields");
-    try {
-      eval::EpisodeResult r;
-      r.episode = std::stoi(f[0]);
-      r.seed = std::stoull(f[1]);
-      const bool ok = f[3] == "1";
-      r.stats.outcome = ok ? env::Outcome::kSuccess
-                           : (f[2] == "numerical_failure" ? env::Outcome::kNumericalFailure
-                              : f[2] == "pursuers_lost"   ? env::Outcome::kPursuersLost
-                              : f[2] == "evaders_lost"    ? env::Outcome::kEvadersLost
-                                                          : env::Outcome::kTimeout);
-      r.stats.capture_time_s = ok ? std::stod(f[4]) : 0.0;
-      r.stats.collisions = std::stoi(f[5]);
-      r.stats.crashes = std::stoi(f[6]);
-      r.stats.team_reward = std::stod(f[7]);
-      out.push_back(r);
-    } catch (const std::exception&) {
-      throw InputError(path + ":" + std::to_string(lineno) + ": malformed number");
-    }
-  }
-  return out;
-}
+using namespace report;  // statistics, figures, number formatting
 
 namespace {
 
@@ -140,22 +52,6 @@ std::vector<ValidationRow> ReadValidationCsv(const std::string& path) {
   return rows;
 }
 
-std::string F(double v, int prec = 1) {
-  if (!std::isfinite(v)) return "n/a";
-  char b[32];
-  std::snprintf(b, sizeof b, "%.*f", prec, v);
-  return b;
-}
-
-std::string P(double p) {
-  if (!std::isfinite(p)) return "n/a";
-  if (p < 1e-300) return "< 1e-300";  // below double range for the normal tail (e.g. Mann-Whitney z > 37): not 0
-  char b[32];
-  if (p < 1e-4) std::snprintf(b, sizeof b, "%.1e", p);
-  else std::snprintf(b, sizeof b, "%.4f", p);
-  return b;
-}
-
 // Everything measured for one method on one scenario.
 struct MethodData {
   const StudyMethod* method = nullptr;
@@ -170,7 +66,7 @@ struct MethodData {
 };
 
 // Capture-time difference (a - b) over the evaluation episodes both methods captured, pairing the same
-// initial condition: seed s of `a` with seed s of `b` if `b` has it, else with b's first seed (the heuristic).
+// initial condition: seed s of `a` with seed s of `b` if `b` has it, else with b's first seed (a rule's pseudo-seed 0).
 MeanCi PairedCaptureDifference(const MethodData& a, const MethodData& b, size_t* pairs) {
   std::vector<double> diffs;
   for (const auto& [seed, ta] : a.seed_capture_by_episode) {
@@ -191,7 +87,7 @@ MethodData Collect(const std::string& dir, const std::string& scenario, const St
   for (int seed : m.seeds) {
     const std::string path = EvalPath(dir, scenario, m.name, seed, ".episodes.csv");
     if (!fs::exists(path)) continue;
-    const auto eps = ReadEpisodesCsv(path);
+    const auto eps = eval::ReadEpisodesCsv(path);
     if (eps.empty()) continue;
     d.seeds_found.push_back(seed);
     int succ = 0;
@@ -250,10 +146,10 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
   std::ostringstream md;
   md << "# " << (index.title.empty() ? "uavpursuit study" : index.title) << "\n\n";
   if (!index.command.empty()) md << "Produced by: `" << index.command << "`\n\n";
-  md << "Evaluation: " << index.eval_episodes << " episodes per trained policy (and for the heuristic), the same "
+  md << "Evaluation: " << index.eval_episodes << " episodes per trained policy (and for each rule), the same "
      << "initial conditions for every method (episode i starts from seed DeriveSeed(" << index.eval_seed
      << ", i)). Success and capture time are the mean across training seeds with a 95 % t-interval (a method "
-     << "with one run, such as the heuristic, shows its 95 % Wilson / t-interval over episodes). Capture time "
+     << "with one run, such as a rule, shows its 95 % Wilson / t-interval over episodes). Capture time "
      << "is averaged over successful episodes. Paper columns: the published Tables 2-4.\n\n";
 
   for (const std::string& sc : index.scenarios) {
@@ -349,7 +245,7 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
     for (const auto& m : index.methods) {
       for (int seed : m.seeds) {
         const std::string p = RunDir(dir, sc, m.name, seed) + "/done.json";
-        if (m.algo == "heuristic" || !fs::exists(p)) continue;
+        if (!m.learned || !fs::exists(p)) continue;
         const nlohmann::json j = ReadJsonFile(p);
         try {
           std::string revs;
@@ -379,7 +275,7 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
     // Figures 7/9/11: training curves of the learners, mean and band across seeds.
     std::vector<CurveSeries> curves;
     for (const auto& m : index.methods) {
-      if (m.algo == "heuristic") continue;
+      if (!m.learned) continue;
       CurveSeries s{m.name, {}};
       for (int seed : m.seeds) {
         const std::string p = RunDir(dir, sc, m.name, seed) + "/metrics.csv";
@@ -411,4 +307,4 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
   return out;
 }
 
-}  // namespace uavpursuit::report
+}  // namespace uavpursuit::study

@@ -1,0 +1,14 @@
+// Where the project's data files (scenarios/, configs/, models/) are found when a command's default names
+// them by a path relative to the repository root, so defaults never bake in the build machine's checkout.
+#pragma once
+
+#include <string>
+
+namespace uavpursuit {
+
+/// `rel` itself if it exists relative to the working directory; else the same path beside the binary's
+/// checkout (the parent of the directory holding the running executable, e.g. build/..); else under the
+/// source tree the binary was built from; else `rel` unchanged (so the error names what was asked for).
+std::string FindDataPath(const std::string& rel);
+
+}  // namespace uavpursuit

@@ -1,0 +1,61 @@
+#include "uavpursuit/eval/episodes_csv.h"
+
+#include <cmath>
+#include <sstream>
+
+#include "uavpursuit/common/atomic_file.h"
+#include "uavpursuit/common/error.h"
+
+namespace uavpursuit::eval {
+
+void WriteEpisodesCsv(const std::string& path, const std::vector<EpisodeResult>& episodes) {
+  std::ostringstream os;
+  os.precision(10);
+  os << "episode,seed,outcome,success,capture_time_s,collisions,crashes,team_reward\n";
+  for (const auto& e : episodes) {
+    os << e.episode << ',' << e.seed << ',' << env::ToString(e.stats.outcome) << ',' << (e.stats.success() ? 1 : 0)
+       << ',' << (e.stats.success() ? e.stats.capture_time_s : NAN) << ',' << e.stats.collisions << ','
+       << e.stats.crashes << ',' << e.stats.team_reward << '\n';
+  }
+  WriteFileAtomic(path, os.str());
+}
+
+std::vector<EpisodeResult> ReadEpisodesCsv(const std::string& path) {
+  std::istringstream in(ReadFile(path));
+  std::string line;
+  std::getline(in, line);
+  if (line != "episode,seed,outcome,success,capture_time_s,collisions,crashes,team_reward")
+    throw InputError(path + ":1: unexpected header");
+  std::vector<EpisodeResult> out;
+  int lineno = 1;
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (line.empty()) continue;
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    std::string x;
+    while (std::getline(ss, x, ',')) f.push_back(x);
+    if (f.size() != 8) throw InputError(path + ":" + std::to_string(lineno) + ": expected 8 fields");
+    try {
+      EpisodeResult r;
+      r.episode = std::stoi(f[0]);
+      r.seed = std::stoull(f[1]);
+      const bool ok = f[3] == "1";
+      r.stats.outcome = ok ? env::Outcome::kSuccess
+                           : (f[2] == "numerical_failure" ? env::Outcome::kNumericalFailure
+                              : f[2] == "pursuers_lost"   ? env::Outcome::kPursuersLost
+                              : f[2] == "evaders_lost"    ? env::Outcome::kEvadersLost
+                                                          : env::Outcome::kTimeout);
+      r.stats.capture_time_s = ok ? std::stod(f[4]) : 0.0;
+      r.stats.collisions = std::stoi(f[5]);
+      r.stats.crashes = std::stoi(f[6]);
+      r.stats.team_reward = std::stod(f[7]);
+      out.push_back(r);
+    } catch (const std::exception&) {
+      throw InputError(path + ":" + std::to_string(lineno) + ": malformed number");
+    }
+  }
+  return out;
+}
+
+}  // namespace uavpursuit::eval

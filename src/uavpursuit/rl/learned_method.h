@@ -1,0 +1,68 @@
+// The learner side of a registered learned method (policy/registry.h holds the one table of methods): its
+// default training config, its learner, and the actor network its policy files hold. A learner is one file
+// that defines these and registers them with UAVP_REGISTER_LEARNED_METHOD (rl/brnn_rl.cc, rl/maddpg.cc).
+#pragma once
+
+#include <torch/torch.h>
+
+#include <memory>
+#include <string>
+
+#include "uavpursuit/common/rng.h"
+#include "uavpursuit/nn/net_sizes.h"
+#include "uavpursuit/policy/registry.h"
+#include "uavpursuit/rl/learner.h"
+#include "uavpursuit/rl/train_config.h"
+
+namespace uavpursuit::rl {
+
+/// A deterministic actor network as a policy file holds it.
+class ActorNetwork {
+ public:
+  virtual ~ActorNetwork() = default;
+  virtual torch::nn::Module& module() = 0;
+  /// obs [B, N_p, obs_dim] -> actions [B, N_p, kActionDim] in [-1, 1] (no noise).
+  virtual torch::Tensor Forward(const torch::Tensor& obs) = 0;
+};
+
+/// An ActorNetwork around a TORCH_MODULE holder whose forward(obs) gives the actions.
+template <class Holder>
+class ActorNetworkOf : public ActorNetwork {
+ public:
+  explicit ActorNetworkOf(Holder net) : net_(std::move(net)) {}
+  torch::nn::Module& module() override { return *net_; }
+  torch::Tensor Forward(const torch::Tensor& obs) override { return net_->forward(obs); }
+
+ private:
+  Holder net_;
+};
+
+class LearnedMethod {
+ public:
+  virtual ~LearnedMethod() = default;
+  /// The built-in defaults (`train --algo NAME` without --config); `algo` is the method's name.
+  virtual TrainConfig DefaultConfig() const = 0;
+  /// A learner for a team of num_pursuers vs num_evaders; initial weights from `init_rng`.
+  virtual std::unique_ptr<Learner> MakeLearner(const TrainConfig& cfg, int num_pursuers, int num_evaders,
+                                               Rng& init_rng) const = 0;
+  /// An untrained actor of the shape a policy file of this method declares (weights are loaded into it).
+  virtual std::unique_ptr<ActorNetwork> MakeActor(int num_pursuers, int num_evaders, const nn::NetSizes& net) const = 0;
+};
+
+/// The learner side of a registered learned method; InputError naming `context` and the registered learners
+/// if `name` is not one.
+const LearnedMethod& GetLearnedMethod(const std::string& name, const std::string& context);
+
+}  // namespace uavpursuit::rl
+
+// Registers a learned method: `info` is a policy::MethodInfo (kind kLearned) and `method` a LearnedMethod
+// with static storage duration, e.g. UAVP_REGISTER_LEARNED_METHOD(brnn, BrnnRlInfo(), kBrnnRl).
+#define UAVP_REGISTER_LEARNED_METHOD(id, info, method)                                         \
+  namespace {                                                                                  \
+  [[maybe_unused]] const bool uavp_learned_method_registered_##id = [] {                        \
+    ::uavpursuit::policy::MethodInfo m = (info);                                                \
+    m.kind = ::uavpursuit::policy::MethodKind::kLearned;                                        \
+    m.learned = &(method);                                                                      \
+    return ::uavpursuit::policy::MethodRegistry::Global().Register(std::move(m));               \
+  }();                                                                                          \
+  }

@@ -1,0 +1,117 @@
+#include "uavpursuit/study/demo.h"
+
+#include <filesystem>
+#include <memory>
+#include <sstream>
+#include <utility>
+
+#include "uavpursuit/common/atomic_file.h"
+#include "uavpursuit/common/error.h"
+#include "uavpursuit/policy/registry.h"
+#include "uavpursuit/report/format.h"
+#include "uavpursuit/report/paper_reference.h"
+#include "uavpursuit/report/plot.h"
+
+namespace uavpursuit::study {
+namespace fs = std::filesystem;
+using report::F;
+
+namespace {
+
+// What the demo evaluates on one scenario: every rule by name, then every learned method with a shipped policy.
+std::vector<std::pair<std::string, std::string>> DemoMethods(const DemoOptions& opt, const std::string& scenario,
+                                                             const DemoCallbacks& cb) {
+  std::vector<std::pair<std::string, std::string>> methods;  // (method, --policy spec)
+  for (const policy::MethodInfo* m : policy::MethodRegistry::Global().All()) {
+    if (m->kind == policy::MethodKind::kRule) {
+      methods.emplace_back(m->name, m->name);
+      continue;
+    }
+    const std::string p = opt.models + "/" + scenario + "/" + m->name + "/policy.pt";
+    if (fs::exists(p)) methods.emplace_back(m->name, p);
+    else if (cb.note) cb.note("no shipped " + m->name + " policy for " + scenario + " (" + p + ")");
+  }
+  return methods;
+}
+
+}  // namespace
+
+std::string RunDemo(const DemoOptions& opt, const DemoCallbacks& cb) {
+  if (opt.episodes < 1) throw InputError("--episodes " + std::to_string(opt.episodes) + ": must be >= 1");
+  MakeDirs(opt.out);
+  std::ostringstream md;
+  md << "# uavpursuit demo report\n\n"
+     << "Every method is evaluated on the same " << opt.episodes << " initial conditions per scenario (episode i "
+     << "starts from seed DeriveSeed(" << opt.seed << ", i)). Success: 95 % Wilson interval; capture time: mean over "
+     << "successful episodes with a 95 % t-interval. Paper columns: the published Tables 2-4.\n\n"
+     << "Regenerate: `build/uavpursuit demo --episodes " << opt.episodes << " --seed " << opt.seed << " --out "
+     << opt.out << "`\n\n";
+  for (const std::string& name : opt.scenarios) {
+    const env::Scenario sc = env::LoadScenario(opt.scenarios_dir + "/" + name + ".yaml");
+    const env::RewardConfig reward;
+    const auto methods = DemoMethods(opt, name, cb);
+    md << "## " << name << "\n\n"
+       << "| method | success % [95 % CI] | paper success % | capture time s [95 % CI] | paper capture s | "
+          "collisions/episode | timeouts |\n|---|---|---|---|---|---|---|\n";
+    std::vector<std::string> traj_files;
+    for (const auto& [method, spec] : methods) {
+      const auto pol = policy::MakePolicy(spec, sc);
+      eval::EvalOptions eo;
+      eo.episodes = opt.episodes;
+      eo.seed = opt.seed;
+      eo.threads = opt.threads;
+      eo.record_episodes = opt.figures ? 1 : 0;
+      if (cb.progress) {
+        const std::string what = name + " " + method;
+        eo.progress = [&cb, what](int done, int total) { cb.progress(what, done, total); };
+      }
+      const eval::EvalRun run = eval::Evaluate(sc, reward, *pol, eo);
+      DemoRow row{name, method, run.summary};
+      report::PaperFigure paper{0, 0};
+      row.has_paper = report::PaperReference(name, method, &paper);
+      row.paper_success_pct = paper.success_pct;
+      row.paper_capture_s = paper.capture_time_s;
+      const eval::EvalSummary& s = row.summary;
+      const auto paper_cell = [&row](double v) { return row.has_paper ? F(v) : std::string("n/a"); };
+      md << "| " << method << " | " << F(100 * s.success_rate) << " [" << F(100 * s.success_ci95[0]) << ", "
+         << F(100 * s.success_ci95[1]) << "] | " << paper_cell(row.paper_success_pct) << " | "
+         << F(s.mean_capture_time_s) << " [" << F(s.capture_time_ci95[0]) << ", " << F(s.capture_time_ci95[1])
+         << "] | " << paper_cell(row.paper_capture_s) << " | " << F(s.collisions_per_episode) << " | " << s.timeouts
+         << " |\n";
+      if (cb.row) cb.row(row);
+      if (opt.figures) {
+        const std::string csv = opt.out + "/" + name + "_" + method + "_episode0.csv";
+        eval::WriteTrajectoryCsv(csv, sc, run.trajectory);
+        traj_files.push_back(csv);
+      }
+    }
+    md << "\n";
+    if (!opt.figures) continue;
+    for (size_t k = 0; k < traj_files.size(); ++k) {
+      const std::string png = traj_files[k].substr(0, traj_files[k].size() - 4) + ".png";
+      report::TrajectoryPlotOptions o;
+      o.title = name + ", " + methods[k].first + ", evaluation episode 0 (same initial condition for every method)";
+      report::PlotTrajectory(traj_files[k], png, o);
+      md << "![" << name << " " << methods[k].first << "](" << fs::path(png).filename().string() << ")\n\n";
+    }
+    // Training curves of the shipped models, if their logs are shipped (rules have none).
+    std::vector<report::CurveSeries> curves;
+    for (const auto& [method, spec] : methods) {
+      if (spec == method) continue;  // a rule
+      const std::string m = fs::path(spec).parent_path().string() + "/metrics.csv";
+      if (fs::exists(m)) curves.push_back({method, {m}});
+    }
+    if (!curves.empty()) {
+      const std::string png = opt.out + "/" + name + "_curves.png";
+      report::CurvePlotOptions o;
+      o.title = name + ": training curves of the shipped policies";
+      report::PlotCurves(curves, png, o);
+      md << "![" << name << " curves](" << fs::path(png).filename().string() << ")\n\n";
+    }
+  }
+  const std::string path = opt.out + "/report.md";
+  WriteFileAtomic(path, md.str());
+  return path;
+}
+
+}  // namespace uavpursuit::study

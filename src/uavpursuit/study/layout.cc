@@ -1,0 +1,68 @@
+#include "uavpursuit/study/layout.h"
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "uavpursuit/common/atomic_file.h"
+#include "uavpursuit/common/error.h"
+#include "uavpursuit/common/json_file.h"
+#include "uavpursuit/policy/registry.h"
+
+namespace uavpursuit::study {
+namespace fs = std::filesystem;
+
+std::string EvalPath(const std::string& dir, const std::string& scenario, const std::string& method, int seed,
+                     const std::string& suffix) {
+  return dir + "/eval/" + scenario + "/" + method + "/seed" + std::to_string(seed) + suffix;
+}
+
+std::string RunDir(const std::string& dir, const std::string& scenario, const std::string& method, int seed) {
+  return dir + "/runs/" + scenario + "/" + method + "/seed" + std::to_string(seed);
+}
+
+void WriteStudyIndex(const std::string& dir, const StudyIndex& index) {
+  nlohmann::json j;
+  j["title"] = index.title;
+  j["scenarios"] = index.scenarios;
+  j["reference"] = index.reference;
+  j["eval_episodes"] = index.eval_episodes;
+  j["eval_seed"] = index.eval_seed;
+  j["command"] = index.command;
+  for (const auto& m : index.methods) {
+    j["methods"].push_back(
+        {{"name", m.name}, {"algo", m.algo}, {"kind", m.learned ? "learned" : "rule"}, {"seeds", m.seeds}});
+  }
+  WriteFileAtomic(dir + "/study.json", j.dump(2) + "\n");
+}
+
+StudyIndex ReadStudyIndex(const std::string& dir) {
+  const std::string path = dir + "/study.json";
+  if (!fs::exists(path))
+    throw InputError(dir + ": not an experiment directory (no study.json; run `uavpursuit experiment` first)");
+  const nlohmann::json j = ReadJsonFile(path);
+  try {
+    StudyIndex s;
+    s.title = j.value("title", "");
+    s.scenarios = j.at("scenarios").get<std::vector<std::string>>();
+    s.reference = j.value("reference", "");
+    s.eval_episodes = j.value("eval_episodes", 0);
+    s.eval_seed = j.value("eval_seed", 0ULL);
+    s.command = j.value("command", "");
+    for (const auto& m : j.at("methods")) {
+      StudyMethod sm{m.at("name").get<std::string>(), m.at("algo").get<std::string>(),
+                     m.at("seeds").get<std::vector<int>>()};
+      if (m.contains("kind")) {
+        sm.learned = m.at("kind").get<std::string>() != "rule";
+      } else {
+        const policy::MethodInfo* reg = policy::MethodRegistry::Global().Find(sm.algo);
+        sm.learned = reg == nullptr || reg->kind == policy::MethodKind::kLearned;
+      }
+      s.methods.push_back(sm);
+    }
+    return s;
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path + ": corrupt study index (" + std::string(e.what()) + ")");
+  }
+}
+
+}  // namespace uavpursuit::study

@@ -1,0 +1,47 @@
+// The experiment directory: where the runner (study/experiment.h) writes and the report (study/study_report.h)
+// reads. Everything below DIR:
+//   DIR/study.json                          scenarios, methods (name, algo, kind), seeds, reference method
+//   DIR/experiment.resolved.yaml            the resolved configuration (a rerun must match it)
+//   DIR/eval/<scenario>/<method>/seed<s>.episodes.csv   per-episode evaluation results
+//   DIR/eval/<scenario>/<method>/seed<s>.trajectory.csv evaluation episode 0 (figures)
+//   DIR/runs/<scenario>/<method>/seed<s>/metrics.csv     training curves (learned methods)
+//   DIR/runs/<scenario>/<method>/seed<s>/done.json       a finished run: episodes, updates, speed, revisions
+//                                                        (the binaries that trained it, from revisions.txt)
+// A rule method has no runs and one pseudo-seed 0.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace uavpursuit::study {
+
+/// One method of a study.
+struct StudyMethod {
+  std::string name;
+  std::string algo;  ///< the registered method it runs (policy/registry.h)
+  std::vector<int> seeds;
+  bool learned = true;  ///< trained runs (else a rule: no runs, pseudo-seed 0)
+};
+
+struct StudyIndex {
+  std::string title;
+  std::vector<std::string> scenarios;
+  std::vector<StudyMethod> methods;
+  std::string reference;  ///< method compared against every other (BRNN-RL)
+  int eval_episodes = 0;
+  uint64_t eval_seed = 0;
+  std::string command;    ///< the command that produced the study (for the report header)
+};
+
+/// Writes / reads DIR/study.json. A study.json written before methods recorded their kind takes it from
+/// the registry (an unregistered algo counts as learned).
+void WriteStudyIndex(const std::string& dir, const StudyIndex& index);
+StudyIndex ReadStudyIndex(const std::string& dir);
+
+/// Paths inside a study directory.
+std::string EvalPath(const std::string& dir, const std::string& scenario, const std::string& method, int seed,
+                     const std::string& suffix);
+std::string RunDir(const std::string& dir, const std::string& scenario, const std::string& method, int seed);
+
+}  // namespace uavpursuit::study
