@@ -12,6 +12,7 @@
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/common/parallel.h"
 #include "uavpursuit/policy/registry.h"
+#include "uavpursuit/rl/learned_method.h"
 #include "uavpursuit/rl/train_config.h"
 #include "uavpursuit/rl/trainer.h"
 
@@ -38,6 +39,7 @@ void RunTrain(const TrainFlags& f) {
   if (f.episodes < 1) throw InputError("--episodes " + std::to_string(f.episodes) + ": must be >= 1");
   if (f.threads < 1) throw InputError("--threads " + std::to_string(f.threads) + ": must be >= 1");
   if (f.out.empty()) throw InputError("--out: required");
+  rl::GetLearnedMethod(f.algo, "--algo");  // a rule or a typo: one line listing the learners
   const env::Scenario sc = env::LoadScenario(f.scenario);
   // On --resume without --config the run's own resolved config is the config.
   if (f.resume && !std::filesystem::exists(f.out + "/checkpoint.pt")) {
@@ -120,13 +122,11 @@ void RegisterTrain(CLI::App& app) {
       "--threads). Exit codes: 0 ok, 2 bad input (flags, files, missing checkpoint), 3 a loss became NaN/inf\n"
       "(training stops; checkpoint and policy of the last finite state are saved), 1 internal error.");
   c->add_option("--scenario", f->scenario, "Scenario YAML file (e.g. scenarios/3v1_fan.yaml)")->required();
-  std::vector<std::string> learners;
   std::string about;
   for (const policy::MethodInfo* m : policy::MethodRegistry::Global().OfKind(policy::MethodKind::kLearned)) {
-    learners.push_back(m->name);
     about += "\n  " + m->name + ": " + m->summary;
   }
-  c->add_option("--algo", f->algo, "Learned method:" + about)->check(CLI::IsMember(learners))->capture_default_str();
+  c->add_option("--algo", f->algo, "Learned method:" + about)->capture_default_str();
   c->add_option("--episodes", f->episodes, "Total episode budget (a resumed run continues up to it)")
       ->capture_default_str();
   c->add_option("--seed", f->seed, "Root seed (envs, initial weights, replay sampling, exploration noise)")

@@ -17,6 +17,7 @@ methods:
   - {name: maddpg, algo: maddpg, config: $src/configs/maddpg.yaml,
      overrides: {$small, validation: {every_episodes: 6, episodes: 4}}}
   - {name: heuristic, algo: heuristic}
+  - {name: lead, algo: intercept}
 seeds: [1, 2]
 eval: {episodes: 24, seed: 5}
 parallel_runs: 2
@@ -25,7 +26,7 @@ YAML
 r="$tmp/a/report.md"
 for want in "## 3v1_triangle" "| brnn | 2 |" "| maddpg | 2 |" "| heuristic | 1 |" "Significance" "Fisher p" \
             "Mann-Whitney p" "paired Δ s" "_curves.png" "brnn trajectory" "heuristic trajectory" "paper %" \
-            "Policy selection" "| maddpg | 2 | 2 |" "Training runs" "| brnn | 1 | 12 |"; do
+            "Policy selection" "| maddpg | 2 | 2 |" "Training runs" "| brnn | 1 | 12 |" "| lead | 1 |" "lead trajectory"; do
   grep -qF "$want" "$r" || fail "report lacks '$want'"
 done
 for f in figures/3v1_triangle_curves.png figures/3v1_triangle_brnn_trajectory.png; do
@@ -33,7 +34,7 @@ for f in figures/3v1_triangle_curves.png figures/3v1_triangle_brnn_trajectory.pn
 done
 # Same evaluation initial conditions for every method and seed (the per-episode seed column).
 base=$(cut -d, -f1,2 "$tmp/a/eval/3v1_triangle/heuristic/seed0.episodes.csv" | md5sum)
-for m in brnn/seed1 brnn/seed2 maddpg/seed1; do
+for m in brnn/seed1 brnn/seed2 maddpg/seed1 lead/seed0; do
   [[ "$(cut -d, -f1,2 "$tmp/a/eval/3v1_triangle/$m.episodes.csv" | md5sum)" == "$base" ]] || fail "$m evaluated on other initial conditions"
 done
 # Every run records the binary that trained it (done.json and the report).
@@ -87,7 +88,7 @@ bad() {  # description sed-expression expected-substring
   [[ $rc -eq 2 ]] && grep -q "$3" "$tmp/err" || fail "$1: rc $rc, $(tail -1 "$tmp/err")"
   echo "ok   [$1]: $(tail -1 "$tmp/err")"
 }
-bad "unknown algorithm" 's/algo: maddpg/algo: ppo/' "methods\[1\].algo = ppo: must be one of"
+bad "unknown algorithm" 's/algo: maddpg/algo: ppo/' "methods\[1\].algo = ppo: unknown method (registered: heuristic, intercept, maddpg, brnn)"
 bad "unknown scenario" 's|scenarios/3v1_triangle.yaml|scenarios/nope.yaml|' "unknown scenario"
 bad "non-positive budget" 's/episodes: 12/episodes: 0/' "budget must be >= 1"
 bad "unknown override key" 's/num_envs: 4/num_envz: 4/' "num_envz"
