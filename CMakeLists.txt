@@ -20,6 +20,7 @@ find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(Boost 1.74 REQUIRED)  # header-only Boost.Math (report/stats.cc)
 
 # ---- core: common, config, sim, env, policy, eval, report (no LibTorch) ----
 file(GLOB UAVP_CORE_SRC CONFIGURE_DEPENDS
@@ -29,6 +30,7 @@ file(GLOB UAVP_CORE_SRC CONFIGURE_DEPENDS
 add_library(uavp_core STATIC ${UAVP_CORE_SRC})
 target_include_directories(uavp_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(uavp_core PUBLIC Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json Threads::Threads)
+target_link_libraries(uavp_core PRIVATE Boost::headers)
 target_compile_definitions(uavp_core PUBLIC UAVP_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 # The source revision, stamped at every build (common/build_info.h): results record the binary that made them.
 set(UAVP_REVISION_HEADER ${CMAKE_BINARY_DIR}/generated/uavpursuit/build_revision.h)

@@ -133,6 +133,19 @@ TEST(StudentTTest, CdfKnownValues) {
   EXPECT_TRUE(std::isnan(StudentTCdf(1.0, 0.0)));
 }
 
+TEST(StudentTTest, CdfExtremeArguments) {
+  // mpmath: betainc(dof/2, 1/2, 0, dof/(dof+t^2), regularized)/2. Huge |t| (t^2 overflows a double) and huge
+  // dof, where the former hand-written continued fraction was off by 1.7e-9 relative (dof 1e8, t = -3).
+  EXPECT_NEAR(StudentTCdf(-1e200, 1.0) / 3.1830988618379068117e-201, 1.0, 1e-13);
+  EXPECT_NEAR(StudentTCdf(-1e100, 3.0) / 1.1026577908435840464e-300, 1.0, 1e-13);
+  EXPECT_NEAR(StudentTCdf(-3.0, 1e8) / 0.0013498983640187471935, 1.0, 1e-13);
+  EXPECT_NEAR(StudentTCdf(-10.0, 1e8) / 7.6200473151239207228e-24, 1.0, 1e-13);
+  EXPECT_EQ(StudentTCdf(-std::numeric_limits<double>::infinity(), 4.0), 0.0);
+  EXPECT_EQ(StudentTCdf(std::numeric_limits<double>::infinity(), 4.0), 1.0);
+  EXPECT_TRUE(std::isnan(StudentTCdf(std::nan(""), 4.0)));
+  EXPECT_TRUE(std::isnan(NormalCdf(std::nan(""))));
+}
+
 // ---------------------------------------------------------------- Mean with t interval
 
 TEST(MeanWithTIntervalTest, HandComputed) {
@@ -308,6 +321,29 @@ TEST(MannWhitneyUTest, Degenerate) {
   const TestResult empty = MannWhitneyU({}, {1, 2});
   EXPECT_TRUE(std::isnan(empty.p_value));
   EXPECT_THROW(MannWhitneyU({std::nan("")}, {1.0}), std::invalid_argument);
+}
+
+TEST(MannWhitneyUTest, TinyPValues) {
+  // Completely separated samples: z = (n^2/2 - 1/2) / sqrt(n^2 (2n + 1) / 12); p = erfc(z / sqrt 2) (mpmath).
+  // At n = 3000 the true p (1.2e-979) is below double range: it must come back as 0 (not throw, not NaN), which
+  // the study report prints as "< 1e-300".
+  std::vector<double> a(400), b(400);
+  for (size_t i = 0; i < a.size(); ++i) {
+    a[i] = static_cast<double>(i);
+    b[i] = 1000.0 + static_cast<double>(i);
+  }
+  EXPECT_NEAR(MannWhitneyU(a, b).p_value / 2.4454330676475731414e-132, 1.0, 1e-12);
+  std::vector<double> c(3000), d(3000);
+  for (size_t i = 0; i < c.size(); ++i) {
+    c[i] = static_cast<double>(i);
+    d[i] = 10000.0 + static_cast<double>(i);
+  }
+  const TestResult tiny = MannWhitneyU(c, d);
+  EXPECT_GE(tiny.p_value, 0.0);
+  EXPECT_LT(tiny.p_value, 1e-300);
+  // The same for the z-test and Fisher's exact test (0/2000 vs 2000/2000: p = 2 / C(4000, 2000) ~ 1e-1203).
+  EXPECT_EQ(TwoProportionZTest(0, 100000, 100000, 100000).p_value, 0.0);
+  EXPECT_EQ(FisherExactTwoSided(0, 2000, 2000, 2000).p_value, 0.0);
 }
 
 // ---------------------------------------------------------------- Welch t

@@ -8,14 +8,33 @@
 #include <string>
 #include <utility>
 
+#include <boost/math/distributions/normal.hpp>
+#include <boost/math/distributions/students_t.hpp>
+
 namespace uavpursuit::report {
 namespace {
 
+namespace bm = boost::math;
+
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kPi = 3.14159265358979323846264338327950288;
-constexpr double kSqrt2 = 1.41421356237309504880168872420969808;
-constexpr double kLogSqrt2Pi = 0.918938533204672741780329736405617640;  // log(sqrt(2 pi))
+
+// Boost.Math throws on domain, pole, overflow and evaluation errors by default. Reports must never throw on a
+// legal but extreme input, so every error returns its IEEE value instead: NaN for a domain error, +-inf for an
+// overflow (a quantile at p = 0 or 1), 0 for an underflow (a p-value below double range, which the report prints
+// as "< 1e-300"). Doubles are still promoted to long double internally (Boost's default, for accuracy).
+using Policy = bm::policies::policy<
+    bm::policies::domain_error<bm::policies::ignore_error>, bm::policies::pole_error<bm::policies::ignore_error>,
+    bm::policies::overflow_error<bm::policies::ignore_error>,
+    bm::policies::underflow_error<bm::policies::ignore_error>,
+    bm::policies::evaluation_error<bm::policies::ignore_error>,
+    bm::policies::rounding_error<bm::policies::ignore_error>>;
+using Normal = bm::normal_distribution<double, Policy>;
+using StudentT = bm::students_t_distribution<double, Policy>;
+using StudentTLong = bm::students_t_distribution<long double, Policy>;
+
+/// Two-sided standard normal p-value P(|Z| >= |z|) (relative accuracy kept deep in the tail).
+double NormalTwoSidedP(double z) { return 2.0 * bm::cdf(bm::complement(Normal(), std::fabs(z))); }
 
 /// Throws std::invalid_argument unless 0 <= successes <= n.
 void CheckCounts(int64_t successes, int64_t n, const char* what) {
@@ -60,157 +79,6 @@ class SplitMix64 {
   uint64_t state_;
 };
 
-/// Lower-tail standard normal quantile for 0 < p <= 0.5 (result <= 0): Acklam + one Halley step.
-double NormalQuantileLower(double p) {
-  static constexpr double kA[] = {-3.969683028665376e+01, 2.209460984245205e+02, -2.759285104469687e+02,
-                                  1.383577518672690e+02,  -3.066479806614716e+01, 2.506628277459239e+00};
-  static constexpr double kB[] = {-5.447609879822406e+01, 1.615858368580409e+02, -1.556989798598866e+02,
-                                  6.680131188771972e+01, -1.328068155288572e+01};
-  static constexpr double kC[] = {-7.784894002430293e-03, -3.223964580411365e-01, -2.400758277161838e+00,
-                                  -2.549732539343734e+00, 4.374664141464968e+00,  2.938163982698783e+00};
-  static constexpr double kD[] = {7.784695709041462e-03, 3.224671290700398e-01, 2.445134137142996e+00,
-                                  3.754408661907416e+00};
-  double x;
-  if (p < 0.02425) {
-    const double q = std::sqrt(-2.0 * std::log(p));
-    x = (((((kC[0] * q + kC[1]) * q + kC[2]) * q + kC[3]) * q + kC[4]) * q + kC[5]) /
-        ((((kD[0] * q + kD[1]) * q + kD[2]) * q + kD[3]) * q + 1.0);
-  } else {
-    const double q = p - 0.5;
-    const double r = q * q;
-    x = (((((kA[0] * r + kA[1]) * r + kA[2]) * r + kA[3]) * r + kA[4]) * r + kA[5]) * q /
-        (((((kB[0] * r + kB[1]) * r + kB[2]) * r + kB[3]) * r + kB[4]) * r + 1.0);
-  }
-  // Halley step on f(x) = Phi(x) - p. u = f / phi(x), evaluated in log space so that it neither overflows
-  // nor underflows deep in the tail.
-  const double e = 0.5 * std::erfc(-x / kSqrt2) - p;
-  if (e != 0.0) {
-    const double u = std::copysign(std::exp(std::log(std::fabs(e)) + kLogSqrt2Pi + 0.5 * x * x), e);
-    x -= u / (1.0 + 0.5 * x * u);
-  }
-  return x;
-}
-
-/// Stirling-series remainder lgamma(x) - [(x - 1/2) log x - x + log sqrt(2 pi)], for x >= 100.
-double StirlingRemainder(double x) {
-  const double r = 1.0 / (x * x);
-  return (1.0 / 12.0 - r * (1.0 / 360.0 - r * (1.0 / 1260.0 - r / 1680.0))) / x;
-}
-
-/// log(Beta(a, b)). When one argument is large, lgamma(big) - lgamma(big + small) is formed from the Stirling
-/// series instead of subtracting two huge lgamma values (which would lose ~1e-9 absolute at dof ~ 1e6).
-double LogBeta(double a, double b) {
-  const double big = std::max(a, b);
-  const double small = std::min(a, b);
-  if (big < 100.0) return std::lgamma(a) + std::lgamma(b) - std::lgamma(a + b);
-  const double log_ratio = -(big - 0.5) * std::log1p(small / big) - small * std::log(big + small) + small +
-                           StirlingRemainder(big) - StirlingRemainder(big + small);
-  return std::lgamma(small) + log_ratio;
-}
-
-/// Continued fraction for the incomplete beta function (modified Lentz, Numerical Recipes "betacf").
-/// Converges quickly for x < (a + 1) / (a + b + 2).
-double BetaContinuedFraction(double a, double b, double x) {
-  constexpr int kMaxIterations = 1000000;
-  constexpr double kEps = 1e-15;
-  constexpr double kTiny = 1e-300;
-  const double qab = a + b;
-  const double qap = a + 1.0;
-  const double qam = a - 1.0;
-  double c = 1.0;
-  double d = 1.0 - qab * x / qap;
-  if (std::fabs(d) < kTiny) d = kTiny;
-  d = 1.0 / d;
-  double h = d;
-  for (int m = 1; m <= kMaxIterations; ++m) {
-    const double m2 = 2.0 * m;
-    double aa = m * (b - m) * x / ((qam + m2) * (a + m2));
-    d = 1.0 + aa * d;
-    if (std::fabs(d) < kTiny) d = kTiny;
-    c = 1.0 + aa / c;
-    if (std::fabs(c) < kTiny) c = kTiny;
-    d = 1.0 / d;
-    h *= d * c;
-    aa = -(a + m) * (qab + m) * x / ((a + m2) * (qap + m2));
-    d = 1.0 + aa * d;
-    if (std::fabs(d) < kTiny) d = kTiny;
-    c = 1.0 + aa / c;
-    if (std::fabs(c) < kTiny) c = kTiny;
-    d = 1.0 / d;
-    const double del = d * c;
-    h *= del;
-    if (std::fabs(del - 1.0) < kEps) break;
-  }
-  return h;
-}
-
-/// Regularized incomplete beta I_x(a, b) with y = 1 - x passed separately (so callers can supply an accurate
-/// complement). a, b > 0.
-double RegularizedIncompleteBeta(double a, double b, double x, double y) {
-  if (x <= 0.0) return 0.0;
-  if (y <= 0.0) return 1.0;
-  const double log_x = x < 0.5 ? std::log(x) : std::log1p(-y);
-  const double log_y = y < 0.5 ? std::log(y) : std::log1p(-x);
-  const double log_front = a * log_x + b * log_y - LogBeta(a, b);
-  if (x < (a + 1.0) / (a + b + 2.0)) return std::exp(log_front) * BetaContinuedFraction(a, b, x) / a;
-  return 1.0 - std::exp(log_front) * BetaContinuedFraction(b, a, y) / b;
-}
-
-/// Upper tail P(T > t) for t >= 0 (relative accuracy kept deep in the tail).
-double StudentTUpperTail(double t, double dof) {
-  const double a = 0.5 * dof;
-  if (t > dof) {
-    // x = dof / (dof + t^2) computed without forming t^2 (which overflows for |t| > 1e154).
-    const double r = (dof / t) / t;
-    const double x = r / (1.0 + r);
-    if (x < 1e-280) {
-      // Far tail: I_x(a, 1/2) = x^a / (a B(a, 1/2)) * (1 + O(x)); x itself may underflow, so use logs.
-      const double log_x = std::log(dof) - 2.0 * std::log(t) - std::log1p(r);
-      return 0.5 * std::exp(a * log_x - std::log(a) - LogBeta(a, 0.5));
-    }
-    return 0.5 * RegularizedIncompleteBeta(a, 0.5, x, 1.0 / (1.0 + r));
-  }
-  const double t2 = t * t;
-  if (t2 > dof) {
-    const double r = dof / t2;
-    return 0.5 * RegularizedIncompleteBeta(a, 0.5, r / (1.0 + r), 1.0 / (1.0 + r));
-  }
-  const double r = t2 / dof;
-  return 0.5 * RegularizedIncompleteBeta(a, 0.5, 1.0 / (1.0 + r), r / (1.0 + r));
-}
-
-/// log of the Student t density, safe for huge |t|.
-double StudentTLogPdf(double t, double dof) {
-  const double at = std::fabs(t);
-  const double log_kernel = at > 1e100 ? 2.0 * (std::log(at) - 0.5 * std::log(dof)) + std::log1p((dof / at) / at)
-                                       : std::log1p(at * at / dof);  // log(1 + t^2 / dof)
-  return -LogBeta(0.5 * dof, 0.5) - 0.5 * std::log(dof) - 0.5 * (dof + 1.0) * log_kernel;
-}
-
-/// Initial guess for the upper-tail t quantile (two-sided tail probability two_tail in (0, 1], dof > 2):
-/// Hill (1970), algorithm 396, as used by R's qt().
-double HillTQuantile(double two_tail, double dof) {
-  const double a = 1.0 / (dof - 0.5);
-  const double b = 48.0 / (a * a);
-  double c = ((20700.0 * a / b - 98.0) * a - 16.0) * a + 96.36;
-  const double d = ((94.5 / (b + c) - 3.0) / b + 1.0) * std::sqrt(a * kPi / 2.0) * dof;
-  double y = std::pow(d * two_tail, 2.0 / dof);
-  if (y > 0.05 + a) {
-    // Asymptotic inverse expansion about the normal.
-    const double x = NormalQuantileLower(0.5 * two_tail);
-    y = x * x;
-    if (dof < 5.0) c += 0.3 * (dof - 4.5) * (x + 0.6);
-    c = (((0.05 * d * x - 5.0) * x - 7.0) * x - 2.0) * x + b + c;
-    y = (((((0.4 * y + 6.3) * y + 36.0) * y + 94.5) / c - y - 3.0) / b + 1.0) * x;
-    y = std::expm1(a * y * y);
-  } else {
-    y = ((1.0 / (((dof + 6.0) / (dof * y) - 0.089 * d - 0.822) * (dof + 2.0) * 3.0) + 0.5 / (dof + 4.0)) * y -
-         1.0) * (dof + 1.0) / (dof + 2.0) +
-        1.0 / y;
-  }
-  return std::sqrt(dof * y);
-}
-
 /// Mean and sum of squared deviations (two-pass with correction), for a non-empty sample.
 std::pair<double, double> MeanAndSsd(const std::vector<double>& xs) {
   const double n = static_cast<double>(xs.size());
@@ -249,73 +117,23 @@ Interval WilsonInterval(int64_t successes, int64_t n, double z) {
   return out;
 }
 
-double NormalCdf(double x) { return 0.5 * std::erfc(-x / kSqrt2); }
+double NormalCdf(double x) { return bm::cdf(Normal(), x); }  // NaN -> NaN (domain-error policy)
 
 double NormalQuantile(double p) {
   if (std::isnan(p) || p < 0.0 || p > 1.0) return kNaN;
-  if (p == 0.0) return -kInf;
-  if (p == 1.0) return kInf;
-  if (p <= 0.5) return NormalQuantileLower(p);
-  return -NormalQuantileLower(1.0 - p);  // 1 - p is exact for p in [0.5, 1]
+  return bm::quantile(Normal(), p);  // -inf / +inf at p = 0 / 1 (overflow policy)
 }
 
 double StudentTCdf(double t, double dof) {
   if (std::isnan(t) || std::isnan(dof) || dof <= 0.0) return kNaN;
-  if (std::isinf(dof)) return NormalCdf(t);
-  if (std::isinf(t)) return t > 0.0 ? 1.0 : 0.0;
-  const double tail = StudentTUpperTail(std::fabs(t), dof);
-  return t < 0.0 ? tail : 1.0 - tail;
+  // In long double, so that Boost's t * t cannot overflow for any finite double t (in double it does for
+  // |t| > 1e154, which made StudentTCdf(-1e200, 1) 0 instead of 3.2e-201). +inf dof gives the normal CDF.
+  return static_cast<double>(bm::cdf(StudentTLong(static_cast<long double>(dof)), static_cast<long double>(t)));
 }
 
 double StudentTQuantile(double p, int dof) {
   if (std::isnan(p) || p < 0.0 || p > 1.0 || dof < 1) return kNaN;
-  if (p == 0.0) return -kInf;
-  if (p == 1.0) return kInf;
-  if (p == 0.5) return 0.0;
-  const double q = std::min(p, 1.0 - p);  // lower-tail probability, 1 - p exact for p >= 0.5
-  const double sign = p < 0.5 ? -1.0 : 1.0;
-  const double v = static_cast<double>(dof);
-  if (dof == 1) {
-    // Cauchy: t = tan(pi (q - 1/2)); formulated to stay accurate both near q = 0 and near q = 1/2.
-    const double t = q < 0.25 ? 1.0 / std::tan(kPi * q) : std::tan(kPi * (0.5 - q));
-    return sign * t;
-  }
-  if (dof == 2) {
-    const double t = (1.0 - 2.0 * q) / std::sqrt(2.0 * q * (1.0 - q));
-    return sign * t;
-  }
-  // Solve log UpperTail(t) = log q for t > 0 by Newton's method (in log space, so that steps stay large deep in
-  // the tail), safeguarded by bisection on the bracket [lo, hi] (geometric bisection when it is wide).
-  const double log_q = std::log(q);
-  double t = HillTQuantile(2.0 * q, v);
-  if (!(t > 0.0) || std::isinf(t)) t = 1.0;
-  double lo = 0.0;
-  double hi = kInf;
-  for (int iter = 0; iter < 300; ++iter) {
-    const double tail = StudentTUpperTail(t, v);
-    const double g = tail > 0.0 ? std::log(tail) - log_q : -kInf;
-    if (g == 0.0) break;
-    if (g > 0.0) {
-      lo = t;
-    } else {
-      hi = t;
-    }
-    // d/dt log S(t) = -pdf(t) / S(t).
-    double next = tail > 0.0 ? t + g * std::exp(std::log(tail) - StudentTLogPdf(t, v)) : kNaN;
-    if (!(next > lo && next < hi)) {
-      if (std::isinf(hi)) {
-        next = 2.0 * lo + 1.0;
-      } else if (lo > 0.0 && hi > 4.0 * lo) {
-        next = std::sqrt(lo) * std::sqrt(hi);
-      } else {
-        next = 0.5 * (lo + hi);
-      }
-    }
-    const bool converged = std::fabs(next - t) <= 1e-15 * t;
-    t = next;
-    if (converged) break;
-  }
-  return sign * t;
+  return bm::quantile(StudentT(static_cast<double>(dof)), p);  // -inf / +inf at p = 0 / 1
 }
 
 MeanCi MeanWithTInterval(const std::vector<double>& xs, double level) {
@@ -364,7 +182,9 @@ TestResult FisherExactTwoSided(int64_t a_success, int64_t a_n, int64_t b_success
   const double diff = (a_n > 0 && b_n > 0) ? static_cast<double>(a_success) / static_cast<double>(a_n) -
                                                  static_cast<double>(b_success) / static_cast<double>(b_n)
                                            : kNaN;
-  // Hypergeometric distribution of the top-left cell given all margins.
+  // Hypergeometric distribution of the top-left cell given all margins, in log space with std::lgamma.
+  // (Boost's hypergeometric_distribution pdf was measured far slower here: it factorises into primes for
+  // 1755 <= n <= 104729, taking 1.3 s at n = 1e4 and 270 s at n = 1e5, against 0.1 ms and 18 ms for this loop.)
   const int64_t n = a_n + b_n;
   const int64_t k = a_success + b_success;
   const int64_t x_min = std::max<int64_t>(0, k - b_n);
@@ -393,7 +213,7 @@ TestResult TwoProportionZTest(int64_t a_success, int64_t a_n, int64_t b_success,
   const double se = std::sqrt(pooled * (1.0 - pooled) * (1.0 / na + 1.0 / nb));
   if (se == 0.0) return {0.0, 1.0, h};  // pooled proportion 0 or 1: both groups identical
   const double z = (pa - pb) / se;
-  return {z, std::erfc(std::fabs(z) / kSqrt2), h};
+  return {z, NormalTwoSidedP(z), h};
 }
 
 TestResult MannWhitneyU(const std::vector<double>& a, const std::vector<double>& b) {
@@ -427,7 +247,7 @@ TestResult MannWhitneyU(const std::vector<double>& a, const std::vector<double>&
   const double variance = na * nb / 12.0 * ((total + 1.0) - tie_term / (total * (total - 1.0)));
   if (!(variance > 0.0)) return {u_a, 1.0, r};  // every value tied
   const double z = (std::fabs(u_a - na * nb / 2.0) - 0.5) / std::sqrt(variance);
-  const double p = z <= 0.0 ? 1.0 : std::min(1.0, std::erfc(z / kSqrt2));
+  const double p = z <= 0.0 ? 1.0 : std::min(1.0, NormalTwoSidedP(z));
   return {u_a, p, r};
 }
 

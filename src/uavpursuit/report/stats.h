@@ -1,6 +1,7 @@
-// Small, dependency-free statistics for evaluation reports: confidence intervals for success rates and
-// means across seeds, and two-sample tests comparing policies. Everything is deterministic (the bootstrap
-// uses its own seeded generator) and uses only <cmath>, so results are identical from run to run.
+// Small statistics for evaluation reports: confidence intervals for success rates and means across seeds,
+// and two-sample tests comparing policies. The normal and Student t distributions come from Boost.Math
+// (header-only; near machine precision), the rest is <cmath>. Everything is deterministic (the bootstrap uses
+// its own seeded generator), so results are identical from run to run.
 //
 // Invalid arguments that are programming errors (counts out of range, confidence level outside (0, 1),
 // NaN inside a rank test) throw std::invalid_argument. Degenerate but legal inputs (empty samples) give
@@ -25,23 +26,21 @@ struct Interval {
 /// Throws std::invalid_argument unless 0 <= successes <= n and z >= 0.
 Interval WilsonInterval(int64_t successes, int64_t n, double z = 1.959963984540054);
 
-/// Standard normal cumulative distribution function P(Z <= x) (via std::erfc, full double accuracy).
+/// Standard normal cumulative distribution function P(Z <= x) (Boost.Math, full double accuracy; NaN for NaN).
 double NormalCdf(double x);
 
-/// Standard normal quantile: the x with NormalCdf(x) == p. Acklam's rational approximation followed by one
-/// Halley refinement step (relative error ~1e-15). Returns -inf for p == 0, +inf for p == 1, NaN outside
-/// [0, 1] or for NaN.
+/// Standard normal quantile: the x with NormalCdf(x) == p (Boost.Math, relative error ~1e-16). Returns -inf
+/// for p == 0, +inf for p == 1, NaN outside [0, 1] or for NaN.
 double NormalQuantile(double p);
 
 /// Student t cumulative distribution function P(T <= t) with `dof` degrees of freedom (any real dof > 0;
-/// +inf dof gives the normal CDF). Computed through the regularized incomplete beta function (continued
-/// fraction), accurate to ~1e-13 absolute and ~1e-12 relative in the tails for dof up to ~1e4 (the relative
-/// error grows roughly like dof * 1e-16: ~3e-11 at dof 1e6). Returns NaN for NaN input or dof <= 0.
+/// +inf dof gives the normal CDF). Boost.Math's incomplete beta, evaluated in long double: ~1e-16 relative in
+/// the lower tail for any dof (checked against mpmath up to dof 1e8) and for any finite t. Returns NaN for
+/// NaN input or dof <= 0.
 double StudentTCdf(double t, double dof);
 
-/// Student t quantile: the t with StudentTCdf(t, dof) == p, for integer dof >= 1. Closed forms for dof 1 and
-/// 2, otherwise Hill's algorithm 396 refined by safeguarded Newton iterations on the log tail probability
-/// (StudentTCdf of the result reproduces p to ~1e-12 relative, even for p ~ 1e-300).
+/// Student t quantile: the t with StudentTCdf(t, dof) == p, for integer dof >= 1 (Boost.Math; StudentTCdf
+/// of the result reproduces p to ~1e-13 relative, even for p ~ 1e-300).
 /// Returns -inf / +inf for p == 0 / p == 1, NaN for p outside [0, 1] or dof < 1.
 double StudentTQuantile(double p, int dof);
 
