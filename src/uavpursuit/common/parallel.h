@@ -1,5 +1,21 @@
 // Deterministic parallel-for over [0, n): each index is processed exactly once by some thread; results must
 // be written to per-index slots, so the outcome never depends on the thread count or scheduling.
+//
+// Why hand-written (reviewed for issue 14, "libraries where they exist"): C++17 has no thread pool, and the
+// Debian candidates are not clearly better here.
+// - Determinism does not come from the scheduler: indices are claimed dynamically (an atomic counter), and
+//   callers make results independent of thread count by writing per-index slots from per-index seeds
+//   (DeriveSeed). Any pool would do; none adds anything to that.
+// - OpenMP (`omp parallel for`) would share libgomp with the OpenMP build of OpenBLAS that LibTorch uses, whose
+//   thread count is per thread: nn::SetComputeThreadsHere runs on every thread we start (AsyncWorker's `init`,
+//   each experiment run, a thread_local in rl/policy_file.cc for eval workers) and nested OpenMP regions would
+//   fight over the same runtime; docs/performance.md records the oversubscription and the thread-dependent
+//   GEMM rounding that this per-thread setting fixed.
+// - oneTBB (libtbb-dev) or Boost.Asio's thread_pool would add a dependency for ~150 lines, and TBB's work
+//   stealing would need a task_scheduler_observer for that per-thread init and this_task_arena indices for
+//   the per-thread scratch (evaluator's policy clones) that `thread_id` gives here.
+// - The persistent ThreadPool exists for VecEnv's ~1 ms steps (two threads measured 1.55x, docs/performance.md);
+//   the first exception of any task is rethrown on the calling thread after all tasks stop, as std::async would.
 #pragma once
 
 #include <atomic>
