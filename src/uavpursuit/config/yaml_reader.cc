@@ -30,8 +30,8 @@ size_t EditDistance(const std::string& a, const std::string& b) {
 }
 }  // namespace
 
-MapReader::MapReader(YAML::Node node, std::string file, std::string path)
-    : node_(std::move(node)), file_(std::move(file)), path_(std::move(path)) {
+MapReader::MapReader(YAML::Node node, std::string file, std::string path, std::shared_ptr<const Origins> origins)
+    : node_(std::move(node)), file_(std::move(file)), path_(std::move(path)), origins_(std::move(origins)) {
   if (!node_.IsMap()) {
     throw InputError(file_ + ": " + (path_.empty() ? std::string("<root>") : path_) + ": must be a map of key: value");
   }
@@ -39,8 +39,21 @@ MapReader::MapReader(YAML::Node node, std::string file, std::string path)
 
 std::string MapReader::KeyPath(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
 
+std::string MapReader::FileFor(const std::string& key) const {
+  if (!origins_) return file_;
+  // The deepest recorded prefix of the key path: "a.b[2].c", then "a.b[2]", "a.b", "a".
+  for (std::string p = KeyPath(key); !p.empty();) {
+    if (auto it = origins_->find(p); it != origins_->end()) return it->second;
+    const size_t cut = p.find_last_of(".[");
+    if (cut == std::string::npos || cut == 0) break;
+    p.resize(cut);
+    if (p.size() < path_.size()) break;  // above this map: its own file_ already says where it came from
+  }
+  return file_;
+}
+
 void MapReader::Fail(const std::string& key, const std::string& value, const std::string& rule) const {
-  std::string msg = file_ + ": " + KeyPath(key);
+  std::string msg = FileFor(key) + ": " + KeyPath(key);
   if (!value.empty()) msg += " = " + value;
   throw InputError(msg + ": " + rule);
 }
@@ -182,7 +195,7 @@ std::pair<double, double> MapReader::Range(const std::string& key) const {
 MapReader MapReader::Map(const std::string& key) const {
   const YAML::Node n = Get(key);
   if (!n.IsMap()) Fail(key, Scalar(n), "must be a map of key: value");
-  return MapReader(n, file_, KeyPath(key));
+  return MapReader(n, FileFor(key), KeyPath(key), origins_);
 }
 
 std::vector<MapReader> MapReader::MapList(const std::string& key) const {
@@ -191,8 +204,9 @@ std::vector<MapReader> MapReader::MapList(const std::string& key) const {
   std::vector<MapReader> out;
   for (size_t i = 0; i < n.size(); ++i) {
     const std::string k = KeyPath(key) + "[" + std::to_string(i) + "]";
-    if (!n[i].IsMap()) throw InputError(file_ + ": " + k + ": must be a map of key: value");
-    out.emplace_back(n[i], file_, k);
+    const std::string file = FileFor(key + "[" + std::to_string(i) + "]");
+    if (!n[i].IsMap()) throw InputError(file + ": " + k + ": must be a map of key: value");
+    out.emplace_back(n[i], file, k, origins_);
   }
   return out;
 }

@@ -5,6 +5,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include <limits>
+#include <map>
+#include <memory>
 #include <set>
 #include <string>
 #include <vector>
@@ -14,8 +16,14 @@ namespace uavpursuit::config {
 /// A view of one YAML map node that remembers which keys were read (for unknown-key detection).
 class MapReader {
  public:
+  /// Which source each key path came from when a node was merged from several (a file extending another,
+  /// a command-line --set): key path as KeyPath spells it ("eval.episodes", "methods[1].overrides") -> the
+  /// label messages name. A key without an entry takes its nearest recorded ancestor's label, else `file`.
+  using Origins = std::map<std::string, std::string>;
+
   /// `file` is the source path used in messages; `path` the dotted key path of this map ("" for root).
-  MapReader(YAML::Node node, std::string file, std::string path);
+  MapReader(YAML::Node node, std::string file, std::string path,
+            std::shared_ptr<const Origins> origins = nullptr);
 
   bool Has(const std::string& key) const;
   /// Required or optional scalars; optional ones return `def` when absent.
@@ -49,6 +57,8 @@ class MapReader {
   [[noreturn]] void Fail(const std::string& key, const std::string& value, const std::string& rule) const;
   [[noreturn]] void Fail(const std::string& key, double value, const std::string& rule) const;
   std::string KeyPath(const std::string& key) const;
+  /// The label messages name for `key` of this map: its origin if one is recorded, else file().
+  std::string FileFor(const std::string& key) const;
   const std::string& file() const { return file_; }
   const YAML::Node& node() const { return node_; }
 
@@ -57,6 +67,7 @@ class MapReader {
   YAML::Node node_;
   std::string file_;
   std::string path_;
+  std::shared_ptr<const Origins> origins_;
   mutable std::set<std::string> read_;
 };
 
