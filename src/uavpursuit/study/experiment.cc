@@ -57,10 +57,336 @@ void Merge(YAML::Node base, const YAML::Node& over) {
   }
 }
 
+
+// ---- Loading stage: the extends: chain, command-line overrides, and where every key came from ----
+
+// A deep copy that shares no node with its source (yaml-cpp nodes are references, and an alias shares its
+// anchor's node), so merging into it never edits another file's tree.
+YAML::Node DeepCopy(const YAML::Node& n) {
+  switch (n.Type()) {
+    case YAML::NodeType::Scalar: {
+      YAML::Node out(n.Scalar());
+      out.SetTag(n.Tag());  // "!" marks a quoted scalar
+      return out;
+    }
+    case YAML::NodeType::Sequence: {
+      YAML::Node out(YAML::NodeType::Sequence);
+      for (const auto& e : n) out.push_back(DeepCopy(e));
+      return out;
+    }
+    case YAML::NodeType::Map: {
+      YAML::Node out(YAML::NodeType::Map);
+      for (const auto& kv : n) out[kv.first.as<std::string>()] = DeepCopy(kv.second);
+      return out;
+    }
+    default: return YAML::Node(n.Type());
+  }
+}
+
+// The key of a named entry of a top-level list while merging ("methods[\x1f" + name + "]"); renamed to the
+// entry's index ("methods[2]", as MapReader::KeyPath spells it) once the merged list is final.
+std::string NamedEntryKey(const std::string& list, const std::string& name) { return list + "[\x1f" + name + "]"; }
+
+// The sources (files, --set entries; base first) of each key path of the merged node. A path without an
+// entry has its nearest recorded ancestor's sources.
+class OriginTracker {
+ public:
+  // `path` was replaced by `label`'s value: it and everything below it come from `label` alone.
+  void Set(const std::string& path, const std::string& label) {
+    Erase(path);
+    sources_[path] = {label};
+  }
+  // `label` merged into the map or list `node` at `path`: the node gains `label` as a source, while what is
+  // in it already keeps its own (recorded for each child first, as children inherit their parent's).
+  void Add(const std::string& path, const std::string& label, const YAML::Node& node) {
+    auto keep = [&](const std::string& child) {
+      if (!sources_.count(child)) sources_[child] = Sources(child);
+    };
+    if (node.IsMap()) {
+      for (const auto& kv : node) keep(path + "." + kv.first.as<std::string>());
+    } else if (node.IsSequence()) {
+      for (const auto& e : node)
+        if (e.IsMap() && e["name"] && e["name"].IsScalar()) keep(NamedEntryKey(path, e["name"].Scalar()));
+    }
+    std::vector<std::string> s = Sources(path);
+    if (std::find(s.begin(), s.end(), label) == s.end()) s.push_back(label);
+    sources_[path] = s;
+  }
+  // `path` and everything below it were removed.
+  void Erase(const std::string& path) {
+    for (auto it = sources_.lower_bound(path); it != sources_.end() && it->first.compare(0, path.size(), path) == 0;) {
+      const char next = it->first.size() > path.size() ? it->first[path.size()] : '\0';
+      it = (next == '\0' || next == '.' || next == '[') ? sources_.erase(it) : std::next(it);
+    }
+  }
+  // The labels MapReader names, with named list entries renamed to their index in `merged`. One source is
+  // named as is; several as "<last> (after extends: <earlier, nearest first>)" ("(over ...)" for --set).
+  config::MapReader::Origins Labels(const YAML::Node& merged) const {
+    std::map<std::string, std::string> rename;  // "methods[\x1fbrnn]" -> "methods[0]"
+    for (const auto& kv : merged) {
+      if (!kv.second.IsSequence()) continue;
+      const std::string list = kv.first.as<std::string>();
+      for (std::size_t i = 0; i < kv.second.size(); ++i) {
+        const YAML::Node& e = kv.second[i];
+        if (e.IsMap() && e["name"] && e["name"].IsScalar())
+          rename[NamedEntryKey(list, e["name"].Scalar())] = list + "[" + std::to_string(i) + "]";
+      }
+    }
+    config::MapReader::Origins out;
+    for (const auto& [path, sources] : sources_) {
+      if (sources.empty()) continue;
+      std::string key = path;
+      if (const size_t mark = path.find("[\x1f"); mark != std::string::npos) {
+        const size_t close = path.find(']', mark);
+        const auto it = rename.find(path.substr(0, close + 1));
+        if (close == std::string::npos || it == rename.end()) continue;  // a dropped entry
+        key = it->second + path.substr(close + 1);
+      }
+      std::string label = sources.back();
+      if (sources.size() > 1) {
+        label += label.rfind("--", 0) == 0 ? " (over " : " (after extends: ";
+        for (size_t i = sources.size() - 1; i-- > 0;) label += sources[i] + (i ? ", " : ")");
+      }
+      out[key] = label;
+    }
+    return out;
+  }
+
+ private:
+  std::vector<std::string> Sources(std::string path) const {
+    while (true) {
+      if (auto it = sources_.find(path); it != sources_.end()) return it->second;
+      const size_t cut = path.find_last_of(".[");
+      if (cut == std::string::npos || cut == 0) return {};
+      path.resize(cut);
+    }
+  }
+  std::map<std::string, std::vector<std::string>> sources_;
+};
+
+// Merges map `over` (from `label`) into map `base` at key path `path`: maps key by key, anything else replaces.
+void MergeTracked(YAML::Node base, const YAML::Node& over, const std::string& path, const std::string& label,
+                  OriginTracker* origins) {
+  for (const auto& kv : over) {
+    const std::string k = kv.first.as<std::string>();
+    const std::string p = path.empty() ? k : path + "." + k;
+    if (kv.second.IsMap() && base[k] && base[k].IsMap()) {
+      origins->Add(p, label, base[k]);
+      MergeTracked(base[k], kv.second, p, label, origins);
+    } else {
+      base[k] = kv.second;
+      origins->Set(p, label);
+    }
+  }
+}
+
+// The `drop:` flag of a child method entry (removed from it); false when absent.
+bool TakeDropFlag(YAML::Node entry, const std::string& label, const std::string& key) {
+  if (!entry["drop"]) return false;
+  const YAML::Node d = entry["drop"];
+  const std::string s = d.IsScalar() ? d.Scalar() : "<non-scalar>";
+  if (s != "true" && s != "false") throw InputError(label + ": " + key + ".drop = " + s + ": must be true or false");
+  entry.remove("drop");
+  if (s == "true" && entry.size() != 1)
+    throw InputError(label + ": " + key + ".drop: a dropped method takes no other keys than its name");
+  return s == "true";
+}
+
+// Merges the `methods:` list `over` (from `label`) into the merged node's, by method name.
+void MergeMethods(YAML::Node merged, const YAML::Node& over, const std::string& label, OriginTracker* origins) {
+  if (!over.IsSequence()) {  // not a list: replaces, and the parser says what is wrong with it
+    merged["methods"] = over;
+    origins->Set("methods", label);
+    return;
+  }
+  origins->Add("methods", label, merged["methods"]);
+  std::vector<YAML::Node> entries(merged["methods"].begin(), merged["methods"].end());
+  auto name_of = [](const YAML::Node& e) {
+    return e.IsMap() && e["name"] && e["name"].IsScalar() ? e["name"].Scalar() : std::string();
+  };
+  for (std::size_t i = 0; i < over.size(); ++i) {
+    const std::string key = "methods[" + std::to_string(i) + "]";
+    YAML::Node e = over[i];
+    const std::string name = name_of(e);
+    if (name.empty())
+      throw InputError(label + ": " + key +
+                       ": must be a map with a name (methods merge by name over the base's, see extends:)");
+    const bool drop = TakeDropFlag(e, label, key);
+    auto it = std::find_if(entries.begin(), entries.end(), [&](const YAML::Node& b) { return name_of(b) == name; });
+    const std::string origin_key = NamedEntryKey("methods", name);
+    if (drop) {
+      if (it == entries.end()) {
+        std::string names;
+        for (const auto& b : entries) names += (names.empty() ? "" : ", ") + name_of(b);
+        throw InputError(label + ": " + key + ".name = " + name + ": no such method to drop (base methods: " + names +
+                         ")");
+      }
+      entries.erase(it);
+      origins->Erase(origin_key);
+    } else if (it != entries.end()) {
+      origins->Add(origin_key, label, *it);
+      MergeTracked(*it, e, origin_key, label, origins);
+    } else {
+      entries.push_back(e);
+      origins->Set(origin_key, label);
+    }
+  }
+  YAML::Node list(YAML::NodeType::Sequence);
+  for (const auto& e : entries) list.push_back(e);
+  merged["methods"] = list;
+}
+
+// In a base file, a relative scenario file or method config found beside the base (and not as given) is
+// rewritten to that path, so it resolves as in the base itself when read from the extending file.
+void AnchorRelativePaths(YAML::Node node, const std::string& file) {
+  const fs::path dir = fs::path(file).parent_path();
+  for (const auto& [list, key] : {std::pair<const char*, const char*>{"scenarios", "file"}, {"methods", "config"}}) {
+    if (!node[list] || !node[list].IsSequence()) continue;
+    for (std::size_t i = 0; i < node[list].size(); ++i) {
+      YAML::Node e = node[list][i];
+      if (!e.IsMap() || !e[key] || !e[key].IsScalar()) continue;
+      const std::string p = e[key].Scalar();
+      if (p.empty() || fs::path(p).is_absolute() || fs::exists(p) || !fs::exists(dir / p)) continue;
+      e[key] = (dir / p).string();
+    }
+  }
+}
+
+// Loads `path` and merges it over its extends: chain into `merged` (base first). `chain`: the files being
+// loaded, outermost first (for cycle errors).
+void LoadMerged(const std::string& path, std::vector<std::string>* chain, YAML::Node merged, OriginTracker* origins) {
+  YAML::Node node = DeepCopy(config::LoadYamlFile(path).node());
+  if (!chain->empty()) AnchorRelativePaths(node, path);
+  chain->push_back(path);
+  if (node["extends"]) {
+    const YAML::Node ext = node["extends"];
+    if (!ext.IsScalar() || ext.Scalar().empty())
+      throw InputError(path + ": extends: must be the path of a base experiment file");
+    const std::string base = ResolvePath(ext.Scalar(), path);
+    if (!fs::exists(base)) throw InputError(path + ": extends = " + ext.Scalar() + ": no such file");
+    for (const std::string& f : *chain) {
+      if (fs::weakly_canonical(f) != fs::weakly_canonical(base)) continue;
+      std::string cycle;
+      for (const std::string& g : *chain) cycle += g + " -> ";
+      throw InputError(path + ": extends = " + ext.Scalar() + ": extends cycle: " + cycle + base);
+    }
+    LoadMerged(base, chain, merged, origins);
+    node.remove("extends");
+  }
+  for (const auto& kv : node) {
+    const std::string k = kv.first.as<std::string>();
+    if (k == "methods" && merged["methods"] && merged["methods"].IsSequence()) {
+      MergeMethods(merged, kv.second, path, origins);
+    } else if (kv.second.IsMap() && merged[k] && merged[k].IsMap()) {
+      origins->Add(k, path, merged[k]);
+      MergeTracked(merged[k], kv.second, k, path, origins);
+    } else {
+      if (k == "methods" && kv.second.IsSequence())  // nothing to drop from
+        for (std::size_t i = 0; i < kv.second.size(); ++i)
+          if (kv.second[i].IsMap() && kv.second[i]["drop"])
+            throw InputError(path + ": methods[" + std::to_string(i) +
+                             "].drop: only in a file with extends: (drops one of the base's methods)");
+      merged[k] = kv.second;
+      origins->Set(k, path);
+    }
+  }
+}
+
+// Applies one `--set KEY=VALUE` (see ExperimentOverrides) to the merged node.
+void ApplySet(YAML::Node merged, const std::string& kv, OriginTracker* origins) {
+  const std::string label = "--set " + kv;
+  const size_t eq = kv.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw InputError(label + ": expected KEY=VALUE (e.g. eval.episodes=200, methods.brnn.overrides.lr_actor=1e-4)");
+  const std::string key = kv.substr(0, eq);
+  std::vector<std::string> parts;
+  std::stringstream ks(key);
+  for (std::string part; std::getline(ks, part, '.');) {
+    if (part.empty()) throw InputError(label + ": empty key component");
+    parts.push_back(part);
+  }
+  if (key.back() == '.') throw InputError(label + ": empty key component");
+  if (parts[0] == "extends") throw InputError(label + ": extends: cannot be set on the command line");
+  YAML::Node value;
+  try {
+    value = YAML::Load(kv.substr(eq + 1));
+  } catch (const YAML::Exception&) {
+    throw InputError(label + ": the value is not valid YAML");
+  }
+  // Walk (and create) the nested maps; an entry of a list of named maps is addressed by its name. Each level
+  // is reached from its parent with a fresh handle (assigning to a yaml-cpp handle would rebind it).
+  std::vector<YAML::Node> nodes{merged};
+  std::string origin_key, shown;  // the tracker's key path; the key as written so far
+  for (size_t i = 0; i + 1 < parts.size(); ++i) {
+    const YAML::Node parent = nodes.back();
+    const std::string parent_key = shown;
+    shown += (i ? "." : "") + parts[i];
+    if (parent.IsSequence()) {
+      std::string names;
+      bool found = false;
+      for (std::size_t j = 0; j < parent.size() && !found; ++j) {
+        const YAML::Node e = parent[j];
+        const std::string n = e.IsMap() && e["name"] && e["name"].IsScalar() ? e["name"].Scalar() : "";
+        if ((found = n == parts[i])) {
+        origin_key = NamedEntryKey(origin_key, parts[i]);
+        origins->Add(origin_key, label, e);
+        nodes.push_back(e);
+      }
+        names += (names.empty() ? "" : ", ") + n;
+      }
+      if (!found)
+        throw InputError(label + ": " + parent_key + " has no entry named '" + parts[i] + "' (names: " + names + ")");
+      continue;
+    }
+    YAML::Node next = nodes.back()[parts[i]];
+    const bool exists = next.IsDefined() && !next.IsNull();
+    if (exists && !next.IsMap() && !next.IsSequence()) throw InputError(label + ": " + shown + " is not a map");
+    origin_key += (origin_key.empty() ? "" : ".") + parts[i];
+    if (exists) {
+      origins->Add(origin_key, label, next);
+    } else {
+      origins->Set(origin_key, label);  // a map this --set creates
+    }
+    nodes.push_back(next);
+  }
+  if (nodes.back().IsSequence())
+    throw InputError(label + ": " + shown + " is a list: address a field of one entry (" + shown + ".<name>.<key>)");
+  nodes.back()[parts.back()] = value;
+  origins->Set(origin_key.empty() ? parts.back() : origin_key + "." + parts.back(), label);
+}
+
+// `--seeds 1,2` as a YAML list (the parser checks the values further).
+YAML::Node ParseSeedList(const std::string& seeds) {
+  YAML::Node list(YAML::NodeType::Sequence);
+  std::stringstream ss(seeds);
+  for (std::string s; std::getline(ss, s, ',');) {
+    s.erase(0, s.find_first_not_of(' '));
+    s.erase(s.find_last_not_of(' ') + 1);
+    if (s.empty() || s.find_first_not_of("0123456789") != std::string::npos || s.size() > 10)
+      throw InputError("--seeds " + seeds + ": must be a comma-separated list of non-negative integers (e.g. 1,2)");
+    list.push_back(s);
+  }
+  if (list.size() == 0 || seeds.back() == ',')
+    throw InputError("--seeds " + seeds + ": must be a comma-separated list of non-negative integers (e.g. 1,2)");
+  return list;
+}
+
 }  // namespace
 
-ExperimentConfig LoadExperimentConfig(const std::string& path) {
-  const config::MapReader root = config::LoadYamlFile(path);
+ExperimentConfig LoadExperimentConfig(const std::string& path, const ExperimentOverrides& overrides) {
+  // The file merged over its extends: chain, then the command line's --set entries and --seeds; the parsing
+  // below reads the merged node, naming in its errors the source of each key.
+  YAML::Node merged(YAML::NodeType::Map);
+  OriginTracker origins;
+  std::vector<std::string> chain;
+  LoadMerged(path, &chain, merged, &origins);
+  for (const std::string& kv : overrides.sets) ApplySet(merged, kv, &origins);
+  if (!overrides.seeds.empty()) {
+    merged["seeds"] = ParseSeedList(overrides.seeds);
+    origins.Set("seeds", "--seeds " + overrides.seeds);
+  }
+  const config::MapReader root(merged, path, "",
+                               std::make_shared<const config::MapReader::Origins>(origins.Labels(merged)));
   ExperimentConfig c;
   c.source_path = path;
   c.title = root.String("title", c.title);
@@ -102,7 +428,7 @@ ExperimentConfig LoadExperimentConfig(const std::string& path) {
       }
       YAML::Emitter em;
       em << base;
-      e.config = rl::ParseTrainConfig(em.c_str(), path + ": " + m.KeyPath("overrides") + " (config + overrides)",
+      e.config = rl::ParseTrainConfig(em.c_str(), m.FileFor("overrides") + ": " + m.KeyPath("overrides") + " (config + overrides)",
                                       e.algo);
     } else if (m.Has("config") || m.Has("overrides")) {
       m.Fail("algo", "heuristic", "the heuristic takes no config or overrides");

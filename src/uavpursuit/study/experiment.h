@@ -65,8 +65,28 @@ struct RunProgress {
 /// are not progress made here.
 double EstimateEtaSeconds(const std::vector<RunProgress>& runs, int lanes);
 
+/// Command-line changes to an experiment file (`uavpursuit experiment --set ... --seeds ...`), applied after the
+/// file's extends: chain is merged and before validation, so they are part of the resolved configuration.
+struct ExperimentOverrides {
+  /// "KEY=VALUE": KEY is a dotted path into the experiment YAML, list entries addressed by name
+  /// ("eval.episodes=200", "title=x", "methods.brnn.overrides.replay_capacity=100000",
+  /// "scenarios.5v2.episodes=100"); VALUE is YAML ("seeds=[1, 2]"). Applied in order.
+  std::vector<std::string> sets;
+  /// "1,2": replaces seeds: (after `sets`); empty = the file's seeds.
+  std::string seeds;
+};
+
 /// Loads and validates an experiment file. Errors name the file, the entry and the rule (InputError).
-ExperimentConfig LoadExperimentConfig(const std::string& path);
+///
+/// `extends: <path>` (resolved like the file's other paths: as given, beside the file, in the source tree)
+/// names a base experiment file, which may extend another (a cycle is an error naming the files). The file's
+/// keys are merged over the base's: maps key by key, scalars and lists replace -- except `methods:`, merged
+/// by method name: an entry whose name is a base method's merges over it (key by key, so `overrides:` adds to
+/// or changes the base's overrides), a new name is appended, and `{name: X, drop: true}` removes the base's
+/// method X (drop and re-add it to replace it whole or to move it to the end). Relative paths in a base
+/// (scenario files, method configs) resolve beside the base. Errors name the file (or --set / --seeds entry)
+/// a key came from; a map merged from several sources is named "<file> (after extends: <base>)".
+ExperimentConfig LoadExperimentConfig(const std::string& path, const ExperimentOverrides& overrides = {});
 
 struct ExperimentProgress {
   int runs_done = 0, runs_total = 0;
