@@ -24,9 +24,10 @@ std::string Hms(double s) {
 
 std::string RunExperimentCommand(const std::string& config, const std::string& out, double budget_scale,
                                  bool figures, const std::string& command, int stop_after, bool partial,
-                                 int parallel_runs) {
+                                 int parallel_runs, const std::vector<std::string>& sets,
+                                 const std::string& seeds) {
 #ifdef UAVP_HAVE_TORCH
-  study::ExperimentConfig cfg = study::LoadExperimentConfig(config);
+  study::ExperimentConfig cfg = study::LoadExperimentConfig(config, {sets, seeds});
   if (!(budget_scale > 0 && budget_scale <= 1))
     throw InputError("--budget-scale " + std::to_string(budget_scale) + ": must be in (0, 1]");
   cfg.budget_scale = budget_scale;
@@ -51,7 +52,7 @@ std::string RunExperimentCommand(const std::string& config, const std::string& o
   return report;
 #else
   (void)config, (void)out, (void)budget_scale, (void)figures, (void)command, (void)stop_after, (void)partial,
-      (void)parallel_runs;
+      (void)parallel_runs, (void)sets, (void)seeds;
   throw InputError("experiment: this build has no LibTorch (run scripts/setup.sh, then rebuild)");
 #endif
 }
@@ -65,6 +66,8 @@ void RegisterExperiment(CLI::App& app) {
     int stop_after = 0;
     bool partial = false;
     int parallel_runs = 0;
+    std::vector<std::string> sets;
+    std::string seeds;
   };
   auto f = std::make_shared<Flags>();
   CLI::App* c = app.add_subcommand(
@@ -72,12 +75,19 @@ void RegisterExperiment(CLI::App& app) {
       "Run a whole study: train every (scenario, method, seed) of --config, evaluate every method (the heuristic\n"
       "included) on the same evaluation initial conditions, and write DIR/report.md with tables, significance\n"
       "tests and figures. Restartable: rerunning skips finished runs and resumes interrupted ones; a directory\n"
-      "holding runs of a different config is refused.");
+      "holding runs of a different config is refused (--set and --seeds are part of the config).\n"
+      "  uavpursuit experiment --config configs/quick.yaml --out out/quick_s3 --seeds 3 \\\n"
+      "      --set eval.episodes=200 --set methods.brnn.overrides.replay_capacity=400000");
   c->add_option("--config", f->config, "Experiment YAML (scenarios, methods, seeds, budgets, evaluation)")
       ->capture_default_str();
   c->add_option("--out", f->out, "Experiment directory")->required();
   c->add_option("--budget-scale", f->budget_scale, "Scale every training budget (0, 1] for a quicker look")
       ->capture_default_str();
+  c->add_option("--seeds", f->seeds, "Training seeds, comma-separated (e.g. 1,2); replace the config's seeds:");
+  c->add_option("--set", f->sets,
+                "Change a key of the experiment config (repeatable, applied in order after extends:): KEY=VALUE\n"
+                "with dotted keys, list entries by name, YAML values: --set eval.episodes=200 --set title=x\n"
+                "--set methods.brnn.overrides.replay_capacity=100000 --set scenarios.5v2.episodes=3000");
   c->add_flag("!--no-figures", f->figures, "Skip figures");
   c->add_option("--stop-after", f->stop_after, "Testing: stop every run after N episodes (simulated interruption)")
       ->group("");
@@ -88,11 +98,13 @@ void RegisterExperiment(CLI::App& app) {
               "No training: evaluate the finished runs, report them (unfinished ones show as missing); a later\n"
               "run without this flag resumes the unfinished runs");
   c->callback([f] {
-    const std::string cmd = "uavpursuit experiment --config " + f->config + " --out " + f->out +
-                            (f->budget_scale != 1.0 ? " --budget-scale " + std::to_string(f->budget_scale) : "");
+    std::string cmd = "uavpursuit experiment --config " + f->config + " --out " + f->out +
+                      (f->budget_scale != 1.0 ? " --budget-scale " + std::to_string(f->budget_scale) : "") +
+                      (f->seeds.empty() ? "" : " --seeds " + f->seeds);
+    for (const std::string& s : f->sets) cmd += " --set " + s;
     const std::string report =
         RunExperimentCommand(f->config, f->out, f->budget_scale, f->figures, cmd, f->stop_after, f->partial,
-                             f->parallel_runs);
+                             f->parallel_runs, f->sets, f->seeds);
     if (!report.empty()) std::printf("wrote %s\n", report.c_str());
   });
 

@@ -6,6 +6,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "uavpursuit/env/reward.h"
 #include "uavpursuit/env/scenario.h"
@@ -19,10 +20,12 @@ void RegisterTrain(CLI::App& app);   // apps/cmd_train.cc (LibTorch builds; othe
 void RegisterBench(CLI::App& app);
 void RegisterDemo(CLI::App& app);
 void RegisterExperiment(CLI::App& app);  // experiment + report
-/// Runs an experiment config into `out` (LibTorch builds); returns the report path.
+/// Runs an experiment config into `out` (LibTorch builds); returns the report path. `sets` ("KEY=VALUE") and
+/// `seeds` ("1,2", "" = the file's) change the config as study::ExperimentOverrides describes.
 std::string RunExperimentCommand(const std::string& config, const std::string& out, double budget_scale,
                                  bool figures, const std::string& command, int stop_after = 0,
-                                 bool partial = false, int parallel_runs = 0);
+                                 bool partial = false, int parallel_runs = 0,
+                                 const std::vector<std::string>& sets = {}, const std::string& seeds = "");
 
 /// "heuristic" or a policy file written by `uavpursuit train` (needs a LibTorch build).
 std::unique_ptr<policy::PursuerPolicy> MakePolicy(const std::string& spec, const env::Scenario& sc);
