@@ -1,5 +1,6 @@
-// Every experiment config shipped in configs/ parses and validates (scenario files, algorithms, overrides), so
-// a documented command never fails on a stale key; configs/paper.yaml keeps the study's shape.
+// Every experiment config shipped in configs/ and configs/archive/ parses and validates (scenario files,
+// algorithms, overrides), so a documented command never fails on a stale key; configs/paper.yaml keeps the
+// study's shape.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -18,7 +19,7 @@ namespace fs = std::filesystem;
 
 TEST(ExperimentConfigTest, EveryShippedExperimentConfigLoads) {
   int experiments = 0;
-  for (const auto& entry : fs::directory_iterator(fs::path(UAVP_SOURCE_DIR) / "configs")) {
+  for (const auto& entry : fs::recursive_directory_iterator(fs::path(UAVP_SOURCE_DIR) / "configs")) {
     if (entry.path().extension() != ".yaml") continue;
     const config::MapReader root = config::LoadYamlFile(entry.path().string());
     if (!root.Has("scenarios")) continue;  // an algorithm config (brnn.yaml, maddpg.yaml)
