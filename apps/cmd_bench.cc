@@ -118,7 +118,7 @@ void RegisterBench(CLI::App& app) {
                     r.updates_per_s, r.peak_rss_mib);
       }
     }
-    // The paper-study settings (configs/paper_1seed.yaml: one update per 8 VecEnv steps), sequential and
+    // The paper-study settings (configs/archive/paper_1seed.yaml: one update per 8 VecEnv steps), sequential and
     // with the update blocks overlapped with env stepping on the second core.
     auto paper = [](const std::string& algo, bool overlap) {
       rl::TrainConfig c = rl::ShippedConfig(algo);

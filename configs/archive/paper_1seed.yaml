@@ -1,7 +1,7 @@
 # The paper's training budgets (30,000 / 30,000 / 50,000 episodes) with one training seed: what a 2-core
 # machine runs in about three hours (the 5v2 MADDPG run alone takes about 2 h). docs/results.md reports
-# it; the shipped models/ come from it.
-#   build/uavpursuit experiment --config configs/paper_1seed.yaml --out out/paper_1seed
+# it; the shipped models/ come from it. The base of the other archived configs (extends:).
+#   build/uavpursuit experiment --config configs/archive/paper_1seed.yaml --out out/paper_1seed
 # Both learners take the same update-to-data ratio for this budget: one batch-256 update per 8 VecEnv steps
 # (8 x 16 = 128 transitions; each transition is replayed twice on average) instead of the reduced study's
 # one per 2 steps. At 2000 episodes on 3v1_fan, seed 1, that trains 1.5x faster with steps_per_update 4 and

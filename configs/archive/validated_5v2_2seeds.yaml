@@ -1,17 +1,6 @@
-# configs/paper_1seed.yaml's 5v2 BRNN-RL run with validated policy selection: every 2500 episodes the actor,
-# without exploration noise, flies 200 fixed validation episodes (seed 4242, independent of the evaluation
-# seed 777); policy.pt is the one that captured most often (ties: shorter mean capture time).
-#   build/uavpursuit experiment --config configs/validated_5v2_2seeds.yaml --out out/validated_5v2_2seeds
-# (seed 1 is the same run as in configs/validated_5v2.yaml: copying its runs/ in skips it)
+# configs/archive/validated_5v2.yaml with two training seeds.
+#   build/uavpursuit experiment --config configs/archive/validated_5v2_2seeds.yaml --out out/validated_5v2_2seeds
+# (seed 1 is the same run as in configs/archive/validated_5v2.yaml: copying its runs/ in skips it)
+extends: validated_5v2.yaml
 title: "uavpursuit: 5v2 at the paper's budget, validated policy selection, two training seeds"
-scenarios:
-  - {name: 5v2, file: scenarios/5v2.yaml, episodes: 50000}
-methods:
-  - {name: brnn,      algo: brnn,   config: configs/brnn.yaml,
-     overrides: {steps_per_update: 8, checkpoint_every_episodes: 2500,
-                 validation: {every_episodes: 2500, episodes: 200}}}
-  - {name: heuristic, algo: heuristic}
-reference: brnn
 seeds: [1, 2]
-eval: {episodes: 1000, seed: 777}
-parallel_runs: 1
