@@ -111,13 +111,16 @@ TEST_F(ExperimentExtendsTest, ErrorsNameTheFileTheKeyCameFrom) {
   Write("unknown.yaml", "extends: base.yaml\nseedz: [1]\n");
   EXPECT_NE(Error("unknown.yaml").find((dir_ / "unknown.yaml").string() + ": seedz: unknown key"), std::string::npos)
       << Error("unknown.yaml");
-  // A method merged from both files: named "<child> (after extends: <base>)".
-  Write("bad_override.yaml", "extends: base.yaml\nmethods: [{name: heuristic, overrides: {x: 1}}]\n");
-  EXPECT_NE(Error("bad_override.yaml")
-                .find((dir_ / "bad_override.yaml").string() + " (after extends: " + (dir_ / "base.yaml").string() +
-                      "): methods[2].algo = heuristic: the heuristic takes no config or overrides"),
-            std::string::npos)
-      << Error("bad_override.yaml");
+  // Overrides merged from both files (the training config parses them together): named
+  // "<child> (after extends: <base>)".
+  Write("bad_override.yaml", "extends: base.yaml\nmethods: [{name: brnn, overrides: {lr_actor: -1}}]\n");
+  const std::string merged = Error("bad_override.yaml");
+  EXPECT_EQ(merged.rfind((dir_ / "bad_override.yaml").string() + " (after extends: " + (dir_ / "base.yaml").string() +
+                             "): methods[0].overrides",
+                         0),
+            0u)
+      << merged;
+  EXPECT_NE(merged.find("lr_actor"), std::string::npos) << merged;
   // Dropping a method the base does not have; a drop without extends; a missing base; a cycle.
   Write("drop.yaml", "extends: base.yaml\nmethods: [{name: ppo, drop: true}]\n");
   EXPECT_NE(Error("drop.yaml").find("methods[0].name = ppo: no such method to drop (base methods: brnn, maddpg"),

@@ -428,8 +428,8 @@ ExperimentConfig LoadExperimentConfig(const std::string& path, const ExperimentO
       }
       YAML::Emitter em;
       em << base;
-      e.config = rl::ParseTrainConfig(em.c_str(), m.FileFor("overrides") + ": " + m.KeyPath("overrides") + " (config + overrides)",
-                                      e.algo);
+      e.config = rl::ParseTrainConfig(
+          em.c_str(), m.FileFor("overrides") + ": " + m.KeyPath("overrides") + " (config + overrides)", e.algo);
     } else if (m.Has("config") || m.Has("overrides")) {
       m.Fail("algo", "heuristic", "the heuristic takes no config or overrides");
     }
