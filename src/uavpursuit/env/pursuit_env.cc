@@ -190,9 +190,10 @@ void PursuitEnv::BeginStep(const float* actions) {
     lost_flag_[i] = 0;
     if (state_.status[i] != Status::kActive) continue;
     const sim::UavState& s = state_.uav[i];
-    const double a0 = std::clamp(static_cast<double>(actions[i * kActionDim + 0]), -1.0, 1.0);
-    const double a1 = std::clamp(static_cast<double>(actions[i * kActionDim + 1]), -1.0, 1.0);
-    const double a2 = std::clamp(static_cast<double>(actions[i * kActionDim + 2]), -1.0, 1.0);
+    const float* a = actions + i * kActionDim;
+    const double a0 = std::clamp(static_cast<double>(a[kActionHeadingOffset]), -1.0, 1.0);
+    const double a1 = std::clamp(static_cast<double>(a[kActionFlightPathAngle]), -1.0, 1.0);
+    const double a2 = std::clamp(static_cast<double>(a[kActionSpeed]), -1.0, 1.0);
     const sim::UavType& t = sc.pursuer_type;
     sim::AutopilotCommand& c = cmds[m];
     sim::DirectionFromHeadingOffset(s, a0 * kMaxHeadingOffset_rad, a1 * t.max_gamma_rad, &c.dx, &c.dy, &c.dz);

@@ -1,6 +1,7 @@
 // One pursuit-evasion episode (docs/design.md "Episode rules", "Observation", "Action").
 // Pursuers act through a bounded action a in [-1, 1]^3 (heading offset, flight-path angle, speed) that the
 // shared autopilot turns into overloads; evaders follow the scenario's threat table (policy/evader.h).
+// The action and observation layout is env/spaces.h.
 // State is a plain copyable struct: copying a PursuitEnv clones the episode.
 #pragma once
 
@@ -10,6 +11,7 @@
 #include "uavpursuit/common/rng.h"
 #include "uavpursuit/env/reward.h"
 #include "uavpursuit/env/scenario.h"
+#include "uavpursuit/env/spaces.h"
 #include "uavpursuit/sim/autopilot.h"
 #include "uavpursuit/sim/dynamics.h"
 
@@ -18,21 +20,6 @@ namespace uavpursuit::env {
 /// What became of a UAV.
 enum class Status : uint8_t { kActive = 0, kCaptured = 1, kCrashed = 2, kCollided = 3 };
 const char* ToString(Status s);
-
-/// Number of action components per pursuer: heading offset, flight-path angle, speed (all in [-1, 1]).
-inline constexpr int kActionDim = 3;
-/// Heading offset at |a0| = 1 (rad): the autopilot turns at its limit beyond about this error.
-inline constexpr double kMaxHeadingOffset_rad = 1.5707963267948966;
-
-/// Per-pursuer observation layout: own block, then one block per evader, then one per teammate.
-inline constexpr int kOwnFeatures = 9;
-inline constexpr int kEvaderFeatures = 9;
-inline constexpr int kMateFeatures = 9;
-inline int ObservationDim(int num_pursuers, int num_evaders) {
-  return kOwnFeatures + kEvaderFeatures * num_evaders + kMateFeatures * (num_pursuers - 1);
-}
-/// Features a pursuer sees without its teammates (own + evaders): the BRNN actor's per-agent input.
-inline int LocalObservationDim(int num_evaders) { return kOwnFeatures + kEvaderFeatures * num_evaders; }
 
 /// Why an episode ended. kEvadersLost: no evader left but not all captured (an evader hit the ground).
 enum class Outcome : uint8_t { kRunning = 0, kSuccess, kPursuersLost, kTimeout, kNumericalFailure, kEvadersLost };

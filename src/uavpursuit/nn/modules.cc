@@ -4,7 +4,7 @@
 #include <string>
 
 #include "uavpursuit/common/error.h"
-#include "uavpursuit/env/pursuit_env.h"
+#include "uavpursuit/env/spaces.h"
 
 namespace uavpursuit::nn {
 

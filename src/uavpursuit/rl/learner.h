@@ -14,13 +14,14 @@
 #include <string>
 
 #include "uavpursuit/common/rng.h"
+#include "uavpursuit/env/spaces.h"
 #include "uavpursuit/rl/replay_buffer.h"
 #include "uavpursuit/rl/train_config.h"
 
 namespace uavpursuit::rl {
 
 /// Index of the own alive flag in a pursuer's observation.
-inline constexpr int kAliveFeature = 7;
+inline constexpr int kAliveFeature = env::kOwnAlive;
 
 /// Thrown when a loss is NaN/inf (before backward, so the weights are still the last finite ones).
 class NonFiniteLoss : public std::runtime_error {
