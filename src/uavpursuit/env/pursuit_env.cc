@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "uavpursuit/common/error.h"
-#include "uavpursuit/policy/evader.h"
+#include "uavpursuit/env/evader.h"
 #include "uavpursuit/sim/fast_math.h"
 
 namespace uavpursuit::env {
@@ -58,8 +58,12 @@ const char* ToString(Outcome o) {
   return "?";
 }
 
-PursuitEnv::PursuitEnv(const Scenario* scenario, const RewardConfig* reward)
-    : scenario_(scenario), reward_(reward), n_p_(scenario->num_pursuers), n_e_(scenario->num_evaders) {
+PursuitEnv::PursuitEnv(const Scenario* scenario, const RewardConfig* reward, const EvaderModel* evader)
+    : scenario_(scenario),
+      reward_(reward),
+      evader_(evader != nullptr ? evader : &DefaultEvaderModel()),
+      n_p_(scenario->num_pursuers),
+      n_e_(scenario->num_evaders) {
   UAVP_CHECK(n_p_ + n_e_ <= kMaxUavs);
   gains_.turn_gain_ps = scenario->autopilot_turn_gain_ps;
   gains_.speed_gain_ps = scenario->autopilot_speed_gain_ps;
@@ -178,7 +182,7 @@ void PursuitEnv::BeginStep(const float* actions) {
     EncircleSpread(spread);
     for (int i = 0; i < n_p_; ++i) prev_potential_[i] = EncirclePotential(i, spread);
   }
-  // Pursuer actions and the evaders' threat table -> autopilot commands, then one batched autopilot call.
+  // Pursuer actions and the evader model -> autopilot commands, then one batched autopilot call.
   const sim::UavType* types[kMaxUavs];
   const sim::UavState* states[kMaxUavs];
   sim::AutopilotCommand cmds[kMaxUavs];
@@ -206,7 +210,7 @@ void PursuitEnv::BeginStep(const float* actions) {
   for (int j = 0; j < n_e_; ++j) {
     const int k = n_p_ + j;
     if (state_.status[k] != Status::kActive) continue;
-    cmds[m] = policy::EvaderCommand(sc, state_, k, &state_.level[k]);
+    cmds[m] = evader_->Command(sc, state_, k, &state_.level[k]);
     types[m] = &sc.evader_type;
     states[m] = &state_.uav[k];
     who[m++] = k;

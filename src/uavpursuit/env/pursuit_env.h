@@ -1,7 +1,7 @@
 // One pursuit-evasion episode (docs/design.md "Episode rules", "Observation", "Action").
 // Pursuers act through a bounded action a in [-1, 1]^3 (heading offset, flight-path angle, speed) that the
-// shared autopilot turns into overloads; evaders follow the scenario's threat table (policy/evader.h).
-// The action and observation layout is env/spaces.h.
+// shared autopilot turns into overloads; evaders fly an EvaderModel (env/evader.h; by default the scenario's
+// threat table). The action and observation layout is env/spaces.h.
 // State is a plain copyable struct: copying a PursuitEnv clones the episode.
 #pragma once
 
@@ -58,11 +58,14 @@ struct StepOutcome {
   bool truncated = false;   ///< time limit or numerical failure: bootstrap from the final observation
 };
 
+class EvaderModel;
+
 class PursuitEnv {
  public:
   static constexpr int kMaxUavs = 32;  ///< pursuers + evaders per env
-  /// `scenario` and `reward` must outlive the env.
-  PursuitEnv(const Scenario* scenario, const RewardConfig* reward);
+  /// `scenario`, `reward` and `evader` must outlive the env. `evader` flies every evader: the place a learned
+  /// or scripted evader plugs in; nullptr selects the scenario's threat table (ThreatAwareEvader).
+  PursuitEnv(const Scenario* scenario, const RewardConfig* reward, const EvaderModel* evader = nullptr);
 
   /// Draws the initial condition from `seed` (the only randomness of an episode).
   void Reset(uint64_t seed);
@@ -86,6 +89,7 @@ class PursuitEnv {
   int num_evaders() const { return n_e_; }
   int obs_dim() const { return ObservationDim(n_p_, n_e_); }
   const Scenario& scenario() const { return *scenario_; }
+  const EvaderModel& evader_model() const { return *evader_; }
   const EnvState& state() const { return state_; }
   EnvState& mutable_state() { return state_; }
   const EpisodeStats& stats() const { return state_.stats; }
@@ -106,6 +110,7 @@ class PursuitEnv {
 
   const Scenario* scenario_;
   const RewardConfig* reward_;
+  const EvaderModel* evader_;
   int n_p_, n_e_;
   sim::AutopilotGains gains_;
   EnvState state_;

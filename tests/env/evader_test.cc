@@ -1,10 +1,11 @@
 // Threat-aware evader (Table 1 in scenarios/3v1_fan.yaml): level selection by distance to the nearest live
 // pursuer, and each level's heading rule, vertical rule, speed and overload cap, plus the arena guard.
-#include "uavpursuit/policy/evader.h"
+#include "uavpursuit/env/evader.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <functional>
 #include <string>
 #include <vector>
@@ -12,12 +13,10 @@
 #include "uavpursuit/env/pursuit_env.h"
 #include "uavpursuit/policy/heuristic.h"
 
-namespace uavpursuit::policy {
+namespace uavpursuit::env {
 namespace {
 
-using env::EnvState;
-using env::PursuitEnv;
-using env::Scenario;
+using policy::HeuristicActions;
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr int kE = 3;  // index of the evader in 3v1
@@ -35,7 +34,7 @@ sim::UavState At(double x, double y, double z, double psi, double v) {
 class EvaderTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    sc_ = env::LoadScenario(std::string(UAVP_SOURCE_DIR) + "/scenarios/3v1_fan.yaml");
+    sc_ = LoadScenario(std::string(UAVP_SOURCE_DIR) + "/scenarios/3v1_fan.yaml");
     env_ = std::make_unique<PursuitEnv>(&sc_, &reward_);
   }
 
@@ -53,7 +52,7 @@ class EvaderTest : public ::testing::Test {
   // Runs `decisions` decisions (pursuers straight and level at minimum speed unless `chase`), checking after
   // each that the evader's overload stays under its level's cap. Calls `after(decision)` after each step.
   void Run(int decisions, bool chase = false, const std::function<void(int)>& after = nullptr) {
-    std::vector<float> a(3 * env::kActionDim), r(3);
+    std::vector<float> a(3 * kActionDim), r(3);
     for (int d = 0; d < decisions; ++d) {
       ASSERT_FALSE(env_->done()) << "decision " << d;
       if (chase) {
@@ -78,7 +77,7 @@ class EvaderTest : public ::testing::Test {
   int Level() const { return env_->state().level[kE]; }
 
   Scenario sc_;
-  env::RewardConfig reward_;
+  RewardConfig reward_;
   std::unique_ptr<PursuitEnv> env_;
 };
 
@@ -104,13 +103,13 @@ TEST_F(EvaderTest, EnvReportsTheLevelOfTheNearestPursuer) {
   }
   // Removed pursuers do not count: with the close one crashed, the level is set by the 9 km ones.
   Place(At(0, 0, 1500, 0.0, 50), At(-150, 0, 1500, 0.0, 35));
-  env_->mutable_state().status[0] = env::Status::kCrashed;
+  env_->mutable_state().status[0] = Status::kCrashed;
   Run(1);
   EXPECT_EQ(Level(), 3);
 }
 
 TEST_F(EvaderTest, KeepHoldsHeading) {
-  ASSERT_EQ(sc_.threat_levels[3].heading, env::HeadingRule::kKeep);
+  ASSERT_EQ(sc_.threat_levels[3].heading, HeadingRule::kKeep);
   Place(At(0, 0, 1500, 0.7, 50), At(-3000, 0, 1500, 0.0, 35));
   Run(12, false, [&](int) { ASSERT_EQ(Level(), 3); });
   EXPECT_NEAR(Evader().psi_rad, 0.7, 1e-9);
@@ -120,7 +119,7 @@ TEST_F(EvaderTest, KeepHoldsHeading) {
 
 TEST_F(EvaderTest, FleeTurnsVelocityAwayFromPursuer) {
   for (int l : {1, 2}) {
-    ASSERT_EQ(sc_.threat_levels[l].heading, env::HeadingRule::kFlee);
+    ASSERT_EQ(sc_.threat_levels[l].heading, HeadingRule::kFlee);
     const double d = l == 1 ? 600 : 1500;
     // Pursuer to the right (south) of an evader flying east: "away" is north (+y).
     Place(At(0, 0, 1500, 0.0, 50), At(0, -d, 1500, 0.0, 35));
@@ -142,7 +141,7 @@ TEST_F(EvaderTest, FleeTurnsVelocityAwayFromPursuer) {
 }
 
 TEST_F(EvaderTest, BreakTurnsPerpendicularToLineOfSight) {
-  ASSERT_EQ(sc_.threat_levels[0].heading, env::HeadingRule::kBreak);
+  ASSERT_EQ(sc_.threat_levels[0].heading, HeadingRule::kBreak);
   ASSERT_DOUBLE_EQ(sc_.threat_levels[0].break_offset_deg, 90);
   for (double side : {+1.0, -1.0}) {
     // Pursuer 150 m behind and slightly to one side: the evader breaks toward the other side's perpendicular
@@ -164,7 +163,7 @@ TEST_F(EvaderTest, BreakTurnsPerpendicularToLineOfSight) {
 
 TEST_F(EvaderTest, AwayDivesWhenPursuerAboveClimbsWhenBelow) {
   for (int l : {0, 1}) {
-    ASSERT_EQ(sc_.threat_levels[l].vertical, env::VerticalRule::kAway);
+    ASSERT_EQ(sc_.threat_levels[l].vertical, VerticalRule::kAway);
     const double d = l == 0 ? 150 : 600;
     const double gamma_cmd = sc_.threat_levels[l].gamma_deg * kPi / 180;
     for (double dz : {+100.0, -100.0}) {
@@ -221,5 +220,42 @@ TEST_F(EvaderTest, FloorAndCeilingGuardsPullBackInside) {
   EXPECT_LT(Evader().gamma_rad, -0.1);
 }
 
+// A scripted model: level flight due north at 40 m/s, no threat levels.
+class NorthEvader final : public EvaderModel {
+ public:
+  sim::AutopilotCommand Command(const Scenario&, const EnvState&, int, int* level) const override {
+    *level = -1;
+    sim::AutopilotCommand c;
+    c.dx = 0;
+    c.dy = 1;
+    c.dz = 0;
+    c.speed_mps = 40;
+    c.max_nz = 3;
+    return c;
+  }
+};
+
+TEST_F(EvaderTest, PluggedInModelFliesTheEvaders) {
+  const NorthEvader north;
+  PursuitEnv plugged(&sc_, &reward_, &north);
+  PursuitEnv threat_aware(&sc_, &reward_, &DefaultEvaderModel());
+  EXPECT_EQ(&env_->evader_model(), &DefaultEvaderModel()) << "nullptr selects the threat table";
+  env_->Reset(7);
+  plugged.Reset(7);
+  threat_aware.Reset(7);
+  std::vector<float> a(3 * kActionDim), r(3);
+  for (int d = 0; d < 40 && !env_->done() && !plugged.done(); ++d) {
+    HeuristicActions(*env_, a.data());
+    env_->Step(a.data(), r.data());
+    threat_aware.Step(a.data(), r.data());
+    HeuristicActions(plugged, a.data());
+    plugged.Step(a.data(), r.data());
+    ASSERT_EQ(plugged.state().level[kE], -1);
+    ASSERT_EQ(std::memcmp(&env_->state().uav[kE], &threat_aware.state().uav[kE], sizeof(sim::UavState)), 0);
+  }
+  EXPECT_NEAR(plugged.state().uav[kE].psi_rad, kPi / 2, 0.05);
+  EXPECT_NEAR(plugged.state().uav[kE].v_mps, 40, 1.0);
+}
+
 }  // namespace
-}  // namespace uavpursuit::policy
+}  // namespace uavpursuit::env

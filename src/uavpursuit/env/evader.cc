@@ -1,35 +1,45 @@
-#include "uavpursuit/policy/evader.h"
+#include "uavpursuit/env/evader.h"
 
 #include <algorithm>
 #include <cmath>
 
-namespace uavpursuit::policy {
+namespace uavpursuit::env {
 namespace {
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
 }
 
-int ThreatLevelIndex(const env::Scenario& sc, double d_m) {
+sim::AutopilotCommand ThreatAwareEvader::Command(const Scenario& sc, const EnvState& state, int k,
+                                                int* level) const {
+  return EvaderCommand(sc, state, k, level);
+}
+
+const EvaderModel& DefaultEvaderModel() {
+  static const ThreatAwareEvader kThreatAware;
+  return kThreatAware;
+}
+
+int ThreatLevelIndex(const Scenario& sc, double d_m) {
   const int n = static_cast<int>(sc.threat_levels.size());
   for (int l = 0; l < n; ++l)
     if (d_m < sc.threat_levels[l].below_m) return l;
   return n - 1;
 }
 
-sim::Control EvaderControl(const env::Scenario& sc, const sim::AutopilotGains& gains, const env::EnvState& state,
+sim::Control EvaderControl(const Scenario& sc, const sim::AutopilotGains& gains, const EnvState& state,
                            int k, int* level) {
   const sim::AutopilotCommand c = EvaderCommand(sc, state, k, level);
   return sim::Autopilot(sc.evader_type, gains, state.uav[k], c.dx, c.dy, c.dz, c.speed_mps, c.max_nz,
                         sc.decision_interval_s);
 }
 
-sim::AutopilotCommand EvaderCommand(const env::Scenario& sc, const env::EnvState& state, int k, int* level) {
+sim::AutopilotCommand EvaderCommand(const Scenario& sc, const EnvState& state, int k, int* level) {
   const sim::UavState& s = state.uav[k];
   const int n_p = sc.num_pursuers;
   // Nearest live pursuer.
   int near = -1;
   double d = 1e300;
   for (int i = 0; i < n_p; ++i) {
-    if (state.status[i] != env::Status::kActive) continue;
+    if (state.status[i] != Status::kActive) continue;
     const double dx = s.x_m - state.uav[i].x_m, dy = s.y_m - state.uav[i].y_m, dz = s.z_m - state.uav[i].z_m;
     const double di = std::sqrt(dx * dx + dy * dy + dz * dz);
     if (di < d) {
@@ -39,19 +49,19 @@ sim::AutopilotCommand EvaderCommand(const env::Scenario& sc, const env::EnvState
   }
   const int l = ThreatLevelIndex(sc, d);
   *level = l;
-  const env::ThreatLevel& L = sc.threat_levels[l];
+  const ThreatLevel& L = sc.threat_levels[l];
 
   // Horizontal desired direction (hx, hy), unit.
   double hx = std::cos(s.psi_rad), hy = std::sin(s.psi_rad);
   double rz = 0;  // pursuer altitude relative to the evader (m)
-  if (near >= 0 && L.heading != env::HeadingRule::kKeep) {
+  if (near >= 0 && L.heading != HeadingRule::kKeep) {
     const sim::UavState& p = state.uav[near];
     double ax = s.x_m - p.x_m, ay = s.y_m - p.y_m;  // away from the pursuer
     const double an = std::sqrt(ax * ax + ay * ay);
     if (an > 1e-6) {
       ax /= an;
       ay /= an;
-      if (L.heading == env::HeadingRule::kFlee) {
+      if (L.heading == HeadingRule::kFlee) {
         hx = ax;
         hy = ay;
       } else {
@@ -76,11 +86,11 @@ sim::AutopilotCommand EvaderCommand(const env::Scenario& sc, const env::EnvState
   // Vertical rule.
   double gamma = 0;
   switch (L.vertical) {
-    case env::VerticalRule::kLevel: gamma = 0; break;
-    case env::VerticalRule::kHold: gamma = s.gamma_rad; break;
-    case env::VerticalRule::kAway: gamma = (rz > 0 ? -1.0 : 1.0) * L.gamma_deg * kDeg; break;
-    case env::VerticalRule::kClimb: gamma = L.gamma_deg * kDeg; break;
-    case env::VerticalRule::kDive: gamma = -L.gamma_deg * kDeg; break;
+    case VerticalRule::kLevel: gamma = 0; break;
+    case VerticalRule::kHold: gamma = s.gamma_rad; break;
+    case VerticalRule::kAway: gamma = (rz > 0 ? -1.0 : 1.0) * L.gamma_deg * kDeg; break;
+    case VerticalRule::kClimb: gamma = L.gamma_deg * kDeg; break;
+    case VerticalRule::kDive: gamma = -L.gamma_deg * kDeg; break;
   }
 
   // Stay inside the arena: blend toward the centre near the walls, pull up near the floor, down near the ceiling.
@@ -113,4 +123,4 @@ sim::AutopilotCommand EvaderCommand(const env::Scenario& sc, const env::EnvState
   return c;
 }
 
-}  // namespace uavpursuit::policy
+}  // namespace uavpursuit::env

@@ -1,0 +1,44 @@
+// Evader models: what flies the evaders of a PursuitEnv. EvaderModel is the interface (a learned or scripted
+// evader implements it and is passed to the PursuitEnv constructor); ThreatAwareEvader, the paper's target
+// strategy and the default, is built from the free functions below (the project's Table 1 lives in the
+// scenario file): each evader finds its nearest live pursuer, picks the threat level by that distance d, and
+// flies the level's heading rule, vertical rule, speed and overload cap through the shared autopilot.
+#pragma once
+
+#include "uavpursuit/env/pursuit_env.h"
+
+namespace uavpursuit::env {
+
+/// Decides each evader's autopilot command once per decision. Called by PursuitEnv::BeginStep for every live
+/// evader, possibly from several threads at once (one env per thread) and shared by copies of an env: an
+/// implementation must be a deterministic function of its arguments without mutable state, and should not
+/// allocate (it runs in the env step).
+class EvaderModel {
+ public:
+  virtual ~EvaderModel() = default;
+  /// Command of evader `k` (an index into state.uav, k >= num_pursuers, active) for the coming decision;
+  /// writes its threat level index into *level (EnvState::level; -1 for a model without levels).
+  virtual sim::AutopilotCommand Command(const Scenario& sc, const EnvState& state, int k, int* level) const = 0;
+};
+
+/// The scenario's threat table (EvaderCommand); what a PursuitEnv uses unless given another model.
+class ThreatAwareEvader final : public EvaderModel {
+ public:
+  sim::AutopilotCommand Command(const Scenario& sc, const EnvState& state, int k, int* level) const override;
+};
+
+/// The shared ThreatAwareEvader instance (stateless, so one serves every env).
+const EvaderModel& DefaultEvaderModel();
+
+/// What evader `k` (an index into state.uav) asks its autopilot for under the threat table; writes the chosen
+/// threat level into *level.
+sim::AutopilotCommand EvaderCommand(const Scenario& sc, const EnvState& state, int k, int* level);
+
+/// Control for UAV `k` (an evader index into state.uav): the autopilot flying EvaderCommand.
+sim::Control EvaderControl(const Scenario& sc, const sim::AutopilotGains& gains, const EnvState& state, int k,
+                           int* level);
+
+/// Index of the threat level for distance d_m (first level with d_m < below_m).
+int ThreatLevelIndex(const Scenario& sc, double d_m);
+
+}  // namespace uavpursuit::env
