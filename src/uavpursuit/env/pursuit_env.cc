@@ -5,7 +5,7 @@
 
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/env/evader.h"
-#include "uavpursuit/sim/fast_math.h"
+#include "uavpursuit/env/observation.h"
 
 namespace uavpursuit::env {
 namespace {
@@ -475,79 +475,24 @@ void PursuitEnv::ComputeRewards(const std::vector<double>& prev_dist, const std:
 }
 
 void PursuitEnv::Observe(float* obs) const {
-  const Scenario& sc = *scenario_;
   const int D = obs_dim();
-  const double A = sc.arena_half_width_m;
-  const double H = sc.arena_ceiling_m - sc.altitude_floor_m;
-  const sim::UavType& t = sc.pursuer_type;
-  const double vmax = t.max_speed_mps;
-  const double dscale = 2.0 * sc.init.distance_m.second;
-  const double cap_scale = 10.0 * sc.capture_radius_m;
-  const double col_scale = 20.0 * std::max(sc.collision_radius_m, 5.0);
-  const double frac_t = state_.t_s / sc.time_limit_s;
-
-  // World-frame velocity of every UAV once (each appears in several pursuers' observations).
-  const int n = n_p_ + n_e_;
-  double vel[kMaxUavs][3];
-  for (int k = 0; k < n; ++k) {
-    const sim::UavState& q = state_.uav[k];
-    double sg, cg, sp, cp;
-    sim::FastSinCos(q.gamma_rad, &sg, &cg);
-    sim::FastSinCos(q.psi_rad, &sp, &cp);
-    vel[k][0] = q.v_mps * cg * cp;
-    vel[k][1] = q.v_mps * cg * sp;
-    vel[k][2] = q.v_mps * sg;
-  }
+  const ObservationContext ctx(*scenario_, state_);
+  // Per pursuer: own block, evader blocks, teammate blocks (env/spaces.h); a lost pursuer sees only the time.
   for (int i = 0; i < n_p_; ++i) {
     float* o = obs + static_cast<size_t>(i) * D;
-    std::fill(o, o + D, 0.0f);
-    const sim::UavState& s = state_.uav[i];
+    OwnFeatures(ctx, i, o);
     if (state_.status[i] != Status::kActive) {
-      o[8] = static_cast<float>(frac_t);
+      std::fill(o + kOwnFeatures, o + D, 0.0f);
       continue;
     }
-    double sp, cp;
-    sim::FastSinCos(s.psi_rad, &sp, &cp);
-    const double vx = vel[i][0], vy = vel[i][1], vz = vel[i][2];
-    o[0] = static_cast<float>(s.x_m / A);
-    o[1] = static_cast<float>(s.y_m / A);
-    o[2] = static_cast<float>((s.z_m - sc.altitude_floor_m) / H);
-    o[3] = static_cast<float>(s.v_mps / vmax);
-    o[4] = static_cast<float>(s.gamma_rad / t.max_gamma_rad);
-    o[5] = static_cast<float>(cp);
-    o[6] = static_cast<float>(sp);
-    o[7] = 1.0f;
-    o[8] = static_cast<float>(frac_t);
-    // Relative block of UAV k in pursuer i's heading frame H (x forward-horizontal, y left, z up).
-    auto block = [&](float* b, int k, double prox_scale) {
-      const sim::UavState& q = state_.uav[k];
-      const double rx = q.x_m - s.x_m, ry = q.y_m - s.y_m, rz = q.z_m - s.z_m;
-      const double d = std::sqrt(rx * rx + ry * ry + rz * rz);
-      const double inv = d > 1e-9 ? 1.0 / d : 0.0;
-      const double wx = vel[k][0] - vx, wy = vel[k][1] - vy, wz = vel[k][2] - vz;
-      b[0] = static_cast<float>((cp * rx + sp * ry) * inv);
-      b[1] = static_cast<float>((-sp * rx + cp * ry) * inv);
-      b[2] = static_cast<float>(rz * inv);
-      b[3] = static_cast<float>(d / dscale);
-      b[4] = static_cast<float>(std::exp(-d / prox_scale));
-      b[5] = static_cast<float>((cp * wx + sp * wy) / vmax);
-      b[6] = static_cast<float>((-sp * wx + cp * wy) / vmax);
-      b[7] = static_cast<float>(wz / vmax);
-      b[8] = 1.0f;
-    };
-    float* b = o + kOwnFeatures;
-    for (int j = 0; j < n_e_; ++j, b += kEvaderFeatures) {
-      if (state_.status[n_p_ + j] == Status::kActive) block(b, n_p_ + j, cap_scale);
-    }
+    for (int j = 0; j < n_e_; ++j) EvaderFeatures(ctx, i, j, o + EvaderOffset(j));
     for (int k = 0; k < n_p_; ++k) {
-      if (k == i) continue;
-      if (state_.status[k] == Status::kActive) block(b, k, col_scale);
-      b += kMateFeatures;
+      if (k != i) TeammateFeatures(ctx, i, k, o + MateOffset(n_e_, MateSlot(i, k)));
     }
   }
   // A state corrupted from outside (the env itself never keeps non-finite values) must not leak NaN.
-  bool finite = std::isfinite(frac_t);
-  for (int k = 0; k < n; ++k) finite &= sim::IsFinite(state_.uav[k]);
+  bool finite = std::isfinite(ctx.time_fraction);
+  for (int k = 0; k < n_p_ + n_e_; ++k) finite &= sim::IsFinite(state_.uav[k]);
   if (!finite) {
     for (int f = 0; f < n_p_ * D; ++f)
       if (!std::isfinite(obs[f])) obs[f] = 0.0f;

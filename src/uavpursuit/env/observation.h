@@ -1,0 +1,42 @@
+// A pursuer's observation block by block (the layout and its scaling are env/spaces.h). PursuitEnv::Observe
+// derives an ObservationContext once per call and writes every block with the functions here.
+#pragma once
+
+#include "uavpursuit/env/pursuit_env.h"
+
+namespace uavpursuit::env {
+
+/// One UAV's kinematics as observers use it: heading sine and cosine, world-frame velocity (m/s).
+struct UavKinematics {
+  double sin_psi = 0, cos_psi = 0;
+  double v_W[3] = {0, 0, 0};
+};
+
+/// What one Observe call derives once from the scenario and the state (each UAV appears in several
+/// pursuers' observations). Holds references: valid while `sc` and `state` are unchanged.
+struct ObservationContext {
+  ObservationContext(const Scenario& sc, const EnvState& state);
+
+  const Scenario& sc;
+  const EnvState& state;
+  double time_fraction;       ///< t / time_limit_s
+  double distance_scale_m;    ///< 2 * init.distance_m.max
+  double evader_proximity_m;  ///< 10 * capture_radius_m
+  double mate_proximity_m;    ///< 20 * max(collision_radius_m, 5 m)
+  UavKinematics kin[PursuitEnv::kMaxUavs];  ///< per UAV in state.uav
+};
+
+/// Pursuer i's own block: kOwnFeatures floats; all zero but kOwnTime when i is not active.
+void OwnFeatures(const ObservationContext& ctx, int i, float* out);
+
+/// Evader j (0-based among the evaders) as pursuer i sees it: kEvaderFeatures floats, all zero when the evader
+/// is not active. Pursuer i must be active.
+void EvaderFeatures(const ObservationContext& ctx, int i, int j, float* out);
+
+/// What pursuer `receiver` knows of teammate `sender` (both pursuer indices, receiver active): kMateFeatures
+/// floats, all zero when nothing is known. The only way teammate information enters an observation, so the
+/// seam where a communication model (packet loss, latency, range) will act. Today communication is perfect:
+/// every live teammate's true current state, and zeros for a lost one.
+void TeammateFeatures(const ObservationContext& ctx, int receiver, int sender, float* out);
+
+}  // namespace uavpursuit::env
