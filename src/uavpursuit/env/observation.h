@@ -1,15 +1,17 @@
 // A pursuer's observation block by block (the layout and its scaling are env/spaces.h). PursuitEnv::Observe
-// derives an ObservationContext once per call and writes every block with the functions here.
+// (defined in observation.cc) derives an ObservationContext once per call and writes every block with the
+// functions here.
 #pragma once
 
 #include "uavpursuit/env/pursuit_env.h"
 
 namespace uavpursuit::env {
 
-/// One UAV's kinematics as observers use it: heading sine and cosine, world-frame velocity (m/s).
+/// One UAV's kinematics as observers use it: heading sine and cosine, world-frame velocity (m/s). No default
+/// initializers: ObservationContext fills the entries of the env's UAVs and leaves the rest of its array alone.
 struct UavKinematics {
-  double sin_psi = 0, cos_psi = 0;
-  double v_W[3] = {0, 0, 0};
+  double sin_psi, cos_psi;
+  double v_W[3];
 };
 
 /// What one Observe call derives once from the scenario and the state (each UAV appears in several
@@ -20,6 +22,7 @@ struct ObservationContext {
   const Scenario& sc;
   const EnvState& state;
   double time_fraction;       ///< t / time_limit_s
+  double speed_scale_mps;     ///< pursuer max_speed_mps
   double distance_scale_m;    ///< 2 * init.distance_m.max
   double evader_proximity_m;  ///< 10 * capture_radius_m
   double mate_proximity_m;    ///< 20 * max(collision_radius_m, 5 m)

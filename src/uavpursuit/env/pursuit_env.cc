@@ -5,7 +5,6 @@
 
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/env/evader.h"
-#include "uavpursuit/env/observation.h"
 
 namespace uavpursuit::env {
 namespace {
@@ -471,31 +470,6 @@ void PursuitEnv::ComputeRewards(const std::vector<double>& prev_dist, const std:
     for (int j = 0; j < n_e_; ++j) r += (captured_by[j] == i) ? R.capture_own : 0.0;
     if (success) r += R.success * (1.0 + remaining);
     rewards[i] = static_cast<float>(r);
-  }
-}
-
-void PursuitEnv::Observe(float* obs) const {
-  const int D = obs_dim();
-  const ObservationContext ctx(*scenario_, state_);
-  // Per pursuer: own block, evader blocks, teammate blocks (env/spaces.h); a lost pursuer sees only the time.
-  for (int i = 0; i < n_p_; ++i) {
-    float* o = obs + static_cast<size_t>(i) * D;
-    OwnFeatures(ctx, i, o);
-    if (state_.status[i] != Status::kActive) {
-      std::fill(o + kOwnFeatures, o + D, 0.0f);
-      continue;
-    }
-    for (int j = 0; j < n_e_; ++j) EvaderFeatures(ctx, i, j, o + EvaderOffset(j));
-    for (int k = 0; k < n_p_; ++k) {
-      if (k != i) TeammateFeatures(ctx, i, k, o + MateOffset(n_e_, MateSlot(i, k)));
-    }
-  }
-  // A state corrupted from outside (the env itself never keeps non-finite values) must not leak NaN.
-  bool finite = std::isfinite(ctx.time_fraction);
-  for (int k = 0; k < n_p_ + n_e_; ++k) finite &= sim::IsFinite(state_.uav[k]);
-  if (!finite) {
-    for (int f = 0; f < n_p_ * D; ++f)
-      if (!std::isfinite(obs[f])) obs[f] = 0.0f;
   }
 }
 
