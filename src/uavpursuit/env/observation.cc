@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "uavpursuit/common/error.h"
 #include "uavpursuit/sim/fast_math.h"
 
 namespace uavpursuit::env {
@@ -44,6 +45,7 @@ ObservationContext::ObservationContext(const Scenario& scenario, const EnvState&
       evader_proximity_m(10.0 * scenario.capture_radius_m),
       mate_proximity_m(20.0 * std::max(scenario.collision_radius_m, 5.0)) {
   const int n = static_cast<int>(env_state.uav.size());
+  UAVP_DCHECK(n <= PursuitEnv::kMaxUavs);
   for (int k = 0; k < n; ++k) {
     const sim::UavState& q = env_state.uav[k];
     double sg, cg;
