@@ -4,8 +4,7 @@
 #include <cmath>
 
 #include "uavpursuit/common/error.h"
-#include "uavpursuit/policy/evader.h"
-#include "uavpursuit/sim/fast_math.h"
+#include "uavpursuit/env/evader.h"
 
 namespace uavpursuit::env {
 namespace {
@@ -58,8 +57,12 @@ const char* ToString(Outcome o) {
   return "?";
 }
 
-PursuitEnv::PursuitEnv(const Scenario* scenario, const RewardConfig* reward)
-    : scenario_(scenario), reward_(reward), n_p_(scenario->num_pursuers), n_e_(scenario->num_evaders) {
+PursuitEnv::PursuitEnv(const Scenario* scenario, const RewardConfig* reward, const EvaderModel* evader)
+    : scenario_(scenario),
+      reward_(reward),
+      evader_(evader != nullptr ? evader : &DefaultEvaderModel()),
+      n_p_(scenario->num_pursuers),
+      n_e_(scenario->num_evaders) {
   UAVP_CHECK(n_p_ + n_e_ <= kMaxUavs);
   gains_.turn_gain_ps = scenario->autopilot_turn_gain_ps;
   gains_.speed_gain_ps = scenario->autopilot_speed_gain_ps;
@@ -178,7 +181,7 @@ void PursuitEnv::BeginStep(const float* actions) {
     EncircleSpread(spread);
     for (int i = 0; i < n_p_; ++i) prev_potential_[i] = EncirclePotential(i, spread);
   }
-  // Pursuer actions and the evaders' threat table -> autopilot commands, then one batched autopilot call.
+  // Pursuer actions and the evader model -> autopilot commands, then one batched autopilot call.
   const sim::UavType* types[kMaxUavs];
   const sim::UavState* states[kMaxUavs];
   sim::AutopilotCommand cmds[kMaxUavs];
@@ -190,9 +193,10 @@ void PursuitEnv::BeginStep(const float* actions) {
     lost_flag_[i] = 0;
     if (state_.status[i] != Status::kActive) continue;
     const sim::UavState& s = state_.uav[i];
-    const double a0 = std::clamp(static_cast<double>(actions[i * kActionDim + 0]), -1.0, 1.0);
-    const double a1 = std::clamp(static_cast<double>(actions[i * kActionDim + 1]), -1.0, 1.0);
-    const double a2 = std::clamp(static_cast<double>(actions[i * kActionDim + 2]), -1.0, 1.0);
+    const float* a = actions + i * kActionDim;
+    const double a0 = std::clamp(static_cast<double>(a[kActionHeadingOffset]), -1.0, 1.0);
+    const double a1 = std::clamp(static_cast<double>(a[kActionFlightPathAngle]), -1.0, 1.0);
+    const double a2 = std::clamp(static_cast<double>(a[kActionSpeed]), -1.0, 1.0);
     const sim::UavType& t = sc.pursuer_type;
     sim::AutopilotCommand& c = cmds[m];
     sim::DirectionFromHeadingOffset(s, a0 * kMaxHeadingOffset_rad, a1 * t.max_gamma_rad, &c.dx, &c.dy, &c.dz);
@@ -205,7 +209,7 @@ void PursuitEnv::BeginStep(const float* actions) {
   for (int j = 0; j < n_e_; ++j) {
     const int k = n_p_ + j;
     if (state_.status[k] != Status::kActive) continue;
-    cmds[m] = policy::EvaderCommand(sc, state_, k, &state_.level[k]);
+    cmds[m] = evader_->Command(sc, state_, k, &state_.level[k]);
     types[m] = &sc.evader_type;
     states[m] = &state_.uav[k];
     who[m++] = k;
@@ -466,86 +470,6 @@ void PursuitEnv::ComputeRewards(const std::vector<double>& prev_dist, const std:
     for (int j = 0; j < n_e_; ++j) r += (captured_by[j] == i) ? R.capture_own : 0.0;
     if (success) r += R.success * (1.0 + remaining);
     rewards[i] = static_cast<float>(r);
-  }
-}
-
-void PursuitEnv::Observe(float* obs) const {
-  const Scenario& sc = *scenario_;
-  const int D = obs_dim();
-  const double A = sc.arena_half_width_m;
-  const double H = sc.arena_ceiling_m - sc.altitude_floor_m;
-  const sim::UavType& t = sc.pursuer_type;
-  const double vmax = t.max_speed_mps;
-  const double dscale = 2.0 * sc.init.distance_m.second;
-  const double cap_scale = 10.0 * sc.capture_radius_m;
-  const double col_scale = 20.0 * std::max(sc.collision_radius_m, 5.0);
-  const double frac_t = state_.t_s / sc.time_limit_s;
-
-  // World-frame velocity of every UAV once (each appears in several pursuers' observations).
-  const int n = n_p_ + n_e_;
-  double vel[kMaxUavs][3];
-  for (int k = 0; k < n; ++k) {
-    const sim::UavState& q = state_.uav[k];
-    double sg, cg, sp, cp;
-    sim::FastSinCos(q.gamma_rad, &sg, &cg);
-    sim::FastSinCos(q.psi_rad, &sp, &cp);
-    vel[k][0] = q.v_mps * cg * cp;
-    vel[k][1] = q.v_mps * cg * sp;
-    vel[k][2] = q.v_mps * sg;
-  }
-  for (int i = 0; i < n_p_; ++i) {
-    float* o = obs + static_cast<size_t>(i) * D;
-    std::fill(o, o + D, 0.0f);
-    const sim::UavState& s = state_.uav[i];
-    if (state_.status[i] != Status::kActive) {
-      o[8] = static_cast<float>(frac_t);
-      continue;
-    }
-    double sp, cp;
-    sim::FastSinCos(s.psi_rad, &sp, &cp);
-    const double vx = vel[i][0], vy = vel[i][1], vz = vel[i][2];
-    o[0] = static_cast<float>(s.x_m / A);
-    o[1] = static_cast<float>(s.y_m / A);
-    o[2] = static_cast<float>((s.z_m - sc.altitude_floor_m) / H);
-    o[3] = static_cast<float>(s.v_mps / vmax);
-    o[4] = static_cast<float>(s.gamma_rad / t.max_gamma_rad);
-    o[5] = static_cast<float>(cp);
-    o[6] = static_cast<float>(sp);
-    o[7] = 1.0f;
-    o[8] = static_cast<float>(frac_t);
-    // Relative block of UAV k in pursuer i's heading frame H (x forward-horizontal, y left, z up).
-    auto block = [&](float* b, int k, double prox_scale) {
-      const sim::UavState& q = state_.uav[k];
-      const double rx = q.x_m - s.x_m, ry = q.y_m - s.y_m, rz = q.z_m - s.z_m;
-      const double d = std::sqrt(rx * rx + ry * ry + rz * rz);
-      const double inv = d > 1e-9 ? 1.0 / d : 0.0;
-      const double wx = vel[k][0] - vx, wy = vel[k][1] - vy, wz = vel[k][2] - vz;
-      b[0] = static_cast<float>((cp * rx + sp * ry) * inv);
-      b[1] = static_cast<float>((-sp * rx + cp * ry) * inv);
-      b[2] = static_cast<float>(rz * inv);
-      b[3] = static_cast<float>(d / dscale);
-      b[4] = static_cast<float>(std::exp(-d / prox_scale));
-      b[5] = static_cast<float>((cp * wx + sp * wy) / vmax);
-      b[6] = static_cast<float>((-sp * wx + cp * wy) / vmax);
-      b[7] = static_cast<float>(wz / vmax);
-      b[8] = 1.0f;
-    };
-    float* b = o + kOwnFeatures;
-    for (int j = 0; j < n_e_; ++j, b += kEvaderFeatures) {
-      if (state_.status[n_p_ + j] == Status::kActive) block(b, n_p_ + j, cap_scale);
-    }
-    for (int k = 0; k < n_p_; ++k) {
-      if (k == i) continue;
-      if (state_.status[k] == Status::kActive) block(b, k, col_scale);
-      b += kMateFeatures;
-    }
-  }
-  // A state corrupted from outside (the env itself never keeps non-finite values) must not leak NaN.
-  bool finite = std::isfinite(frac_t);
-  for (int k = 0; k < n; ++k) finite &= sim::IsFinite(state_.uav[k]);
-  if (!finite) {
-    for (int f = 0; f < n_p_ * D; ++f)
-      if (!std::isfinite(obs[f])) obs[f] = 0.0f;
   }
 }
 

@@ -1,6 +1,7 @@
 // One pursuit-evasion episode (docs/design.md "Episode rules", "Observation", "Action").
 // Pursuers act through a bounded action a in [-1, 1]^3 (heading offset, flight-path angle, speed) that the
-// shared autopilot turns into overloads; evaders follow the scenario's threat table (policy/evader.h).
+// shared autopilot turns into overloads; evaders fly an EvaderModel (env/evader.h; by default the scenario's
+// threat table). The action and observation layout is env/spaces.h.
 // State is a plain copyable struct: copying a PursuitEnv clones the episode.
 #pragma once
 
@@ -10,6 +11,7 @@
 #include "uavpursuit/common/rng.h"
 #include "uavpursuit/env/reward.h"
 #include "uavpursuit/env/scenario.h"
+#include "uavpursuit/env/spaces.h"
 #include "uavpursuit/sim/autopilot.h"
 #include "uavpursuit/sim/dynamics.h"
 
@@ -18,21 +20,6 @@ namespace uavpursuit::env {
 /// What became of a UAV.
 enum class Status : uint8_t { kActive = 0, kCaptured = 1, kCrashed = 2, kCollided = 3 };
 const char* ToString(Status s);
-
-/// Number of action components per pursuer: heading offset, flight-path angle, speed (all in [-1, 1]).
-inline constexpr int kActionDim = 3;
-/// Heading offset at |a0| = 1 (rad): the autopilot turns at its limit beyond about this error.
-inline constexpr double kMaxHeadingOffset_rad = 1.5707963267948966;
-
-/// Per-pursuer observation layout: own block, then one block per evader, then one per teammate.
-inline constexpr int kOwnFeatures = 9;
-inline constexpr int kEvaderFeatures = 9;
-inline constexpr int kMateFeatures = 9;
-inline int ObservationDim(int num_pursuers, int num_evaders) {
-  return kOwnFeatures + kEvaderFeatures * num_evaders + kMateFeatures * (num_pursuers - 1);
-}
-/// Features a pursuer sees without its teammates (own + evaders): the BRNN actor's per-agent input.
-inline int LocalObservationDim(int num_evaders) { return kOwnFeatures + kEvaderFeatures * num_evaders; }
 
 /// Why an episode ended. kEvadersLost: no evader left but not all captured (an evader hit the ground).
 enum class Outcome : uint8_t { kRunning = 0, kSuccess, kPursuersLost, kTimeout, kNumericalFailure, kEvadersLost };
@@ -71,11 +58,14 @@ struct StepOutcome {
   bool truncated = false;   ///< time limit or numerical failure: bootstrap from the final observation
 };
 
+class EvaderModel;
+
 class PursuitEnv {
  public:
   static constexpr int kMaxUavs = 32;  ///< pursuers + evaders per env
-  /// `scenario` and `reward` must outlive the env.
-  PursuitEnv(const Scenario* scenario, const RewardConfig* reward);
+  /// `scenario`, `reward` and `evader` must outlive the env. `evader` flies every evader: the place a learned
+  /// or scripted evader plugs in; nullptr selects the scenario's threat table (ThreatAwareEvader).
+  PursuitEnv(const Scenario* scenario, const RewardConfig* reward, const EvaderModel* evader = nullptr);
 
   /// Draws the initial condition from `seed` (the only randomness of an episode).
   void Reset(uint64_t seed);
@@ -99,6 +89,7 @@ class PursuitEnv {
   int num_evaders() const { return n_e_; }
   int obs_dim() const { return ObservationDim(n_p_, n_e_); }
   const Scenario& scenario() const { return *scenario_; }
+  const EvaderModel& evader_model() const { return *evader_; }
   const EnvState& state() const { return state_; }
   EnvState& mutable_state() { return state_; }
   const EpisodeStats& stats() const { return state_.stats; }
@@ -119,6 +110,7 @@ class PursuitEnv {
 
   const Scenario* scenario_;
   const RewardConfig* reward_;
+  const EvaderModel* evader_;
   int n_p_, n_e_;
   sim::AutopilotGains gains_;
   EnvState state_;
