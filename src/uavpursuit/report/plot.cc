@@ -23,7 +23,9 @@
 #include <vector>
 
 #include "uavpursuit/common/atomic_file.h"
+#include "uavpursuit/common/csv.h"
 #include "uavpursuit/common/error.h"
+#include "uavpursuit/eval/training_log.h"
 
 extern char** environ;
 
@@ -35,62 +37,11 @@ namespace fs = std::filesystem;
 // ------------------------------------------------------------------------------------------------
 // Small parsing helpers
 
-std::vector<std::string> SplitLines(const std::string& text) {
-  std::vector<std::string> lines;
-  size_t pos = 0;
-  while (pos <= text.size()) {
-    size_t nl = text.find('\n', pos);
-    if (nl == std::string::npos) nl = text.size();
-    std::string line = text.substr(pos, nl - pos);
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    lines.push_back(std::move(line));
-    pos = nl + 1;
-  }
-  // A trailing newline yields one empty final element; drop it.
-  if (!lines.empty() && lines.back().empty()) lines.pop_back();
-  return lines;
-}
-
-std::vector<std::string> SplitCommas(const std::string& line) {
-  std::vector<std::string> out;
-  size_t pos = 0;
-  while (true) {
-    const size_t c = line.find(',', pos);
-    if (c == std::string::npos) {
-      out.push_back(line.substr(pos));
-      break;
-    }
-    out.push_back(line.substr(pos, c - pos));
-    pos = c + 1;
-  }
-  return out;
-}
-
-std::string Where(const std::string& path, size_t line_no) { return path + ":" + std::to_string(line_no) + ": "; }
-
-double ParseFinite(const std::string& s, const std::string& path, size_t line_no, const char* column) {
-  const char* b = s.c_str();
-  char* end = nullptr;
-  errno = 0;
-  const double v = std::strtod(b, &end);
-  if (s.empty() || end != b + s.size() || errno == ERANGE || !std::isfinite(v)) {
-    throw InputError(Where(path, line_no) + "column " + column + " must be a finite number, got '" + s + "'");
-  }
-  return v;
-}
-
-long long ParseInt(const std::string& s, const std::string& path, size_t line_no, const char* column,
-                   long long min_value) {
-  const char* b = s.c_str();
-  char* end = nullptr;
-  errno = 0;
-  const long long v = std::strtoll(b, &end, 10);
-  if (s.empty() || end != b + s.size() || errno == ERANGE || v < min_value) {
-    throw InputError(Where(path, line_no) + "column " + column + " must be an integer >= " + std::to_string(min_value) +
-                     ", got '" + s + "'");
-  }
-  return v;
-}
+using csv::ParseFinite;
+using csv::ParseInt;
+using csv::SplitCommas;
+using csv::SplitLines;
+using csv::Where;
 
 // A gnuplot single-quoted string literal ('' escapes ', no other escapes; control characters -> space).
 std::string Quote(const std::string& s) {
@@ -269,7 +220,6 @@ void CheckSize(int w, int h, const std::string& what) {
 // Trajectory CSV
 
 const char* const kTrajectoryHeader = "episode,t_s,uav,role,x_m,y_m,z_m,v_mps,status";
-const char* const kMetricsHeader = "episode,reward,success,capture_time_s,steps,collisions";
 
 struct TrajRow {
   long long episode;
@@ -668,36 +618,13 @@ struct Metrics {
   std::vector<double> episode, reward, success;
 };
 
+// The curves of one metrics.csv (eval/training_log.h checks the file); success in percent.
 Metrics ReadMetricsCsv(const std::string& path) {
-  const std::vector<std::string> lines = SplitLines(ReadFile(path));
-  if (lines.empty()) throw InputError(Where(path, 1) + "empty file, expected header '" + kMetricsHeader + "'");
-  if (lines[0] != kMetricsHeader) throw InputError(Where(path, 1) + "header must be exactly '" + kMetricsHeader + "'");
   Metrics m;
-  for (size_t i = 1; i < lines.size(); ++i) {
-    const size_t ln = i + 1;
-    if (lines[i].empty()) continue;
-    const std::vector<std::string> f = SplitCommas(lines[i]);
-    if (f.size() != 6) {
-      throw InputError(Where(path, ln) + "expected 6 comma-separated columns, got " + std::to_string(f.size()));
-    }
-    const long long ep = ParseInt(f[0], path, ln, "episode", 0);
-    if (!m.episode.empty() && static_cast<double>(ep) <= m.episode.back()) {
-      throw InputError(Where(path, ln) + "episode numbers must increase (" + std::to_string(ep) + " after " +
-                       Num(m.episode.back()) + ")");
-    }
-    const double reward = ParseFinite(f[1], path, ln, "reward");
-    if (f[2] != "0" && f[2] != "1") {
-      throw InputError(Where(path, ln) + "column success must be 0 or 1, got '" + f[2] + "'");
-    }
-    if (!f[3].empty() && f[3] != "nan" && f[3] != "NaN") {
-      const double ct = ParseFinite(f[3], path, ln, "capture_time_s");
-      if (ct < 0) throw InputError(Where(path, ln) + "column capture_time_s must be >= 0, empty or nan");
-    }
-    ParseInt(f[4], path, ln, "steps", 0);
-    ParseInt(f[5], path, ln, "collisions", 0);
-    m.episode.push_back(static_cast<double>(ep));
-    m.reward.push_back(reward);
-    m.success.push_back(f[2] == "1" ? 100.0 : 0.0);
+  for (const eval::TrainingLogRow& r : eval::ReadTrainingLog(path)) {
+    m.episode.push_back(static_cast<double>(r.episode));
+    m.reward.push_back(r.reward);
+    m.success.push_back(r.success ? 100.0 : 0.0);
   }
   if (m.episode.empty()) throw InputError(path + ": no data rows after the header");
   return m;

@@ -1,0 +1,88 @@
+#include "uavpursuit/eval/training_log.h"
+
+#include <climits>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "uavpursuit/common/atomic_file.h"
+#include "uavpursuit/common/csv.h"
+#include "uavpursuit/common/error.h"
+
+namespace uavpursuit::eval {
+namespace {
+
+// An int cell >= min_value (csv::ParseInt's message) that also fits an int.
+int ParseIntCell(const std::string& s, const std::string& label, size_t line_no, const char* column,
+                 long long min_value) {
+  const long long v = csv::ParseInt(s, label, line_no, column, min_value);
+  if (v > INT_MAX) {
+    throw InputError(csv::Where(label, line_no) + "column " + column + " must be at most " + std::to_string(INT_MAX) +
+                     ", got '" + s + "'");
+  }
+  return static_cast<int>(v);
+}
+
+}  // namespace
+
+std::string FormatTrainingLogRow(const TrainingLogRow& r) {
+  char buf[160];
+  if (r.success) {
+    std::snprintf(buf, sizeof buf, "%d,%.6g,1,%.2f,%d,%d\n", r.episode, r.reward, r.capture_time_s, r.steps,
+                  r.collisions);
+  } else {
+    std::snprintf(buf, sizeof buf, "%d,%.6g,0,,%d,%d\n", r.episode, r.reward, r.steps, r.collisions);
+  }
+  return buf;
+}
+
+std::string FormatTrainingLog(const std::vector<TrainingLogRow>& rows) {
+  std::string s = std::string(kTrainingLogHeader) + "\n";
+  for (const TrainingLogRow& r : rows) s += FormatTrainingLogRow(r);
+  return s;
+}
+
+std::vector<TrainingLogRow> ParseTrainingLog(const std::string& text, const std::string& label) {
+  const std::vector<std::string> lines = csv::SplitLines(text);
+  if (lines.empty()) {
+    throw InputError(csv::Where(label, 1) + "empty file, expected header '" + kTrainingLogHeader + "'");
+  }
+  if (lines[0] != kTrainingLogHeader) {
+    throw InputError(csv::Where(label, 1) + "header must be exactly '" + kTrainingLogHeader + "'");
+  }
+  std::vector<TrainingLogRow> rows;
+  for (size_t i = 1; i < lines.size(); ++i) {
+    const size_t ln = i + 1;
+    if (lines[i].empty()) continue;
+    const std::vector<std::string> f = csv::SplitCommas(lines[i]);
+    if (f.size() != 6) {
+      throw InputError(csv::Where(label, ln) + "expected 6 comma-separated columns, got " + std::to_string(f.size()));
+    }
+    TrainingLogRow r;
+    r.episode = ParseIntCell(f[0], label, ln, "episode", 0);
+    if (!rows.empty() && r.episode <= rows.back().episode) {
+      throw InputError(csv::Where(label, ln) + "episode numbers must increase (" + std::to_string(r.episode) +
+                       " after " + std::to_string(rows.back().episode) + ")");
+    }
+    r.reward = csv::ParseFinite(f[1], label, ln, "reward");
+    if (f[2] != "0" && f[2] != "1") {
+      throw InputError(csv::Where(label, ln) + "column success must be 0 or 1, got '" + f[2] + "'");
+    }
+    r.success = f[2] == "1";
+    r.capture_time_s = std::numeric_limits<double>::quiet_NaN();
+    if (!f[3].empty() && f[3] != "nan" && f[3] != "NaN") {
+      r.capture_time_s = csv::ParseFinite(f[3], label, ln, "capture_time_s");
+      if (r.capture_time_s < 0) {
+        throw InputError(csv::Where(label, ln) + "column capture_time_s must be >= 0, empty or nan");
+      }
+    }
+    r.steps = ParseIntCell(f[4], label, ln, "steps", 0);
+    r.collisions = ParseIntCell(f[5], label, ln, "collisions", 0);
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+std::vector<TrainingLogRow> ReadTrainingLog(const std::string& path) { return ParseTrainingLog(ReadFile(path), path); }
+
+}  // namespace uavpursuit::eval

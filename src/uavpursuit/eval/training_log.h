@@ -1,0 +1,35 @@
+// metrics.csv, the training log: one row per finished training episode, written by rl::Train (and held in its
+// checkpoints) and read back by the training-curve figures (report::PlotCurves). The one definition of its
+// header, row format and strict reader.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace uavpursuit::eval {
+
+/// The header line of metrics.csv (without the newline).
+inline constexpr const char* kTrainingLogHeader = "episode,reward,success,capture_time_s,steps,collisions";
+
+struct TrainingLogRow {
+  int episode = 0;            ///< 1-based in training runs; strictly increasing in a file
+  double reward = 0;          ///< team reward of the episode (unscaled)
+  bool success = false;       ///< every evader captured
+  double capture_time_s = 0;  ///< s; written only for successes (NaN when read from an empty or "nan" cell)
+  int steps = 0;              ///< decisions
+  int collisions = 0;
+};
+
+/// One row with its newline: "episode,%.6g reward,success,%.2f capture (empty unless success),steps,collisions".
+std::string FormatTrainingLogRow(const TrainingLogRow& r);
+/// The whole file: header line, then one line per row.
+std::string FormatTrainingLog(const std::vector<TrainingLogRow>& rows);
+
+/// Parses a whole file (header first; blank lines skipped; zero rows allowed). Throws InputError
+/// "<label>:<line>: <rule>" on a wrong header, column count, number, success flag, negative capture time or
+/// an episode number that does not increase.
+std::vector<TrainingLogRow> ParseTrainingLog(const std::string& text, const std::string& label);
+/// ParseTrainingLog of a file (InputError naming the path if it cannot be read).
+std::vector<TrainingLogRow> ReadTrainingLog(const std::string& path);
+
+}  // namespace uavpursuit::eval
