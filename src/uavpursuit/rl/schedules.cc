@@ -1,0 +1,22 @@
+#include "uavpursuit/rl/schedules.h"
+
+#include <algorithm>
+
+namespace uavpursuit::rl {
+
+double Lerp(double a, double b, double frac) { return a + (b - a) * std::min(1.0, std::max(0.0, frac)); }
+
+double NoiseSigma(const TrainConfig& cfg, int episodes_done) {
+  return Lerp(cfg.noise_start, cfg.noise_end, static_cast<double>(episodes_done) / cfg.noise_decay_episodes);
+}
+
+double LrFactor(const TrainConfig& cfg, int episodes_done) {
+  return Lerp(1.0, cfg.lr_decay, static_cast<double>(episodes_done) / cfg.lr_decay_episodes);
+}
+
+double CurriculumScale(const TrainConfig& cfg, int episodes_done) {
+  if (!cfg.curriculum.enabled) return 1.0;
+  return Lerp(cfg.curriculum.start_fraction, 1.0, static_cast<double>(episodes_done) / cfg.curriculum.episodes);
+}
+
+}  // namespace uavpursuit::rl

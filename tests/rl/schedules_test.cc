@@ -1,0 +1,43 @@
+// The phased-optimisation schedules: linear ramps of the episode count, clamped at their ends.
+#include "uavpursuit/rl/schedules.h"
+
+#include <gtest/gtest.h>
+
+namespace uavpursuit::rl {
+namespace {
+
+TEST(SchedulesTest, RampsAreLinearAndClamped) {
+  TrainConfig c = DefaultTrainConfig("brnn");
+  c.noise_start = 0.4;
+  c.noise_end = 0.1;
+  c.noise_decay_episodes = 100;
+  EXPECT_EQ(NoiseSigma(c, 0), 0.4);
+  EXPECT_DOUBLE_EQ(NoiseSigma(c, 50), 0.25);
+  EXPECT_EQ(NoiseSigma(c, 100), 0.1);
+  EXPECT_EQ(NoiseSigma(c, 1000), 0.1);
+
+  c.lr_decay = 0.2;
+  c.lr_decay_episodes = 400;
+  EXPECT_EQ(LrFactor(c, 0), 1.0);
+  EXPECT_DOUBLE_EQ(LrFactor(c, 100), 0.8);
+  EXPECT_EQ(LrFactor(c, 400), 0.2);
+  EXPECT_EQ(LrFactor(c, 401), 0.2);
+
+  EXPECT_EQ(Lerp(2, 4, -1), 2);
+  EXPECT_EQ(Lerp(2, 4, 0.5), 3);
+  EXPECT_EQ(Lerp(2, 4, 7), 4);
+}
+
+TEST(SchedulesTest, CurriculumScaleIsOneWhenOff) {
+  TrainConfig c = DefaultTrainConfig("brnn");
+  c.curriculum = {false, 0.5, 10};
+  EXPECT_EQ(CurriculumScale(c, 0), 1.0);
+  c.curriculum.enabled = true;
+  EXPECT_EQ(CurriculumScale(c, 0), 0.5);
+  EXPECT_DOUBLE_EQ(CurriculumScale(c, 5), 0.75);
+  EXPECT_EQ(CurriculumScale(c, 10), 1.0);
+  EXPECT_EQ(CurriculumScale(c, 20), 1.0);
+}
+
+}  // namespace
+}  // namespace uavpursuit::rl
