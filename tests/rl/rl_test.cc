@@ -88,7 +88,7 @@ TEST(LearnerTest, NonFiniteLossThrowsBeforeChangingWeights) {
   for (const std::string algo : {"brnn", "maddpg"}) {
     TrainConfig cfg = DefaultTrainConfig(algo);
     Rng rng(1);
-    auto learner = MakeLearner(cfg, 3, 1, rng);
+    auto learner = MakeOffPolicyLearner(cfg, 3, 1, rng);
     const int D = env::ObservationDim(3, 1);
     Batch b;
     b.obs = torch::zeros({8, 3, D});

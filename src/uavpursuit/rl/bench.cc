@@ -25,7 +25,8 @@ TrainConfig ShippedConfig(const std::string& algo) {
 }
 
 InferenceBench MeasureInference(const std::string& algo, const env::Scenario& sc, int batch, double min_seconds) {
-  const TrainConfig cfg = ShippedConfig(algo);
+  TrainConfig cfg = ShippedConfig(algo);
+  cfg.replay_capacity = 1;  // acting only: no experience
   Rng rng(1);
   auto learner = MakeLearner(cfg, sc.num_pursuers, sc.num_evaders, rng);
   const int D = env::ObservationDim(sc.num_pursuers, sc.num_evaders);
@@ -49,10 +50,11 @@ UpdateBench MeasureUpdates(const std::string& algo, const env::Scenario& sc, dou
   TrainConfig cfg = ShippedConfig(algo);
   if (batch > 0) cfg.batch_size = batch;
   Rng rng(2);
-  auto learner = MakeLearner(cfg, sc.num_pursuers, sc.num_evaders, rng);
-  const int N = sc.num_pursuers, D = env::ObservationDim(sc.num_pursuers, sc.num_evaders);
-  ReplayBuffer replay(4096, N, D, 3);
   const int n = 4096;
+  cfg.replay_capacity = n;
+  auto learner = MakeOffPolicyLearner(cfg, sc.num_pursuers, sc.num_evaders, rng, {3, 4});
+  const int N = sc.num_pursuers, D = env::ObservationDim(sc.num_pursuers, sc.num_evaders);
+  ReplayBuffer& replay = learner->replay();
   std::vector<float> obs(static_cast<size_t>(n) * N * D), act(static_cast<size_t>(n) * N * 3), rew(n * N), term(n);
   Rng fill(4);
   for (auto& v : obs) v = static_cast<float>(fill.Uniform(-1, 1));

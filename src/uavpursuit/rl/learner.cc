@@ -1,12 +1,15 @@
 #include "uavpursuit/rl/learner.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <type_traits>
+#include <vector>
 
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/env/pursuit_env.h"
 #include "uavpursuit/nn/modules.h"
+#include "uavpursuit/rl/checkpoint.h"
 
 namespace uavpursuit::rl {
 namespace {
@@ -45,20 +48,54 @@ torch::Tensor MaskedMean(const torch::Tensor& x, const torch::Tensor& mask) {
   return (x * mask).sum() / mask.sum().clamp_min(1.0);
 }
 
+// One block of replay updates (updates_per_step of them), fixed when it is due: batches sampled, phases decided.
+class ReplayUpdateWork : public UpdateWork {
+ public:
+  ReplayUpdateWork(OffPolicyLearner* learner, double lr_factor, int64_t first_step)
+      : learner_(learner), lr_factor_(lr_factor), first_step_(first_step) {}
+  void Add(Batch batch, bool update_actor) {
+    batches_.push_back(std::move(batch));
+    actor_.push_back(update_actor ? 1 : 0);
+  }
+  void Run() override {
+    for (size_t u = 0; u < batches_.size(); ++u) {
+      learner_->Update(batches_[u], actor_[u] != 0, lr_factor_, first_step_ + static_cast<int64_t>(u));
+      ++done_;
+    }
+  }
+  UpdateCounts scheduled() const override { return Counts(batches_.size()); }
+  UpdateCounts applied() const override { return Counts(done_); }
+
+ private:
+  UpdateCounts Counts(size_t n) const {
+    return {static_cast<int64_t>(n), std::count(actor_.begin(), actor_.begin() + static_cast<std::ptrdiff_t>(n), 1)};
+  }
+  OffPolicyLearner* learner_;
+  std::vector<Batch> batches_;
+  std::vector<char> actor_;  // update the actor in update k?
+  double lr_factor_;
+  int64_t first_step_;       // update step number of batches_[0]
+  size_t done_ = 0;          // updates applied (a NonFiniteLoss stops the block)
+};
+
 // The shared DDPG-style learner; ActorT: obs [B,N,D] -> act [B,N,3]; CriticT: (obs, act) -> Q [B,N].
 // MADDPG's centralized critics select MADDPG's actor objective (agent i's own action from the policy, the
 // others' from the replay, maximising Q_i) instead of BiCNet's (all actions from the policy, sum of Q_i).
+// Acting: the acting copy's actions plus Gaussian noise of std clock.noise from its own Rng, clamped to the box.
+// Updates: every steps_per_update VecEnv steps once the replay holds max(learning_starts, batch_size)
+// transitions; critic-only before critic_warmup_episodes, then one actor update per actor_delay critic updates.
 template <class ActorT, class CriticT>
-class ActorCriticLearner : public Learner {
+class DeterministicActorCritic : public OffPolicyLearner {
  public:
   static constexpr bool kPerAgentActorLoss = std::is_same_v<CriticT, nn::MaddpgCritic>;
 
   // make_critic() builds one critic; called two or four times (twin_critic).
   template <class MakeCritic>
-  ActorCriticLearner(const TrainConfig& cfg, ActorT actor, ActorT actor_target, ActorT actor_acting,
-                     MakeCritic make_critic, Rng& init_rng)
-      : ActorCriticLearner(cfg, std::move(actor), std::move(actor_target), std::move(actor_acting), make_critic(),
-                           make_critic(), init_rng) {
+  DeterministicActorCritic(const TrainConfig& cfg, int num_pursuers, int obs_dim, const LearnerSeeds& seeds,
+                           ActorT actor, ActorT actor_target, ActorT actor_acting, MakeCritic make_critic,
+                           Rng& init_rng)
+      : DeterministicActorCritic(cfg, num_pursuers, obs_dim, seeds, std::move(actor), std::move(actor_target),
+                                 std::move(actor_acting), make_critic(), make_critic(), init_rng) {
     if (cfg.twin_critic) {
       critic2_ = make_critic();
       critic2_target_ = make_critic();
@@ -70,8 +107,9 @@ class ActorCriticLearner : public Learner {
     }
   }
 
-  ActorCriticLearner(const TrainConfig& cfg, ActorT actor, ActorT actor_target, ActorT actor_acting, CriticT critic,
-                     CriticT critic_target, Rng& init_rng)
+  DeterministicActorCritic(const TrainConfig& cfg, int num_pursuers, int obs_dim, const LearnerSeeds& seeds,
+                           ActorT actor, ActorT actor_target, ActorT actor_acting, CriticT critic,
+                           CriticT critic_target, Rng& init_rng)
       : cfg_(cfg),
         actor_(std::move(actor)),
         actor_target_(std::move(actor_target)),
@@ -79,7 +117,9 @@ class ActorCriticLearner : public Learner {
         critic_(std::move(critic)),
         critic_target_(std::move(critic_target)),
         actor_opt_(actor_->parameters(), torch::optim::AdamOptions(cfg.lr_actor)),
-        critic_opt_(critic_->parameters(), torch::optim::AdamOptions(cfg.lr_critic)) {
+        critic_opt_(critic_->parameters(), torch::optim::AdamOptions(cfg.lr_critic)),
+        replay_(cfg.replay_capacity, num_pursuers, obs_dim, seeds.replay),
+        noise_rng_(seeds.noise) {
     nn::InitParameters(*actor_, init_rng);
     nn::InitParameters(*critic_, init_rng);
     nn::HardUpdate(*actor_target_, *actor_);
@@ -92,12 +132,43 @@ class ActorCriticLearner : public Learner {
 
   std::string algo() const override { return cfg_.algo; }
 
-  torch::Tensor Act(const torch::Tensor& obs) override {
-    torch::NoGradGuard no_grad;
-    return actor_acting_->forward(obs);
+  using Learner::Act;
+  ActOutput Act(const torch::Tensor& obs, const TrainClock& clock, bool explore) override {
+    ActOutput out;
+    {
+      torch::NoGradGuard no_grad;
+      out.actions = actor_acting_->forward(obs).contiguous();
+    }
+    if (explore) {
+      float* a = out.actions.data_ptr<float>();
+      for (int64_t k = 0; k < out.actions.numel(); ++k) {
+        a[k] = static_cast<float>(std::clamp(a[k] + clock.noise * noise_rng_.Normal(), -1.0, 1.0));
+      }
+    }
+    return out;
+  }
+
+  void Observe(const Transitions& t) override { replay_.Add(t.n, t.obs, t.act, t.rew, t.next_obs, t.terminated); }
+
+  bool UpdateDue(const TrainClock& clock) const override {
+    return replay_.size() >= std::max(cfg_.learning_starts, cfg_.batch_size) &&
+           clock.env_steps % cfg_.steps_per_update == 0 && cfg_.updates_per_step > 0;
+  }
+
+  std::unique_ptr<UpdateWork> PrepareUpdate(const TrainClock& clock) override {
+    auto work = std::make_unique<ReplayUpdateWork>(this, clock.lr_factor, clock.updates.critic + 1);
+    int64_t critic_updates = clock.updates.critic;
+    for (int u = 0; u < cfg_.updates_per_step; ++u) {
+      const bool actor = clock.episodes_done >= cfg_.critic_warmup_episodes && (critic_updates + 1) % cfg_.actor_delay == 0;
+      work->Add(replay_.Sample(cfg_.batch_size), actor);
+      ++critic_updates;
+    }
+    return work;
   }
 
   void SyncActing() override { nn::HardUpdate(*actor_acting_, *actor_); }
+
+  ReplayBuffer& replay() override { return replay_; }
 
   UpdateStats Update(const Batch& b, bool update_actor, double lr_factor, int64_t step) override {
     UpdateStats st;
@@ -165,7 +236,29 @@ class ActorCriticLearner : public Learner {
 
   torch::nn::Module& actor() override { return *actor_; }
 
-  void Save(torch::serialize::OutputArchive& a) const override {
+  // Root keys: learner (networks, optimizers), replay, rng_replay, rng_noise.
+  void Save(torch::serialize::OutputArchive& checkpoint) const override {
+    torch::serialize::OutputArchive learner, replay;
+    SaveNetworks(learner);
+    checkpoint.write("learner", learner);
+    replay_.Save(replay);
+    checkpoint.write("replay", replay);
+    checkpoint.write("rng_replay", RngToTensor(replay_.rng()));
+    checkpoint.write("rng_noise", RngToTensor(noise_rng_));
+  }
+
+  void Load(torch::serialize::InputArchive& checkpoint, const std::string& what) override {
+    torch::serialize::InputArchive learner, replay;
+    checkpoint.read("learner", learner);
+    LoadNetworks(learner);
+    checkpoint.read("replay", replay);
+    replay_.Load(replay, what);
+    RngFromTensor(ReadTensor(checkpoint, "rng_replay"), &replay_.rng());
+    RngFromTensor(ReadTensor(checkpoint, "rng_noise"), &noise_rng_);
+  }
+
+ private:
+  void SaveNetworks(torch::serialize::OutputArchive& a) const {
     torch::serialize::OutputArchive actor, actor_t, actor_act, critic, critic_t, aopt, copt;
     actor_->save(actor);
     actor_target_->save(actor_t);
@@ -192,7 +285,7 @@ class ActorCriticLearner : public Learner {
     }
   }
 
-  void Load(torch::serialize::InputArchive& a) override {
+  void LoadNetworks(torch::serialize::InputArchive& a) {
     torch::serialize::InputArchive actor, actor_t, critic, critic_t, aopt, copt;
     a.read("actor", actor);
     a.read("actor_target", actor_t);
@@ -224,7 +317,6 @@ class ActorCriticLearner : public Learner {
     }
   }
 
- private:
   TrainConfig cfg_;
   ActorT actor_, actor_target_;
   ActorT actor_acting_;  // the weights the envs act with (Act); SyncActing copies actor_ into it
@@ -233,37 +325,49 @@ class ActorCriticLearner : public Learner {
   // mutable: torch's Optimizer::save is not const.
   mutable torch::optim::Adam actor_opt_, critic_opt_;
   mutable std::unique_ptr<torch::optim::Adam> critic2_opt_;  // twin_critic only
+  ReplayBuffer replay_;
+  Rng noise_rng_;
+};
+
+/// BRNN-RL (BiCNet-style) learner.
+class BrnnRlLearner : public DeterministicActorCritic<nn::BrnnActor, nn::BrnnCritic> {
+ public:
+  BrnnRlLearner(const TrainConfig& cfg, int num_pursuers, int num_evaders, Rng& init_rng, const LearnerSeeds& seeds)
+      : DeterministicActorCritic(cfg, num_pursuers, env::ObservationDim(num_pursuers, num_evaders), seeds,
+                                 nn::BrnnActor(env::LocalObservationDim(num_evaders), cfg.net),
+                                 nn::BrnnActor(env::LocalObservationDim(num_evaders), cfg.net),
+                                 nn::BrnnActor(env::LocalObservationDim(num_evaders), cfg.net),
+                                 [&] { return nn::BrnnCritic(env::ObservationDim(num_pursuers, num_evaders), cfg.net); },
+                                 init_rng) {}
+};
+
+/// MADDPG learner.
+class MaddpgLearner : public DeterministicActorCritic<nn::MaddpgActor, nn::MaddpgCritic> {
+ public:
+  MaddpgLearner(const TrainConfig& cfg, int num_pursuers, int num_evaders, Rng& init_rng, const LearnerSeeds& seeds)
+      : DeterministicActorCritic(cfg, num_pursuers, env::ObservationDim(num_pursuers, num_evaders), seeds,
+                                 nn::MaddpgActor(num_pursuers, env::ObservationDim(num_pursuers, num_evaders), cfg.net),
+                                 nn::MaddpgActor(num_pursuers, env::ObservationDim(num_pursuers, num_evaders), cfg.net),
+                                 nn::MaddpgActor(num_pursuers, env::ObservationDim(num_pursuers, num_evaders), cfg.net),
+                                 [&] {
+                                   return nn::MaddpgCritic(num_pursuers, env::ObservationDim(num_pursuers, num_evaders),
+                                                           cfg.net);
+                                 },
+                                 init_rng) {}
 };
 
 }  // namespace
 
-/// BRNN-RL (BiCNet-style) learner.
-class BrnnTrainer : public ActorCriticLearner<nn::BrnnActor, nn::BrnnCritic> {
- public:
-  BrnnTrainer(const TrainConfig& cfg, int num_pursuers, int num_evaders, Rng& init_rng)
-      : ActorCriticLearner(cfg, nn::BrnnActor(env::LocalObservationDim(num_evaders), cfg.net),
-                           nn::BrnnActor(env::LocalObservationDim(num_evaders), cfg.net),
-                           nn::BrnnActor(env::LocalObservationDim(num_evaders), cfg.net),
-                           [&] { return nn::BrnnCritic(env::ObservationDim(num_pursuers, num_evaders), cfg.net); },
-                           init_rng) {}
-};
-
-/// MADDPG learner.
-class MaddpgTrainer : public ActorCriticLearner<nn::MaddpgActor, nn::MaddpgCritic> {
- public:
-  MaddpgTrainer(const TrainConfig& cfg, int num_pursuers, int num_evaders, Rng& init_rng)
-      : ActorCriticLearner(cfg, nn::MaddpgActor(num_pursuers, env::ObservationDim(num_pursuers, num_evaders), cfg.net),
-                           nn::MaddpgActor(num_pursuers, env::ObservationDim(num_pursuers, num_evaders), cfg.net),
-                           nn::MaddpgActor(num_pursuers, env::ObservationDim(num_pursuers, num_evaders), cfg.net),
-                           [&] { return nn::MaddpgCritic(num_pursuers, env::ObservationDim(num_pursuers, num_evaders),
-                                                          cfg.net); },
-                           init_rng) {}
-};
-
-std::unique_ptr<Learner> MakeLearner(const TrainConfig& cfg, int num_pursuers, int num_evaders, Rng& init_rng) {
-  if (cfg.algo == "brnn") return std::make_unique<BrnnTrainer>(cfg, num_pursuers, num_evaders, init_rng);
-  if (cfg.algo == "maddpg") return std::make_unique<MaddpgTrainer>(cfg, num_pursuers, num_evaders, init_rng);
+std::unique_ptr<OffPolicyLearner> MakeOffPolicyLearner(const TrainConfig& cfg, int num_pursuers, int num_evaders,
+                                                       Rng& init_rng, const LearnerSeeds& seeds) {
+  if (cfg.algo == "brnn") return std::make_unique<BrnnRlLearner>(cfg, num_pursuers, num_evaders, init_rng, seeds);
+  if (cfg.algo == "maddpg") return std::make_unique<MaddpgLearner>(cfg, num_pursuers, num_evaders, init_rng, seeds);
   throw InputError("algo '" + cfg.algo + "': must be brnn or maddpg");
+}
+
+std::unique_ptr<Learner> MakeLearner(const TrainConfig& cfg, int num_pursuers, int num_evaders, Rng& init_rng,
+                                     const LearnerSeeds& seeds) {
+  return MakeOffPolicyLearner(cfg, num_pursuers, num_evaders, init_rng, seeds);
 }
 
 }  // namespace uavpursuit::rl

@@ -1,14 +1,38 @@
-// Off-policy multi-pursuer actor-critic learners sharing one DDPG-style update:
-//  - BrnnTrainer (BRNN-RL, BiCNet-style): BiGRU-communicating actor and critic; the actor maximises the sum of
-//    every live pursuer's Q with all actions from the current policy.
-//  - MaddpgTrainer (Lowe et al. 2017): per-pursuer actors on their own observations and per-pursuer centralized
-//    critics over all observations and actions; actor i maximises Q_i with the other actions from the replay.
-// Both: target networks with soft updates, TD targets r + gamma * (1 - terminated) * alive' * Q'(s', mu'(s')),
-// losses masked by live pursuers (obs[..., 7] is the own alive flag), gradient clipping, finite-loss checks.
+// The learner interface of the training loop (rl/trainer.h), and the learners behind it.
+//
+// The loop owns the envs, the schedules (rl/schedules.h), metrics, validation and checkpoints (rl/checkpoint.h);
+// a learner owns everything learned and everything it learns from: networks, optimizers, its experience
+// storage and its random streams. Per VecEnv step the loop calls
+//   Act(obs, clock, /*explore=*/true) -> the actions the envs fly (+ per-action extras, see ActOutput),
+//   Observe(transitions)              -> the learner stores the step (replay insert, rollout append),
+//   UpdateDue(clock)                  -> whether update work is due now; if so PrepareUpdate(clock) fixes it on
+//                                        the main thread (e.g. minibatches sampled) and the loop runs
+//                                        UpdateWork::Run there or, with overlap_updates, on the learner thread
+//                                        while the envs keep acting with the acting copy of the policy;
+//                                        SyncActing() then publishes the trained policy to the acting copy,
+// and Save/Load for checkpoints with the learner's whole state (storage and Rngs included).
+//
+// Off-policy learners (DeterministicActorCritic in learner.cc: BrnnRlLearner, MaddpgLearner) act with a
+// deterministic actor plus seeded Gaussian noise, keep a replay buffer and sample updates_per_step minibatches
+// every steps_per_update VecEnv steps (OffPolicyLearner::Update is one DDPG-style update).
+//
+// How an on-policy learner (e.g. MAPPO) plugs in beside them, with the same loop, checkpoints and metrics:
+//  - Act samples from its stochastic policy with its own Rng and fills ActOutput::log_prob and ::value;
+//    explore=false returns the mean action (evaluation, policy files).
+//  - Observe appends the step with those extras (Transitions::acted) to its rollout storage; terminated
+//    steps do not bootstrap, truncated ones bootstrap from V(next_obs).
+//  - UpdateDue is true once the rollout holds its rollout length; PrepareUpdate computes GAE returns and
+//    advantages, hands the rollout to the work (clearing the storage) and the work runs several epochs of
+//    clipped-surrogate minibatch updates (UpdateCounts: its value and policy gradient steps).
+//  - With overlap_updates the envs would act with the pre-update policy for one more rollout (no longer
+//    on-policy), so such a learner rejects that setting in its config check.
+//  - Save/Load write its networks, optimizers, the partial rollout and its Rng under its own root keys.
+//  - MakeLearner gets a branch for its algo name.
 #pragma once
 
 #include <torch/torch.h>
 
+#include <cstdint>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -28,33 +52,107 @@ class NonFiniteLoss : public std::runtime_error {
   explicit NonFiniteLoss(const std::string& what) : std::runtime_error(what) {}
 };
 
-struct UpdateStats {
-  double critic_loss = 0;
-  double actor_loss = 0;  ///< 0 when no actor update happened
-  bool actor_updated = false;
+/// Gradient updates, counted per network role: critic (value function) and actor (policy).
+struct UpdateCounts {
+  int64_t critic = 0;
+  int64_t actor = 0;
+};
+
+/// Where training stands, passed to every learner call that may depend on it.
+struct TrainClock {
+  int episodes_done = 0;
+  int64_t env_steps = 0;  ///< VecEnv steps done (including an observed step's)
+  UpdateCounts updates;   ///< updates scheduled so far
+  double noise = 0;       ///< exploration noise std now (NoiseSigma)
+  double lr_factor = 1;   ///< learning-rate factor now (LrFactor)
+};
+
+/// What Act returns for obs [B, N, D].
+struct ActOutput {
+  torch::Tensor actions;   ///< [B, N, 3] in [-1, 1], what the envs are given (before any residual rule)
+  torch::Tensor log_prob;  ///< [B, N] log-probability of the actions (stochastic policies; else undefined)
+  torch::Tensor value;     ///< [B, N] state-value estimate (learners with a value critic; else undefined)
+};
+
+/// One VecEnv step of n envs, as flat arrays (shapes [n, ...]).
+struct Transitions {
+  int n = 0;
+  const float* obs = nullptr;          ///< [n, N, D] the observations acted on
+  const float* act = nullptr;          ///< [n, N, 3] the learner's actions (ActOutput::actions)
+  const float* rew = nullptr;          ///< [n, N] rewards, scaled by reward_scale
+  const float* next_obs = nullptr;     ///< [n, N, D] after the step, before any reset
+  const float* terminated = nullptr;   ///< [n] 1 = ended by the rules: no bootstrap
+  const uint8_t* truncated = nullptr;  ///< [n] 1 = ended by the time limit or a numerical failure: bootstrap
+  const ActOutput* acted = nullptr;    ///< what Act returned for obs (its extras)
+};
+
+/// Update work fixed on the main thread by Learner::PrepareUpdate and applied by Run, on the main thread or the
+/// learner thread. The learner must not be changed from elsewhere while Run executes, except through Act (its
+/// acting copy), Observe and UpdateDue.
+class UpdateWork {
+ public:
+  virtual ~UpdateWork() = default;
+  /// Applies the updates. Throws NonFiniteLoss at the first non-finite loss (the updates before it stay applied).
+  virtual void Run() = 0;
+  /// The updates this work holds; and those applied so far (read after Run returned or threw).
+  virtual UpdateCounts scheduled() const = 0;
+  virtual UpdateCounts applied() const = 0;
 };
 
 class Learner {
  public:
   virtual ~Learner() = default;
   virtual std::string algo() const = 0;
-  /// Deterministic actions (no noise, no grad) of the acting copy of the actor: obs [B, N, D] -> [B, N, 3].
-  /// The copy is separate from the trained actor so envs can act while an update runs on another thread.
-  virtual torch::Tensor Act(const torch::Tensor& obs) = 0;
-  /// Copies the trained actor's weights into the acting copy.
+  /// Actions of the acting copy of the policy (no grad) for obs [B, N, D]; exploring (training) or not.
+  /// The copy is separate from the trained policy so envs can act while an update runs on another thread.
+  virtual ActOutput Act(const torch::Tensor& obs, const TrainClock& clock, bool explore) = 0;
+  /// Deterministic actions [B, N, 3] (no exploration) of the acting copy.
+  torch::Tensor Act(const torch::Tensor& obs) { return Act(obs, TrainClock{}, false).actions; }
+  /// Stores one VecEnv step in the learner's experience storage.
+  virtual void Observe(const Transitions& t) = 0;
+  /// True if update work is due after the step `clock` describes.
+  virtual bool UpdateDue(const TrainClock& clock) const = 0;
+  /// The update work due now (UpdateDue was true). Its scheduled() counts are the caller's to add to the clock.
+  virtual std::unique_ptr<UpdateWork> PrepareUpdate(const TrainClock& clock) = 0;
+  /// Copies the trained policy into the acting copy.
   virtual void SyncActing() = 0;
-  /// One critic update and, if `update_actor`, one actor update plus target soft updates. `lr_factor`
-  /// scales both learning rates (phased lr decay). Throws NonFiniteLoss naming `step`.
-  virtual UpdateStats Update(const Batch& batch, bool update_actor, double lr_factor, int64_t step) = 0;
   /// The actor network (saved into policy files).
   virtual torch::nn::Module& actor() = 0;
-  /// Everything learned: networks, targets, optimizer states.
-  virtual void Save(torch::serialize::OutputArchive& a) const = 0;
-  virtual void Load(torch::serialize::InputArchive& a) = 0;
+  /// The learner's whole state (networks, targets, optimizers, experience storage, Rngs) under its own root keys
+  /// of a checkpoint archive (rl/checkpoint.h).
+  virtual void Save(torch::serialize::OutputArchive& checkpoint) const = 0;
+  /// Restores what Save wrote; throws InputError naming `what` if it disagrees with this learner.
+  virtual void Load(torch::serialize::InputArchive& checkpoint, const std::string& what) = 0;
 };
 
-/// Builds the learner of cfg.algo for a scenario with `num_pursuers` and observation dims; initial weights
-/// come from `init_rng`.
-std::unique_ptr<Learner> MakeLearner(const TrainConfig& cfg, int num_pursuers, int num_evaders, Rng& init_rng);
+struct UpdateStats {
+  double critic_loss = 0;
+  double actor_loss = 0;  ///< 0 when no actor update happened
+  bool actor_updated = false;
+};
+
+/// A replay-based learner: Observe fills a uniform replay buffer and the update work is updates_per_step calls of
+/// Update on minibatches sampled from it.
+class OffPolicyLearner : public Learner {
+ public:
+  /// One critic update and, if `update_actor`, one actor update plus target soft updates. `lr_factor` scales both
+  /// learning rates (phased lr decay). Throws NonFiniteLoss naming `step`.
+  virtual UpdateStats Update(const Batch& batch, bool update_actor, double lr_factor, int64_t step) = 0;
+  virtual ReplayBuffer& replay() = 0;
+};
+
+/// Seeds of a learner's random streams besides its initial weights.
+struct LearnerSeeds {
+  uint64_t replay = 1;  ///< replay minibatch sampling
+  uint64_t noise = 2;   ///< exploration
+};
+
+/// Builds the learner of cfg.algo for a scenario with `num_pursuers` and `num_evaders`; initial weights come from
+/// `init_rng`. Throws InputError for an unknown algo.
+std::unique_ptr<Learner> MakeLearner(const TrainConfig& cfg, int num_pursuers, int num_evaders, Rng& init_rng,
+                                     const LearnerSeeds& seeds = {});
+/// The same for the replay-based algos (brnn, maddpg), with their update step exposed.
+std::unique_ptr<OffPolicyLearner> MakeOffPolicyLearner(const TrainConfig& cfg, int num_pursuers, int num_evaders,
+                                                       Rng& init_rng, const LearnerSeeds& seeds = {});
 
 }  // namespace uavpursuit::rl

@@ -32,6 +32,7 @@ class ReplayBuffer {
   int size() const { return size_; }
   int capacity() const { return capacity_; }
   Rng& rng() { return rng_; }
+  const Rng& rng() const { return rng_; }
 
   /// Checkpoint: contents [0, size) plus head and size (the Rng state is saved by the caller via rng()).
   void Save(torch::serialize::OutputArchive& a) const;

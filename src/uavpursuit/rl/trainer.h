@@ -1,13 +1,14 @@
-// The training loop shared by BRNN-RL and MADDPG: a VecEnv of cfg.num_envs envs steps in lockstep, one
-// batched actor forward per decision (plus seeded Gaussian exploration noise), transitions go to the replay,
-// gradient updates run on a fixed schedule (updates_per_step every steps_per_update VecEnv steps), with
-// phased optimisation (critic warm-up, delayed actor updates, noise and lr decay, distance curriculum).
+// The training loop, the same for every learner (rl/learner.h): a VecEnv of cfg.num_envs envs steps in
+// lockstep, one batched exploring Act of the learner per decision, the transitions go to the learner
+// (Observe), and the update work the learner says is due runs sequentially or, with overlap_updates, on a
+// learner thread. The phased-optimisation schedules (noise and lr decay, distance curriculum) are in
+// rl/schedules.h; for the DDPG-style learners, critic warm-up and delayed actor updates are in the learner.
 //
-// Outputs in opt.out_dir: config.yaml (resolved config), metrics.csv (one row per finished episode, episodes
-// of one VecEnv step ordered by env index), checkpoint.pt (every checkpoint_every_episodes and at the end),
-// policy.pt (final actor). Checkpoints are taken at VecEnv-step boundaries and hold every piece of state
-// (networks, targets, optimizers, replay, RNG states, env states and observations, episode counters,
-// counters, metrics), so resuming reproduces an uninterrupted run exactly (same seed, same --threads).
+// Outputs in opt.out_dir: config.yaml (resolved config), metrics.csv (eval/training_log.h: one row per
+// finished episode, episodes of one VecEnv step ordered by env index), checkpoint.pt (rl/checkpoint.h; every
+// checkpoint_every_episodes and at the end), policy.pt (final actor). Checkpoints are taken at VecEnv-step
+// boundaries and hold every piece of state (the learner's whole state, env states and observations, episode
+// counters, counters, metrics), so resuming reproduces an uninterrupted run exactly (same seed, same --threads).
 #pragma once
 
 #include <cstdint>
