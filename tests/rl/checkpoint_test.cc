@@ -23,6 +23,7 @@ struct Fixture {
     cfg = DefaultTrainConfig("brnn");
     cfg.net = {16, 8};
     cfg.replay_capacity = 64;
+    cfg.batch_size = 16;
     cfg.num_envs = 2;
   }
   CheckpointMeta Meta() const {

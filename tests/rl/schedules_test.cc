@@ -13,15 +13,15 @@ TEST(SchedulesTest, RampsAreLinearAndClamped) {
   c.noise_decay_episodes = 100;
   EXPECT_EQ(NoiseSigma(c, 0), 0.4);
   EXPECT_DOUBLE_EQ(NoiseSigma(c, 50), 0.25);
-  EXPECT_EQ(NoiseSigma(c, 100), 0.1);
-  EXPECT_EQ(NoiseSigma(c, 1000), 0.1);
+  EXPECT_DOUBLE_EQ(NoiseSigma(c, 100), 0.1);
+  EXPECT_EQ(NoiseSigma(c, 1000), NoiseSigma(c, 100));
 
   c.lr_decay = 0.2;
   c.lr_decay_episodes = 400;
   EXPECT_EQ(LrFactor(c, 0), 1.0);
   EXPECT_DOUBLE_EQ(LrFactor(c, 100), 0.8);
-  EXPECT_EQ(LrFactor(c, 400), 0.2);
-  EXPECT_EQ(LrFactor(c, 401), 0.2);
+  EXPECT_DOUBLE_EQ(LrFactor(c, 400), 0.2);
+  EXPECT_EQ(LrFactor(c, 401), LrFactor(c, 400));
 
   EXPECT_EQ(Lerp(2, 4, -1), 2);
   EXPECT_EQ(Lerp(2, 4, 0.5), 3);
