@@ -42,7 +42,7 @@ TEST(MethodsTest, EveryMethodRunsAShortEvaluation) {
       std::string err;
       EXPECT_TRUE(cfg.IsValid(&err)) << m->name << ": " << err;
       Rng init(7);
-      const auto learner = m->learned->MakeLearner(cfg, sc.num_pursuers, sc.num_evaders, init);
+      const auto learner = m->learned->MakeLearner(cfg, sc.num_pursuers, sc.num_evaders, init, {});
       PolicyHeader h;
       h.algo = m->name;
       h.scenario = sc.name;

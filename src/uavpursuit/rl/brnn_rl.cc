@@ -19,9 +19,9 @@ class BrnnRl : public LearnedMethod {
     c.lr_decay = 0.3;
     return c;
   }
-  std::unique_ptr<Learner> MakeLearner(const TrainConfig& cfg, int num_pursuers, int num_evaders,
-                                       Rng& init_rng) const override {
-    return MakeBrnnRlLearner(cfg, num_pursuers, num_evaders, init_rng);
+  std::unique_ptr<Learner> MakeLearner(const TrainConfig& cfg, int num_pursuers, int num_evaders, Rng& init_rng,
+                                       const LearnerSeeds& seeds) const override {
+    return MakeBrnnRlLearner(cfg, num_pursuers, num_evaders, init_rng, seeds);
   }
   std::unique_ptr<ActorNetwork> MakeActor(int, int num_evaders, const nn::NetSizes& net) const override {
     return std::make_unique<ActorNetworkOf<nn::BrnnActor>>(nn::BrnnActor(env::LocalObservationDim(num_evaders), net));

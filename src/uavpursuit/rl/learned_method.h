@@ -42,9 +42,10 @@ class LearnedMethod {
   virtual ~LearnedMethod() = default;
   /// The built-in defaults (`train --algo NAME` without --config); `algo` is the method's name.
   virtual TrainConfig DefaultConfig() const = 0;
-  /// A learner for a team of num_pursuers vs num_evaders; initial weights from `init_rng`.
+  /// A learner for a team of num_pursuers vs num_evaders; initial weights from `init_rng`, its other random
+  /// streams (replay sampling, exploration) from `seeds`.
   virtual std::unique_ptr<Learner> MakeLearner(const TrainConfig& cfg, int num_pursuers, int num_evaders,
-                                               Rng& init_rng) const = 0;
+                                               Rng& init_rng, const LearnerSeeds& seeds) const = 0;
   /// An untrained actor of the shape a policy file of this method declares (weights are loaded into it).
   virtual std::unique_ptr<ActorNetwork> MakeActor(int num_pursuers, int num_evaders, const nn::NetSizes& net) const = 0;
 };

@@ -20,9 +20,9 @@ class Maddpg : public LearnedMethod {
     c.curriculum.enabled = false;
     return c;
   }
-  std::unique_ptr<Learner> MakeLearner(const TrainConfig& cfg, int num_pursuers, int num_evaders,
-                                       Rng& init_rng) const override {
-    return MakeMaddpgLearner(cfg, num_pursuers, num_evaders, init_rng);
+  std::unique_ptr<Learner> MakeLearner(const TrainConfig& cfg, int num_pursuers, int num_evaders, Rng& init_rng,
+                                       const LearnerSeeds& seeds) const override {
+    return MakeMaddpgLearner(cfg, num_pursuers, num_evaders, init_rng, seeds);
   }
   std::unique_ptr<ActorNetwork> MakeActor(int num_pursuers, int num_evaders, const nn::NetSizes& net) const override {
     return std::make_unique<ActorNetworkOf<nn::MaddpgActor>>(
