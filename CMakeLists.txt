@@ -96,6 +96,13 @@ if(UAVP_BUILD_TESTS)
       gtest_discover_tests(learn_tests DISCOVERY_TIMEOUT 120 PROPERTIES LABELS learn)
     endif()
   endif()
+  # No folder of src/uavpursuit includes one that includes it back (docs/design.md "Architecture").
+  find_package(Python3 COMPONENTS Interpreter)
+  if(Python3_Interpreter_FOUND)
+    add_test(NAME layering COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/check_layering.py
+                                   ${CMAKE_CURRENT_SOURCE_DIR}/src/uavpursuit)
+    set_tests_properties(layering PROPERTIES LABELS core)
+  endif()
   # CLI tests drive the real binary (bad input -> exit 2, eval JSON determinism, plots).
   file(GLOB UAVP_APP_TESTS CONFIGURE_DEPENDS tests/apps/*.sh)
   foreach(t ${UAVP_APP_TESTS})

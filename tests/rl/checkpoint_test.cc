@@ -87,7 +87,7 @@ TEST(CheckpointTest, RoundTripRestoresLoopEnvsAndLearner) {
   EXPECT_EQ(c.state.env_steps, 5);
   EXPECT_EQ(c.state.updates.critic, 4);
   EXPECT_EQ(c.state.updates.actor, 2);
-  EXPECT_EQ(eval::FormatTrainingLog(c.state.metrics), eval::FormatTrainingLog(st.metrics));
+  EXPECT_EQ(report::FormatTrainingLog(c.state.metrics), report::FormatTrainingLog(st.metrics));
   EXPECT_EQ(c.state.validation_rows, st.validation_rows);
   EXPECT_EQ(c.state.best_episode, 2);
   EXPECT_EQ(c.state.best_capture_s, 3.25);

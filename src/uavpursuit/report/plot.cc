@@ -25,7 +25,7 @@
 #include "uavpursuit/common/atomic_file.h"
 #include "uavpursuit/common/csv.h"
 #include "uavpursuit/common/error.h"
-#include "uavpursuit/eval/training_log.h"
+#include "uavpursuit/report/training_log.h"
 
 extern char** environ;
 
@@ -621,7 +621,7 @@ struct Metrics {
 // The curves of one metrics.csv (eval/training_log.h checks the file); success in percent.
 Metrics ReadMetricsCsv(const std::string& path) {
   Metrics m;
-  for (const eval::TrainingLogRow& r : eval::ReadTrainingLog(path)) {
+  for (const report::TrainingLogRow& r : report::ReadTrainingLog(path)) {
     m.episode.push_back(static_cast<double>(r.episode));
     m.reward.push_back(r.reward);
     m.success.push_back(r.success ? 100.0 : 0.0);

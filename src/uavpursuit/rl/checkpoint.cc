@@ -144,9 +144,9 @@ double CheckMeta(const std::string& json, const CheckpointMeta& expect, const st
 }
 
 // The metrics rows of a checkpoint (metrics.csv without its header).
-std::vector<eval::TrainingLogRow> ParseMetrics(const std::string& rows, const std::string& path) {
+std::vector<report::TrainingLogRow> ParseMetrics(const std::string& rows, const std::string& path) {
   try {
-    return eval::ParseTrainingLog(std::string(eval::kTrainingLogHeader) + "\n" + rows, path + " (metrics)");
+    return report::ParseTrainingLog(std::string(report::kTrainingLogHeader) + "\n" + rows, path + " (metrics)");
   } catch (const InputError& e) {
     throw InputError(path + ": corrupt metrics in checkpoint (" + e.what() + ")");
   }
@@ -167,7 +167,7 @@ void SaveCheckpoint(const std::string& path, const CheckpointMeta& meta, double 
   a.write("counters", torch::tensor({static_cast<int64_t>(st.episodes_done), st.env_steps, st.updates.critic,
                                      st.updates.actor}));
   std::string metrics;
-  for (const eval::TrainingLogRow& r : st.metrics) metrics += eval::FormatTrainingLogRow(r);
+  for (const report::TrainingLogRow& r : st.metrics) metrics += report::FormatTrainingLogRow(r);
   a.write("metrics", c10::IValue(metrics));
   if (with_validation) {
     std::string rows;

@@ -22,7 +22,7 @@
 
 #include "uavpursuit/common/rng.h"
 #include "uavpursuit/env/vec_env.h"
-#include "uavpursuit/eval/training_log.h"
+#include "uavpursuit/report/training_log.h"
 #include "uavpursuit/rl/learner.h"
 
 namespace uavpursuit::rl {
@@ -41,7 +41,7 @@ struct LoopState {
   int episodes_done = 0;
   int64_t env_steps = 0;
   UpdateCounts updates;  ///< updates scheduled so far (all applied at a checkpoint)
-  std::vector<eval::TrainingLogRow> metrics;
+  std::vector<report::TrainingLogRow> metrics;
   /// Validation (cfg.validation): validation.csv rows "episode,successes,episodes,mean_capture_time_s,best"
   /// and the best validated policy so far (-1: none yet).
   std::vector<std::string> validation_rows;

@@ -14,7 +14,7 @@
 #include "uavpursuit/common/rng.h"
 #include "uavpursuit/env/vec_env.h"
 #include "uavpursuit/eval/evaluator.h"
-#include "uavpursuit/eval/training_log.h"
+#include "uavpursuit/report/training_log.h"
 #include "uavpursuit/nn/modules.h"
 #include "uavpursuit/policy/heuristic.h"
 #include "uavpursuit/rl/checkpoint.h"
@@ -79,7 +79,7 @@ class Run {
   CheckpointMeta Meta() const;
   void Save() { SaveCheckpoint(ckpt_path_, Meta(), WallTotal(), *learner_, venv_, st_, Validating()); }
   void Resume();
-  void WriteMetrics() const { WriteFileAtomic(opt_.out_dir + "/metrics.csv", eval::FormatTrainingLog(st_.metrics)); }
+  void WriteMetrics() const { WriteFileAtomic(opt_.out_dir + "/metrics.csv", report::FormatTrainingLog(st_.metrics)); }
   void SavePolicy(const std::string& name = "policy.pt");
   bool Validating() const { return cfg_.validation.every_episodes > 0; }
   /// Evaluates the current actor on the validation episodes and keeps it as policy_best.pt if it is the best.

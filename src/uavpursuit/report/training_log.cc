@@ -1,4 +1,4 @@
-#include "uavpursuit/eval/training_log.h"
+#include "uavpursuit/report/training_log.h"
 
 #include <climits>
 #include <cmath>
@@ -9,7 +9,7 @@
 #include "uavpursuit/common/csv.h"
 #include "uavpursuit/common/error.h"
 
-namespace uavpursuit::eval {
+namespace uavpursuit::report {
 namespace {
 
 // An int cell >= min_value (csv::ParseInt's message) that also fits an int.
@@ -85,4 +85,4 @@ std::vector<TrainingLogRow> ParseTrainingLog(const std::string& text, const std:
 
 std::vector<TrainingLogRow> ReadTrainingLog(const std::string& path) { return ParseTrainingLog(ReadFile(path), path); }
 
-}  // namespace uavpursuit::eval
+}  // namespace uavpursuit::report

@@ -1,5 +1,5 @@
 // metrics.csv (the training log): format, round trip and the reader's errors.
-#include "uavpursuit/eval/training_log.h"
+#include "uavpursuit/report/training_log.h"
 
 #include <gtest/gtest.h>
 
@@ -9,7 +9,7 @@
 
 #include "uavpursuit/common/error.h"
 
-namespace uavpursuit::eval {
+namespace uavpursuit::report {
 namespace {
 
 void ExpectError(const std::string& text, const std::vector<std::string>& needles) {
@@ -64,4 +64,4 @@ TEST(TrainingLogTest, BadFilesAreInputErrorsNamingTheLine) {
 }
 
 }  // namespace
-}  // namespace uavpursuit::eval
+}  // namespace uavpursuit::report

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-namespace uavpursuit::eval {
+namespace uavpursuit::report {
 
 /// The header line of metrics.csv (without the newline).
 inline constexpr const char* kTrainingLogHeader = "episode,reward,success,capture_time_s,steps,collisions";
@@ -32,4 +32,4 @@ std::vector<TrainingLogRow> ParseTrainingLog(const std::string& text, const std:
 /// ParseTrainingLog of a file (InputError naming the path if it cannot be read).
 std::vector<TrainingLogRow> ReadTrainingLog(const std::string& path);
 
-}  // namespace uavpursuit::eval
+}  // namespace uavpursuit::report
