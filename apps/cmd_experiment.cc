@@ -3,6 +3,7 @@
 #include <cstdio>
 
 #include "apps/commands.h"
+#include "uavpursuit/common/data_path.h"
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/study/study_report.h"
 #ifdef UAVP_HAVE_TORCH
@@ -50,7 +51,7 @@ std::string RunExperimentCommand(const std::string& config, const std::string& o
 
 void RegisterExperiment(CLI::App& app) {
   struct Flags {
-    std::string config = std::string(UAVP_SOURCE_DIR) + "/configs/paper.yaml";
+    std::string config = "configs/paper.yaml";
     std::string out;
     double budget_scale = 1.0;
     bool figures = true;
@@ -63,7 +64,7 @@ void RegisterExperiment(CLI::App& app) {
   auto f = std::make_shared<Flags>();
   CLI::App* c = app.add_subcommand(
       "experiment",
-      "Run a whole study: train every (scenario, method, seed) of --config, evaluate every method (the heuristic\n"
+      "Run a whole study: train every (scenario, method, seed) of --config, evaluate every method (rules\n"
       "included) on the same evaluation initial conditions, and write DIR/report.md with tables, significance\n"
       "tests and figures. Restartable: rerunning skips finished runs and resumes interrupted ones; a directory\n"
       "holding runs of a different config is refused (--set and --seeds are part of the config).\n"
@@ -94,7 +95,7 @@ void RegisterExperiment(CLI::App& app) {
                       (f->seeds.empty() ? "" : " --seeds " + f->seeds);
     for (const std::string& s : f->sets) cmd += " --set " + s;
     const std::string report =
-        RunExperimentCommand(f->config, f->out, f->budget_scale, f->figures, cmd, f->stop_after, f->partial,
+        RunExperimentCommand(FindDataPath(f->config), f->out, f->budget_scale, f->figures, cmd, f->stop_after, f->partial,
                              f->parallel_runs, f->sets, f->seeds);
     if (!report.empty()) std::printf("wrote %s\n", report.c_str());
   });

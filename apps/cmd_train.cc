@@ -39,7 +39,7 @@ void RunTrain(const TrainFlags& f) {
   if (f.episodes < 1) throw InputError("--episodes " + std::to_string(f.episodes) + ": must be >= 1");
   if (f.threads < 1) throw InputError("--threads " + std::to_string(f.threads) + ": must be >= 1");
   if (f.out.empty()) throw InputError("--out: required");
-  rl::GetLearnedMethod(f.algo, "--algo");  // a rule or a typo: one line listing the learners
+  const rl::LearnedMethod& method = rl::GetLearnedMethod(f.algo, "--algo");  // a rule or a typo: one line
   const env::Scenario sc = env::LoadScenario(f.scenario);
   // On --resume without --config the run's own resolved config is the config.
   if (f.resume && !std::filesystem::exists(f.out + "/checkpoint.pt")) {
@@ -48,7 +48,7 @@ void RunTrain(const TrainFlags& f) {
   std::string config_path = f.config;
   if (config_path.empty() && f.resume) config_path = f.out + "/config.yaml";
   const rl::TrainConfig cfg = rl::WithOverrides(
-      config_path.empty() ? rl::DefaultTrainConfig(f.algo) : rl::LoadTrainConfig(config_path, f.algo), f.sets);
+      config_path.empty() ? method.TrainCommandConfig() : rl::LoadTrainConfig(config_path, f.algo), f.sets);
 
   // Thread count is set once, here: torch intra-op threads and env stepping threads.
   torch::set_num_threads(f.threads);
@@ -134,8 +134,9 @@ void RegisterTrain(CLI::App& app) {
   c->add_option("--out", f->out, "Output directory (created if missing)")->required();
   c->add_flag("--resume", f->resume, "Continue from --out/checkpoint.pt (error if there is none)");
   c->add_option("--config", f->config,
-                "Training config YAML (configs/brnn.yaml, configs/maddpg.yaml); default: built-in defaults of\n"
-                "--algo, or --out/config.yaml with --resume");
+                "Training config YAML (configs/brnn.yaml, configs/maddpg.yaml). Default: the built-in defaults of\n"
+                "--algo at the study's update ratio with updates overlapped on a second core (steps_per_update=8,\n"
+                "overlap_updates=true; the fast good settings), or --out/config.yaml with --resume");
   c->add_option("--set", f->sets,
                 "Override a config value, KEY=VALUE (repeatable; nested keys with dots), e.g.\n"
                 "--set steps_per_update=8 --set overlap_updates=true --set reward.capture_team=20");

@@ -42,6 +42,15 @@ class LearnedMethod {
   virtual ~LearnedMethod() = default;
   /// The built-in defaults (`train --algo NAME` without --config); `algo` is the method's name.
   virtual TrainConfig DefaultConfig() const = 0;
+  /// What `uavpursuit train` uses without --config: the defaults at the paper study's update-to-data ratio
+  /// (one update block per 8 VecEnv steps) with the updates overlapped on a second core, the settings the
+  /// README recommends (3.3x faster than DefaultConfig on 2 cores).
+  virtual TrainConfig TrainCommandConfig() const {
+    TrainConfig c = DefaultConfig();
+    c.steps_per_update = 8;
+    c.overlap_updates = true;
+    return c;
+  }
   /// A learner for a team of num_pursuers vs num_evaders; initial weights from `init_rng`, its other random
   /// streams (replay sampling, exploration) from `seeds`.
   virtual std::unique_ptr<Learner> MakeLearner(const TrainConfig& cfg, int num_pursuers, int num_evaders,

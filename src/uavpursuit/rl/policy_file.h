@@ -18,7 +18,7 @@ namespace uavpursuit::rl {
 
 /// What a policy file declares about itself.
 struct PolicyHeader {
-  std::string algo;      ///< "brnn" or "maddpg"
+  std::string algo;      ///< the registered learned method that trained it (policy/registry.h)
   std::string scenario;  ///< scenario name it was trained on
   int num_pursuers = 0, num_evaders = 0, obs_dim = 0;
   nn::NetSizes net;

@@ -29,7 +29,7 @@ struct ValidationConfig {
 
 // Defaults = configs/brnn.yaml (tuned on 3v1_fan); `train` without --config uses them.
 struct TrainConfig {
-  std::string algo = "brnn";  ///< "brnn" or "maddpg"
+  std::string algo = "brnn";  ///< a registered learned method (policy/registry.h)
   nn::NetSizes net;
   double lr_actor = 3e-4;
   double lr_critic = 1e-3;

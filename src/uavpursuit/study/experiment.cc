@@ -18,6 +18,7 @@
 
 #include "uavpursuit/common/atomic_file.h"
 #include "uavpursuit/common/build_info.h"
+#include "uavpursuit/common/data_path.h"
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/common/parallel.h"
 #include "uavpursuit/config/yaml_reader.h"
@@ -37,14 +38,12 @@ namespace fs = std::filesystem;
 namespace {
 
 // A path from the experiment file: as given (relative to the working directory), else relative to the
-// file's directory, else relative to the source tree.
+// file's directory, else in the checkout (FindDataPath).
 std::string ResolvePath(const std::string& p, const std::string& cfg_path) {
   if (p.empty() || fs::path(p).is_absolute() || fs::exists(p)) return p;
   const fs::path beside = fs::path(cfg_path).parent_path() / p;
   if (fs::exists(beside)) return beside.string();
-  const fs::path src = fs::path(UAVP_SOURCE_DIR) / p;
-  if (fs::exists(src)) return src.string();
-  return p;
+  return FindDataPath(p);
 }
 
 // Recursively merges `over` into `base` (maps merge key by key; anything else replaces).
