@@ -29,7 +29,7 @@ expect2 "range min > max" "min must be <= max" "$bin" eval --scenario "$(mk 's/d
 expect2 "bad --episodes" "--episodes 0: must be >= 1" "$bin" eval --scenario "$fan" --episodes 0
 expect2 "unknown flag" "" "$bin" eval --scenario "$fan" --bogus
 expect2 "missing policy file" "nope.pt" "$bin" eval --scenario "$fan" --policy "$tmp/nope.pt" --episodes 2
-expect2 "unknown method" "--policy pn: neither a registered rule (heuristic, intercept" "$bin" eval --scenario "$fan" --policy pn --episodes 2
+expect2 "unknown method" "--policy ppo: neither a registered rule (heuristic, intercept, pn, encircle)" "$bin" eval --scenario "$fan" --policy ppo --episodes 2
 expect2 "bench --only unknown section" "--only sims: must be one of sim, inference" "$bin" bench --only sim,sims
 "$bin" --version | grep -Eq '^uavpursuit ([0-9a-f]{12}(-dirty)?|unknown)$' || { echo "FAIL [--version]: $("$bin" --version)"; fail=1; }
 echo garbage > "$tmp/bad.csv"

@@ -11,11 +11,9 @@
 namespace uavpursuit::policy {
 
 namespace {
-
 constexpr int kMaxP = env::PursuitEnv::kMaxUavs;
+}  // namespace
 
-// Sets every pursuer's action to (0, 0, max speed) and lists the live pursuers with a live target: who[q],
-// its nearest evader's UAV index target[q] and the line of sight r[q] to it (world frame, m). Returns how many.
 int LinesOfSight(const env::PursuitEnv& env, float* actions, int* who, int* target, double (*r)[3]) {
   const env::EnvState& st = env.state();
   const int n_p = env.num_pursuers();
@@ -39,8 +37,6 @@ int LinesOfSight(const env::PursuitEnv& env, float* actions, int* who, int* targ
   return m;
 }
 
-// Points pursuer who[q] along aim[q]: heading offset and flight-path angle actions. The azimuths (in [0, m))
-// and elevations (in [m, 2m)) go through one FastAtan2Many call (bitwise the scalar values).
 void PointAlong(const env::PursuitEnv& env, int m, const int* who, const double (*aim)[3], float* actions) {
   if (m == 0) return;
   const env::EnvState& st = env.state();
@@ -59,8 +55,6 @@ void PointAlong(const env::PursuitEnv& env, int m, const int* who, const double 
     a[1] = static_cast<float>(std::clamp(elev / env.scenario().pursuer_type.max_gamma_rad, -1.0, 1.0));
   }
 }
-
-}  // namespace
 
 void HeuristicActions(const env::PursuitEnv& env, float* actions) {
   // Pure pursuit: point the velocity along the line of sight.

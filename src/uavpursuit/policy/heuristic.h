@@ -18,6 +18,16 @@ void AddHeuristicActions(const env::PursuitEnv& env, float* actions);
 /// AddHeuristicActions, or the same with InterceptActions when `intercept`.
 void AddRuleActions(bool intercept, const env::PursuitEnv& env, float* actions);
 
+// ---- Shared by the rules (heuristic, intercept, pn, encircle) ----
+/// Sets every pursuer's action to (0, 0, max speed) and lists the live pursuers with a live target: who[q],
+/// its nearest evader's UAV index target[q] and the line of sight r[q] to it (world frame, m). Returns how
+/// many (<= num_pursuers). The arrays hold at least num_pursuers entries.
+int LinesOfSight(const env::PursuitEnv& env, float* actions, int* who, int* target, double (*r)[3]);
+/// Points pursuer who[q] along aim[q] (world frame, any length > 0), q < m: writes its heading offset and
+/// flight-path angle actions (speed untouched). The azimuths (in [0, m)) and elevations (in [m, 2m)) go
+/// through one FastAtan2Many call (bitwise the scalar values).
+void PointAlong(const env::PursuitEnv& env, int m, const int* who, const double (*aim)[3], float* actions);
+
 class HeuristicPolicy : public PursuerPolicy {
  public:
   void Act(const env::PursuitEnv* const* envs, int n, const float* obs, float* actions) override;

@@ -1,0 +1,147 @@
+#include "uavpursuit/policy/encircle.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "uavpursuit/common/error.h"
+#include "uavpursuit/policy/heuristic.h"  // LinesOfSight, PointAlong
+#include "uavpursuit/policy/registry.h"
+
+namespace uavpursuit::policy {
+
+namespace {
+
+constexpr int kMaxP = env::PursuitEnv::kMaxUavs;
+constexpr double kTwoPi = 6.283185307179586;
+
+// The constant-velocity meeting point of a pursuer at v_p (m/s) with an evader at line of sight r (m) and
+// velocity of e, relative to the pursuer: r + v_e t (the intercept rule's aim, InterceptActions), r itself
+// when the evader is not slower.
+void LeadPoint(const double* r, const sim::UavState& e, double v_p, double* out) {
+  const double ve[3] = {e.v_mps * std::cos(e.gamma_rad) * std::cos(e.psi_rad),
+                        e.v_mps * std::cos(e.gamma_rad) * std::sin(e.psi_rad), e.v_mps * std::sin(e.gamma_rad)};
+  for (int k = 0; k < 3; ++k) out[k] = r[k];
+  const double qa = ve[0] * ve[0] + ve[1] * ve[1] + ve[2] * ve[2] - v_p * v_p;
+  const double qb = 2 * (r[0] * ve[0] + r[1] * ve[1] + r[2] * ve[2]);
+  const double qc = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+  if (qa < -1e-9) {
+    const double t = (-qb - std::sqrt(std::max(qb * qb - 4 * qa * qc, 0.0))) / (2 * qa);
+    if (t > 0) {
+      for (int k = 0; k < 3; ++k) out[k] += ve[k] * t;
+    }
+  }
+}
+
+struct Pair {
+  double d;
+  int q, j;  // index into the LinesOfSight list, evader index (0..n_e)
+};
+
+}  // namespace
+
+void EncircleActions(const env::PursuitEnv& env, const EncircleParams& params, float* actions) {
+  const env::EnvState& st = env.state();
+  const int n_p = env.num_pursuers(), n_e = env.num_evaders();
+  const double v_p = env.scenario().pursuer_type.max_speed_mps;
+  int who[kMaxP], target[kMaxP];
+  double r[kMaxP][3];
+  const int m = LinesOfSight(env, actions, who, target, r);
+  if (m == 0) return;
+
+  // 1. Balanced nearest-first assignment.
+  Pair pairs[kMaxP * kMaxP];
+  int np = 0, live_e = 0;
+  for (int j = 0; j < n_e; ++j) {
+    if (st.status[n_p + j] != env::Status::kActive) continue;
+    ++live_e;
+    const sim::UavState& e = st.uav[n_p + j];
+    for (int q = 0; q < m; ++q) {
+      const sim::UavState& p = st.uav[who[q]];
+      const double dx = e.x_m - p.x_m, dy = e.y_m - p.y_m, dz = e.z_m - p.z_m;
+      pairs[np++] = {std::sqrt(dx * dx + dy * dy + dz * dz), q, j};
+    }
+  }
+  std::sort(pairs, pairs + np, [](const Pair& a, const Pair& b) {
+    if (a.d != b.d) return a.d < b.d;
+    return a.q != b.q ? a.q < b.q : a.j < b.j;
+  });
+  const int cap = (m + live_e - 1) / live_e;
+  int assigned[kMaxP], count[kMaxP] = {};
+  double dist[kMaxP];
+  std::fill(assigned, assigned + m, -1);
+  for (int k = 0, left = m; k < np && left > 0; ++k) {
+    const Pair& pr = pairs[k];
+    if (assigned[pr.q] >= 0 || count[pr.j] >= cap) continue;
+    assigned[pr.q] = pr.j;
+    dist[pr.q] = pr.d;
+    ++count[pr.j];
+    --left;
+  }
+
+  // 2.-3. Slots per evader and aim points.
+  double aim[kMaxP][3];
+  int group[kMaxP];
+  double bearing[kMaxP];
+  for (int j = 0; j < n_e; ++j) {
+    if (count[j] == 0) continue;
+    const sim::UavState& e = st.uav[n_p + j];
+    int k = 0;
+    for (int q = 0; q < m; ++q) {
+      if (assigned[q] != j) continue;
+      const sim::UavState& p = st.uav[who[q]];
+      group[k] = q;
+      bearing[q] = std::atan2(p.y_m - e.y_m, p.x_m - e.x_m);
+      ++k;
+    }
+    std::sort(group, group + k,
+              [&](int a, int b) { return bearing[a] != bearing[b] ? bearing[a] < bearing[b] : a < b; });
+    double sx = 0, sy = 0;
+    for (int s = 0; s < k; ++s) {
+      const double off = bearing[group[s]] - kTwoPi * s / k;
+      sx += std::cos(off), sy += std::sin(off);
+    }
+    const double phi0 = (sx == 0 && sy == 0) ? bearing[group[0]] : std::atan2(sy, sx);
+    for (int s = 0; s < k; ++s) {
+      const int q = group[s];
+      const double d[3] = {e.x_m - st.uav[who[q]].x_m, e.y_m - st.uav[who[q]].y_m, e.z_m - st.uav[who[q]].z_m};
+      LeadPoint(d, e, v_p, aim[q]);
+      if (k == 1 || dist[q] < params.handover_m) continue;
+      const double rad = std::min(params.radius_fraction * dist[q], params.max_radius_m);
+      const double slot = phi0 + kTwoPi * s / k;
+      aim[q][0] += rad * std::cos(slot);
+      aim[q][1] += rad * std::sin(slot);
+    }
+  }
+  PointAlong(env, m, who, aim, actions);
+}
+
+EncirclePolicy::EncirclePolicy(const EncircleParams& params) : params_(params) {
+  UAVP_CHECK(params.radius_fraction >= 0 && params.radius_fraction <= 1);
+  UAVP_CHECK(params.max_radius_m >= 0 && params.handover_m >= 0);
+}
+
+void EncirclePolicy::Act(const env::PursuitEnv* const* envs, int n, const float*, float* actions) {
+  for (int b = 0; b < n; ++b) {
+    EncircleActions(*envs[b], params_,
+                    actions + static_cast<size_t>(b) * envs[b]->num_pursuers() * env::kActionDim);
+  }
+}
+
+namespace {
+
+MethodInfo EncircleMethod() {
+  MethodInfo m;
+  m.name = "encircle";
+  m.kind = MethodKind::kRule;
+  m.summary =
+      "cooperative encirclement: evenly spread bearing slots on a shrinking circle, then intercept (not in the paper)";
+  m.rank = 30;
+  m.team_size_independent = true;
+  m.make_rule = [](const env::Scenario&) { return std::make_unique<EncirclePolicy>(); };
+  return m;
+}
+
+}  // namespace
+}  // namespace uavpursuit::policy
+
+UAVP_REGISTER_METHOD(encircle, uavpursuit::policy::EncircleMethod())
