@@ -9,6 +9,9 @@
 
 namespace uavpursuit::policy {
 
+/// The defaults keep a real encirclement (two pursuers from one side spread > 90 deg apart before the capture,
+/// tests/policy/encircle_test.cc). Smaller circles capture sooner on 3v1_triangle (fraction 0.1, cap 400 m:
+/// 38.8 s vs 48.4 s, 1000 episodes, seed 20250) but barely spread the pursuers: they tend to the intercept rule.
 struct EncircleParams {
   /// Slot radius as a fraction of the pursuer's distance to its evader: R = min(radius_fraction * d,
   /// max_radius_m), so R -> 0 as the pursuer closes in (dimensionless, in [0, 1]).
