@@ -80,6 +80,10 @@ TEST(PnTest, TurnsTowardTheLeadAndHoldsACollisionCourse) {
   // A larger N turns harder (not saturated here).
   PnActions(env, 5.0, PnVariant::kPure, b.data());
   EXPECT_GT(b[0], a[0]);
+  // True PN turns the same way (V_c = 100 m/s here, V_p = 100 m/s: nearly the same command).
+  PnActions(env, 3.0, PnVariant::kTrue, b.data());
+  EXPECT_GT(b[0], 0.0f);
+  EXPECT_NEAR(b[0], a[0], 0.05);
   // Crossing to the right: mirror image.
   st.uav[3] = At(2000, 0, 1500, -kPi / 2, 50);
   PnActions(env, 3.0, PnVariant::kPure, b.data());
