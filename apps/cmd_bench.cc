@@ -11,8 +11,7 @@
 #include "uavpursuit/eval/sim_throughput.h"
 #include "uavpursuit/policy/registry.h"
 #ifdef UAVP_HAVE_TORCH
-#include <torch/torch.h>
-
+#include "uavpursuit/nn/threads.h"
 #include "uavpursuit/rl/bench.h"
 #endif
 
@@ -86,7 +85,7 @@ void BenchBatch(const env::Scenario& sc, const BenchFlags& f) {
   std::printf("\n%-44s %16s %14s\n", (algo + " update vs batch size (" + sc.name + ")").c_str(), "samples/s",
               "ms/update");
   for (int threads : {1, 2}) {
-    torch::set_num_threads(threads);
+    nn::SetComputeThreadsHere(threads);
     for (int batch : {256, 1024, 4096}) {
       const rl::UpdateBench r = rl::MeasureUpdates(algo, sc, f.seconds / 2, batch);
       char name[128];
@@ -95,7 +94,7 @@ void BenchBatch(const env::Scenario& sc, const BenchFlags& f) {
       std::printf("%-44s %16.3e %14.2f\n", name, r.updates_per_s * batch, r.ms_per_update);
     }
   }
-  torch::set_num_threads(1);
+  nn::SetComputeThreadsHere(1);
 }
 
 void PrintTrainRow(const char* name, const rl::TrainBench& r) {
@@ -170,7 +169,7 @@ void RunBench(BenchFlags f) {
   if (want("sim")) BenchSim(sc, f);
 #ifdef UAVP_HAVE_TORCH
   if (f.train_episodes < 1) throw InputError("--train-episodes: must be >= 1");
-  torch::set_num_threads(1);
+  nn::SetComputeThreadsHere(1);
   const env::Scenario s5 = env::LoadScenario(FindDataPath("scenarios/5v2.yaml"));
   if (want("inference")) BenchInference(sc, f);
   if (want("updates")) BenchUpdates({&sc, &s5}, f);

@@ -37,7 +37,9 @@ void RunDemo(DemoFlags f) {
   cb.row = [](const study::DemoRow& r) {
     Progress("", true);
     char paper[64] = "";
-    if (r.has_paper) std::snprintf(paper, sizeof paper, "  (paper %.1f %% / %.1f s)", r.paper_success_pct, r.paper_capture_s);
+    if (r.has_paper) {
+      std::snprintf(paper, sizeof paper, "  (paper %.1f %% / %.1f s)", r.paper_success_pct, r.paper_capture_s);
+    }
     std::printf("%-13s %-10s success %5.1f %%  capture %5.1f s%s\n", r.scenario.c_str(), r.method.c_str(),
                 100 * r.summary.success_rate, r.summary.mean_capture_time_s, paper);
     std::fflush(stdout);

@@ -7,8 +7,7 @@
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/study/study_report.h"
 #ifdef UAVP_HAVE_TORCH
-#include <torch/torch.h>
-
+#include "uavpursuit/nn/threads.h"
 #include "uavpursuit/study/experiment.h"
 #endif
 
@@ -26,7 +25,7 @@ std::string RunExperimentCommand(const std::string& config, const std::string& o
   if (parallel_runs < 0 || parallel_runs > 64)
     throw InputError("--parallel-runs " + std::to_string(parallel_runs) + ": must be in [0, 64] (0 = the config's)");
   if (parallel_runs > 0) cfg.parallel_runs = parallel_runs;  // not part of the resolved config: any rerun may change it
-  torch::set_num_threads(1);  // one core per training run; runs go in parallel (parallel_runs)
+  nn::SetComputeThreadsHere(1);  // one core per training run; runs go in parallel (parallel_runs)
   study::ExperimentOptions opt;
   opt.out_dir = out;
   opt.figures = figures;

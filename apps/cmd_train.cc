@@ -1,6 +1,5 @@
 // `uavpursuit train`: train BRNN-RL or MADDPG pursuers on a scenario (LibTorch builds only).
 #ifdef UAVP_HAVE_TORCH
-#include <torch/torch.h>
 
 
 #include <cmath>
@@ -12,7 +11,7 @@
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/common/parallel.h"
 #include "uavpursuit/policy/registry.h"
-#include "uavpursuit/rl/learned_method.h"
+#include "uavpursuit/nn/threads.h"
 #include "uavpursuit/rl/train_config.h"
 #include "uavpursuit/rl/trainer.h"
 
@@ -39,7 +38,7 @@ void RunTrain(const TrainFlags& f) {
   if (f.episodes < 1) throw InputError("--episodes " + std::to_string(f.episodes) + ": must be >= 1");
   if (f.threads < 1) throw InputError("--threads " + std::to_string(f.threads) + ": must be >= 1");
   if (f.out.empty()) throw InputError("--out: required");
-  const rl::LearnedMethod& method = rl::GetLearnedMethod(f.algo, "--algo");  // a rule or a typo: one line
+  const rl::TrainConfig defaults = rl::TrainCommandConfig(f.algo, "--algo");  // a rule or a typo: one line
   const env::Scenario sc = env::LoadScenario(f.scenario);
   // On --resume without --config the run's own resolved config is the config.
   if (f.resume && !std::filesystem::exists(f.out + "/checkpoint.pt")) {
@@ -48,10 +47,10 @@ void RunTrain(const TrainFlags& f) {
   std::string config_path = f.config;
   if (config_path.empty() && f.resume) config_path = f.out + "/config.yaml";
   const rl::TrainConfig cfg = rl::WithOverrides(
-      config_path.empty() ? method.TrainCommandConfig() : rl::LoadTrainConfig(config_path, f.algo), f.sets);
+      config_path.empty() ? defaults : rl::LoadTrainConfig(config_path, f.algo), f.sets);
 
   // Thread count is set once, here: torch intra-op threads and env stepping threads.
-  torch::set_num_threads(f.threads);
+  nn::SetComputeThreadsHere(f.threads);
   rl::TrainOptions opt;
   opt.episodes = f.episodes;
   opt.seed = f.seed;

@@ -14,6 +14,7 @@
 
 #include "uavpursuit/common/rng.h"
 #include "uavpursuit/nn/net_sizes.h"
+#include "uavpursuit/nn/threads.h"
 
 namespace uavpursuit::nn {
 
@@ -120,9 +121,5 @@ void SoftUpdate(torch::nn::Module& dst, const torch::nn::Module& src, double tau
 /// Total number of scalar parameters.
 int64_t CountParameters(const torch::nn::Module& m);
 
-/// Sets `threads` compute threads for tensor work issued from the calling thread. OpenMP keeps the thread
-/// count per thread: a thread started by us (experiment runs, eval workers, the overlapped learner) otherwise
-/// lets OpenBLAS use every core inside each of its GEMMs, oversubscribing the machine.
-void SetComputeThreadsHere(int threads);
 
 }  // namespace uavpursuit::nn

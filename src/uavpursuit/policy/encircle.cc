@@ -120,13 +120,6 @@ EncirclePolicy::EncirclePolicy(const EncircleParams& params) : params_(params) {
   UAVP_CHECK(params.max_radius_m >= 0 && params.handover_m >= 0);
 }
 
-void EncirclePolicy::Act(const env::PursuitEnv* const* envs, int n, const float*, float* actions) {
-  for (int b = 0; b < n; ++b) {
-    EncircleActions(*envs[b], params_,
-                    actions + static_cast<size_t>(b) * envs[b]->num_pursuers() * env::kActionDim);
-  }
-}
-
 namespace {
 
 MethodInfo EncircleMethod() {

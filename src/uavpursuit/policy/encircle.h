@@ -34,16 +34,17 @@ struct EncircleParams {
 void EncircleActions(const env::PursuitEnv& env, const EncircleParams& params, float* actions);
 
 /// `uavpursuit eval --policy encircle` (default EncircleParams).
-class EncirclePolicy : public PursuerPolicy {
+class EncirclePolicy : public StateRulePolicy {
  public:
   explicit EncirclePolicy(const EncircleParams& params = {});
-  void Act(const env::PursuitEnv* const* envs, int n, const float* obs, float* actions) override;
   std::unique_ptr<PursuerPolicy> Clone() const override { return std::make_unique<EncirclePolicy>(params_); }
   std::string name() const override { return "encircle"; }
-  bool needs_observations() const override { return false; }
   const EncircleParams& params() const { return params_; }
 
  private:
+  void ActOne(const env::PursuitEnv& env, float* actions) const override {
+    EncircleActions(env, params_, actions);
+  }
   EncircleParams params_;
 };
 

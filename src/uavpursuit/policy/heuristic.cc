@@ -88,12 +88,6 @@ void InterceptActions(const env::PursuitEnv& env, float* actions) {
   PointAlong(env, m, who, r, actions);
 }
 
-void InterceptPolicy::Act(const env::PursuitEnv* const* envs, int n, const float*, float* actions) {
-  for (int b = 0; b < n; ++b) {
-    InterceptActions(*envs[b], actions + static_cast<size_t>(b) * envs[b]->num_pursuers() * env::kActionDim);
-  }
-}
-
 void AddRuleActions(bool intercept, const env::PursuitEnv& env, float* actions) {
   constexpr int kMax = env::PursuitEnv::kMaxUavs * env::kActionDim;
   float h[kMax];
@@ -103,12 +97,6 @@ void AddRuleActions(bool intercept, const env::PursuitEnv& env, float* actions) 
 }
 
 void AddHeuristicActions(const env::PursuitEnv& env, float* actions) { AddRuleActions(false, env, actions); }
-
-void HeuristicPolicy::Act(const env::PursuitEnv* const* envs, int n, const float*, float* actions) {
-  for (int b = 0; b < n; ++b) {
-    HeuristicActions(*envs[b], actions + static_cast<size_t>(b) * envs[b]->num_pursuers() * env::kActionDim);
-  }
-}
 
 namespace {
 

@@ -28,20 +28,22 @@ int LinesOfSight(const env::PursuitEnv& env, float* actions, int* who, int* targ
 /// through one FastAtan2Many call (bitwise the scalar values).
 void PointAlong(const env::PursuitEnv& env, int m, const int* who, const double (*aim)[3], float* actions);
 
-class HeuristicPolicy : public PursuerPolicy {
+class HeuristicPolicy : public StateRulePolicy {
  public:
-  void Act(const env::PursuitEnv* const* envs, int n, const float* obs, float* actions) override;
   std::unique_ptr<PursuerPolicy> Clone() const override { return std::make_unique<HeuristicPolicy>(); }
   std::string name() const override { return "heuristic"; }
-  bool needs_observations() const override { return false; }
+
+ private:
+  void ActOne(const env::PursuitEnv& env, float* actions) const override { HeuristicActions(env, actions); }
 };
 
-class InterceptPolicy : public PursuerPolicy {
+class InterceptPolicy : public StateRulePolicy {
  public:
-  void Act(const env::PursuitEnv* const* envs, int n, const float* obs, float* actions) override;
   std::unique_ptr<PursuerPolicy> Clone() const override { return std::make_unique<InterceptPolicy>(); }
   std::string name() const override { return "intercept"; }
-  bool needs_observations() const override { return false; }
+
+ private:
+  void ActOne(const env::PursuitEnv& env, float* actions) const override { InterceptActions(env, actions); }
 };
 
 }  // namespace uavpursuit::policy

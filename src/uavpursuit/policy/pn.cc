@@ -82,13 +82,6 @@ PnPolicy::PnPolicy(double nav_constant, PnVariant variant) : nav_constant_(nav_c
   UAVP_CHECK(nav_constant > 0);
 }
 
-void PnPolicy::Act(const env::PursuitEnv* const* envs, int n, const float*, float* actions) {
-  for (int b = 0; b < n; ++b) {
-    PnActions(*envs[b], nav_constant_, variant_,
-              actions + static_cast<size_t>(b) * envs[b]->num_pursuers() * env::kActionDim);
-  }
-}
-
 namespace {
 
 MethodInfo PnMethod() {

@@ -33,19 +33,20 @@ void PnActions(const env::PursuitEnv& env, double nav_constant, PnVariant varian
 
 /// `uavpursuit eval --policy pn` (pure PN, N = 3). N and the variant are constructor parameters; reading them
 /// from a config is a later extension (a rule's factory only gets the scenario).
-class PnPolicy : public PursuerPolicy {
+class PnPolicy : public StateRulePolicy {
  public:
   explicit PnPolicy(double nav_constant = kDefaultNavigationConstant, PnVariant variant = PnVariant::kPure);
-  void Act(const env::PursuitEnv* const* envs, int n, const float* obs, float* actions) override;
   std::unique_ptr<PursuerPolicy> Clone() const override {
     return std::make_unique<PnPolicy>(nav_constant_, variant_);
   }
   std::string name() const override { return "pn"; }
-  bool needs_observations() const override { return false; }
   double nav_constant() const { return nav_constant_; }
   PnVariant variant() const { return variant_; }
 
  private:
+  void ActOne(const env::PursuitEnv& env, float* actions) const override {
+    PnActions(env, nav_constant_, variant_, actions);
+  }
   double nav_constant_;
   PnVariant variant_;
 };

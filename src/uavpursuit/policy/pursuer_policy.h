@@ -21,4 +21,19 @@ class PursuerPolicy {
   virtual bool needs_observations() const { return true; }
 };
 
+/// A rule that reads each env's state, not observations, and decides each env on its own: Act runs
+/// ActOne over the batch.
+class StateRulePolicy : public PursuerPolicy {
+ public:
+  void Act(const env::PursuitEnv* const* envs, int n, const float*, float* actions) final {
+    for (int b = 0; b < n; ++b)
+      ActOne(*envs[b], actions + static_cast<size_t>(b) * envs[b]->num_pursuers() * env::kActionDim);
+  }
+  bool needs_observations() const final { return false; }
+
+ protected:
+  /// Writes num_pursuers * kActionDim actions for one env.
+  virtual void ActOne(const env::PursuitEnv& env, float* actions) const = 0;
+};
+
 }  // namespace uavpursuit::policy

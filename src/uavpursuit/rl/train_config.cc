@@ -165,6 +165,10 @@ bool TrainConfig::IsValid(std::string* error) const {
 
 TrainConfig DefaultTrainConfig(const std::string& algo) { return GetLearnedMethod(algo, "algo").DefaultConfig(); }
 
+TrainConfig TrainCommandConfig(const std::string& algo, const std::string& context) {
+  return GetLearnedMethod(algo, context).TrainCommandConfig();
+}
+
 TrainConfig WithOverrides(const TrainConfig& base, const std::vector<std::string>& sets) {
   if (sets.empty()) return base;
   YAML::Node root = YAML::Load(TrainConfigToYaml(base));

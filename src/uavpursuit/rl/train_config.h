@@ -83,6 +83,9 @@ TrainConfig ParseTrainConfig(const std::string& yaml_text, const std::string& la
 TrainConfig WithOverrides(const TrainConfig& base, const std::vector<std::string>& sets);
 /// Defaults for an algorithm (no file).
 TrainConfig DefaultTrainConfig(const std::string& algo);
+/// What `train --algo` uses without --config (rl::LearnedMethod::TrainCommandConfig); InputError naming
+/// `context` and the learned methods if `algo` is not one.
+TrainConfig TrainCommandConfig(const std::string& algo, const std::string& context);
 /// Every resolved value as YAML that ParseTrainConfig reads back to the same config.
 std::string TrainConfigToYaml(const TrainConfig& c);
 /// TrainConfigToYaml(ParseTrainConfig(yaml_text)): two config texts describe the same configuration iff their
