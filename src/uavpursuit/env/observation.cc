@@ -11,12 +11,9 @@
 namespace uavpursuit::env {
 namespace {
 
-// Relative block of UAV k in pursuer i's heading frame (x forward-horizontal, y left, z up).
-void RelativeFeatures(const ObservationContext& ctx, int i, int k, double prox_scale, float* b) {
-  const sim::UavState& s = ctx.state.uav[i];
-  const sim::UavState& q = ctx.state.uav[k];
-  const UavKinematics& ks = ctx.kin[i];
-  const UavKinematics& kq = ctx.kin[k];
+// Relative block of UAV q (kinematics kq) in the heading frame of UAV s (ks): x forward-horizontal, y left, z up.
+void RelativeFeatures(const ObservationContext& ctx, const sim::UavState& s, const UavKinematics& ks,
+                      const sim::UavState& q, const UavKinematics& kq, double prox_scale, float* b) {
   const double cp = ks.cos_psi, sp = ks.sin_psi;
   const double vmax = ctx.speed_scale_mps;
   const double rx = q.x_m - s.x_m, ry = q.y_m - s.y_m, rz = q.z_m - s.z_m;
@@ -34,6 +31,30 @@ void RelativeFeatures(const ObservationContext& ctx, int i, int k, double prox_s
   b[kRelPresent] = 1.0f;
 }
 
+void RelativeFeatures(const ObservationContext& ctx, int i, int k, double prox_scale, float* b) {
+  RelativeFeatures(ctx, ctx.state.uav[i], ctx.kin[i], ctx.state.uav[k], ctx.kin[k], prox_scale, b);
+}
+
+void KinematicsOf(const sim::UavState& q, UavKinematics* c) {
+  double sg, cg;
+  sim::FastSinCos(q.gamma_rad, &sg, &cg);
+  sim::FastSinCos(q.psi_rad, &c->sin_psi, &c->cos_psi);
+  c->v_W[0] = q.v_mps * cg * c->cos_psi;
+  c->v_W[1] = q.v_mps * cg * c->sin_psi;
+  c->v_W[2] = q.v_mps * sg;
+}
+
+// Pursuer i's local observation (own + evader blocks, LocalObservationDim floats), as Observe writes it.
+void LocalFeatures(const ObservationContext& ctx, int i, float* o) {
+  OwnFeatures(ctx, i, o);
+  const int n_e = ctx.sc.num_evaders;
+  if (ctx.state.status[i] != Status::kActive) {
+    std::fill(o + kOwnFeatures, o + LocalObservationDim(n_e), 0.0f);
+    return;
+  }
+  for (int j = 0; j < n_e; ++j) EvaderFeatures(ctx, i, j, o + EvaderOffset(j));
+}
+
 }  // namespace
 
 ObservationContext::ObservationContext(const Scenario& scenario, const EnvState& env_state)
@@ -46,16 +67,7 @@ ObservationContext::ObservationContext(const Scenario& scenario, const EnvState&
       mate_proximity_m(20.0 * std::max(scenario.collision_radius_m, 5.0)) {
   const int n = static_cast<int>(env_state.uav.size());
   UAVP_DCHECK(n <= PursuitEnv::kMaxUavs);
-  for (int k = 0; k < n; ++k) {
-    const sim::UavState& q = env_state.uav[k];
-    double sg, cg;
-    UavKinematics& c = kin[k];
-    sim::FastSinCos(q.gamma_rad, &sg, &cg);
-    sim::FastSinCos(q.psi_rad, &c.sin_psi, &c.cos_psi);
-    c.v_W[0] = q.v_mps * cg * c.cos_psi;
-    c.v_W[1] = q.v_mps * cg * c.sin_psi;
-    c.v_W[2] = q.v_mps * sg;
-  }
+  for (int k = 0; k < n; ++k) KinematicsOf(env_state.uav[k], &kin[k]);
 }
 
 void OwnFeatures(const ObservationContext& ctx, int i, float* o) {
@@ -90,11 +102,127 @@ void EvaderFeatures(const ObservationContext& ctx, int i, int j, float* out) {
 }
 
 void TeammateFeatures(const ObservationContext& ctx, int receiver, int sender, float* out) {
-  if (ctx.state.status[sender] != Status::kActive) {
+  const CommsConfig& cfg = ctx.sc.comms;
+  if (!cfg.enabled) {  // the perfect channel: the true current state of a live teammate
+    if (ctx.state.status[sender] != Status::kActive) {
+      std::fill(out, out + kMateFeatures, 0.0f);
+      return;
+    }
+    RelativeFeatures(ctx, receiver, sender, ctx.mate_proximity_m, out);
+    return;
+  }
+  const CommState& c = ctx.state.comm;
+  const HeldMessage* h = c.Usable(cfg, ctx.sc.decision_interval_s, receiver, sender);
+  if (h == nullptr) {
     std::fill(out, out + kMateFeatures, 0.0f);
     return;
   }
-  RelativeFeatures(ctx, receiver, sender, ctx.mate_proximity_m, out);
+  UavKinematics kq;
+  KinematicsOf(h->uav, &kq);
+  RelativeFeatures(ctx, ctx.state.uav[receiver], ctx.kin[receiver], h->uav, kq, ctx.mate_proximity_m, out);
+  out[kRelPresent] = Freshness(c.Age(receiver, sender) * ctx.sc.decision_interval_s);
+}
+
+void PursuitEnv::ExchangeMessages() {
+  const CommsConfig& cfg = scenario_->comms;
+  if (!cfg.enabled) return;
+  CommState& c = state_.comm;
+  const int N = n_p_, L = c.local_dim, D = c.depth;
+  const int t = state_.stats.decisions;
+  const double dt = scenario_->decision_interval_s;
+  c.now = t;
+  const int slot = t % D;
+  // 1. Every pursuer's message of this decision: its state and local observation.
+  const ObservationContext ctx(*scenario_, state_);
+  for (int s = 0; s < N; ++s) {
+    c.hist_uav[static_cast<size_t>(slot) * N + s] = state_.uav[s];
+    LocalFeatures(ctx, s, &c.hist_local[(static_cast<size_t>(slot) * N + s) * L]);
+  }
+  c.hist_sent[slot] = t;
+  // 2. Each directed link s -> r: three draws per link and decision whatever happens (the same stream
+  // positions for every outcome), Gilbert-Elliott step, loss, latency; then liveness and range.
+  const int kmin = cfg.MinLatency(dt), kmax = cfg.MaxLatency(dt);
+  const double range2 = cfg.range_m * cfg.range_m;
+  for (int s = 0; s < N; ++s) {
+    for (int r = 0; r < N; ++r) {
+      if (r == s) continue;
+      const size_t link = static_cast<size_t>(s) * N + r;
+      const double u_state = c.rng.Uniform(), u_loss = c.rng.Uniform(), u_lat = c.rng.Uniform();
+      double p_loss = cfg.loss;
+      if (cfg.bursty) {
+        uint8_t& bad = c.bad[link];
+        bad = bad ? (u_state >= cfg.p_bad_good) : (u_state < cfg.p_good_bad);
+        p_loss = bad ? cfg.loss_bad : cfg.loss_good;
+      }
+      const int k = kmin + std::min(static_cast<int>(u_lat * (kmax - kmin + 1)), kmax - kmin);
+      bool ok = u_loss >= p_loss && state_.status[s] == Status::kActive && state_.status[r] == Status::kActive;
+      if (ok && std::isfinite(cfg.range_m)) {
+        const sim::UavState &a = state_.uav[s], &b = state_.uav[r];
+        const double dx = a.x_m - b.x_m, dy = a.y_m - b.y_m, dz = a.z_m - b.z_m;
+        ok = dx * dx + dy * dy + dz * dz <= range2;
+      }
+      c.arrival[link * D + slot] = ok ? t + k : -1;
+    }
+  }
+  // 3. Deliveries due now; a receiver keeps the newest message per sender.
+  for (int s = 0; s < N; ++s) {
+    for (int r = 0; r < N; ++r) {
+      if (r == s) continue;
+      const size_t link = static_cast<size_t>(s) * N + r;
+      const size_t held = static_cast<size_t>(r) * N + s;
+      for (int q = 0; q < D; ++q) {
+        int& a = c.arrival[link * D + q];
+        if (a < 0 || a > t) continue;
+        a = -1;
+        const int sent = c.hist_sent[q];
+        if (sent <= c.held[held].sent) continue;
+        c.held[held].sent = sent;
+        c.held[held].uav = c.hist_uav[static_cast<size_t>(q) * N + s];
+        std::copy_n(&c.hist_local[(static_cast<size_t>(q) * N + s) * L], L, &c.held_local[held * L]);
+        c.arrived_at[held] = t;
+      }
+    }
+  }
+}
+
+void PursuitEnv::ReceivedMessages(float* msgs, float* mask) const {
+  const int N = n_p_, L = LocalObservationDim(n_e_);
+  const ObservationContext ctx(*scenario_, state_);
+  for (int r = 0; r < N; ++r) LocalFeatures(ctx, r, msgs + (static_cast<size_t>(r) * N + r) * L);
+  const CommsConfig& cfg = scenario_->comms;
+  for (int r = 0; r < N; ++r) {
+    for (int s = 0; s < N; ++s) {
+      float* m = msgs + (static_cast<size_t>(r) * N + s) * L;
+      float& k = mask[r * N + s];
+      if (s == r) {
+        k = 1.0f;
+      } else if (!cfg.enabled) {
+        std::copy_n(msgs + (static_cast<size_t>(s) * N + s) * L, L, m);
+        k = 1.0f;
+      } else if (state_.comm.Usable(cfg, scenario_->decision_interval_s, r, s) != nullptr) {
+        std::copy_n(state_.comm.HeldLocal(r, s), L, m);
+        k = 1.0f;
+      } else {
+        std::fill(m, m + L, 0.0f);
+        k = 0.0f;
+      }
+    }
+  }
+}
+
+bool PursuitEnv::TeammateState(int receiver, int sender, sim::UavState* out, int* age) const {
+  const CommsConfig& cfg = scenario_->comms;
+  if (!cfg.enabled) {
+    if (state_.status[sender] != Status::kActive) return false;
+    *out = state_.uav[sender];
+    *age = 0;
+    return true;
+  }
+  const HeldMessage* h = state_.comm.Usable(cfg, scenario_->decision_interval_s, receiver, sender);
+  if (h == nullptr) return false;
+  *out = h->uav;
+  *age = state_.comm.Age(receiver, sender);
+  return true;
 }
 
 void PursuitEnv::Observe(float* obs) const {

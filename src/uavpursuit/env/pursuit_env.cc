@@ -11,6 +11,7 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
 constexpr int kMaxUavs = PursuitEnv::kMaxUavs;
+constexpr uint64_t kCommsStream = 0xC0335C4A11E1ULL;  ///< DeriveSeed stream of the channel (env/comms.h)
 
 inline double Dist(const sim::UavState& a, const sim::UavState& b) {
   const double dx = a.x_m - b.x_m, dy = a.y_m - b.y_m, dz = a.z_m - b.z_m;
@@ -79,6 +80,21 @@ PursuitEnv::PursuitEnv(const Scenario* scenario, const RewardConfig* reward, con
   prepared_.resize(n);
   cart_.resize(n);
   moving_.resize(n);
+  if (scenario->comms.enabled) {
+    CommState& c = state_.comm;
+    c.num_pursuers = n_p_;
+    c.local_dim = LocalObservationDim(n_e_);
+    c.depth = scenario->comms.MaxLatency(scenario->decision_interval_s) + 1;
+    const size_t N = static_cast<size_t>(n_p_), D = static_cast<size_t>(c.depth), L = static_cast<size_t>(c.local_dim);
+    c.hist_uav.resize(D * N);
+    c.hist_local.assign(D * N * L, 0.0f);
+    c.hist_sent.assign(D, -1);
+    c.arrival.assign(N * N * D, -1);
+    c.bad.assign(N * N, 0);
+    c.held.assign(N * N, HeldMessage{});
+    c.held_local.assign(N * N * L, 0.0f);
+    c.arrived_at.assign(N * N, -1);
+  }
 }
 
 void PursuitEnv::Reset(uint64_t seed) {
@@ -91,6 +107,18 @@ void PursuitEnv::Reset(uint64_t seed) {
   Rng rng(seed);
   PlaceInitial(rng);
   for (int i = 0; i < n_p_; ++i) NearestEvader(i, &state_.target_dist_m[i]);
+  if (scenario_->comms.enabled) {
+    // The channel's own stream: the initial condition's draws are the same with and without a channel.
+    CommState& c = state_.comm;
+    c.rng.Seed(DeriveSeed(seed, kCommsStream));
+    std::fill(c.hist_sent.begin(), c.hist_sent.end(), -1);
+    std::fill(c.arrival.begin(), c.arrival.end(), -1);
+    std::fill(c.bad.begin(), c.bad.end(), 0);
+    std::fill(c.held.begin(), c.held.end(), HeldMessage{});
+    std::fill(c.arrived_at.begin(), c.arrived_at.end(), -1);
+    c.now = -1;
+    ExchangeMessages();
+  }
 }
 
 void PursuitEnv::PlaceInitial(Rng& rng) {
@@ -264,6 +292,7 @@ StepOutcome PursuitEnv::EndStep(float* rewards) {
   out.terminated = st.outcome == Outcome::kSuccess || st.outcome == Outcome::kPursuersLost ||
                    st.outcome == Outcome::kEvadersLost;
   out.truncated = st.outcome == Outcome::kTimeout || st.outcome == Outcome::kNumericalFailure;
+  ExchangeMessages();
   return out;
 }
 

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "uavpursuit/common/rng.h"
+#include "uavpursuit/env/comms.h"
 #include "uavpursuit/env/reward.h"
 #include "uavpursuit/env/scenario.h"
 #include "uavpursuit/env/spaces.h"
@@ -50,6 +51,7 @@ struct EnvState {
   int fan_placement = 0;            ///< index into init.fan_placements used this episode
   uint64_t seed = 0;
   EpisodeStats stats;
+  CommState comm;                   ///< the channel's state (empty for the perfect channel, env/comms.h)
 };
 
 /// Result of one decision step, per pursuer where applicable.
@@ -83,6 +85,17 @@ class PursuitEnv {
   StepOutcome EndStep(float* rewards);
   /// Writes the observation of every pursuer: num_pursuers * obs_dim() floats.
   void Observe(float* obs) const;
+  /// The messages each pursuer holds now (env/comms.h), as a decentralized actor consumes them:
+  /// msgs [N, N, L] (receiver, sender, L = LocalObservationDim) and mask [N, N], 1 where the receiver holds a
+  /// usable message of the sender. Row r, column r is r's own current local observation (mask 1). With the
+  /// perfect channel every pursuer holds every pursuer's current local observation (mask all 1: the input of
+  /// the single-pass actor, lost pursuers included, whose local block is zero but for the time).
+  void ReceivedMessages(float* msgs, float* mask) const;
+  /// What `receiver` holds of teammate `sender`: the sender's state at sending and the message's age in
+  /// decisions, or false when nothing usable is held. Perfect channel: the true current state (age 0) of a
+  /// live teammate. For cooperative rules (their picture of the team).
+  bool TeammateState(int receiver, int sender, sim::UavState* state, int* age) const;
+  bool perfect_channel() const { return !scenario_->comms.enabled; }
 
   bool done() const { return state_.stats.outcome != Outcome::kRunning; }
   int num_pursuers() const { return n_p_; }
@@ -99,6 +112,8 @@ class PursuitEnv {
 
  private:
   void PlaceInitial(Rng& rng);
+  /// The channel's exchange of this decision (after Reset and every EndStep; no-op for the perfect channel).
+  void ExchangeMessages();
   /// Angular spread of the live pursuers within encircle_range_m around each live evader, in [0, 1]
   /// (1 - resultant length of their unit vectors; 0 with fewer than two), from the current state.
   void EncircleSpread(double* spread) const;

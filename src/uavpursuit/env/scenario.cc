@@ -162,6 +162,8 @@ Scenario Read(const MapReader& root) {
     levels.back().Fail("below_m", s.threat_levels.back().below_m, "the last level must have below_m: .inf (it covers every distance)");
   ep.CheckNoUnknownKeys();
 
+  if (root.Has("comms")) s.comms = ReadCommsConfig(root.Map("comms"));
+
   root.CheckNoUnknownKeys();
   return s;
 }

@@ -7,6 +7,7 @@
 #include <utility>
 #include <vector>
 
+#include "uavpursuit/env/comms.h"
 #include "uavpursuit/sim/dynamics.h"
 
 namespace uavpursuit::env {
@@ -79,6 +80,8 @@ struct Scenario {
   // Autopilot gains shared by every UAV.
   double autopilot_turn_gain_ps = 1.5;  ///< commanded turn rate per rad of direction error (1/s)
   double autopilot_speed_gain_ps = 0.5; ///< speed-hold gain (1/s)
+  // The pursuers' communication channel (`comms:`; absent = the perfect channel, env/comms.h).
+  CommsConfig comms;
 
   int substeps() const { return static_cast<int>(decision_interval_s / dt_s + 0.5); }
   int max_decisions() const { return static_cast<int>(time_limit_s / decision_interval_s + 0.5); }

@@ -73,6 +73,19 @@ std::string SaveEnvStates(const env::VecEnv& v) {
     PutPod(out, s.fan_placement);
     PutPod(out, s.seed);
     PutPod(out, s.stats);
+    if (v.env(b).scenario().comms.enabled) {  // the channel's state (absent for the perfect channel: format v1)
+      const env::CommState& c = s.comm;
+      PutVec(out, c.hist_uav);
+      PutVec(out, c.hist_local);
+      PutVec(out, c.hist_sent);
+      PutVec(out, c.arrival);
+      PutVec(out, c.bad);
+      PutVec(out, c.held);
+      PutVec(out, c.held_local);
+      PutVec(out, c.arrived_at);
+      for (int k = 0; k < 4; ++k) PutPod(out, c.rng.state()[k]);
+      PutPod(out, c.now);
+    }
   }
   return out;
 }
@@ -91,6 +104,21 @@ void LoadEnvStates(env::VecEnv& v, const std::string& blob, const std::string& w
     s.fan_placement = r.Pod<int>();
     s.seed = r.Pod<uint64_t>();
     s.stats = r.Pod<env::EpisodeStats>();
+    if (v.env(b).scenario().comms.enabled) {
+      env::CommState& c = s.comm;
+      r.Vec(c.hist_uav, c.hist_uav.size());
+      r.Vec(c.hist_local, c.hist_local.size());
+      r.Vec(c.hist_sent, c.hist_sent.size());
+      r.Vec(c.arrival, c.arrival.size());
+      r.Vec(c.bad, c.bad.size());
+      r.Vec(c.held, c.held.size());
+      r.Vec(c.held_local, c.held_local.size());
+      r.Vec(c.arrived_at, c.arrived_at.size());
+      uint64_t st[4];
+      for (uint64_t& x : st) x = r.Pod<uint64_t>();
+      c.rng.set_state(st);
+      c.now = r.Pod<int>();
+    }
   }
   if (!r.AtEnd()) throw InputError(what + ": env state blob has trailing bytes (other num_envs?)");
 }
