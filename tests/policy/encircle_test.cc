@@ -158,3 +158,41 @@ TEST(EncircleTest, RegisteredAsARuleAndCapturesOnTheFan) {
 
 }  // namespace
 }  // namespace uavpursuit::policy
+
+namespace uavpursuit::policy {
+namespace {
+
+// Through a channel each pursuer plans on its own picture of the team: lossless = the perfect channel's
+// plan, total loss = every pursuer alone = the intercept rule.
+TEST(EncircleChannelTest, PlansOnTheTeamAsHeardOf) {
+  const env::Scenario perfect = env::LoadScenario(std::string(UAVP_SOURCE_DIR) + "/scenarios/5v2.yaml");
+  env::Scenario lossless = perfect, silent = perfect;
+  lossless.comms = env::ParseCommsOverride("loss: 0", {}, "t");
+  silent.comms = env::ParseCommsOverride("loss: 1", {}, "t");
+  const env::RewardConfig reward;
+  env::PursuitEnv a(&perfect, &reward), b(&lossless, &reward), c(&silent, &reward);
+  const int N = perfect.num_pursuers;
+  std::vector<float> pa(N * env::kActionDim), pb(pa.size()), pc(pa.size()), pi(pa.size()), r(N);
+  int steps = 0;
+  for (uint64_t seed = 1; seed <= 3; ++seed) {
+    a.Reset(seed), b.Reset(seed), c.Reset(seed);
+    for (int d = 0; d < 120 && !a.done() && !c.done(); ++d, ++steps) {
+      bool all_alive = true;
+      for (int i = 0; i < N; ++i) all_alive &= a.state().status[i] == env::Status::kActive;
+      if (!all_alive) break;  // a lost teammate stays in the lossless picture until its message ages out
+      EncircleActions(a, {}, pa.data());
+      EncircleActions(b, {}, pb.data());
+      EncircleActions(c, {}, pc.data());
+      InterceptActions(c, pi.data());
+      ASSERT_EQ(pa, pb) << "decision " << d;
+      ASSERT_EQ(pc, pi) << "decision " << d;
+      a.Step(pa.data(), r.data());
+      b.Step(pb.data(), r.data());
+      c.Step(pc.data(), r.data());
+    }
+  }
+  EXPECT_GT(steps, 200);
+}
+
+}  // namespace
+}  // namespace uavpursuit::policy

@@ -39,7 +39,10 @@ struct Pair {
 
 }  // namespace
 
-void EncircleActions(const env::PursuitEnv& env, const EncircleParams& params, float* actions) {
+namespace {
+
+// The plan for the whole team from `env`'s state as it stands (EncircleActions with the perfect channel).
+void TeamPlan(const env::PursuitEnv& env, const EncircleParams& params, float* actions) {
   const env::EnvState& st = env.state();
   const int n_p = env.num_pursuers(), n_e = env.num_evaders();
   const double v_p = env.scenario().pursuer_type.max_speed_mps;
@@ -113,6 +116,39 @@ void EncircleActions(const env::PursuitEnv& env, const EncircleParams& params, f
     }
   }
   PointAlong(env, m, who, aim, actions);
+}
+
+}  // namespace
+
+void EncircleActions(const env::PursuitEnv& env, const EncircleParams& params, float* actions) {
+  if (env.perfect_channel()) {
+    TeamPlan(env, params, actions);
+    return;
+  }
+  // Through a channel every pursuer plans on its own picture of the team -- itself as it is, each teammate
+  // as last heard of (env::PursuitEnv::TeammateState), teammates it holds nothing of left out -- and flies its
+  // own part of that plan. Two pursuers may plan differently; with every message lost each flies intercept.
+  const int n_p = env.num_pursuers();
+  env::PursuitEnv view = env;
+  env::EnvState& vs = view.mutable_state();
+  const env::EnvState& st = env.state();
+  float plan[kMaxP * env::kActionDim];
+  for (int i = 0; i < n_p; ++i) {
+    float* a = actions + i * env::kActionDim;
+    if (st.status[i] != env::Status::kActive) {
+      a[0] = 0, a[1] = 0, a[2] = 1;  // as LinesOfSight writes for a lost pursuer
+      continue;
+    }
+    for (int k = 0; k < n_p; ++k) {
+      vs.uav[k] = st.uav[k];
+      vs.status[k] = st.status[k];
+      if (k == i) continue;
+      int age;
+      vs.status[k] = env.TeammateState(i, k, &vs.uav[k], &age) ? env::Status::kActive : env::Status::kCollided;
+    }
+    TeamPlan(view, params, plan);
+    std::copy_n(plan + i * env::kActionDim, env::kActionDim, a);
+  }
 }
 
 EncirclePolicy::EncirclePolicy(const EncircleParams& params) : params_(params) {
