@@ -6,10 +6,14 @@
 
 #include <cmath>
 #include <cstring>
+#include <fstream>
 #include <functional>
+#include <iterator>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "uavpursuit/common/error.h"
 #include "uavpursuit/env/pursuit_env.h"
 #include "uavpursuit/policy/heuristic.h"
 
@@ -255,6 +259,91 @@ TEST_F(EvaderTest, PluggedInModelFliesTheEvaders) {
   }
   EXPECT_NEAR(plugged.state().uav[kE].psi_rad, kPi / 2, 0.05);
   EXPECT_NEAR(plugged.state().uav[kE].v_mps, 40, 1.0);
+}
+
+}  // namespace
+}  // namespace uavpursuit::env
+
+namespace uavpursuit::env {
+namespace {
+
+// The gap-seeking evader (evader_policy.model: gap_seeking): heads where no pursuer can reach it soonest.
+class GapSeekingTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    sc_ = LoadScenario(std::string(UAVP_SOURCE_DIR) + "/scenarios/3v1_fan.yaml");
+    sc_.evader_model = EvaderModelKind::kGapSeeking;
+    env_ = std::make_unique<PursuitEnv>(&sc_, &reward_);
+    env_->Reset(1);
+  }
+  // Horizontal heading (rad) the evader asks for with pursuers at `p` (3 states) and the evader at `e`.
+  double Heading(const sim::UavState& e, const sim::UavState* p) {
+    EnvState& st = env_->mutable_state();
+    st.uav[3] = e;
+    for (int i = 0; i < 3; ++i) st.uav[i] = p[i];
+    int level;
+    const sim::AutopilotCommand c = env_->evader_model().Command(sc_, st, 3, &level);
+    EXPECT_EQ(sc_.threat_levels[level].heading, HeadingRule::kFlee);
+    return std::atan2(c.dy, c.dx);
+  }
+  static sim::UavState S(double x, double y) {
+    sim::UavState s;
+    s.x_m = x, s.y_m = y, s.z_m = 1500, s.psi_rad = 0, s.v_mps = 60;
+    return s;
+  }
+  Scenario sc_;
+  RewardConfig reward_;
+  std::unique_ptr<PursuitEnv> env_;
+};
+
+TEST_F(GapSeekingTest, ScenarioSelectsTheModel) {
+  EXPECT_EQ(&env_->evader_model(), &ScenarioEvaderModel(sc_));
+  EXPECT_NE(&env_->evader_model(), &DefaultEvaderModel());
+}
+
+TEST_F(GapSeekingTest, OneThreatBehindMeansStraightAway) {
+  const sim::UavState p[3] = {S(-800, 0), S(-9000, 9000), S(-9000, -9000)};  // only pursuer 0 within 4 km
+  EXPECT_NEAR(Heading(S(0, 0), p), 0.0, 0.1);
+}
+
+TEST_F(GapSeekingTest, FliesBetweenTwoThreatsAheadNotAwayFromTheNearest) {
+  // Pursuers ahead-left (nearest) and ahead-right and one far behind: fleeing the nearest alone would turn
+  // toward the right-hand one; the gap lies behind.
+  const sim::UavState p[3] = {S(900, 700), S(1200, -900), S(-3500, 0)};
+  const double h = Heading(S(0, 0), p);
+  EXPECT_GT(std::fabs(h), 2.0) << h;  // roughly back toward -x, between the two threats' reach
+  // The threat table would flee straight away from the nearest (pursuer 0): bearing of (-900, -700).
+  int level;
+  const sim::AutopilotCommand c = EvaderCommand(sc_, env_->state(), 3, &level);
+  EXPECT_GT(std::fabs(std::atan2(c.dy, c.dx) - h), 0.2);
+}
+
+TEST_F(GapSeekingTest, DoesNotRunIntoTheWall) {
+  // Pursuer west of an evader near the east wall: straight away is into the wall; it turns along it.
+  const double A = sc_.arena_half_width_m;
+  const sim::UavState p[3] = {S(A - 1600, 0), S(-9000, 9000), S(-9000, -9000)};
+  const double h = Heading(S(A - 900, 0), p);
+  EXPECT_GT(std::fabs(h), 0.6) << h;
+}
+
+TEST(GapSeekingScenarioTest, ModelKeyIsValidated) {
+  std::ifstream in(std::string(UAVP_SOURCE_DIR) + "/scenarios/3v1_fan.yaml");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string key = "evader_policy:\n";
+  const size_t at = text.find(key) + key.size();
+  std::string good = text, bad = text;
+  good.insert(at, "  model: gap_seeking\n");
+  bad.insert(at, "  model: clever\n");
+  EXPECT_EQ(ParseScenario(good, "g.yaml").evader_model, EvaderModelKind::kGapSeeking);
+  EXPECT_EQ(ParseScenario(text, "t.yaml").evader_model, EvaderModelKind::kThreatTable);
+  try {
+    ParseScenario(bad, "b.yaml");
+    FAIL();
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("b.yaml"), std::string::npos) << m;
+    EXPECT_NE(m.find("evader_policy.model"), std::string::npos) << m;
+  }
 }
 
 }  // namespace

@@ -18,6 +18,91 @@ const EvaderModel& DefaultEvaderModel() {
   return kThreatAware;
 }
 
+const EvaderModel& ScenarioEvaderModel(const Scenario& sc) {
+  static const GapSeekingEvader kGapSeeking;
+  return sc.evader_model == EvaderModelKind::kGapSeeking ? static_cast<const EvaderModel&>(kGapSeeking)
+                                                         : DefaultEvaderModel();
+}
+
+sim::AutopilotCommand GapSeekingEvader::Command(const Scenario& sc, const EnvState& state, int k,
+                                               int* level) const {
+  // The table's command gives the level, its speed, vertical rule, overload cap and the wall handling.
+  sim::AutopilotCommand c = EvaderCommand(sc, state, k, level);
+  const ThreatLevel& L = sc.threat_levels[*level];
+  if (L.heading != HeadingRule::kFlee) return c;  // keep course, or the break turn (a juke) up close
+  const sim::UavState& s = state.uav[k];
+  constexpr double kTwoPi = 6.283185307179586;
+  constexpr int kHeadings = 72;
+  const double v_e = std::max(L.speed_mps, 1.0), v_p = sc.pursuer_type.max_speed_mps;
+  const double R = sc.capture_radius_m, R2 = sc.evader_gap_radius_m * sc.evader_gap_radius_m;
+  const double A = sc.arena_half_width_m, inner = A - sc.evader_wall_margin_m;
+  int threats[PursuitEnv::kMaxUavs];
+  int n = 0;
+  for (int i = 0; i < sc.num_pursuers; ++i) {
+    if (state.status[i] != Status::kActive) continue;
+    const double dx = state.uav[i].x_m - s.x_m, dy = state.uav[i].y_m - s.y_m, dz = state.uav[i].z_m - s.z_m;
+    if (dx * dx + dy * dy + dz * dz <= R2) threats[n++] = i;
+  }
+  if (n == 0) return c;
+  // Score of a heading u: the earliest time any threat at full speed could meet the evader flying straight
+  // along u at the level's speed (|e + v_e u t - p| = v_p t + R), capped by the time to the wall margin.
+  double best = -1, best_psi = s.psi_rad;
+  for (int h = 0; h < kHeadings; ++h) {
+    const double psi = s.psi_rad + kTwoPi * ((h + 1) / 2) / kHeadings * (h % 2 ? 1 : -1);  // nearest turns first
+    const double ux = std::cos(psi), uy = std::sin(psi);
+    double t_wall = 1e9;
+    if (ux > 1e-9) t_wall = std::min(t_wall, (inner - s.x_m) / (v_e * ux));
+    if (ux < -1e-9) t_wall = std::min(t_wall, (-inner - s.x_m) / (v_e * ux));
+    if (uy > 1e-9) t_wall = std::min(t_wall, (inner - s.y_m) / (v_e * uy));
+    if (uy < -1e-9) t_wall = std::min(t_wall, (-inner - s.y_m) / (v_e * uy));
+    double score = std::max(t_wall, 0.0);
+    for (int q = 0; q < n && score > best; ++q) {
+      const sim::UavState& p = state.uav[threats[q]];
+      const double dx = s.x_m - p.x_m, dy = s.y_m - p.y_m, dz = s.z_m - p.z_m;
+      const double qa = v_e * v_e - v_p * v_p;
+      const double qb = 2 * (v_e * (dx * ux + dy * uy) - v_p * R);
+      const double qc = dx * dx + dy * dy + dz * dz - R * R;
+      double t = 1e9;
+      if (qc <= 0) {
+        t = 0;
+      } else if (qa < -1e-9) {
+        t = (-qb - std::sqrt(std::max(qb * qb - 4 * qa * qc, 0.0))) / (2 * qa);
+      } else {  // evader not slower: caught only if the pursuer is ahead (a root exists)
+        const double disc = qb * qb - 4 * qa * qc;
+        if (disc >= 0 && std::fabs(qa) > 1e-9) {
+          const double t1 = (-qb - std::sqrt(disc)) / (2 * qa), t2 = (-qb + std::sqrt(disc)) / (2 * qa);
+          const double lo = std::min(t1, t2);
+          if (lo > 0) t = lo;
+        } else if (std::fabs(qa) <= 1e-9 && qb < 0) {
+          t = -qc / qb;
+        }
+      }
+      score = std::min(score, t);
+    }
+    if (score > best + 1e-9) {
+      best = score;
+      best_psi = psi;
+    }
+  }
+  const double best_mid = best_psi;
+  // Replace the horizontal direction (blended back inside near a wall, as the table does), keep the vertical
+  // component of the table's command.
+  double hx = std::cos(best_mid), hy = std::sin(best_mid);
+  const double m = sc.evader_wall_margin_m;
+  if (m > 0) {
+    const double wx = std::clamp((std::fabs(s.x_m) - (A - m)) / m, 0.0, 1.0);
+    const double wy = std::clamp((std::fabs(s.y_m) - (A - m)) / m, 0.0, 1.0);
+    hx -= 2.0 * wx * (s.x_m > 0 ? 1.0 : -1.0);
+    hy -= 2.0 * wy * (s.y_m > 0 ? 1.0 : -1.0);
+    const double hn = std::sqrt(hx * hx + hy * hy);
+    if (hn > 1e-9) hx /= hn, hy /= hn;
+  }
+  const double h = std::sqrt(std::max(0.0, 1.0 - c.dz * c.dz));
+  c.dx = h * hx;
+  c.dy = h * hy;
+  return c;
+}
+
 int ThreatLevelIndex(const Scenario& sc, double d_m) {
   const int n = static_cast<int>(sc.threat_levels.size());
   for (int l = 0; l < n; ++l)

@@ -27,8 +27,21 @@ class ThreatAwareEvader final : public EvaderModel {
   sim::AutopilotCommand Command(const Scenario& sc, const EnvState& state, int k, int* level) const override;
 };
 
+/// Flees into the widest gap in the pursuers' reach (docs/design.md "Evader models"): of 72 headings it flies
+/// the one that maximises the earliest time any live pursuer within evader_gap_radius_m, at the pursuers' top
+/// speed, could meet it flying straight at the level's speed (an Apollonius-circle test), capped by the time
+/// to the arena's wall margin -- so it heads between threats and toward open space rather than merely away
+/// from the nearest. At `flee` levels only; `keep` and `break` levels fly the threat table; speed, vertical
+/// rule, overload cap and the wall handling are the table's.
+class GapSeekingEvader final : public EvaderModel {
+ public:
+  sim::AutopilotCommand Command(const Scenario& sc, const EnvState& state, int k, int* level) const override;
+};
+
 /// The shared ThreatAwareEvader instance (stateless, so one serves every env).
 const EvaderModel& DefaultEvaderModel();
+/// The model the scenario names (evader_policy.model); what a PursuitEnv uses unless given another.
+const EvaderModel& ScenarioEvaderModel(const Scenario& sc);
 
 /// What evader `k` (an index into state.uav) asks its autopilot for under the threat table; writes the chosen
 /// threat level into *level.

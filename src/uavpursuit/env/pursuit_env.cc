@@ -61,7 +61,7 @@ const char* ToString(Outcome o) {
 PursuitEnv::PursuitEnv(const Scenario* scenario, const RewardConfig* reward, const EvaderModel* evader)
     : scenario_(scenario),
       reward_(reward),
-      evader_(evader != nullptr ? evader : &DefaultEvaderModel()),
+      evader_(evader != nullptr ? evader : &ScenarioEvaderModel(*scenario)),
       n_p_(scenario->num_pursuers),
       n_e_(scenario->num_evaders) {
   UAVP_CHECK(n_p_ + n_e_ <= kMaxUavs);

@@ -140,6 +140,11 @@ Scenario Read(const MapReader& root) {
   // The evaders' threat table.
   const MapReader ep = root.Map("evader_policy");
   s.evader_wall_margin_m = ep.InRange("wall_margin_m", 0, 1e5);
+  if (ep.Has("model")) {
+    s.evader_model = ep.Enum("model", {"threat_table", "gap_seeking"}) == "gap_seeking" ? EvaderModelKind::kGapSeeking
+                                                                                       : EvaderModelKind::kThreatTable;
+  }
+  s.evader_gap_radius_m = ep.InRange("gap_radius_m", 1, 1e6, s.evader_gap_radius_m);
   const auto levels = ep.MapList("levels");
   double prev = 0;
   for (size_t i = 0; i < levels.size(); ++i) {

@@ -31,6 +31,9 @@ struct ThreatLevel {
   double break_offset_deg = 90;    ///< kBreak: heading offset from the line of sight away from the pursuer (deg)
 };
 
+/// Which scripted model flies the evaders (`evader_policy.model`, env/evader.h).
+enum class EvaderModelKind { kThreatTable, kGapSeeking };
+
 /// Initial formation of the pursuers around the evaders' centroid.
 enum class Formation { kFan, kPolygon };
 
@@ -75,6 +78,10 @@ struct Scenario {
   // Evaders' threat table, ordered by ascending below_m; the last has below_m = inf.
   std::vector<ThreatLevel> threat_levels;
   double evader_wall_margin_m = 800;   ///< evaders steer back inside when closer than this to a wall/floor/ceiling
+  /// `evader_policy.model: threat_table | gap_seeking` (default threat_table, the paper's Table 1).
+  EvaderModelKind evader_model = EvaderModelKind::kThreatTable;
+  /// gap_seeking: pursuers within this distance are the threats whose angular gaps the evader flies into (m).
+  double evader_gap_radius_m = 4000;
   // Initial conditions.
   InitialGeometry init;
   // Autopilot gains shared by every UAV.
