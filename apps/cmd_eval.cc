@@ -21,13 +21,15 @@ struct EvalFlags {
   std::string record;
   int record_episodes = 1;
   int threads = 0;
+  std::string comms;
 };
 
 void RunEval(const EvalFlags& f) {
   if (f.episodes < 1) throw InputError("--episodes " + std::to_string(f.episodes) + ": must be >= 1");
   if (f.threads < 0) throw InputError("--threads " + std::to_string(f.threads) + ": must be >= 0 (0 = all cores)");
   if (f.record_episodes < 0) throw InputError("--record-episodes: must be >= 0");
-  const env::Scenario sc = env::LoadScenario(f.scenario);
+  env::Scenario sc = env::LoadScenario(f.scenario);
+  ApplyCommsFlag(f.comms, &sc);
   const env::RewardConfig reward;
   auto pol = policy::MakePolicy(f.policy, sc);
 
@@ -45,6 +47,7 @@ void RunEval(const EvalFlags& f) {
 
   std::printf("scenario %s  policy %s  episodes %d  seed %llu\n", sc.name.c_str(), pol->name().c_str(), s.episodes,
               static_cast<unsigned long long>(f.seed));
+  std::printf("  %-28s %s\n", "channel", sc.comms.Describe().c_str());
   std::printf("  %-28s %7.1f %%   [%.1f, %.1f] (Wilson 95%%)\n", "success rate", 100 * s.success_rate,
               100 * s.success_ci95[0], 100 * s.success_ci95[1]);
   std::printf("  %-28s %7.1f s   [%.1f, %.1f] (95%%, successful episodes)\n", "mean capture time",
@@ -89,6 +92,7 @@ void RegisterEval(CLI::App& app) {
   c->add_option("--record-episodes", f->record_episodes, "How many episodes --record keeps")->capture_default_str();
   c->add_option("--threads", f->threads, "Worker threads (0 = all cores); results do not depend on it")
       ->capture_default_str();
+  c->add_option("--comms", f->comms, kCommsHelp);
   c->callback([f] { RunEval(*f); });
 }
 

@@ -7,6 +7,7 @@
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/study/study_report.h"
 #ifdef UAVP_HAVE_TORCH
+#include "uavpursuit/env/scenario.h"
 #include "uavpursuit/nn/threads.h"
 #include "uavpursuit/study/experiment.h"
 #endif
@@ -16,9 +17,11 @@ namespace uavpursuit::apps {
 std::string RunExperimentCommand(const std::string& config, const std::string& out, double budget_scale,
                                  bool figures, const std::string& command, int stop_after, bool partial,
                                  int parallel_runs, const std::vector<std::string>& sets,
-                                 const std::string& seeds) {
+                                 const std::string& seeds, const std::string& comms) {
 #ifdef UAVP_HAVE_TORCH
   study::ExperimentConfig cfg = study::LoadExperimentConfig(config, {sets, seeds});
+  cfg.comms = comms;
+  for (const auto& s : cfg.scenarios) cfg.LoadScenarioOf(s);  // a bad --comms: one line before anything runs
   if (!(budget_scale > 0 && budget_scale <= 1))
     throw InputError("--budget-scale " + std::to_string(budget_scale) + ": must be in (0, 1]");
   cfg.budget_scale = budget_scale;
@@ -43,7 +46,7 @@ std::string RunExperimentCommand(const std::string& config, const std::string& o
   return report;
 #else
   (void)config, (void)out, (void)budget_scale, (void)figures, (void)command, (void)stop_after, (void)partial,
-      (void)parallel_runs, (void)sets, (void)seeds;
+      (void)parallel_runs, (void)sets, (void)seeds, (void)comms;
   throw InputError("experiment: this build has no LibTorch (run scripts/setup.sh, then rebuild)");
 #endif
 }
@@ -59,6 +62,7 @@ void RegisterExperiment(CLI::App& app) {
     int parallel_runs = 0;
     std::vector<std::string> sets;
     std::string seeds;
+    std::string comms;
   };
   auto f = std::make_shared<Flags>();
   CLI::App* c = app.add_subcommand(
@@ -79,6 +83,9 @@ void RegisterExperiment(CLI::App& app) {
                 "Change a key of the experiment config (repeatable, applied in order after extends:): KEY=VALUE\n"
                 "with dotted keys, list entries by name, YAML values: --set eval.episodes=200 --set title=x\n"
                 "--set methods.brnn.overrides.replay_capacity=100000 --set scenarios.5v2.episodes=3000");
+  c->add_option("--comms", f->comms,
+                std::string(kCommsHelp) + "\nApplies to every scenario (training and evaluation) and is part of the\n"
+                "resolved configuration: a directory of runs with another channel refuses it");
   c->add_flag("!--no-figures", f->figures, "Skip figures");
   c->add_option("--stop-after", f->stop_after, "Testing: stop every run after N episodes (simulated interruption)")
       ->group("");
@@ -91,11 +98,12 @@ void RegisterExperiment(CLI::App& app) {
   c->callback([f] {
     std::string cmd = "uavpursuit experiment --config " + f->config + " --out " + f->out +
                       (f->budget_scale != 1.0 ? " --budget-scale " + std::to_string(f->budget_scale) : "") +
-                      (f->seeds.empty() ? "" : " --seeds " + f->seeds);
+                      (f->seeds.empty() ? "" : " --seeds " + f->seeds) +
+                      (f->comms.empty() ? "" : " --comms '" + f->comms + "'");
     for (const std::string& s : f->sets) cmd += " --set " + s;
     const std::string report =
         RunExperimentCommand(FindDataPath(f->config), f->out, f->budget_scale, f->figures, cmd, f->stop_after, f->partial,
-                             f->parallel_runs, f->sets, f->seeds);
+                             f->parallel_runs, f->sets, f->seeds, f->comms);
     if (!report.empty()) std::printf("wrote %s\n", report.c_str());
   });
 

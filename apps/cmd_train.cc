@@ -8,7 +8,9 @@
 #include <vector>
 
 #include "apps/commands.h"
+#include "uavpursuit/common/atomic_file.h"
 #include "uavpursuit/common/error.h"
+#include "uavpursuit/env/scenario.h"
 #include "uavpursuit/common/parallel.h"
 #include "uavpursuit/policy/registry.h"
 #include "uavpursuit/nn/threads.h"
@@ -32,6 +34,7 @@ struct TrainFlags {
   int threads = 1;
   int stop_after = 0;
   std::vector<std::string> sets;  // --set KEY=VALUE
+  std::string comms;
 };
 
 void RunTrain(const TrainFlags& f) {
@@ -39,7 +42,21 @@ void RunTrain(const TrainFlags& f) {
   if (f.threads < 1) throw InputError("--threads " + std::to_string(f.threads) + ": must be >= 1");
   if (f.out.empty()) throw InputError("--out: required");
   const rl::TrainConfig defaults = rl::TrainCommandConfig(f.algo, "--algo");  // a rule or a typo: one line
-  const env::Scenario sc = env::LoadScenario(f.scenario);
+  env::Scenario sc = env::LoadScenario(f.scenario);
+  const std::string file_channel = env::CommsToYaml(sc.comms) + "\n";
+  ApplyCommsFlag(f.comms, &sc);
+  // A run trained over a --comms channel records it (channel.yaml); --resume continues over that channel.
+  const std::string channel_path = f.out + "/channel.yaml";
+  if (f.resume) {
+    const std::string recorded =
+        std::filesystem::exists(channel_path) ? ReadFile(channel_path) : file_channel;
+    if (f.comms.empty() && recorded != env::CommsToYaml(sc.comms) + "\n") {
+      sc.comms = env::ParseCommsOverride(recorded, env::CommsConfig{}, channel_path);
+    } else if (recorded != env::CommsToYaml(sc.comms) + "\n") {
+      throw InputError("--comms: the run in " + f.out + " was trained over the channel " + recorded.substr(0, recorded.size() - 1) +
+                       " (" + channel_path + "); resume without --comms or with the same channel");
+    }
+  }
   // On --resume without --config the run's own resolved config is the config.
   if (f.resume && !std::filesystem::exists(f.out + "/checkpoint.pt")) {
     throw InputError(f.out + "/checkpoint.pt: --resume given but there is no checkpoint (run without --resume to start)");
@@ -62,7 +79,12 @@ void RunTrain(const TrainFlags& f) {
   std::printf("train %s on %s (%dv%d): %d episodes, seed %llu, %d envs, %d thread%s -> %s\n", cfg.algo.c_str(),
               sc.name.c_str(), sc.num_pursuers, sc.num_evaders, f.episodes, static_cast<unsigned long long>(f.seed),
               cfg.num_envs, f.threads, f.threads == 1 ? "" : "s", f.out.c_str());
+  if (sc.comms.enabled) std::printf("channel: %s\n", sc.comms.Describe().c_str());
   std::fflush(stdout);
+  if (!f.resume && (sc.comms.enabled || !f.comms.empty())) {
+    MakeDirs(f.out);
+    WriteFileAtomic(channel_path, env::CommsToYaml(sc.comms) + "\n");
+  }
   const rl::TrainResult r = rl::Train(sc, cfg, opt, [](const rl::TrainProgress& p) {
     char buf[200];
     std::snprintf(buf, sizeof buf, "episode %d/%d  %.1f eps/s  ETA %s  avg reward(1000) %.1f  success(1000) %.1f%%",
@@ -143,6 +165,7 @@ void RegisterTrain(CLI::App& app) {
       ->capture_default_str();
   c->add_option("--stop-after", f->stop_after, "Testing: checkpoint and stop after this many episodes (0 = off)")
       ->capture_default_str();
+  c->add_option("--comms", f->comms, std::string(kCommsHelp) + "\n(give the same --comms to --resume)");
   c->callback([f] { RunTrain(*f); });
 }
 

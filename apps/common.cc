@@ -7,6 +7,7 @@
 #include <iostream>
 
 #include "apps/commands.h"
+#include "uavpursuit/env/scenario.h"
 
 namespace uavpursuit::apps {
 
@@ -29,6 +30,18 @@ void Progress(const std::string& line, bool final) {
   printed = true;
   std::fprintf(stderr, "%s\n", line.c_str());
   std::fflush(stderr);
+}
+
+const char* const kCommsHelp =
+    "Override the pursuers' communication channel, merged key by key over the scenario's comms: section\n"
+    "(a YAML flow map, braces optional; keys loss, burst, latency_s, range_m, fallback, max_age_s as in\n"
+    "docs/design.md \"Communication\"), or \"perfect\" for the implicit channel of the paper. Example:\n"
+    "--comms \"loss: 0.2, latency_s: 0.5\"  or  --comms \"burst: {p_good_bad: 0.05, p_bad_good: 0.25, "
+    "loss_good: 0, loss_bad: 0.9}, range_m: 1000\"";
+
+void ApplyCommsFlag(const std::string& text, env::Scenario* sc) {
+  if (text.empty()) return;
+  sc->comms = env::ParseCommsOverride(text, sc->comms, "--comms");
 }
 
 std::string Hms(double s) {

@@ -171,6 +171,8 @@ std::string EvalSummaryJson(const EvalRun& run, const env::Scenario& sc, const s
   j["scenario_file"] = scenario_file;
   j["policy"] = policy_name;
   j["policy_spec"] = policy_spec;
+  j["comms"] = sc.comms.Describe();
+  j["comms_yaml"] = env::CommsToYaml(sc.comms);
   j["episodes"] = s.episodes;
   j["seed"] = seed;
   j["successes"] = s.successes;

@@ -473,13 +473,24 @@ ExperimentConfig LoadExperimentConfig(const std::string& path, const ExperimentO
   return c;
 }
 
+env::Scenario ExperimentConfig::LoadScenarioOf(const ScenarioEntry& s) const {
+  env::Scenario sc = env::LoadScenario(s.file);
+  if (!comms.empty()) sc.comms = env::ParseCommsOverride(comms, sc.comms, "--comms");
+  return sc;
+}
+
 std::string ExperimentConfig::Resolved() const {
   std::ostringstream os;
   os << "# resolved experiment configuration (a rerun into this directory must match it)\n";
   os << "eval: {episodes: " << eval_episodes << ", seed: " << eval_seed << "}\nseeds: [";
   for (size_t i = 0; i < seeds.size(); ++i) os << (i ? ", " : "") << seeds[i];
   os << "]\nbudget_scale: " << budget_scale << "\nscenarios:\n";
-  for (const auto& s : scenarios) os << "  - {name: " << s.name << ", episodes: " << s.episodes << "}\n";
+  for (const auto& s : scenarios) {
+    os << "  - {name: " << s.name << ", episodes: " << s.episodes;
+    // Only with --comms, so directories written before the flag existed still match.
+    if (!comms.empty()) os << ", comms: " << env::CommsToYaml(LoadScenarioOf(s).comms);
+    os << "}\n";
+  }
   os << "methods:\n";
   for (const auto& m : methods) {
     os << "  - name: " << m.name << "\n    algo: " << m.algo << "\n";
@@ -656,7 +667,7 @@ std::string RunExperiment(const ExperimentConfig& cfg, const ExperimentOptions& 
     if (RunFinished(r)) return;
     nn::SetComputeThreadsHere(1);  // one core per run (this may be a worker thread)
     MakeDirs(r.dir);
-    const env::Scenario sc = env::LoadScenario(r.scenario->file);
+    const env::Scenario sc = cfg.LoadScenarioOf(*r.scenario);
     rl::TrainOptions to;
     to.episodes = r.episodes;
     to.seed = static_cast<uint64_t>(r.seed);
@@ -699,7 +710,7 @@ std::string RunExperiment(const ExperimentConfig& cfg, const ExperimentOptions& 
   report_progress();
   const env::RewardConfig reward;
   for (const auto& s : cfg.scenarios) {
-    const env::Scenario sc = env::LoadScenario(s.file);
+    const env::Scenario sc = cfg.LoadScenarioOf(s);
     for (const auto& m : cfg.methods) {
       const std::vector<int> seeds = m.learned ? cfg.seeds : std::vector<int>{0};
       for (int seed : seeds) {

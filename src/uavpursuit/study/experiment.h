@@ -11,6 +11,10 @@
 
 #include "uavpursuit/rl/train_config.h"
 
+namespace uavpursuit::env {
+struct Scenario;
+}
+
 namespace uavpursuit::study {
 
 struct ScenarioEntry {
@@ -38,6 +42,13 @@ struct ExperimentConfig {
   int parallel_runs = 2;       ///< training runs at once (one core each)
   /// Scales every training budget (tests and quick looks; 1 = the file's budgets).
   double budget_scale = 1.0;
+  /// A channel override (`--comms`, env::ParseCommsOverride text) merged over every scenario's `comms:`;
+  /// "" = none. Part of the resolved configuration (each scenario's resulting channel).
+  std::string comms;
+
+  /// A scenario of the study as trained and evaluated: its file with `comms` applied. InputError
+  /// "--comms: comms.<key>: <rule>" for a bad override.
+  env::Scenario LoadScenarioOf(const ScenarioEntry& s) const;
 
   /// The resolved configuration as text; two runs of one directory must agree on it (SameResolvedExperiment).
   std::string Resolved() const;
