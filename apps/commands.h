@@ -7,6 +7,10 @@
 #include <string>
 #include <vector>
 
+namespace uavpursuit::env {
+struct Scenario;
+}
+
 namespace uavpursuit::apps {
 
 void RegisterEval(CLI::App& app);
@@ -15,12 +19,20 @@ void RegisterTrain(CLI::App& app);   // apps/cmd_train.cc (LibTorch builds; othe
 void RegisterBench(CLI::App& app);
 void RegisterDemo(CLI::App& app);
 void RegisterExperiment(CLI::App& app);  // experiment + report
+void RegisterRobustness(CLI::App& app);  // apps/cmd_robustness.cc
 /// Runs an experiment config into `out` (LibTorch builds); returns the report path. `sets` ("KEY=VALUE") and
-/// `seeds` ("1,2", "" = the file's) change the config as study::ExperimentOverrides describes.
+/// `seeds` ("1,2", "" = the file's) change the config as study::ExperimentOverrides describes; `comms` (a
+/// --comms value, "" = none) overrides every scenario's channel and is part of the resolved configuration.
 std::string RunExperimentCommand(const std::string& config, const std::string& out, double budget_scale,
                                  bool figures, const std::string& command, int stop_after = 0,
                                  bool partial = false, int parallel_runs = 0,
-                                 const std::vector<std::string>& sets = {}, const std::string& seeds = "");
+                                 const std::vector<std::string>& sets = {}, const std::string& seeds = "",
+                                 const std::string& comms = "");
+
+/// The help text of --comms (eval, train, experiment).
+extern const char* const kCommsHelp;
+/// Applies a --comms value over a scenario's channel (no-op for ""); InputError "--comms: comms.<key>: <rule>".
+void ApplyCommsFlag(const std::string& text, env::Scenario* sc);
 
 /// Seconds as H:MM:SS (ETAs and wall times).
 std::string Hms(double s);

@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   uavpursuit::apps::RegisterBench(app);
   uavpursuit::apps::RegisterDemo(app);
   uavpursuit::apps::RegisterExperiment(app);
+  uavpursuit::apps::RegisterRobustness(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

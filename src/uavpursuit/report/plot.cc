@@ -768,4 +768,66 @@ void PlotCurves(const std::vector<CurveSeries>& series, const std::string& png_p
   RenderPng(dir, g.str(), png_path);
 }
 
+void PlotPointPanels(const std::vector<PointPanel>& panels, const std::string& png_path, const PointPlotOptions& opt) {
+  CheckSize(opt.width_px, opt.height_px, png_path);
+  if (panels.empty()) throw InputError(png_path + ": no panels given");
+  const size_t n = opt.xticks.size();
+  if (n == 0) throw InputError(png_path + ": no x positions given");
+  for (const PointPanel& p : panels)
+    for (const PointSeries& s : p.series)
+      if (s.y.size() != n || s.lo.size() != n || s.hi.size() != n)
+        throw InputError(png_path + ": series '" + s.label + "' has not one value per x position");
+  TempDir dir;
+  const int font = FontPoints(opt.width_px, opt.height_px, 15, 1400, 1000);
+  std::ostringstream g;
+  g << TerminalCommands(opt.width_px, opt.height_px, font, SizeScale(opt.width_px, opt.height_px, 1400, 1000))
+    << "set datafile separator whitespace\nset datafile missing 'NaN'\n"
+    << "set termoption noenhanced\n"
+    << "set grid lc rgb '#d0d0d0' lw 0.8\n"
+    << "set border lw 1.2\nset tics out nomirror\n"
+    << "set xrange [-0.5:" << Num(static_cast<double>(n) - 0.5) << "]\n"
+    << "set xtics (";
+  for (size_t k = 0; k < n; ++k) g << (k ? ", " : "") << Quote(opt.xticks[k]) << " " << k;
+  g << ")\n"
+    << "set key outside right top vertical Left reverse samplen 2.5\n"
+    << "set multiplot layout " << panels.size() << ",1 title " << Quote(opt.title) << " font 'Sans," << font + 3
+    << "'\n";
+  const char* letters = "abcdefgh";
+  for (size_t pi = 0; pi < panels.size(); ++pi) {
+    const PointPanel& p = panels[pi];
+    g << "set ylabel " << Quote(p.ylabel) << "\n";
+    if (std::isfinite(p.ymin) && std::isfinite(p.ymax)) {
+      g << "set yrange [" << Num(p.ymin) << ":" << Num(p.ymax) << "]\n";
+    } else {
+      g << "set autoscale y\n";
+    }
+    g << "set xlabel " << Quote(pi + 1 == panels.size() ? opt.xlabel : std::string()) << "\n";
+    g << "set label 3 '(" << letters[pi % 8] << ")' at graph 0.012, graph 0.93 left font 'Sans," << font + 1 << "'\n";
+    std::ostringstream plot;
+    plot << "plot ";
+    bool any = false;
+    const double ns = static_cast<double>(p.series.size());
+    for (size_t si = 0; si < p.series.size(); ++si) {
+      const PointSeries& s = p.series[si];
+      std::ostringstream data;
+      for (size_t k = 0; k < n; ++k) {
+        const double x = static_cast<double>(k) + (static_cast<double>(si) - 0.5 * (ns - 1)) * 0.05;
+        const bool ok = std::isfinite(s.y[k]);
+        data << Num(x) << ' ' << (ok ? Num(s.y[k]) : "NaN") << ' '
+             << (ok && std::isfinite(s.lo[k]) ? Num(s.lo[k]) : ok ? Num(s.y[k]) : "NaN") << ' '
+             << (ok && std::isfinite(s.hi[k]) ? Num(s.hi[k]) : ok ? Num(s.y[k]) : "NaN") << '\n';
+      }
+      const std::string file = (dir.path() / ("p" + std::to_string(pi) + "s" + std::to_string(si) + ".dat")).string();
+      WritePlain(file, data.str());
+      plot << (any ? ", " : "") << Quote(file) << " using 1:2:3:4 with yerrorlines lw 2 pt 7 ps 1.1 lc rgb '"
+           << kSeriesColors[si % std::size(kSeriesColors)] << "' title " << Quote(s.label);
+      any = true;
+    }
+    if (!any) plot << "NaN notitle";
+    g << plot.str() << "\n";
+  }
+  g << "unset multiplot\nset output\n";
+  RenderPng(dir, g.str(), png_path);
+}
+
 }  // namespace uavpursuit::report

@@ -5,6 +5,7 @@
 //    capture points (star at the evader's position on its "captured" row), crash/collision points (x).
 //    Input: the simulator's trajectory CSV, header exactly
 //      episode,t_s,uav,role,x_m,y_m,z_m,v_mps,status
+//  - PlotPointPanels: stacked panels of lines with error bars over categorical x positions (robustness).
 //  - PlotCurves: the paper's Figures 7/9/11. Two stacked panels, (a) average reward and (b) success rate (%)
 //    per episode, each a trailing moving average over `window` episodes. Several CSVs in one series are seeds
 //    of one method: the mean curve is drawn with a shaded min..max band across seeds.
@@ -18,6 +19,7 @@
 // a complete new one. Parent directories of png_path are created if missing.
 #pragma once
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -48,6 +50,31 @@ struct CurvePlotOptions {
 
 /// Renders the reward / success-rate training curves of all `series` into `png_path`.
 void PlotCurves(const std::vector<CurveSeries>& series, const std::string& png_path, const CurvePlotOptions& opt);
+
+/// One line of a categorical plot: y[k] at x position k with an error bar lo[k]..hi[k] (NaN y: no point).
+struct PointSeries {
+  std::string label;
+  std::vector<double> y, lo, hi;
+};
+
+/// One panel of PlotPointPanels.
+struct PointPanel {
+  std::string ylabel;
+  std::vector<PointSeries> series;
+  double ymin = NAN, ymax = NAN;  // NaN: autoscale
+};
+
+struct PointPlotOptions {
+  std::string title;
+  std::string xlabel;
+  std::vector<std::string> xticks;  // one label per x position (every series has this many points)
+  int width_px = 1400;
+  int height_px = 1000;
+};
+
+/// Stacked panels (a), (b), ... sharing a categorical x axis: one line with error bars per series (series
+/// slightly offset sideways so their bars do not hide each other). Robustness figures (study/robustness.h).
+void PlotPointPanels(const std::vector<PointPanel>& panels, const std::string& png_path, const PointPlotOptions& opt);
 
 /// Trailing moving average: y[i] = mean(x[max(0, i-window+1) .. i]). O(n). window < 1 -> InputError.
 std::vector<double> MovingAverage(const std::vector<double>& x, int window);
