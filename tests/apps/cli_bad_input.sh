@@ -30,6 +30,10 @@ expect2 "bad --episodes" "--episodes 0: must be >= 1" "$bin" eval --scenario "$f
 expect2 "unknown flag" "" "$bin" eval --scenario "$fan" --bogus
 expect2 "missing policy file" "nope.pt" "$bin" eval --scenario "$fan" --policy "$tmp/nope.pt" --episodes 2
 expect2 "unknown method" "--policy ppo: neither a registered rule (heuristic, intercept, pn, encircle)" "$bin" eval --scenario "$fan" --policy ppo --episodes 2
+expect2 "--comms bad probability" "--comms: comms.loss = 2: must be in [0, 1]" "$bin" eval --scenario "$fan" --episodes 2 --comms "loss: 2"
+expect2 "--comms unknown key" "--comms: comms.los: unknown key" "$bin" eval --scenario "$fan" --episodes 2 --comms "los: 0.2"
+expect2 "--comms malformed" "--comms" "$bin" eval --scenario "$fan" --episodes 2 --comms "loss: [0.2"
+expect2 "--comms negative latency" "comms.latency_s = -1: must be >= 0" "$bin" eval --scenario "$fan" --episodes 2 --comms "latency_s: -1"
 expect2 "bench --only unknown section" "--only sims: must be one of sim, inference" "$bin" bench --only sim,sims
 "$bin" --version | grep -Eq '^uavpursuit ([0-9a-f]{12}(-dirty)?|unknown)$' || { echo "FAIL [--version]: $("$bin" --version)"; fail=1; }
 echo garbage > "$tmp/bad.csv"
@@ -41,6 +45,8 @@ if ! "$bin" train --help 2>&1 | grep -q "needs a LibTorch build"; then
   expect2 "train --set without =" "expected KEY=VALUE" "$bin" train --scenario "$fan" --episodes 1 --out "$t" --set steps_per_update
   expect2 "learned method without a file" "--policy brnn: 'brnn' is a learned method" "$bin" eval --scenario "$fan" --policy brnn --episodes 2
   expect2 "train --algo of a rule" "--algo = heuristic: must be a learned method (maddpg, brnn)" "$bin" train --scenario "$fan" --algo heuristic --episodes 1 --out "$t"
+  expect2 "train --comms bad value" "--comms: comms.burst.loss_bad = 3: must be in [0, 1]" "$bin" train --scenario "$fan" --episodes 1 --out "$t" --comms "burst: {loss_bad: 3}"
+  expect2 "experiment --comms bad value" "--comms: comms.range_m = -5: must be >= 0" "$bin" experiment --config "$src/configs/quick.yaml" --out "$tmp/exp" --comms "range_m: -5"
   expect2 "train --set into a scalar" "'huber' is not a map" "$bin" train --scenario "$fan" --episodes 1 --out "$t" --set huber.x=1
 fi
 # An atomic write never leaves a partial file: a failing eval must not clobber an existing --out.

@@ -29,6 +29,16 @@ grep -q "^seeds: \[3\]$" "$res" && grep -q "episodes: 6," "$res" && grep -q "rep
 run --out "$tmp/a" --seeds 3 --set eval.episodes=6 --set methods.brnn.overrides.replay_capacity=5000 || fail "same rerun"
 run --out "$tmp/a" --seeds 1,2 --set eval.episodes=6 --set methods.brnn.overrides.replay_capacity=5000; rc=$?
 [[ $rc -eq 2 ]] && grep -q "different experiment configuration" "$tmp/err" || fail "other --seeds not refused (rc $rc)"
+# --comms is part of the resolved configuration: recorded per scenario, a rerun without it (or with another) refused.
+run --out "$tmp/c" --comms "loss: 0.2" || { cat "$tmp/err"; fail "experiment --comms"; }
+grep -q "comms: {loss: 0.2, latency_s: \[0, 0\]" "$tmp/c/experiment.resolved.yaml" || fail "resolved lacks comms: $(cat "$tmp/c/experiment.resolved.yaml")"
+run --out "$tmp/c" --comms "loss: 0.2" || fail "same --comms rerun"
+run --out "$tmp/c"; rc=$?
+[[ $rc -eq 2 ]] && grep -q "different experiment configuration" "$tmp/err" || fail "rerun without --comms not refused (rc $rc)"
+run --out "$tmp/c" --comms "loss: 0.3"; rc=$?
+[[ $rc -eq 2 ]] && grep -q "different experiment configuration" "$tmp/err" || fail "other --comms not refused (rc $rc)"
+run --out "$tmp/a" --seeds 3 --set eval.episodes=6 --set methods.brnn.overrides.replay_capacity=5000 --comms perfect \
+  || fail "--comms perfect (the scenario's own channel) refused on a directory run without --comms"
 # Bad entries: exit 2, one line naming the entry and the rule (the rest of the rules: experiment_extends_test).
 bad() {  # description expected-substring args...
   local what=$1 want=$2; shift 2
@@ -41,6 +51,7 @@ bad "unknown key" "--set evl.episodes=3: evl: unknown key" --set evl.episodes=3
 bad "unknown method" "--set methods.ppo.overrides.lr_actor=1: methods has no entry named 'ppo'" \
   --set methods.ppo.overrides.lr_actor=1
 bad "bad --seeds" "--seeds 1,x: must be a comma-separated list" --seeds 1,x
+bad "bad --comms" "--comms: comms.loss = 1.5: must be in [0, 1]" --comms "loss: 1.5"
 # A bad key in the base is named in the base; a cycle names the files.
 sed -i 's/seed: 5/seed: -5/' "$tmp/base.yaml"
 bad "bad key in the base" "base.yaml: eval.seed = -5"

@@ -23,6 +23,7 @@ TEST(ExperimentConfigTest, EveryShippedExperimentConfigLoads) {
     if (entry.path().extension() != ".yaml") continue;
     const config::MapReader root = config::LoadYamlFile(entry.path().string());
     if (!root.Has("scenarios")) continue;  // an algorithm config (brnn.yaml, maddpg.yaml)
+    if (root.Has("grid")) continue;        // a robustness config (robustness_config_test.cc)
     ++experiments;
     try {
       const ExperimentConfig c = LoadExperimentConfig(entry.path().string());

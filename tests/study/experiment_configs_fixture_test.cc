@@ -38,6 +38,7 @@ TEST(ExperimentConfigFixtureTest, EveryShippedConfigResolvesAsRecorded) {
     for (const auto& entry : fs::directory_iterator(src / dir)) {
       const std::string name = entry.path().stem().string();
       if (entry.path().extension() != ".yaml" || name == "brnn" || name == "maddpg") continue;  // training configs
+      if (name == "robustness") continue;  // `uavpursuit robustness` (robustness_config_test.cc)
       SCOPED_TRACE(entry.path().string());
       ASSERT_TRUE(seen.insert(name).second) << "two configs named " << name;
       const fs::path fixture = fixtures / (name + ".resolved.yaml");

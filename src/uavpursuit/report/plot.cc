@@ -790,6 +790,7 @@ void PlotPointPanels(const std::vector<PointPanel>& panels, const std::string& p
   for (size_t k = 0; k < n; ++k) g << (k ? ", " : "") << Quote(opt.xticks[k]) << " " << k;
   g << ")\n"
     << "set key outside right top vertical Left reverse samplen 2.5\n"
+    << "set lmargin 11\n"
     << "set multiplot layout " << panels.size() << ",1 title " << Quote(opt.title) << " font 'Sans," << font + 3
     << "'\n";
   const char* letters = "abcdefgh";

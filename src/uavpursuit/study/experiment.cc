@@ -487,8 +487,12 @@ std::string ExperimentConfig::Resolved() const {
   os << "]\nbudget_scale: " << budget_scale << "\nscenarios:\n";
   for (const auto& s : scenarios) {
     os << "  - {name: " << s.name << ", episodes: " << s.episodes;
-    // Only with --comms, so directories written before the flag existed still match.
-    if (!comms.empty()) os << ", comms: " << env::CommsToYaml(LoadScenarioOf(s).comms);
+    // Only when --comms changes the file's channel, so directories written before the flag existed (and
+    // `--comms perfect` on a scenario without comms:) still match.
+    if (!comms.empty()) {
+      const std::string eff = env::CommsToYaml(LoadScenarioOf(s).comms);
+      if (eff != env::CommsToYaml(env::LoadScenario(s.file).comms)) os << ", comms: " << eff;
+    }
     os << "}\n";
   }
   os << "methods:\n";

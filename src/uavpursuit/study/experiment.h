@@ -43,7 +43,8 @@ struct ExperimentConfig {
   /// Scales every training budget (tests and quick looks; 1 = the file's budgets).
   double budget_scale = 1.0;
   /// A channel override (`--comms`, env::ParseCommsOverride text) merged over every scenario's `comms:`;
-  /// "" = none. Part of the resolved configuration (each scenario's resulting channel).
+  /// "" = none. Part of the resolved configuration (each scenario's resulting channel, where it differs from
+  /// the file's).
   std::string comms;
 
   /// A scenario of the study as trained and evaluated: its file with `comms` applied. InputError

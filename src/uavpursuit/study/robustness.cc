@@ -462,7 +462,7 @@ RobustnessResult RunRobustness(const RobustnessConfig& cfg, const RobustnessOpti
         for (size_t k = 1; k < cfg.points.size(); ++k)
           if (cfg.points[k].axis == axis) ks.push_back(k);
         for (size_t k : ks) po.xticks.push_back(cfg.points[k].value);
-        report::PointPanel rate{"success rate (%, Wilson 95 %)", {}, 0, 100};
+        report::PointPanel rate{"success rate (%, Wilson 95 %)", {}, -2, 102};
         report::PointPanel cap{"capture time (s, mean, t 95 %)", {}, NAN, NAN};
         for (size_t mi = 0; mi < cfg.methods.size(); ++mi) {
           report::PointSeries r{cfg.methods[mi].name, {}, {}, {}}, t{cfg.methods[mi].name, {}, {}, {}};
@@ -529,14 +529,15 @@ RobustnessResult RunRobustness(const RobustnessConfig& cfg, const RobustnessOpti
           "worst grid point | its success % |\n|---|---|---|---|---|\n";
     for (size_t mi = 0; mi < cfg.methods.size(); ++mi) {
       const RobustnessCell& r = cell(mi, 0);
-      size_t worst = 1;
-      for (size_t k = 2; k < cfg.points.size(); ++k)
+      size_t worst = 0;  // the lowest grid point below the perfect channel (first of equals), else none
+      for (size_t k = 1; k < cfg.points.size(); ++k)
         if (cell(mi, k).success_rate < cell(mi, worst).success_rate) worst = k;
       md << "| " << cfg.methods[mi].name << " | " << F("%.1f", 100 * r.success_rate) << " ["
          << F("%.1f", 100 * r.success_lo) << ", " << F("%.1f", 100 * r.success_hi) << "] | "
          << F("%.1f", r.capture_mean_s) << " [" << F("%.1f", r.capture_lo_s) << ", " << F("%.1f", r.capture_hi_s)
-         << "] | " << cfg.points[worst].axis << " " << cfg.points[worst].value << " | "
-         << F("%.1f", 100 * cell(mi, worst).success_rate) << " |\n";
+         << "] | "
+         << (worst == 0 ? std::string("none lower") : cfg.points[worst].axis + " " + cfg.points[worst].value)
+         << " | " << (worst == 0 ? std::string("-") : F("%.1f", 100 * cell(mi, worst).success_rate)) << " |\n";
     }
     md << "\n";
     for (const std::string& axis : axes) {
