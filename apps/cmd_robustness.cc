@@ -38,7 +38,7 @@ void RunRobustnessCommand(const RobustnessFlags& f) {
     char line[400];
     std::snprintf(line, sizeof line, "robustness: cell %d/%d  %s %s %s=%s  success %.1f %%  %s  ETA %s", p.done,
                   p.total, c.scenario.c_str(), c.method.c_str(), c.axis.c_str(), c.value.c_str(),
-                  100 * c.success_rate, c.reused ? "(reused)" : (std::to_string(c.wall_s).substr(0, 5) + " s").c_str(),
+                  100 * c.success_rate, c.twin ? "(same inputs as an earlier cell)" : c.reused ? "(reused from DIR/cells)" : (std::to_string(c.wall_s).substr(0, 5) + " s").c_str(),
                   Hms(p.eta_s).c_str());
     std::fprintf(stderr, "%s\n", line);
     std::fflush(stderr);

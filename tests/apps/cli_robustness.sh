@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# robustness: a tiny grid (two rules, 12 episodes, two axes) writes the CSV, JSON and report; a rerun reuses
+# robustness: a tiny grid (two rules, 12 episodes, two axes; loss 0 and range inf are one channel) writes the CSV, JSON and report; a rerun reuses
 # every cell with the same output; bad configs and flags exit 2 with one line naming the file, key and rule.
 set -u
 bin=$1; src=$2
@@ -9,15 +9,16 @@ cat > "$tmp/r.yaml" <<YAML
 scenarios: [{name: 3v1_fan, file: $src/scenarios/3v1_fan.yaml}]
 methods: [{name: heuristic, policy: heuristic}, {name: pn, policy: pn}]
 eval: {episodes: 12, seed: 5}
-grid: {loss: [0.5], range_m: [.inf, 500]}
+grid: {loss: [0, 0.5], range_m: [.inf, 500]}
 YAML
 "$bin" robustness --config "$tmp/r.yaml" --out "$tmp/out" --threads 2 > "$tmp/o1" 2> "$tmp/e1" || { echo "FAIL: run exited $?"; cat "$tmp/e1"; exit 1; }
 head -1 "$tmp/out/robustness.csv" | grep -q '^scenario,method,axis,value,comms,episodes,successes,success_rate,success_lo95,success_hi95,capture_time_mean_s' \
   || { echo "FAIL: csv header"; fail=1; }
-[[ $(wc -l < "$tmp/out/robustness.csv") -eq 9 ]] || { echo "FAIL: want 8 rows"; cat "$tmp/out/robustness.csv"; fail=1; }
+[[ $(wc -l < "$tmp/out/robustness.csv") -eq 11 ]] || { echo "FAIL: want 10 rows"; cat "$tmp/out/robustness.csv"; fail=1; }
 grep -q '^3v1_fan,pn,range_m,500,' "$tmp/out/robustness.csv" || { echo "FAIL: pn range_m 500 row"; fail=1; }
-grep -q 'cell 8/8' "$tmp/e1" || { echo "FAIL: progress lines"; cat "$tmp/e1"; fail=1; }
+grep -q 'cell 10/10' "$tmp/e1" || { echo "FAIL: progress lines"; cat "$tmp/e1"; fail=1; }
 grep -q 'ETA' "$tmp/e1" || { echo "FAIL: no ETA"; fail=1; }
+grep -q 'range_m=inf .*(same inputs as an earlier cell)' "$tmp/e1" || { echo "FAIL: loss 0 = range inf not shared"; fail=1; }
 for f in robustness.json report.md cells/3v1_fan/pn/loss_0.json; do
   [[ -s "$tmp/out/$f" ]] || { echo "FAIL: missing $f"; fail=1; }
 done
@@ -27,7 +28,7 @@ if command -v gnuplot > /dev/null; then
 fi
 cp "$tmp/out/robustness.csv" "$tmp/first.csv"
 "$bin" robustness --config "$tmp/r.yaml" --out "$tmp/out" --threads 1 --no-figures > "$tmp/o2" 2> "$tmp/e2"
-grep -q 'cells: 0 evaluated, 8 reused' "$tmp/o2" || { echo "FAIL: rerun evaluated cells"; cat "$tmp/o2"; fail=1; }
+grep -q 'cells: 0 evaluated, 10 reused' "$tmp/o2" || { echo "FAIL: rerun evaluated cells"; cat "$tmp/o2"; fail=1; }
 cmp -s "$tmp/first.csv" "$tmp/out/robustness.csv" || { echo "FAIL: rerun changed the csv"; fail=1; }
 
 expect2() {  # expect2 "<description>" "<substring of message>" cmd...
@@ -42,7 +43,7 @@ expect2() {  # expect2 "<description>" "<substring of message>" cmd...
 }
 sed 's/^eval:/evall:/' "$tmp/r.yaml" > "$tmp/unknown.yaml"
 expect2 "unknown key" "unknown.yaml: evall: unknown key" "$bin" robustness --config "$tmp/unknown.yaml" --out "$tmp/x"
-sed 's/loss: \[0.5\]/loss: [0.5, 1.2]/' "$tmp/r.yaml" > "$tmp/prob.yaml"
+sed 's/loss: \[0, 0.5\]/loss: [0.5, 1.2]/' "$tmp/r.yaml" > "$tmp/prob.yaml"
 expect2 "bad probability" "prob.yaml: grid.loss[1] = 1.2: must be a probability in [0, 1]" "$bin" robustness --config "$tmp/prob.yaml" --out "$tmp/x"
 sed 's/policy: pn}/policy: nope.pt}/' "$tmp/r.yaml" > "$tmp/pol.yaml"
 expect2 "missing policy" "methods[1].policy = nope.pt: neither a registered rule" "$bin" robustness --config "$tmp/pol.yaml" --out "$tmp/x"

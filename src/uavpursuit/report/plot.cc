@@ -812,7 +812,7 @@ void PlotPointPanels(const std::vector<PointPanel>& panels, const std::string& p
       const PointSeries& s = p.series[si];
       std::ostringstream data;
       for (size_t k = 0; k < n; ++k) {
-        const double x = static_cast<double>(k) + (static_cast<double>(si) - 0.5 * (ns - 1)) * 0.05;
+        const double x = static_cast<double>(k) + (static_cast<double>(si) - 0.5 * (ns - 1)) * 0.06;
         const bool ok = std::isfinite(s.y[k]);
         data << Num(x) << ' ' << (ok ? Num(s.y[k]) : "NaN") << ' '
              << (ok && std::isfinite(s.lo[k]) ? Num(s.lo[k]) : ok ? Num(s.y[k]) : "NaN") << ' '

@@ -353,6 +353,7 @@ RobustnessResult RunRobustness(const RobustnessConfig& cfg, const RobustnessOpti
         c.capture_lo_s = t.capture_lo_s, c.capture_hi_s = t.capture_hi_s, c.mean_duration_s = t.mean_duration_s;
         c.wall_s = 0;
         c.reused = true;
+        c.twin = true;
         q.cell = c;
         ++prog.reused;
       } else {

@@ -95,7 +95,8 @@ struct RobustnessCell {
   double p_fisher = 0;  ///< Fisher exact, two-sided
   double p_holm = 0;    ///< Holm-adjusted over the grid points of this scenario and method
   double wall_s = 0;    ///< evaluation time (not in the outputs; progress and the cell file only)
-  bool reused = false;  ///< read back from DIR/cells
+  bool reused = false;  ///< not evaluated here: read back from DIR/cells, or the same inputs as an earlier cell
+  bool twin = false;    ///< reused from an earlier cell of this run with the same inputs (e.g. loss 0 = latency 0)
 };
 
 struct RobustnessProgress {
