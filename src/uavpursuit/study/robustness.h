@@ -48,7 +48,7 @@ struct RobustnessMethod {
   /// The MakePolicy spec for a scenario: the rule's name, or the resolved policy-file path.
   std::string SpecFor(const std::string& scenario) const;
   bool rule = false;
-  std::string config_dir;  ///< directory of the config (to resolve relative paths)
+  std::string config_dir;  ///< the config file (relative policy paths are also looked for beside it)
 };
 
 /// One channel of the grid.
