@@ -6,7 +6,7 @@ bin=$1; src=$2
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 fail() { echo "FAIL: $*"; exit 1; }
 "$bin" train --help > /dev/null 2>&1 || fail "train --help"
-if "$bin" experiment --help 2>&1 | grep -q "no LibTorch"; then echo "skip: no LibTorch"; exit 0; fi
+if "$bin" experiment --config /nonexistent.yaml --out /nonexistent 2>&1 | grep -q "no LibTorch"; then echo "skip: no LibTorch"; exit 0; fi
 small='num_envs: 4, learning_starts: 64, batch_size: 32, checkpoint_every_episodes: 4'
 cat > "$tmp/exp.yaml" <<YAML
 title: tiny study

@@ -5,7 +5,7 @@ set -u
 bin=$1; src=$2
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 fail() { echo "FAIL: $*"; exit 1; }
-if "$bin" experiment --help 2>&1 | grep -q "no LibTorch"; then echo "skip: no LibTorch"; exit 0; fi
+if "$bin" experiment --config /nonexistent.yaml --out /nonexistent 2>&1 | grep -q "no LibTorch"; then echo "skip: no LibTorch"; exit 0; fi
 "$bin" experiment --help | grep -q -- "--set methods.brnn.overrides.replay_capacity" || fail "--help lacks a --set example"
 cat > "$tmp/base.yaml" <<YAML
 title: base study
