@@ -204,5 +204,144 @@ TEST(ModulesTest, InitIsSeededAndSoftUpdateMoves) {
   EXPECT_TRUE(torch::equal(a->forward(obs), c->forward(obs)));
 }
 
+// ---- masked BiGRU and decentralized execution ----
+
+// Pursuers [0, N) without `drop` (dim 1).
+torch::Tensor Without(const torch::Tensor& x, int64_t drop) {
+  std::vector<int64_t> keep;
+  for (int64_t i = 0; i < x.size(1); ++i)
+    if (i != drop) keep.push_back(i);
+  return x.index_select(1, torch::tensor(keep));
+}
+
+// What ReceivedMessages gives on a perfect channel: msgs[b][r][s] = pursuer s's local observation.
+torch::Tensor Replicated(const torch::Tensor& obs, int64_t L) {
+  const int64_t B = obs.size(0), N = obs.size(1);
+  return obs.narrow(2, 0, L).unsqueeze(1).expand({B, N, N, L}).contiguous();
+}
+
+float MaxDiff(const torch::Tensor& a, const torch::Tensor& b) { return (a - b).abs().max().item<float>(); }
+
+BrnnActor TestActor(CommLayer comm, uint64_t seed) {
+  BrnnActor actor(env::LocalObservationDim(1), NetSizes{32, 16, comm});
+  Rng rng(seed);
+  InitParameters(*actor, rng, /*final_scale=*/0.3);
+  return actor;
+}
+
+const CommLayer kCommLayers[] = {CommLayer::kBiGru, CommLayer::kMean, CommLayer::kNone};
+
+TEST(ModulesTest, MaskedBiGruStepIsRemovedFromTheSequence) {
+  const int I = 6, H = 5, B = 4, N = 5;
+  BiGru gru(I, H);
+  Rng rng(3);
+  InitParameters(*gru, rng);
+  {
+    torch::NoGradGuard g;
+    for (auto& p : gru->parameters())
+      if (p.dim() == 1) p.copy_(torch::linspace(-0.5, 0.5, p.numel()));
+  }
+  const torch::Tensor x = RandomObs(B, N, I, 8);
+  // All present: exactly the unmasked forward.
+  EXPECT_TRUE(torch::equal(gru->forward(x, torch::ones({B, N})), gru->forward(x)));
+  for (int64_t drop : {0, 2, 4}) {
+    torch::Tensor mask = torch::ones({B, N});
+    mask.select(1, drop).fill_(0.0);
+    const torch::Tensor masked = gru->forward(x, mask);
+    const torch::Tensor removed = gru->forward(Without(x, drop));
+    EXPECT_LT(MaxDiff(Without(masked, drop), removed), 1e-6f) << "drop " << drop;
+  }
+}
+
+TEST(ModulesTest, DecentralizedEqualsSinglePassOnAPerfectChannel) {
+  for (const CommLayer comm : kCommLayers) {
+    for (const int n : {3, 5}) {
+      BrnnActor actor = TestActor(comm, 5);
+      const torch::Tensor obs = RandomObs(7, n, env::ObservationDim(n, 1), 2);
+      const int L = env::LocalObservationDim(1);
+      const torch::Tensor single = actor->forward(obs);
+      EXPECT_LT(MaxDiff(actor->ForwardDecentralized(Replicated(obs, L), torch::ones({7, n, n})), single), 1e-5f)
+          << CommLayerName(comm) << " n=" << n;
+      EXPECT_LT(MaxDiff(actor->ForwardMasked(obs, torch::ones({7, n, n})), single), 1e-5f) << CommLayerName(comm);
+    }
+  }
+}
+
+TEST(ModulesTest, DecentralizedMaskedSenderIsRemovedAndReceiversDiffer) {
+  const int n = 4, L = env::LocalObservationDim(1);
+  BrnnActor actor = TestActor(CommLayer::kBiGru, 6);
+  const torch::Tensor obs = RandomObs(3, n, env::ObservationDim(n, 1), 3);
+  const torch::Tensor msgs = Replicated(obs, L);
+  const torch::Tensor full = actor->ForwardDecentralized(msgs, torch::ones({3, n, n}));
+  // Receiver 0 has lost sender 2; the others hold everything.
+  torch::Tensor mask = torch::ones({3, n, n});
+  mask.select(1, 0).select(1, 2).fill_(0.0);
+  const torch::Tensor a = actor->ForwardDecentralized(msgs, mask);
+  // Receiver 0 acts as on the team without pursuer 2 (its own position 0 there).
+  const torch::Tensor without = actor->forward(Without(obs, 2));
+  EXPECT_LT(MaxDiff(a.select(1, 0), without.select(1, 0)), 1e-5f);
+  EXPECT_GT(MaxDiff(a.select(1, 0), full.select(1, 0)), 1e-4f);
+  for (int r = 1; r < n; ++r) EXPECT_LT(MaxDiff(a.select(1, r), full.select(1, r)), 1e-6f) << r;
+  // Two receivers holding different pictures of the team from the same messages act differently from
+  // the complete picture: receiver 3 lost sender 0 as well.
+  mask.select(1, 3).select(1, 0).fill_(0.0);
+  const torch::Tensor b = actor->ForwardDecentralized(msgs, mask);
+  EXPECT_GT(MaxDiff(b.select(1, 3), full.select(1, 3)), 1e-4f);
+  EXPECT_LT(MaxDiff(b.select(1, 3), actor->forward(Without(obs, 0)).select(1, 2)), 1e-5f);
+}
+
+TEST(ModulesTest, MeanCommIsPermutationInvariantOverTeammates) {
+  const int n = 5, L = env::LocalObservationDim(1);
+  BrnnActor actor = TestActor(CommLayer::kMean, 7);
+  const torch::Tensor obs = RandomObs(4, n, env::ObservationDim(n, 1), 4);
+  const torch::Tensor perm_idx = torch::tensor({0, 3, 1, 4, 2});  // pursuer 0 keeps its place
+  const torch::Tensor a = actor->forward(obs), p = actor->forward(obs.index_select(1, perm_idx));
+  EXPECT_LT(MaxDiff(a.select(1, 0), p.select(1, 0)), 1e-6f);
+  // And the team's actions are permuted with it.
+  EXPECT_LT(MaxDiff(a.index_select(1, perm_idx), p), 1e-6f);
+  // Decentralized: the mean over the teammates held, whatever their order; a lost teammate leaves the mean.
+  torch::Tensor mask = torch::ones({4, n, n});
+  mask.select(1, 0).select(1, 4).fill_(0.0);
+  const torch::Tensor d = actor->ForwardDecentralized(Replicated(obs, L), mask);
+  const torch::Tensor dp = actor->ForwardDecentralized(Replicated(obs.index_select(1, perm_idx), L),
+                                                       mask.index_select(2, perm_idx));
+  EXPECT_LT(MaxDiff(d.select(1, 0), dp.select(1, 0)), 1e-6f);
+  EXPECT_LT(MaxDiff(d.select(1, 0), actor->forward(Without(obs, 4)).select(1, 0)), 1e-5f);
+  // With nothing held, the mean is zero: pursuer 0 then acts as a team of one.
+  torch::Tensor alone = torch::zeros({4, n, n});
+  alone.select(1, 0).select(1, 0).fill_(1.0);
+  EXPECT_LT(MaxDiff(actor->ForwardDecentralized(Replicated(obs, L), alone).select(1, 0),
+                    actor->forward(obs.narrow(1, 0, 1)).select(1, 0)),
+            1e-6f);
+}
+
+TEST(ModulesTest, NoCommIgnoresTeammates) {
+  const int n = 4, L = env::LocalObservationDim(1);
+  BrnnActor actor = TestActor(CommLayer::kNone, 8);
+  torch::Tensor obs = RandomObs(2, n, env::ObservationDim(n, 1), 5);
+  const torch::Tensor a0 = actor->forward(obs);
+  const torch::Tensor d0 = actor->ForwardDecentralized(Replicated(obs, L), torch::ones({2, n, n}));
+  obs.narrow(1, 1, n - 1).mul_(-1.0);  // every teammate of pursuer 0 changes
+  EXPECT_TRUE(torch::equal(actor->forward(obs).select(1, 0), a0.select(1, 0)));
+  EXPECT_TRUE(torch::equal(actor->ForwardDecentralized(Replicated(obs, L), torch::ones({2, n, n})).select(1, 0),
+                           d0.select(1, 0)));
+  EXPECT_GT(MaxDiff(actor->forward(obs).select(1, 1), a0.select(1, 1)), 1e-6f);
+}
+
+TEST(ModulesTest, CriticMaskedForwardOnAllOnesEqualsForward) {
+  const int n = 3, D = env::ObservationDim(n, 1);
+  BrnnCritic critic(D, NetSizes{32, 16});
+  Rng rng(10);
+  InitParameters(*critic, rng, 0.3);
+  const torch::Tensor obs = RandomObs(6, n, D, 6), act = RandomObs(6, n, 3, 7);
+  const torch::Tensor q = critic->forward(obs, act);
+  EXPECT_LT(MaxDiff(critic->ForwardMasked(obs, act, torch::ones({6, n, n})), q), 1e-5f);
+  torch::Tensor mask = torch::ones({6, n, n});
+  mask.select(1, 1).select(1, 0).fill_(0.0);
+  const torch::Tensor qm = critic->ForwardMasked(obs, act, mask);
+  EXPECT_GT(MaxDiff(qm.select(1, 1), q.select(1, 1)), 1e-6f);
+  EXPECT_LT(MaxDiff(qm.select(1, 1), critic->forward(Without(obs, 0), Without(act, 0)).select(1, 0)), 1e-5f);
+}
+
 }  // namespace
 }  // namespace uavpursuit::nn

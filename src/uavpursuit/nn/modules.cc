@@ -1,5 +1,6 @@
 #include "uavpursuit/nn/modules.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -43,7 +44,7 @@ BiGruImpl::BiGruImpl(int input, int hidden) : hidden_(hidden) {
 // gi [B, N, 3H] holds the input projections of every step (computed in one matmul); the recurrence only
 // multiplies the hidden state: one addmm per step.
 torch::Tensor BiGruImpl::Direction(const torch::Tensor& gi, const torch::Tensor& w_hh, const torch::Tensor& b_hh,
-                                   bool reverse) {
+                                   bool reverse, const torch::Tensor& keep) {
   const int64_t B = gi.size(0), N = gi.size(1), H = hidden_;
   torch::Tensor h = torch::zeros({B, H}, gi.options());
   std::vector<torch::Tensor> out(static_cast<size_t>(N));
@@ -57,25 +58,46 @@ torch::Tensor BiGruImpl::Direction(const torch::Tensor& gi, const torch::Tensor&
     const torch::Tensor r = torch::sigmoid(x3[0] + h3[0]);
     const torch::Tensor z = torch::sigmoid(x3[1] + h3[1]);
     const torch::Tensor n = torch::tanh(x3[2] + r * h3[2]);
-    h = n + z * (h - n);  // (1 - z) * n + z * h
+    if (keep.defined()) {
+      h = torch::where(keep.select(1, t), n + z * (h - n), h);  // an absent step keeps h exactly
+    } else {
+      h = n + z * (h - n);  // (1 - z) * n + z * h
+    }
     out[static_cast<size_t>(t)] = h;
   }
   return torch::stack(out, 1);  // [B, N, H]
 }
 
-torch::Tensor BiGruImpl::forward(torch::Tensor x) {
+torch::Tensor BiGruImpl::Both(const torch::Tensor& x, const torch::Tensor& keep) {
   const int64_t B = x.size(0), N = x.size(1);
   const torch::Tensor flat = x.reshape({B * N, x.size(2)});
   const torch::Tensor gi_fw = torch::addmm(b_ih_fw_, flat, w_ih_fw_.t()).view({B, N, 3 * hidden_});
   const torch::Tensor gi_bw = torch::addmm(b_ih_bw_, flat, w_ih_bw_.t()).view({B, N, 3 * hidden_});
-  return torch::cat({Direction(gi_fw, w_hh_fw_, b_hh_fw_, false), Direction(gi_bw, w_hh_bw_, b_hh_bw_, true)}, 2);
+  return torch::cat({Direction(gi_fw, w_hh_fw_, b_hh_fw_, false, keep),
+                     Direction(gi_bw, w_hh_bw_, b_hh_bw_, true, keep)}, 2);
+}
+
+torch::Tensor BiGruImpl::forward(torch::Tensor x) { return Both(x, torch::Tensor()); }
+
+torch::Tensor BiGruImpl::forward(torch::Tensor x, torch::Tensor mask) {
+  return Both(x, (mask > 0.5).unsqueeze(2));  // [B, N, 1] bool
+}
+
+torch::Tensor OwnPositions(const torch::Tensor& x) {
+  return torch::diagonal(x, 0, 1, 2).permute({0, 2, 1});  // [B, C, N] -> [B, N, C]
 }
 
 // ---- BRNN-RL ----
 
-BrnnActorImpl::BrnnActorImpl(int local_dim, NetSizes sizes) : local_dim_(local_dim) {
+BrnnActorImpl::BrnnActorImpl(int local_dim, NetSizes sizes) : local_dim_(local_dim), comm_(sizes.comm) {
+  // Registration order fixes InitParameters' draws: encoder, communication layer, head (the bigru order of
+  // every shipped policy file).
   encoder_ = register_module("encoder", Mlp(std::vector<int>{local_dim, sizes.hidden, sizes.hidden}, false));
-  gru_ = register_module("gru", BiGru(sizes.hidden, sizes.gru_hidden));
+  if (comm_ == CommLayer::kMean) {
+    mean_ = register_module("mean", torch::nn::Linear(sizes.hidden, 2 * sizes.gru_hidden));
+  } else {
+    gru_ = register_module("gru", BiGru(sizes.hidden, sizes.gru_hidden));
+  }
   head_ = register_module("head", Mlp(std::vector<int>{sizes.hidden + 2 * sizes.gru_hidden, sizes.hidden,
                                                        env::kActionDim}));
 }
@@ -83,8 +105,48 @@ BrnnActorImpl::BrnnActorImpl(int local_dim, NetSizes sizes) : local_dim_(local_d
 torch::Tensor BrnnActorImpl::forward(torch::Tensor obs) {
   const torch::Tensor local = obs.narrow(2, 0, local_dim_);  // [B, N, L]
   const torch::Tensor e = torch::relu(encoder_->forward(local));  // [B, N, H]
-  const torch::Tensor c = gru_->forward(e);                       // [B, N, 2G]
+  torch::Tensor c;                                                // [B, N, 2G]
+  if (comm_ == CommLayer::kBiGru) {
+    c = gru_->forward(e);
+  } else if (comm_ == CommLayer::kNone) {
+    const int64_t B = e.size(0), N = e.size(1);
+    c = gru_->forward(e.reshape({B * N, 1, e.size(2)})).view({B, N, -1});  // each pursuer alone
+  } else {
+    const int64_t N = e.size(1);
+    const torch::Tensor others = (e.sum(1, /*keepdim=*/true) - e) / static_cast<double>(std::max<int64_t>(N - 1, 1));
+    c = torch::tanh(mean_->forward(others));
+  }
   return torch::tanh(head_->forward(torch::cat({e, c}, 2)));      // [B, N, 3]
+}
+
+torch::Tensor BrnnActorImpl::Decentralized(const torch::Tensor& e_held, const torch::Tensor& e_own,
+                                           const torch::Tensor& mask) {
+  const int64_t B = e_own.size(0), N = e_own.size(1), H = e_own.size(2);
+  torch::Tensor c;  // [B, N, 2G]
+  if (comm_ == CommLayer::kBiGru) {
+    // One batch row per receiver: [B * N, N senders, H].
+    const torch::Tensor rows = gru_->forward(e_held.reshape({B * N, N, H}), mask.reshape({B * N, N}));
+    c = OwnPositions(rows.view({B, N, N, -1}));
+  } else if (comm_ == CommLayer::kNone) {
+    c = gru_->forward(e_own.reshape({B * N, 1, H})).view({B, N, -1});
+  } else {
+    const torch::Tensor off = mask * (1.0 - torch::eye(N, mask.options())).unsqueeze(0);  // teammates held
+    const torch::Tensor pooled = (off.unsqueeze(3) * e_held).sum(2) / off.sum(2, /*keepdim=*/true).clamp_min(1.0);
+    c = torch::tanh(mean_->forward(pooled));  // no teammate held: the mean is zero
+  }
+  return torch::tanh(head_->forward(torch::cat({e_own, c}, 2)));
+}
+
+torch::Tensor BrnnActorImpl::ForwardDecentralized(torch::Tensor msgs, torch::Tensor mask) {
+  const torch::Tensor e_own = torch::relu(encoder_->forward(OwnPositions(msgs)));  // [B, N, H]
+  if (comm_ == CommLayer::kNone) return Decentralized(torch::Tensor(), e_own, mask);
+  return Decentralized(torch::relu(encoder_->forward(msgs)), e_own, mask);
+}
+
+torch::Tensor BrnnActorImpl::ForwardMasked(torch::Tensor obs, torch::Tensor mask) {
+  const int64_t N = obs.size(1);
+  const torch::Tensor e = torch::relu(encoder_->forward(obs.narrow(2, 0, local_dim_)));  // [B, N, H]
+  return Decentralized(e.unsqueeze(1).expand({e.size(0), N, N, e.size(2)}), e, mask);
 }
 
 BrnnCriticImpl::BrnnCriticImpl(int obs_dim, NetSizes sizes) {
@@ -97,6 +159,14 @@ torch::Tensor BrnnCriticImpl::forward(torch::Tensor obs, torch::Tensor act) {
   const torch::Tensor e = torch::relu(encoder_->forward(torch::cat({obs, act}, 2)));  // [B, N, H]
   const torch::Tensor c = gru_->forward(e);                                            // [B, N, 2G]
   return head_->forward(torch::cat({e, c}, 2)).squeeze(2);                             // [B, N]
+}
+
+torch::Tensor BrnnCriticImpl::ForwardMasked(torch::Tensor obs, torch::Tensor act, torch::Tensor mask) {
+  const torch::Tensor e = torch::relu(encoder_->forward(torch::cat({obs, act}, 2)));  // [B, N, H]
+  const int64_t B = e.size(0), N = e.size(1), H = e.size(2);
+  const torch::Tensor rows = e.unsqueeze(1).expand({B, N, N, H}).reshape({B * N, N, H});  // receiver rows
+  const torch::Tensor c = OwnPositions(gru_->forward(rows, mask.reshape({B * N, N})).view({B, N, N, -1}));
+  return head_->forward(torch::cat({e, c}, 2)).squeeze(2);
 }
 
 // ---- MADDPG ----

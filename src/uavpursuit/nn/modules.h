@@ -40,11 +40,16 @@ class BiGruImpl : public torch::nn::Module {
   BiGruImpl(int input, int hidden);
   /// x [B, N, input] -> [B, N, 2 * hidden] (forward-direction state, then backward-direction state).
   torch::Tensor forward(torch::Tensor x);
+  /// The same over the present steps only: mask [B, N] (1 = present, 0 = absent). An absent step leaves the
+  /// hidden state unchanged, as if it were removed from the sequence; its output is the state carried past it.
+  torch::Tensor forward(torch::Tensor x, torch::Tensor mask);
   int hidden() const { return hidden_; }
 
  private:
+  // keep: [B, N, 1] bool (present steps) or undefined (every step present: the unmasked arithmetic).
   torch::Tensor Direction(const torch::Tensor& gi, const torch::Tensor& w_hh, const torch::Tensor& b_hh,
-                          bool reverse);
+                          bool reverse, const torch::Tensor& keep);
+  torch::Tensor Both(const torch::Tensor& x, const torch::Tensor& keep);
   int hidden_;
   // Weights are [3H, in] / [3H, H] (rows: r, z, n), biases [3H]; fw = forward direction, bw = backward.
   torch::Tensor w_ih_fw_, w_hh_fw_, b_ih_fw_, b_hh_fw_;
@@ -53,18 +58,35 @@ class BiGruImpl : public torch::nn::Module {
 TORCH_MODULE(BiGru);
 
 /// BRNN-RL actor: shared per-pursuer encoder on the local observation slice [.., :local_dim] (own + evader
-/// blocks), BiGRU over pursuers (communication), shared per-pursuer head, tanh. Parameters do not depend on N_p.
+/// blocks), a communication layer over pursuers (sizes.comm: the BiGRU; CommNet-style mean of the teammates'
+/// encodings through a linear layer and tanh; or none: the BiGRU on the pursuer alone), shared per-pursuer
+/// head on cat(encoding, communication), tanh. Parameters do not depend on N_p.
 class BrnnActorImpl : public torch::nn::Module {
  public:
   BrnnActorImpl(int local_dim, NetSizes sizes);
-  /// obs [B, N, D] with D >= local_dim -> actions [B, N, 3] in (-1, 1).
+  /// obs [B, N, D] with D >= local_dim -> actions [B, N, 3] in (-1, 1). One pass over the whole team: every
+  /// pursuer communicates with every other one (the perfect channel; centralized execution).
   torch::Tensor forward(torch::Tensor obs);
+  /// Decentralized execution: msgs [B, N, N, L] (receiver, sender; local observations, L = local_dim), mask
+  /// [B, N, N] (1 = the receiver holds a usable message of the sender; the diagonal, its own observation, 1)
+  /// -> actions [B, N, 3]. Receiver r encodes the messages it holds, runs the communication layer over them
+  /// (the BiGRU masked, senders in index order) and takes its own position; the head sees cat(e_r, c_r).
+  /// All-ones mask with msgs[b][r][s] = pursuer s's local observation: forward(obs) to float rounding.
+  torch::Tensor ForwardDecentralized(torch::Tensor msgs, torch::Tensor mask);
+  /// The same when every held message is the sender's current local observation (training with message
+  /// dropout): obs [B, N, D], mask [B, N, N]; each observation is encoded once.
+  torch::Tensor ForwardMasked(torch::Tensor obs, torch::Tensor mask);
   int local_dim() const { return local_dim_; }
+  CommLayer comm() const { return comm_; }
 
  private:
+  // e_held [B, N, N, H] (receiver, sender), e_own [B, N, H], mask [B, N, N] -> actions [B, N, 3].
+  torch::Tensor Decentralized(const torch::Tensor& e_held, const torch::Tensor& e_own, const torch::Tensor& mask);
   int local_dim_;
+  CommLayer comm_;
   Mlp encoder_{nullptr}, head_{nullptr};
-  BiGru gru_{nullptr};
+  BiGru gru_{nullptr};             // bigru, none
+  torch::nn::Linear mean_{nullptr};  // mean
 };
 TORCH_MODULE(BrnnActor);
 
@@ -74,12 +96,18 @@ class BrnnCriticImpl : public torch::nn::Module {
   BrnnCriticImpl(int obs_dim, NetSizes sizes);
   /// obs [B, N, D], act [B, N, 3] -> Q [B, N].
   torch::Tensor forward(torch::Tensor obs, torch::Tensor act);
+  /// Per-receiver masked BiGRU (message dropout): Q_r from the BiGRU over the encodings of the pursuers
+  /// receiver r keeps, mask [B, N, N] (receiver, sender; diagonal 1). All ones: forward() to float rounding.
+  torch::Tensor ForwardMasked(torch::Tensor obs, torch::Tensor act, torch::Tensor mask);
 
  private:
   Mlp encoder_{nullptr}, head_{nullptr};
   BiGru gru_{nullptr};
 };
 TORCH_MODULE(BrnnCritic);
+
+/// x [B, N, N, C] -> [B, N, C]: entry [b][r][r] (each receiver's own position).
+torch::Tensor OwnPositions(const torch::Tensor& x);
 
 /// MADDPG actors: one independent MLP per pursuer on its own full observation (D).
 class MaddpgActorImpl : public torch::nn::Module {
