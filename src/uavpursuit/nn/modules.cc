@@ -83,6 +83,58 @@ torch::Tensor BiGruImpl::forward(torch::Tensor x, torch::Tensor mask) {
   return Both(x, (mask > 0.5).unsqueeze(2));  // [B, N, 1] bool
 }
 
+torch::Tensor BiGruImpl::ForwardOwnPositions(torch::Tensor x, torch::Tensor mask) {
+  const torch::Tensor own = OwnPositions(x);
+  const torch::Tensor differs = (x != own.unsqueeze(1)).any(3);
+  return ForwardOwnPositions(own, differs, x.index({differs}), mask);
+}
+
+torch::Tensor BiGruImpl::ForwardOwnPositions(const torch::Tensor& own, const torch::Tensor& differs,
+                                             const torch::Tensor& x_diff, const torch::Tensor& mask) {
+  const int64_t B = own.size(0), N = own.size(1), H = hidden_;
+  const torch::Tensor own_flat = own.reshape({B * N, own.size(2)});
+  // Input projections [B, N, N, 3H]: the sender's own one broadcast over receivers, the differing rows put
+  // in; then receiver-major rows (row r * B + b), so the receivers still running at a step are one block.
+  const auto project = [&](const torch::Tensor& w_ih, const torch::Tensor& b_ih) {
+    torch::Tensor g = torch::addmm(b_ih, own_flat, w_ih.t()).view({B, 1, N, 3 * H}).expand({B, N, N, 3 * H});
+    if (x_diff.size(0) > 0) {
+      g = g.clone();
+      g.index_put_({differs}, torch::addmm(b_ih, x_diff, w_ih.t()));
+    }
+    return g.permute({1, 0, 2, 3}).reshape({N * B, N, 3 * H});
+  };
+  const torch::Tensor gi_fw = project(w_ih_fw_, b_ih_fw_), gi_bw = project(w_ih_bw_, b_ih_bw_);
+  const torch::Tensor keep = (mask.permute({1, 0, 2}) > 0.5).reshape({N * B, N, 1});
+  std::vector<torch::Tensor> out_fw(static_cast<size_t>(N)), out_bw(static_cast<size_t>(N));
+  const auto step = [&](const torch::Tensor& h, const torch::Tensor& gi, const torch::Tensor& w_hh_t,
+                        const torch::Tensor& b_hh, int64_t first, int64_t rows, int64_t t) {
+    const torch::Tensor gx = gi.narrow(0, first, rows).select(1, t);
+    const torch::Tensor gh = torch::addmm(b_hh, h, w_hh_t);
+    const auto x3 = gx.chunk(3, 1);
+    const auto h3 = gh.chunk(3, 1);
+    const torch::Tensor r = torch::sigmoid(x3[0] + h3[0]);
+    const torch::Tensor z = torch::sigmoid(x3[1] + h3[1]);
+    const torch::Tensor n = torch::tanh(x3[2] + r * h3[2]);
+    return torch::where(keep.narrow(0, first, rows).select(1, t), n + z * (h - n), h);
+  };
+  // Forward direction: at step t the receivers r >= t (rows t*B onwards); receiver t is done after it.
+  const torch::Tensor w_fw_t = w_hh_fw_.t(), w_bw_t = w_hh_bw_.t();
+  torch::Tensor h = torch::zeros({N * B, H}, gi_fw.options());
+  for (int64_t t = 0; t < N; ++t) {
+    h = step(h, gi_fw, w_fw_t, b_hh_fw_, t * B, (N - t) * B, t);
+    out_fw[static_cast<size_t>(t)] = h.narrow(0, 0, B);
+    h = h.narrow(0, B, (N - t - 1) * B);
+  }
+  // Backward direction: at step t the receivers r <= t (rows [0, (t+1)*B)); receiver t is done after it.
+  h = torch::zeros({N * B, H}, gi_bw.options());
+  for (int64_t t = N - 1; t >= 0; --t) {
+    h = step(h, gi_bw, w_bw_t, b_hh_bw_, 0, (t + 1) * B, t);
+    out_bw[static_cast<size_t>(t)] = h.narrow(0, t * B, B);
+    h = h.narrow(0, 0, t * B);
+  }
+  return torch::cat({torch::stack(out_fw, 0), torch::stack(out_bw, 0)}, 2).permute({1, 0, 2});  // [B, N, 2H]
+}
+
 torch::Tensor OwnPositions(const torch::Tensor& x) {
   return torch::diagonal(x, 0, 1, 2).permute({0, 2, 1});  // [B, C, N] -> [B, N, C]
 }
@@ -119,17 +171,20 @@ torch::Tensor BrnnActorImpl::forward(torch::Tensor obs) {
   return torch::tanh(head_->forward(torch::cat({e, c}, 2)));      // [B, N, 3]
 }
 
-torch::Tensor BrnnActorImpl::Decentralized(const torch::Tensor& e_held, const torch::Tensor& e_own,
-                                           const torch::Tensor& mask) {
+torch::Tensor BrnnActorImpl::Decentralized(const torch::Tensor& e_own, const torch::Tensor& differs,
+                                           const torch::Tensor& e_diff, const torch::Tensor& mask) {
   const int64_t B = e_own.size(0), N = e_own.size(1), H = e_own.size(2);
   torch::Tensor c;  // [B, N, 2G]
   if (comm_ == CommLayer::kBiGru) {
-    // One batch row per receiver: [B * N, N senders, H].
-    const torch::Tensor rows = gru_->forward(e_held.reshape({B * N, N, H}), mask.reshape({B * N, N}));
-    c = OwnPositions(rows.view({B, N, N, -1}));
+    c = gru_->ForwardOwnPositions(e_own, differs, e_diff, mask);  // one masked sequence per receiver
   } else if (comm_ == CommLayer::kNone) {
     c = gru_->forward(e_own.reshape({B * N, 1, H})).view({B, N, -1});
   } else {
+    torch::Tensor e_held = e_own.unsqueeze(1).expand({B, N, N, H});  // [B, N receivers, N senders, H]
+    if (e_diff.size(0) > 0) {
+      e_held = e_held.clone();
+      e_held.index_put_({differs}, e_diff);
+    }
     const torch::Tensor off = mask * (1.0 - torch::eye(N, mask.options())).unsqueeze(0);  // teammates held
     const torch::Tensor pooled = (off.unsqueeze(3) * e_held).sum(2) / off.sum(2, /*keepdim=*/true).clamp_min(1.0);
     c = torch::tanh(mean_->forward(pooled));  // no teammate held: the mean is zero
@@ -138,17 +193,28 @@ torch::Tensor BrnnActorImpl::Decentralized(const torch::Tensor& e_held, const to
 }
 
 torch::Tensor BrnnActorImpl::ForwardDecentralized(torch::Tensor msgs, torch::Tensor mask) {
-  const torch::Tensor e_own = torch::relu(encoder_->forward(OwnPositions(msgs)));  // [B, N, H]
-  if (comm_ == CommLayer::kNone) return Decentralized(torch::Tensor(), e_own, mask);
-  return Decentralized(torch::relu(encoder_->forward(msgs)), e_own, mask);
+  // Each sender's current message is its own local observation (the diagonal); receivers mostly hold that
+  // one, so only the messages that differ from it (older ones) are encoded separately.
+  const torch::Tensor own = OwnPositions(msgs);                    // [B, N, L]: msgs[b][s][s]
+  const torch::Tensor e_own = torch::relu(encoder_->forward(own));  // [B, N, H]
+  if (comm_ == CommLayer::kNone) return Decentralized(e_own, torch::Tensor(), torch::Tensor(), mask);
+  const torch::Tensor differs = (msgs != own.unsqueeze(1)).any(3).logical_and_(mask > 0.5);  // [B, N, N]
+  const torch::Tensor diff_msgs = msgs.index({differs});                                    // [K, L]
+  const torch::Tensor e_diff = diff_msgs.size(0) > 0 ? torch::relu(encoder_->forward(diff_msgs))
+                                                     : torch::zeros({0, e_own.size(2)}, e_own.options());
+  return Decentralized(e_own, differs, e_diff, mask);
 }
 
 torch::Tensor BrnnActorImpl::ForwardMasked(torch::Tensor obs, torch::Tensor mask) {
-  const int64_t N = obs.size(1);
+  const int64_t B = obs.size(0), N = obs.size(1);
   const torch::Tensor e = torch::relu(encoder_->forward(obs.narrow(2, 0, local_dim_)));  // [B, N, H]
-  return Decentralized(e.unsqueeze(1).expand({e.size(0), N, N, e.size(2)}), e, mask);
+  const torch::Tensor none = torch::zeros({B, N, N}, torch::kBool);
+  return Decentralized(e, none, torch::zeros({0, e.size(2)}, e.options()), mask);
 }
 
+// The critic keeps its BiGRU whatever sizes.comm says: the comm_layer variants act in the actor only, because
+// communication is an execution-time property (decentralized acting on held messages) and the critic exists
+// only in centralized training, where it reads every pursuer's full observation anyway.
 BrnnCriticImpl::BrnnCriticImpl(int obs_dim, NetSizes sizes) {
   encoder_ = register_module("encoder", Mlp(std::vector<int>{obs_dim + env::kActionDim, sizes.hidden, sizes.hidden}, false));
   gru_ = register_module("gru", BiGru(sizes.hidden, sizes.gru_hidden));
@@ -164,8 +230,8 @@ torch::Tensor BrnnCriticImpl::forward(torch::Tensor obs, torch::Tensor act) {
 torch::Tensor BrnnCriticImpl::ForwardMasked(torch::Tensor obs, torch::Tensor act, torch::Tensor mask) {
   const torch::Tensor e = torch::relu(encoder_->forward(torch::cat({obs, act}, 2)));  // [B, N, H]
   const int64_t B = e.size(0), N = e.size(1), H = e.size(2);
-  const torch::Tensor rows = e.unsqueeze(1).expand({B, N, N, H}).reshape({B * N, N, H});  // receiver rows
-  const torch::Tensor c = OwnPositions(gru_->forward(rows, mask.reshape({B * N, N})).view({B, N, N, -1}));
+  const torch::Tensor c = gru_->ForwardOwnPositions(e, torch::zeros({B, N, N}, torch::kBool),
+                                                    torch::zeros({0, H}, e.options()), mask);  // per receiver
   return head_->forward(torch::cat({e, c}, 2)).squeeze(2);
 }
 

@@ -43,6 +43,17 @@ class BiGruImpl : public torch::nn::Module {
   /// The same over the present steps only: mask [B, N] (1 = present, 0 = absent). An absent step leaves the
   /// hidden state unchanged, as if it were removed from the sequence; its output is the state carried past it.
   torch::Tensor forward(torch::Tensor x, torch::Tensor mask);
+  /// One masked sequence per receiver, each read at the receiver's own position: x [B, N, N, input] (receiver,
+  /// sender), mask [B, N, N] (diagonal 1) -> [B, N, 2 * hidden], entry [b][r] = forward(x[b][r], mask[b][r])
+  /// at step r (to float rounding). The forward direction of receiver r stops at step r and the backward one
+  /// starts there: N(N+1)/2 instead of N^2 receiver-steps per direction.
+  torch::Tensor ForwardOwnPositions(torch::Tensor x, torch::Tensor mask);
+  /// The same with x given as the senders' own inputs plus what differs from them: x[b][r][s] = own[b][s]
+  /// where !differs[b][r][s], else the next row of x_diff (rows in (b, r, s) order). The input projections
+  /// are computed once per distinct input (a receiver usually holds the sender's current message).
+  /// own [B, N, input], differs [B, N, N] bool, x_diff [K, input] (K = differs.sum()), mask [B, N, N].
+  torch::Tensor ForwardOwnPositions(const torch::Tensor& own, const torch::Tensor& differs,
+                                    const torch::Tensor& x_diff, const torch::Tensor& mask);
   int hidden() const { return hidden_; }
 
  private:
@@ -80,8 +91,11 @@ class BrnnActorImpl : public torch::nn::Module {
   CommLayer comm() const { return comm_; }
 
  private:
-  // e_held [B, N, N, H] (receiver, sender), e_own [B, N, H], mask [B, N, N] -> actions [B, N, 3].
-  torch::Tensor Decentralized(const torch::Tensor& e_held, const torch::Tensor& e_own, const torch::Tensor& mask);
+  // e_own [B, N, H] (each sender's encoding of its current message), differs [B, N, N] bool (the receiver
+  // holds another message of that sender), e_diff [differs.sum(), H] their encodings in (b, r, s) order,
+  // mask [B, N, N] -> actions [B, N, 3].
+  torch::Tensor Decentralized(const torch::Tensor& e_own, const torch::Tensor& differs, const torch::Tensor& e_diff,
+                              const torch::Tensor& mask);
   int local_dim_;
   CommLayer comm_;
   Mlp encoder_{nullptr}, head_{nullptr};
