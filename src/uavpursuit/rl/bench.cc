@@ -47,6 +47,41 @@ InferenceBench MeasureInference(const std::string& algo, const env::Scenario& sc
   return r;
 }
 
+InferenceBench MeasureBrnnInference(const env::Scenario& sc, int batch, BrnnInferenceMode mode, double min_seconds) {
+  const TrainConfig cfg = ShippedConfig("brnn");
+  const int N = sc.num_pursuers, L = env::LocalObservationDim(sc.num_evaders);
+  nn::BrnnActor actor(L, cfg.net);
+  Rng rng(1);
+  nn::InitParameters(*actor, rng);
+  torch::NoGradGuard no_grad;
+  const torch::Tensor obs = torch::rand({batch, N, env::ObservationDim(N, sc.num_evaders)});
+  // Current: what ReceivedMessages gives on a lossless channel (every receiver holds every local observation).
+  // Stale: every off-diagonal message differs from the sender's current one.
+  torch::Tensor msgs = obs.narrow(2, 0, L).unsqueeze(1).expand({batch, N, N, L}).contiguous();
+  if (mode == BrnnInferenceMode::kDecentralizedStale) {
+    const torch::Tensor own = nn::OwnPositions(msgs).clone();
+    msgs = torch::rand({batch, N, N, L});
+    for (int r = 0; r < N; ++r) msgs.select(1, r).select(1, r).copy_(own.select(1, r));
+  }
+  const torch::Tensor mask = torch::ones({batch, N, N});
+  const auto act = [&] {
+    return mode == BrnnInferenceMode::kSinglePass ? actor->forward(obs) : actor->ForwardDecentralized(msgs, mask);
+  };
+  act();  // warm-up
+  int64_t calls = 0;
+  const auto t0 = Clock::now();
+  double el = 0;
+  do {
+    for (int k = 0; k < 20; ++k) act();
+    calls += 20;
+    el = std::chrono::duration<double>(Clock::now() - t0).count();
+  } while (el < min_seconds);
+  InferenceBench r;
+  r.latency_us = 1e6 * el / calls;
+  r.pursuer_decisions_per_s = static_cast<double>(calls) * batch * N / el;
+  return r;
+}
+
 UpdateBench MeasureUpdates(const std::string& algo, const env::Scenario& sc, double min_seconds, int batch) {
   TrainConfig cfg = ShippedConfig(algo);
   if (batch > 0) cfg.batch_size = batch;

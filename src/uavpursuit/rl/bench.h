@@ -17,6 +17,14 @@ struct InferenceBench {
 /// Deterministic actor forward (no grad) of `algo` on `batch` envs of scenario `sc`, for >= min_seconds.
 InferenceBench MeasureInference(const std::string& algo, const env::Scenario& sc, int batch, double min_seconds);
 
+/// How MeasureBrnnInference runs the BRNN-RL actor: the single pass over the team, or decentralized (each
+/// pursuer on the N_p messages it holds, ForwardDecentralized, all held) with every held message the sender's
+/// current one (a lossless channel) or every one an older, different message (the worst case: nothing shared).
+enum class BrnnInferenceMode { kSinglePass, kDecentralizedCurrent, kDecentralizedStale };
+
+/// The BRNN-RL actor (shipped brnn config, untrained) on `batch` envs of `sc`, for >= min_seconds.
+InferenceBench MeasureBrnnInference(const env::Scenario& sc, int batch, BrnnInferenceMode mode, double min_seconds);
+
 struct UpdateBench {
   double updates_per_s = 0;
   double ms_per_update = 0;
