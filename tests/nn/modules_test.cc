@@ -253,6 +253,20 @@ TEST(ModulesTest, MaskedBiGruStepIsRemovedFromTheSequence) {
   }
 }
 
+TEST(ModulesTest, BiGruOwnPositionsEqualsOneSequencePerReceiver) {
+  const int I = 6, H = 5, B = 3;
+  BiGru gru(I, H);
+  Rng rng(4);
+  InitParameters(*gru, rng);
+  for (const int N : {1, 3, 5}) {
+    const torch::Tensor x = RandomObs(B * N, N, I, 9).view({B, N, N, I});
+    torch::Tensor mask = (RandomObs(B, N, N, 10) > 0).to(torch::kFloat32);
+    mask = torch::max(mask, torch::eye(N).unsqueeze(0));  // own position present
+    const torch::Tensor rows = gru->forward(x.reshape({B * N, N, I}), mask.reshape({B * N, N})).view({B, N, N, -1});
+    EXPECT_LT(MaxDiff(gru->ForwardOwnPositions(x, mask), OwnPositions(rows)), 1e-6f) << "N=" << N;
+  }
+}
+
 TEST(ModulesTest, DecentralizedEqualsSinglePassOnAPerfectChannel) {
   for (const CommLayer comm : kCommLayers) {
     for (const int n : {3, 5}) {
@@ -263,6 +277,22 @@ TEST(ModulesTest, DecentralizedEqualsSinglePassOnAPerfectChannel) {
       EXPECT_LT(MaxDiff(actor->ForwardDecentralized(Replicated(obs, L), torch::ones({7, n, n})), single), 1e-5f)
           << CommLayerName(comm) << " n=" << n;
       EXPECT_LT(MaxDiff(actor->ForwardMasked(obs, torch::ones({7, n, n})), single), 1e-5f) << CommLayerName(comm);
+    }
+  }
+}
+
+// Receivers holding different messages of the same sender (older ones): receiver r acts as the single pass
+// does on the team as r holds it.
+TEST(ModulesTest, DecentralizedReceiverActsOnItsOwnPictureOfTheTeam) {
+  const int n = 4, L = env::LocalObservationDim(1), B = 3;
+  for (const CommLayer comm : kCommLayers) {
+    BrnnActor actor = TestActor(comm, 9);
+    torch::Tensor msgs = RandomObs(B * n, n, L, 11).view({B, n, n, L});
+    msgs.select(1, 2).select(1, 1).copy_(msgs.select(1, 1).select(1, 1));  // receiver 2 holds 1's current one
+    const torch::Tensor a = actor->ForwardDecentralized(msgs, torch::ones({B, n, n}));
+    for (int r = 0; r < n; ++r) {
+      const torch::Tensor picture = msgs.select(1, r);  // [B, n senders, L]
+      EXPECT_LT(MaxDiff(a.select(1, r), actor->forward(picture).select(1, r)), 1e-5f) << CommLayerName(comm) << r;
     }
   }
 }

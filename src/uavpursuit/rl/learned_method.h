@@ -6,7 +6,10 @@
 #include <torch/torch.h>
 
 #include <memory>
+#include <stdexcept>
 #include <string>
+#include <type_traits>
+#include <utility>
 
 #include "uavpursuit/common/rng.h"
 #include "uavpursuit/nn/net_sizes.h"
@@ -23,15 +26,42 @@ class ActorNetwork {
   virtual torch::nn::Module& module() = 0;
   /// obs [B, N_p, obs_dim] -> actions [B, N_p, kActionDim] in [-1, 1] (no noise).
   virtual torch::Tensor Forward(const torch::Tensor& obs) = 0;
+  /// Whether the actor can act decentralized, each pursuer on the messages it holds (ForwardDecentralized).
+  virtual bool decentralized() const { return false; }
+  /// msgs [B, N_p, N_p, L], mask [B, N_p, N_p] (env::PursuitEnv::ReceivedMessages) -> actions; only if
+  /// decentralized().
+  virtual torch::Tensor ForwardDecentralized(const torch::Tensor& msgs, const torch::Tensor& mask) {
+    (void)msgs;
+    (void)mask;
+    throw std::logic_error("ActorNetwork::ForwardDecentralized: this actor has no decentralized forward");
+  }
 };
 
-/// An ActorNetwork around a TORCH_MODULE holder whose forward(obs) gives the actions.
+namespace detail {
+template <class Holder, class = void>
+struct HasDecentralizedForward : std::false_type {};
+template <class Holder>
+struct HasDecentralizedForward<Holder, std::void_t<decltype(std::declval<Holder&>()->ForwardDecentralized(
+                                           std::declval<torch::Tensor>(), std::declval<torch::Tensor>()))>>
+    : std::true_type {};
+}  // namespace detail
+
+/// An ActorNetwork around a TORCH_MODULE holder whose forward(obs) gives the actions; decentralized if the
+/// module has ForwardDecentralized(msgs, mask).
 template <class Holder>
 class ActorNetworkOf : public ActorNetwork {
  public:
   explicit ActorNetworkOf(Holder net) : net_(std::move(net)) {}
   torch::nn::Module& module() override { return *net_; }
   torch::Tensor Forward(const torch::Tensor& obs) override { return net_->forward(obs); }
+  bool decentralized() const override { return detail::HasDecentralizedForward<Holder>::value; }
+  torch::Tensor ForwardDecentralized(const torch::Tensor& msgs, const torch::Tensor& mask) override {
+    if constexpr (detail::HasDecentralizedForward<Holder>::value) {
+      return net_->ForwardDecentralized(msgs, mask);
+    } else {
+      return ActorNetwork::ForwardDecentralized(msgs, mask);
+    }
+  }
 
  private:
   Holder net_;

@@ -89,6 +89,8 @@ template <class ActorT, class CriticT>
 class DeterministicActorCritic : public OffPolicyLearner {
  public:
   static constexpr bool kPerAgentActorLoss = std::is_same_v<CriticT, nn::MaddpgCritic>;
+  // Message dropout needs the per-receiver masked forwards of the BRNN-RL networks.
+  static constexpr bool kMaskable = std::is_same_v<CriticT, nn::BrnnCritic>;
 
   // make_critic() builds one critic; called two or four times (twin_critic).
   template <class MakeCritic>
@@ -120,7 +122,10 @@ class DeterministicActorCritic : public OffPolicyLearner {
         actor_opt_(actor_->parameters(), torch::optim::AdamOptions(cfg.lr_actor)),
         critic_opt_(critic_->parameters(), torch::optim::AdamOptions(cfg.lr_critic)),
         replay_(cfg.replay_capacity, num_pursuers, obs_dim, seeds.replay),
-        noise_rng_(seeds.noise) {
+        noise_rng_(seeds.noise),
+        dropout_rng_(seeds.dropout) {
+    if (!kMaskable && cfg.message_dropout > 0)
+      throw InputError("message_dropout: " + cfg.algo + " has no communication layer to drop messages from");
     nn::InitParameters(*actor_, init_rng);
     nn::InitParameters(*critic_, init_rng);
     nn::HardUpdate(*actor_target_, *actor_);
@@ -140,13 +145,35 @@ class DeterministicActorCritic : public OffPolicyLearner {
       torch::NoGradGuard no_grad;
       out.actions = actor_acting_->forward(obs).contiguous();
     }
+    AddNoise(&out, clock, explore);
+    return out;
+  }
+
+  bool ActsOnMessages() const override { return kMaskable; }
+  ActOutput ActOnMessages(const torch::Tensor& msgs, const torch::Tensor& mask, const TrainClock& clock,
+                          bool explore) override {
+    if constexpr (kMaskable) {
+      ActOutput out;
+      {
+        torch::NoGradGuard no_grad;
+        out.actions = actor_acting_->ForwardDecentralized(msgs, mask).contiguous();
+      }
+      AddNoise(&out, clock, explore);
+      return out;
+    } else {
+      return Learner::ActOnMessages(msgs, mask, clock, explore);
+    }
+  }
+
+  // Exploration: Gaussian noise of std clock.noise from the noise stream, clamped to the box.
+  void AddNoise(ActOutput* out_p, const TrainClock& clock, bool explore) {
+    ActOutput& out = *out_p;
     if (explore) {
       float* a = out.actions.data_ptr<float>();
       for (int64_t k = 0; k < out.actions.numel(); ++k) {
         a[k] = static_cast<float>(std::clamp(a[k] + clock.noise * noise_rng_.Normal(), -1.0, 1.0));
       }
     }
-    return out;
   }
 
   void Observe(const Transitions& t) override { replay_.Add(t.n, t.obs, t.act, t.rew, t.next_obs, t.terminated); }
@@ -189,14 +216,22 @@ class DeterministicActorCritic : public OffPolicyLearner {
       const torch::Tensor cont = (1.0 - b.terminated).unsqueeze(1) * alive_next;  // [B, N]
       y = b.rew + cfg_.gamma * cont * q_next;
     }
-    st.critic_loss = CriticStep(critic_, critic_opt_, b, y, alive, "critic", step);
-    if (critic2_) CriticStep(critic2_, *critic2_opt_, b, y, alive, "second critic", step);
+    // Message dropout: one block mask for the critic regression (both critics), one for the actor's forward.
+    const torch::Tensor critic_mask = DropoutMask(b.obs.size(0), b.obs.size(1));
+    st.critic_loss = CriticStep(critic_, critic_opt_, b, y, alive, "critic", step, critic_mask);
+    if (critic2_) CriticStep(critic2_, *critic2_opt_, b, y, alive, "second critic", step, critic_mask);
 
     if (update_actor) {
       // The actor loss differentiates through the critic's inputs only: with the critic's weights frozen
       // while the graph is built, backward skips their gradients (about a sixth of an update's arithmetic).
       CriticFrozen frozen(*critic_);
-      const torch::Tensor a = actor_->forward(b.obs);  // [B, N, 3]
+      const torch::Tensor actor_mask = DropoutMask(b.obs.size(0), b.obs.size(1));
+      torch::Tensor a;  // [B, N, 3]
+      if constexpr (kMaskable) {
+        a = actor_mask.defined() ? actor_->ForwardMasked(b.obs, actor_mask) : actor_->forward(b.obs);
+      } else {
+        a = actor_->forward(b.obs);
+      }
       torch::Tensor q_pi;
       if constexpr (kPerAgentActorLoss) {
         q_pi = critic_->ForwardOwnActionReplaced(b.obs, b.act, a);  // [B, N]
@@ -219,10 +254,16 @@ class DeterministicActorCritic : public OffPolicyLearner {
     return st;
   }
 
-  // One regression step of `critic` toward the TD target y; returns the loss.
+  // One regression step of `critic` toward the TD target y; returns the loss. mask: message dropout's
+  // [B, N, N] block mask, or undefined (the unmasked forward).
   double CriticStep(CriticT& critic, torch::optim::Adam& opt, const Batch& b, const torch::Tensor& y,
-                    const torch::Tensor& alive, const char* what, int64_t step) {
-    const torch::Tensor q = critic->forward(b.obs, b.act);
+                    const torch::Tensor& alive, const char* what, int64_t step, const torch::Tensor& mask) {
+    torch::Tensor q;
+    if constexpr (kMaskable) {
+      q = mask.defined() ? critic->ForwardMasked(b.obs, b.act, mask) : critic->forward(b.obs, b.act);
+    } else {
+      q = critic->forward(b.obs, b.act);
+    }
     const torch::Tensor td = cfg_.huber ? torch::nn::functional::huber_loss(
                                               q, y, torch::nn::functional::HuberLossFuncOptions().reduction(torch::kNone))
                                         : (q - y).pow(2);
@@ -233,6 +274,17 @@ class DeterministicActorCritic : public OffPolicyLearner {
     if (cfg_.grad_clip > 0) torch::nn::utils::clip_grad_norm_(critic->parameters(), cfg_.grad_clip);
     opt.step();
     return loss.item<double>();
+  }
+
+  // Message dropout's block mask [B, N, N]: each off-diagonal (receiver, sender) entry 0 with probability
+  // message_dropout, from the dropout stream (receiver-major, then sender); undefined when it is off.
+  torch::Tensor DropoutMask(int64_t B, int64_t N) {
+    if (cfg_.message_dropout <= 0) return torch::Tensor();
+    std::vector<float> m(static_cast<size_t>(B * N * N), 1.0f);
+    for (int64_t i = 0; i < B * N * N; ++i) {
+      if ((i / N) % N != i % N && dropout_rng_.Uniform() < cfg_.message_dropout) m[static_cast<size_t>(i)] = 0.0f;
+    }
+    return torch::from_blob(m.data(), {B, N, N}, torch::kFloat32).clone();
   }
 
   torch::nn::Module& actor() override { return *actor_; }
@@ -246,6 +298,7 @@ class DeterministicActorCritic : public OffPolicyLearner {
     checkpoint.write("replay", replay);
     checkpoint.write("rng_replay", RngToTensor(replay_.rng()));
     checkpoint.write("rng_noise", RngToTensor(noise_rng_));
+    if (cfg_.message_dropout > 0) checkpoint.write("rng_dropout", RngToTensor(dropout_rng_));
   }
 
   void Load(torch::serialize::InputArchive& checkpoint, const std::string& what) override {
@@ -256,6 +309,7 @@ class DeterministicActorCritic : public OffPolicyLearner {
     replay_.Load(replay, what);
     RngFromTensor(ReadTensor(checkpoint, "rng_replay"), &replay_.rng());
     RngFromTensor(ReadTensor(checkpoint, "rng_noise"), &noise_rng_);
+    if (cfg_.message_dropout > 0) RngFromTensor(ReadTensor(checkpoint, "rng_dropout"), &dropout_rng_);
   }
 
  private:
@@ -328,6 +382,7 @@ class DeterministicActorCritic : public OffPolicyLearner {
   mutable std::unique_ptr<torch::optim::Adam> critic2_opt_;  // twin_critic only
   ReplayBuffer replay_;
   Rng noise_rng_;
+  Rng dropout_rng_;  // message dropout's block masks (drawn only when message_dropout > 0)
 };
 
 /// BRNN-RL (BiCNet-style) learner.

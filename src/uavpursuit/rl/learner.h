@@ -109,6 +109,15 @@ class Learner {
   virtual ActOutput Act(const torch::Tensor& obs, const TrainClock& clock, bool explore) = 0;
   /// Deterministic actions [B, N, 3] (no exploration) of the acting copy.
   torch::Tensor Act(const torch::Tensor& obs) { return Act(obs, TrainClock{}, false).actions; }
+  /// Whether the learner can act decentralized (ActOnMessages): each pursuer on the messages it holds.
+  virtual bool ActsOnMessages() const { return false; }
+  /// Act when the channel is not perfect (env/comms.h): msgs [B, N, N, L] and mask [B, N, N] as
+  /// env::PursuitEnv::ReceivedMessages gives them; only if ActsOnMessages().
+  virtual ActOutput ActOnMessages(const torch::Tensor& msgs, const torch::Tensor& mask, const TrainClock& clock,
+                                  bool explore) {
+    (void)msgs, (void)mask, (void)clock, (void)explore;
+    throw std::logic_error(algo() + ": this learner cannot act on held messages");
+  }
   /// Stores one VecEnv step in the learner's experience storage.
   virtual void Observe(const Transitions& t) = 0;
   /// True if update work is due after the step `clock` describes.
@@ -146,6 +155,7 @@ class OffPolicyLearner : public Learner {
 struct LearnerSeeds {
   uint64_t replay = 1;  ///< replay minibatch sampling
   uint64_t noise = 2;   ///< exploration
+  uint64_t dropout = 3; ///< message dropout's block masks (TrainConfig::message_dropout)
 };
 
 /// Builds the learner of the registered method cfg.algo (policy/registry.h, rl/learned_method.h) for a scenario

@@ -5,6 +5,7 @@
 #include <cstring>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <vector>
 
 #include "uavpursuit/common/atomic_file.h"
 #include "uavpursuit/common/error.h"
@@ -31,6 +32,7 @@ std::string HeaderJson(const PolicyHeader& h) {
   j["obs_dim"] = h.obs_dim;
   j["hidden"] = h.net.hidden;
   j["gru_hidden"] = h.net.gru_hidden;
+  if (h.net.comm != nn::CommLayer::kBiGru) j["comm_layer"] = nn::CommLayerName(h.net.comm);  // absent: bigru
   if (h.residual_on_heuristic) j["residual_on_heuristic"] = true;  // absent in older files: false
   if (h.residual_on_intercept) j["residual_on_intercept"] = true;  // likewise
   return j.dump();
@@ -59,6 +61,9 @@ PolicyHeader ReadFileParts(const std::string& path, std::string* actor_bytes) {
     h.obs_dim = j.at("obs_dim").get<int>();
     h.net.hidden = j.at("hidden").get<int>();
     h.net.gru_hidden = j.at("gru_hidden").get<int>();
+    const std::string comm = j.value("comm_layer", std::string("bigru"));  // files before the key: bigru
+    if (!nn::ParseCommLayer(comm, &h.net.comm))
+      throw InputError(path + ": comm_layer: unknown communication layer '" + comm + "' (bigru, mean, none)");
     h.residual_on_heuristic = j.value("residual_on_heuristic", false);
     h.residual_on_intercept = j.value("residual_on_intercept", false);
     if (actor_bytes) {
@@ -106,9 +111,14 @@ class TorchPolicy : public policy::PursuerPolicy {
     static thread_local const bool one_thread = (nn::SetComputeThreadsHere(1), true);
     (void)one_thread;
     torch::NoGradGuard no_grad;
-    const torch::Tensor o =
-        torch::from_blob(const_cast<float*>(obs), {n, h_.num_pursuers, h_.obs_dim}, torch::kFloat32);
-    const torch::Tensor a = actor_->Forward(o).contiguous();
+    torch::Tensor a;
+    if (envs != nullptr && !envs[0]->perfect_channel() && actor_->decentralized()) {
+      a = ActDecentralized(envs, n);
+    } else {
+      const torch::Tensor o =
+          torch::from_blob(const_cast<float*>(obs), {n, h_.num_pursuers, h_.obs_dim}, torch::kFloat32);
+      a = actor_->Forward(o).contiguous();
+    }
     std::memcpy(actions, a.data_ptr<float>(), sizeof(float) * static_cast<size_t>(a.numel()));
     if (h_.residual_on_heuristic || h_.residual_on_intercept) {
       UAVP_CHECK(envs != nullptr);  // a residual policy reads the envs' states
@@ -123,10 +133,22 @@ class TorchPolicy : public policy::PursuerPolicy {
   }
 
  private:
+  // A channel that is not perfect: each pursuer acts on the messages it holds (env/comms.h).
+  torch::Tensor ActDecentralized(const env::PursuitEnv* const* envs, int n) {
+    const int N = h_.num_pursuers, L = env::LocalObservationDim(h_.num_evaders);
+    const size_t per_msgs = static_cast<size_t>(N) * N * L, per_mask = static_cast<size_t>(N) * N;
+    msgs_.resize(n * per_msgs);
+    mask_.resize(n * per_mask);
+    for (int b = 0; b < n; ++b) envs[b]->ReceivedMessages(msgs_.data() + b * per_msgs, mask_.data() + b * per_mask);
+    const torch::Tensor m = torch::from_blob(msgs_.data(), {n, N, N, L}, torch::kFloat32);
+    const torch::Tensor k = torch::from_blob(mask_.data(), {n, N, N}, torch::kFloat32);
+    return actor_->ForwardDecentralized(m, k).contiguous();
+  }
   torch::nn::Module& module() { return actor_->module(); }
   PolicyHeader h_;
   std::string bytes_, path_;
   std::unique_ptr<ActorNetwork> actor_;
+  std::vector<float> msgs_, mask_;  // ActDecentralized's buffers
 };
 
 }  // namespace

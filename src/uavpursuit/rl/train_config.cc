@@ -22,6 +22,7 @@ struct Rule {
   double value;
   double lo, hi;
   bool lo_open;
+  bool hi_open = false;
 };
 
 std::vector<Rule> Rules(const TrainConfig& c) {
@@ -54,15 +55,18 @@ std::vector<Rule> Rules(const TrainConfig& c) {
       {"validation.every_episodes", double(c.validation.every_episodes), 0, 1e9, false},
       {"validation.episodes", double(c.validation.episodes), 1, 1e6, false},
       {"validation.seed", double(c.validation.seed), 0, 2147483647.0, false},
+      {"message_dropout", c.message_dropout, 0, 1, false, true},
   };
 }
 
 std::string RangeText(const Rule& r) {
-  return std::string("must be in ") + (r.lo_open ? "(" : "[") + config::Fmt(r.lo) + ", " + config::Fmt(r.hi) + "]";
+  return std::string("must be in ") + (r.lo_open ? "(" : "[") + config::Fmt(r.lo) + ", " + config::Fmt(r.hi) +
+         (r.hi_open ? ")" : "]");
 }
 
 bool Broken(const Rule& r) {
-  return !std::isfinite(r.value) || r.value > r.hi || (r.lo_open ? r.value <= r.lo : r.value < r.lo);
+  return !std::isfinite(r.value) || (r.hi_open ? r.value >= r.hi : r.value > r.hi) ||
+         (r.lo_open ? r.value <= r.lo : r.value < r.lo);
 }
 
 TrainConfig Read(const config::MapReader& m, const std::string& algo_default) {
@@ -74,6 +78,8 @@ TrainConfig Read(const config::MapReader& m, const std::string& algo_default) {
   if (c.algo != algo_default) m.Fail("algo", c.algo, "disagrees with --algo " + algo_default);
   c.net.hidden = m.Int("hidden", c.net.hidden);
   c.net.gru_hidden = m.Int("gru_hidden", c.net.gru_hidden);
+  nn::ParseCommLayer(m.Enum("comm_layer", {"bigru", "mean", "none"}, nn::CommLayerName(c.net.comm)), &c.net.comm);
+  c.message_dropout = m.Double("message_dropout", c.message_dropout);
   c.lr_actor = m.Double("lr_actor", c.lr_actor);
   c.lr_critic = m.Double("lr_critic", c.lr_critic);
   c.gamma = m.Double("gamma", c.gamma);
@@ -218,6 +224,10 @@ std::string TrainConfigToYaml(const TrainConfig& c) {
   os << "algo: " << c.algo << "\n";
   os << "hidden: " << c.net.hidden << "\n";
   os << "gru_hidden: " << c.net.gru_hidden << "\n";
+  // The communication keys are written only away from their defaults: the resolved text of every config
+  // without them (shipped experiment fixtures, existing run directories) stays byte for byte what it was.
+  if (c.net.comm != nn::CommLayer::kBiGru) os << "comm_layer: " << nn::CommLayerName(c.net.comm) << "\n";
+  if (c.message_dropout != 0) os << "message_dropout: " << Num{c.message_dropout} << "\n";
   os << "lr_actor: " << Num{c.lr_actor} << "\n";
   os << "lr_critic: " << Num{c.lr_critic} << "\n";
   os << "gamma: " << Num{c.gamma} << "\n";

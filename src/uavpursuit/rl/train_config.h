@@ -30,7 +30,14 @@ struct ValidationConfig {
 // Defaults = configs/brnn.yaml (tuned on 3v1_fan); `train` without --config uses them.
 struct TrainConfig {
   std::string algo = "brnn";  ///< a registered learned method (policy/registry.h)
+  /// Network sizes and (key comm_layer: bigru | mean | none) the BRNN-RL actor's communication layer,
+  /// nn::CommLayer; learners without one (MADDPG) ignore comm_layer.
   nn::NetSizes net;
+  /// Message dropout (Kim et al., AAAI 2019) in [0, 1): in each BRNN-RL update the actor's policy-gradient
+  /// forward and the critic's regression forward each see a fresh random block mask, every off-diagonal
+  /// (receiver, sender) message dropped independently with this probability (per-receiver masked BiGRU).
+  /// Draws from the learner's seeded dropout stream (checkpointed). 0: the updates without it, bit for bit.
+  double message_dropout = 0;
   double lr_actor = 3e-4;
   double lr_critic = 1e-3;
   double gamma = 0.99;

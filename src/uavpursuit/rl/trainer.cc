@@ -26,7 +26,7 @@ namespace uavpursuit::rl {
 namespace {
 
 // Seed streams of one run (DeriveSeed(seed, k)).
-enum Stream : uint64_t { kEnvStream = 1, kInitStream = 2, kReplayStream = 3, kNoiseStream = 4 };
+enum Stream : uint64_t { kEnvStream = 1, kInitStream = 2, kReplayStream = 3, kNoiseStream = 4, kDropoutStream = 5 };
 
 // Adds the seconds from construction to destruction to *acc.
 class ScopedTimer {
@@ -56,7 +56,8 @@ class Run {
         venv_(&sc_, &cfg_.reward, cfg.num_envs, DeriveSeed(opt.seed, kEnvStream), opt.env_threads),
         init_rng_(DeriveSeed(opt.seed, kInitStream)),
         learner_(MakeLearner(cfg, sc.num_pursuers, sc.num_evaders, init_rng_,
-                             {DeriveSeed(opt.seed, kReplayStream), DeriveSeed(opt.seed, kNoiseStream)})),
+                             {DeriveSeed(opt.seed, kReplayStream), DeriveSeed(opt.seed, kNoiseStream),
+                              DeriveSeed(opt.seed, kDropoutStream)})),
         ckpt_path_(opt.out_dir + "/checkpoint.pt") {}
 
   TrainResult Go(const std::function<void(const TrainProgress&)>& progress);
@@ -120,6 +121,7 @@ class Run {
                : -1.0;
   }
   std::vector<float> prev_obs_, actions_, env_actions_, rew_, term_;  // per-step buffers [B, N_p, ...]
+  std::vector<float> msgs_, mask_;  // held messages [B, N_p, N_p, L] and their mask (a channel that is not perfect)
 
   // Counted in st_.updates when scheduled; Unschedule takes back what a NonFiniteLoss left undone.
   std::unique_ptr<UpdateWork> inflight_;
@@ -215,8 +217,21 @@ void Run::ActAndStep(TrainResult::Split* split) {
   ActOutput acted;
   {
     ScopedTimer timer(&split->act_s);
-    const torch::Tensor o = torch::from_blob(prev_obs_.data(), {B, n_p_, obs_dim_}, torch::kFloat32);
-    acted = learner_->Act(o, Clock(), /*explore=*/true);
+    if (!venv_.env(0).perfect_channel() && learner_->ActsOnMessages()) {
+      // A channel that is not perfect: each pursuer acts on the messages it holds (decentralized execution;
+      // the replay keeps the observations, the updates stay centralized).
+      const int L = env::LocalObservationDim(base_.num_evaders);
+      const size_t per_msgs = static_cast<size_t>(n_p_) * n_p_ * L, per_mask = static_cast<size_t>(n_p_) * n_p_;
+      msgs_.resize(B * per_msgs);
+      mask_.resize(B * per_mask);
+      for (int b = 0; b < B; ++b) venv_.env(b).ReceivedMessages(msgs_.data() + b * per_msgs, mask_.data() + b * per_mask);
+      acted = learner_->ActOnMessages(torch::from_blob(msgs_.data(), {B, n_p_, n_p_, L}, torch::kFloat32),
+                                      torch::from_blob(mask_.data(), {B, n_p_, n_p_}, torch::kFloat32), Clock(),
+                                      /*explore=*/true);
+    } else {
+      const torch::Tensor o = torch::from_blob(prev_obs_.data(), {B, n_p_, obs_dim_}, torch::kFloat32);
+      acted = learner_->Act(o, Clock(), /*explore=*/true);
+    }
     std::memcpy(actions_.data(), acted.actions.data_ptr<float>(), actions_.size() * sizeof(float));
   }
   // Step, hand over the transitions (next obs is the post-step obs, before any reset), record episodes.
