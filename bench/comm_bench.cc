@@ -1,6 +1,7 @@
 // Decentralized vs single-pass BRNN-RL actor inference (one compute thread): pursuer decisions per second,
 // latency per forward and the slowdown against the single pass, 3v1 and 5v2, batch 1/64/256. Decentralized
 // rows: every held message the sender's current one (a lossless channel), or every one older (worst case).
+// On a shared machine each row is the best of three interleaved measurements (seconds/3 each).
 // Usage: comm_bench [seconds per row, default 1].
 #include <cstdio>
 #include <cstdlib>
@@ -20,16 +21,21 @@ int main(int argc, char** argv) {
   for (const char* name : {"3v1_fan", "5v2"}) {
     const env::Scenario sc = env::LoadScenario(FindDataPath(std::string("scenarios/") + name + ".yaml"));
     for (int batch : {1, 64, 256}) {
-      const rl::InferenceBench one = rl::MeasureBrnnInference(sc, batch, Mode::kSinglePass, seconds);
-      char row[128];
-      std::snprintf(row, sizeof row, "single pass, %s, batch %d", name, batch);
-      std::printf("%-48s %14.3e %12.1f\n", row, one.pursuer_decisions_per_s, one.latency_us);
-      for (const Mode m : {Mode::kDecentralizedCurrent, Mode::kDecentralizedStale}) {
-        const rl::InferenceBench dec = rl::MeasureBrnnInference(sc, batch, m, seconds);
-        std::snprintf(row, sizeof row, "decentralized (%s), %s, batch %d",
-                      m == Mode::kDecentralizedCurrent ? "current" : "stale", name, batch);
-        std::printf("%-48s %14.3e %12.1f %9.2f\n", row, dec.pursuer_decisions_per_s, dec.latency_us,
-                    one.pursuer_decisions_per_s / dec.pursuer_decisions_per_s);
+      const Mode modes[] = {Mode::kSinglePass, Mode::kDecentralizedCurrent, Mode::kDecentralizedStale};
+      rl::InferenceBench best[3];
+      for (int rep = 0; rep < 3; ++rep) {
+        for (int m = 0; m < 3; ++m) {
+          const rl::InferenceBench r = rl::MeasureBrnnInference(sc, batch, modes[m], seconds / 3);
+          if (r.pursuer_decisions_per_s > best[m].pursuer_decisions_per_s) best[m] = r;
+        }
+      }
+      const char* what[] = {"single pass", "decentralized (current)", "decentralized (stale)"};
+      for (int m = 0; m < 3; ++m) {
+        char row[128];
+        std::snprintf(row, sizeof row, "%s, %s, batch %d", what[m], name, batch);
+        std::printf("%-48s %14.3e %12.1f", row, best[m].pursuer_decisions_per_s, best[m].latency_us);
+        if (m > 0) std::printf(" %9.2f", best[0].pursuer_decisions_per_s / best[m].pursuer_decisions_per_s);
+        std::printf("\n");
       }
     }
   }

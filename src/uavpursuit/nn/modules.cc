@@ -93,46 +93,52 @@ torch::Tensor BiGruImpl::ForwardOwnPositions(const torch::Tensor& own, const tor
                                              const torch::Tensor& x_diff, const torch::Tensor& mask) {
   const int64_t B = own.size(0), N = own.size(1), H = hidden_;
   const torch::Tensor own_flat = own.reshape({B * N, own.size(2)});
-  // Input projections [B, N, N, 3H]: the sender's own one broadcast over receivers, the differing rows put
-  // in; then receiver-major rows (row r * B + b), so the receivers still running at a step are one block.
-  const auto project = [&](const torch::Tensor& w_ih, const torch::Tensor& b_ih) {
-    torch::Tensor g = torch::addmm(b_ih, own_flat, w_ih.t()).view({B, 1, N, 3 * H}).expand({B, N, N, 3 * H});
+  // The recurrence runs on receiver-major state [receivers, B, H]: the receivers still running at a step are
+  // one contiguous block. Input projections: the senders' own ones [B, N, 3H], broadcast over receivers;
+  // only when some receiver holds another message is the full [N receivers, B, N senders, 3H] built.
+  const auto project = [&](const torch::Tensor& w_ih, const torch::Tensor& b_ih, torch::Tensor* full) {
+    const torch::Tensor g = torch::addmm(b_ih, own_flat, w_ih.t()).view({B, N, 3 * H});
     if (x_diff.size(0) > 0) {
-      g = g.clone();
-      g.index_put_({differs}, torch::addmm(b_ih, x_diff, w_ih.t()));
+      *full = g.unsqueeze(0).expand({N, B, N, 3 * H}).clone();
+      const torch::Tensor at = differs.nonzero();  // [K, 3] (b, r, s), the order of x_diff's rows
+      const torch::Tensor row = at.select(1, 1) * (B * N) + at.select(1, 0) * N + at.select(1, 2);
+      full->view({N * B * N, 3 * H}).index_copy_(0, row, torch::addmm(b_ih, x_diff, w_ih.t()));
     }
-    return g.permute({1, 0, 2, 3}).reshape({N * B, N, 3 * H});
+    return g;
   };
-  const torch::Tensor gi_fw = project(w_ih_fw_, b_ih_fw_), gi_bw = project(w_ih_bw_, b_ih_bw_);
-  const torch::Tensor keep = (mask.permute({1, 0, 2}) > 0.5).reshape({N * B, N, 1});
-  std::vector<torch::Tensor> out_fw(static_cast<size_t>(N)), out_bw(static_cast<size_t>(N));
-  const auto step = [&](const torch::Tensor& h, const torch::Tensor& gi, const torch::Tensor& w_hh_t,
-                        const torch::Tensor& b_hh, int64_t first, int64_t rows, int64_t t) {
-    const torch::Tensor gx = gi.narrow(0, first, rows).select(1, t);
-    const torch::Tensor gh = torch::addmm(b_hh, h, w_hh_t);
-    const auto x3 = gx.chunk(3, 1);
-    const auto h3 = gh.chunk(3, 1);
+  torch::Tensor full_fw, full_bw;
+  const torch::Tensor own_fw = project(w_ih_fw_, b_ih_fw_, &full_fw), own_bw = project(w_ih_bw_, b_ih_bw_, &full_bw);
+  const torch::Tensor keep = (mask.permute({1, 0, 2}) > 0.5).unsqueeze(3);  // [N receivers, B, N senders, 1]
+  // Step t for receivers [first, first + count): h [count, B, H].
+  const auto step = [&](const torch::Tensor& h, const torch::Tensor& own_g, const torch::Tensor& full,
+                        const torch::Tensor& w_hh_t, const torch::Tensor& b_hh, int64_t first, int64_t count,
+                        int64_t t) {
+    const torch::Tensor gx = full.defined() ? full.narrow(0, first, count).select(2, t)  // [count, B, 3H]
+                                            : own_g.select(1, t).unsqueeze(0);           // [1, B, 3H]
+    const torch::Tensor gh = torch::addmm(b_hh, h.reshape({count * B, H}), w_hh_t).view({count, B, 3 * H});
+    const auto x3 = gx.chunk(3, 2);
+    const auto h3 = gh.chunk(3, 2);
     const torch::Tensor r = torch::sigmoid(x3[0] + h3[0]);
     const torch::Tensor z = torch::sigmoid(x3[1] + h3[1]);
     const torch::Tensor n = torch::tanh(x3[2] + r * h3[2]);
-    return torch::where(keep.narrow(0, first, rows).select(1, t), n + z * (h - n), h);
+    return torch::where(keep.narrow(0, first, count).select(2, t), n + z * (h - n), h);
   };
-  // Forward direction: at step t the receivers r >= t (rows t*B onwards); receiver t is done after it.
-  const torch::Tensor w_fw_t = w_hh_fw_.t(), w_bw_t = w_hh_bw_.t();
-  torch::Tensor h = torch::zeros({N * B, H}, gi_fw.options());
+  std::vector<torch::Tensor> out_fw(static_cast<size_t>(N)), out_bw(static_cast<size_t>(N));
+  // Forward direction: at step t the receivers r >= t; receiver t is done after it.
+  torch::Tensor h = torch::zeros({N, B, H}, own_fw.options());
   for (int64_t t = 0; t < N; ++t) {
-    h = step(h, gi_fw, w_fw_t, b_hh_fw_, t * B, (N - t) * B, t);
-    out_fw[static_cast<size_t>(t)] = h.narrow(0, 0, B);
-    h = h.narrow(0, B, (N - t - 1) * B);
+    h = step(h, own_fw, full_fw, w_hh_fw_.t(), b_hh_fw_, t, N - t, t);
+    out_fw[static_cast<size_t>(t)] = h.select(0, 0);
+    h = h.narrow(0, 1, N - t - 1);
   }
-  // Backward direction: at step t the receivers r <= t (rows [0, (t+1)*B)); receiver t is done after it.
-  h = torch::zeros({N * B, H}, gi_bw.options());
+  // Backward direction: at step t the receivers r <= t; receiver t is done after it.
+  h = torch::zeros({N, B, H}, own_bw.options());
   for (int64_t t = N - 1; t >= 0; --t) {
-    h = step(h, gi_bw, w_bw_t, b_hh_bw_, 0, (t + 1) * B, t);
-    out_bw[static_cast<size_t>(t)] = h.narrow(0, t * B, B);
-    h = h.narrow(0, 0, t * B);
+    h = step(h, own_bw, full_bw, w_hh_bw_.t(), b_hh_bw_, 0, t + 1, t);
+    out_bw[static_cast<size_t>(t)] = h.select(0, t);
+    h = h.narrow(0, 0, t);
   }
-  return torch::cat({torch::stack(out_fw, 0), torch::stack(out_bw, 0)}, 2).permute({1, 0, 2});  // [B, N, 2H]
+  return torch::cat({torch::stack(out_fw, 1), torch::stack(out_bw, 1)}, 2);  // [B, N, 2H]
 }
 
 torch::Tensor OwnPositions(const torch::Tensor& x) {
