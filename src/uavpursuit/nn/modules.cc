@@ -1,5 +1,6 @@
 #include "uavpursuit/nn/modules.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -43,7 +44,7 @@ BiGruImpl::BiGruImpl(int input, int hidden) : hidden_(hidden) {
 // gi [B, N, 3H] holds the input projections of every step (computed in one matmul); the recurrence only
 // multiplies the hidden state: one addmm per step.
 torch::Tensor BiGruImpl::Direction(const torch::Tensor& gi, const torch::Tensor& w_hh, const torch::Tensor& b_hh,
-                                   bool reverse) {
+                                   bool reverse, const torch::Tensor& keep) {
   const int64_t B = gi.size(0), N = gi.size(1), H = hidden_;
   torch::Tensor h = torch::zeros({B, H}, gi.options());
   std::vector<torch::Tensor> out(static_cast<size_t>(N));
@@ -57,25 +58,104 @@ torch::Tensor BiGruImpl::Direction(const torch::Tensor& gi, const torch::Tensor&
     const torch::Tensor r = torch::sigmoid(x3[0] + h3[0]);
     const torch::Tensor z = torch::sigmoid(x3[1] + h3[1]);
     const torch::Tensor n = torch::tanh(x3[2] + r * h3[2]);
-    h = n + z * (h - n);  // (1 - z) * n + z * h
+    if (keep.defined()) {
+      h = torch::where(keep.select(1, t), n + z * (h - n), h);  // an absent step keeps h exactly
+    } else {
+      h = n + z * (h - n);  // (1 - z) * n + z * h
+    }
     out[static_cast<size_t>(t)] = h;
   }
   return torch::stack(out, 1);  // [B, N, H]
 }
 
-torch::Tensor BiGruImpl::forward(torch::Tensor x) {
+torch::Tensor BiGruImpl::Both(const torch::Tensor& x, const torch::Tensor& keep) {
   const int64_t B = x.size(0), N = x.size(1);
   const torch::Tensor flat = x.reshape({B * N, x.size(2)});
   const torch::Tensor gi_fw = torch::addmm(b_ih_fw_, flat, w_ih_fw_.t()).view({B, N, 3 * hidden_});
   const torch::Tensor gi_bw = torch::addmm(b_ih_bw_, flat, w_ih_bw_.t()).view({B, N, 3 * hidden_});
-  return torch::cat({Direction(gi_fw, w_hh_fw_, b_hh_fw_, false), Direction(gi_bw, w_hh_bw_, b_hh_bw_, true)}, 2);
+  return torch::cat({Direction(gi_fw, w_hh_fw_, b_hh_fw_, false, keep),
+                     Direction(gi_bw, w_hh_bw_, b_hh_bw_, true, keep)}, 2);
+}
+
+torch::Tensor BiGruImpl::forward(torch::Tensor x) { return Both(x, torch::Tensor()); }
+
+torch::Tensor BiGruImpl::forward(torch::Tensor x, torch::Tensor mask) {
+  return Both(x, (mask > 0.5).unsqueeze(2));  // [B, N, 1] bool
+}
+
+torch::Tensor BiGruImpl::ForwardOwnPositions(torch::Tensor x, torch::Tensor mask) {
+  const torch::Tensor own = OwnPositions(x);
+  const torch::Tensor differs = (x != own.unsqueeze(1)).any(3);
+  return ForwardOwnPositions(own, differs, x.index({differs}), mask);
+}
+
+torch::Tensor BiGruImpl::ForwardOwnPositions(const torch::Tensor& own, const torch::Tensor& differs,
+                                             const torch::Tensor& x_diff, const torch::Tensor& mask) {
+  const int64_t B = own.size(0), N = own.size(1), H = hidden_;
+  const torch::Tensor own_flat = own.reshape({B * N, own.size(2)});
+  // The recurrence runs on receiver-major state [receivers, B, H]: the receivers still running at a step are
+  // one contiguous block. Input projections: the senders' own ones [B, N, 3H], broadcast over receivers;
+  // only when some receiver holds another message is the full [N receivers, B, N senders, 3H] built.
+  const auto project = [&](const torch::Tensor& w_ih, const torch::Tensor& b_ih, torch::Tensor* full) {
+    const torch::Tensor g = torch::addmm(b_ih, own_flat, w_ih.t()).view({B, N, 3 * H});
+    if (x_diff.size(0) > 0) {
+      *full = g.unsqueeze(0).expand({N, B, N, 3 * H}).clone();
+      const torch::Tensor at = differs.nonzero();  // [K, 3] (b, r, s), the order of x_diff's rows
+      const torch::Tensor row = at.select(1, 1) * (B * N) + at.select(1, 0) * N + at.select(1, 2);
+      full->view({N * B * N, 3 * H}).index_copy_(0, row, torch::addmm(b_ih, x_diff, w_ih.t()));
+    }
+    return g;
+  };
+  torch::Tensor full_fw, full_bw;
+  const torch::Tensor own_fw = project(w_ih_fw_, b_ih_fw_, &full_fw), own_bw = project(w_ih_bw_, b_ih_bw_, &full_bw);
+  const torch::Tensor keep = (mask.permute({1, 0, 2}) > 0.5).unsqueeze(3);  // [N receivers, B, N senders, 1]
+  // Step t for receivers [first, first + count): h [count, B, H].
+  const auto step = [&](const torch::Tensor& h, const torch::Tensor& own_g, const torch::Tensor& full,
+                        const torch::Tensor& w_hh_t, const torch::Tensor& b_hh, int64_t first, int64_t count,
+                        int64_t t) {
+    const torch::Tensor gx = full.defined() ? full.narrow(0, first, count).select(2, t)  // [count, B, 3H]
+                                            : own_g.select(1, t).unsqueeze(0);           // [1, B, 3H]
+    const torch::Tensor gh = torch::addmm(b_hh, h.reshape({count * B, H}), w_hh_t).view({count, B, 3 * H});
+    const auto x3 = gx.chunk(3, 2);
+    const auto h3 = gh.chunk(3, 2);
+    const torch::Tensor r = torch::sigmoid(x3[0] + h3[0]);
+    const torch::Tensor z = torch::sigmoid(x3[1] + h3[1]);
+    const torch::Tensor n = torch::tanh(x3[2] + r * h3[2]);
+    return torch::where(keep.narrow(0, first, count).select(2, t), n + z * (h - n), h);
+  };
+  std::vector<torch::Tensor> out_fw(static_cast<size_t>(N)), out_bw(static_cast<size_t>(N));
+  // Forward direction: at step t the receivers r >= t; receiver t is done after it.
+  torch::Tensor h = torch::zeros({N, B, H}, own_fw.options());
+  for (int64_t t = 0; t < N; ++t) {
+    h = step(h, own_fw, full_fw, w_hh_fw_.t(), b_hh_fw_, t, N - t, t);
+    out_fw[static_cast<size_t>(t)] = h.select(0, 0);
+    h = h.narrow(0, 1, N - t - 1);
+  }
+  // Backward direction: at step t the receivers r <= t; receiver t is done after it.
+  h = torch::zeros({N, B, H}, own_bw.options());
+  for (int64_t t = N - 1; t >= 0; --t) {
+    h = step(h, own_bw, full_bw, w_hh_bw_.t(), b_hh_bw_, 0, t + 1, t);
+    out_bw[static_cast<size_t>(t)] = h.select(0, t);
+    h = h.narrow(0, 0, t);
+  }
+  return torch::cat({torch::stack(out_fw, 1), torch::stack(out_bw, 1)}, 2);  // [B, N, 2H]
+}
+
+torch::Tensor OwnPositions(const torch::Tensor& x) {
+  return torch::diagonal(x, 0, 1, 2).permute({0, 2, 1});  // [B, C, N] -> [B, N, C]
 }
 
 // ---- BRNN-RL ----
 
-BrnnActorImpl::BrnnActorImpl(int local_dim, NetSizes sizes) : local_dim_(local_dim) {
+BrnnActorImpl::BrnnActorImpl(int local_dim, NetSizes sizes) : local_dim_(local_dim), comm_(sizes.comm) {
+  // Registration order fixes InitParameters' draws: encoder, communication layer, head (the bigru order of
+  // every shipped policy file).
   encoder_ = register_module("encoder", Mlp(std::vector<int>{local_dim, sizes.hidden, sizes.hidden}, false));
-  gru_ = register_module("gru", BiGru(sizes.hidden, sizes.gru_hidden));
+  if (comm_ == CommLayer::kMean) {
+    mean_ = register_module("mean", torch::nn::Linear(sizes.hidden, 2 * sizes.gru_hidden));
+  } else {
+    gru_ = register_module("gru", BiGru(sizes.hidden, sizes.gru_hidden));
+  }
   head_ = register_module("head", Mlp(std::vector<int>{sizes.hidden + 2 * sizes.gru_hidden, sizes.hidden,
                                                        env::kActionDim}));
 }
@@ -83,10 +163,64 @@ BrnnActorImpl::BrnnActorImpl(int local_dim, NetSizes sizes) : local_dim_(local_d
 torch::Tensor BrnnActorImpl::forward(torch::Tensor obs) {
   const torch::Tensor local = obs.narrow(2, 0, local_dim_);  // [B, N, L]
   const torch::Tensor e = torch::relu(encoder_->forward(local));  // [B, N, H]
-  const torch::Tensor c = gru_->forward(e);                       // [B, N, 2G]
+  torch::Tensor c;                                                // [B, N, 2G]
+  if (comm_ == CommLayer::kBiGru) {
+    c = gru_->forward(e);
+  } else if (comm_ == CommLayer::kNone) {
+    const int64_t B = e.size(0), N = e.size(1);
+    c = gru_->forward(e.reshape({B * N, 1, e.size(2)})).view({B, N, -1});  // each pursuer alone
+  } else {
+    const int64_t N = e.size(1);
+    const torch::Tensor others = (e.sum(1, /*keepdim=*/true) - e) / static_cast<double>(std::max<int64_t>(N - 1, 1));
+    c = torch::tanh(mean_->forward(others));
+  }
   return torch::tanh(head_->forward(torch::cat({e, c}, 2)));      // [B, N, 3]
 }
 
+torch::Tensor BrnnActorImpl::Decentralized(const torch::Tensor& e_own, const torch::Tensor& differs,
+                                           const torch::Tensor& e_diff, const torch::Tensor& mask) {
+  const int64_t B = e_own.size(0), N = e_own.size(1), H = e_own.size(2);
+  torch::Tensor c;  // [B, N, 2G]
+  if (comm_ == CommLayer::kBiGru) {
+    c = gru_->ForwardOwnPositions(e_own, differs, e_diff, mask);  // one masked sequence per receiver
+  } else if (comm_ == CommLayer::kNone) {
+    c = gru_->forward(e_own.reshape({B * N, 1, H})).view({B, N, -1});
+  } else {
+    torch::Tensor e_held = e_own.unsqueeze(1).expand({B, N, N, H});  // [B, N receivers, N senders, H]
+    if (e_diff.size(0) > 0) {
+      e_held = e_held.clone();
+      e_held.index_put_({differs}, e_diff);
+    }
+    const torch::Tensor off = mask * (1.0 - torch::eye(N, mask.options())).unsqueeze(0);  // teammates held
+    const torch::Tensor pooled = (off.unsqueeze(3) * e_held).sum(2) / off.sum(2, /*keepdim=*/true).clamp_min(1.0);
+    c = torch::tanh(mean_->forward(pooled));  // no teammate held: the mean is zero
+  }
+  return torch::tanh(head_->forward(torch::cat({e_own, c}, 2)));
+}
+
+torch::Tensor BrnnActorImpl::ForwardDecentralized(torch::Tensor msgs, torch::Tensor mask) {
+  // Each sender's current message is its own local observation (the diagonal); receivers mostly hold that
+  // one, so only the messages that differ from it (older ones) are encoded separately.
+  const torch::Tensor own = OwnPositions(msgs);                    // [B, N, L]: msgs[b][s][s]
+  const torch::Tensor e_own = torch::relu(encoder_->forward(own));  // [B, N, H]
+  if (comm_ == CommLayer::kNone) return Decentralized(e_own, torch::Tensor(), torch::Tensor(), mask);
+  const torch::Tensor differs = (msgs != own.unsqueeze(1)).any(3).logical_and_(mask > 0.5);  // [B, N, N]
+  const torch::Tensor diff_msgs = msgs.index({differs});                                    // [K, L]
+  const torch::Tensor e_diff = diff_msgs.size(0) > 0 ? torch::relu(encoder_->forward(diff_msgs))
+                                                     : torch::zeros({0, e_own.size(2)}, e_own.options());
+  return Decentralized(e_own, differs, e_diff, mask);
+}
+
+torch::Tensor BrnnActorImpl::ForwardMasked(torch::Tensor obs, torch::Tensor mask) {
+  const int64_t B = obs.size(0), N = obs.size(1);
+  const torch::Tensor e = torch::relu(encoder_->forward(obs.narrow(2, 0, local_dim_)));  // [B, N, H]
+  const torch::Tensor none = torch::zeros({B, N, N}, torch::kBool);
+  return Decentralized(e, none, torch::zeros({0, e.size(2)}, e.options()), mask);
+}
+
+// The critic keeps its BiGRU whatever sizes.comm says: the comm_layer variants act in the actor only, because
+// communication is an execution-time property (decentralized acting on held messages) and the critic exists
+// only in centralized training, where it reads every pursuer's full observation anyway.
 BrnnCriticImpl::BrnnCriticImpl(int obs_dim, NetSizes sizes) {
   encoder_ = register_module("encoder", Mlp(std::vector<int>{obs_dim + env::kActionDim, sizes.hidden, sizes.hidden}, false));
   gru_ = register_module("gru", BiGru(sizes.hidden, sizes.gru_hidden));
@@ -97,6 +231,14 @@ torch::Tensor BrnnCriticImpl::forward(torch::Tensor obs, torch::Tensor act) {
   const torch::Tensor e = torch::relu(encoder_->forward(torch::cat({obs, act}, 2)));  // [B, N, H]
   const torch::Tensor c = gru_->forward(e);                                            // [B, N, 2G]
   return head_->forward(torch::cat({e, c}, 2)).squeeze(2);                             // [B, N]
+}
+
+torch::Tensor BrnnCriticImpl::ForwardMasked(torch::Tensor obs, torch::Tensor act, torch::Tensor mask) {
+  const torch::Tensor e = torch::relu(encoder_->forward(torch::cat({obs, act}, 2)));  // [B, N, H]
+  const int64_t B = e.size(0), N = e.size(1), H = e.size(2);
+  const torch::Tensor c = gru_->ForwardOwnPositions(e, torch::zeros({B, N, N}, torch::kBool),
+                                                    torch::zeros({0, H}, e.options()), mask);  // per receiver
+  return head_->forward(torch::cat({e, c}, 2)).squeeze(2);
 }
 
 // ---- MADDPG ----
