@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "apps/commands.h"
@@ -61,6 +62,17 @@ void BenchInference(const env::Scenario& sc, const BenchFlags& f) {
       const rl::InferenceBench r = rl::MeasureInference(algo, sc, batch, f.seconds / 2);
       char name[128];
       std::snprintf(name, sizeof name, "%s actor, %s, batch %d", algo.c_str(), sc.name.c_str(), batch);
+      std::printf("%-44s %16.3e %14.1f\n", name, r.pursuer_decisions_per_s, r.latency_us);
+    }
+  }
+  // Decentralized execution over a channel (docs/design.md "Communication"): each pursuer on the messages it
+  // holds, all current (a lossless channel) or all older ones (the worst case, nothing shared).
+  for (const auto& [mode, label] : {std::pair{rl::BrnnInferenceMode::kDecentralizedCurrent, "current"},
+                                    std::pair{rl::BrnnInferenceMode::kDecentralizedStale, "stale"}}) {
+    for (int batch : {1, 64, 256}) {
+      const rl::InferenceBench r = rl::MeasureBrnnInference(sc, batch, mode, f.seconds / 2);
+      char name[128];
+      std::snprintf(name, sizeof name, "brnn decentralized (%s), %s, batch %d", label, sc.name.c_str(), batch);
       std::printf("%-44s %16.3e %14.1f\n", name, r.pursuer_decisions_per_s, r.latency_us);
     }
   }
