@@ -172,17 +172,35 @@ PolicyHeader ReadPolicyHeader(const std::string& path) { return ReadFileParts(pa
 std::unique_ptr<policy::PursuerPolicy> LoadPolicyFile(const std::string& path, const env::Scenario& sc) {
   std::string bytes;
   const PolicyHeader h = ReadFileParts(path, &bytes);
-  if (h.scenario != sc.name) {
-    throw InputError(path + ": policy was trained on scenario '" + h.scenario + "', not '" + sc.name + "'");
+  // The per-agent layout decides, not the scenario's name: a team-size independent method (one network shared
+  // by every pursuer, teammates through its communication layer) runs on any team of the same per-agent
+  // observation (own + M evader blocks); one sized for N pursuers needs exactly N.
+  const policy::MethodInfo* m = policy::MethodRegistry::Global().Find(h.algo);
+  const bool any_team = m != nullptr && m->team_size_independent;
+  auto team = [](int n, int e) { return std::to_string(n) + "v" + std::to_string(e); };
+  if (h.num_evaders != sc.num_evaders) {
+    throw InputError(path + ": num_evaders: the policy's per-agent observation is for " + std::to_string(h.num_evaders) +
+                     " evader(s) (local dim " + std::to_string(env::LocalObservationDim(h.num_evaders)) + "), scenario " +
+                     sc.name + " has " + std::to_string(sc.num_evaders) + " (local dim " +
+                     std::to_string(env::LocalObservationDim(sc.num_evaders)) + ")");
   }
-  const int obs_dim = env::ObservationDim(sc.num_pursuers, sc.num_evaders);
-  if (h.num_pursuers != sc.num_pursuers || h.num_evaders != sc.num_evaders || h.obs_dim != obs_dim) {
-    throw InputError(path + ": policy is for " + std::to_string(h.num_pursuers) + "v" + std::to_string(h.num_evaders) +
-                     " (obs dim " + std::to_string(h.obs_dim) + "), scenario " + sc.name + " is " +
-                     std::to_string(sc.num_pursuers) + "v" + std::to_string(sc.num_evaders) + " (obs dim " +
-                     std::to_string(obs_dim) + ")");
+  if (!any_team && h.num_pursuers != sc.num_pursuers) {
+    std::string independent;
+    for (const policy::MethodInfo* x : policy::MethodRegistry::Global().OfKind(policy::MethodKind::kLearned))
+      if (x->team_size_independent) independent += (independent.empty() ? "" : ", ") + x->name;
+    throw InputError(path + ": num_pursuers: a " + h.algo + " policy is sized for " + team(h.num_pursuers, h.num_evaders) +
+                     " (its networks take exactly " + std::to_string(h.num_pursuers) + " pursuers), scenario " + sc.name +
+                     " is " + team(sc.num_pursuers, sc.num_evaders) + "; a team-size independent method (" + independent +
+                     ") runs on any team");
   }
-  return std::make_unique<TorchPolicy>(h, std::move(bytes), path);
+  if (!any_team && h.obs_dim != env::ObservationDim(sc.num_pursuers, sc.num_evaders)) {
+    throw InputError(path + ": obs_dim " + std::to_string(h.obs_dim) + " does not match scenario " + sc.name + " (" +
+                     std::to_string(env::ObservationDim(sc.num_pursuers, sc.num_evaders)) + ")");
+  }
+  PolicyHeader run = h;  // the actor runs on the scenario's team
+  run.num_pursuers = sc.num_pursuers;
+  run.obs_dim = env::ObservationDim(sc.num_pursuers, sc.num_evaders);
+  return std::make_unique<TorchPolicy>(run, std::move(bytes), path);
 }
 
 }  // namespace uavpursuit::rl

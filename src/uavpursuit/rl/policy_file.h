@@ -19,7 +19,7 @@ namespace uavpursuit::rl {
 /// What a policy file declares about itself.
 struct PolicyHeader {
   std::string algo;      ///< the registered learned method that trained it (policy/registry.h)
-  std::string scenario;  ///< scenario name it was trained on
+  std::string scenario;  ///< scenario name it was trained on (provenance; not checked on load)
   int num_pursuers = 0, num_evaders = 0, obs_dim = 0;
   nn::NetSizes net;
   /// The actor's output is a residual on the heuristic's action (TrainConfig::residual_on_heuristic).
@@ -31,8 +31,11 @@ struct PolicyHeader {
 /// Writes `actor` (a BrnnActor or MaddpgActor matching `header`) atomically to `path`.
 void SavePolicyFile(const std::string& path, const PolicyHeader& header, torch::nn::Module& actor);
 
-/// Loads a policy file for scenario `sc`. Missing/corrupt file, another algo family, another scenario or
-/// mismatched dimensions -> InputError("<path>: <reason>").
+/// Loads a policy file for scenario `sc`. What must match is the per-agent layout, not the scenario: the number
+/// of evaders (the local observation, own + evader blocks) always; the number of pursuers only for a method
+/// that is not team-size independent (MADDPG's networks are sized for N; BRNN-RL runs on any N). The header's
+/// `scenario` records where it was trained. Missing/corrupt file, unknown algo or a layout mismatch ->
+/// InputError("<path>: <key>: <reason>").
 std::unique_ptr<policy::PursuerPolicy> LoadPolicyFile(const std::string& path, const env::Scenario& sc);
 
 /// Reads only the header (same errors as LoadPolicyFile for missing/corrupt files).
