@@ -21,4 +21,13 @@ std::string FindDataPath(const std::string& rel) {
   return rel;
 }
 
+std::string ResolveConfigPath(const std::string& p, const std::string& cfg_path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (p.empty() || fs::path(p).is_absolute() || fs::exists(p, ec)) return p;
+  const fs::path beside = fs::path(cfg_path).parent_path() / p;
+  if (fs::exists(beside, ec)) return beside.string();
+  return FindDataPath(p);
+}
+
 }  // namespace uavpursuit

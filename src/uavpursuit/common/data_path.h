@@ -11,4 +11,8 @@ namespace uavpursuit {
 /// source tree the binary was built from; else `rel` unchanged (so the error names what was asked for).
 std::string FindDataPath(const std::string& rel);
 
+/// A path written in a config file `cfg_path`: as given (absolute, or relative to the working directory) if it
+/// exists; else beside the config file; else FindDataPath (the checkout).
+std::string ResolveConfigPath(const std::string& p, const std::string& cfg_path);
+
 }  // namespace uavpursuit

@@ -37,14 +37,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// A path from the experiment file: as given (relative to the working directory), else relative to the
-// file's directory, else in the checkout (FindDataPath).
-std::string ResolvePath(const std::string& p, const std::string& cfg_path) {
-  if (p.empty() || fs::path(p).is_absolute() || fs::exists(p)) return p;
-  const fs::path beside = fs::path(cfg_path).parent_path() / p;
-  if (fs::exists(beside)) return beside.string();
-  return FindDataPath(p);
-}
 
 // Recursively merges `over` into `base` (maps merge key by key; anything else replaces).
 void Merge(YAML::Node base, const YAML::Node& over) {
@@ -263,7 +255,7 @@ void LoadMerged(const std::string& path, std::vector<std::string>* chain, YAML::
     const YAML::Node ext = node["extends"];
     if (!ext.IsScalar() || ext.Scalar().empty())
       throw InputError(path + ": extends: must be the path of a base experiment file");
-    const std::string base = ResolvePath(ext.Scalar(), path);
+    const std::string base = ResolveConfigPath(ext.Scalar(), path);
     if (!fs::exists(base)) throw InputError(path + ": extends = " + ext.Scalar() + ": no such file");
     for (const std::string& f : *chain) {
       if (fs::weakly_canonical(f) != fs::weakly_canonical(base)) continue;
@@ -396,7 +388,7 @@ ExperimentConfig LoadExperimentConfig(const std::string& path, const ExperimentO
   for (const auto& s : scenarios) {
     ScenarioEntry e;
     e.name = s.String("name");
-    e.file = ResolvePath(s.String("file", "scenarios/" + e.name + ".yaml"), path);
+    e.file = ResolveConfigPath(s.String("file", "scenarios/" + e.name + ".yaml"), path);
     if (!fs::exists(e.file)) s.Fail("file", e.file, "unknown scenario: no such file");
     const env::Scenario sc = env::LoadScenario(e.file);  // validates the scenario itself
     (void)sc;
@@ -421,7 +413,7 @@ ExperimentConfig LoadExperimentConfig(const std::string& path, const ExperimentO
     if (e.learned) {
       YAML::Node base;
       if (m.Has("config")) {
-        const std::string cp = ResolvePath(m.String("config"), path);
+        const std::string cp = ResolveConfigPath(m.String("config"), path);
         if (!fs::exists(cp)) m.Fail("config", cp, "no such file");
         base = YAML::Load(ReadFile(cp));
       } else {

@@ -28,13 +28,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// A path from the config: as given, else beside the config file, else in the checkout (as experiment files).
-std::string ResolvePath(const std::string& p, const std::string& cfg_path) {
-  if (p.empty() || fs::path(p).is_absolute() || fs::exists(p)) return p;
-  const fs::path beside = fs::path(cfg_path).parent_path() / p;
-  if (fs::exists(beside)) return beside.string();
-  return FindDataPath(p);
-}
 
 std::string Substitute(const std::string& s, const std::string& scenario) {
   std::string out = s;
@@ -73,7 +66,7 @@ std::string AxisTitle(const std::string& axis) {
 
 std::string RobustnessMethod::SpecFor(const std::string& scenario) const {
   if (rule) return policy;
-  return ResolvePath(Substitute(policy, scenario), config_dir);
+  return ResolveConfigPath(Substitute(policy, scenario), config_dir);
 }
 
 std::vector<std::string> RobustnessConfig::Axes() const {
@@ -92,7 +85,7 @@ RobustnessConfig LoadRobustnessConfig(const std::string& path) {
   for (const auto& s : root.MapList("scenarios")) {
     RobustnessScenario e;
     e.name = s.String("name");
-    e.file = ResolvePath(s.String("file", "scenarios/" + e.name + ".yaml"), path);
+    e.file = ResolveConfigPath(s.String("file", "scenarios/" + e.name + ".yaml"), path);
     if (!fs::exists(e.file)) s.Fail("file", e.file, "unknown scenario: no such file");
     loaded.push_back(env::LoadScenario(e.file));  // validates the scenario itself
     if (!names.insert(e.name).second) s.Fail("name", e.name, "duplicate scenario name");
