@@ -268,8 +268,8 @@ TEST(PolicyFileTest, BadFilesAreInputErrors) {
   const std::string bytes = ReadFile(good);
   WriteFileAtomic(dir + "/truncated.pt", bytes.substr(0, bytes.size() / 2));
   ExpectInputError([&] { LoadPolicyFile(dir + "/truncated.pt", fan); }, "truncated.pt");
-  ExpectInputError([&] { LoadPolicyFile(good, tri); }, "3v1_triangle");
-  ExpectInputError([&] { LoadPolicyFile(good, big); }, "good.pt");
+  EXPECT_NO_THROW(LoadPolicyFile(good, tri));  // the per-agent layout decides, not the scenario's name
+  ExpectInputError([&] { LoadPolicyFile(good, big); }, "good.pt: num_evaders");
   EXPECT_NO_THROW(LoadPolicyFile(good, fan));
 }
 
