@@ -26,6 +26,8 @@ expect2 "zero pursuers" "teams.pursuers = 0: must be in [1, 16]" "$bin" eval --s
 expect2 "dt >= decision interval" "decision_interval_s = 0.05: must be > dt_s" "$bin" eval --scenario "$(mk 's/decision_interval_s: 0.25/decision_interval_s: 0.05/' dt.yaml)" --episodes 2
 expect2 "bad enum" "must be one of {keep, flee, break}" "$bin" eval --scenario "$(mk 's/heading: keep/heading: sideways/' enum.yaml)" --episodes 2
 expect2 "range min > max" "min must be <= max" "$bin" eval --scenario "$(mk 's/distance_m: \[[0-9]*, [0-9]*\]/distance_m: [3000, 2000]/' range.yaml)" --episodes 2
+expect2 "unknown evader model" "evader_policy.model = clever: must be one of {threat_table, gap_seeking}" "$bin" eval --scenario "$(mk 's/^evader_policy:/evader_policy:\n  model: clever/' model.yaml)" --episodes 2
+expect2 "comms probability in a scenario" "comms.loss = 1.5: must be in [0, 1]" "$bin" eval --scenario "$(mk '$ a comms: {loss: 1.5}' comms.yaml)" --episodes 2
 expect2 "bad --episodes" "--episodes 0: must be >= 1" "$bin" eval --scenario "$fan" --episodes 0
 expect2 "unknown flag" "" "$bin" eval --scenario "$fan" --bogus
 expect2 "missing policy file" "nope.pt" "$bin" eval --scenario "$fan" --policy "$tmp/nope.pt" --episodes 2
@@ -43,6 +45,8 @@ if ! "$bin" train --help 2>&1 | grep -q "needs a LibTorch build"; then
   expect2 "train --set unknown key" "bogus: unknown key" "$bin" train --scenario "$fan" --episodes 1 --out "$t" --set bogus=1
   expect2 "train --set bad value" "lr_actor = 5: must be in (0, 1]" "$bin" train --scenario "$fan" --episodes 1 --out "$t" --set lr_actor=5
   expect2 "train --set without =" "expected KEY=VALUE" "$bin" train --scenario "$fan" --episodes 1 --out "$t" --set steps_per_update
+  expect2 "policy for another evader count" "policy.pt: num_evaders" "$bin" eval --scenario "$fan" --policy "$src/models/5v2/brnn/policy.pt" --episodes 2
+  expect2 "maddpg on another team size" "policy.pt: num_pursuers" "$bin" eval --scenario "$src/scenarios/teams/4v1_fan.yaml" --policy "$src/models/3v1_fan/maddpg/policy.pt" --episodes 2
   expect2 "learned method without a file" "--policy brnn: 'brnn' is a learned method" "$bin" eval --scenario "$fan" --policy brnn --episodes 2
   expect2 "train --algo of a rule" "--algo = heuristic: must be a learned method (maddpg, brnn)" "$bin" train --scenario "$fan" --algo heuristic --episodes 1 --out "$t"
   expect2 "train --comms bad value" "--comms: comms.burst.loss_bad = 3: must be in [0, 1]" "$bin" train --scenario "$fan" --episodes 1 --out "$t" --comms "burst: {loss_bad: 3}"
