@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include "rule_test_util.h"
+
 #include <cmath>
 #include <string>
 #include <vector>
@@ -10,21 +12,11 @@
 namespace uavpursuit::policy {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using test::kPi;
 
-sim::UavState At(double x, double y, double z, double psi, double v = 60) {
-  sim::UavState s;
-  s.x_m = x;
-  s.y_m = y;
-  s.z_m = z;
-  s.psi_rad = psi;
-  s.v_mps = v;
-  return s;
-}
+sim::UavState At(double x, double y, double z, double psi, double v = 60) { return test::UavAt(x, y, z, psi, v); }
 
-env::Scenario Load(const std::string& name) {
-  return env::LoadScenario(std::string(UAVP_SOURCE_DIR) + "/scenarios/" + name + ".yaml");
-}
+env::Scenario Load(const std::string& name) { return test::LoadShipped(name); }
 
 TEST(HeuristicTest, PointsAtTargetSideAtMaxSpeed) {
   const env::Scenario sc = Load("3v1_fan");

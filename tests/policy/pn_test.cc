@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include "rule_test_util.h"
+
 #include <cmath>
 #include <string>
 #include <vector>
@@ -15,17 +17,9 @@
 namespace uavpursuit::policy {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using test::kPi;
 
-sim::UavState At(double x, double y, double z, double psi, double v = 100) {
-  sim::UavState s;
-  s.x_m = x;
-  s.y_m = y;
-  s.z_m = z;
-  s.psi_rad = psi;
-  s.v_mps = v;
-  return s;
-}
+sim::UavState At(double x, double y, double z, double psi, double v = 100) { return test::UavAt(x, y, z, psi, v); }
 
 env::Scenario Fan() { return env::LoadScenario(std::string(UAVP_SOURCE_DIR) + "/scenarios/3v1_fan.yaml"); }
 
