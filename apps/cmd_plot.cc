@@ -35,6 +35,7 @@ void RegisterPlot(CLI::App& app) {
     std::vector<std::string> inputs, labels;
     std::string out, title;
     int window = 1000;
+    std::string x = "episodes";
   };
   auto cf = std::make_shared<CurveFlags>();
   CLI::App* c = plot->add_subcommand(
@@ -44,6 +45,12 @@ void RegisterPlot(CLI::App& app) {
   c->add_option("--input", cf->inputs, "metrics.csv files (or run directories holding metrics.csv)")->required();
   c->add_option("--label", cf->labels, "One label per --input (default: the file's directory name)");
   c->add_option("--window", cf->window, "Moving-average window (episodes)")->capture_default_str();
+  c->add_option("--x", cf->x,
+                "x axis: episodes, steps (environment steps: decisions summed over the training envs, metrics.csv\n"
+                "env_steps) or wall (the run's wall-clock seconds, wall_time.csv beside metrics.csv); seeds are\n"
+                "averaged per episode index at their mean x")
+      ->check(CLI::IsMember({"episodes", "steps", "wall"}))
+      ->capture_default_str();
   c->add_option("--out", cf->out, "Output PNG")->required();
   c->add_option("--title", cf->title, "Figure title");
   c->callback([cf] {
@@ -61,6 +68,9 @@ void RegisterPlot(CLI::App& app) {
     report::CurvePlotOptions o;
     o.window = cf->window;
     o.title = cf->title;
+    o.x_axis = cf->x == "steps" ? report::CurveAxis::kEnvSteps
+               : cf->x == "wall" ? report::CurveAxis::kWallSeconds
+                                 : report::CurveAxis::kEpisodes;
     report::PlotCurves(series, cf->out, o);
     std::printf("wrote %s\n", cf->out.c_str());
   });

@@ -35,6 +35,7 @@ struct TrainFlags {
   int stop_after = 0;
   std::vector<std::string> sets;  // --set KEY=VALUE
   std::string comms;
+  double until_success = 0;
 };
 
 void RunTrain(const TrainFlags& f) {
@@ -63,8 +64,18 @@ void RunTrain(const TrainFlags& f) {
   }
   std::string config_path = f.config;
   if (config_path.empty() && f.resume) config_path = f.out + "/config.yaml";
-  const rl::TrainConfig cfg = rl::WithOverrides(
-      config_path.empty() ? defaults : rl::LoadTrainConfig(config_path, f.algo), f.sets);
+  if (f.until_success < 0 || f.until_success > 1)
+    throw InputError("--until-success " + std::to_string(f.until_success) + ": must be in (0, 1]");
+  std::vector<std::string> sets = f.sets;
+  if (f.until_success > 0) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "validation.until_success=%.17g", f.until_success);
+    sets.push_back(buf);
+  }
+  rl::TrainConfig cfg = rl::WithOverrides(config_path.empty() ? defaults : rl::LoadTrainConfig(config_path, f.algo), sets);
+  if (cfg.validation.until_success > 0 && cfg.validation.every_episodes <= 0)
+    throw InputError("--until-success: needs validation (validation.every_episodes > 0; the config " +
+                     (config_path.empty() ? std::string("defaults") : config_path) + " has it off)");
 
   // Thread count is set once, here: torch intra-op threads and env stepping threads.
   nn::SetComputeThreadsHere(f.threads);
@@ -113,7 +124,16 @@ void RunTrain(const TrainFlags& f) {
               100 * sp.act_s / w, 100 * sp.env_s / w, 100 * sp.replay_s / w, 100 * sp.update_s / w,
               cfg.overlap_updates ? " (waiting for the learner thread)" : "", 100 * sp.io_s / w,
               100 * (w - sp.act_s - sp.env_s - sp.replay_s - sp.update_s - sp.io_s) / w);
-  if (cfg.validation.every_episodes > 0 && r.best_episode >= 0 && r.episodes_done >= f.episodes) {
+  if (r.reached_target) {
+    std::printf("stopped when good: validation success %d/%d >= %.1f %% at episode %d, %lld env steps, %.1f s "
+                "wall (target.json)\n", r.best_successes, cfg.validation.episodes, 100 * cfg.validation.until_success,
+                r.target_episode, static_cast<long long>(r.target_env_steps), r.target_wall_s);
+  } else if (cfg.validation.until_success > 0 && r.episodes_done >= f.episodes) {
+    std::printf("target not reached: validation success stayed below %.1f %% within %d episodes\n",
+                100 * cfg.validation.until_success, f.episodes);
+  }
+  const bool finished = r.episodes_done >= f.episodes || r.reached_target;
+  if (cfg.validation.every_episodes > 0 && r.best_episode >= 0 && finished) {
     char cap[48] = "";
     if (r.best_successes > 0) std::snprintf(cap, sizeof cap, ", mean capture %.1f s", r.best_capture_s);
     std::printf("validation: kept the policy of episode %d (%d/%d validation episodes captured%s) as policy.pt; "
@@ -122,8 +142,8 @@ void RunTrain(const TrainFlags& f) {
   }
   std::printf("last %d episodes: avg team reward %.2f  success %.1f %%\n", std::min(1000, r.episodes_done),
               r.avg_reward_1000, 100 * r.success_1000);
-  if (r.episodes_done >= f.episodes) {
-    std::printf("wrote %s/{config.yaml,metrics.csv,checkpoint.pt,policy.pt}\n", f.out.c_str());
+  if (finished) {
+    std::printf("wrote %s/{config.yaml,metrics.csv,wall_time.csv,checkpoint.pt,policy.pt}\n", f.out.c_str());
   } else {
     std::printf("stopped at %d episodes (--stop-after); resume with --resume\n", r.episodes_done);
   }
@@ -137,7 +157,7 @@ void RegisterTrain(CLI::App& app) {
       "train",
       "Train pursuers with a learned method (--algo) on a scenario.\n"
       "Writes into --out: config.yaml (every resolved value), metrics.csv (one row per episode:\n"
-      "episode,reward,success,capture_time_s,steps,collisions), checkpoint.pt (every checkpoint_every_episodes\n"
+      "episode,reward,success,capture_time_s,steps,collisions,env_steps), wall_time.csv, checkpoint.pt (every\ncheckpoint_every_episodes "
       "and at the end: networks, optimizers, replay, RNG and env states) and policy.pt (for `eval --policy`).\n"
       "--resume continues from checkpoint.pt and reproduces an uninterrupted run exactly (same --seed, same\n"
       "--threads). Exit codes: 0 ok, 2 bad input (flags, files, missing checkpoint), 3 a loss became NaN/inf\n"
@@ -155,12 +175,17 @@ void RegisterTrain(CLI::App& app) {
   c->add_option("--out", f->out, "Output directory (created if missing)")->required();
   c->add_flag("--resume", f->resume, "Continue from --out/checkpoint.pt (error if there is none)");
   c->add_option("--config", f->config,
-                "Training config YAML (configs/brnn.yaml, configs/maddpg.yaml). Default: the built-in defaults of\n"
-                "--algo at the study's update ratio with updates overlapped on a second core (steps_per_update=8,\n"
-                "overlap_updates=true; the fast good settings), or --out/config.yaml with --resume");
+                "Training config YAML (configs/brnn.yaml, configs/maddpg.yaml). Default: the settings of the\n"
+                "paper study and the shipped policies (steps_per_update=8, replay_capacity=400000, potential\n"
+                "encirclement shaping, validated selection every 500 episodes) with the updates overlapped on a\n"
+                "second core (overlap_updates=true); --out/config.yaml with --resume");
   c->add_option("--set", f->sets,
                 "Override a config value, KEY=VALUE (repeatable; nested keys with dots), e.g.\n"
                 "--set steps_per_update=8 --set overlap_updates=true --set reward.capture_team=20");
+  c->add_option("--until-success", f->until_success,
+                "Stop when good: end training at the first validation (every validation.every_episodes, on\n"
+                "validation.episodes fixed episodes) whose success rate is at least this, e.g. 0.95; records the\n"
+                "episode, environment steps and wall time in --out/target.json (= --set validation.until_success=X)");
   c->add_option("--threads", f->threads, "Torch and env-stepping threads (results depend on it: keep it for resume)")
       ->capture_default_str();
   c->add_option("--stop-after", f->stop_after, "Testing: checkpoint and stop after this many episodes (0 = off)")

@@ -4,6 +4,8 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <sstream>
+#include <string>
 
 #include "uavpursuit/common/atomic_file.h"
 #include "uavpursuit/common/error.h"
@@ -14,6 +16,7 @@
 #include "uavpursuit/rl/policy_file.h"
 #include "uavpursuit/rl/replay_buffer.h"
 #include "uavpursuit/rl/train_config.h"
+#include "uavpursuit/report/training_log.h"
 #include "uavpursuit/rl/trainer.h"
 
 namespace uavpursuit::rl {
@@ -332,7 +335,7 @@ TEST(TrainTest, ResumeReproducesUninterruptedRun) {
     EXPECT_EQ(PolicyActions(part.out_dir + "/policy.pt", sc), PolicyActions(opt.out_dir + "/policy.pt", sc)) << algo;
     // metrics.csv: header and one row per episode.
     const std::string m = Slurp(opt.out_dir + "/metrics.csv");
-    EXPECT_EQ(m.substr(0, m.find('\n')), "episode,reward,success,capture_time_s,steps,collisions");
+    EXPECT_EQ(m.substr(0, m.find('\n')), "episode,reward,success,capture_time_s,steps,collisions,env_steps");
     EXPECT_EQ(std::count(m.begin(), m.end(), '\n'), 15);
     EXPECT_TRUE(std::filesystem::exists(opt.out_dir + "/config.yaml"));
   }
@@ -411,6 +414,79 @@ TEST(TrainTest, ValidationKeepsTheBestPolicyAndResumesExactly) {
   EXPECT_EQ(Slurp(part.out_dir + "/validation.csv"), csv);
   EXPECT_EQ(PolicyActions(part.out_dir + "/policy.pt", sc), PolicyActions(opt.out_dir + "/policy.pt", sc));
   EXPECT_EQ(PolicyActions(part.out_dir + "/policy_last.pt", sc), PolicyActions(opt.out_dir + "/policy_last.pt", sc));
+}
+
+// Stop when good (validation.until_success): training ends at the first validation at or above the target,
+// target.json records where (its env steps are those of metrics.csv at that episode), policy.pt is that policy,
+// and resuming the finished run changes nothing. wall_time.csv has one increasing row per episode.
+TEST(TrainTest, UntilSuccessStopsAtTheFirstValidationThatReachesTheTarget) {
+  torch::set_num_threads(1);
+  const env::Scenario sc = LoadSc("3v1_fan");
+  TrainConfig cfg = TinyConfig("brnn");
+  cfg.residual_on_intercept = true;  // lead pursuit flies the pursuers: validation captures from the start
+  cfg.validation = {4, 8, 11, 0.5};
+  cfg.checkpoint_every_episodes = 100;
+  TrainOptions opt;
+  opt.episodes = 400;
+  opt.seed = 3;
+  opt.out_dir = TempDir("until_a");
+  const TrainResult a = Train(sc, cfg, opt);
+  ASSERT_TRUE(a.reached_target);
+  EXPECT_LT(a.episodes_done, 400);
+  EXPECT_EQ(a.target_episode, a.episodes_done);
+  EXPECT_GE(a.best_successes, 4);
+  const std::string target = Slurp(opt.out_dir + "/target.json");
+  EXPECT_NE(target.find("\"episode\": " + std::to_string(a.target_episode)), std::string::npos) << target;
+  EXPECT_NE(target.find("\"env_steps\": " + std::to_string(a.target_env_steps)), std::string::npos) << target;
+  const std::vector<report::TrainingLogRow> rows = report::ReadTrainingLog(opt.out_dir + "/metrics.csv");
+  ASSERT_EQ(static_cast<int>(rows.size()), a.episodes_done);
+  EXPECT_EQ(rows.back().env_steps, a.target_env_steps);
+  EXPECT_EQ(a.target_env_steps, a.env_steps * cfg.num_envs);
+  EXPECT_GT(a.target_wall_s, 0);
+  EXPECT_EQ(Slurp(opt.out_dir + "/policy.pt"), Slurp(opt.out_dir + "/policy_best.pt"));
+  // wall_time.csv: header plus one row per episode, wall time not decreasing.
+  std::istringstream wall(Slurp(opt.out_dir + "/wall_time.csv"));
+  std::string line;
+  std::getline(wall, line);
+  EXPECT_EQ(line, "episode,wall_s");
+  int n = 0;
+  double last = 0;
+  for (int e; std::getline(wall, line); ++n) {
+    double w = -1;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%d,%lf", &e, &w), 2) << line;
+    EXPECT_EQ(e, n + 1);
+    EXPECT_GE(w, last);
+    last = w;
+  }
+  EXPECT_EQ(n, a.episodes_done);
+  // Resuming the finished run: nothing more is trained.
+  const std::string metrics = Slurp(opt.out_dir + "/metrics.csv");
+  TrainOptions again = opt;
+  again.resume = true;
+  const TrainResult b = Train(sc, cfg, again);
+  EXPECT_TRUE(b.reached_target);
+  EXPECT_EQ(b.episodes_done, a.episodes_done);
+  EXPECT_EQ(b.target_env_steps, a.target_env_steps);
+  EXPECT_EQ(Slurp(opt.out_dir + "/metrics.csv"), metrics);
+  // The same run without a target trains on past that episode (the target changes nothing before it).
+  TrainConfig full = cfg;
+  full.validation.until_success = 0;
+  TrainOptions fo = opt;
+  fo.episodes = a.episodes_done + 4;
+  fo.out_dir = TempDir("until_full");
+  Train(sc, full, fo);
+  const std::vector<report::TrainingLogRow> frows = report::ReadTrainingLog(fo.out_dir + "/metrics.csv");
+  ASSERT_GT(frows.size(), rows.size());
+  for (size_t k = 0; k < rows.size(); ++k) EXPECT_EQ(frows[k].env_steps, rows[k].env_steps) << k;
+  // The target needs validation.
+  TrainConfig bad = cfg;
+  bad.validation.every_episodes = 0;
+  std::string err;
+  EXPECT_FALSE(bad.IsValid(&err));
+  EXPECT_NE(err.find("validation.until_success"), std::string::npos) << err;
+  EXPECT_THROW(ParseTrainConfig("validation: {until_success: 0.9}\n", "t.yaml", "brnn"), InputError);
+  EXPECT_THROW(ParseTrainConfig("validation: {every_episodes: 10, until_success: 1.5}\n", "t.yaml", "brnn"),
+               InputError);
 }
 
 // A policy's actions on a few freshly reset envs (residual policies read the env state).

@@ -5,6 +5,7 @@
 // extends: -- still reproduce their documented numbers. A fixture changes only with its config, on purpose.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <set>
 #include <sstream>
@@ -42,7 +43,11 @@ TEST(ExperimentConfigFixtureTest, EveryShippedConfigResolvesAsRecorded) {
       SCOPED_TRACE(entry.path().string());
       ASSERT_TRUE(seen.insert(name).second) << "two configs named " << name;
       const fs::path fixture = fixtures / (name + ".resolved.yaml");
-      ASSERT_TRUE(fs::exists(fixture)) << "no fixture " << fixture << " (a new config needs one)";
+      // A new config's fixture is written on purpose: UAVP_WRITE_NEW_FIXTURES=1 writes the missing ones (review it).
+      if (!fs::exists(fixture) && std::getenv("UAVP_WRITE_NEW_FIXTURES") != nullptr)
+        WriteFileAtomic(fixture.string(), Describe(LoadExperimentConfig(entry.path().string())));
+      ASSERT_TRUE(fs::exists(fixture)) << "no fixture " << fixture
+                                       << " (a new config needs one: UAVP_WRITE_NEW_FIXTURES=1 writes it)";
       try {
         EXPECT_EQ(Describe(LoadExperimentConfig(entry.path().string())), ReadFile(fixture.string()));
       } catch (const InputError& e) {
@@ -50,8 +55,8 @@ TEST(ExperimentConfigFixtureTest, EveryShippedConfigResolvesAsRecorded) {
       }
     }
   }
-  // The two top-level studies and the eleven archived ones, each with its fixture.
-  EXPECT_EQ(seen.size(), 13u);
+  // The three top-level studies (paper, quick, time_to_policy) and the eleven archived ones, each with its fixture.
+  EXPECT_EQ(seen.size(), 14u);
   for (const auto& f : fs::directory_iterator(fixtures)) {
     const std::string stem = f.path().filename().string();
     EXPECT_TRUE(seen.count(stem.substr(0, stem.find('.')))) << "fixture without a config: " << f.path();

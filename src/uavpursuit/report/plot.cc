@@ -618,15 +618,55 @@ struct Metrics {
   std::vector<double> episode, reward, success;
 };
 
-// The curves of one metrics.csv (eval/training_log.h checks the file); success in percent.
-Metrics ReadMetricsCsv(const std::string& path) {
+// wall_time.csv beside a metrics.csv ("episode,wall_s", strictly increasing episodes): the wall time at each of
+// `episodes`, linearly interpolated between recorded rows (a resumed run may miss rows; before the first row the
+// line from (0, 0)). InputError naming the file if it is missing or malformed.
+std::vector<double> WallSecondsAt(const std::string& metrics_path, const std::vector<double>& episodes) {
+  const std::string path = (fs::path(metrics_path).parent_path() / "wall_time.csv").string();
+  if (!fs::exists(path))
+    throw InputError(path + ": missing (--x wall needs the wall_time.csv that `train` writes beside metrics.csv)");
+  const std::vector<std::string> lines = csv::SplitLines(ReadFile(path));
+  if (lines.empty() || lines[0] != "episode,wall_s")
+    throw InputError(csv::Where(path, 1) + "header must be exactly 'episode,wall_s'");
+  std::vector<double> ep{0}, wall{0};
+  for (size_t i = 1; i < lines.size(); ++i) {
+    if (lines[i].empty()) continue;
+    const std::vector<std::string> f = csv::SplitCommas(lines[i]);
+    if (f.size() != 2) throw InputError(csv::Where(path, i + 1) + "expected 2 comma-separated columns");
+    const double e = static_cast<double>(csv::ParseInt(f[0], path, i + 1, "episode", 1));
+    const double w = csv::ParseFinite(f[1], path, i + 1, "wall_s");
+    if (e <= ep.back() || w < wall.back())
+      throw InputError(csv::Where(path, i + 1) + "episodes must increase and wall_s must not decrease");
+    ep.push_back(e);
+    wall.push_back(w);
+  }
+  if (ep.size() < 2) throw InputError(path + ": no data rows after the header");
+  std::vector<double> out;
+  out.reserve(episodes.size());
+  size_t k = 1;
+  for (double e : episodes) {
+    while (k + 1 < ep.size() && ep[k] < e) ++k;
+    const double t = (e - ep[k - 1]) / (ep[k] - ep[k - 1]);  // past the last row: extrapolated at the last slope
+    out.push_back(wall[k - 1] + t * (wall[k] - wall[k - 1]));
+  }
+  return out;
+}
+
+// The curves of one metrics.csv (eval/training_log.h checks the file); success in percent; `episode` holds the
+// x coordinate of `axis`.
+Metrics ReadMetricsCsv(const std::string& path, CurveAxis axis) {
   Metrics m;
   for (const report::TrainingLogRow& r : report::ReadTrainingLog(path)) {
-    m.episode.push_back(static_cast<double>(r.episode));
+    if (axis == CurveAxis::kEnvSteps && r.env_steps < 0)
+      throw InputError(path + ": episode " + std::to_string(r.episode) +
+                       " has no env_steps (a file written before that column): plot it against episodes");
+    m.episode.push_back(axis == CurveAxis::kEnvSteps ? static_cast<double>(r.env_steps)
+                                                     : static_cast<double>(r.episode));
     m.reward.push_back(r.reward);
     m.success.push_back(r.success ? 100.0 : 0.0);
   }
   if (m.episode.empty()) throw InputError(path + ": no data rows after the header");
+  if (axis == CurveAxis::kWallSeconds) m.episode = WallSecondsAt(path, m.episode);
   return m;
 }
 
@@ -657,7 +697,7 @@ void PlotCurves(const std::vector<CurveSeries>& series, const std::string& png_p
     std::vector<Metrics> seeds;
     size_t n = static_cast<size_t>(-1);
     for (const std::string& p : s.csv_paths) {
-      seeds.push_back(ReadMetricsCsv(p));
+      seeds.push_back(ReadMetricsCsv(p, opt.x_axis));
       n = std::min(n, seeds.back().episode.size());
     }
     std::vector<std::vector<double>> rew, suc;
@@ -667,7 +707,10 @@ void PlotCurves(const std::vector<CurveSeries>& series, const std::string& png_p
       rew.push_back(MovingAverage(m.reward, opt.window));
       suc.push_back(MovingAverage(m.success, opt.window));
     }
-    const std::vector<double>& ep = seeds.front().episode;
+    // x per episode index: the seeds' mean (episodes: the same for every seed).
+    std::vector<double> ep(n, 0.0);
+    for (const Metrics& m : seeds)
+      for (size_t i = 0; i < n; ++i) ep[i] += m.episode[i] / static_cast<double>(seeds.size());
     // Long runs: keep at most ~4000 points per curve (the curves are smoothed; the last point is always kept).
     const size_t stride = std::max<size_t>(1, n / 4000);
     std::ostringstream data;
@@ -760,7 +803,11 @@ void PlotCurves(const std::vector<CurveSeries>& series, const std::string& png_p
     << "unset label 1\nunset label 2\nunset key\n"
     << "set tmargin at screen " << sy(top_px + panel_px + gap_px) << "\nset bmargin at screen "
     << sy(top_px + 2 * panel_px + gap_px) << "\n"
-    << "set format x '%.0f'\nset xlabel 'episode'\n"
+    << "set format x '" << (opt.x_axis == CurveAxis::kEnvSteps ? "%.1s%c" : "%.0f") << "'\nset xlabel "
+    << Quote(opt.x_axis == CurveAxis::kEpisodes   ? "episode"
+             : opt.x_axis == CurveAxis::kEnvSteps ? "environment steps (decisions summed over the training envs)"
+                                                  : "wall-clock time of the run (s)")
+    << "\n"
     << "set ylabel 'success rate (%)'\nset yrange [0:100]\nset ytics 0, 20, 100\n"
     << "set label 3 '(b)'\n"
     << plot_cmd(5, false) << "\n"

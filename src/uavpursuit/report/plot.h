@@ -41,8 +41,14 @@ struct CurveSeries {
   std::vector<std::string> csv_paths;
 };
 
+/// The x axis of training curves: episodes, environment steps (metrics.csv env_steps: decisions summed over the
+/// training envs) or the run's wall-clock seconds (wall_time.csv beside metrics.csv, interpolated per episode).
+/// Seeds are averaged per episode index, with x the seeds' mean x at that index.
+enum class CurveAxis { kEpisodes, kEnvSteps, kWallSeconds };
+
 struct CurvePlotOptions {
   int window = 1000;  // trailing moving-average window in episodes (>= 1)
+  CurveAxis x_axis = CurveAxis::kEpisodes;
   std::string title;
   int width_px = 1400;
   int height_px = 1000;

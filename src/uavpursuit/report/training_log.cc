@@ -26,13 +26,13 @@ int ParseIntCell(const std::string& s, const std::string& label, size_t line_no,
 }  // namespace
 
 std::string FormatTrainingLogRow(const TrainingLogRow& r) {
-  char buf[160];
-  if (r.success) {
-    std::snprintf(buf, sizeof buf, "%d,%.6g,1,%.2f,%d,%d\n", r.episode, r.reward, r.capture_time_s, r.steps,
-                  r.collisions);
-  } else {
-    std::snprintf(buf, sizeof buf, "%d,%.6g,0,,%d,%d\n", r.episode, r.reward, r.steps, r.collisions);
-  }
+  char buf[200];
+  char cap[32] = "";
+  if (r.success) std::snprintf(cap, sizeof cap, "%.2f", r.capture_time_s);
+  char steps[32] = "";
+  if (r.env_steps >= 0) std::snprintf(steps, sizeof steps, "%lld", static_cast<long long>(r.env_steps));
+  std::snprintf(buf, sizeof buf, "%d,%.6g,%d,%s,%d,%d,%s\n", r.episode, r.reward, r.success ? 1 : 0, cap, r.steps,
+                r.collisions, steps);
   return buf;
 }
 
@@ -47,16 +47,20 @@ std::vector<TrainingLogRow> ParseTrainingLog(const std::string& text, const std:
   if (lines.empty()) {
     throw InputError(csv::Where(label, 1) + "empty file, expected header '" + kTrainingLogHeader + "'");
   }
-  if (lines[0] != kTrainingLogHeader) {
-    throw InputError(csv::Where(label, 1) + "header must be exactly '" + kTrainingLogHeader + "'");
+  const bool v1 = lines[0] == kTrainingLogHeaderV1;
+  if (lines[0] != kTrainingLogHeader && !v1) {
+    throw InputError(csv::Where(label, 1) + "header must be exactly '" + kTrainingLogHeader + "' (or, written before " +
+                     "the env_steps column, '" + kTrainingLogHeaderV1 + "')");
   }
+  const size_t columns = v1 ? 6 : 7;
   std::vector<TrainingLogRow> rows;
   for (size_t i = 1; i < lines.size(); ++i) {
     const size_t ln = i + 1;
     if (lines[i].empty()) continue;
     const std::vector<std::string> f = csv::SplitCommas(lines[i]);
-    if (f.size() != 6) {
-      throw InputError(csv::Where(label, ln) + "expected 6 comma-separated columns, got " + std::to_string(f.size()));
+    if (f.size() != columns) {
+      throw InputError(csv::Where(label, ln) + "expected " + std::to_string(columns) +
+                       " comma-separated columns, got " + std::to_string(f.size()));
     }
     TrainingLogRow r;
     r.episode = ParseIntCell(f[0], label, ln, "episode", 0);
@@ -78,6 +82,13 @@ std::vector<TrainingLogRow> ParseTrainingLog(const std::string& text, const std:
     }
     r.steps = ParseIntCell(f[4], label, ln, "steps", 0);
     r.collisions = ParseIntCell(f[5], label, ln, "collisions", 0);
+    if (!v1 && !f[6].empty()) {
+      r.env_steps = csv::ParseInt(f[6], label, ln, "env_steps", 0);
+      if (!rows.empty() && rows.back().env_steps > r.env_steps) {
+        throw InputError(csv::Where(label, ln) + "env_steps must not decrease (" + f[6] + " after " +
+                         std::to_string(rows.back().env_steps) + ")");
+      }
+    }
     rows.push_back(r);
   }
   return rows;

@@ -3,13 +3,16 @@
 // header, row format and strict reader.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
 namespace uavpursuit::report {
 
 /// The header line of metrics.csv (without the newline).
-inline constexpr const char* kTrainingLogHeader = "episode,reward,success,capture_time_s,steps,collisions";
+inline constexpr const char* kTrainingLogHeader = "episode,reward,success,capture_time_s,steps,collisions,env_steps";
+/// The header of files written before the env_steps column (still read; env_steps = -1).
+inline constexpr const char* kTrainingLogHeaderV1 = "episode,reward,success,capture_time_s,steps,collisions";
 
 struct TrainingLogRow {
   int episode = 0;            ///< 1-based in training runs; strictly increasing in a file
@@ -18,14 +21,19 @@ struct TrainingLogRow {
   double capture_time_s = 0;  ///< s; written only for successes (NaN when read from an empty or "nan" cell)
   int steps = 0;              ///< decisions
   int collisions = 0;
+  /// Environment steps of the whole run when the episode ended: decisions of one env summed over the training
+  /// VecEnv's envs (VecEnv steps x num_envs). -1: not recorded (a file from before the column).
+  int64_t env_steps = -1;
 };
 
-/// One row with its newline: "episode,%.6g reward,success,%.2f capture (empty unless success),steps,collisions".
+/// One row with its newline: "episode,%.6g reward,success,%.2f capture (empty unless success),steps,collisions,
+/// env_steps (empty if -1)".
 std::string FormatTrainingLogRow(const TrainingLogRow& r);
 /// The whole file: header line, then one line per row.
 std::string FormatTrainingLog(const std::vector<TrainingLogRow>& rows);
 
-/// Parses a whole file (header first; blank lines skipped; zero rows allowed). Throws InputError
+/// Parses a whole file (header first, kTrainingLogHeader or kTrainingLogHeaderV1; blank lines skipped; zero rows
+/// allowed). Throws InputError
 /// "<label>:<line>: <rule>" on a wrong header, column count, number, success flag, negative capture time or
 /// an episode number that does not increase.
 std::vector<TrainingLogRow> ParseTrainingLog(const std::string& text, const std::string& label);

@@ -1,5 +1,6 @@
 #include "uavpursuit/rl/checkpoint.h"
 
+#include <algorithm>
 #include <cstring>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -174,7 +175,11 @@ double CheckMeta(const std::string& json, const CheckpointMeta& expect, const st
 // The metrics rows of a checkpoint (metrics.csv without its header).
 std::vector<report::TrainingLogRow> ParseMetrics(const std::string& rows, const std::string& path) {
   try {
-    return report::ParseTrainingLog(std::string(report::kTrainingLogHeader) + "\n" + rows, path + " (metrics)");
+    // Checkpoints from before the env_steps column hold rows of six columns.
+    const std::string first = rows.substr(0, rows.find('\n'));
+    const bool v1 = !first.empty() && std::count(first.begin(), first.end(), ',') == 5;
+    return report::ParseTrainingLog(
+        std::string(v1 ? report::kTrainingLogHeaderV1 : report::kTrainingLogHeader) + "\n" + rows, path + " (metrics)");
   } catch (const InputError& e) {
     throw InputError(path + ": corrupt metrics in checkpoint (" + e.what() + ")");
   }

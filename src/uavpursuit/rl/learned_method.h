@@ -72,13 +72,19 @@ class LearnedMethod {
   virtual ~LearnedMethod() = default;
   /// The built-in defaults (`train --algo NAME` without --config); `algo` is the method's name.
   virtual TrainConfig DefaultConfig() const = 0;
-  /// What `uavpursuit train` uses without --config: the defaults at the paper study's update-to-data ratio
-  /// (one update block per 8 VecEnv steps) with the updates overlapped on a second core, the settings the
-  /// README recommends (3.3x faster than DefaultConfig on 2 cores).
+  /// What `uavpursuit train` uses without --config: the settings of the paper study and the shipped policies
+  /// (configs/paper.yaml: one update block per 8 VecEnv steps, a 4e5-transition replay, potential-based
+  /// encirclement shaping, validated selection on 200 fixed episodes, here every 500 episodes so that a
+  /// default-length run selects among several policies and --until-success can stop early) with the updates
+  /// overlapped on a second core (3.3x faster than DefaultConfig on 2 cores). An on-policy learner overrides it.
   virtual TrainConfig TrainCommandConfig() const {
     TrainConfig c = DefaultConfig();
     c.steps_per_update = 8;
     c.overlap_updates = true;
+    c.replay_capacity = 400000;
+    c.reward.encircle_shaping = env::EncircleShaping::kPotential;
+    c.validation.every_episodes = 500;
+    c.validation.episodes = 200;
     return c;
   }
   /// A learner for a team of num_pursuers vs num_evaders; initial weights from `init_rng`, its other random

@@ -55,6 +55,7 @@ std::vector<Rule> Rules(const TrainConfig& c) {
       {"validation.every_episodes", double(c.validation.every_episodes), 0, 1e9, false},
       {"validation.episodes", double(c.validation.episodes), 1, 1e6, false},
       {"validation.seed", double(c.validation.seed), 0, 2147483647.0, false},
+      {"validation.until_success", c.validation.until_success, 0, 1, false},
       {"message_dropout", c.message_dropout, 0, 1, false, true},
   };
 }
@@ -120,6 +121,7 @@ TrainConfig Read(const config::MapReader& m, const std::string& algo_default) {
     c.validation.every_episodes = vm.Int("every_episodes", c.validation.every_episodes);
     c.validation.episodes = vm.Int("episodes", c.validation.episodes);
     c.validation.seed = vm.Int("seed", c.validation.seed);
+    c.validation.until_success = vm.Double("until_success", c.validation.until_success);
     vm.CheckNoUnknownKeys();
   }
   if (m.Has("reward")) c.reward = env::ReadRewardConfig(m.Map("reward"));
@@ -130,6 +132,10 @@ TrainConfig Read(const config::MapReader& m, const std::string& algo_default) {
   if (c.replay_capacity < c.batch_size) {
     throw InputError(m.file() + ": replay_capacity = " + std::to_string(c.replay_capacity) +
                      ": must be >= batch_size (" + std::to_string(c.batch_size) + ")");
+  }
+  if (c.validation.until_success > 0 && c.validation.every_episodes <= 0) {
+    throw InputError(m.file() + ": validation.until_success = " + config::Fmt(c.validation.until_success) +
+                     ": needs validation.every_episodes > 0 (the success rate is measured on the validation episodes)");
   }
   return c;
 }
@@ -164,6 +170,10 @@ bool TrainConfig::IsValid(std::string* error) const {
   }
   if (replay_capacity < batch_size) {
     if (error) *error = "replay_capacity: must be >= batch_size";
+    return false;
+  }
+  if (validation.until_success > 0 && validation.every_episodes <= 0) {
+    if (error) *error = "validation.until_success: needs validation.every_episodes > 0";
     return false;
   }
   return reward.IsValid(error);
@@ -262,6 +272,7 @@ std::string TrainConfigToYaml(const TrainConfig& c) {
   os << "  every_episodes: " << c.validation.every_episodes << "\n";
   os << "  episodes: " << c.validation.episodes << "\n";
   os << "  seed: " << c.validation.seed << "\n";
+  if (c.validation.until_success != 0) os << "  until_success: " << Num{c.validation.until_success} << "\n";
   const env::RewardConfig& r = c.reward;
   os << "reward:\n";
   os << "  approach: " << Num{r.approach} << "\n";

@@ -25,6 +25,10 @@ struct ValidationConfig {
   int every_episodes = 0;
   int episodes = 200;
   int seed = 4242;
+  /// Stop when good: training ends at the first validation whose success rate (successes / episodes) is at
+  /// least this (in (0, 1]; 0 = off, train the whole budget). Needs every_episodes > 0. The run records where it
+  /// got there (target.json: episode, environment steps, wall time) and policy.pt is that validated policy.
+  double until_success = 0;
 };
 
 // Defaults = configs/brnn.yaml (tuned on 3v1_fan); `train` without --config uses them.

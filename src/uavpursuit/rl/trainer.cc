@@ -7,6 +7,9 @@
 #include <cstring>
 #include <filesystem>
 #include <limits>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <utility>
 
 #include "uavpursuit/common/atomic_file.h"
 #include "uavpursuit/common/error.h"
@@ -80,7 +83,9 @@ class Run {
   CheckpointMeta Meta() const;
   void Save() { SaveCheckpoint(ckpt_path_, Meta(), WallTotal(), *learner_, venv_, st_, Validating()); }
   void Resume();
-  void WriteMetrics() const { WriteFileAtomic(opt_.out_dir + "/metrics.csv", report::FormatTrainingLog(st_.metrics)); }
+  void WriteMetrics() const;
+  void ReadWallRows();
+  void WriteTarget() const;
   void SavePolicy(const std::string& name = "policy.pt");
   bool Validating() const { return cfg_.validation.every_episodes > 0; }
   /// Evaluates the current actor on the validation episodes and keeps it as policy_best.pt if it is the best.
@@ -122,6 +127,14 @@ class Run {
   }
   std::vector<float> prev_obs_, actions_, env_actions_, rew_, term_;  // per-step buffers [B, N_p, ...]
   std::vector<float> msgs_, mask_;  // held messages [B, N_p, N_p, L] and their mask (a channel that is not perfect)
+  // wall_time.csv rows (episode, wall_s of the whole run); restored from the file on resume up to the checkpoint.
+  std::vector<std::pair<int, double>> wall_rows_;
+  // Stop when good: set by the validation that reached cfg.validation.until_success (or on resuming a run that
+  // had, from target.json).
+  bool reached_ = false;
+  int target_episode_ = -1;
+  int64_t target_env_steps_ = -1;
+  double target_wall_s_ = -1;
 
   // Counted in st_.updates when scheduled; Unschedule takes back what a NonFiniteLoss left undone.
   std::unique_ptr<UpdateWork> inflight_;
@@ -163,6 +176,63 @@ void Run::Resume() {
   RestoreEnvs(c.envs, venv_, ckpt_path_);
   if (st_.best_episode >= 0 && !std::filesystem::exists(opt_.out_dir + "/policy_best.pt"))
     throw InputError(opt_.out_dir + "/policy_best.pt: missing (the checkpoint records a validated best policy)");
+  ReadWallRows();
+  // A run that stopped at its target checkpointed there and then wrote target.json: it is finished.
+  const std::string target = opt_.out_dir + "/target.json";
+  if (cfg_.validation.until_success > 0 && std::filesystem::exists(target)) {
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(ReadFile(target));
+      if (j.at("episode").get<int>() == st_.episodes_done) {
+        reached_ = true;
+        target_episode_ = st_.episodes_done;
+        target_env_steps_ = j.at("env_steps").get<int64_t>();
+        target_wall_s_ = j.at("wall_s").get<double>();
+      }
+    } catch (const nlohmann::json::exception& e) {
+      throw InputError(target + ": not a target record of this trainer (" + e.what() + ")");
+    }
+  }
+}
+
+void Run::WriteMetrics() const {
+  WriteFileAtomic(opt_.out_dir + "/metrics.csv", report::FormatTrainingLog(st_.metrics));
+  std::string w = "episode,wall_s\n";
+  char row[64];
+  for (const auto& [episode, wall_s] : wall_rows_) {
+    std::snprintf(row, sizeof row, "%d,%.3f\n", episode, wall_s);
+    w += row;
+  }
+  WriteFileAtomic(opt_.out_dir + "/wall_time.csv", w);
+}
+
+// The wall_time.csv rows of the episodes the checkpoint holds (rows past it are redone). A missing or unreadable
+// file (it is not reproducible and not in the checkpoint) only loses those rows: the curves interpolate.
+void Run::ReadWallRows() {
+  wall_rows_.clear();
+  const std::string path = opt_.out_dir + "/wall_time.csv";
+  if (!std::filesystem::exists(path)) return;
+  std::istringstream in(ReadFile(path));
+  std::string line;
+  std::getline(in, line);
+  if (line != "episode,wall_s") return;
+  while (std::getline(in, line)) {
+    int episode = 0;
+    double wall_s = 0;
+    if (std::sscanf(line.c_str(), "%d,%lf", &episode, &wall_s) != 2 || episode > st_.episodes_done) break;
+    if (!wall_rows_.empty() && episode <= wall_rows_.back().first) break;
+    wall_rows_.emplace_back(episode, wall_s);
+  }
+}
+
+void Run::WriteTarget() const {
+  nlohmann::json j{{"until_success", cfg_.validation.until_success},
+                   {"episode", target_episode_},
+                   {"env_steps", target_env_steps_},
+                   {"wall_s", target_wall_s_},
+                   {"validation_episodes", cfg_.validation.episodes},
+                   {"validation_successes", st_.best_successes}};
+  WriteFileAtomic(opt_.out_dir + "/target.json", j.dump(2) + "\n");
 }
 
 void Run::SavePolicy(const std::string& name) {
@@ -202,6 +272,13 @@ void Run::Validate() {
                 r.successes > 0 ? cap : 0.0, best ? 1 : 0);
   st_.validation_rows.push_back(row);
   WriteValidation();
+  const double target = cfg_.validation.until_success;
+  if (target > 0 && r.successes >= target * r.episodes - 1e-9) {
+    reached_ = true;
+    target_episode_ = st_.episodes_done;
+    target_env_steps_ = st_.env_steps * cfg_.num_envs;
+    target_wall_s_ = WallTotal();
+  }
 }
 
 void Run::WriteValidation() const {
@@ -269,9 +346,11 @@ void Run::ActAndStep(TrainResult::Split* split) {
   for (const env::CompletedEpisode& c : done) {
     if (st_.episodes_done >= opt_.episodes) break;
     const env::EpisodeStats& e = c.stats;
+    // The step that ended the episode is counted: env_steps_ + 1 VecEnv steps of B envs.
     st_.metrics.push_back({st_.episodes_done + 1, e.team_reward, e.success(), e.capture_time_s, e.decisions,
-                           e.collisions});
+                           e.collisions, (st_.env_steps + 1) * B});
     ++st_.episodes_done;
+    if (const double w = WallTotal(); w >= 0) wall_rows_.emplace_back(st_.episodes_done, w);
   }
   ApplyCurriculum();
   {
@@ -326,6 +405,14 @@ bool Run::AfterEpisodes(int before, TrainResult::Split* split) {
   const int every = cfg_.checkpoint_every_episodes;
   const bool crossed = before / every != st_.episodes_done / every;
   const bool stop = opt_.stop_after_episodes > 0 && st_.episodes_done >= opt_.stop_after_episodes;
+  if (reached_) {  // stop when good: checkpoint here, then record the target (a resume sees both)
+    WaitWork();
+    ScopedTimer timer(&split->io_s);
+    Save();
+    WriteMetrics();
+    WriteTarget();
+    return true;
+  }
   if ((crossed || stop) && st_.episodes_done < opt_.episodes) {
     WaitWork();  // a checkpoint holds no half-done work (resume continues identically)
     ScopedTimer timer(&split->io_s);
@@ -379,7 +466,7 @@ TrainResult Run::Go(const std::function<void(const TrainProgress&)>& progress) {
   }
 
   try {
-    while (st_.episodes_done < opt_.episodes) {
+    while (st_.episodes_done < opt_.episodes && !reached_) {
       const double sigma = NoiseSigma(cfg_, st_.episodes_done);
       const int before = st_.episodes_done;
       ActAndStep(&res.split);
@@ -412,10 +499,13 @@ TrainResult Run::Go(const std::function<void(const TrainProgress&)>& progress) {
     res.wall_total_s = WallTotal();
     return res;
   }
-  if (st_.episodes_done >= opt_.episodes) {
+  const bool finished = st_.episodes_done >= opt_.episodes || reached_;
+  if (finished) {
     ScopedTimer timer(&res.split.io_s);
-    Save();
-    WriteMetrics();
+    if (!reached_) {  // a run stopped at its target saved both when it got there
+      Save();
+      WriteMetrics();
+    }
     if (Validating() && st_.best_episode >= 0) {
       // policy.pt is the validated best; the last one stays available.
       SavePolicy("policy_last.pt");
@@ -434,6 +524,10 @@ TrainResult Run::Go(const std::function<void(const TrainProgress&)>& progress) {
   res.best_episode = st_.best_episode;
   res.best_successes = st_.best_successes;
   res.best_capture_s = st_.best_capture_s;
+  res.reached_target = reached_;
+  res.target_episode = target_episode_;
+  res.target_env_steps = target_env_steps_;
+  res.target_wall_s = target_wall_s_;
   return res;
 }
 

@@ -6,7 +6,10 @@
 //
 // Outputs in opt.out_dir: config.yaml (resolved config), metrics.csv (eval/training_log.h: one row per
 // finished episode, episodes of one VecEnv step ordered by env index), checkpoint.pt (rl/checkpoint.h; every
-// checkpoint_every_episodes and at the end), policy.pt (final actor). Checkpoints are taken at VecEnv-step
+// checkpoint_every_episodes and at the end), policy.pt (final actor), wall_time.csv (episode,wall_s: the run's
+// wall time when each episode ended, across resumes; the one output that is not reproducible, so it is kept
+// apart from metrics.csv, whose env_steps column gives the sample axis), and with validation.until_success
+// target.json (where the target was reached; the run stops there). Checkpoints are taken at VecEnv-step
 // boundaries and hold every piece of state (the learner's whole state, env states and observations, episode
 // counters, counters, metrics), so resuming reproduces an uninterrupted run exactly (same seed, same --threads).
 #pragma once
@@ -58,6 +61,12 @@ struct TrainResult {
   int best_episode = -1;
   int best_successes = -1;
   double best_capture_s = 0;
+  /// Stop when good (cfg.validation.until_success): whether a validation reached the target, and where (the
+  /// episode, environment steps = VecEnv steps x num_envs, wall time of the whole run; also in target.json).
+  bool reached_target = false;
+  int target_episode = -1;
+  int64_t target_env_steps = -1;
+  double target_wall_s = -1;
   /// Where the wall time went (s): actor forward for acting (+ noise), env steps, replay inserts and
   /// minibatch sampling, updates (sequential: running them; overlapped: waiting for the learner thread),
   /// checkpoint/metrics/policy writes.

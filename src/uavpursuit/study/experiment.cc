@@ -680,9 +680,9 @@ std::string RunExperiment(const ExperimentConfig& cfg, const ExperimentOptions& 
       record(static_cast<size_t>(i), p.episodes_done);
     });
     std::lock_guard<std::mutex> lock(mu);
-    run_done[i] = res.episodes_done;
+    run_done[i] = res.reached_target ? r.episodes : res.episodes_done;  // stopped when good: nothing left
     if (res.non_finite) throw std::runtime_error(r.dir + ": training stopped: " + res.message);
-    if (res.episodes_done >= r.episodes) {
+    if (res.episodes_done >= r.episodes || res.reached_target) {
       std::vector<std::string> revisions;  // distinct, in order
       std::istringstream lines(ReadFile(rev_path));
       for (std::string rev, what; lines >> rev >> what;)
@@ -690,6 +690,9 @@ std::string RunExperiment(const ExperimentConfig& cfg, const ExperimentOptions& 
       nlohmann::json j{{"episodes", res.episodes_done}, {"updates", res.updates}, {"wall_s", res.wall_s},
                        {"episodes_per_s", res.episodes_per_s}, {"revisions", revisions}};
       if (res.wall_total_s >= 0) j["wall_s_total"] = res.wall_total_s;  // across resumes
+      if (res.reached_target)  // validation.until_success: where the run got there (and stopped)
+        j["target"] = {{"episode", res.target_episode}, {"env_steps", res.target_env_steps},
+                       {"wall_s", res.target_wall_s}};
       WriteFileAtomic(r.dir + "/done.json", j.dump(2) + "\n");
       ++prog.runs_done;
     }

@@ -242,6 +242,7 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
 
     // The training runs: how long they took and which binaries trained them (done.json).
     std::ostringstream runs;
+    bool any_target = false;
     for (const auto& m : index.methods) {
       for (int seed : m.seeds) {
         const std::string p = RunDir(dir, sc, m.name, seed) + "/done.json";
@@ -253,10 +254,19 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
             for (const auto& r : j["revisions"]) revs += (revs.empty() ? "" : " then ") + r.get<std::string>();
           }
           const double wall_total_s = j.value("wall_s_total", -1.0);
+          std::string target = "-";
+          if (j.contains("target")) {  // validation.until_success: where the run got there and stopped
+            const nlohmann::json& t = j.at("target");
+            target = "episode " + std::to_string(t.at("episode").get<int>()) + ", " +
+                     F(t.at("env_steps").get<double>() / 1e6) + " M steps, " + F(t.at("wall_s").get<double>() / 60) +
+                     " min";
+            any_target = true;
+          }
           runs << "| " << m.name << " | " << seed << " | " << j.value("episodes", 0) << " | "
                << j.value("updates", 0) << " | "
                << (wall_total_s >= 0 ? F(wall_total_s / 60) : std::string("not recorded")) << " | "
-               << F(j.value("episodes_per_s", 0.0)) << " | " << (revs.empty() ? "not recorded" : revs) << " |\n";
+               << F(j.value("episodes_per_s", 0.0)) << " | " << target << " | "
+               << (revs.empty() ? "not recorded" : revs) << " |\n";
         } catch (const nlohmann::json::exception& e) {
           throw InputError(p + ": unexpected field type (" + std::string(e.what()) + ")");
         }
@@ -265,9 +275,13 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
     if (!runs.str().empty()) {
       md << "Training runs (wall: the whole run across resumes, redone work after an interruption included; "
          << "episodes/s: its last uninterrupted segment; \"trained by\": the revisions of the binaries that "
-         << "trained the run, from its revisions.txt):\n\n"
-         << "| method | seed | episodes | updates | wall min | episodes/s | trained by |\n"
-         << "|---|---|---|---|---|---|---|\n"
+         << "trained the run, from its revisions.txt"
+         << (any_target ? "; \"reached target\": where the validation success first reached validation."
+                          "until_success and training stopped (environment steps: decisions summed over the envs)"
+                        : "")
+         << "):\n\n"
+         << "| method | seed | episodes | updates | wall min | episodes/s | reached target | trained by |\n"
+         << "|---|---|---|---|---|---|---|---|\n"
          << runs.str() << "\n";
     }
 
@@ -289,6 +303,17 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
       o.title = sc + ": training reward and success rate";
       PlotCurves(curves, png, o);
       md << "![" << sc << " training curves](figures/" << sc << "_curves.png)\n\n";
+      // The same against the runs' wall-clock time, when every run recorded it (wall_time.csv): time to a policy.
+      bool walls = true;
+      for (const CurveSeries& c : curves)
+        for (const std::string& p : c.csv_paths) walls &= fs::exists(fs::path(p).parent_path() / "wall_time.csv");
+      if (walls) {
+        const std::string wpng = fig_dir + "/" + sc + "_curves_wall.png";
+        o.title = sc + ": training reward and success rate against wall-clock time";
+        o.x_axis = CurveAxis::kWallSeconds;
+        PlotCurves(curves, wpng, o);
+        md << "![" << sc << " training curves against wall-clock time](figures/" << sc << "_curves_wall.png)\n\n";
+      }
     }
     // Figures 8/10/12: evaluation episode 0 (the same initial condition) for every method.
     for (const auto& m : index.methods) {

@@ -1,0 +1,55 @@
+#!/usr/bin/env bash
+# train --until-success: stops at the first validation that reaches the target, records target.json and
+# wall_time.csv, and a resumed finished run trains nothing; plot curves against environment steps and wall
+# time; bad values exit 2 with one line.
+set -eu
+bin=$1; src=$2
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+fail() { echo "FAIL: $*"; exit 1; }
+if "$bin" train --help 2>&1 | grep -q "needs a LibTorch build"; then echo "core-only build: skipped"; exit 0; fi
+sc="$src/scenarios/3v1_fan.yaml"
+# Lead pursuit flies the pursuers (residual actions on a near-zero actor): validation captures from the start.
+small=(--set num_envs=2 --set hidden=16 --set gru_hidden=8 --set batch_size=32 --set replay_capacity=3000
+       --set learning_starts=64 --set residual_on_intercept=true --set validation.every_episodes=4
+       --set validation.episodes=8 --set checkpoint_every_episodes=100)
+"$bin" train --scenario "$sc" --episodes 200 --seed 3 --out "$tmp/r" "${small[@]}" --until-success 0.5 > "$tmp/log" 2>&1 \
+  || { cat "$tmp/log"; fail "train --until-success"; }
+grep -q "stopped when good" "$tmp/log" || { cat "$tmp/log"; fail "no 'stopped when good' line"; }
+for f in target.json wall_time.csv metrics.csv policy.pt checkpoint.pt; do [[ -f "$tmp/r/$f" ]] || fail "no $f"; done
+python3 - "$tmp/r" <<'PY'
+import json, sys
+d = sys.argv[1]
+t = json.load(open(d + "/target.json"))
+rows = open(d + "/metrics.csv").read().splitlines()
+assert rows[0].endswith(",env_steps"), rows[0]
+assert len(rows) - 1 == t["episode"] < 200, (len(rows), t)
+assert int(rows[-1].split(",")[6]) == t["env_steps"], (rows[-1], t)
+walls = open(d + "/wall_time.csv").read().splitlines()
+assert walls[0] == "episode,wall_s" and len(walls) - 1 == t["episode"], walls[:3]
+assert t["until_success"] == 0.5 and t["validation_successes"] >= 4, t
+PY
+sum=$(md5sum < "$tmp/r/metrics.csv")
+"$bin" train --scenario "$sc" --episodes 200 --seed 3 --out "$tmp/r" --resume > "$tmp/log2" 2>&1 || { cat "$tmp/log2"; fail "resume"; }
+grep -q "stopped when good" "$tmp/log2" || fail "resumed finished run lost its target"
+[[ "$(md5sum < "$tmp/r/metrics.csv")" == "$sum" ]] || fail "resuming a finished run changed metrics.csv"
+if command -v gnuplot > /dev/null; then
+  for x in steps wall; do
+    "$bin" plot curves --input "$tmp/r" --x "$x" --window 4 --out "$tmp/$x.png" > /dev/null || fail "plot --x $x"
+    [[ $(stat -c %s "$tmp/$x.png") -gt 10000 ]] || fail "curves --x $x PNG too small"
+  done
+fi
+# Bad input: one line, exit 2.
+expect2() {
+  local what=$1 needle=$2; shift 2
+  set +e; "$@" > "$tmp/out" 2> "$tmp/err"; local rc=$?; set -e
+  [[ $rc -eq 2 ]] || { cat "$tmp/err"; fail "$what: exit $rc, expected 2"; }
+  grep -qF -- "$needle" "$tmp/err" || { cat "$tmp/err"; fail "$what: message lacks '$needle'"; }
+}
+expect2 "--until-success 1.5" "--until-success 1.5" "$bin" train --scenario "$sc" --episodes 1 --out "$tmp/b" --until-success 1.5
+expect2 "--until-success without validation" "needs validation" "$bin" train --scenario "$sc" --episodes 1 --out "$tmp/b" \
+  --until-success 0.9 --set validation.every_episodes=0
+old="$src/models/3v1_fan/brnn/metrics.csv"
+if [[ -f "$old" ]] && head -1 "$old" | grep -q "collisions$"; then
+  expect2 "--x steps on a file without env_steps" "has no env_steps" "$bin" plot curves --input "$old" --x steps --out "$tmp/o.png"
+fi
+echo ok
