@@ -9,6 +9,8 @@
 
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/eval/evaluator.h"
+#include "uavpursuit/policy/encircle.h"
+#include "uavpursuit/policy/pn.h"
 
 namespace uavpursuit::policy {
 namespace {
@@ -71,6 +73,61 @@ TEST(MethodRegistryTest, MakePolicyRejectsWhatIsNeitherARuleNorAFile) {
               std::string::npos)
         << what;
   }
+}
+
+}  // namespace
+}  // namespace uavpursuit::policy
+
+namespace uavpursuit::policy {
+namespace {
+
+std::string ErrorOf(const std::string& spec) {
+  try {
+    MakePolicy(spec, Fan());
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+// Rule parameters: "name:key=value,...", read by the rule's factory with range checks; anything else one line.
+TEST(MethodRegistryTest, RuleParametersFromTheSpec) {
+  const auto pn = MakePolicy("pn:nav_constant=4.5,variant=true", Fan());
+  const auto* p = dynamic_cast<const PnPolicy*>(pn.get());
+  ASSERT_NE(p, nullptr);
+  EXPECT_EQ(p->nav_constant(), 4.5);
+  EXPECT_EQ(p->variant(), PnVariant::kTrue);
+  const auto plain = MakePolicy("pn", Fan());
+  const auto* d = dynamic_cast<const PnPolicy*>(plain.get());
+  ASSERT_NE(d, nullptr);
+  EXPECT_EQ(d->nav_constant(), kDefaultNavigationConstant);
+  EXPECT_EQ(d->variant(), PnVariant::kPure);
+  const auto enc = MakePolicy("encircle:radius_fraction=0.3,handover_m=250", Fan());
+  const auto* e = dynamic_cast<const EncirclePolicy*>(enc.get());
+  ASSERT_NE(e, nullptr);
+  EXPECT_EQ(e->params().radius_fraction, 0.3);
+  EXPECT_EQ(e->params().handover_m, 250);
+  EXPECT_EQ(e->params().max_radius_m, EncircleParams{}.max_radius_m);
+  // A different N flies differently.
+  eval::EvalOptions o;
+  o.episodes = 4;
+  o.seed = 3;
+  o.threads = 1;
+  const auto n3 = eval::Evaluate(Fan(), {}, *MakePolicy("pn", Fan()), o).summary;
+  const auto n5 = eval::Evaluate(Fan(), {}, *MakePolicy("pn:nav_constant=5", Fan()), o).summary;
+  EXPECT_NE(n3.mean_team_reward, n5.mean_team_reward);
+
+  EXPECT_NE(ErrorOf("pn:nav_constant=0").find("--policy pn:nav_constant=0: nav_constant = 0: must be a number in (0, 10]"),
+            std::string::npos) << ErrorOf("pn:nav_constant=0");
+  EXPECT_NE(ErrorOf("pn:nav_constant=x").find("must be a number"), std::string::npos);
+  EXPECT_NE(ErrorOf("pn:variant=fast").find("variant = fast: must be one of pure, true"), std::string::npos);
+  EXPECT_NE(ErrorOf("pn:gain=2").find("unknown parameter gain (pn takes nav_constant, variant)"), std::string::npos)
+      << ErrorOf("pn:gain=2");
+  EXPECT_NE(ErrorOf("heuristic:speed=1").find("unknown parameter speed (heuristic takes no parameters)"),
+            std::string::npos) << ErrorOf("heuristic:speed=1");
+  EXPECT_NE(ErrorOf("pn:nav_constant").find("must be key=value"), std::string::npos);
+  EXPECT_NE(ErrorOf("pn:nav_constant=3,nav_constant=4").find("given twice"), std::string::npos);
+  EXPECT_NE(ErrorOf("nosuch:x=1").find("neither a registered rule"), std::string::npos);
 }
 
 }  // namespace

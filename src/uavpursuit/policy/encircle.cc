@@ -163,10 +163,17 @@ MethodInfo EncircleMethod() {
   m.name = "encircle";
   m.kind = MethodKind::kRule;
   m.summary =
-      "cooperative encirclement: evenly spread bearing slots on a shrinking circle, then intercept (not in the paper)";
+      "cooperative encirclement: evenly spread bearing slots on a shrinking circle, then intercept (not in the paper); "
+      "parameters radius_fraction, max_radius_m, handover_m";
   m.rank = 30;
   m.team_size_independent = true;
-  m.make_rule = [](const env::Scenario&) { return std::make_unique<EncirclePolicy>(); };
+  m.make_rule = [](const env::Scenario&, RuleParams& params) {
+    EncircleParams e;
+    e.radius_fraction = params.Double("radius_fraction", e.radius_fraction, 0, 1);
+    e.max_radius_m = params.Double("max_radius_m", e.max_radius_m, 0, 1e6);
+    e.handover_m = params.Double("handover_m", e.handover_m, 0, 1e6);
+    return std::make_unique<EncirclePolicy>(e);
+  };
   return m;
 }
 

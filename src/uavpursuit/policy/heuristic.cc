@@ -107,7 +107,7 @@ MethodInfo HeuristicMethod() {
   m.summary = "the paper's rule-based baseline: pure pursuit of the nearest evader at maximum speed";
   m.rank = 0;
   m.team_size_independent = true;
-  m.make_rule = [](const env::Scenario&) { return std::make_unique<HeuristicPolicy>(); };
+  m.make_rule = [](const env::Scenario&, RuleParams&) { return std::make_unique<HeuristicPolicy>(); };
   return m;
 }
 
@@ -118,7 +118,7 @@ MethodInfo InterceptMethod() {
   m.summary = "lead pursuit: fly at the nearest evader's constant-velocity intercept point (not in the paper)";
   m.rank = 10;
   m.team_size_independent = true;
-  m.make_rule = [](const env::Scenario&) { return std::make_unique<InterceptPolicy>(); };
+  m.make_rule = [](const env::Scenario&, RuleParams&) { return std::make_unique<InterceptPolicy>(); };
   return m;
 }
 

@@ -89,10 +89,15 @@ MethodInfo PnMethod() {
   m.name = "pn";
   m.kind = MethodKind::kRule;
   m.summary =
-      "pure proportional navigation (N = 3) at the nearest evader, pure pursuit beyond 60 deg look (not in the paper)";
+      "proportional navigation at the nearest evader, pure pursuit beyond 60 deg look (not in the paper); "
+      "parameters pn:nav_constant=N (default 3, in (0, 10]),variant=pure|true";
   m.rank = 20;
   m.team_size_independent = true;
-  m.make_rule = [](const env::Scenario&) { return std::make_unique<PnPolicy>(); };
+  m.make_rule = [](const env::Scenario&, RuleParams& params) {
+    const double n = params.Double("nav_constant", kDefaultNavigationConstant, 0, 10, /*lo_open=*/true);
+    const std::string v = params.Enum("variant", {"pure", "true"}, "pure");
+    return std::make_unique<PnPolicy>(n, v == "true" ? PnVariant::kTrue : PnVariant::kPure);
+  };
   return m;
 }
 

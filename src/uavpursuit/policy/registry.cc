@@ -1,6 +1,7 @@
 #include "uavpursuit/policy/registry.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -81,10 +82,78 @@ bool SetPolicyFileLoader(PolicyFileLoader loader) {
   return true;
 }
 
+RuleParams::RuleParams(std::string context, const std::string& text) : context_(std::move(context)) {
+  size_t start = 0;
+  while (start <= text.size()) {
+    const size_t end = std::min(text.find(',', start), text.size());
+    const std::string entry = text.substr(start, end - start);
+    const size_t eq = entry.find('=');
+    if (eq == std::string::npos || eq == 0 || eq + 1 == entry.size())
+      throw InputError(context_ + ": parameter '" + entry + "' must be key=value (several separated by commas)");
+    const std::string key = entry.substr(0, eq);
+    for (const auto& [k, v] : kv_)
+      if (k == key) throw InputError(context_ + ": parameter " + key + " given twice");
+    kv_.emplace_back(key, entry.substr(eq + 1));
+    start = end + 1;
+  }
+}
+
+double RuleParams::Double(const std::string& key, double def, double lo, double hi, bool lo_open) {
+  read_.push_back(key);
+  for (const auto& [k, v] : kv_) {
+    if (k != key) continue;
+    char* end = nullptr;
+    const double x = std::strtod(v.c_str(), &end);
+    const bool bad_range = lo_open ? x <= lo : x < lo;
+    if (end == v.c_str() || *end != '\0' || !std::isfinite(x) || bad_range || x > hi) {
+      char range[96];
+      std::snprintf(range, sizeof range, "%s%g, %g]", lo_open ? "(" : "[", lo, hi);
+      throw InputError(context_ + ": " + key + " = " + v + ": must be a number in " + range);
+    }
+    return x;
+  }
+  return def;
+}
+
+std::string RuleParams::Enum(const std::string& key, const std::vector<std::string>& allowed, const std::string& def) {
+  read_.push_back(key);
+  for (const auto& [k, v] : kv_) {
+    if (k != key) continue;
+    if (std::find(allowed.begin(), allowed.end(), v) != allowed.end()) return v;
+    std::string list;
+    for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
+    throw InputError(context_ + ": " + key + " = " + v + ": must be one of " + list);
+  }
+  return def;
+}
+
+void RuleParams::CheckAllRead(const std::string& rule) const {
+  for (const auto& [k, v] : kv_) {
+    if (std::find(read_.begin(), read_.end(), k) != read_.end()) continue;
+    std::string takes;
+    for (const std::string& r : read_) takes += (takes.empty() ? "" : ", ") + r;
+    throw InputError(context_ + ": unknown parameter " + k + " (" + rule + " takes " +
+                     (takes.empty() ? std::string("no parameters") : takes) + ")");
+  }
+}
+
 std::unique_ptr<PursuerPolicy> MakePolicy(const std::string& spec, const env::Scenario& sc, const std::string& flag) {
   const MethodRegistry& reg = MethodRegistry::Global();
+  // "name:key=value,...": a rule with parameters.
+  if (const size_t colon = spec.find(':'); colon != std::string::npos && colon > 0) {
+    const MethodInfo* m = reg.Find(spec.substr(0, colon));
+    if (m != nullptr && m->kind == MethodKind::kRule) {
+      RuleParams params(flag + " " + spec, spec.substr(colon + 1));
+      std::unique_ptr<PursuerPolicy> p = m->make_rule(sc, params);
+      params.CheckAllRead(m->name);
+      return p;
+    }
+  }
   if (const MethodInfo* m = reg.Find(spec)) {
-    if (m->kind == MethodKind::kRule) return m->make_rule(sc);
+    if (m->kind == MethodKind::kRule) {
+      RuleParams none;
+      return m->make_rule(sc, none);
+    }
     throw InputError(flag + " " + spec + ": '" + spec + "' is a learned method; pass a policy file written by " +
                      "`uavpursuit train` (DIR/policy.pt) or a rule (" + reg.Names(MethodKind::kRule) + ")");
   }

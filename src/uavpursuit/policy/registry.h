@@ -11,6 +11,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "uavpursuit/env/scenario.h"
@@ -25,6 +26,29 @@ namespace uavpursuit::policy {
 enum class MethodKind { kRule, kLearned };
 const char* ToString(MethodKind k);
 
+/// The parameters of a rule, from a spec "name:key=value,key=value" (e.g. `--policy pn:nav_constant=4`, an
+/// experiment's `algo: "pn:nav_constant=4,variant=true"`). A rule's factory reads what it takes with typed
+/// getters that check ranges; any key left unread is an InputError naming the spec and the keys the rule takes.
+class RuleParams {
+ public:
+  /// `context`: how errors name the spec (e.g. "--policy pn:nav_constant=x"); `text`: the part after ':'.
+  /// InputError on an entry that is not key=value or a key given twice.
+  RuleParams(std::string context, const std::string& text);
+  RuleParams() = default;
+  /// A number in [lo, hi] (lo_open: (lo, hi]); `def` if absent.
+  double Double(const std::string& key, double def, double lo, double hi, bool lo_open = false);
+  /// One of `allowed`; `def` if absent.
+  std::string Enum(const std::string& key, const std::vector<std::string>& allowed, const std::string& def);
+  /// InputError if a key was given that no getter read ("<context>: unknown parameter k (<rule> takes: a, b)").
+  void CheckAllRead(const std::string& rule) const;
+  bool empty() const { return kv_.empty(); }
+
+ private:
+  std::string context_;
+  std::vector<std::pair<std::string, std::string>> kv_;
+  std::vector<std::string> read_;  // keys the factory asked for (read or not given)
+};
+
 struct MethodInfo {
   std::string name;     ///< what users type: --policy, --algo, an experiment's `algo:`
   MethodKind kind = MethodKind::kRule;
@@ -33,8 +57,10 @@ struct MethodInfo {
   int rank = 0;
   /// Whether one policy of this method can fly any number of pursuers (its parameters do not depend on N_p).
   bool team_size_independent = false;
-  /// Rules: builds the policy for a scenario. Learned methods: empty (their policies are policy files).
-  std::function<std::unique_ptr<PursuerPolicy>(const env::Scenario&)> make_rule;
+  /// Rules: builds the policy for a scenario with the spec's parameters (read them with `params`' getters; a
+  /// rule without parameters ignores it and MakePolicy refuses any). Learned methods: empty (their policies
+  /// are policy files).
+  std::function<std::unique_ptr<PursuerPolicy>(const env::Scenario&, RuleParams& params)> make_rule;
   /// Learned methods: the learner side, owned by rl/ (never null for kLearned, null for rules).
   const rl::LearnedMethod* learned = nullptr;
 };
@@ -67,7 +93,8 @@ using PolicyFileLoader = std::function<std::unique_ptr<PursuerPolicy>(const std:
 /// Installs the loader (at static initialisation, like a registration). Returns true.
 bool SetPolicyFileLoader(PolicyFileLoader loader);
 
-/// Resolves a --policy value: a registered rule by name, else a policy file written by `uavpursuit train`.
+/// Resolves a --policy value: a registered rule by name (with parameters: "name:key=value,..."), else a policy
+/// file written by `uavpursuit train`.
 /// The name of a learned method, or something that is neither a rule nor an existing file, is an
 /// InputError naming `flag`, the value and the registered rules.
 std::unique_ptr<PursuerPolicy> MakePolicy(const std::string& spec, const env::Scenario& sc,

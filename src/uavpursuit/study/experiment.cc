@@ -405,9 +405,21 @@ ExperimentConfig LoadExperimentConfig(const std::string& path, const ExperimentO
     MethodEntry e;
     e.name = m.String("name");
     e.algo = m.String("algo");
-    const policy::MethodInfo* method = policy::MethodRegistry::Global().Find(e.algo);
+    // A rule may carry parameters, "pn:nav_constant=4" (policy::RuleParams; checked when it is built).
+    const std::string algo_name = e.algo.substr(0, e.algo.find(':'));
+    const policy::MethodInfo* method = policy::MethodRegistry::Global().Find(algo_name);
     if (method == nullptr)
       m.Fail("algo", e.algo, "unknown method (registered: " + policy::MethodRegistry::Global().Names() + ")");
+    if (algo_name != e.algo && method->kind != policy::MethodKind::kRule)
+      m.Fail("algo", e.algo, "only a rule takes name:key=value parameters (a learner's settings go in overrides:)");
+    if (algo_name != e.algo) {
+      try {  // the parameters do not depend on the scenario: check them now, not at evaluation time
+        policy::MakePolicy(e.algo, env::Scenario{}, "rule");
+      } catch (const InputError& err) {
+        const std::string what = err.what(), prefix = "rule " + e.algo + ": ";
+        m.Fail("algo", e.algo, what.rfind(prefix, 0) == 0 ? what.substr(prefix.size()) : what);
+      }
+    }
     e.learned = method->kind == policy::MethodKind::kLearned;
     if (!names.insert(e.name).second) m.Fail("name", e.name, "duplicate method name");
     if (e.learned) {
