@@ -26,10 +26,20 @@ find_package(Boost 1.74 REQUIRED)  # header-only Boost.Math (report/stats.cc)
 file(GLOB UAVP_CORE_SRC CONFIGURE_DEPENDS
   src/uavpursuit/common/*.cc src/uavpursuit/config/*.cc src/uavpursuit/sim/*.cc
   src/uavpursuit/env/*.cc src/uavpursuit/policy/*.cc src/uavpursuit/eval/*.cc
-  src/uavpursuit/report/*.cc src/uavpursuit/study/*.cc)
+  src/uavpursuit/report/*.cc src/uavpursuit/replay/*.cc src/uavpursuit/study/*.cc)
 # study/: the directory layout, the report and the demo are core; the experiment runner trains (LibTorch).
 list(FILTER UAVP_CORE_SRC EXCLUDE REGEX "/study/experiment\\.cc$")
-add_library(uavp_core STATIC ${UAVP_CORE_SRC})
+# The replay viewer's own files (web/viewer/) compiled in (replay/assets.h); three.js is found at run time.
+set(UAVP_VIEWER_FILES ${CMAKE_CURRENT_SOURCE_DIR}/web/viewer/replay.html ${CMAKE_CURRENT_SOURCE_DIR}/web/viewer/replay.css
+    ${CMAKE_CURRENT_SOURCE_DIR}/web/viewer/replay.js)
+set(UAVP_VIEWER_SRC ${CMAKE_BINARY_DIR}/generated/uavpursuit/replay_assets.cc)
+add_custom_command(OUTPUT ${UAVP_VIEWER_SRC}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${UAVP_VIEWER_SRC}
+          "-DENTRIES=kViewerHtml=${CMAKE_CURRENT_SOURCE_DIR}/web/viewer/replay.html|kViewerCss=${CMAKE_CURRENT_SOURCE_DIR}/web/viewer/replay.css|kViewerJs=${CMAKE_CURRENT_SOURCE_DIR}/web/viewer/replay.js"
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_text.cmake
+  DEPENDS ${UAVP_VIEWER_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_text.cmake
+  COMMENT "Embedding the replay viewer (web/viewer/)" VERBATIM)
+add_library(uavp_core STATIC ${UAVP_CORE_SRC} ${UAVP_VIEWER_SRC})
 target_include_directories(uavp_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(uavp_core PUBLIC Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json Threads::Threads)
 target_link_libraries(uavp_core PRIVATE Boost::headers)
@@ -86,7 +96,8 @@ if(UAVP_BUILD_TESTS)
   include(GoogleTest)
   file(GLOB UAVP_CORE_TEST_SRC CONFIGURE_DEPENDS
     tests/common/*_test.cc tests/config/*_test.cc tests/sim/*_test.cc tests/env/*_test.cc
-    tests/policy/*_test.cc tests/eval/*_test.cc tests/report/*_test.cc tests/study/robustness_test.cc)
+    tests/policy/*_test.cc tests/eval/*_test.cc tests/report/*_test.cc tests/replay/*_test.cc
+    tests/study/robustness_test.cc)
   add_executable(core_tests ${UAVP_CORE_TEST_SRC})
   target_link_libraries(core_tests PRIVATE ${UAVP_CORE} GTest::gtest_main)
   gtest_discover_tests(core_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS core)
@@ -114,6 +125,11 @@ if(UAVP_BUILD_TESTS)
     add_test(NAME cli.${n} COMMAND bash ${t} $<TARGET_FILE:uavpursuit> ${CMAKE_CURRENT_SOURCE_DIR})
     set_tests_properties(cli.${n} PROPERTIES LABELS cli)
   endforeach()
+  # The replay in a real browser (tests/web/): Debian's chromium driven by playwright-core (web/node_modules);
+  # skipped (exit 77) with a message when either is missing. scripts/setup.sh installs both.
+  add_test(NAME browser.replay COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/web/replay_browser.sh
+                                       $<TARGET_FILE:uavpursuit> ${CMAKE_CURRENT_SOURCE_DIR})
+  set_tests_properties(browser.replay PROPERTIES LABELS browser SKIP_RETURN_CODE 77 TIMEOUT 120)
 endif()
 
 # ---- benchmarks ----

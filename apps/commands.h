@@ -15,6 +15,7 @@ namespace uavpursuit::apps {
 
 void RegisterEval(CLI::App& app);
 void RegisterPlot(CLI::App& app);
+void RegisterReplay(CLI::App& app);  // apps/cmd_replay.cc
 void RegisterTrain(CLI::App& app);   // apps/cmd_train.cc (LibTorch builds; otherwise explains)
 void RegisterBench(CLI::App& app);
 void RegisterDemo(CLI::App& app);

@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
                        "Print the source revision this binary was built from and exit");
   uavpursuit::apps::RegisterEval(app);
   uavpursuit::apps::RegisterPlot(app);
+  uavpursuit::apps::RegisterReplay(app);
   uavpursuit::apps::RegisterTrain(app);
   uavpursuit::apps::RegisterBench(app);
   uavpursuit::apps::RegisterDemo(app);

@@ -45,8 +45,8 @@ def load(path):
     need = ["episode", "t_s", "uav", "role", "x_m", "y_m", "z_m", "v_mps", "status"]
     with open(path, newline="") as f:
         reader = csv.DictReader(f)
-        if reader.fieldnames != need:
-            sys.exit(f"{path}: header must be {','.join(need)} (a trajectory CSV of `uavpursuit eval --record`)")
+        if (reader.fieldnames or [])[:len(need)] != need:  # later versions add columns after these
+            sys.exit(f"{path}: header must start with {','.join(need)} (a trajectory CSV of `uavpursuit eval --record`)")
         for line, r in enumerate(reader, start=2):
             try:
                 eps[int(r["episode"])][float(r["t_s"])][r["uav"]] = r

@@ -1,11 +1,13 @@
 #!/usr/bin/env bash
-# Installs every Debian package uavpursuit needs (idempotent; needs root or sudo).
+# Installs every Debian package uavpursuit needs (idempotent; needs root or sudo), then the npm packages of
+# web/ (three.js for `uavpursuit replay`, playwright-core for its browser test) pinned by web/package-lock.json.
 # Usage: scripts/setup.sh [--no-torch | --python-bench]
 #   --no-torch: core only, no LibTorch learners
 #   --python-bench: also Debian's python3-torch (the same LibTorch) for bench/python_compare.py
 set -euo pipefail
 pkgs=(cmake g++ make libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
-      libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox libboost-math-dev)
+      libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox libboost-math-dev
+      nodejs chromium)  # nodejs (with npm): web/ assets; chromium: the replay's browser test (tests/web/)
 case "${1:-}" in
   ""|--no-torch|--python-bench) ;;
   *) echo "setup: unknown option '$1' (use --no-torch or --python-bench)" >&2; exit 2 ;;
@@ -26,4 +28,12 @@ if (( ${#missing[@]} )); then
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
 else
   echo "setup: all packages present"
+fi
+# web/node_modules from the lock file (npm ci), again whenever the lock file is newer than the install.
+web="$(cd "$(dirname "$0")/.." && pwd)/web"
+if [[ ! -f "$web/node_modules/.package-lock.json" || "$web/package-lock.json" -nt "$web/node_modules/.package-lock.json" ]]; then
+  echo "setup: npm ci in web/"
+  (cd "$web" && npm ci --no-audit --no-fund --loglevel=error)
+else
+  echo "setup: web/node_modules up to date"
 fi

@@ -33,7 +33,7 @@ PY
 "$bin" eval --scenario "$sc" --policy intercept --episodes 16 --seed 5 --threads 1 --out "$tmp/i.json" > /dev/null
 grep -q '"policy": "intercept"' "$tmp/i.json" || { echo "FAIL: --policy intercept"; exit 1; }
 "$bin" eval --scenario "$src/scenarios/5v2.yaml" --episodes 2 --seed 1 --record "$tmp/t.csv" --record-episodes 1 > /dev/null
-head -1 "$tmp/t.csv" | grep -q '^episode,t_s,uav,role,x_m,y_m,z_m,v_mps,status$'
+head -1 "$tmp/t.csv" | grep -q '^episode,t_s,uav,role,x_m,y_m,z_m,v_mps,status,gamma_deg,psi_deg,bank_deg,target_dist_m,threat,links,scenario$'
 grep -q ',PUAV5,' "$tmp/t.csv" && grep -q ',EUAV2,' "$tmp/t.csv"
 if command -v gnuplot > /dev/null; then
   "$bin" plot trajectory --input "$tmp/t.csv" --out "$tmp/t.png" > /dev/null

@@ -96,10 +96,12 @@ TEST(TrajectoryCsvTest, HeaderAndRows) {
   std::vector<std::string> lines;
   while (std::getline(in, line)) lines.push_back(line);
   ASSERT_EQ(lines.size(), rows.size() + 1);
-  EXPECT_EQ(lines[0], "episode,t_s,uav,role,x_m,y_m,z_m,v_mps,status");
-  EXPECT_EQ(lines[1], "0,0,PUAV1,pursuer,0,0,1500,60,active");
-  EXPECT_EQ(lines.back(), "0,1,EUAV1,evader,3,8,1500,60,captured");
-  for (size_t i = 1; i < lines.size(); ++i) EXPECT_EQ(std::count(lines[i].begin(), lines[i].end(), ','), 8);
+  // The first version's nine columns, then the added ones (eval/trajectory_csv.h).
+  EXPECT_EQ(lines[0], "episode,t_s,uav,role,x_m,y_m,z_m,v_mps,status,gamma_deg,psi_deg,bank_deg,target_dist_m,threat,"
+                      "links,scenario");
+  EXPECT_EQ(lines[1], "0,0,PUAV1,pursuer,0,0,1500,60,active,0,0,0,0,,0,3v1_fan");
+  EXPECT_EQ(lines.back(), "0,1,EUAV1,evader,3,8,1500,60,captured,0,0,0,0,,0,3v1_fan");
+  for (size_t i = 1; i < lines.size(); ++i) EXPECT_EQ(std::count(lines[i].begin(), lines[i].end(), ','), 15);
   std::filesystem::remove_all(dir);
 }
 

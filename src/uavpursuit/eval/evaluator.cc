@@ -11,6 +11,8 @@
 #include "uavpursuit/common/atomic_file.h"
 #include "uavpursuit/common/parallel.h"
 #include "uavpursuit/common/rng.h"
+#include "uavpursuit/env/evader.h"
+#include "uavpursuit/eval/trajectory_csv.h"
 #include "uavpursuit/report/stats.h"
 
 namespace uavpursuit::eval {
@@ -21,14 +23,50 @@ std::string UavName(const env::Scenario& sc, int k) {
 
 namespace {
 
+// Distance from UAV k to the nearest opponent still in the game before this record (an opponent removed in
+// this decision counts: the capturing pursuer of an evader); NaN when there is none.
+double NearestOpponent(const env::EnvState& st, int n_p, int k, const std::vector<env::Status>& last_status) {
+  const bool pursuer = k < n_p;
+  const size_t lo = pursuer ? n_p : 0, hi = pursuer ? st.uav.size() : n_p;
+  double best = NAN;
+  for (size_t j = lo; j < hi; ++j) {
+    if (last_status[j] != env::Status::kActive) continue;
+    const sim::UavState &a = st.uav[k], &b = st.uav[j];
+    const double d = std::sqrt((a.x_m - b.x_m) * (a.x_m - b.x_m) + (a.y_m - b.y_m) * (a.y_m - b.y_m) +
+                               (a.z_m - b.z_m) * (a.z_m - b.z_m));
+    if (!(d >= best)) best = d;
+  }
+  return best;
+}
+
 void Record(const env::PursuitEnv& e, int episode, std::vector<TrajectoryRow>* rows,
             std::vector<env::Status>* last_status) {
   const env::EnvState& st = e.state();
+  const env::Scenario& sc = e.scenario();
+  const int n_p = sc.num_pursuers;
+  const std::vector<env::Status> before = *last_status;
   for (size_t k = 0; k < st.uav.size(); ++k) {
     // A UAV removed earlier has already written its final row.
     if ((*last_status)[k] != env::Status::kActive) continue;
     const sim::UavState& s = st.uav[k];
-    rows->push_back(TrajectoryRow{episode, st.t_s, static_cast<int>(k), s.x_m, s.y_m, s.z_m, s.v_mps, st.status[k]});
+    TrajectoryRow r{episode, st.t_s, static_cast<int>(k), s.x_m, s.y_m, s.z_m, s.v_mps, st.status[k]};
+    r.gamma_rad = s.gamma_rad;
+    r.psi_rad = s.psi_rad;
+    r.bank_rad = s.mu_rad;
+    r.target_dist_m = NearestOpponent(st, n_p, static_cast<int>(k), before);
+    if (static_cast<int>(k) >= n_p && std::isfinite(r.target_dist_m)) r.threat = env::ThreatLevelIndex(sc, r.target_dist_m);
+    // Links: the teammates whose message reached this pursuer in this decision's exchange (env/comms.h); the
+    // perfect channel delivers every live teammate's state every decision.
+    if (static_cast<int>(k) < n_p && st.status[k] == env::Status::kActive) {
+      for (int m = 0; m < n_p; ++m) {
+        if (m == static_cast<int>(k)) continue;
+        const bool got = e.perfect_channel()
+                             ? st.status[m] == env::Status::kActive
+                             : st.comm.arrived_at[static_cast<size_t>(k) * n_p + m] == st.comm.now && st.comm.now >= 0;
+        if (got) r.links |= 1u << m;
+      }
+    }
+    rows->push_back(r);
     (*last_status)[k] = st.status[k];
   }
 }
@@ -151,13 +189,20 @@ EvalSummary Summarize(const std::vector<EpisodeResult>& episodes) {
 }
 
 void WriteTrajectoryCsv(const std::string& path, const env::Scenario& sc, const std::vector<TrajectoryRow>& rows) {
+  constexpr double kDeg = 180.0 / M_PI;
   std::ostringstream os;
   os.precision(10);
-  os << "episode,t_s,uav,role,x_m,y_m,z_m,v_mps,status\n";
+  os << kTrajectoryCsvHeader << '\n';
   for (const auto& r : rows) {
-    os << r.episode << ',' << r.t_s << ',' << UavName(sc, r.uav) << ','
-       << (r.uav < sc.num_pursuers ? "pursuer" : "evader") << ',' << r.x_m << ',' << r.y_m << ',' << r.z_m << ','
-       << r.v_mps << ',' << env::ToString(r.status) << '\n';
+    const bool pursuer = r.uav < sc.num_pursuers;
+    os << r.episode << ',' << r.t_s << ',' << UavName(sc, r.uav) << ',' << (pursuer ? "pursuer" : "evader") << ','
+       << r.x_m << ',' << r.y_m << ',' << r.z_m << ',' << r.v_mps << ',' << env::ToString(r.status) << ','
+       << r.gamma_rad * kDeg << ',' << r.psi_rad * kDeg << ',' << r.bank_rad * kDeg << ',';
+    if (std::isfinite(r.target_dist_m)) os << r.target_dist_m;
+    os << ',';
+    if (!pursuer && r.threat >= 0 && r.threat < static_cast<int>(sc.threat_levels.size()))
+      os << sc.threat_levels[r.threat].name;
+    os << ',' << r.links << ',' << sc.name << '\n';
   }
   WriteFileAtomic(path, os.str());
 }

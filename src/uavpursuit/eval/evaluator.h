@@ -19,6 +19,10 @@ struct TrajectoryRow {
   int uav;  ///< index: pursuers first
   double x_m, y_m, z_m, v_mps;
   env::Status status;
+  double gamma_rad = 0, psi_rad = 0, bank_rad = 0;  ///< flight-path angle, heading, current bank
+  double target_dist_m = 0;  ///< pursuer: to its nearest live evader; evader: to its nearest live pursuer (m)
+  int threat = -1;           ///< evader: Table 1 level index at target_dist_m (-1 for pursuers)
+  uint32_t links = 0;        ///< pursuer: bit s = a message of pursuer s reached it this decision (0 for evaders)
 };
 
 struct EpisodeResult {
@@ -73,7 +77,9 @@ EvalSummary Summarize(const std::vector<EpisodeResult>& episodes);
 std::string EvalSummaryJson(const EvalRun& run, const env::Scenario& sc, const std::string& scenario_file,
                             const std::string& policy_name, const std::string& policy_spec, uint64_t seed);
 
-/// Writes the trajectory CSV (header: episode,t_s,uav,role,x_m,y_m,z_m,v_mps,status) atomically.
+/// Writes the trajectory CSV atomically (header eval::kTrajectoryCsvHeader, eval/trajectory_csv.h: the nine
+/// columns of the first version, then the attitude, the distance to the target, the threat level, the
+/// communication links and the scenario name).
 void WriteTrajectoryCsv(const std::string& path, const env::Scenario& sc, const std::vector<TrajectoryRow>& rows);
 
 /// Name of UAV index k: PUAV1.. for pursuers, EUAV1.. for evaders.

@@ -231,16 +231,20 @@ struct TrajRow {
 std::vector<TrajRow> ReadTrajectoryCsv(const std::string& path) {
   const std::vector<std::string> lines = SplitLines(ReadFile(path));
   if (lines.empty()) throw InputError(Where(path, 1) + "empty file, expected header '" + kTrajectoryHeader + "'");
-  if (lines[0] != kTrajectoryHeader) {
-    throw InputError(Where(path, 1) + "header must be exactly '" + kTrajectoryHeader + "'");
+  // Later versions add columns after the first nine (eval/trajectory_csv.h); this figure needs only those.
+  const std::string v1 = kTrajectoryHeader;
+  if (lines[0] != v1 && lines[0].compare(0, v1.size() + 1, v1 + ",") != 0) {
+    throw InputError(Where(path, 1) + "header must be exactly '" + kTrajectoryHeader + "' (or start with it)");
   }
+  const size_t columns = SplitCommas(lines[0]).size();
   std::vector<TrajRow> rows;
   for (size_t i = 1; i < lines.size(); ++i) {
     const size_t ln = i + 1;
     if (lines[i].empty()) continue;
     const std::vector<std::string> f = SplitCommas(lines[i]);
-    if (f.size() != 9) {
-      throw InputError(Where(path, ln) + "expected 9 comma-separated columns, got " + std::to_string(f.size()));
+    if (f.size() != columns) {
+      throw InputError(Where(path, ln) + "expected " + std::to_string(columns) + " comma-separated columns, got " +
+                       std::to_string(f.size()));
     }
     TrajRow r;
     r.line = ln;

@@ -11,6 +11,7 @@
 #include "uavpursuit/report/format.h"
 #include "uavpursuit/report/paper_reference.h"
 #include "uavpursuit/report/plot.h"
+#include "uavpursuit/replay/replay.h"
 
 namespace uavpursuit::study {
 namespace fs = std::filesystem;
@@ -93,6 +94,21 @@ std::string RunDemo(const DemoOptions& opt, const DemoCallbacks& cb) {
       o.title = name + ", " + methods[k].first + ", evaluation episode 0 (same initial condition for every method)";
       report::PlotTrajectory(traj_files[k], png, o);
       md << "![" << name << " " << methods[k].first << "](" << fs::path(png).filename().string() << ")\n\n";
+    }
+    // The interactive replay: every method's episode 0 overlaid on one clock (three.js from scripts/setup.sh).
+    if (!replay::FindThreeJs().empty()) {
+      std::vector<replay::ReplayInput> inputs;
+      for (size_t k = 0; k < traj_files.size(); ++k) inputs.push_back({traj_files[k], methods[k].first});
+      replay::ReplayOptions o;
+      o.scenario = &sc;
+      o.title = name + ": every method on evaluation episode 0";
+      const std::string html = opt.out + "/" + name + "_replay.html";
+      replay::WriteReplay(inputs, html, o);
+      md << "[Interactive 3D replay](" << fs::path(html).filename().string()
+         << ") of episode 0, every method overlaid on one clock (a self-contained HTML file: open it in a "
+            "browser).\n\n";
+    } else if (cb.note) {
+      cb.note("no replay for " + name + ": three.js is not installed (run scripts/setup.sh)");
     }
     // Training curves of the shipped models, if their logs are shipped (rules have none).
     std::vector<report::CurveSeries> curves;

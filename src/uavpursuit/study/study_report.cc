@@ -18,6 +18,7 @@
 #include "uavpursuit/report/plot.h"
 #include "uavpursuit/report/plot.h"
 #include "uavpursuit/report/stats.h"
+#include "uavpursuit/replay/replay.h"
 #include "uavpursuit/study/layout.h"
 
 namespace uavpursuit::study {
@@ -291,15 +292,31 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
       md << "![" << sc << " training curves](figures/" << sc << "_curves.png)\n\n";
     }
     // Figures 8/10/12: evaluation episode 0 (the same initial condition) for every method.
+    std::vector<replay::ReplayInput> replay_inputs;
     for (const auto& m : index.methods) {
       if (m.seeds.empty()) continue;
       const std::string csv = EvalPath(dir, sc, m.name, m.seeds.front(), ".trajectory.csv");
       if (!fs::exists(csv)) continue;
+      if (replay::IsReplayableTrajectory(csv)) replay_inputs.push_back({csv, m.name});
       const std::string png = fig_dir + "/" + sc + "_" + m.name + "_trajectory.png";
       TrajectoryPlotOptions o;
       o.title = sc + ", " + m.name + ": evaluation episode 0 (same initial condition for every method)";
       PlotTrajectory(csv, png, o);
       md << "![" << sc << " " << m.name << " trajectory](figures/" << sc << "_" << m.name << "_trajectory.png)\n\n";
+    }
+    // The interactive replay of the same episode, every method on one clock, from the recordings of the
+    // current format (older directories' recordings lack its columns) when three.js is installed.
+    if (!replay_inputs.empty() && !replay::FindThreeJs().empty()) {
+      replay::ReplayOptions o;
+      o.title = sc + ": every method on evaluation episode 0 (first seed)";
+      try {
+        replay::WriteReplay(replay_inputs, fig_dir + "/" + sc + "_replay.html", o);
+        md << "[Interactive 3D replay](figures/" << sc << "_replay.html) of episode 0, every method overlaid on "
+           << "one clock (open it in a browser).\n\n";
+      } catch (const InputError& e) {
+        // A scenario that is not a shipped file (the replay needs its arena and Table 1): the report stands.
+        md << "(No interactive replay: " << e.what() << ")\n\n";
+      }
     }
   }
   const std::string out = dir + "/report.md";

@@ -1,0 +1,417 @@
+#include "uavpursuit/replay/replay.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+
+#include <nlohmann/json.hpp>
+
+#include "uavpursuit/common/atomic_file.h"
+#include "uavpursuit/common/data_path.h"
+#include "uavpursuit/common/error.h"
+#include "uavpursuit/env/scenario.h"
+#include "uavpursuit/eval/trajectory_csv.h"
+#include "uavpursuit/replay/assets.h"
+
+namespace uavpursuit::replay {
+namespace fs = std::filesystem;
+
+namespace {
+
+// Files of the three.js package that a replay inlines (relative to the package directory).
+const char* const kThreeCore = "build/three.core.min.js";
+const char* const kThreeModule = "build/three.module.min.js";
+const char* const kOrbitControls = "examples/jsm/controls/OrbitControls.js";
+
+std::string Base64(const void* data, size_t n) {
+  static const char* const kAlphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  const auto* p = static_cast<const unsigned char*>(data);
+  std::string out;
+  out.reserve((n + 2) / 3 * 4);
+  for (size_t i = 0; i < n; i += 3) {
+    const uint32_t b = (uint32_t{p[i]} << 16) | (i + 1 < n ? uint32_t{p[i + 1]} << 8 : 0) | (i + 2 < n ? p[i + 2] : 0);
+    out += kAlphabet[(b >> 18) & 63];
+    out += kAlphabet[(b >> 12) & 63];
+    out += i + 1 < n ? kAlphabet[(b >> 6) & 63] : '=';
+    out += i + 2 < n ? kAlphabet[b & 63] : '=';
+  }
+  return out;
+}
+
+// Replaces every `from` in `s` by `to`; returns how many.
+int ReplaceAll(std::string* s, const std::string& from, const std::string& to) {
+  int n = 0;
+  for (size_t pos = s->find(from); pos != std::string::npos; pos = s->find(from, pos + to.size())) {
+    s->replace(pos, from.size(), to);
+    ++n;
+  }
+  return n;
+}
+
+// Text placed inside a <script> element must not close it or open an HTML comment; in JavaScript source
+// these sequences only occur in strings, regular expressions and comments, where "<\/" and "<\!" mean the same.
+std::string ScriptSafe(std::string s) {
+  ReplaceAll(&s, "</script", "<\\/script");
+  ReplaceAll(&s, "</SCRIPT", "<\\/SCRIPT");
+  ReplaceAll(&s, "<!--", "<\\!--");
+  return s;
+}
+
+// Fills the {{NAME}} placeholders of the page template in one pass (inserted text is never rescanned).
+std::string FillTemplate(const std::string& tpl, const std::map<std::string, std::string>& values) {
+  std::string out;
+  size_t pos = 0;
+  for (;;) {
+    const size_t a = tpl.find("{{", pos);
+    if (a == std::string::npos) break;
+    const size_t b = tpl.find("}}", a);
+    UAVP_CHECK(b != std::string::npos);
+    const auto it = values.find(tpl.substr(a + 2, b - a - 2));
+    if (it == values.end()) throw std::logic_error("replay template: unknown placeholder " + tpl.substr(a, b + 2 - a));
+    out.append(tpl, pos, a - pos);
+    out += it->second;
+    pos = b + 2;
+  }
+  out.append(tpl, pos, std::string::npos);
+  return out;
+}
+
+std::string HtmlEscape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+// One UAV's track in one run.
+struct Track {
+  std::string name, role, end_status = "active";
+  std::vector<const eval::TrajectoryCsvRow*> rows;
+};
+
+// One input file's episode: tracks in the file's order, pursuers first.
+struct Run {
+  std::string label, path;
+  long long episode = 0;
+  std::vector<Track> tracks;
+};
+
+Run SelectRun(const ReplayInput& in, const std::vector<eval::TrajectoryCsvRow>& rows, long long episode_opt) {
+  Run run;
+  run.path = in.path;
+  run.label = in.label.empty() ? fs::path(in.path).stem().string() : in.label;
+  run.episode = episode_opt < 0 ? rows.front().episode : episode_opt;
+  std::map<std::string, size_t> index;
+  for (const eval::TrajectoryCsvRow& r : rows) {
+    if (r.episode != run.episode) continue;
+    auto it = index.find(r.uav);
+    if (it == index.end()) {
+      it = index.emplace(r.uav, run.tracks.size()).first;
+      run.tracks.push_back(Track{r.uav, r.role, "active", {}});
+    }
+    Track& tr = run.tracks[it->second];
+    const std::string where = in.path + ":" + std::to_string(r.line) + ": ";
+    if (tr.role != r.role) throw InputError(where + "uav " + r.uav + " changes role from " + tr.role + " to " + r.role);
+    if (tr.end_status != "active") {
+      throw InputError(where + "uav " + r.uav + " has a row after its '" + tr.end_status + "' row (line " +
+                       std::to_string(tr.rows.back()->line) + ")");
+    }
+    if (!tr.rows.empty() && !(r.t_s > tr.rows.back()->t_s))
+      throw InputError(where + "t_s of uav " + r.uav + " must increase from row to row");
+    tr.end_status = r.status;
+    tr.rows.push_back(&r);
+  }
+  if (run.tracks.empty()) {
+    std::vector<long long> eps;
+    for (const auto& r : rows)
+      if (eps.empty() || eps.back() != r.episode) eps.push_back(r.episode);
+    std::sort(eps.begin(), eps.end());
+    eps.erase(std::unique(eps.begin(), eps.end()), eps.end());
+    std::string avail;
+    for (size_t i = 0; i < std::min<size_t>(eps.size(), 10); ++i) avail += (i ? ", " : "") + std::to_string(eps[i]);
+    if (eps.size() > 10) avail += ", ... (" + std::to_string(eps.size()) + " episodes)";
+    throw InputError(in.path + ": episode " + std::to_string(run.episode) + " not found (available: " + avail + ")");
+  }
+  std::stable_partition(run.tracks.begin(), run.tracks.end(), [](const Track& t) { return t.role == "pursuer"; });
+  return run;
+}
+
+// The scenario the files name: the one given, else scenarios/<name>.yaml or scenarios/teams/<name>.yaml.
+env::Scenario ResolveScenario(const std::string& name, const ReplayOptions& opt, const std::string& first_file) {
+  if (opt.scenario != nullptr) return *opt.scenario;
+  std::string path = opt.scenario_file;
+  if (path.empty()) {
+    for (const std::string& cand : {"scenarios/" + name + ".yaml", "scenarios/teams/" + name + ".yaml"}) {
+      const std::string p = FindDataPath(cand);
+      if (fs::exists(p)) {
+        path = p;
+        break;
+      }
+    }
+    if (path.empty()) {
+      throw InputError(first_file + ": scenario '" + name +
+                       "' is not a shipped scenario (scenarios/, scenarios/teams/): give its file with --scenario");
+    }
+  }
+  env::Scenario sc = env::LoadScenario(path);
+  if (sc.name != name) {
+    throw InputError(path + ": name '" + sc.name + "' is not the scenario '" + name + "' the recording " + first_file +
+                     " names");
+  }
+  return sc;
+}
+
+std::string ReadAsset(const std::string& dir, const char* rel) {
+  const std::string p = dir + "/" + rel;
+  std::ifstream in(p, std::ios::binary);
+  if (!in) throw std::runtime_error("replay: cannot read " + p + ": run scripts/setup.sh (npm ci in web/)");
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+nlohmann::json TrackJson(const Track& tr, const env::Scenario& sc) {
+  // Per row: t, x, y, z, v, gamma, psi, bank, distance to target (Float32; NaN = no target), the threat level
+  // index (Uint8; 255 = none) and the link mask (Uint32), each a little-endian base64 array.
+  std::vector<float> f;
+  std::vector<uint8_t> threat;
+  std::vector<uint32_t> links;
+  f.reserve(tr.rows.size() * 9);
+  for (const eval::TrajectoryCsvRow* r : tr.rows) {
+    for (double v : {r->t_s, r->x_m, r->y_m, r->z_m, r->v_mps, r->gamma_deg, r->psi_deg, r->bank_deg, r->target_dist_m})
+      f.push_back(static_cast<float>(v));
+    uint8_t lvl = 255;
+    for (size_t l = 0; l < sc.threat_levels.size(); ++l)
+      if (!r->threat.empty() && sc.threat_levels[l].name == r->threat) lvl = static_cast<uint8_t>(l);
+    if (!r->threat.empty() && lvl == 255) {
+      throw InputError(r->threat + ": threat level on line " + std::to_string(r->line) + " is not one of scenario " +
+                       sc.name + "'s levels");
+    }
+    threat.push_back(lvl);
+    links.push_back(static_cast<uint32_t>(r->links));
+  }
+  static_assert(sizeof(float) == 4, "Float32");
+  nlohmann::json j;
+  j["name"] = tr.name;
+  j["role"] = tr.role;
+  j["end"] = tr.end_status;
+  j["n"] = tr.rows.size();
+  j["f"] = Base64(f.data(), f.size() * sizeof(float));
+  j["threat"] = Base64(threat.data(), threat.size());
+  j["links"] = Base64(links.data(), links.size() * sizeof(uint32_t));
+  return j;
+}
+
+// Removal events of a run: captures (with the nearest pursuer at that time: the one that made it), ground
+// impacts, collisions (the pair that collided at the same time is one event).
+nlohmann::json EventsJson(const Run& run) {
+  nlohmann::json ev = nlohmann::json::array();
+  std::vector<bool> done(run.tracks.size(), false);
+  for (size_t k = 0; k < run.tracks.size(); ++k) {
+    const Track& tr = run.tracks[k];
+    if (tr.end_status == "active" || done[k]) continue;
+    const eval::TrajectoryCsvRow& last = *tr.rows.back();
+    nlohmann::json e{{"t", last.t_s}, {"uav", tr.name}, {"x", last.x_m}, {"y", last.y_m}, {"z", last.z_m}};
+    if (tr.end_status == "captured") {
+      e["type"] = "capture";
+      double best = 1e300;
+      for (const Track& p : run.tracks) {
+        if (p.role != "pursuer") continue;
+        for (const eval::TrajectoryCsvRow* r : p.rows) {
+          if (r->t_s != last.t_s) continue;
+          const double d = std::hypot(r->x_m - last.x_m, r->y_m - last.y_m, r->z_m - last.z_m);
+          if (d < best) {
+            best = d;
+            e["by"] = p.name;
+          }
+        }
+      }
+    } else if (tr.end_status == "crashed") {
+      e["type"] = "ground";
+    } else {
+      e["type"] = "collision";
+      for (size_t m = k + 1; m < run.tracks.size(); ++m) {
+        const Track& o = run.tracks[m];
+        if (!done[m] && o.end_status == "collided" && o.rows.back()->t_s == last.t_s) {
+          e["with"] = o.name;
+          done[m] = true;
+          break;
+        }
+      }
+    }
+    done[k] = true;
+    ev.push_back(e);
+  }
+  std::stable_sort(ev.begin(), ev.end(), [](const nlohmann::json& a, const nlohmann::json& b) {
+    return a["t"].get<double>() < b["t"].get<double>();
+  });
+  return ev;
+}
+
+}  // namespace
+
+std::string FindThreeJs(const std::string& three_dir) {
+  const std::string dir = three_dir.empty() ? FindDataPath("web/node_modules/three") : three_dir;
+  std::error_code ec;
+  for (const char* f : {kThreeCore, kThreeModule, kOrbitControls, "package.json"})
+    if (!fs::is_regular_file(dir + "/" + f, ec)) return "";
+  return dir;
+}
+
+bool IsReplayableTrajectory(const std::string& path) {
+  std::ifstream in(path);
+  std::string header;
+  if (!in || !std::getline(in, header)) return false;
+  if (!header.empty() && header.back() == '\r') header.pop_back();
+  return header == eval::kTrajectoryCsvHeader;
+}
+
+std::string BuildReplayHtml(const std::vector<ReplayInput>& inputs, const ReplayOptions& opt,
+                            ReplaySummary* summary) {
+  if (inputs.empty()) throw InputError("replay: give at least one --input");
+  if (opt.episode < -1) throw InputError("--episode " + std::to_string(opt.episode) + ": must be >= 0 (or -1: first)");
+  if (!(opt.trail_s >= 0) || !std::isfinite(opt.trail_s))
+    throw InputError("--trail " + std::to_string(opt.trail_s) + ": must be a finite number of seconds >= 0");
+  // Every file read and checked before anything else is looked for: bad input is reported as such.
+  std::vector<std::vector<eval::TrajectoryCsvRow>> files;
+  std::vector<Run> runs;
+  for (const ReplayInput& in : inputs) files.push_back(eval::ReadTrajectoryCsv(in.path));
+  for (size_t i = 0; i < inputs.size(); ++i) runs.push_back(SelectRun(inputs[i], files[i], opt.episode));
+  const std::string scenario_name = files.front().front().scenario;
+  for (size_t i = 1; i < inputs.size(); ++i) {
+    const eval::TrajectoryCsvRow& r = files[i].front();
+    if (r.scenario != scenario_name) {
+      throw InputError(inputs[i].path + ":" + std::to_string(r.line) + ": scenario '" + r.scenario + "' differs from '" +
+                       scenario_name + "' of " + inputs[0].path + " (a replay overlays runs of one scenario)");
+    }
+  }
+  const env::Scenario sc = ResolveScenario(scenario_name, opt, inputs[0].path);
+  // Same team and the same initial condition in every run (the runs share one clock and one start).
+  for (const Run& run : runs) {
+    int np = 0, ne = 0;
+    for (const Track& t : run.tracks) (t.role == "pursuer" ? np : ne)++;
+    if (np != sc.num_pursuers || ne != sc.num_evaders) {
+      throw InputError(run.path + ": episode " + std::to_string(run.episode) + " has " + std::to_string(np) + " pursuers and " +
+                       std::to_string(ne) + " evaders, scenario " + sc.name + " has " + std::to_string(sc.num_pursuers) +
+                       " and " + std::to_string(sc.num_evaders));
+    }
+  }
+  for (size_t i = 1; i < runs.size(); ++i) {
+    for (const Track& t : runs[i].tracks) {
+      const auto it = std::find_if(runs[0].tracks.begin(), runs[0].tracks.end(),
+                                   [&](const Track& u) { return u.name == t.name; });
+      const eval::TrajectoryCsvRow& a = *t.rows.front();
+      if (it == runs[0].tracks.end()) {
+        throw InputError(runs[i].path + ":" + std::to_string(a.line) + ": uav " + t.name + " is not in " + runs[0].path);
+      }
+      const eval::TrajectoryCsvRow& b = *it->rows.front();
+      if (a.t_s != b.t_s || std::hypot(a.x_m - b.x_m, a.y_m - b.y_m, a.z_m - b.z_m) > 0.01) {
+        throw InputError(runs[i].path + ":" + std::to_string(a.line) + ": episode " + std::to_string(runs[i].episode) +
+                         " does not start from the initial condition of " + runs[0].path + " episode " +
+                         std::to_string(runs[0].episode) + " (" + t.name + " starts elsewhere): overlaid runs must "
+                         "share the start (the same eval --seed and episode)");
+      }
+    }
+  }
+  const std::string three = FindThreeJs(opt.three_dir);
+  if (three.empty()) {
+    throw std::runtime_error(
+        "replay: three.js is not installed (looked for " +
+        (opt.three_dir.empty() ? std::string("web/node_modules/three") : opt.three_dir) +
+        " in the working directory and the checkout): run scripts/setup.sh (it runs `npm ci` in web/)");
+  }
+  std::string three_version = "?";
+  try {
+    three_version = nlohmann::json::parse(ReadAsset(three, "package.json")).at("version").get<std::string>();
+  } catch (const nlohmann::json::exception&) {
+    throw std::runtime_error("replay: " + three + "/package.json has no version: run scripts/setup.sh");
+  }
+  // three.module imports three.core by a relative URL and OrbitControls imports 'three': the page loads them
+  // from blob: URLs, so each import becomes a placeholder that the page replaces by the URL it made.
+  std::string core = ReadAsset(three, kThreeCore), mod = ReadAsset(three, kThreeModule),
+              orbit = ReadAsset(three, kOrbitControls);
+  if (ReplaceAll(&mod, "\"./three.core.min.js\"", "\"__UAVP_THREE_CORE__\"") < 1 ||
+      ReplaceAll(&orbit, "from 'three';", "from '__UAVP_THREE__';") < 1 || orbit.find("from '.") != std::string::npos) {
+    throw std::runtime_error("replay: three.js " + three_version + " in " + three +
+                             " imports its files differently than the pinned version (web/package-lock.json): run "
+                             "scripts/setup.sh");
+  }
+
+  nlohmann::json data;
+  data["scenario"] = {{"name", sc.name},
+                      {"capture_radius_m", sc.capture_radius_m},
+                      {"collision_radius_m", sc.collision_radius_m},
+                      {"arena_half_width_m", sc.arena_half_width_m},
+                      {"floor_m", sc.altitude_floor_m},
+                      {"ceiling_m", sc.arena_ceiling_m},
+                      {"decision_interval_s", sc.decision_interval_s},
+                      {"time_limit_s", sc.time_limit_s}};
+  nlohmann::json levels = nlohmann::json::array();
+  for (const env::ThreatLevel& l : sc.threat_levels)
+    levels.push_back({{"name", l.name}, {"below_m", std::isfinite(l.below_m) && l.below_m < 1e299 ? nlohmann::json(l.below_m) : nlohmann::json(nullptr)}});
+  data["scenario"]["levels"] = levels;
+  double duration = 0;
+  int uavs = 0;
+  nlohmann::json jr = nlohmann::json::array();
+  for (const Run& run : runs) {
+    nlohmann::json r{{"label", run.label}, {"file", fs::path(run.path).filename().string()}, {"episode", run.episode}};
+    nlohmann::json tracks = nlohmann::json::array();
+    for (const Track& t : run.tracks) {
+      tracks.push_back(TrackJson(t, sc));
+      duration = std::max(duration, t.rows.back()->t_s);
+      ++uavs;
+    }
+    r["uavs"] = tracks;
+    r["events"] = EventsJson(run);
+    jr.push_back(r);
+  }
+  data["runs"] = jr;
+  data["trail_s"] = opt.trail_s;
+  data["three_version"] = three_version;
+  const std::string title = opt.title.empty()
+                                ? sc.name + ", episode " + std::to_string(runs.front().episode) +
+                                      (runs.size() > 1 ? " (" + std::to_string(runs.size()) + " runs)" : "")
+                                : opt.title;
+  data["title"] = title;
+  std::string json = data.dump();
+  ReplaceAll(&json, "<", "\\u003c");  // only inside strings in JSON: keeps the element closed
+
+  const std::string html = FillTemplate(kViewerHtml, {{"TITLE", HtmlEscape(title)},
+                                                      {"CSS", kViewerCss},
+                                                      {"THREE_VERSION", HtmlEscape(three_version)},
+                                                      {"THREE_CORE", ScriptSafe(core)},
+                                                      {"THREE_MODULE", ScriptSafe(mod)},
+                                                      {"ORBIT_CONTROLS", ScriptSafe(orbit)},
+                                                      {"DATA", json},
+                                                      {"VIEWER_JS", ScriptSafe(kViewerJs)}});
+  if (summary != nullptr) {
+    summary->scenario = sc.name;
+    summary->three_version = three_version;
+    summary->runs = static_cast<int>(runs.size());
+    summary->uavs = uavs;
+    summary->duration_s = duration;
+    summary->bytes = html.size();
+  }
+  return html;
+}
+
+ReplaySummary WriteReplay(const std::vector<ReplayInput>& inputs, const std::string& out_html,
+                          const ReplayOptions& opt) {
+  ReplaySummary s;
+  const std::string html = BuildReplayHtml(inputs, opt, &s);
+  const fs::path parent = fs::path(out_html).parent_path();
+  if (!parent.empty()) MakeDirs(parent.string());
+  WriteFileAtomic(out_html, html);
+  return s;
+}
+
+}  // namespace uavpursuit::replay
