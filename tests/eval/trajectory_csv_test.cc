@@ -25,7 +25,8 @@ env::Scenario Load(const std::string& name) {
 class TrajectoryCsvReadTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = ::testing::TempDir() + "uavp_traj_csv_test";
+    // One directory per test: ctest runs the tests of a fixture in parallel processes.
+    dir_ = ::testing::TempDir() + "uavp_traj_csv_test_" + ::testing::UnitTest::GetInstance()->current_test_info()->name();
     MakeDirs(dir_);
   }
   void TearDown() override { std::filesystem::remove_all(dir_); }

@@ -20,7 +20,8 @@ const std::string kSrc = UAVP_SOURCE_DIR;
 class ReplayTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = ::testing::TempDir() + "uavp_replay_test";
+    // One directory per test: ctest runs the tests of a fixture in parallel processes.
+    dir_ = ::testing::TempDir() + "uavp_replay_test_" + ::testing::UnitTest::GetInstance()->current_test_info()->name();
     MakeDirs(dir_);
   }
   void TearDown() override { std::filesystem::remove_all(dir_); }

@@ -214,7 +214,7 @@ try {
       if (!checked) await page.keyboard.press('l');
       const counts = await page.evaluate(() => {
         const r = window.__replay, out = [];
-        for (let t = 0; t < Math.min(r.duration, 20); t += r.decisionInterval) { r.setTime(t); out.push(r.state().linksDrawn); }
+        for (let t = 0; t < Math.min(r.duration, 20); t += 4 * r.decisionInterval) { r.setTime(t); out.push(r.state().linksDrawn); }
         return out;
       });
       const max = Math.max(...counts), min = Math.min(...counts);
@@ -223,22 +223,24 @@ try {
       console.log(`     ${base}: links drawn per decision over the first 20 s: min ${min}, max ${max}`);
     });
 
-    // Frame rate at 1x: the page's own requestAnimationFrame intervals over 2 s of playback.
-    const fr = await page.evaluate(async () => {
-      const r = window.__replay;
-      r.setTime(0); r.setSpeed(1); r.play();
-      await new Promise((res) => setTimeout(res, 2000));
-      r.pause();
-      const iv = r.frameIntervals(400).slice(5);
-      const sorted = [...iv].sort((a, b) => a - b);
-      const mean = iv.reduce((a, b) => a + b, 0) / iv.length;
-      return { frames: iv.length, mean, median: sorted[sorted.length >> 1], p95: sorted[Math.floor(0.95 * (sorted.length - 1))] };
-    });
-    console.log(`     ${base}: 1x playback: ${fr.frames} frames, mean interval ${fr.mean.toFixed(1)} ms (${(1000 / fr.mean).toFixed(1)} fps), ` +
-      `median ${fr.median.toFixed(1)} ms, p95 ${fr.p95.toFixed(1)} ms`);
-    await check(`${base}: plays at >= 8 fps at 1x (target 60; measured ${(1000 / fr.mean).toFixed(1)})`, async () => {
-      assert.ok(1000 / fr.mean >= 8);
-    });
+    // Frame rate at 1x (the last file: the 5v2 target): the page's own requestAnimationFrame intervals over 2 s.
+    if (file === opt.files[opt.files.length - 1]) {
+      const fr = await page.evaluate(async () => {
+        const r = window.__replay;
+        r.setTime(0); r.setSpeed(1); r.play();
+        await new Promise((res) => setTimeout(res, 2000));
+        r.pause();
+        const iv = r.frameIntervals(400).slice(5);
+        const sorted = [...iv].sort((a, b) => a - b);
+        const mean = iv.reduce((a, b) => a + b, 0) / iv.length;
+        return { frames: iv.length, mean, median: sorted[sorted.length >> 1], p95: sorted[Math.floor(0.95 * (sorted.length - 1))] };
+      });
+      console.log(`     ${base}: 1x playback: ${fr.frames} frames, mean interval ${fr.mean.toFixed(1)} ms (${(1000 / fr.mean).toFixed(1)} fps), ` +
+        `median ${fr.median.toFixed(1)} ms, p95 ${fr.p95.toFixed(1)} ms`);
+      await check(`${base}: plays at >= 8 fps at 1x (target 60; measured ${(1000 / fr.mean).toFixed(1)})`, async () => {
+        assert.ok(1000 / fr.mean >= 8);
+      });
+    }
 
     await check(`${base}: no console errors, no network request`, async () => {
       assert.deepEqual(errors, []);

@@ -294,13 +294,14 @@ function setView(v) {
   const target = followId ? currentPosition(followId) || center.clone() : center.clone();
   if (v === '3d') {
     camera = persp;
-    camera.position.copy(target).add(new THREE.Vector3(-0.55, -1.05, 0.6).multiplyScalar(0.95 * EXTENT));
+    // Following: closer, so the UAV and its neighbours fill the view.
+    camera.position.copy(target).add(new THREE.Vector3(-0.55, -1.05, 0.6).multiplyScalar((followId ? 0.3 : 0.95) * EXTENT));
   } else {
     camera = ortho;
     const d = VIEWS[v].dir;
     camera.up.set(...VIEWS[v].up);
     camera.position.copy(target).add(new THREE.Vector3(...d).multiplyScalar(4 * EXTENT + 10000));
-    camera.zoom = 1;
+    camera.zoom = followId ? 3 : 1;
     camera.updateProjectionMatrix();
   }
   camera.lookAt(target);
