@@ -51,6 +51,11 @@ if [[ -f "$src/web/node_modules/three/build/three.core.min.js" ]]; then
     grep -q -- "$s" "$f" || { echo "FAIL: replay lacks $s"; fail=1; }
   done
   echo "ok   [replay written: $size bytes]"
+  # The demo writes one replay per scenario beside its figures and links it from report.md.
+  "$bin" demo --episodes 2 --scenarios 3v1_fan --threads 1 --out "$tmp/demo" > /dev/null || { echo "FAIL: demo"; exit 1; }
+  [[ -s "$tmp/demo/3v1_fan_replay.html" ]] || { echo "FAIL: demo wrote no replay"; fail=1; }
+  grep -q '(3v1_fan_replay.html)' "$tmp/demo/report.md" || { echo "FAIL: report.md lacks the replay link"; fail=1; }
+  grep -q '"label":"heuristic"' "$tmp/demo/3v1_fan_replay.html" || { echo "FAIL: demo replay lacks heuristic"; fail=1; }
 else
   echo "skip [good replay]: web/node_modules not installed (scripts/setup.sh)"
 fi
