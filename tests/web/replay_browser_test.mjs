@@ -104,7 +104,8 @@ try {
       while (window.__replay.firstFrameMs === undefined) await new Promise((r) => setTimeout(r, 10));
       return window.__replay.firstFrameMs;
     });
-    console.log(`     ${base}: first frame rendered ${firstMs.toFixed(0)} ms after navigation start`);
+    console.log(`     ${base}: first frame rendered ${firstMs.toFixed(0)} ms after navigation start` +
+      ((await page.evaluate(() => window.__replay.softwareGl)) ? ' (software WebGL: no antialiasing)' : ''));
     await check(`${base}: first frame within 5 s (target 1 s; measured ${firstMs.toFixed(0)} ms)`, async () => {
       assert.ok(firstMs < 5000);
     });

@@ -147,9 +147,17 @@ const PERFECT = everyLinkUp();
 // ---------------------------------------------------------------------------------------------------------
 // Scene
 
-let renderer;
+// Antialiased unless WebGL runs in software (SwiftShader, llvmpipe: headless browsers, machines without a
+// GPU), where multisampling costs a third of the frame rate (docs/design.md "Replay").
+let renderer, softwareGl = false;
 try {
   renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+  const gl = renderer.getContext(), info = gl.getExtension('WEBGL_debug_renderer_info');
+  softwareGl = /swiftshader|llvmpipe|software/i.test(info ? gl.getParameter(info.UNMASKED_RENDERER_WEBGL) : '');
+  if (softwareGl) {
+    renderer.dispose();
+    renderer = new THREE.WebGLRenderer({ antialias: false, preserveDrawingBuffer: true });
+  }
 } catch (e) {
   fail('WebGL is not available in this browser: ' + e.message);
   throw e;
@@ -558,6 +566,7 @@ Object.assign(hook, {
   duration: DURATION,
   decisionInterval: DT,
   perfectChannel: PERFECT,
+  softwareGl,
   setTime: (x) => { setPlaying(false); setTime(x); render(); updatePanel(); },
   play: () => setPlaying(true),
   pause: () => setPlaying(false),
