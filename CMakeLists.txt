@@ -14,6 +14,7 @@ add_compile_options(-Wall -Wextra -ffp-contract=off -fno-math-errno)
 option(UAVP_WITH_TORCH "Build the LibTorch learners (nn/, rl/)" ON)
 option(UAVP_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(UAVP_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(UAVP_PYTHON "Build the Python module (python/) when pybind11 and NumPy are found" ON)
 
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
@@ -21,6 +22,29 @@ find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(Boost 1.74 REQUIRED)  # header-only Boost.Math (report/stats.cc)
+
+# ---- Python: found first so that every Python use (the module, its tests, the layering check) is the one
+# interpreter Debian's pybind11/NumPy/pytest packages install for (not a pyenv or venv python3 on PATH).
+set(UAVP_HAVE_PYTHON OFF)
+if(UAVP_PYTHON)
+  if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter of the Python module and tests")
+  endif()
+  find_package(Python3 COMPONENTS Interpreter Development.Module NumPy)
+  if(Python3_FOUND AND Python3_NumPy_FOUND)
+    set(PYBIND11_FINDPYTHON ON)
+    find_package(pybind11 CONFIG QUIET)
+  endif()
+  if(pybind11_FOUND)
+    set(UAVP_HAVE_PYTHON ON)
+    # The libraries go into a shared module: position-independent code (measured: no simulator slowdown,
+    # docs/performance.md). No semantic interposition keeps -fPIC code as inlinable as the executable's -fPIE.
+    set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+    add_compile_options(-fno-semantic-interposition)
+  else()
+    message(STATUS "Python module off: needs pybind11-dev, python3-dev and python3-numpy (scripts/setup.sh)")
+  endif()
+endif()
 
 # ---- core: common, config, sim, env, policy, eval, report (no LibTorch) ----
 file(GLOB UAVP_CORE_SRC CONFIGURE_DEPENDS
@@ -79,6 +103,32 @@ else()
 endif()
 set_target_properties(uavpursuit PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
+# ---- the Python module (python/): build/python is an importable package directory ----
+if(UAVP_HAVE_PYTHON)
+  pybind11_add_module(uavpursuit_ext MODULE python/bindings.cc)
+  set_target_properties(uavpursuit_ext PROPERTIES OUTPUT_NAME _core
+                        LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/uavpursuit)
+  target_include_directories(uavpursuit_ext PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  # The project's libraries stay private to the module (no clash with another extension's symbols).
+  target_link_options(uavpursuit_ext PRIVATE -Wl,--exclude-libs,ALL)
+  if(UAVP_HAVE_TORCH)
+    target_link_libraries(uavpursuit_ext PRIVATE ${UAVP_LEARN})
+    target_compile_options(uavpursuit_ext PRIVATE -Wno-unused-parameter)
+  else()
+    target_link_libraries(uavpursuit_ext PRIVATE ${UAVP_CORE})
+  endif()
+  file(GLOB UAVP_PY_SRC CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/uavpursuit/*.py)
+  set(UAVP_PY_OUT)
+  foreach(f ${UAVP_PY_SRC})
+    get_filename_component(n ${f} NAME)
+    set(o ${CMAKE_BINARY_DIR}/python/uavpursuit/${n})
+    add_custom_command(OUTPUT ${o} COMMAND ${CMAKE_COMMAND} -E copy_if_different ${f} ${o} DEPENDS ${f})
+    list(APPEND UAVP_PY_OUT ${o})
+  endforeach()
+  add_custom_target(uavpursuit_py ALL DEPENDS ${UAVP_PY_OUT})
+  add_dependencies(uavpursuit_ext uavpursuit_py)
+endif()
+
 # ---- tests ----
 if(UAVP_BUILD_TESTS)
   enable_testing()
@@ -106,6 +156,22 @@ if(UAVP_BUILD_TESTS)
     add_test(NAME layering COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/check_layering.py
                                    ${CMAKE_CURRENT_SOURCE_DIR}/src/uavpursuit)
     set_tests_properties(layering PROPERTIES LABELS core)
+  endif()
+  # Python API tests (pytest, label python): one ctest per file; absent when the module or pytest is.
+  if(UAVP_HAVE_PYTHON)
+    execute_process(COMMAND ${Python3_EXECUTABLE} -c "import pytest" RESULT_VARIABLE uavp_no_pytest
+                    OUTPUT_QUIET ERROR_QUIET)
+    if(uavp_no_pytest)
+      message(STATUS "Python tests off: ${Python3_EXECUTABLE} has no pytest (python3-pytest, scripts/setup.sh)")
+    else()
+      file(GLOB UAVP_PY_TESTS CONFIGURE_DEPENDS tests/python/test_*.py)
+      foreach(t ${UAVP_PY_TESTS})
+        get_filename_component(n ${t} NAME_WE)
+        add_test(NAME python.${n} COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${t})
+        set_tests_properties(python.${n} PROPERTIES LABELS python ENVIRONMENT
+          "PYTHONPATH=${CMAKE_BINARY_DIR}/python;UAVP_BIN=$<TARGET_FILE:uavpursuit>;UAVP_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}")
+      endforeach()
+    endif()
   endif()
   # CLI tests drive the real binary (bad input -> exit 2, eval JSON determinism, plots).
   file(GLOB UAVP_APP_TESTS CONFIGURE_DEPENDS tests/apps/*.sh)

@@ -2,10 +2,14 @@
 # Installs every Debian package uavpursuit needs (idempotent; needs root or sudo).
 # Usage: scripts/setup.sh [--no-torch | --python-bench]
 #   --no-torch: core only, no LibTorch learners
-#   --python-bench: also Debian's python3-torch (the same LibTorch) for bench/python_compare.py
+#   --python-bench: also Debian's python3-torch (the same LibTorch) for bench/python_compare.py and the
+#                   Python learning example (examples/python/)
+# The Python API (python/, built when pybind11 and NumPy are found) needs pybind11-dev, python3-dev,
+# python3-numpy; its tests need python3-pytest. They are for Debian's /usr/bin/python3.
 set -euo pipefail
 pkgs=(cmake g++ make libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
-      libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox libboost-math-dev)
+      libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox libboost-math-dev
+      pybind11-dev python3-dev python3-numpy python3-pytest)
 case "${1:-}" in
   ""|--no-torch|--python-bench) ;;
   *) echo "setup: unknown option '$1' (use --no-torch or --python-bench)" >&2; exit 2 ;;

@@ -25,6 +25,7 @@ VecEnv::VecEnv(const Scenario* scenario, const RewardConfig* reward, int num_env
   rewards_.assign(static_cast<size_t>(num_envs) * n_p_, 0.0f);
   terminated_.assign(num_envs, 0);
   truncated_.assign(num_envs, 0);
+  skipped_.assign(num_envs, 0);
   if (threads_ > 1) pool_ = std::make_unique<ThreadPool>(threads_);
 }
 
@@ -54,7 +55,11 @@ void VecEnv::StepImpl(const float* actions, float* write_actions, const ActionFn
     const int lo = c * per, hi = std::min(B, lo + per);
     for (int b = lo; b < hi; ++b) {
       PursuitEnv& e = envs_[b];
-      UAVP_DCHECK(!e.done());
+      skipped_[b] = e.done();
+      if (skipped_[b]) {
+        std::fill_n(rewards_.data() + static_cast<size_t>(b) * n_p_, n_p_, 0.0f);
+        continue;
+      }
       int live = 0;
       for (Status s : e.state().status) live += s == Status::kActive;
       if (policy) (*policy)(b, e, write_actions + static_cast<size_t>(b) * n_p_ * kActionDim);
@@ -86,6 +91,7 @@ void VecEnv::StepImpl(const float* actions, float* write_actions, const ActionFn
       if (g > 0) flush();
     }
     for (int b = lo; b < hi; ++b) {
+      if (skipped_[b]) continue;
       PursuitEnv& e = envs_[b];
       const StepOutcome out = e.EndStep(rewards_.data() + static_cast<size_t>(b) * n_p_);
       terminated_[b] = out.terminated;
@@ -97,7 +103,7 @@ void VecEnv::StepImpl(const float* actions, float* write_actions, const ActionFn
   else for (int c = 0; c < chunks; ++c) step_chunk(c, 0);
   completed_.clear();
   for (int b = 0; b < B; ++b)
-    if (envs_[b].done()) completed_.push_back({b, envs_[b].stats()});
+    if (envs_[b].done() && !skipped_[b]) completed_.push_back({b, envs_[b].stats()});
 }
 
 int VecEnv::ResetDone() {

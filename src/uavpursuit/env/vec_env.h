@@ -25,8 +25,10 @@ class VecEnv {
 
   /// Resets every env to its next episode and observes.
   void ResetAll();
-  /// One decision for every env. `actions` is [B, N_p, kActionDim]. Envs that are done must be reset first.
-  /// Afterwards obs() holds the post-step observation (the final one for envs that just ended).
+  /// One decision for every env. `actions` is [B, N_p, kActionDim]. An env that is already done is not
+  /// stepped (its observation and flags stay, its rewards are 0: a learner resets it with ResetDone, the
+  /// Python API without auto-reset leaves it frozen). Afterwards obs() holds the post-step observation (the
+  /// final one for envs that just ended).
   void Step(const float* actions);
   /// Per-env actions from a rule (called for env b on the thread that steps it, just before its step),
   /// written into `actions` [B, N_p, kActionDim]; then the same as Step(actions). The rule must only
@@ -65,6 +67,7 @@ class VecEnv {
   bool observe_ = true;
   std::vector<float> obs_, rewards_;
   std::vector<uint8_t> terminated_, truncated_;
+  std::vector<uint8_t> skipped_;  ///< per env: done before the current Step (not stepped)
   std::vector<CompletedEpisode> completed_;
   std::unique_ptr<ThreadPool> pool_;  ///< persistent workers when threads > 1
 };
