@@ -9,6 +9,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -32,6 +33,7 @@
 #include "uavpursuit/eval/evaluator.h"
 #include "uavpursuit/policy/pursuer_policy.h"
 #include "uavpursuit/policy/registry.h"
+#include "uavpursuit/report/plot.h"
 
 namespace py = pybind11;
 
@@ -339,6 +341,40 @@ class PyVecEnv {
     return py::make_tuple(msgs, mask);
   }
 
+  /// The C++ reference loop for benchmarks: `steps` decisions of VecEnv::Step + ResetDone (what a C++ learner
+  /// runs, reading obs in place), with actions cycling through `bank` [K, B, N, 3] or from `pol`; no Python and
+  /// no copies in between. Leaves the env in an unspecified state (reset() after). Returns the wall seconds.
+  double NativeLoop(int steps, py::object bank, PyPolicy* pol) {
+    CheckStarted();
+    const float* acts = nullptr;
+    size_t per = static_cast<size_t>(B_) * N_ * env::kActionDim;
+    py::ssize_t K = 0;
+    InFloatArray a;
+    if (!bank.is_none()) {
+      a = bank.cast<InFloatArray>();
+      if (a.ndim() != 4 || a.shape(1) != B_ || a.shape(2) != N_ || a.shape(3) != env::kActionDim)
+        throw py::value_error("actions bank must have shape (K, B, N, 3)");
+      acts = a.data();
+      K = a.shape(0);
+    } else if (pol == nullptr) {
+      throw py::value_error("native loop: give an actions bank or a policy");
+    } else {
+      pol->CheckLayout(*sc_, "a VecEnv");
+    }
+    py::gil_scoped_release nogil;
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int k = 0; k < steps; ++k) {
+      if (acts) {
+        venv_->Step(acts + (k % K) * per);
+      } else {
+        ActInto(*pol, actions_.mutable_data());
+        venv_->Step(actions_.data());
+      }
+      venv_->ResetDone();
+    }
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+
   int num_envs() const { return B_; }
   int num_pursuers() const { return N_; }
   int num_evaders() const { return M_; }
@@ -497,12 +533,13 @@ class PyEnv {
       : sc_(sc.sc), reward_(MakeReward(reward)), env_(sc_.get(), reward_.get()), record_(record) {}
 
   /// Starts an episode from `seed` (an episode seed, as `eval` uses DeriveSeed(--seed, i) for episode i).
-  /// The recording restarts, its rows numbered `episode`.
-  void Reset(uint64_t seed, int episode) {
+  /// The recording restarts (or, with `keep`, goes on after the previous episodes' rows), its rows numbered
+  /// `episode`.
+  void Reset(uint64_t seed, int episode, bool keep) {
     env_.Reset(seed);
     started_ = true;
     episode_ = episode;
-    rows_.clear();
+    if (!keep) rows_.clear();
     last_status_.assign(env_.state().status.size(), env::Status::kActive);
     Record();
   }
@@ -669,6 +706,65 @@ PYBIND11_MODULE(_core, m) {
       },
       "Every registered method (policy/registry.h): rules and learned methods, in listing order.");
 
+  m.def(
+      "plot_trajectory",
+      [](const std::string& csv, const std::string& png, int episode, const std::string& title) {
+        report::TrajectoryPlotOptions opt;
+        opt.episode = episode;
+        opt.title = title;
+        py::gil_scoped_release nogil;
+        report::PlotTrajectory(csv, png, opt);
+      },
+      py::arg("csv"), py::arg("png"), py::arg("episode") = -1, py::arg("title") = std::string(),
+      "`uavpursuit plot trajectory`: the 2x2 figure (3D, XY, XZ, YZ) of one episode of a trajectory CSV (gnuplot).");
+
+  m.def(
+      "evaluate",
+      [](const PyScenario& sc, PyPolicy& pol, int episodes, uint64_t seed, int threads, int record_episodes,
+         const std::string& record) {
+        if (episodes < 1) throw InputError("episodes " + std::to_string(episodes) + ": must be >= 1");
+        pol.CheckLayout(*sc.sc, "an evaluation");
+        eval::EvalOptions opt;
+        opt.episodes = episodes;
+        opt.seed = seed;
+        opt.threads = std::max(1, threads);
+        opt.record_episodes = record.empty() ? 0 : std::clamp(record_episodes, 0, episodes);
+        eval::EvalRun run;
+        {
+          py::gil_scoped_release nogil;
+          const env::RewardConfig reward;
+          auto proto = policy::MakePolicy(pol.spec(), *sc.sc, "policy");
+          run = eval::Evaluate(*sc.sc, reward, *proto, opt);
+          if (!record.empty()) eval::WriteTrajectoryCsv(record, *sc.sc, run.trajectory);
+        }
+        py::list eps;
+        for (const eval::EpisodeResult& r : run.episodes) {
+          py::dict d = StatsDict(r.stats);
+          d["episode"] = r.episode;
+          d["seed"] = r.seed;
+          eps.append(d);
+        }
+        const eval::EvalSummary& s = run.summary;
+        py::dict sum;
+        sum["episodes"] = s.episodes;
+        sum["successes"] = s.successes;
+        sum["success_rate"] = s.success_rate;
+        sum["success_rate_ci95"] = py::make_tuple(s.success_ci95[0], s.success_ci95[1]);
+        sum["mean_capture_time_s"] = s.mean_capture_time_s;
+        sum["median_capture_time_s"] = s.median_capture_time_s;
+        sum["collisions_per_episode"] = s.collisions_per_episode;
+        sum["ground_impacts_per_episode"] = s.crashes_per_episode;
+        sum["timeouts"] = s.timeouts;
+        sum["pursuers_lost"] = s.pursuers_lost;
+        sum["mean_team_reward"] = s.mean_team_reward;
+        sum["wall_time_s"] = run.wall_s;
+        return py::make_tuple(sum, eps);
+      },
+      py::arg("scenario"), py::arg("policy"), py::arg("episodes"), py::arg("seed") = 1, py::arg("threads") = 1,
+      py::arg("record_episodes") = 0, py::arg("record") = std::string(),
+      "`uavpursuit eval` itself (eval::Evaluate): (summary dict, per-episode list); optionally the trajectory CSV "
+      "of the first record_episodes episodes (eval --record).");
+
   py::class_<PyScenario>(m, "Scenario")
       .def_property_readonly("name", [](const PyScenario& s) { return s.sc->name; })
       .def_property_readonly("description", [](const PyScenario& s) { return s.sc->description; })
@@ -725,6 +821,8 @@ PYBIND11_MODULE(_core, m) {
       .def("act", &PyVecEnv::Act, py::arg("policy"))
       .def("uav_states", &PyVecEnv::UavStates)
       .def("received_messages", &PyVecEnv::ReceivedMessages, py::arg("env"))
+      .def("_native_loop", &PyVecEnv::NativeLoop, py::arg("steps"), py::arg("actions") = py::none(),
+           py::arg("policy") = nullptr)
       .def_property_readonly("num_envs", &PyVecEnv::num_envs)
       .def_property_readonly("num_pursuers", &PyVecEnv::num_pursuers)
       .def_property_readonly("num_evaders", &PyVecEnv::num_evaders)
@@ -739,7 +837,7 @@ PYBIND11_MODULE(_core, m) {
   py::class_<PyEnv>(m, "Env")
       .def(py::init<const PyScenario&, py::object, bool>(), py::arg("scenario"), py::arg("reward") = py::none(),
            py::arg("record") = true)
-      .def("reset", &PyEnv::Reset, py::arg("seed"), py::arg("episode") = 0)
+      .def("reset", &PyEnv::Reset, py::arg("seed"), py::arg("episode") = 0, py::arg("keep") = false)
       .def("step", &PyEnv::Step, py::arg("actions"))
       .def("act", &PyEnv::Act, py::arg("policy"))
       .def("observe", &PyEnv::Observe)

@@ -1,0 +1,29 @@
+"""Evaluation and recording as `uavpursuit eval` does them (the same C++ evaluator, eval::Evaluate), and the
+trajectory CSV of `eval --record` (drawn by `uavpursuit plot trajectory`, or uavpursuit.plot_trajectory)."""
+from __future__ import annotations
+
+import os
+
+from . import _core
+from .policy import Policy
+from .scenario import as_scenario
+
+
+def evaluate(scenario, policy, episodes: int = 1000, seed: int = 1, threads: int = 1, record: str = "",
+             record_episodes: int = 1, overrides=None, comms: str = ""):
+    """`uavpursuit eval`: `episodes` episodes of `policy` (a Policy, a rule name or a policy file) from the
+    seeds derive_seed(seed, i). Returns (summary, episodes): the summary's figures as eval's JSON names them
+    and one dict of statistics per episode. `record`: also write the trajectory CSV of the first
+    `record_episodes` episodes, byte for byte `eval --record`'s."""
+    sc = as_scenario(scenario, overrides, comms)
+    pol = policy if isinstance(policy, Policy) else Policy(policy, sc)
+    return _core.evaluate(sc, pol._core, int(episodes), int(seed), int(threads), int(record_episodes),
+                          os.fspath(record) if record else "")
+
+
+def record_episodes(scenario, policy, path, seed: int = 1, episodes: int = 1, overrides=None, comms: str = ""):
+    """Writes the trajectory CSV of `uavpursuit eval --seed seed --record path --record-episodes episodes`
+    (the same bytes) and returns the episodes' statistics. For a Python-driven episode, use ParallelEnv's
+    write_trajectory."""
+    _, eps = evaluate(scenario, policy, episodes, seed, 1, path, episodes, overrides, comms)
+    return eps

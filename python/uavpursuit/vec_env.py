@@ -1,0 +1,82 @@
+"""The batched env: B independent pursuit envs stepped together in C++ (env::VecEnv).
+
+Arrays are [B, N, ...] (B envs, N pursuers). Each step is one C++ call with the GIL released (stepping on
+`threads` worker threads), then one memcpy per output into NumPy buffers allocated once: the arrays returned
+by reset/step are those buffers, overwritten by the next call -- copy what you keep."""
+from __future__ import annotations
+
+import numpy as np
+
+from . import _core
+from .scenario import as_scenario
+from .spaces import Box, action_box, observation_box
+
+
+class VecEnv:
+    """B envs of one scenario.
+
+    VecEnv(scenario="3v1_fan", num_envs=256, seed=1, threads=1, autoreset=True, overrides=None, comms="",
+           reward=None)
+
+    reset(seed=None, seeds=None) -> (obs, info)
+        seed: restart the per-env seed streams from this root (env b's k-th episode starts from
+        derive_seed(derive_seed(seed, b), k)); None continues them. seeds: [B] explicit episode seeds for
+        this reset (eval_seeds(s, B) gives the episodes of `uavpursuit eval --seed s`).
+    step(actions [B, N, 3] float32 in [-1, 1]) -> (obs, rewards, terminated, truncated, info)
+        obs [B, N, D] float32, rewards [B, N] float32, terminated/truncated [B] bool.
+        autoreset=True: an env that ended is reset in the same call; obs holds its new episode's first
+        observation and info["final_obs"] [B, N, D] its final one (valid where terminated | truncated).
+        autoreset=False: an ended env stays frozen (not stepped, rewards 0, info["done"] True) until reset().
+    info: "alive" [B, N] / "evader_alive" [B, M] (UAV active after the step), "captures", "collisions",
+        "crashes", "decisions" [B] (this episode so far; the ended episode's for envs that just ended),
+        "time_s" [B], "seed" [B] (current episode seed), "done" [B], and "episodes": None, or, when episodes
+        ended in this step, a dict of arrays over them: env, outcome (names), success, capture_time_s,
+        duration_s, decisions, captures, collisions, crashes, team_reward.
+    """
+
+    def __init__(self, scenario="3v1_fan", num_envs: int = 256, *, seed: int = 1, threads: int = 1,
+                 autoreset: bool = True, overrides=None, comms: str = "", reward=None):
+        self.scenario = as_scenario(scenario, overrides, comms)
+        self._core = _core.VecEnv(self.scenario, int(num_envs), int(seed), int(threads), bool(autoreset), reward)
+        B, N, D = self._core.num_envs, self._core.num_pursuers, self._core.obs_dim
+        self.single_observation_space = observation_box(D)
+        self.single_action_space = action_box()
+        self.observation_space = observation_box(D, (B, N, D))
+        self.action_space = action_box((B, N, _core.action_dim))
+
+    def reset(self, seed=None, seeds=None, options=None):
+        if options:
+            raise ValueError(f"VecEnv.reset: unknown options {sorted(options)}")
+        return self._core.reset(seed, None if seeds is None else np.asarray(seeds, dtype=np.uint64))
+
+    def step(self, actions):
+        return self._core.step(actions)
+
+    def step_policy(self, policy):
+        """One step with `policy`'s actions (computed in C++, no Python in the loop); they are in last_actions."""
+        return self._core.step_policy(policy._core)
+
+    def uav_states(self):
+        """[B, N+M, 8]: x, y, z (m), v (m/s), gamma, psi (rad), status (0 active, 1 captured, 2 crashed,
+        3 collided), t (s) of every UAV, pursuers first."""
+        return self._core.uav_states()
+
+    def received_messages(self, env: int):
+        """Env `env`'s held messages (msgs [N, N, L], mask [N, N]) as a decentralized actor reads them."""
+        return self._core.received_messages(int(env))
+
+    num_envs = property(lambda self: self._core.num_envs)
+    num_pursuers = property(lambda self: self._core.num_pursuers)
+    num_evaders = property(lambda self: self._core.num_evaders)
+    obs_dim = property(lambda self: self._core.obs_dim)
+    threads = property(lambda self: self._core.threads)
+    autoreset = property(lambda self: self._core.autoreset)
+    last_actions = property(lambda self: self._core.last_actions)
+    uav_substeps = property(lambda self: self._core.uav_substeps)
+
+    def close(self):
+        pass
+
+    def __repr__(self):
+        return (f"<uavpursuit.VecEnv {self.scenario.name} x{self.num_envs}, {self.threads} thread(s), "
+                f"autoreset={self.autoreset}>")

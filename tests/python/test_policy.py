@@ -1,0 +1,57 @@
+"""The project's policies from Python: every registered rule and the shipped policy files, evaluated in C++."""
+import numpy as np
+import pytest
+
+import uavpursuit as up
+from conftest import policy_file
+
+
+def test_every_rule_acts_on_a_batch():
+    rules = up.rules()
+    assert {"heuristic", "intercept", "pn", "encircle"} <= set(rules)
+    assert all(m["kind"] in ("rule", "learned") for m in up.methods())
+    for scen in ("3v1_fan", "5v2"):
+        env = up.VecEnv(scen, num_envs=70, seed=2, threads=2)  # > one 64-env unit
+        env.reset()
+        for r in rules:
+            pol = up.Policy(r, env.scenario)
+            a = pol.act(env)
+            assert a.shape == (70, env.num_pursuers, 3) and a.dtype == np.float32
+            assert np.isfinite(a).all() and (np.abs(a) <= 1).all()
+            # step_policy = act then step, and the actions it used are left in last_actions.
+            twin = up.VecEnv(scen, num_envs=70, seed=2)
+            twin.reset()
+            o1 = twin.step(a)[0].copy()
+            o2 = env.step_policy(pol)[0]
+            assert np.array_equal(o1, o2) and np.array_equal(env.last_actions, a)
+            env.reset(seed=2)
+
+
+def test_unknown_policy_and_layout_mismatch():
+    with pytest.raises(up.InputError, match=r"policy no_such_rule: neither a registered rule \(heuristic, "):
+        up.Policy("no_such_rule", "3v1_fan")
+    pol = up.Policy("heuristic", "3v1_fan")
+    env = up.VecEnv("5v2", num_envs=2)
+    env.reset()
+    with pytest.raises(up.InputError, match="made for 3v1, used on a VecEnv of 5v2"):
+        env.step_policy(pol)
+
+
+@pytest.mark.parametrize("scen,algo", [("3v1_fan", "brnn"), ("3v1_fan", "maddpg"), ("5v2", "brnn")])
+def test_policy_files(scen, algo):
+    pol = up.Policy(policy_file(scen, algo), scen)
+    env = up.VecEnv(scen, num_envs=8, seed=4, threads=2)
+    env.reset()
+    a = pol.act(env)
+    assert a.shape == (8, env.num_pursuers, 3) and np.isfinite(a).all() and (np.abs(a) <= 1).all()
+    assert pol.act(env).tobytes() == a.tobytes()  # deterministic
+    successes = 0
+    for _ in range(480):
+        *_, info = env.step_policy(pol)
+        if info["episodes"] is not None:
+            successes += int(info["episodes"]["success"].sum())
+    assert successes > 0
+    pz = up.ParallelEnv(scen)
+    pz.reset(seed=1)
+    act = pol.act(pz)
+    assert set(act) == set(pz.agents) and act["PUAV1"].shape == (3,)
