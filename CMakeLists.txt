@@ -37,9 +37,9 @@ if(UAVP_PYTHON)
   endif()
   if(pybind11_FOUND)
     set(UAVP_HAVE_PYTHON ON)
-    # The libraries go into a shared module: position-independent code (measured: no simulator slowdown,
-    # docs/performance.md). No semantic interposition keeps -fPIC code as inlinable as the executable's -fPIE.
-    set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+    # The libraries go into a shared module: position-independent code (set on uavp_core/uavp_learn below;
+    # measured: no simulator slowdown, docs/performance.md). No semantic interposition keeps -fPIC code as
+    # inlinable as the executables' default -fPIE code.
     add_compile_options(-fno-semantic-interposition)
   else()
     message(STATUS "Python module off: needs pybind11-dev, python3-dev and python3-numpy (scripts/setup.sh)")
@@ -54,6 +54,7 @@ file(GLOB UAVP_CORE_SRC CONFIGURE_DEPENDS
 # study/: the directory layout, the report and the demo are core; the experiment runner trains (LibTorch).
 list(FILTER UAVP_CORE_SRC EXCLUDE REGEX "/study/experiment\\.cc$")
 add_library(uavp_core STATIC ${UAVP_CORE_SRC})
+set_target_properties(uavp_core PROPERTIES POSITION_INDEPENDENT_CODE ${UAVP_HAVE_PYTHON})
 target_include_directories(uavp_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(uavp_core PUBLIC Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json Threads::Threads)
 target_link_libraries(uavp_core PRIVATE Boost::headers)
@@ -79,6 +80,7 @@ if(UAVP_WITH_TORCH)
   if(Torch_FOUND AND UAVP_LEARN_SRC)
     set(UAVP_HAVE_TORCH ON)
     add_library(uavp_learn STATIC ${UAVP_LEARN_SRC})
+    set_target_properties(uavp_learn PROPERTIES POSITION_INDEPENDENT_CODE ${UAVP_HAVE_PYTHON})
     target_link_libraries(uavp_learn PUBLIC ${UAVP_CORE} ${TORCH_LIBRARIES})
     set(UAVP_LEARN "$<LINK_LIBRARY:WHOLE_ARCHIVE,uavp_learn>")
     target_compile_definitions(uavp_learn PUBLIC UAVP_HAVE_TORCH=1)
@@ -147,6 +149,10 @@ if(UAVP_BUILD_TESTS)
       add_executable(learn_tests ${UAVP_LEARN_TEST_SRC})
       target_link_libraries(learn_tests PRIVATE ${UAVP_LEARN} GTest::gtest_main)
       target_precompile_headers(learn_tests REUSE_FROM uavp_learn)
+      # The reused header was compiled -fPIC when the libraries are (Python module): compile alike.
+      if(UAVP_HAVE_PYTHON)
+        target_compile_options(learn_tests PRIVATE -fPIC)
+      endif()
       gtest_discover_tests(learn_tests DISCOVERY_TIMEOUT 120 PROPERTIES LABELS learn)
     endif()
   endif()

@@ -3,6 +3,8 @@ pettingzoo is importable). Agents are the pursuers PUAV1..PUAVN; a pursuer leave
 (collided, crashed) and all leave when the episode ends."""
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
 from . import _core
@@ -24,7 +26,7 @@ class ParallelEnv(_Base):
     reset(seed=None, options=None) -> (observations, infos)
         seed=s starts the episode stream of `uavpursuit eval --seed s`: this episode is eval's episode 0 and
         each later reset() without a seed the next one. options={"episode_seed": x} starts from that episode
-        seed instead.
+        seed instead (other option keys are ignored with a warning, as PettingZoo's API test passes some).
     step(actions {agent: [3]}) -> (observations, rewards, terminations, truncations, infos), keyed by the
         agents that acted. A missing action is zeros (straight, level, mid speed).
     render() -> the episode's recorded trajectory as columns (episode, t_s, uav, x_m, y_m, z_m, v_mps, status),
@@ -68,6 +70,10 @@ class ParallelEnv(_Base):
         return {a: self._act_space for a in self.possible_agents}
 
     @property
+    def unwrapped(self):
+        return self
+
+    @property
     def num_agents(self):
         return len(self.agents)
 
@@ -82,8 +88,8 @@ class ParallelEnv(_Base):
     def reset(self, seed=None, options=None):
         options = dict(options or {})
         episode_seed = options.pop("episode_seed", None)
-        if options:
-            raise ValueError(f"reset: unknown options {sorted(options)} (known: episode_seed)")
+        if options:  # PettingZoo's parallel_api_test passes arbitrary options: warn, do not fail
+            warnings.warn(f"reset: options {sorted(options)} ignored (known: episode_seed)", stacklevel=2)
         if seed is not None:
             self._root_seed = int(seed)
             self._episode = -1

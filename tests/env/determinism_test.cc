@@ -149,6 +149,45 @@ TEST(DeterminismTest, VecEnvEnvsUseDistinctSeeds) {
   EXPECT_NE(venv.env(0).state().uav[0].x_m, venv.env(1).state().uav[0].x_m);
 }
 
+TEST(DeterminismTest, VecEnvLeavesEndedEnvsFrozenWithoutReset) {
+  // Without ResetDone an ended env is not stepped: state, observation and flags kept, rewards 0, reported in
+  // completed() once; the others go on exactly as they would alone.
+  const Scenario sc = Load("3v1_fan");
+  const RewardConfig reward;
+  VecEnv venv(&sc, &reward, 4, 21, 2);
+  venv.ResetAll();
+  const int n_p = sc.num_pursuers, D = venv.obs_dim();
+  std::vector<float> actions(4 * n_p * kActionDim);
+  std::vector<PursuitEnv> alone;
+  for (int b = 0; b < 4; ++b) alone.push_back(venv.env(b));
+  std::vector<int> reported(4, 0);
+  std::vector<float> r(n_p);
+  for (int step = 0; step < sc.max_decisions(); ++step) {
+    std::vector<EnvState> before;
+    std::vector<float> obs_before(venv.obs(), venv.obs() + 4 * n_p * D);
+    for (int b = 0; b < 4; ++b) before.push_back(venv.env(b).state());
+    venv.StepWith(actions.data(), [](int, const PursuitEnv& e, float* a) { policy::HeuristicActions(e, a); });
+    for (const CompletedEpisode& c : venv.completed()) ++reported[c.env_index];
+    for (int b = 0; b < 4; ++b) {
+      if (before[b].stats.outcome != Outcome::kRunning) {
+        EXPECT_EQ(venv.env(b).state().t_s, before[b].t_s);
+        for (int i = 0; i < n_p * D; ++i) ASSERT_EQ(venv.obs()[b * n_p * D + i], obs_before[b * n_p * D + i]);
+        for (int i = 0; i < n_p; ++i) EXPECT_EQ(venv.rewards()[b * n_p + i], 0.0f);
+        EXPECT_TRUE(venv.terminated()[b] || venv.truncated()[b]);
+      } else {
+        alone[b].Step(actions.data() + b * n_p * kActionDim, r.data());
+        EXPECT_EQ(alone[b].state().t_s, venv.env(b).state().t_s);
+        EXPECT_EQ(alone[b].state().uav[0].x_m, venv.env(b).state().uav[0].x_m);
+        for (int i = 0; i < n_p; ++i) EXPECT_EQ(r[i], venv.rewards()[b * n_p + i]);
+      }
+    }
+    bool all_done = true;
+    for (int b = 0; b < 4; ++b) all_done = all_done && venv.env(b).done();
+    if (all_done) break;
+  }
+  EXPECT_EQ(reported, std::vector<int>(4, 1));
+}
+
 TEST(DeterminismTest, EvaluateThreadCountDoesNotChangeStats) {
   const Scenario sc = Load("3v1_fan");
   const RewardConfig reward;

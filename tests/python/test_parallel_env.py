@@ -73,8 +73,9 @@ def test_reset_without_seed_continues_the_eval_stream():
     second = env.state().copy()
     env.reset(options={"episode_seed": up.derive_seed(6, 1)})
     assert np.array_equal(env.state(), second)
-    with pytest.raises(ValueError, match="unknown options"):
-        env.reset(options={"bogus": 1})
+    with pytest.warns(UserWarning, match=r"options \['bogus'\] ignored"):
+        obs, _ = env.reset(seed=0, options={"bogus": 1})  # parallel_api_test's call
+    assert env.unwrapped is env and set(obs) == set(env.possible_agents)
 
 
 def test_agents_leave_when_lost():

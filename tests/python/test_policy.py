@@ -55,3 +55,14 @@ def test_policy_files(scen, algo):
     pz.reset(seed=1)
     act = pol.act(pz)
     assert set(act) == set(pz.agents) and act["PUAV1"].shape == (3,)
+
+
+def test_policy_file_beside_python_torch():
+    """Debian's python3-torch and the module share one libtorch: both work in one process."""
+    torch = pytest.importorskip("torch")
+    pol = up.Policy(policy_file("3v1_fan", "brnn"), "3v1_fan")
+    env = up.VecEnv("3v1_fan", num_envs=4, seed=1)
+    env.reset()
+    a = pol.act(env)
+    assert torch.from_numpy(a).abs().max().item() <= 1.0
+    assert torch.nn.Linear(3, 2)(torch.from_numpy(a[0])).shape == (3, 2)
