@@ -166,12 +166,11 @@ def main():
         updates += 1
         now = time.time()
         if now - last_eval >= args.eval_every:
-            last_eval = now
+            last_eval = last_print = now
             report(now - start, updates, steps, episodes, evaluate(model, args.scenario, args.eval_episodes, 1000))
         elif now - last_print >= 20:
-            report(now - start, updates, steps, episodes, None)
-        if now - last_print >= 20:
             last_print = now
+            report(now - start, updates, steps, episodes, None)
     report(time.time() - start, updates, steps, episodes, evaluate(model, args.scenario, args.eval_episodes, 1000))
     first, final = rows[0]["eval_success"], rows[-1]["eval_success"]
     print(f"eval success (episodes of `uavpursuit eval --seed 1000`, mean action): untrained {first:.3f} -> "
