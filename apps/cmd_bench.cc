@@ -142,6 +142,7 @@ void BenchTraining(const env::Scenario& sc, const env::Scenario& s5, const Bench
   };
   std::vector<Row> rows{{"brnn", &sc, false}};
   for (const std::string& algo : Learners()) {
+    if (rl::IsOnPolicy(algo)) continue;  // rollouts, no update blocks to space out or overlap (shipped rows above)
     rows.push_back({algo, &sc, true});
     rows.push_back({algo, &s5, true});
   }

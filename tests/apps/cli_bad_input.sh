@@ -48,7 +48,7 @@ if ! "$bin" train --help 2>&1 | grep -q "needs a LibTorch build"; then
   expect2 "policy for another evader count" "policy.pt: num_evaders" "$bin" eval --scenario "$fan" --policy "$src/models/5v2/brnn/policy.pt" --episodes 2
   expect2 "maddpg on another team size" "policy.pt: num_pursuers" "$bin" eval --scenario "$src/scenarios/teams/4v1_fan.yaml" --policy "$src/models/3v1_fan/maddpg/policy.pt" --episodes 2
   expect2 "learned method without a file" "--policy brnn: 'brnn' is a learned method" "$bin" eval --scenario "$fan" --policy brnn --episodes 2
-  expect2 "train --algo of a rule" "--algo = heuristic: must be a learned method (maddpg, brnn)" "$bin" train --scenario "$fan" --algo heuristic --episodes 1 --out "$t"
+  expect2 "train --algo of a rule" "--algo = heuristic: must be a learned method (maddpg, brnn, mappo, mappo_brnn)" "$bin" train --scenario "$fan" --algo heuristic --episodes 1 --out "$t"
   expect2 "train --comms bad value" "--comms: comms.burst.loss_bad = 3: must be in [0, 1]" "$bin" train --scenario "$fan" --episodes 1 --out "$t" --comms "burst: {loss_bad: 3}"
   expect2 "experiment --comms bad value" "--comms: comms.range_m = -5: must be >= 0" "$bin" experiment --config "$src/configs/quick.yaml" --out "$tmp/exp" --comms "range_m: -5"
   expect2 "train --set into a scalar" "'huber' is not a map" "$bin" train --scenario "$fan" --episodes 1 --out "$t" --set huber.x=1

@@ -160,7 +160,9 @@ BrnnActorImpl::BrnnActorImpl(int local_dim, NetSizes sizes) : local_dim_(local_d
                                                        env::kActionDim}));
 }
 
-torch::Tensor BrnnActorImpl::forward(torch::Tensor obs) {
+torch::Tensor BrnnActorImpl::forward(torch::Tensor obs) { return torch::tanh(ForwardRaw(obs)); }
+
+torch::Tensor BrnnActorImpl::ForwardRaw(torch::Tensor obs) {
   const torch::Tensor local = obs.narrow(2, 0, local_dim_);  // [B, N, L]
   const torch::Tensor e = torch::relu(encoder_->forward(local));  // [B, N, H]
   torch::Tensor c;                                                // [B, N, 2G]
@@ -174,7 +176,7 @@ torch::Tensor BrnnActorImpl::forward(torch::Tensor obs) {
     const torch::Tensor others = (e.sum(1, /*keepdim=*/true) - e) / static_cast<double>(std::max<int64_t>(N - 1, 1));
     c = torch::tanh(mean_->forward(others));
   }
-  return torch::tanh(head_->forward(torch::cat({e, c}, 2)));      // [B, N, 3]
+  return head_->forward(torch::cat({e, c}, 2));  // [B, N, 3]
 }
 
 torch::Tensor BrnnActorImpl::Decentralized(const torch::Tensor& e_own, const torch::Tensor& differs,
@@ -195,10 +197,14 @@ torch::Tensor BrnnActorImpl::Decentralized(const torch::Tensor& e_own, const tor
     const torch::Tensor pooled = (off.unsqueeze(3) * e_held).sum(2) / off.sum(2, /*keepdim=*/true).clamp_min(1.0);
     c = torch::tanh(mean_->forward(pooled));  // no teammate held: the mean is zero
   }
-  return torch::tanh(head_->forward(torch::cat({e_own, c}, 2)));
+  return head_->forward(torch::cat({e_own, c}, 2));
 }
 
 torch::Tensor BrnnActorImpl::ForwardDecentralized(torch::Tensor msgs, torch::Tensor mask) {
+  return torch::tanh(ForwardDecentralizedRaw(msgs, mask));
+}
+
+torch::Tensor BrnnActorImpl::ForwardDecentralizedRaw(torch::Tensor msgs, torch::Tensor mask) {
   // Each sender's current message is its own local observation (the diagonal); receivers mostly hold that
   // one, so only the messages that differ from it (older ones) are encoded separately.
   const torch::Tensor own = OwnPositions(msgs);                    // [B, N, L]: msgs[b][s][s]
@@ -215,7 +221,7 @@ torch::Tensor BrnnActorImpl::ForwardMasked(torch::Tensor obs, torch::Tensor mask
   const int64_t B = obs.size(0), N = obs.size(1);
   const torch::Tensor e = torch::relu(encoder_->forward(obs.narrow(2, 0, local_dim_)));  // [B, N, H]
   const torch::Tensor none = torch::zeros({B, N, N}, torch::kBool);
-  return Decentralized(e, none, torch::zeros({0, e.size(2)}, e.options()), mask);
+  return torch::tanh(Decentralized(e, none, torch::zeros({0, e.size(2)}, e.options()), mask));
 }
 
 // The critic keeps its BiGRU whatever sizes.comm says: the comm_layer variants act in the actor only, because
@@ -284,6 +290,30 @@ torch::Tensor MaddpgCriticImpl::ForwardOwnActionReplaced(torch::Tensor obs, torc
     q.push_back(nets_[static_cast<size_t>(i)]->forward(torch::cat({obs_flat, act_i.reshape({B, -1})}, 1)));
   }
   return torch::cat(q, 1);  // [B, N]
+}
+
+// ---- MAPPO ----
+
+SharedMlpActorImpl::SharedMlpActorImpl(int obs_dim, NetSizes sizes) {
+  net_ = register_module("net", Mlp(std::vector<int>{obs_dim, sizes.hidden, sizes.hidden, env::kActionDim}));
+}
+
+torch::Tensor SharedMlpActorImpl::forward(torch::Tensor obs) { return torch::tanh(ForwardRaw(obs)); }
+
+torch::Tensor SharedMlpActorImpl::ForwardRaw(torch::Tensor obs) { return net_->forward(obs); }
+
+TeamValueImpl::TeamValueImpl(int num_pursuers, int obs_dim, NetSizes sizes) : num_pursuers_(num_pursuers) {
+  net_ = register_module("net", Mlp(std::vector<int>{num_pursuers * obs_dim, 2 * sizes.hidden, sizes.hidden, 1}));
+}
+
+torch::Tensor TeamValueImpl::forward(torch::Tensor obs) {
+  const int64_t B = obs.size(0), N = obs.size(1), D = obs.size(2);
+  UAVP_CHECK_EQ(N, num_pursuers_);
+  // Row i of the rotated team: obs of pursuers i, i+1, ..., i-1 (indices mod N), read off the doubled team.
+  const torch::Tensor twice = torch::cat({obs, obs}, 1);  // [B, 2N, D]
+  std::vector<torch::Tensor> rows;
+  for (int64_t i = 0; i < N; ++i) rows.push_back(twice.narrow(1, i, N).reshape({B, N * D}));
+  return net_->forward(torch::stack(rows, 1)).squeeze(2);  // [B, N]
 }
 
 // ---- parameter utilities ----

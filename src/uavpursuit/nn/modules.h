@@ -87,13 +87,17 @@ class BrnnActorImpl : public torch::nn::Module {
   /// The same when every held message is the sender's current local observation (training with message
   /// dropout): obs [B, N, D], mask [B, N, N]; each observation is encoded once.
   torch::Tensor ForwardMasked(torch::Tensor obs, torch::Tensor mask);
+  /// forward() and ForwardDecentralized() before the final tanh (a stochastic policy's pre-squash mean, MAPPO):
+  /// forward(obs) == tanh(ForwardRaw(obs)) bit for bit.
+  torch::Tensor ForwardRaw(torch::Tensor obs);
+  torch::Tensor ForwardDecentralizedRaw(torch::Tensor msgs, torch::Tensor mask);
   int local_dim() const { return local_dim_; }
   CommLayer comm() const { return comm_; }
 
  private:
   // e_own [B, N, H] (each sender's encoding of its current message), differs [B, N, N] bool (the receiver
   // holds another message of that sender), e_diff [differs.sum(), H] their encodings in (b, r, s) order,
-  // mask [B, N, N] -> actions [B, N, 3].
+  // mask [B, N, N] -> pre-tanh actions [B, N, 3].
   torch::Tensor Decentralized(const torch::Tensor& e_own, const torch::Tensor& differs, const torch::Tensor& e_diff,
                               const torch::Tensor& mask);
   int local_dim_;
@@ -119,6 +123,37 @@ class BrnnCriticImpl : public torch::nn::Module {
   BiGru gru_{nullptr};
 };
 TORCH_MODULE(BrnnCritic);
+
+/// The MAPPO baseline's actor: one MLP shared by every pursuer on its own full observation (D, teammate blocks
+/// included; with a channel that is not perfect those blocks hold the received messages), D -> hidden -> hidden
+/// -> 3. Sized for the team (D depends on N_p).
+class SharedMlpActorImpl : public torch::nn::Module {
+ public:
+  SharedMlpActorImpl(int obs_dim, NetSizes sizes);
+  /// obs [B, N, D] -> actions [B, N, 3] in (-1, 1): tanh(ForwardRaw(obs)), the policy's deterministic action.
+  torch::Tensor forward(torch::Tensor obs);
+  /// obs [B, N, D] -> pre-tanh action mean [B, N, 3].
+  torch::Tensor ForwardRaw(torch::Tensor obs);
+
+ private:
+  Mlp net_{nullptr};
+};
+TORCH_MODULE(SharedMlpActor);
+
+/// MAPPO's centralized value function V_i(s): one MLP shared by the pursuers on the concatenated team
+/// observation rotated so pursuer i's own observation comes first ([obs_i, obs_i+1, ..., obs_i-1]: the global
+/// state from i's point of view, MAPPO's agent-specific global state), N*D -> 2*hidden -> hidden -> 1.
+class TeamValueImpl : public torch::nn::Module {
+ public:
+  TeamValueImpl(int num_pursuers, int obs_dim, NetSizes sizes);
+  /// obs [B, N, D] -> V [B, N].
+  torch::Tensor forward(torch::Tensor obs);
+
+ private:
+  int num_pursuers_;
+  Mlp net_{nullptr};
+};
+TORCH_MODULE(TeamValue);
 
 /// x [B, N, N, C] -> [B, N, C]: entry [b][r][r] (each receiver's own position).
 torch::Tensor OwnPositions(const torch::Tensor& x);

@@ -82,7 +82,46 @@ InferenceBench MeasureBrnnInference(const env::Scenario& sc, int batch, BrnnInfe
   return r;
 }
 
+namespace {
+// An on-policy learner's updates: rollouts of its own exploring actions on random observations (alive), each
+// update one minibatch step of the rollout's epochs x minibatches; `batch` is ignored (the minibatch size is
+// num_envs x ppo.rollout_steps / ppo.minibatches env steps).
+UpdateBench MeasureRolloutUpdates(const TrainConfig& cfg, const env::Scenario& sc, double min_seconds) {
+  Rng rng(2);
+  auto learner = MakeLearner(cfg, sc.num_pursuers, sc.num_evaders, rng, {3, 4});
+  const int B = cfg.num_envs, N = sc.num_pursuers, D = env::ObservationDim(sc.num_pursuers, sc.num_evaders);
+  std::vector<float> obs(static_cast<size_t>(B) * N * D), rew(static_cast<size_t>(B) * N), term(B, 0.0f);
+  std::vector<uint8_t> trunc(B, 0);
+  Rng fill(4);
+  const auto one_update_block = [&] {
+    while (!learner->UpdateDue(TrainClock{})) {
+      for (auto& v : obs) v = static_cast<float>(fill.Uniform(-1, 1));
+      for (size_t i = 0; i < obs.size(); i += D) obs[i + kAliveFeature] = 1.0f;
+      for (auto& v : rew) v = static_cast<float>(fill.Uniform(-1, 1));
+      const torch::Tensor o = torch::from_blob(obs.data(), {B, N, D}, torch::kFloat32);
+      const ActOutput a = learner->Act(o, TrainClock{}, true);
+      learner->Observe({B, obs.data(), a.actions.data_ptr<float>(), rew.data(), obs.data(), term.data(), trunc.data(), &a});
+    }
+    const auto t0 = Clock::now();
+    auto work = learner->PrepareUpdate(TrainClock{});
+    work->Run();
+    learner->SyncActing();
+    return std::pair{std::chrono::duration<double>(Clock::now() - t0).count(), work->applied().critic};
+  };
+  one_update_block();  // warm-up
+  double el = 0;
+  int64_t updates = 0;
+  do {
+    const auto [s, n] = one_update_block();
+    el += s;
+    updates += n;
+  } while (el < min_seconds);
+  return UpdateBench{updates / el, 1e3 * el / updates};
+}
+}  // namespace
+
 UpdateBench MeasureUpdates(const std::string& algo, const env::Scenario& sc, double min_seconds, int batch) {
+  if (IsOnPolicy(algo)) return MeasureRolloutUpdates(ShippedConfig(algo), sc, min_seconds);
   TrainConfig cfg = ShippedConfig(algo);
   if (batch > 0) cfg.batch_size = batch;
   Rng rng(2);

@@ -30,7 +30,8 @@ struct UpdateBench {
   double ms_per_update = 0;
 };
 
-/// Gradient updates (critic + actor + targets) on random replay contents, at `batch` (0: the config's batch size).
+/// Gradient updates (critic + actor + targets) on random replay contents, at `batch` (0: the config's batch size);
+/// for an on-policy learner its minibatch updates over rollouts of random observations (`batch` ignored).
 UpdateBench MeasureUpdates(const std::string& algo, const env::Scenario& sc, double min_seconds, int batch = 0);
 
 struct TrainBench {

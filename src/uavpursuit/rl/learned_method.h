@@ -81,6 +81,9 @@ class LearnedMethod {
     c.overlap_updates = true;
     return c;
   }
+  /// An on-policy learner (MAPPO): it learns from rollouts of its current policy, so the config check
+  /// refuses overlap_updates (rl/learner.h) and the ppo: keys apply (rl/train_config.h).
+  virtual bool OnPolicy() const { return false; }
   /// A learner for a team of num_pursuers vs num_evaders; initial weights from `init_rng`, its other random
   /// streams (replay sampling, exploration) from `seeds`.
   virtual std::unique_ptr<Learner> MakeLearner(const TrainConfig& cfg, int num_pursuers, int num_evaders,

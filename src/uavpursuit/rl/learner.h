@@ -17,8 +17,10 @@
 // every steps_per_update VecEnv steps (OffPolicyLearner::Update is one DDPG-style update).
 //
 // How an on-policy learner (e.g. MAPPO) plugs in beside them, with the same loop, checkpoints and metrics:
-//  - Act samples from its stochastic policy with its own Rng and fills ActOutput::log_prob and ::value;
-//    explore=false returns the mean action (evaluation, policy files).
+//  - Act samples from its stochastic policy with its own Rng and fills ActOutput::log_prob (and ::pre_squash
+//    for a squashed policy; ::msgs/::mask when it acted on held messages); explore=false returns the mean
+//    action (evaluation, policy files). ::value may stay undefined: MAPPO evaluates its critic on
+//    Transitions::obs in Observe, since ActOnMessages has no observations to give it.
 //  - Observe appends the step with those extras (Transitions::acted) to its rollout storage; terminated
 //    steps do not bootstrap, truncated ones bootstrap from V(next_obs).
 //  - UpdateDue is true once the rollout holds its rollout length; PrepareUpdate computes GAE returns and
@@ -27,7 +29,8 @@
 //  - With overlap_updates the envs would act with the pre-update policy for one more rollout (no longer
 //    on-policy), so such a learner rejects that setting in its config check.
 //  - Save/Load write its networks, optimizers, the partial rollout and its Rng under its own root keys.
-//  - MakeLearner gets a branch for its algo name.
+//  - It registers as a learned method (rl/learned_method.h) whose OnPolicy() is true; MakeLearner finds it
+//    there. MAPPO (rl/mappo.h) is such a learner.
 #pragma once
 
 #include <torch/torch.h>
@@ -73,6 +76,12 @@ struct ActOutput {
   torch::Tensor actions;   ///< [B, N, 3] in [-1, 1], what the envs are given (before any residual rule)
   torch::Tensor log_prob;  ///< [B, N] log-probability of the actions (stochastic policies; else undefined)
   torch::Tensor value;     ///< [B, N] state-value estimate (learners with a value critic; else undefined)
+  /// [B, N, 3] a squashed stochastic policy's sample before the squashing: actions = tanh(pre_squash)
+  /// (kept so the update re-evaluates the density of the very sample; else undefined).
+  torch::Tensor pre_squash;
+  /// ActOnMessages' inputs [B, N, N, L] and [B, N, N] (copies), for an on-policy learner to re-evaluate the
+  /// policy on what each pursuer acted on; undefined after Act.
+  torch::Tensor msgs, mask;
 };
 
 /// One VecEnv step of n envs, as flat arrays (shapes [n, ...]).

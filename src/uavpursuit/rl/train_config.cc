@@ -16,6 +16,15 @@
 namespace uavpursuit::rl {
 namespace {
 
+// The on-policy learned methods, comma-separated.
+std::string OnPolicyNames() {
+  std::string out;
+  for (const policy::MethodInfo* l : policy::MethodRegistry::Global().OfKind(policy::MethodKind::kLearned)) {
+    if (l->learned != nullptr && l->learned->OnPolicy()) out += (out.empty() ? "" : ", ") + l->name;
+  }
+  return out;
+}
+
 // Range rules in one place: IsValid and the YAML reader both use them, so a bad value names its key.
 struct Rule {
   const char* key;
@@ -56,7 +65,40 @@ std::vector<Rule> Rules(const TrainConfig& c) {
       {"validation.episodes", double(c.validation.episodes), 1, 1e6, false},
       {"validation.seed", double(c.validation.seed), 0, 2147483647.0, false},
       {"message_dropout", c.message_dropout, 0, 1, false, true},
+      {"ppo.rollout_steps", double(c.ppo.rollout_steps), 1, 1e6, false},
+      {"ppo.epochs", double(c.ppo.epochs), 1, 1000, false},
+      {"ppo.minibatches", double(c.ppo.minibatches), 1, 1e6, false},
+      {"ppo.clip", c.ppo.clip, 0, 1, true},
+      {"ppo.gae_lambda", c.ppo.gae_lambda, 0, 1, false},
+      {"ppo.entropy_coef", c.ppo.entropy_coef, 0, 1e3, false},
+      {"ppo.value_coef", c.ppo.value_coef, 0, 1e3, true},
+      {"ppo.huber_delta", c.ppo.huber_delta, 0, 1e9, false},
+      {"ppo.init_log_std", c.ppo.init_log_std, -10, 2, false},
   };
+}
+
+// The rules that tie keys together for an on-policy learner: (key, value, rule) of the first broken one.
+bool OnPolicyBroken(const TrainConfig& c, std::string* key, std::string* value, std::string* rule) {
+  if (!IsOnPolicy(c.algo)) return false;
+  const std::string learner = c.algo + " is an on-policy learner";
+  if (c.overlap_updates) {
+    *key = "overlap_updates", *value = "true";
+    *rule = "must be false: " + learner + " (overlapped, the envs would act with the pre-update policy for one "
+            "more rollout, which is no longer on-policy)";
+  } else if (c.twin_critic) {
+    *key = "twin_critic", *value = "true";
+    *rule = "must be false: " + learner + " with a state-value critic (clipped double Q is for the replay-based ones)";
+  } else if (c.message_dropout != 0) {
+    *key = "message_dropout", *value = config::Fmt(c.message_dropout);
+    *rule = "must be 0: " + learner + " without message dropout";
+  } else if (static_cast<int64_t>(c.num_envs) * c.ppo.rollout_steps < c.ppo.minibatches) {
+    *key = "ppo.minibatches", *value = std::to_string(c.ppo.minibatches);
+    *rule = "must be <= num_envs x ppo.rollout_steps (" +
+            std::to_string(static_cast<int64_t>(c.num_envs) * c.ppo.rollout_steps) + " env steps per rollout)";
+  } else {
+    return false;
+  }
+  return true;
 }
 
 std::string RangeText(const Rule& r) {
@@ -122,11 +164,31 @@ TrainConfig Read(const config::MapReader& m, const std::string& algo_default) {
     c.validation.seed = vm.Int("seed", c.validation.seed);
     vm.CheckNoUnknownKeys();
   }
+  if (m.Has("ppo")) {
+    if (!IsOnPolicy(c.algo)) {
+      m.Fail("ppo", "{...}", "only for the on-policy learners (" + OnPolicyNames() + "), not " + c.algo);
+    }
+    const config::MapReader pm = m.Map("ppo");
+    c.ppo.rollout_steps = pm.Int("rollout_steps", c.ppo.rollout_steps);
+    c.ppo.epochs = pm.Int("epochs", c.ppo.epochs);
+    c.ppo.minibatches = pm.Int("minibatches", c.ppo.minibatches);
+    c.ppo.clip = pm.Double("clip", c.ppo.clip);
+    c.ppo.gae_lambda = pm.Double("gae_lambda", c.ppo.gae_lambda);
+    c.ppo.entropy_coef = pm.Double("entropy_coef", c.ppo.entropy_coef);
+    c.ppo.value_coef = pm.Double("value_coef", c.ppo.value_coef);
+    c.ppo.clip_value = pm.Bool("clip_value", c.ppo.clip_value);
+    c.ppo.huber_delta = pm.Double("huber_delta", c.ppo.huber_delta);
+    c.ppo.value_norm = pm.Bool("value_norm", c.ppo.value_norm);
+    c.ppo.init_log_std = pm.Double("init_log_std", c.ppo.init_log_std);
+    pm.CheckNoUnknownKeys();
+  }
   if (m.Has("reward")) c.reward = env::ReadRewardConfig(m.Map("reward"));
   m.CheckNoUnknownKeys();
   for (const Rule& r : Rules(c)) {
     if (Broken(r)) throw InputError(m.file() + ": " + r.key + " = " + config::Fmt(r.value) + ": " + RangeText(r));
   }
+  std::string key, value, rule;
+  if (OnPolicyBroken(c, &key, &value, &rule)) throw InputError(m.file() + ": " + key + " = " + value + ": " + rule);
   if (c.replay_capacity < c.batch_size) {
     throw InputError(m.file() + ": replay_capacity = " + std::to_string(c.replay_capacity) +
                      ": must be >= batch_size (" + std::to_string(c.batch_size) + ")");
@@ -166,7 +228,17 @@ bool TrainConfig::IsValid(std::string* error) const {
     if (error) *error = "replay_capacity: must be >= batch_size";
     return false;
   }
+  std::string key, value, rule;
+  if (OnPolicyBroken(*this, &key, &value, &rule)) {
+    if (error) *error = key + " = " + value + ": " + rule;
+    return false;
+  }
   return reward.IsValid(error);
+}
+
+bool IsOnPolicy(const std::string& algo) {
+  const policy::MethodInfo* m = policy::MethodRegistry::Global().Find(algo);
+  return m != nullptr && m->learned != nullptr && m->learned->OnPolicy();
 }
 
 TrainConfig DefaultTrainConfig(const std::string& algo) { return GetLearnedMethod(algo, "algo").DefaultConfig(); }
@@ -262,6 +334,21 @@ std::string TrainConfigToYaml(const TrainConfig& c) {
   os << "  every_episodes: " << c.validation.every_episodes << "\n";
   os << "  episodes: " << c.validation.episodes << "\n";
   os << "  seed: " << c.validation.seed << "\n";
+  if (IsOnPolicy(c.algo)) {  // the replay-based learners' resolved configs stay as they were
+    const PpoConfig& p = c.ppo;
+    os << "ppo:\n";
+    os << "  rollout_steps: " << p.rollout_steps << "\n";
+    os << "  epochs: " << p.epochs << "\n";
+    os << "  minibatches: " << p.minibatches << "\n";
+    os << "  clip: " << Num{p.clip} << "\n";
+    os << "  gae_lambda: " << Num{p.gae_lambda} << "\n";
+    os << "  entropy_coef: " << Num{p.entropy_coef} << "\n";
+    os << "  value_coef: " << Num{p.value_coef} << "\n";
+    os << "  clip_value: " << (p.clip_value ? "true" : "false") << "\n";
+    os << "  huber_delta: " << Num{p.huber_delta} << "\n";
+    os << "  value_norm: " << (p.value_norm ? "true" : "false") << "\n";
+    os << "  init_log_std: " << Num{p.init_log_std} << "\n";
+  }
   const env::RewardConfig& r = c.reward;
   os << "reward:\n";
   os << "  approach: " << Num{r.approach} << "\n";

@@ -27,6 +27,24 @@ struct ValidationConfig {
   int seed = 4242;
 };
 
+/// The on-policy learners' keys (MAPPO, rl/mappo.h; `ppo:` in the config, refused for the replay-based
+/// learners). A rollout is rollout_steps VecEnv steps of every env (num_envs x rollout_steps team decisions);
+/// each update runs `epochs` passes over it in `minibatches` minibatches of env steps (the whole team of a
+/// step stays together: the BRNN actor communicates over it). Defaults: configs/mappo.yaml.
+struct PpoConfig {
+  int rollout_steps = 64;      ///< VecEnv steps per rollout
+  int epochs = 5;              ///< passes over each rollout
+  int minibatches = 4;         ///< minibatches per pass
+  double clip = 0.2;           ///< surrogate ratio clip epsilon (and the value clip, clip_value)
+  double gae_lambda = 0.95;    ///< GAE(lambda)
+  double entropy_coef = 0.01;  ///< entropy bonus (of the pre-squash Gaussian)
+  double value_coef = 1.0;     ///< value-loss weight
+  bool clip_value = true;      ///< clipped value loss (max of unclipped and clipped error, MAPPO)
+  double huber_delta = 10.0;   ///< Huber value loss on normalized values with this delta (0: squared error)
+  bool value_norm = true;      ///< running mean/std normalization of the value targets (MAPPO's ValueNorm)
+  double init_log_std = -0.5;  ///< initial log std of the pre-squash Gaussian (state-independent, learned)
+};
+
 // Defaults = configs/brnn.yaml (tuned on 3v1_fan); `train` without --config uses them.
 struct TrainConfig {
   std::string algo = "brnn";  ///< a registered learned method (policy/registry.h)
@@ -75,6 +93,8 @@ struct TrainConfig {
   /// The same on the intercept (lead-pursuit) command, policy::InterceptActions. At most one of the two.
   bool residual_on_intercept = false;
   ValidationConfig validation;
+  /// On-policy learners only (key ppo:, written for them only).
+  PpoConfig ppo;
   env::RewardConfig reward;
 
   bool IsValid(std::string* error) const;
@@ -88,6 +108,8 @@ TrainConfig ParseTrainConfig(const std::string& yaml_text, const std::string& la
 /// `base` with command-line overrides KEY=VALUE (nested keys with dots, e.g. curriculum.enabled=true,
 /// reward.capture_team=20), read and validated like a config file. Throws InputError naming the entry.
 TrainConfig WithOverrides(const TrainConfig& base, const std::vector<std::string>& sets);
+/// Whether `algo` names an on-policy learned method (rl::LearnedMethod::OnPolicy); false for unknown names.
+bool IsOnPolicy(const std::string& algo);
 /// Defaults for an algorithm (no file).
 TrainConfig DefaultTrainConfig(const std::string& algo);
 /// What `train --algo` uses without --config (rl::LearnedMethod::TrainCommandConfig); InputError naming

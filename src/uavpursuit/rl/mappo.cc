@@ -1,0 +1,638 @@
+// MAPPO (rl/mappo.h): the rollout storage, the on-policy learner over either actor, and the registration of
+// the two methods `mappo` and `mappo_brnn`.
+#include "uavpursuit/rl/mappo.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <numeric>
+#include <sstream>
+#include <type_traits>
+
+#include "uavpursuit/common/error.h"
+#include "uavpursuit/env/pursuit_env.h"
+#include "uavpursuit/nn/modules.h"
+#include "uavpursuit/rl/checkpoint.h"
+#include "uavpursuit/rl/learned_method.h"
+
+namespace uavpursuit::rl {
+
+namespace {
+constexpr double kLog2Pi = 1.8378770664093453;  // log(2 pi)
+constexpr double kLog2 = 0.6931471805599453;
+constexpr double kAdamEps = 1e-5;     // MAPPO's optimizer epsilon
+constexpr double kAdvantageEps = 1e-5;  // advantage normalization: (A - mean) / (std + eps)
+}  // namespace
+
+torch::Tensor SquashedGaussianLogProb(const torch::Tensor& u, const torch::Tensor& mean, const torch::Tensor& log_std) {
+  const torch::Tensor z = (u - mean) * torch::exp(-log_std);
+  const torch::Tensor gauss = -0.5 * z * z - log_std - 0.5 * kLog2Pi;
+  // log(1 - tanh(u)^2) = 2 (log 2 - u - softplus(-2u)): finite for every u (no 1 - 1 in float).
+  const torch::Tensor log_jacobian = 2.0 * (kLog2 - u - torch::softplus(-2.0 * u));
+  return (gauss - log_jacobian).sum(-1);
+}
+
+void ComputeGae(const GaeInput& in, double gamma, double lambda, std::vector<float>* advantage,
+                std::vector<float>* ret) {
+  const int T = in.T, M = in.M, E = in.E;
+  UAVP_CHECK(T > 0 && M > 0 && E > 0 && M % E == 0);
+  const size_t n = static_cast<size_t>(T) * M;
+  UAVP_CHECK(in.reward.size() == n && in.value.size() == n && in.boot_value.size() == n && in.alive_next.size() == n);
+  UAVP_CHECK(in.terminated.size() == static_cast<size_t>(T) * E && in.truncated.size() == static_cast<size_t>(T) * E);
+  const int per_env = M / E;
+  advantage->assign(n, 0.0f);
+  ret->assign(n, 0.0f);
+  std::vector<double> next_adv(static_cast<size_t>(M), 0.0);
+  for (int t = T - 1; t >= 0; --t) {
+    for (int m = 0; m < M; ++m) {
+      const size_t k = static_cast<size_t>(t) * M + m, e = static_cast<size_t>(t) * E + m / per_env;
+      const bool trunc = in.truncated[e] > 0.5f && in.terminated[e] < 0.5f;
+      const double cont = (in.terminated[e] > 0.5f ? 0.0 : 1.0) * in.alive_next[k];
+      const double v_next = (trunc || t == T - 1) ? in.boot_value[k] : in.value[k + M];
+      const double delta = in.reward[k] + gamma * cont * v_next - in.value[k];
+      const double chain = (trunc || t == T - 1) ? 0.0 : cont;
+      const double a = delta + gamma * lambda * chain * next_adv[static_cast<size_t>(m)];
+      next_adv[static_cast<size_t>(m)] = a;
+      (*advantage)[k] = static_cast<float>(a);
+      (*ret)[k] = static_cast<float>(a + in.value[k]);
+    }
+  }
+}
+
+void ValueNormalizer::Update(double batch_mean, double batch_mean_sq) {
+  mean_ = beta_ * mean_ + (1 - beta_) * batch_mean;
+  mean_sq_ = beta_ * mean_sq_ + (1 - beta_) * batch_mean_sq;
+  debias_ = beta_ * debias_ + (1 - beta_);
+}
+
+double ValueNormalizer::mean() const { return mean_ / std::max(debias_, 1e-5); }
+
+double ValueNormalizer::stddev() const {
+  const double m = mean(), sq = mean_sq_ / std::max(debias_, 1e-5);
+  return std::sqrt(std::max(sq - m * m, 1e-2));
+}
+
+void ValueNormalizer::set_state(const std::vector<double>& s) {
+  UAVP_CHECK_EQ(s.size(), size_t{3});
+  mean_ = s[0], mean_sq_ = s[1], debias_ = s[2];
+}
+
+namespace {
+
+void SetLr(torch::optim::Adam& opt, double lr) {
+  for (auto& g : opt.param_groups()) static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr);
+}
+
+double CheckFinite(const torch::Tensor& loss, const char* what, int64_t step) {
+  const double v = loss.item<double>();
+  if (!std::isfinite(v)) {
+    std::ostringstream os;
+    os << what << " loss is " << v << " at update step " << step;
+    throw NonFiniteLoss(os.str());
+  }
+  return v;
+}
+
+// Mean of x over the entries where mask is 1.
+torch::Tensor MaskedMean(const torch::Tensor& x, const torch::Tensor& mask) {
+  return (x * mask).sum() / mask.sum().clamp_min(1.0);
+}
+
+// 0.5 e^2 within delta, linear beyond (delta <= 0: 0.5 e^2 everywhere).
+torch::Tensor Huber(const torch::Tensor& e, double delta) {
+  if (delta <= 0) return 0.5 * e * e;
+  const torch::Tensor a = e.abs();
+  return torch::where(a <= delta, 0.5 * e * e, delta * (a - 0.5 * delta));
+}
+
+// The state-independent log std of the Gaussian, as a module (saved, optimized with the actor).
+class LogStdImpl : public torch::nn::Module {
+ public:
+  explicit LogStdImpl(double init) { log_std = register_parameter("log_std", torch::full({env::kActionDim}, init)); }
+  torch::Tensor log_std;
+};
+TORCH_MODULE(LogStd);
+
+// One rollout of num_envs envs x rollout_steps VecEnv steps, row-major [T, B, ...]. msgs/mask only when the
+// policy acted on held messages (a channel that is not perfect).
+struct Rollout {
+  int T = 0, B = 0, N = 0, D = 0, L = 0;
+  int t = 0;               // steps stored
+  bool with_msgs = false;  // this rollout acted on messages
+  std::vector<float> obs, u, logp, vnorm, boot_norm, rew, alive_next, term, trunc, msgs, mask;
+
+  void Allocate(int T_, int B_, int N_, int D_, int L_) {
+    T = T_, B = B_, N = N_, D = D_, L = L_;
+    const size_t S = static_cast<size_t>(T) * B, A = S * N;
+    obs.assign(A * D, 0);
+    u.assign(A * env::kActionDim, 0);
+    logp.assign(A, 0);
+    vnorm.assign(A, 0);
+    boot_norm.assign(A, 0);
+    rew.assign(A, 0);
+    alive_next.assign(A, 0);
+    term.assign(S, 0);
+    trunc.assign(S, 0);
+    msgs.clear();
+    mask.clear();
+  }
+  void AllocateMsgs() {
+    const size_t A = static_cast<size_t>(T) * B * N;
+    msgs.assign(A * N * L, 0);
+    mask.assign(A * N, 0);
+  }
+  // The fields with their per-step sizes, in one place for Save and Load.
+  std::vector<std::pair<const char*, std::vector<float>*>> Fields() {
+    std::vector<std::pair<const char*, std::vector<float>*>> f{
+        {"obs", &obs},   {"u", &u},     {"logp", &logp},   {"vnorm", &vnorm},          {"boot_norm", &boot_norm},
+        {"rew", &rew},   {"alive_next", &alive_next},    {"term", &term}, {"trunc", &trunc}};
+    if (with_msgs) {
+      f.emplace_back("msgs", &msgs);
+      f.emplace_back("mask", &mask);
+    }
+    return f;
+  }
+};
+
+// A rollout as tensors over its S = T * B env steps, ready for minibatches.
+struct RolloutBatch {
+  torch::Tensor obs;       // [S, N, D]
+  torch::Tensor u;         // [S, N, 3] pre-squash samples
+  torch::Tensor logp_old;  // [S, N]
+  torch::Tensor vnorm_old; // [S, N] the critic's (normalized) predictions when acting
+  torch::Tensor ret;       // [S, N] GAE returns (unnormalized)
+  torch::Tensor adv;       // [S, N] advantages, normalized over the live agents of the rollout
+  torch::Tensor alive;     // [S, N] 1 = the agent was active when acting (the losses' mask)
+  torch::Tensor msgs, mask;  // [S, N, N, L], [S, N, N] or undefined
+  RolloutBatch Select(const torch::Tensor& idx) const {
+    RolloutBatch b;
+    const auto pick = [&idx](const torch::Tensor& x) { return x.defined() ? x.index_select(0, idx) : torch::Tensor(); };
+    b.obs = pick(obs), b.u = pick(u), b.logp_old = pick(logp_old), b.vnorm_old = pick(vnorm_old), b.ret = pick(ret);
+    b.adv = pick(adv), b.alive = pick(alive), b.msgs = pick(msgs), b.mask = pick(mask);
+    return b;
+  }
+};
+
+class PpoUpdater {
+ public:
+  virtual ~PpoUpdater() = default;
+  // One minibatch update of the actor and the critic; throws NonFiniteLoss (before changing anything) naming step.
+  virtual void Step(const RolloutBatch& b, double lr_factor, int64_t step) = 0;
+};
+
+// The epochs x minibatches of one rollout; the permutations are drawn when it is prepared.
+class PpoUpdateWork : public UpdateWork {
+ public:
+  PpoUpdateWork(PpoUpdater* learner, RolloutBatch data, std::vector<torch::Tensor> minibatches, double lr_factor,
+                int64_t first_step)
+      : learner_(learner), data_(std::move(data)), minibatches_(std::move(minibatches)), lr_factor_(lr_factor),
+        first_step_(first_step) {}
+  void Run() override {
+    for (const torch::Tensor& idx : minibatches_) {
+      learner_->Step(data_.Select(idx), lr_factor_, first_step_ + static_cast<int64_t>(done_));
+      ++done_;
+    }
+  }
+  UpdateCounts scheduled() const override { return Counts(minibatches_.size()); }
+  UpdateCounts applied() const override { return Counts(done_); }
+
+ private:
+  static UpdateCounts Counts(size_t n) { return {static_cast<int64_t>(n), static_cast<int64_t>(n)}; }
+  PpoUpdater* learner_;
+  RolloutBatch data_;
+  std::vector<torch::Tensor> minibatches_;  // int64 indices into the rollout's env steps
+  double lr_factor_;
+  int64_t first_step_;
+  size_t done_ = 0;
+};
+
+// MAPPO over actor ActorT (nn::SharedMlpActor or nn::BrnnActor; both have ForwardRaw, the pre-tanh mean).
+template <class ActorT>
+class MappoLearner : public Learner, public PpoUpdater {
+ public:
+  static constexpr bool kComm = std::is_same_v<ActorT, nn::BrnnActor>;
+
+  MappoLearner(const TrainConfig& cfg, int num_pursuers, int num_evaders, ActorT actor, ActorT actor_acting,
+               Rng& init_rng, const LearnerSeeds& seeds)
+      : cfg_(cfg),
+        N_(num_pursuers),
+        D_(env::ObservationDim(num_pursuers, num_evaders)),
+        L_(env::LocalObservationDim(num_evaders)),
+        actor_(std::move(actor)),
+        actor_acting_(std::move(actor_acting)),
+        critic_(nn::TeamValue(num_pursuers, D_, cfg.net)),
+        log_std_(LogStd(cfg.ppo.init_log_std)),
+        actor_opt_(ActorParameters(), torch::optim::AdamOptions(cfg.lr_actor).eps(kAdamEps)),
+        critic_opt_(critic_->parameters(), torch::optim::AdamOptions(cfg.lr_critic).eps(kAdamEps)),
+        noise_rng_(seeds.noise),
+        batch_rng_(seeds.replay) {
+    std::string err;
+    if (!cfg.IsValid(&err)) throw InputError(cfg.algo + " config: " + err);
+    nn::InitParameters(*actor_, init_rng);
+    nn::InitParameters(*critic_, init_rng);
+    for (auto& p : actor_acting_->parameters()) p.set_requires_grad(false);
+    SyncActing();
+    rollout_.Allocate(cfg.ppo.rollout_steps, cfg.num_envs, N_, D_, L_);
+  }
+
+  std::string algo() const override { return cfg_.algo; }
+
+  using Learner::Act;
+  ActOutput Act(const torch::Tensor& obs, const TrainClock&, bool explore) override {
+    torch::NoGradGuard no_grad;
+    return Sample(actor_acting_->ForwardRaw(obs), explore);
+  }
+
+  bool ActsOnMessages() const override { return kComm; }
+  ActOutput ActOnMessages(const torch::Tensor& msgs, const torch::Tensor& mask, const TrainClock& clock,
+                          bool explore) override {
+    if constexpr (kComm) {
+      torch::NoGradGuard no_grad;
+      ActOutput out = Sample(actor_acting_->ForwardDecentralizedRaw(msgs, mask), explore);
+      if (explore) {
+        out.msgs = msgs.contiguous().clone();
+        out.mask = mask.contiguous().clone();
+      }
+      return out;
+    } else {
+      return Learner::ActOnMessages(msgs, mask, clock, explore);
+    }
+  }
+
+  void Observe(const Transitions& t) override {
+    Rollout& r = rollout_;
+    UAVP_CHECK_EQ(t.n, r.B);
+    UAVP_CHECK(r.t < r.T);
+    if (t.acted == nullptr || !t.acted->pre_squash.defined() || !t.acted->log_prob.defined())
+      throw std::logic_error(cfg_.algo + ": Observe needs the ActOutput of an exploring Act");
+    if (r.t == 0) {
+      r.with_msgs = t.acted->msgs.defined();
+      if (r.with_msgs && r.msgs.empty()) r.AllocateMsgs();
+    }
+    UAVP_CHECK(r.with_msgs == t.acted->msgs.defined());  // one way of acting per rollout
+    const size_t B = static_cast<size_t>(r.B), N = static_cast<size_t>(N_), D = static_cast<size_t>(D_);
+    const size_t step = static_cast<size_t>(r.t), A = B * N;
+    std::memcpy(r.obs.data() + step * A * D, t.obs, A * D * sizeof(float));
+    CopyTensor(t.acted->pre_squash, r.u.data() + step * A * env::kActionDim, A * env::kActionDim);
+    CopyTensor(t.acted->log_prob, r.logp.data() + step * A, A);
+    std::memcpy(r.rew.data() + step * A, t.rew, A * sizeof(float));
+    bool any_trunc = false;
+    for (size_t b = 0; b < B; ++b) {
+      r.term[step * B + b] = t.terminated[b];
+      r.trunc[step * B + b] = t.truncated[b] ? 1.0f : 0.0f;
+      any_trunc = any_trunc || (t.truncated[b] && t.terminated[b] < 0.5f);
+      for (size_t i = 0; i < N; ++i) {
+        r.alive_next[step * A + b * N + i] = t.next_obs[(b * N + i) * D + kAliveFeature] > 0.5f ? 1.0f : 0.0f;
+      }
+    }
+    if (r.with_msgs) {
+      CopyTensor(t.acted->msgs, r.msgs.data() + step * A * N * r.L, A * N * r.L);
+      CopyTensor(t.acted->mask, r.mask.data() + step * A * N, A * N);
+    }
+    {
+      torch::NoGradGuard no_grad;
+      const auto as_tensor = [&](const float* p) {
+        return torch::from_blob(const_cast<float*>(p), {r.B, N_, D_}, torch::kFloat32);
+      };
+      CopyTensor(critic_->forward(as_tensor(t.obs)), r.vnorm.data() + step * A, A);
+      // Bootstrap values: V of a truncated episode's last observation, and of every env's after the last step.
+      float* boot = r.boot_norm.data() + step * A;
+      std::fill(boot, boot + A, 0.0f);
+      const bool last = r.t == r.T - 1;
+      if (any_trunc || last) {
+        const torch::Tensor v = critic_->forward(as_tensor(t.next_obs)).contiguous();
+        const float* pv = v.data_ptr<float>();
+        for (size_t b = 0; b < B; ++b) {
+          if (last || (t.truncated[b] && t.terminated[b] < 0.5f)) std::copy(pv + b * N, pv + (b + 1) * N, boot + b * N);
+        }
+      }
+    }
+    ++r.t;
+  }
+
+  bool UpdateDue(const TrainClock&) const override { return rollout_.t == rollout_.T; }
+
+  std::unique_ptr<UpdateWork> PrepareUpdate(const TrainClock& clock) override {
+    Rollout& r = rollout_;
+    UAVP_CHECK_EQ(r.t, r.T);
+    const int T = r.T, B = r.B, N = N_, M = B * N;
+    const int64_t S = static_cast<int64_t>(T) * B;
+    const size_t A = static_cast<size_t>(T) * M;
+    // Values in return units (the critic predicts normalized ones).
+    const double vm = cfg_.ppo.value_norm ? norm_.mean() : 0.0, vs = cfg_.ppo.value_norm ? norm_.stddev() : 1.0;
+    GaeInput in;
+    in.T = T, in.M = M, in.E = B;
+    in.reward = r.rew;
+    in.alive_next = r.alive_next;
+    in.terminated = r.term;
+    in.truncated = r.trunc;
+    in.value.resize(A);
+    in.boot_value.resize(A);
+    for (size_t k = 0; k < A; ++k) {
+      in.value[k] = static_cast<float>(r.vnorm[k] * vs + vm);
+      in.boot_value[k] = static_cast<float>(r.boot_norm[k] * vs + vm);
+    }
+    std::vector<float> adv, ret;
+    ComputeGae(in, cfg_.gamma, cfg_.ppo.gae_lambda, &adv, &ret);
+    // The losses' mask: agents active when acting. Advantages normalized over them (MAPPO).
+    std::vector<float> alive(A);
+    for (size_t k = 0; k < A; ++k) alive[k] = r.obs[k * D_ + kAliveFeature] > 0.5f ? 1.0f : 0.0f;
+    double sum = 0, sq = 0, cnt = 0;
+    for (size_t k = 0; k < A; ++k) {
+      if (alive[k] == 0) continue;
+      sum += adv[k], sq += double(adv[k]) * adv[k], cnt += 1;
+    }
+    const double am = cnt > 0 ? sum / cnt : 0, asd = cnt > 1 ? std::sqrt(std::max(sq / cnt - am * am, 0.0)) : 1.0;
+    for (size_t k = 0; k < A; ++k) adv[k] = static_cast<float>((adv[k] - am) / (asd + kAdvantageEps));
+
+    const auto tensor = [](std::vector<float>& v, std::vector<int64_t> shape) {
+      return torch::from_blob(v.data(), shape, torch::kFloat32).clone();
+    };
+    RolloutBatch data;
+    data.obs = tensor(r.obs, {S, N, D_});
+    data.u = tensor(r.u, {S, N, env::kActionDim});
+    data.logp_old = tensor(r.logp, {S, N});
+    data.vnorm_old = tensor(r.vnorm, {S, N});
+    data.ret = tensor(ret, {S, N});
+    data.adv = tensor(adv, {S, N});
+    data.alive = tensor(alive, {S, N});
+    if (r.with_msgs) {
+      data.msgs = tensor(r.msgs, {S, N, N, r.L});
+      data.mask = tensor(r.mask, {S, N, N});
+    }
+    // epochs x minibatches of env steps: a fresh permutation per epoch (Fisher-Yates on the minibatch stream),
+    // cut into `minibatches` near-equal parts.
+    std::vector<torch::Tensor> mbs;
+    std::vector<int64_t> perm(static_cast<size_t>(S));
+    const int K = cfg_.ppo.minibatches;
+    for (int e = 0; e < cfg_.ppo.epochs; ++e) {
+      std::iota(perm.begin(), perm.end(), int64_t{0});
+      for (int64_t i = S - 1; i > 0; --i) std::swap(perm[i], perm[batch_rng_.Below(static_cast<uint64_t>(i + 1))]);
+      for (int k = 0; k < K; ++k) {
+        const int64_t lo = S * k / K, hi = S * (k + 1) / K;
+        mbs.push_back(torch::from_blob(perm.data() + lo, {hi - lo}, torch::kInt64).clone());
+      }
+    }
+    r.t = 0;
+    return std::make_unique<PpoUpdateWork>(this, std::move(data), std::move(mbs), clock.lr_factor,
+                                           clock.updates.critic + 1);
+  }
+
+  void Step(const RolloutBatch& b, double lr_factor, int64_t step) override {
+    SetLr(actor_opt_, cfg_.lr_actor * lr_factor);
+    SetLr(critic_opt_, cfg_.lr_critic * lr_factor);
+    const PpoConfig& p = cfg_.ppo;
+    // Actor: clipped surrogate on the stored pre-squash samples, minus the entropy bonus. The squashing's
+    // Jacobian depends on u only, so it cancels in the ratio; log-probs include it anyway (SquashedGaussianLogProb).
+    torch::Tensor mean;
+    if constexpr (kComm) {
+      mean = b.msgs.defined() ? actor_->ForwardDecentralizedRaw(b.msgs, b.mask) : actor_->ForwardRaw(b.obs);
+    } else {
+      mean = actor_->ForwardRaw(b.obs);
+    }
+    const torch::Tensor logp = SquashedGaussianLogProb(b.u, mean, log_std_->log_std);  // [mb, N]
+    const torch::Tensor ratio = torch::exp(logp - b.logp_old);
+    const torch::Tensor surr = torch::min(ratio * b.adv, torch::clamp(ratio, 1.0 - p.clip, 1.0 + p.clip) * b.adv);
+    const torch::Tensor entropy = (0.5 + 0.5 * kLog2Pi + log_std_->log_std).sum();  // per agent (pre-squash)
+    const torch::Tensor actor_loss = -MaskedMean(surr, b.alive) - p.entropy_coef * entropy;
+
+    // Critic: normalized targets (the normalizer first takes this minibatch's returns, as in MAPPO), clipped
+    // Huber loss around the acting-time prediction.
+    ValueNormalizer norm = norm_;
+    torch::Tensor target = b.ret;
+    if (p.value_norm) {
+      const double cnt = std::max(b.alive.sum().item<double>(), 1.0);
+      norm.Update((b.ret * b.alive).sum().item<double>() / cnt, (b.ret * b.ret * b.alive).sum().item<double>() / cnt);
+      target = (b.ret - norm.mean()) / norm.stddev();
+    }
+    const torch::Tensor v = critic_->forward(b.obs);  // [mb, N]
+    torch::Tensor err = Huber(target - v, p.huber_delta);
+    if (p.clip_value) {
+      const torch::Tensor v_clipped = b.vnorm_old + torch::clamp(v - b.vnorm_old, -p.clip, p.clip);
+      err = torch::max(err, Huber(target - v_clipped, p.huber_delta));
+    }
+    const torch::Tensor value_loss = p.value_coef * MaskedMean(err, b.alive);
+    CheckFinite(actor_loss, "actor", step);
+    CheckFinite(value_loss, "value", step);
+    norm_ = norm;
+
+    actor_opt_.zero_grad();
+    actor_loss.backward();
+    if (cfg_.grad_clip > 0) torch::nn::utils::clip_grad_norm_(ActorParameters(), cfg_.grad_clip);
+    actor_opt_.step();
+    critic_opt_.zero_grad();
+    value_loss.backward();
+    if (cfg_.grad_clip > 0) torch::nn::utils::clip_grad_norm_(critic_->parameters(), cfg_.grad_clip);
+    critic_opt_.step();
+  }
+
+  void SyncActing() override {
+    nn::HardUpdate(*actor_acting_, *actor_);
+    torch::NoGradGuard no_grad;
+    acting_log_std_ = log_std_->log_std.detach().clone();
+  }
+
+  torch::nn::Module& actor() override { return *actor_; }
+
+  // Root keys: mappo (networks, optimizers, value normalizer), rollout (the partial rollout), rng_noise
+  // (sampling), rng_minibatch (minibatch permutations).
+  void Save(torch::serialize::OutputArchive& checkpoint) const override {
+    torch::serialize::OutputArchive a, actor, acting, critic, log_std, aopt, copt, ro;
+    actor_->save(actor);
+    actor_acting_->save(acting);
+    critic_->save(critic);
+    log_std_->save(log_std);
+    actor_opt_.save(aopt);
+    critic_opt_.save(copt);
+    a.write("actor", actor);
+    a.write("actor_acting", acting);
+    a.write("critic", critic);
+    a.write("log_std", log_std);
+    a.write("acting_log_std", acting_log_std_);
+    a.write("actor_opt", aopt);
+    a.write("critic_opt", copt);
+    std::vector<double> ns = norm_.state();
+    a.write("value_norm", torch::from_blob(ns.data(), {3}, torch::kFloat64).clone());
+    checkpoint.write("mappo", a);
+    Rollout& r = const_cast<Rollout&>(rollout_);  // Fields() hands out pointers; nothing is changed
+    ro.write("shape", torch::tensor({int64_t{r.T}, int64_t{r.B}, int64_t{r.N}, int64_t{r.D}, int64_t{r.L}}));
+    ro.write("t", torch::tensor({int64_t{r.t}, int64_t{r.with_msgs ? 1 : 0}}));
+    for (auto& [name, v] : r.Fields()) {
+      const int64_t per_step = static_cast<int64_t>(v->size()) / r.T;
+      ro.write(name, torch::from_blob(v->data(), {r.t * per_step}, torch::kFloat32).clone());
+    }
+    checkpoint.write("rollout", ro);
+    checkpoint.write("rng_noise", RngToTensor(noise_rng_));
+    checkpoint.write("rng_minibatch", RngToTensor(batch_rng_));
+  }
+
+  void Load(torch::serialize::InputArchive& checkpoint, const std::string& what) override {
+    torch::serialize::InputArchive a, actor, acting, critic, log_std, aopt, copt, ro;
+    if (!checkpoint.try_read("mappo", a)) throw InputError(what + ": no mappo state (a checkpoint of another learner)");
+    a.read("actor", actor);
+    a.read("actor_acting", acting);
+    a.read("critic", critic);
+    a.read("log_std", log_std);
+    a.read("actor_opt", aopt);
+    a.read("critic_opt", copt);
+    actor_->load(actor);
+    actor_acting_->load(acting);
+    critic_->load(critic);
+    log_std_->load(log_std);
+    actor_opt_.load(aopt);
+    critic_opt_.load(copt);
+    acting_log_std_ = ReadTensor(a, "acting_log_std");
+    const torch::Tensor ns = ReadTensor(a, "value_norm").to(torch::kFloat64).contiguous();
+    if (ns.numel() != 3) throw InputError(what + ": mappo value_norm: expected 3 values");
+    norm_.set_state({ns[0].item<double>(), ns[1].item<double>(), ns[2].item<double>()});
+    checkpoint.read("rollout", ro);
+    const torch::Tensor shape = ReadTensor(ro, "shape").to(torch::kInt64).contiguous();
+    Rollout& r = rollout_;
+    const std::vector<int64_t> want{r.T, r.B, r.N, r.D, r.L};
+    if (shape.numel() != 5 || std::vector<int64_t>(shape.data_ptr<int64_t>(), shape.data_ptr<int64_t>() + 5) != want)
+      throw InputError(what + ": mappo rollout: stored for another rollout shape (ppo.rollout_steps, num_envs, team)");
+    const torch::Tensor tt = ReadTensor(ro, "t").to(torch::kInt64).contiguous();
+    r.t = static_cast<int>(tt[0].item<int64_t>());
+    r.with_msgs = tt[1].item<int64_t>() != 0;
+    if (r.t < 0 || r.t >= r.T) throw InputError(what + ": mappo rollout: step count out of range");
+    if (r.with_msgs && r.msgs.empty()) r.AllocateMsgs();
+    for (auto& [name, v] : r.Fields()) {
+      const torch::Tensor x = ReadTensor(ro, name).to(torch::kFloat32).contiguous();
+      const int64_t n = r.t * (static_cast<int64_t>(v->size()) / r.T);
+      if (x.numel() != n) throw InputError(what + ": mappo rollout: '" + name + "' has the wrong size");
+      std::copy(x.data_ptr<float>(), x.data_ptr<float>() + n, v->begin());
+    }
+    RngFromTensor(ReadTensor(checkpoint, "rng_noise"), &noise_rng_);
+    RngFromTensor(ReadTensor(checkpoint, "rng_minibatch"), &batch_rng_);
+  }
+
+ private:
+  std::vector<torch::Tensor> ActorParameters() {
+    std::vector<torch::Tensor> ps = actor_->parameters();
+    ps.push_back(log_std_->log_std);
+    return ps;
+  }
+
+  static void CopyTensor(const torch::Tensor& x, float* dst, size_t n) {
+    const torch::Tensor c = x.to(torch::kFloat32).contiguous();
+    UAVP_CHECK_EQ(static_cast<size_t>(c.numel()), n);
+    std::memcpy(dst, c.data_ptr<float>(), n * sizeof(float));
+  }
+
+  // The policy's action for the pre-squash mean [B, N, 3]: tanh(mean) (deterministic), or a = tanh(u) with
+  // u = mean + std * eps, eps from the sampling stream in tensor order, and its log-density.
+  ActOutput Sample(const torch::Tensor& mean_in, bool explore) {
+    ActOutput out;
+    const torch::Tensor mean = mean_in.contiguous();
+    if (!explore) {
+      out.actions = torch::tanh(mean).contiguous();
+      return out;
+    }
+    std::vector<float> eps(static_cast<size_t>(mean.numel()));
+    for (float& e : eps) e = static_cast<float>(noise_rng_.Normal());
+    const torch::Tensor u = mean + torch::exp(acting_log_std_) * torch::from_blob(eps.data(), mean.sizes(), torch::kFloat32);
+    out.pre_squash = u.contiguous();
+    out.actions = torch::tanh(u).contiguous();
+    out.log_prob = SquashedGaussianLogProb(u, mean, acting_log_std_).contiguous();
+    return out;
+  }
+
+  TrainConfig cfg_;
+  int N_, D_, L_;
+  ActorT actor_;
+  ActorT actor_acting_;  // the weights the envs act with; SyncActing copies actor_ into it
+  nn::TeamValue critic_;
+  LogStd log_std_;
+  torch::Tensor acting_log_std_;  // log std the envs act with
+  mutable torch::optim::Adam actor_opt_, critic_opt_;  // mutable: Optimizer::save is not const
+  ValueNormalizer norm_;
+  Rng noise_rng_;  // action sampling
+  Rng batch_rng_;  // minibatch permutations
+  Rollout rollout_;
+};
+
+// The defaults both methods share: MAPPO's (Yu et al. 2022, the reference implementation's) where they carry
+// over, the rollout shape measured on this machine (docs/design.md "MAPPO").
+TrainConfig MappoDefaults(const std::string& algo) {
+  TrainConfig c;
+  c.algo = algo;
+  c.lr_actor = 5e-4;
+  c.lr_critic = 5e-4;
+  c.grad_clip = 10.0;
+  c.num_envs = 16;
+  c.lr_decay = 1.0;
+  c.curriculum.enabled = false;
+  return c;
+}
+
+class Mappo : public LearnedMethod {
+ public:
+  TrainConfig DefaultConfig() const override { return MappoDefaults("mappo"); }
+  TrainConfig TrainCommandConfig() const override { return DefaultConfig(); }  // on-policy: nothing to overlap
+  bool OnPolicy() const override { return true; }
+  std::unique_ptr<Learner> MakeLearner(const TrainConfig& cfg, int num_pursuers, int num_evaders, Rng& init_rng,
+                                       const LearnerSeeds& seeds) const override {
+    return MakeMappoLearner(cfg, num_pursuers, num_evaders, init_rng, seeds);
+  }
+  std::unique_ptr<ActorNetwork> MakeActor(int num_pursuers, int num_evaders, const nn::NetSizes& net) const override {
+    return std::make_unique<ActorNetworkOf<nn::SharedMlpActor>>(
+        nn::SharedMlpActor(env::ObservationDim(num_pursuers, num_evaders), net));
+  }
+};
+
+class MappoBrnn : public LearnedMethod {
+ public:
+  TrainConfig DefaultConfig() const override { return MappoDefaults("mappo_brnn"); }
+  TrainConfig TrainCommandConfig() const override { return DefaultConfig(); }
+  bool OnPolicy() const override { return true; }
+  std::unique_ptr<Learner> MakeLearner(const TrainConfig& cfg, int num_pursuers, int num_evaders, Rng& init_rng,
+                                       const LearnerSeeds& seeds) const override {
+    return MakeMappoBrnnLearner(cfg, num_pursuers, num_evaders, init_rng, seeds);
+  }
+  std::unique_ptr<ActorNetwork> MakeActor(int, int num_evaders, const nn::NetSizes& net) const override {
+    return std::make_unique<ActorNetworkOf<nn::BrnnActor>>(nn::BrnnActor(env::LocalObservationDim(num_evaders), net));
+  }
+};
+
+const Mappo kMappo{};
+const MappoBrnn kMappoBrnn{};
+
+policy::MethodInfo MappoInfo() {
+  policy::MethodInfo m;
+  m.name = "mappo";
+  m.summary = "MAPPO: shared Gaussian MLP actor on each pursuer's observation, centralized value (Yu et al. 2022)";
+  m.rank = 120;
+  m.team_size_independent = false;
+  return m;
+}
+
+policy::MethodInfo MappoBrnnInfo() {
+  policy::MethodInfo m;
+  m.name = "mappo_brnn";
+  m.summary = "MAPPO training the BRNN-RL BiGRU communication actor (on-policy, centralized value)";
+  m.rank = 130;
+  m.team_size_independent = true;
+  return m;
+}
+
+}  // namespace
+
+std::unique_ptr<Learner> MakeMappoLearner(const TrainConfig& cfg, int num_pursuers, int num_evaders, Rng& init_rng,
+                                          const LearnerSeeds& seeds) {
+  const int D = env::ObservationDim(num_pursuers, num_evaders);
+  return std::make_unique<MappoLearner<nn::SharedMlpActor>>(cfg, num_pursuers, num_evaders,
+                                                            nn::SharedMlpActor(D, cfg.net),
+                                                            nn::SharedMlpActor(D, cfg.net), init_rng, seeds);
+}
+
+std::unique_ptr<Learner> MakeMappoBrnnLearner(const TrainConfig& cfg, int num_pursuers, int num_evaders,
+                                              Rng& init_rng, const LearnerSeeds& seeds) {
+  const int L = env::LocalObservationDim(num_evaders);
+  return std::make_unique<MappoLearner<nn::BrnnActor>>(cfg, num_pursuers, num_evaders, nn::BrnnActor(L, cfg.net),
+                                                       nn::BrnnActor(L, cfg.net), init_rng, seeds);
+}
+
+}  // namespace uavpursuit::rl
+
+UAVP_REGISTER_LEARNED_METHOD(mappo, uavpursuit::rl::MappoInfo(), uavpursuit::rl::kMappo)
+UAVP_REGISTER_LEARNED_METHOD(mappo_brnn, uavpursuit::rl::MappoBrnnInfo(), uavpursuit::rl::kMappoBrnn)

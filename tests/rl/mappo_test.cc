@@ -1,0 +1,343 @@
+// MAPPO (rl/mappo.h): the squashed Gaussian's log-density against a numerical one, GAE against a hand-computed
+// rollout (terminated vs truncated vs a lost pursuer), the value normalizer, config rules (overlap_updates and
+// the ppo: keys), resume-exactly and thread-count determinism of training (both actors, the BRNN one also
+// decentralized over a lossy channel), policy-file round trips, and a learning smoke test.
+#include "uavpursuit/rl/mappo.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "uavpursuit/common/atomic_file.h"
+#include "uavpursuit/common/error.h"
+#include "uavpursuit/env/comms.h"
+#include "uavpursuit/env/pursuit_env.h"
+#include "uavpursuit/env/scenario.h"
+#include "uavpursuit/eval/evaluator.h"
+#include "uavpursuit/nn/modules.h"
+#include "uavpursuit/rl/learned_method.h"
+#include "uavpursuit/rl/policy_file.h"
+#include "uavpursuit/rl/train_config.h"
+#include "uavpursuit/rl/trainer.h"
+
+namespace uavpursuit::rl {
+namespace {
+
+std::string TempDir(const std::string& name) {
+  const std::string d = (std::filesystem::temp_directory_path() / ("uavp_mappo_test_" + name)).string();
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d;
+}
+
+env::Scenario LoadSc(const std::string& name) {
+  return env::LoadScenario(std::string(UAVP_SOURCE_DIR) + "/scenarios/" + name + ".yaml");
+}
+
+env::Scenario ShortScenario() {
+  env::Scenario sc = LoadSc("3v1_triangle");
+  sc.time_limit_s = 6;  // 24 decisions: every episode ends by truncation or capture
+  return sc;
+}
+
+// Small and fast: 2 envs, rollouts of 8 steps (a checkpoint lands inside a rollout), 2 epochs x 2 minibatches.
+TrainConfig TinyConfig(const std::string& algo) {
+  TrainConfig c = DefaultTrainConfig(algo);
+  c.net = {16, 8};
+  c.num_envs = 2;
+  c.ppo.rollout_steps = 8;
+  c.ppo.epochs = 2;
+  c.ppo.minibatches = 2;
+  c.checkpoint_every_episodes = 4;
+  return c;
+}
+
+double NormalCdf(double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); }
+
+TEST(MappoTest, SquashedLogProbMatchesNumericalDensity) {
+  // Density of a = tanh(u), u ~ N(mu, sigma^2) per component: P(a in [a0 - h, a0 + h]) / 2h from the normal CDF.
+  const std::vector<double> mu{0.3, -1.2, 2.0}, log_std{-0.5, 0.2, -1.0}, a{0.4, -0.95, 0.97};
+  const double h = 1e-5;
+  double log_num = 0;
+  for (size_t k = 0; k < 3; ++k) {
+    const double s = std::exp(log_std[k]);
+    const double p = NormalCdf((std::atanh(a[k] + h) - mu[k]) / s) - NormalCdf((std::atanh(a[k] - h) - mu[k]) / s);
+    log_num += std::log(p / (2 * h));
+  }
+  const auto opts = torch::TensorOptions().dtype(torch::kFloat64);
+  std::vector<double> u(3);
+  for (size_t k = 0; k < 3; ++k) u[k] = std::atanh(a[k]);
+  const torch::Tensor ut = torch::tensor(u, opts).view({1, 3}), mt = torch::tensor(mu, opts).view({1, 3});
+  const double lp = SquashedGaussianLogProb(ut, mt, torch::tensor(log_std, opts)).item<double>();
+  EXPECT_NEAR(lp, log_num, 1e-4);
+  // Without the change of variables it would be off by sum log(1 - a^2) (about 5.3 here).
+  double jac = 0;
+  for (double x : a) jac += std::log(1 - x * x);
+  EXPECT_GT(std::abs(jac), 1.0);
+  // Finite far in the tails, where 1 - tanh(u)^2 underflows in float.
+  const torch::Tensor far = torch::full({1, 3}, 30.0f);
+  EXPECT_TRUE(std::isfinite(SquashedGaussianLogProb(far, torch::zeros({1, 3}), torch::zeros({3})).item<double>()));
+}
+
+TEST(MappoTest, ActSamplesTheSquashedGaussianItReports) {
+  const env::Scenario sc = LoadSc("3v1_fan");
+  for (const std::string algo : {"mappo", "mappo_brnn"}) {
+    TrainConfig cfg = DefaultTrainConfig(algo);
+    Rng init(3);
+    auto learner = MakeLearner(cfg, sc.num_pursuers, sc.num_evaders, init, {1, 2});
+    const int D = env::ObservationDim(sc.num_pursuers, sc.num_evaders);
+    const torch::Tensor obs = torch::rand({5, sc.num_pursuers, D});
+    const ActOutput det = learner->Act(obs, TrainClock{}, false);
+    const ActOutput a = learner->Act(obs, TrainClock{}, true);
+    ASSERT_TRUE(a.pre_squash.defined() && a.log_prob.defined()) << algo;
+    EXPECT_TRUE(torch::equal(a.actions, torch::tanh(a.pre_squash))) << algo;
+    EXPECT_EQ(a.log_prob.sizes(), (std::vector<int64_t>{5, sc.num_pursuers})) << algo;
+    // Deterministic: the squashed mean (in the box), no sample; exploring: around it with std exp(init_log_std).
+    EXPECT_FALSE(det.pre_squash.defined()) << algo;
+    EXPECT_LT(det.actions.abs().max().item<float>(), 1.0f) << algo;
+    const double spread = (a.pre_squash - torch::atanh(det.actions)).std().item<double>();
+    EXPECT_NEAR(spread, std::exp(cfg.ppo.init_log_std), 0.25 * std::exp(cfg.ppo.init_log_std)) << algo;
+    const torch::Tensor logstd = torch::full({3}, cfg.ppo.init_log_std);
+    EXPECT_TRUE(torch::allclose(a.log_prob, SquashedGaussianLogProb(a.pre_squash, torch::atanh(det.actions), logstd),
+                                1e-4, 1e-3))
+        << algo;
+  }
+}
+
+TEST(MappoTest, GaeMatchesAHandComputedRollout) {
+  // 3 steps, 2 envs x 2 pursuers. Env 0 terminates at t = 1, env 1 is truncated at t = 1 (bootstrap 0.6);
+  // pursuer 1 of env 0 is lost at t = 0. Rewards 1, 2, 0.5 and values 0.5, 0.4, 0.3 for every agent; the
+  // last step bootstraps 0.7.
+  GaeInput in;
+  in.T = 3, in.M = 4, in.E = 2;
+  for (int t = 0; t < 3; ++t) {
+    for (int m = 0; m < 4; ++m) {
+      in.reward.push_back(std::vector<float>{1, 2, 0.5f}[t]);
+      in.value.push_back(std::vector<float>{0.5f, 0.4f, 0.3f}[t]);
+      in.boot_value.push_back(t == 2 ? 0.7f : (t == 1 && m >= 2 ? 0.6f : 99.0f));  // 99: must not be read
+      in.alive_next.push_back(m == 1 ? 0.0f : 1.0f);
+    }
+    in.terminated.insert(in.terminated.end(), {t == 1 ? 1.0f : 0.0f, 0.0f});
+    in.truncated.insert(in.truncated.end(), {0.0f, t == 1 ? 1.0f : 0.0f});
+  }
+  std::vector<float> adv, ret;
+  ComputeGae(in, 0.9, 0.5, &adv, &ret);
+  // By hand (gamma 0.9, lambda 0.5):
+  //  t = 2 (not done, bootstrap 0.7): delta = 0.5 + 0.9 * 0.7 - 0.3 = 0.83 = A_2.
+  //  env 0, t = 1 terminated: A_1 = 2 - 0.4 = 1.6; t = 0: delta = 1 + 0.9 * 0.4 - 0.5 = 0.86, A_0 = 0.86 + 0.45 * 1.6.
+  //  env 1, t = 1 truncated: A_1 = 2 + 0.9 * 0.6 - 0.4 = 2.14 (no chain into the next episode); A_0 = 0.86 + 0.45 * 2.14.
+  //  the lost pursuer: no future at any step: A_t = r_t - V_t.
+  const std::vector<float> want_adv{1.58f, 0.5f, 1.823f, 1.823f,  // t = 0: (e0 p0), (e0 p1), (e1 p0), (e1 p1)
+                                    1.6f,  1.6f, 2.14f,  2.14f,   // t = 1
+                                    0.83f, 0.2f, 0.83f,  0.83f};  // t = 2
+  ASSERT_EQ(adv.size(), want_adv.size());
+  for (size_t k = 0; k < adv.size(); ++k) {
+    EXPECT_NEAR(adv[k], want_adv[k], 1e-5) << k;
+    EXPECT_NEAR(ret[k], want_adv[k] + in.value[k], 1e-5) << k;
+  }
+}
+
+TEST(MappoTest, ValueNormalizerIsTheDebiasedRunningMeanAndStd) {
+  ValueNormalizer n;
+  EXPECT_DOUBLE_EQ(n.stddev(), 0.1);  // variance floor 1e-2
+  n.Update(3.0, 9.0 + 4.0);  // mean 3, std 2
+  EXPECT_NEAR(n.mean(), 3.0, 1e-9);
+  EXPECT_NEAR(n.stddev(), 2.0, 1e-6);
+  n.Update(5.0, 25.0 + 4.0);
+  EXPECT_NEAR(n.mean(), 4.0, 1e-4);  // beta ~ 1: the two batches weigh alike
+  ValueNormalizer m;
+  m.set_state(n.state());
+  EXPECT_EQ(m.mean(), n.mean());
+}
+
+TEST(MappoTest, ConfigRulesNameFileKeyAndRule) {
+  auto message = [](const std::string& yaml, const std::string& algo) {
+    try {
+      ParseTrainConfig(yaml, "t.yaml", algo);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message("overlap_updates: true\n", "mappo").find("t.yaml: overlap_updates = true: must be false"),
+            std::string::npos);
+  EXPECT_NE(message("ppo: {clip: 0}\n", "mappo_brnn").find("t.yaml: ppo.clip = 0: must be in (0, 1]"),
+            std::string::npos);
+  EXPECT_NE(message("ppo: {epochs: 3, typo: 1}\n", "mappo").find("typo"), std::string::npos);
+  EXPECT_NE(message("ppo: {epochs: 3}\n", "brnn").find("t.yaml: ppo"), std::string::npos);
+  EXPECT_NE(message("num_envs: 2\nppo: {rollout_steps: 2, minibatches: 5}\n", "mappo").find("ppo.minibatches = 5"),
+            std::string::npos);
+  EXPECT_NE(message("message_dropout: 0.2\n", "mappo_brnn").find("message_dropout"), std::string::npos);
+  // The resolved config round-trips with its ppo: block; the replay-based learners' configs have none.
+  TrainConfig c = DefaultTrainConfig("mappo");
+  c.ppo.epochs = 7;
+  c.ppo.clip_value = false;
+  const TrainConfig back = ParseTrainConfig(TrainConfigToYaml(c), "back", "mappo");
+  EXPECT_EQ(TrainConfigToYaml(back), TrainConfigToYaml(c));
+  EXPECT_EQ(back.ppo.epochs, 7);
+  EXPECT_FALSE(back.ppo.clip_value);
+  EXPECT_EQ(TrainConfigToYaml(DefaultTrainConfig("brnn")).find("ppo:"), std::string::npos);
+  // `train --algo mappo` without --config: valid, sequential.
+  const TrainConfig cmd = TrainCommandConfig("mappo", "--algo");
+  EXPECT_FALSE(cmd.overlap_updates);
+  std::string err;
+  EXPECT_TRUE(cmd.IsValid(&err)) << err;
+  EXPECT_TRUE(IsOnPolicy("mappo") && IsOnPolicy("mappo_brnn") && !IsOnPolicy("brnn") && !IsOnPolicy("nope"));
+  // The shipped configs are the built-in defaults (documented there key by key).
+  for (const std::string algo : {"mappo", "mappo_brnn"}) {
+    const TrainConfig shipped = LoadTrainConfig(std::string(UAVP_SOURCE_DIR) + "/configs/" + algo + ".yaml", algo);
+    EXPECT_EQ(TrainConfigToYaml(shipped), TrainConfigToYaml(DefaultTrainConfig(algo))) << algo;
+  }
+}
+
+std::vector<float> PolicyActions(const std::string& path, const env::Scenario& sc) {
+  auto pol = LoadPolicyFile(path, sc);
+  const int D = env::ObservationDim(sc.num_pursuers, sc.num_evaders);
+  std::vector<float> obs(7 * sc.num_pursuers * D), act(7 * sc.num_pursuers * 3);
+  Rng r(5);
+  for (float& x : obs) x = static_cast<float>(r.Uniform(-1, 1));
+  pol->Act(nullptr, 7, obs.data(), act.data());
+  return act;
+}
+
+// Interrupted after 6 episodes (a checkpoint inside a rollout) and resumed = the uninterrupted run, bit for
+// bit; and the same run with 2 env threads. The BRNN actor also over a lossy channel, where it acts (and is
+// updated) on the messages each pursuer holds.
+TEST(MappoTest, ResumeAndThreadCountReproduceTheRun) {
+  torch::set_num_threads(1);
+  env::Scenario lossy = ShortScenario();
+  lossy.comms = env::ParseCommsOverride("loss: 0.4, latency_s: 0.5", {}, "t");
+  struct Case {
+    std::string algo;
+    env::Scenario sc;
+  };
+  for (const Case& c : {Case{"mappo", ShortScenario()}, Case{"mappo_brnn", ShortScenario()}, Case{"mappo_brnn", lossy}}) {
+    const std::string tag = c.algo + (c.sc.comms.enabled ? "_lossy" : "");
+    const TrainConfig cfg = TinyConfig(c.algo);
+    TrainOptions opt;
+    opt.episodes = 14;
+    opt.seed = 3;
+    opt.out_dir = TempDir("full_" + tag);
+    const TrainResult full = Train(c.sc, cfg, opt);
+    ASSERT_EQ(full.episodes_done, 14);
+    ASSERT_GT(full.updates, 0) << tag;
+    EXPECT_EQ(full.updates % (cfg.ppo.epochs * cfg.ppo.minibatches), 0) << tag;
+    EXPECT_FALSE(full.non_finite) << full.message;
+
+    TrainOptions part = opt;
+    part.out_dir = TempDir("part_" + tag);
+    part.stop_after_episodes = 6;
+    const TrainResult first = Train(c.sc, cfg, part);
+    EXPECT_LT(first.episodes_done, 14);
+    part.stop_after_episodes = 0;
+    part.resume = true;
+    const TrainResult second = Train(c.sc, cfg, part);
+    EXPECT_EQ(second.updates, full.updates) << tag;
+    EXPECT_EQ(ReadFile(part.out_dir + "/metrics.csv"), ReadFile(opt.out_dir + "/metrics.csv")) << tag;
+    EXPECT_EQ(PolicyActions(part.out_dir + "/policy.pt", c.sc), PolicyActions(opt.out_dir + "/policy.pt", c.sc)) << tag;
+
+    TrainOptions two = opt;
+    two.out_dir = TempDir("threads_" + tag);
+    two.env_threads = 2;
+    Train(c.sc, cfg, two);
+    EXPECT_EQ(ReadFile(two.out_dir + "/metrics.csv"), ReadFile(opt.out_dir + "/metrics.csv")) << tag;
+    EXPECT_EQ(PolicyActions(two.out_dir + "/policy.pt", c.sc), PolicyActions(opt.out_dir + "/policy.pt", c.sc)) << tag;
+
+    // Another seed is another run (the test can see a difference).
+    TrainOptions other = opt;
+    other.out_dir = TempDir("seed_" + tag);
+    other.seed = 4;
+    Train(c.sc, cfg, other);
+    EXPECT_NE(PolicyActions(other.out_dir + "/policy.pt", c.sc), PolicyActions(opt.out_dir + "/policy.pt", c.sc)) << tag;
+    EXPECT_NE(ReadFile(opt.out_dir + "/config.yaml").find("ppo:"), std::string::npos);
+  }
+}
+
+TEST(MappoTest, PolicyFileActsLikeTheLearnersMeanAction) {
+  const env::Scenario sc = LoadSc("3v1_fan");
+  const std::string dir = TempDir("policy");
+  for (const std::string algo : {"mappo", "mappo_brnn"}) {
+    const TrainConfig cfg = DefaultTrainConfig(algo);
+    Rng init(11);
+    auto learner = MakeLearner(cfg, sc.num_pursuers, sc.num_evaders, init, {1, 2});
+    PolicyHeader h;
+    h.algo = algo;
+    h.scenario = sc.name;
+    h.num_pursuers = sc.num_pursuers;
+    h.num_evaders = sc.num_evaders;
+    h.obs_dim = env::ObservationDim(sc.num_pursuers, sc.num_evaders);
+    h.net = cfg.net;
+    const std::string path = dir + "/" + algo + ".pt";
+    SavePolicyFile(path, h, learner->actor());
+    const std::vector<float> from_file = PolicyActions(path, sc);
+    std::vector<float> obs(7 * sc.num_pursuers * h.obs_dim);
+    Rng r(5);
+    for (float& x : obs) x = static_cast<float>(r.Uniform(-1, 1));
+    const torch::Tensor a = learner->Act(torch::from_blob(obs.data(), {7, sc.num_pursuers, h.obs_dim}));
+    EXPECT_EQ(from_file, std::vector<float>(a.data_ptr<float>(), a.data_ptr<float>() + a.numel())) << algo;
+    // Team-size independence: the BRNN actor runs on 4v1, the MLP (sized for 3 pursuers) is refused.
+    const env::Scenario four = LoadSc("teams/4v1_fan");
+    if (algo == "mappo_brnn") {
+      EXPECT_EQ(PolicyActions(path, four).size(), size_t{7 * 4 * 3});
+    } else {
+      EXPECT_THROW(LoadPolicyFile(path, four), InputError);
+    }
+  }
+}
+
+TEST(MappoTest, BrnnActorRawForwardsAreThePreTanhActions) {
+  Rng init(2);
+  nn::BrnnActor actor(env::LocalObservationDim(1), nn::NetSizes{16, 8});
+  nn::InitParameters(*actor, init, 0.5);
+  torch::NoGradGuard no_grad;
+  const torch::Tensor obs = torch::rand({4, 3, env::ObservationDim(3, 1)});
+  EXPECT_TRUE(torch::equal(actor->forward(obs), torch::tanh(actor->ForwardRaw(obs))));
+  const int L = env::LocalObservationDim(1);
+  const torch::Tensor msgs = torch::rand({4, 3, 3, L}), mask = torch::ones({4, 3, 3});
+  EXPECT_TRUE(torch::equal(actor->ForwardDecentralized(msgs, mask), torch::tanh(actor->ForwardDecentralizedRaw(msgs, mask))));
+}
+
+// Learning smoke test: on an easy 3v1 (short distances, large capture radius) a briefly trained MAPPO policy
+// captures clearly more often than its untrained initialisation (measured margin on this seed in the message).
+TEST(MappoTest, MappoLearnsOnEasyScenario) {
+  torch::set_num_threads(1);
+  env::Scenario sc = LoadSc("3v1_triangle");
+  sc.init.distance_m = {500, 800};
+  sc.capture_radius_m = 120;
+  sc.time_limit_s = 30;
+  TrainConfig cfg = DefaultTrainConfig("mappo");
+  cfg.net = {32, 16};
+  cfg.num_envs = 16;
+  cfg.ppo.rollout_steps = 32;
+  cfg.checkpoint_every_episodes = 100000;
+  TrainOptions opt;
+  opt.episodes = 300;
+  opt.seed = 1;
+  opt.out_dir = TempDir("smoke");
+  Train(sc, cfg, opt);
+
+  Rng init(12345);
+  auto untrained = MakeLearner(cfg, sc.num_pursuers, sc.num_evaders, init, {});
+  PolicyHeader h;
+  h.algo = "mappo";
+  h.scenario = sc.name;
+  h.num_pursuers = sc.num_pursuers;
+  h.num_evaders = sc.num_evaders;
+  h.obs_dim = env::ObservationDim(sc.num_pursuers, sc.num_evaders);
+  h.net = cfg.net;
+  SavePolicyFile(opt.out_dir + "/untrained.pt", h, untrained->actor());
+  eval::EvalOptions eo;
+  eo.episodes = 200;
+  eo.seed = 77;
+  eo.threads = 1;
+  const env::RewardConfig reward;
+  const double before =
+      eval::Evaluate(sc, reward, *LoadPolicyFile(opt.out_dir + "/untrained.pt", sc), eo).summary.success_rate;
+  const double after = eval::Evaluate(sc, reward, *LoadPolicyFile(opt.out_dir + "/policy.pt", sc), eo).summary.success_rate;
+  std::printf("mappo smoke: untrained success %.3f, trained success %.3f\n", before, after);
+  EXPECT_GT(after, before + 0.2);
+}
+
+}  // namespace
+}  // namespace uavpursuit::rl
