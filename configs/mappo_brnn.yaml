@@ -16,7 +16,7 @@ lr_decay_episodes: 3000
 checkpoint_every_episodes: 500
 overlap_updates: false  # must stay false: on-policy
 ppo:
-  rollout_steps: 64     # VecEnv steps per rollout (one update after each)
+  rollout_steps: 128    # VecEnv steps per rollout (one update after each)
   epochs: 5             # passes over each rollout ...
   minibatches: 4        # ... in this many minibatches of env steps (the whole team of a step together)
   clip: 0.2             # surrogate ratio clip (and value clip)

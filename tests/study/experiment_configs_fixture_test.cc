@@ -12,6 +12,7 @@
 
 #include "uavpursuit/common/atomic_file.h"
 #include "uavpursuit/common/error.h"
+#include "uavpursuit/policy/registry.h"
 #include "uavpursuit/study/experiment.h"
 
 namespace uavpursuit::study {
@@ -37,7 +38,9 @@ TEST(ExperimentConfigFixtureTest, EveryShippedConfigResolvesAsRecorded) {
   for (const char* dir : {"configs", "configs/archive"}) {
     for (const auto& entry : fs::directory_iterator(src / dir)) {
       const std::string name = entry.path().stem().string();
-      if (entry.path().extension() != ".yaml" || name == "brnn" || name == "maddpg") continue;  // training configs
+      // Training configs are named after their learned method (configs/brnn.yaml, configs/mappo.yaml, ...).
+      const policy::MethodInfo* method = policy::MethodRegistry::Global().Find(name);
+      if (entry.path().extension() != ".yaml" || (method != nullptr && method->learned != nullptr)) continue;
       if (name == "robustness") continue;  // `uavpursuit robustness` (robustness_config_test.cc)
       SCOPED_TRACE(entry.path().string());
       ASSERT_TRUE(seen.insert(name).second) << "two configs named " << name;

@@ -560,6 +560,12 @@ TrainConfig MappoDefaults(const std::string& algo) {
   c.lr_critic = 5e-4;
   c.grad_clip = 10.0;
   c.num_envs = 16;
+  // Rollouts of 16 envs x 128 steps, 5 epochs x 4 minibatches: with 3 epochs the fastest to 95 % training
+  // success on 3v1_fan of the shapes measured (64 or 128 steps, 16 or 32 envs, 3/5/10 epochs), and with fewer
+  // environment steps than 3 epochs (docs/performance.md "MAPPO").
+  c.ppo.rollout_steps = 128;
+  c.ppo.epochs = 5;
+  c.ppo.minibatches = 4;
   c.lr_decay = 1.0;
   c.curriculum.enabled = false;
   return c;

@@ -30,9 +30,9 @@ struct ValidationConfig {
 /// The on-policy learners' keys (MAPPO, rl/mappo.h; `ppo:` in the config, refused for the replay-based
 /// learners). A rollout is rollout_steps VecEnv steps of every env (num_envs x rollout_steps team decisions);
 /// each update runs `epochs` passes over it in `minibatches` minibatches of env steps (the whole team of a
-/// step stays together: the BRNN actor communicates over it). Defaults: configs/mappo.yaml.
+/// step stays together: the BRNN actor communicates over it). Defaults = configs/mappo.yaml (measured there).
 struct PpoConfig {
-  int rollout_steps = 64;      ///< VecEnv steps per rollout
+  int rollout_steps = 128;     ///< VecEnv steps per rollout
   int epochs = 5;              ///< passes over each rollout
   int minibatches = 4;         ///< minibatches per pass
   double clip = 0.2;           ///< surrogate ratio clip epsilon (and the value clip, clip_value)
