@@ -226,8 +226,6 @@ class MappoLearner : public Learner, public PpoUpdater {
         critic_opt_(critic_->parameters(), torch::optim::AdamOptions(cfg.lr_critic).eps(kAdamEps)),
         noise_rng_(seeds.noise),
         batch_rng_(seeds.replay) {
-    std::string err;
-    if (!cfg.IsValid(&err)) throw InputError(cfg.algo + " config: " + err);
     nn::InitParameters(*actor_, init_rng);
     nn::InitParameters(*critic_, init_rng);
     for (auto& p : actor_acting_->parameters()) p.set_requires_grad(false);
