@@ -14,6 +14,20 @@ add_compile_options(-Wall -Wextra -ffp-contract=off -fno-math-errno)
 option(UAVP_WITH_TORCH "Build the LibTorch learners (nn/, rl/)" ON)
 option(UAVP_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(UAVP_BUILD_BENCH "Build the Google Benchmark programs" ON)
+# Integrity tooling (docs/integrity.md): scripts/sanitize.sh and scripts/fuzz.sh set these in their own build dirs.
+option(UAVP_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(UAVP_FUZZ "Build the libFuzzer targets of fuzz/ (clang only)" OFF)
+if(UAVP_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(UAVP_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "UAVP_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++ "
+                        "(scripts/fuzz.sh does; Debian packages clang and libclang-rt-dev)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
@@ -21,6 +35,12 @@ find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(Boost 1.74 REQUIRED)  # header-only Boost.Math (report/stats.cc)
+# SHA-256 of every file written and read back (common/integrity.h).
+find_package(OpenSSL COMPONENTS Crypto)
+if(NOT OpenSSL_FOUND)
+  message(FATAL_ERROR "OpenSSL's libcrypto (SHA-256 for file checksums) not found: install libssl-dev "
+                      "(scripts/setup.sh does)")
+endif()
 
 # ---- core: common, config, sim, env, policy, eval, report (no LibTorch) ----
 file(GLOB UAVP_CORE_SRC CONFIGURE_DEPENDS
@@ -32,7 +52,7 @@ list(FILTER UAVP_CORE_SRC EXCLUDE REGEX "/study/experiment\\.cc$")
 add_library(uavp_core STATIC ${UAVP_CORE_SRC})
 target_include_directories(uavp_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(uavp_core PUBLIC Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json Threads::Threads)
-target_link_libraries(uavp_core PRIVATE Boost::headers)
+target_link_libraries(uavp_core PRIVATE Boost::headers OpenSSL::Crypto)
 target_compile_definitions(uavp_core PUBLIC UAVP_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 # The source revision, stamped at every build (common/build_info.h): results record the binary that made them.
 set(UAVP_REVISION_HEADER ${CMAKE_BINARY_DIR}/generated/uavpursuit/build_revision.h)
@@ -114,6 +134,10 @@ if(UAVP_BUILD_TESTS)
     add_test(NAME cli.${n} COMMAND bash ${t} $<TARGET_FILE:uavpursuit> ${CMAKE_CURRENT_SOURCE_DIR})
     set_tests_properties(cli.${n} PROPERTIES LABELS cli)
   endforeach()
+endif()
+
+if(UAVP_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 # ---- benchmarks ----

@@ -5,7 +5,7 @@
 #   --python-bench: also Debian's python3-torch (the same LibTorch) for bench/python_compare.py
 set -euo pipefail
 pkgs=(cmake g++ make libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
-      libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox libboost-math-dev)
+      libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox libboost-math-dev libssl-dev)
 case "${1:-}" in
   ""|--no-torch|--python-bench) ;;
   *) echo "setup: unknown option '$1' (use --no-torch or --python-bench)" >&2; exit 2 ;;

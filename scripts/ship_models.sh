@@ -29,6 +29,7 @@ for run in "$exp"/runs/*/*/seed"$seed"; do
   fi
   dst="$models/$sc/$algo"; mkdir -p "$dst"
   cp "$run/policy.pt" "$run/config.yaml" "$run/metrics.csv" "$dst/"
+  rm -f "$dst/manifest.json"  # its recorded SHA-256s are for the files replaced here
   rm -f "$dst/validation.csv"
   if [[ -f "$run/validation.csv" ]]; then cp "$run/validation.csv" "$dst/"; fi
   "$bin" eval --scenario "scenarios/$sc.yaml" --policy "$dst/policy.pt" --episodes "$episodes_eval" --seed 999 \
@@ -49,5 +50,6 @@ for run in "$exp"/runs/*/*/seed"$seed"; do
     echo "  \"evaluation\": $(tr -d '\n' < "$dst/eval.json")"
     echo "}"
   } > "$dst/manifest.json"
+  python3 scripts/record_checksums.py "$dst" > /dev/null  # each file's SHA-256 (eval/demo check policy.pt's)
   echo "shipped $dst ($(du -h "$dst/policy.pt" | cut -f1) policy)"
 done

@@ -1,9 +1,13 @@
 #include "uavpursuit/common/atomic_file.h"
 
+#include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -15,22 +19,100 @@ namespace uavpursuit {
 
 namespace {
 
-// Flushes the finished temporary file to disk and renames it over `path`; removes it on failure.
-void SyncAndRename(const std::string& tmp, const std::string& path) {
-  std::FILE* f = std::fopen(tmp.c_str(), "rb+");
-  const bool ok = f != nullptr && ::fsync(::fileno(f)) == 0;
-  if (f != nullptr) std::fclose(f);
-  if (!ok) {
-    std::remove(tmp.c_str());
-    throw InputError(path + ": write failed (disk full?)");
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw InputError(path + ": cannot rename into place (" + std::strerror(errno) + ")");
-  }
+// ---- crash points for the crash-safety harness (scripts/crash_test.sh; docs/integrity.md) ----
+// UAVP_CRASH_POINT="<path substring>:<stage>:<k>" kills the process with SIGKILL at `stage` of the k-th atomic
+// write (counting from 1) whose path contains the substring. Stages: "written" (temporary file complete, not
+// yet synced), "synced" (synced, not renamed), "renamed" (renamed, directory not synced). Unset: no effect.
+struct CrashPoint {
+  std::string substring, stage;
+  long k = 0;
+  std::atomic<long> seen{0};
+};
+
+CrashPoint* ParseCrashPoint() {
+  const char* v = std::getenv("UAVP_CRASH_POINT");
+  if (v == nullptr || *v == '\0') return nullptr;
+  const std::string s = v;
+  const size_t b = s.rfind(':'), a = b == std::string::npos ? b : s.rfind(':', b - 1);
+  if (a == std::string::npos) return nullptr;
+  auto* c = new CrashPoint;  // lives for the process
+  c->substring = s.substr(0, a);
+  c->stage = s.substr(a + 1, b - a - 1);
+  c->k = std::atol(s.c_str() + b + 1);
+  return c;
 }
 
-std::string TempPathFor(const std::string& path) { return path + ".tmp." + std::to_string(::getpid()); }
+CrashPoint* TheCrashPoint() {
+  static CrashPoint* const c = ParseCrashPoint();
+  return c;
+}
+
+// Which ordinal this write is among those matching the crash point (0: it does not match).
+long CrashOrdinal(const std::string& path) {
+  CrashPoint* const c = TheCrashPoint();
+  if (c == nullptr || path.find(c->substring) == std::string::npos) return 0;
+  return ++c->seen;
+}
+
+void MaybeCrash(long ordinal, const char* stage) {
+  CrashPoint* const c = TheCrashPoint();
+  if (c != nullptr && ordinal == c->k && c->stage == stage) ::raise(SIGKILL);
+}
+
+// Syncs the directory holding `path` so the rename itself survives a power loss (best effort: some file
+// systems refuse fsync on a directory).
+void SyncParentDir(const std::string& path) {
+  std::string dir = std::filesystem::path(path).parent_path().string();
+  if (dir.empty()) dir = ".";
+  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
+  if (fd < 0) return;
+  ::fsync(fd);
+  ::close(fd);
+}
+
+// Flushes the finished temporary file to disk and renames it over `path`; removes it on failure.
+void SyncAndRename(const std::string& tmp, const std::string& path, long ordinal) {
+  MaybeCrash(ordinal, "written");
+  const int fd = ::open(tmp.c_str(), O_RDWR);
+  const int err = fd < 0 ? errno : (::fsync(fd) == 0 ? 0 : errno);
+  const bool closed = fd < 0 || ::close(fd) == 0;
+  if (err != 0 || !closed) {
+    std::remove(tmp.c_str());
+    throw InputError(path + ": write failed (" + std::strerror(err != 0 ? err : errno) +
+                     "); the previous file is unchanged");
+  }
+  MaybeCrash(ordinal, "synced");
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    const int e = errno;
+    std::remove(tmp.c_str());
+    throw InputError(path + ": cannot rename into place (" + std::strerror(e) + ")");
+  }
+  MaybeCrash(ordinal, "renamed");
+  SyncParentDir(path);
+}
+
+constexpr const char* kTmpInfix = ".tmp.";
+
+std::string TempPathFor(const std::string& path) { return path + kTmpInfix + std::to_string(::getpid()); }
+
+// Removes temporary files of `path` left by processes that no longer run (killed mid-write): a killed
+// training would otherwise leave a checkpoint-sized file behind at every kill.
+void RemoveStaleTemps(const std::string& path) {
+  namespace fs = std::filesystem;
+  const fs::path p(path);
+  const std::string prefix = p.filename().string() + kTmpInfix;
+  std::error_code ec;
+  const fs::path dir = p.parent_path().empty() ? fs::path(".") : p.parent_path();
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.compare(0, prefix.size(), prefix) != 0) continue;
+    const std::string pid_s = name.substr(prefix.size());
+    if (pid_s.empty() || pid_s.find_first_not_of("0123456789") != std::string::npos) continue;
+    const long pid = std::atol(pid_s.c_str());
+    if (pid == ::getpid() || pid <= 0) continue;
+    if (::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) fs::remove(it->path(), ec);
+  }
+}
 
 }  // namespace
 
@@ -39,13 +121,18 @@ void WriteFileAtomic(const std::string& path, const std::string& content) {
     std::FILE* f = std::fopen(tmp.c_str(), "wb");
     if (f == nullptr) throw InputError(path + ": cannot write (" + std::strerror(errno) + ")");
     const size_t n = std::fwrite(content.data(), 1, content.size(), f);
-    const bool ok = n == content.size() && std::fflush(f) == 0;
-    std::fclose(f);
-    if (!ok) throw InputError(path + ": write failed (disk full?)");
+    int err = n == content.size() ? 0 : errno;
+    if (err == 0 && std::fflush(f) != 0) err = errno;
+    if (std::fclose(f) != 0 && err == 0) err = errno;
+    if (err != 0 || n != content.size())
+      throw InputError(path + ": write failed (" + std::strerror(err != 0 ? err : EIO) +
+                       "); the previous file is unchanged");
   });
 }
 
 void WriteFileAtomicWith(const std::string& path, const std::function<void(const std::string& tmp_path)>& write) {
+  const long ordinal = CrashOrdinal(path);
+  RemoveStaleTemps(path);
   const std::string tmp = TempPathFor(path);
   try {
     write(tmp);
@@ -53,7 +140,7 @@ void WriteFileAtomicWith(const std::string& path, const std::function<void(const
     std::remove(tmp.c_str());
     throw;
   }
-  SyncAndRename(tmp, path);
+  SyncAndRename(tmp, path, ordinal);
 }
 
 std::string ReadFile(const std::string& path) {

@@ -2,16 +2,42 @@
 
 #include "uavpursuit/common/atomic_file.h"
 #include "uavpursuit/common/error.h"
+#include "uavpursuit/common/integrity.h"
 
 namespace uavpursuit {
 
-nlohmann::json ReadJsonFile(const std::string& path) {
+namespace {
+constexpr const char* kPrefix = "sha256:";
+}
+
+nlohmann::json ReadJsonFile(const std::string& path, bool warn_if_unchecked) {
   const std::string text = ReadFile(path);
+  nlohmann::json j;
   try {
-    return nlohmann::json::parse(text);
+    j = nlohmann::json::parse(text);
   } catch (const nlohmann::json::exception& e) {
     throw InputError(path + ": not valid JSON (" + std::string(e.what()) + ")");
   }
+  if (!j.is_object()) return j;
+  const auto it = j.find(kJsonChecksumKey);
+  if (it == j.end()) {
+    if (warn_if_unchecked) WarnIntegrity(path + ": has no checksum (written before checksums were recorded); read unverified");
+    return j;
+  }
+  const std::string recorded = it->is_string() ? it->get<std::string>() : std::string();
+  j.erase(it);
+  if (recorded.compare(0, std::string(kPrefix).size(), kPrefix) != 0 || recorded != kPrefix + Sha256Hex(j.dump())) {
+    throw InputError(path + ": corrupted (its " + std::string(kJsonChecksumKey) +
+                     " does not match its content); restore it from a copy or produce it again");
+  }
+  return j;
+}
+
+void WriteChecksummedJsonFile(const std::string& path, const nlohmann::json& j) {
+  UAVP_CHECK(j.is_object() && !j.contains(kJsonChecksumKey));
+  nlohmann::json out = j;
+  out[kJsonChecksumKey] = kPrefix + Sha256Hex(j.dump());
+  WriteFileAtomic(path, out.dump(2) + "\n");
 }
 
 }  // namespace uavpursuit

@@ -1,4 +1,5 @@
-// Reading the project's own JSON outputs back (study.json, done.json, eval summaries) with user-facing errors.
+// Reading the project's own JSON outputs back (study.json, done.json, eval summaries) with user-facing errors,
+// and writing the state files that are read back with a checksum inside them.
 #pragma once
 
 #include <string>
@@ -7,8 +8,17 @@
 
 namespace uavpursuit {
 
+/// The key of a JSON object's own checksum: "sha256:<hex>" of the object without that key, dumped compactly
+/// (nlohmann's dump(): sorted keys, no spaces). Checks the content, not its spacing.
+inline constexpr const char* kJsonChecksumKey = "checksum";
+
 /// Reads and parses a JSON file. Throws InputError "<path>: cannot open ..." if it is missing or unreadable and
-/// "<path>: not valid JSON (...)" if it does not parse.
-nlohmann::json ReadJsonFile(const std::string& path);
+/// "<path>: not valid JSON (...)" if it does not parse. An object holding kJsonChecksumKey is verified
+/// ("<path>: corrupted ..." on a mismatch) and returned without that key; one without it is returned as is,
+/// with a one-line warning (common/integrity.h) if `warn_if_unchecked`.
+nlohmann::json ReadJsonFile(const std::string& path, bool warn_if_unchecked = false);
+
+/// Writes the object `j` atomically as indented JSON with its checksum (kJsonChecksumKey) added.
+void WriteChecksummedJsonFile(const std::string& path, const nlohmann::json& j);
 
 }  // namespace uavpursuit

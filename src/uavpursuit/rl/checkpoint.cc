@@ -1,5 +1,9 @@
 #include "uavpursuit/rl/checkpoint.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
 #include <cstring>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -8,6 +12,7 @@
 
 #include "uavpursuit/common/atomic_file.h"
 #include "uavpursuit/common/error.h"
+#include "uavpursuit/common/integrity.h"
 #include "uavpursuit/rl/train_config.h"
 
 namespace uavpursuit::rl {
@@ -205,7 +210,8 @@ void SaveCheckpoint(const std::string& path, const CheckpointMeta& meta, double 
                                               static_cast<double>(st.best_successes), st.best_capture_s},
                                              torch::kFloat64));
   }
-  WriteFileAtomicWith(path, [&](const std::string& tmp) { a.save_to(tmp); });
+  // Streamed through the checksum (common/integrity.h): the whole file, learner keys included, is covered.
+  WriteChecksummedFileAtomicWith(path, [&](const ByteSink& sink) { a.save_to(sink); });
 }
 
 LoadedCheckpoint LoadCheckpoint(const std::string& path, const CheckpointMeta& expect, bool with_validation,
@@ -215,8 +221,30 @@ LoadedCheckpoint LoadCheckpoint(const std::string& path, const CheckpointMeta& e
   }
   LoadedCheckpoint out;
   try {
+    // Verified first (one streamed pass), then read from the file, not a copy in memory (the replay buffer can be
+    // 1 GB), seeing only the payload before the checksum footer.
+    const uint64_t payload = VerifyChecksummedFile(path, "checkpoint", EndsLikeZipArchive).payload_bytes;
+    struct Fd {
+      int fd;
+      ~Fd() {
+        if (fd >= 0) ::close(fd);
+      }
+    } fd{::open(path.c_str(), O_RDONLY)};
+    if (fd.fd < 0) throw InputError(path + ": cannot open (missing or unreadable)");
     torch::serialize::InputArchive a;
-    a.load_from(path);  // read from the file, not a copy in memory (the replay buffer can be 1 GB)
+    a.load_from(
+        [&](uint64_t pos, void* buf, size_t n) -> size_t {
+          if (pos >= payload) return 0;
+          n = static_cast<size_t>(std::min<uint64_t>(n, payload - pos));
+          size_t done = 0;
+          while (done < n) {
+            const ssize_t r = ::pread(fd.fd, static_cast<char*>(buf) + done, n - done, static_cast<off_t>(pos + done));
+            if (r <= 0) break;
+            done += static_cast<size_t>(r);
+          }
+          return done;
+        },
+        [&]() -> size_t { return static_cast<size_t>(payload); });
     c10::IValue meta_v;
     if (!a.try_read("meta", meta_v) || !meta_v.isString()) throw InputError(path + ": not a training checkpoint");
     out.wall_s_total = CheckMeta(meta_v.toStringRef(), expect, path);

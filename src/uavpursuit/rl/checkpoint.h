@@ -11,6 +11,8 @@
 //   validation_best   double [3] (with validation only): best episode, its successes, its mean capture time
 // A checkpoint is taken at a VecEnv-step boundary with no update in flight, so resuming from it reproduces
 // the uninterrupted run exactly. Keys may be added; none may be removed or renamed (old checkpoints resume).
+// The archive is followed by a checksum footer over all of it (common/integrity.h), verified before anything is
+// read: a learner's keys are covered without the learner doing anything.
 #pragma once
 
 #include <torch/torch.h>
@@ -70,7 +72,8 @@ struct LoadedCheckpoint {
 };
 
 /// Reads the checkpoint at `path` made for the run `expect`. Throws InputError (one line, naming the file) if it
-/// is missing, not a checkpoint, corrupt, or from another algo, scenario, seed or config.
+/// is missing, not a checkpoint, corrupted (checksum mismatch), or from another algo, scenario, seed or config. A
+/// checkpoint from before checksums loads with a one-line warning.
 LoadedCheckpoint LoadCheckpoint(const std::string& path, const CheckpointMeta& expect, bool with_validation,
                                 Learner& learner);
 

@@ -3,12 +3,15 @@
 #include <torch/torch.h>
 
 #include <cstring>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <vector>
 
 #include "uavpursuit/common/atomic_file.h"
 #include "uavpursuit/common/error.h"
+#include "uavpursuit/common/integrity.h"
+#include "uavpursuit/common/json_file.h"
 #include "uavpursuit/env/pursuit_env.h"
 #include "uavpursuit/nn/modules.h"
 #include "uavpursuit/policy/heuristic.h"
@@ -38,9 +41,30 @@ std::string HeaderJson(const PolicyHeader& h) {
   return j.dump();
 }
 
+// A policy shipped with a manifest (models/<scenario>/<algo>/manifest.json) is checked against the SHA-256 the
+// manifest records for it ("files": {"policy.pt": {"sha256": ...}}): the identity of the shipped model.
+void CheckManifest(const std::string& path, const std::string& content) {
+  namespace fs = std::filesystem;
+  const fs::path manifest = fs::path(path).parent_path() / "manifest.json";
+  std::error_code ec;
+  if (!fs::is_regular_file(manifest, ec)) return;
+  const nlohmann::json j = ReadJsonFile(manifest.string());
+  const std::string name = fs::path(path).filename().string();
+  if (!j.is_object() || !j.contains("files") || !j["files"].is_object() || !j["files"].contains(name)) return;
+  const nlohmann::json& entry = j["files"][name];
+  if (!entry.is_object() || !entry.contains("sha256") || !entry["sha256"].is_string())
+    throw InputError(manifest.string() + ": files." + name + ".sha256: must be the file's SHA-256 (64 hex digits)");
+  if (entry["sha256"].get<std::string>() != Sha256Hex(content)) {
+    throw InputError(path + ": corrupted policy file (its SHA-256 differs from the one " + manifest.string() +
+                     " records); restore it from the repository");
+  }
+}
+
 // Reads header and the serialized actor archive bytes; every failure names the file.
 PolicyHeader ReadFileParts(const std::string& path, std::string* actor_bytes) {
-  const std::string content = ReadFile(path);  // InputError if missing
+  std::string content = ReadFile(path);  // InputError if missing
+  CheckManifest(path, content);
+  content.resize(VerifyChecksummedBytes(content, path, "policy file", EndsLikeZipArchive).payload_bytes);
   PolicyHeader h;
   try {
     std::istringstream is(content);
@@ -164,7 +188,7 @@ void SavePolicyFile(const std::string& path, const PolicyHeader& header, torch::
   a.write("actor_bytes", c10::IValue(actor_os.str()));
   std::ostringstream os;
   a.save_to(os);
-  WriteFileAtomic(path, os.str());
+  WriteChecksummedFileAtomic(path, os.str());  // with its checksum footer (common/integrity.h)
 }
 
 PolicyHeader ReadPolicyHeader(const std::string& path) { return ReadFileParts(path, nullptr); }

@@ -1,6 +1,8 @@
 // Trained-policy files (DIR/policy.pt): a torch archive holding a JSON header (format, algo, scenario,
 // N_p, N_e, obs dim, network sizes) and the actor weights. LoadPolicyFile validates the header against the
-// scenario and returns a deterministic batched PursuerPolicy.
+// scenario and returns a deterministic batched PursuerPolicy. The file ends in a checksum footer
+// (common/integrity.h), verified on every read; a file beside a manifest.json that records its SHA-256
+// (the shipped models/) is checked against it too.
 #pragma once
 
 #include <memory>
@@ -34,8 +36,9 @@ void SavePolicyFile(const std::string& path, const PolicyHeader& header, torch::
 /// Loads a policy file for scenario `sc`. What must match is the per-agent layout, not the scenario: the number
 /// of evaders (the local observation, own + evader blocks) always; the number of pursuers only for a method
 /// that is not team-size independent (MADDPG's networks are sized for N; BRNN-RL runs on any N). The header's
-/// `scenario` records where it was trained. Missing/corrupt file, unknown algo or a layout mismatch ->
-/// InputError("<path>: <key>: <reason>").
+/// `scenario` records where it was trained. Missing/corrupt file (a checksum or manifest mismatch: "<path>:
+/// corrupted ..."), unknown algo or a layout mismatch -> InputError("<path>: <key>: <reason>"). A file from
+/// before checksums loads with a one-line warning.
 std::unique_ptr<policy::PursuerPolicy> LoadPolicyFile(const std::string& path, const env::Scenario& sc);
 
 /// Reads only the header (same errors as LoadPolicyFile for missing/corrupt files).

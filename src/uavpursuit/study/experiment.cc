@@ -20,6 +20,7 @@
 #include "uavpursuit/common/build_info.h"
 #include "uavpursuit/common/data_path.h"
 #include "uavpursuit/common/error.h"
+#include "uavpursuit/common/json_file.h"
 #include "uavpursuit/common/parallel.h"
 #include "uavpursuit/config/yaml_reader.h"
 #include "uavpursuit/env/scenario.h"
@@ -690,7 +691,7 @@ std::string RunExperiment(const ExperimentConfig& cfg, const ExperimentOptions& 
       nlohmann::json j{{"episodes", res.episodes_done}, {"updates", res.updates}, {"wall_s", res.wall_s},
                        {"episodes_per_s", res.episodes_per_s}, {"revisions", revisions}};
       if (res.wall_total_s >= 0) j["wall_s_total"] = res.wall_total_s;  // across resumes
-      WriteFileAtomic(r.dir + "/done.json", j.dump(2) + "\n");
+      WriteChecksummedJsonFile(r.dir + "/done.json", j);  // verified where it is read (study_report)
       ++prog.runs_done;
     }
     report_progress();

@@ -32,14 +32,14 @@ void WriteStudyIndex(const std::string& dir, const StudyIndex& index) {
     j["methods"].push_back(
         {{"name", m.name}, {"algo", m.algo}, {"kind", m.learned ? "learned" : "rule"}, {"seeds", m.seeds}});
   }
-  WriteFileAtomic(dir + "/study.json", j.dump(2) + "\n");
+  WriteChecksummedJsonFile(dir + "/study.json", j);
 }
 
 StudyIndex ReadStudyIndex(const std::string& dir) {
   const std::string path = dir + "/study.json";
   if (!fs::exists(path))
     throw InputError(dir + ": not an experiment directory (no study.json; run `uavpursuit experiment` first)");
-  const nlohmann::json j = ReadJsonFile(path);
+  const nlohmann::json j = ReadJsonFile(path, /*warn_if_unchecked=*/true);  // verified if it has a checksum
   try {
     StudyIndex s;
     s.title = j.value("title", "");

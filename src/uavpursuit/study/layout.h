@@ -7,6 +7,8 @@
 //   DIR/runs/<scenario>/<method>/seed<s>/metrics.csv     training curves (learned methods)
 //   DIR/runs/<scenario>/<method>/seed<s>/done.json       a finished run: episodes, updates, speed, revisions
 //                                                        (the binaries that trained it, from revisions.txt)
+// study.json and done.json carry their own checksum (common/json_file.h); policy.pt and checkpoint.pt a
+// checksum footer (common/integrity.h). Every read verifies them.
 // A rule method has no runs and one pseudo-seed 0.
 #pragma once
 
@@ -34,8 +36,9 @@ struct StudyIndex {
   std::string command;    ///< the command that produced the study (for the report header)
 };
 
-/// Writes / reads DIR/study.json. A study.json written before methods recorded their kind takes it from
-/// the registry (an unregistered algo counts as learned).
+/// Writes / reads DIR/study.json (with its checksum, common/json_file.h; a mismatch is an InputError "corrupted",
+/// an older file without one is read with a warning). A study.json written before methods recorded their kind
+/// takes it from the registry (an unregistered algo counts as learned).
 void WriteStudyIndex(const std::string& dir, const StudyIndex& index);
 StudyIndex ReadStudyIndex(const std::string& dir);
 

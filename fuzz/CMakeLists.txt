@@ -1,0 +1,18 @@
+# libFuzzer targets (UAVP_FUZZ=ON, clang only; scripts/fuzz.sh builds and runs them). One file per parser or
+# loader a user can feed; the seed corpora are fuzz/corpus/<target>/.
+set(UAVP_FUZZ_CORE fuzz_scenario fuzz_episodes_csv fuzz_study_dir)
+set(UAVP_FUZZ_LEARN fuzz_train_config fuzz_experiment_config fuzz_policy_file fuzz_checkpoint)
+foreach(t ${UAVP_FUZZ_CORE})
+  add_executable(${t} ${t}.cc)
+  target_include_directories(${t} PRIVATE ${CMAKE_SOURCE_DIR})
+  target_link_libraries(${t} PRIVATE ${UAVP_CORE})
+  target_link_options(${t} PRIVATE -fsanitize=fuzzer)
+endforeach()
+if(UAVP_HAVE_TORCH)
+  foreach(t ${UAVP_FUZZ_LEARN})
+    add_executable(${t} ${t}.cc)
+    target_include_directories(${t} PRIVATE ${CMAKE_SOURCE_DIR})
+    target_link_libraries(${t} PRIVATE ${UAVP_LEARN})
+    target_link_options(${t} PRIVATE -fsanitize=fuzzer)
+  endforeach()
+endif()
