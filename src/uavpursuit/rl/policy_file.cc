@@ -90,6 +90,18 @@ PolicyHeader ReadFileParts(const std::string& path, std::string* actor_bytes) {
       throw InputError(path + ": comm_layer: unknown communication layer '" + comm + "' (bigru, mean, none)");
     h.residual_on_heuristic = j.value("residual_on_heuristic", false);
     h.residual_on_intercept = j.value("residual_on_intercept", false);
+    // The header sizes networks and buffers: out-of-range values are a damaged or foreign file, refused before
+    // anything is allocated (the ranges of the training config and the env).
+    auto in_range = [&](const char* key, int v, int lo, int hi) {
+      if (v < lo || v > hi)
+        throw InputError(path + ": " + key + " = " + std::to_string(v) + ": must be in [" + std::to_string(lo) + ", " +
+                         std::to_string(hi) + "]");
+    };
+    in_range("hidden", h.net.hidden, 1, 4096);
+    in_range("gru_hidden", h.net.gru_hidden, 1, 4096);
+    in_range("num_pursuers", h.num_pursuers, 1, env::PursuitEnv::kMaxUavs - 1);
+    in_range("num_evaders", h.num_evaders, 1, env::PursuitEnv::kMaxUavs - 1);
+    in_range("obs_dim", h.obs_dim, 1, 1 << 20);
     if (actor_bytes) {
       c10::IValue actor;
       if (!a.try_read("actor_bytes", actor) || !actor.isString()) throw InputError(path + ": policy file has no actor weights");

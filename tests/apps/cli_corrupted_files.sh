@@ -1,0 +1,88 @@
+#!/usr/bin/env bash
+# Corrupted files the program wrote and reads back (docs/integrity.md): a flipped byte in a shipped policy (its
+# checksum footer and its manifest's SHA-256), in a checkpoint and in done.json is refused with one line naming
+# the file, exit 2; an old policy file without checksum runs with a one-line warning; a write that fails for
+# lack of space (a file-size limit standing in for a full disk) is one line, exit 2, and the last good
+# checkpoint still resumes to the uninterrupted result.
+set -eu
+bin=$1; src=$2
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+fail() { echo "FAIL: $*"; exit 1; }
+sc="$src/scenarios/3v1_fan.yaml"
+# Flips the byte at offset $2 of file $1 (xor 0x20).
+flip() { python3 -c "import sys; p, o = sys.argv[1], int(sys.argv[2]); b = bytearray(open(p, 'rb').read()); b[o] ^= 0x20; open(p, 'wb').write(b)" "$1" "$2"; }
+# expect_refused <needle> <cmd...>: exit 2, one stderr line holding the needle.
+expect_refused() {
+  local needle=$1; shift
+  set +e; "$@" > "$tmp/out" 2> "$tmp/err"; local rc=$?; set -e
+  [[ $rc -eq 2 ]] || { cat "$tmp/err"; fail "exit $rc, not 2: $*"; }
+  grep -q -- "$needle" "$tmp/err" || { cat "$tmp/err"; fail "no '$needle' in the error of: $*"; }
+  [[ $(grep -c . "$tmp/err") -eq 1 ]] || { cat "$tmp/err"; fail "the error is not one line: $*"; }
+}
+if "$bin" train --help 2>&1 | grep -q "needs a LibTorch build"; then echo "skip: no LibTorch"; exit 0; fi
+
+# A shipped model: byte 1000 of policy.pt flipped in a copy of its directory (the manifest finds it first).
+cp -r "$src/models/3v1_fan/brnn" "$tmp/model"
+"$bin" eval --scenario "$sc" --policy "$tmp/model/policy.pt" --episodes 2 --seed 1 > /dev/null 2> "$tmp/err" ||
+  { cat "$tmp/err"; fail "the intact copy of the shipped model did not evaluate"; }
+[[ ! -s "$tmp/err" ]] || { cat "$tmp/err"; fail "the intact shipped model gave a warning"; }
+flip "$tmp/model/policy.pt" 1000
+expect_refused "$tmp/model/policy.pt: corrupted policy file (its SHA-256 differs from the one" \
+  "$bin" eval --scenario "$sc" --policy "$tmp/model/policy.pt" --episodes 2 --seed 1
+# Without the manifest its checksum footer finds it.
+rm "$tmp/model/manifest.json"
+expect_refused "$tmp/model/policy.pt: corrupted policy file (SHA-256 mismatch)" \
+  "$bin" eval --scenario "$sc" --policy "$tmp/model/policy.pt" --episodes 2 --seed 1
+# An old policy file (the archive alone, as written before checksums): runs, one warning line.
+cp "$src/models/3v1_fan/brnn/policy.pt" "$tmp/new.pt"
+head -c $(( $(stat -c %s "$tmp/new.pt") - 125 )) "$tmp/new.pt" > "$tmp/old.pt"
+"$bin" eval --scenario "$sc" --policy "$tmp/old.pt" --episodes 2 --seed 1 > /dev/null 2> "$tmp/err" || fail "old policy file refused"
+[[ $(grep -c "warning: $tmp/old.pt: policy file has no checksum" "$tmp/err") -eq 1 ]] || { cat "$tmp/err"; fail "no one-line warning"; }
+
+# A checkpoint: a tiny run stopped after 2 episodes, byte 500 flipped, resume refused.
+cfg="$src/fuzz/train_tiny.yaml"
+train() { "$bin" train --scenario "$sc" --algo brnn --config "$cfg" --episodes 4 --seed 3 "$@"; }
+train --out "$tmp/ref" > /dev/null
+train --out "$tmp/run" --stop-after 2 > /dev/null
+cp "$tmp/run/checkpoint.pt" "$tmp/good.pt"
+flip "$tmp/run/checkpoint.pt" 500
+expect_refused "$tmp/run/checkpoint.pt: corrupted checkpoint (SHA-256 mismatch)" train --out "$tmp/run" --resume
+cp "$tmp/good.pt" "$tmp/run/checkpoint.pt"
+
+# The disk fills while the resumed run writes: one line, exit 2, nothing it had is damaged. (ulimit -f is the
+# file-size limit in 512-byte blocks; SIGXFSZ ignored so the write fails with EFBIG as on a full disk.)
+limit_blocks=$(( $(stat -c %s "$tmp/good.pt") / 512 - 4 ))
+set +e
+( trap '' XFSZ; ulimit -f "$limit_blocks"; exec "$bin" train --scenario "$sc" --algo brnn --config "$cfg" \
+    --episodes 4 --seed 3 --out "$tmp/run" --resume ) > /dev/null 2> "$tmp/err"
+rc=$?
+set -e
+[[ $rc -eq 2 ]] || { cat "$tmp/err"; fail "full disk: exit $rc, not 2"; }
+grep -q "write failed (File too large); the previous file is unchanged" "$tmp/err" || { cat "$tmp/err"; fail "full disk: message"; }
+[[ $(grep -c . "$tmp/err") -eq 1 ]] || { cat "$tmp/err"; fail "full disk: not one line"; }
+ls "$tmp/run" | grep -q '\.tmp\.' && fail "full disk: a temporary file was left: $(ls "$tmp/run")"
+cmp -s "$tmp/run/checkpoint.pt" "$tmp/good.pt" || fail "full disk: the checkpoint changed"
+# ... and with space again the run resumes to the uninterrupted result, bit for bit.
+train --out "$tmp/run" --resume > /dev/null
+cmp -s "$tmp/run/policy.pt" "$tmp/ref/policy.pt" || fail "resumed policy differs from the uninterrupted run's"
+cmp -s "$tmp/run/metrics.csv" "$tmp/ref/metrics.csv" || fail "resumed metrics differ from the uninterrupted run's"
+
+# An experiment directory: an edited done.json is refused by the report.
+cat > "$tmp/exp.yaml" <<YAML
+title: integrity
+scenarios:
+  - {name: 3v1_fan, file: $src/scenarios/3v1_fan.yaml, episodes: 2}
+methods:
+  - {name: brnn, algo: brnn, config: $cfg}
+  - {name: heuristic, algo: heuristic}
+reference: brnn
+seeds: [1]
+eval: {episodes: 4, seed: 7}
+YAML
+"$bin" experiment --config "$tmp/exp.yaml" --out "$tmp/exp" --no-figures > /dev/null
+grep -q '"checksum": "sha256:' "$tmp/exp/study.json" || fail "study.json has no checksum"
+done_json="$tmp/exp/runs/3v1_fan/brnn/seed1/done.json"
+grep -q '"checksum": "sha256:' "$done_json" || fail "done.json has no checksum"
+sed -i 's/"episodes": 2,/"episodes": 3,/' "$done_json"
+expect_refused "$done_json: corrupted" "$bin" report "$tmp/exp" --no-figures
+echo "cli_corrupted_files: ok"
