@@ -134,7 +134,7 @@ set +e
 if [[ $how == tmpfs ]]; then
   train --out "$tmp/full/run" --resume > /dev/null 2> "$tmp/err"; rc=$?
 else
-  ( trap '' XFSZ; ulimit -f $(( $(stat -c %s "$tmp/good.pt") / 512 - 4 ));
+  ( trap '' XFSZ; ulimit -f $(( $(stat -c %s "$tmp/good.pt") / 1024 - 2 ));
     exec "$bin" train --scenario "$sc" --algo brnn --config "$cfg" --episodes "$episodes" --seed 5 \
       --set checkpoint_every_episodes=3 --out "$tmp/full/run" --resume ) > /dev/null 2> "$tmp/err"; rc=$?
 fi

@@ -49,9 +49,9 @@ flip "$tmp/run/checkpoint.pt" 500
 expect_refused "$tmp/run/checkpoint.pt: corrupted checkpoint (SHA-256 mismatch)" train --out "$tmp/run" --resume
 cp "$tmp/good.pt" "$tmp/run/checkpoint.pt"
 
-# The disk fills while the resumed run writes: one line, exit 2, nothing it had is damaged. (ulimit -f is the
-# file-size limit in 512-byte blocks; SIGXFSZ ignored so the write fails with EFBIG as on a full disk.)
-limit_blocks=$(( $(stat -c %s "$tmp/good.pt") / 512 - 4 ))
+# The disk fills while the resumed run writes: one line, exit 2, nothing it had is damaged. (bash's ulimit -f is the
+# file-size limit in 1024-byte blocks; SIGXFSZ ignored so the write fails with EFBIG as on a full disk.)
+limit_blocks=$(( $(stat -c %s "$tmp/good.pt") / 1024 - 2 ))
 set +e
 ( trap '' XFSZ; ulimit -f "$limit_blocks"; exec "$bin" train --scenario "$sc" --algo brnn --config "$cfg" \
     --episodes 4 --seed 3 --out "$tmp/run" --resume ) > /dev/null 2> "$tmp/err"

@@ -149,13 +149,14 @@ IntegrityResult Verify(uint64_t size, const std::string& tail, const std::functi
 class HashingWriter {
  public:
   HashingWriter(std::FILE* f, std::string path) : f_(f), path_(std::move(path)) {}
-  // A short count on failure (not an exception: the caller may be a C library, e.g. torch's zip writer,
-  // which then reports the short write itself); Failed() tells.
+  // On a failed write the error is kept and the rest is discarded, but the caller is told all was written: the
+  // caller may be torch's zip writer, which on a short count throws from its destructor and so terminates the
+  // process (found by tests/apps/cli_corrupted_files.sh with a full disk). ThrowIfFailed() reports it after.
   size_t Write(const void* data, size_t n) {
-    if (n == 0 || error_ != 0) return 0;
+    if (n == 0 || error_ != 0) return n;
     if (std::fwrite(data, 1, n, f_) != n) {
       error_ = errno != 0 ? errno : EIO;
-      return 0;
+      return n;
     }
     h_.Update(data, n);
     bytes_ += n;
@@ -224,10 +225,10 @@ void WriteChecksummedFileAtomicWith(const std::string& path, const std::function
     try {
       write([&](const void* data, size_t n) { return w.Write(data, n); });
     } catch (...) {
-      w.ThrowIfFailed();  // the writer's own error about a short write: say what failed instead
+      w.ThrowIfFailed();  // a writer's own error after a failed write: say what failed instead
       throw;
     }
-    w.Finish();
+    w.Finish();  // throws if a write failed
   });
 }
 

@@ -42,7 +42,7 @@ std::string Sha256OfFile(const std::string& path);
 inline constexpr size_t kIntegrityFooterSize = 125;
 std::string IntegrityFooter(const std::string& sha256_hex, uint64_t payload_bytes);
 
-/// A writer's byte sink: appends n bytes, returns n (or throws).
+/// A writer's byte sink: appends n bytes and returns n (always; a failed write is reported when the file is finished).
 using ByteSink = std::function<size_t(const void* data, size_t n)>;
 
 /// Writes `payload` + its footer to `path` atomically (common/atomic_file.h).

@@ -248,7 +248,11 @@ MapReader ParseYaml(const std::string& text, const std::string& label) {
   try {
     root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
-    throw InputError(label + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML: " + e.msg);
+    // yaml-cpp quotes the offending character, which may be a newline: keep the message one line (found by
+    // fuzz/fuzz_scenario.cc).
+    std::string msg;
+    for (const char c : e.msg) msg += c == '\n' ? std::string("\\n") : c == '\r' ? std::string("\\r") : std::string(1, c);
+    throw InputError(label + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML: " + msg);
   }
   if (!root || root.IsNull()) throw InputError(label + ": empty file");
   return MapReader(root, label, "");

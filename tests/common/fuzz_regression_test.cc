@@ -1,0 +1,46 @@
+// Regression tests for what the fuzzers found (fuzz/, docs/integrity.md "Fuzzing"): every input saved in
+// fuzz/regressions/<target>/ is replayed through that target's parser and must end in success or a one-line
+// InputError, nothing else.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+
+#include "uavpursuit/common/atomic_file.h"
+#include "uavpursuit/common/error.h"
+#include "uavpursuit/env/scenario.h"
+#include "uavpursuit/eval/episodes_csv.h"
+
+namespace uavpursuit {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Runs `parse` on every file of fuzz/regressions/<target>/; returns how many there were.
+int Replay(const std::string& target, const std::function<void(const std::string& path)>& parse) {
+  const fs::path dir = fs::path(UAVP_SOURCE_DIR) / "fuzz" / "regressions" / target;
+  int n = 0;
+  if (!fs::exists(dir)) return 0;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    ++n;
+    try {
+      parse(e.path().string());
+    } catch (const InputError& err) {
+      const std::string m = err.what();
+      EXPECT_EQ(m.find('\n'), std::string::npos) << e.path() << ": " << m;
+    }
+  }
+  return n;
+}
+
+TEST(FuzzRegressionTest, ScenarioInputs) {
+  // yaml_error_quotes_newline.yaml: yaml-cpp's parse error quoted a newline (a two-line message).
+  EXPECT_GE(Replay("fuzz_scenario", [](const std::string& p) { env::ParseScenario(ReadFile(p), p); }), 1);
+}
+
+TEST(FuzzRegressionTest, EpisodesCsvInputs) {
+  Replay("fuzz_episodes_csv", [](const std::string& p) { eval::ReadEpisodesCsv(p); });
+}
+
+}  // namespace
+}  // namespace uavpursuit
