@@ -34,8 +34,9 @@ int Replay(const std::string& target, const std::function<void(const std::string
 }
 
 TEST(FuzzRegressionTest, ScenarioInputs) {
-  // yaml_error_quotes_newline.yaml: yaml-cpp's parse error quoted a newline (a two-line message).
-  EXPECT_GE(Replay("fuzz_scenario", [](const std::string& p) { env::ParseScenario(ReadFile(p), p); }), 1);
+  // yaml_error_quotes_newline.yaml: yaml-cpp's parse error quoted a newline (a two-line message);
+  // multiline_scalar_in_error.yaml: a multi-line scalar quoted in "teams.pursuers = ...: must be an integer".
+  EXPECT_GE(Replay("fuzz_scenario", [](const std::string& p) { env::ParseScenario(ReadFile(p), p); }), 2);
 }
 
 TEST(FuzzRegressionTest, EpisodesCsvInputs) {

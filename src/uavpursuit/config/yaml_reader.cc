@@ -1,6 +1,7 @@
 #include "uavpursuit/config/yaml_reader.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -8,6 +9,27 @@
 #include "uavpursuit/common/error.h"
 
 namespace uavpursuit::config {
+
+namespace {
+// `s` with control characters written as escapes ("\n", "\x00"): keys and values quoted from a file may hold
+// newlines (YAML multi-line scalars), and an InputError is one line (found by fuzz/fuzz_scenario.cc).
+std::string OneLine(const std::string& s) {
+  std::string out;
+  for (const char ch : s) {
+    const unsigned char c = static_cast<unsigned char>(ch);
+    if (c >= 0x20 && c != 0x7F) {
+      out += ch;
+    } else if (c == '\n') {
+      out += "\\n";
+    } else {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\x%02x", c);
+      out += buf;
+    }
+  }
+  return out;
+}
+}  // namespace
 
 std::string Fmt(double v) {
   std::ostringstream os;
@@ -33,7 +55,7 @@ size_t EditDistance(const std::string& a, const std::string& b) {
 MapReader::MapReader(YAML::Node node, std::string file, std::string path, std::shared_ptr<const Origins> origins)
     : node_(std::move(node)), file_(std::move(file)), path_(std::move(path)), origins_(std::move(origins)) {
   if (!node_.IsMap()) {
-    throw InputError(file_ + ": " + (path_.empty() ? std::string("<root>") : path_) + ": must be a map of key: value");
+    throw InputError(OneLine(file_ + ": " + (path_.empty() ? std::string("<root>") : path_) + ": must be a map of key: value"));
   }
 }
 
@@ -52,10 +74,11 @@ std::string MapReader::FileFor(const std::string& key) const {
   return file_;
 }
 
+
 void MapReader::Fail(const std::string& key, const std::string& value, const std::string& rule) const {
   std::string msg = FileFor(key) + ": " + KeyPath(key);
   if (!value.empty()) msg += " = " + value;
-  throw InputError(msg + ": " + rule);
+  throw InputError(OneLine(msg + ": " + rule));
 }
 void MapReader::Fail(const std::string& key, double value, const std::string& rule) const {
   Fail(key, Fmt(value), rule);
@@ -205,7 +228,7 @@ std::vector<MapReader> MapReader::MapList(const std::string& key) const {
   for (size_t i = 0; i < n.size(); ++i) {
     const std::string k = KeyPath(key) + "[" + std::to_string(i) + "]";
     const std::string file = FileFor(key + "[" + std::to_string(i) + "]");
-    if (!n[i].IsMap()) throw InputError(file + ": " + k + ": must be a map of key: value");
+    if (!n[i].IsMap()) throw InputError(OneLine(file + ": " + k + ": must be a map of key: value"));
     out.emplace_back(n[i], file, k, origins_);
   }
   return out;
@@ -248,11 +271,8 @@ MapReader ParseYaml(const std::string& text, const std::string& label) {
   try {
     root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
-    // yaml-cpp quotes the offending character, which may be a newline: keep the message one line (found by
-    // fuzz/fuzz_scenario.cc).
-    std::string msg;
-    for (const char c : e.msg) msg += c == '\n' ? std::string("\\n") : c == '\r' ? std::string("\\r") : std::string(1, c);
-    throw InputError(label + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML: " + msg);
+    // yaml-cpp quotes the offending character, which may be a newline (found by fuzz/fuzz_scenario.cc).
+    throw InputError(OneLine(label + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML: " + e.msg));
   }
   if (!root || root.IsNull()) throw InputError(label + ": empty file");
   return MapReader(root, label, "");
