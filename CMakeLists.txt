@@ -15,6 +15,20 @@ option(UAVP_WITH_TORCH "Build the LibTorch learners (nn/, rl/)" ON)
 option(UAVP_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(UAVP_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(UAVP_PYTHON "Build the Python module (python/) when pybind11 and NumPy are found" ON)
+# Integrity tooling (docs/integrity.md): scripts/sanitize.sh and scripts/fuzz.sh set these in their own build dirs.
+option(UAVP_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(UAVP_FUZZ "Build the libFuzzer targets of fuzz/ (clang only)" OFF)
+if(UAVP_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(UAVP_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "UAVP_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++ "
+                        "(scripts/fuzz.sh does; Debian packages clang and libclang-rt-dev)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
@@ -22,6 +36,12 @@ find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(Boost 1.74 REQUIRED)  # header-only Boost.Math (report/stats.cc)
+# SHA-256 of every file written and read back (common/integrity.h).
+find_package(OpenSSL COMPONENTS Crypto)
+if(NOT OpenSSL_FOUND)
+  message(FATAL_ERROR "OpenSSL's libcrypto (SHA-256 for file checksums) not found: install libssl-dev "
+                      "(scripts/setup.sh does)")
+endif()
 
 # ---- Python: found first so that every Python use (the module, its tests, the layering check) is the one
 # interpreter Debian's pybind11/NumPy/pytest packages install for (not a pyenv or venv python3 on PATH).
@@ -67,7 +87,7 @@ add_library(uavp_core STATIC ${UAVP_CORE_SRC} ${UAVP_VIEWER_SRC})
 set_target_properties(uavp_core PROPERTIES POSITION_INDEPENDENT_CODE ${UAVP_HAVE_PYTHON})
 target_include_directories(uavp_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(uavp_core PUBLIC Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json Threads::Threads)
-target_link_libraries(uavp_core PRIVATE Boost::headers)
+target_link_libraries(uavp_core PRIVATE Boost::headers OpenSSL::Crypto)
 target_compile_definitions(uavp_core PUBLIC UAVP_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 # The source revision, stamped at every build (common/build_info.h): results record the binary that made them.
 set(UAVP_REVISION_HEADER ${CMAKE_BINARY_DIR}/generated/uavpursuit/build_revision.h)
@@ -202,6 +222,10 @@ if(UAVP_BUILD_TESTS)
   add_test(NAME browser.replay COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/web/replay_browser.sh
                                        $<TARGET_FILE:uavpursuit> ${CMAKE_CURRENT_SOURCE_DIR})
   set_tests_properties(browser.replay PROPERTIES LABELS browser SKIP_RETURN_CODE 77 TIMEOUT 120)
+endif()
+
+if(UAVP_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 # ---- benchmarks ----

@@ -3,12 +3,15 @@
 #include <torch/torch.h>
 
 #include <cstring>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <vector>
 
 #include "uavpursuit/common/atomic_file.h"
 #include "uavpursuit/common/error.h"
+#include "uavpursuit/common/integrity.h"
+#include "uavpursuit/common/json_file.h"
 #include "uavpursuit/env/pursuit_env.h"
 #include "uavpursuit/nn/modules.h"
 #include "uavpursuit/policy/heuristic.h"
@@ -38,9 +41,30 @@ std::string HeaderJson(const PolicyHeader& h) {
   return j.dump();
 }
 
+// A policy shipped with a manifest (models/<scenario>/<algo>/manifest.json) is checked against the SHA-256 the
+// manifest records for it ("files": {"policy.pt": {"sha256": ...}}): the identity of the shipped model.
+void CheckManifest(const std::string& path, const std::string& content) {
+  namespace fs = std::filesystem;
+  const fs::path manifest = fs::path(path).parent_path() / "manifest.json";
+  std::error_code ec;
+  if (!fs::is_regular_file(manifest, ec)) return;
+  const nlohmann::json j = ReadJsonFile(manifest.string());
+  const std::string name = fs::path(path).filename().string();
+  if (!j.is_object() || !j.contains("files") || !j["files"].is_object() || !j["files"].contains(name)) return;
+  const nlohmann::json& entry = j["files"][name];
+  if (!entry.is_object() || !entry.contains("sha256") || !entry["sha256"].is_string())
+    throw InputError(manifest.string() + ": files." + name + ".sha256: must be the file's SHA-256 (64 hex digits)");
+  if (entry["sha256"].get<std::string>() != Sha256Hex(content)) {
+    throw InputError(path + ": corrupted policy file (its SHA-256 differs from the one " + manifest.string() +
+                     " records); restore it from the repository");
+  }
+}
+
 // Reads header and the serialized actor archive bytes; every failure names the file.
 PolicyHeader ReadFileParts(const std::string& path, std::string* actor_bytes) {
-  const std::string content = ReadFile(path);  // InputError if missing
+  std::string content = ReadFile(path);  // InputError if missing
+  CheckManifest(path, content);
+  content.resize(VerifyChecksummedBytes(content, path, "policy file", EndsLikeZipArchive).payload_bytes);
   PolicyHeader h;
   try {
     std::istringstream is(content);
@@ -66,6 +90,18 @@ PolicyHeader ReadFileParts(const std::string& path, std::string* actor_bytes) {
       throw InputError(path + ": comm_layer: unknown communication layer '" + comm + "' (bigru, mean, none)");
     h.residual_on_heuristic = j.value("residual_on_heuristic", false);
     h.residual_on_intercept = j.value("residual_on_intercept", false);
+    // The header sizes networks and buffers: out-of-range values are a damaged or foreign file, refused before
+    // anything is allocated (the ranges of the training config and the env).
+    auto in_range = [&](const char* key, int v, int lo, int hi) {
+      if (v < lo || v > hi)
+        throw InputError(path + ": " + key + " = " + std::to_string(v) + ": must be in [" + std::to_string(lo) + ", " +
+                         std::to_string(hi) + "]");
+    };
+    in_range("hidden", h.net.hidden, 1, 4096);
+    in_range("gru_hidden", h.net.gru_hidden, 1, 4096);
+    in_range("num_pursuers", h.num_pursuers, 1, env::PursuitEnv::kMaxUavs - 1);
+    in_range("num_evaders", h.num_evaders, 1, env::PursuitEnv::kMaxUavs - 1);
+    in_range("obs_dim", h.obs_dim, 1, 1 << 20);
     if (actor_bytes) {
       c10::IValue actor;
       if (!a.try_read("actor_bytes", actor) || !actor.isString()) throw InputError(path + ": policy file has no actor weights");
@@ -164,7 +200,7 @@ void SavePolicyFile(const std::string& path, const PolicyHeader& header, torch::
   a.write("actor_bytes", c10::IValue(actor_os.str()));
   std::ostringstream os;
   a.save_to(os);
-  WriteFileAtomic(path, os.str());
+  WriteChecksummedFileAtomic(path, os.str());  // with its checksum footer (common/integrity.h)
 }
 
 PolicyHeader ReadPolicyHeader(const std::string& path) { return ReadFileParts(path, nullptr); }

@@ -13,6 +13,7 @@
 
 #include "uavpursuit/common/atomic_file.h"
 #include "uavpursuit/common/error.h"
+#include "uavpursuit/common/json_file.h"
 #include "uavpursuit/common/parallel.h"
 #include "uavpursuit/common/rng.h"
 #include "uavpursuit/env/vec_env.h"
@@ -182,7 +183,7 @@ void Run::Resume() {
   if (cfg_.validation.until_success > 0 && std::filesystem::exists(target)) {
     nlohmann::json j;
     try {
-      j = nlohmann::json::parse(ReadFile(target));
+      j = ReadJsonFile(target, /*warn_if_unchecked=*/true);
       if (j.at("episode").get<int>() == st_.episodes_done) {
         reached_ = true;
         target_episode_ = st_.episodes_done;
@@ -232,7 +233,7 @@ void Run::WriteTarget() const {
                    {"wall_s", target_wall_s_},
                    {"validation_episodes", cfg_.validation.episodes},
                    {"validation_successes", st_.best_successes}};
-  WriteFileAtomic(opt_.out_dir + "/target.json", j.dump(2) + "\n");
+  WriteChecksummedJsonFile(opt_.out_dir + "/target.json", j);  // verified on resume (ReadJsonFile)
 }
 
 void Run::SavePolicy(const std::string& name) {

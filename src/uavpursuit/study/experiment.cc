@@ -20,6 +20,7 @@
 #include "uavpursuit/common/build_info.h"
 #include "uavpursuit/common/data_path.h"
 #include "uavpursuit/common/error.h"
+#include "uavpursuit/common/json_file.h"
 #include "uavpursuit/common/parallel.h"
 #include "uavpursuit/config/yaml_reader.h"
 #include "uavpursuit/env/scenario.h"
@@ -705,7 +706,7 @@ std::string RunExperiment(const ExperimentConfig& cfg, const ExperimentOptions& 
       if (res.reached_target)  // validation.until_success: where the run got there (and stopped)
         j["target"] = {{"episode", res.target_episode}, {"env_steps", res.target_env_steps},
                        {"wall_s", res.target_wall_s}};
-      WriteFileAtomic(r.dir + "/done.json", j.dump(2) + "\n");
+      WriteChecksummedJsonFile(r.dir + "/done.json", j);  // verified where it is read (study_report)
       ++prog.runs_done;
     }
     report_progress();
