@@ -642,14 +642,7 @@ class PyEnv {
   // eval::Evaluate's recorder: a row per UAV per decision while active, and the row of its final status.
   void Record() {
     if (!record_) return;
-    const env::EnvState& st = env_.state();
-    for (size_t k = 0; k < st.uav.size(); ++k) {
-      if (last_status_[k] != env::Status::kActive) continue;
-      const sim::UavState& s = st.uav[k];
-      rows_.push_back(
-          eval::TrajectoryRow{episode_, st.t_s, static_cast<int>(k), s.x_m, s.y_m, s.z_m, s.v_mps, st.status[k]});
-      last_status_[k] = st.status[k];
-    }
+    eval::RecordTrajectoryStep(env_, episode_, &rows_, &last_status_);
   }
 
   std::shared_ptr<const env::Scenario> sc_;

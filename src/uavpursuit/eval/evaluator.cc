@@ -39,8 +39,10 @@ double NearestOpponent(const env::EnvState& st, int n_p, int k, const std::vecto
   return best;
 }
 
-void Record(const env::PursuitEnv& e, int episode, std::vector<TrajectoryRow>* rows,
-            std::vector<env::Status>* last_status) {
+}  // namespace
+
+void RecordTrajectoryStep(const env::PursuitEnv& e, int episode, std::vector<TrajectoryRow>* rows,
+                          std::vector<env::Status>* last_status) {
   const env::EnvState& st = e.state();
   const env::Scenario& sc = e.scenario();
   const int n_p = sc.num_pursuers;
@@ -71,8 +73,6 @@ void Record(const env::PursuitEnv& e, int episode, std::vector<TrajectoryRow>* r
   }
 }
 
-}  // namespace
-
 EvalRun Evaluate(const env::Scenario& sc, const env::RewardConfig& reward, const policy::PursuerPolicy& policy,
                  const EvalOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -97,7 +97,7 @@ EvalRun Evaluate(const env::Scenario& sc, const env::RewardConfig& reward, const
       envs.emplace_back(&sc, &reward);
       envs.back().Reset(DeriveSeed(opt.seed, static_cast<uint64_t>(e)));
       last_status.emplace_back(envs.back().state().status.size(), env::Status::kActive);
-      if (e < opt.record_episodes) Record(envs.back(), e, &unit_rows[u], &last_status.back());
+      if (e < opt.record_episodes) RecordTrajectoryStep(envs.back(), e, &unit_rows[u], &last_status.back());
     }
     const int n_p = sc.num_pursuers;
     const int D = envs.front().obs_dim();
@@ -124,7 +124,7 @@ EvalRun Evaluate(const env::Scenario& sc, const env::RewardConfig& reward, const
         env::PursuitEnv& e = envs[live_idx[b]];
         e.Step(actions.data() + static_cast<size_t>(b) * n_p * env::kActionDim, rewards.data());
         const int ep = first + live_idx[b];
-        if (ep < opt.record_episodes) Record(e, ep, &unit_rows[u], &last_status[live_idx[b]]);
+        if (ep < opt.record_episodes) RecordTrajectoryStep(e, ep, &unit_rows[u], &last_status[live_idx[b]]);
       }
     }
     for (size_t b = 0; b < envs.size(); ++b) {

@@ -82,6 +82,11 @@ std::string EvalSummaryJson(const EvalRun& run, const env::Scenario& sc, const s
 /// communication links and the scenario name).
 void WriteTrajectoryCsv(const std::string& path, const env::Scenario& sc, const std::vector<TrajectoryRow>& rows);
 
+/// The recorder of `eval --record`, after a reset or a step of `e`: a row per UAV still active before this call
+/// (its final status row when it just ended), `last_status` updated ([N_p + N_e], kActive at the reset).
+void RecordTrajectoryStep(const env::PursuitEnv& e, int episode, std::vector<TrajectoryRow>* rows,
+                          std::vector<env::Status>* last_status);
+
 /// Name of UAV index k: PUAV1.. for pursuers, EUAV1.. for evaders.
 std::string UavName(const env::Scenario& sc, int k);
 
