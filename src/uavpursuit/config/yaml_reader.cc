@@ -266,6 +266,25 @@ MapReader LoadYamlFile(const std::string& path) {
   return ParseYaml(ss.str(), path);
 }
 
+namespace {
+// Every map key of the document is a plain scalar, and the nesting is bounded: the readers take keys as names
+// (a YAML complex key, "? [a, b]: 1" or "{a: 1}: 2", made yaml-cpp throw a bad conversion that escaped as an
+// internal error; found by fuzz/fuzz_scenario.cc).
+void CheckPlainKeys(const YAML::Node& n, const std::string& label, int depth) {
+  if (depth > 64) throw InputError(OneLine(label + ":" + std::to_string(n.Mark().line + 1) + ": nested too deeply (> 64 levels)"));
+  if (n.IsMap()) {
+    for (const auto& kv : n) {
+      if (!kv.first.IsScalar())
+        throw InputError(OneLine(label + ":" + std::to_string(kv.first.Mark().line + 1) +
+                                 ": a map key must be a plain name, not a list or a map"));
+      CheckPlainKeys(kv.second, label, depth + 1);
+    }
+  } else if (n.IsSequence()) {
+    for (const auto& e : n) CheckPlainKeys(e, label, depth + 1);
+  }
+}
+}  // namespace
+
 MapReader ParseYaml(const std::string& text, const std::string& label) {
   YAML::Node root;
   try {
@@ -275,6 +294,7 @@ MapReader ParseYaml(const std::string& text, const std::string& label) {
     throw InputError(OneLine(label + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML: " + e.msg));
   }
   if (!root || root.IsNull()) throw InputError(label + ": empty file");
+  CheckPlainKeys(root, label, 0);
   return MapReader(root, label, "");
 }
 
