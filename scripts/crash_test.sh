@@ -25,11 +25,12 @@ t0=$(date +%s.%N)
 train --out "$tmp/ref" > /dev/null
 t1=$(date +%s.%N)
 train --out "$tmp/ref2" > /dev/null
-for f in policy.pt metrics.csv checkpoint.pt; do
+# (checkpoint.pt is not compared: its meta records the run's wall time.)
+for f in policy.pt metrics.csv; do
   cmp -s "$tmp/ref/$f" "$tmp/ref2/$f" || fail "two uninterrupted runs differ in $f: training is not deterministic"
 done
 run_s=$(python3 -c "print(max(0.5, $t1 - $t0))")
-echo "reference: $episodes episodes in ${run_s} s; a second run is bit-identical (policy.pt, metrics.csv, checkpoint.pt)"
+echo "reference: $episodes episodes in ${run_s} s; a second run is bit-identical (policy.pt, metrics.csv)"
 
 # Runs `train` in $1 until it finishes, killing it per $2 (time|point) at each of up to 6 attempts; prints
 # the number of kills. A resume that exits with anything but success or SIGKILL fails the test.
@@ -128,7 +129,10 @@ how="tmpfs"
 if ! mount -t tmpfs -o size=$(( $(stat -c %s "$tmp/ref/checkpoint.pt") * 3 / 2 )) tmpfs "$tmp/full" 2> /dev/null; then
   how="file-size limit (no tmpfs mount here)"
 fi
-train --out "$tmp/full/run" --stop-after 6 > /dev/null  # fits: one checkpoint
+# The run up to its last good checkpoint is made elsewhere and copied in: writing the next checkpoint beside it
+# then needs twice its size, which the disk does not have.
+train --out "$tmp/pre" --stop-after 6 > /dev/null
+cp -r "$tmp/pre" "$tmp/full/run"
 cp "$tmp/full/run/checkpoint.pt" "$tmp/good.pt"
 set +e
 if [[ $how == tmpfs ]]; then
