@@ -1,7 +1,8 @@
-# Time to a good policy (issue 17): every learner trains with the `train` command's settings (the study's,
-# overlapped updates) until its validation success reaches 95 % (validation.until_success, 200 fixed
-# validation episodes every 250 episodes), then is evaluated on 1000 held-out episodes (seed 777). The report's
-# "Training runs" table gives, per run, the episode, environment steps and wall time at which it got there
+# Time to a good policy (issue 17): every learner trains with the `train` command's settings (BRNN-RL and
+# MADDPG: the study's, overlapped updates; MAPPO: its defaults) until its validation success reaches 95 %
+# (validation.until_success, 200 fixed validation episodes every 250 episodes), then is evaluated on 1000
+# held-out episodes (seed 777). The report's "Training runs" table gives, per run, the episode, environment
+# steps and wall time at which it got there
 # (target.json / done.json), and the *_curves_wall.png figures the curves against wall-clock time.
 #   build/uavpursuit experiment --config configs/time_to_policy.yaml --out out/time_to_policy
 # Wall times are only comparable on an otherwise idle machine (parallel_runs 1 keeps the second core for the
@@ -19,6 +20,13 @@ methods:
   - {name: maddpg, algo: maddpg, config: configs/maddpg.yaml,
      overrides: {steps_per_update: 8, overlap_updates: true, replay_capacity: 400000,
                  reward: {encircle_shaping: potential}, checkpoint_every_episodes: 1000,
+                 validation: {every_episodes: 250, episodes: 200, until_success: 0.95}}}
+  # MAPPO (on-policy: sequential updates), its defaults (configs/mappo*.yaml) with the same stopping rule.
+  - {name: mappo, algo: mappo, config: configs/mappo.yaml,
+     overrides: {checkpoint_every_episodes: 1000,
+                 validation: {every_episodes: 250, episodes: 200, until_success: 0.95}}}
+  - {name: mappo_brnn, algo: mappo_brnn, config: configs/mappo_brnn.yaml,
+     overrides: {checkpoint_every_episodes: 1000,
                  validation: {every_episodes: 250, episodes: 200, until_success: 0.95}}}
   - {name: intercept, algo: intercept}
 reference: brnn
