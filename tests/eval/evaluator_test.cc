@@ -96,7 +96,7 @@ TEST(TrajectoryCsvTest, HeaderAndRows) {
   std::vector<std::string> lines;
   while (std::getline(in, line)) lines.push_back(line);
   ASSERT_EQ(lines.size(), rows.size() + 1);
-  // The first version's nine columns, then the added ones (eval/trajectory_csv.h).
+  // The first version's nine columns, then the added ones (report/trajectory_csv.h).
   EXPECT_EQ(lines[0], "episode,t_s,uav,role,x_m,y_m,z_m,v_mps,status,gamma_deg,psi_deg,bank_deg,target_dist_m,threat,"
                       "links,scenario");
   EXPECT_EQ(lines[1], "0,0,PUAV1,pursuer,0,0,1500,60,active,0,0,0,0,,0,3v1_fan");

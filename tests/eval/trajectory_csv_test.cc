@@ -1,6 +1,6 @@
 // The trajectory CSV's added columns (attitude, distance to target, threat level, links, scenario) as
 // Evaluate records them and ReadTrajectoryCsv reads them back; the reader's one-line errors.
-#include "uavpursuit/eval/trajectory_csv.h"
+#include "uavpursuit/report/trajectory_csv.h"
 
 #include <gtest/gtest.h>
 
@@ -17,6 +17,12 @@
 
 namespace uavpursuit::eval {
 namespace {
+
+using report::kTrajectoryCsvHeader;
+using report::kTrajectoryCsvHeaderV1;
+using report::ReadTrajectoryCsv;
+using report::TrajectoryCsvRow;
+using report::TrajectoryCsvVersions;
 
 env::Scenario Load(const std::string& name) {
   return env::LoadScenario(std::string(UAVP_SOURCE_DIR) + "/scenarios/" + name + ".yaml");
@@ -142,6 +148,31 @@ TEST_F(TrajectoryCsvReadTest, OneLineErrors) {
   EXPECT_TRUE(std::isnan(rows[1].target_dist_m));
   EXPECT_EQ(rows[1].threat, "low");
   EXPECT_EQ(rows[1].bank_deg, 3);
+}
+
+// `plot trajectory` also reads files of the first version: nine columns, the added fields at their defaults.
+TEST_F(TrajectoryCsvReadTest, FirstVersionOnlyWhenAccepted) {
+  const std::string v1 = Write("v1.csv", std::string(kTrajectoryCsvHeaderV1) +
+                                             "\n0,0,PUAV1,pursuer,0,0,1500,60,active\n0,0.5,EUAV1,evader,1,2,3,50,captured\n");
+  const auto rows = ReadTrajectoryCsv(v1, TrajectoryCsvVersions::kCurrentOrV1);
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[1].status, "captured");
+  EXPECT_EQ(rows[1].z_m, 3);
+  EXPECT_TRUE(std::isnan(rows[1].target_dist_m));
+  EXPECT_EQ(rows[1].scenario, "");
+  EXPECT_EQ(rows[1].line, 3u);
+  EXPECT_THROW(ReadTrajectoryCsv(v1), InputError);
+  // Accepting the first version does not relax anything else.
+  const std::string bad = Write("v1_cells.csv", std::string(kTrajectoryCsvHeaderV1) + "\n0,0,PUAV1,pursuer,0,0,1500\n");
+  try {
+    ReadTrajectoryCsv(bad, TrajectoryCsvVersions::kCurrentOrV1);
+    ADD_FAILURE() << "no InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("v1_cells.csv:2: expected 9"), std::string::npos) << e.what();
+  }
+  const std::string cur = Write("cur.csv", std::string(kTrajectoryCsvHeader) +
+                                               "\n0,0,PUAV1,pursuer,0,0,1500,60,active,0,0,0,100,,0,3v1_fan\n");
+  EXPECT_EQ(ReadTrajectoryCsv(cur, TrajectoryCsvVersions::kCurrentOrV1).at(0).scenario, "3v1_fan");
 }
 
 }  // namespace

@@ -9,7 +9,7 @@
 #include "uavpursuit/common/atomic_file.h"
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/eval/evaluator.h"
-#include "uavpursuit/eval/trajectory_csv.h"
+#include "uavpursuit/report/trajectory_csv.h"
 #include "uavpursuit/policy/registry.h"
 
 namespace uavpursuit::replay {
@@ -118,7 +118,7 @@ TEST_F(ReplayTest, MissingThreeJsSaysToRunSetup) {
     EXPECT_NE(std::string(e.what()).find("run scripts/setup.sh"), std::string::npos) << e.what();
   }
   EXPECT_TRUE(IsReplayableTrajectory(fan));
-  WriteFileAtomic(dir_ + "/v1.csv", std::string(eval::kTrajectoryCsvHeaderV1) + "\n");
+  WriteFileAtomic(dir_ + "/v1.csv", std::string(report::kTrajectoryCsvHeaderV1) + "\n");
   EXPECT_FALSE(IsReplayableTrajectory(dir_ + "/v1.csv"));
   EXPECT_FALSE(IsReplayableTrajectory(dir_ + "/absent.csv"));
 }

@@ -12,7 +12,7 @@
 #include "uavpursuit/common/parallel.h"
 #include "uavpursuit/common/rng.h"
 #include "uavpursuit/env/evader.h"
-#include "uavpursuit/eval/trajectory_csv.h"
+#include "uavpursuit/report/trajectory_csv.h"
 #include "uavpursuit/report/stats.h"
 
 namespace uavpursuit::eval {
@@ -192,7 +192,7 @@ void WriteTrajectoryCsv(const std::string& path, const env::Scenario& sc, const 
   constexpr double kDeg = 180.0 / M_PI;
   std::ostringstream os;
   os.precision(10);
-  os << kTrajectoryCsvHeader << '\n';
+  os << report::kTrajectoryCsvHeader << '\n';
   for (const auto& r : rows) {
     const bool pursuer = r.uav < sc.num_pursuers;
     os << r.episode << ',' << r.t_s << ',' << UavName(sc, r.uav) << ',' << (pursuer ? "pursuer" : "evader") << ','

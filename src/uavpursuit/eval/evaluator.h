@@ -77,7 +77,7 @@ EvalSummary Summarize(const std::vector<EpisodeResult>& episodes);
 std::string EvalSummaryJson(const EvalRun& run, const env::Scenario& sc, const std::string& scenario_file,
                             const std::string& policy_name, const std::string& policy_spec, uint64_t seed);
 
-/// Writes the trajectory CSV atomically (header eval::kTrajectoryCsvHeader, eval/trajectory_csv.h: the nine
+/// Writes the trajectory CSV atomically (header report::kTrajectoryCsvHeader, report/trajectory_csv.h: the nine
 /// columns of the first version, then the attitude, the distance to the target, the threat level, the
 /// communication links and the scenario name).
 void WriteTrajectoryCsv(const std::string& path, const env::Scenario& sc, const std::vector<TrajectoryRow>& rows);

@@ -14,7 +14,7 @@
 #include "uavpursuit/common/data_path.h"
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/env/scenario.h"
-#include "uavpursuit/eval/trajectory_csv.h"
+#include "uavpursuit/report/trajectory_csv.h"
 #include "uavpursuit/replay/assets.h"
 
 namespace uavpursuit::replay {
@@ -97,7 +97,7 @@ std::string HtmlEscape(const std::string& s) {
 // One UAV's track in one run.
 struct Track {
   std::string name, role, end_status = "active";
-  std::vector<const eval::TrajectoryCsvRow*> rows;
+  std::vector<const report::TrajectoryCsvRow*> rows;
 };
 
 // One input file's episode: tracks in the file's order, pursuers first.
@@ -107,13 +107,13 @@ struct Run {
   std::vector<Track> tracks;
 };
 
-Run SelectRun(const ReplayInput& in, const std::vector<eval::TrajectoryCsvRow>& rows, long long episode_opt) {
+Run SelectRun(const ReplayInput& in, const std::vector<report::TrajectoryCsvRow>& rows, long long episode_opt) {
   Run run;
   run.path = in.path;
   run.label = in.label.empty() ? fs::path(in.path).stem().string() : in.label;
   run.episode = episode_opt < 0 ? rows.front().episode : episode_opt;
   std::map<std::string, size_t> index;
-  for (const eval::TrajectoryCsvRow& r : rows) {
+  for (const report::TrajectoryCsvRow& r : rows) {
     if (r.episode != run.episode) continue;
     auto it = index.find(r.uav);
     if (it == index.end()) {
@@ -186,7 +186,7 @@ nlohmann::json TrackJson(const Track& tr, const env::Scenario& sc) {
   std::vector<uint8_t> threat;
   std::vector<uint32_t> links;
   f.reserve(tr.rows.size() * 9);
-  for (const eval::TrajectoryCsvRow* r : tr.rows) {
+  for (const report::TrajectoryCsvRow* r : tr.rows) {
     for (double v : {r->t_s, r->x_m, r->y_m, r->z_m, r->v_mps, r->gamma_deg, r->psi_deg, r->bank_deg, r->target_dist_m})
       f.push_back(static_cast<float>(v));
     uint8_t lvl = 255;
@@ -219,14 +219,14 @@ nlohmann::json EventsJson(const Run& run) {
   for (size_t k = 0; k < run.tracks.size(); ++k) {
     const Track& tr = run.tracks[k];
     if (tr.end_status == "active" || done[k]) continue;
-    const eval::TrajectoryCsvRow& last = *tr.rows.back();
+    const report::TrajectoryCsvRow& last = *tr.rows.back();
     nlohmann::json e{{"t", last.t_s}, {"uav", tr.name}, {"x", last.x_m}, {"y", last.y_m}, {"z", last.z_m}};
     if (tr.end_status == "captured") {
       e["type"] = "capture";
       double best = 1e300;
       for (const Track& p : run.tracks) {
         if (p.role != "pursuer") continue;
-        for (const eval::TrajectoryCsvRow* r : p.rows) {
+        for (const report::TrajectoryCsvRow* r : p.rows) {
           if (r->t_s != last.t_s) continue;
           const double d = std::hypot(r->x_m - last.x_m, r->y_m - last.y_m, r->z_m - last.z_m);
           if (d < best) {
@@ -272,7 +272,7 @@ bool IsReplayableTrajectory(const std::string& path) {
   std::string header;
   if (!in || !std::getline(in, header)) return false;
   if (!header.empty() && header.back() == '\r') header.pop_back();
-  return header == eval::kTrajectoryCsvHeader;
+  return header == report::kTrajectoryCsvHeader;
 }
 
 std::string BuildReplayHtml(const std::vector<ReplayInput>& inputs, const ReplayOptions& opt,
@@ -282,13 +282,13 @@ std::string BuildReplayHtml(const std::vector<ReplayInput>& inputs, const Replay
   if (!(opt.trail_s >= 0) || !std::isfinite(opt.trail_s))
     throw InputError("--trail " + std::to_string(opt.trail_s) + ": must be a finite number of seconds >= 0");
   // Every file read and checked before anything else is looked for: bad input is reported as such.
-  std::vector<std::vector<eval::TrajectoryCsvRow>> files;
+  std::vector<std::vector<report::TrajectoryCsvRow>> files;
   std::vector<Run> runs;
-  for (const ReplayInput& in : inputs) files.push_back(eval::ReadTrajectoryCsv(in.path));
+  for (const ReplayInput& in : inputs) files.push_back(report::ReadTrajectoryCsv(in.path));
   for (size_t i = 0; i < inputs.size(); ++i) runs.push_back(SelectRun(inputs[i], files[i], opt.episode));
   const std::string scenario_name = files.front().front().scenario;
   for (size_t i = 1; i < inputs.size(); ++i) {
-    const eval::TrajectoryCsvRow& r = files[i].front();
+    const report::TrajectoryCsvRow& r = files[i].front();
     if (r.scenario != scenario_name) {
       throw InputError(inputs[i].path + ":" + std::to_string(r.line) + ": scenario '" + r.scenario + "' differs from '" +
                        scenario_name + "' of " + inputs[0].path + " (a replay overlays runs of one scenario)");
@@ -309,11 +309,11 @@ std::string BuildReplayHtml(const std::vector<ReplayInput>& inputs, const Replay
     for (const Track& t : runs[i].tracks) {
       const auto it = std::find_if(runs[0].tracks.begin(), runs[0].tracks.end(),
                                    [&](const Track& u) { return u.name == t.name; });
-      const eval::TrajectoryCsvRow& a = *t.rows.front();
+      const report::TrajectoryCsvRow& a = *t.rows.front();
       if (it == runs[0].tracks.end()) {
         throw InputError(runs[i].path + ":" + std::to_string(a.line) + ": uav " + t.name + " is not in " + runs[0].path);
       }
-      const eval::TrajectoryCsvRow& b = *it->rows.front();
+      const report::TrajectoryCsvRow& b = *it->rows.front();
       if (a.t_s != b.t_s || std::hypot(a.x_m - b.x_m, a.y_m - b.y_m, a.z_m - b.z_m) > 0.01) {
         throw InputError(runs[i].path + ":" + std::to_string(a.line) + ": episode " + std::to_string(runs[i].episode) +
                          " does not start from the initial condition of " + runs[0].path + " episode " +

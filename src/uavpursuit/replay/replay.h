@@ -1,5 +1,5 @@
 // The interactive 3D replay (`uavpursuit replay`, docs/design.md "Replay"): one self-contained HTML file that
-// plays recorded episodes (eval/trajectory_csv.h) in the browser on three.js, with no network access. The
+// plays recorded episodes (report/trajectory_csv.h) in the browser on three.js, with no network access. The
 // viewer (web/viewer/: html, css, js) is compiled into the binary; three.js and its OrbitControls addon come
 // from web/node_modules/three (installed by scripts/setup.sh: `npm ci` in web/) and are inlined into every file.
 #pragma once

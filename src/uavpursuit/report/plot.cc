@@ -26,6 +26,7 @@
 #include "uavpursuit/common/csv.h"
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/report/training_log.h"
+#include "uavpursuit/report/trajectory_csv.h"
 
 extern char** environ;
 
@@ -217,75 +218,19 @@ void CheckSize(int w, int h, const std::string& what) {
 }
 
 // ------------------------------------------------------------------------------------------------
-// Trajectory CSV
-
-const char* const kTrajectoryHeader = "episode,t_s,uav,role,x_m,y_m,z_m,v_mps,status";
-
-struct TrajRow {
-  long long episode;
-  double t, x, y, z;
-  std::string uav, role, status;
-  size_t line;
-};
-
-std::vector<TrajRow> ReadTrajectoryCsv(const std::string& path) {
-  const std::vector<std::string> lines = SplitLines(ReadFile(path));
-  if (lines.empty()) throw InputError(Where(path, 1) + "empty file, expected header '" + kTrajectoryHeader + "'");
-  // Later versions add columns after the first nine (eval/trajectory_csv.h); this figure needs only those.
-  const std::string v1 = kTrajectoryHeader;
-  if (lines[0] != v1 && lines[0].compare(0, v1.size() + 1, v1 + ",") != 0) {
-    throw InputError(Where(path, 1) + "header must be exactly '" + kTrajectoryHeader + "' (or start with it)");
-  }
-  const size_t columns = SplitCommas(lines[0]).size();
-  std::vector<TrajRow> rows;
-  for (size_t i = 1; i < lines.size(); ++i) {
-    const size_t ln = i + 1;
-    if (lines[i].empty()) continue;
-    const std::vector<std::string> f = SplitCommas(lines[i]);
-    if (f.size() != columns) {
-      throw InputError(Where(path, ln) + "expected " + std::to_string(columns) + " comma-separated columns, got " +
-                       std::to_string(f.size()));
-    }
-    TrajRow r;
-    r.line = ln;
-    r.episode = ParseInt(f[0], path, ln, "episode", 0);
-    r.t = ParseFinite(f[1], path, ln, "t_s");
-    r.uav = f[2];
-    r.role = f[3];
-    r.x = ParseFinite(f[4], path, ln, "x_m");
-    r.y = ParseFinite(f[5], path, ln, "y_m");
-    r.z = ParseFinite(f[6], path, ln, "z_m");
-    ParseFinite(f[7], path, ln, "v_mps");
-    r.status = f[8];
-    if (r.uav.empty()) throw InputError(Where(path, ln) + "column uav must not be empty");
-    if (r.t < 0) throw InputError(Where(path, ln) + "column t_s must be >= 0");
-    if (r.role != "pursuer" && r.role != "evader") {
-      throw InputError(Where(path, ln) + "column role must be 'pursuer' or 'evader', got '" + r.role + "'");
-    }
-    if (r.status != "active" && r.status != "captured" && r.status != "crashed" && r.status != "collided") {
-      throw InputError(Where(path, ln) + "column status must be one of active, captured, crashed, collided, got '" +
-                       r.status + "'");
-    }
-    if (r.status == "captured" && r.role != "evader") {
-      throw InputError(Where(path, ln) + "only an evader can have status 'captured' (" + r.uav + " is a pursuer)");
-    }
-    rows.push_back(std::move(r));
-  }
-  if (rows.empty()) throw InputError(path + ": no data rows after the header");
-  return rows;
-}
+// Trajectory CSV (report/trajectory_csv.h reads it; this figure needs the first version's columns only)
 
 struct UavTrack {
   std::string name, role, end_status = "active";
-  std::vector<TrajRow> rows;
+  std::vector<TrajectoryCsvRow> rows;
 };
 
 // Groups one episode's rows per UAV (pursuers first, then evaders, each in order of first appearance) and
 // checks the per-UAV rules: constant role, non-decreasing time, nothing after the removal row.
-std::vector<UavTrack> SelectEpisode(const std::vector<TrajRow>& rows, const std::string& path, int episode_opt,
+std::vector<UavTrack> SelectEpisode(const std::vector<TrajectoryCsvRow>& rows, const std::string& path, int episode_opt,
                                     long long* episode_out) {
   std::vector<long long> episodes;
-  for (const TrajRow& r : rows) {
+  for (const TrajectoryCsvRow& r : rows) {
     if (std::find(episodes.begin(), episodes.end(), r.episode) == episodes.end()) episodes.push_back(r.episode);
   }
   long long episode = episode_opt;
@@ -306,7 +251,7 @@ std::vector<UavTrack> SelectEpisode(const std::vector<TrajRow>& rows, const std:
 
   std::vector<UavTrack> tracks;
   std::map<std::string, size_t> index;
-  for (const TrajRow& r : rows) {
+  for (const TrajectoryCsvRow& r : rows) {
     if (r.episode != episode) continue;
     auto it = index.find(r.uav);
     if (it == index.end()) {
@@ -321,9 +266,9 @@ std::vector<UavTrack> SelectEpisode(const std::vector<TrajRow>& rows, const std:
       throw InputError(Where(path, r.line) + "uav " + r.uav + " has a row after its '" + tr.end_status +
                        "' row (line " + std::to_string(tr.rows.back().line) + ")");
     }
-    if (!tr.rows.empty() && r.t < tr.rows.back().t) {
-      throw InputError(Where(path, r.line) + "t_s of uav " + r.uav + " decreases (" + Num(tr.rows.back().t) + " -> " +
-                       Num(r.t) + ")");
+    if (!tr.rows.empty() && r.t_s < tr.rows.back().t_s) {
+      throw InputError(Where(path, r.line) + "t_s of uav " + r.uav + " decreases (" + Num(tr.rows.back().t_s) + " -> " +
+                       Num(r.t_s) + ")");
     }
     tr.end_status = r.status;
     tr.rows.push_back(r);
@@ -418,7 +363,7 @@ std::vector<double> MovingAverage(const std::vector<double>& x, int window) {
 
 void PlotTrajectory(const std::string& csv_path, const std::string& png_path, const TrajectoryPlotOptions& opt) {
   CheckSize(opt.width_px, opt.height_px, png_path);
-  const std::vector<TrajRow> rows = ReadTrajectoryCsv(csv_path);
+  const std::vector<TrajectoryCsvRow> rows = ReadTrajectoryCsv(csv_path, TrajectoryCsvVersions::kCurrentOrV1);
   long long episode = 0;
   const std::vector<UavTrack> tracks = SelectEpisode(rows, csv_path, opt.episode, &episode);
 
@@ -433,21 +378,21 @@ void PlotTrajectory(const std::string& csv_path, const std::string& png_path, co
     colors.push_back(tr.role == "pursuer" ? kPursuerColors[np++ % std::size(kPursuerColors)]
                                           : kEvaderColors[ne++ % std::size(kEvaderColors)]);
     std::ostringstream data;
-    for (const TrajRow& r : tr.rows) {
-      data << Num(r.x) << ' ' << Num(r.y) << ' ' << Num(r.z) << ' ' << Num(r.t) << '\n';
-      xmin = std::min(xmin, r.x), xmax = std::max(xmax, r.x);
-      ymin = std::min(ymin, r.y), ymax = std::max(ymax, r.y);
-      zmin = std::min(zmin, r.z), zmax = std::max(zmax, r.z);
+    for (const TrajectoryCsvRow& r : tr.rows) {
+      data << Num(r.x_m) << ' ' << Num(r.y_m) << ' ' << Num(r.z_m) << ' ' << Num(r.t_s) << '\n';
+      xmin = std::min(xmin, r.x_m), xmax = std::max(xmax, r.x_m);
+      ymin = std::min(ymin, r.y_m), ymax = std::max(ymax, r.y_m);
+      zmin = std::min(zmin, r.z_m), zmax = std::max(zmax, r.z_m);
     }
     WritePlain(dir.path() / ("uav" + std::to_string(k) + ".dat"), data.str());
-    const TrajRow& first = tr.rows.front();
-    const TrajRow& last = tr.rows.back();
-    starts << Num(first.x) << ' ' << Num(first.y) << ' ' << Num(first.z) << ' ' << k << '\n';
+    const TrajectoryCsvRow& first = tr.rows.front();
+    const TrajectoryCsvRow& last = tr.rows.back();
+    starts << Num(first.x_m) << ' ' << Num(first.y_m) << ' ' << Num(first.z_m) << ' ' << k << '\n';
     if (tr.end_status == "captured") {
-      captures << Num(last.x) << ' ' << Num(last.y) << ' ' << Num(last.z) << '\n';
+      captures << Num(last.x_m) << ' ' << Num(last.y_m) << ' ' << Num(last.z_m) << '\n';
       any_capture = true;
     } else if (tr.end_status == "crashed" || tr.end_status == "collided") {
-      crashes << Num(last.x) << ' ' << Num(last.y) << ' ' << Num(last.z) << '\n';
+      crashes << Num(last.x_m) << ' ' << Num(last.y_m) << ' ' << Num(last.z_m) << '\n';
       any_crash = true;
     }
   }

@@ -1,11 +1,12 @@
 // The trajectory CSV of `uavpursuit eval --record` (eval::WriteTrajectoryCsv): one row per UAV and decision,
-// a UAV's last row carrying how it left the game. What `replay` and the browser viewer read.
+// a UAV's last row carrying how it left the game. Its one reader, below the writer (eval/) and its readers:
+// `plot trajectory` (report/plot.cc, also files of the first version) and `replay` (replay/).
 #pragma once
 
 #include <string>
 #include <vector>
 
-namespace uavpursuit::eval {
+namespace uavpursuit::report {
 
 /// The header WriteTrajectoryCsv writes: the nine columns of the first version (what `plot trajectory` and
 /// scripts/intercept_bound.py read), then flight-path angle, heading and bank (deg), the distance to the
@@ -16,6 +17,12 @@ inline constexpr const char* kTrajectoryCsvHeader =
     "episode,t_s,uav,role,x_m,y_m,z_m,v_mps,status,gamma_deg,psi_deg,bank_deg,target_dist_m,threat,links,scenario";
 /// The first version's header (nine columns), still read by `plot trajectory`.
 inline constexpr const char* kTrajectoryCsvHeaderV1 = "episode,t_s,uav,role,x_m,y_m,z_m,v_mps,status";
+
+/// Which headers ReadTrajectoryCsv accepts.
+enum class TrajectoryCsvVersions {
+  kCurrent,      ///< kTrajectoryCsvHeader only (what replay needs: attitude, threat, links, scenario)
+  kCurrentOrV1,  ///< also kTrajectoryCsvHeaderV1: the added fields keep their defaults (scenario empty)
+};
 
 /// One row as read back.
 struct TrajectoryCsvRow {
@@ -31,9 +38,10 @@ struct TrajectoryCsvRow {
 };
 
 /// Reads a file written by WriteTrajectoryCsv. InputError "<path>:<line>: <rule>" on anything else: a missing
-/// file, another header (a file of the first version names what it lacks), a wrong number of cells, a
-/// non-finite number, an unknown role or status, a captured pursuer, an empty uav or scenario, a file holding
-/// more than one scenario, no data rows.
-std::vector<TrajectoryCsvRow> ReadTrajectoryCsv(const std::string& path);
+/// file, another header (a file of the first version, unless accepted, names what it lacks), a wrong number of
+/// cells, a non-finite number, an unknown role or status, a captured pursuer, an empty uav or scenario, a file
+/// holding more than one scenario, no data rows.
+std::vector<TrajectoryCsvRow> ReadTrajectoryCsv(const std::string& path,
+                                                TrajectoryCsvVersions accept = TrajectoryCsvVersions::kCurrent);
 
-}  // namespace uavpursuit::eval
+}  // namespace uavpursuit::report

@@ -1,4 +1,4 @@
-#include "uavpursuit/eval/trajectory_csv.h"
+#include "uavpursuit/report/trajectory_csv.h"
 
 #include <cmath>
 #include <filesystem>
@@ -7,33 +7,40 @@
 #include "uavpursuit/common/csv.h"
 #include "uavpursuit/common/error.h"
 
-namespace uavpursuit::eval {
+namespace uavpursuit::report {
 
 using csv::ParseFinite;
 using csv::ParseInt;
 using csv::Where;
 
-std::vector<TrajectoryCsvRow> ReadTrajectoryCsv(const std::string& path) {
+std::vector<TrajectoryCsvRow> ReadTrajectoryCsv(const std::string& path, TrajectoryCsvVersions accept) {
   if (!std::filesystem::is_regular_file(path)) throw InputError(path + ": no such file (a trajectory CSV of `uavpursuit eval --record`)");
   const std::vector<std::string> lines = csv::SplitLines(ReadFile(path));
   if (lines.empty())
     throw InputError(Where(path, 1) + "empty file, expected the header '" + kTrajectoryCsvHeader + "'");
-  if (lines[0] == kTrajectoryCsvHeaderV1) {
+  const bool v1 = lines[0] == kTrajectoryCsvHeaderV1;
+  if (v1 && accept == TrajectoryCsvVersions::kCurrent) {
     throw InputError(Where(path, 1) +
                      "a trajectory CSV of an older uavpursuit (no attitude, threat, links or scenario columns): "
                      "record it again with `uavpursuit eval --record`");
   }
-  if (lines[0] != kTrajectoryCsvHeader) {
-    throw InputError(Where(path, 1) + "header must be exactly '" + kTrajectoryCsvHeader +
-                     "' (a trajectory CSV of `uavpursuit eval --record`)");
+  if (!v1 && lines[0] != kTrajectoryCsvHeader) {
+    throw InputError(Where(path, 1) + "header must be exactly '" + kTrajectoryCsvHeader + "'" +
+                     (accept == TrajectoryCsvVersions::kCurrentOrV1
+                          ? std::string(" or the first version's '") + kTrajectoryCsvHeaderV1 + "'"
+                          : std::string()) +
+                     " (a trajectory CSV of `uavpursuit eval --record`)");
   }
+  const size_t columns = v1 ? 9 : 16;
   std::vector<TrajectoryCsvRow> rows;
   for (size_t i = 1; i < lines.size(); ++i) {
     const size_t ln = i + 1;
     if (lines[i].empty()) continue;
     const std::vector<std::string> f = csv::SplitCommas(lines[i]);
-    if (f.size() != 16)
-      throw InputError(Where(path, ln) + "expected 16 comma-separated columns, got " + std::to_string(f.size()));
+    if (f.size() != columns) {
+      throw InputError(Where(path, ln) + "expected " + std::to_string(columns) + " comma-separated columns, got " +
+                       std::to_string(f.size()));
+    }
     TrajectoryCsvRow r;
     r.line = ln;
     r.episode = ParseInt(f[0], path, ln, "episode", 0);
@@ -45,15 +52,19 @@ std::vector<TrajectoryCsvRow> ReadTrajectoryCsv(const std::string& path) {
     r.z_m = ParseFinite(f[6], path, ln, "z_m");
     r.v_mps = ParseFinite(f[7], path, ln, "v_mps");
     r.status = f[8];
-    r.gamma_deg = ParseFinite(f[9], path, ln, "gamma_deg");
-    r.psi_deg = ParseFinite(f[10], path, ln, "psi_deg");
-    r.bank_deg = ParseFinite(f[11], path, ln, "bank_deg");
-    r.target_dist_m = f[12].empty() ? NAN : ParseFinite(f[12], path, ln, "target_dist_m");
-    r.threat = f[13];
-    r.links = static_cast<unsigned long long>(ParseInt(f[14], path, ln, "links", 0));
-    r.scenario = f[15];
+    if (v1) {
+      r.target_dist_m = NAN;
+    } else {
+      r.gamma_deg = ParseFinite(f[9], path, ln, "gamma_deg");
+      r.psi_deg = ParseFinite(f[10], path, ln, "psi_deg");
+      r.bank_deg = ParseFinite(f[11], path, ln, "bank_deg");
+      r.target_dist_m = f[12].empty() ? NAN : ParseFinite(f[12], path, ln, "target_dist_m");
+      r.threat = f[13];
+      r.links = static_cast<unsigned long long>(ParseInt(f[14], path, ln, "links", 0));
+      r.scenario = f[15];
+      if (r.scenario.empty()) throw InputError(Where(path, ln) + "column scenario must not be empty");
+    }
     if (r.uav.empty()) throw InputError(Where(path, ln) + "column uav must not be empty");
-    if (r.scenario.empty()) throw InputError(Where(path, ln) + "column scenario must not be empty");
     if (r.t_s < 0) throw InputError(Where(path, ln) + "column t_s must be >= 0");
     if (r.v_mps < 0) throw InputError(Where(path, ln) + "column v_mps must be >= 0");
     if (std::isfinite(r.target_dist_m) && r.target_dist_m < 0)
@@ -76,4 +87,4 @@ std::vector<TrajectoryCsvRow> ReadTrajectoryCsv(const std::string& path) {
   return rows;
 }
 
-}  // namespace uavpursuit::eval
+}  // namespace uavpursuit::report
