@@ -13,20 +13,21 @@
 #include "uavpursuit/rl/learned_method.h"
 
 namespace uavpursuit::rl {
-namespace {
-
-void SetLr(torch::optim::Adam& opt, double lr) {
-  for (auto& g : opt.param_groups()) static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr);
-}
-
-void CheckFinite(const torch::Tensor& loss, const char* what, int64_t step) {
+double CheckFiniteLoss(const torch::Tensor& loss, const char* what, int64_t step) {
   const double v = loss.item<double>();
   if (!std::isfinite(v)) {
     std::ostringstream os;
     os << what << " loss is " << v << " at update step " << step;
     throw NonFiniteLoss(os.str());
   }
+  return v;
 }
+
+void SetLearningRate(torch::optim::Adam& opt, double lr) {
+  for (auto& g : opt.param_groups()) static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr);
+}
+
+namespace {
 
 // Sets requires_grad(false) on a module's parameters for its lifetime, then back to true.
 class CriticFrozen {
@@ -200,9 +201,9 @@ class DeterministicActorCritic : public OffPolicyLearner {
 
   UpdateStats Update(const Batch& b, bool update_actor, double lr_factor, int64_t step) override {
     UpdateStats st;
-    SetLr(critic_opt_, cfg_.lr_critic * lr_factor);
-    SetLr(actor_opt_, cfg_.lr_actor * lr_factor);
-    if (critic2_opt_) SetLr(*critic2_opt_, cfg_.lr_critic * lr_factor);
+    SetLearningRate(critic_opt_, cfg_.lr_critic * lr_factor);
+    SetLearningRate(actor_opt_, cfg_.lr_actor * lr_factor);
+    if (critic2_opt_) SetLearningRate(*critic2_opt_, cfg_.lr_critic * lr_factor);
     const torch::Tensor alive = (b.obs.select(2, kAliveFeature) > 0.5).to(torch::kFloat32);           // [B, N]
     const torch::Tensor alive_next = (b.next_obs.select(2, kAliveFeature) > 0.5).to(torch::kFloat32);  // [B, N]
 
@@ -240,7 +241,7 @@ class DeterministicActorCritic : public OffPolicyLearner {
       }
       torch::Tensor actor_loss = -MaskedMean(q_pi, alive);
       if (cfg_.action_l2 > 0) actor_loss = actor_loss + cfg_.action_l2 * MaskedMean(a.pow(2).sum(2), alive);
-      CheckFinite(actor_loss, "actor", step);
+      CheckFiniteLoss(actor_loss, "actor", step);
       actor_opt_.zero_grad();
       actor_loss.backward();
       if (cfg_.grad_clip > 0) torch::nn::utils::clip_grad_norm_(actor_->parameters(), cfg_.grad_clip);
@@ -268,7 +269,7 @@ class DeterministicActorCritic : public OffPolicyLearner {
                                               q, y, torch::nn::functional::HuberLossFuncOptions().reduction(torch::kNone))
                                         : (q - y).pow(2);
     const torch::Tensor loss = MaskedMean(td, alive);
-    CheckFinite(loss, what, step);
+    CheckFiniteLoss(loss, what, step);
     opt.zero_grad();
     loss.backward();
     if (cfg_.grad_clip > 0) torch::nn::utils::clip_grad_norm_(critic->parameters(), cfg_.grad_clip);

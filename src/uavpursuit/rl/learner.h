@@ -56,6 +56,13 @@ class NonFiniteLoss : public std::runtime_error {
   explicit NonFiniteLoss(const std::string& what) : std::runtime_error(what) {}
 };
 
+/// The loss's value; throws NonFiniteLoss ("<what> loss is <v> at update step <step>") when it is NaN/inf.
+/// Shared by every learner's update.
+double CheckFiniteLoss(const torch::Tensor& loss, const char* what, int64_t step);
+
+/// Sets the learning rate of every parameter group of `opt` (phased lr decay).
+void SetLearningRate(torch::optim::Adam& opt, double lr);
+
 /// Gradient updates, counted per network role: critic (value function) and actor (policy).
 struct UpdateCounts {
   int64_t critic = 0;

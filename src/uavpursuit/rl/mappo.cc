@@ -79,20 +79,6 @@ void ValueNormalizer::set_state(const std::vector<double>& s) {
 
 namespace {
 
-void SetLr(torch::optim::Adam& opt, double lr) {
-  for (auto& g : opt.param_groups()) static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr);
-}
-
-double CheckFinite(const torch::Tensor& loss, const char* what, int64_t step) {
-  const double v = loss.item<double>();
-  if (!std::isfinite(v)) {
-    std::ostringstream os;
-    os << what << " loss is " << v << " at update step " << step;
-    throw NonFiniteLoss(os.str());
-  }
-  return v;
-}
-
 // Mean of x over the entries where mask is 1.
 torch::Tensor MaskedMean(const torch::Tensor& x, const torch::Tensor& mask) {
   return (x * mask).sum() / mask.sum().clamp_min(1.0);
@@ -377,8 +363,8 @@ class MappoLearner : public Learner, public PpoUpdater {
   }
 
   void Step(const RolloutBatch& b, double lr_factor, int64_t step) override {
-    SetLr(actor_opt_, cfg_.lr_actor * lr_factor);
-    SetLr(critic_opt_, cfg_.lr_critic * lr_factor);
+    SetLearningRate(actor_opt_, cfg_.lr_actor * lr_factor);
+    SetLearningRate(critic_opt_, cfg_.lr_critic * lr_factor);
     const PpoConfig& p = cfg_.ppo;
     // Actor: clipped surrogate on the stored pre-squash samples, minus the entropy bonus. The squashing's
     // Jacobian depends on u only, so it cancels in the ratio; log-probs include it anyway (SquashedGaussianLogProb).
@@ -410,8 +396,8 @@ class MappoLearner : public Learner, public PpoUpdater {
       err = torch::max(err, Huber(target - v_clipped, p.huber_delta));
     }
     const torch::Tensor value_loss = p.value_coef * MaskedMean(err, b.alive);
-    CheckFinite(actor_loss, "actor", step);
-    CheckFinite(value_loss, "value", step);
+    CheckFiniteLoss(actor_loss, "actor", step);
+    CheckFiniteLoss(value_loss, "value", step);
     norm_ = norm;
 
     actor_opt_.zero_grad();
