@@ -19,18 +19,14 @@
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/common/json_file.h"
 #include "uavpursuit/common/rng.h"
+#include "../test_util.h"
 
 namespace uavpursuit {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string TempDir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("uavp_integrity_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d.string();
-}
+std::string TempDir(const std::string& name) { return test::FreshTempDir("integrity_" + name); }
 
 // Collects integrity warnings for the lifetime of the object.
 struct WarningCollector {

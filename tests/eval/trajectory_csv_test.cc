@@ -14,6 +14,7 @@
 #include "uavpursuit/env/evader.h"
 #include "uavpursuit/eval/evaluator.h"
 #include "uavpursuit/policy/heuristic.h"
+#include "../test_util.h"
 
 namespace uavpursuit::eval {
 namespace {
@@ -24,9 +25,7 @@ using report::ReadTrajectoryCsv;
 using report::TrajectoryCsvRow;
 using report::TrajectoryCsvVersions;
 
-env::Scenario Load(const std::string& name) {
-  return env::LoadScenario(std::string(UAVP_SOURCE_DIR) + "/scenarios/" + name + ".yaml");
-}
+env::Scenario Load(const std::string& name) { return test::ShippedScenario(name); }
 
 class TrajectoryCsvReadTest : public ::testing::Test {
  protected:

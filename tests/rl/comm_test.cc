@@ -17,20 +17,14 @@
 #include "uavpursuit/rl/policy_file.h"
 #include "uavpursuit/rl/train_config.h"
 #include "uavpursuit/rl/trainer.h"
+#include "../test_util.h"
 
 namespace uavpursuit::rl {
 namespace {
 
-std::string TempDir(const std::string& name) {
-  const std::string d = (std::filesystem::temp_directory_path() / ("uavp_comm_test_" + name)).string();
-  std::filesystem::remove_all(d);
-  std::filesystem::create_directories(d);
-  return d;
-}
+std::string TempDir(const std::string& name) { return test::FreshTempDir("comm_test_" + name); }
 
-env::Scenario LoadSc(const std::string& name) {
-  return env::LoadScenario(std::string(UAVP_SOURCE_DIR) + "/scenarios/" + name + ".yaml");
-}
+env::Scenario LoadSc(const std::string& name) { return test::ShippedScenario(name); }
 
 std::string ModelPath(const std::string& sc, const std::string& algo) {
   return std::string(UAVP_SOURCE_DIR) + "/models/" + sc + "/" + algo + "/policy.pt";

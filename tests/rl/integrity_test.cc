@@ -18,18 +18,14 @@
 #include "uavpursuit/rl/learner.h"
 #include "uavpursuit/rl/policy_file.h"
 #include "uavpursuit/rl/train_config.h"
+#include "../test_util.h"
 
 namespace uavpursuit::rl {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string TempDir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("uavp_rl_integrity_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d.string();
-}
+std::string TempDir(const std::string& name) { return test::FreshTempDir("rl_integrity_" + name); }
 
 struct WarningCollector {
   std::vector<std::string> lines;

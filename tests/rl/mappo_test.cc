@@ -20,20 +20,14 @@
 #include "uavpursuit/rl/policy_file.h"
 #include "uavpursuit/rl/train_config.h"
 #include "uavpursuit/rl/trainer.h"
+#include "../test_util.h"
 
 namespace uavpursuit::rl {
 namespace {
 
-std::string TempDir(const std::string& name) {
-  const std::string d = (std::filesystem::temp_directory_path() / ("uavp_mappo_test_" + name)).string();
-  std::filesystem::remove_all(d);
-  std::filesystem::create_directories(d);
-  return d;
-}
+std::string TempDir(const std::string& name) { return test::FreshTempDir("mappo_test_" + name); }
 
-env::Scenario LoadSc(const std::string& name) {
-  return env::LoadScenario(std::string(UAVP_SOURCE_DIR) + "/scenarios/" + name + ".yaml");
-}
+env::Scenario LoadSc(const std::string& name) { return test::ShippedScenario(name); }
 
 env::Scenario ShortScenario() {
   env::Scenario sc = LoadSc("3v1_triangle");

@@ -18,20 +18,14 @@
 #include "uavpursuit/rl/train_config.h"
 #include "uavpursuit/report/training_log.h"
 #include "uavpursuit/rl/trainer.h"
+#include "../test_util.h"
 
 namespace uavpursuit::rl {
 namespace {
 
-std::string TempDir(const std::string& name) {
-  const std::string d = (std::filesystem::temp_directory_path() / ("uavp_rl_test_" + name)).string();
-  std::filesystem::remove_all(d);
-  std::filesystem::create_directories(d);
-  return d;
-}
+std::string TempDir(const std::string& name) { return test::FreshTempDir("rl_test_" + name); }
 
-env::Scenario LoadSc(const std::string& name) {
-  return env::LoadScenario(std::string(UAVP_SOURCE_DIR) + "/scenarios/" + name + ".yaml");
-}
+env::Scenario LoadSc(const std::string& name) { return test::ShippedScenario(name); }
 
 // A tiny, fast training setup (2 envs, short episodes, small nets).
 TrainConfig TinyConfig(const std::string& algo) {

@@ -14,17 +14,13 @@
 #include "uavpursuit/common/atomic_file.h"
 #include "uavpursuit/common/csv.h"
 #include "uavpursuit/common/error.h"
+#include "../test_util.h"
 
 namespace uavpursuit::study {
 namespace {
 namespace fs = std::filesystem;
 
-std::string TempDir(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("uavp_robustness_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p.string();
-}
+std::string TempDir(const std::string& name) { return test::FreshTempDir("robustness_" + name); }
 
 std::string WriteConfig(const std::string& dir, const std::string& grid) {
   const std::string path = dir + "/robustness.yaml";
