@@ -1,0 +1,261 @@
+#include "uavpursuit/policy/voronoi.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "uavpursuit/common/error.h"
+#include "uavpursuit/policy/heuristic.h"  // LinesOfSight, PointAlong
+#include "uavpursuit/policy/pn.h"
+#include "uavpursuit/policy/registry.h"
+
+namespace uavpursuit::policy {
+
+namespace {
+
+constexpr int kMaxP = env::PursuitEnv::kMaxUavs;
+
+void VelocityW(const sim::UavState& s, double* v) {
+  const double cg = std::cos(s.gamma_rad);
+  v[0] = s.v_mps * cg * std::cos(s.psi_rad);
+  v[1] = s.v_mps * cg * std::sin(s.psi_rad);
+  v[2] = s.v_mps * std::sin(s.gamma_rad);
+}
+
+// The intercept rule's aim (InterceptActions): the constant-velocity meeting point r + v_e t of a pursuer at
+// top speed v_p with an evader at line of sight r; r itself when the evader is not slower.
+void LeadPoint(const double* r, const sim::UavState& e, double v_p, double* out) {
+  double ve[3];
+  VelocityW(e, ve);
+  for (int k = 0; k < 3; ++k) out[k] = r[k];
+  const double qa = ve[0] * ve[0] + ve[1] * ve[1] + ve[2] * ve[2] - v_p * v_p;
+  const double qb = 2 * (r[0] * ve[0] + r[1] * ve[1] + r[2] * ve[2]);
+  const double qc = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+  if (qa < -1e-9) {
+    const double t = (-qb - std::sqrt(std::max(qb * qb - 4 * qa * qc, 0.0))) / (2 * qa);
+    if (t > 0) {
+      for (int k = 0; k < 3; ++k) out[k] += ve[k] * t;
+    }
+  }
+}
+
+struct Pair {
+  double d;
+  int q, j;  // index into the live-pursuer list, evader index (0..n_e)
+};
+
+// The plan for the whole team from `env`'s state as it stands.
+void TeamPlan(const env::PursuitEnv& env, const VoronoiParams& params, float* actions) {
+  const env::EnvState& st = env.state();
+  const env::Scenario& sc = env.scenario();
+  const int n_p = env.num_pursuers(), n_e = env.num_evaders();
+  const double v_p = sc.pursuer_type.max_speed_mps;
+  int who[kMaxP], nearest[kMaxP];
+  double r[kMaxP][3];
+  const int m = LinesOfSight(env, actions, who, nearest, r);  // neutral actions; the live pursuers
+  if (m == 0) return;
+
+  // 1. Balanced nearest-first assignment.
+  Pair pairs[kMaxP * kMaxP];
+  int np = 0, live_e = 0;
+  for (int j = 0; j < n_e; ++j) {
+    if (st.status[n_p + j] != env::Status::kActive) continue;
+    ++live_e;
+    const sim::UavState& e = st.uav[n_p + j];
+    for (int q = 0; q < m; ++q) {
+      const sim::UavState& p = st.uav[who[q]];
+      const double dx = e.x_m - p.x_m, dy = e.y_m - p.y_m, dz = e.z_m - p.z_m;
+      pairs[np++] = {std::sqrt(dx * dx + dy * dy + dz * dz), q, j};
+    }
+  }
+  std::sort(pairs, pairs + np, [](const Pair& a, const Pair& b) {
+    if (a.d != b.d) return a.d < b.d;
+    return a.q != b.q ? a.q < b.q : a.j < b.j;
+  });
+  const int cap = (m + live_e - 1) / live_e;
+  int assigned[kMaxP], count[kMaxP] = {};
+  double dist[kMaxP] = {};
+  std::fill(assigned, assigned + m, -1);
+  for (int k = 0, left = m; k < np && left > 0; ++k) {
+    const Pair& pr = pairs[k];
+    if (assigned[pr.q] >= 0 || count[pr.j] >= cap) continue;
+    assigned[pr.q] = pr.j;
+    dist[pr.q] = pr.d;
+    ++count[pr.j];
+    --left;
+  }
+
+  // 2. Per evader: its cell against its pursuers; edge midpoints as aims.
+  const double half = std::max(sc.arena_half_width_m - params.wall_inset_m, 1.0);
+  double aim[kMaxP][3];
+  for (int j = 0; j < n_e; ++j) {
+    if (count[j] == 0) continue;
+    const sim::UavState& e = st.uav[n_p + j];
+    double ve[3];
+    VelocityW(e, ve);
+    double ec[2] = {e.x_m + ve[0] * params.lead_s, e.y_m + ve[1] * params.lead_s};
+    ec[0] = std::clamp(ec[0], -half, half);
+    ec[1] = std::clamp(ec[1], -half, half);
+    int group[kMaxP];
+    double pxy[kMaxP][2];
+    int k = 0;
+    for (int q = 0; q < m; ++q) {
+      if (assigned[q] != j) continue;
+      group[k] = q;
+      pxy[k][0] = st.uav[who[q]].x_m, pxy[k][1] = st.uav[who[q]].y_m;
+      ++k;
+    }
+    double vert[kMaxP + 4][2];
+    int label[kMaxP + 4];
+    const int nv = VoronoiCell(ec, pxy, k, half, vert, label);
+    for (int g = 0; g < k; ++g) {
+      const int q = group[g];
+      const sim::UavState& p = st.uav[who[q]];
+      const double d[3] = {e.x_m - p.x_m, e.y_m - p.y_m, e.z_m - p.z_m};
+      LeadPoint(d, e, v_p, aim[q]);
+      if (dist[q] < params.handover_m) continue;
+      // The midpoint of its shared edge (a pursuer's bisector gives at most one edge of a convex cell).
+      for (int v = 0; v < nv; ++v) {
+        if (label[v] != g) continue;
+        const double* a = vert[v];
+        const double* b = vert[(v + 1) % nv];
+        const double mx = 0.5 * (a[0] + b[0]) - p.x_m, my = 0.5 * (a[1] + b[1]) - p.y_m;
+        if (mx * mx + my * my < 1e-6) break;  // on the edge already: keep the intercept aim
+        aim[q][0] = mx, aim[q][1] = my, aim[q][2] = e.z_m - p.z_m;
+        break;
+      }
+    }
+  }
+  PointAlong(env, m, who, aim, actions);
+  if (params.endgame_pn) {
+    // Within the handover distance: proportional navigation at the nearest evader instead of the lead point.
+    bool any = false;
+    for (int q = 0; q < m; ++q) any = any || dist[q] < params.handover_m;
+    if (!any) return;
+    float pn[kMaxP * env::kActionDim];
+    PnActions(env, params.nav_constant, PnVariant::kPure, pn);
+    for (int q = 0; q < m; ++q)
+      if (dist[q] < params.handover_m)
+        std::copy_n(pn + who[q] * env::kActionDim, env::kActionDim, actions + who[q] * env::kActionDim);
+  }
+}
+
+}  // namespace
+
+int VoronoiCell(const double* e, const double (*p)[2], int n, double half_width, double (*vertex)[2], int* label) {
+  // Sutherland-Hodgman: the square, clipped by each pursuer's half-plane {x : (p - e) . x <= (|p|^2 - |e|^2) / 2}
+  // (the side of the perpendicular bisector holding e). Each output vertex carries the label of the edge
+  // leaving it.
+  double buf[2][kMaxP + 4][2];
+  int lab[2][kMaxP + 4];
+  const double h = half_width;
+  const double square[4][2] = {{-h, -h}, {h, -h}, {h, h}, {-h, h}};
+  int cnt = 4, cur = 0;
+  for (int v = 0; v < 4; ++v) {
+    buf[0][v][0] = square[v][0], buf[0][v][1] = square[v][1];
+    lab[0][v] = -1;
+  }
+  for (int i = 0; i < n && cnt > 0; ++i) {
+    const double nx = p[i][0] - e[0], ny = p[i][1] - e[1];
+    if (nx * nx + ny * ny < 1e-12) {  // a pursuer on top of the evader: nothing is closer to the evader
+      cnt = 0;
+      break;
+    }
+    const double c = 0.5 * (p[i][0] * p[i][0] + p[i][1] * p[i][1] - e[0] * e[0] - e[1] * e[1]);
+    const int nxt = 1 - cur;
+    int out = 0;
+    for (int v = 0; v < cnt; ++v) {
+      const double* a = buf[cur][v];
+      const double* b = buf[cur][(v + 1) % cnt];
+      const double fa = nx * a[0] + ny * a[1] - c, fb = nx * b[0] + ny * b[1] - c;
+      const bool ina = fa <= 0, inb = fb <= 0;
+      if (ina) {
+        buf[nxt][out][0] = a[0], buf[nxt][out][1] = a[1];
+        lab[nxt][out++] = lab[cur][v];
+      }
+      if (ina != inb) {
+        const double t = fa / (fa - fb);
+        buf[nxt][out][0] = a[0] + t * (b[0] - a[0]);
+        buf[nxt][out][1] = a[1] + t * (b[1] - a[1]);
+        // Entering: the rest of the original edge follows; leaving: the bisector follows.
+        lab[nxt][out++] = ina ? i : lab[cur][v];
+      }
+    }
+    cnt = out;
+    cur = nxt;
+  }
+  // Drop zero-length edges (a vertex on the clip line is emitted twice).
+  int k = 0;
+  for (int v = 0; v < cnt; ++v) {
+    const double* a = buf[cur][v];
+    const double* b = buf[cur][(v + 1) % cnt];
+    if (std::fabs(a[0] - b[0]) + std::fabs(a[1] - b[1]) < 1e-9 && cnt > 1) continue;
+    vertex[k][0] = a[0], vertex[k][1] = a[1];
+    label[k++] = lab[cur][v];
+  }
+  return k;
+}
+
+void VoronoiActions(const env::PursuitEnv& env, const VoronoiParams& params, float* actions) {
+  if (env.perfect_channel()) {
+    TeamPlan(env, params, actions);
+    return;
+  }
+  // Through a channel every pursuer plans on its own picture of the team -- itself as it is, each teammate
+  // as last heard of (env::PursuitEnv::TeammateState), teammates it holds nothing of left out -- and flies its
+  // own part of that plan (as the encircle rule). With every message lost each one's cell is its own
+  // bisector's half of the arena.
+  const int n_p = env.num_pursuers();
+  env::PursuitEnv view = env;
+  env::EnvState& vs = view.mutable_state();
+  const env::EnvState& st = env.state();
+  float plan[kMaxP * env::kActionDim];
+  for (int i = 0; i < n_p; ++i) {
+    float* a = actions + i * env::kActionDim;
+    if (st.status[i] != env::Status::kActive) {
+      a[0] = 0, a[1] = 0, a[2] = 1;  // as LinesOfSight writes for a lost pursuer
+      continue;
+    }
+    for (int k = 0; k < n_p; ++k) {
+      vs.uav[k] = st.uav[k];
+      vs.status[k] = st.status[k];
+      if (k == i) continue;
+      int age;
+      vs.status[k] = env.TeammateState(i, k, &vs.uav[k], &age) ? env::Status::kActive : env::Status::kCollided;
+    }
+    TeamPlan(view, params, plan);
+    std::copy_n(plan + i * env::kActionDim, env::kActionDim, a);
+  }
+}
+
+VoronoiPolicy::VoronoiPolicy(const VoronoiParams& params) : params_(params) {
+  UAVP_CHECK(params.handover_m >= 0 && params.lead_s >= 0 && params.wall_inset_m >= 0 && params.nav_constant > 0);
+}
+
+namespace {
+
+MethodInfo VoronoiMethod() {
+  MethodInfo m;
+  m.name = "voronoi";
+  m.kind = MethodKind::kRule;
+  m.summary =
+      "cooperative Voronoi pursuit: each pursuer flies to the midpoint of the edge it shares with its evader's "
+      "Voronoi cell, shrinking the region the evader reaches first (Zhou et al. 2016; not in the paper); "
+      "parameters handover_m (800), endgame=pn|intercept, nav_constant (3), lead_s (0), wall_inset_m (0)";
+  m.rank = 35;
+  m.team_size_independent = true;
+  m.make_rule = [](const env::Scenario& sc, RuleParams& params) {
+    VoronoiParams v;
+    v.handover_m = params.Double("handover_m", v.handover_m, 0, 1e6);
+    v.lead_s = params.Double("lead_s", v.lead_s, 0, 60);
+    v.wall_inset_m = params.Double("wall_inset_m", v.wall_inset_m, 0, sc.arena_half_width_m);
+    v.endgame_pn = params.Enum("endgame", {"intercept", "pn"}, v.endgame_pn ? "pn" : "intercept") == "pn";
+    v.nav_constant = params.Double("nav_constant", v.nav_constant, 0, 10, /*lo_open=*/true);
+    return std::make_unique<VoronoiPolicy>(v);
+  };
+  return m;
+}
+
+}  // namespace
+}  // namespace uavpursuit::policy
+
+UAVP_REGISTER_METHOD(voronoi, uavpursuit::policy::VoronoiMethod())

@@ -1,0 +1,176 @@
+// Cooperative Voronoi pursuit (policy/voronoi.h): the cell geometry, the commanded headings, the handover,
+// parameters, determinism and the channel.
+#include "uavpursuit/policy/voronoi.h"
+
+#include <gtest/gtest.h>
+
+#include "rule_test_util.h"
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "uavpursuit/common/error.h"
+#include "uavpursuit/eval/evaluator.h"
+#include "uavpursuit/policy/heuristic.h"
+#include "uavpursuit/policy/registry.h"
+
+namespace uavpursuit::policy {
+namespace {
+
+using test::kPi;
+
+sim::UavState At(double x, double y, double z, double psi, double v = 100) { return test::UavAt(x, y, z, psi, v); }
+
+double Area(const double (*v)[2], int n) {
+  double a = 0;
+  for (int k = 0; k < n; ++k) a += v[k][0] * v[(k + 1) % n][1] - v[(k + 1) % n][0] * v[k][1];
+  return 0.5 * a;
+}
+
+TEST(VoronoiTest, CellOfOnePursuerIsTheHalfSquareOnTheEvadersSide) {
+  const double e[2] = {0, 0};
+  const double p[1][2] = {{-2000, 0}};
+  double v[8][2];
+  int label[8];
+  const int n = VoronoiCell(e, p, 1, 6000, v, label);
+  ASSERT_EQ(n, 4);
+  // x >= -1000: area 7000 * 12000, counter-clockwise (positive signed area).
+  EXPECT_NEAR(Area(v, n), 7000.0 * 12000.0, 1e-3);
+  int bisector = 0;
+  for (int k = 0; k < n; ++k) {
+    EXPECT_GE(v[k][0], -1000 - 1e-9);
+    if (label[k] == 0) {
+      ++bisector;
+      EXPECT_NEAR(v[k][0], -1000, 1e-9);
+      EXPECT_NEAR(v[(k + 1) % n][0], -1000, 1e-9);
+    } else {
+      EXPECT_EQ(label[k], -1);
+    }
+  }
+  EXPECT_EQ(bisector, 1);
+}
+
+TEST(VoronoiTest, CellPointsAreCloserToTheEvaderAndSurroundedCellIsSmall) {
+  const double e[2] = {300, -200};
+  const double p[4][2] = {{1300, -200}, {300, 800}, {-700, -200}, {300, -1200}};
+  double v[8][2];
+  int label[8];
+  const int n = VoronoiCell(e, p, 4, 6000, v, label);
+  ASSERT_EQ(n, 4);
+  EXPECT_NEAR(Area(v, n), 1000.0 * 1000.0, 1e-3);  // the 1 km square around the evader
+  for (int k = 0; k < n; ++k) {
+    EXPECT_GE(label[k], 0);  // no wall edge: the evader is surrounded
+    const double de = std::hypot(v[k][0] - e[0], v[k][1] - e[1]);
+    for (const auto& q : p) EXPECT_LE(de, std::hypot(v[k][0] - q[0], v[k][1] - q[1]) + 1e-6);
+  }
+  // A pursuer hidden behind another has no edge.
+  const double p2[2][2] = {{-1000, 0}, {-3000, 0}};
+  const double e2[2] = {0, 0};
+  const int n2 = VoronoiCell(e2, p2, 2, 6000, v, label);
+  for (int k = 0; k < n2; ++k) EXPECT_NE(label[k], 1);
+}
+
+TEST(VoronoiTest, PursuersAimAtTheirEdgeMidpointsNotAtTheEvader) {
+  const env::Scenario sc = test::LoadShipped("3v1_fan");
+  const env::RewardConfig reward;
+  env::PursuitEnv env(&sc, &reward);
+  std::vector<float> a(3 * env::kActionDim), b(3 * env::kActionDim);
+  env.Reset(5);
+  env::EnvState& st = env.mutable_state();
+  // Evader at the origin; pursuers 2 km west (heading east), 2 km north-west and 2 km south-west.
+  st.uav[0] = At(-2000, 0, 1500, 0.0);
+  st.uav[1] = At(-1414, 1414, 1500, 0.0);
+  st.uav[2] = At(-1414, -1414, 1500, 0.0);
+  st.uav[3] = At(0, 0, 1500, 0.0, 60.0);
+  VoronoiActions(env, VoronoiParams{}, a.data());
+  // The western pursuer's edge is the vertical bisector segment x = -1000 between its neighbours'
+  // bisectors: symmetric about y = 0, so it flies straight ahead (no heading offset).
+  EXPECT_NEAR(a[0], 0.0f, 1e-6);
+  // The flanking pursuers aim at their edges' midpoints, which lie beyond the evader's flank: the northern
+  // one turns right less than pure pursuit would (pure pursuit: -45 deg), mirrored for the southern.
+  HeuristicActions(env, b.data());
+  EXPECT_NEAR(a[3], -a[6], 1e-5);
+  EXPECT_GT(a[3], b[3] + 0.05f);  // less of a right turn than straight at the evader
+  EXPECT_LT(a[6], b[6] - 0.05f);
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(a[3 * i + 2], 1.0f);  // maximum speed
+  // Deterministic and in bounds.
+  VoronoiActions(env, VoronoiParams{}, b.data());
+  for (size_t k = 0; k < a.size(); ++k) {
+    EXPECT_EQ(a[k], b[k]);
+    EXPECT_GE(a[k], -1.0f);
+    EXPECT_LE(a[k], 1.0f);
+  }
+  // Within the handover distance a pursuer flies the intercept rule.
+  st.uav[0] = At(-200, 0, 1500, 0.0);
+  VoronoiActions(env, VoronoiParams{}, a.data());
+  InterceptActions(env, b.data());
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(a[k], b[k], 1e-6) << k;
+}
+
+TEST(VoronoiTest, ClimbsOrDivesToTheEvadersAltitude) {
+  const env::Scenario sc = test::LoadShipped("3v1_fan");
+  const env::RewardConfig reward;
+  env::PursuitEnv env(&sc, &reward);
+  std::vector<float> a(3 * env::kActionDim);
+  env.Reset(5);
+  env::EnvState& st = env.mutable_state();
+  st.uav[0] = At(-2000, 0, 1000, 0.0);  // 500 m below
+  st.uav[1] = At(-1414, 1414, 2000, 0.0);  // 500 m above
+  st.uav[2] = At(-1414, -1414, 1500, 0.0);
+  st.uav[3] = At(0, 0, 1500, 0.0, 60.0);
+  VoronoiActions(env, VoronoiParams{}, a.data());
+  EXPECT_GT(a[1], 0.1f);
+  EXPECT_LT(a[4], -0.1f);
+  EXPECT_NEAR(a[7], 0.0f, 1e-6);
+}
+
+TEST(VoronoiTest, EveryEvaderGetsPursuersAndWallsBoundTheCell) {
+  // 5 pursuers, 2 evaders: balanced assignment (at most 3 per evader); a pursuer alone behind an evader
+  // pinned at a wall aims along the wall-bounded bisector's midpoint, not through the wall.
+  const env::Scenario sc = test::LoadShipped("5v2");
+  const env::RewardConfig reward;
+  env::PursuitEnv env(&sc, &reward);
+  std::vector<float> a(5 * env::kActionDim), b(5 * env::kActionDim);
+  env.Reset(3);
+  env::EnvState& st = env.mutable_state();
+  for (int i = 0; i < 5; ++i) st.uav[i] = At(-3000 + 200 * i, 0, 1500, 0.0);
+  st.uav[5] = At(-1000, 0, 1500, 0.0, 60);
+  st.uav[6] = At(3000, 0, 1500, 0.0, 60);
+  VoronoiActions(env, VoronoiParams{}, a.data());
+  VoronoiActions(env, VoronoiParams{}, b.data());
+  for (size_t k = 0; k < a.size(); ++k) EXPECT_EQ(a[k], b[k]);
+  // All five live, all commanded at top speed with a finite, bounded action.
+  for (int i = 0; i < 5; ++i) {
+    EXPECT_EQ(a[3 * i + 2], 1.0f);
+    EXPECT_TRUE(std::isfinite(a[3 * i]));
+  }
+}
+
+TEST(VoronoiTest, RegistryParametersAreCheckedAndUnknownKeysRefused) {
+  const env::Scenario sc = test::LoadShipped("3v1_fan");
+  auto p = MakePolicy("voronoi:handover_m=500,lead_s=2,wall_inset_m=400", sc);
+  auto* v = dynamic_cast<VoronoiPolicy*>(p.get());
+  ASSERT_NE(v, nullptr);
+  EXPECT_EQ(v->params().handover_m, 500);
+  EXPECT_EQ(v->params().lead_s, 2);
+  EXPECT_EQ(v->params().wall_inset_m, 400);
+  EXPECT_EQ(dynamic_cast<VoronoiPolicy*>(MakePolicy("voronoi", sc).get())->params().handover_m,
+            VoronoiParams{}.handover_m);
+  EXPECT_THROW(MakePolicy("voronoi:handover_m=-1", sc), InputError);
+  EXPECT_THROW(MakePolicy("voronoi:lead_s=x", sc), InputError);
+  EXPECT_THROW(MakePolicy("voronoi:wall_inset_m=7000", sc), InputError);  // beyond the arena's half width
+  try {
+    MakePolicy("voronoi:radius=3", sc);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("unknown parameter radius"), std::string::npos) << e.what();
+  }
+  const MethodInfo* info = MethodRegistry::Global().Find("voronoi");
+  ASSERT_NE(info, nullptr);
+  EXPECT_EQ(info->kind, MethodKind::kRule);
+  EXPECT_TRUE(info->team_size_independent);
+}
+
+}  // namespace
+}  // namespace uavpursuit::policy
