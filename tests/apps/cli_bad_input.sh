@@ -31,7 +31,7 @@ expect2 "comms probability in a scenario" "comms.loss = 1.5: must be in [0, 1]" 
 expect2 "bad --episodes" "--episodes 0: must be >= 1" "$bin" eval --scenario "$fan" --episodes 0
 expect2 "unknown flag" "" "$bin" eval --scenario "$fan" --bogus
 expect2 "missing policy file" "nope.pt" "$bin" eval --scenario "$fan" --policy "$tmp/nope.pt" --episodes 2
-expect2 "unknown method" "--policy ppo: neither a registered rule (heuristic, intercept, pn, encircle)" "$bin" eval --scenario "$fan" --policy ppo --episodes 2
+expect2 "unknown method" "--policy ppo: neither a registered rule (heuristic, intercept, pn, encircle, voronoi)" "$bin" eval --scenario "$fan" --policy ppo --episodes 2
 expect2 "rule parameter out of range" "--policy pn:nav_constant=0: nav_constant = 0: must be a number in (0, 10]" "$bin" eval --scenario "$fan" --policy pn:nav_constant=0 --episodes 2
 expect2 "unknown rule parameter" "unknown parameter gain (pn takes nav_constant, variant)" "$bin" eval --scenario "$fan" --policy pn:gain=2 --episodes 2
 expect2 "--comms bad probability" "--comms: comms.loss = 2: must be in [0, 1]" "$bin" eval --scenario "$fan" --episodes 2 --comms "loss: 2"

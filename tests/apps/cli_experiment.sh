@@ -88,7 +88,7 @@ bad() {  # description sed-expression expected-substring
   [[ $rc -eq 2 ]] && grep -q "$3" "$tmp/err" || fail "$1: rc $rc, $(tail -1 "$tmp/err")"
   echo "ok   [$1]: $(tail -1 "$tmp/err")"
 }
-bad "unknown algorithm" 's/algo: maddpg/algo: ppo/' "methods\[1\].algo = ppo: unknown method (registered: heuristic, intercept, pn, encircle, maddpg, brnn, mappo, mappo_brnn)"
+bad "unknown algorithm" 's/algo: maddpg/algo: ppo/' "methods\[1\].algo = ppo: unknown method (registered: heuristic, intercept, pn, encircle, voronoi, maddpg, brnn, mappo, mappo_brnn)"
 bad "unknown scenario" 's|scenarios/3v1_triangle.yaml|scenarios/nope.yaml|' "unknown scenario"
 bad "non-positive budget" 's/episodes: 12/episodes: 0/' "budget must be >= 1"
 bad "unknown override key" 's/num_envs: 4/num_envz: 4/' "num_envz"

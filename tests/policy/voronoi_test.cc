@@ -13,6 +13,7 @@
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/eval/evaluator.h"
 #include "uavpursuit/policy/heuristic.h"
+#include "uavpursuit/policy/pn.h"
 #include "uavpursuit/policy/registry.h"
 
 namespace uavpursuit::policy {
@@ -101,11 +102,19 @@ TEST(VoronoiTest, PursuersAimAtTheirEdgeMidpointsNotAtTheEvader) {
     EXPECT_GE(a[k], -1.0f);
     EXPECT_LE(a[k], 1.0f);
   }
-  // Within the handover distance a pursuer flies the intercept rule.
-  st.uav[0] = At(-200, 0, 1500, 0.0);
+  // Within the handover distance a pursuer flies the endgame: PN by default, intercept on request; the
+  // others keep their edges.
+  st.uav[0] = At(-600, 0, 1500, 0.1);
+  st.uav[3].psi_rad = 1.0;  // evader crossing: PN and the lead point differ from pure pursuit
   VoronoiActions(env, VoronoiParams{}, a.data());
+  PnActions(env, 3.0, PnVariant::kPure, b.data());
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(a[k], b[k], 1e-6) << k;
+  VoronoiParams ip;
+  ip.endgame_pn = false;
+  VoronoiActions(env, ip, a.data());
   InterceptActions(env, b.data());
   for (int k = 0; k < 3; ++k) EXPECT_NEAR(a[k], b[k], 1e-6) << k;
+  EXPECT_GT(std::fabs(a[3] - b[3]), 0.05f);  // the flanking pursuer is not on the intercept rule
 }
 
 TEST(VoronoiTest, ClimbsOrDivesToTheEvadersAltitude) {
@@ -125,9 +134,11 @@ TEST(VoronoiTest, ClimbsOrDivesToTheEvadersAltitude) {
   EXPECT_NEAR(a[7], 0.0f, 1e-6);
 }
 
-TEST(VoronoiTest, EveryEvaderGetsPursuersAndWallsBoundTheCell) {
-  // 5 pursuers, 2 evaders: balanced assignment (at most 3 per evader); a pursuer alone behind an evader
-  // pinned at a wall aims along the wall-bounded bisector's midpoint, not through the wall.
+TEST(VoronoiTest, PursuersSplitAcrossEvadersAndPlanPerEvader) {
+  // 5 pursuers, 2 evaders: at most ceil(5 / 2) = 3 per evader, nearest first. Pursuers in a line west of
+  // evader A at (-1000, 0): the three nearest A (indices 4, 3, 2) take A; 0 and 1 take B at (3000, 2000),
+  // and plan against B alone: their actions equal the plan of an env where A is already captured and 2-4
+  // are out of the game (they then also go to B, as the only live evader).
   const env::Scenario sc = test::LoadShipped("5v2");
   const env::RewardConfig reward;
   env::PursuitEnv env(&sc, &reward);
@@ -136,15 +147,81 @@ TEST(VoronoiTest, EveryEvaderGetsPursuersAndWallsBoundTheCell) {
   env::EnvState& st = env.mutable_state();
   for (int i = 0; i < 5; ++i) st.uav[i] = At(-3000 + 200 * i, 0, 1500, 0.0);
   st.uav[5] = At(-1000, 0, 1500, 0.0, 60);
-  st.uav[6] = At(3000, 0, 1500, 0.0, 60);
+  st.uav[6] = At(3000, 2000, 1500, 0.0, 60);
   VoronoiActions(env, VoronoiParams{}, a.data());
-  VoronoiActions(env, VoronoiParams{}, b.data());
-  for (size_t k = 0; k < a.size(); ++k) EXPECT_EQ(a[k], b[k]);
-  // All five live, all commanded at top speed with a finite, bounded action.
-  for (int i = 0; i < 5; ++i) {
-    EXPECT_EQ(a[3 * i + 2], 1.0f);
-    EXPECT_TRUE(std::isfinite(a[3 * i]));
+  env::PursuitEnv only_b = env;
+  env::EnvState& sb = only_b.mutable_state();
+  sb.status[5] = env::Status::kCaptured;
+  for (int i = 2; i < 5; ++i) sb.status[i] = env::Status::kCollided;
+  VoronoiActions(only_b, VoronoiParams{}, b.data());
+  for (int k = 0; k < 2 * env::kActionDim; ++k) EXPECT_EQ(a[k], b[k]) << k;
+  // Pursuer 0 is hidden behind pursuer 1 (no edge of B's cell): it turns left toward B's intercept point.
+  // Pursuer 4, ahead on A, has the whole bisector x = -1600 as its edge: midpoint straight ahead.
+  EXPECT_GT(a[0], 0.05f);
+  EXPECT_NEAR(a[12], 0.0f, 1e-6);
+}
+
+TEST(VoronoiTest, ThroughAChannelEachPlansOnWhatItHeard) {
+  // A lossless channel gives the team plan; with every message lost a pursuer knows only itself, so its
+  // action is the plan of an env where its teammates are out of the game (and differs from the team plan).
+  const env::Scenario perfect = env::LoadScenario(std::string(UAVP_SOURCE_DIR) + "/scenarios/hard/5v2.yaml");
+  env::Scenario lossless = perfect, silent = perfect;
+  lossless.comms = env::ParseCommsOverride("loss: 0", {}, "t");
+  silent.comms = env::ParseCommsOverride("loss: 1", {}, "t");
+  const env::RewardConfig reward;
+  env::PursuitEnv a(&perfect, &reward), b(&lossless, &reward), c(&silent, &reward);
+  const int N = perfect.num_pursuers;
+  std::vector<float> pa(N * env::kActionDim), pb(pa.size()), pc(pa.size()), alone(pa.size()), r(N);
+  int steps = 0, differ = 0;
+  for (uint64_t seed = 1; seed <= 2; ++seed) {
+    a.Reset(seed), b.Reset(seed), c.Reset(seed);
+    for (int d = 0; d < 80 && !a.done() && !c.done(); ++d, ++steps) {
+      bool all_alive = true;
+      for (int i = 0; i < N; ++i) all_alive &= a.state().status[i] == env::Status::kActive;
+      if (!all_alive) break;
+      VoronoiActions(a, {}, pa.data());
+      VoronoiActions(b, {}, pb.data());
+      VoronoiActions(c, {}, pc.data());
+      ASSERT_EQ(pa, pb) << "decision " << d;
+      for (int i = 0; i < N; ++i) {
+        env::PursuitEnv solo(&perfect, &reward);
+        solo.mutable_state() = c.state();
+        for (int k = 0; k < N; ++k)
+          if (k != i) solo.mutable_state().status[k] = env::Status::kCollided;
+        VoronoiActions(solo, {}, alone.data());
+        for (int k = 0; k < env::kActionDim; ++k)
+          ASSERT_EQ(pc[i * env::kActionDim + k], alone[i * env::kActionDim + k]) << d << " " << i << " " << k;
+      }
+      env::PursuitEnv c_as_perfect(&perfect, &reward);
+      c_as_perfect.mutable_state() = c.state();
+      VoronoiActions(c_as_perfect, {}, pb.data());
+      differ += pb != pc;
+      a.Step(pa.data(), r.data());
+      b.Step(pa.data(), r.data());
+      c.Step(pc.data(), r.data());
+    }
   }
+  EXPECT_GT(steps, 100);
+  EXPECT_GT(differ, steps / 2);  // the teammates shape the cell: without them the plan changes
+}
+
+TEST(VoronoiTest, ClosedLoopCooperationBeatsProportionalNavigationOnAHardScenario) {
+  // Against an evader as fast as the pursuers (scenarios/hard/5v2.yaml) the cell-shrinking team captures far
+  // more often than PN (1000 episodes: 94.7 % vs 27.2 %, docs/design.md "Hard scenarios"); 64 episodes here.
+  const env::Scenario sc = env::LoadScenario(std::string(UAVP_SOURCE_DIR) + "/scenarios/hard/5v2.yaml");
+  eval::EvalOptions o;
+  o.episodes = 64;
+  o.seed = 777;
+  o.threads = 1;
+  const auto v = eval::Evaluate(sc, {}, *MakePolicy("voronoi", sc), o).summary;
+  const auto pn = eval::Evaluate(sc, {}, *MakePolicy("pn", sc), o).summary;
+  EXPECT_GT(v.success_rate, 0.75);
+  EXPECT_LT(pn.success_rate, 0.5);
+  // Deterministic whatever the thread count.
+  o.threads = 2;
+  const auto v2 = eval::Evaluate(sc, {}, *MakePolicy("voronoi", sc), o).summary;
+  EXPECT_EQ(v.successes, v2.successes);
+  EXPECT_EQ(v.mean_capture_time_s, v2.mean_capture_time_s);
 }
 
 TEST(VoronoiTest, RegistryParametersAreCheckedAndUnknownKeysRefused) {
@@ -160,6 +237,9 @@ TEST(VoronoiTest, RegistryParametersAreCheckedAndUnknownKeysRefused) {
   EXPECT_THROW(MakePolicy("voronoi:handover_m=-1", sc), InputError);
   EXPECT_THROW(MakePolicy("voronoi:lead_s=x", sc), InputError);
   EXPECT_THROW(MakePolicy("voronoi:wall_inset_m=7000", sc), InputError);  // beyond the arena's half width
+  EXPECT_THROW(MakePolicy("voronoi:endgame=ram", sc), InputError);
+  EXPECT_THROW(MakePolicy("voronoi:nav_constant=0", sc), InputError);
+  EXPECT_FALSE(dynamic_cast<VoronoiPolicy*>(MakePolicy("voronoi:endgame=intercept", sc).get())->params().endgame_pn);
   try {
     MakePolicy("voronoi:radius=3", sc);
     FAIL();

@@ -25,8 +25,8 @@ using policy::MethodRegistry;
 TEST(MethodsTest, TheRegistryListsEveryMethod) {
   std::vector<std::string> names;
   for (const MethodInfo* m : MethodRegistry::Global().All()) names.push_back(m->name);
-  EXPECT_EQ(names, (std::vector<std::string>{"heuristic", "intercept", "pn", "encircle", "maddpg", "brnn", "mappo",
-                                             "mappo_brnn"}));
+  EXPECT_EQ(names, (std::vector<std::string>{"heuristic", "intercept", "pn", "encircle", "voronoi", "maddpg", "brnn",
+                                             "mappo", "mappo_brnn"}));
   EXPECT_EQ(MethodRegistry::Global().Names(MethodKind::kLearned), "maddpg, brnn, mappo, mappo_brnn");
 }
 
