@@ -26,7 +26,7 @@ std::vector<std::string> Names(const std::vector<const MethodInfo*>& ms) {
 TEST(MethodRegistryTest, CoreRegistersTheRulesInRankOrder) {
   const MethodRegistry& reg = MethodRegistry::Global();
   EXPECT_EQ(Names(reg.OfKind(MethodKind::kRule)),
-            (std::vector<std::string>{"heuristic", "intercept", "pn", "encircle"}));
+            (std::vector<std::string>{"heuristic", "intercept", "pn", "encircle", "voronoi"}));
   for (const MethodInfo* m : reg.All()) {
     EXPECT_FALSE(m->summary.empty()) << m->name;
     EXPECT_EQ(m->kind == MethodKind::kRule, static_cast<bool>(m->make_rule)) << m->name;
@@ -58,7 +58,7 @@ TEST(MethodRegistryTest, UnknownNamesListTheRegisteredMethods) {
   } catch (const InputError& e) {
     const std::string what = e.what();
     EXPECT_NE(what.find("x.yaml: methods[0].algo: unknown method 'no_such_method'"), std::string::npos) << what;
-    EXPECT_NE(what.find("heuristic, intercept, pn, encircle"), std::string::npos) << what;
+    EXPECT_NE(what.find("heuristic, intercept, pn, encircle, voronoi"), std::string::npos) << what;
   }
 }
 
@@ -69,7 +69,8 @@ TEST(MethodRegistryTest, MakePolicyRejectsWhatIsNeitherARuleNorAFile) {
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
     const std::string what = e.what();
-    EXPECT_NE(what.find("--policy /no/such/policy.pt: neither a registered rule (heuristic, intercept, pn, encircle)"),
+    EXPECT_NE(what.find("--policy /no/such/policy.pt: neither a registered rule (heuristic, intercept, pn, encircle, "
+                        "voronoi)"),
               std::string::npos)
         << what;
   }
