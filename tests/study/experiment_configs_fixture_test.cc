@@ -58,8 +58,9 @@ TEST(ExperimentConfigFixtureTest, EveryShippedConfigResolvesAsRecorded) {
       }
     }
   }
-  // The three top-level studies (paper, quick, time_to_policy) and the eleven archived ones, each with its fixture.
-  EXPECT_EQ(seen.size(), 14u);
+  // The four top-level studies (paper, quick, time_to_policy, hard) and the eleven archived ones, each with its
+  // fixture.
+  EXPECT_EQ(seen.size(), 15u);
   for (const auto& f : fs::directory_iterator(fixtures)) {
     const std::string stem = f.path().filename().string();
     EXPECT_TRUE(seen.count(stem.substr(0, stem.find('.')))) << "fixture without a config: " << f.path();
