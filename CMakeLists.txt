@@ -14,6 +14,8 @@ add_compile_options(-Wall -Wextra -ffp-contract=off -fno-math-errno)
 option(UAVP_WITH_TORCH "Build the LibTorch learners (nn/, rl/)" ON)
 option(UAVP_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(UAVP_BUILD_BENCH "Build the Google Benchmark programs" ON)
+# Studies over MPI ranks (`mpirun -np K uavpursuit experiment`, study/experiment_mpi.h): on when MPI is found.
+option(UAVP_WITH_MPI "Build the experiment runner's MPI scheduler when MPI (libopenmpi-dev) is found" ON)
 option(UAVP_PYTHON "Build the Python module (python/) when pybind11 and NumPy are found" ON)
 # Integrity tooling (docs/integrity.md): scripts/sanitize.sh and scripts/fuzz.sh set these in their own build dirs.
 option(UAVP_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
@@ -72,7 +74,7 @@ file(GLOB UAVP_CORE_SRC CONFIGURE_DEPENDS
   src/uavpursuit/env/*.cc src/uavpursuit/policy/*.cc src/uavpursuit/eval/*.cc
   src/uavpursuit/report/*.cc src/uavpursuit/replay/*.cc src/uavpursuit/study/*.cc)
 # study/: the directory layout, the report and the demo are core; the experiment runner trains (LibTorch).
-list(FILTER UAVP_CORE_SRC EXCLUDE REGEX "/study/experiment\\.cc$")
+list(FILTER UAVP_CORE_SRC EXCLUDE REGEX "/study/experiment(_mpi)?\\.cc$")
 # The replay viewer's own files (web/viewer/) compiled in (replay/assets.h); three.js is found at run time.
 set(UAVP_VIEWER_FILES ${CMAKE_CURRENT_SOURCE_DIR}/web/viewer/replay.html ${CMAKE_CURRENT_SOURCE_DIR}/web/viewer/replay.css
     ${CMAKE_CURRENT_SOURCE_DIR}/web/viewer/replay.js)
@@ -106,7 +108,7 @@ set(UAVP_HAVE_TORCH OFF)
 if(UAVP_WITH_TORCH)
   find_package(Torch QUIET)
   file(GLOB UAVP_LEARN_SRC CONFIGURE_DEPENDS src/uavpursuit/nn/*.cc src/uavpursuit/rl/*.cc
-       src/uavpursuit/study/experiment.cc)
+       src/uavpursuit/study/experiment.cc src/uavpursuit/study/experiment_mpi.cc)
   if(Torch_FOUND AND UAVP_LEARN_SRC)
     set(UAVP_HAVE_TORCH ON)
     add_library(uavp_learn STATIC ${UAVP_LEARN_SRC})
@@ -118,6 +120,21 @@ if(UAVP_WITH_TORCH)
     target_compile_options(uavp_learn PRIVATE -Wno-unused-parameter)
     # <torch/torch.h> dominates every learning file's compile time: parse it once.
     target_precompile_headers(uavp_learn PRIVATE <torch/torch.h>)
+    # MPI's C API, used by study/experiment_mpi.cc only (its define and headers stay off the other files).
+    set(UAVP_HAVE_MPI OFF)
+    if(UAVP_WITH_MPI)
+      set(MPI_CXX_SKIP_MPICXX ON)  # the C API only (no deprecated C++ bindings)
+      find_package(MPI COMPONENTS CXX QUIET)
+      if(MPI_CXX_FOUND)
+        set(UAVP_HAVE_MPI ON)
+        set_source_files_properties(src/uavpursuit/study/experiment_mpi.cc PROPERTIES
+          COMPILE_DEFINITIONS UAVP_HAVE_MPI=1 INCLUDE_DIRECTORIES "${MPI_CXX_INCLUDE_DIRS}"
+          SKIP_PRECOMPILE_HEADERS ON)
+        target_link_libraries(uavp_learn PUBLIC ${MPI_CXX_LIBRARIES})
+      else()
+        message(STATUS "MPI not found: `experiment` runs in one process only (libopenmpi-dev, scripts/setup.sh)")
+      endif()
+    endif()
   else()
     message(WARNING "LibTorch not found: building the core only (no train, no learned policies)")
   endif()

@@ -1,6 +1,7 @@
 // `uavpursuit experiment` (train + evaluate + report a whole study) and `uavpursuit report` (rebuild the
 // report of an experiment directory from its files).
 #include <cstdio>
+#include <cstdlib>
 
 #include "apps/commands.h"
 #include "uavpursuit/common/data_path.h"
@@ -10,15 +11,28 @@
 #include "uavpursuit/env/scenario.h"
 #include "uavpursuit/nn/threads.h"
 #include "uavpursuit/study/experiment.h"
+#include "uavpursuit/study/experiment_mpi.h"
 #endif
 
 namespace uavpursuit::apps {
 
-std::string RunExperimentCommand(const std::string& config, const std::string& out, double budget_scale,
-                                 bool figures, const std::string& command, int stop_after, bool partial,
-                                 int parallel_runs, const std::vector<std::string>& sets,
-                                 const std::string& seeds, const std::string& comms) {
+namespace {
+
 #ifdef UAVP_HAVE_TORCH
+// Threads of one evaluation on an MPI worker rank: --rank-threads, else SLURM_CPUS_PER_TASK, else 1.
+int RankThreads(int flag) {
+  if (flag > 0) return flag;
+  if (const char* v = std::getenv("SLURM_CPUS_PER_TASK")) {
+    const int n = std::atoi(v);
+    if (n > 0) return n;
+  }
+  return 1;
+}
+
+std::string RunExperimentHere(const std::string& config, const std::string& out, double budget_scale, bool figures,
+                              const std::string& command, int stop_after, bool partial, int parallel_runs,
+                              const std::vector<std::string>& sets, const std::string& seeds,
+                              const std::string& comms, int rank_threads, const study::MpiLaunch& mpi) {
   study::ExperimentConfig cfg = study::LoadExperimentConfig(config, {sets, seeds});
   cfg.comms = comms;
   for (const auto& s : cfg.scenarios) cfg.LoadScenarioOf(s);  // a bad --comms: one line before anything runs
@@ -27,26 +41,66 @@ std::string RunExperimentCommand(const std::string& config, const std::string& o
   cfg.budget_scale = budget_scale;
   if (parallel_runs < 0 || parallel_runs > 64)
     throw InputError("--parallel-runs " + std::to_string(parallel_runs) + ": must be in [0, 64] (0 = the config's)");
+  if (rank_threads < 0 || rank_threads > 1024)
+    throw InputError("--rank-threads " + std::to_string(rank_threads) + ": must be in [0, 1024] (0 = automatic)");
   if (parallel_runs > 0) cfg.parallel_runs = parallel_runs;  // not part of the resolved config: any rerun may change it
-  nn::SetComputeThreadsHere(1);  // one core per training run; runs go in parallel (parallel_runs)
+  if (mpi.size == 1)
+    throw InputError("experiment under an MPI launcher with 1 rank (" + mpi.how +
+                     "): rank 0 only schedules, so use mpirun -np K with K >= 2 (K-1 workers), or run without "
+                     "mpirun for one process");
+  nn::SetComputeThreadsHere(1);  // one core per training run; runs go in parallel (parallel_runs, or MPI ranks)
   study::ExperimentOptions opt;
   opt.out_dir = out;
   opt.figures = figures;
   opt.command = command;
   opt.stop_after_episodes = stop_after;
   opt.partial = partial;
-  const std::string report = study::RunExperiment(cfg, opt, [](const study::ExperimentProgress& p) {
+  opt.notice = [](const std::string& text) {
+    Progress("", true);
+    std::fprintf(stderr, "note: %s\n", text.c_str());
+  };
+  auto show = [](const study::ExperimentProgress& p) {
     char line[200];
     std::snprintf(line, sizeof line, "experiment [%s] runs %d/%d  episodes %lld/%lld  ETA %s", p.stage.c_str(),
                   p.runs_done, p.runs_total, static_cast<long long>(p.episodes_done),
                   static_cast<long long>(p.episodes_total), Hms(p.eta_s).c_str());
     Progress(line);
-  });
-  Progress("", true);
+  };
+  std::string report;
+  if (mpi.size >= 2) {
+    opt.eval_threads = RankThreads(rank_threads);
+    report = study::RunExperimentMpi(cfg, opt, show);
+  } else {
+    report = study::RunExperiment(cfg, opt, show);
+  }
+  if (mpi.rank == 0) Progress("", true);
   return report;
+}
+#endif
+
+}  // namespace
+
+std::string RunExperimentCommand(const std::string& config, const std::string& out, double budget_scale,
+                                 bool figures, const std::string& command, int stop_after, bool partial,
+                                 int parallel_runs, const std::vector<std::string>& sets,
+                                 const std::string& seeds, const std::string& comms, int rank_threads) {
+#ifdef UAVP_HAVE_TORCH
+  // Under mpirun/srun every rank runs this; only rank 0 speaks (one error line for the whole job), the
+  // others leave with the same exit code.
+  const study::MpiLaunch mpi = study::DetectMpiLaunch();
+  try {
+    return RunExperimentHere(config, out, budget_scale, figures, command, stop_after, partial, parallel_runs, sets,
+                             seeds, comms, rank_threads, mpi);
+  } catch (const study::MpiQuietExit& e) {
+    std::fflush(stdout);
+    std::exit(e.exit_code);
+  } catch (const InputError&) {
+    if (mpi.rank != 0) std::exit(kExitBadInput);
+    throw;
+  }
 #else
   (void)config, (void)out, (void)budget_scale, (void)figures, (void)command, (void)stop_after, (void)partial,
-      (void)parallel_runs, (void)sets, (void)seeds, (void)comms;
+      (void)parallel_runs, (void)sets, (void)seeds, (void)comms, (void)rank_threads;
   throw InputError("experiment: this build has no LibTorch (run scripts/setup.sh, then rebuild)");
 #endif
 }
@@ -63,6 +117,7 @@ void RegisterExperiment(CLI::App& app) {
     std::vector<std::string> sets;
     std::string seeds;
     std::string comms;
+    int rank_threads = 0;
   };
   auto f = std::make_shared<Flags>();
   CLI::App* c = app.add_subcommand(
@@ -70,7 +125,9 @@ void RegisterExperiment(CLI::App& app) {
       "Run a whole study: train every (scenario, method, seed) of --config, evaluate every method (rules\n"
       "included) on the same evaluation initial conditions, and write DIR/report.md with tables, significance\n"
       "tests and figures. Restartable: rerunning skips finished runs and resumes interrupted ones; a directory\n"
-      "holding runs of a different config is refused (--set and --seeds are part of the config).\n"
+      "holding runs of a different config is refused (--set and --seeds are part of the config); one launcher\n"
+      "per directory (DIR/.lock). On a cluster, under MPI (rank 0 schedules the runs and evaluations, ranks\n"
+      "1..K-1 run them; the same files as one process): mpirun -np K uavpursuit experiment ... (README).\n"
       "  uavpursuit experiment --config configs/quick.yaml --out out/quick_s3 --seeds 3 \\\n"
       "      --set eval.episodes=200 --set methods.brnn.overrides.replay_capacity=400000");
   c->add_option("--config", f->config, "Experiment YAML (scenarios, methods, seeds, budgets, evaluation)")
@@ -90,7 +147,12 @@ void RegisterExperiment(CLI::App& app) {
   c->add_option("--stop-after", f->stop_after, "Testing: stop every run after N episodes (simulated interruption)")
       ->group("");
   c->add_option("--parallel-runs", f->parallel_runs,
-                "Training runs at once, one core each (0 = the config's parallel_runs); a rerun may use another value")
+                "Training runs at once, one core each (0 = the config's parallel_runs); a rerun may use another value.\n"
+                "Under MPI each worker rank runs one item at a time (launch one rank per core)")
+      ->capture_default_str();
+  c->add_option("--rank-threads", f->rank_threads,
+                "Under MPI: threads of an evaluation on a worker rank (0 = SLURM_CPUS_PER_TASK, else 1); training\n"
+                "runs use one core each whatever it is (results do not depend on it)")
       ->capture_default_str();
   c->add_flag("--report-partial", f->partial,
               "No training: evaluate the finished runs, report them (unfinished ones show as missing); a later\n"
@@ -103,7 +165,7 @@ void RegisterExperiment(CLI::App& app) {
     for (const std::string& s : f->sets) cmd += " --set " + s;
     const std::string report =
         RunExperimentCommand(FindDataPath(f->config), f->out, f->budget_scale, f->figures, cmd, f->stop_after, f->partial,
-                             f->parallel_runs, f->sets, f->seeds, f->comms);
+                             f->parallel_runs, f->sets, f->seeds, f->comms, f->rank_threads);
     if (!report.empty()) std::printf("wrote %s\n", report.c_str());
   });
 

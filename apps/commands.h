@@ -24,11 +24,13 @@ void RegisterRobustness(CLI::App& app);  // apps/cmd_robustness.cc
 /// Runs an experiment config into `out` (LibTorch builds); returns the report path. `sets` ("KEY=VALUE") and
 /// `seeds` ("1,2", "" = the file's) change the config as study::ExperimentOverrides describes; `comms` (a
 /// --comms value, "" = none) overrides every scenario's channel and is part of the resolved configuration.
+/// Under an MPI launcher (mpirun/srun, K >= 2 ranks) the study runs over the ranks (study/experiment_mpi.h;
+/// `rank_threads`: an evaluation's threads per worker rank, 0 = SLURM_CPUS_PER_TASK or 1); workers return "".
 std::string RunExperimentCommand(const std::string& config, const std::string& out, double budget_scale,
                                  bool figures, const std::string& command, int stop_after = 0,
                                  bool partial = false, int parallel_runs = 0,
                                  const std::vector<std::string>& sets = {}, const std::string& seeds = "",
-                                 const std::string& comms = "");
+                                 const std::string& comms = "", int rank_threads = 0);
 
 /// The help text of --comms (eval, train, experiment).
 extern const char* const kCommsHelp;

@@ -12,7 +12,8 @@ set -euo pipefail
 pkgs=(cmake g++ make libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
       libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox libboost-math-dev libssl-dev
       nodejs chromium   # nodejs (with npm): web/ assets; chromium: the replay's browser test (tests/web/)
-      pybind11-dev python3-dev python3-numpy python3-pytest)  # the Python API (python/) and its tests
+      pybind11-dev python3-dev python3-numpy python3-pytest  # the Python API (python/) and its tests
+      libopenmpi-dev openmpi-bin)  # `mpirun -np K uavpursuit experiment` (studies over MPI ranks, SLURM)
 case "${1:-}" in
   ""|--no-torch|--python-bench|--fuzz) ;;
   *) echo "setup: unknown option '$1' (use --no-torch, --python-bench or --fuzz)" >&2; exit 2 ;;

@@ -3,9 +3,15 @@
 #include <torch/torch.h>
 #include <yaml-cpp/yaml.h>
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
+#include <ctime>
 #include <filesystem>
 #include <map>
 #include <mutex>
@@ -545,20 +551,6 @@ bool SameResolvedExperiment(const std::string& a, const std::string& label_a, co
   return CanonicalResolved(a, label_a) == CanonicalResolved(b, "the resolved configuration");
 }
 
-namespace {
-
-struct RunSpec {
-  const ScenarioEntry* scenario;
-  const MethodEntry* method;
-  int seed;
-  int episodes;
-  std::string dir;
-};
-
-bool RunFinished(const RunSpec& r) { return fs::exists(r.dir + "/done.json") && fs::exists(r.dir + "/policy.pt"); }
-
-}  // namespace
-
 double EstimateEtaSeconds(const std::vector<RunProgress>& runs, int lanes) {
   // Rates (episodes/s per run) measured per (scenario, method), per scenario and overall.
   std::map<std::pair<std::string, std::string>, std::pair<double, double>> by_method;
@@ -589,10 +581,118 @@ double EstimateEtaSeconds(const std::vector<RunProgress>& runs, int lanes) {
   return std::max(run_seconds / std::max(1, lanes), longest);  // one run cannot use two lanes
 }
 
-std::string RunExperiment(const ExperimentConfig& cfg, const ExperimentOptions& opt,
-                          const std::function<void(const ExperimentProgress&)>& progress) {
+namespace {
+
+double NowSeconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+bool RunFinished(const std::string& run_dir) {
+  return fs::exists(run_dir + "/done.json") && fs::exists(run_dir + "/policy.pt");
+}
+
+std::string TrainRunDir(const ExperimentConfig& cfg, const std::string& dir, const WorkItem& item) {
+  return RunDir(dir, cfg.scenarios[item.scenario].name, cfg.methods[item.method].name, item.seed);
+}
+
+}  // namespace
+
+std::vector<WorkItem> PlanStudy(const ExperimentConfig& cfg) {
+  std::vector<WorkItem> train, eval;
+  std::vector<int> team(cfg.scenarios.size());
+  for (size_t s = 0; s < cfg.scenarios.size(); ++s) {
+    const env::Scenario sc = cfg.LoadScenarioOf(cfg.scenarios[s]);
+    team[s] = sc.num_pursuers + sc.num_evaders;
+  }
+  for (size_t s = 0; s < cfg.scenarios.size(); ++s)
+    for (size_t m = 0; m < cfg.methods.size(); ++m) {
+      if (!cfg.methods[m].learned) continue;
+      const int budget = std::max(1, static_cast<int>(std::lround(cfg.scenarios[s].episodes * cfg.budget_scale)));
+      for (int seed : cfg.seeds) {
+        WorkItem w;
+        w.kind = WorkItem::Kind::kTrain;
+        w.scenario = static_cast<int>(s);
+        w.method = static_cast<int>(m);
+        w.seed = seed;
+        w.episodes = budget;
+        w.cost = static_cast<double>(budget) * team[s];
+        w.label = "train " + cfg.scenarios[s].name + "/" + cfg.methods[m].name + "/seed" + std::to_string(seed);
+        train.push_back(w);
+      }
+    }
+  std::stable_sort(train.begin(), train.end(), [](const WorkItem& a, const WorkItem& b) { return a.cost > b.cost; });
+  for (size_t s = 0; s < cfg.scenarios.size(); ++s)
+    for (size_t m = 0; m < cfg.methods.size(); ++m) {
+      const bool learned = cfg.methods[m].learned;
+      for (int seed : learned ? cfg.seeds : std::vector<int>{0}) {
+        WorkItem w;
+        w.kind = WorkItem::Kind::kEval;
+        w.scenario = static_cast<int>(s);
+        w.method = static_cast<int>(m);
+        w.seed = seed;
+        w.episodes = cfg.eval_episodes;
+        w.cost = static_cast<double>(cfg.eval_episodes) * team[s];
+        w.label = "eval " + cfg.scenarios[s].name + "/" + cfg.methods[m].name + "/seed" + std::to_string(seed);
+        if (learned)
+          for (size_t t = 0; t < train.size(); ++t)
+            if (train[t].scenario == w.scenario && train[t].method == w.method && train[t].seed == seed)
+              w.depends_on = static_cast<int>(t);
+        eval.push_back(w);
+      }
+    }
+  std::stable_sort(eval.begin(), eval.end(), [](const WorkItem& a, const WorkItem& b) { return a.cost > b.cost; });
+  train.insert(train.end(), eval.begin(), eval.end());
+  return train;
+}
+
+StudyLock::StudyLock(const std::string& dir) {
+  const std::string path = dir + "/.lock";
+  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw InputError(path + ": cannot open the study lock (" + std::strerror(errno) + ")");
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    const int err = errno;
+    std::string holder(256, '\0');
+    const ssize_t n = ::pread(fd_, holder.data(), holder.size(), 0);
+    holder.resize(n > 0 ? static_cast<size_t>(n) : 0);
+    while (!holder.empty() && (holder.back() == '\n' || holder.back() == '\0')) holder.pop_back();
+    ::close(fd_);
+    fd_ = -1;
+    if (err == EWOULDBLOCK)
+      throw InputError(dir + ": another `uavpursuit experiment` is running on this directory (" + path + " held by " +
+                       (holder.empty() ? std::string("another process") : holder) +
+                       "); wait for it to end or use another --out");
+    throw InputError(path + ": cannot lock (" + std::strerror(err) + ")");
+  }
+  // Who holds it (for the refusal above): written in place, the lock is on this inode.
+  char host[256] = "?";
+  ::gethostname(host, sizeof host - 1);
+  const std::time_t now = std::time(nullptr);
+  char when[32];
+  std::strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
+  const std::string who = "pid " + std::to_string(::getpid()) + " on " + host + " since " + when + "\n";
+  if (::ftruncate(fd_, 0) != 0 || ::pwrite(fd_, who.data(), who.size(), 0) < 0) {
+    // The lock holds without the note; the refusal then says "another process".
+  }
+}
+
+StudyLock::~StudyLock() {
+  if (fd_ >= 0) ::close(fd_);  // releases the flock
+}
+
+void RecordInFlight(const std::string& dir, const std::vector<std::string>& lines) {
+  const std::string path = dir + "/.inflight";
+  if (lines.empty()) {
+    std::error_code ec;
+    fs::remove(path, ec);
+    return;
+  }
+  std::string text;
+  for (const std::string& l : lines) text += l + "\n";
+  WriteFileAtomic(path, text);
+}
+
+void PrepareStudyDir(const ExperimentConfig& cfg, const ExperimentOptions& opt) {
   const std::string& dir = opt.out_dir;
-  MakeDirs(dir);
   // Refuse a directory that holds runs of another configuration; never overwrite what is there.
   const std::string resolved_path = dir + "/experiment.resolved.yaml";
   const std::string resolved = cfg.Resolved();
@@ -613,140 +713,218 @@ std::string RunExperiment(const ExperimentConfig& cfg, const ExperimentOptions& 
   for (const auto& m : cfg.methods)
     index.methods.push_back({m.name, m.algo, m.learned ? cfg.seeds : std::vector<int>{0}, m.learned});
   WriteStudyIndex(dir, index);
+  // What a launch that died (a killed rank takes its whole MPI job down; Ctrl-C; a node failure) was running.
+  const std::string inflight = dir + "/.inflight";
+  if (fs::exists(inflight) && opt.notice) {
+    std::istringstream lines(ReadFile(inflight));
+    std::string list;
+    int n = 0;
+    for (std::string l; std::getline(lines, l);) {
+      if (l.empty()) continue;
+      const size_t tab = l.find('\t');
+      list += (n++ ? ", " : "") + (tab == std::string::npos ? l : l.substr(0, tab) + " (" + l.substr(tab + 1) + ")");
+    }
+    if (n > 0)
+      opt.notice("the previous launch on " + dir + " stopped with " + std::to_string(n) +
+                 " work item(s) unfinished: " + list + "; finished runs are kept, unfinished ones resume from their "
+                 "last checkpoint");
+  }
+}
 
-  // Training runs.
-  std::vector<RunSpec> runs;
-  for (const auto& s : cfg.scenarios)
-    for (const auto& m : cfg.methods) {
-      if (!m.learned) continue;
-      const int budget = std::max(1, static_cast<int>(std::lround(s.episodes * cfg.budget_scale)));
-      for (int seed : cfg.seeds) runs.push_back({&s, &m, seed, budget, RunDir(dir, s.name, m.name, seed)});
-    }
-  std::mutex mu;
-  ExperimentProgress prog;
-  prog.stage = "train";
-  prog.runs_total = static_cast<int>(runs.size());
-  std::vector<int64_t> run_done(runs.size(), 0);
-  for (size_t i = 0; i < runs.size(); ++i) {
-    prog.episodes_total += runs[i].episodes;
-    if (RunFinished(runs[i])) {
-      run_done[i] = runs[i].episodes;
-      ++prog.runs_done;
-    }
+bool WorkItemDone(const ExperimentConfig& cfg, const std::string& dir, const WorkItem& item) {
+  if (item.kind == WorkItem::Kind::kTrain) return RunFinished(TrainRunDir(cfg, dir, item));
+  return fs::exists(EvalPath(dir, cfg.scenarios[item.scenario].name, cfg.methods[item.method].name, item.seed,
+                             ".episodes.csv"));
+}
+
+TrainItemResult RunTrainItem(const ExperimentConfig& cfg, const ExperimentOptions& opt, const WorkItem& item,
+                             const std::function<void(int64_t)>& progress) {
+  const std::string run_dir = TrainRunDir(cfg, opt.out_dir, item);
+  if (RunFinished(run_dir)) return {item.episodes, true};
+  nn::SetComputeThreadsHere(1);  // one core per run (this may be a worker thread)
+  MakeDirs(run_dir);
+  const env::Scenario sc = cfg.LoadScenarioOf(cfg.scenarios[item.scenario]);
+  const MethodEntry& method = cfg.methods[item.method];
+  rl::TrainOptions to;
+  to.episodes = item.episodes;
+  to.seed = static_cast<uint64_t>(item.seed);
+  to.out_dir = run_dir;
+  to.resume = fs::exists(run_dir + "/checkpoint.pt");
+  // Which binaries trained this run (a run resumed by another revision lists both; done.json keeps them).
+  const std::string rev_path = run_dir + "/revisions.txt";
+  WriteFileAtomic(rev_path, (fs::exists(rev_path) ? ReadFile(rev_path) : std::string()) + BuildRevision() +
+                                (to.resume ? " resumed\n" : " started\n"));
+  to.env_threads = 1;
+  to.stop_after_episodes = opt.stop_after_episodes;
+  const rl::TrainResult res = rl::Train(sc, method.config, to, [&](const rl::TrainProgress& p) {
+    if (progress) progress(p.episodes_done);
+  });
+  TrainItemResult out;
+  out.episodes_done = res.reached_target ? item.episodes : res.episodes_done;  // stopped when good: nothing left
+  if (res.non_finite) throw std::runtime_error(run_dir + ": training stopped: " + res.message);
+  if (res.episodes_done >= item.episodes || res.reached_target) {
+    std::vector<std::string> revisions;  // distinct, in order
+    std::istringstream lines(ReadFile(rev_path));
+    for (std::string rev, what; lines >> rev >> what;)
+      if (std::find(revisions.begin(), revisions.end(), rev) == revisions.end()) revisions.push_back(rev);
+    nlohmann::json j{{"episodes", res.episodes_done}, {"updates", res.updates}, {"wall_s", res.wall_s},
+                     {"episodes_per_s", res.episodes_per_s}, {"revisions", revisions}};
+    if (res.wall_total_s >= 0) j["wall_s_total"] = res.wall_total_s;  // across resumes
+    if (res.reached_target)  // validation.until_success: where the run got there (and stopped)
+      j["target"] = {{"episode", res.target_episode}, {"env_steps", res.target_env_steps},
+                     {"wall_s", res.target_wall_s}};
+    WriteChecksummedJsonFile(run_dir + "/done.json", j);  // verified where it is read (study_report)
+    out.finished = true;
   }
-  // What this process measured of each run: the first progress report of a run is its baseline (a
-  // resumed run starts at its checkpoint's episodes, which are not progress made here).
-  using Clock = std::chrono::steady_clock;
-  std::vector<int64_t> base_episodes(runs.size(), -1);
-  std::vector<Clock::time_point> base_time(runs.size());
-  std::vector<RunProgress> rp(runs.size());
-  for (size_t i = 0; i < runs.size(); ++i) {
-    rp[i].scenario = runs[i].scenario->name;
-    rp[i].method = runs[i].method->name;
-    rp[i].episodes_total = runs[i].episodes;
+  return out;
+}
+
+void RunEvalItem(const ExperimentConfig& cfg, const ExperimentOptions& opt, const WorkItem& item) {
+  const std::string& dir = opt.out_dir;
+  const ScenarioEntry& s = cfg.scenarios[item.scenario];
+  const MethodEntry& m = cfg.methods[item.method];
+  const std::string episodes_csv = EvalPath(dir, s.name, m.name, item.seed, ".episodes.csv");
+  if (fs::exists(episodes_csv)) return;
+  const std::string run_dir = RunDir(dir, s.name, m.name, item.seed);
+  if (m.learned && !fs::exists(run_dir + "/done.json")) return;  // unfinished (partial)
+  const env::Scenario sc = cfg.LoadScenarioOf(s);
+  const env::RewardConfig reward;
+  MakeDirs(fs::path(episodes_csv).parent_path().string());
+  std::unique_ptr<policy::PursuerPolicy> pol;
+  if (m.learned) pol = rl::LoadPolicyFile(run_dir + "/policy.pt", sc);
+  else pol = policy::MakePolicy(m.algo, sc, "method " + m.name);
+  eval::EvalOptions eo;
+  eo.episodes = cfg.eval_episodes;
+  eo.seed = cfg.eval_seed;
+  eo.threads = opt.eval_threads;
+  eo.record_episodes = 1;
+  const eval::EvalRun run = eval::Evaluate(sc, reward, *pol, eo);
+  eval::WriteTrajectoryCsv(EvalPath(dir, s.name, m.name, item.seed, ".trajectory.csv"), sc, run.trajectory);
+  eval::WriteEpisodesCsv(episodes_csv, run.episodes);  // last: its presence marks the evaluation done
+}
+
+StudyProgressTracker::StudyProgressTracker(const ExperimentConfig& cfg, const std::vector<WorkItem>& items,
+                                           int lanes)
+    : items_(items), lanes_(lanes), runs_(items.size()), base_episodes_(items.size(), -1),
+      base_time_s_(items.size(), 0) {
+  for (size_t i = 0; i < items.size(); ++i) {
+    const WorkItem& w = items[i];
+    if (w.kind != WorkItem::Kind::kTrain) {
+      ++evals_left_;
+      continue;
+    }
+    ++runs_total_;
+    runs_[i].scenario = cfg.scenarios[w.scenario].name;
+    runs_[i].method = cfg.methods[w.method].name;
+    runs_[i].episodes_total = w.episodes;
   }
-  auto report_progress = [&] {
-    int64_t d = 0;
-    const Clock::time_point now = Clock::now();
-    for (size_t i = 0; i < runs.size(); ++i) {
-      d += run_done[i];
-      rp[i].episodes_done = run_done[i];
-      if (base_episodes[i] >= 0) {
-        rp[i].measured_episodes = run_done[i] - base_episodes[i];
-        rp[i].measured_s = std::chrono::duration<double>(now - base_time[i]).count();
-      }
-    }
-    prog.episodes_done = d;
-    prog.eta_s = EstimateEtaSeconds(rp, cfg.parallel_runs);
-    if (progress) progress(prog);
+}
+
+void StudyProgressTracker::Train(int i, int64_t episodes) {
+  if (base_episodes_[i] < 0) {
+    base_episodes_[i] = episodes;
+    base_time_s_[i] = NowSeconds();
+  }
+  runs_[i].episodes_done = episodes;
+  runs_[i].measured_episodes = episodes - base_episodes_[i];
+  runs_[i].measured_s = NowSeconds() - base_time_s_[i];
+}
+
+void StudyProgressTracker::TrainOver(int i, int64_t episodes, bool finished) {
+  if (base_episodes_[i] >= 0) Train(i, episodes);
+  runs_[i].episodes_done = finished ? runs_[i].episodes_total : episodes;
+  if (finished) ++runs_done_;
+}
+
+void StudyProgressTracker::EvalOver(int, double seconds) {
+  --evals_left_;
+  if (seconds > 0) {
+    eval_seconds_ += seconds;
+    ++evals_measured_;
+  }
+}
+
+ExperimentProgress StudyProgressTracker::Snapshot(const std::string& stage) const {
+  ExperimentProgress p;
+  p.stage = stage;
+  p.runs_done = runs_done_;
+  p.runs_total = runs_total_;
+  std::vector<RunProgress> train;
+  for (size_t i = 0; i < items_.size(); ++i) {
+    if (items_[i].kind != WorkItem::Kind::kTrain) continue;
+    p.episodes_done += runs_[i].episodes_done;
+    p.episodes_total += runs_[i].episodes_total;
+    train.push_back(runs_[i]);
+  }
+  p.eta_s = EstimateEtaSeconds(train, lanes_);
+  if (evals_measured_ > 0) p.eta_s += evals_left_ * (eval_seconds_ / evals_measured_) / std::max(1, lanes_);
+  return p;
+}
+
+std::string RunExperiment(const ExperimentConfig& cfg, const ExperimentOptions& opt,
+                          const std::function<void(const ExperimentProgress&)>& progress) {
+  const std::string& dir = opt.out_dir;
+  MakeDirs(dir);
+  const StudyLock lock(dir);
+  PrepareStudyDir(cfg, opt);
+  const std::vector<WorkItem> items = PlanStudy(cfg);
+  std::vector<int> train;  // indices of the training items still to run, in schedule order
+  std::mutex mu;           // guards tracker, the progress callback and in-flight bookkeeping
+  StudyProgressTracker tracker(cfg, items, cfg.parallel_runs);
+  for (size_t i = 0; i < items.size(); ++i) {
+    if (items[i].kind != WorkItem::Kind::kTrain) continue;
+    if (WorkItemDone(cfg, dir, items[i])) tracker.TrainOver(static_cast<int>(i), items[i].episodes, true);
+    else if (!opt.partial) train.push_back(static_cast<int>(i));
+  }
+  std::map<int, std::string> in_flight;  // item -> where (thread)
+  auto flight = [&](int i, bool on, int tid) {
+    if (on) in_flight[i] = "thread " + std::to_string(tid);
+    else in_flight.erase(i);
+    std::vector<std::string> lines;
+    for (const auto& [k, where] : in_flight) lines.push_back(items[k].label + "\t" + where);
+    RecordInFlight(dir, lines);
   };
-  // Called with the lock held after run i reported `episodes`.
-  auto record = [&](size_t i, int64_t episodes) {
-    if (base_episodes[i] < 0) {
-      base_episodes[i] = episodes;
-      base_time[i] = Clock::now();
-    }
-    run_done[i] = episodes;
-    report_progress();
+  auto report = [&](const std::string& stage) {
+    if (progress) progress(tracker.Snapshot(stage));
   };
-  report_progress();
+  report("train");
   // The app sets torch's intra-op threads to 1: one core per run, runs in parallel.
-  ParallelFor(opt.partial ? 0 : static_cast<int>(runs.size()), cfg.parallel_runs, [&](int i, int) {
-    const RunSpec& r = runs[i];
-    if (RunFinished(r)) return;
-    nn::SetComputeThreadsHere(1);  // one core per run (this may be a worker thread)
-    MakeDirs(r.dir);
-    const env::Scenario sc = cfg.LoadScenarioOf(*r.scenario);
-    rl::TrainOptions to;
-    to.episodes = r.episodes;
-    to.seed = static_cast<uint64_t>(r.seed);
-    to.out_dir = r.dir;
-    to.resume = fs::exists(r.dir + "/checkpoint.pt");
-    // Which binaries trained this run (a run resumed by another revision lists both; done.json keeps them).
-    const std::string rev_path = r.dir + "/revisions.txt";
-    WriteFileAtomic(rev_path, (fs::exists(rev_path) ? ReadFile(rev_path) : std::string()) + BuildRevision() +
-                                  (to.resume ? " resumed\n" : " started\n"));
-    to.env_threads = 1;
-    to.stop_after_episodes = opt.stop_after_episodes;
-    const rl::TrainResult res = rl::Train(sc, r.method->config, to, [&](const rl::TrainProgress& p) {
-      std::lock_guard<std::mutex> lock(mu);
-      record(static_cast<size_t>(i), p.episodes_done);
-    });
-    std::lock_guard<std::mutex> lock(mu);
-    run_done[i] = res.reached_target ? r.episodes : res.episodes_done;  // stopped when good: nothing left
-    if (res.non_finite) throw std::runtime_error(r.dir + ": training stopped: " + res.message);
-    if (res.episodes_done >= r.episodes || res.reached_target) {
-      std::vector<std::string> revisions;  // distinct, in order
-      std::istringstream lines(ReadFile(rev_path));
-      for (std::string rev, what; lines >> rev >> what;)
-        if (std::find(revisions.begin(), revisions.end(), rev) == revisions.end()) revisions.push_back(rev);
-      nlohmann::json j{{"episodes", res.episodes_done}, {"updates", res.updates}, {"wall_s", res.wall_s},
-                       {"episodes_per_s", res.episodes_per_s}, {"revisions", revisions}};
-      if (res.wall_total_s >= 0) j["wall_s_total"] = res.wall_total_s;  // across resumes
-      if (res.reached_target)  // validation.until_success: where the run got there (and stopped)
-        j["target"] = {{"episode", res.target_episode}, {"env_steps", res.target_env_steps},
-                       {"wall_s", res.target_wall_s}};
-      WriteChecksummedJsonFile(r.dir + "/done.json", j);  // verified where it is read (study_report)
-      ++prog.runs_done;
+  ParallelFor(static_cast<int>(train.size()), cfg.parallel_runs, [&](int k, int tid) {
+    const int i = train[k];
+    {
+      std::lock_guard<std::mutex> l(mu);
+      flight(i, true, tid);
     }
-    report_progress();
+    const TrainItemResult res = RunTrainItem(cfg, opt, items[i], [&](int64_t episodes) {
+      std::lock_guard<std::mutex> l(mu);
+      tracker.Train(i, episodes);
+      report("train");
+    });
+    std::lock_guard<std::mutex> l(mu);
+    tracker.TrainOver(i, res.episodes_done, res.finished);
+    flight(i, false, tid);
+    report("train");
   });
   if (opt.stop_after_episodes > 0) {
     bool all = true;
-    for (const auto& r : runs) all &= RunFinished(r);
+    for (const WorkItem& w : items)
+      if (w.kind == WorkItem::Kind::kTrain) all &= WorkItemDone(cfg, dir, w);
     if (!all) return "";  // interrupted on purpose (tests)
   }
 
   // Evaluation: every method, every seed, the same initial conditions.
-  prog.stage = "eval";
-  report_progress();
-  const env::RewardConfig reward;
-  for (const auto& s : cfg.scenarios) {
-    const env::Scenario sc = cfg.LoadScenarioOf(s);
-    for (const auto& m : cfg.methods) {
-      const std::vector<int> seeds = m.learned ? cfg.seeds : std::vector<int>{0};
-      for (int seed : seeds) {
-        const std::string episodes_csv = EvalPath(dir, s.name, m.name, seed, ".episodes.csv");
-        if (fs::exists(episodes_csv)) continue;
-        const std::string run_dir = RunDir(dir, s.name, m.name, seed);
-        if (m.learned && !fs::exists(run_dir + "/done.json")) continue;  // unfinished (partial)
-        MakeDirs(fs::path(episodes_csv).parent_path().string());
-        std::unique_ptr<policy::PursuerPolicy> pol;
-        if (m.learned) pol = rl::LoadPolicyFile(run_dir + "/policy.pt", sc);
-        else pol = policy::MakePolicy(m.algo, sc, "method " + m.name);
-        eval::EvalOptions eo;
-        eo.episodes = cfg.eval_episodes;
-        eo.seed = cfg.eval_seed;
-        eo.threads = 0;
-        eo.record_episodes = 1;
-        const eval::EvalRun run = eval::Evaluate(sc, reward, *pol, eo);
-        eval::WriteTrajectoryCsv(EvalPath(dir, s.name, m.name, seed, ".trajectory.csv"), sc, run.trajectory);
-        eval::WriteEpisodesCsv(episodes_csv, run.episodes);  // last: its presence marks the evaluation done
-      }
-    }
+  report("eval");
+  for (size_t i = 0; i < items.size(); ++i) {
+    if (items[i].kind != WorkItem::Kind::kEval) continue;
+    const double t0 = NowSeconds();
+    const bool done = WorkItemDone(cfg, dir, items[i]);
+    if (!done) flight(static_cast<int>(i), true, 0);
+    RunEvalItem(cfg, opt, items[i]);
+    if (!done) flight(static_cast<int>(i), false, 0);
+    tracker.EvalOver(static_cast<int>(i), done ? 0 : NowSeconds() - t0);
+    report("eval");
   }
-  prog.stage = "report";
-  report_progress();
+  report("report");
   return WriteStudyReport(dir, opt.figures);
 }
 

@@ -117,9 +117,100 @@ struct ExperimentOptions {
   /// No training: evaluate the finished runs only and write the report (unfinished runs are listed as
   /// missing and resume on the next full invocation).
   bool partial = false;
+  /// Threads of one evaluation (eval::EvalOptions::threads; 0 = every hardware thread). The results do not
+  /// depend on it (the evaluator is deterministic whatever the thread count).
+  int eval_threads = 0;
+  /// Messages for the user that are not progress (e.g. what an interrupted earlier launch left unfinished).
+  std::function<void(const std::string&)> notice;
 };
 
-/// Runs the whole study; returns the report path.
+// ---- The study's work items: what the single-process runner (RunExperiment) and the MPI scheduler
+// (study/experiment_mpi.h) both run, with the same functions, so either gives the same files. ----
+
+/// One unit of work: a training run or an evaluation of one (scenario, method, seed). The report is written
+/// last by the launcher itself.
+struct WorkItem {
+  enum class Kind { kTrain, kEval };
+  Kind kind = Kind::kTrain;
+  int scenario = 0;      ///< index in ExperimentConfig::scenarios
+  int method = 0;        ///< index in ExperimentConfig::methods
+  int seed = 0;          ///< training seed (0: a rule's pseudo-seed)
+  int episodes = 0;      ///< training budget (kTrain), evaluation episodes (kEval)
+  double cost = 0;       ///< scheduling weight: episodes x team size (pursuers + evaders)
+  int depends_on = -1;   ///< kEval of a learned method: the index of its kTrain item (-1: none)
+  std::string label;     ///< "train 3v1_fan/brnn/seed1", "eval 5v2/heuristic/seed0"
+};
+
+/// Every work item of the study in schedule order: training runs longest first (budget x team size, ties in
+/// config order), then evaluations longest first. Pure (reads the scenario files only), so every MPI rank
+/// computes the same list and items travel as indices.
+std::vector<WorkItem> PlanStudy(const ExperimentConfig& cfg);
+
+/// Holds DIR/.lock (flock) for as long as it lives: one launcher per study directory. The kernel releases
+/// the lock when the process dies however it dies, so a killed study never blocks the next. Refuses (InputError,
+/// one line naming the holder's pid, host and start time) when another process holds it.
+class StudyLock {
+ public:
+  explicit StudyLock(const std::string& dir);
+  ~StudyLock();
+  StudyLock(const StudyLock&) = delete;
+  StudyLock& operator=(const StudyLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
+/// Prepares DIR for the launcher (rank 0 or the single process; call with the lock held): refuses a
+/// directory of another configuration (InputError, nothing changed), writes experiment.resolved.yaml and
+/// study.json, and reports through opt.notice the work items an interrupted earlier launch left in flight
+/// (DIR/.inflight, see RecordInFlight).
+void PrepareStudyDir(const ExperimentConfig& cfg, const ExperimentOptions& opt);
+
+/// Whether an item's output is already there (a finished run: done.json + policy.pt; an evaluation:
+/// its episodes.csv, written last).
+bool WorkItemDone(const ExperimentConfig& cfg, const std::string& dir, const WorkItem& item);
+
+/// Writes DIR/.inflight (atomically): one line per item being worked on ("<label>\t<where>"); an empty list
+/// removes it. A launch that dies leaves it behind, and the next launch names those items (PrepareStudyDir).
+void RecordInFlight(const std::string& dir, const std::vector<std::string>& lines);
+
+struct TrainItemResult {
+  int64_t episodes_done = 0;  ///< progress of the run (its budget when it stopped early at its target)
+  bool finished = false;      ///< done.json written
+};
+/// Trains (or resumes) one run and writes its done.json when finished. `progress(episodes_done)` as it goes
+/// (on the calling thread). Throws std::runtime_error when training stops on a non-finite value.
+TrainItemResult RunTrainItem(const ExperimentConfig& cfg, const ExperimentOptions& opt, const WorkItem& item,
+                             const std::function<void(int64_t)>& progress = {});
+/// Evaluates one (scenario, method, seed) into DIR/eval/ (skipped when done or when its run is unfinished).
+void RunEvalItem(const ExperimentConfig& cfg, const ExperimentOptions& opt, const WorkItem& item);
+
+/// The progress and ETA display over the items (both runners): training episodes at the rates measured here
+/// (EstimateEtaSeconds), evaluations at the mean measured seconds of an evaluation item.
+class StudyProgressTracker {
+ public:
+  StudyProgressTracker(const ExperimentConfig& cfg, const std::vector<WorkItem>& items, int lanes);
+  /// Training item `i` reported `episodes` done (the first report is the item's baseline here).
+  void Train(int i, int64_t episodes);
+  /// Item `i` is over: a training item with its last progress and whether it finished; an evaluation with
+  /// the seconds it took (0 = skipped, not measured).
+  void TrainOver(int i, int64_t episodes, bool finished);
+  void EvalOver(int i, double seconds);
+  ExperimentProgress Snapshot(const std::string& stage) const;
+
+ private:
+  const std::vector<WorkItem>& items_;
+  int lanes_;
+  std::vector<RunProgress> runs_;       // per item (training items only are used)
+  std::vector<int64_t> base_episodes_;  // -1: no report yet
+  std::vector<double> base_time_s_;
+  int runs_done_ = 0, runs_total_ = 0, evals_left_ = 0;
+  double eval_seconds_ = 0;
+  int evals_measured_ = 0;
+};
+
+/// Runs the whole study in this process (training runs `cfg.parallel_runs` at a time); returns the report
+/// path ("" when --stop-after interrupted it on purpose). Holds DIR/.lock while it runs.
 std::string RunExperiment(const ExperimentConfig& cfg, const ExperimentOptions& opt,
                           const std::function<void(const ExperimentProgress&)>& progress = {});
 
