@@ -234,6 +234,11 @@ if(UAVP_BUILD_TESTS)
     add_test(NAME cli.${n} COMMAND bash ${t} $<TARGET_FILE:uavpursuit> ${CMAKE_CURRENT_SOURCE_DIR})
     set_tests_properties(cli.${n} PROPERTIES LABELS cli)
   endforeach()
+  # The experiment runner on MPI (tests/study/mpi_experiment.sh): one process vs `mpirun -np 3` identical, a
+  # killed rank and its resumed rerun, the study lock, bad input; skipped (77) without mpirun or an MPI build.
+  add_test(NAME mpi.experiment COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/study/mpi_experiment.sh
+                                       $<TARGET_FILE:uavpursuit> ${CMAKE_CURRENT_SOURCE_DIR})
+  set_tests_properties(mpi.experiment PROPERTIES LABELS mpi SKIP_RETURN_CODE 77 TIMEOUT 300)
   # The replay in a real browser (tests/web/): Debian's chromium driven by playwright-core (web/node_modules);
   # skipped (exit 77) with a message when either is missing. scripts/setup.sh installs both.
   add_test(NAME browser.replay COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/web/replay_browser.sh

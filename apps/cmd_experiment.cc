@@ -33,6 +33,14 @@ std::string RunExperimentHere(const std::string& config, const std::string& out,
                               const std::string& command, int stop_after, bool partial, int parallel_runs,
                               const std::vector<std::string>& sets, const std::string& seeds,
                               const std::string& comms, int rank_threads, const study::MpiLaunch& mpi) {
+  if (mpi.size >= 1 && !study::MpiAvailable())
+    throw InputError("experiment: started by an MPI launcher (" + mpi.how +
+                     "), but this build has no MPI (scripts/setup.sh installs libopenmpi-dev; rebuild), or run "
+                     "without mpirun");
+  if (mpi.size == 1)
+    throw InputError("experiment under an MPI launcher with 1 rank (" + mpi.how +
+                     "): rank 0 only schedules, so use mpirun -np K with K >= 2 (K-1 workers), or run without "
+                     "mpirun for one process");
   study::ExperimentConfig cfg = study::LoadExperimentConfig(config, {sets, seeds});
   cfg.comms = comms;
   for (const auto& s : cfg.scenarios) cfg.LoadScenarioOf(s);  // a bad --comms: one line before anything runs
@@ -44,10 +52,6 @@ std::string RunExperimentHere(const std::string& config, const std::string& out,
   if (rank_threads < 0 || rank_threads > 1024)
     throw InputError("--rank-threads " + std::to_string(rank_threads) + ": must be in [0, 1024] (0 = automatic)");
   if (parallel_runs > 0) cfg.parallel_runs = parallel_runs;  // not part of the resolved config: any rerun may change it
-  if (mpi.size == 1)
-    throw InputError("experiment under an MPI launcher with 1 rank (" + mpi.how +
-                     "): rank 0 only schedules, so use mpirun -np K with K >= 2 (K-1 workers), or run without "
-                     "mpirun for one process");
   nn::SetComputeThreadsHere(1);  // one core per training run; runs go in parallel (parallel_runs, or MPI ranks)
   study::ExperimentOptions opt;
   opt.out_dir = out;
@@ -85,17 +89,18 @@ std::string RunExperimentCommand(const std::string& config, const std::string& o
                                  int parallel_runs, const std::vector<std::string>& sets,
                                  const std::string& seeds, const std::string& comms, int rank_threads) {
 #ifdef UAVP_HAVE_TORCH
-  // Under mpirun/srun every rank runs this; only rank 0 speaks (one error line for the whole job), the
-  // others leave with the same exit code.
+  // Under mpirun/srun every rank runs this; only rank 0 speaks: one error line and its exit code for the whole
+  // job. The other ranks leave quietly with 0 -- a non-zero exit makes mpirun kill the job at once, which
+  // could take rank 0 down before it printed why (mpirun still returns rank 0's code).
   const study::MpiLaunch mpi = study::DetectMpiLaunch();
   try {
     return RunExperimentHere(config, out, budget_scale, figures, command, stop_after, partial, parallel_runs, sets,
                              seeds, comms, rank_threads, mpi);
-  } catch (const study::MpiQuietExit& e) {
+  } catch (const study::MpiQuietExit&) {
     std::fflush(stdout);
-    std::exit(e.exit_code);
+    std::exit(0);
   } catch (const InputError&) {
-    if (mpi.rank != 0) std::exit(kExitBadInput);
+    if (mpi.rank != 0) std::exit(0);
     throw;
   }
 #else

@@ -301,6 +301,10 @@ std::string RunScheduler(const ExperimentConfig& cfg, const ExperimentOptions& o
     return w.depends_on < 0 || complete[w.depends_on];
   };
   int checked_in = 0;
+  // What ran where and how long (DIR/mpi_schedule.json): the scheduling overhead is measured from it.
+  const double t_start = Now();
+  std::map<int, double> sent_at;  // item -> seconds since t_start
+  json schedule_items = json::array();
   report(true);
   for (;;) {
     if (opt.stop_after_episodes > 0 && !interrupted && !training_left()) {
@@ -320,6 +324,7 @@ std::string RunScheduler(const ExperimentConfig& cfg, const ExperimentOptions& o
         report(true);
       }
       Send({{"item", i}}, r, kTagWork);
+      sent_at[i] = Now() - t_start;
       running[r] = i;
       flight_changed();
     }
@@ -345,6 +350,9 @@ std::string RunScheduler(const ExperimentConfig& cfg, const ExperimentOptions& o
     } else {
       running.erase(from);
       complete[i] = 1;
+      schedule_items.push_back({{"item", items[i].label}, {"rank", from}, {"sent_s", sent_at[i]},
+                                {"done_s", Now() - t_start}, {"seconds", msg.value("seconds", 0.0)},
+                                {"ok", msg.at("ok").get<bool>()}});
       if (msg.at("ok").get<bool>()) {
         if (items[i].kind == WorkItem::Kind::kTrain)
           tracker.TrainOver(i, msg.value("episodes", int64_t{0}), msg.value("finished", false));
@@ -360,6 +368,20 @@ std::string RunScheduler(const ExperimentConfig& cfg, const ExperimentOptions& o
     idle.push_back(from);
   }
   std::string out;
+  {
+    double busy = 0;
+    for (const json& e : schedule_items) busy += e.at("seconds").get<double>();
+    const double wall = Now() - t_start;
+    // ideal: the items' own seconds spread evenly over the workers (no waiting, no messages).
+    const json sched{{"workers", workers}, {"wall_s", wall}, {"items_s", busy},
+                     {"ideal_s", busy / workers}, {"overhead", busy > 0 ? wall / (busy / workers) : 0.0},
+                     {"items", schedule_items}};
+    try {
+      WriteFileAtomic(dir + "/mpi_schedule.json", sched.dump(1) + "\n");
+    } catch (const std::exception&) {
+      // A record only: the study's results do not depend on it.
+    }
+  }
   if (failure.code == 0 && !interrupted) {
     if (!pending.empty()) failure = {1, "internal: work items left that can never run"};
     else {

@@ -27,7 +27,7 @@ MpiLaunch DetectMpiLaunch();
 /// Whether this binary was built with MPI (CMake UAVP_WITH_MPI and MPI found).
 bool MpiAvailable();
 
-/// A worker rank leaves quietly with this exit code (rank 0 prints the reason once): thrown by
+/// A worker rank leaves quietly (rank 0 prints the reason once and exits with `exit_code`): thrown by
 /// RunExperimentMpi on ranks > 0 when rank 0 refused the study (bad directory, lock held).
 struct MpiQuietExit : std::runtime_error {
   explicit MpiQuietExit(int code) : std::runtime_error("quiet exit"), exit_code(code) {}

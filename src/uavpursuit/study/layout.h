@@ -7,6 +7,9 @@
 //   DIR/runs/<scenario>/<method>/seed<s>/metrics.csv     training curves (learned methods)
 //   DIR/runs/<scenario>/<method>/seed<s>/done.json       a finished run: episodes, updates, speed, revisions
 //                                                        (the binaries that trained it, from revisions.txt)
+//   DIR/.lock                               held (flock) by the running launcher: one per directory
+//   DIR/.inflight                           the work items being run (a launch that died leaves it)
+//   DIR/mpi_schedule.json                   under MPI: which rank ran which item, for how long
 // study.json and done.json carry their own checksum (common/json_file.h); policy.pt and checkpoint.pt a
 // checksum footer (common/integrity.h). Every read verifies them.
 // A rule method has no runs and one pseudo-seed 0.
