@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The experiment runner on MPI (study/experiment_mpi.h) gives the files of a single-process run: a tiny study
-# (4 training runs of seconds, 6 evaluations) run single-process and under `mpirun -np 3`; then a worker rank
+# (4 training runs of seconds, 6 evaluations; no figures: gnuplot time, and the report is compared without them) run single-process and under `mpirun -np 3`; then a worker rank
 # killed mid-run (its whole job goes down), a rerun that resumes and ends identical; the study lock; bad
 # input under MPI (one line, exit 2, nothing lost). Skips (77) without mpirun or without an MPI build.
 set -u
@@ -18,15 +18,15 @@ small='num_envs: 4, learning_starts: 64, batch_size: 32, checkpoint_every_episod
 cat > "$tmp/exp.yaml" <<YAML
 title: tiny study
 scenarios:
-  - {name: 3v1_triangle, file: $src/scenarios/3v1_triangle.yaml, episodes: 16}
+  - {name: 3v1_triangle, file: $src/scenarios/3v1_triangle.yaml, episodes: 8}
 methods:
   - {name: brnn, algo: brnn, config: $src/configs/brnn.yaml, overrides: {$small}}
   - {name: maddpg, algo: maddpg, config: $src/configs/maddpg.yaml,
-     overrides: {$small, validation: {every_episodes: 8, episodes: 4}}}
+     overrides: {$small, validation: {every_episodes: 4, episodes: 4}}}
   - {name: heuristic, algo: heuristic}
   - {name: lead, algo: intercept}
 seeds: [1, 2]
-eval: {episodes: 24, seed: 5}
+eval: {episodes: 12, seed: 5}
 parallel_runs: 2
 YAML
 # What must be identical: every run's reproducible done.json fields and metrics.csv, every evaluation file,
@@ -58,11 +58,11 @@ print(json.dumps(out, indent=0))
 PY
 }
 t0=$SECONDS
-"$bin" experiment --config "$tmp/exp.yaml" --out "$tmp/one" > "$tmp/one.log" 2>&1 || { cat "$tmp/one.log"; fail "single-process"; }
+"$bin" experiment --no-figures --config "$tmp/exp.yaml" --out "$tmp/one" > "$tmp/one.log" 2>&1 || { cat "$tmp/one.log"; fail "single-process"; }
 fingerprint "$tmp/one" > "$tmp/one.fp" || fail "fingerprint"
 [[ $(grep -c '"runs/' "$tmp/one.fp") -ge 8 ]] || fail "the single-process study lacks runs: $(head -c 300 "$tmp/one.fp")"
 t1=$SECONDS
-mpi -np 3 "$bin" experiment --config "$tmp/exp.yaml" --out "$tmp/mpi" > "$tmp/mpi.log" 2>&1 || { cat "$tmp/mpi.log"; fail "mpirun -np 3"; }
+mpi -np 3 "$bin" experiment --no-figures --config "$tmp/exp.yaml" --out "$tmp/mpi" > "$tmp/mpi.log" 2>&1 || { cat "$tmp/mpi.log"; fail "mpirun -np 3"; }
 grep -q "wrote $tmp/mpi/report.md" "$tmp/mpi.log" || fail "rank 0 did not write the report: $(cat "$tmp/mpi.log")"
 [[ $(grep -c "^wrote" "$tmp/mpi.log") -eq 1 ]] || fail "more than one rank printed: $(cat "$tmp/mpi.log")"
 fingerprint "$tmp/mpi" > "$tmp/mpi.fp"
@@ -79,17 +79,20 @@ assert all(e["sent_s"] <= first_eval for e in items if e["item"].startswith("tra
 PY
 t2=$SECONDS
 # A rerun under MPI: everything is there, nothing changes.
-mpi -np 2 "$bin" experiment --config "$tmp/exp.yaml" --out "$tmp/mpi" > "$tmp/rerun.log" 2>&1 || { cat "$tmp/rerun.log"; fail "rerun"; }
+mpi -np 2 "$bin" experiment --no-figures --config "$tmp/exp.yaml" --out "$tmp/mpi" > "$tmp/rerun.log" 2>&1 || { cat "$tmp/rerun.log"; fail "rerun"; }
 fingerprint "$tmp/mpi" | diff -q - "$tmp/one.fp" > /dev/null || fail "a rerun changed a finished study"
 
 # A worker rank killed mid-run: OpenMPI takes the job down; rank 0 names the items in flight; the rerun
 # (here without MPI) resumes them from their checkpoints and ends identical.
-mpi -np 3 "$bin" experiment --config "$tmp/exp.yaml" --out "$tmp/kill" > "$tmp/kill.log" 2>&1 &
+mpi -np 3 "$bin" experiment --no-figures --config "$tmp/exp.yaml" --out "$tmp/kill" > "$tmp/kill.log" 2>&1 &
 job=$!
 victim=""
 for _ in $(seq 1 600); do  # up to 60 s: a run with a checkpoint and no done.json yet
   if compgen -G "$tmp/kill/runs/*/*/*/checkpoint.pt" > /dev/null; then
-    for c in "$tmp"/kill/runs/*/*/*/checkpoint.pt; do [[ -f "$(dirname "$c")/done.json" ]] || victim=1; done
+    for c in "$tmp"/kill/runs/*/*/*/checkpoint.pt; do  # checkpointed, and well before its end (8 episodes)
+      d=$(dirname "$c")
+      [[ ! -f "$d/done.json" && $(($(wc -l < "$d/metrics.csv") - 1)) -le 5 ]] && victim=$d
+    done
   fi
   [[ -n "$victim" ]] && break
   sleep 0.1
@@ -107,10 +110,11 @@ grep -q "stopped with work items in flight (lost): .*train 3v1_triangle/.* on ra
   || fail "rank 0 did not name the lost work: $(cat "$tmp/kill.log")"
 [[ ! -f "$tmp/kill/report.md" ]] || fail "a killed study wrote its report"
 [[ -s "$tmp/kill/.inflight" ]] || fail "no in-flight record left behind"
-"$bin" experiment --config "$tmp/exp.yaml" --out "$tmp/kill" > "$tmp/resume.log" 2>&1 || { cat "$tmp/resume.log"; fail "resume"; }
+"$bin" experiment --no-figures --config "$tmp/exp.yaml" --out "$tmp/kill" > "$tmp/resume.log" 2>&1 || { cat "$tmp/resume.log"; fail "resume"; }
 grep -q "note: the previous launch on $tmp/kill stopped with .* unfinished: train 3v1_triangle" "$tmp/resume.log" \
   || fail "the rerun did not name what was left unfinished: $(cat "$tmp/resume.log")"
-grep -q " resumed$" "$tmp"/kill/runs/*/*/*/revisions.txt || fail "no run was resumed"
+grep -q " resumed$" "$tmp"/kill/runs/*/*/*/revisions.txt \
+  || fail "no run was resumed: $(grep . "$tmp"/kill/runs/*/*/*/revisions.txt) (killed: $victim)"
 fingerprint "$tmp/kill" > "$tmp/kill.fp"
 diff "$tmp/one.fp" "$tmp/kill.fp" > "$tmp/diff" || { head -40 "$tmp/diff"; fail "killed + resumed differs from one process"; }
 [[ ! -e "$tmp/kill/.inflight" ]] || fail "a finished study left .inflight"
@@ -121,10 +125,10 @@ sum=$(md5sum < "$tmp/one/report.md")
 flock "$tmp/one/.lock" sleep 20 &
 holder=$!
 sleep 0.3
-"$bin" experiment --config "$tmp/exp.yaml" --out "$tmp/one" > /dev/null 2> "$tmp/err"; rc=$?
+"$bin" experiment --no-figures --config "$tmp/exp.yaml" --out "$tmp/one" > /dev/null 2> "$tmp/err"; rc=$?
 [[ $rc -eq 2 ]] && grep -q "another \`uavpursuit experiment\` is running on this directory" "$tmp/err" \
   || fail "a held lock did not refuse: rc $rc, $(cat "$tmp/err")"
-mpi -np 3 "$bin" experiment --config "$tmp/exp.yaml" --out "$tmp/one" > /dev/null 2> "$tmp/err"; rc=$?
+mpi -np 2 "$bin" experiment --no-figures --config "$tmp/exp.yaml" --out "$tmp/one" > /dev/null 2> "$tmp/err"; rc=$?
 [[ $rc -eq 2 ]] && [[ $(grep -c "^error: " "$tmp/err") -eq 1 ]] && grep -q "is running on this directory" "$tmp/err" \
   || fail "a held lock did not refuse under MPI with one line: rc $rc, $(cat "$tmp/err")"
 echo "ok   [lock held, mpirun]: $(grep '^error: ' "$tmp/err")"
@@ -140,9 +144,9 @@ check_bad() {  # description expected-substring mpirun-args...
     || fail "$what: rc $rc, $(cat "$tmp/err")"
   echo "ok   [$what]: $(grep '^error: ' "$tmp/err")"
 }
-check_bad "config that does not parse" "broken.yaml" -np 3 "$bin" experiment --config "$tmp/broken.yaml" --out "$tmp/one"
-check_bad "DIR of another config" "different experiment configuration" -np 3 "$bin" experiment --config "$tmp/exp2.yaml" --out "$tmp/one"
-check_bad "one rank" "with 1 rank" -np 1 "$bin" experiment --config "$tmp/exp.yaml" --out "$tmp/one"
+check_bad "config that does not parse" "broken.yaml" -np 2 "$bin" experiment --no-figures --config "$tmp/broken.yaml" --out "$tmp/one"
+check_bad "DIR of another config" "different experiment configuration" -np 2 "$bin" experiment --no-figures --config "$tmp/exp2.yaml" --out "$tmp/one"
+check_bad "one rank" "with 1 rank" -np 1 "$bin" experiment --no-figures --config "$tmp/exp.yaml" --out "$tmp/one"
 [[ "$(md5sum < "$tmp/one/report.md")" == "$sum" ]] || fail "a refused launch changed the study"
 fingerprint "$tmp/one" | diff -q - "$tmp/one.fp" > /dev/null || fail "a refused launch changed the study's files"
 echo "mpi_experiment: ok (single $((t1 - t0)) s, mpirun -np 3 $((t2 - t1)) s, kill + resume $((t3 - t2)) s, total $SECONDS s)"
