@@ -13,6 +13,7 @@
 #include <cstring>
 #include <ctime>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -688,7 +689,17 @@ void RecordInFlight(const std::string& dir, const std::vector<std::string>& line
   }
   std::string text;
   for (const std::string& l : lines) text += l + "\n";
-  WriteFileAtomic(path, text);
+  // Atomic (temp file + rename) but not synced to disk: a hint for the next launch, rewritten for every item
+  // started or finished, where WriteFileAtomic's fsync would cost the scheduler milliseconds per item.
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  {
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    f << text;
+    if (!f) throw InputError(tmp + ": cannot write (" + std::strerror(errno) + ")");
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) throw InputError(path + ": cannot write (" + ec.message() + ")");
 }
 
 void PrepareStudyDir(const ExperimentConfig& cfg, const ExperimentOptions& opt) {

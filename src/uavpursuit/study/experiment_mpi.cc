@@ -274,7 +274,9 @@ std::string RunScheduler(const ExperimentConfig& cfg, const ExperimentOptions& o
     last_report = t;
     progress(tracker.Snapshot(stage));
   };
+  bool flight_dirty = false;  // DIR/.inflight is rewritten after the hand-out, off the path to the next item
   auto flight_changed = [&] {
+    flight_dirty = false;
     std::vector<std::string> lines;
     std::string lost;
     for (const auto& [rank, i] : running) {
@@ -326,8 +328,9 @@ std::string RunScheduler(const ExperimentConfig& cfg, const ExperimentOptions& o
       Send({{"item", i}}, r, kTagWork);
       sent_at[i] = Now() - t_start;
       running[r] = i;
-      flight_changed();
+      flight_dirty = true;
     }
+    if (flight_dirty) flight_changed();
     const bool nothing_to_hand = pending.empty() || failure.code != 0;
     if (running.empty() && checked_in == workers && (nothing_to_hand || idle.size() == static_cast<size_t>(workers)))
       break;
@@ -362,7 +365,7 @@ std::string RunScheduler(const ExperimentConfig& cfg, const ExperimentOptions& o
         failure = {msg.value("input", false) ? kExitBadInput : 1,
                    items[i].label + " (rank " + std::to_string(from) + "): " + msg.value("error", std::string())};
       }
-      flight_changed();
+      flight_dirty = true;
       report(true);
     }
     idle.push_back(from);
