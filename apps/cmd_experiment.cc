@@ -1,7 +1,9 @@
 // `uavpursuit experiment` (train + evaluate + report a whole study) and `uavpursuit report` (rebuild the
 // report of an experiment directory from its files).
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <thread>
 
 #include "apps/commands.h"
 #include "uavpursuit/common/data_path.h"
@@ -89,9 +91,11 @@ std::string RunExperimentCommand(const std::string& config, const std::string& o
                                  int parallel_runs, const std::vector<std::string>& sets,
                                  const std::string& seeds, const std::string& comms, int rank_threads) {
 #ifdef UAVP_HAVE_TORCH
-  // Under mpirun/srun every rank runs this; only rank 0 speaks: one error line and its exit code for the whole
-  // job. The other ranks leave quietly with 0 -- a non-zero exit makes mpirun kill the job at once, which
-  // could take rank 0 down before it printed why (mpirun still returns rank 0's code).
+  // Under mpirun/srun every rank runs this; rank 0 speaks for the job: one error line and its exit code. A
+  // worker refused by rank 0 (MpiQuietExit) leaves quietly with 0. A worker's own bad input (before MPI
+  // starts) is nearly always rank 0's too: it waits, so that rank 0 prints and exits first (mpirun then ends
+  // the job, this rank included); if rank 0 did not fail (a node that sees other files), it prints its own
+  // line and exits 2, which makes mpirun end the job rather than leave rank 0 waiting for it.
   const study::MpiLaunch mpi = study::DetectMpiLaunch();
   try {
     return RunExperimentHere(config, out, budget_scale, figures, command, stop_after, partial, parallel_runs, sets,
@@ -99,9 +103,11 @@ std::string RunExperimentCommand(const std::string& config, const std::string& o
   } catch (const study::MpiQuietExit&) {
     std::fflush(stdout);
     std::exit(0);
-  } catch (const InputError&) {
-    if (mpi.rank != 0) std::exit(0);
-    throw;
+  } catch (const InputError& e) {
+    if (mpi.rank == 0) throw;
+    std::this_thread::sleep_for(std::chrono::seconds(10));
+    std::fprintf(stderr, "\nerror (rank %d): %s\n", mpi.rank, e.what());
+    std::exit(kExitBadInput);
   }
 #else
   (void)config, (void)out, (void)budget_scale, (void)figures, (void)command, (void)stop_after, (void)partial,
