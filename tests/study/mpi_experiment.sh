@@ -122,7 +122,7 @@ t3=$SECONDS
 
 # One launcher per directory: a held lock refuses (single process and MPI), one line, exit 2.
 sum=$(md5sum < "$tmp/one/report.md")
-flock "$tmp/one/.lock" sleep 20 &
+flock -o "$tmp/one/.lock" sleep 30 &  # -o: the lock is flock's own (not sleep's), released when it is killed
 holder=$!
 sleep 0.3
 "$bin" experiment --no-figures --config "$tmp/exp.yaml" --out "$tmp/one" > /dev/null 2> "$tmp/err"; rc=$?
