@@ -8,6 +8,7 @@
 
 #include "uavpursuit/common/atomic_file.h"
 #include "uavpursuit/common/error.h"
+#include "uavpursuit/env/comms.h"
 #include "uavpursuit/eval/evaluator.h"
 #include "uavpursuit/report/trajectory_csv.h"
 #include "uavpursuit/policy/registry.h"
@@ -25,8 +26,10 @@ class ReplayTest : public ::testing::Test {
     MakeDirs(dir_);
   }
   void TearDown() override { std::filesystem::remove_all(dir_); }
-  std::string Record(const std::string& scenario, const std::string& method, uint64_t seed, const std::string& name) {
-    const env::Scenario sc = env::LoadScenario(kSrc + "/scenarios/" + scenario + ".yaml");
+  std::string Record(const std::string& scenario, const std::string& method, uint64_t seed, const std::string& name,
+                     const std::string& comms = "") {
+    env::Scenario sc = env::LoadScenario(kSrc + "/scenarios/" + scenario + ".yaml");
+    if (!comms.empty()) sc.comms = env::ParseCommsOverride(comms, sc.comms, "comms");
     const env::RewardConfig reward;
     const auto pol = policy::MakePolicy(method, sc);
     eval::EvalOptions opt;
@@ -79,6 +82,17 @@ TEST_F(ReplayTest, EmbedsThreeViewerAndRuns) {
   size_t scripts = 0;
   for (size_t p = html.find("</script>"); p != std::string::npos; p = html.find("</script>", p + 1)) ++scripts;
   EXPECT_EQ(scripts, 5u);
+  EXPECT_NE(html.find("\"layout\":\"overlay\""), std::string::npos) << "auto: two runs overlaid";
+  EXPECT_NE(html.find("\"perfect_channel\":true"), std::string::npos) << "the default channel delivers everything";
+  ReplayOptions side;
+  side.layout = "side-by-side";
+  EXPECT_NE(BuildReplayHtml({{a, ""}, {b, ""}}, side).find("\"layout\":\"side-by-side\""), std::string::npos);
+  const std::string c = Record("3v1_fan", "pn", 3, "c.csv");
+  EXPECT_NE(BuildReplayHtml({{a, ""}, {b, ""}, {c, ""}}, {}).find("\"layout\":\"side-by-side\""), std::string::npos)
+      << "auto: three runs side by side";
+  const std::string lossy = Record("3v1_fan", "heuristic", 3, "lossy.csv", "loss: 0.3");
+  EXPECT_NE(BuildReplayHtml({{lossy, ""}}, {}).find("\"perfect_channel\":false"), std::string::npos)
+      << "30 % loss drops messages: the links carry information";
   // Deterministic: the same inputs give the same bytes.
   EXPECT_EQ(html, BuildReplayHtml({{a, "heuristic"}, {b, ""}}, {}));
 }
@@ -102,6 +116,9 @@ TEST_F(ReplayTest, RefusesMixedOrForeignInput) {
   ReplayOptions trail;
   trail.trail_s = -1;
   ExpectInputError({{fan, ""}}, trail, "--trail");
+  ReplayOptions layout;
+  layout.layout = "grid";
+  ExpectInputError({{fan, ""}}, layout, "--layout 'grid': must be auto, overlay or side-by-side");
 }
 
 TEST_F(ReplayTest, MissingThreeJsSaysToRunSetup) {

@@ -1,10 +1,13 @@
-// The replay viewer (docs/design.md "Replay"): plays the recorded runs embedded in #replay-data on one clock.
+// The replay viewer (docs/design.md "Replay"): plays the recorded runs embedded in #replay-data on one clock,
+// overlaid in one view or side by side (one viewport per run, cameras linked or each following its own UAV).
 // three.js and OrbitControls are embedded as text and loaded from blob: URLs, so the page needs no network.
 // World frame as in the simulator: x east, y north, z up (metres); angles in the data are degrees.
-// window.__replay is the hook the browser test (tests/web/) drives and reads.
+// window.__replay is the hook the browser test (tests/web/) drives and reads; hook.marks times the start-up.
 
 const $ = (id) => document.getElementById(id);
-const hook = (window.__replay = { ready: false, errors: [] });
+const hook = (window.__replay = { ready: false, errors: [], marks: {} });
+const mark = (k) => { hook.marks[k] = performance.now(); };
+mark('module');
 
 function fail(msg) {
   $('error').textContent = msg;
@@ -13,18 +16,40 @@ function fail(msg) {
   console.error(msg);
 }
 
+// The WebGL context is made before three.js is imported, while the browser compiles the module. Antialiased
+// unless WebGL runs in software (SwiftShader, llvmpipe: headless browsers, machines without a GPU), where
+// multisampling costs a third of the frame rate (docs/design.md "Replay"); the software check needs a context,
+// so the first one is made without multisampling and replaced only on a GPU.
 const blobUrl = (text) => URL.createObjectURL(new Blob([text], { type: 'text/javascript' }));
-let THREE, OrbitControls;
+let THREE, OrbitControls, canvas, gl, softwareGl = false;
 try {
   const coreUrl = blobUrl($('three-core').textContent);
   const threeUrl = blobUrl($('three-module').textContent.replaceAll('__UAVP_THREE_CORE__', coreUrl));
   const orbitUrl = blobUrl($('three-orbit').textContent.replaceAll('__UAVP_THREE__', threeUrl));
-  THREE = await import(threeUrl);
-  ({ OrbitControls } = await import(orbitUrl));
+  const imported = Promise.all([import(threeUrl), import(orbitUrl)]);
+  const makeContext = (antialias) => {
+    const c = document.createElement('canvas');
+    const g = c.getContext('webgl2', { antialias, alpha: false, depth: true, stencil: false, premultipliedAlpha: true,
+      preserveDrawingBuffer: false, powerPreference: 'default' });
+    return [c, g];
+  };
+  [canvas, gl] = makeContext(false);
+  if (gl) {
+    const info = gl.getExtension('WEBGL_debug_renderer_info');
+    softwareGl = /swiftshader|llvmpipe|software/i.test(info ? gl.getParameter(info.UNMASKED_RENDERER_WEBGL) : '');
+    if (!softwareGl) {
+      const lose = gl.getExtension('WEBGL_lose_context');
+      if (lose) lose.loseContext();
+      [canvas, gl] = makeContext(true);
+    }
+  }
+  mark('context');
+  [THREE, { OrbitControls }] = await imported;
 } catch (e) {
   fail('Could not load three.js from the page: ' + e);
   throw e;
 }
+mark('three');
 
 const DATA = JSON.parse($('replay-data').textContent);
 const SC = DATA.scenario;
@@ -56,11 +81,8 @@ const EVADER_PALETTES = [
 
 // Threat levels: index 0 is the closest (most dangerous); red through orange and yellow to green.
 const LEVELS = SC.levels;
-function threatColor(l) {
-  if (l === 255 || l === undefined || LEVELS.length === 0) return '#9aa3ad';
-  const k = LEVELS.length === 1 ? 1 : l / (LEVELS.length - 1);
-  return '#' + new THREE.Color().setHSL((0.33 * k), 0.85, 0.47).getHexString();
-}
+const LEVEL_COLORS = LEVELS.map((_, l) => '#' + new THREE.Color().setHSL(0.33 * (LEVELS.length === 1 ? 1 : l / (LEVELS.length - 1)), 0.85, 0.47).getHexString());
+const threatColor = (l) => LEVEL_COLORS[l] || '#9aa3ad';  // 255 = no level
 
 const runs = DATA.runs.map((r, ri) => {
   let np = 0, ne = 0;
@@ -74,7 +96,7 @@ const runs = DATA.runs.map((r, ri) => {
       id: ri + ':' + u.name,
     };
   });
-  return { label: r.label, file: r.file, episode: r.episode, uavs, events: r.events, visible: true };
+  return { index: ri, label: r.label, file: r.file, episode: r.episode, uavs, events: r.events, visible: true };
 });
 const allUavs = runs.flatMap((r) => r.uavs);
 const F = 9;  // floats per row: t, x, y, z, v, gamma, psi, bank, dist
@@ -124,59 +146,42 @@ function sample(u, t) {
 }
 
 // Was every message delivered in every run (the perfect channel)? Then links add nothing and start hidden.
-function everyLinkUp() {
-  for (const r of runs) {
-    const ps = r.uavs.filter((u) => u.role === 'pursuer');
-    for (let a = 0; a < ps.length; ++a) {
-      for (let i = 0; i < ps[a].n; ++i) {
-        if (i === ps[a].n - 1 && ps[a].end !== 'active') continue;
-        const t = tOf(ps[a], i);
-        for (let b = 0; b < ps.length; ++b) {
-          if (b === a) continue;
-          const j = rowAt(ps[b], t);
-          const alive = j >= 0 && tOf(ps[b], j) === t && !(j === ps[b].n - 1 && ps[b].end !== 'active');
-          if (alive && !(ps[a].links[i] & (1 << b))) return false;
-        }
-      }
-    }
-  }
-  return true;
-}
-const PERFECT = everyLinkUp();
+// Worked out by `uavpursuit replay` (DATA.perfect_channel) so the page need not scan every decision.
+const PERFECT = DATA.perfect_channel;
+mark('data');
 
 // ---------------------------------------------------------------------------------------------------------
-// Scene
+// Scene: what every run shares (grid, arena, axes) in the scene, each run's UAVs, trails, markers and links in
+// its own group, shown in the viewports that show the run.
 
-// Antialiased unless WebGL runs in software (SwiftShader, llvmpipe: headless browsers, machines without a
-// GPU), where multisampling costs a third of the frame rate (docs/design.md "Replay").
-let renderer, softwareGl = false;
+let renderer;
 try {
-  renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
-  const gl = renderer.getContext(), info = gl.getExtension('WEBGL_debug_renderer_info');
-  softwareGl = /swiftshader|llvmpipe|software/i.test(info ? gl.getParameter(info.UNMASKED_RENDERER_WEBGL) : '');
-  if (softwareGl) {
-    renderer.dispose();
-    renderer = new THREE.WebGLRenderer({ antialias: false, preserveDrawingBuffer: true });
-  }
+  if (!gl) throw new Error('no WebGL2 context');
+  renderer = new THREE.WebGLRenderer({ canvas, context: gl });
 } catch (e) {
   fail('WebGL is not available in this browser: ' + e.message);
   throw e;
 }
 renderer.setPixelRatio(Math.min(window.devicePixelRatio || 1, 2));
+renderer.setScissorTest(true);
 $('view').appendChild(renderer.domElement);
 const scene = new THREE.Scene();
 scene.background = new THREE.Color('#f3f5f8');
-scene.add(new THREE.AmbientLight(0xffffff, 1.6));
-const sun = new THREE.DirectionalLight(0xffffff, 1.6);
-sun.position.set(-0.5, -0.8, 1);
-scene.add(sun);
+mark('renderer');
 
 // Extent of all tracks: the cameras frame it, markers scale with it.
-const box = new THREE.Box3();
-for (const u of allUavs) for (let i = 0; i < u.n; ++i) box.expandByPoint(new THREE.Vector3(u.f[i * F + 1], u.f[i * F + 2], u.f[i * F + 3]));
-const center = box.getCenter(new THREE.Vector3());
-const size = box.getSize(new THREE.Vector3());
-const EXTENT = Math.max(size.x, size.y, size.z, 200);
+const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
+for (const u of allUavs) {
+  for (let i = 0; i < u.n; ++i) {
+    for (let k = 0; k < 3; ++k) {
+      const v = u.f[i * F + 1 + k];
+      if (v < lo[k]) lo[k] = v;
+      if (v > hi[k]) hi[k] = v;
+    }
+  }
+}
+const center = new THREE.Vector3((lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, (lo[2] + hi[2]) / 2);
+const EXTENT = Math.max(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2], 200);
 const MARK = Math.max(30, EXTENT / 40);  // marker length (m)
 
 // Ground grid (500 m cells over the arena) and the arena's bounds.
@@ -202,124 +207,238 @@ function dartGeometry(L) {
     0, 0, 0, -0.6 * L, 0, 0, -0.6 * L, 0, H];
   const g = new THREE.BufferGeometry();
   g.setAttribute('position', new THREE.Float32BufferAttribute(v, 3));
-  g.computeVertexNormals();
   return g;
 }
 const dartGeo = dartGeometry(MARK);
 const radiusGeo = new THREE.SphereGeometry(SC.capture_radius_m, 20, 12);
+const radiusMat = new THREE.MeshBasicMaterial({ color: 0xd62728, wireframe: true, transparent: true, opacity: 0.35 });
 
-for (const u of allUavs) {
-  u.mesh = new THREE.Mesh(dartGeo, new THREE.MeshBasicMaterial({ color: u.color, side: THREE.DoubleSide }));
-  u.mesh.rotation.order = 'ZYX';
-  scene.add(u.mesh);
-  const g = new THREE.BufferGeometry();
-  g.setAttribute('position', new THREE.BufferAttribute(new Float32Array((u.n + 1) * 3), 3));
-  g.setAttribute('color', new THREE.BufferAttribute(new Float32Array((u.n + 1) * 3), 3));
-  u.trail = new THREE.Line(g, new THREE.LineBasicMaterial({ vertexColors: true }));
-  u.trail.frustumCulled = false;
-  scene.add(u.trail);
-  // Per-row trail colours: a pursuer's own colour, an evader's threat level.
-  u.rowColor = [];
-  for (let i = 0; i < u.n; ++i) u.rowColor.push(new THREE.Color(u.role === 'evader' ? threatColor(u.threat[i]) : u.color));
-  if (u.role === 'evader') {
-    u.radius = new THREE.Mesh(radiusGeo, new THREE.MeshBasicMaterial({ color: 0xd62728, wireframe: true, transparent: true, opacity: 0.35 }));
-    scene.add(u.radius);
+// Trails: one line per UAV over all its rows, built once (typed arrays: position and colour per row, a
+// pursuer's own colour, an evader's threat level). A frame only moves the draw range and writes the
+// interpolated current position into the vertex after the last row passed (restored when the clock moves on),
+// so a frame uploads two vertices per UAV instead of the whole trail.
+for (const r of runs) {
+  r.group = new THREE.Group();
+  scene.add(r.group);
+  for (const u of r.uavs) {
+    u.mesh = new THREE.Mesh(dartGeo, new THREE.MeshBasicMaterial({ color: u.color, side: THREE.DoubleSide }));
+    u.mesh.rotation.order = 'ZYX';
+    r.group.add(u.mesh);
+    const pos = new Float32Array((u.n + 1) * 3), col = new Float32Array((u.n + 1) * 3);
+    const own = new THREE.Color(u.color), levelRgb = LEVELS.map((_, l) => new THREE.Color(threatColor(l))), none = new THREE.Color(threatColor(255));
+    for (let i = 0; i < u.n; ++i) {
+      pos[3 * i] = u.f[i * F + 1]; pos[3 * i + 1] = u.f[i * F + 2]; pos[3 * i + 2] = u.f[i * F + 3];
+      const c = u.role === 'evader' ? levelRgb[u.threat[i]] || none : own;
+      col[3 * i] = c.r; col[3 * i + 1] = c.g; col[3 * i + 2] = c.b;
+    }
+    u.rowPos = pos.slice(); u.rowCol = col.slice();  // the rows as recorded, to restore a head vertex from
+    const g = new THREE.BufferGeometry();
+    g.setAttribute('position', new THREE.BufferAttribute(pos, 3).setUsage(THREE.DynamicDrawUsage));
+    g.setAttribute('color', new THREE.BufferAttribute(col, 3).setUsage(THREE.DynamicDrawUsage));
+    g.setDrawRange(0, 0);
+    u.trail = new THREE.Line(g, new THREE.LineBasicMaterial({ vertexColors: true }));
+    u.trail.frustumCulled = false;
+    u.head = -1;  // vertex holding the interpolated position (-1: none)
+    r.group.add(u.trail);
+    if (u.role === 'evader') {
+      u.radius = new THREE.Mesh(radiusGeo, radiusMat);
+      r.group.add(u.radius);
+    }
+    u.label = document.createElement('div');
+    u.label.textContent = u.name + (runs.length > 1 ? ' · ' + r.label : '');
+    u.label.style.color = u.color;
+    u.labelAt = '';
+    $('labels').appendChild(u.label);
   }
-  u.label = document.createElement('div');
-  u.label.textContent = u.name + (runs.length > 1 ? ' · ' + runs[u.run].label : '');
-  u.label.style.color = u.color;
-  $('labels').appendChild(u.label);
 }
 
 // Event markers, shown from their time on: capture = gold octahedron, collision = red cross, ground impact =
-// dark cone pointing down onto the ground with a drop line.
+// dark cone pointing down onto the ground.
 const EVENT_STYLE = { capture: 0xf2b705, collision: 0xd62728, ground: 0x333333 };
+const eventMat = Object.fromEntries(Object.entries(EVENT_STYLE).map(([k, c]) => [k, new THREE.MeshBasicMaterial({ color: c })]));
+const captureGeo = new THREE.OctahedronGeometry(0.8 * MARK), barGeo = new THREE.BoxGeometry(1.6 * MARK, 0.25 * MARK, 0.25 * MARK),
+  coneGeo = new THREE.ConeGeometry(0.5 * MARK, 1.2 * MARK, 12);
 const events = [];
-runs.forEach((r, ri) => {
+for (const r of runs) {
   for (const e of r.events) {
     let obj;
     if (e.type === 'capture') {
-      obj = new THREE.Mesh(new THREE.OctahedronGeometry(0.8 * MARK), new THREE.MeshBasicMaterial({ color: EVENT_STYLE.capture }));
+      obj = new THREE.Mesh(captureGeo, eventMat.capture);
     } else if (e.type === 'collision') {
       obj = new THREE.Group();
       for (const s of [1, -1]) {
-        const bar = new THREE.Mesh(new THREE.BoxGeometry(1.6 * MARK, 0.25 * MARK, 0.25 * MARK), new THREE.MeshBasicMaterial({ color: EVENT_STYLE.collision }));
+        const bar = new THREE.Mesh(barGeo, eventMat.collision);
         bar.rotation.z = s * Math.PI / 4;
         obj.add(bar);
       }
     } else {
       obj = new THREE.Group();
-      const cone = new THREE.Mesh(new THREE.ConeGeometry(0.5 * MARK, 1.2 * MARK, 12), new THREE.MeshBasicMaterial({ color: EVENT_STYLE.ground }));
+      const cone = new THREE.Mesh(coneGeo, eventMat.ground);
       cone.rotation.x = -Math.PI / 2;
       obj.add(cone);
     }
     obj.position.set(e.x, e.y, e.z);
     obj.visible = false;
-    scene.add(obj);
-    events.push({ ...e, run: ri, obj });
+    r.group.add(obj);
+    events.push({ ...e, run: r.index, obj });
   }
-});
+}
 
-// Links between pursuers whose message got through in the current decision (either direction).
-const maxLinks = runs.reduce((s, r) => { const n = r.uavs.filter((u) => u.role === 'pursuer').length; return s + (n * (n - 1)) / 2; }, 0);
-const linkGeo = new THREE.BufferGeometry();
-linkGeo.setAttribute('position', new THREE.BufferAttribute(new Float32Array(Math.max(1, maxLinks) * 6), 3));
-const linkLines = new THREE.LineSegments(linkGeo, new THREE.LineBasicMaterial({ color: 0x00a0c0, transparent: true, opacity: 0.7 }));
-linkLines.frustumCulled = false;
-scene.add(linkLines);
+// Links between pursuers whose message got through in the current decision (either direction), per run.
+const linkMat = new THREE.LineBasicMaterial({ color: 0x00a0c0, transparent: true, opacity: 0.7 });
+for (const r of runs) {
+  r.pursuers = r.uavs.filter((u) => u.role === 'pursuer');
+  const n = r.pursuers.length, max = Math.max(1, (n * (n - 1)) / 2);
+  const g = new THREE.BufferGeometry();
+  g.setAttribute('position', new THREE.BufferAttribute(new Float32Array(max * 6), 3).setUsage(THREE.DynamicDrawUsage));
+  r.links = new THREE.LineSegments(g, linkMat);
+  r.links.frustumCulled = false;
+  r.linkPairs = [];
+  r.group.add(r.links);
+}
+mark('scene');
 
 // ---------------------------------------------------------------------------------------------------------
-// Cameras: a perspective orbit camera (3D) and an orthographic one for the paper's XY/XZ/YZ projections.
+// Viewports ("panes"): overlay = one pane showing every run over the whole window; side by side = one pane per
+// run, left of the side panel. Each pane has its own cameras (a perspective orbit camera for 3D, an
+// orthographic one for the paper's XY/XZ/YZ projections), controls and followed UAV; with linked cameras the
+// pane last touched sets the view direction and zoom of the others (and their position when not following).
 
-const persp = new THREE.PerspectiveCamera(45, 1, 1, 1e6);
-persp.up.set(0, 0, 1);
-const ortho = new THREE.OrthographicCamera(-1, 1, 1, -1, -1e6, 1e6);
 const VIEWS = {
   '3d': { name: '3D orbit view (x east, y north, z up)' },
   xy: { name: 'XY: top view (x east →, y north ↑)', dir: [0, 0, 1], up: [0, 1, 0] },
   xz: { name: 'XZ: side view from the south (x east →, z up ↑)', dir: [0, -1, 0], up: [0, 0, 1] },
   yz: { name: 'YZ: side view from the east (y north →, z up ↑)', dir: [1, 0, 0], up: [0, 0, 1] },
 };
-let view = '3d', camera = persp, controls = null, followId = '';
+const LAYOUTS = ['overlay', 'side-by-side'];
+const query = new URLSearchParams(window.location.search);
+let layout = runs.length > 1 && LAYOUTS.includes(query.get('layout') || DATA.layout) ? query.get('layout') || DATA.layout : 'overlay';
+let linked = query.has('link') ? !/^(0|false|no|off)$/i.test(query.get('link')) : true;
+let view = VIEWS[query.get('view')] ? query.get('view') : '3d';
+let panes = [], activePane = 0;
+const tmp = new THREE.Vector3(), tmp2 = new THREE.Vector3();
 
-// The side panel covers the right of the canvas: both cameras render a frustum widened by the panel's width
-// and show its left part, so the point the camera looks at sits in the middle of the free area.
+function makePane(runIdx) {
+  const persp = new THREE.PerspectiveCamera(45, 1, 1, 1e6);
+  persp.up.set(0, 0, 1);
+  const ortho = new THREE.OrthographicCamera(-1, 1, 1, -1, -1e6, 1e6);
+  const el = document.createElement('div');
+  el.className = 'pane';
+  $('panes').appendChild(el);
+  const pane = { runs: runIdx, el, persp, ortho, camera: persp, controls: null, followId: '', rect: { x: 0, y: 0, w: 1, h: 1 }, offset: 0 };
+  const touch = () => { activePane = panes.indexOf(pane); };
+  el.addEventListener('pointerdown', touch, true);
+  el.addEventListener('wheel', touch, { capture: true, passive: true });
+  if (layout === 'side-by-side') {
+    const r = runs[runIdx[0]];
+    const hdr = document.createElement('div');
+    hdr.className = 'pane-header';
+    hdr.innerHTML = `<b>${esc(r.label)}</b> <select title="This view follows (f: every view, Esc: free)"><option value="">free</option></select>`;
+    const sel = hdr.querySelector('select');
+    for (const u of r.uavs) sel.add(new Option(u.name, u.id));
+    sel.addEventListener('change', () => setFollow(sel.value, panes.indexOf(pane)));
+    $('pane-headers').appendChild(hdr);
+    pane.header = hdr;
+    pane.select = sel;
+  }
+  return pane;
+}
+
+function setLayout(l, opts = {}) {
+  if (!LAYOUTS.includes(l) || (runs.length < 2 && l !== 'overlay')) return;
+  const follows = panes.map((p) => p.followId);
+  for (const p of panes) {
+    if (p.controls) p.controls.dispose();
+    p.el.remove();
+    if (p.header) p.header.remove();
+  }
+  layout = l;
+  panes = l === 'overlay' ? [makePane(runs.map((r) => r.index))] : runs.map((r) => makePane([r.index]));
+  activePane = 0;
+  document.body.classList.toggle('side-by-side', l === 'side-by-side');
+  $('layout').value = l;
+  $('link-group').hidden = l !== 'side-by-side';
+  resize();
+  // Keep what was followed: the same UAV (by name) in each run's pane, or the first pane's in the overlay.
+  const first = follows.find((f) => f) || '';
+  for (let i = 0; i < panes.length; ++i) panes[i].followId = first ? sameUavIn(first, panes[i]) : '';
+  if (!opts.keepView) setView(view);
+}
+
+// The UAV of pane p with the name of UAV `id` (its run's when the pane shows that run).
+function sameUavIn(id, p) {
+  const u = uavById(id);
+  if (!u) return '';
+  if (p.runs.includes(u.run)) return id;
+  const v = runs[p.runs[0]].uavs.find((x) => x.name === u.name);
+  return v ? v.id : '';
+}
+
+// Pane rectangles (CSS pixels, from the top left). The side panel covers the right of the window: the overlay
+// renders a frustum widened by its width and shows the left part, so the point the camera looks at sits in the
+// middle of the free area; side-by-side panes tile the free area, as many columns as keep them closest to square.
 function resize() {
   const w = window.innerWidth, h = window.innerHeight;
   const p = w > 900 ? $('side').offsetWidth + 16 : 0;
   renderer.setSize(w, h);
-  persp.aspect = (w + p) / h;
-  persp.setViewOffset(w + p, h, p, 0, w, h);
-  const half = 0.65 * EXTENT;
-  ortho.left = -half * ((w + p) / h); ortho.right = half * ((w + p) / h); ortho.top = half; ortho.bottom = -half;
-  ortho.setViewOffset(w + p, h, p, 0, w, h);
+  if (layout === 'overlay') {
+    panes[0].rect = { x: 0, y: 0, w, h };
+    panes[0].offset = p;
+  } else {
+    const top = $('bar').offsetHeight, bottom = $('timeline').offsetHeight, fw = w - p, fh = h - top - bottom;
+    const n = panes.length;
+    let cols = 1;
+    for (let c = 1, best = Infinity; c <= n; ++c) {
+      const rows = Math.ceil(n / c), a = Math.abs(Math.log(fw / c / (fh / rows)));
+      if (a < best) { best = a; cols = c; }
+    }
+    const rows = Math.ceil(n / cols), pw = Math.floor(fw / cols), ph = Math.floor(fh / rows);
+    panes.forEach((pane, i) => {
+      pane.rect = { x: (i % cols) * pw, y: top + Math.floor(i / cols) * ph, w: pw, h: ph };
+      pane.offset = 0;
+    });
+  }
+  for (const pane of panes) {
+    const { x, y, w: pw, h: ph } = pane.rect, q = pane.offset;
+    Object.assign(pane.el.style, { left: x + 'px', top: y + 'px', width: pw + 'px', height: ph + 'px' });
+    if (pane.header) Object.assign(pane.header.style, { left: x + 4 + 'px', top: y + 4 + 'px' });
+    pane.persp.aspect = (pw + q) / ph;
+    pane.persp.setViewOffset(pw + q, ph, q, 0, pw, ph);
+    const half = 0.65 * EXTENT;
+    Object.assign(pane.ortho, { left: -half * ((pw + q) / ph), right: half * ((pw + q) / ph), top: half, bottom: -half });
+    pane.ortho.setViewOffset(pw + q, ph, q, 0, pw, ph);
+  }
 }
 
 function setView(v) {
   if (!VIEWS[v]) return;
   view = v;
-  if (controls) controls.dispose();
-  const target = followId ? currentPosition(followId) || center.clone() : center.clone();
-  if (v === '3d') {
-    camera = persp;
-    // Following: closer, so the UAV and its neighbours fill the view.
-    camera.position.copy(target).add(new THREE.Vector3(-0.55, -1.05, 0.6).multiplyScalar((followId ? 0.3 : 0.95) * EXTENT));
-  } else {
-    camera = ortho;
-    const d = VIEWS[v].dir;
-    camera.up.set(...VIEWS[v].up);
-    camera.position.copy(target).add(new THREE.Vector3(...d).multiplyScalar(4 * EXTENT + 10000));
-    camera.zoom = followId ? 3 : 1;
-    camera.updateProjectionMatrix();
+  for (const pane of panes) {
+    if (pane.controls) pane.controls.dispose();
+    const target = pane.followId ? currentPosition(pane.followId) || center.clone() : center.clone();
+    if (v === '3d') {
+      pane.camera = pane.persp;
+      // Following: closer, so the UAV and its neighbours fill the view.
+      pane.camera.position.copy(target).add(new THREE.Vector3(-0.55, -1.05, 0.6).multiplyScalar((pane.followId ? 0.3 : 0.95) * EXTENT));
+    } else {
+      pane.camera = pane.ortho;
+      pane.camera.up.set(...VIEWS[v].up);
+      pane.camera.position.copy(target).add(new THREE.Vector3(...VIEWS[v].dir).multiplyScalar(4 * EXTENT + 10000));
+      pane.camera.zoom = pane.followId ? 3 : 1;
+      pane.camera.updateProjectionMatrix();
+    }
+    pane.camera.lookAt(target);
+    pane.controls = new OrbitControls(pane.camera, pane.el);
+    pane.controls.target.copy(target);
+    pane.controls.enableRotate = v === '3d';
+    pane.controls.screenSpacePanning = true;
+    pane.controls.update();
+    if (pane.select) pane.select.value = pane.followId;
   }
-  camera.lookAt(target);
-  controls = new OrbitControls(camera, renderer.domElement);
-  controls.target.copy(target);
-  controls.enableRotate = v === '3d';
-  controls.screenSpacePanning = true;
-  controls.update();
   for (const b of document.querySelectorAll('#views button')) b.classList.toggle('active', b.dataset.view === v);
-  $('viewname').textContent = VIEWS[v].name + (followId ? ' — following ' + followId.replace(/^\d+:/, '') : '');
+  const f = panes.map((p) => p.followId.replace(/^\d+:/, '')).filter((x) => x);
+  $('viewname').textContent = VIEWS[v].name + (f.length ? ' — following ' + [...new Set(f)].join(', ') : '') +
+    (layout === 'side-by-side' ? (linked ? ' · cameras linked' : ' · cameras free') : '');
 }
 
 function uavById(id) { return allUavs.find((u) => u.id === id); }
@@ -329,9 +448,22 @@ function currentPosition(id) {
   return s ? new THREE.Vector3(s.x, s.y, s.z) : null;
 }
 
-function setFollow(id) {
-  followId = id && uavById(id) ? id : '';
-  $('follow').value = followId;
+// Follow `id` in pane `pi`; pi = -1 (the header's menu, `f`): every pane follows the UAV of that name in its
+// own run. With linked cameras a pane's choice is every pane's too.
+function setFollow(id, pi = -1) {
+  id = id && uavById(id) ? id : '';
+  for (let i = 0; i < panes.length; ++i) {
+    if (pi < 0 || i === pi) panes[i].followId = id ? sameUavIn(id, panes[i]) : '';
+    else if (linked) panes[i].followId = id ? sameUavIn(id, panes[i]) : '';
+  }
+  if (pi >= 0) activePane = pi;
+  $('follow').value = panes[0].followId;
+  setView(view);
+}
+
+function setLinked(on) {
+  linked = on;
+  $('link').checked = on;
   setView(view);
 }
 
@@ -340,7 +472,6 @@ function setFollow(id) {
 
 let t = 0, playing = false, speed = 1, trailS = DATA.trail_s;
 const SPEEDS = [0.25, 0.5, 1, 2, 4, 8, 16];
-const tmp = new THREE.Vector3();
 
 function setTime(x) {
   t = Math.min(Math.max(0, x), DURATION);
@@ -360,99 +491,137 @@ function stepDecisions(k) {
   setTime((Math.round(t / DT + 1e-6 * Math.sign(k)) + k) * DT);
 }
 
+// Writes vertex k of a trail (3 floats of position and colour) and marks it for upload.
+function putVertex(u, k, x, y, z, from) {
+  const pos = u.trail.geometry.attributes.position, col = u.trail.geometry.attributes.color;
+  pos.array[3 * k] = x; pos.array[3 * k + 1] = y; pos.array[3 * k + 2] = z;
+  col.array[3 * k] = u.rowCol[3 * from]; col.array[3 * k + 1] = u.rowCol[3 * from + 1]; col.array[3 * k + 2] = u.rowCol[3 * from + 2];
+  pos.addUpdateRange(3 * k, 3); col.addUpdateRange(3 * k, 3);
+  pos.needsUpdate = true; col.needsUpdate = true;
+}
+
 let linksDrawn = 0;
 function updateScene() {
   const showRadius = $('show-radius').checked, showLinks = $('show-links').checked;
   for (const u of allUavs) {
-    const vis = runs[u.run].visible;
     const s = sample(u, t);
-    const alive = vis && s && !s.gone;
+    const alive = s && !s.gone;
     u.mesh.visible = !!alive;
-    u.label.style.display = alive ? '' : 'none';
     if (u.radius) u.radius.visible = !!alive && showRadius && s.status === 'active';
     u.cur = s;
-    if (!s || !vis) { u.trail.visible = false; continue; }
+    if (!s) { u.trail.visible = false; continue; }
     u.trail.visible = true;
     u.mesh.position.set(s.x, s.y, s.z);
     u.mesh.rotation.set(-s.bank * DEG, -s.gamma * DEG, s.psi * DEG);
     u.mesh.material.opacity = s.ended ? 0.5 : 1;
     if (u.radius) u.radius.position.copy(u.mesh.position);
-    // Trail: the rows within trail_s before t, then the interpolated current position.
+    // Trail: the rows within trail_s before t, then the interpolated current position in vertex s.i + 1.
     const from = trailS > 0 ? Math.max(0, rowAt(u, t - trailS)) : 0;
-    const pos = u.trail.geometry.attributes.position, col = u.trail.geometry.attributes.color;
-    let k = 0;
-    for (let i = from; i <= s.i; ++i, ++k) {
-      pos.array.set([u.f[i * F + 1], u.f[i * F + 2], u.f[i * F + 3]], 3 * k);
-      const c = u.rowColor[i];
-      col.array.set([c.r, c.g, c.b], 3 * k);
+    const head = s.ended ? -1 : s.i + 1;
+    if (u.head >= 0 && u.head !== head) {
+      const k = u.head;
+      putVertex(u, k, u.rowPos[3 * k], u.rowPos[3 * k + 1], u.rowPos[3 * k + 2], k);
     }
-    if (!s.ended) {
-      pos.array.set([s.x, s.y, s.z], 3 * k);
-      const c = u.rowColor[s.i];
-      col.array.set([c.r, c.g, c.b], 3 * k);
-      ++k;
-    }
-    u.trail.geometry.setDrawRange(0, k);
-    pos.needsUpdate = true;
-    col.needsUpdate = true;
+    if (head >= 0) putVertex(u, head, s.x, s.y, s.z, s.i);
+    u.head = head;
+    u.trail.geometry.setDrawRange(from, (head >= 0 ? head : s.i) + 1 - from);
   }
-  for (const e of events) e.obj.visible = runs[e.run].visible && t >= e.t - 1e-9;
+  for (const e of events) e.obj.visible = t >= e.t - 1e-9;
   // Links of the current decision: pursuers a < b, drawn when a message got through either way.
   linksDrawn = 0;
-  if (showLinks) {
-    const arr = linkGeo.attributes.position.array;
-    for (const r of runs) {
-      if (!r.visible) continue;
-      const ps = r.uavs.filter((u) => u.role === 'pursuer');
+  for (const r of runs) {
+    r.linkPairs.length = 0;
+    const arr = r.links.geometry.attributes.position.array, ps = r.pursuers;
+    if (showLinks) {
       for (let a = 0; a < ps.length; ++a) {
         for (let b = a + 1; b < ps.length; ++b) {
           const sa = ps[a].cur, sb = ps[b].cur;
           if (!sa || !sb || sa.gone || sb.gone || sa.ended || sb.ended) continue;
           if (!((sa.links >> b) & 1) && !((sb.links >> a) & 1)) continue;
-          arr.set([sa.x, sa.y, sa.z, sb.x, sb.y, sb.z], 6 * linksDrawn++);
+          const k = 6 * r.linkPairs.length;
+          arr[k] = sa.x; arr[k + 1] = sa.y; arr[k + 2] = sa.z; arr[k + 3] = sb.x; arr[k + 4] = sb.y; arr[k + 5] = sb.z;
+          r.linkPairs.push([ps[a].name, ps[b].name]);
         }
       }
+      r.links.geometry.attributes.position.needsUpdate = r.linkPairs.length > 0;
     }
-    linkGeo.attributes.position.needsUpdate = true;
+    r.links.geometry.setDrawRange(0, 2 * r.linkPairs.length);
+    r.links.visible = r.linkPairs.length > 0;
+    if (r.visible) linksDrawn += r.linkPairs.length;
   }
-  linkGeo.setDrawRange(0, 2 * linksDrawn);
-  linkLines.visible = linksDrawn > 0;
 }
 
+// Labels next to the UAVs, in the pane that shows their run (a transform: no layout; written when it changes).
 function updateLabels() {
-  const w = window.innerWidth, h = window.innerHeight;
-  for (const u of allUavs) {
-    if (u.label.style.display === 'none') continue;
-    tmp.copy(u.mesh.position).project(camera);
-    if (tmp.z > 1 || tmp.z < -1) { u.label.style.display = 'none'; continue; }
-    u.label.style.left = ((tmp.x + 1) / 2) * w + 'px';
-    u.label.style.top = ((1 - tmp.y) / 2) * h + 'px';
+  for (const pane of panes) {
+    const { x, y, w, h } = pane.rect;
+    for (const ri of pane.runs) {
+      for (const u of runs[ri].uavs) {
+        let at = 'none';
+        if (runs[ri].visible && u.mesh.visible) {
+          tmp.copy(u.mesh.position).project(pane.camera);
+          const px = x + ((tmp.x + 1) / 2) * w, py = y + ((1 - tmp.y) / 2) * h;
+          if (tmp.z <= 1 && tmp.z >= -1 && px >= x && px <= x + w && py >= y && py <= y + h)
+            at = `translate(${Math.round(px) + 8}px, ${Math.round(py)}px) translateY(-50%)`;
+        }
+        if (at === u.labelAt) continue;
+        u.labelAt = at;
+        if (at === 'none') u.label.style.display = 'none';
+        else { u.label.style.display = ''; u.label.style.transform = at; }
+      }
+    }
   }
 }
 
 const fmt = (x, d = 0) => (Number.isFinite(x) ? x.toFixed(d) : '–');
-function updatePanel() {
-  const rows = [];
-  runs.forEach((r, ri) => {
-    if (runs.length > 1) rows.push(`<tr class="run"><td colspan="8">${esc(r.label)}</td></tr>`);
-    for (const u of r.uavs) {
-      const s = u.cur;
-      const state = !s ? '' : s.gone || s.ended ? u.end : 'active';
-      const threat = u.role === 'evader' && s && s.threat !== 255
-        ? `<span class="threat" style="background:${threatColor(s.threat)}">${esc(LEVELS[s.threat].name)}</span>` : '';
-      rows.push(`<tr class="${s && !s.gone ? '' : 'gone'}" data-id="${esc(u.id)}"><td><span class="swatch" style="background:${u.color}"></span></td>` +
-        `<td>${esc(u.name)}</td><td>${state}</td><td>${s ? fmt(s.v, 1) : ''}</td><td>${s ? fmt(s.gamma, 1) : ''}</td>` +
-        `<td>${s ? fmt(s.bank, 1) : ''}</td><td>${s ? fmt(s.dist) : ''}</td><td>${threat}</td></tr>`);
-    }
-  });
-  $('uavs').tBodies[0].innerHTML = rows.join('');
-  const k = Math.round(t / DT + 1e-9);
-  $('clock').textContent = `t ${t.toFixed(2)} s / ${DURATION.toFixed(2)} s · decision ${k} / ${Math.round(DURATION / DT)}`;
-  $('scrub').value = String(t);
-  for (const e of events) e.li.className = t >= e.t - 1e-9 ? 'past' : 'future';
-}
-
 function esc(s) { return String(s).replace(/[&<>"]/g, (c) => ({ '&': '&amp;', '<': '&lt;', '>': '&gt;', '"': '&quot;' })[c]); }
+
+// The per-UAV table: rows made once, cells rewritten only when their text changes.
+const panelRows = [];
+function buildPanel() {
+  const body = $('uavs').tBodies[0];
+  for (const r of runs) {
+    if (runs.length > 1) {
+      const tr = body.insertRow();
+      tr.className = 'run';
+      tr.innerHTML = `<td colspan="8">${esc(r.label)}</td>`;
+    }
+    for (const u of r.uavs) {
+      const tr = body.insertRow();
+      tr.dataset.id = u.id;
+      tr.innerHTML = `<td><span class="swatch" style="background:${u.color}"></span></td><td>${esc(u.name)}</td><td></td><td></td><td></td><td></td><td></td><td></td>`;
+      panelRows.push({ u, tr, cells: [...tr.cells].slice(2), text: ['', '', '', '', '', ''], cls: null });
+    }
+  }
+}
+function setText(row, k, s, html = false) {
+  if (row.text[k] === s) return;
+  row.text[k] = s;
+  if (html) row.cells[k].innerHTML = s; else row.cells[k].textContent = s;
+}
+let clockText = '';
+function updatePanel() {
+  for (const row of panelRows) {
+    const { u } = row, s = u.cur;
+    const cls = s && !s.gone ? '' : 'gone';
+    if (cls !== row.cls) { row.tr.className = cls; row.cls = cls; }
+    setText(row, 0, !s ? '' : s.gone || s.ended ? u.end : 'active');
+    setText(row, 1, s ? fmt(s.v, 1) : '');
+    setText(row, 2, s ? fmt(s.gamma, 1) : '');
+    setText(row, 3, s ? fmt(s.bank, 1) : '');
+    setText(row, 4, s ? fmt(s.dist) : '');
+    setText(row, 5, u.role === 'evader' && s && s.threat !== 255
+      ? `<span class="threat" style="background:${threatColor(s.threat)}">${esc(LEVELS[s.threat].name)}</span>` : '', true);
+  }
+  const k = Math.round(t / DT + 1e-9);
+  const c = `t ${t.toFixed(2)} s / ${DURATION.toFixed(2)} s · decision ${k} / ${Math.round(DURATION / DT)}`;
+  if (c !== clockText) { $('clock').textContent = c; clockText = c; }
+  $('scrub').value = String(t);
+  for (const e of events) {
+    const cls = t >= e.t - 1e-9 ? 'past' : 'future';
+    if (e.li.className !== cls) e.li.className = cls;
+  }
+}
 
 // ---------------------------------------------------------------------------------------------------------
 // UI
@@ -468,6 +637,7 @@ if (![...$('trail').options].some((o) => o.value === String(trailS))) {
 $('links-label').textContent = PERFECT ? 'links (every message through)' : 'links (messages through)';
 $('show-links').checked = !PERFECT;
 for (const u of allUavs) $('follow').add(new Option(u.name + (runs.length > 1 ? ' · ' + runs[u.run].label : ''), u.id));
+if (runs.length < 2) $('layout-group').hidden = true;
 runs.forEach((r, ri) => {
   const caps = r.events.filter((e) => e.type === 'capture');
   const ne = r.uavs.filter((u) => u.role === 'evader').length;
@@ -487,6 +657,7 @@ runs.forEach((r, ri) => {
     events.find((x) => x.run === ri && x.t === e.t && x.uav === e.uav).li = li;
   }
 });
+buildPanel();
 $('legend').innerHTML = 'threat: ' + LEVELS.map((l, i) => `<span class="threat" style="background:${threatColor(i)}">${esc(l.name)}</span>`).join('') +
   ` · capture radius ${SC.capture_radius_m} m · decision ${DT} s · ◆ capture ✕ collision ▼ ground impact`;
 
@@ -497,6 +668,8 @@ $('scrub').addEventListener('input', (e) => { setPlaying(false); setTime(parseFl
 $('speed').addEventListener('change', (e) => setSpeed(parseFloat(e.target.value)));
 $('trail').addEventListener('change', (e) => { trailS = parseFloat(e.target.value); });
 $('follow').addEventListener('change', (e) => setFollow(e.target.value));
+$('layout').addEventListener('change', (e) => setLayout(e.target.value));
+$('link').addEventListener('change', (e) => setLinked(e.target.checked));
 for (const b of document.querySelectorAll('#views button')) b.addEventListener('click', () => setView(b.dataset.view));
 $('help-button').addEventListener('click', () => { $('help').hidden = !$('help').hidden; });
 $('uavs').addEventListener('click', (e) => { const tr = e.target.closest('tr[data-id]'); if (tr) setFollow(tr.dataset.id); });
@@ -504,7 +677,6 @@ $('uavs').addEventListener('click', (e) => { const tr = e.target.closest('tr[dat
 window.addEventListener('keydown', (e) => {
   if (e.target.tagName === 'SELECT' || e.ctrlKey || e.metaKey || e.altKey) return;
   const k = e.key;
-  const used = true;
   if (k === ' ') setPlaying(!playing);
   else if (k === 'ArrowRight') stepDecisions(e.shiftKey ? 10 : 1);
   else if (k === 'ArrowLeft') stepDecisions(e.shiftKey ? -10 : -1);
@@ -513,54 +685,97 @@ window.addEventListener('keydown', (e) => {
   else if (k === '+' || k === '=') setSpeed(SPEEDS[Math.min(SPEEDS.length - 1, SPEEDS.indexOf(speed) + 1)]);
   else if (k === '-' || k === '_') setSpeed(SPEEDS[Math.max(0, SPEEDS.indexOf(speed) - 1)]);
   else if (k >= '1' && k <= '4') setView(['3d', 'xy', 'xz', 'yz'][k - 1]);
-  else if (k === 'f') { const i = allUavs.findIndex((u) => u.id === followId); setFollow(allUavs[(i + 1) % allUavs.length].id); }
+  else if (k === 'f') {
+    const own = runs[panes[0].runs[0]].uavs, ids = layout === 'overlay' ? allUavs.map((u) => u.id) : own.map((u) => u.id);
+    setFollow(ids[(ids.indexOf(panes[0].followId) + 1) % ids.length]);
+  }
   else if (k === 'Escape') { setFollow(''); $('help').hidden = true; }
+  else if (k === 's') setLayout(layout === 'overlay' ? 'side-by-side' : 'overlay');
+  else if (k === 'k') { if (layout === 'side-by-side') setLinked(!linked); }
   else if (k === 't') { const o = $('trail'); o.selectedIndex = (o.selectedIndex + 1) % o.options.length; trailS = parseFloat(o.value); }
   else if (k === 'l') $('show-links').checked = !$('show-links').checked;
   else if (k === 'c') $('show-radius').checked = !$('show-radius').checked;
   else if (k === 'h' || k === '?') $('help').hidden = !$('help').hidden;
   else return;
-  if (used) e.preventDefault();
+  e.preventDefault();
 });
 window.addEventListener('resize', resize);
 
 // ---------------------------------------------------------------------------------------------------------
 // Loop
 
-let last = performance.now(), panelAt = 0, frames = 0;
-const frameMs = [];
-function render() {
-  updateScene();
-  if (followId) {
-    const p = currentPosition(followId);
-    if (p) {
-      camera.position.add(tmp.copy(p).sub(controls.target));
-      controls.target.copy(p);
-    }
+// Following pane cameras move with their UAV at a fixed offset; linked panes take the offset, up vector and
+// zoom of the pane last touched (and its target when they follow nothing).
+function updateCameras() {
+  for (const pane of panes) {
+    if (!pane.followId) continue;
+    const p = currentPosition(pane.followId);
+    if (!p) continue;
+    pane.camera.position.add(tmp.copy(p).sub(pane.controls.target));
+    pane.controls.target.copy(p);
   }
-  controls.update();
-  renderer.render(scene, camera);
-  updateLabels();
+  const m = panes[Math.min(activePane, panes.length - 1)];
+  m.controls.update();
+  if (layout !== 'side-by-side' || !linked) {
+    for (const pane of panes) if (pane !== m) pane.controls.update();
+    return;
+  }
+  tmp2.copy(m.camera.position).sub(m.controls.target);
+  for (const pane of panes) {
+    if (pane === m) continue;
+    if (!pane.followId) pane.controls.target.copy(m.controls.target);
+    pane.camera.position.copy(pane.controls.target).add(tmp2);
+    pane.camera.up.copy(m.camera.up);
+    if (pane.camera.zoom !== m.camera.zoom) { pane.camera.zoom = m.camera.zoom; pane.camera.updateProjectionMatrix(); }
+    pane.camera.lookAt(pane.controls.target);
+  }
 }
+
+let cpuMs = [];
+function render() {
+  const c0 = performance.now();
+  updateScene();
+  updateCameras();
+  const H = window.innerHeight;
+  for (const pane of panes) {
+    for (const r of runs) r.group.visible = r.visible && pane.runs.includes(r.index);
+    const { x, y, w, h } = pane.rect;
+    renderer.setViewport(x, H - y - h, w, h);
+    renderer.setScissor(x, H - y - h, w, h);
+    renderer.render(scene, pane.camera);
+  }
+  updateLabels();
+  cpuMs.push(performance.now() - c0);
+  if (cpuMs.length > 1200) cpuMs = cpuMs.slice(-600);
+}
+
+let last = performance.now(), panelAt = 0, frames = 0, frameMs = [];
 function loop(now) {
   const dt = Math.min(0.25, (now - last) / 1000);
   frameMs.push(now - last);
-  if (frameMs.length > 1200) frameMs.shift();
+  if (frameMs.length > 1200) frameMs = frameMs.slice(-600);
   last = now;
+  if (frames === 1) mark('secondFrame');  // the first frame has been handed to the compositor
   if (playing) setTime(t + dt * speed);
   render();
   if (now - panelAt > 100) { updatePanel(); panelAt = now; }
   ++frames;
-  if (frames === 1) hook.firstFrameMs = performance.now();
   requestAnimationFrame(loop);
 }
 
-resize();
-setView('3d');
+// The first frame is drawn now, before the table and the loop start (they come with the next frame).
+$('link').checked = linked;
+setLayout(layout, { keepView: true });
+setView(view);
 setSpeed(1);
-requestAnimationFrame(loop);
+mark('ui');
+render();
+mark('firstFrame');
+hook.firstFrameMs = hook.marks.firstFrame;
+updatePanel();
+requestAnimationFrame((now) => { last = now; loop(now); });
 
-// The test hook: drive the clock and the cameras, read what is shown.
+// The test hook: drive the clock and the cameras, read what is shown. Pane p defaults to the first.
 Object.assign(hook, {
   ready: true,
   duration: DURATION,
@@ -568,21 +783,33 @@ Object.assign(hook, {
   perfectChannel: PERFECT,
   softwareGl,
   setTime: (x) => { setPlaying(false); setTime(x); render(); updatePanel(); },
+  redraw: () => render(),
   play: () => setPlaying(true),
   pause: () => setPlaying(false),
   setSpeed,
   setView: (v) => { setView(v); render(); },
-  follow: (id) => { setFollow(id || ''); render(); },
+  setLayout: (l) => { setLayout(l); render(); },
+  setLinked: (on) => { setLinked(on); render(); },
+  follow: (id, p = -1) => { setFollow(id || '', p); render(); },
   uavIds: () => allUavs.map((u) => u.id),
-  project: (p) => { tmp.set(...p).project(camera); return [((tmp.x + 1) / 2) * window.innerWidth, ((1 - tmp.y) / 2) * window.innerHeight]; },
+  project: (pt, p = 0) => {
+    const pane = panes[p];
+    tmp.set(...pt).project(pane.camera);
+    return [pane.rect.x + ((tmp.x + 1) / 2) * pane.rect.w, pane.rect.y + ((1 - tmp.y) / 2) * pane.rect.h];
+  },
+  resetFrames: () => { frameMs = []; cpuMs = []; },
   frameIntervals: (n) => frameMs.slice(-n),
+  cpuTimes: (n) => cpuMs.slice(-n),
   state: () => ({
-    t, playing, speed, view, follow: followId, linksDrawn,
-    camera: camera.isOrthographicCamera ? 'orthographic' : 'perspective',
-    cameraPosition: camera.position.toArray(), target: controls.target.toArray(), cameraUp: camera.up.toArray(),
-    visibleEvents: events.filter((e) => e.obj.visible).map((e) => ({ type: e.type, uav: e.uav, t: e.t, run: e.run, p: [e.x, e.y, e.z] })),
+    t, playing, speed, view, layout, linked, follow: panes[0].followId, linksDrawn,
+    links: runs.map((r) => r.linkPairs.map((x) => x.join('-'))),
+    camera: panes[0].camera.isOrthographicCamera ? 'orthographic' : 'perspective',
+    cameraPosition: panes[0].camera.position.toArray(), target: panes[0].controls.target.toArray(), cameraUp: panes[0].camera.up.toArray(),
+    panes: panes.map((p) => ({ runs: p.runs, rect: p.rect, follow: p.followId, cameraPosition: p.camera.position.toArray(),
+      target: p.controls.target.toArray(), cameraUp: p.camera.up.toArray(), zoom: p.camera.zoom })),
+    visibleEvents: events.filter((e) => e.obj.visible && runs[e.run].visible).map((e) => ({ type: e.type, uav: e.uav, t: e.t, run: e.run, p: [e.x, e.y, e.z] })),
     events: events.map((e) => ({ type: e.type, uav: e.uav, t: e.t, by: e.by, run: e.run, p: [e.x, e.y, e.z] })),
-    visibleUavs: allUavs.filter((u) => u.mesh.visible).map((u) => u.id),
+    visibleUavs: allUavs.filter((u) => u.mesh.visible && runs[u.run].visible).map((u) => u.id),
     panelRows: $('uavs').tBodies[0].rows.length,
   }),
 });

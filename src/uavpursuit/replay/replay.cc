@@ -257,6 +257,34 @@ nlohmann::json EventsJson(const Run& run) {
   return ev;
 }
 
+// True when every message got through in every decision of every run (the perfect channel): each pursuer's
+// link mask has the bit of every other pursuer that is in the game at that decision (a row at the same time
+// that is not its removal row). The viewer then starts with the links hidden: they would add nothing.
+bool EveryLinkUp(const std::vector<Run>& runs) {
+  for (const Run& run : runs) {
+    std::vector<const Track*> ps;
+    for (const Track& t : run.tracks)
+      if (t.role == "pursuer") ps.push_back(&t);
+    std::vector<std::map<double, bool>> alive(ps.size());  // per pursuer: time -> in the game at that decision
+    for (size_t b = 0; b < ps.size(); ++b) {
+      for (size_t i = 0; i < ps[b]->rows.size(); ++i)
+        alive[b][ps[b]->rows[i]->t_s] = !(i + 1 == ps[b]->rows.size() && ps[b]->end_status != "active");
+    }
+    for (size_t a = 0; a < ps.size(); ++a) {
+      for (size_t i = 0; i < ps[a]->rows.size(); ++i) {
+        if (i + 1 == ps[a]->rows.size() && ps[a]->end_status != "active") continue;
+        const report::TrajectoryCsvRow& r = *ps[a]->rows[i];
+        for (size_t b = 0; b < ps.size() && b < 64; ++b) {
+          if (b == a) continue;
+          const auto it = alive[b].find(r.t_s);
+          if (it != alive[b].end() && it->second && !((static_cast<uint64_t>(r.links) >> b) & 1u)) return false;
+        }
+      }
+    }
+  }
+  return true;
+}
+
 }  // namespace
 
 std::string FindThreeJs(const std::string& three_dir) {
@@ -281,6 +309,8 @@ std::string BuildReplayHtml(const std::vector<ReplayInput>& inputs, const Replay
   if (opt.episode < -1) throw InputError("--episode " + std::to_string(opt.episode) + ": must be >= 0 (or -1: first)");
   if (!(opt.trail_s >= 0) || !std::isfinite(opt.trail_s))
     throw InputError("--trail " + std::to_string(opt.trail_s) + ": must be a finite number of seconds >= 0");
+  if (opt.layout != "auto" && opt.layout != "overlay" && opt.layout != "side-by-side")
+    throw InputError("--layout '" + opt.layout + "': must be auto, overlay or side-by-side");
   // Every file read and checked before anything else is looked for: bad input is reported as such.
   std::vector<std::vector<report::TrajectoryCsvRow>> files;
   std::vector<Run> runs;
@@ -376,6 +406,8 @@ std::string BuildReplayHtml(const std::vector<ReplayInput>& inputs, const Replay
   }
   data["runs"] = jr;
   data["trail_s"] = opt.trail_s;
+  data["layout"] = opt.layout != "auto" ? opt.layout : runs.size() >= 3 ? "side-by-side" : "overlay";
+  data["perfect_channel"] = EveryLinkUp(runs);
   data["three_version"] = three_version;
   const std::string title = opt.title.empty()
                                 ? sc.name + ", episode " + std::to_string(runs.front().episode) +

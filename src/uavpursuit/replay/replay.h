@@ -28,6 +28,9 @@ struct ReplayOptions {
   std::string scenario_file;
   std::string three_dir;     ///< the three.js npm package; "" = web/node_modules/three (FindDataPath)
   double trail_s = 30;       ///< initial trail length (s; 0 = the whole track); the viewer changes it
+  /// How several runs are shown at first (the viewer switches): "overlay" (one view, every run), "side-by-side"
+  /// (one view per run, same clock) or "auto": overlay for two runs, side by side for three or more.
+  std::string layout = "auto";
 };
 
 /// What a replay holds, for the command's summary line.
