@@ -26,4 +26,5 @@ done
     --record "$tmp/5v2.csv" --record-episodes 1 > /dev/null
 "$bin" replay --input "$tmp/5v2.csv" --out "$art/replay_5v2.html" > /dev/null
 node "$src/tests/web/replay_browser_test.mjs" --web "$src/web" --chromium "$chromium" --out "$art" \
+    --csv "replay_3v1.html=$tmp/heuristic.csv,$tmp/intercept.csv" --csv "replay_5v2.html=$tmp/5v2.csv" \
     "$art/replay_3v1.html" "$art/replay_5v2.html"

@@ -1,8 +1,11 @@
 // Drives replay HTML files in headless Debian chromium (playwright-core, never a downloaded browser) from
 // file:// with the network off, and checks what a user would see: no console errors, a canvas that is not
 // blank, the capture marker once scrubbed to the end (and not before), the follow camera, the XY/XZ/YZ
-// projections, keyboard shortcuts, links, the first-frame time and the frame rate at 1x. Screenshots go to --out.
-// Usage: node replay_browser_test.mjs --web WEB_DIR --chromium PATH --out DIR REPLAY_3V1.html [REPLAY_5V2.html]
+// projections, the side-by-side layout (one viewport per run: not blank, the capture marker in each, linked and
+// free cameras, the address's ?layout=), keyboard shortcuts, the links drawn against the recording's link masks
+// (--csv), the first-frame time over several openings and the frame rate at 1x. Screenshots go to --out.
+// Usage: node replay_browser_test.mjs --web WEB_DIR --chromium PATH --out DIR [--reps N]
+//            [--csv REPLAY.html=RUN1.csv,RUN2.csv ...] REPLAY_3V1.html [REPLAY_5V2.html]
 import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import os from 'node:os';
@@ -11,9 +14,11 @@ import { createRequire } from 'node:module';
 import { pathToFileURL } from 'node:url';
 
 const args = process.argv.slice(2);
-const opt = { web: null, chromium: '/usr/bin/chromium', out: '.', files: [] };
+const opt = { web: null, chromium: '/usr/bin/chromium', out: '.', files: [], csv: {}, reps: 5 };
 for (let i = 0; i < args.length; ++i) {
   if (args[i] === '--web') opt.web = args[++i];
+  else if (args[i] === '--reps') opt.reps = parseInt(args[++i], 10);
+  else if (args[i] === '--csv') { const [h, list] = args[++i].split('='); opt.csv[path.basename(h)] = list.split(','); }
   else if (args[i] === '--chromium') opt.chromium = args[++i];
   else if (args[i] === '--out') opt.out = args[++i];
   else opt.files.push(args[i]);
@@ -36,11 +41,13 @@ async function check(name, fn) {
   }
 }
 
-// Pixel statistics of the WebGL canvas (read back in the page: preserveDrawingBuffer is on): the standard
+// Pixel statistics of the WebGL canvas, read back in the task that draws it (the page keeps no drawing buffer
+// after compositing: preserveDrawingBuffer costs frame rate in software WebGL): the standard
 // deviation of the luminance, the share of pixels that differ from the background, and how many pixels have
 // the capture marker's colour (#f2b705, unlit) inside an optional window [x0, y0, x1, y1] of CSS pixels.
 async function canvasStats(page, win = null) {
   return page.evaluate((win) => {
+    window.__replay.redraw();
     const src = document.querySelector('#view canvas');
     const c = document.createElement('canvas');
     c.width = src.width; c.height = src.height;
@@ -49,7 +56,7 @@ async function canvasStats(page, win = null) {
     const d = g.getImageData(0, 0, c.width, c.height).data;
     const k = src.width / src.clientWidth;
     const [x0, y0, x1, y1] = win ? win.map((v) => Math.round(v * k)) : [0, 0, c.width, c.height];
-    let n = 0, s = 0, s2 = 0, nonbg = 0, gold = 0;
+    let n = 0, s = 0, s2 = 0, nonbg = 0, gold = 0, link = 0;
     for (let y = Math.max(0, y0); y < Math.min(c.height, y1); ++y) {
       for (let x = Math.max(0, x0); x < Math.min(c.width, x1); ++x) {
         const i = 4 * (y * c.width + x);
@@ -58,10 +65,11 @@ async function canvasStats(page, win = null) {
         ++n; s += l; s2 += l * l;
         if (Math.abs(r - 0xf3) + Math.abs(gg - 0xf5) + Math.abs(b - 0xf8) > 24) ++nonbg;
         if (Math.abs(r - 0xf2) < 14 && Math.abs(gg - 0xb7) < 14 && b < 40) ++gold;
+        if (Math.abs(r - 73) < 24 && Math.abs(gg - 186) < 24 && Math.abs(b - 209) < 24) ++link;  // #00a0c0 at 0.7 on the background
       }
     }
     const mean = s / n;
-    return { std: Math.sqrt(Math.max(0, s2 / n - mean * mean)), nonbg: nonbg / n, gold, n };
+    return { std: Math.sqrt(Math.max(0, s2 / n - mean * mean)), nonbg: nonbg / n, gold, link, n };
   }, win);
 }
 
@@ -84,7 +92,69 @@ await context.route('**/*', (route) => {
   return route.abort();
 });
 
+// The links a recording says got through at decision time t: pursuers a < b (in the file's order) both in the
+// game (an 'active' row at t that is not their last), drawn when bit b of a's mask or bit a of b's is set.
+function expectedLinks(csvFile) {
+  const lines = fs.readFileSync(csvFile, 'utf8').trim().split('\n');
+  const head = lines[0].split(','), col = (k) => head.indexOf(k);
+  const rows = lines.slice(1).map((l) => l.split(',')).filter((c) => c[col('episode')] === lines[1].split(',')[col('episode')]);
+  const pursuers = [...new Set(rows.filter((c) => c[col('role')] === 'pursuer').map((c) => c[col('uav')]))];
+  const lastT = {};
+  for (const c of rows) lastT[c[col('uav')]] = +c[col('t_s')];
+  return (t) => {
+    const at = {};
+    for (const c of rows) {
+      if (Math.abs(+c[col('t_s')] - t) > 1e-6 || c[col('role')] !== 'pursuer') continue;
+      if (c[col('status')] !== 'active' || +c[col('t_s')] >= lastT[c[col('uav')]]) continue;
+      at[pursuers.indexOf(c[col('uav')])] = +c[col('links')];
+    }
+    const out = [];
+    for (let a = 0; a < pursuers.length; ++a) {
+      for (let b = a + 1; b < pursuers.length; ++b) {
+        if (at[a] === undefined || at[b] === undefined) continue;
+        if (((at[a] >> b) & 1) || ((at[b] >> a) & 1)) out.push(pursuers[a] + '-' + pursuers[b]);
+      }
+    }
+    return out;
+  };
+}
+
+const median = (v) => { const s = [...v].sort((a, b) => a - b); return s[(s.length - 1) >> 1]; };
+const stats = (iv) => {
+  const s = [...iv].sort((a, b) => a - b), mean = iv.reduce((a, b) => a + b, 0) / iv.length;
+  return { n: iv.length, mean, median: s[(s.length - 1) >> 1], p95: s[Math.floor(0.95 * (s.length - 1))] };
+};
+const firstFrames = {};
+
 try {
+  // Start-up time, the browser's own clock (performance.now() from the navigation start): each file opened
+  // --reps times in a fresh page, the files alternating; the very first opening also starts the browser's
+  // GPU process and shader caches (reported as "cold"). Marks: when the viewer's module started (the HTML
+  // read and parsed), three.js imported, the WebGL context made, the scene built, the first frame drawn
+  // (firstFrame) and handed to the compositor (the next animation frame).
+  for (let rep = 0; rep < opt.reps; ++rep) {
+    for (const file of rep % 2 ? [...opt.files].reverse() : opt.files) {
+      const page = await context.newPage();
+      await page.goto(pathToFileURL(path.resolve(file)).href);
+      const m = await page.evaluate(async () => {
+        while (!window.__replay || (window.__replay.marks.secondFrame === undefined && !window.__replay.errors.length)) await new Promise((r) => setTimeout(r, 10));
+        return window.__replay.marks;
+      });
+      (firstFrames[file] ||= []).push({ ...m, cold: rep === 0 && file === opt.files[0] });
+      await page.close();
+    }
+  }
+  for (const file of opt.files) {
+    const v = firstFrames[file], base = path.basename(file, '.html');
+    const ms = (k) => v.map((m) => m[k]);
+    const ph = (k) => `${k} ${median(ms(k)).toFixed(0)}`;
+    console.log(`     ${base}: first frame over ${v.length} openings: min ${Math.min(...ms('firstFrame')).toFixed(0)} ms, median ` +
+      `${median(ms('firstFrame')).toFixed(0)} ms, max ${Math.max(...ms('firstFrame')).toFixed(0)} ms (all: ${ms('firstFrame').map((x) => x.toFixed(0)).join(' ')}` +
+      `${v[0].cold ? '; the first one cold' : ''}); handed to the compositor: median ${median(ms('secondFrame')).toFixed(0)} ms`);
+    console.log(`     ${base}: median marks (ms after navigation start): ` +
+      ['module', 'context', 'three', 'renderer', 'scene', 'ui', 'firstFrame'].map(ph).join(', '));
+  }
+
   for (const file of opt.files) {
     const base = path.basename(file, '.html');
     const page = await context.newPage();
@@ -106,8 +176,9 @@ try {
     });
     console.log(`     ${base}: first frame rendered ${firstMs.toFixed(0)} ms after navigation start` +
       ((await page.evaluate(() => window.__replay.softwareGl)) ? ' (software WebGL: no antialiasing)' : ''));
-    await check(`${base}: first frame within 5 s (target 1 s; measured ${firstMs.toFixed(0)} ms)`, async () => {
-      assert.ok(firstMs < 5000);
+    const medFirst = median(firstFrames[file].map((m) => m.firstFrame));
+    await check(`${base}: first frame within 5 s (target 1 s; median of ${firstFrames[file].length} openings ${medFirst.toFixed(0)} ms)`, async () => {
+      assert.ok(medFirst < 5000);
     });
 
     const st0 = await page.evaluate(() => { window.__replay.setTime(0); return window.__replay.state(); });
@@ -224,23 +295,160 @@ try {
       console.log(`     ${base}: links drawn per decision over the first 20 s: min ${min}, max ${max}`);
     });
 
-    // Frame rate at 1x (the last file: the 5v2 target): the page's own requestAnimationFrame intervals over 2 s.
-    if (file === opt.files[opt.files.length - 1]) {
-      const fr = await page.evaluate(async () => {
+    const csvs = opt.csv[path.basename(file)];
+    if (csvs) {
+      await check(`${base}: the links drawn are the recording's (link masks of ${csvs.length} CSV files), on screen`, async () => {
+        if (!(await page.isChecked('#show-links'))) await page.keyboard.press('l');
+        const want = csvs.map(expectedLinks);
+        const dt = await page.evaluate(() => window.__replay.decisionInterval);
+        let compared = 0, some = 0;
+        for (let k = 1; k * dt < 20; k += 3) {
+          const st = await page.evaluate((x) => { window.__replay.setTime(x); return window.__replay.state(); }, k * dt);
+          for (let r = 0; r < csvs.length; ++r) {
+            assert.deepEqual(st.links[r], want[r](k * dt), `run ${r} at t = ${(k * dt).toFixed(2)} s`);
+            ++compared;
+            some += st.links[r].length;
+          }
+        }
+        assert.ok(some > 0, 'no link in the recording to compare');
+        // On screen: the link colour appears with the links on and (nearly) not with them off.
+        const k = await page.evaluate((dt) => { const r = window.__replay; for (let k = 1; k * dt < 20; ++k) { r.setTime(k * dt); if (r.state().linksDrawn >= 2) return k; } return 1; }, dt);
+        await page.evaluate((x) => window.__replay.setTime(x), k * dt);
+        const on = await canvasStats(page);
+        await shot('links');
+        await page.keyboard.press('l');
+        const off = await canvasStats(page);
+        await page.keyboard.press('l');
+        assert.ok(on.link > off.link + 30, `link-coloured pixels: ${on.link} with links, ${off.link} without`);
+        console.log(`     ${base}: ${compared} decision/run link sets equal to the CSV's; ${on.link - off.link} link pixels at t = ${(k * dt).toFixed(2)} s`);
+      });
+    }
+
+    const nRuns = await page.evaluate(() => window.__replay.state().panes[0].runs.length);
+    if (nRuns > 1) {
+      await check(`${base}: side by side (key s): one non-blank viewport per run, the capture marker in each`, async () => {
+        await page.evaluate(() => { window.__replay.follow(''); window.__replay.setView('3d'); });
+        await page.keyboard.press('s');
+        let st = await page.evaluate(() => { window.__replay.setTime(window.__replay.duration / 2); return window.__replay.state(); });
+        assert.equal(st.layout, 'side-by-side');
+        assert.equal(st.panes.length, nRuns);
+        assert.equal(await page.inputValue('#layout'), 'side-by-side');
+        for (let i = 0; i < nRuns; ++i) {
+          const { x, y, w, h } = st.panes[i].rect;
+          assert.deepEqual(st.panes[i].runs, [i]);
+          const s = await canvasStats(page, [x, y, x + w, y + h]);
+          assert.ok(s.std > 4 && s.nonbg > 0.01, `pane ${i} blank: luminance std ${s.std.toFixed(2)}, non-background ${(100 * s.nonbg).toFixed(2)} %`);
+        }
+        assert.ok(st.panes[1].rect.x >= st.panes[0].rect.x + st.panes[0].rect.w, 'panes side by side');
+        await shot('side_by_side');
+        // The end through the slider; each pane follows its run's first captured evader from above (cameras
+        // free: each its own UAV), the gold marker inside that pane's window, and not 0.3 s before.
+        const dur = await page.evaluate(() => window.__replay.duration);
+        await page.locator('#scrub').fill(String(dur));
+        await page.keyboard.press('k');
+        assert.equal((await page.evaluate(() => window.__replay.state())).linked, false);
+        await page.keyboard.press('2');
+        st = await page.evaluate(() => window.__replay.state());
+        for (let i = 0; i < nRuns; ++i) {
+          const cap = st.visibleEvents.find((e) => e.type === 'capture' && e.run === i);
+          assert.ok(cap, `no capture visible in run ${i} at the end`);
+          await page.selectOption(`#pane-headers .pane-header:nth-child(${i + 1}) select`, `${i}:${cap.uav}`);
+        }
+        st = await page.evaluate(() => window.__replay.state());
+        await shot('side_by_side_end');
+        for (let i = 0; i < nRuns; ++i) {
+          const cap = st.visibleEvents.find((e) => e.type === 'capture' && e.run === i);
+          assert.equal(st.panes[i].follow, `${i}:${cap.uav}`);
+          const [cx, cy] = await page.evaluate(([p, i]) => window.__replay.project(p, i), [cap.p, i]);
+          const r = st.panes[i].rect;
+          assert.ok(cx > r.x && cx < r.x + r.w && cy > r.y && cy < r.y + r.h, `capture of run ${i} outside its pane`);
+          const win = [Math.max(r.x, cx - 50), cy - 50, Math.min(r.x + r.w, cx + 50), cy + 50];
+          const s = await canvasStats(page, win);
+          assert.ok(s.gold >= 20, `pane ${i}: only ${s.gold} pixels of the capture marker's colour`);
+          const before = await page.evaluate((t) => { window.__replay.setTime(t - 0.3); return window.__replay.state(); }, cap.t);
+          if (!before.visibleEvents.some((e) => e.type === 'capture' && e.run === i && e.t <= cap.t - 0.3))
+            assert.equal((await canvasStats(page, win)).gold, 0, `pane ${i}: capture marker drawn before the capture`);
+          await page.evaluate((d) => window.__replay.setTime(d), dur);
+        }
+      });
+
+      await check(`${base}: side by side: linked cameras move together, free ones each on their own`, async () => {
+        await page.keyboard.press('1');
+        await page.keyboard.press('Escape');
+        await page.evaluate(() => window.__replay.setTime(5));
+        const ids = await page.evaluate(() => window.__replay.uavIds());
+        const drag = async (pane) => {
+          const r = (await page.evaluate(() => window.__replay.state())).panes[pane].rect;
+          await page.mouse.move(r.x + r.w / 2, r.y + r.h / 2);
+          await page.mouse.down();
+          await page.mouse.move(r.x + r.w / 2 + 60, r.y + r.h / 2 + 20, { steps: 4 });
+          await page.mouse.up();
+          await page.evaluate(() => window.__replay.redraw());
+        };
+        const offset = (p) => p.cameraPosition.map((v, i) => v - p.target[i]);
+        // Free (k pressed above): dragging pane 0 leaves pane 1 alone.
+        let a = (await page.evaluate(() => window.__replay.state())).panes;
+        await drag(0);
+        let b = (await page.evaluate(() => window.__replay.state())).panes;
+        assert.ok(Math.hypot(...offset(b[0]).map((v, i) => v - offset(a[0])[i])) > 1, 'the drag turned pane 0');
+        assert.deepEqual(offset(b[1]).map((v) => v.toFixed(3)), offset(a[1]).map((v) => v.toFixed(3)), 'free pane 1 moved with pane 0');
+        // Linked: following the first pursuer (the menu: the same UAV in each run), a drag in pane 1 turns both.
+        await page.keyboard.press('k');
+        await page.selectOption('#follow', ids[0]);
+        await page.evaluate(() => window.__replay.setTime(6));
+        await drag(1);
+        b = (await page.evaluate(() => window.__replay.state())).panes;
+        assert.equal(b[0].follow, ids[0]);
+        assert.equal(b[1].follow, ids[0].replace(/^0:/, '1:'));
+        for (let i = 0; i < 3; ++i) assert.ok(Math.abs(offset(b[0])[i] - offset(b[1])[i]) < 1e-3, 'linked panes keep one camera offset');
+        assert.ok(Math.hypot(...b[0].target.map((v, i) => v - b[1].target[i])) > 1, 'each pane follows its own run\'s UAV');
+        await shot('side_by_side_follow');
+        await page.keyboard.press('Escape');
+        await page.keyboard.press('s');
+        assert.equal((await page.evaluate(() => window.__replay.state())).layout, 'overlay');
+      });
+
+      await check(`${base}: ?layout=side-by-side&link=0&view=xz opens side by side`, async () => {
+        const p2 = await context.newPage();
+        p2.on('pageerror', (e) => errors.push(String(e)));
+        await p2.goto(pathToFileURL(path.resolve(file)).href + '?layout=side-by-side&link=0&view=xz');
+        await p2.waitForFunction(() => window.__replay && window.__replay.ready, null, { timeout: 15000 });
+        const st = await p2.evaluate(() => window.__replay.state());
+        assert.equal(st.layout, 'side-by-side');
+        assert.equal(st.linked, false);
+        assert.equal(st.view, 'xz');
+        assert.equal(st.panes.length, nRuns);
+        await p2.close();
+      });
+    } else {
+      await check(`${base}: one run: no layout menu, ?layout=side-by-side ignored`, async () => {
+        assert.equal(await page.isVisible('#layout'), false);
+        await page.keyboard.press('s');
+        assert.equal((await page.evaluate(() => window.__replay.state())).layout, 'overlay');
+      });
+    }
+
+    // Frame rate at 1x: the page's own requestAnimationFrame intervals over 3 s of playback (counted from the
+    // start of the playback), and the script's own time per frame (scene update, draw calls, labels).
+    const layouts = nRuns > 1 ? ['overlay', 'side-by-side'] : ['overlay'];
+    for (const lay of layouts) {
+      const fr = await page.evaluate(async (lay) => {
         const r = window.__replay;
-        r.setTime(0); r.setSpeed(1); r.play();
-        await new Promise((res) => setTimeout(res, 2000));
+        r.setLayout(lay); r.setTime(0); r.setSpeed(1); r.resetFrames(); r.play();
+        await new Promise((res) => setTimeout(res, 3000));
         r.pause();
-        const iv = r.frameIntervals(400).slice(5);
-        const sorted = [...iv].sort((a, b) => a - b);
-        const mean = iv.reduce((a, b) => a + b, 0) / iv.length;
-        return { frames: iv.length, mean, median: sorted[sorted.length >> 1], p95: sorted[Math.floor(0.95 * (sorted.length - 1))] };
-      });
-      console.log(`     ${base}: 1x playback: ${fr.frames} frames, mean interval ${fr.mean.toFixed(1)} ms (${(1000 / fr.mean).toFixed(1)} fps), ` +
-        `median ${fr.median.toFixed(1)} ms, p95 ${fr.p95.toFixed(1)} ms`);
-      await check(`${base}: plays at >= 8 fps at 1x (target 60; measured ${(1000 / fr.mean).toFixed(1)})`, async () => {
-        assert.ok(1000 / fr.mean >= 8);
-      });
+        const out = { iv: r.frameIntervals(1000).slice(1), cpu: r.cpuTimes(1000) };
+        r.setLayout('overlay');
+        return out;
+      }, lay);
+      const f = stats(fr.iv), c = stats(fr.cpu);
+      console.log(`     ${base} (${lay}): 1x playback: ${f.n} frames, mean interval ${f.mean.toFixed(1)} ms (${(1000 / f.mean).toFixed(1)} fps), ` +
+        `median ${f.median.toFixed(1)} ms, p95 ${f.p95.toFixed(1)} ms; script per frame mean ${c.mean.toFixed(2)} ms, p95 ${c.p95.toFixed(2)} ms`);
+      if (file === opt.files[opt.files.length - 1] && lay === 'overlay') {
+        await check(`${base}: plays at >= 8 fps at 1x (target 60; measured ${(1000 / f.mean).toFixed(1)})`, async () => {
+          assert.ok(1000 / f.mean >= 8);
+        });
+      }
     }
 
     await check(`${base}: no console errors, no network request`, async () => {

@@ -325,7 +325,7 @@ function makePane(runIdx) {
   const el = document.createElement('div');
   el.className = 'pane';
   $('panes').appendChild(el);
-  const pane = { runs: runIdx, el, persp, ortho, camera: persp, controls: null, followId: '', rect: { x: 0, y: 0, w: 1, h: 1 }, offset: 0 };
+  const pane = { runs: runIdx, el, persp, ortho, camera: persp, controls: null, followId: '', rect: { x: 0, y: 0, w: 1, h: 1 } };
   const touch = () => { activePane = panes.indexOf(pane); };
   el.addEventListener('pointerdown', touch, true);
   el.addEventListener('wheel', touch, { capture: true, passive: true });
@@ -374,39 +374,38 @@ function sameUavIn(id, p) {
   return v ? v.id : '';
 }
 
-// Pane rectangles (CSS pixels, from the top left). The side panel covers the right of the window: the overlay
-// renders a frustum widened by its width and shows the left part, so the point the camera looks at sits in the
-// middle of the free area; side-by-side panes tile the free area, as many columns as keep them closest to square.
+// Pane rectangles (CSS pixels, from the top left). The canvas covers the window left of the side panel (what
+// is under the panel is not drawn: a third fewer pixels for software WebGL); the overlay's one pane fills it,
+// side-by-side panes tile it, as many columns as keep them closest to square.
 function resize() {
   const w = window.innerWidth, h = window.innerHeight;
-  const p = w > 900 ? $('side').offsetWidth + 16 : 0;
-  renderer.setSize(w, h);
+  const fw = w > 900 ? w - $('side').offsetWidth - 16 : w;
+  renderer.setSize(fw, h);
   if (layout === 'overlay') {
-    panes[0].rect = { x: 0, y: 0, w, h };
-    panes[0].offset = p;
+    panes[0].rect = { x: 0, y: 0, w: fw, h };
   } else {
-    const top = $('bar').offsetHeight, bottom = $('timeline').offsetHeight, fw = w - p, fh = h - top - bottom;
     const n = panes.length;
     let cols = 1;
     for (let c = 1, best = Infinity; c <= n; ++c) {
-      const rows = Math.ceil(n / c), a = Math.abs(Math.log(fw / c / (fh / rows)));
+      const a = Math.abs(Math.log(fw / c / (h / Math.ceil(n / c))));
       if (a < best) { best = a; cols = c; }
     }
-    const rows = Math.ceil(n / cols), pw = Math.floor(fw / cols), ph = Math.floor(fh / rows);
+    const rows = Math.ceil(n / cols), pw = Math.floor(fw / cols), ph = Math.floor(h / rows);
     panes.forEach((pane, i) => {
-      pane.rect = { x: (i % cols) * pw, y: top + Math.floor(i / cols) * ph, w: pw, h: ph };
-      pane.offset = 0;
+      pane.rect = { x: (i % cols) * pw, y: Math.floor(i / cols) * ph, w: i % cols === cols - 1 ? fw - (cols - 1) * pw : pw,
+        h: Math.floor(i / cols) === rows - 1 ? h - (rows - 1) * ph : ph };
     });
   }
+  const top = $('bar').offsetHeight;
   for (const pane of panes) {
-    const { x, y, w: pw, h: ph } = pane.rect, q = pane.offset;
+    const { x, y, w: pw, h: ph } = pane.rect;
     Object.assign(pane.el.style, { left: x + 'px', top: y + 'px', width: pw + 'px', height: ph + 'px' });
-    if (pane.header) Object.assign(pane.header.style, { left: x + 4 + 'px', top: y + 4 + 'px' });
-    pane.persp.aspect = (pw + q) / ph;
-    pane.persp.setViewOffset(pw + q, ph, q, 0, pw, ph);
+    if (pane.header) Object.assign(pane.header.style, { left: x + 6 + 'px', top: Math.max(y, top) + 6 + 'px' });
+    pane.persp.aspect = pw / ph;
+    pane.persp.updateProjectionMatrix();
     const half = 0.65 * EXTENT;
-    Object.assign(pane.ortho, { left: -half * ((pw + q) / ph), right: half * ((pw + q) / ph), top: half, bottom: -half });
-    pane.ortho.setViewOffset(pw + q, ph, q, 0, pw, ph);
+    Object.assign(pane.ortho, { left: -half * (pw / ph), right: half * (pw / ph), top: half, bottom: -half });
+    pane.ortho.updateProjectionMatrix();
   }
 }
 
@@ -664,7 +663,7 @@ $('legend').innerHTML = 'threat: ' + LEVELS.map((l, i) => `<span class="threat" 
 $('play').addEventListener('click', () => setPlaying(!playing));
 $('step-back').addEventListener('click', () => stepDecisions(-1));
 $('step-fwd').addEventListener('click', () => stepDecisions(1));
-$('scrub').addEventListener('input', (e) => { setPlaying(false); setTime(parseFloat(e.target.value)); });
+$('scrub').addEventListener('input', (e) => { setPlaying(false); setTime(parseFloat(e.target.value)); render(); });
 $('speed').addEventListener('change', (e) => setSpeed(parseFloat(e.target.value)));
 $('trail').addEventListener('change', (e) => { trailS = parseFloat(e.target.value); });
 $('follow').addEventListener('change', (e) => setFollow(e.target.value));
