@@ -6,6 +6,8 @@
 // (--csv), the first-frame time over several openings and the frame rate at 1x. Screenshots go to --out.
 // Usage: node replay_browser_test.mjs --web WEB_DIR --chromium PATH --out DIR [--reps N]
 //            [--csv REPLAY.html=RUN1.csv,RUN2.csv ...] REPLAY_3V1.html [REPLAY_5V2.html]
+//        --timing-only: only the start-up times and the 1x frame rate, no checks (also for files of an older viewer,
+//        to compare two builds in one browser under the same load).
 import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import os from 'node:os';
@@ -18,6 +20,7 @@ const opt = { web: null, chromium: '/usr/bin/chromium', out: '.', files: [], csv
 for (let i = 0; i < args.length; ++i) {
   if (args[i] === '--web') opt.web = args[++i];
   else if (args[i] === '--reps') opt.reps = parseInt(args[++i], 10);
+  else if (args[i] === '--timing-only') opt.timingOnly = true;
   else if (args[i] === '--csv') { const [h, list] = args[++i].split('='); opt.csv[path.basename(h)] = list.split(','); }
   else if (args[i] === '--chromium') opt.chromium = args[++i];
   else if (args[i] === '--out') opt.out = args[++i];
@@ -82,6 +85,15 @@ const context = await chromium.launchPersistentContext(userData, {
   args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking',
     '--disable-component-update', '--disable-sync', '--enable-unsafe-swiftshader', '--use-angle=swiftshader'],
 });
+// When the page's rendering updates end (the frame committed to the compositor): a message posted from each
+// animation frame is handled after that frame's style, layout, paint and commit. Timed from the navigation.
+await context.addInitScript(() => {
+  window.__committed = [];
+  const ch = new MessageChannel();
+  ch.port1.onmessage = () => window.__committed.push(performance.now());
+  const tick = () => { ch.port2.postMessage(0); if (window.__committed.length < 400) requestAnimationFrame(tick); };
+  requestAnimationFrame(tick);
+});
 // The network is off twice over: the context is offline, and every request that is not the file itself or a
 // blob:/data: URL the page made is aborted and counted (a replay must not need any).
 const external = [];
@@ -130,15 +142,18 @@ try {
   // Start-up time, the browser's own clock (performance.now() from the navigation start): each file opened
   // --reps times in a fresh page, the files alternating; the very first opening also starts the browser's
   // GPU process and shader caches (reported as "cold"). Marks: when the viewer's module started (the HTML
-  // read and parsed), three.js imported, the WebGL context made, the scene built, the first frame drawn
-  // (firstFrame) and handed to the compositor (the next animation frame).
+  // read and parsed), the WebGL context made, three.js imported, the scene built, the first frame drawn
+  // (firstFrame: its draw calls returned) and committed to the compositor (the end of the rendering update
+  // after it: what the screen shows next).
   for (let rep = 0; rep < opt.reps; ++rep) {
     for (const file of rep % 2 ? [...opt.files].reverse() : opt.files) {
       const page = await context.newPage();
       await page.goto(pathToFileURL(path.resolve(file)).href);
       const m = await page.evaluate(async () => {
-        while (!window.__replay || (window.__replay.marks.secondFrame === undefined && !window.__replay.errors.length)) await new Promise((r) => setTimeout(r, 10));
-        return window.__replay.marks;
+        const r = () => window.__replay, first = () => r() && r().firstFrameMs;
+        const shown = () => window.__committed.find((x) => x > first());
+        while (!r() || ((first() === undefined || shown() === undefined) && !r().errors.length)) await new Promise((res) => setTimeout(res, 10));
+        return { ...(r().marks || {}), firstFrame: first(), shown: shown() };  // an older viewer has no marks
       });
       (firstFrames[file] ||= []).push({ ...m, cold: rep === 0 && file === opt.files[0] });
       await page.close();
@@ -150,9 +165,34 @@ try {
     const ph = (k) => `${k} ${median(ms(k)).toFixed(0)}`;
     console.log(`     ${base}: first frame over ${v.length} openings: min ${Math.min(...ms('firstFrame')).toFixed(0)} ms, median ` +
       `${median(ms('firstFrame')).toFixed(0)} ms, max ${Math.max(...ms('firstFrame')).toFixed(0)} ms (all: ${ms('firstFrame').map((x) => x.toFixed(0)).join(' ')}` +
-      `${v[0].cold ? '; the first one cold' : ''}); handed to the compositor: median ${median(ms('secondFrame')).toFixed(0)} ms`);
-    console.log(`     ${base}: median marks (ms after navigation start): ` +
-      ['module', 'context', 'three', 'renderer', 'scene', 'ui', 'firstFrame'].map(ph).join(', '));
+      `${v[0].cold ? '; the first one cold' : ''}); committed to the compositor: min ${Math.min(...ms('shown')).toFixed(0)} ms, median ${median(ms('shown')).toFixed(0)} ms`);
+    if (v[0].module !== undefined) {
+      console.log(`     ${base}: median marks (ms after navigation start): ` +
+        ['module', 'context', 'three', 'renderer', 'scene', 'ui', 'firstFrame'].map(ph).join(', '));
+    }
+  }
+  if (opt.timingOnly) {
+    for (let rep = 0; rep < 2; ++rep) {
+      for (const file of rep % 2 ? [...opt.files].reverse() : opt.files) {
+        const page = await context.newPage();
+        await page.goto(pathToFileURL(path.resolve(file)).href);
+        await page.waitForFunction(() => window.__replay && window.__replay.ready, null, { timeout: 15000 });
+        const iv = await page.evaluate(async () => {
+          const r = window.__replay;
+          r.setTime(0); r.setSpeed(1); if (r.resetFrames) r.resetFrames(); r.play();
+          const n0 = r.frameIntervals(100000).length;
+          await new Promise((res) => setTimeout(res, 3000));
+          r.pause();
+          const all = r.frameIntervals(100000);
+          return r.resetFrames ? all.slice(1) : all.slice(n0 + 1);
+        });
+        const f = stats(iv);
+        console.log(`     ${path.basename(file, '.html')}: 1x playback: ${f.n} frames, mean interval ${f.mean.toFixed(1)} ms (${(1000 / f.mean).toFixed(1)} fps), ` +
+          `median ${f.median.toFixed(1)} ms, p95 ${f.p95.toFixed(1)} ms`);
+        await page.close();
+      }
+    }
+    opt.files = [];
   }
 
   for (const file of opt.files) {

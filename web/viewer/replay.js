@@ -379,6 +379,7 @@ function sameUavIn(id, p) {
 // side-by-side panes tile it, as many columns as keep them closest to square.
 function resize() {
   const w = window.innerWidth, h = window.innerHeight;
+  $('side').style.top = $('bar').offsetHeight + 6 + 'px';
   const fw = w > 900 ? w - $('side').offsetWidth - 16 : w;
   renderer.setSize(fw, h);
   if (layout === 'overlay') {
@@ -730,11 +731,23 @@ function updateCameras() {
   }
 }
 
-let cpuMs = [];
-function render() {
+// What a frame shows: the clock, every pane's camera, the toggles. A frame that would draw the same picture as
+// the last one is skipped (a paused replay costs nothing; the first frame, drawn before the loop, is the one
+// the browser shows first).
+let shownKey = '', cpuMs = [];
+function frameKey() {
+  let k = `${t}|${layout}|${trailS}|${$('show-radius').checked}|${$('show-links').checked}|${runs.map((r) => +r.visible).join('')}|${window.innerWidth}x${window.innerHeight}`;
+  for (const p of panes) k += '|' + p.camera.matrixWorld.elements.join(',') + p.camera.projectionMatrix.elements[0] + p.camera.projectionMatrix.elements[5];
+  return k;
+}
+function render(force = true) {
   const c0 = performance.now();
-  updateScene();
   updateCameras();
+  for (const p of panes) p.camera.updateMatrixWorld();
+  const key = frameKey();
+  if (!force && key === shownKey) return false;
+  shownKey = key;
+  updateScene();
   const H = window.innerHeight;
   for (const pane of panes) {
     for (const r of runs) r.group.visible = r.visible && pane.runs.includes(r.index);
@@ -746,6 +759,7 @@ function render() {
   updateLabels();
   cpuMs.push(performance.now() - c0);
   if (cpuMs.length > 1200) cpuMs = cpuMs.slice(-600);
+  return true;
 }
 
 let last = performance.now(), panelAt = 0, frames = 0, frameMs = [];
@@ -754,9 +768,8 @@ function loop(now) {
   frameMs.push(now - last);
   if (frameMs.length > 1200) frameMs = frameMs.slice(-600);
   last = now;
-  if (frames === 1) mark('secondFrame');  // the first frame has been handed to the compositor
   if (playing) setTime(t + dt * speed);
-  render();
+  render(false);
   if (now - panelAt > 100) { updatePanel(); panelAt = now; }
   ++frames;
   requestAnimationFrame(loop);
