@@ -16,7 +16,7 @@ import { createRequire } from 'node:module';
 import { pathToFileURL } from 'node:url';
 
 const args = process.argv.slice(2);
-const opt = { web: null, chromium: '/usr/bin/chromium', out: '.', files: [], csv: {}, reps: 4 };
+const opt = { web: null, chromium: '/usr/bin/chromium', out: '.', files: [], csv: {}, reps: 3 };
 for (let i = 0; i < args.length; ++i) {
   if (args[i] === '--web') opt.web = args[++i];
   else if (args[i] === '--reps') opt.reps = parseInt(args[++i], 10);
