@@ -626,40 +626,41 @@ function updatePanel() {
 // ---------------------------------------------------------------------------------------------------------
 // UI
 
-$('title').textContent = DATA.title;
-document.title = DATA.title;
-$('scrub').max = String(DURATION);
-$('trail').value = String(trailS);
-if (![...$('trail').options].some((o) => o.value === String(trailS))) {
-  $('trail').add(new Option(trailS + ' s', String(trailS)), 0);
+// The title, the runs, the event list, the table and the legend: made after the first frame is drawn.
+function buildUi() {
+  $('title').textContent = DATA.title;
+  document.title = DATA.title;
+  $('scrub').max = String(DURATION);
   $('trail').value = String(trailS);
-}
-$('links-label').textContent = PERFECT ? 'links (every message through)' : 'links (messages through)';
-$('show-links').checked = !PERFECT;
-for (const u of allUavs) $('follow').add(new Option(u.name + (runs.length > 1 ? ' · ' + runs[u.run].label : ''), u.id));
-if (runs.length < 2) $('layout-group').hidden = true;
-runs.forEach((r, ri) => {
-  const caps = r.events.filter((e) => e.type === 'capture');
-  const ne = r.uavs.filter((u) => u.role === 'evader').length;
-  const end = Math.max(...r.uavs.map((u) => tOf(u, u.n - 1)));
-  const outcome = caps.length === ne ? `all ${ne} captured by ${end.toFixed(2)} s` : `${caps.length}/${ne} captured, ends at ${end.toFixed(2)} s`;
-  const lab = document.createElement('label');
-  lab.innerHTML = `<input type="checkbox" checked> <b>${esc(r.label)}</b> <span class="outcome">(${esc(r.file)}, episode ${r.episode}: ${outcome})</span>`;
-  lab.querySelector('input').addEventListener('change', (ev) => { r.visible = ev.target.checked; });
-  $('runs').appendChild(lab);
-  for (const e of r.events) {
-    const li = document.createElement('li');
-    const what = e.type === 'capture' ? `${e.uav} captured${e.by ? ' by ' + e.by : ''}`
-      : e.type === 'collision' ? `${e.uav}${e.with ? ' × ' + e.with : ''} collided` : `${e.uav} hit the ground`;
-    li.textContent = `${e.t.toFixed(2)} s — ${what}` + (runs.length > 1 ? ` (${r.label})` : '');
-    li.addEventListener('click', () => { setPlaying(false); setTime(e.t); });
-    $('events').appendChild(li);
-    events.find((x) => x.run === ri && x.t === e.t && x.uav === e.uav).li = li;
+  if (![...$('trail').options].some((o) => o.value === String(trailS))) {
+    $('trail').add(new Option(trailS + ' s', String(trailS)), 0);
+    $('trail').value = String(trailS);
   }
-});
-buildPanel();
-$('legend').innerHTML = 'threat: ' + LEVELS.map((l, i) => `<span class="threat" style="background:${threatColor(i)}">${esc(l.name)}</span>`).join('') +
-  ` · capture radius ${SC.capture_radius_m} m · decision ${DT} s · ◆ capture ✕ collision ▼ ground impact`;
+  $('links-label').textContent = PERFECT ? 'links (every message through)' : 'links (messages through)';
+  for (const u of allUavs) $('follow').add(new Option(u.name + (runs.length > 1 ? ' · ' + runs[u.run].label : ''), u.id));
+  runs.forEach((r, ri) => {
+    const caps = r.events.filter((e) => e.type === 'capture');
+    const ne = r.uavs.filter((u) => u.role === 'evader').length;
+    const end = Math.max(...r.uavs.map((u) => tOf(u, u.n - 1)));
+    const outcome = caps.length === ne ? `all ${ne} captured by ${end.toFixed(2)} s` : `${caps.length}/${ne} captured, ends at ${end.toFixed(2)} s`;
+    const lab = document.createElement('label');
+    lab.innerHTML = `<input type="checkbox" checked> <b>${esc(r.label)}</b> <span class="outcome">(${esc(r.file)}, episode ${r.episode}: ${outcome})</span>`;
+    lab.querySelector('input').addEventListener('change', (ev) => { r.visible = ev.target.checked; });
+    $('runs').appendChild(lab);
+    for (const e of r.events) {
+      const li = document.createElement('li');
+      const what = e.type === 'capture' ? `${e.uav} captured${e.by ? ' by ' + e.by : ''}`
+        : e.type === 'collision' ? `${e.uav}${e.with ? ' × ' + e.with : ''} collided` : `${e.uav} hit the ground`;
+      li.textContent = `${e.t.toFixed(2)} s — ${what}` + (runs.length > 1 ? ` (${r.label})` : '');
+      li.addEventListener('click', () => { setPlaying(false); setTime(e.t); });
+      $('events').appendChild(li);
+      events.find((x) => x.run === ri && x.t === e.t && x.uav === e.uav).li = li;
+    }
+  });
+  buildPanel();
+  $('legend').innerHTML = 'threat: ' + LEVELS.map((l, i) => `<span class="threat" style="background:${threatColor(i)}">${esc(l.name)}</span>`).join('') +
+    ` · capture radius ${SC.capture_radius_m} m · decision ${DT} s · ◆ capture ✕ collision ▼ ground impact`;
+}
 
 $('play').addEventListener('click', () => setPlaying(!playing));
 $('step-back').addEventListener('click', () => stepDecisions(-1));
@@ -777,6 +778,8 @@ function loop(now) {
 
 // The first frame is drawn now, before the table and the loop start (they come with the next frame).
 $('link').checked = linked;
+$('show-links').checked = !PERFECT;
+if (runs.length < 2) $('layout-group').hidden = true;
 setLayout(layout, { keepView: true });
 setView(view);
 setSpeed(1);
@@ -784,6 +787,7 @@ mark('ui');
 render();
 mark('firstFrame');
 hook.firstFrameMs = hook.marks.firstFrame;
+buildUi();
 updatePanel();
 requestAnimationFrame((now) => { last = now; loop(now); });
 
