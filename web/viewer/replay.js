@@ -391,10 +391,12 @@ function resize() {
       const a = Math.abs(Math.log(fw / c / (h / Math.ceil(n / c))));
       if (a < best) { best = a; cols = c; }
     }
-    const rows = Math.ceil(n / cols), pw = Math.floor(fw / cols), ph = Math.floor(h / rows);
+    // The last row may hold fewer panes: they share its width, so the panes cover the whole canvas.
+    const rows = Math.ceil(n / cols), ph = Math.floor(h / rows);
     panes.forEach((pane, i) => {
-      pane.rect = { x: (i % cols) * pw, y: Math.floor(i / cols) * ph, w: i % cols === cols - 1 ? fw - (cols - 1) * pw : pw,
-        h: Math.floor(i / cols) === rows - 1 ? h - (rows - 1) * ph : ph };
+      const row = Math.floor(i / cols), inRow = row === rows - 1 ? n - row * cols : cols, col = i - row * cols;
+      const x0 = Math.round((col * fw) / inRow), x1 = Math.round(((col + 1) * fw) / inRow);
+      pane.rect = { x: x0, y: row * ph, w: x1 - x0, h: row === rows - 1 ? h - row * ph : ph };
     });
   }
   const top = $('bar').offsetHeight;
