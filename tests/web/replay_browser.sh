@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The replay in a real browser: records two short 3v1 episodes (two methods, one initial condition, a lossy
 # channel so links come and go) and a 5v2 one, writes replays, and drives them in headless Debian chromium with
-# playwright-core (replay_browser_test.mjs). Skipped (exit 77) when chromium or web/node_modules is missing:
+# playwright-core (replay_browser_test.mjs; the recordings go along so the test checks the links drawn against
+# their link masks). Skipped (exit 77) when chromium or web/node_modules is missing:
 # scripts/setup.sh installs both. Screenshots go to ARTIFACTS (default: ./browser_artifacts, i.e. build/).
 # Usage: replay_browser.sh BIN SRC [ARTIFACTS]
 set -euo pipefail
