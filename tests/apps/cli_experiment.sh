@@ -25,7 +25,7 @@ YAML
 "$bin" experiment --config "$tmp/exp.yaml" --out "$tmp/a" > "$tmp/a.log" 2>&1 || { cat "$tmp/a.log"; fail "experiment"; }
 r="$tmp/a/report.md"
 for want in "## 3v1_triangle" "| brnn | 2 |" "| maddpg | 2 |" "| heuristic | 1 |" "Significance" "Fisher p" \
-            "Mann-Whitney p" "paired Δ s" "_curves.png" "brnn trajectory" "heuristic trajectory" "paper %" \
+            "Mann-Whitney p" "capture Welch p (seeds)" "paired Δ s" "_curves.png" "brnn trajectory" "heuristic trajectory" "paper %" \
             "Policy selection" "| maddpg | 2 | 2 |" "Training runs" "| brnn | 1 | 12 |" "| lead | 1 |" "lead trajectory"; do
   grep -qF "$want" "$r" || fail "report lacks '$want'"
 done

@@ -176,14 +176,15 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
       if (d.method->name == index.reference) ref = &d;
     if (ref != nullptr && ref->n > 0) {
       md << "Significance, " << ref->method->name << " vs each baseline (pooled episodes: Fisher exact test on "
-         << "success, Mann-Whitney U on capture times of successful episodes; across seeds: Welch t-test on "
-         << "per-seed success rates; effect sizes: difference in success rate, Cohen's h, rank-biserial r "
+         << "success, Mann-Whitney U on capture times of successful episodes; across seeds: Welch t-tests on "
+         << "per-seed success rates and per-seed mean capture times, which keep the training-seed variance the pooled "
+         << "tests leave out; effect sizes: difference in success rate, Cohen's h, rank-biserial r "
          << "(negative r: the reference captures faster)). Paired Δ: capture-time difference on the episodes both "
          << "methods captured from the same initial condition (mean [95 % t-interval], number of pairs): the "
          << "plain means above average over different episode sets when success rates differ.\n\n"
          << "| vs | Δ success (pts) | Fisher p | Cohen's h | Welch p (seeds) | capture Δ s | Mann-Whitney p | r | "
-            "paired Δ s [95 % CI] (pairs) |\n"
-         << "|---|---|---|---|---|---|---|---|---|\n";
+            "capture Welch p (seeds) | paired Δ s [95 % CI] (pairs) |\n"
+         << "|---|---|---|---|---|---|---|---|---|---|\n";
       for (const auto& d : data) {
         if (&d == ref || d.n == 0) continue;
         const TestResult fisher = FisherExactTwoSided(ref->successes, ref->n, d.successes, d.n);
@@ -197,6 +198,20 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
                       ? P(WelchTTest(ref->seed_success, d.seed_success).p_value)
                       : "n/a (no spread across seeds)";
         }
+        std::string welch_capture = "n/a (needs >= 2 seeds each with captures)";
+        {
+          const auto finite = [](const std::vector<double>& v) {
+            std::vector<double> out;
+            for (double x : v)
+              if (std::isfinite(x)) out.push_back(x);
+            return out;
+          };
+          const std::vector<double> a = finite(ref->seed_capture_mean), b = finite(d.seed_capture_mean);
+          if (a.size() >= 2 && b.size() >= 2) {
+            const double p = WelchTTest(a, b).p_value;
+            welch_capture = std::isfinite(p) ? P(p) : "n/a (no spread across seeds)";
+          }
+        }
         const TestResult mw = MannWhitneyU(ref->capture_times, d.capture_times);
         const double dt = MeanWithTInterval(ref->capture_times).mean - MeanWithTInterval(d.capture_times).mean;
         size_t pairs = 0;
@@ -206,7 +221,7 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
                        : "n/a (" + std::to_string(pairs) + ")";
         md << "| " << d.method->name << " | " << F(100 * fisher.effect_size) << " | " << P(fisher.p_value) << " | "
            << F(z.effect_size, 3) << " | " << welch << " | " << F(dt) << " | " << P(mw.p_value) << " | "
-           << F(mw.effect_size, 3) << " | " << paired_cell << " |\n";
+           << F(mw.effect_size, 3) << " | " << welch_capture << " | " << paired_cell << " |\n";
       }
       md << "\n";
     }
