@@ -137,19 +137,27 @@ def test_gil_released_while_stepping():
     t = threading.Thread(target=spin)
     t.start()
     try:
-        inside = 0
-        for _ in range(5):
+        # A step released the GIL if the spinning thread kept stamping all through it: no gap between stamps
+        # (or the call's ends) longer than half the call. A GIL-holding step leaves one gap as long as its C++
+        # part, whatever the load; a free step may still show one when the OS deschedules the spinning thread
+        # (a loaded machine), so up to 50 steps are tried.
+        released = False
+        for _ in range(50):
             t0 = time.perf_counter()
             env.step_policy(pol)
             t1 = time.perf_counter()
             n = len(stamps)
-            inside += sum(1 for s in stamps[max(0, n - 200000):n] if t0 < s < t1)
+            inside = [s for s in stamps[max(0, n - 200000):n] if t0 < s < t1]
+            points = [t0] + inside + [t1]
+            widest = max(b - a for a, b in zip(points, points[1:]))
+            if len(inside) >= 20 and widest < 0.5 * (t1 - t0):
+                released = True
+                break
     finally:
         stop.set()
         t.join()
         sys.setswitchinterval(old)
-    # With the GIL held for the whole call the other thread could not take a single timestamp inside it.
-    assert inside >= 20
+    assert released, "the spinning thread was blocked through every step: step_policy holds the GIL"
 
 
 def test_reference_counts_and_memory_over_10k_steps():
