@@ -8,6 +8,7 @@
 # with its input saved as BUILD_DIR/crash-*; the script then exits 1. Prints each target's executions.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+root=$PWD
 secs=${1:-60}; shift || true
 build=${BUILD_DIR:-build-fuzz}
 jobs=${JOBS:-2}
@@ -20,7 +21,7 @@ targets=("$@")
 if (( ${#targets[@]} == 0 )); then
   for f in fuzz/fuzz_*.cc; do
     t=$(basename "$f" .cc)
-    [[ -n "${NO_TORCH:-}" ]] && ! grep -q "$t" <<< "fuzz_scenario fuzz_episodes_csv fuzz_study_dir" && continue
+    [[ -n "${NO_TORCH:-}" ]] && ! grep -q "$t" <<< "fuzz_scenario fuzz_episodes_csv fuzz_trajectory_csv fuzz_study_dir" && continue
     targets+=("$t")
   done
 fi
@@ -33,7 +34,7 @@ for t in "${targets[@]}"; do
   log="$build/$t.log"
   # -rss_limit_mb: a header asking for gigabytes is a finding; -timeout: so is an input taking seconds.
   if (cd "$build" && "./fuzz/$t" -max_total_time="$secs" -rss_limit_mb=2048 -timeout=10 -max_len=262144 \
-        -print_final_stats=1 "corpus/$t" "../fuzz/corpus/$t") > "$log" 2>&1; then
+        -print_final_stats=1 "corpus/$t" "$root/fuzz/corpus/$t") > "$log" 2>&1; then
     status=ok
   else
     status=FAILED; failed=1
