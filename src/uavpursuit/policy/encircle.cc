@@ -32,11 +32,6 @@ void LeadPoint(const double* r, const sim::UavState& e, double v_p, double* out)
   }
 }
 
-struct Pair {
-  double d;
-  int q, j;  // index into the LinesOfSight list, evader index (0..n_e)
-};
-
 }  // namespace
 
 namespace {
@@ -52,34 +47,9 @@ void TeamPlan(const env::PursuitEnv& env, const EncircleParams& params, float* a
   if (m == 0) return;
 
   // 1. Balanced nearest-first assignment.
-  Pair pairs[kMaxP * kMaxP];
-  int np = 0, live_e = 0;
-  for (int j = 0; j < n_e; ++j) {
-    if (st.status[n_p + j] != env::Status::kActive) continue;
-    ++live_e;
-    const sim::UavState& e = st.uav[n_p + j];
-    for (int q = 0; q < m; ++q) {
-      const sim::UavState& p = st.uav[who[q]];
-      const double dx = e.x_m - p.x_m, dy = e.y_m - p.y_m, dz = e.z_m - p.z_m;
-      pairs[np++] = {std::sqrt(dx * dx + dy * dy + dz * dz), q, j};
-    }
-  }
-  std::sort(pairs, pairs + np, [](const Pair& a, const Pair& b) {
-    if (a.d != b.d) return a.d < b.d;
-    return a.q != b.q ? a.q < b.q : a.j < b.j;
-  });
-  const int cap = (m + live_e - 1) / live_e;
-  int assigned[kMaxP], count[kMaxP] = {};
+  int assigned[kMaxP], count[kMaxP];
   double dist[kMaxP];
-  std::fill(assigned, assigned + m, -1);
-  for (int k = 0, left = m; k < np && left > 0; ++k) {
-    const Pair& pr = pairs[k];
-    if (assigned[pr.q] >= 0 || count[pr.j] >= cap) continue;
-    assigned[pr.q] = pr.j;
-    dist[pr.q] = pr.d;
-    ++count[pr.j];
-    --left;
-  }
+  AssignNearestBalanced(env, m, who, assigned, dist, count);
 
   // 2.-3. Slots per evader and aim points.
   double aim[kMaxP][3];
@@ -121,34 +91,7 @@ void TeamPlan(const env::PursuitEnv& env, const EncircleParams& params, float* a
 }  // namespace
 
 void EncircleActions(const env::PursuitEnv& env, const EncircleParams& params, float* actions) {
-  if (env.perfect_channel()) {
-    TeamPlan(env, params, actions);
-    return;
-  }
-  // Through a channel every pursuer plans on its own picture of the team -- itself as it is, each teammate
-  // as last heard of (env::PursuitEnv::TeammateState), teammates it holds nothing of left out -- and flies its
-  // own part of that plan. Two pursuers may plan differently; with every message lost each flies intercept.
-  const int n_p = env.num_pursuers();
-  env::PursuitEnv view = env;
-  env::EnvState& vs = view.mutable_state();
-  const env::EnvState& st = env.state();
-  float plan[kMaxP * env::kActionDim];
-  for (int i = 0; i < n_p; ++i) {
-    float* a = actions + i * env::kActionDim;
-    if (st.status[i] != env::Status::kActive) {
-      a[0] = 0, a[1] = 0, a[2] = 1;  // as LinesOfSight writes for a lost pursuer
-      continue;
-    }
-    for (int k = 0; k < n_p; ++k) {
-      vs.uav[k] = st.uav[k];
-      vs.status[k] = st.status[k];
-      if (k == i) continue;
-      int age;
-      vs.status[k] = env.TeammateState(i, k, &vs.uav[k], &age) ? env::Status::kActive : env::Status::kCollided;
-    }
-    TeamPlan(view, params, plan);
-    std::copy_n(plan + i * env::kActionDim, env::kActionDim, a);
-  }
+  PlanOnOwnPictures(env, [&](const env::PursuitEnv& e, float* out) { TeamPlan(e, params, out); }, actions);
 }
 
 EncirclePolicy::EncirclePolicy(const EncircleParams& params) : params_(params) {

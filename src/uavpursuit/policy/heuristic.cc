@@ -98,6 +98,46 @@ void AddRuleActions(bool intercept, const env::PursuitEnv& env, float* actions) 
 
 void AddHeuristicActions(const env::PursuitEnv& env, float* actions) { AddRuleActions(false, env, actions); }
 
+void AssignNearestBalanced(const env::PursuitEnv& env, int m, const int* who, int* assigned, double* dist,
+                           int* count) {
+  struct Pair {
+    double d;
+    int q, j;  // index into the LinesOfSight list, evader index (0..n_e)
+  };
+  constexpr int kMaxP = env::PursuitEnv::kMaxUavs;
+  const env::EnvState& st = env.state();
+  const int n_p = env.num_pursuers(), n_e = env.num_evaders();
+  Pair pairs[kMaxP * kMaxP];
+  int np = 0, live_e = 0;
+  for (int j = 0; j < n_e; ++j) {
+    count[j] = 0;
+    if (st.status[n_p + j] != env::Status::kActive) continue;
+    ++live_e;
+    const sim::UavState& e = st.uav[n_p + j];
+    for (int q = 0; q < m; ++q) {
+      const sim::UavState& p = st.uav[who[q]];
+      const double dx = e.x_m - p.x_m, dy = e.y_m - p.y_m, dz = e.z_m - p.z_m;
+      pairs[np++] = {std::sqrt(dx * dx + dy * dy + dz * dz), q, j};
+    }
+  }
+  std::fill(assigned, assigned + m, -1);
+  std::fill(dist, dist + m, 0.0);
+  if (live_e == 0) return;
+  std::sort(pairs, pairs + np, [](const Pair& a, const Pair& b) {
+    if (a.d != b.d) return a.d < b.d;
+    return a.q != b.q ? a.q < b.q : a.j < b.j;
+  });
+  const int cap = (m + live_e - 1) / live_e;
+  for (int k = 0, left = m; k < np && left > 0; ++k) {
+    const Pair& pr = pairs[k];
+    if (assigned[pr.q] >= 0 || count[pr.j] >= cap) continue;
+    assigned[pr.q] = pr.j;
+    dist[pr.q] = pr.d;
+    ++count[pr.j];
+    --left;
+  }
+}
+
 namespace {
 
 MethodInfo HeuristicMethod() {

@@ -2,6 +2,9 @@
 // evader and flies straight at it (pure pursuit) at maximum speed, turning as hard as its overloads allow.
 #pragma once
 
+#include <algorithm>
+
+#include "uavpursuit/env/pursuit_env.h"
 #include "uavpursuit/policy/pursuer_policy.h"
 
 namespace uavpursuit::policy {
@@ -27,6 +30,47 @@ int LinesOfSight(const env::PursuitEnv& env, float* actions, int* who, int* targ
 /// flight-path angle actions (speed untouched). The azimuths (in [0, m)) and elevations (in [m, 2m)) go
 /// through one FastAtan2Many call (bitwise the scalar values).
 void PointAlong(const env::PursuitEnv& env, int m, const int* who, const double (*aim)[3], float* actions);
+
+/// Balanced nearest-first assignment of the m pursuers who[0..m) (from LinesOfSight) to the live evaders:
+/// pairs in order of 3D distance (ties: lower q, then lower evader), at most ceil(m / live evaders) pursuers
+/// per evader. Writes assigned[q] (evader index 0..n_e, -1 none), dist[q] (m, to that evader) and count[j]
+/// (pursuers per evader; zeroed first, num_evaders entries). The cooperative rules (encircle, voronoi) share it.
+void AssignNearestBalanced(const env::PursuitEnv& env, int m, const int* who, int* assigned, double* dist,
+                           int* count);
+
+/// A cooperative rule through the channel: with the perfect channel `team_plan(env, actions)` once; otherwise
+/// every active pursuer runs `team_plan` on its own picture of the team -- itself as it is, each teammate as
+/// last heard of (env::PursuitEnv::TeammateState), teammates it holds nothing of left out -- and flies its own
+/// part of that plan; a lost pursuer gets (0, 0, 1) as LinesOfSight writes. Two pursuers may plan differently.
+/// `TeamPlan`: any callable (const env::PursuitEnv&, float* actions).
+template <class TeamPlan>
+void PlanOnOwnPictures(const env::PursuitEnv& env, const TeamPlan& team_plan, float* actions) {
+  if (env.perfect_channel()) {
+    team_plan(env, actions);
+    return;
+  }
+  const int n_p = env.num_pursuers();
+  env::PursuitEnv view = env;
+  env::EnvState& vs = view.mutable_state();
+  const env::EnvState& st = env.state();
+  float plan[env::PursuitEnv::kMaxUavs * env::kActionDim];
+  for (int i = 0; i < n_p; ++i) {
+    float* a = actions + i * env::kActionDim;
+    if (st.status[i] != env::Status::kActive) {
+      a[0] = 0, a[1] = 0, a[2] = 1;
+      continue;
+    }
+    for (int k = 0; k < n_p; ++k) {
+      vs.uav[k] = st.uav[k];
+      vs.status[k] = st.status[k];
+      if (k == i) continue;
+      int age;
+      vs.status[k] = env.TeammateState(i, k, &vs.uav[k], &age) ? env::Status::kActive : env::Status::kCollided;
+    }
+    team_plan(view, plan);
+    std::copy_n(plan + i * env::kActionDim, env::kActionDim, a);
+  }
+}
 
 class HeuristicPolicy : public StateRulePolicy {
  public:

@@ -38,11 +38,6 @@ void LeadPoint(const double* r, const sim::UavState& e, double v_p, double* out)
   }
 }
 
-struct Pair {
-  double d;
-  int q, j;  // index into the live-pursuer list, evader index (0..n_e)
-};
-
 // The plan for the whole team from `env`'s state as it stands.
 void TeamPlan(const env::PursuitEnv& env, const VoronoiParams& params, float* actions) {
   const env::EnvState& st = env.state();
@@ -55,34 +50,9 @@ void TeamPlan(const env::PursuitEnv& env, const VoronoiParams& params, float* ac
   if (m == 0) return;
 
   // 1. Balanced nearest-first assignment.
-  Pair pairs[kMaxP * kMaxP];
-  int np = 0, live_e = 0;
-  for (int j = 0; j < n_e; ++j) {
-    if (st.status[n_p + j] != env::Status::kActive) continue;
-    ++live_e;
-    const sim::UavState& e = st.uav[n_p + j];
-    for (int q = 0; q < m; ++q) {
-      const sim::UavState& p = st.uav[who[q]];
-      const double dx = e.x_m - p.x_m, dy = e.y_m - p.y_m, dz = e.z_m - p.z_m;
-      pairs[np++] = {std::sqrt(dx * dx + dy * dy + dz * dz), q, j};
-    }
-  }
-  std::sort(pairs, pairs + np, [](const Pair& a, const Pair& b) {
-    if (a.d != b.d) return a.d < b.d;
-    return a.q != b.q ? a.q < b.q : a.j < b.j;
-  });
-  const int cap = (m + live_e - 1) / live_e;
-  int assigned[kMaxP], count[kMaxP] = {};
-  double dist[kMaxP] = {};
-  std::fill(assigned, assigned + m, -1);
-  for (int k = 0, left = m; k < np && left > 0; ++k) {
-    const Pair& pr = pairs[k];
-    if (assigned[pr.q] >= 0 || count[pr.j] >= cap) continue;
-    assigned[pr.q] = pr.j;
-    dist[pr.q] = pr.d;
-    ++count[pr.j];
-    --left;
-  }
+  int assigned[kMaxP], count[kMaxP];
+  double dist[kMaxP];
+  AssignNearestBalanced(env, m, who, assigned, dist, count);
 
   // 2. Per evader: its cell against its pursuers; edge midpoints as aims.
   const double half = std::max(sc.arena_half_width_m - params.wall_inset_m, 1.0);
@@ -196,35 +166,7 @@ int VoronoiCell(const double* e, const double (*p)[2], int n, double half_width,
 }
 
 void VoronoiActions(const env::PursuitEnv& env, const VoronoiParams& params, float* actions) {
-  if (env.perfect_channel()) {
-    TeamPlan(env, params, actions);
-    return;
-  }
-  // Through a channel every pursuer plans on its own picture of the team -- itself as it is, each teammate
-  // as last heard of (env::PursuitEnv::TeammateState), teammates it holds nothing of left out -- and flies its
-  // own part of that plan (as the encircle rule). With every message lost each one's cell is its own
-  // bisector's half of the arena.
-  const int n_p = env.num_pursuers();
-  env::PursuitEnv view = env;
-  env::EnvState& vs = view.mutable_state();
-  const env::EnvState& st = env.state();
-  float plan[kMaxP * env::kActionDim];
-  for (int i = 0; i < n_p; ++i) {
-    float* a = actions + i * env::kActionDim;
-    if (st.status[i] != env::Status::kActive) {
-      a[0] = 0, a[1] = 0, a[2] = 1;  // as LinesOfSight writes for a lost pursuer
-      continue;
-    }
-    for (int k = 0; k < n_p; ++k) {
-      vs.uav[k] = st.uav[k];
-      vs.status[k] = st.status[k];
-      if (k == i) continue;
-      int age;
-      vs.status[k] = env.TeammateState(i, k, &vs.uav[k], &age) ? env::Status::kActive : env::Status::kCollided;
-    }
-    TeamPlan(view, params, plan);
-    std::copy_n(plan + i * env::kActionDim, env::kActionDim, a);
-  }
+  PlanOnOwnPictures(env, [&](const env::PursuitEnv& e, float* out) { TeamPlan(e, params, out); }, actions);
 }
 
 VoronoiPolicy::VoronoiPolicy(const VoronoiParams& params) : params_(params) {
