@@ -82,28 +82,14 @@ t2=$SECONDS
 mpi -np 2 "$bin" experiment --no-figures --config "$tmp/exp.yaml" --out "$tmp/mpi" > "$tmp/rerun.log" 2>&1 || { cat "$tmp/rerun.log"; fail "rerun"; }
 fingerprint "$tmp/mpi" | diff -q - "$tmp/one.fp" > /dev/null || fail "a rerun changed a finished study"
 
-# A worker rank killed mid-run: OpenMPI takes the job down; rank 0 names the items in flight; the rerun
-# (here without MPI) resumes them from their checkpoints and ends identical.
-mpi -np 3 "$bin" experiment --no-figures --config "$tmp/exp.yaml" --out "$tmp/kill" > "$tmp/kill.log" 2>&1 &
+# A worker rank killed mid-run: the rank training triangle/brnn/seed2 kills itself (SIGKILL) right after that
+# run's first checkpoint is renamed into place (UAVP_CRASH_POINT, common/atomic_file.cc; deterministic, where
+# killing from outside on a timer raced the run's own end under load). OpenMPI takes the job down; rank 0 names
+# the items in flight; the rerun (here without MPI) resumes them from their checkpoints and ends identical.
+victim=$tmp/kill/runs/3v1_triangle/brnn/seed2
+mpi -np 3 -x UAVP_CRASH_POINT="3v1_triangle/brnn/seed2/checkpoint.pt:renamed:1" \
+  "$bin" experiment --no-figures --config "$tmp/exp.yaml" --out "$tmp/kill" > "$tmp/kill.log" 2>&1 &
 job=$!
-victim=""
-for _ in $(seq 1 600); do  # up to 60 s: a run with a checkpoint and no done.json yet
-  if compgen -G "$tmp/kill/runs/*/*/*/checkpoint.pt" > /dev/null; then
-    for c in "$tmp"/kill/runs/*/*/*/checkpoint.pt; do  # checkpointed, and well before its end (8 episodes)
-      d=$(dirname "$c")
-      [[ ! -f "$d/done.json" && $(($(wc -l < "$d/metrics.csv") - 1)) -le 5 ]] && victim=$d
-    done
-  fi
-  [[ -n "$victim" ]] && break
-  sleep 0.1
-done
-[[ -n "$victim" ]] || { kill "$job"; fail "no run reached a checkpoint"; }
-pid1=""
-for p in $(pgrep -P "$job") $(pgrep -P "$(pgrep -P "$job" | head -1)" 2>/dev/null); do
-  grep -qz '^OMPI_COMM_WORLD_RANK=1$' "/proc/$p/environ" 2>/dev/null && pid1=$p
-done
-[[ -n "$pid1" ]] || { kill "$job"; fail "rank 1 not found"; }
-kill -9 "$pid1"
 wait "$job"; rc=$?
 [[ $rc -ne 0 ]] || fail "mpirun exited 0 after a rank was killed"
 grep -q "stopped with work items in flight (lost): .*train 3v1_triangle/.* on rank" "$tmp/kill.log" \
