@@ -15,6 +15,7 @@
 #include "uavpursuit/nn/modules.h"
 #include "uavpursuit/rl/learner.h"
 #include "uavpursuit/rl/policy_file.h"
+#include "uavpursuit/rl/replay_buffer.h"
 #include "uavpursuit/rl/train_config.h"
 #include "uavpursuit/rl/trainer.h"
 #include "../test_util.h"
@@ -261,6 +262,69 @@ TEST(CommTrainTest, DecentralizedRolloutsOnALossyChannelResumeExactly) {
   env::Scenario sc = Short();
   sc.comms = env::ParseCommsOverride("loss: 0.3", {}, "t");
   ExpectResumeExact(sc, Tiny(), "lossy");
+}
+
+// held_message_updates: the replay keeps the (stale, lossy) messages each pursuer acted on, and the checkpoint
+// keeps them, so the interrupted run resumes to the same run.
+TEST(CommTrainTest, HeldMessageUpdatesResumeExactly) {
+  env::Scenario sc = Short();
+  sc.comms = env::ParseCommsOverride("loss: 0.3, latency_s: 0.5", {}, "t");
+  TrainConfig cfg = Tiny();
+  cfg.held_message_updates = true;
+  ExpectResumeExact(sc, cfg, "held");
+}
+
+// The option changes what the actor is updated on: the same run with and without it gives other policies,
+// and the replay holds the messages with their mask (own message always held).
+TEST(CommTrainTest, HeldMessageUpdatesChangeTheActorUpdate) {
+  torch::set_num_threads(1);
+  env::Scenario sc = Short();
+  sc.comms = env::ParseCommsOverride("loss: 0.6, latency_s: 0.5", {}, "t");
+  auto train = [&](bool held, const std::string& name) {
+    TrainConfig cfg = Tiny();
+    cfg.held_message_updates = held;
+    TrainOptions opt;
+    opt.episodes = 8;
+    opt.seed = 4;
+    opt.out_dir = TempDir(name);
+    EXPECT_GT(Train(sc, cfg, opt).updates, 0);
+    return LoadPolicyFile(opt.out_dir + "/policy.pt", sc);
+  };
+  auto off = train(false, "held_off"), on = train(true, "held_on");
+  EXPECT_NE(Fly(sc, *off, 5, 20), Fly(sc, *on, 5, 20));
+
+  ReplayBuffer rb(16, 3, env::ObservationDim(3, 1), 1);
+  rb.KeepMessages(2);
+  std::vector<float> o(3 * env::ObservationDim(3, 1), 0.5f), a(9), r(3), t(1), m(3 * 3 * 2), k(9, 0.0f);
+  for (size_t i = 0; i < m.size(); ++i) m[i] = static_cast<float>(i);
+  for (int i = 0; i < 3; ++i) k[i * 3 + i] = 1.0f;
+  k[1] = 1.0f;  // receiver 0 holds sender 1
+  rb.Add(1, o.data(), a.data(), r.data(), o.data(), t.data(), m.data(), k.data());
+  const Batch b = rb.Sample(2);
+  ASSERT_TRUE(b.msgs.defined());
+  EXPECT_EQ(b.msgs.sizes(), (std::vector<int64_t>{2, 3, 3, 2}));
+  EXPECT_EQ(b.msgs[1][2][1][1].item<float>(), 2 * 3 * 2 + 1 * 2 + 1);
+  EXPECT_EQ(b.mask[0].sum().item<float>(), 4.0f);
+}
+
+TEST(CommTrainTest, HeldMessageUpdatesRefusedWhereTheyMeanNothing) {
+  TrainConfig cfg = Tiny();
+  cfg.held_message_updates = true;
+  TrainOptions opt;
+  opt.episodes = 2;
+  opt.out_dir = TempDir("held_refused");
+  ExpectInputError([&] { Train(Short(), cfg, opt); }, "held_message_updates: true needs a channel");
+  env::Scenario lossy = Short();
+  lossy.comms = env::ParseCommsOverride("loss: 0.3", {}, "t");
+  TrainConfig m = DefaultTrainConfig("maddpg");
+  m.held_message_updates = true;
+  m.num_envs = 2;
+  ExpectInputError([&] { Train(lossy, m, opt); }, "held_message_updates: maddpg has no communication layer");
+  ExpectInputError([&] { CanonicalTrainConfigYaml("held_message_updates: true\n", "p.yaml", "mappo_brnn"); },
+                   "held_message_updates");
+  EXPECT_NE(CanonicalTrainConfigYaml("held_message_updates: true\n", "b.yaml", "brnn").find("held_message_updates: true"),
+            std::string::npos);
+  EXPECT_EQ(CanonicalTrainConfigYaml("", "b.yaml", "brnn").find("held_message_updates"), std::string::npos);
 }
 
 }  // namespace

@@ -127,6 +127,11 @@ class DeterministicActorCritic : public OffPolicyLearner {
         dropout_rng_(seeds.dropout) {
     if (!kMaskable && cfg.message_dropout > 0)
       throw InputError("message_dropout: " + cfg.algo + " has no communication layer to drop messages from");
+    if constexpr (kMaskable) {
+      if (cfg.held_message_updates) replay_.KeepMessages(actor_->local_dim());
+    } else if (cfg.held_message_updates) {
+      throw InputError("held_message_updates: " + cfg.algo + " has no communication layer to run on held messages");
+    }
     nn::InitParameters(*actor_, init_rng);
     nn::InitParameters(*critic_, init_rng);
     nn::HardUpdate(*actor_target_, *actor_);
@@ -159,6 +164,10 @@ class DeterministicActorCritic : public OffPolicyLearner {
         torch::NoGradGuard no_grad;
         out.actions = actor_acting_->ForwardDecentralized(msgs, mask).contiguous();
       }
+      if (replay_.keeps_messages()) {  // for Observe, in the same step (the caller's buffers, not copies)
+        out.msgs = msgs;
+        out.mask = mask;
+      }
       AddNoise(&out, clock, explore);
       return out;
     } else {
@@ -177,7 +186,16 @@ class DeterministicActorCritic : public OffPolicyLearner {
     }
   }
 
-  void Observe(const Transitions& t) override { replay_.Add(t.n, t.obs, t.act, t.rew, t.next_obs, t.terminated); }
+  void Observe(const Transitions& t) override {
+    if (!replay_.keeps_messages()) {
+      replay_.Add(t.n, t.obs, t.act, t.rew, t.next_obs, t.terminated);
+      return;
+    }
+    // held_message_updates: the step was acted on messages (the trainer refuses the option on a perfect channel).
+    UAVP_CHECK(t.acted != nullptr && t.acted->msgs.defined() && t.acted->mask.defined());
+    replay_.Add(t.n, t.obs, t.act, t.rew, t.next_obs, t.terminated, t.acted->msgs.contiguous().data_ptr<float>(),
+                t.acted->mask.contiguous().data_ptr<float>());
+  }
 
   bool UpdateDue(const TrainClock& clock) const override {
     return replay_.size() >= std::max(cfg_.learning_starts, cfg_.batch_size) &&
@@ -229,7 +247,11 @@ class DeterministicActorCritic : public OffPolicyLearner {
       const torch::Tensor actor_mask = DropoutMask(b.obs.size(0), b.obs.size(1));
       torch::Tensor a;  // [B, N, 3]
       if constexpr (kMaskable) {
-        a = actor_mask.defined() ? actor_->ForwardMasked(b.obs, actor_mask) : actor_->forward(b.obs);
+        if (b.msgs.defined()) {  // held_message_updates: on the messages each pursuer held (and dropout's mask)
+          a = actor_->ForwardDecentralized(b.msgs, actor_mask.defined() ? b.mask * actor_mask : b.mask);
+        } else {
+          a = actor_mask.defined() ? actor_->ForwardMasked(b.obs, actor_mask) : actor_->forward(b.obs);
+        }
       } else {
         a = actor_->forward(b.obs);
       }

@@ -17,9 +17,20 @@ ReplayBuffer::ReplayBuffer(int capacity, int num_pursuers, int obs_dim, uint64_t
   term_ = torch::zeros({capacity});
 }
 
+void ReplayBuffer::KeepMessages(int local_dim) {
+  UAVP_CHECK(local_dim >= 1 && size_ == 0);
+  msg_dim_ = local_dim;
+  msgs_ = torch::zeros({capacity_, n_p_, n_p_, msg_dim_});
+  mask_ = torch::zeros({capacity_, n_p_, n_p_});
+}
+
 void ReplayBuffer::Add(int n, const float* obs, const float* act, const float* rew, const float* next_obs,
-                       const float* terminated) {
+                       const float* terminated, const float* msgs, const float* mask) {
   const size_t od = static_cast<size_t>(n_p_) * obs_dim_, ad = static_cast<size_t>(n_p_) * env::kActionDim;
+  const size_t kd = static_cast<size_t>(n_p_) * n_p_, md = kd * static_cast<size_t>(msg_dim_);
+  UAVP_CHECK(msg_dim_ == 0 || (msgs != nullptr && mask != nullptr));
+  float* pm = msg_dim_ > 0 ? msgs_.data_ptr<float>() : nullptr;
+  float* pk = msg_dim_ > 0 ? mask_.data_ptr<float>() : nullptr;
   float* po = obs_.data_ptr<float>();
   float* pn = next_obs_.data_ptr<float>();
   float* pa = act_.data_ptr<float>();
@@ -32,6 +43,10 @@ void ReplayBuffer::Add(int n, const float* obs, const float* act, const float* r
     std::memcpy(pa + h * ad, act + k * ad, ad * sizeof(float));
     std::memcpy(pr + h * n_p_, rew + static_cast<size_t>(k) * n_p_, n_p_ * sizeof(float));
     pt[h] = terminated[k];
+    if (pm != nullptr) {
+      std::memcpy(pm + h * md, msgs + k * md, md * sizeof(float));
+      std::memcpy(pk + h * kd, mask + k * kd, kd * sizeof(float));
+    }
     head_ = (head_ + 1) % capacity_;
     if (size_ < capacity_) ++size_;
   }
@@ -47,8 +62,13 @@ std::vector<int64_t> ReplayBuffer::SampleIndices(int batch) {
 Batch ReplayBuffer::Sample(int batch) {
   std::vector<int64_t> idx = SampleIndices(batch);
   const torch::Tensor index = torch::from_blob(idx.data(), {batch}, torch::kInt64).clone();
-  return {obs_.index_select(0, index), act_.index_select(0, index), rew_.index_select(0, index),
+  Batch b{obs_.index_select(0, index), act_.index_select(0, index), rew_.index_select(0, index),
           next_obs_.index_select(0, index), term_.index_select(0, index)};
+  if (msg_dim_ > 0) {
+    b.msgs = msgs_.index_select(0, index);
+    b.mask = mask_.index_select(0, index);
+  }
+  return b;
 }
 
 void ReplayBuffer::Save(torch::serialize::OutputArchive& a) const {
@@ -63,6 +83,10 @@ void ReplayBuffer::Save(torch::serialize::OutputArchive& a) const {
   a.write("act", rows(act_));
   a.write("rew", rows(rew_));
   a.write("term", rows(term_));
+  if (msg_dim_ > 0) {
+    a.write("msgs", rows(msgs_));
+    a.write("mask", rows(mask_));
+  }
 }
 
 void ReplayBuffer::Load(torch::serialize::InputArchive& a, const std::string& what) {
@@ -86,6 +110,17 @@ void ReplayBuffer::Load(torch::serialize::InputArchive& a, const std::string& wh
   act_.narrow(0, 0, n).copy_(ac);
   rew_.narrow(0, 0, n).copy_(r);
   term_.narrow(0, 0, n).copy_(t);
+  if (msg_dim_ > 0) {
+    torch::Tensor m, k;
+    if (!a.try_read("msgs", m) || !a.try_read("mask", k))
+      throw InputError(what + ": the checkpoint's replay buffer holds no messages, the config has "
+                       "held_message_updates: true (it was written with false; resume with the config it was started with)");
+    if (m.dim() != 4 || m.size(0) != n || m.size(1) != n_p_ || m.size(2) != n_p_ || m.size(3) != msg_dim_ ||
+        k.dim() != 3 || k.size(0) != n)
+      throw InputError(what + ": replay buffer messages' shape disagrees with the config/scenario");
+    msgs_.narrow(0, 0, n).copy_(m);
+    mask_.narrow(0, 0, n).copy_(k);
+  }
   size_ = static_cast<int>(n);
   head_ = static_cast<int>(head.item<int64_t>());
 }

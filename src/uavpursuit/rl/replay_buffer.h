@@ -11,19 +11,27 @@
 
 namespace uavpursuit::rl {
 
-/// One sampled minibatch. Shapes: obs/next_obs [B, N, D], act [B, N, 3], rew [B, N], terminated [B].
+/// One sampled minibatch. Shapes: obs/next_obs [B, N, D], act [B, N, 3], rew [B, N], terminated [B]; with held
+/// messages (ReplayBuffer::KeepMessages) also msgs [B, N, N, L] and mask [B, N, N], else undefined.
 struct Batch {
   torch::Tensor obs, act, rew, next_obs, terminated;
+  torch::Tensor msgs, mask;
 };
 
 class ReplayBuffer {
  public:
   ReplayBuffer(int capacity, int num_pursuers, int obs_dim, uint64_t seed);
+  /// Also keeps, per transition, the messages each pursuer held when it acted: msgs [N, N, local_dim] (receiver,
+  /// sender, the sender's local observation as held) and mask [N, N] (1 = held), env::PursuitEnv::
+  /// ReceivedMessages' layout. Call before the first Add. Costs N * N * (local_dim + 1) floats per transition.
+  void KeepMessages(int local_dim);
+  bool keeps_messages() const { return msg_dim_ > 0; }
 
   /// Appends `n` transitions from flat arrays: obs/next_obs [n, N, D], act [n, N, 3], rew [n, N],
   /// terminated [n] (1 = no bootstrap). Overwrites the oldest entries when full.
+  /// msgs [n, N, N, L] and mask [n, N, N]: required when keeps_messages(), ignored otherwise.
   void Add(int n, const float* obs, const float* act, const float* rew, const float* next_obs,
-           const float* terminated);
+           const float* terminated, const float* msgs = nullptr, const float* mask = nullptr);
   /// Uniform sample of `batch` transitions (with replacement). Requires size() >= 1.
   Batch Sample(int batch);
   /// The index sequence Sample would use (advances the Rng identically); for tests.
@@ -41,9 +49,11 @@ class ReplayBuffer {
 
  private:
   int capacity_, n_p_, obs_dim_;
+  int msg_dim_ = 0;  // local_dim when keeping messages, else 0
   int head_ = 0, size_ = 0;
   Rng rng_;
   torch::Tensor obs_, act_, rew_, next_obs_, term_;  // [C, N, D], [C, N, 3], [C, N], [C, N, D], [C]
+  torch::Tensor msgs_, mask_;                        // [C, N, N, L], [C, N, N] (KeepMessages only)
 };
 
 }  // namespace uavpursuit::rl

@@ -92,6 +92,9 @@ bool OnPolicyBroken(const TrainConfig& c, std::string* key, std::string* value, 
   } else if (c.message_dropout != 0) {
     *key = "message_dropout", *value = config::Fmt(c.message_dropout);
     *rule = "must be 0: " + learner + " without message dropout";
+  } else if (c.held_message_updates) {
+    *key = "held_message_updates", *value = "true";
+    *rule = "must be false: " + learner + " (its rollouts already keep the messages each pursuer acted on)";
   } else if (static_cast<int64_t>(c.num_envs) * c.ppo.rollout_steps < c.ppo.minibatches) {
     *key = "ppo.minibatches", *value = std::to_string(c.ppo.minibatches);
     *rule = "must be <= num_envs x ppo.rollout_steps (" +
@@ -123,6 +126,7 @@ TrainConfig Read(const config::MapReader& m, const std::string& algo_default) {
   c.net.gru_hidden = m.Int("gru_hidden", c.net.gru_hidden);
   nn::ParseCommLayer(m.Enum("comm_layer", {"bigru", "mean", "none"}, nn::CommLayerName(c.net.comm)), &c.net.comm);
   c.message_dropout = m.Double("message_dropout", c.message_dropout);
+  c.held_message_updates = m.Bool("held_message_updates", c.held_message_updates);
   c.lr_actor = m.Double("lr_actor", c.lr_actor);
   c.lr_critic = m.Double("lr_critic", c.lr_critic);
   c.gamma = m.Double("gamma", c.gamma);
@@ -310,6 +314,7 @@ std::string TrainConfigToYaml(const TrainConfig& c) {
   // without them (shipped experiment fixtures, existing run directories) stays byte for byte what it was.
   if (c.net.comm != nn::CommLayer::kBiGru) os << "comm_layer: " << nn::CommLayerName(c.net.comm) << "\n";
   if (c.message_dropout != 0) os << "message_dropout: " << Num{c.message_dropout} << "\n";
+  if (c.held_message_updates) os << "held_message_updates: true\n";
   os << "lr_actor: " << Num{c.lr_actor} << "\n";
   os << "lr_critic: " << Num{c.lr_critic} << "\n";
   os << "gamma: " << Num{c.gamma} << "\n";

@@ -60,6 +60,13 @@ struct TrainConfig {
   /// (receiver, sender) message dropped independently with this probability (per-receiver masked BiGRU).
   /// Draws from the learner's seeded dropout stream (checkpointed). 0: the updates without it, bit for bit.
   double message_dropout = 0;
+  /// Training under a channel that is not perfect (BRNN-RL): the replay also keeps the messages each pursuer
+  /// held when it acted (its own local observation and the teammates' it held, with the mask, [N, N, L] and
+  /// [N, N] per transition), and the actor's policy-gradient forward runs decentralized on exactly those, so
+  /// the actor learns on the pictures it acts on. The critic stays centralized (it is a training-time
+  /// construct) and the TD targets use the target actor's single pass over the next observations. false: the
+  /// replay keeps observations only and the updates are centralized (the actor sees the perfect picture).
+  bool held_message_updates = false;
   double lr_actor = 3e-4;
   double lr_critic = 1e-3;
   double gamma = 0.99;

@@ -402,6 +402,14 @@ ExperimentConfig LoadExperimentConfig(const std::string& path, const ExperimentO
     (void)sc;
     e.episodes = s.Int("episodes");
     if (e.episodes < 1) s.Fail("episodes", e.episodes, "training budget must be >= 1");
+    e.comms = s.String("comms", "");
+    if (!e.comms.empty()) {
+      try {
+        (void)env::ParseCommsOverride(e.comms, sc.comms, "comms");
+      } catch (const InputError& err) {
+        s.Fail("comms", e.comms, std::string("not a channel: ") + err.what());
+      }
+    }
     if (!names.insert(e.name).second) s.Fail("name", e.name, "duplicate scenario name");
     s.CheckNoUnknownKeys();
     c.scenarios.push_back(e);
@@ -487,6 +495,7 @@ ExperimentConfig LoadExperimentConfig(const std::string& path, const ExperimentO
 
 env::Scenario ExperimentConfig::LoadScenarioOf(const ScenarioEntry& s) const {
   env::Scenario sc = env::LoadScenario(s.file);
+  if (!s.comms.empty()) sc.comms = env::ParseCommsOverride(s.comms, sc.comms, s.name + ".comms");
   if (!comms.empty()) sc.comms = env::ParseCommsOverride(comms, sc.comms, "--comms");
   return sc;
 }
@@ -499,9 +508,9 @@ std::string ExperimentConfig::Resolved() const {
   os << "]\nbudget_scale: " << budget_scale << "\nscenarios:\n";
   for (const auto& s : scenarios) {
     os << "  - {name: " << s.name << ", episodes: " << s.episodes;
-    // Only when --comms changes the file's channel, so directories written before the flag existed (and
+    // Only when --comms or the entry's comms: changes the file's channel, so directories written before them (and
     // `--comms perfect` on a scenario without comms:) still match.
-    if (!comms.empty()) {
+    if (!comms.empty() || !s.comms.empty()) {
       const std::string eff = env::CommsToYaml(LoadScenarioOf(s).comms);
       if (eff != env::CommsToYaml(env::LoadScenario(s.file).comms)) os << ", comms: " << eff;
     }

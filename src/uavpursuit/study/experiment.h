@@ -21,6 +21,9 @@ struct ScenarioEntry {
   std::string name;
   std::string file;   ///< resolved path of the scenario YAML
   int episodes = 0;   ///< training budget
+  /// A channel for this scenario (`comms:` of the entry, env::ParseCommsOverride text, e.g. "loss: 0.5"),
+  /// merged over the file's `comms:` before the command line's --comms; empty: the file's channel.
+  std::string comms;
 };
 
 struct MethodEntry {
