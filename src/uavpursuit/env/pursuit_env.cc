@@ -12,6 +12,7 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
 constexpr int kMaxUavs = PursuitEnv::kMaxUavs;
 constexpr uint64_t kCommsStream = 0xC0335C4A11E1ULL;  ///< DeriveSeed stream of the channel (env/comms.h)
+constexpr uint64_t kRandomizeStream = 0xD0A1A5CA1E5ULL;  ///< DeriveSeed stream of the `randomize:` draws
 
 inline double Dist(const sim::UavState& a, const sim::UavState& b) {
   const double dx = a.x_m - b.x_m, dy = a.y_m - b.y_m, dz = a.z_m - b.z_m;
@@ -63,7 +64,8 @@ PursuitEnv::PursuitEnv(const Scenario* scenario, const RewardConfig* reward, con
       reward_(reward),
       evader_(evader != nullptr ? evader : &ScenarioEvaderModel(*scenario)),
       n_p_(scenario->num_pursuers),
-      n_e_(scenario->num_evaders) {
+      n_e_(scenario->num_evaders),
+      evader_type_(scenario->evader_type) {
   UAVP_CHECK(n_p_ + n_e_ <= kMaxUavs);
   gains_.turn_gain_ps = scenario->autopilot_turn_gain_ps;
   gains_.speed_gain_ps = scenario->autopilot_speed_gain_ps;
@@ -104,6 +106,20 @@ void PursuitEnv::Reset(uint64_t seed) {
   std::fill(state_.status.begin(), state_.status.end(), Status::kActive);
   std::fill(state_.level.begin(), state_.level.end(), -1);
   std::fill(state_.contact.begin(), state_.contact.end(), 0);
+  const Randomization& dr = scenario_->randomize;
+  if (dr.enabled) {
+    // The scale factors' own stream: the initial condition's draws are those of the file without
+    // `randomize:` (same seed), and each factor is drawn whether or not its key is set (a range [1, 1] draws 1
+    // exactly), so adding one key changes no other factor. Without the section nothing is drawn here.
+    Rng drng(DeriveSeed(seed, kRandomizeStream));
+    state_.draw.evader_speed_scale = drng.Uniform(dr.evader_speed_scale.first, dr.evader_speed_scale.second);
+    state_.draw.evader_agility_scale = drng.Uniform(dr.evader_agility_scale.first, dr.evader_agility_scale.second);
+    state_.draw.pursuer_distance_scale =
+        drng.Uniform(dr.pursuer_distance_scale.first, dr.pursuer_distance_scale.second);
+    evader_type_ = ScaledEvaderType(*scenario_, state_.draw);
+  } else {
+    state_.draw = EpisodeDraw{};
+  }
   Rng rng(seed);
   PlaceInitial(rng);
   for (int i = 0; i < n_p_; ++i) NearestEvader(i, &state_.target_dist_m[i]);
@@ -132,7 +148,8 @@ void PursuitEnv::PlaceInitial(Rng& rng) {
     e.x_m = g.evader_center_m[0] - std::sin(psi_e) * lateral + rng.Uniform(-1, 1) * g.evader_jitter_m[0];
     e.y_m = g.evader_center_m[1] + std::cos(psi_e) * lateral + rng.Uniform(-1, 1) * g.evader_jitter_m[1];
     e.z_m = g.evader_center_m[2] + rng.Uniform(-1, 1) * g.evader_jitter_m[2];
-    e.v_mps = rng.Uniform(g.evader_speed_mps.first, g.evader_speed_mps.second);
+    // Times the speed scale (exactly 1 without `randomize:`; x * 1.0 == x, so the same bits).
+    e.v_mps = rng.Uniform(g.evader_speed_mps.first, g.evader_speed_mps.second) * state_.draw.evader_speed_scale;
     e.gamma_rad = 0;
     e.psi_rad = sim::WrapPi(psi_e);
     e.mu_rad = 0;
@@ -157,7 +174,7 @@ void PursuitEnv::PlaceInitial(Rng& rng) {
   for (int i = 0; i < n_p_; ++i) {
     sim::UavState& p = state_.uav[i];
     const double bearing = base + step * i;
-    const double d = rng.Uniform(g.distance_m.first, g.distance_m.second);
+    const double d = rng.Uniform(g.distance_m.first, g.distance_m.second) * state_.draw.pursuer_distance_scale;
     p.x_m = cx + d * std::cos(bearing) + rng.Uniform(-1, 1) * g.position_jitter_m;
     p.y_m = cy + d * std::sin(bearing) + rng.Uniform(-1, 1) * g.position_jitter_m;
     p.z_m = cz + rng.Uniform(g.altitude_offset_m.first, g.altitude_offset_m.second);
@@ -204,6 +221,8 @@ void PursuitEnv::BeginStep(const float* actions) {
   UAVP_CHECK(!done());
   const Scenario& sc = *scenario_;
   const double dt_dec = sc.decision_interval_s;
+  // EnvState::draw is the one source of the episode's evader type (a state copied in keeps its scales).
+  if (sc.randomize.enabled) evader_type_ = ScaledEvaderType(sc, state_.draw);
   if (reward_->encircle_shaping == EncircleShaping::kPotential) {
     double spread[kMaxUavs];
     EncircleSpread(spread);
@@ -238,7 +257,7 @@ void PursuitEnv::BeginStep(const float* actions) {
     const int k = n_p_ + j;
     if (state_.status[k] != Status::kActive) continue;
     cmds[m] = evader_->Command(sc, state_, k, &state_.level[k]);
-    types[m] = &sc.evader_type;
+    types[m] = &evader_type_;
     states[m] = &state_.uav[k];
     who[m++] = k;
   }
@@ -248,7 +267,7 @@ void PursuitEnv::BeginStep(const float* actions) {
   for (int k = 0; k < n_p_ + n_e_; ++k) {
     moving_[k] = state_.status[k] == Status::kActive;
     if (!moving_[k]) continue;
-    prepared_[k] = sim::Prepare(k < n_p_ ? sc.pursuer_type : sc.evader_type, state_.control[k]);
+    prepared_[k] = sim::Prepare(k < n_p_ ? sc.pursuer_type : evader_type_, state_.control[k]);
     cart_[k] = sim::ToCartesian(state_.uav[k]);
   }
   // The substeps (CollectSubstep -> sim::StepCartesianMany -> FinishSubstep) then integrate these Cartesian
@@ -266,7 +285,7 @@ StepOutcome PursuitEnv::EndStep(float* rewards) {
     int n = 0;
     for (int k = 0; k < n_p_ + n_e_; ++k) {
       if (!moving_[k]) continue;
-      types[n] = k < n_p_ ? &sc.pursuer_type : &sc.evader_type;
+      types[n] = k < n_p_ ? &sc.pursuer_type : &evader_type_;
       carts[n] = &cart_[k];
       mus[n] = prepared_[k].mu_rad;
       outs[n] = &state_.uav[k];
@@ -308,7 +327,7 @@ int PursuitEnv::CollectSubstep(const sim::UavType** types, sim::CartesianState**
     old_p_[k][0] = c.p_W[0];
     old_p_[k][1] = c.p_W[1];
     old_p_[k][2] = c.p_W[2];
-    types[m] = k < n_p_ ? &sc.pursuer_type : &sc.evader_type;
+    types[m] = k < n_p_ ? &sc.pursuer_type : &evader_type_;
     states[m] = &c;
     controls[m] = &prepared_[k];
     ++m;
@@ -348,7 +367,7 @@ void PursuitEnv::FinishSubstep() {
   const double rc = sc.capture_radius_m;
   // A pair farther apart at the end of the substep than rc plus the most both can move in it cannot have
   // come within rc during it: skip the segment test.
-  const double reach = rc + (sc.pursuer_type.max_speed_mps + sc.evader_type.max_speed_mps) * dt;
+  const double reach = rc + (sc.pursuer_type.max_speed_mps + evader_type_.max_speed_mps) * dt;
   const double reach2 = reach * reach;
   for (int j = 0; j < n_e_; ++j) {
     const int e = n_p_ + j;

@@ -50,6 +50,7 @@ struct EnvState {
   double t_s = 0;
   int fan_placement = 0;            ///< index into init.fan_placements used this episode
   uint64_t seed = 0;
+  EpisodeDraw draw;                 ///< this episode's scale factors (`randomize:`; all 1 without it)
   EpisodeStats stats;
   CommState comm;                   ///< the channel's state (empty for the perfect channel, env/comms.h)
 };
@@ -69,7 +70,8 @@ class PursuitEnv {
   /// or scripted evader plugs in; nullptr selects the scenario's threat table (ThreatAwareEvader).
   PursuitEnv(const Scenario* scenario, const RewardConfig* reward, const EvaderModel* evader = nullptr);
 
-  /// Draws the initial condition from `seed` (the only randomness of an episode).
+  /// Draws the initial condition from `seed` (the only randomness of an episode); with the scenario's
+  /// `randomize:` also the episode's scale factors (EnvState::draw), from the seed's own stream.
   void Reset(uint64_t seed);
   /// Advances one decision interval. `actions` holds num_pursuers * kActionDim values in [-1, 1] (clamped);
   /// `rewards` receives num_pursuers values. Must not be called once done().
@@ -103,6 +105,8 @@ class PursuitEnv {
   int obs_dim() const { return ObservationDim(n_p_, n_e_); }
   const Scenario& scenario() const { return *scenario_; }
   const EvaderModel& evader_model() const { return *evader_; }
+  /// The evader type this episode flies: the scenario's, scaled by EnvState::draw (ScaledEvaderType).
+  const sim::UavType& evader_type() const { return evader_type_; }
   const EnvState& state() const { return state_; }
   EnvState& mutable_state() { return state_; }
   const EpisodeStats& stats() const { return state_.stats; }
@@ -128,6 +132,7 @@ class PursuitEnv {
   const EvaderModel* evader_;
   int n_p_, n_e_;
   sim::AutopilotGains gains_;
+  sim::UavType evader_type_;  ///< this episode's evader type (the scenario's without randomization)
   EnvState state_;
   // Per-step scratch (kept to avoid allocation in the hot loop).
   std::vector<double> prev_dist_;

@@ -1,5 +1,6 @@
 #include "uavpursuit/env/scenario.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "uavpursuit/common/error.h"
@@ -47,6 +48,51 @@ VerticalRule ReadVertical(const MapReader& m) {
   if (s == "hold") return VerticalRule::kHold;
   if (s == "away") return VerticalRule::kAway;
   return s == "climb" ? VerticalRule::kClimb : VerticalRule::kDive;
+}
+
+// `randomize:` (docs/design.md "Domain randomization"). Each key optional, at least one; every scale > 0 and
+// the scaled scenario valid at both ends of its range.
+Randomization ReadRandomization(const MapReader& m, const Scenario& s) {
+  Randomization r;
+  r.enabled = true;
+  const char* kKeys[] = {"evader_speed_scale", "evader_agility_scale", "pursuer_distance_scale"};
+  Range* ranges[] = {&r.evader_speed_scale, &r.evader_agility_scale, &r.pursuer_distance_scale};
+  bool any = false;
+  for (int q = 0; q < 3; ++q) {
+    if (!m.Has(kKeys[q])) continue;
+    any = true;
+    const Range v = m.Range(kKeys[q]);
+    const std::string shown = "[" + Fmt(v.first) + ", " + Fmt(v.second) + "]";
+    if (!(v.first > 0)) m.Fail(kKeys[q], shown, "scales must be > 0");
+    if (!(v.second <= 100)) m.Fail(kKeys[q], shown, "scales must be <= 100");
+    *ranges[q] = v;
+  }
+  m.CheckNoUnknownKeys();
+  if (!any)
+    throw InputError(m.file() + ": randomize: must set at least one of evader_speed_scale, evader_agility_scale, pursuer_distance_scale "
+                     "(or leave the section out)");
+  // The scaled evader type must be a valid type at both ends of the ranges.
+  for (int q = 0; q < 2; ++q) {
+    const Range& v = *ranges[q];
+    for (const double scale : {v.first, v.second}) {
+      EpisodeDraw d;
+      (q == 0 ? d.evader_speed_scale : d.evader_agility_scale) = scale;
+      std::string err;
+      if (!sim::IsValid(ScaledEvaderType(s, d), &err))
+        m.Fail(kKeys[q], "[" + Fmt(v.first) + ", " + Fmt(v.second) + "]",
+               "at scale " + Fmt(scale) + " evader_type." + err);
+    }
+  }
+  double min_level_nz = 1e300;
+  for (const ThreatLevel& l : s.threat_levels) min_level_nz = std::min(min_level_nz, l.max_nz);
+  if (!(r.evader_agility_scale.first * min_level_nz >= 1.0))
+    m.Fail("evader_agility_scale", r.evader_agility_scale.first,
+           "min times the smallest level max_nz (" + Fmt(min_level_nz) + ") must be >= 1 (level flight)");
+  if (!(r.pursuer_distance_scale.first * s.init.distance_m.first > s.capture_radius_m))
+    m.Fail("pursuer_distance_scale", r.pursuer_distance_scale.first,
+           "min times initial.pursuers.distance_m min (" + Fmt(s.init.distance_m.first) +
+               ") must be > rules.capture_radius_m (" + Fmt(s.capture_radius_m) + ")");
+  return r;
 }
 
 Scenario Read(const MapReader& root) {
@@ -168,12 +214,22 @@ Scenario Read(const MapReader& root) {
   ep.CheckNoUnknownKeys();
 
   if (root.Has("comms")) s.comms = ReadCommsConfig(root.Map("comms"));
+  if (root.Has("randomize")) s.randomize = ReadRandomization(root.Map("randomize"), s);
 
   root.CheckNoUnknownKeys();
   return s;
 }
 
 }  // namespace
+
+sim::UavType ScaledEvaderType(const Scenario& sc, const EpisodeDraw& d) {
+  sim::UavType t = sc.evader_type;
+  t.min_speed_mps *= d.evader_speed_scale;
+  t.max_speed_mps *= d.evader_speed_scale;
+  t.max_nz *= d.evader_agility_scale;
+  t.max_bank_rate_rps *= d.evader_agility_scale;
+  return t;
+}
 
 const char* ToString(HeadingRule r) {
   switch (r) {

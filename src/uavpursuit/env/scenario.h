@@ -56,6 +56,24 @@ struct InitialGeometry {
   Range pursuer_speed_mps{60, 70};
 };
 
+/// Domain randomization (`randomize:` in the scenario; docs/design.md "Domain randomization"): per-episode scale
+/// factors, each drawn uniformly from its [lo, hi] once per episode from the episode seed's own stream
+/// (DeriveSeed(seed, kRandomizeStream) in PursuitEnv::Reset). Absent (enabled = false): no draw, every scale 1,
+/// trajectories bitwise those of the file without the section.
+struct Randomization {
+  bool enabled = false;
+  Range evader_speed_scale{1, 1};      ///< evader type min/max speed, the levels' speed_mps, initial speed
+  Range evader_agility_scale{1, 1};    ///< evader type max_nz and max bank rate, the levels' max_nz caps
+  Range pursuer_distance_scale{1, 1};  ///< initial distance of each pursuer from the evaders' centroid
+};
+
+/// The scale factors one episode drew (all 1 without randomization); EnvState::draw.
+struct EpisodeDraw {
+  double evader_speed_scale = 1;
+  double evader_agility_scale = 1;
+  double pursuer_distance_scale = 1;
+};
+
 struct Scenario {
   std::string name;
   std::string description;
@@ -89,6 +107,8 @@ struct Scenario {
   double autopilot_speed_gain_ps = 0.5; ///< speed-hold gain (1/s)
   // The pursuers' communication channel (`comms:`; absent = the perfect channel, env/comms.h).
   CommsConfig comms;
+  // Per-episode scale factors (`randomize:`; absent = none).
+  Randomization randomize;
 
   int substeps() const { return static_cast<int>(decision_interval_s / dt_s + 0.5); }
   int max_decisions() const { return static_cast<int>(time_limit_s / decision_interval_s + 0.5); }
@@ -98,6 +118,10 @@ struct Scenario {
 Scenario LoadScenario(const std::string& path);
 /// Same, from YAML text (tests).
 Scenario ParseScenario(const std::string& yaml_text, const std::string& label);
+
+/// The evader type of an episode with scale factors `d`: min/max speed times the speed scale, max_nz and the
+/// max bank rate times the agility scale (the other limits unchanged). `d` all 1 returns sc.evader_type exactly.
+sim::UavType ScaledEvaderType(const Scenario& sc, const EpisodeDraw& d);
 
 /// Name of the heading/vertical rule for Table 1 printing.
 const char* ToString(HeadingRule r);
