@@ -226,24 +226,29 @@ TEST(RandomizeTest, EvaluateThreadCountDoesNotChangeStats) {
   }
 }
 
-// Top speed the evader reaches in `decisions` decisions chased by the heuristic (so it flees at its levels'
-// speeds); *commanded: its last threat-table command's speed, checked to be the level's scaled speed.
-double EvaderTopSpeed(const Scenario& sc, uint64_t seed, int decisions, double* commanded = nullptr) {
+// The evader chased by the heuristic (so it flees at its levels' speeds): its top speed over `decisions`
+// decisions and its mean speed over decisions [20, decisions) (after the initial speed has settled to the
+// commanded ones); every command's speed is checked to be the level's speed times the episode's scale.
+double EvaderSpeeds(const Scenario& sc, uint64_t seed, int decisions, double* mean_settled) {
   const RewardConfig reward;
   PursuitEnv env(&sc, &reward);
   env.Reset(seed);
   std::vector<float> a(sc.num_pursuers * kActionDim), r(sc.num_pursuers);
-  double top = 0;
+  double top = 0, sum = 0;
+  int n = 0;
+  const int e = sc.num_pursuers;
   for (int k = 0; k < decisions && !env.done(); ++k) {
+    int level = -1;
+    const double cmd = EvaderCommand(sc, env.state(), e, &level).speed_mps;
+    EXPECT_DOUBLE_EQ(cmd, sc.threat_levels[level].speed_mps * env.state().draw.evader_speed_scale);
     policy::HeuristicActions(env, a.data());
     env.Step(a.data(), r.data());
-    top = std::max(top, env.state().uav[sc.num_pursuers].v_mps);
+    if (env.state().status[e] != Status::kActive) break;
+    const double v = env.state().uav[e].v_mps;
+    top = std::max(top, v);
+    if (k >= 20) sum += v, ++n;
   }
-  if (commanded) {
-    int level = -1;
-    *commanded = EvaderCommand(sc, env.state(), sc.num_pursuers, &level).speed_mps;
-    EXPECT_DOUBLE_EQ(*commanded, sc.threat_levels[level].speed_mps * env.state().draw.evader_speed_scale);
-  }
+  *mean_settled = n > 0 ? sum / n : 0;
   return top;
 }
 
@@ -261,9 +266,11 @@ TEST(RandomizeTest, SpeedScaleMakesTheEvaderFaster) {
     EXPECT_DOUBLE_EQ(f.state().uav[3].v_mps, 1.5 * p.state().uav[3].v_mps);
     EXPECT_EQ(f.state().uav[3].x_m, p.state().uav[3].x_m);
     EXPECT_EQ(f.state().uav[0].x_m, p.state().uav[0].x_m);
-    double cmd = 0;
-    top_plain = std::max(top_plain, EvaderTopSpeed(plain, seed, 200));
-    top_fast = std::max(top_fast, EvaderTopSpeed(fast, seed, 200, &cmd));
+    double mean_plain = 0, mean_fast = 0;
+    top_plain = std::max(top_plain, EvaderSpeeds(plain, seed, 120, &mean_plain));
+    top_fast = std::max(top_fast, EvaderSpeeds(fast, seed, 120, &mean_fast));
+    // Settled on the commanded speeds: about 1.5 times as fast (not just a faster start).
+    EXPECT_GT(mean_fast, 1.3 * mean_plain) << "seed " << seed;
   }
   // The unscaled evader never exceeds its type's 65 m/s; the scaled one flees well above it (its high level
   // commands 65 * 1.5 = 97.5 m/s) and stays within its scaled type.
@@ -297,8 +304,9 @@ TEST(RandomizeTest, AgilityScaleCapsTheEvadersOverload) {
     const sim::AutopilotCommand c = EvaderCommand(sc, env.state(), sc.num_pursuers, &level);
     EXPECT_DOUBLE_EQ(c.max_nz, 0.7 * sc.threat_levels[level].max_nz);
     env.Step(a.data(), r.data());
-    if (env.state().status[sc.num_pursuers] == Status::kActive)
+    if (env.state().status[sc.num_pursuers] == Status::kActive) {
       ASSERT_LE(env.state().control[sc.num_pursuers].nz, 0.7 * sc.evader_type.max_nz + 1e-9) << "decision " << k;
+    }
   }
 }
 
@@ -323,8 +331,9 @@ TEST(RandomizeTest, ObservationLayoutUnchangedAndBounded) {
 }
 
 TEST(RandomizeTest, ShippedRandomizedScenariosLoad) {
-  for (const char* f : {"3v1_fan_speed", "3v1_fan_all", "3v1_fan_speed_x1.0", "3v1_fan_speed_x1.1",
-                        "3v1_fan_speed_x1.2", "3v1_fan_speed_x1.3", "3v1_fan_speed_x1.4", "3v1_fan_speed_x1.5"}) {
+  for (const char* f : {"3v1_fan_speed", "3v1_fan_speed_wide", "3v1_fan_all", "3v1_fan_speed_x1.0",
+                        "3v1_fan_speed_x1.1", "3v1_fan_speed_x1.2", "3v1_fan_speed_x1.3", "3v1_fan_speed_x1.4",
+                        "3v1_fan_speed_x1.5"}) {
     const Scenario sc = LoadScenario(Path(std::string("randomized/") + f + ".yaml"));
     EXPECT_TRUE(sc.randomize.enabled) << f;
     EXPECT_EQ(sc.name, f);
@@ -365,9 +374,21 @@ TEST(RandomizeBadInputTest, NonPositiveScale) {
   ExpectRejected("\n  pursuer_distance_scale: [0, 0]\n", {"randomize.pursuer_distance_scale", "must be > 0"});
 }
 
+TEST(RandomizeTest, SingleNumberIsAFixedScale) {
+  // As for every range of a scenario, one number means that fixed value.
+  const Scenario sc = FanWith("  evader_speed_scale: 1.2\n");
+  EXPECT_EQ(sc.randomize.evader_speed_scale, Range(1.2, 1.2));
+  const RewardConfig reward;
+  PursuitEnv env(&sc, &reward);
+  env.Reset(4);
+  EXPECT_EQ(env.state().draw.evader_speed_scale, 1.2);
+}
+
 TEST(RandomizeBadInputTest, NotARangeOrNotAMapOrEmpty) {
-  ExpectRejected("\n  evader_speed_scale: 1.2\n", {"randomize.evader_speed_scale"});
-  ExpectRejected("\n  evader_speed_scale: [1, .nan]\n", {"randomize.evader_speed_scale", "finite"});
+  ExpectRejected("\n  evader_speed_scale: fast\n", {"randomize.evader_speed_scale"});
+  ExpectRejected("\n  evader_speed_scale: [1, 1.2, 1.3]\n", {"randomize.evader_speed_scale"});
+  ExpectRejected("\n  evader_speed_scale: [1, .nan]\n", {"randomize.evader_speed_scale", "must be a number"});
+  ExpectRejected("\n  evader_speed_scale: -1.2\n", {"randomize.evader_speed_scale", "must be > 0"});
   ExpectRejected(" 1.5\n", {"randomize", "map"});
   ExpectRejected(" {}\n", {"randomize", "at least one of"});
 }

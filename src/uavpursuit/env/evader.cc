@@ -33,7 +33,8 @@ sim::AutopilotCommand GapSeekingEvader::Command(const Scenario& sc, const EnvSta
   const sim::UavState& s = state.uav[k];
   constexpr double kTwoPi = 6.283185307179586;
   constexpr int kHeadings = 72;
-  const double v_e = std::max(L.speed_mps * state.draw.evader_speed_scale, 1.0), v_p = sc.pursuer_type.max_speed_mps;
+  const double v_e = std::max(L.speed_mps * state.draw.evader_speed_scale, 1.0);  // the episode's scale
+  const double v_p = sc.pursuer_type.max_speed_mps;
   const double R = sc.capture_radius_m, R2 = sc.evader_gap_radius_m * sc.evader_gap_radius_m;
   const double A = sc.arena_half_width_m, inner = A - sc.evader_wall_margin_m;
   int threats[PursuitEnv::kMaxUavs];
@@ -113,8 +114,8 @@ int ThreatLevelIndex(const Scenario& sc, double d_m) {
 sim::Control EvaderControl(const Scenario& sc, const sim::AutopilotGains& gains, const EnvState& state,
                            int k, int* level) {
   const sim::AutopilotCommand c = EvaderCommand(sc, state, k, level);
-  return sim::Autopilot(ScaledEvaderType(sc, state.draw), gains, state.uav[k], c.dx, c.dy, c.dz, c.speed_mps, c.max_nz,
-                        sc.decision_interval_s);
+  return sim::Autopilot(ScaledEvaderType(sc, state.draw), gains, state.uav[k], c.dx, c.dy, c.dz, c.speed_mps,
+                        c.max_nz, sc.decision_interval_s);
 }
 
 sim::AutopilotCommand EvaderCommand(const Scenario& sc, const EnvState& state, int k, int* level) {

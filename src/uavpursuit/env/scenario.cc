@@ -69,8 +69,9 @@ Randomization ReadRandomization(const MapReader& m, const Scenario& s) {
   }
   m.CheckNoUnknownKeys();
   if (!any)
-    throw InputError(m.file() + ": randomize: must set at least one of evader_speed_scale, evader_agility_scale, pursuer_distance_scale "
-                     "(or leave the section out)");
+    throw InputError(m.file() +
+                     ": randomize: must set at least one of evader_speed_scale, evader_agility_scale, "
+                     "pursuer_distance_scale (or leave the section out)");
   // The scaled evader type must be a valid type at both ends of the ranges.
   for (int q = 0; q < 2; ++q) {
     const Range& v = *ranges[q];
