@@ -4,11 +4,17 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cstring>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <string_view>
 #include <type_traits>
+#include <unordered_map>
+
+#include <caffe2/serialize/inline_container.h>
+#include <caffe2/serialize/read_adapter_interface.h>
 
 #include "uavpursuit/common/atomic_file.h"
 #include "uavpursuit/common/error.h"
@@ -189,7 +195,156 @@ std::vector<report::TrainingLogRow> ParseMetrics(const std::string& rows, const 
   }
 }
 
+// ---- the TorchScript type records of an archive (CheckArchiveTypes) ----
+
+bool IsIdent(std::string_view s) {
+  if (s.empty() || !(std::isalpha(static_cast<unsigned char>(s[0])) || s[0] == '_')) return false;
+  return std::all_of(s.begin(), s.end(), [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; });
+}
+// An archive key as torch quotes it: `"params/0"`, `"0x5648909a9e20"`.
+bool IsQuotedKey(std::string_view s) {
+  if (s.size() < 3 || s.front() != '"' || s.back() != '"') return false;
+  return std::all_of(s.begin() + 1, s.end() - 1, [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '/' || c == '.' || c == '-';
+  });
+}
+// The types an OutputArchive declares: Tensor, str, int, float, bool, a module of the archive
+// (__torch__.Module, __torch__.___torch_mangle_<k>.Module, recorded in `refs`) and List/Optional/Tuple/Dict of them.
+bool IsType(std::string_view s, std::vector<std::string>* refs, int depth = 0) {
+  for (const char* b : {"Tensor", "str", "int", "float", "bool"})
+    if (s == b) return true;
+  constexpr std::string_view kTorch = "__torch__.", kModule = "Module", kMangle = "___torch_mangle_";
+  if (s.substr(0, kTorch.size()) == kTorch) {
+    std::string_view q = s.substr(kTorch.size());
+    if (q == kModule) return refs->push_back(""), true;
+    if (q.substr(0, kMangle.size()) != kMangle) return false;
+    q.remove_prefix(kMangle.size());
+    const size_t dot = q.find('.');
+    if (dot == 0 || dot == std::string_view::npos || q.substr(dot + 1) != kModule) return false;
+    const std::string_view k = q.substr(0, dot);
+    if (!std::all_of(k.begin(), k.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)); })) return false;
+    refs->push_back(std::string(kMangle) + std::string(k));
+    return true;
+  }
+  const size_t open = s.find('[');
+  if (depth >= 8 || open == std::string_view::npos || s.back() != ']') return false;
+  const std::string_view head = s.substr(0, open), inner = s.substr(open + 1, s.size() - open - 2);
+  std::vector<std::string_view> args;  // split at the top-level ", "
+  int level = 0;
+  size_t from = 0;
+  for (size_t i = 0; i < inner.size(); ++i) {
+    if (inner[i] == '[') ++level;
+    if (inner[i] == ']' && --level < 0) return false;
+    if (level == 0 && inner.compare(i, 2, ", ") == 0) args.push_back(inner.substr(from, i - from)), from = i + 2;
+  }
+  if (level != 0) return false;
+  args.push_back(inner.substr(from));
+  const size_t n = args.size();
+  if (!((head == "List" || head == "Optional") ? n == 1 : head == "Tuple" ? n >= 1 : head == "Dict" && n == 2)) return false;
+  return std::all_of(args.begin(), args.end(), [&](std::string_view a) { return IsType(a, refs, depth + 1); });
+}
+// One line of a type record after its `class Module(Module):` line.
+bool IsDeclaration(std::string_view l, std::vector<std::string>* refs) {
+  if (l.substr(0, 2) != "  ") return false;
+  l.remove_prefix(2);
+  for (std::string_view list : {"__parameters__ = [", "__buffers__ = ["}) {
+    if (l.substr(0, list.size()) != list) continue;
+    std::string_view items = l.substr(list.size());
+    if (items.empty() || items.back() != ']') return false;
+    items.remove_suffix(1);
+    while (!items.empty()) {  // `"a", "b", `
+      const size_t end = items.find(", ");
+      if (end == std::string_view::npos || !IsQuotedKey(items.substr(0, end))) return false;
+      items.remove_prefix(end + 2);
+    }
+    return true;
+  }
+  if (l == "__annotations__ = []") return true;
+  constexpr std::string_view kAnn = "__annotations__[";
+  if (l.substr(0, kAnn.size()) == kAnn) {
+    const size_t close = l.find("] = ");
+    return close != std::string_view::npos && IsQuotedKey(l.substr(kAnn.size(), close - kAnn.size())) &&
+           IsType(l.substr(close + 4), refs);
+  }
+  const size_t colon = l.find(" : ");
+  return colon != std::string_view::npos && IsIdent(l.substr(0, colon)) && IsType(l.substr(colon + 3), refs);
+}
+
+// Adapts a read function to torch's zip reader.
+class FunctionReadAdapter : public caffe2::serialize::ReadAdapterInterface {
+ public:
+  FunctionReadAdapter(const std::function<size_t(uint64_t, void*, size_t)>& read, uint64_t size)
+      : read_(read), size_(size) {}
+  size_t size() const override { return static_cast<size_t>(size_); }
+  size_t read(uint64_t pos, void* buf, size_t n, const char*) const override { return read_(pos, buf, n); }
+
+ private:
+  const std::function<size_t(uint64_t, void*, size_t)>& read_;
+  uint64_t size_;
+};
+
 }  // namespace
+
+void CheckArchiveTypes(const std::function<size_t(uint64_t pos, void* buf, size_t n)>& read, uint64_t size,
+                       const std::string& path, const std::string& what) {
+  caffe2::serialize::PyTorchStreamReader zip(std::make_shared<FunctionReadAdapter>(read, size));
+  std::unordered_map<std::string, std::vector<std::string>> refs;  // class (mangle or "") -> the classes it names
+  for (const std::string& name : zip.getAllRecords()) {
+    if (name.size() < 3 || name.compare(name.size() - 3, 3, ".py") != 0) continue;
+    auto bad = [&](size_t line, const std::string& why) {
+      throw InputError(path + ": corrupt " + what + " (type record " + name +
+                       (line ? " line " + std::to_string(line) : std::string()) + ": " + why + ")");
+    };
+    std::string cls;
+    if (name == "code/__torch__.py") {
+      cls = "";
+    } else if (name.compare(0, 15, "code/__torch__/") == 0) {
+      cls = name.substr(15, name.size() - 18);
+      if (cls.compare(0, 16, "___torch_mangle_") != 0 || !IsIdent(cls)) bad(0, "not a module of the archive");
+    } else {
+      bad(0, "not a module of the archive");
+    }
+    if (refs.count(cls)) bad(0, "declared twice");
+    std::vector<std::string>& to = refs[cls];
+    const auto [data, n] = zip.getRecord(name);
+    const std::string_view text(static_cast<const char*>(data.get()), n);
+    size_t line = 0, from = 0;
+    while (from < text.size()) {
+      size_t end = text.find('\n', from);
+      if (end == std::string_view::npos) end = text.size();
+      const std::string_view l = text.substr(from, end - from);
+      from = end + 1;
+      ++line;
+      if (line == 1 ? l != "class Module(Module):" : !(l.empty() || IsDeclaration(l, &to)))
+        bad(line, "not a module declaration torch writes");
+    }
+    if (line == 0) bad(0, "empty");
+  }
+  // Every named class is declared, and none contains itself (torch would recurse).
+  std::unordered_map<std::string, int> state;  // 1: on the path, 2: done
+  std::function<void(const std::string&)> visit = [&](const std::string& c) {
+    int& s = state[c];
+    if (s == 2) return;
+    if (s == 1) throw InputError(path + ": corrupt " + what + " (type records: module " + c + " contains itself)");
+    s = 1;
+    const auto it = refs.find(c);
+    if (it == refs.end()) throw InputError(path + ": corrupt " + what + " (type records: module " + c + " not declared)");
+    for (const std::string& r : it->second) visit(r);
+    state[c] = 2;
+  };
+  for (const auto& [c, _] : refs) visit(c);
+}
+
+void CheckArchiveTypes(const std::string& bytes, const std::string& path, const std::string& what) {
+  CheckArchiveTypes(
+      [&](uint64_t pos, void* buf, size_t n) -> size_t {
+        if (pos >= bytes.size()) return 0;
+        n = static_cast<size_t>(std::min<uint64_t>(n, bytes.size() - pos));
+        std::memcpy(buf, bytes.data() + pos, n);
+        return n;
+      },
+      bytes.size(), path, what);
+}
 
 void SaveCheckpoint(const std::string& path, const CheckpointMeta& meta, double wall_s_total, const Learner& learner,
                     env::VecEnv& venv, const LoopState& st, bool with_validation) {
@@ -235,20 +390,20 @@ LoadedCheckpoint LoadCheckpoint(const std::string& path, const CheckpointMeta& e
       }
     } fd{::open(path.c_str(), O_RDONLY)};
     if (fd.fd < 0) throw InputError(path + ": cannot open (missing or unreadable)");
+    const std::function<size_t(uint64_t, void*, size_t)> read = [&](uint64_t pos, void* buf, size_t n) -> size_t {
+      if (pos >= payload) return 0;
+      n = static_cast<size_t>(std::min<uint64_t>(n, payload - pos));
+      size_t done = 0;
+      while (done < n) {
+        const ssize_t r = ::pread(fd.fd, static_cast<char*>(buf) + done, n - done, static_cast<off_t>(pos + done));
+        if (r <= 0) break;
+        done += static_cast<size_t>(r);
+      }
+      return done;
+    };
+    CheckArchiveTypes(read, payload, path, "checkpoint");
     torch::serialize::InputArchive a;
-    a.load_from(
-        [&](uint64_t pos, void* buf, size_t n) -> size_t {
-          if (pos >= payload) return 0;
-          n = static_cast<size_t>(std::min<uint64_t>(n, payload - pos));
-          size_t done = 0;
-          while (done < n) {
-            const ssize_t r = ::pread(fd.fd, static_cast<char*>(buf) + done, n - done, static_cast<off_t>(pos + done));
-            if (r <= 0) break;
-            done += static_cast<size_t>(r);
-          }
-          return done;
-        },
-        [&]() -> size_t { return static_cast<size_t>(payload); });
+    a.load_from(read, [&]() -> size_t { return static_cast<size_t>(payload); });
     c10::IValue meta_v;
     if (!a.try_read("meta", meta_v) || !meta_v.isString()) throw InputError(path + ": not a training checkpoint");
     out.wall_s_total = CheckMeta(meta_v.toStringRef(), expect, path);
@@ -306,6 +461,8 @@ torch::Tensor RngToTensor(const Rng& r) {
 }
 
 void RngFromTensor(const torch::Tensor& t, Rng* r) {
+  if (t.numel() != 4 || t.scalar_type() != torch::kInt64)
+    throw std::runtime_error("an RNG state is not int64 [4]");  // LoadCheckpoint: InputError naming the file
   uint64_t s[4];
   std::memcpy(s, t.contiguous().data_ptr<int64_t>(), sizeof s);
   r->set_state(s);

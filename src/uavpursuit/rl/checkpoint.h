@@ -18,6 +18,7 @@
 #include <torch/torch.h>
 
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <string>
 #include <vector>
@@ -86,5 +87,15 @@ torch::Tensor RngToTensor(const Rng& rng);
 void RngFromTensor(const torch::Tensor& t, Rng* rng);
 /// A fresh tensor read from `archive` (InputArchive::read into a defined tensor fails across sizes).
 torch::Tensor ReadTensor(torch::serialize::InputArchive& archive, const char* key);
+
+/// Refuses, before torch parses it, a torch archive whose TorchScript type records (code/*.py) are not the plain
+/// module declarations an OutputArchive writes (`class Module(Module):`, `__parameters__`/`__buffers__` lists,
+/// `name : Type` lines, the types acyclic): LibTorch 1.13's type parser crashes (SIGSEGV) on some malformed ones
+/// (fuzz/regressions/fuzz_policy_file/). `read(pos, buf, n)` reads the archive's bytes, `size` is its size.
+/// Throws InputError "`path`: corrupt `what` (<record> line <k>: ...)".
+void CheckArchiveTypes(const std::function<size_t(uint64_t pos, void* buf, size_t n)>& read, uint64_t size,
+                       const std::string& path, const std::string& what);
+/// The same for an archive held in memory.
+void CheckArchiveTypes(const std::string& bytes, const std::string& path, const std::string& what);
 
 }  // namespace uavpursuit::rl

@@ -16,6 +16,7 @@
 #include "uavpursuit/nn/modules.h"
 #include "uavpursuit/policy/heuristic.h"
 #include "uavpursuit/policy/registry.h"
+#include "uavpursuit/rl/checkpoint.h"
 #include "uavpursuit/rl/learned_method.h"
 
 namespace uavpursuit::rl {
@@ -67,6 +68,7 @@ PolicyHeader ReadFileParts(const std::string& path, std::string* actor_bytes) {
   content.resize(VerifyChecksummedBytes(content, path, "policy file", EndsLikeZipArchive).payload_bytes);
   PolicyHeader h;
   try {
+    CheckArchiveTypes(content, path, "or not a policy file");
     std::istringstream is(content);
     torch::serialize::InputArchive a;
     a.load_from(is);
@@ -129,10 +131,13 @@ class TorchPolicy : public policy::PursuerPolicy {
       : h_(std::move(h)), bytes_(std::move(actor_bytes)) {
     actor_ = GetLearnedMethod(h_.algo, path + ": algo").MakeActor(h_.num_pursuers, h_.num_evaders, h_.net);
     try {
+      CheckArchiveTypes(bytes_, path, "policy file (actor weights)");
       std::istringstream is(bytes_);
       torch::serialize::InputArchive a;
       a.load_from(is);
       module().load(a);
+    } catch (const InputError&) {
+      throw;
     } catch (const std::exception& e) {
       std::string what = e.what();
       throw InputError(path + ": actor weights do not match the header (" + what.substr(0, what.find('\n')) + ")");

@@ -1,0 +1,91 @@
+// Regression tests for what the LibTorch fuzz targets found (fuzz/fuzz_policy_file.cc, fuzz/fuzz_checkpoint.cc,
+// fuzz/fuzz_train_config.cc, fuzz/fuzz_experiment_config.cc; docs/integrity.md "Fuzzing"): every input saved in
+// fuzz/regressions/<target>/ goes through that target's loader as the target feeds it and must end in success or
+// a one-line InputError (a crash ends the test binary). The core targets' inputs: tests/common/fuzz_regression_test.cc.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "uavpursuit/common/atomic_file.h"
+#include "uavpursuit/common/error.h"
+#include "uavpursuit/common/integrity.h"
+#include "uavpursuit/env/pursuit_env.h"
+#include "uavpursuit/env/scenario.h"
+#include "uavpursuit/env/vec_env.h"
+#include "uavpursuit/rl/checkpoint.h"
+#include "uavpursuit/rl/learner.h"
+#include "uavpursuit/rl/policy_file.h"
+#include "uavpursuit/rl/train_config.h"
+#include "../test_util.h"
+
+namespace uavpursuit::rl {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Runs `load` on every input of fuzz/regressions/<target>/ (its bytes, as the fuzzer had them); returns how many
+// there were. A thrown InputError must be one line.
+int Replay(const std::string& target, const std::function<void(const std::string& input)>& load) {
+  const fs::path dir = fs::path(UAVP_SOURCE_DIR) / "fuzz" / "regressions" / target;
+  int n = 0;
+  if (!fs::exists(dir)) return 0;
+  SetIntegrityWarningHandler([](const std::string&) {});  // old-file warnings are expected
+  for (const auto& e : fs::directory_iterator(dir)) {
+    ++n;
+    try {
+      load(ReadFile(e.path().string()));
+    } catch (const InputError& err) {
+      const std::string m = err.what();
+      EXPECT_EQ(m.find('\n'), std::string::npos) << e.path() << ": " << m;
+      EXPECT_FALSE(m.empty()) << e.path();
+    }
+  }
+  SetIntegrityWarningHandler(nullptr);
+  return n;
+}
+
+// The binary targets' first byte (fuzz/fuzz_util.h AsBinaryFile): odd = the rest with a valid checksum footer.
+std::string WriteAsBinaryFile(const std::string& input, const std::string& path) {
+  std::string rest = input.empty() ? std::string() : input.substr(1);
+  if (!input.empty() && (input[0] & 1)) rest += IntegrityFooter(Sha256Hex(rest), rest.size());
+  WriteFileAtomic(path, rest);
+  return path;
+}
+
+TEST(FuzzRegressionLearnTest, PolicyFileInputs) {
+  // torchscript_bad_class_line.pt: a policy file whose actor archive's TorchScript type record has
+  // `g_buffers__ = []` for `__buffers__ = []` made LibTorch 1.13's type parser crash (SIGSEGV) under a valid
+  // checksum; now refused by CheckArchiveTypes (rl/checkpoint.h).
+  const env::Scenario sc = env::LoadScenario(std::string(UAVP_SOURCE_DIR) + "/scenarios/3v1_fan.yaml");
+  const std::string path = test::FreshTempDir("fuzz_regression_policy") + "/policy.pt";
+  const int n = Replay("fuzz_policy_file", [&](const std::string& input) {
+    auto pol = LoadPolicyFile(WriteAsBinaryFile(input, path), sc);
+    const int D = env::ObservationDim(sc.num_pursuers, sc.num_evaders);
+    std::vector<float> obs(static_cast<size_t>(sc.num_pursuers) * D, 0.25f), act(sc.num_pursuers * 3);
+    pol->Act(nullptr, 1, obs.data(), act.data());
+  });
+  EXPECT_GE(n, 1);
+}
+
+TEST(FuzzRegressionLearnTest, CheckpointInputs) {
+  const env::Scenario sc = env::LoadScenario(std::string(UAVP_SOURCE_DIR) + "/scenarios/3v1_fan.yaml");
+  const TrainConfig cfg = LoadTrainConfig(std::string(UAVP_SOURCE_DIR) + "/fuzz/train_tiny.yaml", "brnn");
+  const int D = env::ObservationDim(sc.num_pursuers, sc.num_evaders);
+  const CheckpointMeta expect{cfg.algo, sc.name, sc.num_pursuers, sc.num_evaders, D, 1, TrainConfigToYaml(cfg)};
+  const std::string path = test::FreshTempDir("fuzz_regression_checkpoint") + "/checkpoint.pt";
+  Replay("fuzz_checkpoint", [&](const std::string& input) {
+    Rng init(1);
+    auto learner = MakeLearner(cfg, sc.num_pursuers, sc.num_evaders, init, {2, 3});
+    const LoadedCheckpoint ck =
+        LoadCheckpoint(WriteAsBinaryFile(input, path), expect, cfg.validation.every_episodes > 0, *learner);
+    env::VecEnv venv(&sc, &cfg.reward, cfg.num_envs, 1);
+    venv.ResetAll();
+    RestoreEnvs(ck.envs, venv, path);
+  });
+}
+
+}  // namespace
+}  // namespace uavpursuit::rl
