@@ -16,7 +16,8 @@ command -v clang++ > /dev/null || { echo "fuzz: clang++ not found (scripts/setup
 args=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ -DUAVP_SANITIZE=ON -DUAVP_FUZZ=ON
       -DUAVP_BUILD_BENCH=OFF)
 [[ -n "${NO_TORCH:-}" ]] && args+=(-DUAVP_WITH_TORCH=OFF)
-cmake -S . -B "$build" "${args[@]}" > "$build.cmake.log" 2>&1 || { cat "$build.cmake.log"; exit 1; }
+mkdir -p "$build"  # its configure log inside it (not beside it in the checkout)
+cmake -S . -B "$build" "${args[@]}" > "$build/cmake.log" 2>&1 || { cat "$build/cmake.log"; exit 1; }
 targets=("$@")
 if (( ${#targets[@]} == 0 )); then
   for f in fuzz/fuzz_*.cc; do

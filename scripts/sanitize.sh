@@ -13,7 +13,8 @@ command -v clang++ > /dev/null || { echo "sanitize: clang++ not found (apt-get i
 args=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ -DUAVP_SANITIZE=ON -DUAVP_BUILD_BENCH=OFF)
 [[ -n "${NO_TORCH:-}" ]] && args+=(-DUAVP_WITH_TORCH=OFF)
 [[ -n "${FUZZ:-}" ]] && args+=(-DUAVP_FUZZ=ON)
-cmake -S . -B "$build" "${args[@]}" > "$build.cmake.log" 2>&1 || { cat "$build.cmake.log"; exit 1; }
+mkdir -p "$build"  # its configure log inside it (not beside it in the checkout)
+cmake -S . -B "$build" "${args[@]}" > "$build/cmake.log" 2>&1 || { cat "$build/cmake.log"; exit 1; }
 cmake --build "$build" -j"$jobs"
 # halt_on_error: a report is a failure, not a log line. detect_leaks=0: LibTorch's and OpenBLAS's static
 # allocations (never freed by design) would fill LeakSanitizer's report; use ASAN_OPTIONS to turn it back on.
