@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs every Debian package uavpursuit needs (idempotent; needs root or sudo), then the npm packages of
-# web/ (three.js for `uavpursuit replay`, playwright-core for its browser test) pinned by web/package-lock.json.
+# web/ (three.js for `uavpursuit replay` and esbuild to bundle it, playwright-core for its browser test) pinned
+# by web/package-lock.json, and the replay's three.js bundle (web/bundle.mjs).
 # Usage: scripts/setup.sh [--no-torch | --python-bench | --fuzz]
 #   --no-torch: core only, no LibTorch learners
 #   --python-bench: also Debian's python3-torch (the same LibTorch) for bench/python_compare.py and the
@@ -36,11 +37,15 @@ if (( ${#missing[@]} )); then
 else
   echo "setup: all packages present"
 fi
-# web/node_modules from the lock file (npm ci), again whenever the lock file is newer than the install.
+# web/node_modules from the lock file (npm ci), again whenever the lock file differs from the one installed
+# (a copy is kept in node_modules: npm's own node_modules/.package-lock.json is rewritten by other npm commands,
+# so its time says nothing).
 web="$(cd "$(dirname "$0")/.." && pwd)/web"
-if [[ ! -f "$web/node_modules/.package-lock.json" || "$web/package-lock.json" -nt "$web/node_modules/.package-lock.json" ]]; then
+if ! cmp -s "$web/package-lock.json" "$web/node_modules/.uavp-installed-lock.json"; then
   echo "setup: npm ci in web/"
-  (cd "$web" && npm ci --no-audit --no-fund --loglevel=error)
+  (cd "$web" && npm ci --no-audit --no-fund --loglevel=error && cp package-lock.json node_modules/.uavp-installed-lock.json)
 else
   echo "setup: web/node_modules up to date"
 fi
+# The three.js bundle `uavpursuit replay` inlines (only what the viewer uses; rewritten only when it changes).
+node "$web/bundle.mjs"

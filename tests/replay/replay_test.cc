@@ -56,7 +56,7 @@ void ExpectInputError(const std::vector<ReplayInput>& in, const ReplayOptions& o
 }
 
 TEST_F(ReplayTest, EmbedsThreeViewerAndRuns) {
-  if (FindThreeJs().empty()) GTEST_SKIP() << "web/node_modules/three not installed (scripts/setup.sh)";
+  if (FindThreeJs().empty()) GTEST_SKIP() << "web/node_modules/.uavp/three-bundle.js not made (scripts/setup.sh)";
   const std::string a = Record("3v1_fan", "heuristic", 3, "a.csv"), b = Record("3v1_fan", "intercept", 3, "b.csv");
   ReplaySummary s;
   const std::string html = BuildReplayHtml({{a, "heuristic"}, {b, ""}}, {}, &s);
@@ -66,10 +66,14 @@ TEST_F(ReplayTest, EmbedsThreeViewerAndRuns) {
   EXPECT_GT(s.duration_s, 10);
   EXPECT_EQ(s.bytes, html.size());
   EXPECT_LT(html.size(), 2000000u);
-  // Self-contained: three's module with its core import turned into the page's placeholder, no URL to fetch.
-  EXPECT_NE(html.find("\"__UAVP_THREE_CORE__\""), std::string::npos);
-  EXPECT_NE(html.find("from '__UAVP_THREE__'"), std::string::npos);
-  EXPECT_EQ(html.find("./three.core.min.js\""), std::string::npos);
+  // Self-contained: the three.js bundle inlined as a classic script (its header, its global, its licence), no
+  // module import and no URL to fetch.
+  EXPECT_NE(html.find("<script id=\"three\">/* uavpursuit replay: three.js " + s.three_version), std::string::npos);
+  EXPECT_NE(html.find("__uavpThree="), std::string::npos);
+  EXPECT_NE(html.find("SPDX-License-Identifier: MIT"), std::string::npos);
+  EXPECT_EQ(html.find("import("), std::string::npos);
+  EXPECT_EQ(html.find("from'three'"), std::string::npos);
+  EXPECT_EQ(html.find("from 'three'"), std::string::npos);
   EXPECT_EQ(html.find("<script src"), std::string::npos);
   EXPECT_EQ(html.find("<link "), std::string::npos);
   EXPECT_EQ(html.find("{{"), std::string::npos) << "every placeholder filled";
@@ -81,7 +85,7 @@ TEST_F(ReplayTest, EmbedsThreeViewerAndRuns) {
   // Exactly one closing tag per script element (the embedded sources cannot close theirs).
   size_t scripts = 0;
   for (size_t p = html.find("</script>"); p != std::string::npos; p = html.find("</script>", p + 1)) ++scripts;
-  EXPECT_EQ(scripts, 5u);
+  EXPECT_EQ(scripts, 3u) << "the data, three.js, the viewer";
   EXPECT_NE(html.find("\"layout\":\"overlay\""), std::string::npos) << "auto: two runs overlaid";
   EXPECT_NE(html.find("\"perfect_channel\":true"), std::string::npos) << "the default channel delivers everything";
   ReplayOptions side;
@@ -133,6 +137,27 @@ TEST_F(ReplayTest, MissingThreeJsSaysToRunSetup) {
     ADD_FAILURE() << "a missing install is not bad input: " << e.what();
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("run scripts/setup.sh"), std::string::npos) << e.what();
+  }
+  // A bundle made for another viewer (one the viewer's THREE.Name missing) or a file that is no bundle.
+  MakeDirs(dir_ + "/stale");
+  MakeDirs(dir_ + "/junk");
+  WriteFileAtomic(dir_ + "/stale/three-bundle.js",
+                  "/* uavpursuit replay: three.js 0.1.0 (MIT licence, at the end), exports Color,OrbitControls */\nvar "
+                  "__uavpThree={};\n");
+  WriteFileAtomic(dir_ + "/junk/three-bundle.js", "var x = 1;\n");
+  for (const auto& [dir, needle] : std::vector<std::pair<std::string, std::string>>{
+           {"stale", "lacks "}, {"junk", "is not a three.js bundle"}}) {
+    o.three_dir = dir_ + "/" + dir;
+    EXPECT_EQ(FindThreeJs(o.three_dir), o.three_dir);
+    try {
+      BuildReplayHtml({{fan, ""}}, o);
+      ADD_FAILURE() << dir << ": no error";
+    } catch (const InputError& e) {
+      ADD_FAILURE() << "a stale install is not bad input: " << e.what();
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("run scripts/setup.sh"), std::string::npos) << e.what();
+    }
   }
   EXPECT_TRUE(IsReplayableTrajectory(fan));
   WriteFileAtomic(dir_ + "/v1.csv", std::string(report::kTrajectoryCsvHeaderV1) + "\n");

@@ -16,17 +16,16 @@ function fail(msg) {
   console.error(msg);
 }
 
-// The WebGL context is made before three.js is imported, while the browser compiles the module. Antialiased
-// unless WebGL runs in software (SwiftShader, llvmpipe: headless browsers, machines without a GPU), where
-// multisampling costs a third of the frame rate (docs/design.md "Replay"); the software check needs a context,
-// so the first one is made without multisampling and replaced only on a GPU.
-const blobUrl = (text) => URL.createObjectURL(new Blob([text], { type: 'text/javascript' }));
+// three.js: the bundle of the parts this viewer uses (web/bundle.mjs), inlined by `uavpursuit replay` as a
+// classic script before this module, which sets __uavpThree: parsed with the page, no blob: URLs or imports.
+// The WebGL context is antialiased unless WebGL runs in software (SwiftShader, llvmpipe: headless browsers,
+// machines without a GPU), where multisampling costs a third of the frame rate (docs/design.md "Replay");
+// the software check needs a context, so the first one is made without multisampling and replaced only on a GPU.
 let THREE, OrbitControls, canvas, gl, softwareGl = false;
 try {
-  const coreUrl = blobUrl($('three-core').textContent);
-  const threeUrl = blobUrl($('three-module').textContent.replaceAll('__UAVP_THREE_CORE__', coreUrl));
-  const orbitUrl = blobUrl($('three-orbit').textContent.replaceAll('__UAVP_THREE__', threeUrl));
-  const imported = Promise.all([import(threeUrl), import(orbitUrl)]);
+  THREE = globalThis.__uavpThree;
+  if (!THREE || !THREE.OrbitControls) throw new Error('the inlined three.js bundle did not load');
+  ({ OrbitControls } = THREE);
   const makeContext = (antialias) => {
     const c = document.createElement('canvas');
     const g = c.getContext('webgl2', { antialias, alpha: false, depth: true, stencil: false, premultipliedAlpha: true,
@@ -44,7 +43,6 @@ try {
     }
   }
   mark('context');
-  [THREE, { OrbitControls }] = await imported;
 } catch (e) {
   fail('Could not load three.js from the page: ' + e);
   throw e;
@@ -60,6 +58,7 @@ const DEG = Math.PI / 180;
 // Data: one entry per UAV and run, columns decoded from base64 little-endian arrays.
 
 function decode(b64) {
+  if (Uint8Array.fromBase64) return Uint8Array.fromBase64(b64).buffer;  // native (Chromium 140+, Firefox 133+)
   const bin = atob(b64);
   const u = new Uint8Array(bin.length);
   for (let i = 0; i < bin.length; ++i) u[i] = bin.charCodeAt(i);
@@ -158,6 +157,9 @@ let renderer;
 try {
   if (!gl) throw new Error('no WebGL2 context');
   renderer = new THREE.WebGLRenderer({ canvas, context: gl });
+  // Only three's own materials: no shader of ours to report on. Checking would wait for every program's
+  // compilation in the GPU process before the first frame's other draw calls are even queued.
+  renderer.debug.checkShaderErrors = false;
 } catch (e) {
   fail('WebGL is not available in this browser: ' + e.message);
   throw e;

@@ -1,6 +1,7 @@
 #include "uavpursuit/replay/replay.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -22,10 +23,11 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Files of the three.js package that a replay inlines (relative to the package directory).
-const char* const kThreeCore = "build/three.core.min.js";
-const char* const kThreeModule = "build/three.module.min.js";
-const char* const kOrbitControls = "examples/jsm/controls/OrbitControls.js";
+// The three.js bundle a replay inlines: made by web/bundle.mjs (scripts/setup.sh, after `npm ci`) from the
+// three.js package, only the parts the viewer uses, as one classic script setting the global `__uavpThree`.
+// Its first line: "/* uavpursuit replay: three.js <version> (...), exports <Name>,<Name>,... */".
+const char* const kThreeBundle = "three-bundle.js";
+const char* const kBundleTag = "/* uavpursuit replay: three.js ";
 
 std::string Base64(const void* data, size_t n) {
   static const char* const kAlphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
@@ -288,11 +290,9 @@ bool EveryLinkUp(const std::vector<Run>& runs) {
 }  // namespace
 
 std::string FindThreeJs(const std::string& three_dir) {
-  const std::string dir = three_dir.empty() ? FindDataPath("web/node_modules/three") : three_dir;
+  const std::string dir = three_dir.empty() ? FindDataPath("web/node_modules/.uavp") : three_dir;
   std::error_code ec;
-  for (const char* f : {kThreeCore, kThreeModule, kOrbitControls, "package.json"})
-    if (!fs::is_regular_file(dir + "/" + f, ec)) return "";
-  return dir;
+  return fs::is_regular_file(dir + "/" + kThreeBundle, ec) ? dir : "";
 }
 
 bool IsReplayableTrajectory(const std::string& path) {
@@ -356,24 +356,32 @@ std::string BuildReplayHtml(const std::vector<ReplayInput>& inputs, const Replay
   if (three.empty()) {
     throw std::runtime_error(
         "replay: three.js is not installed (looked for " +
-        (opt.three_dir.empty() ? std::string("web/node_modules/three") : opt.three_dir) +
-        " in the working directory and the checkout): run scripts/setup.sh (it runs `npm ci` in web/)");
+        (opt.three_dir.empty() ? std::string("web/node_modules/.uavp/") : opt.three_dir + "/") + kThreeBundle +
+        " in the working directory and the checkout): run scripts/setup.sh (`npm ci` and web/bundle.mjs in web/)");
   }
-  std::string three_version = "?";
-  try {
-    three_version = nlohmann::json::parse(ReadAsset(three, "package.json")).at("version").get<std::string>();
-  } catch (const nlohmann::json::exception&) {
-    throw std::runtime_error("replay: " + three + "/package.json has no version: run scripts/setup.sh");
+  // The bundle names its three.js version and exports on its first line: every `THREE.Name` of the viewer
+  // compiled into this binary must be among them (a bundle made for another viewer is refused).
+  const std::string bundle = ReadAsset(three, kThreeBundle);
+  const std::string first = bundle.substr(0, bundle.find('\n'));
+  const size_t ex = first.find("), exports ");
+  if (first.rfind(kBundleTag, 0) != 0 || ex == std::string::npos || first.size() < 3 ||
+      first.compare(first.size() - 3, 3, " */") != 0) {
+    throw std::runtime_error("replay: " + three + "/" + kThreeBundle +
+                             " is not a three.js bundle of web/bundle.mjs: run scripts/setup.sh");
   }
-  // three.module imports three.core by a relative URL and OrbitControls imports 'three': the page loads them
-  // from blob: URLs, so each import becomes a placeholder that the page replaces by the URL it made.
-  std::string core = ReadAsset(three, kThreeCore), mod = ReadAsset(three, kThreeModule),
-              orbit = ReadAsset(three, kOrbitControls);
-  if (ReplaceAll(&mod, "\"./three.core.min.js\"", "\"__UAVP_THREE_CORE__\"") < 1 ||
-      ReplaceAll(&orbit, "from 'three';", "from '__UAVP_THREE__';") < 1 || orbit.find("from '.") != std::string::npos) {
-    throw std::runtime_error("replay: three.js " + three_version + " in " + three +
-                             " imports its files differently than the pinned version (web/package-lock.json): run "
-                             "scripts/setup.sh");
+  const std::string head = first.substr(std::strlen(kBundleTag));
+  const std::string three_version = head.substr(0, head.find(' '));
+  std::string exports = "," + first.substr(ex + 11, first.size() - 3 - (ex + 11)) + ",";
+  const std::string js = kViewerJs;
+  for (size_t p = js.find("THREE."); p != std::string::npos; p = js.find("THREE.", p + 6)) {
+    if (p > 0 && (std::isalnum(static_cast<unsigned char>(js[p - 1])) || js[p - 1] == '_' || js[p - 1] == '$')) continue;
+    size_t e = p + 6;
+    while (e < js.size() && (std::isalnum(static_cast<unsigned char>(js[e])) || js[e] == '_' || js[e] == '$')) ++e;
+    const std::string name = js.substr(p + 6, e - p - 6);
+    if (!name.empty() && exports.find("," + name + ",") == std::string::npos) {
+      throw std::runtime_error("replay: the three.js bundle in " + three + " lacks " + name +
+                               ", which this viewer uses (made for another version): run scripts/setup.sh");
+    }
   }
 
   nlohmann::json data;
@@ -420,9 +428,7 @@ std::string BuildReplayHtml(const std::vector<ReplayInput>& inputs, const Replay
   const std::string html = FillTemplate(kViewerHtml, {{"TITLE", HtmlEscape(title)},
                                                       {"CSS", kViewerCss},
                                                       {"THREE_VERSION", HtmlEscape(three_version)},
-                                                      {"THREE_CORE", ScriptSafe(core)},
-                                                      {"THREE_MODULE", ScriptSafe(mod)},
-                                                      {"ORBIT_CONTROLS", ScriptSafe(orbit)},
+                                                      {"THREE_BUNDLE", ScriptSafe(bundle)},
                                                       {"DATA", json},
                                                       {"VIEWER_JS", ScriptSafe(kViewerJs)}});
   if (summary != nullptr) {

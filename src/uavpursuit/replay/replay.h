@@ -1,7 +1,8 @@
 // The interactive 3D replay (`uavpursuit replay`, docs/design.md "Replay"): one self-contained HTML file that
 // plays recorded episodes (report/trajectory_csv.h) in the browser on three.js, with no network access. The
-// viewer (web/viewer/: html, css, js) is compiled into the binary; three.js and its OrbitControls addon come
-// from web/node_modules/three (installed by scripts/setup.sh: `npm ci` in web/) and are inlined into every file.
+// viewer (web/viewer/: html, css, js) is compiled into the binary; three.js comes as a bundle of the parts the
+// viewer uses (web/node_modules/.uavp/three-bundle.js, made from the npm package by web/bundle.mjs, both run by
+// scripts/setup.sh) and is inlined into every file.
 #pragma once
 
 #include <string>
@@ -26,7 +27,7 @@ struct ReplayOptions {
   /// name, found as scenarios/<name>.yaml or scenarios/teams/<name>.yaml (FindDataPath).
   const env::Scenario* scenario = nullptr;
   std::string scenario_file;
-  std::string three_dir;     ///< the three.js npm package; "" = web/node_modules/three (FindDataPath)
+  std::string three_dir;     ///< directory of the three.js bundle; "" = web/node_modules/.uavp (FindDataPath)
   double trail_s = 30;       ///< initial trail length (s; 0 = the whole track); the viewer changes it
   /// How several runs are shown at first (the viewer switches): "overlay" (one view, every run), "side-by-side"
   /// (one view per run, same clock) or "auto": overlay for two runs, side by side for three or more.
@@ -41,8 +42,8 @@ struct ReplaySummary {
   size_t bytes = 0;
 };
 
-/// Directory of the three.js package a replay inlines (`three_dir`, or web/node_modules/three found from the
-/// working directory or the binary's checkout) if its files are there, else "".
+/// Directory of the three.js bundle a replay inlines (`three_dir`, or web/node_modules/.uavp found from the
+/// working directory or the binary's checkout) if three-bundle.js is there, else "".
 std::string FindThreeJs(const std::string& three_dir = "");
 
 /// True when `path` is a trajectory CSV of the current version (a replay can be made of it); false for a
