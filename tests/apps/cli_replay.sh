@@ -39,7 +39,7 @@ expect2 "bad status cell" "bad_status.csv:5: column status" "$bin" replay --inpu
 [[ -f "$o" ]] && { echo "FAIL: a refused replay wrote $o"; fail=1; }
 "$bin" replay --help | grep -q -- "--trail" || { echo "FAIL: --help lacks --trail"; fail=1; }
 
-if [[ -f "$src/web/node_modules/.uavp/three-bundle.js" ]]; then
+if [[ -f "$src/web/node_modules/.uavp/three-bundle.txt" ]]; then
   # From another working directory: the three.js bundle and the scenario are found through the binary's checkout.
   (cd "$tmp" && mkdir -p elsewhere && cd elsewhere && "$bin" replay --input ../h.csv --input ../i.csv --label heuristic \
       --label intercept --out ../sub/r.html) > "$tmp/out" || { echo "FAIL: replay"; exit 1; }

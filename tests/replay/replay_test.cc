@@ -56,7 +56,7 @@ void ExpectInputError(const std::vector<ReplayInput>& in, const ReplayOptions& o
 }
 
 TEST_F(ReplayTest, EmbedsThreeViewerAndRuns) {
-  if (FindThreeJs().empty()) GTEST_SKIP() << "web/node_modules/.uavp/three-bundle.js not made (scripts/setup.sh)";
+  if (FindThreeJs().empty()) GTEST_SKIP() << "web/node_modules/.uavp/three-bundle.txt not made (scripts/setup.sh)";
   const std::string a = Record("3v1_fan", "heuristic", 3, "a.csv"), b = Record("3v1_fan", "intercept", 3, "b.csv");
   ReplaySummary s;
   const std::string html = BuildReplayHtml({{a, "heuristic"}, {b, ""}}, {}, &s);
@@ -66,11 +66,11 @@ TEST_F(ReplayTest, EmbedsThreeViewerAndRuns) {
   EXPECT_GT(s.duration_s, 10);
   EXPECT_EQ(s.bytes, html.size());
   EXPECT_LT(html.size(), 2000000u);
-  // Self-contained: the three.js bundle inlined as a classic script (its header, its global, its licence), no
-  // module import and no URL to fetch.
-  EXPECT_NE(html.find("<script id=\"three\">/* uavpursuit replay: three.js " + s.three_version), std::string::npos);
-  EXPECT_NE(html.find("__uavpThree="), std::string::npos);
-  EXPECT_NE(html.find("SPDX-License-Identifier: MIT"), std::string::npos);
+  // Self-contained: the three.js bundle inlined (its header line, then the base64 of its gzip: "H4sI" is the
+  // gzip magic), no module import and no URL to fetch.
+  EXPECT_NE(html.find("<script type=\"text/plain\" id=\"three\">/* uavpursuit replay: three.js " + s.three_version),
+            std::string::npos);
+  EXPECT_NE(html.find(" */\nH4sI"), std::string::npos);
   EXPECT_EQ(html.find("import("), std::string::npos);
   EXPECT_EQ(html.find("from'three'"), std::string::npos);
   EXPECT_EQ(html.find("from 'three'"), std::string::npos);
@@ -141,12 +141,14 @@ TEST_F(ReplayTest, MissingThreeJsSaysToRunSetup) {
   // A bundle made for another viewer (one the viewer's THREE.Name missing) or a file that is no bundle.
   MakeDirs(dir_ + "/stale");
   MakeDirs(dir_ + "/junk");
-  WriteFileAtomic(dir_ + "/stale/three-bundle.js",
-                  "/* uavpursuit replay: three.js 0.1.0 (MIT licence, at the end), exports Color,OrbitControls */\nvar "
-                  "__uavpThree={};\n");
-  WriteFileAtomic(dir_ + "/junk/three-bundle.js", "var x = 1;\n");
+  WriteFileAtomic(dir_ + "/stale/three-bundle.txt",
+                  "/* uavpursuit replay: three.js 0.1.0 (MIT licence, at the end), exports Color,OrbitControls */\nH4sIAAAA\n");
+  WriteFileAtomic(dir_ + "/junk/three-bundle.txt", "var x = 1;\n");
+  MakeDirs(dir_ + "/plain");  // the right header, then script text instead of base64
+  WriteFileAtomic(dir_ + "/plain/three-bundle.txt",
+                  "/* uavpursuit replay: three.js 0.1.0 (MIT licence, at the end), exports Color */\nvar x = 1;\n");
   for (const auto& [dir, needle] : std::vector<std::pair<std::string, std::string>>{
-           {"stale", "lacks "}, {"junk", "is not a three.js bundle"}}) {
+           {"stale", "lacks "}, {"junk", "is not a three.js bundle"}, {"plain", "is not a three.js bundle"}}) {
     o.three_dir = dir_ + "/" + dir;
     EXPECT_EQ(FindThreeJs(o.three_dir), o.three_dir);
     try {

@@ -9,7 +9,7 @@ set -euo pipefail
 bin=$1 src=$2 art=${3:-$PWD/browser_artifacts}
 chromium=${UAVP_CHROMIUM:-/usr/bin/chromium}
 if [[ ! -x "$chromium" ]]; then echo "SKIP: $chromium not found (scripts/setup.sh installs Debian's chromium)"; exit 77; fi
-if [[ ! -d "$src/web/node_modules/playwright-core" || ! -f "$src/web/node_modules/.uavp/three-bundle.js" ]]; then
+if [[ ! -d "$src/web/node_modules/playwright-core" || ! -f "$src/web/node_modules/.uavp/three-bundle.txt" ]]; then
   echo "SKIP: $src/web/node_modules is not installed (scripts/setup.sh runs npm ci and web/bundle.mjs in web/)"; exit 77
 fi
 if ! command -v node > /dev/null; then echo "SKIP: node not found (scripts/setup.sh installs nodejs)"; exit 77; fi

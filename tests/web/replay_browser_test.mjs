@@ -152,7 +152,7 @@ try {
       const m = await page.evaluate(async () => {
         const r = () => window.__replay, first = () => r() && r().firstFrameMs;
         const shown = () => window.__committed.find((x) => x > first());
-        while (!r() || ((first() === undefined || shown() === undefined) && !r().errors.length)) await new Promise((res) => setTimeout(res, 10));
+        while (!r() || ((first() === undefined || shown() === undefined || !r().ready) && !r().errors.length)) await new Promise((res) => setTimeout(res, 10));
         return { ...(r().marks || {}), firstFrame: first(), shown: shown() };  // an older viewer has no marks
       });
       (firstFrames[file] ||= []).push({ ...m, cold: rep === 0 && file === opt.files[0] });
@@ -168,7 +168,7 @@ try {
       `${v[0].cold ? '; the first one cold' : ''}); committed to the compositor: min ${Math.min(...ms('shown')).toFixed(0)} ms, median ${median(ms('shown')).toFixed(0)} ms`);
     if (v[0].module !== undefined) {
       console.log(`     ${base}: median marks (ms after navigation start): ` +
-        ['module', 'context', 'three', 'renderer', 'scene', 'ui', 'firstFrame'].map(ph).join(', '));
+        ['module', 'context', 'three', 'renderer', 'scene', 'ui', 'firstFrame', 'shown', 'panel'].filter((k) => v[0][k] !== undefined).map(ph).join(', '));
     }
   }
   if (opt.timingOnly) {

@@ -1,8 +1,9 @@
 // The replay viewer (docs/design.md "Replay"): plays the recorded runs embedded in #replay-data on one clock,
 // overlaid in one view or side by side (one viewport per run, cameras linked or each following its own UAV).
-// three.js and OrbitControls are embedded as text and loaded from blob: URLs, so the page needs no network.
+// three.js (the parts used, and OrbitControls) is inlined, compressed, and run from the page: no network.
 // World frame as in the simulator: x east, y north, z up (metres); angles in the data are degrees.
-// window.__replay is the hook the browser test (tests/web/) drives and reads; hook.marks times the start-up.
+// window.__replay is the hook the browser test (tests/web/) drives and reads (once hook.ready: the side panel
+// is made after the first frame); hook.marks times the start-up.
 
 const $ = (id) => document.getElementById(id);
 const hook = (window.__replay = { ready: false, errors: [], marks: {} });
@@ -16,16 +17,21 @@ function fail(msg) {
   console.error(msg);
 }
 
-// three.js: the bundle of the parts this viewer uses (web/bundle.mjs), inlined by `uavpursuit replay` as a
-// classic script before this module, which sets __uavpThree: parsed with the page, no blob: URLs or imports.
-// The WebGL context is antialiased unless WebGL runs in software (SwiftShader, llvmpipe: headless browsers,
-// machines without a GPU), where multisampling costs a third of the frame rate (docs/design.md "Replay");
-// the software check needs a context, so the first one is made without multisampling and replaced only on a GPU.
+// three.js: the bundle of the parts this viewer uses (web/bundle.mjs), inlined by `uavpursuit replay` as the
+// base64 of its gzip (after a comment line naming the version): inflated by the browser's DecompressionStream
+// and run as a classic script, which sets __uavpThree (no eval, no blob: URLs or module imports). The page
+// holds a third of the bytes it would in plain text, which the browser reads and parses before anything else.
+// The WebGL context is made while the bundle inflates. Antialiased unless WebGL runs in software (SwiftShader,
+// llvmpipe: headless browsers, machines without a GPU), where multisampling costs a third of the frame rate
+// (docs/design.md "Replay"); the software check needs a context, so the first one is made without
+// multisampling and replaced only on a GPU.
 let THREE, OrbitControls, canvas, gl, softwareGl = false;
 try {
-  THREE = globalThis.__uavpThree;
-  if (!THREE || !THREE.OrbitControls) throw new Error('the inlined three.js bundle did not load');
-  ({ OrbitControls } = THREE);
+  const inflated = (async () => {
+    const text = $('three').textContent, b64 = text.slice(text.indexOf('\n') + 1).trim();
+    const gz = Uint8Array.fromBase64 ? Uint8Array.fromBase64(b64) : Uint8Array.from(atob(b64), (c) => c.charCodeAt(0));
+    return new Response(new Blob([gz]).stream().pipeThrough(new DecompressionStream('gzip'))).text();
+  })();
   const makeContext = (antialias) => {
     const c = document.createElement('canvas');
     const g = c.getContext('webgl2', { antialias, alpha: false, depth: true, stencil: false, premultipliedAlpha: true,
@@ -43,6 +49,12 @@ try {
     }
   }
   mark('context');
+  const script = document.createElement('script');
+  script.textContent = await inflated;
+  document.head.appendChild(script);  // runs now
+  THREE = globalThis.__uavpThree;
+  if (!THREE || !THREE.OrbitControls) throw new Error('the inlined three.js bundle did not run');
+  ({ OrbitControls } = THREE);
 } catch (e) {
   fail('Could not load three.js from the page: ' + e);
   throw e;
@@ -186,20 +198,36 @@ const center = new THREE.Vector3((lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, (lo[2
 const EXTENT = Math.max(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2], 200);
 const MARK = Math.max(30, EXTENT / 40);  // marker length (m)
 
-// Ground grid (500 m cells over the arena) and the arena's bounds.
+// Ground grid (500 m cells over the arena), the arena's bounds and the axes at the origin (x red = east,
+// y green = north, z blue = up): one line geometry, one draw call (software WebGL pays per draw). Colours
+// as sRGB hex; the bounds' are their former 60 % over the background, so nothing here needs blending.
 const A = SC.arena_half_width_m, Z0 = SC.floor_m, Z1 = SC.ceiling_m;
-const grid = new THREE.GridHelper(2 * A, Math.max(2, Math.round((2 * A) / 500)), 0x9aa6b4, 0xd3d9e1);
-grid.rotation.x = Math.PI / 2;
-grid.position.z = Z0;
-scene.add(grid);
-const bounds = new THREE.LineSegments(new THREE.EdgesGeometry(new THREE.BoxGeometry(2 * A, 2 * A, Z1 - Z0)),
-  new THREE.LineBasicMaterial({ color: 0x7f8c9a, transparent: true, opacity: 0.6 }));
-bounds.position.set(0, 0, (Z0 + Z1) / 2);
-scene.add(bounds);
-const axes = new THREE.AxesHelper(Math.max(500, EXTENT / 8));  // x red (east), y green (north), z blue (up)
-axes.setColors(new THREE.Color('#c0392b'), new THREE.Color('#27ae60'), new THREE.Color('#2c6fbb'));
-axes.position.set(0, 0, Z0);
-scene.add(axes);
+const staticLines = (() => {
+  const pos = [], col = [];
+  const seg = (a, b, hex) => {
+    const c = new THREE.Color(hex);
+    pos.push(...a, ...b);
+    col.push(c.r, c.g, c.b, c.r, c.g, c.b);
+  };
+  const n = Math.max(2, Math.round((2 * A) / 500)), step = (2 * A) / n;
+  for (let i = 0; i <= n; ++i) {
+    const v = -A + i * step, hex = 2 * i === n ? 0x9aa6b4 : 0xd3d9e1;
+    seg([v, -A, Z0], [v, A, Z0], hex);
+    seg([-A, v, Z0], [A, v, Z0], hex);
+  }
+  const B = 0xadb6c0;
+  for (const z of [Z0, Z1]) {
+    seg([-A, -A, z], [A, -A, z], B); seg([A, -A, z], [A, A, z], B); seg([A, A, z], [-A, A, z], B); seg([-A, A, z], [-A, -A, z], B);
+  }
+  for (const x of [-A, A]) for (const y of [-A, A]) seg([x, y, Z0], [x, y, Z1], B);
+  const L = Math.max(500, EXTENT / 8);
+  seg([0, 0, Z0], [L, 0, Z0], '#c0392b'); seg([0, 0, Z0], [0, L, Z0], '#27ae60'); seg([0, 0, Z0], [0, 0, Z0 + L], '#2c6fbb');
+  const g = new THREE.BufferGeometry();
+  g.setAttribute('position', new THREE.Float32BufferAttribute(pos, 3));
+  g.setAttribute('color', new THREE.Float32BufferAttribute(col, 3));
+  return new THREE.LineSegments(g, new THREE.LineBasicMaterial({ vertexColors: true }));
+})();
+scene.add(staticLines);
 
 // A UAV marker: a dart pointing along +x with its wings in the x-y plane and a fin up (oriented by heading,
 // flight-path angle and bank).
@@ -212,8 +240,20 @@ function dartGeometry(L) {
   return g;
 }
 const dartGeo = dartGeometry(MARK);
-const radiusGeo = new THREE.SphereGeometry(SC.capture_radius_m, 20, 12);
-const radiusMat = new THREE.MeshBasicMaterial({ color: 0xd62728, wireframe: true, transparent: true, opacity: 0.35 });
+// The capture radius: three great circles (the sphere's outline from any side) in #d62728 at 35 % over the
+// background, opaque: 144 segments, where a wireframe sphere drew ~1400 blended ones per evader.
+const radiusGeo = (() => {
+  const R = SC.capture_radius_m, K = 48, pos = [];
+  for (let k = 0; k < K; ++k) {
+    const a = (2 * Math.PI * k) / K, b = (2 * Math.PI * (k + 1)) / K;
+    const [ca, sa, cb, sb] = [Math.cos(a) * R, Math.sin(a) * R, Math.cos(b) * R, Math.sin(b) * R];
+    pos.push(ca, sa, 0, cb, sb, 0, ca, 0, sa, cb, 0, sb, 0, ca, sa, 0, cb, sb);
+  }
+  const g = new THREE.BufferGeometry();
+  g.setAttribute('position', new THREE.Float32BufferAttribute(pos, 3));
+  return g;
+})();
+const radiusMat = new THREE.LineBasicMaterial({ color: 0xe9adaf });
 
 // Trails: one line per UAV over all its rows, built once (typed arrays: position and colour per row, a
 // pursuer's own colour, an evader's threat level). A frame only moves the draw range and writes the
@@ -243,7 +283,7 @@ for (const r of runs) {
     u.head = -1;  // vertex holding the interpolated position (-1: none)
     r.group.add(u.trail);
     if (u.role === 'evader') {
-      u.radius = new THREE.Mesh(radiusGeo, radiusMat);
+      u.radius = new THREE.LineSegments(radiusGeo, radiusMat);
       r.group.add(u.radius);
     }
     u.label = document.createElement('div');
@@ -791,13 +831,19 @@ mark('ui');
 render();
 mark('firstFrame');
 hook.firstFrameMs = hook.marks.firstFrame;
-buildUi();
-updatePanel();
-requestAnimationFrame((now) => { last = now; loop(now); });
+// The title, run list, event list and table, then the animation loop, come after the first frame has been
+// committed (a task after the next animation frame): the first rendering update lays out and paints the
+// bars around the view only, not the side panel.
+requestAnimationFrame(() => setTimeout(() => {
+  buildUi();
+  updatePanel();
+  mark('panel');
+  hook.ready = true;
+  requestAnimationFrame((now) => { last = now; loop(now); });
+}, 0));
 
 // The test hook: drive the clock and the cameras, read what is shown. Pane p defaults to the first.
 Object.assign(hook, {
-  ready: true,
   duration: DURATION,
   decisionInterval: DT,
   perfectChannel: PERFECT,

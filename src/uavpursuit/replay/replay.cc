@@ -24,9 +24,10 @@ namespace fs = std::filesystem;
 namespace {
 
 // The three.js bundle a replay inlines: made by web/bundle.mjs (scripts/setup.sh, after `npm ci`) from the
-// three.js package, only the parts the viewer uses, as one classic script setting the global `__uavpThree`.
-// Its first line: "/* uavpursuit replay: three.js <version> (...), exports <Name>,<Name>,... */".
-const char* const kThreeBundle = "three-bundle.js";
+// three.js package, only the parts the viewer uses, as one classic script setting the global `__uavpThree`,
+// gzip-compressed and base64-encoded (the page inflates it with DecompressionStream). Line 1:
+// "/* uavpursuit replay: three.js <version> (...), exports <Name>,<Name>,... */"; line 2: the base64.
+const char* const kThreeBundle = "three-bundle.txt";
 const char* const kBundleTag = "/* uavpursuit replay: three.js ";
 
 std::string Base64(const void* data, size_t n) {
@@ -361,11 +362,16 @@ std::string BuildReplayHtml(const std::vector<ReplayInput>& inputs, const Replay
   }
   // The bundle names its three.js version and exports on its first line: every `THREE.Name` of the viewer
   // compiled into this binary must be among them (a bundle made for another viewer is refused).
-  const std::string bundle = ReadAsset(three, kThreeBundle);
-  const std::string first = bundle.substr(0, bundle.find('\n'));
+  std::string bundle = ReadAsset(three, kThreeBundle);
+  while (!bundle.empty() && (bundle.back() == '\n' || bundle.back() == '\r')) bundle.pop_back();
+  const size_t nl = bundle.find('\n');
+  const std::string first = bundle.substr(0, nl);
   const size_t ex = first.find("), exports ");
+  const bool base64 = nl != std::string::npos && nl + 1 < bundle.size() &&
+                      bundle.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/=",
+                                               nl + 1) == std::string::npos;
   if (first.rfind(kBundleTag, 0) != 0 || ex == std::string::npos || first.size() < 3 ||
-      first.compare(first.size() - 3, 3, " */") != 0) {
+      first.compare(first.size() - 3, 3, " */") != 0 || !base64) {
     throw std::runtime_error("replay: " + three + "/" + kThreeBundle +
                              " is not a three.js bundle of web/bundle.mjs: run scripts/setup.sh");
   }
@@ -428,7 +434,7 @@ std::string BuildReplayHtml(const std::vector<ReplayInput>& inputs, const Replay
   const std::string html = FillTemplate(kViewerHtml, {{"TITLE", HtmlEscape(title)},
                                                       {"CSS", kViewerCss},
                                                       {"THREE_VERSION", HtmlEscape(three_version)},
-                                                      {"THREE_BUNDLE", ScriptSafe(bundle)},
+                                                      {"THREE_BUNDLE", ScriptSafe(bundle)},  // a comment, base64
                                                       {"DATA", json},
                                                       {"VIEWER_JS", ScriptSafe(kViewerJs)}});
   if (summary != nullptr) {

@@ -1,8 +1,8 @@
 // The interactive 3D replay (`uavpursuit replay`, docs/design.md "Replay"): one self-contained HTML file that
 // plays recorded episodes (report/trajectory_csv.h) in the browser on three.js, with no network access. The
 // viewer (web/viewer/: html, css, js) is compiled into the binary; three.js comes as a bundle of the parts the
-// viewer uses (web/node_modules/.uavp/three-bundle.js, made from the npm package by web/bundle.mjs, both run by
-// scripts/setup.sh) and is inlined into every file.
+// viewer uses (web/node_modules/.uavp/three-bundle.txt, made from the npm package by web/bundle.mjs, both run by
+// scripts/setup.sh), inlined into every file gzip-compressed and base64-encoded.
 #pragma once
 
 #include <string>
@@ -43,7 +43,7 @@ struct ReplaySummary {
 };
 
 /// Directory of the three.js bundle a replay inlines (`three_dir`, or web/node_modules/.uavp found from the
-/// working directory or the binary's checkout) if three-bundle.js is there, else "".
+/// working directory or the binary's checkout) if three-bundle.txt is there, else "".
 std::string FindThreeJs(const std::string& three_dir = "");
 
 /// True when `path` is a trajectory CSV of the current version (a replay can be made of it); false for a
