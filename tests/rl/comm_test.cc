@@ -324,7 +324,7 @@ TEST(CommTrainTest, HeldMessageUpdatesRefusedWhereTheyMeanNothing) {
                    "held_message_updates");
   EXPECT_NE(CanonicalTrainConfigYaml("held_message_updates: true\n", "b.yaml", "brnn").find("held_message_updates: true"),
             std::string::npos);
-  EXPECT_EQ(CanonicalTrainConfigYaml("", "b.yaml", "brnn").find("held_message_updates"), std::string::npos);
+  EXPECT_EQ(CanonicalTrainConfigYaml("gamma: 0.99\n", "b.yaml", "brnn").find("held_message_updates"), std::string::npos);
 }
 
 }  // namespace
