@@ -827,4 +827,63 @@ void PlotPointPanels(const std::vector<PointPanel>& panels, const std::string& p
   RenderPng(dir, g.str(), png_path);
 }
 
+void PlotHeatMap(const std::vector<std::vector<double>>& value, const std::vector<std::vector<std::string>>& label,
+                 const std::string& png_path, const HeatMapOptions& opt) {
+  CheckSize(opt.width_px, opt.height_px, png_path);
+  const size_t nr = opt.rows.size(), nc = opt.columns.size();
+  if (nr == 0 || nc == 0) throw InputError(png_path + ": a heat map needs at least one row and one column");
+  if (value.size() != nr || label.size() != nr) throw InputError(png_path + ": not one value row per row label");
+  for (size_t r = 0; r < nr; ++r)
+    if (value[r].size() != nc || label[r].size() != nc)
+      throw InputError(png_path + ": row '" + opt.rows[r] + "' has not one value per column");
+  if (!(opt.vmax > opt.vmin)) throw InputError(png_path + ": heat map range must have vmax > vmin");
+  TempDir dir;
+  const int font = FontPoints(opt.width_px, opt.height_px, 14, 1400, 800);
+  // Cells: x = column, y = row counted from the top (the first row label at the top).
+  std::ostringstream cells, missing, text;
+  for (size_t r = 0; r < nr; ++r) {
+    const double y = static_cast<double>(nr - 1 - r);
+    for (size_t c = 0; c < nc; ++c) {
+      const double v = value[r][c];
+      if (std::isfinite(v)) cells << c << ' ' << Num(y) << ' ' << Num(std::clamp(v, opt.vmin, opt.vmax)) << '\n';
+      else missing << c << ' ' << Num(y) << '\n';
+      // Dark cells get white text (past 60 % of the range).
+      const bool dark = std::isfinite(v) && (v - opt.vmin) > 0.6 * (opt.vmax - opt.vmin);
+      std::string t = label[r][c];  // a data-file string: double-quoted, no quotes or newlines inside
+      for (char& ch : t)
+        if (ch == '"' || ch == '\n' || ch == '\r') ch = '\'';
+      text << c << ' ' << Num(y) << ' ' << (dark ? 1 : 0) << " \"" << t << "\"\n";
+    }
+  }
+  const std::string fcells = (dir.path() / "cells.dat").string(), fmiss = (dir.path() / "missing.dat").string(),
+                    ftext = (dir.path() / "text.dat").string();
+  WritePlain(fcells, cells.str().empty() ? "NaN NaN NaN\n" : cells.str());
+  WritePlain(fmiss, missing.str().empty() ? "NaN NaN\n" : missing.str());
+  WritePlain(ftext, text.str());
+  std::ostringstream g;
+  g << TerminalCommands(opt.width_px, opt.height_px, font, SizeScale(opt.width_px, opt.height_px, 1400, 800))
+    << "set datafile separator whitespace\nset datafile missing 'NaN'\n"
+    << "set termoption noenhanced\n"
+    << "set title " << Quote(opt.title) << " font 'Sans," << font + 2 << "'\n"
+    << "set xlabel " << Quote(opt.xlabel) << "\nset ylabel " << Quote(opt.ylabel) << "\n"
+    << "set xrange [-0.5:" << Num(static_cast<double>(nc) - 0.5) << "]\n"
+    << "set yrange [-0.5:" << Num(static_cast<double>(nr) - 0.5) << "]\n"
+    << "set tics out nomirror scale 0\nset border lw 1.0\n"
+    << "set xtics (";
+  for (size_t c = 0; c < nc; ++c) g << (c ? ", " : "") << Quote(opt.columns[c]) << " " << c;
+  g << ")\nset ytics (";
+  for (size_t r = 0; r < nr; ++r) g << (r ? ", " : "") << Quote(opt.rows[r]) << " " << (nr - 1 - r);
+  g << ")\n"
+    << "set palette defined (0 '#f7fbff', 0.5 '#6baed6', 1 '#08306b')\n"
+    << "set cbrange [" << Num(opt.vmin) << ":" << Num(opt.vmax) << "]\n"
+    << "set cblabel " << Quote(opt.value_label) << "\n"
+    << "set lmargin 16\n"
+    << "plot " << Quote(fcells) << " using 1:2:(0.5):(0.5):3 with boxxyerror fs solid 1.0 noborder lc palette notitle, \\\n"
+    << "  " << Quote(fmiss) << " using 1:2:(0.5):(0.5) with boxxyerror fs solid 1.0 noborder lc rgb '#cccccc' notitle, \\\n"
+    << "  " << Quote(ftext) << " using 1:2:4:($3 > 0 ? 0xffffff : 0x000000) with labels tc rgb variable font 'Sans,"
+    << font << "' notitle\n"
+    << "set output\n";
+  RenderPng(dir, g.str(), png_path);
+}
+
 }  // namespace uavpursuit::report

@@ -82,6 +82,21 @@ struct PointPlotOptions {
 /// slightly offset sideways so their bars do not hide each other). Robustness figures (study/robustness.h).
 void PlotPointPanels(const std::vector<PointPanel>& panels, const std::string& png_path, const PointPlotOptions& opt);
 
+/// A heat map: one cell per (row, column), coloured by value[r][c] on [vmin, vmax] (white to dark blue),
+/// annotated with label[r][c] (a NaN value: a grey cell with its label, e.g. "refused"). Transfer tables of the
+/// study report (trained on one scenario, evaluated on others: study/study_report.h).
+struct HeatMapOptions {
+  std::string title;
+  std::string xlabel, ylabel;
+  std::vector<std::string> rows, columns;  // labels, top to bottom and left to right
+  double vmin = 0, vmax = 100;
+  std::string value_label = "success rate (%)";
+  int width_px = 1400;
+  int height_px = 800;
+};
+void PlotHeatMap(const std::vector<std::vector<double>>& value, const std::vector<std::vector<std::string>>& label,
+                 const std::string& png_path, const HeatMapOptions& opt);
+
 /// Trailing moving average: y[i] = mean(x[max(0, i-window+1) .. i]). O(n). window < 1 -> InputError.
 std::vector<double> MovingAverage(const std::vector<double>& x, int window);
 

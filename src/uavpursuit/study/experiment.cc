@@ -410,6 +410,21 @@ ExperimentConfig LoadExperimentConfig(const std::string& path, const ExperimentO
         s.Fail("comms", e.comms, std::string("not a channel: ") + err.what());
       }
     }
+    if (s.Has("transfer")) {
+      std::set<std::string> targets;
+      for (const auto& t : s.MapList("transfer")) {
+        TransferTarget tt;
+        tt.file = ResolveConfigPath(t.String("file"), path);
+        if (!fs::exists(tt.file)) t.Fail("file", tt.file, "unknown scenario: no such file");
+        (void)env::LoadScenario(tt.file);  // validates it
+        tt.name = t.String("name", fs::path(tt.file).stem().string());
+        if (tt.name.empty() || tt.name.find('/') != std::string::npos || tt.name == "." || tt.name == "..")
+          t.Fail("name", tt.name, "must be a non-empty name without '/' (it names a folder)");
+        if (!targets.insert(tt.name).second) t.Fail("name", tt.name, "duplicate transfer target name");
+        t.CheckNoUnknownKeys();
+        e.transfer.push_back(tt);
+      }
+    }
     if (!names.insert(e.name).second) s.Fail("name", e.name, "duplicate scenario name");
     s.CheckNoUnknownKeys();
     c.scenarios.push_back(e);
@@ -500,6 +515,13 @@ env::Scenario ExperimentConfig::LoadScenarioOf(const ScenarioEntry& s) const {
   return sc;
 }
 
+env::Scenario ExperimentConfig::LoadTransferOf(const ScenarioEntry& s, const TransferTarget& t) const {
+  env::Scenario sc = env::LoadScenario(t.file);
+  if (!s.comms.empty()) sc.comms = env::ParseCommsOverride(s.comms, sc.comms, s.name + ".comms");
+  if (!comms.empty()) sc.comms = env::ParseCommsOverride(comms, sc.comms, "--comms");
+  return sc;
+}
+
 std::string ExperimentConfig::Resolved() const {
   std::ostringstream os;
   os << "# resolved experiment configuration (a rerun into this directory must match it)\n";
@@ -513,6 +535,11 @@ std::string ExperimentConfig::Resolved() const {
     if (!comms.empty() || !s.comms.empty()) {
       const std::string eff = env::CommsToYaml(LoadScenarioOf(s).comms);
       if (eff != env::CommsToYaml(env::LoadScenario(s.file).comms)) os << ", comms: " << eff;
+    }
+    if (!s.transfer.empty()) {  // only when there are any, so directories written before transfer: match
+      os << ", transfer: [";
+      for (size_t t = 0; t < s.transfer.size(); ++t) os << (t ? ", " : "") << s.transfer[t].name;
+      os << "]";
     }
     os << "}\n";
   }
@@ -650,6 +677,31 @@ std::vector<WorkItem> PlanStudy(const ExperimentConfig& cfg) {
         eval.push_back(w);
       }
     }
+  // Transfer evaluations: every (target, method, seed) of an entry with transfer:, after the entry's own.
+  for (size_t s = 0; s < cfg.scenarios.size(); ++s)
+    for (size_t t = 0; t < cfg.scenarios[s].transfer.size(); ++t) {
+      const env::Scenario tsc = cfg.LoadTransferOf(cfg.scenarios[s], cfg.scenarios[s].transfer[t]);
+      for (size_t m = 0; m < cfg.methods.size(); ++m) {
+        const bool learned = cfg.methods[m].learned;
+        for (int seed : learned ? cfg.seeds : std::vector<int>{0}) {
+          WorkItem w;
+          w.kind = WorkItem::Kind::kEval;
+          w.scenario = static_cast<int>(s);
+          w.transfer = static_cast<int>(t);
+          w.method = static_cast<int>(m);
+          w.seed = seed;
+          w.episodes = cfg.eval_episodes;
+          w.cost = static_cast<double>(cfg.eval_episodes) * (tsc.num_pursuers + tsc.num_evaders);
+          w.label = "eval " + cfg.scenarios[s].name + "->" + cfg.scenarios[s].transfer[t].name + "/" +
+                    cfg.methods[m].name + "/seed" + std::to_string(seed);
+          if (learned)
+            for (size_t i = 0; i < train.size(); ++i)
+              if (train[i].scenario == w.scenario && train[i].method == w.method && train[i].seed == seed)
+                w.depends_on = static_cast<int>(i);
+          eval.push_back(w);
+        }
+      }
+    }
   std::stable_sort(eval.begin(), eval.end(), [](const WorkItem& a, const WorkItem& b) { return a.cost > b.cost; });
   train.insert(train.end(), eval.begin(), eval.end());
   return train;
@@ -729,7 +781,10 @@ void PrepareStudyDir(const ExperimentConfig& cfg, const ExperimentOptions& opt) 
   index.eval_episodes = cfg.eval_episodes;
   index.eval_seed = cfg.eval_seed;
   index.command = opt.command;
-  for (const auto& s : cfg.scenarios) index.scenarios.push_back(s.name);
+  for (const auto& s : cfg.scenarios) {
+    index.scenarios.push_back(s.name);
+    for (const auto& t : s.transfer) index.transfer[s.name].push_back(t.name);
+  }
   for (const auto& m : cfg.methods)
     index.methods.push_back({m.name, m.algo, m.learned ? cfg.seeds : std::vector<int>{0}, m.learned});
   WriteStudyIndex(dir, index);
@@ -751,10 +806,21 @@ void PrepareStudyDir(const ExperimentConfig& cfg, const ExperimentOptions& opt) 
   }
 }
 
+namespace {
+
+// Where an evaluation item writes: the scenario's name, or its transfer target's key.
+std::string EvalKey(const ExperimentConfig& cfg, const WorkItem& item) {
+  const ScenarioEntry& s = cfg.scenarios[item.scenario];
+  return item.transfer < 0 ? s.name : TransferKey(s.name, s.transfer[item.transfer].name);
+}
+
+}  // namespace
+
 bool WorkItemDone(const ExperimentConfig& cfg, const std::string& dir, const WorkItem& item) {
   if (item.kind == WorkItem::Kind::kTrain) return RunFinished(TrainRunDir(cfg, dir, item));
-  return fs::exists(EvalPath(dir, cfg.scenarios[item.scenario].name, cfg.methods[item.method].name, item.seed,
-                             ".episodes.csv"));
+  const std::string key = EvalKey(cfg, item), method = cfg.methods[item.method].name;
+  return fs::exists(EvalPath(dir, key, method, item.seed, ".episodes.csv")) ||
+         (item.transfer >= 0 && fs::exists(EvalPath(dir, key, method, item.seed, ".refused.txt")));
 }
 
 TrainItemResult RunTrainItem(const ExperimentConfig& cfg, const ExperimentOptions& opt, const WorkItem& item,
@@ -803,23 +869,32 @@ void RunEvalItem(const ExperimentConfig& cfg, const ExperimentOptions& opt, cons
   const std::string& dir = opt.out_dir;
   const ScenarioEntry& s = cfg.scenarios[item.scenario];
   const MethodEntry& m = cfg.methods[item.method];
-  const std::string episodes_csv = EvalPath(dir, s.name, m.name, item.seed, ".episodes.csv");
-  if (fs::exists(episodes_csv)) return;
+  const std::string key = EvalKey(cfg, item);
+  const std::string episodes_csv = EvalPath(dir, key, m.name, item.seed, ".episodes.csv");
+  if (WorkItemDone(cfg, dir, item)) return;
   const std::string run_dir = RunDir(dir, s.name, m.name, item.seed);
   if (m.learned && !fs::exists(run_dir + "/done.json")) return;  // unfinished (partial)
-  const env::Scenario sc = cfg.LoadScenarioOf(s);
+  const env::Scenario sc = item.transfer < 0 ? cfg.LoadScenarioOf(s) : cfg.LoadTransferOf(s, s.transfer[item.transfer]);
   const env::RewardConfig reward;
   MakeDirs(fs::path(episodes_csv).parent_path().string());
   std::unique_ptr<policy::PursuerPolicy> pol;
-  if (m.learned) pol = rl::LoadPolicyFile(run_dir + "/policy.pt", sc);
-  else pol = policy::MakePolicy(m.algo, sc, "method " + m.name);
+  try {
+    if (m.learned) pol = rl::LoadPolicyFile(run_dir + "/policy.pt", sc);
+    else pol = policy::MakePolicy(m.algo, sc, "method " + m.name);
+  } catch (const InputError& e) {
+    // On a transfer target a policy that cannot run there (its networks are sized for another team) is a
+    // result, not a failure: recorded with its reason for the report. On its own scenario it is an error.
+    if (item.transfer < 0) throw;
+    WriteFileAtomic(EvalPath(dir, key, m.name, item.seed, ".refused.txt"), std::string(e.what()) + "\n");
+    return;
+  }
   eval::EvalOptions eo;
   eo.episodes = cfg.eval_episodes;
   eo.seed = cfg.eval_seed;
   eo.threads = opt.eval_threads;
   eo.record_episodes = 1;
   const eval::EvalRun run = eval::Evaluate(sc, reward, *pol, eo);
-  eval::WriteTrajectoryCsv(EvalPath(dir, s.name, m.name, item.seed, ".trajectory.csv"), sc, run.trajectory);
+  eval::WriteTrajectoryCsv(EvalPath(dir, key, m.name, item.seed, ".trajectory.csv"), sc, run.trajectory);
   eval::WriteEpisodesCsv(episodes_csv, run.episodes);  // last: its presence marks the evaluation done
 }
 

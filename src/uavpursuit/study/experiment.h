@@ -17,6 +17,13 @@ struct Scenario;
 
 namespace uavpursuit::study {
 
+/// A scenario a study's policies are also evaluated on, without training there (`transfer:` of a scenario
+/// entry): zero-shot transfer to other team sizes, evader speeds, geometries.
+struct TransferTarget {
+  std::string name;   ///< unique within its entry (default: the file's stem)
+  std::string file;   ///< resolved path of the scenario YAML
+};
+
 struct ScenarioEntry {
   std::string name;
   std::string file;   ///< resolved path of the scenario YAML
@@ -24,6 +31,10 @@ struct ScenarioEntry {
   /// A channel for this scenario (`comms:` of the entry, env::ParseCommsOverride text, e.g. "loss: 0.5"),
   /// merged over the file's `comms:` before the command line's --comms; empty: the file's channel.
   std::string comms;
+  /// Scenarios every policy trained here (and every rule) is also evaluated on, with the same evaluation
+  /// episodes and the entry's channel (`transfer:`; study/layout.h TransferKey). A learned policy whose
+  /// per-agent layout does not fit one (MADDPG on another team size) is recorded as refused, with the reason.
+  std::vector<TransferTarget> transfer;
 };
 
 struct MethodEntry {
@@ -53,6 +64,8 @@ struct ExperimentConfig {
   /// A scenario of the study as trained and evaluated: its file with `comms` applied. InputError
   /// "--comms: comms.<key>: <rule>" for a bad override.
   env::Scenario LoadScenarioOf(const ScenarioEntry& s) const;
+  /// Transfer target `t` of entry `s` as evaluated: its file with the entry's and the command line's channel.
+  env::Scenario LoadTransferOf(const ScenarioEntry& s, const TransferTarget& t) const;
 
   /// The resolved configuration as text; two runs of one directory must agree on it (SameResolvedExperiment).
   std::string Resolved() const;
@@ -140,8 +153,9 @@ struct WorkItem {
   int seed = 0;          ///< training seed (0: a rule's pseudo-seed)
   int episodes = 0;      ///< training budget (kTrain), evaluation episodes (kEval)
   double cost = 0;       ///< scheduling weight: episodes x team size (pursuers + evaders)
+  int transfer = -1;     ///< kEval on ScenarioEntry::transfer[transfer] instead of the training scenario (-1)
   int depends_on = -1;   ///< kEval of a learned method: the index of its kTrain item (-1: none)
-  std::string label;     ///< "train 3v1_fan/brnn/seed1", "eval 5v2/heuristic/seed0"
+  std::string label;     ///< "train 3v1_fan/brnn/seed1", "eval 5v2/heuristic/seed0", "eval 3v1_fan->4v1_fan/brnn/seed1"
 };
 
 /// Every work item of the study in schedule order: training runs longest first (budget x team size, ties in

@@ -16,6 +16,10 @@ std::string EvalPath(const std::string& dir, const std::string& scenario, const 
   return dir + "/eval/" + scenario + "/" + method + "/seed" + std::to_string(seed) + suffix;
 }
 
+std::string TransferKey(const std::string& scenario, const std::string& target) {
+  return scenario + "/transfer/" + target;
+}
+
 std::string RunDir(const std::string& dir, const std::string& scenario, const std::string& method, int seed) {
   return dir + "/runs/" + scenario + "/" + method + "/seed" + std::to_string(seed);
 }
@@ -28,6 +32,7 @@ void WriteStudyIndex(const std::string& dir, const StudyIndex& index) {
   j["eval_episodes"] = index.eval_episodes;
   j["eval_seed"] = index.eval_seed;
   j["command"] = index.command;
+  if (!index.transfer.empty()) j["transfer"] = index.transfer;  // absent before transfer: existed
   for (const auto& m : index.methods) {
     j["methods"].push_back(
         {{"name", m.name}, {"algo", m.algo}, {"kind", m.learned ? "learned" : "rule"}, {"seeds", m.seeds}});
@@ -48,6 +53,7 @@ StudyIndex ReadStudyIndex(const std::string& dir) {
     s.eval_episodes = j.value("eval_episodes", 0);
     s.eval_seed = j.value("eval_seed", 0ULL);
     s.command = j.value("command", "");
+    if (j.contains("transfer")) s.transfer = j.at("transfer").get<std::map<std::string, std::vector<std::string>>>();
     for (const auto& m : j.at("methods")) {
       StudyMethod sm{m.at("name").get<std::string>(), m.at("algo").get<std::string>(),
                      m.at("seeds").get<std::vector<int>>()};

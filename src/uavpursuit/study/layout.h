@@ -4,6 +4,8 @@
 //   DIR/experiment.resolved.yaml            the resolved configuration (a rerun must match it)
 //   DIR/eval/<scenario>/<method>/seed<s>.episodes.csv   per-episode evaluation results
 //   DIR/eval/<scenario>/<method>/seed<s>.trajectory.csv evaluation episode 0 (figures)
+//   DIR/eval/<scenario>/transfer/<target>/<method>/seed<s>.episodes.csv   the same on a transfer target
+//                                                        (`transfer:`), or .refused.txt: why the policy cannot run there
 //   DIR/runs/<scenario>/<method>/seed<s>/metrics.csv     training curves (learned methods)
 //   DIR/runs/<scenario>/<method>/seed<s>/done.json       a finished run: episodes, updates, speed, revisions
 //                                                        (the binaries that trained it, from revisions.txt)
@@ -16,6 +18,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -37,6 +40,8 @@ struct StudyIndex {
   int eval_episodes = 0;
   uint64_t eval_seed = 0;
   std::string command;    ///< the command that produced the study (for the report header)
+  /// Per scenario (by name) its transfer targets' names, in config order (absent: none).
+  std::map<std::string, std::vector<std::string>> transfer;
 };
 
 /// Writes / reads DIR/study.json (with its checksum, common/json_file.h; a mismatch is an InputError "corrupted",
@@ -48,6 +53,9 @@ StudyIndex ReadStudyIndex(const std::string& dir);
 /// Paths inside a study directory.
 std::string EvalPath(const std::string& dir, const std::string& scenario, const std::string& method, int seed,
                      const std::string& suffix);
+/// The evaluation key of transfer target `target` of `scenario`: "<scenario>/transfer/<target>", used in
+/// place of the scenario name in EvalPath.
+std::string TransferKey(const std::string& scenario, const std::string& target);
 std::string RunDir(const std::string& dir, const std::string& scenario, const std::string& method, int seed);
 
 }  // namespace uavpursuit::study

@@ -301,6 +301,78 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
          << runs.str() << "\n";
     }
 
+    // Transfer (`transfer:` of the scenario entry): the same policies and rules on scenarios they were not
+    // trained on, with the same evaluation episodes; a learned policy that cannot run there is "refused".
+    const auto tr = index.transfer.find(sc);
+    if (tr != index.transfer.end() && !tr->second.empty()) {
+      std::vector<std::string> keys{sc}, columns{sc + " (trained)"};
+      for (const std::string& t : tr->second) {
+        keys.push_back(TransferKey(sc, t));
+        columns.push_back(t);
+      }
+      std::vector<std::vector<double>> heat;
+      std::vector<std::vector<std::string>> heat_label;
+      std::vector<std::string> rows, refusals;
+      md << "### Transfer: the policies trained on " << sc << " evaluated on other scenarios\n\n"
+         << "Success % [95 % CI] / mean capture time s, on " << index.eval_episodes << " episodes per policy (the "
+         << "same initial-condition seeds as above); no training on the targets. \"refused\": the policy's "
+         << "networks do not fit the target (reasons below the table).\n\n| method |";
+      for (const std::string& c : columns) md << " " << c << " |";
+      md << "\n|---|";
+      for (size_t k = 0; k < columns.size(); ++k) md << "---|";
+      md << "\n";
+      for (const auto& m : index.methods) {
+        rows.push_back(m.name);
+        heat.emplace_back();
+        heat_label.emplace_back();
+        md << "| " << m.name << " |";
+        for (const std::string& key : keys) {
+          const MethodData d = Collect(dir, key, m);
+          std::string refused;
+          for (int seed : m.seeds) {
+            const std::string rp = EvalPath(dir, key, m.name, seed, ".refused.txt");
+            if (!fs::exists(rp)) continue;
+            refused = ReadFile(rp);
+            while (!refused.empty() && (refused.back() == '\n' || refused.back() == '\r')) refused.pop_back();
+            break;
+          }
+          if (d.n > 0) {
+            const double mean = 100 * MeanWithTInterval(d.seed_success).mean;
+            md << " " << SuccessCell(d) << " / " << (d.capture_times.empty() ? "n/a" : F(MeanWithTInterval(
+                                                                                          d.capture_times).mean))
+               << " |";
+            heat.back().push_back(mean);
+            heat_label.back().push_back(F(mean));
+          } else if (!refused.empty()) {
+            md << " refused |";
+            refusals.push_back(m.name + " on " + key.substr(key.rfind('/') + 1) + ": " + refused);
+            heat.back().push_back(NAN);
+            heat_label.back().push_back("refused");
+          } else {
+            md << " not evaluated |";
+            heat.back().push_back(NAN);
+            heat_label.back().push_back("n/a");
+          }
+        }
+        md << "\n";
+      }
+      md << "\n";
+      for (const std::string& r : refusals) md << "- " << r << "\n";
+      if (!refusals.empty()) md << "\n";
+      if (figures) {
+        HeatMapOptions ho;
+        ho.title = "trained on " + sc + ": success rate (%) on each scenario (mean over training seeds)";
+        ho.xlabel = "evaluated on";
+        ho.ylabel = "method";
+        ho.rows = rows;
+        ho.columns = columns;
+        ho.height_px = std::clamp(260 + 70 * static_cast<int>(rows.size()), 400, 1600);
+        ho.width_px = std::clamp(400 + 170 * static_cast<int>(columns.size()), 900, 3000);
+        PlotHeatMap(heat, heat_label, fig_dir + "/" + sc + "_transfer.png", ho);
+        md << "![" << sc << " transfer](figures/" << sc << "_transfer.png)\n\n";
+      }
+    }
+
     if (!figures) continue;
     // Figures 7/9/11: training curves of the learners, mean and band across seeds.
     std::vector<CurveSeries> curves;
