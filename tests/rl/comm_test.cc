@@ -250,6 +250,41 @@ env::Scenario Short() {
   return sc;
 }
 
+// Curriculum over the evader's speed (curriculum.evader_speed_start): the runs differ from the same run
+// without it (the envs fly the slower evaders), an interrupted run resumes to the same run mid-ramp, and a
+// start outside (0, 1] is refused with one line.
+TEST(CurriculumTest, EvaderSpeedRampChangesTheRunAndResumesExactly) {
+  torch::set_num_threads(1);
+  TrainConfig cfg = Tiny();
+  cfg.curriculum = {true, 1.0, 6};
+  cfg.curriculum.evader_speed_start = 0.5;
+  ExpectResumeExact(Short(), cfg, "speed_ramp");
+  TrainOptions opt;
+  opt.episodes = 4;
+  opt.seed = 4;
+  opt.out_dir = TempDir("speed_ramp_on");
+  Train(Short(), cfg, opt);
+  TrainConfig off = cfg;
+  off.curriculum.evader_speed_start = 1.0;
+  TrainOptions opt_off = opt;
+  opt_off.out_dir = TempDir("speed_ramp_off");
+  Train(Short(), off, opt_off);
+  EXPECT_NE(ReadFile(opt.out_dir + "/metrics.csv"), ReadFile(opt_off.out_dir + "/metrics.csv"));
+  // The distance part at start_fraction 1 and the speed part at 1: the run without any curriculum, bit for bit.
+  TrainConfig none = off;
+  none.curriculum.enabled = false;
+  TrainOptions opt_none = opt;
+  opt_none.out_dir = TempDir("speed_ramp_none");
+  Train(Short(), none, opt_none);
+  EXPECT_EQ(ReadFile(opt_off.out_dir + "/metrics.csv"), ReadFile(opt_none.out_dir + "/metrics.csv"));
+  for (const char* v : {"1.5", "0"})
+    ExpectInputError(
+        [&] {
+          ParseTrainConfig(std::string("curriculum: {enabled: true, evader_speed_start: ") + v + "}\n", "b.yaml", "brnn");
+        },
+        "evader_speed_start");
+}
+
 // The dropout stream is in the checkpoint: an interrupted run resumes to the same run.
 TEST(MessageDropoutTest, TrainingResumesExactly) {
   TrainConfig cfg = Tiny();

@@ -39,5 +39,19 @@ TEST(SchedulesTest, CurriculumScaleIsOneWhenOff) {
   EXPECT_EQ(CurriculumScale(c, 20), 1.0);
 }
 
+TEST(SchedulesTest, CurriculumSpeedScaleRampsToOne) {
+  TrainConfig c = DefaultTrainConfig("mappo_brnn");
+  c.curriculum = {true, 1.0, 10};
+  EXPECT_EQ(CurriculumSpeedScale(c, 0), 1.0);  // evader_speed_start 1: off
+  c.curriculum.evader_speed_start = 0.6;
+  EXPECT_EQ(CurriculumScale(c, 0), 1.0);  // the distance part stays off (start_fraction 1)
+  EXPECT_DOUBLE_EQ(CurriculumSpeedScale(c, 0), 0.6);
+  EXPECT_DOUBLE_EQ(CurriculumSpeedScale(c, 5), 0.8);
+  EXPECT_EQ(CurriculumSpeedScale(c, 10), 1.0);
+  EXPECT_EQ(CurriculumSpeedScale(c, 11), 1.0);
+  c.curriculum.enabled = false;
+  EXPECT_EQ(CurriculumSpeedScale(c, 0), 1.0);
+}
+
 }  // namespace
 }  // namespace uavpursuit::rl

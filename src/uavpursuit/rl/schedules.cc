@@ -19,4 +19,9 @@ double CurriculumScale(const TrainConfig& cfg, int episodes_done) {
   return Lerp(cfg.curriculum.start_fraction, 1.0, static_cast<double>(episodes_done) / cfg.curriculum.episodes);
 }
 
+double CurriculumSpeedScale(const TrainConfig& cfg, int episodes_done) {
+  if (!cfg.curriculum.enabled || cfg.curriculum.evader_speed_start == 1.0) return 1.0;
+  return Lerp(cfg.curriculum.evader_speed_start, 1.0, static_cast<double>(episodes_done) / cfg.curriculum.episodes);
+}
+
 }  // namespace uavpursuit::rl

@@ -13,8 +13,13 @@ namespace uavpursuit::rl {
 
 struct CurriculumConfig {
   bool enabled = false;
-  double start_fraction = 0.5;  ///< initial scale of scenario init.distance_m (0, 1]
-  int episodes = 1000;          ///< episodes over which the scale grows linearly to 1
+  double start_fraction = 0.5;  ///< initial scale of scenario init.distance_m (0, 1]; 1: distance unchanged
+  int episodes = 1000;          ///< episodes over which the scales grow linearly to 1
+  /// Initial scale of the evader's speeds (0, 1]: the episode's evader speed scale (`randomize:`'s, or 1)
+  /// times a factor that grows linearly from this to 1 over `episodes` (1: speeds unchanged). Easy to hard:
+  /// slower evaders first, the scenario's own from `episodes` on. Validation always runs on the scenario.
+  /// (Last, so aggregate initialisers {enabled, start_fraction, episodes} keep their meaning.)
+  double evader_speed_start = 1.0;
 };
 
 /// Model selection against policy oscillation: every `every_episodes` the current actor is evaluated on

@@ -80,6 +80,15 @@ class Run {
   void ApplyCurriculum() {
     const double f = CurriculumScale(cfg_, st_.episodes_done);
     sc_.init.distance_m = {base_.init.distance_m.first * f, base_.init.distance_m.second * f};
+    // Evader speeds: the scenario's randomization (or none) times the curriculum's factor; once the factor is 1
+    // the scenario's own section again, so the episodes are those of a run without the curriculum.
+    sc_.randomize = base_.randomize;
+    const double fs = CurriculumSpeedScale(cfg_, st_.episodes_done);
+    if (fs != 1.0) {
+      sc_.randomize.enabled = true;  // an absent section's ranges are [1, 1]: the factor exactly
+      sc_.randomize.evader_speed_scale = {base_.randomize.evader_speed_scale.first * fs,
+                                          base_.randomize.evader_speed_scale.second * fs};
+    }
   }
   CheckpointMeta Meta() const;
   void Save() { SaveCheckpoint(ckpt_path_, Meta(), WallTotal(), *learner_, venv_, st_, Validating()); }
