@@ -153,11 +153,11 @@ TEST(ExperimentTransferTest, EvaluatesOnTheTargetsRecordsRefusalsAndReports) {
     EXPECT_NEAR(transferred[i].stats.capture_time_s, direct.episodes[i].stats.capture_time_s, 1e-6) << i;
   }
   const std::string report = ReadFile(opt.out_dir + "/report.md");
-  EXPECT_NE(report.find("### Transfer: the policies trained on fan"), std::string::npos);
-  EXPECT_NE(report.find("| method | fan (trained) | 4v1_fan | two |"), std::string::npos) << report;
+  EXPECT_NE(report.find("### Transfer: from fan to other scenarios"), std::string::npos);
+  EXPECT_NE(report.find("| method | fan (own) | 4v1_fan | two |"), std::string::npos) << report;
   EXPECT_NE(report.find("| maddpg |"), std::string::npos);
   EXPECT_NE(report.find("refused"), std::string::npos);
-  EXPECT_NE(report.find("maddpg on 4v1_fan: "), std::string::npos);
+  EXPECT_NE(report.find("- refused on 4v1_fan, two — maddpg: num_pursuers"), std::string::npos);
   // A rerun finds every item done (the refusals included) and changes nothing.
   const auto before = fs::last_write_time(EvalPath(opt.out_dir, TransferKey("fan", "two"), "maddpg", 1, ".refused.txt"));
   for (const WorkItem& w : PlanStudy(c)) EXPECT_TRUE(WorkItemDone(c, opt.out_dir, w)) << w.label;
@@ -168,6 +168,50 @@ TEST(ExperimentTransferTest, EvaluatesOnTheTargetsRecordsRefusalsAndReports) {
   fs::remove(opt.out_dir + "/report.md");
   WriteStudyReport(opt.out_dir, false);
   EXPECT_EQ(ReadFile(opt.out_dir + "/report.md"), report);
+  fs::remove_all(dir);
+}
+
+// A method given as a policy file (`policy:`) is evaluated like a rule on every scenario and target where its
+// networks fit, and refused (not an error) where they do not: the shipped models in a transfer table.
+TEST(ExperimentTransferTest, PolicyFileMethodsAreEvaluatedOrRefused) {
+  const std::string dir = TempDir("policy_files");
+  const std::string path = dir + "/study.yaml";
+  auto write = [&](const std::string& methods) {
+    WriteFileAtomic(path, "title: t\nscenarios:\n  - name: fan\n    file: " + Src("scenarios/3v1_fan.yaml") +
+                              "\n    episodes: 1\n" + kTargets + "methods:\n" + methods +
+                              "seeds: [1]\neval: {episodes: 4, seed: 5}\n");
+    return path;
+  };
+  const ExperimentConfig c = LoadExperimentConfig(
+      write("  - {name: fan_brnn, policy: " + Src("models/3v1_fan/brnn/policy.pt") + "}\n  - {name: fan_maddpg, policy: " +
+            Src("models/3v1_fan/maddpg/policy.pt") + "}\n  - {name: v52_brnn, policy: " +
+            Src("models/5v2/brnn/policy.pt") + "}\n"));
+  ASSERT_EQ(c.methods.size(), 3u);
+  EXPECT_FALSE(c.methods[0].learned);
+  EXPECT_EQ(c.methods[0].algo, "policy_file");
+  EXPECT_NE(c.Resolved().find("policy: " + Src("models/3v1_fan/brnn/policy.pt")), std::string::npos);  // as given
+  ExperimentOptions opt;
+  opt.out_dir = dir + "/out";
+  opt.figures = false;
+  RunExperiment(c, opt, {});
+  const std::string& o = opt.out_dir;
+  EXPECT_TRUE(fs::exists(EvalPath(o, "fan", "fan_brnn", 0, ".episodes.csv")));
+  EXPECT_TRUE(fs::exists(EvalPath(o, TransferKey("fan", "4v1_fan"), "fan_brnn", 0, ".episodes.csv")));
+  EXPECT_TRUE(fs::exists(EvalPath(o, "fan", "fan_maddpg", 0, ".episodes.csv")));
+  EXPECT_TRUE(fs::exists(EvalPath(o, TransferKey("fan", "4v1_fan"), "fan_maddpg", 0, ".refused.txt")));
+  // A 5v2 policy on the 3v1 fan itself: refused there too (one evader, not two), not an error.
+  EXPECT_NE(ReadFile(EvalPath(o, "fan", "v52_brnn", 0, ".refused.txt")).find("num_evaders"), std::string::npos);
+  const std::string report = ReadFile(o + "/report.md");
+  EXPECT_NE(report.find("| v52_brnn | 0 | refused |"), std::string::npos) << report;
+  EXPECT_NE(report.find("- refused on 4v1_fan, two — fan_maddpg: num_pursuers"), std::string::npos) << report;
+
+  ExpectInputError([&] { LoadExperimentConfig(write("  - {name: x, algo: brnn, policy: " +
+                                                    Src("models/3v1_fan/brnn/policy.pt") + "}\n")); },
+                   "either algo: or policy:");
+  ExpectInputError([&] { LoadExperimentConfig(write("  - {name: x, policy: nowhere.pt}\n")); }, "no such policy file");
+  ExpectInputError([&] { LoadExperimentConfig(write("  - {name: x, policy: " + Src("models/3v1_fan/brnn/policy.pt") +
+                                                    ", overrides: {gamma: 0.9}}\n")); },
+                   "no config or overrides");
   fs::remove_all(dir);
 }
 

@@ -435,6 +435,18 @@ ExperimentConfig LoadExperimentConfig(const std::string& path, const ExperimentO
     const auto& m = methods[i];
     MethodEntry e;
     e.name = m.String("name");
+    if (m.Has("policy")) {  // a trained policy file, evaluated like a rule
+      if (m.Has("algo")) m.Fail("algo", m.String("algo"), "a method has either algo: or policy:, not both");
+      e.policy_as_given = m.String("policy");
+      e.policy_file = ResolveConfigPath(e.policy_as_given, path);
+      if (!fs::exists(e.policy_file)) m.Fail("policy", e.policy_file, "no such policy file");
+      if (m.Has("config") || m.Has("overrides")) m.Fail("policy", e.policy_file, "a policy file takes no config or overrides");
+      e.algo = "policy_file";
+      if (!names.insert(e.name).second) m.Fail("name", e.name, "duplicate method name");
+      m.CheckNoUnknownKeys();
+      c.methods.push_back(e);
+      continue;
+    }
     e.algo = m.String("algo");
     // A rule may carry parameters, "pn:nav_constant=4" (policy::RuleParams; checked when it is built).
     const std::string algo_name = e.algo.substr(0, e.algo.find(':'));
@@ -546,6 +558,7 @@ std::string ExperimentConfig::Resolved() const {
   os << "methods:\n";
   for (const auto& m : methods) {
     os << "  - name: " << m.name << "\n    algo: " << m.algo << "\n";
+    if (!m.policy_file.empty()) os << "    policy: " << m.policy_as_given << "\n";
     if (m.learned) {
       std::istringstream cfg(rl::TrainConfigToYaml(m.config));
       std::string line;
@@ -819,8 +832,9 @@ std::string EvalKey(const ExperimentConfig& cfg, const WorkItem& item) {
 bool WorkItemDone(const ExperimentConfig& cfg, const std::string& dir, const WorkItem& item) {
   if (item.kind == WorkItem::Kind::kTrain) return RunFinished(TrainRunDir(cfg, dir, item));
   const std::string key = EvalKey(cfg, item), method = cfg.methods[item.method].name;
+  const bool may_refuse = item.transfer >= 0 || !cfg.methods[item.method].policy_file.empty();
   return fs::exists(EvalPath(dir, key, method, item.seed, ".episodes.csv")) ||
-         (item.transfer >= 0 && fs::exists(EvalPath(dir, key, method, item.seed, ".refused.txt")));
+         (may_refuse && fs::exists(EvalPath(dir, key, method, item.seed, ".refused.txt")));
 }
 
 TrainItemResult RunTrainItem(const ExperimentConfig& cfg, const ExperimentOptions& opt, const WorkItem& item,
@@ -880,11 +894,12 @@ void RunEvalItem(const ExperimentConfig& cfg, const ExperimentOptions& opt, cons
   std::unique_ptr<policy::PursuerPolicy> pol;
   try {
     if (m.learned) pol = rl::LoadPolicyFile(run_dir + "/policy.pt", sc);
-    else pol = policy::MakePolicy(m.algo, sc, "method " + m.name);
+    else pol = policy::MakePolicy(m.policy_file.empty() ? m.algo : m.policy_file, sc, "method " + m.name);
   } catch (const InputError& e) {
-    // On a transfer target a policy that cannot run there (its networks are sized for another team) is a
-    // result, not a failure: recorded with its reason for the report. On its own scenario it is an error.
-    if (item.transfer < 0) throw;
+    // On a transfer target (or for a given policy file) a policy that cannot run there (its networks are
+    // sized for another team) is a result, not a failure: recorded with its reason for the report. A policy
+    // trained here that does not fit its own scenario is an error.
+    if (item.transfer < 0 && m.policy_file.empty()) throw;
     WriteFileAtomic(EvalPath(dir, key, m.name, item.seed, ".refused.txt"), std::string(e.what()) + "\n");
     return;
   }

@@ -40,7 +40,11 @@ struct ScenarioEntry {
 struct MethodEntry {
   std::string name;
   std::string algo;            ///< a registered method (policy/registry.h): a rule or a learner
-  bool learned = false;        ///< trained per seed (else a rule, evaluated once)
+  bool learned = false;        ///< trained per seed (else a rule or a policy file, evaluated once)
+  /// A policy file evaluated like a rule (`policy: <path>` instead of `algo:`; algo is then "policy_file"):
+  /// e.g. the shipped models in a transfer table. Where its networks do not fit a scenario it is refused.
+  std::string policy_file;
+  std::string policy_as_given;  ///< `policy:` as written (the resolved configuration records this, not the path)
   rl::TrainConfig config;      ///< resolved (config file + overrides); unused for rules
 };
 

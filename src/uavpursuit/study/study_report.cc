@@ -114,6 +114,19 @@ MethodData Collect(const std::string& dir, const std::string& scenario, const St
   return d;
 }
 
+// Why a method's policy could not run on `key` (a scenario or a transfer key): the first seed's
+// .refused.txt (one line), or "" when none was refused.
+std::string RefusedReason(const std::string& dir, const std::string& key, const StudyMethod& m) {
+  for (int seed : m.seeds) {
+    const std::string rp = EvalPath(dir, key, m.name, seed, ".refused.txt");
+    if (!fs::exists(rp)) continue;
+    std::string r = ReadFile(rp);
+    while (!r.empty() && (r.back() == '\n' || r.back() == '\r')) r.pop_back();
+    return r;
+  }
+  return "";
+}
+
 // "mean [lo, hi]" across seeds (t-interval), or the pooled Wilson interval for a single seed.
 std::string SuccessCell(const MethodData& d) {
   if (d.n == 0) return "not evaluated";
@@ -160,15 +173,26 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
 
     md << "| method | runs | success % [95 % CI] | paper % | capture time s [95 % CI] | paper s | "
           "collisions/episode | timeouts |\n|---|---|---|---|---|---|---|---|\n";
+    std::vector<std::string> refusals;
     for (const auto& d : data) {
       PaperFigure pf{NAN, NAN};
       PaperReference(sc, d.method->algo, &pf);
-      md << "| " << d.method->name << " | " << d.seeds_found.size() << " | " << SuccessCell(d) << " | "
+      std::string success = SuccessCell(d);
+      if (d.n == 0) {  // a given policy file that does not fit this scenario
+        const std::string why = RefusedReason(dir, sc, *d.method);
+        if (!why.empty()) {
+          success = "refused";
+          refusals.push_back(d.method->name + ": " + why);
+        }
+      }
+      md << "| " << d.method->name << " | " << d.seeds_found.size() << " | " << success << " | "
          << F(pf.success_pct) << " | " << CaptureCell(d) << " | " << F(pf.capture_time_s) << " | "
          << (d.n ? F(d.collisions / d.n, 2) : "n/a") << " | " << (d.n ? std::to_string(d.timeouts) : "n/a")
          << " |\n";
     }
     md << "\n";
+    for (const std::string& r : refusals) md << "- refused: " << r << "\n";
+    if (!refusals.empty()) md << "\n";
 
     // Significance of the reference method against each other method.
     const MethodData* ref = nullptr;
@@ -305,18 +329,20 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
     // trained on, with the same evaluation episodes; a learned policy that cannot run there is "refused".
     const auto tr = index.transfer.find(sc);
     if (tr != index.transfer.end() && !tr->second.empty()) {
-      std::vector<std::string> keys{sc}, columns{sc + " (trained)"};
+      std::vector<std::string> keys{sc}, columns{sc + " (own)"};
       for (const std::string& t : tr->second) {
         keys.push_back(TransferKey(sc, t));
         columns.push_back(t);
       }
       std::vector<std::vector<double>> heat;
       std::vector<std::vector<std::string>> heat_label;
-      std::vector<std::string> rows, refusals;
-      md << "### Transfer: the policies trained on " << sc << " evaluated on other scenarios\n\n"
-         << "Success % [95 % CI] / mean capture time s, on " << index.eval_episodes << " episodes per policy (the "
-         << "same initial-condition seeds as above); no training on the targets. \"refused\": the policy's "
-         << "networks do not fit the target (reasons below the table).\n\n| method |";
+      std::vector<std::string> rows;
+      std::vector<std::pair<std::string, std::vector<std::string>>> refusals;  // per method: reason, targets
+      md << "### Transfer: from " << sc << " to other scenarios\n\n"
+         << "Every method on " << sc << " (\"own\": the policies trained there, given policy files, rules) and, "
+         << "unchanged, on each target: success % [95 % CI] / mean capture time s, " << index.eval_episodes
+         << " episodes per policy (the same initial-condition seeds as above); no training on the targets. "
+         << "\"refused\": the policy's networks do not fit the target (reasons below the table).\n\n| method |";
       for (const std::string& c : columns) md << " " << c << " |";
       md << "\n|---|";
       for (size_t k = 0; k < columns.size(); ++k) md << "---|";
@@ -328,14 +354,7 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
         md << "| " << m.name << " |";
         for (const std::string& key : keys) {
           const MethodData d = Collect(dir, key, m);
-          std::string refused;
-          for (int seed : m.seeds) {
-            const std::string rp = EvalPath(dir, key, m.name, seed, ".refused.txt");
-            if (!fs::exists(rp)) continue;
-            refused = ReadFile(rp);
-            while (!refused.empty() && (refused.back() == '\n' || refused.back() == '\r')) refused.pop_back();
-            break;
-          }
+          const std::string refused = RefusedReason(dir, key, m);
           if (d.n > 0) {
             const double mean = 100 * MeanWithTInterval(d.seed_success).mean;
             md << " " << SuccessCell(d) << " / " << (d.capture_times.empty() ? "n/a" : F(MeanWithTInterval(
@@ -345,7 +364,14 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
             heat_label.back().push_back(F(mean));
           } else if (!refused.empty()) {
             md << " refused |";
-            refusals.push_back(m.name + " on " + key.substr(key.rfind('/') + 1) + ": " + refused);
+            // One line per method and reason (the path and scenario name in it vary: keep the rule after them).
+            const size_t colon = refused.find(": ");
+            std::string rule = colon == std::string::npos ? refused : refused.substr(colon + 2);
+            rule = rule.substr(0, rule.find(", scenario "));  // the target's own part varies per column
+            const std::string head = m.name + ": " + rule;
+            auto it = std::find_if(refusals.begin(), refusals.end(), [&](const auto& r) { return r.first == head; });
+            if (it == refusals.end()) it = refusals.insert(refusals.end(), {head, {}});
+            it->second.push_back(key == sc ? sc : key.substr(key.rfind('/') + 1));
             heat.back().push_back(NAN);
             heat_label.back().push_back("refused");
           } else {
@@ -357,7 +383,11 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
         md << "\n";
       }
       md << "\n";
-      for (const std::string& r : refusals) md << "- " << r << "\n";
+      for (const auto& [head, where] : refusals) {
+        md << "- refused on";
+        for (size_t k = 0; k < where.size(); ++k) md << (k ? ", " : " ") << where[k];
+        md << " — " << head << "\n";
+      }
       if (!refusals.empty()) md << "\n";
       if (figures) {
         HeatMapOptions ho;
