@@ -391,7 +391,7 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
       if (!refusals.empty()) md << "\n";
       if (figures) {
         HeatMapOptions ho;
-        ho.title = "trained on " + sc + ": success rate (%) on each scenario (mean over training seeds)";
+        ho.title = sc + " and its transfer targets: success rate (%) per method (mean over training seeds)";
         ho.xlabel = "evaluated on";
         ho.ylabel = "method";
         ho.rows = rows;
