@@ -139,6 +139,8 @@ void RegisterExperiment(CLI::App& app) {
       "holding runs of a different config is refused (--set and --seeds are part of the config); one launcher\n"
       "per directory (DIR/.lock). On a cluster, under MPI (rank 0 schedules the runs and evaluations, ranks\n"
       "1..K-1 run them; the same files as one process): mpirun -np K uavpursuit experiment ... (README).\n"
+      "A scenario entry's transfer: list evaluates every policy also on other scenarios (a table and a heat\n"
+      "map in the report); a method may be a policy file (policy: PATH) instead of algo: (configs/transfer.yaml).\n"
       "  uavpursuit experiment --config configs/quick.yaml --out out/quick_s3 --seeds 3 \\\n"
       "      --set eval.episodes=200 --set methods.brnn.overrides.replay_capacity=400000");
   c->add_option("--config", f->config, "Experiment YAML (scenarios, methods, seeds, budgets, evaluation)")
