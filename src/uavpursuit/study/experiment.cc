@@ -671,18 +671,23 @@ std::vector<WorkItem> PlanStudy(const ExperimentConfig& cfg) {
       }
     }
   std::stable_sort(train.begin(), train.end(), [](const WorkItem& a, const WorkItem& b) { return a.cost > b.cost; });
-  for (size_t s = 0; s < cfg.scenarios.size(); ++s)
+  // One evaluation per (method, seed) of scenario entry s, on the entry itself (transfer -1) or on its
+  // transfer target `transfer` (team: that scenario's pursuers + evaders).
+  const auto add_evals = [&](size_t s, int transfer, int team_size) {
+    const std::string where =
+        cfg.scenarios[s].name + (transfer < 0 ? "" : "->" + cfg.scenarios[s].transfer[transfer].name);
     for (size_t m = 0; m < cfg.methods.size(); ++m) {
       const bool learned = cfg.methods[m].learned;
       for (int seed : learned ? cfg.seeds : std::vector<int>{0}) {
         WorkItem w;
         w.kind = WorkItem::Kind::kEval;
         w.scenario = static_cast<int>(s);
+        w.transfer = transfer;
         w.method = static_cast<int>(m);
         w.seed = seed;
         w.episodes = cfg.eval_episodes;
-        w.cost = static_cast<double>(cfg.eval_episodes) * team[s];
-        w.label = "eval " + cfg.scenarios[s].name + "/" + cfg.methods[m].name + "/seed" + std::to_string(seed);
+        w.cost = static_cast<double>(cfg.eval_episodes) * team_size;
+        w.label = "eval " + where + "/" + cfg.methods[m].name + "/seed" + std::to_string(seed);
         if (learned)
           for (size_t t = 0; t < train.size(); ++t)
             if (train[t].scenario == w.scenario && train[t].method == w.method && train[t].seed == seed)
@@ -690,30 +695,13 @@ std::vector<WorkItem> PlanStudy(const ExperimentConfig& cfg) {
         eval.push_back(w);
       }
     }
-  // Transfer evaluations: every (target, method, seed) of an entry with transfer:, after the entry's own.
+  };
+  for (size_t s = 0; s < cfg.scenarios.size(); ++s) add_evals(s, -1, team[s]);
+  // Transfer evaluations: every (target, method, seed) of an entry with transfer:, after the entries' own.
   for (size_t s = 0; s < cfg.scenarios.size(); ++s)
     for (size_t t = 0; t < cfg.scenarios[s].transfer.size(); ++t) {
       const env::Scenario tsc = cfg.LoadTransferOf(cfg.scenarios[s], cfg.scenarios[s].transfer[t]);
-      for (size_t m = 0; m < cfg.methods.size(); ++m) {
-        const bool learned = cfg.methods[m].learned;
-        for (int seed : learned ? cfg.seeds : std::vector<int>{0}) {
-          WorkItem w;
-          w.kind = WorkItem::Kind::kEval;
-          w.scenario = static_cast<int>(s);
-          w.transfer = static_cast<int>(t);
-          w.method = static_cast<int>(m);
-          w.seed = seed;
-          w.episodes = cfg.eval_episodes;
-          w.cost = static_cast<double>(cfg.eval_episodes) * (tsc.num_pursuers + tsc.num_evaders);
-          w.label = "eval " + cfg.scenarios[s].name + "->" + cfg.scenarios[s].transfer[t].name + "/" +
-                    cfg.methods[m].name + "/seed" + std::to_string(seed);
-          if (learned)
-            for (size_t i = 0; i < train.size(); ++i)
-              if (train[i].scenario == w.scenario && train[i].method == w.method && train[i].seed == seed)
-                w.depends_on = static_cast<int>(i);
-          eval.push_back(w);
-        }
-      }
+      add_evals(s, static_cast<int>(t), tsc.num_pursuers + tsc.num_evaders);
     }
   std::stable_sort(eval.begin(), eval.end(), [](const WorkItem& a, const WorkItem& b) { return a.cost > b.cost; });
   train.insert(train.end(), eval.begin(), eval.end());
