@@ -5,7 +5,7 @@
 # and without communication (`comm_layer: none`), beside the rules. Without the curriculum mappo_brnn stayed
 # at <= 6.5 % validation success over 4000 episodes (docs/results.md).
 #   build/uavpursuit experiment --config configs/hard_curriculum.yaml --out out/hard_curriculum
-# Restartable. 8000 episodes per run, training seeds 1-2.
+# Restartable. 8000 episodes per run, training seeds 1-3.
 title: "uavpursuit: mappo_brnn with and without communication, hard 3v1 fan, evader-speed curriculum"
 scenarios:
   - {name: hard_3v1_fan, file: scenarios/hard/3v1_fan.yaml, episodes: 8000}
@@ -21,6 +21,6 @@ methods:
   - {name: pn,        algo: pn}
   - {name: intercept, algo: intercept}
 reference: mappo_brnn
-seeds: [1, 2]
+seeds: [1, 2, 3]
 eval: {episodes: 1000, seed: 777}
 parallel_runs: 1

@@ -1,6 +1,6 @@
 # resolved experiment configuration (a rerun into this directory must match it)
 eval: {episodes: 1000, seed: 777}
-seeds: [1, 2]
+seeds: [1, 2, 3]
 budget_scale: 1
 scenarios:
   - {name: hard_3v1_fan, episodes: 8000}
