@@ -352,7 +352,8 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
         heat.emplace_back();
         heat_label.emplace_back();
         md << "| " << m.name << " |";
-        for (const std::string& key : keys) {
+        for (size_t k = 0; k < keys.size(); ++k) {
+          const std::string& key = keys[k];
           const MethodData d = Collect(dir, key, m);
           const std::string refused = RefusedReason(dir, key, m);
           if (d.n > 0) {
@@ -371,7 +372,7 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
             const std::string head = m.name + ": " + rule;
             auto it = std::find_if(refusals.begin(), refusals.end(), [&](const auto& r) { return r.first == head; });
             if (it == refusals.end()) it = refusals.insert(refusals.end(), {head, {}});
-            it->second.push_back(key == sc ? sc : key.substr(key.rfind('/') + 1));
+            it->second.push_back(k == 0 ? sc : tr->second[k - 1]);
             heat.back().push_back(NAN);
             heat_label.back().push_back("refused");
           } else {
