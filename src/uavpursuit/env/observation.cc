@@ -196,6 +196,9 @@ void PursuitEnv::ReceivedMessages(float* msgs, float* mask) const {
       float& k = mask[r * N + s];
       if (s == r) {
         k = 1.0f;
+      } else if (state_.status[s] == Status::kAbsent || state_.status[r] == Status::kAbsent) {
+        std::fill(m, m + L, 0.0f);  // an absent pursuer is not on the team this episode
+        k = 0.0f;
       } else if (!cfg.enabled) {
         std::copy_n(msgs + (static_cast<size_t>(s) * N + s) * L, L, m);
         k = 1.0f;

@@ -43,6 +43,7 @@ const char* ToString(Status s) {
     case Status::kCaptured: return "captured";
     case Status::kCrashed: return "crashed";
     case Status::kCollided: return "collided";
+    case Status::kAbsent: return "absent";
   }
   return "?";
 }
@@ -116,10 +117,13 @@ void PursuitEnv::Reset(uint64_t seed) {
     state_.draw.evader_agility_scale = drng.Uniform(dr.evader_agility_scale.first, dr.evader_agility_scale.second);
     state_.draw.pursuer_distance_scale =
         drng.Uniform(dr.pursuer_distance_scale.first, dr.pursuer_distance_scale.second);
+    // The team size last (drawn only when set): the scale factors are those of the file without the key.
+    state_.draw.pursuers = dr.pursuers.empty() ? 0 : dr.pursuers[drng.Below(dr.pursuers.size())];
     evader_type_ = ScaledEvaderType(*scenario_, state_.draw);
   } else {
     state_.draw = EpisodeDraw{};
   }
+  for (int i = present(); i < n_p_; ++i) state_.status[i] = Status::kAbsent;
   Rng rng(seed);
   PlaceInitial(rng);
   for (int i = 0; i < n_p_; ++i) NearestEvader(i, &state_.target_dist_m[i]);
@@ -158,20 +162,26 @@ void PursuitEnv::PlaceInitial(Rng& rng) {
     cy += e.y_m / n_e_;
     cz += e.z_m / n_e_;
   }
-  // Pursuers: a fan ahead of/behind the evaders, or a regular polygon around them.
+  // Pursuers: a fan ahead of/behind the evaders, or a regular polygon around them -- of the present ones,
+  // with the draws of a scenario whose team is just them (absent ones stay where they are, unused).
+  const int n = present();
   double base = 0, step = 0;
   if (g.formation == Formation::kFan) {
     state_.fan_placement = static_cast<int>(rng.Below(g.fan_placements.size()));
     base = psi_e + (g.fan_placements[state_.fan_placement] == "behind" ? kPi : 0.0);
     const double spread = g.fan_spread_deg * kDeg;
-    base -= (n_p_ > 1) ? 0.5 * spread : 0.0;
-    step = (n_p_ > 1) ? spread / (n_p_ - 1) : 0.0;
+    base -= (n > 1) ? 0.5 * spread : 0.0;
+    step = (n > 1) ? spread / (n - 1) : 0.0;
   } else {
     state_.fan_placement = 0;
     base = rng.Uniform(0, 2 * kPi);
-    step = 2 * kPi / n_p_;
+    step = 2 * kPi / n;
   }
-  for (int i = 0; i < n_p_; ++i) {
+  for (int i = n; i < n_p_; ++i) {
+    state_.uav[i] = sim::UavState{};
+    state_.control[i] = sim::Control{};
+  }
+  for (int i = 0; i < n; ++i) {
     sim::UavState& p = state_.uav[i];
     const double bearing = base + step * i;
     const double d = rng.Uniform(g.distance_m.first, g.distance_m.second) * state_.draw.pursuer_distance_scale;
@@ -305,7 +315,7 @@ StepOutcome PursuitEnv::EndStep(float* rewards) {
   ComputeRewards(prev_dist_, captured_by_, lost_flag_, rewards);
   double mean = 0;
   for (int i = 0; i < n_p_; ++i) mean += rewards[i];
-  st.team_reward += mean / n_p_;
+  st.team_reward += mean / present();
 
   StepOutcome out;
   out.terminated = st.outcome == Outcome::kSuccess || st.outcome == Outcome::kPursuersLost ||

@@ -19,7 +19,9 @@
 namespace uavpursuit::env {
 
 /// What became of a UAV.
-enum class Status : uint8_t { kActive = 0, kCaptured = 1, kCrashed = 2, kCollided = 3 };
+/// kAbsent: a pursuer that sits this episode out (the scenario's `randomize: pursuers:` drew a smaller team);
+/// like a lost one it takes no part in anything, from the start.
+enum class Status : uint8_t { kActive = 0, kCaptured = 1, kCrashed = 2, kCollided = 3, kAbsent = 4 };
 const char* ToString(Status s);
 
 /// Why an episode ended. kEvadersLost: no evader left but not all captured (an evader hit the ground).
@@ -91,13 +93,22 @@ class PursuitEnv {
   /// msgs [N, N, L] (receiver, sender, L = LocalObservationDim) and mask [N, N], 1 where the receiver holds a
   /// usable message of the sender. Row r, column r is r's own current local observation (mask 1). With the
   /// perfect channel every pursuer holds every pursuer's current local observation (mask all 1: the input of
-  /// the single-pass actor, lost pursuers included, whose local block is zero but for the time).
+  /// the single-pass actor, lost pursuers included, whose local block is zero but for the time). An absent
+  /// pursuer (Status::kAbsent) is held by nobody and holds nobody (mask 0 off the diagonal): the actor runs
+  /// as on the scenario with only the present pursuers.
   void ReceivedMessages(float* msgs, float* mask) const;
   /// What `receiver` holds of teammate `sender`: the sender's state at sending and the message's age in
   /// decisions, or false when nothing usable is held. Perfect channel: the true current state (age 0) of a
   /// live teammate. For cooperative rules (their picture of the team).
   bool TeammateState(int receiver, int sender, sim::UavState* state, int* age) const;
   bool perfect_channel() const { return !scenario_->comms.enabled; }
+  /// Whether the team size is drawn per episode (`randomize: pursuers:`): pursuers [present(), N) are absent.
+  bool team_varies() const { return !scenario_->randomize.pursuers.empty(); }
+  /// Pursuers present this episode (the first ones; the rest are absent): num_pursuers() unless team_varies().
+  int present() const { return state_.draw.pursuers > 0 ? state_.draw.pursuers : n_p_; }
+  /// Whether a decentralized actor must act on ReceivedMessages rather than one pass over the whole team: a
+  /// channel that is not perfect, or a team whose size varies (absent pursuers are left out of the pass).
+  bool acts_on_messages() const { return !perfect_channel() || team_varies(); }
 
   bool done() const { return state_.stats.outcome != Outcome::kRunning; }
   int num_pursuers() const { return n_p_; }

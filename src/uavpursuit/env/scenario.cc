@@ -67,11 +67,28 @@ Randomization ReadRandomization(const MapReader& m, const Scenario& s) {
     if (!(v.second <= 100)) m.Fail(kKeys[q], shown, "scales must be <= 100");
     *ranges[q] = v;
   }
+  if (m.Has("pursuers")) {
+    any = true;
+    const std::vector<double> v = m.Doubles("pursuers", -1);
+    std::string shown = "[";
+    for (size_t i = 0; i < v.size(); ++i) shown += (i ? ", " : "") + Fmt(v[i]);
+    shown += "]";
+    for (const double k : v) {
+      if (!(k == std::floor(k)) || k < 1 || k > s.num_pursuers)
+        m.Fail("pursuers", shown,
+               "each team size must be an integer in [1, teams.pursuers = " + std::to_string(s.num_pursuers) +
+                   "] (the env is built for teams.pursuers; the others sit out)");
+      const int ki = static_cast<int>(k);
+      if (std::find(r.pursuers.begin(), r.pursuers.end(), ki) != r.pursuers.end())
+        m.Fail("pursuers", shown, "team sizes must be distinct");
+      r.pursuers.push_back(ki);
+    }
+  }
   m.CheckNoUnknownKeys();
   if (!any)
     throw InputError(m.file() +
                      ": randomize: must set at least one of evader_speed_scale, evader_agility_scale, "
-                     "pursuer_distance_scale (or leave the section out)");
+                     "pursuer_distance_scale, pursuers (or leave the section out)");
   // The scaled evader type must be a valid type at both ends of the ranges.
   for (int q = 0; q < 2; ++q) {
     const Range& v = *ranges[q];

@@ -65,6 +65,11 @@ struct Randomization {
   Range evader_speed_scale{1, 1};      ///< evader type min/max speed, the levels' speed_mps, initial speed
   Range evader_agility_scale{1, 1};    ///< evader type max_nz and max bank rate, the levels' max_nz caps
   Range pursuer_distance_scale{1, 1};  ///< initial distance of each pursuer from the evaders' centroid
+  /// Team sizes (`pursuers: [2, 3, ...]`): the number of pursuers present, drawn uniformly from this set per
+  /// episode; empty = the whole team (Scenario::num_pursuers) every episode. The env is built for
+  /// num_pursuers (the largest); the others are absent (env::Status::kAbsent) for the episode. A K-pursuer
+  /// episode is the one the scenario with `teams.pursuers: K` flies from the same seed, bit for bit.
+  std::vector<int> pursuers;
 };
 
 /// The scale factors one episode drew (all 1 without randomization); EnvState::draw.
@@ -72,6 +77,7 @@ struct EpisodeDraw {
   double evader_speed_scale = 1;
   double evader_agility_scale = 1;
   double pursuer_distance_scale = 1;
+  int pursuers = 0;  ///< pursuers present this episode (Randomization::pursuers); 0 = the whole team
 };
 
 struct Scenario {

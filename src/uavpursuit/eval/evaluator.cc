@@ -96,7 +96,7 @@ EvalRun Evaluate(const env::Scenario& sc, const env::RewardConfig& reward, const
     for (int e = first; e < last; ++e) {
       envs.emplace_back(&sc, &reward);
       envs.back().Reset(DeriveSeed(opt.seed, static_cast<uint64_t>(e)));
-      last_status.emplace_back(envs.back().state().status.size(), env::Status::kActive);
+      last_status.push_back(envs.back().state().status);  // absent pursuers (team-size draws): never recorded
       if (e < opt.record_episodes) RecordTrajectoryStep(envs.back(), e, &unit_rows[u], &last_status.back());
     }
     const int n_p = sc.num_pursuers;

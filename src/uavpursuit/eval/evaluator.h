@@ -83,7 +83,8 @@ std::string EvalSummaryJson(const EvalRun& run, const env::Scenario& sc, const s
 void WriteTrajectoryCsv(const std::string& path, const env::Scenario& sc, const std::vector<TrajectoryRow>& rows);
 
 /// The recorder of `eval --record`, after a reset or a step of `e`: a row per UAV still active before this call
-/// (its final status row when it just ended), `last_status` updated ([N_p + N_e], kActive at the reset).
+/// (its final status row when it just ended), `last_status` updated ([N_p + N_e], the statuses at the reset: absent
+/// pursuers are never recorded).
 void RecordTrajectoryStep(const env::PursuitEnv& e, int episode, std::vector<TrajectoryRow>* rows,
                           std::vector<env::Status>* last_status);
 

@@ -330,7 +330,10 @@ std::string BuildReplayHtml(const std::vector<ReplayInput>& inputs, const Replay
   for (const Run& run : runs) {
     int np = 0, ne = 0;
     for (const Track& t : run.tracks) (t.role == "pursuer" ? np : ne)++;
-    if (np != sc.num_pursuers || ne != sc.num_evaders) {
+    // A scenario whose team size is drawn per episode (`randomize: pursuers:`) flies any of its sizes.
+    const auto& sizes = sc.randomize.pursuers;
+    const bool np_ok = np == sc.num_pursuers || std::find(sizes.begin(), sizes.end(), np) != sizes.end();
+    if (!np_ok || ne != sc.num_evaders) {
       throw InputError(run.path + ": episode " + std::to_string(run.episode) + " has " + std::to_string(np) + " pursuers and " +
                        std::to_string(ne) + " evaders, scenario " + sc.name + " has " + std::to_string(sc.num_pursuers) +
                        " and " + std::to_string(sc.num_evaders));

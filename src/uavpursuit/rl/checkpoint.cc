@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -84,6 +85,14 @@ std::string SaveEnvStates(const env::VecEnv& v) {
     PutPod(out, s.fan_placement);
     PutPod(out, s.seed);
     PutPod(out, s.stats);
+    // The episode's draw (`randomize:`; absent without it: the format before it). Until the revision after
+    // 7ad0c03 it was not saved: an env resumed mid-episode flew the rest of it with the default draw.
+    if (v.env(b).scenario().randomize.enabled) {
+      PutPod(out, s.draw.evader_speed_scale);
+      PutPod(out, s.draw.evader_agility_scale);
+      PutPod(out, s.draw.pursuer_distance_scale);
+      PutPod(out, s.draw.pursuers);
+    }
     if (v.env(b).scenario().comms.enabled) {  // the channel's state (absent for the perfect channel: format v1)
       const env::CommState& c = s.comm;
       PutVec(out, c.hist_uav);
@@ -115,6 +124,19 @@ void LoadEnvStates(env::VecEnv& v, const std::string& blob, const std::string& w
     s.fan_placement = r.Pod<int>();
     s.seed = r.Pod<uint64_t>();
     s.stats = r.Pod<env::EpisodeStats>();
+    if (v.env(b).scenario().randomize.enabled) {
+      env::EpisodeDraw& d = s.draw;
+      d.evader_speed_scale = r.Pod<double>();
+      d.evader_agility_scale = r.Pod<double>();
+      d.pursuer_distance_scale = r.Pod<double>();
+      d.pursuers = r.Pod<int>();
+      const int n_p = v.env(b).num_pursuers();
+      const bool ok = std::isfinite(d.evader_speed_scale) && d.evader_speed_scale > 0 &&
+                      std::isfinite(d.evader_agility_scale) && d.evader_agility_scale > 0 &&
+                      std::isfinite(d.pursuer_distance_scale) && d.pursuer_distance_scale > 0 && d.pursuers >= 0 &&
+                      d.pursuers <= n_p;
+      if (!ok) throw InputError(what + ": env state holds an invalid episode draw (randomize:)");
+    }
     if (v.env(b).scenario().comms.enabled) {
       env::CommState& c = s.comm;
       r.Vec(c.hist_uav, c.hist_uav.size());

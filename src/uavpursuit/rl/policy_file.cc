@@ -153,7 +153,7 @@ class TorchPolicy : public policy::PursuerPolicy {
     (void)one_thread;
     torch::NoGradGuard no_grad;
     torch::Tensor a;
-    if (envs != nullptr && !envs[0]->perfect_channel() && actor_->decentralized()) {
+    if (envs != nullptr && envs[0]->acts_on_messages() && actor_->decentralized()) {
       a = ActDecentralized(envs, n);
     } else {
       const torch::Tensor o =
@@ -174,7 +174,8 @@ class TorchPolicy : public policy::PursuerPolicy {
   }
 
  private:
-  // A channel that is not perfect: each pursuer acts on the messages it holds (env/comms.h).
+  // A channel that is not perfect or a team of varying size: each pursuer acts on the messages it holds
+  // (env/comms.h; absent pursuers are held by nobody).
   torch::Tensor ActDecentralized(const env::PursuitEnv* const* envs, int n) {
     const int N = h_.num_pursuers, L = env::LocalObservationDim(h_.num_evaders);
     const size_t per_msgs = static_cast<size_t>(N) * N * L, per_mask = static_cast<size_t>(N) * N;

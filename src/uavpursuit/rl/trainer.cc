@@ -304,8 +304,9 @@ void Run::ActAndStep(TrainResult::Split* split) {
   ActOutput acted;
   {
     ScopedTimer timer(&split->act_s);
-    if (!venv_.env(0).perfect_channel() && learner_->ActsOnMessages()) {
-      // A channel that is not perfect: each pursuer acts on the messages it holds (decentralized execution;
+    if (venv_.env(0).acts_on_messages() && learner_->ActsOnMessages()) {
+      // A channel that is not perfect or a team of varying size: each pursuer acts on the messages it holds
+      // (decentralized execution;
       // the replay keeps the observations, and with held_message_updates these messages for the actor's update).
       const int L = env::LocalObservationDim(base_.num_evaders);
       const size_t per_msgs = static_cast<size_t>(n_p_) * n_p_ * L, per_mask = static_cast<size_t>(n_p_) * n_p_;
@@ -549,9 +550,10 @@ TrainResult Train(const env::Scenario& scenario, const TrainConfig& cfg, const T
   if (!cfg.IsValid(&err)) throw InputError("training config: " + err);
   if (opt.episodes < 1) throw InputError("--episodes " + std::to_string(opt.episodes) + ": must be >= 1");
   if (opt.out_dir.empty()) throw InputError("--out: an output directory is required");
-  if (cfg.held_message_updates && !scenario.comms.enabled)
+  if (cfg.held_message_updates && !scenario.comms.enabled && scenario.randomize.pursuers.empty())
     throw InputError("held_message_updates: true needs a channel that is not perfect (a comms: section in the "
-                     "scenario or --comms): on the perfect channel every pursuer holds the whole team's picture");
+                     "scenario or --comms) or a team of varying size (randomize: pursuers:): on the perfect "
+                     "channel every pursuer holds the whole team's picture");
   Run run(scenario, cfg, opt);
   return run.Go(progress);
 }
