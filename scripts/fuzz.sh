@@ -3,7 +3,8 @@
 # (fuzz/corpus/<target>/; new inputs go to BUILD_DIR/corpus/<target>/, the repo's corpus is not changed).
 # Usage: scripts/fuzz.sh [seconds per target (default 60)] [target ...]
 #   e.g. scripts/fuzz.sh 600 fuzz_policy_file
-#   BUILD_DIR (default build-fuzz), JOBS (default 2), NO_TORCH=1 (the core targets only).
+#   BUILD_DIR (default build-fuzz), JOBS (default 2), NO_TORCH=1 (the core targets only),
+#   RUNS=N: stop each target after N executions (the seconds stay the cap), e.g. RUNS=1000000 scripts/fuzz.sh 7200.
 # A crash, a sanitizer report, an exception other than InputError or a multi-line InputError stops a target
 # with its input saved as BUILD_DIR/crash-*; the script then exits 1. Prints each target's executions.
 set -euo pipefail
@@ -34,7 +35,9 @@ for t in "${targets[@]}"; do
   mkdir -p "$build/corpus/$t"
   log="$build/$t.log"
   # -rss_limit_mb: a header asking for gigabytes is a finding; -timeout: so is an input taking seconds.
-  if (cd "$build" && "./fuzz/$t" -max_total_time="$secs" -rss_limit_mb=2048 -timeout=10 -max_len=262144 \
+  runs=()
+  [[ -n "${RUNS:-}" ]] && runs=(-runs="$RUNS")
+  if (cd "$build" && "./fuzz/$t" -max_total_time="$secs" "${runs[@]}" -rss_limit_mb=2048 -timeout=10 -max_len=262144 \
         -print_final_stats=1 "corpus/$t" "$root/fuzz/corpus/$t") > "$log" 2>&1; then
     status=ok
   else
@@ -42,7 +45,8 @@ for t in "${targets[@]}"; do
   fi
   execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo "?")
   cov=$(grep -o 'cov: [0-9]*' "$log" | tail -1 | grep -o '[0-9]*' || echo "?")
-  echo "$t: $status, $execs executions in ${secs} s, coverage $cov edges (log $log)"
+  took=$(grep -o 'Done [0-9]* runs in [0-9]* second' "$log" | grep -o 'in [0-9]*' | grep -o '[0-9]*' || echo "$secs")
+  echo "$t: $status, $execs executions in ${took} s, coverage $cov edges (log $log)"
   [[ $status == FAILED ]] && grep -m5 -E "ERROR|finding|terminate|Assertion|SUMMARY|deadly|crash-" "$log" || true
 done
 exit $failed
