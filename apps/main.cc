@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
   uavpursuit::apps::RegisterDemo(app);
   uavpursuit::apps::RegisterExperiment(app);
   uavpursuit::apps::RegisterRobustness(app);
+  uavpursuit::apps::RegisterTrainEvader(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "uavpursuit/env/learned_evader.h"
+
 namespace uavpursuit::env {
 namespace {
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
@@ -20,8 +22,13 @@ const EvaderModel& DefaultEvaderModel() {
 
 const EvaderModel& ScenarioEvaderModel(const Scenario& sc) {
   static const GapSeekingEvader kGapSeeking;
-  return sc.evader_model == EvaderModelKind::kGapSeeking ? static_cast<const EvaderModel&>(kGapSeeking)
-                                                         : DefaultEvaderModel();
+  static const LearnedEvader kLearned;
+  switch (sc.evader_model) {
+    case EvaderModelKind::kGapSeeking: return kGapSeeking;
+    case EvaderModelKind::kLearned: return kLearned;
+    case EvaderModelKind::kThreatTable: break;
+  }
+  return DefaultEvaderModel();
 }
 
 sim::AutopilotCommand GapSeekingEvader::Command(const Scenario& sc, const EnvState& state, int k,
@@ -89,19 +96,37 @@ sim::AutopilotCommand GapSeekingEvader::Command(const Scenario& sc, const EnvSta
   // Replace the horizontal direction (blended back inside near a wall, as the table does), keep the vertical
   // component of the table's command.
   double hx = std::cos(best_mid), hy = std::sin(best_mid);
-  const double m = sc.evader_wall_margin_m;
-  if (m > 0) {
-    const double wx = std::clamp((std::fabs(s.x_m) - (A - m)) / m, 0.0, 1.0);
-    const double wy = std::clamp((std::fabs(s.y_m) - (A - m)) / m, 0.0, 1.0);
-    hx -= 2.0 * wx * (s.x_m > 0 ? 1.0 : -1.0);
-    hy -= 2.0 * wy * (s.y_m > 0 ? 1.0 : -1.0);
-    const double hn = std::sqrt(hx * hx + hy * hy);
-    if (hn > 1e-9) hx /= hn, hy /= hn;
-  }
+  BlendInsideArena(sc, s, &hx, &hy);
   const double h = std::sqrt(std::max(0.0, 1.0 - c.dz * c.dz));
   c.dx = h * hx;
   c.dy = h * hy;
   return c;
+}
+
+void BlendInsideArena(const Scenario& sc, const sim::UavState& s, double* hx, double* hy) {
+  const double m = sc.evader_wall_margin_m;
+  if (!(m > 0)) return;
+  const double A = sc.arena_half_width_m;
+  const double wx = std::clamp((std::fabs(s.x_m) - (A - m)) / m, 0.0, 1.0);
+  const double wy = std::clamp((std::fabs(s.y_m) - (A - m)) / m, 0.0, 1.0);
+  *hx -= 2.0 * wx * (s.x_m > 0 ? 1.0 : -1.0);
+  *hy -= 2.0 * wy * (s.y_m > 0 ? 1.0 : -1.0);
+  const double hn = std::sqrt(*hx * *hx + *hy * *hy);
+  if (hn > 1e-9) {
+    *hx /= hn;
+    *hy /= hn;
+  }
+}
+
+double LimitGammaNearFloorAndCeiling(const Scenario& sc, const sim::UavState& s, double gamma) {
+  const double m = sc.evader_wall_margin_m;
+  if (!(m > 0)) return gamma;
+  const double floor_w = std::clamp((sc.altitude_floor_m + m - s.z_m) / m, 0.0, 1.0);
+  const double ceil_w = std::clamp((s.z_m - (sc.arena_ceiling_m - m)) / m, 0.0, 1.0);
+  const double g_lim = 0.9 * sc.evader_type.max_gamma_rad;
+  if (floor_w > 0) gamma = std::max(gamma, (2.0 * floor_w - 1.0) * g_lim);
+  if (ceil_w > 0) gamma = std::min(gamma, -(2.0 * ceil_w - 1.0) * g_lim);
+  return gamma;
 }
 
 int ThreatLevelIndex(const Scenario& sc, double d_m) {
@@ -180,24 +205,8 @@ sim::AutopilotCommand EvaderCommand(const Scenario& sc, const EnvState& state, i
   }
 
   // Stay inside the arena: blend toward the centre near the walls, pull up near the floor, down near the ceiling.
-  const double m = sc.evader_wall_margin_m;
-  if (m > 0) {
-    const double A = sc.arena_half_width_m;
-    const double wx = std::clamp((std::fabs(s.x_m) - (A - m)) / m, 0.0, 1.0);
-    const double wy = std::clamp((std::fabs(s.y_m) - (A - m)) / m, 0.0, 1.0);
-    hx -= 2.0 * wx * (s.x_m > 0 ? 1.0 : -1.0);
-    hy -= 2.0 * wy * (s.y_m > 0 ? 1.0 : -1.0);
-    const double hn = std::sqrt(hx * hx + hy * hy);
-    if (hn > 1e-9) {
-      hx /= hn;
-      hy /= hn;
-    }
-    const double floor_w = std::clamp((sc.altitude_floor_m + m - s.z_m) / m, 0.0, 1.0);
-    const double ceil_w = std::clamp((s.z_m - (sc.arena_ceiling_m - m)) / m, 0.0, 1.0);
-    const double g_lim = 0.9 * sc.evader_type.max_gamma_rad;
-    if (floor_w > 0) gamma = std::max(gamma, (2.0 * floor_w - 1.0) * g_lim);
-    if (ceil_w > 0) gamma = std::min(gamma, -(2.0 * ceil_w - 1.0) * g_lim);
-  }
+  BlendInsideArena(sc, s, &hx, &hy);
+  gamma = LimitGammaNearFloorAndCeiling(sc, s, gamma);
 
   const double cg = std::cos(gamma);
   sim::AutopilotCommand c;

@@ -51,6 +51,12 @@ sim::AutopilotCommand EvaderCommand(const Scenario& sc, const EnvState& state, i
 sim::Control EvaderControl(const Scenario& sc, const sim::AutopilotGains& gains, const EnvState& state, int k,
                            int* level);
 
+/// The scripted models' arena handling: within evader_wall_margin_m of a wall the unit horizontal direction
+/// (hx, hy) is blended toward the centre (renormalized); near the floor / ceiling the flight-path angle is
+/// pulled up / down. Shared by every evader model.
+void BlendInsideArena(const Scenario& sc, const sim::UavState& s, double* hx, double* hy);
+double LimitGammaNearFloorAndCeiling(const Scenario& sc, const sim::UavState& s, double gamma);
+
 /// Index of the threat level for distance d_m (first level with d_m < below_m).
 int ThreatLevelIndex(const Scenario& sc, double d_m);
 

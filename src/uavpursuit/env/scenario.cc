@@ -5,12 +5,20 @@
 
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/config/yaml_reader.h"
+#include "uavpursuit/env/learned_evader.h"
 
 namespace uavpursuit::env {
 namespace {
 
 using config::Fmt;
 using config::MapReader;
+
+// A path a scenario names: relative ones are relative to the scenario file's folder.
+std::string ResolveBeside(const std::string& path, const std::string& scenario_file) {
+  if (path.empty() || path[0] == '/') return path;
+  const size_t slash = scenario_file.rfind('/');
+  return slash == std::string::npos ? path : scenario_file.substr(0, slash + 1) + path;
+}
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
 sim::UavType ReadUavType(const MapReader& m) {
@@ -205,8 +213,22 @@ Scenario Read(const MapReader& root) {
   const MapReader ep = root.Map("evader_policy");
   s.evader_wall_margin_m = ep.InRange("wall_margin_m", 0, 1e5);
   if (ep.Has("model")) {
-    s.evader_model = ep.Enum("model", {"threat_table", "gap_seeking"}) == "gap_seeking" ? EvaderModelKind::kGapSeeking
-                                                                                       : EvaderModelKind::kThreatTable;
+    const std::string model = ep.Enum("model", {"threat_table", "gap_seeking", "learned"});
+    s.evader_model = model == "gap_seeking" ? EvaderModelKind::kGapSeeking
+                     : model == "learned"   ? EvaderModelKind::kLearned
+                                            : EvaderModelKind::kThreatTable;
+  }
+  if (s.evader_model == EvaderModelKind::kLearned) {
+    if (!ep.Has("weights"))
+      ep.Fail("model", "learned", "needs evader_policy.weights: an evader file (uavpursuit train-evader)");
+    s.evader_weights_path = ResolveBeside(ep.String("weights"), root.file());
+    try {
+      s.evader_net = std::make_shared<const EvaderNet>(LoadEvaderFile(s.evader_weights_path));
+    } catch (const InputError& e) {
+      throw InputError(root.file() + ": " + ep.KeyPath("weights") + ": " + e.what());
+    }
+  } else if (ep.Has("weights")) {
+    ep.Fail("weights", ep.String("weights"), "only for model: learned");
   }
   s.evader_gap_radius_m = ep.InRange("gap_radius_m", 1, 1e6, s.evader_gap_radius_m);
   const auto levels = ep.MapList("levels");

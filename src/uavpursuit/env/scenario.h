@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -32,7 +33,9 @@ struct ThreatLevel {
 };
 
 /// Which scripted model flies the evaders (`evader_policy.model`, env/evader.h).
-enum class EvaderModelKind { kThreatTable, kGapSeeking };
+enum class EvaderModelKind { kThreatTable, kGapSeeking, kLearned };
+
+struct EvaderNet;  // env/learned_evader.h
 
 /// Initial formation of the pursuers around the evaders' centroid.
 enum class Formation { kFan, kPolygon };
@@ -102,8 +105,11 @@ struct Scenario {
   // Evaders' threat table, ordered by ascending below_m; the last has below_m = inf.
   std::vector<ThreatLevel> threat_levels;
   double evader_wall_margin_m = 800;   ///< evaders steer back inside when closer than this to a wall/floor/ceiling
-  /// `evader_policy.model: threat_table | gap_seeking` (default threat_table, the paper's Table 1).
+  /// `evader_policy.model: threat_table | gap_seeking | learned` (default threat_table, the paper's Table 1).
   EvaderModelKind evader_model = EvaderModelKind::kThreatTable;
+  /// learned: the net of the evader file `evader_policy.weights` (relative to the scenario file's folder).
+  std::shared_ptr<const EvaderNet> evader_net;
+  std::string evader_weights_path;  ///< that file, as resolved (for messages and records)
   /// gap_seeking: pursuers within this distance are the threats whose angular gaps the evader flies into (m).
   double evader_gap_radius_m = 4000;
   // Initial conditions.
