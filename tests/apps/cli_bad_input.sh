@@ -26,7 +26,12 @@ expect2 "zero pursuers" "teams.pursuers = 0: must be in [1, 16]" "$bin" eval --s
 expect2 "dt >= decision interval" "decision_interval_s = 0.05: must be > dt_s" "$bin" eval --scenario "$(mk 's/decision_interval_s: 0.25/decision_interval_s: 0.05/' dt.yaml)" --episodes 2
 expect2 "bad enum" "must be one of {keep, flee, break}" "$bin" eval --scenario "$(mk 's/heading: keep/heading: sideways/' enum.yaml)" --episodes 2
 expect2 "range min > max" "min must be <= max" "$bin" eval --scenario "$(mk 's/distance_m: \[[0-9]*, [0-9]*\]/distance_m: [3000, 2000]/' range.yaml)" --episodes 2
-expect2 "unknown evader model" "evader_policy.model = clever: must be one of {threat_table, gap_seeking}" "$bin" eval --scenario "$(mk 's/^evader_policy:/evader_policy:\n  model: clever/' model.yaml)" --episodes 2
+expect2 "unknown evader model" "evader_policy.model = clever: must be one of {threat_table, gap_seeking, learned}" "$bin" eval --scenario "$(mk 's/^evader_policy:/evader_policy:\n  model: clever/' model.yaml)" --episodes 2
+expect2 "learned evader without weights" "evader_policy.model = learned: needs evader_policy.weights" "$bin" eval --scenario "$(mk 's/^evader_policy:/evader_policy:\n  model: learned/' learned.yaml)" --episodes 2
+expect2 "learned evader, missing file" "evader_policy.weights" "$bin" eval --scenario "$(mk 's/^evader_policy:/evader_policy:\n  model: learned\n  weights: nope.json/' learned2.yaml)" --episodes 2
+expect2 "team sizes the scenario cannot place" "randomize.pursuers = [2, 9]: each team size must be an integer in [1, teams.pursuers = 3]" "$bin" eval --scenario "$(mk '$ a randomize: {pursuers: [2, 9]}' teams.yaml)" --episodes 2
+expect2 "train-evader elites" "--elites: must be in [1, population - 1]" "$bin" train-evader --scenario "$fan" --out "$tmp/ev" --population 4 --elites 4
+expect2 "train-evader unknown pursuers" "--pursuers" "$bin" train-evader --scenario "$fan" --out "$tmp/ev2" --pursuers nobody
 expect2 "comms probability in a scenario" "comms.loss = 1.5: must be in [0, 1]" "$bin" eval --scenario "$(mk '$ a comms: {loss: 1.5}' comms.yaml)" --episodes 2
 expect2 "bad --episodes" "--episodes 0: must be >= 1" "$bin" eval --scenario "$fan" --episodes 0
 expect2 "unknown flag" "" "$bin" eval --scenario "$fan" --bogus
