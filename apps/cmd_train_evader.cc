@@ -23,7 +23,9 @@ void RegisterTrainEvader(CLI::App& app) {
       "flags give the same file whatever --threads. Restartable with --resume. Example:\n"
       "  uavpursuit train-evader --scenario scenarios/3v1_fan.yaml --pursuers intercept --out out/evader");
   c->add_option("--scenario", *scenario, "Scenario YAML the evader flies in (its evader model is replaced)")->required();
-  c->add_option("--pursuers", o->pursuers, "Pursuer method it trains against: a rule (e.g. intercept, pn:nav_constant=4) or a policy file")
+  c->add_option("--pursuers", o->pursuers,
+                "Pursuer method it trains against: a rule (e.g. intercept, pn:nav_constant=4) or a policy file;\n"
+                "repeat for a pool (the score is the mean over the pool: an evader that must beat them all)")
       ->capture_default_str();
   c->add_option("--out", o->out_dir, "Output directory (evader.json, progress.csv, state.json)")->required();
   c->add_option("--generations", o->generations, "Generations")->capture_default_str();
@@ -43,13 +45,14 @@ void RegisterTrainEvader(CLI::App& app) {
   c->add_flag("--resume", o->resume, "Continue the training in --out (same flags)");
   c->callback([o, scenario, c] {
     const env::Scenario sc = env::LoadScenario(*scenario);
-    o->command = "uavpursuit train-evader --scenario " + *scenario + " --pursuers " + o->pursuers + " --out " +
-                 o->out_dir + " --generations " + std::to_string(o->generations) + " --population " +
+    std::string pool, names;
+    for (const std::string& p : o->pursuers) pool += " --pursuers " + p, names += (names.empty() ? "" : " + ") + p;
+    o->command = "uavpursuit train-evader --scenario " + *scenario + pool + " --out " + o->out_dir + " --generations " + std::to_string(o->generations) + " --population " +
                  std::to_string(o->population) + " --elites " + std::to_string(o->elites) + " --episodes " +
                  std::to_string(o->episodes) + " --seed " + std::to_string(o->seed);
     (void)c;
     std::printf("train-evader: %s against %s, %d generations x %d nets x %d episodes\n", sc.name.c_str(),
-                o->pursuers.c_str(), o->generations, o->population, o->episodes);
+                names.c_str(), o->generations, o->population, o->episodes);
     const study::EvaderTrainingResult r = study::TrainEvader(sc, *o, [o](const study::EvaderGeneration& g) {
       std::printf("generation %3d/%d  score mean %.3f elite %.3f  validation %.3f (pursuers %.1f %%, %.1f s)  std %.3f  %s\n",
                   g.generation, o->generations, g.mean_score, g.elite_score, g.validation_score,

@@ -100,6 +100,23 @@ TEST(EvaderTrainingTest, ImprovesOnItsStartingNetAgainstIntercept) {
   EXPECT_GT(r.last.elite_score, r.last.mean_score);
 }
 
+// A pool scores each net by the mean over its pursuers: the same pursuer twice is that pursuer alone (the
+// same generations, bit for bit), another one in the pool changes the search.
+TEST(EvaderTrainingTest, APoolScoresTheMeanOverItsPursuers) {
+  const env::Scenario sc = Fan();
+  EvaderTrainingOptions one = Tiny("pool_one"), twice = Tiny("pool_twice"), two = Tiny("pool_two");
+  twice.pursuers = {"intercept", "intercept"};
+  two.pursuers = {"intercept", "pn"};
+  TrainEvader(sc, one);
+  TrainEvader(sc, twice);
+  TrainEvader(sc, two);
+  EXPECT_EQ(Rows(one.out_dir), Rows(twice.out_dir));
+  EXPECT_NE(Rows(one.out_dir), Rows(two.out_dir));
+  env::EvaderFileInfo info;
+  env::LoadEvaderFile(two.out_dir + "/evader.json", &info);
+  EXPECT_EQ(info.trained_against, "intercept + pn");
+}
+
 TEST(EvaderTrainingTest, BadOptionsAreOneLine) {
   const env::Scenario sc = Fan();
   auto expect = [&](EvaderTrainingOptions o, const std::string& needle) {
@@ -118,7 +135,7 @@ TEST(EvaderTrainingTest, BadOptionsAreOneLine) {
   o.population = 1;
   expect(o, "--population");
   o = Tiny("bad3");
-  o.pursuers = "no_such_rule";
+  o.pursuers = {"intercept", "no_such_rule"};
   expect(o, "--pursuers");
   o = Tiny("bad4");
   o.init_std = 0;

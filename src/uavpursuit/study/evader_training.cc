@@ -44,8 +44,10 @@ struct Scored {
   double capture_s = 0;
 };
 
-Scored Fly(const env::Scenario& base, const std::vector<double>& w, int hidden, const policy::PursuerPolicy& pursuers,
-           int episodes, uint64_t seed, int threads) {
+using Pool = std::vector<std::unique_ptr<policy::PursuerPolicy>>;
+
+Scored FlyOne(const env::Scenario& base, const std::vector<double>& w, int hidden,
+              const policy::PursuerPolicy& pursuers, int episodes, uint64_t seed, int threads) {
   env::Scenario sc = base;
   auto net = std::make_shared<env::EvaderNet>();
   net->hidden = hidden;
@@ -67,9 +69,31 @@ Scored Fly(const env::Scenario& base, const std::vector<double>& w, int hidden, 
   return s;
 }
 
+// Against every pursuer of the pool on the same episodes: the means over the pool.
+Scored Fly(const env::Scenario& base, const std::vector<double>& w, int hidden, const Pool& pool, int episodes,
+           uint64_t seed, int threads) {
+  Scored s;
+  double capture = 0;
+  int with_captures = 0;
+  for (const auto& p : pool) {
+    const Scored one = FlyOne(base, w, hidden, *p, episodes, seed, threads);
+    s.score += one.score / pool.size();
+    s.success += one.success / pool.size();
+    if (std::isfinite(one.capture_s)) capture += one.capture_s, ++with_captures;
+  }
+  s.capture_s = with_captures > 0 ? capture / with_captures : std::nan("");
+  return s;
+}
+
+std::string Joined(const std::vector<std::string>& v) {
+  std::string out;
+  for (size_t i = 0; i < v.size(); ++i) out += (i ? " + " : "") + v[i];
+  return out;
+}
+
 std::string Fingerprint(const env::Scenario& sc, const EvaderTrainingOptions& o) {
   std::ostringstream f;
-  f << "scenario=" << sc.name << " pursuers=" << o.pursuers << " generations=" << o.generations
+  f << "scenario=" << sc.name << " pursuers=" << Joined(o.pursuers) << " generations=" << o.generations
     << " population=" << o.population << " elites=" << o.elites << " episodes=" << o.episodes
     << " validation_episodes=" << o.validation_episodes << " hidden=" << o.hidden << " init_std=" << o.init_std
     << " extra_std=" << o.extra_std << " seed=" << o.seed;
@@ -115,6 +139,7 @@ void CheckOptions(const EvaderTrainingOptions& o) {
   if (!(o.init_std > 0) || !(o.init_std <= 10)) bad("--init-std", "must be in (0, 10]");
   if (!(o.extra_std >= 0) || !(o.extra_std <= 10)) bad("--extra-std", "must be in [0, 10]");
   if (o.threads < 0) bad("--threads", "must be >= 0 (0 = all cores)");
+  if (o.pursuers.empty()) bad("--pursuers", "name at least one pursuer method");
 }
 
 }  // namespace
@@ -123,7 +148,8 @@ EvaderTrainingResult TrainEvader(const env::Scenario& sc, const EvaderTrainingOp
                                  const std::function<void(const EvaderGeneration&)>& progress) {
   CheckOptions(opt);
   const auto t0 = std::chrono::steady_clock::now();
-  const std::unique_ptr<policy::PursuerPolicy> pursuers = policy::MakePolicy(opt.pursuers, sc, "--pursuers");
+  Pool pursuers;
+  for (const std::string& spec : opt.pursuers) pursuers.push_back(policy::MakePolicy(spec, sc, "--pursuers"));
   const int n = env::EvaderNet::NumWeights(opt.hidden);
   const int threads = opt.threads > 0 ? opt.threads : HardwareThreads();
   MakeDirs(opt.out_dir);
@@ -160,7 +186,7 @@ EvaderTrainingResult TrainEvader(const env::Scenario& sc, const EvaderTrainingOp
         (!best_mean.empty() && static_cast<int>(best_mean.size()) != n))
       throw InputError(state_path + ": weights: sizes disagree with hidden = " + std::to_string(opt.hidden));
   }
-  const env::EvaderFileInfo info{sc.name, opt.pursuers, opt.command, BuildRevision()};
+  const env::EvaderFileInfo info{sc.name, Joined(opt.pursuers), opt.command, BuildRevision()};
   const uint64_t val_seed = DeriveSeed(opt.seed, kValidationStream);
   const int first = static_cast<int>(rows.size()) + 1;
   for (int g = first; g <= opt.generations && (opt.stop_after <= 0 || g < first + opt.stop_after); ++g) {
@@ -172,7 +198,7 @@ EvaderTrainingResult TrainEvader(const env::Scenario& sc, const EvaderTrainingOp
     const uint64_t ep_seed = DeriveSeed(DeriveSeed(opt.seed, kEpisodeStream), static_cast<uint64_t>(g));
     std::vector<double> score(opt.population);
     ParallelFor(opt.population, threads, [&](int i, int) {
-      score[i] = Fly(sc, pop[i], opt.hidden, *pursuers, opt.episodes, ep_seed, 1).score;
+      score[i] = Fly(sc, pop[i], opt.hidden, pursuers, opt.episodes, ep_seed, 1).score;
     });
     // Refit to the elites (ties: lower index first, so the order is fixed).
     std::vector<int> order(opt.population);
@@ -190,7 +216,7 @@ EvaderTrainingResult TrainEvader(const env::Scenario& sc, const EvaderTrainingOp
       sd_sum += sd[i];
     }
     // Validate the mean net; keep the best.
-    const Scored val = Fly(sc, mean, opt.hidden, *pursuers, opt.validation_episodes, val_seed, threads);
+    const Scored val = Fly(sc, mean, opt.hidden, pursuers, opt.validation_episodes, val_seed, threads);
     EvaderGeneration row;
     row.generation = g;
     row.mean_score = std::accumulate(score.begin(), score.end(), 0.0) / opt.population;

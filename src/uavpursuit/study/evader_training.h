@@ -2,7 +2,7 @@
 // (Rubinstein 1999; for policies, Szita & Lorincz 2006, "Learning Tetris using the noisy cross-entropy
 // method"): a diagonal Gaussian over the net's weights; each generation samples `population` nets, flies each
 // against the pursuers on the same `episodes` initial conditions (common random numbers), keeps the `elites`
-// best by the evader's score and refits the Gaussian to them, with extra noise decaying to zero over the run.
+// best by the evader's score (the mean over a pool of pursuers, when given several) and refits the Gaussian to them, with extra noise decaying to zero over the run.
 // The evader's score of an episode: 1 if it was not captured (timeout or pursuers lost), else the capture
 // time over the time limit (so being caught later is better), 0 for its own crash. Each generation the mean
 // net is scored on fixed validation episodes; the best so far is DIR/evader.json. Every draw is seeded:
@@ -12,13 +12,17 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "uavpursuit/env/scenario.h"
 
 namespace uavpursuit::study {
 
 struct EvaderTrainingOptions {
-  std::string pursuers = "intercept";  ///< a --policy spec: a rule (with parameters) or a policy file
+  /// What it trains against: --policy specs (rules with parameters, policy files). Several = a pool: every net
+  /// flies the same episodes against each, and its score is the mean over the pool (population-based training
+  /// against fixed opponents), so it cannot win by exploiting one pursuer's geometry alone.
+  std::vector<std::string> pursuers = {"intercept"};
   int generations = 60;
   int population = 32;
   int elites = 8;
@@ -41,8 +45,8 @@ struct EvaderGeneration {
   double mean_score = 0;           ///< over the population
   double elite_score = 0;          ///< mean over the elites
   double validation_score = 0;     ///< the mean net on the validation episodes
-  double pursuer_success = 0;      ///< the pursuers' success rate on them
-  double pursuer_capture_s = 0;    ///< their mean capture time (NaN if none)
+  double pursuer_success = 0;      ///< the pursuers' success rate on them (mean over the pool)
+  double pursuer_capture_s = 0;    ///< their mean capture time (mean over the pool's; NaN if none)
   double mean_std = 0;             ///< mean std of the Gaussian after the refit
   double wall_s = 0;               ///< cumulative
 };
