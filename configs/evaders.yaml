@@ -1,7 +1,7 @@
 # Every pursuer method against every evader model (issue 16, item 3): the paper's 3v1 fan and the hard 3v1 fan
 # (evader 10 % faster than the pursuers), each flown by the threat table (the paper's evader), the gap-seeking
 # evader and a learned evader (`uavpursuit train-evader`, models/evaders/: trained against intercept on the
-# paper fan, against voronoi on the hard fan); every method meets every evader, including the ones it was not
+# paper fan, against voronoi and against a pool of voronoi, pn and BRNN-RL on the hard fan); every method meets every evader, including the ones it was not
 # trained against (the transfer table of each entry), 1000 common episodes each (seed 777). No training.
 #   build/uavpursuit experiment --config configs/evaders.yaml --out out/evaders     # ~10 min on 2 cores
 title: "uavpursuit: every pursuer method against every evader model (3v1 fan, paper and hard)"
@@ -18,6 +18,7 @@ scenarios:
     transfer:
       - {file: scenarios/evaders/hard_3v1_fan_gap_seeking.yaml}
       - {file: scenarios/evaders/hard_3v1_fan_learned.yaml}
+      - {file: scenarios/evaders/hard_3v1_fan_learned_pool.yaml}
 methods:
   - {name: brnn_3v1_fan,   policy: models/3v1_fan/brnn/policy.pt}
   - {name: maddpg_3v1_fan, policy: models/3v1_fan/maddpg/policy.pt}

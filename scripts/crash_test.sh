@@ -92,9 +92,11 @@ seeds: [1, 2]
 eval: {episodes: 8, seed: 7}
 parallel_runs: 1
 YAML
-experiment() { "$bin" experiment --config "$tmp/exp.yaml" --no-figures --set methods.brnn.overrides.checkpoint_every_episodes=2 "$@"; }
+# An array, not a function: `function &` would background a subshell, and killing that subshell left the
+# uavpursuit process running (until the revision after 2ce2ff8 the kills of this part could miss it).
+experiment=("$bin" experiment --config "$tmp/exp.yaml" --no-figures --set methods.brnn.overrides.checkpoint_every_episodes=2)
 t0=$(date +%s.%N)
-experiment --out "$tmp/eref" > /dev/null
+"${experiment[@]}" --out "$tmp/eref" > /dev/null
 t1=$(date +%s.%N)
 exp_s=$(python3 -c "print(max(0.5, $t1 - $t0))")
 results() { (cd "$1" && find eval runs -name '*.episodes.csv' -o -name policy.pt -o -name metrics.csv | sort | xargs sha256sum); }
@@ -105,13 +107,13 @@ for ((i = 1; i <= exp_trials; i++)); do
   for ((k = 0; ; k++)); do
     set +e
     if (( k < 6 )); then
-      experiment --out "$d" > "$d.log" 2>&1 &
+      "${experiment[@]}" --out "$d" > "$d.log" 2>&1 &
       pid=$!
       sleep "$(python3 -c "import random; random.seed($RANDOM); print(random.uniform(0.05, $exp_s))")"
       kill -9 "$pid" 2> /dev/null
       wait "$pid"; rc=$?
     else
-      experiment --out "$d" > "$d.log" 2>&1; rc=$?
+      "${experiment[@]}" --out "$d" > "$d.log" 2>&1; rc=$?
     fi
     set -e
     (( rc == 0 )) && break
@@ -120,6 +122,7 @@ for ((i = 1; i <= exp_trials; i++)); do
   done
   results "$d" | diff -q - "$tmp/eref.sums" > /dev/null || fail "experiment trial $i: results differ from the uninterrupted study's"
   rm -rf "$d"
+  echo "experiment trial $i: $k kills, results identical" >&2
 done
 echo "experiment: $exp_trials trials, $exp_kills kills: every study ended with the uninterrupted study's results"
 

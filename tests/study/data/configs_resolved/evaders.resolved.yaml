@@ -4,7 +4,7 @@ seeds: [1]
 budget_scale: 1
 scenarios:
   - {name: 3v1_fan, episodes: 1, transfer: [3v1_fan_gap_seeking, 3v1_fan_learned]}
-  - {name: hard_3v1_fan, episodes: 1, transfer: [hard_3v1_fan_gap_seeking, hard_3v1_fan_learned]}
+  - {name: hard_3v1_fan, episodes: 1, transfer: [hard_3v1_fan_gap_seeking, hard_3v1_fan_learned, hard_3v1_fan_learned_pool]}
 methods:
   - name: brnn_3v1_fan
     algo: policy_file
