@@ -22,6 +22,7 @@ struct EvalFlags {
   int record_episodes = 1;
   int threads = 0;
   std::string comms;
+  std::string evader;
 };
 
 void RunEval(const EvalFlags& f) {
@@ -30,6 +31,7 @@ void RunEval(const EvalFlags& f) {
   if (f.record_episodes < 0) throw InputError("--record-episodes: must be >= 0");
   env::Scenario sc = env::LoadScenario(f.scenario);
   ApplyCommsFlag(f.comms, &sc);
+  ApplyEvaderFlag(f.evader, &sc);
   const env::RewardConfig reward;
   auto pol = policy::MakePolicy(f.policy, sc);
 
@@ -48,6 +50,7 @@ void RunEval(const EvalFlags& f) {
   std::printf("scenario %s  policy %s  episodes %d  seed %llu\n", sc.name.c_str(), pol->name().c_str(), s.episodes,
               static_cast<unsigned long long>(f.seed));
   std::printf("  %-28s %s\n", "channel", sc.comms.Describe().c_str());
+  std::printf("  %-28s %s\n", "evader", DescribeEvader(sc).c_str());
   std::printf("  %-28s %7.1f %%   [%.1f, %.1f] (Wilson 95%%)\n", "success rate", 100 * s.success_rate,
               100 * s.success_ci95[0], 100 * s.success_ci95[1]);
   std::printf("  %-28s %7.1f s   [%.1f, %.1f] (95%%, successful episodes)\n", "mean capture time",
@@ -93,6 +96,7 @@ void RegisterEval(CLI::App& app) {
   c->add_option("--threads", f->threads, "Worker threads (0 = all cores); results do not depend on it")
       ->capture_default_str();
   c->add_option("--comms", f->comms, kCommsHelp);
+  c->add_option("--evader", f->evader, kEvaderHelp);
   c->callback([f] { RunEval(*f); });
 }
 

@@ -38,6 +38,13 @@ extern const char* const kCommsHelp;
 /// Applies a --comms value over a scenario's channel (no-op for ""); InputError "--comms: comms.<key>: <rule>".
 void ApplyCommsFlag(const std::string& text, env::Scenario* sc);
 
+/// The help text of --evader (eval), and its application: "threat_table", "gap_seeking" or an evader file
+/// (train-evader's evader.json) replaces the scenario's evader model (no-op for ""); InputError naming --evader.
+extern const char* const kEvaderHelp;
+void ApplyEvaderFlag(const std::string& value, env::Scenario* sc);
+/// "threat_table", "gap_seeking" or "learned (<file>)".
+std::string DescribeEvader(const env::Scenario& sc);
+
 /// Seconds as H:MM:SS (ETAs and wall times).
 std::string Hms(double s);
 

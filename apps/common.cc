@@ -5,8 +5,11 @@
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
+#include <memory>
 
 #include "apps/commands.h"
+#include "uavpursuit/common/error.h"
+#include "uavpursuit/env/learned_evader.h"
 #include "uavpursuit/env/scenario.h"
 
 namespace uavpursuit::apps {
@@ -42,6 +45,39 @@ const char* const kCommsHelp =
 void ApplyCommsFlag(const std::string& text, env::Scenario* sc) {
   if (text.empty()) return;
   sc->comms = env::ParseCommsOverride(text, sc->comms, "--comms");
+}
+
+const char* const kEvaderHelp =
+    "Fly another evader model than the scenario's: threat_table (the paper's Table 1), gap_seeking, or an\n"
+    "evader file written by `uavpursuit train-evader` (DIR/evader.json; models/evaders/*/evader.json), e.g.\n"
+    "--evader models/evaders/hard_3v1_fan_vs_pool/evader.json (docs/design.md \"Evader models\")";
+
+void ApplyEvaderFlag(const std::string& value, env::Scenario* sc) {
+  if (value.empty()) return;
+  sc->evader_net.reset();
+  sc->evader_weights_path.clear();
+  if (value == "threat_table") {
+    sc->evader_model = env::EvaderModelKind::kThreatTable;
+  } else if (value == "gap_seeking") {
+    sc->evader_model = env::EvaderModelKind::kGapSeeking;
+  } else {
+    try {
+      sc->evader_net = std::make_shared<const env::EvaderNet>(env::LoadEvaderFile(value));
+    } catch (const InputError& e) {
+      throw InputError("--evader " + value + ": " + e.what() + " (threat_table, gap_seeking or an evader file)");
+    }
+    sc->evader_model = env::EvaderModelKind::kLearned;
+    sc->evader_weights_path = value;
+  }
+}
+
+std::string DescribeEvader(const env::Scenario& sc) {
+  switch (sc.evader_model) {
+    case env::EvaderModelKind::kThreatTable: return "threat_table";
+    case env::EvaderModelKind::kGapSeeking: return "gap_seeking";
+    case env::EvaderModelKind::kLearned: return "learned (" + sc.evader_weights_path + ")";
+  }
+  return "?";
 }
 
 std::string Hms(double s) {

@@ -30,6 +30,7 @@ expect2 "unknown evader model" "evader_policy.model = clever: must be one of {th
 expect2 "learned evader without weights" "evader_policy.model = learned: needs evader_policy.weights" "$bin" eval --scenario "$(mk 's/^evader_policy:/evader_policy:\n  model: learned/' learned.yaml)" --episodes 2
 expect2 "learned evader, missing file" "evader_policy.weights" "$bin" eval --scenario "$(mk 's/^evader_policy:/evader_policy:\n  model: learned\n  weights: nope.json/' learned2.yaml)" --episodes 2
 expect2 "team sizes the scenario cannot place" "randomize.pursuers = [2, 9]: each team size must be an integer in [1, teams.pursuers = 3]" "$bin" eval --scenario "$(mk '$ a randomize: {pursuers: [2, 9]}' teams.yaml)" --episodes 2
+expect2 "eval --evader missing file" "--evader nope.json" "$bin" eval --scenario "$fan" --episodes 2 --evader nope.json
 expect2 "train-evader elites" "--elites: must be in [1, population - 1]" "$bin" train-evader --scenario "$fan" --out "$tmp/ev" --population 4 --elites 4
 expect2 "train-evader unknown pursuers" "--pursuers" "$bin" train-evader --scenario "$fan" --out "$tmp/ev2" --pursuers nobody
 expect2 "comms probability in a scenario" "comms.loss = 1.5: must be in [0, 1]" "$bin" eval --scenario "$(mk '$ a comms: {loss: 1.5}' comms.yaml)" --episodes 2

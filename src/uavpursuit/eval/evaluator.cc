@@ -218,6 +218,10 @@ std::string EvalSummaryJson(const EvalRun& run, const env::Scenario& sc, const s
   j["policy_spec"] = policy_spec;
   j["comms"] = sc.comms.Describe();
   j["comms_yaml"] = env::CommsToYaml(sc.comms);
+  // The evader model that flew (a learned one by its file).
+  j["evader"] = sc.evader_model == env::EvaderModelKind::kThreatTable  ? std::string("threat_table")
+                : sc.evader_model == env::EvaderModelKind::kGapSeeking ? std::string("gap_seeking")
+                                                                       : "learned:" + sc.evader_weights_path;
   j["episodes"] = s.episodes;
   j["seed"] = seed;
   j["successes"] = s.successes;
