@@ -40,7 +40,22 @@ TEST(FuzzRegressionTest, ScenarioInputs) {
 }
 
 TEST(FuzzRegressionTest, EpisodesCsvInputs) {
-  Replay("fuzz_episodes_csv", [](const std::string& p) { eval::ReadEpisodesCsv(p); });
+  // success_with_nan_capture.csv: a successful episode with capture time "nan" was read and reached the study
+  // report's Mann-Whitney test, which threw std::invalid_argument (fuzz_study_dir,
+  // fuzz/regressions/fuzz_study_dir/nan_capture_time.txt); now refused by the reader.
+  EXPECT_GE(Replay("fuzz_episodes_csv", [](const std::string& p) { eval::ReadEpisodesCsv(p); }), 1);
+  try {
+    eval::ReadEpisodesCsv(std::string(UAVP_SOURCE_DIR) + "/fuzz/regressions/fuzz_episodes_csv/success_with_nan_capture.csv");
+    ADD_FAILURE() << "a NaN capture time was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(":3: capture_time_s = nan"), std::string::npos) << e.what();
+  }
+}
+
+TEST(FuzzRegressionTest, PathsTooLongForTheFileSystemAreNotThere) {
+  EXPECT_FALSE(PathExists(std::string(5000, 'x')));
+  EXPECT_FALSE(PathExists("/etc/hostname/child"));
+  EXPECT_TRUE(PathExists(UAVP_SOURCE_DIR));
 }
 
 }  // namespace

@@ -19,6 +19,7 @@
 #include "uavpursuit/rl/learner.h"
 #include "uavpursuit/rl/policy_file.h"
 #include "uavpursuit/rl/train_config.h"
+#include "uavpursuit/study/experiment.h"
 #include "../test_util.h"
 
 namespace uavpursuit::rl {
@@ -59,6 +60,9 @@ TEST(FuzzRegressionLearnTest, PolicyFileInputs) {
   // torchscript_bad_class_line.pt: a policy file whose actor archive's TorchScript type record has
   // `g_buffers__ = []` for `__buffers__ = []` made LibTorch 1.13's type parser crash (SIGSEGV) under a valid
   // checksum; now refused by CheckArchiveTypes (rl/checkpoint.h).
+  // pickle_length_1_6_GB.pt: under a valid checksum, a pickle opcode of the archive declared a 1.6 GB string
+  // that LibTorch 1.13's Unpickler reserved before reading (out of memory under the fuzzer's limit); now
+  // refused by CheckArchiveTypes' pickle length check before torch reads it.
   const env::Scenario sc = env::LoadScenario(std::string(UAVP_SOURCE_DIR) + "/scenarios/3v1_fan.yaml");
   const std::string path = test::FreshTempDir("fuzz_regression_policy") + "/policy.pt";
   const int n = Replay("fuzz_policy_file", [&](const std::string& input) {
@@ -68,6 +72,31 @@ TEST(FuzzRegressionLearnTest, PolicyFileInputs) {
     pol->Act(nullptr, 1, obs.data(), act.data());
   });
   EXPECT_GE(n, 1);
+}
+
+TEST(FuzzRegressionLearnTest, PolicyFileWithAHugePickleLengthIsRefusedBeforeTorchReadsIt) {
+  const env::Scenario sc = env::LoadScenario(std::string(UAVP_SOURCE_DIR) + "/scenarios/3v1_fan.yaml");
+  const std::string input =
+      ReadFile(std::string(UAVP_SOURCE_DIR) + "/fuzz/regressions/fuzz_policy_file/pickle_length_1_6_GB.pt");
+  const std::string path = WriteAsBinaryFile(input, test::FreshTempDir("fuzz_regression_pickle") + "/policy.pt");
+  try {
+    LoadPolicyFile(path, sc);
+    ADD_FAILURE() << "loaded";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("pickle record"), std::string::npos) << e.what();
+  }
+}
+
+TEST(FuzzRegressionLearnTest, ExperimentConfigInputs) {
+  // file_name_too_long.yaml: a scenario path of a component longer than the file system allows made
+  // std::filesystem::exists throw (filesystem_error, "File name too long") out of LoadExperimentConfig; every
+  // existence test of a user's path is PathExists now (common/atomic_file.h), which says false.
+  EXPECT_GE(Replay("fuzz_experiment_config", [&](const std::string& input) {
+              const std::string path = test::FreshTempDir("fuzz_regression_experiment") + "/experiment.yaml";
+              WriteFileAtomic(path, input);
+              (void)study::LoadExperimentConfig(path).Resolved();
+            }),
+            1);
 }
 
 TEST(FuzzRegressionLearnTest, CheckpointInputs) {

@@ -151,6 +151,11 @@ std::string ReadFile(const std::string& path) {
   return os.str();
 }
 
+bool PathExists(const std::string& path) noexcept {
+  std::error_code ec;
+  return std::filesystem::exists(path, ec) && !ec;
+}
+
 void MakeDirs(const std::string& path) {
   std::error_code ec;
   std::filesystem::create_directories(path, ec);

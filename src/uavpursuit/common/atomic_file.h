@@ -18,6 +18,11 @@ void WriteFileAtomicWith(const std::string& path, const std::function<void(const
 /// Reads a whole file. Throws InputError("<path>: cannot open ...") if missing/unreadable.
 std::string ReadFile(const std::string& path);
 
+/// Whether something exists at `path`; false also when the path cannot be examined (too long, a component not
+/// a directory, no permission) -- never throws, unlike std::filesystem::exists, so a user's path reaches the
+/// caller's one-line error (found by fuzz_experiment_config: a 300-character scenario path terminated the run).
+bool PathExists(const std::string& path) noexcept;
+
 /// Creates a directory and its parents if missing. Throws InputError on failure.
 void MakeDirs(const std::string& path);
 

@@ -50,7 +50,16 @@ std::vector<EpisodeResult> ReadEpisodesCsv(const std::string& path) {
       r.stats.collisions = std::stoi(f[5]);
       r.stats.crashes = std::stoi(f[6]);
       r.stats.team_reward = std::stod(f[7]);
+      // A successful episode's capture time is a finite time in [0, 1e6] s (the writer never writes another;
+      // a NaN one reached the report's Mann-Whitney test: fuzz_study_dir).
+      if (ok && !(r.stats.capture_time_s >= 0 && r.stats.capture_time_s <= 1e6))
+        throw InputError(path + ":" + std::to_string(lineno) + ": capture_time_s = " + f[4] +
+                         ": a successful episode's capture time must be a finite number of seconds >= 0");
+      if (!std::isfinite(r.stats.team_reward))
+        throw InputError(path + ":" + std::to_string(lineno) + ": team_reward = " + f[7] + ": must be finite");
       out.push_back(r);
+    } catch (const InputError&) {
+      throw;
     } catch (const std::exception&) {
       throw InputError(path + ":" + std::to_string(lineno) + ": malformed number");
     }

@@ -1,4 +1,5 @@
 #include "uavpursuit/policy/registry.h"
+#include "uavpursuit/common/atomic_file.h"
 
 #include <algorithm>
 #include <cmath>
@@ -157,7 +158,7 @@ std::unique_ptr<PursuerPolicy> MakePolicy(const std::string& spec, const env::Sc
     throw InputError(flag + " " + spec + ": '" + spec + "' is a learned method; pass a policy file written by " +
                      "`uavpursuit train` (DIR/policy.pt) or a rule (" + reg.Names(MethodKind::kRule) + ")");
   }
-  if (!std::filesystem::exists(spec)) {
+  if (!PathExists(spec)) {
     throw InputError(flag + " " + spec + ": neither a registered rule (" + reg.Names(MethodKind::kRule) +
                      ") nor an existing policy file");
   }

@@ -157,7 +157,7 @@ env::Scenario ResolveScenario(const std::string& name, const ReplayOptions& opt,
   if (path.empty()) {
     for (const std::string& cand : {"scenarios/" + name + ".yaml", "scenarios/teams/" + name + ".yaml"}) {
       const std::string p = FindDataPath(cand);
-      if (fs::exists(p)) {
+      if (PathExists(p)) {
         path = p;
         break;
       }

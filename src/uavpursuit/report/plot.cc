@@ -572,7 +572,7 @@ struct Metrics {
 // line from (0, 0)). InputError naming the file if it is missing or malformed.
 std::vector<double> WallSecondsAt(const std::string& metrics_path, const std::vector<double>& episodes) {
   const std::string path = (fs::path(metrics_path).parent_path() / "wall_time.csv").string();
-  if (!fs::exists(path))
+  if (!PathExists(path))
     throw InputError(path + ": missing (--x wall needs the wall_time.csv that `train` writes beside metrics.csv)");
   const std::vector<std::string> lines = csv::SplitLines(ReadFile(path));
   if (lines.empty() || lines[0] != "episode,wall_s")

@@ -1,4 +1,5 @@
 #include "uavpursuit/rl/bench.h"
+#include "uavpursuit/common/atomic_file.h"
 
 #include <sys/resource.h>
 #include <unistd.h>
@@ -22,7 +23,7 @@ using Clock = std::chrono::steady_clock;
 
 TrainConfig ShippedConfig(const std::string& algo) {
   const std::string p = FindDataPath("configs/" + algo + ".yaml");
-  return std::filesystem::exists(p) ? LoadTrainConfig(p, algo) : DefaultTrainConfig(algo);
+  return PathExists(p) ? LoadTrainConfig(p, algo) : DefaultTrainConfig(algo);
 }
 
 InferenceBench MeasureInference(const std::string& algo, const env::Scenario& sc, int batch, double min_seconds) {

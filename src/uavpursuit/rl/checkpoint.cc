@@ -307,11 +307,77 @@ class FunctionReadAdapter : public caffe2::serialize::ReadAdapterInterface {
 
 }  // namespace
 
+// The length-prefixed opcodes of a pickle record (data.pkl, constants.pkl) must fit in the record: LibTorch
+// 1.13's Unpickler reserves a string of the declared length before reading it, so a crafted archive with a
+// valid checksum asked for gigabytes (fuzz_policy_file: 1.6 GB from a 14 kB file). Walks the opcodes the
+// pickle protocols define; stops at STOP or at an opcode it does not know (torch then refuses it itself).
+// Returns "" or what is wrong.
+static std::string CheckPickleLengths(std::string_view p) {
+  size_t i = 0;
+  auto need = [&](uint64_t n) { return n <= p.size() - i; };
+  auto le = [&](int bytes) {
+    uint64_t v = 0;
+    for (int k = 0; k < bytes; ++k) v |= static_cast<uint64_t>(static_cast<uint8_t>(p[i + k])) << (8 * k);
+    return v;
+  };
+  auto line = [&]() {  // a newline-terminated argument
+    const size_t nl = p.find('\n', i);
+    if (nl == std::string_view::npos) return false;
+    i = nl + 1;
+    return true;
+  };
+  while (i < p.size()) {
+    const uint8_t op = static_cast<uint8_t>(p[i++]);
+    int fixed = -1, len_bytes = 0, lines = 0;
+    switch (op) {
+      case '.': return "";  // STOP
+      case 0x80: case 'K': case 'q': case 'h': fixed = 1; break;  // PROTO BININT1 BINPUT BINGET
+      case 'M': fixed = 2; break;                                  // BININT2
+      case 'J': case 'r': case 'j': fixed = 4; break;              // BININT LONG_BINPUT LONG_BINGET
+      case 'G': case 0x95: fixed = 8; break;                       // BINFLOAT FRAME
+      case 'U': case 'C': case 0x8c: case 0x8a: len_bytes = 1; break;  // SHORT_BINSTRING/BYTES/UNICODE LONG1
+      case 'X': case 'B': case 'T': case 0x8b: len_bytes = 4; break;   // BINUNICODE BINBYTES BINSTRING LONG4
+      case 0x8d: case 0x8e: len_bytes = 8; break;                      // BINUNICODE8 BINBYTES8
+      case 'c': case 'i': lines = 2; break;                            // GLOBAL INST
+      case 'I': case 'L': case 'F': case 'S': case 'V': case 'P': case 'p': case 'g': lines = 1; break;
+      case '(': case ')': case 't': case 0x85: case 0x86: case 0x87: case ']': case '}': case 'a': case 'e':
+      case 's': case 'u': case 'N': case 0x88: case 0x89: case 'R': case 'b': case 'Q': case 0x81: case 0x92:
+      case 0x93: case 0x94: case '0': case '1': case '2': case 'l': case 'd': case 'o': case 0x8f: case 0x90:
+      case 0x91:
+        fixed = 0;
+        break;
+      default: return "";  // not an opcode this check knows: torch decides
+    }
+    if (fixed >= 0) {
+      if (!need(static_cast<uint64_t>(fixed))) return "truncated opcode";
+      i += static_cast<size_t>(fixed);
+    } else if (len_bytes > 0) {
+      if (!need(static_cast<uint64_t>(len_bytes))) return "truncated opcode";
+      const uint64_t n = le(len_bytes);
+      i += static_cast<size_t>(len_bytes);
+      if (!need(n))
+        return "a " + std::to_string(n) + "-byte value declared with " + std::to_string(p.size() - i) +
+               " bytes left in the record";
+      i += static_cast<size_t>(n);
+    } else {
+      for (int k = 0; k < lines; ++k)
+        if (!line()) return "unterminated argument";
+    }
+  }
+  return "";
+}
+
 void CheckArchiveTypes(const std::function<size_t(uint64_t pos, void* buf, size_t n)>& read, uint64_t size,
                        const std::string& path, const std::string& what) {
   caffe2::serialize::PyTorchStreamReader zip(std::make_shared<FunctionReadAdapter>(read, size));
   std::unordered_map<std::string, std::vector<std::string>> refs;  // class (mangle or "") -> the classes it names
   for (const std::string& name : zip.getAllRecords()) {
+    if (name.size() >= 4 && name.compare(name.size() - 4, 4, ".pkl") == 0) {
+      const auto [data, n] = zip.getRecord(name);
+      const std::string why = CheckPickleLengths(std::string_view(static_cast<const char*>(data.get()), n));
+      if (!why.empty()) throw InputError(path + ": corrupt " + what + " (pickle record " + name + ": " + why + ")");
+      continue;
+    }
     if (name.size() < 3 || name.compare(name.size() - 3, 3, ".py") != 0) continue;
     auto bad = [&](size_t line, const std::string& why) {
       throw InputError(path + ": corrupt " + what + " (type record " + name +
@@ -397,7 +463,7 @@ void SaveCheckpoint(const std::string& path, const CheckpointMeta& meta, double 
 
 LoadedCheckpoint LoadCheckpoint(const std::string& path, const CheckpointMeta& expect, bool with_validation,
                                 Learner& learner) {
-  if (!std::filesystem::exists(path)) {
+  if (!PathExists(path)) {
     throw InputError(path + ": --resume given but there is no checkpoint (run without --resume to start)");
   }
   LoadedCheckpoint out;

@@ -184,12 +184,12 @@ void Run::Resume() {
   ApplyCurriculum();
   venv_.ResetAll();  // sizes the per-env state vectors; overwritten next
   RestoreEnvs(c.envs, venv_, ckpt_path_);
-  if (st_.best_episode >= 0 && !std::filesystem::exists(opt_.out_dir + "/policy_best.pt"))
+  if (st_.best_episode >= 0 && !PathExists(opt_.out_dir + "/policy_best.pt"))
     throw InputError(opt_.out_dir + "/policy_best.pt: missing (the checkpoint records a validated best policy)");
   ReadWallRows();
   // A run that stopped at its target checkpointed there and then wrote target.json: it is finished.
   const std::string target = opt_.out_dir + "/target.json";
-  if (cfg_.validation.until_success > 0 && std::filesystem::exists(target)) {
+  if (cfg_.validation.until_success > 0 && PathExists(target)) {
     nlohmann::json j;
     try {
       j = ReadJsonFile(target, /*warn_if_unchecked=*/true);
@@ -221,7 +221,7 @@ void Run::WriteMetrics() const {
 void Run::ReadWallRows() {
   wall_rows_.clear();
   const std::string path = opt_.out_dir + "/wall_time.csv";
-  if (!std::filesystem::exists(path)) return;
+  if (!PathExists(path)) return;
   std::istringstream in(ReadFile(path));
   std::string line;
   std::getline(in, line);

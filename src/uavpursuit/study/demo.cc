@@ -29,7 +29,7 @@ std::vector<std::pair<std::string, std::string>> DemoMethods(const DemoOptions& 
       continue;
     }
     const std::string p = opt.models + "/" + scenario + "/" + m->name + "/policy.pt";
-    if (fs::exists(p)) methods.emplace_back(m->name, p);
+    if (PathExists(p)) methods.emplace_back(m->name, p);
     else if (cb.note) cb.note("no shipped " + m->name + " policy for " + scenario + " (" + p + ")");
   }
   return methods;
@@ -115,7 +115,7 @@ std::string RunDemo(const DemoOptions& opt, const DemoCallbacks& cb) {
     for (const auto& [method, spec] : methods) {
       if (spec == method) continue;  // a rule
       const std::string m = fs::path(spec).parent_path().string() + "/metrics.csv";
-      if (fs::exists(m)) curves.push_back({method, {m}});
+      if (PathExists(m)) curves.push_back({method, {m}});
     }
     if (!curves.empty()) {
       const std::string png = opt.out + "/" + name + "_curves.png";

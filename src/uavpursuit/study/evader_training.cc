@@ -163,7 +163,7 @@ EvaderTrainingResult TrainEvader(const env::Scenario& sc, const EvaderTrainingOp
   std::vector<EvaderGeneration> rows;
   EvaderTrainingResult res;
   double wall_before = 0;
-  if (std::filesystem::exists(state_path)) {
+  if (PathExists(state_path)) {
     if (!opt.resume)
       throw InputError(opt.out_dir + ": holds an evader training (state.json); pass --resume to continue it or "
                        "choose another --out");

@@ -247,7 +247,7 @@ void AnchorRelativePaths(YAML::Node node, const std::string& file) {
       YAML::Node e = node[list][i];
       if (!e.IsMap() || !e[key] || !e[key].IsScalar()) continue;
       const std::string p = e[key].Scalar();
-      if (p.empty() || fs::path(p).is_absolute() || fs::exists(p) || !fs::exists(dir / p)) continue;
+      if (p.empty() || fs::path(p).is_absolute() || PathExists(p) || !PathExists((dir / p).string())) continue;
       e[key] = (dir / p).string();
     }
   }
@@ -264,7 +264,7 @@ void LoadMerged(const std::string& path, std::vector<std::string>* chain, YAML::
     if (!ext.IsScalar() || ext.Scalar().empty())
       throw InputError(path + ": extends: must be the path of a base experiment file");
     const std::string base = ResolveConfigPath(ext.Scalar(), path);
-    if (!fs::exists(base)) throw InputError(path + ": extends = " + ext.Scalar() + ": no such file");
+    if (!PathExists(base)) throw InputError(path + ": extends = " + ext.Scalar() + ": no such file");
     for (const std::string& f : *chain) {
       if (fs::weakly_canonical(f) != fs::weakly_canonical(base)) continue;
       std::string cycle;
@@ -397,7 +397,7 @@ ExperimentConfig LoadExperimentConfig(const std::string& path, const ExperimentO
     ScenarioEntry e;
     e.name = s.String("name");
     e.file = ResolveConfigPath(s.String("file", "scenarios/" + e.name + ".yaml"), path);
-    if (!fs::exists(e.file)) s.Fail("file", e.file, "unknown scenario: no such file");
+    if (!PathExists(e.file)) s.Fail("file", e.file, "unknown scenario: no such file");
     const env::Scenario sc = env::LoadScenario(e.file);  // validates the scenario itself
     (void)sc;
     e.episodes = s.Int("episodes");
@@ -415,7 +415,7 @@ ExperimentConfig LoadExperimentConfig(const std::string& path, const ExperimentO
       for (const auto& t : s.MapList("transfer")) {
         TransferTarget tt;
         tt.file = ResolveConfigPath(t.String("file"), path);
-        if (!fs::exists(tt.file)) t.Fail("file", tt.file, "unknown scenario: no such file");
+        if (!PathExists(tt.file)) t.Fail("file", tt.file, "unknown scenario: no such file");
         (void)env::LoadScenario(tt.file);  // validates it
         tt.name = t.String("name", fs::path(tt.file).stem().string());
         if (tt.name.empty() || tt.name.find('/') != std::string::npos || tt.name == "." || tt.name == "..")
@@ -439,7 +439,7 @@ ExperimentConfig LoadExperimentConfig(const std::string& path, const ExperimentO
       if (m.Has("algo")) m.Fail("algo", m.String("algo"), "a method has either algo: or policy:, not both");
       e.policy_as_given = m.String("policy");
       e.policy_file = ResolveConfigPath(e.policy_as_given, path);
-      if (!fs::exists(e.policy_file)) m.Fail("policy", e.policy_file, "no such policy file");
+      if (!PathExists(e.policy_file)) m.Fail("policy", e.policy_file, "no such policy file");
       if (m.Has("config") || m.Has("overrides")) m.Fail("policy", e.policy_file, "a policy file takes no config or overrides");
       e.algo = "policy_file";
       if (!names.insert(e.name).second) m.Fail("name", e.name, "duplicate method name");
@@ -469,7 +469,7 @@ ExperimentConfig LoadExperimentConfig(const std::string& path, const ExperimentO
       YAML::Node base;
       if (m.Has("config")) {
         const std::string cp = ResolveConfigPath(m.String("config"), path);
-        if (!fs::exists(cp)) m.Fail("config", cp, "no such file");
+        if (!PathExists(cp)) m.Fail("config", cp, "no such file");
         base = YAML::Load(ReadFile(cp));
       } else {
         base = YAML::Load(rl::TrainConfigToYaml(rl::DefaultTrainConfig(e.algo)));
@@ -638,7 +638,7 @@ double NowSeconds() {
 }
 
 bool RunFinished(const std::string& run_dir) {
-  return fs::exists(run_dir + "/done.json") && fs::exists(run_dir + "/policy.pt");
+  return PathExists(run_dir + "/done.json") && PathExists(run_dir + "/policy.pt");
 }
 
 std::string TrainRunDir(const ExperimentConfig& cfg, const std::string& dir, const WorkItem& item) {
@@ -769,7 +769,7 @@ void PrepareStudyDir(const ExperimentConfig& cfg, const ExperimentOptions& opt) 
   // Refuse a directory that holds runs of another configuration; never overwrite what is there.
   const std::string resolved_path = dir + "/experiment.resolved.yaml";
   const std::string resolved = cfg.Resolved();
-  if (fs::exists(resolved_path)) {
+  if (PathExists(resolved_path)) {
     if (!SameResolvedExperiment(ReadFile(resolved_path), resolved_path, resolved))
       throw InputError(dir + ": holds runs of a different experiment configuration (" + resolved_path +
                        " differs from " + cfg.source_path + "); use another --out");
@@ -791,7 +791,7 @@ void PrepareStudyDir(const ExperimentConfig& cfg, const ExperimentOptions& opt) 
   WriteStudyIndex(dir, index);
   // What a launch that died (a killed rank takes its whole MPI job down; Ctrl-C; a node failure) was running.
   const std::string inflight = dir + "/.inflight";
-  if (fs::exists(inflight) && opt.notice) {
+  if (PathExists(inflight) && opt.notice) {
     std::istringstream lines(ReadFile(inflight));
     std::string list;
     int n = 0;
@@ -821,8 +821,8 @@ bool WorkItemDone(const ExperimentConfig& cfg, const std::string& dir, const Wor
   if (item.kind == WorkItem::Kind::kTrain) return RunFinished(TrainRunDir(cfg, dir, item));
   const std::string key = EvalKey(cfg, item), method = cfg.methods[item.method].name;
   const bool may_refuse = item.transfer >= 0 || !cfg.methods[item.method].policy_file.empty();
-  return fs::exists(EvalPath(dir, key, method, item.seed, ".episodes.csv")) ||
-         (may_refuse && fs::exists(EvalPath(dir, key, method, item.seed, ".refused.txt")));
+  return PathExists(EvalPath(dir, key, method, item.seed, ".episodes.csv")) ||
+         (may_refuse && PathExists(EvalPath(dir, key, method, item.seed, ".refused.txt")));
 }
 
 TrainItemResult RunTrainItem(const ExperimentConfig& cfg, const ExperimentOptions& opt, const WorkItem& item,
@@ -837,10 +837,10 @@ TrainItemResult RunTrainItem(const ExperimentConfig& cfg, const ExperimentOption
   to.episodes = item.episodes;
   to.seed = static_cast<uint64_t>(item.seed);
   to.out_dir = run_dir;
-  to.resume = fs::exists(run_dir + "/checkpoint.pt");
+  to.resume = PathExists(run_dir + "/checkpoint.pt");
   // Which binaries trained this run (a run resumed by another revision lists both; done.json keeps them).
   const std::string rev_path = run_dir + "/revisions.txt";
-  WriteFileAtomic(rev_path, (fs::exists(rev_path) ? ReadFile(rev_path) : std::string()) + BuildRevision() +
+  WriteFileAtomic(rev_path, (PathExists(rev_path) ? ReadFile(rev_path) : std::string()) + BuildRevision() +
                                 (to.resume ? " resumed\n" : " started\n"));
   to.env_threads = 1;
   to.stop_after_episodes = opt.stop_after_episodes;
@@ -875,7 +875,7 @@ void RunEvalItem(const ExperimentConfig& cfg, const ExperimentOptions& opt, cons
   const std::string episodes_csv = EvalPath(dir, key, m.name, item.seed, ".episodes.csv");
   if (WorkItemDone(cfg, dir, item)) return;
   const std::string run_dir = RunDir(dir, s.name, m.name, item.seed);
-  if (m.learned && !fs::exists(run_dir + "/done.json")) return;  // unfinished (partial)
+  if (m.learned && !PathExists(run_dir + "/done.json")) return;  // unfinished (partial)
   const env::Scenario sc = item.transfer < 0 ? cfg.LoadScenarioOf(s) : cfg.LoadTransferOf(s, s.transfer[item.transfer]);
   const env::RewardConfig reward;
   MakeDirs(fs::path(episodes_csv).parent_path().string());

@@ -42,7 +42,7 @@ void WriteStudyIndex(const std::string& dir, const StudyIndex& index) {
 
 StudyIndex ReadStudyIndex(const std::string& dir) {
   const std::string path = dir + "/study.json";
-  if (!fs::exists(path))
+  if (!PathExists(path))
     throw InputError(dir + ": not an experiment directory (no study.json; run `uavpursuit experiment` first)");
   const nlohmann::json j = ReadJsonFile(path, /*warn_if_unchecked=*/true);  // verified if it has a checksum
   try {

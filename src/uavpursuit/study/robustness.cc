@@ -86,7 +86,7 @@ RobustnessConfig LoadRobustnessConfig(const std::string& path) {
     RobustnessScenario e;
     e.name = s.String("name");
     e.file = ResolveConfigPath(s.String("file", "scenarios/" + e.name + ".yaml"), path);
-    if (!fs::exists(e.file)) s.Fail("file", e.file, "unknown scenario: no such file");
+    if (!PathExists(e.file)) s.Fail("file", e.file, "unknown scenario: no such file");
     loaded.push_back(env::LoadScenario(e.file));  // validates the scenario itself
     if (!names.insert(e.name).second) s.Fail("name", e.name, "duplicate scenario name");
     s.CheckNoUnknownKeys();
@@ -303,7 +303,7 @@ RobustnessResult RunRobustness(const RobustnessConfig& cfg, const RobustnessOpti
   std::vector<char> have(all.size(), 0);
   for (size_t i = 0; i < all.size(); ++i) {
     Pending& q = all[i];
-    if (!fs::exists(q.path)) continue;
+    if (!PathExists(q.path)) continue;
     try {
       const nlohmann::json j = nlohmann::json::parse(ReadFile(q.path));
       if (j.at("inputs") != q.inputs) continue;

@@ -87,7 +87,7 @@ MethodData Collect(const std::string& dir, const std::string& scenario, const St
   d.method = &m;
   for (int seed : m.seeds) {
     const std::string path = EvalPath(dir, scenario, m.name, seed, ".episodes.csv");
-    if (!fs::exists(path)) continue;
+    if (!PathExists(path)) continue;
     const auto eps = eval::ReadEpisodesCsv(path);
     if (eps.empty()) continue;
     d.seeds_found.push_back(seed);
@@ -119,7 +119,7 @@ MethodData Collect(const std::string& dir, const std::string& scenario, const St
 std::string RefusedReason(const std::string& dir, const std::string& key, const StudyMethod& m) {
   for (int seed : m.seeds) {
     const std::string rp = EvalPath(dir, key, m.name, seed, ".refused.txt");
-    if (!fs::exists(rp)) continue;
+    if (!PathExists(rp)) continue;
     std::string r = ReadFile(rp);
     while (!r.empty() && (r.back() == '\n' || r.back() == '\r')) r.pop_back();
     return r;
@@ -255,7 +255,7 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
     for (const auto& m : index.methods) {
       for (int seed : m.seeds) {
         const std::string p = RunDir(dir, sc, m.name, seed) + "/validation.csv";
-        if (!fs::exists(p)) continue;
+        if (!PathExists(p)) continue;
         const std::vector<ValidationRow> rows = ReadValidationCsv(p);
         if (rows.empty()) continue;
         const ValidationRow* best = nullptr;
@@ -286,7 +286,7 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
     for (const auto& m : index.methods) {
       for (int seed : m.seeds) {
         const std::string p = RunDir(dir, sc, m.name, seed) + "/done.json";
-        if (!m.learned || !fs::exists(p)) continue;
+        if (!m.learned || !PathExists(p)) continue;
         const nlohmann::json j = ReadJsonFile(p);
         try {
           std::string revs;
@@ -412,7 +412,7 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
       CurveSeries s{m.name, {}};
       for (int seed : m.seeds) {
         const std::string p = RunDir(dir, sc, m.name, seed) + "/metrics.csv";
-        if (fs::exists(p) && fs::file_size(p) > 60) s.csv_paths.push_back(p);
+        if (PathExists(p) && fs::file_size(p) > 60) s.csv_paths.push_back(p);
       }
       if (!s.csv_paths.empty()) curves.push_back(s);
     }
@@ -425,7 +425,7 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
       // The same against the runs' wall-clock time, when every run recorded it (wall_time.csv): time to a policy.
       bool walls = true;
       for (const CurveSeries& c : curves)
-        for (const std::string& p : c.csv_paths) walls &= fs::exists(fs::path(p).parent_path() / "wall_time.csv");
+        for (const std::string& p : c.csv_paths) walls &= PathExists((fs::path(p).parent_path() / "wall_time.csv").string());
       if (walls) {
         const std::string wpng = fig_dir + "/" + sc + "_curves_wall.png";
         o.title = sc + ": training reward and success rate against wall-clock time";
@@ -439,7 +439,7 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
     for (const auto& m : index.methods) {
       if (m.seeds.empty()) continue;
       const std::string csv = EvalPath(dir, sc, m.name, m.seeds.front(), ".trajectory.csv");
-      if (!fs::exists(csv)) continue;
+      if (!PathExists(csv)) continue;
       if (replay::IsReplayableTrajectory(csv)) replay_inputs.push_back({csv, m.name});
       const std::string png = fig_dir + "/" + sc + "_" + m.name + "_trajectory.png";
       TrajectoryPlotOptions o;
