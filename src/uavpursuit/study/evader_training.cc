@@ -20,6 +20,7 @@
 #include "uavpursuit/env/learned_evader.h"
 #include "uavpursuit/eval/evaluator.h"
 #include "uavpursuit/policy/registry.h"
+#include "uavpursuit/report/plot.h"
 
 namespace uavpursuit::study {
 namespace {
@@ -254,6 +255,31 @@ EvaderTrainingResult TrainEvader(const env::Scenario& sc, const EvaderTrainingOp
   }
   res.generations_done = static_cast<int>(rows.size());
   if (!rows.empty()) res.last = rows.back();
+  if (!rows.empty() && report::GnuplotAvailable()) {
+    // DIR/progress.png: the evader's scores and the pursuers' validation success per generation.
+    report::PointSeries mean{"population mean", {}, {}, {}}, elite{"elites", {}, {}, {}},
+        val{"mean net (validation)", {}, {}, {}}, succ{"pursuers' success", {}, {}, {}};
+    report::PointPlotOptions po;
+    po.title = "train-evader: " + sc.name + " against " + Joined(opt.pursuers);
+    po.xlabel = "generation";
+    const size_t every = std::max<size_t>(1, rows.size() / 10);
+    for (const EvaderGeneration& r : rows) {
+      for (auto [series, y] : {std::pair{&mean, r.mean_score}, std::pair{&elite, r.elite_score},
+                               std::pair{&val, r.validation_score}, std::pair{&succ, 100 * r.pursuer_success}}) {
+        series->y.push_back(y);
+        series->lo.push_back(y);
+        series->hi.push_back(y);
+      }
+      po.xticks.push_back((r.generation - 1) % static_cast<int>(every) == 0 ? std::to_string(r.generation) : "");
+    }
+    report::PointPanel a{"evader score (1 = escape)", {mean, elite, val}, 0.0, 1.0};
+    report::PointPanel b{"pursuers' success on validation (%)", {succ}, 0.0, 100.0};
+    try {
+      report::PlotPointPanels({a, b}, opt.out_dir + "/progress.png", po);
+    } catch (const std::runtime_error&) {
+      // A figure is a convenience: progress.csv holds the numbers.
+    }
+  }
   return res;
 }
 

@@ -6,7 +6,8 @@
 // The evader's score of an episode: 1 if it was not captured (timeout or pursuers lost), else the capture
 // time over the time limit (so being caught later is better), 0 for its own crash. Each generation the mean
 // net is scored on fixed validation episodes; the best so far is DIR/evader.json. Every draw is seeded:
-// the same options give the same file, whatever the thread count. Restartable (DIR/state.json).
+// the same options give the same file, whatever the thread count. Restartable (DIR/state.json). With
+// gnuplot, DIR/progress.png draws the scores and the pursuers' validation success per generation.
 #pragma once
 
 #include <cstdint>
