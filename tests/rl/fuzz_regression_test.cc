@@ -60,6 +60,9 @@ TEST(FuzzRegressionLearnTest, PolicyFileInputs) {
   // torchscript_bad_class_line.pt: a policy file whose actor archive's TorchScript type record has
   // `g_buffers__ = []` for `__buffers__ = []` made LibTorch 1.13's type parser crash (SIGSEGV) under a valid
   // checksum; now refused by CheckArchiveTypes (rl/checkpoint.h).
+  // torchscript_dunder_attribute.pt: the outer archive's type record declared `__buffers__ : str` after
+  // `__buffers__ = []`: LibTorch 1.13's type parser crashed (SIGSEGV, exit 139); CheckArchiveTypes refuses
+  // reserved (dunder) attribute names and any name declared twice.
   // pickle_length_1_6_GB.pt: under a valid checksum, a pickle opcode of the archive declared a 1.6 GB string
   // that LibTorch 1.13's Unpickler reserved before reading (out of memory under the fuzzer's limit); now
   // refused by CheckArchiveTypes' pickle length check before torch reads it.

@@ -9,6 +9,7 @@
 #include <cstring>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 #include <string_view>
 #include <type_traits>
@@ -265,12 +266,15 @@ bool IsType(std::string_view s, std::vector<std::string>* refs, int depth = 0) {
   if (!((head == "List" || head == "Optional") ? n == 1 : head == "Tuple" ? n >= 1 : head == "Dict" && n == 2)) return false;
   return std::all_of(args.begin(), args.end(), [&](std::string_view a) { return IsType(a, refs, depth + 1); });
 }
-// One line of a type record after its `class Module(Module):` line.
-bool IsDeclaration(std::string_view l, std::vector<std::string>* refs) {
+// One line of a type record after its `class Module(Module):` line. `seen`: what the class declared so far --
+// a name declared twice, or an attribute with a reserved (dunder) name, is not what torch writes (the type
+// parser crashed on `__buffers__ : str` after `__buffers__ = []`: fuzz_policy_file).
+bool IsDeclaration(std::string_view l, std::vector<std::string>* refs, std::set<std::string>* seen) {
   if (l.substr(0, 2) != "  ") return false;
   l.remove_prefix(2);
   for (std::string_view list : {"__parameters__ = [", "__buffers__ = ["}) {
     if (l.substr(0, list.size()) != list) continue;
+    if (!seen->insert(std::string(list.substr(0, list.size() - 4))).second) return false;
     std::string_view items = l.substr(list.size());
     if (items.empty() || items.back() != ']') return false;
     items.remove_suffix(1);
@@ -281,15 +285,19 @@ bool IsDeclaration(std::string_view l, std::vector<std::string>* refs) {
     }
     return true;
   }
-  if (l == "__annotations__ = []") return true;
+  if (l == "__annotations__ = []") return seen->insert("__annotations__").second;
   constexpr std::string_view kAnn = "__annotations__[";
   if (l.substr(0, kAnn.size()) == kAnn) {
     const size_t close = l.find("] = ");
     return close != std::string_view::npos && IsQuotedKey(l.substr(kAnn.size(), close - kAnn.size())) &&
+           seen->insert("annotation " + std::string(l.substr(kAnn.size(), close - kAnn.size()))).second &&
            IsType(l.substr(close + 4), refs);
   }
   const size_t colon = l.find(" : ");
-  return colon != std::string_view::npos && IsIdent(l.substr(0, colon)) && IsType(l.substr(colon + 3), refs);
+  if (colon == std::string_view::npos) return false;
+  const std::string_view name = l.substr(0, colon);
+  return IsIdent(name) && name.substr(0, 2) != "__" && seen->insert("attribute " + std::string(name)).second &&
+         IsType(l.substr(colon + 3), refs);
 }
 
 // Adapts a read function to torch's zip reader.
@@ -394,6 +402,7 @@ void CheckArchiveTypes(const std::function<size_t(uint64_t pos, void* buf, size_
     }
     if (refs.count(cls)) bad(0, "declared twice");
     std::vector<std::string>& to = refs[cls];
+    std::set<std::string> seen;
     const auto [data, n] = zip.getRecord(name);
     const std::string_view text(static_cast<const char*>(data.get()), n);
     size_t line = 0, from = 0;
@@ -403,7 +412,7 @@ void CheckArchiveTypes(const std::function<size_t(uint64_t pos, void* buf, size_
       const std::string_view l = text.substr(from, end - from);
       from = end + 1;
       ++line;
-      if (line == 1 ? l != "class Module(Module):" : !(l.empty() || IsDeclaration(l, &to)))
+      if (line == 1 ? l != "class Module(Module):" : !(l.empty() || IsDeclaration(l, &to, &seen)))
         bad(line, "not a module declaration torch writes");
     }
     if (line == 0) bad(0, "empty");
