@@ -8,6 +8,7 @@
 
 #include "uavpursuit/common/atomic_file.h"
 #include "uavpursuit/common/error.h"
+#include "uavpursuit/common/json_file.h"
 #include "uavpursuit/env/scenario.h"
 #include "uavpursuit/eval/episodes_csv.h"
 
@@ -50,6 +51,23 @@ TEST(FuzzRegressionTest, EpisodesCsvInputs) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find(":3: capture_time_s = nan"), std::string::npos) << e.what();
   }
+}
+
+// fuzz_study_dir (float_too_big_for_int.txt): a done.json with "episodes": 3.04444e+39 reached nlohmann's
+// get<int>() (undefined behaviour, reported by UBSan); integers read back go through JsonInt now.
+TEST(FuzzRegressionTest, JsonIntegersMustBeIntegersInRange) {
+  EXPECT_EQ(JsonInt(nlohmann::json(5), "x"), 5);
+  EXPECT_EQ(JsonInt(nlohmann::json(-3), "x"), -3);
+  for (const nlohmann::json& bad : {nlohmann::json(3.04444e39), nlohmann::json(2.5), nlohmann::json("7"),
+                                    nlohmann::json(uint64_t{1} << 40), nlohmann::json(-(int64_t{1} << 40))}) {
+    try {
+      JsonInt(bad, "done.json: episodes");
+      ADD_FAILURE() << bad.dump();
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("done.json: episodes: must be an integer"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_EQ(JsonInt(nlohmann::json::object(), "episodes", 9, "f"), 9);
 }
 
 TEST(FuzzRegressionTest, PathsTooLongForTheFileSystemAreNotThere) {

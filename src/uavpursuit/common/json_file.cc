@@ -1,5 +1,7 @@
 #include "uavpursuit/common/json_file.h"
 
+#include <climits>
+
 #include "uavpursuit/common/atomic_file.h"
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/common/integrity.h"
@@ -38,6 +40,19 @@ void WriteChecksummedJsonFile(const std::string& path, const nlohmann::json& j) 
   nlohmann::json out = j;
   out[kJsonChecksumKey] = kPrefix + Sha256Hex(j.dump());
   WriteFileAtomic(path, out.dump(2) + "\n");
+}
+
+int JsonInt(const nlohmann::json& v, const std::string& what) {
+  const bool ok = (v.is_number_unsigned() && v.get<uint64_t>() <= static_cast<uint64_t>(INT_MAX)) ||
+                  (v.is_number_integer() && !v.is_number_unsigned() && v.get<int64_t>() >= INT_MIN &&
+                   v.get<int64_t>() <= INT_MAX);
+  if (!ok) throw InputError(what + ": must be an integer (got " + v.dump().substr(0, 40) + ")");
+  return static_cast<int>(v.get<int64_t>());
+}
+
+int JsonInt(const nlohmann::json& j, const char* key, int def, const std::string& what) {
+  if (!j.is_object() || !j.contains(key)) return def;
+  return JsonInt(j.at(key), what + ": " + key);
 }
 
 }  // namespace uavpursuit

@@ -18,6 +18,12 @@ inline constexpr const char* kJsonChecksumKey = "checksum";
 /// with a one-line warning (common/integrity.h) if `warn_if_unchecked`.
 nlohmann::json ReadJsonFile(const std::string& path, bool warn_if_unchecked = false);
 
+/// An integer of a JSON file read back: `v` must be a JSON integer within int's range (nlohmann's get<int>()
+/// of a float such as 3e39 is undefined behaviour: fuzz_study_dir); otherwise InputError "<what>: must be an
+/// integer". JsonInt(j, key, def, what): the same for j[key], `def` when the key is absent.
+int JsonInt(const nlohmann::json& v, const std::string& what);
+int JsonInt(const nlohmann::json& j, const char* key, int def, const std::string& what);
+
 /// Writes the object `j` atomically as indented JSON with its checksum (kJsonChecksumKey) added.
 void WriteChecksummedJsonFile(const std::string& path, const nlohmann::json& j);
 

@@ -50,13 +50,14 @@ StudyIndex ReadStudyIndex(const std::string& dir) {
     s.title = j.value("title", "");
     s.scenarios = j.at("scenarios").get<std::vector<std::string>>();
     s.reference = j.value("reference", "");
-    s.eval_episodes = j.value("eval_episodes", 0);
+    s.eval_episodes = JsonInt(j, "eval_episodes", 0, path);
     s.eval_seed = j.value("eval_seed", 0ULL);
     s.command = j.value("command", "");
     if (j.contains("transfer")) s.transfer = j.at("transfer").get<std::map<std::string, std::vector<std::string>>>();
     for (const auto& m : j.at("methods")) {
-      StudyMethod sm{m.at("name").get<std::string>(), m.at("algo").get<std::string>(),
-                     m.at("seeds").get<std::vector<int>>()};
+      std::vector<int> seeds;
+      for (const auto& sd : m.at("seeds")) seeds.push_back(JsonInt(sd, path + ": methods[].seeds"));
+      StudyMethod sm{m.at("name").get<std::string>(), m.at("algo").get<std::string>(), seeds};
       if (m.contains("kind")) {
         sm.learned = m.at("kind").get<std::string>() != "rule";
       } else {

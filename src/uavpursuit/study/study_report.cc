@@ -297,13 +297,13 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
           std::string target = "-";
           if (j.contains("target")) {  // validation.until_success: where the run got there and stopped
             const nlohmann::json& t = j.at("target");
-            target = "episode " + std::to_string(t.at("episode").get<int>()) + ", " +
+            target = "episode " + std::to_string(JsonInt(t.at("episode"), p + ": target.episode")) + ", " +
                      F(t.at("env_steps").get<double>() / 1e6) + " M steps, " + F(t.at("wall_s").get<double>() / 60) +
                      " min";
             any_target = true;
           }
-          runs << "| " << m.name << " | " << seed << " | " << j.value("episodes", 0) << " | "
-               << j.value("updates", 0) << " | "
+          runs << "| " << m.name << " | " << seed << " | " << JsonInt(j, "episodes", 0, p) << " | "
+               << JsonInt(j, "updates", 0, p) << " | "
                << (wall_total_s >= 0 ? F(wall_total_s / 60) : std::string("not recorded")) << " | "
                << F(j.value("episodes_per_s", 0.0)) << " | " << target << " | "
                << (revs.empty() ? "not recorded" : revs) << " |\n";
