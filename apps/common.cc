@@ -72,12 +72,8 @@ void ApplyEvaderFlag(const std::string& value, env::Scenario* sc) {
 }
 
 std::string DescribeEvader(const env::Scenario& sc) {
-  switch (sc.evader_model) {
-    case env::EvaderModelKind::kThreatTable: return "threat_table";
-    case env::EvaderModelKind::kGapSeeking: return "gap_seeking";
-    case env::EvaderModelKind::kLearned: return "learned (" + sc.evader_weights_path + ")";
-  }
-  return "?";
+  const std::string name = env::ToString(sc.evader_model);
+  return sc.evader_model == env::EvaderModelKind::kLearned ? name + " (" + sc.evader_weights_path + ")" : name;
 }
 
 std::string Hms(double s) {

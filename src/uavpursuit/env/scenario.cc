@@ -271,6 +271,15 @@ sim::UavType ScaledEvaderType(const Scenario& sc, const EpisodeDraw& d) {
   return t;
 }
 
+const char* ToString(EvaderModelKind k) {
+  switch (k) {
+    case EvaderModelKind::kThreatTable: return "threat_table";
+    case EvaderModelKind::kGapSeeking: return "gap_seeking";
+    case EvaderModelKind::kLearned: return "learned";
+  }
+  return "?";
+}
+
 const char* ToString(HeadingRule r) {
   switch (r) {
     case HeadingRule::kKeep: return "keep course";

@@ -135,6 +135,9 @@ Scenario ParseScenario(const std::string& yaml_text, const std::string& label);
 /// max bank rate times the agility scale (the other limits unchanged). `d` all 1 returns sc.evader_type exactly.
 sim::UavType ScaledEvaderType(const Scenario& sc, const EpisodeDraw& d);
 
+/// `evader_policy.model`'s name of an evader model kind: threat_table, gap_seeking, learned.
+const char* ToString(EvaderModelKind k);
+
 /// Name of the heading/vertical rule for Table 1 printing.
 const char* ToString(HeadingRule r);
 const char* ToString(VerticalRule r);

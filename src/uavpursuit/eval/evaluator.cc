@@ -219,9 +219,8 @@ std::string EvalSummaryJson(const EvalRun& run, const env::Scenario& sc, const s
   j["comms"] = sc.comms.Describe();
   j["comms_yaml"] = env::CommsToYaml(sc.comms);
   // The evader model that flew (a learned one by its file).
-  j["evader"] = sc.evader_model == env::EvaderModelKind::kThreatTable  ? std::string("threat_table")
-                : sc.evader_model == env::EvaderModelKind::kGapSeeking ? std::string("gap_seeking")
-                                                                       : "learned:" + sc.evader_weights_path;
+  j["evader"] = sc.evader_model == env::EvaderModelKind::kLearned ? "learned:" + sc.evader_weights_path
+                                                                  : std::string(env::ToString(sc.evader_model));
   j["episodes"] = s.episodes;
   j["seed"] = seed;
   j["successes"] = s.successes;
