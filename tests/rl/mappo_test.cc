@@ -8,6 +8,9 @@
 
 #include <cmath>
 #include <filesystem>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include "uavpursuit/common/atomic_file.h"
 #include "uavpursuit/common/error.h"
@@ -230,12 +233,14 @@ TEST(MappoTest, ResumeAndThreadCountReproduceTheRun) {
     EXPECT_EQ(second.updates, full.updates) << tag;
     EXPECT_EQ(ReadFile(part.out_dir + "/metrics.csv"), ReadFile(opt.out_dir + "/metrics.csv")) << tag;
     EXPECT_EQ(PolicyActions(part.out_dir + "/policy.pt", c.sc), PolicyActions(opt.out_dir + "/policy.pt", c.sc)) << tag;
+    EXPECT_EQ(ReadFile(part.out_dir + "/learner.csv"), ReadFile(opt.out_dir + "/learner.csv")) << tag;
 
     TrainOptions two = opt;
     two.out_dir = TempDir("threads_" + tag);
     two.env_threads = 2;
     Train(c.sc, cfg, two);
     EXPECT_EQ(ReadFile(two.out_dir + "/metrics.csv"), ReadFile(opt.out_dir + "/metrics.csv")) << tag;
+    EXPECT_EQ(ReadFile(two.out_dir + "/learner.csv"), ReadFile(opt.out_dir + "/learner.csv")) << tag;
     EXPECT_EQ(PolicyActions(two.out_dir + "/policy.pt", c.sc), PolicyActions(opt.out_dir + "/policy.pt", c.sc)) << tag;
 
     // Another seed is another run (the test can see a difference).
@@ -246,6 +251,55 @@ TEST(MappoTest, ResumeAndThreadCountReproduceTheRun) {
     EXPECT_NE(PolicyActions(other.out_dir + "/policy.pt", c.sc), PolicyActions(opt.out_dir + "/policy.pt", c.sc)) << tag;
     EXPECT_NE(ReadFile(opt.out_dir + "/config.yaml").find("ppo:"), std::string::npos);
   }
+}
+
+// learner.csv: one row per rollout (updates = epochs x minibatches apart), the statistics in range, the first
+// rollout's std the configured initial one; the off-policy learners write none.
+TEST(MappoTest, LearnerLogHasOneRowPerRolloutWithSaneStatistics) {
+  torch::set_num_threads(1);
+  TrainConfig cfg = TinyConfig("mappo");
+  cfg.ppo.init_log_std = -0.5;
+  TrainOptions opt;
+  opt.episodes = 10;
+  opt.seed = 5;
+  opt.out_dir = TempDir("learner_log");
+  const TrainResult r = Train(ShortScenario(), cfg, opt);
+  std::vector<std::string> lines;
+  std::stringstream file(ReadFile(opt.out_dir + "/learner.csv"));
+  for (std::string l; std::getline(file, l);) lines.push_back(l);
+  ASSERT_GE(lines.size(), 3u);
+  EXPECT_EQ(lines[0], "episode,env_steps,updates,policy_loss,value_loss,approx_kl,approx_kl_last,clip_frac,entropy,"
+                      "std_heading,std_climb,std_speed,explained_variance,mean_return");
+  const int per = cfg.ppo.epochs * cfg.ppo.minibatches;
+  EXPECT_EQ(static_cast<int64_t>(lines.size() - 1) * per, r.updates);
+  int prev_updates = 0;
+  for (size_t i = 1; i < lines.size(); ++i) {
+    std::vector<double> v;
+    std::stringstream ss(lines[i]);
+    for (std::string cell; std::getline(ss, cell, ',');) v.push_back(std::stod(cell));
+    ASSERT_EQ(v.size(), 14u) << lines[i];
+    EXPECT_EQ(static_cast<int>(v[2]), prev_updates + per) << lines[i];
+    prev_updates = static_cast<int>(v[2]);
+    EXPECT_EQ(static_cast<int64_t>(v[1]), static_cast<int64_t>(i) * cfg.ppo.rollout_steps * cfg.num_envs) << lines[i];
+    for (double x : v) EXPECT_TRUE(std::isfinite(x)) << lines[i];
+    EXPECT_GE(v[5], 0.0) << lines[i];  // the KL estimator is >= 0 sample by sample
+    EXPECT_GE(v[7], 0.0) << lines[i];
+    EXPECT_LE(v[7], 1.0) << lines[i];
+    EXPECT_LE(v[12], 1.0) << lines[i];
+    if (i == 1) {  // before any update: the initial std, its entropy
+      for (int a = 9; a <= 11; ++a) EXPECT_NEAR(v[a], std::exp(-0.5), 1e-5) << lines[i];
+      EXPECT_NEAR(v[8], 3 * (0.5 + 0.5 * std::log(2 * M_PI) - 0.5), 1e-5) << lines[i];
+      EXPECT_GT(v[5], 0.0) << "a policy that did not move: " << lines[i];
+    }
+  }
+  TrainOptions off = opt;
+  off.out_dir = TempDir("learner_log_brnn");
+  off.episodes = 2;
+  TrainConfig bc = DefaultTrainConfig("brnn");
+  bc.net = {16, 8};
+  bc.num_envs = 2;
+  Train(ShortScenario(), bc, off);
+  EXPECT_FALSE(std::filesystem::exists(off.out_dir + "/learner.csv"));
 }
 
 TEST(MappoTest, PolicyFileActsLikeTheLearnersMeanAction) {

@@ -466,6 +466,11 @@ void SaveCheckpoint(const std::string& path, const CheckpointMeta& meta, double 
                                               static_cast<double>(st.best_successes), st.best_capture_s},
                                              torch::kFloat64));
   }
+  if (!st.learner_log_header.empty()) {
+    std::string rows = st.learner_log_header + "\n";
+    for (const std::string& r : st.learner_log_rows) rows += r + "\n";
+    a.write("learner_log", c10::IValue(rows));
+  }
   // Streamed through the checksum (common/integrity.h): the whole file, learner keys included, is covered.
   WriteChecksummedFileAtomicWith(path, [&](const ByteSink& sink) { a.save_to(sink); });
 }
@@ -520,6 +525,13 @@ LoadedCheckpoint LoadCheckpoint(const std::string& path, const CheckpointMeta& e
     c10::IValue metrics;
     a.read("metrics", metrics);
     st.metrics = ParseMetrics(metrics.toStringRef(), path);
+    // learner.csv's rows (absent: the learner logs none, or a checkpoint from before the log).
+    if (c10::IValue log; a.try_read("learner_log", log)) {
+      if (!log.isString()) throw InputError(path + ": corrupt learner log");
+      std::istringstream ls(log.toStringRef());
+      std::getline(ls, st.learner_log_header);
+      for (std::string l; std::getline(ls, l);) st.learner_log_rows.push_back(l);
+    }
     if (with_validation) {
       c10::IValue rows;
       if (!a.try_read("validation", rows) || !rows.isString()) throw InputError(path + ": no validation state");

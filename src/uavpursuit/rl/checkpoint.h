@@ -51,6 +51,10 @@ struct LoopState {
   int best_episode = -1;
   int best_successes = -1;
   double best_capture_s = std::numeric_limits<double>::infinity();
+  /// learner.csv: the header and one row per update work whose learner logs statistics (UpdateWork::diagnostics;
+  /// MAPPO: one per rollout). Empty for the learners that log none.
+  std::string learner_log_header;
+  std::vector<std::string> learner_log_rows;
 };
 
 /// Everything of a VecEnv's state a checkpoint holds.

@@ -39,6 +39,8 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "uavpursuit/common/rng.h"
 #include "uavpursuit/env/spaces.h"
@@ -114,6 +116,9 @@ class UpdateWork {
   /// The updates this work holds; and those applied so far (read after Run returned or threw).
   virtual UpdateCounts scheduled() const = 0;
   virtual UpdateCounts applied() const = 0;
+  /// Named statistics of the work done (read after Run returned), one row of the run's learner.csv; the
+  /// same names in the same order every time. Empty (the default): the learner logs none.
+  virtual std::vector<std::pair<std::string, double>> diagnostics() const { return {}; }
 };
 
 class Learner {

@@ -3,11 +3,14 @@
 #include "uavpursuit/rl/mappo.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <numeric>
 #include <sstream>
 #include <type_traits>
+#include <utility>
+#include <vector>
 
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/env/pursuit_env.h"
@@ -159,28 +162,62 @@ struct RolloutBatch {
   }
 };
 
+// What one minibatch update measured (learner.csv, docs/design.md "MAPPO"), before its gradient step.
+struct PpoStepStats {
+  double policy_loss = 0;  // the clipped surrogate's loss (no entropy term)
+  double value_loss = 0;   // value_coef x the (clipped) Huber loss on normalized targets
+  double approx_kl = 0;    // E[(r - 1) - log r], r the probability ratio (Schulman's estimator of KL(old || new))
+  double clip_frac = 0;    // share of live agents' samples with |r - 1| > clip
+};
+
 class PpoUpdater {
  public:
   virtual ~PpoUpdater() = default;
   // One minibatch update of the actor and the critic; throws NonFiniteLoss (before changing anything) naming step.
-  virtual void Step(const RolloutBatch& b, double lr_factor, int64_t step) = 0;
+  virtual PpoStepStats Step(const RolloutBatch& b, double lr_factor, int64_t step) = 0;
+};
+
+// Statistics of a rollout, measured when its update is prepared (before any step).
+struct RolloutStats {
+  double explained_variance = 0;  // 1 - Var[ret - V] / Var[ret] over live agents (V: the acting-time prediction)
+  double mean_return = 0;         // mean GAE return of the live agents
+  std::array<double, env::kActionDim> std{};  // exp(log_std) per action component
+  double entropy = 0;             // per agent, pre-squash Gaussian entropy (nats)
 };
 
 // The epochs x minibatches of one rollout; the permutations are drawn when it is prepared.
 class PpoUpdateWork : public UpdateWork {
  public:
   PpoUpdateWork(PpoUpdater* learner, RolloutBatch data, std::vector<torch::Tensor> minibatches, double lr_factor,
-                int64_t first_step)
+                int64_t first_step, const RolloutStats& rollout)
       : learner_(learner), data_(std::move(data)), minibatches_(std::move(minibatches)), lr_factor_(lr_factor),
-        first_step_(first_step) {}
+        first_step_(first_step), rollout_(rollout) {}
   void Run() override {
     for (const torch::Tensor& idx : minibatches_) {
-      learner_->Step(data_.Select(idx), lr_factor_, first_step_ + static_cast<int64_t>(done_));
+      const PpoStepStats s = learner_->Step(data_.Select(idx), lr_factor_, first_step_ + static_cast<int64_t>(done_));
+      sum_.policy_loss += s.policy_loss, sum_.value_loss += s.value_loss;
+      sum_.approx_kl += s.approx_kl, sum_.clip_frac += s.clip_frac;
+      if (done_ + 1 == minibatches_.size()) last_kl_ = s.approx_kl;
       ++done_;
     }
   }
   UpdateCounts scheduled() const override { return Counts(minibatches_.size()); }
   UpdateCounts applied() const override { return Counts(done_); }
+  // Means over the minibatch steps, the last step's KL (how far the final epoch moved), and the rollout's own.
+  std::vector<std::pair<std::string, double>> diagnostics() const override {
+    const double n = std::max<double>(1.0, static_cast<double>(done_));
+    return {{"policy_loss", sum_.policy_loss / n},
+            {"value_loss", sum_.value_loss / n},
+            {"approx_kl", sum_.approx_kl / n},
+            {"approx_kl_last", last_kl_},
+            {"clip_frac", sum_.clip_frac / n},
+            {"entropy", rollout_.entropy},
+            {"std_heading", rollout_.std[env::kActionHeadingOffset]},
+            {"std_climb", rollout_.std[env::kActionFlightPathAngle]},
+            {"std_speed", rollout_.std[env::kActionSpeed]},
+            {"explained_variance", rollout_.explained_variance},
+            {"mean_return", rollout_.mean_return}};
+  }
 
  private:
   static UpdateCounts Counts(size_t n) { return {static_cast<int64_t>(n), static_cast<int64_t>(n)}; }
@@ -189,6 +226,9 @@ class PpoUpdateWork : public UpdateWork {
   std::vector<torch::Tensor> minibatches_;  // int64 indices into the rollout's env steps
   double lr_factor_;
   int64_t first_step_;
+  RolloutStats rollout_;
+  PpoStepStats sum_;
+  double last_kl_ = 0;
   size_t done_ = 0;
 };
 
@@ -328,6 +368,7 @@ class MappoLearner : public Learner, public PpoUpdater {
     }
     const double am = cnt > 0 ? sum / cnt : 0, asd = cnt > 1 ? std::sqrt(std::max(sq / cnt - am * am, 0.0)) : 1.0;
     for (size_t k = 0; k < A; ++k) adv[k] = static_cast<float>((adv[k] - am) / (asd + kAdvantageEps));
+    const RolloutStats stats = MeasureRollout(in.value, ret, alive);
 
     const auto tensor = [](std::vector<float>& v, std::vector<int64_t> shape) {
       return torch::from_blob(v.data(), shape, torch::kFloat32).clone();
@@ -359,10 +400,33 @@ class MappoLearner : public Learner, public PpoUpdater {
     }
     r.t = 0;
     return std::make_unique<PpoUpdateWork>(this, std::move(data), std::move(mbs), clock.lr_factor,
-                                           clock.updates.critic + 1);
+                                           clock.updates.critic + 1, stats);
   }
 
-  void Step(const RolloutBatch& b, double lr_factor, int64_t step) override {
+  RolloutStats MeasureRollout(const std::vector<float>& value, const std::vector<float>& ret,
+                              const std::vector<float>& alive) const {
+    RolloutStats s;
+    double n = 0, sr = 0, srr = 0, se = 0, see = 0;
+    for (size_t k = 0; k < ret.size(); ++k) {
+      if (alive[k] == 0) continue;
+      const double r = ret[k], e = r - value[k];
+      n += 1, sr += r, srr += r * r, se += e, see += e * e;
+    }
+    if (n > 0) {
+      s.mean_return = sr / n;
+      const double var_r = srr / n - s.mean_return * s.mean_return, var_e = see / n - (se / n) * (se / n);
+      s.explained_variance = var_r > 1e-12 ? 1.0 - var_e / var_r : 0.0;
+    }
+    torch::NoGradGuard no_grad;
+    const torch::Tensor ls = log_std_->log_std.detach().to(torch::kFloat64).contiguous();
+    for (int a = 0; a < env::kActionDim; ++a) {
+      s.std[static_cast<size_t>(a)] = std::exp(ls[a].item<double>());
+      s.entropy += 0.5 + 0.5 * kLog2Pi + ls[a].item<double>();
+    }
+    return s;
+  }
+
+  PpoStepStats Step(const RolloutBatch& b, double lr_factor, int64_t step) override {
     SetLearningRate(actor_opt_, cfg_.lr_actor * lr_factor);
     SetLearningRate(critic_opt_, cfg_.lr_critic * lr_factor);
     const PpoConfig& p = cfg_.ppo;
@@ -378,7 +442,16 @@ class MappoLearner : public Learner, public PpoUpdater {
     const torch::Tensor ratio = torch::exp(logp - b.logp_old);
     const torch::Tensor surr = torch::min(ratio * b.adv, torch::clamp(ratio, 1.0 - p.clip, 1.0 + p.clip) * b.adv);
     const torch::Tensor entropy = (0.5 + 0.5 * kLog2Pi + log_std_->log_std).sum();  // per agent (pre-squash)
-    const torch::Tensor actor_loss = -MaskedMean(surr, b.alive) - p.entropy_coef * entropy;
+    const torch::Tensor policy_loss = -MaskedMean(surr, b.alive);
+    const torch::Tensor actor_loss = policy_loss - p.entropy_coef * entropy;
+    PpoStepStats stats;
+    {
+      torch::NoGradGuard no_grad;
+      const torch::Tensor log_ratio = logp - b.logp_old;
+      stats.policy_loss = policy_loss.item<double>();
+      stats.approx_kl = MaskedMean(torch::exp(log_ratio) - 1.0 - log_ratio, b.alive).item<double>();
+      stats.clip_frac = MaskedMean(((ratio - 1.0).abs() > p.clip).to(torch::kFloat32), b.alive).item<double>();
+    }
 
     // Critic: normalized targets (the normalizer first takes this minibatch's returns, as in MAPPO), clipped
     // Huber loss around the acting-time prediction.
@@ -398,6 +471,7 @@ class MappoLearner : public Learner, public PpoUpdater {
     const torch::Tensor value_loss = p.value_coef * MaskedMean(err, b.alive);
     CheckFiniteLoss(actor_loss, "actor", step);
     CheckFiniteLoss(value_loss, "value", step);
+    stats.value_loss = value_loss.item<double>();
     norm_ = norm;
 
     actor_opt_.zero_grad();
@@ -408,6 +482,7 @@ class MappoLearner : public Learner, public PpoUpdater {
     value_loss.backward();
     if (cfg_.grad_clip > 0) torch::nn::utils::clip_grad_norm_(critic_->parameters(), cfg_.grad_clip);
     critic_opt_.step();
+    return stats;
   }
 
   void SyncActing() override {

@@ -114,6 +114,8 @@ class Run {
   /// Overlapped mode: waits for the work in flight (no-op if none). Rethrows its NonFiniteLoss after
   /// correcting the counters to the updates actually applied.
   void WaitWork();
+  /// Appends the statistics of a finished work, if its learner logs any, to learner.csv's rows.
+  void RecordDiagnostics(const UpdateWork& work);
 
   const env::Scenario base_;
   env::Scenario sc_;  // the envs' scenario (curriculum edits init.distance_m in place between steps)
@@ -161,6 +163,24 @@ void Run::WaitWork() {
     Unschedule(*work);
     throw;
   }
+  RecordDiagnostics(*work);
+}
+
+void Run::RecordDiagnostics(const UpdateWork& work) {
+  const std::vector<std::pair<std::string, double>> d = work.diagnostics();
+  if (d.empty()) return;
+  std::string header = "episode,env_steps,updates";
+  for (const auto& [name, value] : d) header += "," + name;
+  if (st_.learner_log_header.empty()) st_.learner_log_header = header;
+  UAVP_CHECK(header == st_.learner_log_header);  // one learner, the same statistics every time
+  std::string row = std::to_string(st_.episodes_done) + "," + std::to_string(st_.env_steps * cfg_.num_envs) + "," +
+                    std::to_string(st_.updates.critic);
+  char cell[32];
+  for (const auto& [name, value] : d) {
+    std::snprintf(cell, sizeof cell, ",%.6g", value);
+    row += cell;
+  }
+  st_.learner_log_rows.push_back(row);
 }
 
 CheckpointMeta Run::Meta() const {
@@ -214,6 +234,11 @@ void Run::WriteMetrics() const {
     w += row;
   }
   WriteFileAtomic(opt_.out_dir + "/wall_time.csv", w);
+  if (!st_.learner_log_header.empty()) {
+    std::string l = st_.learner_log_header + "\n";
+    for (const std::string& r : st_.learner_log_rows) l += r + "\n";
+    WriteFileAtomic(opt_.out_dir + "/learner.csv", l);
+  }
 }
 
 // The wall_time.csv rows of the episodes the checkpoint holds (rows past it are redone). A missing or unreadable
@@ -401,6 +426,7 @@ void Run::Learn(TrainResult::Split* split) {
     Unschedule(*work);
     throw;
   }
+  RecordDiagnostics(*work);
   learner_->SyncActing();
 }
 
