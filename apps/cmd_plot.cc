@@ -1,14 +1,15 @@
-// `uavpursuit plot trajectory|curves`: the paper's figures via gnuplot.
+// `uavpursuit plot trajectory|curves|learner`: the paper's figures and the learner's statistics via gnuplot.
 #include <cstdio>
 
 #include "apps/commands.h"
 #include "uavpursuit/common/error.h"
+#include "uavpursuit/report/learner_log.h"
 #include "uavpursuit/report/plot.h"
 
 namespace uavpursuit::apps {
 
 void RegisterPlot(CLI::App& app) {
-  CLI::App* plot = app.add_subcommand("plot", "Draw figures: 'trajectory' (3D + XY/XZ/YZ) or 'curves' (training)");
+  CLI::App* plot = app.add_subcommand("plot", "Draw figures: 'trajectory' (3D + XY/XZ/YZ), 'curves' (training) or 'learner' (update statistics)");
   plot->require_subcommand(1);
 
   struct TrajFlags {
@@ -73,6 +74,51 @@ void RegisterPlot(CLI::App& app) {
                                  : report::CurveAxis::kEpisodes;
     report::PlotCurves(series, cf->out, o);
     std::printf("wrote %s\n", cf->out.c_str());
+  });
+
+  struct LearnerFlags {
+    std::vector<std::string> inputs, labels, stats;
+    std::string out, title, x = "episodes";
+    int window = 1, success_window = 500;
+  };
+  auto lf = std::make_shared<LearnerFlags>();
+  CLI::App* l = plot->add_subcommand(
+      "learner", "The on-policy learner's update statistics (learner.csv, one row per update: losses, approx KL,\n"
+                 "clip fraction, entropy, action std, explained variance) beside training and validation success;\n"
+                 "one stacked panel per statistic, one line per run. What to read when a run collapses.");
+  l->add_option("--input", lf->inputs, "Run directories (holding learner.csv, metrics.csv, validation.csv)")->required();
+  l->add_option("--label", lf->labels, "One label per --input (default: the directory)");
+  l->add_option("--stats", lf->stats,
+                "Panels, comma-separated: learner.csv columns (policy_loss, value_loss, approx_kl, approx_kl_last,\n"
+                "clip_frac, entropy, std_heading, std_climb, std_speed, explained_variance, mean_return), success\n"
+                "(training success, metrics.csv) and validation (validation.csv) [default: success,validation,\n"
+                "std_speed,std_heading,approx_kl,explained_variance]")
+      ->delimiter(',');
+  l->add_option("--x", lf->x, "x axis: episodes or steps (environment steps)")
+      ->check(CLI::IsMember({"episodes", "steps"}))
+      ->capture_default_str();
+  l->add_option("--window", lf->window, "Moving average over this many updates")->capture_default_str();
+  l->add_option("--success-window", lf->success_window, "Moving average of the training success (episodes)")
+      ->capture_default_str();
+  l->add_option("--out", lf->out, "Output PNG")->required();
+  l->add_option("--title", lf->title, "Figure title");
+  l->callback([lf] {
+    if (!lf->labels.empty() && lf->labels.size() != lf->inputs.size())
+      throw InputError("--label: give one label per --input (" + std::to_string(lf->inputs.size()) + ")");
+    std::vector<report::LearnerPlotInput> runs;
+    for (size_t i = 0; i < lf->inputs.size(); ++i) {
+      std::string dir = lf->inputs[i];
+      if (dir.size() > 12 && dir.substr(dir.size() - 12) == "/learner.csv") dir.resize(dir.size() - 12);
+      runs.push_back({lf->labels.empty() ? lf->inputs[i] : lf->labels[i], dir});
+    }
+    report::LearnerPlotOptions o;
+    o.stats = lf->stats;
+    o.x_env_steps = lf->x == "steps";
+    o.window = lf->window;
+    o.success_window = lf->success_window;
+    o.title = lf->title;
+    report::PlotLearnerLogs(runs, lf->out, o);
+    std::printf("wrote %s\n", lf->out.c_str());
   });
 }
 

@@ -143,7 +143,10 @@ void RunTrain(const TrainFlags& f) {
   std::printf("last %d episodes: avg team reward %.2f  success %.1f %%\n", std::min(1000, r.episodes_done),
               r.avg_reward_1000, 100 * r.success_1000);
   if (finished) {
-    std::printf("wrote %s/{config.yaml,metrics.csv,wall_time.csv,checkpoint.pt,policy.pt}\n", f.out.c_str());
+    const bool learner_log = PathExists(f.out + "/learner.csv");
+    std::printf("wrote %s/{config.yaml,metrics.csv,wall_time.csv,checkpoint.pt,policy.pt%s}%s\n", f.out.c_str(),
+                learner_log ? ",learner.csv" : "",
+                learner_log ? "  (plot learner --input DIR: the update statistics)" : "");
   } else {
     std::printf("stopped at %d episodes (--stop-after); resume with --resume\n", r.episodes_done);
   }

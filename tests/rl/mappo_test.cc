@@ -19,6 +19,7 @@
 #include "uavpursuit/env/scenario.h"
 #include "uavpursuit/eval/evaluator.h"
 #include "uavpursuit/nn/modules.h"
+#include "uavpursuit/report/learner_log.h"
 #include "uavpursuit/rl/learned_method.h"
 #include "uavpursuit/rl/policy_file.h"
 #include "uavpursuit/rl/train_config.h"
@@ -264,6 +265,10 @@ TEST(MappoTest, LearnerLogHasOneRowPerRolloutWithSaneStatistics) {
   opt.seed = 5;
   opt.out_dir = TempDir("learner_log");
   const TrainResult r = Train(ShortScenario(), cfg, opt);
+  // The strict reader of `plot learner` takes the file as written.
+  const report::LearnerLog log = report::ReadLearnerLog(opt.out_dir + "/learner.csv");
+  EXPECT_EQ(log.columns.size(), 11u);
+  EXPECT_EQ(log.Column("std_speed"), 8);
   std::vector<std::string> lines;
   std::stringstream file(ReadFile(opt.out_dir + "/learner.csv"));
   for (std::string l; std::getline(file, l);) lines.push_back(l);

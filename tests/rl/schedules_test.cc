@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include "uavpursuit/common/error.h"
+
 namespace uavpursuit::rl {
 namespace {
 
@@ -51,6 +53,26 @@ TEST(SchedulesTest, CurriculumSpeedScaleRampsToOne) {
   EXPECT_EQ(CurriculumSpeedScale(c, 11), 1.0);
   c.curriculum.enabled = false;
   EXPECT_EQ(CurriculumSpeedScale(c, 0), 1.0);
+}
+
+TEST(SchedulesTest, CurriculumSpeedScaleEndsWhereConfigured) {
+  TrainConfig c = DefaultTrainConfig("mappo_brnn");
+  c.curriculum = {true, 1.0, 10};
+  c.curriculum.evader_speed_start = 0.6;
+  c.curriculum.evader_speed_end = 0.9;  // never the scenario's own speed
+  EXPECT_DOUBLE_EQ(CurriculumSpeedScale(c, 5), 0.75);
+  EXPECT_DOUBLE_EQ(CurriculumSpeedScale(c, 10), 0.9);
+  EXPECT_DOUBLE_EQ(CurriculumSpeedScale(c, 1000), 0.9);
+  c.curriculum.evader_speed_start = 1.0;  // the end alone also turns the ramp on
+  c.curriculum.evader_speed_end = 1.2;
+  EXPECT_DOUBLE_EQ(CurriculumSpeedScale(c, 5), 1.1);
+  // The key round-trips through the resolved YAML and is range-checked like its siblings.
+  const TrainConfig back = ParseTrainConfig(TrainConfigToYaml(c), "resolved", "mappo_brnn");
+  EXPECT_DOUBLE_EQ(back.curriculum.evader_speed_end, 1.2);
+  EXPECT_THROW(WithOverrides(c, {"curriculum.evader_speed_end=1.6"}), InputError);
+  EXPECT_THROW(WithOverrides(c, {"curriculum.evader_speed_end=0"}), InputError);
+  // Unset, the resolved YAML does not mention it (configs written before the key compare equal).
+  EXPECT_EQ(TrainConfigToYaml(DefaultTrainConfig("mappo_brnn")).find("evader_speed_end"), std::string::npos);
 }
 
 }  // namespace

@@ -827,6 +827,102 @@ void PlotPointPanels(const std::vector<PointPanel>& panels, const std::string& p
   RenderPng(dir, g.str(), png_path);
 }
 
+void PlotLinePanels(const std::vector<LinePanel>& panels, const std::string& png_path, const LinePlotOptions& opt) {
+  if (panels.empty()) throw InputError(png_path + ": no panels given");
+  const int height = opt.height_px > 0 ? opt.height_px : 260 + 250 * static_cast<int>(panels.size());
+  CheckSize(opt.width_px, height, png_path);
+  // One colour per distinct label, in order of first appearance.
+  std::vector<std::string> labels;
+  for (const LinePanel& p : panels)
+    for (const LineSeries& s : p.series) {
+      if (s.x.size() != s.y.size())
+        throw InputError(png_path + ": series '" + s.label + "' has not one y per x");
+      if (std::find(labels.begin(), labels.end(), s.label) == labels.end()) labels.push_back(s.label);
+    }
+  auto color = [&](const std::string& label) {
+    const size_t i = static_cast<size_t>(std::find(labels.begin(), labels.end(), label) - labels.begin());
+    return std::string(kSeriesColors[i % std::size(kSeriesColors)]);
+  };
+  double x_lo = 1e300, x_hi = -1e300;
+  for (const LinePanel& p : panels)
+    for (const LineSeries& s : p.series)
+      for (double x : s.x)
+        if (std::isfinite(x)) x_lo = std::min(x_lo, x), x_hi = std::max(x_hi, x);
+  if (x_lo > x_hi) x_lo = 0, x_hi = 1;
+  if (x_hi <= x_lo) x_hi = x_lo + 1;
+
+  TempDir dir;
+  const int font = FontPoints(opt.width_px, height, 14, 1400, 1000);
+  const double H = height, fp = font;
+  const double key_rows = std::ceil(static_cast<double>(labels.size()) / 3.0);
+  const double top_px = fp * (opt.subtitle.empty() ? 3.4 : 5.0) + key_rows * fp * 1.5 + fp * 0.8;
+  const double bottom_px = fp * 6.0, gap_px = fp * 1.2;
+  const double n = static_cast<double>(panels.size());
+  const double panel_px = std::max(fp * 3, (H - top_px - bottom_px - gap_px * (n - 1)) / n);
+  auto sy = [&](double px_from_top) { return Num(1.0 - px_from_top / H); };
+  std::ostringstream g;
+  g << TerminalCommands(opt.width_px, height, font, SizeScale(opt.width_px, height, 1400, 1000))
+    << "set datafile separator whitespace\nset datafile missing 'NaN'\n"
+    << "set termoption noenhanced\n"
+    << "set grid lc rgb '#d0d0d0' lw 0.8\n"
+    << "set border lw 1.2\nset tics out nomirror\nset xtics mirror\nset ytics mirror\n"
+    << "set xrange [" << Num(x_lo) << ":" << Num(x_hi) << "]\n"
+    << "set lmargin at screen " << Num(fp * 10.5 / opt.width_px) << "\nset rmargin at screen "
+    << Num(1.0 - fp * 3.0 / opt.width_px) << "\n"
+    << "set multiplot\n"
+    << "set label 1 " << Quote(opt.title) << " at screen 0.5, screen " << sy(fp * 1.5) << " center font 'Sans,"
+    << font + 3 << "'\n";
+  if (!opt.subtitle.empty()) g << "set label 2 " << Quote(opt.subtitle) << " at screen 0.5, screen " << sy(fp * 3.2) << " center\n";
+  g << "set key at screen 0.5, screen " << sy(top_px - fp * 0.5) << " center bottom horizontal Left reverse maxcols 3"
+    << " samplen 2.5 spacing 1.15\n";
+  const char* letters = "abcdefghijklmnop";
+  for (size_t pi = 0; pi < panels.size(); ++pi) {
+    const LinePanel& p = panels[pi];
+    const double top = top_px + static_cast<double>(pi) * (panel_px + gap_px);
+    const bool last = pi + 1 == panels.size();
+    g << "set tmargin at screen " << sy(top) << "\nset bmargin at screen " << sy(top + panel_px) << "\n"
+      << "set ylabel " << Quote(p.ylabel) << "\n"
+      << (p.log_y ? "set logscale y\n" : "unset logscale y\n");
+    if (std::isfinite(p.ymin) && std::isfinite(p.ymax))
+      g << "set yrange [" << Num(p.ymin) << ":" << Num(p.ymax) << "]\nset ytics " << Num(p.ymin) << ", "
+        << Num(NiceStep((p.ymax - p.ymin) / 4)) << ", " << Num(p.ymax) << "\n";
+    else g << "set autoscale y\nset ytics autofreq\n";
+    g << (last ? "set format x '%g'\nset xlabel " + Quote(opt.xlabel) + "\n" : std::string("set format x ''\nunset xlabel\n"))
+      << "set label 3 '(" << letters[pi % 16] << ")' at graph 0.008, graph 0.88 left font 'Sans," << font + 1 << "'\n";
+    std::ostringstream plot;
+    plot << "plot ";
+    bool any = false;
+    std::vector<std::string> keyed;
+    for (size_t si = 0; si < p.series.size(); ++si) {
+      const LineSeries& s = p.series[si];
+      std::ostringstream data;
+      for (size_t k = 0; k < s.x.size(); ++k) {
+        const bool ok = std::isfinite(s.x[k]) && std::isfinite(s.y[k]) && (!p.log_y || s.y[k] > 0);
+        data << Num(s.x[k]) << ' ' << (ok ? Num(s.y[k]) : "NaN") << '\n';
+      }
+      const std::string file = (dir.path() / ("l" + std::to_string(pi) + "s" + std::to_string(si) + ".dat")).string();
+      WritePlain(file, data.str());
+      const bool titled = pi == 0 && std::find(keyed.begin(), keyed.end(), s.label) == keyed.end();
+      if (titled) keyed.push_back(s.label);
+      plot << (any ? ", " : "") << Quote(file) << " using 1:2 with lines lw 2 lc rgb '" << color(s.label) << "' "
+           << (titled ? "title " + Quote(s.label) : std::string("notitle"));
+      any = true;
+    }
+    // Labels first seen below the first panel still get their key entry there.
+    if (pi == 0)
+      for (const std::string& l : labels)
+        if (std::find(keyed.begin(), keyed.end(), l) == keyed.end()) {
+          plot << (any ? ", " : "") << "NaN with lines lw 2 lc rgb '" << color(l) << "' title " << Quote(l);
+          any = true;
+        }
+    if (!any) plot << "NaN notitle";
+    g << plot.str() << "\n";
+    if (pi == 0) g << "unset label 1\nunset label 2\nunset key\n";
+  }
+  g << "unset multiplot\nset output\n";
+  RenderPng(dir, g.str(), png_path);
+}
+
 void PlotHeatMap(const std::vector<std::vector<double>>& value, const std::vector<std::vector<std::string>>& label,
                  const std::string& png_path, const HeatMapOptions& opt) {
   CheckSize(opt.width_px, opt.height_px, png_path);

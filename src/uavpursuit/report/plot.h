@@ -82,6 +82,30 @@ struct PointPlotOptions {
 /// slightly offset sideways so their bars do not hide each other). Robustness figures (study/robustness.h).
 void PlotPointPanels(const std::vector<PointPanel>& panels, const std::string& png_path, const PointPlotOptions& opt);
 
+/// One line of a numeric-x panel: y[k] at x[k] (a NaN y leaves a gap).
+struct LineSeries {
+  std::string label;
+  std::vector<double> x, y;
+};
+
+/// One panel of PlotLinePanels.
+struct LinePanel {
+  std::string ylabel;
+  std::vector<LineSeries> series;
+  double ymin = NAN, ymax = NAN;  // NaN: autoscale
+  bool log_y = false;             // logarithmic y axis (non-positive values are left out)
+};
+
+struct LinePlotOptions {
+  std::string title, subtitle, xlabel;
+  int width_px = 1400;
+  int height_px = 0;  // 0: 250 px per panel plus 260 px of titles, key and x label
+};
+
+/// Stacked panels (a), (b), ... sharing a numeric x axis; a series label has the same colour in every panel and
+/// one key entry (above the panels). Learner statistics (`plot learner`).
+void PlotLinePanels(const std::vector<LinePanel>& panels, const std::string& png_path, const LinePlotOptions& opt);
+
 /// A heat map: one cell per (row, column), coloured by value[r][c] on [vmin, vmax] (white to dark blue),
 /// annotated with label[r][c] (a NaN value: a grey cell with its label, e.g. "refused"). Transfer tables of the
 /// study report (trained on one scenario, evaluated on others: study/study_report.h).

@@ -96,4 +96,37 @@ std::vector<TrainingLogRow> ParseTrainingLog(const std::string& text, const std:
 
 std::vector<TrainingLogRow> ReadTrainingLog(const std::string& path) { return ParseTrainingLog(ReadFile(path), path); }
 
+std::vector<ValidationLogRow> ParseValidationLog(const std::string& text, const std::string& label) {
+  const std::vector<std::string> lines = csv::SplitLines(text);
+  if (lines.empty() || lines[0] != kValidationLogHeader)
+    throw InputError(csv::Where(label, 1) + "header must be exactly '" + kValidationLogHeader + "'");
+  std::vector<ValidationLogRow> rows;
+  for (size_t i = 1; i < lines.size(); ++i) {
+    const size_t ln = i + 1;
+    if (lines[i].empty()) continue;
+    const std::vector<std::string> f = csv::SplitCommas(lines[i]);
+    if (f.size() != 5)
+      throw InputError(csv::Where(label, ln) + "expected 5 comma-separated columns, got " + std::to_string(f.size()));
+    ValidationLogRow r;
+    r.episode = ParseIntCell(f[0], label, ln, "episode", 0);
+    r.successes = ParseIntCell(f[1], label, ln, "successes", 0);
+    r.episodes = ParseIntCell(f[2], label, ln, "episodes", 1);
+    if (r.successes > r.episodes)
+      throw InputError(csv::Where(label, ln) + "successes must not exceed episodes (" + f[1] + " > " + f[2] + ")");
+    r.capture_s = csv::ParseFinite(f[3], label, ln, "mean_capture_time_s");
+    if (r.capture_s < 0) throw InputError(csv::Where(label, ln) + "column mean_capture_time_s must be >= 0");
+    if (f[4] != "0" && f[4] != "1")
+      throw InputError(csv::Where(label, ln) + "column best must be 0 or 1, got '" + f[4] + "'");
+    r.best = f[4] == "1";
+    if (!rows.empty() && r.episode <= rows.back().episode)
+      throw InputError(csv::Where(label, ln) + "episode numbers must increase");
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+std::vector<ValidationLogRow> ReadValidationLog(const std::string& path) {
+  return ParseValidationLog(ReadFile(path), path);
+}
+
 }  // namespace uavpursuit::report

@@ -40,4 +40,21 @@ std::vector<TrainingLogRow> ParseTrainingLog(const std::string& text, const std:
 /// ParseTrainingLog of a file (InputError naming the path if it cannot be read).
 std::vector<TrainingLogRow> ReadTrainingLog(const std::string& path);
 
+/// validation.csv: one row per validation of a training run (rl::Train with `validation:`), the policy's
+/// noise-free successes on the fixed validation episodes and whether it became the kept (best) policy.
+inline constexpr const char* kValidationLogHeader = "episode,successes,episodes,mean_capture_time_s,best";
+
+struct ValidationLogRow {
+  int episode = 0;           ///< training episodes finished at the validation (strictly increasing)
+  int successes = 0;         ///< of `episodes` (0 <= successes <= episodes)
+  int episodes = 0;
+  double capture_s = 0;      ///< mean capture time of the captured episodes (0 if none)
+  bool best = false;         ///< kept as policy_best.pt at that point
+};
+
+/// Parses a whole validation.csv (header exactly kValidationLogHeader; blank lines skipped). InputError
+/// "<label>:<line>: <rule>" otherwise.
+std::vector<ValidationLogRow> ParseValidationLog(const std::string& text, const std::string& label);
+std::vector<ValidationLogRow> ReadValidationLog(const std::string& path);
+
 }  // namespace uavpursuit::report

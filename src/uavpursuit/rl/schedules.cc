@@ -20,8 +20,9 @@ double CurriculumScale(const TrainConfig& cfg, int episodes_done) {
 }
 
 double CurriculumSpeedScale(const TrainConfig& cfg, int episodes_done) {
-  if (!cfg.curriculum.enabled || cfg.curriculum.evader_speed_start == 1.0) return 1.0;
-  return Lerp(cfg.curriculum.evader_speed_start, 1.0, static_cast<double>(episodes_done) / cfg.curriculum.episodes);
+  const CurriculumConfig& c = cfg.curriculum;
+  if (!c.enabled || (c.evader_speed_start == 1.0 && c.evader_speed_end == 1.0)) return 1.0;
+  return Lerp(c.evader_speed_start, c.evader_speed_end, static_cast<double>(episodes_done) / c.episodes);
 }
 
 }  // namespace uavpursuit::rl

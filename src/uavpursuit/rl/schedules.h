@@ -16,7 +16,8 @@ double LrFactor(const TrainConfig& cfg, int episodes_done);
 /// Scale of the scenario's init.distance_m: curriculum.start_fraction -> 1 over curriculum.episodes; 1 when
 /// the curriculum is off.
 double CurriculumScale(const TrainConfig& cfg, int episodes_done);
-/// The curriculum's factor on the evader's speeds after `episodes_done` episodes (1 when off or past it).
+/// The curriculum's factor on the evader's speeds after `episodes_done` episodes: evader_speed_start ->
+/// evader_speed_end over curriculum.episodes (1 when off or both are 1).
 double CurriculumSpeedScale(const TrainConfig& cfg, int episodes_done);
 
 }  // namespace uavpursuit::rl

@@ -57,6 +57,7 @@ std::vector<Rule> Rules(const TrainConfig& c) {
       {"lr_decay_episodes", double(c.lr_decay_episodes), 1, 1e9, false},
       {"curriculum.start_fraction", c.curriculum.start_fraction, 0, 1, true},
       {"curriculum.evader_speed_start", c.curriculum.evader_speed_start, 0, 1, true},
+      {"curriculum.evader_speed_end", c.curriculum.evader_speed_end, 0, 1.5, true},
       {"curriculum.episodes", double(c.curriculum.episodes), 1, 1e9, false},
       {"grad_clip", c.grad_clip, -1e9, 1e9, false},
       {"reward_scale", c.reward_scale, 0, 1e6, true},
@@ -150,6 +151,7 @@ TrainConfig Read(const config::MapReader& m, const std::string& algo_default) {
     c.curriculum.enabled = cm.Bool("enabled", c.curriculum.enabled);
     c.curriculum.start_fraction = cm.Double("start_fraction", c.curriculum.start_fraction);
     c.curriculum.evader_speed_start = cm.Double("evader_speed_start", c.curriculum.evader_speed_start);
+    c.curriculum.evader_speed_end = cm.Double("evader_speed_end", c.curriculum.evader_speed_end);
     c.curriculum.episodes = cm.Int("episodes", c.curriculum.episodes);
     cm.CheckNoUnknownKeys();
   }
@@ -340,6 +342,8 @@ std::string TrainConfigToYaml(const TrainConfig& c) {
   // Only when set, so configs written before the key (and their canonical comparison) are unchanged.
   if (c.curriculum.evader_speed_start != 1.0)
     os << "  evader_speed_start: " << Num{c.curriculum.evader_speed_start} << "\n";
+  if (c.curriculum.evader_speed_end != 1.0)
+    os << "  evader_speed_end: " << Num{c.curriculum.evader_speed_end} << "\n";
   os << "  episodes: " << c.curriculum.episodes << "\n";
   os << "grad_clip: " << Num{c.grad_clip} << "\n";
   os << "huber: " << (c.huber ? "true" : "false") << "\n";

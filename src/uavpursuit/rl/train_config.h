@@ -20,6 +20,10 @@ struct CurriculumConfig {
   /// slower evaders first, the scenario's own from `episodes` on. Validation always runs on the scenario.
   /// (Last, so aggregate initialisers {enabled, start_fraction, episodes} keep their meaning.)
   double evader_speed_start = 1.0;
+  /// The factor the ramp ends at, (0, 1.5]: evader speeds x this from `episodes` on (1: the scenario's own).
+  /// Below 1 the policy never trains at the scenario's speed (validation still runs on the scenario), e.g.
+  /// to test whether training at the hardest speed is what degrades it; above 1 it trains beyond it.
+  double evader_speed_end = 1.0;
 };
 
 /// Model selection against policy oscillation: every `every_episodes` the current actor is evaluated on

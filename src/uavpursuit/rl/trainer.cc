@@ -18,6 +18,7 @@
 #include "uavpursuit/common/rng.h"
 #include "uavpursuit/env/vec_env.h"
 #include "uavpursuit/eval/evaluator.h"
+#include "uavpursuit/report/learner_log.h"
 #include "uavpursuit/report/training_log.h"
 #include "uavpursuit/nn/modules.h"
 #include "uavpursuit/policy/heuristic.h"
@@ -169,7 +170,7 @@ void Run::WaitWork() {
 void Run::RecordDiagnostics(const UpdateWork& work) {
   const std::vector<std::pair<std::string, double>> d = work.diagnostics();
   if (d.empty()) return;
-  std::string header = "episode,env_steps,updates";
+  std::string header = report::kLearnerLogKeyColumns;
   for (const auto& [name, value] : d) header += "," + name;
   if (st_.learner_log_header.empty()) st_.learner_log_header = header;
   UAVP_CHECK(header == st_.learner_log_header);  // one learner, the same statistics every time
@@ -317,7 +318,7 @@ void Run::Validate() {
 }
 
 void Run::WriteValidation() const {
-  std::string s = "episode,successes,episodes,mean_capture_time_s,best\n";
+  std::string s = std::string(report::kValidationLogHeader) + "\n";
   for (const std::string& r : st_.validation_rows) s += r + "\n";
   WriteFileAtomic(opt_.out_dir + "/validation.csv", s);
 }

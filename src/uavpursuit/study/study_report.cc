@@ -16,7 +16,7 @@
 #include "uavpursuit/report/format.h"
 #include "uavpursuit/report/paper_reference.h"
 #include "uavpursuit/report/plot.h"
-#include "uavpursuit/report/plot.h"
+#include "uavpursuit/report/training_log.h"
 #include "uavpursuit/report/stats.h"
 #include "uavpursuit/replay/replay.h"
 #include "uavpursuit/study/layout.h"
@@ -26,32 +26,6 @@ namespace fs = std::filesystem;
 using namespace report;  // statistics, figures, number formatting
 
 namespace {
-
-struct ValidationRow {
-  int episode = 0, successes = 0, episodes = 0;
-  double capture_s = 0;
-  bool best = false;
-};
-
-// validation.csv of a run ("episode,successes,episodes,mean_capture_time_s,best"), written by the trainer.
-std::vector<ValidationRow> ReadValidationCsv(const std::string& path) {
-  std::istringstream in(ReadFile(path));
-  std::string line;
-  std::vector<ValidationRow> rows;
-  std::getline(in, line);  // header
-  int n = 1;
-  while (std::getline(in, line)) {
-    ++n;
-    if (line.empty()) continue;
-    ValidationRow r;
-    int best = 0;
-    if (std::sscanf(line.c_str(), "%d,%d,%d,%lf,%d", &r.episode, &r.successes, &r.episodes, &r.capture_s, &best) != 5)
-      throw InputError(path + ":" + std::to_string(n) + ": expected episode,successes,episodes,mean_capture_time_s,best");
-    r.best = best != 0;
-    rows.push_back(r);
-  }
-  return rows;
-}
 
 // Everything measured for one method on one scenario.
 struct MethodData {
@@ -256,13 +230,13 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
       for (int seed : m.seeds) {
         const std::string p = RunDir(dir, sc, m.name, seed) + "/validation.csv";
         if (!PathExists(p)) continue;
-        const std::vector<ValidationRow> rows = ReadValidationCsv(p);
+        const std::vector<report::ValidationLogRow> rows = report::ReadValidationLog(p);
         if (rows.empty()) continue;
-        const ValidationRow* best = nullptr;
+        const report::ValidationLogRow* best = nullptr;
         for (const auto& r : rows)
           if (r.best) best = &r;
-        const ValidationRow& last = rows.back();
-        auto cell = [](const ValidationRow& r) {
+        const report::ValidationLogRow& last = rows.back();
+        auto cell = [](const report::ValidationLogRow& r) {
           return F(100.0 * r.successes / std::max(1, r.episodes)) + " % / " +
                  (r.successes > 0 ? F(r.capture_s) + " s" : "n/a");
         };
