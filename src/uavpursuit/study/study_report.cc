@@ -14,6 +14,7 @@
 #include "uavpursuit/common/json_file.h"
 #include "uavpursuit/eval/episodes_csv.h"
 #include "uavpursuit/report/format.h"
+#include "uavpursuit/report/learner_log.h"
 #include "uavpursuit/report/paper_reference.h"
 #include "uavpursuit/report/plot.h"
 #include "uavpursuit/report/training_log.h"
@@ -407,6 +408,22 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
         PlotCurves(curves, wpng, o);
         md << "![" << sc << " training curves against wall-clock time](figures/" << sc << "_curves_wall.png)\n\n";
       }
+    }
+    // The on-policy learners' update statistics (learner.csv), one colour per method, every seed a line.
+    std::vector<LearnerPlotInput> learner_runs;
+    for (const auto& m : index.methods) {
+      if (!m.learned) continue;
+      for (int seed : m.seeds) {
+        const std::string rd = RunDir(dir, sc, m.name, seed);
+        if (PathExists(rd + "/learner.csv") && PathExists(rd + "/metrics.csv") && fs::file_size(rd + "/metrics.csv") > 60)
+          learner_runs.push_back({m.name, rd});
+      }
+    }
+    if (!learner_runs.empty()) {
+      LearnerPlotOptions lo;
+      lo.title = sc + ": the on-policy learners' update statistics (one line per seed)";
+      PlotLearnerLogs(learner_runs, fig_dir + "/" + sc + "_learner.png", lo);
+      md << "![" << sc << " learner statistics](figures/" << sc << "_learner.png)\n\n";
     }
     // Figures 8/10/12: evaluation episode 0 (the same initial condition) for every method.
     std::vector<replay::ReplayInput> replay_inputs;
