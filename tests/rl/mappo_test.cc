@@ -256,6 +256,42 @@ TEST(MappoTest, ResumeAndThreadCountReproduceTheRun) {
 
 // learner.csv: one row per rollout (updates = epochs x minibatches apart), the statistics in range, the first
 // rollout's std the configured initial one; the off-policy learners write none.
+TEST(MappoTest, LogStdBoundsHoldTheActingStd) {
+  torch::set_num_threads(1);
+  // A strong entropy bonus pushes the std up; log_std_max holds it at exp(max). With no bonus and a floor,
+  // it never goes below exp(min).
+  for (const bool cap : {true, false}) {
+    TrainConfig cfg = TinyConfig("mappo");
+    cfg.ppo.init_log_std = -0.5;
+    cfg.ppo.entropy_coef = cap ? 5.0 : 0.0;
+    cfg.lr_actor = 0.05;  // big steps, so a bound is reached within the run
+    if (cap) cfg.ppo.log_std_max = -0.4;
+    else cfg.ppo.log_std_min = -0.6;
+    TrainOptions opt;
+    opt.episodes = 8;
+    opt.seed = 3;
+    opt.out_dir = TempDir(cap ? "log_std_max" : "log_std_min");
+    Train(ShortScenario(), cfg, opt);
+    const report::LearnerLog log = report::ReadLearnerLog(opt.out_dir + "/learner.csv");
+    ASSERT_GE(log.values.size(), 3u);
+    bool at_bound = false;
+    for (const std::vector<double>& row : log.values)
+      for (const char* name : {"std_heading", "std_climb", "std_speed"}) {
+        const double sd = row[static_cast<size_t>(log.Column(name))];
+        if (cap) EXPECT_LE(sd, std::exp(-0.4) + 1e-6);
+        else EXPECT_GE(sd, std::exp(-0.6) - 1e-6);
+        at_bound = at_bound || std::abs(sd - std::exp(cap ? -0.4 : -0.6)) < 1e-5;
+      }
+    EXPECT_TRUE(at_bound) << "the bound was never reached: the test does not test it";
+  }
+  TrainConfig bad = TinyConfig("mappo");
+  EXPECT_THROW(WithOverrides(bad, {"ppo.log_std_min=-1", "ppo.log_std_max=-1"}), InputError);
+  EXPECT_THROW(WithOverrides(bad, {"ppo.log_std_max=3"}), InputError);
+  EXPECT_EQ(TrainConfigToYaml(bad).find("log_std_m"), std::string::npos);  // unset: not in the resolved YAML
+  const TrainConfig b = WithOverrides(bad, {"ppo.log_std_max=-0.3"});
+  EXPECT_NE(TrainConfigToYaml(b).find("  log_std_max: -0.3\n"), std::string::npos);
+}
+
 TEST(MappoTest, LearnerLogHasOneRowPerRolloutWithSaneStatistics) {
   torch::set_num_threads(1);
   TrainConfig cfg = TinyConfig("mappo");

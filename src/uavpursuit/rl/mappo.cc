@@ -418,7 +418,7 @@ class MappoLearner : public Learner, public PpoUpdater {
       s.explained_variance = var_r > 1e-12 ? 1.0 - var_e / var_r : 0.0;
     }
     torch::NoGradGuard no_grad;
-    const torch::Tensor ls = log_std_->log_std.detach().to(torch::kFloat64).contiguous();
+    const torch::Tensor ls = EffectiveLogStd().detach().to(torch::kFloat64).contiguous();
     for (int a = 0; a < env::kActionDim; ++a) {
       s.std[static_cast<size_t>(a)] = std::exp(ls[a].item<double>());
       s.entropy += 0.5 + 0.5 * kLog2Pi + ls[a].item<double>();
@@ -438,10 +438,11 @@ class MappoLearner : public Learner, public PpoUpdater {
     } else {
       mean = actor_->ForwardRaw(b.obs);
     }
-    const torch::Tensor logp = SquashedGaussianLogProb(b.u, mean, log_std_->log_std);  // [mb, N]
+    const torch::Tensor log_std = EffectiveLogStd();
+    const torch::Tensor logp = SquashedGaussianLogProb(b.u, mean, log_std);  // [mb, N]
     const torch::Tensor ratio = torch::exp(logp - b.logp_old);
     const torch::Tensor surr = torch::min(ratio * b.adv, torch::clamp(ratio, 1.0 - p.clip, 1.0 + p.clip) * b.adv);
-    const torch::Tensor entropy = (0.5 + 0.5 * kLog2Pi + log_std_->log_std).sum();  // per agent (pre-squash)
+    const torch::Tensor entropy = (0.5 + 0.5 * kLog2Pi + log_std).sum();  // per agent (pre-squash)
     const torch::Tensor policy_loss = -MaskedMean(surr, b.alive);
     const torch::Tensor actor_loss = policy_loss - p.entropy_coef * entropy;
     PpoStepStats stats;
@@ -488,10 +489,19 @@ class MappoLearner : public Learner, public PpoUpdater {
   void SyncActing() override {
     nn::HardUpdate(*actor_acting_, *actor_);
     torch::NoGradGuard no_grad;
-    acting_log_std_ = log_std_->log_std.detach().clone();
+    acting_log_std_ = EffectiveLogStd().detach().clone();
   }
 
   torch::nn::Module& actor() override { return *actor_; }
+
+  // The log std acted and learned with: the parameter, clamped to [ppo.log_std_min, ppo.log_std_max] unless
+  // those are the defaults (then no op at all, so unbounded runs are unchanged bit for bit).
+  torch::Tensor EffectiveLogStd() const {
+    const PpoConfig& p = cfg_.ppo;
+    const PpoConfig d;
+    if (p.log_std_min == d.log_std_min && p.log_std_max == d.log_std_max) return log_std_->log_std;
+    return torch::clamp(log_std_->log_std, p.log_std_min, p.log_std_max);
+  }
 
   // Root keys: mappo (networks, optimizers, value normalizer), rollout (the partial rollout), rng_noise
   // (sampling), rng_minibatch (minibatch permutations).

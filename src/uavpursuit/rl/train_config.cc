@@ -77,6 +77,8 @@ std::vector<Rule> Rules(const TrainConfig& c) {
       {"ppo.value_coef", c.ppo.value_coef, 0, 1e3, true},
       {"ppo.huber_delta", c.ppo.huber_delta, 0, 1e9, false},
       {"ppo.init_log_std", c.ppo.init_log_std, -10, 2, false},
+      {"ppo.log_std_min", c.ppo.log_std_min, -10, 2, false},
+      {"ppo.log_std_max", c.ppo.log_std_max, -10, 2, false},
   };
 }
 
@@ -97,6 +99,9 @@ bool OnPolicyBroken(const TrainConfig& c, std::string* key, std::string* value, 
   } else if (c.held_message_updates) {
     *key = "held_message_updates", *value = "true";
     *rule = "must be false: " + learner + " (its rollouts already keep the messages each pursuer acted on)";
+  } else if (c.ppo.log_std_min >= c.ppo.log_std_max) {
+    *key = "ppo.log_std_min", *value = config::Fmt(c.ppo.log_std_min);
+    *rule = "must be below ppo.log_std_max (" + config::Fmt(c.ppo.log_std_max) + ")";
   } else if (static_cast<int64_t>(c.num_envs) * c.ppo.rollout_steps < c.ppo.minibatches) {
     *key = "ppo.minibatches", *value = std::to_string(c.ppo.minibatches);
     *rule = "must be <= num_envs x ppo.rollout_steps (" +
@@ -190,6 +195,8 @@ TrainConfig Read(const config::MapReader& m, const std::string& algo_default) {
     c.ppo.huber_delta = pm.Double("huber_delta", c.ppo.huber_delta);
     c.ppo.value_norm = pm.Bool("value_norm", c.ppo.value_norm);
     c.ppo.init_log_std = pm.Double("init_log_std", c.ppo.init_log_std);
+    c.ppo.log_std_min = pm.Double("log_std_min", c.ppo.log_std_min);
+    c.ppo.log_std_max = pm.Double("log_std_max", c.ppo.log_std_max);
     pm.CheckNoUnknownKeys();
   }
   if (m.Has("reward")) c.reward = env::ReadRewardConfig(m.Map("reward"));
@@ -373,6 +380,9 @@ std::string TrainConfigToYaml(const TrainConfig& c) {
     os << "  huber_delta: " << Num{p.huber_delta} << "\n";
     os << "  value_norm: " << (p.value_norm ? "true" : "false") << "\n";
     os << "  init_log_std: " << Num{p.init_log_std} << "\n";
+    // Only when set, so configs written before the keys (and their canonical comparison) are unchanged.
+    if (p.log_std_min != PpoConfig{}.log_std_min) os << "  log_std_min: " << Num{p.log_std_min} << "\n";
+    if (p.log_std_max != PpoConfig{}.log_std_max) os << "  log_std_max: " << Num{p.log_std_max} << "\n";
   }
   const env::RewardConfig& r = c.reward;
   os << "reward:\n";

@@ -56,6 +56,10 @@ struct PpoConfig {
   double huber_delta = 10.0;   ///< Huber value loss on normalized values with this delta (0: squared error)
   bool value_norm = true;      ///< running mean/std normalization of the value targets (MAPPO's ValueNorm)
   double init_log_std = -0.5;  ///< initial log std of the pre-squash Gaussian (state-independent, learned)
+  /// Bounds on the log std the policy acts and learns with (the learned parameter clamped; no gradient beyond a
+  /// bound, from the surrogate or the entropy bonus). The defaults, [-10, 2], leave it free (no clamp at all).
+  double log_std_min = -10;
+  double log_std_max = 2;
 };
 
 // Defaults = configs/brnn.yaml (tuned on 3v1_fan); `train` without --config uses them.
