@@ -854,7 +854,10 @@ void PlotLinePanels(const std::vector<LinePanel>& panels, const std::string& png
   TempDir dir;
   const int font = FontPoints(opt.width_px, height, 14, 1400, 1000);
   const double H = height, fp = font;
-  const double key_rows = std::ceil(static_cast<double>(labels.size()) / 3.0);
+  size_t longest = 0;
+  for (const std::string& l : labels) longest = std::max(longest, l.size());
+  const double per_row = longest > 28 ? 1.0 : 3.0;  // long labels: gnuplot stacks the key entries
+  const double key_rows = std::ceil(static_cast<double>(labels.size()) / per_row);
   const double top_px = fp * (opt.subtitle.empty() ? 3.4 : 5.0) + key_rows * fp * 1.5 + fp * 0.8;
   const double bottom_px = fp * 6.0, gap_px = fp * 1.2;
   const double n = static_cast<double>(panels.size());
@@ -882,7 +885,7 @@ void PlotLinePanels(const std::vector<LinePanel>& panels, const std::string& png
     const bool last = pi + 1 == panels.size();
     g << "set tmargin at screen " << sy(top) << "\nset bmargin at screen " << sy(top + panel_px) << "\n"
       << "set ylabel " << Quote(p.ylabel) << "\n"
-      << (p.log_y ? "set logscale y\n" : "unset logscale y\n");
+      << (p.log_y ? "set logscale y\nset format y '%g'\n" : "unset logscale y\nset format y '% h'\n");
     if (std::isfinite(p.ymin) && std::isfinite(p.ymax))
       g << "set yrange [" << Num(p.ymin) << ":" << Num(p.ymax) << "]\nset ytics " << Num(p.ymin) << ", "
         << Num(NiceStep((p.ymax - p.ymin) / 4)) << ", " << Num(p.ymax) << "\n";
