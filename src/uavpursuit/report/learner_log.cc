@@ -82,16 +82,24 @@ void PlotLearnerLogs(const std::vector<LearnerPlotInput>& runs, const std::strin
   if (opt.window < 1) throw InputError(png_path + ": --window must be >= 1, got " + std::to_string(opt.window));
   if (opt.success_window < 1)
     throw InputError(png_path + ": --success-window must be >= 1, got " + std::to_string(opt.success_window));
+  // Every run's learner.csv, read once.
+  std::vector<LearnerLog> logs;
+  for (const LearnerPlotInput& run : runs) {
+    const std::string lpath = run.dir + "/learner.csv";
+    if (!PathExists(lpath))
+      throw InputError(lpath + ": missing (the on-policy learners, mappo and mappo_brnn, write it; the replay-based "
+                       "ones do not)");
+    logs.push_back(ReadLearnerLog(lpath));
+  }
   // Without a choice: the default panels the runs can fill (validation only if every run was validated, a
   // statistic only if every learner.csv has it).
   std::vector<std::string> stats = opt.stats;
   if (stats.empty()) {
     for (const std::string& name : kDefaultLearnerPlotStats) {
       bool all = true;
-      for (const LearnerPlotInput& run : runs) {
+      for (size_t r = 0; r < runs.size(); ++r) {
         if (name == "success") continue;
-        if (name == "validation") all = all && PathExists(run.dir + "/validation.csv");
-        else if (PathExists(run.dir + "/learner.csv")) all = all && ReadLearnerLog(run.dir + "/learner.csv").Column(name) >= 0;
+        all = all && (name == "validation" ? PathExists(runs[r].dir + "/validation.csv") : logs[r].Column(name) >= 0);
       }
       if (all) stats.push_back(name);
     }
@@ -102,12 +110,10 @@ void PlotLearnerLogs(const std::vector<LearnerPlotInput>& runs, const std::strin
     if (stats[k] == "success" || stats[k] == "validation") panels[k].ymin = 0, panels[k].ymax = 100;
     if (stats[k] == "approx_kl" || stats[k] == "approx_kl_last") panels[k].log_y = true;
   }
-  for (const LearnerPlotInput& run : runs) {
+  for (size_t ri = 0; ri < runs.size(); ++ri) {
+    const LearnerPlotInput& run = runs[ri];
     const std::string lpath = run.dir + "/learner.csv";
-    if (!PathExists(lpath))
-      throw InputError(lpath + ": missing (the on-policy learners, mappo and mappo_brnn, write it; the replay-based "
-                       "ones do not)");
-    const LearnerLog log = ReadLearnerLog(lpath);
+    const LearnerLog& log = logs[ri];
     // metrics.csv: episode -> env_steps (the x of `success`/`validation` on a steps axis) and the success curve.
     std::vector<TrainingLogRow> metrics;
     const std::string mpath = run.dir + "/metrics.csv";
