@@ -66,13 +66,15 @@ void BenchInference(const env::Scenario& sc, const BenchFlags& f) {
     }
   }
   // Decentralized execution over a channel (docs/design.md "Communication"): each pursuer on the messages it
-  // holds, all current (a lossless channel) or all older ones (the worst case, nothing shared).
-  for (const auto& [mode, label] : {std::pair{rl::BrnnInferenceMode::kDecentralizedCurrent, "current"},
-                                    std::pair{rl::BrnnInferenceMode::kDecentralizedStale, "stale"}}) {
+  // holds (rl/bench.h BrnnInferenceMode: lossless, one decision late, 20 % loss, every copy older and different).
+  using Mode = rl::BrnnInferenceMode;
+  for (const Mode mode : {Mode::kDecentralizedCurrent, Mode::kDecentralizedLate, Mode::kDecentralizedLossy,
+                          Mode::kDecentralizedStale}) {
     for (int batch : {1, 64, 256}) {
       const rl::InferenceBench r = rl::MeasureBrnnInference(sc, batch, mode, f.seconds / 2);
       char name[128];
-      std::snprintf(name, sizeof name, "brnn decentralized (%s), %s, batch %d", label, sc.name.c_str(), batch);
+      std::snprintf(name, sizeof name, "brnn decentralized (%s), %s, batch %d", rl::BrnnInferenceModeName(mode),
+                    sc.name.c_str(), batch);
       std::printf("%-44s %16.3e %14.1f\n", name, r.pursuer_decisions_per_s, r.latency_us);
     }
   }

@@ -1,8 +1,10 @@
 // Decentralized vs single-pass BRNN-RL actor inference (one compute thread): pursuer decisions per second,
 // latency per forward and the slowdown against the single pass, 3v1 and 5v2, batch 1/64/256. Decentralized
-// rows: every held message the sender's current one (a lossless channel), or every one older (worst case).
+// rows (rl/bench.h BrnnInferenceMode): every held message the sender's current one (a lossless channel), every
+// teammate's one decision late (a fixed latency: one picture shared by the receivers), 20 % i.i.d. link loss
+// (the receivers' pictures differ), or every copy older and different per receiver (the worst case).
 // On a shared machine each row is the best of three interleaved measurements (seconds/3 each).
-// Usage: comm_bench [seconds per row, default 1].
+// Usage: comm_bench [seconds per row, default 1] [scenario (3v1_fan, 5v2; default both)] [batch (default 1, 64, 256)].
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -18,21 +20,31 @@ int main(int argc, char** argv) {
   const double seconds = argc > 1 ? std::atof(argv[1]) : 1.0;
   nn::SetComputeThreadsHere(1);
   std::printf("%-48s %14s %12s %9s\n", "brnn actor inference (1 thread)", "decisions/s", "latency us", "slowdown");
+  constexpr int kModes = 5;
+  const Mode modes[kModes] = {Mode::kSinglePass, Mode::kDecentralizedCurrent, Mode::kDecentralizedLate,
+                              Mode::kDecentralizedLossy, Mode::kDecentralizedStale};
+  const std::string only = argc > 2 ? argv[2] : "";
+  const int only_batch = argc > 3 ? std::atoi(argv[3]) : 0;
   for (const char* name : {"3v1_fan", "5v2"}) {
+    if (!only.empty() && only != name) continue;
     const env::Scenario sc = env::LoadScenario(FindDataPath(std::string("scenarios/") + name + ".yaml"));
     for (int batch : {1, 64, 256}) {
-      const Mode modes[] = {Mode::kSinglePass, Mode::kDecentralizedCurrent, Mode::kDecentralizedStale};
-      rl::InferenceBench best[3];
+      if (only_batch > 0 && batch != only_batch) continue;
+      rl::InferenceBench best[kModes];
       for (int rep = 0; rep < 3; ++rep) {
-        for (int m = 0; m < 3; ++m) {
+        for (int m = 0; m < kModes; ++m) {
           const rl::InferenceBench r = rl::MeasureBrnnInference(sc, batch, modes[m], seconds / 3);
           if (r.pursuer_decisions_per_s > best[m].pursuer_decisions_per_s) best[m] = r;
         }
       }
-      const char* what[] = {"single pass", "decentralized (current)", "decentralized (stale)"};
-      for (int m = 0; m < 3; ++m) {
+      for (int m = 0; m < kModes; ++m) {
         char row[128];
-        std::snprintf(row, sizeof row, "%s, %s, batch %d", what[m], name, batch);
+        if (m == 0) {
+          std::snprintf(row, sizeof row, "single pass, %s, batch %d", name, batch);
+        } else {
+          std::snprintf(row, sizeof row, "decentralized (%s), %s, batch %d", rl::BrnnInferenceModeName(modes[m]),
+                        name, batch);
+        }
         std::printf("%-48s %14.3e %12.1f", row, best[m].pursuer_decisions_per_s, best[m].latency_us);
         if (m > 0) std::printf(" %9.2f", best[0].pursuer_decisions_per_s / best[m].pursuer_decisions_per_s);
         std::printf("\n");

@@ -320,6 +320,80 @@ TEST(ModulesTest, DecentralizedMaskedSenderIsRemovedAndReceiversDiffer) {
   EXPECT_LT(MaxDiff(b.select(1, 3), actor->forward(Without(obs, 0)).select(1, 2)), 1e-5f);
 }
 
+// Every receiver holding the same picture of its teammates: the one-pass path equals one recurrence per
+// receiver on that picture (own input at the own position, the common messages and presence elsewhere).
+TEST(ModulesTest, BiGruCommonPictureEqualsOneSequencePerReceiver) {
+  const int I = 6, H = 5, B = 4;
+  BiGru gru(I, H);
+  Rng rng(12);
+  InitParameters(*gru, rng);
+  {
+    torch::NoGradGuard g;
+    for (auto& p : gru->parameters())
+      if (p.dim() == 1) p.copy_(torch::linspace(-0.4, 0.6, p.numel()));
+  }
+  for (const int N : {1, 2, 3, 5}) {
+    const torch::Tensor common = RandomObs(B, N, I, 13), own = RandomObs(B, N, I, 14);
+    const torch::Tensor cmask = (RandomObs(B, N, 1, 15).squeeze(2) > -0.3).to(torch::kFloat32);
+    const torch::Tensor self = torch::eye(N).unsqueeze(0);                                   // [1, N, N]
+    const torch::Tensor mask = torch::max(cmask.unsqueeze(1).expand({B, N, N}), self);         // own present
+    for (const bool own_is_common : {true, false}) {
+      const torch::Tensor o = own_is_common ? common : own;
+      // x[b][r][s] = common[b][s] for s != r, o[b][r] at s = r.
+      const torch::Tensor x = common.unsqueeze(1).expand({B, N, N, I}) * (1 - self.unsqueeze(3)) +
+                              o.unsqueeze(2).expand({B, N, N, I}) * self.unsqueeze(3);
+      const torch::Tensor fast = gru->ForwardCommonPicture(common, cmask, o);
+      EXPECT_LT(MaxDiff(fast, gru->ForwardOwnPositions(x, mask)), 1e-6f) << "N=" << N << " " << own_is_common;
+      if (own_is_common && N > 1) {  // the perfect channel: the single pass
+        EXPECT_LT(MaxDiff(gru->ForwardCommonPicture(common, torch::ones({B, N}), common), gru->forward(common)), 1e-6f);
+      }
+    }
+  }
+}
+
+// A batch mixing envs whose receivers share a picture (perfect channel, one decision of latency, a sender lost
+// by everyone) with envs whose receivers differ: every receiver acts as the single pass does on its own
+// picture of the team, and an env's actions do not depend on the other envs of the batch.
+TEST(ModulesTest, DecentralizedCommonAndPerReceiverPicturesInOneBatch) {
+  const int n = 4, L = env::LocalObservationDim(1), B = 6;
+  BrnnActor actor = TestActor(CommLayer::kBiGru, 21);
+  const torch::Tensor now = RandomObs(B, n, L, 22), before = RandomObs(B, n, L, 23);
+  torch::Tensor msgs = now.unsqueeze(1).expand({B, n, n, L}).clone();
+  torch::Tensor mask = torch::ones({B, n, n});
+  const auto late = [&](int b) {  // every teammate holds the sender's message of one decision ago
+    for (int r = 0; r < n; ++r)
+      for (int s = 0; s < n; ++s)
+        if (r != s) msgs[b][r][s].copy_(before[b][s]);
+  };
+  late(1);
+  late(2);
+  for (int r = 0; r < n; ++r) mask[2][r][2] = r == 2 ? 1.0 : 0.0;  // sender 2 lost by everyone
+  late(3);
+  msgs[3][0][1].copy_(now[3][1]);   // receiver 0 got sender 1's current message, the others an older one
+  mask[4][3][0] = 0.0;              // receiver 3 lost sender 0
+  const torch::Tensor a = actor->ForwardDecentralized(msgs, mask);
+  for (int b = 0; b < B; ++b) {
+    for (int r = 0; r < n; ++r) {
+      // Receiver r's picture with the senders it does not hold removed; its position in that team.
+      std::vector<int64_t> kept;
+      int64_t at = 0;
+      for (int s = 0; s < n; ++s) {
+        if (mask[b][r][s].item<float>() < 0.5f) continue;
+        if (s == r) at = static_cast<int64_t>(kept.size());
+        kept.push_back(s);
+      }
+      const torch::Tensor picture = msgs[b][r].index_select(0, torch::tensor(kept)).unsqueeze(0);
+      EXPECT_LT(MaxDiff(a[b][r], actor->forward(picture)[0][at]), 1e-5f) << "env " << b << " receiver " << r;
+    }
+    const torch::Tensor alone = actor->ForwardDecentralized(msgs.narrow(0, b, 1), mask.narrow(0, b, 1));
+    EXPECT_LT(MaxDiff(a.narrow(0, b, 1), alone), 1e-6f) << "env " << b;
+  }
+  // Gradients reach the encoder through both paths (MAPPO's update rescoring held messages).
+  actor->zero_grad();
+  actor->ForwardDecentralized(msgs, mask).sum().backward();
+  for (const auto& p : actor->parameters()) EXPECT_TRUE(p.grad().defined() && p.grad().abs().sum().item<float>() > 0);
+}
+
 TEST(ModulesTest, MeanCommIsPermutationInvariantOverTeammates) {
   const int n = 5, L = env::LocalObservationDim(1);
   BrnnActor actor = TestActor(CommLayer::kMean, 7);

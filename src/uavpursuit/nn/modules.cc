@@ -41,6 +41,17 @@ BiGruImpl::BiGruImpl(int input, int hidden) : hidden_(hidden) {
   b_hh_bw_ = register_parameter("b_hh_bw", torch::zeros({3 * hidden}));
 }
 
+torch::Tensor BiGruImpl::Cell(const torch::Tensor& gx, const torch::Tensor& h, const torch::Tensor& w_hh_t,
+                              const torch::Tensor& b_hh) const {
+  const torch::Tensor gh = torch::addmm(b_hh, h, w_hh_t);  // [M, 3H]
+  const auto x3 = gx.chunk(3, 1);
+  const auto h3 = gh.chunk(3, 1);
+  const torch::Tensor r = torch::sigmoid(x3[0] + h3[0]);
+  const torch::Tensor z = torch::sigmoid(x3[1] + h3[1]);
+  const torch::Tensor n = torch::tanh(x3[2] + r * h3[2]);
+  return n + z * (h - n);  // (1 - z) * n + z * h
+}
+
 // gi [B, N, 3H] holds the input projections of every step (computed in one matmul); the recurrence only
 // multiplies the hidden state: one addmm per step.
 torch::Tensor BiGruImpl::Direction(const torch::Tensor& gi, const torch::Tensor& w_hh, const torch::Tensor& b_hh,
@@ -51,21 +62,35 @@ torch::Tensor BiGruImpl::Direction(const torch::Tensor& gi, const torch::Tensor&
   const torch::Tensor w_hh_t = w_hh.t();
   for (int64_t s = 0; s < N; ++s) {
     const int64_t t = reverse ? N - 1 - s : s;
-    const torch::Tensor gx = gi.select(1, t);              // [B, 3H]
-    const torch::Tensor gh = torch::addmm(b_hh, h, w_hh_t);  // [B, 3H]
-    const auto x3 = gx.chunk(3, 1);
-    const auto h3 = gh.chunk(3, 1);
-    const torch::Tensor r = torch::sigmoid(x3[0] + h3[0]);
-    const torch::Tensor z = torch::sigmoid(x3[1] + h3[1]);
-    const torch::Tensor n = torch::tanh(x3[2] + r * h3[2]);
-    if (keep.defined()) {
-      h = torch::where(keep.select(1, t), n + z * (h - n), h);  // an absent step keeps h exactly
-    } else {
-      h = n + z * (h - n);  // (1 - z) * n + z * h
-    }
+    const torch::Tensor next = Cell(gi.select(1, t), h, w_hh_t, b_hh);
+    h = keep.defined() ? torch::where(keep.select(1, t), next, h) : next;  // an absent step keeps h exactly
     out[static_cast<size_t>(t)] = h;
   }
   return torch::stack(out, 1);  // [B, N, H]
+}
+
+torch::Tensor BiGruImpl::ForwardCommonPicture(const torch::Tensor& common, const torch::Tensor& mask,
+                                              const torch::Tensor& own) {
+  const int64_t B = common.size(0), N = common.size(1), H = hidden_;
+  const bool same = own.is_same(common);
+  const torch::Tensor keep = (mask > 0.5).unsqueeze(2);  // [B, N, 1]
+  if (same && keep.all().item<bool>()) return Both(common, torch::Tensor());  // the perfect channel: one pass
+  const auto project = [&](const torch::Tensor& x, const torch::Tensor& w_ih, const torch::Tensor& b_ih) {
+    return torch::addmm(b_ih, x.reshape({B * N, x.size(2)}), w_ih.t()).view({B, N, 3 * H});
+  };
+  const auto direction = [&](const torch::Tensor& w_ih, const torch::Tensor& b_ih, const torch::Tensor& w_hh,
+                             const torch::Tensor& b_hh, bool reverse) {
+    const torch::Tensor gi = project(common, w_ih, b_ih);
+    const torch::Tensor states = Direction(gi, w_hh, b_hh, reverse, keep);  // [B, N, H], after each step
+    // The state each receiver's own step starts from: after r - 1 (forward), after r + 1 (backward).
+    const torch::Tensor zero = torch::zeros({B, 1, H}, states.options());
+    const torch::Tensor before = reverse ? torch::cat({states.narrow(1, 1, N - 1), zero}, 1)
+                                         : torch::cat({zero, states.narrow(1, 0, N - 1)}, 1);
+    const torch::Tensor gi_own = same ? gi : project(own, w_ih, b_ih);
+    return Cell(gi_own.reshape({B * N, 3 * H}), before.reshape({B * N, H}), w_hh.t(), b_hh).view({B, N, H});
+  };
+  return torch::cat({direction(w_ih_fw_, b_ih_fw_, w_hh_fw_, b_hh_fw_, false),
+                     direction(w_ih_bw_, b_ih_bw_, w_hh_bw_, b_hh_bw_, true)}, 2);  // [B, N, 2H]
 }
 
 torch::Tensor BiGruImpl::Both(const torch::Tensor& x, const torch::Tensor& keep) {
@@ -210,6 +235,79 @@ torch::Tensor BrnnActorImpl::ForwardDecentralizedRaw(torch::Tensor msgs, torch::
   const torch::Tensor own = OwnPositions(msgs);                    // [B, N, L]: msgs[b][s][s]
   const torch::Tensor e_own = torch::relu(encoder_->forward(own));  // [B, N, H]
   if (comm_ == CommLayer::kNone) return Decentralized(e_own, torch::Tensor(), torch::Tensor(), mask);
+  if (comm_ == CommLayer::kBiGru && msgs.size(1) > 1) return CommonOrPerReceiver(msgs, mask, own, e_own);
+  return PerReceiver(msgs, mask, own, e_own);
+}
+
+// Envs whose receivers all hold the same picture of their teammates (the perfect channel, a fixed latency,
+// a lost sender lost by everyone, a team with absent members) take the BiGRU's common-picture pass; the others
+// run one recurrence per receiver. The split is per env and depends on the messages only (read off the
+// buffers in one loop: a few torch ops per env would cost as much as the pass at batch 1).
+torch::Tensor BrnnActorImpl::CommonOrPerReceiver(const torch::Tensor& msgs, const torch::Tensor& mask,
+                                                 const torch::Tensor& own, const torch::Tensor& e_own) {
+  const int64_t B = msgs.size(0), N = msgs.size(1), L = msgs.size(3);
+  const torch::Tensor m = msgs.detach().to(torch::kFloat32).contiguous();
+  const torch::Tensor k = mask.detach().to(torch::kFloat32).contiguous();
+  const float* mp = m.data_ptr<float>();
+  const float* kp = k.data_ptr<float>();
+  const auto msg = [&](int64_t b, int64_t r, int64_t s) { return mp + ((b * N + r) * N + s) * L; };
+  const auto held = [&](int64_t b, int64_t r, int64_t s) { return kp[(b * N + r) * N + s] > 0.5f; };
+  const auto equal = [&](const float* x, const float* y) {  // torch's ==: -0 == 0, NaN != NaN
+    for (int64_t i = 0; i < L; ++i)
+      if (!(x[i] == y[i])) return false;
+    return true;
+  };
+  // Per env: 0 its receivers' pictures differ, 1 common, 2 common and every sender held with its current
+  // message (the perfect channel: exactly the single pass).
+  std::vector<int64_t> common, per;
+  bool all_perfect = true;
+  for (int64_t b = 0; b < B; ++b) {
+    bool ok = true, perfect = true;
+    for (int64_t s = 0; s < N && ok; ++s) {
+      const int64_t ref = s == 0 ? 1 : 0;  // sender s's message as a reference receiver holds it
+      ok = held(b, s, s);
+      const bool ref_held = held(b, ref, s);
+      perfect = perfect && ref_held && equal(msg(b, ref, s), msg(b, s, s));
+      for (int64_t r = 0; r < N && ok; ++r) {
+        if (r == s || r == ref) continue;
+        ok = held(b, r, s) == ref_held && (!ref_held || equal(msg(b, r, s), msg(b, ref, s)));
+      }
+    }
+    (ok ? common : per).push_back(b);
+    all_perfect = all_perfect && ok && perfect;
+  }
+  if (all_perfect) return head_->forward(torch::cat({e_own, gru_->forward(e_own)}, 2));  // the single pass
+  if (common.empty()) return PerReceiver(msgs, mask, own, e_own);
+  const torch::Tensor ic = torch::tensor(common, torch::kLong);
+  // The common picture: sender s's message as its reference receiver holds it, encoded only where it is not
+  // the sender's current one.
+  const auto ref_positions = [&](const torch::Tensor& x) {  // [Bc, N, N, ...] -> [Bc, N, ...]: x[b][ref(s)][s]
+    std::vector<int64_t> ref_of(static_cast<size_t>(N), 0);
+    ref_of[0] = 1;
+    return OwnPositions(x.index_select(1, torch::tensor(ref_of, torch::kLong)));
+  };
+  const bool whole = per.empty();
+  const torch::Tensor m_c = whole ? msgs : msgs.index_select(0, ic), k_c = whole ? mask : mask.index_select(0, ic);
+  const torch::Tensor own_c = whole ? own : own.index_select(0, ic), e_c = whole ? e_own : e_own.index_select(0, ic);
+  const torch::Tensor pic = ref_positions(m_c);                                           // [Bc, N, L]
+  const torch::Tensor pic_held = ref_positions(k_c.unsqueeze(3)).squeeze(2);                // [Bc, N]
+  const torch::Tensor older = (pic != own_c).any(2).logical_and_(pic_held > 0.5);          // [Bc, N]
+  torch::Tensor e_pic = e_c;
+  if (older.any().item<bool>()) {
+    e_pic = e_c.clone();
+    e_pic.index_put_({older}, torch::relu(encoder_->forward(pic.index({older}))));
+  }
+  const torch::Tensor c = gru_->ForwardCommonPicture(e_pic, pic_held, e_pic.is_same(e_c) ? e_pic : e_c);
+  const torch::Tensor a_common = head_->forward(torch::cat({e_c, c}, 2));
+  if (whole) return a_common;
+  const torch::Tensor ip = torch::tensor(per, torch::kLong);
+  const torch::Tensor a_per = PerReceiver(msgs.index_select(0, ip), mask.index_select(0, ip),
+                                          own.index_select(0, ip), e_own.index_select(0, ip));
+  return torch::zeros({B, N, a_common.size(2)}, a_common.options()).index_copy(0, ic, a_common).index_copy(0, ip, a_per);
+}
+
+torch::Tensor BrnnActorImpl::PerReceiver(const torch::Tensor& msgs, const torch::Tensor& mask, const torch::Tensor& own,
+                                         const torch::Tensor& e_own) {
   const torch::Tensor differs = (msgs != own.unsqueeze(1)).any(3).logical_and_(mask > 0.5);  // [B, N, N]
   const torch::Tensor diff_msgs = msgs.index({differs});                                    // [K, L]
   const torch::Tensor e_diff = diff_msgs.size(0) > 0 ? torch::relu(encoder_->forward(diff_msgs))

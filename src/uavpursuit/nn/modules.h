@@ -54,9 +54,20 @@ class BiGruImpl : public torch::nn::Module {
   /// own [B, N, input], differs [B, N, N] bool, x_diff [K, input] (K = differs.sum()), mask [B, N, N].
   torch::Tensor ForwardOwnPositions(const torch::Tensor& own, const torch::Tensor& differs,
                                     const torch::Tensor& x_diff, const torch::Tensor& mask);
+  /// Every receiver holds the same picture of its teammates (`common` [B, N, input] with presence `mask`
+  /// [B, N]: sender s's message as every receiver r != s holds it) and its own current input (`own`
+  /// [B, N, input]) at its own position -> [B, N, 2 * hidden], to float rounding what ForwardOwnPositions gives
+  /// on that picture. One BiGRU pass over the common picture plus one step per direction at each receiver's own
+  /// position (the forward state before position r is shared by every receiver >= r, the backward one by every
+  /// receiver <= r): about one pass's work instead of N(N+1)/2 receiver-steps per direction. `own` may be
+  /// `common` itself (the perfect channel: its projections are computed once).
+  torch::Tensor ForwardCommonPicture(const torch::Tensor& common, const torch::Tensor& mask, const torch::Tensor& own);
   int hidden() const { return hidden_; }
 
  private:
+  // One GRU step: gx [.., 3H] the input projection, h [.., H] -> h'. The arithmetic of every recurrence here.
+  torch::Tensor Cell(const torch::Tensor& gx, const torch::Tensor& h, const torch::Tensor& w_hh_t,
+                     const torch::Tensor& b_hh) const;
   // keep: [B, N, 1] bool (present steps) or undefined (every step present: the unmasked arithmetic).
   torch::Tensor Direction(const torch::Tensor& gi, const torch::Tensor& w_hh, const torch::Tensor& b_hh,
                           bool reverse, const torch::Tensor& keep);
@@ -98,6 +109,13 @@ class BrnnActorImpl : public torch::nn::Module {
   // e_own [B, N, H] (each sender's encoding of its current message), differs [B, N, N] bool (the receiver
   // holds another message of that sender), e_diff [differs.sum(), H] their encodings in (b, r, s) order,
   // mask [B, N, N] -> pre-tanh actions [B, N, 3].
+  // ForwardDecentralizedRaw's two ways, on msgs [B, N, N, L], mask, own = OwnPositions(msgs), e_own its
+  // encodings -> pre-tanh actions: envs whose receivers hold a common picture of the team through the BiGRU's
+  // ForwardCommonPicture, the rest through PerReceiver; PerReceiver: one recurrence per receiver.
+  torch::Tensor CommonOrPerReceiver(const torch::Tensor& msgs, const torch::Tensor& mask, const torch::Tensor& own,
+                                    const torch::Tensor& e_own);
+  torch::Tensor PerReceiver(const torch::Tensor& msgs, const torch::Tensor& mask, const torch::Tensor& own,
+                            const torch::Tensor& e_own);
   torch::Tensor Decentralized(const torch::Tensor& e_own, const torch::Tensor& differs, const torch::Tensor& e_diff,
                               const torch::Tensor& mask);
   int local_dim_;

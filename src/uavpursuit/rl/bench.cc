@@ -48,6 +48,17 @@ InferenceBench MeasureInference(const std::string& algo, const env::Scenario& sc
   return r;
 }
 
+const char* BrnnInferenceModeName(BrnnInferenceMode mode) {
+  switch (mode) {
+    case BrnnInferenceMode::kSinglePass: return "single pass";
+    case BrnnInferenceMode::kDecentralizedCurrent: return "current";
+    case BrnnInferenceMode::kDecentralizedLate: return "late";
+    case BrnnInferenceMode::kDecentralizedLossy: return "20 % loss";
+    case BrnnInferenceMode::kDecentralizedStale: return "stale";
+  }
+  return "?";
+}
+
 InferenceBench MeasureBrnnInference(const env::Scenario& sc, int batch, BrnnInferenceMode mode, double min_seconds) {
   const TrainConfig cfg = ShippedConfig("brnn");
   const int N = sc.num_pursuers, L = env::LocalObservationDim(sc.num_evaders);
@@ -57,14 +68,20 @@ InferenceBench MeasureBrnnInference(const env::Scenario& sc, int batch, BrnnInfe
   torch::NoGradGuard no_grad;
   const torch::Tensor obs = torch::rand({batch, N, env::ObservationDim(N, sc.num_evaders)});
   // Current: what ReceivedMessages gives on a lossless channel (every receiver holds every local observation).
-  // Stale: every off-diagonal message differs from the sender's current one.
+  // Late: every teammate holds the sender's previous local observation. Lossy: current messages, each link
+  // (receiver != sender) lost with probability 0.2. Stale: every off-diagonal message differs from the
+  // sender's current one and from the other receivers' copies.
   torch::Tensor msgs = obs.narrow(2, 0, L).unsqueeze(1).expand({batch, N, N, L}).contiguous();
-  if (mode == BrnnInferenceMode::kDecentralizedStale) {
-    const torch::Tensor own = nn::OwnPositions(msgs).clone();
-    msgs = torch::rand({batch, N, N, L});
-    for (int r = 0; r < N; ++r) msgs.select(1, r).select(1, r).copy_(own.select(1, r));
+  torch::Tensor mask = torch::ones({batch, N, N});
+  const torch::Tensor self = torch::eye(N).unsqueeze(0).unsqueeze(3);  // [1, N, N, 1]
+  if (mode == BrnnInferenceMode::kDecentralizedLate) {
+    const torch::Tensor previous = torch::rand({batch, 1, N, L}).expand({batch, N, N, L});
+    msgs = msgs * self + previous * (1 - self);
+  } else if (mode == BrnnInferenceMode::kDecentralizedLossy) {
+    mask = torch::max((torch::rand({batch, N, N}) >= 0.2).to(torch::kFloat32), self.squeeze(3));
+  } else if (mode == BrnnInferenceMode::kDecentralizedStale) {
+    msgs = msgs * self + torch::rand({batch, N, N, L}) * (1 - self);
   }
-  const torch::Tensor mask = torch::ones({batch, N, N});
   const auto act = [&] {
     return mode == BrnnInferenceMode::kSinglePass ? actor->forward(obs) : actor->ForwardDecentralized(msgs, mask);
   };

@@ -18,9 +18,15 @@ struct InferenceBench {
 InferenceBench MeasureInference(const std::string& algo, const env::Scenario& sc, int batch, double min_seconds);
 
 /// How MeasureBrnnInference runs the BRNN-RL actor: the single pass over the team, or decentralized (each
-/// pursuer on the N_p messages it holds, ForwardDecentralized, all held) with every held message the sender's
-/// current one (a lossless channel) or every one an older, different message (the worst case: nothing shared).
-enum class BrnnInferenceMode { kSinglePass, kDecentralizedCurrent, kDecentralizedStale };
+/// pursuer on the messages it holds, ForwardDecentralized) with every held message the sender's current one
+/// (a lossless channel), every teammate's message one decision late and the same at every receiver (a fixed
+/// latency), the current messages with each link lost with probability 0.2 (i.i.d. loss: the receivers'
+/// pictures differ), or every held message an older one that differs per receiver (the worst case: nothing
+/// shared).
+enum class BrnnInferenceMode { kSinglePass, kDecentralizedCurrent, kDecentralizedLate, kDecentralizedLossy,
+                               kDecentralizedStale };
+/// A short label of a decentralized mode ("current", "late", "20 % loss", "stale"; "single pass").
+const char* BrnnInferenceModeName(BrnnInferenceMode mode);
 
 /// The BRNN-RL actor (shipped brnn config, untrained) on `batch` envs of `sc`, for >= min_seconds.
 InferenceBench MeasureBrnnInference(const env::Scenario& sc, int batch, BrnnInferenceMode mode, double min_seconds);
