@@ -75,18 +75,18 @@ torch::Tensor BiGruImpl::ForwardCommonPicture(const torch::Tensor& common, const
   const bool same = own.is_same(common);
   const torch::Tensor keep = (mask > 0.5).unsqueeze(2);  // [B, N, 1]
   if (same && keep.all().item<bool>()) return Both(common, torch::Tensor());  // the perfect channel: one pass
-  const auto project = [&](const torch::Tensor& x, const torch::Tensor& w_ih, const torch::Tensor& b_ih) {
-    return torch::addmm(b_ih, x.reshape({B * N, x.size(2)}), w_ih.t()).view({B, N, 3 * H});
-  };
+  // The own inputs' projections in the same matmul as the common picture's.
+  const torch::Tensor both = same ? common : torch::cat({common, own}, 0);  // [B or 2B, N, input]
   const auto direction = [&](const torch::Tensor& w_ih, const torch::Tensor& b_ih, const torch::Tensor& w_hh,
                              const torch::Tensor& b_hh, bool reverse) {
-    const torch::Tensor gi = project(common, w_ih, b_ih);
+    const torch::Tensor g = torch::addmm(b_ih, both.reshape({-1, both.size(2)}), w_ih.t()).view({-1, N, 3 * H});
+    const torch::Tensor gi = same ? g : g.narrow(0, 0, B);
     const torch::Tensor states = Direction(gi, w_hh, b_hh, reverse, keep);  // [B, N, H], after each step
     // The state each receiver's own step starts from: after r - 1 (forward), after r + 1 (backward).
     const torch::Tensor zero = torch::zeros({B, 1, H}, states.options());
     const torch::Tensor before = reverse ? torch::cat({states.narrow(1, 1, N - 1), zero}, 1)
                                          : torch::cat({zero, states.narrow(1, 0, N - 1)}, 1);
-    const torch::Tensor gi_own = same ? gi : project(own, w_ih, b_ih);
+    const torch::Tensor gi_own = same ? gi : g.narrow(0, B, B);
     return Cell(gi_own.reshape({B * N, 3 * H}), before.reshape({B * N, H}), w_hh.t(), b_hh).view({B, N, H});
   };
   return torch::cat({direction(w_ih_fw_, b_ih_fw_, w_hh_fw_, b_hh_fw_, false),
@@ -293,7 +293,10 @@ torch::Tensor BrnnActorImpl::CommonOrPerReceiver(const torch::Tensor& msgs, cons
   const torch::Tensor pic_held = ref_positions(k_c.unsqueeze(3)).squeeze(2);                // [Bc, N]
   const torch::Tensor older = (pic != own_c).any(2).logical_and_(pic_held > 0.5);          // [Bc, N]
   torch::Tensor e_pic = e_c;
-  if (older.any().item<bool>()) {
+  const int64_t n_older = older.sum().item<int64_t>();
+  if (n_older == older.numel()) {  // every teammate's message an older one (a fixed latency)
+    e_pic = torch::relu(encoder_->forward(pic));
+  } else if (n_older > 0) {
     e_pic = e_c.clone();
     e_pic.index_put_({older}, torch::relu(encoder_->forward(pic.index({older}))));
   }
