@@ -77,8 +77,9 @@ void RunTrain(const TrainFlags& f) {
     throw InputError("--until-success: needs validation (validation.every_episodes > 0; the config " +
                      (config_path.empty() ? std::string("defaults") : config_path) + " has it off)");
 
-  // Thread count is set once, here: torch intra-op threads and env stepping threads.
-  nn::SetComputeThreadsHere(f.threads);
+  // Thread count is set once, here: torch intra-op threads (one for the on-policy learners, which give the
+  // second thread to their update instead: Learner::SetUpdateThreads), env stepping and update threads.
+  nn::SetComputeThreadsHere(rl::IsOnPolicy(cfg.algo) ? 1 : f.threads);
   rl::TrainOptions opt;
   opt.episodes = f.episodes;
   opt.seed = f.seed;
@@ -189,7 +190,10 @@ void RegisterTrain(CLI::App& app) {
                 "Stop when good: end training at the first validation (every validation.every_episodes, on\n"
                 "validation.episodes fixed episodes) whose success rate is at least this, e.g. 0.95; records the\n"
                 "episode, environment steps and wall time in --out/target.json (= --set validation.until_success=X)");
-  c->add_option("--threads", f->threads, "Torch and env-stepping threads (results depend on it: keep it for resume)")
+  c->add_option("--threads", f->threads,
+                "Threads of the run. Replay learners (brnn, maddpg): torch and env-stepping threads (results depend on "
+                "it: keep it for resume). On-policy learners (mappo, mappo_brnn): env stepping, and the actor and critic "
+                "updates side by side (results do not depend on it)")
       ->capture_default_str();
   c->add_option("--stop-after", f->stop_after, "Testing: checkpoint and stop after this many episodes (0 = off)")
       ->capture_default_str();

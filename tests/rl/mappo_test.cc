@@ -238,7 +238,7 @@ TEST(MappoTest, ResumeAndThreadCountReproduceTheRun) {
 
     TrainOptions two = opt;
     two.out_dir = TempDir("threads_" + tag);
-    two.env_threads = 2;
+    two.env_threads = 2;  // env stepping and the actor's and critic's updates side by side (SetUpdateThreads)
     Train(c.sc, cfg, two);
     EXPECT_EQ(ReadFile(two.out_dir + "/metrics.csv"), ReadFile(opt.out_dir + "/metrics.csv")) << tag;
     EXPECT_EQ(ReadFile(two.out_dir + "/learner.csv"), ReadFile(opt.out_dir + "/learner.csv")) << tag;

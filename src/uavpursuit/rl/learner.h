@@ -154,6 +154,9 @@ class Learner {
   virtual void Save(torch::serialize::OutputArchive& checkpoint) const = 0;
   /// Restores what Save wrote; throws InputError naming `what` if it disagrees with this learner.
   virtual void Load(torch::serialize::InputArchive& checkpoint, const std::string& what) = 0;
+  /// The threads the learner may use for its own update work (the run's `--threads`). A learner that uses
+  /// them must give the same results for every count; the default ignores it.
+  virtual void SetUpdateThreads(int threads) { (void)threads; }
 };
 
 struct UpdateStats {

@@ -6,6 +6,8 @@
 #include <array>
 #include <cmath>
 #include <cstring>
+#include <functional>
+#include <memory>
 #include <numeric>
 #include <sstream>
 #include <type_traits>
@@ -13,8 +15,10 @@
 #include <vector>
 
 #include "uavpursuit/common/error.h"
+#include "uavpursuit/common/parallel.h"
 #include "uavpursuit/env/pursuit_env.h"
 #include "uavpursuit/nn/modules.h"
+#include "uavpursuit/nn/threads.h"
 #include "uavpursuit/rl/checkpoint.h"
 #include "uavpursuit/rl/learned_method.h"
 
@@ -429,9 +433,42 @@ class MappoLearner : public Learner, public PpoUpdater {
   PpoStepStats Step(const RolloutBatch& b, double lr_factor, int64_t step) override {
     SetLearningRate(actor_opt_, cfg_.lr_actor * lr_factor);
     SetLearningRate(critic_opt_, cfg_.lr_critic * lr_factor);
+    // The actor's and the critic's losses share no parameters and no randomness: with two update threads each
+    // is built, differentiated and stepped on its own thread (one compute thread each), the same operations on
+    // the same tensors as one after the other — results do not depend on the thread count. Both losses are
+    // checked before either network changes.
+    PpoStepStats stats;
+    torch::Tensor actor_loss, value_loss;
+    ValueNormalizer norm = norm_;
+    RunPair([&] { actor_loss = ActorLoss(b, &stats); }, [&] { value_loss = ValueLoss(b, &norm); });
+    CheckFiniteLoss(actor_loss, "actor", step);
+    CheckFiniteLoss(value_loss, "value", step);
+    stats.value_loss = value_loss.item<double>();
+    norm_ = norm;
+    RunPair(
+        [&] {
+          actor_opt_.zero_grad();
+          actor_loss.backward();
+          if (cfg_.grad_clip > 0) torch::nn::utils::clip_grad_norm_(ActorParameters(), cfg_.grad_clip);
+          actor_opt_.step();
+        },
+        [&] {
+          critic_opt_.zero_grad();
+          value_loss.backward();
+          if (cfg_.grad_clip > 0) torch::nn::utils::clip_grad_norm_(critic_->parameters(), cfg_.grad_clip);
+          critic_opt_.step();
+        });
+    return stats;
+  }
+
+  void SetUpdateThreads(int threads) override {
+    update_pool_ = threads >= 2 ? std::make_unique<ThreadPool>(2) : nullptr;
+  }
+
+  // Actor: clipped surrogate on the stored pre-squash samples, minus the entropy bonus. The squashing's
+  // Jacobian depends on u only, so it cancels in the ratio; log-probs include it anyway (SquashedGaussianLogProb).
+  torch::Tensor ActorLoss(const RolloutBatch& b, PpoStepStats* stats) {
     const PpoConfig& p = cfg_.ppo;
-    // Actor: clipped surrogate on the stored pre-squash samples, minus the entropy bonus. The squashing's
-    // Jacobian depends on u only, so it cancels in the ratio; log-probs include it anyway (SquashedGaussianLogProb).
     torch::Tensor mean;
     if constexpr (kComm) {
       mean = b.msgs.defined() ? actor_->ForwardDecentralizedRaw(b.msgs, b.mask) : actor_->ForwardRaw(b.obs);
@@ -444,24 +481,25 @@ class MappoLearner : public Learner, public PpoUpdater {
     const torch::Tensor surr = torch::min(ratio * b.adv, torch::clamp(ratio, 1.0 - p.clip, 1.0 + p.clip) * b.adv);
     const torch::Tensor entropy = (0.5 + 0.5 * kLog2Pi + log_std).sum();  // per agent (pre-squash)
     const torch::Tensor policy_loss = -MaskedMean(surr, b.alive);
-    const torch::Tensor actor_loss = policy_loss - p.entropy_coef * entropy;
-    PpoStepStats stats;
     {
       torch::NoGradGuard no_grad;
       const torch::Tensor log_ratio = logp - b.logp_old;
-      stats.policy_loss = policy_loss.item<double>();
-      stats.approx_kl = MaskedMean(torch::exp(log_ratio) - 1.0 - log_ratio, b.alive).item<double>();
-      stats.clip_frac = MaskedMean(((ratio - 1.0).abs() > p.clip).to(torch::kFloat32), b.alive).item<double>();
+      stats->policy_loss = policy_loss.item<double>();
+      stats->approx_kl = MaskedMean(torch::exp(log_ratio) - 1.0 - log_ratio, b.alive).item<double>();
+      stats->clip_frac = MaskedMean(((ratio - 1.0).abs() > p.clip).to(torch::kFloat32), b.alive).item<double>();
     }
+    return policy_loss - p.entropy_coef * entropy;
+  }
 
-    // Critic: normalized targets (the normalizer first takes this minibatch's returns, as in MAPPO), clipped
-    // Huber loss around the acting-time prediction.
-    ValueNormalizer norm = norm_;
+  // Critic: normalized targets (the normalizer first takes this minibatch's returns, as in MAPPO; `norm` is a
+  // copy the caller keeps only if the step goes ahead), clipped Huber loss around the acting-time prediction.
+  torch::Tensor ValueLoss(const RolloutBatch& b, ValueNormalizer* norm) {
+    const PpoConfig& p = cfg_.ppo;
     torch::Tensor target = b.ret;
     if (p.value_norm) {
       const double cnt = std::max(b.alive.sum().item<double>(), 1.0);
-      norm.Update((b.ret * b.alive).sum().item<double>() / cnt, (b.ret * b.ret * b.alive).sum().item<double>() / cnt);
-      target = (b.ret - norm.mean()) / norm.stddev();
+      norm->Update((b.ret * b.alive).sum().item<double>() / cnt, (b.ret * b.ret * b.alive).sum().item<double>() / cnt);
+      target = (b.ret - norm->mean()) / norm->stddev();
     }
     const torch::Tensor v = critic_->forward(b.obs);  // [mb, N]
     torch::Tensor err = Huber(target - v, p.huber_delta);
@@ -469,21 +507,22 @@ class MappoLearner : public Learner, public PpoUpdater {
       const torch::Tensor v_clipped = b.vnorm_old + torch::clamp(v - b.vnorm_old, -p.clip, p.clip);
       err = torch::max(err, Huber(target - v_clipped, p.huber_delta));
     }
-    const torch::Tensor value_loss = p.value_coef * MaskedMean(err, b.alive);
-    CheckFiniteLoss(actor_loss, "actor", step);
-    CheckFiniteLoss(value_loss, "value", step);
-    stats.value_loss = value_loss.item<double>();
-    norm_ = norm;
+    return p.value_coef * MaskedMean(err, b.alive);
+  }
 
-    actor_opt_.zero_grad();
-    actor_loss.backward();
-    if (cfg_.grad_clip > 0) torch::nn::utils::clip_grad_norm_(ActorParameters(), cfg_.grad_clip);
-    actor_opt_.step();
-    critic_opt_.zero_grad();
-    value_loss.backward();
-    if (cfg_.grad_clip > 0) torch::nn::utils::clip_grad_norm_(critic_->parameters(), cfg_.grad_clip);
-    critic_opt_.step();
-    return stats;
+  // a() then b(), or both at once on the update pool (each thread one compute thread); the first exception
+  // is rethrown after both end.
+  void RunPair(const std::function<void()>& a, const std::function<void()>& b) {
+    if (!update_pool_) {
+      a();
+      b();
+      return;
+    }
+    update_pool_->Run(2, [&](int task, int) {
+      static thread_local const bool one_thread = (nn::SetComputeThreadsHere(1), true);
+      (void)one_thread;
+      task == 0 ? a() : b();
+    });
   }
 
   void SyncActing() override {
@@ -618,6 +657,7 @@ class MappoLearner : public Learner, public PpoUpdater {
   Rng noise_rng_;  // action sampling
   Rng batch_rng_;  // minibatch permutations
   Rollout rollout_;
+  std::unique_ptr<ThreadPool> update_pool_;  // two update threads (SetUpdateThreads), or none
 };
 
 // The defaults both methods share: MAPPO's (Yu et al. 2022, the reference implementation's) where they carry

@@ -63,7 +63,9 @@ class Run {
         learner_(MakeLearner(cfg, sc.num_pursuers, sc.num_evaders, init_rng_,
                              {DeriveSeed(opt.seed, kReplayStream), DeriveSeed(opt.seed, kNoiseStream),
                               DeriveSeed(opt.seed, kDropoutStream)})),
-        ckpt_path_(opt.out_dir + "/checkpoint.pt") {}
+        ckpt_path_(opt.out_dir + "/checkpoint.pt") {
+    learner_->SetUpdateThreads(opt.env_threads);
+  }
 
   TrainResult Go(const std::function<void(const TrainProgress&)>& progress);
 
