@@ -240,7 +240,7 @@ torch::Tensor BrnnActorImpl::ForwardDecentralizedRaw(torch::Tensor msgs, torch::
 }
 
 // Envs whose receivers all hold the same picture of their teammates (the perfect channel, a fixed latency,
-// a lost sender lost by everyone, a team with absent members) take the BiGRU's common-picture pass; the others
+// a sender lost by everyone) take the BiGRU's common-picture pass; the others
 // run one recurrence per receiver. The split is per env and depends on the messages only (read off the
 // buffers in one loop: a few torch ops per env would cost as much as the pass at batch 1).
 torch::Tensor BrnnActorImpl::CommonOrPerReceiver(const torch::Tensor& msgs, const torch::Tensor& mask,
