@@ -257,8 +257,8 @@ torch::Tensor BrnnActorImpl::CommonOrPerReceiver(const torch::Tensor& msgs, cons
       if (!(x[i] == y[i])) return false;
     return true;
   };
-  // Per env: 0 its receivers' pictures differ, 1 common, 2 common and every sender held with its current
-  // message (the perfect channel: exactly the single pass).
+  // The envs with a common picture and those whose receivers' pictures differ; whether every env holds
+  // every sender's current message (the perfect channel: exactly the single pass).
   std::vector<int64_t> common, per;
   bool all_perfect = true;
   for (int64_t b = 0; b < B; ++b) {
