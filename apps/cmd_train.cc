@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <thread>
 #include <vector>
 
 #include "apps/commands.h"
@@ -31,7 +32,7 @@ struct TrainFlags {
   std::string out;
   bool resume = false;
   std::string config;
-  int threads = 1;
+  int threads = 0;  // 0: the learner's good setting (RunTrain)
   int stop_after = 0;
   std::vector<std::string> sets;  // --set KEY=VALUE
   std::string comms;
@@ -40,7 +41,7 @@ struct TrainFlags {
 
 void RunTrain(const TrainFlags& f) {
   if (f.episodes < 1) throw InputError("--episodes " + std::to_string(f.episodes) + ": must be >= 1");
-  if (f.threads < 1) throw InputError("--threads " + std::to_string(f.threads) + ": must be >= 1");
+  if (f.threads < 0) throw InputError("--threads " + std::to_string(f.threads) + ": must be >= 0 (0 = the learner's default)");
   if (f.out.empty()) throw InputError("--out: required");
   const rl::TrainConfig defaults = rl::TrainCommandConfig(f.algo, "--algo");  // a rule or a typo: one line
   env::Scenario sc = env::LoadScenario(f.scenario);
@@ -79,18 +80,23 @@ void RunTrain(const TrainFlags& f) {
 
   // Thread count is set once, here: torch intra-op threads (one for the on-policy learners, which give the
   // second thread to their update instead: Learner::SetUpdateThreads), env stepping and update threads.
-  nn::SetComputeThreadsHere(rl::IsOnPolicy(cfg.algo) ? 1 : f.threads);
+  // --threads 0: two for an on-policy learner on a machine with two cores or more (its results do not depend
+  // on the count), one for a replay learner (its overlapped updates already use the second core).
+  const bool on_policy = rl::IsOnPolicy(cfg.algo);
+  const int threads =
+      f.threads > 0 ? f.threads : (on_policy && std::thread::hardware_concurrency() >= 2 ? 2 : 1);
+  nn::SetComputeThreadsHere(on_policy ? 1 : threads);
   rl::TrainOptions opt;
   opt.episodes = f.episodes;
   opt.seed = f.seed;
   opt.out_dir = f.out;
   opt.resume = f.resume;
-  opt.env_threads = f.threads;
+  opt.env_threads = threads;
   opt.stop_after_episodes = f.stop_after;
 
   std::printf("train %s on %s (%dv%d): %d episodes, seed %llu, %d envs, %d thread%s -> %s\n", cfg.algo.c_str(),
               sc.name.c_str(), sc.num_pursuers, sc.num_evaders, f.episodes, static_cast<unsigned long long>(f.seed),
-              cfg.num_envs, f.threads, f.threads == 1 ? "" : "s", f.out.c_str());
+              cfg.num_envs, threads, threads == 1 ? "" : "s", f.out.c_str());
   if (sc.comms.enabled) std::printf("channel: %s\n", sc.comms.Describe().c_str());
   std::fflush(stdout);
   if (!f.resume && (sc.comms.enabled || !f.comms.empty())) {
@@ -191,9 +197,10 @@ void RegisterTrain(CLI::App& app) {
                 "validation.episodes fixed episodes) whose success rate is at least this, e.g. 0.95; records the\n"
                 "episode, environment steps and wall time in --out/target.json (= --set validation.until_success=X)");
   c->add_option("--threads", f->threads,
-                "Threads of the run. Replay learners (brnn, maddpg): torch and env-stepping threads (results depend on "
-                "it: keep it for resume). On-policy learners (mappo, mappo_brnn): env stepping, and the actor and critic "
-                "updates side by side (results do not depend on it)")
+                "Threads of the run; 0 (the default) = 2 for on-policy learners on a machine with >= 2 cores, else 1. "
+                "Replay learners (brnn, maddpg): torch and env-stepping threads (results depend on it: keep it for "
+                "resume). On-policy learners (mappo, mappo_brnn): env stepping, and the actor and critic updates side "
+                "by side (results do not depend on it)")
       ->capture_default_str();
   c->add_option("--stop-after", f->stop_after, "Testing: checkpoint and stop after this many episodes (0 = off)")
       ->capture_default_str();

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # train --until-success: stops at the first validation that reaches the target, records target.json and
 # wall_time.csv, and a resumed finished run trains nothing; plot curves against environment steps and wall
-# time; bad values exit 2 with one line.
+# time; bad values exit 2 with one line; an on-policy run's default --threads (2 on two cores) gives the
+# bytes of --threads 1.
 set -eu
 bin=$1; src=$2
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
@@ -48,6 +49,16 @@ expect2() {
 expect2 "--until-success 1.5" "--until-success 1.5" "$bin" train --scenario "$sc" --episodes 1 --out "$tmp/b" --until-success 1.5
 expect2 "--until-success without validation" "needs validation" "$bin" train --scenario "$sc" --episodes 1 --out "$tmp/b" \
   --until-success 0.9 --set validation.every_episodes=0
+expect2 "--threads -1" "--threads -1: must be >= 0" "$bin" train --scenario "$sc" --episodes 1 --out "$tmp/b" --threads -1
+# --threads: an on-policy run takes two threads by default on two cores or more, and the count does not change it.
+ppo=(--algo mappo --episodes 6 --seed 2 --set num_envs=2 --set ppo.rollout_steps=32 --set hidden=16
+     --set validation.every_episodes=0 --set checkpoint_every_episodes=100)
+"$bin" train --scenario "$sc" "${ppo[@]}" --out "$tmp/p0" > "$tmp/p0.log" 2>&1 || { cat "$tmp/p0.log"; fail "mappo default threads"; }
+want=1; [[ $(nproc) -ge 2 ]] && want=2
+grep -q "2 envs, $want thread" "$tmp/p0.log" || { head -2 "$tmp/p0.log"; fail "mappo default: expected $want thread(s)"; }
+"$bin" train --scenario "$sc" "${ppo[@]}" --threads 1 --out "$tmp/p1" > /dev/null 2>&1 || fail "mappo --threads 1"
+cmp -s "$tmp/p0/metrics.csv" "$tmp/p1/metrics.csv" || fail "mappo: metrics.csv differs between thread counts"
+cmp -s "$tmp/p0/learner.csv" "$tmp/p1/learner.csv" || fail "mappo: learner.csv differs between thread counts"
 old="$src/models/3v1_fan/brnn/metrics.csv"
 if [[ -f "$old" ]] && head -1 "$old" | grep -q "collisions$"; then
   expect2 "--x steps on a file without env_steps" "has no env_steps" "$bin" plot curves --input "$old" --x steps --out "$tmp/o.png"
