@@ -18,6 +18,18 @@ torch::Tensor RandomObs(int64_t B, int64_t N, int64_t D, uint64_t seed) {
   return torch::from_blob(v.data(), {B, N, D}, torch::kFloat32).clone();
 }
 
+// A BiGRU with seeded weights and non-zero biases (linspace over [lo, hi]), so every term of the gate
+// equations is exercised.
+BiGru GruWithBiases(int input, int hidden, uint64_t seed, double lo, double hi) {
+  BiGru gru(input, hidden);
+  Rng rng(seed);
+  InitParameters(*gru, rng);
+  torch::NoGradGuard g;
+  for (auto& p : gru->parameters())
+    if (p.dim() == 1) p.copy_(torch::linspace(lo, hi, p.numel()));
+  return gru;
+}
+
 TEST(ModulesTest, ShapesForOneToEightPursuers) {
   const int n_e = 2;
   const NetSizes sizes{32, 16};
@@ -55,15 +67,7 @@ TEST(ModulesTest, ActorParameterCountIndependentOfPursuers) {
 
 TEST(ModulesTest, BiGruMatchesTorchGru) {
   const int I = 6, H = 5;
-  BiGru mine(I, H);
-  Rng rng(3);
-  InitParameters(*mine, rng);
-  {
-    // Non-zero biases too, so every term of the gate equations is exercised.
-    torch::NoGradGuard g;
-    for (auto& p : mine->parameters())
-      if (p.dim() == 1) p.copy_(torch::linspace(-0.5, 0.5, p.numel()));
-  }
+  BiGru mine = GruWithBiases(I, H, 3, -0.5, 0.5);
   torch::nn::GRU ref(torch::nn::GRUOptions(I, H).batch_first(true).bidirectional(true));
   {
     torch::NoGradGuard g;
@@ -233,14 +237,7 @@ const CommLayer kCommLayers[] = {CommLayer::kBiGru, CommLayer::kMean, CommLayer:
 
 TEST(ModulesTest, MaskedBiGruStepIsRemovedFromTheSequence) {
   const int I = 6, H = 5, B = 4, N = 5;
-  BiGru gru(I, H);
-  Rng rng(3);
-  InitParameters(*gru, rng);
-  {
-    torch::NoGradGuard g;
-    for (auto& p : gru->parameters())
-      if (p.dim() == 1) p.copy_(torch::linspace(-0.5, 0.5, p.numel()));
-  }
+  BiGru gru = GruWithBiases(I, H, 3, -0.5, 0.5);
   const torch::Tensor x = RandomObs(B, N, I, 8);
   // All present: exactly the unmasked forward.
   EXPECT_TRUE(torch::equal(gru->forward(x, torch::ones({B, N})), gru->forward(x)));
@@ -324,14 +321,7 @@ TEST(ModulesTest, DecentralizedMaskedSenderIsRemovedAndReceiversDiffer) {
 // receiver on that picture (own input at the own position, the common messages and presence elsewhere).
 TEST(ModulesTest, BiGruCommonPictureEqualsOneSequencePerReceiver) {
   const int I = 6, H = 5, B = 4;
-  BiGru gru(I, H);
-  Rng rng(12);
-  InitParameters(*gru, rng);
-  {
-    torch::NoGradGuard g;
-    for (auto& p : gru->parameters())
-      if (p.dim() == 1) p.copy_(torch::linspace(-0.4, 0.6, p.numel()));
-  }
+  BiGru gru = GruWithBiases(I, H, 12, -0.4, 0.6);
   for (const int N : {1, 2, 3, 5}) {
     const torch::Tensor common = RandomObs(B, N, I, 13), own = RandomObs(B, N, I, 14);
     const torch::Tensor cmask = (RandomObs(B, N, 1, 15).squeeze(2) > -0.3).to(torch::kFloat32);
