@@ -198,9 +198,10 @@ void RegisterTrain(CLI::App& app) {
                 "episode, environment steps and wall time in --out/target.json (= --set validation.until_success=X)");
   c->add_option("--threads", f->threads,
                 "Threads of the run; 0 (the default) = 2 for on-policy learners on a machine with >= 2 cores, else 1. "
-                "Replay learners (brnn, maddpg): torch and env-stepping threads (results depend on it: keep it for "
-                "resume). On-policy learners (mappo, mappo_brnn): env stepping, and the actor and critic updates side "
-                "by side (results do not depend on it)")
+                "Replay learners (brnn, maddpg): torch threads, and env stepping from 128 envs (results depend on it: "
+                "keep it for resume). On-policy learners (mappo, mappo_brnn): the update's minibatch parts "
+                "(ppo.batch_parts; 2 without --config) or the actor and the critic side by side, and env stepping "
+                "from 128 envs (results do not depend on it)")
       ->capture_default_str();
   c->add_option("--stop-after", f->stop_after, "Testing: checkpoint and stop after this many episodes (0 = off)")
       ->capture_default_str();

@@ -1,4 +1,5 @@
-// Google Benchmark: batched env throughput (UAV-substeps/s), 256 envs of 3v1 fan with heuristic pursuers.
+// Google Benchmark: batched env throughput (UAV-substeps/s), 3v1 fan with heuristic pursuers: 256 envs (the
+// simulator's figure) and 16-128 (where a second stepping thread starts to pay: rl/trainer.cc StepThreads).
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
@@ -31,7 +32,11 @@ void BM_VecEnvStep(benchmark::State& state) {
   state.counters["uav_substeps_per_s"] =
       benchmark::Counter(static_cast<double>(venv.uav_substeps() - start), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_VecEnvStep)->Args({256, 1})->Args({256, 2})->UseRealTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_VecEnvStep)
+    ->ArgsProduct({{16, 32, 64, 128, 256}, {1, 2}})
+    ->ArgNames({"envs", "threads"})
+    ->UseRealTime()
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

@@ -5,9 +5,10 @@
 # the speed it is validated and evaluated at), and with the bonus but the policy's std held in [0.2, 0.61]
 # (`ppo.log_std_min: -1.6, log_std_max: -0.5`; 0.61 is the initial std), and as it is with the
 # encirclement term potential-based (`reward: {encircle_shaping: potential}`: no income for loitering near an
-# uncaptured evader), beside voronoi, the best rule there. Read the runs' learner.csv with `uavpursuit plot learner`.
+# uncaptured evader), and as it is with the ramp success-gated (`curriculum: {success_gate: 0.7}`: the evader
+# speeds up only while 70 % of the last 200 training episodes capture), beside voronoi, the best rule there. Read the runs' learner.csv with `uavpursuit plot learner`.
 #   build/uavpursuit experiment --config configs/hard_collapse.yaml --out out/hard_collapse
-# Restartable; 15 training runs of 17-45 min each on one core, two at a time.
+# Restartable; 18 training runs of 17-45 min each on one core, two at a time.
 title: "uavpursuit: the hard-speed collapse of mappo_brnn, hard 3v1 fan, evader-speed curriculum"
 scenarios:
   - {name: hard_3v1_fan, file: scenarios/hard/3v1_fan.yaml, episodes: 8000}
@@ -32,6 +33,10 @@ methods:
      overrides: {checkpoint_every_episodes: 1000, validation: {every_episodes: 500, episodes: 200},
                  curriculum: {enabled: true, start_fraction: 1.0, evader_speed_start: 0.6, episodes: 6000},
                  reward: {encircle_shaping: potential}}}
+  - {name: mappo_brnn_gated, algo: mappo_brnn, config: configs/mappo_brnn.yaml,
+     overrides: {checkpoint_every_episodes: 1000, validation: {every_episodes: 500, episodes: 200},
+                 curriculum: {enabled: true, start_fraction: 1.0, evader_speed_start: 0.6, episodes: 6000,
+                              success_gate: 0.7, gate_window: 200}}}
   - {name: voronoi, algo: voronoi}
 reference: mappo_brnn_no_entropy
 seeds: [1, 2, 3]

@@ -20,6 +20,8 @@ ppo:
   rollout_steps: 128    # VecEnv steps per rollout (one update after each)
   epochs: 5             # passes over each rollout ...
   minibatches: 4        # ... in this many minibatches of env steps (the whole team of a step together)
+  batch_parts: 1        # each minibatch's gradient in this many parts, 2 at a time with --threads 2 (train
+                        # without --config: 2, 1.08x faster on 2 cores; 1 here: one thread per run in studies)
   clip: 0.2             # surrogate ratio clip (and value clip)
   gae_lambda: 0.95
   entropy_coef: 0.01    # entropy bonus of the pre-squash Gaussian

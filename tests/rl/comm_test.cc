@@ -285,6 +285,29 @@ TEST(CurriculumTest, EvaderSpeedRampChangesTheRunAndResumesExactly) {
         "evader_speed_start");
 }
 
+// A success-gated speed ramp holds the evaders slow while the pursuers fail: a different run from the
+// ramp by episodes (the tiny runs capture little, so the gate stays mostly shut), and it resumes exactly
+// (the count is recomputed from the checkpoint's metrics).
+TEST(CurriculumTest, SuccessGatedRampChangesTheRunAndResumesExactly) {
+  torch::set_num_threads(1);
+  TrainConfig cfg = Tiny();
+  cfg.curriculum = {true, 1.0, 6};
+  cfg.curriculum.evader_speed_start = 0.5;
+  cfg.curriculum.success_gate = 0.5;
+  cfg.curriculum.gate_window = 3;
+  ExpectResumeExact(Short(), cfg, "gated_ramp");
+  TrainConfig by_episodes = cfg;
+  by_episodes.curriculum.success_gate = 0;
+  TrainOptions a, b;
+  a.episodes = b.episodes = 8;
+  a.seed = b.seed = 4;
+  a.out_dir = TempDir("gated_ramp_on");
+  b.out_dir = TempDir("gated_ramp_off");
+  Train(Short(), cfg, a);
+  Train(Short(), by_episodes, b);
+  EXPECT_NE(ReadFile(a.out_dir + "/metrics.csv"), ReadFile(b.out_dir + "/metrics.csv"));
+}
+
 // The dropout stream is in the checkpoint: an interrupted run resumes to the same run.
 TEST(MessageDropoutTest, TrainingResumesExactly) {
   TrainConfig cfg = Tiny();

@@ -244,6 +244,20 @@ TEST(MappoTest, ResumeAndThreadCountReproduceTheRun) {
     EXPECT_EQ(ReadFile(two.out_dir + "/learner.csv"), ReadFile(opt.out_dir + "/learner.csv")) << tag;
     EXPECT_EQ(PolicyActions(two.out_dir + "/policy.pt", c.sc), PolicyActions(opt.out_dir + "/policy.pt", c.sc)) << tag;
 
+    // Minibatches in two parts (train's default without --config): two update threads give the one-thread run.
+    TrainConfig in_parts = cfg;
+    in_parts.ppo.batch_parts = 2;
+    TrainOptions p1 = opt, p2 = opt;
+    p1.out_dir = TempDir("parts1_" + tag);
+    p2.out_dir = TempDir("parts2_" + tag);
+    p2.env_threads = 2;
+    Train(c.sc, in_parts, p1);
+    Train(c.sc, in_parts, p2);
+    EXPECT_EQ(ReadFile(p2.out_dir + "/metrics.csv"), ReadFile(p1.out_dir + "/metrics.csv")) << tag;
+    EXPECT_EQ(ReadFile(p2.out_dir + "/learner.csv"), ReadFile(p1.out_dir + "/learner.csv")) << tag;
+    EXPECT_EQ(PolicyActions(p2.out_dir + "/policy.pt", c.sc), PolicyActions(p1.out_dir + "/policy.pt", c.sc)) << tag;
+    EXPECT_NE(ReadFile(p1.out_dir + "/config.yaml").find("batch_parts: 2"), std::string::npos) << tag;
+
     // Another seed is another run (the test can see a difference).
     TrainOptions other = opt;
     other.out_dir = TempDir("seed_" + tag);
@@ -251,6 +265,81 @@ TEST(MappoTest, ResumeAndThreadCountReproduceTheRun) {
     Train(c.sc, cfg, other);
     EXPECT_NE(PolicyActions(other.out_dir + "/policy.pt", c.sc), PolicyActions(opt.out_dir + "/policy.pt", c.sc)) << tag;
     EXPECT_NE(ReadFile(opt.out_dir + "/config.yaml").find("ppo:"), std::string::npos);
+  }
+}
+
+// ppo.batch_parts: a minibatch's losses and gradients in parts (uneven here: 16 env steps in 3 parts) are the
+// whole minibatch's, to float rounding — the same statistics and the same actor gradient, with lost pursuers
+// (masked out) in the rollout; gradient clipping off so the raw gradients are compared.
+TEST(MappoTest, MinibatchInPartsIsTheWholeMinibatchsUpdate) {
+  torch::set_num_threads(1);
+  const env::Scenario sc = LoadSc("3v1_fan");
+  const int N = sc.num_pursuers, D = env::ObservationDim(sc.num_pursuers, sc.num_evaders);
+  for (const std::string algo : {"mappo", "mappo_brnn"}) {
+    struct Out {
+      std::vector<std::pair<std::string, double>> stats;
+      std::vector<torch::Tensor> grads;
+    };
+    const auto update = [&](int parts, int threads) {
+      TrainConfig cfg = TinyConfig(algo);
+      cfg.ppo.epochs = 1;
+      cfg.ppo.minibatches = 1;
+      cfg.ppo.batch_parts = parts;
+      cfg.grad_clip = 0;
+      Rng init(11);
+      auto learner = MakeLearner(cfg, N, sc.num_evaders, init, {5, 6});
+      learner->SetUpdateThreads(threads);
+      torch::manual_seed(7);
+      const int B = cfg.num_envs;
+      for (int t = 0; t < cfg.ppo.rollout_steps; ++t) {
+        torch::Tensor obs = torch::rand({B, N, D}), next = torch::rand({B, N, D});
+        obs.select(2, kAliveFeature).fill_(1.0f);
+        next.select(2, kAliveFeature).fill_(1.0f);
+        if (t >= 3) obs.index_put_({0, 1, kAliveFeature}, 0.0f);  // pursuer 1 of env 0 lost from step 3 on
+        if (t >= 2) next.index_put_({0, 1, kAliveFeature}, 0.0f);
+        const ActOutput acted = learner->Act(obs, TrainClock{}, true);
+        std::vector<float> rew(static_cast<size_t>(B) * N), term(static_cast<size_t>(B), 0.0f);
+        for (size_t k = 0; k < rew.size(); ++k) rew[k] = static_cast<float>((k * 7 + t) % 5) - 2.0f;
+        std::vector<uint8_t> trunc(static_cast<size_t>(B), 0);
+        if (t == 4) term[1] = 1.0f;
+        const torch::Tensor a = acted.actions.contiguous();
+        Transitions tr;
+        tr.n = B;
+        tr.obs = obs.data_ptr<float>();
+        tr.act = a.data_ptr<float>();
+        tr.rew = rew.data();
+        tr.next_obs = next.data_ptr<float>();
+        tr.terminated = term.data();
+        tr.truncated = trunc.data();
+        tr.acted = &acted;
+        learner->Observe(tr);
+      }
+      TrainClock clock;
+      clock.lr_factor = 1.0;
+      EXPECT_TRUE(learner->UpdateDue(clock));
+      auto work = learner->PrepareUpdate(clock);
+      work->Run();
+      Out o;
+      o.stats = work->diagnostics();
+      for (const torch::Tensor& p : learner->actor().parameters()) o.grads.push_back(p.grad().clone());
+      return o;
+    };
+    const Out whole = update(1, 1), parts = update(3, 1), parts2 = update(3, 2);
+    ASSERT_EQ(whole.stats.size(), parts.stats.size());
+    for (size_t k = 0; k < whole.stats.size(); ++k) {
+      EXPECT_NEAR(parts.stats[k].second, whole.stats[k].second, 1e-5 * (1 + std::abs(whole.stats[k].second)))
+          << algo << " " << whole.stats[k].first;
+    }
+    ASSERT_EQ(whole.grads.size(), parts.grads.size());
+    double norm = 0;
+    for (size_t i = 0; i < whole.grads.size(); ++i) {
+      ASSERT_TRUE(whole.grads[i].defined() && parts.grads[i].defined()) << algo << " parameter " << i;
+      EXPECT_TRUE(torch::allclose(parts.grads[i], whole.grads[i], 1e-4, 1e-6)) << algo << " parameter " << i;
+      norm += whole.grads[i].norm().item<double>();
+      // Two threads: the same parts, the same sums, bit for bit.
+      EXPECT_TRUE(torch::equal(parts2.grads[i], parts.grads[i])) << algo << " parameter " << i;
+    }
+    EXPECT_GT(norm, 1e-3) << algo;  // a gradient to compare
   }
 }
 

@@ -75,5 +75,38 @@ TEST(SchedulesTest, CurriculumSpeedScaleEndsWhereConfigured) {
   EXPECT_EQ(TrainConfigToYaml(DefaultTrainConfig("mappo_brnn")).find("evader_speed_end"), std::string::npos);
 }
 
+// curriculum.success_gate: an episode advances the ramps only when the success over the last gate_window
+// episodes (it included; all of them while fewer have ended) reaches the gate; 0 counts every episode.
+TEST(SchedulesTest, SuccessGatedCurriculumCountsEpisodesWithTheWindowAtTheGate) {
+  TrainConfig c = DefaultTrainConfig("mappo_brnn");
+  c.curriculum = {true, 1.0, 10};
+  std::vector<report::TrainingLogRow> m;
+  for (bool won : {false, true, true, false, false, true, true, true}) {
+    report::TrainingLogRow r;
+    r.episode = static_cast<int>(m.size()) + 1;
+    r.success = won;
+    m.push_back(r);
+  }
+  EXPECT_EQ(CurriculumEpisodes(c, m), 8);  // no gate: every episode
+  c.curriculum.success_gate = 0.5;
+  c.curriculum.gate_window = 3;
+  // Windows (success of the last <= 3): 0/1, 1/2, 2/3, 2/3, 1/3, 1/3, 2/3, 3/3 -> open at 1, 2, 3, 6, 7.
+  const std::vector<bool> open{false, true, true, true, false, false, true, true};
+  for (size_t i = 0; i < m.size(); ++i) EXPECT_EQ(CurriculumGateOpen(c.curriculum, m, i), open[i]) << i;
+  EXPECT_EQ(CurriculumEpisodes(c, m), 5);
+  c.curriculum.success_gate = 1.0;  // only while every episode of the window captured
+  EXPECT_EQ(CurriculumEpisodes(c, m), 1);
+  // The keys round-trip, are range-checked, and are not written unset.
+  c.curriculum.success_gate = 0.75;
+  c.curriculum.gate_window = 300;
+  const TrainConfig back = ParseTrainConfig(TrainConfigToYaml(c), "resolved", "mappo_brnn");
+  EXPECT_DOUBLE_EQ(back.curriculum.success_gate, 0.75);
+  EXPECT_EQ(back.curriculum.gate_window, 300);
+  EXPECT_THROW(WithOverrides(c, {"curriculum.success_gate=1.5"}), InputError);
+  EXPECT_THROW(WithOverrides(c, {"curriculum.gate_window=0"}), InputError);
+  EXPECT_EQ(TrainConfigToYaml(DefaultTrainConfig("mappo_brnn")).find("success_gate"), std::string::npos);
+  EXPECT_EQ(TrainConfigToYaml(DefaultTrainConfig("mappo_brnn")).find("gate_window"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace uavpursuit::rl

@@ -164,6 +164,14 @@ struct RolloutBatch {
     b.adv = pick(adv), b.alive = pick(alive), b.msgs = pick(msgs), b.mask = pick(mask);
     return b;
   }
+  // Env steps [lo, hi) (views).
+  RolloutBatch Slice(int64_t lo, int64_t hi) const {
+    RolloutBatch b;
+    const auto cut = [lo, hi](const torch::Tensor& x) { return x.defined() ? x.narrow(0, lo, hi - lo) : torch::Tensor(); };
+    b.obs = cut(obs), b.u = cut(u), b.logp_old = cut(logp_old), b.vnorm_old = cut(vnorm_old), b.ret = cut(ret);
+    b.adv = cut(adv), b.alive = cut(alive), b.msgs = cut(msgs), b.mask = cut(mask);
+    return b;
+  }
 };
 
 // What one minibatch update measured (learner.csv, docs/design.md "MAPPO"), before its gradient step.
@@ -433,6 +441,8 @@ class MappoLearner : public Learner, public PpoUpdater {
   PpoStepStats Step(const RolloutBatch& b, double lr_factor, int64_t step) override {
     SetLearningRate(actor_opt_, cfg_.lr_actor * lr_factor);
     SetLearningRate(critic_opt_, cfg_.lr_critic * lr_factor);
+    const int parts = static_cast<int>(std::min<int64_t>(cfg_.ppo.batch_parts, b.obs.size(0)));
+    if (parts > 1) return StepInParts(b, parts, step);
     // The actor's and the critic's losses share no parameters and no randomness: with two update threads each
     // is built, differentiated and stepped on its own thread (one compute thread each), the same operations on
     // the same tensors as one after the other — results do not depend on the thread count. Both losses are
@@ -461,6 +471,110 @@ class MappoLearner : public Learner, public PpoUpdater {
     return stats;
   }
 
+  // ppo.batch_parts > 1: the minibatch cut into `shards` contiguous parts; each part's share of the losses
+  // (its masked sums over the whole minibatch's live count, the entropy bonus in part 0) is built and
+  // differentiated on its own with torch::autograd::grad (two parts at a time on the update pool, one compute
+  // thread each), the gradients summed in part order into .grad, then clipped and stepped. Same operations
+  // whatever the thread count; the value normalizer takes the whole minibatch's returns first, as unsharded.
+  PpoStepStats StepInParts(const RolloutBatch& b, int n_parts, int64_t step) {
+    const PpoConfig& p = cfg_.ppo;
+    ValueNormalizer norm = norm_;
+    torch::Tensor count;
+    {
+      torch::NoGradGuard no_grad;
+      count = b.alive.sum().clamp_min(1.0);
+      if (p.value_norm) UpdateNormalizer(b, &norm);
+    }
+    const std::vector<torch::Tensor> actor_params = ActorParameters(), critic_params = critic_->parameters();
+    struct Part {
+      std::vector<torch::Tensor> actor_grads, critic_grads;
+      double policy_loss = 0, value_loss = 0, actor_loss = 0, approx_kl = 0, clip_frac = 0;
+    };
+    std::vector<Part> parts(static_cast<size_t>(n_parts));
+    const int64_t M = b.obs.size(0);
+    auto run = [&](int k) {
+      const int64_t lo = M * k / n_parts, hi = M * (k + 1) / n_parts;
+      const RolloutBatch s = b.Slice(lo, hi);
+      Part& part = parts[static_cast<size_t>(k)];
+      const torch::Tensor log_std = EffectiveLogStd();
+      const torch::Tensor logp = SquashedGaussianLogProb(s.u, ActorMean(s), log_std);
+      const torch::Tensor ratio = torch::exp(logp - s.logp_old);
+      const torch::Tensor surr = torch::min(ratio * s.adv, torch::clamp(ratio, 1.0 - p.clip, 1.0 + p.clip) * s.adv);
+      const torch::Tensor policy_loss = -(surr * s.alive).sum() / count;
+      torch::Tensor actor_loss = policy_loss;
+      if (k == 0) actor_loss = actor_loss - p.entropy_coef * (0.5 + 0.5 * kLog2Pi + log_std).sum();
+      const torch::Tensor value_loss = p.value_coef * (ValueError(s, norm) * s.alive).sum() / count;
+      {
+        torch::NoGradGuard no_grad;
+        const torch::Tensor log_ratio = logp - s.logp_old;
+        part.policy_loss = policy_loss.item<double>();
+        part.actor_loss = actor_loss.item<double>();
+        part.value_loss = value_loss.item<double>();
+        part.approx_kl = ((torch::exp(log_ratio) - 1.0 - log_ratio) * s.alive).sum().item<double>();
+        part.clip_frac = ((((ratio - 1.0).abs() > p.clip).to(torch::kFloat32)) * s.alive).sum().item<double>();
+      }
+      part.actor_grads = torch::autograd::grad({actor_loss}, actor_params, {}, false, false, /*allow_unused=*/true);
+      part.critic_grads = torch::autograd::grad({value_loss}, critic_params, {}, false, false, true);
+    };
+    RunTasks(n_parts, run);
+    PpoStepStats stats;
+    double actor_loss = 0;
+    const double cnt = count.item<double>();
+    for (const Part& part : parts) {
+      actor_loss += part.actor_loss, stats.value_loss += part.value_loss, stats.policy_loss += part.policy_loss;
+      stats.approx_kl += part.approx_kl / cnt, stats.clip_frac += part.clip_frac / cnt;
+    }
+    CheckFiniteLoss(torch::tensor(actor_loss, torch::kFloat64), "actor", step);
+    CheckFiniteLoss(torch::tensor(stats.value_loss, torch::kFloat64), "value", step);
+    norm_ = norm;
+    const auto set_grads = [&parts](const std::vector<torch::Tensor>& params, bool actor) {
+      for (size_t i = 0; i < params.size(); ++i) {
+        torch::Tensor g;
+        for (const Part& part : parts) {
+          const torch::Tensor& gi = (actor ? part.actor_grads : part.critic_grads)[i];
+          if (!gi.defined()) continue;
+          g = g.defined() ? g + gi : gi.clone();
+        }
+        torch::Tensor param = params[i];
+        param.mutable_grad() = g.defined() ? g : torch::zeros_like(param);
+      }
+    };
+    RunPair(
+        [&] {
+          set_grads(actor_params, true);
+          if (cfg_.grad_clip > 0) torch::nn::utils::clip_grad_norm_(actor_params, cfg_.grad_clip);
+          actor_opt_.step();
+        },
+        [&] {
+          set_grads(critic_params, false);
+          if (cfg_.grad_clip > 0) torch::nn::utils::clip_grad_norm_(critic_params, cfg_.grad_clip);
+          critic_opt_.step();
+        });
+    return stats;
+  }
+
+  // The pre-squash mean of the actor on a (part of a) minibatch.
+  torch::Tensor ActorMean(const RolloutBatch& b) {
+    if constexpr (kComm) {
+      return b.msgs.defined() ? actor_->ForwardDecentralizedRaw(b.msgs, b.mask) : actor_->ForwardRaw(b.obs);
+    } else {
+      return actor_->ForwardRaw(b.obs);
+    }
+  }
+
+  // The critic's per-agent (clipped) Huber error on targets normalized by `norm`, before the mask.
+  torch::Tensor ValueError(const RolloutBatch& b, const ValueNormalizer& norm) {
+    const PpoConfig& p = cfg_.ppo;
+    const torch::Tensor target = p.value_norm ? (b.ret - norm.mean()) / norm.stddev() : b.ret;
+    const torch::Tensor v = critic_->forward(b.obs);  // [mb, N]
+    torch::Tensor err = Huber(target - v, p.huber_delta);
+    if (p.clip_value) {
+      const torch::Tensor v_clipped = b.vnorm_old + torch::clamp(v - b.vnorm_old, -p.clip, p.clip);
+      err = torch::max(err, Huber(target - v_clipped, p.huber_delta));
+    }
+    return err;
+  }
+
   void SetUpdateThreads(int threads) override {
     update_pool_ = threads >= 2 ? std::make_unique<ThreadPool>(2) : nullptr;
   }
@@ -469,12 +583,7 @@ class MappoLearner : public Learner, public PpoUpdater {
   // Jacobian depends on u only, so it cancels in the ratio; log-probs include it anyway (SquashedGaussianLogProb).
   torch::Tensor ActorLoss(const RolloutBatch& b, PpoStepStats* stats) {
     const PpoConfig& p = cfg_.ppo;
-    torch::Tensor mean;
-    if constexpr (kComm) {
-      mean = b.msgs.defined() ? actor_->ForwardDecentralizedRaw(b.msgs, b.mask) : actor_->ForwardRaw(b.obs);
-    } else {
-      mean = actor_->ForwardRaw(b.obs);
-    }
+    const torch::Tensor mean = ActorMean(b);
     const torch::Tensor log_std = EffectiveLogStd();
     const torch::Tensor logp = SquashedGaussianLogProb(b.u, mean, log_std);  // [mb, N]
     const torch::Tensor ratio = torch::exp(logp - b.logp_old);
@@ -494,35 +603,33 @@ class MappoLearner : public Learner, public PpoUpdater {
   // Critic: normalized targets (the normalizer first takes this minibatch's returns, as in MAPPO; `norm` is a
   // copy the caller keeps only if the step goes ahead), clipped Huber loss around the acting-time prediction.
   torch::Tensor ValueLoss(const RolloutBatch& b, ValueNormalizer* norm) {
-    const PpoConfig& p = cfg_.ppo;
-    torch::Tensor target = b.ret;
-    if (p.value_norm) {
-      const double cnt = std::max(b.alive.sum().item<double>(), 1.0);
-      norm->Update((b.ret * b.alive).sum().item<double>() / cnt, (b.ret * b.ret * b.alive).sum().item<double>() / cnt);
-      target = (b.ret - norm->mean()) / norm->stddev();
-    }
-    const torch::Tensor v = critic_->forward(b.obs);  // [mb, N]
-    torch::Tensor err = Huber(target - v, p.huber_delta);
-    if (p.clip_value) {
-      const torch::Tensor v_clipped = b.vnorm_old + torch::clamp(v - b.vnorm_old, -p.clip, p.clip);
-      err = torch::max(err, Huber(target - v_clipped, p.huber_delta));
-    }
-    return p.value_coef * MaskedMean(err, b.alive);
+    if (cfg_.ppo.value_norm) UpdateNormalizer(b, norm);
+    return cfg_.ppo.value_coef * MaskedMean(ValueError(b, *norm), b.alive);
   }
 
-  // a() then b(), or both at once on the update pool (each thread one compute thread); the first exception
-  // is rethrown after both end.
-  void RunPair(const std::function<void()>& a, const std::function<void()>& b) {
+  // The value normalizer takes a minibatch's returns (of its live agents).
+  static void UpdateNormalizer(const RolloutBatch& b, ValueNormalizer* norm) {
+    const double cnt = std::max(b.alive.sum().item<double>(), 1.0);
+    norm->Update((b.ret * b.alive).sum().item<double>() / cnt, (b.ret * b.ret * b.alive).sum().item<double>() / cnt);
+  }
+
+  // fn(0), ..., fn(n - 1) in order, or two at a time on the update pool (each thread one compute thread); the
+  // tasks write to their own slots, so the result does not depend on which thread ran which. The first
+  // exception is rethrown after all end.
+  void RunTasks(int n, const std::function<void(int)>& fn) {
     if (!update_pool_) {
-      a();
-      b();
+      for (int k = 0; k < n; ++k) fn(k);
       return;
     }
-    update_pool_->Run(2, [&](int task, int) {
+    update_pool_->Run(n, [&](int task, int) {
       static thread_local const bool one_thread = (nn::SetComputeThreadsHere(1), true);
       (void)one_thread;
-      task == 0 ? a() : b();
+      fn(task);
     });
+  }
+  // a() then b(), or both at once on the update pool.
+  void RunPair(const std::function<void()>& a, const std::function<void()>& b) {
+    RunTasks(2, [&](int task) { task == 0 ? a() : b(); });
   }
 
   void SyncActing() override {
@@ -680,18 +787,22 @@ TrainConfig MappoDefaults(const std::string& algo) {
   return c;
 }
 
-// `train` without --config: validation every 500 episodes on 200 fixed episodes (LearnedMethod::TrainCommandConfig).
-TrainConfig WithValidation(TrainConfig c) {
+// `train` without --config: validation every 500 episodes on 200 fixed episodes, and each minibatch in two
+// parts (with train's default --threads 2 on two cores, 1.08-1.09x faster end to end; docs/performance.md
+// "Both cores") (LearnedMethod::TrainCommandConfig).
+TrainConfig TrainCommandDefaults(TrainConfig c) {
   c.validation.every_episodes = 500;
   c.validation.episodes = 200;
+  c.ppo.batch_parts = 2;
   return c;
 }
 
 class Mappo : public LearnedMethod {
  public:
   TrainConfig DefaultConfig() const override { return MappoDefaults("mappo"); }
-  // On-policy: nothing to overlap; validated selection as for the other learners (and --until-success).
-  TrainConfig TrainCommandConfig() const override { return WithValidation(DefaultConfig()); }
+  // On-policy: nothing to overlap; validated selection as for the other learners (and --until-success), the
+  // minibatches in two parts.
+  TrainConfig TrainCommandConfig() const override { return TrainCommandDefaults(DefaultConfig()); }
   bool OnPolicy() const override { return true; }
   std::unique_ptr<Learner> MakeLearner(const TrainConfig& cfg, int num_pursuers, int num_evaders, Rng& init_rng,
                                        const LearnerSeeds& seeds) const override {
@@ -706,7 +817,7 @@ class Mappo : public LearnedMethod {
 class MappoBrnn : public LearnedMethod {
  public:
   TrainConfig DefaultConfig() const override { return MappoDefaults("mappo_brnn"); }
-  TrainConfig TrainCommandConfig() const override { return WithValidation(DefaultConfig()); }
+  TrainConfig TrainCommandConfig() const override { return TrainCommandDefaults(DefaultConfig()); }
   bool OnPolicy() const override { return true; }
   std::unique_ptr<Learner> MakeLearner(const TrainConfig& cfg, int num_pursuers, int num_evaders, Rng& init_rng,
                                        const LearnerSeeds& seeds) const override {

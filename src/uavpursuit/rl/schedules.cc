@@ -25,4 +25,19 @@ double CurriculumSpeedScale(const TrainConfig& cfg, int episodes_done) {
   return Lerp(c.evader_speed_start, c.evader_speed_end, static_cast<double>(episodes_done) / c.episodes);
 }
 
+bool CurriculumGateOpen(const CurriculumConfig& c, const std::vector<report::TrainingLogRow>& metrics, size_t i) {
+  const size_t w = static_cast<size_t>(std::max(1, c.gate_window));
+  const size_t lo = i + 1 >= w ? i + 1 - w : 0;
+  int won = 0;
+  for (size_t k = lo; k <= i; ++k) won += metrics[k].success ? 1 : 0;
+  return won >= c.success_gate * static_cast<double>(i + 1 - lo);
+}
+
+int CurriculumEpisodes(const TrainConfig& cfg, const std::vector<report::TrainingLogRow>& metrics) {
+  if (cfg.curriculum.success_gate <= 0) return static_cast<int>(metrics.size());
+  int n = 0;
+  for (size_t i = 0; i < metrics.size(); ++i) n += CurriculumGateOpen(cfg.curriculum, metrics, i) ? 1 : 0;
+  return n;
+}
+
 }  // namespace uavpursuit::rl

@@ -2,6 +2,9 @@
 // resumed run continues them exactly. Each is a linear ramp clamped at its end value.
 #pragma once
 
+#include <vector>
+
+#include "uavpursuit/report/training_log.h"
 #include "uavpursuit/rl/train_config.h"
 
 namespace uavpursuit::rl {
@@ -19,5 +22,12 @@ double CurriculumScale(const TrainConfig& cfg, int episodes_done);
 /// The curriculum's factor on the evader's speeds after `episodes_done` episodes: evader_speed_start ->
 /// evader_speed_end over curriculum.episodes (1 when off or both are 1).
 double CurriculumSpeedScale(const TrainConfig& cfg, int episodes_done);
+/// The episode count the curriculum's ramps read after the training episodes `metrics` (in order): their
+/// number, or with curriculum.success_gate > 0 the number of them that ended with the success over the last
+/// gate_window episodes (the episode included) at or above the gate. A pure function of the run's metrics,
+/// so a resumed run recomputes it exactly.
+int CurriculumEpisodes(const TrainConfig& cfg, const std::vector<report::TrainingLogRow>& metrics);
+/// Whether the episode metrics[i] advances a success-gated curriculum (CurriculumEpisodes).
+bool CurriculumGateOpen(const CurriculumConfig& c, const std::vector<report::TrainingLogRow>& metrics, size_t i);
 
 }  // namespace uavpursuit::rl

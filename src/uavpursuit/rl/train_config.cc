@@ -59,6 +59,8 @@ std::vector<Rule> Rules(const TrainConfig& c) {
       {"curriculum.evader_speed_start", c.curriculum.evader_speed_start, 0, 1, true},
       {"curriculum.evader_speed_end", c.curriculum.evader_speed_end, 0, 1.5, true},
       {"curriculum.episodes", double(c.curriculum.episodes), 1, 1e9, false},
+      {"curriculum.success_gate", c.curriculum.success_gate, 0, 1, false},
+      {"curriculum.gate_window", double(c.curriculum.gate_window), 1, 1e6, false},
       {"grad_clip", c.grad_clip, -1e9, 1e9, false},
       {"reward_scale", c.reward_scale, 0, 1e6, true},
       {"action_l2", c.action_l2, 0, 1e6, false},
@@ -71,6 +73,7 @@ std::vector<Rule> Rules(const TrainConfig& c) {
       {"ppo.rollout_steps", double(c.ppo.rollout_steps), 1, 1e6, false},
       {"ppo.epochs", double(c.ppo.epochs), 1, 1000, false},
       {"ppo.minibatches", double(c.ppo.minibatches), 1, 1e6, false},
+      {"ppo.batch_parts", double(c.ppo.batch_parts), 1, 64, false},
       {"ppo.clip", c.ppo.clip, 0, 1, true},
       {"ppo.gae_lambda", c.ppo.gae_lambda, 0, 1, false},
       {"ppo.entropy_coef", c.ppo.entropy_coef, 0, 1e3, false},
@@ -158,6 +161,8 @@ TrainConfig Read(const config::MapReader& m, const std::string& algo_default) {
     c.curriculum.evader_speed_start = cm.Double("evader_speed_start", c.curriculum.evader_speed_start);
     c.curriculum.evader_speed_end = cm.Double("evader_speed_end", c.curriculum.evader_speed_end);
     c.curriculum.episodes = cm.Int("episodes", c.curriculum.episodes);
+    c.curriculum.success_gate = cm.Double("success_gate", c.curriculum.success_gate);
+    c.curriculum.gate_window = cm.Int("gate_window", c.curriculum.gate_window);
     cm.CheckNoUnknownKeys();
   }
   c.grad_clip = m.Double("grad_clip", c.grad_clip);
@@ -187,6 +192,7 @@ TrainConfig Read(const config::MapReader& m, const std::string& algo_default) {
     c.ppo.rollout_steps = pm.Int("rollout_steps", c.ppo.rollout_steps);
     c.ppo.epochs = pm.Int("epochs", c.ppo.epochs);
     c.ppo.minibatches = pm.Int("minibatches", c.ppo.minibatches);
+    c.ppo.batch_parts = pm.Int("batch_parts", c.ppo.batch_parts);
     c.ppo.clip = pm.Double("clip", c.ppo.clip);
     c.ppo.gae_lambda = pm.Double("gae_lambda", c.ppo.gae_lambda);
     c.ppo.entropy_coef = pm.Double("entropy_coef", c.ppo.entropy_coef);
@@ -352,6 +358,10 @@ std::string TrainConfigToYaml(const TrainConfig& c) {
   if (c.curriculum.evader_speed_end != 1.0)
     os << "  evader_speed_end: " << Num{c.curriculum.evader_speed_end} << "\n";
   os << "  episodes: " << c.curriculum.episodes << "\n";
+  if (c.curriculum.success_gate != CurriculumConfig{}.success_gate)
+    os << "  success_gate: " << Num{c.curriculum.success_gate} << "\n";
+  if (c.curriculum.gate_window != CurriculumConfig{}.gate_window)
+    os << "  gate_window: " << c.curriculum.gate_window << "\n";
   os << "grad_clip: " << Num{c.grad_clip} << "\n";
   os << "huber: " << (c.huber ? "true" : "false") << "\n";
   os << "reward_scale: " << Num{c.reward_scale} << "\n";
@@ -383,6 +393,7 @@ std::string TrainConfigToYaml(const TrainConfig& c) {
     // Only when set, so configs written before the keys (and their canonical comparison) are unchanged.
     if (p.log_std_min != PpoConfig{}.log_std_min) os << "  log_std_min: " << Num{p.log_std_min} << "\n";
     if (p.log_std_max != PpoConfig{}.log_std_max) os << "  log_std_max: " << Num{p.log_std_max} << "\n";
+    if (p.batch_parts != PpoConfig{}.batch_parts) os << "  batch_parts: " << p.batch_parts << "\n";
   }
   const env::RewardConfig& r = c.reward;
   os << "reward:\n";

@@ -24,6 +24,12 @@ struct CurriculumConfig {
   /// Below 1 the policy never trains at the scenario's speed (validation still runs on the scenario), e.g.
   /// to test whether training at the hardest speed is what degrades it; above 1 it trains beyond it.
   double evader_speed_end = 1.0;
+  /// Success-gated curriculum: the ramps above advance by one episode only for each training episode that
+  /// ends while the training success over the last `gate_window` episodes (that one included; all of them
+  /// while fewer have ended) is at least this, so the run stays at a difficulty until it captures there.
+  /// 0 (the default): every episode advances them (the schedule by episodes). Validation is unaffected.
+  double success_gate = 0;
+  int gate_window = 200;  ///< episodes of the success_gate's moving window
 };
 
 /// Model selection against policy oscillation: every `every_episodes` the current actor is evaluated on
@@ -60,6 +66,12 @@ struct PpoConfig {
   /// bound, from the surrogate or the entropy bonus). The defaults, [-10, 2], leave it free (no clamp at all).
   double log_std_min = -10;
   double log_std_max = 2;
+  /// Each minibatch's losses and gradients computed in this many contiguous parts of it, its gradient the sum
+  /// of the parts' in part order. With `train --threads 2` two parts run at a time on two threads (the update
+  /// 1.6-1.8x faster); the parts do not depend on the thread count, so neither do the results. 1: the whole
+  /// minibatch at once (the configs' default, one thread per run in studies; 2 costs ~7 % there). `train`
+  /// without --config uses 2 (LearnedMethod::TrainCommandConfig). Results of 1 and 2 differ by float rounding.
+  int batch_parts = 1;
 };
 
 // Defaults = configs/brnn.yaml (tuned on 3v1_fan); `train` without --config uses them.

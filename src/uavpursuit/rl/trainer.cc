@@ -29,6 +29,8 @@
 
 namespace uavpursuit::rl {
 namespace {
+// Envs per stepping thread below which a step stays on one thread (StepThreads).
+constexpr int kEnvsPerStepThread = 64;
 
 // Seed streams of one run (DeriveSeed(seed, k)).
 enum Stream : uint64_t { kEnvStream = 1, kInitStream = 2, kReplayStream = 3, kNoiseStream = 4, kDropoutStream = 5 };
@@ -49,6 +51,14 @@ class ScopedTimer {
 UpdateCounts operator+(UpdateCounts a, const UpdateCounts& b) { return {a.critic + b.critic, a.actor + b.actor}; }
 UpdateCounts operator-(UpdateCounts a, const UpdateCounts& b) { return {a.critic - b.critic, a.actor - b.actor}; }
 
+// Threads stepping the VecEnv: a second one only when a step has enough envs to pay for handing half of it
+// over. Measured (build/sim_bench, 3v1_fan, idle): a step of 16 / 32 / 64 / 128 / 256 envs takes 28 / 55 / 112 /
+// 227 / 466 us on one thread and 44 / 92 / 130 / 188 / 306 us on two, so the configs' 16 envs step on one
+// thread and `--threads 2` goes to the learner's update (SetUpdateThreads). Results do not depend on it.
+int StepThreads(const TrainConfig& cfg, const TrainOptions& opt) {
+  return cfg.num_envs >= kEnvsPerStepThread * 2 ? opt.env_threads : 1;
+}
+
 class Run {
  public:
   Run(const env::Scenario& sc, const TrainConfig& cfg, const TrainOptions& opt)
@@ -58,7 +68,7 @@ class Run {
         opt_(opt),
         n_p_(sc.num_pursuers),
         obs_dim_(env::ObservationDim(sc.num_pursuers, sc.num_evaders)),
-        venv_(&sc_, &cfg_.reward, cfg.num_envs, DeriveSeed(opt.seed, kEnvStream), opt.env_threads),
+        venv_(&sc_, &cfg_.reward, cfg.num_envs, DeriveSeed(opt.seed, kEnvStream), StepThreads(cfg, opt)),
         init_rng_(DeriveSeed(opt.seed, kInitStream)),
         learner_(MakeLearner(cfg, sc.num_pursuers, sc.num_evaders, init_rng_,
                              {DeriveSeed(opt.seed, kReplayStream), DeriveSeed(opt.seed, kNoiseStream),
@@ -81,12 +91,13 @@ class Run {
     return c;
   }
   void ApplyCurriculum() {
-    const double f = CurriculumScale(cfg_, st_.episodes_done);
+    const int episodes = cfg_.curriculum.success_gate > 0 ? curriculum_episodes_ : st_.episodes_done;
+    const double f = CurriculumScale(cfg_, episodes);
     sc_.init.distance_m = {base_.init.distance_m.first * f, base_.init.distance_m.second * f};
     // Evader speeds: the scenario's randomization (or none) times the curriculum's factor; once the factor is 1
     // the scenario's own section again, so the episodes are those of a run without the curriculum.
     sc_.randomize = base_.randomize;
-    const double fs = CurriculumSpeedScale(cfg_, st_.episodes_done);
+    const double fs = CurriculumSpeedScale(cfg_, episodes);
     if (fs != 1.0) {
       sc_.randomize.enabled = true;  // an absent section's ranges are [1, 1]: the factor exactly
       sc_.randomize.evader_speed_scale = {base_.randomize.evader_speed_scale.first * fs,
@@ -155,6 +166,9 @@ class Run {
   std::unique_ptr<UpdateWork> inflight_;
   // Last member: destroyed (joined) first, before anything in-flight work may still be using.
   std::unique_ptr<AsyncWorker> worker_;  // overlap_updates: the learner thread
+  // The episode count the curriculum reads with curriculum.success_gate (CurriculumEpisodes; recomputed from
+  // the metrics on resume); without a gate it reads st_.episodes_done.
+  int curriculum_episodes_ = 0;
 };
 
 void Run::WaitWork() {
@@ -203,6 +217,7 @@ void Run::Resume() {
   wall_before_s_ = c.wall_s_total;
   wall_before_known_ = wall_before_s_ >= 0;
   st_ = std::move(c.state);
+  curriculum_episodes_ = CurriculumEpisodes(cfg_, st_.metrics);
   // Env states need the curriculum of the checkpoint time (envs reset later read sc_).
   ApplyCurriculum();
   venv_.ResetAll();  // sizes the per-env state vectors; overwritten next
@@ -389,6 +404,8 @@ void Run::ActAndStep(TrainResult::Split* split) {
     st_.metrics.push_back({st_.episodes_done + 1, e.team_reward, e.success(), e.capture_time_s, e.decisions,
                            e.collisions, (st_.env_steps + 1) * B});
     ++st_.episodes_done;
+    if (cfg_.curriculum.success_gate > 0 && CurriculumGateOpen(cfg_.curriculum, st_.metrics, st_.metrics.size() - 1))
+      ++curriculum_episodes_;
     if (const double w = WallTotal(); w >= 0) wall_rows_.emplace_back(st_.episodes_done, w);
   }
   ApplyCurriculum();

@@ -28,7 +28,7 @@ struct TrainOptions {
   uint64_t seed = 1;
   std::string out_dir;
   bool resume = false;      ///< continue from out_dir/checkpoint.pt (InputError if missing)
-  int env_threads = 1;      ///< VecEnv stepping threads and the learner's update threads (results do not depend on them)
+  int env_threads = 1;      ///< the learner's update threads, and VecEnv stepping threads from 128 envs (StepThreads)
   /// Test hook: stop (after checkpointing) once this many episodes are done; 0 = off. Simulates a kill.
   int stop_after_episodes = 0;
 };
