@@ -471,7 +471,7 @@ class MappoLearner : public Learner, public PpoUpdater {
     return stats;
   }
 
-  // ppo.batch_parts > 1: the minibatch cut into `shards` contiguous parts; each part's share of the losses
+  // ppo.batch_parts > 1: the minibatch cut into `n_parts` contiguous parts; each part's share of the losses
   // (its masked sums over the whole minibatch's live count, the entropy bonus in part 0) is built and
   // differentiated on its own with torch::autograd::grad (two parts at a time on the update pool, one compute
   // thread each), the gradients summed in part order into .grad, then clipped and stepped. Same operations
@@ -497,10 +497,9 @@ class MappoLearner : public Learner, public PpoUpdater {
       const RolloutBatch s = b.Slice(lo, hi);
       Part& part = parts[static_cast<size_t>(k)];
       const torch::Tensor log_std = EffectiveLogStd();
-      const torch::Tensor logp = SquashedGaussianLogProb(s.u, ActorMean(s), log_std);
-      const torch::Tensor ratio = torch::exp(logp - s.logp_old);
-      const torch::Tensor surr = torch::min(ratio * s.adv, torch::clamp(ratio, 1.0 - p.clip, 1.0 + p.clip) * s.adv);
-      const torch::Tensor policy_loss = -(surr * s.alive).sum() / count;
+      const Surrogate sg = ClippedSurrogate(s, log_std);
+      const torch::Tensor &logp = sg.logp, &ratio = sg.ratio;
+      const torch::Tensor policy_loss = -(sg.surr * s.alive).sum() / count;
       torch::Tensor actor_loss = policy_loss;
       if (k == 0) actor_loss = actor_loss - p.entropy_coef * (0.5 + 0.5 * kLog2Pi + log_std).sum();
       const torch::Tensor value_loss = p.value_coef * (ValueError(s, norm) * s.alive).sum() / count;
@@ -553,6 +552,19 @@ class MappoLearner : public Learner, public PpoUpdater {
     return stats;
   }
 
+  // PPO's clipped surrogate on a (part of a) minibatch, with the new log-probabilities and ratios: [mb, N].
+  struct Surrogate {
+    torch::Tensor logp, ratio, surr;
+  };
+  Surrogate ClippedSurrogate(const RolloutBatch& b, const torch::Tensor& log_std) {
+    const double clip = cfg_.ppo.clip;
+    Surrogate sg;
+    sg.logp = SquashedGaussianLogProb(b.u, ActorMean(b), log_std);
+    sg.ratio = torch::exp(sg.logp - b.logp_old);
+    sg.surr = torch::min(sg.ratio * b.adv, torch::clamp(sg.ratio, 1.0 - clip, 1.0 + clip) * b.adv);
+    return sg;
+  }
+
   // The pre-squash mean of the actor on a (part of a) minibatch.
   torch::Tensor ActorMean(const RolloutBatch& b) {
     if constexpr (kComm) {
@@ -583,11 +595,9 @@ class MappoLearner : public Learner, public PpoUpdater {
   // Jacobian depends on u only, so it cancels in the ratio; log-probs include it anyway (SquashedGaussianLogProb).
   torch::Tensor ActorLoss(const RolloutBatch& b, PpoStepStats* stats) {
     const PpoConfig& p = cfg_.ppo;
-    const torch::Tensor mean = ActorMean(b);
     const torch::Tensor log_std = EffectiveLogStd();
-    const torch::Tensor logp = SquashedGaussianLogProb(b.u, mean, log_std);  // [mb, N]
-    const torch::Tensor ratio = torch::exp(logp - b.logp_old);
-    const torch::Tensor surr = torch::min(ratio * b.adv, torch::clamp(ratio, 1.0 - p.clip, 1.0 + p.clip) * b.adv);
+    const Surrogate sg = ClippedSurrogate(b, log_std);
+    const torch::Tensor &logp = sg.logp, &ratio = sg.ratio, &surr = sg.surr;
     const torch::Tensor entropy = (0.5 + 0.5 * kLog2Pi + log_std).sum();  // per agent (pre-squash)
     const torch::Tensor policy_loss = -MaskedMean(surr, b.alive);
     {
@@ -788,8 +798,8 @@ TrainConfig MappoDefaults(const std::string& algo) {
 }
 
 // `train` without --config: validation every 500 episodes on 200 fixed episodes, and each minibatch in two
-// parts (with train's default --threads 2 on two cores, 1.08-1.09x faster end to end; docs/performance.md
-// "Both cores") (LearnedMethod::TrainCommandConfig).
+// parts (with train's default --threads 2 on two cores, 1.08-1.10x faster end to end; docs/performance.md
+// "MAPPO on both cores") (LearnedMethod::TrainCommandConfig).
 TrainConfig TrainCommandDefaults(TrainConfig c) {
   c.validation.every_episodes = 500;
   c.validation.episodes = 200;
