@@ -6,9 +6,10 @@
 # (`ppo.log_std_min: -1.6, log_std_max: -0.5`; 0.61 is the initial std), and as it is with the
 # encirclement term potential-based (`reward: {encircle_shaping: potential}`: no income for loitering near an
 # uncaptured evader), and as it is with the ramp success-gated (`curriculum: {success_gate: 0.7}`: the evader
-# speeds up only while 70 % of the last 200 training episodes capture), beside voronoi, the best rule there. Read the runs' learner.csv with `uavpursuit plot learner`.
+# speeds up only while 70 % of the last 200 training episodes capture) and the same without communication
+# (`comm_layer: none`), beside voronoi, the best rule there. Read the runs' learner.csv with `uavpursuit plot learner`.
 #   build/uavpursuit experiment --config configs/hard_collapse.yaml --out out/hard_collapse
-# Restartable; 18 training runs of 17-45 min each on one core, two at a time.
+# Restartable; 21 training runs of 17-45 min each on one core, two at a time.
 title: "uavpursuit: the hard-speed collapse of mappo_brnn, hard 3v1 fan, evader-speed curriculum"
 scenarios:
   - {name: hard_3v1_fan, file: scenarios/hard/3v1_fan.yaml, episodes: 8000}
@@ -37,6 +38,11 @@ methods:
      overrides: {checkpoint_every_episodes: 1000, validation: {every_episodes: 500, episodes: 200},
                  curriculum: {enabled: true, start_fraction: 1.0, evader_speed_start: 0.6, episodes: 6000,
                               success_gate: 0.7, gate_window: 200}}}
+  - {name: mappo_brnn_gated_nocomm, algo: mappo_brnn, config: configs/mappo_brnn.yaml,
+     overrides: {checkpoint_every_episodes: 1000, validation: {every_episodes: 500, episodes: 200},
+                 curriculum: {enabled: true, start_fraction: 1.0, evader_speed_start: 0.6, episodes: 6000,
+                              success_gate: 0.7, gate_window: 200},
+                 comm_layer: none}}
   - {name: voronoi, algo: voronoi}
 reference: mappo_brnn_no_entropy
 seeds: [1, 2, 3]
