@@ -70,6 +70,14 @@ TEST(FuzzRegressionTest, JsonIntegersMustBeIntegersInRange) {
   EXPECT_EQ(JsonInt(nlohmann::json::object(), "episodes", 9, "f"), 9);
 }
 
+// An InputError is one line whatever its thrower quotes into it (fuzz_experiment_config finding of
+// 2026-12-22): control characters become escapes; printable text, escapes already there and UTF-8 stay.
+TEST(FuzzRegressionTest, InputErrorsEscapeControlCharacters) {
+  const InputError e(std::string("a.yaml: extends = com\x03\nication\t\x7f \xc3\xa9 \\n") + '\0' + "end");
+  EXPECT_EQ(std::string(e.what()), "a.yaml: extends = com\\x03\\nication\\x09\\x7f \xc3\xa9 \\n\\x00end");
+  EXPECT_EQ(OneLine(OneLine("x\ny")), OneLine("x\ny"));  // idempotent
+}
+
 TEST(FuzzRegressionTest, PathsTooLongForTheFileSystemAreNotThere) {
   EXPECT_FALSE(PathExists(std::string(5000, 'x')));
   EXPECT_FALSE(PathExists("/etc/hostname/child"));

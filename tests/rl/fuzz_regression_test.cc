@@ -94,6 +94,9 @@ TEST(FuzzRegressionLearnTest, ExperimentConfigInputs) {
   // file_name_too_long.yaml: a scenario path of a component longer than the file system allows made
   // std::filesystem::exists throw (filesystem_error, "File name too long") out of LoadExperimentConfig; every
   // existence test of a user's path is PathExists now (common/atomic_file.h), which says false.
+  // extends_path_with_control_bytes.yaml: an `extends:` path holding the bytes 0x03 0x00, which yaml-cpp
+  // turned into "\x03\n", was quoted raw into the "no such file" message: a two-line InputError. Every
+  // InputError now escapes control characters itself (common/error.h OneLine).
   EXPECT_GE(Replay("fuzz_experiment_config", [&](const std::string& input) {
               const std::string path = test::FreshTempDir("fuzz_regression_experiment") + "/experiment.yaml";
               WriteFileAtomic(path, input);

@@ -11,10 +11,33 @@
 
 namespace uavpursuit {
 
-/// A user-facing input error (bad file, key, value, flag, checkpoint). Exit code 2.
+/// `s` with control characters written as escapes ("\n", "\x03"), so that text quoted from a file (YAML
+/// multi-line scalars, bytes a parser kept) cannot break a one-line message. Idempotent.
+inline std::string OneLine(const std::string& s) {
+  std::string out;
+  out.reserve(s.size());
+  for (const char ch : s) {
+    const unsigned char c = static_cast<unsigned char>(ch);
+    if (c >= 0x20 && c != 0x7F) {
+      out += ch;
+    } else if (c == '\n') {
+      out += "\\n";
+    } else {
+      static const char kHex[] = "0123456789abcdef";
+      out += "\\x";
+      out += kHex[c >> 4];
+      out += kHex[c & 0xF];
+    }
+  }
+  return out;
+}
+
+/// A user-facing input error (bad file, key, value, flag, checkpoint). Exit code 2. Its message is one line
+/// whatever a thrower quotes into it (OneLine; found by fuzz/fuzz_experiment_config.cc: an `extends:` path
+/// holding bytes yaml-cpp turned into a newline).
 class InputError : public std::runtime_error {
  public:
-  explicit InputError(const std::string& what) : std::runtime_error(what) {}
+  explicit InputError(const std::string& what) : std::runtime_error(OneLine(what)) {}
 };
 
 /// Exit code used by apps/ for every InputError.

@@ -10,27 +10,6 @@
 
 namespace uavpursuit::config {
 
-namespace {
-// `s` with control characters written as escapes ("\n", "\x00"): keys and values quoted from a file may hold
-// newlines (YAML multi-line scalars), and an InputError is one line (found by fuzz/fuzz_scenario.cc).
-std::string OneLine(const std::string& s) {
-  std::string out;
-  for (const char ch : s) {
-    const unsigned char c = static_cast<unsigned char>(ch);
-    if (c >= 0x20 && c != 0x7F) {
-      out += ch;
-    } else if (c == '\n') {
-      out += "\\n";
-    } else {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\x%02x", c);
-      out += buf;
-    }
-  }
-  return out;
-}
-}  // namespace
-
 std::string Fmt(double v) {
   std::ostringstream os;
   os.precision(6);
@@ -55,7 +34,7 @@ size_t EditDistance(const std::string& a, const std::string& b) {
 MapReader::MapReader(YAML::Node node, std::string file, std::string path, std::shared_ptr<const Origins> origins)
     : node_(std::move(node)), file_(std::move(file)), path_(std::move(path)), origins_(std::move(origins)) {
   if (!node_.IsMap()) {
-    throw InputError(OneLine(file_ + ": " + (path_.empty() ? std::string("<root>") : path_) + ": must be a map of key: value"));
+    throw InputError(file_ + ": " + (path_.empty() ? std::string("<root>") : path_) + ": must be a map of key: value");
   }
 }
 
@@ -78,7 +57,7 @@ std::string MapReader::FileFor(const std::string& key) const {
 void MapReader::Fail(const std::string& key, const std::string& value, const std::string& rule) const {
   std::string msg = FileFor(key) + ": " + KeyPath(key);
   if (!value.empty()) msg += " = " + value;
-  throw InputError(OneLine(msg + ": " + rule));
+  throw InputError(msg + ": " + rule);  // one line: InputError escapes what the file held
 }
 void MapReader::Fail(const std::string& key, double value, const std::string& rule) const {
   Fail(key, Fmt(value), rule);
@@ -228,7 +207,7 @@ std::vector<MapReader> MapReader::MapList(const std::string& key) const {
   for (size_t i = 0; i < n.size(); ++i) {
     const std::string k = KeyPath(key) + "[" + std::to_string(i) + "]";
     const std::string file = FileFor(key + "[" + std::to_string(i) + "]");
-    if (!n[i].IsMap()) throw InputError(OneLine(file + ": " + k + ": must be a map of key: value"));
+    if (!n[i].IsMap()) throw InputError(file + ": " + k + ": must be a map of key: value");
     out.emplace_back(n[i], file, k, origins_);
   }
   return out;
@@ -271,12 +250,12 @@ namespace {
 // (a YAML complex key, "? [a, b]: 1" or "{a: 1}: 2", made yaml-cpp throw a bad conversion that escaped as an
 // internal error; found by fuzz/fuzz_scenario.cc).
 void CheckPlainKeys(const YAML::Node& n, const std::string& label, int depth) {
-  if (depth > 64) throw InputError(OneLine(label + ":" + std::to_string(n.Mark().line + 1) + ": nested too deeply (> 64 levels)"));
+  if (depth > 64) throw InputError(label + ":" + std::to_string(n.Mark().line + 1) + ": nested too deeply (> 64 levels)");
   if (n.IsMap()) {
     for (const auto& kv : n) {
       if (!kv.first.IsScalar())
-        throw InputError(OneLine(label + ":" + std::to_string(kv.first.Mark().line + 1) +
-                                 ": a map key must be a plain name, not a list or a map"));
+        throw InputError(label + ":" + std::to_string(kv.first.Mark().line + 1) +
+                                 ": a map key must be a plain name, not a list or a map");
       CheckPlainKeys(kv.second, label, depth + 1);
     }
   } else if (n.IsSequence()) {
@@ -291,7 +270,7 @@ MapReader ParseYaml(const std::string& text, const std::string& label) {
     root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     // yaml-cpp quotes the offending character, which may be a newline (found by fuzz/fuzz_scenario.cc).
-    throw InputError(OneLine(label + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML: " + e.msg));
+    throw InputError(label + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML: " + e.msg);
   }
   if (!root || root.IsNull()) throw InputError(label + ": empty file");
   CheckPlainKeys(root, label, 0);
