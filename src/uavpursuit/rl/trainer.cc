@@ -163,12 +163,12 @@ class Run {
   double target_wall_s_ = -1;
 
   // Counted in st_.updates when scheduled; Unschedule takes back what a NonFiniteLoss left undone.
-  std::unique_ptr<UpdateWork> inflight_;
-  // Last member: destroyed (joined) first, before anything in-flight work may still be using.
-  std::unique_ptr<AsyncWorker> worker_;  // overlap_updates: the learner thread
   // The episode count the curriculum reads with curriculum.success_gate (CurriculumEpisodes; recomputed from
   // the metrics on resume); without a gate it reads st_.episodes_done.
   int curriculum_episodes_ = 0;
+  std::unique_ptr<UpdateWork> inflight_;
+  // Last member: destroyed (joined) first, before anything in-flight work may still be using.
+  std::unique_ptr<AsyncWorker> worker_;  // overlap_updates: the learner thread
 };
 
 void Run::WaitWork() {
