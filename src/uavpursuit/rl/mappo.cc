@@ -158,18 +158,19 @@ struct RolloutBatch {
   torch::Tensor alive;     // [S, N] 1 = the agent was active when acting (the losses' mask)
   torch::Tensor msgs, mask;  // [S, N, N, L], [S, N, N] or undefined
   RolloutBatch Select(const torch::Tensor& idx) const {
-    RolloutBatch b;
-    const auto pick = [&idx](const torch::Tensor& x) { return x.defined() ? x.index_select(0, idx) : torch::Tensor(); };
-    b.obs = pick(obs), b.u = pick(u), b.logp_old = pick(logp_old), b.vnorm_old = pick(vnorm_old), b.ret = pick(ret);
-    b.adv = pick(adv), b.alive = pick(alive), b.msgs = pick(msgs), b.mask = pick(mask);
-    return b;
+    return Map([&idx](const torch::Tensor& x) { return x.index_select(0, idx); });
   }
   // Env steps [lo, hi) (views).
   RolloutBatch Slice(int64_t lo, int64_t hi) const {
+    return Map([lo, hi](const torch::Tensor& x) { return x.narrow(0, lo, hi - lo); });
+  }
+  // f applied to every defined field (undefined ones stay undefined).
+  template <class F>
+  RolloutBatch Map(const F& f) const {
+    const auto g = [&f](const torch::Tensor& x) { return x.defined() ? f(x) : torch::Tensor(); };
     RolloutBatch b;
-    const auto cut = [lo, hi](const torch::Tensor& x) { return x.defined() ? x.narrow(0, lo, hi - lo) : torch::Tensor(); };
-    b.obs = cut(obs), b.u = cut(u), b.logp_old = cut(logp_old), b.vnorm_old = cut(vnorm_old), b.ret = cut(ret);
-    b.adv = cut(adv), b.alive = cut(alive), b.msgs = cut(msgs), b.mask = cut(mask);
+    b.obs = g(obs), b.u = g(u), b.logp_old = g(logp_old), b.vnorm_old = g(vnorm_old), b.ret = g(ret);
+    b.adv = g(adv), b.alive = g(alive), b.msgs = g(msgs), b.mask = g(mask);
     return b;
   }
 };
