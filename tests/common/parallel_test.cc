@@ -2,11 +2,66 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <ctime>
 #include <stdexcept>
+#include <thread>
 #include <vector>
 
 namespace uavpursuit {
 namespace {
+
+double ProcessCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+// With the spin budget (the default), without it, and with a long one: the same tasks, once each.
+class ThreadPoolSpinTest : public ::testing::TestWithParam<int> {};
+
+TEST_P(ThreadPoolSpinTest, EveryTaskRunsExactlyOnceOverManyRuns) {
+  ThreadPool pool(2, GetParam());
+  EXPECT_EQ(pool.size(), 2);
+  for (int rep = 0; rep < 2000; ++rep) {
+    std::vector<int> hits(rep % 7 + 2, 0);
+    pool.Run(static_cast<int>(hits.size()), [&](int i, int tid) {
+      ASSERT_GE(tid, 0);
+      ASSERT_LT(tid, 2);
+      hits[i] += 1;
+    });
+    for (int h : hits) ASSERT_EQ(h, 1) << "rep " << rep;
+    if (rep % 500 == 0) std::this_thread::sleep_for(std::chrono::microseconds(300));  // workers asleep
+  }
+}
+
+TEST_P(ThreadPoolSpinTest, AsyncWorkerRunsJobsInOrder) {
+  AsyncWorker w({}, GetParam());
+  std::vector<int> seen;
+  for (int k = 0; k < 2000; ++k) {
+    w.Submit([&seen, k] { seen.push_back(k); });
+    if (k % 500 == 0) std::this_thread::sleep_for(std::chrono::microseconds(300));
+    w.Wait();
+    ASSERT_EQ(seen.size(), static_cast<size_t>(k + 1));
+  }
+  for (int k = 0; k < 2000; ++k) ASSERT_EQ(seen[k], k);
+}
+
+INSTANTIATE_TEST_SUITE_P(SpinBudgets, ThreadPoolSpinTest, ::testing::Values(0, ThreadPool::kDefaultSpinUs, 2000));
+
+// An idle pool stops spinning once its budget is spent: 100 ms after the last loop the workers have used
+// well under those 100 ms of CPU (an unbounded spin would use all of them).
+TEST(ThreadPoolTest, AnIdlePoolSleeps) {
+  ThreadPool pool(2, 1000);
+  AsyncWorker w({}, 1000);
+  std::vector<int> v(4, 0);
+  pool.Run(4, [&](int i, int) { v[i] = 1; });
+  w.Submit([] {});
+  w.Wait();
+  const double cpu0 = ProcessCpuSeconds();
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  EXPECT_LT(ProcessCpuSeconds() - cpu0, 0.03);
+}
 
 TEST(ThreadPoolTest, EveryTaskRunsExactlyOnceOverManyRuns) {
   ThreadPool pool(2);

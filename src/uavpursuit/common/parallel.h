@@ -14,11 +14,15 @@
 // - oneTBB (libtbb-dev) or Boost.Asio's thread_pool would add a dependency for ~150 lines, and TBB's work
 //   stealing would need a task_scheduler_observer for that per-thread init and this_task_arena indices for
 //   the per-thread scratch (evaluator's policy clones) that `thread_id` gives here.
-// - The persistent ThreadPool exists for VecEnv's ~1 ms steps (two threads measured 1.55x, docs/performance.md);
-//   the first exception of any task is rethrown on the calling thread after all tasks stop, as std::async would.
+// - The persistent ThreadPool exists for VecEnv's 20-500 us steps and MAPPO's minibatch parts, the
+//   AsyncWorker for the overlapped learner and MAPPO's rollout values; both hand over by spinning briefly
+//   before they sleep (a futex wake-up costs as much as a 16-env step; docs/performance.md). The first
+//   exception of any task is rethrown on the calling thread after all tasks stop, as std::async would.
 #pragma once
 
 #include <atomic>
+#include <chrono>
+#include <cstdint>
 #include <condition_variable>
 #include <exception>
 #include <functional>
@@ -59,19 +63,49 @@ inline void ParallelFor(int n, int threads, const std::function<void(int, int)>&
   if (error) std::rethrow_exception(error);
 }
 
-/// A persistent pool for short, repeated parallel loops (one VecEnv step is ~1 ms: starting threads per
-/// step would cost a large share of it). Run() blocks until every task is done; the calling thread works
-/// too. Tasks are claimed dynamically, so results must go to per-task slots (deterministic by design).
+namespace detail {
+/// Spins up to `us` microseconds for pred(); true as soon as it holds, false when the budget ran out.
+template <class Pred>
+bool SpinFor(int us, const Pred& pred) {
+  if (pred()) return true;
+  if (us <= 0) return false;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::microseconds(us);
+  for (int k = 1;; ++k) {
+#if defined(__x86_64__) || defined(__i386__)
+    __builtin_ia32_pause();
+#endif
+    if (pred()) return true;
+    if ((k & 63) == 0 && std::chrono::steady_clock::now() >= deadline) return false;
+  }
+}
+}  // namespace detail
+
+/// A persistent pool for short, repeated parallel loops (one VecEnv step of 16-256 envs is 30-500 us:
+/// starting threads per step would cost a large share of it). Run() blocks until every task is done; the
+/// calling thread works too. Tasks are claimed dynamically, so results must go to per-task slots
+/// (deterministic by design).
+///
+/// Hand-over: waking a sleeping thread through a futex costs 20-30 us on this machine, which is as long as a
+/// 16-env step. So a worker that finished its tasks first spins for `spin_us` microseconds watching for the
+/// next Run() before it sleeps, and Run() spins as long for the workers to finish before it sleeps; loops
+/// that follow each other closely (the envs' steps of a training, a benchmark) then hand over in well under a
+/// microsecond, and a pool left idle costs at most `spin_us` of CPU per worker before it sleeps. The spin
+/// changes when work starts, never which task computes what.
 class ThreadPool {
  public:
-  /// `threads` total workers including the caller (>= 1).
-  explicit ThreadPool(int threads) {
+  /// Default spin budget: about two 16-env steps, so consecutive steps stay hot while an idle pool stops
+  /// spinning quickly (docs/performance.md, "Both cores").
+  static constexpr int kDefaultSpinUs = 50;
+
+  /// `threads` total workers including the caller (>= 1); `spin_us` >= 0 (0: sleep at once, as a plain
+  /// condition-variable pool).
+  explicit ThreadPool(int threads, int spin_us = kDefaultSpinUs) : spin_us_(spin_us < 0 ? 0 : spin_us) {
     for (int t = 1; t < threads; ++t) workers_.emplace_back([this, t] { WorkerLoop(t); });
   }
   ~ThreadPool() {
     {
       std::lock_guard<std::mutex> lock(mu_);
-      stop_ = true;
+      stop_.store(true, std::memory_order_release);
     }
     cv_.notify_all();
     for (auto& w : workers_) w.join();
@@ -80,6 +114,7 @@ class ThreadPool {
   ThreadPool& operator=(const ThreadPool&) = delete;
 
   int size() const { return static_cast<int>(workers_.size()) + 1; }
+  int spin_us() const { return spin_us_; }
 
   /// Runs fn(task, thread_id) for task in [0, n). Rethrows the first exception after all tasks stop.
   void Run(int n, const std::function<void(int, int)>& fn) {
@@ -91,20 +126,24 @@ class ThreadPool {
       std::lock_guard<std::mutex> lock(mu_);
       fn_ = &fn;
       n_ = n;
-      next_.store(0);
-      busy_ = static_cast<int>(workers_.size());
+      next_.store(0, std::memory_order_relaxed);
+      busy_.store(static_cast<int>(workers_.size()), std::memory_order_relaxed);
       error_ = nullptr;
-      ++generation_;
+      generation_.fetch_add(1, std::memory_order_release);  // publishes fn_, n_, next_ to spinning workers
     }
-    cv_.notify_all();
+    cv_.notify_all();  // no system call when every worker is still spinning
     Work(0);
-    std::unique_lock<std::mutex> lock(mu_);
-    done_cv_.wait(lock, [this] { return busy_ == 0; });
+    if (!SpinUntil([this] { return busy_.load(std::memory_order_acquire) == 0; })) {
+      std::unique_lock<std::mutex> lock(mu_);
+      done_cv_.wait(lock, [this] { return busy_.load(std::memory_order_acquire) == 0; });
+    }
     fn_ = nullptr;
     if (error_) std::rethrow_exception(error_);
   }
 
  private:
+  template <class Pred>
+  bool SpinUntil(const Pred& pred) const { return detail::SpinFor(spin_us_, pred); }
   void Work(int tid) {
     for (;;) {
       const int i = next_.fetch_add(1);
@@ -119,31 +158,35 @@ class ThreadPool {
     }
   }
   void WorkerLoop(int tid) {
-    int seen = 0;
+    uint64_t seen = 0;
     for (;;) {
-      {
+      auto ready = [&] {
+        return stop_.load(std::memory_order_acquire) || generation_.load(std::memory_order_acquire) != seen;
+      };
+      if (!SpinUntil(ready)) {
         std::unique_lock<std::mutex> lock(mu_);
-        cv_.wait(lock, [&] { return stop_ || generation_ != seen; });
-        if (stop_) return;
-        seen = generation_;
+        cv_.wait(lock, ready);
       }
+      if (stop_.load(std::memory_order_acquire)) return;
+      seen = generation_.load(std::memory_order_acquire);
       Work(tid);
-      {
-        std::lock_guard<std::mutex> lock(mu_);
-        if (--busy_ == 0) done_cv_.notify_one();
+      if (busy_.fetch_sub(1, std::memory_order_acq_rel) == 1) {
+        std::lock_guard<std::mutex> lock(mu_);  // the caller tests busy_ under mu_ before it sleeps
+        done_cv_.notify_one();
       }
     }
   }
 
+  const int spin_us_;
   std::vector<std::thread> workers_;
   std::mutex mu_;
   std::condition_variable cv_, done_cv_;
   const std::function<void(int, int)>* fn_ = nullptr;
   int n_ = 0;
   std::atomic<int> next_{0};
-  int busy_ = 0;
-  int generation_ = 0;
-  bool stop_ = false;
+  std::atomic<int> busy_{0};
+  std::atomic<uint64_t> generation_{0};
+  std::atomic<bool> stop_{false};
   std::exception_ptr error_;
 };
 
@@ -153,15 +196,18 @@ class ThreadPool {
 /// changes before the matching Wait().
 class AsyncWorker {
  public:
-  /// `init` runs once on the worker thread before any job (e.g. per-thread compute settings).
-  explicit AsyncWorker(std::function<void()> init = {}) : thread_([this, init] {
-    if (init) init();
-    Loop();
-  }) {}
+  /// `init` runs once on the worker thread before any job (e.g. per-thread compute settings). `spin_us`: how
+  /// long the worker watches for the next job, and Wait() for the job's end, before sleeping (ThreadPool's
+  /// hand-over; 0 for jobs of milliseconds, where a futex wake-up does not matter).
+  explicit AsyncWorker(std::function<void()> init = {}, int spin_us = 0)
+      : spin_us_(spin_us), thread_([this, init] {
+          if (init) init();
+          Loop();
+        }) {}
   ~AsyncWorker() {
     {
       std::lock_guard<std::mutex> lock(mu_);
-      stop_ = true;
+      stop_.store(true, std::memory_order_release);
     }
     cv_.notify_all();
     thread_.join();
@@ -174,34 +220,39 @@ class AsyncWorker {
     {
       std::lock_guard<std::mutex> lock(mu_);
       job_ = std::move(job);
-      pending_ = true;
       error_ = nullptr;
+      pending_.store(true, std::memory_order_release);
     }
-    cv_.notify_all();
+    cv_.notify_all();  // no system call while the worker spins
   }
   /// Blocks until the submitted job (if any) finished; rethrows its exception once.
   void Wait() {
-    std::unique_lock<std::mutex> lock(mu_);
-    done_cv_.wait(lock, [this] { return !pending_; });
+    auto done = [this] { return !pending_.load(std::memory_order_acquire); };
+    if (!detail::SpinFor(spin_us_, done)) {
+      std::unique_lock<std::mutex> lock(mu_);
+      done_cv_.wait(lock, done);
+    }
+    std::lock_guard<std::mutex> lock(mu_);
     if (error_) {
       std::exception_ptr e = error_;
       error_ = nullptr;
       std::rethrow_exception(e);
     }
   }
-  bool busy() {
-    std::lock_guard<std::mutex> lock(mu_);
-    return pending_;
-  }
+  bool busy() const { return pending_.load(std::memory_order_acquire); }
 
  private:
   void Loop() {
+    auto ready = [this] {
+      return stop_.load(std::memory_order_acquire) || pending_.load(std::memory_order_acquire);
+    };
     for (;;) {
       std::function<void()> job;
+      detail::SpinFor(spin_us_, ready);
       {
         std::unique_lock<std::mutex> lock(mu_);
-        cv_.wait(lock, [this] { return stop_ || (pending_ && job_); });
-        if (stop_) return;
+        cv_.wait(lock, [this] { return stop_.load() || (pending_.load() && job_); });
+        if (stop_.load()) return;
         job = std::move(job_);
         job_ = nullptr;
       }
@@ -214,16 +265,17 @@ class AsyncWorker {
       {
         std::lock_guard<std::mutex> lock(mu_);
         error_ = err;
-        pending_ = false;
+        pending_.store(false, std::memory_order_release);
       }
       done_cv_.notify_all();
     }
   }
 
+  const int spin_us_;
   std::mutex mu_;
   std::condition_variable cv_, done_cv_;
   std::function<void()> job_;
-  bool pending_ = false, stop_ = false;
+  std::atomic<bool> pending_{false}, stop_{false};
   std::exception_ptr error_;
   std::thread thread_;  // last: starts after the members it uses exist
 };

@@ -276,6 +276,7 @@ class MappoLearner : public Learner, public PpoUpdater {
 
   using Learner::Act;
   ActOutput Act(const torch::Tensor& obs, const TrainClock&, bool explore) override {
+    if (explore) PrefetchValues(obs);
     torch::NoGradGuard no_grad;
     return Sample(actor_acting_->ForwardRaw(obs), explore);
   }
@@ -331,7 +332,9 @@ class MappoLearner : public Learner, public PpoUpdater {
       const auto as_tensor = [&](const float* p) {
         return torch::from_blob(const_cast<float*>(p), {r.B, N_, D_}, torch::kFloat32);
       };
-      CopyTensor(critic_->forward(as_tensor(t.obs)), r.vnorm.data() + step * A, A);
+      torch::Tensor values = TakePrefetchedValues(t.obs);
+      if (!values.defined()) values = critic_->forward(as_tensor(t.obs));
+      CopyTensor(values, r.vnorm.data() + step * A, A);
       // Bootstrap values: V of a truncated episode's last observation, and of every env's after the last step.
       float* boot = r.boot_norm.data() + step * A;
       std::fill(boot, boot + A, 0.0f);
@@ -590,6 +593,37 @@ class MappoLearner : public Learner, public PpoUpdater {
 
   void SetUpdateThreads(int threads) override {
     update_pool_ = threads >= 2 ? std::make_unique<ThreadPool>(2) : nullptr;
+    // The worker watches for the next step's forward for about one rollout step (16 envs: 100-200 us).
+    constexpr int kValueSpinUs = 250;
+    value_worker_ =
+        threads >= 2 ? std::make_unique<AsyncWorker>([] { nn::SetComputeThreadsHere(1); }, kValueSpinUs) : nullptr;
+  }
+
+  // The rollout's critic values on the second thread: an exploring Act starts the team value of the
+  // observations it acts on, so that the forward runs while the caller computes the actions and steps the
+  // envs; Observe takes it (TakePrefetchedValues) instead of computing it. The same forward on a thread
+  // with one compute thread, as the caller's, so the values are the same bits (MappoTest's thread-count test).
+  void PrefetchValues(const torch::Tensor& obs) {
+    if (!value_worker_) return;
+    TakePrefetchedValues(nullptr);  // an Act without its Observe: drop that one
+    prefetch_obs_ = obs.contiguous().clone();
+    value_worker_->Submit([this] {
+      torch::NoGradGuard no_grad;
+      prefetch_values_ = critic_->forward(prefetch_obs_).contiguous();
+    });
+    prefetch_pending_ = true;
+  }
+  // The prefetched values if they are of `obs` (the rollout's B x N x D floats), else undefined.
+  torch::Tensor TakePrefetchedValues(const float* obs) {
+    if (!prefetch_pending_) return {};
+    prefetch_pending_ = false;
+    value_worker_->Wait();
+    torch::Tensor v = std::move(prefetch_values_);
+    prefetch_values_ = torch::Tensor();
+    if (obs == nullptr || prefetch_obs_.numel() != static_cast<int64_t>(rollout_.B) * N_ * D_ ||
+        std::memcmp(prefetch_obs_.data_ptr<float>(), obs, prefetch_obs_.numel() * sizeof(float)) != 0)
+      return {};
+    return v;
   }
 
   // Actor: clipped surrogate on the stored pre-squash samples, minus the entropy bonus. The squashing's
@@ -776,6 +810,9 @@ class MappoLearner : public Learner, public PpoUpdater {
   Rng batch_rng_;  // minibatch permutations
   Rollout rollout_;
   std::unique_ptr<ThreadPool> update_pool_;  // two update threads (SetUpdateThreads), or none
+  std::unique_ptr<AsyncWorker> value_worker_;  // the rollout's critic forwards (SetUpdateThreads), or none
+  torch::Tensor prefetch_obs_, prefetch_values_;  // PrefetchValues' input and result
+  bool prefetch_pending_ = false;
 };
 
 // The defaults both methods share: MAPPO's (Yu et al. 2022, the reference implementation's) where they carry
