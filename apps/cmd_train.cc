@@ -27,6 +27,7 @@ constexpr int kExitNonFinite = 3;
 struct TrainFlags {
   std::string scenario;
   std::string algo = "brnn";
+  bool algo_given = false;  // --algo on the command line (else a --config's algo: key decides)
   int episodes = 3000;
   uint64_t seed = 1;
   std::string out;
@@ -43,7 +44,12 @@ void RunTrain(const TrainFlags& f) {
   if (f.episodes < 1) throw InputError("--episodes " + std::to_string(f.episodes) + ": must be >= 1");
   if (f.threads < 0) throw InputError("--threads " + std::to_string(f.threads) + ": must be >= 0 (0 = the learner's default)");
   if (f.out.empty()) throw InputError("--out: required");
-  const rl::TrainConfig defaults = rl::TrainCommandConfig(f.algo, "--algo");  // a rule or a typo: one line
+  // The learner: --algo, else the algo: of --config (or of the run's config on --resume), else brnn.
+  std::string config_path = f.config;
+  if (config_path.empty() && f.resume) config_path = f.out + "/config.yaml";
+  std::string algo = f.algo;
+  if (!f.algo_given && !config_path.empty() && PathExists(config_path)) algo = rl::TrainConfigAlgo(config_path, f.algo);
+  const rl::TrainConfig defaults = rl::TrainCommandConfig(algo, "--algo");  // a rule or a typo: one line
   env::Scenario sc = env::LoadScenario(f.scenario);
   const std::string file_channel = env::CommsToYaml(sc.comms) + "\n";
   ApplyCommsFlag(f.comms, &sc);
@@ -63,8 +69,6 @@ void RunTrain(const TrainFlags& f) {
   if (f.resume && !std::filesystem::exists(f.out + "/checkpoint.pt")) {
     throw InputError(f.out + "/checkpoint.pt: --resume given but there is no checkpoint (run without --resume to start)");
   }
-  std::string config_path = f.config;
-  if (config_path.empty() && f.resume) config_path = f.out + "/config.yaml";
   if (f.until_success < 0 || f.until_success > 1)
     throw InputError("--until-success " + std::to_string(f.until_success) + ": must be in (0, 1]");
   std::vector<std::string> sets = f.sets;
@@ -73,7 +77,7 @@ void RunTrain(const TrainFlags& f) {
     std::snprintf(buf, sizeof buf, "validation.until_success=%.17g", f.until_success);
     sets.push_back(buf);
   }
-  rl::TrainConfig cfg = rl::WithOverrides(config_path.empty() ? defaults : rl::LoadTrainConfig(config_path, f.algo), sets);
+  rl::TrainConfig cfg = rl::WithOverrides(config_path.empty() ? defaults : rl::LoadTrainConfig(config_path, algo), sets);
   if (cfg.validation.until_success > 0 && cfg.validation.every_episodes <= 0)
     throw InputError("--until-success: needs validation (validation.every_episodes > 0; the config " +
                      (config_path.empty() ? std::string("defaults") : config_path) + " has it off)");
@@ -177,7 +181,9 @@ void RegisterTrain(CLI::App& app) {
   for (const policy::MethodInfo* m : policy::MethodRegistry::Global().OfKind(policy::MethodKind::kLearned)) {
     about += "\n  " + m->name + ": " + m->summary;
   }
-  c->add_option("--algo", f->algo, "Learned method:" + about)->capture_default_str();
+  CLI::Option* algo_opt = c->add_option(
+      "--algo", f->algo, "Learned method (default: the algo: of --config if it has one, else brnn):" + about);
+  algo_opt->capture_default_str();
   c->add_option("--episodes", f->episodes, "Total episode budget (a resumed run continues up to it)")
       ->capture_default_str();
   c->add_option("--seed", f->seed, "Root seed (envs, initial weights, replay sampling, exploration noise)")
@@ -206,7 +212,10 @@ void RegisterTrain(CLI::App& app) {
   c->add_option("--stop-after", f->stop_after, "Testing: checkpoint and stop after this many episodes (0 = off)")
       ->capture_default_str();
   c->add_option("--comms", f->comms, std::string(kCommsHelp) + "\n(give the same --comms to --resume)");
-  c->callback([f] { RunTrain(*f); });
+  c->callback([f, algo_opt] {
+    f->algo_given = algo_opt->count() > 0;
+    RunTrain(*f);
+  });
 }
 
 }  // namespace uavpursuit::apps

@@ -59,6 +59,15 @@ grep -q "2 envs, $want thread" "$tmp/p0.log" || { head -2 "$tmp/p0.log"; fail "m
 "$bin" train --scenario "$sc" "${ppo[@]}" --threads 1 --out "$tmp/p1" > /dev/null 2>&1 || fail "mappo --threads 1"
 cmp -s "$tmp/p0/metrics.csv" "$tmp/p1/metrics.csv" || fail "mappo: metrics.csv differs between thread counts"
 cmp -s "$tmp/p0/learner.csv" "$tmp/p1/learner.csv" || fail "mappo: learner.csv differs between thread counts"
+# Without --algo the config's algo: decides (the run's own config on --resume); a contradicting --algo is refused.
+"$bin" train --scenario "$sc" --config "$tmp/p0/config.yaml" --episodes 6 --seed 2 --out "$tmp/p2" > "$tmp/p2.log" 2>&1 \
+  || { cat "$tmp/p2.log"; fail "train --config of a mappo run without --algo"; }
+grep -q "^train mappo on" "$tmp/p2.log" || { head -2 "$tmp/p2.log"; fail "train --config: expected the config's algo (mappo)"; }
+cmp -s "$tmp/p0/metrics.csv" "$tmp/p2/metrics.csv" || fail "train --config of a run's config.yaml: metrics.csv differs"
+"$bin" train --scenario "$sc" --episodes 8 --seed 2 --resume --out "$tmp/p2" > "$tmp/p3.log" 2>&1 \
+  || { cat "$tmp/p3.log"; fail "--resume of a mappo run without --algo"; }
+expect2 "--algo against the config's algo" "disagrees with --algo brnn" "$bin" train --scenario "$sc" --algo brnn \
+  --config "$tmp/p0/config.yaml" --episodes 1 --out "$tmp/b"
 old="$src/models/3v1_fan/brnn/metrics.csv"
 if [[ -f "$old" ]] && head -1 "$old" | grep -q "collisions$"; then
   expect2 "--x steps on a file without env_steps" "has no env_steps" "$bin" plot curves --input "$old" --x steps --out "$tmp/o.png"

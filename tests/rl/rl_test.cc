@@ -12,6 +12,7 @@
 #include "uavpursuit/env/scenario.h"
 #include "uavpursuit/eval/evaluator.h"
 #include "uavpursuit/policy/heuristic.h"
+#include "uavpursuit/policy/residual.h"
 #include "uavpursuit/rl/learner.h"
 #include "uavpursuit/rl/policy_file.h"
 #include "uavpursuit/rl/replay_buffer.h"
@@ -153,6 +154,12 @@ TEST(TrainConfigTest, YamlRoundTripAndBadValues) {
   expect_error("reward: {success: -1}\n", "success");
   expect_error("reward: {encircle_shaping: sometimes}\n", "encircle_shaping");
   expect_error("residual_on_heuristic: true\nresidual_on_intercept: true\n", "residual_on_intercept");
+  expect_error("residual_on: brnn\n", "residual_on");  // a learned method, not a rule
+  expect_error("residual_on: no_such_rule\n", "residual_on");
+  expect_error("residual_on: voronoi\nresidual_on_heuristic: true\n", "residual_on");
+  expect_error("residual_on: \"voronoi'\"\n", "residual_on");  // nothing the writer would have to escape
+  expect_error("residual_scale: 0\n", "residual_scale");
+  expect_error("residual_scale: 20\n", "residual_scale");
   expect_error("curriculum: {enabled: true, start_fraction: 0}\n", "start_fraction");
   // The shipped configs parse.
   EXPECT_NO_THROW(LoadTrainConfig(std::string(UAVP_SOURCE_DIR) + "/configs/brnn.yaml", "brnn"));
@@ -197,6 +204,69 @@ TEST(PolicyFileTest, SaveLoadGivesIdenticalActions) {
       EXPECT_EQ(got2[k], got[k]);
     }
   }
+}
+
+// residual_on / residual_scale: written only when set (every older config reads back as written), quoted,
+// and read back to the same config.
+TEST(TrainConfigTest, ResidualOnAnyRuleRoundTrips) {
+  const TrainConfig plain = DefaultTrainConfig("mappo_brnn");
+  EXPECT_EQ(TrainConfigToYaml(plain).find("residual_on: "), std::string::npos);
+  EXPECT_EQ(TrainConfigToYaml(plain).find("residual_scale"), std::string::npos);
+  const TrainConfig c =
+      ParseTrainConfig("algo: mappo_brnn\nresidual_on: \"pn:nav_constant=4\"\nresidual_scale: 0.25\n", "r.yaml", "mappo_brnn");
+  EXPECT_EQ(c.residual_on, "pn:nav_constant=4");
+  EXPECT_EQ(c.residual_scale, 0.25);
+  EXPECT_EQ(ResidualRuleSpec(c), "pn:nav_constant=4");
+  const std::string yaml = TrainConfigToYaml(c);
+  EXPECT_NE(yaml.find("residual_on: \"pn:nav_constant=4\"\n"), std::string::npos) << yaml;
+  const TrainConfig back = ParseTrainConfig(yaml, "back.yaml", "mappo_brnn");
+  EXPECT_EQ(TrainConfigToYaml(back), yaml);
+  TrainConfig legacy = plain;
+  legacy.residual_on_intercept = true;
+  EXPECT_EQ(ResidualRuleSpec(legacy), "intercept");
+}
+
+// residual_on: a policy file records the rule and the scale and flies clamp(rule + scale x actor).
+TEST(PolicyFileTest, ResidualOnVoronoiRecordsTheRuleAndTheScale) {
+  const env::Scenario sc = LoadSc("hard/3v1_fan");
+  const std::string dir = TempDir("residual_voronoi");
+  TrainConfig cfg = DefaultTrainConfig("brnn");
+  Rng rng(4);
+  auto learner = MakeLearner(cfg, sc.num_pursuers, sc.num_evaders, rng);
+  const int D = env::ObservationDim(sc.num_pursuers, sc.num_evaders);
+  PolicyHeader h{"brnn", sc.name, sc.num_pursuers, sc.num_evaders, D, cfg.net};
+  h.residual_on = "voronoi";
+  h.residual_scale = 0.3;
+  SavePolicyFile(dir + "/r.pt", h, learner->actor());
+  const PolicyHeader back = ReadPolicyHeader(dir + "/r.pt");
+  EXPECT_EQ(back.residual_on, "voronoi");
+  EXPECT_EQ(back.residual_scale, 0.3);
+  EXPECT_FALSE(back.residual_on_heuristic || back.residual_on_intercept);
+  auto pol = LoadPolicyFile(dir + "/r.pt", sc);
+  EXPECT_EQ(pol->name(), "brnn+voronoi");
+  const int n = 3;
+  std::vector<env::PursuitEnv> envs;
+  for (int b = 0; b < n; ++b) envs.emplace_back(&sc, &cfg.reward);
+  std::vector<const env::PursuitEnv*> ptrs;
+  std::vector<float> obs(static_cast<size_t>(n) * sc.num_pursuers * D);
+  for (int b = 0; b < n; ++b) {
+    envs[b].Reset(200 + b);
+    envs[b].Observe(obs.data() + static_cast<size_t>(b) * sc.num_pursuers * D);
+    ptrs.push_back(&envs[b]);
+  }
+  const torch::Tensor raw =
+      learner->Act(torch::from_blob(obs.data(), {n, sc.num_pursuers, D}, torch::kFloat32)).contiguous();
+  std::vector<float> got(static_cast<size_t>(n) * sc.num_pursuers * env::kActionDim);
+  pol->Act(ptrs.data(), n, obs.data(), got.data());
+  const policy::ResidualRule vor("voronoi", 0.3, sc, "test");
+  for (int b = 0; b < n; ++b) {
+    const size_t per = static_cast<size_t>(sc.num_pursuers) * env::kActionDim;
+    std::vector<float> want(raw.data_ptr<float>() + b * per, raw.data_ptr<float>() + (b + 1) * per);
+    vor.Apply(envs[b], want.data());
+    EXPECT_EQ(std::vector<float>(got.begin() + b * per, got.begin() + (b + 1) * per), want) << "b " << b;
+  }
+  // The same policy on another team (BRNN-RL is team-size independent): the rule is built for that scenario.
+  EXPECT_EQ(LoadPolicyFile(dir + "/r.pt", LoadSc("hard/4v1_fan"))->name(), "brnn+voronoi");
 }
 
 TEST(PolicyFileTest, ResidualPolicyAddsTheRuleAction) {
@@ -525,6 +595,34 @@ TEST(TrainTest, ResidualTrainingResumesExactly) {
   popt.out_dir = TempDir("residual_plain");
   Train(sc, plain, popt);
   EXPECT_NE(Slurp(popt.out_dir + "/metrics.csv"), Slurp(opt.out_dir + "/metrics.csv"));
+}
+
+// residual_on: voronoi at scale 0.5 (the generic residual path): recorded, resumes exactly, changes the run.
+TEST(TrainTest, ResidualOnVoronoiTrainingResumesExactly) {
+  torch::set_num_threads(1);
+  const env::Scenario sc = ShortScenario();
+  TrainConfig cfg = TinyConfig("brnn");
+  cfg.residual_on = "voronoi";
+  cfg.residual_scale = 0.5;
+  cfg.validation = {4, 8, 11};
+  TrainOptions opt;
+  opt.episodes = 8;
+  opt.seed = 3;
+  opt.out_dir = TempDir("residual_vor_a");
+  Train(sc, cfg, opt);
+  EXPECT_EQ(ReadPolicyHeader(opt.out_dir + "/policy.pt").residual_on, "voronoi");
+  EXPECT_EQ(ReadPolicyHeader(opt.out_dir + "/policy.pt").residual_scale, 0.5);
+  EXPECT_NE(Slurp(opt.out_dir + "/config.yaml").find("residual_on: \"voronoi\""), std::string::npos);
+  TrainOptions part = opt;
+  StopAndResume(sc, cfg, &part, "residual_vor_part", 4);
+  EXPECT_EQ(Slurp(part.out_dir + "/metrics.csv"), Slurp(opt.out_dir + "/metrics.csv"));
+  EXPECT_EQ(EnvActions(part.out_dir + "/policy.pt", sc), EnvActions(opt.out_dir + "/policy.pt", sc));
+  TrainConfig other = cfg;
+  other.residual_scale = 1.0;
+  TrainOptions oopt = opt;
+  oopt.out_dir = TempDir("residual_vor_scale1");
+  Train(sc, other, oopt);
+  EXPECT_NE(Slurp(oopt.out_dir + "/metrics.csv"), Slurp(opt.out_dir + "/metrics.csv"));
 }
 
 // twin_critic (clipped double Q): both critics and their optimisers are in the checkpoint (an interrupted run

@@ -30,6 +30,8 @@ class StateRulePolicy : public PursuerPolicy {
       ActOne(*envs[b], actions + static_cast<size_t>(b) * envs[b]->num_pursuers() * env::kActionDim);
   }
   bool needs_observations() const final { return false; }
+  /// One env's actions (num_pursuers * kActionDim), from a const rule: safe from several threads at once.
+  void ActState(const env::PursuitEnv& env, float* actions) const { ActOne(env, actions); }
 
  protected:
   /// Writes num_pursuers * kActionDim actions for one env.

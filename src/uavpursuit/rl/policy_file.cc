@@ -16,6 +16,7 @@
 #include "uavpursuit/nn/modules.h"
 #include "uavpursuit/policy/heuristic.h"
 #include "uavpursuit/policy/registry.h"
+#include "uavpursuit/policy/residual.h"
 #include "uavpursuit/rl/checkpoint.h"
 #include "uavpursuit/rl/learned_method.h"
 
@@ -39,6 +40,8 @@ std::string HeaderJson(const PolicyHeader& h) {
   if (h.net.comm != nn::CommLayer::kBiGru) j["comm_layer"] = nn::CommLayerName(h.net.comm);  // absent: bigru
   if (h.residual_on_heuristic) j["residual_on_heuristic"] = true;  // absent in older files: false
   if (h.residual_on_intercept) j["residual_on_intercept"] = true;  // likewise
+  if (!h.residual_on.empty()) j["residual_on"] = h.residual_on;  // likewise: none
+  if (h.residual_scale != 1.0) j["residual_scale"] = h.residual_scale;  // likewise: 1
   return j.dump();
 }
 
@@ -92,6 +95,10 @@ PolicyHeader ReadFileParts(const std::string& path, std::string* actor_bytes) {
       throw InputError(path + ": comm_layer: unknown communication layer '" + comm + "' (bigru, mean, none)");
     h.residual_on_heuristic = j.value("residual_on_heuristic", false);
     h.residual_on_intercept = j.value("residual_on_intercept", false);
+    h.residual_on = j.value("residual_on", std::string());
+    h.residual_scale = j.value("residual_scale", 1.0);
+    if ((!h.residual_on.empty()) + h.residual_on_heuristic + h.residual_on_intercept > 1)
+      throw InputError(path + ": residual_on: at most one of residual_on, residual_on_heuristic and residual_on_intercept");
     // The header sizes networks and buffers: out-of-range values are a damaged or foreign file, refused before
     // anything is allocated (the ranges of the training config and the env).
     auto in_range = [&](const char* key, int v, int lo, int hi) {
@@ -127,8 +134,9 @@ PolicyHeader ReadFileParts(const std::string& path, std::string* actor_bytes) {
 // A trained actor as a PursuerPolicy: one batched forward per Act, no noise, no grad.
 class TorchPolicy : public policy::PursuerPolicy {
  public:
-  TorchPolicy(PolicyHeader h, std::string actor_bytes, const std::string& path)
-      : h_(std::move(h)), bytes_(std::move(actor_bytes)) {
+  TorchPolicy(PolicyHeader h, std::string actor_bytes, const std::string& path,
+              std::shared_ptr<const policy::ResidualRule> residual)
+      : h_(std::move(h)), bytes_(std::move(actor_bytes)), residual_(std::move(residual)) {
     actor_ = GetLearnedMethod(h_.algo, path + ": algo").MakeActor(h_.num_pursuers, h_.num_evaders, h_.net);
     try {
       CheckArchiveTypes(bytes_, path, "policy file (actor weights)");
@@ -161,17 +169,18 @@ class TorchPolicy : public policy::PursuerPolicy {
       a = actor_->Forward(o).contiguous();
     }
     std::memcpy(actions, a.data_ptr<float>(), sizeof(float) * static_cast<size_t>(a.numel()));
-    if (h_.residual_on_heuristic || h_.residual_on_intercept) {
+    if (residual_) {
       UAVP_CHECK(envs != nullptr);  // a residual policy reads the envs' states
       const size_t per = static_cast<size_t>(h_.num_pursuers) * env::kActionDim;
-      for (int b = 0; b < n; ++b) policy::AddRuleActions(h_.residual_on_intercept, *envs[b], actions + b * per);
+      for (int b = 0; b < n; ++b) residual_->Apply(*envs[b], actions + b * per);
     }
   }
 
-  std::unique_ptr<PursuerPolicy> Clone() const override { return std::make_unique<TorchPolicy>(h_, bytes_, path_); }
-  std::string name() const override {
-    return h_.residual_on_heuristic ? h_.algo + "+heuristic" : h_.residual_on_intercept ? h_.algo + "+intercept" : h_.algo;
+  // The clones share the residual rule (const and stateless).
+  std::unique_ptr<PursuerPolicy> Clone() const override {
+    return std::make_unique<TorchPolicy>(h_, bytes_, path_, residual_);
   }
+  std::string name() const override { return residual_ ? h_.algo + "+" + residual_->spec() : h_.algo; }
 
  private:
   // A channel that is not perfect or a team of varying size: each pursuer acts on the messages it holds
@@ -189,6 +198,7 @@ class TorchPolicy : public policy::PursuerPolicy {
   torch::nn::Module& module() { return actor_->module(); }
   PolicyHeader h_;
   std::string bytes_, path_;
+  std::shared_ptr<const policy::ResidualRule> residual_;  // null: the actor's actions as they are
   std::unique_ptr<ActorNetwork> actor_;
   std::vector<float> msgs_, mask_;  // ActDecentralized's buffers
 };
@@ -242,7 +252,16 @@ std::unique_ptr<policy::PursuerPolicy> LoadPolicyFile(const std::string& path, c
   PolicyHeader run = h;  // the actor runs on the scenario's team
   run.num_pursuers = sc.num_pursuers;
   run.obs_dim = env::ObservationDim(sc.num_pursuers, sc.num_evaders);
-  return std::make_unique<TorchPolicy>(run, std::move(bytes), path);
+  std::shared_ptr<const policy::ResidualRule> residual;
+  const std::string rule = ResidualRuleSpec(h);
+  if (!rule.empty()) residual = std::make_shared<policy::ResidualRule>(rule, h.residual_scale, sc, path + ": residual_on");
+  return std::make_unique<TorchPolicy>(run, std::move(bytes), path, std::move(residual));
+}
+
+std::string ResidualRuleSpec(const PolicyHeader& h) {
+  if (h.residual_on_heuristic) return "heuristic";
+  if (h.residual_on_intercept) return "intercept";
+  return h.residual_on;
 }
 
 }  // namespace uavpursuit::rl

@@ -28,7 +28,13 @@ struct PolicyHeader {
   bool residual_on_heuristic = false;
   /// ... or on the intercept command (TrainConfig::residual_on_intercept).
   bool residual_on_intercept = false;
+  /// ... or on any state rule by spec (TrainConfig::residual_on, policy/residual.h), with the actor's weight.
+  std::string residual_on;
+  double residual_scale = 1.0;
 };
+
+/// The rule a policy's actions are residual on ("heuristic", "intercept", residual_on's spec), or "".
+std::string ResidualRuleSpec(const PolicyHeader& h);
 
 /// Writes `actor` (a BrnnActor or MaddpgActor matching `header`) atomically to `path`.
 void SavePolicyFile(const std::string& path, const PolicyHeader& header, torch::nn::Module& actor);

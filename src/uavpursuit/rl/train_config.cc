@@ -9,6 +9,7 @@
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/config/yaml_reader.h"
 #include "uavpursuit/policy/registry.h"
+#include "uavpursuit/policy/residual.h"
 #include "uavpursuit/rl/learned_method.h"
 
 #include <yaml-cpp/yaml.h>
@@ -64,6 +65,7 @@ std::vector<Rule> Rules(const TrainConfig& c) {
       {"grad_clip", c.grad_clip, -1e9, 1e9, false},
       {"reward_scale", c.reward_scale, 0, 1e6, true},
       {"action_l2", c.action_l2, 0, 1e6, false},
+      {"residual_scale", c.residual_scale, 0, 10, true},
       {"checkpoint_every_episodes", double(c.checkpoint_every_episodes), 1, 1e9, false},
       {"validation.every_episodes", double(c.validation.every_episodes), 0, 1e9, false},
       {"validation.episodes", double(c.validation.episodes), 1, 1e6, false},
@@ -175,6 +177,20 @@ TrainConfig Read(const config::MapReader& m, const std::string& algo_default) {
   c.residual_on_intercept = m.Bool("residual_on_intercept", c.residual_on_intercept);
   if (c.residual_on_heuristic && c.residual_on_intercept)
     m.Fail("residual_on_intercept", "true", "at most one of residual_on_heuristic and residual_on_intercept");
+  c.residual_on = m.String("residual_on", c.residual_on);
+  if (!c.residual_on.empty()) {
+    const policy::MethodRegistry& reg = policy::MethodRegistry::Global();
+    const policy::MethodInfo* info = policy::IsResidualSpecText(c.residual_on)
+                                         ? reg.Find(c.residual_on.substr(0, c.residual_on.find(':')))
+                                         : nullptr;
+    if (info == nullptr || info->kind != policy::MethodKind::kRule)
+      m.Fail("residual_on", c.residual_on,
+             "a registered rule, with its parameters as in --policy (" + reg.Names(policy::MethodKind::kRule) + ")");
+    if (c.residual_on_heuristic || c.residual_on_intercept)
+      m.Fail("residual_on", c.residual_on,
+             "at most one of residual_on, residual_on_heuristic and residual_on_intercept");
+  }
+  c.residual_scale = m.Double("residual_scale", c.residual_scale);
   c.twin_critic = m.Bool("twin_critic", c.twin_critic);
   if (m.Has("validation")) {
     const config::MapReader vm = m.Map("validation");
@@ -267,6 +283,12 @@ bool TrainConfig::IsValid(std::string* error) const {
   return reward.IsValid(error);
 }
 
+std::string ResidualRuleSpec(const TrainConfig& c) {
+  if (c.residual_on_heuristic) return "heuristic";
+  if (c.residual_on_intercept) return "intercept";
+  return c.residual_on;
+}
+
 bool IsOnPolicy(const std::string& algo) {
   const policy::MethodInfo* m = policy::MethodRegistry::Global().Find(algo);
   return m != nullptr && m->learned != nullptr && m->learned->OnPolicy();
@@ -311,6 +333,14 @@ TrainConfig WithOverrides(const TrainConfig& base, const std::vector<std::string
   YAML::Emitter em;
   em << root;
   return ParseTrainConfig(em.c_str(), "--set (config + overrides)", base.algo);
+}
+
+std::string TrainConfigAlgo(const std::string& path, const std::string& fallback) {
+  const config::MapReader m = config::LoadYamlFile(path);
+  std::vector<std::string> learners;
+  for (const policy::MethodInfo* l : policy::MethodRegistry::Global().OfKind(policy::MethodKind::kLearned))
+    learners.push_back(l->name);
+  return m.Enum("algo", learners, fallback);
 }
 
 TrainConfig LoadTrainConfig(const std::string& path, const std::string& algo_default) {
@@ -370,6 +400,9 @@ std::string TrainConfigToYaml(const TrainConfig& c) {
   os << "overlap_updates: " << (c.overlap_updates ? "true" : "false") << "\n";
   os << "residual_on_heuristic: " << (c.residual_on_heuristic ? "true" : "false") << "\n";
   os << "residual_on_intercept: " << (c.residual_on_intercept ? "true" : "false") << "\n";
+  // Only when set, so every config written before the keys reads back as it was written.
+  if (!c.residual_on.empty()) os << "residual_on: \"" << c.residual_on << "\"\n";  // IsResidualSpecText: no escapes
+  if (c.residual_scale != TrainConfig{}.residual_scale) os << "residual_scale: " << Num{c.residual_scale} << "\n";
   os << "twin_critic: " << (c.twin_critic ? "true" : "false") << "\n";
   os << "validation:\n";
   os << "  every_episodes: " << c.validation.every_episodes << "\n";

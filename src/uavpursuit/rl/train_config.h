@@ -128,6 +128,13 @@ struct TrainConfig {
   bool residual_on_heuristic = false;
   /// The same on the intercept (lead-pursuit) command, policy::InterceptActions. At most one of the two.
   bool residual_on_intercept = false;
+  /// Residual actions on any registered rule that reads the envs' states, by spec (policy/residual.h; e.g.
+  /// "voronoi", "pn:nav_constant=4"): the pursuers fly clamp(rule + residual_scale x actor action). Empty:
+  /// none. At most one of residual_on, residual_on_heuristic and residual_on_intercept.
+  std::string residual_on;
+  /// The actor's weight in the residual sum (any residual key; (0, 10]): below 1 the learner starts closer to
+  /// the rule and explores less far from it.
+  double residual_scale = 1.0;
   ValidationConfig validation;
   /// On-policy learners only (key ppo:, written for them only).
   PpoConfig ppo;
@@ -139,6 +146,9 @@ struct TrainConfig {
 /// Reads a config file; absent keys keep the defaults of `algo_default` (the --algo flag), "algo" in the file
 /// must agree with it if present. Throws InputError naming the file, key and rule.
 TrainConfig LoadTrainConfig(const std::string& path, const std::string& algo_default);
+/// The learner a config file names (its algo: key; InputError if that is not a learned method), or
+/// `fallback` if it names none.
+std::string TrainConfigAlgo(const std::string& path, const std::string& fallback);
 /// Same from YAML text (tests).
 TrainConfig ParseTrainConfig(const std::string& yaml_text, const std::string& label, const std::string& algo_default);
 /// `base` with command-line overrides KEY=VALUE (nested keys with dots, e.g. curriculum.enabled=true,
@@ -146,6 +156,8 @@ TrainConfig ParseTrainConfig(const std::string& yaml_text, const std::string& la
 TrainConfig WithOverrides(const TrainConfig& base, const std::vector<std::string>& sets);
 /// Whether `algo` names an on-policy learned method (rl::LearnedMethod::OnPolicy); false for unknown names.
 bool IsOnPolicy(const std::string& algo);
+/// The rule a config's actions are residual on ("heuristic", "intercept", residual_on's spec), or "".
+std::string ResidualRuleSpec(const TrainConfig& c);
 /// Defaults for an algorithm (no file).
 TrainConfig DefaultTrainConfig(const std::string& algo);
 /// What `train --algo` uses without --config (rl::LearnedMethod::TrainCommandConfig); InputError naming

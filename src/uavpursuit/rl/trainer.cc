@@ -22,6 +22,7 @@
 #include "uavpursuit/report/training_log.h"
 #include "uavpursuit/nn/modules.h"
 #include "uavpursuit/policy/heuristic.h"
+#include "uavpursuit/policy/residual.h"
 #include "uavpursuit/rl/checkpoint.h"
 #include "uavpursuit/rl/learner.h"
 #include "uavpursuit/rl/policy_file.h"
@@ -78,6 +79,8 @@ class Run {
                               DeriveSeed(opt.seed, kDropoutStream)})),
         ckpt_path_(opt.out_dir + "/checkpoint.pt") {
     learner_->SetUpdateThreads(opt.env_threads);
+    const std::string rule = ResidualRuleSpec(cfg_);
+    if (!rule.empty()) residual_ = std::make_unique<policy::ResidualRule>(rule, cfg_.residual_scale, base_, "residual_on");
   }
 
   TrainResult Go(const std::function<void(const TrainProgress&)>& progress);
@@ -142,6 +145,7 @@ class Run {
   env::VecEnv venv_;
   Rng init_rng_;
   std::unique_ptr<Learner> learner_;
+  std::unique_ptr<policy::ResidualRule> residual_;  // the rule the actions are residual on, or null
   std::string ckpt_path_;
   LoopState st_;
   // Wall time of the whole run: this process's (since t0_) plus what the checkpoint recorded before it
@@ -301,6 +305,8 @@ void Run::SavePolicy(const std::string& name) {
   h.net = cfg_.net;
   h.residual_on_heuristic = cfg_.residual_on_heuristic;
   h.residual_on_intercept = cfg_.residual_on_intercept;
+  h.residual_on = cfg_.residual_on;
+  h.residual_scale = cfg_.residual_scale;
   SavePolicyFile(opt_.out_dir + "/" + name, h, learner_->actor());
 }
 
@@ -371,13 +377,12 @@ void Run::ActAndStep(TrainResult::Split* split) {
   // Step, hand over the transitions (next obs is the post-step obs, before any reset), record episodes.
   {
     ScopedTimer timer(&split->env_s);
-    if (cfg_.residual_on_heuristic || cfg_.residual_on_intercept) {
-      // The envs fly clamp(rule + action); the learner keeps the actor's (residual) action.
+    if (residual_) {
+      // The envs fly clamp(rule + scale x action); the learner keeps the actor's (residual) action.
       const size_t per = static_cast<size_t>(n_p_) * env::kActionDim;
-      const bool intercept = cfg_.residual_on_intercept;
-      venv_.StepWith(env_actions_.data(), [this, per, intercept](int b, const env::PursuitEnv& e, float* a) {
+      venv_.StepWith(env_actions_.data(), [this, per](int b, const env::PursuitEnv& e, float* a) {
         std::memcpy(a, actions_.data() + b * per, per * sizeof(float));
-        policy::AddRuleActions(intercept, e, a);
+        residual_->Apply(e, a);
       });
     } else {
       venv_.Step(actions_.data());
