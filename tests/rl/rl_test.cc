@@ -206,6 +206,27 @@ TEST(PolicyFileTest, SaveLoadGivesIdenticalActions) {
   }
 }
 
+// n envs of `sc`, reset from seeds seed0, seed0 + 1, ... and observed: the inputs of a policy's Act.
+struct LiveEnvs {
+  LiveEnvs(const env::Scenario& sc, const env::RewardConfig* reward, int n_envs, uint64_t seed0)
+      : n(n_envs), D(env::ObservationDim(sc.num_pursuers, sc.num_evaders)) {
+    envs.reserve(n);  // ptrs point into it
+    obs.resize(static_cast<size_t>(n) * sc.num_pursuers * D);
+    for (int b = 0; b < n; ++b) {
+      envs.emplace_back(&sc, reward);
+      envs[b].Reset(seed0 + b);
+      envs[b].Observe(obs.data() + static_cast<size_t>(b) * sc.num_pursuers * D);
+      ptrs.push_back(&envs[b]);
+    }
+  }
+  LiveEnvs(const LiveEnvs&) = delete;
+  LiveEnvs& operator=(const LiveEnvs&) = delete;
+  int n, D;
+  std::vector<env::PursuitEnv> envs;
+  std::vector<const env::PursuitEnv*> ptrs;
+  std::vector<float> obs;
+};
+
 // residual_on / residual_scale: written only when set (every older config reads back as written), quoted,
 // and read back to the same config.
 TEST(TrainConfigTest, ResidualOnAnyRuleRoundTrips) {
@@ -245,15 +266,10 @@ TEST(PolicyFileTest, ResidualOnVoronoiRecordsTheRuleAndTheScale) {
   auto pol = LoadPolicyFile(dir + "/r.pt", sc);
   EXPECT_EQ(pol->name(), "brnn+voronoi");
   const int n = 3;
-  std::vector<env::PursuitEnv> envs;
-  for (int b = 0; b < n; ++b) envs.emplace_back(&sc, &cfg.reward);
-  std::vector<const env::PursuitEnv*> ptrs;
-  std::vector<float> obs(static_cast<size_t>(n) * sc.num_pursuers * D);
-  for (int b = 0; b < n; ++b) {
-    envs[b].Reset(200 + b);
-    envs[b].Observe(obs.data() + static_cast<size_t>(b) * sc.num_pursuers * D);
-    ptrs.push_back(&envs[b]);
-  }
+  LiveEnvs live(sc, &cfg.reward, n, 200);
+  std::vector<float>& obs = live.obs;
+  const std::vector<env::PursuitEnv>& envs = live.envs;
+  const std::vector<const env::PursuitEnv*>& ptrs = live.ptrs;
   const torch::Tensor raw =
       learner->Act(torch::from_blob(obs.data(), {n, sc.num_pursuers, D}, torch::kFloat32)).contiguous();
   std::vector<float> got(static_cast<size_t>(n) * sc.num_pursuers * env::kActionDim);
@@ -288,15 +304,10 @@ TEST(PolicyFileTest, ResidualPolicyAddsTheRuleAction) {
   auto pol = LoadPolicyFile(dir + "/r.pt", sc);
   EXPECT_EQ(pol->name(), intercept ? "brnn+intercept" : "brnn+heuristic");
   const int n = 4;
-  std::vector<env::PursuitEnv> envs;
-  for (int b = 0; b < n; ++b) envs.emplace_back(&sc, &cfg.reward);
-  std::vector<const env::PursuitEnv*> ptrs;
-  std::vector<float> obs(static_cast<size_t>(n) * sc.num_pursuers * D);
-  for (int b = 0; b < n; ++b) {
-    envs[b].Reset(100 + b);
-    envs[b].Observe(obs.data() + static_cast<size_t>(b) * sc.num_pursuers * D);
-    ptrs.push_back(&envs[b]);
-  }
+  LiveEnvs live(sc, &cfg.reward, n, 100);
+  std::vector<float>& obs = live.obs;
+  const std::vector<env::PursuitEnv>& envs = live.envs;
+  const std::vector<const env::PursuitEnv*>& ptrs = live.ptrs;
   const torch::Tensor raw =
       learner->Act(torch::from_blob(obs.data(), {n, sc.num_pursuers, D}, torch::kFloat32)).contiguous();
   std::vector<float> got(static_cast<size_t>(n) * sc.num_pursuers * env::kActionDim);
@@ -557,17 +568,9 @@ TEST(TrainTest, UntilSuccessStopsAtTheFirstValidationThatReachesTheTarget) {
 std::vector<float> EnvActions(const std::string& path, const env::Scenario& sc) {
   auto pol = LoadPolicyFile(path, sc);
   const env::RewardConfig reward;
-  const int D = env::ObservationDim(sc.num_pursuers, sc.num_evaders), n = 3;
-  std::vector<env::PursuitEnv> envs;
-  for (int b = 0; b < n; ++b) envs.emplace_back(&sc, &reward);
-  std::vector<const env::PursuitEnv*> ptrs;
-  std::vector<float> obs(static_cast<size_t>(n) * sc.num_pursuers * D), act(obs.size() / D * env::kActionDim);
-  for (int b = 0; b < n; ++b) {
-    envs[b].Reset(7 + b);
-    envs[b].Observe(obs.data() + static_cast<size_t>(b) * sc.num_pursuers * D);
-    ptrs.push_back(&envs[b]);
-  }
-  pol->Act(ptrs.data(), n, obs.data(), act.data());
+  LiveEnvs live(sc, &reward, 3, 7);
+  std::vector<float> act(live.obs.size() / live.D * env::kActionDim);
+  pol->Act(live.ptrs.data(), live.n, live.obs.data(), act.data());
   return act;
 }
 

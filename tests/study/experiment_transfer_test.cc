@@ -124,7 +124,7 @@ TEST(ExperimentTransferTest, EvaluatesOnTheTargetsRecordsRefusalsAndReports) {
   RunExperiment(c, opt, {});
   // BRNN-RL and the rule run on the 4- and 2-pursuer fans with the evaluation's episodes; MADDPG (networks
   // sized for 3 pursuers) is refused with the reason, not an error.
-  for (const std::string& t : {"4v1_fan", "two"}) {
+  for (const std::string t : {"4v1_fan", "two"}) {
     const std::string key = TransferKey("fan", t);
     for (const auto& [m, seed] : std::vector<std::pair<std::string, int>>{{"brnn", 1}, {"intercept", 0}}) {
       const std::string csv = EvalPath(opt.out_dir, key, m, seed, ".episodes.csv");

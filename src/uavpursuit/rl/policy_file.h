@@ -29,7 +29,7 @@ struct PolicyHeader {
   /// ... or on the intercept command (TrainConfig::residual_on_intercept).
   bool residual_on_intercept = false;
   /// ... or on any state rule by spec (TrainConfig::residual_on, policy/residual.h), with the actor's weight.
-  std::string residual_on;
+  std::string residual_on = "";
   double residual_scale = 1.0;
 };
 

@@ -131,7 +131,7 @@ struct TrainConfig {
   /// Residual actions on any registered rule that reads the envs' states, by spec (policy/residual.h; e.g.
   /// "voronoi", "pn:nav_constant=4"): the pursuers fly clamp(rule + residual_scale x actor action). Empty:
   /// none. At most one of residual_on, residual_on_heuristic and residual_on_intercept.
-  std::string residual_on;
+  std::string residual_on = "";
   /// The actor's weight in the residual sum (any residual key; (0, 10]): below 1 the learner starts closer to
   /// the rule and explores less far from it.
   double residual_scale = 1.0;
