@@ -195,7 +195,9 @@ TEST(CommsChannelTest, IidLossRateAndFallbacks) {
           ++links;
           held += none_masks[d][r * N + s] > 0;
           // The same draws: whatever arrived this decision is held under `last` too; `last` holds more.
-          if (none_masks[d][r * N + s] > 0) ASSERT_GT(last_masks[d][r * N + s], 0);
+          if (none_masks[d][r * N + s] > 0) {
+            ASSERT_GT(last_masks[d][r * N + s], 0);
+          }
           last_held += last_masks[d][r * N + s] > 0;
         }
       }

@@ -46,7 +46,9 @@ TEST(ObservationTest, ObserveIsTheBlocksAtTheirOffsets) {
     EXPECT_EQ(o[kOwnTime], t_frac);
     if (i == 1) {  // lost: only the time
       for (int f = 0; f < D; ++f) {
-        if (f != kOwnTime) EXPECT_EQ(o[f], 0.0f) << "feature " << f;
+        if (f != kOwnTime) {
+          EXPECT_EQ(o[f], 0.0f) << "feature " << f;
+        }
       }
       continue;
     }

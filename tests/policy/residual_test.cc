@@ -57,12 +57,15 @@ TEST(ResidualRuleTest, AddsTheScaledActionToEveryStateRule) {
         EXPECT_EQ(got[k], want) << "k " << k;
         clamped += std::abs(rule[k] + static_cast<float>(scale) * learned[k]) > 1.0f;
       }
-      if (scale == 1.0) EXPECT_GT(clamped, 0) << "the clamp is exercised";
+      if (scale == 1.0) {
+        EXPECT_GT(clamped, 0) << "the clamp is exercised";
+      }
     }
   }
 }
 
-// The keys before residual_on: AddRuleActions is what they flew; the same bits through ResidualRule.
+// The keys before residual_on flew clamp(actions[k] + rule[k], -1, 1) (the trainer's and the policy file's
+// AddRuleActions before ResidualRule): the same bits through ResidualRule at scale 1.
 TEST(ResidualRuleTest, HeuristicAndInterceptAtScaleOneAreTheOlderResidual) {
   const env::Scenario sc = test::LoadShipped("3v1_fan");
   const env::RewardConfig reward;
@@ -74,8 +77,9 @@ TEST(ResidualRuleTest, HeuristicAndInterceptAtScaleOneAreTheOlderResidual) {
     for (int rep = 0; rep < 50; ++rep) {
       std::vector<float> a(static_cast<size_t>(sc.num_pursuers) * env::kActionDim);
       for (float& x : a) x = static_cast<float>(rng.Uniform(-1.5, 1.5));
-      std::vector<float> old = a;
-      AddRuleActions(intercept, e, old.data());
+      std::vector<float> old = a, rule(a.size());
+      (intercept ? InterceptActions : HeuristicActions)(e, rule.data());
+      for (size_t k = 0; k < a.size(); ++k) old[k] = std::clamp(old[k] + rule[k], -1.0f, 1.0f);
       r.Apply(e, a.data());
       ASSERT_EQ(a, old);
     }

@@ -88,16 +88,6 @@ void InterceptActions(const env::PursuitEnv& env, float* actions) {
   PointAlong(env, m, who, r, actions);
 }
 
-void AddRuleActions(bool intercept, const env::PursuitEnv& env, float* actions) {
-  constexpr int kMax = env::PursuitEnv::kMaxUavs * env::kActionDim;
-  float h[kMax];
-  (intercept ? InterceptActions : HeuristicActions)(env, h);
-  const int n = env.num_pursuers() * env::kActionDim;
-  for (int k = 0; k < n; ++k) actions[k] = std::clamp(actions[k] + h[k], -1.0f, 1.0f);
-}
-
-void AddHeuristicActions(const env::PursuitEnv& env, float* actions) { AddRuleActions(false, env, actions); }
-
 void AssignNearestBalanced(const env::PursuitEnv& env, int m, const int* who, int* assigned, double* dist,
                            int* count) {
   struct Pair {

@@ -16,10 +16,6 @@ void HeuristicActions(const env::PursuitEnv& env, float* actions);
 /// maximum speed (the earliest positive root of |r + v_e t| = v_max t), at maximum speed; pure pursuit when
 /// the evader is as fast as the pursuer. Not in the paper; `uavpursuit eval --policy intercept`.
 void InterceptActions(const env::PursuitEnv& env, float* actions);
-/// Residual actions: actions[k] <- clamp(actions[k] + heuristic[k], -1, 1) for one env's pursuers.
-void AddHeuristicActions(const env::PursuitEnv& env, float* actions);
-/// AddHeuristicActions, or the same with InterceptActions when `intercept`.
-void AddRuleActions(bool intercept, const env::PursuitEnv& env, float* actions);
 
 // ---- Shared by the rules (heuristic, intercept, pn, encircle) ----
 /// Sets every pursuer's action to (0, 0, max speed) and lists the live pursuers with a live target: who[q],

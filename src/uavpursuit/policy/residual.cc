@@ -9,27 +9,24 @@
 
 namespace uavpursuit::policy {
 
-bool IsResidualSpecText(const std::string& spec) {
-  if (spec.empty() || spec.size() > 200) return false;
+const MethodInfo* ResidualRuleMethod(const std::string& spec) {
+  if (spec.empty() || spec.size() > 200) return nullptr;
   for (char ch : spec) {
     const unsigned char c = static_cast<unsigned char>(ch);
     if (!(std::isalnum(c) || c == '_' || c == ':' || c == '=' || c == ',' || c == '.' || c == '-' || c == '+'))
-      return false;
+      return nullptr;
   }
-  return true;
+  const MethodInfo* info = MethodRegistry::Global().Find(spec.substr(0, spec.find(':')));
+  return info != nullptr && info->kind == MethodKind::kRule ? info : nullptr;
 }
 
 ResidualRule::ResidualRule(const std::string& spec, double scale, const env::Scenario& sc, const std::string& context)
     : spec_(spec), scale_(scale), scale_f_(static_cast<float>(scale)) {
   if (!(scale > 0 && scale <= 10))
     throw InputError(context + ": residual_scale = " + config::Fmt(scale) + ": must be in (0, 10]");
-  const MethodRegistry& reg = MethodRegistry::Global();
-  const std::string rules = reg.Names(MethodKind::kRule);
-  if (!IsResidualSpecText(spec))
+  const std::string rules = MethodRegistry::Global().Names(MethodKind::kRule);
+  if (ResidualRuleMethod(spec) == nullptr)
     throw InputError(context + " = '" + spec + "': must be a registered rule with its parameters (" + rules + ")");
-  const MethodInfo* info = reg.Find(spec.substr(0, spec.find(':')));
-  if (info == nullptr || info->kind != MethodKind::kRule)
-    throw InputError(context + " = " + spec + ": must be a registered rule (" + rules + ")");
   owner_ = MakePolicy(spec, sc, context);
   rule_ = dynamic_cast<const StateRulePolicy*>(owner_.get());
   if (rule_ == nullptr)

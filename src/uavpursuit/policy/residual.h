@@ -15,9 +15,12 @@
 
 namespace uavpursuit::policy {
 
-/// Characters a residual rule spec may hold (a rule name and its key=value parameters); the configs write the
-/// spec back quoted, so nothing in it may need escaping.
-bool IsResidualSpecText(const std::string& spec);
+struct MethodInfo;
+
+/// The registered rule a residual spec names, or nullptr: a spec is a rule's name with its key=value
+/// parameters, in characters that need no escaping when a config writes it back quoted (names, digits and
+/// `:=,.+-_`). Parameter values are checked when the rule is built (ResidualRule).
+const MethodInfo* ResidualRuleMethod(const std::string& spec);
 
 class ResidualRule {
  public:

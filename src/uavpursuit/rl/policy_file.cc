@@ -14,7 +14,6 @@
 #include "uavpursuit/common/json_file.h"
 #include "uavpursuit/env/pursuit_env.h"
 #include "uavpursuit/nn/modules.h"
-#include "uavpursuit/policy/heuristic.h"
 #include "uavpursuit/policy/registry.h"
 #include "uavpursuit/policy/residual.h"
 #include "uavpursuit/rl/checkpoint.h"

@@ -179,13 +179,10 @@ TrainConfig Read(const config::MapReader& m, const std::string& algo_default) {
     m.Fail("residual_on_intercept", "true", "at most one of residual_on_heuristic and residual_on_intercept");
   c.residual_on = m.String("residual_on", c.residual_on);
   if (!c.residual_on.empty()) {
-    const policy::MethodRegistry& reg = policy::MethodRegistry::Global();
-    const policy::MethodInfo* info = policy::IsResidualSpecText(c.residual_on)
-                                         ? reg.Find(c.residual_on.substr(0, c.residual_on.find(':')))
-                                         : nullptr;
-    if (info == nullptr || info->kind != policy::MethodKind::kRule)
+    if (policy::ResidualRuleMethod(c.residual_on) == nullptr)
       m.Fail("residual_on", c.residual_on,
-             "a registered rule, with its parameters as in --policy (" + reg.Names(policy::MethodKind::kRule) + ")");
+             "a registered rule, with its parameters as in --policy (" +
+                 policy::MethodRegistry::Global().Names(policy::MethodKind::kRule) + ")");
     if (c.residual_on_heuristic || c.residual_on_intercept)
       m.Fail("residual_on", c.residual_on,
              "at most one of residual_on, residual_on_heuristic and residual_on_intercept");
@@ -401,7 +398,7 @@ std::string TrainConfigToYaml(const TrainConfig& c) {
   os << "residual_on_heuristic: " << (c.residual_on_heuristic ? "true" : "false") << "\n";
   os << "residual_on_intercept: " << (c.residual_on_intercept ? "true" : "false") << "\n";
   // Only when set, so every config written before the keys reads back as it was written.
-  if (!c.residual_on.empty()) os << "residual_on: \"" << c.residual_on << "\"\n";  // IsResidualSpecText: no escapes
+  if (!c.residual_on.empty()) os << "residual_on: \"" << c.residual_on << "\"\n";  // ResidualRuleMethod: nothing to escape
   if (c.residual_scale != TrainConfig{}.residual_scale) os << "residual_scale: " << Num{c.residual_scale} << "\n";
   os << "twin_critic: " << (c.twin_critic ? "true" : "false") << "\n";
   os << "validation:\n";

@@ -21,7 +21,6 @@
 #include "uavpursuit/report/learner_log.h"
 #include "uavpursuit/report/training_log.h"
 #include "uavpursuit/nn/modules.h"
-#include "uavpursuit/policy/heuristic.h"
 #include "uavpursuit/policy/residual.h"
 #include "uavpursuit/rl/checkpoint.h"
 #include "uavpursuit/rl/learner.h"
