@@ -221,6 +221,16 @@ struct LiveEnvs {
   }
   LiveEnvs(const LiveEnvs&) = delete;
   LiveEnvs& operator=(const LiveEnvs&) = delete;
+  // The learner's actor's actions on these observations [n, N, 3], and a policy's on these envs (flat).
+  torch::Tensor ActorActions(Learner& learner) {
+    const int64_t N = static_cast<int64_t>(obs.size()) / (static_cast<int64_t>(n) * D);
+    return learner.Act(torch::from_blob(obs.data(), {n, N, D}, torch::kFloat32)).contiguous();
+  }
+  std::vector<float> PolicyActions(policy::PursuerPolicy& pol) {
+    std::vector<float> a(obs.size() / D * env::kActionDim);
+    pol.Act(ptrs.data(), n, obs.data(), a.data());
+    return a;
+  }
   int n, D;
   std::vector<env::PursuitEnv> envs;
   std::vector<const env::PursuitEnv*> ptrs;
@@ -267,13 +277,9 @@ TEST(PolicyFileTest, ResidualOnVoronoiRecordsTheRuleAndTheScale) {
   EXPECT_EQ(pol->name(), "brnn+voronoi");
   const int n = 3;
   LiveEnvs live(sc, &cfg.reward, n, 200);
-  std::vector<float>& obs = live.obs;
   const std::vector<env::PursuitEnv>& envs = live.envs;
-  const std::vector<const env::PursuitEnv*>& ptrs = live.ptrs;
-  const torch::Tensor raw =
-      learner->Act(torch::from_blob(obs.data(), {n, sc.num_pursuers, D}, torch::kFloat32)).contiguous();
-  std::vector<float> got(static_cast<size_t>(n) * sc.num_pursuers * env::kActionDim);
-  pol->Act(ptrs.data(), n, obs.data(), got.data());
+  const torch::Tensor raw = live.ActorActions(*learner);
+  const std::vector<float> got = live.PolicyActions(*pol);
   const policy::ResidualRule vor("voronoi", 0.3, sc, "test");
   for (int b = 0; b < n; ++b) {
     const size_t per = static_cast<size_t>(sc.num_pursuers) * env::kActionDim;
@@ -305,13 +311,9 @@ TEST(PolicyFileTest, ResidualPolicyAddsTheRuleAction) {
   EXPECT_EQ(pol->name(), intercept ? "brnn+intercept" : "brnn+heuristic");
   const int n = 4;
   LiveEnvs live(sc, &cfg.reward, n, 100);
-  std::vector<float>& obs = live.obs;
   const std::vector<env::PursuitEnv>& envs = live.envs;
-  const std::vector<const env::PursuitEnv*>& ptrs = live.ptrs;
-  const torch::Tensor raw =
-      learner->Act(torch::from_blob(obs.data(), {n, sc.num_pursuers, D}, torch::kFloat32)).contiguous();
-  std::vector<float> got(static_cast<size_t>(n) * sc.num_pursuers * env::kActionDim);
-  pol->Act(ptrs.data(), n, obs.data(), got.data());
+  const torch::Tensor raw = live.ActorActions(*learner);
+  const std::vector<float> got = live.PolicyActions(*pol);
   int differs_from_heuristic = 0;
   for (int b = 0; b < n; ++b) {
     float heur[3 * env::kActionDim];
@@ -569,9 +571,7 @@ std::vector<float> EnvActions(const std::string& path, const env::Scenario& sc) 
   auto pol = LoadPolicyFile(path, sc);
   const env::RewardConfig reward;
   LiveEnvs live(sc, &reward, 3, 7);
-  std::vector<float> act(live.obs.size() / live.D * env::kActionDim);
-  pol->Act(live.ptrs.data(), live.n, live.obs.data(), act.data());
-  return act;
+  return live.PolicyActions(*pol);
 }
 
 TEST(TrainTest, ResidualTrainingResumesExactly) {
