@@ -1,6 +1,8 @@
 // Training checkpoints (DIR/checkpoint.pt; rl/checkpoint.h LoadCheckpoint): `train --resume`. The expected run
 // is the one fuzz/make_corpus.sh trained the seed checkpoint with (3v1_fan, brnn, seed 1, fuzz/train_tiny.yaml),
 // so a mutated file gets past the run check and into the learner's and the envs' state.
+#include <c10/util/Logging.h>
+
 #include "fuzz/fuzz_util.h"
 #include "uavpursuit/env/scenario.h"
 #include "uavpursuit/env/vec_env.h"
@@ -9,6 +11,13 @@
 #include "uavpursuit/rl/train_config.h"
 
 using namespace uavpursuit;
+
+// LibTorch formats a symbolized backtrace into every c10::Error it throws (dladdr per frame: 12 % of
+// fuzz_checkpoint's time); a target only asks whether the error becomes a one-line InputError.
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  c10::SetStackTraceFetcher([] { return std::string(); });
+  return 0;
+}
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   static const env::Scenario sc = env::LoadScenario(std::string(UAVP_SOURCE_DIR) + "/scenarios/3v1_fan.yaml");

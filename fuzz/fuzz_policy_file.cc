@@ -2,10 +2,19 @@
 // also acts once, so weights that load but do not fit the header are found too.
 #include <vector>
 
+#include <c10/util/Logging.h>
+
 #include "fuzz/fuzz_util.h"
 #include "uavpursuit/env/pursuit_env.h"
 #include "uavpursuit/env/scenario.h"
 #include "uavpursuit/rl/policy_file.h"
+
+// LibTorch formats a symbolized backtrace into every c10::Error it throws (dladdr per frame: 12 % of
+// fuzz_checkpoint's time); a target only asks whether the error becomes a one-line InputError.
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  c10::SetStackTraceFetcher([] { return std::string(); });
+  return 0;
+}
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   static const uavpursuit::env::Scenario sc =

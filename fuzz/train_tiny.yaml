@@ -4,7 +4,7 @@ algo: brnn
 hidden: 8
 gru_hidden: 4
 batch_size: 8
-replay_capacity: 64
+replay_capacity: 16
 num_envs: 2
-learning_starts: 16
+learning_starts: 8
 checkpoint_every_episodes: 1

@@ -105,13 +105,34 @@ TEST(FuzzRegressionLearnTest, ExperimentConfigInputs) {
             1);
 }
 
+TEST(FuzzRegressionLearnTest, CheckpointWithAHugeMemoIndexIsRefusedBeforeTorchReadsIt) {
+  // memo_index_26_GB.pt: under a valid checksum, a LONG_BINPUT of the checkpoint's data.pkl named memo entry
+  // ~1.6e9, for which LibTorch 1.13's Unpickler grew its memo table (26 GB, out of memory under the fuzzer).
+  const env::Scenario sc = env::LoadScenario(std::string(UAVP_SOURCE_DIR) + "/scenarios/3v1_fan.yaml");
+  const TrainConfig cfg = LoadTrainConfig(std::string(UAVP_SOURCE_DIR) + "/fuzz/train_tiny.yaml", "brnn");
+  const int D = env::ObservationDim(sc.num_pursuers, sc.num_evaders);
+  const CheckpointMeta expect{cfg.algo, sc.name, sc.num_pursuers, sc.num_evaders, D, 1, TrainConfigToYaml(cfg)};
+  const std::string input =
+      ReadFile(std::string(UAVP_SOURCE_DIR) + "/fuzz/regressions/fuzz_checkpoint/memo_index_26_GB.pt");
+  const std::string path = WriteAsBinaryFile(input, test::FreshTempDir("fuzz_regression_memo") + "/checkpoint.pt");
+  Rng init(1);
+  auto learner = MakeLearner(cfg, sc.num_pursuers, sc.num_evaders, init, {2, 3});
+  try {
+    LoadCheckpoint(path, expect, false, *learner);
+    ADD_FAILURE() << "loaded";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("memo index"), std::string::npos) << e.what();
+  }
+}
+
 TEST(FuzzRegressionLearnTest, CheckpointInputs) {
   const env::Scenario sc = env::LoadScenario(std::string(UAVP_SOURCE_DIR) + "/scenarios/3v1_fan.yaml");
   const TrainConfig cfg = LoadTrainConfig(std::string(UAVP_SOURCE_DIR) + "/fuzz/train_tiny.yaml", "brnn");
   const int D = env::ObservationDim(sc.num_pursuers, sc.num_evaders);
   const CheckpointMeta expect{cfg.algo, sc.name, sc.num_pursuers, sc.num_evaders, D, 1, TrainConfigToYaml(cfg)};
   const std::string path = test::FreshTempDir("fuzz_regression_checkpoint") + "/checkpoint.pt";
-  Replay("fuzz_checkpoint", [&](const std::string& input) {
+  // memo_index_26_GB.pt: above.
+  const int n = Replay("fuzz_checkpoint", [&](const std::string& input) {
     Rng init(1);
     auto learner = MakeLearner(cfg, sc.num_pursuers, sc.num_evaders, init, {2, 3});
     const LoadedCheckpoint ck =
@@ -120,6 +141,7 @@ TEST(FuzzRegressionLearnTest, CheckpointInputs) {
     venv.ResetAll();
     RestoreEnvs(ck.envs, venv, path);
   });
+  EXPECT_GE(n, 1);
 }
 
 }  // namespace

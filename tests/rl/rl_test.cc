@@ -11,6 +11,7 @@
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/env/scenario.h"
 #include "uavpursuit/eval/evaluator.h"
+#include "uavpursuit/nn/modules.h"
 #include "uavpursuit/policy/heuristic.h"
 #include "uavpursuit/policy/residual.h"
 #include "uavpursuit/rl/learner.h"
@@ -351,6 +352,84 @@ TEST(PolicyFileTest, BadFilesAreInputErrors) {
   EXPECT_NO_THROW(LoadPolicyFile(good, tri));  // the per-agent layout decides, not the scenario's name
   ExpectInputError([&] { LoadPolicyFile(good, big); }, "good.pt: num_evaders");
   EXPECT_NO_THROW(LoadPolicyFile(good, fan));
+}
+
+// Weights of another architecture under a header that passes its checks (fuzz_policy_file, finding 7: a header
+// gru_hidden 3 over gru_hidden 4 weights loaded, then the BiGRU's view threw a std::runtime_error out of Act).
+// LibTorch's Module::load takes any shape; nn::LoadChecked refuses it in one line naming the tensor.
+TEST(PolicyFileTest, WeightsOfAnotherSizeThanTheHeaderAreRefused) {
+  const env::Scenario fan = LoadSc("3v1_fan");
+  const std::string dir = TempDir("shape_policy");
+  const int D = env::ObservationDim(fan.num_pursuers, fan.num_evaders);
+  for (const std::string algo : {"brnn", "maddpg", "mappo", "mappo_brnn"}) {
+    TrainConfig cfg = DefaultTrainConfig(algo);
+    Rng rng(1);
+    auto learner = MakeLearner(cfg, fan.num_pursuers, fan.num_evaders, rng);
+    nn::NetSizes lie = cfg.net;
+    lie.hidden += 1;
+    lie.gru_hidden -= 1;
+    const std::string path = dir + "/" + algo + ".pt";
+    SavePolicyFile(path, {algo, fan.name, fan.num_pursuers, fan.num_evaders, D, lie}, learner->actor());
+    ExpectInputError([&] { LoadPolicyFile(path, fan); }, algo + ".pt: actor weights do not match the header");
+    try {
+      LoadPolicyFile(path, fan);
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("the network needs ["), std::string::npos) << e.what();
+    }
+  }
+}
+
+// nn::LoadChecked on a module and on Adam: an archive of another shape is refused, one of the same shape loads.
+TEST(LoadCheckedTest, RefusesOtherShapesOfParametersAndAdamMoments) {
+  torch::nn::Linear small(3, 2), big(4, 2), other(3, 2);
+  torch::serialize::OutputArchive out_small, out_big;
+  small->save(out_small);
+  big->save(out_big);
+  std::ostringstream s1, s2;
+  out_small.save_to(s1);
+  out_big.save_to(s2);
+  auto archive = [](const std::string& bytes) {
+    std::istringstream is(bytes);
+    torch::serialize::InputArchive a;
+    a.load_from(is);
+    return a;
+  };
+  auto a_big = archive(s2.str());
+  try {
+    nn::LoadChecked(*other, a_big);
+    ADD_FAILURE() << "loaded a [2, 4] weight into a [2, 3] layer";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("parameter weight is [2, 4] Float, the network needs [2, 3] Float"),
+              std::string::npos) << e.what();
+  }
+  torch::nn::Linear fresh(3, 2);  // a refused load leaves its module as LibTorch left it
+  auto a_small = archive(s1.str());
+  EXPECT_NO_THROW(nn::LoadChecked(*fresh, a_small));
+  EXPECT_TRUE(torch::equal(fresh->weight, small->weight));
+  // Adam moments: step both optimizers once so they hold state, then load the 4-input one's into the 3-input's.
+  auto stepped = [](torch::nn::Linear& m) {
+    auto opt = std::make_unique<torch::optim::Adam>(m->parameters(), torch::optim::AdamOptions(1e-3));
+    m->forward(torch::ones({1, m->weight.size(1)})).sum().backward();
+    opt->step();
+    return opt;
+  };
+  auto opt_small = stepped(small), opt_big = stepped(big), opt_other = stepped(fresh);
+  torch::serialize::OutputArchive o1, o2;
+  opt_small->save(o1);
+  opt_big->save(o2);
+  std::ostringstream t1, t2;
+  o1.save_to(t1);
+  o2.save_to(t2);
+  auto b_big = archive(t2.str());
+  try {
+    nn::LoadChecked(*opt_other, b_big);
+    ADD_FAILURE() << "loaded Adam moments of a [2, 4] weight for a [2, 3] one";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("Adam state of parameter 0: exp_avg is [2, 4] Float"), std::string::npos)
+        << e.what();
+  }
+  auto b_small = archive(t1.str());
+  EXPECT_NO_THROW(nn::LoadChecked(*opt_other, b_small));
 }
 
 // ---- training ----

@@ -462,4 +462,59 @@ int64_t CountParameters(const torch::nn::Module& m) {
   return n;
 }
 
+namespace {
+
+std::string ShapeOf(const torch::Tensor& t) {
+  std::string s = "[";
+  for (int64_t i = 0; i < t.dim(); ++i) s += (i ? ", " : "") + std::to_string(t.size(i));
+  return s + "] " + std::string(c10::toString(t.scalar_type()));
+}
+
+// Throws unless `got` has `want`'s sizes and dtype; `what` names the tensor.
+void ExpectLike(const torch::Tensor& got, const std::vector<int64_t>& sizes, c10::ScalarType dtype,
+                const std::string& what) {
+  if (!got.defined()) throw std::runtime_error(what + " is missing");
+  if (got.sizes() != c10::IntArrayRef(sizes) || got.scalar_type() != dtype) {
+    torch::Tensor want = torch::empty(sizes, torch::TensorOptions().dtype(dtype));
+    throw std::runtime_error(what + " is " + ShapeOf(got) + ", the network needs " + ShapeOf(want));
+  }
+}
+
+}  // namespace
+
+void LoadChecked(torch::nn::Module& m, torch::serialize::InputArchive& archive) {
+  struct Want {
+    std::string name;
+    std::vector<int64_t> sizes;
+    c10::ScalarType dtype;
+  };
+  std::vector<Want> want;
+  for (const auto& kv : m.named_parameters()) want.push_back({"parameter " + kv.key(), kv.value().sizes().vec(),
+                                                               kv.value().scalar_type()});
+  for (const auto& kv : m.named_buffers()) want.push_back({"buffer " + kv.key(), kv.value().sizes().vec(),
+                                                            kv.value().scalar_type()});
+  m.load(archive);
+  size_t i = 0;
+  for (const auto& kv : m.named_parameters()) ExpectLike(kv.value(), want[i].sizes, want[i].dtype, want[i].name), ++i;
+  for (const auto& kv : m.named_buffers()) ExpectLike(kv.value(), want[i].sizes, want[i].dtype, want[i].name), ++i;
+}
+
+void LoadChecked(torch::optim::Adam& opt, torch::serialize::InputArchive& archive) {
+  opt.load(archive);
+  size_t index = 0;
+  for (const auto& group : opt.param_groups()) {
+    for (const torch::Tensor& p : group.params()) {
+      const std::string what = "Adam state of parameter " + std::to_string(index++);
+      const auto it = opt.state().find(c10::guts::to_string(p.unsafeGetTensorImpl()));
+      if (it == opt.state().end()) continue;  // not stepped yet
+      const auto* s = dynamic_cast<const torch::optim::AdamParamState*>(it->second.get());
+      if (s == nullptr) throw std::runtime_error(what + " is not an Adam state");
+      const std::vector<int64_t> sizes = p.sizes().vec();
+      ExpectLike(s->exp_avg(), sizes, p.scalar_type(), what + ": exp_avg");
+      ExpectLike(s->exp_avg_sq(), sizes, p.scalar_type(), what + ": exp_avg_sq");
+      if (s->max_exp_avg_sq().defined()) ExpectLike(s->max_exp_avg_sq(), sizes, p.scalar_type(), what + ": max_exp_avg_sq");
+    }
+  }
+}
+
 }  // namespace uavpursuit::nn

@@ -216,5 +216,14 @@ void SoftUpdate(torch::nn::Module& dst, const torch::nn::Module& src, double tau
 /// Total number of scalar parameters.
 int64_t CountParameters(const torch::nn::Module& m);
 
+/// Module::load, checked: LibTorch replaces each parameter and buffer by the archive's tensor (Tensor::set_)
+/// whatever its shape, so the weights of another architecture load silently and fail (or compute nonsense)
+/// later; found by fuzz_policy_file (docs/integrity.md, finding 7). Throws std::runtime_error naming the first
+/// tensor whose shape or dtype differs from what `m` was built with (`m` is then left as LibTorch loaded it).
+void LoadChecked(torch::nn::Module& m, torch::serialize::InputArchive& archive);
+/// Optimizer::load, checked: each Adam moment of a parameter has that parameter's shape and dtype (a moment
+/// of another shape would broadcast or throw inside the next step). Throws std::runtime_error.
+void LoadChecked(torch::optim::Adam& opt, torch::serialize::InputArchive& archive);
+
 
 }  // namespace uavpursuit::nn

@@ -319,7 +319,9 @@ class FunctionReadAdapter : public caffe2::serialize::ReadAdapterInterface {
 // 1.13's Unpickler reserves a string of the declared length before reading it, so a crafted archive with a
 // valid checksum asked for gigabytes (fuzz_policy_file: 1.6 GB from a 14 kB file). Walks the opcodes the
 // pickle protocols define; stops at STOP or at an opcode it does not know (torch then refuses it itself).
-// Returns "" or what is wrong.
+// A LONG_BINPUT's memo index must be below the record's size too (a pickler numbers its memo entries from 0,
+// each put taking bytes of the record): the Unpickler grows its memo table to the index, so a 4-byte index
+// asked for 26 GB (fuzz_checkpoint, finding 8). Returns "" or what is wrong.
 static std::string CheckPickleLengths(std::string_view p) {
   size_t i = 0;
   auto need = [&](uint64_t n) { return n <= p.size() - i; };
@@ -358,6 +360,8 @@ static std::string CheckPickleLengths(std::string_view p) {
     }
     if (fixed >= 0) {
       if (!need(static_cast<uint64_t>(fixed))) return "truncated opcode";
+      if (op == 'r' && le(4) >= p.size())
+        return "memo index " + std::to_string(le(4)) + " in a record of " + std::to_string(p.size()) + " bytes";
       i += static_cast<size_t>(fixed);
     } else if (len_bytes > 0) {
       if (!need(static_cast<uint64_t>(len_bytes))) return "truncated opcode";

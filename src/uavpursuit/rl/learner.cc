@@ -371,25 +371,25 @@ class DeterministicActorCritic : public OffPolicyLearner {
     a.read("critic_target", critic_t);
     a.read("actor_opt", aopt);
     a.read("critic_opt", copt);
-    actor_->load(actor);
-    actor_target_->load(actor_t);
-    critic_->load(critic);
-    critic_target_->load(critic_t);
-    actor_opt_.load(aopt);
-    critic_opt_.load(copt);
+    nn::LoadChecked(*actor_, actor);
+    nn::LoadChecked(*actor_target_, actor_t);
+    nn::LoadChecked(*critic_, critic);
+    nn::LoadChecked(*critic_target_, critic_t);
+    nn::LoadChecked(actor_opt_, aopt);
+    nn::LoadChecked(critic_opt_, copt);
     if (critic2_) {
       torch::serialize::InputArchive c2, c2t, c2opt;
       a.read("critic2", c2);
       a.read("critic2_target", c2t);
       a.read("critic2_opt", c2opt);
-      critic2_->load(c2);
-      critic2_target_->load(c2t);
-      critic2_opt_->load(c2opt);
+      nn::LoadChecked(*critic2_, c2);
+      nn::LoadChecked(*critic2_target_, c2t);
+      nn::LoadChecked(*critic2_opt_, c2opt);
     }
     // Checkpoints from before the acting copy existed acted with the current actor.
     torch::serialize::InputArchive actor_act;
     if (a.try_read("actor_acting", actor_act)) {
-      actor_acting_->load(actor_act);
+      nn::LoadChecked(*actor_acting_, actor_act);
     } else {
       SyncActing();
     }

@@ -735,13 +735,17 @@ class MappoLearner : public Learner, public PpoUpdater {
     a.read("log_std", log_std);
     a.read("actor_opt", aopt);
     a.read("critic_opt", copt);
-    actor_->load(actor);
-    actor_acting_->load(acting);
-    critic_->load(critic);
-    log_std_->load(log_std);
-    actor_opt_.load(aopt);
-    critic_opt_.load(copt);
+    nn::LoadChecked(*actor_, actor);
+    nn::LoadChecked(*actor_acting_, acting);
+    nn::LoadChecked(*critic_, critic);
+    nn::LoadChecked(*log_std_, log_std);
+    nn::LoadChecked(actor_opt_, aopt);
+    nn::LoadChecked(critic_opt_, copt);
     acting_log_std_ = ReadTensor(a, "acting_log_std");
+    if (acting_log_std_.sizes() != log_std_->log_std.sizes() || acting_log_std_.scalar_type() != torch::kFloat32) {
+      throw InputError(what + ": mappo acting_log_std: not a float tensor of the actor's " +
+                       std::to_string(log_std_->log_std.numel()) + " action dimensions");
+    }
     const torch::Tensor ns = ReadTensor(a, "value_norm").to(torch::kFloat64).contiguous();
     if (ns.numel() != 3) throw InputError(what + ": mappo value_norm: expected 3 values");
     norm_.set_state({ns[0].item<double>(), ns[1].item<double>(), ns[2].item<double>()});

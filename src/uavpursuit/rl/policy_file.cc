@@ -142,7 +142,7 @@ class TorchPolicy : public policy::PursuerPolicy {
       std::istringstream is(bytes_);
       torch::serialize::InputArchive a;
       a.load_from(is);
-      module().load(a);
+      nn::LoadChecked(module(), a);
     } catch (const InputError&) {
       throw;
     } catch (const std::exception& e) {
