@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstring>
 #include <iostream>
+#include <memory>
 #include <mutex>
 #include <set>
 #include <vector>
@@ -65,12 +66,15 @@ struct File {
 // Hashes the first `n` bytes of an open file (from its start). False if it has fewer.
 bool HashPrefix(std::FILE* f, uint64_t n, Sha256* h) {
   if (std::fseek(f, 0, SEEK_SET) != 0) return false;
-  std::vector<char> buf(1 << 20);
+  // At most 1 MB, no larger than the prefix and not zeroed: a small file's check costs no megabyte memset
+  // (it was 37 % of fuzz_checkpoint's time).
+  const size_t cap = static_cast<size_t>(std::min<uint64_t>(std::max<uint64_t>(n, 1), 1 << 20));
+  const std::unique_ptr<char[]> buf(new char[cap]);
   while (n > 0) {
-    const size_t want = static_cast<size_t>(std::min<uint64_t>(n, buf.size()));
-    const size_t got = std::fread(buf.data(), 1, want, f);
+    const size_t want = static_cast<size_t>(std::min<uint64_t>(n, cap));
+    const size_t got = std::fread(buf.get(), 1, want, f);
     if (got != want) return false;
-    h->Update(buf.data(), got);
+    h->Update(buf.get(), got);
     n -= got;
   }
   return true;
