@@ -432,6 +432,25 @@ TEST(LoadCheckedTest, RefusesOtherShapesOfParametersAndAdamMoments) {
   EXPECT_NO_THROW(nn::LoadChecked(*opt_other, b_small));
 }
 
+// nn::CheckDense: a tensor as a crafted pickle record can make it (LibTorch 1.13's unpickler sets the record's
+// offset and strides on the TensorImpl unchecked) is refused; a dense one passes.
+TEST(LoadCheckedTest, CheckDenseRefusesTensorsBeyondTheirStorageOrStrided) {
+  EXPECT_NO_THROW(nn::CheckDense(torch::zeros({3, 4}), "t"));
+  EXPECT_NO_THROW(nn::CheckDense(torch::zeros({0}), "t"));
+  torch::Tensor beyond = torch::zeros({12});
+  beyond.unsafeGetTensorImpl()->set_storage_offset(54);
+  try {
+    nn::CheckDense(beyond, "parameter b");
+    ADD_FAILURE() << "accepted a tensor beyond its storage";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("parameter b ([12] Float at offset 54) lies beyond its storage of 48 bytes"),
+              std::string::npos) << e.what();
+  }
+  EXPECT_THROW(nn::CheckDense(torch::zeros({4, 3}).t(), "t"), std::runtime_error);          // strided view
+  EXPECT_THROW(nn::CheckDense(torch::zeros({3}).expand({2, 3}), "t"), std::runtime_error);  // stride 0
+  EXPECT_THROW(nn::CheckDense(torch::Tensor(), "t"), std::runtime_error);
+}
+
 // ---- training ----
 
 std::string Slurp(const std::string& p) { return ReadFile(p); }

@@ -462,25 +462,39 @@ int64_t CountParameters(const torch::nn::Module& m) {
   return n;
 }
 
-namespace {
-
-std::string ShapeOf(const torch::Tensor& t) {
+std::string ShapeText(const torch::Tensor& t) {
   std::string s = "[";
   for (int64_t i = 0; i < t.dim(); ++i) s += (i ? ", " : "") + std::to_string(t.size(i));
   return s + "] " + std::string(c10::toString(t.scalar_type()));
 }
 
-// Throws unless `got` has `want`'s sizes and dtype; `what` names the tensor.
+namespace {
+
+// Throws unless `got` has `want`'s sizes and dtype and is dense; `what` names the tensor.
 void ExpectLike(const torch::Tensor& got, const std::vector<int64_t>& sizes, c10::ScalarType dtype,
                 const std::string& what) {
-  if (!got.defined()) throw std::runtime_error(what + " is missing");
+  CheckDense(got, what);
   if (got.sizes() != c10::IntArrayRef(sizes) || got.scalar_type() != dtype) {
     torch::Tensor want = torch::empty(sizes, torch::TensorOptions().dtype(dtype));
-    throw std::runtime_error(what + " is " + ShapeOf(got) + ", the network needs " + ShapeOf(want));
+    throw std::runtime_error(what + " is " + ShapeText(got) + ", the network needs " + ShapeText(want));
   }
 }
 
 }  // namespace
+
+void CheckDense(const torch::Tensor& t, const std::string& what) {
+  if (!t.defined()) throw std::runtime_error(what + " is missing");
+  if (t.layout() != torch::kStrided || !t.device().is_cpu() || !t.is_contiguous() || t.storage_offset() < 0 ||
+      !t.has_storage()) {
+    throw std::runtime_error(what + " is not a dense CPU tensor");
+  }
+  const uint64_t need = (static_cast<uint64_t>(t.storage_offset()) + static_cast<uint64_t>(t.numel())) *
+                        static_cast<uint64_t>(t.element_size());
+  if (t.numel() > 0 && need > t.storage().nbytes()) {
+    throw std::runtime_error(what + " (" + ShapeText(t) + " at offset " + std::to_string(t.storage_offset()) +
+                             ") lies beyond its storage of " + std::to_string(t.storage().nbytes()) + " bytes");
+  }
+}
 
 void LoadChecked(torch::nn::Module& m, torch::serialize::InputArchive& archive) {
   struct Want {

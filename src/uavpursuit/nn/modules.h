@@ -10,6 +10,7 @@
 #include <torch/torch.h>
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "uavpursuit/common/rng.h"
@@ -216,13 +217,21 @@ void SoftUpdate(torch::nn::Module& dst, const torch::nn::Module& src, double tau
 /// Total number of scalar parameters.
 int64_t CountParameters(const torch::nn::Module& m);
 
+/// "[2, 3] Float": a tensor's sizes and dtype, for messages.
+std::string ShapeText(const torch::Tensor& t);
+/// Throws std::runtime_error naming `what` unless `t` is a dense CPU tensor lying within its storage (a
+/// pickle's tensor record carries its own offset and strides, which LibTorch 1.13 takes unchecked: a bias at
+/// offset 54 of a 12-float storage loaded and was read out of bounds; fuzz_policy_file, finding 9).
+void CheckDense(const torch::Tensor& t, const std::string& what);
+
 /// Module::load, checked: LibTorch replaces each parameter and buffer by the archive's tensor (Tensor::set_)
 /// whatever its shape, so the weights of another architecture load silently and fail (or compute nonsense)
 /// later; found by fuzz_policy_file (docs/integrity.md, finding 7). Throws std::runtime_error naming the first
-/// tensor whose shape or dtype differs from what `m` was built with (`m` is then left as LibTorch loaded it).
+/// tensor whose shape or dtype differs from what `m` was built with or that is not dense (CheckDense; `m` is
+/// then left as LibTorch loaded it).
 void LoadChecked(torch::nn::Module& m, torch::serialize::InputArchive& archive);
 /// Optimizer::load, checked: each Adam moment of a parameter has that parameter's shape and dtype (a moment
-/// of another shape would broadcast or throw inside the next step). Throws std::runtime_error.
+/// of another shape would broadcast or throw inside the next step), and is dense. Throws std::runtime_error.
 void LoadChecked(torch::optim::Adam& opt, torch::serialize::InputArchive& archive);
 
 

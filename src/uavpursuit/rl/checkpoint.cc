@@ -21,6 +21,7 @@
 #include "uavpursuit/common/atomic_file.h"
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/common/integrity.h"
+#include "uavpursuit/nn/modules.h"
 #include "uavpursuit/rl/train_config.h"
 
 namespace uavpursuit::rl {
@@ -584,6 +585,7 @@ void RngFromTensor(const torch::Tensor& t, Rng* r) {
 torch::Tensor ReadTensor(torch::serialize::InputArchive& archive, const char* key) {
   torch::Tensor x;
   archive.read(key, x);
+  nn::CheckDense(x, std::string("tensor ") + key);
   return x;
 }
 

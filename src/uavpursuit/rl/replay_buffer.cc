@@ -1,9 +1,12 @@
 #include "uavpursuit/rl/replay_buffer.h"
 
+#include <algorithm>
 #include <cstring>
 
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/env/pursuit_env.h"
+#include "uavpursuit/nn/modules.h"
+#include "uavpursuit/rl/checkpoint.h"
 
 namespace uavpursuit::rl {
 
@@ -90,39 +93,39 @@ void ReplayBuffer::Save(torch::serialize::OutputArchive& a) const {
 }
 
 void ReplayBuffer::Load(torch::serialize::InputArchive& a, const std::string& what) {
-  torch::Tensor head, size, cap, o, no, ac, r, t;
-  a.read("head", head);
-  a.read("size", size);
-  a.read("capacity", cap);
-  a.read("obs", o);
-  a.read("next_obs", no);
-  a.read("act", ac);
-  a.read("rew", r);
-  a.read("term", t);
-  const int64_t n = size.item<int64_t>();
-  if (cap.item<int64_t>() != capacity_ || n > capacity_ || o.dim() != 3 || o.size(0) != n || o.size(1) != n_p_ ||
-      o.size(2) != obs_dim_) {
+  // Every tensor dense (ReadTensor) and of the shape this buffer's rows have: copy_ would broadcast another.
+  const torch::Tensor head = ReadTensor(a, "head"), size = ReadTensor(a, "size"), cap = ReadTensor(a, "capacity");
+  if (head.numel() != 1 || size.numel() != 1 || cap.numel() != 1)
+    throw InputError(what + ": replay buffer head/size/capacity are not scalars");
+  const int64_t n = size.item<int64_t>(), h = head.item<int64_t>();
+  if (cap.item<int64_t>() != capacity_ || n < 0 || n > capacity_ || h < 0 || h >= std::max(capacity_, 1)) {
     throw InputError(what + ": replay buffer shape disagrees with the config/scenario (capacity " +
-                     std::to_string(cap.item<int64_t>()) + " vs " + std::to_string(capacity_) + ")");
+                     std::to_string(cap.item<int64_t>()) + " vs " + std::to_string(capacity_) + ", size " +
+                     std::to_string(n) + ", head " + std::to_string(h) + ")");
   }
-  obs_.narrow(0, 0, n).copy_(o);
-  next_obs_.narrow(0, 0, n).copy_(no);
-  act_.narrow(0, 0, n).copy_(ac);
-  rew_.narrow(0, 0, n).copy_(r);
-  term_.narrow(0, 0, n).copy_(t);
+  auto rows = [&](const char* key, const torch::Tensor& like) {
+    const torch::Tensor t = ReadTensor(a, key);
+    std::vector<int64_t> want = like.sizes().vec();
+    want[0] = n;
+    if (t.sizes() != c10::IntArrayRef(want) || t.scalar_type() != like.scalar_type())
+      throw InputError(what + ": replay buffer " + key + " is " + nn::ShapeText(t) + ", the config/scenario needs " + nn::ShapeText(like.narrow(0, 0, n)));
+    like.narrow(0, 0, n).copy_(t);
+  };
+  rows("obs", obs_);
+  rows("next_obs", next_obs_);
+  rows("act", act_);
+  rows("rew", rew_);
+  rows("term", term_);
   if (msg_dim_ > 0) {
-    torch::Tensor m, k;
+    torch::Tensor m, k;  // two: a read into a defined tensor set_s it, and it is the archive's own
     if (!a.try_read("msgs", m) || !a.try_read("mask", k))
       throw InputError(what + ": the checkpoint's replay buffer holds no messages, the config has "
                        "held_message_updates: true (it was written with false; resume with the config it was started with)");
-    if (m.dim() != 4 || m.size(0) != n || m.size(1) != n_p_ || m.size(2) != n_p_ || m.size(3) != msg_dim_ ||
-        k.dim() != 3 || k.size(0) != n)
-      throw InputError(what + ": replay buffer messages' shape disagrees with the config/scenario");
-    msgs_.narrow(0, 0, n).copy_(m);
-    mask_.narrow(0, 0, n).copy_(k);
+    rows("msgs", msgs_);
+    rows("mask", mask_);
   }
   size_ = static_cast<int>(n);
-  head_ = static_cast<int>(head.item<int64_t>());
+  head_ = static_cast<int>(h);
 }
 
 }  // namespace uavpursuit::rl
