@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "uavpursuit/common/atomic_file.h"
@@ -87,6 +88,33 @@ TEST(FuzzRegressionLearnTest, PolicyFileWithAHugePickleLengthIsRefusedBeforeTorc
     ADD_FAILURE() << "loaded";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("pickle record"), std::string::npos) << e.what();
+  }
+}
+
+// The other policy-file findings, each refused by the check that was added for it (not by a later one).
+TEST(FuzzRegressionLearnTest, PolicyFileFindingsAreRefusedByTheirChecks) {
+  const env::Scenario sc = env::LoadScenario(std::string(UAVP_SOURCE_DIR) + "/scenarios/3v1_fan.yaml");
+  const std::string dir = test::FreshTempDir("fuzz_regression_findings");
+  // header_gru_hidden_not_the_weights.pt (finding 7): a header's gru_hidden 3 over gru_hidden 4 weights loaded
+  // (Module::load takes any shape) and Act threw std::runtime_error from the BiGRU's view.
+  // bias_offset_beyond_its_storage.pt (finding 9): a bias record at offset 54 of its 12-float storage loaded
+  // and was read out of bounds in Act.
+  // newobj_over_a_mark.pt (finding 10): `(` for `)` before the outer archive's NEWOBJ: LibTorch's Unpickler
+  // popped a MARK as an object and freed memory it had not allocated (ASan bad-free).
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"header_gru_hidden_not_the_weights.pt", "the network needs ["},
+      {"bias_offset_beyond_its_storage.pt", "lies beyond its storage"},
+      {"newobj_over_a_mark.pt", "popping more than the stack holds above its last MARK"},
+  };
+  for (const auto& [file, want] : cases) {
+    const std::string input = ReadFile(std::string(UAVP_SOURCE_DIR) + "/fuzz/regressions/fuzz_policy_file/" + file);
+    const std::string path = WriteAsBinaryFile(input, dir + "/policy.pt");
+    try {
+      LoadPolicyFile(path, sc);
+      ADD_FAILURE() << file << ": loaded";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(want), std::string::npos) << file << ": " << e.what();
+    }
   }
 }
 

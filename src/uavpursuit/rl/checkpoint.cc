@@ -316,14 +316,18 @@ class FunctionReadAdapter : public caffe2::serialize::ReadAdapterInterface {
 
 }  // namespace
 
-// The length-prefixed opcodes of a pickle record (data.pkl, constants.pkl) must fit in the record: LibTorch
-// 1.13's Unpickler reserves a string of the declared length before reading it, so a crafted archive with a
-// valid checksum asked for gigabytes (fuzz_policy_file: 1.6 GB from a 14 kB file). Walks the opcodes the
-// pickle protocols define; stops at STOP or at an opcode it does not know (torch then refuses it itself).
-// A LONG_BINPUT's memo index must be below the record's size too (a pickler numbers its memo entries from 0,
-// each put taking bytes of the record): the Unpickler grows its memo table to the index, so a 4-byte index
-// asked for 26 GB (fuzz_checkpoint, finding 8). Returns "" or what is wrong.
-static std::string CheckPickleLengths(std::string_view p) {
+// A pickle record (data.pkl, constants.pkl) is walked before LibTorch 1.13's Unpickler reads it, which trusts
+// what it is given in three ways a crafted archive with a valid checksum exploited (docs/integrity.md):
+// - a length-prefixed opcode's length: the Unpickler reserves it before reading (1.6 GB asked by a 14 kB
+//   policy file; fuzz_policy_file, finding 3): the length must fit in what is left of the record;
+// - a memo index: the Unpickler grows its memo table to a PUT's index (26 GB asked by one LONG_BINPUT;
+//   fuzz_checkpoint, finding 8): a PUT's index must be below the record's size, a GET's below the table's;
+// - the stack: an opcode that pops more than lies above the last MARK, or a MARK where an object must be
+//   (a NEWOBJ over a MARK), corrupted the Unpickler's heap (bad free; fuzz_policy_file, finding 10): every
+//   opcode's stack effect is checked as Python's pickletools does, and STOP must leave exactly one object.
+// The walk knows every opcode of pickle protocols 0-5; at one it does not know it stops (torch refuses it).
+// Returns "" or what is wrong.
+static std::string CheckPickle(std::string_view p) {
   size_t i = 0;
   auto need = [&](uint64_t n) { return n <= p.size() - i; };
   auto le = [&](int bytes) {
@@ -331,38 +335,97 @@ static std::string CheckPickleLengths(std::string_view p) {
     for (int k = 0; k < bytes; ++k) v |= static_cast<uint64_t>(static_cast<uint8_t>(p[i + k])) << (8 * k);
     return v;
   };
-  auto line = [&]() {  // a newline-terminated argument
+  std::string_view arg_line;  // the last newline-terminated argument read
+  auto line = [&]() {
     const size_t nl = p.find('\n', i);
     if (nl == std::string_view::npos) return false;
+    arg_line = p.substr(i, nl - i);
     i = nl + 1;
     return true;
   };
-  while (i < p.size()) {
-    const uint8_t op = static_cast<uint8_t>(p[i++]);
-    int fixed = -1, len_bytes = 0, lines = 0;
-    switch (op) {
-      case '.': return "";  // STOP
-      case 0x80: case 'K': case 'q': case 'h': fixed = 1; break;  // PROTO BININT1 BINPUT BINGET
-      case 'M': fixed = 2; break;                                  // BININT2
-      case 'J': case 'r': case 'j': fixed = 4; break;              // BININT LONG_BINPUT LONG_BINGET
-      case 'G': case 0x95: fixed = 8; break;                       // BINFLOAT FRAME
-      case 'U': case 'C': case 0x8c: case 0x8a: len_bytes = 1; break;  // SHORT_BINSTRING/BYTES/UNICODE LONG1
-      case 'X': case 'B': case 'T': case 0x8b: len_bytes = 4; break;   // BINUNICODE BINBYTES BINSTRING LONG4
-      case 0x8d: case 0x8e: len_bytes = 8; break;                      // BINUNICODE8 BINBYTES8
-      case 'c': case 'i': lines = 2; break;                            // GLOBAL INST
-      case 'I': case 'L': case 'F': case 'S': case 'V': case 'P': case 'p': case 'g': lines = 1; break;
-      case '(': case ')': case 't': case 0x85: case 0x86: case 0x87: case ']': case '}': case 'a': case 'e':
-      case 's': case 'u': case 'N': case 0x88: case 0x89: case 'R': case 'b': case 'Q': case 0x81: case 0x92:
-      case 0x93: case 0x94: case '0': case '1': case '2': case 'l': case 'd': case 'o': case 0x8f: case 0x90:
-      case 0x91:
-        fixed = 0;
-        break;
-      default: return "";  // not an opcode this check knows: torch decides
+  // The stack as a depth and the depths at which its MARKs lie; the memo table's size as torch keeps it.
+  uint64_t depth = 0, memo = 0;
+  std::vector<uint64_t> marks;
+  auto above_mark = [&]() { return depth - (marks.empty() ? 0 : marks.back()); };
+  auto pop_mark = [&]() {  // the MARK and everything above it; false if there is none
+    if (marks.empty()) return false;
+    depth = marks.back();
+    marks.pop_back();
+    return true;
+  };
+  auto put = [&](uint64_t index) -> std::string {
+    if (above_mark() < 1) return "a memo put with no object on the stack";
+    if (index >= p.size())
+      return "memo index " + std::to_string(index) + " in a record of " + std::to_string(p.size()) + " bytes";
+    memo = std::max(memo, index + 1);
+    return "";
+  };
+  auto get = [&](uint64_t index) -> std::string {
+    if (index >= memo) return "memo index " + std::to_string(index) + " read before it was put";
+    ++depth;
+    return "";
+  };
+  auto decimal = [&](std::string_view v, uint64_t* out) {
+    if (v.empty() || v.size() > 19) return false;
+    *out = 0;
+    for (char c : v) {
+      if (c < '0' || c > '9') return false;
+      *out = *out * 10 + static_cast<uint64_t>(c - '0');
     }
-    if (fixed >= 0) {
+    return true;
+  };
+  while (i < p.size()) {
+    const size_t at = i;
+    const uint8_t op = static_cast<uint8_t>(p[i++]);
+    // Arguments: a fixed size, a length prefix (then that many bytes) or newline-terminated lines.
+    int fixed = 0, len_bytes = 0, lines = 0;
+    // Stack effect: pop `pops` objects above the last MARK (-1: pop to the MARK, then `below` objects must lie
+    // under it and stay), then push `pushes` (a MARK for '(').
+    int pops = 0, pushes = 0, below = 0;
+    switch (op) {
+      case '.': {  // STOP
+        if (depth != 1 || !marks.empty()) return "the stack does not hold exactly one object at STOP";
+        return "";
+      }
+      case '(': marks.push_back(depth); continue;  // MARK
+      case 0x80: fixed = 1; break;                  // PROTO
+      case 0x95: fixed = 8; break;                  // FRAME
+      case 'K': fixed = 1; pushes = 1; break;       // BININT1
+      case 'M': fixed = 2; pushes = 1; break;       // BININT2
+      case 'J': fixed = 4; pushes = 1; break;       // BININT
+      case 'G': fixed = 8; pushes = 1; break;       // BINFLOAT
+      case 0x82: fixed = 1; pushes = 1; break;      // EXT1
+      case 0x83: fixed = 2; pushes = 1; break;      // EXT2
+      case 0x84: fixed = 4; pushes = 1; break;      // EXT4
+      case 'q': case 'r': case 'h': case 'j': fixed = op == 'q' || op == 'h' ? 1 : 4; break;  // (LONG_)BINPUT / GET
+      case 'U': case 'C': case 0x8c: case 0x8a: len_bytes = 1; pushes = 1; break;  // SHORT_BINSTRING/BYTES/UNICODE LONG1
+      case 'X': case 'B': case 'T': case 0x8b: len_bytes = 4; pushes = 1; break;  // BINUNICODE BINBYTES BINSTRING LONG4
+      case 0x8d: case 0x8e: case 0x96: len_bytes = 8; pushes = 1; break;  // BINUNICODE8 BINBYTES8 BYTEARRAY8
+      case 'I': case 'L': case 'F': case 'S': case 'V': case 'P': lines = 1; pushes = 1; break;  // INT LONG FLOAT STRING UNICODE PERSID
+      case 'p': case 'g': lines = 1; break;                                       // PUT GET
+      case 'c': lines = 2; pushes = 1; break;                                     // GLOBAL
+      case 'i': lines = 2; pops = -1; pushes = 1; break;                          // INST
+      case 'N': case 0x88: case 0x89: case ')': case ']': case '}': case 0x8f: pushes = 1; break;  // NONE TRUE FALSE EMPTY_*
+      case '0': pops = 1; break;                                                  // POP
+      case '1': pops = -1; break;                                                 // POP_MARK
+      case '2': pops = 1; pushes = 2; break;                                      // DUP
+      case 't': case 'l': case 'd': case 0x91: case 'o': pops = -1; pushes = 1; break;  // TUPLE LIST DICT FROZENSET OBJ
+      case 'e': case 'u': case 0x90: pops = -1; below = 1; break;                // APPENDS SETITEMS ADDITEMS
+      case 0x85: case 'Q': pops = 1; pushes = 1; break;                           // TUPLE1 BINPERSID
+      case 0x86: case 'a': case 'R': case 'b': case 0x81: case 0x93: pops = 2; pushes = 1; break;  // TUPLE2 APPEND REDUCE BUILD NEWOBJ STACK_GLOBAL
+      case 0x87: case 's': case 0x92: pops = 3; pushes = 1; break;                // TUPLE3 SETITEM NEWOBJ_EX
+      case 0x94: {                                                                // MEMOIZE
+        if (above_mark() < 1) return "a memo put with no object on the stack (at byte " + std::to_string(at) + ")";
+        ++memo;
+        continue;
+      }
+      default: return "";  // not an opcode of pickle protocols 0-5: torch refuses it
+    }
+    std::string why;
+    if (fixed > 0) {
       if (!need(static_cast<uint64_t>(fixed))) return "truncated opcode";
-      if (op == 'r' && le(4) >= p.size())
-        return "memo index " + std::to_string(le(4)) + " in a record of " + std::to_string(p.size()) + " bytes";
+      if (op == 'q' || op == 'r') why = put(le(fixed));
+      if (op == 'h' || op == 'j') why = get(le(fixed));
       i += static_cast<size_t>(fixed);
     } else if (len_bytes > 0) {
       if (!need(static_cast<uint64_t>(len_bytes))) return "truncated opcode";
@@ -375,9 +438,25 @@ static std::string CheckPickleLengths(std::string_view p) {
     } else {
       for (int k = 0; k < lines; ++k)
         if (!line()) return "unterminated argument";
+      if (op == 'p' || op == 'g') {
+        uint64_t index = 0;
+        if (!decimal(arg_line, &index)) return "a memo index that is not a number";
+        why = op == 'p' ? put(index) : get(index);
+      }
     }
+    if (!why.empty()) return why + " (at byte " + std::to_string(at) + ")";
+    if (pops < 0) {
+      if (!pop_mark()) return "an opcode that needs a MARK with none on the stack (at byte " + std::to_string(at) + ")";
+      if (above_mark() < static_cast<uint64_t>(below))
+        return "an opcode with nothing to add to under its MARK (at byte " + std::to_string(at) + ")";
+    } else {
+      if (above_mark() < static_cast<uint64_t>(pops))
+        return "an opcode popping more than the stack holds above its last MARK (at byte " + std::to_string(at) + ")";
+      depth -= static_cast<uint64_t>(pops);
+    }
+    depth += static_cast<uint64_t>(pushes);
   }
-  return "";
+  return "no STOP";
 }
 
 void CheckArchiveTypes(const std::function<size_t(uint64_t pos, void* buf, size_t n)>& read, uint64_t size,
@@ -387,7 +466,7 @@ void CheckArchiveTypes(const std::function<size_t(uint64_t pos, void* buf, size_
   for (const std::string& name : zip.getAllRecords()) {
     if (name.size() >= 4 && name.compare(name.size() - 4, 4, ".pkl") == 0) {
       const auto [data, n] = zip.getRecord(name);
-      const std::string why = CheckPickleLengths(std::string_view(static_cast<const char*>(data.get()), n));
+      const std::string why = CheckPickle(std::string_view(static_cast<const char*>(data.get()), n));
       if (!why.empty()) throw InputError(path + ": corrupt " + what + " (pickle record " + name + ": " + why + ")");
       continue;
     }
