@@ -1,6 +1,6 @@
 # libFuzzer targets (UAVP_FUZZ=ON, clang only; scripts/fuzz.sh builds and runs them). One file per parser or
 # loader a user can feed; the seed corpora are fuzz/corpus/<target>/.
-set(UAVP_FUZZ_CORE fuzz_scenario fuzz_episodes_csv fuzz_trajectory_csv fuzz_study_dir)
+set(UAVP_FUZZ_CORE fuzz_scenario fuzz_episodes_csv fuzz_trajectory_csv fuzz_study_dir fuzz_evader_file)
 set(UAVP_FUZZ_LEARN fuzz_train_config fuzz_experiment_config fuzz_policy_file fuzz_checkpoint)
 foreach(t ${UAVP_FUZZ_CORE})
   add_executable(${t} ${t}.cc)

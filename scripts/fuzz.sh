@@ -23,7 +23,7 @@ targets=("$@")
 if (( ${#targets[@]} == 0 )); then
   for f in fuzz/fuzz_*.cc; do
     t=$(basename "$f" .cc)
-    [[ -n "${NO_TORCH:-}" ]] && ! grep -q "$t" <<< "fuzz_scenario fuzz_episodes_csv fuzz_trajectory_csv fuzz_study_dir" && continue
+    [[ -n "${NO_TORCH:-}" ]] && ! grep -q "$t" <<< "fuzz_scenario fuzz_episodes_csv fuzz_trajectory_csv fuzz_study_dir fuzz_evader_file" && continue
     targets+=("$t")
   done
 fi
