@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -382,19 +383,21 @@ TEST(PolicyFileTest, WeightsOfAnotherSizeThanTheHeaderAreRefused) {
 // nn::LoadChecked on a module and on Adam: an archive of another shape is refused, one of the same shape loads.
 TEST(LoadCheckedTest, RefusesOtherShapesOfParametersAndAdamMoments) {
   torch::nn::Linear small(3, 2), big(4, 2), other(3, 2);
-  torch::serialize::OutputArchive out_small, out_big;
-  small->save(out_small);
-  big->save(out_big);
-  std::ostringstream s1, s2;
-  out_small.save_to(s1);
-  out_big.save_to(s2);
+  // What `save` writes into an archive, as bytes; and bytes read back as an archive.
+  auto bytes_of = [](const std::function<void(torch::serialize::OutputArchive&)>& save) {
+    torch::serialize::OutputArchive a;
+    save(a);
+    std::ostringstream os;
+    a.save_to(os);
+    return os.str();
+  };
   auto archive = [](const std::string& bytes) {
     std::istringstream is(bytes);
     torch::serialize::InputArchive a;
     a.load_from(is);
     return a;
   };
-  auto a_big = archive(s2.str());
+  auto a_big = archive(bytes_of([&](auto& a) { big->save(a); }));
   try {
     nn::LoadChecked(*other, a_big);
     ADD_FAILURE() << "loaded a [2, 4] weight into a [2, 3] layer";
@@ -403,7 +406,7 @@ TEST(LoadCheckedTest, RefusesOtherShapesOfParametersAndAdamMoments) {
               std::string::npos) << e.what();
   }
   torch::nn::Linear fresh(3, 2);  // a refused load leaves its module as LibTorch left it
-  auto a_small = archive(s1.str());
+  auto a_small = archive(bytes_of([&](auto& a) { small->save(a); }));
   EXPECT_NO_THROW(nn::LoadChecked(*fresh, a_small));
   EXPECT_TRUE(torch::equal(fresh->weight, small->weight));
   // Adam moments: step both optimizers once so they hold state, then load the 4-input one's into the 3-input's.
@@ -414,13 +417,7 @@ TEST(LoadCheckedTest, RefusesOtherShapesOfParametersAndAdamMoments) {
     return opt;
   };
   auto opt_small = stepped(small), opt_big = stepped(big), opt_other = stepped(fresh);
-  torch::serialize::OutputArchive o1, o2;
-  opt_small->save(o1);
-  opt_big->save(o2);
-  std::ostringstream t1, t2;
-  o1.save_to(t1);
-  o2.save_to(t2);
-  auto b_big = archive(t2.str());
+  auto b_big = archive(bytes_of([&](auto& a) { opt_big->save(a); }));
   try {
     nn::LoadChecked(*opt_other, b_big);
     ADD_FAILURE() << "loaded Adam moments of a [2, 4] weight for a [2, 3] one";
@@ -428,7 +425,7 @@ TEST(LoadCheckedTest, RefusesOtherShapesOfParametersAndAdamMoments) {
     EXPECT_NE(std::string(e.what()).find("Adam state of parameter 0: exp_avg is [2, 4] Float"), std::string::npos)
         << e.what();
   }
-  auto b_small = archive(t1.str());
+  auto b_small = archive(bytes_of([&](auto& a) { opt_small->save(a); }));
   EXPECT_NO_THROW(nn::LoadChecked(*opt_other, b_small));
 }
 
