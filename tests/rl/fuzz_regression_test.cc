@@ -153,13 +153,33 @@ TEST(FuzzRegressionLearnTest, CheckpointWithAHugeMemoIndexIsRefusedBeforeTorchRe
   }
 }
 
+TEST(FuzzRegressionLearnTest, CheckpointWithARecordLargerThanItsArchiveIsRefusedBeforeTorchReadsIt) {
+  // record_size_3_GB.pt: one changed byte of the zip directory declared a 3 GB data.pkl in a 124 kB checkpoint;
+  // LibTorch 1.13's reader allocated the declared size before reading (out of memory under the fuzzer).
+  const env::Scenario sc = env::LoadScenario(std::string(UAVP_SOURCE_DIR) + "/scenarios/3v1_fan.yaml");
+  const TrainConfig cfg = LoadTrainConfig(std::string(UAVP_SOURCE_DIR) + "/fuzz/train_tiny.yaml", "brnn");
+  const int D = env::ObservationDim(sc.num_pursuers, sc.num_evaders);
+  const CheckpointMeta expect{cfg.algo, sc.name, sc.num_pursuers, sc.num_evaders, D, 1, TrainConfigToYaml(cfg)};
+  const std::string input =
+      ReadFile(std::string(UAVP_SOURCE_DIR) + "/fuzz/regressions/fuzz_checkpoint/record_size_3_GB.pt");
+  const std::string path = WriteAsBinaryFile(input, test::FreshTempDir("fuzz_regression_zip") + "/checkpoint.pt");
+  Rng init(1);
+  auto learner = MakeLearner(cfg, sc.num_pursuers, sc.num_evaders, init, {2, 3});
+  try {
+    LoadCheckpoint(path, expect, false, *learner);
+    ADD_FAILURE() << "loaded";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("bytes in an archive of"), std::string::npos) << e.what();
+  }
+}
+
 TEST(FuzzRegressionLearnTest, CheckpointInputs) {
   const env::Scenario sc = env::LoadScenario(std::string(UAVP_SOURCE_DIR) + "/scenarios/3v1_fan.yaml");
   const TrainConfig cfg = LoadTrainConfig(std::string(UAVP_SOURCE_DIR) + "/fuzz/train_tiny.yaml", "brnn");
   const int D = env::ObservationDim(sc.num_pursuers, sc.num_evaders);
   const CheckpointMeta expect{cfg.algo, sc.name, sc.num_pursuers, sc.num_evaders, D, 1, TrainConfigToYaml(cfg)};
   const std::string path = test::FreshTempDir("fuzz_regression_checkpoint") + "/checkpoint.pt";
-  // memo_index_26_GB.pt: above.
+  // memo_index_26_GB.pt, record_size_3_GB.pt: above.
   const int n = Replay("fuzz_checkpoint", [&](const std::string& input) {
     Rng init(1);
     auto learner = MakeLearner(cfg, sc.num_pursuers, sc.num_evaders, init, {2, 3});

@@ -459,8 +459,78 @@ static std::string CheckPickle(std::string_view p) {
   return "no STOP";
 }
 
+// The sizes a zip archive's central directory declares for its records must fit the archive: LibTorch's reader
+// allocates a record's declared uncompressed size before reading it (3 GB asked by a 124 kB checkpoint;
+// fuzz_checkpoint, finding 11). A stored record holds at most the archive's bytes, a deflated one at most
+// 1032 times its compressed bytes (deflate's limit). The directory is found as miniz finds it (the last
+// end-of-central-directory record, its zip64 form when the locator precedes it); an archive this cannot read is
+// left to torch's reader, which refuses it. Returns "" or what is wrong.
+static std::string CheckZipRecordSizes(const std::function<size_t(uint64_t pos, void* buf, size_t n)>& read,
+                                       uint64_t size) {
+  auto bytes = [&](uint64_t pos, size_t n) {
+    std::string b(n, '\0');
+    if (pos > size || n > size - pos || read(pos, b.data(), n) != n) b.clear();
+    return b;
+  };
+  auto le = [](const std::string& b, size_t at, int n) {
+    uint64_t v = 0;
+    for (int k = 0; k < n; ++k) v |= static_cast<uint64_t>(static_cast<uint8_t>(b[at + k])) << (8 * k);
+    return v;
+  };
+  const size_t tail_n = static_cast<size_t>(std::min<uint64_t>(size, 65535 + 22));
+  const std::string tail = bytes(size - tail_n, tail_n);
+  if (tail.size() < 22) return "";
+  size_t eocd = std::string::npos;
+  for (size_t k = tail.size() - 22 + 1; k-- > 0;) {
+    if (tail.compare(k, 4, "PK\x05\x06") == 0) {
+      eocd = k;
+      break;
+    }
+  }
+  if (eocd == std::string::npos) return "";
+  uint64_t entries = le(tail, eocd + 10, 2), cd_size = le(tail, eocd + 12, 4), cd_offset = le(tail, eocd + 16, 4);
+  if (eocd >= 20 && tail.compare(eocd - 20, 4, "PK\x06\x07") == 0) {  // zip64: the locator names the record
+    const std::string z = bytes(le(tail, eocd - 20 + 8, 8), 56);
+    if (z.size() < 56 || z.compare(0, 4, "PK\x06\x06") != 0) return "";
+    entries = le(z, 32, 8);
+    cd_size = le(z, 40, 8);
+    cd_offset = le(z, 48, 8);
+  }
+  if (cd_offset > size || cd_size > size - cd_offset) return "its central directory lies beyond the archive";
+  const std::string cd = bytes(cd_offset, static_cast<size_t>(cd_size));
+  size_t at = 0;
+  for (uint64_t e = 0; e < entries && at + 46 <= cd.size(); ++e) {
+    if (cd.compare(at, 4, "PK\x01\x02") != 0) return "";  // torch's reader decides
+    const uint64_t method = le(cd, at + 10, 2), name_n = le(cd, at + 28, 2), extra_n = le(cd, at + 30, 2),
+                   comment_n = le(cd, at + 32, 2);
+    uint64_t comp = le(cd, at + 20, 4), uncomp = le(cd, at + 24, 4);
+    if (at + 46 + name_n + extra_n > cd.size()) return "";
+    // Zip64 sizes: the extra field 0x0001 holds the 8-byte values of the 32-bit fields set to 0xFFFFFFFF,
+    // uncompressed first.
+    for (size_t x = at + 46 + name_n; x + 4 <= at + 46 + name_n + extra_n;) {
+      const uint64_t id = le(cd, x, 2), n = le(cd, x + 2, 2);
+      if (x + 4 + n > at + 46 + name_n + extra_n) break;
+      if (id == 1) {
+        size_t v = x + 4;
+        if (uncomp == 0xFFFFFFFFu && v + 8 <= x + 4 + n) uncomp = le(cd, v, 8), v += 8;
+        if (comp == 0xFFFFFFFFu && v + 8 <= x + 4 + n) comp = le(cd, v, 8);
+      }
+      x += 4 + n;
+    }
+    const std::string name = cd.substr(at + 46, static_cast<size_t>(name_n));
+    const uint64_t limit = method == 0 ? size : std::min<uint64_t>(comp, size) * 1032 + 64;
+    if (comp > size || uncomp > limit)
+      return "record " + name + " declares " + std::to_string(uncomp) + " bytes in an archive of " +
+             std::to_string(size);
+    at += 46 + static_cast<size_t>(name_n + extra_n + comment_n);
+  }
+  return "";
+}
+
 void CheckArchiveTypes(const std::function<size_t(uint64_t pos, void* buf, size_t n)>& read, uint64_t size,
                        const std::string& path, const std::string& what) {
+  if (const std::string why = CheckZipRecordSizes(read, size); !why.empty())
+    throw InputError(path + ": corrupt " + what + " (" + why + ")");
   caffe2::serialize::PyTorchStreamReader zip(std::make_shared<FunctionReadAdapter>(read, size));
   std::unordered_map<std::string, std::vector<std::string>> refs;  // class (mangle or "") -> the classes it names
   for (const std::string& name : zip.getAllRecords()) {

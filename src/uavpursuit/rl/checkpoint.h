@@ -95,8 +95,10 @@ torch::Tensor ReadTensor(torch::serialize::InputArchive& archive, const char* ke
 /// Refuses, before torch parses it, a torch archive whose TorchScript type records (code/*.py) are not the plain
 /// module declarations an OutputArchive writes (`class Module(Module):`, `__parameters__`/`__buffers__` lists,
 /// `name : Type` lines, the types acyclic): LibTorch 1.13's type parser crashes (SIGSEGV) on some malformed ones
-/// (fuzz/regressions/fuzz_policy_file/). `read(pos, buf, n)` reads the archive's bytes, `size` is its size.
-/// Throws InputError "`path`: corrupt `what` (<record> line <k>: ...)".
+/// (fuzz/regressions/fuzz_policy_file/); whose zip directory declares a record larger than the archive can hold
+/// (torch allocates the declared size); or whose pickle records (*.pkl) break the rules of checkpoint.cc
+/// `CheckPickle` (lengths, memo indices, stack effects). `read(pos, buf, n)` reads the archive's bytes, `size` is
+/// its size. Throws InputError "`path`: corrupt `what` (<record> line <k>: ...)".
 void CheckArchiveTypes(const std::function<size_t(uint64_t pos, void* buf, size_t n)>& read, uint64_t size,
                        const std::string& path, const std::string& what);
 /// The same for an archive held in memory.
