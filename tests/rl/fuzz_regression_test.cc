@@ -133,44 +133,34 @@ TEST(FuzzRegressionLearnTest, ExperimentConfigInputs) {
             1);
 }
 
-TEST(FuzzRegressionLearnTest, CheckpointWithAHugeMemoIndexIsRefusedBeforeTorchReadsIt) {
-  // memo_index_26_GB.pt: under a valid checksum, a LONG_BINPUT of the checkpoint's data.pkl named memo entry
-  // ~1.6e9, for which LibTorch 1.13's Unpickler grew its memo table (26 GB, out of memory under the fuzzer).
+// Loads fuzz/regressions/fuzz_checkpoint/<file> as fuzz_checkpoint does; expects an InputError containing `want`.
+void ExpectCheckpointRefused(const std::string& file, const std::string& want) {
   const env::Scenario sc = env::LoadScenario(std::string(UAVP_SOURCE_DIR) + "/scenarios/3v1_fan.yaml");
   const TrainConfig cfg = LoadTrainConfig(std::string(UAVP_SOURCE_DIR) + "/fuzz/train_tiny.yaml", "brnn");
   const int D = env::ObservationDim(sc.num_pursuers, sc.num_evaders);
   const CheckpointMeta expect{cfg.algo, sc.name, sc.num_pursuers, sc.num_evaders, D, 1, TrainConfigToYaml(cfg)};
-  const std::string input =
-      ReadFile(std::string(UAVP_SOURCE_DIR) + "/fuzz/regressions/fuzz_checkpoint/memo_index_26_GB.pt");
-  const std::string path = WriteAsBinaryFile(input, test::FreshTempDir("fuzz_regression_memo") + "/checkpoint.pt");
+  const std::string input = ReadFile(std::string(UAVP_SOURCE_DIR) + "/fuzz/regressions/fuzz_checkpoint/" + file);
+  const std::string path = WriteAsBinaryFile(input, test::FreshTempDir("fuzz_regression_ck") + "/checkpoint.pt");
   Rng init(1);
   auto learner = MakeLearner(cfg, sc.num_pursuers, sc.num_evaders, init, {2, 3});
   try {
     LoadCheckpoint(path, expect, false, *learner);
-    ADD_FAILURE() << "loaded";
+    ADD_FAILURE() << file << ": loaded";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("memo index"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(want), std::string::npos) << file << ": " << e.what();
   }
+}
+
+TEST(FuzzRegressionLearnTest, CheckpointWithAHugeMemoIndexIsRefusedBeforeTorchReadsIt) {
+  // memo_index_26_GB.pt: under a valid checksum, a LONG_BINPUT of the checkpoint's data.pkl named memo entry
+  // ~1.6e9, for which LibTorch 1.13's Unpickler grew its memo table (26 GB, out of memory under the fuzzer).
+  ExpectCheckpointRefused("memo_index_26_GB.pt", "memo index");
 }
 
 TEST(FuzzRegressionLearnTest, CheckpointWithARecordLargerThanItsArchiveIsRefusedBeforeTorchReadsIt) {
   // record_size_3_GB.pt: one changed byte of the zip directory declared a 3 GB data.pkl in a 124 kB checkpoint;
   // LibTorch 1.13's reader allocated the declared size before reading (out of memory under the fuzzer).
-  const env::Scenario sc = env::LoadScenario(std::string(UAVP_SOURCE_DIR) + "/scenarios/3v1_fan.yaml");
-  const TrainConfig cfg = LoadTrainConfig(std::string(UAVP_SOURCE_DIR) + "/fuzz/train_tiny.yaml", "brnn");
-  const int D = env::ObservationDim(sc.num_pursuers, sc.num_evaders);
-  const CheckpointMeta expect{cfg.algo, sc.name, sc.num_pursuers, sc.num_evaders, D, 1, TrainConfigToYaml(cfg)};
-  const std::string input =
-      ReadFile(std::string(UAVP_SOURCE_DIR) + "/fuzz/regressions/fuzz_checkpoint/record_size_3_GB.pt");
-  const std::string path = WriteAsBinaryFile(input, test::FreshTempDir("fuzz_regression_zip") + "/checkpoint.pt");
-  Rng init(1);
-  auto learner = MakeLearner(cfg, sc.num_pursuers, sc.num_evaders, init, {2, 3});
-  try {
-    LoadCheckpoint(path, expect, false, *learner);
-    ADD_FAILURE() << "loaded";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("bytes in an archive of"), std::string::npos) << e.what();
-  }
+  ExpectCheckpointRefused("record_size_3_GB.pt", "bytes in an archive of");
 }
 
 TEST(FuzzRegressionLearnTest, CheckpointInputs) {
