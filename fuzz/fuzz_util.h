@@ -48,13 +48,15 @@ inline std::string AsBinaryFile(const uint8_t* data, size_t size) {
   return rest + IntegrityFooter(Sha256Hex(rest), rest.size());
 }
 
-/// Runs `fn`; an InputError is the expected answer to bad input, but its message must be one line.
+/// Runs `fn`; an InputError is the expected answer to bad input, but its message must be one line
+/// (UAVP_FUZZ_VERBOSE=1 prints it: what refused an input).
 template <class Fn>
 void ExpectInputErrorOrSuccess(Fn&& fn) {
   try {
     fn();
   } catch (const InputError& e) {
     const std::string m = e.what();
+    if (std::getenv("UAVP_FUZZ_VERBOSE")) std::fprintf(stderr, "refused: %s\n", m.c_str());
     if (m.empty() || m.find('\n') != std::string::npos) {
       std::fprintf(stderr, "finding: InputError message is not one line: <<%s>>\n", m.c_str());
       std::abort();

@@ -101,10 +101,14 @@ TEST(FuzzRegressionLearnTest, PolicyFileFindingsAreRefusedByTheirChecks) {
   // and was read out of bounds in Act.
   // newobj_over_a_mark.pt (finding 10): `(` for `)` before the outer archive's NEWOBJ: LibTorch's Unpickler
   // popped a MARK as an object and freed memory it had not allocated (ASan bad-free).
+  // storage_larger_than_its_record.pt (finding 13, by review): the first weight's storage declared 216 floats
+  // over its 144-float record and the weight sat at offset 72: LibTorch read beyond the record (unseen by
+  // ASan: LibTorch's kernels are not instrumented).
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"header_gru_hidden_not_the_weights.pt", "the network needs ["},
       {"bias_offset_beyond_its_storage.pt", "lies beyond its storage"},
       {"newobj_over_a_mark.pt", "popping more than the stack holds above its last MARK"},
+      {"storage_larger_than_its_record.pt", "over a record of 576 bytes"},
   };
   for (const auto& [file, want] : cases) {
     const std::string input = ReadFile(std::string(UAVP_SOURCE_DIR) + "/fuzz/regressions/fuzz_policy_file/" + file);
@@ -163,13 +167,25 @@ TEST(FuzzRegressionLearnTest, CheckpointWithARecordLargerThanItsArchiveIsRefused
   ExpectCheckpointRefused("record_size_3_GB.pt", "bytes in an archive of");
 }
 
+TEST(FuzzRegressionLearnTest, CheckpointStorageIdsAreCheckedBeforeTorchReadsThem) {
+  // storage_type_a_module_index.pt (finding 12): a BINGET of the memo entry of a module class's GLOBAL (pushed
+  // by LibTorch as its index in the globals table) in place of torch.FloatStorage; LibTorch 1.13's Unpickler
+  // took the index as a dtype, of element size 0, and divided by it (SIGFPE in at::native::set_).
+  ExpectCheckpointRefused("storage_type_a_module_index.pt", "a storage id that is not ('storage', a storage type");
+  // storage_larger_than_its_record.pt (finding 13, by review): storage data/0 declared 216 floats over its
+  // 144-float record, the weight at offset 72 of it: read beyond the record.
+  ExpectCheckpointRefused("storage_larger_than_its_record.pt",
+                          "storage data/0 of 216 elements of 4 bytes over a record of 576");
+}
+
 TEST(FuzzRegressionLearnTest, CheckpointInputs) {
   const env::Scenario sc = env::LoadScenario(std::string(UAVP_SOURCE_DIR) + "/scenarios/3v1_fan.yaml");
   const TrainConfig cfg = LoadTrainConfig(std::string(UAVP_SOURCE_DIR) + "/fuzz/train_tiny.yaml", "brnn");
   const int D = env::ObservationDim(sc.num_pursuers, sc.num_evaders);
   const CheckpointMeta expect{cfg.algo, sc.name, sc.num_pursuers, sc.num_evaders, D, 1, TrainConfigToYaml(cfg)};
   const std::string path = test::FreshTempDir("fuzz_regression_checkpoint") + "/checkpoint.pt";
-  // memo_index_26_GB.pt, record_size_3_GB.pt: above.
+  // memo_index_26_GB.pt, record_size_3_GB.pt, storage_type_a_module_index.pt, storage_larger_than_its_record.pt:
+  // above.
   const int n = Replay("fuzz_checkpoint", [&](const std::string& input) {
     Rng init(1);
     auto learner = MakeLearner(cfg, sc.num_pursuers, sc.num_evaders, init, {2, 3});

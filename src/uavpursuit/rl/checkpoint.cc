@@ -317,17 +317,24 @@ class FunctionReadAdapter : public caffe2::serialize::ReadAdapterInterface {
 }  // namespace
 
 // A pickle record (data.pkl, constants.pkl) is walked before LibTorch 1.13's Unpickler reads it, which trusts
-// what it is given in three ways a crafted archive with a valid checksum exploited (docs/integrity.md):
+// what it is given in four ways a crafted archive with a valid checksum exploited (docs/integrity.md):
 // - a length-prefixed opcode's length: the Unpickler reserves it before reading (1.6 GB asked by a 14 kB
 //   policy file; fuzz_policy_file, finding 3): the length must fit in what is left of the record;
 // - a memo index: the Unpickler grows its memo table to a PUT's index (26 GB asked by one LONG_BINPUT;
 //   fuzz_checkpoint, finding 8): a PUT's index must be below the record's size, a GET's below the table's;
 // - the stack: an opcode that pops more than lies above the last MARK, or a MARK where an object must be
 //   (a NEWOBJ over a MARK), corrupted the Unpickler's heap (bad free; fuzz_policy_file, finding 10): every
-//   opcode's stack effect is checked as Python's pickletools does, and STOP must leave exactly one object.
+//   opcode's stack effect is checked as Python's pickletools does, and STOP must leave exactly one object;
+// - a storage's persistent id ('storage', torch.<T>Storage, key, location, numel): the Unpickler takes any
+//   integer for the storage type (a module class's global index became a dtype of size 0: division by zero;
+//   fuzz_checkpoint, finding 12) and builds a storage of numel elements over the record whatever the record's
+//   size (larger than the record: reads beyond it). The walk keeps what the stack holds, as far as a persistent
+//   id needs: BINPERSID takes only such a tuple, its type a storage global of a dense dtype, its key a record
+//   of the archive (`dir`/key) holding at least numel elements.
 // The walk knows every opcode of pickle protocols 0-5; at one it does not know it stops (torch refuses it).
-// Returns "" or what is wrong.
-static std::string CheckPickle(std::string_view p) {
+// `records`: the archive's record sizes by name (ZipRecordSizes). Returns "" or what is wrong.
+static std::string CheckPickle(std::string_view p, const std::string& dir,
+                               const std::unordered_map<std::string, uint64_t>& records) {
   size_t i = 0;
   auto need = [&](uint64_t n) { return n <= p.size() - i; };
   auto le = [&](int bytes) {
@@ -335,34 +342,40 @@ static std::string CheckPickle(std::string_view p) {
     for (int k = 0; k < bytes; ++k) v |= static_cast<uint64_t>(static_cast<uint8_t>(p[i + k])) << (8 * k);
     return v;
   };
-  std::string_view arg_line;  // the last newline-terminated argument read
-  auto line = [&]() {
+  std::string_view arg_lines[2];  // the newline-terminated arguments of the opcode read last
+  auto line = [&](int k) {
     const size_t nl = p.find('\n', i);
     if (nl == std::string_view::npos) return false;
-    arg_line = p.substr(i, nl - i);
+    arg_lines[k] = p.substr(i, nl - i);
     i = nl + 1;
     return true;
   };
-  // The stack as a depth and the depths at which its MARKs lie; the memo table's size as torch keeps it.
-  uint64_t depth = 0, memo = 0;
-  std::vector<uint64_t> marks;
-  auto above_mark = [&]() { return depth - (marks.empty() ? 0 : marks.back()); };
-  auto pop_mark = [&]() {  // the MARK and everything above it; false if there is none
-    if (marks.empty()) return false;
-    depth = marks.back();
-    marks.pop_back();
-    return true;
+  // What the walk knows of an object: an integer, a string, a storage type (its element size), a storage's
+  // persistent id (checked when built), or anything else.
+  enum class Kind : uint8_t { kOther, kInt, kStr, kStorageType, kStorageId };
+  struct Obj {
+    Kind kind = Kind::kOther;
+    int64_t value = 0;       // kInt: the integer; kStorageType: the element size
+    std::string_view text;   // kStr
   };
+  // The stack, the depths at which its MARKs lie, and the memo table (its size as torch keeps it).
+  std::vector<Obj> stack;
+  std::vector<size_t> marks;
+  std::unordered_map<uint64_t, Obj> memo;
+  uint64_t memo_size = 0;
+  auto above_mark = [&]() { return stack.size() - (marks.empty() ? 0 : marks.back()); };
   auto put = [&](uint64_t index) -> std::string {
     if (above_mark() < 1) return "a memo put with no object on the stack";
     if (index >= p.size())
       return "memo index " + std::to_string(index) + " in a record of " + std::to_string(p.size()) + " bytes";
-    memo = std::max(memo, index + 1);
+    memo[index] = stack.back();
+    memo_size = std::max(memo_size, index + 1);
     return "";
   };
   auto get = [&](uint64_t index) -> std::string {
-    if (index >= memo) return "memo index " + std::to_string(index) + " read before it was put";
-    ++depth;
+    if (index >= memo_size) return "memo index " + std::to_string(index) + " read before it was put";
+    const auto it = memo.find(index);
+    stack.push_back(it == memo.end() ? Obj{} : it->second);
     return "";
   };
   auto decimal = [&](std::string_view v, uint64_t* out) {
@@ -374,6 +387,38 @@ static std::string CheckPickle(std::string_view p) {
     }
     return true;
   };
+  // The element size of torch.<name>, a storage of a dense dtype (0: not one).
+  auto storage_type = [](std::string_view name) -> int64_t {
+    static const std::pair<std::string_view, int64_t> kTypes[] = {
+        {"ByteStorage", 1},  {"CharStorage", 1},     {"ShortStorage", 2},        {"IntStorage", 4},
+        {"LongStorage", 8},  {"HalfStorage", 2},     {"FloatStorage", 4},        {"DoubleStorage", 8},
+        {"BoolStorage", 1},  {"BFloat16Storage", 2}, {"ComplexFloatStorage", 8}, {"ComplexDoubleStorage", 16}};
+    for (const auto& [n, size] : kTypes)
+      if (n == name) return size;
+    return 0;
+  };
+  // A tuple of these elements: a storage's persistent id, checked against its record, or anything else.
+  auto tuple = [&](const Obj* e, size_t n, std::string* why) {
+    if (n != 5 || e[0].kind != Kind::kStr || e[0].text != "storage") return Obj{};
+    if (e[1].kind != Kind::kStorageType || e[2].kind != Kind::kStr || e[3].kind != Kind::kStr ||
+        e[4].kind != Kind::kInt) {
+      *why = "a storage id that is not ('storage', a storage type, key, location, size)";
+      return Obj{};
+    }
+    const std::string key = dir + "/" + std::string(e[2].text);
+    const auto it = records.find(key);
+    if (it == records.end()) {
+      *why = "a storage whose record " + key + " is not in the archive";
+      return Obj{};
+    }
+    const int64_t numel = e[4].value, size = e[1].value;
+    if (numel < 0 || static_cast<uint64_t>(numel) > it->second / static_cast<uint64_t>(size)) {
+      *why = "storage " + key + " of " + std::to_string(numel) + " elements of " + std::to_string(size) +
+             " bytes over a record of " + std::to_string(it->second) + " bytes";
+      return Obj{};
+    }
+    return Obj{Kind::kStorageId, 0, {}};
+  };
   while (i < p.size()) {
     const size_t at = i;
     const uint8_t op = static_cast<uint8_t>(p[i++]);
@@ -384,10 +429,10 @@ static std::string CheckPickle(std::string_view p) {
     int pops = 0, pushes = 0, below = 0;
     switch (op) {
       case '.': {  // STOP
-        if (depth != 1 || !marks.empty()) return "the stack does not hold exactly one object at STOP";
+        if (stack.size() != 1 || !marks.empty()) return "the stack does not hold exactly one object at STOP";
         return "";
       }
-      case '(': marks.push_back(depth); continue;  // MARK
+      case '(': marks.push_back(stack.size()); continue;  // MARK
       case 0x80: fixed = 1; break;                  // PROTO
       case 0x95: fixed = 8; break;                  // FRAME
       case 'K': fixed = 1; pushes = 1; break;       // BININT1
@@ -416,16 +461,19 @@ static std::string CheckPickle(std::string_view p) {
       case 0x87: case 's': case 0x92: pops = 3; pushes = 1; break;                // TUPLE3 SETITEM NEWOBJ_EX
       case 0x94: {                                                                // MEMOIZE
         if (above_mark() < 1) return "a memo put with no object on the stack (at byte " + std::to_string(at) + ")";
-        ++memo;
+        memo[memo_size++] = stack.back();
         continue;
       }
       default: return "";  // not an opcode of pickle protocols 0-5: torch refuses it
     }
     std::string why;
+    Obj pushed;  // what the opcode pushes (its last object when it pushes several)
     if (fixed > 0) {
       if (!need(static_cast<uint64_t>(fixed))) return "truncated opcode";
       if (op == 'q' || op == 'r') why = put(le(fixed));
       if (op == 'h' || op == 'j') why = get(le(fixed));
+      if (op == 'K' || op == 'M') pushed = Obj{Kind::kInt, static_cast<int64_t>(le(fixed)), {}};
+      if (op == 'J') pushed = Obj{Kind::kInt, static_cast<int32_t>(static_cast<uint32_t>(le(fixed))), {}};
       i += static_cast<size_t>(fixed);
     } else if (len_bytes > 0) {
       if (!need(static_cast<uint64_t>(len_bytes))) return "truncated opcode";
@@ -434,27 +482,42 @@ static std::string CheckPickle(std::string_view p) {
       if (!need(n))
         return "a " + std::to_string(n) + "-byte value declared with " + std::to_string(p.size() - i) +
                " bytes left in the record";
+      if (op == 'X' || op == 0x8c) pushed = Obj{Kind::kStr, 0, p.substr(i, static_cast<size_t>(n))};
+      if (op == 0x8a && n == 8) pushed = Obj{Kind::kInt, static_cast<int64_t>(le(8)), {}};  // torch reads LONG1 of 8
       i += static_cast<size_t>(n);
     } else {
       for (int k = 0; k < lines; ++k)
-        if (!line()) return "unterminated argument";
+        if (!line(k)) return "unterminated argument";
       if (op == 'p' || op == 'g') {
         uint64_t index = 0;
-        if (!decimal(arg_line, &index)) return "a memo index that is not a number";
+        if (!decimal(arg_lines[0], &index)) return "a memo index that is not a number";
         why = op == 'p' ? put(index) : get(index);
+      }
+      if (op == 'c' && arg_lines[0] == "torch") {
+        if (const int64_t size = storage_type(arg_lines[1]); size > 0) pushed = Obj{Kind::kStorageType, size, {}};
       }
     }
     if (!why.empty()) return why + " (at byte " + std::to_string(at) + ")";
+    size_t from = stack.size();  // the popped objects are stack[from, old size)
     if (pops < 0) {
-      if (!pop_mark()) return "an opcode that needs a MARK with none on the stack (at byte " + std::to_string(at) + ")";
-      if (above_mark() < static_cast<uint64_t>(below))
+      if (marks.empty()) return "an opcode that needs a MARK with none on the stack (at byte " + std::to_string(at) + ")";
+      from = marks.back();
+      marks.pop_back();
+      if (from - (marks.empty() ? 0 : marks.back()) < static_cast<size_t>(below))
         return "an opcode with nothing to add to under its MARK (at byte " + std::to_string(at) + ")";
     } else {
       if (above_mark() < static_cast<uint64_t>(pops))
         return "an opcode popping more than the stack holds above its last MARK (at byte " + std::to_string(at) + ")";
-      depth -= static_cast<uint64_t>(pops);
+      from = stack.size() - static_cast<size_t>(pops);
     }
-    depth += static_cast<uint64_t>(pushes);
+    if (op == 't' || op == 0x85 || op == 0x86 || op == 0x87)  // TUPLE, TUPLE1-3
+      pushed = tuple(stack.data() + from, stack.size() - from, &why);
+    if (op == '2') pushed = stack.back();  // DUP
+    if (op == 'Q' && stack.back().kind != Kind::kStorageId)
+      why = "a persistent id that is not a storage's";
+    if (!why.empty()) return why + " (at byte " + std::to_string(at) + ")";
+    stack.resize(from);
+    for (int k = 0; k < pushes; ++k) stack.push_back(pushed);
   }
   return "no STOP";
 }
@@ -464,9 +527,11 @@ static std::string CheckPickle(std::string_view p) {
 // fuzz_checkpoint, finding 11). A stored record holds at most the archive's bytes, a deflated one at most
 // 1032 times its compressed bytes (deflate's limit). The directory is found as miniz finds it (the last
 // end-of-central-directory record, its zip64 form when the locator precedes it); an archive this cannot read is
-// left to torch's reader, which refuses it. Returns "" or what is wrong.
+// left to torch's reader, which refuses it. `records` receives each record's size by its name in the archive's
+// directory (the first path component dropped, as torch's reader names records); a name twice is refused.
+// Returns "" or what is wrong.
 static std::string CheckZipRecordSizes(const std::function<size_t(uint64_t pos, void* buf, size_t n)>& read,
-                                       uint64_t size) {
+                                       uint64_t size, std::unordered_map<std::string, uint64_t>* records) {
   auto bytes = [&](uint64_t pos, size_t n) {
     std::string b(n, '\0');
     if (pos > size || n > size - pos || read(pos, b.data(), n) != n) b.clear();
@@ -498,6 +563,7 @@ static std::string CheckZipRecordSizes(const std::function<size_t(uint64_t pos, 
   }
   if (cd_offset > size || cd_size > size - cd_offset) return "its central directory lies beyond the archive";
   const std::string cd = bytes(cd_offset, static_cast<size_t>(cd_size));
+  std::string twice;  // a name met twice (reported after every size is checked)
   size_t at = 0;
   for (uint64_t e = 0; e < entries && at + 46 <= cd.size(); ++e) {
     if (cd.compare(at, 4, "PK\x01\x02") != 0) return "";  // torch's reader decides
@@ -522,21 +588,25 @@ static std::string CheckZipRecordSizes(const std::function<size_t(uint64_t pos, 
     if (comp > size || uncomp > limit)
       return "record " + name + " declares " + std::to_string(uncomp) + " bytes in an archive of " +
              std::to_string(size);
+    if (!records->emplace(name.substr(std::min(name.find('/'), name.size() - 1) + 1), uncomp).second && twice.empty())
+      twice = "record " + name + " appears twice in its directory";
     at += 46 + static_cast<size_t>(name_n + extra_n + comment_n);
   }
-  return "";
+  return twice;
 }
 
 void CheckArchiveTypes(const std::function<size_t(uint64_t pos, void* buf, size_t n)>& read, uint64_t size,
                        const std::string& path, const std::string& what) {
-  if (const std::string why = CheckZipRecordSizes(read, size); !why.empty())
+  std::unordered_map<std::string, uint64_t> records;
+  if (const std::string why = CheckZipRecordSizes(read, size, &records); !why.empty())
     throw InputError(path + ": corrupt " + what + " (" + why + ")");
   caffe2::serialize::PyTorchStreamReader zip(std::make_shared<FunctionReadAdapter>(read, size));
   std::unordered_map<std::string, std::vector<std::string>> refs;  // class (mangle or "") -> the classes it names
   for (const std::string& name : zip.getAllRecords()) {
     if (name.size() >= 4 && name.compare(name.size() - 4, 4, ".pkl") == 0) {
       const auto [data, n] = zip.getRecord(name);
-      const std::string why = CheckPickle(std::string_view(static_cast<const char*>(data.get()), n));
+      const std::string why =
+          CheckPickle(std::string_view(static_cast<const char*>(data.get()), n), name.substr(0, name.size() - 4), records);
       if (!why.empty()) throw InputError(path + ": corrupt " + what + " (pickle record " + name + ": " + why + ")");
       continue;
     }
