@@ -1,21 +1,17 @@
 // uavpursuit: cooperative multi-UAV pursuit-evasion with multi-agent RL. One binary, subcommands.
 #include <CLI/CLI.hpp>
 
-#include <malloc.h>
-
 #include <cstdio>
 #include <iostream>
 #include <string>
 
 #include "apps/commands.h"
+#include "uavpursuit/common/allocator.h"
 #include "uavpursuit/common/build_info.h"
 #include "uavpursuit/common/error.h"
 
 int main(int argc, char** argv) {
-  // Keep freed tensor memory in the heap: with glibc's defaults every training minibatch re-faults its pages
-  // (~10 % of a training run, measured with perf). Set once for every command (train, experiment, bench).
-  mallopt(M_TRIM_THRESHOLD, 1 << 30);
-  mallopt(M_MMAP_THRESHOLD, 1 << 26);
+  uavpursuit::TuneAllocator();  // for every command (train, experiment, bench): common/allocator.h
   CLI::App app{"uavpursuit: cooperative multi-UAV pursuit-evasion (BRNN-RL, MADDPG, heuristic) on a 3-DOF\n"
                "fixed-wing simulator. Run `uavpursuit <command> --help` for each command."};
   app.require_subcommand(1);

@@ -4,11 +4,13 @@
 // teammate's one decision late (a fixed latency: one picture shared by the receivers), 20 % i.i.d. link loss
 // (the receivers' pictures differ), or every copy older and different per receiver (the worst case).
 // On a shared machine each row is the best of three interleaved measurements (seconds/3 each).
-// Usage: comm_bench [seconds per row, default 1] [scenario (3v1_fan, 5v2; default both)] [batch (default 1, 64, 256)].
+// Usage: comm_bench [seconds per row, default 1] [scenario (3v1_fan, 5v2; default both)] [batch (default 1, 64, 256)]
+//                   [mode: current, late, loss, stale (default all; the single pass is always measured)].
 #include <cstdio>
 #include <cstdlib>
 #include <string>
 
+#include "uavpursuit/common/allocator.h"
 #include "uavpursuit/common/data_path.h"
 #include "uavpursuit/env/scenario.h"
 #include "uavpursuit/nn/threads.h"
@@ -17,6 +19,7 @@
 int main(int argc, char** argv) {
   using namespace uavpursuit;
   using Mode = rl::BrnnInferenceMode;
+  TuneAllocator();  // as the CLI runs: the worst case is 3.4x slower with glibc's defaults
   const double seconds = argc > 1 ? std::atof(argv[1]) : 1.0;
   nn::SetComputeThreadsHere(1);
   std::printf("%-48s %14s %12s %9s\n", "brnn actor inference (1 thread)", "decisions/s", "latency us", "slowdown");
@@ -25,6 +28,11 @@ int main(int argc, char** argv) {
                               Mode::kDecentralizedLossy, Mode::kDecentralizedStale};
   const std::string only = argc > 2 ? argv[2] : "";
   const int only_batch = argc > 3 ? std::atoi(argv[3]) : 0;
+  const std::string only_mode = argc > 4 ? argv[4] : "";
+  const auto measured = [&](int m) {  // the single pass (the reference) and the mode asked for
+    return m == 0 || only_mode.empty() || std::string(rl::BrnnInferenceModeName(modes[m])).find(only_mode) == 0 ||
+           (only_mode == "loss" && modes[m] == Mode::kDecentralizedLossy);
+  };
   for (const char* name : {"3v1_fan", "5v2"}) {
     if (!only.empty() && only != name) continue;
     const env::Scenario sc = env::LoadScenario(FindDataPath(std::string("scenarios/") + name + ".yaml"));
@@ -33,11 +41,13 @@ int main(int argc, char** argv) {
       rl::InferenceBench best[kModes];
       for (int rep = 0; rep < 3; ++rep) {
         for (int m = 0; m < kModes; ++m) {
+          if (!measured(m)) continue;
           const rl::InferenceBench r = rl::MeasureBrnnInference(sc, batch, modes[m], seconds / 3);
           if (r.pursuer_decisions_per_s > best[m].pursuer_decisions_per_s) best[m] = r;
         }
       }
       for (int m = 0; m < kModes; ++m) {
+        if (!measured(m)) continue;
         char row[128];
         if (m == 0) {
           std::snprintf(row, sizeof row, "single pass, %s, batch %d", name, batch);

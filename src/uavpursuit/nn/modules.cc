@@ -121,32 +121,36 @@ torch::Tensor BiGruImpl::ForwardOwnPositions(const torch::Tensor& own, const tor
   // The recurrence runs on receiver-major state [receivers, B, H]: the receivers still running at a step are
   // one contiguous block. Input projections: the senders' own ones [B, N, 3H], broadcast over receivers;
   // only when some receiver holds another message is the full [N receivers, B, N senders, 3H] built.
+  torch::Tensor row;  // x_diff's rows' positions in the flattened [N receivers, B, N senders] layout
+  if (x_diff.size(0) > 0) {
+    const torch::Tensor at = differs.nonzero();  // [K, 3] (b, r, s), the order of x_diff's rows
+    row = at.select(1, 1) * (B * N) + at.select(1, 0) * N + at.select(1, 2);
+  }
   const auto project = [&](const torch::Tensor& w_ih, const torch::Tensor& b_ih, torch::Tensor* full) {
     const torch::Tensor g = torch::addmm(b_ih, own_flat, w_ih.t()).view({B, N, 3 * H});
-    if (x_diff.size(0) > 0) {
+    if (row.defined()) {
       *full = g.unsqueeze(0).expand({N, B, N, 3 * H}).clone();
-      const torch::Tensor at = differs.nonzero();  // [K, 3] (b, r, s), the order of x_diff's rows
-      const torch::Tensor row = at.select(1, 1) * (B * N) + at.select(1, 0) * N + at.select(1, 2);
       full->view({N * B * N, 3 * H}).index_copy_(0, row, torch::addmm(b_ih, x_diff, w_ih.t()));
     }
     return g;
   };
   torch::Tensor full_fw, full_bw;
   const torch::Tensor own_fw = project(w_ih_fw_, b_ih_fw_, &full_fw), own_bw = project(w_ih_bw_, b_ih_bw_, &full_bw);
-  const torch::Tensor keep = (mask.permute({1, 0, 2}) > 0.5).unsqueeze(3);  // [N receivers, B, N senders, 1]
-  // Step t for receivers [first, first + count): h [count, B, H].
+  const torch::Tensor kept = mask > 0.5;
+  // [N receivers, B, N senders, 1]; undefined when every message is held (no step to skip).
+  const torch::Tensor keep = kept.all().item<bool>() ? torch::Tensor() : kept.permute({1, 0, 2}).unsqueeze(3);
+  // Step t for receivers [first, first + count): h [count, B, H]. Cell's arithmetic in fewer kernels (the
+  // reset and update gates' sigmoid in one, products through addcmul: the same roundings).
   const auto step = [&](const torch::Tensor& h, const torch::Tensor& own_g, const torch::Tensor& full,
                         const torch::Tensor& w_hh_t, const torch::Tensor& b_hh, int64_t first, int64_t count,
                         int64_t t) {
     const torch::Tensor gx = full.defined() ? full.narrow(0, first, count).select(2, t)  // [count, B, 3H]
                                             : own_g.select(1, t).unsqueeze(0);           // [1, B, 3H]
     const torch::Tensor gh = torch::addmm(b_hh, h.reshape({count * B, H}), w_hh_t).view({count, B, 3 * H});
-    const auto x3 = gx.chunk(3, 2);
-    const auto h3 = gh.chunk(3, 2);
-    const torch::Tensor r = torch::sigmoid(x3[0] + h3[0]);
-    const torch::Tensor z = torch::sigmoid(x3[1] + h3[1]);
-    const torch::Tensor n = torch::tanh(x3[2] + r * h3[2]);
-    return torch::where(keep.narrow(0, first, count).select(2, t), n + z * (h - n), h);
+    const torch::Tensor rz = (gx.narrow(2, 0, 2 * H) + gh.narrow(2, 0, 2 * H)).sigmoid_();
+    const torch::Tensor n = (gx.narrow(2, 2 * H, H) + rz.narrow(2, 0, H) * gh.narrow(2, 2 * H, H)).tanh_();
+    const torch::Tensor next = n + rz.narrow(2, H, H) * (h - n);
+    return keep.defined() ? torch::where(keep.narrow(0, first, count).select(2, t), next, h) : next;
   };
   std::vector<torch::Tensor> out_fw(static_cast<size_t>(N)), out_bw(static_cast<size_t>(N));
   // Forward direction: at step t the receivers r >= t; receiver t is done after it.
