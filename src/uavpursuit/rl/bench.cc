@@ -65,7 +65,7 @@ InferenceBench MeasureBrnnInference(const env::Scenario& sc, int batch, BrnnInfe
   nn::BrnnActor actor(L, cfg.net);
   Rng rng(1);
   nn::InitParameters(*actor, rng);
-  torch::NoGradGuard no_grad;
+  c10::InferenceMode inference;  // as a policy file acts (rl/policy_file.cc)
   const torch::Tensor obs = torch::rand({batch, N, env::ObservationDim(N, sc.num_evaders)});
   // Current: what ReceivedMessages gives on a lossless channel (every receiver holds every local observation).
   // Late: every teammate holds the sender's previous local observation. Lossy: current messages, each link

@@ -158,7 +158,9 @@ class TorchPolicy : public policy::PursuerPolicy {
     // Evaluation runs one policy clone per worker thread: one compute thread each.
     static thread_local const bool one_thread = (nn::SetComputeThreadsHere(1), true);
     (void)one_thread;
-    torch::NoGradGuard no_grad;
+    // Inference mode, not only no-grad: no autograd bookkeeping per op (views, version counters), 7-14 % of
+    // the actor's time at batch 64 (bench/comm_bench). The actions are copied out; no tensor of it escapes.
+    c10::InferenceMode inference;
     torch::Tensor a;
     if (envs != nullptr && envs[0]->acts_on_messages() && actor_->decentralized()) {
       a = ActDecentralized(envs, n);
