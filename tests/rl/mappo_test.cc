@@ -268,6 +268,58 @@ TEST(MappoTest, ResumeAndThreadCountReproduceTheRun) {
   }
 }
 
+// ppo.target_kl: an update stops once a minibatch step's KL (before its step) exceeds 1.5 x the target. The
+// first step of an update starts at the acting policy (KL 0 to rounding), so with a tiny target each update
+// applies a few steps of its 20; the counters, learner.csv's steps_applied and a resume agree with it.
+TEST(MappoTest, TargetKlStopsAnUpdateAndTheCountersFollow) {
+  torch::set_num_threads(1);
+  TrainConfig cfg = TinyConfig("mappo");
+  cfg.ppo.target_kl = 1e-9;
+  const int per = cfg.ppo.epochs * cfg.ppo.minibatches;
+  TrainOptions opt;
+  opt.episodes = 14;
+  opt.seed = 3;
+  opt.out_dir = TempDir("target_kl");
+  const TrainResult full = Train(ShortScenario(), cfg, opt);
+  ASSERT_EQ(full.episodes_done, 14);
+  EXPECT_FALSE(full.non_finite) << full.message;
+  const report::LearnerLog log = report::ReadLearnerLog(opt.out_dir + "/learner.csv");
+  const int applied_col = log.Column("steps_applied");
+  ASSERT_GE(applied_col, 0);
+  ASSERT_GE(log.updates.size(), 2u);
+  int64_t prev = 0;
+  for (size_t i = 0; i < log.updates.size(); ++i) {
+    const int64_t steps = log.updates[i] - prev;  // the steps this update applied
+    prev = log.updates[i];
+    EXPECT_GE(steps, 1);
+    EXPECT_LT(steps, per);  // stopped early
+    EXPECT_NEAR(log.values[i][static_cast<size_t>(applied_col)], static_cast<double>(steps) / per, 1e-9);
+  }
+  EXPECT_EQ(full.updates, prev);
+  EXPECT_NE(ReadFile(opt.out_dir + "/config.yaml").find("  target_kl: 1e-09\n"), std::string::npos);
+
+  TrainOptions part = opt;
+  part.out_dir = TempDir("target_kl_part");
+  part.stop_after_episodes = 6;
+  Train(ShortScenario(), cfg, part);
+  part.stop_after_episodes = 0;
+  part.resume = true;
+  const TrainResult second = Train(ShortScenario(), cfg, part);
+  EXPECT_EQ(second.updates, full.updates);
+  EXPECT_EQ(ReadFile(part.out_dir + "/learner.csv"), ReadFile(opt.out_dir + "/learner.csv"));
+  EXPECT_EQ(PolicyActions(part.out_dir + "/policy.pt", ShortScenario()),
+            PolicyActions(opt.out_dir + "/policy.pt", ShortScenario()));
+
+  // Off (the default): every scheduled step, and no steps_applied column.
+  TrainConfig off = cfg;
+  off.ppo.target_kl = 0;
+  TrainOptions o = opt;
+  o.out_dir = TempDir("target_kl_off");
+  const TrainResult all = Train(ShortScenario(), off, o);
+  EXPECT_EQ(all.updates % per, 0);
+  EXPECT_LT(report::ReadLearnerLog(o.out_dir + "/learner.csv").Column("steps_applied"), 0);
+}
+
 // ppo.batch_parts: a minibatch's losses and gradients in parts (uneven here: 16 env steps in 3 parts) are the
 // whole minibatch's, to float rounding — the same statistics and the same actor gradient, with lost pursuers
 // (masked out) in the rollout; gradient clipping off so the raw gradients are compared.

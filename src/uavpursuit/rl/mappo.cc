@@ -202,24 +202,26 @@ struct RolloutStats {
 class PpoUpdateWork : public UpdateWork {
  public:
   PpoUpdateWork(PpoUpdater* learner, RolloutBatch data, std::vector<torch::Tensor> minibatches, double lr_factor,
-                int64_t first_step, const RolloutStats& rollout)
+                int64_t first_step, const RolloutStats& rollout, double target_kl)
       : learner_(learner), data_(std::move(data)), minibatches_(std::move(minibatches)), lr_factor_(lr_factor),
-        first_step_(first_step), rollout_(rollout) {}
+        first_step_(first_step), rollout_(rollout), target_kl_(target_kl) {}
   void Run() override {
     for (const torch::Tensor& idx : minibatches_) {
       const PpoStepStats s = learner_->Step(data_.Select(idx), lr_factor_, first_step_ + static_cast<int64_t>(done_));
       sum_.policy_loss += s.policy_loss, sum_.value_loss += s.value_loss;
       sum_.approx_kl += s.approx_kl, sum_.clip_frac += s.clip_frac;
-      if (done_ + 1 == minibatches_.size()) last_kl_ = s.approx_kl;
+      last_kl_ = s.approx_kl;
       ++done_;
+      if (target_kl_ > 0 && s.approx_kl > 1.5 * target_kl_) break;  // ppo.target_kl: the rest skipped
     }
   }
   UpdateCounts scheduled() const override { return Counts(minibatches_.size()); }
   UpdateCounts applied() const override { return Counts(done_); }
-  // Means over the minibatch steps, the last step's KL (how far the final epoch moved), and the rollout's own.
+  // Means over the minibatch steps applied, the last one's KL (how far the final epoch moved, or the step that
+  // stopped the update: ppo.target_kl), the share of the scheduled steps applied, and the rollout's own.
   std::vector<std::pair<std::string, double>> diagnostics() const override {
     const double n = std::max<double>(1.0, static_cast<double>(done_));
-    return {{"policy_loss", sum_.policy_loss / n},
+    std::vector<std::pair<std::string, double>> d = {{"policy_loss", sum_.policy_loss / n},
             {"value_loss", sum_.value_loss / n},
             {"approx_kl", sum_.approx_kl / n},
             {"approx_kl_last", last_kl_},
@@ -230,6 +232,9 @@ class PpoUpdateWork : public UpdateWork {
             {"std_speed", rollout_.std[env::kActionSpeed]},
             {"explained_variance", rollout_.explained_variance},
             {"mean_return", rollout_.mean_return}};
+    if (target_kl_ > 0)  // a column of its own config only (the default logs keep their header)
+      d.push_back({"steps_applied", static_cast<double>(done_) / std::max<double>(1.0, double(minibatches_.size()))});
+    return d;
   }
 
  private:
@@ -240,6 +245,7 @@ class PpoUpdateWork : public UpdateWork {
   double lr_factor_;
   int64_t first_step_;
   RolloutStats rollout_;
+  double target_kl_;
   PpoStepStats sum_;
   double last_kl_ = 0;
   size_t done_ = 0;
@@ -416,7 +422,7 @@ class MappoLearner : public Learner, public PpoUpdater {
     }
     r.t = 0;
     return std::make_unique<PpoUpdateWork>(this, std::move(data), std::move(mbs), clock.lr_factor,
-                                           clock.updates.critic + 1, stats);
+                                           clock.updates.critic + 1, stats, cfg_.ppo.target_kl);
   }
 
   RolloutStats MeasureRollout(const std::vector<float>& value, const std::vector<float>& ret,

@@ -84,6 +84,7 @@ std::vector<Rule> Rules(const TrainConfig& c) {
       {"ppo.init_log_std", c.ppo.init_log_std, -10, 2, false},
       {"ppo.log_std_min", c.ppo.log_std_min, -10, 2, false},
       {"ppo.log_std_max", c.ppo.log_std_max, -10, 2, false},
+      {"ppo.target_kl", c.ppo.target_kl, 0, 10, false},
   };
 }
 
@@ -216,6 +217,7 @@ TrainConfig Read(const config::MapReader& m, const std::string& algo_default) {
     c.ppo.init_log_std = pm.Double("init_log_std", c.ppo.init_log_std);
     c.ppo.log_std_min = pm.Double("log_std_min", c.ppo.log_std_min);
     c.ppo.log_std_max = pm.Double("log_std_max", c.ppo.log_std_max);
+    c.ppo.target_kl = pm.Double("target_kl", c.ppo.target_kl);
     pm.CheckNoUnknownKeys();
   }
   if (m.Has("reward")) c.reward = env::ReadRewardConfig(m.Map("reward"));
@@ -424,6 +426,7 @@ std::string TrainConfigToYaml(const TrainConfig& c) {
     if (p.log_std_min != PpoConfig{}.log_std_min) os << "  log_std_min: " << Num{p.log_std_min} << "\n";
     if (p.log_std_max != PpoConfig{}.log_std_max) os << "  log_std_max: " << Num{p.log_std_max} << "\n";
     if (p.batch_parts != PpoConfig{}.batch_parts) os << "  batch_parts: " << p.batch_parts << "\n";
+    if (p.target_kl != PpoConfig{}.target_kl) os << "  target_kl: " << Num{p.target_kl} << "\n";
   }
   const env::RewardConfig& r = c.reward;
   os << "reward:\n";

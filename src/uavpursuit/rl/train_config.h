@@ -72,6 +72,11 @@ struct PpoConfig {
   /// minibatch at once (the configs' default, one thread per run in studies; 2 costs ~7 % there). `train`
   /// without --config uses 2 (LearnedMethod::TrainCommandConfig). Results of 1 and 2 differ by float rounding.
   int batch_parts = 1;
+  /// Early stop on the policy's change (Stable-Baselines3's target_kl): a rollout's remaining minibatch steps
+  /// are skipped once a step's approximate KL(old || current), measured before its gradient step, exceeds
+  /// 1.5 x this. As the policy's std shrinks the same step moves it further (KL ~ (shift / std)^2), so a
+  /// fixed learning rate's updates grow late in a run; this bounds them. 0: off (every scheduled step).
+  double target_kl = 0;
 };
 
 // Defaults = configs/brnn.yaml (tuned on 3v1_fan); `train` without --config uses them.

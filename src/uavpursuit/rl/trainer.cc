@@ -128,7 +128,8 @@ class Run {
   bool AfterEpisodes(int episodes_before, TrainResult::Split* split);
   // Moving averages of reward and success over the last 1000 episodes.
   void Window(double* avg_reward, double* success) const;
-  // After `work` threw NonFiniteLoss: takes back the updates it scheduled but did not apply.
+  // After `work` ran or threw NonFiniteLoss: takes back the updates it scheduled but did not apply (a
+  // NonFiniteLoss; ppo.target_kl's early stop).
   void Unschedule(const UpdateWork& work) { st_.updates = st_.updates - (work.scheduled() - work.applied()); }
   /// Overlapped mode: waits for the work in flight (no-op if none). Rethrows its NonFiniteLoss after
   /// correcting the counters to the updates actually applied.
@@ -168,7 +169,7 @@ class Run {
   int64_t target_env_steps_ = -1;
   double target_wall_s_ = -1;
 
-  // Counted in st_.updates when scheduled; Unschedule takes back what a NonFiniteLoss left undone.
+  // Counted in st_.updates when scheduled; Unschedule takes back what a work left undone.
   // The episode count the curriculum reads with curriculum.success_gate (CurriculumEpisodes; recomputed from
   // the metrics on resume); without a gate it reads st_.episodes_done.
   int curriculum_episodes_ = 0;
@@ -186,6 +187,7 @@ void Run::WaitWork() {
     Unschedule(*work);
     throw;
   }
+  Unschedule(*work);
   RecordDiagnostics(*work);
 }
 
@@ -453,6 +455,7 @@ void Run::Learn(TrainResult::Split* split) {
     Unschedule(*work);
     throw;
   }
+  Unschedule(*work);
   RecordDiagnostics(*work);
   learner_->SyncActing();
 }
