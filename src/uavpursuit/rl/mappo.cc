@@ -221,17 +221,18 @@ class PpoUpdateWork : public UpdateWork {
   // stopped the update: ppo.target_kl), the share of the scheduled steps applied, and the rollout's own.
   std::vector<std::pair<std::string, double>> diagnostics() const override {
     const double n = std::max<double>(1.0, static_cast<double>(done_));
-    std::vector<std::pair<std::string, double>> d = {{"policy_loss", sum_.policy_loss / n},
-            {"value_loss", sum_.value_loss / n},
-            {"approx_kl", sum_.approx_kl / n},
-            {"approx_kl_last", last_kl_},
-            {"clip_frac", sum_.clip_frac / n},
-            {"entropy", rollout_.entropy},
-            {"std_heading", rollout_.std[env::kActionHeadingOffset]},
-            {"std_climb", rollout_.std[env::kActionFlightPathAngle]},
-            {"std_speed", rollout_.std[env::kActionSpeed]},
-            {"explained_variance", rollout_.explained_variance},
-            {"mean_return", rollout_.mean_return}};
+    std::vector<std::pair<std::string, double>> d = {
+        {"policy_loss", sum_.policy_loss / n},
+        {"value_loss", sum_.value_loss / n},
+        {"approx_kl", sum_.approx_kl / n},
+        {"approx_kl_last", last_kl_},
+        {"clip_frac", sum_.clip_frac / n},
+        {"entropy", rollout_.entropy},
+        {"std_heading", rollout_.std[env::kActionHeadingOffset]},
+        {"std_climb", rollout_.std[env::kActionFlightPathAngle]},
+        {"std_speed", rollout_.std[env::kActionSpeed]},
+        {"explained_variance", rollout_.explained_variance},
+        {"mean_return", rollout_.mean_return}};
     if (target_kl_ > 0)  // a column of its own config only (the default logs keep their header)
       d.push_back({"steps_applied", static_cast<double>(done_) / std::max<double>(1.0, double(minibatches_.size()))});
     return d;
