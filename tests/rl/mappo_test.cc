@@ -327,7 +327,9 @@ TEST(MappoTest, MinibatchInPartsIsTheWholeMinibatchsUpdate) {
   torch::set_num_threads(1);
   const env::Scenario sc = LoadSc("3v1_fan");
   const int N = sc.num_pursuers, D = env::ObservationDim(sc.num_pursuers, sc.num_evaders);
-  for (const std::string algo : {"mappo", "mappo_brnn"}) {
+  // Also with the squashed entropy bonus (its per-sample terms in every part) weighted up to matter.
+  for (const auto& [algo, entropy] : std::vector<std::pair<std::string, std::string>>{
+           {"mappo", "gaussian"}, {"mappo_brnn", "gaussian"}, {"mappo", "squashed"}, {"mappo_brnn", "squashed"}}) {
     struct Out {
       std::vector<std::pair<std::string, double>> stats;
       std::vector<torch::Tensor> grads;
@@ -337,6 +339,8 @@ TEST(MappoTest, MinibatchInPartsIsTheWholeMinibatchsUpdate) {
       cfg.ppo.epochs = 1;
       cfg.ppo.minibatches = 1;
       cfg.ppo.batch_parts = parts;
+      cfg.ppo.entropy = entropy;
+      if (entropy == "squashed") cfg.ppo.entropy_coef = 0.5;
       cfg.grad_clip = 0;
       Rng init(11);
       auto learner = MakeLearner(cfg, N, sc.num_evaders, init, {5, 6});
@@ -393,6 +397,59 @@ TEST(MappoTest, MinibatchInPartsIsTheWholeMinibatchsUpdate) {
     }
     EXPECT_GT(norm, 1e-3) << algo;  // a gradient to compare
   }
+}
+
+// The squashed action's entropy: the quadrature against a Monte Carlo estimate, -E log p(tanh(u)), and its
+// shape in the std: a maximum near 0.9 where the pre-squash Gaussian's grows without bound.
+TEST(MappoTest, SquashedEntropyMatchesSamplesAndHasAMaximumInTheStd) {
+  const auto opts = torch::TensorOptions().dtype(torch::kFloat64);
+  torch::manual_seed(11);
+  const std::vector<double> mu{0.0, 1.5, -0.4}, log_std{0.0, -1.2, 0.7};
+  const torch::Tensor mt = torch::tensor(mu, opts).view({1, 3}), lt = torch::tensor(log_std, opts);
+  const int64_t n = 400000;
+  const torch::Tensor u = mt + torch::exp(lt) * torch::randn({n, 3}, opts);
+  const double mc = -SquashedGaussianLogProb(u, mt.expand({n, 3}), lt).mean().item<double>();
+  EXPECT_NEAR(SquashedGaussianEntropy(mt, lt).item<double>(), mc, 0.01);
+  // The same in float, the learner's dtype.
+  EXPECT_NEAR(SquashedGaussianEntropy(mt.to(torch::kFloat32), lt.to(torch::kFloat32)).item<double>(), mc, 0.01);
+  const auto h = [&](double s) {
+    return SquashedGaussianEntropy(torch::zeros({1, 1}, opts), torch::full({1}, std::log(s), opts)).item<double>();
+  };
+  EXPECT_GT(h(0.9), h(0.3));
+  EXPECT_GT(h(0.9), h(3.0));
+  EXPECT_GT(h(3.0), h(30.0));  // ever lower: a bonus on it cannot drive the std away
+  // A mean deep in the saturation costs entropy too.
+  EXPECT_LT(SquashedGaussianEntropy(torch::full({1, 1}, 4.0, opts), torch::zeros({1}, opts)).item<double>(), h(1.0));
+}
+
+// A strong bonus on the pre-squash Gaussian's entropy drives the std up; on the squashed action's it holds
+// the std near its maximum instead (no bound configured). The key is in the resolved YAML only when set.
+TEST(MappoTest, SquashedEntropyBonusHoldsTheStd) {
+  torch::set_num_threads(1);
+  double last_max[2] = {0, 0};
+  for (const bool squashed : {false, true}) {
+    TrainConfig cfg = TinyConfig("mappo");
+    cfg.ppo.init_log_std = -0.5;
+    cfg.ppo.entropy_coef = 5.0;
+    cfg.lr_actor = 0.05;
+    if (squashed) cfg.ppo.entropy = "squashed";
+    TrainOptions opt;
+    opt.episodes = 8;
+    opt.seed = 3;
+    opt.out_dir = TempDir(squashed ? "entropy_squashed" : "entropy_gaussian");
+    Train(ShortScenario(), cfg, opt);
+    const report::LearnerLog log = report::ReadLearnerLog(opt.out_dir + "/learner.csv");
+    ASSERT_GE(log.values.size(), 3u);
+    for (const char* name : {"std_heading", "std_climb", "std_speed"})
+      last_max[squashed] = std::max(last_max[squashed], log.values.back()[static_cast<size_t>(log.Column(name))]);
+    const std::string yaml = ReadFile(opt.out_dir + "/config.yaml");
+    EXPECT_EQ(yaml.find("  entropy: squashed\n") != std::string::npos, squashed);
+  }
+  EXPECT_GT(last_max[0], 3.0) << "the Gaussian bonus did not push the std up: the test does not test it";
+  EXPECT_LT(last_max[1], 2.0);
+  TrainConfig bad = TinyConfig("mappo");
+  EXPECT_THROW(WithOverrides(bad, {"ppo.entropy=uniform"}), InputError);
+  EXPECT_EQ(WithOverrides(bad, {"ppo.entropy=squashed"}).ppo.entropy, "squashed");
 }
 
 // learner.csv: one row per rollout (updates = epochs x minibatches apart), the statistics in range, the first

@@ -39,6 +39,26 @@ torch::Tensor SquashedGaussianLogProb(const torch::Tensor& u, const torch::Tenso
   return (gauss - log_jacobian).sum(-1);
 }
 
+torch::Tensor SquashedGaussianEntropy(const torch::Tensor& mean, const torch::Tensor& log_std) {
+  // Gauss-Hermite nodes t_i >= 0 and weights w_i (numpy.polynomial.hermite.hermgauss(16), symmetric):
+  // E f(mean + std X), X ~ N(0, 1), = pi^(-1/2) sum_i w_i f(mean + sqrt(2) std t_i).
+  static constexpr double kNode[8] = {0.27348104613815244, 0.8229514491446559, 1.3802585391988809,
+                                      1.9517879909162539,  2.5462021578474814, 3.176999161979956,
+                                      3.869447904860123,   4.688738939305819};
+  static constexpr double kWeight[8] = {0.5079294790166137,    0.2806474585285337,     0.08381004139898583,
+                                        0.012880311535509989,  0.0009322840086241807,  2.7118600925378892e-05,
+                                        2.3209808448652032e-07, 2.6548074740111673e-10};
+  constexpr double kInvSqrtPi = 0.5641895835477563, kSqrt2 = 1.4142135623730951;
+  const torch::Tensor spread = kSqrt2 * torch::exp(log_std);  // [K]
+  const auto log_jacobian = [](const torch::Tensor& u) { return 2.0 * (kLog2 - u - torch::softplus(-2.0 * u)); };
+  torch::Tensor expected = torch::zeros_like(mean);
+  for (int i = 0; i < 8; ++i) {
+    const torch::Tensor d = kNode[i] * spread;
+    expected = expected + (kWeight[i] * kInvSqrtPi) * (log_jacobian(mean + d) + log_jacobian(mean - d));
+  }
+  return (0.5 + 0.5 * kLog2Pi + log_std + expected).sum(-1);
+}
+
 void ComputeGae(const GaeInput& in, double gamma, double lambda, std::vector<float>* advantage,
                 std::vector<float>* ret) {
   const int T = in.T, M = in.M, E = in.E;
@@ -512,7 +532,11 @@ class MappoLearner : public Learner, public PpoUpdater {
       const torch::Tensor &logp = sg.logp, &ratio = sg.ratio;
       const torch::Tensor policy_loss = -(sg.surr * s.alive).sum() / count;
       torch::Tensor actor_loss = policy_loss;
-      if (k == 0) actor_loss = actor_loss - p.entropy_coef * (0.5 + 0.5 * kLog2Pi + log_std).sum();
+      if (p.entropy == "squashed") {  // per sample: each part its share of the masked mean
+        actor_loss = actor_loss - p.entropy_coef * (SquashedGaussianEntropy(sg.mean, log_std) * s.alive).sum() / count;
+      } else if (k == 0) {  // the pre-squash Gaussian's: one term for the minibatch
+        actor_loss = actor_loss - p.entropy_coef * (0.5 + 0.5 * kLog2Pi + log_std).sum();
+      }
       const torch::Tensor value_loss = p.value_coef * (ValueError(s, norm) * s.alive).sum() / count;
       {
         torch::NoGradGuard no_grad;
@@ -565,12 +589,13 @@ class MappoLearner : public Learner, public PpoUpdater {
 
   // PPO's clipped surrogate on a (part of a) minibatch, with the new log-probabilities and ratios: [mb, N].
   struct Surrogate {
-    torch::Tensor logp, ratio, surr;
+    torch::Tensor logp, ratio, surr, mean;  // mean: the actor's pre-squash mean [mb, N, K]
   };
   Surrogate ClippedSurrogate(const RolloutBatch& b, const torch::Tensor& log_std) {
     const double clip = cfg_.ppo.clip;
     Surrogate sg;
-    sg.logp = SquashedGaussianLogProb(b.u, ActorMean(b), log_std);
+    sg.mean = ActorMean(b);
+    sg.logp = SquashedGaussianLogProb(b.u, sg.mean, log_std);
     sg.ratio = torch::exp(sg.logp - b.logp_old);
     sg.surr = torch::min(sg.ratio * b.adv, torch::clamp(sg.ratio, 1.0 - clip, 1.0 + clip) * b.adv);
     return sg;
@@ -640,7 +665,9 @@ class MappoLearner : public Learner, public PpoUpdater {
     const torch::Tensor log_std = EffectiveLogStd();
     const Surrogate sg = ClippedSurrogate(b, log_std);
     const torch::Tensor &logp = sg.logp, &ratio = sg.ratio, &surr = sg.surr;
-    const torch::Tensor entropy = (0.5 + 0.5 * kLog2Pi + log_std).sum();  // per agent (pre-squash)
+    // Per agent: the squashed action's (mean over the live agents) or the pre-squash Gaussian's.
+    const torch::Tensor entropy = p.entropy == "squashed" ? MaskedMean(SquashedGaussianEntropy(sg.mean, log_std), b.alive)
+                                                          : (0.5 + 0.5 * kLog2Pi + log_std).sum();
     const torch::Tensor policy_loss = -MaskedMean(surr, b.alive);
     {
       torch::NoGradGuard no_grad;

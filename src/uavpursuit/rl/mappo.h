@@ -24,6 +24,13 @@ namespace uavpursuit::rl {
 /// u, mean [..., K]; log_std [K] (broadcast) -> [...].
 torch::Tensor SquashedGaussianLogProb(const torch::Tensor& u, const torch::Tensor& mean, const torch::Tensor& log_std);
 
+/// Entropy of the squashed action a = tanh(u), u ~ N(mean, exp(log_std)^2), summed over the last axis:
+/// H(a) = sum_k [0.5 log(2 pi e) + log_std_k + E_u log(1 - tanh(u_k)^2)], the expectation by 16-node
+/// Gauss-Hermite quadrature (deterministic, differentiable in mean and log_std). Unlike the pre-squash
+/// Gaussian's entropy it has a maximum in the std (near 0.9 at mean 0): a wider Gaussian piles the actions on
+/// the box's faces. mean [..., K]; log_std [K] (broadcast) -> [...].
+torch::Tensor SquashedGaussianEntropy(const torch::Tensor& mean, const torch::Tensor& log_std);
+
 /// One rollout's GAE(lambda) inputs, per step t < T and agent slot m < M (M = envs x pursuers, row-major [T, M]),
 /// and per env e < E (each agent slot belongs to env m / (M / E)).
 struct GaeInput {

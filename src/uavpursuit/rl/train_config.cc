@@ -210,6 +210,7 @@ TrainConfig Read(const config::MapReader& m, const std::string& algo_default) {
     c.ppo.clip = pm.Double("clip", c.ppo.clip);
     c.ppo.gae_lambda = pm.Double("gae_lambda", c.ppo.gae_lambda);
     c.ppo.entropy_coef = pm.Double("entropy_coef", c.ppo.entropy_coef);
+    c.ppo.entropy = pm.Enum("entropy", {"gaussian", "squashed"}, c.ppo.entropy);
     c.ppo.value_coef = pm.Double("value_coef", c.ppo.value_coef);
     c.ppo.clip_value = pm.Bool("clip_value", c.ppo.clip_value);
     c.ppo.huber_delta = pm.Double("huber_delta", c.ppo.huber_delta);
@@ -427,6 +428,7 @@ std::string TrainConfigToYaml(const TrainConfig& c) {
     if (p.log_std_max != PpoConfig{}.log_std_max) os << "  log_std_max: " << Num{p.log_std_max} << "\n";
     if (p.batch_parts != PpoConfig{}.batch_parts) os << "  batch_parts: " << p.batch_parts << "\n";
     if (p.target_kl != PpoConfig{}.target_kl) os << "  target_kl: " << Num{p.target_kl} << "\n";
+    if (p.entropy != PpoConfig{}.entropy) os << "  entropy: " << p.entropy << "\n";
   }
   const env::RewardConfig& r = c.reward;
   os << "reward:\n";

@@ -56,7 +56,13 @@ struct PpoConfig {
   int minibatches = 4;         ///< minibatches per pass
   double clip = 0.2;           ///< surrogate ratio clip epsilon (and the value clip, clip_value)
   double gae_lambda = 0.95;    ///< GAE(lambda)
-  double entropy_coef = 0.01;  ///< entropy bonus (of the pre-squash Gaussian)
+  double entropy_coef = 0.01;  ///< entropy bonus weight
+  /// Whose entropy the bonus rewards: "gaussian", the pre-squash Gaussian's (0.5 log(2 pi e) + log_std per
+  /// component: it grows without bound with the std, though past std ~1 the tanh only piles the actions on the
+  /// box's faces, so a bonus that outweighs the advantages' signal on the std drives it up without limit), or
+  /// "squashed", the entropy of the action itself, tanh(u) (SquashedGaussianEntropy: a maximum near std 0.9,
+  /// and it also charges means deep in the saturation). docs/design.md "MAPPO".
+  std::string entropy = "gaussian";
   double value_coef = 1.0;     ///< value-loss weight
   bool clip_value = true;      ///< clipped value loss (max of unclipped and clipped error, MAPPO)
   double huber_delta = 10.0;   ///< Huber value loss on normalized values with this delta (0: squared error)
