@@ -194,7 +194,9 @@ void RegisterTrain(CLI::App& app) {
                 "Training config YAML (configs/brnn.yaml, configs/maddpg.yaml). Default: the settings of the\n"
                 "paper study and the shipped policies (steps_per_update=8, replay_capacity=400000, potential\n"
                 "encirclement shaping, validated selection every 500 episodes) with the updates overlapped on a\n"
-                "second core (overlap_updates=true); --out/config.yaml with --resume");
+                "second core (overlap_updates=true); for mappo / mappo_brnn configs/mappo*.yaml with validation\n"
+                "every 500 episodes, ppo.batch_parts=2 and, for mappo, the pre-squash std bounded at 1\n"
+                "(ppo.log_std_max=0); --out/config.yaml with --resume");
   c->add_option("--set", f->sets,
                 "Override a config value, KEY=VALUE (repeatable; nested keys with dots), e.g.\n"
                 "--set steps_per_update=8 --set overlap_updates=true --set reward.capture_team=20");

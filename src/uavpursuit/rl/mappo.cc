@@ -883,12 +883,22 @@ TrainConfig TrainCommandDefaults(TrainConfig c) {
   return c;
 }
 
+// `train --algo mappo` also bounds the pre-squash std at 1 (ppo.log_std_max: 0): with the Gaussian's entropy
+// bonus 5v2's std otherwise runs to 20-50 (the tanh then flies bang-bang) and one seed of three never passed
+// 95 % validation in 20,000 episodes; bounded, five seeds of five stop at 95 % (docs/performance.md, "5v2").
+// Runs whose std stays below 1 (every 3v1 run to 99 % measured) are the same bit for bit.
+TrainConfig MappoTrainCommandDefaults(TrainConfig c) {
+  c = TrainCommandDefaults(std::move(c));
+  c.ppo.log_std_max = 0;
+  return c;
+}
+
 class Mappo : public LearnedMethod {
  public:
   TrainConfig DefaultConfig() const override { return MappoDefaults("mappo"); }
   // On-policy: nothing to overlap; validated selection as for the other learners (and --until-success), the
-  // minibatches in two parts.
-  TrainConfig TrainCommandConfig() const override { return TrainCommandDefaults(DefaultConfig()); }
+  // minibatches in two parts, the std bounded at 1.
+  TrainConfig TrainCommandConfig() const override { return MappoTrainCommandDefaults(DefaultConfig()); }
   bool OnPolicy() const override { return true; }
   std::unique_ptr<Learner> MakeLearner(const TrainConfig& cfg, int num_pursuers, int num_evaders, Rng& init_rng,
                                        const LearnerSeeds& seeds) const override {
