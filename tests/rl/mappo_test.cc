@@ -401,6 +401,16 @@ TEST(MappoTest, MinibatchInPartsIsTheWholeMinibatchsUpdate) {
   }
 }
 
+// Trains `cfg` for 8 episodes of ShortScenario (seed 3) into `dir` and reads its learner.csv.
+report::LearnerLog TrainEightEpisodes(const TrainConfig& cfg, const std::string& dir) {
+  TrainOptions opt;
+  opt.episodes = 8;
+  opt.seed = 3;
+  opt.out_dir = dir;
+  Train(ShortScenario(), cfg, opt);
+  return report::ReadLearnerLog(dir + "/learner.csv");
+}
+
 // The squashed action's entropy: the quadrature against a Monte Carlo estimate, -E log p(tanh(u)), and its
 // shape in the std: a maximum near 0.9 where the pre-squash Gaussian's grows without bound.
 TEST(MappoTest, SquashedEntropyMatchesSamplesAndHasAMaximumInTheStd) {
@@ -435,16 +445,12 @@ TEST(MappoTest, SquashedEntropyBonusHoldsTheStd) {
     cfg.ppo.entropy_coef = 5.0;
     cfg.lr_actor = 0.05;
     if (squashed) cfg.ppo.entropy = "squashed";
-    TrainOptions opt;
-    opt.episodes = 8;
-    opt.seed = 3;
-    opt.out_dir = TempDir(squashed ? "entropy_squashed" : "entropy_gaussian");
-    Train(ShortScenario(), cfg, opt);
-    const report::LearnerLog log = report::ReadLearnerLog(opt.out_dir + "/learner.csv");
+    const std::string dir = TempDir(squashed ? "entropy_squashed" : "entropy_gaussian");
+    const report::LearnerLog log = TrainEightEpisodes(cfg, dir);
     ASSERT_GE(log.values.size(), 3u);
     for (const char* name : {"std_heading", "std_climb", "std_speed"})
       last_max[squashed] = std::max(last_max[squashed], log.values.back()[static_cast<size_t>(log.Column(name))]);
-    const std::string yaml = ReadFile(opt.out_dir + "/config.yaml");
+    const std::string yaml = ReadFile(dir + "/config.yaml");
     EXPECT_EQ(yaml.find("  entropy: squashed\n") != std::string::npos, squashed);
   }
   EXPECT_GT(last_max[0], 3.0) << "the Gaussian bonus did not push the std up: the test does not test it";
@@ -467,12 +473,7 @@ TEST(MappoTest, LogStdBoundsHoldTheActingStd) {
     cfg.lr_actor = 0.05;  // big steps, so a bound is reached within the run
     if (cap) cfg.ppo.log_std_max = -0.4;
     else cfg.ppo.log_std_min = -0.6;
-    TrainOptions opt;
-    opt.episodes = 8;
-    opt.seed = 3;
-    opt.out_dir = TempDir(cap ? "log_std_max" : "log_std_min");
-    Train(ShortScenario(), cfg, opt);
-    const report::LearnerLog log = report::ReadLearnerLog(opt.out_dir + "/learner.csv");
+    const report::LearnerLog log = TrainEightEpisodes(cfg, TempDir(cap ? "log_std_max" : "log_std_min"));
     ASSERT_GE(log.values.size(), 3u);
     bool at_bound = false;
     for (const std::vector<double>& row : log.values)
