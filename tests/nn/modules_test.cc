@@ -341,6 +341,108 @@ TEST(ModulesTest, BiGruCommonPictureEqualsOneSequencePerReceiver) {
   }
 }
 
+// ForwardShared (acting: each distinct state once) against ForwardOwnPositions (one recurrence per receiver)
+// on the same held inputs, in a batch and for an env alone: the same values to float rounding. Inputs: each
+// receiver holds a sender's current input, one of two older ones (shared by the receivers that hold it), or
+// nothing.
+TEST(ModulesTest, BiGruSharedStatesEqualOneSequencePerReceiver) {
+  const int I = 12, H = 16, B = 6;
+  BiGru gru = GruWithBiases(I, H, 31, -0.3, 0.4);
+  torch::NoGradGuard no_grad;
+  for (const int N : {1, 2, 3, 5}) {
+    const torch::Tensor table = RandomObs(3 * B * N, 1, I, 32).squeeze(1);  // own rows, then 2 older per sender
+    Rng rng(33 + N);
+    std::vector<int64_t> ids(static_cast<size_t>(B * N * N));
+    torch::Tensor x = torch::zeros({B, N, N, I}), mask = torch::zeros({B, N, N});
+    for (int b = 0; b < B; ++b) {
+      for (int r = 0; r < N; ++r) {
+        for (int s = 0; s < N; ++s) {
+          const double u = rng.Uniform(0, 1);
+          // env 0: the perfect channel; env 1: one common older picture; the others mixed.
+          int64_t id = b * N + s;
+          if (r != s && b == 1) id = B * N + 2 * (b * N + s);
+          if (r != s && b > 1) id = u < 0.2 ? -1 : u < 0.5 ? id : B * N + 2 * (b * N + s) + (u < 0.75 ? 0 : 1);
+          ids[static_cast<size_t>((b * N + r) * N + s)] = id;
+          if (id >= 0) {
+            x[b][r][s].copy_(table[id]);
+            mask[b][r][s] = 1.0;
+          }
+        }
+      }
+    }
+    const torch::Tensor shared = gru->ForwardShared(table, ids, B, N);
+    EXPECT_LT(MaxDiff(shared, gru->ForwardOwnPositions(x, mask)), 1e-6f) << "N=" << N;
+    // The last env alone, its rows renumbered: the same states (an env's do not depend on its batch).
+    std::vector<int64_t> alone(ids.end() - N * N, ids.end());
+    for (int64_t& id : alone) id = id < 0 ? id : id < B * N ? id - (B - 1) * N : N + id - B * N - 2 * (B - 1) * N;
+    const torch::Tensor t_alone =
+        torch::cat({table.narrow(0, (B - 1) * N, N), table.narrow(0, B * N + 2 * (B - 1) * N, 2 * N)}, 0);
+    EXPECT_LT(MaxDiff(gru->ForwardShared(t_alone, alone, 1, N), shared.narrow(0, B - 1, 1)), 1e-6f) << "N=" << N;
+  }
+}
+
+// Acting without grad takes ForwardShared; with grad (updates) the common-picture and per-receiver paths. On a
+// batch mixing every kind of picture the two give the same actions to float rounding (gemm's roundings depend
+// on the rows it multiplies), at the shipped sizes and at the test actors', each env's alone as in the batch;
+// and the perfect channel is the single pass bit for bit.
+TEST(ModulesTest, DecentralizedActingWithoutGradEqualsTheUpdatePath) {
+  const int L = env::LocalObservationDim(1);
+  for (const NetSizes sizes : {NetSizes{}, NetSizes{32, 16, CommLayer::kBiGru}}) {
+    for (const int n : {2, 3, 5}) {
+      BrnnActor actor(L, sizes);
+      Rng rng(41 + n);
+      InitParameters(*actor, rng, 0.3);
+      const int B = 9;
+      const torch::Tensor now = RandomObs(B, n, L, 42), before = RandomObs(B, n, L, 43);
+      const torch::Tensor older = RandomObs(B * n, n, L, 44).view({B, n, n, L});
+      torch::Tensor msgs = now.unsqueeze(1).expand({B, n, n, L}).clone();
+      torch::Tensor mask = torch::ones({B, n, n});
+      Rng pick(45);
+      for (int b = 1; b < B; ++b) {
+        for (int r = 0; r < n; ++r) {
+          for (int s = 0; s < n; ++s) {
+            if (r == s) continue;
+            const double u = pick.Uniform(0, 1);
+            if (b == 1 || (b == 2 && s != 0)) msgs[b][r][s].copy_(before[b][s]);  // a common older picture
+            if (b == 2 && s == 0) mask[b][r][s] = 0.0;                          // sender 0 lost by everyone
+            if (b == 3 && u < 0.3) mask[b][r][s] = 0.0;                         // i.i.d. loss
+            if (b == 4) msgs[b][r][s].copy_(older[b][r][s]);                    // every copy its own
+            if (b >= 5 && u < 0.25) mask[b][r][s] = 0.0;                        // a mix
+            if (b >= 5 && u >= 0.25 && u < 0.5) msgs[b][r][s].copy_(before[b][s]);
+            if (b >= 5 && u >= 0.5 && u < 0.7) msgs[b][r][s].copy_(older[b][r][s]);
+          }
+        }
+      }
+      const torch::Tensor update = actor->ForwardDecentralized(msgs, mask);  // grad on: the update path
+      torch::NoGradGuard no_grad;
+      EXPECT_LT(MaxDiff(actor->ForwardDecentralized(msgs, mask), update.detach()), 1e-6f) << "n=" << n;
+      for (int b = 0; b < B; ++b) {
+        EXPECT_LT(MaxDiff(actor->ForwardDecentralized(msgs.narrow(0, b, 1), mask.narrow(0, b, 1)),
+                          update.detach().narrow(0, b, 1)),
+                  1e-6f)
+            << "n=" << n << " env " << b;
+      }
+      const torch::Tensor perfect = msgs.narrow(0, 0, 1), all = mask.narrow(0, 0, 1);
+      EXPECT_TRUE(torch::equal(actor->ForwardDecentralized(perfect, all), actor->forward(now.narrow(0, 0, 1))));
+      // Every env of the batch acts as the single pass does on the team as its receivers hold it, which
+      // checks the states the receivers share against the single pass itself.
+      for (int b = 0; b < B; ++b) {
+        for (int r = 0; r < n; ++r) {
+          std::vector<int64_t> kept;
+          int64_t at = 0;
+          for (int s = 0; s < n; ++s) {
+            if (mask[b][r][s].item<float>() < 0.5f) continue;
+            if (s == r) at = static_cast<int64_t>(kept.size());
+            kept.push_back(s);
+          }
+          const torch::Tensor picture = msgs[b][r].index_select(0, torch::tensor(kept)).unsqueeze(0);
+          EXPECT_LT(MaxDiff(update.detach()[b][r], actor->forward(picture)[0][at]), 1e-5f) << "env " << b << " " << r;
+        }
+      }
+    }
+  }
+}
+
 // A batch mixing envs whose receivers share a picture (perfect channel, one decision of latency, a sender lost
 // by everyone) with envs whose receivers differ: every receiver acts as the single pass does on its own
 // picture of the team, and an env's actions do not depend on the other envs of the batch.

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/env/spaces.h"
@@ -170,6 +172,86 @@ torch::Tensor BiGruImpl::ForwardOwnPositions(const torch::Tensor& own, const tor
   return torch::cat({torch::stack(out_fw, 1), torch::stack(out_bw, 1)}, 2);  // [B, N, 2H]
 }
 
+namespace {
+// The state rows one direction of ForwardShared computes. Steps in the order they run; step k's new rows are
+// [first[k], first[k] + parent[k].size()), row 0 the zero state, and new row first[k] + j is the cell on input
+// row input[k][j] from state row parent[k][j]. out[b * N + r]: receiver r's state row after its own step.
+struct SharedSchedule {
+  std::vector<std::vector<int64_t>> parent, input;
+  std::vector<int64_t> first, out;
+  int64_t rows = 1;
+};
+
+SharedSchedule ScheduleShared(const std::vector<int64_t>& ids, int64_t B, int64_t N, bool reverse) {
+  SharedSchedule s;
+  s.out.assign(static_cast<size_t>(B * N), 0);
+  std::vector<int64_t> state(static_cast<size_t>(B * N), 0);  // each receiver's current state row
+  std::vector<std::pair<int64_t, int64_t>> seen;               // this env's (state, input) pairs of this step
+  std::vector<int64_t> seen_row;
+  for (int64_t k = 0; k < N; ++k) {
+    const int64_t t = reverse ? N - 1 - k : k;
+    // Receivers still running at step t: forward r >= t, backward r <= t.
+    const int64_t lo = reverse ? 0 : t, hi = reverse ? t : N - 1;
+    std::vector<int64_t> parent, input;
+    s.first.push_back(s.rows);
+    for (int64_t b = 0; b < B; ++b) {
+      seen.clear();
+      seen_row.clear();
+      for (int64_t r = lo; r <= hi; ++r) {
+        const int64_t id = ids[static_cast<size_t>((b * N + r) * N + t)];
+        if (id < 0) continue;  // not held: the state carries past the step
+        int64_t& at = state[static_cast<size_t>(b * N + r)];
+        const std::pair<int64_t, int64_t> key{at, id};
+        size_t j = 0;
+        while (j < seen.size() && seen[j] != key) ++j;
+        if (j == seen.size()) {
+          seen.push_back(key);
+          seen_row.push_back(s.rows++);
+          parent.push_back(at);
+          input.push_back(id);
+        }
+        at = seen_row[j];
+      }
+      s.out[static_cast<size_t>(b * N + t)] = state[static_cast<size_t>(b * N + t)];
+    }
+    s.parent.push_back(std::move(parent));
+    s.input.push_back(std::move(input));
+  }
+  return s;
+}
+
+torch::Tensor Rows(const std::vector<int64_t>& v) {
+  return torch::from_blob(const_cast<int64_t*>(v.data()), {static_cast<int64_t>(v.size())}, torch::kLong);
+}
+}  // namespace
+
+torch::Tensor BiGruImpl::ForwardShared(const torch::Tensor& table, const std::vector<int64_t>& ids, int64_t B,
+                                       int64_t N) {
+  UAVP_CHECK(static_cast<int64_t>(ids.size()) == B * N * N);
+  const int64_t H = hidden_;
+  const auto direction = [&](const torch::Tensor& w_ih, const torch::Tensor& b_ih, const torch::Tensor& w_hh,
+                             const torch::Tensor& b_hh, bool reverse) {
+    const SharedSchedule s = ScheduleShared(ids, B, N, reverse);
+    const torch::Tensor gx_all = torch::addmm(b_ih, table, w_ih.t());  // [T, 3H]
+    const torch::Tensor states = torch::zeros({s.rows, H}, table.options());
+    const torch::Tensor w_hh_t = w_hh.t();
+    for (size_t k = 0; k < s.parent.size(); ++k) {
+      const int64_t G = static_cast<int64_t>(s.parent[k].size());
+      if (G == 0) continue;
+      // ForwardOwnPositions' step on the rows of the new states.
+      const torch::Tensor gx = gx_all.index_select(0, Rows(s.input[k]));
+      const torch::Tensor h = states.index_select(0, Rows(s.parent[k]));
+      const torch::Tensor gh = torch::addmm(b_hh, h, w_hh_t);
+      const torch::Tensor rz = (gx.narrow(1, 0, 2 * H) + gh.narrow(1, 0, 2 * H)).sigmoid_();
+      const torch::Tensor n = (gx.narrow(1, 2 * H, H) + rz.narrow(1, 0, H) * gh.narrow(1, 2 * H, H)).tanh_();
+      states.narrow(0, s.first[k], G).copy_(n + rz.narrow(1, H, H) * (h - n));
+    }
+    return states.index_select(0, Rows(s.out)).view({B, N, H});
+  };
+  return torch::cat({direction(w_ih_fw_, b_ih_fw_, w_hh_fw_, b_hh_fw_, false),
+                     direction(w_ih_bw_, b_ih_bw_, w_hh_bw_, b_hh_bw_, true)}, 2);  // [B, N, 2H]
+}
+
 torch::Tensor OwnPositions(const torch::Tensor& x) {
   return torch::diagonal(x, 0, 1, 2).permute({0, 2, 1});  // [B, C, N] -> [B, N, C]
 }
@@ -239,7 +321,13 @@ torch::Tensor BrnnActorImpl::ForwardDecentralizedRaw(torch::Tensor msgs, torch::
   const torch::Tensor own = OwnPositions(msgs);                    // [B, N, L]: msgs[b][s][s]
   const torch::Tensor e_own = torch::relu(encoder_->forward(own));  // [B, N, H]
   if (comm_ == CommLayer::kNone) return Decentralized(e_own, torch::Tensor(), torch::Tensor(), mask);
-  if (comm_ == CommLayer::kBiGru && msgs.size(1) > 1) return CommonOrPerReceiver(msgs, mask, own, e_own);
+  if (comm_ == CommLayer::kBiGru && msgs.size(1) > 1) {
+    if (!torch::GradMode::is_enabled()) {
+      const torch::Tensor a = SharedPictures(msgs, mask, e_own);
+      if (a.defined()) return a;
+    }
+    return CommonOrPerReceiver(msgs, mask, own, e_own);
+  }
   return PerReceiver(msgs, mask, own, e_own);
 }
 
@@ -311,6 +399,62 @@ torch::Tensor BrnnActorImpl::CommonOrPerReceiver(const torch::Tensor& msgs, cons
   const torch::Tensor a_per = PerReceiver(msgs.index_select(0, ip), mask.index_select(0, ip),
                                           own.index_select(0, ip), e_own.index_select(0, ip));
   return torch::zeros({B, N, a_common.size(2)}, a_common.options()).index_copy(0, ic, a_common).index_copy(0, ip, a_per);
+}
+
+// Read off the buffers in one loop (a few torch ops per env would cost as much as the pass at batch 1).
+torch::Tensor BrnnActorImpl::SharedPictures(const torch::Tensor& msgs, const torch::Tensor& mask,
+                                            const torch::Tensor& e_own) {
+  const int64_t B = msgs.size(0), N = msgs.size(1), L = msgs.size(3), H = e_own.size(2);
+  const torch::Tensor m = msgs.detach().to(torch::kFloat32).contiguous();
+  const torch::Tensor k = mask.detach().to(torch::kFloat32).contiguous();
+  const float* mp = m.data_ptr<float>();
+  const float* kp = k.data_ptr<float>();
+  const auto equal = [&](const float* x, const float* y) {  // torch's ==: -0 == 0, NaN != NaN
+    for (int64_t i = 0; i < L; ++i)
+      if (!(x[i] == y[i])) return false;
+    return true;
+  };
+  // ids[(b, r, s)]: b * N + s where receiver r holds sender s's current message (e_own's row), B * N + j where
+  // it holds the j-th distinct older message (reps[j]: where it was first found), -1 where it holds none.
+  std::vector<int64_t> ids(static_cast<size_t>(B * N * N)), reps, found;  // found: this sender's older ones
+  bool perfect = true;
+  for (int64_t b = 0; b < B; ++b) {
+    for (int64_t s = 0; s < N; ++s) {
+      const float* own = mp + ((b * N + s) * N + s) * L;
+      if (!(kp[(b * N + s) * N + s] > 0.5f)) return torch::Tensor();
+      found.clear();
+      for (int64_t r = 0; r < N; ++r) {
+        const int64_t at = (b * N + r) * N + s;
+        int64_t& id = ids[static_cast<size_t>(at)];
+        if (!(kp[at] > 0.5f)) {
+          id = -1;
+          perfect = false;
+          continue;
+        }
+        const float* x = mp + at * L;
+        if (r == s || equal(x, own)) {
+          id = b * N + s;
+          continue;
+        }
+        perfect = false;
+        id = -1;
+        for (size_t j = 0; j < found.size() && id < 0; ++j)
+          if (equal(x, mp + reps[static_cast<size_t>(found[j] - B * N)] * L)) id = found[j];
+        if (id < 0) {
+          id = B * N + static_cast<int64_t>(reps.size());
+          reps.push_back(at);
+          found.push_back(id);
+        }
+      }
+    }
+  }
+  if (perfect) return head_->forward(torch::cat({e_own, gru_->forward(e_own)}, 2));  // the single pass
+  torch::Tensor table = e_own.reshape({B * N, H});
+  if (!reps.empty()) {
+    const torch::Tensor older = msgs.reshape({B * N * N, L}).index_select(0, Rows(reps));
+    table = torch::cat({table, torch::relu(encoder_->forward(older))}, 0);
+  }
+  return head_->forward(torch::cat({e_own, gru_->ForwardShared(table, ids, B, N)}, 2));
 }
 
 torch::Tensor BrnnActorImpl::PerReceiver(const torch::Tensor& msgs, const torch::Tensor& mask, const torch::Tensor& own,

@@ -63,6 +63,15 @@ class BiGruImpl : public torch::nn::Module {
   /// receiver <= r): about one pass's work instead of N(N+1)/2 receiver-steps per direction. `own` may be
   /// `common` itself (the perfect channel: its projections are computed once).
   torch::Tensor ForwardCommonPicture(const torch::Tensor& common, const torch::Tensor& mask, const torch::Tensor& own);
+  /// ForwardOwnPositions computing each distinct state once, for acting (no grad: the states are written in
+  /// place). `table` [T, input]: the distinct inputs; `ids` (B * N * N entries in (b, r, s) order): the row of
+  /// `table` receiver r holds for sender s, or -1 when it holds none (never on the diagonal). Receivers of an
+  /// env whose sequences agree up to a step (the same rows held, in sender order) share the state after it, and
+  /// a step a receiver does not hold leaves its state, and so its sharing, as it was: a lossless env costs one
+  /// pass, a common picture of the teammates about two, distinct pictures the N(N+1)/2 receiver-steps per
+  /// direction of ForwardOwnPositions. Each state row gets ForwardOwnPositions' arithmetic on the same inputs
+  /// (the same values to float rounding: gemm rounds differently on different row counts).
+  torch::Tensor ForwardShared(const torch::Tensor& table, const std::vector<int64_t>& ids, int64_t B, int64_t N);
   int hidden() const { return hidden_; }
 
  private:
@@ -119,6 +128,10 @@ class BrnnActorImpl : public torch::nn::Module {
                             const torch::Tensor& e_own);
   torch::Tensor Decentralized(const torch::Tensor& e_own, const torch::Tensor& differs, const torch::Tensor& e_diff,
                               const torch::Tensor& mask);
+  // Acting (no grad), BiGRU, N > 1: each distinct message of a sender encoded once and the BiGRU through
+  // ForwardShared, whatever mix of pictures the batch holds; undefined when a receiver lacks its own message
+  // (the diagonal of `mask` 0: left to CommonOrPerReceiver).
+  torch::Tensor SharedPictures(const torch::Tensor& msgs, const torch::Tensor& mask, const torch::Tensor& e_own);
   int local_dim_;
   CommLayer comm_;
   Mlp encoder_{nullptr}, head_{nullptr};
