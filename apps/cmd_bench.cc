@@ -66,10 +66,11 @@ void BenchInference(const env::Scenario& sc, const BenchFlags& f) {
     }
   }
   // Decentralized execution over a channel (docs/design.md "Communication"): each pursuer on the messages it
-  // holds (rl/bench.h BrnnInferenceMode: lossless, one decision late, 20 % loss, every copy older and different).
+  // holds (rl/bench.h BrnnInferenceMode: lossless, one decision late, 20 % loss, one to three decisions late
+  // per link, every copy older and different).
   using Mode = rl::BrnnInferenceMode;
   for (const Mode mode : {Mode::kDecentralizedCurrent, Mode::kDecentralizedLate, Mode::kDecentralizedLossy,
-                          Mode::kDecentralizedStale}) {
+                          Mode::kDecentralizedJitter, Mode::kDecentralizedStale}) {
     for (int batch : {1, 64, 256}) {
       const rl::InferenceBench r = rl::MeasureBrnnInference(sc, batch, mode, f.seconds / 2);
       char name[128];

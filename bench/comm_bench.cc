@@ -2,10 +2,11 @@
 // latency per forward and the slowdown against the single pass, 3v1 and 5v2, batch 1/64/256. Decentralized
 // rows (rl/bench.h BrnnInferenceMode): every held message the sender's current one (a lossless channel), every
 // teammate's one decision late (a fixed latency: one picture shared by the receivers), 20 % i.i.d. link loss
-// (the receivers' pictures differ), or every copy older and different per receiver (the worst case).
+// (the receivers' pictures differ), one to three decisions late per link (a jittered latency), or every copy
+// older and different per receiver (the worst case).
 // On a shared machine each row is the best of three interleaved measurements (seconds/3 each).
 // Usage: comm_bench [seconds per row, default 1] [scenario (3v1_fan, 5v2; default both)] [batch (default 1, 64, 256)]
-//                   [mode: current, late, loss, stale (default all; the single pass is always measured)].
+//                   [mode: current, late, loss, jitter, stale (default all; the single pass is always measured)].
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -23,9 +24,9 @@ int main(int argc, char** argv) {
   const double seconds = argc > 1 ? std::atof(argv[1]) : 1.0;
   nn::SetComputeThreadsHere(1);
   std::printf("%-48s %14s %12s %9s\n", "brnn actor inference (1 thread)", "decisions/s", "latency us", "slowdown");
-  constexpr int kModes = 5;
+  constexpr int kModes = 6;
   const Mode modes[kModes] = {Mode::kSinglePass, Mode::kDecentralizedCurrent, Mode::kDecentralizedLate,
-                              Mode::kDecentralizedLossy, Mode::kDecentralizedStale};
+                              Mode::kDecentralizedLossy, Mode::kDecentralizedJitter, Mode::kDecentralizedStale};
   const std::string only = argc > 2 ? argv[2] : "";
   const int only_batch = argc > 3 ? std::atoi(argv[3]) : 0;
   const std::string only_mode = argc > 4 ? argv[4] : "";

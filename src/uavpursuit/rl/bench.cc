@@ -54,6 +54,7 @@ const char* BrnnInferenceModeName(BrnnInferenceMode mode) {
     case BrnnInferenceMode::kDecentralizedCurrent: return "current";
     case BrnnInferenceMode::kDecentralizedLate: return "late";
     case BrnnInferenceMode::kDecentralizedLossy: return "20 % loss";
+    case BrnnInferenceMode::kDecentralizedJitter: return "jitter";
     case BrnnInferenceMode::kDecentralizedStale: return "stale";
   }
   return "?";
@@ -70,7 +71,8 @@ InferenceBench MeasureBrnnInference(const env::Scenario& sc, int batch, BrnnInfe
   // Current: what ReceivedMessages gives on a lossless channel (every receiver holds every local observation).
   // Late: every teammate holds the sender's previous local observation. Lossy: current messages, each link
   // (receiver != sender) lost with probability 0.2. Stale: every off-diagonal message differs from the
-  // sender's current one and from the other receivers' copies.
+  // sender's current one and from the other receivers' copies. Jitter: each teammate's copy is one of the
+  // sender's three previous local observations, the age drawn per link.
   torch::Tensor msgs = obs.narrow(2, 0, L).unsqueeze(1).expand({batch, N, N, L}).contiguous();
   torch::Tensor mask = torch::ones({batch, N, N});
   const torch::Tensor self = torch::eye(N).unsqueeze(0).unsqueeze(3);  // [1, N, N, 1]
@@ -79,6 +81,10 @@ InferenceBench MeasureBrnnInference(const env::Scenario& sc, int batch, BrnnInfe
     msgs = msgs * self + previous * (1 - self);
   } else if (mode == BrnnInferenceMode::kDecentralizedLossy) {
     mask = torch::max((torch::rand({batch, N, N}) >= 0.2).to(torch::kFloat32), self.squeeze(3));
+  } else if (mode == BrnnInferenceMode::kDecentralizedJitter) {
+    const torch::Tensor previous = torch::rand({batch, 1, N, 3, L}).expand({batch, N, N, 3, L});
+    const torch::Tensor age = torch::randint(0, 3, {batch, N, N, 1, 1}, torch::kLong).expand({batch, N, N, 1, L});
+    msgs = msgs * self + previous.gather(3, age).squeeze(3) * (1 - self);
   } else if (mode == BrnnInferenceMode::kDecentralizedStale) {
     msgs = msgs * self + torch::rand({batch, N, N, L}) * (1 - self);
   }

@@ -21,11 +21,12 @@ InferenceBench MeasureInference(const std::string& algo, const env::Scenario& sc
 /// pursuer on the messages it holds, ForwardDecentralized) with every held message the sender's current one
 /// (a lossless channel), every teammate's message one decision late and the same at every receiver (a fixed
 /// latency), the current messages with each link lost with probability 0.2 (i.i.d. loss: the receivers'
-/// pictures differ), or every held message an older one that differs per receiver (the worst case: nothing
-/// shared).
+/// pictures differ), every teammate's message one to three decisions late, the delay drawn per link (a jittered
+/// latency: receivers share a copy only where their delays agree), or every held message an older one that
+/// differs per receiver (the worst case: nothing shared).
 enum class BrnnInferenceMode { kSinglePass, kDecentralizedCurrent, kDecentralizedLate, kDecentralizedLossy,
-                               kDecentralizedStale };
-/// A short label of a decentralized mode ("current", "late", "20 % loss", "stale"; "single pass").
+                               kDecentralizedJitter, kDecentralizedStale };
+/// A short label of a decentralized mode ("current", "late", "20 % loss", "jitter", "stale"; "single pass").
 const char* BrnnInferenceModeName(BrnnInferenceMode mode);
 
 /// The BRNN-RL actor (shipped brnn config, untrained) on `batch` envs of `sc`, for >= min_seconds.
