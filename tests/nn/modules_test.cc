@@ -341,6 +341,19 @@ TEST(ModulesTest, BiGruCommonPictureEqualsOneSequencePerReceiver) {
   }
 }
 
+// Receiver r's picture of the team in env b, msgs [B, N, N, L] and mask [B, N, N]: the messages it holds, the
+// senders it does not hold removed ([1, kept, L]), and its own position in that team.
+std::pair<torch::Tensor, int64_t> HeldPicture(const torch::Tensor& msgs, const torch::Tensor& mask, int b, int r) {
+  std::vector<int64_t> kept;
+  int64_t at = 0;
+  for (int s = 0; s < msgs.size(1); ++s) {
+    if (mask[b][r][s].item<float>() < 0.5f) continue;
+    if (s == r) at = static_cast<int64_t>(kept.size());
+    kept.push_back(s);
+  }
+  return {msgs[b][r].index_select(0, torch::tensor(kept)).unsqueeze(0), at};
+}
+
 // ForwardShared (acting: each distinct state once) against ForwardOwnPositions (one recurrence per receiver)
 // on the same held inputs, in a batch and for an env alone: the same values to float rounding. Inputs: each
 // receiver holds a sender's current input, one of two older ones (shared by the receivers that hold it), or
@@ -428,14 +441,7 @@ TEST(ModulesTest, DecentralizedActingWithoutGradEqualsTheUpdatePath) {
       // checks the states the receivers share against the single pass itself.
       for (int b = 0; b < B; ++b) {
         for (int r = 0; r < n; ++r) {
-          std::vector<int64_t> kept;
-          int64_t at = 0;
-          for (int s = 0; s < n; ++s) {
-            if (mask[b][r][s].item<float>() < 0.5f) continue;
-            if (s == r) at = static_cast<int64_t>(kept.size());
-            kept.push_back(s);
-          }
-          const torch::Tensor picture = msgs[b][r].index_select(0, torch::tensor(kept)).unsqueeze(0);
+          const auto [picture, at] = HeldPicture(msgs, mask, b, r);
           EXPECT_LT(MaxDiff(update.detach()[b][r], actor->forward(picture)[0][at]), 1e-5f) << "env " << b << " " << r;
         }
       }
@@ -466,15 +472,7 @@ TEST(ModulesTest, DecentralizedCommonAndPerReceiverPicturesInOneBatch) {
   const torch::Tensor a = actor->ForwardDecentralized(msgs, mask);
   for (int b = 0; b < B; ++b) {
     for (int r = 0; r < n; ++r) {
-      // Receiver r's picture with the senders it does not hold removed; its position in that team.
-      std::vector<int64_t> kept;
-      int64_t at = 0;
-      for (int s = 0; s < n; ++s) {
-        if (mask[b][r][s].item<float>() < 0.5f) continue;
-        if (s == r) at = static_cast<int64_t>(kept.size());
-        kept.push_back(s);
-      }
-      const torch::Tensor picture = msgs[b][r].index_select(0, torch::tensor(kept)).unsqueeze(0);
+      const auto [picture, at] = HeldPicture(msgs, mask, b, r);
       EXPECT_LT(MaxDiff(a[b][r], actor->forward(picture)[0][at]), 1e-5f) << "env " << b << " receiver " << r;
     }
     const torch::Tensor alone = actor->ForwardDecentralized(msgs.narrow(0, b, 1), mask.narrow(0, b, 1));
