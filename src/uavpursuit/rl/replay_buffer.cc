@@ -65,8 +65,12 @@ std::vector<int64_t> ReplayBuffer::SampleIndices(int batch) {
 Batch ReplayBuffer::Sample(int batch) {
   std::vector<int64_t> idx = SampleIndices(batch);
   const torch::Tensor index = torch::from_blob(idx.data(), {batch}, torch::kInt64).clone();
-  Batch b{obs_.index_select(0, index), act_.index_select(0, index), rew_.index_select(0, index),
-          next_obs_.index_select(0, index), term_.index_select(0, index)};
+  Batch b;
+  b.obs = obs_.index_select(0, index);
+  b.act = act_.index_select(0, index);
+  b.rew = rew_.index_select(0, index);
+  b.next_obs = next_obs_.index_select(0, index);
+  b.terminated = term_.index_select(0, index);
   if (msg_dim_ > 0) {
     b.msgs = msgs_.index_select(0, index);
     b.mask = mask_.index_select(0, index);
