@@ -120,8 +120,10 @@ void RunTrain(const TrainFlags& f) {
                  "state saved in %s)\n", r.message.c_str(), r.episodes_done, f.out.c_str());
     std::exit(kExitNonFinite);
   }
+  // env steps as metrics.csv and target.json count them: decisions summed over the envs (VecEnv steps x envs).
   std::printf("episodes %d  env steps %lld  updates %lld  wall %.1f s  (%.1f episodes/s)\n", r.episodes_done,
-              static_cast<long long>(r.env_steps), static_cast<long long>(r.updates), r.wall_s, r.episodes_per_s);
+              static_cast<long long>(r.env_steps) * cfg.num_envs, static_cast<long long>(r.updates), r.wall_s,
+              r.episodes_per_s);
   if (f.resume) {
     if (r.wall_total_s >= 0) {
       std::printf("whole run across resumes: wall %.1f s\n", r.wall_total_s);
