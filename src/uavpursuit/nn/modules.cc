@@ -220,6 +220,14 @@ SharedSchedule ScheduleShared(const std::vector<int64_t>& ids, int64_t B, int64_
   return s;
 }
 
+// Two messages of L floats equal as torch's == has it (-0 == 0, NaN != NaN): the decentralized forward's test
+// of whether a receiver holds a sender's current message or another receiver's copy.
+bool SameMessage(const float* x, const float* y, int64_t L) {
+  for (int64_t i = 0; i < L; ++i)
+    if (!(x[i] == y[i])) return false;
+  return true;
+}
+
 torch::Tensor Rows(const std::vector<int64_t>& v) {
   return torch::from_blob(const_cast<int64_t*>(v.data()), {static_cast<int64_t>(v.size())}, torch::kLong);
 }
@@ -344,11 +352,7 @@ torch::Tensor BrnnActorImpl::CommonOrPerReceiver(const torch::Tensor& msgs, cons
   const float* kp = k.data_ptr<float>();
   const auto msg = [&](int64_t b, int64_t r, int64_t s) { return mp + ((b * N + r) * N + s) * L; };
   const auto held = [&](int64_t b, int64_t r, int64_t s) { return kp[(b * N + r) * N + s] > 0.5f; };
-  const auto equal = [&](const float* x, const float* y) {  // torch's ==: -0 == 0, NaN != NaN
-    for (int64_t i = 0; i < L; ++i)
-      if (!(x[i] == y[i])) return false;
-    return true;
-  };
+  const auto equal = [&](const float* x, const float* y) { return SameMessage(x, y, L); };
   // The envs with a common picture and those whose receivers' pictures differ; whether every env holds
   // every sender's current message (the perfect channel: exactly the single pass).
   std::vector<int64_t> common, per;
@@ -409,11 +413,7 @@ torch::Tensor BrnnActorImpl::SharedPictures(const torch::Tensor& msgs, const tor
   const torch::Tensor k = mask.detach().to(torch::kFloat32).contiguous();
   const float* mp = m.data_ptr<float>();
   const float* kp = k.data_ptr<float>();
-  const auto equal = [&](const float* x, const float* y) {  // torch's ==: -0 == 0, NaN != NaN
-    for (int64_t i = 0; i < L; ++i)
-      if (!(x[i] == y[i])) return false;
-    return true;
-  };
+  const auto equal = [&](const float* x, const float* y) { return SameMessage(x, y, L); };
   // ids[(b, r, s)]: b * N + s where receiver r holds sender s's current message (e_own's row), B * N + j where
   // it holds the j-th distinct older message (reps[j]: where it was first found), -1 where it holds none.
   std::vector<int64_t> ids(static_cast<size_t>(B * N * N)), reps, found;  // found: this sender's older ones
