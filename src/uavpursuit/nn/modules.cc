@@ -339,7 +339,8 @@ torch::Tensor BrnnActorImpl::ForwardDecentralizedRaw(torch::Tensor msgs, torch::
   return PerReceiver(msgs, mask, own, e_own);
 }
 
-// Envs whose receivers all hold the same picture of their teammates (the perfect channel, a fixed latency,
+// With grad (the updates; acting takes SharedPictures): envs whose receivers all hold the same picture of their
+// teammates (the perfect channel, a fixed latency,
 // a sender lost by everyone) take the BiGRU's common-picture pass; the others
 // run one recurrence per receiver. The split is per env and depends on the messages only (read off the
 // buffers in one loop: a few torch ops per env would cost as much as the pass at batch 1).

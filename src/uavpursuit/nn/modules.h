@@ -119,9 +119,10 @@ class BrnnActorImpl : public torch::nn::Module {
   // e_own [B, N, H] (each sender's encoding of its current message), differs [B, N, N] bool (the receiver
   // holds another message of that sender), e_diff [differs.sum(), H] their encodings in (b, r, s) order,
   // mask [B, N, N] -> pre-tanh actions [B, N, 3].
-  // ForwardDecentralizedRaw's two ways, on msgs [B, N, N, L], mask, own = OwnPositions(msgs), e_own its
-  // encodings -> pre-tanh actions: envs whose receivers hold a common picture of the team through the BiGRU's
-  // ForwardCommonPicture, the rest through PerReceiver; PerReceiver: one recurrence per receiver.
+  // ForwardDecentralizedRaw's two differentiable ways (with grad: the updates), on msgs [B, N, N, L], mask,
+  // own = OwnPositions(msgs), e_own its encodings -> pre-tanh actions: envs whose receivers hold a common
+  // picture of the team through the BiGRU's ForwardCommonPicture, the rest through PerReceiver; PerReceiver:
+  // one recurrence per receiver.
   torch::Tensor CommonOrPerReceiver(const torch::Tensor& msgs, const torch::Tensor& mask, const torch::Tensor& own,
                                     const torch::Tensor& e_own);
   torch::Tensor PerReceiver(const torch::Tensor& msgs, const torch::Tensor& mask, const torch::Tensor& own,
