@@ -137,6 +137,12 @@ void RunTrain(const TrainFlags& f) {
               100 * sp.act_s / w, 100 * sp.env_s / w, 100 * sp.replay_s / w, 100 * sp.update_s / w,
               cfg.overlap_updates ? " (waiting for the learner thread)" : "", 100 * sp.io_s / w,
               100 * (w - sp.act_s - sp.env_s - sp.replay_s - sp.update_s - sp.io_s) / w);
+  // How busy the machine's cores were: the process's CPU time per wall second, and that minus the time spent
+  // spinning for work (the useful work).
+  const int cores = HardwareThreads();
+  std::printf("cores: CPU %.2f of the machine's %d (%.0f %%), spinning %.2f, useful work %.2f cores (%.0f %%)\n",
+              r.cpu_s / w, cores, 100 * r.cpu_s / w / cores, r.spin_s / w, (r.cpu_s - r.spin_s) / w,
+              100 * (r.cpu_s - r.spin_s) / w / cores);
   if (r.reached_target) {
     std::printf("stopped when good: validation success %d/%d >= %.1f %% at episode %d, %lld env steps, %.1f s "
                 "wall (target.json)\n", r.best_successes, cfg.validation.episodes, 100 * cfg.validation.until_success,

@@ -63,6 +63,35 @@ TEST(ThreadPoolTest, AnIdlePoolSleeps) {
   EXPECT_LT(ProcessCpuSeconds() - cpu0, 0.03);
 }
 
+// The spin accounting (train's "useful work"): an idle pool's workers spin out their budget once each and
+// count it; a pool without a budget counts nothing; the counted time is CPU the process did burn.
+TEST(ThreadPoolTest, SpinningIsCountedAsSpinNotAsWork) {
+  {
+    const int64_t spin0 = SpinNanoseconds().load();
+    ThreadPool pool(2, 0);
+    std::vector<int> v(4, 0);
+    for (int rep = 0; rep < 50; ++rep) pool.Run(4, [&](int i, int) { v[i] += 1; });
+    EXPECT_EQ(SpinNanoseconds().load(), spin0);
+  }
+  const double cpu0 = ProcessCpuSeconds();
+  const int64_t spin0 = SpinNanoseconds().load();
+  {
+    ThreadPool pool(2, 20000);  // the worker spins 20 ms for work that never comes, then sleeps
+    std::vector<int> v(4, 0);
+    pool.Run(4, [&](int i, int) { v[i] = 1; });
+    std::this_thread::sleep_for(std::chrono::milliseconds(60));
+  }
+  const double spun = 1e-9 * static_cast<double>(SpinNanoseconds().load() - spin0);
+  const double cpu = ProcessCpuSeconds() - cpu0;
+  // The caller sleeps, so the process's CPU in that window is the worker's spin (plus starting the pool): the
+  // counted spin is most of it, and never more (it is CPU time, however loaded the machine is). A budget of
+  // wall time, not counted beyond it: the pool slept after spinning.
+  EXPECT_GT(spun, 0.001);
+  EXPECT_GE(spun, 0.5 * cpu);
+  EXPECT_LE(spun, cpu + 1e-3);
+  EXPECT_LT(spun, 0.045);
+}
+
 TEST(ThreadPoolTest, EveryTaskRunsExactlyOnceOverManyRuns) {
   ThreadPool pool(2);
   EXPECT_EQ(pool.size(), 2);

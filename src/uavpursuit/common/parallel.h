@@ -27,6 +27,7 @@
 #include <exception>
 #include <functional>
 #include <mutex>
+#include <ctime>
 #include <thread>
 #include <vector>
 
@@ -63,20 +64,42 @@ inline void ParallelFor(int n, int threads, const std::function<void(int, int)>&
   if (error) std::rethrow_exception(error);
 }
 
+/// CPU time this process has burnt spinning (every thread's SpinFor, in nanoseconds of the spinning thread's CPU
+/// clock, since the start): a run's own accounting subtracts it from the process's CPU time to tell useful work
+/// from watching for work (`train`'s "cores" line).
+inline std::atomic<int64_t>& SpinNanoseconds() {
+  static std::atomic<int64_t> ns{0};
+  return ns;
+}
+
 namespace detail {
-/// Spins up to `us` microseconds for pred(); true as soon as it holds, false when the budget ran out.
+inline int64_t ThreadCpuNanoseconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
+}
+
+/// Spins up to `us` microseconds for pred(); true as soon as it holds, false when the budget ran out. The CPU
+/// time spun is added to SpinNanoseconds().
 template <class Pred>
 bool SpinFor(int us, const Pred& pred) {
   if (pred()) return true;
   if (us <= 0) return false;
+  const int64_t cpu0 = ThreadCpuNanoseconds();
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::microseconds(us);
+  bool held = false;
   for (int k = 1;; ++k) {
 #if defined(__x86_64__) || defined(__i386__)
     __builtin_ia32_pause();
 #endif
-    if (pred()) return true;
-    if ((k & 63) == 0 && std::chrono::steady_clock::now() >= deadline) return false;
+    if (pred()) {
+      held = true;
+      break;
+    }
+    if ((k & 63) == 0 && std::chrono::steady_clock::now() >= deadline) break;
   }
+  SpinNanoseconds().fetch_add(ThreadCpuNanoseconds() - cpu0, std::memory_order_relaxed);
+  return held;
 }
 }  // namespace detail
 

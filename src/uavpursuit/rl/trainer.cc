@@ -1,5 +1,6 @@
 #include "uavpursuit/rl/trainer.h"
 
+#include <sys/resource.h>
 #include <torch/torch.h>
 
 #include <algorithm>
@@ -34,6 +35,14 @@ constexpr int kEnvsPerStepThread = 64;
 
 // Seed streams of one run (DeriveSeed(seed, k)).
 enum Stream : uint64_t { kEnvStream = 1, kInitStream = 2, kReplayStream = 3, kNoiseStream = 4, kDropoutStream = 5 };
+
+// User + system CPU time of this process (every thread) so far.
+double ProcessCpuSeconds() {
+  struct rusage ru {};
+  getrusage(RUSAGE_SELF, &ru);
+  auto sec = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
+  return sec(ru.ru_utime) + sec(ru.ru_stime);
+}
 
 // Adds the seconds from construction to destruction to *acc.
 class ScopedTimer {
@@ -524,6 +533,12 @@ TrainResult Run::Go(const std::function<void(const TrainProgress&)>& progress) {
   term_.assign(B, 0.0f);
   const auto t0 = std::chrono::steady_clock::now();
   t0_ = t0;
+  const double cpu0 = ProcessCpuSeconds();
+  const int64_t spin0 = SpinNanoseconds().load();
+  auto cpu_accounting = [&](TrainResult* r) {
+    r->cpu_s = ProcessCpuSeconds() - cpu0;
+    r->spin_s = 1e-9 * static_cast<double>(SpinNanoseconds().load() - spin0);
+  };
   const int start_episodes = st_.episodes_done;
   TrainResult res;
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
@@ -564,6 +579,7 @@ TrainResult Run::Go(const std::function<void(const TrainProgress&)>& progress) {
     res.env_steps = st_.env_steps;
     res.wall_s = elapsed();
     res.wall_total_s = WallTotal();
+    cpu_accounting(&res);
     return res;
   }
   const bool finished = st_.episodes_done >= opt_.episodes || reached_;
@@ -595,6 +611,7 @@ TrainResult Run::Go(const std::function<void(const TrainProgress&)>& progress) {
   res.target_episode = target_episode_;
   res.target_env_steps = target_env_steps_;
   res.target_wall_s = target_wall_s_;
+  cpu_accounting(&res);
   return res;
 }
 

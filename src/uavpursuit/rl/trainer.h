@@ -73,6 +73,10 @@ struct TrainResult {
   struct Split {
     double act_s = 0, env_s = 0, replay_s = 0, update_s = 0, io_s = 0;
   } split;
+  /// This process's CPU time over the run (user + system, every thread, getrusage) and the part of it spent
+  /// spinning for work (SpinNanoseconds, common/parallel.h): cpu_s - spin_s is the useful work; divided by the
+  /// wall time and the thread count, how busy the cores were.
+  double cpu_s = 0, spin_s = 0;
 };
 
 /// Runs (or resumes) training. Throws InputError on bad input (including --resume without a checkpoint or a
