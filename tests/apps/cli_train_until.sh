@@ -56,6 +56,16 @@ ppo=(--algo mappo --episodes 6 --seed 2 --set num_envs=2 --set ppo.rollout_steps
 "$bin" train --scenario "$sc" "${ppo[@]}" --out "$tmp/p0" > "$tmp/p0.log" 2>&1 || { cat "$tmp/p0.log"; fail "mappo default threads"; }
 want=1; [[ $(nproc) -ge 2 ]] && want=2
 grep -q "2 envs, $want thread" "$tmp/p0.log" || { head -2 "$tmp/p0.log"; fail "mappo default: expected $want thread(s)"; }
+# The run's own accounting: CPU per wall second, the spinning, and the useful work (CPU minus spinning).
+python3 - "$tmp/p0.log" <<'PY' || fail "cores line"
+import re, sys
+line = [l for l in open(sys.argv[1]) if l.startswith("cores: ")]
+assert len(line) == 1, line
+m = re.match(r"cores: CPU ([0-9.]+) of the machine's (\d+) \(\d+ %\), spinning ([0-9.]+), useful work ([0-9.]+) cores", line[0])
+assert m, line[0]
+cpu, spin, useful = float(m[1]), float(m[3]), float(m[4])
+assert 0 < cpu and 0 <= spin <= cpu and abs(cpu - spin - useful) <= 0.011, line[0]
+PY
 "$bin" train --scenario "$sc" "${ppo[@]}" --threads 1 --out "$tmp/p1" > /dev/null 2>&1 || fail "mappo --threads 1"
 cmp -s "$tmp/p0/metrics.csv" "$tmp/p1/metrics.csv" || fail "mappo: metrics.csv differs between thread counts"
 cmp -s "$tmp/p0/learner.csv" "$tmp/p1/learner.csv" || fail "mappo: learner.csv differs between thread counts"
