@@ -83,16 +83,20 @@ void RegisterPlot(CLI::App& app) {
   };
   auto lf = std::make_shared<LearnerFlags>();
   CLI::App* l = plot->add_subcommand(
-      "learner", "The on-policy learner's update statistics (learner.csv, one row per update: losses, approx KL,\n"
-                 "clip fraction, entropy, action std, explained variance) beside training and validation success;\n"
-                 "one stacked panel per statistic, one line per run. What to read when a run collapses.");
+      "learner", "A learner's update statistics (learner.csv: MAPPO one row per rollout — losses, approx KL, clip\n"
+                 "fraction, entropy, action std, explained variance; BRNN-RL and MADDPG one row per 50 updates —\n"
+                 "critic loss, mean Q and TD target, gradient norms, actions at the box's faces) beside training\n"
+                 "and validation success; one stacked panel per statistic, one line per run. What to read when a\n"
+                 "run collapses.");
   l->add_option("--input", lf->inputs, "Run directories (holding learner.csv, metrics.csv, validation.csv)")->required();
   l->add_option("--label", lf->labels, "One label per --input (default: the directory)");
   l->add_option("--stats", lf->stats,
-                "Panels, comma-separated: learner.csv columns (policy_loss, value_loss, approx_kl, approx_kl_last,\n"
-                "clip_frac, entropy, std_heading, std_climb, std_speed, explained_variance, mean_return), success\n"
-                "(training success, metrics.csv) and validation (validation.csv) [default: success,validation,\n"
-                "std_speed,std_heading,approx_kl,explained_variance]")
+                "Panels, comma-separated: learner.csv columns (MAPPO: policy_loss, value_loss, approx_kl,\n"
+                "approx_kl_last, clip_frac, entropy, std_heading, std_climb, std_speed, explained_variance,\n"
+                "mean_return; replay learners: critic_loss, q_mean, target_mean, critic_grad_norm, actor_loss,\n"
+                "actor_grad_norm, action_saturation), success (training success, metrics.csv) and validation\n"
+                "(validation.csv) [default: those of success, validation, std_speed, std_heading, approx_kl,\n"
+                "explained_variance, q_mean, target_mean, critic_grad_norm, action_saturation every run has]")
       ->delimiter(',');
   l->add_option("--x", lf->x, "x axis: episodes or steps (environment steps)")
       ->check(CLI::IsMember({"episodes", "steps"}))

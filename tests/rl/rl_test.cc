@@ -1,6 +1,7 @@
 // Replay buffer, configs, policy files, training resume equality, bad inputs and a learning smoke test.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <functional>
 #include <fstream>
@@ -19,6 +20,7 @@
 #include "uavpursuit/rl/policy_file.h"
 #include "uavpursuit/rl/replay_buffer.h"
 #include "uavpursuit/rl/train_config.h"
+#include "uavpursuit/report/learner_log.h"
 #include "uavpursuit/report/training_log.h"
 #include "uavpursuit/rl/trainer.h"
 #include "../test_util.h"
@@ -510,6 +512,20 @@ TEST(TrainTest, ResumeReproducesUninterruptedRun) {
     EXPECT_EQ(m.substr(0, m.find('\n')), "episode,reward,success,capture_time_s,steps,collisions,env_steps");
     EXPECT_EQ(std::count(m.begin(), m.end(), '\n'), 15);
     EXPECT_TRUE(std::filesystem::exists(opt.out_dir + "/config.yaml"));
+    // learner.csv: the statistics of every kReplayStatsEvery-th update, the same after the resume.
+    ASSERT_GE(full.updates, kReplayStatsEvery) << algo;
+    const std::string l = Slurp(opt.out_dir + "/learner.csv");
+    EXPECT_EQ(l.substr(0, l.find('\n')),
+              "episode,env_steps,updates,critic_loss,q_mean,target_mean,critic_grad_norm,actor_loss,actor_grad_norm,"
+              "action_saturation") << algo;
+    EXPECT_EQ(std::count(l.begin(), l.end(), '\n'), 1 + full.updates / kReplayStatsEvery) << algo;
+    const report::LearnerLog log = report::ParseLearnerLog(l, "learner.csv");
+    for (size_t r = 0; r < log.updates.size(); ++r) {
+      EXPECT_EQ(log.updates[r], static_cast<int64_t>(r + 1) * kReplayStatsEvery) << algo;
+      EXPECT_TRUE(std::isfinite(log.values[r][log.Column("q_mean")])) << algo;
+      EXPECT_GE(log.values[r][log.Column("critic_grad_norm")], 0.0) << algo;
+    }
+    EXPECT_EQ(Slurp(part.out_dir + "/learner.csv"), l) << algo;
   }
 }
 
@@ -540,6 +556,9 @@ TEST(TrainTest, OverlappedUpdatesAreDeterministicAndResumeExactly) {
   const TrainResult c = StopAndResume(sc, cfg, &part, "ovl_part", 6);
   EXPECT_EQ(c.updates, a.updates);
   EXPECT_EQ(Slurp(part.out_dir + "/metrics.csv"), Slurp(opt.out_dir + "/metrics.csv"));
+  ASSERT_GE(a.updates, kReplayStatsEvery);  // learner.csv has rows
+  EXPECT_EQ(Slurp(part.out_dir + "/learner.csv"), Slurp(opt.out_dir + "/learner.csv"));
+  EXPECT_EQ(Slurp(again.out_dir + "/learner.csv"), Slurp(opt.out_dir + "/learner.csv"));
   EXPECT_EQ(PolicyActions(part.out_dir + "/policy.pt", sc), PolicyActions(opt.out_dir + "/policy.pt", sc));
 
   TrainConfig seq = cfg;

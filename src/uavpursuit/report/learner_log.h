@@ -1,4 +1,5 @@
-// learner.csv, the on-policy learner's update statistics: one row per finished update (MAPPO: one per rollout),
+// learner.csv, a learner's update statistics: one row per finished update (MAPPO: one per rollout; the replay
+// learners: one per rl::kReplayStatsEvery updates, that update's),
 // written by rl::Train (and held in its checkpoints) and read back by `plot learner`. Header: the key columns
 // `episode,env_steps,updates`, then one column per statistic the learner reports (rl::UpdateWork::diagnostics,
 // e.g. policy_loss, approx_kl, clip_frac, entropy, std_speed, explained_variance). The one definition of the key
@@ -51,12 +52,13 @@ struct LearnerPlotOptions {
   int width_px = 1400;
 };
 
-/// The panels of `plot learner` without --stats.
-inline const std::vector<std::string> kDefaultLearnerPlotStats = {"success",   "validation", "std_speed",
-                                                                  "std_heading", "approx_kl", "explained_variance"};
+/// The panels of `plot learner` without --stats (those every run has): MAPPO's, then the replay learners'.
+inline const std::vector<std::string> kDefaultLearnerPlotStats = {
+    "success",  "validation",  "std_speed",        "std_heading",       "approx_kl", "explained_variance",
+    "q_mean",   "target_mean", "critic_grad_norm", "action_saturation"};
 
 /// Stacked panels of the runs' update statistics against episodes (or env steps), one line per run. A run
-/// without learner.csv (a replay-based learner), an unknown statistic, a `validation` panel for a run without
+/// without learner.csv (a run of a revision before its learner logged one), an unknown statistic, a `validation` panel for a run without
 /// validation.csv or a malformed file: InputError naming the file and the rule.
 void PlotLearnerLogs(const std::vector<LearnerPlotInput>& runs, const std::string& png_path,
                      const LearnerPlotOptions& opt);

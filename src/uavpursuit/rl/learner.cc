@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <type_traits>
 #include <vector>
@@ -61,12 +62,27 @@ class ReplayUpdateWork : public UpdateWork {
   }
   void Run() override {
     for (size_t u = 0; u < batches_.size(); ++u) {
-      learner_->Update(batches_[u], actor_[u] != 0, lr_factor_, first_step_ + static_cast<int64_t>(u));
+      const UpdateStats st =
+          learner_->Update(batches_[u], actor_[u] != 0, lr_factor_, first_step_ + static_cast<int64_t>(u));
+      if (st.detailed) detailed_ = st;
       ++done_;
     }
   }
   UpdateCounts scheduled() const override { return Counts(batches_.size()); }
   UpdateCounts applied() const override { return Counts(done_); }
+  // One learner.csv row when this work held an update of step k * kReplayStatsEvery: that update's statistics.
+  std::vector<std::pair<std::string, double>> diagnostics() const override {
+    if (!detailed_.detailed) return {};
+    const UpdateStats& d = detailed_;
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    return {{"critic_loss", d.critic_loss},
+            {"q_mean", d.q_mean},
+            {"target_mean", d.target_mean},
+            {"critic_grad_norm", d.critic_grad_norm},
+            {"actor_loss", d.actor_updated ? d.actor_loss : nan},
+            {"actor_grad_norm", d.actor_grad_norm},
+            {"action_saturation", d.action_saturation}};
+  }
 
  private:
   UpdateCounts Counts(size_t n) const {
@@ -78,6 +94,7 @@ class ReplayUpdateWork : public UpdateWork {
   double lr_factor_;
   int64_t first_step_;       // update step number of batches_[0]
   size_t done_ = 0;          // updates applied (a NonFiniteLoss stops the block)
+  UpdateStats detailed_;     // the statistics of its update of step k * kReplayStatsEvery, if it held one
 };
 
 // The shared DDPG-style learner; ActorT: obs [B,N,D] -> act [B,N,3]; CriticT: (obs, act) -> Q [B,N].
@@ -219,6 +236,7 @@ class DeterministicActorCritic : public OffPolicyLearner {
 
   UpdateStats Update(const Batch& b, bool update_actor, double lr_factor, int64_t step) override {
     UpdateStats st;
+    st.detailed = step % kReplayStatsEvery == 0;
     SetLearningRate(critic_opt_, cfg_.lr_critic * lr_factor);
     SetLearningRate(actor_opt_, cfg_.lr_actor * lr_factor);
     if (critic2_opt_) SetLearningRate(*critic2_opt_, cfg_.lr_critic * lr_factor);
@@ -237,8 +255,9 @@ class DeterministicActorCritic : public OffPolicyLearner {
     }
     // Message dropout: one block mask for the critic regression (both critics), one for the actor's forward.
     const torch::Tensor critic_mask = DropoutMask(b.obs.size(0), b.obs.size(1));
-    st.critic_loss = CriticStep(critic_, critic_opt_, b, y, alive, "critic", step, critic_mask);
+    st.critic_loss = CriticStep(critic_, critic_opt_, b, y, alive, "critic", step, critic_mask, &st);
     if (critic2_) CriticStep(critic2_, *critic2_opt_, b, y, alive, "second critic", step, critic_mask);
+    if (st.detailed) st.target_mean = MaskedMean(y, alive).item<double>();
 
     if (update_actor) {
       // The actor loss differentiates through the critic's inputs only: with the critic's weights frozen
@@ -266,8 +285,16 @@ class DeterministicActorCritic : public OffPolicyLearner {
       CheckFiniteLoss(actor_loss, "actor", step);
       actor_opt_.zero_grad();
       actor_loss.backward();
-      if (cfg_.grad_clip > 0) torch::nn::utils::clip_grad_norm_(actor_->parameters(), cfg_.grad_clip);
+      if (cfg_.grad_clip > 0) {
+        const double norm = torch::nn::utils::clip_grad_norm_(actor_->parameters(), cfg_.grad_clip);
+        if (st.detailed) st.actor_grad_norm = norm;
+      }
       actor_opt_.step();
+      if (st.detailed) {
+        torch::NoGradGuard no_grad;
+        const torch::Tensor at_face = (a.detach().abs() > 0.99).to(torch::kFloat32).mean(2);  // [B, N]
+        st.action_saturation = MaskedMean(at_face, alive).item<double>();
+      }
       st.actor_loss = actor_loss.item<double>();
       st.actor_updated = true;
       nn::SoftUpdate(*actor_target_, *actor_, cfg_.tau);
@@ -278,9 +305,11 @@ class DeterministicActorCritic : public OffPolicyLearner {
   }
 
   // One regression step of `critic` toward the TD target y; returns the loss. mask: message dropout's
-  // [B, N, N] block mask, or undefined (the unmasked forward).
+  // [B, N, N] block mask, or undefined (the unmasked forward). With `stats` (a detailed update): its mean Q
+  // and gradient norm.
   double CriticStep(CriticT& critic, torch::optim::Adam& opt, const Batch& b, const torch::Tensor& y,
-                    const torch::Tensor& alive, const char* what, int64_t step, const torch::Tensor& mask) {
+                    const torch::Tensor& alive, const char* what, int64_t step, const torch::Tensor& mask,
+                    UpdateStats* stats = nullptr) {
     torch::Tensor q;
     if constexpr (kMaskable) {
       q = mask.defined() ? critic->ForwardMasked(b.obs, b.act, mask) : critic->forward(b.obs, b.act);
@@ -294,8 +323,13 @@ class DeterministicActorCritic : public OffPolicyLearner {
     CheckFiniteLoss(loss, what, step);
     opt.zero_grad();
     loss.backward();
-    if (cfg_.grad_clip > 0) torch::nn::utils::clip_grad_norm_(critic->parameters(), cfg_.grad_clip);
+    const bool detailed = stats != nullptr && stats->detailed;
+    if (cfg_.grad_clip > 0) {
+      const double norm = torch::nn::utils::clip_grad_norm_(critic->parameters(), cfg_.grad_clip);
+      if (detailed) stats->critic_grad_norm = norm;
+    }
     opt.step();
+    if (detailed) stats->q_mean = MaskedMean(q.detach(), alive).item<double>();
     return loss.item<double>();
   }
 

@@ -36,6 +36,7 @@
 #include <torch/torch.h>
 
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -163,7 +164,23 @@ struct UpdateStats {
   double critic_loss = 0;
   double actor_loss = 0;  ///< 0 when no actor update happened
   bool actor_updated = false;
+  /// The statistics of learner.csv, filled on the updates whose step is a multiple of kReplayStatsEvery
+  /// (`detailed`; NaN otherwise, and the actor's when no actor update happened): the critic's mean Q of the
+  /// replayed actions and mean TD target over live pursuers (learning units: rewards x reward_scale), the
+  /// gradients' total norms before clipping (NaN without grad_clip), and the share of the actor's action
+  /// components at the box's faces (|a| > 0.99) in its update.
+  bool detailed = false;
+  double q_mean = std::numeric_limits<double>::quiet_NaN();
+  double target_mean = std::numeric_limits<double>::quiet_NaN();
+  double critic_grad_norm = std::numeric_limits<double>::quiet_NaN();
+  double actor_grad_norm = std::numeric_limits<double>::quiet_NaN();
+  double action_saturation = std::numeric_limits<double>::quiet_NaN();
 };
+
+/// A replay learner logs one learner.csv row per this many updates: the statistics of the update whose step
+/// (1-based) is a multiple of it. Sampled, not averaged, so no state spans a checkpoint (a resumed run writes
+/// the same file); a 50,000-episode 5v2 run has ~2400 rows.
+inline constexpr int64_t kReplayStatsEvery = 50;
 
 /// A replay-based learner: Observe fills a uniform replay buffer and the update work is updates_per_step calls of
 /// Update on minibatches sampled from it.

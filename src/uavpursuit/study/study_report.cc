@@ -409,21 +409,31 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
         md << "![" << sc << " training curves against wall-clock time](figures/" << sc << "_curves_wall.png)\n\n";
       }
     }
-    // The on-policy learners' update statistics (learner.csv), one colour per method, every seed a line.
-    std::vector<LearnerPlotInput> learner_runs;
+    // The learners' update statistics (learner.csv), one colour per method, every seed a line: the on-policy
+    // learners' (`_learner.png`) and the replay learners' (`_learner_replay.png`, their header has q_mean) apart,
+    // since a figure shows the statistics every run of it has.
+    std::vector<LearnerPlotInput> learner_runs[2];
     for (const auto& m : index.methods) {
       if (!m.learned) continue;
       for (int seed : m.seeds) {
         const std::string rd = RunDir(dir, sc, m.name, seed);
-        if (PathExists(rd + "/learner.csv") && PathExists(rd + "/metrics.csv") && fs::file_size(rd + "/metrics.csv") > 60)
-          learner_runs.push_back({m.name, rd});
+        if (!PathExists(rd + "/learner.csv") || !PathExists(rd + "/metrics.csv") || fs::file_size(rd + "/metrics.csv") <= 60)
+          continue;
+        std::ifstream in(rd + "/learner.csv");
+        std::string header;
+        std::getline(in, header);
+        learner_runs[header.find(",q_mean") != std::string::npos ? 1 : 0].push_back({m.name, rd});
       }
     }
-    if (!learner_runs.empty()) {
+    for (int replay = 0; replay < 2; ++replay) {
+      if (learner_runs[replay].empty()) continue;
       LearnerPlotOptions lo;
-      lo.title = sc + ": the on-policy learners' update statistics (one line per seed)";
-      PlotLearnerLogs(learner_runs, fig_dir + "/" + sc + "_learner.png", lo);
-      md << "![" << sc << " learner statistics](figures/" << sc << "_learner.png)\n\n";
+      lo.title = sc + (replay ? ": the replay learners' update statistics (one line per seed)"
+                              : ": the on-policy learners' update statistics (one line per seed)");
+      const std::string name = sc + (replay ? "_learner_replay.png" : "_learner.png");
+      PlotLearnerLogs(learner_runs[replay], fig_dir + "/" + name, lo);
+      md << "![" << sc << (replay ? " replay learner statistics" : " learner statistics") << "](figures/" << name
+         << ")\n\n";
     }
     // Figures 8/10/12: evaluation episode 0 (the same initial condition) for every method.
     std::vector<replay::ReplayInput> replay_inputs;
