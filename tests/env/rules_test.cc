@@ -514,5 +514,55 @@ TEST_F(RulesTest, PotentialEncirclementTelescopesLevelPaysForLoitering) {
   }
 }
 
+// closing: nearest compares the nearest live evader's distance before and after a step, so on 5v2 the step
+// that captures the first evader pays back, for the pursuers whose nearest it was, what they earned closing in
+// on it (their nearest jumps to the other evader); same_target measures toward the evader that was the nearest
+// and pays no closing on its capture. With one evader the two are the same reward bit for bit.
+TEST_F(RulesTest, SameTargetClosingTakesNothingBackAtACapture) {
+  RewardConfig nearest, same;
+  same.closing = ClosingTarget::kSameTarget;
+  PursuitEnv a(&five_, &nearest), b(&five_, &same);
+  const int n_p = five_.num_pursuers, n_e = five_.num_evaders;
+  std::vector<float> act(n_p * kActionDim), ra(n_p), rb(n_p);
+  bool first_capture_seen = false;
+  for (int e = 0; e < 5 && !first_capture_seen; ++e) {
+    a.Reset(300 + e);
+    b.Reset(300 + e);
+    while (!a.done()) {
+      int live_before = 0;
+      for (int j = 0; j < n_e; ++j) live_before += a.state().status[n_p + j] == Status::kActive;
+      policy::HeuristicActions(a, act.data());
+      a.Step(act.data(), ra.data());
+      b.Step(act.data(), rb.data());
+      int live_after = 0;
+      for (int j = 0; j < n_e; ++j) live_after += a.state().status[n_p + j] == Status::kActive;
+      if (live_before == n_e && live_after == n_e - 1 && !a.done()) {
+        first_capture_seen = true;
+        // Someone's nearest was the captured evader and now is the other one, kilometres away: a large negative
+        // closing under `nearest`, none under `same_target`.
+        double worst_gap = 0;
+        for (int i = 0; i < n_p; ++i) {
+          EXPECT_GE(rb[i] + 1e-4f, ra[i]) << "pursuer " << i;
+          worst_gap = std::max(worst_gap, static_cast<double>(rb[i]) - ra[i]);
+        }
+        EXPECT_GT(worst_gap, 10.0) << "the take-back of the approach reward at the first capture";
+        break;
+      }
+    }
+  }
+  ASSERT_TRUE(first_capture_seen) << "heuristic 5v2 episodes must capture one evader before the end";
+  // One evader: identical rewards.
+  PursuitEnv c(&fan_, &nearest), d(&fan_, &same);
+  std::vector<float> act3(fan_.num_pursuers * kActionDim), rc(fan_.num_pursuers), rd(fan_.num_pursuers);
+  c.Reset(7);
+  d.Reset(7);
+  while (!c.done()) {
+    policy::HeuristicActions(c, act3.data());
+    c.Step(act3.data(), rc.data());
+    d.Step(act3.data(), rd.data());
+    ASSERT_EQ(rc, rd);
+  }
+}
+
 }  // namespace
 }  // namespace uavpursuit::env

@@ -78,6 +78,7 @@ PursuitEnv::PursuitEnv(const Scenario* scenario, const RewardConfig* reward, con
   state_.target_dist_m.assign(n_p_, 0.0);
   state_.contact.assign(n_p_ * n_p_, 0);
   prev_dist_.resize(n_p_);
+  prev_target_.assign(n_p_, -1);
   captured_by_.resize(n_e_);
   lost_flag_.resize(n_p_);
   prepared_.resize(n);
@@ -247,6 +248,10 @@ void PursuitEnv::BeginStep(const float* actions) {
   int m = 0;
   for (int i = 0; i < n_p_; ++i) {
     prev_dist_[i] = state_.target_dist_m[i];
+    if (reward_->closing == ClosingTarget::kSameTarget) {
+      double d;
+      prev_target_[i] = state_.status[i] == Status::kActive ? NearestEvader(i, &d) : -1;
+    }
     lost_flag_[i] = 0;
     if (state_.status[i] != Status::kActive) continue;
     const sim::UavState& s = state_.uav[i];
@@ -502,7 +507,14 @@ void PursuitEnv::ComputeRewards(const std::vector<double>& prev_dist, const std:
       double d;
       const int j = NearestEvader(i, &d);
       if (j >= 0 && prev_dist[i] > 0) {
-        const double closing = (prev_dist[i] - d) / norm;
+        double closing = (prev_dist[i] - d) / norm;
+        if (R.closing == ClosingTarget::kSameTarget) {
+          // Toward the evader that was the nearest: none on the step it is captured (nothing taken back).
+          const int jp = prev_target_[i];
+          closing = jp >= 0 && captured_by[jp] < 0 && state_.status[n_p_ + jp] == Status::kActive
+                        ? (prev_dist[i] - Dist(state_.uav[i], state_.uav[n_p_ + jp])) / norm
+                        : 0.0;
+        }
         if (d > R.encircle_range_m) {
           r += R.approach * closing;
         } else {

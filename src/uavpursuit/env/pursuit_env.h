@@ -147,6 +147,7 @@ class PursuitEnv {
   EnvState state_;
   // Per-step scratch (kept to avoid allocation in the hot loop).
   std::vector<double> prev_dist_;
+  std::vector<int> prev_target_;  ///< per pursuer: its nearest live evader before this decision (closing: same_target)
   double prev_potential_[kMaxUavs];  ///< per pursuer: EncirclePotential before this decision (potential shaping)
   std::vector<int> captured_by_;   ///< per evader: pursuer that captured it this step, else -1
   std::vector<int> lost_flag_;     ///< per pursuer: 1 collided, 2 crashed this step

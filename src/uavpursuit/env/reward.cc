@@ -39,6 +39,8 @@ RewardConfig ReadRewardConfig(const config::MapReader& m) {
   r.encircle_shaping = m.Enum("encircle_shaping", {"level", "potential"}, "level") == "potential"
                            ? EncircleShaping::kPotential
                            : EncircleShaping::kLevel;
+  r.closing = m.Enum("closing", {"nearest", "same_target"}, "nearest") == "same_target" ? ClosingTarget::kSameTarget
+                                                                                     : ClosingTarget::kNearest;
   r.capture_team = m.Double("capture_team", r.capture_team);
   r.capture_own = m.Double("capture_own", r.capture_own);
   r.success = m.Double("success", r.success);

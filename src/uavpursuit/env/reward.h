@@ -21,6 +21,18 @@ enum class EncircleShaping {
   kPotential,
 };
 
+/// Which distance the approach stages' closing rate compares (docs/design.md "Reward").
+enum class ClosingTarget {
+  /// The distance to the nearest live evader before the step against the nearest after it, which may be another
+  /// evader: with several evaders, capturing one turns the pursuers near it toward the next, and their nearest
+  /// distance jumps up, so the step of the capture pays back, as a negative closing rate, all they earned
+  /// closing in on the captured evader (on 5v2 tens of reward units, more than the capture bonuses).
+  kNearest,
+  /// The distance to the evader that was the nearest before the step, before and after it; no closing reward
+  /// on the step that evader is captured (the capture bonuses pay for it), so a capture takes nothing back.
+  kSameTarget,
+};
+
 struct RewardConfig {
   // Approach stage (d > encircle_range_m): closing rate toward the pursuer's nearest live evader, normalised
   // by the pursuer's max speed: r = approach * (d_prev - d) / (v_max * decision_interval).
@@ -32,6 +44,9 @@ struct RewardConfig {
   double encircle_range_m = 800;
   /// `encircle_shaping: level | potential` (default level, which the earlier documented results used).
   EncircleShaping encircle_shaping = EncircleShaping::kLevel;
+  /// `closing: nearest | same_target` (default nearest, which every documented result used; the two agree with
+  /// one evader).
+  ClosingTarget closing = ClosingTarget::kNearest;
   // Capture stage: bonus to every pursuer when any evader is captured, extra to the capturer.
   double capture_team = 10.0;
   double capture_own = 5.0;

@@ -447,6 +447,8 @@ std::string TrainConfigToYaml(const TrainConfig& c) {
   os << "  vertical: " << Num{r.vertical} << "\n";
   os << "  encircle_shaping: " << (r.encircle_shaping == env::EncircleShaping::kPotential ? "potential" : "level")
      << "\n";
+  // Only when set, so configs written before the key (and their canonical comparison) are unchanged.
+  if (r.closing == env::ClosingTarget::kSameTarget) os << "  closing: same_target\n";
   return os.str();
 }
 
