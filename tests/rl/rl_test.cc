@@ -243,6 +243,22 @@ struct LiveEnvs {
 
 // residual_on / residual_scale: written only when set (every older config reads back as written), quoted,
 // and read back to the same config.
+// `train` without --config (the study's settings for the replay learners): the closing rate toward the evader
+// that was the nearest, and the study's checkpoint interval; the key round-trips and is written only when set.
+TEST(TrainConfigTest, TrainCommandDefaultsForTheReplayLearners) {
+  for (const std::string algo : {"brnn", "maddpg"}) {
+    const TrainConfig c = TrainCommandConfig(algo, "--algo");
+    EXPECT_EQ(c.reward.closing, env::ClosingTarget::kSameTarget) << algo;
+    EXPECT_EQ(c.checkpoint_every_episodes, 2500) << algo;
+    EXPECT_TRUE(c.overlap_updates) << algo;
+    const std::string yaml = TrainConfigToYaml(c);
+    EXPECT_NE(yaml.find("  closing: same_target\n"), std::string::npos) << algo;
+    EXPECT_EQ(ParseTrainConfig(yaml, "cmd.yaml", algo).reward.closing, env::ClosingTarget::kSameTarget) << algo;
+    EXPECT_EQ(TrainConfigToYaml(DefaultTrainConfig(algo)).find("closing:"), std::string::npos) << algo;
+  }
+  EXPECT_THROW(ParseTrainConfig("reward:\n  closing: farthest\n", "bad.yaml", "brnn"), InputError);
+}
+
 TEST(TrainConfigTest, ResidualOnAnyRuleRoundTrips) {
   const TrainConfig plain = DefaultTrainConfig("mappo_brnn");
   EXPECT_EQ(TrainConfigToYaml(plain).find("residual_on: "), std::string::npos);

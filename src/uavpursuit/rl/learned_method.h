@@ -78,7 +78,10 @@ class LearnedMethod {
   /// default-length run selects among several policies and --until-success can stop early) with the updates
   /// overlapped on a second core (3.3x faster than DefaultConfig on 2 cores), and the study's checkpoint interval
   /// (2500 episodes: a replay learner's checkpoint holds its replay, ~300 MB and ~2 s to write, so DefaultConfig's
-  /// 500 spent 16 % of a 3000-episode 3v1 run writing them against 8 %; the results do not depend on it).
+  /// 500 spent 16 % of a 3000-episode 3v1 run writing them against 8 %; the results do not depend on it), and
+  /// `reward.closing: same_target` (the closing rate toward the evader that was the nearest: with `nearest` the
+  /// capture of the first of several evaders takes back what the pursuers near it earned closing in, and 5v2
+  /// BRNN-RL collapses, 3.9 / 1.3 % held out at episode 5000 against 96.8 / 97.6 %; one evader: the same reward).
   /// An on-policy learner overrides it.
   virtual TrainConfig TrainCommandConfig() const {
     TrainConfig c = DefaultConfig();
@@ -87,6 +90,7 @@ class LearnedMethod {
     c.checkpoint_every_episodes = 2500;
     c.replay_capacity = 400000;
     c.reward.encircle_shaping = env::EncircleShaping::kPotential;
+    c.reward.closing = env::ClosingTarget::kSameTarget;
     c.validation.every_episodes = 500;
     c.validation.episodes = 200;
     return c;
