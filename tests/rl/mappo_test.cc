@@ -180,6 +180,8 @@ TEST(MappoTest, ConfigRulesNameFileKeyAndRule) {
   const TrainConfig cmd = TrainCommandConfig("mappo", "--algo");
   EXPECT_FALSE(cmd.overlap_updates);
   EXPECT_EQ(cmd.ppo.log_std_max, 0.0);  // the std bounded at 1 (docs/performance.md, 5v2)
+  EXPECT_EQ(cmd.reward.closing, env::ClosingTarget::kSameTarget);
+  EXPECT_EQ(TrainCommandConfig("mappo_brnn", "--algo").reward.closing, env::ClosingTarget::kSameTarget);
   EXPECT_EQ(TrainCommandConfig("mappo_brnn", "--algo").ppo.log_std_max, PpoConfig{}.log_std_max);
   std::string err;
   EXPECT_TRUE(cmd.IsValid(&err)) << err;

@@ -880,6 +880,10 @@ TrainConfig TrainCommandDefaults(TrainConfig c) {
   c.validation.every_episodes = 500;
   c.validation.episodes = 200;
   c.ppo.batch_parts = 2;
+  // As the replay learners' (LearnedMethod::TrainCommandConfig): with `nearest` the first of several captures
+  // takes back the approach reward; on 5v2 MAPPO then stopped at 95 % after 1.2-4.4 M steps (two seeds of five
+  // below 95 % held out), with same_target after 0.55-0.64 M (seeds 4-5: 98.4 / 96.8 %; docs/performance.md).
+  c.reward.closing = env::ClosingTarget::kSameTarget;
   return c;
 }
 
