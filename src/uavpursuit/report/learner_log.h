@@ -58,8 +58,9 @@ inline const std::vector<std::string> kDefaultLearnerPlotStats = {
     "q_mean",   "target_mean", "critic_grad_norm", "action_saturation"};
 
 /// Stacked panels of the runs' update statistics against episodes (or env steps), one line per run. A run
-/// without learner.csv (a run of a revision before its learner logged one), an unknown statistic, a `validation` panel for a run without
-/// validation.csv or a malformed file: InputError naming the file and the rule.
+/// without learner.csv (trained by a revision before its learner logged one), an unknown statistic, a
+/// `validation` panel for a run without validation.csv or a malformed file: InputError naming the file and
+/// the rule.
 void PlotLearnerLogs(const std::vector<LearnerPlotInput>& runs, const std::string& png_path,
                      const LearnerPlotOptions& opt);
 
