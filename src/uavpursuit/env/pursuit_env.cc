@@ -249,6 +249,8 @@ void PursuitEnv::BeginStep(const float* actions) {
   for (int i = 0; i < n_p_; ++i) {
     prev_dist_[i] = state_.target_dist_m[i];
     if (reward_->closing == ClosingTarget::kSameTarget) {
+      // From the state itself (not kept from the last step): a state restored from a checkpoint carries the
+      // distances, not which evader they were to.
       double d;
       prev_target_[i] = state_.status[i] == Status::kActive ? NearestEvader(i, &d) : -1;
     }
