@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -419,10 +418,7 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
         const std::string rd = RunDir(dir, sc, m.name, seed);
         if (!PathExists(rd + "/learner.csv") || !PathExists(rd + "/metrics.csv") || fs::file_size(rd + "/metrics.csv") <= 60)
           continue;
-        std::ifstream in(rd + "/learner.csv");
-        std::string header;
-        std::getline(in, header);
-        learner_runs[header.find(",q_mean") != std::string::npos ? 1 : 0].push_back({m.name, rd});
+        learner_runs[ReadLearnerLog(rd + "/learner.csv").Column("q_mean") >= 0 ? 1 : 0].push_back({m.name, rd});
       }
     }
     for (int replay = 0; replay < 2; ++replay) {
