@@ -82,14 +82,13 @@ void RunTrain(const TrainFlags& f) {
     throw InputError("--until-success: needs validation (validation.every_episodes > 0; the config " +
                      (config_path.empty() ? std::string("defaults") : config_path) + " has it off)");
 
-  // Thread count is set once, here: torch intra-op threads (one for the on-policy learners, which give the
-  // second thread to their update instead: Learner::SetUpdateThreads), env stepping and update threads.
-  // --threads 0: two for an on-policy learner on a machine with two cores or more (its results do not depend
-  // on the count), one for a replay learner (its overlapped updates already use the second core).
-  const bool on_policy = rl::IsOnPolicy(cfg.algo);
-  const int threads =
-      f.threads > 0 ? f.threads : (on_policy && std::thread::hardware_concurrency() >= 2 ? 2 : 1);
-  nn::SetComputeThreadsHere(on_policy ? 1 : threads);
+  // Thread count is set once, here: one torch intra-op thread on every thread (two intra-op threads buy 1.1x
+  // at the update's batch and cost more than that on a busy machine, docs/performance.md), and --threads for
+  // the learner's own update work (Learner::SetUpdateThreads: minibatch parts two at a time, ppo.batch_parts or
+  // batch_parts) and env stepping from 128 envs; results do not depend on the count.
+  // --threads 0: two on a machine with two cores or more.
+  const int threads = f.threads > 0 ? f.threads : (std::thread::hardware_concurrency() >= 2 ? 2 : 1);
+  nn::SetComputeThreadsHere(1);
   rl::TrainOptions opt;
   opt.episodes = f.episodes;
   opt.seed = f.seed;
@@ -213,11 +212,11 @@ void RegisterTrain(CLI::App& app) {
                 "validation.episodes fixed episodes) whose success rate is at least this, e.g. 0.95; records the\n"
                 "episode, environment steps and wall time in --out/target.json (= --set validation.until_success=X)");
   c->add_option("--threads", f->threads,
-                "Threads of the run; 0 (the default) = 2 for on-policy learners on a machine with >= 2 cores, else 1. "
-                "Replay learners (brnn, maddpg): torch threads, and env stepping from 128 envs (results depend on it: "
-                "keep it for resume). On-policy learners (mappo, mappo_brnn): the update's minibatch parts "
-                "(ppo.batch_parts; 2 without --config) or the actor and the critic side by side, and env stepping "
-                "from 128 envs (results do not depend on it)")
+                "Threads of the run; 0 (the default) = 2 on a machine with >= 2 cores, else 1. They share the update's "
+                "minibatch parts (batch_parts for brnn and maddpg, ppo.batch_parts for mappo and mappo_brnn; 2 without "
+                "--config; overlapped replay updates share them with the acting thread) or, with one part, run an "
+                "on-policy learner's actor and critic side by side; and step the envs from 128 envs. Results do not "
+                "depend on it")
       ->capture_default_str();
   c->add_option("--stop-after", f->stop_after, "Testing: checkpoint and stop after this many episodes (0 = off)")
       ->capture_default_str();

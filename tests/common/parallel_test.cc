@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <chrono>
 #include <ctime>
 #include <stdexcept>
@@ -113,6 +114,39 @@ TEST(ThreadPoolTest, RethrowsTheTaskException) {
   int sum = 0;
   pool.Run(1, [&](int i, int) { sum += i + 1; });
   EXPECT_EQ(sum, 1);
+}
+
+// A helper that waits in HelpUntil takes tasks of the Runs posted meanwhile; every task runs exactly once,
+// whoever runs it, and a task's exception reaches the poster.
+TEST(SharedTasksTest, PosterAndHelperRunEveryTaskOnce) {
+  SharedTasks tasks;
+  std::atomic<bool> stop{false};
+  std::atomic<int> helped{0};
+  std::thread helper([&] {
+    tasks.HelpUntil([&] { return stop.load(); });
+  });
+  for (int rep = 0; rep < 500; ++rep) {
+    std::vector<int> hits(rep % 5 + 1, 0);
+    const std::thread::id poster = std::this_thread::get_id();
+    tasks.Run(static_cast<int>(hits.size()), [&](int i) {
+      ++hits[static_cast<size_t>(i)];
+      if (std::this_thread::get_id() != poster) helped.fetch_add(1);
+      std::this_thread::sleep_for(std::chrono::microseconds(20));
+    });
+    for (int h : hits) ASSERT_EQ(h, 1) << "rep " << rep;
+  }
+  EXPECT_THROW(tasks.Run(4, [](int i) { if (i == 2) throw std::runtime_error("task 2"); }), std::runtime_error);
+  int sum = 0;
+  tasks.Run(3, [&](int i) { sum += i; });  // usable afterwards (the helper may run some: each adds once)
+  stop.store(true);
+  helper.join();
+  EXPECT_EQ(sum, 3);
+  EXPECT_GT(helped.load(), 0);  // 1500 tasks of 20 us: the spinning helper took some
+  // Without a helper the poster runs them all.
+  SharedTasks alone;
+  std::vector<int> hits(7, 0);
+  alone.Run(7, [&](int i) { ++hits[static_cast<size_t>(i)]; });
+  for (int h : hits) EXPECT_EQ(h, 1);
 }
 
 TEST(ParallelForTest, CoversTheRange) {

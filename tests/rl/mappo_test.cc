@@ -167,6 +167,8 @@ TEST(MappoTest, ConfigRulesNameFileKeyAndRule) {
   EXPECT_NE(message("num_envs: 2\nppo: {rollout_steps: 2, minibatches: 5}\n", "mappo").find("ppo.minibatches = 5"),
             std::string::npos);
   EXPECT_NE(message("message_dropout: 0.2\n", "mappo_brnn").find("message_dropout"), std::string::npos);
+  EXPECT_NE(message("parallel_actor_critic: true\n", "mappo").find("t.yaml: parallel_actor_critic = true: must be false"),
+            std::string::npos);
   // The resolved config round-trips with its ppo: block; the replay-based learners' configs have none.
   TrainConfig c = DefaultTrainConfig("mappo");
   c.ppo.epochs = 7;

@@ -115,6 +115,60 @@ TEST(LearnerTest, NonFiniteLossThrowsBeforeChangingWeights) {
   }
 }
 
+// parallel_actor_critic: the actor follows the critic as it was before the update's critic step. With the
+// critic's learning rate 0 (its step changes nothing) that is the sequential update, to float rounding; with
+// the critic learning, the actors part (the order is real). Two update threads: the same bits.
+TEST(LearnerTest, SideBySideActorFollowsTheCriticBeforeItsStep) {
+  torch::set_num_threads(1);
+  for (const std::string algo : {"brnn", "maddpg"}) {
+    for (const bool twin : {false, true}) {
+      const int D = env::ObservationDim(3, 1);
+      Rng data(7);
+      Batch b;
+      b.obs = torch::rand({64, 3, D}) * 2 - 1;
+      b.obs.select(2, kAliveFeature).fill_(1.0);
+      b.obs[5].select(1, kAliveFeature)[2] = 0.0;  // one lost pursuer
+      b.next_obs = torch::rand({64, 3, D}) * 2 - 1;
+      b.next_obs.select(2, kAliveFeature).fill_(1.0);
+      b.act = torch::rand({64, 3, 3}) * 2 - 1;
+      b.rew = torch::rand({64, 3});
+      b.terminated = (torch::rand({64}) > 0.9).to(torch::kFloat32);
+      auto actor_after = [&](double lr_critic, bool side_by_side, int threads, UpdateStats* stats) {
+        TrainConfig cfg = DefaultTrainConfig(algo);
+        cfg.lr_critic = lr_critic;
+        cfg.twin_critic = twin;
+        cfg.parallel_actor_critic = side_by_side;
+        Rng rng(1);
+        auto learner = MakeOffPolicyLearner(cfg, 3, 1, rng);
+        learner->SetUpdateThreads(threads);
+        for (int step = 1; step <= 3; ++step) *stats = learner->Update(b, true, 1.0, step * kReplayStatsEvery);
+        std::vector<torch::Tensor> flat;
+        for (const auto& p : learner->actor().parameters()) flat.push_back(p.detach().flatten().clone());
+        return torch::cat(flat);
+      };
+      const std::string what = algo + (twin ? " twin" : "");
+      UpdateStats seq, sbs, sbs2;
+      const torch::Tensor frozen_seq = actor_after(0.0, false, 1, &seq);
+      const torch::Tensor frozen_sbs = actor_after(0.0, true, 1, &sbs);
+      EXPECT_TRUE(torch::allclose(frozen_seq, frozen_sbs, 1e-5, 1e-6)) << what;
+      EXPECT_NEAR(sbs.critic_loss, seq.critic_loss, 1e-6 * (1 + std::abs(seq.critic_loss))) << what;
+      EXPECT_NEAR(sbs.actor_loss, seq.actor_loss, 1e-6 * (1 + std::abs(seq.actor_loss))) << what;
+      EXPECT_NEAR(sbs.q_mean, seq.q_mean, 1e-6) << what;
+      EXPECT_NEAR(sbs.target_mean, seq.target_mean, 1e-6) << what;
+      EXPECT_NEAR(sbs.critic_grad_norm, seq.critic_grad_norm, 1e-5 * (1 + seq.critic_grad_norm)) << what;
+      EXPECT_NEAR(sbs.actor_grad_norm, seq.actor_grad_norm, 1e-5 * (1 + seq.actor_grad_norm)) << what;
+      EXPECT_NEAR(sbs.action_saturation, seq.action_saturation, 1e-9) << what;
+      const double lr = DefaultTrainConfig(algo).lr_critic;
+      const torch::Tensor learning_seq = actor_after(lr, false, 1, &seq);
+      const torch::Tensor learning_sbs = actor_after(lr, true, 1, &sbs);
+      EXPECT_GT((learning_seq - learning_sbs).abs().max().item<double>(), 1e-6) << what;
+      const torch::Tensor two_threads = actor_after(lr, true, 2, &sbs2);
+      EXPECT_TRUE(torch::equal(two_threads, learning_sbs)) << what;
+      EXPECT_EQ(sbs2.critic_loss, sbs.critic_loss) << what;
+    }
+  }
+}
+
 // ---- config ----
 
 TEST(TrainConfigTest, YamlRoundTripAndBadValues) {
@@ -784,6 +838,44 @@ TEST(TrainTest, TwinCriticTrainingResumesExactlyAndDiffers) {
     Train(sc, single, so);
     EXPECT_NE(PolicyActions(so.out_dir + "/policy.pt", sc), PolicyActions(opt.out_dir + "/policy.pt", sc)) << algo;
     EXPECT_NE(Slurp(so.out_dir + "/config.yaml").find("twin_critic: false"), std::string::npos);
+  }
+}
+
+// parallel_actor_critic in a training: the same files for one and two update threads (overlapped: the acting
+// thread takes update halves while it waits; sequential: a pool of two), and an interrupted run resumes to them.
+TEST(TrainTest, SideBySideUpdatesDoNotDependOnTheThreadCount) {
+  torch::set_num_threads(1);
+  const env::Scenario sc = ShortScenario();
+  for (const std::string algo : {"brnn", "maddpg"}) {
+    for (const bool overlap : {true, false}) {
+      TrainConfig cfg = TinyConfig(algo);
+      cfg.parallel_actor_critic = true;
+      cfg.overlap_updates = overlap;
+      cfg.steps_per_update = 1;
+      const std::string what = algo + (overlap ? " overlapped" : " sequential");
+      TrainOptions opt;
+      opt.episodes = 10;
+      opt.seed = 6;
+      opt.env_threads = 1;
+      opt.out_dir = TempDir("sbs_1_" + what.substr(0, 5) + std::to_string(overlap));
+      const TrainResult a = Train(sc, cfg, opt);
+      ASSERT_GE(a.updates, kReplayStatsEvery) << what;
+      TrainOptions two = opt;
+      two.env_threads = 2;
+      two.out_dir = TempDir("sbs_2_" + what.substr(0, 5) + std::to_string(overlap));
+      const TrainResult b = Train(sc, cfg, two);
+      EXPECT_EQ(b.updates, a.updates) << what;
+      EXPECT_EQ(Slurp(two.out_dir + "/metrics.csv"), Slurp(opt.out_dir + "/metrics.csv")) << what;
+      EXPECT_EQ(Slurp(two.out_dir + "/learner.csv"), Slurp(opt.out_dir + "/learner.csv")) << what;
+      EXPECT_EQ(PolicyActions(two.out_dir + "/policy.pt", sc), PolicyActions(opt.out_dir + "/policy.pt", sc)) << what;
+      EXPECT_NE(Slurp(opt.out_dir + "/config.yaml").find("parallel_actor_critic: true"), std::string::npos);
+      if (overlap) {
+        TrainOptions part = two;
+        StopAndResume(sc, cfg, &part, "sbs_part_" + algo, 5);
+        EXPECT_EQ(Slurp(part.out_dir + "/metrics.csv"), Slurp(opt.out_dir + "/metrics.csv")) << what;
+        EXPECT_EQ(PolicyActions(part.out_dir + "/policy.pt", sc), PolicyActions(opt.out_dir + "/policy.pt", sc)) << what;
+      }
+    }
   }
 }
 

@@ -303,6 +303,77 @@ class AsyncWorker {
   std::thread thread_;  // last: starts after the members it uses exist
 };
 
+/// Tasks shared between the thread that posts them (Run) and threads that would otherwise wait and offer
+/// help meanwhile (HelpUntil): the overlapped replay learner's actor and critic halves, which the training loop's acting
+/// thread takes up once its envs have stepped and it waits for the update (rl/learner.cc, rl/trainer.cc). It
+/// owns no thread, so it adds none to a busy machine. Tasks are claimed one at a time in index order and must
+/// write to per-task slots: the result does not depend on which thread ran which.
+class SharedTasks {
+ public:
+  /// Runs fn(0), ..., fn(n - 1), each once, on this thread and on any thread inside HelpUntil meanwhile;
+  /// returns when all have ended (spinning for a helper's last task); rethrows the first exception.
+  void Run(int n, const std::function<void(int)>& fn) {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      fn_ = &fn;
+      n_ = n;
+      next_ = 0;
+      error_ = nullptr;
+      left_.store(n, std::memory_order_relaxed);
+      claimable_.store(n > 0, std::memory_order_release);
+    }
+    while (RunOne()) {
+    }
+    while (!detail::SpinFor(1000, [this] { return left_.load(std::memory_order_acquire) == 0; })) {
+    }
+    std::exception_ptr err;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      fn_ = nullptr;
+      err = error_;
+      error_ = nullptr;
+    }
+    if (err) std::rethrow_exception(err);
+  }
+  /// Runs one unclaimed task of a Run in progress; false if there is none.
+  bool RunOne() {
+    if (!claimable_.load(std::memory_order_acquire)) return false;
+    const std::function<void(int)>* fn = nullptr;
+    int i = 0;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      if (fn_ == nullptr || next_ >= n_) return false;
+      i = next_++;
+      if (next_ >= n_) claimable_.store(false, std::memory_order_relaxed);
+      fn = fn_;
+    }
+    try {
+      (*fn)(i);
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(mu_);
+      if (!error_) error_ = std::current_exception();
+    }
+    left_.fetch_sub(1, std::memory_order_acq_rel);
+    return true;
+  }
+  /// Runs posted tasks until done() holds; the time spent watching for tasks (not in them) counts as spinning.
+  template <class Pred>
+  void HelpUntil(const Pred& done) {
+    while (!done()) {
+      if (RunOne()) continue;
+      detail::SpinFor(1000, [&] { return claimable_.load(std::memory_order_acquire) || done(); });
+    }
+  }
+
+ private:
+  std::mutex mu_;
+  const std::function<void(int)>* fn_ = nullptr;  // the Run in progress, or null
+  int n_ = 0, next_ = 0;
+  std::atomic<int> left_{0};           // tasks of the Run not yet ended
+  std::atomic<bool> claimable_{false};  // a task of the Run is unclaimed
+  std::exception_ptr error_;
+};
+
 /// Number of hardware threads (>= 1).
 inline int HardwareThreads() {
   const unsigned n = std::thread::hardware_concurrency();

@@ -8,8 +8,10 @@
 #include <vector>
 
 #include "uavpursuit/common/error.h"
+#include "uavpursuit/common/parallel.h"
 #include "uavpursuit/env/pursuit_env.h"
 #include "uavpursuit/nn/modules.h"
+#include "uavpursuit/nn/threads.h"
 #include "uavpursuit/rl/checkpoint.h"
 #include "uavpursuit/rl/learned_method.h"
 
@@ -49,6 +51,16 @@ class CriticFrozen {
 // Mean of x over the entries where mask is 1 (mask [B, N] of 0/1 floats).
 torch::Tensor MaskedMean(const torch::Tensor& x, const torch::Tensor& mask) {
   return (x * mask).sum() / mask.sum().clamp_min(1.0);
+}
+
+// Sets the parameters' gradients (undefined = the loss does not reach the parameter: zero). A gradient that
+// autograd returned as a view is copied: the optimizers' zero_grad detaches .grad in place, which a view refuses.
+void SetGrads(const std::vector<torch::Tensor>& params, const std::vector<torch::Tensor>& grads) {
+  for (size_t i = 0; i < params.size(); ++i) {
+    torch::Tensor param = params[i];
+    const torch::Tensor& g = grads[i];
+    param.mutable_grad() = !g.defined() ? torch::zeros_like(param) : g.is_view() ? g.clone() : g;
+  }
 }
 
 // One block of replay updates (updates_per_step of them), fixed when it is due: batches sampled, phases decided.
@@ -240,6 +252,7 @@ class DeterministicActorCritic : public OffPolicyLearner {
     SetLearningRate(critic_opt_, cfg_.lr_critic * lr_factor);
     SetLearningRate(actor_opt_, cfg_.lr_actor * lr_factor);
     if (critic2_opt_) SetLearningRate(*critic2_opt_, cfg_.lr_critic * lr_factor);
+    if (cfg_.parallel_actor_critic && update_actor) return UpdateSideBySide(b, step, st);
     const torch::Tensor alive = (b.obs.select(2, kAliveFeature) > 0.5).to(torch::kFloat32);           // [B, N]
     const torch::Tensor alive_next = (b.next_obs.select(2, kAliveFeature) > 0.5).to(torch::kFloat32);  // [B, N]
 
@@ -302,6 +315,164 @@ class DeterministicActorCritic : public OffPolicyLearner {
       if (critic2_) nn::SoftUpdate(*critic2_target_, *critic2_, cfg_.tau);
     }
     return st;
+  }
+
+  // parallel_actor_critic: the critic's and the actor's gradients both from the networks as they are before
+  // this update's steps — two independent tasks, side by side with two update threads (RunTasks) — then the
+  // two steps, each followed by its targets' soft update (again two tasks). The actor's gradient asks
+  // autograd::grad for the actor's parameters only, so nothing flows into the critic's weights while the other
+  // task differentiates them. Message dropout draws the critic's mask, then the actor's, as the sequential
+  // update; every loss is checked before any network steps.
+  UpdateStats UpdateSideBySide(const Batch& b, int64_t step, UpdateStats st) {
+    const int64_t M = b.obs.size(0), N = b.obs.size(1);
+    torch::Tensor alive, count;
+    {
+      torch::NoGradGuard no_grad;
+      alive = (b.obs.select(2, kAliveFeature) > 0.5).to(torch::kFloat32);  // [M, N]
+      count = alive.sum().clamp_min(1.0);
+    }
+    const torch::Tensor critic_mask = DropoutMask(M, N);
+    const torch::Tensor actor_mask = DropoutMask(M, N);
+    const std::vector<torch::Tensor> critic_params = critic_->parameters(), actor_params = actor_->parameters();
+    const std::vector<torch::Tensor> critic2_params = critic2_ ? critic2_->parameters() : std::vector<torch::Tensor>{};
+    std::vector<torch::Tensor> critic_grads, critic2_grads, actor_grads;
+    double critic_loss = 0, critic2_loss = 0, actor_loss = 0, q_sum = 0, y_sum = 0, saturated = 0;
+    RunTasks(2, [&](int task) {
+      if (task == 0) {  // the critic(s): TD target and regression gradient
+        torch::Tensor y;
+        {
+          torch::NoGradGuard no_grad;
+          const torch::Tensor alive_next = (b.next_obs.select(2, kAliveFeature) > 0.5).to(torch::kFloat32);
+          const torch::Tensor a_next = actor_target_->forward(b.next_obs);
+          torch::Tensor q_next = critic_target_->forward(b.next_obs, a_next);
+          if (critic2_) q_next = torch::min(q_next, critic2_target_->forward(b.next_obs, a_next));
+          y = b.rew + cfg_.gamma * (1.0 - b.terminated).unsqueeze(1) * alive_next * q_next;
+          if (st.detailed) y_sum = (y * alive).sum().item<double>();
+        }
+        critic_grads = CriticGrads(critic_, critic_params, b, y, alive, count, critic_mask, &critic_loss,
+                                   st.detailed ? &q_sum : nullptr);
+        if (critic2_) critic2_grads = CriticGrads(critic2_, critic2_params, b, y, alive, count, critic_mask, &critic2_loss);
+      } else {  // the actor, through the critic's inputs
+        const torch::Tensor a = ActorForward(b, actor_mask);
+        torch::Tensor q_pi;
+        if constexpr (kPerAgentActorLoss) {
+          q_pi = critic_->ForwardOwnActionReplaced(b.obs, b.act, a);
+        } else {
+          q_pi = critic_->forward(b.obs, a);
+        }
+        torch::Tensor l = -(q_pi * alive).sum() / count;
+        if (cfg_.action_l2 > 0) l = l + cfg_.action_l2 * (a.pow(2).sum(2) * alive).sum() / count;
+        actor_loss = l.item<double>();
+        if (st.detailed) {
+          torch::NoGradGuard no_grad;
+          saturated = ((a.detach().abs() > 0.99).to(torch::kFloat32).mean(2) * alive).sum().item<double>();
+        }
+        actor_grads = torch::autograd::grad({l}, actor_params, {}, false, false, /*allow_unused=*/true);
+      }
+    });
+    CheckFiniteLoss(torch::tensor(critic_loss, torch::kFloat64), "critic", step);
+    if (critic2_) CheckFiniteLoss(torch::tensor(critic2_loss, torch::kFloat64), "second critic", step);
+    CheckFiniteLoss(torch::tensor(actor_loss, torch::kFloat64), "actor", step);
+    RunTasks(2, [&](int task) {
+      torch::NoGradGuard no_grad;
+      if (task == 0) {
+        StepWith(critic_opt_, critic_params, critic_grads, st.detailed ? &st.critic_grad_norm : nullptr);
+        nn::SoftUpdate(*critic_target_, *critic_, cfg_.tau);
+        if (critic2_) {
+          StepWith(*critic2_opt_, critic2_params, critic2_grads, nullptr);
+          nn::SoftUpdate(*critic2_target_, *critic2_, cfg_.tau);
+        }
+      } else {
+        StepWith(actor_opt_, actor_params, actor_grads, st.detailed ? &st.actor_grad_norm : nullptr);
+        nn::SoftUpdate(*actor_target_, *actor_, cfg_.tau);
+      }
+    });
+    const double cnt = count.item<double>();
+    st.critic_loss = critic_loss;
+    st.actor_loss = actor_loss;
+    st.actor_updated = true;
+    if (st.detailed) st.q_mean = q_sum / cnt, st.target_mean = y_sum / cnt, st.action_saturation = saturated / cnt;
+    return st;
+  }
+
+  // The actor's actions [B, N, 3] on a minibatch, as the sequential update computes them: on the
+  // messages each pursuer held (held_message_updates) or the observations, masked by message dropout's mask.
+  torch::Tensor ActorForward(const Batch& s, const torch::Tensor& mask) {
+    if constexpr (kMaskable) {
+      if (s.msgs.defined()) return actor_->ForwardDecentralized(s.msgs, mask.defined() ? s.mask * mask : s.mask);
+      return mask.defined() ? actor_->ForwardMasked(s.obs, mask) : actor_->forward(s.obs);
+    } else {
+      return actor_->forward(s.obs);
+    }
+  }
+
+  // `critic`'s regression loss toward y (the masked sum over the live `count`) and its gradient; *loss its
+  // value, *q_sum (if given) the masked sum of Q.
+  std::vector<torch::Tensor> CriticGrads(CriticT& critic, const std::vector<torch::Tensor>& params, const Batch& s,
+                                             const torch::Tensor& y, const torch::Tensor& alive,
+                                             const torch::Tensor& count, const torch::Tensor& mask, double* loss,
+                                             double* q_sum = nullptr) {
+    torch::Tensor q;
+    if constexpr (kMaskable) {
+      q = mask.defined() ? critic->ForwardMasked(s.obs, s.act, mask) : critic->forward(s.obs, s.act);
+    } else {
+      q = critic->forward(s.obs, s.act);
+    }
+    const torch::Tensor td = cfg_.huber ? torch::nn::functional::huber_loss(
+                                              q, y, torch::nn::functional::HuberLossFuncOptions().reduction(torch::kNone))
+                                        : (q - y).pow(2);
+    const torch::Tensor l = (td * alive).sum() / count;
+    *loss = l.item<double>();
+    if (q_sum != nullptr) *q_sum = (q.detach() * alive).sum().item<double>();
+    return torch::autograd::grad({l}, params, {}, false, false, /*allow_unused=*/true);
+  }
+
+  // Sets the gradients, clips them (grad_clip; *norm the norm before clipping, if given) and steps `opt`.
+  void StepWith(torch::optim::Adam& opt, const std::vector<torch::Tensor>& params,
+                const std::vector<torch::Tensor>& grads, double* norm) {
+    SetGrads(params, grads);
+    if (cfg_.grad_clip > 0) {
+      const double n = torch::nn::utils::clip_grad_norm_(params, cfg_.grad_clip);
+      if (norm != nullptr) *norm = n;
+    }
+    opt.step();
+  }
+
+  // fn(0), ..., fn(n - 1): here in order, or two at a time on the update pool (sequential updates), or shared
+  // with the acting thread while it waits for the overlapped update (SharedTasks, HelpUpdate). Each task runs
+  // with grad mode on and one compute thread, writing its own slot: the result does not depend on the thread.
+  void RunTasks(int n, const std::function<void(int)>& fn) {
+    const auto task = [&fn](int k) {
+      static thread_local const bool one_thread = (nn::SetComputeThreadsHere(1), true);
+      (void)one_thread;
+      torch::AutoGradMode grad_mode(true);
+      fn(k);
+    };
+    if (shared_) {
+      shared_->Run(n, task);
+    } else if (pool_) {
+      pool_->Run(n, [&task](int k, int) { task(k); });
+    } else {
+      for (int k = 0; k < n; ++k) task(k);
+    }
+  }
+
+  // --threads 2 with parallel_actor_critic: the critic's and the actor's halves of an update two at a time.
+  // Overlapped, the learner thread shares them with the acting thread once its envs have stepped (no third
+  // thread on two cores); else a pool of two runs them.
+  void SetUpdateThreads(int threads) override {
+    shared_.reset();
+    pool_.reset();
+    if (threads < 2 || !cfg_.parallel_actor_critic) return;
+    if (cfg_.overlap_updates) {
+      shared_ = std::make_unique<SharedTasks>();
+    } else {
+      pool_ = std::make_unique<ThreadPool>(2);
+    }
+  }
+
+  void HelpUpdate(const std::function<bool()>& done) override {
+    if (shared_) shared_->HelpUntil(done);
   }
 
   // One regression step of `critic` toward the TD target y; returns the loss. mask: message dropout's
@@ -440,6 +611,10 @@ class DeterministicActorCritic : public OffPolicyLearner {
   ReplayBuffer replay_;
   Rng noise_rng_;
   Rng dropout_rng_;  // message dropout's block masks (drawn only when message_dropout > 0)
+  // parallel_actor_critic with --threads 2: the update's two halves shared with the acting thread (overlapped),
+  // or two at a time on a pool (sequential).
+  std::unique_ptr<SharedTasks> shared_;
+  std::unique_ptr<ThreadPool> pool_;
 };
 
 /// BRNN-RL (BiCNet-style) learner.

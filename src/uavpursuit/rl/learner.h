@@ -36,6 +36,7 @@
 #include <torch/torch.h>
 
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <stdexcept>
@@ -158,6 +159,10 @@ class Learner {
   /// The threads the learner may use for its own update work (the run's `--threads`). A learner that uses
   /// them must give the same results for every count; the default ignores it.
   virtual void SetUpdateThreads(int threads) { (void)threads; }
+  /// Called by the thread that waits for update work running on the learner thread (overlap_updates), until
+  /// done() holds: a learner may hand it parts of that work meanwhile (the replay learners' batch_parts with
+  /// two update threads). The default returns at once.
+  virtual void HelpUpdate(const std::function<bool()>& done) { (void)done; }
 };
 
 struct UpdateStats {

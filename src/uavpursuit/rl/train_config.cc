@@ -96,6 +96,9 @@ bool OnPolicyBroken(const TrainConfig& c, std::string* key, std::string* value, 
     *key = "overlap_updates", *value = "true";
     *rule = "must be false: " + learner + " (overlapped, the envs would act with the pre-update policy for one "
             "more rollout, which is no longer on-policy)";
+  } else if (c.parallel_actor_critic) {
+    *key = "parallel_actor_critic", *value = "true";
+    *rule = "must be false: " + learner + " (its actor and critic already update side by side: ppo.batch_parts)";
   } else if (c.twin_critic) {
     *key = "twin_critic", *value = "true";
     *rule = "must be false: " + learner + " with a state-value critic (clipped double Q is for the replay-based ones)";
@@ -174,6 +177,7 @@ TrainConfig Read(const config::MapReader& m, const std::string& algo_default) {
   c.action_l2 = m.Double("action_l2", c.action_l2);
   c.checkpoint_every_episodes = m.Int("checkpoint_every_episodes", c.checkpoint_every_episodes);
   c.overlap_updates = m.Bool("overlap_updates", c.overlap_updates);
+  c.parallel_actor_critic = m.Bool("parallel_actor_critic", c.parallel_actor_critic);
   c.residual_on_heuristic = m.Bool("residual_on_heuristic", c.residual_on_heuristic);
   c.residual_on_intercept = m.Bool("residual_on_intercept", c.residual_on_intercept);
   if (c.residual_on_heuristic && c.residual_on_intercept)
@@ -404,6 +408,7 @@ std::string TrainConfigToYaml(const TrainConfig& c) {
   if (!c.residual_on.empty()) os << "residual_on: \"" << c.residual_on << "\"\n";  // ResidualRuleMethod: nothing to escape
   if (c.residual_scale != TrainConfig{}.residual_scale) os << "residual_scale: " << Num{c.residual_scale} << "\n";
   os << "twin_critic: " << (c.twin_critic ? "true" : "false") << "\n";
+  if (c.parallel_actor_critic) os << "parallel_actor_critic: true\n";
   os << "validation:\n";
   os << "  every_episodes: " << c.validation.every_episodes << "\n";
   os << "  episodes: " << c.validation.episodes << "\n";

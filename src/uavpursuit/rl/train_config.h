@@ -108,6 +108,10 @@ struct TrainConfig {
   double gamma = 0.99;
   double tau = 0.01;
   int batch_size = 256;
+  /// Replay learners: the actor's update follows the critic as it was before this update's critic step (as
+  /// OpenAI Baselines' DDPG computes both in one pass), instead of the stepped critic (TD3's order, the
+  /// default), so that the two gradients are independent and, with two update threads, computed side by side.
+  bool parallel_actor_critic = false;
   int replay_capacity = 100000;  ///< transitions (one per env per decision)
   int num_envs = 16;
   int updates_per_step = 1;      ///< gradient updates each time an update is due

@@ -191,6 +191,7 @@ void Run::WaitWork() {
   if (!inflight_) return;
   const std::unique_ptr<UpdateWork> work = std::move(inflight_);
   try {
+    learner_->HelpUpdate([this] { return !worker_->busy(); });
     worker_->Wait();
   } catch (const NonFiniteLoss&) {
     Unschedule(*work);
