@@ -180,7 +180,7 @@ void RegisterTrain(CLI::App& app) {
       "Writes into --out: config.yaml (every resolved value), metrics.csv (one row per episode:\n"
       "episode,reward,success,capture_time_s,steps,collisions,env_steps), wall_time.csv, checkpoint.pt (every\ncheckpoint_every_episodes "
       "and at the end: networks, optimizers, replay, RNG and env states) and policy.pt (for `eval --policy`).\n"
-      "--resume continues from checkpoint.pt and reproduces an uninterrupted run exactly (same --seed, same\n"
+      "--resume continues from checkpoint.pt and reproduces an uninterrupted run exactly (same --seed; any\n"
       "--threads). Exit codes: 0 ok, 2 bad input (flags, files, missing checkpoint), 3 a loss became NaN/inf\n"
       "(training stops; checkpoint and policy of the last finite state are saved), 1 internal error.");
   c->add_option("--scenario", f->scenario, "Scenario YAML file (e.g. scenarios/3v1_fan.yaml)")->required();
