@@ -309,8 +309,16 @@ TEST(TrainConfigTest, TrainCommandDefaultsForTheReplayLearners) {
     EXPECT_NE(yaml.find("  closing: same_target\n"), std::string::npos) << algo;
     EXPECT_EQ(ParseTrainConfig(yaml, "cmd.yaml", algo).reward.closing, env::ClosingTarget::kSameTarget) << algo;
     EXPECT_EQ(TrainConfigToYaml(DefaultTrainConfig(algo)).find("closing:"), std::string::npos) << algo;
+    // The actor beside the critic: off (1.8 s slower captures at 30,000 fan episodes, docs/performance.md),
+    // written only when set, so the configs' resolved files are unchanged; a set value round-trips.
+    EXPECT_FALSE(c.parallel_actor_critic) << algo;
+    EXPECT_EQ(yaml.find("parallel_actor_critic"), std::string::npos) << algo;
+    TrainConfig side = c;
+    side.parallel_actor_critic = true;
+    EXPECT_TRUE(ParseTrainConfig(TrainConfigToYaml(side), "cmd.yaml", algo).parallel_actor_critic) << algo;
   }
   EXPECT_THROW(ParseTrainConfig("reward:\n  closing: farthest\n", "bad.yaml", "brnn"), InputError);
+  EXPECT_THROW(ParseTrainConfig("parallel_actor_critic: 3\n", "bad.yaml", "brnn"), InputError);
 }
 
 TEST(TrainConfigTest, ResidualOnAnyRuleRoundTrips) {
