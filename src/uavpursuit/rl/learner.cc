@@ -277,16 +277,7 @@ class DeterministicActorCritic : public OffPolicyLearner {
       // while the graph is built, backward skips their gradients (about a sixth of an update's arithmetic).
       CriticFrozen frozen(*critic_);
       const torch::Tensor actor_mask = DropoutMask(b.obs.size(0), b.obs.size(1));
-      torch::Tensor a;  // [B, N, 3]
-      if constexpr (kMaskable) {
-        if (b.msgs.defined()) {  // held_message_updates: on the messages each pursuer held (and dropout's mask)
-          a = actor_->ForwardDecentralized(b.msgs, actor_mask.defined() ? b.mask * actor_mask : b.mask);
-        } else {
-          a = actor_mask.defined() ? actor_->ForwardMasked(b.obs, actor_mask) : actor_->forward(b.obs);
-        }
-      } else {
-        a = actor_->forward(b.obs);
-      }
+      const torch::Tensor a = ActorForward(b, actor_mask);  // [B, N, 3]
       torch::Tensor q_pi;
       if constexpr (kPerAgentActorLoss) {
         q_pi = critic_->ForwardOwnActionReplaced(b.obs, b.act, a);  // [B, N]
@@ -395,8 +386,8 @@ class DeterministicActorCritic : public OffPolicyLearner {
     return st;
   }
 
-  // The actor's actions [B, N, 3] on a minibatch, as the sequential update computes them: on the
-  // messages each pursuer held (held_message_updates) or the observations, masked by message dropout's mask.
+  // The actor's actions [B, N, 3] on a minibatch: on the messages each pursuer held (held_message_updates,
+  // with dropout's mask) or on the observations, masked by message dropout's mask.
   torch::Tensor ActorForward(const Batch& s, const torch::Tensor& mask) {
     if constexpr (kMaskable) {
       if (s.msgs.defined()) return actor_->ForwardDecentralized(s.msgs, mask.defined() ? s.mask * mask : s.mask);
@@ -406,21 +397,27 @@ class DeterministicActorCritic : public OffPolicyLearner {
     }
   }
 
+  // `critic`'s per-entry TD loss toward y [B, N] (Huber or squared), and its Q (*q). mask: message dropout's
+  // [B, N, N] block mask, or undefined (the unmasked forward).
+  torch::Tensor TdError(CriticT& critic, const Batch& b, const torch::Tensor& y, const torch::Tensor& mask,
+                        torch::Tensor* q) {
+    if constexpr (kMaskable) {
+      *q = mask.defined() ? critic->ForwardMasked(b.obs, b.act, mask) : critic->forward(b.obs, b.act);
+    } else {
+      *q = critic->forward(b.obs, b.act);
+    }
+    return cfg_.huber ? torch::nn::functional::huber_loss(
+                            *q, y, torch::nn::functional::HuberLossFuncOptions().reduction(torch::kNone))
+                      : (*q - y).pow(2);
+  }
+
   // `critic`'s regression loss toward y (the masked sum over the live `count`) and its gradient; *loss its
   // value, *q_sum (if given) the masked sum of Q.
   std::vector<torch::Tensor> CriticGrads(CriticT& critic, const std::vector<torch::Tensor>& params, const Batch& s,
-                                             const torch::Tensor& y, const torch::Tensor& alive,
-                                             const torch::Tensor& count, const torch::Tensor& mask, double* loss,
-                                             double* q_sum = nullptr) {
+                                         const torch::Tensor& y, const torch::Tensor& alive, const torch::Tensor& count,
+                                         const torch::Tensor& mask, double* loss, double* q_sum = nullptr) {
     torch::Tensor q;
-    if constexpr (kMaskable) {
-      q = mask.defined() ? critic->ForwardMasked(s.obs, s.act, mask) : critic->forward(s.obs, s.act);
-    } else {
-      q = critic->forward(s.obs, s.act);
-    }
-    const torch::Tensor td = cfg_.huber ? torch::nn::functional::huber_loss(
-                                              q, y, torch::nn::functional::HuberLossFuncOptions().reduction(torch::kNone))
-                                        : (q - y).pow(2);
+    const torch::Tensor td = TdError(critic, s, y, mask, &q);
     const torch::Tensor l = (td * alive).sum() / count;
     *loss = l.item<double>();
     if (q_sum != nullptr) *q_sum = (q.detach() * alive).sum().item<double>();
@@ -482,14 +479,7 @@ class DeterministicActorCritic : public OffPolicyLearner {
                     const torch::Tensor& alive, const char* what, int64_t step, const torch::Tensor& mask,
                     UpdateStats* stats = nullptr) {
     torch::Tensor q;
-    if constexpr (kMaskable) {
-      q = mask.defined() ? critic->ForwardMasked(b.obs, b.act, mask) : critic->forward(b.obs, b.act);
-    } else {
-      q = critic->forward(b.obs, b.act);
-    }
-    const torch::Tensor td = cfg_.huber ? torch::nn::functional::huber_loss(
-                                              q, y, torch::nn::functional::HuberLossFuncOptions().reduction(torch::kNone))
-                                        : (q - y).pow(2);
+    const torch::Tensor td = TdError(critic, b, y, mask, &q);
     const torch::Tensor loss = MaskedMean(td, alive);
     CheckFiniteLoss(loss, what, step);
     opt.zero_grad();
