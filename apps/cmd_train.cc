@@ -84,8 +84,9 @@ void RunTrain(const TrainFlags& f) {
 
   // Thread count is set once, here: one torch intra-op thread on every thread (two intra-op threads buy 1.1x
   // at the update's batch and cost more than that on a busy machine, docs/performance.md), and --threads for
-  // the learner's own update work (Learner::SetUpdateThreads: minibatch parts two at a time, ppo.batch_parts or
-  // batch_parts) and env stepping from 128 envs; results do not depend on the count.
+  // the learner's own update work (Learner::SetUpdateThreads: MAPPO's minibatch parts or halves, the replay
+  // learners' halves with parallel_actor_critic), validation and env stepping from 128 envs; results do not
+  // depend on the count.
   // --threads 0: two on a machine with two cores or more.
   const int threads = f.threads > 0 ? f.threads : (std::thread::hardware_concurrency() >= 2 ? 2 : 1);
   nn::SetComputeThreadsHere(1);
@@ -212,11 +213,11 @@ void RegisterTrain(CLI::App& app) {
                 "validation.episodes fixed episodes) whose success rate is at least this, e.g. 0.95; records the\n"
                 "episode, environment steps and wall time in --out/target.json (= --set validation.until_success=X)");
   c->add_option("--threads", f->threads,
-                "Threads of the run; 0 (the default) = 2 on a machine with >= 2 cores, else 1. They share the update's "
-                "minibatch parts (batch_parts for brnn and maddpg, ppo.batch_parts for mappo and mappo_brnn; 2 without "
-                "--config; overlapped replay updates share them with the acting thread) or, with one part, run an "
-                "on-policy learner's actor and critic side by side; and step the envs from 128 envs. Results do not "
-                "depend on it")
+                "Threads of the run; 0 (the default) = 2 on a machine with >= 2 cores, else 1. mappo, mappo_brnn:\n"
+                "the update's minibatch parts (ppo.batch_parts; 2 without --config) or its actor and critic side by\n"
+                "side; brnn, maddpg with parallel_actor_critic=true: the update's actor and critic halves side by side\n"
+                "(overlapped, the acting thread takes one while it waits). Also validation and env stepping from 128\n"
+                "envs. Results do not depend on it")
       ->capture_default_str();
   c->add_option("--stop-after", f->stop_after, "Testing: checkpoint and stop after this many episodes (0 = off)")
       ->capture_default_str();

@@ -256,16 +256,7 @@ class DeterministicActorCritic : public OffPolicyLearner {
     const torch::Tensor alive = (b.obs.select(2, kAliveFeature) > 0.5).to(torch::kFloat32);           // [B, N]
     const torch::Tensor alive_next = (b.next_obs.select(2, kAliveFeature) > 0.5).to(torch::kFloat32);  // [B, N]
 
-    // Critic: TD target from the target networks; a pursuer lost in this step has no future value.
-    torch::Tensor y;
-    {
-      torch::NoGradGuard no_grad;
-      const torch::Tensor a_next = actor_target_->forward(b.next_obs);
-      torch::Tensor q_next = critic_target_->forward(b.next_obs, a_next);
-      if (critic2_) q_next = torch::min(q_next, critic2_target_->forward(b.next_obs, a_next));  // clipped double Q
-      const torch::Tensor cont = (1.0 - b.terminated).unsqueeze(1) * alive_next;  // [B, N]
-      y = b.rew + cfg_.gamma * cont * q_next;
-    }
+    const torch::Tensor y = TdTarget(b, alive_next);
     // Message dropout: one block mask for the critic regression (both critics), one for the actor's forward.
     const torch::Tensor critic_mask = DropoutMask(b.obs.size(0), b.obs.size(1));
     st.critic_loss = CriticStep(critic_, critic_opt_, b, y, alive, "critic", step, critic_mask, &st);
@@ -330,16 +321,8 @@ class DeterministicActorCritic : public OffPolicyLearner {
     double critic_loss = 0, critic2_loss = 0, actor_loss = 0, q_sum = 0, y_sum = 0, saturated = 0;
     RunTasks(2, [&](int task) {
       if (task == 0) {  // the critic(s): TD target and regression gradient
-        torch::Tensor y;
-        {
-          torch::NoGradGuard no_grad;
-          const torch::Tensor alive_next = (b.next_obs.select(2, kAliveFeature) > 0.5).to(torch::kFloat32);
-          const torch::Tensor a_next = actor_target_->forward(b.next_obs);
-          torch::Tensor q_next = critic_target_->forward(b.next_obs, a_next);
-          if (critic2_) q_next = torch::min(q_next, critic2_target_->forward(b.next_obs, a_next));
-          y = b.rew + cfg_.gamma * (1.0 - b.terminated).unsqueeze(1) * alive_next * q_next;
-          if (st.detailed) y_sum = (y * alive).sum().item<double>();
-        }
+        const torch::Tensor y = TdTarget(b, (b.next_obs.select(2, kAliveFeature) > 0.5).to(torch::kFloat32));
+        if (st.detailed) y_sum = (y * alive).sum().item<double>();
         critic_grads = CriticGrads(critic_, critic_params, b, y, alive, count, critic_mask, &critic_loss,
                                    st.detailed ? &q_sum : nullptr);
         if (critic2_) critic2_grads = CriticGrads(critic2_, critic2_params, b, y, alive, count, critic_mask, &critic2_loss);
@@ -384,6 +367,17 @@ class DeterministicActorCritic : public OffPolicyLearner {
     st.actor_updated = true;
     if (st.detailed) st.q_mean = q_sum / cnt, st.target_mean = y_sum / cnt, st.action_saturation = saturated / cnt;
     return st;
+  }
+
+  // The TD target [B, N] from the target networks (clipped double Q with twin_critic); a pursuer lost in the
+  // step (alive_next 0) or a terminated episode has no future value.
+  torch::Tensor TdTarget(const Batch& b, const torch::Tensor& alive_next) {
+    torch::NoGradGuard no_grad;
+    const torch::Tensor a_next = actor_target_->forward(b.next_obs);
+    torch::Tensor q_next = critic_target_->forward(b.next_obs, a_next);
+    if (critic2_) q_next = torch::min(q_next, critic2_target_->forward(b.next_obs, a_next));
+    const torch::Tensor cont = (1.0 - b.terminated).unsqueeze(1) * alive_next;  // [B, N]
+    return b.rew + cfg_.gamma * cont * q_next;
   }
 
   // The actor's actions [B, N, 3] on a minibatch: on the messages each pursuer held (held_message_updates,
