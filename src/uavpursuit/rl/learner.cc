@@ -430,23 +430,8 @@ class DeterministicActorCritic : public OffPolicyLearner {
   }
 
   // fn(0), ..., fn(n - 1): here in order, or two at a time on the update pool (sequential updates), or shared
-  // with the acting thread while it waits for the overlapped update (SharedTasks, HelpUpdate). Each task runs
-  // with grad mode on and one compute thread, writing its own slot: the result does not depend on the thread.
-  void RunTasks(int n, const std::function<void(int)>& fn) {
-    const auto task = [&fn](int k) {
-      static thread_local const bool one_thread = (nn::SetComputeThreadsHere(1), true);
-      (void)one_thread;
-      torch::AutoGradMode grad_mode(true);
-      fn(k);
-    };
-    if (shared_) {
-      shared_->Run(n, task);
-    } else if (pool_) {
-      pool_->Run(n, [&task](int k, int) { task(k); });
-    } else {
-      for (int k = 0; k < n; ++k) task(k);
-    }
-  }
+  // with the acting thread while it waits for the overlapped update (SharedTasks, HelpUpdate); nn::RunUpdateTasks.
+  void RunTasks(int n, const std::function<void(int)>& fn) { nn::RunUpdateTasks(n, fn, pool_.get(), shared_.get()); }
 
   // --threads 2 with parallel_actor_critic: the critic's and the actor's halves of an update two at a time.
   // Overlapped, the learner thread shares them with the acting thread once its envs have stepped (no third

@@ -692,20 +692,8 @@ class MappoLearner : public Learner, public PpoUpdater {
     norm->Update((b.ret * b.alive).sum().item<double>() / cnt, (b.ret * b.ret * b.alive).sum().item<double>() / cnt);
   }
 
-  // fn(0), ..., fn(n - 1) in order, or two at a time on the update pool (each thread one compute thread); the
-  // tasks write to their own slots, so the result does not depend on which thread ran which. The first
-  // exception is rethrown after all end.
-  void RunTasks(int n, const std::function<void(int)>& fn) {
-    if (!update_pool_) {
-      for (int k = 0; k < n; ++k) fn(k);
-      return;
-    }
-    update_pool_->Run(n, [&](int task, int) {
-      static thread_local const bool one_thread = (nn::SetComputeThreadsHere(1), true);
-      (void)one_thread;
-      fn(task);
-    });
-  }
+  // fn(0), ..., fn(n - 1) in order, or two at a time on the update pool (nn::RunUpdateTasks).
+  void RunTasks(int n, const std::function<void(int)>& fn) { nn::RunUpdateTasks(n, fn, update_pool_.get()); }
   // a() then b(), or both at once on the update pool.
   void RunPair(const std::function<void()>& a, const std::function<void()>& b) {
     RunTasks(2, [&](int task) { task == 0 ? a() : b(); });
