@@ -449,6 +449,68 @@ TEST(ModulesTest, DecentralizedActingWithoutGradEqualsTheUpdatePath) {
   }
 }
 
+// Acting through a SentMessageCache over a sequence of decisions whose late copies are what the senders sent one
+// to three decisions earlier (a jittered latency), some links lost, envs ending (rows leaving the batch):
+// every call's actions equal the uncached forward to float rounding, the copies are found in the cache, two
+// caches given the same calls give the same bits, and a change of the weights empties it.
+TEST(ModulesTest, SentMessageCacheGivesTheUncachedActions) {
+  const int L = env::LocalObservationDim(2);
+  for (const int n : {2, 5}) {
+    BrnnActor actor(L, NetSizes{});
+    Rng rng(71 + n);
+    InitParameters(*actor, rng, 0.3);
+    const int B0 = 7, T = 12;
+    std::vector<torch::Tensor> sent;  // [B0, n, L] per decision
+    for (int t = 0; t < T; ++t) sent.push_back(RandomObs(B0, n, L, 500 + t));
+    SentMessageCache cache(4), again(4);
+    Rng pick(72);
+    torch::NoGradGuard no_grad;
+    int64_t expected_hits = 0;
+    for (int t = 0; t < T; ++t) {
+      const int B = t < 8 ? B0 : B0 - 2;  // from t = 8 env rows 1 and 4 have ended
+      std::vector<int> rows;
+      for (int b = 0; b < B0; ++b)
+        if (t < 8 || (b != 1 && b != 4)) rows.push_back(b);
+      torch::Tensor msgs = torch::zeros({B, n, n, L}), mask = torch::ones({B, n, n});
+      std::vector<uint64_t> streams;
+      for (int i = 0; i < B; ++i) {
+        const int b = rows[static_cast<size_t>(i)];
+        streams.push_back(1000 + static_cast<uint64_t>(b));
+        for (int r = 0; r < n; ++r) {
+          for (int s = 0; s < n; ++s) {
+            const int age = r == s ? 0 : std::min(t, static_cast<int>(pick.Uniform(0, 3.999)));
+            msgs[i][r][s].copy_(sent[static_cast<size_t>(t - age)][b][s]);
+            if (r != s && pick.Uniform(0, 1) < 0.15) mask[i][r][s] = 0.0;
+            if (t == 0 && i == 0 && r == 0 && s == 1) mask[i][r][s] = 0.0;  // never the perfect single pass
+            if (age >= 1 && age <= 4 && mask[i][r][s].item<float>() > 0.5f) ++expected_hits;
+          }
+        }
+      }
+      const torch::Tensor plain = actor->ForwardDecentralized(msgs, mask);
+      const torch::Tensor cached = actor->ForwardDecentralized(msgs, mask, &cache, streams);
+      EXPECT_LT(MaxDiff(cached, plain), 1e-6f) << "n=" << n << " t=" << t;
+      EXPECT_TRUE(torch::equal(actor->ForwardDecentralized(msgs, mask, &again, streams), cached)) << "t=" << t;
+    }
+    // Each held older copy is one the same row sent at most 4 decisions (the capacity) before: every distinct
+    // one is found (a copy held by several receivers counts once, so at most expected_hits).
+    EXPECT_GT(cache.hits(), 0) << "n=" << n;
+    EXPECT_EQ(cache.misses(), 0) << "n=" << n;
+    EXPECT_LE(cache.hits(), expected_hits);
+    // New weights: nothing computed with the old ones is used (a copy sent before would otherwise be found).
+    {
+      for (auto& p : actor->parameters()) p.mul_(0.9);
+      torch::Tensor msgs = sent[T - 1].unsqueeze(1).expand({B0, n, n, L}).clone();
+      for (int b = 0; b < B0; ++b) msgs[b][n - 1][0].copy_(sent[T - 2][b][0]);
+      std::vector<uint64_t> streams;
+      for (int b = 0; b < B0; ++b) streams.push_back(1000 + static_cast<uint64_t>(b));
+      const int64_t misses = cache.misses();
+      const torch::Tensor cached = actor->ForwardDecentralized(msgs, torch::ones({B0, n, n}), &cache, streams);
+      EXPECT_LT(MaxDiff(cached, actor->ForwardDecentralized(msgs, torch::ones({B0, n, n}))), 1e-6f);
+      EXPECT_GT(cache.misses(), misses);
+    }
+  }
+}
+
 // A batch mixing envs whose receivers share a picture (perfect channel, one decision of latency, a sender lost
 // by everyone) with envs whose receivers differ: every receiver acts as the single pass does on its own
 // picture of the team, and an env's actions do not depend on the other envs of the batch.

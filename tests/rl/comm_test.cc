@@ -12,6 +12,7 @@
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/env/pursuit_env.h"
 #include "uavpursuit/env/scenario.h"
+#include "uavpursuit/eval/evaluator.h"
 #include "uavpursuit/nn/modules.h"
 #include "uavpursuit/rl/learner.h"
 #include "uavpursuit/rl/policy_file.h"
@@ -94,6 +95,45 @@ TEST(CommPolicyTest, LosslessChannelActsAsThePerfectOneAndTotalLossDiffers) {
     float diff = 0;
     for (size_t k = 0; k < c[0].size(); ++k) diff = std::max(diff, std::abs(c[0][k] - a[0][k]));
     EXPECT_GT(diff, 1e-4f) << name;
+  }
+}
+
+// A policy file acts on late copies through its SentMessageCache (the projections computed when the copy was
+// sent): on a jittered latency with losses (fallback last) its actions are those of a fresh clone (nothing
+// cached, every copy encoded afresh) to float rounding, and an evaluation does not depend on the thread count
+// (one cache per worker's clone; a stream per episode).
+TEST(CommPolicyTest, LateCopiesFromTheCacheActAsEncodedAfresh) {
+  env::Scenario sc = LoadSc("5v2");
+  sc.comms = env::ParseCommsOverride("loss: 0.2, latency_s: [0.25, 0.75]", {}, "t");
+  auto pol = LoadPolicyFile(ModelPath("5v2", "brnn"), sc);
+  const env::RewardConfig reward;
+  env::PursuitEnv e(&sc, &reward);
+  e.Reset(11);
+  const int N = sc.num_pursuers;
+  std::vector<float> obs(static_cast<size_t>(N) * e.obs_dim()), a(N * env::kActionDim), fresh(a.size()), r(N);
+  int decisions = 0;
+  for (; decisions < 60 && !e.done(); ++decisions) {
+    const env::PursuitEnv* es[] = {&e};
+    e.Observe(obs.data());
+    pol->Act(es, 1, obs.data(), a.data());
+    pol->Clone()->Act(es, 1, obs.data(), fresh.data());
+    for (size_t k = 0; k < a.size(); ++k) ASSERT_NEAR(a[k], fresh[k], 1e-5f) << "decision " << decisions << " k " << k;
+    e.Step(a.data(), r.data());
+  }
+  EXPECT_GT(decisions, 30);
+  eval::EvalOptions opt;
+  opt.episodes = 6;
+  opt.seed = 5;
+  opt.unit_size = 2;
+  opt.threads = 1;
+  const eval::EvalRun one = eval::Evaluate(sc, reward, *pol, opt);
+  opt.threads = 2;
+  const eval::EvalRun two = eval::Evaluate(sc, reward, *pol, opt);
+  ASSERT_EQ(one.episodes.size(), two.episodes.size());
+  for (size_t k = 0; k < one.episodes.size(); ++k) {
+    EXPECT_EQ(one.episodes[k].stats.outcome, two.episodes[k].stats.outcome) << k;
+    EXPECT_EQ(one.episodes[k].stats.decisions, two.episodes[k].stats.decisions) << k;
+    EXPECT_EQ(one.episodes[k].stats.team_reward, two.episodes[k].stats.team_reward) << k;
   }
 }
 

@@ -235,29 +235,51 @@ torch::Tensor Rows(const std::vector<int64_t>& v) {
 
 torch::Tensor BiGruImpl::ForwardShared(const torch::Tensor& table, const std::vector<int64_t>& ids, int64_t B,
                                        int64_t N) {
+  const auto [gx_fw, gx_bw] = InputProjections(table);
+  return ForwardSharedProjected(gx_fw, gx_bw, ids, B, N, /*zero_first_step=*/true);
+}
+
+std::pair<torch::Tensor, torch::Tensor> BiGruImpl::InputProjections(const torch::Tensor& x) const {
+  return {torch::addmm(b_ih_fw_, x, w_ih_fw_.t()), torch::addmm(b_ih_bw_, x, w_ih_bw_.t())};
+}
+
+void BiGruImpl::InputProjectionsInto(const torch::Tensor& x, torch::Tensor out_fw, torch::Tensor out_bw) const {
+  torch::addmm_out(out_fw, b_ih_fw_, x, w_ih_fw_.t());
+  torch::addmm_out(out_bw, b_ih_bw_, x, w_ih_bw_.t());
+}
+
+torch::Tensor BiGruImpl::ForwardSharedProjected(const torch::Tensor& gx_fw, const torch::Tensor& gx_bw,
+                                                const std::vector<int64_t>& ids, int64_t B, int64_t N,
+                                                bool zero_first_step) {
   UAVP_CHECK(static_cast<int64_t>(ids.size()) == B * N * N);
   const int64_t H = hidden_;
-  const auto direction = [&](const torch::Tensor& w_ih, const torch::Tensor& b_ih, const torch::Tensor& w_hh,
-                             const torch::Tensor& b_hh, bool reverse) {
+  const auto direction = [&](const torch::Tensor& gx_all, const torch::Tensor& w_hh, const torch::Tensor& b_hh,
+                             bool reverse) {
     const SharedSchedule s = ScheduleShared(ids, B, N, reverse);
-    const torch::Tensor gx_all = torch::addmm(b_ih, table, w_ih.t());  // [T, 3H]
-    const torch::Tensor states = torch::zeros({s.rows, H}, table.options());
+    const torch::Tensor states = torch::zeros({s.rows, H}, gx_all.options());
     const torch::Tensor w_hh_t = w_hh.t();
+    // Every step's input rows gathered at once, in the order the steps take them (new state rows 1..rows-1).
+    std::vector<int64_t> inputs;
+    inputs.reserve(static_cast<size_t>(s.rows - 1));
+    for (const std::vector<int64_t>& in : s.input) inputs.insert(inputs.end(), in.begin(), in.end());
+    const torch::Tensor gx_steps = gx_all.index_select(0, Rows(inputs));
     for (size_t k = 0; k < s.parent.size(); ++k) {
       const int64_t G = static_cast<int64_t>(s.parent[k].size());
       if (G == 0) continue;
       // ForwardOwnPositions' step on the rows of the new states.
-      const torch::Tensor gx = gx_all.index_select(0, Rows(s.input[k]));
+      const torch::Tensor gx = gx_steps.narrow(0, s.first[k] - 1, G);
       const torch::Tensor h = states.index_select(0, Rows(s.parent[k]));
-      const torch::Tensor gh = torch::addmm(b_hh, h, w_hh_t);
+      // From the zero state (every receiver's first step) W_hh h + b_hh is the bias itself.
+      const bool from_zero = zero_first_step && k == 0;
+      const torch::Tensor gh = from_zero ? b_hh.unsqueeze(0).expand({G, 3 * H}) : torch::addmm(b_hh, h, w_hh_t);
       const torch::Tensor rz = (gx.narrow(1, 0, 2 * H) + gh.narrow(1, 0, 2 * H)).sigmoid_();
       const torch::Tensor n = (gx.narrow(1, 2 * H, H) + rz.narrow(1, 0, H) * gh.narrow(1, 2 * H, H)).tanh_();
       states.narrow(0, s.first[k], G).copy_(n + rz.narrow(1, H, H) * (h - n));
     }
     return states.index_select(0, Rows(s.out)).view({B, N, H});
   };
-  return torch::cat({direction(w_ih_fw_, b_ih_fw_, w_hh_fw_, b_hh_fw_, false),
-                     direction(w_ih_bw_, b_ih_bw_, w_hh_bw_, b_hh_bw_, true)}, 2);  // [B, N, 2H]
+  return torch::cat({direction(gx_fw, w_hh_fw_, b_hh_fw_, false), direction(gx_bw, w_hh_bw_, b_hh_bw_, true)},
+                    2);  // [B, N, 2H]
 }
 
 torch::Tensor OwnPositions(const torch::Tensor& x) {
@@ -323,7 +345,18 @@ torch::Tensor BrnnActorImpl::ForwardDecentralized(torch::Tensor msgs, torch::Ten
   return torch::tanh(ForwardDecentralizedRaw(msgs, mask));
 }
 
+torch::Tensor BrnnActorImpl::ForwardDecentralized(torch::Tensor msgs, torch::Tensor mask, SentMessageCache* cache,
+                                                  const std::vector<uint64_t>& streams) {
+  UAVP_CHECK(cache == nullptr || static_cast<int64_t>(streams.size()) == msgs.size(0));
+  return torch::tanh(ForwardDecentralizedRaw(msgs, mask, cache, &streams));
+}
+
 torch::Tensor BrnnActorImpl::ForwardDecentralizedRaw(torch::Tensor msgs, torch::Tensor mask) {
+  return ForwardDecentralizedRaw(msgs, mask, nullptr, nullptr);
+}
+
+torch::Tensor BrnnActorImpl::ForwardDecentralizedRaw(torch::Tensor msgs, torch::Tensor mask, SentMessageCache* cache,
+                                                     const std::vector<uint64_t>* streams) {
   // Each sender's current message is its own local observation (the diagonal); receivers mostly hold that
   // one, so only the messages that differ from it (older ones) are encoded separately.
   const torch::Tensor own = OwnPositions(msgs);                    // [B, N, L]: msgs[b][s][s]
@@ -331,7 +364,7 @@ torch::Tensor BrnnActorImpl::ForwardDecentralizedRaw(torch::Tensor msgs, torch::
   if (comm_ == CommLayer::kNone) return Decentralized(e_own, torch::Tensor(), torch::Tensor(), mask);
   if (comm_ == CommLayer::kBiGru && msgs.size(1) > 1) {
     if (!torch::GradMode::is_enabled()) {
-      const torch::Tensor a = SharedPictures(msgs, mask, e_own);
+      const torch::Tensor a = SharedPictures(msgs, mask, e_own, cache, streams);
       if (a.defined()) return a;
     }
     return CommonOrPerReceiver(msgs, mask, own, e_own);
@@ -408,7 +441,8 @@ torch::Tensor BrnnActorImpl::CommonOrPerReceiver(const torch::Tensor& msgs, cons
 
 // Read off the buffers in one loop (a few torch ops per env would cost as much as the pass at batch 1).
 torch::Tensor BrnnActorImpl::SharedPictures(const torch::Tensor& msgs, const torch::Tensor& mask,
-                                            const torch::Tensor& e_own) {
+                                            const torch::Tensor& e_own, SentMessageCache* cache,
+                                            const std::vector<uint64_t>* streams) {
   const int64_t B = msgs.size(0), N = msgs.size(1), L = msgs.size(3), H = e_own.size(2);
   const torch::Tensor m = msgs.detach().to(torch::kFloat32).contiguous();
   const torch::Tensor k = mask.detach().to(torch::kFloat32).contiguous();
@@ -450,12 +484,112 @@ torch::Tensor BrnnActorImpl::SharedPictures(const torch::Tensor& msgs, const tor
     }
   }
   if (perfect) return head_->forward(torch::cat({e_own, gru_->forward(e_own)}, 2));  // the single pass
+  if (cache != nullptr) {
+    std::vector<int64_t> row_of_rep;
+    const auto [gx_fw, gx_bw] = CachedProjections(msgs, e_own, reps, *cache, *streams, &row_of_rep);
+    for (int64_t& id : ids)
+      if (id >= B * N) id = row_of_rep[static_cast<size_t>(id - B * N)];
+    return head_->forward(torch::cat({e_own, gru_->ForwardSharedProjected(gx_fw, gx_bw, ids, B, N, true)}, 2));
+  }
   torch::Tensor table = e_own.reshape({B * N, H});
   if (!reps.empty()) {
     const torch::Tensor older = msgs.reshape({B * N * N, L}).index_select(0, Rows(reps));
     table = torch::cat({table, torch::relu(encoder_->forward(older))}, 0);
   }
   return head_->forward(torch::cat({e_own, gru_->ForwardShared(table, ids, B, N)}, 2));
+}
+
+std::pair<torch::Tensor, torch::Tensor> BrnnActorImpl::CachedProjections(const torch::Tensor& msgs,
+                                                                         const torch::Tensor& e_own,
+                                                                         const std::vector<int64_t>& reps,
+                                                                         SentMessageCache& cache,
+                                                                         const std::vector<uint64_t>& streams,
+                                                                         std::vector<int64_t>* row_of_rep) {
+  const int64_t B = msgs.size(0), N = msgs.size(1), L = msgs.size(3), H = e_own.size(2);
+  // Values computed with other weights (an update, a load) or for another team layout are dropped.
+  std::vector<std::pair<const void*, uint32_t>> weights;
+  for (const torch::Tensor& p : parameters()) weights.emplace_back(p.data_ptr(), p.is_inference() ? 0u : p._version());
+  if (weights != cache.weights_ || N != cache.n_ || L != cache.l_) {
+    cache.ring_.clear();
+    cache.weights_ = std::move(weights);
+    cache.n_ = N;
+    cache.l_ = L;
+  }
+  const torch::Tensor m = msgs.to(torch::kFloat32).contiguous();
+  const float* mp = m.data_ptr<float>();
+  // Each older copy (reps[j], at (b, r, s)): the (decision, row) of the cache that sent it, or a miss.
+  const size_t D = cache.ring_.size();
+  std::vector<int64_t> row_in(static_cast<size_t>(B) * D, -2);  // env row b's row in decision d (-1: absent)
+  const auto row_of = [&](int64_t b, size_t d) {
+    int64_t& r = row_in[static_cast<size_t>(b) * D + d];
+    if (r == -2) {
+      const std::vector<uint64_t>& st = cache.ring_[d].streams;
+      // Rows keep their order as episodes end: look from the same row down first.
+      r = -1;
+      const int64_t n = static_cast<int64_t>(st.size());
+      for (int64_t k = std::min(b, n - 1); k >= 0 && r < 0; --k)
+        if (st[static_cast<size_t>(k)] == streams[static_cast<size_t>(b)]) r = k;
+      for (int64_t k = std::min(b, n - 1) + 1; k < n && r < 0; ++k)
+        if (st[static_cast<size_t>(k)] == streams[static_cast<size_t>(b)]) r = k;
+    }
+    return r;
+  };
+  std::vector<std::vector<int64_t>> hit_rows(D), hit_reps(D);
+  std::vector<int64_t> miss_reps, miss_at;
+  for (size_t j = 0; j < reps.size(); ++j) {
+    const int64_t at = reps[j], b = at / (N * N), s = at % N;
+    const float* x = mp + at * L;
+    bool hit = false;
+    for (size_t d = 0; d < D && !hit; ++d) {
+      const int64_t r = row_of(b, d);
+      if (r < 0) continue;
+      const int64_t row = r * N + s;
+      if (SameMessage(x, cache.ring_[d].own.data_ptr<float>() + row * L, L)) {
+        hit_rows[d].push_back(row);
+        hit_reps[d].push_back(static_cast<int64_t>(j));
+        hit = true;
+      }
+    }
+    if (!hit) {
+      miss_reps.push_back(static_cast<int64_t>(j));
+      miss_at.push_back(at);
+    }
+  }
+  cache.misses_ += static_cast<int64_t>(miss_reps.size());
+  cache.hits_ += static_cast<int64_t>(reps.size() - miss_reps.size());
+  // The table: this call's current messages' projections (rows b * N + s), then the misses encoded afresh,
+  // then the hits decision by decision; (*row_of_rep)[j]: the table row of reps[j].
+  const int64_t BN = B * N, T = BN + static_cast<int64_t>(reps.size()), G3 = 3 * gru_->hidden();
+  torch::Tensor gx_fw = torch::empty({T, G3}, e_own.options()), gx_bw = torch::empty({T, G3}, e_own.options());
+  gru_->InputProjectionsInto(e_own.reshape({BN, H}), gx_fw.narrow(0, 0, BN), gx_bw.narrow(0, 0, BN));
+  row_of_rep->assign(reps.size(), -1);
+  int64_t next = BN;
+  if (!miss_reps.empty()) {
+    const torch::Tensor older = m.reshape({B * N * N, L}).index_select(0, Rows(miss_at));
+    const int64_t K = static_cast<int64_t>(miss_reps.size());
+    gru_->InputProjectionsInto(torch::relu(encoder_->forward(older)), gx_fw.narrow(0, next, K),
+                               gx_bw.narrow(0, next, K));
+    for (const int64_t j : miss_reps) (*row_of_rep)[static_cast<size_t>(j)] = next++;
+  }
+  for (size_t d = 0; d < D; ++d) {
+    if (hit_rows[d].empty()) continue;
+    const torch::Tensor rows = Rows(hit_rows[d]);
+    const int64_t K = static_cast<int64_t>(hit_rows[d].size());
+    torch::Tensor fw = gx_fw.narrow(0, next, K), bw = gx_bw.narrow(0, next, K);
+    torch::index_select_out(fw, cache.ring_[d].gx_fw, 0, rows);
+    torch::index_select_out(bw, cache.ring_[d].gx_bw, 0, rows);
+    for (const int64_t j : hit_reps[d]) (*row_of_rep)[static_cast<size_t>(j)] = next++;
+  }
+  // Record this call's sent messages (a copy: msgs may be a caller's buffer); the projections are the table's
+  // first rows (a view).
+  SentMessageCache::Decision rec;
+  rec.streams = streams;
+  rec.own = OwnPositions(m).reshape({BN, L}).clone();
+  rec.gx_fw = gx_fw.narrow(0, 0, BN);
+  rec.gx_bw = gx_bw.narrow(0, 0, BN);
+  if (cache.ring_.size() == cache.capacity_) cache.ring_.pop_back();
+  cache.ring_.insert(cache.ring_.begin(), std::move(rec));
+  return {gx_fw, gx_bw};
 }
 
 torch::Tensor BrnnActorImpl::PerReceiver(const torch::Tensor& msgs, const torch::Tensor& mask, const torch::Tensor& own,

@@ -9,8 +9,10 @@
 
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "uavpursuit/common/rng.h"
@@ -72,6 +74,16 @@ class BiGruImpl : public torch::nn::Module {
   /// direction of ForwardOwnPositions. Each state row gets ForwardOwnPositions' arithmetic on the same inputs
   /// (the same values to float rounding: gemm rounds differently on different row counts).
   torch::Tensor ForwardShared(const torch::Tensor& table, const std::vector<int64_t>& ids, int64_t B, int64_t N);
+  /// ForwardShared on inputs already projected: `gx_fw`, `gx_bw` [T, 3 * hidden] = InputProjections of the table.
+  /// `zero_first_step`: the first step's hidden-state product W_hh 0 + b_hh taken as b_hh (no gemm; equal up to
+  /// the sign of zeros).
+  torch::Tensor ForwardSharedProjected(const torch::Tensor& gx_fw, const torch::Tensor& gx_bw,
+                                       const std::vector<int64_t>& ids, int64_t B, int64_t N,
+                                       bool zero_first_step = false);
+  /// x [M, input] -> its input projections W_ih x + b_ih [M, 3 * hidden] of the forward and backward direction.
+  std::pair<torch::Tensor, torch::Tensor> InputProjections(const torch::Tensor& x) const;
+  /// The same written into `out_fw`, `out_bw` (contiguous [M, 3 * hidden], e.g. row ranges of a table).
+  void InputProjectionsInto(const torch::Tensor& x, torch::Tensor out_fw, torch::Tensor out_bw) const;
   int hidden() const { return hidden_; }
 
  private:
@@ -89,6 +101,37 @@ class BiGruImpl : public torch::nn::Module {
 };
 TORCH_MODULE(BiGru);
 
+/// What a decentralized BRNN-RL actor computed for its senders' current messages in its last `decisions` calls,
+/// kept for the copies of them that receivers hold later (a latency, a lost link under fallback `last`): the
+/// BiGRU input projections of each sender's encoded message. A held copy equal (every float) to what the same
+/// stream's sender sent in one of those calls takes that call's projections instead of being encoded and
+/// projected again -- the message as it was computed when it was sent. Streams (one per env row, e.g. the
+/// episode's seed) tell apart the envs of a batch whose rows move as episodes end. Values equal a fresh
+/// computation to float rounding (gemm rounds a row differently with the rows beside it), and the results are
+/// a function of the calls made through the cache: one cache per acting sequence that must repeat itself (an
+/// evaluation worker's policy clone), never shared across independent sequences. Any change of the actor's
+/// weights (version counters) empties it. Acting only (no grad). Not thread-safe.
+class SentMessageCache {
+ public:
+  explicit SentMessageCache(int decisions = 12) : capacity_(std::max(1, decisions)) {}
+  void Clear() { ring_.clear(); }
+  /// Held older copies found in the cache / encoded afresh, since construction.
+  int64_t hits() const { return hits_; }
+  int64_t misses() const { return misses_; }
+
+ private:
+  friend class BrnnActorImpl;
+  struct Decision {
+    std::vector<uint64_t> streams;  // stream of env row b
+    torch::Tensor own;              // [B * N, L] the senders' current messages (a copy)
+    torch::Tensor gx_fw, gx_bw;     // [B * N, 3G] their input projections
+  };
+  size_t capacity_;
+  std::vector<Decision> ring_;  // newest first
+  std::vector<std::pair<const void*, uint32_t>> weights_;  // (data, version) of the parameters the values used
+  int64_t n_ = 0, l_ = 0, hits_ = 0, misses_ = 0;
+};
+
 /// BRNN-RL actor: shared per-pursuer encoder on the local observation slice [.., :local_dim] (own + evader
 /// blocks), a communication layer over pursuers (sizes.comm: the BiGRU; CommNet-style mean of the teammates'
 /// encodings through a linear layer and tanh; or none: the BiGRU on the pursuer alone), shared per-pursuer
@@ -105,6 +148,10 @@ class BrnnActorImpl : public torch::nn::Module {
   /// (the BiGRU masked, senders in index order) and takes its own position; the head sees cat(e_r, c_r).
   /// All-ones mask with msgs[b][r][s] = pursuer s's local observation: forward(obs) to float rounding.
   torch::Tensor ForwardDecentralized(torch::Tensor msgs, torch::Tensor mask);
+  /// The same acting through `cache` (no grad; see SentMessageCache), `streams` [B] naming each env row's
+  /// message stream. With grad enabled, or a mean / no communication layer, the cache is not used.
+  torch::Tensor ForwardDecentralized(torch::Tensor msgs, torch::Tensor mask, SentMessageCache* cache,
+                                     const std::vector<uint64_t>& streams);
   /// The same when every held message is the sender's current local observation (training with message
   /// dropout): obs [B, N, D], mask [B, N, N]; each observation is encoded once.
   torch::Tensor ForwardMasked(torch::Tensor obs, torch::Tensor mask);
@@ -132,7 +179,17 @@ class BrnnActorImpl : public torch::nn::Module {
   // Acting (no grad), BiGRU, N > 1: each distinct message of a sender encoded once and the BiGRU through
   // ForwardShared, whatever mix of pictures the batch holds; undefined when a receiver lacks its own message
   // (the diagonal of `mask` 0: left to CommonOrPerReceiver).
-  torch::Tensor SharedPictures(const torch::Tensor& msgs, const torch::Tensor& mask, const torch::Tensor& e_own);
+  torch::Tensor SharedPictures(const torch::Tensor& msgs, const torch::Tensor& mask, const torch::Tensor& e_own,
+                               SentMessageCache* cache = nullptr, const std::vector<uint64_t>* streams = nullptr);
+  // SharedPictures' tables of input projections through `cache`: the current messages' rows (b * N + s), then
+  // the older copies (reps: their (b, r, s) positions in msgs) encoded afresh or from the cache, reps[j] at
+  // row (*row_of_rep)[j]; records this call's sent messages in the cache.
+  std::pair<torch::Tensor, torch::Tensor> CachedProjections(const torch::Tensor& msgs, const torch::Tensor& e_own,
+                                                            const std::vector<int64_t>& reps, SentMessageCache& cache,
+                                                            const std::vector<uint64_t>& streams,
+                                                            std::vector<int64_t>* row_of_rep);
+  torch::Tensor ForwardDecentralizedRaw(torch::Tensor msgs, torch::Tensor mask, SentMessageCache* cache,
+                                        const std::vector<uint64_t>* streams);
   int local_dim_;
   CommLayer comm_;
   Mlp encoder_{nullptr}, head_{nullptr};

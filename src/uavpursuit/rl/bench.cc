@@ -60,38 +60,64 @@ const char* BrnnInferenceModeName(BrnnInferenceMode mode) {
   return "?";
 }
 
-InferenceBench MeasureBrnnInference(const env::Scenario& sc, int batch, BrnnInferenceMode mode, double min_seconds) {
+InferenceBench MeasureBrnnInference(const env::Scenario& sc, int batch, BrnnInferenceMode mode, double min_seconds,
+                                    bool cached) {
   const TrainConfig cfg = ShippedConfig("brnn");
   const int N = sc.num_pursuers, L = env::LocalObservationDim(sc.num_evaders);
   nn::BrnnActor actor(L, cfg.net);
   Rng rng(1);
   nn::InitParameters(*actor, rng);
   c10::InferenceMode inference;  // as a policy file acts (rl/policy_file.cc)
-  const torch::Tensor obs = torch::rand({batch, N, env::ObservationDim(N, sc.num_evaders)});
-  // Current: what ReceivedMessages gives on a lossless channel (every receiver holds every local observation).
-  // Late: every teammate holds the sender's previous local observation. Lossy: current messages, each link
-  // (receiver != sender) lost with probability 0.2. Stale: every off-diagonal message differs from the
-  // sender's current one and from the other receivers' copies. Jitter: each teammate's copy is one of the
-  // sender's three previous local observations, the age drawn per link.
-  torch::Tensor msgs = obs.narrow(2, 0, L).unsqueeze(1).expand({batch, N, N, L}).contiguous();
-  torch::Tensor mask = torch::ones({batch, N, N});
-  const torch::Tensor self = torch::eye(N).unsqueeze(0).unsqueeze(3);  // [1, N, N, 1]
-  if (mode == BrnnInferenceMode::kDecentralizedLate) {
-    const torch::Tensor previous = torch::rand({batch, 1, N, L}).expand({batch, N, N, L});
-    msgs = msgs * self + previous * (1 - self);
-  } else if (mode == BrnnInferenceMode::kDecentralizedLossy) {
-    mask = torch::max((torch::rand({batch, N, N}) >= 0.2).to(torch::kFloat32), self.squeeze(3));
-  } else if (mode == BrnnInferenceMode::kDecentralizedJitter) {
-    const torch::Tensor previous = torch::rand({batch, 1, N, 3, L}).expand({batch, N, N, 3, L});
-    const torch::Tensor age = torch::randint(0, 3, {batch, N, N, 1, 1}, torch::kLong).expand({batch, N, N, 1, L});
-    msgs = msgs * self + previous.gather(3, age).squeeze(3) * (1 - self);
-  } else if (mode == BrnnInferenceMode::kDecentralizedStale) {
-    msgs = msgs * self + torch::rand({batch, N, N, L}) * (1 - self);
+  // A cyclic sequence of decisions, each with new observations; a late copy is what its sender sent that many
+  // calls before (as a channel delivers it, and as SentMessageCache finds it). Current: what ReceivedMessages
+  // gives on a lossless channel (every receiver holds every local observation). Late: every teammate holds the
+  // sender's previous local observation. Lossy: current messages, each link (receiver != sender) lost with
+  // probability 0.2. Jitter: each teammate's copy is one of the sender's three previous local observations, the
+  // age drawn per link. Stale: receiver r holds sender s's message from 1 + (r - s - 1 mod N) decisions before
+  // (every copy older and different per receiver).
+  constexpr int kDecisions = 16;
+  torch::manual_seed(7);
+  std::vector<torch::Tensor> obs, msgs, mask;
+  for (int k = 0; k < kDecisions; ++k) obs.push_back(torch::rand({batch, N, env::ObservationDim(N, sc.num_evaders)}));
+  std::vector<torch::Tensor> locals;
+  for (const torch::Tensor& o : obs) locals.push_back(o.narrow(2, 0, L));
+  const torch::Tensor hist = torch::stack(locals, 0);  // [decisions, B, N, L]
+  const torch::Tensor self = torch::eye(N).unsqueeze(0);  // [1, N, N]
+  const torch::Tensor b_idx = torch::arange(batch).view({batch, 1, 1}).expand({batch, N, N});
+  const torch::Tensor s_idx = torch::arange(N).view({1, 1, N}).expand({batch, N, N});
+  const torch::Tensor r_idx = torch::arange(N).view({1, N, 1}).expand({batch, N, N});
+  for (int k = 0; k < kDecisions; ++k) {
+    torch::Tensor m = locals[static_cast<size_t>(k)].unsqueeze(1).expand({batch, N, N, L}).contiguous();
+    torch::Tensor k_mask = torch::ones({batch, N, N});
+    // Teammates' copies `age` [B, N, N] decisions old (the diagonal stays the current message).
+    const auto copies = [&](const torch::Tensor& age) {
+      const torch::Tensor at = torch::remainder(k - age, kDecisions);
+      const torch::Tensor older = hist.index({at, b_idx, s_idx});  // [B, N, N, L]
+      m = torch::where(self.unsqueeze(3) > 0.5, m, older).contiguous();
+    };
+    if (mode == BrnnInferenceMode::kDecentralizedLate) {
+      copies(torch::ones({batch, N, N}, torch::kLong));
+    } else if (mode == BrnnInferenceMode::kDecentralizedLossy) {
+      k_mask = torch::max((torch::rand({batch, N, N}) >= 0.2).to(torch::kFloat32), self);
+    } else if (mode == BrnnInferenceMode::kDecentralizedJitter) {
+      copies(torch::randint(1, 4, {batch, N, N}, torch::kLong));
+    } else if (mode == BrnnInferenceMode::kDecentralizedStale) {
+      copies(1 + torch::remainder(r_idx - s_idx - 1, N));
+    }
+    msgs.push_back(m);
+    mask.push_back(k_mask);
   }
+  nn::SentMessageCache cache;
+  std::vector<uint64_t> streams(static_cast<size_t>(batch));
+  for (int b = 0; b < batch; ++b) streams[static_cast<size_t>(b)] = static_cast<uint64_t>(b);
+  int call = 0;
   const auto act = [&] {
-    return mode == BrnnInferenceMode::kSinglePass ? actor->forward(obs) : actor->ForwardDecentralized(msgs, mask);
+    const size_t k = static_cast<size_t>(call++ % kDecisions);
+    if (mode == BrnnInferenceMode::kSinglePass) return actor->forward(obs[k]);
+    return cached ? actor->ForwardDecentralized(msgs[k], mask[k], &cache, streams)
+                  : actor->ForwardDecentralized(msgs[k], mask[k]);
   };
-  act();  // warm-up
+  for (int k = 0; k < kDecisions; ++k) act();  // warm-up (and the cache's history)
   int64_t calls = 0;
   const auto t0 = Clock::now();
   double el = 0;

@@ -29,8 +29,11 @@ enum class BrnnInferenceMode { kSinglePass, kDecentralizedCurrent, kDecentralize
 /// A short label of a decentralized mode ("current", "late", "20 % loss", "jitter", "stale"; "single pass").
 const char* BrnnInferenceModeName(BrnnInferenceMode mode);
 
-/// The BRNN-RL actor (shipped brnn config, untrained) on `batch` envs of `sc`, for >= min_seconds.
-InferenceBench MeasureBrnnInference(const env::Scenario& sc, int batch, BrnnInferenceMode mode, double min_seconds);
+/// The BRNN-RL actor (shipped brnn config, untrained) on `batch` envs of `sc`, for >= min_seconds, over a cyclic
+/// sequence of 16 decisions (a late copy is what its sender sent that many decisions before). `cached`: the
+/// decentralized modes act through an nn::SentMessageCache, as policy files do.
+InferenceBench MeasureBrnnInference(const env::Scenario& sc, int batch, BrnnInferenceMode mode, double min_seconds,
+                                    bool cached = false);
 
 struct UpdateBench {
   double updates_per_s = 0;

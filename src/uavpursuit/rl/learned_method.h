@@ -5,17 +5,23 @@
 
 #include <torch/torch.h>
 
+#include <cstdint>
 #include <memory>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
 #include <utility>
+#include <vector>
 
 #include "uavpursuit/common/rng.h"
 #include "uavpursuit/nn/net_sizes.h"
 #include "uavpursuit/policy/registry.h"
 #include "uavpursuit/rl/learner.h"
 #include "uavpursuit/rl/train_config.h"
+
+namespace uavpursuit::nn {
+class SentMessageCache;
+}
 
 namespace uavpursuit::rl {
 
@@ -35,6 +41,14 @@ class ActorNetwork {
     (void)mask;
     throw std::logic_error("ActorNetwork::ForwardDecentralized: this actor has no decentralized forward");
   }
+  /// The same acting through a cache of what it computed for earlier calls' messages (nn::SentMessageCache;
+  /// `streams` [B]: each env row's message stream). Actors without one ignore the cache.
+  virtual torch::Tensor ForwardDecentralized(const torch::Tensor& msgs, const torch::Tensor& mask,
+                                             nn::SentMessageCache* cache, const std::vector<uint64_t>& streams) {
+    (void)cache;
+    (void)streams;
+    return ForwardDecentralized(msgs, mask);
+  }
 };
 
 namespace detail {
@@ -44,6 +58,13 @@ template <class Holder>
 struct HasDecentralizedForward<Holder, std::void_t<decltype(std::declval<Holder&>()->ForwardDecentralized(
                                            std::declval<torch::Tensor>(), std::declval<torch::Tensor>()))>>
     : std::true_type {};
+template <class Holder, class = void>
+struct HasCachedDecentralizedForward : std::false_type {};
+template <class Holder>
+struct HasCachedDecentralizedForward<
+    Holder, std::void_t<decltype(std::declval<Holder&>()->ForwardDecentralized(
+                std::declval<torch::Tensor>(), std::declval<torch::Tensor>(), std::declval<nn::SentMessageCache*>(),
+                std::declval<const std::vector<uint64_t>&>()))>> : std::true_type {};
 }  // namespace detail
 
 /// An ActorNetwork around a TORCH_MODULE holder whose forward(obs) gives the actions; decentralized if the
@@ -60,6 +81,14 @@ class ActorNetworkOf : public ActorNetwork {
       return net_->ForwardDecentralized(msgs, mask);
     } else {
       return ActorNetwork::ForwardDecentralized(msgs, mask);
+    }
+  }
+  torch::Tensor ForwardDecentralized(const torch::Tensor& msgs, const torch::Tensor& mask, nn::SentMessageCache* cache,
+                                     const std::vector<uint64_t>& streams) override {
+    if constexpr (detail::HasCachedDecentralizedForward<Holder>::value) {
+      return net_->ForwardDecentralized(msgs, mask, cache, streams);
+    } else {
+      return ActorNetwork::ForwardDecentralized(msgs, mask, cache, streams);
     }
   }
 

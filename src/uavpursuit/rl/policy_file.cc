@@ -194,7 +194,9 @@ class TorchPolicy : public policy::PursuerPolicy {
     for (int b = 0; b < n; ++b) envs[b]->ReceivedMessages(msgs_.data() + b * per_msgs, mask_.data() + b * per_mask);
     const torch::Tensor m = torch::from_blob(msgs_.data(), {n, N, N, L}, torch::kFloat32);
     const torch::Tensor k = torch::from_blob(mask_.data(), {n, N, N}, torch::kFloat32);
-    return actor_->ForwardDecentralized(m, k).contiguous();
+    streams_.resize(static_cast<size_t>(n));
+    for (int b = 0; b < n; ++b) streams_[static_cast<size_t>(b)] = envs[b]->state().seed;
+    return actor_->ForwardDecentralized(m, k, &sent_, streams_).contiguous();
   }
   torch::nn::Module& module() { return actor_->module(); }
   PolicyHeader h_;
@@ -202,6 +204,11 @@ class TorchPolicy : public policy::PursuerPolicy {
   std::shared_ptr<const policy::ResidualRule> residual_;  // null: the actor's actions as they are
   std::unique_ptr<ActorNetwork> actor_;
   std::vector<float> msgs_, mask_;  // ActDecentralized's buffers
+  // What this clone computed for the messages its envs sent, for the late copies (a stream per episode: its
+  // seed). Each clone acts on its own envs (an evaluation worker's units): its calls repeat whatever the
+  // thread count.
+  nn::SentMessageCache sent_;
+  std::vector<uint64_t> streams_;
 };
 
 }  // namespace
