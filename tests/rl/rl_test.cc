@@ -849,37 +849,49 @@ TEST(TrainTest, TwinCriticTrainingResumesExactlyAndDiffers) {
   }
 }
 
-// parallel_actor_critic in a training: the same files for one and two update threads (overlapped: the acting
-// thread takes update halves while it waits; sequential: a pool of two), and an interrupted run resumes to them.
+// The replay learners' updates in independent pieces two at a time (--threads 2: the TD target beside the
+// critics' forward, the critics' steps beside the actor's forward; with parallel_actor_critic the two halves):
+// metrics, learner statistics and policy byte-identical with one thread and with two, overlapped or not,
+// twin critics and message dropout included, and resumed.
 TEST(TrainTest, SideBySideUpdatesDoNotDependOnTheThreadCount) {
   torch::set_num_threads(1);
   const env::Scenario sc = ShortScenario();
-  for (const std::string algo : {"brnn", "maddpg"}) {
+  struct Case {
+    std::string algo;
+    bool pac, twin;
+    double dropout;
+  };
+  for (const Case& c : {Case{"brnn", true, false, 0}, Case{"maddpg", true, false, 0}, Case{"brnn", false, false, 0},
+                        Case{"maddpg", false, false, 0}, Case{"brnn", false, true, 0.2}}) {
     for (const bool overlap : {true, false}) {
-      TrainConfig cfg = TinyConfig(algo);
-      cfg.parallel_actor_critic = true;
+      TrainConfig cfg = TinyConfig(c.algo);
+      cfg.parallel_actor_critic = c.pac;
+      cfg.twin_critic = c.twin;
+      cfg.message_dropout = c.dropout;
       cfg.overlap_updates = overlap;
       cfg.steps_per_update = 1;
-      const std::string what = algo + (overlap ? " overlapped" : " sequential");
+      const std::string what = c.algo + (c.pac ? " pac" : "") + (c.twin ? " twin" : "") +
+                               (overlap ? " overlapped" : " sequential");
+      const std::string tag = c.algo + std::to_string(c.pac) + std::to_string(c.twin) + std::to_string(overlap);
       TrainOptions opt;
       opt.episodes = 10;
       opt.seed = 6;
       opt.env_threads = 1;
-      opt.out_dir = TempDir("sbs_1_" + what.substr(0, 5) + std::to_string(overlap));
+      opt.out_dir = TempDir("sbs_1_" + tag);
       const TrainResult a = Train(sc, cfg, opt);
       ASSERT_GE(a.updates, kReplayStatsEvery) << what;
       TrainOptions two = opt;
       two.env_threads = 2;
-      two.out_dir = TempDir("sbs_2_" + what.substr(0, 5) + std::to_string(overlap));
+      two.out_dir = TempDir("sbs_2_" + tag);
       const TrainResult b = Train(sc, cfg, two);
       EXPECT_EQ(b.updates, a.updates) << what;
       EXPECT_EQ(Slurp(two.out_dir + "/metrics.csv"), Slurp(opt.out_dir + "/metrics.csv")) << what;
       EXPECT_EQ(Slurp(two.out_dir + "/learner.csv"), Slurp(opt.out_dir + "/learner.csv")) << what;
       EXPECT_EQ(PolicyActions(two.out_dir + "/policy.pt", sc), PolicyActions(opt.out_dir + "/policy.pt", sc)) << what;
-      EXPECT_NE(Slurp(opt.out_dir + "/config.yaml").find("parallel_actor_critic: true"), std::string::npos);
+      EXPECT_EQ(Slurp(opt.out_dir + "/config.yaml").find("parallel_actor_critic: true") != std::string::npos, c.pac);
       if (overlap) {
         TrainOptions part = two;
-        StopAndResume(sc, cfg, &part, "sbs_part_" + algo, 5);
+        StopAndResume(sc, cfg, &part, "sbs_part_" + tag, 5);
         EXPECT_EQ(Slurp(part.out_dir + "/metrics.csv"), Slurp(opt.out_dir + "/metrics.csv")) << what;
         EXPECT_EQ(PolicyActions(part.out_dir + "/policy.pt", sc), PolicyActions(opt.out_dir + "/policy.pt", sc)) << what;
       }
