@@ -9,9 +9,9 @@
 # Restartable; 3 training runs per scenario, two at a time (12-16 min per hard-fan run on one core).
 title: "uavpursuit: a learned residual on voronoi with a tuned wall margin, on the hard starts, against every rule"
 scenarios:
-  - {name: hard_5v2,     file: scenarios/hard/5v2.yaml,     episodes: 8000}
   - {name: hard_3v1_fan, file: scenarios/hard/3v1_fan.yaml, episodes: 8000}
   - {name: hard_4v1_fan, file: scenarios/hard/4v1_fan.yaml, episodes: 8000}
+  - {name: hard_5v2,     file: scenarios/hard/5v2.yaml,     episodes: 8000}
 methods:
   - {name: mappo_brnn_res_voronoi500, algo: mappo_brnn, config: configs/mappo_brnn.yaml,
      overrides: {residual_on: "voronoi:wall_inset_m=500", residual_scale: 0.1,
