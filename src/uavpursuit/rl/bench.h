@@ -23,7 +23,7 @@ InferenceBench MeasureInference(const std::string& algo, const env::Scenario& sc
 /// latency), the current messages with each link lost with probability 0.2 (i.i.d. loss: the receivers'
 /// pictures differ), every teammate's message one to three decisions late, the delay drawn per link (a jittered
 /// latency: receivers share a copy only where their delays agree), or every held message an older one that
-/// differs per receiver (the worst case: nothing shared).
+/// differs per receiver (the worst case: nothing shared; each one its sender sent 1 to N - 1 decisions before).
 enum class BrnnInferenceMode { kSinglePass, kDecentralizedCurrent, kDecentralizedLate, kDecentralizedLossy,
                                kDecentralizedJitter, kDecentralizedStale };
 /// A short label of a decentralized mode ("current", "late", "20 % loss", "jitter", "stale"; "single pass").
