@@ -486,7 +486,7 @@ torch::Tensor BrnnActorImpl::SharedPictures(const torch::Tensor& msgs, const tor
   if (perfect) return head_->forward(torch::cat({e_own, gru_->forward(e_own)}, 2));  // the single pass
   if (cache != nullptr) {
     std::vector<int64_t> row_of_rep;
-    const auto [gx_fw, gx_bw] = CachedProjections(msgs, e_own, reps, *cache, *streams, &row_of_rep);
+    const auto [gx_fw, gx_bw] = CachedProjections(m, e_own, reps, *cache, *streams, &row_of_rep);
     for (int64_t& id : ids)
       if (id >= B * N) id = row_of_rep[static_cast<size_t>(id - B * N)];
     return head_->forward(torch::cat({e_own, gru_->ForwardSharedProjected(gx_fw, gx_bw, ids, B, N, true)}, 2));
@@ -499,13 +499,13 @@ torch::Tensor BrnnActorImpl::SharedPictures(const torch::Tensor& msgs, const tor
   return head_->forward(torch::cat({e_own, gru_->ForwardShared(table, ids, B, N)}, 2));
 }
 
-std::pair<torch::Tensor, torch::Tensor> BrnnActorImpl::CachedProjections(const torch::Tensor& msgs,
+std::pair<torch::Tensor, torch::Tensor> BrnnActorImpl::CachedProjections(const torch::Tensor& m,
                                                                          const torch::Tensor& e_own,
                                                                          const std::vector<int64_t>& reps,
                                                                          SentMessageCache& cache,
                                                                          const std::vector<uint64_t>& streams,
                                                                          std::vector<int64_t>* row_of_rep) {
-  const int64_t B = msgs.size(0), N = msgs.size(1), L = msgs.size(3), H = e_own.size(2);
+  const int64_t B = m.size(0), N = m.size(1), L = m.size(3), H = e_own.size(2);
   // Values computed with other weights (an update, a load) or for another team layout are dropped.
   std::vector<std::pair<const void*, uint32_t>> weights;
   for (const torch::Tensor& p : parameters()) weights.emplace_back(p.data_ptr(), p.is_inference() ? 0u : p._version());
@@ -515,7 +515,6 @@ std::pair<torch::Tensor, torch::Tensor> BrnnActorImpl::CachedProjections(const t
     cache.n_ = N;
     cache.l_ = L;
   }
-  const torch::Tensor m = msgs.to(torch::kFloat32).contiguous();
   const float* mp = m.data_ptr<float>();
   // Each older copy (reps[j], at (b, r, s)): the (decision, row) of the cache that sent it, or a miss.
   const size_t D = cache.ring_.size();

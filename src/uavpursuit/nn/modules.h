@@ -114,7 +114,6 @@ TORCH_MODULE(BiGru);
 class SentMessageCache {
  public:
   explicit SentMessageCache(int decisions = 12) : capacity_(std::max(1, decisions)) {}
-  void Clear() { ring_.clear(); }
   /// Held older copies found in the cache / encoded afresh, since construction.
   int64_t hits() const { return hits_; }
   int64_t misses() const { return misses_; }
@@ -184,7 +183,8 @@ class BrnnActorImpl : public torch::nn::Module {
   // SharedPictures' tables of input projections through `cache`: the current messages' rows (b * N + s), then
   // the older copies (reps: their (b, r, s) positions in msgs) encoded afresh or from the cache, reps[j] at
   // row (*row_of_rep)[j]; records this call's sent messages in the cache.
-  std::pair<torch::Tensor, torch::Tensor> CachedProjections(const torch::Tensor& msgs, const torch::Tensor& e_own,
+  // `m`: msgs as float32, contiguous.
+  std::pair<torch::Tensor, torch::Tensor> CachedProjections(const torch::Tensor& m, const torch::Tensor& e_own,
                                                             const std::vector<int64_t>& reps, SentMessageCache& cache,
                                                             const std::vector<uint64_t>& streams,
                                                             std::vector<int64_t>* row_of_rep);
