@@ -3,9 +3,9 @@ eval: {episodes: 1000, seed: 777}
 seeds: [1, 2, 3]
 budget_scale: 1
 scenarios:
-  - {name: hard_5v2, episodes: 8000}
   - {name: hard_3v1_fan, episodes: 8000}
   - {name: hard_4v1_fan, episodes: 8000}
+  - {name: hard_5v2, episodes: 8000}
 methods:
   - name: mappo_brnn_res_voronoi500
     algo: mappo_brnn
@@ -89,6 +89,6 @@ title: "uavpursuit: a learned residual on voronoi with a tuned wall margin, on t
 reference: mappo_brnn_res_voronoi500
 parallel_runs: 2
 scenario_files:
-  - scenarios/hard/5v2.yaml
   - scenarios/hard/3v1_fan.yaml
   - scenarios/hard/4v1_fan.yaml
+  - scenarios/hard/5v2.yaml
