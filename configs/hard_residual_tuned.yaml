@@ -6,12 +6,14 @@
 # and a stronger base for the residual learner of configs/hard_residual.yaml (mappo_brnn flying
 # clamp(rule + 0.1 x actor), sigma 0.2 at the start, the entropy bonus on the squashed action).
 #   build/uavpursuit experiment --config configs/hard_residual_tuned.yaml --out out/hard_residual_tuned
-# Restartable; 3 training runs per scenario, two at a time (12-16 min per hard-fan run on one core).
+# Restartable; 3 training runs per scenario, two at a time (12-16 min per hard-fan run on one core; 8v3 runs
+# 3000 episodes: its validation peaks by episode 1500 in every earlier run, docs/results.md).
 title: "uavpursuit: a learned residual on voronoi with a tuned wall margin, on the hard starts, against every rule"
 scenarios:
   - {name: hard_3v1_fan, file: scenarios/hard/3v1_fan.yaml, episodes: 8000}
   - {name: hard_4v1_fan, file: scenarios/hard/4v1_fan.yaml, episodes: 8000}
   - {name: hard_5v2,     file: scenarios/hard/5v2.yaml,     episodes: 8000}
+  - {name: hard_8v3,     file: scenarios/hard/8v3.yaml,     episodes: 3000}
 methods:
   - {name: mappo_brnn_res_voronoi500, algo: mappo_brnn, config: configs/mappo_brnn.yaml,
      overrides: {residual_on: "voronoi:wall_inset_m=500", residual_scale: 0.1,

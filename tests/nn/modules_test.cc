@@ -478,7 +478,8 @@ TEST(ModulesTest, SentMessageCacheGivesTheUncachedActions) {
         streams.push_back(1000 + static_cast<uint64_t>(b));
         for (int r = 0; r < n; ++r) {
           for (int s = 0; s < n; ++s) {
-            const int age = r == s ? 0 : std::min(t, static_cast<int>(pick.Uniform(0, 3.999)));
+            // Ages up to the capacity: a copy of the oldest decision, the one this call's record pushes out.
+            const int age = r == s ? 0 : std::min(t, static_cast<int>(pick.Uniform(0, 4.999)));
             msgs[i][r][s].copy_(sent[static_cast<size_t>(t - age)][b][s]);
             if (r != s && pick.Uniform(0, 1) < 0.15) mask[i][r][s] = 0.0;
             if (t == 0 && i == 0 && r == 0 && s == 1) mask[i][r][s] = 0.0;  // never the perfect single pass

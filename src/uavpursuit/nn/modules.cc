@@ -1,6 +1,7 @@
 #include "uavpursuit/nn/modules.h"
 
 #include <algorithm>
+#include <cstring>
 #include <cmath>
 #include <string>
 #include <utility>
@@ -235,8 +236,16 @@ torch::Tensor Rows(const std::vector<int64_t>& v) {
 
 torch::Tensor BiGruImpl::ForwardShared(const torch::Tensor& table, const std::vector<int64_t>& ids, int64_t B,
                                        int64_t N) {
-  const auto [gx_fw, gx_bw] = InputProjections(table);
-  return ForwardSharedProjected(gx_fw, gx_bw, ids, B, N, /*zero_first_step=*/true);
+  auto [gx_fw, gx_bw] = InputProjections(table.to(torch::kFloat32));
+  gx_fw = gx_fw.contiguous();
+  gx_bw = gx_bw.contiguous();
+  ProjectedRows rows;
+  const int64_t T = gx_fw.size(0), G3 = 3 * hidden_;
+  for (int64_t i = 0; i < T; ++i) {
+    rows.fw.push_back(gx_fw.data_ptr<float>() + i * G3);
+    rows.bw.push_back(gx_bw.data_ptr<float>() + i * G3);
+  }
+  return ForwardSharedRows(rows, ids, B, N, /*zero_first_step=*/true);
 }
 
 std::pair<torch::Tensor, torch::Tensor> BiGruImpl::InputProjections(const torch::Tensor& x) const {
@@ -248,38 +257,91 @@ void BiGruImpl::InputProjectionsInto(const torch::Tensor& x, torch::Tensor out_f
   torch::addmm_out(out_bw, b_ih_bw_, x, w_ih_bw_.t());
 }
 
-torch::Tensor BiGruImpl::ForwardSharedProjected(const torch::Tensor& gx_fw, const torch::Tensor& gx_bw,
-                                                const std::vector<int64_t>& ids, int64_t B, int64_t N,
-                                                bool zero_first_step) {
+torch::Tensor BiGruImpl::ForwardSharedRows(const ProjectedRows& rows, const std::vector<int64_t>& ids, int64_t B,
+                                           int64_t N, bool zero_first_step) {
   UAVP_CHECK(static_cast<int64_t>(ids.size()) == B * N * N);
+  UAVP_CHECK(rows.fw.size() == rows.bw.size());
+  UAVP_CHECK(w_hh_fw_.scalar_type() == torch::kFloat32);
   const int64_t H = hidden_;
-  const auto direction = [&](const torch::Tensor& gx_all, const torch::Tensor& w_hh, const torch::Tensor& b_hh,
-                             bool reverse) {
+  const auto options = w_hh_fw_.options().requires_grad(false);
+  const torch::Tensor c = torch::empty({B * N, 2 * H}, options);  // [B * N, fw state | bw state]
+  const auto direction = [&](const std::vector<const float*>& gx_rows, const torch::Tensor& w_hh,
+                             const torch::Tensor& b_hh, bool reverse) {
     const SharedSchedule s = ScheduleShared(ids, B, N, reverse);
-    const torch::Tensor states = torch::zeros({s.rows, H}, gx_all.options());
+    const torch::Tensor states = torch::zeros({s.rows, H}, options);
     const torch::Tensor w_hh_t = w_hh.t();
+    UAVP_CHECK(b_hh.is_contiguous());
     // Every step's input rows gathered at once, in the order the steps take them (new state rows 1..rows-1).
-    std::vector<int64_t> inputs;
-    inputs.reserve(static_cast<size_t>(s.rows - 1));
-    for (const std::vector<int64_t>& in : s.input) inputs.insert(inputs.end(), in.begin(), in.end());
-    const torch::Tensor gx_steps = gx_all.index_select(0, Rows(inputs));
+    const torch::Tensor gx_steps = torch::empty({s.rows - 1, 3 * H}, options);
+    float* dst = gx_steps.data_ptr<float>();
+    for (const std::vector<int64_t>& in : s.input) {
+      for (const int64_t id : in) {
+        std::memcpy(dst, gx_rows[static_cast<size_t>(id)], static_cast<size_t>(3 * H) * sizeof(float));
+        dst += 3 * H;
+      }
+    }
+    // The step's temporaries live in buffers sized for the largest step. Cell's expressions are evaluated
+    // with the same operands in the same order (torch's sigmoid and tanh, the rest in plain loops: IEEE
+    // addition, subtraction and multiplication round the same everywhere, and nothing here is contracted to
+    // FMA), so the values are Cell's bit for bit.
+    int64_t G_max = 0;
+    for (const std::vector<int64_t>& p : s.parent) G_max = std::max<int64_t>(G_max, static_cast<int64_t>(p.size()));
+    const torch::Tensor h_buf = torch::empty({G_max, H}, options);
+    const torch::Tensor gh_buf = torch::empty({G_max, 3 * H}, options);
+    const float* bp = b_hh.data_ptr<float>();
+    float* const st = states.data_ptr<float>();
+    const float* const gxp = gx_steps.data_ptr<float>();
+    float* const ghp = gh_buf.data_ptr<float>();
+    float* const hp = h_buf.data_ptr<float>();
     for (size_t k = 0; k < s.parent.size(); ++k) {
       const int64_t G = static_cast<int64_t>(s.parent[k].size());
       if (G == 0) continue;
-      // ForwardOwnPositions' step on the rows of the new states.
-      const torch::Tensor gx = gx_steps.narrow(0, s.first[k] - 1, G);
-      const torch::Tensor h = states.index_select(0, Rows(s.parent[k]));
-      // From the zero state (every receiver's first step) W_hh h + b_hh is the bias itself.
+      // ForwardOwnPositions' step on the rows of the new states. From the zero state (every receiver's first
+      // step) W_hh h + b_hh is the bias itself and h - n is -n.
       const bool from_zero = zero_first_step && k == 0;
-      const torch::Tensor gh = from_zero ? b_hh.unsqueeze(0).expand({G, 3 * H}) : torch::addmm(b_hh, h, w_hh_t);
-      const torch::Tensor rz = (gx.narrow(1, 0, 2 * H) + gh.narrow(1, 0, 2 * H)).sigmoid_();
-      const torch::Tensor n = (gx.narrow(1, 2 * H, H) + rz.narrow(1, 0, H) * gh.narrow(1, 2 * H, H)).tanh_();
-      states.narrow(0, s.first[k], G).copy_(n + rz.narrow(1, H, H) * (h - n));
+      const float* gx = gxp + (s.first[k] - 1) * 3 * H;
+      float* out = st + s.first[k] * H;
+      if (!from_zero) {
+        for (int64_t i = 0; i < G; ++i)
+          std::memcpy(hp + i * H, st + s.parent[k][static_cast<size_t>(i)] * H, static_cast<size_t>(H) * sizeof(float));
+        torch::Tensor gh = gh_buf.narrow(0, 0, G);
+        torch::addmm_out(gh, b_hh, h_buf.narrow(0, 0, G), w_hh_t);
+      }
+      for (int64_t i = 0; i < G; ++i) {  // gx + gh (r, z)
+        const float* x = gx + i * 3 * H;
+        float* g = ghp + i * 3 * H;
+        const float* gh = from_zero ? bp : g;
+        for (int64_t j = 0; j < 2 * H; ++j) g[j] = x[j] + gh[j];
+      }
+      gh_buf.narrow(0, 0, G).narrow(1, 0, 2 * H).sigmoid_();
+      for (int64_t i = 0; i < G; ++i) {  // gx + r * gh (n)
+        const float* x = gx + i * 3 * H + 2 * H;
+        float* g = ghp + i * 3 * H;
+        const float* gh = from_zero ? bp + 2 * H : g + 2 * H;
+        for (int64_t j = 0; j < H; ++j) g[2 * H + j] = x[j] + g[j] * gh[j];
+      }
+      gh_buf.narrow(0, 0, G).narrow(1, 2 * H, H).tanh_();
+      for (int64_t i = 0; i < G; ++i) {  // n + z * (h - n)
+        const float* g = ghp + i * 3 * H;
+        const float *z = g + H, *n = g + 2 * H;
+        float* o = out + i * H;
+        if (from_zero) {
+          for (int64_t j = 0; j < H; ++j) o[j] = n[j] - z[j] * n[j];
+        } else {
+          const float* h = hp + i * H;
+          for (int64_t j = 0; j < H; ++j) o[j] = n[j] + z[j] * (h[j] - n[j]);
+        }
+      }
     }
-    return states.index_select(0, Rows(s.out)).view({B, N, H});
+    // Each receiver's state at its own position into its half of c.
+    const float* sp = states.data_ptr<float>();
+    float* cp = c.data_ptr<float>() + (reverse ? H : 0);
+    for (int64_t i = 0; i < B * N; ++i)
+      std::memcpy(cp + i * 2 * H, sp + s.out[static_cast<size_t>(i)] * H, static_cast<size_t>(H) * sizeof(float));
   };
-  return torch::cat({direction(gx_fw, w_hh_fw_, b_hh_fw_, false), direction(gx_bw, w_hh_bw_, b_hh_bw_, true)},
-                    2);  // [B, N, 2H]
+  direction(rows.fw, w_hh_fw_, b_hh_fw_, false);
+  direction(rows.bw, w_hh_bw_, b_hh_bw_, true);
+  return c.view({B, N, 2 * H});
 }
 
 torch::Tensor OwnPositions(const torch::Tensor& x) {
@@ -485,11 +547,9 @@ torch::Tensor BrnnActorImpl::SharedPictures(const torch::Tensor& msgs, const tor
   }
   if (perfect) return head_->forward(torch::cat({e_own, gru_->forward(e_own)}, 2));  // the single pass
   if (cache != nullptr) {
-    std::vector<int64_t> row_of_rep;
-    const auto [gx_fw, gx_bw] = CachedProjections(m, e_own, reps, *cache, *streams, &row_of_rep);
-    for (int64_t& id : ids)
-      if (id >= B * N) id = row_of_rep[static_cast<size_t>(id - B * N)];
-    return head_->forward(torch::cat({e_own, gru_->ForwardSharedProjected(gx_fw, gx_bw, ids, B, N, true)}, 2));
+    std::vector<torch::Tensor> keep;
+    const BiGruImpl::ProjectedRows rows = CachedProjections(m, e_own, reps, *cache, *streams, &keep);
+    return head_->forward(torch::cat({e_own, gru_->ForwardSharedRows(rows, ids, B, N, true)}, 2));
   }
   torch::Tensor table = e_own.reshape({B * N, H});
   if (!reps.empty()) {
@@ -499,12 +559,10 @@ torch::Tensor BrnnActorImpl::SharedPictures(const torch::Tensor& msgs, const tor
   return head_->forward(torch::cat({e_own, gru_->ForwardShared(table, ids, B, N)}, 2));
 }
 
-std::pair<torch::Tensor, torch::Tensor> BrnnActorImpl::CachedProjections(const torch::Tensor& m,
-                                                                         const torch::Tensor& e_own,
-                                                                         const std::vector<int64_t>& reps,
-                                                                         SentMessageCache& cache,
-                                                                         const std::vector<uint64_t>& streams,
-                                                                         std::vector<int64_t>* row_of_rep) {
+BiGruImpl::ProjectedRows BrnnActorImpl::CachedProjections(const torch::Tensor& m, const torch::Tensor& e_own,
+                                                          const std::vector<int64_t>& reps, SentMessageCache& cache,
+                                                          const std::vector<uint64_t>& streams,
+                                                          std::vector<torch::Tensor>* keep) {
   const int64_t B = m.size(0), N = m.size(1), L = m.size(3), H = e_own.size(2);
   // Values computed with other weights (an update, a load) or for another team layout are dropped.
   std::vector<std::pair<const void*, uint32_t>> weights;
@@ -556,39 +614,45 @@ std::pair<torch::Tensor, torch::Tensor> BrnnActorImpl::CachedProjections(const t
   }
   cache.misses_ += static_cast<int64_t>(miss_reps.size());
   cache.hits_ += static_cast<int64_t>(reps.size() - miss_reps.size());
-  // The table: this call's current messages' projections (rows b * N + s), then the misses encoded afresh,
-  // then the hits decision by decision; (*row_of_rep)[j]: the table row of reps[j].
-  const int64_t BN = B * N, T = BN + static_cast<int64_t>(reps.size()), G3 = 3 * gru_->hidden();
-  torch::Tensor gx_fw = torch::empty({T, G3}, e_own.options()), gx_bw = torch::empty({T, G3}, e_own.options());
-  gru_->InputProjectionsInto(e_own.reshape({BN, H}), gx_fw.narrow(0, 0, BN), gx_bw.narrow(0, 0, BN));
-  row_of_rep->assign(reps.size(), -1);
-  int64_t next = BN;
+  // This call's current messages' projections (rows b * N + s; recorded in the cache below), the misses
+  // encoded afresh, the hits where the cache holds them.
+  const int64_t BN = B * N, G3 = 3 * gru_->hidden();
+  const torch::Tensor gx_fw = torch::empty({BN, G3}, e_own.options()), gx_bw = torch::empty({BN, G3}, e_own.options());
+  gru_->InputProjectionsInto(e_own.reshape({BN, H}), gx_fw, gx_bw);
+  BiGruImpl::ProjectedRows rows;
+  rows.fw.resize(static_cast<size_t>(BN) + reps.size());
+  rows.bw.resize(rows.fw.size());
+  const auto point = [&](const torch::Tensor& fw, const torch::Tensor& bw, int64_t row, size_t id) {
+    rows.fw[id] = fw.data_ptr<float>() + row * G3;
+    rows.bw[id] = bw.data_ptr<float>() + row * G3;
+  };
+  for (int64_t i = 0; i < BN; ++i) point(gx_fw, gx_bw, i, static_cast<size_t>(i));
   if (!miss_reps.empty()) {
     const torch::Tensor older = m.reshape({B * N * N, L}).index_select(0, Rows(miss_at));
-    const int64_t K = static_cast<int64_t>(miss_reps.size());
-    gru_->InputProjectionsInto(torch::relu(encoder_->forward(older)), gx_fw.narrow(0, next, K),
-                               gx_bw.narrow(0, next, K));
-    for (const int64_t j : miss_reps) (*row_of_rep)[static_cast<size_t>(j)] = next++;
+    auto [fw, bw] = gru_->InputProjections(torch::relu(encoder_->forward(older)));
+    fw = fw.contiguous();
+    bw = bw.contiguous();
+    for (size_t i = 0; i < miss_reps.size(); ++i)
+      point(fw, bw, static_cast<int64_t>(i), static_cast<size_t>(BN + miss_reps[i]));
+    keep->push_back(fw);
+    keep->push_back(bw);
   }
-  for (size_t d = 0; d < D; ++d) {
-    if (hit_rows[d].empty()) continue;
-    const torch::Tensor rows = Rows(hit_rows[d]);
-    const int64_t K = static_cast<int64_t>(hit_rows[d].size());
-    torch::Tensor fw = gx_fw.narrow(0, next, K), bw = gx_bw.narrow(0, next, K);
-    torch::index_select_out(fw, cache.ring_[d].gx_fw, 0, rows);
-    torch::index_select_out(bw, cache.ring_[d].gx_bw, 0, rows);
-    for (const int64_t j : hit_reps[d]) (*row_of_rep)[static_cast<size_t>(j)] = next++;
-  }
-  // Record this call's sent messages (a copy: msgs may be a caller's buffer); the projections are the table's
-  // first rows (a view).
+  for (size_t d = 0; d < D; ++d)
+    for (size_t i = 0; i < hit_rows[d].size(); ++i)
+      point(cache.ring_[d].gx_fw, cache.ring_[d].gx_bw, hit_rows[d][i], static_cast<size_t>(BN + hit_reps[d][i]));
+  // Record this call's sent messages (a copy: msgs may be a caller's buffer) with their projections.
   SentMessageCache::Decision rec;
   rec.streams = streams;
   rec.own = OwnPositions(m).reshape({BN, L}).clone();
-  rec.gx_fw = gx_fw.narrow(0, 0, BN);
-  rec.gx_bw = gx_bw.narrow(0, 0, BN);
-  if (cache.ring_.size() == cache.capacity_) cache.ring_.pop_back();
+  rec.gx_fw = gx_fw;
+  rec.gx_bw = gx_bw;
+  if (cache.ring_.size() == cache.capacity_) {  // rows may point into the oldest decision: keep it for the call
+    keep->push_back(cache.ring_.back().gx_fw);
+    keep->push_back(cache.ring_.back().gx_bw);
+    cache.ring_.pop_back();
+  }
   cache.ring_.insert(cache.ring_.begin(), std::move(rec));
-  return {gx_fw, gx_bw};
+  return rows;
 }
 
 torch::Tensor BrnnActorImpl::PerReceiver(const torch::Tensor& msgs, const torch::Tensor& mask, const torch::Tensor& own,

@@ -74,12 +74,16 @@ class BiGruImpl : public torch::nn::Module {
   /// direction of ForwardOwnPositions. Each state row gets ForwardOwnPositions' arithmetic on the same inputs
   /// (the same values to float rounding: gemm rounds differently on different row counts).
   torch::Tensor ForwardShared(const torch::Tensor& table, const std::vector<int64_t>& ids, int64_t B, int64_t N);
-  /// ForwardShared on inputs already projected: `gx_fw`, `gx_bw` [T, 3 * hidden] = InputProjections of the table.
-  /// `zero_first_step`: the first step's hidden-state product W_hh 0 + b_hh taken as b_hh (no gemm; equal up to
-  /// the sign of zeros).
-  torch::Tensor ForwardSharedProjected(const torch::Tensor& gx_fw, const torch::Tensor& gx_bw,
-                                       const std::vector<int64_t>& ids, int64_t B, int64_t N,
-                                       bool zero_first_step = false);
+  /// Input projections by table row, for ForwardSharedRows: row id's forward / backward projection is the
+  /// 3 * hidden contiguous floats at fw[id] / bw[id] (rows of float32 tables the caller keeps alive; several
+  /// tables may serve one call, e.g. the current messages' projections and a cache's older ones).
+  struct ProjectedRows {
+    std::vector<const float*> fw, bw;
+  };
+  /// ForwardShared on inputs already projected (float32). `zero_first_step`: the first step's hidden-state
+  /// product W_hh 0 + b_hh taken as b_hh (no gemm; equal up to the sign of zeros).
+  torch::Tensor ForwardSharedRows(const ProjectedRows& rows, const std::vector<int64_t>& ids, int64_t B, int64_t N,
+                                  bool zero_first_step);
   /// x [M, input] -> its input projections W_ih x + b_ih [M, 3 * hidden] of the forward and backward direction.
   std::pair<torch::Tensor, torch::Tensor> InputProjections(const torch::Tensor& x) const;
   /// The same written into `out_fw`, `out_bw` (contiguous [M, 3 * hidden], e.g. row ranges of a table).
@@ -180,14 +184,13 @@ class BrnnActorImpl : public torch::nn::Module {
   // (the diagonal of `mask` 0: left to CommonOrPerReceiver).
   torch::Tensor SharedPictures(const torch::Tensor& msgs, const torch::Tensor& mask, const torch::Tensor& e_own,
                                SentMessageCache* cache = nullptr, const std::vector<uint64_t>* streams = nullptr);
-  // SharedPictures' tables of input projections through `cache`: the current messages' rows (b * N + s), then
-  // the older copies (reps: their (b, r, s) positions in msgs) encoded afresh or from the cache, reps[j] at
-  // row (*row_of_rep)[j]; records this call's sent messages in the cache.
-  // `m`: msgs as float32, contiguous.
-  std::pair<torch::Tensor, torch::Tensor> CachedProjections(const torch::Tensor& m, const torch::Tensor& e_own,
-                                                            const std::vector<int64_t>& reps, SentMessageCache& cache,
-                                                            const std::vector<uint64_t>& streams,
-                                                            std::vector<int64_t>* row_of_rep);
+  // SharedPictures' input projections through `cache`: rows b * N + s the current messages', rows B * N + j
+  // the older copy reps[j]'s (reps: their (b, r, s) positions in msgs), encoded afresh or taken from the cache;
+  // records this call's sent messages in the cache. `m`: msgs as float32, contiguous. `keep` receives the
+  // tensors the rows point into (the call's tables and any decision the record pushed out of the cache).
+  BiGruImpl::ProjectedRows CachedProjections(const torch::Tensor& m, const torch::Tensor& e_own,
+                                             const std::vector<int64_t>& reps, SentMessageCache& cache,
+                                             const std::vector<uint64_t>& streams, std::vector<torch::Tensor>* keep);
   torch::Tensor ForwardDecentralizedRaw(torch::Tensor msgs, torch::Tensor mask, SentMessageCache* cache,
                                         const std::vector<uint64_t>* streams);
   int local_dim_;

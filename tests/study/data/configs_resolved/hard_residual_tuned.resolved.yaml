@@ -6,6 +6,7 @@ scenarios:
   - {name: hard_3v1_fan, episodes: 8000}
   - {name: hard_4v1_fan, episodes: 8000}
   - {name: hard_5v2, episodes: 8000}
+  - {name: hard_8v3, episodes: 3000}
 methods:
   - name: mappo_brnn_res_voronoi500
     algo: mappo_brnn
@@ -92,3 +93,4 @@ scenario_files:
   - scenarios/hard/3v1_fan.yaml
   - scenarios/hard/4v1_fan.yaml
   - scenarios/hard/5v2.yaml
+  - scenarios/hard/8v3.yaml
