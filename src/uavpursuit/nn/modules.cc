@@ -1,8 +1,8 @@
 #include "uavpursuit/nn/modules.h"
 
 #include <algorithm>
-#include <cstring>
 #include <cmath>
+#include <cstring>
 #include <string>
 #include <utility>
 #include <vector>
@@ -280,10 +280,9 @@ torch::Tensor BiGruImpl::ForwardSharedRows(const ProjectedRows& rows, const std:
         dst += 3 * H;
       }
     }
-    // The step's temporaries live in buffers sized for the largest step. Cell's expressions are evaluated
-    // with the same operands in the same order (torch's sigmoid and tanh, the rest in plain loops: IEEE
-    // addition, subtraction and multiplication round the same everywhere, and nothing here is contracted to
-    // FMA), so the values are Cell's bit for bit.
+    // The step's temporaries live in buffers sized for the largest step. Cell's expressions with the same
+    // operands in the same order: torch's sigmoid and tanh, the additions, subtractions and products in plain
+    // loops (each rounds as torch's kernels do: IEEE, and the build contracts nothing to FMA).
     int64_t G_max = 0;
     for (const std::vector<int64_t>& p : s.parent) G_max = std::max<int64_t>(G_max, static_cast<int64_t>(p.size()));
     const torch::Tensor h_buf = torch::empty({G_max, H}, options);
