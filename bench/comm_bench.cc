@@ -8,11 +8,13 @@
 // a late copy takes the projections computed when its sender sent it). The decisions cycle through 16, each
 // late copy what its sender sent that many decisions before.
 // On a shared machine each row is the best of three interleaved measurements (seconds/3 each).
-// Usage: comm_bench [seconds per row, default 1] [scenario (3v1_fan, 5v2; default both)] [batch (default 1, 64, 256)]
+// Usage: comm_bench [seconds per row, default 1] [scenario (3v1_fan, 5v2; default both)] [batch (default 1, 64, 256;
+//                   16 is what training acts at: configs' num_envs)]
 //                   [mode: current, late, loss, jitter, stale (default all; the single pass is always measured)].
 #include <cstdio>
 #include <cstdlib>
 #include <string>
+#include <vector>
 
 #include "uavpursuit/common/allocator.h"
 #include "uavpursuit/common/data_path.h"
@@ -41,8 +43,8 @@ int main(int argc, char** argv) {
   for (const char* name : {"3v1_fan", "5v2"}) {
     if (!only.empty() && only != name) continue;
     const env::Scenario sc = env::LoadScenario(FindDataPath(std::string("scenarios/") + name + ".yaml"));
-    for (int batch : {1, 64, 256}) {
-      if (only_batch > 0 && batch != only_batch) continue;
+    const std::vector<int> batches = only_batch > 0 ? std::vector<int>{only_batch} : std::vector<int>{1, 64, 256};
+    for (const int batch : batches) {
       rl::InferenceBench best[kModes], best_cached[kModes];
       for (int rep = 0; rep < 3; ++rep) {
         for (int m = 0; m < kModes; ++m) {
