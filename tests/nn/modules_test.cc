@@ -108,6 +108,38 @@ TEST(ModulesTest, BiGruMatchesTorchGru) {
   }
 }
 
+// Acting (no grad) runs the recurrence's steps in place (BiGru::BothNoGrad): the values of the op-by-op path the
+// updates differentiate, bit for bit at the shipped width (32: torch's vector kernels cover every element either
+// way) and to float rounding at an odd one (5: a row's tail may take the scalar kernel in one path only).
+TEST(ModulesTest, BiGruWithoutGradGivesTheGradPathsValues) {
+  for (const int H : {32, 5}) {
+    BiGru gru = GruWithBiases(7, H, 13, -0.4, 0.6);
+    for (const int N : {1, 2, 5, 8}) {
+      for (const int B : {1, 3, 17}) {
+        const torch::Tensor x = RandomObs(B, N, 7, 100 + static_cast<uint64_t>(N * B));
+        const torch::Tensor with_grad = gru->forward(x);
+        ASSERT_TRUE(with_grad.requires_grad());
+        torch::Tensor no_grad, inference;
+        {
+          torch::NoGradGuard g;
+          no_grad = gru->forward(x);
+        }
+        {
+          c10::InferenceMode guard;
+          inference = gru->forward(x);
+        }
+        ASSERT_EQ(no_grad.sizes(), with_grad.sizes());
+        if (H == 32) {
+          EXPECT_TRUE(torch::equal(no_grad, with_grad.detach())) << "N=" << N << " B=" << B;
+        } else {
+          EXPECT_LT((no_grad - with_grad.detach()).abs().max().item<float>(), 1e-6f) << "N=" << N << " B=" << B;
+        }
+        EXPECT_TRUE(torch::equal(inference, no_grad));
+      }
+    }
+  }
+}
+
 TEST(ModulesTest, ActorCommunicatesAcrossPursuers) {
   const int n = 4, D = env::ObservationDim(n, 1);
   BrnnActor actor(env::LocalObservationDim(1), NetSizes{32, 16});

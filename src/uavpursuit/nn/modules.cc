@@ -97,12 +97,46 @@ torch::Tensor BiGruImpl::ForwardCommonPicture(const torch::Tensor& common, const
 }
 
 torch::Tensor BiGruImpl::Both(const torch::Tensor& x, const torch::Tensor& keep) {
+  if (!keep.defined() && !torch::GradMode::is_enabled() && x.scalar_type() == torch::kFloat32 &&
+      w_hh_fw_.scalar_type() == torch::kFloat32)
+    return BothNoGrad(x);
   const int64_t B = x.size(0), N = x.size(1);
   const torch::Tensor flat = x.reshape({B * N, x.size(2)});
   const torch::Tensor gi_fw = torch::addmm(b_ih_fw_, flat, w_ih_fw_.t()).view({B, N, 3 * hidden_});
   const torch::Tensor gi_bw = torch::addmm(b_ih_bw_, flat, w_ih_bw_.t()).view({B, N, 3 * hidden_});
   return torch::cat({Direction(gi_fw, w_hh_fw_, b_hh_fw_, false, keep),
                      Direction(gi_bw, w_hh_bw_, b_hh_bw_, true, keep)}, 2);
+}
+
+// Both() for acting (no grad, every step present): Direction's steps with GruStepInPlace, writing each state
+// straight into its half of the result; the values are Direction's (the same operations in the same order).
+torch::Tensor BiGruImpl::BothNoGrad(const torch::Tensor& x) {
+  const int64_t B = x.size(0), N = x.size(1), H = hidden_;
+  const auto options = w_hh_fw_.options().requires_grad(false);
+  const torch::Tensor flat = x.reshape({B * N, x.size(2)});
+  const torch::Tensor c = torch::empty({B, N, 2 * H}, options);  // [.., fw state | bw state]
+  const torch::Tensor h_buf = torch::empty({B, H}, options), gh_buf = torch::empty({B, 3 * H}, options);
+  const auto direction = [&](const torch::Tensor& w_ih, const torch::Tensor& b_ih, const torch::Tensor& w_hh,
+                             const torch::Tensor& b_hh, bool reverse) {
+    const torch::Tensor gi = torch::addmm(b_ih, flat, w_ih.t()).contiguous();  // row b * N + t
+    const torch::Tensor w_hh_t = w_hh.t();
+    const float* gp = gi.data_ptr<float>();
+    float* const cp = c.data_ptr<float>() + (reverse ? H : 0);
+    std::vector<const float*> gx(static_cast<size_t>(B)), h(static_cast<size_t>(B));
+    std::vector<float*> out(static_cast<size_t>(B));
+    for (int64_t k = 0; k < N; ++k) {
+      const int64_t t = reverse ? N - 1 - k : k, before = reverse ? t + 1 : t - 1;
+      for (int64_t b = 0; b < B; ++b) {
+        gx[static_cast<size_t>(b)] = gp + (b * N + t) * 3 * H;
+        h[static_cast<size_t>(b)] = k == 0 ? nullptr : cp + (b * N + before) * 2 * H;
+        out[static_cast<size_t>(b)] = cp + (b * N + t) * 2 * H;
+      }
+      GruStepInPlace(gx, k == 0 ? nullptr : &h, out, w_hh_t, b_hh, h_buf, gh_buf, H);
+    }
+  };
+  direction(w_ih_fw_, b_ih_fw_, w_hh_fw_, b_hh_fw_, false);
+  direction(w_ih_bw_, b_ih_bw_, w_hh_bw_, b_hh_bw_, true);
+  return c;
 }
 
 torch::Tensor BiGruImpl::forward(torch::Tensor x) { return Both(x, torch::Tensor()); }
@@ -234,6 +268,51 @@ torch::Tensor Rows(const std::vector<int64_t>& v) {
 }
 }  // namespace
 
+// One GRU step on G rows given by pointer (float32, H wide; gx rows 3H): out[i] = Cell(gx[i], h[i]), h == nullptr
+// for the zero state (W_hh 0 + b_hh is then the bias itself and h - n is -n). Cell's expressions with the same
+// operands in the same order: one gemm, torch's sigmoid and tanh, the gate sums and products in plain loops
+// (each rounds as torch's kernels do: IEEE, and the build contracts nothing to FMA). out may alias no input.
+void BiGruImpl::GruStepInPlace(const std::vector<const float*>& gx, const std::vector<const float*>* h,
+                               const std::vector<float*>& out, const torch::Tensor& w_hh_t, const torch::Tensor& b_hh,
+                               const torch::Tensor& h_buf, const torch::Tensor& gh_buf, int64_t H) {
+  const int64_t G = static_cast<int64_t>(gx.size());
+  UAVP_CHECK(b_hh.is_contiguous() && h_buf.size(0) >= G && gh_buf.size(0) >= G);
+  const float* bp = b_hh.data_ptr<float>();
+  float* const ghp = gh_buf.data_ptr<float>();
+  float* const hp = h_buf.data_ptr<float>();
+  if (h != nullptr) {
+    for (int64_t i = 0; i < G; ++i)
+      std::memcpy(hp + i * H, (*h)[static_cast<size_t>(i)], static_cast<size_t>(H) * sizeof(float));
+    torch::Tensor gh = gh_buf.narrow(0, 0, G);
+    torch::addmm_out(gh, b_hh, h_buf.narrow(0, 0, G), w_hh_t);
+  }
+  for (int64_t i = 0; i < G; ++i) {  // gx + gh (r, z)
+    const float* x = gx[static_cast<size_t>(i)];
+    float* g = ghp + i * 3 * H;
+    const float* gh = h == nullptr ? bp : g;
+    for (int64_t j = 0; j < 2 * H; ++j) g[j] = x[j] + gh[j];
+  }
+  gh_buf.narrow(0, 0, G).narrow(1, 0, 2 * H).sigmoid_();
+  for (int64_t i = 0; i < G; ++i) {  // gx + r * gh (n)
+    const float* x = gx[static_cast<size_t>(i)] + 2 * H;
+    float* g = ghp + i * 3 * H;
+    const float* gh = h == nullptr ? bp + 2 * H : g + 2 * H;
+    for (int64_t j = 0; j < H; ++j) g[2 * H + j] = x[j] + g[j] * gh[j];
+  }
+  gh_buf.narrow(0, 0, G).narrow(1, 2 * H, H).tanh_();
+  for (int64_t i = 0; i < G; ++i) {  // n + z * (h - n)
+    const float* g = ghp + i * 3 * H;
+    const float *z = g + H, *n = g + 2 * H;
+    float* o = out[static_cast<size_t>(i)];
+    if (h == nullptr) {
+      for (int64_t j = 0; j < H; ++j) o[j] = n[j] - z[j] * n[j];
+    } else {
+      const float* hi = hp + i * H;
+      for (int64_t j = 0; j < H; ++j) o[j] = n[j] + z[j] * (hi[j] - n[j]);
+    }
+  }
+}
+
 torch::Tensor BiGruImpl::ForwardShared(const torch::Tensor& table, const std::vector<int64_t>& ids, int64_t B,
                                        int64_t N) {
   auto [gx_fw, gx_bw] = InputProjections(table.to(torch::kFloat32));
@@ -280,57 +359,30 @@ torch::Tensor BiGruImpl::ForwardSharedRows(const ProjectedRows& rows, const std:
         dst += 3 * H;
       }
     }
-    // The step's temporaries live in buffers sized for the largest step. Cell's expressions with the same
-    // operands in the same order: torch's sigmoid and tanh, the additions, subtractions and products in plain
-    // loops (each rounds as torch's kernels do: IEEE, and the build contracts nothing to FMA).
+    // The step's temporaries live in buffers sized for the largest step.
     int64_t G_max = 0;
     for (const std::vector<int64_t>& p : s.parent) G_max = std::max<int64_t>(G_max, static_cast<int64_t>(p.size()));
     const torch::Tensor h_buf = torch::empty({G_max, H}, options);
     const torch::Tensor gh_buf = torch::empty({G_max, 3 * H}, options);
-    const float* bp = b_hh.data_ptr<float>();
     float* const st = states.data_ptr<float>();
     const float* const gxp = gx_steps.data_ptr<float>();
-    float* const ghp = gh_buf.data_ptr<float>();
-    float* const hp = h_buf.data_ptr<float>();
+    std::vector<const float*> gx, h;
+    std::vector<float*> out;
     for (size_t k = 0; k < s.parent.size(); ++k) {
       const int64_t G = static_cast<int64_t>(s.parent[k].size());
       if (G == 0) continue;
-      // ForwardOwnPositions' step on the rows of the new states. From the zero state (every receiver's first
-      // step) W_hh h + b_hh is the bias itself and h - n is -n.
+      // ForwardOwnPositions' step on the rows of the new states (from the zero state at every receiver's
+      // first step).
       const bool from_zero = zero_first_step && k == 0;
-      const float* gx = gxp + (s.first[k] - 1) * 3 * H;
-      float* out = st + s.first[k] * H;
-      if (!from_zero) {
-        for (int64_t i = 0; i < G; ++i)
-          std::memcpy(hp + i * H, st + s.parent[k][static_cast<size_t>(i)] * H, static_cast<size_t>(H) * sizeof(float));
-        torch::Tensor gh = gh_buf.narrow(0, 0, G);
-        torch::addmm_out(gh, b_hh, h_buf.narrow(0, 0, G), w_hh_t);
+      gx.resize(static_cast<size_t>(G));
+      h.resize(static_cast<size_t>(G));
+      out.resize(static_cast<size_t>(G));
+      for (int64_t i = 0; i < G; ++i) {
+        gx[static_cast<size_t>(i)] = gxp + (s.first[k] - 1 + i) * 3 * H;
+        h[static_cast<size_t>(i)] = st + s.parent[k][static_cast<size_t>(i)] * H;
+        out[static_cast<size_t>(i)] = st + (s.first[k] + i) * H;
       }
-      for (int64_t i = 0; i < G; ++i) {  // gx + gh (r, z)
-        const float* x = gx + i * 3 * H;
-        float* g = ghp + i * 3 * H;
-        const float* gh = from_zero ? bp : g;
-        for (int64_t j = 0; j < 2 * H; ++j) g[j] = x[j] + gh[j];
-      }
-      gh_buf.narrow(0, 0, G).narrow(1, 0, 2 * H).sigmoid_();
-      for (int64_t i = 0; i < G; ++i) {  // gx + r * gh (n)
-        const float* x = gx + i * 3 * H + 2 * H;
-        float* g = ghp + i * 3 * H;
-        const float* gh = from_zero ? bp + 2 * H : g + 2 * H;
-        for (int64_t j = 0; j < H; ++j) g[2 * H + j] = x[j] + g[j] * gh[j];
-      }
-      gh_buf.narrow(0, 0, G).narrow(1, 2 * H, H).tanh_();
-      for (int64_t i = 0; i < G; ++i) {  // n + z * (h - n)
-        const float* g = ghp + i * 3 * H;
-        const float *z = g + H, *n = g + 2 * H;
-        float* o = out + i * H;
-        if (from_zero) {
-          for (int64_t j = 0; j < H; ++j) o[j] = n[j] - z[j] * n[j];
-        } else {
-          const float* h = hp + i * H;
-          for (int64_t j = 0; j < H; ++j) o[j] = n[j] + z[j] * (h[j] - n[j]);
-        }
-      }
+      GruStepInPlace(gx, from_zero ? nullptr : &h, out, w_hh_t, b_hh, h_buf, gh_buf, H);
     }
     // Each receiver's state at its own position into its half of c.
     const float* sp = states.data_ptr<float>();

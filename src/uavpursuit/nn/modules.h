@@ -98,6 +98,12 @@ class BiGruImpl : public torch::nn::Module {
   torch::Tensor Direction(const torch::Tensor& gi, const torch::Tensor& w_hh, const torch::Tensor& b_hh,
                           bool reverse, const torch::Tensor& keep);
   torch::Tensor Both(const torch::Tensor& x, const torch::Tensor& keep);
+  // Both() without a mask when no gradient is wanted (acting, a TD target): the same values, each step in place.
+  torch::Tensor BothNoGrad(const torch::Tensor& x);
+  // One step of G rows by pointer, in place (ForwardSharedRows and BothNoGrad); modules.cc.
+  static void GruStepInPlace(const std::vector<const float*>& gx, const std::vector<const float*>* h,
+                             const std::vector<float*>& out, const torch::Tensor& w_hh_t, const torch::Tensor& b_hh,
+                             const torch::Tensor& h_buf, const torch::Tensor& gh_buf, int64_t H);
   int hidden_;
   // Weights are [3H, in] / [3H, H] (rows: r, z, n), biases [3H]; fw = forward direction, bw = backward.
   torch::Tensor w_ih_fw_, w_hh_fw_, b_ih_fw_, b_hh_fw_;
