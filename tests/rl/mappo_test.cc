@@ -334,8 +334,10 @@ TEST(MappoTest, MinibatchInPartsIsTheWholeMinibatchsUpdate) {
   const env::Scenario sc = LoadSc("3v1_fan");
   const int N = sc.num_pursuers, D = env::ObservationDim(sc.num_pursuers, sc.num_evaders);
   // Also with the squashed entropy bonus (its per-sample terms in every part) weighted up to matter.
-  for (const auto& [algo, entropy] : std::vector<std::pair<std::string, std::string>>{
+  for (const auto& variant : std::vector<std::pair<std::string, std::string>>{
            {"mappo", "gaussian"}, {"mappo_brnn", "gaussian"}, {"mappo", "squashed"}, {"mappo_brnn", "squashed"}}) {
+    const std::string& algo = variant.first;  // not a structured binding: clang 14 cannot capture one in a lambda
+    const std::string& entropy = variant.second;
     struct Out {
       std::vector<std::pair<std::string, double>> stats;
       std::vector<torch::Tensor> grads;
