@@ -350,22 +350,12 @@ torch::Tensor BiGruImpl::ForwardSharedRows(const ProjectedRows& rows, const std:
     const torch::Tensor states = torch::zeros({s.rows, H}, options);
     const torch::Tensor w_hh_t = w_hh.t();
     UAVP_CHECK(b_hh.is_contiguous());
-    // Every step's input rows gathered at once, in the order the steps take them (new state rows 1..rows-1).
-    const torch::Tensor gx_steps = torch::empty({s.rows - 1, 3 * H}, options);
-    float* dst = gx_steps.data_ptr<float>();
-    for (const std::vector<int64_t>& in : s.input) {
-      for (const int64_t id : in) {
-        std::memcpy(dst, gx_rows[static_cast<size_t>(id)], static_cast<size_t>(3 * H) * sizeof(float));
-        dst += 3 * H;
-      }
-    }
     // The step's temporaries live in buffers sized for the largest step.
     int64_t G_max = 0;
     for (const std::vector<int64_t>& p : s.parent) G_max = std::max<int64_t>(G_max, static_cast<int64_t>(p.size()));
     const torch::Tensor h_buf = torch::empty({G_max, H}, options);
     const torch::Tensor gh_buf = torch::empty({G_max, 3 * H}, options);
     float* const st = states.data_ptr<float>();
-    const float* const gxp = gx_steps.data_ptr<float>();
     std::vector<const float*> gx, h;
     std::vector<float*> out;
     for (size_t k = 0; k < s.parent.size(); ++k) {
@@ -378,7 +368,7 @@ torch::Tensor BiGruImpl::ForwardSharedRows(const ProjectedRows& rows, const std:
       h.resize(static_cast<size_t>(G));
       out.resize(static_cast<size_t>(G));
       for (int64_t i = 0; i < G; ++i) {
-        gx[static_cast<size_t>(i)] = gxp + (s.first[k] - 1 + i) * 3 * H;
+        gx[static_cast<size_t>(i)] = gx_rows[static_cast<size_t>(s.input[k][static_cast<size_t>(i)])];  // read in place
         h[static_cast<size_t>(i)] = st + s.parent[k][static_cast<size_t>(i)] * H;
         out[static_cast<size_t>(i)] = st + (s.first[k] + i) * H;
       }
