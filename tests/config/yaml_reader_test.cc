@@ -66,7 +66,7 @@ TEST(YamlReaderTest, MissingAndNullKeys) {
 
 TEST(YamlReaderTest, RangeValidation) {
   const MapReader m = ParseYaml("ok: [1, 2]\nfixed: 5\nbad: [3, 1]\nthree: [1, 2, 3]\ninf: [1, .inf]\n"
-                                "word: [1, x]\n",
+                                "word: [1, x]\nmap: {min: 1, max: 2}\ntext: soon\n",
                                 "r.yaml");
   EXPECT_EQ(m.Range("ok"), std::make_pair(1.0, 2.0));
   EXPECT_EQ(m.Range("fixed"), std::make_pair(5.0, 5.0));
@@ -74,7 +74,9 @@ TEST(YamlReaderTest, RangeValidation) {
   EXPECT_CONTAINS(bad, "r.yaml: bad");
   EXPECT_CONTAINS(bad, "[3, 1]");
   EXPECT_CONTAINS(bad, "min must be <= max");
-  EXPECT_CONTAINS(ErrorOf([&] { m.Range("three"); }), "exactly 2 numbers");
+  EXPECT_CONTAINS(ErrorOf([&] { m.Range("three"); }), "r.yaml: three = <a list>: must be a number or a [min, max] list");
+  EXPECT_CONTAINS(ErrorOf([&] { m.Range("map"); }), "r.yaml: map = <a map>: must be a number or a [min, max] list");
+  EXPECT_CONTAINS(ErrorOf([&] { m.Range("text"); }), "r.yaml: text = soon: must be a number or a [min, max] list");
   EXPECT_CONTAINS(ErrorOf([&] { m.Range("inf"); }), "must be finite");
   EXPECT_CONTAINS(ErrorOf([&] { m.Range("word"); }), "r.yaml: word[1] = x: must be a number");
 }

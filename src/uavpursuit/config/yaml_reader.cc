@@ -82,7 +82,13 @@ YAML::Node MapReader::Get(const std::string& key) const {
 }
 
 namespace {
-std::string Scalar(const YAML::Node& n) { return n.IsScalar() ? n.Scalar() : std::string("<non-scalar>"); }
+// A node as an error message shows it: a scalar's text, else what it is.
+std::string Scalar(const YAML::Node& n) {
+  if (n.IsScalar()) return n.Scalar();
+  if (n.IsMap()) return "<a map>";
+  if (n.IsSequence()) return "<a list>";
+  return "<nothing>";
+}
 
 bool ParseDouble(const YAML::Node& n, double* out) {
   if (!n.IsScalar()) return false;
@@ -134,7 +140,7 @@ bool MapReader::Bool(const std::string& key, bool def) const {
 
 std::string MapReader::String(const std::string& key) const {
   const YAML::Node n = Get(key);
-  if (!n.IsScalar()) Fail(key, "<non-scalar>", "must be a string");
+  if (!n.IsScalar()) Fail(key, Scalar(n), "must be a string");
   return n.Scalar();
 }
 std::string MapReader::String(const std::string& key, const std::string& def) const {
@@ -186,6 +192,7 @@ std::pair<double, double> MapReader::Range(const std::string& key) const {
   const YAML::Node node = Get(key);
   double lo, hi;
   if (node.IsScalar() && ParseDouble(node, &lo)) return {lo, lo};  // a single number means a fixed value
+  if (!node.IsSequence() || node.size() != 2) Fail(key, Scalar(node), "must be a number or a [min, max] list");
   const auto v = Doubles(key, 2);
   lo = v[0];
   hi = v[1];
