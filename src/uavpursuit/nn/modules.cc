@@ -109,7 +109,10 @@ torch::Tensor BiGruImpl::Both(const torch::Tensor& x, const torch::Tensor& keep)
 }
 
 // Both() for acting (no grad, every step present): Direction's steps with GruStepInPlace, writing each state
-// straight into its half of the result; the values are Direction's (the same operations in the same order).
+// straight into its half of the result; the same operations in the same order as Direction, so the same values
+// wherever torch's sigmoid and tanh take the vector kernel for every element (every element at the shipped
+// width with one or two intra-op threads; a thread split of a large tensor can leave a chunk's tail to the
+// scalar kernel in one path only: then equal to float rounding).
 torch::Tensor BiGruImpl::BothNoGrad(const torch::Tensor& x) {
   const int64_t B = x.size(0), N = x.size(1), H = hidden_;
   const auto options = w_hh_fw_.options().requires_grad(false);
@@ -271,7 +274,8 @@ torch::Tensor Rows(const std::vector<int64_t>& v) {
 // One GRU step on G rows given by pointer (float32, H wide; gx rows 3H): out[i] = Cell(gx[i], h[i]), h == nullptr
 // for the zero state (W_hh 0 + b_hh is then the bias itself and h - n is -n). Cell's expressions with the same
 // operands in the same order: one gemm, torch's sigmoid and tanh, the gate sums and products in plain loops
-// (each rounds as torch's kernels do: IEEE, and the build contracts nothing to FMA). out may alias no input.
+// (each rounds as torch's kernels do: IEEE, and the build contracts nothing to FMA). The h rows are copied
+// before anything is written, so out may be any rows but the gx ones.
 void BiGruImpl::GruStepInPlace(const std::vector<const float*>& gx, const std::vector<const float*>* h,
                                const std::vector<float*>& out, const torch::Tensor& w_hh_t, const torch::Tensor& b_hh,
                                const torch::Tensor& h_buf, const torch::Tensor& gh_buf, int64_t H) {
@@ -315,7 +319,8 @@ void BiGruImpl::GruStepInPlace(const std::vector<const float*>& gx, const std::v
 
 torch::Tensor BiGruImpl::ForwardShared(const torch::Tensor& table, const std::vector<int64_t>& ids, int64_t B,
                                        int64_t N) {
-  auto [gx_fw, gx_bw] = InputProjections(table.to(torch::kFloat32));
+  UAVP_CHECK(table.scalar_type() == torch::kFloat32);
+  auto [gx_fw, gx_bw] = InputProjections(table);
   gx_fw = gx_fw.contiguous();
   gx_bw = gx_bw.contiguous();
   ProjectedRows rows;
@@ -341,6 +346,8 @@ torch::Tensor BiGruImpl::ForwardSharedRows(const ProjectedRows& rows, const std:
   UAVP_CHECK(static_cast<int64_t>(ids.size()) == B * N * N);
   UAVP_CHECK(rows.fw.size() == rows.bw.size());
   UAVP_CHECK(w_hh_fw_.scalar_type() == torch::kFloat32);
+  UAVP_CHECK(!torch::GradMode::is_enabled());  // states are written in place: no graph
+  for (const int64_t id : ids) UAVP_CHECK(id < static_cast<int64_t>(rows.fw.size()));
   const int64_t H = hidden_;
   const auto options = w_hh_fw_.options().requires_grad(false);
   const torch::Tensor c = torch::empty({B * N, 2 * H}, options);  // [B * N, fw state | bw state]
@@ -660,6 +667,8 @@ BiGruImpl::ProjectedRows BrnnActorImpl::CachedProjections(const torch::Tensor& m
   const int64_t BN = B * N, G3 = 3 * gru_->hidden();
   const torch::Tensor gx_fw = torch::empty({BN, G3}, e_own.options()), gx_bw = torch::empty({BN, G3}, e_own.options());
   gru_->InputProjectionsInto(e_own.reshape({BN, H}), gx_fw, gx_bw);
+  keep->push_back(gx_fw);  // also recorded in the cache below; kept here whatever the cache does
+  keep->push_back(gx_bw);
   BiGruImpl::ProjectedRows rows;
   rows.fw.resize(static_cast<size_t>(BN) + reps.size());
   rows.bw.resize(rows.fw.size());

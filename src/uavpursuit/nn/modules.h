@@ -98,7 +98,8 @@ class BiGruImpl : public torch::nn::Module {
   torch::Tensor Direction(const torch::Tensor& gi, const torch::Tensor& w_hh, const torch::Tensor& b_hh,
                           bool reverse, const torch::Tensor& keep);
   torch::Tensor Both(const torch::Tensor& x, const torch::Tensor& keep);
-  // Both() without a mask when no gradient is wanted (acting, a TD target): the same values, each step in place.
+  // Both() without a mask when no gradient is wanted (acting, a TD target), each step in place: Direction's
+  // values (bit for bit with one or two intra-op threads at the shipped width; modules.cc).
   torch::Tensor BothNoGrad(const torch::Tensor& x);
   // One step of G rows by pointer, in place (ForwardSharedRows and BothNoGrad); modules.cc.
   static void GruStepInPlace(const std::vector<const float*>& gx, const std::vector<const float*>* h,
@@ -192,8 +193,9 @@ class BrnnActorImpl : public torch::nn::Module {
                                SentMessageCache* cache = nullptr, const std::vector<uint64_t>* streams = nullptr);
   // SharedPictures' input projections through `cache`: rows b * N + s the current messages', rows B * N + j
   // the older copy reps[j]'s (reps: their (b, r, s) positions in msgs), encoded afresh or taken from the cache;
-  // records this call's sent messages in the cache. `m`: msgs as float32, contiguous. `keep` receives the
-  // tensors the rows point into (the call's tables and any decision the record pushed out of the cache).
+  // records this call's sent messages in the cache. `m`: msgs as float32, contiguous. `keep` receives every
+  // tensor the rows point into that the cache may not hold for the call (its own tables, the misses', a
+  // decision the record pushed out of the cache).
   BiGruImpl::ProjectedRows CachedProjections(const torch::Tensor& m, const torch::Tensor& e_own,
                                              const std::vector<int64_t>& reps, SentMessageCache& cache,
                                              const std::vector<uint64_t>& streams, std::vector<torch::Tensor>* keep);
