@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # eval: JSON fields present; same seed => identical JSON apart from timing, whatever the thread count;
-# other seed => different; --record + plot trajectory produce a PNG; scripts/intercept_bound.py on a hand-checked track.
+# other seed => different; --record + plot trajectory produce a PNG; scripts/intercept_bound.py and
+# scripts/capture_sequence.py on hand-checked tracks.
 set -eu
 bin=$1; src=$2
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
@@ -61,5 +62,24 @@ python3 "$src/scripts/intercept_bound.py" straight="$tmp/b1.csv" > "$tmp/bound.t
 grep -Eq '^straight +100.0 +9.50 +9.50 +1.000' "$tmp/bound.txt" || { echo "FAIL: intercept bound"; cat "$tmp/bound.txt"; exit 1; }
 if python3 "$src/scripts/intercept_bound.py" straight="$tmp/b2.csv" > /dev/null 2>&1; then
   echo "FAIL: intercept_bound accepted a capture before its bound"; exit 1
+fi
+# Capture sequence (scripts/capture_sequence.py), a hand-checked case: two evaders, three pursuers; at t = 0 two
+# pursuers are nearer evader B (200 m and 900 m away from it) than A; A is caught at 10 s, B at 16 s: gap 6 s,
+# 2 pursuers nearer the other evader 5 s before the first capture, the nearest 200 m from it.
+python3 - "$tmp/seq.csv" <<'PY'
+import sys
+with open(sys.argv[1], "w") as f:
+    f.write("episode,t_s,uav,role,x_m,y_m,z_m,v_mps,status\n")
+    for k in range(17):
+        t = float(k)
+        f.write(f"0,{t},EUAV1,evader,0,0,1000,0,{'captured' if k >= 10 else 'active'}\n")
+        f.write(f"0,{t},EUAV2,evader,5000,0,1000,0,{'captured' if k >= 16 else 'active'}\n")
+        for u, x in (("PUAV1", 100), ("PUAV2", 4800), ("PUAV3", 4100)):
+            f.write(f"0,{t},{u},pursuer,{x},0,1000,0,active\n")
+PY
+python3 "$src/scripts/capture_sequence.py" two="$tmp/seq.csv" > "$tmp/seq.txt"
+grep -Eq '^two +1 +10.0 +16.0 +6.0 +2.00 +200$' "$tmp/seq.txt" || { echo "FAIL: capture sequence"; cat "$tmp/seq.txt"; exit 1; }
+if python3 "$src/scripts/capture_sequence.py" bad="$tmp/a.json" > /dev/null 2>&1; then
+  echo "FAIL: capture_sequence accepted a file that is not a trajectory CSV"; exit 1
 fi
 echo "cli_eval: ok"
