@@ -329,7 +329,7 @@ torch::Tensor BiGruImpl::ForwardShared(const torch::Tensor& table, const std::ve
     rows.fw.push_back(gx_fw.data_ptr<float>() + i * G3);
     rows.bw.push_back(gx_bw.data_ptr<float>() + i * G3);
   }
-  return ForwardSharedRows(rows, ids, B, N, /*zero_first_step=*/true);
+  return ForwardSharedRows(rows, ids, B, N);
 }
 
 std::pair<torch::Tensor, torch::Tensor> BiGruImpl::InputProjections(const torch::Tensor& x) const {
@@ -342,7 +342,7 @@ void BiGruImpl::InputProjectionsInto(const torch::Tensor& x, torch::Tensor out_f
 }
 
 torch::Tensor BiGruImpl::ForwardSharedRows(const ProjectedRows& rows, const std::vector<int64_t>& ids, int64_t B,
-                                           int64_t N, bool zero_first_step) {
+                                           int64_t N) {
   UAVP_CHECK(static_cast<int64_t>(ids.size()) == B * N * N);
   UAVP_CHECK(rows.fw.size() == rows.bw.size());
   UAVP_CHECK(w_hh_fw_.scalar_type() == torch::kFloat32);
@@ -368,9 +368,8 @@ torch::Tensor BiGruImpl::ForwardSharedRows(const ProjectedRows& rows, const std:
     for (size_t k = 0; k < s.parent.size(); ++k) {
       const int64_t G = static_cast<int64_t>(s.parent[k].size());
       if (G == 0) continue;
-      // ForwardOwnPositions' step on the rows of the new states (from the zero state at every receiver's
-      // first step).
-      const bool from_zero = zero_first_step && k == 0;
+      // ForwardOwnPositions' step on the rows of the new states; every state of step 0 starts from zero.
+      const bool from_zero = k == 0;
       gx.resize(static_cast<size_t>(G));
       h.resize(static_cast<size_t>(G));
       out.resize(static_cast<size_t>(G));
@@ -597,7 +596,7 @@ torch::Tensor BrnnActorImpl::SharedPictures(const torch::Tensor& msgs, const tor
   if (cache != nullptr) {
     std::vector<torch::Tensor> keep;
     const BiGruImpl::ProjectedRows rows = CachedProjections(m, e_own, reps, *cache, *streams, &keep);
-    return head_->forward(torch::cat({e_own, gru_->ForwardSharedRows(rows, ids, B, N, true)}, 2));
+    return head_->forward(torch::cat({e_own, gru_->ForwardSharedRows(rows, ids, B, N)}, 2));
   }
   torch::Tensor table = e_own.reshape({B * N, H});
   if (!reps.empty()) {

@@ -80,10 +80,9 @@ class BiGruImpl : public torch::nn::Module {
   struct ProjectedRows {
     std::vector<const float*> fw, bw;
   };
-  /// ForwardShared on inputs already projected (float32). `zero_first_step`: the first step's hidden-state
-  /// product W_hh 0 + b_hh taken as b_hh (no gemm; equal up to the sign of zeros).
-  torch::Tensor ForwardSharedRows(const ProjectedRows& rows, const std::vector<int64_t>& ids, int64_t B, int64_t N,
-                                  bool zero_first_step);
+  /// ForwardShared on inputs already projected (float32). The first step's hidden-state product W_hh 0 + b_hh
+  /// is taken as b_hh (no gemm; equal up to the sign of zeros).
+  torch::Tensor ForwardSharedRows(const ProjectedRows& rows, const std::vector<int64_t>& ids, int64_t B, int64_t N);
   /// x [M, input] -> its input projections W_ih x + b_ih [M, 3 * hidden] of the forward and backward direction.
   std::pair<torch::Tensor, torch::Tensor> InputProjections(const torch::Tensor& x) const;
   /// The same written into `out_fw`, `out_bw` (contiguous [M, 3 * hidden], e.g. row ranges of a table).
