@@ -204,7 +204,9 @@ void RegisterTrain(CLI::App& app) {
                 "encirclement shaping, validated selection every 500 episodes) with the updates overlapped on a\n"
                 "second core (overlap_updates=true); for mappo / mappo_brnn configs/mappo*.yaml with validation\n"
                 "every 500 episodes, ppo.batch_parts=2 and, for mappo, the pre-squash std bounded at 1\n"
-                "(ppo.log_std_max=0); --out/config.yaml with --resume");
+                "(ppo.log_std_max=0); for every learner the closing rate toward the evader that was the nearest\n"
+                "(reward.closing=same_target: with several evaders the first capture takes nothing back; one evader:\n"
+                "the same reward); --out/config.yaml with --resume");
   c->add_option("--set", f->sets,
                 "Override a config value, KEY=VALUE (repeatable; nested keys with dots), e.g.\n"
                 "--set steps_per_update=8 --set overlap_updates=true --set reward.capture_team=20");

@@ -1,5 +1,6 @@
-# Time to a good policy (issue 17): every learner trains with the `train` command's settings (BRNN-RL and
-# MADDPG: the study's, overlapped updates; MAPPO: its defaults) until its validation success reaches 95 %
+# Time to a good policy (issue 17): every learner trains with the settings `train` had when this study was
+# written (BRNN-RL and MADDPG: the study's, overlapped updates; MAPPO: its config file's defaults) until its
+# validation success reaches 95 %
 # (validation.until_success, 200 fixed validation episodes every 250 episodes), then is evaluated on 1000
 # held-out episodes (seed 777). The report's "Training runs" table gives, per run, the episode, environment
 # steps and wall time at which it got there
@@ -7,6 +8,11 @@
 #   build/uavpursuit experiment --config configs/time_to_policy.yaml --out out/time_to_policy
 # Wall times are only comparable on an otherwise idle machine (parallel_runs 1 keeps the second core for the
 # learner thread). The episode budgets are caps: a run that never reaches the target trains them all.
+# `train` without --config has since added `reward.closing: same_target` (every learner) and, for MAPPO,
+# `ppo.log_std_max: 0` and `ppo.batch_parts: 2`; on the 3v1 files (one evader) the first is the same reward and
+# the second changes no run measured (their std stays below 1), but on 5v2 they matter: docs/performance.md
+# "Time to a good policy", 5v2, measured them with `train`. Kept as it is so that the runs of this file and of
+# time_to_policy_3v1.yaml / time_to_policy_99.yaml (which extend it) stay reproducible.
 title: "uavpursuit: time to a 95 % policy"
 scenarios:
   - {name: 3v1_fan,      file: scenarios/3v1_fan.yaml,      episodes: 10000}

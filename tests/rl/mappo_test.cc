@@ -326,6 +326,82 @@ TEST(MappoTest, TargetKlStopsAnUpdateAndTheCountersFollow) {
   EXPECT_LT(report::ReadLearnerLog(o.out_dir + "/learner.csv").Column("steps_applied"), 0);
 }
 
+// ppo.value_warmup_episodes: the updates prepared before that many episodes have finished train the value
+// function alone — the actor, its std and its Adam state untouched (a policy that starts good is not moved by
+// an untrained critic's advantages) — and both after; a run stopped inside the warm-up and resumed is the run;
+// the key is in the resolved YAML only when set.
+TEST(MappoTest, ValueWarmupTrainsTheCriticAloneThenBoth) {
+  torch::set_num_threads(1);
+  for (const std::string algo : {"mappo", "mappo_brnn"}) {
+    TrainConfig cfg = TinyConfig(algo);
+    cfg.ppo.entropy_coef = 5.0;  // big, visible steps of the std once the actor trains
+    cfg.lr_actor = 0.05;
+    cfg.ppo.value_warmup_episodes = 6;
+    TrainOptions opt;
+    opt.episodes = 14;
+    opt.seed = 3;
+    opt.out_dir = TempDir("warmup_" + algo);
+    const TrainResult full = Train(ShortScenario(), cfg, opt);
+    ASSERT_EQ(full.episodes_done, 14) << algo;
+    const report::LearnerLog log = report::ReadLearnerLog(opt.out_dir + "/learner.csv");
+    const int kl = log.Column("approx_kl"), pl = log.Column("policy_loss"), vl = log.Column("value_loss"),
+              sd = log.Column("std_heading");
+    ASSERT_TRUE(kl >= 0 && pl >= 0 && vl >= 0 && sd >= 0) << algo;
+    const double init_std = std::exp(cfg.ppo.init_log_std);
+    int frozen = 0, trained = 0;
+    double prev_std = 0;
+    for (size_t i = 0; i < log.values.size(); ++i) {
+      const std::vector<double>& row = log.values[i];
+      // The row's std is the rollout's (before its update): a changed std means an earlier update moved it.
+      if (log.episode[i] < cfg.ppo.value_warmup_episodes) {  // on-policy: the update's episodes are its rollout's
+        ++frozen;
+        EXPECT_EQ(row[static_cast<size_t>(kl)], 0.0) << algo << " row " << i;
+        EXPECT_EQ(row[static_cast<size_t>(pl)], 0.0) << algo << " row " << i;
+        EXPECT_GT(row[static_cast<size_t>(vl)], 0.0) << algo << " row " << i;
+        EXPECT_NEAR(row[static_cast<size_t>(sd)], init_std, 1e-6) << algo << " row " << i;
+      } else {
+        ++trained;
+        EXPECT_GT(row[static_cast<size_t>(kl)], 0.0) << algo << " row " << i;
+      }
+      prev_std = row[static_cast<size_t>(sd)];
+    }
+    EXPECT_GE(frozen, 1) << algo << ": no update inside the warm-up: the test does not test it";
+    EXPECT_GE(trained, 2) << algo << ": no update after the warm-up: the test does not test it";
+    EXPECT_GT(std::abs(prev_std - init_std), 1e-3) << algo << ": the actor never trained after the warm-up";
+    EXPECT_NE(ReadFile(opt.out_dir + "/config.yaml").find("  value_warmup_episodes: 6\n"), std::string::npos);
+
+    // A warm-up longer than the run leaves the actor as it was initialised: the policy acts as the same seed's
+    // untrained one; without a warm-up the same run's actor has moved.
+    TrainConfig all = cfg;
+    all.ppo.value_warmup_episodes = 1000;
+    TrainOptions a = opt, b = opt;
+    a.out_dir = TempDir("warmup_all_" + algo);
+    Train(ShortScenario(), all, a);
+    b.episodes = 2;  // ends before its first update
+    b.out_dir = TempDir("warmup_none_yet_" + algo);
+    Train(ShortScenario(), all, b);
+    EXPECT_EQ(PolicyActions(a.out_dir + "/policy.pt", ShortScenario()),
+              PolicyActions(b.out_dir + "/policy.pt", ShortScenario())) << algo;
+    EXPECT_NE(PolicyActions(a.out_dir + "/policy.pt", ShortScenario()),
+              PolicyActions(opt.out_dir + "/policy.pt", ShortScenario())) << algo;
+
+    // Stopped at episode 4 (inside the warm-up) and resumed: the same run, bit for bit.
+    TrainOptions part = opt;
+    part.out_dir = TempDir("warmup_part_" + algo);
+    part.stop_after_episodes = 4;
+    Train(ShortScenario(), cfg, part);
+    part.stop_after_episodes = 0;
+    part.resume = true;
+    Train(ShortScenario(), cfg, part);
+    EXPECT_EQ(ReadFile(part.out_dir + "/learner.csv"), ReadFile(opt.out_dir + "/learner.csv")) << algo;
+    EXPECT_EQ(PolicyActions(part.out_dir + "/policy.pt", ShortScenario()),
+              PolicyActions(opt.out_dir + "/policy.pt", ShortScenario())) << algo;
+  }
+  TrainConfig bad = TinyConfig("mappo");
+  EXPECT_THROW(WithOverrides(bad, {"ppo.value_warmup_episodes=-1"}), InputError);
+  EXPECT_EQ(TrainConfigToYaml(bad).find("value_warmup"), std::string::npos);  // unset: not in the resolved YAML
+}
+
 // ppo.batch_parts: a minibatch's losses and gradients in parts (uneven here: 16 env steps in 3 parts) are the
 // whole minibatch's, to float rounding — the same statistics and the same actor gradient, with lost pursuers
 // (masked out) in the rollout; gradient clipping off so the raw gradients are compared.

@@ -206,8 +206,9 @@ struct PpoStepStats {
 class PpoUpdater {
  public:
   virtual ~PpoUpdater() = default;
-  // One minibatch update of the actor and the critic; throws NonFiniteLoss (before changing anything) naming step.
-  virtual PpoStepStats Step(const RolloutBatch& b, double lr_factor, int64_t step) = 0;
+  // One minibatch update of the actor (unless !train_actor: ppo.value_warmup_episodes) and the critic; throws
+  // NonFiniteLoss (before changing anything) naming step.
+  virtual PpoStepStats Step(const RolloutBatch& b, double lr_factor, int64_t step, bool train_actor) = 0;
 };
 
 // Statistics of a rollout, measured when its update is prepared (before any step).
@@ -222,12 +223,13 @@ struct RolloutStats {
 class PpoUpdateWork : public UpdateWork {
  public:
   PpoUpdateWork(PpoUpdater* learner, RolloutBatch data, std::vector<torch::Tensor> minibatches, double lr_factor,
-                int64_t first_step, const RolloutStats& rollout, double target_kl)
+                int64_t first_step, const RolloutStats& rollout, double target_kl, bool train_actor)
       : learner_(learner), data_(std::move(data)), minibatches_(std::move(minibatches)), lr_factor_(lr_factor),
-        first_step_(first_step), rollout_(rollout), target_kl_(target_kl) {}
+        first_step_(first_step), rollout_(rollout), target_kl_(target_kl), train_actor_(train_actor) {}
   void Run() override {
     for (const torch::Tensor& idx : minibatches_) {
-      const PpoStepStats s = learner_->Step(data_.Select(idx), lr_factor_, first_step_ + static_cast<int64_t>(done_));
+      const PpoStepStats s =
+          learner_->Step(data_.Select(idx), lr_factor_, first_step_ + static_cast<int64_t>(done_), train_actor_);
       sum_.policy_loss += s.policy_loss, sum_.value_loss += s.value_loss;
       sum_.approx_kl += s.approx_kl, sum_.clip_frac += s.clip_frac;
       last_kl_ = s.approx_kl;
@@ -267,6 +269,7 @@ class PpoUpdateWork : public UpdateWork {
   int64_t first_step_;
   RolloutStats rollout_;
   double target_kl_;
+  bool train_actor_;
   PpoStepStats sum_;
   double last_kl_ = 0;
   size_t done_ = 0;
@@ -442,8 +445,10 @@ class MappoLearner : public Learner, public PpoUpdater {
       }
     }
     r.t = 0;
+    // ppo.value_warmup_episodes: decided from the clock when the update is prepared (a resumed run decides alike).
+    const bool train_actor = clock.episodes_done >= cfg_.ppo.value_warmup_episodes;
     return std::make_unique<PpoUpdateWork>(this, std::move(data), std::move(mbs), clock.lr_factor,
-                                           clock.updates.critic + 1, stats, cfg_.ppo.target_kl);
+                                           clock.updates.critic + 1, stats, cfg_.ppo.target_kl, train_actor);
   }
 
   RolloutStats MeasureRollout(const std::vector<float>& value, const std::vector<float>& ret,
@@ -469,9 +474,10 @@ class MappoLearner : public Learner, public PpoUpdater {
     return s;
   }
 
-  PpoStepStats Step(const RolloutBatch& b, double lr_factor, int64_t step) override {
+  PpoStepStats Step(const RolloutBatch& b, double lr_factor, int64_t step, bool train_actor) override {
     SetLearningRate(actor_opt_, cfg_.lr_actor * lr_factor);
     SetLearningRate(critic_opt_, cfg_.lr_critic * lr_factor);
+    if (!train_actor) return ValueOnlyStep(b, step);
     const int parts = static_cast<int>(std::min<int64_t>(cfg_.ppo.batch_parts, b.obs.size(0)));
     if (parts > 1) return StepInParts(b, parts, step);
     // The actor's and the critic's losses share no parameters and no randomness: with two update threads each
@@ -499,6 +505,22 @@ class MappoLearner : public Learner, public PpoUpdater {
           if (cfg_.grad_clip > 0) torch::nn::utils::clip_grad_norm_(critic_->parameters(), cfg_.grad_clip);
           critic_opt_.step();
         });
+    return stats;
+  }
+
+  // ppo.value_warmup_episodes: the critic's step alone (the whole minibatch: no second half to share it with);
+  // the actor, its std and its optimizer state untouched. The statistics of the policy are zeros.
+  PpoStepStats ValueOnlyStep(const RolloutBatch& b, int64_t step) {
+    PpoStepStats stats;
+    ValueNormalizer norm = norm_;
+    const torch::Tensor value_loss = ValueLoss(b, &norm);
+    CheckFiniteLoss(value_loss, "value", step);
+    stats.value_loss = value_loss.item<double>();
+    norm_ = norm;
+    critic_opt_.zero_grad();
+    value_loss.backward();
+    if (cfg_.grad_clip > 0) torch::nn::utils::clip_grad_norm_(critic_->parameters(), cfg_.grad_clip);
+    critic_opt_.step();
     return stats;
   }
 

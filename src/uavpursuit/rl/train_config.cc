@@ -85,6 +85,7 @@ std::vector<Rule> Rules(const TrainConfig& c) {
       {"ppo.log_std_min", c.ppo.log_std_min, -10, 2, false},
       {"ppo.log_std_max", c.ppo.log_std_max, -10, 2, false},
       {"ppo.target_kl", c.ppo.target_kl, 0, 10, false},
+      {"ppo.value_warmup_episodes", double(c.ppo.value_warmup_episodes), 0, 1e9, false},
   };
 }
 
@@ -223,6 +224,7 @@ TrainConfig Read(const config::MapReader& m, const std::string& algo_default) {
     c.ppo.log_std_min = pm.Double("log_std_min", c.ppo.log_std_min);
     c.ppo.log_std_max = pm.Double("log_std_max", c.ppo.log_std_max);
     c.ppo.target_kl = pm.Double("target_kl", c.ppo.target_kl);
+    c.ppo.value_warmup_episodes = pm.Int("value_warmup_episodes", c.ppo.value_warmup_episodes);
     pm.CheckNoUnknownKeys();
   }
   if (m.Has("reward")) c.reward = env::ReadRewardConfig(m.Map("reward"));
@@ -434,6 +436,8 @@ std::string TrainConfigToYaml(const TrainConfig& c) {
     if (p.batch_parts != PpoConfig{}.batch_parts) os << "  batch_parts: " << p.batch_parts << "\n";
     if (p.target_kl != PpoConfig{}.target_kl) os << "  target_kl: " << Num{p.target_kl} << "\n";
     if (p.entropy != PpoConfig{}.entropy) os << "  entropy: " << p.entropy << "\n";
+    if (p.value_warmup_episodes != PpoConfig{}.value_warmup_episodes)
+      os << "  value_warmup_episodes: " << p.value_warmup_episodes << "\n";
   }
   const env::RewardConfig& r = c.reward;
   os << "reward:\n";

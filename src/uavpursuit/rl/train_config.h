@@ -83,6 +83,11 @@ struct PpoConfig {
   /// 1.5 x this. As the policy's std shrinks the same step moves it further (KL ~ (shift / std)^2), so a
   /// fixed learning rate's updates grow late in a run; this bounds them. 0: off (every scheduled step).
   double target_kl = 0;
+  /// Value warm-up (the critic burn-in of residual policy learning, Silver et al. 2018): the updates of the
+  /// rollouts that end before this many episodes have finished train the value function only, the actor (mean
+  /// and std) frozen, so a policy that starts good (a residual on a strong rule) is not moved by advantages of
+  /// an untrained critic. 0: off (every update trains both).
+  int value_warmup_episodes = 0;
 };
 
 // Defaults = configs/brnn.yaml (tuned on 3v1_fan); `train` without --config uses them.
