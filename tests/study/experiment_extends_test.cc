@@ -101,6 +101,25 @@ TEST_F(ExperimentExtendsTest, ChildKeysMergeOverTheBase) {
   EXPECT_EQ(LoadExperimentConfig((dir_ / "two_seeds.yaml").string()).Resolved(), base.Resolved());
 }
 
+// Dropping a method that is not the last one keeps every other entry as it was, in order (the entries are
+// yaml-cpp nodes, whose assignment rebinds shared data: erasing by shifting them once duplicated the later ones).
+TEST_F(ExperimentExtendsTest, DroppingTheFirstMethodKeepsTheOthersInOrder) {
+  Write("drop_first.yaml", "extends: base.yaml\nmethods: [{name: brnn, drop: true}, {name: pn, algo: pn}]\n");
+  const ExperimentConfig c = LoadExperimentConfig((dir_ / "drop_first.yaml").string());
+  ASSERT_EQ(c.methods.size(), 3u);
+  EXPECT_EQ(c.methods[0].name, "maddpg");
+  EXPECT_EQ(c.methods[0].algo, "maddpg");
+  EXPECT_EQ(c.methods[0].config.steps_per_update, 8);
+  EXPECT_EQ(c.methods[1].name, "heuristic");
+  EXPECT_EQ(c.methods[1].algo, "heuristic");
+  EXPECT_EQ(c.methods[2].name, "pn");
+  Write("drop_middle.yaml", "extends: base.yaml\nmethods: [{name: maddpg, drop: true}]\n");
+  const ExperimentConfig m = LoadExperimentConfig((dir_ / "drop_middle.yaml").string());
+  ASSERT_EQ(m.methods.size(), 2u);
+  EXPECT_EQ(m.methods[0].name, "brnn");
+  EXPECT_EQ(m.methods[1].name, "heuristic");
+}
+
 TEST_F(ExperimentExtendsTest, ErrorsNameTheFileTheKeyCameFrom) {
   // A bad key in the base is named in the base, one in the child in the child.
   Write("bad_base.yaml", "extends: base.yaml\neval: {episodes: 0}\n");

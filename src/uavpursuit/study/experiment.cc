@@ -222,7 +222,13 @@ void MergeMethods(YAML::Node merged, const YAML::Node& over, const std::string& 
         throw InputError(label + ": " + key + ".name = " + name + ": no such method to drop (base methods: " + names +
                          ")");
       }
-      entries.erase(it);
+      // Not entries.erase(it): shifting the later entries down assigns YAML::Nodes, and a Node's assignment
+      // rebinds the data it shares with the others (they came out duplicated). Copies only, then a swap.
+      std::vector<YAML::Node> kept;
+      kept.reserve(entries.size() - 1);
+      for (auto b = entries.begin(); b != entries.end(); ++b)
+        if (b != it) kept.push_back(*b);
+      entries.swap(kept);
       origins->Erase(origin_key);
     } else if (it != entries.end()) {
       origins->Add(origin_key, label, *it);
