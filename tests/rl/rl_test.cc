@@ -115,6 +115,54 @@ TEST(LearnerTest, NonFiniteLossThrowsBeforeChangingWeights) {
   }
 }
 
+// Overlapped training computes an update's TD target ahead (ReplayUpdateWork::RunAhead, on the acting thread)
+// while the update before it runs — only when that one is critic-only, since only an actor update's soft
+// updates change the target networks. The target taken before a critic-only update gives the sequential run's
+// networks bit for bit; taken before an actor update it would not (what the rule guards against).
+TEST(LearnerTest, TdTargetAheadOfACriticOnlyUpdateIsTheSequentialOne) {
+  torch::set_num_threads(1);
+  const int D = env::ObservationDim(3, 1);
+  auto batch = [D](uint64_t seed) {
+    torch::manual_seed(seed);
+    Batch b;
+    b.obs = torch::rand({32, 3, D}) * 2 - 1;
+    b.obs.select(2, kAliveFeature).fill_(1.0);
+    b.next_obs = torch::rand({32, 3, D}) * 2 - 1;
+    b.next_obs.select(2, kAliveFeature).fill_(1.0);
+    b.act = torch::rand({32, 3, 3}) * 2 - 1;
+    b.rew = torch::rand({32, 3});
+    b.terminated = (torch::rand({32}) > 0.9).to(torch::kFloat32);
+    return b;
+  };
+  const Batch b0 = batch(1), b1 = batch(2), b2 = batch(3);
+  for (const std::string algo : {"brnn", "maddpg"}) {
+    for (const bool sbs : {false, true}) {
+      // Updates: b0 (actor, so the targets have moved once), b1 (critic-only or actor), b2 (actor), b1 (actor).
+      auto params_after = [&](bool first_actor, bool ahead) {
+        TrainConfig cfg = DefaultTrainConfig(algo);
+        cfg.net = {16, 8};
+        cfg.parallel_actor_critic = sbs;
+        Rng rng(1);
+        auto learner = MakeOffPolicyLearner(cfg, 3, 1, rng);
+        learner->Update(b0, true, 1.0, 1);
+        const torch::Tensor y = ahead ? learner->TdTargetNow(b2) : torch::Tensor();
+        learner->Update(b1, first_actor, 1.0, 2);
+        learner->UpdateWithTarget(b2, true, 1.0, 3, y);
+        learner->Update(b1, true, 1.0, 4);  // its actor step follows the critic b2's target trained
+        std::vector<torch::Tensor> flat;
+        for (const auto& p : learner->actor().parameters()) flat.push_back(p.detach().flatten().clone());
+        learner->SyncActing();
+        flat.push_back(learner->Act(b0.obs).flatten());
+        return torch::cat(flat);
+      };
+      const std::string what = algo + (sbs ? " side by side" : "");
+      EXPECT_TRUE(torch::equal(params_after(false, true), params_after(false, false))) << what;
+      EXPECT_FALSE(torch::equal(params_after(true, true), params_after(true, false)))
+          << what << ": a target taken before an actor update is not stale: the test does not test it";
+    }
+  }
+}
+
 // parallel_actor_critic: the actor follows the critic as it was before the update's critic step. With the
 // critic's learning rate 0 (its step changes nothing) that is the sequential update, to float rounding; with
 // the critic learning, the actors part (the order is real). Two update threads: the same bits.

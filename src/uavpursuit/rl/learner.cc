@@ -74,14 +74,27 @@ class ReplayUpdateWork : public UpdateWork {
   }
   void Run() override {
     for (size_t u = 0; u < batches_.size(); ++u) {
+      const torch::Tensor y = u < targets_.size() ? targets_[u] : torch::Tensor();
       const UpdateStats st =
-          learner_->Update(batches_[u], actor_[u] != 0, lr_factor_, first_step_ + static_cast<int64_t>(u));
+          learner_->UpdateWithTarget(batches_[u], actor_[u] != 0, lr_factor_, first_step_ + static_cast<int64_t>(u), y);
       if (st.detailed) detailed_ = st;
       ++done_;
     }
   }
   UpdateCounts scheduled() const override { return Counts(batches_.size()); }
   UpdateCounts applied() const override { return Counts(done_); }
+  // While `previous` runs: the TD targets of this work's leading updates, when nothing before them can change the
+  // target networks — `previous` holds no actor update (critic-only updates leave the targets alone) and
+  // neither do this work's updates before them. With actor_delay 2 that is the TD target of every actor update.
+  // Same operations on the same networks and batch as in Update, so the same values.
+  void RunAhead(const UpdateWork& previous) override {
+    const auto* prev = dynamic_cast<const ReplayUpdateWork*>(&previous);
+    if (prev == nullptr || prev->learner_ != learner_ || prev->scheduled().actor > 0) return;
+    for (size_t u = 0; u < batches_.size(); ++u) {
+      targets_.push_back(learner_->TdTargetNow(batches_[u]));
+      if (actor_[u] != 0) break;  // its soft updates change the targets of the updates after it
+    }
+  }
   // One learner.csv row when this work held an update of step k * kReplayStatsEvery: that update's statistics.
   std::vector<std::pair<std::string, double>> diagnostics() const override {
     if (!detailed_.detailed) return {};
@@ -103,6 +116,7 @@ class ReplayUpdateWork : public UpdateWork {
   OffPolicyLearner* learner_;
   std::vector<Batch> batches_;
   std::vector<char> actor_;  // update the actor in update k?
+  std::vector<torch::Tensor> targets_;  // RunAhead's TD targets of the leading updates (may be empty)
   double lr_factor_;
   int64_t first_step_;       // update step number of batches_[0]
   size_t done_ = 0;          // updates applied (a NonFiniteLoss stops the block)
@@ -246,17 +260,20 @@ class DeterministicActorCritic : public OffPolicyLearner {
 
   ReplayBuffer& replay() override { return replay_; }
 
-  UpdateStats Update(const Batch& b, bool update_actor, double lr_factor, int64_t step) override {
+  torch::Tensor TdTargetNow(const Batch& b) override {
+    return TdTarget(b, (b.next_obs.select(2, kAliveFeature) > 0.5).to(torch::kFloat32));
+  }
+
+  UpdateStats UpdateWithTarget(const Batch& b, bool update_actor, double lr_factor, int64_t step,
+                               const torch::Tensor& td_target) override {
     UpdateStats st;
     st.detailed = step % kReplayStatsEvery == 0;
     SetLearningRate(critic_opt_, cfg_.lr_critic * lr_factor);
     SetLearningRate(actor_opt_, cfg_.lr_actor * lr_factor);
     if (critic2_opt_) SetLearningRate(*critic2_opt_, cfg_.lr_critic * lr_factor);
-    if (cfg_.parallel_actor_critic && update_actor) return UpdateSideBySide(b, step, st);
+    if (cfg_.parallel_actor_critic && update_actor) return UpdateSideBySide(b, step, st, td_target);
     const torch::Tensor alive = (b.obs.select(2, kAliveFeature) > 0.5).to(torch::kFloat32);           // [B, N]
-    const torch::Tensor alive_next = (b.next_obs.select(2, kAliveFeature) > 0.5).to(torch::kFloat32);  // [B, N]
-
-    const torch::Tensor y = TdTarget(b, alive_next);
+    const torch::Tensor y = td_target.defined() ? td_target : TdTargetNow(b);
     // Message dropout: one block mask for the critic regression (both critics), one for the actor's forward.
     const torch::Tensor critic_mask = DropoutMask(b.obs.size(0), b.obs.size(1));
     st.critic_loss = CriticStep(critic_, critic_opt_, b, y, alive, "critic", step, critic_mask, &st);
@@ -305,7 +322,7 @@ class DeterministicActorCritic : public OffPolicyLearner {
   // autograd::grad for the actor's parameters only, so nothing flows into the critic's weights while the other
   // task differentiates them. Message dropout draws the critic's mask, then the actor's, as the sequential
   // update; every loss is checked before any network steps.
-  UpdateStats UpdateSideBySide(const Batch& b, int64_t step, UpdateStats st) {
+  UpdateStats UpdateSideBySide(const Batch& b, int64_t step, UpdateStats st, const torch::Tensor& td_target) {
     const int64_t M = b.obs.size(0), N = b.obs.size(1);
     torch::Tensor alive, count;
     {
@@ -321,7 +338,7 @@ class DeterministicActorCritic : public OffPolicyLearner {
     double critic_loss = 0, critic2_loss = 0, actor_loss = 0, q_sum = 0, y_sum = 0, saturated = 0;
     RunTasks(2, [&](int task) {
       if (task == 0) {  // the critic(s): TD target and regression gradient
-        const torch::Tensor y = TdTarget(b, (b.next_obs.select(2, kAliveFeature) > 0.5).to(torch::kFloat32));
+        const torch::Tensor y = td_target.defined() ? td_target : TdTargetNow(b);
         if (st.detailed) y_sum = (y * alive).sum().item<double>();
         critic_grads = CriticGrads(critic_, critic_params, b, y, alive, count, critic_mask, &critic_loss,
                                    st.detailed ? &q_sum : nullptr);

@@ -121,6 +121,10 @@ class UpdateWork {
   /// Named statistics of the work done (read after Run returned), one row of the run's learner.csv; the
   /// same names in the same order every time. Empty (the default): the learner logs none.
   virtual std::vector<std::pair<std::string, double>> diagnostics() const { return {}; }
+  /// Overlapped training: part of this work done ahead, on the calling (acting) thread, while `previous` (the
+  /// work prepared before this one) still runs on the learner thread — only what `previous` cannot change, so
+  /// Run() then gives the same results as without it. The default does nothing.
+  virtual void RunAhead(const UpdateWork& previous) { (void)previous; }
 };
 
 class Learner {
@@ -193,7 +197,16 @@ class OffPolicyLearner : public Learner {
  public:
   /// One critic update and, if `update_actor`, one actor update plus target soft updates. `lr_factor` scales both
   /// learning rates (phased lr decay). Throws NonFiniteLoss naming `step`.
-  virtual UpdateStats Update(const Batch& batch, bool update_actor, double lr_factor, int64_t step) = 0;
+  UpdateStats Update(const Batch& batch, bool update_actor, double lr_factor, int64_t step) {
+    return UpdateWithTarget(batch, update_actor, lr_factor, step, torch::Tensor());
+  }
+  /// Update with the batch's TD target given (TdTargetNow's, computed while the target networks were as they are
+  /// at this update), or undefined: computed here.
+  virtual UpdateStats UpdateWithTarget(const Batch& batch, bool update_actor, double lr_factor, int64_t step,
+                                       const torch::Tensor& td_target) = 0;
+  /// The TD target an update of `batch` regresses on, from the target networks as they are now (no grad). Only
+  /// an actor update changes them (its soft updates).
+  virtual torch::Tensor TdTargetNow(const Batch& batch) = 0;
   virtual ReplayBuffer& replay() = 0;
 };
 

@@ -441,13 +441,21 @@ void Run::Learn(TrainResult::Split* split) {
   // act meanwhile with the policy of the work before (synced here, after waiting for it).
   if (!learner_->UpdateDue(Clock())) return;
   if (worker_) {
+    // The next work is prepared (its minibatches sampled) before waiting for the one in flight — the same draws
+    // from the same replay as after it: the learner thread neither samples nor adds — so that while the acting
+    // thread would only wait, it can do the part of the next work the running one cannot change (RunAhead).
+    std::unique_ptr<UpdateWork> next;
+    {
+      ScopedTimer timer(&split->replay_s);
+      next = learner_->PrepareUpdate(Clock());
+    }
     {
       ScopedTimer timer(&split->update_s);
+      if (inflight_) next->RunAhead(*inflight_);
       WaitWork();
       learner_->SyncActing();
     }
-    ScopedTimer timer(&split->replay_s);
-    inflight_ = learner_->PrepareUpdate(Clock());
+    inflight_ = std::move(next);
     st_.updates = st_.updates + inflight_->scheduled();
     worker_->Submit([work = inflight_.get()] { work->Run(); });
     return;
