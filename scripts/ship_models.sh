@@ -6,7 +6,7 @@
 # The manifest's source revision is the one the run's done.json records (experiment runs record the binaries
 # that trained them); TRAIN_REV=<commit> overrides it, and runs from before that record fall back to HEAD
 # with a warning. NOTE="..." adds a
-# free-text note to every manifest (e.g. how the wall time was measured); ALGO=brnn|maddpg ships only that
+# free-text note to every manifest (e.g. how the wall time was measured); ALGO=<learner> (brnn, maddpg, mappo, mappo_brnn) ships only that
 # learner's policies, SCENARIO=<name> only that scenario's. MODELS_DIR (default models), BIN (default
 # build/uavpursuit) and EVAL_EPISODES (default
 # 1000) are for tests.
