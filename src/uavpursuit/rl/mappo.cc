@@ -499,12 +499,7 @@ class MappoLearner : public Learner, public PpoUpdater {
           if (cfg_.grad_clip > 0) torch::nn::utils::clip_grad_norm_(ActorParameters(), cfg_.grad_clip);
           actor_opt_.step();
         },
-        [&] {
-          critic_opt_.zero_grad();
-          value_loss.backward();
-          if (cfg_.grad_clip > 0) torch::nn::utils::clip_grad_norm_(critic_->parameters(), cfg_.grad_clip);
-          critic_opt_.step();
-        });
+        [&] { StepCritic(value_loss); });
     return stats;
   }
 
@@ -517,11 +512,16 @@ class MappoLearner : public Learner, public PpoUpdater {
     CheckFiniteLoss(value_loss, "value", step);
     stats.value_loss = value_loss.item<double>();
     norm_ = norm;
+    StepCritic(value_loss);
+    return stats;
+  }
+
+  // The value function's gradient step on its (checked) loss: backward, clip, Adam.
+  void StepCritic(const torch::Tensor& value_loss) {
     critic_opt_.zero_grad();
     value_loss.backward();
     if (cfg_.grad_clip > 0) torch::nn::utils::clip_grad_norm_(critic_->parameters(), cfg_.grad_clip);
     critic_opt_.step();
-    return stats;
   }
 
   // ppo.batch_parts > 1: the minibatch cut into `n_parts` contiguous parts; each part's share of the losses
