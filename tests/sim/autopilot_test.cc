@@ -218,6 +218,7 @@ TEST(AutopilotTest, SpeedHoldRaisesNxWhenSlowLowersWhenFast) {
 std::vector<StepKernel> Kernels() {
   std::vector<StepKernel> k = {StepKernel::kScalar, StepKernel::kAuto};
   if (StepKernelAvailable(StepKernel::kAvx)) k.push_back(StepKernel::kAvx);
+  if (StepKernelAvailable(StepKernel::kAvx512)) k.push_back(StepKernel::kAvx512);
   return k;
 }
 
@@ -247,6 +248,44 @@ TEST(FastAtan2ManyTest, EveryKernelBitwiseEqualToScalarIncludingSpecialValues) {
     }
     EXPECT_EQ(bad, 0);
   }
+}
+
+TEST(FastSinCosManyTest, EveryKernelBitwiseEqualToScalarIncludingSpecialValues) {
+  // Special values (signed zeros, the +-1e6 edge of the fast path, huge, infinite, NaN), multiples of pi/4
+  // on both sides (every quadrant and the rounding ties), then random angles of every magnitude; every
+  // count from 0 to 20 (tails of both vector widths) and one long array.
+  const double inf = std::numeric_limits<double>::infinity(), nan = std::numeric_limits<double>::quiet_NaN();
+  std::vector<double> a = {0.0, -0.0, 1e-310, -1e-310, 999999.99, -999999.99, 1e6, -1e6, 3e7, -1e300, inf, -inf, nan};
+  for (int k = -40; k <= 40; ++k) a.push_back(k * kPi / 4);
+  Rng rng(11);
+  for (int i = 0; i < 3001; ++i) a.push_back(rng.Uniform(-1, 1) * std::pow(10.0, rng.Uniform(-8, 5)));
+  int checked = 0;
+  for (StepKernel k : Kernels()) {
+    for (int n = 0; n <= 20; ++n) {
+      for (int start : {0, 5, 17}) {
+        std::vector<double> s(n, -7), c(n, -7);
+        FastSinCosMany(n, a.data() + start, s.data(), c.data(), k);
+        for (int i = 0; i < n; ++i) {
+          double rs, rc;
+          FastSinCos(a[start + i], &rs, &rc);
+          ASSERT_TRUE((SameBits(s[i], rs) || (std::isnan(s[i]) && std::isnan(rs))) &&
+                      (SameBits(c[i], rc) || (std::isnan(c[i]) && std::isnan(rc))))
+              << "kernel " << static_cast<int>(k) << " n " << n << " angle " << a[start + i];
+          ++checked;
+        }
+      }
+    }
+    std::vector<double> s(a.size()), c(a.size());
+    FastSinCosMany(static_cast<int>(a.size()), a.data(), s.data(), c.data(), k);
+    for (size_t i = 0; i < a.size(); ++i) {
+      double rs, rc;
+      FastSinCos(a[i], &rs, &rc);
+      EXPECT_TRUE((SameBits(s[i], rs) || (std::isnan(s[i]) && std::isnan(rs))) &&
+                  (SameBits(c[i], rc) || (std::isnan(c[i]) && std::isnan(rc))))
+          << "kernel " << static_cast<int>(k) << " angle " << a[i];
+    }
+  }
+  EXPECT_GT(checked, 1000);
 }
 
 TEST(AutopilotManyTest, EveryKernelBitwiseEqualToOneUavAtATime) {

@@ -235,6 +235,7 @@ void TwoTestTypes(UavType types[2]) {
 std::vector<StepKernel> KernelsToCompare() {
   std::vector<StepKernel> kernels = {StepKernel::kScalar, StepKernel::kAuto};
   if (StepKernelAvailable(StepKernel::kAvx)) kernels.push_back(StepKernel::kAvx);
+  if (StepKernelAvailable(StepKernel::kAvx512)) kernels.push_back(StepKernel::kAvx512);
   return kernels;
 }
 
@@ -328,6 +329,42 @@ TEST(DynamicsTest, FromCartesianClampedManyBitwiseEqualPerUav) {
     }
   }
   EXPECT_GT(clamped, 100);  // the clamps were exercised
+}
+
+TEST(DynamicsTest, PrepareAndConvertManyBitwiseEqualPerUav) {
+  // 0..64 UAVs of two types, controls beyond every limit: each prepared control and Cartesian state equals
+  // Prepare and ToCartesian on that UAV alone, for every kernel.
+  UavType types[2];
+  TwoTestTypes(types);
+  Rng rng(5);
+  for (int n = 0; n <= 64; n += (n < 10 ? 1 : 9)) {
+    std::vector<const UavType*> tp(n);
+    std::vector<UavState> st(n);
+    std::vector<const UavState*> sp(n);
+    std::vector<Control> u(n);
+    std::vector<double> sin_max(n);
+    for (int k = 0; k < n; ++k) {
+      tp[k] = &types[k % 2];
+      st[k].x_m = rng.Uniform(-5000, 5000), st[k].y_m = rng.Uniform(-5000, 5000), st[k].z_m = rng.Uniform(0, 3000);
+      st[k].v_mps = rng.Uniform(30, 90);
+      st[k].gamma_rad = rng.Uniform(-0.6, 0.6);
+      st[k].psi_rad = k % 9 == 4 ? kPi : rng.Uniform(-kPi, kPi);
+      sp[k] = &st[k];
+      u[k] = Control{rng.Uniform(-3, 3), rng.Uniform(-12, 12), rng.Uniform(-3.5, 3.5)};
+      sin_max[k] = std::sin(tp[k]->max_gamma_rad);
+    }
+    for (StepKernel kernel : KernelsToCompare()) {
+      std::vector<CartesianState> cart(n);
+      std::vector<PreparedControl> prep(n);
+      PrepareAndConvertMany(n, tp.data(), sp.data(), u.data(), sin_max.data(), cart.data(), prep.data(), kernel);
+      for (int k = 0; k < n; ++k) {
+        const CartesianState want_c = ToCartesian(st[k]);
+        const PreparedControl want_p = Prepare(*tp[k], u[k]);
+        EXPECT_EQ(std::memcmp(&cart[k], &want_c, sizeof want_c), 0) << "n " << n << " uav " << k;
+        EXPECT_EQ(std::memcmp(&prep[k], &want_p, sizeof want_p), 0) << "n " << n << " uav " << k;
+      }
+    }
+  }
 }
 
 TEST(DynamicsTest, ClampControlClampsEveryComponent) {

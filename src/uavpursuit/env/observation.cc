@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "uavpursuit/common/error.h"
+#include "uavpursuit/sim/autopilot.h"  // FastSinCosMany
 #include "uavpursuit/sim/fast_math.h"
 
 namespace uavpursuit::env {
@@ -67,7 +68,19 @@ ObservationContext::ObservationContext(const Scenario& scenario, const EnvState&
       mate_proximity_m(20.0 * std::max(scenario.collision_radius_m, 5.0)) {
   const int n = static_cast<int>(env_state.uav.size());
   UAVP_DCHECK(n <= PursuitEnv::kMaxUavs);
-  for (int k = 0; k < n; ++k) KinematicsOf(env_state.uav[k], &kin[k]);
+  // KinematicsOf for every UAV, the sines and cosines in one call (flight-path angles [0, n), headings [n, 2n)).
+  double a[2 * PursuitEnv::kMaxUavs] = {}, sn[2 * PursuitEnv::kMaxUavs], cs[2 * PursuitEnv::kMaxUavs];
+  for (int k = 0; k < n; ++k) a[k] = env_state.uav[k].gamma_rad, a[n + k] = env_state.uav[k].psi_rad;
+  sim::FastSinCosMany(2 * n, a, sn, cs);
+  for (int k = 0; k < n; ++k) {
+    const sim::UavState& q = env_state.uav[k];
+    UavKinematics& c = kin[k];
+    const double sg = sn[k], cg = cs[k];
+    c.sin_psi = sn[n + k], c.cos_psi = cs[n + k];
+    c.v_W[0] = q.v_mps * cg * c.cos_psi;
+    c.v_W[1] = q.v_mps * cg * c.sin_psi;
+    c.v_W[2] = q.v_mps * sg;
+  }
 }
 
 void OwnFeatures(const ObservationContext& ctx, int i, float* o) {

@@ -245,6 +245,7 @@ void PursuitEnv::BeginStep(const float* actions) {
   sim::AutopilotCommand cmds[kMaxUavs];
   sim::Control controls[kMaxUavs];
   int who[kMaxUavs];
+  double dir_angles[2 * kMaxUavs];
   int m = 0;
   for (int i = 0; i < n_p_; ++i) {
     prev_dist_[i] = state_.target_dist_m[i];
@@ -263,12 +264,25 @@ void PursuitEnv::BeginStep(const float* actions) {
     const double a2 = std::clamp(static_cast<double>(a[kActionSpeed]), -1.0, 1.0);
     const sim::UavType& t = sc.pursuer_type;
     sim::AutopilotCommand& c = cmds[m];
-    sim::DirectionFromHeadingOffset(s, a0 * kMaxHeadingOffset_rad, a1 * t.max_gamma_rad, &c.dx, &c.dy, &c.dz);
+    // The commanded direction (sim::DirectionFromHeadingOffset), its sines and cosines below for all at once.
+    dir_angles[m] = a1 * t.max_gamma_rad;
+    dir_angles[n_p_ + m] = s.psi_rad + a0 * kMaxHeadingOffset_rad;
     c.speed_mps = t.min_speed_mps + 0.5 * (a2 + 1.0) * (t.max_speed_mps - t.min_speed_mps);
     c.max_nz = t.max_nz;
     types[m] = &t;
     states[m] = &s;
     who[m++] = i;
+  }
+  if (m > 0) {
+    // Gammas in [0, m), headings in [m, 2m) of one call.
+    std::copy_n(dir_angles + n_p_, m, dir_angles + m);
+    double sn[2 * kMaxUavs], cs[2 * kMaxUavs];
+    sim::FastSinCosMany(2 * m, dir_angles, sn, cs);
+    for (int q = 0; q < m; ++q) {
+      cmds[q].dx = cs[q] * cs[m + q];
+      cmds[q].dy = cs[q] * sn[m + q];
+      cmds[q].dz = sn[q];
+    }
   }
   for (int j = 0; j < n_e_; ++j) {
     const int k = n_p_ + j;
@@ -281,11 +295,25 @@ void PursuitEnv::BeginStep(const float* actions) {
   sim::AutopilotMany(m, types, gains_, states, cmds, dt_dec, controls);
   for (int q = 0; q < m; ++q) state_.control[who[q]] = controls[q];
   std::fill(captured_by_.begin(), captured_by_.end(), -1);
+  // sim::Prepare and sim::ToCartesian of every moving UAV, in one batched call.
+  const double sin_max_gamma[2] = {std::sin(sc.pursuer_type.max_gamma_rad), std::sin(evader_type_.max_gamma_rad)};
+  double sin_max[kMaxUavs];
+  sim::CartesianState carts[kMaxUavs];
+  sim::PreparedControl preps[kMaxUavs];
+  m = 0;
   for (int k = 0; k < n_p_ + n_e_; ++k) {
     moving_[k] = state_.status[k] == Status::kActive;
     if (!moving_[k]) continue;
-    prepared_[k] = sim::Prepare(k < n_p_ ? sc.pursuer_type : evader_type_, state_.control[k]);
-    cart_[k] = sim::ToCartesian(state_.uav[k]);
+    types[m] = k < n_p_ ? &sc.pursuer_type : &evader_type_;
+    states[m] = &state_.uav[k];
+    controls[m] = state_.control[k];
+    sin_max[m] = sin_max_gamma[k < n_p_ ? 0 : 1];
+    who[m++] = k;
+  }
+  sim::PrepareAndConvertMany(m, types, states, controls, sin_max, carts, preps);
+  for (int q = 0; q < m; ++q) {
+    prepared_[who[q]] = preps[q];
+    cart_[who[q]] = carts[q];
   }
   // The substeps (CollectSubstep -> sim::StepCartesianMany -> FinishSubstep) then integrate these Cartesian
   // states; positions are written back every substep for the rule checks, speed and angles in EndStep.

@@ -2,6 +2,7 @@
 
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/sim/fast_math.h"
+#include "uavpursuit/sim/simd.h"
 
 #include <algorithm>
 #include <cmath>
@@ -20,61 +21,135 @@ void DirectionFromHeadingOffset(const UavState& s, double dpsi_rad, double gamma
 
 namespace {
 
-#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
+#ifdef UAVP_HAVE_SIMD_KERNELS
 #define UAVP_HAVE_AVX_ATAN2 1
-// FastAtan2 in 4 lanes: the same IEEE operations in the same order (both branches computed, then selected;
-// no FMA in the target), so every lane is bitwise equal to the scalar function. Lanes whose inputs are not
-// finite or are both zero take the scalar function (libm's special cases).
-typedef double VD4 __attribute__((vector_size(32)));
-typedef long long VL4 __attribute__((vector_size(32)));
+// FastAtan2 and FastSinCos in 4 (AVX) or 8 (AVX-512) lanes: the same IEEE operations in the same order
+// (both branches computed, then selected), so every lane is bitwise equal to the scalar function (simd.h).
+// Lanes whose inputs take the scalar functions' special cases (libm) take the scalar function. A tail
+// shorter than a vector is padded rather than computed one by one.
+using simd::LoadPadded;
+using simd::Splat;
+using simd::SqrtV;
+using simd::StorePartial;
 
-__attribute__((target("avx"))) inline VD4 Splat4(double v) { return VD4{v, v, v, v}; }
-
-__attribute__((target("avx"))) void FastAtan2ManyAvx(int n, const double* y, const double* x, double* out) {
+template <class VD>
+inline VD Atan2Lanes(VD vy, VD vx) {
   constexpr double kPi = 3.14159265358979323846, kHalfPi = 1.57079632679489661923;
-  const VD4 one = Splat4(1.0), zero = Splat4(0.0);
-  const VL4 abs_mask = {0x7fffffffffffffffLL, 0x7fffffffffffffffLL, 0x7fffffffffffffffLL, 0x7fffffffffffffffLL};
-  int base = 0;
-  for (; base + 4 <= n; base += 4) {
-    VD4 vx, vy;
-    __builtin_memcpy(&vx, x + base, sizeof vx);
-    __builtin_memcpy(&vy, y + base, sizeof vy);
-    const VD4 ax = (VD4)((VL4)vx & abs_mask), ay = (VD4)((VL4)vy & abs_mask);
-    const VL4 swap = ay > ax;
-    const VD4 t = swap ? ax / ay : ay / ax;
-    const VD4 t1 = t / (one + __builtin_ia32_sqrtpd256(one + t * t));
-    const VD4 t2 = t1 / (one + __builtin_ia32_sqrtpd256(one + t1 * t1));
-    const VD4 u = t2 * t2;
-    const VD4 series =
-        t2 * (one + u * (Splat4(-1.0 / 3) + u * (Splat4(1.0 / 5) + u * (Splat4(-1.0 / 7) + u * (Splat4(1.0 / 9) +
-        u * (Splat4(-1.0 / 11) + u * (Splat4(1.0 / 13) + u * (Splat4(-1.0 / 15) + u * (Splat4(1.0 / 17) +
-        u * (Splat4(-1.0 / 19) + u * (Splat4(1.0 / 21) + u * (Splat4(-1.0 / 23) + u * Splat4(1.0 / 25)))))))))))));
-    VD4 a = Splat4(4.0) * series;
-    a = swap ? Splat4(kHalfPi) - a : a;
-    a = (vx < zero) ? Splat4(kPi) - a : a;
-    a = (vy < zero) ? -a : a;
-    __builtin_memcpy(out + base, &a, sizeof a);
-    for (int l = 0; l < 4; ++l) {
+  typedef long long VL __attribute__((vector_size(sizeof(VD))));
+  const VD one = Splat<VD>(1.0), zero = Splat<VD>(0.0);
+  const VL abs_mask = (VL)Splat<VD>(0.0) | 0x7fffffffffffffffLL;
+  const VD ax = (VD)((VL)vx & abs_mask), ay = (VD)((VL)vy & abs_mask);
+  const VL swap = ay > ax;
+  const VD t = swap ? ax / ay : ay / ax;
+  const VD t1 = t / (one + SqrtV(one + t * t));
+  const VD t2 = t1 / (one + SqrtV(one + t1 * t1));
+  const VD u = t2 * t2;
+  const VD series =
+      t2 * (one + u * (Splat<VD>(-1.0 / 3) + u * (Splat<VD>(1.0 / 5) + u * (Splat<VD>(-1.0 / 7) +
+      u * (Splat<VD>(1.0 / 9) + u * (Splat<VD>(-1.0 / 11) + u * (Splat<VD>(1.0 / 13) + u * (Splat<VD>(-1.0 / 15) +
+      u * (Splat<VD>(1.0 / 17) + u * (Splat<VD>(-1.0 / 19) + u * (Splat<VD>(1.0 / 21) + u * (Splat<VD>(-1.0 / 23) +
+      u * Splat<VD>(1.0 / 25)))))))))))));
+  VD a = Splat<VD>(4.0) * series;
+  a = swap ? Splat<VD>(kHalfPi) - a : a;
+  a = (vx < zero) ? Splat<VD>(kPi) - a : a;
+  return (vy < zero) ? -a : a;
+}
+
+template <class VD>
+inline void FastAtan2Lanes(int n, const double* y, const double* x, double* out) {
+  constexpr int kL = simd::kLanes<VD>;
+  for (int base = 0; base < n; base += kL) {
+    const int lanes = std::min(kL, n - base);
+    StorePartial(Atan2Lanes(LoadPadded<VD>(y + base, lanes, 1.0), LoadPadded<VD>(x + base, lanes, 1.0)), lanes,
+                 out + base);
+    for (int l = 0; l < lanes; ++l) {
       const double xl = x[base + l], yl = y[base + l];
       if (!(std::isfinite(xl) && std::isfinite(yl)) || (xl == 0 && yl == 0)) out[base + l] = FastAtan2(yl, xl);
     }
   }
-  for (; base < n; ++base) out[base] = FastAtan2(y[base], x[base]);
 }
 
-bool CpuHasAvxForAtan2() {
-  static const bool has = __builtin_cpu_supports("avx");
-  return has;
+// FastSinCos lane by lane: (long)(q +- 0.5) is the truncation of q +- 0.5 (exact for |a| < 1e6), k & 3 is
+// k - 4 floor(k / 4) (exact on integers), the rest the same operations in the same order.
+template <class VD>
+inline void SinCosLanes(VD a, VD* s, VD* c) {
+  const VD zero = Splat<VD>(0.0), half = Splat<VD>(0.5);
+  const VD q = a * Splat<VD>(0.63661977236758134308);
+  const VD kd = simd::TruncV(q >= zero ? q + half : q - half);
+  const VD r = (a - kd * Splat<VD>(1.5707963267948966)) - kd * Splat<VD>(6.123233995736766e-17);
+  const VD r2 = r * r;
+  const VD sr =
+      r * (Splat<VD>(1.0) + r2 * (Splat<VD>(-1.6666666666666666e-01) + r2 * (Splat<VD>(8.3333333333333332e-03) +
+      r2 * (Splat<VD>(-1.9841269841269841e-04) + r2 * (Splat<VD>(2.7557319223985893e-06) +
+      r2 * (Splat<VD>(-2.5052108385441720e-08) + r2 * (Splat<VD>(1.6059043836821613e-10) +
+      r2 * (Splat<VD>(-7.6471637318198164e-13) + r2 * Splat<VD>(2.8114572543455206e-15)))))))));
+  const VD cr =
+      Splat<VD>(1.0) + r2 * (Splat<VD>(-0.5) + r2 * (Splat<VD>(4.1666666666666664e-02) +
+      r2 * (Splat<VD>(-1.3888888888888889e-03) + r2 * (Splat<VD>(2.4801587301587302e-05) +
+      r2 * (Splat<VD>(-2.7557319223985888e-07) + r2 * (Splat<VD>(2.0876756987868100e-09) +
+      r2 * (Splat<VD>(-1.1470745597729725e-11) + r2 * Splat<VD>(4.7794773323873853e-14))))))));
+  const VD quad = kd - Splat<VD>(4.0) * simd::FloorV(kd * Splat<VD>(0.25));
+  const auto q0 = quad == zero, q1 = quad == Splat<VD>(1.0), q2 = quad == Splat<VD>(2.0);
+  *s = q0 ? sr : (q1 ? cr : (q2 ? -sr : -cr));
+  *c = q0 ? cr : (q1 ? -sr : (q2 ? -cr : sr));
 }
+
+template <class VD>
+inline void FastSinCosLanes(int n, const double* a, double* s, double* c) {
+  constexpr int kL = simd::kLanes<VD>;
+  for (int base = 0; base < n; base += kL) {
+    const int lanes = std::min(kL, n - base);
+    VD vs, vc;
+    SinCosLanes(LoadPadded<VD>(a + base, lanes, 0.0), &vs, &vc);
+    StorePartial(vs, lanes, s + base);
+    StorePartial(vc, lanes, c + base);
+    for (int l = 0; l < lanes; ++l) {
+      const double al = a[base + l];
+      if (!(al > -1e6 && al < 1e6)) FastSinCos(al, &s[base + l], &c[base + l]);  // huge or non-finite: libm
+    }
+  }
+}
+
+__attribute__((target("avx"), flatten)) void FastAtan2ManyAvx(int n, const double* y, const double* x,
+                                                               double* out) {
+  FastAtan2Lanes<simd::VD4>(n, y, x, out);
+}
+__attribute__((target("avx512f"), flatten)) void FastAtan2ManyAvx512(int n, const double* y, const double* x,
+                                                                     double* out) {
+  FastAtan2Lanes<simd::VD8>(n, y, x, out);
+}
+__attribute__((target("avx"), flatten)) void FastSinCosManyAvx(int n, const double* a, double* s, double* c) {
+  FastSinCosLanes<simd::VD4>(n, a, s, c);
+}
+__attribute__((target("avx512f"), flatten)) void FastSinCosManyAvx512(int n, const double* a, double* s,
+                                                                      double* c) {
+  FastSinCosLanes<simd::VD8>(n, a, s, c);
+}
+
 #endif
 
 }  // namespace
 
 void FastAtan2Many(int n, const double* y, const double* x, double* out, StepKernel kernel) {
+  UAVP_CHECK(StepKernelAvailable(kernel));  // a forced kernel this CPU/compiler cannot run
 #ifdef UAVP_HAVE_AVX_ATAN2
-  if (kernel != StepKernel::kScalar && n >= 4 && CpuHasAvxForAtan2()) return FastAtan2ManyAvx(n, y, x, out);
+  if (kernel == StepKernel::kAvx512 || (kernel == StepKernel::kAuto && StepKernelAvailable(StepKernel::kAvx512)))
+    return FastAtan2ManyAvx512(n, y, x, out);
+  if (kernel == StepKernel::kAvx || (kernel == StepKernel::kAuto && StepKernelAvailable(StepKernel::kAvx)))
+    return FastAtan2ManyAvx(n, y, x, out);
 #endif
   for (int i = 0; i < n; ++i) out[i] = FastAtan2(y[i], x[i]);
+}
+
+void FastSinCosMany(int n, const double* a, double* s, double* c, StepKernel kernel) {
+  UAVP_CHECK(StepKernelAvailable(kernel));  // a forced kernel this CPU/compiler cannot run
+#ifdef UAVP_HAVE_AVX_ATAN2
+  if (kernel == StepKernel::kAvx512 || (kernel == StepKernel::kAuto && StepKernelAvailable(StepKernel::kAvx512)))
+    return FastSinCosManyAvx512(n, a, s, c);
+  if (kernel == StepKernel::kAvx || (kernel == StepKernel::kAuto && StepKernelAvailable(StepKernel::kAvx)))
+    return FastSinCosManyAvx(n, a, s, c);
+#endif
+  for (int i = 0; i < n; ++i) FastSinCos(a[i], &s[i], &c[i]);
 }
 
 Control Autopilot(const UavType& t, const AutopilotGains& gains, const UavState& s, double dx, double dy,
@@ -88,6 +163,9 @@ Control Autopilot(const UavType& t, const AutopilotGains& gains, const UavState&
   return u;
 }
 
+// GCC 12 warns that ys/xs may reach FastAtan2Many uninitialized; every element it reads (i < 2n) is written.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 void AutopilotMany(int n, const UavType* const* types, const AutopilotGains& gains, const UavState* const* states,
                    const AutopilotCommand* cmds, double dt_decision_s, Control* out, StepKernel kernel) {
   UAVP_CHECK(n >= 0 && n <= kAutopilotMaxBatch);
@@ -106,11 +184,13 @@ void AutopilotMany(int n, const UavType* const* types, const AutopilotGains& gai
   // so a hard turn does not drag the nose up or down and a climb command does not change the heading.
   double ln[kAutopilotMaxBatch], ll[kAutopilotMaxBatch], n_wanted[kAutopilotMaxBatch], sg[kAutopilotMaxBatch];
   double nz_cap[kAutopilotMaxBatch], mu_wanted[kAutopilotMaxBatch];
+  double gam[kAutopilotMaxBatch], cgs[kAutopilotMaxBatch];
+  for (int k = 0; k < n; ++k) gam[k] = states[k]->gamma_rad;
+  FastSinCosMany(n, gam, sg, cgs, kernel);
   for (int k = 0; k < n; ++k) {
     const UavType& t = *types[k];
     const UavState& s = *states[k];
-    double cg;
-    FastSinCos(s.gamma_rad, &sg[k], &cg);
+    const double cg = cgs[k];
     const double gamma_c = std::clamp(angles[k], -0.95 * t.max_gamma_rad, 0.95 * t.max_gamma_rad);
     double dpsi = (h[k] > 1e-9) ? WrapPi(angles[n + k] - s.psi_rad) : 0.0;
     // A command straight behind: turn toward the side the UAV is already banked to.
@@ -153,5 +233,7 @@ void AutopilotMany(int n, const UavType* const* types, const AutopilotGains& gai
     u.nx = std::clamp(sg[k] + gains.speed_gain_ps * (v_cmd - s.v_mps) / kGravity_mps2, t.min_nx, t.max_nx);
   }
 }
+
+#pragma GCC diagnostic pop
 
 }  // namespace uavpursuit::sim

@@ -35,6 +35,9 @@ void AutopilotMany(int n, const UavType* const* types, const AutopilotGains& gai
 /// FastAtan2(y[i], x[i]) for i < n (bitwise equal to the scalar function, vectorised as AutopilotMany).
 void FastAtan2Many(int n, const double* y, const double* x, double* out, StepKernel kernel = StepKernel::kAuto);
 
+/// FastSinCos(a[i], &s[i], &c[i]) for i < n (bitwise equal to the scalar function, vectorised as above).
+void FastSinCosMany(int n, const double* a, double* s, double* c, StepKernel kernel = StepKernel::kAuto);
+
 /// Unit direction from a heading offset (rad, relative to the current heading) and flight-path angle (rad).
 void DirectionFromHeadingOffset(const UavState& s, double dpsi_rad, double gamma_rad, double* dx, double* dy,
                                 double* dz);

@@ -3,6 +3,7 @@
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/sim/autopilot.h"  // FastAtan2Many
 #include "uavpursuit/sim/fast_math.h"
+#include "uavpursuit/sim/simd.h"
 
 #include <algorithm>
 #include <cmath>
@@ -38,6 +39,27 @@ CartesianState ToCartesian(const UavState& s) {
   FastSinCos(s.gamma_rad, &sg, &cg);
   FastSinCos(s.psi_rad, &sp, &cp);
   return CartesianState{{s.x_m, s.y_m, s.z_m}, {s.v_mps * cg * cp, s.v_mps * cg * sp, s.v_mps * sg}};
+}
+
+void PrepareAndConvertMany(int n, const UavType* const* types, const UavState* const* states,
+                           const Control* controls, const double* sin_max_gamma, CartesianState* out_cart,
+                           PreparedControl* out_prep, StepKernel kernel) {
+  UAVP_CHECK(n >= 0 && n <= 64);
+  if (n == 0) return;
+  // Angles: bank angles in [0, n), flight-path angles in [n, 2n), headings in [2n, 3n).
+  double a[192], sn[192], cs[192];
+  Control c[64];
+  for (int k = 0; k < n; ++k) {
+    c[k] = ClampControl(*types[k], controls[k]);
+    a[k] = c[k].mu_rad, a[n + k] = states[k]->gamma_rad, a[2 * n + k] = states[k]->psi_rad;
+  }
+  FastSinCosMany(3 * n, a, sn, cs, kernel);
+  for (int k = 0; k < n; ++k) {
+    out_prep[k] = PreparedControl{c[k].nx, c[k].nz * cs[k], c[k].nz * sn[k], c[k].mu_rad, sin_max_gamma[k]};
+    const UavState& s = *states[k];
+    const double sg = sn[n + k], cg = cs[n + k], sp = sn[2 * n + k], cp = cs[2 * n + k];
+    out_cart[k] = CartesianState{{s.x_m, s.y_m, s.z_m}, {s.v_mps * cg * cp, s.v_mps * cg * sp, s.v_mps * sg}};
+  }
 }
 
 UavState FromCartesian(const CartesianState& c, double mu_rad) {
@@ -187,25 +209,21 @@ void StepCartesianManyScalar(int n, const UavType* const* types, CartesianState*
   }
 }
 
-#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
+#ifdef UAVP_HAVE_SIMD_KERNELS
 #define UAVP_HAVE_AVX_KERNEL 1
-// kLanes UAVs per vector (structure of arrays): the same IEEE operations in the same order as Accel and
-// StepCartesianRaw, one lane per UAV. Only add/sub/mul/div/sqrt are used and the function's target has no
-// FMA, so nothing is contracted and every lane is bitwise equal to the scalar kernel.
-constexpr int kLanes = 4;  // one AVX register per value (8 or 16 lanes measured no faster)
-typedef double VD __attribute__((vector_size(8 * kLanes)));
+// simd::kLanes UAVs per vector (structure of arrays): the same IEEE operations in the same order as Accel,
+// StepCartesianRaw and ClampVelocity, one lane per UAV (bitwise equal, see simd.h). AVX gives 4 lanes,
+// AVX-512 8: on CPUs with 512-bit units the square roots and divisions that bound the RK4 stages run at
+// twice the rate.
+using simd::ClampV;
+using simd::Make;
+using simd::Splat;
+using simd::SqrtV;
 
-__attribute__((target("avx"))) inline VD Splat(double x) {
-  VD v;
-  for (int l = 0; l < kLanes; ++l) v[l] = x;
-  return v;
-}
-
-__attribute__((target("avx"))) inline VD SqrtV(VD x) { return __builtin_ia32_sqrtpd256(x); }
-
-__attribute__((target("avx"))) inline void AccelV(const VD V[3], VD nx, VD ncm, VD nsm, VD A[3]) {
-  const VD one = Splat(1.0);
-  const VD g = Splat(kGravity_mps2);
+template <class VD>
+inline void AccelV(const VD V[3], VD nx, VD ncm, VD nsm, VD A[3]) {
+  const VD one = Splat<VD>(1.0);
+  const VD g = Splat<VD>(kGravity_mps2);
   const VD vh2 = V[0] * V[0] + V[1] * V[1];
   const VD inv_v = one / SqrtV(vh2 + V[2] * V[2]);
   const VD inv_vh = one / SqrtV(vh2);
@@ -217,25 +235,56 @@ __attribute__((target("avx"))) inline void AccelV(const VD V[3], VD nx, VD ncm, 
   A[2] = g * (nx * ez + ncm * cos_g - one);
 }
 
-__attribute__((target("avx"))) void StepCartesianManyAvx(int n, const UavType* const* types,
-                                                          CartesianState* const* states,
-                                                          const PreparedControl* const* controls, double dt) {
-  const VD h2 = Splat(0.5 * dt), dtv = Splat(dt), w = Splat(dt / 6.0), two = Splat(2.0);
-  for (int base = 0; base < n; base += kLanes) {
-    const int lanes = std::min(kLanes, n - base);
-    // Gather (unused lanes fly a harmless level state and are not written back).
-    VD P[3], V1[3], nx, ncm, nsm;
-    for (int l = 0; l < kLanes; ++l) {
-      if (l < lanes) {
-        const CartesianState& c = *states[base + l];
-        const PreparedControl& u = *controls[base + l];
-        for (int i = 0; i < 3; ++i) P[i][l] = c.p_W[i], V1[i][l] = c.v_W[i];
-        nx[l] = u.nx, ncm[l] = u.nz_cos_mu, nsm[l] = u.nz_sin_mu;
-      } else {
-        for (int i = 0; i < 3; ++i) P[i][l] = 0, V1[i][l] = i == 0 ? 60 : 0;
-        nx[l] = 0, ncm[l] = 1, nsm[l] = 0;
-      }
+// ClampVelocity on every lane: the lanes that need no clamp keep their velocity (select, not branch).
+template <class VD>
+inline void ClampVelocityV(VD V[3], VD vmin, VD vmax, VD sin_max) {
+  const VD h2 = V[0] * V[0] + V[1] * V[1];
+  const VD v2 = h2 + V[2] * V[2];
+  const VD vmin2 = vmin * vmin, vmax2 = vmax * vmax;
+  const auto need = (v2 < vmin2) | (v2 > vmax2) | (V[2] * V[2] > sin_max * sin_max * v2);
+  bool any = false;
+  for (int l = 0; l < simd::kLanes<VD>; ++l) any |= need[l] != 0;
+  if (!any) return;
+  const VD zero = Splat<VD>(0.0), one = Splat<VD>(1.0);
+  const VD v = SqrtV(v2);
+  const VD vc = ClampV(v, vmin, vmax);
+  const VD sz = ClampV(V[2] / v, -sin_max, sin_max);
+  const VD hc = vc * SqrtV(one - sz * sz);
+  const VD h = SqrtV(h2);
+  const VD k = h > zero ? hc / h : zero;
+  V[0] = need ? V[0] * k : V[0];
+  V[1] = need ? V[1] * k : V[1];
+  V[2] = need ? vc * sz : V[2];
+}
+
+// What unused lanes fly: a level state within generous limits (never written back).
+const CartesianState kPadState{{0, 0, 0}, {60, 0, 0}};
+const PreparedControl kPadControl{0, 1, 0, 0, 1};
+const UavType kPadType{1, 1000};
+
+template <class VD>
+inline void StepCartesianLanes(int n, const UavType* const* types, CartesianState* const* states,
+                               const PreparedControl* const* controls, double dt) {
+  constexpr int kL = simd::kLanes<VD>;
+  const VD h2 = Splat<VD>(0.5 * dt), dtv = Splat<VD>(dt), w = Splat<VD>(dt / 6.0), two = Splat<VD>(2.0);
+  for (int base = 0; base < n; base += kL) {
+    const int lanes = std::min(kL, n - base);
+    const CartesianState* cs[kL];
+    const PreparedControl* us[kL];
+    const UavType* ts[kL];
+    for (int l = 0; l < kL; ++l) {
+      cs[l] = l < lanes ? states[base + l] : &kPadState;
+      us[l] = l < lanes ? controls[base + l] : &kPadControl;
+      ts[l] = l < lanes ? types[base + l] : &kPadType;
     }
+    VD P[3], V1[3];
+    for (int i = 0; i < 3; ++i) {
+      P[i] = Make<VD>([&](int l) { return cs[l]->p_W[i]; });
+      V1[i] = Make<VD>([&](int l) { return cs[l]->v_W[i]; });
+    }
+    const VD nx = Make<VD>([&](int l) { return us[l]->nx; });
+    const VD ncm = Make<VD>([&](int l) { return us[l]->nz_cos_mu; });
+    const VD nsm = Make<VD>([&](int l) { return us[l]->nz_sin_mu; });
     VD A1[3], A2[3], A3[3], A4[3], V2[3], V3[3], V4v[3];
     AccelV(V1, nx, ncm, nsm, A1);
     for (int i = 0; i < 3; ++i) V2[i] = V1[i] + h2 * A1[i];
@@ -248,16 +297,36 @@ __attribute__((target("avx"))) void StepCartesianManyAvx(int n, const UavType* c
       P[i] += w * (V1[i] + two * V2[i] + two * V3[i] + V4v[i]);
       V1[i] += w * (A1[i] + two * A2[i] + two * A3[i] + A4[i]);
     }
+    ClampVelocityV(V1, Make<VD>([&](int l) { return ts[l]->min_speed_mps; }),
+                   Make<VD>([&](int l) { return ts[l]->max_speed_mps; }),
+                   Make<VD>([&](int l) { return us[l]->sin_max_gamma; }));
     for (int l = 0; l < lanes; ++l) {
       CartesianState& c = *states[base + l];
       for (int i = 0; i < 3; ++i) c.p_W[i] = P[i][l], c.v_W[i] = V1[i][l];
-      ClampVelocity(*types[base + l], *controls[base + l], c.v_W);
     }
   }
 }
 
+__attribute__((target("avx"), flatten)) void StepCartesianManyAvx(int n, const UavType* const* types,
+                                                                   CartesianState* const* states,
+                                                                   const PreparedControl* const* controls,
+                                                                   double dt) {
+  StepCartesianLanes<simd::VD4>(n, types, states, controls, dt);
+}
+
+__attribute__((target("avx512f"), flatten)) void StepCartesianManyAvx512(int n, const UavType* const* types,
+                                                                         CartesianState* const* states,
+                                                                         const PreparedControl* const* controls,
+                                                                         double dt) {
+  StepCartesianLanes<simd::VD8>(n, types, states, controls, dt);
+}
+
 bool CpuHasAvx() {
   static const bool has = __builtin_cpu_supports("avx");
+  return has;
+}
+bool CpuHasAvx512() {
+  static const bool has = __builtin_cpu_supports("avx512f");
   return has;
 }
 #endif
@@ -267,17 +336,20 @@ bool CpuHasAvx() {
 void StepCartesianMany(int n, const UavType* const* types, CartesianState* const* states,
                        const PreparedControl* const* controls, double dt, StepKernel kernel) {
   UAVP_CHECK(n >= 0 && n <= 64);
+  UAVP_CHECK(StepKernelAvailable(kernel));  // a forced kernel this CPU/compiler cannot run
 #ifdef UAVP_HAVE_AVX_KERNEL
-  if (kernel != StepKernel::kScalar && CpuHasAvx()) return StepCartesianManyAvx(n, types, states, controls, dt);
+  if (kernel == StepKernel::kAvx512 || (kernel == StepKernel::kAuto && CpuHasAvx512()))
+    return StepCartesianManyAvx512(n, types, states, controls, dt);
+  if (kernel == StepKernel::kAvx || (kernel == StepKernel::kAuto && CpuHasAvx()))
+    return StepCartesianManyAvx(n, types, states, controls, dt);
 #endif
-  UAVP_CHECK(kernel != StepKernel::kAvx);  // the AVX kernel is not available on this CPU/compiler
   StepCartesianManyScalar(n, types, states, controls, dt);
 }
 
 bool StepKernelAvailable(StepKernel kernel) {
-  if (kernel != StepKernel::kAvx) return true;
+  if (kernel == StepKernel::kScalar || kernel == StepKernel::kAuto) return true;
 #ifdef UAVP_HAVE_AVX_KERNEL
-  return CpuHasAvx();
+  return kernel == StepKernel::kAvx ? CpuHasAvx() : CpuHasAvx512();
 #else
   return false;
 #endif
@@ -310,11 +382,13 @@ UavState StepRk4Raw(const UavState& s, const Control& u, double dt_s) {
   return FromCartesian(c, u.mu_rad);
 }
 
-PreparedControl Prepare(const UavType& t, const Control& u) {
+PreparedControl Prepare(const UavType& t, const Control& u) { return Prepare(t, u, std::sin(t.max_gamma_rad)); }
+
+PreparedControl Prepare(const UavType& t, const Control& u, double sin_max_gamma) {
   const Control c = ClampControl(t, u);
   double sm, cm;
   FastSinCos(c.mu_rad, &sm, &cm);
-  return PreparedControl{c.nx, c.nz * cm, c.nz * sm, c.mu_rad, std::sin(t.max_gamma_rad)};
+  return PreparedControl{c.nx, c.nz * cm, c.nz * sm, c.mu_rad, sin_max_gamma};
 }
 
 UavState Step(const UavType& t, const UavState& s, const Control& u, double dt_s) {

@@ -57,6 +57,8 @@ struct PreparedControl {
 
 /// Clamps `u` and precomputes n_z cos(mu), n_z sin(mu).
 PreparedControl Prepare(const UavType& type, const Control& u);
+/// The same with sin(type.max_gamma_rad) given (callers preparing many controls of one type compute it once).
+PreparedControl Prepare(const UavType& type, const Control& u, double sin_max_gamma);
 
 /// Step() with a prepared control (the env's hot path: one Prepare per decision, Step per substep).
 UavState Step(const UavType& type, const UavState& s, const PreparedControl& u, double dt_s);
@@ -74,9 +76,16 @@ UavState FromCartesian(const CartesianState& c, double mu_rad);
 UavState FromCartesianClamped(const UavType& type, const CartesianState& c, double mu_rad);
 /// One RK4 step of dt_s in Cartesian form, then the speed and flight-path-angle limits.
 void StepCartesian(const UavType& type, CartesianState* c, const PreparedControl& u, double dt_s);
-/// Which StepCartesianMany kernel runs: kAuto picks the AVX one (four UAVs per register) when the CPU has
-/// AVX, else the scalar one; the others force one (tests compare them; kAvx requires StepKernelAvailable).
-enum class StepKernel { kAuto, kScalar, kAvx };
+/// Which StepCartesianMany kernel runs: kAuto picks the AVX-512 one (eight UAVs per register) when the CPU
+/// has AVX-512F, else the AVX one (four) when it has AVX, else the scalar one; the others force one (tests
+/// compare them; a forced kernel requires StepKernelAvailable). Every kernel gives the same bits.
+enum class StepKernel { kAuto, kScalar, kAvx, kAvx512 };
+/// ToCartesian and Prepare for n <= 64 UAVs at once (the env's start of a decision): out_cart[k] and
+/// out_prep[k] bitwise equal to ToCartesian(*states[k]) and Prepare(*types[k], controls[k], sin_max_gamma[k]);
+/// the 3n sines and cosines share SIMD registers (FastSinCosMany).
+void PrepareAndConvertMany(int n, const UavType* const* types, const UavState* const* states,
+                           const Control* controls, const double* sin_max_gamma, CartesianState* out_cart,
+                           PreparedControl* out_prep, StepKernel kernel = StepKernel::kAuto);
 bool StepKernelAvailable(StepKernel kernel);
 /// StepCartesian for n UAVs at once (n <= 64), bitwise equal to calling it on each (every kernel); faster
 /// because the independent UAVs' stages interleave (scalar) or share SIMD registers (AVX).
