@@ -356,7 +356,10 @@ TEST(DynamicsTest, PrepareAndConvertManyBitwiseEqualPerUav) {
     for (StepKernel kernel : KernelsToCompare()) {
       std::vector<CartesianState> cart(n);
       std::vector<PreparedControl> prep(n);
-      PrepareAndConvertMany(n, tp.data(), sp.data(), u.data(), sin_max.data(), cart.data(), prep.data(), kernel);
+      std::vector<CartesianState*> cp(n);
+      std::vector<PreparedControl*> pp(n);
+      for (int k = 0; k < n; ++k) cp[k] = &cart[k], pp[k] = &prep[k];
+      PrepareAndConvertMany(n, tp.data(), sp.data(), u.data(), sin_max.data(), cp.data(), pp.data(), kernel);
       for (int k = 0; k < n; ++k) {
         const CartesianState want_c = ToCartesian(st[k]);
         const PreparedControl want_p = Prepare(*tp[k], u[k]);

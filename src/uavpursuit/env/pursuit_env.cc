@@ -229,9 +229,24 @@ StepOutcome PursuitEnv::Step(const float* actions, float* rewards) {
 }
 
 void PursuitEnv::BeginStep(const float* actions) {
+  const sim::UavType* types[kMaxUavs];
+  const sim::UavState* states[kMaxUavs];
+  sim::AutopilotCommand cmds[kMaxUavs];
+  sim::Control controls[kMaxUavs];
+  const int m = CollectCommands(actions, types, states, cmds);
+  sim::AutopilotMany(m, types, gains_, states, cmds, scenario_->decision_interval_s, controls);
+  sim::Control clamped[kMaxUavs];
+  double sin_max[kMaxUavs];
+  sim::CartesianState* carts[kMaxUavs];
+  sim::PreparedControl* prepared[kMaxUavs];
+  const int n = ApplyControls(controls, types, states, clamped, sin_max, carts, prepared);
+  sim::PrepareAndConvertMany(n, types, states, clamped, sin_max, carts, prepared);
+}
+
+int PursuitEnv::CollectCommands(const float* actions, const sim::UavType** types, const sim::UavState** states,
+                                sim::AutopilotCommand* cmds) {
   UAVP_CHECK(!done());
   const Scenario& sc = *scenario_;
-  const double dt_dec = sc.decision_interval_s;
   // EnvState::draw is the one source of the episode's evader type (a state copied in keeps its scales).
   if (sc.randomize.enabled) evader_type_ = ScaledEvaderType(sc, state_.draw);
   if (reward_->encircle_shaping == EncircleShaping::kPotential) {
@@ -239,12 +254,8 @@ void PursuitEnv::BeginStep(const float* actions) {
     EncircleSpread(spread);
     for (int i = 0; i < n_p_; ++i) prev_potential_[i] = EncirclePotential(i, spread);
   }
-  // Pursuer actions and the evader model -> autopilot commands, then one batched autopilot call.
-  const sim::UavType* types[kMaxUavs];
-  const sim::UavState* states[kMaxUavs];
-  sim::AutopilotCommand cmds[kMaxUavs];
-  sim::Control controls[kMaxUavs];
-  int who[kMaxUavs];
+  // Pursuer actions and the evader model -> autopilot commands (the caller runs the batched autopilot).
+  int* who = command_uav_;
   double dir_angles[2 * kMaxUavs];
   int m = 0;
   for (int i = 0; i < n_p_; ++i) {
@@ -292,15 +303,19 @@ void PursuitEnv::BeginStep(const float* actions) {
     states[m] = &state_.uav[k];
     who[m++] = k;
   }
-  sim::AutopilotMany(m, types, gains_, states, cmds, dt_dec, controls);
-  for (int q = 0; q < m; ++q) state_.control[who[q]] = controls[q];
+  commands_ = m;
+  return m;
+}
+
+int PursuitEnv::ApplyControls(const sim::Control* commanded, const sim::UavType** types,
+                              const sim::UavState** states, sim::Control* controls, double* sin_max,
+                              sim::CartesianState** carts, sim::PreparedControl** prepared) {
+  const Scenario& sc = *scenario_;
+  for (int q = 0; q < commands_; ++q) state_.control[command_uav_[q]] = commanded[q];
   std::fill(captured_by_.begin(), captured_by_.end(), -1);
-  // sim::Prepare and sim::ToCartesian of every moving UAV, in one batched call.
+  // The inputs of sim::Prepare and sim::ToCartesian of every moving UAV (the caller's batched call).
   const double sin_max_gamma[2] = {std::sin(sc.pursuer_type.max_gamma_rad), std::sin(evader_type_.max_gamma_rad)};
-  double sin_max[kMaxUavs];
-  sim::CartesianState carts[kMaxUavs];
-  sim::PreparedControl preps[kMaxUavs];
-  m = 0;
+  int m = 0;
   for (int k = 0; k < n_p_ + n_e_; ++k) {
     moving_[k] = state_.status[k] == Status::kActive;
     if (!moving_[k]) continue;
@@ -308,37 +323,43 @@ void PursuitEnv::BeginStep(const float* actions) {
     states[m] = &state_.uav[k];
     controls[m] = state_.control[k];
     sin_max[m] = sin_max_gamma[k < n_p_ ? 0 : 1];
-    who[m++] = k;
-  }
-  sim::PrepareAndConvertMany(m, types, states, controls, sin_max, carts, preps);
-  for (int q = 0; q < m; ++q) {
-    prepared_[who[q]] = preps[q];
-    cart_[who[q]] = carts[q];
+    carts[m] = &cart_[k];
+    prepared[m] = &prepared_[k];
+    ++m;
   }
   // The substeps (CollectSubstep -> sim::StepCartesianMany -> FinishSubstep) then integrate these Cartesian
   // states; positions are written back every substep for the rule checks, speed and angles in EndStep.
+  return m;
 }
 
 StepOutcome PursuitEnv::EndStep(float* rewards) {
-  const Scenario& sc = *scenario_;
-  // After a numerical failure the states keep their last finite values (nothing non-finite leaks out).
-  if (state_.stats.outcome != Outcome::kNumericalFailure) {
-    const sim::UavType* types[kMaxUavs];
-    const sim::CartesianState* carts[kMaxUavs];
-    double mus[kMaxUavs];
-    sim::UavState* outs[kMaxUavs];
-    int n = 0;
-    for (int k = 0; k < n_p_ + n_e_; ++k) {
-      if (!moving_[k]) continue;
-      types[n] = k < n_p_ ? &sc.pursuer_type : &evader_type_;
-      carts[n] = &cart_[k];
-      mus[n] = prepared_[k].mu_rad;
-      outs[n] = &state_.uav[k];
-      ++n;
-    }
-    sim::FromCartesianClampedMany(n, types, carts, mus, outs);
-  }
+  const sim::UavType* types[kMaxUavs];
+  const sim::CartesianState* carts[kMaxUavs];
+  double mus[kMaxUavs];
+  sim::UavState* outs[kMaxUavs];
+  const int n = CollectEnd(types, carts, mus, outs);
+  sim::FromCartesianClampedMany(n, types, carts, mus, outs);
+  return FinishEnd(rewards);
+}
 
+int PursuitEnv::CollectEnd(const sim::UavType** types, const sim::CartesianState** carts, double* mus,
+                           sim::UavState** outs) {
+  // After a numerical failure the states keep their last finite values (nothing non-finite leaks out).
+  if (state_.stats.outcome == Outcome::kNumericalFailure) return 0;
+  int n = 0;
+  for (int k = 0; k < n_p_ + n_e_; ++k) {
+    if (!moving_[k]) continue;
+    types[n] = k < n_p_ ? &scenario_->pursuer_type : &evader_type_;
+    carts[n] = &cart_[k];
+    mus[n] = prepared_[k].mu_rad;
+    outs[n] = &state_.uav[k];
+    ++n;
+  }
+  return n;
+}
+
+StepOutcome PursuitEnv::FinishEnd(float* rewards) {
+  const Scenario& sc = *scenario_;
   EpisodeStats& st = state_.stats;
   st.decisions += 1;
   if (st.outcome == Outcome::kRunning && state_.t_s >= sc.time_limit_s - 1e-9) st.outcome = Outcome::kTimeout;

@@ -82,11 +82,27 @@ class PursuitEnv {
   /// substep while !done(): CollectSubstep lists the live UAVs to integrate (returns how many, <= kMaxUavs),
   /// the caller runs sim::StepCartesianMany on them (alone or together with other envs' UAVs), and
   /// FinishSubstep applies the rules; EndStep(rewards) closes the decision. Bitwise the same as Step().
+  /// BeginStep and EndStep are themselves phases around batched sim calls, so that a caller can run each call
+  /// for several envs at once: BeginStep(actions) is CollectCommands(actions, ...) (this decision's autopilot
+  /// inputs of the live UAVs, returns how many, <= kMaxUavs), sim::AutopilotMany on them with
+  /// autopilot_gains() and the scenario's decision interval, ApplyControls(their controls, ...) (stores them
+  /// and lists the moving UAVs' inputs and outputs of sim::PrepareAndConvertMany, returns how many), then
+  /// that call; EndStep is CollectEnd(...) (the UAVs to convert back from Cartesian form, how many),
+  /// sim::FromCartesianClampedMany on them, then FinishEnd(rewards).
   void BeginStep(const float* actions);
+  int CollectCommands(const float* actions, const sim::UavType** types, const sim::UavState** states,
+                      sim::AutopilotCommand* cmds);
+  int ApplyControls(const sim::Control* commanded, const sim::UavType** types, const sim::UavState** states,
+                    sim::Control* controls, double* sin_max_gamma, sim::CartesianState** carts,
+                    sim::PreparedControl** prepared);
   int CollectSubstep(const sim::UavType** types, sim::CartesianState** states,
                      const sim::PreparedControl** controls);
   void FinishSubstep();
   StepOutcome EndStep(float* rewards);
+  int CollectEnd(const sim::UavType** types, const sim::CartesianState** carts, double* mu_rad,
+                 sim::UavState** outs);
+  StepOutcome FinishEnd(float* rewards);
+  const sim::AutopilotGains& autopilot_gains() const { return gains_; }
   /// Writes the observation of every pursuer: num_pursuers * obs_dim() floats.
   void Observe(float* obs) const;
   /// The messages each pursuer holds now (env/comms.h), as a decentralized actor consumes them:
@@ -143,6 +159,8 @@ class PursuitEnv {
   const EvaderModel* evader_;
   int n_p_, n_e_;
   sim::AutopilotGains gains_;
+  int command_uav_[kMaxUavs];  ///< between CollectCommands and ApplyControls: the UAV of each command
+  int commands_ = 0;           ///< how many CollectCommands returned
   sim::UavType evader_type_;  ///< this episode's evader type (the scenario's without randomization)
   EnvState state_;
   // Per-step scratch (kept to avoid allocation in the hot loop).

@@ -5,6 +5,7 @@
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/common/parallel.h"
 #include "uavpursuit/common/rng.h"
+#include "uavpursuit/sim/autopilot.h"
 #include "uavpursuit/sim/dynamics.h"
 
 namespace uavpursuit::env {
@@ -51,31 +52,63 @@ void VecEnv::StepImpl(const float* actions, float* write_actions, const ActionFn
   const int n_sub = envs_.front().scenario().substeps();
   const double dt = envs_.front().scenario().dt_s;
   const int n_uav = n_p_ + envs_.front().num_evaders();  // <= PursuitEnv::kMaxUavs <= kBatch
+  const double dt_dec = envs_.front().scenario().decision_interval_s;
+  const sim::AutopilotGains gains = envs_.front().autopilot_gains();
   auto step_chunk = [&](int c, int) {
     const int lo = c * per, hi = std::min(B, lo + per);
-    for (int b = lo; b < hi; ++b) {
-      PursuitEnv& e = envs_[b];
-      skipped_[b] = e.done();
-      if (skipped_[b]) {
-        std::fill_n(rewards_.data() + static_cast<size_t>(b) * n_p_, n_p_, 0.0f);
-        continue;
-      }
-      int live = 0;
-      for (Status s : e.state().status) live += s == Status::kActive;
-      if (policy) (*policy)(b, e, write_actions + static_cast<size_t>(b) * n_p_ * kActionDim);
-      e.BeginStep(actions + static_cast<size_t>(b) * n_p_ * kActionDim);
-      substeps_per_env_[b] += static_cast<uint64_t>(live) * n_sub;
-    }
-    // Substeps in lockstep over the chunk: the live UAVs of several envs integrate in one StepCartesianMany
-    // call (up to kBatch UAVs), so many independent UAVs share the SIMD kernel. Each env sees exactly the
-    // operations of PursuitEnv::Step.
+    // The decision's start, the substeps and its end run over the chunk's envs in lockstep: the batched sim
+    // calls (autopilot, RK4, conversion back) each take the UAVs of several envs (up to kBatch), so many
+    // independent UAVs share the SIMD kernels and their dependency chains overlap. Each env sees exactly the
+    // operations of PursuitEnv::Step (its phases, documented there).
     constexpr int kBatch = 64;
+    int group[kBatch], group_count[kBatch];
+    int m = 0, g = 0;
+    {
+      const sim::UavType* types[kBatch];
+      const sim::UavState* states[kBatch];
+      sim::AutopilotCommand cmds[kBatch];
+      sim::Control controls[kBatch];
+      const sim::UavType* p_types[kBatch];
+      const sim::UavState* p_states[kBatch];
+      sim::Control clamped[kBatch];
+      double sin_max[kBatch];
+      sim::CartesianState* carts[kBatch];
+      sim::PreparedControl* prepared[kBatch];
+      auto flush = [&] {
+        sim::AutopilotMany(m, types, gains, states, cmds, dt_dec, controls);
+        int n = 0;
+        for (int j = 0, at = 0; j < g; ++j) {
+          n += envs_[group[j]].ApplyControls(controls + at, p_types + n, p_states + n, clamped + n, sin_max + n,
+                                             carts + n, prepared + n);
+          at += group_count[j];
+        }
+        sim::PrepareAndConvertMany(n, p_types, p_states, clamped, sin_max, carts, prepared);
+        m = g = 0;
+      };
+      for (int b = lo; b < hi; ++b) {
+        PursuitEnv& e = envs_[b];
+        skipped_[b] = e.done();
+        if (skipped_[b]) {
+          std::fill_n(rewards_.data() + static_cast<size_t>(b) * n_p_, n_p_, 0.0f);
+          continue;
+        }
+        int live = 0;
+        for (Status s : e.state().status) live += s == Status::kActive;
+        if (policy) (*policy)(b, e, write_actions + static_cast<size_t>(b) * n_p_ * kActionDim);
+        if (m + n_uav > kBatch) flush();
+        const int k = e.CollectCommands(actions + static_cast<size_t>(b) * n_p_ * kActionDim, types + m,
+                                        states + m, cmds + m);
+        group_count[g] = k;
+        group[g++] = b;
+        m += k;
+        substeps_per_env_[b] += static_cast<uint64_t>(live) * n_sub;
+      }
+      if (g > 0) flush();
+    }
     const sim::UavType* types[kBatch];
     sim::CartesianState* states[kBatch];
     const sim::PreparedControl* controls[kBatch];
-    int group[kBatch];
     for (int k = 0; k < n_sub; ++k) {
-      int m = 0, g = 0;
       auto flush = [&] {
         sim::StepCartesianMany(m, types, states, controls, dt);
         for (int j = 0; j < g; ++j) envs_[group[j]].FinishSubstep();
@@ -90,13 +123,29 @@ void VecEnv::StepImpl(const float* actions, float* write_actions, const ActionFn
       }
       if (g > 0) flush();
     }
-    for (int b = lo; b < hi; ++b) {
-      if (skipped_[b]) continue;
-      PursuitEnv& e = envs_[b];
-      const StepOutcome out = e.EndStep(rewards_.data() + static_cast<size_t>(b) * n_p_);
-      terminated_[b] = out.terminated;
-      truncated_[b] = out.truncated;
-      if (observe_) e.Observe(obs_.data() + static_cast<size_t>(b) * n_p_ * obs_dim_);
+    {
+      const sim::CartesianState* carts[kBatch];
+      double mus[kBatch];
+      sim::UavState* outs[kBatch];
+      auto flush = [&] {
+        sim::FromCartesianClampedMany(m, types, carts, mus, outs);
+        for (int j = 0; j < g; ++j) {
+          const int b = group[j];
+          PursuitEnv& e = envs_[b];
+          const StepOutcome out = e.FinishEnd(rewards_.data() + static_cast<size_t>(b) * n_p_);
+          terminated_[b] = out.terminated;
+          truncated_[b] = out.truncated;
+          if (observe_) e.Observe(obs_.data() + static_cast<size_t>(b) * n_p_ * obs_dim_);
+        }
+        m = g = 0;
+      };
+      for (int b = lo; b < hi; ++b) {
+        if (skipped_[b]) continue;
+        if (m + n_uav > kBatch) flush();
+        m += envs_[b].CollectEnd(types + m, carts + m, mus + m, outs + m);
+        group[g++] = b;
+      }
+      if (g > 0) flush();
     }
   };
   if (pool_) pool_->Run(chunks, step_chunk);

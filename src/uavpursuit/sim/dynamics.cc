@@ -42,8 +42,8 @@ CartesianState ToCartesian(const UavState& s) {
 }
 
 void PrepareAndConvertMany(int n, const UavType* const* types, const UavState* const* states,
-                           const Control* controls, const double* sin_max_gamma, CartesianState* out_cart,
-                           PreparedControl* out_prep, StepKernel kernel) {
+                           const Control* controls, const double* sin_max_gamma, CartesianState* const* out_cart,
+                           PreparedControl* const* out_prep, StepKernel kernel) {
   UAVP_CHECK(n >= 0 && n <= 64);
   if (n == 0) return;
   // Angles: bank angles in [0, n), flight-path angles in [n, 2n), headings in [2n, 3n).
@@ -55,10 +55,10 @@ void PrepareAndConvertMany(int n, const UavType* const* types, const UavState* c
   }
   FastSinCosMany(3 * n, a, sn, cs, kernel);
   for (int k = 0; k < n; ++k) {
-    out_prep[k] = PreparedControl{c[k].nx, c[k].nz * cs[k], c[k].nz * sn[k], c[k].mu_rad, sin_max_gamma[k]};
+    *out_prep[k] = PreparedControl{c[k].nx, c[k].nz * cs[k], c[k].nz * sn[k], c[k].mu_rad, sin_max_gamma[k]};
     const UavState& s = *states[k];
     const double sg = sn[n + k], cg = cs[n + k], sp = sn[2 * n + k], cp = cs[2 * n + k];
-    out_cart[k] = CartesianState{{s.x_m, s.y_m, s.z_m}, {s.v_mps * cg * cp, s.v_mps * cg * sp, s.v_mps * sg}};
+    *out_cart[k] = CartesianState{{s.x_m, s.y_m, s.z_m}, {s.v_mps * cg * cp, s.v_mps * cg * sp, s.v_mps * sg}};
   }
 }
 

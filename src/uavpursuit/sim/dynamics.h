@@ -80,12 +80,12 @@ void StepCartesian(const UavType& type, CartesianState* c, const PreparedControl
 /// has AVX-512F, else the AVX one (four) when it has AVX, else the scalar one; the others force one (tests
 /// compare them; a forced kernel requires StepKernelAvailable). Every kernel gives the same bits.
 enum class StepKernel { kAuto, kScalar, kAvx, kAvx512 };
-/// ToCartesian and Prepare for n <= 64 UAVs at once (the env's start of a decision): out_cart[k] and
-/// out_prep[k] bitwise equal to ToCartesian(*states[k]) and Prepare(*types[k], controls[k], sin_max_gamma[k]);
-/// the 3n sines and cosines share SIMD registers (FastSinCosMany).
+/// ToCartesian and Prepare for n <= 64 UAVs at once (the env's start of a decision): *out_cart[k] and
+/// *out_prep[k] bitwise equal to ToCartesian(*states[k]) and Prepare(*types[k], controls[k],
+/// sin_max_gamma[k]); the 3n sines and cosines share SIMD registers (FastSinCosMany).
 void PrepareAndConvertMany(int n, const UavType* const* types, const UavState* const* states,
-                           const Control* controls, const double* sin_max_gamma, CartesianState* out_cart,
-                           PreparedControl* out_prep, StepKernel kernel = StepKernel::kAuto);
+                           const Control* controls, const double* sin_max_gamma, CartesianState* const* out_cart,
+                           PreparedControl* const* out_prep, StepKernel kernel = StepKernel::kAuto);
 bool StepKernelAvailable(StepKernel kernel);
 /// StepCartesian for n UAVs at once (n <= 64), bitwise equal to calling it on each (every kernel); faster
 /// because the independent UAVs' stages interleave (scalar) or share SIMD registers (AVX).
