@@ -288,6 +288,33 @@ TEST(FastSinCosManyTest, EveryKernelBitwiseEqualToScalarIncludingSpecialValues) 
   EXPECT_GT(checked, 1000);
 }
 
+TEST(DirectionFromHeadingOffsetManyTest, EveryKernelBitwiseEqualToOneUavAtATime) {
+  Rng rng(3);
+  for (int n = 0; n <= kAutopilotMaxBatch; n += (n < 10 ? 1 : 9)) {
+    std::vector<UavState> st(n);
+    std::vector<const UavState*> sp(n);
+    std::vector<double> dpsi(n), gamma(n);
+    for (int k = 0; k < n; ++k) {
+      st[k].psi_rad = rng.Uniform(-kPi, kPi);
+      sp[k] = &st[k];
+      dpsi[k] = rng.Uniform(-kPi, kPi);
+      gamma[k] = rng.Uniform(-1.2, 1.2);
+    }
+    for (StepKernel kern : Kernels()) {
+      std::vector<AutopilotCommand> cmd(n);
+      DirectionFromHeadingOffsetMany(n, sp.data(), dpsi.data(), gamma.data(), cmd.data(), kern);
+      for (int k = 0; k < n; ++k) {
+        double sg, cg, sp2, cp;  // the definition: FastSinCos of the flight-path angle and the new heading
+        FastSinCos(gamma[k], &sg, &cg);
+        FastSinCos(st[k].psi_rad + dpsi[k], &sp2, &cp);
+        EXPECT_TRUE(SameBits(cmd[k].dx, cg * cp) && SameBits(cmd[k].dy, cg * sp2) && SameBits(cmd[k].dz, sg))
+            << "n " << n << " uav " << k << " kernel " << static_cast<int>(kern);
+        EXPECT_EQ(cmd[k].speed_mps, AutopilotCommand{}.speed_mps);  // the other fields untouched
+      }
+    }
+  }
+}
+
 TEST(AutopilotManyTest, EveryKernelBitwiseEqualToOneUavAtATime) {
   // 1..64 UAVs of two types with random states and commands (straight behind, vertical, over the g cap and
   // beyond the roll-rate limit included): each control bitwise equal to Autopilot on that UAV alone.

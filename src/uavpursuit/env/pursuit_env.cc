@@ -256,7 +256,7 @@ int PursuitEnv::CollectCommands(const float* actions, const sim::UavType** types
   }
   // Pursuer actions and the evader model -> autopilot commands (the caller runs the batched autopilot).
   int* who = command_uav_;
-  double dir_angles[2 * kMaxUavs];
+  double dpsi[kMaxUavs], gamma[kMaxUavs];
   int m = 0;
   for (int i = 0; i < n_p_; ++i) {
     prev_dist_[i] = state_.target_dist_m[i];
@@ -275,26 +275,15 @@ int PursuitEnv::CollectCommands(const float* actions, const sim::UavType** types
     const double a2 = std::clamp(static_cast<double>(a[kActionSpeed]), -1.0, 1.0);
     const sim::UavType& t = sc.pursuer_type;
     sim::AutopilotCommand& c = cmds[m];
-    // The commanded direction (sim::DirectionFromHeadingOffset), its sines and cosines below for all at once.
-    dir_angles[m] = a1 * t.max_gamma_rad;
-    dir_angles[n_p_ + m] = s.psi_rad + a0 * kMaxHeadingOffset_rad;
+    dpsi[m] = a0 * kMaxHeadingOffset_rad;  // the commanded direction: below, for all pursuers at once
+    gamma[m] = a1 * t.max_gamma_rad;
     c.speed_mps = t.min_speed_mps + 0.5 * (a2 + 1.0) * (t.max_speed_mps - t.min_speed_mps);
     c.max_nz = t.max_nz;
     types[m] = &t;
     states[m] = &s;
     who[m++] = i;
   }
-  if (m > 0) {
-    // Gammas in [0, m), headings in [m, 2m) of one call.
-    std::copy_n(dir_angles + n_p_, m, dir_angles + m);
-    double sn[2 * kMaxUavs], cs[2 * kMaxUavs];
-    sim::FastSinCosMany(2 * m, dir_angles, sn, cs);
-    for (int q = 0; q < m; ++q) {
-      cmds[q].dx = cs[q] * cs[m + q];
-      cmds[q].dy = cs[q] * sn[m + q];
-      cmds[q].dz = sn[q];
-    }
-  }
+  sim::DirectionFromHeadingOffsetMany(m, states, dpsi, gamma, cmds);
   for (int j = 0; j < n_e_; ++j) {
     const int k = n_p_ + j;
     if (state_.status[k] != Status::kActive) continue;

@@ -11,12 +11,10 @@ namespace uavpursuit::sim {
 
 void DirectionFromHeadingOffset(const UavState& s, double dpsi_rad, double gamma_rad, double* dx, double* dy,
                                 double* dz) {
-  double sg, cg, sp, cp;
-  FastSinCos(gamma_rad, &sg, &cg);
-  FastSinCos(s.psi_rad + dpsi_rad, &sp, &cp);
-  *dx = cg * cp;
-  *dy = cg * sp;
-  *dz = sg;
+  const UavState* states[1] = {&s};
+  AutopilotCommand cmd;
+  DirectionFromHeadingOffsetMany(1, states, &dpsi_rad, &gamma_rad, &cmd, StepKernel::kScalar);
+  *dx = cmd.dx, *dy = cmd.dy, *dz = cmd.dz;
 }
 
 namespace {
@@ -131,25 +129,39 @@ __attribute__((target("avx512f"), flatten)) void FastSinCosManyAvx512(int n, con
 }  // namespace
 
 void FastAtan2Many(int n, const double* y, const double* x, double* out, StepKernel kernel) {
-  UAVP_CHECK(StepKernelAvailable(kernel));  // a forced kernel this CPU/compiler cannot run
+  switch (ChosenKernel(kernel)) {
 #ifdef UAVP_HAVE_AVX_ATAN2
-  if (kernel == StepKernel::kAvx512 || (kernel == StepKernel::kAuto && StepKernelAvailable(StepKernel::kAvx512)))
-    return FastAtan2ManyAvx512(n, y, x, out);
-  if (kernel == StepKernel::kAvx || (kernel == StepKernel::kAuto && StepKernelAvailable(StepKernel::kAvx)))
-    return FastAtan2ManyAvx(n, y, x, out);
+    case StepKernel::kAvx512: return FastAtan2ManyAvx512(n, y, x, out);
+    case StepKernel::kAvx: return FastAtan2ManyAvx(n, y, x, out);
 #endif
-  for (int i = 0; i < n; ++i) out[i] = FastAtan2(y[i], x[i]);
+    default:
+      for (int i = 0; i < n; ++i) out[i] = FastAtan2(y[i], x[i]);
+  }
 }
 
 void FastSinCosMany(int n, const double* a, double* s, double* c, StepKernel kernel) {
-  UAVP_CHECK(StepKernelAvailable(kernel));  // a forced kernel this CPU/compiler cannot run
+  switch (ChosenKernel(kernel)) {
 #ifdef UAVP_HAVE_AVX_ATAN2
-  if (kernel == StepKernel::kAvx512 || (kernel == StepKernel::kAuto && StepKernelAvailable(StepKernel::kAvx512)))
-    return FastSinCosManyAvx512(n, a, s, c);
-  if (kernel == StepKernel::kAvx || (kernel == StepKernel::kAuto && StepKernelAvailable(StepKernel::kAvx)))
-    return FastSinCosManyAvx(n, a, s, c);
+    case StepKernel::kAvx512: return FastSinCosManyAvx512(n, a, s, c);
+    case StepKernel::kAvx: return FastSinCosManyAvx(n, a, s, c);
 #endif
-  for (int i = 0; i < n; ++i) FastSinCos(a[i], &s[i], &c[i]);
+    default:
+      for (int i = 0; i < n; ++i) FastSinCos(a[i], &s[i], &c[i]);
+  }
+}
+
+void DirectionFromHeadingOffsetMany(int n, const UavState* const* states, const double* dpsi_rad,
+                                    const double* gamma_rad, AutopilotCommand* cmds, StepKernel kernel) {
+  UAVP_CHECK(n >= 0 && n <= kAutopilotMaxBatch);
+  // Flight-path angles in [0, n), headings in [n, 2n) of one call.
+  double a[2 * kAutopilotMaxBatch], sn[2 * kAutopilotMaxBatch], cs[2 * kAutopilotMaxBatch];
+  for (int k = 0; k < n; ++k) a[k] = gamma_rad[k], a[n + k] = states[k]->psi_rad + dpsi_rad[k];
+  FastSinCosMany(2 * n, a, sn, cs, kernel);
+  for (int k = 0; k < n; ++k) {
+    cmds[k].dx = cs[k] * cs[n + k];
+    cmds[k].dy = cs[k] * sn[n + k];
+    cmds[k].dz = sn[k];
+  }
 }
 
 Control Autopilot(const UavType& t, const AutopilotGains& gains, const UavState& s, double dx, double dy,

@@ -41,5 +41,10 @@ void FastSinCosMany(int n, const double* a, double* s, double* c, StepKernel ker
 /// Unit direction from a heading offset (rad, relative to the current heading) and flight-path angle (rad).
 void DirectionFromHeadingOffset(const UavState& s, double dpsi_rad, double gamma_rad, double* dx, double* dy,
                                 double* dz);
+/// DirectionFromHeadingOffset for n <= kAutopilotMaxBatch UAVs into cmds[k].dx/dy/dz (the other fields
+/// untouched), bitwise equal; the sines and cosines share SIMD registers (FastSinCosMany).
+void DirectionFromHeadingOffsetMany(int n, const UavState* const* states, const double* dpsi_rad,
+                                    const double* gamma_rad, AutopilotCommand* cmds,
+                                    StepKernel kernel = StepKernel::kAuto);
 
 }  // namespace uavpursuit::sim

@@ -336,14 +336,22 @@ bool CpuHasAvx512() {
 void StepCartesianMany(int n, const UavType* const* types, CartesianState* const* states,
                        const PreparedControl* const* controls, double dt, StepKernel kernel) {
   UAVP_CHECK(n >= 0 && n <= 64);
-  UAVP_CHECK(StepKernelAvailable(kernel));  // a forced kernel this CPU/compiler cannot run
+  switch (ChosenKernel(kernel)) {
 #ifdef UAVP_HAVE_AVX_KERNEL
-  if (kernel == StepKernel::kAvx512 || (kernel == StepKernel::kAuto && CpuHasAvx512()))
-    return StepCartesianManyAvx512(n, types, states, controls, dt);
-  if (kernel == StepKernel::kAvx || (kernel == StepKernel::kAuto && CpuHasAvx()))
-    return StepCartesianManyAvx(n, types, states, controls, dt);
+    case StepKernel::kAvx512: return StepCartesianManyAvx512(n, types, states, controls, dt);
+    case StepKernel::kAvx: return StepCartesianManyAvx(n, types, states, controls, dt);
 #endif
-  StepCartesianManyScalar(n, types, states, controls, dt);
+    default: return StepCartesianManyScalar(n, types, states, controls, dt);
+  }
+}
+
+StepKernel ChosenKernel(StepKernel requested) {
+  UAVP_CHECK(StepKernelAvailable(requested));  // a forced kernel this CPU/compiler cannot run
+  if (requested != StepKernel::kAuto) return requested;
+  static const StepKernel best = StepKernelAvailable(StepKernel::kAvx512) ? StepKernel::kAvx512
+                                 : StepKernelAvailable(StepKernel::kAvx)  ? StepKernel::kAvx
+                                                                          : StepKernel::kScalar;
+  return best;
 }
 
 bool StepKernelAvailable(StepKernel kernel) {

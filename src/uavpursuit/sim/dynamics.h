@@ -87,6 +87,9 @@ void PrepareAndConvertMany(int n, const UavType* const* types, const UavState* c
                            const Control* controls, const double* sin_max_gamma, CartesianState* const* out_cart,
                            PreparedControl* const* out_prep, StepKernel kernel = StepKernel::kAuto);
 bool StepKernelAvailable(StepKernel kernel);
+/// The kernel a batched call runs for `requested`: kAuto becomes the widest this CPU has; a forced kernel the
+/// CPU cannot run is a programming error (checked).
+StepKernel ChosenKernel(StepKernel requested);
 /// StepCartesian for n UAVs at once (n <= 64), bitwise equal to calling it on each (every kernel); faster
 /// because the independent UAVs' stages interleave (scalar) or share SIMD registers (AVX).
 void StepCartesianMany(int n, const UavType* const* types, CartesianState* const* states,
