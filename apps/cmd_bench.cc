@@ -11,6 +11,7 @@
 #include "uavpursuit/common/parallel.h"
 #include "uavpursuit/eval/sim_throughput.h"
 #include "uavpursuit/policy/registry.h"
+#include "uavpursuit/sim/dynamics.h"
 #ifdef UAVP_HAVE_TORCH
 #include "uavpursuit/nn/threads.h"
 #include "uavpursuit/rl/bench.h"
@@ -33,6 +34,8 @@ const char* const kSections[] = {"sim", "inference", "updates", "batch", "traini
 
 // Simulator rows: full env steps with heuristic pursuers, 1 and 2 threads.
 void BenchSim(const env::Scenario& sc, const BenchFlags& f) {
+  std::printf("simulator kernels: %s (chosen for this CPU; every kernel gives the same trajectories)\n",
+              sim::StepKernelName(sim::StepKernel::kAuto));
   std::printf("%-44s %16s %14s\n", "benchmark", "UAV-substeps/s", "decisions/s");
   double one = 0;
   for (int threads : {1, 2}) {

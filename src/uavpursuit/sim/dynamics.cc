@@ -363,6 +363,14 @@ bool StepKernelAvailable(StepKernel kernel) {
 #endif
 }
 
+const char* StepKernelName(StepKernel kernel) {
+  switch (kernel == StepKernel::kAuto ? ChosenKernel(kernel) : kernel) {
+    case StepKernel::kAvx512: return "AVX-512 (8 lanes)";
+    case StepKernel::kAvx: return "AVX (4 lanes)";
+    default: return "scalar";
+  }
+}
+
 bool IsFinite(const CartesianState& c) {
   return std::isfinite(0.0 * c.p_W[0] + 0.0 * c.p_W[1] + 0.0 * c.p_W[2] + 0.0 * c.v_W[0] + 0.0 * c.v_W[1] +
                        0.0 * c.v_W[2]);

@@ -90,6 +90,8 @@ bool StepKernelAvailable(StepKernel kernel);
 /// The kernel a batched call runs for `requested`: kAuto becomes the widest this CPU has; a forced kernel the
 /// CPU cannot run is a programming error (checked).
 StepKernel ChosenKernel(StepKernel requested);
+/// "scalar", "AVX (4 lanes)", "AVX-512 (8 lanes)"; for kAuto, the chosen one's name.
+const char* StepKernelName(StepKernel kernel);
 /// StepCartesian for n UAVs at once (n <= 64), bitwise equal to calling it on each (every kernel); faster
 /// because the independent UAVs' stages interleave (scalar) or share SIMD registers (AVX).
 void StepCartesianMany(int n, const UavType* const* types, CartesianState* const* states,
