@@ -156,13 +156,18 @@ void VecEnv::StepImpl(const float* actions, float* write_actions, const ActionFn
 }
 
 int VecEnv::ResetDone() {
+  const int B = num_envs();
   int n = 0;
-  for (int b = 0; b < num_envs(); ++b) {
-    if (envs_[b].done()) {
-      ResetOne(b);
-      ++n;
-    }
-  }
+  for (int b = 0; b < B; ++b) n += envs_[b].done();
+  // Each env's reset reads only its own seed stream and writes only its own slots: the chunks of StepImpl.
+  const int chunks = std::min(B, threads_);
+  const int per = (B + chunks - 1) / chunks;
+  auto reset_chunk = [&](int c, int) {
+    for (int b = c * per; b < std::min(B, (c + 1) * per); ++b)
+      if (envs_[b].done()) ResetOne(b);
+  };
+  if (pool_ && n > 1) pool_->Run(chunks, reset_chunk);
+  else if (n > 0) for (int c = 0; c < chunks; ++c) reset_chunk(c, 0);
   return n;
 }
 
