@@ -20,7 +20,6 @@ void DirectionFromHeadingOffset(const UavState& s, double dpsi_rad, double gamma
 namespace {
 
 #ifdef UAVP_HAVE_SIMD_KERNELS
-#define UAVP_HAVE_AVX_ATAN2 1
 // FastAtan2 and FastSinCos in 4 (AVX) or 8 (AVX-512) lanes: the same IEEE operations in the same order
 // (both branches computed, then selected), so every lane is bitwise equal to the scalar function (simd.h).
 // Lanes whose inputs take the scalar functions' special cases (libm) take the scalar function. A tail
@@ -130,7 +129,7 @@ __attribute__((target("avx512f"), flatten)) void FastSinCosManyAvx512(int n, con
 
 void FastAtan2Many(int n, const double* y, const double* x, double* out, StepKernel kernel) {
   switch (ChosenKernel(kernel)) {
-#ifdef UAVP_HAVE_AVX_ATAN2
+#ifdef UAVP_HAVE_SIMD_KERNELS
     case StepKernel::kAvx512: return FastAtan2ManyAvx512(n, y, x, out);
     case StepKernel::kAvx: return FastAtan2ManyAvx(n, y, x, out);
 #endif
@@ -141,7 +140,7 @@ void FastAtan2Many(int n, const double* y, const double* x, double* out, StepKer
 
 void FastSinCosMany(int n, const double* a, double* s, double* c, StepKernel kernel) {
   switch (ChosenKernel(kernel)) {
-#ifdef UAVP_HAVE_AVX_ATAN2
+#ifdef UAVP_HAVE_SIMD_KERNELS
     case StepKernel::kAvx512: return FastSinCosManyAvx512(n, a, s, c);
     case StepKernel::kAvx: return FastSinCosManyAvx(n, a, s, c);
 #endif

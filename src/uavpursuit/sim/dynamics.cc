@@ -210,7 +210,6 @@ void StepCartesianManyScalar(int n, const UavType* const* types, CartesianState*
 }
 
 #ifdef UAVP_HAVE_SIMD_KERNELS
-#define UAVP_HAVE_AVX_KERNEL 1
 // simd::kLanes UAVs per vector (structure of arrays): the same IEEE operations in the same order as Accel,
 // StepCartesianRaw and ClampVelocity, one lane per UAV (bitwise equal, see simd.h). AVX gives 4 lanes,
 // AVX-512 8: on CPUs with 512-bit units the square roots and divisions that bound the RK4 stages run at
@@ -337,7 +336,7 @@ void StepCartesianMany(int n, const UavType* const* types, CartesianState* const
                        const PreparedControl* const* controls, double dt, StepKernel kernel) {
   UAVP_CHECK(n >= 0 && n <= 64);
   switch (ChosenKernel(kernel)) {
-#ifdef UAVP_HAVE_AVX_KERNEL
+#ifdef UAVP_HAVE_SIMD_KERNELS
     case StepKernel::kAvx512: return StepCartesianManyAvx512(n, types, states, controls, dt);
     case StepKernel::kAvx: return StepCartesianManyAvx(n, types, states, controls, dt);
 #endif
@@ -356,7 +355,7 @@ StepKernel ChosenKernel(StepKernel requested) {
 
 bool StepKernelAvailable(StepKernel kernel) {
   if (kernel == StepKernel::kScalar || kernel == StepKernel::kAuto) return true;
-#ifdef UAVP_HAVE_AVX_KERNEL
+#ifdef UAVP_HAVE_SIMD_KERNELS
   return kernel == StepKernel::kAvx ? CpuHasAvx() : CpuHasAvx512();
 #else
   return false;
