@@ -188,6 +188,46 @@ TEST(DeterminismTest, VecEnvLeavesEndedEnvsFrozenWithoutReset) {
   EXPECT_EQ(reported, std::vector<int>(4, 1));
 }
 
+TEST(DeterminismTest, VecEnvBatchesAcrossEnvsAsEachEnvAlone) {
+  // VecEnv runs the decision's batched sim calls over the UAVs of several envs (up to 64 per call, the
+  // groups cut where the next env would not fit, also where UAVs have stopped): 40 envs of 5v2 (7 UAVs each,
+  // captured evaders stop moving) and of 3v1_fan, on 1 and 2 threads, with auto-reset, give every env's
+  // observation, rewards and state bit for bit as a PursuitEnv stepped alone.
+  for (const char* name : {"5v2", "3v1_fan"}) {
+    const Scenario sc = Load(name);
+    const RewardConfig reward;
+    constexpr int kEnvs = 40;
+    for (int threads : {1, 2}) {
+      VecEnv venv(&sc, &reward, kEnvs, 8, threads);
+      venv.ResetAll();
+      const int n_p = sc.num_pursuers, D = venv.obs_dim();
+      std::vector<PursuitEnv> alone;
+      for (int b = 0; b < kEnvs; ++b) alone.push_back(venv.env(b));
+      std::vector<float> actions(kEnvs * n_p * kActionDim), r(n_p), obs(n_p * D);
+      int ended = 0;
+      for (int step = 0; step < 260; ++step) {
+        for (int b = 0; b < kEnvs; ++b)
+          policy::HeuristicActions(venv.env(b), actions.data() + b * n_p * kActionDim);
+        venv.Step(actions.data());
+        for (int b = 0; b < kEnvs; ++b) {
+          alone[b].Step(actions.data() + b * n_p * kActionDim, r.data());
+          alone[b].Observe(obs.data());
+          ASSERT_EQ(std::memcmp(obs.data(), venv.obs() + b * n_p * D, obs.size() * sizeof(float)), 0)
+              << name << " threads " << threads << " step " << step << " env " << b;
+          ASSERT_EQ(std::memcmp(r.data(), venv.rewards() + b * n_p, r.size() * sizeof(float)), 0);
+          for (size_t k = 0; k < alone[b].state().uav.size(); ++k)
+            ASSERT_EQ(std::memcmp(&alone[b].state().uav[k], &venv.env(b).state().uav[k], sizeof(sim::UavState)), 0);
+        }
+        ended += static_cast<int>(venv.completed().size());
+        venv.ResetDone();
+        for (int b = 0; b < kEnvs; ++b)
+          if (alone[b].done()) alone[b] = venv.env(b);  // the same reset, taken from the VecEnv
+      }
+      EXPECT_GT(ended, 0) << name;
+    }
+  }
+}
+
 TEST(DeterminismTest, EvaluateThreadCountDoesNotChangeStats) {
   const Scenario sc = Load("3v1_fan");
   const RewardConfig reward;

@@ -37,12 +37,8 @@ void RelativeFeatures(const ObservationContext& ctx, int i, int k, double prox_s
 }
 
 void KinematicsOf(const sim::UavState& q, UavKinematics* c) {
-  double sg, cg;
-  sim::FastSinCos(q.gamma_rad, &sg, &cg);
-  sim::FastSinCos(q.psi_rad, &c->sin_psi, &c->cos_psi);
-  c->v_W[0] = q.v_mps * cg * c->cos_psi;
-  c->v_W[1] = q.v_mps * cg * c->sin_psi;
-  c->v_W[2] = q.v_mps * sg;
+  const sim::UavState* uavs[1] = {&q};
+  KinematicsMany(1, uavs, c);
 }
 
 // Pursuer i's local observation (own + evader blocks, LocalObservationDim floats), as Observe writes it.
@@ -58,7 +54,8 @@ void LocalFeatures(const ObservationContext& ctx, int i, float* o) {
 
 }  // namespace
 
-ObservationContext::ObservationContext(const Scenario& scenario, const EnvState& env_state)
+ObservationContext::ObservationContext(const Scenario& scenario, const EnvState& env_state,
+                                       const UavKinematics* kinematics)
     : sc(scenario),
       state(env_state),
       time_fraction(env_state.t_s / scenario.time_limit_s),
@@ -68,13 +65,28 @@ ObservationContext::ObservationContext(const Scenario& scenario, const EnvState&
       mate_proximity_m(20.0 * std::max(scenario.collision_radius_m, 5.0)) {
   const int n = static_cast<int>(env_state.uav.size());
   UAVP_DCHECK(n <= PursuitEnv::kMaxUavs);
-  // KinematicsOf for every UAV, the sines and cosines in one call (flight-path angles [0, n), headings [n, 2n)).
-  double a[2 * PursuitEnv::kMaxUavs] = {}, sn[2 * PursuitEnv::kMaxUavs], cs[2 * PursuitEnv::kMaxUavs];
-  for (int k = 0; k < n; ++k) a[k] = env_state.uav[k].gamma_rad, a[n + k] = env_state.uav[k].psi_rad;
+  if (kinematics) {
+    std::copy_n(kinematics, n, kin);
+    return;
+  }
+  const sim::UavState* uavs[PursuitEnv::kMaxUavs];
+  for (int k = 0; k < n; ++k) uavs[k] = &env_state.uav[k];
+  KinematicsMany(n, uavs, kin);
+}
+
+ObservationContext::ObservationContext(const Scenario& scenario, const EnvState& env_state)
+    : ObservationContext(scenario, env_state, nullptr) {}
+
+void KinematicsMany(int n, const sim::UavState* const* uavs, UavKinematics* out) {
+  // Flight-path angles in [0, n), headings in [n, 2n) of one call; then KinematicsOf's products.
+  constexpr int kMax = 64;
+  UAVP_CHECK(n >= 0 && n <= kMax);
+  double a[2 * kMax] = {}, sn[2 * kMax], cs[2 * kMax];
+  for (int k = 0; k < n; ++k) a[k] = uavs[k]->gamma_rad, a[n + k] = uavs[k]->psi_rad;
   sim::FastSinCosMany(2 * n, a, sn, cs);
   for (int k = 0; k < n; ++k) {
-    const sim::UavState& q = env_state.uav[k];
-    UavKinematics& c = kin[k];
+    const sim::UavState& q = *uavs[k];
+    UavKinematics& c = out[k];
     const double sg = sn[k], cg = cs[k];
     c.sin_psi = sn[n + k], c.cos_psi = cs[n + k];
     c.v_W[0] = q.v_mps * cg * c.cos_psi;
@@ -241,9 +253,11 @@ bool PursuitEnv::TeammateState(int receiver, int sender, sim::UavState* out, int
   return true;
 }
 
-void PursuitEnv::Observe(float* obs) const {
+void PursuitEnv::Observe(float* obs) const { Observe(obs, nullptr); }
+
+void PursuitEnv::Observe(float* obs, const UavKinematics* kinematics) const {
   const int D = obs_dim();
-  const ObservationContext ctx(*scenario_, state_);
+  const ObservationContext ctx(*scenario_, state_, kinematics);
   // Per pursuer: own block, evader blocks, teammate blocks (env/spaces.h); a lost pursuer sees only the time.
   for (int i = 0; i < n_p_; ++i) {
     float* o = obs + static_cast<size_t>(i) * D;

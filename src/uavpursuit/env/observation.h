@@ -14,10 +14,16 @@ struct UavKinematics {
   double v_W[3];
 };
 
+/// The kinematics of n UAVs, their sines and cosines in one batched call (sim::FastSinCosMany; VecEnv gives
+/// it the UAVs of several envs at once).
+void KinematicsMany(int n, const sim::UavState* const* uavs, UavKinematics* out);
+
 /// What one Observe call derives once from the scenario and the state (each UAV appears in several
 /// pursuers' observations). Holds references: valid while `sc` and `state` are unchanged.
 struct ObservationContext {
   ObservationContext(const Scenario& sc, const EnvState& state);
+  /// With the kinematics of state.uav given (KinematicsMany of them), not computed again.
+  ObservationContext(const Scenario& sc, const EnvState& state, const UavKinematics* kinematics);
 
   const Scenario& sc;
   const EnvState& state;

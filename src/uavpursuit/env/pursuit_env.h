@@ -64,6 +64,7 @@ struct StepOutcome {
 };
 
 class EvaderModel;
+struct UavKinematics;  // env/observation.h
 
 class PursuitEnv {
  public:
@@ -105,6 +106,9 @@ class PursuitEnv {
   const sim::AutopilotGains& autopilot_gains() const { return gains_; }
   /// Writes the observation of every pursuer: num_pursuers * obs_dim() floats.
   void Observe(float* obs) const;
+  /// The same with the kinematics of every UAV of state().uav given (env::KinematicsMany of them; VecEnv
+  /// computes them for several envs in one call).
+  void Observe(float* obs, const UavKinematics* kinematics) const;
   /// The messages each pursuer holds now (env/comms.h), as a decentralized actor consumes them:
   /// msgs [N, N, L] (receiver, sender, L = LocalObservationDim) and mask [N, N], 1 where the receiver holds a
   /// usable message of the sender. Row r, column r is r's own current local observation (mask 1). With the

@@ -5,6 +5,7 @@
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/common/parallel.h"
 #include "uavpursuit/common/rng.h"
+#include "uavpursuit/env/observation.h"
 #include "uavpursuit/sim/autopilot.h"
 #include "uavpursuit/sim/dynamics.h"
 
@@ -127,21 +128,33 @@ void VecEnv::StepImpl(const float* actions, float* write_actions, const ActionFn
       const sim::CartesianState* carts[kBatch];
       double mus[kBatch];
       sim::UavState* outs[kBatch];
+      const sim::UavState* uavs[kBatch];
+      UavKinematics kin[kBatch];
       auto flush = [&] {
         sim::FromCartesianClampedMany(m, types, carts, mus, outs);
         for (int j = 0; j < g; ++j) {
           const int b = group[j];
-          PursuitEnv& e = envs_[b];
-          const StepOutcome out = e.FinishEnd(rewards_.data() + static_cast<size_t>(b) * n_p_);
+          const StepOutcome out = envs_[b].FinishEnd(rewards_.data() + static_cast<size_t>(b) * n_p_);
           terminated_[b] = out.terminated;
           truncated_[b] = out.truncated;
-          if (observe_) e.Observe(obs_.data() + static_cast<size_t>(b) * n_p_ * obs_dim_);
+        }
+        if (observe_) {
+          // The observations' kinematics of every UAV of the group in one batched call.
+          int n = 0;
+          for (int j = 0; j < g; ++j)
+            for (const sim::UavState& u : envs_[group[j]].state().uav) uavs[n++] = &u;
+          KinematicsMany(n, uavs, kin);
+          for (int j = 0, at = 0; j < g; ++j) {
+            const PursuitEnv& e = envs_[group[j]];
+            e.Observe(obs_.data() + static_cast<size_t>(group[j]) * n_p_ * obs_dim_, kin + at);
+            at += static_cast<int>(e.state().uav.size());
+          }
         }
         m = g = 0;
       };
       for (int b = lo; b < hi; ++b) {
         if (skipped_[b]) continue;
-        if (m + n_uav > kBatch) flush();
+        if ((g + 1) * n_uav > kBatch) flush();  // every UAV of the group's envs, for the kinematics
         m += envs_[b].CollectEnd(types + m, carts + m, mus + m, outs + m);
         group[g++] = b;
       }
