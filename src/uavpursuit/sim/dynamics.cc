@@ -370,11 +370,6 @@ const char* StepKernelName(StepKernel kernel) {
   }
 }
 
-bool IsFinite(const CartesianState& c) {
-  return std::isfinite(0.0 * c.p_W[0] + 0.0 * c.p_W[1] + 0.0 * c.p_W[2] + 0.0 * c.v_W[0] + 0.0 * c.v_W[1] +
-                       0.0 * c.v_W[2]);
-}
-
 double WrapPi(double a) {
   if (a > kPi || a <= -kPi) {
     a = std::remainder(a, 2 * kPi);

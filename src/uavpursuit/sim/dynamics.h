@@ -4,6 +4,7 @@
 // Step() is a pure function.
 #pragma once
 
+#include <cmath>
 #include <string>
 
 namespace uavpursuit::sim {
@@ -103,7 +104,12 @@ void FromCartesianClampedMany(int n, const UavType* const* types, const Cartesia
                               const double* mu_rad, UavState* const* out, StepKernel kernel = StepKernel::kAuto);
 /// One RK4 step without limits (convergence tests).
 void StepCartesianRaw(CartesianState* c, const PreparedControl& u, double dt_s);
-bool IsFinite(const CartesianState& c);
+/// True if every component is finite (inline: the env checks every UAV after every substep).
+inline bool IsFinite(const CartesianState& c) {
+  // 0 * x is NaN exactly when x is NaN or infinite, so one test covers all components.
+  return std::isfinite(0.0 * c.p_W[0] + 0.0 * c.p_W[1] + 0.0 * c.p_W[2] + 0.0 * c.v_W[0] + 0.0 * c.v_W[1] +
+                       0.0 * c.v_W[2]);
+}
 
 /// One explicit-Euler step (used only by the integrator-order test).
 UavState StepEuler(const UavType& type, const UavState& s, const Control& u, double dt_s);
