@@ -46,119 +46,137 @@ void VecEnv::Step(const float* actions) { StepImpl(actions, nullptr, nullptr); }
 
 void VecEnv::StepWith(float* actions, const ActionFn& policy) { StepImpl(actions, actions, &policy); }
 
+void StepBatched(int n, PursuitEnv* const* envs, const float* const* actions, float* const* rewards,
+                 StepOutcome* outcomes, float* const* obs) {
+  if (n == 0) return;
+  const Scenario& sc = envs[0]->scenario();
+  const int n_sub = sc.substeps();
+  const double dt = sc.dt_s, dt_dec = sc.decision_interval_s;
+  const int n_uav = sc.num_pursuers + envs[0]->num_evaders();  // <= PursuitEnv::kMaxUavs <= kBatch
+  const sim::AutopilotGains gains = envs[0]->autopilot_gains();
+  // The decision's start, the substeps and its end run over the envs in lockstep: the batched sim calls
+  // (autopilot, RK4, conversion back, the observations' kinematics) each take the UAVs of several envs (up to
+  // kBatch), so many independent UAVs share the SIMD kernels and their dependency chains overlap. Each env
+  // sees exactly the operations of PursuitEnv::Step (its phases, documented there).
+  constexpr int kBatch = 64;
+  int group[kBatch], group_count[kBatch];
+  int m = 0, g = 0;
+  {
+    const sim::UavType* types[kBatch];
+    const sim::UavState* states[kBatch];
+    sim::AutopilotCommand cmds[kBatch];
+    sim::Control controls[kBatch];
+    const sim::UavType* p_types[kBatch];
+    const sim::UavState* p_states[kBatch];
+    sim::Control clamped[kBatch];
+    double sin_max[kBatch];
+    sim::CartesianState* carts[kBatch];
+    sim::PreparedControl* prepared[kBatch];
+    auto flush = [&] {
+      sim::AutopilotMany(m, types, gains, states, cmds, dt_dec, controls);
+      int q = 0;
+      for (int j = 0, at = 0; j < g; ++j) {
+        q += envs[group[j]]->ApplyControls(controls + at, p_types + q, p_states + q, clamped + q, sin_max + q,
+                                          carts + q, prepared + q);
+        at += group_count[j];
+      }
+      sim::PrepareAndConvertMany(q, p_types, p_states, clamped, sin_max, carts, prepared);
+      m = g = 0;
+    };
+    for (int k = 0; k < n; ++k) {
+      if (m + n_uav > kBatch) flush();
+      const int c = envs[k]->CollectCommands(actions[k], types + m, states + m, cmds + m);
+      group_count[g] = c;
+      group[g++] = k;
+      m += c;
+    }
+    if (g > 0) flush();
+  }
+  const sim::UavType* types[kBatch];
+  sim::CartesianState* states[kBatch];
+  const sim::PreparedControl* controls[kBatch];
+  for (int s = 0; s < n_sub; ++s) {
+    auto flush = [&] {
+      sim::StepCartesianMany(m, types, states, controls, dt);
+      for (int j = 0; j < g; ++j) envs[group[j]]->FinishSubstep();
+      m = g = 0;
+    };
+    for (int k = 0; k < n; ++k) {
+      if (envs[k]->done()) continue;
+      if (m + n_uav > kBatch) flush();
+      m += envs[k]->CollectSubstep(types + m, states + m, controls + m);
+      group[g++] = k;
+    }
+    if (g > 0) flush();
+  }
+  {
+    const sim::CartesianState* carts[kBatch];
+    double mus[kBatch];
+    sim::UavState* outs[kBatch];
+    const sim::UavState* uavs[kBatch];
+    UavKinematics kin[kBatch];
+    auto flush = [&] {
+      sim::FromCartesianClampedMany(m, types, carts, mus, outs);
+      for (int j = 0; j < g; ++j) outcomes[group[j]] = envs[group[j]]->FinishEnd(rewards[group[j]]);
+      if (obs != nullptr) {
+        // The observations' kinematics of every UAV of the group in one batched call.
+        int q = 0;
+        for (int j = 0; j < g; ++j)
+          for (const sim::UavState& u : envs[group[j]]->state().uav) uavs[q++] = &u;
+        KinematicsMany(q, uavs, kin);
+        for (int j = 0, at = 0; j < g; ++j) {
+          envs[group[j]]->Observe(obs[group[j]], kin + at);
+          at += static_cast<int>(envs[group[j]]->state().uav.size());
+        }
+      }
+      m = g = 0;
+    };
+    for (int k = 0; k < n; ++k) {
+      if ((g + 1) * n_uav > kBatch) flush();  // every UAV of the group's envs, for the kinematics
+      m += envs[k]->CollectEnd(types + m, carts + m, mus + m, outs + m);
+      group[g++] = k;
+    }
+    if (g > 0) flush();
+  }
+}
+
 void VecEnv::StepImpl(const float* actions, float* write_actions, const ActionFn* policy) {
   const int B = num_envs();
   const int chunks = std::min(B, threads_);
   const int per = (B + chunks - 1) / chunks;
   const int n_sub = envs_.front().scenario().substeps();
-  const double dt = envs_.front().scenario().dt_s;
-  const int n_uav = n_p_ + envs_.front().num_evaders();  // <= PursuitEnv::kMaxUavs <= kBatch
-  const double dt_dec = envs_.front().scenario().decision_interval_s;
-  const sim::AutopilotGains gains = envs_.front().autopilot_gains();
   auto step_chunk = [&](int c, int) {
     const int lo = c * per, hi = std::min(B, lo + per);
-    // The decision's start, the substeps and its end run over the chunk's envs in lockstep: the batched sim
-    // calls (autopilot, RK4, conversion back) each take the UAVs of several envs (up to kBatch), so many
-    // independent UAVs share the SIMD kernels and their dependency chains overlap. Each env sees exactly the
-    // operations of PursuitEnv::Step (its phases, documented there).
-    constexpr int kBatch = 64;
-    int group[kBatch], group_count[kBatch];
-    int m = 0, g = 0;
-    {
-      const sim::UavType* types[kBatch];
-      const sim::UavState* states[kBatch];
-      sim::AutopilotCommand cmds[kBatch];
-      sim::Control controls[kBatch];
-      const sim::UavType* p_types[kBatch];
-      const sim::UavState* p_states[kBatch];
-      sim::Control clamped[kBatch];
-      double sin_max[kBatch];
-      sim::CartesianState* carts[kBatch];
-      sim::PreparedControl* prepared[kBatch];
-      auto flush = [&] {
-        sim::AutopilotMany(m, types, gains, states, cmds, dt_dec, controls);
-        int n = 0;
-        for (int j = 0, at = 0; j < g; ++j) {
-          n += envs_[group[j]].ApplyControls(controls + at, p_types + n, p_states + n, clamped + n, sin_max + n,
-                                             carts + n, prepared + n);
-          at += group_count[j];
-        }
-        sim::PrepareAndConvertMany(n, p_types, p_states, clamped, sin_max, carts, prepared);
-        m = g = 0;
-      };
-      for (int b = lo; b < hi; ++b) {
+    PursuitEnv* live[kChunkMax];
+    const float* act[kChunkMax];
+    float* rew[kChunkMax];
+    float* obs[kChunkMax];
+    StepOutcome out[kChunkMax];
+    int idx[kChunkMax];
+    for (int base = lo; base < hi; base += kChunkMax) {
+      int n = 0;
+      for (int b = base; b < std::min(hi, base + kChunkMax); ++b) {
         PursuitEnv& e = envs_[b];
         skipped_[b] = e.done();
         if (skipped_[b]) {
           std::fill_n(rewards_.data() + static_cast<size_t>(b) * n_p_, n_p_, 0.0f);
           continue;
         }
-        int live = 0;
-        for (Status s : e.state().status) live += s == Status::kActive;
+        int alive = 0;
+        for (Status s : e.state().status) alive += s == Status::kActive;
+        substeps_per_env_[b] += static_cast<uint64_t>(alive) * n_sub;
         if (policy) (*policy)(b, e, write_actions + static_cast<size_t>(b) * n_p_ * kActionDim);
-        if (m + n_uav > kBatch) flush();
-        const int k = e.CollectCommands(actions + static_cast<size_t>(b) * n_p_ * kActionDim, types + m,
-                                        states + m, cmds + m);
-        group_count[g] = k;
-        group[g++] = b;
-        m += k;
-        substeps_per_env_[b] += static_cast<uint64_t>(live) * n_sub;
+        live[n] = &e;
+        act[n] = actions + static_cast<size_t>(b) * n_p_ * kActionDim;
+        rew[n] = rewards_.data() + static_cast<size_t>(b) * n_p_;
+        obs[n] = obs_.data() + static_cast<size_t>(b) * n_p_ * obs_dim_;
+        idx[n++] = b;
       }
-      if (g > 0) flush();
-    }
-    const sim::UavType* types[kBatch];
-    sim::CartesianState* states[kBatch];
-    const sim::PreparedControl* controls[kBatch];
-    for (int k = 0; k < n_sub; ++k) {
-      auto flush = [&] {
-        sim::StepCartesianMany(m, types, states, controls, dt);
-        for (int j = 0; j < g; ++j) envs_[group[j]].FinishSubstep();
-        m = g = 0;
-      };
-      for (int b = lo; b < hi; ++b) {
-        PursuitEnv& e = envs_[b];
-        if (e.done()) continue;
-        if (m + n_uav > kBatch) flush();
-        m += e.CollectSubstep(types + m, states + m, controls + m);
-        group[g++] = b;
+      StepBatched(n, live, act, rew, out, observe_ ? obs : nullptr);
+      for (int k = 0; k < n; ++k) {
+        terminated_[idx[k]] = out[k].terminated;
+        truncated_[idx[k]] = out[k].truncated;
       }
-      if (g > 0) flush();
-    }
-    {
-      const sim::CartesianState* carts[kBatch];
-      double mus[kBatch];
-      sim::UavState* outs[kBatch];
-      const sim::UavState* uavs[kBatch];
-      UavKinematics kin[kBatch];
-      auto flush = [&] {
-        sim::FromCartesianClampedMany(m, types, carts, mus, outs);
-        for (int j = 0; j < g; ++j) {
-          const int b = group[j];
-          const StepOutcome out = envs_[b].FinishEnd(rewards_.data() + static_cast<size_t>(b) * n_p_);
-          terminated_[b] = out.terminated;
-          truncated_[b] = out.truncated;
-        }
-        if (observe_) {
-          // The observations' kinematics of every UAV of the group in one batched call.
-          int n = 0;
-          for (int j = 0; j < g; ++j)
-            for (const sim::UavState& u : envs_[group[j]].state().uav) uavs[n++] = &u;
-          KinematicsMany(n, uavs, kin);
-          for (int j = 0, at = 0; j < g; ++j) {
-            const PursuitEnv& e = envs_[group[j]];
-            e.Observe(obs_.data() + static_cast<size_t>(group[j]) * n_p_ * obs_dim_, kin + at);
-            at += static_cast<int>(e.state().uav.size());
-          }
-        }
-        m = g = 0;
-      };
-      for (int b = lo; b < hi; ++b) {
-        if (skipped_[b]) continue;
-        if ((g + 1) * n_uav > kBatch) flush();  // every UAV of the group's envs, for the kinematics
-        m += envs_[b].CollectEnd(types + m, carts + m, mus + m, outs + m);
-        group[g++] = b;
-      }
-      if (g > 0) flush();
     }
   };
   if (pool_) pool_->Run(chunks, step_chunk);

@@ -18,6 +18,12 @@ struct CompletedEpisode {
   EpisodeStats stats;
 };
 
+/// Advances envs[0..n) (none done; one scenario) one decision each, bitwise as envs[k]->Step(actions[k],
+/// rewards[k]) (then Observe(obs[k]) unless `obs` is null), with the sim calls batched across the envs' UAVs
+/// (VecEnv's step, also for callers that keep their own envs, e.g. the evaluator). outcomes[k]: env k's.
+void StepBatched(int n, PursuitEnv* const* envs, const float* const* actions, float* const* rewards,
+                 StepOutcome* outcomes, float* const* obs = nullptr);
+
 class VecEnv {
  public:
   /// Env b's k-th episode starts from seed DeriveSeed(DeriveSeed(root_seed, b), k).
@@ -58,6 +64,7 @@ class VecEnv {
   void set_observe(bool on) { observe_ = on; }
 
  private:
+  static constexpr int kChunkMax = 256;  ///< envs per StepBatched call (a thread's chunk in pieces)
   void ResetOne(int b);
   void StepImpl(const float* actions, float* write_actions, const ActionFn* policy);
   std::vector<PursuitEnv> envs_;

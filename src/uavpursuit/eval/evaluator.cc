@@ -12,6 +12,7 @@
 #include "uavpursuit/common/parallel.h"
 #include "uavpursuit/common/rng.h"
 #include "uavpursuit/env/evader.h"
+#include "uavpursuit/env/vec_env.h"
 #include "uavpursuit/report/trajectory_csv.h"
 #include "uavpursuit/report/stats.h"
 
@@ -103,7 +104,11 @@ EvalRun Evaluate(const env::Scenario& sc, const env::RewardConfig& reward, const
     const int D = envs.front().obs_dim();
     std::vector<const env::PursuitEnv*> live;
     std::vector<int> live_idx;
-    std::vector<float> obs, actions, rewards(n_p);
+    std::vector<float> obs, actions, rewards;
+    std::vector<env::PursuitEnv*> step_envs;
+    std::vector<const float*> step_actions;
+    std::vector<float*> step_rewards;
+    std::vector<env::StepOutcome> outcomes;
     for (;;) {
       live.clear();
       live_idx.clear();
@@ -120,11 +125,22 @@ EvalRun Evaluate(const env::Scenario& sc, const env::RewardConfig& reward, const
       if (pol.needs_observations())
         for (int b = 0; b < n; ++b) live[b]->Observe(obs.data() + static_cast<size_t>(b) * n_p * D);
       pol.Act(live.data(), n, obs.data(), actions.data());
+      // One decision of every live env, the sim calls batched across them (env::StepBatched).
+      step_envs.resize(n);
+      step_actions.resize(n);
+      step_rewards.resize(n);
+      outcomes.resize(n);
+      rewards.resize(static_cast<size_t>(n) * n_p);
       for (int b = 0; b < n; ++b) {
-        env::PursuitEnv& e = envs[live_idx[b]];
-        e.Step(actions.data() + static_cast<size_t>(b) * n_p * env::kActionDim, rewards.data());
+        step_envs[b] = &envs[live_idx[b]];
+        step_actions[b] = actions.data() + static_cast<size_t>(b) * n_p * env::kActionDim;
+        step_rewards[b] = rewards.data() + static_cast<size_t>(b) * n_p;
+      }
+      env::StepBatched(n, step_envs.data(), step_actions.data(), step_rewards.data(), outcomes.data());
+      for (int b = 0; b < n; ++b) {
         const int ep = first + live_idx[b];
-        if (ep < opt.record_episodes) RecordTrajectoryStep(e, ep, &unit_rows[u], &last_status[live_idx[b]]);
+        if (ep < opt.record_episodes)
+          RecordTrajectoryStep(envs[live_idx[b]], ep, &unit_rows[u], &last_status[live_idx[b]]);
       }
     }
     for (size_t b = 0; b < envs.size(); ++b) {
