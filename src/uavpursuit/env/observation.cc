@@ -79,7 +79,7 @@ ObservationContext::ObservationContext(const Scenario& scenario, const EnvState&
 
 void KinematicsMany(int n, const sim::UavState* const* uavs, UavKinematics* out) {
   // Flight-path angles in [0, n), headings in [n, 2n) of one call; then KinematicsOf's products.
-  constexpr int kMax = 64;
+  constexpr int kMax = sim::kMaxBatch;
   UAVP_CHECK(n >= 0 && n <= kMax);
   double a[2 * kMax] = {}, sn[2 * kMax], cs[2 * kMax];
   for (int k = 0; k < n; ++k) a[k] = uavs[k]->gamma_rad, a[n + k] = uavs[k]->psi_rad;

@@ -58,7 +58,8 @@ void StepBatched(int n, PursuitEnv* const* envs, const float* const* actions, fl
   // (autopilot, RK4, conversion back, the observations' kinematics) each take the UAVs of several envs (up to
   // kBatch), so many independent UAVs share the SIMD kernels and their dependency chains overlap. Each env
   // sees exactly the operations of PursuitEnv::Step (its phases, documented there).
-  constexpr int kBatch = 64;
+  constexpr int kBatch = sim::kMaxBatch;
+  static_assert(PursuitEnv::kMaxUavs <= kBatch, "one env must fit one batched call");
   int group[kBatch], group_count[kBatch];
   int m = 0, g = 0;
   {

@@ -44,11 +44,11 @@ CartesianState ToCartesian(const UavState& s) {
 void PrepareAndConvertMany(int n, const UavType* const* types, const UavState* const* states,
                            const Control* controls, const double* sin_max_gamma, CartesianState* const* out_cart,
                            PreparedControl* const* out_prep, StepKernel kernel) {
-  UAVP_CHECK(n >= 0 && n <= 64);
+  UAVP_CHECK(n >= 0 && n <= kMaxBatch);
   if (n == 0) return;
   // Angles: bank angles in [0, n), flight-path angles in [n, 2n), headings in [2n, 3n).
-  double a[192], sn[192], cs[192];
-  Control c[64];
+  double a[3 * kMaxBatch], sn[3 * kMaxBatch], cs[3 * kMaxBatch];
+  Control c[kMaxBatch];
   for (int k = 0; k < n; ++k) {
     c[k] = ClampControl(*types[k], controls[k]);
     a[k] = c[k].mu_rad, a[n + k] = states[k]->gamma_rad, a[2 * n + k] = states[k]->psi_rad;
@@ -85,11 +85,11 @@ UavState FromCartesianClamped(const UavType& t, const CartesianState& c, double 
 
 void FromCartesianClampedMany(int n, const UavType* const* types, const CartesianState* const* states,
                               const double* mu_rad, UavState* const* out, StepKernel kernel) {
-  UAVP_CHECK(n >= 0 && n <= 64);
+  UAVP_CHECK(n >= 0 && n <= kMaxBatch);
   if (n == 0) return;
   // The same operations as FromCartesian + clamp, with the flight-path angles in [0, n) and the headings in
   // [n, 2n) of one FastAtan2Many call.
-  double ys[128], xs[128], angles[128], h[64];
+  double ys[2 * kMaxBatch], xs[2 * kMaxBatch], angles[2 * kMaxBatch], h[kMaxBatch];
   for (int k = 0; k < n; ++k) {
     const double* v = states[k]->v_W;
     h[k] = std::sqrt(v[0] * v[0] + v[1] * v[1]);
@@ -164,7 +164,7 @@ void StepCartesianManyScalar(int n, const UavType* const* types, CartesianState*
                              const PreparedControl* const* controls, double dt) {
   // Stage by stage across the UAVs: the same operations per UAV as StepCartesian (bitwise equal results),
   // but independent UAVs' square-root/division chains now overlap in the CPU instead of running back to back.
-  constexpr int kMax = 64;
+  constexpr int kMax = kMaxBatch;
   UAVP_CHECK(n <= kMax);
   double A[4][kMax][3], Vs[kMax][3];
   const double h2 = 0.5 * dt;
@@ -334,7 +334,7 @@ bool CpuHasAvx512() {
 
 void StepCartesianMany(int n, const UavType* const* types, CartesianState* const* states,
                        const PreparedControl* const* controls, double dt, StepKernel kernel) {
-  UAVP_CHECK(n >= 0 && n <= 64);
+  UAVP_CHECK(n >= 0 && n <= kMaxBatch);
   switch (ChosenKernel(kernel)) {
 #ifdef UAVP_HAVE_SIMD_KERNELS
     case StepKernel::kAvx512: return StepCartesianManyAvx512(n, types, states, controls, dt);

@@ -81,7 +81,9 @@ void StepCartesian(const UavType& type, CartesianState* c, const PreparedControl
 /// has AVX-512F, else the AVX one (four) when it has AVX, else the scalar one; the others force one (tests
 /// compare them; a forced kernel requires StepKernelAvailable). Every kernel gives the same bits.
 enum class StepKernel { kAuto, kScalar, kAvx, kAvx512 };
-/// ToCartesian and Prepare for n <= 64 UAVs at once (the env's start of a decision): *out_cart[k] and
+/// The most UAVs one batched call (`...Many`) takes; callers batching several envs cut their groups here.
+inline constexpr int kMaxBatch = 64;
+/// ToCartesian and Prepare for n <= kMaxBatch UAVs at once (the env's start of a decision): *out_cart[k] and
 /// *out_prep[k] bitwise equal to ToCartesian(*states[k]) and Prepare(*types[k], controls[k],
 /// sin_max_gamma[k]); the 3n sines and cosines share SIMD registers (FastSinCosMany).
 void PrepareAndConvertMany(int n, const UavType* const* types, const UavState* const* states,
@@ -93,11 +95,11 @@ bool StepKernelAvailable(StepKernel kernel);
 StepKernel ChosenKernel(StepKernel requested);
 /// "scalar", "AVX (4 lanes)", "AVX-512 (8 lanes)"; for kAuto, the chosen one's name.
 const char* StepKernelName(StepKernel kernel);
-/// StepCartesian for n UAVs at once (n <= 64), bitwise equal to calling it on each (every kernel); faster
+/// StepCartesian for n UAVs at once (n <= kMaxBatch), bitwise equal to calling it on each (every kernel); faster
 /// because the independent UAVs' stages interleave (scalar) or share SIMD registers (AVX).
 void StepCartesianMany(int n, const UavType* const* types, CartesianState* const* states,
                        const PreparedControl* const* controls, double dt_s, StepKernel kernel = StepKernel::kAuto);
-/// FromCartesianClamped for n UAVs at once (n <= 64): out[k] bitwise equal to
+/// FromCartesianClamped for n UAVs at once (n <= kMaxBatch): out[k] bitwise equal to
 /// FromCartesianClamped(*types[k], *states[k], mu_rad[k]); the 2n arctangents share AVX registers
 /// (FastAtan2Many; `kernel` as above).
 void FromCartesianClampedMany(int n, const UavType* const* types, const CartesianState* const* states,
