@@ -159,6 +159,9 @@ void RunTrain(const TrainFlags& f) {
                 "the last one is policy_last.pt (validation.csv)\n",
                 r.best_episode, r.best_successes, cfg.validation.episodes, cap);
   }
+  if (cfg.start_replay.prob > 0)
+    std::printf("start replay: %lld of %d training episodes started from a kept failed start (start_replay.prob "
+                "%.2f)\n", static_cast<long long>(r.start_replays), r.episodes_done, cfg.start_replay.prob);
   std::printf("last %d episodes: avg team reward %.2f  success %.1f %%\n", std::min(1000, r.episodes_done),
               r.avg_reward_1000, 100 * r.success_1000);
   if (finished) {

@@ -68,6 +68,8 @@ TEST(CheckpointTest, RoundTripRestoresLoopEnvsAndLearner) {
   st.best_episode = 2;
   st.best_successes = 1;
   st.best_capture_s = 3.25;
+  st.start_replay = {9, 3};
+  st.start_replays = 5;
   SaveCheckpoint(path, f.Meta(), 12.5, *learner, venv, st, true);
 
   // The version-1 keys are all there (older binaries and tools read them).
@@ -91,10 +93,13 @@ TEST(CheckpointTest, RoundTripRestoresLoopEnvsAndLearner) {
   EXPECT_EQ(c.state.validation_rows, st.validation_rows);
   EXPECT_EQ(c.state.best_episode, 2);
   EXPECT_EQ(c.state.best_capture_s, 3.25);
+  EXPECT_EQ(c.state.start_replay, (std::vector<uint64_t>{9, 3}));
+  EXPECT_EQ(c.state.start_replays, 5);
   env::VecEnv venv2(&f.sc, &f.cfg.reward, f.cfg.num_envs, 99);
   venv2.ResetAll();
   RestoreEnvs(c.envs, venv2, path);
   EXPECT_EQ(venv2.episode_counters(), venv.episode_counters());
+  EXPECT_EQ(venv2.episode_seeds(), venv.episode_seeds());
 
   // From here both continue identically: the same explored actions, replay minibatches and env steps.
   auto* off_a = dynamic_cast<OffPolicyLearner*>(learner.get());

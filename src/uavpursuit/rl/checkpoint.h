@@ -4,6 +4,9 @@
 //   <learner keys>    written by Learner::Save (the off-policy learners: learner, replay, rng_replay, rng_noise)
 //   env_states        uint8 blob: raw bytes of every env's plain state structs, env by env
 //   episode_counters  int64 [B]: each env's episode counter (its next reset seed)
+//   episode_seeds     int64 [B]: the seed each env's current episode started from (absent before start replay)
+//   start_replay      int64 [K]: the failed starts kept for replay, oldest first (TrainConfig::start_replay)
+//   start_replays     int64 [1]: training episodes started from a kept start so far
 //   vec_obs           float [B, N, D]: the observations the next step acts on
 //   counters          int64 [4]: episodes done, VecEnv steps, critic updates, actor updates
 //   metrics           string: the metrics.csv rows (eval/training_log.h) without the header
@@ -55,12 +58,17 @@ struct LoopState {
   /// MAPPO: one per rollout). Empty for the learners that log none.
   std::string learner_log_header;
   std::vector<std::string> learner_log_rows;
+  /// Start replay (TrainConfig::start_replay): the reset seeds of the training episodes that failed and have not
+  /// been captured on a replay since, oldest first.
+  std::vector<uint64_t> start_replay;
+  int64_t start_replays = 0;  ///< training episodes started from a kept start so far
 };
 
 /// Everything of a VecEnv's state a checkpoint holds.
 struct EnvSnapshot {
   std::string states;                      ///< the env_states blob
   std::vector<uint64_t> episode_counters;  ///< [B]
+  std::vector<uint64_t> episode_seeds;     ///< [B] (empty: from before the record, left as reset)
   std::vector<float> obs;                  ///< [B, N, D]
 };
 

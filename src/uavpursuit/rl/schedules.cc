@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "uavpursuit/common/rng.h"
+
 namespace uavpursuit::rl {
 
 double Lerp(double a, double b, double frac) { return a + (b - a) * std::min(1.0, std::max(0.0, frac)); }
@@ -38,6 +40,21 @@ int CurriculumEpisodes(const TrainConfig& cfg, const std::vector<report::Trainin
   int n = 0;
   for (size_t i = 0; i < metrics.size(); ++i) n += CurriculumGateOpen(cfg.curriculum, metrics, i) ? 1 : 0;
   return n;
+}
+
+std::optional<uint64_t> NextStart(const StartReplayConfig& c, uint64_t seed, bool success, uint64_t draw_seed,
+                                  std::vector<uint64_t>* kept) {
+  const auto it = std::find(kept->begin(), kept->end(), seed);
+  if (success) {
+    if (it != kept->end()) kept->erase(it);
+  } else if (it == kept->end()) {
+    kept->push_back(seed);
+    if (static_cast<int>(kept->size()) > c.capacity) kept->erase(kept->begin());
+  }
+  if (kept->empty()) return std::nullopt;
+  Rng draw(draw_seed);
+  if (draw.Uniform() >= c.prob) return std::nullopt;
+  return (*kept)[draw.Below(kept->size())];
 }
 
 }  // namespace uavpursuit::rl

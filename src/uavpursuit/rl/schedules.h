@@ -2,6 +2,8 @@
 // resumed run continues them exactly. Each is a linear ramp clamped at its end value.
 #pragma once
 
+#include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "uavpursuit/report/training_log.h"
@@ -29,5 +31,12 @@ double CurriculumSpeedScale(const TrainConfig& cfg, int episodes_done);
 int CurriculumEpisodes(const TrainConfig& cfg, const std::vector<report::TrainingLogRow>& metrics);
 /// Whether the episode metrics[i] advances a success-gated curriculum (CurriculumEpisodes).
 bool CurriculumGateOpen(const CurriculumConfig& c, const std::vector<report::TrainingLogRow>& metrics, size_t i);
+
+/// Start replay (StartReplayConfig): records how the training episode from reset seed `seed` ended in `kept`
+/// (the failed starts, oldest first: a failure not kept yet is appended, the oldest dropped beyond capacity; a
+/// capture drops its start) and returns the start the env's next episode replays, if any: with probability
+/// c.prob one of `kept` drawn uniformly, both draws from Rng(draw_seed) (one seed per finished episode).
+std::optional<uint64_t> NextStart(const StartReplayConfig& c, uint64_t seed, bool success, uint64_t draw_seed,
+                                  std::vector<uint64_t>* kept);
 
 }  // namespace uavpursuit::rl

@@ -71,6 +71,8 @@ std::vector<Rule> Rules(const TrainConfig& c) {
       {"validation.episodes", double(c.validation.episodes), 1, 1e6, false},
       {"validation.seed", double(c.validation.seed), 0, 2147483647.0, false},
       {"validation.until_success", c.validation.until_success, 0, 1, false},
+      {"start_replay.prob", c.start_replay.prob, 0, 1, false, true},
+      {"start_replay.capacity", double(c.start_replay.capacity), 1, 1e6, false},
       {"message_dropout", c.message_dropout, 0, 1, false, true},
       {"ppo.rollout_steps", double(c.ppo.rollout_steps), 1, 1e6, false},
       {"ppo.epochs", double(c.ppo.epochs), 1, 1000, false},
@@ -202,6 +204,12 @@ TrainConfig Read(const config::MapReader& m, const std::string& algo_default) {
     c.validation.seed = vm.Int("seed", c.validation.seed);
     c.validation.until_success = vm.Double("until_success", c.validation.until_success);
     vm.CheckNoUnknownKeys();
+  }
+  if (m.Has("start_replay")) {
+    const config::MapReader sm = m.Map("start_replay");
+    c.start_replay.prob = sm.Double("prob", c.start_replay.prob);
+    c.start_replay.capacity = sm.Int("capacity", c.start_replay.capacity);
+    sm.CheckNoUnknownKeys();
   }
   if (m.Has("ppo")) {
     if (!IsOnPolicy(c.algo)) {
@@ -416,6 +424,12 @@ std::string TrainConfigToYaml(const TrainConfig& c) {
   os << "  episodes: " << c.validation.episodes << "\n";
   os << "  seed: " << c.validation.seed << "\n";
   if (c.validation.until_success != 0) os << "  until_success: " << Num{c.validation.until_success} << "\n";
+  // Only when on, so every config written before the key reads back as it was written.
+  if (c.start_replay.prob > 0) {
+    os << "start_replay:\n";
+    os << "  prob: " << Num{c.start_replay.prob} << "\n";
+    os << "  capacity: " << c.start_replay.capacity << "\n";
+  }
   if (IsOnPolicy(c.algo)) {  // the replay-based learners' resolved configs stay as they were
     const PpoConfig& p = c.ppo;
     os << "ppo:\n";

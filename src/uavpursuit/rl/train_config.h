@@ -90,6 +90,17 @@ struct PpoConfig {
   int value_warmup_episodes = 0;
 };
 
+/// Start replay (prioritized start sampling, after Jiang et al.'s prioritized level replay, 2021): the reset
+/// seeds of training episodes that failed (no capture of every evader) are kept, and each new training episode
+/// starts, with probability `prob`, from one of them drawn uniformly instead of a fresh start; a kept start is
+/// dropped once an episode from it captures, or when `capacity` newer failures push it out. Where a policy
+/// (or the rule it corrects) already captures nearly every start, its rare failures are otherwise too few in
+/// the rollouts to learn from. Validation and evaluation are unaffected. prob 0 (the default): off.
+struct StartReplayConfig {
+  double prob = 0;
+  int capacity = 256;
+};
+
 // Defaults = configs/brnn.yaml (tuned on 3v1_fan); `train` without --config uses them.
 struct TrainConfig {
   std::string algo = "brnn";  ///< a registered learned method (policy/registry.h)
@@ -156,6 +167,7 @@ struct TrainConfig {
   /// the rule and explores less far from it.
   double residual_scale = 1.0;
   ValidationConfig validation;
+  StartReplayConfig start_replay;  ///< key start_replay: {prob, capacity}, written only when prob > 0
   /// On-policy learners only (key ppo:, written for them only).
   PpoConfig ppo;
   env::RewardConfig reward;

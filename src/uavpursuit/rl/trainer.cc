@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 #include <utility>
 
@@ -34,7 +35,14 @@ namespace {
 constexpr int kEnvsPerStepThread = 64;
 
 // Seed streams of one run (DeriveSeed(seed, k)).
-enum Stream : uint64_t { kEnvStream = 1, kInitStream = 2, kReplayStream = 3, kNoiseStream = 4, kDropoutStream = 5 };
+enum Stream : uint64_t {
+  kEnvStream = 1,
+  kInitStream = 2,
+  kReplayStream = 3,
+  kNoiseStream = 4,
+  kDropoutStream = 5,
+  kStartReplayStream = 6
+};
 
 // User + system CPU time of this process (every thread) so far.
 double ProcessCpuSeconds() {
@@ -133,6 +141,7 @@ class Run {
   void ActAndStep(TrainResult::Split* split);
   // The update work due at this step, if any (sequential or on the learner thread). Throws NonFiniteLoss.
   void Learn(TrainResult::Split* split);
+  void ChooseNextStart(int b, bool success);
   // After a step that finished episodes: validation, checkpoints, metrics. True: stop now (--stop-after).
   bool AfterEpisodes(int episodes_before, TrainResult::Split* split);
   // Moving averages of reward and success over the last 1000 episodes.
@@ -426,6 +435,7 @@ void Run::ActAndStep(TrainResult::Split* split) {
     if (cfg_.curriculum.success_gate > 0 && CurriculumGateOpen(cfg_.curriculum, st_.metrics, st_.metrics.size() - 1))
       ++curriculum_episodes_;
     if (const double w = WallTotal(); w >= 0) wall_rows_.emplace_back(st_.episodes_done, w);
+    if (cfg_.start_replay.prob > 0) ChooseNextStart(c.env_index, e.success());
   }
   ApplyCurriculum();
   {
@@ -433,6 +443,19 @@ void Run::ActAndStep(TrainResult::Split* split) {
     venv_.ResetDone();
   }
   ++st_.env_steps;
+}
+
+// Start replay: env b's episode that just ended updates the kept failed starts and may give env b's next start.
+// Called in env order for the episodes of a step, one draw per finished episode from its own seed (DeriveSeed
+// of the episode's number): the choice depends on the run's seed and history only, not on the thread count, and
+// a resume continues it (the kept starts are in the checkpoint).
+void Run::ChooseNextStart(int b, bool success) {
+  const uint64_t draw = DeriveSeed(DeriveSeed(opt_.seed, kStartReplayStream), static_cast<uint64_t>(st_.episodes_done));
+  if (const std::optional<uint64_t> start =
+          NextStart(cfg_.start_replay, venv_.episode_seed(b), success, draw, &st_.start_replay)) {
+    venv_.SetNextSeed(b, *start);
+    ++st_.start_replays;
+  }
 }
 
 void Run::Learn(TrainResult::Split* split) {
@@ -617,6 +640,7 @@ TrainResult Run::Go(const std::function<void(const TrainProgress&)>& progress) {
   res.best_successes = st_.best_successes;
   res.best_capture_s = st_.best_capture_s;
   res.reached_target = reached_;
+  res.start_replays = st_.start_replays;
   res.target_episode = target_episode_;
   res.target_env_steps = target_env_steps_;
   res.target_wall_s = target_wall_s_;

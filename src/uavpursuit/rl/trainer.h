@@ -67,6 +67,8 @@ struct TrainResult {
   int target_episode = -1;
   int64_t target_env_steps = -1;
   double target_wall_s = -1;
+  /// Start replay (cfg.start_replay): training episodes started from a kept failed start, over the whole run.
+  int64_t start_replays = 0;
   /// Where the wall time went (s): actor forward for acting (+ noise), env steps, replay inserts and
   /// minibatch sampling, updates (sequential: running them; overlapped: waiting for the learner thread),
   /// checkpoint/metrics/policy writes.
