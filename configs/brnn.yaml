@@ -30,4 +30,5 @@ huber: true
 reward_scale: 0.1       # rewards x this for learning (metrics.csv keeps the env's reward)
 action_l2: 0.001
 checkpoint_every_episodes: 500
+# start_replay: {prob: 0.25, capacity: 256}   # restart that share of episodes from kept failed starts (off; docs/design.md "Training loop")
 reward: {}              # env::RewardConfig overrides (approach, encircle, capture_team, success, collision, ...)

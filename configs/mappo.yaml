@@ -15,6 +15,7 @@ reward_scale: 0.1       # rewards x this for learning (metrics.csv keeps the env
 lr_decay: 1.0           # linear learning-rate decay to this fraction over lr_decay_episodes (1: none)
 lr_decay_episodes: 3000
 checkpoint_every_episodes: 500
+# start_replay: {prob: 0.25, capacity: 256}   # restart that share of episodes from kept failed starts (off; docs/design.md "Training loop")
 overlap_updates: false  # must stay false: on-policy
 ppo:
   rollout_steps: 128    # VecEnv steps per rollout (one update after each)
