@@ -733,6 +733,58 @@ TEST(TrainTest, ValidationKeepsTheBestPolicyAndResumesExactly) {
   EXPECT_EQ(PolicyActions(part.out_dir + "/policy_last.pt", sc), PolicyActions(opt.out_dir + "/policy_last.pt", sc));
 }
 
+// validation.scenario: the validation episodes come from that file (here the fan with a 1.1 km capture radius,
+// which an untrained policy captures in), not from the training scenario; the resolved config records it; a
+// file with other teams is refused with one line naming the key.
+TEST(TrainTest, ValidationScenarioIsWhereTheValidationEpisodesComeFrom) {
+  torch::set_num_threads(1);
+  const env::Scenario sc = ShortScenario();
+  std::string yaml = Slurp(std::string(UAVP_SOURCE_DIR) + "/scenarios/3v1_fan.yaml");
+  const size_t at = yaml.find("capture_radius_m: 60");
+  ASSERT_NE(at, std::string::npos);
+  yaml.replace(at, 20, "capture_radius_m: 1100");
+  const std::string dir = TempDir("val_scenario");
+  const std::string easy = dir + "/easy_fan.yaml";
+  WriteFileAtomic(easy, yaml);
+  TrainConfig cfg = TinyConfig("brnn");
+  cfg.validation = {4, 8, 11};
+  cfg.validation.scenario = easy;
+  TrainOptions opt;
+  opt.episodes = 8;
+  opt.seed = 2;
+  opt.out_dir = dir + "/run";
+  const TrainResult a = Train(sc, cfg, opt);
+  const env::Scenario val = env::LoadScenario(easy);
+  eval::EvalOptions eo;
+  eo.episodes = 8;
+  eo.seed = 11;
+  eo.threads = 1;
+  const auto pol = LoadPolicyFile(opt.out_dir + "/policy.pt", val);
+  EXPECT_GT(a.best_successes, 0);
+  EXPECT_EQ(eval::Evaluate(val, cfg.reward, *pol, eo).summary.successes, a.best_successes);
+  EXPECT_EQ(eval::Evaluate(sc, cfg.reward, *pol, eo).summary.successes, 0);  // the 6 s training scenario: none
+  EXPECT_NE(Slurp(opt.out_dir + "/config.yaml").find("  scenario: \"" + easy + "\""), std::string::npos);
+  const TrainConfig back = ParseTrainConfig(Slurp(opt.out_dir + "/config.yaml"), "back", "brnn");
+  EXPECT_EQ(back.validation.scenario, easy);
+
+  cfg.validation.scenario = std::string(UAVP_SOURCE_DIR) + "/scenarios/5v2.yaml";
+  opt.out_dir = dir + "/other_teams";
+  try {
+    Train(sc, cfg, opt);
+    ADD_FAILURE() << "a 5v2 validation scenario for a 3v1 run was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("validation.scenario = "), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("has 5v2, must have the training scenario's teams"), std::string::npos)
+        << e.what();
+  }
+  try {
+    ParseTrainConfig("validation: {scenario: 'a\"b.yaml'}\n", "t.yaml", "brnn");
+    ADD_FAILURE() << "a quote in validation.scenario was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("t.yaml: validation.scenario"), std::string::npos) << e.what();
+  }
+}
+
 // Stop when good (validation.until_success): training ends at the first validation at or above the target,
 // target.json records where (its env steps are those of metrics.csv at that episode), policy.pt is that policy,
 // and resuming the finished run changes nothing. wall_time.csv has one increasing row per episode.

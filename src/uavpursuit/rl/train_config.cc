@@ -203,6 +203,10 @@ TrainConfig Read(const config::MapReader& m, const std::string& algo_default) {
     c.validation.episodes = vm.Int("episodes", c.validation.episodes);
     c.validation.seed = vm.Int("seed", c.validation.seed);
     c.validation.until_success = vm.Double("until_success", c.validation.until_success);
+    c.validation.scenario = vm.String("scenario", c.validation.scenario);
+    // Written back quoted (TrainConfigToYaml): nothing that would need escaping.
+    if (c.validation.scenario.find_first_of("\"\\\n\r\t") != std::string::npos)
+      vm.Fail("scenario", c.validation.scenario, "a path without quotes, backslashes or control characters");
     vm.CheckNoUnknownKeys();
   }
   if (m.Has("start_replay")) {
@@ -424,6 +428,7 @@ std::string TrainConfigToYaml(const TrainConfig& c) {
   os << "  episodes: " << c.validation.episodes << "\n";
   os << "  seed: " << c.validation.seed << "\n";
   if (c.validation.until_success != 0) os << "  until_success: " << Num{c.validation.until_success} << "\n";
+  if (!c.validation.scenario.empty()) os << "  scenario: \"" << c.validation.scenario << "\"\n";
   // Only when on, so every config written before the key reads back as it was written.
   if (c.start_replay.prob > 0) {
     os << "start_replay:\n";

@@ -44,6 +44,10 @@ struct ValidationConfig {
   /// least this (in (0, 1]; 0 = off, train the whole budget). Needs every_episodes > 0. The run records where it
   /// got there (target.json: episode, environment steps, wall time) and policy.pt is that validated policy.
   double until_success = 0;
+  /// The scenario file the validation episodes are drawn from (the same teams as the training scenario); empty:
+  /// the training scenario. E.g. a policy trained over a randomized range validated where it is hardest, the
+  /// range's top, which the range's own mix hardly samples (docs/results.md "Domain randomization").
+  std::string scenario;
 };
 
 /// The on-policy learners' keys (MAPPO, rl/mappo.h; `ppo:` in the config, refused for the replay-based

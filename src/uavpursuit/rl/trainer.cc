@@ -79,10 +79,24 @@ int StepThreads(const TrainConfig& cfg, const TrainOptions& opt) {
   return cfg.num_envs >= kEnvsPerStepThread * 2 ? opt.env_threads : 1;
 }
 
+// The validation episodes' scenario: validation.scenario's file, which must have the training scenario's teams,
+// or the training scenario itself.
+env::Scenario ValidationScenario(const env::Scenario& sc, const ValidationConfig& v) {
+  if (v.scenario.empty()) return sc;
+  env::Scenario val = env::LoadScenario(v.scenario);
+  if (val.num_pursuers != sc.num_pursuers || val.num_evaders != sc.num_evaders) {
+    throw InputError("validation.scenario = " + v.scenario + ": has " + std::to_string(val.num_pursuers) + "v" +
+                     std::to_string(val.num_evaders) + ", must have the training scenario's teams (" + sc.name + ", " +
+                     std::to_string(sc.num_pursuers) + "v" + std::to_string(sc.num_evaders) + ")");
+  }
+  return val;
+}
+
 class Run {
  public:
   Run(const env::Scenario& sc, const TrainConfig& cfg, const TrainOptions& opt)
       : base_(sc),
+        val_(ValidationScenario(sc, cfg.validation)),
         sc_(sc),
         cfg_(cfg),
         opt_(opt),
@@ -156,6 +170,7 @@ class Run {
   void RecordDiagnostics(const UpdateWork& work);
 
   const env::Scenario base_;
+  const env::Scenario val_;  // the validation episodes' scenario (validation.scenario, or base_)
   env::Scenario sc_;  // the envs' scenario (curriculum edits init.distance_m in place between steps)
   TrainConfig cfg_;
   TrainOptions opt_;
@@ -333,12 +348,12 @@ void Run::SavePolicy(const std::string& name) {
 void Run::Validate() {
   const std::string cand = opt_.out_dir + "/policy_candidate.pt";
   SavePolicy("policy_candidate.pt");
-  const std::unique_ptr<policy::PursuerPolicy> pol = LoadPolicyFile(cand, base_);
+  const std::unique_ptr<policy::PursuerPolicy> pol = LoadPolicyFile(cand, val_);
   eval::EvalOptions eo;
   eo.episodes = cfg_.validation.episodes;
   eo.seed = static_cast<uint64_t>(cfg_.validation.seed);
   eo.threads = std::max(1, opt_.env_threads);
-  const eval::EvalSummary r = eval::Evaluate(base_, cfg_.reward, *pol, eo).summary;
+  const eval::EvalSummary r = eval::Evaluate(val_, cfg_.reward, *pol, eo).summary;
   const double cap = r.successes > 0 ? r.mean_capture_time_s : std::numeric_limits<double>::infinity();
   const bool best = r.successes > st_.best_successes || (r.successes == st_.best_successes && cap < st_.best_capture_s);
   if (best) {
