@@ -60,7 +60,7 @@ TEST(ExperimentConfigFixtureTest, EveryShippedConfigResolvesAsRecorded) {
   }
   // The top-level studies (paper, quick, time_to_policy, its _3v1 and _99 parts, hard, hard_ramp, hard_curriculum and its _4v1 part, transfer,
   // randomized, randomized_residual, ...) and the eleven archived ones, each with its fixture.
-  EXPECT_EQ(seen.size(), 38u);
+  EXPECT_EQ(seen.size(), 39u);
   for (const auto& f : fs::directory_iterator(fixtures)) {
     const std::string stem = f.path().filename().string();
     EXPECT_TRUE(seen.count(stem.substr(0, stem.find('.')))) << "fixture without a config: " << f.path();
