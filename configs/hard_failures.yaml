@@ -3,10 +3,12 @@
 # of methods, the episodes both fail against the count expected if their failures were independent, and the
 # episodes some method captures (docs/results.md "Why the correction takes captures away on hard 5v2").
 #   build/uavpursuit experiment --config configs/hard_failures.yaml --out out/hard_failures
-#   python3 scripts/failure_overlap.py out/hard_failures/eval/hard_5v2      # and .../hard_8v3
-# Rules only (no training; `episodes` is unused): about a minute.
+#   python3 scripts/failure_overlap.py out/hard_failures/eval/hard_5v2      # and the other three
+# Rules only (no training; `episodes` is unused): about a minute on two cores.
 title: "uavpursuit: which hard-scenario starts the voronoi rules fail"
 scenarios:
+  - {name: hard_3v1_fan, file: scenarios/hard/3v1_fan.yaml, episodes: 1}
+  - {name: hard_4v1_fan, file: scenarios/hard/4v1_fan.yaml, episodes: 1}
   - {name: hard_5v2, file: scenarios/hard/5v2.yaml, episodes: 1}
   - {name: hard_8v3, file: scenarios/hard/8v3.yaml, episodes: 1}
 methods:
