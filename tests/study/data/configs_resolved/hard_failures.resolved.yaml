@@ -3,6 +3,8 @@ eval: {episodes: 1000, seed: 777}
 seeds: [1]
 budget_scale: 1
 scenarios:
+  - {name: hard_3v1_fan, episodes: 1}
+  - {name: hard_4v1_fan, episodes: 1}
   - {name: hard_5v2, episodes: 1}
   - {name: hard_8v3, episodes: 1}
 methods:
@@ -25,5 +27,7 @@ title: "uavpursuit: which hard-scenario starts the voronoi rules fail"
 reference: voronoi500
 parallel_runs: 2
 scenario_files:
+  - scenarios/hard/3v1_fan.yaml
+  - scenarios/hard/4v1_fan.yaml
   - scenarios/hard/5v2.yaml
   - scenarios/hard/8v3.yaml
