@@ -99,7 +99,7 @@ TEST(CheckpointTest, RoundTripRestoresLoopEnvsAndLearner) {
   venv2.ResetAll();
   RestoreEnvs(c.envs, venv2, path);
   EXPECT_EQ(venv2.episode_counters(), venv.episode_counters());
-  EXPECT_EQ(venv2.episode_seeds(), venv.episode_seeds());
+  for (int b = 0; b < f.cfg.num_envs; ++b) EXPECT_EQ(venv2.episode_seed(b), venv.episode_seed(b));
 
   // From here both continue identically: the same explored actions, replay minibatches and env steps.
   auto* off_a = dynamic_cast<OffPolicyLearner*>(learner.get());

@@ -22,7 +22,6 @@ VecEnv::VecEnv(const Scenario* scenario, const RewardConfig* reward, int num_env
     stream_seed_.push_back(DeriveSeed(root_seed, static_cast<uint64_t>(b)));
   }
   episode_counter_.assign(num_envs, 0);
-  episode_seed_.assign(num_envs, 0);
   next_seed_.assign(num_envs, 0);
   has_next_seed_.assign(num_envs, 0);
   substeps_per_env_.assign(num_envs, 0);
@@ -35,13 +34,10 @@ VecEnv::VecEnv(const Scenario* scenario, const RewardConfig* reward, int num_env
 }
 
 void VecEnv::ResetOne(int b) {
-  if (has_next_seed_[b]) {
-    episode_seed_[b] = next_seed_[b];
-    has_next_seed_[b] = 0;
-  } else {
-    episode_seed_[b] = DeriveSeed(stream_seed_[b], episode_counter_[b]++);
-  }
-  envs_[b].Reset(episode_seed_[b]);
+  uint64_t seed = next_seed_[b];
+  if (has_next_seed_[b]) has_next_seed_[b] = 0;
+  else seed = DeriveSeed(stream_seed_[b], episode_counter_[b]++);
+  envs_[b].Reset(seed);
   if (observe_) envs_[b].Observe(obs_.data() + static_cast<size_t>(b) * n_p_ * obs_dim_);
 }
 

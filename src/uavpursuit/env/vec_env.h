@@ -58,9 +58,8 @@ class VecEnv {
   const PursuitEnv& env(int b) const { return envs_[b]; }
   /// Episode counters per env (for checkpoints: restoring them and the env states resumes exactly).
   std::vector<uint64_t>& episode_counters() { return episode_counter_; }
-  /// The seed env b's current episode started from (Reset(seed)); for checkpoints, all of them.
-  uint64_t episode_seed(int b) const { return episode_seed_[b]; }
-  std::vector<uint64_t>& episode_seeds() { return episode_seed_; }
+  /// The seed env b's current episode started from (Reset(seed); part of its state, so a checkpoint keeps it).
+  uint64_t episode_seed(int b) const { return envs_[b].state().seed; }
   /// Env b's next reset starts from `seed` instead of its stream's next one (whose counter does not advance):
   /// a learner replays a start it failed on (rl/trainer.h, start_replay). One-shot.
   void SetNextSeed(int b, uint64_t seed) {
@@ -78,7 +77,7 @@ class VecEnv {
   void StepImpl(const float* actions, float* write_actions, const ActionFn* policy);
   std::vector<PursuitEnv> envs_;
   std::vector<uint64_t> stream_seed_, episode_counter_;
-  std::vector<uint64_t> episode_seed_, next_seed_;
+  std::vector<uint64_t> next_seed_;
   std::vector<uint8_t> has_next_seed_;
   std::vector<uint64_t> substeps_per_env_;
   int n_p_, obs_dim_, threads_;

@@ -674,7 +674,6 @@ void SaveCheckpoint(const std::string& path, const CheckpointMeta& meta, double 
   learner.Save(a);
   a.write("env_states", BytesTensor(SaveEnvStates(venv)));
   a.write("episode_counters", U64Tensor(venv.episode_counters()));
-  a.write("episode_seeds", U64Tensor(venv.episode_seeds()));
   a.write("vec_obs", torch::from_blob(const_cast<float*>(venv.obs()),
                                       {venv.num_envs(), venv.num_pursuers(), venv.obs_dim()}, torch::kFloat32)
                          .clone());
@@ -747,8 +746,8 @@ LoadedCheckpoint LoadCheckpoint(const std::string& path, const CheckpointMeta& e
     t = ReadTensor(a, "episode_counters").contiguous();
     out.envs.episode_counters.resize(static_cast<size_t>(t.numel()));
     std::memcpy(out.envs.episode_counters.data(), t.data_ptr<int64_t>(), sizeof(uint64_t) * t.numel());
-    // The current episodes' seeds and the failed starts kept for replay (absent: a checkpoint from before them,
-    // whose run cannot have replayed any; the seeds then stay as the reset under the curriculum left them).
+    // The failed starts kept for replay and the replay count (absent: a checkpoint from before them, whose run
+    // cannot have replayed any). The current episodes' seeds are in the env states.
     auto read_u64 = [&](const char* key, std::vector<uint64_t>* v) {
       torch::Tensor x;
       if (!a.try_read(key, x)) return;
@@ -757,7 +756,6 @@ LoadedCheckpoint LoadCheckpoint(const std::string& path, const CheckpointMeta& e
       v->resize(static_cast<size_t>(x.numel()));
       if (x.numel() > 0) std::memcpy(v->data(), x.data_ptr<int64_t>(), sizeof(uint64_t) * x.numel());
     };
-    read_u64("episode_seeds", &out.envs.episode_seeds);
     read_u64("start_replay", &st.start_replay);
     std::vector<uint64_t> replays;
     read_u64("start_replays", &replays);
@@ -800,11 +798,6 @@ void RestoreEnvs(const EnvSnapshot& s, env::VecEnv& venv, const std::string& wha
   if (s.episode_counters.size() != static_cast<size_t>(venv.num_envs()))
     throw InputError(what + ": episode counters disagree with num_envs");
   venv.episode_counters() = s.episode_counters;
-  if (!s.episode_seeds.empty()) {
-    if (s.episode_seeds.size() != static_cast<size_t>(venv.num_envs()))
-      throw InputError(what + ": episode seeds disagree with num_envs");
-    venv.episode_seeds() = s.episode_seeds;
-  }
   if (s.obs.size() != static_cast<size_t>(venv.num_envs()) * venv.num_pursuers() * venv.obs_dim())
     throw InputError(what + ": observation buffer size");
   std::memcpy(venv.mutable_obs(), s.obs.data(), sizeof(float) * s.obs.size());

@@ -4,7 +4,6 @@
 //   <learner keys>    written by Learner::Save (the off-policy learners: learner, replay, rng_replay, rng_noise)
 //   env_states        uint8 blob: raw bytes of every env's plain state structs, env by env
 //   episode_counters  int64 [B]: each env's episode counter (its next reset seed)
-//   episode_seeds     int64 [B]: the seed each env's current episode started from (absent before start replay)
 //   start_replay      int64 [K]: the failed starts kept for replay, oldest first (TrainConfig::start_replay)
 //   start_replays     int64 [1]: training episodes started from a kept start so far
 //   vec_obs           float [B, N, D]: the observations the next step acts on
@@ -68,7 +67,6 @@ struct LoopState {
 struct EnvSnapshot {
   std::string states;                      ///< the env_states blob
   std::vector<uint64_t> episode_counters;  ///< [B]
-  std::vector<uint64_t> episode_seeds;     ///< [B] (empty: from before the record, left as reset)
   std::vector<float> obs;                  ///< [B, N, D]
 };
 
