@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <stdexcept>
+
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -288,6 +290,66 @@ TEST(DynamicsTest, StepCartesianManyKernelsBitwiseEqualPerUavStep) {
     }
   }
   EXPECT_GT(clamped, 100);  // the limits were exercised, not only the smooth path
+}
+
+TEST(DynamicsTest, StepCartesianSubstepsManyKernelsBitwiseEqualToRepeatedSteps) {
+  // Every kernel for 1..64 UAVs of two types and 1..kMaxSubsteps substeps, from states that reach the speed
+  // and flight-path limits: trajectory entry (s, k) bitwise equal to s + 1 StepCartesian calls on UAV k alone,
+  // the start states untouched.
+  UavType types[2];
+  TwoTestTypes(types);
+  const std::vector<StepKernel> kernels = KernelsToCompare();
+  Rng rng(31);
+  int clamped = 0, checked = 0;
+  for (int n = 1; n <= kMaxBatch; n += (n < 17 ? 1 : 5)) {
+    for (int n_sub = 1; n_sub <= kMaxSubsteps; n_sub += (n % 3 == 0 ? 1 : 3)) {
+      std::vector<const UavType*> tp(n);
+      std::vector<CartesianState> start(n);
+      std::vector<const CartesianState*> sp(n);
+      std::vector<PreparedControl> uc(n);
+      std::vector<const PreparedControl*> up(n);
+      for (int k = 0; k < n; ++k) {
+        tp[k] = &types[k % 2];
+        UavState s;
+        s.x_m = rng.Uniform(-5000, 5000);
+        s.y_m = rng.Uniform(-5000, 5000);
+        s.z_m = rng.Uniform(100, 3000);
+        s.v_mps = rng.Uniform(tp[k]->min_speed_mps, tp[k]->max_speed_mps);
+        s.gamma_rad = rng.Uniform(-0.9, 0.9) * tp[k]->max_gamma_rad;
+        s.psi_rad = rng.Uniform(-kPi, kPi);
+        start[k] = ToCartesian(s);
+        sp[k] = &start[k];
+        uc[k] = Prepare(*tp[k], Control{rng.Uniform(-3, 3), rng.Uniform(-12, 12), rng.Uniform(-3.5, 3.5)});
+        up[k] = &uc[k];
+      }
+      const std::vector<CartesianState> before = start;
+      for (StepKernel kernel : kernels) {
+        SubstepTrajectories traj;
+        StepCartesianSubstepsMany(n, tp.data(), sp.data(), up.data(), 0.05, n_sub, &traj, kernel);
+        for (int k = 0; k < n; ++k) {
+          CartesianState ref = before[k];
+          for (int s = 0; s < n_sub; ++s) {
+            CartesianState raw = ref;
+            StepCartesian(*tp[k], &ref, uc[k], 0.05);
+            StepCartesianRaw(&raw, uc[k], 0.05);
+            clamped += raw.v_W[0] != ref.v_W[0] || raw.v_W[2] != ref.v_W[2];
+            const CartesianState got = traj.At(s, k);
+            for (int i = 0; i < 3; ++i) {
+              ASSERT_EQ(got.p_W[i], ref.p_W[i]) << StepKernelName(kernel) << " n " << n << " uav " << k << " substep " << s;
+              ASSERT_EQ(got.v_W[i], ref.v_W[i]) << StepKernelName(kernel) << " n " << n << " uav " << k << " substep " << s;
+            }
+            ++checked;
+          }
+          for (int i = 0; i < 3; ++i) ASSERT_EQ(start[k].p_W[i], before[k].p_W[i]);
+        }
+      }
+    }
+  }
+  EXPECT_GT(clamped, 100);
+  EXPECT_GT(checked, 10000);
+  // More than the trajectories hold is refused.
+  SubstepTrajectories traj;
+  EXPECT_THROW(StepCartesianSubstepsMany(0, nullptr, nullptr, nullptr, 0.05, kMaxSubsteps + 1, &traj), std::logic_error);
 }
 
 TEST(DynamicsTest, FromCartesianClampedManyBitwiseEqualPerUav) {

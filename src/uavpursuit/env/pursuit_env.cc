@@ -218,12 +218,14 @@ StepOutcome PursuitEnv::Step(const float* actions, float* rewards) {
   BeginStep(actions);
   const int n_sub = scenario_->substeps();
   const sim::UavType* types[kMaxUavs];
-  sim::CartesianState* states[kMaxUavs];
+  const sim::CartesianState* starts[kMaxUavs];
   const sim::PreparedControl* controls[kMaxUavs];
-  for (int k = 0; k < n_sub && !done(); ++k) {
-    const int m = CollectSubstep(types, states, controls);
-    sim::StepCartesianMany(m, types, states, controls, scenario_->dt_s);
-    FinishSubstep();
+  sim::SubstepTrajectories traj;
+  for (int s0 = 0; s0 < n_sub && !done(); s0 += substep_chunk_) {
+    const int c = std::min(substep_chunk_, n_sub - s0);
+    const int m = CollectSubsteps(types, starts, controls);
+    sim::StepCartesianSubstepsMany(m, types, starts, controls, scenario_->dt_s, c, &traj);
+    FinishSubsteps(c, traj, 0);
   }
   return EndStep(rewards);
 }
@@ -303,7 +305,16 @@ int PursuitEnv::ApplyControls(const sim::Control* commanded, const sim::UavType*
   for (int q = 0; q < commands_; ++q) state_.control[command_uav_[q]] = commanded[q];
   std::fill(captured_by_.begin(), captured_by_.end(), -1);
   // The inputs of sim::Prepare and sim::ToCartesian of every moving UAV (the caller's batched call).
-  const double sin_max_gamma[2] = {std::sin(sc.pursuer_type.max_gamma_rad), std::sin(evader_type_.max_gamma_rad)};
+  // sin of the flight-path-angle limits, computed when the limit changes (the evader's may with the episode).
+  if (sin_max_gamma_for_[0] != sc.pursuer_type.max_gamma_rad) {
+    sin_max_gamma_for_[0] = sc.pursuer_type.max_gamma_rad;
+    sin_max_gamma_[0] = std::sin(sin_max_gamma_for_[0]);
+  }
+  if (sin_max_gamma_for_[1] != evader_type_.max_gamma_rad) {
+    sin_max_gamma_for_[1] = evader_type_.max_gamma_rad;
+    sin_max_gamma_[1] = std::sin(sin_max_gamma_for_[1]);
+  }
+  const double* sin_max_gamma = sin_max_gamma_;
   int m = 0;
   for (int k = 0; k < n_p_ + n_e_; ++k) {
     moving_[k] = state_.status[k] == Status::kActive;
@@ -316,8 +327,8 @@ int PursuitEnv::ApplyControls(const sim::Control* commanded, const sim::UavType*
     prepared[m] = &prepared_[k];
     ++m;
   }
-  // The substeps (CollectSubstep -> sim::StepCartesianMany -> FinishSubstep) then integrate these Cartesian
-  // states; positions are written back every substep for the rule checks, speed and angles in EndStep.
+  // The substeps (CollectSubsteps -> sim::StepCartesianSubstepsMany -> FinishSubsteps) then integrate these
+  // Cartesian states; positions are written back every substep for the rule checks, speed and angles in EndStep.
   return m;
 }
 
@@ -370,44 +381,133 @@ StepOutcome PursuitEnv::FinishEnd(float* rewards) {
   return out;
 }
 
-int PursuitEnv::CollectSubstep(const sim::UavType** types, sim::CartesianState** states,
-                               const sim::PreparedControl** controls) {
+int PursuitEnv::CollectSubsteps(const sim::UavType** types, const sim::CartesianState** starts,
+                                const sim::PreparedControl** controls) {
+  if (done()) return 0;
   const Scenario& sc = *scenario_;
-  const int n = n_p_ + n_e_;
-  // Every live UAV, with its held control; positions before the substep kept for the capture test.
+  // Every live UAV, from its integrator state, with its held control.
   int m = 0;
-  for (int k = 0; k < n; ++k) {
+  for (int k = 0; k < n_p_ + n_e_; ++k) {
     if (state_.status[k] != Status::kActive) continue;
-    sim::CartesianState& c = cart_[k];
-    old_p_[k][0] = c.p_W[0];
-    old_p_[k][1] = c.p_W[1];
-    old_p_[k][2] = c.p_W[2];
     types[m] = k < n_p_ ? &sc.pursuer_type : &evader_type_;
-    states[m] = &c;
+    starts[m] = &cart_[k];
     controls[m] = &prepared_[k];
-    ++m;
+    chunk_index_[k] = m++;
   }
   return m;
 }
 
-void PursuitEnv::FinishSubstep() {
+void PursuitEnv::SetSubstepChunking(int chunk, bool skip_quiet) {
+  UAVP_CHECK(chunk >= 1 && chunk <= sim::kMaxSubsteps);
+  substep_chunk_ = chunk;
+  skip_quiet_ = skip_quiet;
+}
+
+bool PursuitEnv::QuietChunk(int count, const sim::SubstepTrajectories& traj, int first) const {
+  const Scenario& sc = *scenario_;
+  int q[kMaxUavs];  // the active UAVs' indices in traj (inactive: -1)
+  for (int k = 0; k < n_p_ + n_e_; ++k) q[k] = state_.status[k] == Status::kActive ? first + chunk_index_[k] : -1;
+  // Finite throughout: positions at every substep (a non-finite velocity makes the next position non-finite),
+  // the velocities at the last.
+  double probe = 0;
+  for (int s = 0; s < count; ++s) {
+    for (int k = 0; k < n_p_ + n_e_; ++k) {
+      if (q[k] < 0) continue;
+      const double z = traj.p[s][2][q[k]];
+      probe += 0.0 * traj.p[s][0][q[k]] + 0.0 * traj.p[s][1][q[k]] + 0.0 * z;
+      if (!(z >= sc.altitude_floor_m)) return false;  // a ground impact (or NaN)
+    }
+  }
+  for (int k = 0; k < n_p_ + n_e_; ++k)
+    if (q[k] >= 0) probe += 0.0 * traj.v[count - 1][0][q[k]] + 0.0 * traj.v[count - 1][1][q[k]] + 0.0 * traj.v[count - 1][2][q[k]];
+  if (!std::isfinite(probe)) return false;
+  auto dist2 = [&](int s, int a, int b) {
+    const double dx = traj.p[s][0][q[a]] - traj.p[s][0][q[b]], dy = traj.p[s][1][q[a]] - traj.p[s][1][q[b]];
+    const double dz = traj.p[s][2][q[a]] - traj.p[s][2][q[b]];
+    return dx * dx + dy * dy + dz * dz;
+  };
+  // Captures: FinishSubstep skips every pair farther than the reach at the substep's end.
+  const double reach = sc.capture_radius_m + (sc.pursuer_type.max_speed_mps + evader_type_.max_speed_mps) * sc.dt_s;
+  const double reach2 = reach * reach;
+  for (int e = n_p_; e < n_p_ + n_e_; ++e) {
+    if (q[e] < 0) continue;
+    for (int i = 0; i < n_p_; ++i) {
+      if (q[i] < 0) continue;
+      for (int s = 0; s < count; ++s)
+        if (!(dist2(s, e, i) > reach2)) return false;
+    }
+  }
+  // Collisions: no pair in contact before or touching at any substep.
+  const double rcol = sc.collision_radius_m;
+  if (rcol > 0) {
+    for (int a = 0; a < n_p_; ++a) {
+      if (q[a] < 0) continue;
+      for (int b = a + 1; b < n_p_; ++b) {
+        if (q[b] < 0) continue;
+        if (state_.contact[a * n_p_ + b]) return false;
+        for (int s = 0; s < count; ++s)
+          if (dist2(s, a, b) < rcol * rcol) return false;
+      }
+    }
+  }
+  return true;
+}
+
+void PursuitEnv::FinishSubsteps(int count, const sim::SubstepTrajectories& traj, int first) {
+  const int n = n_p_ + n_e_;
+  if (skip_quiet_ && count > 0 && QuietChunk(count, traj, first)) {
+    // Nothing happens at any substep of the chunk (no impact, capture, collision or numerical failure): what
+    // FinishSubstep would leave after the chunk, without its per-substep work (the clock advanced substep by
+    // substep, as there).
+    for (int s = 0; s < count; ++s) state_.t_s += scenario_->dt_s;
+    for (int k = 0; k < n; ++k) {
+      if (state_.status[k] != Status::kActive) continue;
+      const int q = first + chunk_index_[k];
+      sim::UavState& u = state_.uav[k];
+      u.x_m = traj.p[count - 1][0][q];
+      u.y_m = traj.p[count - 1][1][q];
+      u.z_m = traj.p[count - 1][2][q];
+      cart_[k] = traj.At(count - 1, q);
+    }
+    return;
+  }
+  // The substep at which each integrated UAV stops: the last one it was active at (its state from then on is
+  // what it would have been had it stopped being integrated there).
+  int last[kMaxUavs];
+  for (int k = 0; k < n; ++k) last[k] = -1;
+  for (int s = 0; s < count && !done(); ++s) {
+    for (int k = 0; k < n; ++k)
+      if (state_.status[k] == Status::kActive) last[k] = s;
+    FinishSubstep(s, traj, first);
+  }
+  for (int k = 0; k < n; ++k)
+    if (last[k] >= 0) cart_[k] = traj.At(last[k], first + chunk_index_[k]);
+}
+
+void PursuitEnv::FinishSubstep(int sub, const sim::SubstepTrajectories& traj, int first) {
   const Scenario& sc = *scenario_;
   const int n = n_p_ + n_e_;
   const double dt = sc.dt_s;
-  const auto& old_p = old_p_;
+  const double(*now)[sim::kMaxBatch] = traj.p[sub];
   for (int k = 0; k < n; ++k) {
-    if (state_.status[k] == Status::kActive && !sim::IsFinite(cart_[k])) {
+    if (state_.status[k] != Status::kActive) continue;
+    const sim::CartesianState c = traj.At(sub, first + chunk_index_[k]);
+    if (!sim::IsFinite(c)) {
       state_.stats.outcome = Outcome::kNumericalFailure;
       state_.t_s += dt;
       return;
     }
   }
+  // Positions before the substep (for the capture segments).
+  double old_p[kMaxUavs][3];
   for (int k = 0; k < n; ++k) {
     if (state_.status[k] != Status::kActive) continue;
+    const int q = first + chunk_index_[k];
     sim::UavState& s = state_.uav[k];
-    s.x_m = cart_[k].p_W[0];
-    s.y_m = cart_[k].p_W[1];
-    s.z_m = cart_[k].p_W[2];
+    for (int i = 0; i < 3; ++i) old_p[k][i] = sub == 0 ? cart_[k].p_W[i] : traj.p[sub - 1][i][q];
+    s.x_m = now[0][q];
+    s.y_m = now[1][q];
+    s.z_m = now[2][q];
   }
   EpisodeStats& st = state_.stats;
   // Ground impacts.

@@ -80,9 +80,14 @@ class PursuitEnv {
   /// `rewards` receives num_pursuers values. Must not be called once done().
   StepOutcome Step(const float* actions, float* rewards);
   /// Step() in phases, for batching the integration across envs (VecEnv): BeginStep(actions); then per
-  /// substep while !done(): CollectSubstep lists the live UAVs to integrate (returns how many, <= kMaxUavs),
-  /// the caller runs sim::StepCartesianMany on them (alone or together with other envs' UAVs), and
-  /// FinishSubstep applies the rules; EndStep(rewards) closes the decision. Bitwise the same as Step().
+  /// chunk of c = min(substep_chunk(), substeps left) substeps while !done(): CollectSubsteps lists the live
+  /// UAVs to integrate (returns how many, <= kMaxUavs) with their start states, the caller runs
+  /// sim::StepCartesianSubstepsMany on them for c substeps (alone or together with other envs' UAVs: this
+  /// env's at indices [first, first + how many) of the call), and FinishSubsteps(c, trajectories, first)
+  /// applies the rules substep by substep on that trajectory until the env is done (a UAV captured, crashed or collided at a
+  /// substep keeps that substep's state, as if it had stopped there: the UAVs are independent within a
+  /// decision, so integrating them ahead changes nothing); EndStep(rewards) closes the decision. Bitwise the
+  /// same as Step().
   /// BeginStep and EndStep are themselves phases around batched sim calls, so that a caller can run each call
   /// for several envs at once: BeginStep(actions) is CollectCommands(actions, ...) (this decision's autopilot
   /// inputs of the live UAVs, returns how many, <= kMaxUavs), sim::AutopilotMany on them with
@@ -96,14 +101,20 @@ class PursuitEnv {
   int ApplyControls(const sim::Control* commanded, const sim::UavType** types, const sim::UavState** states,
                     sim::Control* controls, double* sin_max_gamma, sim::CartesianState** carts,
                     sim::PreparedControl** prepared);
-  int CollectSubstep(const sim::UavType** types, sim::CartesianState** states,
-                     const sim::PreparedControl** controls);
-  void FinishSubstep();
+  int CollectSubsteps(const sim::UavType** types, const sim::CartesianState** starts,
+                      const sim::PreparedControl** controls);
+  void FinishSubsteps(int count, const sim::SubstepTrajectories& trajectories, int first);
   StepOutcome EndStep(float* rewards);
   int CollectEnd(const sim::UavType** types, const sim::CartesianState** carts, double* mu_rad,
                  sim::UavState** outs);
   StepOutcome FinishEnd(float* rewards);
   const sim::AutopilotGains& autopilot_gains() const { return gains_; }
+  /// How many substeps one integration covers, c in [1, sim::kMaxSubsteps] (default sim::kMaxSubsteps; a
+  /// StepBatched group takes its first env's), and whether FinishSubsteps skips the substep-by-substep rule pass
+  /// over a chunk in which no rule fires (default on). Results do not depend on either (SubstepChunkingTest
+  /// sets 1 without the skip, the integration and the rules substep by substep, against the defaults).
+  void SetSubstepChunking(int chunk, bool skip_quiet);
+  int substep_chunk() const { return substep_chunk_; }
   /// Writes the observation of every pursuer: num_pursuers * obs_dim() floats.
   void Observe(float* obs) const;
   /// The same with the kinematics of every UAV of state().uav given (env::KinematicsMany of them; VecEnv
@@ -147,6 +158,14 @@ class PursuitEnv {
 
  private:
   void PlaceInitial(Rng& rng);
+  /// The rules after substep s of the current chunk (this env's UAV k at index first + chunk_index_[k] of
+  /// `traj`; the positions before it those of substep s - 1 or, for s = 0, cart_): ground impacts, captures
+  /// along the substep, collisions, termination.
+  void FinishSubstep(int s, const sim::SubstepTrajectories& traj, int first);
+  /// Whether no rule fires at any substep of the chunk (every state finite, nothing below the floor, every
+  /// pursuer-evader pair beyond FinishSubstep's capture reach, no pursuer pair touching or in contact): then
+  /// FinishSubsteps skips the substep-by-substep pass, whose only effects would be the clock and the positions.
+  bool QuietChunk(int count, const sim::SubstepTrajectories& traj, int first) const;
   /// The channel's exchange of this decision (after Reset and every EndStep; no-op for the perfect channel).
   void ExchangeMessages();
   /// Angular spread of the live pursuers within encircle_range_m around each live evader, in [0, 1]
@@ -176,7 +195,11 @@ class PursuitEnv {
   std::vector<sim::PreparedControl> prepared_;  ///< per UAV: this decision's clamped control
   std::vector<sim::CartesianState> cart_;       ///< per UAV: integrator state during a decision
   std::vector<uint8_t> moving_;                 ///< per UAV: active at the start of this decision
-  double old_p_[kMaxUavs][3];                   ///< per UAV: position before the current substep (m)
+  double sin_max_gamma_for_[2] = {-1, -1};  ///< the pursuer's and evader's max_gamma_rad sin_max_gamma_ is of
+  double sin_max_gamma_[2] = {0, 0};
+  int substep_chunk_ = sim::kMaxSubsteps;
+  bool skip_quiet_ = true;
+  int chunk_index_[kMaxUavs];  ///< per UAV integrated in the current chunk of substeps: its index among them
 };
 
 }  // namespace uavpursuit::env

@@ -99,21 +99,30 @@ void StepBatched(int n, PursuitEnv* const* envs, const float* const* actions, fl
     if (g > 0) flush();
   }
   const sim::UavType* types[kBatch];
-  sim::CartesianState* states[kBatch];
-  const sim::PreparedControl* controls[kBatch];
-  for (int s = 0; s < n_sub; ++s) {
-    auto flush = [&] {
-      sim::StepCartesianMany(m, types, states, controls, dt);
-      for (int j = 0; j < g; ++j) envs[group[j]]->FinishSubstep();
-      m = g = 0;
-    };
-    for (int k = 0; k < n; ++k) {
-      if (envs[k]->done()) continue;
-      if (m + n_uav > kBatch) flush();
-      m += envs[k]->CollectSubstep(types + m, states + m, controls + m);
-      group[g++] = k;
+  {
+    // The substeps in chunks: each batched call integrates its UAVs through the chunk in registers, then every
+    // env of the group applies its rules substep by substep on the trajectory.
+    const sim::CartesianState* starts[kBatch];
+    const sim::PreparedControl* controls[kBatch];
+    sim::SubstepTrajectories traj;
+    int first[kBatch];
+    const int chunk = envs[0]->substep_chunk();
+    for (int s0 = 0; s0 < n_sub; s0 += chunk) {
+      const int c = std::min(chunk, n_sub - s0);
+      auto flush = [&] {
+        sim::StepCartesianSubstepsMany(m, types, starts, controls, dt, c, &traj);
+        for (int j = 0; j < g; ++j) envs[group[j]]->FinishSubsteps(c, traj, first[j]);
+        m = g = 0;
+      };
+      for (int k = 0; k < n; ++k) {
+        if (envs[k]->done()) continue;
+        if (m + n_uav > kBatch) flush();
+        first[g] = m;
+        m += envs[k]->CollectSubsteps(types + m, starts + m, controls + m);
+        group[g++] = k;
+      }
+      if (g > 0) flush();
     }
-    if (g > 0) flush();
   }
   {
     const sim::CartesianState* carts[kBatch];

@@ -37,7 +37,7 @@ inline VD Atan2Lanes(VD vy, VD vx) {
   const VL abs_mask = (VL)Splat<VD>(0.0) | 0x7fffffffffffffffLL;
   const VD ax = (VD)((VL)vx & abs_mask), ay = (VD)((VL)vy & abs_mask);
   const VL swap = ay > ax;
-  const VD t = swap ? ax / ay : ay / ax;
+  const VD t = (swap ? ax : ay) / (swap ? ay : ax);  // one division: the same quotient as the scalar branch
   const VD t1 = t / (one + SqrtV(one + t * t));
   const VD t2 = t1 / (one + SqrtV(one + t1 * t1));
   const VD u = t2 * t2;
@@ -57,8 +57,9 @@ inline void FastAtan2Lanes(int n, const double* y, const double* x, double* out)
   constexpr int kL = simd::kLanes<VD>;
   for (int base = 0; base < n; base += kL) {
     const int lanes = std::min(kL, n - base);
-    StorePartial(Atan2Lanes(LoadPadded<VD>(y + base, lanes, 1.0), LoadPadded<VD>(x + base, lanes, 1.0)), lanes,
-                 out + base);
+    const VD vy = LoadPadded<VD>(y + base, lanes, 1.0), vx = LoadPadded<VD>(x + base, lanes, 1.0);
+    StorePartial(Atan2Lanes(vy, vx), lanes, out + base);
+    if (!simd::AnySpecialAtan2(vy, vx)) continue;  // the padding (1, 1) is not special
     for (int l = 0; l < lanes; ++l) {
       const double xl = x[base + l], yl = y[base + l];
       if (!(std::isfinite(xl) && std::isfinite(yl)) || (xl == 0 && yl == 0)) out[base + l] = FastAtan2(yl, xl);
@@ -97,9 +98,11 @@ inline void FastSinCosLanes(int n, const double* a, double* s, double* c) {
   for (int base = 0; base < n; base += kL) {
     const int lanes = std::min(kL, n - base);
     VD vs, vc;
-    SinCosLanes(LoadPadded<VD>(a + base, lanes, 0.0), &vs, &vc);
+    const VD va = LoadPadded<VD>(a + base, lanes, 0.0);
+    SinCosLanes(va, &vs, &vc);
     StorePartial(vs, lanes, s + base);
     StorePartial(vc, lanes, c + base);
+    if (!simd::AnyOutsideSinCosRange(va)) continue;  // the padding 0 is inside
     for (int l = 0; l < lanes; ++l) {
       const double al = a[base + l];
       if (!(al > -1e6 && al < 1e6)) FastSinCos(al, &s[base + l], &c[base + l]);  // huge or non-finite: libm

@@ -209,6 +209,19 @@ void StepCartesianManyScalar(int n, const UavType* const* types, CartesianState*
   }
 }
 
+// The scalar substeps kernel: per UAV, its substeps one after another (StepCartesian's operations).
+void StepCartesianSubstepsManyScalar(int n, const UavType* const* types, const CartesianState* const* start,
+                                     const PreparedControl* const* controls, double dt, int n_sub,
+                                     SubstepTrajectories* out) {
+  for (int k = 0; k < n; ++k) {
+    CartesianState c = *start[k];
+    for (int s = 0; s < n_sub; ++s) {
+      StepCartesian(*types[k], &c, *controls[k], dt);
+      for (int i = 0; i < 3; ++i) out->p[s][i][k] = c.p_W[i], out->v[s][i][k] = c.v_W[i];
+    }
+  }
+}
+
 #ifdef UAVP_HAVE_SIMD_KERNELS
 // simd::kLanes UAVs per vector (structure of arrays): the same IEEE operations in the same order as Accel,
 // StepCartesianRaw and ClampVelocity, one lane per UAV (bitwise equal, see simd.h). AVX gives 4 lanes,
@@ -240,10 +253,9 @@ inline void ClampVelocityV(VD V[3], VD vmin, VD vmax, VD sin_max) {
   const VD h2 = V[0] * V[0] + V[1] * V[1];
   const VD v2 = h2 + V[2] * V[2];
   const VD vmin2 = vmin * vmin, vmax2 = vmax * vmax;
-  const auto need = (v2 < vmin2) | (v2 > vmax2) | (V[2] * V[2] > sin_max * sin_max * v2);
-  bool any = false;
-  for (int l = 0; l < simd::kLanes<VD>; ++l) any |= need[l] != 0;
-  if (!any) return;
+  const auto need = simd::Or(simd::Or(simd::Less(v2, vmin2), simd::Greater(v2, vmax2)),
+                             simd::Greater(V[2] * V[2], sin_max * sin_max * v2));
+  if (!simd::Any(need)) return;
   const VD zero = Splat<VD>(0.0), one = Splat<VD>(1.0);
   const VD v = SqrtV(v2);
   const VD vc = ClampV(v, vmin, vmax);
@@ -251,9 +263,9 @@ inline void ClampVelocityV(VD V[3], VD vmin, VD vmax, VD sin_max) {
   const VD hc = vc * SqrtV(one - sz * sz);
   const VD h = SqrtV(h2);
   const VD k = h > zero ? hc / h : zero;
-  V[0] = need ? V[0] * k : V[0];
-  V[1] = need ? V[1] * k : V[1];
-  V[2] = need ? vc * sz : V[2];
+  V[0] = simd::Select(need, V[0] * k, V[0]);
+  V[1] = simd::Select(need, V[1] * k, V[1]);
+  V[2] = simd::Select(need, vc * sz, V[2]);
 }
 
 // What unused lanes fly: a level state within generous limits (never written back).
@@ -306,6 +318,89 @@ inline void StepCartesianLanes(int n, const UavType* const* types, CartesianStat
   }
 }
 
+// G vectors of simd::kLanes UAVs (the first `lanes` real, the rest padding) through n_sub substeps, their
+// stages interleaved: each RK4 stage is a chain of a square root, a division and a few products, and G
+// independent chains in flight keep the divider busy where one would leave it waiting on latency.
+template <class VD, int G>
+inline void SubstepGroup(int base, int lanes, const UavType* const* types, const CartesianState* const* start,
+                         const PreparedControl* const* controls, double dt, int n_sub, SubstepTrajectories* out) {
+  constexpr int kL = simd::kLanes<VD>;
+  const VD h2 = Splat<VD>(0.5 * dt), dtv = Splat<VD>(dt), w = Splat<VD>(dt / 6.0), two = Splat<VD>(2.0);
+  VD P[G][3], V1[G][3], nx[G], ncm[G], nsm[G], vmin[G], vmax[G], smax[G];
+  for (int g = 0; g < G; ++g) {
+    const CartesianState* cs[kL];
+    const PreparedControl* us[kL];
+    const UavType* ts[kL];
+    for (int l = 0; l < kL; ++l) {
+      const int k = g * kL + l;
+      cs[l] = k < lanes ? start[base + k] : &kPadState;
+      us[l] = k < lanes ? controls[base + k] : &kPadControl;
+      ts[l] = k < lanes ? types[base + k] : &kPadType;
+    }
+    for (int i = 0; i < 3; ++i) {
+      P[g][i] = Make<VD>([&](int l) { return cs[l]->p_W[i]; });
+      V1[g][i] = Make<VD>([&](int l) { return cs[l]->v_W[i]; });
+    }
+    nx[g] = Make<VD>([&](int l) { return us[l]->nx; });
+    ncm[g] = Make<VD>([&](int l) { return us[l]->nz_cos_mu; });
+    nsm[g] = Make<VD>([&](int l) { return us[l]->nz_sin_mu; });
+    vmin[g] = Make<VD>([&](int l) { return ts[l]->min_speed_mps; });
+    vmax[g] = Make<VD>([&](int l) { return ts[l]->max_speed_mps; });
+    smax[g] = Make<VD>([&](int l) { return us[l]->sin_max_gamma; });
+  }
+  for (int s = 0; s < n_sub; ++s) {
+    VD A1[G][3], A2[G][3], A3[G][3], A4[G][3], V2[G][3], V3[G][3], V4v[G][3];
+    for (int g = 0; g < G; ++g) AccelV(V1[g], nx[g], ncm[g], nsm[g], A1[g]);
+    for (int g = 0; g < G; ++g)
+      for (int i = 0; i < 3; ++i) V2[g][i] = V1[g][i] + h2 * A1[g][i];
+    for (int g = 0; g < G; ++g) AccelV(V2[g], nx[g], ncm[g], nsm[g], A2[g]);
+    for (int g = 0; g < G; ++g)
+      for (int i = 0; i < 3; ++i) V3[g][i] = V1[g][i] + h2 * A2[g][i];
+    for (int g = 0; g < G; ++g) AccelV(V3[g], nx[g], ncm[g], nsm[g], A3[g]);
+    for (int g = 0; g < G; ++g)
+      for (int i = 0; i < 3; ++i) V4v[g][i] = V1[g][i] + dtv * A3[g][i];
+    for (int g = 0; g < G; ++g) AccelV(V4v[g], nx[g], ncm[g], nsm[g], A4[g]);
+    for (int g = 0; g < G; ++g) {
+      for (int i = 0; i < 3; ++i) {
+        P[g][i] += w * (V1[g][i] + two * V2[g][i] + two * V3[g][i] + V4v[g][i]);
+        V1[g][i] += w * (A1[g][i] + two * A2[g][i] + two * A3[g][i] + A4[g][i]);
+      }
+      ClampVelocityV(V1[g], vmin[g], vmax[g], smax[g]);
+    }
+    for (int g = 0; g < G; ++g) {
+      for (int i = 0; i < 3; ++i) {  // whole vectors (kMaxBatch is a multiple of every lane count)
+        __builtin_memcpy(&out->p[s][i][base + g * kL], &P[g][i], sizeof(VD));
+        __builtin_memcpy(&out->v[s][i][base + g * kL], &V1[g][i], sizeof(VD));
+      }
+    }
+  }
+}
+
+template <class VD>
+inline void SubstepLanes(int n, const UavType* const* types, const CartesianState* const* start,
+                         const PreparedControl* const* controls, double dt, int n_sub, SubstepTrajectories* out) {
+  static_assert(kMaxBatch % (4 * simd::kLanes<VD>) == 0, "whole groups of vectors fit the trajectories");
+  constexpr int kL = simd::kLanes<VD>;
+  int base = 0;
+  for (; n - base > 3 * kL; base += 4 * kL)
+    SubstepGroup<VD, 4>(base, std::min(4 * kL, n - base), types, start, controls, dt, n_sub, out);
+  for (; n - base > kL; base += 2 * kL)
+    SubstepGroup<VD, 2>(base, std::min(2 * kL, n - base), types, start, controls, dt, n_sub, out);
+  if (base < n) SubstepGroup<VD, 1>(base, n - base, types, start, controls, dt, n_sub, out);
+}
+
+__attribute__((target("avx"), flatten)) void StepCartesianSubstepsManyAvx(
+    int n, const UavType* const* types, const CartesianState* const* start, const PreparedControl* const* controls,
+    double dt, int n_sub, SubstepTrajectories* out) {
+  SubstepLanes<simd::VD4>(n, types, start, controls, dt, n_sub, out);
+}
+
+__attribute__((target("avx512f"), flatten)) void StepCartesianSubstepsManyAvx512(
+    int n, const UavType* const* types, const CartesianState* const* start, const PreparedControl* const* controls,
+    double dt, int n_sub, SubstepTrajectories* out) {
+  SubstepLanes<simd::VD8>(n, types, start, controls, dt, n_sub, out);
+}
+
 __attribute__((target("avx"), flatten)) void StepCartesianManyAvx(int n, const UavType* const* types,
                                                                    CartesianState* const* states,
                                                                    const PreparedControl* const* controls,
@@ -341,6 +436,19 @@ void StepCartesianMany(int n, const UavType* const* types, CartesianState* const
     case StepKernel::kAvx: return StepCartesianManyAvx(n, types, states, controls, dt);
 #endif
     default: return StepCartesianManyScalar(n, types, states, controls, dt);
+  }
+}
+
+void StepCartesianSubstepsMany(int n, const UavType* const* types, const CartesianState* const* start,
+                               const PreparedControl* const* controls, double dt, int n_sub,
+                               SubstepTrajectories* out, StepKernel kernel) {
+  UAVP_CHECK(n >= 0 && n <= kMaxBatch && n_sub >= 0 && n_sub <= kMaxSubsteps);
+  switch (ChosenKernel(kernel)) {
+#ifdef UAVP_HAVE_SIMD_KERNELS
+    case StepKernel::kAvx512: return StepCartesianSubstepsManyAvx512(n, types, start, controls, dt, n_sub, out);
+    case StepKernel::kAvx: return StepCartesianSubstepsManyAvx(n, types, start, controls, dt, n_sub, out);
+#endif
+    default: return StepCartesianSubstepsManyScalar(n, types, start, controls, dt, n_sub, out);
   }
 }
 

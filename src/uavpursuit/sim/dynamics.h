@@ -99,6 +99,25 @@ const char* StepKernelName(StepKernel kernel);
 /// because the independent UAVs' stages interleave (scalar) or share SIMD registers (AVX).
 void StepCartesianMany(int n, const UavType* const* types, CartesianState* const* states,
                        const PreparedControl* const* controls, double dt_s, StepKernel kernel = StepKernel::kAuto);
+/// The most substeps one StepCartesianSubstepsMany call integrates (callers run longer decisions in chunks).
+inline constexpr int kMaxSubsteps = 8;
+/// The trajectories of one StepCartesianSubstepsMany call, structure of arrays: p[s][i][k] and v[s][i][k] are
+/// component i of UAV k's position and velocity after substep s + 1 (the kernels store whole vectors).
+struct SubstepTrajectories {
+  alignas(64) double p[kMaxSubsteps][3][kMaxBatch];
+  alignas(64) double v[kMaxSubsteps][3][kMaxBatch];
+  CartesianState At(int s, int k) const {
+    return CartesianState{{p[s][0][k], p[s][1][k], p[s][2][k]}, {v[s][0][k], v[s][1][k], v[s][2][k]}};
+  }
+};
+/// `n_sub` <= kMaxSubsteps consecutive StepCartesian substeps of n <= kMaxBatch UAVs at once, each UAV held in
+/// registers from the first substep to the last: out->At(s, k) is UAV k's state after substep s + 1, bitwise
+/// equal to s + 1 StepCartesian calls from *start[k] (every kernel); *start[k] is only read. The UAVs are
+/// independent over a decision's substeps (each flies its held control), so a caller can apply its
+/// per-substep rules afterwards on the trajectory (PursuitEnv::FinishSubsteps).
+void StepCartesianSubstepsMany(int n, const UavType* const* types, const CartesianState* const* start,
+                               const PreparedControl* const* controls, double dt_s, int n_sub,
+                               SubstepTrajectories* out, StepKernel kernel = StepKernel::kAuto);
 /// FromCartesianClamped for n UAVs at once (n <= kMaxBatch): out[k] bitwise equal to
 /// FromCartesianClamped(*types[k], *states[k], mu_rad[k]); the 2n arctangents share AVX registers
 /// (FastAtan2Many; `kernel` as above).
