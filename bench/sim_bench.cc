@@ -40,11 +40,13 @@ BENCHMARK(BM_VecEnvStep)
 
 }  // namespace
 
-// `sim_bench --fixed N`: run exactly N decisions of 256 envs on one thread and print the UAV-substeps done
-// (a fixed workload for instruction counting with valgrind --tool=callgrind).
+// `sim_bench --fixed N [SCENARIO]`: run exactly N decisions of 256 envs of SCENARIO (default
+// scenarios/3v1_fan.yaml) on one thread and print the UAV-substeps done (a fixed workload for `perf stat`,
+// `perf record` or valgrind --tool=callgrind).
 int main(int argc, char** argv) {
-  if (argc == 3 && std::string(argv[1]) == "--fixed") {
-    const auto sc = uavpursuit::env::LoadScenario(std::string(UAVP_SOURCE_DIR) + "/scenarios/3v1_fan.yaml");
+  if ((argc == 3 || argc == 4) && std::string(argv[1]) == "--fixed") {
+    const auto sc = uavpursuit::env::LoadScenario(
+        argc == 4 ? std::string(argv[3]) : std::string(UAVP_SOURCE_DIR) + "/scenarios/3v1_fan.yaml");
     const uavpursuit::env::RewardConfig reward;
     uavpursuit::env::VecEnv venv(&sc, &reward, 256, 7, 1);
     venv.ResetAll();

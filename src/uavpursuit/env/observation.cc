@@ -13,8 +13,11 @@ namespace uavpursuit::env {
 namespace {
 
 // Relative block of UAV q (kinematics kq) in the heading frame of UAV s (ks): x forward-horizontal, y left, z up.
+// `proximity`: the block's proximity feature when already known (nullptr: computed here), for the perfect
+// channel's teammate pairs, whose two blocks share it (the distance is the same to the bit both ways).
 void RelativeFeatures(const ObservationContext& ctx, const sim::UavState& s, const UavKinematics& ks,
-                      const sim::UavState& q, const UavKinematics& kq, double prox_scale, float* b) {
+                      const sim::UavState& q, const UavKinematics& kq, double prox_scale, float* b,
+                      const float* proximity = nullptr) {
   const double cp = ks.cos_psi, sp = ks.sin_psi;
   const double vmax = ctx.speed_scale_mps;
   const double rx = q.x_m - s.x_m, ry = q.y_m - s.y_m, rz = q.z_m - s.z_m;
@@ -25,7 +28,7 @@ void RelativeFeatures(const ObservationContext& ctx, const sim::UavState& s, con
   b[kRelLosY] = static_cast<float>((-sp * rx + cp * ry) * inv);
   b[kRelLosZ] = static_cast<float>(rz * inv);
   b[kRelDistance] = static_cast<float>(d / ctx.distance_scale_m);
-  b[kRelProximity] = static_cast<float>(std::exp(-d / prox_scale));
+  b[kRelProximity] = proximity != nullptr ? *proximity : static_cast<float>(std::exp(-d / prox_scale));
   b[kRelVelX] = static_cast<float>((cp * wx + sp * wy) / vmax);
   b[kRelVelY] = static_cast<float>((-sp * wx + cp * wy) / vmax);
   b[kRelVelZ] = static_cast<float>(wz / vmax);
@@ -258,6 +261,8 @@ void PursuitEnv::Observe(float* obs) const { Observe(obs, nullptr); }
 void PursuitEnv::Observe(float* obs, const UavKinematics* kinematics) const {
   const int D = obs_dim();
   const ObservationContext ctx(*scenario_, state_, kinematics);
+  const bool perfect = !scenario_->comms.enabled;
+  float proximity[kMaxUavs][kMaxUavs];  // perfect channel: [i][k] the proximity in i's block of k
   // Per pursuer: own block, evader blocks, teammate blocks (env/spaces.h); a lost pursuer sees only the time.
   for (int i = 0; i < n_p_; ++i) {
     float* o = obs + static_cast<size_t>(i) * D;
@@ -268,7 +273,16 @@ void PursuitEnv::Observe(float* obs, const UavKinematics* kinematics) const {
     }
     for (int j = 0; j < n_e_; ++j) EvaderFeatures(ctx, i, j, o + EvaderOffset(j));
     for (int k = 0; k < n_p_; ++k) {
-      if (k != i) TeammateFeatures(ctx, i, k, o + MateOffset(n_e_, MateSlot(i, k)));
+      if (k == i) continue;
+      float* b = o + MateOffset(n_e_, MateSlot(i, k));
+      if (perfect && k < i && state_.status[k] == Status::kActive) {
+        // k's block of i (written above, both active) already holds the pair's proximity.
+        RelativeFeatures(ctx, state_.uav[i], ctx.kin[i], state_.uav[k], ctx.kin[k], ctx.mate_proximity_m, b,
+                         &proximity[k][i]);
+        continue;
+      }
+      TeammateFeatures(ctx, i, k, b);
+      if (perfect) proximity[i][k] = b[kRelProximity];
     }
   }
   // A state corrupted from outside (the env itself never keeps non-finite values) must not leak NaN.

@@ -405,34 +405,56 @@ void PursuitEnv::SetSubstepChunking(int chunk, bool skip_quiet) {
 
 bool PursuitEnv::QuietChunk(int count, const sim::SubstepTrajectories& traj, int first) const {
   const Scenario& sc = *scenario_;
-  int q[kMaxUavs];  // the active UAVs' indices in traj (inactive: -1)
-  for (int k = 0; k < n_p_ + n_e_; ++k) q[k] = state_.status[k] == Status::kActive ? first + chunk_index_[k] : -1;
-  // Finite throughout: positions at every substep (a non-finite velocity makes the next position non-finite),
-  // the velocities at the last.
+  const int n = n_p_ + n_e_;
+  const double dt = sc.dt_s;
+  int q[kMaxUavs];         // the active UAVs' indices in traj (inactive: -1)
+  double reach_k[kMaxUavs];  // how far each can move over the chunk, at most
   double probe = 0;
-  for (int s = 0; s < count; ++s) {
-    for (int k = 0; k < n_p_ + n_e_; ++k) {
-      if (q[k] < 0) continue;
-      const double z = traj.p[s][2][q[k]];
-      probe += 0.0 * traj.p[s][0][q[k]] + 0.0 * traj.p[s][1][q[k]] + 0.0 * z;
-      if (!(z >= sc.altitude_floor_m)) return false;  // a ground impact (or NaN)
-    }
+  for (int k = 0; k < n; ++k) {
+    q[k] = state_.status[k] == Status::kActive ? first + chunk_index_[k] : -1;
+    if (q[k] < 0) continue;
+    // Finite at the chunk's end is finite throughout: a non-finite position or velocity stays non-finite
+    // (the next position adds the velocity; the speed clamp turns an infinite velocity into NaN).
+    const sim::CartesianState end = traj.At(count - 1, q[k]);
+    probe += 0.0 * end.p_W[0] + 0.0 * end.p_W[1] + 0.0 * end.p_W[2] + 0.0 * end.v_W[0] + 0.0 * end.v_W[1] +
+             0.0 * end.v_W[2];
+    // One substep moves a UAV by dt/6 (V1 + 2 V2 + 2 V3 + V4), each stage velocity within dt |A| of the
+    // substep's start velocity, |A| <= g (|nx| + |nz cos mu| + |nz sin mu| + 1) (unit vectors), and the start
+    // speed at most the type's maximum after a substep's clamp (or the chunk's start speed); a margin covers
+    // the rounding.
+    const sim::CartesianState& c = cart_[k];
+    const sim::PreparedControl& u = prepared_[k];
+    const double v0 = std::sqrt(c.v_W[0] * c.v_W[0] + c.v_W[1] * c.v_W[1] + c.v_W[2] * c.v_W[2]);
+    const double vmax = std::max(v0, (k < n_p_ ? sc.pursuer_type : evader_type_).max_speed_mps);
+    const double amax =
+        sim::kGravity_mps2 * (std::fabs(u.nx) + std::fabs(u.nz_cos_mu) + std::fabs(u.nz_sin_mu) + 1.0);
+    reach_k[k] = count * dt * (vmax + dt * amax) * 1.001 + 0.01;
   }
-  for (int k = 0; k < n_p_ + n_e_; ++k)
-    if (q[k] >= 0) probe += 0.0 * traj.v[count - 1][0][q[k]] + 0.0 * traj.v[count - 1][1][q[k]] + 0.0 * traj.v[count - 1][2][q[k]];
   if (!std::isfinite(probe)) return false;
+  // Ground impacts: only a UAV that could reach the floor is checked substep by substep.
+  for (int k = 0; k < n; ++k) {
+    if (q[k] < 0 || cart_[k].p_W[2] - reach_k[k] > sc.altitude_floor_m) continue;
+    for (int s = 0; s < count; ++s)
+      if (!(traj.p[s][2][q[k]] >= sc.altitude_floor_m)) return false;
+  }
+  auto start_dist = [&](int a, int b) {
+    const double dx = cart_[a].p_W[0] - cart_[b].p_W[0], dy = cart_[a].p_W[1] - cart_[b].p_W[1];
+    const double dz = cart_[a].p_W[2] - cart_[b].p_W[2];
+    return std::sqrt(dx * dx + dy * dy + dz * dz);
+  };
   auto dist2 = [&](int s, int a, int b) {
     const double dx = traj.p[s][0][q[a]] - traj.p[s][0][q[b]], dy = traj.p[s][1][q[a]] - traj.p[s][1][q[b]];
     const double dz = traj.p[s][2][q[a]] - traj.p[s][2][q[b]];
     return dx * dx + dy * dy + dz * dz;
   };
-  // Captures: FinishSubstep skips every pair farther than the reach at the substep's end.
-  const double reach = sc.capture_radius_m + (sc.pursuer_type.max_speed_mps + evader_type_.max_speed_mps) * sc.dt_s;
+  // Captures: FinishSubstep skips every pair farther than the reach at a substep's end; a pair that cannot come
+  // that near within the chunk is skipped here, the others checked substep by substep.
+  const double reach = sc.capture_radius_m + (sc.pursuer_type.max_speed_mps + evader_type_.max_speed_mps) * dt;
   const double reach2 = reach * reach;
-  for (int e = n_p_; e < n_p_ + n_e_; ++e) {
+  for (int e = n_p_; e < n; ++e) {
     if (q[e] < 0) continue;
     for (int i = 0; i < n_p_; ++i) {
-      if (q[i] < 0) continue;
+      if (q[i] < 0 || start_dist(e, i) - reach_k[e] - reach_k[i] > reach) continue;
       for (int s = 0; s < count; ++s)
         if (!(dist2(s, e, i) > reach2)) return false;
     }
@@ -445,6 +467,7 @@ bool PursuitEnv::QuietChunk(int count, const sim::SubstepTrajectories& traj, int
       for (int b = a + 1; b < n_p_; ++b) {
         if (q[b] < 0) continue;
         if (state_.contact[a * n_p_ + b]) return false;
+        if (start_dist(a, b) - reach_k[a] - reach_k[b] > rcol) continue;
         for (int s = 0; s < count; ++s)
           if (dist2(s, a, b) < rcol * rcol) return false;
       }
@@ -584,10 +607,11 @@ void PursuitEnv::FinishSubstep(int sub, const sim::SubstepTrajectories& traj, in
   }
 }
 
-void PursuitEnv::EncircleSpread(double* spread) const {
+void PursuitEnv::EncircleSpread(double* spread, const bool* needed) const {
   const double range_m = reward_->encircle_range_m;
   for (int j = 0; j < n_e_; ++j) {
     spread[j] = 0;
+    if (needed != nullptr && !needed[j]) continue;
     const int e = n_p_ + j;
     if (state_.status[e] != Status::kActive) continue;
     double sx = 0, sy = 0, sz = 0;
@@ -622,9 +646,20 @@ void PursuitEnv::ComputeRewards(const std::vector<double>& prev_dist, const std:
   const bool success = state_.stats.outcome == Outcome::kSuccess;
   const double remaining = std::max(0.0, 1.0 - state_.t_s / sc.time_limit_s);
 
-  double spread[kMaxUavs] = {0};
-  EncircleSpread(spread);
   const bool potential = R.encircle_shaping == EncircleShaping::kPotential;
+  // Each flying pursuer's nearest live evader; the spread only around the evaders some of them are within
+  // encircle_range_m of (the only ones the reward reads).
+  int nearest[kMaxUavs];
+  double nearest_d[kMaxUavs];
+  bool needed[kMaxUavs] = {false};
+  for (int i = 0; i < n_p_; ++i) {
+    nearest[i] = -1;
+    if (state_.status[i] != Status::kActive || success) continue;
+    nearest[i] = NearestEvader(i, &nearest_d[i]);
+    if (nearest[i] >= 0 && nearest_d[i] <= R.encircle_range_m) needed[nearest[i]] = true;
+  }
+  double spread[kMaxUavs] = {0};
+  EncircleSpread(spread, needed);
 
   if (state_.stats.outcome == Outcome::kNumericalFailure) {
     for (int i = 0; i < n_p_; ++i) rewards[i] = static_cast<float>(-R.time);
@@ -644,8 +679,8 @@ void PursuitEnv::ComputeRewards(const std::vector<double>& prev_dist, const std:
     if (lost[i] == 1) r -= R.collision;
     if (lost[i] == 2) r -= R.crash;
     if (state_.status[i] == Status::kActive && !success) {
-      double d;
-      const int j = NearestEvader(i, &d);
+      const double d = nearest_d[i];
+      const int j = nearest[i];
       if (j >= 0 && prev_dist[i] > 0) {
         double closing = (prev_dist[i] - d) / norm;
         if (R.closing == ClosingTarget::kSameTarget) {
@@ -661,7 +696,7 @@ void PursuitEnv::ComputeRewards(const std::vector<double>& prev_dist, const std:
           r += R.approach_close * closing + (potential ? 0.0 : R.encircle * spread[j]);
         }
       }
-      if (potential) r += R.encircle * EncirclePotential(i, spread);
+      if (potential) r += R.encircle * (j >= 0 && d <= R.encircle_range_m ? spread[j] : 0.0);  // EncirclePotential
       if (R.vertical > 0) {
         const double sg = std::sin(state_.uav[i].gamma_rad);
         r -= R.vertical * sg * sg;

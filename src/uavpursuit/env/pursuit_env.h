@@ -170,7 +170,7 @@ class PursuitEnv {
   void ExchangeMessages();
   /// Angular spread of the live pursuers within encircle_range_m around each live evader, in [0, 1]
   /// (1 - resultant length of their unit vectors; 0 with fewer than two), from the current state.
-  void EncircleSpread(double* spread) const;
+  void EncircleSpread(double* spread, const bool* needed = nullptr) const;  ///< `needed`: only these evaders' (others 0)
   /// Pursuer i's encirclement potential in the current state: spread around its nearest live evader when
   /// within encircle_range_m and active, else 0.
   double EncirclePotential(int pursuer, const double* spread) const;
