@@ -241,57 +241,6 @@ std::vector<StepKernel> KernelsToCompare() {
   return kernels;
 }
 
-TEST(DynamicsTest, StepCartesianManyKernelsBitwiseEqualPerUavStep) {
-  // Every kernel (scalar; AVX where the CPU has it) for 1..64 UAVs of two types, over steps that drive
-  // speeds and flight-path angles into their limits: bitwise equal to StepCartesian on each UAV alone.
-  UavType types[2];
-  TwoTestTypes(types);
-  const std::vector<StepKernel> kernels = KernelsToCompare();
-  Rng rng(2024);
-  int clamped = 0;
-  for (int n = 1; n <= 64; n += (n < 9 ? 1 : 7)) {
-    std::vector<const UavType*> tp(n);
-    std::vector<CartesianState> ref(n);
-    std::vector<PreparedControl> uc(n);
-    std::vector<const PreparedControl*> up(n);
-    for (int k = 0; k < n; ++k) {
-      tp[k] = &types[k % 2];
-      UavState s;
-      s.x_m = rng.Uniform(-5000, 5000);
-      s.y_m = rng.Uniform(-5000, 5000);
-      s.z_m = rng.Uniform(100, 3000);
-      s.v_mps = rng.Uniform(tp[k]->min_speed_mps, tp[k]->max_speed_mps);
-      s.gamma_rad = rng.Uniform(-0.9, 0.9) * tp[k]->max_gamma_rad;
-      s.psi_rad = rng.Uniform(-kPi, kPi);
-      ref[k] = ToCartesian(s);
-      uc[k] = Prepare(*tp[k], Control{rng.Uniform(-3, 3), rng.Uniform(-12, 12), rng.Uniform(-3.5, 3.5)});
-      up[k] = &uc[k];
-    }
-    std::vector<std::vector<CartesianState>> got(kernels.size(), ref);
-    for (int step = 0; step < 40; ++step) {
-      for (int k = 0; k < n; ++k) {
-        const CartesianState before = ref[k];
-        StepCartesian(*tp[k], &ref[k], uc[k], 0.05);
-        CartesianState raw = before;
-        StepCartesianRaw(&raw, uc[k], 0.05);
-        clamped += raw.v_W[0] != ref[k].v_W[0] || raw.v_W[2] != ref[k].v_W[2];
-      }
-      for (size_t j = 0; j < kernels.size(); ++j) {
-        std::vector<CartesianState*> sp(n);
-        for (int k = 0; k < n; ++k) sp[k] = &got[j][k];
-        StepCartesianMany(n, tp.data(), sp.data(), up.data(), 0.05, kernels[j]);
-        for (int k = 0; k < n; ++k) {
-          for (int i = 0; i < 3; ++i) {
-            ASSERT_EQ(got[j][k].p_W[i], ref[k].p_W[i]) << "kernel " << j << " n " << n << " uav " << k;
-            ASSERT_EQ(got[j][k].v_W[i], ref[k].v_W[i]) << "kernel " << j << " n " << n << " uav " << k;
-          }
-        }
-      }
-    }
-  }
-  EXPECT_GT(clamped, 100);  // the limits were exercised, not only the smooth path
-}
-
 TEST(DynamicsTest, StepCartesianSubstepsManyKernelsBitwiseEqualToRepeatedSteps) {
   // Every kernel for 1..64 UAVs of two types and 1..kMaxSubsteps substeps, from states that reach the speed
   // and flight-path limits: trajectory entry (s, k) bitwise equal to s + 1 StepCartesian calls on UAV k alone,

@@ -26,7 +26,7 @@ Control Autopilot(const UavType& type, const AutopilotGains& gains, const UavSta
 
 /// Autopilot for n <= kAutopilotMaxBatch UAVs at once: out[k] is bitwise equal to
 /// Autopilot(*types[k], gains, *states[k], cmds[k]...). The arctangents of all UAVs are computed together,
-/// 4 per AVX register where the CPU has AVX (`kernel` as for StepCartesianMany; tests force each).
+/// 4 per AVX register where the CPU has AVX (`kernel` as for the other batched calls, sim/dynamics.h; tests force each).
 constexpr int kAutopilotMaxBatch = kMaxBatch;
 void AutopilotMany(int n, const UavType* const* types, const AutopilotGains& gains, const UavState* const* states,
                    const AutopilotCommand* cmds, double dt_decision_s, Control* out,

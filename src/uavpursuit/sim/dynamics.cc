@@ -159,56 +159,6 @@ void StepCartesian(const UavType& t, CartesianState* c, const PreparedControl& u
 
 namespace {
 
-// The stage-by-stage scalar kernel (any x86-64 or other CPU).
-void StepCartesianManyScalar(int n, const UavType* const* types, CartesianState* const* states,
-                             const PreparedControl* const* controls, double dt) {
-  // Stage by stage across the UAVs: the same operations per UAV as StepCartesian (bitwise equal results),
-  // but independent UAVs' square-root/division chains now overlap in the CPU instead of running back to back.
-  constexpr int kMax = kMaxBatch;
-  UAVP_CHECK(n <= kMax);
-  double A[4][kMax][3], Vs[kMax][3];
-  const double h2 = 0.5 * dt;
-  for (int k = 0; k < n; ++k) {
-    const PreparedControl& u = *controls[k];
-    Accel(states[k]->v_W, u.nx, u.nz_cos_mu, u.nz_sin_mu, A[0][k]);
-  }
-  for (int k = 0; k < n; ++k) {
-    const double* V1 = states[k]->v_W;
-    const PreparedControl& u = *controls[k];
-    const double V2[3] = {V1[0] + h2 * A[0][k][0], V1[1] + h2 * A[0][k][1], V1[2] + h2 * A[0][k][2]};
-    Accel(V2, u.nx, u.nz_cos_mu, u.nz_sin_mu, A[1][k]);
-  }
-  for (int k = 0; k < n; ++k) {
-    const double* V1 = states[k]->v_W;
-    const PreparedControl& u = *controls[k];
-    const double V3[3] = {V1[0] + h2 * A[1][k][0], V1[1] + h2 * A[1][k][1], V1[2] + h2 * A[1][k][2]};
-    Accel(V3, u.nx, u.nz_cos_mu, u.nz_sin_mu, A[2][k]);
-  }
-  for (int k = 0; k < n; ++k) {
-    const double* V1 = states[k]->v_W;
-    const PreparedControl& u = *controls[k];
-    Vs[k][0] = V1[0] + dt * A[2][k][0];
-    Vs[k][1] = V1[1] + dt * A[2][k][1];
-    Vs[k][2] = V1[2] + dt * A[2][k][2];
-    Accel(Vs[k], u.nx, u.nz_cos_mu, u.nz_sin_mu, A[3][k]);
-  }
-  const double w = dt / 6.0;
-  for (int k = 0; k < n; ++k) {
-    CartesianState* c = states[k];
-    const double* V1 = c->v_W;
-    double V2[3], V3[3];
-    for (int i = 0; i < 3; ++i) {
-      V2[i] = V1[i] + h2 * A[0][k][i];
-      V3[i] = V1[i] + h2 * A[1][k][i];
-    }
-    for (int i = 0; i < 3; ++i) {
-      c->p_W[i] += w * (V1[i] + 2 * V2[i] + 2 * V3[i] + Vs[k][i]);
-      c->v_W[i] += w * (A[0][k][i] + 2 * A[1][k][i] + 2 * A[2][k][i] + A[3][k][i]);
-    }
-    ClampVelocity(*types[k], *controls[k], c->v_W);
-  }
-}
-
 // The scalar substeps kernel: per UAV, its substeps one after another (StepCartesian's operations).
 void StepCartesianSubstepsManyScalar(int n, const UavType* const* types, const CartesianState* const* start,
                                      const PreparedControl* const* controls, double dt, int n_sub,
@@ -272,51 +222,6 @@ inline void ClampVelocityV(VD V[3], VD vmin, VD vmax, VD sin_max) {
 const CartesianState kPadState{{0, 0, 0}, {60, 0, 0}};
 const PreparedControl kPadControl{0, 1, 0, 0, 1};
 const UavType kPadType{1, 1000};
-
-template <class VD>
-inline void StepCartesianLanes(int n, const UavType* const* types, CartesianState* const* states,
-                               const PreparedControl* const* controls, double dt) {
-  constexpr int kL = simd::kLanes<VD>;
-  const VD h2 = Splat<VD>(0.5 * dt), dtv = Splat<VD>(dt), w = Splat<VD>(dt / 6.0), two = Splat<VD>(2.0);
-  for (int base = 0; base < n; base += kL) {
-    const int lanes = std::min(kL, n - base);
-    const CartesianState* cs[kL];
-    const PreparedControl* us[kL];
-    const UavType* ts[kL];
-    for (int l = 0; l < kL; ++l) {
-      cs[l] = l < lanes ? states[base + l] : &kPadState;
-      us[l] = l < lanes ? controls[base + l] : &kPadControl;
-      ts[l] = l < lanes ? types[base + l] : &kPadType;
-    }
-    VD P[3], V1[3];
-    for (int i = 0; i < 3; ++i) {
-      P[i] = Make<VD>([&](int l) { return cs[l]->p_W[i]; });
-      V1[i] = Make<VD>([&](int l) { return cs[l]->v_W[i]; });
-    }
-    const VD nx = Make<VD>([&](int l) { return us[l]->nx; });
-    const VD ncm = Make<VD>([&](int l) { return us[l]->nz_cos_mu; });
-    const VD nsm = Make<VD>([&](int l) { return us[l]->nz_sin_mu; });
-    VD A1[3], A2[3], A3[3], A4[3], V2[3], V3[3], V4v[3];
-    AccelV(V1, nx, ncm, nsm, A1);
-    for (int i = 0; i < 3; ++i) V2[i] = V1[i] + h2 * A1[i];
-    AccelV(V2, nx, ncm, nsm, A2);
-    for (int i = 0; i < 3; ++i) V3[i] = V1[i] + h2 * A2[i];
-    AccelV(V3, nx, ncm, nsm, A3);
-    for (int i = 0; i < 3; ++i) V4v[i] = V1[i] + dtv * A3[i];
-    AccelV(V4v, nx, ncm, nsm, A4);
-    for (int i = 0; i < 3; ++i) {
-      P[i] += w * (V1[i] + two * V2[i] + two * V3[i] + V4v[i]);
-      V1[i] += w * (A1[i] + two * A2[i] + two * A3[i] + A4[i]);
-    }
-    ClampVelocityV(V1, Make<VD>([&](int l) { return ts[l]->min_speed_mps; }),
-                   Make<VD>([&](int l) { return ts[l]->max_speed_mps; }),
-                   Make<VD>([&](int l) { return us[l]->sin_max_gamma; }));
-    for (int l = 0; l < lanes; ++l) {
-      CartesianState& c = *states[base + l];
-      for (int i = 0; i < 3; ++i) c.p_W[i] = P[i][l], c.v_W[i] = V1[i][l];
-    }
-  }
-}
 
 // G vectors of simd::kLanes UAVs (the first `lanes` real, the rest padding) through n_sub substeps, their
 // stages interleaved: each RK4 stage is a chain of a square root, a division and a few products, and G
@@ -401,20 +306,6 @@ __attribute__((target("avx512f"), flatten)) void StepCartesianSubstepsManyAvx512
   SubstepLanes<simd::VD8>(n, types, start, controls, dt, n_sub, out);
 }
 
-__attribute__((target("avx"), flatten)) void StepCartesianManyAvx(int n, const UavType* const* types,
-                                                                   CartesianState* const* states,
-                                                                   const PreparedControl* const* controls,
-                                                                   double dt) {
-  StepCartesianLanes<simd::VD4>(n, types, states, controls, dt);
-}
-
-__attribute__((target("avx512f"), flatten)) void StepCartesianManyAvx512(int n, const UavType* const* types,
-                                                                         CartesianState* const* states,
-                                                                         const PreparedControl* const* controls,
-                                                                         double dt) {
-  StepCartesianLanes<simd::VD8>(n, types, states, controls, dt);
-}
-
 bool CpuHasAvx() {
   static const bool has = __builtin_cpu_supports("avx");
   return has;
@@ -426,18 +317,6 @@ bool CpuHasAvx512() {
 #endif
 
 }  // namespace
-
-void StepCartesianMany(int n, const UavType* const* types, CartesianState* const* states,
-                       const PreparedControl* const* controls, double dt, StepKernel kernel) {
-  UAVP_CHECK(n >= 0 && n <= kMaxBatch);
-  switch (ChosenKernel(kernel)) {
-#ifdef UAVP_HAVE_SIMD_KERNELS
-    case StepKernel::kAvx512: return StepCartesianManyAvx512(n, types, states, controls, dt);
-    case StepKernel::kAvx: return StepCartesianManyAvx(n, types, states, controls, dt);
-#endif
-    default: return StepCartesianManyScalar(n, types, states, controls, dt);
-  }
-}
 
 void StepCartesianSubstepsMany(int n, const UavType* const* types, const CartesianState* const* start,
                                const PreparedControl* const* controls, double dt, int n_sub,

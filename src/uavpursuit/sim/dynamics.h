@@ -77,8 +77,8 @@ UavState FromCartesian(const CartesianState& c, double mu_rad);
 UavState FromCartesianClamped(const UavType& type, const CartesianState& c, double mu_rad);
 /// One RK4 step of dt_s in Cartesian form, then the speed and flight-path-angle limits.
 void StepCartesian(const UavType& type, CartesianState* c, const PreparedControl& u, double dt_s);
-/// Which StepCartesianMany kernel runs: kAuto picks the AVX-512 one (eight UAVs per register) when the CPU
-/// has AVX-512F, else the AVX one (four) when it has AVX, else the scalar one; the others force one (tests
+/// Which kernel the batched calls (`...Many`) run: kAuto picks the AVX-512 one (eight UAVs per register) when
+/// the CPU has AVX-512F, else the AVX one (four) when it has AVX, else the scalar one; the others force one (tests
 /// compare them; a forced kernel requires StepKernelAvailable). Every kernel gives the same bits.
 enum class StepKernel { kAuto, kScalar, kAvx, kAvx512 };
 /// The most UAVs one batched call (`...Many`) takes; callers batching several envs cut their groups here.
@@ -95,10 +95,6 @@ bool StepKernelAvailable(StepKernel kernel);
 StepKernel ChosenKernel(StepKernel requested);
 /// "scalar", "AVX (4 lanes)", "AVX-512 (8 lanes)"; for kAuto, the chosen one's name.
 const char* StepKernelName(StepKernel kernel);
-/// StepCartesian for n UAVs at once (n <= kMaxBatch), bitwise equal to calling it on each (every kernel); faster
-/// because the independent UAVs' stages interleave (scalar) or share SIMD registers (AVX).
-void StepCartesianMany(int n, const UavType* const* types, CartesianState* const* states,
-                       const PreparedControl* const* controls, double dt_s, StepKernel kernel = StepKernel::kAuto);
 /// The most substeps one StepCartesianSubstepsMany call integrates (callers run longer decisions in chunks).
 inline constexpr int kMaxSubsteps = 8;
 /// The trajectories of one StepCartesianSubstepsMany call, structure of arrays: p[s][i][k] and v[s][i][k] are
