@@ -96,6 +96,17 @@ TEST(SubstepChunkingTest, ChunksAndTheQuietSkipChangeNothing) {
   five.collision_radius_m = 120;
   variants.push_back({"5v2 wide collisions", five});
   variants.push_back({"hard 8v3", Load("hard/8v3")});
+  // Coarse substeps with hard manoeuvres: the quiet skip's motion bound (dt (v_max + dt |a|_max) per
+  // substep) where a substep moves a UAV far and its stages differ most.
+  Scenario coarse = Load("3v1_fan");
+  coarse.dt_s = 0.25;
+  coarse.decision_interval_s = 1.0;
+  coarse.pursuer_type.max_nz = 12;
+  coarse.capture_radius_m = 100;
+  coarse.collision_radius_m = 60;
+  variants.push_back({"3v1_fan dt 0.25 s, n_z 12", coarse});
+  // The evader's type drawn per episode (speeds up to x1.5): the bound takes the episode's type.
+  variants.push_back({"randomized evader speed", Load("randomized/3v1_fan_speed_wide")});
   Events total;
   for (const Variant& v : variants) {
     Events ref_events;
