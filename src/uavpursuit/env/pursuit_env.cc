@@ -305,16 +305,7 @@ int PursuitEnv::ApplyControls(const sim::Control* commanded, const sim::UavType*
   for (int q = 0; q < commands_; ++q) state_.control[command_uav_[q]] = commanded[q];
   std::fill(captured_by_.begin(), captured_by_.end(), -1);
   // The inputs of sim::Prepare and sim::ToCartesian of every moving UAV (the caller's batched call).
-  // sin of the flight-path-angle limits, computed when the limit changes (the evader's may with the episode).
-  if (sin_max_gamma_for_[0] != sc.pursuer_type.max_gamma_rad) {
-    sin_max_gamma_for_[0] = sc.pursuer_type.max_gamma_rad;
-    sin_max_gamma_[0] = std::sin(sin_max_gamma_for_[0]);
-  }
-  if (sin_max_gamma_for_[1] != evader_type_.max_gamma_rad) {
-    sin_max_gamma_for_[1] = evader_type_.max_gamma_rad;
-    sin_max_gamma_[1] = std::sin(sin_max_gamma_for_[1]);
-  }
-  const double* sin_max_gamma = sin_max_gamma_;
+  const double sin_max_gamma[2] = {std::sin(sc.pursuer_type.max_gamma_rad), std::sin(evader_type_.max_gamma_rad)};
   int m = 0;
   for (int k = 0; k < n_p_ + n_e_; ++k) {
     moving_[k] = state_.status[k] == Status::kActive;

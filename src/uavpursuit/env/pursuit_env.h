@@ -195,8 +195,6 @@ class PursuitEnv {
   std::vector<sim::PreparedControl> prepared_;  ///< per UAV: this decision's clamped control
   std::vector<sim::CartesianState> cart_;       ///< per UAV: integrator state during a decision
   std::vector<uint8_t> moving_;                 ///< per UAV: active at the start of this decision
-  double sin_max_gamma_for_[2] = {-1, -1};  ///< the pursuer's and evader's max_gamma_rad sin_max_gamma_ is of
-  double sin_max_gamma_[2] = {0, 0};
   int substep_chunk_ = sim::kMaxSubsteps;
   bool skip_quiet_ = true;
   int chunk_index_[kMaxUavs];  ///< per UAV integrated in the current chunk of substeps: its index among them
