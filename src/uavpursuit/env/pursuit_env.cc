@@ -624,7 +624,11 @@ double PursuitEnv::EncirclePotential(int pursuer, const double* spread) const {
   if (state_.status[pursuer] != Status::kActive) return 0.0;
   double d;
   const int j = NearestEvader(pursuer, &d);
-  return (j >= 0 && d <= reward_->encircle_range_m) ? spread[j] : 0.0;
+  return EncirclePotential(j, d, spread);
+}
+
+double PursuitEnv::EncirclePotential(int nearest, double dist_m, const double* spread) const {
+  return (nearest >= 0 && dist_m <= reward_->encircle_range_m) ? spread[nearest] : 0.0;
 }
 
 void PursuitEnv::ComputeRewards(const std::vector<double>& prev_dist, const std::vector<int>& captured_by,
@@ -687,7 +691,7 @@ void PursuitEnv::ComputeRewards(const std::vector<double>& prev_dist, const std:
           r += R.approach_close * closing + (potential ? 0.0 : R.encircle * spread[j]);
         }
       }
-      if (potential) r += R.encircle * (j >= 0 && d <= R.encircle_range_m ? spread[j] : 0.0);  // EncirclePotential
+      if (potential) r += R.encircle * EncirclePotential(j, d, spread);
       if (R.vertical > 0) {
         const double sg = std::sin(state_.uav[i].gamma_rad);
         r -= R.vertical * sg * sg;

@@ -174,6 +174,8 @@ class PursuitEnv {
   /// Pursuer i's encirclement potential in the current state: spread around its nearest live evader when
   /// within encircle_range_m and active, else 0.
   double EncirclePotential(int pursuer, const double* spread) const;
+  /// The same for an active pursuer whose nearest live evader (or -1) and its distance are known.
+  double EncirclePotential(int nearest, double dist_m, const double* spread) const;
   void ComputeRewards(const std::vector<double>& prev_dist, const std::vector<int>& captured_by,
                       const std::vector<int>& newly_lost, float* rewards) const;
 
