@@ -116,6 +116,35 @@ TEST(ThreadPoolTest, RethrowsTheTaskException) {
   EXPECT_EQ(sum, 1);
 }
 
+// RunOwned: task i on thread i when stealing is off (what VecEnv's construction relies on: each chunk's envs
+// allocated by the thread that steps them), and with it every task still runs exactly once, whether the
+// other thread is spinning, asleep or slow to start.
+TEST_P(ThreadPoolSpinTest, RunOwnedRunsTaskIOnThreadIOrOnceElsewhere) {
+  ThreadPool pool(3, GetParam());
+  // Three threads on two cores: with the long spin budget a strict Run often waits for its descheduled owner.
+  const int reps = GetParam() > 1000 ? 100 : 1000;
+  for (int rep = 0; rep < reps; ++rep) {
+    const int n = rep % 3 + 1;
+    std::vector<int> hits(n, 0), on(n, -1);
+    pool.RunOwned(n, [&](int i, int tid) {
+      hits[i] += 1;
+      on[i] = tid;
+    }, -1);
+    for (int i = 0; i < n; ++i) {
+      ASSERT_EQ(hits[i], 1) << "rep " << rep;
+      ASSERT_EQ(on[i], i) << "rep " << rep;
+    }
+    std::vector<int> hits2(n, 0);
+    pool.RunOwned(n, [&](int i, int) { hits2[i] += 1; }, rep % 2 == 0 ? 0 : ThreadPool::kDefaultStealAfterUs);
+    for (int h : hits2) ASSERT_EQ(h, 1) << "rep " << rep;
+    if (rep % 250 == 0) std::this_thread::sleep_for(std::chrono::microseconds(300));  // workers asleep
+  }
+  EXPECT_THROW(pool.RunOwned(2, [](int i, int) { if (i == 1) throw std::runtime_error("task 1"); }), std::runtime_error);
+  int sum = 0;
+  pool.RunOwned(1, [&](int i, int) { sum += i + 1; });
+  EXPECT_EQ(sum, 1);
+}
+
 // A helper that waits in HelpUntil takes tasks of the Runs posted meanwhile; every task runs exactly once,
 // whoever runs it, and a task's exception reaches the poster.
 TEST(SharedTasksTest, PosterAndHelperRunEveryTaskOnce) {

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstring>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "uavpursuit/common/hash.h"
@@ -137,6 +138,37 @@ TEST(DeterminismTest, VecEnvThreadCountDoesNotChangeResults) {
   EXPECT_GT(done1, 0) << "no episode ended: auto-reset untested";
   int done3 = 0;
   EXPECT_EQ(VecEnvHash(sc, 2, &done3, /*step_with=*/true), h1) << "StepWith differs from actions + Step";
+}
+
+// ResetDone visits only the chunks whose envs the last step left done (counted by the stepping threads):
+// the same episodes end and are reset at every thread count, and an env made done from outside (env(b), as a
+// checkpoint's restore may) is still found.
+TEST(DeterminismTest, VecEnvResetDoneFindsEveryDoneEnvAtEveryThreadCount) {
+  const Scenario sc = Load("3v1_fan");
+  const RewardConfig reward;
+  const int B = 7;
+  std::vector<std::vector<int>> ended_by_threads;
+  for (int threads : {1, 2, 3}) {
+    VecEnv venv(&sc, &reward, B, 5, threads);
+    venv.ResetAll();
+    std::vector<float> actions(B * sc.num_pursuers * kActionDim);
+    std::vector<int> ended;
+    for (int step = 0; step < 400; ++step) {
+      venv.StepWith(actions.data(), [](int, const PursuitEnv& e, float* a) { policy::HeuristicActions(e, a); });
+      for (const CompletedEpisode& c : venv.completed()) ended.push_back(step * B + c.env_index);
+      ASSERT_EQ(venv.ResetDone(), static_cast<int>(venv.completed().size())) << "step " << step;
+      for (int b = 0; b < B; ++b) ASSERT_FALSE(std::as_const(venv).env(b).done()) << "step " << step << " env " << b;
+    }
+    for (int b : {0, B - 1}) {  // the caller's chunk and the last thread's
+      venv.env(b).mutable_state().stats.outcome = Outcome::kTimeout;
+      EXPECT_EQ(venv.ResetDone(), 1) << threads << " threads, env " << b;
+      EXPECT_FALSE(std::as_const(venv).env(b).done());
+    }
+    ended_by_threads.push_back(ended);
+  }
+  EXPECT_GT(ended_by_threads[0].size(), 5u) << "too few episodes ended: ResetDone untested";
+  EXPECT_EQ(ended_by_threads[1], ended_by_threads[0]);
+  EXPECT_EQ(ended_by_threads[2], ended_by_threads[0]);
 }
 
 TEST(DeterminismTest, VecEnvEnvsUseDistinctSeeds) {

@@ -20,6 +20,7 @@
 //   exception of any task is rethrown on the calling thread after all tasks stop, as std::async would.
 #pragma once
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdint>
@@ -30,6 +31,8 @@
 #include <ctime>
 #include <thread>
 #include <vector>
+
+#include "uavpursuit/common/error.h"
 
 namespace uavpursuit {
 
@@ -64,9 +67,10 @@ inline void ParallelFor(int n, int threads, const std::function<void(int, int)>&
   if (error) std::rethrow_exception(error);
 }
 
-/// CPU time this process has burnt spinning (every thread's SpinFor, in nanoseconds of the spinning thread's CPU
-/// clock, since the start): a run's own accounting subtracts it from the process's CPU time to tell useful work
-/// from watching for work (`train`'s "cores" line).
+/// CPU time this process has burnt spinning (every thread's SpinFor, in nanoseconds, since the start): a run's
+/// own accounting subtracts it from the process's CPU time to tell useful work from watching for work
+/// (`train`'s "cores" line). Each thread adds its spins here once they sum to 100 us (and at its exit), so a
+/// reading lags by less than that per thread.
 inline std::atomic<int64_t>& SpinNanoseconds() {
   static std::atomic<int64_t> ns{0};
   return ns;
@@ -79,14 +83,40 @@ inline int64_t ThreadCpuNanoseconds() {
   return static_cast<int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
 }
 
+/// This thread's spin time not yet added to SpinNanoseconds(): a shared counter written at the end of every
+/// hand-over would move its cache line between the cores on the hand-over's critical path.
+struct SpinTally {
+  int64_t pending = 0;
+  void Add(int64_t ns) {
+    pending += ns;
+    if (pending >= 100000) Flush();
+  }
+  void Flush() {
+    if (pending != 0) SpinNanoseconds().fetch_add(pending, std::memory_order_relaxed);
+    pending = 0;
+  }
+  ~SpinTally() { Flush(); }
+};
+inline SpinTally& ThisThreadSpinTally() {
+  thread_local SpinTally tally;
+  return tally;
+}
+
 /// Spins up to `us` microseconds for pred(); true as soon as it holds, false when the budget ran out. The CPU
-/// time spun is added to SpinNanoseconds().
+/// time spun goes to SpinNanoseconds(): the first kWallPartUs of a spin by the wall clock (25 ns a reading),
+/// the rest by the thread's CPU clock, read only once a spin lasts that long (a reading is a system call, 1.3 us
+/// on this VM: at both ends of every short hand-over it cost the two-thread env step several per cent,
+/// docs/performance.md). A spin preempted within its first kWallPartUs is over-counted by at most that.
 template <class Pred>
 bool SpinFor(int us, const Pred& pred) {
   if (pred()) return true;
   if (us <= 0) return false;
-  const int64_t cpu0 = ThreadCpuNanoseconds();
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::microseconds(us);
+  constexpr int kWallPartUs = 50;
+  using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
+  const auto deadline = start + std::chrono::microseconds(us);
+  const auto cpu_from = start + std::chrono::microseconds(kWallPartUs);
+  int64_t cpu0 = -1;  // the thread's CPU clock once the spin passed kWallPartUs
   bool held = false;
   for (int k = 1;; ++k) {
 #if defined(__x86_64__) || defined(__i386__)
@@ -96,9 +126,20 @@ bool SpinFor(int us, const Pred& pred) {
       held = true;
       break;
     }
-    if ((k & 63) == 0 && std::chrono::steady_clock::now() >= deadline) break;
+    if ((k & 63) == 0) {
+      const auto now = Clock::now();
+      if (cpu0 < 0 && now >= cpu_from) cpu0 = ThreadCpuNanoseconds();
+      if (now >= deadline) break;
+    }
   }
-  SpinNanoseconds().fetch_add(ThreadCpuNanoseconds() - cpu0, std::memory_order_relaxed);
+  const int64_t wall_part = int64_t{kWallPartUs} * 1000;
+  if (cpu0 < 0) {
+    const int64_t wall = std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - start).count();
+    ThisThreadSpinTally().Add(std::min(wall_part, wall));
+  } else {
+    ThisThreadSpinTally().Add(wall_part + (ThreadCpuNanoseconds() - cpu0));
+    ThisThreadSpinTally().Flush();  // a long spin: before the thread may sleep
+  }
   return held;
 }
 }  // namespace detail
@@ -122,7 +163,8 @@ class ThreadPool {
 
   /// `threads` total workers including the caller (>= 1); `spin_us` >= 0 (0: sleep at once, as a plain
   /// condition-variable pool).
-  explicit ThreadPool(int threads, int spin_us = kDefaultSpinUs) : spin_us_(spin_us < 0 ? 0 : spin_us) {
+  explicit ThreadPool(int threads, int spin_us = kDefaultSpinUs)
+      : spin_us_(spin_us < 0 ? 0 : spin_us), claimed_(std::max(1, threads)) {
     for (int t = 1; t < threads; ++t) workers_.emplace_back([this, t] { WorkerLoop(t); });
   }
   ~ThreadPool() {
@@ -139,8 +181,26 @@ class ThreadPool {
   int size() const { return static_cast<int>(workers_.size()) + 1; }
   int spin_us() const { return spin_us_; }
 
-  /// Runs fn(task, thread_id) for task in [0, n). Rethrows the first exception after all tasks stop.
-  void Run(int n, const std::function<void(int, int)>& fn) {
+  /// Runs fn(task, thread_id) for task in [0, n), each task claimed by whichever thread is free first.
+  /// Rethrows the first exception after all tasks stop.
+  void Run(int n, const std::function<void(int, int)>& fn) { Start(n, fn, false); }
+
+  /// The same for n <= size() tasks that each keep their own data (VecEnv's chunks of envs): task i runs on
+  /// thread i (the caller is thread 0), so in loops that follow each other closely a task's data stays in one
+  /// core's caches. A thread that is free may take another's task that is still unclaimed `steal_after_us`
+  /// after the start (a descheduled or sleeping thread then holds the others up by at most that); -1: never
+  /// (the data a task allocates is then always its thread's own, e.g. VecEnv's construction).
+  void RunOwned(int n, const std::function<void(int, int)>& fn, int steal_after_us = kDefaultStealAfterUs) {
+    UAVP_CHECK(n <= size());
+    steal_after_us_ = steal_after_us;
+    Start(n, fn, true);
+  }
+  /// RunOwned's default: longer than a spinning thread takes to start its task (< 2 us here), shorter than
+  /// a futex wake-up plus a chunk (ThreadPool's hand-over, below).
+  static constexpr int kDefaultStealAfterUs = 20;
+
+ private:
+  void Start(int n, const std::function<void(int, int)>& fn, bool owned) {
     if (workers_.empty() || n <= 1) {
       for (int i = 0; i < n; ++i) fn(i, 0);
       return;
@@ -149,6 +209,11 @@ class ThreadPool {
       std::lock_guard<std::mutex> lock(mu_);
       fn_ = &fn;
       n_ = n;
+      owned_ = owned;
+      if (owned) {
+        for (int i = 0; i < n; ++i) claimed_[i].v.store(0, std::memory_order_relaxed);
+        started_ = std::chrono::steady_clock::now();
+      }
       next_.store(0, std::memory_order_relaxed);
       busy_.store(static_cast<int>(workers_.size()), std::memory_order_relaxed);
       error_ = nullptr;
@@ -164,20 +229,41 @@ class ThreadPool {
     if (error_) std::rethrow_exception(error_);
   }
 
- private:
   template <class Pred>
   bool SpinUntil(const Pred& pred) const { return detail::SpinFor(spin_us_, pred); }
+  template <class Pred>
+  static bool SpinUntilFor(int us, const Pred& pred) { return detail::SpinFor(us, pred); }
   void Work(int tid) {
+    if (owned_) {
+      auto claim = [&](int i) { return claimed_[i].v.exchange(1, std::memory_order_acq_rel) == 0; };
+      if (tid < n_ && claim(tid)) RunTask(tid, tid);
+      if (steal_after_us_ < 0) return;
+      // Then any other task its thread has not claimed by the deadline.
+      const auto deadline = started_ + std::chrono::microseconds(steal_after_us_);
+      for (int i = 0; i < n_; ++i) {
+        if (i == tid) continue;
+        const auto left = std::chrono::duration_cast<std::chrono::microseconds>(deadline - std::chrono::steady_clock::now());
+        auto taken = [&] { return claimed_[i].v.load(std::memory_order_acquire) != 0; };
+        if (left.count() > 0 && SpinUntilFor(static_cast<int>(left.count()) + 1, taken)) continue;
+        if (claim(i)) RunTask(i, tid);
+      }
+      return;
+    }
     for (;;) {
       const int i = next_.fetch_add(1);
       if (i >= n_) return;
-      try {
-        (*fn_)(i, tid);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(mu_);
-        if (!error_) error_ = std::current_exception();
-        next_.store(n_);
-      }
+      RunTask(i, tid);
+    }
+  }
+  void RunTask(int i, int tid) {
+    try {
+      (*fn_)(i, tid);
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(mu_);
+      if (!error_) error_ = std::current_exception();
+      next_.store(n_);
+      if (owned_)
+        for (int k = 0; k < n_; ++k) claimed_[k].v.store(1, std::memory_order_relaxed);
     }
   }
   void WorkerLoop(int tid) {
@@ -206,11 +292,20 @@ class ThreadPool {
   std::condition_variable cv_, done_cv_;
   const std::function<void(int, int)>* fn_ = nullptr;
   int n_ = 0;
-  std::atomic<int> next_{0};
-  std::atomic<int> busy_{0};
-  std::atomic<uint64_t> generation_{0};
-  std::atomic<bool> stop_{false};
+  bool owned_ = false;
+  int steal_after_us_ = kDefaultStealAfterUs;
+  std::chrono::steady_clock::time_point started_;
   std::exception_ptr error_;
+  // What the threads write during a Run, each on its own cache line: the caller publishing a generation, the
+  // workers claiming and finishing, must not invalidate the line another thread is spinning on.
+  struct alignas(64) Flag {
+    std::atomic<int> v{0};
+  };
+  alignas(64) std::atomic<int> next_{0};
+  alignas(64) std::atomic<int> busy_{0};
+  alignas(64) std::atomic<uint64_t> generation_{0};
+  alignas(64) std::atomic<bool> stop_{false};
+  std::vector<Flag> claimed_;  ///< RunOwned: per task, 1 once a thread took it
 };
 
 /// One background thread that runs submitted jobs in order, one at a time (the trainer's overlapped learner:

@@ -16,11 +16,8 @@ VecEnv::VecEnv(const Scenario* scenario, const RewardConfig* reward, int num_env
       obs_dim_(ObservationDim(scenario->num_pursuers, scenario->num_evaders)),
       threads_(std::max(1, threads)) {
   UAVP_CHECK(num_envs >= 1);
-  envs_.reserve(num_envs);
-  for (int b = 0; b < num_envs; ++b) {
-    envs_.emplace_back(scenario, reward);
-    stream_seed_.push_back(DeriveSeed(root_seed, static_cast<uint64_t>(b)));
-  }
+  envs_.resize(num_envs);
+  for (int b = 0; b < num_envs; ++b) stream_seed_.push_back(DeriveSeed(root_seed, static_cast<uint64_t>(b)));
   episode_counter_.assign(num_envs, 0);
   next_seed_.assign(num_envs, 0);
   has_next_seed_.assign(num_envs, 0);
@@ -30,19 +27,45 @@ VecEnv::VecEnv(const Scenario* scenario, const RewardConfig* reward, int num_env
   terminated_.assign(num_envs, 0);
   truncated_.assign(num_envs, 0);
   skipped_.assign(num_envs, 0);
-  if (threads_ > 1) pool_ = std::make_unique<ThreadPool>(threads_);
+  chunk_completed_.resize(threads_);
+  chunk_resets_.assign(threads_, 0);
+  chunk_done_.assign(threads_, 0);
+  const int chunks = std::min(num_envs, threads_);
+  const int per = (num_envs + chunks - 1) / chunks;
+  auto make = [&](int c, int) {
+    for (int b = c * per; b < std::min(num_envs, (c + 1) * per); ++b) envs_[b] = std::make_unique<PursuitEnv>(scenario, reward);
+  };
+  // Each chunk's envs are made on the thread that steps them (RunOwned without stealing), so every env's
+  // object and vectors come from that thread's heap: with all 256 envs made by the calling thread, the two
+  // halves of a 3v1 step took 12-20 % longer than one thread's 128 envs alone, while two threads each stepping
+  // envs they made do not slow each other (docs/performance.md, "Two threads: each its own envs").
+  if (threads_ > 1) {
+    pool_ = std::make_unique<ThreadPool>(threads_);
+    pool_->RunOwned(chunks, make, -1);
+  } else {
+    make(0, 0);
+  }
 }
 
 void VecEnv::ResetOne(int b) {
   uint64_t seed = next_seed_[b];
   if (has_next_seed_[b]) has_next_seed_[b] = 0;
   else seed = DeriveSeed(stream_seed_[b], episode_counter_[b]++);
-  envs_[b].Reset(seed);
-  if (observe_) envs_[b].Observe(obs_.data() + static_cast<size_t>(b) * n_p_ * obs_dim_);
+  envs_[b]->Reset(seed);
+  if (observe_) envs_[b]->Observe(obs_.data() + static_cast<size_t>(b) * n_p_ * obs_dim_);
 }
 
 void VecEnv::ResetAll() {
-  for (int b = 0; b < num_envs(); ++b) ResetOne(b);
+  const int B = num_envs();
+  const int chunks = std::min(B, threads_);
+  const int per = (B + chunks - 1) / chunks;
+  auto reset_chunk = [&](int c, int) {
+    for (int b = c * per; b < std::min(B, (c + 1) * per); ++b) ResetOne(b);
+  };
+  if (pool_) pool_->RunOwned(chunks, reset_chunk);
+  else reset_chunk(0, 0);
+  std::fill(chunk_done_.begin(), chunk_done_.end(), 0);
+  done_known_ = true;
   std::fill(terminated_.begin(), terminated_.end(), 0);
   std::fill(truncated_.begin(), truncated_.end(), 0);
 }
@@ -159,9 +182,14 @@ void VecEnv::StepImpl(const float* actions, float* write_actions, const ActionFn
   const int B = num_envs();
   const int chunks = std::min(B, threads_);
   const int per = (B + chunks - 1) / chunks;
-  const int n_sub = envs_.front().scenario().substeps();
+  const int n_sub = envs_.front()->scenario().substeps();
+  // Each chunk keeps its own bookkeeping (the episodes that ended): the calling thread reading every env's
+  // state after the step would pull the other thread's cache lines across and back each step.
   auto step_chunk = [&](int c, int) {
     const int lo = c * per, hi = std::min(B, lo + per);
+    std::vector<CompletedEpisode>& ended = chunk_completed_[c];
+    ended.clear();
+    int done = 0;
     PursuitEnv* live[kChunkMax];
     const float* act[kChunkMax];
     float* rew[kChunkMax];
@@ -171,9 +199,10 @@ void VecEnv::StepImpl(const float* actions, float* write_actions, const ActionFn
     for (int base = lo; base < hi; base += kChunkMax) {
       int n = 0;
       for (int b = base; b < std::min(hi, base + kChunkMax); ++b) {
-        PursuitEnv& e = envs_[b];
+        PursuitEnv& e = *envs_[b];
         skipped_[b] = e.done();
         if (skipped_[b]) {
+          ++done;
           std::fill_n(rewards_.data() + static_cast<size_t>(b) * n_p_, n_p_, 0.0f);
           continue;
         }
@@ -191,29 +220,51 @@ void VecEnv::StepImpl(const float* actions, float* write_actions, const ActionFn
       for (int k = 0; k < n; ++k) {
         terminated_[idx[k]] = out[k].terminated;
         truncated_[idx[k]] = out[k].truncated;
+        if (live[k]->done()) {
+          ended.push_back({idx[k], live[k]->stats()});
+          ++done;
+        }
       }
     }
+    chunk_done_[c] = done;
   };
-  if (pool_) pool_->Run(chunks, step_chunk);
+  if (pool_) pool_->RunOwned(chunks, step_chunk);
   else for (int c = 0; c < chunks; ++c) step_chunk(c, 0);
+  done_known_ = true;
   completed_.clear();
-  for (int b = 0; b < B; ++b)
-    if (envs_[b].done() && !skipped_[b]) completed_.push_back({b, envs_[b].stats()});
+  for (int c = 0; c < chunks; ++c)  // chunks in order: env indices increasing
+    completed_.insert(completed_.end(), chunk_completed_[c].begin(), chunk_completed_[c].end());
 }
 
 int VecEnv::ResetDone() {
   const int B = num_envs();
-  int n = 0;
-  for (int b = 0; b < B; ++b) n += envs_[b].done();
-  // Each env's reset reads only its own seed stream and writes only its own slots: the chunks of StepImpl.
+  // Each env's reset reads only its own seed stream and writes only its own slots: the chunks of StepImpl,
+  // each scanning its own envs on its own thread (as in the step, the calling thread does not read the other
+  // chunk's envs). The last step counted each chunk's done envs, so chunks without any are not visited.
   const int chunks = std::min(B, threads_);
   const int per = (B + chunks - 1) / chunks;
   auto reset_chunk = [&](int c, int) {
-    for (int b = c * per; b < std::min(B, (c + 1) * per); ++b)
-      if (envs_[b].done()) ResetOne(b);
+    int count = 0;
+    if (!done_known_ || chunk_done_[c] > 0)
+      for (int b = c * per; b < std::min(B, (c + 1) * per); ++b)
+        if (envs_[b]->done()) {
+          ResetOne(b);
+          ++count;
+        }
+    chunk_resets_[c] = count;
   };
-  if (pool_ && n > 1) pool_->Run(chunks, reset_chunk);
-  else if (n > 0) for (int c = 0; c < chunks; ++c) reset_chunk(c, 0);
+  bool others = !done_known_;  // whether a chunk other than the caller's has envs to reset
+  for (int c = 1; c < chunks && !others; ++c) others = chunk_done_[c] > 0;
+  if (pool_ && others) {
+    pool_->RunOwned(chunks, reset_chunk);
+  } else {
+    std::fill(chunk_resets_.begin(), chunk_resets_.end(), 0);
+    reset_chunk(0, 0);
+  }
+  int n = 0;
+  for (int c = 0; c < chunks; ++c) n += chunk_resets_[c];
+  std::fill(chunk_done_.begin(), chunk_done_.end(), 0);
+  done_known_ = true;
   return n;
 }
 

@@ -1,6 +1,8 @@
 // A batch of independent PursuitEnvs stepped together (one decision for all of them per Step), with
 // per-env seed streams derived from one root seed, auto-reset on demand and flat output buffers that a
 // learner can wrap as tensors without copying: obs [B, N_p, D], rewards [B, N_p], flags [B].
+// With threads > 1 the envs are split into one contiguous chunk per thread; a thread makes, steps and resets
+// its own chunk (ThreadPool::RunOwned), so an env's state stays in one core's caches and heap.
 #pragma once
 
 #include <cstdint>
@@ -54,12 +56,16 @@ class VecEnv {
   const float* rewards() const { return rewards_.data(); }
   const uint8_t* terminated() const { return terminated_.data(); }
   const uint8_t* truncated() const { return truncated_.data(); }
-  PursuitEnv& env(int b) { return envs_[b]; }
-  const PursuitEnv& env(int b) const { return envs_[b]; }
+  /// Env b, to change (the next ResetDone then checks every env for done ones).
+  PursuitEnv& env(int b) {
+    done_known_ = false;
+    return *envs_[b];
+  }
+  const PursuitEnv& env(int b) const { return *envs_[b]; }
   /// Episode counters per env (for checkpoints: restoring them and the env states resumes exactly).
   std::vector<uint64_t>& episode_counters() { return episode_counter_; }
   /// The seed env b's current episode started from (Reset(seed); part of its state, so a checkpoint keeps it).
-  uint64_t episode_seed(int b) const { return envs_[b].state().seed; }
+  uint64_t episode_seed(int b) const { return envs_[b]->state().seed; }
   /// Env b's next reset starts from `seed` instead of its stream's next one (whose counter does not advance):
   /// a learner replays a start it failed on (rl/trainer.h, start_replay). One-shot.
   void SetNextSeed(int b, uint64_t seed) {
@@ -75,7 +81,7 @@ class VecEnv {
   static constexpr int kChunkMax = 256;  ///< envs per StepBatched call (a thread's chunk in pieces)
   void ResetOne(int b);
   void StepImpl(const float* actions, float* write_actions, const ActionFn* policy);
-  std::vector<PursuitEnv> envs_;
+  std::vector<std::unique_ptr<PursuitEnv>> envs_;
   std::vector<uint64_t> stream_seed_, episode_counter_;
   std::vector<uint64_t> next_seed_;
   std::vector<uint8_t> has_next_seed_;
@@ -86,6 +92,10 @@ class VecEnv {
   std::vector<uint8_t> terminated_, truncated_;
   std::vector<uint8_t> skipped_;  ///< per env: done before the current Step (not stepped)
   std::vector<CompletedEpisode> completed_;
+  std::vector<std::vector<CompletedEpisode>> chunk_completed_;  ///< per chunk of a step: its ended episodes
+  std::vector<int> chunk_resets_;                               ///< per chunk of ResetDone: envs reset
+  std::vector<int> chunk_done_;  ///< per chunk: its done envs after the last Step (valid while done_known_)
+  bool done_known_ = false;      ///< false once an env was handed out to change (env(b)) since the last Step
   std::unique_ptr<ThreadPool> pool_;  ///< persistent workers when threads > 1
 };
 
