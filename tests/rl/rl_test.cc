@@ -704,7 +704,9 @@ TEST(TrainTest, ValidationKeepsTheBestPolicyAndResumesExactly) {
   torch::set_num_threads(1);
   const env::Scenario sc = ShortScenario();
   TrainConfig cfg = TinyConfig("brnn");
-  cfg.validation = {4, 8, 11};
+  cfg.validation.every_episodes = 4;
+  cfg.validation.episodes = 8;
+  cfg.validation.seed = 11;
   TrainOptions opt;
   opt.episodes = 12;
   opt.seed = 2;
@@ -747,7 +749,9 @@ TEST(TrainTest, ValidationScenarioIsWhereTheValidationEpisodesComeFrom) {
   const std::string easy = dir + "/easy_fan.yaml";
   WriteFileAtomic(easy, yaml);
   TrainConfig cfg = TinyConfig("brnn");
-  cfg.validation = {4, 8, 11};
+  cfg.validation.every_episodes = 4;
+  cfg.validation.episodes = 8;
+  cfg.validation.seed = 11;
   cfg.validation.scenario = easy;
   TrainOptions opt;
   opt.episodes = 8;
@@ -793,7 +797,10 @@ TEST(TrainTest, UntilSuccessStopsAtTheFirstValidationThatReachesTheTarget) {
   const env::Scenario sc = LoadSc("3v1_fan");
   TrainConfig cfg = TinyConfig("brnn");
   cfg.residual_on_intercept = true;  // lead pursuit flies the pursuers: validation captures from the start
-  cfg.validation = {4, 8, 11, 0.5};
+  cfg.validation.every_episodes = 4;
+  cfg.validation.episodes = 8;
+  cfg.validation.seed = 11;
+  cfg.validation.until_success = 0.5;
   cfg.checkpoint_every_episodes = 100;
   TrainOptions opt;
   opt.episodes = 400;
@@ -871,7 +878,9 @@ TEST(TrainTest, ResidualTrainingResumesExactly) {
   const env::Scenario sc = ShortScenario();
   TrainConfig cfg = TinyConfig("brnn");
   cfg.residual_on_heuristic = true;
-  cfg.validation = {4, 8, 11};
+  cfg.validation.every_episodes = 4;
+  cfg.validation.episodes = 8;
+  cfg.validation.seed = 11;
   TrainOptions opt;
   opt.episodes = 8;
   opt.seed = 3;
@@ -899,7 +908,9 @@ TEST(TrainTest, ResidualOnVoronoiTrainingResumesExactly) {
   TrainConfig cfg = TinyConfig("brnn");
   cfg.residual_on = "voronoi";
   cfg.residual_scale = 0.5;
-  cfg.validation = {4, 8, 11};
+  cfg.validation.every_episodes = 4;
+  cfg.validation.episodes = 8;
+  cfg.validation.seed = 11;
   TrainOptions opt;
   opt.episodes = 8;
   opt.seed = 3;
