@@ -16,6 +16,7 @@
 #include <memory>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "uavpursuit/common/build_info.h"
@@ -268,12 +269,11 @@ class PyVecEnv {
           venv_->env(b).Observe(venv_->mutable_obs() + static_cast<size_t>(b) * N_ * D_);
         }
       }
-      std::fill_n(rewards_.mutable_data(), rewards_.size(), 0.0f);
       std::fill_n(terminated_.mutable_data(), B_, false);
       std::fill_n(truncated_.mutable_data(), B_, false);
       completed_.clear();
       PostStep();
-      std::memcpy(obs_.mutable_data(), venv_->obs(), sizeof(float) * obs_.size());
+      std::fill_n(rewards_.mutable_data(), rewards_.size(), 0.0f);  // not the last episode's last rewards
     }
     started_ = true;
     info_["episodes"] = py::none();
@@ -327,7 +327,7 @@ class PyVecEnv {
     CheckStarted();
     py::array_t<double> out({B_, N_ + M_, 8});
     double* p = out.mutable_data();
-    for (int b = 0; b < B_; ++b) WriteUavState(venv_->env(b), p + static_cast<size_t>(b) * (N_ + M_) * 8);
+    for (int b = 0; b < B_; ++b) WriteUavState(std::as_const(*venv_).env(b), p + static_cast<size_t>(b) * (N_ + M_) * 8);
     return out;
   }
 
@@ -337,7 +337,7 @@ class PyVecEnv {
     if (b < 0 || b >= B_) throw py::index_error("env index " + std::to_string(b));
     const int L = env::LocalObservationDim(M_);
     FloatArray msgs({N_, N_, L}), mask({N_, N_});
-    venv_->env(b).ReceivedMessages(msgs.mutable_data(), mask.mutable_data());
+    std::as_const(*venv_).env(b).ReceivedMessages(msgs.mutable_data(), mask.mutable_data());
     return py::make_tuple(msgs, mask);
   }
 
@@ -400,8 +400,8 @@ class PyVecEnv {
     live_.clear();
     live_idx_.clear();
     for (int b = 0; b < B_; ++b)
-      if (!venv_->env(b).done()) {
-        live_.push_back(&venv_->env(b));
+      if (!std::as_const(*venv_).env(b).done()) {
+        live_.push_back(&std::as_const(*venv_).env(b));
         live_idx_.push_back(b);
       }
     const int n = static_cast<int>(live_.size());
@@ -424,26 +424,29 @@ class PyVecEnv {
 
   /// After venv_->Step (GIL released): flags, masks, counters, completed episodes; the auto-reset; obs.
   void Finish() {
-    std::memcpy(rewards_.mutable_data(), venv_->rewards(), sizeof(float) * rewards_.size());
     std::memcpy(terminated_.mutable_data(), venv_->terminated(), B_);
     std::memcpy(truncated_.mutable_data(), venv_->truncated(), B_);
     completed_ = venv_->completed();
-    PostStep();
+    PostStep();  // also the rewards and the observations, each env's on the thread that stepped it
+    const size_t ob = static_cast<size_t>(N_) * D_;
     if (autoreset_ && !completed_.empty()) {
-      const size_t ob = static_cast<size_t>(N_) * D_;
       float* fo = final_obs_.mutable_data();
       for (const auto& c : completed_)
         std::memcpy(fo + c.env_index * ob, venv_->obs() + c.env_index * ob, sizeof(float) * ob);
       venv_->ResetDone();
       // The new episodes' seeds; the step's outcome (alive, counters) stays the ended episode's.
       uint64_t* seeds = episode_seed_.mutable_data();
-      for (const auto& c : completed_) seeds[c.env_index] = venv_->env(c.env_index).state().seed;
+      for (const auto& c : completed_) seeds[c.env_index] = std::as_const(*venv_).env(c.env_index).state().seed;
       bool* done = done_.mutable_data();
       for (const auto& c : completed_) done[c.env_index] = false;
+      for (const auto& c : completed_)  // the new episodes' first observations
+        std::memcpy(obs_.mutable_data() + c.env_index * ob, venv_->obs() + c.env_index * ob, sizeof(float) * ob);
     }
-    std::memcpy(obs_.mutable_data(), venv_->obs(), sizeof(float) * obs_.size());
   }
 
+  /// The step's per-env outputs into the NumPy buffers (rewards, observations, masks, counters), each env's on
+  /// the thread that stepped it (VecEnv::ForEach): from this thread, reading every env of the other threads
+  /// cost 20-90 us per step on two threads (docs/performance.md "Python API").
   void PostStep() {
     bool* alive = alive_.mutable_data();
     bool* ealive = evader_alive_.mutable_data();
@@ -452,8 +455,12 @@ class PyVecEnv {
             *dec = decisions_.mutable_data();
     double* t = time_s_.mutable_data();
     uint64_t* seeds = episode_seed_.mutable_data();
-    for (int b = 0; b < B_; ++b) {
-      const env::EnvState& st = venv_->env(b).state();
+    float* rew = rewards_.mutable_data();
+    float* obs = obs_.mutable_data();
+    const size_t ob = static_cast<size_t>(N_) * D_;
+    const env::VecEnv& venv = *venv_;
+    venv.ForEach([&](int b, const env::PursuitEnv& e) {
+      const env::EnvState& st = e.state();
       for (int i = 0; i < N_; ++i) alive[b * N_ + i] = st.status[i] == env::Status::kActive;
       for (int j = 0; j < M_; ++j) ealive[b * M_ + j] = st.status[N_ + j] == env::Status::kActive;
       cap[b] = st.stats.captures;
@@ -462,8 +469,10 @@ class PyVecEnv {
       dec[b] = st.stats.decisions;
       t[b] = st.t_s;
       seeds[b] = st.seed;
-      done[b] = venv_->env(b).done();
-    }
+      done[b] = e.done();
+      std::memcpy(rew + b * N_, venv.rewards() + b * N_, sizeof(float) * N_);
+      std::memcpy(obs + b * ob, venv.obs() + b * ob, sizeof(float) * ob);
+    });
   }
 
   py::tuple Result() {

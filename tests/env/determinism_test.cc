@@ -171,6 +171,25 @@ TEST(DeterminismTest, VecEnvResetDoneFindsEveryDoneEnvAtEveryThreadCount) {
   EXPECT_EQ(ended_by_threads[2], ended_by_threads[0]);
 }
 
+// ForEach hands every env to fn once, as env(b), whatever the thread count.
+TEST(DeterminismTest, VecEnvForEachVisitsEveryEnvOnce) {
+  const Scenario sc = Load("3v1_fan");
+  const RewardConfig reward;
+  for (int threads : {1, 2, 3}) {
+    const VecEnv venv(&sc, &reward, 7, 5, threads);
+    std::vector<int> hits(7, 0);
+    std::vector<const PursuitEnv*> seen(7, nullptr);
+    venv.ForEach([&](int b, const PursuitEnv& e) {
+      hits[b] += 1;
+      seen[b] = &e;
+    });
+    for (int b = 0; b < 7; ++b) {
+      EXPECT_EQ(hits[b], 1) << threads << " threads, env " << b;
+      EXPECT_EQ(seen[b], &venv.env(b));
+    }
+  }
+}
+
 TEST(DeterminismTest, VecEnvEnvsUseDistinctSeeds) {
   const Scenario sc = Load("3v1_fan");
   const RewardConfig reward;

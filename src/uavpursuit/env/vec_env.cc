@@ -268,6 +268,17 @@ int VecEnv::ResetDone() {
   return n;
 }
 
+void VecEnv::ForEach(const EnvFn& fn) const {
+  const int B = num_envs();
+  const int chunks = std::min(B, threads_);
+  const int per = (B + chunks - 1) / chunks;
+  auto chunk = [&](int c, int) {
+    for (int b = c * per; b < std::min(B, (c + 1) * per); ++b) fn(b, *envs_[b]);
+  };
+  if (pool_) pool_->RunOwned(chunks, chunk);
+  else chunk(0, 0);
+}
+
 uint64_t VecEnv::uav_substeps() const {
   uint64_t s = 0;
   for (uint64_t v : substeps_per_env_) s += v;

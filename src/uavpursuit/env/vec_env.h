@@ -45,6 +45,11 @@ class VecEnv {
   void StepWith(float* actions, const ActionFn& policy);
   /// Resets the envs that ended in the last Step and overwrites their observation; returns how many.
   int ResetDone();
+  /// fn(b, env b) for every env, each on the thread that steps it (fn must only write env b's own slots of
+  /// its outputs): reading every env's state from the calling thread would pull the other threads' cache
+  /// lines across (the Python module's per-step copies: docs/performance.md "Python API").
+  using EnvFn = std::function<void(int b, const PursuitEnv& env)>;
+  void ForEach(const EnvFn& fn) const;
   /// Stats of the episodes that ended in the last Step (cleared by the next Step).
   const std::vector<CompletedEpisode>& completed() const { return completed_; }
 
