@@ -145,9 +145,9 @@ bool SpinFor(int us, const Pred& pred) {
 }  // namespace detail
 
 /// A persistent pool for short, repeated parallel loops (one VecEnv step of 16-256 envs is 30-500 us:
-/// starting threads per step would cost a large share of it). Run() blocks until every task is done; the
-/// calling thread works too. Tasks are claimed dynamically, so results must go to per-task slots
-/// (deterministic by design).
+/// starting threads per step would cost a large share of it). Run() and RunOwned() block until every task is
+/// done; the calling thread works too. Run's tasks are claimed dynamically, RunOwned's by their own thread
+/// first; either way results must go to per-task slots (deterministic by design).
 ///
 /// Hand-over: waking a sleeping thread through a futex costs 20-30 us on this machine, which is as long as a
 /// 16-env step. So a worker that finished its tasks first spins for `spin_us` microseconds watching for the
