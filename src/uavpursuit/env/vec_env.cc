@@ -30,21 +30,28 @@ VecEnv::VecEnv(const Scenario* scenario, const RewardConfig* reward, int num_env
   chunk_completed_.resize(threads_);
   chunk_resets_.assign(threads_, 0);
   chunk_done_.assign(threads_, 0);
-  const int chunks = std::min(num_envs, threads_);
-  const int per = (num_envs + chunks - 1) / chunks;
-  auto make = [&](int c, int) {
-    for (int b = c * per; b < std::min(num_envs, (c + 1) * per); ++b) envs_[b] = std::make_unique<PursuitEnv>(scenario, reward);
+  // Each chunk's envs are made on the thread that steps them (no stealing), so every env's object and vectors
+  // come from that thread's heap: with all 256 envs made by the calling thread, the two halves of a 3v1 step
+  // took 12-20 % longer than one thread's 128 envs alone, while two threads each stepping envs they made do
+  // not slow each other (docs/performance.md, "Two threads: each its own envs").
+  if (threads_ > 1) pool_ = std::make_unique<ThreadPool>(threads_);
+  RunChunks([&](int, int lo, int hi) {
+    for (int b = lo; b < hi; ++b) envs_[b] = std::make_unique<PursuitEnv>(scenario, reward);
+  }, -1);
+}
+
+std::pair<int, int> VecEnv::ChunkRange(int c) const {
+  const int B = num_envs(), per = (B + num_chunks() - 1) / num_chunks();
+  return {std::min(B, c * per), std::min(B, (c + 1) * per)};
+}
+
+void VecEnv::RunChunks(const std::function<void(int c, int lo, int hi)>& fn, int steal_after_us) const {
+  auto run = [&](int c, int) {
+    const auto [lo, hi] = ChunkRange(c);
+    fn(c, lo, hi);
   };
-  // Each chunk's envs are made on the thread that steps them (RunOwned without stealing), so every env's
-  // object and vectors come from that thread's heap: with all 256 envs made by the calling thread, the two
-  // halves of a 3v1 step took 12-20 % longer than one thread's 128 envs alone, while two threads each stepping
-  // envs they made do not slow each other (docs/performance.md, "Two threads: each its own envs").
-  if (threads_ > 1) {
-    pool_ = std::make_unique<ThreadPool>(threads_);
-    pool_->RunOwned(chunks, make, -1);
-  } else {
-    make(0, 0);
-  }
+  if (pool_) pool_->RunOwned(num_chunks(), run, steal_after_us);
+  else run(0, 0);  // one chunk
 }
 
 void VecEnv::ResetOne(int b) {
@@ -56,14 +63,9 @@ void VecEnv::ResetOne(int b) {
 }
 
 void VecEnv::ResetAll() {
-  const int B = num_envs();
-  const int chunks = std::min(B, threads_);
-  const int per = (B + chunks - 1) / chunks;
-  auto reset_chunk = [&](int c, int) {
-    for (int b = c * per; b < std::min(B, (c + 1) * per); ++b) ResetOne(b);
-  };
-  if (pool_) pool_->RunOwned(chunks, reset_chunk);
-  else reset_chunk(0, 0);
+  RunChunks([&](int, int lo, int hi) {
+    for (int b = lo; b < hi; ++b) ResetOne(b);
+  });
   std::fill(chunk_done_.begin(), chunk_done_.end(), 0);
   done_known_ = true;
   std::fill(terminated_.begin(), terminated_.end(), 0);
@@ -179,14 +181,10 @@ void StepBatched(int n, PursuitEnv* const* envs, const float* const* actions, fl
 }
 
 void VecEnv::StepImpl(const float* actions, float* write_actions, const ActionFn* policy) {
-  const int B = num_envs();
-  const int chunks = std::min(B, threads_);
-  const int per = (B + chunks - 1) / chunks;
   const int n_sub = envs_.front()->scenario().substeps();
   // Each chunk keeps its own bookkeeping (the episodes that ended): the calling thread reading every env's
   // state after the step would pull the other thread's cache lines across and back each step.
-  auto step_chunk = [&](int c, int) {
-    const int lo = c * per, hi = std::min(B, lo + per);
+  RunChunks([&](int c, int lo, int hi) {
     std::vector<CompletedEpisode>& ended = chunk_completed_[c];
     ended.clear();
     int done = 0;
@@ -227,26 +225,22 @@ void VecEnv::StepImpl(const float* actions, float* write_actions, const ActionFn
       }
     }
     chunk_done_[c] = done;
-  };
-  if (pool_) pool_->RunOwned(chunks, step_chunk);
-  else for (int c = 0; c < chunks; ++c) step_chunk(c, 0);
+  });
   done_known_ = true;
   completed_.clear();
-  for (int c = 0; c < chunks; ++c)  // chunks in order: env indices increasing
+  for (int c = 0; c < num_chunks(); ++c)  // chunks in order: env indices increasing
     completed_.insert(completed_.end(), chunk_completed_[c].begin(), chunk_completed_[c].end());
 }
 
 int VecEnv::ResetDone() {
-  const int B = num_envs();
   // Each env's reset reads only its own seed stream and writes only its own slots: the chunks of StepImpl,
   // each scanning its own envs on its own thread (as in the step, the calling thread does not read the other
   // chunk's envs). The last step counted each chunk's done envs, so chunks without any are not visited.
-  const int chunks = std::min(B, threads_);
-  const int per = (B + chunks - 1) / chunks;
-  auto reset_chunk = [&](int c, int) {
+  const int chunks = num_chunks();
+  auto reset_chunk = [&](int c, int lo, int hi) {
     int count = 0;
     if (!done_known_ || chunk_done_[c] > 0)
-      for (int b = c * per; b < std::min(B, (c + 1) * per); ++b)
+      for (int b = lo; b < hi; ++b)
         if (envs_[b]->done()) {
           ResetOne(b);
           ++count;
@@ -255,11 +249,12 @@ int VecEnv::ResetDone() {
   };
   bool others = !done_known_;  // whether a chunk other than the caller's has envs to reset
   for (int c = 1; c < chunks && !others; ++c) others = chunk_done_[c] > 0;
-  if (pool_ && others) {
-    pool_->RunOwned(chunks, reset_chunk);
+  if (others) {
+    RunChunks(reset_chunk);
   } else {
     std::fill(chunk_resets_.begin(), chunk_resets_.end(), 0);
-    reset_chunk(0, 0);
+    const auto [lo, hi] = ChunkRange(0);
+    reset_chunk(0, lo, hi);
   }
   int n = 0;
   for (int c = 0; c < chunks; ++c) n += chunk_resets_[c];
@@ -269,14 +264,9 @@ int VecEnv::ResetDone() {
 }
 
 void VecEnv::ForEach(const EnvFn& fn) const {
-  const int B = num_envs();
-  const int chunks = std::min(B, threads_);
-  const int per = (B + chunks - 1) / chunks;
-  auto chunk = [&](int c, int) {
-    for (int b = c * per; b < std::min(B, (c + 1) * per); ++b) fn(b, *envs_[b]);
-  };
-  if (pool_) pool_->RunOwned(chunks, chunk);
-  else chunk(0, 0);
+  RunChunks([&](int, int lo, int hi) {
+    for (int b = lo; b < hi; ++b) fn(b, *envs_[b]);
+  });
 }
 
 uint64_t VecEnv::uav_substeps() const {

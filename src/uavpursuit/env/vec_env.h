@@ -5,9 +5,11 @@
 // its own chunk (ThreadPool::RunOwned), so an env's state stays in one core's caches and heap.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include "uavpursuit/common/parallel.h"
@@ -85,6 +87,12 @@ class VecEnv {
  private:
   static constexpr int kChunkMax = 256;  ///< envs per StepBatched call (a thread's chunk in pieces)
   void ResetOne(int b);
+  /// The envs split into one contiguous chunk per thread: how many, and chunk c's [lo, hi).
+  int num_chunks() const { return std::min(num_envs(), threads_); }
+  std::pair<int, int> ChunkRange(int c) const;
+  /// fn(c, lo, hi) for every chunk, each on its own thread (ThreadPool::RunOwned; -1: never taken by another).
+  void RunChunks(const std::function<void(int c, int lo, int hi)>& fn,
+                 int steal_after_us = ThreadPool::kDefaultStealAfterUs) const;
   void StepImpl(const float* actions, float* write_actions, const ActionFn* policy);
   std::vector<std::unique_ptr<PursuitEnv>> envs_;
   std::vector<uint64_t> stream_seed_, episode_counter_;
