@@ -70,10 +70,10 @@ UpdateCounts operator-(UpdateCounts a, const UpdateCounts& b) { return {a.critic
 
 // Threads stepping the VecEnv: a second one only for large batches of envs. With the pool's spinning
 // hand-over a second thread pays from 16 envs in a benchmark that steps back to back (build/sim_bench,
-// 3v1_fan, idle: 16 / 64 / 256 envs 24 / 98 / 414 us on one thread, 17 / 73 / 227 us on two), but in a
-// training the second core already has work while the envs step: the overlapped off-policy learner's
-// updates, MAPPO's critic forwards of the rollout (and between steps the acting forward outlasts the pool's
-// spin). So the configs' 16 envs step on one thread and `--threads 2` goes to the learner
+// 3v1_fan, idle, sixteenth session: 16 / 64 / 256 envs 12.8 / 50 / 204 us on one thread, 10.7 / 32 / 112 us
+// on two), but in a training the second core already has work while the envs step: the overlapped
+// off-policy learner's updates, MAPPO's critic forwards of the rollout (and between steps the acting forward
+// outlasts the pool's spin). So the configs' 16 envs step on one thread and `--threads 2` goes to the learner
 // (SetUpdateThreads). Results do not depend on it.
 int StepThreads(const TrainConfig& cfg, const TrainOptions& opt) {
   return cfg.num_envs >= kEnvsPerStepThread * 2 ? opt.env_threads : 1;
