@@ -183,7 +183,7 @@ class ThreadPool {
 
   /// Runs fn(task, thread_id) for task in [0, n), each task claimed by whichever thread is free first.
   /// Rethrows the first exception after all tasks stop.
-  void Run(int n, const std::function<void(int, int)>& fn) { Start(n, fn, false); }
+  void Run(int n, const std::function<void(int, int)>& fn) { Start(n, fn, false, 0); }
 
   /// The same for n <= size() tasks that each keep their own data (VecEnv's chunks of envs): task i runs on
   /// thread i (the caller is thread 0), so in loops that follow each other closely a task's data stays in one
@@ -192,15 +192,14 @@ class ThreadPool {
   /// (the data a task allocates is then always its thread's own, e.g. VecEnv's construction).
   void RunOwned(int n, const std::function<void(int, int)>& fn, int steal_after_us = kDefaultStealAfterUs) {
     UAVP_CHECK(n <= size());
-    steal_after_us_ = steal_after_us;
-    Start(n, fn, true);
+    Start(n, fn, true, steal_after_us);
   }
   /// RunOwned's default: longer than a spinning thread takes to start its task (< 2 us here), shorter than
   /// a futex wake-up plus a chunk (ThreadPool's hand-over, below).
   static constexpr int kDefaultStealAfterUs = 20;
 
  private:
-  void Start(int n, const std::function<void(int, int)>& fn, bool owned) {
+  void Start(int n, const std::function<void(int, int)>& fn, bool owned, int steal_after_us) {
     if (workers_.empty() || n <= 1) {
       for (int i = 0; i < n; ++i) fn(i, 0);
       return;
@@ -210,6 +209,7 @@ class ThreadPool {
       fn_ = &fn;
       n_ = n;
       owned_ = owned;
+      steal_after_us_ = steal_after_us;
       if (owned) {
         for (int i = 0; i < n; ++i) claimed_[i].v.store(0, std::memory_order_relaxed);
         started_ = std::chrono::steady_clock::now();
@@ -231,8 +231,6 @@ class ThreadPool {
 
   template <class Pred>
   bool SpinUntil(const Pred& pred) const { return detail::SpinFor(spin_us_, pred); }
-  template <class Pred>
-  static bool SpinUntilFor(int us, const Pred& pred) { return detail::SpinFor(us, pred); }
   void Work(int tid) {
     if (owned_) {
       auto claim = [&](int i) { return claimed_[i].v.exchange(1, std::memory_order_acq_rel) == 0; };
@@ -244,7 +242,7 @@ class ThreadPool {
         if (i == tid) continue;
         const auto left = std::chrono::duration_cast<std::chrono::microseconds>(deadline - std::chrono::steady_clock::now());
         auto taken = [&] { return claimed_[i].v.load(std::memory_order_acquire) != 0; };
-        if (left.count() > 0 && SpinUntilFor(static_cast<int>(left.count()) + 1, taken)) continue;
+        if (left.count() > 0 && detail::SpinFor(static_cast<int>(left.count()) + 1, taken)) continue;
         if (claim(i)) RunTask(i, tid);
       }
       return;
@@ -293,7 +291,7 @@ class ThreadPool {
   const std::function<void(int, int)>* fn_ = nullptr;
   int n_ = 0;
   bool owned_ = false;
-  int steal_after_us_ = kDefaultStealAfterUs;
+  int steal_after_us_ = 0;
   std::chrono::steady_clock::time_point started_;
   std::exception_ptr error_;
   // What the threads write during a Run, each on its own cache line: the caller publishing a generation, the
