@@ -32,7 +32,7 @@ VecEnv::VecEnv(const Scenario* scenario, const RewardConfig* reward, int num_env
   chunk_done_.assign(threads_, 0);
   // Each chunk's envs are made on the thread that steps them (no stealing), so every env's object and vectors
   // come from that thread's heap: with all 256 envs made by the calling thread, the two halves of a 3v1 step
-  // took 12-20 % longer than one thread's 128 envs alone, while two threads each stepping envs they made do
+  // took 10-20 % longer than one thread's 128 envs alone, while two threads each stepping envs they made do
   // not slow each other (docs/performance.md, "Two threads: each its own envs").
   if (threads_ > 1) pool_ = std::make_unique<ThreadPool>(threads_);
   RunChunks([&](int, int lo, int hi) {
