@@ -184,14 +184,13 @@ class PyPolicy {
     threads = std::max(1, std::min(threads, units));
     while (static_cast<int>(clones_.size()) < threads) clones_.push_back(proto_->Clone());
     // A persistent pool: starting threads on every call cost more than a rule's actions for 256 envs.
-    if (threads > 1 && (!pool_ || pool_->size() != threads)) pool_ = std::make_unique<ThreadPool>(threads);
+    if (!pool_ || pool_->size() != threads) pool_ = std::make_unique<ThreadPool>(threads);  // 1: no workers
     auto act = [&](int u, int tid) {
       const int lo = u * kUnit, m = std::min(n, lo + kUnit) - lo;
       clones_[tid]->Act(envs + lo, m, obs ? obs + static_cast<size_t>(lo) * np * D : nullptr,
                         actions + static_cast<size_t>(lo) * np * env::kActionDim);
     };
-    if (threads > 1) pool_->Run(units, act);
-    else for (int u = 0; u < units; ++u) act(u, 0);
+    pool_->Run(units, act);
   }
 
   void CheckLayout(const env::Scenario& other, const std::string& what) const {
@@ -207,7 +206,7 @@ class PyPolicy {
   std::string spec_;
   std::unique_ptr<policy::PursuerPolicy> proto_;
   std::vector<std::unique_ptr<policy::PursuerPolicy>> clones_;
-  std::unique_ptr<ThreadPool> pool_;  ///< Act's threads (when > 1), kept between calls
+  std::unique_ptr<ThreadPool> pool_;  ///< Act's threads, kept between calls
 };
 
 // ---- The batched env ----
