@@ -15,7 +15,7 @@ scenarios:
 methods:
   - {name: brnn, algo: brnn, config: $src/configs/brnn.yaml, overrides: {$small}}
   - {name: maddpg, algo: maddpg, config: $src/configs/maddpg.yaml,
-     overrides: {$small, validation: {every_episodes: 6, episodes: 4}}}
+     overrides: {$small, validation: {every_episodes: 6, episodes: 4, scenario: $src/scenarios/3v1_fan.yaml}}}
   - {name: ppo, algo: mappo, config: $src/configs/mappo.yaml,
      overrides: {num_envs: 4, checkpoint_every_episodes: 4, ppo: {rollout_steps: 32}}}
   - {name: heuristic, algo: heuristic}
@@ -31,6 +31,8 @@ for want in "## 3v1_triangle" "| brnn | 2 |" "| maddpg | 2 |" "| heuristic | 1 |
             "Policy selection" "| maddpg | 2 | 2 |" "Training runs" "| brnn | 1 | 12 |" "| lead | 1 |" "lead trajectory"; do
   grep -qF "$want" "$r" || fail "report lacks '$want'"
 done
+grep -qF "maddpg validates on \`$src/scenarios/3v1_fan.yaml\`" "$r" || fail "report does not say where maddpg validated"
+grep -qF "brnn validates on" "$r" && fail "report says brnn validated elsewhere"
 grep -qF "3v1_triangle_learner.png" "$r" || fail "report lacks the on-policy learner's statistics figure"
 for f in figures/3v1_triangle_curves.png figures/3v1_triangle_brnn_trajectory.png figures/3v1_triangle_learner.png; do
   [[ -s "$tmp/a/$f" ]] || fail "missing $f"

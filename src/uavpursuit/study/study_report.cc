@@ -7,6 +7,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <yaml-cpp/yaml.h>
 
 #include "uavpursuit/common/atomic_file.h"
 #include "uavpursuit/common/error.h"
@@ -226,12 +227,23 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
 
     // Validated policy selection (runs trained with `validation:`): which snapshot became policy.pt.
     std::ostringstream sel;
+    std::map<std::string, std::string> validated_on;  // method -> validation.scenario, where set
     for (const auto& m : index.methods) {
       for (int seed : m.seeds) {
         const std::string p = RunDir(dir, sc, m.name, seed) + "/validation.csv";
         if (!PathExists(p)) continue;
         const std::vector<report::ValidationLogRow> rows = report::ReadValidationLog(p);
         if (rows.empty()) continue;
+        // Where it validated, from the run's own resolved config (validation.scenario; empty: where it trains).
+        const std::string cfg = RunDir(dir, sc, m.name, seed) + "/config.yaml";
+        if (PathExists(cfg)) {
+          try {
+            const YAML::Node v = YAML::LoadFile(cfg)["validation"];
+            if (v.IsMap() && v["scenario"] && !v["scenario"].as<std::string>().empty())
+              validated_on[m.name] = v["scenario"].as<std::string>();
+          } catch (const YAML::Exception&) {  // an unreadable config.yaml leaves the note out, not the table
+          }
+        }
         const report::ValidationLogRow* best = nullptr;
         for (const auto& r : rows)
           if (r.best) best = &r;
@@ -248,7 +260,10 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
     if (!sel.str().empty()) {
       md << "Policy selection (runs with `validation:`): policy.pt is the snapshot that captured most often on "
          << "the fixed validation episodes, without exploration noise (ties: shorter mean capture time); the "
-         << "evaluation above uses other initial conditions, so it is not biased by the choice.\n\n"
+         << "evaluation above uses other initial conditions, so it is not biased by the choice.";
+      for (const auto& [name, file] : validated_on)
+        md << " " << name << " validates on `" << file << "` (`validation.scenario`), not on the scenario it trains on.";
+      md << "\n\n"
          << "| method | seed | validations | selected at episode | its validation success / capture | "
             "last validation at episode | last success / capture |\n|---|---|---|---|---|---|---|\n"
          << sel.str() << "\n";
