@@ -174,8 +174,10 @@ void BenchTraining(const env::Scenario& sc, const env::Scenario& s5, const Bench
 #endif
 
 void RunBench(BenchFlags f) {
-  if (f.envs < 1) throw InputError("--envs: must be >= 1");
-  if (!(f.seconds > 0)) throw InputError("--seconds: must be > 0");
+  // Bounds a user cannot mean otherwise: 65536 envs are ~0.3 GB of state (1e8 ran out of memory after 17 s);
+  // a measurement of more than a day is a typo (inf never ended).
+  if (f.envs < 1 || f.envs > 65536) throw InputError("--envs " + std::to_string(f.envs) + ": must be in [1, 65536]");
+  if (!(f.seconds > 0 && f.seconds <= 86400)) throw InputError("--seconds: must be in (0, 86400]");
   for (const std::string& x : f.only) {
     if (std::find(std::begin(kSections), std::end(kSections), x) == std::end(kSections))
       throw InputError("--only " + x + ": must be one of sim, inference, updates, batch, training");

@@ -2,9 +2,11 @@
 // scenarios, a table on stdout and a report under --out; `--train` runs the full training study instead.
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 
 #include "apps/commands.h"
 #include "uavpursuit/common/data_path.h"
+#include "uavpursuit/common/error.h"
 #include "uavpursuit/study/demo.h"
 
 namespace uavpursuit::apps {
@@ -29,6 +31,8 @@ void RunDemo(DemoFlags f) {
   }
   f.demo.models = FindDataPath(f.demo.models);
   f.demo.scenarios_dir = FindDataPath(f.demo.scenarios_dir);
+  if (!std::filesystem::is_directory(f.demo.models))
+    throw InputError("--models " + f.demo.models + ": no such directory (the shipped policies, <scenario>/<algo>/policy.pt)");
   study::DemoCallbacks cb;
   cb.note = [](const std::string& s) { std::printf("note: %s\n", s.c_str()); };
   cb.progress = [](const std::string& what, int done, int total) {
@@ -58,7 +62,8 @@ void RegisterDemo(CLI::App& app) {
               "the checkout the binary was built in.");
   c->add_option("--out", f->demo.out, "Output directory")->capture_default_str();
   c->add_option("--episodes", f->demo.episodes, "Evaluation episodes per scenario and method")->capture_default_str();
-  c->add_option("--seed", f->demo.seed, "Root seed of the evaluation initial conditions")->capture_default_str();
+  c->add_option("--seed", f->demo.seed, "Root seed of the evaluation initial conditions")
+      ->check(kSeedCheck)->capture_default_str();
   c->add_option("--threads", f->demo.threads, "Worker threads (0 = all cores)")->capture_default_str();
   c->add_option("--models", f->demo.models, "Directory of shipped policies (<scenario>/<algo>/policy.pt)")
       ->capture_default_str();

@@ -89,7 +89,8 @@ void RegisterEval(CLI::App& app) {
                 "A rule or a policy file written by `uavpursuit train` (DIR/policy.pt). Rules:" + rules)
       ->capture_default_str();
   c->add_option("--episodes", f->episodes, "Number of evaluation episodes")->capture_default_str();
-  c->add_option("--seed", f->seed, "Root seed of the evaluation initial conditions")->capture_default_str();
+  c->add_option("--seed", f->seed, "Root seed of the evaluation initial conditions")
+      ->check(kSeedCheck)->capture_default_str();
   c->add_option("--out", f->out, "Write the JSON summary here (atomic write)");
   c->add_option("--record", f->record, "Write trajectories of the first --record-episodes episodes to this CSV");
   c->add_option("--record-episodes", f->record_episodes, "How many episodes --record keeps")->capture_default_str();

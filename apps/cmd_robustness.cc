@@ -71,7 +71,8 @@ void RegisterRobustness(CLI::App& app) {
   c->add_option("--config", f->config, "Robustness YAML (scenarios, methods, eval, grid)")->capture_default_str();
   c->add_option("--out", f->out, "Output directory (created if missing; a rerun continues it)")->required();
   c->add_option("--episodes", f->episodes, "Episodes per cell (0 = the config's eval.episodes)");
-  CLI::Option* seed = c->add_option("--seed", f->seed, "Root seed of the initial conditions (default: the config's eval.seed)");
+  CLI::Option* seed = c->add_option("--seed", f->seed, "Root seed of the initial conditions (default: the config's eval.seed)")
+      ->check(kSeedCheck);
   c->add_option("--threads", f->threads, "Worker threads (0 = all cores); results do not depend on it")
       ->capture_default_str();
   c->add_flag("!--no-figures", f->figures, "Skip figures");

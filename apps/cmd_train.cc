@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <thread>
 #include <vector>
 
@@ -69,7 +70,7 @@ void RunTrain(const TrainFlags& f) {
   if (f.resume && !std::filesystem::exists(f.out + "/checkpoint.pt")) {
     throw InputError(f.out + "/checkpoint.pt: --resume given but there is no checkpoint (run without --resume to start)");
   }
-  if (f.until_success < 0 || f.until_success > 1)
+  if (!(f.until_success >= 0 && f.until_success <= 1))  // NaN too
     throw InputError("--until-success " + std::to_string(f.until_success) + ": must be in (0, 1]");
   std::vector<std::string> sets = f.sets;
   if (f.until_success > 0) {
@@ -198,6 +199,7 @@ void RegisterTrain(CLI::App& app) {
   c->add_option("--episodes", f->episodes, "Total episode budget (a resumed run continues up to it)")
       ->capture_default_str();
   c->add_option("--seed", f->seed, "Root seed (envs, initial weights, replay sampling, exploration noise)")
+      ->check(kSeedCheck)
       ->capture_default_str();
   c->add_option("--out", f->out, "Output directory (created if missing)")->required();
   c->add_flag("--resume", f->resume, "Continue from --out/checkpoint.pt (error if there is none)");
@@ -225,6 +227,7 @@ void RegisterTrain(CLI::App& app) {
                 "envs. Results do not depend on it")
       ->capture_default_str();
   c->add_option("--stop-after", f->stop_after, "Testing: checkpoint and stop after this many episodes (0 = off)")
+      ->check(CLI::Range(0, std::numeric_limits<int>::max()))
       ->capture_default_str();
   c->add_option("--comms", f->comms, std::string(kCommsHelp) + "\n(give the same --comms to --resume)");
   c->callback([f, algo_opt] {

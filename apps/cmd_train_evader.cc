@@ -39,7 +39,8 @@ void RegisterTrainEvader(CLI::App& app) {
   c->add_option("--init-std", o->init_std, "Initial std of the weights")->capture_default_str();
   c->add_option("--extra-std", o->extra_std, "Noise added to the refitted std, decaying to 0 at the last generation")
       ->capture_default_str();
-  c->add_option("--seed", o->seed, "Root seed")->capture_default_str();
+  c->add_option("--seed", o->seed, "Root seed")
+      ->check(kSeedCheck)->capture_default_str();
   c->add_option("--threads", o->threads, "Worker threads (0 = all cores); results do not depend on it")
       ->capture_default_str();
   c->add_flag("--resume", o->resume, "Continue the training in --out (same flags)");

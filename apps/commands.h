@@ -50,5 +50,11 @@ std::string Hms(double s);
 
 /// Progress line on stderr ("\r..."), only when stderr is a terminal or UAVP_PROGRESS=1.
 void Progress(const std::string& line, bool final = false);
+/// Whether the last Progress line is still open (redrawn in place, no newline yet): an error message then
+/// starts on a line of its own.
+bool ProgressLineOpen();
+
+/// --seed: a whole number in [0, 2^64 - 1] (CLI11 alone wraps "-1" to 2^64 - 1 and saturates larger values).
+extern const CLI::Validator kSeedCheck;
 
 }  // namespace uavpursuit::apps

@@ -1,5 +1,7 @@
 #include <unistd.h>
 
+#include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -14,6 +16,22 @@
 
 namespace uavpursuit::apps {
 
+namespace {
+std::atomic<bool> progress_line_open{false};  // a live progress line not ended by a newline
+}  // namespace
+
+bool ProgressLineOpen() { return progress_line_open.load(); }
+
+const CLI::Validator kSeedCheck(
+    [](std::string& s) -> std::string {
+      if (s.empty() || s.find_first_not_of("0123456789") != std::string::npos) return "must be a whole number >= 0";
+      errno = 0;
+      (void)std::strtoull(s.c_str(), nullptr, 10);
+      if (errno == ERANGE) return "must be at most 18446744073709551615";
+      return "";
+    },
+    "SEED");
+
 void Progress(const std::string& line, bool final) {
   // On a terminal (or with UAVP_PROGRESS set): one line redrawn in place. Otherwise (a log file, CI): the
   // line with a newline at most every 30 s, so long runs under nohup still show where they are.
@@ -21,6 +39,7 @@ void Progress(const std::string& line, bool final) {
   if (live) {
     std::fprintf(stderr, "\r%-100s%s", line.c_str(), final ? "\n" : "");
     std::fflush(stderr);
+    progress_line_open = !final;
     return;
   }
   using Clock = std::chrono::steady_clock;

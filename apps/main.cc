@@ -30,19 +30,21 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : uavpursuit::kExitBadInput;
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    // One line, as every other bad input (CLI11's own print adds a second line of advice).
+    std::cerr << "error: " << e.what() << " (see --help)\n";
+    return uavpursuit::kExitBadInput;
   } catch (const uavpursuit::InputError& e) {
     std::fflush(stdout);
-    std::cerr << "\nerror: " << e.what() << "\n";
+    std::cerr << (uavpursuit::apps::ProgressLineOpen() ? "\n" : "") << "error: " << e.what() << "\n";
     return uavpursuit::kExitBadInput;
   } catch (const std::runtime_error& e) {
     std::fflush(stdout);
-    std::cerr << "\nerror: " << e.what() << "\n";
+    std::cerr << (uavpursuit::apps::ProgressLineOpen() ? "\n" : "") << "error: " << e.what() << "\n";
     return 1;
   } catch (const std::exception& e) {
     std::fflush(stdout);
-    std::cerr << "\ninternal error: " << e.what() << "\n";
+    std::cerr << (uavpursuit::apps::ProgressLineOpen() ? "\n" : "") << "internal error: " << e.what() << "\n";
     return 1;
   }
   return 0;

@@ -131,6 +131,7 @@ void WriteFileAtomic(const std::string& path, const std::string& content) {
 }
 
 void WriteFileAtomicWith(const std::string& path, const std::function<void(const std::string& tmp_path)>& write) {
+  CheckRegularFile(path);
   const long ordinal = CrashOrdinal(path);
   RemoveStaleTemps(path);
   const std::string tmp = TempPathFor(path);
@@ -143,7 +144,16 @@ void WriteFileAtomicWith(const std::string& path, const std::function<void(const
   SyncAndRename(tmp, path, ordinal);
 }
 
+void CheckRegularFile(const std::string& path) {
+  std::error_code ec;
+  const std::filesystem::file_status st = std::filesystem::status(path, ec);
+  if (ec || !std::filesystem::exists(st) || std::filesystem::is_regular_file(st)) return;
+  const char* kind = std::filesystem::is_directory(st) ? "a directory" : "a device, FIFO or socket";
+  throw InputError(path + ": not a regular file (" + kind + ")");
+}
+
 std::string ReadFile(const std::string& path) {
+  CheckRegularFile(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open (missing or unreadable)");
   std::ostringstream os;

@@ -10,13 +10,22 @@ namespace uavpursuit {
 /// Writes `content` to `path` atomically. Throws InputError naming the path if it cannot be written.
 void WriteFileAtomic(const std::string& path, const std::string& content);
 
+/// (Both refuse, with an InputError, a `path` that exists and is not a regular file: renaming over a device or
+/// a FIFO would replace it.)
+///
 /// Atomic write by a writer that needs a file name (e.g. a streaming serializer): `write(tmp_path)` fills a
 /// temporary file beside `path`, which is then flushed to disk and renamed over `path`. Nothing of the
 /// content is held in memory here. If `write` throws, the temporary file is removed and the error propagates.
 void WriteFileAtomicWith(const std::string& path, const std::function<void(const std::string& tmp_path)>& write);
 
-/// Reads a whole file. Throws InputError("<path>: cannot open ...") if missing/unreadable.
+/// Reads a whole file. Throws InputError("<path>: cannot open ...") if missing/unreadable, and
+/// CheckRegularFile's error if it is not a regular file.
 std::string ReadFile(const std::string& path);
+
+/// InputError("<path>: not a regular file (...)") if `path` exists and is anything else (a directory, a
+/// device such as /dev/zero, a FIFO): the readers would wait or read forever. A missing path passes (the
+/// caller's open reports it). Symbolic links are followed.
+void CheckRegularFile(const std::string& path);
 
 /// Whether something exists at `path`; false also when the path cannot be examined (too long, a component not
 /// a directory, no permission) -- never throws, unlike std::filesystem::exists, so a user's path reaches the

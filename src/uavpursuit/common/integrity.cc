@@ -199,6 +199,7 @@ std::function<void(const std::string&)>& WarnHandler() {
 }  // namespace
 
 std::string Sha256OfFile(const std::string& path) {
+  CheckRegularFile(path);
   File f(std::fopen(path.c_str(), "rb"));
   if (f.f == nullptr) throw InputError(path + ": cannot open (missing or unreadable)");
   Sha256 h;
@@ -244,6 +245,7 @@ bool EndsLikeZipArchive(const std::string& tail) {
 }
 
 IntegrityResult VerifyChecksummedFile(const std::string& path, const std::string& what, const LegacyFormatTest& legacy) {
+  CheckRegularFile(path);
   File f(std::fopen(path.c_str(), "rb"));
   if (f.f == nullptr) throw InputError(path + ": cannot open (missing or unreadable)");
   if (std::fseek(f.f, 0, SEEK_END) != 0) throw InputError(path + ": cannot read (not a regular file?)");

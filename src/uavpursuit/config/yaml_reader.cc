@@ -4,8 +4,11 @@
 #include <cstdio>
 #include <cmath>
 #include <fstream>
+#include <set>
 #include <sstream>
+#include <vector>
 
+#include "uavpursuit/common/atomic_file.h"
 #include "uavpursuit/common/error.h"
 
 namespace uavpursuit::config {
@@ -245,6 +248,7 @@ void MapReader::CheckNoUnknownKeys() const {
 }
 
 MapReader LoadYamlFile(const std::string& path) {
+  CheckRegularFile(path);
   std::ifstream in(path);
   if (!in) throw InputError(path + ": cannot open (missing or unreadable)");
   std::stringstream ss;
@@ -253,20 +257,32 @@ MapReader LoadYamlFile(const std::string& path) {
 }
 
 namespace {
-// Every map key of the document is a plain scalar, and the nesting is bounded: the readers take keys as names
-// (a YAML complex key, "? [a, b]: 1" or "{a: 1}: 2", made yaml-cpp throw a bad conversion that escaped as an
-// internal error; found by fuzz/fuzz_scenario.cc).
-void CheckPlainKeys(const YAML::Node& n, const std::string& label, int depth) {
+// Every map key of the document is a plain scalar given once, the nesting is bounded, and so is the document
+// with its aliases expanded: the readers take keys as names (a YAML complex key, "? [a, b]: 1" or
+// "{a: 1}: 2", made yaml-cpp throw a bad conversion that escaped as an internal error; found by
+// fuzz/fuzz_scenario.cc), yaml-cpp keeps both entries of a repeated key and the readers would take the first
+// silently, and a kilobyte of nested aliases (a "billion laughs" file) expands to more nodes than any reader
+// could visit.
+constexpr long kMaxYamlNodes = 1000000;
+
+void CheckPlainKeys(const YAML::Node& n, const std::string& label, int depth, long* budget) {
   if (depth > 64) throw InputError(label + ":" + std::to_string(n.Mark().line + 1) + ": nested too deeply (> 64 levels)");
+  if (--*budget < 0)
+    throw InputError(label + ": too large (more than " + std::to_string(kMaxYamlNodes) +
+                     " values with its aliases expanded)");
   if (n.IsMap()) {
+    std::set<std::string> keys;
     for (const auto& kv : n) {
       if (!kv.first.IsScalar())
         throw InputError(label + ":" + std::to_string(kv.first.Mark().line + 1) +
                                  ": a map key must be a plain name, not a list or a map");
-      CheckPlainKeys(kv.second, label, depth + 1);
+      if (!keys.insert(kv.first.Scalar()).second)
+        throw InputError(label + ":" + std::to_string(kv.first.Mark().line + 1) + ": key '" + kv.first.Scalar() +
+                         "' given twice in one map");
+      CheckPlainKeys(kv.second, label, depth + 1, budget);
     }
   } else if (n.IsSequence()) {
-    for (const auto& e : n) CheckPlainKeys(e, label, depth + 1);
+    for (const auto& e : n) CheckPlainKeys(e, label, depth + 1, budget);
   }
 }
 }  // namespace
@@ -274,13 +290,17 @@ void CheckPlainKeys(const YAML::Node& n, const std::string& label, int depth) {
 MapReader ParseYaml(const std::string& text, const std::string& label) {
   YAML::Node root;
   try {
-    root = YAML::Load(text);
+    std::vector<YAML::Node> docs = YAML::LoadAll(text);
+    if (docs.size() > 1)
+      throw InputError(label + ": " + std::to_string(docs.size()) + " YAML documents ('---'); a file holds one");
+    if (!docs.empty()) root = docs[0];
   } catch (const YAML::Exception& e) {
     // yaml-cpp quotes the offending character, which may be a newline (found by fuzz/fuzz_scenario.cc).
     throw InputError(label + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML: " + e.msg);
   }
   if (!root || root.IsNull()) throw InputError(label + ": empty file");
-  CheckPlainKeys(root, label, 0);
+  long budget = kMaxYamlNodes;
+  CheckPlainKeys(root, label, 0, &budget);
   return MapReader(root, label, "");
 }
 

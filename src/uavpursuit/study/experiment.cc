@@ -402,6 +402,7 @@ ExperimentConfig LoadExperimentConfig(const std::string& path, const ExperimentO
   for (const auto& s : scenarios) {
     ScenarioEntry e;
     e.name = s.String("name");
+    if (!IsFolderName(e.name)) s.Fail("name", e.name, kFolderNameRule);
     e.file = ResolveConfigPath(s.String("file", "scenarios/" + e.name + ".yaml"), path);
     if (!PathExists(e.file)) s.Fail("file", e.file, "unknown scenario: no such file");
     const env::Scenario sc = env::LoadScenario(e.file);  // validates the scenario itself
@@ -424,8 +425,7 @@ ExperimentConfig LoadExperimentConfig(const std::string& path, const ExperimentO
         if (!PathExists(tt.file)) t.Fail("file", tt.file, "unknown scenario: no such file");
         (void)env::LoadScenario(tt.file);  // validates it
         tt.name = t.String("name", fs::path(tt.file).stem().string());
-        if (tt.name.empty() || tt.name.find('/') != std::string::npos || tt.name == "." || tt.name == "..")
-          t.Fail("name", tt.name, "must be a non-empty name without '/' (it names a folder)");
+        if (!IsFolderName(tt.name)) t.Fail("name", tt.name, kFolderNameRule);
         if (!targets.insert(tt.name).second) t.Fail("name", tt.name, "duplicate transfer target name");
         t.CheckNoUnknownKeys();
         e.transfer.push_back(tt);
@@ -441,6 +441,7 @@ ExperimentConfig LoadExperimentConfig(const std::string& path, const ExperimentO
     const auto& m = methods[i];
     MethodEntry e;
     e.name = m.String("name");
+    if (!IsFolderName(e.name)) m.Fail("name", e.name, kFolderNameRule);
     if (m.Has("policy")) {  // a trained policy file, evaluated like a rule
       if (m.Has("algo")) m.Fail("algo", m.String("algo"), "a method has either algo: or policy:, not both");
       e.policy_as_given = m.String("policy");

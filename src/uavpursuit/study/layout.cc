@@ -20,6 +20,13 @@ std::string TransferKey(const std::string& scenario, const std::string& target) 
   return scenario + "/transfer/" + target;
 }
 
+bool IsFolderName(const std::string& name) {
+  if (name.empty() || name == "." || name == "..") return false;
+  for (unsigned char ch : name)
+    if (ch < 0x21 || ch == 0x7f || ch == '/' || ch == '\\' || ch == ',') return false;
+  return true;
+}
+
 std::string RunDir(const std::string& dir, const std::string& scenario, const std::string& method, int seed) {
   return dir + "/runs/" + scenario + "/" + method + "/seed" + std::to_string(seed);
 }

@@ -22,6 +22,7 @@
 #include "uavpursuit/policy/registry.h"
 #include "uavpursuit/report/plot.h"
 #include "uavpursuit/report/stats.h"
+#include "uavpursuit/study/layout.h"
 
 namespace uavpursuit::study {
 namespace fs = std::filesystem;
@@ -85,6 +86,7 @@ RobustnessConfig LoadRobustnessConfig(const std::string& path) {
   for (const auto& s : root.MapList("scenarios")) {
     RobustnessScenario e;
     e.name = s.String("name");
+    if (!IsFolderName(e.name)) s.Fail("name", e.name, kFolderNameRule);
     e.file = ResolveConfigPath(s.String("file", "scenarios/" + e.name + ".yaml"), path);
     if (!PathExists(e.file)) s.Fail("file", e.file, "unknown scenario: no such file");
     loaded.push_back(env::LoadScenario(e.file));  // validates the scenario itself
@@ -100,8 +102,7 @@ RobustnessConfig LoadRobustnessConfig(const std::string& path) {
     e.policy = m.String("policy");
     e.config_dir = path;
     if (!names.insert(e.name).second) m.Fail("name", e.name, "duplicate method name");
-    if (e.name.empty() || e.name.find_first_of("/\\ ,") != std::string::npos)
-      m.Fail("name", e.name, "must be non-empty without '/', '\\', ' ' or ','");
+    if (!IsFolderName(e.name)) m.Fail("name", e.name, kFolderNameRule);
     const policy::MethodInfo* info = reg.Find(e.policy);
     if (info != nullptr && info->kind == policy::MethodKind::kLearned)
       m.Fail("policy", e.policy,
