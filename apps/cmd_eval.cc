@@ -1,6 +1,7 @@
 // `uavpursuit eval`: evaluate a pursuer policy on a scenario; table on stdout, JSON summary to --out.
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 
 #include "apps/commands.h"
@@ -29,6 +30,9 @@ void RunEval(const EvalFlags& f) {
   if (f.episodes < 1) throw InputError("--episodes " + std::to_string(f.episodes) + ": must be >= 1");
   if (f.threads < 0) throw InputError("--threads " + std::to_string(f.threads) + ": must be >= 0 (0 = all cores)");
   if (f.record_episodes < 0) throw InputError("--record-episodes: must be >= 0");
+  if (!f.out.empty() && !f.record.empty() &&
+      std::filesystem::weakly_canonical(f.out) == std::filesystem::weakly_canonical(f.record))
+    throw InputError("--record " + f.record + ": the same file as --out (one would overwrite the other)");
   env::Scenario sc = env::LoadScenario(f.scenario);
   ApplyCommsFlag(f.comms, &sc);
   ApplyEvaderFlag(f.evader, &sc);

@@ -44,6 +44,17 @@ expect2 "--comms bad probability" "--comms: comms.loss = 2: must be in [0, 1]" "
 expect2 "--comms unknown key" "--comms: comms.los: unknown key" "$bin" eval --scenario "$fan" --episodes 2 --comms "los: 0.2"
 expect2 "--comms malformed" "--comms" "$bin" eval --scenario "$fan" --episodes 2 --comms "loss: [0.2"
 expect2 "--comms negative latency" "comms.latency_s = -1: must be >= 0" "$bin" eval --scenario "$fan" --episodes 2 --comms "latency_s: -1"
+expect2 "repeated key" "key 'name' given twice" "$bin" eval --scenario "$(mk '0,/^name:/s//name: twice\nname:/' twice.yaml)" --episodes 2
+expect2 "second YAML document" "2 YAML documents" "$bin" eval --scenario "$(mk '$ a ---\nname: other' docs.yaml)" --episodes 2
+expect2 "a device as scenario" "/dev/zero: not a regular file" "$bin" eval --scenario /dev/zero --episodes 2
+expect2 "a device as --out" "/dev/full: not a regular file" "$bin" eval --scenario "$fan" --episodes 2 --out /dev/full
+[[ -c /dev/full ]] || { echo "FAIL: /dev/full was replaced"; fail=1; }
+expect2 "--out and --record the same file" "the same file as --out" "$bin" eval --scenario "$fan" --episodes 2 --out "$tmp/same" --record "$tmp/same"
+expect2 "negative --seed" "--seed: must be a whole number >= 0" "$bin" eval --scenario "$fan" --episodes 2 --seed -1
+expect2 "--seed beyond 64 bits" "--seed: must be at most 18446744073709551615" "$bin" eval --scenario "$fan" --episodes 2 --seed 99999999999999999999999
+expect2 "bench --seconds inf" "--seconds: must be in (0, 86400]" "$bin" bench --sim-only --seconds inf
+expect2 "demo --models missing" "--models $tmp/nomodels: no such directory" "$bin" demo --models "$tmp/nomodels" --out "$tmp/demo"
+expect2 "train-evader --resume of nothing" "--resume given but there is no evader training here" "$bin" train-evader --scenario "$fan" --out "$tmp/ev3" --resume
 expect2 "bench --only unknown section" "--only sims: must be one of sim, inference" "$bin" bench --only sim,sims
 "$bin" --version | grep -Eq '^uavpursuit ([0-9a-f]{12}(-dirty)?|unknown)$' || { echo "FAIL [--version]: $("$bin" --version)"; fail=1; }
 echo garbage > "$tmp/bad.csv"
@@ -59,6 +70,13 @@ if ! "$bin" train --help 2>&1 | grep -q "needs a LibTorch build"; then
   expect2 "train --algo of a rule" "--algo = heuristic: must be a learned method (maddpg, brnn, mappo, mappo_brnn)" "$bin" train --scenario "$fan" --algo heuristic --episodes 1 --out "$t"
   expect2 "train --comms bad value" "--comms: comms.burst.loss_bad = 3: must be in [0, 1]" "$bin" train --scenario "$fan" --episodes 1 --out "$t" --comms "burst: {loss_bad: 3}"
   expect2 "experiment --comms bad value" "--comms: comms.range_m = -5: must be >= 0" "$bin" experiment --config "$src/configs/quick.yaml" --out "$tmp/exp" --comms "range_m: -5"
+  expect2 "train --until-success nan" "--until-success nan: must be in (0, 1]" "$bin" train --scenario "$fan" --episodes 1 --out "$t" --until-success nan
+  expect2 "train --stop-after -1" "--stop-after: Value -1 not in range" "$bin" train --scenario "$fan" --episodes 1 --out "$t" --stop-after -1
+  # A corrupted policy file given to an experiment is an error (exit 2), not a method "refused".
+  cp "$src/models/3v1_fan/brnn/policy.pt" "$tmp/flip.pt"
+  printf '\xff\xff\xff\xff' | dd of="$tmp/flip.pt" bs=1 seek=5000 conv=notrunc 2>/dev/null
+  printf 'scenarios:\n  - {name: f, file: %s, episodes: 1}\nmethods:\n  - {name: h, algo: heuristic}\n  - {name: p, policy: %s}\nseeds: [1]\neval: {episodes: 2}\n' "$fan" "$tmp/flip.pt" > "$tmp/flip.yaml"
+  expect2 "experiment with a corrupted policy file" "flip.pt: corrupted" "$bin" experiment --config "$tmp/flip.yaml" --out "$tmp/flipexp" --no-figures
   expect2 "train --set into a scalar" "'huber' is not a map" "$bin" train --scenario "$fan" --episodes 1 --out "$t" --set huber.x=1
 fi
 # An atomic write never leaves a partial file: a failing eval must not clobber an existing --out.

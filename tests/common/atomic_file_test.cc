@@ -3,6 +3,7 @@
 #include "uavpursuit/common/atomic_file.h"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include "uavpursuit/common/error.h"
 
@@ -51,6 +52,28 @@ TEST(AtomicFileTest, WriterByNameReplacesFileOnlyWhenItSucceeds) {
     EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
   }
   EXPECT_EQ(ReadFile(path), "new content");
+}
+
+// Renaming over a device or a FIFO would replace it (root replaced /dev/full with `eval --out /dev/full`);
+// reading one would never end (/dev/zero) or wait for a writer.
+TEST(AtomicFileTest, DevicesAndFifosAreNeitherReplacedNorRead) {
+  const std::string dir = std::filesystem::path(TempPath("x")).parent_path();
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string fifo = dir + "/fifo";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  EXPECT_THROW(WriteFileAtomic(fifo, "x"), InputError);
+  EXPECT_TRUE(std::filesystem::is_fifo(fifo)) << "the FIFO is still there";
+  EXPECT_EQ(FilesIn(dir), 1) << "no temporary file left";
+  try {
+    ReadFile(fifo);
+    ADD_FAILURE() << "read a FIFO";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(fifo + ": not a regular file"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(ReadFile("/dev/zero"), InputError);
+  EXPECT_THROW(WriteFileAtomic(dir, "x"), InputError);  // a directory
+  EXPECT_NO_THROW(CheckRegularFile(dir + "/missing"));  // the caller's open reports a missing file
 }
 
 }  // namespace

@@ -133,5 +133,30 @@ TEST(YamlReaderTest, ParseAndLoadErrors) {
   EXPECT_EQ(Fmt(100), "100");
 }
 
+// yaml-cpp keeps both entries of a repeated key and loads only a file's first document; the readers would take
+// the first value and ignore the rest silently. A kilobyte of nested aliases expands to billions of values.
+TEST(YamlReaderTest, RepeatedKeysSecondDocumentsAndAliasBombsAreErrors) {
+  EXPECT_CONTAINS(ErrorOf([] { ParseYaml("a: 1\nb: 2\na: 3\n", "p.yaml"); }), "p.yaml:3: key 'a' given twice");
+  EXPECT_CONTAINS(ErrorOf([] { ParseYaml("t: {x: 1, x: 2}\n", "p.yaml"); }), "key 'x' given twice");
+  EXPECT_CONTAINS(ErrorOf([] { ParseYaml("l:\n  - {x: 1}\n  - {y: 1, y: 2}\n", "p.yaml"); }), "p.yaml:3: key 'y'");
+  EXPECT_CONTAINS(ErrorOf([] { ParseYaml("a: 1\n---\nb: 2\n", "p.yaml"); }), "p.yaml: 2 YAML documents");
+  std::string bomb = "a0: &a0 [x, x, x, x, x, x, x, x, x, x]\n";
+  for (int i = 1; i < 10; ++i) {
+    const std::string p = "*a" + std::to_string(i - 1);
+    bomb += "a" + std::to_string(i) + ": &a" + std::to_string(i) + " [" + p + ", " + p + ", " + p + ", " + p + ", " +
+            p + ", " + p + ", " + p + ", " + p + ", " + p + ", " + p + "]\n";
+  }
+  EXPECT_CONTAINS(ErrorOf([&] { ParseYaml(bomb, "p.yaml"); }), "p.yaml: too large");
+  // The same keys in different maps, and a modest alias, are fine.
+  const MapReader r = ParseYaml("a: {x: 1}\nb: {x: 2}\nc: &c [1, 2]\nd: *c\n", "p.yaml");
+  EXPECT_EQ(r.Map("b").Int("x"), 2);
+}
+
+// Reading a device or a FIFO as a file would never end (/dev/zero) or wait for a writer.
+TEST(YamlReaderTest, DevicesAreNotFiles) {
+  EXPECT_CONTAINS(ErrorOf([] { LoadYamlFile("/dev/zero"); }), "/dev/zero: not a regular file");
+  EXPECT_CONTAINS(ErrorOf([] { LoadYamlFile("/tmp"); }), "/tmp: not a regular file (a directory)");
+}
+
 }  // namespace
 }  // namespace uavpursuit::config

@@ -292,5 +292,18 @@ TEST_F(PlotTest, CurvesRenderPngForTwoSeriesTwoSeeds) {
   EXPECT_EQ(LeftoverTempDirs(), 0);
 }
 
+// A statistic that is NaN throughout (the actor loss of a run too short to update its actor) made gnuplot
+// fail ("all points y value undefined"): the panel is drawn empty, with a note, and the others as usual.
+TEST_F(PlotTest, LinePanelWithoutAFiniteValueRenders) {
+  if (!GnuplotAvailable()) GTEST_SKIP() << "gnuplot not on PATH";
+  LinePanel ok{"success", {{"a", {1, 2, 3}, {0.1, 0.5, 0.9}}}};
+  LinePanel none{"actor loss", {{"a", {1, 2, 3}, {NAN, NAN, NAN}}}};
+  LinePanel none_log{"grad norm", {{"a", {1, 2, 3}, {0, -1, NAN}}}};
+  none_log.log_y = true;
+  const std::string png = (dir_ / "panels.png").string();
+  PlotLinePanels({ok, none, none_log}, png, {});
+  EXPECT_TRUE(IsPng(png, 5 * 1024)) << png;
+}
+
 }  // namespace
 }  // namespace uavpursuit::report

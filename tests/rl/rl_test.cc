@@ -54,6 +54,20 @@ env::Scenario ShortScenario() {
 
 // ---- replay ----
 
+// A capacity the machine cannot hold is an InputError naming replay_capacity, before torch tries to allocate
+// it (which failed with a many-line trace, or had the process killed). 1e8 rows of 16 pursuers x 4096 floats
+// are petabytes on any machine.
+TEST(ReplayBufferTest, ACapacityBeyondTheMachinesMemoryIsAnInputError) {
+  try {
+    ReplayBuffer big(100000000, 16, 4096, 1);
+    ADD_FAILURE() << "allocated a replay of petabytes";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("replay_capacity = 100000000: the replay needs"), std::string::npos) << e.what();
+  }
+  ReplayBuffer small(1000, 3, 36, 1);
+  EXPECT_THROW(small.KeepMessages(1 << 20), InputError);  // 1000 x 3 x 3 x 2^20 messages: 35 GiB and more
+}
+
 TEST(ReplayBufferTest, SamplingIsSeededAndInBounds) {
   const int N = 3, D = 5;
   ReplayBuffer a(10, N, D, 7), b(10, N, D, 7), c(10, N, D, 8);

@@ -3,6 +3,8 @@
 // net against a rule, and bad options or a state of other options are refused with one line.
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include <sstream>
 #include <string>
 #include <vector>
@@ -65,6 +67,26 @@ TEST(EvaderTrainingTest, SeededWhateverTheThreadsAndResumesExactly) {
     EXPECT_NE(std::string(e.what()).find("--resume"), std::string::npos) << e.what();
   }
   c.resume = true;
+  {
+    // A state whose checksum was removed (read with a warning, as a file from before checksums) is still
+    // checked for what the search can write: a negative spread is refused, not resumed from.
+    const std::string state = c.out_dir + "/state.json", kept = ReadFile(state);
+    nlohmann::json j = nlohmann::json::parse(kept);
+    j.erase("checksum");
+    j["std"][0] = -5.0;
+    WriteFileAtomic(state, j.dump());
+    try {
+      TrainEvader(sc, c);
+      ADD_FAILURE() << "resumed from a negative spread";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("state.json: std: must be finite"), std::string::npos) << e.what();
+    }
+    j["std"][0] = 0.1;
+    j["best_generation"] = 3e39;
+    WriteFileAtomic(state, j.dump());
+    EXPECT_THROW(TrainEvader(sc, c), InputError);
+    WriteFileAtomic(state, kept);
+  }
   EXPECT_EQ(TrainEvader(sc, c).generations_done, 4);
   EXPECT_EQ(ReadFile(a.out_dir + "/evader.json"), ReadFile(c.out_dir + "/evader.json"));
   EXPECT_EQ(Rows(a.out_dir), Rows(c.out_dir));

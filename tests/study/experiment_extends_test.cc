@@ -207,5 +207,24 @@ TEST_F(ExperimentExtendsTest, BadSetNamesTheEntry) {
       << Error("base.yaml", {{}, "2,2"});
 }
 
+// Scenario, method and transfer-target names name folders under --out: none may reach outside it.
+TEST_F(ExperimentExtendsTest, NamesThatWouldLeaveTheOutputDirectoryAreErrors) {
+  const std::string src = UAVP_SOURCE_DIR;
+  const std::string fan = src + "/scenarios/3v1_fan.yaml";
+  auto with = [&](const std::string& scenario, const std::string& method, const std::string& target) {
+    Write("names.yaml", "scenarios:\n  - {name: " + scenario + ", file: " + fan + ", episodes: 1, transfer: [{file: " +
+                            fan + ", name: " + target + "}]}\nmethods:\n  - {name: " + method + ", algo: pn}\n");
+    return Error("names.yaml");
+  };
+  for (const std::string bad : {"'../../escape'", "'..'", "'a/b'", "''", "'a b'"}) {
+    EXPECT_NE(with(bad, "m", "t").find("scenarios[0].name"), std::string::npos) << bad << ": " << with(bad, "m", "t");
+    EXPECT_NE(with("s", bad, "t").find("methods[0].name"), std::string::npos) << bad << ": " << with("s", bad, "t");
+    EXPECT_NE(with("s", "m", bad).find("name"), std::string::npos) << bad;
+    EXPECT_NE(with("s", "m", bad).find("it names a folder"), std::string::npos) << bad << ": " << with("s", "m", bad);
+  }
+  Write("names.yaml", "scenarios:\n  - {name: s.v2-x_1, file: " + fan + ", episodes: 1}\nmethods:\n  - {name: m, algo: pn}\n");
+  EXPECT_NO_THROW(LoadExperimentConfig((dir_ / "names.yaml").string()));
+}
+
 }  // namespace
 }  // namespace uavpursuit::study

@@ -108,6 +108,22 @@ TEST(Robustness, RerunSkipsCellsAndThreadsDoNotMatter) {
   EXPECT_EQ(again.reused, 10);
   EXPECT_EQ(ReadFile(again.csv_path), csv1);
   EXPECT_EQ(ReadFile(again.report_path), md1);
+  // A cell file edited or damaged (its checksum no longer matches) is evaluated again, not loaded.
+  bool edited = false;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(a.out_dir + "/cells")) {
+    if (edited || e.path().extension() != ".json") continue;
+    std::string text = ReadFile(e.path().string());
+    const size_t at = text.find("\"successes\": ");
+    ASSERT_NE(at, std::string::npos) << text;
+    text.insert(at + 14, "7");  // successes 7x: possibly more than the episodes
+    WriteFileAtomic(e.path().string(), text);
+    edited = true;
+  }
+  ASSERT_TRUE(edited);
+  const RobustnessResult after_edit = RunRobustness(cfg, a);
+  EXPECT_EQ(after_edit.evaluated, 1);
+  EXPECT_EQ(after_edit.reused, 9);
+  EXPECT_EQ(ReadFile(after_edit.csv_path), csv1);
   // Other inputs (episodes) evaluate the cells again.
   RobustnessOptions more = a;
   more.episodes = 21;

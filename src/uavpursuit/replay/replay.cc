@@ -182,7 +182,7 @@ std::string ReadAsset(const std::string& dir, const char* rel) {
   return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
-nlohmann::json TrackJson(const Track& tr, const env::Scenario& sc) {
+nlohmann::json TrackJson(const Track& tr, const env::Scenario& sc, const std::string& path) {
   // Per row: t, x, y, z, v, gamma, psi, bank, distance to target (Float32; NaN = no target), the threat level
   // index (Uint8; 255 = none) and the link mask (Uint32), each a little-endian base64 array.
   std::vector<float> f;
@@ -196,7 +196,7 @@ nlohmann::json TrackJson(const Track& tr, const env::Scenario& sc) {
     for (size_t l = 0; l < sc.threat_levels.size(); ++l)
       if (!r->threat.empty() && sc.threat_levels[l].name == r->threat) lvl = static_cast<uint8_t>(l);
     if (!r->threat.empty() && lvl == 255) {
-      throw InputError(r->threat + ": threat level on line " + std::to_string(r->line) + " is not one of scenario " +
+      throw InputError(path + ":" + std::to_string(r->line) + ": threat: '" + r->threat + "' is not one of scenario " +
                        sc.name + "'s levels");
     }
     threat.push_back(lvl);
@@ -413,7 +413,7 @@ std::string BuildReplayHtml(const std::vector<ReplayInput>& inputs, const Replay
     nlohmann::json r{{"label", run.label}, {"file", fs::path(run.path).filename().string()}, {"episode", run.episode}};
     nlohmann::json tracks = nlohmann::json::array();
     for (const Track& t : run.tracks) {
-      tracks.push_back(TrackJson(t, sc));
+      tracks.push_back(TrackJson(t, sc, run.path));
       duration = std::max(duration, t.rows.back()->t_s);
       ++uavs;
     }

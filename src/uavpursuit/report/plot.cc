@@ -886,7 +886,14 @@ void PlotLinePanels(const std::vector<LinePanel>& panels, const std::string& png
     g << "set tmargin at screen " << sy(top) << "\nset bmargin at screen " << sy(top + panel_px) << "\n"
       << "set ylabel " << Quote(p.ylabel) << "\n"
       << (p.log_y ? "set logscale y\nset format y '%g'\n" : "unset logscale y\nset format y '% h'\n");
-    if (std::isfinite(p.ymin) && std::isfinite(p.ymax))
+    bool drawable = false;  // a panel with no finite point (a statistic that is all NaN) would fail gnuplot
+    for (const LineSeries& s : p.series)
+      for (size_t k = 0; k < s.x.size() && !drawable; ++k)
+        drawable = std::isfinite(s.x[k]) && std::isfinite(s.y[k]) && (!p.log_y || s.y[k] > 0);
+    if (!drawable)
+      g << "unset logscale y\nset yrange [0:1]\nset ytics 0, 0.5, 1\n"
+        << "set label 4 'no finite values' at graph 0.5, graph 0.5 center\n";
+    else if (std::isfinite(p.ymin) && std::isfinite(p.ymax))
       g << "set yrange [" << Num(p.ymin) << ":" << Num(p.ymax) << "]\nset ytics " << Num(p.ymin) << ", "
         << Num(NiceStep((p.ymax - p.ymin) / 4)) << ", " << Num(p.ymax) << "\n";
     else g << "set autoscale y\nset ytics autofreq\n";
@@ -919,7 +926,7 @@ void PlotLinePanels(const std::vector<LinePanel>& panels, const std::string& png
           any = true;
         }
     if (!any) plot << "NaN notitle";
-    g << plot.str() << "\n";
+    g << plot.str() << "\n" << (drawable ? "" : "unset label 4\n");
     if (pi == 0) g << "unset label 1\nunset label 2\nunset key\n";
   }
   g << "unset multiplot\nset output\n";

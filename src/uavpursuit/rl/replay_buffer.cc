@@ -1,6 +1,9 @@
 #include "uavpursuit/rl/replay_buffer.h"
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <cstdio>
 #include <cstring>
 
 #include "uavpursuit/common/error.h"
@@ -10,9 +13,28 @@
 
 namespace uavpursuit::rl {
 
+namespace {
+
+// InputError naming replay_capacity when `floats_per_row` floats for each of `capacity` rows would not fit in
+// this machine's memory (torch would fail to allocate with a many-line trace, or the kernel would kill us).
+void CheckFitsInMemory(int capacity, double floats_per_row) {
+  const double bytes = capacity * floats_per_row * sizeof(float);
+  const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGE_SIZE);
+  if (pages <= 0 || page <= 0) return;
+  const double ram = static_cast<double>(pages) * static_cast<double>(page);
+  if (bytes <= 0.9 * ram) return;
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "replay_capacity = %d: the replay needs %.1f GiB, more than 90 %% of this machine's %.1f GiB",
+                capacity, bytes / (1 << 30), ram / (1 << 30));
+  throw InputError(buf);
+}
+
+}  // namespace
+
 ReplayBuffer::ReplayBuffer(int capacity, int num_pursuers, int obs_dim, uint64_t seed)
     : capacity_(capacity), n_p_(num_pursuers), obs_dim_(obs_dim), rng_(seed) {
   UAVP_CHECK(capacity >= 1);
+  CheckFitsInMemory(capacity, 2.0 * n_p_ * obs_dim_ + n_p_ * (env::kActionDim + 1) + 1);
   obs_ = torch::zeros({capacity, n_p_, obs_dim_});
   next_obs_ = torch::zeros({capacity, n_p_, obs_dim_});
   act_ = torch::zeros({capacity, n_p_, env::kActionDim});
@@ -22,6 +44,8 @@ ReplayBuffer::ReplayBuffer(int capacity, int num_pursuers, int obs_dim, uint64_t
 
 void ReplayBuffer::KeepMessages(int local_dim) {
   UAVP_CHECK(local_dim >= 1 && size_ == 0);
+  CheckFitsInMemory(capacity_, 2.0 * n_p_ * obs_dim_ + n_p_ * (env::kActionDim + 1) + 1 +
+                                   static_cast<double>(n_p_) * n_p_ * (local_dim + 1));
   msg_dim_ = local_dim;
   msgs_ = torch::zeros({capacity_, n_p_, n_p_, msg_dim_});
   mask_ = torch::zeros({capacity_, n_p_, n_p_});

@@ -117,7 +117,7 @@ nlohmann::json RowJson(const EvaderGeneration& g) {
 }
 EvaderGeneration RowFrom(const nlohmann::json& j) {
   EvaderGeneration g;
-  g.generation = j.at(0).get<int>();
+  g.generation = JsonInt(j.at(0), "rows: generation");
   g.mean_score = j.at(1).get<double>();
   g.elite_score = j.at(2).get<double>();
   g.validation_score = j.at(3).get<double>();
@@ -164,11 +164,13 @@ EvaderTrainingResult TrainEvader(const env::Scenario& sc, const EvaderTrainingOp
   std::vector<EvaderGeneration> rows;
   EvaderTrainingResult res;
   double wall_before = 0;
+  if (opt.resume && !PathExists(state_path))
+    throw InputError(state_path + ": --resume given but there is no evader training here (run without --resume to start)");
   if (PathExists(state_path)) {
     if (!opt.resume)
       throw InputError(opt.out_dir + ": holds an evader training (state.json); pass --resume to continue it or "
                        "choose another --out");
-    const nlohmann::json j = ReadJsonFile(state_path);
+    const nlohmann::json j = ReadJsonFile(state_path, /*warn_if_unchecked=*/true);
     try {
       if (j.at("options").get<std::string>() != fingerprint)
         throw InputError(state_path + ": options: trained with " + j.at("options").get<std::string>() +
@@ -176,7 +178,7 @@ EvaderTrainingResult TrainEvader(const env::Scenario& sc, const EvaderTrainingOp
       mean = j.at("mean").get<std::vector<double>>();
       sd = j.at("std").get<std::vector<double>>();
       best_mean = j.at("best_mean").get<std::vector<double>>();
-      res.best_generation = j.at("best_generation").get<int>();
+      res.best_generation = JsonInt(j.at("best_generation"), state_path + ": best_generation");
       res.best_validation_score = j.at("best_score").get<double>();
       wall_before = j.at("wall_s").get<double>();
       for (const auto& r : j.at("rows")) rows.push_back(RowFrom(r));
@@ -186,6 +188,22 @@ EvaderTrainingResult TrainEvader(const env::Scenario& sc, const EvaderTrainingOp
     if (static_cast<int>(mean.size()) != n || static_cast<int>(sd.size()) != n ||
         (!best_mean.empty() && static_cast<int>(best_mean.size()) != n))
       throw InputError(state_path + ": weights: sizes disagree with hidden = " + std::to_string(opt.hidden));
+    // What the search itself can write: finite weights of a net (|w| < 1e6), positive spreads, one row per
+    // generation in order.
+    auto finite = [&](const std::vector<double>& v, const char* key, bool positive) {
+      for (double x : v)
+        if (!std::isfinite(x) || std::fabs(x) >= 1e6 || (positive && !(x > 0)))
+          throw InputError(state_path + ": " + key + ": must be finite numbers below 1e6 in size" +
+                           (positive ? " and > 0" : ""));
+    };
+    finite(mean, "mean", false);
+    finite(sd, "std", true);
+    finite(best_mean, "best_mean", false);
+    for (size_t i = 0; i < rows.size(); ++i)
+      if (rows[i].generation != static_cast<int>(i) + 1)
+        throw InputError(state_path + ": rows[" + std::to_string(i) + "]: generation must be " + std::to_string(i + 1));
+    if (res.best_generation < 0 || res.best_generation > static_cast<int>(rows.size()))
+      throw InputError(state_path + ": best_generation: must be a generation of rows (0.." + std::to_string(rows.size()) + ")");
   }
   const env::EvaderFileInfo info{sc.name, Joined(opt.pursuers), opt.command, BuildRevision()};
   const uint64_t val_seed = DeriveSeed(opt.seed, kValidationStream);

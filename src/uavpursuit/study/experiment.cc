@@ -886,6 +886,8 @@ void RunEvalItem(const ExperimentConfig& cfg, const ExperimentOptions& opt, cons
   const env::Scenario sc = item.transfer < 0 ? cfg.LoadScenarioOf(s) : cfg.LoadTransferOf(s, s.transfer[item.transfer]);
   const env::RewardConfig reward;
   MakeDirs(fs::path(episodes_csv).parent_path().string());
+  // A given policy file that is missing or corrupted is an error, not a refusal (the header read checks it).
+  if (!m.policy_file.empty()) (void)rl::ReadPolicyHeader(m.policy_file);
   std::unique_ptr<policy::PursuerPolicy> pol;
   try {
     if (m.learned) pol = rl::LoadPolicyFile(run_dir + "/policy.pt", sc);

@@ -16,6 +16,7 @@
 #include "uavpursuit/common/data_path.h"
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/common/hash.h"
+#include "uavpursuit/common/json_file.h"
 #include "uavpursuit/config/yaml_reader.h"
 #include "uavpursuit/env/scenario.h"
 #include "uavpursuit/eval/evaluator.h"
@@ -205,8 +206,10 @@ nlohmann::json CellJson(const RobustnessCell& c) {
 
 // The result part of a cell file back into a cell (labels come from the current config).
 void ReadResult(const nlohmann::json& r, RobustnessCell* c) {
-  c->episodes = r.at("episodes").get<int>();
-  c->successes = r.at("successes").get<int>();
+  c->episodes = JsonInt(r.at("episodes"), "episodes");
+  c->successes = JsonInt(r.at("successes"), "successes");
+  if (c->episodes < 1 || c->successes < 0 || c->successes > c->episodes)
+    throw InputError("successes, episodes: need 0 <= successes <= episodes >= 1");
   c->success_rate = r.at("success_rate").get<double>();
   c->success_lo = r.at("success_ci95").at(0).get<double>();
   c->success_hi = r.at("success_ci95").at(1).get<double>();
@@ -306,7 +309,10 @@ RobustnessResult RunRobustness(const RobustnessConfig& cfg, const RobustnessOpti
     Pending& q = all[i];
     if (!PathExists(q.path)) continue;
     try {
-      const nlohmann::json j = nlohmann::json::parse(ReadFile(q.path));
+      // Only a cell with its checksum, verified (an edited or damaged file, or one from before checksums, is
+      // evaluated again rather than loaded).
+      if (!nlohmann::json::parse(ReadFile(q.path)).contains(kJsonChecksumKey)) continue;
+      const nlohmann::json j = ReadJsonFile(q.path);
       if (j.at("inputs") != q.inputs) continue;
       ReadResult(j.at("result"), &q.cell);
       q.cell.wall_s = j.value("wall_s", 0.0);
@@ -392,7 +398,7 @@ RobustnessResult RunRobustness(const RobustnessConfig& cfg, const RobustnessOpti
                                 {"result", CellJson(q.cell)},
                                 {"wall_s", q.cell.wall_s},
                                 {"revision", BuildRevision()}};
-      WriteFileAtomic(q.path, j.dump(2) + "\n");
+      WriteChecksummedJsonFile(q.path, j);
       have[i] = 1;
     } else {
       ++prog.reused;
