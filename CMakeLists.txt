@@ -39,6 +39,11 @@ find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(Boost 1.74 REQUIRED)  # header-only Boost.Math (report/stats.cc)
 # SHA-256 of every file written and read back (common/integrity.h).
+# zlib: the CRC-32 of a zip entry (an old policy file without checksum footer is checked entry by entry).
+find_package(ZLIB)
+if(NOT ZLIB_FOUND)
+  message(FATAL_ERROR "zlib (CRC-32 of zip entries) not found: install zlib1g-dev (scripts/setup.sh)")
+endif()
 find_package(OpenSSL COMPONENTS Crypto)
 if(NOT OpenSSL_FOUND)
   message(FATAL_ERROR "OpenSSL's libcrypto (SHA-256 for file checksums) not found: install libssl-dev "
@@ -89,7 +94,7 @@ add_library(uavp_core STATIC ${UAVP_CORE_SRC} ${UAVP_VIEWER_SRC})
 set_target_properties(uavp_core PROPERTIES POSITION_INDEPENDENT_CODE ${UAVP_HAVE_PYTHON})
 target_include_directories(uavp_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(uavp_core PUBLIC Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json Threads::Threads)
-target_link_libraries(uavp_core PRIVATE Boost::headers OpenSSL::Crypto)
+target_link_libraries(uavp_core PRIVATE Boost::headers OpenSSL::Crypto ZLIB::ZLIB)
 target_compile_definitions(uavp_core PUBLIC UAVP_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 # The source revision, stamped at every build (common/build_info.h): results record the binary that made them.
 set(UAVP_REVISION_HEADER ${CMAKE_BINARY_DIR}/generated/uavpursuit/build_revision.h)

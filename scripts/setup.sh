@@ -11,7 +11,7 @@
 # python3-numpy; its tests need python3-pytest. They are for Debian's /usr/bin/python3.
 set -euo pipefail
 pkgs=(cmake g++ make libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
-      libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox libboost-math-dev libssl-dev
+      libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox libboost-math-dev libssl-dev zlib1g-dev
       nodejs chromium   # nodejs (with npm): web/ assets; chromium: the replay's browser test (tests/web/)
       pybind11-dev python3-dev python3-numpy python3-pytest  # the Python API (python/) and its tests
       libopenmpi-dev openmpi-bin)  # `mpirun -np K uavpursuit experiment` (studies over MPI ranks, SLURM)

@@ -143,6 +143,16 @@ TEST(PolicyIntegrityTest, OldPolicyWithoutChecksumLoadsWithOneWarning) {
   EXPECT_EQ(w.lines[0].find(old_path + ": policy file has no checksum"), 0u) << w.lines[0];
   EXPECT_NO_THROW(LoadPolicyFile(dir + "/new.pt", s.sc));
   EXPECT_EQ(w.lines.size(), 1u);
+  // Without the footer the zip's own CRC-32s are what is left: an old file with damaged data is refused, not
+  // loaded unverified (torch's reader does not check them). Every byte of the archive's first entries' data
+  // flipped in turn would take long; a run of bytes in the middle (tensor data) does it.
+  EXPECT_EQ(ZipEntriesCrcMismatch(content.substr(0, content.size() - kIntegrityFooterSize)), "");
+  std::string damaged = content.substr(0, content.size() - kIntegrityFooterSize);
+  for (size_t i = damaged.size() / 2; i < damaged.size() / 2 + 64; ++i) damaged[i] = static_cast<char>(damaged[i] ^ 0x5a);
+  WriteFileAtomic(old_path, damaged);
+  const std::string e = InputErrorOf([&] { LoadPolicyFile(old_path, s.sc); });
+  EXPECT_EQ(e.find(old_path + ": corrupted policy file (no integrity footer, and "), 0u) << e;
+  EXPECT_EQ(w.lines.size(), 1u) << "no second warning for the refused file";
   fs::remove_all(dir);
 }
 

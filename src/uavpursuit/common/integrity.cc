@@ -1,6 +1,7 @@
 #include "uavpursuit/common/integrity.h"
 
 #include <openssl/evp.h>
+#include <zlib.h>
 
 #include <cerrno>
 #include <cstdio>
@@ -120,8 +121,11 @@ std::string Corrupted(const std::string& path, const std::string& what, const st
 }
 
 // The shared part of both verifications, given the file's size, its tail and a way to hash a prefix.
+// `legacy_body`: for an old file `legacy` recognises, what is wrong with its body ("" = nothing; null = not
+// checked).
 IntegrityResult Verify(uint64_t size, const std::string& tail, const std::function<bool(uint64_t, Sha256*)>& hash,
-                       const std::string& path, const std::string& what, const LegacyFormatTest& legacy) {
+                       const std::string& path, const std::string& what, const LegacyFormatTest& legacy,
+                       const std::function<std::string()>& legacy_body = nullptr) {
   IntegrityResult r;
   std::string sha;
   uint64_t bytes = 0;
@@ -130,6 +134,10 @@ IntegrityResult Verify(uint64_t size, const std::string& tail, const std::functi
       tail.size() == kIntegrityFooterSize && ParseFooter(tail, &sha, &bytes, &damaged);
   if (!footer) {
     if (legacy && legacy(tail)) {
+      if (legacy_body) {
+        const std::string why = legacy_body();
+        if (!why.empty()) throw InputError(Corrupted(path, what, "no integrity footer, and " + why));
+      }
       WarnIntegrity(path + ": " + what + " has no checksum (written before checksums were recorded); loaded unverified");
       r.payload_bytes = size;
       return r;
@@ -263,13 +271,50 @@ IntegrityResult VerifyChecksummedFile(const std::string& path, const std::string
 IntegrityResult VerifyChecksummedBytes(const std::string& content, const std::string& path, const std::string& what,
                                        const LegacyFormatTest& legacy) {
   const size_t tail_n = std::min(content.size(), kIntegrityFooterSize);
+  const std::string tail = content.substr(content.size() - tail_n);
   return Verify(
-      content.size(), content.substr(content.size() - tail_n),
+      content.size(), tail,
       [&](uint64_t n, Sha256* h) {
         h->Update(content.data(), static_cast<size_t>(n));
         return true;
       },
-      path, what, legacy);
+      path, what, legacy, [&] { return EndsLikeZipArchive(tail) ? ZipEntriesCrcMismatch(content) : std::string(); });
+}
+
+std::string ZipEntriesCrcMismatch(const std::string& zip) {
+  // APPNOTE.TXT 4.3: end of central directory (22 bytes, no comment: EndsLikeZipArchive), central directory
+  // file headers (PK\1\2, 46 bytes + name + extra + comment), local file headers (PK\3\4, 30 bytes + name +
+  // extra) before each entry's data. Little-endian fields.
+  const auto u16 = [&](size_t at) -> uint32_t {
+    return static_cast<uint8_t>(zip[at]) | static_cast<uint32_t>(static_cast<uint8_t>(zip[at + 1])) << 8;
+  };
+  const auto u32 = [&](size_t at) -> uint32_t { return u16(at) | u16(at + 2) << 16; };
+  if (zip.size() < 22) return "not a zip archive";
+  const size_t eocd = zip.size() - 22;
+  const uint32_t entries = u16(eocd + 10), cd_size = u32(eocd + 12), cd_at = u32(eocd + 16);
+  if (cd_at == 0xffffffffu || entries == 0xffffu) return "";  // zip64: its records are not read here
+  if (static_cast<uint64_t>(cd_at) + cd_size > eocd) return "its central directory lies outside the file";
+  size_t at = cd_at;
+  for (uint32_t e = 0; e < entries; ++e) {
+    if (at + 46 > eocd || zip.compare(at, 4, "PK\x01\x02") != 0) return "its central directory is damaged";
+    const uint32_t method = u16(at + 10), crc = u32(at + 16), csize = u32(at + 20);
+    const uint32_t name_n = u16(at + 28), extra_n = u16(at + 30), comment_n = u16(at + 32), local = u32(at + 42);
+    const std::string name = at + 46 + name_n <= eocd ? zip.substr(at + 46, name_n) : std::string("?");
+    at += 46 + static_cast<size_t>(name_n) + extra_n + comment_n;
+    if (static_cast<uint64_t>(local) + 30 > cd_at || zip.compare(local, 4, "PK\x03\x04") != 0)
+      return "entry " + name + ": its local header is damaged";
+    const uint64_t data = static_cast<uint64_t>(local) + 30 + u16(local + 26) + u16(local + 28);
+    if (data + csize > cd_at) return "entry " + name + ": its data lies outside the file";
+    if (method != 0) continue;  // compressed (torch stores its entries): not inflated here
+    uLong c = crc32(0L, Z_NULL, 0);
+    for (uint64_t off = 0; off < csize;) {  // crc32 takes at most 4 GiB a call
+      const uInt n = static_cast<uInt>(std::min<uint64_t>(csize - off, 1u << 30));
+      c = crc32(c, reinterpret_cast<const Bytef*>(zip.data() + data + off), n);
+      off += n;
+    }
+    if (static_cast<uint32_t>(c) != crc) return "entry " + name + ": its CRC-32 does not match its data";
+  }
+  return "";
 }
 
 std::string ReadChecksummedFile(const std::string& path, const std::string& what, const LegacyFormatTest& legacy) {

@@ -57,6 +57,12 @@ using LegacyFormatTest = std::function<bool(const std::string& tail)>;
 /// A zip archive (torch's format) ends with its end-of-central-directory record and no comment.
 bool EndsLikeZipArchive(const std::string& tail);
 
+/// Why the zip archive `zip` (the whole file) is damaged: an entry whose stored data does not match the
+/// CRC-32 its central directory records, or headers outside the file; "" if every stored entry matches (zip64
+/// archives and compressed entries are not checked). VerifyChecksummedBytes applies it to an old file without
+/// footer that ends like a zip archive, so a damaged old policy file is refused, not loaded with a warning.
+std::string ZipEntriesCrcMismatch(const std::string& zip);
+
 /// What a verification found.
 struct IntegrityResult {
   uint64_t payload_bytes = 0;  ///< the bytes before the footer (the whole file for an old file)
