@@ -155,9 +155,11 @@ Scenario Read(const MapReader& root) {
   rules.CheckNoUnknownKeys();
 
   const MapReader arena = root.Map("arena");
-  s.arena_half_width_m = arena.Positive("half_width_m");
-  s.altitude_floor_m = arena.Double("altitude_floor_m");
-  s.arena_ceiling_m = arena.Double("ceiling_m");
+  // Bounds no arena needs more than (a 2000 km square, altitudes within 100 km): beyond them positions lose
+  // the float precision the observation keeps.
+  s.arena_half_width_m = arena.InRange("half_width_m", 1, 1e6);
+  s.altitude_floor_m = arena.InRange("altitude_floor_m", -1e5, 1e5);
+  s.arena_ceiling_m = arena.InRange("ceiling_m", -1e5, 1e5);
   if (!(s.arena_ceiling_m > s.altitude_floor_m))
     arena.Fail("ceiling_m", s.arena_ceiling_m, "must be > altitude_floor_m (" + Fmt(s.altitude_floor_m) + ")");
   arena.CheckNoUnknownKeys();
@@ -181,6 +183,10 @@ Scenario Read(const MapReader& root) {
       if (!(j[k] >= 0)) ev.Fail("jitter_m", j[k], "every component must be >= 0");
       s.init.evader_jitter_m[k] = j[k];
     }
+    for (int k = 0; k < 2; ++k)
+      if (!(std::fabs(c[k]) + j[k] < s.arena_half_width_m))
+        ev.Fail("center_m", c[k], "x and y +- jitter must lie inside the arena (|.| < arena.half_width_m = " +
+                                      Fmt(s.arena_half_width_m) + ")");
     if (c[2] - j[2] <= s.altitude_floor_m || c[2] + j[2] >= s.arena_ceiling_m)
       ev.Fail("center_m", c[2], "altitude +- jitter must lie strictly between arena.altitude_floor_m and arena.ceiling_m");
     s.init.evader_spacing_m = ev.InRange("spacing_m", 0, 1e5);
