@@ -39,13 +39,34 @@ struct WarningCollector {
 
 // A payload that ends like a zip archive (an end-of-central-directory record without comment), as torch
 // archives do; `n` bytes in all.
+// A genuine zip archive of n bytes (n >= 100): one stored entry "d" of n - 100 random bytes with its CRC-32
+// (a bitwise CRC-32 here, independent of the zlib one the loader uses), as torch writes its archives.
 std::string ZipLikePayload(size_t n, uint64_t seed) {
   Rng rng(seed);
-  std::string s(n, '\0');
-  for (char& c : s) c = static_cast<char>(rng.NextU64() & 0xFF);
-  const std::string eocd("PK\x05\x06\0\0\0\0\x01\0\x01\0\x30\0\0\0\x40\0\0\0\0\0", 22);
-  s.replace(n - 22, 22, eocd);
-  return s;
+  const size_t k = n - 100;
+  std::string data(k, '\0');
+  for (char& c : data) c = static_cast<char>(rng.NextU64() & 0xFF);
+  uint32_t crc = 0xffffffffu;
+  for (unsigned char c : data) {
+    crc ^= c;
+    for (int b = 0; b < 8; ++b) crc = (crc >> 1) ^ (0xedb88320u & (0u - (crc & 1u)));
+  }
+  crc = ~crc;
+  auto le = [](uint32_t v, int bytes) {
+    std::string out;
+    for (int i = 0; i < bytes; ++i) out += static_cast<char>((v >> (8 * i)) & 0xFF);
+    return out;
+  };
+  const uint32_t size = static_cast<uint32_t>(k);
+  std::string z = "PK\x03\x04" + le(20, 2) + le(0, 2) + le(0, 2) + le(0, 4) + le(crc, 4) + le(size, 4) + le(size, 4) +
+                  le(1, 2) + le(0, 2) + "d" + data;
+  const uint32_t cd_at = static_cast<uint32_t>(z.size());
+  z += "PK\x01\x02" + le(20, 2) + le(20, 2) + le(0, 2) + le(0, 2) + le(0, 4) + le(crc, 4) + le(size, 4) + le(size, 4) +
+       le(1, 2) + le(0, 2) + le(0, 2) + le(0, 2) + le(0, 2) + le(0, 4) + le(0, 4) + "d";
+  z += "PK\x05\x06" + le(0, 2) + le(0, 2) + le(1, 2) + le(1, 2) + le(47, 4) + le(cd_at, 4) + le(0, 2);
+  EXPECT_EQ(z.size(), n);
+  EXPECT_EQ(ZipEntriesCrcMismatch(z), "");
+  return z;
 }
 
 bool IsCorrupted(const std::string& content) {
@@ -163,6 +184,18 @@ TEST(IntegrityTest, OldFileWithoutFooterLoadsWithOneWarning) {
   EXPECT_EQ(r.payload_bytes, payload.size());
   ASSERT_EQ(w.lines.size(), 1u);
   EXPECT_EQ(w.lines[0], path + ": policy file has no checksum (written before checksums were recorded); loaded unverified");
+  // Ending like the format but with damaged data (the entry's CRC-32 no longer matches): refused.
+  std::string damaged = payload;
+  damaged[60] = static_cast<char>(damaged[60] ^ 1);
+  WriteFileAtomic(path, damaged);
+  try {
+    VerifyChecksummedFile(path, "policy file", EndsLikeZipArchive);
+    ADD_FAILURE() << "loaded a damaged old file";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("no integrity footer, and entry d: its CRC-32 does not match its data"),
+              std::string::npos) << e.what();
+  }
+  EXPECT_EQ(w.lines.size(), 1u);
   // Not ending like the format: refused, not warned about.
   WriteFileAtomic(path, payload.substr(0, 490));
   EXPECT_THROW(VerifyChecksummedFile(path, "policy file", EndsLikeZipArchive), InputError);

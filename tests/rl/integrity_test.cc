@@ -236,6 +236,13 @@ TEST(CheckpointIntegrityTest, CorruptionsAnywhereAreRefused) {
   EXPECT_NO_THROW(LoadCheckpoint(path, s.Meta(), false, *l3));
   ASSERT_EQ(w.lines.size(), 1u);
   EXPECT_NE(w.lines[0].find("checkpoint has no checksum"), std::string::npos);
+  // ... but not one whose data was damaged: its zip entries' CRC-32s are checked (the file is read whole).
+  std::string damaged = good.substr(0, good.size() - kIntegrityFooterSize);
+  for (size_t i = damaged.size() / 2; i < damaged.size() / 2 + 64; ++i) damaged[i] = static_cast<char>(damaged[i] ^ 0x5a);
+  WriteFileAtomic(path, damaged);
+  auto l4 = s.NewLearner();
+  const std::string e = InputErrorOf([&] { LoadCheckpoint(path, s.Meta(), false, *l4); });
+  EXPECT_EQ(e.rfind(path + ": corrupted checkpoint (no integrity footer, and ", 0), 0u) << e;
   fs::remove_all(dir);
 }
 

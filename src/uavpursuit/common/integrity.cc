@@ -265,7 +265,9 @@ IntegrityResult VerifyChecksummedFile(const std::string& path, const std::string
   if (std::fseek(f.f, static_cast<long>(size - tail_n), SEEK_SET) != 0 ||
       std::fread(tail.data(), 1, tail_n, f.f) != tail_n)
     throw InputError(path + ": cannot read");
-  return Verify(size, tail, [&](uint64_t n, Sha256* h) { return HashPrefix(f.f, n, h); }, path, what, legacy);
+  // An old file (no footer: rare, from before checksums) is read whole once for its zip entries' CRC-32s.
+  return Verify(size, tail, [&](uint64_t n, Sha256* h) { return HashPrefix(f.f, n, h); }, path, what, legacy,
+                [&] { return EndsLikeZipArchive(tail) ? ZipEntriesCrcMismatch(ReadFile(path)) : std::string(); });
 }
 
 IntegrityResult VerifyChecksummedBytes(const std::string& content, const std::string& path, const std::string& what,

@@ -59,8 +59,9 @@ bool EndsLikeZipArchive(const std::string& tail);
 
 /// Why the zip archive `zip` (the whole file) is damaged: an entry whose stored data does not match the
 /// CRC-32 its central directory records, or headers outside the file; "" if every stored entry matches (zip64
-/// archives and compressed entries are not checked). VerifyChecksummedBytes applies it to an old file without
-/// footer that ends like a zip archive, so a damaged old policy file is refused, not loaded with a warning.
+/// archives and compressed entries are not checked). Both verifications apply it to an old file without footer
+/// that ends like a zip archive (VerifyChecksummedFile reads such a file whole once), so a damaged old policy
+/// file or checkpoint is refused, not loaded with a warning.
 std::string ZipEntriesCrcMismatch(const std::string& zip);
 
 /// What a verification found.
