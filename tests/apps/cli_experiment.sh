@@ -62,6 +62,16 @@ sum_before=$(cat "$tmp"/a/runs/*/*/*/metrics.csv | md5sum)
 # A damaged study.json or done.json: exit 2 naming the file, and the existing report is kept.
 cp -r "$tmp/a" "$tmp/damaged"
 cp "$tmp/damaged/report.md" "$tmp/report.before"
+# An edited evaluation (one number changed) is refused against the SHA-256 recorded beside it.
+ep="$tmp/damaged/eval/3v1_triangle/heuristic/seed0.episodes.csv"
+[[ -f "$ep.sha256.json" ]] || fail "no checksum beside $ep"
+cp "$ep" "$tmp/ep.keep"
+sed -i '2s/$/1/' "$ep"  # its team reward, one digit longer
+cmp -s "$ep" "$tmp/ep.keep" && fail "the edit did not change $ep"
+"$bin" report "$tmp/damaged" > /dev/null 2> "$tmp/err"; rc=$?
+[[ $rc -eq 2 ]] && grep -q "seed0.episodes.csv: corrupted evaluation" "$tmp/err" || fail "edited episodes.csv: rc $rc, $(cat "$tmp/err")"
+cmp -s "$tmp/damaged/report.md" "$tmp/report.before" || fail "a refused report overwrote report.md"
+cp "$tmp/ep.keep" "$ep"
 echo '{"episodes": 12, "revisions": [7]}' > "$tmp/damaged/runs/3v1_triangle/brnn/seed1/done.json"
 "$bin" report "$tmp/damaged" > /dev/null 2> "$tmp/err"; rc=$?
 [[ $rc -eq 2 ]] && grep -q "seed1/done.json: unexpected field type" "$tmp/err" || fail "bad done.json: rc $rc, $(cat "$tmp/err")"

@@ -9,6 +9,10 @@
 namespace uavpursuit::eval {
 
 void WriteEpisodesCsv(const std::string& path, const std::vector<EpisodeResult>& episodes) {
+  WriteFileAtomic(path, EpisodesCsvText(episodes));
+}
+
+std::string EpisodesCsvText(const std::vector<EpisodeResult>& episodes) {
   std::ostringstream os;
   os.precision(10);
   os << "episode,seed,outcome,success,capture_time_s,collisions,crashes,team_reward\n";
@@ -17,7 +21,7 @@ void WriteEpisodesCsv(const std::string& path, const std::vector<EpisodeResult>&
        << ',' << (e.stats.success() ? e.stats.capture_time_s : NAN) << ',' << e.stats.collisions << ','
        << e.stats.crashes << ',' << e.stats.team_reward << '\n';
   }
-  WriteFileAtomic(path, os.str());
+  return os.str();
 }
 
 std::vector<EpisodeResult> ReadEpisodesCsv(const std::string& path) {

@@ -27,6 +27,7 @@
 #include "uavpursuit/common/build_info.h"
 #include "uavpursuit/common/data_path.h"
 #include "uavpursuit/common/error.h"
+#include "uavpursuit/common/integrity.h"
 #include "uavpursuit/common/json_file.h"
 #include "uavpursuit/common/parallel.h"
 #include "uavpursuit/config/yaml_reader.h"
@@ -907,7 +908,11 @@ void RunEvalItem(const ExperimentConfig& cfg, const ExperimentOptions& opt, cons
   eo.record_episodes = 1;
   const eval::EvalRun run = eval::Evaluate(sc, reward, *pol, eo);
   eval::WriteTrajectoryCsv(EvalPath(dir, key, m.name, item.seed, ".trajectory.csv"), sc, run.trajectory);
-  eval::WriteEpisodesCsv(episodes_csv, run.episodes);  // last: its presence marks the evaluation done
+  // Its checksum first (a crash between the two leaves no episodes file: evaluated again), then the file,
+  // last: its presence marks the evaluation done. The report verifies one against the other.
+  const std::string text = eval::EpisodesCsvText(run.episodes);
+  WriteChecksummedJsonFile(EpisodesChecksumPath(episodes_csv), {{"episodes_csv_sha256", Sha256Hex(text)}});
+  WriteFileAtomic(episodes_csv, text);
 }
 
 StudyProgressTracker::StudyProgressTracker(const ExperimentConfig& cfg, const std::vector<WorkItem>& items,
