@@ -292,6 +292,22 @@ TEST_F(PlotTest, CurvesRenderPngForTwoSeriesTwoSeeds) {
   EXPECT_EQ(LeftoverTempDirs(), 0);
 }
 
+// More UAVs than one figure's legend can hold (gnuplot failed with "Illegal value for size", naming no file):
+// an InputError naming the input.
+TEST_F(PlotTest, TrajectoryOfMoreUavsThanTheLegendHoldsIsAnInputError) {
+  if (!GnuplotAvailable()) GTEST_SKIP() << "gnuplot not on PATH";
+  std::string s = kTrajHeader;
+  for (int u = 0; u < 1000; ++u) s += "0,0,P" + std::to_string(u) + ",pursuer," + std::to_string(u) + ",0,50,20,active\n";
+  s += "0,0,E1,evader,100,100,50,20,active\n";
+  const std::string csv = Write("many.csv", s);
+  try {
+    PlotTrajectory(csv, (dir_ / "many.png").string(), {});
+    ADD_FAILURE() << "plotted 1000 UAVs";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(csv + ": 1001 UAVs in episode 0 do not fit"), std::string::npos) << e.what();
+  }
+}
+
 // A statistic that is NaN throughout (the actor loss of a run too short to update its actor) made gnuplot
 // fail ("all points y value undefined"): the panel is drawn empty, with a note, and the others as usual.
 TEST_F(PlotTest, LinePanelWithoutAFiniteValueRenders) {

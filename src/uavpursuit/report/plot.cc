@@ -492,6 +492,12 @@ void PlotTrajectory(const std::string& csv_path, const std::string& png_path, co
   const double row_px = fp * 1.6;
   const double title_px = fp * 2.4, key_px = key_rows * row_px + fp * 0.5;
   const double strip_px = title_px + key_px + fp * 0.4;
+  // The legend has a row per key_cols UAVs: past a point it leaves the panels no room (gnuplot then fails
+  // with "Illegal value for size"). An env holds at most 32 UAVs, far below it at the default size.
+  if (strip_px > 0.5 * H)
+    throw InputError(csv_path + ": " + std::to_string(tracks.size()) + " UAVs in episode " +
+                     std::to_string(episode) + " do not fit one figure's legend at " + std::to_string(opt.width_px) +
+                     "x" + std::to_string(opt.height_px) + " px");
   double exag = 1.0;
   const double ratio_z = PanelRatio(xr, zr, &exag);  // xr and yr have the same span, so XZ and YZ share it
   const double plot_w_px = 0.5 * W - fp * 8.5, vm_px = fp * 6.2;
