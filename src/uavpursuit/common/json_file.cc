@@ -12,7 +12,8 @@ namespace {
 constexpr const char* kPrefix = "sha256:";
 }
 
-nlohmann::json ReadJsonFile(const std::string& path, bool warn_if_unchecked) {
+nlohmann::json ReadJsonFile(const std::string& path, bool warn_if_unchecked, bool* verified) {
+  if (verified != nullptr) *verified = false;
   const std::string text = ReadFile(path);
   nlohmann::json j;
   try {
@@ -32,6 +33,7 @@ nlohmann::json ReadJsonFile(const std::string& path, bool warn_if_unchecked) {
     throw InputError(path + ": corrupted (its " + std::string(kJsonChecksumKey) +
                      " does not match its content); restore it from a copy or produce it again");
   }
+  if (verified != nullptr) *verified = true;
   return j;
 }
 

@@ -16,7 +16,8 @@ inline constexpr const char* kJsonChecksumKey = "checksum";
 /// "<path>: not valid JSON (...)" if it does not parse. An object holding kJsonChecksumKey is verified
 /// ("<path>: corrupted ..." on a mismatch) and returned without that key; one without it is returned as is,
 /// with a one-line warning (common/integrity.h) if `warn_if_unchecked`.
-nlohmann::json ReadJsonFile(const std::string& path, bool warn_if_unchecked = false);
+/// `verified` (optional) tells whether a checksum was there and held.
+nlohmann::json ReadJsonFile(const std::string& path, bool warn_if_unchecked = false, bool* verified = nullptr);
 
 /// An integer of a JSON file read back: `v` must be a JSON integer within int's range (nlohmann's get<int>()
 /// of a float such as 3e39 is undefined behaviour: fuzz_study_dir); otherwise InputError "<what>: must be an

@@ -311,8 +311,9 @@ RobustnessResult RunRobustness(const RobustnessConfig& cfg, const RobustnessOpti
     try {
       // Only a cell with its checksum, verified (an edited or damaged file, or one from before checksums, is
       // evaluated again rather than loaded).
-      if (!nlohmann::json::parse(ReadFile(q.path)).contains(kJsonChecksumKey)) continue;
-      const nlohmann::json j = ReadJsonFile(q.path);
+      bool verified = false;
+      const nlohmann::json j = ReadJsonFile(q.path, /*warn_if_unchecked=*/false, &verified);
+      if (!verified) continue;
       if (j.at("inputs") != q.inputs) continue;
       ReadResult(j.at("result"), &q.cell);
       q.cell.wall_s = j.value("wall_s", 0.0);

@@ -7,12 +7,12 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
-#include <yaml-cpp/yaml.h>
 
 #include "uavpursuit/common/atomic_file.h"
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/common/integrity.h"
 #include "uavpursuit/common/json_file.h"
+#include "uavpursuit/config/yaml_reader.h"
 #include "uavpursuit/eval/episodes_csv.h"
 #include "uavpursuit/report/format.h"
 #include "uavpursuit/report/learner_log.h"
@@ -252,10 +252,12 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
         const std::string cfg = RunDir(dir, sc, m.name, seed) + "/config.yaml";
         if (PathExists(cfg)) {
           try {
-            const YAML::Node v = YAML::LoadFile(cfg)["validation"];
-            if (v.IsMap() && v["scenario"] && !v["scenario"].as<std::string>().empty())
-              validated_on[m.name] = v["scenario"].as<std::string>();
-          } catch (const YAML::Exception&) {  // an unreadable config.yaml leaves the note out, not the table
+            const config::MapReader root = config::LoadYamlFile(cfg);
+            if (root.Has("validation")) {
+              const std::string v = root.Map("validation").String("scenario", "");
+              if (!v.empty()) validated_on[m.name] = v;
+            }
+          } catch (const InputError&) {  // an unreadable config.yaml leaves the note out, not the table
           }
         }
         const report::ValidationLogRow* best = nullptr;
