@@ -34,7 +34,7 @@ void CheckFitsInMemory(int capacity, double floats_per_row) {
 ReplayBuffer::ReplayBuffer(int capacity, int num_pursuers, int obs_dim, uint64_t seed)
     : capacity_(capacity), n_p_(num_pursuers), obs_dim_(obs_dim), rng_(seed) {
   UAVP_CHECK(capacity >= 1);
-  CheckFitsInMemory(capacity, 2.0 * n_p_ * obs_dim_ + n_p_ * (env::kActionDim + 1) + 1);
+  CheckFitsInMemory(capacity, FloatsPerRow());
   obs_ = torch::zeros({capacity, n_p_, obs_dim_});
   next_obs_ = torch::zeros({capacity, n_p_, obs_dim_});
   act_ = torch::zeros({capacity, n_p_, env::kActionDim});
@@ -44,8 +44,7 @@ ReplayBuffer::ReplayBuffer(int capacity, int num_pursuers, int obs_dim, uint64_t
 
 void ReplayBuffer::KeepMessages(int local_dim) {
   UAVP_CHECK(local_dim >= 1 && size_ == 0);
-  CheckFitsInMemory(capacity_, 2.0 * n_p_ * obs_dim_ + n_p_ * (env::kActionDim + 1) + 1 +
-                                   static_cast<double>(n_p_) * n_p_ * (local_dim + 1));
+  CheckFitsInMemory(capacity_, FloatsPerRow() + static_cast<double>(n_p_) * n_p_ * (local_dim + 1));
   msg_dim_ = local_dim;
   msgs_ = torch::zeros({capacity_, n_p_, n_p_, msg_dim_});
   mask_ = torch::zeros({capacity_, n_p_, n_p_});

@@ -8,6 +8,7 @@
 #include <cstdint>
 
 #include "uavpursuit/common/rng.h"
+#include "uavpursuit/env/spaces.h"
 
 namespace uavpursuit::rl {
 
@@ -48,6 +49,8 @@ class ReplayBuffer {
   void Load(torch::serialize::InputArchive& a, const std::string& what);
 
  private:
+  /// Floats per row of the tensors the constructor allocates (obs, next_obs, actions, rewards, done).
+  double FloatsPerRow() const { return 2.0 * n_p_ * obs_dim_ + n_p_ * (env::kActionDim + 1) + 1; }
   int capacity_, n_p_, obs_dim_;
   int msg_dim_ = 0;  // local_dim when keeping messages, else 0
   int head_ = 0, size_ = 0;
