@@ -100,8 +100,8 @@ void RegisterEval(CLI::App& app) {
   c->add_option("--record-episodes", f->record_episodes, "How many episodes --record keeps")->capture_default_str();
   c->add_option("--threads", f->threads, "Worker threads (0 = all cores); results do not depend on it")
       ->capture_default_str();
-  c->add_option("--comms", f->comms, kCommsHelp);
-  c->add_option("--evader", f->evader, kEvaderHelp);
+  c->add_option("--comms", f->comms, kCommsHelp)->check(kNotEmpty);
+  c->add_option("--evader", f->evader, kEvaderHelp)->check(kNotEmpty);
   c->callback([f] { RunEval(*f); });
 }
 

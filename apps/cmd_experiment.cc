@@ -148,14 +148,16 @@ void RegisterExperiment(CLI::App& app) {
   c->add_option("--out", f->out, "Experiment directory")->required();
   c->add_option("--budget-scale", f->budget_scale, "Scale every training budget (0, 1] for a quicker look")
       ->capture_default_str();
-  c->add_option("--seeds", f->seeds, "Training seeds, comma-separated (e.g. 1,2); replace the config's seeds:");
+  c->add_option("--seeds", f->seeds, "Training seeds, comma-separated (e.g. 1,2); replace the config's seeds:")
+      ->check(kNotEmpty);
   c->add_option("--set", f->sets,
                 "Change a key of the experiment config (repeatable, applied in order after extends:): KEY=VALUE\n"
                 "with dotted keys, list entries by name, YAML values: --set eval.episodes=200 --set title=x\n"
                 "--set methods.brnn.overrides.replay_capacity=100000 --set scenarios.5v2.episodes=3000");
   c->add_option("--comms", f->comms,
                 std::string(kCommsHelp) + "\nApplies to every scenario (training and evaluation) and is part of the\n"
-                "resolved configuration: a directory of runs with another channel refuses it");
+                "resolved configuration: a directory of runs with another channel refuses it")
+      ->check(kNotEmpty);
   c->add_flag("!--no-figures", f->figures, "Skip figures");
   c->add_option("--stop-after", f->stop_after, "Testing: stop every run after N episodes (simulated interruption)")
       ->group("");

@@ -2,6 +2,7 @@
 #include <cstdio>
 
 #include "apps/commands.h"
+#include "uavpursuit/common/csv.h"
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/report/learner_log.h"
 #include "uavpursuit/report/plot.h"
@@ -77,7 +78,9 @@ void RegisterPlot(CLI::App& app) {
   });
 
   struct LearnerFlags {
-    std::vector<std::string> inputs, labels, stats;
+    std::vector<std::string> inputs, labels;
+    std::string stats;  // comma-separated; split here (CLI11's delimiter drops empty items and then takes the
+                        // next flag as a value)
     std::string out, title, x = "episodes";
     int window = 1, success_window = 500;
   };
@@ -97,7 +100,7 @@ void RegisterPlot(CLI::App& app) {
                 "actor_grad_norm, action_saturation), success (training success, metrics.csv) and validation\n"
                 "(validation.csv) [default: those of success, validation, std_speed, std_heading, approx_kl,\n"
                 "explained_variance, q_mean, target_mean, critic_grad_norm, action_saturation every run has]")
-      ->delimiter(',');
+      ->check(kNotEmpty);
   l->add_option("--x", lf->x, "x axis: episodes or steps (environment steps)")
       ->check(CLI::IsMember({"episodes", "steps"}))
       ->capture_default_str();
@@ -116,7 +119,11 @@ void RegisterPlot(CLI::App& app) {
       runs.push_back({lf->labels.empty() ? lf->inputs[i] : lf->labels[i], dir});
     }
     report::LearnerPlotOptions o;
-    o.stats = lf->stats;
+    if (!lf->stats.empty()) {
+      o.stats = csv::SplitCommas(lf->stats);
+      for (const std::string& name : o.stats)
+        if (name.empty()) throw InputError("--stats = '" + lf->stats + "': an empty statistic name (give names between the commas)");
+    }
     o.x_env_steps = lf->x == "steps";
     o.window = lf->window;
     o.success_window = lf->success_window;

@@ -229,7 +229,8 @@ void RegisterTrain(CLI::App& app) {
   c->add_option("--stop-after", f->stop_after, "Testing: checkpoint and stop after this many episodes (0 = off)")
       ->check(CLI::Range(0, std::numeric_limits<int>::max()))
       ->capture_default_str();
-  c->add_option("--comms", f->comms, std::string(kCommsHelp) + "\n(give the same --comms to --resume)");
+  c->add_option("--comms", f->comms, std::string(kCommsHelp) + "\n(give the same --comms to --resume)")
+      ->check(kNotEmpty);
   c->callback([f, algo_opt] {
     f->algo_given = algo_opt->count() > 0;
     RunTrain(*f);

@@ -56,5 +56,7 @@ bool ProgressLineOpen();
 
 /// --seed: a whole number in [0, 2^64 - 1] (CLI11 alone wraps "-1" to 2^64 - 1 and saturates larger values).
 extern const CLI::Validator kSeedCheck;
+/// Refuses "" (e.g. `--comms ""`), which would otherwise read as the option left out.
+extern const CLI::Validator kNotEmpty;
 
 }  // namespace uavpursuit::apps

@@ -32,6 +32,10 @@ const CLI::Validator kSeedCheck(
     },
     "SEED");
 
+const CLI::Validator kNotEmpty(
+    [](std::string& s) -> std::string { return s.empty() ? "must not be empty (leave the option out instead)" : ""; },
+    "");
+
 void Progress(const std::string& line, bool final) {
   // On a terminal (or with UAVP_PROGRESS set): one line redrawn in place. Otherwise (a log file, CI): the
   // line with a newline at most every 30 s, so long runs under nohup still show where they are.

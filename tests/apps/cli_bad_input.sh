@@ -57,6 +57,10 @@ expect2 "--seed beyond 64 bits" "--seed: must be at most 18446744073709551615" "
 expect2 "bench --seconds inf" "--seconds: must be in (0, 86400]" "$bin" bench --sim-only --seconds inf
 expect2 "demo --models missing" "--models $tmp/nomodels: no such directory" "$bin" demo --models "$tmp/nomodels" --out "$tmp/demo"
 expect2 "train-evader --resume of nothing" "--resume given but there is no evader training here" "$bin" train-evader --scenario "$fan" --out "$tmp/ev3" --resume
+expect2 "eval --comms empty" "--comms: must not be empty" "$bin" eval --scenario "$fan" --episodes 2 --comms ""
+expect2 "eval --evader empty" "--evader: must not be empty" "$bin" eval --scenario "$fan" --episodes 2 --evader ""
+expect2 "experiment --seeds empty" "--seeds: must not be empty" "$bin" experiment --config "$src/configs/quick.yaml" --out "$tmp/exp0" --seeds ""
+expect2 "plot learner --stats of empty names" "--stats = ',,': an empty statistic name" "$bin" plot learner --input "$tmp" --stats ",," --out "$tmp/x.png"
 expect2 "bench --only unknown section" "--only sims: must be one of sim, inference" "$bin" bench --only sim,sims
 "$bin" --version | grep -Eq '^uavpursuit ([0-9a-f]{12}(-dirty)?|unknown)$' || { echo "FAIL [--version]: $("$bin" --version)"; fail=1; }
 echo garbage > "$tmp/bad.csv"
