@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "uavpursuit/common/error.h"
-#include "uavpursuit/policy/heuristic.h"  // LinesOfSight, PointAlong
+#include "uavpursuit/policy/heuristic.h"  // LinesOfSight, PointAlong, LeadPoint
 #include "uavpursuit/policy/registry.h"
 
 namespace uavpursuit::policy {
@@ -13,28 +13,6 @@ namespace {
 
 constexpr int kMaxP = env::PursuitEnv::kMaxUavs;
 constexpr double kTwoPi = 6.283185307179586;
-
-// The constant-velocity meeting point of a pursuer at v_p (m/s) with an evader at line of sight r (m) and
-// velocity of e, relative to the pursuer: r + v_e t (the intercept rule's aim, InterceptActions), r itself
-// when the evader is not slower.
-void LeadPoint(const double* r, const sim::UavState& e, double v_p, double* out) {
-  const double ve[3] = {e.v_mps * std::cos(e.gamma_rad) * std::cos(e.psi_rad),
-                        e.v_mps * std::cos(e.gamma_rad) * std::sin(e.psi_rad), e.v_mps * std::sin(e.gamma_rad)};
-  for (int k = 0; k < 3; ++k) out[k] = r[k];
-  const double qa = ve[0] * ve[0] + ve[1] * ve[1] + ve[2] * ve[2] - v_p * v_p;
-  const double qb = 2 * (r[0] * ve[0] + r[1] * ve[1] + r[2] * ve[2]);
-  const double qc = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
-  if (qa < -1e-9) {
-    const double t = (-qb - std::sqrt(std::max(qb * qb - 4 * qa * qc, 0.0))) / (2 * qa);
-    if (t > 0) {
-      for (int k = 0; k < 3; ++k) out[k] += ve[k] * t;
-    }
-  }
-}
-
-}  // namespace
-
-namespace {
 
 // The plan for the whole team from `env`'s state as it stands (EncircleActions with the perfect channel).
 void TeamPlan(const env::PursuitEnv& env, const EncircleParams& params, float* actions) {

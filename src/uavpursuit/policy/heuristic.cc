@@ -70,22 +70,31 @@ void InterceptActions(const env::PursuitEnv& env, float* actions) {
   int who[kMaxP], target[kMaxP];
   double r[kMaxP][3];
   const int m = LinesOfSight(env, actions, who, target, r);
-  for (int q = 0; q < m; ++q) {
-    const sim::UavState& e = st.uav[target[q]];
-    const double ve[3] = {e.v_mps * std::cos(e.gamma_rad) * std::cos(e.psi_rad),
-                          e.v_mps * std::cos(e.gamma_rad) * std::sin(e.psi_rad), e.v_mps * std::sin(e.gamma_rad)};
-    // (|v_e|^2 - v_p^2) t^2 + 2 (r . v_e) t + |r|^2 = 0 with a < 0 < c: one positive root; aim at r + v_e t.
-    const double qa = ve[0] * ve[0] + ve[1] * ve[1] + ve[2] * ve[2] - v_p * v_p;
-    const double qb = 2 * (r[q][0] * ve[0] + r[q][1] * ve[1] + r[q][2] * ve[2]);
-    const double qc = r[q][0] * r[q][0] + r[q][1] * r[q][1] + r[q][2] * r[q][2];
-    if (qa < -1e-9) {
-      const double t = (-qb - std::sqrt(std::max(qb * qb - 4 * qa * qc, 0.0))) / (2 * qa);
-      if (t > 0) {
-        for (int k = 0; k < 3; ++k) r[q][k] += ve[k] * t;
-      }
+  for (int q = 0; q < m; ++q) LeadPoint(r[q], st.uav[target[q]], v_p, r[q]);
+  PointAlong(env, m, who, r, actions);
+}
+
+void VelocityW(const sim::UavState& s, double* v) {
+  const double cg = std::cos(s.gamma_rad);
+  v[0] = s.v_mps * cg * std::cos(s.psi_rad);
+  v[1] = s.v_mps * cg * std::sin(s.psi_rad);
+  v[2] = s.v_mps * std::sin(s.gamma_rad);
+}
+
+void LeadPoint(const double* r, const sim::UavState& e, double v_p, double* out) {
+  double ve[3];
+  VelocityW(e, ve);
+  // (|v_e|^2 - v_p^2) t^2 + 2 (r . v_e) t + |r|^2 = 0 with a < 0 < c: one positive root; aim at r + v_e t.
+  const double qa = ve[0] * ve[0] + ve[1] * ve[1] + ve[2] * ve[2] - v_p * v_p;
+  const double qb = 2 * (r[0] * ve[0] + r[1] * ve[1] + r[2] * ve[2]);
+  const double qc = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+  for (int k = 0; k < 3; ++k) out[k] = r[k];
+  if (qa < -1e-9) {
+    const double t = (-qb - std::sqrt(std::max(qb * qb - 4 * qa * qc, 0.0))) / (2 * qa);
+    if (t > 0) {
+      for (int k = 0; k < 3; ++k) out[k] += ve[k] * t;
     }
   }
-  PointAlong(env, m, who, r, actions);
 }
 
 void AssignNearestBalanced(const env::PursuitEnv& env, int m, const int* who, int* assigned, double* dist,

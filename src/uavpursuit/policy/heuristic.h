@@ -17,7 +17,7 @@ void HeuristicActions(const env::PursuitEnv& env, float* actions);
 /// the evader is as fast as the pursuer. Not in the paper; `uavpursuit eval --policy intercept`.
 void InterceptActions(const env::PursuitEnv& env, float* actions);
 
-// ---- Shared by the rules (heuristic, intercept, pn, encircle) ----
+// ---- Shared by the rules (heuristic, intercept, pn, encircle, voronoi) ----
 /// Sets every pursuer's action to (0, 0, max speed) and lists the live pursuers with a live target: who[q],
 /// its nearest evader's UAV index target[q] and the line of sight r[q] to it (world frame, m). Returns how
 /// many (<= num_pursuers). The arrays hold at least num_pursuers entries.
@@ -26,6 +26,13 @@ int LinesOfSight(const env::PursuitEnv& env, float* actions, int* who, int* targ
 /// flight-path angle actions (speed untouched). The azimuths (in [0, m)) and elevations (in [m, 2m)) go
 /// through one FastAtan2Many call (bitwise the scalar values).
 void PointAlong(const env::PursuitEnv& env, int m, const int* who, const double (*aim)[3], float* actions);
+
+/// A UAV's velocity in the world frame (m/s).
+void VelocityW(const sim::UavState& s, double* v);
+/// The intercept aim: out = r + v_e t, the point where a pursuer at top speed v_p meets evader `e` (line of
+/// sight r) if it keeps its velocity -- the earliest positive root of |r + v_e t| = v_p t; out = r when the
+/// evader is not slower. out may be r.
+void LeadPoint(const double* r, const sim::UavState& e, double v_p, double* out);
 
 /// Balanced nearest-first assignment of the m pursuers who[0..m) (from LinesOfSight) to the live evaders:
 /// pairs in order of 3D distance (ties: lower q, then lower evader), at most ceil(m / live evaders) pursuers

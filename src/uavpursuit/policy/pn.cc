@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "uavpursuit/common/error.h"
-#include "uavpursuit/policy/heuristic.h"  // LinesOfSight, PointAlong
+#include "uavpursuit/policy/heuristic.h"  // LinesOfSight, PointAlong, VelocityW
 #include "uavpursuit/policy/registry.h"
 
 namespace uavpursuit::policy {
@@ -15,13 +15,6 @@ constexpr int kMaxP = env::PursuitEnv::kMaxUavs;
 constexpr double kHalfPi = 1.5707963267948966;
 /// cos(60 deg): beyond this look angle (or when not closing) PN hands over to pure pursuit.
 constexpr double kCosMaxLook = 0.5;
-
-void VelocityW(const sim::UavState& s, double* v) {
-  const double cg = std::cos(s.gamma_rad);
-  v[0] = s.v_mps * cg * std::cos(s.psi_rad);
-  v[1] = s.v_mps * cg * std::sin(s.psi_rad);
-  v[2] = s.v_mps * std::sin(s.gamma_rad);
-}
 
 void Cross(const double* a, const double* b, double* out) {
   out[0] = a[1] * b[2] - a[2] * b[1];

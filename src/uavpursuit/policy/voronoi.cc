@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "uavpursuit/common/error.h"
-#include "uavpursuit/policy/heuristic.h"  // LinesOfSight, PointAlong
+#include "uavpursuit/policy/heuristic.h"  // LinesOfSight, PointAlong, LeadPoint, VelocityW
 #include "uavpursuit/policy/pn.h"
 #include "uavpursuit/policy/registry.h"
 
@@ -13,30 +13,6 @@ namespace uavpursuit::policy {
 namespace {
 
 constexpr int kMaxP = env::PursuitEnv::kMaxUavs;
-
-void VelocityW(const sim::UavState& s, double* v) {
-  const double cg = std::cos(s.gamma_rad);
-  v[0] = s.v_mps * cg * std::cos(s.psi_rad);
-  v[1] = s.v_mps * cg * std::sin(s.psi_rad);
-  v[2] = s.v_mps * std::sin(s.gamma_rad);
-}
-
-// The intercept rule's aim (InterceptActions): the constant-velocity meeting point r + v_e t of a pursuer at
-// top speed v_p with an evader at line of sight r; r itself when the evader is not slower.
-void LeadPoint(const double* r, const sim::UavState& e, double v_p, double* out) {
-  double ve[3];
-  VelocityW(e, ve);
-  for (int k = 0; k < 3; ++k) out[k] = r[k];
-  const double qa = ve[0] * ve[0] + ve[1] * ve[1] + ve[2] * ve[2] - v_p * v_p;
-  const double qb = 2 * (r[0] * ve[0] + r[1] * ve[1] + r[2] * ve[2]);
-  const double qc = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
-  if (qa < -1e-9) {
-    const double t = (-qb - std::sqrt(std::max(qb * qb - 4 * qa * qc, 0.0))) / (2 * qa);
-    if (t > 0) {
-      for (int k = 0; k < 3; ++k) out[k] += ve[k] * t;
-    }
-  }
-}
 
 // The plan for the whole team from `env`'s state as it stands.
 void TeamPlan(const env::PursuitEnv& env, const VoronoiParams& params, float* actions) {
