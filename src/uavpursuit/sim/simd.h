@@ -27,8 +27,8 @@ typedef double VD8 __attribute__((vector_size(64)));
 template <class VD>
 inline constexpr int kLanes = static_cast<int>(sizeof(VD) / sizeof(double));
 
-__attribute__((target("avx"))) inline VD4 SqrtV(VD4 x) { return __builtin_ia32_sqrtpd256(x); }
-__attribute__((target("avx512f"))) inline VD8 SqrtV(VD8 x) { return __builtin_ia32_sqrtpd512_mask(x, x, -1, 4); }
+__attribute__((target("avx"))) inline VD4 SqrtV(VD4 x) { return _mm256_sqrt_pd(x); }
+__attribute__((target("avx512f"))) inline VD8 SqrtV(VD8 x) { return _mm512_sqrt_pd(x); }
 
 /// Whether some lane of (y, x) takes FastAtan2's special cases (an infinite or NaN input, or both zero), and
 /// whether some lane of a is outside FastSinCos's reduced range (-1e6, 1e6) (or NaN): one vector test each
@@ -75,10 +75,10 @@ __attribute__((target("avx"))) inline VD4 Select(__m256d m, VD4 a, VD4 b) { retu
 __attribute__((target("avx512f"))) inline VD8 Select(__mmask8 m, VD8 a, VD8 b) { return _mm512_mask_blend_pd(m, b, a); }
 
 /// Round to an integer: toward -inf (Floor) or toward zero (Trunc), exactly.
-__attribute__((target("avx"))) inline VD4 FloorV(VD4 x) { return __builtin_ia32_roundpd256(x, 1); }
-__attribute__((target("avx512f"))) inline VD8 FloorV(VD8 x) { return __builtin_ia32_rndscalepd_mask(x, 1, x, -1, 4); }
-__attribute__((target("avx"))) inline VD4 TruncV(VD4 x) { return __builtin_ia32_roundpd256(x, 3); }
-__attribute__((target("avx512f"))) inline VD8 TruncV(VD8 x) { return __builtin_ia32_rndscalepd_mask(x, 3, x, -1, 4); }
+__attribute__((target("avx"))) inline VD4 FloorV(VD4 x) { return _mm256_round_pd(x, _MM_FROUND_FLOOR); }
+__attribute__((target("avx512f"))) inline VD8 FloorV(VD8 x) { return _mm512_roundscale_pd(x, _MM_FROUND_FLOOR); }
+__attribute__((target("avx"))) inline VD4 TruncV(VD4 x) { return _mm256_round_pd(x, _MM_FROUND_TRUNC); }
+__attribute__((target("avx512f"))) inline VD8 TruncV(VD8 x) { return _mm512_roundscale_pd(x, _MM_FROUND_TRUNC); }
 
 template <class VD>
 inline VD Splat(double x) {
