@@ -7,7 +7,9 @@
 // exactly what the scalar code computes: the kernels are bitwise equal to the scalar functions.
 #pragma once
 
-#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
+// GCC only: clang rejects these generic vectors passed between the untargeted kernel templates ("changes the
+// ABI"), so a clang build (scripts/fuzz.sh) runs the scalar functions the kernels are bitwise equal to.
+#if defined(__GNUC__) && !defined(__clang__) && (defined(__x86_64__) || defined(__i386__))
 #define UAVP_HAVE_SIMD_KERNELS 1
 
 #include <immintrin.h>
