@@ -45,7 +45,9 @@ expect2 "--comms unknown key" "--comms: comms.los: unknown key" "$bin" eval --sc
 expect2 "--comms malformed" "--comms" "$bin" eval --scenario "$fan" --episodes 2 --comms "loss: [0.2"
 expect2 "--comms negative latency" "comms.latency_s = -1: must be >= 0" "$bin" eval --scenario "$fan" --episodes 2 --comms "latency_s: -1"
 expect2 "repeated key" "key 'name' given twice" "$bin" eval --scenario "$(mk '0,/^name:/s//name: twice\nname:/' twice.yaml)" --episodes 2
-expect2 "second YAML document" "2 YAML documents" "$bin" eval --scenario "$(mk '$ a ---\nname: other' docs.yaml)" --episodes 2
+expect2 "second YAML document" "more than one YAML document" "$bin" eval --scenario "$(mk '$ a ---\nname: other' docs.yaml)" --episodes 2
+printf ',' > "$tmp/comma.yaml"
+expect2 "a stray comma (yaml-cpp's LoadAll never ended)" "comma.yaml: the first YAML document is empty" "$bin" eval --scenario "$tmp/comma.yaml" --episodes 2
 expect2 "evaders outside the arena" "center_m = 100000: x and y +- jitter must lie inside the arena" "$bin" eval --scenario "$(mk 's/center_m: \[0, 0, /center_m: [100000, 0, /' outside.yaml)" --episodes 2
 expect2 "an arena beyond float precision" "arena.half_width_m = 1e+300: must be in [1, 1e+06]" "$bin" eval --scenario "$(mk 's/half_width_m: [0-9]*/half_width_m: 1e300/' huge.yaml)" --episodes 2
 expect2 "a device as scenario" "/dev/zero: not a regular file" "$bin" eval --scenario /dev/zero --episodes 2

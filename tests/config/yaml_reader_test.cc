@@ -139,7 +139,11 @@ TEST(YamlReaderTest, RepeatedKeysSecondDocumentsAndAliasBombsAreErrors) {
   EXPECT_CONTAINS(ErrorOf([] { ParseYaml("a: 1\nb: 2\na: 3\n", "p.yaml"); }), "p.yaml:3: key 'a' given twice");
   EXPECT_CONTAINS(ErrorOf([] { ParseYaml("t: {x: 1, x: 2}\n", "p.yaml"); }), "key 'x' given twice");
   EXPECT_CONTAINS(ErrorOf([] { ParseYaml("l:\n  - {x: 1}\n  - {y: 1, y: 2}\n", "p.yaml"); }), "p.yaml:3: key 'y'");
-  EXPECT_CONTAINS(ErrorOf([] { ParseYaml("a: 1\n---\nb: 2\n", "p.yaml"); }), "p.yaml: 2 YAML documents");
+  EXPECT_CONTAINS(ErrorOf([] { ParseYaml("a: 1\n---\nb: 2\n", "p.yaml"); }), "p.yaml: more than one YAML document");
+  // A stray ',' is endless empty documents to yaml-cpp's LoadAll (it took all memory): an empty file here.
+  EXPECT_CONTAINS(ErrorOf([] { ParseYaml(",", "p.yaml"); }), "p.yaml: the first YAML document is empty");
+  EXPECT_CONTAINS(ErrorOf([] { ParseYaml("# only a comment\n", "p.yaml"); }), "p.yaml: empty file");
+  EXPECT_CONTAINS(ErrorOf([] { ParseYaml(", episodes: 2000}\n", "p.yaml"); }), "p.yaml");
   std::string bomb = "a0: &a0 [x, x, x, x, x, x, x, x, x, x]\n";
   for (int i = 1; i < 10; ++i) {
     const std::string p = "*a" + std::to_string(i - 1);

@@ -8,6 +8,8 @@
 #include <sstream>
 #include <vector>
 
+#include <yaml-cpp/eventhandler.h>
+
 #include "uavpursuit/common/atomic_file.h"
 #include "uavpursuit/common/error.h"
 
@@ -285,15 +287,37 @@ void CheckPlainKeys(const YAML::Node& n, const std::string& label, int depth, lo
     for (const auto& e : n) CheckPlainKeys(e, label, depth + 1, budget);
   }
 }
+// Parses documents and drops them: ParseYaml counts with it, at most two documents. Not YAML::LoadAll, which
+// never ends on a stray ',' (yaml-cpp 0.7 reads it as one empty document after another; found by
+// fuzz/fuzz_experiment_config.cc: a 1-byte file took all of the machine's memory).
+class DocumentCounter : public YAML::EventHandler {
+ public:
+  void OnDocumentStart(const YAML::Mark&) override {}
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
+
 }  // namespace
 
 MapReader ParseYaml(const std::string& text, const std::string& label) {
   YAML::Node root;
   try {
-    std::vector<YAML::Node> docs = YAML::LoadAll(text);
-    if (docs.size() > 1)
-      throw InputError(label + ": " + std::to_string(docs.size()) + " YAML documents ('---'); a file holds one");
-    if (!docs.empty()) root = docs[0];
+    std::istringstream in(text);
+    YAML::Parser parser(in);
+    DocumentCounter counter;
+    int docs = 0;
+    while (docs < 2 && parser.HandleNextDocument(counter)) ++docs;
+    root = YAML::Load(text);  // the first document
+    if (docs > 1 && root && !root.IsNull())
+      throw InputError(label + ": more than one YAML document ('---'); a file holds one");
+    if (docs > 1)
+      throw InputError(label + ": the first YAML document is empty (a stray ',' or '---' before the content?)");
   } catch (const YAML::Exception& e) {
     // yaml-cpp quotes the offending character, which may be a newline (found by fuzz/fuzz_scenario.cc).
     throw InputError(label + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML: " + e.msg);
