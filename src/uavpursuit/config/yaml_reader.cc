@@ -287,6 +287,7 @@ void CheckPlainKeys(const YAML::Node& n, const std::string& label, int depth, lo
     for (const auto& e : n) CheckPlainKeys(e, label, depth + 1, budget);
   }
 }
+
 // Parses documents and drops them: ParseYaml counts with it, at most two documents. Not YAML::LoadAll, which
 // never ends on a stray ',' (yaml-cpp 0.7 reads it as one empty document after another; found by
 // fuzz/fuzz_experiment_config.cc: a 1-byte file took all of the machine's memory).
