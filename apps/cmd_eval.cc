@@ -7,6 +7,7 @@
 #include "apps/commands.h"
 #include "uavpursuit/common/atomic_file.h"
 #include "uavpursuit/common/error.h"
+#include "uavpursuit/eval/episodes_csv.h"
 #include "uavpursuit/eval/evaluator.h"
 #include "uavpursuit/policy/registry.h"
 
@@ -20,6 +21,7 @@ struct EvalFlags {
   uint64_t seed = 1;
   std::string out;
   std::string record;
+  std::string episodes_csv;
   int record_episodes = 1;
   int threads = 0;
   std::string comms;
@@ -30,9 +32,13 @@ void RunEval(const EvalFlags& f) {
   if (f.episodes < 1) throw InputError("--episodes " + std::to_string(f.episodes) + ": must be >= 1");
   if (f.threads < 0) throw InputError("--threads " + std::to_string(f.threads) + ": must be >= 0 (0 = all cores)");
   if (f.record_episodes < 0) throw InputError("--record-episodes: must be >= 0");
-  if (!f.out.empty() && !f.record.empty() &&
-      std::filesystem::weakly_canonical(f.out) == std::filesystem::weakly_canonical(f.record))
+  const auto same = [](const std::string& a, const std::string& b) {
+    return !a.empty() && !b.empty() && std::filesystem::weakly_canonical(a) == std::filesystem::weakly_canonical(b);
+  };
+  if (same(f.out, f.record))
     throw InputError("--record " + f.record + ": the same file as --out (one would overwrite the other)");
+  if (same(f.out, f.episodes_csv) || same(f.record, f.episodes_csv))
+    throw InputError("--episodes-csv " + f.episodes_csv + ": the same file as --out or --record (one would overwrite the other)");
   env::Scenario sc = env::LoadScenario(f.scenario);
   ApplyCommsFlag(f.comms, &sc);
   ApplyEvaderFlag(f.evader, &sc);
@@ -70,6 +76,10 @@ void RunEval(const EvalFlags& f) {
     WriteFileAtomic(f.out, eval::EvalSummaryJson(run, sc, f.scenario, pol->name(), f.policy, f.seed));
     std::printf("wrote %s\n", f.out.c_str());
   }
+  if (!f.episodes_csv.empty()) {
+    eval::WriteEpisodesCsv(f.episodes_csv, run.episodes);
+    std::printf("wrote %s (%d episodes)\n", f.episodes_csv.c_str(), s.episodes);
+  }
   if (!f.record.empty()) {
     eval::WriteTrajectoryCsv(f.record, sc, run.trajectory);
     std::printf("wrote %s (%d episode%s)\n", f.record.c_str(), opt.record_episodes, opt.record_episodes == 1 ? "" : "s");
@@ -98,6 +108,11 @@ void RegisterEval(CLI::App& app) {
   c->add_option("--out", f->out, "Write the JSON summary here (atomic write)");
   c->add_option("--record", f->record, "Write trajectories of the first --record-episodes episodes to this CSV");
   c->add_option("--record-episodes", f->record_episodes, "How many episodes --record keeps")->capture_default_str();
+  c->add_option("--episodes-csv", f->episodes_csv,
+                "Write every episode's result to this CSV (episode, seed, outcome, success, capture_time_s,\n"
+                "collisions, crashes, team_reward; an experiment's eval/<scenario>/<method>/seedN.episodes.csv\n"
+                "format): the same --seed gives every method the same starts, so two files pair by episode")
+      ->check(kNotEmpty);
   c->add_option("--threads", f->threads, "Worker threads (0 = all cores); results do not depend on it")
       ->capture_default_str();
   c->add_option("--comms", f->comms, kCommsHelp)->check(kNotEmpty);

@@ -53,6 +53,7 @@ expect2 "an arena beyond float precision" "arena.half_width_m = 1e+300: must be 
 expect2 "a device as scenario" "/dev/zero: not a regular file" "$bin" eval --scenario /dev/zero --episodes 2
 expect2 "a device as --out" "/dev/full: not a regular file" "$bin" eval --scenario "$fan" --episodes 2 --out /dev/full
 [[ -c /dev/full ]] || { echo "FAIL: /dev/full was replaced"; fail=1; }
+expect2 "--episodes-csv and --out the same file" "the same file as --out or --record" "$bin" eval --scenario "$fan" --episodes 2 --out "$tmp/same2" --episodes-csv "$tmp/same2"
 expect2 "--out and --record the same file" "the same file as --out" "$bin" eval --scenario "$fan" --episodes 2 --out "$tmp/same" --record "$tmp/same"
 expect2 "negative --seed" "--seed: must be a whole number >= 0" "$bin" eval --scenario "$fan" --episodes 2 --seed -1
 expect2 "--seed beyond 64 bits" "--seed: must be at most 18446744073709551615" "$bin" eval --scenario "$fan" --episodes 2 --seed 99999999999999999999999

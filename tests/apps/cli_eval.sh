@@ -40,6 +40,21 @@ if command -v gnuplot > /dev/null; then
   "$bin" plot trajectory --input "$tmp/t.csv" --out "$tmp/t.png" > /dev/null
   [[ $(stat -c %s "$tmp/t.png") -gt 10000 ]] || { echo "FAIL: trajectory PNG too small"; exit 1; }
 fi
+# --episodes-csv: one row per episode, the same starts for every method (the seed column), success and capture
+# time agreeing with the JSON summary.
+"$bin" eval --scenario "$sc" --episodes 40 --seed 5 --threads 2 --out "$tmp/e1.json" --episodes-csv "$tmp/e1.csv" > /dev/null
+"$bin" eval --scenario "$sc" --policy intercept --episodes 40 --seed 5 --threads 1 --episodes-csv "$tmp/e2.csv" > /dev/null
+python3 - "$tmp/e1.json" "$tmp/e1.csv" "$tmp/e2.csv" <<'PY'
+import csv, json, sys
+j = json.load(open(sys.argv[1]))
+a = list(csv.DictReader(open(sys.argv[2]))); b = list(csv.DictReader(open(sys.argv[3])))
+assert len(a) == 40 and len(b) == 40, (len(a), len(b))
+assert [r["episode"] for r in a] == [str(i) for i in range(40)]
+assert [r["seed"] for r in a] == [r["seed"] for r in b], "the same --seed must give the same starts"
+wins = [float(r["capture_time_s"]) for r in a if r["success"] == "1"]
+assert len(wins) == j["successes"], (len(wins), j["successes"])
+assert abs(sum(wins) / len(wins) - j["mean_capture_time_s"]) < 1e-6
+PY
 "$bin" --help | grep -q eval
 "$bin" eval --help | grep -q -- --record-episodes
 # Intercept bound (scripts/intercept_bound.py), a hand-checked case: a pursuer at 100 m/s flies straight at a
