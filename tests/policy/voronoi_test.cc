@@ -15,6 +15,7 @@
 #include "uavpursuit/policy/heuristic.h"
 #include "uavpursuit/policy/pn.h"
 #include "uavpursuit/policy/registry.h"
+#include "uavpursuit/policy/residual.h"
 
 namespace uavpursuit::policy {
 namespace {
@@ -159,6 +160,63 @@ TEST(VoronoiTest, PursuersSplitAcrossEvadersAndPlanPerEvader) {
   // Pursuer 4, ahead on A, has the whole bisector x = -1600 as its edge: midpoint straight ahead.
   EXPECT_GT(a[0], 0.05f);
   EXPECT_NEAR(a[12], 0.0f, 1e-6);
+}
+
+TEST(VoronoiTest, AGuideBiasesTheAssignmentAndAZeroGuideIsThePlainRule) {
+  // The setting of PursuersSplitAcrossEvadersAndPlanPerEvader: 2, 3 and 4 take A, 0 and 1 take B.
+  const env::Scenario sc = test::LoadShipped("5v2");
+  const env::RewardConfig reward;
+  env::PursuitEnv env(&sc, &reward);
+  env.Reset(3);
+  env::EnvState& st = env.mutable_state();
+  for (int i = 0; i < 5; ++i) st.uav[i] = At(-3000 + 200 * i, 0, 1500, 0.0);
+  st.uav[5] = At(-1000, 0, 1500, 0.0, 60);
+  st.uav[6] = At(3000, 2000, 1500, 0.0, 60);
+  int who[5], target[5], assigned[5], count[2];
+  double r[5][3], dist[5];
+  std::vector<float> scratch(5 * env::kActionDim);
+  const int m = LinesOfSight(env, scratch.data(), who, target, r);
+  ASSERT_EQ(m, 5);
+  AssignNearestBalanced(env, m, who, assigned, dist, count);
+  EXPECT_EQ(std::vector<int>(assigned, assigned + 5), (std::vector<int>{1, 1, 0, 0, 0}));
+  // A bias of 5 km toward B for pursuer 4 (5.6 km from B, 1.2 km from A): it takes B, and 1 moves to A.
+  double bias[5 * 2] = {};
+  bias[4 * 2 + 1] = 5000;
+  AssignNearestBalanced(env, m, who, assigned, dist, count, bias);
+  EXPECT_EQ(std::vector<int>(assigned, assigned + 5), (std::vector<int>{1, 0, 0, 0, 1}));
+  EXPECT_NEAR(dist[4], std::hypot(5200.0, 2000.0), 1e-6) << "dist stays the distance, not the biased key";
+
+  // Through the residual: a zero guide flies voronoi bit for bit (5v2 here, the hard 8v3 below, whose three
+  // evaders make every component count), and a guide that moves pursuers to other evaders changes actions.
+  const std::unique_ptr<PursuerPolicy> plain = MakePolicy("voronoi", sc);
+  const ResidualRule guided("voronoi:guide=assign", 1.0, sc, "residual_on");
+  std::vector<float> want(5 * env::kActionDim), zero(5 * env::kActionDim, 0.0f);
+  const env::PursuitEnv* ptr = &env;
+  plain->Act(&ptr, 1, nullptr, want.data());
+  guided.Apply(env, zero.data());
+  EXPECT_EQ(zero, want);
+  const env::Scenario hard = test::LoadShipped("hard/8v3");
+  env::PursuitEnv e8(&hard, &reward);
+  e8.Reset(7);
+  const std::unique_ptr<PursuerPolicy> plain8 = MakePolicy("voronoi:wall_inset_m=500", hard);
+  const ResidualRule guided8("voronoi:wall_inset_m=500,guide=assign", 0.5, hard, "residual_on");
+  std::vector<float> a(8 * env::kActionDim), rewards(8);
+  for (int k = 0; k < 40 && !e8.done(); ++k) {
+    std::vector<float> g(8 * env::kActionDim, 0.0f);
+    const env::PursuitEnv* p8 = &e8;
+    plain8->Act(&p8, 1, nullptr, a.data());
+    guided8.Apply(e8, g.data());
+    ASSERT_EQ(g, a) << "decision " << k;
+    e8.Step(a.data(), rewards.data());
+  }
+  std::vector<float> third(8 * env::kActionDim, 0.0f);
+  for (int i = 0; i < 8; ++i) third[i * env::kActionDim + 2] = 1.0f;  // everyone to its third-nearest evader
+  const env::PursuitEnv* p8 = &e8;
+  plain8->Act(&p8, 1, nullptr, a.data());
+  guided8.Apply(e8, third.data());
+  EXPECT_NE(third, a);
+  // A rule without a guide refuses nothing and adds: guide=assign is voronoi's alone.
+  EXPECT_THROW(MakePolicy("encircle:guide=assign", sc), InputError);
 }
 
 TEST(VoronoiTest, ThroughAChannelEachPlansOnWhatItHeard) {

@@ -98,10 +98,11 @@ void LeadPoint(const double* r, const sim::UavState& e, double v_p, double* out)
 }
 
 void AssignNearestBalanced(const env::PursuitEnv& env, int m, const int* who, int* assigned, double* dist,
-                           int* count) {
+                           int* count, const double* bias) {
   struct Pair {
     double d;
     int q, j;  // index into the LinesOfSight list, evader index (0..n_e)
+    double key;  // what orders the pairs: d, less the bias
   };
   constexpr int kMaxP = env::PursuitEnv::kMaxUavs;
   const env::EnvState& st = env.state();
@@ -116,14 +117,15 @@ void AssignNearestBalanced(const env::PursuitEnv& env, int m, const int* who, in
     for (int q = 0; q < m; ++q) {
       const sim::UavState& p = st.uav[who[q]];
       const double dx = e.x_m - p.x_m, dy = e.y_m - p.y_m, dz = e.z_m - p.z_m;
-      pairs[np++] = {std::sqrt(dx * dx + dy * dy + dz * dz), q, j};
+      const double d = std::sqrt(dx * dx + dy * dy + dz * dz);
+      pairs[np++] = {d, q, j, bias != nullptr ? d - bias[q * n_e + j] : d};
     }
   }
   std::fill(assigned, assigned + m, -1);
   std::fill(dist, dist + m, 0.0);
   if (live_e == 0) return;
   std::sort(pairs, pairs + np, [](const Pair& a, const Pair& b) {
-    if (a.d != b.d) return a.d < b.d;
+    if (a.key != b.key) return a.key < b.key;
     return a.q != b.q ? a.q < b.q : a.j < b.j;
   });
   const int cap = (m + live_e - 1) / live_e;

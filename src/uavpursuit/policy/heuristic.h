@@ -38,8 +38,9 @@ void LeadPoint(const double* r, const sim::UavState& e, double v_p, double* out)
 /// pairs in order of 3D distance (ties: lower q, then lower evader), at most ceil(m / live evaders) pursuers
 /// per evader. Writes assigned[q] (evader index 0..n_e, -1 none), dist[q] (m, to that evader) and count[j]
 /// (pursuers per evader; zeroed first, num_evaders entries). The cooperative rules (encircle, voronoi) share it.
+/// `bias` (optional, m * num_evaders, m): subtracted from pair (q, j)'s distance when the pairs are ordered.
 void AssignNearestBalanced(const env::PursuitEnv& env, int m, const int* who, int* assigned, double* dist,
-                           int* count);
+                           int* count, const double* bias = nullptr);
 
 /// A cooperative rule through the channel: with the perfect channel `team_plan(env, actions)` once; otherwise
 /// every active pursuer runs `team_plan` on its own picture of the team -- itself as it is, each teammate as

@@ -32,6 +32,15 @@ class StateRulePolicy : public PursuerPolicy {
   bool needs_observations() const final { return false; }
   /// One env's actions (num_pursuers * kActionDim), from a const rule: safe from several threads at once.
   void ActState(const env::PursuitEnv& env, float* actions) const { ActOne(env, actions); }
+  /// Whether the rule takes a learner's action as a guide of its own decisions (ActGuided) instead of a
+  /// correction added to its actions (policy/residual.h).
+  virtual bool guided() const { return false; }
+  /// With guided(): one env's actions given guide (num_pursuers * kActionDim in [-1, 1]) and its scale; a zero
+  /// guide gives ActState's actions bit for bit.
+  virtual void ActGuided(const env::PursuitEnv& env, const float* guide, double scale, float* actions) const {
+    (void)guide, (void)scale;
+    ActOne(env, actions);
+  }
 
  protected:
   /// Writes num_pursuers * kActionDim actions for one env.

@@ -36,8 +36,13 @@ ResidualRule::ResidualRule(const std::string& spec, double scale, const env::Sce
 void ResidualRule::Apply(const env::PursuitEnv& env, float* actions) const {
   constexpr int kMax = env::PursuitEnv::kMaxUavs * env::kActionDim;
   float h[kMax];
-  rule_->ActState(env, h);
   const int n = env.num_pursuers() * env::kActionDim;
+  if (rule_->guided()) {  // the learner's action guides the rule's decisions; the rule flies
+    rule_->ActGuided(env, actions, scale_, h);
+    std::copy_n(h, n, actions);
+    return;
+  }
+  rule_->ActState(env, h);
   for (int k = 0; k < n; ++k) actions[k] = std::clamp(h[k] + scale_f_ * actions[k], -1.0f, 1.0f);
 }
 

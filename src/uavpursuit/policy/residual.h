@@ -3,7 +3,9 @@
 // registered rule that reads the envs' states can be the base (`residual_on: voronoi`, `pn:nav_constant=4`,
 // ...); the training config and the policy file record the rule's spec and the scale, so evaluation flies the
 // same sum. The older keys residual_on_heuristic / residual_on_intercept are "heuristic" / "intercept" at
-// scale 1 (the same bits: 1.0f * a == a and float addition commutes).
+// scale 1 (the same bits: 1.0f * a == a and float addition commutes). A rule that takes the learner's action as
+// a guide of its own decisions (StateRulePolicy::guided(): `voronoi:guide=assign`, the learner biasing which
+// evader each pursuer is assigned to) flies its guided actions instead of the sum.
 #pragma once
 
 #include <memory>
@@ -29,7 +31,8 @@ class ResidualRule {
   /// a policy file, a rule that reads observations, or bad parameters; scale must be in (0, 10].
   ResidualRule(const std::string& spec, double scale, const env::Scenario& sc, const std::string& context);
 
-  /// actions (the learner's, num_pursuers * kActionDim in [-1, 1]) -> clamp(rule + scale * actions, -1, 1).
+  /// actions (the learner's, num_pursuers * kActionDim in [-1, 1]) -> clamp(rule + scale * actions, -1, 1), or a
+  /// guided rule's actions given them.
   /// Const and stateless: envs may be stepped on several threads.
   void Apply(const env::PursuitEnv& env, float* actions) const;
 

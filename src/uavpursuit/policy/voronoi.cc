@@ -15,7 +15,8 @@ namespace {
 constexpr int kMaxP = env::PursuitEnv::kMaxUavs;
 
 // The plan for the whole team from `env`'s state as it stands.
-void TeamPlan(const env::PursuitEnv& env, const VoronoiParams& params, float* actions) {
+void TeamPlan(const env::PursuitEnv& env, const VoronoiParams& params, float* actions, const float* guide,
+              double scale) {
   const env::EnvState& st = env.state();
   const env::Scenario& sc = env.scenario();
   const int n_p = env.num_pursuers(), n_e = env.num_evaders();
@@ -28,7 +29,29 @@ void TeamPlan(const env::PursuitEnv& env, const VoronoiParams& params, float* ac
   // 1. Balanced nearest-first assignment.
   int assigned[kMaxP], count[kMaxP];
   double dist[kMaxP];
-  AssignNearestBalanced(env, m, who, assigned, dist, count);
+  double bias_storage[kMaxP * kMaxP];
+  const double* bias = nullptr;
+  if (guide != nullptr) {
+    // Pursuer q's k-th guide component biases its k-th nearest live evader (k < kActionDim).
+    const double unit = scale * sc.arena_half_width_m;
+    for (int q = 0; q < m; ++q) {
+      const sim::UavState& p = st.uav[who[q]];
+      double d[kMaxP];
+      int order[kMaxP], live = 0;
+      for (int j = 0; j < n_e; ++j) {
+        bias_storage[q * n_e + j] = 0;
+        if (st.status[n_p + j] != env::Status::kActive) continue;
+        const sim::UavState& e = st.uav[n_p + j];
+        d[j] = std::hypot(std::hypot(e.x_m - p.x_m, e.y_m - p.y_m), e.z_m - p.z_m);
+        order[live++] = j;
+      }
+      std::sort(order, order + live, [&](int a, int b) { return d[a] != d[b] ? d[a] < d[b] : a < b; });
+      for (int k = 0; k < std::min(live, env::kActionDim); ++k)
+        bias_storage[q * n_e + order[k]] = unit * guide[who[q] * env::kActionDim + k];
+    }
+    bias = bias_storage;
+  }
+  AssignNearestBalanced(env, m, who, assigned, dist, count, bias);
 
   // 2. Per evader: its cell against its pursuers; edge midpoints as aims.
   const double half = std::max(sc.arena_half_width_m - params.wall_inset_m, 1.0);
@@ -141,8 +164,10 @@ int VoronoiCell(const double* e, const double (*p)[2], int n, double half_width,
   return k;
 }
 
-void VoronoiActions(const env::PursuitEnv& env, const VoronoiParams& params, float* actions) {
-  PlanOnOwnPictures(env, [&](const env::PursuitEnv& e, float* out) { TeamPlan(e, params, out); }, actions);
+void VoronoiActions(const env::PursuitEnv& env, const VoronoiParams& params, float* actions, const float* guide,
+                    double scale) {
+  PlanOnOwnPictures(env, [&](const env::PursuitEnv& e, float* out) { TeamPlan(e, params, out, guide, scale); },
+                    actions);
 }
 
 VoronoiPolicy::VoronoiPolicy(const VoronoiParams& params) : params_(params) {
@@ -158,7 +183,8 @@ MethodInfo VoronoiMethod() {
   m.summary =
       "cooperative Voronoi pursuit: each pursuer flies to the midpoint of the edge it shares with its evader's "
       "Voronoi cell, shrinking the region the evader reaches first (Zhou et al. 2016; not in the paper); "
-      "parameters handover_m (800), endgame=pn|intercept, nav_constant (3), lead_s (0), wall_inset_m (0)";
+      "parameters handover_m (800), endgame=pn|intercept, nav_constant (3), lead_s (0), wall_inset_m (0), "
+      "guide=none|assign (as a residual's base: the learner biases the assignment instead of adding to the actions)";
   m.rank = 35;
   m.team_size_independent = true;
   m.make_rule = [](const env::Scenario& sc, RuleParams& params) {
@@ -168,6 +194,7 @@ MethodInfo VoronoiMethod() {
     v.wall_inset_m = params.Double("wall_inset_m", v.wall_inset_m, 0, sc.arena_half_width_m);
     v.endgame_pn = params.Enum("endgame", {"intercept", "pn"}, v.endgame_pn ? "pn" : "intercept") == "pn";
     v.nav_constant = params.Double("nav_constant", v.nav_constant, 0, 10, /*lo_open=*/true);
+    v.guide_assign = params.Enum("guide", {"none", "assign"}, "none") == "assign";
     return std::make_unique<VoronoiPolicy>(v);
   };
   return m;

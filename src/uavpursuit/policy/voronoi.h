@@ -26,6 +26,12 @@ struct VoronoiParams {
   /// (`endgame=pn`, the default), or the evader's constant-velocity intercept point (`endgame=intercept`).
   bool endgame_pn = true;
   double nav_constant = 3;
+  /// `guide=assign`: as the base of a learned residual (policy/residual.h), the learner's action does not add
+  /// to the rule's but biases the assignment: pursuer i's action component k (k < 3) in [-1, 1], times the
+  /// residual scale and the arena's half width, is subtracted from its distance to its (k+1)-th nearest live
+  /// evader when the pairs are ordered (a positive value draws it there). Alone (`eval --policy`) the guide
+  /// is zero: the plain rule.
+  bool guide_assign = false;
 };
 
 /// The evader's horizontal Voronoi cell against `n` pursuers: the convex polygon of points of the square
@@ -43,7 +49,10 @@ int VoronoiCell(const double* e, const double (*p)[2], int n, double half_width,
 ///    intercept point; within handover_m of its evader a pursuer flies the endgame (PN or intercept).
 /// Through a lossy channel every pursuer plans on its own picture of the team (PursuitEnv::TeammateState) and
 /// flies its own part. Deterministic; fixed-size arrays only.
-void VoronoiActions(const env::PursuitEnv& env, const VoronoiParams& params, float* actions);
+/// `guide` (num_pursuers * kActionDim, with `scale`): the assignment bias of VoronoiParams::guide_assign; null:
+/// none.
+void VoronoiActions(const env::PursuitEnv& env, const VoronoiParams& params, float* actions,
+                    const float* guide = nullptr, double scale = 0);
 
 /// `uavpursuit eval --policy voronoi` (parameters voronoi:handover_m=..,lead_s=..,
 /// wall_inset_m=..,endgame=pn|intercept,nav_constant=..).
@@ -53,6 +62,10 @@ class VoronoiPolicy : public StateRulePolicy {
   std::unique_ptr<PursuerPolicy> Clone() const override { return std::make_unique<VoronoiPolicy>(params_); }
   std::string name() const override { return "voronoi"; }
   const VoronoiParams& params() const { return params_; }
+  bool guided() const override { return params_.guide_assign; }
+  void ActGuided(const env::PursuitEnv& env, const float* guide, double scale, float* actions) const override {
+    VoronoiActions(env, params_, actions, guide, scale);
+  }
 
  private:
   void ActOne(const env::PursuitEnv& env, float* actions) const override { VoronoiActions(env, params_, actions); }
