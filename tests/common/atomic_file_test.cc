@@ -15,8 +15,10 @@
 namespace uavpursuit {
 namespace {
 
+// A directory per test (ctest runs the tests of this file side by side, and some empty their directory first).
 std::string TempPath(const std::string& name) {
-  const std::string dir = std::filesystem::temp_directory_path() / "uavp_atomic_test";
+  const std::string test = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+  const std::string dir = std::filesystem::temp_directory_path() / ("uavp_atomic_test_" + test);
   std::filesystem::create_directories(dir);
   return dir + "/" + name;
 }
