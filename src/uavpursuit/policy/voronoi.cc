@@ -14,6 +14,29 @@ namespace {
 
 constexpr int kMaxP = env::PursuitEnv::kMaxUavs;
 
+// VoronoiParams::guide_assign: bias[q * n_e + j] for the m pursuers who[0..m) -- pursuer q's k-th guide
+// component, times scale and the arena's half width, on its k-th nearest live evader (k < kActionDim); 0 else.
+void GuideBias(const env::PursuitEnv& env, int m, const int* who, const float* guide, double scale, double* bias) {
+  const env::EnvState& st = env.state();
+  const int n_p = env.num_pursuers(), n_e = env.num_evaders();
+  const double unit = scale * env.scenario().arena_half_width_m;
+  for (int q = 0; q < m; ++q) {
+    const sim::UavState& p = st.uav[who[q]];
+    double d[kMaxP];
+    int order[kMaxP], live = 0;
+    for (int j = 0; j < n_e; ++j) {
+      bias[q * n_e + j] = 0;
+      if (st.status[n_p + j] != env::Status::kActive) continue;
+      const sim::UavState& e = st.uav[n_p + j];
+      d[j] = std::hypot(std::hypot(e.x_m - p.x_m, e.y_m - p.y_m), e.z_m - p.z_m);
+      order[live++] = j;
+    }
+    std::sort(order, order + live, [&](int a, int b) { return d[a] != d[b] ? d[a] < d[b] : a < b; });
+    for (int k = 0; k < std::min(live, env::kActionDim); ++k)
+      bias[q * n_e + order[k]] = unit * guide[who[q] * env::kActionDim + k];
+  }
+}
+
 // The plan for the whole team from `env`'s state as it stands.
 void TeamPlan(const env::PursuitEnv& env, const VoronoiParams& params, float* actions, const float* guide,
               double scale) {
@@ -29,29 +52,9 @@ void TeamPlan(const env::PursuitEnv& env, const VoronoiParams& params, float* ac
   // 1. Balanced nearest-first assignment.
   int assigned[kMaxP], count[kMaxP];
   double dist[kMaxP];
-  double bias_storage[kMaxP * kMaxP];
-  const double* bias = nullptr;
-  if (guide != nullptr) {
-    // Pursuer q's k-th guide component biases its k-th nearest live evader (k < kActionDim).
-    const double unit = scale * sc.arena_half_width_m;
-    for (int q = 0; q < m; ++q) {
-      const sim::UavState& p = st.uav[who[q]];
-      double d[kMaxP];
-      int order[kMaxP], live = 0;
-      for (int j = 0; j < n_e; ++j) {
-        bias_storage[q * n_e + j] = 0;
-        if (st.status[n_p + j] != env::Status::kActive) continue;
-        const sim::UavState& e = st.uav[n_p + j];
-        d[j] = std::hypot(std::hypot(e.x_m - p.x_m, e.y_m - p.y_m), e.z_m - p.z_m);
-        order[live++] = j;
-      }
-      std::sort(order, order + live, [&](int a, int b) { return d[a] != d[b] ? d[a] < d[b] : a < b; });
-      for (int k = 0; k < std::min(live, env::kActionDim); ++k)
-        bias_storage[q * n_e + order[k]] = unit * guide[who[q] * env::kActionDim + k];
-    }
-    bias = bias_storage;
-  }
-  AssignNearestBalanced(env, m, who, assigned, dist, count, bias);
+  double bias[kMaxP * kMaxP];
+  if (guide != nullptr) GuideBias(env, m, who, guide, scale, bias);
+  AssignNearestBalanced(env, m, who, assigned, dist, count, guide != nullptr ? bias : nullptr);
 
   // 2. Per evader: its cell against its pursuers; edge midpoints as aims.
   const double half = std::max(sc.arena_half_width_m - params.wall_inset_m, 1.0);
