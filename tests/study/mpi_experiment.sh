@@ -92,10 +92,19 @@ mpi -np 3 -x UAVP_CRASH_POINT="3v1_triangle/brnn/seed2/checkpoint.pt:renamed:1" 
 job=$!
 wait "$job"; rc=$?
 [[ $rc -ne 0 ]] || fail "mpirun exited 0 after a rank was killed"
-grep -q "stopped with work items in flight (lost): .*train 3v1_triangle/.* on rank" "$tmp/kill.log" \
-  || fail "rank 0 did not name the lost work: $(cat "$tmp/kill.log")"
+# What was lost is recorded in DIR/.inflight (always) and printed by rank 0 on mpirun's SIGTERM; that line goes
+# through mpirun's output forwarding while it tears the job down, which once (a CI run, two tests side by side)
+# dropped it. So the record is required and the line, when mpirun delivered it, must name the same work.
 [[ ! -f "$tmp/kill/report.md" ]] || fail "a killed study wrote its report"
 [[ -s "$tmp/kill/.inflight" ]] || fail "no in-flight record left behind"
+grep -q "^train 3v1_triangle/brnn/seed2	rank [12]$" "$tmp/kill/.inflight" \
+  || fail "the in-flight record does not name the killed run: $(cat "$tmp/kill/.inflight")"
+if grep -q "stopped with work items in flight (lost)" "$tmp/kill.log"; then
+  grep -q "stopped with work items in flight (lost): .*train 3v1_triangle/brnn/seed2 on rank" "$tmp/kill.log" \
+    || fail "rank 0 named other lost work: $(cat "$tmp/kill.log")"
+else
+  echo "note: mpirun did not forward rank 0's last line (the in-flight record names the work)"
+fi
 "$bin" experiment --no-figures --config "$tmp/exp.yaml" --out "$tmp/kill" > "$tmp/resume.log" 2>&1 || { cat "$tmp/resume.log"; fail "resume"; }
 grep -q "note: the previous launch on $tmp/kill stopped with .* unfinished: train 3v1_triangle" "$tmp/resume.log" \
   || fail "the rerun did not name what was left unfinished: $(cat "$tmp/resume.log")"
