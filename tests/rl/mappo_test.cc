@@ -215,10 +215,13 @@ TEST(MappoTest, ResumeAndThreadCountReproduceTheRun) {
   struct Case {
     std::string algo;
     env::Scenario sc;
+    int noise_hold = 1;
   };
-  for (const Case& c : {Case{"mappo", ShortScenario()}, Case{"mappo_brnn", ShortScenario()}, Case{"mappo_brnn", lossy}}) {
-    const std::string tag = c.algo + (c.sc.comms.enabled ? "_lossy" : "");
-    const TrainConfig cfg = TinyConfig(c.algo);
+  for (const Case& c : {Case{"mappo", ShortScenario()}, Case{"mappo_brnn", ShortScenario()}, Case{"mappo_brnn", lossy},
+                        Case{"mappo_brnn", ShortScenario(), 5}}) {
+    const std::string tag = c.algo + (c.sc.comms.enabled ? "_lossy" : "") + (c.noise_hold > 1 ? "_held" : "");
+    TrainConfig cfg = TinyConfig(c.algo);
+    cfg.ppo.noise_hold = c.noise_hold;  // 5: checkpoints land inside holds, which a resume must continue
     TrainOptions opt;
     opt.episodes = 14;
     opt.seed = 3;
@@ -271,6 +274,88 @@ TEST(MappoTest, ResumeAndThreadCountReproduceTheRun) {
     Train(c.sc, cfg, other);
     EXPECT_NE(PolicyActions(other.out_dir + "/policy.pt", c.sc), PolicyActions(opt.out_dir + "/policy.pt", c.sc)) << tag;
     EXPECT_NE(ReadFile(opt.out_dir + "/config.yaml").find("ppo:"), std::string::npos);
+    if (c.noise_hold > 1) {  // held exploration is another run than fresh draws, and its config says so
+      EXPECT_NE(ReadFile(opt.out_dir + "/config.yaml").find("  noise_hold: 5\n"), std::string::npos);
+      TrainConfig fresh = cfg;
+      fresh.ppo.noise_hold = 1;
+      TrainOptions f = opt;
+      f.out_dir = TempDir("fresh_" + tag);
+      Train(c.sc, fresh, f);
+      EXPECT_NE(ReadFile(f.out_dir + "/metrics.csv"), ReadFile(opt.out_dir + "/metrics.csv")) << tag;
+      EXPECT_EQ(ReadFile(f.out_dir + "/config.yaml").find("noise_hold"), std::string::npos);
+    }
+  }
+}
+
+// ppo.noise_hold = K: each env's exploration draws are held for K decisions and redrawn when its episode
+// ends; the actions stay the Gaussian the learner reports (log-densities of the held draws).
+TEST(MappoTest, NoiseHoldKeepsEachEnvsDrawsForKDecisionsAndRedrawsAtAReset) {
+  const env::Scenario sc = LoadSc("3v1_fan");
+  for (const std::string algo : {"mappo", "mappo_brnn"}) {
+    TrainConfig cfg = DefaultTrainConfig(algo);
+    cfg.num_envs = 2;
+    cfg.ppo.noise_hold = 3;
+    Rng init(3);
+    auto learner = MakeLearner(cfg, sc.num_pursuers, sc.num_evaders, init, {1, 2});
+    const int N = sc.num_pursuers, D = env::ObservationDim(N, sc.num_evaders);
+    const torch::Tensor obs = torch::rand({2, N, D});
+    const torch::Tensor mean = torch::atanh(learner->Act(obs, TrainClock{}, false).actions);
+    std::vector<ActOutput> a;
+    for (int k = 0; k < 4; ++k) a.push_back(learner->Act(obs, TrainClock{}, true));
+    EXPECT_TRUE(torch::equal(a[1].pre_squash, a[0].pre_squash)) << algo;
+    EXPECT_TRUE(torch::equal(a[2].pre_squash, a[0].pre_squash)) << algo;
+    EXPECT_FALSE(torch::equal(a[3].pre_squash[0], a[0].pre_squash[0])) << algo;  // held 3, then redrawn
+    EXPECT_FALSE(torch::equal(a[3].pre_squash[1], a[0].pre_squash[1])) << algo;
+    const torch::Tensor logstd = torch::full({3}, cfg.ppo.init_log_std);
+    EXPECT_TRUE(torch::allclose(a[3].log_prob, SquashedGaussianLogProb(a[3].pre_squash, mean, logstd), 1e-4, 1e-3));
+    // Env 0's episode ends at the step of a[3]: its next decision draws afresh, env 1 keeps a[3]'s draws.
+    const torch::Tensor o = obs.contiguous();
+    std::vector<float> rew(2 * N, 0.0f), term{1.0f, 0.0f};
+    std::vector<uint8_t> trunc{0, 0};
+    const torch::Tensor act = a[3].actions.contiguous();
+    Transitions t;
+    t.n = 2;
+    t.obs = o.data_ptr<float>();
+    t.act = act.data_ptr<float>();
+    t.rew = rew.data();
+    t.next_obs = o.data_ptr<float>();
+    t.terminated = term.data();
+    t.truncated = trunc.data();
+    t.acted = &a[3];
+    learner->Observe(t);
+    // A checkpoint inside the holds (env 0 one decision into a new one, env 1 two): a learner restored from it
+    // continues them (training episodes rarely end on a hold's boundary).
+    std::stringstream bytes;
+    {
+      torch::serialize::OutputArchive ar;
+      learner->Save(ar);
+      ar.save_to(bytes);
+    }
+    Rng init2(5);
+    auto restored = MakeLearner(cfg, sc.num_pursuers, sc.num_evaders, init2, {7, 8});
+    torch::serialize::InputArchive in;
+    in.load_from(bytes);
+    restored->Load(in, "checkpoint");
+    const ActOutput next = learner->Act(obs, TrainClock{}, true);
+    EXPECT_FALSE(torch::equal(next.pre_squash[0], a[3].pre_squash[0])) << algo;
+    EXPECT_TRUE(torch::equal(next.pre_squash[1], a[3].pre_squash[1])) << algo;
+    for (int k = 0; k < 3; ++k) {
+      const ActOutput x = k == 0 ? next : learner->Act(obs, TrainClock{}, true);
+      EXPECT_TRUE(torch::equal(restored->Act(obs, TrainClock{}, true).pre_squash, x.pre_squash)) << algo << " " << k;
+    }
+    // A checkpoint of a run without holds does not resume one with them.
+    TrainConfig plain = cfg;
+    plain.ppo.noise_hold = 1;
+    auto unheld = MakeLearner(plain, sc.num_pursuers, sc.num_evaders, init2, {7, 8});
+    std::stringstream plain_bytes;
+    {
+      torch::serialize::OutputArchive ar;
+      unheld->Save(ar);
+      ar.save_to(plain_bytes);
+    }
+    torch::serialize::InputArchive in2;
+    in2.load_from(plain_bytes);
+    EXPECT_THROW(restored->Load(in2, "checkpoint"), InputError) << algo;
   }
 }
 

@@ -348,6 +348,7 @@ class MappoLearner : public Learner, public PpoUpdater {
     for (size_t b = 0; b < B; ++b) {
       r.term[step * B + b] = t.terminated[b];
       r.trunc[step * B + b] = t.truncated[b] ? 1.0f : 0.0f;
+      if (b < hold_left_.size() && (t.truncated[b] || t.terminated[b] > 0.5f)) hold_left_[b] = 0;  // new episode
       any_trunc = any_trunc || (t.truncated[b] && t.terminated[b] < 0.5f);
       for (size_t i = 0; i < N; ++i) {
         r.alive_next[step * A + b * N + i] = t.next_obs[(b * N + i) * D + kAliveFeature] > 0.5f ? 1.0f : 0.0f;
@@ -768,6 +769,14 @@ class MappoLearner : public Learner, public PpoUpdater {
     checkpoint.write("rollout", ro);
     checkpoint.write("rng_noise", RngToTensor(noise_rng_));
     checkpoint.write("rng_minibatch", RngToTensor(batch_rng_));
+    if (cfg_.ppo.noise_hold > 1) {  // the held draws (absent before the first exploring Act: none held)
+      torch::serialize::OutputArchive held;
+      held.write("eps", torch::from_blob(const_cast<float*>(held_eps_.data()), {int64_t(held_eps_.size())},
+                                         torch::kFloat32).clone());
+      std::vector<int64_t> left(hold_left_.begin(), hold_left_.end());
+      held.write("left", torch::from_blob(left.data(), {int64_t(left.size())}, torch::kInt64).clone());
+      checkpoint.write("noise_hold", held);
+    }
   }
 
   void Load(torch::serialize::InputArchive& checkpoint, const std::string& what) override {
@@ -812,6 +821,24 @@ class MappoLearner : public Learner, public PpoUpdater {
     }
     RngFromTensor(ReadTensor(checkpoint, "rng_noise"), &noise_rng_);
     RngFromTensor(ReadTensor(checkpoint, "rng_minibatch"), &batch_rng_);
+    held_eps_.clear();
+    hold_left_.clear();
+    if (cfg_.ppo.noise_hold > 1) {
+      torch::serialize::InputArchive held;
+      if (!checkpoint.try_read("noise_hold", held))
+        throw InputError(what + ": no noise_hold state (a checkpoint of a run without ppo.noise_hold)");
+      const torch::Tensor e = ReadTensor(held, "eps").to(torch::kFloat32).contiguous();
+      const torch::Tensor l = ReadTensor(held, "left").to(torch::kInt64).contiguous();
+      const int64_t want = int64_t{r.B} * N_ * env::kActionDim;
+      if (!((e.numel() == 0 && l.numel() == 0) || (e.numel() == want && l.numel() == r.B)))
+        throw InputError(what + ": mappo noise_hold: stored for another number of envs or pursuers");
+      for (int64_t b = 0; b < l.numel(); ++b) {
+        const int64_t v = l[b].item<int64_t>();
+        if (v < 0 || v >= cfg_.ppo.noise_hold) throw InputError(what + ": mappo noise_hold: a hold out of range");
+        hold_left_.push_back(static_cast<int>(v));
+      }
+      held_eps_.assign(e.data_ptr<float>(), e.data_ptr<float>() + e.numel());
+    }
   }
 
  private:
@@ -837,7 +864,27 @@ class MappoLearner : public Learner, public PpoUpdater {
       return out;
     }
     std::vector<float> eps(static_cast<size_t>(mean.numel()));
-    for (float& e : eps) e = static_cast<float>(noise_rng_.Normal());
+    const int hold = cfg_.ppo.noise_hold;
+    if (hold <= 1) {
+      for (float& e : eps) e = static_cast<float>(noise_rng_.Normal());
+    } else {
+      // ppo.noise_hold: env b's draws (its slice of the tensor, in order) redrawn when its hold has run out
+      // (or its episode has just started: Observe), else the held ones. The same stream, in env order.
+      const size_t B = static_cast<size_t>(mean.size(0)), per_env = eps.size() / B;
+      if (held_eps_.size() != eps.size()) {  // first use (or another batch of envs): everything fresh
+        held_eps_.assign(eps.size(), 0.0f);
+        hold_left_.assign(B, 0);
+      }
+      for (size_t b = 0; b < B; ++b) {
+        float* h = held_eps_.data() + b * per_env;
+        if (hold_left_[b] <= 0) {
+          for (size_t k = 0; k < per_env; ++k) h[k] = static_cast<float>(noise_rng_.Normal());
+          hold_left_[b] = hold;
+        }
+        --hold_left_[b];
+      }
+      eps = held_eps_;
+    }
     const torch::Tensor u = mean + torch::exp(acting_log_std_) * torch::from_blob(eps.data(), mean.sizes(), torch::kFloat32);
     out.pre_squash = u.contiguous();
     out.actions = torch::tanh(u).contiguous();
@@ -855,6 +902,8 @@ class MappoLearner : public Learner, public PpoUpdater {
   mutable torch::optim::Adam actor_opt_, critic_opt_;  // mutable: Optimizer::save is not const
   ValueNormalizer norm_;
   Rng noise_rng_;  // action sampling
+  std::vector<float> held_eps_;  // ppo.noise_hold > 1: each env's held draws [B, N, 3]
+  std::vector<int> hold_left_;   // ... and the decisions they are held for yet [B] (0: redraw)
   Rng batch_rng_;  // minibatch permutations
   Rollout rollout_;
   std::unique_ptr<ThreadPool> update_pool_;  // two update threads (SetUpdateThreads), or none

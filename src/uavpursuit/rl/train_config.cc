@@ -88,6 +88,7 @@ std::vector<Rule> Rules(const TrainConfig& c) {
       {"ppo.log_std_max", c.ppo.log_std_max, -10, 2, false},
       {"ppo.target_kl", c.ppo.target_kl, 0, 10, false},
       {"ppo.value_warmup_episodes", double(c.ppo.value_warmup_episodes), 0, 1e9, false},
+      {"ppo.noise_hold", double(c.ppo.noise_hold), 1, 1e6, false},
   };
 }
 
@@ -237,6 +238,7 @@ TrainConfig Read(const config::MapReader& m, const std::string& algo_default) {
     c.ppo.log_std_max = pm.Double("log_std_max", c.ppo.log_std_max);
     c.ppo.target_kl = pm.Double("target_kl", c.ppo.target_kl);
     c.ppo.value_warmup_episodes = pm.Int("value_warmup_episodes", c.ppo.value_warmup_episodes);
+    c.ppo.noise_hold = pm.Int("noise_hold", c.ppo.noise_hold);
     pm.CheckNoUnknownKeys();
   }
   if (m.Has("reward")) c.reward = env::ReadRewardConfig(m.Map("reward"));
@@ -457,6 +459,7 @@ std::string TrainConfigToYaml(const TrainConfig& c) {
     if (p.entropy != PpoConfig{}.entropy) os << "  entropy: " << p.entropy << "\n";
     if (p.value_warmup_episodes != PpoConfig{}.value_warmup_episodes)
       os << "  value_warmup_episodes: " << p.value_warmup_episodes << "\n";
+    if (p.noise_hold != PpoConfig{}.noise_hold) os << "  noise_hold: " << p.noise_hold << "\n";
   }
   const env::RewardConfig& r = c.reward;
   os << "reward:\n";

@@ -92,6 +92,14 @@ struct PpoConfig {
   /// and std) frozen, so a policy that starts good (a residual on a strong rule) is not moved by advantages of
   /// an untrained critic. 0: off (every update trains both).
   int value_warmup_episodes = 0;
+  /// Exploration held over time: each env's exploration draws (the standard normals of its pursuers' actions)
+  /// are redrawn every this many decisions and at the start of its episodes, and held in between, so an
+  /// exploring policy keeps a deviation for that long instead of redrawing it every decision (temporally
+  /// correlated exploration, as the pink or held noise of Eberhard et al., ICLR 2023). Each action is still
+  /// its Gaussian given the state, so the log-densities are the policy's; the credit of a held deviation
+  /// goes to the decisions that start it through GAE. 1 (the default): a fresh draw every decision, bit for
+  /// bit the learner without the key.
+  int noise_hold = 1;
 };
 
 /// Start replay (prioritized start sampling, after Jiang et al.'s prioritized level replay, 2021): the reset
