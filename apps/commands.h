@@ -22,6 +22,7 @@ void RegisterDemo(CLI::App& app);
 void RegisterExperiment(CLI::App& app);  // experiment + report
 void RegisterRobustness(CLI::App& app);  // apps/cmd_robustness.cc
 void RegisterTrainEvader(CLI::App& app); // apps/cmd_train_evader.cc
+void RegisterCompare(CLI::App& app);     // apps/cmd_compare.cc
 /// Runs an experiment config into `out` (LibTorch builds); returns the report path. `sets` ("KEY=VALUE") and
 /// `seeds` ("1,2", "" = the file's) change the config as study::ExperimentOverrides describes; `comms` (a
 /// --comms value, "" = none) overrides every scenario's channel and is part of the resolved configuration.

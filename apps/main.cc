@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
   uavpursuit::apps::RegisterExperiment(app);
   uavpursuit::apps::RegisterRobustness(app);
   uavpursuit::apps::RegisterTrainEvader(app);
+  uavpursuit::apps::RegisterCompare(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # eval: JSON fields present; same seed => identical JSON apart from timing, whatever the thread count;
-# other seed => different; --record + plot trajectory produce a PNG; scripts/intercept_bound.py and
+# other seed => different; --record + plot trajectory produce a PNG; --episodes-csv and `compare` of two such
+# files (paired counts, exact McNemar, other starts refused); scripts/intercept_bound.py and
 # scripts/capture_sequence.py on hand-checked tracks.
 set -eu
 bin=$1; src=$2
@@ -55,6 +56,29 @@ wins = [float(r["capture_time_s"]) for r in a if r["success"] == "1"]
 assert len(wins) == j["successes"], (len(wins), j["successes"])
 assert abs(sum(wins) / len(wins) - j["mean_capture_time_s"]) < 1e-6
 PY
+# compare: the two files paired episode by episode; its counts recomputed here from the files.
+"$bin" compare "$tmp/e1.csv" "$tmp/e2.csv" --out "$tmp/cmp.json" > "$tmp/cmp.txt"
+grep -q "exact McNemar p" "$tmp/cmp.txt" || { echo "FAIL: compare printed no McNemar line"; cat "$tmp/cmp.txt"; exit 1; }
+python3 - "$tmp/e1.csv" "$tmp/e2.csv" "$tmp/cmp.json" <<'PY'
+import csv, json, math, sys
+a = [int(r["success"]) for r in csv.DictReader(open(sys.argv[1]))]
+b = [int(r["success"]) for r in csv.DictReader(open(sys.argv[2]))]
+j = json.load(open(sys.argv[3]))
+only_a = sum(x and not y for x, y in zip(a, b)); only_b = sum(y and not x for x, y in zip(a, b))
+assert (j["episodes"], j["a"]["successes"], j["b"]["successes"]) == (40, sum(a), sum(b)), j
+assert (j["only_a"], j["only_b"], j["both_fail"]) == (only_a, only_b, sum(not x and not y for x, y in zip(a, b))), j
+n = only_a + only_b
+p = 1.0 if n == 0 else min(1.0, 2 * sum(math.comb(n, k) for k in range(min(only_a, only_b) + 1)) / 2 ** n)
+assert abs(j["mcnemar_exact_p"] - p) < 1e-12, (j["mcnemar_exact_p"], p)
+PY
+# Files from other starts are refused: one line naming the file, exit 2, no JSON written.
+"$bin" eval --scenario "$sc" --policy intercept --episodes 40 --seed 6 --threads 1 --episodes-csv "$tmp/e3.csv" > /dev/null
+set +e
+"$bin" compare "$tmp/e1.csv" "$tmp/e3.csv" --out "$tmp/bad.json" > /dev/null 2> "$tmp/err.txt"; rc=$?
+set -e
+[[ $rc -eq 2 ]] || { echo "FAIL: compare of other starts exited $rc"; exit 1; }
+grep -q "e3.csv: row 1 .*not the same initial conditions" "$tmp/err.txt" || { echo "FAIL: compare error"; cat "$tmp/err.txt"; exit 1; }
+[[ $(wc -l < "$tmp/err.txt") -eq 1 && ! -e "$tmp/bad.json" ]] || { echo "FAIL: compare error not one line, or JSON written"; exit 1; }
 "$bin" --help | grep -q eval
 "$bin" eval --help | grep -q -- --record-episodes
 # Intercept bound (scripts/intercept_bound.py), a hand-checked case: a pursuer at 100 m/s flies straight at a

@@ -1,0 +1,90 @@
+// `uavpursuit compare`: two methods on the same evaluation episodes, paired (report/paired.h).
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "apps/commands.h"
+#include "uavpursuit/common/atomic_file.h"
+#include "uavpursuit/common/error.h"
+#include "uavpursuit/eval/episodes_csv.h"
+#include "uavpursuit/report/paired.h"
+
+namespace uavpursuit::apps {
+namespace {
+
+struct CompareFlags {
+  std::string a, b, out;
+};
+
+// A number for the JSON (null for NaN, which JSON has not).
+nlohmann::json Num(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
+
+void RunCompare(const CompareFlags& f) {
+  const std::vector<eval::EpisodeResult> a = eval::ReadEpisodesCsv(f.a), b = eval::ReadEpisodesCsv(f.b);
+  const report::PairedComparison c = report::ComparePaired(a, b, f.a, f.b);
+  const double n = static_cast<double>(c.episodes);
+  std::printf("%lld paired episodes (the same initial conditions)\n", static_cast<long long>(c.episodes));
+  const auto line = [&](const char* tag, const std::string& name, int64_t s, const report::Interval& ci) {
+    std::printf("  %s %-40s success %5.1f %% [%.1f, %.1f] (%lld)\n", tag, name.c_str(), 100 * s / n, 100 * ci.lo,
+                100 * ci.hi, static_cast<long long>(s));
+  };
+  line("A", f.a, c.a_successes, c.a_ci);
+  line("B", f.b, c.b_successes, c.b_ci);
+  std::printf("  success A - B                %+.1f points; captured by A only %lld, by B only %lld: exact McNemar p = %.3g\n",
+              100 * (c.a_successes - c.b_successes) / n, static_cast<long long>(c.only_a),
+              static_cast<long long>(c.only_b), c.mcnemar_p);
+  std::printf("  failed by both               %lld (%.1f if the failures were independent)\n",
+              static_cast<long long>(c.both_fail), c.both_fail_if_independent);
+  if (c.capture_diff.n >= 2) {
+    std::printf("  capture time A - B           %+.2f s [%.2f, %.2f] on the %d episodes both capture: paired t p = %.3g\n",
+                c.capture_diff.mean, c.capture_diff.lo, c.capture_diff.hi, c.capture_diff.n, c.capture_p);
+  } else {
+    std::printf("  capture time A - B           n/a (%d episodes captured by both)\n", c.capture_diff.n);
+  }
+  if (!f.out.empty()) {
+    nlohmann::json j;
+    j["a"] = {{"file", f.a}, {"successes", c.a_successes}, {"success_rate", c.a_successes / n},
+              {"success_ci95", {c.a_ci.lo, c.a_ci.hi}}};
+    j["b"] = {{"file", f.b}, {"successes", c.b_successes}, {"success_rate", c.b_successes / n},
+              {"success_ci95", {c.b_ci.lo, c.b_ci.hi}}};
+    j["episodes"] = c.episodes;
+    j["success_difference"] = (c.a_successes - c.b_successes) / n;
+    j["only_a"] = c.only_a;
+    j["only_b"] = c.only_b;
+    j["both_fail"] = c.both_fail;
+    j["both_fail_if_independent"] = c.both_fail_if_independent;
+    j["mcnemar_exact_p"] = c.mcnemar_p;
+    j["capture_time_difference_s"] = {{"mean", Num(c.capture_diff.mean)},
+                                      {"ci95", {Num(c.capture_diff.lo), Num(c.capture_diff.hi)}},
+                                      {"pairs", c.capture_diff.n},
+                                      {"paired_t_p", Num(c.capture_p)}};
+    WriteFileAtomic(f.out, j.dump(2) + "\n");
+    std::printf("wrote %s\n", f.out.c_str());
+  }
+}
+
+}  // namespace
+
+void RegisterCompare(CLI::App& app) {
+  auto f = std::make_shared<CompareFlags>();
+  CLI::App* c = app.add_subcommand(
+      "compare",
+      "Compare two methods on the same evaluation episodes, paired by initial condition: each one's success rate\n"
+      "(Wilson 95 %), the episodes only one of them captures and the exact McNemar test on them, the episodes both\n"
+      "fail against the count if their failures were independent, and the capture-time difference on the episodes\n"
+      "both capture (t-interval, paired t-test). Inputs: per-episode files of `eval --episodes-csv` run with the\n"
+      "same --scenario, --episodes and --seed, or an experiment's eval/<scenario>/<method>/seed<s>.episodes.csv.\n"
+      "  uavpursuit eval --scenario scenarios/hard/8v3.yaml --policy R/policy.pt --seed 777 --episodes-csv a.csv\n"
+      "  uavpursuit eval --scenario scenarios/hard/8v3.yaml --policy voronoi --seed 777 --episodes-csv b.csv\n"
+      "  uavpursuit compare a.csv b.csv --out ab.json");
+  c->add_option("A", f->a, "Per-episode results of method A (episodes.csv)")->required()->check(kNotEmpty);
+  c->add_option("B", f->b, "Per-episode results of method B, from the same initial conditions")
+      ->required()
+      ->check(kNotEmpty);
+  c->add_option("--out", f->out, "Also write the comparison as JSON here")->check(kNotEmpty);
+  c->callback([f] { RunCompare(*f); });
+}
+
+}  // namespace uavpursuit::apps
