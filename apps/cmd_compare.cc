@@ -1,4 +1,4 @@
-// `uavpursuit compare`: two methods on the same evaluation episodes, paired (report/paired.h).
+// `uavpursuit compare`: two methods on the same evaluation episodes, paired (eval/paired.h).
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -9,7 +9,7 @@
 #include "uavpursuit/common/atomic_file.h"
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/eval/episodes_csv.h"
-#include "uavpursuit/report/paired.h"
+#include "uavpursuit/eval/paired.h"
 
 namespace uavpursuit::apps {
 namespace {
@@ -22,8 +22,8 @@ struct CompareFlags {
 nlohmann::json Num(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
 
 void RunCompare(const CompareFlags& f) {
-  const std::vector<eval::EpisodeResult> a = eval::ReadEpisodesCsv(f.a), b = eval::ReadEpisodesCsv(f.b);
-  const report::PairedComparison c = report::ComparePaired(a, b, f.a, f.b);
+  const std::vector<eval::EpisodeResult> a = eval::ReadVerifiedEpisodesCsv(f.a), b = eval::ReadVerifiedEpisodesCsv(f.b);
+  const eval::PairedComparison c = eval::ComparePaired(a, b, f.a, f.b);
   const double n = static_cast<double>(c.episodes);
   std::printf("%lld paired episodes (the same initial conditions)\n", static_cast<long long>(c.episodes));
   const auto line = [&](const char* tag, const std::string& name, int64_t s, const report::Interval& ci) {
@@ -75,7 +75,9 @@ void RegisterCompare(CLI::App& app) {
       "(Wilson 95 %), the episodes only one of them captures and the exact McNemar test on them, the episodes both\n"
       "fail against the count if their failures were independent, and the capture-time difference on the episodes\n"
       "both capture (t-interval, paired t-test). Inputs: per-episode files of `eval --episodes-csv` run with the\n"
-      "same --scenario, --episodes and --seed, or an experiment's eval/<scenario>/<method>/seed<s>.episodes.csv.\n"
+      "same --scenario, --episodes and --seed, or an experiment's eval/<scenario>/<method>/seed<s>.episodes.csv;\n"
+      "each verified against the SHA-256 recorded beside it. The files name their episodes' start seeds, which\n"
+      "must agree, but not their scenario: pairing evaluations of two scenarios is not detected.\n"
       "  uavpursuit eval --scenario scenarios/hard/8v3.yaml --policy R/policy.pt --seed 777 --episodes-csv a.csv\n"
       "  uavpursuit eval --scenario scenarios/hard/8v3.yaml --policy voronoi --seed 777 --episodes-csv b.csv\n"
       "  uavpursuit compare a.csv b.csv --out ab.json");

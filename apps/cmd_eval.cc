@@ -77,8 +77,9 @@ void RunEval(const EvalFlags& f) {
     std::printf("wrote %s\n", f.out.c_str());
   }
   if (!f.episodes_csv.empty()) {
-    eval::WriteEpisodesCsv(f.episodes_csv, run.episodes);
-    std::printf("wrote %s (%d episodes)\n", f.episodes_csv.c_str(), s.episodes);
+    eval::WriteEpisodesCsvWithChecksum(f.episodes_csv, run.episodes);
+    std::printf("wrote %s (%d episodes; its SHA-256 in %s)\n", f.episodes_csv.c_str(), s.episodes,
+                eval::EpisodesChecksumPath(f.episodes_csv).c_str());
   }
   if (!f.record.empty()) {
     eval::WriteTrajectoryCsv(f.record, sc, run.trajectory);
@@ -111,7 +112,8 @@ void RegisterEval(CLI::App& app) {
   c->add_option("--episodes-csv", f->episodes_csv,
                 "Write every episode's result to this CSV (episode, seed, outcome, success, capture_time_s,\n"
                 "collisions, crashes, team_reward; an experiment's eval/<scenario>/<method>/seedN.episodes.csv\n"
-                "format): the same --seed gives every method the same starts, so two files pair by episode")
+                "format, with its SHA-256 beside it in PATH.sha256.json): the same --seed gives every method the\n"
+                "same starts, so two files pair by episode (`uavpursuit compare A B`)")
       ->check(kNotEmpty);
   c->add_option("--threads", f->threads, "Worker threads (0 = all cores); results do not depend on it")
       ->capture_default_str();

@@ -70,14 +70,28 @@ assert (j["only_a"], j["only_b"], j["both_fail"]) == (only_a, only_b, sum(not x 
 n = only_a + only_b
 p = 1.0 if n == 0 else min(1.0, 2 * sum(math.comb(n, k) for k in range(min(only_a, only_b) + 1)) / 2 ** n)
 assert abs(j["mcnemar_exact_p"] - p) < 1e-12, (j["mcnemar_exact_p"], p)
+assert only_a + only_b >= 1, "the test needs discordant episodes (the heuristic captures ~75 %, intercept ~100 %)"
+ta = [float(r["capture_time_s"]) for r in csv.DictReader(open(sys.argv[1]))]
+tb = [float(r["capture_time_s"]) for r in csv.DictReader(open(sys.argv[2]))]
+d = [x - y for x, y, s, u in zip(ta, tb, a, b) if s and u]
+ct = j["capture_time_difference_s"]
+assert ct["pairs"] == len(d) >= 2 and abs(ct["mean"] - sum(d) / len(d)) < 1e-9, (ct, len(d))
+assert ct["ci95"][0] < ct["mean"] < ct["ci95"][1] and 0 <= ct["paired_t_p"] <= 1, ct
 PY
+# A file changed after it was written is detected (its SHA-256 beside it), not compared.
+[[ -f "$tmp/e2.csv.sha256.json" ]] || { echo "FAIL: eval --episodes-csv wrote no checksum"; exit 1; }
+echo >> "$tmp/e2.csv"   # an empty line: the parser skips it, the checksum does not
+set +e
+"$bin" compare "$tmp/e1.csv" "$tmp/e2.csv" > /dev/null 2> "$tmp/err.txt"; rc=$?
+set -e
+[[ $rc -eq 2 ]] && grep -q "e2.csv: corrupted evaluation" "$tmp/err.txt" || { echo "FAIL: corrupted file compared ($rc)"; cat "$tmp/err.txt"; exit 1; }
 # Files from other starts are refused: one line naming the file, exit 2, no JSON written.
 "$bin" eval --scenario "$sc" --policy intercept --episodes 40 --seed 6 --threads 1 --episodes-csv "$tmp/e3.csv" > /dev/null
 set +e
 "$bin" compare "$tmp/e1.csv" "$tmp/e3.csv" --out "$tmp/bad.json" > /dev/null 2> "$tmp/err.txt"; rc=$?
 set -e
 [[ $rc -eq 2 ]] || { echo "FAIL: compare of other starts exited $rc"; exit 1; }
-grep -q "e3.csv: row 1 .*not the same initial conditions" "$tmp/err.txt" || { echo "FAIL: compare error"; cat "$tmp/err.txt"; exit 1; }
+grep -q "e3.csv: episode row 1 .*not the same initial conditions" "$tmp/err.txt" || { echo "FAIL: compare error"; cat "$tmp/err.txt"; exit 1; }
 [[ $(wc -l < "$tmp/err.txt") -eq 1 && ! -e "$tmp/bad.json" ]] || { echo "FAIL: compare error not one line, or JSON written"; exit 1; }
 "$bin" --help | grep -q eval
 "$bin" eval --help | grep -q -- --record-episodes

@@ -374,5 +374,28 @@ TEST(WelchTTestTest, Edges) {
   EXPECT_NEAR(identical.p_value, 1.0, 1e-14);
 }
 
+// ---------------------------------------------------------------- one-sample (paired) t-test
+
+TEST(OneSampleTTestTest, OneToFour) {
+  // mean 2.5, s = sqrt(5/3), t = 2.5 / (s / 2) = 3.8730; dof 3, whose CDF is closed-form:
+  // F(t) = 1/2 + (x / (1 + x^2) + atan(x)) / pi with x = t / sqrt(3), p = 2 (1 - F(t)).
+  const TestResult r = OneSampleTTest({1, 2, 3, 4});
+  EXPECT_NEAR(r.statistic, 3.872983346207417, 1e-12);
+  EXPECT_NEAR(r.p_value, 0.030466291662170963, 1e-12);
+  EXPECT_NEAR(r.effect_size, 1.9364916731037085, 1e-12);
+  const TestResult neg = OneSampleTTest({-1, -2, -3, -4});  // two-sided: the same p
+  EXPECT_NEAR(neg.statistic, -r.statistic, 1e-12);
+  EXPECT_NEAR(neg.p_value, r.p_value, 1e-15);
+}
+
+TEST(OneSampleTTestTest, DegenerateSamples) {
+  EXPECT_TRUE(std::isnan(OneSampleTTest({}).p_value));
+  EXPECT_TRUE(std::isnan(OneSampleTTest({3}).p_value));
+  EXPECT_DOUBLE_EQ(OneSampleTTest({0, 0, 0}).p_value, 1.0);
+  const TestResult c = OneSampleTTest({2, 2});
+  EXPECT_DOUBLE_EQ(c.p_value, 0.0);
+  EXPECT_TRUE(std::isinf(c.statistic) && c.statistic > 0);
+}
+
 }  // namespace
 }  // namespace uavpursuit::report

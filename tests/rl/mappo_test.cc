@@ -323,8 +323,8 @@ TEST(MappoTest, NoiseHoldKeepsEachEnvsDrawsForKDecisionsAndRedrawsAtAReset) {
     t.truncated = trunc.data();
     t.acted = &a[3];
     learner->Observe(t);
-    // A checkpoint inside the holds (env 0 one decision into a new one, env 1 two): a learner restored from it
-    // continues them (training episodes rarely end on a hold's boundary).
+    // A checkpoint inside the holds (env 0 about to draw afresh, env 1 one decision into its hold): a learner
+    // restored from it continues them (training episodes rarely end on a hold's boundary).
     std::stringstream bytes;
     {
       torch::serialize::OutputArchive ar;

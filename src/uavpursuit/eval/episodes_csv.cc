@@ -5,6 +5,8 @@
 
 #include "uavpursuit/common/atomic_file.h"
 #include "uavpursuit/common/error.h"
+#include "uavpursuit/common/integrity.h"
+#include "uavpursuit/common/json_file.h"
 
 namespace uavpursuit::eval {
 
@@ -69,6 +71,29 @@ std::vector<EpisodeResult> ReadEpisodesCsv(const std::string& path) {
     }
   }
   return out;
+}
+
+std::string EpisodesChecksumPath(const std::string& episodes_csv) { return episodes_csv + ".sha256.json"; }
+
+void WriteEpisodesCsvWithChecksum(const std::string& path, const std::vector<EpisodeResult>& episodes) {
+  const std::string text = EpisodesCsvText(episodes);
+  WriteChecksummedJsonFile(EpisodesChecksumPath(path), {{"episodes_csv_sha256", Sha256Hex(text)}});
+  WriteFileAtomic(path, text);
+}
+
+std::vector<EpisodeResult> ReadVerifiedEpisodesCsv(const std::string& path) {
+  const std::string sum_path = EpisodesChecksumPath(path);
+  if (PathExists(sum_path)) {
+    const nlohmann::json sum = ReadJsonFile(sum_path);
+    if (!sum.is_object() || !sum.contains("episodes_csv_sha256") || !sum["episodes_csv_sha256"].is_string())
+      throw InputError(sum_path + ": episodes_csv_sha256: must be the SHA-256 of " + path);
+    if (sum["episodes_csv_sha256"].get<std::string>() != Sha256OfFile(path))
+      throw InputError(path + ": corrupted evaluation (its SHA-256 differs from the one " + sum_path +
+                       " records); delete both to evaluate again");
+  } else {
+    WarnIntegrity(path + ": evaluation has no checksum (written before checksums were recorded); read unverified");
+  }
+  return ReadEpisodesCsv(path);
 }
 
 }  // namespace uavpursuit::eval

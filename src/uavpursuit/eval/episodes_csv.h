@@ -15,4 +15,14 @@ std::string EpisodesCsvText(const std::vector<EpisodeResult>& episodes);
 /// Reads a file written by WriteEpisodesCsv; InputError "<path>:<line>: <rule>" on anything else.
 std::vector<EpisodeResult> ReadEpisodesCsv(const std::string& path);
 
+/// Beside an `.episodes.csv`: the checksummed JSON recording its SHA-256 ("episodes_csv_sha256").
+std::string EpisodesChecksumPath(const std::string& episodes_csv);
+/// WriteEpisodesCsv with its checksum (EpisodesChecksumPath) written first, so a crash between the two leaves
+/// no episodes file (an experiment evaluates it again) and a file changed since is detected when read back.
+void WriteEpisodesCsvWithChecksum(const std::string& path, const std::vector<EpisodeResult>& episodes);
+/// ReadEpisodesCsv verified against the checksum beside it: InputError "<path>: corrupted evaluation ..." on a
+/// mismatch (or a damaged checksum file); a file without one (written before checksums were recorded) is read
+/// with one integrity warning.
+std::vector<EpisodeResult> ReadVerifiedEpisodesCsv(const std::string& path);
+
 }  // namespace uavpursuit::eval

@@ -274,4 +274,18 @@ TestResult WelchTTest(const std::vector<double>& a, const std::vector<double>& b
   return {t, p, d};
 }
 
+TestResult OneSampleTTest(const std::vector<double>& d) {
+  if (d.size() < 2) return {kNaN, kNaN, kNaN};
+  const double n = static_cast<double>(d.size());
+  const auto [mean, ssd] = MeanAndSsd(d);
+  const double sd = std::sqrt(ssd / (n - 1.0));
+  const double dz = mean / sd;
+  if (sd == 0.0) {
+    if (mean == 0.0) return {0.0, 1.0, kNaN};
+    return {mean > 0.0 ? kInf : -kInf, 0.0, dz};
+  }
+  const double t = mean / (sd / std::sqrt(n));
+  return {t, std::min(1.0, 2.0 * StudentTCdf(-std::fabs(t), n - 1.0)), dz};
+}
+
 }  // namespace uavpursuit::report

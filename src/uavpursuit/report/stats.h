@@ -106,4 +106,10 @@ TestResult MannWhitneyU(const std::vector<double>& a, const std::vector<double>&
 /// NaN when that is 0). All NaN unless both samples have at least 2 values.
 TestResult WelchTTest(const std::vector<double>& a, const std::vector<double>& b);
 
+/// One-sample t-test of mean(d) = 0, e.g. on paired differences d_i = a_i - b_i (the paired t-test).
+/// statistic: t = mean / (s / sqrt(n)); p_value: two-sided, Student t with n - 1 degrees of freedom (if s is
+/// 0: p = 1 for a zero mean, 0 otherwise); effect_size: mean / s (Cohen's d_z, +-inf or NaN when s is 0).
+/// All NaN under 2 values.
+TestResult OneSampleTTest(const std::vector<double>& d);
+
 }  // namespace uavpursuit::report

@@ -831,10 +831,15 @@ class MappoLearner : public Learner, public PpoUpdater {
       const torch::Tensor l = ReadTensor(held, "left").to(torch::kInt64).contiguous();
       const int64_t want = int64_t{r.B} * N_ * env::kActionDim;
       if (!((e.numel() == 0 && l.numel() == 0) || (e.numel() == want && l.numel() == r.B)))
-        throw InputError(what + ": mappo noise_hold: stored for another number of envs or pursuers");
+        throw InputError(what + ": mappo noise_hold: " + std::to_string(e.numel()) + " draws and " +
+                         std::to_string(l.numel()) + " holds, where this run's " + std::to_string(r.B) + " envs of " +
+                         std::to_string(N_) + " pursuers hold " + std::to_string(want) + " and " +
+                         std::to_string(r.B) + " (or none)");
       for (int64_t b = 0; b < l.numel(); ++b) {
         const int64_t v = l[b].item<int64_t>();
-        if (v < 0 || v >= cfg_.ppo.noise_hold) throw InputError(what + ": mappo noise_hold: a hold out of range");
+        if (v < 0 || v >= cfg_.ppo.noise_hold)
+          throw InputError(what + ": mappo noise_hold.left[" + std::to_string(b) + "] = " + std::to_string(v) +
+                           ": must be in [0, ppo.noise_hold - 1 = " + std::to_string(cfg_.ppo.noise_hold - 1) + "]");
         hold_left_.push_back(static_cast<int>(v));
       }
       held_eps_.assign(e.data_ptr<float>(), e.data_ptr<float>() + e.numel());

@@ -95,10 +95,10 @@ struct PpoConfig {
   /// Exploration held over time: each env's exploration draws (the standard normals of its pursuers' actions)
   /// are redrawn every this many decisions and at the start of its episodes, and held in between, so an
   /// exploring policy keeps a deviation for that long instead of redrawing it every decision (temporally
-  /// correlated exploration, as the pink or held noise of Eberhard et al., ICLR 2023). Each action is still
-  /// its Gaussian given the state, so the log-densities are the policy's; the credit of a held deviation
-  /// goes to the decisions that start it through GAE. 1 (the default): a fresh draw every decision, bit for
-  /// bit the learner without the key.
+  /// correlated exploration, as the pink or held noise of Eberhard et al., ICLR 2023, there off-policy). Each
+  /// draw is marginally the policy's Gaussian and the log-densities are those of pi(a | s), but a held draw
+  /// is not independent of the state it led to, so PPO's estimates are biased: a heuristic (docs/design.md
+  /// "MAPPO"). 1 (the default): a fresh draw every decision, bit for bit the learner without the key.
   int noise_hold = 1;
 };
 

@@ -910,9 +910,7 @@ void RunEvalItem(const ExperimentConfig& cfg, const ExperimentOptions& opt, cons
   eval::WriteTrajectoryCsv(EvalPath(dir, key, m.name, item.seed, ".trajectory.csv"), sc, run.trajectory);
   // Its checksum first (a crash between the two leaves no episodes file: evaluated again), then the file,
   // last: its presence marks the evaluation done. The report verifies one against the other.
-  const std::string text = eval::EpisodesCsvText(run.episodes);
-  WriteChecksummedJsonFile(EpisodesChecksumPath(episodes_csv), {{"episodes_csv_sha256", Sha256Hex(text)}});
-  WriteFileAtomic(episodes_csv, text);
+  eval::WriteEpisodesCsvWithChecksum(episodes_csv, run.episodes);
 }
 
 StudyProgressTracker::StudyProgressTracker(const ExperimentConfig& cfg, const std::vector<WorkItem>& items,

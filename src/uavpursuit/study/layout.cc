@@ -27,7 +27,6 @@ bool IsFolderName(const std::string& name) {
   return true;
 }
 
-std::string EpisodesChecksumPath(const std::string& episodes_csv) { return episodes_csv + ".sha256.json"; }
 
 std::string RunDir(const std::string& dir, const std::string& scenario, const std::string& method, int seed) {
   return dir + "/runs/" + scenario + "/" + method + "/seed" + std::to_string(seed);

@@ -60,9 +60,6 @@ inline constexpr const char* kFolderNameRule =
 /// Paths inside a study directory.
 std::string EvalPath(const std::string& dir, const std::string& scenario, const std::string& method, int seed,
                      const std::string& suffix);
-/// Beside an evaluation's `.episodes.csv`: the checksummed JSON recording its SHA-256 ("episodes_csv_sha256"),
-/// written just before it; the report verifies the file against it.
-std::string EpisodesChecksumPath(const std::string& episodes_csv);
 
 /// The evaluation key of transfer target `target` of `scenario`: "<scenario>/transfer/<target>", used in
 /// place of the scenario name in EvalPath.

@@ -66,18 +66,7 @@ MethodData Collect(const std::string& dir, const std::string& scenario, const St
     if (!PathExists(path)) continue;
     // Verified against the SHA-256 its evaluation recorded beside it; a study from before that is read with
     // one warning per file.
-    const std::string sum_path = EpisodesChecksumPath(path);
-    if (PathExists(sum_path)) {
-      const nlohmann::json sum = ReadJsonFile(sum_path);
-      if (!sum.is_object() || !sum.contains("episodes_csv_sha256") || !sum["episodes_csv_sha256"].is_string())
-        throw InputError(sum_path + ": episodes_csv_sha256: must be the SHA-256 of " + path);
-      if (sum["episodes_csv_sha256"].get<std::string>() != Sha256OfFile(path))
-        throw InputError(path + ": corrupted evaluation (its SHA-256 differs from the one " + sum_path +
-                         " records); delete both to evaluate again");
-    } else {
-      WarnIntegrity(path + ": evaluation has no checksum (written before checksums were recorded); read unverified");
-    }
-    const auto eps = eval::ReadEpisodesCsv(path);
+    const auto eps = eval::ReadVerifiedEpisodesCsv(path);
     if (eps.empty()) continue;
     d.seeds_found.push_back(seed);
     int succ = 0;

@@ -11,12 +11,12 @@
 #include "uavpursuit/eval/evaluator.h"
 #include "uavpursuit/report/stats.h"
 
-namespace uavpursuit::report {
+namespace uavpursuit::eval {
 
 struct PairedComparison {
   int64_t episodes = 0;
   int64_t a_successes = 0, b_successes = 0;
-  Interval a_ci{0, 0}, b_ci{0, 0};  ///< Wilson 95 %
+  report::Interval a_ci{0, 0}, b_ci{0, 0};  ///< Wilson 95 %
   /// The discordant episodes (captured by one method only) and the episodes both fail, with the count
   /// expected if the two methods' failures were independent (fails_a x fails_b / episodes).
   int64_t only_a = 0, only_b = 0, both_fail = 0;
@@ -24,17 +24,18 @@ struct PairedComparison {
   /// Exact McNemar test: two-sided binomial p of min(only_a, only_b) among the discordant at 1/2 (1 if none).
   double mcnemar_p = 1;
   /// Capture time a - b over the episodes both capture: mean with its 95 % t-interval (NaN if none) and the
-  /// paired t-test's two-sided p (NaN under 2 pairs; 1 or 0 when every difference is equal).
-  MeanCi capture_diff{0, 0, 0, 0};
+  /// paired t-test's two-sided p (report::OneSampleTTest of the differences: NaN under 2 pairs).
+  report::MeanCi capture_diff{0, 0, 0, 0};
   double capture_p = 1;
 };
 
 /// Exact two-sided McNemar p for `only_a` and `only_b` discordant pairs: min(1, 2 P(X <= min)), X ~ Bin(n, 1/2).
 double McNemarExactP(int64_t only_a, int64_t only_b);
 
-/// Compares `a` and `b` episode by episode. InputError "<b_name>: <rule>" unless both hold the same episodes
-/// in the same order from the same initial conditions (episode index and start seed of every row).
-PairedComparison ComparePaired(const std::vector<eval::EpisodeResult>& a, const std::vector<eval::EpisodeResult>& b,
+/// Compares `a` and `b` episode by episode. InputError naming a file and the rule unless both hold episodes
+/// (`a` at least one) in the same order from the same start seeds (episode index and start seed of every
+/// row). The files do not record their scenario: evaluations of two scenarios with one --seed pair unnoticed.
+PairedComparison ComparePaired(const std::vector<EpisodeResult>& a, const std::vector<EpisodeResult>& b,
                                const std::string& a_name, const std::string& b_name);
 
-}  // namespace uavpursuit::report
+}  // namespace uavpursuit::eval

@@ -1,5 +1,5 @@
-// Tests for the paired comparison of two methods' evaluation episodes (report/paired.h).
-#include "uavpursuit/report/paired.h"
+// Tests for the paired comparison of two methods' evaluation episodes (eval/paired.h).
+#include "uavpursuit/eval/paired.h"
 
 #include <gtest/gtest.h>
 
@@ -9,13 +9,13 @@
 
 #include "uavpursuit/common/error.h"
 
-namespace uavpursuit::report {
+namespace uavpursuit::eval {
 namespace {
 
-std::vector<eval::EpisodeResult> Episodes(const std::vector<double>& capture_times) {  // NaN: a timeout
-  std::vector<eval::EpisodeResult> out;
+std::vector<EpisodeResult> Episodes(const std::vector<double>& capture_times) {  // NaN: a timeout
+  std::vector<EpisodeResult> out;
   for (size_t i = 0; i < capture_times.size(); ++i) {
-    eval::EpisodeResult r;
+    EpisodeResult r;
     r.episode = static_cast<int>(i);
     r.seed = 1000 + i;
     r.stats.outcome = std::isnan(capture_times[i]) ? env::Outcome::kTimeout : env::Outcome::kSuccess;
@@ -56,7 +56,7 @@ TEST(PairedComparisonTest, CountsAndCaptureTimesOfAHandExample) {
   EXPECT_NEAR(c.capture_p, 0.20483276469913347, 1e-12);
   EXPECT_LT(c.capture_diff.lo, -1.5);
   EXPECT_GT(c.capture_diff.hi, -1.5);
-  EXPECT_NEAR(c.a_ci.lo, WilsonInterval(4, 6).lo, 1e-15);
+  EXPECT_NEAR(c.a_ci.lo, report::WilsonInterval(4, 6).lo, 1e-15);
   // A against itself: nothing discordant, no capture-time difference.
   const PairedComparison self = ComparePaired(a, a, "a.csv", "a.csv");
   EXPECT_EQ(self.only_a + self.only_b, 0);
@@ -74,7 +74,7 @@ TEST(PairedComparisonTest, RefusesEpisodesFromOtherStarts) {
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
     const std::string m = e.what();
-    EXPECT_EQ(m.rfind("b.csv: row 3 ", 0), 0u) << m;
+    EXPECT_EQ(m.rfind("b.csv: episode row 3 ", 0), 0u) << m;
     EXPECT_NE(m.find("not the same initial conditions"), std::string::npos) << m;
   }
   EXPECT_THROW(ComparePaired(a, Episodes({10, 20}), "a.csv", "b.csv"), InputError);
@@ -82,4 +82,4 @@ TEST(PairedComparisonTest, RefusesEpisodesFromOtherStarts) {
 }
 
 }  // namespace
-}  // namespace uavpursuit::report
+}  // namespace uavpursuit::eval

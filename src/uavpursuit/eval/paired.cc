@@ -1,14 +1,13 @@
-#include "uavpursuit/report/paired.h"
+#include "uavpursuit/eval/paired.h"
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 
 #include <boost/math/distributions/binomial.hpp>
 
 #include "uavpursuit/common/error.h"
 
-namespace uavpursuit::report {
+namespace uavpursuit::eval {
 
 double McNemarExactP(int64_t only_a, int64_t only_b) {
   const int64_t n = only_a + only_b;
@@ -17,7 +16,7 @@ double McNemarExactP(int64_t only_a, int64_t only_b) {
   return std::min(1.0, 2 * boost::math::cdf(bin, static_cast<double>(std::min(only_a, only_b))));
 }
 
-PairedComparison ComparePaired(const std::vector<eval::EpisodeResult>& a, const std::vector<eval::EpisodeResult>& b,
+PairedComparison ComparePaired(const std::vector<EpisodeResult>& a, const std::vector<EpisodeResult>& b,
                                const std::string& a_name, const std::string& b_name) {
   if (a.size() != b.size()) {
     throw InputError(b_name + ": " + std::to_string(b.size()) + " episodes against " + std::to_string(a.size()) +
@@ -29,7 +28,7 @@ PairedComparison ComparePaired(const std::vector<eval::EpisodeResult>& a, const 
   std::vector<double> diffs;
   for (size_t i = 0; i < a.size(); ++i) {
     if (a[i].episode != b[i].episode || a[i].seed != b[i].seed) {
-      throw InputError(b_name + ": row " + std::to_string(i + 1) + " is episode " + std::to_string(b[i].episode) +
+      throw InputError(b_name + ": episode row " + std::to_string(i + 1) + " is episode " + std::to_string(b[i].episode) +
                        " from start seed " + std::to_string(b[i].seed) + ", " + a_name + "'s is episode " +
                        std::to_string(a[i].episode) + " from " + std::to_string(a[i].seed) +
                        ": not the same initial conditions (evaluate both with the same --scenario and --seed)");
@@ -42,28 +41,14 @@ PairedComparison ComparePaired(const std::vector<eval::EpisodeResult>& a, const 
     c.both_fail += !sa && !sb;
     if (sa && sb) diffs.push_back(a[i].stats.capture_time_s - b[i].stats.capture_time_s);
   }
-  c.a_ci = WilsonInterval(c.a_successes, c.episodes);
-  c.b_ci = WilsonInterval(c.b_successes, c.episodes);
+  c.a_ci = report::WilsonInterval(c.a_successes, c.episodes);
+  c.b_ci = report::WilsonInterval(c.b_successes, c.episodes);
   c.both_fail_if_independent =
       static_cast<double>(c.episodes - c.a_successes) * static_cast<double>(c.episodes - c.b_successes) / c.episodes;
   c.mcnemar_p = McNemarExactP(c.only_a, c.only_b);
-  c.capture_diff = MeanWithTInterval(diffs);
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  if (diffs.size() < 2) {
-    c.capture_p = nan;
-  } else {
-    double ss = 0;
-    for (double d : diffs) ss += (d - c.capture_diff.mean) * (d - c.capture_diff.mean);
-    const double n = static_cast<double>(diffs.size());
-    const double se = std::sqrt(ss / (n - 1) / n);
-    if (se == 0) {
-      c.capture_p = c.capture_diff.mean == 0 ? 1 : 0;
-    } else {
-      const double t = c.capture_diff.mean / se;
-      c.capture_p = std::min(1.0, 2 * StudentTCdf(-std::fabs(t), n - 1));
-    }
-  }
+  c.capture_diff = report::MeanWithTInterval(diffs);
+  c.capture_p = report::OneSampleTTest(diffs).p_value;
   return c;
 }
 
-}  // namespace uavpursuit::report
+}  // namespace uavpursuit::eval
