@@ -26,7 +26,7 @@ parallel_runs: 2
 YAML
 "$bin" experiment --config "$tmp/exp.yaml" --out "$tmp/a" > "$tmp/a.log" 2>&1 || { cat "$tmp/a.log"; fail "experiment"; }
 r="$tmp/a/report.md"
-for want in "## 3v1_triangle" "| brnn | 2 |" "| maddpg | 2 |" "| heuristic | 1 |" "Significance" "Fisher p" \
+for want in "## 3v1_triangle" "| brnn | 2 |" "| maddpg | 2 |" "| heuristic | 1 |" "Significance" "Fisher p" "McNemar p (paired)" \
             "Mann-Whitney p" "capture Welch p (seeds)" "paired Δ s" "_curves.png" "brnn trajectory" "heuristic trajectory" "paper %" \
             "Policy selection" "| maddpg | 2 | 2 |" "Training runs" "| brnn | 1 | 12 |" "| lead | 1 |" "lead trajectory"; do
   grep -qF "$want" "$r" || fail "report lacks '$want'"
@@ -42,6 +42,24 @@ base=$(cut -d, -f1,2 "$tmp/a/eval/3v1_triangle/heuristic/seed0.episodes.csv" | m
 for m in brnn/seed1 brnn/seed2 maddpg/seed1 lead/seed0; do
   [[ "$(cut -d, -f1,2 "$tmp/a/eval/3v1_triangle/$m.episodes.csv" | md5sum)" == "$base" ]] || fail "$m evaluated on other initial conditions"
 done
+# The paired McNemar cell of the reference (brnn) against lead: its counts from the episode files, each of
+# brnn's seeds against lead's one evaluation of the same starts.
+python3 - "$tmp/a/eval/3v1_triangle" "$r" <<'PY' || fail "McNemar cell"
+import csv, re, sys
+d, report = sys.argv[1], open(sys.argv[2]).read()
+ok = lambda f: [r["success"] == "1" for r in csv.DictReader(open(f"{d}/{f}.episodes.csv"))]
+lead = ok("lead/seed0")
+only_ref = only_lead = 0
+for s in ("brnn/seed1", "brnn/seed2"):
+    for x, y in zip(ok(s), lead):
+        only_ref += x and not y
+        only_lead += y and not x
+rows = [l for l in report.splitlines() if l.startswith("| lead |") and len(l.split("|")) == 13]
+assert len(rows) == 1, rows
+cell = rows[0].split("|")[4].strip()
+want = f"({only_ref} / {only_lead})" if only_ref + only_lead else "n/a (0 / 0)"
+assert cell.endswith(want), (cell, want)
+PY
 # Every run records the binary that trained it (done.json and the report).
 rev=$("$bin" --version | awk '{print $2}')
 [[ -n "$rev" ]] && grep -qF "\"$rev\"" "$tmp/a/runs/3v1_triangle/brnn/seed1/done.json" || fail "done.json lacks revision $rev"

@@ -14,6 +14,7 @@
 #include "uavpursuit/common/json_file.h"
 #include "uavpursuit/config/yaml_reader.h"
 #include "uavpursuit/eval/episodes_csv.h"
+#include "uavpursuit/eval/paired.h"
 #include "uavpursuit/report/format.h"
 #include "uavpursuit/report/learner_log.h"
 #include "uavpursuit/report/paper_reference.h"
@@ -42,20 +43,29 @@ struct MethodData {
   std::map<int, std::vector<double>> seed_capture_by_episode;  // per seed: capture time of episode i, NaN if not captured
 };
 
-// Capture-time difference (a - b) over the evaluation episodes both methods captured, pairing the same
-// initial condition: seed s of `a` with seed s of `b` if `b` has it, else with b's first seed (a rule's pseudo-seed 0).
-MeanCi PairedCaptureDifference(const MethodData& a, const MethodData& b, size_t* pairs) {
-  std::vector<double> diffs;
+// The evaluation episodes of `a` and `b` from the same initial condition -- seed s of `a` with seed s of `b` if
+// `b` has it, else with b's first seed (a rule's pseudo-seed 0) -- pooled over a's seeds: the capture-time
+// differences (a - b) where both captured, and the episodes only one of them captured (the exact McNemar test).
+struct PairedEpisodes {
+  std::vector<double> capture_diffs;
+  int64_t only_a = 0, only_b = 0;
+};
+
+PairedEpisodes PairEpisodes(const MethodData& a, const MethodData& b) {
+  PairedEpisodes pe;
   for (const auto& [seed, ta] : a.seed_capture_by_episode) {
     auto it = b.seed_capture_by_episode.find(seed);
     if (it == b.seed_capture_by_episode.end()) it = b.seed_capture_by_episode.begin();
     if (it == b.seed_capture_by_episode.end()) break;
     const std::vector<double>& tb = it->second;
-    for (size_t i = 0; i < std::min(ta.size(), tb.size()); ++i)
-      if (std::isfinite(ta[i]) && std::isfinite(tb[i])) diffs.push_back(ta[i] - tb[i]);
+    for (size_t i = 0; i < std::min(ta.size(), tb.size()); ++i) {
+      const bool ca = std::isfinite(ta[i]), cb = std::isfinite(tb[i]);
+      if (ca && cb) pe.capture_diffs.push_back(ta[i] - tb[i]);
+      pe.only_a += ca && !cb;
+      pe.only_b += cb && !ca;
+    }
   }
-  *pairs = diffs.size();
-  return MeanWithTInterval(diffs);
+  return pe;
 }
 
 MethodData Collect(const std::string& dir, const std::string& scenario, const StudyMethod& m) {
@@ -183,10 +193,14 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
          << "tests leave out; effect sizes: difference in success rate, Cohen's h, rank-biserial r "
          << "(negative r: the reference captures faster)). Paired Δ: capture-time difference on the episodes both "
          << "methods captured from the same initial condition (mean [95 % t-interval], number of pairs): the "
-         << "plain means above average over different episode sets when success rates differ.\n\n"
-         << "| vs | Δ success (pts) | Fisher p | Cohen's h | Welch p (seeds) | capture Δ s | Mann-Whitney p | r | "
-            "capture Welch p (seeds) | paired Δ s [95 % CI] (pairs) |\n"
-         << "|---|---|---|---|---|---|---|---|---|---|\n";
+         << "plain means above average over different episode sets when success rates differ. McNemar p "
+         << "(paired): the exact test on the episodes only one of the two captured from the same initial "
+         << "condition (their counts: reference only / baseline only), pooled over the seeds' pairs as the "
+         << "Fisher test pools episodes; it sees differences of a point or two that the unpaired test needs "
+         << "many more episodes for.\n\n"
+         << "| vs | Δ success (pts) | Fisher p | McNemar p (paired) | Cohen's h | Welch p (seeds) | capture Δ s | "
+            "Mann-Whitney p | r | capture Welch p (seeds) | paired Δ s [95 % CI] (pairs) |\n"
+         << "|---|---|---|---|---|---|---|---|---|---|---|\n";
       for (const auto& d : data) {
         if (&d == ref || d.n == 0) continue;
         const TestResult fisher = FisherExactTwoSided(ref->successes, ref->n, d.successes, d.n);
@@ -216,13 +230,18 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
         }
         const TestResult mw = MannWhitneyU(ref->capture_times, d.capture_times);
         const double dt = MeanWithTInterval(ref->capture_times).mean - MeanWithTInterval(d.capture_times).mean;
-        size_t pairs = 0;
-        const MeanCi paired = PairedCaptureDifference(*ref, d, &pairs);
+        const PairedEpisodes pe = PairEpisodes(*ref, d);
+        const size_t pairs = pe.capture_diffs.size();
+        const MeanCi paired = MeanWithTInterval(pe.capture_diffs);
+        const std::string mcnemar_cell = pe.only_a + pe.only_b > 0
+                                             ? P(eval::McNemarExactP(pe.only_a, pe.only_b)) + " (" +
+                                                   std::to_string(pe.only_a) + " / " + std::to_string(pe.only_b) + ")"
+                                             : "n/a (0 / 0)";
         const std::string paired_cell =
             pairs >= 2 ? F(paired.mean) + " [" + F(paired.lo) + ", " + F(paired.hi) + "] (" + std::to_string(pairs) + ")"
                        : "n/a (" + std::to_string(pairs) + ")";
         md << "| " << d.method->name << " | " << F(100 * fisher.effect_size) << " | " << P(fisher.p_value) << " | "
-           << F(z.effect_size, 3) << " | " << welch << " | " << F(dt) << " | " << P(mw.p_value) << " | "
+           << mcnemar_cell << " | " << F(z.effect_size, 3) << " | " << welch << " | " << F(dt) << " | " << P(mw.p_value) << " | "
            << F(mw.effect_size, 3) << " | " << welch_capture << " | " << paired_cell << " |\n";
       }
       md << "\n";
