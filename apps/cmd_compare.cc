@@ -22,7 +22,13 @@ struct CompareFlags {
 nlohmann::json Num(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
 
 void RunCompare(const CompareFlags& f) {
-  const std::vector<eval::EpisodeResult> a = eval::ReadVerifiedEpisodesCsv(f.a), b = eval::ReadVerifiedEpisodesCsv(f.b);
+  std::string sa, sb;  // the scenarios their checksum files record ("" for files from before that)
+  const std::vector<eval::EpisodeResult> a = eval::ReadVerifiedEpisodesCsv(f.a, &sa);
+  const std::vector<eval::EpisodeResult> b = eval::ReadVerifiedEpisodesCsv(f.b, &sb);
+  if (!sa.empty() && !sb.empty() && sa != sb) {
+    throw InputError(f.b + ": evaluated on scenario " + sb + ", " + f.a + " on " + sa +
+                     ": not the same initial conditions (compare evaluations of one scenario)");
+  }
   const eval::PairedComparison c = eval::ComparePaired(a, b, f.a, f.b);
   const double n = static_cast<double>(c.episodes);
   std::printf("%lld paired episodes (the same initial conditions)\n", static_cast<long long>(c.episodes));
@@ -76,8 +82,8 @@ void RegisterCompare(CLI::App& app) {
       "fail against the count if their failures were independent, and the capture-time difference on the episodes\n"
       "both capture (t-interval, paired t-test). Inputs: per-episode files of `eval --episodes-csv` run with the\n"
       "same --scenario, --episodes and --seed, or an experiment's eval/<scenario>/<method>/seed<s>.episodes.csv;\n"
-      "each verified against the SHA-256 recorded beside it. The files name their episodes' start seeds, which\n"
-      "must agree, but not their scenario: pairing evaluations of two scenarios is not detected.\n"
+      "each verified against the SHA-256 recorded beside it, which also names the scenario: the scenarios and the\n"
+      "episodes' start seeds must agree (another channel or evader model on the same scenario pairs: the same starts).\n"
       "  uavpursuit eval --scenario scenarios/hard/8v3.yaml --policy R/policy.pt --seed 777 --episodes-csv a.csv\n"
       "  uavpursuit eval --scenario scenarios/hard/8v3.yaml --policy voronoi --seed 777 --episodes-csv b.csv\n"
       "  uavpursuit compare a.csv b.csv --out ab.json");

@@ -77,7 +77,7 @@ void RunEval(const EvalFlags& f) {
     std::printf("wrote %s\n", f.out.c_str());
   }
   if (!f.episodes_csv.empty()) {
-    eval::WriteEpisodesCsvWithChecksum(f.episodes_csv, run.episodes);
+    eval::WriteEpisodesCsvWithChecksum(f.episodes_csv, run.episodes, sc.name);
     std::printf("wrote %s (%d episodes; its SHA-256 in %s)\n", f.episodes_csv.c_str(), s.episodes,
                 eval::EpisodesChecksumPath(f.episodes_csv).c_str());
   }

@@ -93,6 +93,15 @@ set -e
 [[ $rc -eq 2 ]] || { echo "FAIL: compare of other starts exited $rc"; exit 1; }
 grep -q "e3.csv: episode row 1 .*not the same initial conditions" "$tmp/err.txt" || { echo "FAIL: compare error"; cat "$tmp/err.txt"; exit 1; }
 [[ $(wc -l < "$tmp/err.txt") -eq 1 && ! -e "$tmp/bad.json" ]] || { echo "FAIL: compare error not one line, or JSON written"; exit 1; }
+# ... and so are the same seeds on another scenario (its name, recorded in the checksum file, differs).
+"$bin" eval --scenario "$src/scenarios/3v1_triangle.yaml" --policy intercept --episodes 40 --seed 5 --threads 1 --episodes-csv "$tmp/e4.csv" > /dev/null
+python3 -c "import json,sys; assert json.load(open(sys.argv[1]))['scenario'] == '3v1_triangle'" "$tmp/e4.csv.sha256.json" \
+  || { echo "FAIL: the checksum file does not name the scenario"; exit 1; }
+set +e
+"$bin" compare "$tmp/e1.csv" "$tmp/e4.csv" > /dev/null 2> "$tmp/err.txt"; rc=$?
+set -e
+[[ $rc -eq 2 ]] && grep -q "e4.csv: evaluated on scenario 3v1_triangle, .*e1.csv on 3v1_fan" "$tmp/err.txt" \
+  || { echo "FAIL: compare of two scenarios ($rc)"; cat "$tmp/err.txt"; exit 1; }
 "$bin" --help | grep -q eval
 "$bin" eval --help | grep -q -- --record-episodes
 # Intercept bound (scripts/intercept_bound.py), a hand-checked case: a pursuer at 100 m/s flies straight at a

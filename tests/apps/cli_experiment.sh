@@ -60,6 +60,11 @@ cell = rows[0].split("|")[4].strip()
 want = f"({only_ref} / {only_lead})" if only_ref + only_lead else "n/a (0 / 0)"
 assert cell.endswith(want), (cell, want)
 PY
+# The checksum beside an episodes file names the scenario it ran on (compare refuses other scenarios' files).
+python3 -c "import json,sys; assert json.load(open(sys.argv[1]))['scenario'] == '3v1_triangle'" \
+  "$tmp/a/eval/3v1_triangle/lead/seed0.episodes.csv.sha256.json" || fail "checksum file without the scenario"
+"$bin" compare "$tmp/a/eval/3v1_triangle/brnn/seed1.episodes.csv" "$tmp/a/eval/3v1_triangle/lead/seed0.episodes.csv" \
+  > /dev/null || fail "compare of two methods of the study"
 # Every run records the binary that trained it (done.json and the report).
 rev=$("$bin" --version | awk '{print $2}')
 [[ -n "$rev" ]] && grep -qF "\"$rev\"" "$tmp/a/runs/3v1_triangle/brnn/seed1/done.json" || fail "done.json lacks revision $rev"

@@ -75,14 +75,16 @@ std::vector<EpisodeResult> ReadEpisodesCsv(const std::string& path) {
 
 std::string EpisodesChecksumPath(const std::string& episodes_csv) { return episodes_csv + ".sha256.json"; }
 
-void WriteEpisodesCsvWithChecksum(const std::string& path, const std::vector<EpisodeResult>& episodes) {
+void WriteEpisodesCsvWithChecksum(const std::string& path, const std::vector<EpisodeResult>& episodes,
+                                  const std::string& scenario) {
   const std::string text = EpisodesCsvText(episodes);
-  WriteChecksummedJsonFile(EpisodesChecksumPath(path), {{"episodes_csv_sha256", Sha256Hex(text)}});
+  WriteChecksummedJsonFile(EpisodesChecksumPath(path), {{"episodes_csv_sha256", Sha256Hex(text)}, {"scenario", scenario}});
   WriteFileAtomic(path, text);
 }
 
-std::vector<EpisodeResult> ReadVerifiedEpisodesCsv(const std::string& path) {
+std::vector<EpisodeResult> ReadVerifiedEpisodesCsv(const std::string& path, std::string* scenario) {
   const std::string sum_path = EpisodesChecksumPath(path);
+  if (scenario != nullptr) scenario->clear();
   if (PathExists(sum_path)) {
     const nlohmann::json sum = ReadJsonFile(sum_path);
     if (!sum.is_object() || !sum.contains("episodes_csv_sha256") || !sum["episodes_csv_sha256"].is_string())
@@ -90,6 +92,10 @@ std::vector<EpisodeResult> ReadVerifiedEpisodesCsv(const std::string& path) {
     if (sum["episodes_csv_sha256"].get<std::string>() != Sha256OfFile(path))
       throw InputError(path + ": corrupted evaluation (its SHA-256 differs from the one " + sum_path +
                        " records); delete both to evaluate again");
+    if (sum.contains("scenario")) {  // absent in files written before it was recorded
+      if (!sum["scenario"].is_string()) throw InputError(sum_path + ": scenario: must be a scenario name (a string)");
+      if (scenario != nullptr) *scenario = sum["scenario"].get<std::string>();
+    }
   } else {
     WarnIntegrity(path + ": evaluation has no checksum (written before checksums were recorded); read unverified");
   }

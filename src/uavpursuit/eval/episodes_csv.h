@@ -19,10 +19,13 @@ std::vector<EpisodeResult> ReadEpisodesCsv(const std::string& path);
 std::string EpisodesChecksumPath(const std::string& episodes_csv);
 /// WriteEpisodesCsv with its checksum (EpisodesChecksumPath) written first, so a crash between the two leaves
 /// no episodes file (an experiment evaluates it again) and a file changed since is detected when read back.
-void WriteEpisodesCsvWithChecksum(const std::string& path, const std::vector<EpisodeResult>& episodes);
+/// The checksum file also records the name of the scenario the episodes ran on ("scenario"), which fixes
+/// their initial conditions together with the start seeds.
+void WriteEpisodesCsvWithChecksum(const std::string& path, const std::vector<EpisodeResult>& episodes,
+                                  const std::string& scenario);
 /// ReadEpisodesCsv verified against the checksum beside it: InputError "<path>: corrupted evaluation ..." on a
 /// mismatch (or a damaged checksum file); a file without one (written before checksums were recorded) is read
-/// with one integrity warning.
-std::vector<EpisodeResult> ReadVerifiedEpisodesCsv(const std::string& path);
+/// with one integrity warning. `scenario` (optional): the recorded scenario name, "" if none was recorded.
+std::vector<EpisodeResult> ReadVerifiedEpisodesCsv(const std::string& path, std::string* scenario = nullptr);
 
 }  // namespace uavpursuit::eval

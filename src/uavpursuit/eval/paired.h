@@ -34,7 +34,7 @@ double McNemarExactP(int64_t only_a, int64_t only_b);
 
 /// Compares `a` and `b` episode by episode. InputError naming a file and the rule unless both hold episodes
 /// (`a` at least one) in the same order from the same start seeds (episode index and start seed of every
-/// row). The files do not record their scenario: evaluations of two scenarios with one --seed pair unnoticed.
+/// row). The rows do not name their scenario: `compare` checks the names their checksum files record.
 PairedComparison ComparePaired(const std::vector<EpisodeResult>& a, const std::vector<EpisodeResult>& b,
                                const std::string& a_name, const std::string& b_name);
 
