@@ -8,6 +8,7 @@
 #include "apps/commands.h"
 #include "uavpursuit/common/atomic_file.h"
 #include "uavpursuit/common/error.h"
+#include "uavpursuit/common/json_file.h"
 #include "uavpursuit/eval/episodes_csv.h"
 #include "uavpursuit/eval/paired.h"
 
@@ -17,9 +18,6 @@ namespace {
 struct CompareFlags {
   std::string a, b, out;
 };
-
-// A number for the JSON (null for NaN, which JSON has not).
-nlohmann::json Num(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
 
 void RunCompare(const CompareFlags& f) {
   std::string sa, sb;  // the scenarios their checksum files record ("" for files from before that)
@@ -62,10 +60,10 @@ void RunCompare(const CompareFlags& f) {
     j["both_fail"] = c.both_fail;
     j["both_fail_if_independent"] = c.both_fail_if_independent;
     j["mcnemar_exact_p"] = c.mcnemar_p;
-    j["capture_time_difference_s"] = {{"mean", Num(c.capture_diff.mean)},
-                                      {"ci95", {Num(c.capture_diff.lo), Num(c.capture_diff.hi)}},
+    j["capture_time_difference_s"] = {{"mean", FiniteOrNull(c.capture_diff.mean)},
+                                      {"ci95", {FiniteOrNull(c.capture_diff.lo), FiniteOrNull(c.capture_diff.hi)}},
                                       {"pairs", c.capture_diff.n},
-                                      {"paired_t_p", Num(c.capture_p)}};
+                                      {"paired_t_p", FiniteOrNull(c.capture_p)}};
     WriteFileAtomic(f.out, j.dump(2) + "\n");
     std::printf("wrote %s\n", f.out.c_str());
   }

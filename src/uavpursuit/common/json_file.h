@@ -2,6 +2,7 @@
 // and writing the state files that are read back with a checksum inside them.
 #pragma once
 
+#include <cmath>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -24,6 +25,9 @@ nlohmann::json ReadJsonFile(const std::string& path, bool warn_if_unchecked = fa
 /// integer". JsonInt(j, key, def, what): the same for j[key], `def` when the key is absent.
 int JsonInt(const nlohmann::json& v, const std::string& what);
 int JsonInt(const nlohmann::json& j, const char* key, int def, const std::string& what);
+
+/// A number for a JSON file: `v`, or null where it is NaN or infinite (JSON has neither).
+inline nlohmann::json FiniteOrNull(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
 /// Writes the object `j` atomically as indented JSON with its checksum (kJsonChecksumKey) added.
 void WriteChecksummedJsonFile(const std::string& path, const nlohmann::json& j);

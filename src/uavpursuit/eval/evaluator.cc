@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "uavpursuit/common/atomic_file.h"
+#include "uavpursuit/common/json_file.h"
 #include "uavpursuit/common/parallel.h"
 #include "uavpursuit/common/rng.h"
 #include "uavpursuit/env/evader.h"
@@ -225,7 +226,6 @@ void WriteTrajectoryCsv(const std::string& path, const env::Scenario& sc, const 
 
 std::string EvalSummaryJson(const EvalRun& run, const env::Scenario& sc, const std::string& scenario_file,
                             const std::string& policy_name, const std::string& policy_spec, uint64_t seed) {
-  const auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
   const EvalSummary& s = run.summary;
   nlohmann::json j;
   j["scenario"] = sc.name;
@@ -242,9 +242,9 @@ std::string EvalSummaryJson(const EvalRun& run, const env::Scenario& sc, const s
   j["successes"] = s.successes;
   j["success_rate"] = s.success_rate;
   j["success_rate_ci95"] = {s.success_ci95[0], s.success_ci95[1]};
-  j["mean_capture_time_s"] = num(s.mean_capture_time_s);
-  j["capture_time_ci95"] = {num(s.capture_time_ci95[0]), num(s.capture_time_ci95[1])};
-  j["median_capture_time_s"] = num(s.median_capture_time_s);
+  j["mean_capture_time_s"] = FiniteOrNull(s.mean_capture_time_s);
+  j["capture_time_ci95"] = {FiniteOrNull(s.capture_time_ci95[0]), FiniteOrNull(s.capture_time_ci95[1])};
+  j["median_capture_time_s"] = FiniteOrNull(s.median_capture_time_s);
   j["collisions_per_episode"] = s.collisions_per_episode;
   j["ground_impacts_per_episode"] = s.crashes_per_episode;
   j["timeouts"] = s.timeouts;

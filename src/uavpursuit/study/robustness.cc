@@ -184,7 +184,6 @@ RobustnessConfig LoadRobustnessConfig(const std::string& path) {
 
 namespace {
 
-nlohmann::json Num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 double FromJson(const nlohmann::json& j) { return j.is_null() ? NAN : j.get<double>(); }
 
 nlohmann::json CellJson(const RobustnessCell& c) {
@@ -199,8 +198,8 @@ nlohmann::json CellJson(const RobustnessCell& c) {
           {"successes", c.successes},
           {"success_rate", c.success_rate},
           {"success_ci95", {c.success_lo, c.success_hi}},
-          {"mean_capture_time_s", Num(c.capture_mean_s)},
-          {"capture_time_ci95", {Num(c.capture_lo_s), Num(c.capture_hi_s)}},
+          {"mean_capture_time_s", FiniteOrNull(c.capture_mean_s)},
+          {"capture_time_ci95", {FiniteOrNull(c.capture_lo_s), FiniteOrNull(c.capture_hi_s)}},
           {"mean_duration_s", c.mean_duration_s}};
 }
 
@@ -501,9 +500,9 @@ RobustnessResult RunRobustness(const RobustnessConfig& cfg, const RobustnessOpti
   j["cells"] = nlohmann::json::array();
   for (const RobustnessCell& c : res.cells) {
     nlohmann::json cj = CellJson(c);
-    cj["delta_vs_perfect"] = Num(c.delta);
-    cj["p_fisher"] = Num(c.p_fisher);
-    cj["p_holm"] = Num(c.p_holm);
+    cj["delta_vs_perfect"] = FiniteOrNull(c.delta);
+    cj["p_fisher"] = FiniteOrNull(c.p_fisher);
+    cj["p_holm"] = FiniteOrNull(c.p_holm);
     j["cells"].push_back(cj);
   }
   res.json_path = dir + "/robustness.json";
