@@ -23,13 +23,17 @@ void RunCompare(const CompareFlags& f) {
   std::string sa, sb;  // the scenarios their checksum files record ("" for files from before that)
   const std::vector<eval::EpisodeResult> a = eval::ReadVerifiedEpisodesCsv(f.a, &sa);
   const std::vector<eval::EpisodeResult> b = eval::ReadVerifiedEpisodesCsv(f.b, &sb);
-  if (!sa.empty() && !sb.empty() && sa != sb) {
+  // Every episode's start fingerprint compared (files of this version) says more than the scenario names:
+  // it refuses a scenario file changed under its name and pairs a copy with another evader or channel.
+  const eval::PairedComparison c = eval::ComparePaired(a, b, f.a, f.b);
+  if (!c.starts_compared && !sa.empty() && !sb.empty() && sa != sb) {
     throw InputError(f.b + ": evaluated on scenario " + sb + ", " + f.a + " on " + sa +
                      ": not the same initial conditions (compare evaluations of one scenario)");
   }
-  const eval::PairedComparison c = eval::ComparePaired(a, b, f.a, f.b);
   const double n = static_cast<double>(c.episodes);
-  std::printf("%lld paired episodes (the same initial conditions)\n", static_cast<long long>(c.episodes));
+  std::printf("%lld paired episodes (the same initial conditions: %s)\n", static_cast<long long>(c.episodes),
+              c.starts_compared ? "every episode's start fingerprint agrees"
+                                : "the same start seeds; a file without start fingerprints, from before them");
   const auto line = [&](const char* tag, const std::string& name, int64_t s, const report::Interval& ci) {
     std::printf("  %s %-40s success %5.1f %% [%.1f, %.1f] (%lld)\n", tag, name.c_str(), 100 * s / n, 100 * ci.lo,
                 100 * ci.hi, static_cast<long long>(s));
@@ -54,6 +58,7 @@ void RunCompare(const CompareFlags& f) {
     j["b"] = {{"file", f.b}, {"successes", c.b_successes}, {"success_rate", c.b_successes / n},
               {"success_ci95", {c.b_ci.lo, c.b_ci.hi}}};
     j["episodes"] = c.episodes;
+    j["start_fingerprints_compared"] = c.starts_compared;
     j["success_difference"] = (c.a_successes - c.b_successes) / n;
     j["only_a"] = c.only_a;
     j["only_b"] = c.only_b;
@@ -80,8 +85,10 @@ void RegisterCompare(CLI::App& app) {
       "fail against the count if their failures were independent, and the capture-time difference on the episodes\n"
       "both capture (t-interval, paired t-test). Inputs: per-episode files of `eval --episodes-csv` run with the\n"
       "same --scenario, --episodes and --seed, or an experiment's eval/<scenario>/<method>/seed<s>.episodes.csv;\n"
-      "each verified against the SHA-256 recorded beside it, which also names the scenario: the scenarios and the\n"
-      "episodes' start seeds must agree (another channel or evader model on the same scenario pairs: the same starts).\n"
+      "each verified against the SHA-256 recorded beside it. Every episode's start must agree: its seed and its\n"
+      "start fingerprint (a hash of every UAV's initial state and the episode's draws), so a scenario file changed\n"
+      "under its name is refused, while another channel or evader model on the same starts pairs. Files written\n"
+      "before the fingerprints (no `start` column) are paired by start seed and the scenario name beside them.\n"
       "  uavpursuit eval --scenario scenarios/hard/8v3.yaml --policy R/policy.pt --seed 777 --episodes-csv a.csv\n"
       "  uavpursuit eval --scenario scenarios/hard/8v3.yaml --policy voronoi --seed 777 --episodes-csv b.csv\n"
       "  uavpursuit compare a.csv b.csv --out ab.json");

@@ -93,15 +93,50 @@ set -e
 [[ $rc -eq 2 ]] || { echo "FAIL: compare of other starts exited $rc"; exit 1; }
 grep -q "e3.csv: episode row 1 .*not the same initial conditions" "$tmp/err.txt" || { echo "FAIL: compare error"; cat "$tmp/err.txt"; exit 1; }
 [[ $(wc -l < "$tmp/err.txt") -eq 1 && ! -e "$tmp/bad.json" ]] || { echo "FAIL: compare error not one line, or JSON written"; exit 1; }
-# ... and so are the same seeds on another scenario (its name, recorded in the checksum file, differs).
+# ... and so are the same seeds on another scenario: every episode's start fingerprint (the `start` column)
+# differs.
 "$bin" eval --scenario "$src/scenarios/3v1_triangle.yaml" --policy intercept --episodes 40 --seed 5 --threads 1 --episodes-csv "$tmp/e4.csv" > /dev/null
 python3 -c "import json,sys; assert json.load(open(sys.argv[1]))['scenario'] == '3v1_triangle'" "$tmp/e4.csv.sha256.json" \
   || { echo "FAIL: the checksum file does not name the scenario"; exit 1; }
+expect_refused() {  # FILE PATTERN: compare e1.csv FILE exits 2 with one line matching PATTERN
+  set +e
+  "$bin" compare "$tmp/e1.csv" "$1" > /dev/null 2> "$tmp/err.txt"; local rc=$?
+  set -e
+  [[ $rc -eq 2 && $(wc -l < "$tmp/err.txt") -eq 1 ]] && grep -q "$2" "$tmp/err.txt" \
+    || { echo "FAIL: compare e1.csv $1 ($rc)"; cat "$tmp/err.txt"; exit 1; }
+}
+expect_refused "$tmp/e4.csv" "e4.csv: episode 0 starts from another initial condition than in .*e1.csv"
+# A scenario file edited under the same name (the evaders' start moved 1 m) is refused: the name alone would
+# have paired it. A renamed copy whose evaders fly another model starts from the same places and pairs.
+sed 's/center_m: \[0, 0, 1500\]/center_m: [1, 0, 1500]/' "$sc" > "$tmp/fan_moved.yaml"
+grep -q "center_m: \[1, 0, 1500\]" "$tmp/fan_moved.yaml" || { echo "FAIL: test scenario not edited"; exit 1; }
+"$bin" eval --scenario "$tmp/fan_moved.yaml" --policy intercept --episodes 40 --seed 5 --threads 1 --episodes-csv "$tmp/e5.csv" > /dev/null
+expect_refused "$tmp/e5.csv" "e5.csv: episode 0 starts from another initial condition"
+sed -e 's/^name: 3v1_fan/name: fan_gap_seeking/' -e 's/^evader_policy:/evader_policy:\n  model: gap_seeking/' "$sc" > "$tmp/fan_gap.yaml"
+"$bin" eval --scenario "$tmp/fan_gap.yaml" --policy intercept --episodes 40 --seed 5 --threads 1 --episodes-csv "$tmp/e6.csv" > /dev/null
+"$bin" compare "$tmp/e1.csv" "$tmp/e6.csv" > "$tmp/cmp6.txt" || { echo "FAIL: the same starts with another evader model not paired"; exit 1; }
+grep -q "every episode's start fingerprint agrees" "$tmp/cmp6.txt" || { echo "FAIL: compare output"; cat "$tmp/cmp6.txt"; exit 1; }
+# Files from before the fingerprints (no `start` column, no scenario in the checksum file) pair by start seed
+# and by the scenario names their checksum files record.
+python3 - "$tmp/e4.csv" "$tmp/e4old.csv" "$tmp/e2.csv" "$tmp/e2old.csv" <<'PY'
+import hashlib, json, sys
+for src, dst in ((sys.argv[1], sys.argv[2]), (sys.argv[3], sys.argv[4])):
+    lines = open(src).read().splitlines()
+    assert lines[0].endswith(",start"), lines[0]
+    text = "".join(l.rsplit(",", 1)[0] + "\n" for l in lines)
+    open(dst, "w").write(text)
+    meta = json.load(open(src + ".sha256.json"))
+    meta.pop("checksum")  # the JSON's own checksum (common/json_file.h): a file without one is read as is
+    meta["episodes_csv_sha256"] = hashlib.sha256(text.encode()).hexdigest()
+    open(dst + ".sha256.json", "w").write(json.dumps(meta))
+PY
+"$bin" compare "$tmp/e1.csv" "$tmp/e2old.csv" > "$tmp/cmp7.txt" || { echo "FAIL: a file from before the fingerprints not paired"; exit 1; }
+grep -q "the same start seeds; a file without start fingerprints" "$tmp/cmp7.txt" || { echo "FAIL: compare output"; cat "$tmp/cmp7.txt"; exit 1; }
 set +e
-"$bin" compare "$tmp/e1.csv" "$tmp/e4.csv" > /dev/null 2> "$tmp/err.txt"; rc=$?
+"$bin" compare "$tmp/e2old.csv" "$tmp/e4old.csv" > /dev/null 2> "$tmp/err.txt"; rc=$?
 set -e
-[[ $rc -eq 2 ]] && grep -q "e4.csv: evaluated on scenario 3v1_triangle, .*e1.csv on 3v1_fan" "$tmp/err.txt" \
-  || { echo "FAIL: compare of two scenarios ($rc)"; cat "$tmp/err.txt"; exit 1; }
+[[ $rc -eq 2 ]] && grep -q "e4old.csv: evaluated on scenario 3v1_triangle, .*e2old.csv on 3v1_fan" "$tmp/err.txt" \
+  || { echo "FAIL: compare of two scenarios' older files ($rc)"; cat "$tmp/err.txt"; exit 1; }
 "$bin" --help | grep -q eval
 "$bin" eval --help | grep -q -- --record-episodes
 # Intercept bound (scripts/intercept_bound.py), a hand-checked case: a pursuer at 100 m/s flies straight at a

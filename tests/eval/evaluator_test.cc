@@ -12,7 +12,9 @@
 #include <vector>
 
 #include "uavpursuit/common/atomic_file.h"
+#include "uavpursuit/common/error.h"
 #include "uavpursuit/common/rng.h"
+#include "uavpursuit/eval/episodes_csv.h"
 #include "uavpursuit/policy/heuristic.h"
 
 namespace uavpursuit::eval {
@@ -135,6 +137,70 @@ TEST(TrajectoryCsvTest, EvaluateRecordsEveryLiveUavOncePerDecision) {
   EXPECT_EQ(run.trajectory.size(), expected);
   for (const auto& r : run.trajectory) EXPECT_LT(r.episode, 2);
   EXPECT_EQ(run.trajectory.front().t_s, 0.0);
+}
+
+TEST(StartFingerprintTest, NamesTheInitialConditionNotWhatFollows) {
+  const env::Scenario sc = Fan();
+  const env::RewardConfig reward;
+  policy::HeuristicPolicy pol;
+  EvalOptions opt;
+  opt.episodes = 4;
+  opt.seed = 5;
+  opt.threads = 1;
+  const EvalRun run = Evaluate(sc, reward, pol, opt);
+  for (int e = 0; e < opt.episodes; ++e) {
+    env::PursuitEnv env(&sc, &reward);
+    env.Reset(DeriveSeed(opt.seed, e));
+    EXPECT_EQ(run.episodes[e].start, env::StartFingerprint(env.state())) << e;
+    EXPECT_NE(run.episodes[e].start, 0u);
+    if (e > 0) {
+      EXPECT_NE(run.episodes[e].start, run.episodes[e - 1].start);
+    }
+  }
+  // Another evader model flies from the same starts; moved evaders start elsewhere.
+  env::Scenario gap = sc;
+  gap.evader_model = env::EvaderModelKind::kGapSeeking;
+  env::Scenario moved = sc;
+  moved.init.evader_center_m[0] += 1.0;
+  const EvalRun run_gap = Evaluate(gap, reward, pol, opt);
+  const EvalRun run_moved = Evaluate(moved, reward, pol, opt);
+  for (int e = 0; e < opt.episodes; ++e) {
+    EXPECT_EQ(run_gap.episodes[e].start, run.episodes[e].start) << e;
+    EXPECT_NE(run_moved.episodes[e].start, run.episodes[e].start) << e;
+  }
+}
+
+TEST(EpisodesCsvTest, StartFingerprintsRoundTripAndOlderFilesReadWithout) {
+  const std::string dir = (std::filesystem::temp_directory_path() / "uavp_episodes_csv_test").string();
+  std::filesystem::create_directories(dir);
+  std::vector<EpisodeResult> eps = {Ep(env::Outcome::kSuccess, 12.5, 1, 0, 3.25), Ep(env::Outcome::kTimeout, 0)};
+  eps[0].seed = 11, eps[0].start = 0x0123456789abcdefULL;
+  eps[1].episode = 1, eps[1].seed = 12, eps[1].start = 0;  // not recorded: an empty field
+  WriteEpisodesCsv(dir + "/e.csv", eps);
+  const std::vector<EpisodeResult> back = ReadEpisodesCsv(dir + "/e.csv");
+  ASSERT_EQ(back.size(), 2u);
+  EXPECT_EQ(back[0].start, 0x0123456789abcdefULL);
+  EXPECT_EQ(back[1].start, 0u);
+  EXPECT_EQ(back[1].seed, 12u);
+  const auto write = [&](const std::string& text) {
+    WriteFileAtomic(dir + "/f.csv", text);
+    return dir + "/f.csv";
+  };
+  const std::string old_header = "episode,seed,outcome,success,capture_time_s,collisions,crashes,team_reward\n";
+  const std::vector<EpisodeResult> old = ReadEpisodesCsv(write(old_header + "0,11,success,1,12.5,0,0,1\n"));
+  ASSERT_EQ(old.size(), 1u);
+  EXPECT_EQ(old[0].start, 0u);
+  const std::string header = "episode,seed,outcome,success,capture_time_s,collisions,crashes,team_reward,start\n";
+  for (const std::string bad : {"0,11,success,1,12.5,0,0,1,0123\n", "0,11,success,1,12.5,0,0,1,0000000000000000\n",
+                                "0,11,success,1,12.5,0,0,1,0123456789ABCDEF\n", "0,11,success,1,12.5,0,0,1\n"}) {
+    try {
+      ReadEpisodesCsv(write(header + bad));
+      ADD_FAILURE() << "accepted " << bad;
+    } catch (const InputError& e) {
+      EXPECT_EQ(std::string(e.what()).rfind(dir + "/f.csv:2: ", 0), 0u) << e.what();
+    }
+  }
+  std::filesystem::remove_all(dir);
 }
 
 TEST(UavNameTest, PursuersThenEvaders) {

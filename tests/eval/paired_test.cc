@@ -81,5 +81,23 @@ TEST(PairedComparisonTest, RefusesEpisodesFromOtherStarts) {
   EXPECT_THROW(ComparePaired({}, {}, "a.csv", "b.csv"), InputError);
 }
 
+TEST(PairedComparisonTest, ComparesStartFingerprintsWhereBothFilesRecordedThem) {
+  auto a = Episodes({10, 20, 30});
+  auto b = Episodes({10, 20, 30});
+  EXPECT_FALSE(ComparePaired(a, b, "a.csv", "b.csv").starts_compared);  // files from before the fingerprints
+  for (size_t i = 0; i < a.size(); ++i) a[i].start = b[i].start = 0xabc0 + i;
+  EXPECT_TRUE(ComparePaired(a, b, "a.csv", "b.csv").starts_compared);
+  b[1].start += 1;  // the same seed, another initial condition: a scenario file changed under its name
+  try {
+    ComparePaired(a, b, "a.csv", "b.csv");
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_EQ(m.rfind("b.csv: episode 1 starts from another initial condition than in a.csv", 0), 0u) << m;
+  }
+  b[1].start = 0;  // one file without them: seeds only, and said so
+  EXPECT_FALSE(ComparePaired(a, b, "a.csv", "b.csv").starts_compared);
+}
+
 }  // namespace
 }  // namespace uavpursuit::eval

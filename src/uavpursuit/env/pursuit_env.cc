@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "uavpursuit/common/error.h"
+#include "uavpursuit/common/hash.h"
 #include "uavpursuit/env/evader.h"
 
 namespace uavpursuit::env {
@@ -58,6 +59,21 @@ const char* ToString(Outcome o) {
     case Outcome::kEvadersLost: return "evaders_lost";
   }
   return "?";
+}
+
+uint64_t StartFingerprint(const EnvState& s) {
+  Fnv1a64 h;
+  h.AddValue(static_cast<uint64_t>(s.uav.size()));
+  for (const sim::UavState& u : s.uav) {
+    for (const double v : {u.x_m, u.y_m, u.z_m, u.v_mps, u.gamma_rad, u.psi_rad, u.mu_rad}) h.AddValue(v);
+  }
+  for (const Status st : s.status) h.AddValue(static_cast<int32_t>(st));
+  h.AddValue(static_cast<int32_t>(s.fan_placement));
+  for (const double v : {s.draw.evader_speed_scale, s.draw.evader_agility_scale, s.draw.pursuer_distance_scale})
+    h.AddValue(v);
+  h.AddValue(static_cast<int32_t>(s.draw.pursuers));
+  const uint64_t d = h.digest();
+  return d != 0 ? d : 1;
 }
 
 PursuitEnv::PursuitEnv(const Scenario* scenario, const RewardConfig* reward, const EvaderModel* evader)

@@ -57,6 +57,13 @@ struct EnvState {
   CommState comm;                   ///< the channel's state (empty for the perfect channel, env/comms.h)
 };
 
+/// A 64-bit fingerprint (FNV-1a) of an episode's initial condition, taken right after Reset: every UAV's
+/// state (position, speed, angles, bank), its status (team-size draws leave pursuers absent), the fan
+/// placement and the episode's randomization draws. Two evaluations met the same starts iff their episodes'
+/// fingerprints agree; the channel and the evaders' model do not enter it (they change what follows, not
+/// where it starts). Never 0 (0 means "not recorded" in files from before it).
+uint64_t StartFingerprint(const EnvState& s);
+
 /// Result of one decision step, per pursuer where applicable.
 struct StepOutcome {
   bool terminated = false;  ///< success or all pursuers lost: do not bootstrap

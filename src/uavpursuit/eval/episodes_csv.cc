@@ -1,6 +1,7 @@
 #include "uavpursuit/eval/episodes_csv.h"
 
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 
 #include "uavpursuit/common/atomic_file.h"
@@ -9,6 +10,20 @@
 #include "uavpursuit/common/json_file.h"
 
 namespace uavpursuit::eval {
+namespace {
+
+// The columns of files from before the start fingerprint; the current files add `start` after them.
+constexpr const char* kHeader = "episode,seed,outcome,success,capture_time_s,collisions,crashes,team_reward";
+
+// A start fingerprint as 16 hex digits ("" when not recorded).
+std::string StartHex(uint64_t start) {
+  if (start == 0) return "";
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(start));
+  return buf;
+}
+
+}  // namespace
 
 void WriteEpisodesCsv(const std::string& path, const std::vector<EpisodeResult>& episodes) {
   WriteFileAtomic(path, EpisodesCsvText(episodes));
@@ -17,11 +32,11 @@ void WriteEpisodesCsv(const std::string& path, const std::vector<EpisodeResult>&
 std::string EpisodesCsvText(const std::vector<EpisodeResult>& episodes) {
   std::ostringstream os;
   os.precision(10);
-  os << "episode,seed,outcome,success,capture_time_s,collisions,crashes,team_reward\n";
+  os << kHeader << ",start\n";
   for (const auto& e : episodes) {
     os << e.episode << ',' << e.seed << ',' << env::ToString(e.stats.outcome) << ',' << (e.stats.success() ? 1 : 0)
        << ',' << (e.stats.success() ? e.stats.capture_time_s : NAN) << ',' << e.stats.collisions << ','
-       << e.stats.crashes << ',' << e.stats.team_reward << '\n';
+       << e.stats.crashes << ',' << e.stats.team_reward << ',' << StartHex(e.start) << '\n';
   }
   return os.str();
 }
@@ -30,8 +45,10 @@ std::vector<EpisodeResult> ReadEpisodesCsv(const std::string& path) {
   std::istringstream in(ReadFile(path));
   std::string line;
   std::getline(in, line);
-  if (line != "episode,seed,outcome,success,capture_time_s,collisions,crashes,team_reward")
-    throw InputError(path + ":1: unexpected header");
+  const bool with_start = line == std::string(kHeader) + ",start";
+  if (!with_start && line != kHeader)
+    throw InputError(path + ":1: unexpected header (expected " + kHeader + ",start)");
+  const size_t fields = with_start ? 9 : 8;
   std::vector<EpisodeResult> out;
   int lineno = 1;
   while (std::getline(in, line)) {
@@ -41,7 +58,9 @@ std::vector<EpisodeResult> ReadEpisodesCsv(const std::string& path) {
     std::stringstream ss(line);
     std::string x;
     while (std::getline(ss, x, ',')) f.push_back(x);
-    if (f.size() != 8) throw InputError(path + ":" + std::to_string(lineno) + ": expected 8 fields");
+    if (with_start && f.size() == 8 && !line.empty() && line.back() == ',') f.emplace_back();  // getline drops a last empty field
+    if (f.size() != fields)
+      throw InputError(path + ":" + std::to_string(lineno) + ": expected " + std::to_string(fields) + " fields");
     try {
       EpisodeResult r;
       r.episode = std::stoi(f[0]);
@@ -63,6 +82,12 @@ std::vector<EpisodeResult> ReadEpisodesCsv(const std::string& path) {
                          ": a successful episode's capture time must be a finite number of seconds >= 0");
       if (!std::isfinite(r.stats.team_reward))
         throw InputError(path + ":" + std::to_string(lineno) + ": team_reward = " + f[7] + ": must be finite");
+      if (with_start && !f[8].empty()) {
+        if (f[8].size() != 16 || f[8].find_first_not_of("0123456789abcdef") != std::string::npos ||
+            (r.start = std::stoull(f[8], nullptr, 16)) == 0)
+          throw InputError(path + ":" + std::to_string(lineno) + ": start = " + f[8] +
+                           ": must be 16 lower-case hex digits, not all zero (a start fingerprint), or empty");
+      }
       out.push_back(r);
     } catch (const InputError&) {
       throw;

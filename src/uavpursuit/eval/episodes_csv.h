@@ -8,11 +8,13 @@
 
 namespace uavpursuit::eval {
 
-/// Header `episode,seed,outcome,success,capture_time_s,collisions,crashes,team_reward`; atomic write.
+/// Header `episode,seed,outcome,success,capture_time_s,collisions,crashes,team_reward,start` (start: the
+/// episode's env::StartFingerprint in 16 hex digits); atomic write.
 void WriteEpisodesCsv(const std::string& path, const std::vector<EpisodeResult>& episodes);
 /// The text WriteEpisodesCsv writes (e.g. to record its checksum first).
 std::string EpisodesCsvText(const std::vector<EpisodeResult>& episodes);
-/// Reads a file written by WriteEpisodesCsv; InputError "<path>:<line>: <rule>" on anything else.
+/// Reads a file written by WriteEpisodesCsv, or by the writer before `start` (read as 0: not recorded);
+/// InputError "<path>:<line>: <rule>" on anything else.
 std::vector<EpisodeResult> ReadEpisodesCsv(const std::string& path);
 
 /// Beside an `.episodes.csv`: the checksummed JSON recording its SHA-256 ("episodes_csv_sha256").

@@ -98,6 +98,7 @@ EvalRun Evaluate(const env::Scenario& sc, const env::RewardConfig& reward, const
     for (int e = first; e < last; ++e) {
       envs.emplace_back(&sc, &reward);
       envs.back().Reset(DeriveSeed(opt.seed, static_cast<uint64_t>(e)));
+      run.episodes[e].start = env::StartFingerprint(envs.back().state());
       last_status.push_back(envs.back().state().status);  // absent pursuers (team-size draws): never recorded
       if (e < opt.record_episodes) RecordTrajectoryStep(envs.back(), e, &unit_rows[u], &last_status.back());
     }

@@ -28,6 +28,7 @@ struct TrajectoryRow {
 struct EpisodeResult {
   int episode = 0;
   uint64_t seed = 0;
+  uint64_t start = 0;  ///< env::StartFingerprint of its initial condition (0: not recorded, older files)
   env::EpisodeStats stats;
 };
 

@@ -33,6 +33,12 @@ PairedComparison ComparePaired(const std::vector<EpisodeResult>& a, const std::v
                        std::to_string(a[i].episode) + " from " + std::to_string(a[i].seed) +
                        ": not the same initial conditions (evaluate both with the same --scenario and --seed)");
     }
+    if (a[i].start != 0 && b[i].start != 0 && a[i].start != b[i].start) {
+      throw InputError(b_name + ": episode " + std::to_string(b[i].episode) +
+                       " starts from another initial condition than in " + a_name +
+                       " (its start fingerprint differs: another scenario, or the scenario file changed)");
+    }
+    if (a[i].start == 0 || b[i].start == 0) c.starts_compared = false;
     const bool sa = a[i].stats.success(), sb = b[i].stats.success();
     c.a_successes += sa;
     c.b_successes += sb;

@@ -27,14 +27,18 @@ struct PairedComparison {
   /// paired t-test's two-sided p (report::OneSampleTTest of the differences: NaN under 2 pairs).
   report::MeanCi capture_diff{0, 0, 0, 0};
   double capture_p = 1;
+  /// Whether every episode's start fingerprint was recorded in both files and compared (files written
+  /// before the fingerprints have none: then only the start seeds were).
+  bool starts_compared = true;
 };
 
 /// Exact two-sided McNemar p for `only_a` and `only_b` discordant pairs: min(1, 2 P(X <= min)), X ~ Bin(n, 1/2).
 double McNemarExactP(int64_t only_a, int64_t only_b);
 
 /// Compares `a` and `b` episode by episode. InputError naming a file and the rule unless both hold episodes
-/// (`a` at least one) in the same order from the same start seeds (episode index and start seed of every
-/// row). The rows do not name their scenario: `compare` checks the names their checksum files record.
+/// (`a` at least one) in the same order from the same starts: episode index, start seed and, where both
+/// files recorded it, start fingerprint (env::StartFingerprint) of every row. Files from before the
+/// fingerprints: `compare` checks the scenario names their checksum files record instead.
 PairedComparison ComparePaired(const std::vector<EpisodeResult>& a, const std::vector<EpisodeResult>& b,
                                const std::string& a_name, const std::string& b_name);
 
