@@ -20,6 +20,8 @@ struct CompareFlags {
 };
 
 void RunCompare(const CompareFlags& f) {
+  RefuseOutputOverInput("--out", f.out, {{"A", f.a}, {"B", f.b}, {"A's checksum file", eval::EpisodesChecksumPath(f.a)},
+                                         {"B's checksum file", eval::EpisodesChecksumPath(f.b)}});
   std::string sa, sb;  // the scenarios their checksum files record ("" for files from before that)
   const std::vector<eval::EpisodeResult> a = eval::ReadVerifiedEpisodesCsv(f.a, &sa);
   const std::vector<eval::EpisodeResult> b = eval::ReadVerifiedEpisodesCsv(f.b, &sb);
@@ -69,7 +71,7 @@ void RunCompare(const CompareFlags& f) {
                                       {"ci95", {FiniteOrNull(c.capture_diff.lo), FiniteOrNull(c.capture_diff.hi)}},
                                       {"pairs", c.capture_diff.n},
                                       {"paired_t_p", FiniteOrNull(c.capture_p)}};
-    WriteFileAtomic(f.out, j.dump(2) + "\n");
+    WriteFileAtomic(f.out, DumpJson(j, 2) + "\n");
     std::printf("wrote %s\n", f.out.c_str());
   }
 }

@@ -60,11 +60,11 @@ void RegisterDemo(CLI::App& app) {
               "and 5v2 with common initial conditions, and write a report with tables (beside the paper's\n"
               "numbers), trajectory figures and training curves. Relative paths: the working directory, else\n"
               "the checkout the binary was built in.");
-  c->add_option("--out", f->demo.out, "Output directory")->capture_default_str();
+  c->add_option("--out", f->demo.out, "Output directory")->capture_default_str()->check(kNotEmpty);
   c->add_option("--episodes", f->demo.episodes, "Evaluation episodes per scenario and method")->capture_default_str();
   c->add_option("--seed", f->demo.seed, "Root seed of the evaluation initial conditions")
       ->check(kSeedCheck)->capture_default_str();
-  c->add_option("--threads", f->demo.threads, "Worker threads (0 = all cores)")->capture_default_str();
+  c->add_option("--threads", f->demo.threads, "Worker threads (0 = all cores)")->capture_default_str()->check(kThreadsCheck);
   c->add_option("--models", f->demo.models, "Directory of shipped policies (<scenario>/<algo>/policy.pt)")
       ->capture_default_str();
   c->add_option("--scenarios", f->demo.scenarios, "Scenario names (files in --scenarios-dir)")->capture_default_str();

@@ -30,7 +30,6 @@ struct EvalFlags {
 
 void RunEval(const EvalFlags& f) {
   if (f.episodes < 1) throw InputError("--episodes " + std::to_string(f.episodes) + ": must be >= 1");
-  if (f.threads < 0) throw InputError("--threads " + std::to_string(f.threads) + ": must be >= 0 (0 = all cores)");
   if (f.record_episodes < 0) throw InputError("--record-episodes: must be >= 0");
   const auto same = [](const std::string& a, const std::string& b) {
     return !a.empty() && !b.empty() && std::filesystem::weakly_canonical(a) == std::filesystem::weakly_canonical(b);
@@ -42,6 +41,13 @@ void RunEval(const EvalFlags& f) {
   env::Scenario sc = env::LoadScenario(f.scenario);
   ApplyCommsFlag(f.comms, &sc);
   ApplyEvaderFlag(f.evader, &sc);
+  const std::vector<std::pair<std::string, std::string>> inputs = {
+      {"--scenario", f.scenario}, {"--policy", f.policy}, {"--evader", f.evader},
+      {"the scenario's evader weights", sc.evader_weights_path}};
+  RefuseOutputOverInput("--out", f.out, inputs);
+  RefuseOutputOverInput("--record", f.record, inputs);
+  RefuseOutputOverInput("--episodes-csv", f.episodes_csv, inputs);
+  if (!f.episodes_csv.empty()) RefuseOutputOverInput("--episodes-csv", eval::EpisodesChecksumPath(f.episodes_csv), inputs);
   const env::RewardConfig reward;
   auto pol = policy::MakePolicy(f.policy, sc);
 
@@ -72,19 +78,19 @@ void RunEval(const EvalFlags& f) {
               "collisions/episode", s.collisions_per_episode, s.crashes_per_episode, s.failures_with_collision);
   std::printf("  %-28s %7.2f s  (%.0f episodes/s)\n", "wall time", run.wall_s, s.episodes / std::max(run.wall_s, 1e-9));
 
-  if (!f.out.empty()) {
-    WriteFileAtomic(f.out, eval::EvalSummaryJson(run, sc, f.scenario, pol->name(), f.policy, f.seed));
-    std::printf("wrote %s\n", f.out.c_str());
-  }
+  // Every output or none: a path that cannot be written leaves the files of an earlier run as they were.
+  StagedFiles files;
+  if (!f.out.empty()) files.Add(f.out, eval::EvalSummaryJson(run, sc, f.scenario, pol->name(), f.policy, f.seed));
+  if (!f.episodes_csv.empty()) eval::StageEpisodesCsvWithChecksum(&files, f.episodes_csv, run.episodes, sc.name);
+  if (!f.record.empty()) files.Add(f.record, eval::TrajectoryCsvText(sc, run.trajectory));
+  files.Commit();
+  if (!f.out.empty()) std::printf("wrote %s\n", f.out.c_str());
   if (!f.episodes_csv.empty()) {
-    eval::WriteEpisodesCsvWithChecksum(f.episodes_csv, run.episodes, sc.name);
     std::printf("wrote %s (%d episodes; its SHA-256 in %s)\n", f.episodes_csv.c_str(), s.episodes,
                 eval::EpisodesChecksumPath(f.episodes_csv).c_str());
   }
-  if (!f.record.empty()) {
-    eval::WriteTrajectoryCsv(f.record, sc, run.trajectory);
+  if (!f.record.empty())
     std::printf("wrote %s (%d episode%s)\n", f.record.c_str(), opt.record_episodes, opt.record_episodes == 1 ? "" : "s");
-  }
 }
 
 }  // namespace
@@ -96,27 +102,28 @@ void RegisterEval(CLI::App& app) {
       "Evaluate a pursuer policy: runs --episodes episodes (episode i starts from seed DeriveSeed(--seed, i), so\n"
       "every policy meets the same initial conditions), prints success rate, capture time, collisions and\n"
       "timeouts, and writes a JSON summary. Same seed => identical JSON apart from the 'timing' object.");
-  c->add_option("--scenario", f->scenario, "Scenario YAML file (e.g. scenarios/3v1_fan.yaml)")->required();
+  c->add_option("--scenario", f->scenario, "Scenario YAML file (e.g. scenarios/3v1_fan.yaml)")->required()->check(kNotEmpty);
   std::string rules;
   for (const policy::MethodInfo* m : policy::MethodRegistry::Global().OfKind(policy::MethodKind::kRule))
     rules += "\n  " + m->name + ": " + m->summary;
   c->add_option("--policy", f->policy,
                 "A rule or a policy file written by `uavpursuit train` (DIR/policy.pt). Rules:" + rules)
-      ->capture_default_str();
+      ->capture_default_str()->check(kNotEmpty);
   c->add_option("--episodes", f->episodes, "Number of evaluation episodes")->capture_default_str();
   c->add_option("--seed", f->seed, "Root seed of the evaluation initial conditions")
       ->check(kSeedCheck)->capture_default_str();
-  c->add_option("--out", f->out, "Write the JSON summary here (atomic write)");
-  c->add_option("--record", f->record, "Write trajectories of the first --record-episodes episodes to this CSV");
+  c->add_option("--out", f->out, "Write the JSON summary here (atomic write)")->check(kNotEmpty);
+  c->add_option("--record", f->record, "Write trajectories of the first --record-episodes episodes to this CSV")->check(kNotEmpty);
   c->add_option("--record-episodes", f->record_episodes, "How many episodes --record keeps")->capture_default_str();
   c->add_option("--episodes-csv", f->episodes_csv,
                 "Write every episode's result to this CSV (episode, seed, outcome, success, capture_time_s,\n"
-                "collisions, crashes, team_reward; an experiment's eval/<scenario>/<method>/seedN.episodes.csv\n"
+                "collisions, crashes, team_reward, start: a fingerprint of the episode's initial condition; an\n"
+                "experiment's eval/<scenario>/<method>/seedN.episodes.csv\n"
                 "format, with its SHA-256 beside it in PATH.sha256.json): the same --seed gives every method the\n"
                 "same starts, so two files pair by episode (`uavpursuit compare A B`)")
       ->check(kNotEmpty);
   c->add_option("--threads", f->threads, "Worker threads (0 = all cores); results do not depend on it")
-      ->capture_default_str();
+      ->capture_default_str()->check(kThreadsCheck);
   c->add_option("--comms", f->comms, kCommsHelp)->check(kNotEmpty);
   c->add_option("--evader", f->evader, kEvaderHelp)->check(kNotEmpty);
   c->callback([f] { RunEval(*f); });

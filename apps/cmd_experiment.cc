@@ -144,8 +144,8 @@ void RegisterExperiment(CLI::App& app) {
       "  uavpursuit experiment --config configs/quick.yaml --out out/quick_s3 --seeds 3 \\\n"
       "      --set eval.episodes=200 --set methods.brnn.overrides.replay_capacity=400000");
   c->add_option("--config", f->config, "Experiment YAML (scenarios, methods, seeds, budgets, evaluation)")
-      ->capture_default_str();
-  c->add_option("--out", f->out, "Experiment directory")->required();
+      ->capture_default_str()->check(kNotEmpty);
+  c->add_option("--out", f->out, "Experiment directory")->required()->check(kNotEmpty);
   c->add_option("--budget-scale", f->budget_scale, "Scale every training budget (0, 1] for a quicker look")
       ->capture_default_str();
   c->add_option("--seeds", f->seeds, "Training seeds, comma-separated (e.g. 1,2); replace the config's seeds:")

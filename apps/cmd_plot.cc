@@ -21,14 +21,15 @@ void RegisterPlot(CLI::App& app) {
   CLI::App* t = plot->add_subcommand(
       "trajectory", "The paper's trajectory figure from `eval --record` output: (a) 3D view, (b) XY, (c) XZ,\n"
                     "(d) YZ projections; one colour per UAV, start points and capture points marked.");
-  t->add_option("--input", tf->input, "Trajectory CSV written by `uavpursuit eval --record`")->required();
-  t->add_option("--out", tf->out, "Output PNG")->required();
+  t->add_option("--input", tf->input, "Trajectory CSV written by `uavpursuit eval --record`")->required()->check(kNotEmpty);
+  t->add_option("--out", tf->out, "Output PNG")->required()->check(kNotEmpty);
   t->add_option("--episode", tf->episode, "Episode to draw (-1 = first in the file)")->capture_default_str();
   t->add_option("--title", tf->title, "Figure title");
   t->callback([tf] {
     report::TrajectoryPlotOptions o;
     o.episode = tf->episode;
     o.title = tf->title;
+    RefuseOutputOverInput("--out", tf->out, {{"--input", tf->input}});
     report::PlotTrajectory(tf->input, tf->out, o);
     std::printf("wrote %s\n", tf->out.c_str());
   });
@@ -44,7 +45,7 @@ void RegisterPlot(CLI::App& app) {
       "curves", "Training curves (the paper's Figs. 7/9/11): average reward and success rate per episode,\n"
                 "moving average over --window episodes. Several --input files with the same --label are seeds\n"
                 "of one method and are drawn as mean with a band; otherwise each input is its own curve.");
-  c->add_option("--input", cf->inputs, "metrics.csv files (or run directories holding metrics.csv)")->required();
+  c->add_option("--input", cf->inputs, "metrics.csv files (or run directories holding metrics.csv)")->required()->check(kNotEmpty);
   c->add_option("--label", cf->labels, "One label per --input (default: the file's directory name)");
   c->add_option("--window", cf->window, "Moving-average window (episodes)")->capture_default_str();
   c->add_option("--x", cf->x,
@@ -53,7 +54,7 @@ void RegisterPlot(CLI::App& app) {
                 "averaged per episode index at their mean x")
       ->check(CLI::IsMember({"episodes", "steps", "wall"}))
       ->capture_default_str();
-  c->add_option("--out", cf->out, "Output PNG")->required();
+  c->add_option("--out", cf->out, "Output PNG")->required()->check(kNotEmpty);
   c->add_option("--title", cf->title, "Figure title");
   c->callback([cf] {
     if (!cf->labels.empty() && cf->labels.size() != cf->inputs.size())
@@ -67,6 +68,9 @@ void RegisterPlot(CLI::App& app) {
       if (it == series.end()) series.push_back({label, {path}});
       else it->csv_paths.push_back(path);
     }
+    if (cf->window < 1) throw InputError("--window " + std::to_string(cf->window) + ": must be >= 1 (episodes)");
+    for (const report::CurveSeries& sr : series)
+      for (const std::string& p : sr.csv_paths) RefuseOutputOverInput("--out", cf->out, {{"--input", p}});
     report::CurvePlotOptions o;
     o.window = cf->window;
     o.title = cf->title;
@@ -91,7 +95,7 @@ void RegisterPlot(CLI::App& app) {
                  "critic loss, mean Q and TD target, gradient norms, actions at the box's faces) beside training\n"
                  "and validation success; one stacked panel per statistic, one line per run. What to read when a\n"
                  "run collapses.");
-  l->add_option("--input", lf->inputs, "Run directories (holding learner.csv, metrics.csv, validation.csv)")->required();
+  l->add_option("--input", lf->inputs, "Run directories (holding learner.csv, metrics.csv, validation.csv)")->required()->check(kNotEmpty);
   l->add_option("--label", lf->labels, "One label per --input (default: the directory)");
   l->add_option("--stats", lf->stats,
                 "Panels, comma-separated: learner.csv columns (MAPPO: policy_loss, value_loss, approx_kl,\n"
@@ -107,7 +111,7 @@ void RegisterPlot(CLI::App& app) {
   l->add_option("--window", lf->window, "Moving average over this many updates")->capture_default_str();
   l->add_option("--success-window", lf->success_window, "Moving average of the training success (episodes)")
       ->capture_default_str();
-  l->add_option("--out", lf->out, "Output PNG")->required();
+  l->add_option("--out", lf->out, "Output PNG")->required()->check(kNotEmpty);
   l->add_option("--title", lf->title, "Figure title");
   l->callback([lf] {
     if (!lf->labels.empty() && lf->labels.size() != lf->inputs.size())
@@ -123,6 +127,13 @@ void RegisterPlot(CLI::App& app) {
       o.stats = csv::SplitCommas(lf->stats);
       for (const std::string& name : o.stats)
         if (name.empty()) throw InputError("--stats = '" + lf->stats + "': an empty statistic name (give names between the commas)");
+    }
+    if (lf->window < 1) throw InputError("--window " + std::to_string(lf->window) + ": must be >= 1 (updates)");
+    if (lf->success_window < 1)
+      throw InputError("--success-window " + std::to_string(lf->success_window) + ": must be >= 1 (episodes)");
+    for (const report::LearnerPlotInput& r : runs) {
+      for (const char* file : {"/learner.csv", "/metrics.csv", "/validation.csv"})
+        RefuseOutputOverInput("--out", lf->out, {{"--input", r.dir + file}});
     }
     o.x_env_steps = lf->x == "steps";
     o.window = lf->window;

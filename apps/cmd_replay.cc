@@ -29,14 +29,14 @@ void RegisterReplay(CLI::App& app) {
       "left/right step, +/- speed, 1-4 views, f follow next, s overlay/side by side, k link cameras, t trail\n"
       "length, l links, h help. The page address takes ?layout=overlay|side-by-side&link=0&view=xy.\n"
       "Needs three.js from scripts/setup.sh (npm ci in web/).");
-  c->add_option("--input", f->inputs, "Trajectory CSV written by `uavpursuit eval --record` (repeatable)")->required();
+  c->add_option("--input", f->inputs, "Trajectory CSV written by `uavpursuit eval --record` (repeatable)")->required()->check(kNotEmpty);
   c->add_option("--label", f->labels, "One label per --input (default: the file's name without .csv)");
-  c->add_option("--out", f->out, "Output HTML file")->required();
+  c->add_option("--out", f->out, "Output HTML file")->required()->check(kNotEmpty);
   c->add_option("--episode", f->episode, "Episode of every file to show (-1 = each file's first)")
       ->capture_default_str();
   c->add_option("--scenario", f->scenario,
                 "Scenario file (default: scenarios/<name>.yaml or scenarios/teams/<name>.yaml of the\n"
-                "scenario the recording names)");
+                "scenario the recording names)")->check(kNotEmpty);
   c->add_option("--trail", f->trail_s, "Initial trail length in seconds (0 = whole track)")->capture_default_str();
   c->add_option("--title", f->title, "Page title (default: scenario and episode)");
   c->add_option("--layout", f->layout,
@@ -47,6 +47,8 @@ void RegisterReplay(CLI::App& app) {
   c->callback([f] {
     if (!f->labels.empty() && f->labels.size() != f->inputs.size())
       throw InputError("--label: give one label per --input (" + std::to_string(f->inputs.size()) + ")");
+    for (const std::string& input : f->inputs) RefuseOutputOverInput("--out", f->out, {{"--input", input}});
+    RefuseOutputOverInput("--out", f->out, {{"--scenario", f->scenario}});
     std::vector<replay::ReplayInput> in;
     for (size_t i = 0; i < f->inputs.size(); ++i) in.push_back({f->inputs[i], f->labels.empty() ? "" : f->labels[i]});
     replay::ReplayOptions o;

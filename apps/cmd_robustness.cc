@@ -21,7 +21,6 @@ struct RobustnessFlags {
 
 void RunRobustnessCommand(const RobustnessFlags& f) {
   if (f.episodes < 0) throw InputError("--episodes " + std::to_string(f.episodes) + ": must be >= 1");
-  if (f.threads < 0) throw InputError("--threads " + std::to_string(f.threads) + ": must be >= 0 (0 = all cores)");
   const study::RobustnessConfig cfg = study::LoadRobustnessConfig(FindDataPath(f.config));
   study::RobustnessOptions opt;
   opt.out_dir = f.out;
@@ -68,13 +67,13 @@ void RegisterRobustness(CLI::App& app) {
       "  grid: {base: {fallback: last}, loss: [0, 0.2], latency_s: [0, 0.5], range_m: [.inf, 1000],\n"
       "         burst: [{p_good_bad: 0.05, p_bad_good: 0.25, loss_good: 0, loss_bad: 0.9}]}\n"
       "  uavpursuit robustness --config configs/robustness.yaml --out out/robustness");
-  c->add_option("--config", f->config, "Robustness YAML (scenarios, methods, eval, grid)")->capture_default_str();
-  c->add_option("--out", f->out, "Output directory (created if missing; a rerun continues it)")->required();
+  c->add_option("--config", f->config, "Robustness YAML (scenarios, methods, eval, grid)")->capture_default_str()->check(kNotEmpty);
+  c->add_option("--out", f->out, "Output directory (created if missing->check(kNotEmpty); a rerun continues it)")->required();
   c->add_option("--episodes", f->episodes, "Episodes per cell (0 = the config's eval.episodes)");
   CLI::Option* seed = c->add_option("--seed", f->seed, "Root seed of the initial conditions (default: the config's eval.seed)")
       ->check(kSeedCheck);
   c->add_option("--threads", f->threads, "Worker threads (0 = all cores); results do not depend on it")
-      ->capture_default_str();
+      ->capture_default_str()->check(kThreadsCheck);
   c->add_flag("!--no-figures", f->figures, "Skip figures");
   c->callback([f, seed] {
     f->seed_given = seed->count() > 0;

@@ -43,7 +43,6 @@ struct TrainFlags {
 
 void RunTrain(const TrainFlags& f) {
   if (f.episodes < 1) throw InputError("--episodes " + std::to_string(f.episodes) + ": must be >= 1");
-  if (f.threads < 0) throw InputError("--threads " + std::to_string(f.threads) + ": must be >= 0 (0 = the learner's default)");
   if (f.out.empty()) throw InputError("--out: required");
   // The learner: --algo, else the algo: of --config (or of the run's config on --resume), else brnn.
   std::string config_path = f.config;
@@ -64,6 +63,16 @@ void RunTrain(const TrainFlags& f) {
     } else if (recorded != env::CommsToYaml(sc.comms) + "\n") {
       throw InputError("--comms: the run in " + f.out + " was trained over the channel " + recorded.substr(0, recorded.size() - 1) +
                        " (" + channel_path + "); resume without --comms or with the same channel");
+    }
+  }
+  // A fresh run never writes over another: its checkpoint, metrics and policies would be replaced one by one,
+  // and a run that then fails leaves a mix of the two.
+  if (!f.resume) {
+    for (const char* file : {"checkpoint.pt", "metrics.csv", "policy.pt"}) {
+      if (PathExists(f.out + "/" + file)) {
+        throw InputError("--out " + f.out + ": holds a training run (" + file +
+                         "); --resume continues it; to start a new one, pick another --out or delete it first");
+      }
     }
   }
   // On --resume without --config the run's own resolved config is the config.
@@ -188,7 +197,7 @@ void RegisterTrain(CLI::App& app) {
       "--resume continues from checkpoint.pt and reproduces an uninterrupted run exactly (same --seed; any\n"
       "--threads). Exit codes: 0 ok, 2 bad input (flags, files, missing checkpoint), 3 a loss became NaN/inf\n"
       "(training stops; checkpoint and policy of the last finite state are saved), 1 internal error.");
-  c->add_option("--scenario", f->scenario, "Scenario YAML file (e.g. scenarios/3v1_fan.yaml)")->required();
+  c->add_option("--scenario", f->scenario, "Scenario YAML file (e.g. scenarios/3v1_fan.yaml)")->required()->check(kNotEmpty);
   std::string about;
   for (const policy::MethodInfo* m : policy::MethodRegistry::Global().OfKind(policy::MethodKind::kLearned)) {
     about += "\n  " + m->name + ": " + m->summary;
@@ -201,13 +210,13 @@ void RegisterTrain(CLI::App& app) {
   c->add_option("--seed", f->seed, "Root seed (envs, initial weights, replay sampling, exploration noise)")
       ->check(kSeedCheck)
       ->capture_default_str();
-  c->add_option("--out", f->out, "Output directory (created if missing)")->required();
+  c->add_option("--out", f->out, "Output directory (created if missing)")->required()->check(kNotEmpty);
   c->add_flag("--resume", f->resume, "Continue from --out/checkpoint.pt (error if there is none)");
   c->add_option("--config", f->config,
                 "Training config YAML (configs/brnn.yaml, configs/maddpg.yaml). Default: the settings of the\n"
                 "paper study and the shipped policies (steps_per_update=8, replay_capacity=400000, potential\n"
                 "encirclement shaping, validated selection every 500 episodes) with the updates overlapped on a\n"
-                "second core (overlap_updates=true); for mappo / mappo_brnn configs/mappo*.yaml with validation\n"
+                "second core (overlap_updates=true)->check(kNotEmpty); for mappo / mappo_brnn configs/mappo*.yaml with validation\n"
                 "every 500 episodes, ppo.batch_parts=2 and, for mappo, the pre-squash std bounded at 1\n"
                 "(ppo.log_std_max=0); for every learner the closing rate toward the evader that was the nearest\n"
                 "(reward.closing=same_target: with several evaders the first capture takes nothing back; one evader:\n"
@@ -225,7 +234,7 @@ void RegisterTrain(CLI::App& app) {
                 "side; brnn, maddpg with parallel_actor_critic=true: the update's actor and critic halves side by side\n"
                 "(overlapped, the acting thread takes one while it waits). Also validation and env stepping from 128\n"
                 "envs. Results do not depend on it")
-      ->capture_default_str();
+      ->capture_default_str()->check(kThreadsCheck);
   c->add_option("--stop-after", f->stop_after, "Testing: checkpoint and stop after this many episodes (0 = off)")
       ->check(CLI::Range(0, std::numeric_limits<int>::max()))
       ->capture_default_str();

@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace uavpursuit::env {
@@ -57,6 +58,15 @@ bool ProgressLineOpen();
 
 /// --seed: a whole number in [0, 2^64 - 1] (CLI11 alone wraps "-1" to 2^64 - 1 and saturates larger values).
 extern const CLI::Validator kSeedCheck;
+/// An output flag's file that is also one of the command's inputs (`inputs`: flag and path; paths that do not
+/// exist are skipped) would be overwritten: InputError "<out_flag> <out>: the same file as <flag> (an input ...)".
+/// Hard links and symbolic links count as the same file.
+void RefuseOutputOverInput(const std::string& out_flag, const std::string& out,
+                           const std::vector<std::pair<std::string, std::string>>& inputs);
+
+/// --threads: a whole number in [0, kMaxThreads] (a thread per worker; billions would exhaust memory first).
+inline constexpr int kMaxThreads = 1024;
+extern const CLI::Validator kThreadsCheck;
 /// Refuses "" (e.g. `--comms ""`), which would otherwise read as the option left out.
 extern const CLI::Validator kNotEmpty;
 

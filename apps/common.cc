@@ -6,10 +6,12 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 
 #include "apps/commands.h"
+#include "uavpursuit/common/atomic_file.h"
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/env/learned_evader.h"
 #include "uavpursuit/env/scenario.h"
@@ -31,6 +33,26 @@ const CLI::Validator kSeedCheck(
       return "";
     },
     "SEED");
+
+void RefuseOutputOverInput(const std::string& out_flag, const std::string& out,
+                           const std::vector<std::pair<std::string, std::string>>& inputs) {
+  if (out.empty() || !PathExists(out)) return;
+  for (const auto& [flag, path] : inputs) {
+    std::error_code ec;
+    if (!path.empty() && PathExists(path) && std::filesystem::equivalent(out, path, ec) && !ec) {
+      throw InputError(out_flag + " " + out + ": the same file as " + flag +
+                       " (an input of this command: it would be overwritten); write elsewhere");
+    }
+  }
+}
+
+const CLI::Validator kThreadsCheck(
+    [](std::string& s) -> std::string {
+      const std::string rule = "must be a whole number in [0, " + std::to_string(kMaxThreads) + "] (0 = automatic)";
+      if (s.empty() || s.size() > 9 || s.find_first_not_of("0123456789") != std::string::npos) return rule;
+      return std::stol(s) > kMaxThreads ? rule : "";
+    },
+    "THREADS");
 
 const CLI::Validator kNotEmpty(
     [](std::string& s) -> std::string { return s.empty() ? "must not be empty (leave the option out instead)" : ""; },

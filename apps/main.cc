@@ -28,6 +28,19 @@ int main(int argc, char** argv) {
   uavpursuit::apps::RegisterRobustness(app);
   uavpursuit::apps::RegisterTrainEvader(app);
   uavpursuit::apps::RegisterCompare(app);
+  // A first word that is neither an option nor a command: name it (CLI11 says only that a command is required).
+  if (argc > 1 && argv[1][0] != '-') {
+    bool known = false;
+    std::string names;
+    for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) {
+      known = known || sub->get_name() == argv[1];
+      names += (names.empty() ? "" : ", ") + sub->get_name();
+    }
+    if (!known) {
+      std::cerr << "error: '" << argv[1] << "': not a command (commands: " << names << "; see --help)\n";
+      return uavpursuit::kExitBadInput;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

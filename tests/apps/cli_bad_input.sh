@@ -88,6 +88,51 @@ if ! "$bin" train --help 2>&1 | grep -q "needs a LibTorch build"; then
   expect2 "experiment with a corrupted policy file" "flip.pt: corrupted" "$bin" experiment --config "$tmp/flip.yaml" --out "$tmp/flipexp" --no-figures
   expect2 "train --set into a scalar" "'huber' is not a map" "$bin" train --scenario "$fan" --episodes 1 --out "$t" --set huber.x=1
 fi
+# Thread counts past any machine's (a thread each would exhaust memory before failing), for every command.
+expect2 "eval --threads 10^9" "--threads: must be a whole number in [0, 1024]" "$bin" eval --scenario "$fan" --episodes 2 --threads 1000000000
+expect2 "demo --threads -1" "--threads: must be a whole number in [0, 1024]" "$bin" demo --threads -1 --out "$tmp/demo"
+expect2 "train-evader --threads 5000" "--threads: must be a whole number in [0, 1024]" "$bin" train-evader --scenario "$fan" --out "$tmp/ev3" --threads 5000
+expect2 "not a command" "'bogus': not a command (commands: eval," "$bin" bogus
+expect2 "empty --scenario" "--scenario: must not be empty" "$bin" eval --scenario "" --episodes 2
+# An output over one of the command's inputs is refused, and the input stays as it was.
+cp "$fan" "$tmp/in.yaml"
+expect2 "eval --out over --scenario" "--out $tmp/in.yaml: the same file as --scenario" "$bin" eval --scenario "$tmp/in.yaml" --episodes 2 --out "$tmp/in.yaml"
+expect2 "eval --record over --scenario" "the same file as --scenario" "$bin" eval --scenario "$tmp/in.yaml" --episodes 2 --record "$tmp/in.yaml"
+cmp -s "$fan" "$tmp/in.yaml" || { echo "FAIL: eval overwrote its scenario"; fail=1; }
+cp "$src/models/3v1_fan/brnn/policy.pt" "$tmp/p.pt"
+if ! "$bin" train --help 2>&1 | grep -q "needs a LibTorch build"; then
+  expect2 "eval --out over --policy" "the same file as --policy" "$bin" eval --scenario "$fan" --policy "$tmp/p.pt" --episodes 2 --out "$tmp/p.pt"
+  cmp -s "$src/models/3v1_fan/brnn/policy.pt" "$tmp/p.pt" || { echo "FAIL: eval overwrote its policy file"; fail=1; }
+fi
+"$bin" eval --scenario "$fan" --episodes 4 --seed 3 --record "$tmp/r.csv" --episodes-csv "$tmp/e.csv" >/dev/null
+cp "$tmp/e.csv" "$tmp/e.keep"
+expect2 "compare --out over A" "--out $tmp/e.csv: the same file as A" "$bin" compare "$tmp/e.csv" "$tmp/e.csv" --out "$tmp/e.csv"
+cmp -s "$tmp/e.csv" "$tmp/e.keep" || { echo "FAIL: compare overwrote its input"; fail=1; }
+expect2 "replay --out over --input" "the same file as --input" "$bin" replay --input "$tmp/r.csv" --out "$tmp/r.csv"
+expect2 "plot trajectory --out over --input" "the same file as --input" "$bin" plot trajectory --input "$tmp/r.csv" --out "$tmp/r.csv"
+head -c 20 "$tmp/r.csv" | grep -q "^episode,t_s" || { echo "FAIL: replay or plot overwrote its input"; fail=1; }
+expect2 "plot curves --window 0" "--window 0: must be >= 1" "$bin" plot curves --input "$tmp/m.csv" --window 0 --out "$tmp/w.png"
+if command -v gnuplot > /dev/null; then
+  expect2 "plot to an unwritable path" "/proc/x.png: cannot write" "$bin" plot trajectory --input "$tmp/r.csv" --out /proc/x.png
+fi
+expect2 "compare a missing file" "nope.csv: cannot open" "$bin" compare "$tmp/nope.csv" "$tmp/e.csv"
+[[ $(grep -c . "$tmp/err") -eq 1 ]] || { echo "FAIL: compare of a missing file printed more than one line"; cat "$tmp/err"; fail=1; }
+# Rows an unverified file (no checksum beside it) holds are checked as the writer writes them.
+for row in "0,1,won,1,10,0,0,1," "0,1,timeout,1,10,0,0,1," "0,1,timeout,2,nan,0,0,1," "0,1,timeout,0,abc,0,0,1," \
+           "0,1,timeout,0,nan,-3,0,1," "0,1,timeout,0,nan,0,0.5,1," "0,1,success,1,10x,0,0,1," "0,1,success,1,nan,0,0,1,"; do
+  printf 'episode,seed,outcome,success,capture_time_s,collisions,crashes,team_reward,start\n%s\n' "$row" > "$tmp/u.csv"
+  expect2 "episodes row $row" "u.csv:2: " "$bin" compare "$tmp/u.csv" "$tmp/u.csv"
+done
+# Names become paths and CSV columns: a scenario (or threat level) name that cannot is refused.
+expect2 "scenario name with a slash" "name: must not hold '/'" "$bin" eval --scenario "$(mk 's#^name: 3v1_fan#name: ../../etc/x#' slash.yaml)" --episodes 2
+expect2 "scenario name not UTF-8" "name: must be UTF-8 text" "$bin" eval --scenario "$(mk 's/^name: 3v1_fan/name: "3v1_\xff"/' utf8.yaml)" --episodes 2 --out "$tmp/u.json"
+expect2 "two threat levels of one name" "name = critical: another level has this name" "$bin" eval --scenario "$(mk 's/{name: high,/{name: critical,/' dup.yaml)" --episodes 2
+expect2 "scenario without a name" "name: required key is missing" "$bin" eval --scenario "$(mk '/^name: /d' noname.yaml)" --episodes 2
+# Outputs of one eval are written together: an output that cannot be written leaves the others as they were.
+echo '{"keep": true}' > "$tmp/keep2.json"
+expect2 "eval with an unwritable --episodes-csv" "cannot write" "$bin" eval --scenario "$fan" --episodes 2 --out "$tmp/keep2.json" --episodes-csv /proc/x.csv
+grep -q keep "$tmp/keep2.json" || { echo "FAIL: a failing eval replaced its other output"; fail=1; }
+ls "$tmp" | grep -q "keep2.json.tmp" && { echo "FAIL: a temporary file was left"; fail=1; }
 # An atomic write never leaves a partial file: a failing eval must not clobber an existing --out.
 echo '{"keep": true}' > "$tmp/keep.json"
 "$bin" eval --scenario "$tmp/nope.yaml" --out "$tmp/keep.json" >/dev/null 2>&1

@@ -48,5 +48,8 @@ expect2 "bad probability" "prob.yaml: grid.loss[1] = 1.2: must be a probability 
 sed 's/policy: pn}/policy: nope.pt}/' "$tmp/r.yaml" > "$tmp/pol.yaml"
 expect2 "missing policy" "methods[1].policy = nope.pt: neither a registered rule" "$bin" robustness --config "$tmp/pol.yaml" --out "$tmp/x"
 expect2 "missing config" "nope.yaml: cannot open" "$bin" robustness --config "$tmp/nope.yaml" --out "$tmp/x"
-expect2 "bad --threads" "--threads -1: must be >= 0" "$bin" robustness --config "$tmp/r.yaml" --out "$tmp/x" --threads -1
+sed 's/policy: pn}/policy: "pn:nav_constant=nan"}/' "$tmp/r.yaml" > "$tmp/polnan.yaml"
+expect2 "rule with a bad parameter" "nav_constant" "$bin" robustness --config "$tmp/polnan.yaml" --out "$tmp/x"
+grep -q "neither a registered rule" "$tmp/err" && { echo "FAIL [rule with a bad parameter]: called not a rule"; fail=1; }
+expect2 "bad --threads" "--threads: must be a whole number in [0, 1024]" "$bin" robustness --config "$tmp/r.yaml" --out "$tmp/x" --threads -1
 exit $fail

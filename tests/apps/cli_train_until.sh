@@ -33,6 +33,14 @@ sum=$(md5sum < "$tmp/r/metrics.csv")
 "$bin" train --scenario "$sc" --episodes 200 --seed 3 --out "$tmp/r" --resume > "$tmp/log2" 2>&1 || { cat "$tmp/log2"; fail "resume"; }
 grep -q "stopped when good" "$tmp/log2" || fail "resumed finished run lost its target"
 [[ "$(md5sum < "$tmp/r/metrics.csv")" == "$sum" ]] || fail "resuming a finished run changed metrics.csv"
+# A new run into the directory of another, without --resume, is refused: the run stays as it was.
+pol=$(md5sum < "$tmp/r/policy.pt")
+set +e
+"$bin" train --scenario "$sc" --episodes 20 --seed 4 --out "$tmp/r" > /dev/null 2> "$tmp/err"; rc=$?
+set -e
+[[ $rc -eq 2 ]] && grep -q -- "--out $tmp/r: holds a training run (checkpoint.pt); --resume continues it" "$tmp/err" \
+  || { cat "$tmp/err"; fail "a fresh train over an existing run: rc $rc"; }
+[[ "$(md5sum < "$tmp/r/metrics.csv")" == "$sum" && "$(md5sum < "$tmp/r/policy.pt")" == "$pol" ]] || fail "the refused run changed the old one"
 if command -v gnuplot > /dev/null; then
   for x in steps wall; do
     "$bin" plot curves --input "$tmp/r" --x "$x" --window 4 --out "$tmp/$x.png" > /dev/null || fail "plot --x $x"
@@ -49,7 +57,7 @@ expect2() {
 expect2 "--until-success 1.5" "--until-success 1.5" "$bin" train --scenario "$sc" --episodes 1 --out "$tmp/b" --until-success 1.5
 expect2 "--until-success without validation" "needs validation" "$bin" train --scenario "$sc" --episodes 1 --out "$tmp/b" \
   --until-success 0.9 --set validation.every_episodes=0
-expect2 "--threads -1" "--threads -1: must be >= 0" "$bin" train --scenario "$sc" --episodes 1 --out "$tmp/b" --threads -1
+expect2 "--threads -1" "--threads: must be a whole number in [0, 1024]" "$bin" train --scenario "$sc" --episodes 1 --out "$tmp/b" --threads -1
 # --threads: an on-policy run takes two threads by default on two cores or more, and the count does not change it.
 ppo=(--algo mappo --episodes 6 --seed 2 --set num_envs=2 --set ppo.rollout_steps=32 --set hidden=16
      --set validation.every_episodes=0 --set checkpoint_every_episodes=100)

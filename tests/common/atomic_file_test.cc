@@ -56,6 +56,38 @@ TEST(AtomicFileTest, WriterByNameReplacesFileOnlyWhenItSucceeds) {
   EXPECT_EQ(ReadFile(path), "new content");
 }
 
+TEST(AtomicFileTest, StagedFilesAreWrittenTogetherOrNotAtAll) {
+  const std::string a = TempPath("a.json"), b = TempPath("b.csv");
+  const std::string dir = std::filesystem::path(a).parent_path();
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  WriteFileAtomic(a, "old a");
+  WriteFileAtomic(b, "old b");
+  {  // A path that cannot be written: the error names it, the files staged before it are not renamed.
+    StagedFiles files;
+    files.Add(a, "new a");
+    EXPECT_EQ(ReadFile(a), "old a") << "nothing is in place before Commit";
+    try {
+      files.Add(dir + "/no_such_dir/c.csv", "c");
+      ADD_FAILURE() << "no error";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("no_such_dir/c.csv: cannot write"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_EQ(ReadFile(a), "old a");
+  EXPECT_EQ(FilesIn(dir), 2) << "the abandoned set's temporary files are removed";
+  {
+    StagedFiles files;
+    files.Add(a, "new a");
+    files.Add(b, "new b");
+    EXPECT_THROW(files.Add(a, "again"), InputError) << "the same file twice";
+    files.Commit();
+  }
+  EXPECT_EQ(ReadFile(a), "new a");
+  EXPECT_EQ(ReadFile(b), "new b");
+  EXPECT_EQ(FilesIn(dir), 2);
+}
+
 // Renaming over a device or a FIFO would replace it (root replaced /dev/full with `eval --out /dev/full`);
 // reading one would never end (/dev/zero) or wait for a writer.
 TEST(AtomicFileTest, DevicesAndFifosAreNeitherReplacedNorRead) {

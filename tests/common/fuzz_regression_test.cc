@@ -49,7 +49,9 @@ TEST(FuzzRegressionTest, EpisodesCsvInputs) {
     eval::ReadEpisodesCsv(std::string(UAVP_SOURCE_DIR) + "/fuzz/regressions/fuzz_episodes_csv/success_with_nan_capture.csv");
     ADD_FAILURE() << "a NaN capture time was accepted";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find(":3: capture_time_s = nan"), std::string::npos) << e.what();
+    // Row 3 claims a numerical failure that succeeded: refused at the outcome now, before its capture time.
+    EXPECT_NE(std::string(e.what()).find(":3: outcome = numerical_failure, success = 1: disagree"), std::string::npos)
+        << e.what();
   }
 }
 

@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <filesystem>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -90,6 +91,14 @@ TEST(EvaderTrainingTest, SeededWhateverTheThreadsAndResumesExactly) {
   EXPECT_EQ(TrainEvader(sc, c).generations_done, 4);
   EXPECT_EQ(ReadFile(a.out_dir + "/evader.json"), ReadFile(c.out_dir + "/evader.json"));
   EXPECT_EQ(Rows(a.out_dir), Rows(c.out_dir));
+  // A resume of the finished training whose kept evader was lost or damaged writes it again, the same file.
+  const std::string kept_evader = ReadFile(c.out_dir + "/evader.json");
+  WriteFileAtomic(c.out_dir + "/evader.json", "junk");
+  EXPECT_EQ(TrainEvader(sc, c).generations_done, 4);
+  EXPECT_EQ(ReadFile(c.out_dir + "/evader.json"), kept_evader);
+  std::filesystem::remove(c.out_dir + "/evader.json");
+  TrainEvader(sc, c);
+  EXPECT_EQ(ReadFile(c.out_dir + "/evader.json"), kept_evader);
   // Other options on the same directory: refused, naming what it was trained with.
   c.population = 9;
   try {

@@ -70,8 +70,8 @@ void SyncParentDir(const std::string& path) {
   ::close(fd);
 }
 
-// Flushes the finished temporary file to disk and renames it over `path`; removes it on failure.
-void SyncAndRename(const std::string& tmp, const std::string& path, long ordinal) {
+// Flushes the finished temporary file of `path` to disk; removes it on failure.
+void SyncTemp(const std::string& tmp, const std::string& path, long ordinal) {
   MaybeCrash(ordinal, "written");
   const int fd = ::open(tmp.c_str(), O_RDWR);
   const int err = fd < 0 ? errno : (::fsync(fd) == 0 ? 0 : errno);
@@ -82,6 +82,10 @@ void SyncAndRename(const std::string& tmp, const std::string& path, long ordinal
                      "); the previous file is unchanged");
   }
   MaybeCrash(ordinal, "synced");
+}
+
+// Renames the synced temporary file over `path`; removes it on failure.
+void RenameIntoPlace(const std::string& tmp, const std::string& path, long ordinal) {
   if (std::rename(tmp.c_str(), path.c_str()) != 0) {
     const int e = errno;
     std::remove(tmp.c_str());
@@ -141,7 +145,49 @@ void WriteFileAtomicWith(const std::string& path, const std::function<void(const
     std::remove(tmp.c_str());
     throw;
   }
-  SyncAndRename(tmp, path, ordinal);
+  SyncTemp(tmp, path, ordinal);
+  RenameIntoPlace(tmp, path, ordinal);
+}
+
+StagedFiles::~StagedFiles() {
+  for (const Staged& f : staged_) std::remove(f.tmp.c_str());
+}
+
+void StagedFiles::Add(const std::string& path, const std::string& content) {
+  for (const Staged& f : staged_) {
+    std::error_code ec;
+    if (f.path == path || std::filesystem::weakly_canonical(f.path, ec) == std::filesystem::weakly_canonical(path, ec))
+      throw InputError(path + ": the same file twice among one command's outputs (one would overwrite the other)");
+  }
+  CheckRegularFile(path);
+  const long ordinal = CrashOrdinal(path);
+  RemoveStaleTemps(path);
+  const std::string tmp = TempPathFor(path);
+  std::FILE* out = std::fopen(tmp.c_str(), "wb");
+  if (out == nullptr) throw InputError(path + ": cannot write (" + std::strerror(errno) + ")");
+  const size_t n = std::fwrite(content.data(), 1, content.size(), out);
+  int err = n == content.size() ? 0 : errno;
+  if (err == 0 && std::fflush(out) != 0) err = errno;
+  if (std::fclose(out) != 0 && err == 0) err = errno;
+  if (err != 0 || n != content.size()) {
+    std::remove(tmp.c_str());
+    throw InputError(path + ": write failed (" + std::strerror(err != 0 ? err : EIO) + "); the previous file is unchanged");
+  }
+  SyncTemp(tmp, path, ordinal);
+  staged_.push_back({path, tmp, ordinal});
+}
+
+void StagedFiles::Commit() {
+  std::vector<Staged> files;
+  files.swap(staged_);
+  for (size_t i = 0; i < files.size(); ++i) {
+    try {
+      RenameIntoPlace(files[i].tmp, files[i].path, files[i].ordinal);
+    } catch (...) {
+      for (size_t j = i + 1; j < files.size(); ++j) std::remove(files[j].tmp.c_str());
+      throw;
+    }
+  }
 }
 
 void CheckRegularFile(const std::string& path) {

@@ -4,6 +4,7 @@
 
 #include <functional>
 #include <string>
+#include <vector>
 
 namespace uavpursuit {
 
@@ -17,6 +18,30 @@ void WriteFileAtomic(const std::string& path, const std::string& content);
 /// temporary file beside `path`, which is then flushed to disk and renamed over `path`. Nothing of the
 /// content is held in memory here. If `write` throws, the temporary file is removed and the error propagates.
 void WriteFileAtomicWith(const std::string& path, const std::function<void(const std::string& tmp_path)>& write);
+
+/// Several files written as one: each Add writes its content to a temporary file beside its path and flushes
+/// it to disk; Commit then renames them into place, in the order added. An Add that fails (a path that cannot
+/// be written) throws InputError naming it, and a set destroyed before Commit removes its temporary files:
+/// either way every file of the set stands as it was. (Commit's renames, one per file, are the only step a
+/// crash can interrupt between two files.)
+class StagedFiles {
+ public:
+  StagedFiles() = default;
+  StagedFiles(const StagedFiles&) = delete;
+  StagedFiles& operator=(const StagedFiles&) = delete;
+  ~StagedFiles();
+  /// Stages `content` for `path`; InputError if `path` cannot be written or was already added.
+  void Add(const std::string& path, const std::string& content);
+  /// Renames every staged file into place; InputError naming the first that fails (the earlier stay renamed).
+  void Commit();
+
+ private:
+  struct Staged {
+    std::string path, tmp;
+    long ordinal;
+  };
+  std::vector<Staged> staged_;
+};
 
 /// Reads a whole file. Throws InputError("<path>: cannot open ...") if missing/unreadable, and
 /// CheckRegularFile's error if it is not a regular file.

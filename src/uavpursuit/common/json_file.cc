@@ -29,7 +29,7 @@ nlohmann::json ReadJsonFile(const std::string& path, bool warn_if_unchecked, boo
   }
   const std::string recorded = it->is_string() ? it->get<std::string>() : std::string();
   j.erase(it);
-  if (recorded.compare(0, std::string(kPrefix).size(), kPrefix) != 0 || recorded != kPrefix + Sha256Hex(j.dump())) {
+  if (recorded.compare(0, std::string(kPrefix).size(), kPrefix) != 0 || recorded != kPrefix + Sha256Hex(DumpJson(j))) {
     throw InputError(path + ": corrupted (its " + std::string(kJsonChecksumKey) +
                      " does not match its content); restore it from a copy or produce it again");
   }
@@ -37,18 +37,22 @@ nlohmann::json ReadJsonFile(const std::string& path, bool warn_if_unchecked, boo
   return j;
 }
 
-void WriteChecksummedJsonFile(const std::string& path, const nlohmann::json& j) {
+std::string ChecksummedJsonText(const nlohmann::json& j) {
   UAVP_CHECK(j.is_object() && !j.contains(kJsonChecksumKey));
   nlohmann::json out = j;
-  out[kJsonChecksumKey] = kPrefix + Sha256Hex(j.dump());
-  WriteFileAtomic(path, out.dump(2) + "\n");
+  out[kJsonChecksumKey] = kPrefix + Sha256Hex(DumpJson(j));
+  return DumpJson(out, 2) + "\n";
+}
+
+void WriteChecksummedJsonFile(const std::string& path, const nlohmann::json& j) {
+  WriteFileAtomic(path, ChecksummedJsonText(j));
 }
 
 int JsonInt(const nlohmann::json& v, const std::string& what) {
   const bool ok = (v.is_number_unsigned() && v.get<uint64_t>() <= static_cast<uint64_t>(INT_MAX)) ||
                   (v.is_number_integer() && !v.is_number_unsigned() && v.get<int64_t>() >= INT_MIN &&
                    v.get<int64_t>() <= INT_MAX);
-  if (!ok) throw InputError(what + ": must be an integer (got " + v.dump().substr(0, 40) + ")");
+  if (!ok) throw InputError(what + ": must be an integer (got " + DumpJson(v).substr(0, 40) + ")");
   return static_cast<int>(v.get<int64_t>());
 }
 

@@ -29,7 +29,16 @@ int JsonInt(const nlohmann::json& j, const char* key, int def, const std::string
 /// A number for a JSON file: `v`, or null where it is NaN or infinite (JSON has neither).
 inline nlohmann::json FiniteOrNull(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
+/// `j` as JSON text (indent < 0: compact): nlohmann's dump, with any byte of a string that is not UTF-8 (a
+/// path or a label given on the command line) written as U+FFFD instead of throwing. Every JSON the project
+/// writes goes through it.
+inline std::string DumpJson(const nlohmann::json& j, int indent = -1) {
+  return j.dump(indent, ' ', false, nlohmann::json::error_handler_t::replace);
+}
+
 /// Writes the object `j` atomically as indented JSON with its checksum (kJsonChecksumKey) added.
 void WriteChecksummedJsonFile(const std::string& path, const nlohmann::json& j);
+/// The text WriteChecksummedJsonFile writes (e.g. to stage it with other files: common/atomic_file.h).
+std::string ChecksummedJsonText(const nlohmann::json& j);
 
 }  // namespace uavpursuit

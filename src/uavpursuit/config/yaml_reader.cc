@@ -77,7 +77,9 @@ YAML::Node MapReader::Get(const std::string& key) const {
     // A misspelt key is the usual cause: name it rather than the missing one.
     for (const auto& kv : node_) {
       const std::string k = kv.first.as<std::string>();
-      if (!read_.count(k) && EditDistance(k, key) <= 2)
+      // Two edits turn most four-letter keys into others ("time" into "name"): one for short keys.
+      const size_t near = std::min(k.size(), key.size()) <= 4 ? 1 : 2;
+      if (!read_.count(k) && EditDistance(k, key) <= near)
         Fail(k, "", "unknown key (did you mean '" + key + "'?)");
     }
     Fail(key, "", "required key is missing");

@@ -61,27 +61,52 @@ std::vector<EpisodeResult> ReadEpisodesCsv(const std::string& path) {
     if (with_start && f.size() == 8 && !line.empty() && line.back() == ',') f.emplace_back();  // getline drops a last empty field
     if (f.size() != fields)
       throw InputError(path + ":" + std::to_string(lineno) + ": expected " + std::to_string(fields) + " fields");
+    const std::string where = path + ":" + std::to_string(lineno) + ": ";
+    // Whole numbers as the writer writes them: digits only (std::stoi would read "0.5" as 0 and "-3" as -3).
+    const auto whole = [&](const std::string& v, const char* key) {
+      if (v.empty() || v.size() > 9 || v.find_first_not_of("0123456789") != std::string::npos)
+        throw InputError(where + key + " = " + v + ": must be a whole number >= 0");
+      return std::stoi(v);
+    };
+    const auto number = [&](const std::string& v, const char* key) {  // the whole field, not a prefix of it
+      size_t used = 0;
+      const double d = std::stod(v, &used);
+      if (used != v.size()) throw InputError(where + key + " = " + v + ": must be a number");
+      return d;
+    };
     try {
       EpisodeResult r;
-      r.episode = std::stoi(f[0]);
+      r.episode = whole(f[0], "episode");
+      if (f[1].empty() || f[1].find_first_not_of("0123456789") != std::string::npos)
+        throw InputError(where + "seed = " + f[1] + ": must be a whole number >= 0 (a start seed)");
       r.seed = std::stoull(f[1]);
+      if (f[3] != "0" && f[3] != "1") throw InputError(where + "success = " + f[3] + ": must be 0 or 1");
       const bool ok = f[3] == "1";
-      r.stats.outcome = ok ? env::Outcome::kSuccess
-                           : (f[2] == "numerical_failure" ? env::Outcome::kNumericalFailure
-                              : f[2] == "pursuers_lost"   ? env::Outcome::kPursuersLost
-                              : f[2] == "evaders_lost"    ? env::Outcome::kEvadersLost
-                                                          : env::Outcome::kTimeout);
-      r.stats.capture_time_s = ok ? std::stod(f[4]) : 0.0;
-      r.stats.collisions = std::stoi(f[5]);
-      r.stats.crashes = std::stoi(f[6]);
-      r.stats.team_reward = std::stod(f[7]);
+      static const env::Outcome kOutcomes[] = {env::Outcome::kSuccess, env::Outcome::kTimeout,
+                                               env::Outcome::kPursuersLost, env::Outcome::kNumericalFailure,
+                                               env::Outcome::kEvadersLost};
+      bool known = false;
+      for (const env::Outcome o : kOutcomes) {
+        if (f[2] == env::ToString(o)) r.stats.outcome = o, known = true;
+      }
+      if (!known)
+        throw InputError(where + "outcome = " + f[2] +
+                         ": must be success, timeout, pursuers_lost, numerical_failure or evaders_lost");
+      if (ok != (r.stats.outcome == env::Outcome::kSuccess))
+        throw InputError(where + "outcome = " + f[2] + ", success = " + f[3] + ": disagree (success is 1 iff the outcome is success)");
+      if (!ok && f[4] != "nan" && !f[4].empty())
+        throw InputError(where + "capture_time_s = " + f[4] + ": a failed episode has no capture time (nan)");
+      r.stats.capture_time_s = ok ? number(f[4], "capture_time_s") : 0.0;
+      r.stats.collisions = whole(f[5], "collisions");
+      r.stats.crashes = whole(f[6], "crashes");
+      r.stats.team_reward = number(f[7], "team_reward");
       // A successful episode's capture time is a finite time in [0, 1e6] s (the writer never writes another;
       // a NaN one reached the report's Mann-Whitney test: fuzz_study_dir).
       if (ok && !(r.stats.capture_time_s >= 0 && r.stats.capture_time_s <= 1e6))
-        throw InputError(path + ":" + std::to_string(lineno) + ": capture_time_s = " + f[4] +
+        throw InputError(where + "capture_time_s = " + f[4] +
                          ": a successful episode's capture time must be a finite number of seconds >= 0");
       if (!std::isfinite(r.stats.team_reward))
-        throw InputError(path + ":" + std::to_string(lineno) + ": team_reward = " + f[7] + ": must be finite");
+        throw InputError(where + "team_reward = " + f[7] + ": must be finite");
       if (with_start && !f[8].empty()) {
         if (f[8].size() != 16 || f[8].find_first_not_of("0123456789abcdef") != std::string::npos ||
             (r.start = std::stoull(f[8], nullptr, 16)) == 0)
@@ -102,12 +127,23 @@ std::string EpisodesChecksumPath(const std::string& episodes_csv) { return episo
 
 void WriteEpisodesCsvWithChecksum(const std::string& path, const std::vector<EpisodeResult>& episodes,
                                   const std::string& scenario) {
+  StagedFiles files;
+  StageEpisodesCsvWithChecksum(&files, path, episodes, scenario);
+  files.Commit();
+}
+
+void StageEpisodesCsvWithChecksum(StagedFiles* files, const std::string& path, const std::vector<EpisodeResult>& episodes,
+                                  const std::string& scenario) {
   const std::string text = EpisodesCsvText(episodes);
-  WriteChecksummedJsonFile(EpisodesChecksumPath(path), {{"episodes_csv_sha256", Sha256Hex(text)}, {"scenario", scenario}});
-  WriteFileAtomic(path, text);
+  files->Add(EpisodesChecksumPath(path),
+             ChecksummedJsonText({{"episodes_csv_sha256", Sha256Hex(text)}, {"scenario", scenario}}));
+  files->Add(path, text);
 }
 
 std::vector<EpisodeResult> ReadVerifiedEpisodesCsv(const std::string& path, std::string* scenario) {
+  // The file itself first: a missing one or a directory is that, not a file without a checksum.
+  CheckRegularFile(path);
+  if (!PathExists(path)) throw InputError(path + ": cannot open (missing or unreadable)");
   const std::string sum_path = EpisodesChecksumPath(path);
   if (scenario != nullptr) scenario->clear();
   if (PathExists(sum_path)) {

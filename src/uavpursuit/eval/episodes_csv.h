@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "uavpursuit/common/atomic_file.h"
 #include "uavpursuit/eval/evaluator.h"
 
 namespace uavpursuit::eval {
@@ -24,6 +25,9 @@ std::string EpisodesChecksumPath(const std::string& episodes_csv);
 /// The checksum file also records the name of the scenario the episodes ran on ("scenario"), which fixes
 /// their initial conditions together with the start seeds.
 void WriteEpisodesCsvWithChecksum(const std::string& path, const std::vector<EpisodeResult>& episodes,
+                                  const std::string& scenario);
+/// The same two files staged among others (common/atomic_file.h StagedFiles): the checksum renamed first.
+void StageEpisodesCsvWithChecksum(StagedFiles* files, const std::string& path, const std::vector<EpisodeResult>& episodes,
                                   const std::string& scenario);
 /// ReadEpisodesCsv verified against the checksum beside it: InputError "<path>: corrupted evaluation ..." on a
 /// mismatch (or a damaged checksum file); a file without one (written before checksums were recorded) is read

@@ -207,6 +207,10 @@ EvalSummary Summarize(const std::vector<EpisodeResult>& episodes) {
 }
 
 void WriteTrajectoryCsv(const std::string& path, const env::Scenario& sc, const std::vector<TrajectoryRow>& rows) {
+  WriteFileAtomic(path, TrajectoryCsvText(sc, rows));
+}
+
+std::string TrajectoryCsvText(const env::Scenario& sc, const std::vector<TrajectoryRow>& rows) {
   constexpr double kDeg = 180.0 / M_PI;
   std::ostringstream os;
   os.precision(10);
@@ -222,7 +226,7 @@ void WriteTrajectoryCsv(const std::string& path, const env::Scenario& sc, const 
       os << sc.threat_levels[r.threat].name;
     os << ',' << r.links << ',' << sc.name << '\n';
   }
-  WriteFileAtomic(path, os.str());
+  return os.str();
 }
 
 std::string EvalSummaryJson(const EvalRun& run, const env::Scenario& sc, const std::string& scenario_file,
@@ -255,7 +259,7 @@ std::string EvalSummaryJson(const EvalRun& run, const env::Scenario& sc, const s
   j["failures_with_collision"] = s.failures_with_collision;
   j["mean_team_reward"] = s.mean_team_reward;
   j["timing"] = {{"wall_time_s", run.wall_s}, {"episodes_per_s", s.episodes / std::max(run.wall_s, 1e-9)}};
-  return j.dump(2) + "\n";
+  return DumpJson(j, 2) + "\n";
 }
 
 }  // namespace uavpursuit::eval

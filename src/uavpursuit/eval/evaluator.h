@@ -82,6 +82,8 @@ std::string EvalSummaryJson(const EvalRun& run, const env::Scenario& sc, const s
 /// columns of the first version, then the attitude, the distance to the target, the threat level, the
 /// communication links and the scenario name).
 void WriteTrajectoryCsv(const std::string& path, const env::Scenario& sc, const std::vector<TrajectoryRow>& rows);
+/// The text WriteTrajectoryCsv writes.
+std::string TrajectoryCsvText(const env::Scenario& sc, const std::vector<TrajectoryRow>& rows);
 
 /// The recorder of `eval --record`, after a reset or a step of `e`: a row per UAV still active before this call
 /// (its final status row when it just ended), `last_status` updated ([N_p + N_e], the statuses at the reset: absent

@@ -14,6 +14,7 @@
 #include "uavpursuit/common/atomic_file.h"
 #include "uavpursuit/common/data_path.h"
 #include "uavpursuit/common/error.h"
+#include "uavpursuit/common/json_file.h"
 #include "uavpursuit/env/scenario.h"
 #include "uavpursuit/report/trajectory_csv.h"
 #include "uavpursuit/replay/assets.h"
@@ -155,6 +156,9 @@ env::Scenario ResolveScenario(const std::string& name, const ReplayOptions& opt,
   if (opt.scenario != nullptr) return *opt.scenario;
   std::string path = opt.scenario_file;
   if (path.empty()) {
+    // The name becomes a path: one that is not a scenario name (e.g. "../x") is refused, not followed.
+    if (const std::string why = env::NameProblem(name); !why.empty())
+      throw InputError(first_file + ": scenario = " + name + ": " + why + " (give the scenario's file with --scenario)");
     for (const std::string& cand : {"scenarios/" + name + ".yaml", "scenarios/teams/" + name + ".yaml"}) {
       const std::string p = FindDataPath(cand);
       if (PathExists(p)) {
@@ -431,7 +435,7 @@ std::string BuildReplayHtml(const std::vector<ReplayInput>& inputs, const Replay
                                       (runs.size() > 1 ? " (" + std::to_string(runs.size()) + " runs)" : "")
                                 : opt.title;
   data["title"] = title;
-  std::string json = data.dump();
+  std::string json = DumpJson(data);
   ReplaceAll(&json, "<", "\\u003c");  // only inside strings in JSON: keeps the element closed
 
   const std::string html = FillTemplate(kViewerHtml, {{"TITLE", HtmlEscape(title)},

@@ -161,11 +161,12 @@ void RenderPng(const TempDir& dir, const std::string& script_body, const std::st
   if (!parent.empty()) MakeDirs(parent.string());
   std::error_code ec;
   if (png_path.empty() || fs::is_directory(png_path, ec)) throw InputError(png_path + ": output must be a file path");
-  const std::string dir_to_write = parent.empty() ? "." : parent.string();
-  if (::access(dir_to_write.c_str(), W_OK) != 0) {
-    throw InputError(png_path + ": cannot write (directory " + dir_to_write + " is not writable)");
-  }
   const std::string tmp_png = png_path + ".tmp.png";
+  {  // Where gnuplot would fail to open it (no permission, /proc), say so here: one line naming the path.
+    const int fd = ::open(tmp_png.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd < 0) throw InputError(png_path + ": cannot write (" + std::strerror(errno) + ")");
+    ::close(fd);
+  }
   const fs::path script = dir.path() / "plot.gp";
   WritePlain(script, "OUT = " + Quote(tmp_png) + "\n" + script_body);
   std::remove(tmp_png.c_str());

@@ -14,6 +14,7 @@ using csv::ParseInt;
 using csv::Where;
 
 std::vector<TrajectoryCsvRow> ReadTrajectoryCsv(const std::string& path, TrajectoryCsvVersions accept) {
+  CheckRegularFile(path);  // a directory or a device: says which
   if (!std::filesystem::is_regular_file(path)) throw InputError(path + ": no such file (a trajectory CSV of `uavpursuit eval --record`)");
   const std::vector<std::string> lines = csv::SplitLines(ReadFile(path));
   if (lines.empty())

@@ -21,6 +21,7 @@
 #include "uavpursuit/common/atomic_file.h"
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/common/integrity.h"
+#include "uavpursuit/common/json_file.h"
 #include "uavpursuit/nn/modules.h"
 #include "uavpursuit/rl/train_config.h"
 
@@ -185,7 +186,7 @@ std::string MetaJson(const CheckpointMeta& m, double wall_s_total) {
   j["seed"] = m.seed;
   j["config"] = m.config_yaml;
   j["wall_s_total"] = wall_s_total;  // not compared on resume
-  return j.dump();
+  return DumpJson(j);
 }
 
 // Throws InputError unless the checkpoint's meta is for the run `expect`; returns its recorded wall time.

@@ -41,7 +41,7 @@ std::string HeaderJson(const PolicyHeader& h) {
   if (h.residual_on_intercept) j["residual_on_intercept"] = true;  // likewise
   if (!h.residual_on.empty()) j["residual_on"] = h.residual_on;  // likewise: none
   if (h.residual_scale != 1.0) j["residual_scale"] = h.residual_scale;  // likewise: 1
-  return j.dump();
+  return DumpJson(j);
 }
 
 // A policy shipped with a manifest (models/<scenario>/<algo>/manifest.json) is checked against the SHA-256 the

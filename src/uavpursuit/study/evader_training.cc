@@ -271,6 +271,21 @@ EvaderTrainingResult TrainEvader(const env::Scenario& sc, const EvaderTrainingOp
     WriteChecksummedJsonFile(state_path, st);
     if (progress) progress(row);
   }
+  // The kept evader must be on disk as the state records it: a resume of a finished (or killed) training whose
+  // evader.json was lost or damaged since writes it again from the state's best weights.
+  if (!best_mean.empty()) {
+    bool intact = false;
+    try {
+      intact = PathExists(best_path) && env::LoadEvaderFile(best_path).w == best_mean;
+    } catch (const InputError&) {
+    }
+    if (!intact) {
+      env::EvaderNet net;
+      net.hidden = opt.hidden;
+      net.w = best_mean;
+      SaveEvaderFile(best_path, net, info);
+    }
+  }
   res.generations_done = static_cast<int>(rows.size());
   if (!rows.empty()) res.last = rows.back();
   if (!rows.empty() && report::GnuplotAvailable()) {

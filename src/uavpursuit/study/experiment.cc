@@ -475,10 +475,12 @@ ExperimentConfig LoadExperimentConfig(const std::string& path, const ExperimentO
     if (!names.insert(e.name).second) m.Fail("name", e.name, "duplicate method name");
     if (e.learned) {
       YAML::Node base;
+      std::string config_file;  // named in the errors of the merged config: a key of it may be what is wrong
       if (m.Has("config")) {
         const std::string cp = ResolveConfigPath(m.String("config"), path);
         if (!PathExists(cp)) m.Fail("config", cp, "no such file");
         base = YAML::Load(ReadFile(cp));
+        config_file = cp + " ";
       } else {
         base = YAML::Load(rl::TrainConfigToYaml(rl::DefaultTrainConfig(e.algo)));
       }
@@ -489,7 +491,7 @@ ExperimentConfig LoadExperimentConfig(const std::string& path, const ExperimentO
       YAML::Emitter em;
       em << base;
       e.config = rl::ParseTrainConfig(
-          em.c_str(), m.FileFor("overrides") + ": " + m.KeyPath("overrides") + " (config + overrides)", e.algo);
+          em.c_str(), m.FileFor("overrides") + ": " + m.KeyPath("overrides") + " (config " + config_file + "+ overrides)", e.algo);
     } else if (m.Has("config") || m.Has("overrides")) {
       m.Fail("algo", e.algo, "a rule takes no config or overrides");
     }

@@ -24,6 +24,7 @@
 #include <thread>
 
 #include "uavpursuit/common/atomic_file.h"
+#include "uavpursuit/common/json_file.h"
 #include "uavpursuit/study/study_report.h"
 #endif
 
@@ -97,7 +98,7 @@ void Check(int rc, const std::string& what) {
 }
 
 void Send(const json& j, int dest, int tag) {
-  const std::string s = j.dump();
+  const std::string s = DumpJson(j);
   Check(MPI_Send(s.data(), static_cast<int>(s.size()), MPI_CHAR, dest, tag, MPI_COMM_WORLD),
         "send to rank " + std::to_string(dest));
 }
@@ -380,7 +381,7 @@ std::string RunScheduler(const ExperimentConfig& cfg, const ExperimentOptions& o
                      {"ideal_s", busy / workers}, {"overhead", busy > 0 ? wall / (busy / workers) : 0.0},
                      {"items", schedule_items}};
     try {
-      WriteFileAtomic(dir + "/mpi_schedule.json", sched.dump(1) + "\n");
+      WriteFileAtomic(dir + "/mpi_schedule.json", DumpJson(sched, 1) + "\n");
     } catch (const std::exception&) {
       // A record only: the study's results do not depend on it.
     }

@@ -104,7 +104,12 @@ RobustnessConfig LoadRobustnessConfig(const std::string& path) {
     e.config_dir = path;
     if (!names.insert(e.name).second) m.Fail("name", e.name, "duplicate method name");
     if (!IsFolderName(e.name)) m.Fail("name", e.name, kFolderNameRule);
+    // A rule with parameters ("pn:nav_constant=4") is a rule too: MakePolicy below checks its parameters.
     const policy::MethodInfo* info = reg.Find(e.policy);
+    if (const size_t colon = e.policy.find(':'); info == nullptr && colon != std::string::npos && colon > 0) {
+      const policy::MethodInfo* base = reg.Find(e.policy.substr(0, colon));
+      if (base != nullptr && base->kind == policy::MethodKind::kRule) info = base;
+    }
     if (info != nullptr && info->kind == policy::MethodKind::kLearned)
       m.Fail("policy", e.policy,
              "'" + e.policy + "' is a learned method: give its policy file (e.g. models/{scenario}/" + e.policy +
@@ -293,7 +298,7 @@ RobustnessResult RunRobustness(const RobustnessConfig& cfg, const RobustnessOpti
                     {"policy", m.rule ? m.policy : Substitute(m.policy, q.cell.scenario)},
                     {"policy_fnv1a", policy_hash}, {"comms", q.cell.comms_yaml},
                     {"episodes", episodes},         {"seed", seed}};
-        const std::string key = q.inputs.dump();
+        const std::string key = DumpJson(q.inputs);
         if (auto it = first_with_inputs.find(key); it != first_with_inputs.end()) {
           q.twin = it->second;
         } else {
@@ -506,7 +511,7 @@ RobustnessResult RunRobustness(const RobustnessConfig& cfg, const RobustnessOpti
     j["cells"].push_back(cj);
   }
   res.json_path = dir + "/robustness.json";
-  WriteFileAtomic(res.json_path, j.dump(2) + "\n");
+  WriteFileAtomic(res.json_path, DumpJson(j, 2) + "\n");
 
   // Report.
   std::ostringstream md;
