@@ -126,11 +126,6 @@ struct Scenario {
   int max_decisions() const { return static_cast<int>(time_limit_s / decision_interval_s + 0.5); }
 };
 
-/// Why `name` cannot name a scenario or a threat level, or "" if it can. Names become file and directory names
-/// (scenarios/<name>.yaml, an experiment's eval/<name>/) and fill CSV columns and JSON strings, so a name is
-/// non-empty UTF-8 without control characters, '/', '\\', ',' or '"', and not "." or "..".
-std::string NameProblem(const std::string& name);
-
 /// Loads and validates a scenario file. Throws InputError("<file>: <key>: <rule>") on any problem.
 Scenario LoadScenario(const std::string& path);
 /// Same, from YAML text (tests).

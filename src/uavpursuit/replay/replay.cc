@@ -15,6 +15,7 @@
 #include "uavpursuit/common/data_path.h"
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/common/json_file.h"
+#include "uavpursuit/common/names.h"
 #include "uavpursuit/env/scenario.h"
 #include "uavpursuit/report/trajectory_csv.h"
 #include "uavpursuit/replay/assets.h"
@@ -157,7 +158,7 @@ env::Scenario ResolveScenario(const std::string& name, const ReplayOptions& opt,
   std::string path = opt.scenario_file;
   if (path.empty()) {
     // The name becomes a path: one that is not a scenario name (e.g. "../x") is refused, not followed.
-    if (const std::string why = env::NameProblem(name); !why.empty())
+    if (const std::string why = NameProblem(name); !why.empty())
       throw InputError(first_file + ": scenario = " + name + ": " + why + " (give the scenario's file with --scenario)");
     for (const std::string& cand : {"scenarios/" + name + ".yaml", "scenarios/teams/" + name + ".yaml"}) {
       const std::string p = FindDataPath(cand);

@@ -6,6 +6,7 @@
 #include "uavpursuit/common/atomic_file.h"
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/common/json_file.h"
+#include "uavpursuit/common/names.h"
 #include "uavpursuit/policy/registry.h"
 
 namespace uavpursuit::study {
@@ -20,12 +21,7 @@ std::string TransferKey(const std::string& scenario, const std::string& target) 
   return scenario + "/transfer/" + target;
 }
 
-bool IsFolderName(const std::string& name) {
-  if (name.empty() || name == "." || name == "..") return false;
-  for (unsigned char ch : name)
-    if (ch < 0x21 || ch == 0x7f || ch == '/' || ch == '\\' || ch == ',') return false;
-  return true;
-}
+bool IsFolderName(const std::string& name) { return NameProblem(name, /*spaces=*/false).empty(); }
 
 
 std::string RunDir(const std::string& dir, const std::string& scenario, const std::string& method, int seed) {

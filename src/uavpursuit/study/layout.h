@@ -51,11 +51,13 @@ void WriteStudyIndex(const std::string& dir, const StudyIndex& index);
 StudyIndex ReadStudyIndex(const std::string& dir);
 
 /// Whether `name` can name a folder of a study directory (a scenario, method or transfer target): non-empty,
-/// not "." or "..", no '/', '\\', whitespace, ',' or control characters. The configs' readers reject any other
-/// name with kFolderNameRule, so no name reaches outside --out.
+/// not "." or "..", UTF-8 without '/', '\\', spaces, ',', '"' or control characters (NameProblem of
+/// common/names.h, spaces refused). The configs' readers reject any other name with kFolderNameRule, so no name
+/// reaches outside --out.
 bool IsFolderName(const std::string& name);
 inline constexpr const char* kFolderNameRule =
-    "must be a non-empty name without '/', '\\', spaces, ',' or control characters, not '.' or '..' (it names a folder)";
+    "must be a non-empty UTF-8 name without '/', '\\', spaces, ',', '\"' or control characters, not '.' or '..' (it "
+    "names a folder)";
 
 /// Paths inside a study directory.
 std::string EvalPath(const std::string& dir, const std::string& scenario, const std::string& method, int seed,
