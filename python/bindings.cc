@@ -41,6 +41,12 @@ namespace py = pybind11;
 namespace uavpursuit::python {
 namespace {
 
+// Past these a thread pool or the batch's arrays exhaust memory before anything fails (VecEnv(sc, 4,
+// threads=10**9) was killed at 100 s): one line instead.
+constexpr int kMaxThreads = 1024;
+constexpr int kMaxEnvs = 1 << 20;
+
+
 using FloatArray = py::array_t<float, py::array::c_style>;
 using InFloatArray = py::array_t<float, py::array::c_style | py::array::forcecast>;
 
@@ -216,7 +222,11 @@ class PyVecEnv {
   PyVecEnv(const PyScenario& sc, int num_envs, uint64_t seed, int threads, bool autoreset, py::object reward)
       : sc_(sc.sc), reward_(MakeReward(reward)), seed_(seed), threads_(threads), autoreset_(autoreset) {
     if (num_envs < 1) throw InputError("num_envs " + std::to_string(num_envs) + ": must be >= 1");
-    if (threads < 1) throw InputError("threads " + std::to_string(threads) + ": must be >= 1");
+    if (threads < 1 || threads > kMaxThreads)
+      throw InputError("threads " + std::to_string(threads) + ": must be in [1, " + std::to_string(kMaxThreads) + "]");
+    if (num_envs > kMaxEnvs)
+      throw InputError("num_envs " + std::to_string(num_envs) + ": must be at most " + std::to_string(kMaxEnvs) +
+                       " (the batch's arrays are allocated up front)");
     B_ = num_envs;
     N_ = sc_->num_pursuers;
     M_ = sc_->num_evaders;
@@ -729,6 +739,8 @@ PYBIND11_MODULE(_core, m) {
       [](const PyScenario& sc, PyPolicy& pol, int episodes, uint64_t seed, int threads, int record_episodes,
          const std::string& record) {
         if (episodes < 1) throw InputError("episodes " + std::to_string(episodes) + ": must be >= 1");
+        if (threads < 0 || threads > kMaxThreads)
+          throw InputError("threads " + std::to_string(threads) + ": must be in [0, " + std::to_string(kMaxThreads) + "]");
         pol.CheckLayout(*sc.sc, "an evaluation");
         eval::EvalOptions opt;
         opt.episodes = episodes;

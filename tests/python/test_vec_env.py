@@ -38,6 +38,15 @@ def test_bad_action_shape():
         env.step(np.zeros((2, 3), np.float32))
     with pytest.raises(up.InputError, match="num_envs 0: must be >= 1"):
         up.VecEnv("3v1_fan", num_envs=0)
+    # A thread each, or every env's arrays up front: refused in one line before memory runs out.
+    with pytest.raises(up.InputError, match=r"threads 1000000000: must be in \[1, 1024\]"):
+        up.VecEnv("3v1_fan", num_envs=2, threads=10**9)
+    with pytest.raises(up.InputError, match="num_envs 1000000000: must be at most 1048576"):
+        up.VecEnv("3v1_fan", num_envs=10**9)
+    with pytest.raises(ValueError, match=r"seed -1: must be a whole number in \[0, 2\*\*64\)"):
+        env.reset(seed=-1)
+    with pytest.raises(ValueError, match="seeds must be whole numbers"):
+        env.reset(seeds=[1, -2])
 
 
 def test_step_before_reset():
