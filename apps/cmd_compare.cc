@@ -22,9 +22,10 @@ struct CompareFlags {
 void RunCompare(const CompareFlags& f) {
   RefuseOutputOverInput("--out", f.out, {{"A", f.a}, {"B", f.b}, {"A's checksum file", eval::EpisodesChecksumPath(f.a)},
                                          {"B's checksum file", eval::EpisodesChecksumPath(f.b)}});
-  std::string sa, sb;  // the scenarios their checksum files record ("" for files from before that)
-  const std::vector<eval::EpisodeResult> a = eval::ReadVerifiedEpisodesCsv(f.a, &sa);
-  const std::vector<eval::EpisodeResult> b = eval::ReadVerifiedEpisodesCsv(f.b, &sb);
+  // The scenario names and scenario files' SHA-256 their checksum files record ("" for files from before them).
+  std::string sa, sb, da, db;
+  const std::vector<eval::EpisodeResult> a = eval::ReadVerifiedEpisodesCsv(f.a, &sa, &da);
+  const std::vector<eval::EpisodeResult> b = eval::ReadVerifiedEpisodesCsv(f.b, &sb, &db);
   // Every episode's start fingerprint compared (files of this version) says more than the scenario names:
   // it refuses a scenario file changed under its name and pairs a copy with another evader or channel.
   const eval::PairedComparison c = eval::ComparePaired(a, b, f.a, f.b);
@@ -36,6 +37,14 @@ void RunCompare(const CompareFlags& f) {
   std::printf("%lld paired episodes (the same initial conditions: %s)\n", static_cast<long long>(c.episodes),
               c.starts_compared ? "every episode's start fingerprint agrees"
                                 : "the same start seeds; a file without start fingerprints, from before them");
+  // The same starts on two scenario files (another evader model, channel, speeds, rules or time limit): a
+  // paired comparison of two problems, which may be the point (robustness) — said, not refused.
+  if (!sa.empty() && !sb.empty() && sa != sb) {
+    std::printf("  note: A ran on scenario %s, B on %s: the same starts, not the same scenario\n", sa.c_str(), sb.c_str());
+  } else if (!da.empty() && !db.empty() && da != db) {
+    std::printf("  note: A and B ran on scenario %s from two different files (edited, or another copy): the same "
+                "starts, maybe not the same rules, speeds or limits\n", sa.c_str());
+  }
   const auto line = [&](const char* tag, const std::string& name, int64_t s, const report::Interval& ci) {
     std::printf("  %s %-40s success %5.1f %% [%.1f, %.1f] (%lld)\n", tag, name.c_str(), 100 * s / n, 100 * ci.lo,
                 100 * ci.hi, static_cast<long long>(s));
@@ -55,9 +64,9 @@ void RunCompare(const CompareFlags& f) {
   }
   if (!f.out.empty()) {
     nlohmann::json j;
-    j["a"] = {{"file", f.a}, {"successes", c.a_successes}, {"success_rate", c.a_successes / n},
+    j["a"] = {{"file", f.a}, {"scenario", sa}, {"scenario_file_sha256", da}, {"successes", c.a_successes}, {"success_rate", c.a_successes / n},
               {"success_ci95", {c.a_ci.lo, c.a_ci.hi}}};
-    j["b"] = {{"file", f.b}, {"successes", c.b_successes}, {"success_rate", c.b_successes / n},
+    j["b"] = {{"file", f.b}, {"scenario", sb}, {"scenario_file_sha256", db}, {"successes", c.b_successes}, {"success_rate", c.b_successes / n},
               {"success_ci95", {c.b_ci.lo, c.b_ci.hi}}};
     j["episodes"] = c.episodes;
     j["start_fingerprints_compared"] = c.starts_compared;
@@ -88,9 +97,10 @@ void RegisterCompare(CLI::App& app) {
       "both capture (t-interval, paired t-test). Inputs: per-episode files of `eval --episodes-csv` run with the\n"
       "same --scenario, --episodes and --seed, or an experiment's eval/<scenario>/<method>/seed<s>.episodes.csv;\n"
       "each verified against the SHA-256 recorded beside it. Every episode's start must agree: its seed and its\n"
-      "start fingerprint (a hash of every UAV's initial state and the episode's draws), so a scenario file changed\n"
-      "under its name is refused, while another channel or evader model on the same starts pairs. Files written\n"
-      "before the fingerprints (no `start` column) are paired by start seed and the scenario name beside them.\n"
+      "start fingerprint (a hash of every UAV's initial state and the episode's draws), so files whose episodes\n"
+      "start elsewhere are refused (another --seed, another geometry, a scenario edited under its name), while the\n"
+      "same starts pair even on two scenario files (another evader, channel or limits: compare prints both names).\n"
+      "Files written before the fingerprints (no `start` column) pair by start seed and the scenario names.\n"
       "  uavpursuit eval --scenario scenarios/hard/8v3.yaml --policy R/policy.pt --seed 777 --episodes-csv a.csv\n"
       "  uavpursuit eval --scenario scenarios/hard/8v3.yaml --policy voronoi --seed 777 --episodes-csv b.csv\n"
       "  uavpursuit compare a.csv b.csv --out ab.json");

@@ -23,13 +23,18 @@ struct EvalFlags {
   std::string record;
   std::string episodes_csv;
   int record_episodes = 1;
+  bool record_episodes_given = false;
   int threads = 0;
   std::string comms;
   std::string evader;
 };
 
 void RunEval(const EvalFlags& f) {
-  if (f.episodes < 1) throw InputError("--episodes " + std::to_string(f.episodes) + ": must be >= 1");
+  if (f.episodes < 1 || f.episodes > eval::kMaxEvalEpisodes)
+    throw InputError("--episodes " + std::to_string(f.episodes) + ": must be in [1, " +
+                     std::to_string(eval::kMaxEvalEpisodes) + "] (more: several --seed values)");
+  if (f.record.empty() && f.record_episodes_given)
+    throw InputError("--record-episodes: needs --record (the file the trajectories are written to)");
   if (f.record_episodes < 0) throw InputError("--record-episodes: must be >= 0");
   const auto same = [](const std::string& a, const std::string& b) {
     return !a.empty() && !b.empty() && std::filesystem::weakly_canonical(a) == std::filesystem::weakly_canonical(b);
@@ -38,12 +43,19 @@ void RunEval(const EvalFlags& f) {
     throw InputError("--record " + f.record + ": the same file as --out (one would overwrite the other)");
   if (same(f.out, f.episodes_csv) || same(f.record, f.episodes_csv))
     throw InputError("--episodes-csv " + f.episodes_csv + ": the same file as --out or --record (one would overwrite the other)");
+  if (!f.episodes_csv.empty()) {
+    const std::string sum = eval::EpisodesChecksumPath(f.episodes_csv);
+    if (same(f.out, sum) || same(f.record, sum))
+      throw InputError("--out/--record: the same file as " + sum + ", the checksum --episodes-csv writes beside it");
+  }
   env::Scenario sc = env::LoadScenario(f.scenario);
   ApplyCommsFlag(f.comms, &sc);
   ApplyEvaderFlag(f.evader, &sc);
   const std::vector<std::pair<std::string, std::string>> inputs = {
       {"--scenario", f.scenario}, {"--policy", f.policy}, {"--evader", f.evader},
-      {"the scenario's evader weights", sc.evader_weights_path}};
+      {"the scenario's evader weights", sc.evader_weights_path},
+      {"the policy's manifest", PathExists(f.policy) ? (std::filesystem::path(f.policy).parent_path() / "manifest.json").string()
+                                                     : std::string()}};
   RefuseOutputOverInput("--out", f.out, inputs);
   RefuseOutputOverInput("--record", f.record, inputs);
   RefuseOutputOverInput("--episodes-csv", f.episodes_csv, inputs);
@@ -81,7 +93,7 @@ void RunEval(const EvalFlags& f) {
   // Every output or none: a path that cannot be written leaves the files of an earlier run as they were.
   StagedFiles files;
   if (!f.out.empty()) files.Add(f.out, eval::EvalSummaryJson(run, sc, f.scenario, pol->name(), f.policy, f.seed));
-  if (!f.episodes_csv.empty()) eval::StageEpisodesCsvWithChecksum(&files, f.episodes_csv, run.episodes, sc.name);
+  if (!f.episodes_csv.empty()) eval::StageEpisodesCsvWithChecksum(&files, f.episodes_csv, run.episodes, sc.name, f.scenario);
   if (!f.record.empty()) files.Add(f.record, eval::TrajectoryCsvText(sc, run.trajectory));
   files.Commit();
   if (!f.out.empty()) std::printf("wrote %s\n", f.out.c_str());
@@ -114,7 +126,8 @@ void RegisterEval(CLI::App& app) {
       ->check(kSeedCheck)->capture_default_str();
   c->add_option("--out", f->out, "Write the JSON summary here (atomic write)")->check(kNotEmpty);
   c->add_option("--record", f->record, "Write trajectories of the first --record-episodes episodes to this CSV")->check(kNotEmpty);
-  c->add_option("--record-episodes", f->record_episodes, "How many episodes --record keeps")->capture_default_str();
+  CLI::Option* record_episodes =
+      c->add_option("--record-episodes", f->record_episodes, "How many episodes --record keeps")->capture_default_str();
   c->add_option("--episodes-csv", f->episodes_csv,
                 "Write every episode's result to this CSV (episode, seed, outcome, success, capture_time_s,\n"
                 "collisions, crashes, team_reward, start: a fingerprint of the episode's initial condition; an\n"
@@ -126,7 +139,10 @@ void RegisterEval(CLI::App& app) {
       ->capture_default_str()->check(kThreadsCheck);
   c->add_option("--comms", f->comms, kCommsHelp)->check(kNotEmpty);
   c->add_option("--evader", f->evader, kEvaderHelp)->check(kNotEmpty);
-  c->callback([f] { RunEval(*f); });
+  c->callback([f, record_episodes] {
+    f->record_episodes_given = record_episodes->count() > 0;
+    RunEval(*f);
+  });
 }
 
 }  // namespace uavpursuit::apps

@@ -8,6 +8,7 @@
 #include "apps/commands.h"
 #include "uavpursuit/common/data_path.h"
 #include "uavpursuit/common/error.h"
+#include "uavpursuit/common/parallel.h"
 #include "uavpursuit/study/study_report.h"
 #ifdef UAVP_HAVE_TORCH
 #include "uavpursuit/env/scenario.h"
@@ -51,8 +52,9 @@ std::string RunExperimentHere(const std::string& config, const std::string& out,
   cfg.budget_scale = budget_scale;
   if (parallel_runs < 0 || parallel_runs > 64)
     throw InputError("--parallel-runs " + std::to_string(parallel_runs) + ": must be in [0, 64] (0 = the config's)");
-  if (rank_threads < 0 || rank_threads > 1024)
-    throw InputError("--rank-threads " + std::to_string(rank_threads) + ": must be in [0, 1024] (0 = automatic)");
+  if (rank_threads < 0 || rank_threads > kMaxThreads)
+    throw InputError("--rank-threads " + std::to_string(rank_threads) + ": must be in [0, " + std::to_string(kMaxThreads) +
+                     "] (0 = automatic)");
   if (parallel_runs > 0) cfg.parallel_runs = parallel_runs;  // not part of the resolved config: any rerun may change it
   nn::SetComputeThreadsHere(1);  // one core per training run; runs go in parallel (parallel_runs, or MPI ranks)
   study::ExperimentOptions opt;
@@ -178,6 +180,7 @@ void RegisterExperiment(CLI::App& app) {
                       (f->seeds.empty() ? "" : " --seeds " + f->seeds) +
                       (f->comms.empty() ? "" : " --comms '" + f->comms + "'");
     for (const std::string& s : f->sets) cmd += " --set " + s;
+    RefuseConfigAmongOutputs(FindDataPath(f->config), f->out, {"report.md", "study.json", "experiment.resolved.yaml"});
     const std::string report =
         RunExperimentCommand(FindDataPath(f->config), f->out, f->budget_scale, f->figures, cmd, f->stop_after, f->partial,
                              f->parallel_runs, f->sets, f->seeds, f->comms, f->rank_threads);

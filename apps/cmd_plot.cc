@@ -1,4 +1,5 @@
 // `uavpursuit plot trajectory|curves|learner`: the paper's figures and the learner's statistics via gnuplot.
+#include <cctype>
 #include <cstdio>
 
 #include "apps/commands.h"
@@ -8,6 +9,18 @@
 #include "uavpursuit/report/plot.h"
 
 namespace uavpursuit::apps {
+namespace {
+
+// Every figure is a PNG: any other --out name is refused, so no figure replaces a run's files (policy.pt,
+// wall_time.csv, config.yaml) by a slip of the flag.
+void CheckPngOut(const std::string& out) {
+  std::string ext = out.size() >= 4 ? out.substr(out.size() - 4) : "";
+  for (char& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  if (ext != ".png") throw InputError("--out " + out + ": must name a .png file (figures are PNG)");
+}
+
+}  // namespace
+
 
 void RegisterPlot(CLI::App& app) {
   CLI::App* plot = app.add_subcommand("plot", "Draw figures: 'trajectory' (3D + XY/XZ/YZ), 'curves' (training) or 'learner' (update statistics)");
@@ -26,6 +39,7 @@ void RegisterPlot(CLI::App& app) {
   t->add_option("--episode", tf->episode, "Episode to draw (-1 = first in the file)")->capture_default_str();
   t->add_option("--title", tf->title, "Figure title");
   t->callback([tf] {
+    CheckPngOut(tf->out);
     report::TrajectoryPlotOptions o;
     o.episode = tf->episode;
     o.title = tf->title;
@@ -57,6 +71,7 @@ void RegisterPlot(CLI::App& app) {
   c->add_option("--out", cf->out, "Output PNG")->required()->check(kNotEmpty);
   c->add_option("--title", cf->title, "Figure title");
   c->callback([cf] {
+    CheckPngOut(cf->out);
     if (!cf->labels.empty() && cf->labels.size() != cf->inputs.size())
       throw InputError("--label: give one label per --input (" + std::to_string(cf->inputs.size()) + ")");
     std::vector<report::CurveSeries> series;
@@ -114,6 +129,7 @@ void RegisterPlot(CLI::App& app) {
   l->add_option("--out", lf->out, "Output PNG")->required()->check(kNotEmpty);
   l->add_option("--title", lf->title, "Figure title");
   l->callback([lf] {
+    CheckPngOut(lf->out);
     if (!lf->labels.empty() && lf->labels.size() != lf->inputs.size())
       throw InputError("--label: give one label per --input (" + std::to_string(lf->inputs.size()) + ")");
     std::vector<report::LearnerPlotInput> runs;

@@ -21,6 +21,7 @@ struct RobustnessFlags {
 
 void RunRobustnessCommand(const RobustnessFlags& f) {
   if (f.episodes < 0) throw InputError("--episodes " + std::to_string(f.episodes) + ": must be >= 1");
+  RefuseConfigAmongOutputs(FindDataPath(f.config), f.out, {"report.md", "robustness.json"});
   const study::RobustnessConfig cfg = study::LoadRobustnessConfig(FindDataPath(f.config));
   study::RobustnessOptions opt;
   opt.out_dir = f.out;
@@ -68,7 +69,7 @@ void RegisterRobustness(CLI::App& app) {
       "         burst: [{p_good_bad: 0.05, p_bad_good: 0.25, loss_good: 0, loss_bad: 0.9}]}\n"
       "  uavpursuit robustness --config configs/robustness.yaml --out out/robustness");
   c->add_option("--config", f->config, "Robustness YAML (scenarios, methods, eval, grid)")->capture_default_str()->check(kNotEmpty);
-  c->add_option("--out", f->out, "Output directory (created if missing->check(kNotEmpty); a rerun continues it)")->required();
+  c->add_option("--out", f->out, "Output directory (created if missing; a rerun continues it)")->required()->check(kNotEmpty);
   c->add_option("--episodes", f->episodes, "Episodes per cell (0 = the config's eval.episodes)");
   CLI::Option* seed = c->add_option("--seed", f->seed, "Root seed of the initial conditions (default: the config's eval.seed)")
       ->check(kSeedCheck);

@@ -67,9 +67,16 @@ void RunTrain(const TrainFlags& f) {
   }
   // A fresh run never writes over another: its checkpoint, metrics and policies would be replaced one by one,
   // and a run that then fails leaves a mix of the two.
+  // Nor over its own inputs (`--scenario D/config.yaml --out D` replaced the file it read).
+  static const char* const kRunFiles[] = {"checkpoint.pt", "metrics.csv",  "policy.pt",   "policy_best.pt",
+                                          "policy_last.pt", "validation.csv", "learner.csv", "target.json",
+                                          "wall_time.csv", "config.yaml", "channel.yaml", "policy_candidate.pt"};
   if (!f.resume) {
-    for (const char* file : {"checkpoint.pt", "metrics.csv", "policy.pt"}) {
-      if (PathExists(f.out + "/" + file)) {
+    for (const char* file : kRunFiles) {
+      const std::string path = f.out + "/" + file;
+      RefuseOutputOverInput("--out", path,
+                            {{"--scenario", f.scenario}, {"--config", f.config}});
+      if (PathExists(path) && std::string(file) != "config.yaml" && std::string(file) != "channel.yaml") {
         throw InputError("--out " + f.out + ": holds a training run (" + file +
                          "); --resume continues it; to start a new one, pick another --out or delete it first");
       }
@@ -216,11 +223,12 @@ void RegisterTrain(CLI::App& app) {
                 "Training config YAML (configs/brnn.yaml, configs/maddpg.yaml). Default: the settings of the\n"
                 "paper study and the shipped policies (steps_per_update=8, replay_capacity=400000, potential\n"
                 "encirclement shaping, validated selection every 500 episodes) with the updates overlapped on a\n"
-                "second core (overlap_updates=true)->check(kNotEmpty); for mappo / mappo_brnn configs/mappo*.yaml with validation\n"
+                "second core (overlap_updates=true); for mappo / mappo_brnn configs/mappo*.yaml with validation\n"
                 "every 500 episodes, ppo.batch_parts=2 and, for mappo, the pre-squash std bounded at 1\n"
                 "(ppo.log_std_max=0); for every learner the closing rate toward the evader that was the nearest\n"
                 "(reward.closing=same_target: with several evaders the first capture takes nothing back; one evader:\n"
-                "the same reward); --out/config.yaml with --resume");
+                "the same reward); --out/config.yaml with --resume")
+      ->check(kNotEmpty);
   c->add_option("--set", f->sets,
                 "Override a config value, KEY=VALUE (repeatable; nested keys with dots), e.g.\n"
                 "--set steps_per_update=8 --set overlap_updates=true --set reward.capture_team=20");

@@ -45,6 +45,9 @@ void RegisterTrainEvader(CLI::App& app) {
       ->capture_default_str()->check(kThreadsCheck);
   c->add_flag("--resume", o->resume, "Continue the training in --out (same flags)");
   c->callback([o, scenario, c] {
+    for (const char* file : {"evader.json", "progress.csv", "progress.png", "state.json"})
+      RefuseOutputOverInput("--out", o->out_dir + "/" + file,
+                            {{"--scenario", *scenario}});
     const env::Scenario sc = env::LoadScenario(*scenario);
     std::string pool, names;
     for (const std::string& p : o->pursuers) pool += " --pursuers " + p, names += (names.empty() ? "" : " + ") + p;

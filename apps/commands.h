@@ -64,8 +64,11 @@ extern const CLI::Validator kSeedCheck;
 void RefuseOutputOverInput(const std::string& out_flag, const std::string& out,
                            const std::vector<std::pair<std::string, std::string>>& inputs);
 
-/// --threads: a whole number in [0, kMaxThreads] (a thread per worker; billions would exhaust memory first).
-inline constexpr int kMaxThreads = 1024;
+/// A directory command's --config that is one of the files it writes at the top of --out (`files`): refused,
+/// as RefuseOutputOverInput (`experiment --config D/report.md --out D` replaced the file it read).
+void RefuseConfigAmongOutputs(const std::string& config, const std::string& out, const std::vector<std::string>& files);
+
+/// --threads: a whole number in [0, kMaxThreads] (common/parallel.h).
 extern const CLI::Validator kThreadsCheck;
 /// Refuses "" (e.g. `--comms ""`), which would otherwise read as the option left out.
 extern const CLI::Validator kNotEmpty;

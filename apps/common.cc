@@ -13,6 +13,7 @@
 #include "apps/commands.h"
 #include "uavpursuit/common/atomic_file.h"
 #include "uavpursuit/common/error.h"
+#include "uavpursuit/common/parallel.h"
 #include "uavpursuit/env/learned_evader.h"
 #include "uavpursuit/env/scenario.h"
 
@@ -44,6 +45,11 @@ void RefuseOutputOverInput(const std::string& out_flag, const std::string& out,
                        " (an input of this command: it would be overwritten); write elsewhere");
     }
   }
+}
+
+void RefuseConfigAmongOutputs(const std::string& config, const std::string& out, const std::vector<std::string>& files) {
+  for (const std::string& file : files)
+    RefuseOutputOverInput("--out", out + "/" + file, {{"--config", config}});
 }
 
 const CLI::Validator kThreadsCheck(

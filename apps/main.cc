@@ -3,7 +3,9 @@
 
 #include <cstdio>
 #include <iostream>
+#include <new>
 #include <string>
+#include <vector>
 
 #include "apps/commands.h"
 #include "uavpursuit/common/allocator.h"
@@ -28,17 +30,34 @@ int main(int argc, char** argv) {
   uavpursuit::apps::RegisterRobustness(app);
   uavpursuit::apps::RegisterTrainEvader(app);
   uavpursuit::apps::RegisterCompare(app);
-  // A first word that is neither an option nor a command: name it (CLI11 says only that a command is required).
-  if (argc > 1 && argv[1][0] != '-') {
-    bool known = false;
-    std::string names;
-    for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) {
-      known = known || sub->get_name() == argv[1];
-      names += (names.empty() ? "" : ", ") + sub->get_name();
-    }
-    if (!known) {
-      std::cerr << "error: '" << argv[1] << "': not a command (commands: " << names << "; see --help)\n";
-      return uavpursuit::kExitBadInput;
+  // A word where a command is expected that is none (`uavpursuit bogus`, `plot bogus`), or an option before any
+  // command: name it (CLI11 says only that a command is required).
+  {
+    const CLI::App* cur = &app;
+    for (int k = 1; k < argc; ++k) {
+      const std::vector<const CLI::App*> subs = cur->get_subcommands([](const CLI::App*) { return true; });
+      if (subs.empty()) break;
+      const std::string word = argv[k];
+      std::string names;
+      const CLI::App* next = nullptr;
+      for (const CLI::App* sub : subs) {
+        if (sub->get_name() == word) next = sub;
+        names += (names.empty() ? "" : ", ") + sub->get_name();
+      }
+      const std::string where = cur == &app ? "" : " of " + cur->get_name();
+      if (!word.empty() && word[0] == '-') {
+        if (cur == &app && word != "-h" && word != "--help" && word != "--help-all" && word != "--version") {
+          std::cerr << "error: '" << word << "': not an option of uavpursuit (a command comes first: " << names
+                    << "; see --help)\n";
+          return uavpursuit::kExitBadInput;
+        }
+        break;
+      }
+      if (next == nullptr) {
+        std::cerr << "error: '" << word << "': not a command" << where << " (commands: " << names << "; see --help)\n";
+        return uavpursuit::kExitBadInput;
+      }
+      cur = next;
     }
   }
   try {
@@ -55,6 +74,11 @@ int main(int argc, char** argv) {
   } catch (const std::runtime_error& e) {
     std::fflush(stdout);
     std::cerr << (uavpursuit::apps::ProgressLineOpen() ? "\n" : "") << "error: " << e.what() << "\n";
+    return 1;
+  } catch (const std::bad_alloc&) {
+    std::fflush(stdout);
+    std::cerr << (uavpursuit::apps::ProgressLineOpen() ? "\n" : "")
+              << "error: out of memory (a budget, batch or size this machine cannot hold: try a smaller one)\n";
     return 1;
   } catch (const std::exception& e) {
     std::fflush(stdout);

@@ -41,9 +41,8 @@ namespace py = pybind11;
 namespace uavpursuit::python {
 namespace {
 
-// Past these a thread pool or the batch's arrays exhaust memory before anything fails (VecEnv(sc, 4,
-// threads=10**9) was killed at 100 s): one line instead.
-constexpr int kMaxThreads = 1024;
+// Past this the batch's arrays (and past kMaxThreads, common/parallel.h, a thread pool) exhaust memory before
+// anything fails (VecEnv(sc, 4, threads=10**9) was killed at 100 s): one line instead.
 constexpr int kMaxEnvs = 1 << 20;
 
 

@@ -7,7 +7,7 @@ import warnings
 
 import numpy as np
 
-from . import _core
+from . import _checks, _core
 from .scenario import as_scenario
 from .spaces import action_box, observation_box
 
@@ -91,12 +91,12 @@ class ParallelEnv(_Base):
         if options:  # PettingZoo's parallel_api_test passes arbitrary options: warn, do not fail
             warnings.warn(f"reset: options {sorted(options)} ignored (known: episode_seed)", stacklevel=2)
         if seed is not None:
-            self._root_seed = int(seed)
+            self._root_seed = _checks.seed(seed)
             self._episode = -1
         self._episode += 1
         if episode_seed is None:
             episode_seed = _core.derive_seed(self._root_seed, self._episode)
-        self._env.reset(int(episode_seed), self._episode)
+        self._env.reset(_checks.seed(episode_seed, "episode_seed"), self._episode)
         self.agents = list(self.possible_agents)
         obs = self._env.observe()
         observations = {a: obs[i] for i, a in enumerate(self.agents)}

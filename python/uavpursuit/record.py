@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import os
 
-from . import _core
+from . import _checks, _core
 from .policy import Policy
 from .scenario import as_scenario
 
@@ -17,7 +17,7 @@ def evaluate(scenario, policy, episodes: int = 1000, seed: int = 1, threads: int
     `record_episodes` episodes, byte for byte `eval --record`'s."""
     sc = as_scenario(scenario, overrides, comms)
     pol = policy if isinstance(policy, Policy) else Policy(policy, sc)
-    return _core.evaluate(sc, pol._core, int(episodes), int(seed), int(threads), int(record_episodes),
+    return _core.evaluate(sc, pol._core, int(episodes), _checks.seed(seed), int(threads), int(record_episodes),
                           os.fspath(record) if record else "")
 
 

@@ -7,16 +7,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import _core
+from . import _checks, _core
 from .scenario import as_scenario
 from .spaces import Box, action_box, observation_box
-
-
-def _seed(seed) -> int:
-    """A seed as the CLI's --seed takes it: a whole number in [0, 2**64) (else one ValueError, not a cast error)."""
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= int(seed) < 2**64:
-        raise ValueError(f"seed {seed!r}: must be a whole number in [0, 2**64)")
-    return int(seed)
 
 
 class VecEnv:
@@ -44,7 +37,7 @@ class VecEnv:
     def __init__(self, scenario="3v1_fan", num_envs: int = 256, *, seed: int = 1, threads: int = 1,
                  autoreset: bool = True, overrides=None, comms: str = "", reward=None):
         self.scenario = as_scenario(scenario, overrides, comms)
-        self._core = _core.VecEnv(self.scenario, int(num_envs), _seed(seed), int(threads), bool(autoreset), reward)
+        self._core = _core.VecEnv(self.scenario, int(num_envs), _checks.seed(seed), int(threads), bool(autoreset), reward)
         B, N, D = self._core.num_envs, self._core.num_pursuers, self._core.obs_dim
         self.single_observation_space = observation_box(D)
         self.single_action_space = action_box()
@@ -59,7 +52,7 @@ class VecEnv:
             if seeds.dtype.kind not in "iu" or (seeds.size and (seeds.min() < 0 or int(seeds.max()) >= 2**64)):
                 raise ValueError("VecEnv.reset: seeds must be whole numbers in [0, 2**64)")
             seeds = seeds.astype(np.uint64)
-        return self._core.reset(None if seed is None else _seed(seed), seeds)
+        return self._core.reset(None if seed is None else _checks.seed(seed), seeds)
 
     def step(self, actions):
         return self._core.step(actions)

@@ -34,7 +34,7 @@ expect2 "eval --evader missing file" "--evader nope.json" "$bin" eval --scenario
 expect2 "train-evader elites" "--elites: must be in [1, population - 1]" "$bin" train-evader --scenario "$fan" --out "$tmp/ev" --population 4 --elites 4
 expect2 "train-evader unknown pursuers" "--pursuers" "$bin" train-evader --scenario "$fan" --out "$tmp/ev2" --pursuers nobody
 expect2 "comms probability in a scenario" "comms.loss = 1.5: must be in [0, 1]" "$bin" eval --scenario "$(mk '$ a comms: {loss: 1.5}' comms.yaml)" --episodes 2
-expect2 "bad --episodes" "--episodes 0: must be >= 1" "$bin" eval --scenario "$fan" --episodes 0
+expect2 "bad --episodes" "--episodes 0: must be in [1, 10000000]" "$bin" eval --scenario "$fan" --episodes 0
 expect2 "unknown flag" "" "$bin" eval --scenario "$fan" --bogus
 expect2 "missing policy file" "nope.pt" "$bin" eval --scenario "$fan" --policy "$tmp/nope.pt" --episodes 2
 expect2 "unknown method" "--policy ppo: neither a registered rule (heuristic, intercept, pn, encircle, voronoi)" "$bin" eval --scenario "$fan" --policy ppo --episodes 2
@@ -109,7 +109,7 @@ cp "$tmp/e.csv" "$tmp/e.keep"
 expect2 "compare --out over A" "--out $tmp/e.csv: the same file as A" "$bin" compare "$tmp/e.csv" "$tmp/e.csv" --out "$tmp/e.csv"
 cmp -s "$tmp/e.csv" "$tmp/e.keep" || { echo "FAIL: compare overwrote its input"; fail=1; }
 expect2 "replay --out over --input" "the same file as --input" "$bin" replay --input "$tmp/r.csv" --out "$tmp/r.csv"
-expect2 "plot trajectory --out over --input" "the same file as --input" "$bin" plot trajectory --input "$tmp/r.csv" --out "$tmp/r.csv"
+expect2 "plot trajectory --out over --input" "--out $tmp/r.csv: must name a .png file" "$bin" plot trajectory --input "$tmp/r.csv" --out "$tmp/r.csv"
 head -c 20 "$tmp/r.csv" | grep -q "^episode,t_s" || { echo "FAIL: replay or plot overwrote its input"; fail=1; }
 expect2 "plot curves --window 0" "--window 0: must be >= 1" "$bin" plot curves --input "$tmp/m.csv" --window 0 --out "$tmp/w.png"
 if command -v gnuplot > /dev/null; then
@@ -117,12 +117,36 @@ if command -v gnuplot > /dev/null; then
 fi
 expect2 "compare a missing file" "nope.csv: cannot open" "$bin" compare "$tmp/nope.csv" "$tmp/e.csv"
 [[ $(grep -c . "$tmp/err") -eq 1 ]] || { echo "FAIL: compare of a missing file printed more than one line"; cat "$tmp/err"; fail=1; }
-# Rows an unverified file (no checksum beside it) holds are checked as the writer writes them.
+# Rows are checked as the writer writes them (a hand-made file, its checksum recomputed beside it).
 for row in "0,1,won,1,10,0,0,1," "0,1,timeout,1,10,0,0,1," "0,1,timeout,2,nan,0,0,1," "0,1,timeout,0,abc,0,0,1," \
            "0,1,timeout,0,nan,-3,0,1," "0,1,timeout,0,nan,0,0.5,1," "0,1,success,1,10x,0,0,1," "0,1,success,1,nan,0,0,1,"; do
-  printf 'episode,seed,outcome,success,capture_time_s,collisions,crashes,team_reward,start\n%s\n' "$row" > "$tmp/u.csv"
+  printf 'episode,seed,outcome,success,capture_time_s,collisions,crashes,team_reward,start\n%s0123456789abcdef\n' "$row" > "$tmp/u.csv"
+  python3 -c "import hashlib,json,sys; p=sys.argv[1]; json.dump({'episodes_csv_sha256': hashlib.sha256(open(p,'rb').read()).hexdigest()}, open(p+'.sha256.json','w'))" "$tmp/u.csv"
   expect2 "episodes row $row" "u.csv:2: " "$bin" compare "$tmp/u.csv" "$tmp/u.csv"
 done
+expect2 "plot bogus" "'bogus': not a command of plot (commands: trajectory, curves, learner" "$bin" plot bogus
+expect2 "an option before the command" "'--bogus': not an option of uavpursuit" "$bin" --bogus
+expect2 "eval --episodes 10^9" "--episodes 1000000000: must be in [1, 10000000]" "$bin" eval --scenario "$fan" --episodes 1000000000
+expect2 "--record-episodes without --record" "--record-episodes: needs --record" "$bin" eval --scenario "$fan" --episodes 2 --record-episodes 3
+expect2 "plot --out not a PNG" "--out $tmp/x.pt: must name a .png file" "$bin" plot curves --input "$tmp/m.csv" --out "$tmp/x.pt"
+expect2 "demo scenario name with a path" "--scenarios ../x: must be a non-empty UTF-8 name" "$bin" demo --scenarios ../x --out "$tmp/demo2"
+mkdir -p "$tmp/d"; cp "$fan" "$tmp/d/config.yaml"
+if ! "$bin" train --help 2>&1 | grep -q "needs a LibTorch build"; then
+  expect2 "train --out over its --scenario" "--out $tmp/d/config.yaml: the same file as --scenario" "$bin" train --scenario "$tmp/d/config.yaml" --episodes 1 --out "$tmp/d"
+  cmp -s "$fan" "$tmp/d/config.yaml" || { echo "FAIL: train overwrote its scenario"; fail=1; }
+fi
+cp "$fan" "$tmp/d/progress.csv"
+expect2 "train-evader --out over its --scenario" "--out $tmp/d/progress.csv: the same file as --scenario" "$bin" train-evader --scenario "$tmp/d/progress.csv" --out "$tmp/d"
+printf 'title: x\n' > "$tmp/d/report.md"
+expect2 "experiment --config among its outputs" "--out $tmp/d/report.md: the same file as --config" "$bin" experiment --config "$tmp/d/report.md" --out "$tmp/d"
+# The same starts from a scenario edited under its name (another capture radius): paired, with a note.
+sed 's/capture_radius_m: 60/capture_radius_m: 80/' "$fan" > "$tmp/fan80.yaml"
+"$bin" eval --scenario "$tmp/fan80.yaml" --episodes 4 --seed 3 --episodes-csv "$tmp/e80.csv" > /dev/null
+"$bin" compare "$tmp/e.csv" "$tmp/e80.csv" > "$tmp/cmp80.txt" 2>&1 && grep -q "from two different files" "$tmp/cmp80.txt" \
+  || { echo "FAIL: an edited scenario of the same name compared without a note"; cat "$tmp/cmp80.txt"; fail=1; }
+# A file of this version (a start column) whose checksum file was removed is refused, not read unverified.
+cp "$tmp/e.csv" "$tmp/nosum.csv"
+expect2 "episodes file without its checksum" "nosum.csv: its checksum file" "$bin" compare "$tmp/nosum.csv" "$tmp/e.csv"
 # Names become paths and CSV columns: a scenario (or threat level) name that cannot is refused.
 expect2 "scenario name with a slash" "name: must not hold '/'" "$bin" eval --scenario "$(mk 's#^name: 3v1_fan#name: ../../etc/x#' slash.yaml)" --episodes 2
 expect2 "scenario name not UTF-8" "name: must be UTF-8 text" "$bin" eval --scenario "$(mk 's/^name: 3v1_fan/name: "3v1_\xff"/' utf8.yaml)" --episodes 2 --out "$tmp/u.json"

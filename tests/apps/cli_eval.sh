@@ -113,11 +113,13 @@ grep -q "center_m: \[1, 0, 1500\]" "$tmp/fan_moved.yaml" || { echo "FAIL: test s
 "$bin" eval --scenario "$tmp/fan_moved.yaml" --policy intercept --episodes 40 --seed 5 --threads 1 --episodes-csv "$tmp/e5.csv" > /dev/null
 expect_refused "$tmp/e5.csv" "e5.csv: episode 0 starts from another initial condition"
 sed -e 's/^name: 3v1_fan/name: fan_gap_seeking/' -e 's/^evader_policy:/evader_policy:\n  model: gap_seeking/' "$sc" > "$tmp/fan_gap.yaml"
+grep -q "^  model: gap_seeking" "$tmp/fan_gap.yaml" || { echo "FAIL: test scenario not edited"; exit 1; }
 "$bin" eval --scenario "$tmp/fan_gap.yaml" --policy intercept --episodes 40 --seed 5 --threads 1 --episodes-csv "$tmp/e6.csv" > /dev/null
 "$bin" compare "$tmp/e1.csv" "$tmp/e6.csv" > "$tmp/cmp6.txt" || { echo "FAIL: the same starts with another evader model not paired"; exit 1; }
-grep -q "every episode's start fingerprint agrees" "$tmp/cmp6.txt" || { echo "FAIL: compare output"; cat "$tmp/cmp6.txt"; exit 1; }
-# Files from before the fingerprints (no `start` column, no scenario in the checksum file) pair by start seed
-# and by the scenario names their checksum files record.
+grep -q "every episode's start fingerprint agrees" "$tmp/cmp6.txt" && grep -q "note: A ran on scenario 3v1_fan, B on fan_gap_seeking" "$tmp/cmp6.txt" \
+  || { echo "FAIL: compare output"; cat "$tmp/cmp6.txt"; exit 1; }
+# Files from before the fingerprints (no `start` column; the scenario's name in the checksum file) pair by
+# start seed and by the scenario names their checksum files record.
 python3 - "$tmp/e4.csv" "$tmp/e4old.csv" "$tmp/e2.csv" "$tmp/e2old.csv" <<'PY'
 import hashlib, json, sys
 for src, dst in ((sys.argv[1], sys.argv[2]), (sys.argv[3], sys.argv[4])):

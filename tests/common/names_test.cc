@@ -19,6 +19,9 @@ TEST(NameProblemTest, PlainUtf8NamesPassAndPathsQuotesCommasAndBrokenBytesDoNot)
   for (const std::string bad : {"a\xff", "a\x80", "a\xc3", "\xc0\xaf", "\xed\xa0\x80", "\xf4\x90\x80\x80", "\xe2\x82"})
     EXPECT_EQ(NameProblem(bad), "must be UTF-8 text") << bad.size();
   EXPECT_EQ(NameProblem("\xe2\x82\xac"), "");  // the euro sign
+  // Controls beyond ASCII: NEL (U+0085), the line separator (U+2028), a right-to-left override (U+202E).
+  for (const std::string bad : {"a\xc2\x85" "b", "a\xe2\x80\xa8" "b", "a\xe2\x80\xae" "b", " lead", "trail ", "  "})
+    EXPECT_NE(NameProblem(bad), "") << bad;
 }
 
 }  // namespace

@@ -64,6 +64,17 @@ TEST(YamlReaderTest, MissingAndNullKeys) {
   EXPECT_CONTAINS(ErrorOf([&] { m.Double("b"); }), "m.yaml: b = null: must have a value");
 }
 
+TEST(YamlReaderTest, AMissingKeyNamesAMisspeltOneOnlyWhenClose) {
+  // Swapped neighbours are one edit; a short key takes one edit at most ("time" is two from "name": missing).
+  EXPECT_CONTAINS(ErrorOf([] { ParseYaml("nmae: x\n", "s.yaml").String("name"); }),
+                  "s.yaml: nmae: unknown key (did you mean 'name'?)");
+  EXPECT_CONTAINS(ErrorOf([] { ParseYaml("time: 1\n", "s.yaml").String("name"); }), "s.yaml: name: required key is missing");
+  EXPECT_CONTAINS(ErrorOf([] { ParseYaml("dt_sx: 1\n", "s.yaml").Double("dt_s"); }),
+                  "dt_sx: unknown key (did you mean 'dt_s'?)");
+  EXPECT_CONTAINS(ErrorOf([] { ParseYaml("capture_radus_m: 1\n", "s.yaml").Double("capture_radius_m"); }),
+                  "capture_radus_m: unknown key (did you mean 'capture_radius_m'?)");
+}
+
 TEST(YamlReaderTest, RangeValidation) {
   const MapReader m = ParseYaml("ok: [1, 2]\nfixed: 5\nbad: [3, 1]\nthree: [1, 2, 3]\ninf: [1, .inf]\n"
                                 "word: [1, x]\nmap: {min: 1, max: 2}\ntext: soon\n",

@@ -13,6 +13,7 @@
 
 #include "uavpursuit/common/atomic_file.h"
 #include "uavpursuit/common/error.h"
+#include "uavpursuit/common/integrity.h"
 #include "uavpursuit/common/rng.h"
 #include "uavpursuit/eval/episodes_csv.h"
 #include "uavpursuit/policy/heuristic.h"
@@ -175,13 +176,25 @@ TEST(EpisodesCsvTest, StartFingerprintsRoundTripAndOlderFilesReadWithout) {
   std::filesystem::create_directories(dir);
   std::vector<EpisodeResult> eps = {Ep(env::Outcome::kSuccess, 12.5, 1, 0, 3.25), Ep(env::Outcome::kTimeout, 0)};
   eps[0].seed = 11, eps[0].start = 0x0123456789abcdefULL;
-  eps[1].episode = 1, eps[1].seed = 12, eps[1].start = 0;  // not recorded: an empty field
+  eps[1].episode = 1, eps[1].seed = 12, eps[1].start = 0x42;
   WriteEpisodesCsv(dir + "/e.csv", eps);
   const std::vector<EpisodeResult> back = ReadEpisodesCsv(dir + "/e.csv");
   ASSERT_EQ(back.size(), 2u);
   EXPECT_EQ(back[0].start, 0x0123456789abcdefULL);
-  EXPECT_EQ(back[1].start, 0u);
+  EXPECT_EQ(back[1].start, 0x42u);
   EXPECT_EQ(back[1].seed, 12u);
+  // A file with the column and no checksum beside it: refused (its checksum was removed), not read unverified.
+  try {
+    ReadVerifiedEpisodesCsv(dir + "/e.csv");
+    ADD_FAILURE() << "read without its checksum";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("e.csv: its checksum file"), std::string::npos) << e.what();
+  }
+  WriteEpisodesCsvWithChecksum(dir + "/v.csv", eps, "3v1_fan", std::string(UAVP_SOURCE_DIR) + "/scenarios/3v1_fan.yaml");
+  std::string name, digest;
+  EXPECT_EQ(ReadVerifiedEpisodesCsv(dir + "/v.csv", &name, &digest).size(), 2u);
+  EXPECT_EQ(name, "3v1_fan");
+  EXPECT_EQ(digest, Sha256OfFile(std::string(UAVP_SOURCE_DIR) + "/scenarios/3v1_fan.yaml"));
   const auto write = [&](const std::string& text) {
     WriteFileAtomic(dir + "/f.csv", text);
     return dir + "/f.csv";
@@ -192,7 +205,9 @@ TEST(EpisodesCsvTest, StartFingerprintsRoundTripAndOlderFilesReadWithout) {
   EXPECT_EQ(old[0].start, 0u);
   const std::string header = "episode,seed,outcome,success,capture_time_s,collisions,crashes,team_reward,start\n";
   for (const std::string bad : {"0,11,success,1,12.5,0,0,1,0123\n", "0,11,success,1,12.5,0,0,1,0000000000000000\n",
-                                "0,11,success,1,12.5,0,0,1,0123456789ABCDEF\n", "0,11,success,1,12.5,0,0,1\n"}) {
+                                "0,11,success,1,12.5,0,0,1,0123456789ABCDEF\n", "0,11,success,1,12.5,0,0,1\n",
+                                "0,11,success,1,nan,0,0,1,\n", "0,11,success,1,-2,0,0,1,\n", "0,11,timeout,0,5,0,0,1,\n",
+                                "0,11,success,1,12.5,0,0,1,,\n", "0,11,success,1,12.5,0,0,1,\n"}) {
     try {
       ReadEpisodesCsv(write(header + bad));
       ADD_FAILURE() << "accepted " << bad;

@@ -118,20 +118,22 @@ void RemoveStaleTemps(const std::string& path) {
   }
 }
 
+// Writes `content` to the temporary file `tmp` of `path` (not yet synced); InputError naming `path` on failure.
+void WriteTemp(const std::string& tmp, const std::string& path, const std::string& content) {
+  std::FILE* f = std::fopen(tmp.c_str(), "wb");
+  if (f == nullptr) throw InputError(path + ": cannot write (" + std::strerror(errno) + ")");
+  const size_t n = std::fwrite(content.data(), 1, content.size(), f);
+  int err = n == content.size() ? 0 : errno;
+  if (err == 0 && std::fflush(f) != 0) err = errno;
+  if (std::fclose(f) != 0 && err == 0) err = errno;
+  if (err != 0 || n != content.size())
+    throw InputError(path + ": write failed (" + std::strerror(err != 0 ? err : EIO) + "); the previous file is unchanged");
+}
+
 }  // namespace
 
 void WriteFileAtomic(const std::string& path, const std::string& content) {
-  WriteFileAtomicWith(path, [&](const std::string& tmp) {
-    std::FILE* f = std::fopen(tmp.c_str(), "wb");
-    if (f == nullptr) throw InputError(path + ": cannot write (" + std::strerror(errno) + ")");
-    const size_t n = std::fwrite(content.data(), 1, content.size(), f);
-    int err = n == content.size() ? 0 : errno;
-    if (err == 0 && std::fflush(f) != 0) err = errno;
-    if (std::fclose(f) != 0 && err == 0) err = errno;
-    if (err != 0 || n != content.size())
-      throw InputError(path + ": write failed (" + std::strerror(err != 0 ? err : EIO) +
-                       "); the previous file is unchanged");
-  });
+  WriteFileAtomicWith(path, [&](const std::string& tmp) { WriteTemp(tmp, path, content); });
 }
 
 void WriteFileAtomicWith(const std::string& path, const std::function<void(const std::string& tmp_path)>& write) {
@@ -154,24 +156,22 @@ StagedFiles::~StagedFiles() {
 }
 
 void StagedFiles::Add(const std::string& path, const std::string& content) {
+  namespace fs = std::filesystem;
   for (const Staged& f : staged_) {
-    std::error_code ec;
-    if (f.path == path || std::filesystem::weakly_canonical(f.path, ec) == std::filesystem::weakly_canonical(path, ec))
+    std::error_code ea, eb;
+    const fs::path pa = fs::weakly_canonical(f.path, ea), pb = fs::weakly_canonical(path, eb);
+    if (f.path == path || (!ea && !eb && pa == pb))
       throw InputError(path + ": the same file twice among one command's outputs (one would overwrite the other)");
   }
   CheckRegularFile(path);
   const long ordinal = CrashOrdinal(path);
   RemoveStaleTemps(path);
   const std::string tmp = TempPathFor(path);
-  std::FILE* out = std::fopen(tmp.c_str(), "wb");
-  if (out == nullptr) throw InputError(path + ": cannot write (" + std::strerror(errno) + ")");
-  const size_t n = std::fwrite(content.data(), 1, content.size(), out);
-  int err = n == content.size() ? 0 : errno;
-  if (err == 0 && std::fflush(out) != 0) err = errno;
-  if (std::fclose(out) != 0 && err == 0) err = errno;
-  if (err != 0 || n != content.size()) {
+  try {
+    WriteTemp(tmp, path, content);
+  } catch (...) {
     std::remove(tmp.c_str());
-    throw InputError(path + ": write failed (" + std::strerror(err != 0 ? err : EIO) + "); the previous file is unchanged");
+    throw;
   }
   SyncTemp(tmp, path, ordinal);
   staged_.push_back({path, tmp, ordinal});

@@ -36,6 +36,10 @@
 
 namespace uavpursuit {
 
+/// The most threads a command or API call takes (--threads, VecEnv's threads): a thread each, billions
+/// exhausted memory before anything failed.
+inline constexpr int kMaxThreads = 1024;
+
 /// Runs fn(index, thread_id) for index in [0, n) on `threads` threads (dynamic, in increasing index order
 /// per claim). The first exception thrown by fn is rethrown after all threads join.
 inline void ParallelFor(int n, int threads, const std::function<void(int, int)>& fn) {

@@ -22,16 +22,21 @@ std::vector<EpisodeResult> ReadEpisodesCsv(const std::string& path);
 std::string EpisodesChecksumPath(const std::string& episodes_csv);
 /// WriteEpisodesCsv with its checksum (EpisodesChecksumPath) written first, so a crash between the two leaves
 /// no episodes file (an experiment evaluates it again) and a file changed since is detected when read back.
-/// The checksum file also records the name of the scenario the episodes ran on ("scenario"), which fixes
-/// their initial conditions together with the start seeds.
+/// The checksum file also records the name of the scenario the episodes ran on ("scenario"): with the start
+/// seeds, what pairs files from before the rows' start fingerprints.
+/// `scenario_file` (optional): the scenario's file, whose SHA-256 is recorded too ("scenario_file_sha256"), so a
+/// comparison can tell two files evaluated on the same starts of differently edited scenarios apart.
 void WriteEpisodesCsvWithChecksum(const std::string& path, const std::vector<EpisodeResult>& episodes,
-                                  const std::string& scenario);
+                                  const std::string& scenario, const std::string& scenario_file = "");
 /// The same two files staged among others (common/atomic_file.h StagedFiles): the checksum renamed first.
 void StageEpisodesCsvWithChecksum(StagedFiles* files, const std::string& path, const std::vector<EpisodeResult>& episodes,
-                                  const std::string& scenario);
+                                  const std::string& scenario, const std::string& scenario_file = "");
 /// ReadEpisodesCsv verified against the checksum beside it: InputError "<path>: corrupted evaluation ..." on a
 /// mismatch (or a damaged checksum file); a file without one (written before checksums were recorded) is read
 /// with one integrity warning. `scenario` (optional): the recorded scenario name, "" if none was recorded.
-std::vector<EpisodeResult> ReadVerifiedEpisodesCsv(const std::string& path, std::string* scenario = nullptr);
+/// A file with the start column and no checksum beside it is refused (its checksum was removed).
+/// `scenario_file_sha256` (optional): the recorded scenario file's SHA-256, "" if none was recorded.
+std::vector<EpisodeResult> ReadVerifiedEpisodesCsv(const std::string& path, std::string* scenario = nullptr,
+                                                   std::string* scenario_file_sha256 = nullptr);
 
 }  // namespace uavpursuit::eval

@@ -77,6 +77,10 @@ void RecordTrajectoryStep(const env::PursuitEnv& e, int episode, std::vector<Tra
 
 EvalRun Evaluate(const env::Scenario& sc, const env::RewardConfig& reward, const policy::PursuerPolicy& policy,
                  const EvalOptions& opt) {
+  // Every episode's result is held (and, past the first, its start): a billion of them exhausted memory.
+  if (opt.episodes < 1 || opt.episodes > kMaxEvalEpisodes)
+    throw InputError("episodes " + std::to_string(opt.episodes) + ": an evaluation takes 1 to " +
+                     std::to_string(kMaxEvalEpisodes) + " episodes (more: several seeds)");
   const auto t0 = std::chrono::steady_clock::now();
   EvalRun run;
   run.episodes.resize(opt.episodes);

@@ -32,6 +32,9 @@ struct EpisodeResult {
   env::EpisodeStats stats;
 };
 
+/// The most episodes one evaluation takes (their results are held in memory).
+inline constexpr int kMaxEvalEpisodes = 10'000'000;
+
 struct EvalOptions {
   int episodes = 1000;
   uint64_t seed = 1;

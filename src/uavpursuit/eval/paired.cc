@@ -36,7 +36,8 @@ PairedComparison ComparePaired(const std::vector<EpisodeResult>& a, const std::v
     if (a[i].start != 0 && b[i].start != 0 && a[i].start != b[i].start) {
       throw InputError(b_name + ": episode " + std::to_string(b[i].episode) +
                        " starts from another initial condition than in " + a_name +
-                       " (its start fingerprint differs: another scenario, or the scenario file changed)");
+                       " (its start fingerprint differs: another scenario or --seed, a scenario file changed, or a build "
+                       "whose math library rounds differently)");
     }
     if (a[i].start == 0 || b[i].start == 0) c.starts_compared = false;
     const bool sa = a[i].stats.success(), sb = b[i].stats.success();

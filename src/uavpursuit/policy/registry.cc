@@ -138,12 +138,19 @@ void RuleParams::CheckAllRead(const std::string& rule) const {
   }
 }
 
+const MethodInfo* FindRuleSpec(const std::string& spec) {
+  const MethodRegistry& reg = MethodRegistry::Global();
+  const size_t colon = spec.find(':');
+  const MethodInfo* m = reg.Find(colon != std::string::npos && colon > 0 ? spec.substr(0, colon) : spec);
+  return m != nullptr && m->kind == MethodKind::kRule ? m : nullptr;
+}
+
 std::unique_ptr<PursuerPolicy> MakePolicy(const std::string& spec, const env::Scenario& sc, const std::string& flag) {
   const MethodRegistry& reg = MethodRegistry::Global();
   // "name:key=value,...": a rule with parameters.
   if (const size_t colon = spec.find(':'); colon != std::string::npos && colon > 0) {
-    const MethodInfo* m = reg.Find(spec.substr(0, colon));
-    if (m != nullptr && m->kind == MethodKind::kRule) {
+    const MethodInfo* m = FindRuleSpec(spec);
+    if (m != nullptr) {
       RuleParams params(flag + " " + spec, spec.substr(colon + 1));
       std::unique_ptr<PursuerPolicy> p = m->make_rule(sc, params);
       params.CheckAllRead(m->name);

@@ -93,6 +93,10 @@ using PolicyFileLoader = std::function<std::unique_ptr<PursuerPolicy>(const std:
 /// Installs the loader (at static initialisation, like a registration). Returns true.
 bool SetPolicyFileLoader(PolicyFileLoader loader);
 
+/// The registered rule a --policy value names, with or without parameters ("pn", "pn:nav_constant=4"), or
+/// nullptr (a policy file, a learned method's name, a typo). Parameters are not checked here: MakePolicy does.
+const MethodInfo* FindRuleSpec(const std::string& spec);
+
 /// Resolves a --policy value: a registered rule by name (with parameters: "name:key=value,..."), else a policy
 /// file written by `uavpursuit train`.
 /// The name of a learned method, or something that is neither a rule nor an existing file, is an

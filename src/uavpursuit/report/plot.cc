@@ -162,10 +162,13 @@ void RenderPng(const TempDir& dir, const std::string& script_body, const std::st
   std::error_code ec;
   if (png_path.empty() || fs::is_directory(png_path, ec)) throw InputError(png_path + ": output must be a file path");
   const std::string tmp_png = png_path + ".tmp.png";
-  {  // Where gnuplot would fail to open it (no permission, /proc), say so here: one line naming the path.
-    const int fd = ::open(tmp_png.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  {  // Where gnuplot would fail to open it (no permission, /proc), say so here: one line naming the path. The
+     // probe is removed at once (gnuplot creates the file); O_NONBLOCK: a FIFO there would block the open.
+    CheckRegularFile(tmp_png);
+    const int fd = ::open(tmp_png.c_str(), O_WRONLY | O_CREAT | O_NONBLOCK, 0644);
     if (fd < 0) throw InputError(png_path + ": cannot write (" + std::strerror(errno) + ")");
     ::close(fd);
+    std::remove(tmp_png.c_str());
   }
   const fs::path script = dir.path() / "plot.gp";
   WritePlain(script, "OUT = " + Quote(tmp_png) + "\n" + script_body);

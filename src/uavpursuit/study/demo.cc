@@ -12,6 +12,7 @@
 #include "uavpursuit/report/paper_reference.h"
 #include "uavpursuit/report/plot.h"
 #include "uavpursuit/replay/replay.h"
+#include "uavpursuit/study/layout.h"
 
 namespace uavpursuit::study {
 namespace fs = std::filesystem;
@@ -39,6 +40,9 @@ std::vector<std::pair<std::string, std::string>> DemoMethods(const DemoOptions& 
 
 std::string RunDemo(const DemoOptions& opt, const DemoCallbacks& cb) {
   if (opt.episodes < 1) throw InputError("--episodes " + std::to_string(opt.episodes) + ": must be >= 1");
+  // A name names a file in --scenarios-dir and the figures in --out: a path ("../x") would write outside it.
+  for (const std::string& name : opt.scenarios)
+    if (!IsFolderName(name)) throw InputError("--scenarios " + name + ": " + kFolderNameRule);
   MakeDirs(opt.out);
   std::ostringstream md;
   md << "# uavpursuit demo report\n\n"

@@ -912,7 +912,7 @@ void RunEvalItem(const ExperimentConfig& cfg, const ExperimentOptions& opt, cons
   eval::WriteTrajectoryCsv(EvalPath(dir, key, m.name, item.seed, ".trajectory.csv"), sc, run.trajectory);
   // Its checksum first (a crash between the two leaves no episodes file: evaluated again), then the file,
   // last: its presence marks the evaluation done. The report verifies one against the other.
-  eval::WriteEpisodesCsvWithChecksum(episodes_csv, run.episodes, sc.name);
+  eval::WriteEpisodesCsvWithChecksum(episodes_csv, run.episodes, sc.name, sc.source_path);
 }
 
 StudyProgressTracker::StudyProgressTracker(const ExperimentConfig& cfg, const std::vector<WorkItem>& items,

@@ -105,11 +105,8 @@ RobustnessConfig LoadRobustnessConfig(const std::string& path) {
     if (!names.insert(e.name).second) m.Fail("name", e.name, "duplicate method name");
     if (!IsFolderName(e.name)) m.Fail("name", e.name, kFolderNameRule);
     // A rule with parameters ("pn:nav_constant=4") is a rule too: MakePolicy below checks its parameters.
-    const policy::MethodInfo* info = reg.Find(e.policy);
-    if (const size_t colon = e.policy.find(':'); info == nullptr && colon != std::string::npos && colon > 0) {
-      const policy::MethodInfo* base = reg.Find(e.policy.substr(0, colon));
-      if (base != nullptr && base->kind == policy::MethodKind::kRule) info = base;
-    }
+    const policy::MethodInfo* info = policy::FindRuleSpec(e.policy);
+    if (info == nullptr) info = reg.Find(e.policy);
     if (info != nullptr && info->kind == policy::MethodKind::kLearned)
       m.Fail("policy", e.policy,
              "'" + e.policy + "' is a learned method: give its policy file (e.g. models/{scenario}/" + e.policy +
