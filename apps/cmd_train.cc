@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <iterator>
 #include <limits>
 #include <thread>
 #include <vector>
@@ -68,16 +69,17 @@ void RunTrain(const TrainFlags& f) {
   // A fresh run never writes over another: its checkpoint, metrics and policies would be replaced one by one,
   // and a run that then fails leaves a mix of the two.
   // Nor over its own inputs (`--scenario D/config.yaml --out D` replaced the file it read).
-  static const char* const kRunFiles[] = {"checkpoint.pt", "metrics.csv",  "policy.pt",   "policy_best.pt",
+  // (config.yaml and channel.yaml alone are written before a run's first episode: no run yet.)
+  static const char* const kRunFiles[] = {"checkpoint.pt",  "metrics.csv", "policy.pt",   "policy_best.pt",
                                           "policy_last.pt", "validation.csv", "learner.csv", "target.json",
-                                          "wall_time.csv", "config.yaml", "channel.yaml", "policy_candidate.pt"};
+                                          "wall_time.csv",  "policy_candidate.pt", "config.yaml", "channel.yaml"};
+  constexpr size_t kRunEvidence = 10;  // the files before config.yaml: a run exists
   if (!f.resume) {
-    for (const char* file : kRunFiles) {
-      const std::string path = f.out + "/" + file;
-      RefuseOutputOverInput("--out", path,
-                            {{"--scenario", f.scenario}, {"--config", f.config}});
-      if (PathExists(path) && std::string(file) != "config.yaml" && std::string(file) != "channel.yaml") {
-        throw InputError("--out " + f.out + ": holds a training run (" + file +
+    for (size_t i = 0; i < std::size(kRunFiles); ++i) {
+      const std::string path = f.out + "/" + kRunFiles[i];
+      RefuseOutputOverInput("--out", path, {{"--scenario", f.scenario}, {"--config", f.config}});
+      if (i < kRunEvidence && PathExists(path)) {
+        throw InputError("--out " + f.out + ": holds a training run (" + kRunFiles[i] +
                          "); --resume continues it; to start a new one, pick another --out or delete it first");
       }
     }

@@ -26,6 +26,9 @@ std::string StartHex(uint64_t start) {
 
 }  // namespace
 
+// ReadEpisodesCsv, telling (if asked) whether the file has the start column (a file of this version).
+static std::vector<EpisodeResult> ParseEpisodesCsv(const std::string& path, bool* has_start_column);
+
 void WriteEpisodesCsv(const std::string& path, const std::vector<EpisodeResult>& episodes) {
   WriteFileAtomic(path, EpisodesCsvText(episodes));
 }
@@ -42,10 +45,13 @@ std::string EpisodesCsvText(const std::vector<EpisodeResult>& episodes) {
   return os.str();
 }
 
-std::vector<EpisodeResult> ReadEpisodesCsv(const std::string& path) {
+std::vector<EpisodeResult> ReadEpisodesCsv(const std::string& path) { return ParseEpisodesCsv(path, nullptr); }
+
+static std::vector<EpisodeResult> ParseEpisodesCsv(const std::string& path, bool* has_start_column) {
   const std::vector<std::string> lines = csv::SplitLines(ReadFile(path));
   const std::string header = lines.empty() ? std::string() : lines[0];
   const bool with_start = header == std::string(kHeader) + ",start";
+  if (has_start_column != nullptr) *has_start_column = with_start;
   if (!with_start && header != kHeader)
     throw InputError(path + ":1: unexpected header (expected " + kHeader + ",start)");
   const size_t fields = with_start ? 9 : 8;
@@ -142,16 +148,16 @@ std::vector<EpisodeResult> ReadVerifiedEpisodesCsv(const std::string& path, std:
         throw InputError(sum_path + ": scenario_file_sha256: must be a SHA-256 (a string)");
       if (scenario_file_sha256 != nullptr) *scenario_file_sha256 = sum["scenario_file_sha256"].get<std::string>();
     }
-  } else {
-    // Files with start fingerprints were always written with their checksum: without it, it was removed.
-    const std::string text = ReadFile(path);
-    const std::string header = std::string(kHeader) + ",start";
-    if (text.compare(0, header.size(), header) == 0)
-      throw InputError(path + ": its checksum file " + sum_path + " is missing (every file with a start column is "
-                       "written with one): cannot verify it; evaluate again");
-    WarnIntegrity(path + ": evaluation has no checksum (written before checksums were recorded); read unverified");
+    return ReadEpisodesCsv(path);
   }
-  return ReadEpisodesCsv(path);
+  // Files with start fingerprints were always written with their checksum: without it, it was removed.
+  bool with_start = false;
+  std::vector<EpisodeResult> rows = ParseEpisodesCsv(path, &with_start);
+  if (with_start)
+    throw InputError(path + ": its checksum file " + sum_path + " is missing (every file with a start column is "
+                     "written with one): cannot verify it; evaluate again");
+  WarnIntegrity(path + ": evaluation has no checksum (written before checksums were recorded); read unverified");
+  return rows;
 }
 
 }  // namespace uavpursuit::eval
