@@ -23,9 +23,11 @@ void RunCompare(const CompareFlags& f) {
   RefuseOutputOverInput("--out", f.out, {{"A", f.a}, {"B", f.b}, {"A's checksum file", eval::EpisodesChecksumPath(f.a)},
                                          {"B's checksum file", eval::EpisodesChecksumPath(f.b)}});
   // The scenario names and scenario files' SHA-256 their checksum files record ("" for files from before them).
-  std::string sa, sb, da, db;
-  const std::vector<eval::EpisodeResult> a = eval::ReadVerifiedEpisodesCsv(f.a, &sa, &da);
-  const std::vector<eval::EpisodeResult> b = eval::ReadVerifiedEpisodesCsv(f.b, &sb, &db);
+  // And their content digests: an edit of comments or spacing is the same scenario.
+  std::string sa, sb, da, db, ca, cb;
+  const std::vector<eval::EpisodeResult> a = eval::ReadVerifiedEpisodesCsv(f.a, &sa, &da, &ca);
+  const std::vector<eval::EpisodeResult> b = eval::ReadVerifiedEpisodesCsv(f.b, &sb, &db, &cb);
+  const bool two_files = !ca.empty() && !cb.empty() ? ca != cb : !da.empty() && !db.empty() && da != db;
   // Every episode's start fingerprint compared (files of this version) says more than the scenario names:
   // it refuses a scenario file changed under its name and pairs a copy with another evader or channel.
   const eval::PairedComparison c = eval::ComparePaired(a, b, f.a, f.b);
@@ -41,7 +43,7 @@ void RunCompare(const CompareFlags& f) {
   // paired comparison of two problems, which may be the point (robustness) — said, not refused.
   if (!sa.empty() && !sb.empty() && sa != sb) {
     std::printf("  note: A ran on scenario %s, B on %s: the same starts, not the same scenario\n", sa.c_str(), sb.c_str());
-  } else if (!da.empty() && !db.empty() && da != db) {
+  } else if (two_files) {
     std::printf("  note: A and B ran on scenario %s from two different files (edited, or another copy): the same "
                 "starts, maybe not the same rules, speeds or limits\n", sa.c_str());
   }

@@ -29,6 +29,7 @@ void RunDemo(DemoFlags f) {
     std::printf("wrote %s\n", report.c_str());
     return;
   }
+  RefuseAnotherCommandsDirectory(f.demo.out, "demo");
   f.demo.models = FindDataPath(f.demo.models);
   f.demo.scenarios_dir = FindDataPath(f.demo.scenarios_dir);
   if (!std::filesystem::is_directory(f.demo.models))

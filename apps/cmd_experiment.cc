@@ -181,6 +181,7 @@ void RegisterExperiment(CLI::App& app) {
                       (f->comms.empty() ? "" : " --comms '" + f->comms + "'");
     for (const std::string& s : f->sets) cmd += " --set " + s;
     RefuseConfigAmongOutputs(FindDataPath(f->config), f->out, {"report.md", "study.json", "experiment.resolved.yaml"});
+    RefuseAnotherCommandsDirectory(f->out, "experiment");
     const std::string report =
         RunExperimentCommand(FindDataPath(f->config), f->out, f->budget_scale, f->figures, cmd, f->stop_after, f->partial,
                              f->parallel_runs, f->sets, f->seeds, f->comms, f->rank_threads);

@@ -22,6 +22,7 @@ struct RobustnessFlags {
 void RunRobustnessCommand(const RobustnessFlags& f) {
   if (f.episodes < 0) throw InputError("--episodes " + std::to_string(f.episodes) + ": must be >= 1");
   RefuseConfigAmongOutputs(FindDataPath(f.config), f.out, {"report.md", "robustness.json"});
+  RefuseAnotherCommandsDirectory(f.out, "robustness");
   const study::RobustnessConfig cfg = study::LoadRobustnessConfig(FindDataPath(f.config));
   study::RobustnessOptions opt;
   opt.out_dir = f.out;

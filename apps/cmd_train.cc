@@ -74,6 +74,7 @@ void RunTrain(const TrainFlags& f) {
                                           "policy_last.pt", "validation.csv", "learner.csv", "target.json",
                                           "wall_time.csv",  "policy_candidate.pt", "config.yaml", "channel.yaml"};
   constexpr size_t kRunEvidence = 10;  // the files before config.yaml: a run exists
+  RefuseAnotherCommandsDirectory(f.out, "train");
   if (!f.resume) {
     for (size_t i = 0; i < std::size(kRunFiles); ++i) {
       const std::string path = f.out + "/" + kRunFiles[i];

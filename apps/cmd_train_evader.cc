@@ -48,6 +48,7 @@ void RegisterTrainEvader(CLI::App& app) {
     for (const char* file : {"evader.json", "progress.csv", "progress.png", "state.json"})
       RefuseOutputOverInput("--out", o->out_dir + "/" + file,
                             {{"--scenario", *scenario}});
+    RefuseAnotherCommandsDirectory(o->out_dir, "train-evader");
     const env::Scenario sc = env::LoadScenario(*scenario);
     std::string pool, names;
     for (const std::string& p : o->pursuers) pool += " --pursuers " + p, names += (names.empty() ? "" : " + ") + p;

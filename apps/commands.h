@@ -68,6 +68,13 @@ void RefuseOutputOverInput(const std::string& out_flag, const std::string& out,
 /// as RefuseOutputOverInput (`experiment --config D/report.md --out D` replaced the file it read).
 void RefuseConfigAmongOutputs(const std::string& config, const std::string& out, const std::vector<std::string>& files);
 
+/// A directory command's --out that holds another directory command's work (an experiment's study.json, a
+/// robustness study's robustness.json or cells/, a training run's checkpoint.pt, an evader training's
+/// state.json): refused, since both write report.md or other files of one name there. `command` is this
+/// command's name as the table in common.cc spells it ("experiment", "robustness", "train", "train-evader",
+/// "demo").
+void RefuseAnotherCommandsDirectory(const std::string& out, const std::string& command);
+
 /// --threads: a whole number in [0, kMaxThreads] (common/parallel.h).
 extern const CLI::Validator kThreadsCheck;
 /// Refuses "" (e.g. `--comms ""`), which would otherwise read as the option left out.

@@ -52,6 +52,26 @@ void RefuseConfigAmongOutputs(const std::string& config, const std::string& out,
     RefuseOutputOverInput("--out", out + "/" + file, {{"--config", config}});
 }
 
+void RefuseAnotherCommandsDirectory(const std::string& out, const std::string& command) {
+  struct Marker {
+    const char* file;
+    const char* command;
+    const char* what;
+  };
+  static const Marker kMarkers[] = {{"experiment.resolved.yaml", "experiment", "an experiment"},
+                                    {"study.json", "experiment", "an experiment"},
+                                    {"robustness.json", "robustness", "a robustness study"},
+                                    {"cells", "robustness", "a robustness study"},
+                                    {"checkpoint.pt", "train", "a training run"},
+                                    {"state.json", "train-evader", "an evader training"}};
+  if (out.empty()) return;
+  for (const Marker& m : kMarkers) {
+    if (command == m.command || !PathExists(out + "/" + m.file)) continue;
+    throw InputError("--out " + out + ": holds " + m.what + " (" + m.file + "); `" + command +
+                     "` would write its own files over that one's (report.md among them): pick another --out");
+  }
+}
+
 const CLI::Validator kThreadsCheck(
     [](std::string& s) -> std::string {
       const std::string rule = "must be a whole number in [0, " + std::to_string(kMaxThreads) + "] (0 = automatic)";

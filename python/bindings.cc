@@ -49,6 +49,23 @@ constexpr int kMaxEnvs = 1 << 20;
 using FloatArray = py::array_t<float, py::array::c_style>;
 using InFloatArray = py::array_t<float, py::array::c_style | py::array::forcecast>;
 
+// Actions given from Python must be finite: a NaN from a diverged network would otherwise end its episode as
+// numerical_failure, far from the line that made it. Names the first bad entry by its index.
+void CheckFinite(const InFloatArray& a, const char* what) {
+  const float* p = a.data();
+  for (py::ssize_t k = 0; k < a.size(); ++k) {
+    if (std::isfinite(p[k])) continue;
+    std::string index;
+    py::ssize_t rest = k;
+    for (py::ssize_t d = a.ndim() - 1; d >= 0; --d) {
+      index = std::to_string(rest % a.shape(d)) + (index.empty() ? "" : ", ") + index;
+      rest /= a.shape(d);
+    }
+    throw py::value_error(std::string(what) + ": actions[" + index + "] = " + std::to_string(p[k]) +
+                          ": every action must be finite (values outside [-1, 1] are clipped to it)");
+  }
+}
+
 // ---- Scenario: a file (or a shipped scenario's name), dict overrides, a channel override ----
 
 /// A Python value of an override dict as a YAML node (scalars as the text yaml-cpp would read back).
@@ -300,6 +317,7 @@ class PyVecEnv {
       throw py::value_error("step: actions must have shape (" + std::to_string(B_) + ", " + std::to_string(N_) +
                             ", " + std::to_string(env::kActionDim) + ") [num_envs, num_pursuers, 3], got " +
                             ShapeText(actions));
+    CheckFinite(actions, "step");
     {
       py::gil_scoped_release nogil;
       venv_->Step(actions.data());
@@ -572,6 +590,7 @@ class PyEnv {
     const int N = env_.num_pursuers();
     if (actions.size() != static_cast<py::ssize_t>(N) * env::kActionDim)
       throw py::value_error("step: actions must hold " + std::to_string(N) + " x 3 values");
+    CheckFinite(actions, "step");
     FloatArray rewards(N);
     env::StepOutcome out;
     {

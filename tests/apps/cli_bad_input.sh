@@ -102,6 +102,9 @@ cmp -s "$fan" "$tmp/in.yaml" || { echo "FAIL: eval overwrote its scenario"; fail
 cp "$src/models/3v1_fan/brnn/policy.pt" "$tmp/p.pt"
 if ! "$bin" train --help 2>&1 | grep -q "needs a LibTorch build"; then
   expect2 "eval --out over --policy" "the same file as --policy" "$bin" eval --scenario "$fan" --policy "$tmp/p.pt" --episodes 2 --out "$tmp/p.pt"
+  expect2 "eval --policy of a YAML file" "in.yaml: not a policy file (neither this program's checksum line" "$bin" eval --scenario "$fan" --policy "$tmp/in.yaml" --episodes 2
+  head -c 300 "$tmp/p.pt" > "$tmp/cut.pt"
+  expect2 "eval --policy of a truncated policy file" "cut.pt: corrupted policy file (no integrity footer" "$bin" eval --scenario "$fan" --policy "$tmp/cut.pt" --episodes 2
   cmp -s "$src/models/3v1_fan/brnn/policy.pt" "$tmp/p.pt" || { echo "FAIL: eval overwrote its policy file"; fail=1; }
 fi
 "$bin" eval --scenario "$fan" --episodes 4 --seed 3 --record "$tmp/r.csv" --episodes-csv "$tmp/e.csv" >/dev/null
@@ -124,6 +127,16 @@ for row in "0,1,won,1,10,0,0,1," "0,1,timeout,1,10,0,0,1," "0,1,timeout,2,nan,0,
   python3 -c "import hashlib,json,sys; p=sys.argv[1]; json.dump({'episodes_csv_sha256': hashlib.sha256(open(p,'rb').read()).hexdigest()}, open(p+'.sha256.json','w'))" "$tmp/u.csv"
   expect2 "episodes row $row" "u.csv:2: " "$bin" compare "$tmp/u.csv" "$tmp/u.csv"
 done
+# A directory command into another one's directory: refused before anything is written (both write report.md).
+# (Each command as small as it gets, so a refusal that stops working fails fast instead of running a study.)
+mkdir -p "$tmp/rob/cells"; printf 'x\n' > "$tmp/rob/report.md"
+printf 'scenarios:\n  - {name: 3v1_fan, file: %s, episodes: 1}\nmethods:\n  - {name: heuristic, algo: heuristic}\nseeds: [1]\neval: {episodes: 2, seed: 1}\n' "$fan" > "$tmp/tiny_exp.yaml"
+expect2 "experiment into a robustness directory" "--out $tmp/rob: holds a robustness study (cells); \`experiment\` would write" "$bin" experiment --config "$tmp/tiny_exp.yaml" --out "$tmp/rob" --no-figures
+expect2 "demo into a robustness directory" "--out $tmp/rob: holds a robustness study (cells)" "$bin" demo --out "$tmp/rob" --episodes 2 --scenarios 3v1_fan --no-figures
+mkdir -p "$tmp/stu"; printf '{}\n' > "$tmp/stu/study.json"
+expect2 "robustness into an experiment directory" "--out $tmp/stu: holds an experiment (study.json)" "$bin" robustness --config "$src/configs/robustness.yaml" --out "$tmp/stu" --episodes 1 --no-figures
+expect2 "train-evader into an experiment directory" "--out $tmp/stu: holds an experiment (study.json)" "$bin" train-evader --scenario "$fan" --out "$tmp/stu" --generations 1 --population 2 --elites 1 --episodes 1
+[[ "$(cat "$tmp/rob/report.md")" == x ]] || { echo "FAIL: a refused command wrote report.md"; fail=1; }
 expect2 "plot bogus" "'bogus': not a command of plot (commands: trajectory, curves, learner" "$bin" plot bogus
 expect2 "an option before the command" "'--bogus': not an option of uavpursuit" "$bin" --bogus
 expect2 "eval --episodes 10^9" "--episodes 1000000000: must be in [1, 10000000]" "$bin" eval --scenario "$fan" --episodes 1000000000

@@ -67,6 +67,24 @@ train --out "$tmp/run" --resume > /dev/null
 cmp -s "$tmp/run/policy.pt" "$tmp/ref/policy.pt" || fail "resumed policy differs from the uninterrupted run's"
 cmp -s "$tmp/run/metrics.csv" "$tmp/ref/metrics.csv" || fail "resumed metrics differ from the uninterrupted run's"
 
+# A resumed run trains on what it started on: a scenario file edited since (a value, not a comment) or an edited
+# channel.yaml is refused; a comment added resumes.
+cp "$sc" "$tmp/sc.yaml"
+"$bin" train --scenario "$tmp/sc.yaml" --algo brnn --config "$cfg" --episodes 4 --seed 3 --comms "loss: 0.2" \
+  --out "$tmp/edit" --stop-after 2 > /dev/null
+sed -i 's/capture_radius_m: 60/capture_radius_m: 61/' "$tmp/sc.yaml"
+expect_refused "$tmp/edit/checkpoint.pt: the run was trained on scenario 3v1_fan as it was then; $tmp/sc.yaml has been edited since" \
+  "$bin" train --scenario "$tmp/sc.yaml" --out "$tmp/edit" --episodes 4 --seed 3 --resume
+sed -i 's/capture_radius_m: 61/capture_radius_m:   60   # edited back, with a comment/' "$tmp/sc.yaml"
+cp "$tmp/edit/channel.yaml" "$tmp/channel.keep"
+sed -i 's/0.2/0.3/' "$tmp/edit/channel.yaml"
+cmp -s "$tmp/edit/channel.yaml" "$tmp/channel.keep" && fail "the edit did not change channel.yaml"
+expect_refused "$tmp/edit/checkpoint.pt: the run was trained over the channel" \
+  "$bin" train --scenario "$tmp/sc.yaml" --out "$tmp/edit" --episodes 4 --seed 3 --resume
+cp "$tmp/channel.keep" "$tmp/edit/channel.yaml"
+"$bin" train --scenario "$tmp/sc.yaml" --out "$tmp/edit" --episodes 4 --seed 3 --resume > /dev/null 2> "$tmp/err" ||
+  { cat "$tmp/err"; fail "resume after a comment-only edit refused"; }
+
 # An experiment directory: an edited done.json is refused by the report.
 cat > "$tmp/exp.yaml" <<YAML
 title: integrity
@@ -83,6 +101,19 @@ YAML
 grep -q '"checksum": "sha256:' "$tmp/exp/study.json" || fail "study.json has no checksum"
 done_json="$tmp/exp/runs/3v1_fan/brnn/seed1/done.json"
 grep -q '"checksum": "sha256:' "$done_json" || fail "done.json has no checksum"
+# A re-run after the scenario file was edited under the same path is refused (its finished runs and evaluations
+# were made on the file as it was); a comment-only edit is the same study.
+sed -i "s|file: $src/scenarios/3v1_fan.yaml|file: $tmp/sc.yaml|" "$tmp/exp.yaml"
+"$bin" experiment --config "$tmp/exp.yaml" --out "$tmp/exp2" --no-figures > /dev/null
+echo "# a comment" >> "$tmp/sc.yaml"
+"$bin" experiment --config "$tmp/exp.yaml" --out "$tmp/exp2" --no-figures > /dev/null 2> "$tmp/err" ||
+  { cat "$tmp/err"; fail "experiment re-run after a comment-only edit refused"; }
+sed -i 's/time_limit_s: 120/time_limit_s: 119/' "$tmp/sc.yaml"
+expect_refused "done.json: made on $tmp/sc.yaml as it was then; the file has been edited since" \
+  "$bin" experiment --config "$tmp/exp.yaml" --out "$tmp/exp2" --no-figures
+rm -r "$tmp/exp2/runs"  # the evaluations are checked too
+expect_refused ".episodes.csv.sha256.json: made on $tmp/sc.yaml as it was then" \
+  "$bin" experiment --config "$tmp/exp.yaml" --out "$tmp/exp2" --no-figures
 sed -i 's/"episodes": 2,/"episodes": 3,/' "$done_json"
 expect_refused "$done_json: corrupted" "$bin" report "$tmp/exp" --no-figures
 echo "cli_corrupted_files: ok"

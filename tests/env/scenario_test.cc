@@ -336,5 +336,46 @@ TEST(ScenarioBadInputTest, ValueOutOfRange) {
                  {"bad.yaml", "evader_policy.levels[2].max_nz", "must be in [1, 5]"});
 }
 
+// Every start the geometry can draw lies inside the arena (a pursuer 200 km outside a 6 km arena was accepted).
+TEST(ScenarioBadInputTest, StartsOutsideTheArena) {
+  ExpectRejected(Replace("distance_m:", "    distance_m: [1200, 200000]"),
+                 {"bad.yaml", "initial.pursuers.distance_m", "200000", "up to 200400 m", "inside the arena",
+                  "arena.half_width_m = 6000"});
+  // 300 (jitter) + 5600 + 100 (position jitter) = 6000: on the wall is outside.
+  ExpectRejected(Replace("distance_m:", "    distance_m: [1200, 5600]"), {"initial.pursuers.distance_m", "up to 6000 m"});
+  EXPECT_NO_THROW(ParseScenario(Replace("distance_m:", "    distance_m: [1200, 5599]"), "ok.yaml"));
+  ExpectRejected(Replace("altitude_offset_m:", "    altitude_offset_m: [-150, 5000]"),
+                 {"initial.pursuers.altitude_offset_m", "1200 to 6650 m", "strictly between arena.altitude_floor_m (0) "
+                  "and arena.ceiling_m (4000)"});
+  ExpectRejected(Replace("altitude_offset_m:", "    altitude_offset_m: [-1350, 0]"),
+                 {"initial.pursuers.altitude_offset_m", "0 to 1650 m"});
+  // Two evaders 12 km apart around a centre jittered 300 m: the outer one can start 6300 m out.
+  std::string two = Replace("spacing_m:", "    spacing_m: 12000");
+  two.replace(two.find("evaders: 1}"), 11, "evaders: 2}");
+  ExpectRejected(two, {"initial.evaders.spacing_m", "12000", "up to 6300 m", "inside the arena"});
+  // The randomized distance scale counts: 2200 x 2.5 + 400 = 5900 fits, x 3 does not.
+  EXPECT_NO_THROW(ParseScenario(FanText() + "randomize: {pursuer_distance_scale: [1, 2.5]}\n", "ok.yaml"));
+  ExpectRejected(FanText() + "randomize: {pursuer_distance_scale: [1, 3]}\n",
+                 {"initial.pursuers.distance_m", "x randomize.pursuer_distance_scale max", "up to 7000 m"});
+}
+
+// What the file says, not how: comments, spacing, quoting and key order leave the digest; a value does not.
+TEST(ScenarioTest, ContentDigestIsTheContent) {
+  const Scenario base = ParseScenario(FanText(), "a.yaml");
+  ASSERT_EQ(base.content_digest.size(), 64u);
+  const std::string reformatted = "# a comment\n" + Replace("capture_radius_m:", "  capture_radius_m:   60   # m");
+  EXPECT_EQ(ParseScenario(reformatted, "b.yaml").content_digest, base.content_digest);
+  // collision_radius_m moved above capture_radius_m (the original line removed).
+  std::string once = Replace("capture_radius_m:", "  collision_radius_m: 3\n  capture_radius_m: 60");
+  const size_t second = once.find("  collision_radius_m: 3", once.find("capture_radius_m: 60"));
+  ASSERT_NE(second, std::string::npos);
+  once.erase(second, once.find('\n', second) - second + 1);
+  EXPECT_EQ(ParseScenario(once, "c.yaml").content_digest, base.content_digest);
+  EXPECT_NE(ParseScenario(Replace("capture_radius_m:", "  capture_radius_m: 61"), "d.yaml").content_digest,
+            base.content_digest);
+  EXPECT_NE(ParseScenario(Replace("description:", "description: another"), "e.yaml").content_digest,
+            base.content_digest);
+}
+
 }  // namespace
 }  // namespace uavpursuit::env

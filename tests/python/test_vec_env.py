@@ -49,6 +49,30 @@ def test_bad_action_shape():
         env.reset(seeds=[1, -2])
 
 
+def test_non_finite_actions_are_refused():
+    # A NaN from a diverged network is a ValueError naming its entry, not an episode ended as numerical_failure;
+    # the envs are not stepped.
+    env = up.VecEnv("3v1_fan", num_envs=2)
+    obs, _ = env.reset(seed=3)
+    a = np.zeros((2, 3, 3), np.float32)
+    a[1, 2, 0] = np.nan
+    with pytest.raises(ValueError, match=r"step: actions\[1, 2, 0\] = nan: every action must be finite"):
+        env.step(a)
+    a[1, 2, 0] = np.inf
+    with pytest.raises(ValueError, match=r"actions\[1, 2, 0\] = inf"):
+        env.step(a)
+    a[1, 2, 0] = 7.0  # outside the box: clipped, accepted
+    obs2, *_ = env.step(a)
+    fresh = up.VecEnv("3v1_fan", num_envs=2)
+    fresh.reset(seed=3)
+    a[1, 2, 0] = 1.0
+    assert np.array_equal(fresh.step(a)[0], obs2)  # the refused steps left no trace
+    pz = up.ParallelEnv("3v1_fan")
+    pz.reset(seed=1)
+    with pytest.raises(ValueError, match=r"actions\[2, 1\] = nan"):
+        pz.step({agent: [0.0, np.nan if agent == pz.possible_agents[2] else 0.0, 0.0] for agent in pz.agents})
+
+
 def test_step_before_reset():
     env = up.VecEnv("3v1_fan", num_envs=2)
     with pytest.raises(RuntimeError, match="reset"):

@@ -123,8 +123,10 @@ std::string Corrupted(const std::string& path, const std::string& what, const st
 // The shared part of both verifications, given the file's size, its tail and a way to hash a prefix.
 // `legacy_body`: for an old file `legacy` recognises, what is wrong with its body ("" = nothing; null = not
 // checked).
-IntegrityResult Verify(uint64_t size, const std::string& tail, const std::function<bool(uint64_t, Sha256*)>& hash,
-                       const std::string& path, const std::string& what, const LegacyFormatTest& legacy,
+// `head`: the file's first 4 bytes (fewer if it is shorter).
+IntegrityResult Verify(uint64_t size, const std::string& head, const std::string& tail,
+                       const std::function<bool(uint64_t, Sha256*)>& hash, const std::string& path,
+                       const std::string& what, const LegacyFormatTest& legacy,
                        const std::function<std::string()>& legacy_body = nullptr) {
   IntegrityResult r;
   std::string sha;
@@ -142,6 +144,10 @@ IntegrityResult Verify(uint64_t size, const std::string& tail, const std::functi
       r.payload_bytes = size;
       return r;
     }
+    // Neither end is one of ours (a zip archive starts PK\3\4): another kind of file, not a damaged one.
+    if (head.size() == 4 && head != std::string("PK\x03\x04", 4))
+      throw InputError(path + ": not a " + what + " (neither this program's checksum line at its end nor a torch "
+                       "archive at its start: another kind of file?)");
     throw InputError(Corrupted(path, what, "no integrity footer and not a " + what + " of an older version"));
   }
   if (damaged) throw InputError(Corrupted(path, what, "damaged integrity footer"));
@@ -265,8 +271,11 @@ IntegrityResult VerifyChecksummedFile(const std::string& path, const std::string
   if (std::fseek(f.f, static_cast<long>(size - tail_n), SEEK_SET) != 0 ||
       std::fread(tail.data(), 1, tail_n, f.f) != tail_n)
     throw InputError(path + ": cannot read");
+  std::string head(static_cast<size_t>(std::min<uint64_t>(size, 4)), '\0');
+  if (std::fseek(f.f, 0, SEEK_SET) != 0 || std::fread(head.data(), 1, head.size(), f.f) != head.size())
+    throw InputError(path + ": cannot read");
   // An old file (no footer: rare, from before checksums) is read whole once for its zip entries' CRC-32s.
-  return Verify(size, tail, [&](uint64_t n, Sha256* h) { return HashPrefix(f.f, n, h); }, path, what, legacy,
+  return Verify(size, head, tail, [&](uint64_t n, Sha256* h) { return HashPrefix(f.f, n, h); }, path, what, legacy,
                 [&] { return EndsLikeZipArchive(tail) ? ZipEntriesCrcMismatch(ReadFile(path)) : std::string(); });
 }
 
@@ -275,7 +284,7 @@ IntegrityResult VerifyChecksummedBytes(const std::string& content, const std::st
   const size_t tail_n = std::min(content.size(), kIntegrityFooterSize);
   const std::string tail = content.substr(content.size() - tail_n);
   return Verify(
-      content.size(), tail,
+      content.size(), content.substr(0, 4), tail,
       [&](uint64_t n, Sha256* h) {
         h->Update(content.data(), static_cast<size_t>(n));
         return true;

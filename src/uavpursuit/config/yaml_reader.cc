@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 #include <vector>
@@ -310,6 +311,39 @@ class DocumentCounter : public YAML::EventHandler {
 };
 
 }  // namespace
+
+namespace {
+void AppendCanonical(const YAML::Node& n, std::string* out) {
+  if (n.IsMap()) {
+    std::map<std::string, YAML::Node> sorted;
+    for (const auto& kv : n) sorted.emplace(kv.first.Scalar(), kv.second);
+    *out += '{';
+    for (const auto& [k, v] : sorted) {
+      *out += std::to_string(k.size()) + ':' + k + '=';
+      AppendCanonical(v, out);
+      *out += ';';
+    }
+    *out += '}';
+  } else if (n.IsSequence()) {
+    *out += '[';
+    for (const auto& e : n) {
+      AppendCanonical(e, out);
+      *out += ';';
+    }
+    *out += ']';
+  } else if (n.IsScalar()) {
+    *out += 's' + std::to_string(n.Scalar().size()) + ':' + n.Scalar();
+  } else {
+    *out += '~';
+  }
+}
+}  // namespace
+
+std::string CanonicalYaml(const YAML::Node& node) {
+  std::string out;
+  AppendCanonical(node, &out);
+  return out;
+}
 
 MapReader ParseYaml(const std::string& text, const std::string& label) {
   YAML::Node root;

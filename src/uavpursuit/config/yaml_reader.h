@@ -76,6 +76,11 @@ MapReader LoadYamlFile(const std::string& path);
 /// Parses YAML text (for tests and embedded configs); `label` stands in for the file name in messages.
 MapReader ParseYaml(const std::string& text, const std::string& label);
 
+/// The document's values in one canonical text: map keys sorted, every scalar length-prefixed, comments,
+/// spacing, quoting and key order gone. Two files with the same content give the same text (a digest of it
+/// tells an edited file from a reformatted one: env::Scenario::content_digest).
+std::string CanonicalYaml(const YAML::Node& node);
+
 /// Formats a double the way messages print it (shortest round-trip-ish, 6 significant digits).
 std::string Fmt(double v);
 

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "uavpursuit/common/error.h"
+#include "uavpursuit/common/integrity.h"
 #include "uavpursuit/common/names.h"
 #include "uavpursuit/config/yaml_reader.h"
 #include "uavpursuit/env/learned_evader.h"
@@ -120,6 +121,41 @@ Randomization ReadRandomization(const MapReader& m, const Scenario& s) {
            "min times initial.pursuers.distance_m min (" + Fmt(s.init.distance_m.first) +
                ") must be > rules.capture_radius_m (" + Fmt(s.capture_radius_m) + ")");
   return r;
+}
+
+// Every start the initial geometry can draw lies inside the arena: a pursuer placed 200 km outside a 6 km
+// arena started an episode of nothing (and its observations far outside their scale).
+void CheckStartsInsideArena(const MapReader& init, const Scenario& s) {
+  const InitialGeometry& g = s.init;
+  const double A = s.arena_half_width_m;
+  const double lateral = 0.5 * (s.num_evaders - 1) * g.evader_spacing_m;  // the evaders' centroid is the centre's
+  const MapReader ev = init.Map("evaders");
+  for (int k = 0; k < 2; ++k) {
+    const double reach = std::fabs(g.evader_center_m[k]) + g.evader_jitter_m[k] + lateral;
+    if (!(reach < A))
+      ev.Fail("spacing_m", g.evader_spacing_m,
+              "the evaders' starts (center_m +- jitter_m +- (evaders - 1)/2 x spacing_m, up to " + Fmt(reach) +
+                  " m from the middle) must lie inside the arena (|x|, |y| < arena.half_width_m = " + Fmt(A) + ")");
+  }
+  const MapReader pu = init.Map("pursuers");
+  const double scale = s.randomize.pursuer_distance_scale.second;
+  for (int k = 0; k < 2; ++k) {
+    const double reach = std::fabs(g.evader_center_m[k]) + g.evader_jitter_m[k] + g.distance_m.second * scale +
+                         g.position_jitter_m;
+    if (!(reach < A))
+      pu.Fail("distance_m", g.distance_m.second,
+              "the farthest pursuer start (the evaders' center_m +- jitter_m, then distance_m max" +
+                  std::string(scale != 1 ? " x randomize.pursuer_distance_scale max" : "") +
+                  " + position_jitter_m: up to " + Fmt(reach) + " m from the middle) must lie inside the arena (|x|, |y| < "
+                  "arena.half_width_m = " + Fmt(A) + ")");
+  }
+  const double lo = g.evader_center_m[2] - g.evader_jitter_m[2] + g.altitude_offset_m.first;
+  const double hi = g.evader_center_m[2] + g.evader_jitter_m[2] + g.altitude_offset_m.second;
+  if (!(lo > s.altitude_floor_m && hi < s.arena_ceiling_m))
+    pu.Fail("altitude_offset_m", "[" + Fmt(g.altitude_offset_m.first) + ", " + Fmt(g.altitude_offset_m.second) + "]",
+            "the pursuers' start altitudes (the evaders' center_m altitude +- jitter_m, plus altitude_offset_m: " +
+                Fmt(lo) + " to " + Fmt(hi) + " m) must lie strictly between arena.altitude_floor_m (" +
+                Fmt(s.altitude_floor_m) + ") and arena.ceiling_m (" + Fmt(s.arena_ceiling_m) + ")");
 }
 
 Scenario Read(const MapReader& root) {
@@ -265,8 +301,13 @@ Scenario Read(const MapReader& root) {
 
   if (root.Has("comms")) s.comms = ReadCommsConfig(root.Map("comms"));
   if (root.Has("randomize")) s.randomize = ReadRandomization(root.Map("randomize"), s);
+  CheckStartsInsideArena(init, s);
 
   root.CheckNoUnknownKeys();
+  // What the file says, not how: comments, spacing and key order do not count; a learned evader's weights do.
+  std::string content = config::CanonicalYaml(root.node());
+  if (s.evader_model == EvaderModelKind::kLearned) content += "\nevader_weights " + Sha256OfFile(s.evader_weights_path);
+  s.content_digest = Sha256Hex(content);
   return s;
 }
 

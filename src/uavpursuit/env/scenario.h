@@ -87,6 +87,10 @@ struct Scenario {
   std::string name;
   std::string description;
   std::string source_path;  ///< file it was loaded from (for messages)
+  /// SHA-256 (hex) of the file's content (config::CanonicalYaml: comments, spacing and key order do not count)
+  /// and, for a learned evader, of its weights file. A run records it: `train --resume` and an experiment's
+  /// re-run refuse a scenario edited since (a robustness cell is evaluated again).
+  std::string content_digest;
   int num_pursuers = 3;
   int num_evaders = 1;
   sim::UavType pursuer_type;

@@ -109,24 +109,28 @@ static std::vector<EpisodeResult> ParseEpisodesCsv(const std::string& path, bool
 std::string EpisodesChecksumPath(const std::string& episodes_csv) { return episodes_csv + ".sha256.json"; }
 
 void WriteEpisodesCsvWithChecksum(const std::string& path, const std::vector<EpisodeResult>& episodes,
-                                  const std::string& scenario, const std::string& scenario_file) {
+                                  const std::string& scenario, const std::string& scenario_file,
+                                  const std::string& scenario_digest) {
   StagedFiles files;
-  StageEpisodesCsvWithChecksum(&files, path, episodes, scenario, scenario_file);
+  StageEpisodesCsvWithChecksum(&files, path, episodes, scenario, scenario_file, scenario_digest);
   files.Commit();
 }
 
 void StageEpisodesCsvWithChecksum(StagedFiles* files, const std::string& path, const std::vector<EpisodeResult>& episodes,
-                                  const std::string& scenario, const std::string& scenario_file) {
+                                  const std::string& scenario, const std::string& scenario_file,
+                                  const std::string& scenario_digest) {
   const std::string text = EpisodesCsvText(episodes);
   nlohmann::json sum = {{"episodes_csv_sha256", Sha256Hex(text)}, {"scenario", scenario}};
   if (!scenario_file.empty() && PathExists(scenario_file)) sum["scenario_file_sha256"] = Sha256OfFile(scenario_file);
+  if (!scenario_digest.empty()) sum["scenario_digest"] = scenario_digest;
   files->Add(EpisodesChecksumPath(path), ChecksummedJsonText(sum));
   files->Add(path, text);
 }
 
 std::vector<EpisodeResult> ReadVerifiedEpisodesCsv(const std::string& path, std::string* scenario,
-                                                   std::string* scenario_file_sha256) {
+                                                   std::string* scenario_file_sha256, std::string* scenario_digest) {
   if (scenario_file_sha256 != nullptr) scenario_file_sha256->clear();
+  if (scenario_digest != nullptr) scenario_digest->clear();
   // The file itself first: a missing one or a directory is that, not a file without a checksum.
   CheckRegularFile(path);
   if (!PathExists(path)) throw InputError(path + ": cannot open (missing or unreadable)");
@@ -147,6 +151,11 @@ std::vector<EpisodeResult> ReadVerifiedEpisodesCsv(const std::string& path, std:
       if (!sum["scenario_file_sha256"].is_string())
         throw InputError(sum_path + ": scenario_file_sha256: must be a SHA-256 (a string)");
       if (scenario_file_sha256 != nullptr) *scenario_file_sha256 = sum["scenario_file_sha256"].get<std::string>();
+    }
+    if (sum.contains("scenario_digest")) {
+      if (!sum["scenario_digest"].is_string())
+        throw InputError(sum_path + ": scenario_digest: must be a SHA-256 (a string)");
+      if (scenario_digest != nullptr) *scenario_digest = sum["scenario_digest"].get<std::string>();
     }
     return ReadEpisodesCsv(path);
   }

@@ -26,17 +26,23 @@ std::string EpisodesChecksumPath(const std::string& episodes_csv);
 /// seeds, what pairs files from before the rows' start fingerprints.
 /// `scenario_file` (optional): the scenario's file, whose SHA-256 is recorded too ("scenario_file_sha256"), so a
 /// comparison can tell two files evaluated on the same starts of differently edited scenarios apart.
+/// `scenario_digest` (optional): the scenario's env::Scenario::content_digest ("scenario_digest"), what an
+/// experiment's re-run checks its finished evaluations against.
 void WriteEpisodesCsvWithChecksum(const std::string& path, const std::vector<EpisodeResult>& episodes,
-                                  const std::string& scenario, const std::string& scenario_file = "");
+                                  const std::string& scenario, const std::string& scenario_file = "",
+                                  const std::string& scenario_digest = "");
 /// The same two files staged among others (common/atomic_file.h StagedFiles): the checksum renamed first.
 void StageEpisodesCsvWithChecksum(StagedFiles* files, const std::string& path, const std::vector<EpisodeResult>& episodes,
-                                  const std::string& scenario, const std::string& scenario_file = "");
+                                  const std::string& scenario, const std::string& scenario_file = "",
+                                  const std::string& scenario_digest = "");
 /// ReadEpisodesCsv verified against the checksum beside it: InputError "<path>: corrupted evaluation ..." on a
 /// mismatch (or a damaged checksum file); a file without one (written before checksums were recorded) is read
 /// with one integrity warning. `scenario` (optional): the recorded scenario name, "" if none was recorded.
 /// A file with the start column and no checksum beside it is refused (its checksum was removed).
-/// `scenario_file_sha256` (optional): the recorded scenario file's SHA-256, "" if none was recorded.
+/// `scenario_file_sha256`, `scenario_digest` (optional): the recorded scenario file's SHA-256 and content
+/// digest, "" if not recorded.
 std::vector<EpisodeResult> ReadVerifiedEpisodesCsv(const std::string& path, std::string* scenario = nullptr,
-                                                   std::string* scenario_file_sha256 = nullptr);
+                                                   std::string* scenario_file_sha256 = nullptr,
+                                                   std::string* scenario_digest = nullptr);
 
 }  // namespace uavpursuit::eval

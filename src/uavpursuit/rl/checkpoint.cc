@@ -186,6 +186,9 @@ std::string MetaJson(const CheckpointMeta& m, double wall_s_total) {
   j["seed"] = m.seed;
   j["config"] = m.config_yaml;
   j["wall_s_total"] = wall_s_total;  // not compared on resume
+  if (!m.scenario_digest.empty()) j["scenario_digest"] = m.scenario_digest;
+  if (!m.validation_digest.empty()) j["validation_digest"] = m.validation_digest;
+  j["channel"] = m.channel;
   return DumpJson(j);
 }
 
@@ -204,6 +207,21 @@ double CheckMeta(const std::string& json, const CheckpointMeta& expect, const st
   if (CanonicalTrainConfigYaml(meta.at("config").get<std::string>(), path + " (its training config)", expect.algo) !=
       expect.config_yaml)
     throw InputError(path + ": the training config differs from the checkpoint's (resume with the run's config.yaml)");
+  // What it trains on (recorded since the twenty-first session; older checkpoints resume unchecked).
+  const auto recorded = [&](const char* key) {
+    return meta.contains(key) && meta[key].is_string() ? meta[key].get<std::string>() : std::string();
+  };
+  if (const std::string d = recorded("scenario_digest"); !d.empty() && d != expect.scenario_digest)
+    throw InputError(path + ": the run was trained on scenario " + expect.scenario + " as it was then; " +
+                     expect.scenario_file + " has been edited since (its content differs; comments and spacing do "
+                     "not count); resume with the file as it was, or start a new run in another --out");
+  if (const std::string d = recorded("validation_digest"); !d.empty() && d != expect.validation_digest)
+    throw InputError(path + ": the run was validated on another version of " + expect.validation_file +
+                     " (validation.scenario, edited since); resume with the file as it was, or start a new run");
+  if (meta.contains("channel") && recorded("channel") != expect.channel)
+    throw InputError(path + ": the run was trained over the channel " + recorded("channel") + ", not " +
+                     expect.channel + " (its channel.yaml or the scenario's comms: edited since?); resume over the "
+                     "same channel, or start a new run");
   return meta.value("wall_s_total", -1.0);
 }
 

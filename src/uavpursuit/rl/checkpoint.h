@@ -1,6 +1,7 @@
 // The training checkpoint (checkpoint.pt, a torch archive; version 1). Root keys:
 //   meta              json string: version, algo, scenario, num_pursuers, num_evaders, obs_dim, seed, config
-//                     (the resolved training config as YAML), wall_s_total (s, the whole run so far)
+//                     (the resolved training config as YAML), wall_s_total (s, the whole run so far),
+//                     scenario_digest, validation_digest, channel (CheckpointMeta; absent in older checkpoints)
 //   <learner keys>    written by Learner::Save (the off-policy learners: learner, replay, rng_replay, rng_noise)
 //   env_states        uint8 blob: raw bytes of every env's plain state structs, env by env
 //   episode_counters  int64 [B]: each env's episode counter (its next reset seed)
@@ -39,6 +40,11 @@ struct CheckpointMeta {
   int num_pursuers = 0, num_evaders = 0, obs_dim = 0;
   uint64_t seed = 0;
   std::string config_yaml;  ///< TrainConfigToYaml of the run's config
+  /// What the run trains on, checked on resume when the checkpoint records it (checkpoints from before do not):
+  /// the scenario's and the validation scenario's content digests (env::Scenario::content_digest) and the
+  /// channel the envs use (env::CommsToYaml: the file's, or --comms / channel.yaml).
+  std::string scenario_digest, validation_digest, channel;
+  std::string scenario_file, validation_file;  ///< for messages only (not recorded)
 };
 
 /// The training loop's state between VecEnv steps (the learner holds its own).

@@ -18,6 +18,7 @@
 #include "uavpursuit/common/json_file.h"
 #include "uavpursuit/common/parallel.h"
 #include "uavpursuit/common/rng.h"
+#include "uavpursuit/env/comms.h"
 #include "uavpursuit/env/vec_env.h"
 #include "uavpursuit/eval/evaluator.h"
 #include "uavpursuit/report/learner_log.h"
@@ -251,6 +252,13 @@ CheckpointMeta Run::Meta() const {
   m.obs_dim = obs_dim_;
   m.seed = opt_.seed;
   m.config_yaml = TrainConfigToYaml(cfg_);
+  m.scenario_digest = base_.content_digest;
+  m.scenario_file = base_.source_path;
+  if (!cfg_.validation.scenario.empty()) {
+    m.validation_digest = val_.content_digest;
+    m.validation_file = cfg_.validation.scenario;
+  }
+  m.channel = env::CommsToYaml(base_.comms);
   return m;
 }
 

@@ -774,6 +774,48 @@ void RecordInFlight(const std::string& dir, const std::vector<std::string>& line
   if (ec) throw InputError(path + ": cannot write (" + ec.message() + ")");
 }
 
+namespace {
+// Where an evaluation item writes: the scenario's name, or its transfer target's key.
+std::string EvalKey(const ExperimentConfig& cfg, const WorkItem& item) {
+  const ScenarioEntry& s = cfg.scenarios[item.scenario];
+  return item.transfer < 0 ? s.name : TransferKey(s.name, s.transfer[item.transfer].name);
+}
+
+// The finished runs and evaluations of `dir` were made on the scenario files as they are now: the resolved
+// configuration names the files, not their content, so an edit would otherwise keep the earlier results beside
+// new ones made on the edited file. Records from before the digest (no "scenario_digest") are not checked.
+void CheckFinishedWorkScenarios(const ExperimentConfig& cfg, const std::string& dir) {
+  std::map<std::pair<int, int>, std::pair<std::string, std::string>> current;  // (entry, transfer) -> digest, file
+  const auto now = [&](const WorkItem& w) -> const std::pair<std::string, std::string>& {
+    auto it = current.find({w.scenario, w.transfer});
+    if (it == current.end()) {
+      const ScenarioEntry& s = cfg.scenarios[w.scenario];
+      const env::Scenario sc = w.transfer < 0 ? cfg.LoadScenarioOf(s) : cfg.LoadTransferOf(s, s.transfer[w.transfer]);
+      it = current.emplace(std::make_pair(w.scenario, w.transfer), std::make_pair(sc.content_digest, sc.source_path)).first;
+    }
+    return it->second;
+  };
+  for (const WorkItem& w : PlanStudy(cfg)) {
+    std::string record;
+    if (w.kind == WorkItem::Kind::kTrain) {
+      record = TrainRunDir(cfg, dir, w) + "/done.json";
+      if (!RunFinished(TrainRunDir(cfg, dir, w))) continue;
+    } else {
+      const std::string csv = EvalPath(dir, EvalKey(cfg, w), cfg.methods[w.method].name, w.seed, ".episodes.csv");
+      record = eval::EpisodesChecksumPath(csv);
+      if (!PathExists(csv) || !PathExists(record)) continue;
+    }
+    const nlohmann::json j = ReadJsonFile(record);
+    if (!j.is_object() || !j.contains("scenario_digest")) continue;
+    const auto& [digest, file] = now(w);
+    if (!j["scenario_digest"].is_string() || j["scenario_digest"].get<std::string>() != digest)
+      throw InputError(record + ": made on " + file + " as it was then; the file has been edited since (its "
+                       "content differs; comments and spacing do not count), and this study would mix results of "
+                       "the two; restore the file, or run the study into another --out");
+  }
+}
+}  // namespace
+
 void PrepareStudyDir(const ExperimentConfig& cfg, const ExperimentOptions& opt) {
   const std::string& dir = opt.out_dir;
   // Refuse a directory that holds runs of another configuration; never overwrite what is there.
@@ -799,6 +841,7 @@ void PrepareStudyDir(const ExperimentConfig& cfg, const ExperimentOptions& opt) 
   for (const auto& m : cfg.methods)
     index.methods.push_back({m.name, m.algo, m.learned ? cfg.seeds : std::vector<int>{0}, m.learned});
   WriteStudyIndex(dir, index);
+  CheckFinishedWorkScenarios(cfg, dir);
   // What a launch that died (a killed rank takes its whole MPI job down; Ctrl-C; a node failure) was running.
   const std::string inflight = dir + "/.inflight";
   if (PathExists(inflight) && opt.notice) {
@@ -817,15 +860,6 @@ void PrepareStudyDir(const ExperimentConfig& cfg, const ExperimentOptions& opt) 
   }
 }
 
-namespace {
-
-// Where an evaluation item writes: the scenario's name, or its transfer target's key.
-std::string EvalKey(const ExperimentConfig& cfg, const WorkItem& item) {
-  const ScenarioEntry& s = cfg.scenarios[item.scenario];
-  return item.transfer < 0 ? s.name : TransferKey(s.name, s.transfer[item.transfer].name);
-}
-
-}  // namespace
 
 bool WorkItemDone(const ExperimentConfig& cfg, const std::string& dir, const WorkItem& item) {
   if (item.kind == WorkItem::Kind::kTrain) return RunFinished(TrainRunDir(cfg, dir, item));
@@ -866,7 +900,8 @@ TrainItemResult RunTrainItem(const ExperimentConfig& cfg, const ExperimentOption
     for (std::string rev, what; lines >> rev >> what;)
       if (std::find(revisions.begin(), revisions.end(), rev) == revisions.end()) revisions.push_back(rev);
     nlohmann::json j{{"episodes", res.episodes_done}, {"updates", res.updates}, {"wall_s", res.wall_s},
-                     {"episodes_per_s", res.episodes_per_s}, {"revisions", revisions}};
+                     {"episodes_per_s", res.episodes_per_s}, {"revisions", revisions},
+                     {"scenario_digest", sc.content_digest}};  // a re-run checks it (CheckFinishedWorkScenarios)
     if (res.wall_total_s >= 0) j["wall_s_total"] = res.wall_total_s;  // across resumes
     if (res.reached_target)  // validation.until_success: where the run got there (and stopped)
       j["target"] = {{"episode", res.target_episode}, {"env_steps", res.target_env_steps},
@@ -912,7 +947,7 @@ void RunEvalItem(const ExperimentConfig& cfg, const ExperimentOptions& opt, cons
   eval::WriteTrajectoryCsv(EvalPath(dir, key, m.name, item.seed, ".trajectory.csv"), sc, run.trajectory);
   // Its checksum first (a crash between the two leaves no episodes file: evaluated again), then the file,
   // last: its presence marks the evaluation done. The report verifies one against the other.
-  eval::WriteEpisodesCsvWithChecksum(episodes_csv, run.episodes, sc.name, sc.source_path);
+  eval::WriteEpisodesCsvWithChecksum(episodes_csv, run.episodes, sc.name, sc.source_path, sc.content_digest);
 }
 
 StudyProgressTracker::StudyProgressTracker(const ExperimentConfig& cfg, const std::vector<WorkItem>& items,
