@@ -24,10 +24,14 @@ void RunCompare(const CompareFlags& f) {
                                          {"B's checksum file", eval::EpisodesChecksumPath(f.b)}});
   // The scenario names and scenario files' SHA-256 their checksum files record ("" for files from before them).
   // And their content digests: an edit of comments or spacing is the same scenario.
-  std::string sa, sb, da, db, ca, cb;
-  const std::vector<eval::EpisodeResult> a = eval::ReadVerifiedEpisodesCsv(f.a, &sa, &da, &ca);
-  const std::vector<eval::EpisodeResult> b = eval::ReadVerifiedEpisodesCsv(f.b, &sb, &db, &cb);
-  const bool two_files = !ca.empty() && !cb.empty() ? ca != cb : !da.empty() && !db.empty() && da != db;
+  eval::EpisodesProvenance pa, pb;
+  const std::vector<eval::EpisodeResult> a = eval::ReadVerifiedEpisodesCsv(f.a, &pa);
+  const std::vector<eval::EpisodeResult> b = eval::ReadVerifiedEpisodesCsv(f.b, &pb);
+  const std::string &sa = pa.scenario, &sb = pb.scenario;
+  const bool two_files = !pa.scenario_digest.empty() && !pb.scenario_digest.empty()
+                             ? pa.scenario_digest != pb.scenario_digest
+                             : !pa.scenario_file_sha256.empty() && !pb.scenario_file_sha256.empty() &&
+                                   pa.scenario_file_sha256 != pb.scenario_file_sha256;
   // Every episode's start fingerprint compared (files of this version) says more than the scenario names:
   // it refuses a scenario file changed under its name and pairs a copy with another evader or channel.
   const eval::PairedComparison c = eval::ComparePaired(a, b, f.a, f.b);
@@ -66,9 +70,9 @@ void RunCompare(const CompareFlags& f) {
   }
   if (!f.out.empty()) {
     nlohmann::json j;
-    j["a"] = {{"file", f.a}, {"scenario", sa}, {"scenario_file_sha256", da}, {"successes", c.a_successes}, {"success_rate", c.a_successes / n},
+    j["a"] = {{"file", f.a}, {"scenario", sa}, {"scenario_file_sha256", pa.scenario_file_sha256}, {"scenario_digest", pa.scenario_digest}, {"successes", c.a_successes}, {"success_rate", c.a_successes / n},
               {"success_ci95", {c.a_ci.lo, c.a_ci.hi}}};
-    j["b"] = {{"file", f.b}, {"scenario", sb}, {"scenario_file_sha256", db}, {"successes", c.b_successes}, {"success_rate", c.b_successes / n},
+    j["b"] = {{"file", f.b}, {"scenario", sb}, {"scenario_file_sha256", pb.scenario_file_sha256}, {"scenario_digest", pb.scenario_digest}, {"successes", c.b_successes}, {"success_rate", c.b_successes / n},
               {"success_ci95", {c.b_ci.lo, c.b_ci.hi}}};
     j["episodes"] = c.episodes;
     j["start_fingerprints_compared"] = c.starts_compared;

@@ -24,6 +24,7 @@ void RunDemo(DemoFlags f) {
   if (f.train) {
     // The full study instead of the shipped policies: train, evaluate, report (restartable).
     const std::string config = FindDataPath(f.train_config);
+    RefuseAnotherCommandsDirectory(f.demo.out + "/study", "experiment");
     const std::string report = RunExperimentCommand(config, f.demo.out + "/study", 1.0, f.demo.figures,
                                                     "uavpursuit demo --train --train-config " + f.train_config);
     std::printf("wrote %s\n", report.c_str());

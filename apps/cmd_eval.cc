@@ -93,7 +93,11 @@ void RunEval(const EvalFlags& f) {
   // Every output or none: a path that cannot be written leaves the files of an earlier run as they were.
   StagedFiles files;
   if (!f.out.empty()) files.Add(f.out, eval::EvalSummaryJson(run, sc, f.scenario, pol->name(), f.policy, f.seed));
-  if (!f.episodes_csv.empty()) eval::StageEpisodesCsvWithChecksum(&files, f.episodes_csv, run.episodes, sc.name, f.scenario, sc.content_digest);
+  if (!f.episodes_csv.empty()) {
+    const std::string policy_file = PathExists(f.policy) ? f.policy : std::string();  // else a rule
+    eval::StageEpisodesCsvWithChecksum(&files, f.episodes_csv, run.episodes,
+                                       {sc.name, f.scenario, sc.content_digest, policy_file});
+  }
   if (!f.record.empty()) files.Add(f.record, eval::TrajectoryCsvText(sc, run.trajectory));
   files.Commit();
   if (!f.out.empty()) std::printf("wrote %s\n", f.out.c_str());

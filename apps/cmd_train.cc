@@ -56,14 +56,17 @@ void RunTrain(const TrainFlags& f) {
   ApplyCommsFlag(f.comms, &sc);
   // A run trained over a --comms channel records it (channel.yaml); --resume continues over that channel.
   const std::string channel_path = f.out + "/channel.yaml";
+  // (Compared as parsed channels: a spelling or a comment of its own is the same channel.)
   if (f.resume) {
-    const std::string recorded =
-        std::filesystem::exists(channel_path) ? ReadFile(channel_path) : file_channel;
-    if (f.comms.empty() && recorded != env::CommsToYaml(sc.comms) + "\n") {
-      sc.comms = env::ParseCommsOverride(recorded, env::CommsConfig{}, channel_path);
-    } else if (recorded != env::CommsToYaml(sc.comms) + "\n") {
-      throw InputError("--comms: the run in " + f.out + " was trained over the channel " + recorded.substr(0, recorded.size() - 1) +
-                       " (" + channel_path + "); resume without --comms or with the same channel");
+    const std::string recorded = std::filesystem::exists(channel_path)
+                                     ? env::CommsToYaml(env::ParseCommsOverride(ReadFile(channel_path),
+                                                                                env::CommsConfig{}, channel_path))
+                                     : file_channel.substr(0, file_channel.size() - 1);
+    if (f.comms.empty()) {
+      if (recorded != env::CommsToYaml(sc.comms)) sc.comms = env::ParseCommsOverride(recorded, env::CommsConfig{}, channel_path);
+    } else if (recorded != env::CommsToYaml(sc.comms)) {
+      throw InputError("--comms: the run in " + f.out + " was trained over the channel " + recorded + " (" +
+                       channel_path + "); resume without --comms or with the same channel");
     }
   }
   // A fresh run never writes over another: its checkpoint, metrics and policies would be replaced one by one,

@@ -70,7 +70,7 @@ void RefuseConfigAmongOutputs(const std::string& config, const std::string& out,
 
 /// A directory command's --out that holds another directory command's work (an experiment's study.json, a
 /// robustness study's robustness.json or cells/, a training run's checkpoint.pt, an evader training's
-/// state.json): refused, since both write report.md or other files of one name there. `command` is this
+/// state.json, a demo's demo.json): refused, since both write report.md or other files of one name there. `command` is this
 /// command's name as the table in common.cc spells it ("experiment", "robustness", "train", "train-evader",
 /// "demo").
 void RefuseAnotherCommandsDirectory(const std::string& out, const std::string& command);

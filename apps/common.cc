@@ -63,12 +63,13 @@ void RefuseAnotherCommandsDirectory(const std::string& out, const std::string& c
                                     {"robustness.json", "robustness", "a robustness study"},
                                     {"cells", "robustness", "a robustness study"},
                                     {"checkpoint.pt", "train", "a training run"},
-                                    {"state.json", "train-evader", "an evader training"}};
+                                    {"state.json", "train-evader", "an evader training"},
+                                    {"demo.json", "demo", "a demo"}};
   if (out.empty()) return;
   for (const Marker& m : kMarkers) {
     if (command == m.command || !PathExists(out + "/" + m.file)) continue;
     throw InputError("--out " + out + ": holds " + m.what + " (" + m.file + "); `" + command +
-                     "` would write its own files over that one's (report.md among them): pick another --out");
+                     "` would write its own files into that one's: pick another --out");
   }
 }
 

@@ -112,6 +112,9 @@ class ParallelEnv(_Base):
             if i is None:
                 raise KeyError(f"step: unknown agent {agent!r}")
             a[i] = act
+            if not np.isfinite(a[i]).all():
+                raise ValueError(f"step: {agent}'s action {list(np.asarray(act, dtype=np.float64).ravel())} is not "
+                                 "finite: every action must be finite (values outside [-1, 1] are clipped to it)")
         rewards, terminated, truncated = self._env.step(a)
         obs = self._env.observe()
         status = self._env.status()

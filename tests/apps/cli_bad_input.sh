@@ -131,12 +131,25 @@ done
 # (Each command as small as it gets, so a refusal that stops working fails fast instead of running a study.)
 mkdir -p "$tmp/rob/cells"; printf 'x\n' > "$tmp/rob/report.md"
 printf 'scenarios:\n  - {name: 3v1_fan, file: %s, episodes: 1}\nmethods:\n  - {name: heuristic, algo: heuristic}\nseeds: [1]\neval: {episodes: 2, seed: 1}\n' "$fan" > "$tmp/tiny_exp.yaml"
-expect2 "experiment into a robustness directory" "--out $tmp/rob: holds a robustness study (cells); \`experiment\` would write" "$bin" experiment --config "$tmp/tiny_exp.yaml" --out "$tmp/rob" --no-figures
+expect2 "experiment into a robustness directory" "--out $tmp/rob: holds a robustness study (cells); \`experiment\` would write its own files into that one's" "$bin" experiment --config "$tmp/tiny_exp.yaml" --out "$tmp/rob" --no-figures
 expect2 "demo into a robustness directory" "--out $tmp/rob: holds a robustness study (cells)" "$bin" demo --out "$tmp/rob" --episodes 2 --scenarios 3v1_fan --no-figures
 mkdir -p "$tmp/stu"; printf '{}\n' > "$tmp/stu/study.json"
 expect2 "robustness into an experiment directory" "--out $tmp/stu: holds an experiment (study.json)" "$bin" robustness --config "$src/configs/robustness.yaml" --out "$tmp/stu" --episodes 1 --no-figures
 expect2 "train-evader into an experiment directory" "--out $tmp/stu: holds an experiment (study.json)" "$bin" train-evader --scenario "$fan" --out "$tmp/stu" --generations 1 --population 2 --elites 1 --episodes 1
 [[ "$(cat "$tmp/rob/report.md")" == x ]] || { echo "FAIL: a refused command wrote report.md"; fail=1; }
+"$bin" demo --out "$tmp/dem" --episodes 2 --scenarios 3v1_fan --no-figures > /dev/null 2>&1 || { echo "FAIL: demo"; fail=1; }
+expect2 "experiment into a demo directory" "--out $tmp/dem: holds a demo (demo.json)" "$bin" experiment --config "$tmp/tiny_exp.yaml" --out "$tmp/dem" --no-figures
+mkdir -p "$tmp/dpar/study/cells"
+expect2 "demo --train into a robustness directory" "--out $tmp/dpar/study: holds a robustness study (cells)" "$bin" demo --train --train-config "$tmp/tiny_exp.yaml" --out "$tmp/dpar"
+# An evader training resumed on an edited scenario is refused; one refitted to a single elite resumes.
+cp "$fan" "$tmp/ev_sc.yaml"
+ev_flags=(--pursuers pn --generations 1 --population 2 --elites 1 --episodes 1 --validation-episodes 2 --out "$tmp/evt")
+"$bin" train-evader --scenario "$tmp/ev_sc.yaml" "${ev_flags[@]}" > /dev/null 2>&1 || { echo "FAIL: tiny train-evader"; fail=1; }
+"$bin" train-evader --scenario "$tmp/ev_sc.yaml" "${ev_flags[@]}" --resume > /dev/null 2> "$tmp/err" ||
+  { echo "FAIL: resume of a one-elite evader training: $(cat "$tmp/err")"; fail=1; }
+sed -i 's/capture_radius_m: 60/capture_radius_m: 61/' "$tmp/ev_sc.yaml"
+expect2 "train-evader --resume on an edited scenario" "evt/state.json: the evader was trained on scenario 3v1_fan as it was then; $tmp/ev_sc.yaml has been edited since" \
+  "$bin" train-evader --scenario "$tmp/ev_sc.yaml" "${ev_flags[@]}" --resume
 expect2 "plot bogus" "'bogus': not a command of plot (commands: trajectory, curves, learner" "$bin" plot bogus
 expect2 "an option before the command" "'--bogus': not an option of uavpursuit" "$bin" --bogus
 expect2 "eval --episodes 10^9" "--episodes 1000000000: must be in [1, 10000000]" "$bin" eval --scenario "$fan" --episodes 1000000000

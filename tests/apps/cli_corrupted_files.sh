@@ -75,14 +75,15 @@ cp "$sc" "$tmp/sc.yaml"
 sed -i 's/capture_radius_m: 60/capture_radius_m: 61/' "$tmp/sc.yaml"
 expect_refused "$tmp/edit/checkpoint.pt: the run was trained on scenario 3v1_fan as it was then; $tmp/sc.yaml has been edited since" \
   "$bin" train --scenario "$tmp/sc.yaml" --out "$tmp/edit" --episodes 4 --seed 3 --resume
-sed -i 's/capture_radius_m: 61/capture_radius_m:   60   # edited back, with a comment/' "$tmp/sc.yaml"
+# Edited back in another spelling of the same value, with a comment: the same scenario.
+sed -i 's/capture_radius_m: 61/capture_radius_m:   60.0   # edited back, with a comment/' "$tmp/sc.yaml"
 cp "$tmp/edit/channel.yaml" "$tmp/channel.keep"
 sed -i 's/0.2/0.3/' "$tmp/edit/channel.yaml"
 cmp -s "$tmp/edit/channel.yaml" "$tmp/channel.keep" && fail "the edit did not change channel.yaml"
 expect_refused "$tmp/edit/checkpoint.pt: the run was trained over the channel" \
   "$bin" train --scenario "$tmp/sc.yaml" --out "$tmp/edit" --episodes 4 --seed 3 --resume
-cp "$tmp/channel.keep" "$tmp/edit/channel.yaml"
-"$bin" train --scenario "$tmp/sc.yaml" --out "$tmp/edit" --episodes 4 --seed 3 --resume > /dev/null 2> "$tmp/err" ||
+{ echo "# the channel of this run"; cat "$tmp/channel.keep"; } > "$tmp/edit/channel.yaml"  # annotated: the same channel
+"$bin" train --scenario "$tmp/sc.yaml" --out "$tmp/edit" --episodes 4 --seed 3 --resume --comms "{loss: 0.20}" > /dev/null 2> "$tmp/err" ||
   { cat "$tmp/err"; fail "resume after a comment-only edit refused"; }
 
 # An experiment directory: an edited done.json is refused by the report.
@@ -114,6 +115,36 @@ expect_refused "done.json: made on $tmp/sc.yaml as it was then; the file has bee
 rm -r "$tmp/exp2/runs"  # the evaluations are checked too
 expect_refused ".episodes.csv.sha256.json: made on $tmp/sc.yaml as it was then" \
   "$bin" experiment --config "$tmp/exp.yaml" --out "$tmp/exp2" --no-figures
+# The same for what else a study names: a policy-file method's file replaced, a transfer target edited so that
+# a refused policy now runs (a refusal is tried again), an unfinished run's scenario edited before
+# --report-partial (refused before anything is evaluated).
+cp "$sc" "$tmp/sc2.yaml"
+sed -e 's/teams: {pursuers: 3, evaders: 1}/teams: {pursuers: 2, evaders: 1}/' -e 's/^name: 3v1_fan/name: fan_copy/' "$sc" > "$tmp/tr.yaml"
+cp "$src/models/3v1_fan/maddpg/policy.pt" "$tmp/mad.pt"
+cat > "$tmp/exp3.yaml" <<YAML
+scenarios:
+  - {name: 3v1_fan, file: $tmp/sc2.yaml, episodes: 40, transfer: [{file: $tmp/tr.yaml}]}
+methods:
+  - {name: brnn, algo: brnn, config: $cfg}
+  - {name: mad, policy: $tmp/mad.pt}
+seeds: [1]
+eval: {episodes: 2, seed: 7}
+YAML
+"$bin" experiment --config "$tmp/exp3.yaml" --out "$tmp/exp3" --no-figures --stop-after 2 > /dev/null  # brnn unfinished
+"$bin" experiment --config "$tmp/exp3.yaml" --out "$tmp/exp3" --no-figures --report-partial > /dev/null  # the others evaluated
+[[ -f "$tmp/exp3/eval/3v1_fan/transfer/tr/mad/seed0.refused.txt" ]] || fail "the 3v1 MADDPG policy was not refused on 2v1"
+sed -i 's/teams: {pursuers: 2, evaders: 1}/teams: {pursuers: 3, evaders: 1}/' "$tmp/tr.yaml"
+"$bin" experiment --config "$tmp/exp3.yaml" --out "$tmp/exp3" --no-figures --report-partial > /dev/null 2> "$tmp/err" ||
+  { cat "$tmp/err"; fail "re-run after the transfer target was edited"; }
+[[ -f "$tmp/exp3/eval/3v1_fan/transfer/tr/mad/seed0.refused.txt" ]] && fail "a stale refusal was kept after its target was edited"
+[[ -f "$tmp/exp3/eval/3v1_fan/transfer/tr/mad/seed0.episodes.csv" ]] || fail "the edited target was not evaluated"
+cp "$src/models/3v1_triangle/maddpg/policy.pt" "$tmp/mad.pt"
+expect_refused "mad/seed0.episodes.csv.sha256.json: made on $tmp/mad.pt (method mad's policy) as it was then" \
+  "$bin" experiment --config "$tmp/exp3.yaml" --out "$tmp/exp3" --no-figures --report-partial
+cp "$src/models/3v1_fan/maddpg/policy.pt" "$tmp/mad.pt"
+sed -i 's/time_limit_s: 120/time_limit_s: 119/' "$tmp/sc2.yaml"
+expect_refused "brnn/seed1/made_on.json: made on $tmp/sc2.yaml as it was then" \
+  "$bin" experiment --config "$tmp/exp3.yaml" --out "$tmp/exp3" --no-figures --report-partial
 sed -i 's/"episodes": 2,/"episodes": 3,/' "$done_json"
 expect_refused "$done_json: corrupted" "$bin" report "$tmp/exp" --no-figures
 echo "cli_corrupted_files: ok"

@@ -30,6 +30,16 @@ cp "$tmp/out/robustness.csv" "$tmp/first.csv"
 "$bin" robustness --config "$tmp/r.yaml" --out "$tmp/out" --threads 1 --no-figures > "$tmp/o2" 2> "$tmp/e2"
 grep -q 'cells: 0 evaluated, 10 reused' "$tmp/o2" || { echo "FAIL: rerun evaluated cells"; cat "$tmp/o2"; fail=1; }
 cmp -s "$tmp/first.csv" "$tmp/out/robustness.csv" || { echo "FAIL: rerun changed the csv"; fail=1; }
+# A learned evader's weights replaced under the same scenario file: its cells are evaluated again.
+mkdir -p "$tmp/le"
+sed 's|weights: .*|weights: ev.json|' "$src/scenarios/evaders/3v1_fan_learned.yaml" > "$tmp/le/sc.yaml"
+cp "$src/models/evaders/3v1_fan_vs_intercept/evader.json" "$tmp/le/ev.json"
+printf 'scenarios: [{name: 3v1_fan_learned, file: %s}]\nmethods: [{name: pn, policy: pn}]\neval: {episodes: 2, seed: 5}\ngrid: {loss: [0.5]}\n' \
+  "$tmp/le/sc.yaml" > "$tmp/le.yaml"
+"$bin" robustness --config "$tmp/le.yaml" --out "$tmp/le_out" --no-figures > /dev/null 2>&1 || { echo "FAIL: learned-evader grid"; fail=1; }
+cp "$src/models/evaders/hard_3v1_fan_vs_voronoi/evader.json" "$tmp/le/ev.json"
+"$bin" robustness --config "$tmp/le.yaml" --out "$tmp/le_out" --no-figures > "$tmp/o3" 2>&1
+grep -q 'cells: 2 evaluated, 0 reused' "$tmp/o3" || { echo "FAIL: cells reused after the evader's weights changed"; cat "$tmp/o3"; fail=1; }
 
 expect2() {  # expect2 "<description>" "<substring of message>" cmd...
   local desc=$1 want=$2; shift 2

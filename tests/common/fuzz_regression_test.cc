@@ -78,6 +78,11 @@ TEST(FuzzRegressionTest, InputErrorsEscapeControlCharacters) {
   const InputError e(std::string("a.yaml: extends = com\x03\nication\t\x7f \xc3\xa9 \\n") + '\0' + "end");
   EXPECT_EQ(std::string(e.what()), "a.yaml: extends = com\\x03\\nication\\x09\\x7f \xc3\xa9 \\n\\x00end");
   EXPECT_EQ(OneLine(OneLine("x\ny")), OneLine("x\ny"));  // idempotent
+  // Bytes that are not UTF-8 (a binary file read as YAML) are escaped too: a lone continuation byte, a
+  // truncated sequence, an overlong form, a surrogate; 4-byte characters stay.
+  EXPECT_EQ(OneLine("a\x80" "b\xc3 \xc0\xaf \xed\xa0\x80 \xf0\x9f\x98\x80\xff"),
+            "a\\x80" "b\\xc3 \\xc0\\xaf \\xed\\xa0\\x80 \xf0\x9f\x98\x80\\xff");
+  EXPECT_EQ(OneLine(OneLine("\xfe\x01")), OneLine("\xfe\x01"));
 }
 
 TEST(FuzzRegressionTest, PathsTooLongForTheFileSystemAreNotThere) {

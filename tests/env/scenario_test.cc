@@ -349,6 +349,9 @@ TEST(ScenarioBadInputTest, StartsOutsideTheArena) {
                   "and arena.ceiling_m (4000)"});
   ExpectRejected(Replace("altitude_offset_m:", "    altitude_offset_m: [-1350, 0]"),
                  {"initial.pursuers.altitude_offset_m", "0 to 1650 m"});
+  // An arena too low to keep starts 50 m from its floor and ceiling.
+  ExpectRejected(Replace("arena:", "arena: {half_width_m: 6000, altitude_floor_m: 0, ceiling_m: 40}"),
+                 {"arena.ceiling_m", "= 40", "must be >= altitude_floor_m + 100"});
   // Two evaders 12 km apart around a centre jittered 300 m: the outer one can start 6300 m out.
   std::string two = Replace("spacing_m:", "    spacing_m: 12000");
   two.replace(two.find("evaders: 1}"), 11, "evaders: 2}");
@@ -371,6 +374,14 @@ TEST(ScenarioTest, ContentDigestIsTheContent) {
   ASSERT_NE(second, std::string::npos);
   once.erase(second, once.find('\n', second) - second + 1);
   EXPECT_EQ(ParseScenario(once, "c.yaml").content_digest, base.content_digest);
+  // One number or boolean in another spelling is the same value, as the readers take it.
+  for (const char* same : {"60.0", "6e1", "0x3C", "\"60\""})
+    EXPECT_EQ(ParseScenario(Replace("capture_radius_m:", std::string("  capture_radius_m: ") + same), "s.yaml").content_digest,
+              base.content_digest) << same;
+  EXPECT_EQ(ParseScenario(Replace("remove_collided:", "  remove_collided: True"), "t.yaml").content_digest,
+            base.content_digest);
+  EXPECT_NE(ParseScenario(Replace("remove_collided:", "  remove_collided: false"), "f.yaml").content_digest,
+            base.content_digest);
   EXPECT_NE(ParseScenario(Replace("capture_radius_m:", "  capture_radius_m: 61"), "d.yaml").content_digest,
             base.content_digest);
   EXPECT_NE(ParseScenario(Replace("description:", "description: another"), "e.yaml").content_digest,

@@ -190,11 +190,16 @@ TEST(EpisodesCsvTest, StartFingerprintsRoundTripAndOlderFilesReadWithout) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("e.csv: its checksum file"), std::string::npos) << e.what();
   }
-  WriteEpisodesCsvWithChecksum(dir + "/v.csv", eps, "3v1_fan", std::string(UAVP_SOURCE_DIR) + "/scenarios/3v1_fan.yaml");
-  std::string name, digest;
-  EXPECT_EQ(ReadVerifiedEpisodesCsv(dir + "/v.csv", &name, &digest).size(), 2u);
-  EXPECT_EQ(name, "3v1_fan");
-  EXPECT_EQ(digest, Sha256OfFile(std::string(UAVP_SOURCE_DIR) + "/scenarios/3v1_fan.yaml"));
+  const std::string fan = std::string(UAVP_SOURCE_DIR) + "/scenarios/3v1_fan.yaml";
+  const std::string policy = std::string(UAVP_SOURCE_DIR) + "/models/3v1_fan/brnn/policy.pt";
+  WriteEpisodesCsvWithChecksum(dir + "/v.csv", eps, {"3v1_fan", fan, "abc", policy});
+  EpisodesProvenance made_on;
+  EXPECT_EQ(ReadVerifiedEpisodesCsv(dir + "/v.csv", &made_on).size(), 2u);
+  EXPECT_EQ(made_on.scenario, "3v1_fan");
+  EXPECT_EQ(made_on.scenario_file_sha256, Sha256OfFile(fan));
+  EXPECT_EQ(made_on.scenario_digest, "abc");
+  EXPECT_EQ(made_on.policy_sha256, Sha256OfFile(policy));
+  EXPECT_EQ(made_on.episodes_csv_sha256, Sha256OfFile(dir + "/v.csv"));
   const auto write = [&](const std::string& text) {
     WriteFileAtomic(dir + "/f.csv", text);
     return dir + "/f.csv";

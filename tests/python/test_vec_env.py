@@ -69,7 +69,7 @@ def test_non_finite_actions_are_refused():
     assert np.array_equal(fresh.step(a)[0], obs2)  # the refused steps left no trace
     pz = up.ParallelEnv("3v1_fan")
     pz.reset(seed=1)
-    with pytest.raises(ValueError, match=r"actions\[2, 1\] = nan"):
+    with pytest.raises(ValueError, match=r"step: PUAV3's action \[0.0, nan, 0.0\] is not finite"):
         pz.step({agent: [0.0, np.nan if agent == pz.possible_agents[2] else 0.0, 0.0] for agent in pz.agents})
 
 

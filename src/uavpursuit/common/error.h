@@ -11,23 +11,50 @@
 
 namespace uavpursuit {
 
-/// `s` with control characters written as escapes ("\n", "\x03"), so that text quoted from a file (YAML
-/// multi-line scalars, bytes a parser kept) cannot break a one-line message. Idempotent.
+/// The length of the well-formed UTF-8 sequence at s[i] (RFC 3629: no overlong forms, no surrogates, at most
+/// U+10FFFF), 0 if there is none.
+inline size_t Utf8SequenceAt(const std::string& s, size_t i) {
+  const auto at = [&](size_t k) { return static_cast<unsigned char>(s[k]); };
+  const unsigned char c = at(i);
+  if (c < 0x80) return 1;
+  size_t n = 0;
+  unsigned char lo = 0x80, hi = 0xBF;  // the second byte's range
+  if (c >= 0xC2 && c <= 0xDF) n = 2;
+  else if (c == 0xE0) n = 3, lo = 0xA0;
+  else if ((c >= 0xE1 && c <= 0xEC) || c == 0xEE || c == 0xEF) n = 3;
+  else if (c == 0xED) n = 3, hi = 0x9F;
+  else if (c == 0xF0) n = 4, lo = 0x90;
+  else if (c >= 0xF1 && c <= 0xF3) n = 4;
+  else if (c == 0xF4) n = 4, hi = 0x8F;
+  if (n == 0 || i + n > s.size() || at(i + 1) < lo || at(i + 1) > hi) return 0;
+  for (size_t k = 2; k < n; ++k)
+    if (at(i + k) < 0x80 || at(i + k) > 0xBF) return 0;
+  return n;
+}
+
+/// `s` with control characters and bytes that are not UTF-8 written as escapes ("\n", "\x03", "\xff"), so
+/// that text quoted from a file (YAML multi-line scalars, bytes a parser kept, a binary file read as text)
+/// cannot break a one-line message or a terminal, and a Python exception can decode it. Idempotent.
 inline std::string OneLine(const std::string& s) {
   std::string out;
   out.reserve(s.size());
-  for (const char ch : s) {
-    const unsigned char c = static_cast<unsigned char>(ch);
-    if (c >= 0x20 && c != 0x7F) {
-      out += ch;
-    } else if (c == '\n') {
+  static const char kHex[] = "0123456789abcdef";
+  for (size_t i = 0; i < s.size();) {
+    const unsigned char c = static_cast<unsigned char>(s[i]);
+    const size_t n = Utf8SequenceAt(s, i);
+    if (n > 1 || (n == 1 && c >= 0x20 && c != 0x7F)) {
+      out.append(s, i, n);
+      i += n;
+      continue;
+    }
+    if (c == '\n') {
       out += "\\n";
     } else {
-      static const char kHex[] = "0123456789abcdef";
       out += "\\x";
       out += kHex[c >> 4];
       out += kHex[c & 0xF];
     }
+    ++i;
   }
   return out;
 }

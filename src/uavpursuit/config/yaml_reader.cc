@@ -332,7 +332,19 @@ void AppendCanonical(const YAML::Node& n, std::string* out) {
     }
     *out += ']';
   } else if (n.IsScalar()) {
-    *out += 's' + std::to_string(n.Scalar().size()) + ':' + n.Scalar();
+    // A value as the readers take it: a number (60, 60.0, 6e1, 0x3C, .Inf) or a boolean (true, True, yes)
+    // in one spelling, any other scalar as its text.
+    const std::string& t = n.Scalar();
+    double v = 0;
+    if (ParseDouble(n, &v)) {
+      char buf[40];
+      std::snprintf(buf, sizeof buf, "n%.17g", v);
+      *out += buf;
+    } else if (t == "true" || t == "True" || t == "yes" || t == "false" || t == "False" || t == "no") {
+      *out += (t == "true" || t == "True" || t == "yes") ? "b1" : "b0";
+    } else {
+      *out += 's' + std::to_string(t.size()) + ':' + t;
+    }
   } else {
     *out += '~';
   }

@@ -76,9 +76,11 @@ MapReader LoadYamlFile(const std::string& path);
 /// Parses YAML text (for tests and embedded configs); `label` stands in for the file name in messages.
 MapReader ParseYaml(const std::string& text, const std::string& label);
 
-/// The document's values in one canonical text: map keys sorted, every scalar length-prefixed, comments,
-/// spacing, quoting and key order gone. Two files with the same content give the same text (a digest of it
-/// tells an edited file from a reformatted one: env::Scenario::content_digest).
+/// The document's values in one canonical text: map keys sorted, numbers and booleans in one spelling (60,
+/// 60.0, 6e1 and 0x3C are one number as the readers take them; True, true and yes one boolean), other scalars
+/// length-prefixed; comments, spacing, quoting and key order gone. Two files with the same content give the
+/// same text (a digest of it tells an edited file from a reformatted one: env::Scenario::content_digest). A key
+/// given with its default value is still a change (the text does not know the schema).
 std::string CanonicalYaml(const YAML::Node& node);
 
 /// Formats a double the way messages print it (shortest round-trip-ish, 6 significant digits).

@@ -79,7 +79,13 @@ CommsConfig ReadCommsConfig(const config::MapReader& m, const CommsConfig& base)
 
 CommsConfig ParseCommsOverride(const std::string& text, const CommsConfig& base, const std::string& label) {
   std::string t = text;
-  while (!t.empty() && std::isspace(static_cast<unsigned char>(t.front()))) t.erase(t.begin());
+  // Leading blank and comment lines (a channel.yaml annotated by hand) are not the map.
+  for (;;) {
+    while (!t.empty() && std::isspace(static_cast<unsigned char>(t.front()))) t.erase(t.begin());
+    if (t.empty() || t.front() != '#') break;
+    const size_t nl = t.find('\n');
+    t.erase(0, nl == std::string::npos ? t.size() : nl + 1);
+  }
   while (!t.empty() && std::isspace(static_cast<unsigned char>(t.back()))) t.pop_back();
   if (t == "perfect") return CommsConfig{};
   if (t.empty()) throw InputError(label + ": comms: empty (give 'perfect' or a map such as 'loss: 0.2')");

@@ -5,6 +5,7 @@
 
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/common/integrity.h"
+#include "uavpursuit/common/json_file.h"
 #include "uavpursuit/common/names.h"
 #include "uavpursuit/config/yaml_reader.h"
 #include "uavpursuit/env/learned_evader.h"
@@ -197,8 +198,9 @@ Scenario Read(const MapReader& root) {
   s.arena_half_width_m = arena.InRange("half_width_m", 1, 1e6);
   s.altitude_floor_m = arena.InRange("altitude_floor_m", -1e5, 1e5);
   s.arena_ceiling_m = arena.InRange("ceiling_m", -1e5, 1e5);
-  if (!(s.arena_ceiling_m > s.altitude_floor_m))
-    arena.Fail("ceiling_m", s.arena_ceiling_m, "must be > altitude_floor_m (" + Fmt(s.altitude_floor_m) + ")");
+  if (!(s.arena_ceiling_m >= s.altitude_floor_m + 100))
+    arena.Fail("ceiling_m", s.arena_ceiling_m, "must be >= altitude_floor_m + 100 (" + Fmt(s.altitude_floor_m + 100) +
+                                                   "; pursuer starts are kept 50 m from the floor and the ceiling)");
   arena.CheckNoUnknownKeys();
 
   s.pursuer_type = ReadUavType(root.Map("pursuer_type"));
@@ -306,7 +308,11 @@ Scenario Read(const MapReader& root) {
   root.CheckNoUnknownKeys();
   // What the file says, not how: comments, spacing and key order do not count; a learned evader's weights do.
   std::string content = config::CanonicalYaml(root.node());
-  if (s.evader_model == EvaderModelKind::kLearned) content += "\nevader_weights " + Sha256OfFile(s.evader_weights_path);
+  if (s.evader_model == EvaderModelKind::kLearned) {  // its values, not its spacing (a JSON file, checked on load)
+    nlohmann::json w = ReadJsonFile(s.evader_weights_path);
+    if (w.is_object()) w.erase("checksum");
+    content += "\nevader_weights " + DumpJson(w);
+  }
   s.content_digest = Sha256Hex(content);
   return s;
 }
@@ -348,6 +354,11 @@ const char* ToString(VerticalRule r) {
     case VerticalRule::kDive: return "dive";
   }
   return "?";
+}
+
+std::string ContentFiles(const Scenario& sc) {
+  if (sc.evader_model != EvaderModelKind::kLearned) return sc.source_path;
+  return sc.source_path + " (or its evader weights " + sc.evader_weights_path + ")";
 }
 
 Scenario LoadScenario(const std::string& path) { return Read(config::LoadYamlFile(path)); }

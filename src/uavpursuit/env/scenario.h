@@ -130,6 +130,10 @@ struct Scenario {
   int max_decisions() const { return static_cast<int>(time_limit_s / decision_interval_s + 0.5); }
 };
 
+/// The files content_digest covers, for messages: "<source_path>", or "<source_path> (or its evader weights
+/// <file>)" for a learned evader.
+std::string ContentFiles(const Scenario& sc);
+
 /// Loads and validates a scenario file. Throws InputError("<file>: <key>: <rule>") on any problem.
 Scenario LoadScenario(const std::string& path);
 /// Same, from YAML text (tests).

@@ -109,54 +109,55 @@ static std::vector<EpisodeResult> ParseEpisodesCsv(const std::string& path, bool
 std::string EpisodesChecksumPath(const std::string& episodes_csv) { return episodes_csv + ".sha256.json"; }
 
 void WriteEpisodesCsvWithChecksum(const std::string& path, const std::vector<EpisodeResult>& episodes,
-                                  const std::string& scenario, const std::string& scenario_file,
-                                  const std::string& scenario_digest) {
+                                  const EpisodesProvenance& made_on) {
   StagedFiles files;
-  StageEpisodesCsvWithChecksum(&files, path, episodes, scenario, scenario_file, scenario_digest);
+  StageEpisodesCsvWithChecksum(&files, path, episodes, made_on);
   files.Commit();
 }
 
 void StageEpisodesCsvWithChecksum(StagedFiles* files, const std::string& path, const std::vector<EpisodeResult>& episodes,
-                                  const std::string& scenario, const std::string& scenario_file,
-                                  const std::string& scenario_digest) {
+                                  const EpisodesProvenance& made_on) {
   const std::string text = EpisodesCsvText(episodes);
-  nlohmann::json sum = {{"episodes_csv_sha256", Sha256Hex(text)}, {"scenario", scenario}};
-  if (!scenario_file.empty() && PathExists(scenario_file)) sum["scenario_file_sha256"] = Sha256OfFile(scenario_file);
-  if (!scenario_digest.empty()) sum["scenario_digest"] = scenario_digest;
+  nlohmann::json sum = {{"episodes_csv_sha256", Sha256Hex(text)}, {"scenario", made_on.scenario}};
+  if (!made_on.scenario_file.empty() && PathExists(made_on.scenario_file))
+    sum["scenario_file_sha256"] = Sha256OfFile(made_on.scenario_file);
+  if (!made_on.scenario_digest.empty()) sum["scenario_digest"] = made_on.scenario_digest;
+  if (!made_on.policy_file.empty() && PathExists(made_on.policy_file)) sum["policy_sha256"] = Sha256OfFile(made_on.policy_file);
   files->Add(EpisodesChecksumPath(path), ChecksummedJsonText(sum));
   files->Add(path, text);
 }
 
-std::vector<EpisodeResult> ReadVerifiedEpisodesCsv(const std::string& path, std::string* scenario,
-                                                   std::string* scenario_file_sha256, std::string* scenario_digest) {
-  if (scenario_file_sha256 != nullptr) scenario_file_sha256->clear();
-  if (scenario_digest != nullptr) scenario_digest->clear();
+EpisodesProvenance ReadEpisodesProvenance(const std::string& sum_path) {
+  const nlohmann::json sum = ReadJsonFile(sum_path);
+  if (!sum.is_object() || !sum.contains("episodes_csv_sha256") || !sum["episodes_csv_sha256"].is_string())
+    throw InputError(sum_path + ": episodes_csv_sha256: must be the SHA-256 of its episodes file");
+  EpisodesProvenance p;
+  p.episodes_csv_sha256 = sum["episodes_csv_sha256"].get<std::string>();
+  // Each optional: absent in files written before it was recorded.
+  const auto text = [&](const char* key, const char* rule, std::string* out) {
+    if (!sum.contains(key)) return;
+    if (!sum[key].is_string()) throw InputError(sum_path + ": " + key + ": must be " + rule + " (a string)");
+    *out = sum[key].get<std::string>();
+  };
+  text("scenario", "a scenario name", &p.scenario);
+  text("scenario_file_sha256", "a SHA-256", &p.scenario_file_sha256);
+  text("scenario_digest", "a SHA-256", &p.scenario_digest);
+  text("policy_sha256", "a SHA-256", &p.policy_sha256);
+  return p;
+}
+
+std::vector<EpisodeResult> ReadVerifiedEpisodesCsv(const std::string& path, EpisodesProvenance* made_on) {
+  if (made_on != nullptr) *made_on = EpisodesProvenance{};
   // The file itself first: a missing one or a directory is that, not a file without a checksum.
   CheckRegularFile(path);
   if (!PathExists(path)) throw InputError(path + ": cannot open (missing or unreadable)");
   const std::string sum_path = EpisodesChecksumPath(path);
-  if (scenario != nullptr) scenario->clear();
   if (PathExists(sum_path)) {
-    const nlohmann::json sum = ReadJsonFile(sum_path);
-    if (!sum.is_object() || !sum.contains("episodes_csv_sha256") || !sum["episodes_csv_sha256"].is_string())
-      throw InputError(sum_path + ": episodes_csv_sha256: must be the SHA-256 of " + path);
-    if (sum["episodes_csv_sha256"].get<std::string>() != Sha256OfFile(path))
+    const EpisodesProvenance p = ReadEpisodesProvenance(sum_path);
+    if (p.episodes_csv_sha256 != Sha256OfFile(path))
       throw InputError(path + ": corrupted evaluation (its SHA-256 differs from the one " + sum_path +
                        " records); delete both to evaluate again");
-    if (sum.contains("scenario")) {  // absent in files written before it was recorded
-      if (!sum["scenario"].is_string()) throw InputError(sum_path + ": scenario: must be a scenario name (a string)");
-      if (scenario != nullptr) *scenario = sum["scenario"].get<std::string>();
-    }
-    if (sum.contains("scenario_file_sha256")) {
-      if (!sum["scenario_file_sha256"].is_string())
-        throw InputError(sum_path + ": scenario_file_sha256: must be a SHA-256 (a string)");
-      if (scenario_file_sha256 != nullptr) *scenario_file_sha256 = sum["scenario_file_sha256"].get<std::string>();
-    }
-    if (sum.contains("scenario_digest")) {
-      if (!sum["scenario_digest"].is_string())
-        throw InputError(sum_path + ": scenario_digest: must be a SHA-256 (a string)");
-      if (scenario_digest != nullptr) *scenario_digest = sum["scenario_digest"].get<std::string>();
-    }
+    if (made_on != nullptr) *made_on = p;
     return ReadEpisodesCsv(path);
   }
   // Files with start fingerprints were always written with their checksum: without it, it was removed.

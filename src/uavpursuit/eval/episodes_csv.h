@@ -20,29 +20,32 @@ std::vector<EpisodeResult> ReadEpisodesCsv(const std::string& path);
 
 /// Beside an `.episodes.csv`: the checksummed JSON recording its SHA-256 ("episodes_csv_sha256").
 std::string EpisodesChecksumPath(const std::string& episodes_csv);
+
+/// What an episodes file was made on, recorded in its checksum file (each "" when not recorded: files from
+/// before it). Written: `scenario` (the scenario's name: with the start seeds, what pairs files from before
+/// the rows' start fingerprints), `scenario_file` (its file, whose SHA-256 is recorded), `scenario_digest`
+/// (env::Scenario::content_digest: what an experiment's re-run checks its evaluations against) and
+/// `policy_file` (a policy file evaluated, whose SHA-256 is recorded). Read back: the same, with the two files'
+/// recorded SHA-256 in `scenario_file_sha256` and `policy_sha256`, and the episodes file's own.
+struct EpisodesProvenance {
+  std::string scenario, scenario_file, scenario_digest, policy_file;
+  std::string scenario_file_sha256, policy_sha256, episodes_csv_sha256;  ///< read back
+};
+
 /// WriteEpisodesCsv with its checksum (EpisodesChecksumPath) written first, so a crash between the two leaves
-/// no episodes file (an experiment evaluates it again) and a file changed since is detected when read back.
-/// The checksum file also records the name of the scenario the episodes ran on ("scenario"): with the start
-/// seeds, what pairs files from before the rows' start fingerprints.
-/// `scenario_file` (optional): the scenario's file, whose SHA-256 is recorded too ("scenario_file_sha256"), so a
-/// comparison can tell two files evaluated on the same starts of differently edited scenarios apart.
-/// `scenario_digest` (optional): the scenario's env::Scenario::content_digest ("scenario_digest"), what an
-/// experiment's re-run checks its finished evaluations against.
+/// no episodes file (an experiment evaluates it again) and a file changed since is detected when read back;
+/// the checksum file also records `made_on`.
 void WriteEpisodesCsvWithChecksum(const std::string& path, const std::vector<EpisodeResult>& episodes,
-                                  const std::string& scenario, const std::string& scenario_file = "",
-                                  const std::string& scenario_digest = "");
+                                  const EpisodesProvenance& made_on);
 /// The same two files staged among others (common/atomic_file.h StagedFiles): the checksum renamed first.
 void StageEpisodesCsvWithChecksum(StagedFiles* files, const std::string& path, const std::vector<EpisodeResult>& episodes,
-                                  const std::string& scenario, const std::string& scenario_file = "",
-                                  const std::string& scenario_digest = "");
+                                  const EpisodesProvenance& made_on);
 /// ReadEpisodesCsv verified against the checksum beside it: InputError "<path>: corrupted evaluation ..." on a
 /// mismatch (or a damaged checksum file); a file without one (written before checksums were recorded) is read
-/// with one integrity warning. `scenario` (optional): the recorded scenario name, "" if none was recorded.
-/// A file with the start column and no checksum beside it is refused (its checksum was removed).
-/// `scenario_file_sha256`, `scenario_digest` (optional): the recorded scenario file's SHA-256 and content
-/// digest, "" if not recorded.
-std::vector<EpisodeResult> ReadVerifiedEpisodesCsv(const std::string& path, std::string* scenario = nullptr,
-                                                   std::string* scenario_file_sha256 = nullptr,
-                                                   std::string* scenario_digest = nullptr);
+/// with one integrity warning. A file with the start column and no checksum beside it is refused (its checksum
+/// was removed). `made_on` (optional): what the checksum file records (ReadEpisodesProvenance).
+std::vector<EpisodeResult> ReadVerifiedEpisodesCsv(const std::string& path, EpisodesProvenance* made_on = nullptr);
+/// The provenance a checksum file (EpisodesChecksumPath) records, verified; InputError on a damaged one.
+EpisodesProvenance ReadEpisodesProvenance(const std::string& checksum_path);
 
 }  // namespace uavpursuit::eval

@@ -253,10 +253,10 @@ CheckpointMeta Run::Meta() const {
   m.seed = opt_.seed;
   m.config_yaml = TrainConfigToYaml(cfg_);
   m.scenario_digest = base_.content_digest;
-  m.scenario_file = base_.source_path;
+  m.scenario_file = env::ContentFiles(base_);
   if (!cfg_.validation.scenario.empty()) {
     m.validation_digest = val_.content_digest;
-    m.validation_file = cfg_.validation.scenario;
+    m.validation_file = env::ContentFiles(val_);
   }
   m.channel = env::CommsToYaml(base_.comms);
   return m;

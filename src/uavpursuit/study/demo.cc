@@ -1,11 +1,14 @@
 #include "uavpursuit/study/demo.h"
 
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <memory>
 #include <sstream>
 #include <utility>
 
 #include "uavpursuit/common/atomic_file.h"
+#include "uavpursuit/common/build_info.h"
+#include "uavpursuit/common/json_file.h"
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/policy/registry.h"
 #include "uavpursuit/report/format.h"
@@ -51,6 +54,7 @@ std::string RunDemo(const DemoOptions& opt, const DemoCallbacks& cb) {
      << "successful episodes with a 95 % t-interval. Paper columns: the published Tables 2-4.\n\n"
      << "Regenerate: `build/uavpursuit demo --episodes " << opt.episodes << " --seed " << opt.seed << " --out "
      << opt.out << "`\n\n";
+  nlohmann::json rows = nlohmann::json::array();  // demo.json: the tables, machine-readable
   for (const std::string& name : opt.scenarios) {
     const env::Scenario sc = env::LoadScenario(opt.scenarios_dir + "/" + name + ".yaml");
     const env::RewardConfig reward;
@@ -84,6 +88,13 @@ std::string RunDemo(const DemoOptions& opt, const DemoCallbacks& cb) {
          << "] | " << paper_cell(row.paper_capture_s) << " | " << F(s.collisions_per_episode) << " | " << s.timeouts
          << " |\n";
       if (cb.row) cb.row(row);
+      rows.push_back({{"scenario", name}, {"method", method}, {"policy", spec}, {"episodes", s.episodes},
+                      {"successes", s.successes}, {"success_rate", s.success_rate},
+                      {"success_ci95", {s.success_ci95[0], s.success_ci95[1]}},
+                      {"mean_capture_time_s", FiniteOrNull(s.mean_capture_time_s)},
+                      {"capture_time_ci95", {FiniteOrNull(s.capture_time_ci95[0]), FiniteOrNull(s.capture_time_ci95[1])}},
+                      {"collisions_per_episode", s.collisions_per_episode}, {"timeouts", s.timeouts}});
+      if (row.has_paper) rows.back()["paper"] = {{"success_pct", row.paper_success_pct}, {"capture_time_s", row.paper_capture_s}};
       if (opt.figures) {
         const std::string csv = opt.out + "/" + name + "_" + method + "_episode0.csv";
         eval::WriteTrajectoryCsv(csv, sc, run.trajectory);
@@ -129,6 +140,8 @@ std::string RunDemo(const DemoOptions& opt, const DemoCallbacks& cb) {
       md << "![" << name << " curves](" << fs::path(png).filename().string() << ")\n\n";
     }
   }
+  WriteChecksummedJsonFile(opt.out + "/demo.json", {{"episodes", opt.episodes}, {"seed", opt.seed},
+                                                     {"revision", BuildRevision()}, {"rows", rows}});
   const std::string path = opt.out + "/report.md";
   WriteFileAtomic(path, md.str());
   return path;

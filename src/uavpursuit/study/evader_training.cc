@@ -175,6 +175,10 @@ EvaderTrainingResult TrainEvader(const env::Scenario& sc, const EvaderTrainingOp
       if (j.at("options").get<std::string>() != fingerprint)
         throw InputError(state_path + ": options: trained with " + j.at("options").get<std::string>() +
                          ", asked for " + fingerprint);
+      if (j.contains("scenario_digest") && j["scenario_digest"] != sc.content_digest)
+        throw InputError(state_path + ": the evader was trained on scenario " + sc.name + " as it was then; " +
+                         env::ContentFiles(sc) + " has been edited since (its content differs); resume with the file "
+                         "as it was, or start a new training in another --out");
       mean = j.at("mean").get<std::vector<double>>();
       sd = j.at("std").get<std::vector<double>>();
       best_mean = j.at("best_mean").get<std::vector<double>>();
@@ -188,13 +192,13 @@ EvaderTrainingResult TrainEvader(const env::Scenario& sc, const EvaderTrainingOp
     if (static_cast<int>(mean.size()) != n || static_cast<int>(sd.size()) != n ||
         (!best_mean.empty() && static_cast<int>(best_mean.size()) != n))
       throw InputError(state_path + ": weights: sizes disagree with hidden = " + std::to_string(opt.hidden));
-    // What the search itself can write: finite weights of a net (|w| < 1e6), positive spreads, one row per
-    // generation in order.
-    auto finite = [&](const std::vector<double>& v, const char* key, bool positive) {
+    // What the search itself can write: finite weights of a net (|w| < 1e6), spreads >= 0 (a refit to one
+    // elite with the extra noise decayed is 0), one row per generation in order.
+    auto finite = [&](const std::vector<double>& v, const char* key, bool spread) {
       for (double x : v)
-        if (!std::isfinite(x) || std::fabs(x) >= 1e6 || (positive && !(x > 0)))
+        if (!std::isfinite(x) || std::fabs(x) >= 1e6 || (spread && !(x >= 0)))
           throw InputError(state_path + ": " + key + ": must be finite numbers below 1e6 in size" +
-                           (positive ? " and > 0" : ""));
+                           (spread ? " and >= 0" : ""));
     };
     finite(mean, "mean", false);
     finite(sd, "std", true);
@@ -259,6 +263,7 @@ EvaderTrainingResult TrainEvader(const env::Scenario& sc, const EvaderTrainingOp
     WriteFileAtomic(opt.out_dir + "/progress.csv", ProgressCsv(rows));
     nlohmann::json st;
     st["options"] = fingerprint;
+    st["scenario_digest"] = sc.content_digest;  // checked on --resume (absent in states from before it)
     st["mean"] = mean;
     st["std"] = sd;
     st["best_mean"] = best_mean;

@@ -781,37 +781,73 @@ std::string EvalKey(const ExperimentConfig& cfg, const WorkItem& item) {
   return item.transfer < 0 ? s.name : TransferKey(s.name, s.transfer[item.transfer].name);
 }
 
-// The finished runs and evaluations of `dir` were made on the scenario files as they are now: the resolved
-// configuration names the files, not their content, so an edit would otherwise keep the earlier results beside
-// new ones made on the edited file. Records from before the digest (no "scenario_digest") are not checked.
+// A .refused.txt's second line: "made_on <scenario content digest> <policy file SHA-256, or ->".
+constexpr char kRefusedOn[] = "made_on ";
+
+// What a training run is made on: its scenario's content digest and, with a validation.scenario, that file's.
+nlohmann::json RunMadeOn(const ExperimentConfig& cfg, const WorkItem& item) {
+  nlohmann::json j{{"scenario_digest", cfg.LoadScenarioOf(cfg.scenarios[item.scenario]).content_digest}};
+  const std::string& val = cfg.methods[item.method].config.validation.scenario;
+  if (!val.empty()) j["validation_digest"] = env::LoadScenario(val).content_digest;
+  return j;
+}
+
+// The runs (finished, or started by this version: made_on.json) and evaluations of `dir` were made on the files
+// as they are now: the resolved configuration names the scenario, validation and policy files, not their
+// content, so an edit would otherwise keep the earlier results beside new ones made on the edited file.
+// Records from before a key was recorded are not checked for it.
 void CheckFinishedWorkScenarios(const ExperimentConfig& cfg, const std::string& dir) {
-  std::map<std::pair<int, int>, std::pair<std::string, std::string>> current;  // (entry, transfer) -> digest, file
-  const auto now = [&](const WorkItem& w) -> const std::pair<std::string, std::string>& {
-    auto it = current.find({w.scenario, w.transfer});
-    if (it == current.end()) {
-      const ScenarioEntry& s = cfg.scenarios[w.scenario];
-      const env::Scenario sc = w.transfer < 0 ? cfg.LoadScenarioOf(s) : cfg.LoadTransferOf(s, s.transfer[w.transfer]);
-      it = current.emplace(std::make_pair(w.scenario, w.transfer), std::make_pair(sc.content_digest, sc.source_path)).first;
-    }
-    return it->second;
+  std::map<std::string, std::string> sha;  // policy file -> SHA-256
+  const auto refuse = [](const std::string& record, const std::string& file) {
+    throw InputError(record + ": made on " + file + " as it was then; the file has been edited since (its content "
+                     "differs), and this study would mix results of the two; restore the file, or run the study "
+                     "into another --out");
+  };
+  const auto recorded = [](const nlohmann::json& j, const char* key) {
+    return j.is_object() && j.contains(key) ? (j[key].is_string() ? j[key].get<std::string>() : std::string("?"))
+                                            : std::string();
   };
   for (const WorkItem& w : PlanStudy(cfg)) {
-    std::string record;
+    const ScenarioEntry& s = cfg.scenarios[w.scenario];
+    const MethodEntry& m = cfg.methods[w.method];
     if (w.kind == WorkItem::Kind::kTrain) {
-      record = TrainRunDir(cfg, dir, w) + "/done.json";
-      if (!RunFinished(TrainRunDir(cfg, dir, w))) continue;
-    } else {
-      const std::string csv = EvalPath(dir, EvalKey(cfg, w), cfg.methods[w.method].name, w.seed, ".episodes.csv");
-      record = eval::EpisodesChecksumPath(csv);
-      if (!PathExists(csv) || !PathExists(record)) continue;
+      const std::string run = TrainRunDir(cfg, dir, w);
+      const std::string record = RunFinished(run) ? run + "/done.json" : run + "/made_on.json";
+      if (!PathExists(record)) continue;
+      const nlohmann::json j = ReadJsonFile(record), now = RunMadeOn(cfg, w);
+      const std::string d = recorded(j, "scenario_digest"), v = recorded(j, "validation_digest");
+      if (!d.empty() && d != now["scenario_digest"].get<std::string>())
+        refuse(record, env::ContentFiles(cfg.LoadScenarioOf(s)));
+      if (!v.empty() && (!now.contains("validation_digest") || v != now["validation_digest"].get<std::string>()))
+        refuse(record, m.config.validation.scenario + " (validation.scenario)");
+      continue;
     }
-    const nlohmann::json j = ReadJsonFile(record);
-    if (!j.is_object() || !j.contains("scenario_digest")) continue;
-    const auto& [digest, file] = now(w);
-    if (!j["scenario_digest"].is_string() || j["scenario_digest"].get<std::string>() != digest)
-      throw InputError(record + ": made on " + file + " as it was then; the file has been edited since (its "
-                       "content differs; comments and spacing do not count), and this study would mix results of "
-                       "the two; restore the file, or run the study into another --out");
+    const std::string csv = EvalPath(dir, EvalKey(cfg, w), m.name, w.seed, ".episodes.csv");
+    const std::string record = eval::EpisodesChecksumPath(csv);
+    const std::string refused = EvalPath(dir, EvalKey(cfg, w), m.name, w.seed, ".refused.txt");
+    if (!PathExists(csv) && PathExists(refused)) {
+      // A refusal is no result: made on another target or policy file than now, it is dropped (tried again).
+      std::istringstream lines(ReadFile(refused));
+      std::string reason, on, digest, policy_sha;
+      std::getline(lines, reason);
+      if (!(lines >> on >> digest >> policy_sha) || on + " " != kRefusedOn) continue;  // from before the record
+      const env::Scenario sc = w.transfer < 0 ? cfg.LoadScenarioOf(s) : cfg.LoadTransferOf(s, s.transfer[w.transfer]);
+      const std::string policy = m.learned ? TrainRunDir(cfg, dir, w) + "/policy.pt" : m.policy_file;
+      const std::string now_sha = PathExists(policy) ? Sha256OfFile(policy) : std::string("-");
+      if (digest != sc.content_digest || policy_sha != now_sha) fs::remove(refused);
+      continue;
+    }
+    if (!PathExists(csv) || !PathExists(record)) continue;
+    const eval::EpisodesProvenance p = eval::ReadEpisodesProvenance(record);
+    if (!p.scenario_digest.empty()) {
+      const env::Scenario sc = w.transfer < 0 ? cfg.LoadScenarioOf(s) : cfg.LoadTransferOf(s, s.transfer[w.transfer]);
+      if (p.scenario_digest != sc.content_digest) refuse(record, env::ContentFiles(sc));
+    }
+    if (!p.policy_sha256.empty() && !m.policy_file.empty()) {
+      auto it = sha.find(m.policy_file);
+      if (it == sha.end()) it = sha.emplace(m.policy_file, PathExists(m.policy_file) ? Sha256OfFile(m.policy_file) : "").first;
+      if (p.policy_sha256 != it->second) refuse(record, m.policy_file + " (method " + m.name + "'s policy)");
+    }
   }
 }
 }  // namespace
@@ -828,6 +864,7 @@ void PrepareStudyDir(const ExperimentConfig& cfg, const ExperimentOptions& opt) 
   } else {
     WriteFileAtomic(resolved_path, resolved);
   }
+  CheckFinishedWorkScenarios(cfg, dir);  // before anything else is written
   StudyIndex index;
   index.title = cfg.title;
   index.reference = cfg.reference;
@@ -841,7 +878,6 @@ void PrepareStudyDir(const ExperimentConfig& cfg, const ExperimentOptions& opt) 
   for (const auto& m : cfg.methods)
     index.methods.push_back({m.name, m.algo, m.learned ? cfg.seeds : std::vector<int>{0}, m.learned});
   WriteStudyIndex(dir, index);
-  CheckFinishedWorkScenarios(cfg, dir);
   // What a launch that died (a killed rank takes its whole MPI job down; Ctrl-C; a node failure) was running.
   const std::string inflight = dir + "/.inflight";
   if (PathExists(inflight) && opt.notice) {
@@ -882,6 +918,9 @@ TrainItemResult RunTrainItem(const ExperimentConfig& cfg, const ExperimentOption
   to.seed = static_cast<uint64_t>(item.seed);
   to.out_dir = run_dir;
   to.resume = PathExists(run_dir + "/checkpoint.pt");
+  // What a fresh run is made on, for a re-run to check before it continues or reports it (done.json repeats it).
+  const nlohmann::json made_on = RunMadeOn(cfg, item);
+  if (!to.resume) WriteChecksummedJsonFile(run_dir + "/made_on.json", made_on);
   // Which binaries trained this run (a run resumed by another revision lists both; done.json keeps them).
   const std::string rev_path = run_dir + "/revisions.txt";
   WriteFileAtomic(rev_path, (PathExists(rev_path) ? ReadFile(rev_path) : std::string()) + BuildRevision() +
@@ -900,8 +939,8 @@ TrainItemResult RunTrainItem(const ExperimentConfig& cfg, const ExperimentOption
     for (std::string rev, what; lines >> rev >> what;)
       if (std::find(revisions.begin(), revisions.end(), rev) == revisions.end()) revisions.push_back(rev);
     nlohmann::json j{{"episodes", res.episodes_done}, {"updates", res.updates}, {"wall_s", res.wall_s},
-                     {"episodes_per_s", res.episodes_per_s}, {"revisions", revisions},
-                     {"scenario_digest", sc.content_digest}};  // a re-run checks it (CheckFinishedWorkScenarios)
+                     {"episodes_per_s", res.episodes_per_s}, {"revisions", revisions}};
+    j.update(made_on);  // scenario_digest (and validation_digest): a re-run checks them (CheckFinishedWorkScenarios)
     if (res.wall_total_s >= 0) j["wall_s_total"] = res.wall_total_s;  // across resumes
     if (res.reached_target)  // validation.until_success: where the run got there (and stopped)
       j["target"] = {{"episode", res.target_episode}, {"env_steps", res.target_env_steps},
@@ -935,7 +974,12 @@ void RunEvalItem(const ExperimentConfig& cfg, const ExperimentOptions& opt, cons
     // sized for another team) is a result, not a failure: recorded with its reason for the report. A policy
     // trained here that does not fit its own scenario is an error.
     if (item.transfer < 0 && m.policy_file.empty()) throw;
-    WriteFileAtomic(EvalPath(dir, key, m.name, item.seed, ".refused.txt"), std::string(e.what()) + "\n");
+    // The reason, then what it was refused on (CheckFinishedWorkScenarios drops a refusal whose target or
+    // policy file has changed since, so that it is tried again).
+    const std::string policy = m.learned ? run_dir + "/policy.pt" : m.policy_file;
+    WriteFileAtomic(EvalPath(dir, key, m.name, item.seed, ".refused.txt"),
+                    std::string(e.what()) + "\n" + kRefusedOn + sc.content_digest + " " +
+                        (PathExists(policy) ? Sha256OfFile(policy) : std::string("-")) + "\n");
     return;
   }
   eval::EvalOptions eo;
@@ -947,7 +991,7 @@ void RunEvalItem(const ExperimentConfig& cfg, const ExperimentOptions& opt, cons
   eval::WriteTrajectoryCsv(EvalPath(dir, key, m.name, item.seed, ".trajectory.csv"), sc, run.trajectory);
   // Its checksum first (a crash between the two leaves no episodes file: evaluated again), then the file,
   // last: its presence marks the evaluation done. The report verifies one against the other.
-  eval::WriteEpisodesCsvWithChecksum(episodes_csv, run.episodes, sc.name, sc.source_path, sc.content_digest);
+  eval::WriteEpisodesCsvWithChecksum(episodes_csv, run.episodes, {sc.name, sc.source_path, sc.content_digest, m.policy_file});
 }
 
 StudyProgressTracker::StudyProgressTracker(const ExperimentConfig& cfg, const std::vector<WorkItem>& items,

@@ -109,7 +109,8 @@ std::string RefusedReason(const std::string& dir, const std::string& key, const 
     const std::string rp = EvalPath(dir, key, m.name, seed, ".refused.txt");
     if (!PathExists(rp)) continue;
     std::string r = ReadFile(rp);
-    while (!r.empty() && (r.back() == '\n' || r.back() == '\r')) r.pop_back();
+    r = r.substr(0, r.find('\n'));  // the reason (then what it was refused on)
+    while (!r.empty() && r.back() == '\r') r.pop_back();
     return r;
   }
   return "";
