@@ -48,8 +48,9 @@ void RunCompare(const CompareFlags& f) {
   if (!sa.empty() && !sb.empty() && sa != sb) {
     std::printf("  note: A ran on scenario %s, B on %s: the same starts, not the same scenario\n", sa.c_str(), sb.c_str());
   } else if (two_files) {
-    std::printf("  note: A and B ran on scenario %s from two different files (edited, or another copy): the same "
-                "starts, maybe not the same rules, speeds or limits\n", sa.c_str());
+    std::printf("  note: A and B ran on scenario %s from two different files or overrides (an edit, another copy, "
+                "or eval's --evader / --comms): the same starts, maybe not the same rules, speeds, limits, evader "
+                "or channel\n", sa.c_str());
   }
   const auto line = [&](const char* tag, const std::string& name, int64_t s, const report::Interval& ci) {
     std::printf("  %s %-40s success %5.1f %% [%.1f, %.1f] (%lld)\n", tag, name.c_str(), 100 * s / n, 100 * ci.lo,

@@ -7,6 +7,8 @@
 #include "apps/commands.h"
 #include "uavpursuit/common/atomic_file.h"
 #include "uavpursuit/common/error.h"
+#include "uavpursuit/common/integrity.h"
+#include "uavpursuit/env/comms.h"
 #include "uavpursuit/eval/episodes_csv.h"
 #include "uavpursuit/eval/evaluator.h"
 #include "uavpursuit/policy/registry.h"
@@ -95,8 +97,14 @@ void RunEval(const EvalFlags& f) {
   if (!f.out.empty()) files.Add(f.out, eval::EvalSummaryJson(run, sc, f.scenario, pol->name(), f.policy, f.seed));
   if (!f.episodes_csv.empty()) {
     const std::string policy_file = PathExists(f.policy) ? f.policy : std::string();  // else a rule
-    eval::StageEpisodesCsvWithChecksum(&files, f.episodes_csv, run.episodes,
-                                       {sc.name, f.scenario, sc.content_digest, policy_file});
+    // What ran: the file's content, and --evader / --comms when they change it.
+    const std::string digest =
+        f.evader.empty() && f.comms.empty()
+            ? sc.content_digest
+            : Sha256Hex(sc.content_digest + "\n--evader " + f.evader + " " +
+                        (sc.evader_weights_path.empty() ? std::string() : Sha256OfFile(sc.evader_weights_path)) +
+                        "\n--comms " + env::CommsToYaml(sc.comms));
+    eval::StageEpisodesCsvWithChecksum(&files, f.episodes_csv, run.episodes, {sc.name, f.scenario, digest, policy_file});
   }
   if (!f.record.empty()) files.Add(f.record, eval::TrajectoryCsvText(sc, run.trajectory));
   files.Commit();

@@ -64,7 +64,10 @@ void RefuseAnotherCommandsDirectory(const std::string& out, const std::string& c
                                     {"cells", "robustness", "a robustness study"},
                                     {"checkpoint.pt", "train", "a training run"},
                                     {"state.json", "train-evader", "an evader training"},
-                                    {"demo.json", "demo", "a demo"}};
+                                    {"demo.json", "demo", "a demo"},
+                                    // a finished run of an experiment: continued by `train`, its done.json
+                                    // would no longer describe it
+                                    {"done.json", "experiment", "a finished run of an experiment"}};
   if (out.empty()) return;
   for (const Marker& m : kMarkers) {
     if (command == m.command || !PathExists(out + "/" + m.file)) continue;

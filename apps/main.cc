@@ -47,14 +47,15 @@ int main(int argc, char** argv) {
       const std::string where = cur == &app ? "" : " of " + cur->get_name();
       if (!word.empty() && word[0] == '-') {
         if (cur == &app && word != "-h" && word != "--help" && word != "--help-all" && word != "--version") {
-          std::cerr << "error: '" << word << "': not an option of uavpursuit (a command comes first: " << names
-                    << "; see --help)\n";
+          std::cerr << "error: '" << uavpursuit::OneLine(word) << "': not an option of uavpursuit (a command comes first: "
+                    << names << "; see --help)\n";
           return uavpursuit::kExitBadInput;
         }
         break;
       }
       if (next == nullptr) {
-        std::cerr << "error: '" << word << "': not a command" << where << " (commands: " << names << "; see --help)\n";
+        std::cerr << "error: '" << uavpursuit::OneLine(word) << "': not a command" << where << " (commands: " << names
+                  << "; see --help)\n";
         return uavpursuit::kExitBadInput;
       }
       cur = next;
@@ -65,7 +66,7 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
     // One line, as every other bad input (CLI11's own print adds a second line of advice).
-    std::cerr << "error: " << e.what() << " (see --help)\n";
+    std::cerr << "error: " << uavpursuit::OneLine(e.what()) << " (see --help)\n";
     return uavpursuit::kExitBadInput;
   } catch (const uavpursuit::InputError& e) {
     std::fflush(stdout);
@@ -73,7 +74,7 @@ int main(int argc, char** argv) {
     return uavpursuit::kExitBadInput;
   } catch (const std::runtime_error& e) {
     std::fflush(stdout);
-    std::cerr << (uavpursuit::apps::ProgressLineOpen() ? "\n" : "") << "error: " << e.what() << "\n";
+    std::cerr << (uavpursuit::apps::ProgressLineOpen() ? "\n" : "") << "error: " << uavpursuit::OneLine(e.what()) << "\n";
     return 1;
   } catch (const std::bad_alloc&) {
     std::fflush(stdout);
@@ -82,7 +83,7 @@ int main(int argc, char** argv) {
     return 1;
   } catch (const std::exception& e) {
     std::fflush(stdout);
-    std::cerr << (uavpursuit::apps::ProgressLineOpen() ? "\n" : "") << "internal error: " << e.what() << "\n";
+    std::cerr << (uavpursuit::apps::ProgressLineOpen() ? "\n" : "") << "internal error: " << uavpursuit::OneLine(e.what()) << "\n";
     return 1;
   }
   return 0;

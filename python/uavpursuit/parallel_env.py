@@ -111,10 +111,11 @@ class ParallelEnv(_Base):
             i = self.agent_name_mapping.get(agent)
             if i is None:
                 raise KeyError(f"step: unknown agent {agent!r}")
-            a[i] = act
-            if not np.isfinite(a[i]).all():
-                raise ValueError(f"step: {agent}'s action {list(np.asarray(act, dtype=np.float64).ravel())} is not "
-                                 "finite: every action must be finite (values outside [-1, 1] are clipped to it)")
+            v = np.asarray(act, dtype=np.float64)
+            if not np.isfinite(v).all():
+                raise ValueError(f"step: {agent}'s action {list(v.ravel())} is not finite: every action must be "
+                                 "finite (values outside [-1, 1] are clipped to it)")
+            a[i] = np.clip(v, -1.0, 1.0)
         rewards, terminated, truncated = self._env.step(a)
         obs = self._env.observe()
         status = self._env.status()

@@ -150,6 +150,19 @@ ev_flags=(--pursuers pn --generations 1 --population 2 --elites 1 --episodes 1 -
 sed -i 's/capture_radius_m: 60/capture_radius_m: 61/' "$tmp/ev_sc.yaml"
 expect2 "train-evader --resume on an edited scenario" "evt/state.json: the evader was trained on scenario 3v1_fan as it was then; $tmp/ev_sc.yaml has been edited since" \
   "$bin" train-evader --scenario "$tmp/ev_sc.yaml" "${ev_flags[@]}" --resume
+# Against a pursuer policy file replaced since: refused too.
+cp "$src/models/3v1_fan/brnn/policy.pt" "$tmp/pp.pt"
+ev2=(--pursuers "$tmp/pp.pt" --generations 1 --population 2 --elites 1 --episodes 1 --validation-episodes 2 --out "$tmp/evp")
+if ! "$bin" train --help 2>&1 | grep -q "needs a LibTorch build"; then
+  "$bin" train-evader --scenario "$fan" "${ev2[@]}" > /dev/null 2>&1 || { echo "FAIL: train-evader against a policy file"; fail=1; }
+  cp "$src/models/3v1_fan/maddpg/policy.pt" "$tmp/pp.pt"
+  expect2 "train-evader --resume against a replaced policy file" "evp/state.json: the evader was trained against other pursuers" \
+    "$bin" train-evader --scenario "$fan" "${ev2[@]}" --resume
+fi
+# Bytes that are not UTF-8, and newlines, in words of the command line: escaped, one line.
+expect2 "a command word with a byte that is not UTF-8" "'ev\\xffal': not a command" "$bin" $'ev\xffal'
+expect2 "an option value with a newline" "\\n" "$bin" eval --scenario "$fan" --episodes $'1\n2'
+[[ $(grep -c . "$tmp/err") -eq 1 ]] || { echo "FAIL: a newline in an option value split the message"; cat "$tmp/err"; fail=1; }
 expect2 "plot bogus" "'bogus': not a command of plot (commands: trajectory, curves, learner" "$bin" plot bogus
 expect2 "an option before the command" "'--bogus': not an option of uavpursuit" "$bin" --bogus
 expect2 "eval --episodes 10^9" "--episodes 1000000000: must be in [1, 10000000]" "$bin" eval --scenario "$fan" --episodes 1000000000
@@ -160,6 +173,8 @@ mkdir -p "$tmp/d"; cp "$fan" "$tmp/d/config.yaml"
 if ! "$bin" train --help 2>&1 | grep -q "needs a LibTorch build"; then
   expect2 "train --out over its --scenario" "--out $tmp/d/config.yaml: the same file as --scenario" "$bin" train --scenario "$tmp/d/config.yaml" --episodes 1 --out "$tmp/d"
   cmp -s "$fan" "$tmp/d/config.yaml" || { echo "FAIL: train overwrote its scenario"; fail=1; }
+  mkdir -p "$tmp/donerun"; printf '{}\n' > "$tmp/donerun/done.json"
+  expect2 "train --resume of an experiment's finished run" "--out $tmp/donerun: holds a finished run of an experiment (done.json)" "$bin" train --scenario "$fan" --episodes 1 --out "$tmp/donerun" --resume
 fi
 cp "$fan" "$tmp/d/progress.csv"
 expect2 "train-evader --out over its --scenario" "--out $tmp/d/progress.csv: the same file as --scenario" "$bin" train-evader --scenario "$tmp/d/progress.csv" --out "$tmp/d"

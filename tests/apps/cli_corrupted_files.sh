@@ -83,6 +83,8 @@ cmp -s "$tmp/edit/channel.yaml" "$tmp/channel.keep" && fail "the edit did not ch
 expect_refused "$tmp/edit/checkpoint.pt: the run was trained over the channel" \
   "$bin" train --scenario "$tmp/sc.yaml" --out "$tmp/edit" --episodes 4 --seed 3 --resume
 { echo "# the channel of this run"; cat "$tmp/channel.keep"; } > "$tmp/edit/channel.yaml"  # annotated: the same channel
+expect_refused "--comms: the run in $tmp/edit was trained over the channel {loss: 0.2," \
+  "$bin" train --scenario "$tmp/sc.yaml" --out "$tmp/edit" --episodes 4 --seed 3 --resume --comms "loss: 0.2000004"
 "$bin" train --scenario "$tmp/sc.yaml" --out "$tmp/edit" --episodes 4 --seed 3 --resume --comms "{loss: 0.20}" > /dev/null 2> "$tmp/err" ||
   { cat "$tmp/err"; fail "resume after a comment-only edit refused"; }
 

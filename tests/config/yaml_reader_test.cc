@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -171,6 +172,34 @@ TEST(YamlReaderTest, RepeatedKeysSecondDocumentsAndAliasBombsAreErrors) {
 TEST(YamlReaderTest, DevicesAreNotFiles) {
   EXPECT_CONTAINS(ErrorOf([] { LoadYamlFile("/dev/zero"); }), "/dev/zero: not a regular file");
   EXPECT_CONTAINS(ErrorOf([] { LoadYamlFile("/tmp"); }), "/tmp: not a regular file (a directory)");
+}
+
+}  // namespace
+}  // namespace uavpursuit::config
+
+namespace uavpursuit::config {
+namespace {
+
+// What is written to be read again reads back as the same double, in the shortest text that does.
+TEST(YamlReaderTest, FmtExactRoundTrips) {
+  for (const double v : {0.2, 0.2499996, 0.2000004, 1.0 / 3, 1e-300, 123456789.0, 0.1 + 0.2})
+    EXPECT_EQ(std::strtod(FmtExact(v).c_str(), nullptr), v) << FmtExact(v);
+  EXPECT_EQ(FmtExact(0.2), "0.2");
+  EXPECT_EQ(FmtExact(-0.0), "0");
+  EXPECT_EQ(FmtExact(0.2499996), "0.2499996");
+}
+
+// The canonical text: one spelling per number (-0 is 0, .INF and +.inf are inf), names kept as text.
+TEST(YamlReaderTest, CanonicalYamlKeepsNamesAsText) {
+  const auto canon = [](const std::string& text) { return CanonicalYaml(ParseYaml(text, "t.yaml").node()); };
+  EXPECT_EQ(canon("a: 0\n"), canon("a: -0.0\n"));
+  EXPECT_EQ(canon("a: .inf\n"), canon("a: .INF\n"));
+  EXPECT_EQ(canon("a: .inf\n"), canon("a: +.inf\n"));
+  EXPECT_EQ(canon("a: 1000\n"), canon("a: 1e3\n"));
+  EXPECT_NE(canon("name: 1000\n"), canon("name: 1e3\n"));
+  EXPECT_NE(canon("l: [{name: yes}]\n"), canon("l: [{name: 'true'}]\n"));
+  EXPECT_NE(canon("description: inf\n"), canon("description: .inf\n"));
+  EXPECT_EQ(canon("b: yes\n"), canon("b: True\n"));
 }
 
 }  // namespace

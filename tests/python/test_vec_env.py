@@ -67,6 +67,15 @@ def test_non_finite_actions_are_refused():
     fresh.reset(seed=3)
     a[1, 2, 0] = 1.0
     assert np.array_equal(fresh.step(a)[0], obs2)  # the refused steps left no trace
+    # A finite float64 beyond float32's range is clipped to the box, not refused as inf.
+    big = np.zeros((2, 3, 3), np.float64)
+    big[0, 0, 1] = 1e39
+    fresh.reset(seed=3)
+    ref = up.VecEnv("3v1_fan", num_envs=2)
+    ref.reset(seed=3)
+    clipped = big.copy()
+    clipped[0, 0, 1] = 1.0
+    assert np.array_equal(fresh.step(big)[0], ref.step(clipped.astype(np.float32))[0])
     pz = up.ParallelEnv("3v1_fan")
     pz.reset(seed=1)
     with pytest.raises(ValueError, match=r"step: PUAV3's action \[0.0, nan, 0.0\] is not finite"):

@@ -334,7 +334,8 @@ std::string ReadChecksummedFile(const std::string& path, const std::string& what
   return content;
 }
 
-void WarnIntegrity(const std::string& message) {
+void WarnIntegrity(const std::string& raw) {
+  const std::string message = OneLine(raw);  // a path quoted into it may hold any byte
   std::lock_guard<std::mutex> lock(WarnMutex());
   if (WarnHandler()) {
     WarnHandler()(message);

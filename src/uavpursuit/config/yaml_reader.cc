@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -21,6 +22,16 @@ std::string Fmt(double v) {
   os.precision(6);
   os << v;
   return os.str();
+}
+
+std::string FmtExact(double v) {
+  if (v == 0) return "0";  // -0 too
+  char buf[40];
+  for (int p = 6; p <= 17; ++p) {
+    std::snprintf(buf, sizeof buf, "%.*g", p, v);
+    if (std::strtod(buf, nullptr) == v) break;
+  }
+  return buf;
 }
 
 namespace {
@@ -104,8 +115,15 @@ std::string Scalar(const YAML::Node& n) {
 bool ParseDouble(const YAML::Node& n, double* out) {
   if (!n.IsScalar()) return false;
   const std::string& s = n.Scalar();
-  if (s == ".inf" || s == "inf" || s == ".Inf") { *out = INFINITY; return true; }
-  if (s == "-.inf" || s == "-inf") { *out = -INFINITY; return true; }
+  // YAML's [-+]?(.inf|.Inf|.INF), and what strtod reads (inf, Inf, infinity, 1e999).
+  if (s == ".inf" || s == ".Inf" || s == ".INF" || s == "+.inf" || s == "+.Inf" || s == "+.INF") {
+    *out = INFINITY;
+    return true;
+  }
+  if (s == "-.inf" || s == "-.Inf" || s == "-.INF") {
+    *out = -INFINITY;
+    return true;
+  }
   char* end = nullptr;
   errno = 0;
   const double v = std::strtod(s.c_str(), &end);
@@ -313,14 +331,17 @@ class DocumentCounter : public YAML::EventHandler {
 }  // namespace
 
 namespace {
-void AppendCanonical(const YAML::Node& n, std::string* out) {
+// Keys whose values the readers take as text whatever they look like ("name: 1e3" is not "name: 1000").
+bool TextKey(const std::string& key) { return key == "name" || key == "description" || key == "weights"; }
+
+void AppendCanonical(const YAML::Node& n, std::string* out, bool text = false) {
   if (n.IsMap()) {
     std::map<std::string, YAML::Node> sorted;
     for (const auto& kv : n) sorted.emplace(kv.first.Scalar(), kv.second);
     *out += '{';
     for (const auto& [k, v] : sorted) {
       *out += std::to_string(k.size()) + ':' + k + '=';
-      AppendCanonical(v, out);
+      AppendCanonical(v, out, TextKey(k));
       *out += ';';
     }
     *out += '}';
@@ -332,14 +353,14 @@ void AppendCanonical(const YAML::Node& n, std::string* out) {
     }
     *out += ']';
   } else if (n.IsScalar()) {
-    // A value as the readers take it: a number (60, 60.0, 6e1, 0x3C, .Inf) or a boolean (true, True, yes)
-    // in one spelling, any other scalar as its text.
+    // A value as the readers take it: a number (60, 60.0, 6e1, 0x3C, .Inf; -0 is 0) or a boolean (true, True,
+    // yes) in one spelling, any other scalar (and a name, a description, a path) as its text.
     const std::string& t = n.Scalar();
     double v = 0;
-    if (ParseDouble(n, &v)) {
-      char buf[40];
-      std::snprintf(buf, sizeof buf, "n%.17g", v);
-      *out += buf;
+    if (text) {
+      *out += 's' + std::to_string(t.size()) + ':' + t;
+    } else if (ParseDouble(n, &v)) {
+      *out += 'n' + FmtExact(v);
     } else if (t == "true" || t == "True" || t == "yes" || t == "false" || t == "False" || t == "no") {
       *out += (t == "true" || t == "True" || t == "yes") ? "b1" : "b0";
     } else {

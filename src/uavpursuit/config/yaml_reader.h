@@ -78,12 +78,15 @@ MapReader ParseYaml(const std::string& text, const std::string& label);
 
 /// The document's values in one canonical text: map keys sorted, numbers and booleans in one spelling (60,
 /// 60.0, 6e1 and 0x3C are one number as the readers take them; True, true and yes one boolean), other scalars
-/// length-prefixed; comments, spacing, quoting and key order gone. Two files with the same content give the
+/// and the values of `name`, `description` and `weights` (text whatever they look like) length-prefixed; comments, spacing, quoting and key order gone. Two files with the same content give the
 /// same text (a digest of it tells an edited file from a reformatted one: env::Scenario::content_digest). A key
 /// given with its default value is still a change (the text does not know the schema).
 std::string CanonicalYaml(const YAML::Node& node);
 
 /// Formats a double the way messages print it (shortest round-trip-ish, 6 significant digits).
 std::string Fmt(double v);
+/// The shortest "%g" text (6 to 17 significant digits) that reads back as exactly `v` ("0" for -0): for what is
+/// written to be read again (a channel in channel.yaml or a checkpoint).
+std::string FmtExact(double v);
 
 }  // namespace uavpursuit::config

@@ -79,6 +79,7 @@ CommsConfig ReadCommsConfig(const config::MapReader& m, const CommsConfig& base)
 
 CommsConfig ParseCommsOverride(const std::string& text, const CommsConfig& base, const std::string& label) {
   std::string t = text;
+  if (t.compare(0, 3, "\xEF\xBB\xBF") == 0) t.erase(0, 3);  // a UTF-8 byte-order mark (an editor's)
   // Leading blank and comment lines (a channel.yaml annotated by hand) are not the map.
   for (;;) {
     while (!t.empty() && std::isspace(static_cast<unsigned char>(t.front()))) t.erase(t.begin());
@@ -89,8 +90,18 @@ CommsConfig ParseCommsOverride(const std::string& text, const CommsConfig& base,
   while (!t.empty() && std::isspace(static_cast<unsigned char>(t.back()))) t.pop_back();
   if (t == "perfect") return CommsConfig{};
   if (t.empty()) throw InputError(label + ": comms: empty (give 'perfect' or a map such as 'loss: 0.2')");
-  if (t.front() != '{') t = "{" + t + "}";
-  const config::MapReader root = config::ParseYaml("comms: " + t, label);
+  // A flow map with or without its braces ("loss: 0.2, latency_s: [0, 0.5]"), or a block map over lines.
+  std::string doc;
+  if (t.front() == '{') {
+    doc = "comms: " + t;
+  } else if (t.find('\n') == std::string::npos) {
+    doc = "comms: {" + t + "}";
+  } else {
+    doc = "comms:\n";
+    std::istringstream lines(t);
+    for (std::string line; std::getline(lines, line);) doc += "  " + line + "\n";
+  }
+  const config::MapReader root = config::ParseYaml(doc, label);
   const CommsConfig c = ReadCommsConfig(root.Map("comms"), base);
   root.CheckNoUnknownKeys();
   return c;
@@ -98,7 +109,9 @@ CommsConfig ParseCommsOverride(const std::string& text, const CommsConfig& base,
 
 std::string CommsToYaml(const CommsConfig& c) {
   if (!c.enabled) return "perfect";
-  auto num = [](double v) { return std::isfinite(v) ? config::Fmt(v) : std::string(".inf"); };
+  // Exact: channel.yaml and a checkpoint's channel are read back and compared (6 digits let a channel with
+  // max_age_s 0.2499996 resume as 0.25).
+  auto num = [](double v) { return std::isfinite(v) ? config::FmtExact(v) : std::string(".inf"); };
   std::ostringstream o;
   o << "{";
   if (c.bursty) {

@@ -14,6 +14,7 @@
 #include "uavpursuit/common/atomic_file.h"
 #include "uavpursuit/common/build_info.h"
 #include "uavpursuit/common/error.h"
+#include "uavpursuit/common/integrity.h"
 #include "uavpursuit/common/json_file.h"
 #include "uavpursuit/common/parallel.h"
 #include "uavpursuit/common/rng.h"
@@ -156,6 +157,9 @@ EvaderTrainingResult TrainEvader(const env::Scenario& sc, const EvaderTrainingOp
   MakeDirs(opt.out_dir);
   const std::string state_path = opt.out_dir + "/state.json", best_path = opt.out_dir + "/evader.json";
   const std::string fingerprint = Fingerprint(sc, opt);
+  // The pursuers' policy files by content (a rule: ""): the fingerprint names them by path only.
+  std::vector<std::string> pursuer_files;
+  for (const std::string& spec : opt.pursuers) pursuer_files.push_back(PathExists(spec) ? Sha256OfFile(spec) : "");
 
   // The initial mean: the net that flees its nearest pursuer level at (nearly) full speed -- all weights 0 but
   // the speed output's bias (tanh(2) = 0.96) -- so the search starts from a sensible evader, not a random one.
@@ -179,6 +183,10 @@ EvaderTrainingResult TrainEvader(const env::Scenario& sc, const EvaderTrainingOp
         throw InputError(state_path + ": the evader was trained on scenario " + sc.name + " as it was then; " +
                          env::ContentFiles(sc) + " has been edited since (its content differs); resume with the file "
                          "as it was, or start a new training in another --out");
+      if (j.contains("pursuers_sha256") && j["pursuers_sha256"] != pursuer_files)
+        throw InputError(state_path + ": the evader was trained against other pursuers: a --pursuers policy file "
+                         "has been replaced since (its SHA-256 differs); resume with the files as they were, or "
+                         "start a new training in another --out");
       mean = j.at("mean").get<std::vector<double>>();
       sd = j.at("std").get<std::vector<double>>();
       best_mean = j.at("best_mean").get<std::vector<double>>();
@@ -264,6 +272,7 @@ EvaderTrainingResult TrainEvader(const env::Scenario& sc, const EvaderTrainingOp
     nlohmann::json st;
     st["options"] = fingerprint;
     st["scenario_digest"] = sc.content_digest;  // checked on --resume (absent in states from before it)
+    st["pursuers_sha256"] = pursuer_files;
     st["mean"] = mean;
     st["std"] = sd;
     st["best_mean"] = best_mean;

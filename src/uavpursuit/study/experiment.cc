@@ -807,14 +807,22 @@ void CheckFinishedWorkScenarios(const ExperimentConfig& cfg, const std::string& 
     return j.is_object() && j.contains(key) ? (j[key].is_string() ? j[key].get<std::string>() : std::string("?"))
                                             : std::string();
   };
+  std::vector<std::string> stale;  // refusals to drop once nothing is refused
   for (const WorkItem& w : PlanStudy(cfg)) {
     const ScenarioEntry& s = cfg.scenarios[w.scenario];
     const MethodEntry& m = cfg.methods[w.method];
     if (w.kind == WorkItem::Kind::kTrain) {
       const std::string run = TrainRunDir(cfg, dir, w);
-      const std::string record = RunFinished(run) ? run + "/done.json" : run + "/made_on.json";
+      const bool finished = RunFinished(run);
+      // An unfinished run without a checkpoint has nothing to continue: it starts again (and records anew).
+      if (!finished && !PathExists(run + "/checkpoint.pt")) continue;
+      const std::string record = finished ? run + "/done.json" : run + "/made_on.json";
       if (!PathExists(record)) continue;
-      const nlohmann::json j = ReadJsonFile(record), now = RunMadeOn(cfg, w);
+      bool verified = false;
+      const nlohmann::json j = ReadJsonFile(record, false, &verified), now = RunMadeOn(cfg, w);
+      if (!finished && (!verified || !j.is_object()))  // written with its checksum since it exists
+        throw InputError(record + ": corrupted (no checksum, or not a record of what the run is made on); delete "
+                         "the run's directory to train it again");
       const std::string d = recorded(j, "scenario_digest"), v = recorded(j, "validation_digest");
       if (!d.empty() && d != now["scenario_digest"].get<std::string>())
         refuse(record, env::ContentFiles(cfg.LoadScenarioOf(s)));
@@ -834,7 +842,7 @@ void CheckFinishedWorkScenarios(const ExperimentConfig& cfg, const std::string& 
       const env::Scenario sc = w.transfer < 0 ? cfg.LoadScenarioOf(s) : cfg.LoadTransferOf(s, s.transfer[w.transfer]);
       const std::string policy = m.learned ? TrainRunDir(cfg, dir, w) + "/policy.pt" : m.policy_file;
       const std::string now_sha = PathExists(policy) ? Sha256OfFile(policy) : std::string("-");
-      if (digest != sc.content_digest || policy_sha != now_sha) fs::remove(refused);
+      if (digest != sc.content_digest || policy_sha != now_sha) stale.push_back(refused);
       continue;
     }
     if (!PathExists(csv) || !PathExists(record)) continue;
@@ -849,11 +857,22 @@ void CheckFinishedWorkScenarios(const ExperimentConfig& cfg, const std::string& 
       if (p.policy_sha256 != it->second) refuse(record, m.policy_file + " (method " + m.name + "'s policy)");
     }
   }
+  for (const std::string& r : stale) fs::remove(r);  // a refusal made on other files: tried again
+}
+
+// Every file the study names, read before anything is written: a corrupted policy file or a broken validation
+// scenario is an error now, not after the runs before it have trained.
+void CheckNamedFiles(const ExperimentConfig& cfg) {
+  for (const MethodEntry& m : cfg.methods) {
+    if (!m.policy_file.empty()) (void)rl::ReadPolicyHeader(m.policy_file);
+    if (m.learned && !m.config.validation.scenario.empty()) (void)env::LoadScenario(m.config.validation.scenario);
+  }
 }
 }  // namespace
 
 void PrepareStudyDir(const ExperimentConfig& cfg, const ExperimentOptions& opt) {
   const std::string& dir = opt.out_dir;
+  CheckNamedFiles(cfg);
   // Refuse a directory that holds runs of another configuration; never overwrite what is there.
   const std::string resolved_path = dir + "/experiment.resolved.yaml";
   const std::string resolved = cfg.Resolved();

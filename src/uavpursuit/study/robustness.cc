@@ -269,12 +269,9 @@ RobustnessResult RunRobustness(const RobustnessConfig& cfg, const RobustnessOpti
     int twin = -1;  ///< an earlier cell of this run with the same inputs (evaluated once)
   };
   std::vector<Pending> all;
-  // The file's bytes and its content digest (which also covers a learned evader's weights file).
-  std::vector<std::string> scenario_hash, scenario_digest;
-  for (const auto& s : cfg.scenarios) {
-    scenario_hash.push_back(FileHash(s.file));
-    scenario_digest.push_back(env::LoadScenario(s.file).content_digest);
-  }
+  // The scenario's content digest (its values, and a learned evader's weights; a comment edit is the same).
+  std::vector<std::string> scenario_digest;
+  for (const auto& s : cfg.scenarios) scenario_digest.push_back(env::LoadScenario(s.file).content_digest);
   std::map<std::string, int> first_with_inputs;
   for (size_t si = 0; si < cfg.scenarios.size(); ++si)
     for (size_t mi = 0; mi < cfg.methods.size(); ++mi) {
@@ -295,8 +292,7 @@ RobustnessResult RunRobustness(const RobustnessConfig& cfg, const RobustnessOpti
         q.cell.comms_yaml = env::CommsToYaml(p.comms);
         q.cell.comms_text = p.comms.Describe();
         q.path = dir + "/cells/" + q.cell.scenario + "/" + m.name + "/" + p.axis + "_" + std::to_string(p.index) + ".json";
-        q.inputs = {{"scenario", q.cell.scenario},  {"scenario_fnv1a", scenario_hash[si]},
-                    {"scenario_digest", scenario_digest[si]},
+        q.inputs = {{"scenario", q.cell.scenario},  {"scenario_digest", scenario_digest[si]},
                     {"policy", m.rule ? m.policy : Substitute(m.policy, q.cell.scenario)},
                     {"policy_fnv1a", policy_hash}, {"comms", q.cell.comms_yaml},
                     {"episodes", episodes},         {"seed", seed}};
