@@ -9,6 +9,7 @@
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/common/integrity.h"
 #include "uavpursuit/env/comms.h"
+#include "uavpursuit/env/learned_evader.h"
 #include "uavpursuit/eval/episodes_csv.h"
 #include "uavpursuit/eval/evaluator.h"
 #include "uavpursuit/policy/registry.h"
@@ -31,6 +32,11 @@ struct EvalFlags {
   std::string evader;
 };
 
+// The evader a scenario flies, by what it is: its model, and a learned one's net.
+std::string EffectiveEvader(const env::Scenario& sc) {
+  return std::string(env::ToString(sc.evader_model)) + (sc.evader_net ? " " + env::EvaderNetDigest(*sc.evader_net) : "");
+}
+
 void RunEval(const EvalFlags& f) {
   if (f.episodes < 1 || f.episodes > eval::kMaxEvalEpisodes)
     throw InputError("--episodes " + std::to_string(f.episodes) + ": must be in [1, " +
@@ -51,6 +57,7 @@ void RunEval(const EvalFlags& f) {
       throw InputError("--out/--record: the same file as " + sum + ", the checksum --episodes-csv writes beside it");
   }
   env::Scenario sc = env::LoadScenario(f.scenario);
+  const std::string file_channel = env::CommsToYaml(sc.comms), file_evader = EffectiveEvader(sc);
   ApplyCommsFlag(f.comms, &sc);
   ApplyEvaderFlag(f.evader, &sc);
   const std::vector<std::pair<std::string, std::string>> inputs = {
@@ -97,13 +104,12 @@ void RunEval(const EvalFlags& f) {
   if (!f.out.empty()) files.Add(f.out, eval::EvalSummaryJson(run, sc, f.scenario, pol->name(), f.policy, f.seed));
   if (!f.episodes_csv.empty()) {
     const std::string policy_file = PathExists(f.policy) ? f.policy : std::string();  // else a rule
-    // What ran: the file's content, and --evader / --comms when they change it.
-    const std::string digest =
-        f.evader.empty() && f.comms.empty()
-            ? sc.content_digest
-            : Sha256Hex(sc.content_digest + "\n--evader " + f.evader + " " +
-                        (sc.evader_weights_path.empty() ? std::string() : Sha256OfFile(sc.evader_weights_path)) +
-                        "\n--comms " + env::CommsToYaml(sc.comms));
+    // What ran: the file's content, and the evader and channel when --evader / --comms changed them.
+    const std::string channel = env::CommsToYaml(sc.comms), evader = EffectiveEvader(sc);
+    const std::string digest = channel == file_channel && evader == file_evader
+                                   ? sc.content_digest
+                                   : env::kContentDigestVersion +
+                                         Sha256Hex(sc.content_digest + "\nevader " + evader + "\ncomms " + channel);
     eval::StageEpisodesCsvWithChecksum(&files, f.episodes_csv, run.episodes, {sc.name, f.scenario, digest, policy_file});
   }
   if (!f.record.empty()) files.Add(f.record, eval::TrajectoryCsvText(sc, run.trajectory));

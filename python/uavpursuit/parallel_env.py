@@ -113,7 +113,7 @@ class ParallelEnv(_Base):
                 raise KeyError(f"step: unknown agent {agent!r}")
             v = np.asarray(act, dtype=np.float64)
             if not np.isfinite(v).all():
-                raise ValueError(f"step: {agent}'s action {list(v.ravel())} is not finite: every action must be "
+                raise ValueError(f"step: {agent}'s action {v.ravel().tolist()} is not finite: every action must be "
                                  "finite (values outside [-1, 1] are clipped to it)")
             a[i] = np.clip(v, -1.0, 1.0)
         rewards, terminated, truncated = self._env.step(a)

@@ -57,7 +57,9 @@ class VecEnv:
     def step(self, actions):
         # A wider type than float32 is clipped to the box first, so a finite value beyond float32's range is not
         # turned into inf by the cast (and refused as not finite); non-finite values are refused in C++.
-        if isinstance(actions, np.ndarray) and actions.dtype != np.float32 and actions.dtype.kind == "f":
+        if not isinstance(actions, np.ndarray):
+            actions = np.asarray(actions)
+        if actions.dtype != np.float32 and actions.dtype.kind in "fiu":
             with np.errstate(invalid="ignore"):
                 actions = np.clip(actions, -1.0, 1.0, where=np.isfinite(actions), out=actions.astype(np.float64))
         return self._core.step(actions)

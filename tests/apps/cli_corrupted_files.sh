@@ -147,6 +147,12 @@ cp "$src/models/3v1_fan/maddpg/policy.pt" "$tmp/mad.pt"
 sed -i 's/time_limit_s: 120/time_limit_s: 119/' "$tmp/sc2.yaml"
 expect_refused "brnn/seed1/made_on.json: made on $tmp/sc2.yaml as it was then" \
   "$bin" experiment --config "$tmp/exp3.yaml" --out "$tmp/exp3" --no-figures --report-partial
+# A study naming a file that is not a policy file is refused before anything is written (not after its
+# training runs).
+head -c 100 /dev/urandom > "$tmp/junk.pt"
+sed "s|policy: $tmp/mad.pt|policy: $tmp/junk.pt|" "$tmp/exp3.yaml" > "$tmp/exp4.yaml"
+expect_refused "junk.pt: not a policy file" "$bin" experiment --config "$tmp/exp4.yaml" --out "$tmp/exp4" --no-figures
+[[ -e "$tmp/exp4/study.json" || -e "$tmp/exp4/runs" ]] && fail "a refused study wrote into its --out"
 sed -i 's/"episodes": 2,/"episodes": 3,/' "$done_json"
 expect_refused "$done_json: corrupted" "$bin" report "$tmp/exp" --no-figures
 echo "cli_corrupted_files: ok"

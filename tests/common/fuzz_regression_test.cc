@@ -83,6 +83,8 @@ TEST(FuzzRegressionTest, InputErrorsEscapeControlCharacters) {
   EXPECT_EQ(OneLine("a\x80" "b\xc3 \xc0\xaf \xed\xa0\x80 \xf0\x9f\x98\x80\xff"),
             "a\\x80" "b\\xc3 \\xc0\\xaf \\xed\\xa0\\x80 \xf0\x9f\x98\x80\\xff");
   EXPECT_EQ(OneLine(OneLine("\xfe\x01")), OneLine("\xfe\x01"));
+  // NEL, the line separator and a bidi override: escaped (a terminal or Python's splitlines breaks on them).
+  EXPECT_EQ(OneLine("a\xc2\x85" "b\xe2\x80\xa8" "c\xe2\x80\xae" "d"), "a\\u{0085}b\\u{2028}c\\u{202E}d");
 }
 
 TEST(FuzzRegressionTest, PathsTooLongForTheFileSystemAreNotThere) {

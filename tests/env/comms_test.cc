@@ -60,6 +60,24 @@ TEST(CommsConfigTest, ReadsEveryKeyAndRoundTrips) {
   EXPECT_DOUBLE_EQ(merged.latency_s.second, 0.5);
 }
 
+// A channel.yaml as a user may leave it: a flow map with or without braces, a block map (indented or not), comments
+// before, on and after the map, a byte-order mark; and numbers written exactly (0.2499996 is not 0.25).
+TEST(CommsConfigTest, ParsesEverySpellingOfAChannel) {
+  const std::string want = CommsToYaml(Parse("{loss: 0.2, latency_s: [0, 0.5]}"));
+  for (const std::string text : {std::string("loss: 0.2, latency_s: [0, 0.5]"), std::string("loss: 0.2\nlatency_s: [0, 0.5]\n"),
+                                 std::string("  loss: 0.2\n  latency_s: [0, 0.5]\n"),
+                                 std::string("# the channel\n{loss: 0.2, latency_s: [0, 0.5]}  # trailing\n"),
+                                 std::string("loss: 0.2  # twenty percent\nlatency_s: [0, 0.5]"),
+                                 std::string("\xEF\xBB\xBF{loss: 2e-1, latency_s: [0, 0.5]}")})
+    EXPECT_EQ(CommsToYaml(Parse(text)), want) << text;
+  EXPECT_EQ(CommsToYaml(Parse("loss: 0.5, max_age_s: 0.2499996")).find("max_age_s: 0.2499996") != std::string::npos, true);
+  EXPECT_EQ(CommsToYaml(Parse("loss: 0.5, max_age_s: 0.2499996"), /*exact=*/false).find("max_age_s: 0.25}"), 
+            CommsToYaml(Parse("loss: 0.5, max_age_s: 0.2499996"), false).size() - std::string("max_age_s: 0.25}").size());
+  const CommsConfig back = Parse(CommsToYaml(Parse("loss: 0.2000004, range_m: 1234567")));
+  EXPECT_EQ(back.loss, 0.2000004);
+  EXPECT_EQ(back.range_m, 1234567);
+}
+
 TEST(CommsConfigTest, BadValuesNameTheKeyAndTheRule) {
   EXPECT_NE(ErrorOf("loss: 1.5").find("comms.loss"), std::string::npos) << ErrorOf("loss: 1.5");
   EXPECT_NE(ErrorOf("loss: 1.5").find("[0, 1]"), std::string::npos);

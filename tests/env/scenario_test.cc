@@ -362,10 +362,20 @@ TEST(ScenarioBadInputTest, StartsOutsideTheArena) {
                  {"initial.pursuers.distance_m", "x randomize.pursuer_distance_scale max", "up to 7000 m"});
 }
 
+// A digest of another version (or none) is not checkable; only one of this version that differs is an edit.
+TEST(ScenarioTest, SameContentChecksOnlyDigestsOfThisVersion) {
+  const std::string now = ParseScenario(FanText(), "a.yaml").content_digest;
+  EXPECT_EQ(now.rfind(kContentDigestVersion, 0), 0u);
+  EXPECT_TRUE(SameContent(now, now));
+  EXPECT_TRUE(SameContent("", now));
+  EXPECT_TRUE(SameContent("0123abcd", now));  // a digest without a version: from before
+  EXPECT_FALSE(SameContent(std::string(kContentDigestVersion) + "0123", now));
+}
+
 // What the file says, not how: comments, spacing, quoting and key order leave the digest; a value does not.
 TEST(ScenarioTest, ContentDigestIsTheContent) {
   const Scenario base = ParseScenario(FanText(), "a.yaml");
-  ASSERT_EQ(base.content_digest.size(), 64u);
+  ASSERT_EQ(base.content_digest.size(), 3u + 64u);  // "c1-" and the SHA-256
   const std::string reformatted = "# a comment\n" + Replace("capture_radius_m:", "  capture_radius_m:   60   # m");
   EXPECT_EQ(ParseScenario(reformatted, "b.yaml").content_digest, base.content_digest);
   // collision_radius_m moved above capture_radius_m (the original line removed).

@@ -5,6 +5,7 @@
 //  - UAVP_DCHECK: hot-loop invariant; compiled (so it keeps building) but only evaluated in debug builds.
 #pragma once
 
+#include <cstdint>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -42,6 +43,21 @@ inline std::string OneLine(const std::string& s) {
   for (size_t i = 0; i < s.size();) {
     const unsigned char c = static_cast<unsigned char>(s[i]);
     const size_t n = Utf8SequenceAt(s, i);
+    // Characters that end a line or reorder a terminal's text are escaped too: NEL (U+0085), the line and
+    // paragraph separators (U+2028/9) and the bidi controls (U+202A-E, U+2066-9), as \u{XXXX}.
+    uint32_t cp = 0;
+    if (n == 2) cp = (c & 0x1Fu) << 6 | (static_cast<unsigned char>(s[i + 1]) & 0x3Fu);
+    if (n == 3)
+      cp = (c & 0x0Fu) << 12 | (static_cast<unsigned char>(s[i + 1]) & 0x3Fu) << 6 |
+           (static_cast<unsigned char>(s[i + 2]) & 0x3Fu);
+    if (cp == 0x85 || cp == 0x2028 || cp == 0x2029 || (cp >= 0x202A && cp <= 0x202E) || (cp >= 0x2066 && cp <= 0x2069)) {
+      static const char kHexU[] = "0123456789ABCDEF";
+      out += "\\u{";
+      for (int sh = 12; sh >= 0; sh -= 4) out += kHexU[(cp >> sh) & 0xF];
+      out += "}";
+      i += n;
+      continue;
+    }
     if (n > 1 || (n == 1 && c >= 0x20 && c != 0x7F)) {
       out.append(s, i, n);
       i += n;

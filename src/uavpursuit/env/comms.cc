@@ -3,6 +3,7 @@
 #include "uavpursuit/env/comms.h"
 
 #include <cmath>
+#include <optional>
 #include <sstream>
 
 #include "uavpursuit/common/error.h"
@@ -78,8 +79,9 @@ CommsConfig ReadCommsConfig(const config::MapReader& m, const CommsConfig& base)
 }
 
 CommsConfig ParseCommsOverride(const std::string& text, const CommsConfig& base, const std::string& label) {
-  std::string t = text;
-  if (t.compare(0, 3, "\xEF\xBB\xBF") == 0) t.erase(0, 3);  // a UTF-8 byte-order mark (an editor's)
+  std::string doc = text;
+  if (doc.compare(0, 3, "\xEF\xBB\xBF") == 0) doc.erase(0, 3);  // a UTF-8 byte-order mark (an editor's)
+  std::string t = doc;
   // Leading blank and comment lines (a channel.yaml annotated by hand) are not the map.
   for (;;) {
     while (!t.empty() && std::isspace(static_cast<unsigned char>(t.front()))) t.erase(t.begin());
@@ -90,28 +92,26 @@ CommsConfig ParseCommsOverride(const std::string& text, const CommsConfig& base,
   while (!t.empty() && std::isspace(static_cast<unsigned char>(t.back()))) t.pop_back();
   if (t == "perfect") return CommsConfig{};
   if (t.empty()) throw InputError(label + ": comms: empty (give 'perfect' or a map such as 'loss: 0.2')");
-  // A flow map with or without its braces ("loss: 0.2, latency_s: [0, 0.5]"), or a block map over lines.
-  std::string doc;
-  if (t.front() == '{') {
-    doc = "comms: " + t;
-  } else if (t.find('\n') == std::string::npos) {
-    doc = "comms: {" + t + "}";
-  } else {
-    doc = "comms:\n";
-    std::istringstream lines(t);
-    for (std::string line; std::getline(lines, line);) doc += "  " + line + "\n";
+  // The text itself as a YAML map (a flow map in braces, or a block map over lines, comments allowed), else a
+  // flow map without its braces ("loss: 0.2, latency_s: [0, 0.5]", not a YAML document by itself).
+  std::optional<config::MapReader> root;
+  try {
+    root.emplace(config::ParseYaml(doc, label).node(), label, "comms");  // as written: its line numbers
+  } catch (const InputError&) {
+    root.emplace(config::ParseYaml("{" + t + "}", label).node(), label, "comms");
   }
-  const config::MapReader root = config::ParseYaml(doc, label);
-  const CommsConfig c = ReadCommsConfig(root.Map("comms"), base);
-  root.CheckNoUnknownKeys();
+  const CommsConfig c = ReadCommsConfig(*root, base);
+  root->CheckNoUnknownKeys();
   return c;
 }
 
-std::string CommsToYaml(const CommsConfig& c) {
+std::string CommsToYaml(const CommsConfig& c, bool exact) {
   if (!c.enabled) return "perfect";
   // Exact: channel.yaml and a checkpoint's channel are read back and compared (6 digits let a channel with
   // max_age_s 0.2499996 resume as 0.25).
-  auto num = [](double v) { return std::isfinite(v) ? config::FmtExact(v) : std::string(".inf"); };
+  auto num = [exact](double v) {
+    return std::isfinite(v) ? (exact ? config::FmtExact(v) : config::Fmt(v)) : std::string(".inf");
+  };
   std::ostringstream o;
   o << "{";
   if (c.bursty) {

@@ -69,7 +69,8 @@ CommsConfig ReadCommsConfig(const config::MapReader& m, const CommsConfig& base 
 CommsConfig ParseCommsOverride(const std::string& text, const CommsConfig& base, const std::string& label);
 
 /// YAML flow-map text of a config ("perfect" when disabled): round-trips through ParseCommsOverride.
-std::string CommsToYaml(const CommsConfig& c);
+/// `exact` false: numbers at 6 significant digits, as written before (to recognise such records).
+std::string CommsToYaml(const CommsConfig& c, bool exact = true);
 
 /// One message as a receiver holds it.
 struct HeldMessage {

@@ -2,10 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/common/integrity.h"
-#include "uavpursuit/common/json_file.h"
 #include "uavpursuit/common/names.h"
 #include "uavpursuit/config/yaml_reader.h"
 #include "uavpursuit/env/learned_evader.h"
@@ -308,12 +308,8 @@ Scenario Read(const MapReader& root) {
   root.CheckNoUnknownKeys();
   // What the file says, not how: comments, spacing and key order do not count; a learned evader's weights do.
   std::string content = config::CanonicalYaml(root.node());
-  if (s.evader_model == EvaderModelKind::kLearned) {  // its values, not its spacing (a JSON file, checked on load)
-    nlohmann::json w = ReadJsonFile(s.evader_weights_path);
-    if (w.is_object()) w.erase("checksum");
-    content += "\nevader_weights " + DumpJson(w);
-  }
-  s.content_digest = Sha256Hex(content);
+  if (s.evader_model == EvaderModelKind::kLearned) content += "\nevader_weights " + EvaderNetDigest(*s.evader_net);
+  s.content_digest = kContentDigestVersion + Sha256Hex(content);
   return s;
 }
 
@@ -354,6 +350,17 @@ const char* ToString(VerticalRule r) {
     case VerticalRule::kDive: return "dive";
   }
   return "?";
+}
+
+bool SameContent(const std::string& recorded, const std::string& now) {
+  const size_t n = std::strlen(kContentDigestVersion);
+  return recorded == now || recorded.compare(0, n, kContentDigestVersion) != 0;
+}
+
+std::string EvaderNetDigest(const EvaderNet& net) {
+  std::string text = "hidden " + std::to_string(net.hidden);
+  for (const double w : net.w) text += " " + config::FmtExact(w);
+  return Sha256Hex(text);
 }
 
 std::string ContentFiles(const Scenario& sc) {

@@ -130,6 +130,15 @@ struct Scenario {
   int max_decisions() const { return static_cast<int>(time_limit_s / decision_interval_s + 0.5); }
 };
 
+/// content_digest's form: "c1-<SHA-256 hex>". A digest recorded in another form (an earlier or later
+/// definition) says nothing about this one: SameContent takes it, like no record, as not checkable.
+inline constexpr char kContentDigestVersion[] = "c1-";
+/// Whether a recorded digest allows `now`: equal, or not of this version (empty, older) — only a digest of
+/// this version that differs is an edit.
+bool SameContent(const std::string& recorded, const std::string& now);
+/// The digest of a learned evader's net (its hidden size and weights; not the file's provenance fields).
+std::string EvaderNetDigest(const EvaderNet& net);
+
 /// The files content_digest covers, for messages: "<source_path>", or "<source_path> (or its evader weights
 /// <file>)" for a learned evader.
 std::string ContentFiles(const Scenario& sc);

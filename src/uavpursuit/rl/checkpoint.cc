@@ -1,5 +1,7 @@
 #include "uavpursuit/rl/checkpoint.h"
 
+#include "uavpursuit/env/scenario.h"
+
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -211,11 +213,11 @@ double CheckMeta(const std::string& json, const CheckpointMeta& expect, const st
   const auto recorded = [&](const char* key) {
     return meta.contains(key) && meta[key].is_string() ? meta[key].get<std::string>() : std::string();
   };
-  if (const std::string d = recorded("scenario_digest"); !d.empty() && d != expect.scenario_digest)
+  if (!env::SameContent(recorded("scenario_digest"), expect.scenario_digest))
     throw InputError(path + ": the run was trained on scenario " + expect.scenario + " as it was then; " +
                      expect.scenario_file + " has been edited since (its content differs; comments and spacing do "
                      "not count); resume with the file as it was, or start a new run in another --out");
-  if (const std::string d = recorded("validation_digest"); !d.empty() && d != expect.validation_digest)
+  if (!env::SameContent(recorded("validation_digest"), expect.validation_digest))
     throw InputError(path + ": the run was validated on another version of " + expect.validation_file +
                      " (validation.scenario, edited since); resume with the file as it was, or start a new run");
   if (meta.contains("channel") && recorded("channel") != expect.channel)

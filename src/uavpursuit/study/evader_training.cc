@@ -179,7 +179,9 @@ EvaderTrainingResult TrainEvader(const env::Scenario& sc, const EvaderTrainingOp
       if (j.at("options").get<std::string>() != fingerprint)
         throw InputError(state_path + ": options: trained with " + j.at("options").get<std::string>() +
                          ", asked for " + fingerprint);
-      if (j.contains("scenario_digest") && j["scenario_digest"] != sc.content_digest)
+      if (j.contains("scenario_digest") &&
+          !env::SameContent(j["scenario_digest"].is_string() ? j["scenario_digest"].get<std::string>() : "?",
+                            sc.content_digest))
         throw InputError(state_path + ": the evader was trained on scenario " + sc.name + " as it was then; " +
                          env::ContentFiles(sc) + " has been edited since (its content differs); resume with the file "
                          "as it was, or start a new training in another --out");

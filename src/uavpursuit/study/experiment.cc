@@ -544,7 +544,7 @@ env::Scenario ExperimentConfig::LoadTransferOf(const ScenarioEntry& s, const Tra
   return sc;
 }
 
-std::string ExperimentConfig::Resolved() const {
+std::string ExperimentConfig::Resolved(bool six_digit_channels) const {
   std::ostringstream os;
   os << "# resolved experiment configuration (a rerun into this directory must match it)\n";
   os << "eval: {episodes: " << eval_episodes << ", seed: " << eval_seed << "}\nseeds: [";
@@ -555,8 +555,8 @@ std::string ExperimentConfig::Resolved() const {
     // Only when --comms or the entry's comms: changes the file's channel, so directories written before them (and
     // `--comms perfect` on a scenario without comms:) still match.
     if (!comms.empty() || !s.comms.empty()) {
-      const std::string eff = env::CommsToYaml(LoadScenarioOf(s).comms);
-      if (eff != env::CommsToYaml(env::LoadScenario(s.file).comms)) os << ", comms: " << eff;
+      const std::string eff = env::CommsToYaml(LoadScenarioOf(s).comms, !six_digit_channels);
+      if (eff != env::CommsToYaml(env::LoadScenario(s.file).comms, !six_digit_channels)) os << ", comms: " << eff;
     }
     if (!s.transfer.empty()) {  // only when there are any, so directories written before transfer: match
       os << ", transfer: [";
@@ -785,8 +785,8 @@ std::string EvalKey(const ExperimentConfig& cfg, const WorkItem& item) {
 constexpr char kRefusedOn[] = "made_on ";
 
 // What a training run is made on: its scenario's content digest and, with a validation.scenario, that file's.
-nlohmann::json RunMadeOn(const ExperimentConfig& cfg, const WorkItem& item) {
-  nlohmann::json j{{"scenario_digest", cfg.LoadScenarioOf(cfg.scenarios[item.scenario]).content_digest}};
+nlohmann::json RunMadeOn(const ExperimentConfig& cfg, const WorkItem& item, const env::Scenario& sc) {
+  nlohmann::json j{{"scenario_digest", sc.content_digest}};
   const std::string& val = cfg.methods[item.method].config.validation.scenario;
   if (!val.empty()) j["validation_digest"] = env::LoadScenario(val).content_digest;
   return j;
@@ -819,14 +819,15 @@ void CheckFinishedWorkScenarios(const ExperimentConfig& cfg, const std::string& 
       const std::string record = finished ? run + "/done.json" : run + "/made_on.json";
       if (!PathExists(record)) continue;
       bool verified = false;
-      const nlohmann::json j = ReadJsonFile(record, false, &verified), now = RunMadeOn(cfg, w);
+      const nlohmann::json j = ReadJsonFile(record, false, &verified),
+                           now = RunMadeOn(cfg, w, cfg.LoadScenarioOf(s));
       if (!finished && (!verified || !j.is_object()))  // written with its checksum since it exists
         throw InputError(record + ": corrupted (no checksum, or not a record of what the run is made on); delete "
                          "the run's directory to train it again");
       const std::string d = recorded(j, "scenario_digest"), v = recorded(j, "validation_digest");
-      if (!d.empty() && d != now["scenario_digest"].get<std::string>())
+      if (!env::SameContent(d, now["scenario_digest"].get<std::string>()))
         refuse(record, env::ContentFiles(cfg.LoadScenarioOf(s)));
-      if (!v.empty() && (!now.contains("validation_digest") || v != now["validation_digest"].get<std::string>()))
+      if (!env::SameContent(v, now.value("validation_digest", std::string())))
         refuse(record, m.config.validation.scenario + " (validation.scenario)");
       continue;
     }
@@ -842,22 +843,27 @@ void CheckFinishedWorkScenarios(const ExperimentConfig& cfg, const std::string& 
       const env::Scenario sc = w.transfer < 0 ? cfg.LoadScenarioOf(s) : cfg.LoadTransferOf(s, s.transfer[w.transfer]);
       const std::string policy = m.learned ? TrainRunDir(cfg, dir, w) + "/policy.pt" : m.policy_file;
       const std::string now_sha = PathExists(policy) ? Sha256OfFile(policy) : std::string("-");
-      if (digest != sc.content_digest || policy_sha != now_sha) stale.push_back(refused);
+      if (!env::SameContent(digest, sc.content_digest) || policy_sha != now_sha) stale.push_back(refused);
       continue;
     }
     if (!PathExists(csv) || !PathExists(record)) continue;
     const eval::EpisodesProvenance p = eval::ReadEpisodesProvenance(record);
     if (!p.scenario_digest.empty()) {
       const env::Scenario sc = w.transfer < 0 ? cfg.LoadScenarioOf(s) : cfg.LoadTransferOf(s, s.transfer[w.transfer]);
-      if (p.scenario_digest != sc.content_digest) refuse(record, env::ContentFiles(sc));
+      if (!env::SameContent(p.scenario_digest, sc.content_digest)) refuse(record, env::ContentFiles(sc));
     }
-    if (!p.policy_sha256.empty() && !m.policy_file.empty()) {
-      auto it = sha.find(m.policy_file);
-      if (it == sha.end()) it = sha.emplace(m.policy_file, PathExists(m.policy_file) ? Sha256OfFile(m.policy_file) : "").first;
-      if (p.policy_sha256 != it->second) refuse(record, m.policy_file + " (method " + m.name + "'s policy)");
+    // The policy evaluated: a policy-file method's file, a learned method's run's policy.pt.
+    const std::string policy = m.learned ? TrainRunDir(cfg, dir, w) + "/policy.pt" : m.policy_file;
+    if (!p.policy_sha256.empty() && !policy.empty()) {
+      auto it = sha.find(policy);
+      if (it == sha.end()) it = sha.emplace(policy, PathExists(policy) ? Sha256OfFile(policy) : "").first;
+      if (p.policy_sha256 != it->second) refuse(record, policy + " (method " + m.name + "'s policy)");
     }
   }
-  for (const std::string& r : stale) fs::remove(r);  // a refusal made on other files: tried again
+  for (const std::string& r : stale) {  // a refusal made on other files: tried again
+    std::error_code ec;
+    if (!fs::remove(r, ec) && ec) throw InputError(r + ": cannot remove (" + ec.message() + ")");
+  }
 }
 
 // Every file the study names, read before anything is written: a corrupted policy file or a broken validation
@@ -876,14 +882,17 @@ void PrepareStudyDir(const ExperimentConfig& cfg, const ExperimentOptions& opt) 
   // Refuse a directory that holds runs of another configuration; never overwrite what is there.
   const std::string resolved_path = dir + "/experiment.resolved.yaml";
   const std::string resolved = cfg.Resolved();
-  if (PathExists(resolved_path)) {
-    if (!SameResolvedExperiment(ReadFile(resolved_path), resolved_path, resolved))
+  const bool fresh = !PathExists(resolved_path);
+  if (!fresh) {
+    // (A directory written before channels were recorded exactly holds them at 6 significant digits.)
+    const std::string stored = ReadFile(resolved_path);
+    if (!SameResolvedExperiment(stored, resolved_path, resolved) &&
+        !SameResolvedExperiment(stored, resolved_path, cfg.Resolved(/*six_digit_channels=*/true)))
       throw InputError(dir + ": holds runs of a different experiment configuration (" + resolved_path +
                        " differs from " + cfg.source_path + "); use another --out");
-  } else {
-    WriteFileAtomic(resolved_path, resolved);
   }
-  CheckFinishedWorkScenarios(cfg, dir);  // before anything else is written
+  CheckFinishedWorkScenarios(cfg, dir);  // before anything is written
+  if (fresh) WriteFileAtomic(resolved_path, resolved);
   StudyIndex index;
   index.title = cfg.title;
   index.reference = cfg.reference;
@@ -938,7 +947,7 @@ TrainItemResult RunTrainItem(const ExperimentConfig& cfg, const ExperimentOption
   to.out_dir = run_dir;
   to.resume = PathExists(run_dir + "/checkpoint.pt");
   // What a fresh run is made on, for a re-run to check before it continues or reports it (done.json repeats it).
-  const nlohmann::json made_on = RunMadeOn(cfg, item);
+  const nlohmann::json made_on = RunMadeOn(cfg, item, sc);
   if (!to.resume) WriteChecksummedJsonFile(run_dir + "/made_on.json", made_on);
   // Which binaries trained this run (a run resumed by another revision lists both; done.json keeps them).
   const std::string rev_path = run_dir + "/revisions.txt";
@@ -1010,7 +1019,8 @@ void RunEvalItem(const ExperimentConfig& cfg, const ExperimentOptions& opt, cons
   eval::WriteTrajectoryCsv(EvalPath(dir, key, m.name, item.seed, ".trajectory.csv"), sc, run.trajectory);
   // Its checksum first (a crash between the two leaves no episodes file: evaluated again), then the file,
   // last: its presence marks the evaluation done. The report verifies one against the other.
-  eval::WriteEpisodesCsvWithChecksum(episodes_csv, run.episodes, {sc.name, sc.source_path, sc.content_digest, m.policy_file});
+  eval::WriteEpisodesCsvWithChecksum(episodes_csv, run.episodes,
+                                     {sc.name, sc.source_path, sc.content_digest, m.learned ? run_dir + "/policy.pt" : m.policy_file});
 }
 
 StudyProgressTracker::StudyProgressTracker(const ExperimentConfig& cfg, const std::vector<WorkItem>& items,

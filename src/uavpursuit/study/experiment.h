@@ -72,7 +72,7 @@ struct ExperimentConfig {
   env::Scenario LoadTransferOf(const ScenarioEntry& s, const TransferTarget& t) const;
 
   /// The resolved configuration as text; two runs of one directory must agree on it (SameResolvedExperiment).
-  std::string Resolved() const;
+  std::string Resolved(bool six_digit_channels = false) const;  ///< true: channels as written before they were exact
 };
 
 /// Whether two resolved texts (ExperimentConfig::Resolved, e.g. one read back from a directory) describe the same

@@ -266,12 +266,16 @@ RobustnessResult RunRobustness(const RobustnessConfig& cfg, const RobustnessOpti
     size_t scenario, method;
     std::string spec, path;
     nlohmann::json inputs;
+    nlohmann::json legacy_inputs;  ///< the same inputs as a cell from before the content digest recorded them
     int twin = -1;  ///< an earlier cell of this run with the same inputs (evaluated once)
   };
   std::vector<Pending> all;
   // The scenario's content digest (its values, and a learned evader's weights; a comment edit is the same).
-  std::vector<std::string> scenario_digest;
-  for (const auto& s : cfg.scenarios) scenario_digest.push_back(env::LoadScenario(s.file).content_digest);
+  std::vector<std::string> scenario_digest, scenario_fnv1a;  // the latter: how cells before the digest keyed it
+  for (const auto& s : cfg.scenarios) {
+    scenario_digest.push_back(env::LoadScenario(s.file).content_digest);
+    scenario_fnv1a.push_back(FileHash(s.file));
+  }
   std::map<std::string, int> first_with_inputs;
   for (size_t si = 0; si < cfg.scenarios.size(); ++si)
     for (size_t mi = 0; mi < cfg.methods.size(); ++mi) {
@@ -296,6 +300,9 @@ RobustnessResult RunRobustness(const RobustnessConfig& cfg, const RobustnessOpti
                     {"policy", m.rule ? m.policy : Substitute(m.policy, q.cell.scenario)},
                     {"policy_fnv1a", policy_hash}, {"comms", q.cell.comms_yaml},
                     {"episodes", episodes},         {"seed", seed}};
+        q.legacy_inputs = q.inputs;
+        q.legacy_inputs.erase("scenario_digest");
+        q.legacy_inputs["scenario_fnv1a"] = scenario_fnv1a[si];
         const std::string key = DumpJson(q.inputs);
         if (auto it = first_with_inputs.find(key); it != first_with_inputs.end()) {
           q.twin = it->second;
@@ -316,7 +323,7 @@ RobustnessResult RunRobustness(const RobustnessConfig& cfg, const RobustnessOpti
       bool verified = false;
       const nlohmann::json j = ReadJsonFile(q.path, /*warn_if_unchecked=*/false, &verified);
       if (!verified) continue;
-      if (j.at("inputs") != q.inputs) continue;
+      if (j.at("inputs") != q.inputs && j.at("inputs") != q.legacy_inputs) continue;
       ReadResult(j.at("result"), &q.cell);
       q.cell.wall_s = j.value("wall_s", 0.0);
       q.cell.reused = true;
