@@ -131,6 +131,12 @@ bool ParseDouble(const YAML::Node& n, double* out) {
   *out = v;
   return true;
 }
+// The boolean spellings the readers take (and CanonicalYaml writes as one).
+bool ParseBool(const std::string& s, bool* out) {
+  if (s == "true" || s == "True" || s == "yes") return *out = true, true;
+  if (s == "false" || s == "False" || s == "no") return *out = false, true;
+  return false;
+}
 }  // namespace
 
 double MapReader::Double(const std::string& key) const {
@@ -158,9 +164,9 @@ int MapReader::Int(const std::string& key, int def) const {
 bool MapReader::Bool(const std::string& key) const {
   const YAML::Node n = Get(key);
   const std::string s = Scalar(n);
-  if (s == "true" || s == "True" || s == "yes") return true;
-  if (s == "false" || s == "False" || s == "no") return false;
-  Fail(key, s, "must be true or false");
+  bool v = false;
+  if (!ParseBool(s, &v)) Fail(key, s, "must be true or false");
+  return v;
 }
 bool MapReader::Bool(const std::string& key, bool def) const {
   read_.insert(key);
@@ -361,8 +367,8 @@ void AppendCanonical(const YAML::Node& n, std::string* out, bool text = false) {
       *out += 's' + std::to_string(t.size()) + ':' + t;
     } else if (ParseDouble(n, &v)) {
       *out += 'n' + FmtExact(v);
-    } else if (t == "true" || t == "True" || t == "yes" || t == "false" || t == "False" || t == "no") {
-      *out += (t == "true" || t == "True" || t == "yes") ? "b1" : "b0";
+    } else if (bool b = false; ParseBool(t, &b)) {
+      *out += b ? "b1" : "b0";
     } else {
       *out += 's' + std::to_string(t.size()) + ':' + t;
     }
