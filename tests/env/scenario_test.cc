@@ -187,9 +187,8 @@ TEST(ScenarioConformanceTest, EveryScenarioHeuristicActions) {
 
 std::string FanText() { return ReadFile(ScenarioDir() + "/3v1_fan.yaml"); }
 
-// 3v1_fan.yaml with the first line starting (after indentation) with `line_prefix` replaced by `replacement`.
-std::string Replace(const std::string& line_prefix, const std::string& replacement) {
-  std::string text = FanText();
+// `text` with the first line starting (after indentation) with `line_prefix` replaced by `replacement`.
+std::string ReplaceIn(std::string text, const std::string& line_prefix, const std::string& replacement) {
   size_t pos = 0;
   while (pos < text.size()) {
     const size_t end = text.find('\n', pos);
@@ -204,6 +203,11 @@ std::string Replace(const std::string& line_prefix, const std::string& replaceme
   }
   ADD_FAILURE() << "no line starts with '" << line_prefix << "'";
   return text;
+}
+
+// 3v1_fan.yaml with that line replaced.
+std::string Replace(const std::string& line_prefix, const std::string& replacement) {
+  return ReplaceIn(FanText(), line_prefix, replacement);
 }
 
 // Parses `text` as "bad.yaml" and expects an InputError whose message contains every one of `parts`.
@@ -359,7 +363,38 @@ TEST(ScenarioBadInputTest, StartsOutsideTheArena) {
   // The randomized distance scale counts: 2200 x 2.5 + 400 = 5900 fits, x 3 does not.
   EXPECT_NO_THROW(ParseScenario(FanText() + "randomize: {pursuer_distance_scale: [1, 2.5]}\n", "ok.yaml"));
   ExpectRejected(FanText() + "randomize: {pursuer_distance_scale: [1, 3]}\n",
-                 {"initial.pursuers.distance_m", "x randomize.pursuer_distance_scale max", "up to 7000 m"});
+                 {"initial.pursuers.distance_m", "x randomize.pursuer_distance_scale", "up to 7000 m"});
+}
+
+// The bound is the formation's: evaders 3500 m east heading west (170-190 deg) with the fan ahead of them
+// puts the pursuers at bearings 130-230 deg, inside the arena, although 3500 + 300 + 2200 + 100 = 6100 m
+// exceeds it along +x; with the fan behind them too, it does not fit. What the check accepts, the draws keep.
+TEST(ScenarioBadInputTest, ArenaBoundFollowsTheHeadingsAndTheFan) {
+  std::string west = ReplaceIn(Replace("center_m:", "    center_m: [3500, 0, 1500]"), "heading_deg:",
+                               "    heading_deg: [170, 190]");
+  const std::string ahead = ReplaceIn(west, "fan_placements:", "    fan_placements: [ahead]");
+  const Scenario sc = ParseScenario(ahead, "west.yaml");
+  ExpectRejected(west, {"initial.pursuers.distance_m", "up to 6100 m", "inside the arena"});
+  // Two evaders 3000 m apart around a centre 4300 m east, flying west (170-190 deg): side by side along y,
+  // along x by at most 1500 x sin(10 deg) each side -- inside; flying north (85-95 deg) the outer one
+  // reaches 4300 + 300 + 1500 m along x.
+  std::string two = ReplaceIn(Replace("center_m:", "    center_m: [4300, 0, 1500]"), "spacing_m:",
+                              "    spacing_m: 3000");
+  two.replace(two.find("evaders: 1}"), 11, "evaders: 2}");
+  two = ReplaceIn(two, "distance_m:", "    distance_m: [1200, 1300]");
+  two = ReplaceIn(two, "fan_placements:", "    fan_placements: [ahead]");
+  EXPECT_NO_THROW(ParseScenario(ReplaceIn(two, "heading_deg:", "    heading_deg: [170, 190]"), "ew.yaml"));
+  ExpectRejected(ReplaceIn(two, "heading_deg:", "    heading_deg: [85, 95]"),
+                 {"initial.evaders.spacing_m", "up to 6100 m"});
+  const RewardConfig reward;
+  PursuitEnv env(&sc, &reward);
+  for (uint64_t seed = 1; seed <= 3000; ++seed) {
+    env.Reset(seed);
+    for (const sim::UavState& u : env.state().uav) {
+      ASSERT_LT(std::fabs(u.x_m), sc.arena_half_width_m) << "seed " << seed;
+      ASSERT_LT(std::fabs(u.y_m), sc.arena_half_width_m) << "seed " << seed;
+    }
+  }
 }
 
 // A digest of another version (or none) is not checkable; only one of this version that differs is an edit.

@@ -124,31 +124,76 @@ Randomization ReadRandomization(const MapReader& m, const Scenario& s) {
   return r;
 }
 
+// The largest and smallest cos(t) for t in [a, b] (radians); sin(t) = cos(t - pi/2).
+struct CosBounds {
+  double lo = 1, hi = -1;
+  void Add(double a, double b) {
+    constexpr double kTwoPi = 2 * 3.14159265358979323846;
+    if (b - a >= kTwoPi) {
+      lo = -1, hi = 1;
+      return;
+    }
+    hi = std::max({hi, std::cos(a), std::cos(b)});
+    lo = std::min({lo, std::cos(a), std::cos(b)});
+    if (std::ceil(a / kTwoPi) * kTwoPi <= b) hi = 1;                // a multiple of 2 pi inside: cos = 1
+    if (std::ceil(a / kTwoPi - 0.5) * kTwoPi + 0.5 * kTwoPi <= b) lo = -1;  // an odd multiple of pi: -1
+  }
+  double MaxAbs() const { return std::max(std::fabs(lo), std::fabs(hi)); }
+};
+
 // Every start the initial geometry can draw lies inside the arena: a pursuer placed 200 km outside a 6 km
-// arena started an episode of nothing (and its observations far outside their scale).
+// arena started an episode of nothing (and its observations far outside their scale). Exact for the
+// continuous draws (the headings a range allows, every bearing of the fan's arc; PlaceInitial), so a narrow
+// heading range near a wall is not refused for starts it cannot draw.
 void CheckStartsInsideArena(const MapReader& init, const Scenario& s) {
   const InitialGeometry& g = s.init;
   const double A = s.arena_half_width_m;
+  constexpr double kHalfPi = 0.5 * 3.14159265358979323846;
+  const double h_lo = g.evader_heading_deg.first * kDeg, h_hi = g.evader_heading_deg.second * kDeg;
+  // Axis 0 (x) goes with cos of a bearing, axis 1 (y) with sin; the evaders' lateral offset is along the
+  // heading's normal (-sin, cos).
+  CosBounds heading[2];
+  heading[0].Add(h_lo, h_hi);
+  heading[1].Add(h_lo - kHalfPi, h_hi - kHalfPi);
   const double lateral = 0.5 * (s.num_evaders - 1) * g.evader_spacing_m;  // the evaders' centroid is the centre's
   const MapReader ev = init.Map("evaders");
   for (int k = 0; k < 2; ++k) {
-    const double reach = std::fabs(g.evader_center_m[k]) + g.evader_jitter_m[k] + lateral;
+    const double reach = std::fabs(g.evader_center_m[k]) + g.evader_jitter_m[k] + lateral * heading[1 - k].MaxAbs();
     if (!(reach < A))
       ev.Fail("spacing_m", g.evader_spacing_m,
-              "the evaders' starts (center_m +- jitter_m +- (evaders - 1)/2 x spacing_m, up to " + Fmt(reach) +
-                  " m from the middle) must lie inside the arena (|x|, |y| < arena.half_width_m = " + Fmt(A) + ")");
+              "the evaders' starts (center_m +- jitter_m +- (evaders - 1)/2 x spacing_m across their heading, up to " +
+                  Fmt(reach) + " m from the middle) must lie inside the arena (|x|, |y| < arena.half_width_m = " +
+                  Fmt(A) + ")");
+  }
+  // The pursuers' bearings from the evaders' centroid: the fan's arc around each placement's side, or any.
+  CosBounds bearing[2];
+  if (g.formation == Formation::kFan) {
+    const double half = 0.5 * g.fan_spread_deg * kDeg;
+    for (const std::string& place : g.fan_placements) {
+      const double off = place == "behind" ? 2 * kHalfPi : 0.0;
+      bearing[0].Add(h_lo + off - half, h_hi + off + half);
+      bearing[1].Add(h_lo + off - half - kHalfPi, h_hi + off + half - kHalfPi);
+    }
+  } else {
+    bearing[0].Add(0, 8 * kHalfPi);  // any bearing (a polygon turned at random)
+    bearing[1].Add(0, 8 * kHalfPi);
   }
   const MapReader pu = init.Map("pursuers");
+  const double d_min = g.distance_m.first * s.randomize.pursuer_distance_scale.first;
+  const double d_max = g.distance_m.second * s.randomize.pursuer_distance_scale.second;
   const double scale = s.randomize.pursuer_distance_scale.second;
   for (int k = 0; k < 2; ++k) {
-    const double reach = std::fabs(g.evader_center_m[k]) + g.evader_jitter_m[k] + g.distance_m.second * scale +
-                         g.position_jitter_m;
-    if (!(reach < A))
+    const CosBounds& b = bearing[k];
+    const double slack = g.evader_jitter_m[k] + g.position_jitter_m;
+    const double hi = g.evader_center_m[k] + slack + (b.hi > 0 ? d_max : d_min) * b.hi;
+    const double lo = g.evader_center_m[k] - slack + (b.lo < 0 ? d_max : d_min) * b.lo;
+    const double reach = std::max(std::fabs(hi), std::fabs(lo));
+    if (!(hi < A && lo > -A))
       pu.Fail("distance_m", g.distance_m.second,
-              "the farthest pursuer start (the evaders' center_m +- jitter_m, then distance_m max" +
-                  std::string(scale != 1 ? " x randomize.pursuer_distance_scale max" : "") +
-                  " + position_jitter_m: up to " + Fmt(reach) + " m from the middle) must lie inside the arena (|x|, |y| < "
-                  "arena.half_width_m = " + Fmt(A) + ")");
+              "the farthest pursuer start (the evaders' center_m +- jitter_m, then distance_m" +
+                  std::string(scale != 1 ? " x randomize.pursuer_distance_scale" : "") +
+                  " along the formation's bearings + position_jitter_m: up to " + Fmt(reach) +
+                  " m from the middle) must lie inside the arena (|x|, |y| < arena.half_width_m = " + Fmt(A) + ")");
   }
   const double lo = g.evader_center_m[2] - g.evader_jitter_m[2] + g.altitude_offset_m.first;
   const double hi = g.evader_center_m[2] + g.evader_jitter_m[2] + g.altitude_offset_m.second;
