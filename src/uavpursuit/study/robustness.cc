@@ -271,9 +271,12 @@ RobustnessResult RunRobustness(const RobustnessConfig& cfg, const RobustnessOpti
   };
   std::vector<Pending> all;
   // The scenario's content digest (its values, and a learned evader's weights; a comment edit is the same).
+  // Each file read once here: the cells are keyed by, and evaluated on, the same content.
+  std::vector<env::Scenario> scenarios;
   std::vector<std::string> scenario_digest, scenario_fnv1a;  // the latter: how cells before the digest keyed it
   for (const auto& s : cfg.scenarios) {
-    scenario_digest.push_back(env::LoadScenario(s.file).content_digest);
+    scenarios.push_back(env::LoadScenario(s.file));
+    scenario_digest.push_back(scenarios.back().content_digest);
     scenario_fnv1a.push_back(FileHash(s.file));
   }
   std::map<std::string, int> first_with_inputs;
@@ -350,8 +353,6 @@ RobustnessResult RunRobustness(const RobustnessConfig& cfg, const RobustnessOpti
     return t;
   };
   const env::RewardConfig reward;
-  std::vector<env::Scenario> scenarios;
-  for (const auto& s : cfg.scenarios) scenarios.push_back(env::LoadScenario(s.file));
   for (size_t i = 0; i < all.size(); ++i) {
     Pending& q = all[i];
     if (!have[i]) {
