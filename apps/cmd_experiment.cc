@@ -8,6 +8,7 @@
 #include "apps/commands.h"
 #include "uavpursuit/common/data_path.h"
 #include "uavpursuit/common/error.h"
+#include "uavpursuit/common/interrupt.h"
 #include "uavpursuit/common/parallel.h"
 #include "uavpursuit/study/study_report.h"
 #ifdef UAVP_HAVE_TORCH
@@ -79,7 +80,15 @@ std::string RunExperimentHere(const std::string& config, const std::string& out,
     opt.eval_threads = RankThreads(rank_threads);
     report = study::RunExperimentMpi(cfg, opt, show);
   } else {
+    InstallStopOnSignal();  // Ctrl-C: the runs checkpoint at their next episode boundary, then the process exits
+    opt.stop_requested = &StopRequested();
     report = study::RunExperiment(cfg, opt, show);
+    if (StopRequested()) {
+      Progress("", true);
+      std::fprintf(stderr, "interrupted: every running training wrote a checkpoint; the same command continues "
+                   "the study in %s\n", out.c_str());
+      std::exit(128 + StopSignal());
+    }
   }
   if (mpi.rank == 0) Progress("", true);
   return report;

@@ -13,6 +13,7 @@
 #include "apps/commands.h"
 #include "uavpursuit/common/atomic_file.h"
 #include "uavpursuit/common/error.h"
+#include "uavpursuit/common/interrupt.h"
 #include "uavpursuit/env/scenario.h"
 #include "uavpursuit/common/parallel.h"
 #include "uavpursuit/policy/registry.h"
@@ -83,6 +84,10 @@ void RunTrain(const TrainFlags& f) {
       const std::string path = f.out + "/" + kRunFiles[i];
       RefuseOutputOverInput("--out", path, {{"--scenario", f.scenario}, {"--config", f.config}});
       if (i < kRunEvidence && PathExists(path)) {
+        if (!PathExists(f.out + "/checkpoint.pt"))
+          throw InputError("--out " + f.out + ": holds a training run that stopped before its first checkpoint (" +
+                           kRunFiles[i] + ", no checkpoint.pt): it cannot be resumed; to start again, pick another "
+                           "--out or delete it first");
         throw InputError("--out " + f.out + ": holds a training run (" + kRunFiles[i] +
                          "); --resume continues it; to start a new one, pick another --out or delete it first");
       }
@@ -90,6 +95,10 @@ void RunTrain(const TrainFlags& f) {
   }
   // On --resume without --config the run's own resolved config is the config.
   if (f.resume && !std::filesystem::exists(f.out + "/checkpoint.pt")) {
+    if (PathExists(f.out + "/metrics.csv"))
+      throw InputError(f.out + "/checkpoint.pt: --resume given but the run in " + f.out + " stopped before its first "
+                       "checkpoint (metrics.csv, no checkpoint.pt): it cannot be resumed; to start again, pick "
+                       "another --out or delete it first");
     throw InputError(f.out + "/checkpoint.pt: --resume given but there is no checkpoint (run without --resume to start)");
   }
   if (!(f.until_success >= 0 && f.until_success <= 1))  // NaN too
@@ -120,6 +129,8 @@ void RunTrain(const TrainFlags& f) {
   opt.resume = f.resume;
   opt.env_threads = threads;
   opt.stop_after_episodes = f.stop_after;
+  InstallStopOnSignal();  // Ctrl-C / SIGTERM: a checkpoint at the next episode boundary, then exit
+  opt.stop_requested = &StopRequested();
 
   std::printf("train %s on %s (%dv%d): %d episodes, seed %llu, %d envs, %d thread%s -> %s\n", cfg.algo.c_str(),
               sc.name.c_str(), sc.num_pursuers, sc.num_evaders, f.episodes, static_cast<unsigned long long>(f.seed),
@@ -147,6 +158,14 @@ void RunTrain(const TrainFlags& f) {
   std::printf("episodes %d  env steps %lld  updates %lld  wall %.1f s  (%.1f episodes/s)\n", r.episodes_done,
               static_cast<long long>(r.env_steps) * cfg.num_envs, static_cast<long long>(r.updates), r.wall_s,
               r.episodes_per_s);
+  if (f.resume && r.reached_target && r.episodes_at_start == r.episodes_done) {
+    std::printf("nothing trained: the run had already stopped when good (validation.until_success %g) at episode "
+                "%d; to train past its target, start a new run without --until-success\n",
+                cfg.validation.until_success, r.target_episode);
+  } else if (f.resume && r.episodes_at_start >= f.episodes) {
+    std::printf("nothing trained: the run already has %d episodes (>= --episodes %d); a larger --episodes continues "
+                "it\n", r.episodes_at_start, f.episodes);
+  }
   if (f.resume) {
     if (r.wall_total_s >= 0) {
       std::printf("whole run across resumes: wall %.1f s\n", r.wall_total_s);
@@ -192,6 +211,11 @@ void RunTrain(const TrainFlags& f) {
     std::printf("wrote %s/{config.yaml,metrics.csv,wall_time.csv,checkpoint.pt,policy.pt%s}%s\n", f.out.c_str(),
                 learner_log ? ",learner.csv" : "",
                 learner_log ? "  (plot learner --input DIR: the update statistics)" : "");
+  } else if (r.interrupted) {
+    std::printf("interrupted at %d of %d episodes: checkpoint written (%s/checkpoint.pt); the same command with "
+                "--resume continues it exactly\n", r.episodes_done, f.episodes, f.out.c_str());
+    std::fflush(stdout);
+    std::exit(128 + StopSignal());
   } else {
     std::printf("stopped at %d episodes (--stop-after); resume with --resume\n", r.episodes_done);
   }

@@ -10,12 +10,14 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 #include <string_view>
 #include <type_traits>
 #include <unordered_map>
+#include <vector>
 
 #include <caffe2/serialize/inline_container.h>
 #include <caffe2/serialize/read_adapter_interface.h>
@@ -194,6 +196,44 @@ std::string MetaJson(const CheckpointMeta& m, double wall_s_total) {
   return DumpJson(j);
 }
 
+// The keys whose values differ between two resolved training configs (TrainConfigToYaml's text: "key: value"
+// lines, a section's keys indented two spaces under it), as "key: then -> now", at most three.
+std::string ConfigDifference(const std::string& then, const std::string& now) {
+  const auto flat = [](const std::string& text) {
+    std::map<std::string, std::string> out;
+    std::vector<std::pair<size_t, std::string>> parents;  // (indent, key)
+    std::istringstream in(text);
+    for (std::string line; std::getline(in, line);) {
+      const size_t indent = line.find_first_not_of(' ');
+      if (indent == std::string::npos || line[indent] == '#') continue;
+      const size_t colon = line.find(':', indent);
+      if (colon == std::string::npos) continue;
+      while (!parents.empty() && parents.back().first >= indent) parents.pop_back();
+      std::string key;
+      for (const auto& p : parents) key += p.second + ".";
+      key += line.substr(indent, colon - indent);
+      std::string value = colon + 1 < line.size() ? line.substr(colon + 1) : std::string();
+      value.erase(0, value.find_first_not_of(' '));
+      if (value.empty()) parents.emplace_back(indent, line.substr(indent, colon - indent));
+      else out[key] = value;
+    }
+    return out;
+  };
+  const auto a = flat(then), b = flat(now);
+  std::vector<std::string> diffs;
+  for (const auto& [k, v] : a) {
+    const auto it = b.find(k);
+    if (it == b.end()) diffs.push_back(k + ": " + v + " -> (absent)");
+    else if (it->second != v) diffs.push_back(k + ": " + v + " -> " + it->second);
+  }
+  for (const auto& [k, v] : b)
+    if (!a.count(k)) diffs.push_back(k + ": (absent) -> " + v);
+  std::string s;
+  for (size_t i = 0; i < diffs.size() && i < 3; ++i) s += (i ? "; " : "") + diffs[i];
+  if (diffs.size() > 3) s += "; and " + std::to_string(diffs.size() - 3) + " more";
+  return s;
+}
+
 // Throws InputError unless the checkpoint's meta is for the run `expect`; returns its recorded wall time.
 double CheckMeta(const std::string& json, const CheckpointMeta& expect, const std::string& path) {
   const nlohmann::json meta = nlohmann::json::parse(json);
@@ -206,9 +246,14 @@ double CheckMeta(const std::string& json, const CheckpointMeta& expect, const st
   if (meta.at("seed").get<uint64_t>() != expect.seed)
     throw InputError(path + ": checkpoint was made with --seed " + std::to_string(meta.at("seed").get<uint64_t>()) +
                      ", not " + std::to_string(expect.seed));
-  if (CanonicalTrainConfigYaml(meta.at("config").get<std::string>(), path + " (its training config)", expect.algo) !=
-      expect.config_yaml)
-    throw InputError(path + ": the training config differs from the checkpoint's (resume with the run's config.yaml)");
+  const std::string then =
+      CanonicalTrainConfigYaml(meta.at("config").get<std::string>(), path + " (its training config)", expect.algo);
+  if (then != expect.config_yaml) {
+    const std::string what = ConfigDifference(then, expect.config_yaml);
+    throw InputError(path + ": the training config differs from the checkpoint's" +
+                     (what.empty() ? std::string() : " (checkpoint -> now: " + what + ")") +
+                     "; resume with the run's config.yaml and no --set that changes it");
+  }
   // What it trains on (recorded since the twenty-first session; older checkpoints resume unchecked).
   const auto recorded = [&](const char* key) {
     return meta.contains(key) && meta[key].is_string() ? meta[key].get<std::string>() : std::string();

@@ -199,6 +199,7 @@ class Run {
   // Stop when good: set by the validation that reached cfg.validation.until_success (or on resuming a run that
   // had, from target.json).
   bool reached_ = false;
+  bool interrupted_ = false;  // TrainOptions::stop_requested seen: checkpoint at this boundary and stop
   int target_episode_ = -1;
   int64_t target_env_steps_ = -1;
   double target_wall_s_ = -1;
@@ -535,7 +536,8 @@ bool Run::AfterEpisodes(int before, TrainResult::Split* split) {
   // Checkpoint at the step where the episode counter crosses a multiple of checkpoint_every_episodes.
   const int every = cfg_.checkpoint_every_episodes;
   const bool crossed = before / every != st_.episodes_done / every;
-  const bool stop = opt_.stop_after_episodes > 0 && st_.episodes_done >= opt_.stop_after_episodes;
+  if (opt_.stop_requested != nullptr && opt_.stop_requested->load()) interrupted_ = true;
+  const bool stop = interrupted_ || (opt_.stop_after_episodes > 0 && st_.episodes_done >= opt_.stop_after_episodes);
   if (reached_) {  // stop when good: checkpoint here, then record the target (a resume sees both)
     WaitWork();
     ScopedTimer timer(&split->io_s);
@@ -658,11 +660,13 @@ TrainResult Run::Go(const std::function<void(const TrainProgress&)>& progress) {
   res.wall_s = elapsed();
   res.wall_total_s = WallTotal();
   res.episodes_per_s = (st_.episodes_done - start_episodes) / std::max(res.wall_s, 1e-9);
+  res.episodes_at_start = start_episodes;
   Window(&res.avg_reward_1000, &res.success_1000);
   res.best_episode = st_.best_episode;
   res.best_successes = st_.best_successes;
   res.best_capture_s = st_.best_capture_s;
   res.reached_target = reached_;
+  res.interrupted = interrupted_ && st_.episodes_done < opt_.episodes;
   res.start_replays = st_.start_replays;
   res.target_episode = target_episode_;
   res.target_env_steps = target_env_steps_;

@@ -14,6 +14,7 @@
 // counters, counters, metrics), so resuming reproduces an uninterrupted run exactly (same seed, same --threads).
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -31,6 +32,9 @@ struct TrainOptions {
   int env_threads = 1;      ///< the learner's update threads, and VecEnv stepping threads from 128 envs (StepThreads)
   /// Test hook: stop (after checkpointing) once this many episodes are done; 0 = off. Simulates a kill.
   int stop_after_episodes = 0;
+  /// When set and true (common/interrupt.h StopRequested: Ctrl-C), stop at the next episode boundary after
+  /// checkpointing, as stop_after_episodes does; TrainResult::interrupted says so.
+  const std::atomic<bool>* stop_requested = nullptr;
 };
 
 /// Progress snapshot passed to the callback after every VecEnv step that finished episodes.
@@ -53,6 +57,8 @@ struct TrainResult {
   /// was resumed. Time between the last checkpoint and an interruption is not counted (that work is redone).
   double wall_total_s = 0;
   double episodes_per_s = 0;
+  int episodes_at_start = 0;  ///< episodes done when this process started (a resumed run's checkpoint)
+  bool interrupted = false;    ///< stopped (after checkpointing) because TrainOptions::stop_requested was set
   bool non_finite = false;     ///< stopped on a NaN/inf loss (checkpoint of the state before it was saved)
   std::string message;         ///< the non-finite loss message
   double success_1000 = 0;

@@ -955,6 +955,7 @@ TrainItemResult RunTrainItem(const ExperimentConfig& cfg, const ExperimentOption
                                 (to.resume ? " resumed\n" : " started\n"));
   to.env_threads = 1;
   to.stop_after_episodes = opt.stop_after_episodes;
+  to.stop_requested = opt.stop_requested;
   const rl::TrainResult res = rl::Train(sc, method.config, to, [&](const rl::TrainProgress& p) {
     if (progress) progress(p.episodes_done);
   });
@@ -1109,7 +1110,9 @@ std::string RunExperiment(const ExperimentConfig& cfg, const ExperimentOptions& 
   };
   report("train");
   // The app sets torch's intra-op threads to 1: one core per run, runs in parallel.
+  auto stopping = [&] { return opt.stop_requested != nullptr && opt.stop_requested->load(); };
   ParallelFor(static_cast<int>(train.size()), cfg.parallel_runs, [&](int k, int tid) {
+    if (stopping()) return;  // interrupted: no further run starts
     const int i = train[k];
     {
       std::lock_guard<std::mutex> l(mu);
@@ -1131,11 +1134,13 @@ std::string RunExperiment(const ExperimentConfig& cfg, const ExperimentOptions& 
       if (w.kind == WorkItem::Kind::kTrain) all &= WorkItemDone(cfg, dir, w);
     if (!all) return "";  // interrupted on purpose (tests)
   }
+  if (stopping()) return "";  // interrupted (Ctrl-C): the runs checkpointed; a re-run continues them
 
   // Evaluation: every method, every seed, the same initial conditions.
   report("eval");
   for (size_t i = 0; i < items.size(); ++i) {
     if (items[i].kind != WorkItem::Kind::kEval) continue;
+    if (stopping()) return "";  // the evaluations written so far are kept; a re-run does the rest
     const double t0 = NowSeconds();
     const bool done = WorkItemDone(cfg, dir, items[i]);
     if (!done) flight(static_cast<int>(i), true, 0);

@@ -4,6 +4,7 @@
 // holding runs of a different configuration is refused. Layout: study/layout.h.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -134,6 +135,9 @@ struct ExperimentOptions {
   bool figures = true;
   /// Test hook: stop every training run after this many episodes (simulates an interruption); 0 = off.
   int stop_after_episodes = 0;
+  /// When set and true (common/interrupt.h: Ctrl-C), every running training checkpoints at its next episode
+  /// boundary and stops, no further run or evaluation starts, and RunExperiment returns "" (a re-run continues).
+  const std::atomic<bool>* stop_requested = nullptr;
   /// No training: evaluate the finished runs only and write the report (unfinished runs are listed as
   /// missing and resume on the next full invocation).
   bool partial = false;
