@@ -11,6 +11,7 @@
 #include "uavpursuit/env/comms.h"
 #include "uavpursuit/env/learned_evader.h"
 #include "uavpursuit/eval/episodes_csv.h"
+#include "uavpursuit/report/trajectory_csv.h"
 #include "uavpursuit/eval/evaluator.h"
 #include "uavpursuit/policy/registry.h"
 
@@ -69,6 +70,18 @@ void RunEval(const EvalFlags& f) {
   RefuseOutputOverInput("--record", f.record, inputs);
   RefuseOutputOverInput("--episodes-csv", f.episodes_csv, inputs);
   if (!f.episodes_csv.empty()) RefuseOutputOverInput("--episodes-csv", eval::EpisodesChecksumPath(f.episodes_csv), inputs);
+  // Every output checked before the episodes run: a bad path fails now, and no other file is replaced.
+  const auto starts_with = [](const std::string& head, const std::string& prefix) { return head.rfind(prefix, 0) == 0; };
+  PrepareOutputFile("--out", f.out, "an evaluation summary (JSON)", [](const std::string& head) {
+    const size_t i = head.find_first_not_of(" \t\r\n");
+    return i != std::string::npos && head[i] == '{';
+  });
+  PrepareOutputFile("--record", f.record, "a trajectory CSV", [&](const std::string& head) {
+    return starts_with(head, report::kTrajectoryCsvHeaderV1);
+  });
+  PrepareOutputFile("--episodes-csv", f.episodes_csv, "an episodes CSV", [&](const std::string& head) {
+    return starts_with(head, "episode,seed,");
+  });
   const env::RewardConfig reward;
   auto pol = policy::MakePolicy(f.policy, sc);
 

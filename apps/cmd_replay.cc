@@ -1,6 +1,8 @@
 // `uavpursuit replay`: recorded episodes (eval --record) as one self-contained interactive 3D HTML file
 // (replay/replay.h; docs/design.md "Replay").
 #include <cstdio>
+#include <cctype>
+#include <filesystem>
 
 #include "apps/commands.h"
 #include "uavpursuit/common/error.h"
@@ -49,6 +51,12 @@ void RegisterReplay(CLI::App& app) {
       throw InputError("--label: give one label per --input (" + std::to_string(f->inputs.size()) + ")");
     for (const std::string& input : f->inputs) RefuseOutputOverInput("--out", f->out, {{"--input", input}});
     RefuseOutputOverInput("--out", f->out, {{"--scenario", f->scenario}});
+    {
+      std::string ext = std::filesystem::path(f->out).extension().string();
+      for (char& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+      if (ext != ".html" && ext != ".htm")
+        throw InputError("--out " + f->out + ": must name a .html file (the replay is a self-contained web page)");
+    }
     std::vector<replay::ReplayInput> in;
     for (size_t i = 0; i < f->inputs.size(); ++i) in.push_back({f->inputs[i], f->labels.empty() ? "" : f->labels[i]});
     replay::ReplayOptions o;

@@ -4,6 +4,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -74,6 +75,14 @@ void RefuseConfigAmongOutputs(const std::string& config, const std::string& out,
 /// command's name as the table in common.cc spells it ("experiment", "robustness", "train", "train-evader",
 /// "demo").
 void RefuseAnotherCommandsDirectory(const std::string& out, const std::string& command);
+
+/// An output file a command will write once its work is done, checked before the work: its directory is
+/// created; a directory at the path, or a directory that cannot be written to, is refused now. An existing
+/// regular file is replaced only when it is this output's own kind (`is_own_kind` of its first 64 KiB: a
+/// re-run replacing what it wrote); another file (an episodes CSV given as --out, a figure as --record) is
+/// refused, naming `kind`. Devices (/dev/null, /dev/full) are left to the write.
+void PrepareOutputFile(const std::string& flag, const std::string& path, const std::string& kind,
+                       const std::function<bool(const std::string& head)>& is_own_kind);
 
 /// --threads: a whole number in [0, kMaxThreads] (common/parallel.h).
 extern const CLI::Validator kThreadsCheck;

@@ -6,9 +6,11 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <vector>
 
 #include "apps/commands.h"
 #include "uavpursuit/common/atomic_file.h"
@@ -74,6 +76,60 @@ void RefuseAnotherCommandsDirectory(const std::string& out, const std::string& c
     throw InputError("--out " + out + ": holds " + m.what + " (" + m.file + "); `" + command +
                      "` would write its own files into that one's: pick another --out");
   }
+  // Nor over files of the user's that only share a name with its own: a directory that is not this command's
+  // (none of its markers) keeps a report.md, a figures/ folder, ... that the command would replace.
+  struct Own {
+    const char* command;
+    std::vector<const char*> markers, writes;
+  };
+  static const Own kOwn[] = {
+      {"experiment", {"experiment.resolved.yaml", "study.json"}, {"report.md", "figures", "runs", "eval"}},
+      {"robustness", {"robustness.json", "cells"}, {"report.md", "robustness.csv", "figures"}},
+      {"demo", {"demo.json"}, {"report.md"}}};
+  for (const Own& o : kOwn) {
+    if (command != o.command) continue;
+    bool ours = false;
+    for (const char* m : o.markers) ours |= PathExists(out + "/" + m);
+    if (ours) return;
+    for (const char* w : o.writes) {
+      if (!PathExists(out + "/" + w)) continue;
+      throw InputError("--out " + out + ": holds " + w + " but is not " +
+                       (command == std::string("experiment") ? "an experiment" : std::string("a ") + command) +
+                       "'s directory (no " + o.markers[0] + "): `" + command + "` would replace it; pick another "
+                       "--out (or an empty one)");
+    }
+  }
+}
+
+void PrepareOutputFile(const std::string& flag, const std::string& path, const std::string& kind,
+                       const std::function<bool(const std::string& head)>& is_own_kind) {
+  if (path.empty()) return;
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (fs::is_directory(st)) throw InputError(flag + " " + path + ": is a directory (name the file to write)");
+  if (fs::exists(st) && !fs::is_regular_file(st)) return;  // a device: the write says what it does
+  const fs::path parent = fs::path(path).parent_path();
+  if (!parent.empty()) {
+    fs::create_directories(parent, ec);
+    if (!fs::is_directory(parent))
+      throw InputError(flag + " " + path + ": cannot create its directory " + parent.string() +
+                       (ec ? " (" + ec.message() + ")" : std::string()));
+  }
+  if (::access(parent.empty() ? "." : parent.c_str(), W_OK) != 0)
+    throw InputError(flag + " " + path + ": cannot write in " + (parent.empty() ? std::string(".") : parent.string()) +
+                     " (" + std::strerror(errno) + ")");
+  if (!fs::exists(st)) return;
+  std::string head(64 * 1024, '\0');
+  {
+    std::FILE* f = std::fopen(path.c_str(), "rb");
+    if (f == nullptr) throw InputError(flag + " " + path + ": exists and cannot be read (" + std::strerror(errno) + ")");
+    head.resize(std::fread(head.data(), 1, head.size(), f));
+    std::fclose(f);
+  }
+  if (head.empty() || is_own_kind(head)) return;  // an empty file holds nothing to lose
+  throw InputError(flag + " " + path + ": exists and is not " + kind +
+                   " (another kind of file would be replaced); write elsewhere or delete it first");
 }
 
 const CLI::Validator kThreadsCheck(

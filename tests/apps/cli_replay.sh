@@ -26,6 +26,10 @@ rec 3v1_triangle heuristic 3 "$tmp/tri.csv"
 printf 'episode,reward,success\n0,1,1\n' > "$tmp/metrics.csv"
 printf 'episode,t_s,uav,role,x_m,y_m,z_m,v_mps,status\n0,0,PUAV1,pursuer,0,0,1500,60,active\n' > "$tmp/v1.csv"
 o="$tmp/r.html"
+# A shipped scenario outside scenarios/ and scenarios/teams/ is found by its name: line.
+rec hard/5v2 voronoi 3 "$tmp/hard.csv"
+(cd "$tmp" && "$bin" replay --input hard.csv --out hard.html > "$tmp/out" 2>&1) && grep -q "hard_5v2" "$tmp/out" \
+  || { echo "FAIL: replay of a scenarios/hard/ recording without --scenario: $(cat "$tmp/out")"; fail=1; }
 expect2 "missing file" "nope.csv: no such file" "$bin" replay --input "$tmp/nope.csv" --out "$o"
 expect2 "not an episode recording" "metrics.csv:1: header must be exactly" "$bin" replay --input "$tmp/metrics.csv" --out "$o"
 expect2 "first-version recording" "v1.csv:1: a trajectory CSV of an older uavpursuit" "$bin" replay --input "$tmp/v1.csv" --out "$o"

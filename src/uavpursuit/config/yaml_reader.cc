@@ -275,7 +275,17 @@ double MapReader::InRange(const std::string& key, double lo, double hi, double d
 void MapReader::CheckNoUnknownKeys() const {
   for (const auto& kv : node_) {
     const std::string k = kv.first.as<std::string>();
-    if (!read_.count(k)) Fail(k, "", "unknown key (check spelling; see docs/design.md)");
+    if (read_.count(k)) continue;
+    // The nearest key this map reads, when the unknown one is a likely misspelling of it (as in Get).
+    std::string best;
+    size_t best_d = 0;
+    for (const std::string& known : read_) {
+      const size_t near = std::min(k.size(), known.size()) <= 4 ? 1 : 2;
+      const size_t d = EditDistance(k, known);
+      if (d <= near && (best.empty() || d < best_d)) best = known, best_d = d;
+    }
+    if (!best.empty()) Fail(k, "", "unknown key (did you mean '" + best + "'?)");
+    Fail(k, "", "unknown key (check spelling; see docs/design.md)");
   }
 }
 

@@ -8,6 +8,9 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -152,7 +155,33 @@ Run SelectRun(const ReplayInput& in, const std::vector<report::TrajectoryCsvRow>
   return run;
 }
 
-// The scenario the files name: the one given, else scenarios/<name>.yaml or scenarios/teams/<name>.yaml.
+// The shipped scenario file (under scenarios/, any folder, in path order) whose `name:` is `name`; "" if none.
+std::string FindShippedScenarioNamed(const std::string& name) {
+  namespace fs = std::filesystem;
+  const std::string root = FindDataPath("scenarios");
+  if (!fs::is_directory(root)) return "";
+  std::vector<std::string> files;
+  std::error_code ec;
+  for (fs::recursive_directory_iterator it(root, ec), end; !ec && it != end; it.increment(ec))
+    if (it->is_regular_file() && it->path().extension() == ".yaml") files.push_back(it->path().string());
+  std::sort(files.begin(), files.end());
+  const auto value_of_name = [](const std::string& l) {  // `name: x  # note` -> x (quotes dropped)
+    if (l.rfind("name:", 0) != 0) return std::string();
+    std::string v = l.substr(5);
+    if (const size_t hash = v.find(" #"); hash != std::string::npos) v.resize(hash);
+    const size_t a = v.find_first_not_of(" \t\"'"), b = v.find_last_not_of(" \t\r\"'");
+    return a == std::string::npos ? std::string() : v.substr(a, b - a + 1);
+  };
+  for (const std::string& f : files) {
+    std::istringstream in(ReadFile(f));
+    for (std::string l; std::getline(in, l);)
+      if (value_of_name(l) == name) return f;  // LoadScenario then checks the name it parses
+  }
+  return "";
+}
+
+// The scenario the files name: the one given, else scenarios/<name>.yaml, scenarios/teams/<name>.yaml, or the
+// shipped file of that name in another folder of scenarios/.
 env::Scenario ResolveScenario(const std::string& name, const ReplayOptions& opt, const std::string& first_file) {
   if (opt.scenario != nullptr) return *opt.scenario;
   std::string path = opt.scenario_file;
@@ -167,9 +196,11 @@ env::Scenario ResolveScenario(const std::string& name, const ReplayOptions& opt,
         break;
       }
     }
+    if (path.empty()) path = FindShippedScenarioNamed(name);  // hard/, randomized/, evaders/: by its name: line
     if (path.empty()) {
       throw InputError(first_file + ": scenario '" + name +
-                       "' is not a shipped scenario (scenarios/, scenarios/teams/): give its file with --scenario");
+                       "' is not a shipped scenario (no file under scenarios/ has that name): give its file with "
+                       "--scenario");
     }
   }
   env::Scenario sc = env::LoadScenario(path);

@@ -108,6 +108,7 @@ void PlotLearnerLogs(const std::vector<LearnerPlotInput>& runs, const std::strin
   for (size_t k = 0; k < stats.size(); ++k) {
     panels[k].ylabel = Describe(stats[k]);
     if (stats[k] == "success" || stats[k] == "validation") panels[k].ymin = 0, panels[k].ymax = 100;
+    panels[k].points = stats[k] == "validation";  // one point per validation: a lone one must show
     if (stats[k] == "approx_kl" || stats[k] == "approx_kl_last") panels[k].log_y = true;
   }
   for (size_t ri = 0; ri < runs.size(); ++ri) {

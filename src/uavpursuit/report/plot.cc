@@ -904,8 +904,8 @@ void PlotLinePanels(const std::vector<LinePanel>& panels, const std::string& png
       g << "unset logscale y\nset yrange [0:1]\nset ytics 0, 0.5, 1\n"
         << "set label 4 'no finite values' at graph 0.5, graph 0.5 center\n";
     else if (std::isfinite(p.ymin) && std::isfinite(p.ymax))
-      g << "set yrange [" << Num(p.ymin) << ":" << Num(p.ymax) << "]\nset ytics " << Num(p.ymin) << ", "
-        << Num(NiceStep((p.ymax - p.ymin) / 4)) << ", " << Num(p.ymax) << "\n";
+      g << "set yrange [" << Num(p.ymin) << ":" << Num(p.points ? p.ymax + 0.05 * (p.ymax - p.ymin) : p.ymax)
+        << "]\nset ytics " << Num(p.ymin) << ", " << Num(NiceStep((p.ymax - p.ymin) / 4)) << ", " << Num(p.ymax) << "\n";
     else g << "set autoscale y\nset ytics autofreq\n";
     g << (last ? "set format x '%g'\nset xlabel " + Quote(opt.xlabel) + "\n" : std::string("set format x ''\nunset xlabel\n"))
       << "set label 3 '(" << letters[pi % 16] << ")' at graph 0.008, graph 0.88 left font 'Sans," << font + 1 << "'\n";
@@ -924,7 +924,8 @@ void PlotLinePanels(const std::vector<LinePanel>& panels, const std::string& png
       WritePlain(file, data.str());
       const bool titled = pi == 0 && std::find(keyed.begin(), keyed.end(), s.label) == keyed.end();
       if (titled) keyed.push_back(s.label);
-      plot << (any ? ", " : "") << Quote(file) << " using 1:2 with lines lw 2 lc rgb '" << color(s.label) << "' "
+      plot << (any ? ", " : "") << Quote(file) << " using 1:2 with " << (p.points ? "linespoints pt 7 ps 0.9" : "lines")
+           << " lw 2 lc rgb '" << color(s.label) << "' "
            << (titled ? "title " + Quote(s.label) : std::string("notitle"));
       any = true;
     }

@@ -94,6 +94,8 @@ struct LinePanel {
   std::vector<LineSeries> series;
   double ymin = NAN, ymax = NAN;  // NaN: autoscale
   bool log_y = false;             // logarithmic y axis (non-positive values are left out)
+  bool points = false;            // a marker at each point (sparse series: one validation is one point), and
+                                  // room above ymax so that points on it are not hidden by the frame
 };
 
 struct LinePlotOptions {

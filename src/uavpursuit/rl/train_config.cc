@@ -328,6 +328,17 @@ TrainConfig WithOverrides(const TrainConfig& base, const std::vector<std::string
     if (eq == std::string::npos || eq == 0 || eq + 1 == kv.size())
       throw InputError("--set " + kv + ": expected KEY=VALUE (nested keys with dots: curriculum.enabled=true)");
     const std::string key = kv.substr(0, eq), value = kv.substr(eq + 1);
+    // A replay learner's setting on an on-policy learner would be accepted and do nothing (the reverse, ppo.*
+    // on a replay learner, is refused by the reader).
+    static const char* const kReplayOnly[] = {"tau", "batch_size", "replay_capacity", "updates_per_step",
+                                              "steps_per_update", "learning_starts", "noise_start", "noise_end",
+                                              "noise_decay_episodes", "critic_warmup_episodes", "actor_delay",
+                                              "huber", "parallel_actor_critic", "twin_critic"};
+    if (IsOnPolicy(base.algo))
+      for (const char* r : kReplayOnly)
+        if (key == r)
+          throw InputError("--set " + kv + ": " + key + " is a setting of the replay learners, not of " + base.algo +
+                           " (an on-policy learner; its own settings are under ppo.)");
     std::vector<std::string> parts;
     std::stringstream ks(key);
     for (std::string part; std::getline(ks, part, '.');) {

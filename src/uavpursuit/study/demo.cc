@@ -55,11 +55,14 @@ std::string RunDemo(const DemoOptions& opt, const DemoCallbacks& cb) {
      << "Regenerate: `build/uavpursuit demo --episodes " << opt.episodes << " --seed " << opt.seed << " --out "
      << opt.out << "`\n\n";
   nlohmann::json rows = nlohmann::json::array();  // demo.json: the tables, machine-readable
-  for (const std::string& name : opt.scenarios) {
-    const env::Scenario sc = env::LoadScenario(opt.scenarios_dir + "/" + name + ".yaml");
+  for (const std::string& file_name : opt.scenarios) {
+    const env::Scenario sc = env::LoadScenario(opt.scenarios_dir + "/" + file_name + ".yaml");
+    // Labelled, matched with the paper's tables and with models/<name>/ by the scenario's own name: the
+    // hard fan (scenarios/hard/3v1_fan.yaml, `name: hard_3v1_fan`) is not the paper's 3v1_fan.
+    const std::string& name = sc.name;
     const env::RewardConfig reward;
     const auto methods = DemoMethods(opt, name, cb);
-    md << "## " << name << "\n\n"
+    md << "## " << name << (name != file_name ? " (" + opt.scenarios_dir + "/" + file_name + ".yaml)" : "") << "\n\n"
        << "| method | success % [95 % CI] | paper success % | capture time s [95 % CI] | paper capture s | "
           "collisions/episode | timeouts |\n|---|---|---|---|---|---|---|\n";
     std::vector<std::string> traj_files;
@@ -110,7 +113,7 @@ std::string RunDemo(const DemoOptions& opt, const DemoCallbacks& cb) {
       report::PlotTrajectory(traj_files[k], png, o);
       md << "![" << name << " " << methods[k].first << "](" << fs::path(png).filename().string() << ")\n\n";
     }
-    // The interactive replay: every method's episode 0 overlaid on one clock (three.js from scripts/setup.sh).
+    // The interactive replay: every method's episode 0 on one clock (three.js from scripts/setup.sh).
     if (!replay::FindThreeJs().empty()) {
       std::vector<replay::ReplayInput> inputs;
       for (size_t k = 0; k < traj_files.size(); ++k) inputs.push_back({traj_files[k], methods[k].first});
@@ -119,9 +122,9 @@ std::string RunDemo(const DemoOptions& opt, const DemoCallbacks& cb) {
       o.title = name + ": every method on evaluation episode 0";
       const std::string html = opt.out + "/" + name + "_replay.html";
       replay::WriteReplay(inputs, html, o);
-      md << "[Interactive 3D replay](" << fs::path(html).filename().string()
-         << ") of episode 0, every method overlaid on one clock (a self-contained HTML file: open it in a "
-            "browser).\n\n";
+      md << "[Interactive 3D replay](" << fs::path(html).filename().string() << ") of episode 0, every method on "
+         << "one clock (" << (inputs.size() >= 3 ? "side by side" : "overlaid") << " at first; the viewer switches; "
+         << "a self-contained HTML file: open it in a browser).\n\n";
     } else if (cb.note) {
       cb.note("no replay for " + name + ": three.js is not installed (run scripts/setup.sh)");
     }

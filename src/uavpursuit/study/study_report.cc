@@ -491,8 +491,9 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
       o.title = sc + ": every method on evaluation episode 0 (first seed)";
       try {
         replay::WriteReplay(replay_inputs, fig_dir + "/" + sc + "_replay.html", o);
-        md << "[Interactive 3D replay](figures/" << sc << "_replay.html) of episode 0, every method overlaid on "
-           << "one clock (open it in a browser).\n\n";
+        md << "[Interactive 3D replay](figures/" << sc << "_replay.html) of episode 0, every method on one clock ("
+           << (replay_inputs.size() >= 3 ? "side by side" : "overlaid") << " at first; the viewer switches; open it "
+           << "in a browser).\n\n";
       } catch (const InputError& e) {
         // A scenario that is not a shipped file (the replay needs its arena and Table 1): the report stands.
         md << "(No interactive replay: " << e.what() << ")\n\n";
