@@ -83,7 +83,7 @@ void RegisterDemo(CLI::App& app) {
       c->add_option("--scenarios", f->demo.scenarios, "Scenario files in --scenarios-dir (<file>.yaml), labelled by\n"
                     "their name: field")->capture_default_str(),
       c->add_option("--scenarios-dir", f->demo.scenarios_dir, "Directory holding <file>.yaml")->capture_default_str()};
-  c->add_flag("!--no-figures", f->demo.figures, "Skip figures (tables only)");
+  AddNoFiguresFlag(c, &f->demo.figures, "Skip figures (tables only)");
   c->add_flag("--train", f->train, "Run the full training study (--train-config, the paper's budgets: 30 runs, several\n"
                                    "hours on two cores; docs/results.md \"The runs\") instead of evaluating the shipped policies; writes\n"
                                    "<out>/study (restartable: Ctrl-C checkpoints, the same command continues)");

@@ -144,7 +144,8 @@ void RegisterEval(CLI::App& app) {
       "eval",
       "Evaluate a pursuer policy: runs --episodes episodes (episode i starts from seed DeriveSeed(--seed, i), so\n"
       "every policy meets the same initial conditions), prints success rate, capture time, collisions and\n"
-      "timeouts, and writes a JSON summary. Same seed => identical JSON apart from the 'timing' object.");
+      "timeouts; with --out writes a JSON summary (same seed => identical JSON apart from the 'timing' object),\n"
+      "with --episodes-csv every episode's result (for `compare`), with --record trajectories.");
   c->add_option("--scenario", f->scenario, "Scenario YAML file (e.g. scenarios/3v1_fan.yaml)")->required()->check(kNotEmpty);
   std::string rules;
   for (const policy::MethodInfo* m : policy::MethodRegistry::Global().OfKind(policy::MethodKind::kRule))

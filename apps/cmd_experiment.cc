@@ -169,7 +169,7 @@ void RegisterExperiment(CLI::App& app) {
                 std::string(kCommsHelp) + "\nApplies to every scenario (training and evaluation) and is part of the\n"
                 "resolved configuration: a directory of runs with another channel refuses it")
       ->check(kNotEmpty);
-  c->add_flag("!--no-figures", f->figures, "Skip figures");
+  AddNoFiguresFlag(c, &f->figures);
   c->add_option("--stop-after", f->stop_after, "Testing: stop every run after N episodes (simulated interruption)")
       ->group("");
   c->add_option("--parallel-runs", f->parallel_runs,
@@ -201,7 +201,7 @@ void RegisterExperiment(CLI::App& app) {
   auto figs = std::make_shared<bool>(true);
   CLI::App* r = app.add_subcommand("report", "Rebuild DIR/report.md and DIR/figures from an experiment directory");
   r->add_option("dir", *dir, "Experiment directory (written by `uavpursuit experiment`)")->required();
-  r->add_flag("!--no-figures", *figs, "Skip figures");
+  AddNoFiguresFlag(r, figs.get());
   r->callback([dir, figs] { std::printf("wrote %s\n", study::WriteStudyReport(*dir, *figs).c_str()); });
 }
 

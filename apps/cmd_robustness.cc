@@ -76,7 +76,7 @@ void RegisterRobustness(CLI::App& app) {
       ->check(kSeedCheck);
   c->add_option("--threads", f->threads, "Worker threads (0 = all cores); results do not depend on it")
       ->capture_default_str()->check(kThreadsCheck);
-  c->add_flag("!--no-figures", f->figures, "Skip figures");
+  AddNoFiguresFlag(c, &f->figures);
   c->callback([f, seed] {
     f->seed_given = seed->count() > 0;
     RunRobustnessCommand(*f);

@@ -175,8 +175,10 @@ void RunTrain(const TrainFlags& f) {
   }
   const rl::TrainResult::Split& sp = r.split;
   const double w = std::max(r.wall_s, 1e-9);
-  std::printf("time: acting %.0f%%  env %.0f%%  replay %.0f%%  updates %.0f%%%s  writes %.0f%%  other %.0f%%\n",
-              100 * sp.act_s / w, 100 * sp.env_s / w, 100 * sp.replay_s / w, 100 * sp.update_s / w,
+  // replay_s: the replay's inserts and sampling, or an on-policy learner's rollout storage.
+  std::printf("time: acting %.0f%%  env %.0f%%  %s %.0f%%  updates %.0f%%%s  writes %.0f%%  other %.0f%%\n",
+              100 * sp.act_s / w, 100 * sp.env_s / w, rl::IsOnPolicy(cfg.algo) ? "rollout storage" : "replay",
+              100 * sp.replay_s / w, 100 * sp.update_s / w,
               cfg.overlap_updates ? " (waiting for the learner thread)" : "", 100 * sp.io_s / w,
               100 * (w - sp.act_s - sp.env_s - sp.replay_s - sp.update_s - sp.io_s) / w);
   // How busy the machine's cores were: the process's CPU time per wall second, and that minus the time spent
@@ -207,10 +209,13 @@ void RunTrain(const TrainFlags& f) {
   std::printf("last %d episodes: avg team reward %.2f  success %.1f %%\n", std::min(1000, r.episodes_done),
               r.avg_reward_1000, 100 * r.success_1000);
   if (finished) {
-    const bool learner_log = PathExists(f.out + "/learner.csv");
-    std::printf("wrote %s/{config.yaml,metrics.csv,wall_time.csv,checkpoint.pt,policy.pt%s}%s\n", f.out.c_str(),
-                learner_log ? ",learner.csv" : "",
-                learner_log ? "  (plot learner --input DIR: the update statistics)" : "");
+    std::string files;
+    for (const char* name : {"config.yaml", "channel.yaml", "metrics.csv", "wall_time.csv", "checkpoint.pt",
+                             "policy.pt", "policy_best.pt", "policy_last.pt", "validation.csv", "target.json",
+                             "learner.csv"})
+      if (PathExists(f.out + "/" + name)) files += (files.empty() ? "" : ",") + std::string(name);
+    std::printf("wrote %s/{%s}\n", f.out.c_str(), files.c_str());
+    if (PathExists(f.out + "/learner.csv")) std::printf("  plot learner --input %s: the update statistics\n", f.out.c_str());
   } else if (r.interrupted) {
     std::printf("interrupted at %d of %d episodes: checkpoint written (%s/checkpoint.pt); the same command with "
                 "--resume continues it exactly\n", r.episodes_done, f.episodes, f.out.c_str());
@@ -231,8 +236,12 @@ void RegisterTrain(CLI::App& app) {
       "Writes into --out: config.yaml (every resolved value), metrics.csv (one row per episode:\n"
       "episode,reward,success,capture_time_s,steps,collisions,env_steps), wall_time.csv, checkpoint.pt (every\ncheckpoint_every_episodes "
       "and at the end: networks, optimizers, replay, RNG and env states) and policy.pt (for `eval --policy`).\n"
+      "With validation (validation.every_episodes > 0, the defaults): validation.csv, policy.pt = the validated\n"
+      "best (also policy_best.pt), policy_last.pt = the last one; with --until-success, target.json. learner.csv:\n"
+      "the update statistics (`plot learner`).\n"
       "--resume continues from checkpoint.pt and reproduces an uninterrupted run exactly (same --seed; any\n"
-      "--threads). Exit codes: 0 ok, 2 bad input (flags, files, missing checkpoint), 3 a loss became NaN/inf\n"
+      "--threads). Ctrl-C or SIGTERM: a checkpoint at the next episode boundary, then exit 130 / 143 (--resume\n"
+      "continues). Exit codes: 0 ok, 2 bad input (flags, files, missing checkpoint), 3 a loss became NaN/inf\n"
       "(training stops; checkpoint and policy of the last finite state are saved), 1 internal error.");
   c->add_option("--scenario", f->scenario, "Scenario YAML file (e.g. scenarios/3v1_fan.yaml)")->required()->check(kNotEmpty);
   std::string about;

@@ -84,6 +84,9 @@ void RefuseAnotherCommandsDirectory(const std::string& out, const std::string& c
 void PrepareOutputFile(const std::string& flag, const std::string& path, const std::string& kind,
                        const std::function<bool(const std::string& head)>& is_own_kind);
 
+/// --no-figures: sets *figures to false (figures are on by default; the help shows no default value).
+void AddNoFiguresFlag(CLI::App* c, bool* figures, const std::string& help = "Skip figures");
+
 /// --threads: a whole number in [0, kMaxThreads] (common/parallel.h).
 extern const CLI::Validator kThreadsCheck;
 /// Refuses "" (e.g. `--comms ""`), which would otherwise read as the option left out.

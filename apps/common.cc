@@ -132,6 +132,10 @@ void PrepareOutputFile(const std::string& flag, const std::string& path, const s
                    " (another kind of file would be replaced); write elsewhere or delete it first");
 }
 
+void AddNoFiguresFlag(CLI::App* c, bool* figures, const std::string& help) {
+  c->add_flag_callback("--no-figures", [figures] { *figures = false; }, help);
+}
+
 const CLI::Validator kThreadsCheck(
     [](std::string& s) -> std::string {
       const std::string rule = "must be a whole number in [0, " + std::to_string(kMaxThreads) + "] (0 = automatic)";

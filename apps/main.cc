@@ -14,8 +14,10 @@
 
 int main(int argc, char** argv) {
   uavpursuit::TuneAllocator();  // for every command (train, experiment, bench): common/allocator.h
-  CLI::App app{"uavpursuit: cooperative multi-UAV pursuit-evasion (BRNN-RL, MADDPG, heuristic) on a 3-DOF\n"
-               "fixed-wing simulator. Run `uavpursuit <command> --help` for each command."};
+  CLI::App app{"uavpursuit: cooperative multi-UAV pursuit-evasion on a 3-DOF fixed-wing simulator: learners\n"
+               "(BRNN-RL, MADDPG, MAPPO, the BRNN-RL actor trained with PPO) and guidance-law rules (pure pursuit,\n"
+               "intercept, proportional navigation, encirclement, Voronoi). Run `uavpursuit <command> --help` for\n"
+               "each command; `uavpursuit plot <kind> --help` for each figure."};
   app.require_subcommand(1);
   app.set_help_all_flag("--help-all", "Print help for every command");
   app.set_version_flag("--version", std::string("uavpursuit ") + uavpursuit::BuildRevision(),

@@ -3,7 +3,7 @@
 # (scenarios/teams/: the paper files with only `teams:` changed), 1000 common episodes each (seed 777). A
 # policy whose networks do not fit a team (MADDPG: sized for its N; every policy: sized for its number of
 # evaders) is refused. The report's "Transfer" section is the table and the heat map.
-#   build/uavpursuit experiment --config configs/transfer.yaml --out out/transfer     # no training; ~10 min
+#   build/uavpursuit experiment --config configs/transfer.yaml --out out/transfer     # no training; ~10 s on 2 cores
 title: "uavpursuit: zero-shot transfer of the shipped policies across team sizes"
 scenarios:
   - name: 3v1_fan
