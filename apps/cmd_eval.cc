@@ -146,13 +146,14 @@ void RegisterEval(CLI::App& app) {
       "every policy meets the same initial conditions), prints success rate, capture time, collisions and\n"
       "timeouts; with --out writes a JSON summary (same seed => identical JSON apart from the 'timing' object),\n"
       "with --episodes-csv every episode's result (for `compare`), with --record trajectories.");
-  c->add_option("--scenario", f->scenario, "Scenario YAML file (e.g. scenarios/3v1_fan.yaml)")->required()->check(kNotEmpty);
+  c->add_option("--scenario", f->scenario, "Scenario YAML file (e.g. scenarios/3v1_fan.yaml; relative paths: the working\n"
+                "directory, else the checkout)")->required()->check(kNotEmpty)->transform(kDataPath);
   std::string rules;
   for (const policy::MethodInfo* m : policy::MethodRegistry::Global().OfKind(policy::MethodKind::kRule))
     rules += "\n  " + m->name + ": " + m->summary;
   c->add_option("--policy", f->policy,
                 "A rule or a policy file written by `uavpursuit train` (DIR/policy.pt). Rules:" + rules)
-      ->capture_default_str()->check(kNotEmpty);
+      ->capture_default_str()->check(kNotEmpty)->transform(kDataPath);
   c->add_option("--episodes", f->episodes, "Number of evaluation episodes")->capture_default_str();
   c->add_option("--seed", f->seed, "Root seed of the evaluation initial conditions")
       ->check(kSeedCheck)->capture_default_str();
@@ -170,7 +171,7 @@ void RegisterEval(CLI::App& app) {
   c->add_option("--threads", f->threads, "Worker threads (0 = all cores); results do not depend on it")
       ->capture_default_str()->check(kThreadsCheck);
   c->add_option("--comms", f->comms, kCommsHelp)->check(kNotEmpty);
-  c->add_option("--evader", f->evader, kEvaderHelp)->check(kNotEmpty);
+  c->add_option("--evader", f->evader, kEvaderHelp)->check(kNotEmpty)->transform(kDataPath);
   c->callback([f, record_episodes] {
     f->record_episodes_given = record_episodes->count() > 0;
     RunEval(*f);

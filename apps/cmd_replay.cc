@@ -38,7 +38,7 @@ void RegisterReplay(CLI::App& app) {
       ->capture_default_str();
   c->add_option("--scenario", f->scenario,
                 "Scenario file (default: scenarios/<name>.yaml or scenarios/teams/<name>.yaml of the\n"
-                "scenario the recording names)")->check(kNotEmpty);
+                "scenario the recording names)")->check(kNotEmpty)->transform(kDataPath);
   c->add_option("--trail", f->trail_s, "Initial trail length in seconds (0 = whole track)")->capture_default_str();
   c->add_option("--title", f->title, "Page title (default: scenario and episode)");
   c->add_option("--layout", f->layout,

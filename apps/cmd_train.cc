@@ -243,7 +243,8 @@ void RegisterTrain(CLI::App& app) {
       "--threads). Ctrl-C or SIGTERM: a checkpoint at the next episode boundary, then exit 130 / 143 (--resume\n"
       "continues). Exit codes: 0 ok, 2 bad input (flags, files, missing checkpoint), 3 a loss became NaN/inf\n"
       "(training stops; checkpoint and policy of the last finite state are saved), 1 internal error.");
-  c->add_option("--scenario", f->scenario, "Scenario YAML file (e.g. scenarios/3v1_fan.yaml)")->required()->check(kNotEmpty);
+  c->add_option("--scenario", f->scenario, "Scenario YAML file (e.g. scenarios/3v1_fan.yaml; relative paths: the working\n"
+                "directory, else the checkout)")->required()->check(kNotEmpty)->transform(kDataPath);
   std::string about;
   for (const policy::MethodInfo* m : policy::MethodRegistry::Global().OfKind(policy::MethodKind::kLearned)) {
     about += "\n  " + m->name + ": " + m->summary;
@@ -267,7 +268,7 @@ void RegisterTrain(CLI::App& app) {
                 "(ppo.log_std_max=0); for every learner the closing rate toward the evader that was the nearest\n"
                 "(reward.closing=same_target: with several evaders the first capture takes nothing back; one evader:\n"
                 "the same reward); --out/config.yaml with --resume")
-      ->check(kNotEmpty);
+      ->check(kNotEmpty)->transform(kDataPath);
   c->add_option("--set", f->sets,
                 "Override a config value, KEY=VALUE (repeatable; nested keys with dots), e.g.\n"
                 "--set steps_per_update=8 --set overlap_updates=true --set reward.capture_team=20");

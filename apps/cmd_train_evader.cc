@@ -22,11 +22,12 @@ void RegisterTrainEvader(CLI::App& app) {
       "`evader_policy: {model: learned, weights: FILE}` (docs/design.md \"Evader models\"). Seeded: the same\n"
       "flags give the same file whatever --threads. Restartable with --resume. Example:\n"
       "  uavpursuit train-evader --scenario scenarios/3v1_fan.yaml --pursuers intercept --out out/evader");
-  c->add_option("--scenario", *scenario, "Scenario YAML the evader flies in (its evader model is replaced)")->required()->check(kNotEmpty);
+  c->add_option("--scenario", *scenario, "Scenario YAML the evader flies in (its evader model is replaced)")
+      ->required()->check(kNotEmpty)->transform(kDataPath);
   c->add_option("--pursuers", o->pursuers,
                 "Pursuer method it trains against: a rule (e.g. intercept, pn:nav_constant=4) or a policy file;\n"
                 "repeat for a pool (the score is the mean over the pool: an evader that must beat them all)")
-      ->capture_default_str();
+      ->capture_default_str()->transform(kDataPath);
   c->add_option("--out", o->out_dir, "Output directory (evader.json, progress.csv, state.json)")->required()->check(kNotEmpty);
   c->add_option("--generations", o->generations, "Generations")->capture_default_str();
   c->add_option("--population", o->population, "Nets sampled per generation")->capture_default_str();

@@ -87,6 +87,11 @@ void PrepareOutputFile(const std::string& flag, const std::string& path, const s
 /// --no-figures: sets *figures to false (figures are on by default; the help shows no default value).
 void AddNoFiguresFlag(CLI::App* c, bool* figures, const std::string& help = "Skip figures");
 
+/// An input path as `demo` and the experiment configs take one: relative to the working directory, else to
+/// the checkout (FindDataPath), so `eval --scenario scenarios/3v1_fan.yaml` works from any directory. A value
+/// that names no file anywhere (a rule such as `pn:nav_constant=4`) is left as it is. Use with ->transform().
+extern const CLI::Validator kDataPath;
+
 /// --threads: a whole number in [0, kMaxThreads] (common/parallel.h).
 extern const CLI::Validator kThreadsCheck;
 /// Refuses "" (e.g. `--comms ""`), which would otherwise read as the option left out.

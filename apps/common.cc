@@ -14,6 +14,7 @@
 
 #include "apps/commands.h"
 #include "uavpursuit/common/atomic_file.h"
+#include "uavpursuit/common/data_path.h"
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/common/parallel.h"
 #include "uavpursuit/env/learned_evader.h"
@@ -135,6 +136,13 @@ void PrepareOutputFile(const std::string& flag, const std::string& path, const s
 void AddNoFiguresFlag(CLI::App* c, bool* figures, const std::string& help) {
   c->add_flag_callback("--no-figures", [figures] { *figures = false; }, help);
 }
+
+const CLI::Validator kDataPath(
+    [](std::string& s) -> std::string {
+      if (!s.empty()) s = FindDataPath(s);
+      return "";
+    },
+    "");
 
 const CLI::Validator kThreadsCheck(
     [](std::string& s) -> std::string {

@@ -181,4 +181,8 @@ grep -Eq '^two +1 +10.0 +16.0 +6.0 +2.00 +200$' "$tmp/seq.txt" || { echo "FAIL: 
 if python3 "$src/scripts/capture_sequence.py" bad="$tmp/a.json" > /dev/null 2>&1; then
   echo "FAIL: capture_sequence accepted a file that is not a trajectory CSV"; exit 1
 fi
+# Input paths relative to the checkout work from any directory, as in demo and the experiment configs.
+(cd "$tmp" && "$bin" eval --scenario scenarios/3v1_fan.yaml --policy intercept --episodes 2 --out rel.json > /dev/null) \
+  || { echo "FAIL: eval --scenario scenarios/3v1_fan.yaml from another directory"; exit 1; }
+grep -q '"scenario": "3v1_fan"' "$tmp/rel.json" || { echo "FAIL: the checkout's scenario was not the one evaluated"; exit 1; }
 echo "cli_eval: ok"
