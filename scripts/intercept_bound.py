@@ -43,7 +43,11 @@ def load(path):
     """episode -> sorted list of (t, {uav: row})."""
     eps = collections.defaultdict(lambda: collections.defaultdict(dict))
     need = ["episode", "t_s", "uav", "role", "x_m", "y_m", "z_m", "v_mps", "status"]
-    with open(path, newline="") as f:
+    try:
+        f = open(path, newline="")
+    except OSError as e:
+        sys.exit(f"{path}: cannot open ({e.strerror})")
+    with f:
         reader = csv.DictReader(f)
         if (reader.fieldnames or [])[:len(need)] != need:  # later versions add columns after these
             sys.exit(f"{path}: header must start with {','.join(need)} (a trajectory CSV of `uavpursuit eval --record`)")

@@ -11,11 +11,17 @@ evaluation episodes (those of `uavpursuit eval --seed 1000`) -- and writes it to
 """
 import argparse
 import csv
+import sys
 import time
 
 import numpy as np
-import torch
-import torch.nn as nn
+
+try:
+    import torch
+    import torch.nn as nn
+except ImportError:
+    sys.exit("ppo_3v1.py needs PyTorch for Python (not a dependency of uavpursuit: bash scripts/setup.sh "
+             "--python-bench installs Debian's python3-torch; run it with /usr/bin/python3)")
 
 import uavpursuit as up
 

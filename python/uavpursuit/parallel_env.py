@@ -105,6 +105,8 @@ class ParallelEnv(_Base):
 
     def step(self, actions):
         if not self.agents:
+            if self._episode < 0:
+                raise RuntimeError("step: the env has not been reset; call reset() first")
             raise RuntimeError("step: no agents left (the episode is over); call reset()")
         a = np.zeros((len(self.possible_agents), _core.action_dim), dtype=np.float32)
         for agent, act in actions.items():

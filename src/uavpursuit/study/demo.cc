@@ -44,8 +44,12 @@ std::vector<std::pair<std::string, std::string>> DemoMethods(const DemoOptions& 
 std::string RunDemo(const DemoOptions& opt, const DemoCallbacks& cb) {
   if (opt.episodes < 1) throw InputError("--episodes " + std::to_string(opt.episodes) + ": must be >= 1");
   // A name names a file in --scenarios-dir and the figures in --out: a path ("../x") would write outside it.
-  for (const std::string& name : opt.scenarios)
+  for (const std::string& name : opt.scenarios) {
     if (!IsFolderName(name)) throw InputError("--scenarios " + name + ": " + kFolderNameRule);
+    // Every file checked before --out is made: a misspelt name leaves no empty directory behind.
+    const std::string file = opt.scenarios_dir + "/" + name + ".yaml";
+    if (!PathExists(file)) throw InputError("--scenarios " + name + ": no such scenario file " + file);
+  }
   MakeDirs(opt.out);
   std::ostringstream md;
   md << "# uavpursuit demo report\n\n"

@@ -606,6 +606,25 @@ std::string CanonicalResolved(const std::string& text, const std::string& label)
 
 }  // namespace
 
+// ": first at line N: `then` -> `now`" for two texts that differ (their first differing line, trimmed).
+static std::string FirstDifference(const std::string& then, const std::string& now) {
+  std::istringstream a(then), b(now);
+  std::string la, lb;
+  for (int line = 1;; ++line) {
+    const bool ga = static_cast<bool>(std::getline(a, la)), gb = static_cast<bool>(std::getline(b, lb));
+    if (!ga && !gb) return "";
+    if (!ga) la = "(end)";
+    if (!gb) lb = "(end)";
+    if (la != lb) {
+      const auto trim = [](std::string t) {
+        t.erase(0, t.find_first_not_of(' '));
+        return t.size() > 100 ? t.substr(0, 97) + "..." : t;
+      };
+      return ": first at line " + std::to_string(line) + ": `" + trim(la) + "` -> `" + trim(lb) + "`";
+    }
+  }
+}
+
 bool SameResolvedExperiment(const std::string& a, const std::string& label_a, const std::string& b) {
   if (a == b) return true;
   return CanonicalResolved(a, label_a) == CanonicalResolved(b, "the resolved configuration");
@@ -889,7 +908,9 @@ void PrepareStudyDir(const ExperimentConfig& cfg, const ExperimentOptions& opt) 
     if (!SameResolvedExperiment(stored, resolved_path, resolved) &&
         !SameResolvedExperiment(stored, resolved_path, cfg.Resolved(/*six_digit_channels=*/true)))
       throw InputError(dir + ": holds runs of a different experiment configuration (" + resolved_path +
-                       " differs from " + cfg.source_path + "); use another --out");
+                       " differs from " + cfg.source_path + FirstDifference(CanonicalResolved(stored, resolved_path),
+                                                                           CanonicalResolved(resolved, "now")) +
+                       "); use another --out");
   }
   CheckFinishedWorkScenarios(cfg, dir);  // before anything is written
   if (fresh) WriteFileAtomic(resolved_path, resolved);
