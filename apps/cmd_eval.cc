@@ -33,11 +33,6 @@ struct EvalFlags {
   std::string evader;
 };
 
-// The evader a scenario flies, by what it is: its model, and a learned one's net.
-std::string EffectiveEvader(const env::Scenario& sc) {
-  return std::string(env::ToString(sc.evader_model)) + (sc.evader_net ? " " + env::EvaderNetDigest(*sc.evader_net) : "");
-}
-
 void RunEval(const EvalFlags& f) {
   if (f.episodes < 1 || f.episodes > eval::kMaxEvalEpisodes)
     throw InputError("--episodes " + std::to_string(f.episodes) + ": must be in [1, " +
@@ -58,7 +53,7 @@ void RunEval(const EvalFlags& f) {
       throw InputError("--out/--record: the same file as " + sum + ", the checksum --episodes-csv writes beside it");
   }
   env::Scenario sc = env::LoadScenario(f.scenario);
-  const std::string file_channel = env::CommsToYaml(sc.comms), file_evader = EffectiveEvader(sc);
+  const std::string file_channel = env::CommsToYaml(sc.comms), file_evader = env::EffectiveEvader(sc);
   ApplyCommsFlag(f.comms, &sc);
   ApplyEvaderFlag(f.evader, &sc);
   const std::vector<std::pair<std::string, std::string>> inputs = {
@@ -118,12 +113,8 @@ void RunEval(const EvalFlags& f) {
   if (!f.episodes_csv.empty()) {
     const std::string policy_file = PathExists(f.policy) ? f.policy : std::string();  // else a rule
     // What ran: the file's content, and the evader and channel when --evader / --comms changed them.
-    const std::string channel = env::CommsToYaml(sc.comms), evader = EffectiveEvader(sc);
-    const std::string digest = channel == file_channel && evader == file_evader
-                                   ? sc.content_digest
-                                   : env::kContentDigestVersion +
-                                         Sha256Hex(sc.content_digest + "\nevader " + evader + "\ncomms " + channel);
-    eval::StageEpisodesCsvWithChecksum(&files, f.episodes_csv, run.episodes, {sc.name, f.scenario, digest, policy_file});
+    eval::StageEpisodesCsvWithChecksum(&files, f.episodes_csv, run.episodes,
+                                       {sc.name, f.scenario, env::FlownDigest(sc, file_channel, file_evader), policy_file});
   }
   if (!f.record.empty()) files.Add(f.record, eval::TrajectoryCsvText(sc, run.trajectory));
   files.Commit();

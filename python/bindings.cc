@@ -19,6 +19,7 @@
 #include <utility>
 #include <vector>
 
+#include "uavpursuit/common/atomic_file.h"
 #include "uavpursuit/common/build_info.h"
 #include "uavpursuit/common/data_path.h"
 #include "uavpursuit/common/error.h"
@@ -31,6 +32,7 @@
 #include "uavpursuit/env/scenario.h"
 #include "uavpursuit/env/spaces.h"
 #include "uavpursuit/env/vec_env.h"
+#include "uavpursuit/eval/episodes_csv.h"
 #include "uavpursuit/eval/evaluator.h"
 #include "uavpursuit/policy/pursuer_policy.h"
 #include "uavpursuit/policy/registry.h"
@@ -125,6 +127,10 @@ std::string ResolveScenarioPath(const std::string& spec) {
 struct PyScenario {
   std::shared_ptr<const env::Scenario> sc;
   std::string file;  ///< what it was loaded from ("" for text)
+  /// What an evaluation of it flew (env::FlownDigest: the file's content, and the channel when comms= replaced
+  /// it); "" = sc->content_digest.
+  std::string flown_digest;
+  const std::string& FlownDigest() const { return flown_digest.empty() ? sc->content_digest : flown_digest; }
 };
 
 PyScenario LoadScenario(const std::string& spec, py::object overrides, const std::string& comms) {
@@ -143,8 +149,10 @@ PyScenario LoadScenario(const std::string& spec, py::object overrides, const std
     em << base;
     sc = env::ParseScenario(em.c_str(), label);
   }
+  const std::string file_channel = env::CommsToYaml(sc.comms), file_evader = env::EffectiveEvader(sc);
   if (!comms.empty()) sc.comms = env::ParseCommsOverride(comms, sc.comms, "comms");
   sc.source_path = out.file;
+  out.flown_digest = env::FlownDigest(sc, file_channel, file_evader);
   out.sc = std::make_shared<const env::Scenario>(std::move(sc));
   return out;
 }
@@ -755,7 +763,7 @@ PYBIND11_MODULE(_core, m) {
   m.def(
       "evaluate",
       [](const PyScenario& sc, PyPolicy& pol, int episodes, uint64_t seed, int threads, int record_episodes,
-         const std::string& record) {
+         const std::string& record, const std::string& episodes_csv) {
         if (episodes < 1) throw InputError("episodes " + std::to_string(episodes) + ": must be >= 1");
         if (threads < 0 || threads > kMaxThreads)
           throw InputError("threads " + std::to_string(threads) + ": must be in [0, " + std::to_string(kMaxThreads) + "]");
@@ -772,12 +780,18 @@ PYBIND11_MODULE(_core, m) {
           auto proto = policy::MakePolicy(pol.spec(), *sc.sc, "policy");
           run = eval::Evaluate(*sc.sc, reward, *proto, opt);
           if (!record.empty()) eval::WriteTrajectoryCsv(record, *sc.sc, run.trajectory);
+          if (!episodes_csv.empty()) {  // `eval --episodes-csv`: the same file and checksum, for `compare`
+            const std::string policy_file = PathExists(pol.spec()) ? pol.spec() : std::string();  // else a rule
+            eval::WriteEpisodesCsvWithChecksum(episodes_csv, run.episodes,
+                                               {sc.sc->name, sc.file, sc.FlownDigest(), policy_file});
+          }
         }
         py::list eps;
         for (const eval::EpisodeResult& r : run.episodes) {
           py::dict d = StatsDict(r.stats);
           d["episode"] = r.episode;
           d["seed"] = r.seed;
+          d["start"] = r.start;  // the fingerprint of its initial condition (env::StartFingerprint)
           eps.append(d);
         }
         const eval::EvalSummary& s = run.summary;
@@ -797,9 +811,10 @@ PYBIND11_MODULE(_core, m) {
         return py::make_tuple(sum, eps);
       },
       py::arg("scenario"), py::arg("policy"), py::arg("episodes"), py::arg("seed") = 1, py::arg("threads") = 1,
-      py::arg("record_episodes") = 0, py::arg("record") = std::string(),
+      py::arg("record_episodes") = 0, py::arg("record") = std::string(), py::arg("episodes_csv") = std::string(),
       "`uavpursuit eval` itself (eval::Evaluate): (summary dict, per-episode list); optionally the trajectory CSV "
-      "of the first record_episodes episodes (eval --record).");
+      "of the first record_episodes episodes (eval --record) and every episode's result with its checksum "
+      "(eval --episodes-csv).");
 
   py::class_<PyScenario>(m, "Scenario")
       .def_property_readonly("name", [](const PyScenario& s) { return s.sc->name; })

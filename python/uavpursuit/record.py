@@ -10,15 +10,17 @@ from .scenario import as_scenario
 
 
 def evaluate(scenario, policy, episodes: int = 1000, seed: int = 1, threads: int = 1, record: str = "",
-             record_episodes: int = 1, overrides=None, comms: str = ""):
+             record_episodes: int = 1, overrides=None, comms: str = "", episodes_csv: str = ""):
     """`uavpursuit eval`: `episodes` episodes of `policy` (a Policy, a rule name or a policy file) from the
     seeds derive_seed(seed, i). Returns (summary, episodes): the summary's figures as eval's JSON names them
-    and one dict of statistics per episode. `record`: also write the trajectory CSV of the first
-    `record_episodes` episodes, byte for byte `eval --record`'s."""
+    and one dict of statistics per episode (with its `seed` and `start`, the fingerprint of its initial
+    condition). `record`: also write the trajectory CSV of the first `record_episodes` episodes, byte for byte
+    `eval --record`'s; `episodes_csv`: every episode's result with its checksum, byte for byte
+    `eval --episodes-csv`'s (for `uavpursuit compare`)."""
     sc = as_scenario(scenario, overrides, comms)
     pol = policy if isinstance(policy, Policy) else Policy(policy, sc)
     return _core.evaluate(sc, pol._core, int(episodes), _checks.seed(seed), int(threads), int(record_episodes),
-                          os.fspath(record) if record else "")
+                          os.fspath(record) if record else "", os.fspath(episodes_csv) if episodes_csv else "")
 
 
 def record_episodes(scenario, policy, path, seed: int = 1, episodes: int = 1, overrides=None, comms: str = ""):

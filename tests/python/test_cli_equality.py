@@ -108,3 +108,26 @@ def test_evaluate_is_cli_eval(uavp_bin, tmp_path):
         assert summ[k] == cli[k], k
     assert [e["episode"] for e in eps] == list(range(6)) and eps[3]["seed"] == up.derive_seed(2, 3)
     assert summary(eps) == pytest.approx({k: v for k, v in summary(vec_eval(sc, "encircle", 6, 2)).items()})
+
+
+def test_evaluate_episodes_csv_equals_eval_and_compares(uavp_bin, tmp_path):
+    """evaluate(episodes_csv=...) writes eval --episodes-csv's bytes, with its checksum, so `compare` pairs a
+    Python evaluation with a CLI one; a channel given as comms= is told apart from the file's."""
+    sc = scenario_path("3v1_fan")
+    cli_csv, py_csv = tmp_path / "cli.csv", tmp_path / "py.csv"
+    run_cli(uavp_bin, "eval", "--scenario", sc, "--policy", "pn", "--episodes", "12", "--seed", "9", "--threads", "1",
+            "--episodes-csv", str(cli_csv))
+    _, eps = up.evaluate(sc, "pn", episodes=12, seed=9, episodes_csv=py_csv)
+    assert py_csv.read_bytes() == cli_csv.read_bytes()
+    assert all(isinstance(e["start"], int) and e["start"] != 0 for e in eps)
+    out = run_cli(uavp_bin, "compare", str(py_csv), str(cli_csv)).stdout
+    assert "12" in out and "different" not in out  # paired, the same scenario content: no note
+    lossy = tmp_path / "lossy.csv"
+    up.evaluate(sc, "pn", episodes=12, seed=9, comms="loss: 0.5", episodes_csv=lossy)
+    cli_lossy = tmp_path / "cli_lossy.csv"
+    run_cli(uavp_bin, "eval", "--scenario", sc, "--policy", "pn", "--episodes", "12", "--seed", "9", "--threads", "1",
+            "--comms", "loss: 0.5", "--episodes-csv", str(cli_lossy))
+    ours = json.loads((tmp_path / "lossy.csv.sha256.json").read_text())
+    theirs = json.loads((tmp_path / "cli_lossy.csv.sha256.json").read_text())
+    plain = json.loads((tmp_path / "py.csv.sha256.json").read_text())
+    assert ours["scenario_digest"] == theirs["scenario_digest"] != plain["scenario_digest"]

@@ -402,6 +402,16 @@ bool SameContent(const std::string& recorded, const std::string& now) {
   return recorded == now || recorded.compare(0, n, kContentDigestVersion) != 0;
 }
 
+std::string EffectiveEvader(const Scenario& sc) {
+  return std::string(ToString(sc.evader_model)) + (sc.evader_net ? " " + EvaderNetDigest(*sc.evader_net) : "");
+}
+
+std::string FlownDigest(const Scenario& sc, const std::string& file_channel, const std::string& file_evader) {
+  const std::string channel = CommsToYaml(sc.comms), evader = EffectiveEvader(sc);
+  if (channel == file_channel && evader == file_evader) return sc.content_digest;
+  return kContentDigestVersion + Sha256Hex(sc.content_digest + "\nevader " + evader + "\ncomms " + channel);
+}
+
 std::string EvaderNetDigest(const EvaderNet& net) {
   std::string text = "hidden " + std::to_string(net.hidden);
   for (const double w : net.w) text += " " + config::FmtExact(w);

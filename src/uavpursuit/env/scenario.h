@@ -143,6 +143,15 @@ std::string EvaderNetDigest(const EvaderNet& net);
 /// <file>)" for a learned evader.
 std::string ContentFiles(const Scenario& sc);
 
+/// The evader a scenario flies, by what it is: its model, and a learned one's net (EvaderNetDigest).
+std::string EffectiveEvader(const Scenario& sc);
+
+/// The content digest of what an evaluation flew: `sc.content_digest` when its channel and evader are the
+/// file's (`file_channel`: CommsToYaml of the file's channel, `file_evader`: EffectiveEvader of the file's),
+/// else a digest of that content with the channel and evader that replaced them (`eval --comms / --evader`,
+/// the Python API's comms=), so that episodes files of two channels are told apart.
+std::string FlownDigest(const Scenario& sc, const std::string& file_channel, const std::string& file_evader);
+
 /// Loads and validates a scenario file. Throws InputError("<file>: <key>: <rule>") on any problem.
 Scenario LoadScenario(const std::string& path);
 /// Same, from YAML text (tests).
