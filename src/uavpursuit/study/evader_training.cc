@@ -176,9 +176,22 @@ EvaderTrainingResult TrainEvader(const env::Scenario& sc, const EvaderTrainingOp
                        "choose another --out");
     const nlohmann::json j = ReadJsonFile(state_path, /*warn_if_unchecked=*/true);
     try {
-      if (j.at("options").get<std::string>() != fingerprint)
-        throw InputError(state_path + ": options: trained with " + j.at("options").get<std::string>() +
-                         ", asked for " + fingerprint);
+      if (const std::string then = j.at("options").get<std::string>(); then != fingerprint) {
+        // Name what differs: the fingerprint is "key=value" fields separated by spaces.
+        std::istringstream a(then), b(fingerprint);
+        std::string diff, fa, fb;
+        while (true) {
+          const bool ga = static_cast<bool>(a >> fa), gb = static_cast<bool>(b >> fb);
+          if (!ga && !gb) break;
+          if (ga != gb || fa != fb) {
+            diff = (ga ? fa : std::string("(none)")) + " -> " + (gb ? fb : std::string("(none)"));
+            break;
+          }
+        }
+        throw InputError(state_path + ": options: this training was made with other options (" + diff +
+                         "); resume with the options it was started with (--generations included: the search's "
+                         "spread schedule depends on it), or start a new training in another --out");
+      }
       if (j.contains("scenario_digest") &&
           !env::SameContent(j["scenario_digest"].is_string() ? j["scenario_digest"].get<std::string>() : "?",
                             sc.content_digest))
