@@ -67,9 +67,11 @@ void RunEval(const EvalFlags& f) {
   if (!f.episodes_csv.empty()) RefuseOutputOverInput("--episodes-csv", eval::EpisodesChecksumPath(f.episodes_csv), inputs);
   // Every output checked before the episodes run: a bad path fails now, and no other file is replaced.
   const auto starts_with = [](const std::string& head, const std::string& prefix) { return head.rfind(prefix, 0) == 0; };
-  PrepareOutputFile("--out", f.out, "an evaluation summary (JSON)", [](const std::string& head) {
+  PrepareOutputFile("--out", f.out, "an evaluation summary (eval's JSON)", [](const std::string& head) {
+    // Another command's JSON (study.json, demo.json, an evader) is not one: eval's has these keys.
     const size_t i = head.find_first_not_of(" \t\r\n");
-    return i != std::string::npos && head[i] == '{';
+    return i != std::string::npos && head[i] == '{' && head.find("\"policy_spec\"") != std::string::npos &&
+           head.find("\"successes\"") != std::string::npos;
   });
   PrepareOutputFile("--record", f.record, "a trajectory CSV", [&](const std::string& head) {
     return starts_with(head, report::kTrajectoryCsvHeaderV1);
@@ -109,6 +111,8 @@ void RunEval(const EvalFlags& f) {
 
   // Every output or none: a path that cannot be written leaves the files of an earlier run as they were.
   StagedFiles files;
+  for (const std::string* p : {&f.out, &f.episodes_csv, &f.record})  // their directories (PrepareOutputFile)
+    if (const std::string dir = std::filesystem::path(*p).parent_path().string(); !p->empty() && !dir.empty()) MakeDirs(dir);
   if (!f.out.empty()) files.Add(f.out, eval::EvalSummaryJson(run, sc, f.scenario, pol->name(), f.policy, f.seed));
   if (!f.episodes_csv.empty()) {
     const std::string policy_file = PathExists(f.policy) ? f.policy : std::string();  // else a rule

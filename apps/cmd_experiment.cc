@@ -83,10 +83,10 @@ std::string RunExperimentHere(const std::string& config, const std::string& out,
     InstallStopOnSignal();  // Ctrl-C: the runs checkpoint at their next episode boundary, then the process exits
     opt.stop_requested = &StopRequested();
     report = study::RunExperiment(cfg, opt, show);
-    if (StopRequested()) {
+    if (report.empty() && StopRequested()) {  // (a signal during the report's writing lets it finish)
       Progress("", true);
-      std::fprintf(stderr, "interrupted: every running training wrote a checkpoint; the same command continues "
-                   "the study in %s\n", out.c_str());
+      std::fprintf(stderr, "interrupted: the running trainings wrote a checkpoint and the finished evaluations are "
+                   "kept; the same command continues the study in %s\n", out.c_str());
       std::exit(128 + StopSignal());
     }
   }

@@ -37,8 +37,8 @@ void RegisterReplay(CLI::App& app) {
   c->add_option("--episode", f->episode, "Episode of every file to show (-1 = each file's first)")
       ->capture_default_str();
   c->add_option("--scenario", f->scenario,
-                "Scenario file (default: scenarios/<name>.yaml or scenarios/teams/<name>.yaml of the\n"
-                "scenario the recording names)")->check(kNotEmpty)->transform(kDataPath);
+                "Scenario file (default: the shipped file of the scenario the recording names: scenarios/<name>.yaml,\n"
+                "scenarios/teams/<name>.yaml, or the file of that name: in another folder of scenarios/)")->check(kNotEmpty)->transform(kDataPath);
   c->add_option("--trail", f->trail_s, "Initial trail length in seconds (0 = whole track)")->capture_default_str();
   c->add_option("--title", f->title, "Page title (default: scenario and episode)");
   c->add_option("--layout", f->layout,

@@ -85,9 +85,9 @@ void RunTrain(const TrainFlags& f) {
       RefuseOutputOverInput("--out", path, {{"--scenario", f.scenario}, {"--config", f.config}});
       if (i < kRunEvidence && PathExists(path)) {
         if (!PathExists(f.out + "/checkpoint.pt"))
-          throw InputError("--out " + f.out + ": holds a training run that stopped before its first checkpoint (" +
-                           kRunFiles[i] + ", no checkpoint.pt): it cannot be resumed; to start again, pick another "
-                           "--out or delete it first");
+          throw InputError("--out " + f.out + ": holds a training run (" + kRunFiles[i] + ") without its checkpoint "
+                           "(never written, or removed), so --resume cannot continue it; to start a new one, pick "
+                           "another --out");
         throw InputError("--out " + f.out + ": holds a training run (" + kRunFiles[i] +
                          "); --resume continues it; to start a new one, pick another --out or delete it first");
       }
@@ -96,9 +96,9 @@ void RunTrain(const TrainFlags& f) {
   // On --resume without --config the run's own resolved config is the config.
   if (f.resume && !std::filesystem::exists(f.out + "/checkpoint.pt")) {
     if (PathExists(f.out + "/metrics.csv"))
-      throw InputError(f.out + "/checkpoint.pt: --resume given but the run in " + f.out + " stopped before its first "
-                       "checkpoint (metrics.csv, no checkpoint.pt): it cannot be resumed; to start again, pick "
-                       "another --out or delete it first");
+      throw InputError(f.out + "/checkpoint.pt: --resume given but the run in " + f.out + " has no checkpoint (never "
+                       "written, or removed; its metrics.csv is there): it cannot be continued; to start a new "
+                       "run, pick another --out");
     throw InputError(f.out + "/checkpoint.pt: --resume given but there is no checkpoint (run without --resume to start)");
   }
   if (!(f.until_success >= 0 && f.until_success <= 1))  // NaN too

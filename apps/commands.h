@@ -76,8 +76,9 @@ void RefuseConfigAmongOutputs(const std::string& config, const std::string& out,
 /// "demo").
 void RefuseAnotherCommandsDirectory(const std::string& out, const std::string& command);
 
-/// An output file a command will write once its work is done, checked before the work: its directory is
-/// created; a directory at the path, or a directory that cannot be written to, is refused now. An existing
+/// An output file a command will write once its work is done, checked before the work (nothing is created):
+/// a directory at the path, or a path whose nearest existing directory cannot be written to, is refused now;
+/// the command makes the missing directories when it writes (MakeDirs of the parent). An existing
 /// regular file is replaced only when it is this output's own kind (`is_own_kind` of its first 64 KiB: a
 /// re-run replacing what it wrote); another file (an episodes CSV given as --out, a figure as --record) is
 /// refused, naming `kind`. Devices (/dev/null, /dev/full) are left to the write.

@@ -82,15 +82,20 @@ void RefuseAnotherCommandsDirectory(const std::string& out, const std::string& c
   struct Own {
     const char* command;
     std::vector<const char*> markers, writes;
+    const char* report_title;  ///< the first line of its report.md (a directory of a version without markers)
   };
   static const Own kOwn[] = {
-      {"experiment", {"experiment.resolved.yaml", "study.json"}, {"report.md", "figures", "runs", "eval"}},
-      {"robustness", {"robustness.json", "cells"}, {"report.md", "robustness.csv", "figures"}},
-      {"demo", {"demo.json"}, {"report.md"}}};
+      {"experiment", {"experiment.resolved.yaml", "study.json"}, {"report.md", "figures", "runs", "eval"}, nullptr},
+      {"robustness", {"robustness.json", "cells"}, {"report.md", "robustness.csv", "figures"}, nullptr},
+      {"demo", {"demo.json"}, {"report.md"}, "# uavpursuit demo report"}};
   for (const Own& o : kOwn) {
     if (command != o.command) continue;
     bool ours = false;
     for (const char* m : o.markers) ours |= PathExists(out + "/" + m);
+    if (!ours && o.report_title != nullptr && PathExists(out + "/report.md")) {
+      const std::string head = ReadFile(out + "/report.md").substr(0, std::strlen(o.report_title));
+      ours = head == o.report_title;  // (demo.json is written since the twenty-first session)
+    }
     if (ours) return;
     for (const char* w : o.writes) {
       if (!PathExists(out + "/" + w)) continue;
@@ -110,16 +115,17 @@ void PrepareOutputFile(const std::string& flag, const std::string& path, const s
   const fs::file_status st = fs::status(path, ec);
   if (fs::is_directory(st)) throw InputError(flag + " " + path + ": is a directory (name the file to write)");
   if (fs::exists(st) && !fs::is_regular_file(st)) return;  // a device: the write says what it does
+  // Nothing is created yet (the command may still refuse its inputs): the nearest existing ancestor must be
+  // a directory this process can write in; the rest is made when the outputs are written.
   const fs::path parent = fs::path(path).parent_path();
-  if (!parent.empty()) {
-    fs::create_directories(parent, ec);
-    if (!fs::is_directory(parent))
-      throw InputError(flag + " " + path + ": cannot create its directory " + parent.string() +
-                       (ec ? " (" + ec.message() + ")" : std::string()));
-  }
-  if (::access(parent.empty() ? "." : parent.c_str(), W_OK) != 0)
-    throw InputError(flag + " " + path + ": cannot write in " + (parent.empty() ? std::string(".") : parent.string()) +
-                     " (" + std::strerror(errno) + ")");
+  fs::path existing = parent.empty() ? fs::path(".") : parent;
+  while (!existing.empty() && !fs::exists(existing, ec)) existing = existing.parent_path();
+  if (existing.empty()) existing = ".";
+  if (!fs::is_directory(existing, ec))
+    throw InputError(flag + " " + path + ": cannot create its directory " + parent.string() + " (" +
+                     existing.string() + " is not a directory)");
+  if (::access(existing.c_str(), W_OK) != 0)
+    throw InputError(flag + " " + path + ": cannot write in " + existing.string() + " (" + std::strerror(errno) + ")");
   if (!fs::exists(st)) return;
   std::string head(64 * 1024, '\0');
   {

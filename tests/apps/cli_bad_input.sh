@@ -194,9 +194,10 @@ expect2 "scenario name not UTF-8" "name: must be UTF-8 text" "$bin" eval --scena
 expect2 "two threat levels of one name" "name = critical: another level has this name" "$bin" eval --scenario "$(mk 's/{name: high,/{name: critical,/' dup.yaml)" --episodes 2
 expect2 "scenario without a name" "name: required key is missing" "$bin" eval --scenario "$(mk '/^name: /d' noname.yaml)" --episodes 2
 # Outputs of one eval are written together: an output that cannot be written leaves the others as they were.
-echo '{"keep": true}' > "$tmp/keep2.json"
-expect2 "eval with an unwritable --episodes-csv" "cannot write" "$bin" eval --scenario "$fan" --episodes 2 --out "$tmp/keep2.json" --episodes-csv /proc/x.csv
-grep -q keep "$tmp/keep2.json" || { echo "FAIL: a failing eval replaced its other output"; fail=1; }
+"$bin" eval --scenario "$fan" --episodes 2 --seed 4 --out "$tmp/keep2.json" > /dev/null  # an earlier run's summary
+cp "$tmp/keep2.json" "$tmp/keep2.before"
+expect2 "eval with an unwritable --episodes-csv" "cannot write" "$bin" eval --scenario "$fan" --episodes 3 --out "$tmp/keep2.json" --episodes-csv /proc/x.csv
+cmp -s "$tmp/keep2.json" "$tmp/keep2.before" || { echo "FAIL: a failing eval replaced its other output"; fail=1; }
 ls "$tmp" | grep -q "keep2.json.tmp" && { echo "FAIL: a temporary file was left"; fail=1; }
 # An atomic write never leaves a partial file: a failing eval must not clobber an existing --out.
 echo '{"keep": true}' > "$tmp/keep.json"
@@ -206,10 +207,12 @@ grep -q keep "$tmp/keep.json" || { echo "FAIL: existing output was clobbered"; f
 # at once, and a directory command does not replace a user's files of its names in a directory not its own.
 "$bin" eval --scenario "$fan" --episodes 2 --seed 3 --episodes-csv "$tmp/kind.csv" > /dev/null
 cp "$tmp/kind.csv" "$tmp/kind.before"
-expect2 "eval --out over an episodes CSV" "--out $tmp/kind.csv: exists and is not an evaluation summary (JSON)" "$bin" eval --scenario "$fan" --episodes 2 --out "$tmp/kind.csv"
+expect2 "eval --out over an episodes CSV" "--out $tmp/kind.csv: exists and is not an evaluation summary (eval's JSON)" "$bin" eval --scenario "$fan" --episodes 2 --out "$tmp/kind.csv"
 expect2 "eval --record over an episodes CSV" "--record $tmp/kind.csv: exists and is not a trajectory CSV" "$bin" eval --scenario "$fan" --episodes 2 --record "$tmp/kind.csv"
 cmp -s "$tmp/kind.csv" "$tmp/kind.before" || { echo "FAIL: a refused eval replaced a file of another kind"; fail=1; }
 "$bin" eval --scenario "$fan" --episodes 2 --seed 3 --episodes-csv "$tmp/kind.csv" > /dev/null || { echo "FAIL: eval did not replace its own kind of file"; fail=1; }
+echo '{"study": 1}' > "$tmp/other.json"
+expect2 "eval --out over another command's JSON" "--out $tmp/other.json: exists and is not an evaluation summary" "$bin" eval --scenario "$fan" --episodes 2 --out "$tmp/other.json"
 expect2 "eval --out a directory" "--out $tmp: is a directory" "$bin" eval --scenario "$fan" --episodes 2 --out "$tmp"
 expect2 "eval --record under a file" "cannot create its directory $tmp/kind.csv" "$bin" eval --scenario "$fan" --episodes 2000000 --record "$tmp/kind.csv/r.csv"
 "$bin" eval --scenario "$fan" --episodes 2 --out "$tmp/new/dir/s.json" > /dev/null && [[ -f "$tmp/new/dir/s.json" ]] \

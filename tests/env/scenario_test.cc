@@ -386,6 +386,17 @@ TEST(ScenarioBadInputTest, ArenaBoundFollowsTheHeadingsAndTheFan) {
   EXPECT_NO_THROW(ParseScenario(ReplaceIn(two, "heading_deg:", "    heading_deg: [170, 190]"), "ew.yaml"));
   ExpectRejected(ReplaceIn(two, "heading_deg:", "    heading_deg: [85, 95]"),
                  {"initial.evaders.spacing_m", "up to 6100 m"});
+  // Bearings pointing away from a wall bound the starts at distance 0 there, not at distance_m's min: the
+  // training curriculum shortens the distances (start_fraction), so a start 1500 m jittered toward the wall
+  // from 5000 m out is refused although every distance of the file points away from it.
+  ExpectRejected(ReplaceIn(ReplaceIn(ahead, "center_m:", "    center_m: [5000, 0, 1500]"), "position_jitter_m:",
+                           "    position_jitter_m: 1500"),
+                 {"initial.pursuers.distance_m", "up to 6800 m"});
+  // A team of one has no fan spread: its pursuer flies at the placement's bearing.
+  std::string one = ReplaceIn(ReplaceIn(ahead, "center_m:", "    center_m: [4000, 0, 1500]"), "fan_spread_deg:",
+                              "    fan_spread_deg: 300");
+  one.replace(one.find("pursuers: 3"), 11, "pursuers: 1");
+  EXPECT_NO_THROW(ParseScenario(one, "one.yaml"));
   const RewardConfig reward;
   PursuitEnv env(&sc, &reward);
   for (uint64_t seed = 1; seed <= 3000; ++seed) {

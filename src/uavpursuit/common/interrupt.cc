@@ -1,6 +1,7 @@
 #include "uavpursuit/common/interrupt.h"
 
 #include <csignal>
+#include <initializer_list>
 #include <cstring>
 
 #include <unistd.h>
@@ -15,13 +16,14 @@ static_assert(std::atomic<bool>::is_always_lock_free && std::atomic<int>::is_alw
 extern "C" void OnStopSignal(int sig) {
   // A second signal: the default action (the process ends as it would have without the handler).
   std::signal(sig, SIG_DFL);
-  if (g_stop.exchange(true)) {
+  if (g_stop.load()) {
     std::raise(sig);
     return;
   }
-  g_signal.store(sig);
-  static const char kMsg[] = "\ninterrupted: stopping at the next episode boundary with a checkpoint "
-                             "(press Ctrl-C again to stop at once, losing the episodes since the last checkpoint)\n";
+  g_signal.store(sig);  // before the flag: whoever sees the flag sees the signal
+  g_stop.store(true);
+  static const char kMsg[] = "\ninterrupted: stopping at the next safe point (a training: the next episode "
+                             "boundary, with a checkpoint); press Ctrl-C again to stop at once\n";
   const ssize_t n = write(STDERR_FILENO, kMsg, sizeof kMsg - 1);
   (void)n;
 }
@@ -34,8 +36,13 @@ void InstallStopOnSignal() {
   sa.sa_handler = OnStopSignal;
   sigemptyset(&sa.sa_mask);
   sa.sa_flags = SA_RESTART;
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
+  for (const int sig : {SIGINT, SIGTERM}) {
+    // A signal the process was started ignoring stays ignored (a background job of a script ignores SIGINT:
+    // the script's Ctrl-C is not meant for it), as Python and most shells do.
+    struct sigaction old;
+    if (sigaction(sig, nullptr, &old) == 0 && old.sa_handler == SIG_IGN) continue;
+    sigaction(sig, &sa, nullptr);
+  }
 }
 
 const std::atomic<bool>& StopRequested() { return g_stop; }

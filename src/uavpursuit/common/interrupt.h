@@ -8,7 +8,8 @@
 
 namespace uavpursuit {
 
-/// Installs the handler for SIGINT and SIGTERM (idempotent). The flag it sets is StopRequested().
+/// Installs the handler for SIGINT and SIGTERM (idempotent), except for a signal the process inherited as
+/// ignored (SIG_IGN: a background job of a script keeps ignoring SIGINT). The flag it sets is StopRequested().
 void InstallStopOnSignal();
 
 /// The flag a signal sets (async-signal-safe: a lock-free atomic). Code that can stop at a safe point polls it.

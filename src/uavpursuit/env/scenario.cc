@@ -168,7 +168,8 @@ void CheckStartsInsideArena(const MapReader& init, const Scenario& s) {
   // The pursuers' bearings from the evaders' centroid: the fan's arc around each placement's side, or any.
   CosBounds bearing[2];
   if (g.formation == Formation::kFan) {
-    const double half = 0.5 * g.fan_spread_deg * kDeg;
+    // A team of one has no spread: its pursuer flies at the placement's bearing (PlaceInitial).
+    const double half = s.num_pursuers > 1 ? 0.5 * g.fan_spread_deg * kDeg : 0.0;
     for (const std::string& place : g.fan_placements) {
       const double off = place == "behind" ? 2 * kHalfPi : 0.0;
       bearing[0].Add(h_lo + off - half, h_hi + off + half);
@@ -179,14 +180,15 @@ void CheckStartsInsideArena(const MapReader& init, const Scenario& s) {
     bearing[1].Add(0, 8 * kHalfPi);
   }
   const MapReader pu = init.Map("pursuers");
-  const double d_min = g.distance_m.first * s.randomize.pursuer_distance_scale.first;
   const double d_max = g.distance_m.second * s.randomize.pursuer_distance_scale.second;
   const double scale = s.randomize.pursuer_distance_scale.second;
   for (int k = 0; k < 2; ++k) {
     const CosBounds& b = bearing[k];
     const double slack = g.evader_jitter_m[k] + g.position_jitter_m;
-    const double hi = g.evader_center_m[k] + slack + (b.hi > 0 ? d_max : d_min) * b.hi;
-    const double lo = g.evader_center_m[k] - slack + (b.lo < 0 ? d_max : d_min) * b.lo;
+    // Bearings pointing away from a side bound it at distance 0, not at distance_m's min: the training
+    // curriculum (curriculum.start_fraction) and a randomized scale shorten the distances.
+    const double hi = g.evader_center_m[k] + slack + (b.hi > 0 ? d_max * b.hi : 0.0);
+    const double lo = g.evader_center_m[k] - slack + (b.lo < 0 ? d_max * b.lo : 0.0);
     const double reach = std::max(std::fabs(hi), std::fabs(lo));
     if (!(hi < A && lo > -A))
       pu.Fail("distance_m", g.distance_m.second,

@@ -19,6 +19,7 @@
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/common/json_file.h"
 #include "uavpursuit/common/names.h"
+#include "uavpursuit/config/yaml_reader.h"
 #include "uavpursuit/env/scenario.h"
 #include "uavpursuit/report/trajectory_csv.h"
 #include "uavpursuit/replay/assets.h"
@@ -165,17 +166,12 @@ std::string FindShippedScenarioNamed(const std::string& name) {
   for (fs::recursive_directory_iterator it(root, ec), end; !ec && it != end; it.increment(ec))
     if (it->is_regular_file() && it->path().extension() == ".yaml") files.push_back(it->path().string());
   std::sort(files.begin(), files.end());
-  const auto value_of_name = [](const std::string& l) {  // `name: x  # note` -> x (quotes dropped)
-    if (l.rfind("name:", 0) != 0) return std::string();
-    std::string v = l.substr(5);
-    if (const size_t hash = v.find(" #"); hash != std::string::npos) v.resize(hash);
-    const size_t a = v.find_first_not_of(" \t\"'"), b = v.find_last_not_of(" \t\r\"'");
-    return a == std::string::npos ? std::string() : v.substr(a, b - a + 1);
-  };
   for (const std::string& f : files) {
-    std::istringstream in(ReadFile(f));
-    for (std::string l; std::getline(in, l);)
-      if (value_of_name(l) == name) return f;  // LoadScenario then checks the name it parses
+    try {  // the file's own top-level name: (LoadScenario then validates the whole file)
+      const YAML::Node n = config::LoadYamlFile(f).node()["name"];
+      if (n && n.IsScalar() && n.Scalar() == name) return f;
+    } catch (const std::exception&) {  // a file that does not read is not the one named
+    }
   }
   return "";
 }

@@ -24,7 +24,8 @@ struct ReplayOptions {
   std::string title;         ///< "" = "<scenario>, episode <e>"
   long long episode = -1;    ///< episode of every file to show; -1 = each file's first
   /// The scenario (arena, capture radius, Table 1); nullptr = `scenario_file`, else the scenario the files
-  /// name, found as scenarios/<name>.yaml or scenarios/teams/<name>.yaml (FindDataPath).
+  /// name, found as scenarios/<name>.yaml, scenarios/teams/<name>.yaml, or the shipped file of that `name:` in
+  /// another folder of scenarios/ (FindDataPath).
   const env::Scenario* scenario = nullptr;
   std::string scenario_file;
   std::string three_dir;     ///< directory of the three.js bundle; "" = web/node_modules/.uavp (FindDataPath)

@@ -330,15 +330,27 @@ TrainConfig WithOverrides(const TrainConfig& base, const std::vector<std::string
     const std::string key = kv.substr(0, eq), value = kv.substr(eq + 1);
     // A replay learner's setting on an on-policy learner would be accepted and do nothing (the reverse, ppo.*
     // on a replay learner, is refused by the reader).
+    // (configs/mappo.yaml lists these as read but unused; a value equal to the one in force changes nothing.)
     static const char* const kReplayOnly[] = {"tau", "batch_size", "replay_capacity", "updates_per_step",
                                               "steps_per_update", "learning_starts", "noise_start", "noise_end",
                                               "noise_decay_episodes", "critic_warmup_episodes", "actor_delay",
-                                              "huber", "parallel_actor_critic", "twin_critic"};
+                                              "huber", "action_l2", "parallel_actor_critic", "twin_critic"};
     if (IsOnPolicy(base.algo))
-      for (const char* r : kReplayOnly)
-        if (key == r)
-          throw InputError("--set " + kv + ": " + key + " is a setting of the replay learners, not of " + base.algo +
-                           " (an on-policy learner; its own settings are under ppo.)");
+      for (const char* r : kReplayOnly) {
+        if (key != r) continue;
+        const YAML::Node now = root[key];
+        const auto number = [](const std::string& t, double* x) {
+          char* end = nullptr;
+          *x = std::strtod(t.c_str(), &end);
+          return !t.empty() && end == t.c_str() + t.size();
+        };
+        double x = 0, y = 0;
+        // The value in force changes nothing (a key the resolved text leaves out is a switch that is off).
+        const std::string in_force = now.IsScalar() ? now.Scalar() : std::string("false");
+        if (value == in_force || (number(value, &x) && number(in_force, &y) && x == y)) break;
+        throw InputError("--set " + kv + ": " + key + " is a setting of the replay learners, not of " + base.algo +
+                         " (an on-policy learner; its own settings are under ppo.)");
+      }
     std::vector<std::string> parts;
     std::stringstream ks(key);
     for (std::string part; std::getline(ks, part, '.');) {

@@ -1,6 +1,7 @@
 #include "uavpursuit/study/demo.h"
 
 #include <filesystem>
+#include <set>
 #include <nlohmann/json.hpp>
 #include <memory>
 #include <sstream>
@@ -44,11 +45,16 @@ std::vector<std::pair<std::string, std::string>> DemoMethods(const DemoOptions& 
 std::string RunDemo(const DemoOptions& opt, const DemoCallbacks& cb) {
   if (opt.episodes < 1) throw InputError("--episodes " + std::to_string(opt.episodes) + ": must be >= 1");
   // A name names a file in --scenarios-dir and the figures in --out: a path ("../x") would write outside it.
+  std::set<std::string> labels;
   for (const std::string& name : opt.scenarios) {
     if (!IsFolderName(name)) throw InputError("--scenarios " + name + ": " + kFolderNameRule);
     // Every file checked before --out is made: a misspelt name leaves no empty directory behind.
     const std::string file = opt.scenarios_dir + "/" + name + ".yaml";
     if (!PathExists(file)) throw InputError("--scenarios " + name + ": no such scenario file " + file);
+    // Its outputs are named by its name: field; two files of one name would write over each other's figures.
+    if (!labels.insert(env::LoadScenario(file).name).second)
+      throw InputError("--scenarios " + name + ": another scenario of this run has the same name (name: " +
+                       env::LoadScenario(file).name + "; the outputs are named by it); evaluate them in two runs");
   }
   MakeDirs(opt.out);
   std::ostringstream md;

@@ -606,11 +606,11 @@ std::string CanonicalResolved(const std::string& text, const std::string& label)
 
 }  // namespace
 
-// ": first at line N: `then` -> `now`" for two texts that differ (their first differing line, trimmed).
+// "; ... first `then` -> `now`" for two texts that differ (their first differing line, trimmed).
 static std::string FirstDifference(const std::string& then, const std::string& now) {
   std::istringstream a(then), b(now);
   std::string la, lb;
-  for (int line = 1;; ++line) {
+  while (true) {
     const bool ga = static_cast<bool>(std::getline(a, la)), gb = static_cast<bool>(std::getline(b, lb));
     if (!ga && !gb) return "";
     if (!ga) la = "(end)";
@@ -620,7 +620,7 @@ static std::string FirstDifference(const std::string& then, const std::string& n
         t.erase(0, t.find_first_not_of(' '));
         return t.size() > 100 ? t.substr(0, 97) + "..." : t;
       };
-      return ": first at line " + std::to_string(line) + ": `" + trim(la) + "` -> `" + trim(lb) + "`";
+      return "; in the resolved configuration, first `" + trim(la) + "` -> `" + trim(lb) + "`";
     }
   }
 }
