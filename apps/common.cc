@@ -99,10 +99,8 @@ void RefuseAnotherCommandsDirectory(const std::string& out, const std::string& c
     if (ours) return;
     for (const char* w : o.writes) {
       if (!PathExists(out + "/" + w)) continue;
-      throw InputError("--out " + out + ": holds " + w + " but is not " +
-                       (command == std::string("experiment") ? "an experiment" : std::string("a ") + command) +
-                       "'s directory (no " + o.markers[0] + "): `" + command + "` would replace it; pick another "
-                       "--out (or an empty one)");
+      throw InputError("--out " + out + ": holds " + w + " but no " + o.markers[0] + " (not a directory `" +
+                       command + "` wrote): `" + command + "` would replace it; pick another --out (or an empty one)");
     }
   }
 }
