@@ -218,14 +218,14 @@ expect2 "eval --record under a file" "cannot create its directory $tmp/kind.csv"
 "$bin" eval --scenario "$fan" --episodes 2 --out "$tmp/new/dir/s.json" > /dev/null && [[ -f "$tmp/new/dir/s.json" ]] \
   || { echo "FAIL: eval --out did not create its directory"; fail=1; }
 mkdir -p "$tmp/mine"; echo "my notes" > "$tmp/mine/report.md"
-expect2 "demo over a user's report.md" "--out $tmp/mine: holds report.md but no demo.json (not a directory `demo` wrote)" "$bin" demo --out "$tmp/mine" --episodes 2
-expect2 "robustness over a user's report.md" "holds report.md but no robustness.json (not a directory `robustness` wrote)" "$bin" robustness --out "$tmp/mine"
+expect2 "demo over a user's report.md" "--out $tmp/mine: holds report.md but no demo.json (not a directory" "$bin" demo --out "$tmp/mine" --episodes 2
+expect2 "robustness over a user's report.md" "holds report.md but no robustness.json (not a directory" "$bin" robustness --out "$tmp/mine"
 grep -q "my notes" "$tmp/mine/report.md" || { echo "FAIL: a user's report.md was replaced"; fail=1; }
 expect2 "demo --train with an evaluation flag" "--episodes: not used with --train" "$bin" demo --train --episodes 5 --out "$tmp/dt"
 expect2 "replay --out not .html" "--out $tmp/r.png: must name a .html file" "$bin" replay --input "$tmp/nope.csv" --out "$tmp/r.png"
 if ! "$bin" train --help 2>&1 | grep -q "needs a LibTorch build"; then
   expect2 "a replay learner's --set on mappo" "--set tau=0.1: tau is a setting of the replay learners, not of mappo" "$bin" train --scenario "$fan" --algo mappo --episodes 1 --out "$tmp/m" --set tau=0.1
   expect2 "a misspelt --set key" "replay_capacty: unknown key (did you mean 'replay_capacity'?)" "$bin" train --scenario "$fan" --episodes 1 --out "$tmp/m" --set replay_capacty=10
-  expect2 "experiment over a user's report.md" "holds report.md but no experiment.resolved.yaml (not a directory `experiment` wrote)" "$bin" experiment --config "$src/configs/paper.yaml" --out "$tmp/mine"
+  expect2 "experiment over a user's report.md" "holds report.md but no experiment.resolved.yaml (not a directory" "$bin" experiment --config "$src/configs/paper.yaml" --out "$tmp/mine"
 fi
 exit $fail
