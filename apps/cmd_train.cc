@@ -252,7 +252,8 @@ void RegisterTrain(CLI::App& app) {
   CLI::Option* algo_opt = c->add_option(
       "--algo", f->algo, "Learned method (default: the algo: of --config if it has one, else brnn):" + about);
   algo_opt->capture_default_str();
-  c->add_option("--episodes", f->episodes, "Total episode budget (a resumed run continues up to it)")
+  c->add_option("--episodes", f->episodes, "Total episode budget (a resumed run continues up to it; the paper's budgets: 30000 on\n"
+                "3v1, 50000 on 5v2, as the study configs set them)")
       ->capture_default_str();
   c->add_option("--seed", f->seed, "Root seed (envs, initial weights, replay sampling, exploration noise)")
       ->check(kSeedCheck)
