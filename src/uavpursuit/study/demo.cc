@@ -52,9 +52,10 @@ std::string RunDemo(const DemoOptions& opt, const DemoCallbacks& cb) {
     const std::string file = opt.scenarios_dir + "/" + name + ".yaml";
     if (!PathExists(file)) throw InputError("--scenarios " + name + ": no such scenario file " + file);
     // Its outputs are named by its name: field; two files of one name would write over each other's figures.
-    if (!labels.insert(env::LoadScenario(file).name).second)
-      throw InputError("--scenarios " + name + ": another scenario of this run has the same name (name: " +
-                       env::LoadScenario(file).name + "; the outputs are named by it); evaluate them in two runs");
+    const std::string label = env::LoadScenario(file).name;
+    if (!labels.insert(label).second)
+      throw InputError("--scenarios " + name + ": another scenario of this run has the same name (name: " + label +
+                       "; the outputs are named by it); evaluate them in two runs");
   }
   MakeDirs(opt.out);
   std::ostringstream md;
