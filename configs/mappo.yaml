@@ -33,5 +33,5 @@ ppo:
   init_log_std: -0.5    # initial log std of the pre-squash Gaussian (learned, state-independent)
 reward: {}              # env::RewardConfig overrides (approach, encircle, capture_team, success, ...)
 # Keys of the replay-based learners (tau, batch_size, replay_capacity, updates_per_step, steps_per_update,
-# learning_starts, noise_*, critic_warmup_episodes, actor_delay, huber, action_l2) are read but unused;
-# twin_critic and message_dropout are refused.
+# learning_starts, noise_*, critic_warmup_episodes, actor_delay, huber, action_l2) are refused
+# unless at their defaults (they would do nothing); twin_critic and message_dropout are refused.

@@ -169,6 +169,14 @@ TEST(MappoTest, ConfigRulesNameFileKeyAndRule) {
   EXPECT_NE(message("message_dropout: 0.2\n", "mappo_brnn").find("message_dropout"), std::string::npos);
   EXPECT_NE(message("parallel_actor_critic: true\n", "mappo").find("t.yaml: parallel_actor_critic = true: must be false"),
             std::string::npos);
+  // A replay learner's key is refused unless at its default (which a resolved config carries): it would do nothing.
+  EXPECT_NE(message("tau: 0.02\n", "mappo").find("t.yaml: tau = 0.02: a setting of the replay learners, not of mappo"),
+            std::string::npos);
+  EXPECT_NE(message("huber: false\n", "mappo_brnn").find("t.yaml: huber = false: a setting of the replay learners"),
+            std::string::npos);
+  const TrainConfig d = DefaultTrainConfig("mappo");
+  EXPECT_EQ(message("batch_size: " + std::to_string(d.batch_size) + "\n", "mappo"), "no error");
+  EXPECT_EQ(message("batch_size: 8\n", "brnn"), "no error");
   // The resolved config round-trips with its ppo: block; the replay-based learners' configs have none.
   TrainConfig c = DefaultTrainConfig("mappo");
   c.ppo.epochs = 7;

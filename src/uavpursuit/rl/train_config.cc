@@ -92,6 +92,35 @@ std::vector<Rule> Rules(const TrainConfig& c) {
   };
 }
 
+// The replay learners' own settings, each as a number: read by an on-policy learner's reader but used by
+// nothing there, so a value other than the one in force is refused (Read, WithOverrides).
+struct ReplayOnlyKey {
+  const char* key;
+  double (*get)(const TrainConfig&);
+};
+const ReplayOnlyKey kReplayOnly[] = {
+    {"tau", [](const TrainConfig& c) { return c.tau; }},
+    {"batch_size", [](const TrainConfig& c) { return double(c.batch_size); }},
+    {"replay_capacity", [](const TrainConfig& c) { return double(c.replay_capacity); }},
+    {"updates_per_step", [](const TrainConfig& c) { return double(c.updates_per_step); }},
+    {"steps_per_update", [](const TrainConfig& c) { return double(c.steps_per_update); }},
+    {"learning_starts", [](const TrainConfig& c) { return double(c.learning_starts); }},
+    {"noise_start", [](const TrainConfig& c) { return c.noise_start; }},
+    {"noise_end", [](const TrainConfig& c) { return c.noise_end; }},
+    {"noise_decay_episodes", [](const TrainConfig& c) { return double(c.noise_decay_episodes); }},
+    {"critic_warmup_episodes", [](const TrainConfig& c) { return double(c.critic_warmup_episodes); }},
+    {"actor_delay", [](const TrainConfig& c) { return double(c.actor_delay); }},
+    {"huber", [](const TrainConfig& c) { return double(c.huber); }},
+    {"action_l2", [](const TrainConfig& c) { return c.action_l2; }},
+    {"parallel_actor_critic", [](const TrainConfig& c) { return double(c.parallel_actor_critic); }},
+    {"twin_critic", [](const TrainConfig& c) { return double(c.twin_critic); }},
+};
+
+std::string ReplayOnlyRule(const std::string& algo) {
+  return "a setting of the replay learners, not of " + algo +
+         " (an on-policy learner; its own settings are under ppo.)";
+}
+
 // The rules that tie keys together for an on-policy learner: (key, value, rule) of the first broken one.
 bool OnPolicyBroken(const TrainConfig& c, std::string* key, std::string* value, std::string* rule) {
   if (!IsOnPolicy(c.algo)) return false;
@@ -248,6 +277,13 @@ TrainConfig Read(const config::MapReader& m, const std::string& algo_default) {
   }
   std::string key, value, rule;
   if (OnPolicyBroken(c, &key, &value, &rule)) throw InputError(m.file() + ": " + key + " = " + value + ": " + rule);
+  if (IsOnPolicy(c.algo)) {
+    // Read but unused by an on-policy learner: only its default passes (a resolved config carries it).
+    const TrainConfig d = DefaultTrainConfig(c.algo);
+    for (const ReplayOnlyKey& r : kReplayOnly)
+      if (m.Has(r.key) && r.get(c) != r.get(d))
+        m.Fail(r.key, m.String(r.key), ReplayOnlyRule(c.algo));
+  }
   if (c.replay_capacity < c.batch_size) {
     throw InputError(m.file() + ": replay_capacity = " + std::to_string(c.replay_capacity) +
                      ": must be >= batch_size (" + std::to_string(c.batch_size) + ")");
@@ -329,27 +365,19 @@ TrainConfig WithOverrides(const TrainConfig& base, const std::vector<std::string
       throw InputError("--set " + kv + ": expected KEY=VALUE (nested keys with dots: curriculum.enabled=true)");
     const std::string key = kv.substr(0, eq), value = kv.substr(eq + 1);
     // A replay learner's setting on an on-policy learner would be accepted and do nothing (the reverse, ppo.*
-    // on a replay learner, is refused by the reader).
-    // (configs/mappo.yaml lists these as read but unused; a value equal to the one in force changes nothing.)
-    static const char* const kReplayOnly[] = {"tau", "batch_size", "replay_capacity", "updates_per_step",
-                                              "steps_per_update", "learning_starts", "noise_start", "noise_end",
-                                              "noise_decay_episodes", "critic_warmup_episodes", "actor_delay",
-                                              "huber", "action_l2", "parallel_actor_critic", "twin_critic"};
+    // on a replay learner, is refused by the reader); a value equal to the one in force changes nothing.
     if (IsOnPolicy(base.algo))
-      for (const char* r : kReplayOnly) {
-        if (key != r) continue;
-        const YAML::Node now = root[key];
-        const auto number = [](const std::string& t, double* x) {
-          char* end = nullptr;
-          *x = std::strtod(t.c_str(), &end);
-          return !t.empty() && end == t.c_str() + t.size();
-        };
-        double x = 0, y = 0;
-        // The value in force changes nothing (a key the resolved text leaves out is a switch that is off).
-        const std::string in_force = now.IsScalar() ? now.Scalar() : std::string("false");
-        if (value == in_force || (number(value, &x) && number(in_force, &y) && x == y)) break;
-        throw InputError("--set " + kv + ": " + key + " is a setting of the replay learners, not of " + base.algo +
-                         " (an on-policy learner; its own settings are under ppo.)");
+      for (const ReplayOnlyKey& r : kReplayOnly) {
+        if (key != r.key) continue;
+        char* end = nullptr;
+        double x = std::strtod(value.c_str(), &end);
+        bool read = end == value.c_str() + value.size(), b = false;
+        try {
+          if (!read && YAML::convert<bool>::decode(YAML::Load(value), b)) x = b ? 1 : 0, read = true;
+        } catch (const YAML::Exception&) {
+        }
+        if (read && x == r.get(base)) break;
+        throw InputError("--set " + kv + ": " + key + " is " + ReplayOnlyRule(base.algo));
       }
     std::vector<std::string> parts;
     std::stringstream ks(key);
