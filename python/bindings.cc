@@ -14,8 +14,10 @@
 #include <cstring>
 #include <filesystem>
 #include <memory>
+#include <mutex>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -73,6 +75,8 @@ void CheckFinite(const InFloatArray& a, const char* what) {
 /// A Python value of an override dict as a YAML node (scalars as the text yaml-cpp would read back).
 YAML::Node ToYaml(py::handle h, const std::string& label, const std::string& key) {
   if (h.is_none()) return YAML::Node(YAML::NodeType::Null);
+  // A NumPy scalar or array (np.float32(80), np.arange(3)) as the Python value it holds.
+  if (py::hasattr(h, "dtype") && py::hasattr(h, "tolist")) return ToYaml(h.attr("tolist")(), label, key);
   if (py::isinstance<py::bool_>(h)) return YAML::Node(h.cast<bool>() ? "true" : "false");
   if (py::isinstance<py::int_>(h)) return YAML::Node(py::str(h).cast<std::string>());
   if (py::isinstance<py::float_>(h)) {
@@ -86,7 +90,8 @@ YAML::Node ToYaml(py::handle h, const std::string& label, const std::string& key
     YAML::Node n(YAML::NodeType::Map);
     for (auto kv : h.cast<py::dict>()) {
       if (!py::isinstance<py::str>(kv.first))
-        throw InputError(label + ": " + key + ": keys must be strings, got " + py::repr(kv.first).cast<std::string>());
+        throw InputError(label + ": " + (key.empty() ? std::string("overrides") : key) + ": keys must be strings, got " +
+                         py::repr(kv.first).cast<std::string>());
       const std::string k = kv.first.cast<std::string>();
       n[k] = ToYaml(kv.second, label, key.empty() ? k : key + "." + k);
     }
@@ -117,7 +122,7 @@ void MergeYaml(YAML::Node base, const YAML::Node& over) {
 std::string ResolveScenarioPath(const std::string& spec) {
   namespace fs = std::filesystem;
   if (fs::exists(spec)) return spec;
-  if (spec.find('/') == std::string::npos && spec.find('.') == std::string::npos) {
+  if (spec.find('.') == std::string::npos) {  // "3v1_fan", "hard/8v3", "teams/4v2"
     const std::string p = FindDataPath("scenarios/" + spec + ".yaml");
     if (fs::exists(p)) return p;
   }
@@ -195,19 +200,38 @@ void WriteUavState(const env::PursuitEnv& e, double* out) {
 
 // ---- Policies: every registered rule and policy files, acting on a batch of envs in C++ ----
 
+/// One user of an object at a time: a VecEnv, Env or Policy stepped from two Python threads at once (its calls
+/// release the GIL) would race on its buffers and pools; the second caller gets a RuntimeError instead.
+class Busy {
+ public:
+  Busy(std::mutex& m, const char* what) : lock_(m, std::try_to_lock) {
+    if (!lock_.owns_lock())
+      throw std::runtime_error(std::string(what) + ": used from two threads at once (give each thread its own)");
+  }
+
+ private:
+  std::unique_lock<std::mutex> lock_;
+};
+
 class PyPolicy {
  public:
-  PyPolicy(const PyScenario& sc, const std::string& spec) : sc_(sc.sc), spec_(spec) {
-    proto_ = policy::MakePolicy(spec, *sc_, "policy");
+  // A file path as `eval --policy` takes it: the working directory, else the checkout (FindDataPath).
+  PyPolicy(const PyScenario& sc, const std::string& spec) : sc_(sc.sc), spec_(spec), path_(FindDataPath(spec)) {
+    proto_ = policy::MakePolicy(path_, *sc_, "policy");
   }
   std::string name() const { return proto_->name(); }
   const std::string& spec() const { return spec_; }
+  /// The policy file it was loaded from ("" for a rule).
+  std::string file() const { return PathExists(path_) ? path_ : std::string(); }
   const env::Scenario& scenario() const { return *sc_; }
+  /// A copy of the policy as loaded (what `evaluate` flies: not the file as it is now).
+  std::unique_ptr<policy::PursuerPolicy> Clone() const { return proto_->Clone(); }
   bool needs_observations() const { return proto_->needs_observations(); }
 
   /// Actions [n, N, 3] for `n` live envs with observations `obs` [n, N, D] (may be null when not needed), in
   /// units of 64 envs (fixed, so the result does not depend on `threads`), one policy clone per thread.
   void Act(const env::PursuitEnv* const* envs, int n, const float* obs, float* actions, int threads) {
+    const Busy busy(busy_, "Policy");
     const int np = sc_->num_pursuers, D = env::ObservationDim(np, sc_->num_evaders);
     constexpr int kUnit = 64;
     const int units = (n + kUnit - 1) / kUnit;
@@ -234,9 +258,11 @@ class PyPolicy {
  private:
   std::shared_ptr<const env::Scenario> sc_;
   std::string spec_;
+  std::string path_;  ///< spec_ resolved as a path (FindDataPath)
   std::unique_ptr<policy::PursuerPolicy> proto_;
   std::vector<std::unique_ptr<policy::PursuerPolicy>> clones_;
   std::unique_ptr<ThreadPool> pool_;  ///< Act's threads, kept between calls
+  std::mutex busy_;
 };
 
 // ---- The batched env ----
@@ -252,6 +278,7 @@ class PyVecEnv {
       throw InputError("num_envs " + std::to_string(num_envs) + ": must be at most " + std::to_string(kMaxEnvs) +
                        " (the batch's arrays are allocated up front)");
     B_ = num_envs;
+    threads_ = std::min(threads_, B_);  // a thread per env at most: more would only wait
     N_ = sc_->num_pursuers;
     M_ = sc_->num_evaders;
     D_ = env::ObservationDim(N_, M_);
@@ -286,6 +313,7 @@ class PyVecEnv {
   }
 
   py::tuple Reset(py::object seed, py::object seeds) {
+    const Busy busy(busy_, "VecEnv");
     std::vector<uint64_t> explicit_seeds;
     if (!seeds.is_none()) {
       auto a = seeds.cast<py::array_t<uint64_t, py::array::c_style | py::array::forcecast>>();
@@ -319,6 +347,7 @@ class PyVecEnv {
   }
 
   py::tuple Step(const InFloatArray& actions) {
+    const Busy busy(busy_, "VecEnv");
     CheckStarted();
     if (actions.ndim() != 3 || actions.shape(0) != B_ || actions.shape(1) != N_ ||
         actions.shape(2) != env::kActionDim)
@@ -337,6 +366,7 @@ class PyVecEnv {
   /// One step with the actions of `pol` for the current state of every live env (computed in C++; they are
   /// left in last_actions).
   py::tuple StepPolicy(PyPolicy& pol) {
+    const Busy busy(busy_, "VecEnv");
     CheckStarted();
     pol.CheckLayout(*sc_, "a VecEnv");
     {
@@ -350,6 +380,7 @@ class PyVecEnv {
 
   /// The policy's actions for every env's current state (zeros for frozen envs), without stepping.
   FloatArray Act(PyPolicy& pol) {
+    const Busy busy(busy_, "VecEnv");
     CheckStarted();
     pol.CheckLayout(*sc_, "a VecEnv");
     FloatArray out({B_, N_, env::kActionDim});
@@ -362,7 +393,8 @@ class PyVecEnv {
 
   /// [B, N+M, 8]: x, y, z (m), v (m/s), gamma, psi (rad), status (0 active, 1 captured, 2 crashed, 3 collided),
   /// t (s) of every UAV (pursuers first), the current state (after an auto-reset: the new episode's).
-  py::array_t<double> UavStates() const {
+  py::array_t<double> UavStates() {
+    const Busy busy(busy_, "VecEnv");
     CheckStarted();
     py::array_t<double> out({B_, N_ + M_, 8});
     double* p = out.mutable_data();
@@ -371,7 +403,8 @@ class PyVecEnv {
   }
 
   /// Env b's held messages (env::PursuitEnv::ReceivedMessages): msgs [N, N, L], mask [N, N].
-  py::tuple ReceivedMessages(int b) const {
+  py::tuple ReceivedMessages(int b) {
+    const Busy busy(busy_, "VecEnv");
     CheckStarted();
     if (b < 0 || b >= B_) throw py::index_error("env index " + std::to_string(b));
     const int L = env::LocalObservationDim(M_);
@@ -384,6 +417,7 @@ class PyVecEnv {
   /// runs, reading obs in place), with actions cycling through `bank` [K, B, N, 3] or from `pol`; no Python and
   /// no copies in between. Leaves the env in an unspecified state (reset() after). Returns the wall seconds.
   double NativeLoop(int steps, py::object bank, PyPolicy* pol) {
+    const Busy busy(busy_, "VecEnv");
     CheckStarted();
     const float* acts = nullptr;
     size_t per = static_cast<size_t>(B_) * N_ * env::kActionDim;
@@ -571,6 +605,7 @@ class PyVecEnv {
   std::vector<const env::PursuitEnv*> live_;
   std::vector<int> live_idx_;
   std::vector<float> gather_obs_, gather_act_;
+  std::mutex busy_;
 };
 
 // ---- One env (under the PettingZoo-style ParallelEnv), with the trajectory recorder of `eval --record` ----
@@ -584,6 +619,7 @@ class PyEnv {
   /// The recording restarts (or, with `keep`, goes on after the previous episodes' rows), its rows numbered
   /// `episode`.
   void Reset(uint64_t seed, int episode, bool keep) {
+    const Busy busy(busy_, "Env");
     env_.Reset(seed);
     started_ = true;
     episode_ = episode;
@@ -593,6 +629,7 @@ class PyEnv {
   }
 
   py::tuple Step(const InFloatArray& actions) {
+    const Busy busy(busy_, "Env");
     if (!started_) throw std::runtime_error("Env: call reset() before step()");
     if (env_.done()) throw std::runtime_error("Env: the episode is over; call reset()");
     const int N = env_.num_pursuers();
@@ -611,6 +648,7 @@ class PyEnv {
 
   /// The policy's actions [N, 3] for the current state.
   FloatArray Act(PyPolicy& pol) {
+    const Busy busy(busy_, "Env");
     if (!started_ || env_.done()) throw std::runtime_error("Env: act() needs a running episode");
     pol.CheckLayout(*sc_, "an Env");
     FloatArray out({env_.num_pursuers(), env::kActionDim});
@@ -681,6 +719,7 @@ class PyEnv {
   }
 
   bool done() const { return started_ && env_.done(); }
+  bool started() const { return started_; }
   py::dict Stats() const { return StatsDict(env_.stats()); }
   double time_s() const { return env_.state().t_s; }
   uint64_t seed() const { return env_.state().seed; }
@@ -702,6 +741,7 @@ class PyEnv {
   int episode_ = 0;
   std::vector<eval::TrajectoryRow> rows_;
   std::vector<env::Status> last_status_;
+  std::mutex busy_;
 };
 
 }  // namespace
@@ -720,13 +760,21 @@ PYBIND11_MODULE(_core, m) {
   m.attr("have_torch") = false;
 #endif
   m.attr("action_dim") = env::kActionDim;
-  m.attr("status_names") = std::vector<std::string>{"active", "captured", "crashed", "collided"};
+  // Status codes 0..4 (env::Status): absent = a pursuer not drawn into this episode's team (teams: scenarios).
+  {
+    std::vector<std::string> names;
+    for (int k = 0; k <= static_cast<int>(env::Status::kAbsent); ++k) names.push_back(env::ToString(static_cast<env::Status>(k)));
+    m.attr("status_names") = names;
+  }
   m.def("derive_seed", &DeriveSeed, py::arg("root_seed"), py::arg("stream_id"),
         "The project's seed derivation (common/rng.h): `eval` runs episode i from derive_seed(seed, i).");
   m.def(
       "eval_seeds",
-      [](uint64_t root, int count, int first) {
-        py::array_t<uint64_t> out(std::max(0, count));
+      [](uint64_t root, int64_t count, int64_t first) {
+        if (count < 0 || count > kMaxEnvs * int64_t{1024})
+          throw InputError("eval_seeds: count " + std::to_string(count) + ": must be in [0, 2**30]");
+        if (first < 0) throw InputError("eval_seeds: first " + std::to_string(first) + ": must be >= 0 (an episode index)");
+        py::array_t<uint64_t> out(count);
         for (int i = 0; i < count; ++i) out.mutable_data()[i] = DeriveSeed(root, static_cast<uint64_t>(first + i));
         return out;
       },
@@ -767,23 +815,24 @@ PYBIND11_MODULE(_core, m) {
         if (episodes < 1) throw InputError("episodes " + std::to_string(episodes) + ": must be >= 1");
         if (threads < 0 || threads > kMaxThreads)
           throw InputError("threads " + std::to_string(threads) + ": must be in [0, " + std::to_string(kMaxThreads) + "]");
+        if (record_episodes < 0)
+          throw InputError("record_episodes " + std::to_string(record_episodes) + ": must be >= 0");
         pol.CheckLayout(*sc.sc, "an evaluation");
         eval::EvalOptions opt;
         opt.episodes = episodes;
         opt.seed = seed;
-        opt.threads = std::max(1, threads);
+        opt.threads = threads > 0 ? threads : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));  // 0: eval's
         opt.record_episodes = record.empty() ? 0 : std::clamp(record_episodes, 0, episodes);
         eval::EvalRun run;
         {
           py::gil_scoped_release nogil;
           const env::RewardConfig reward;
-          auto proto = policy::MakePolicy(pol.spec(), *sc.sc, "policy");
+          const auto proto = pol.Clone();  // the policy as loaded, not the file as it is now
           run = eval::Evaluate(*sc.sc, reward, *proto, opt);
           if (!record.empty()) eval::WriteTrajectoryCsv(record, *sc.sc, run.trajectory);
           if (!episodes_csv.empty()) {  // `eval --episodes-csv`: the same file and checksum, for `compare`
-            const std::string policy_file = PathExists(pol.spec()) ? pol.spec() : std::string();  // else a rule
             eval::WriteEpisodesCsvWithChecksum(episodes_csv, run.episodes,
-                                               {sc.sc->name, sc.file, sc.FlownDigest(), policy_file});
+                                               {sc.sc->name, sc.file, sc.FlownDigest(), pol.file()});
           }
         }
         py::list eps;
@@ -801,11 +850,15 @@ PYBIND11_MODULE(_core, m) {
         sum["success_rate"] = s.success_rate;
         sum["success_rate_ci95"] = py::make_tuple(s.success_ci95[0], s.success_ci95[1]);
         sum["mean_capture_time_s"] = s.mean_capture_time_s;
+        sum["capture_time_ci95"] = py::make_tuple(s.capture_time_ci95[0], s.capture_time_ci95[1]);
         sum["median_capture_time_s"] = s.median_capture_time_s;
         sum["collisions_per_episode"] = s.collisions_per_episode;
         sum["ground_impacts_per_episode"] = s.crashes_per_episode;
         sum["timeouts"] = s.timeouts;
         sum["pursuers_lost"] = s.pursuers_lost;
+        sum["numerical_failures"] = s.numerical_failures;
+        sum["evaders_lost"] = s.evaders_lost;
+        sum["failures_with_collision"] = s.failures_with_collision;
         sum["mean_team_reward"] = s.mean_team_reward;
         sum["wall_time_s"] = run.wall_s;
         return py::make_tuple(sum, eps);
@@ -816,30 +869,49 @@ PYBIND11_MODULE(_core, m) {
       "of the first record_episodes episodes (eval --record) and every episode's result with its checksum "
       "(eval --episodes-csv).");
 
-  py::class_<PyScenario>(m, "Scenario")
-      .def_property_readonly("name", [](const PyScenario& s) { return s.sc->name; })
-      .def_property_readonly("description", [](const PyScenario& s) { return s.sc->description; })
-      .def_property_readonly("file", [](const PyScenario& s) { return s.file; })
-      .def_property_readonly("num_pursuers", [](const PyScenario& s) { return s.sc->num_pursuers; })
-      .def_property_readonly("num_evaders", [](const PyScenario& s) { return s.sc->num_evaders; })
+  py::class_<PyScenario>(m, "Scenario",
+                         "A loaded, validated scenario (uavpursuit.load_scenario): the team layout, timing, capture "
+                         "rules and channel that envs and policies are made for. Read-only.")
+      .def_property_readonly("name", [](const PyScenario& s) { return s.sc->name; },
+                             "the scenario's name: key (what reports, models/ and replay match on)")
+      .def_property_readonly("description", [](const PyScenario& s) { return s.sc->description; },
+                             "its description: text")
+      .def_property_readonly("file", [](const PyScenario& s) { return s.file; },
+                             "the file it was loaded from ('' for parse_scenario text)")
+      .def_property_readonly("num_pursuers", [](const PyScenario& s) { return s.sc->num_pursuers; },
+                             "N, pursuers in the team (the largest team of a team-size range)")
+      .def_property_readonly("num_evaders", [](const PyScenario& s) { return s.sc->num_evaders; },
+                             "M, evaders")
       .def_property_readonly("obs_dim",
-                             [](const PyScenario& s) { return env::ObservationDim(s.sc->num_pursuers, s.sc->num_evaders); })
-      .def_property_readonly("local_obs_dim", [](const PyScenario& s) { return env::LocalObservationDim(s.sc->num_evaders); })
-      .def_property_readonly("dt_s", [](const PyScenario& s) { return s.sc->dt_s; })
-      .def_property_readonly("decision_interval_s", [](const PyScenario& s) { return s.sc->decision_interval_s; })
-      .def_property_readonly("time_limit_s", [](const PyScenario& s) { return s.sc->time_limit_s; })
-      .def_property_readonly("max_decisions", [](const PyScenario& s) { return s.sc->max_decisions(); })
-      .def_property_readonly("capture_radius_m", [](const PyScenario& s) { return s.sc->capture_radius_m; })
-      .def_property_readonly("collision_radius_m", [](const PyScenario& s) { return s.sc->collision_radius_m; })
-      .def_property_readonly("comms", [](const PyScenario& s) { return s.sc->comms.Describe(); })
-      .def_property_readonly("comms_yaml", [](const PyScenario& s) { return env::CommsToYaml(s.sc->comms); })
-      .def_property_readonly("perfect_channel", [](const PyScenario& s) { return !s.sc->comms.enabled; })
+                             [](const PyScenario& s) { return env::ObservationDim(s.sc->num_pursuers, s.sc->num_evaders); },
+                             "D, one pursuer's observation length (uavpursuit.VecEnv obs [B, N, D])")
+      .def_property_readonly("local_obs_dim", [](const PyScenario& s) { return env::LocalObservationDim(s.sc->num_evaders); },
+                             "L, one pursuer's own part of the observation (a message's length)")
+      .def_property_readonly("dt_s", [](const PyScenario& s) { return s.sc->dt_s; },
+                             "integration step (s)")
+      .def_property_readonly("decision_interval_s", [](const PyScenario& s) { return s.sc->decision_interval_s; },
+                             "time between two decisions (s)")
+      .def_property_readonly("time_limit_s", [](const PyScenario& s) { return s.sc->time_limit_s; },
+                             "episode time limit (s)")
+      .def_property_readonly("max_decisions", [](const PyScenario& s) { return s.sc->max_decisions(); },
+                             "decisions in an episode that reaches the time limit")
+      .def_property_readonly("capture_radius_m", [](const PyScenario& s) { return s.sc->capture_radius_m; },
+                             "capture distance (m)")
+      .def_property_readonly("collision_radius_m", [](const PyScenario& s) { return s.sc->collision_radius_m; },
+                             "pursuer-pursuer collision distance (m)")
+      .def_property_readonly("comms", [](const PyScenario& s) { return s.sc->comms.Describe(); },
+                             "the channel, described in words ('perfect' for the paper's implicit one)")
+      .def_property_readonly("comms_yaml", [](const PyScenario& s) { return env::CommsToYaml(s.sc->comms); },
+                             "the channel as the YAML that --comms and a scenario's comms: take")
+      .def_property_readonly("perfect_channel", [](const PyScenario& s) { return !s.sc->comms.enabled; },
+                             "True for the implicit perfect channel (no comms model)")
       .def("uav_names",
            [](const PyScenario& s) {
              std::vector<std::string> v;
              for (int k = 0; k < s.sc->num_pursuers + s.sc->num_evaders; ++k) v.push_back(eval::UavName(*s.sc, k));
              return v;
-           })
+           },
+           "Every UAV's name, pursuers first (PUAV1.., then the evaders'): the ParallelEnv's agents and the CSVs' uav.")
       .def("__repr__", [](const PyScenario& s) {
         return "<uavpursuit.Scenario " + s.sc->name + " " + std::to_string(s.sc->num_pursuers) + "v" +
                std::to_string(s.sc->num_evaders) + ", channel " + s.sc->comms.Describe() + ">";
@@ -898,6 +970,7 @@ PYBIND11_MODULE(_core, m) {
       .def("trajectory", &PyEnv::Trajectory)
       .def("write_trajectory", &PyEnv::WriteTrajectory, py::arg("path"))
       .def_property_readonly("done", &PyEnv::done)
+      .def_property_readonly("started", &PyEnv::started)
       .def_property_readonly("stats", &PyEnv::Stats)
       .def_property_readonly("time_s", &PyEnv::time_s)
       .def_property_readonly("seed", &PyEnv::seed)

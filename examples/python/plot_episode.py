@@ -22,7 +22,8 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--scenario", default="3v1_fan")
     ap.add_argument("--policy", default="", help="rule name or policy file (default: the shipped BRNN-RL policy)")
-    ap.add_argument("--seed", type=int, default=1, help="the episode is `uavpursuit eval --seed SEED`'s first")
+    ap.add_argument("--seed", type=int, default=1, help="the episode starts as `uavpursuit eval --seed SEED`'s first (a policy file's "
+                    "can end otherwise than in eval's batch: docs/design.md \"Batches and float rounding\")")
     ap.add_argument("--out", default="out/episode.png")
     args = ap.parse_args()
 

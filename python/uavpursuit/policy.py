@@ -23,7 +23,8 @@ class Policy:
     (e.g. 'models/3v1_fan/brnn/policy.pt'), resolved like `uavpursuit eval --policy`.
 
     policy.act(env) returns the actions for the env's current state: [B, N, 3] for a VecEnv (zeros for
-    frozen envs), {agent: [3]} for a ParallelEnv. VecEnv.step_policy(policy) acts and steps in one C++ call."""
+    frozen envs), {agent: [3]} for a ParallelEnv. VecEnv.step_policy(policy) acts and steps in one C++ call.
+    A Policy is used by one Python thread at a time (a second caller gets a RuntimeError)."""
 
     def __init__(self, spec: str, scenario="3v1_fan"):
         self.scenario = as_scenario(scenario)
@@ -31,13 +32,16 @@ class Policy:
 
     @property
     def name(self) -> str:
+        """The method's registered name ('heuristic', 'brnn', ...)."""
         return self._core.name
 
     @property
     def spec(self) -> str:
+        """What it was made from, as given (a rule with its parameters, or a policy file's path)."""
         return self._core.spec
 
     def act(self, env):
+        """The actions for `env`'s current state (see the class docstring)."""
         from .parallel_env import ParallelEnv  # noqa: avoid an import cycle
         from .vec_env import VecEnv
         if isinstance(env, VecEnv):

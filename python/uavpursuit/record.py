@@ -16,10 +16,12 @@ def evaluate(scenario, policy, episodes: int = 1000, seed: int = 1, threads: int
     and one dict of statistics per episode (with its `seed` and `start`, the fingerprint of its initial
     condition). `record`: also write the trajectory CSV of the first `record_episodes` episodes, byte for byte
     `eval --record`'s; `episodes_csv`: every episode's result with its checksum, byte for byte
-    `eval --episodes-csv`'s (for `uavpursuit compare`)."""
+    `eval --episodes-csv`'s (for `uavpursuit compare`). threads: 0 = one per core, as the CLI's default (1 here);
+    the results do not depend on it. A Policy object is evaluated as it was loaded."""
     sc = as_scenario(scenario, overrides, comms)
     pol = policy if isinstance(policy, Policy) else Policy(policy, sc)
-    return _core.evaluate(sc, pol._core, int(episodes), _checks.seed(seed), int(threads), int(record_episodes),
+    return _core.evaluate(sc, pol._core, _checks.count(episodes, "episodes", 1), _checks.seed(seed),
+                          _checks.count(threads, "threads"), _checks.count(record_episodes, "record_episodes"),
                           os.fspath(record) if record else "", os.fspath(episodes_csv) if episodes_csv else "")
 
 

@@ -7,6 +7,8 @@ from . import _core
 
 Scenario = _core.Scenario
 InputError = _core.InputError
+InputError.__doc__ = ("Bad input (a scenario, policy file, override or argument that breaks a rule): the CLI's one-line "
+                      "message naming the file, the key and the rule. A ValueError.")
 
 
 def load_scenario(path="3v1_fan", overrides=None, comms: str = "") -> Scenario:

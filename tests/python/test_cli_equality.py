@@ -107,6 +107,11 @@ def test_evaluate_is_cli_eval(uavp_bin, tmp_path):
     for k in ("successes", "timeouts", "pursuers_lost", "collisions_per_episode", "mean_team_reward"):
         assert summ[k] == cli[k], k
     assert [e["episode"] for e in eps] == list(range(6)) and eps[3]["seed"] == up.derive_seed(2, 3)
+    # Every figure of eval's JSON is in the summary, under its name.
+    figures = {k for k, v in cli.items() if isinstance(v, (int, float)) or k.endswith("_ci95")} - {"seed"}
+    assert figures <= set(summ), figures - set(summ)
+    for k in figures:
+        assert list(np.atleast_1d(summ[k])) == pytest.approx(list(np.atleast_1d(cli[k])), rel=1e-12), k
     assert summary(eps) == pytest.approx({k: v for k, v in summary(vec_eval(sc, "encircle", 6, 2)).items()})
 
 

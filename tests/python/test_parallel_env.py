@@ -115,3 +115,34 @@ def test_render_returns_the_trajectory():
 def test_pettingzoo_parallel_api_test():
     pz_test = pytest.importorskip("pettingzoo.test", reason="pettingzoo is not installed (not in Debian)")
     pz_test.parallel_api_test(up.ParallelEnv("3v1_fan"), num_cycles=200)
+
+
+def test_a_team_size_range_leaves_the_undrawn_pursuers_out():
+    """scenarios/teams/ draws the team per episode: the pursuers not drawn are absent, not agents."""
+    env = up.ParallelEnv("teams/2to6v1_fan", record=False)
+    assert "absent" in up.STATUS_NAMES
+    sizes = set()
+    for seed in range(1, 6):
+        obs, infos = env.reset(seed=seed)
+        sizes.add(len(env.agents))
+        assert set(obs) == set(infos) == set(env.agents)
+        assert env.agents == env.possible_agents[:len(env.agents)]
+        absent = [up.STATUS_NAMES[int(s)] for s in env.state()[len(env.agents):env.max_num_agents, 6]]
+        assert absent == ["absent"] * (env.max_num_agents - len(env.agents))
+        obs, rew, term, trunc, infos = env.step({a: np.zeros(3, np.float32) for a in env.agents})
+        assert set(rew) <= set(obs) and all(infos[a]["status"] in up.STATUS_NAMES for a in infos)
+    assert len(sizes) > 1
+
+
+def test_calls_before_reset_and_bad_actions_raise():
+    env = up.ParallelEnv("3v1_fan")
+    for call in (env.state, lambda: env.write_trajectory("x.csv"), env.render, env.received_messages):
+        with pytest.raises(RuntimeError, match="call reset\\(\\) first"):
+            call()
+    env.reset(seed=1)
+    with pytest.raises(ValueError, match=r"PUAV1's action has shape \(\): must be \(3,\)"):
+        env.step({"PUAV1": 0.5})  # was broadcast to all three components
+    with pytest.raises(ValueError, match=r"PUAV2's action has shape \(1,\)"):
+        env.step({"PUAV2": [0.7]})
+    with pytest.raises(TypeError, match="actions must be a dict"):
+        env.step([[0, 0, 0]] * 3)

@@ -66,3 +66,40 @@ def test_policy_file_beside_python_torch():
     a = pol.act(env)
     assert torch.from_numpy(a).abs().max().item() <= 1.0
     assert torch.nn.Linear(3, 2)(torch.from_numpy(a[0])).shape == (3, 2)
+
+
+def test_policy_file_found_from_another_directory_and_evaluated_as_loaded(tmp_path, monkeypatch):
+    """A relative policy path is found as `eval --policy` finds it (the checkout), and evaluate() flies the
+    Policy object as it was loaded, not whatever the path names later."""
+    policy_file("3v1_fan", "brnn")  # skips without LibTorch
+    monkeypatch.chdir(tmp_path)
+    pol = up.Policy("models/3v1_fan/brnn/policy.pt", "3v1_fan")
+    assert pol.name == "brnn" and pol.spec == "models/3v1_fan/brnn/policy.pt"
+    s, _ = up.evaluate("3v1_fan", pol, episodes=3, seed=4)
+    (tmp_path / "models/3v1_fan/brnn").mkdir(parents=True)
+    (tmp_path / "models/3v1_fan/brnn/policy.pt").write_bytes(b"not a policy file")  # the path now names this
+    s2, _ = up.evaluate("3v1_fan", pol, episodes=3, seed=4)
+    assert s2["successes"] == s["successes"] and s2["mean_capture_time_s"] == s["mean_capture_time_s"]
+
+
+def test_a_policy_or_env_serves_one_thread_at_a_time():
+    """Two Python threads stepping one VecEnv (its calls release the GIL) get a RuntimeError, not a race."""
+    import threading
+    import time
+    env = up.VecEnv("5v2", num_envs=64, threads=1)
+    env.reset()
+    pol = up.Policy("heuristic", env.scenario)
+    errors, stop = [], time.monotonic() + 20
+
+    def worker():
+        while time.monotonic() < stop and not errors:
+            try:
+                env.step_policy(pol)
+            except RuntimeError as e:
+                errors.append(str(e))
+
+    threads = [threading.Thread(target=worker) for _ in range(2)]
+    [t.start() for t in threads]
+    [t.join() for t in threads]
+    assert errors and "used from two threads at once" in errors[0]
+    env.step_policy(pol)  # still usable from one thread

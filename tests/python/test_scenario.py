@@ -56,6 +56,16 @@ def test_overrides():
         up.load_scenario("3v1_fan", overrides={"rules": {"capture_radius_m": object()}})
     env = up.VecEnv("3v1_fan", num_envs=2, overrides={"teams": {"pursuers": 4, "evaders": 1}})
     assert env.reset()[0].shape == (2, 4, 45)
+    # NumPy scalars are the numbers they hold (np.float32(80) was refused as "must be a number").
+    assert up.load_scenario("3v1_fan", overrides={"rules": {"capture_radius_m": np.float32(80)}}).capture_radius_m == 80
+    assert up.load_scenario("3v1_fan", overrides={"time": {"time_limit_s": np.int64(60)}}).time_limit_s == 60
+    with pytest.raises(up.InputError, match="overrides: keys must be strings, got 1"):
+        up.load_scenario("3v1_fan", overrides={1: 2})
+
+
+def test_shipped_names_in_folders():
+    assert up.load_scenario("hard/8v3").num_pursuers == 8
+    assert up.load_scenario("teams/4v2").num_evaders == 2
 
 
 def test_reward_overrides():

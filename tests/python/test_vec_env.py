@@ -1,5 +1,6 @@
 """The batched env: shapes, dtypes, determinism by seed and thread count, auto-reset, frozen envs, the GIL,
 reference counts and memory over 10^4 steps."""
+import re
 import sys
 import threading
 import time
@@ -36,8 +37,16 @@ def test_bad_action_shape():
     env.reset()
     with pytest.raises(ValueError, match=r"actions must have shape \(2, 3, 3\)"):
         env.step(np.zeros((2, 3), np.float32))
-    with pytest.raises(up.InputError, match="num_envs 0: must be >= 1"):
+    with pytest.raises(ValueError, match="num_envs 0: must be a whole number >= 1"):
         up.VecEnv("3v1_fan", num_envs=0)
+    # Counts and switches are checked, not coerced (2.7 envs were 2, autoreset="no" was True).
+    for kwargs, rule in [({"num_envs": 2.7}, "num_envs 2.7: must be a whole number >= 1"),
+                         ({"num_envs": True}, "num_envs True: must be a whole number >= 1"),
+                         ({"num_envs": 2, "threads": 1.9}, "threads 1.9: must be a whole number >= 1"),
+                         ({"num_envs": 2, "autoreset": "no"}, "autoreset 'no': must be True or False")]:
+        with pytest.raises(ValueError, match=re.escape(rule)):
+            up.VecEnv("3v1_fan", **kwargs)
+    assert up.VecEnv("3v1_fan", num_envs=3, threads=64).threads == 3  # a thread per env at most
     # A thread each, or every env's arrays up front: refused in one line before memory runs out.
     with pytest.raises(up.InputError, match=r"threads 1000000000: must be in \[1, 1024\]"):
         up.VecEnv("3v1_fan", num_envs=2, threads=10**9)
