@@ -1,6 +1,7 @@
 // `uavpursuit compare`: two methods on the same evaluation episodes, paired (eval/paired.h).
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -22,6 +23,12 @@ struct CompareFlags {
 void RunCompare(const CompareFlags& f) {
   RefuseOutputOverInput("--out", f.out, {{"A", f.a}, {"B", f.b}, {"A's checksum file", eval::EpisodesChecksumPath(f.a)},
                                          {"B's checksum file", eval::EpisodesChecksumPath(f.b)}});
+  // An existing file is replaced only if it is a comparison this command wrote (was: any file, a policy too).
+  PrepareOutputFile("--out", f.out, "a comparison (compare's JSON)", [](const std::string& head) {
+    const size_t i = head.find_first_not_of(" \t\r\n");
+    return i != std::string::npos && head[i] == '{' && head.find("\"mcnemar_exact_p\"") != std::string::npos &&
+           head.find("\"only_a\"") != std::string::npos;
+  });
   // The scenario names and scenario files' SHA-256 their checksum files record ("" for files from before them).
   // And their content digests: an edit of comments or spacing is the same scenario.
   eval::EpisodesProvenance pa, pb;
@@ -87,6 +94,7 @@ void RunCompare(const CompareFlags& f) {
                                       {"ci95", {FiniteOrNull(c.capture_diff.lo), FiniteOrNull(c.capture_diff.hi)}},
                                       {"pairs", c.capture_diff.n},
                                       {"paired_t_p", FiniteOrNull(c.capture_p)}};
+    if (const std::string dir = std::filesystem::path(f.out).parent_path().string(); !dir.empty()) MakeDirs(dir);
     WriteFileAtomic(f.out, DumpJson(j, 2) + "\n");
     std::printf("wrote %s\n", f.out.c_str());
   }

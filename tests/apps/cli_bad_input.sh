@@ -211,6 +211,14 @@ expect2 "eval --out over an episodes CSV" "--out $tmp/kind.csv: exists and is no
 expect2 "eval --record over an episodes CSV" "--record $tmp/kind.csv: exists and is not a trajectory CSV" "$bin" eval --scenario "$fan" --episodes 2 --record "$tmp/kind.csv"
 cmp -s "$tmp/kind.csv" "$tmp/kind.before" || { echo "FAIL: a refused eval replaced a file of another kind"; fail=1; }
 "$bin" eval --scenario "$fan" --episodes 2 --seed 3 --episodes-csv "$tmp/kind.csv" > /dev/null || { echo "FAIL: eval did not replace its own kind of file"; fail=1; }
+# compare --out: only its own JSON is replaced (it replaced any file, a policy or an eval summary too).
+"$bin" eval --scenario "$fan" --episodes 3 --seed 4 --policy pn --episodes-csv "$tmp/kind_b.csv" > /dev/null
+"$bin" eval --scenario "$fan" --episodes 3 --seed 4 --episodes-csv "$tmp/kind_a.csv" > /dev/null
+expect2 "compare --out over an episodes CSV" "--out $tmp/kind.before: exists and is not a comparison (compare's JSON)" "$bin" compare "$tmp/kind_a.csv" "$tmp/kind_b.csv" --out "$tmp/kind.before"
+cmp -s "$tmp/kind.csv" "$tmp/kind.before" || { echo "FAIL: a refused compare replaced a file of another kind"; fail=1; }
+"$bin" compare "$tmp/kind_a.csv" "$tmp/kind_b.csv" --out "$tmp/cmp/ab.json" > /dev/null &&
+  "$bin" compare "$tmp/kind_a.csv" "$tmp/kind_b.csv" --out "$tmp/cmp/ab.json" > /dev/null ||
+  { echo "FAIL: compare did not write (or replace) its own JSON in a new directory"; fail=1; }
 echo '{"study": 1}' > "$tmp/other.json"
 expect2 "eval --out over another command's JSON" "--out $tmp/other.json: exists and is not an evaluation summary" "$bin" eval --scenario "$fan" --episodes 2 --out "$tmp/other.json"
 expect2 "eval --out a directory" "--out $tmp: is a directory" "$bin" eval --scenario "$fan" --episodes 2 --out "$tmp"

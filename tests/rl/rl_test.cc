@@ -10,6 +10,7 @@
 #include <string>
 
 #include "uavpursuit/common/atomic_file.h"
+#include "uavpursuit/common/dir_lock.h"
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/env/scenario.h"
 #include "uavpursuit/eval/evaluator.h"
@@ -747,6 +748,67 @@ TEST(TrainTest, ValidationKeepsTheBestPolicyAndResumesExactly) {
   EXPECT_EQ(Slurp(part.out_dir + "/validation.csv"), csv);
   EXPECT_EQ(PolicyActions(part.out_dir + "/policy.pt", sc), PolicyActions(opt.out_dir + "/policy.pt", sc));
   EXPECT_EQ(PolicyActions(part.out_dir + "/policy_last.pt", sc), PolicyActions(opt.out_dir + "/policy_last.pt", sc));
+}
+
+// policy_best.pt becomes policy.pt at the end: a damaged one is refused on resume, and one replaced by another
+// (valid) policy since the run wrote it is refused at the end (the checkpoint records its SHA-256); before, either
+// was copied into policy.pt and the run reported success.
+TEST(TrainTest, AResumedRunRefusesADamagedOrReplacedBestPolicy) {
+  torch::set_num_threads(1);
+  const env::Scenario sc = ShortScenario();
+  TrainConfig cfg = TinyConfig("brnn");
+  cfg.validation.every_episodes = 4;
+  cfg.validation.episodes = 8;
+  cfg.validation.seed = 11;
+  cfg.checkpoint_every_episodes = 2;
+  TrainOptions opt;
+  opt.episodes = 6;
+  opt.seed = 2;
+  opt.out_dir = TempDir("best_damaged");
+  const TrainResult a = Train(sc, cfg, opt);
+  ASSERT_EQ(a.best_episode, 4);
+  const std::string best = opt.out_dir + "/policy_best.pt", good = Slurp(best);
+  const auto message = [&] {
+    TrainOptions r = opt;
+    r.resume = true;
+    try {
+      Train(sc, cfg, r);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  std::string bad = good;
+  bad[bad.size() / 2] ^= 0x10;
+  WriteFileAtomic(best, bad);
+  EXPECT_NE(message().find(best + ": corrupted policy file"), std::string::npos) << message();
+  TrainOptions other = opt;
+  other.seed = 3;
+  other.out_dir = TempDir("best_other");
+  Train(sc, cfg, other);
+  WriteFileAtomic(best, Slurp(other.out_dir + "/policy.pt"));  // a valid policy, not this run's
+  EXPECT_NE(message().find(best + ": not the validated best policy this run wrote"), std::string::npos) << message();
+  WriteFileAtomic(best, good);
+  EXPECT_EQ(message(), "no error");
+  EXPECT_EQ(Slurp(opt.out_dir + "/policy.pt"), good);
+}
+
+// Two writers in one run directory would leave a mix of two runs: the second is refused while the first runs.
+TEST(TrainTest, OneWriterPerRunDirectory) {
+  const std::string dir = TempDir("locked_run");
+  const DirectoryLock held(dir, "experiment");
+  const env::Scenario sc = ShortScenario();
+  TrainOptions opt;
+  opt.episodes = 2;
+  opt.out_dir = dir;
+  try {
+    Train(sc, TinyConfig("brnn"), opt);
+    FAIL() << "trained in a locked directory";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(dir + ": another `uavpursuit experiment` is running on this directory"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 // validation.scenario: the validation episodes come from that file (here the fan with a 1.1 km capture radius,

@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <spawn.h>
 #include <sys/stat.h>
+#include <sys/statvfs.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -11,6 +12,7 @@
 #include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -155,13 +157,37 @@ void RunGnuplot(const fs::path& script, const fs::path& log) {
   }
 }
 
+// Why the file at `path` is not a whole PNG, synced to disk ("" if it is): missing, empty, without the PNG
+// signature, or not ending in the IEND chunk (cut short).
+std::string IncompletePng(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return "missing";
+  struct stat st;
+  std::string why;
+  unsigned char head[8] = {}, tail[12] = {};
+  static const unsigned char kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  static const unsigned char kIend[12] = {0, 0, 0, 0, 'I', 'E', 'N', 'D', 0xae, 0x42, 0x60, 0x82};
+  if (::fstat(fd, &st) != 0 || st.st_size == 0) {
+    why = "empty";
+  } else if (st.st_size < 20 || ::pread(fd, head, 8, 0) != 8 || std::memcmp(head, kSignature, 8) != 0) {
+    why = "not a PNG (" + std::to_string(st.st_size) + " bytes)";
+  } else if (::pread(fd, tail, 12, st.st_size - 12) != 12 || std::memcmp(tail, kIend, 12) != 0) {
+    why = "cut short (" + std::to_string(st.st_size) + " bytes, no IEND chunk)";
+  } else if (::fsync(fd) != 0) {
+    why = std::string("not written to disk (") + std::strerror(errno) + ")";
+  }
+  ::close(fd);
+  return why;
+}
+
 // Runs `script_body` (which must render to the path in gnuplot variable OUT) and moves the PNG into place.
 void RenderPng(const TempDir& dir, const std::string& script_body, const std::string& png_path) {
   const fs::path parent = fs::path(png_path).parent_path();
   if (!parent.empty()) MakeDirs(parent.string());
   std::error_code ec;
   if (png_path.empty() || fs::is_directory(png_path, ec)) throw InputError(png_path + ": output must be a file path");
-  const std::string tmp_png = png_path + ".tmp.png";
+  // Per process: two commands drawing one figure at once must not write into each other's image.
+  const std::string tmp_png = png_path + ".tmp." + std::to_string(::getpid()) + ".png";
   {  // Where gnuplot would fail to open it (no permission, /proc), say so here: one line naming the path. The
      // probe is removed at once (gnuplot creates the file); O_NONBLOCK: a FIFO there would block the open.
     CheckRegularFile(tmp_png);
@@ -173,15 +199,25 @@ void RenderPng(const TempDir& dir, const std::string& script_body, const std::st
   const fs::path script = dir.path() / "plot.gp";
   WritePlain(script, "OUT = " + Quote(tmp_png) + "\n" + script_body);
   std::remove(tmp_png.c_str());
+  const auto disk_full = [&] {
+    struct statvfs fsinfo;
+    const std::string where = parent.empty() ? std::string(".") : parent.string();
+    return ::statvfs(where.c_str(), &fsinfo) == 0 &&
+           static_cast<uint64_t>(fsinfo.f_bavail) * fsinfo.f_frsize < (uint64_t{1} << 20);
+  };
   try {
     RunGnuplot(script, dir.path() / "gnuplot.log");
   } catch (...) {
     std::remove(tmp_png.c_str());
+    if (disk_full()) throw InputError(png_path + ": cannot write (No space left on device)");
     throw;
   }
-  if (!fs::exists(tmp_png, ec) || fs::file_size(tmp_png, ec) == 0) {
+  // gnuplot exits 0 on a short write (a full disk): the image must be a whole PNG, on disk, before it replaces
+  // the previous figure.
+  if (const std::string why = IncompletePng(tmp_png); !why.empty()) {
     std::remove(tmp_png.c_str());
-    throw std::runtime_error("gnuplot produced no image for " + png_path);
+    throw InputError(png_path + ": gnuplot's image is " + why + (disk_full() ? " (No space left on device)" : "") +
+                     "; the previous figure, if any, is kept");
   }
   if (std::rename(tmp_png.c_str(), png_path.c_str()) != 0) {
     const std::string why = std::strerror(errno);

@@ -755,6 +755,7 @@ void SaveCheckpoint(const std::string& path, const CheckpointMeta& meta, double 
     a.write("validation_best", torch::tensor({static_cast<double>(st.best_episode),
                                               static_cast<double>(st.best_successes), st.best_capture_s},
                                              torch::kFloat64));
+    if (!st.best_sha256.empty()) a.write("validation_best_sha256", c10::IValue(st.best_sha256));
   }
   a.write("start_replay", U64Tensor(st.start_replay));
   a.write("start_replays", torch::tensor({st.start_replays}));
@@ -849,6 +850,11 @@ LoadedCheckpoint LoadCheckpoint(const std::string& path, const CheckpointMeta& e
       st.best_episode = static_cast<int>(vb[0].item<double>());
       st.best_successes = static_cast<int>(vb[1].item<double>());
       st.best_capture_s = vb[2].item<double>();
+      c10::IValue sha;  // optional: checkpoints before the record have none
+      if (a.try_read("validation_best_sha256", sha)) {
+        if (!sha.isString() || sha.toStringRef().size() != 64) throw InputError(path + ": corrupt validation state");
+        st.best_sha256 = sha.toStringRef();
+      }
     }
   } catch (const InputError&) {
     throw;

@@ -59,6 +59,9 @@ struct LoopState {
   int best_episode = -1;
   int best_successes = -1;
   double best_capture_s = std::numeric_limits<double>::infinity();
+  /// SHA-256 of policy_best.pt as this run wrote it ("" unknown: none yet, or a checkpoint older than the record),
+  /// so the run's end copies its own validated best into policy.pt and not a file put there since.
+  std::string best_sha256;
   /// learner.csv: the header and one row per update work whose learner logs statistics (UpdateWork::diagnostics;
   /// MAPPO: one per rollout). Empty for the learners that log none.
   std::string learner_log_header;

@@ -14,7 +14,9 @@
 #include <utility>
 
 #include "uavpursuit/common/atomic_file.h"
+#include "uavpursuit/common/dir_lock.h"
 #include "uavpursuit/common/error.h"
+#include "uavpursuit/common/integrity.h"
 #include "uavpursuit/common/json_file.h"
 #include "uavpursuit/common/parallel.h"
 #include "uavpursuit/common/rng.h"
@@ -181,6 +183,7 @@ class Run {
   std::unique_ptr<Learner> learner_;
   std::unique_ptr<policy::ResidualRule> residual_;  // the rule the actions are residual on, or null
   std::string ckpt_path_;
+  std::unique_ptr<DirectoryLock> lock_;  ///< out_dir/.lock for the run's lifetime: one writer per run
   LoopState st_;
   // Wall time of the whole run: this process's (since t0_) plus what the checkpoint recorded before it
   // (unknown for checkpoints from before the key existed).
@@ -275,6 +278,10 @@ void Run::Resume() {
   RestoreEnvs(c.envs, venv_, ckpt_path_);
   if (st_.best_episode >= 0 && !PathExists(opt_.out_dir + "/policy_best.pt"))
     throw InputError(opt_.out_dir + "/policy_best.pt: missing (the checkpoint records a validated best policy)");
+  // Damaged, it would become policy.pt at the end. (Its identity is checked there: a validation after this
+  // checkpoint, redone by the resumed run, may have written the file on disk.)
+  if (st_.best_episode >= 0)
+    VerifyChecksummedFile(opt_.out_dir + "/policy_best.pt", "policy file", EndsLikeZipArchive);
   ReadWallRows();
   // A run that stopped at its target checkpointed there and then wrote target.json: it is finished.
   const std::string target = opt_.out_dir + "/target.json";
@@ -366,6 +373,7 @@ void Run::Validate() {
   const double cap = r.successes > 0 ? r.mean_capture_time_s : std::numeric_limits<double>::infinity();
   const bool best = r.successes > st_.best_successes || (r.successes == st_.best_successes && cap < st_.best_capture_s);
   if (best) {
+    st_.best_sha256 = Sha256OfFile(cand);
     std::filesystem::rename(cand, opt_.out_dir + "/policy_best.pt");
     st_.best_episode = st_.episodes_done;
     st_.best_successes = r.successes;
@@ -574,6 +582,10 @@ void Run::Window(double* avg_reward, double* success) const {
 
 TrainResult Run::Go(const std::function<void(const TrainProgress&)>& progress) {
   MakeDirs(opt_.out_dir);
+  // Two writers would leave a mix of two runs (a `train` beside another, or beside the study training it).
+  lock_ = std::make_unique<DirectoryLock>(opt_.out_dir, "train");
+  if (!opt_.resume && PathExists(ckpt_path_))  // one that finished between the caller's checks and the lock
+    throw InputError(opt_.out_dir + ": holds a training run (checkpoint.pt); --resume continues it");
   if (opt_.resume) {
     Resume();
   } else {
@@ -649,7 +661,12 @@ TrainResult Run::Go(const std::function<void(const TrainProgress&)>& progress) {
     if (Validating() && st_.best_episode >= 0) {
       // policy.pt is the validated best; the last one stays available.
       SavePolicy("policy_last.pt");
-      WriteFileAtomic(opt_.out_dir + "/policy.pt", ReadFile(opt_.out_dir + "/policy_best.pt"));
+      const std::string best_path = opt_.out_dir + "/policy_best.pt", best = ReadFile(best_path);
+      VerifyChecksummedBytes(best, best_path, "policy file", EndsLikeZipArchive);
+      if (!st_.best_sha256.empty() && Sha256Hex(best) != st_.best_sha256)
+        throw InputError(best_path + ": not the validated best policy this run wrote (its SHA-256 differs: "
+                         "replaced since); restore it, or train the run again");
+      WriteFileAtomic(opt_.out_dir + "/policy.pt", best);
     } else {
       SavePolicy();
     }

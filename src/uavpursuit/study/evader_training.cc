@@ -13,6 +13,7 @@
 
 #include "uavpursuit/common/atomic_file.h"
 #include "uavpursuit/common/build_info.h"
+#include "uavpursuit/common/dir_lock.h"
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/common/integrity.h"
 #include "uavpursuit/common/json_file.h"
@@ -155,6 +156,7 @@ EvaderTrainingResult TrainEvader(const env::Scenario& sc, const EvaderTrainingOp
   const int n = env::EvaderNet::NumWeights(opt.hidden);
   const int threads = opt.threads > 0 ? opt.threads : HardwareThreads();
   MakeDirs(opt.out_dir);
+  const DirectoryLock lock(opt.out_dir, "train-evader");  // one writer: two would interleave their generations
   const std::string state_path = opt.out_dir + "/state.json", best_path = opt.out_dir + "/evader.json";
   const std::string fingerprint = Fingerprint(sc, opt);
   // The pursuers' policy files by content (a rule: ""): the fingerprint names them by path only.

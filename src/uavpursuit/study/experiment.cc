@@ -737,39 +737,7 @@ std::vector<WorkItem> PlanStudy(const ExperimentConfig& cfg) {
   return train;
 }
 
-StudyLock::StudyLock(const std::string& dir) {
-  const std::string path = dir + "/.lock";
-  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (fd_ < 0) throw InputError(path + ": cannot open the study lock (" + std::strerror(errno) + ")");
-  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-    const int err = errno;
-    std::string holder(256, '\0');
-    const ssize_t n = ::pread(fd_, holder.data(), holder.size(), 0);
-    holder.resize(n > 0 ? static_cast<size_t>(n) : 0);
-    while (!holder.empty() && (holder.back() == '\n' || holder.back() == '\0')) holder.pop_back();
-    ::close(fd_);
-    fd_ = -1;
-    if (err == EWOULDBLOCK)
-      throw InputError(dir + ": another `uavpursuit experiment` is running on this directory (" + path + " held by " +
-                       (holder.empty() ? std::string("another process") : holder) +
-                       "); wait for it to end or use another --out");
-    throw InputError(path + ": cannot lock (" + std::strerror(err) + ")");
-  }
-  // Who holds it (for the refusal above): written in place, the lock is on this inode.
-  char host[256] = "?";
-  ::gethostname(host, sizeof host - 1);
-  const std::time_t now = std::time(nullptr);
-  char when[32];
-  std::strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
-  const std::string who = "pid " + std::to_string(::getpid()) + " on " + host + " since " + when + "\n";
-  if (::ftruncate(fd_, 0) != 0 || ::pwrite(fd_, who.data(), who.size(), 0) < 0) {
-    // The lock holds without the note; the refusal then says "another process".
-  }
-}
-
-StudyLock::~StudyLock() {
-  if (fd_ >= 0) ::close(fd_);  // releases the flock
-}
+StudyLock::StudyLock(const std::string& dir) : lock_(dir, "experiment") {}
 
 void RecordInFlight(const std::string& dir, const std::vector<std::string>& lines) {
   const std::string path = dir + "/.inflight";

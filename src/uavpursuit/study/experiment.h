@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "uavpursuit/common/dir_lock.h"
 #include "uavpursuit/rl/train_config.h"
 
 namespace uavpursuit::env {
@@ -177,12 +178,9 @@ std::vector<WorkItem> PlanStudy(const ExperimentConfig& cfg);
 class StudyLock {
  public:
   explicit StudyLock(const std::string& dir);
-  ~StudyLock();
-  StudyLock(const StudyLock&) = delete;
-  StudyLock& operator=(const StudyLock&) = delete;
 
  private:
-  int fd_ = -1;
+  DirectoryLock lock_;  ///< common/dir_lock.h
 };
 
 /// Prepares DIR for the launcher (rank 0 or the single process; call with the lock held): refuses a

@@ -14,6 +14,7 @@
 #include "uavpursuit/common/atomic_file.h"
 #include "uavpursuit/common/build_info.h"
 #include "uavpursuit/common/data_path.h"
+#include "uavpursuit/common/dir_lock.h"
 #include "uavpursuit/common/error.h"
 #include "uavpursuit/common/hash.h"
 #include "uavpursuit/common/json_file.h"
@@ -258,6 +259,7 @@ RobustnessResult RunRobustness(const RobustnessConfig& cfg, const RobustnessOpti
   if (opt.threads < 0) throw InputError("--threads " + std::to_string(opt.threads) + ": must be >= 0 (0 = all cores)");
   const std::string& dir = opt.out_dir;
   MakeDirs(dir);
+  const DirectoryLock lock(dir, "robustness");  // one writer per grid directory
 
   // Every cell with its inputs; cells whose file holds the same inputs are reused.
   struct Pending {
