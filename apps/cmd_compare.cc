@@ -9,6 +9,7 @@
 #include "apps/commands.h"
 #include "uavpursuit/common/atomic_file.h"
 #include "uavpursuit/common/error.h"
+#include "uavpursuit/common/integrity.h"
 #include "uavpursuit/common/json_file.h"
 #include "uavpursuit/eval/episodes_csv.h"
 #include "uavpursuit/eval/paired.h"
@@ -50,6 +51,10 @@ void RunCompare(const CompareFlags& f) {
   std::printf("%lld paired episodes (the same initial conditions: %s)\n", static_cast<long long>(c.episodes),
               c.starts_compared ? "every episode's start fingerprint agrees"
                                 : "the same start seeds; a file without start fingerprints, from before them");
+  std::error_code same_ec;
+  if (std::filesystem::equivalent(f.a, f.b, same_ec) || Sha256OfFile(f.a) == Sha256OfFile(f.b))
+    std::printf("  note: A and B are the same %s: every pair agrees (compare two methods' files)\n",
+                std::filesystem::equivalent(f.a, f.b, same_ec) ? "file" : "results, byte for byte");
   // The same starts on two scenario files (another evader model, channel, speeds, rules or time limit): a
   // paired comparison of two problems, which may be the point (robustness) — said, not refused.
   if (!sa.empty() && !sb.empty() && sa != sb) {

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <thread>
 
 #include "apps/commands.h"
@@ -191,6 +192,16 @@ void RegisterExperiment(CLI::App& app) {
     for (const std::string& s : f->sets) cmd += " --set " + s;
     RefuseConfigAmongOutputs(FindDataPath(f->config), f->out, {"report.md", "study.json", "experiment.resolved.yaml"});
     RefuseAnotherCommandsDirectory(f->out, "experiment");
+    // Not inside another study (`--out STUDY/runs`): its directories are that study's.
+    {
+      namespace fs = std::filesystem;
+      std::error_code ec;
+      fs::path p = fs::weakly_canonical(fs::absolute(f->out), ec);
+      for (fs::path up = p.parent_path(); !ec && !up.empty() && up != up.parent_path(); up = up.parent_path())
+        if (fs::exists(up / "experiment.resolved.yaml", ec))
+          throw InputError("--out " + f->out + ": inside the study " + up.string() +
+                           " (its experiment.resolved.yaml): its folders are that study's; pick a directory outside it");
+    }
     const std::string report =
         RunExperimentCommand(FindDataPath(f->config), f->out, f->budget_scale, f->figures, cmd, f->stop_after, f->partial,
                              f->parallel_runs, f->sets, f->seeds, f->comms, f->rank_threads);

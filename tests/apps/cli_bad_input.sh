@@ -219,6 +219,17 @@ cmp -s "$tmp/kind.csv" "$tmp/kind.before" || { echo "FAIL: a refused compare rep
 "$bin" compare "$tmp/kind_a.csv" "$tmp/kind_b.csv" --out "$tmp/cmp/ab.json" > /dev/null &&
   "$bin" compare "$tmp/kind_a.csv" "$tmp/kind_b.csv" --out "$tmp/cmp/ab.json" > /dev/null ||
   { echo "FAIL: compare did not write (or replace) its own JSON in a new directory"; fail=1; }
+# compare of a file with itself says so; a study inside a study is refused; a manifest listing no files too.
+"$bin" compare "$tmp/kind_a.csv" "$tmp/kind_a.csv" | grep -q "note: A and B are the same file" ||
+  { echo "FAIL: compare of a file with itself did not say so"; fail=1; }
+printf 'scenarios: [{name: 3v1_fan, file: %s, episodes: 10}]\nmethods: [{name: heuristic, algo: heuristic}]\nseeds: [1]\neval: {episodes: 3, seed: 777}\n' "$fan" > "$tmp/tiny_study.yaml"
+"$bin" experiment --config "$tmp/tiny_study.yaml" --out "$tmp/study" --no-figures > /dev/null ||
+  { echo "FAIL: the tiny study did not run"; fail=1; }
+expect2 "a study inside a study" "--out $tmp/study/runs: inside the study $tmp/study (its experiment.resolved.yaml)" "$bin" experiment --config "$tmp/tiny_study.yaml" --out "$tmp/study/runs" --no-figures
+if "$bin" eval --scenario "$fan" --policy "$src/models/3v1_fan/brnn/policy.pt" --episodes 1 > /dev/null 2>&1; then  # LibTorch build
+  mkdir -p "$tmp/mdl" && cp "$src/models/3v1_fan/brnn/policy.pt" "$tmp/mdl/" && echo '[]' > "$tmp/mdl/manifest.json"
+  expect2 "a manifest that lists no files" "$tmp/mdl/manifest.json: files: must be a map of the model's files" "$bin" eval --scenario "$fan" --policy "$tmp/mdl/policy.pt" --episodes 2
+fi
 echo '{"study": 1}' > "$tmp/other.json"
 expect2 "eval --out over another command's JSON" "--out $tmp/other.json: exists and is not an evaluation summary" "$bin" eval --scenario "$fan" --episodes 2 --out "$tmp/other.json"
 expect2 "eval --out a directory" "--out $tmp: is a directory" "$bin" eval --scenario "$fan" --episodes 2 --out "$tmp"

@@ -53,7 +53,11 @@ void CheckManifest(const std::string& path, const std::string& content) {
   if (!fs::is_regular_file(manifest, ec)) return;
   const nlohmann::json j = ReadJsonFile(manifest.string());
   const std::string name = fs::path(path).filename().string();
-  if (!j.is_object() || !j.contains("files") || !j["files"].is_object() || !j["files"].contains(name)) return;
+  // A manifest that lists no files would turn the check off: refused (a file it does not list is not checked).
+  if (!j.is_object() || !j.contains("files") || !j["files"].is_object())
+    throw InputError(manifest.string() + ": files: must be a map of the model's files to their SHA-256 "
+                     "(a shipped model's manifest; restore it from the repository)");
+  if (!j["files"].contains(name)) return;
   const nlohmann::json& entry = j["files"][name];
   if (!entry.is_object() || !entry.contains("sha256") || !entry["sha256"].is_string())
     throw InputError(manifest.string() + ": files." + name + ".sha256: must be the file's SHA-256 (64 hex digits)");

@@ -844,7 +844,19 @@ void CheckFinishedWorkScenarios(const ExperimentConfig& cfg, const std::string& 
     if (!p.policy_sha256.empty() && !policy.empty()) {
       auto it = sha.find(policy);
       if (it == sha.end()) it = sha.emplace(policy, PathExists(policy) ? Sha256OfFile(policy) : "").first;
-      if (p.policy_sha256 != it->second) refuse(record, policy + " (method " + m.name + "'s policy)");
+      if (it->second.empty())
+        throw InputError(record + ": made on " + policy + ", which is missing; restore it, or delete the run's "
+                         "evaluations to evaluate the run's policy again");
+      if (p.policy_sha256 != it->second) {
+        // Damaged is not edited: say which (the footer tells), and what brings it back.
+        try {
+          VerifyChecksummedFile(policy, "policy file", EndsLikeZipArchive);
+        } catch (const InputError& e) {
+          throw InputError(std::string(e.what()) + " (the study's evaluations in " + record + " were made on it " +
+                           "intact)");
+        }
+        refuse(record, policy + " (method " + m.name + "'s policy)");
+      }
     }
   }
   for (const std::string& r : stale) {  // a refusal made on other files: tried again
