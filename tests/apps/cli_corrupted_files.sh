@@ -101,6 +101,7 @@ seeds: [1]
 eval: {episodes: 4, seed: 7}
 YAML
 "$bin" experiment --config "$tmp/exp.yaml" --out "$tmp/exp" --no-figures > /dev/null
+cp "$tmp/exp.yaml" "$tmp/exp_first.yaml"  # exp.yaml is edited below
 grep -q '"checksum": "sha256:' "$tmp/exp/study.json" || fail "study.json has no checksum"
 done_json="$tmp/exp/runs/3v1_fan/brnn/seed1/done.json"
 grep -q '"checksum": "sha256:' "$done_json" || fail "done.json has no checksum"
@@ -153,6 +154,17 @@ head -c 100 /dev/urandom > "$tmp/junk.pt"
 sed "s|policy: $tmp/mad.pt|policy: $tmp/junk.pt|" "$tmp/exp3.yaml" > "$tmp/exp4.yaml"
 expect_refused "junk.pt: not a policy file" "$bin" experiment --config "$tmp/exp4.yaml" --out "$tmp/exp4" --no-figures
 [[ -e "$tmp/exp4/study.json" || -e "$tmp/exp4/runs" ]] && fail "a refused study wrote into its --out"
+# A run's log edited after it finished (done.json records the SHA-256 of metrics.csv, validation.csv and
+# learner.csv) is refused by the report, not drawn; the run writes it again from its checkpoint.
+metrics="$tmp/exp/runs/3v1_fan/brnn/seed1/metrics.csv"
+cp "$metrics" "$tmp/metrics.before"
+echo "9,1.0,1,1,1" >> "$metrics"
+expect_refused "$metrics: not the log the run wrote" "$bin" report "$tmp/exp"
+rm "$done_json"
+"$bin" experiment --config "$tmp/exp_first.yaml" --out "$tmp/exp" --no-figures > /dev/null 2> "$tmp/err" ||
+  { cat "$tmp/err"; fail "the study did not finish its run again"; }
+cmp -s "$metrics" "$tmp/metrics.before" || fail "the run did not write its metrics.csv again from its checkpoint"
+"$bin" report "$tmp/exp" --no-figures > /dev/null || fail "report after the run wrote its log again"
 sed -i 's/"episodes": 2,/"episodes": 3,/' "$done_json"
 expect_refused "$done_json: corrupted" "$bin" report "$tmp/exp" --no-figures
 echo "cli_corrupted_files: ok"

@@ -654,10 +654,10 @@ TrainResult Run::Go(const std::function<void(const TrainProgress&)>& progress) {
   const bool finished = st_.episodes_done >= opt_.episodes || reached_;
   if (finished) {
     ScopedTimer timer(&res.split.io_s);
-    if (!reached_) {  // a run stopped at its target saved both when it got there
-      Save();
-      WriteMetrics();
-    }
+    if (!reached_) Save();  // a run stopped at its target saved its checkpoint when it got there
+    // The logs again from the state (the checkpoint's): a resumed finished run restores an edited or lost one.
+    WriteMetrics();
+    if (Validating()) WriteValidation();
     if (Validating() && st_.best_episode >= 0) {
       // policy.pt is the validated best; the last one stays available.
       SavePolicy("policy_last.pt");

@@ -972,6 +972,12 @@ TrainItemResult RunTrainItem(const ExperimentConfig& cfg, const ExperimentOption
                      {"episodes_per_s", res.episodes_per_s}, {"revisions", revisions}};
     j.update(made_on);  // scenario_digest (and validation_digest): a re-run checks them (CheckFinishedWorkScenarios)
     if (res.wall_total_s >= 0) j["wall_s_total"] = res.wall_total_s;  // across resumes
+    // The logs the report reads, by content: an edit or a damage is refused there, not drawn (the run's
+    // checkpoint holds them: `train --resume` of the run writes them again).
+    nlohmann::json logs = nlohmann::json::object();
+    for (const char* log : {"metrics.csv", "validation.csv", "learner.csv"})
+      if (PathExists(run_dir + "/" + log)) logs[log] = Sha256OfFile(run_dir + "/" + log);
+    j["log_sha256"] = logs;
     if (res.reached_target)  // validation.until_success: where the run got there (and stopped)
       j["target"] = {{"episode", res.target_episode}, {"env_steps", res.target_env_steps},
                      {"wall_s", res.target_wall_s}};

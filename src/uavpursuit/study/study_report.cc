@@ -140,6 +140,22 @@ std::string CaptureCell(const MethodData& d) {
   return F(m.mean) + " [" + F(m.lo) + ", " + F(m.hi) + "]";
 }
 
+// A run's log as the run wrote it: done.json (checksummed) records the SHA-256 of metrics.csv, validation.csv
+// and learner.csv (runs finished before the record are not checked). An edited or damaged log is refused in
+// one line instead of being drawn or tabulated as the run's.
+void CheckRunLog(const std::string& run_dir, const std::string& log) {
+  const std::string done = run_dir + "/done.json", path = run_dir + "/" + log;
+  if (!PathExists(done) || !PathExists(path)) return;
+  const nlohmann::json j = ReadJsonFile(done);
+  if (!j.is_object() || !j.contains("log_sha256") || !j["log_sha256"].is_object()) return;
+  const nlohmann::json& logs = j["log_sha256"];
+  if (!logs.contains(log)) return;
+  if (!logs[log].is_string() || logs[log].get<std::string>() != Sha256OfFile(path))
+    throw InputError(path + ": not the log the run wrote (its SHA-256 differs from the one " + done +
+                     " records: edited or damaged); restore it, or delete " + done + " and run the study again: the run "
+                     "writes its logs again from its checkpoint");
+}
+
 }  // namespace
 
 std::string WriteStudyReport(const std::string& dir, bool figures) {
@@ -255,6 +271,7 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
       for (int seed : m.seeds) {
         const std::string p = RunDir(dir, sc, m.name, seed) + "/validation.csv";
         if (!PathExists(p)) continue;
+        CheckRunLog(RunDir(dir, sc, m.name, seed), "validation.csv");
         const std::vector<report::ValidationLogRow> rows = report::ReadValidationLog(p);
         if (rows.empty()) continue;
         // Where it validated, from the run's own resolved config (validation.scenario; empty: where it trains).
@@ -426,6 +443,7 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
       CurveSeries s{m.name, {}};
       for (int seed : m.seeds) {
         const std::string p = RunDir(dir, sc, m.name, seed) + "/metrics.csv";
+        CheckRunLog(RunDir(dir, sc, m.name, seed), "metrics.csv");
         if (PathExists(p) && fs::file_size(p) > 60) s.csv_paths.push_back(p);
       }
       if (!s.csv_paths.empty()) curves.push_back(s);
@@ -458,6 +476,8 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
         const std::string rd = RunDir(dir, sc, m.name, seed);
         if (!PathExists(rd + "/learner.csv") || !PathExists(rd + "/metrics.csv") || fs::file_size(rd + "/metrics.csv") <= 60)
           continue;
+        CheckRunLog(rd, "learner.csv");
+        CheckRunLog(rd, "metrics.csv");
         learner_runs[ReadLearnerLog(rd + "/learner.csv").Column("q_mean") >= 0 ? 1 : 0].push_back({m.name, rd});
       }
     }
