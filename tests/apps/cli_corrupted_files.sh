@@ -165,6 +165,16 @@ rm "$done_json"
   { cat "$tmp/err"; fail "the study did not finish its run again"; }
 cmp -s "$metrics" "$tmp/metrics.before" || fail "the run did not write its metrics.csv again from its checkpoint"
 "$bin" report "$tmp/exp" --no-figures > /dev/null || fail "report after the run wrote its log again"
+# A study's recording cut at a line boundary (it still parses) is refused by the report; deleted, the study
+# records it again (the same bytes).
+traj="$tmp/exp/eval/3v1_fan/heuristic/seed0.trajectory.csv"
+cp "$traj" "$tmp/traj.before"
+head -n 20 "$tmp/traj.before" > "$traj"
+expect_refused "$traj: not the recording the evaluation wrote" "$bin" report "$tmp/exp"
+rm "$traj"
+"$bin" experiment --config "$tmp/exp_first.yaml" --out "$tmp/exp" --no-figures > /dev/null 2> "$tmp/err" ||
+  { cat "$tmp/err"; fail "the study did not record the lost trajectory again"; }
+cmp -s "$traj" "$tmp/traj.before" || fail "the recording made again differs"
 sed -i 's/"episodes": 2,/"episodes": 3,/' "$done_json"
 expect_refused "$done_json: corrupted" "$bin" report "$tmp/exp" --no-figures
 echo "cli_corrupted_files: ok"

@@ -123,6 +123,8 @@ void StageEpisodesCsvWithChecksum(StagedFiles* files, const std::string& path, c
     sum["scenario_file_sha256"] = Sha256OfFile(made_on.scenario_file);
   if (!made_on.scenario_digest.empty()) sum["scenario_digest"] = made_on.scenario_digest;
   if (!made_on.policy_file.empty() && PathExists(made_on.policy_file)) sum["policy_sha256"] = Sha256OfFile(made_on.policy_file);
+  if (!made_on.trajectory_csv.empty() && PathExists(made_on.trajectory_csv))
+    sum["trajectory_csv_sha256"] = Sha256OfFile(made_on.trajectory_csv);
   files->Add(EpisodesChecksumPath(path), ChecksummedJsonText(sum));
   files->Add(path, text);
 }
@@ -143,6 +145,7 @@ EpisodesProvenance ReadEpisodesProvenance(const std::string& sum_path) {
   text("scenario_file_sha256", "a SHA-256", &p.scenario_file_sha256);
   text("scenario_digest", "a SHA-256", &p.scenario_digest);
   text("policy_sha256", "a SHA-256", &p.policy_sha256);
+  text("trajectory_csv_sha256", "a SHA-256", &p.trajectory_csv_sha256);
   return p;
 }
 

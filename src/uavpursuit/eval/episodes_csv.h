@@ -29,7 +29,8 @@ std::string EpisodesChecksumPath(const std::string& episodes_csv);
 /// recorded SHA-256 in `scenario_file_sha256` and `policy_sha256`, and the episodes file's own.
 struct EpisodesProvenance {
   std::string scenario, scenario_file, scenario_digest, policy_file;
-  std::string scenario_file_sha256, policy_sha256, episodes_csv_sha256;  ///< read back
+  std::string trajectory_csv;  ///< a study's recording of the same evaluation ("" none), hashed beside it
+  std::string scenario_file_sha256, policy_sha256, episodes_csv_sha256, trajectory_csv_sha256;  ///< read back
 };
 
 /// WriteEpisodesCsv with its checksum (EpisodesChecksumPath) written first, so a crash between the two leaves

@@ -930,8 +930,16 @@ bool WorkItemDone(const ExperimentConfig& cfg, const std::string& dir, const Wor
   if (item.kind == WorkItem::Kind::kTrain) return RunFinished(TrainRunDir(cfg, dir, item));
   const std::string key = EvalKey(cfg, item), method = cfg.methods[item.method].name;
   const bool may_refuse = item.transfer >= 0 || !cfg.methods[item.method].policy_file.empty();
-  return PathExists(EvalPath(dir, key, method, item.seed, ".episodes.csv")) ||
-         (may_refuse && PathExists(EvalPath(dir, key, method, item.seed, ".refused.txt")));
+  const std::string csv = EvalPath(dir, key, method, item.seed, ".episodes.csv");
+  if (PathExists(csv)) {
+    // Its recording lost: evaluated again (the same episodes, and the recording the report draws).
+    const std::string sum = eval::EpisodesChecksumPath(csv);
+    if (PathExists(sum) && !PathExists(EvalPath(dir, key, method, item.seed, ".trajectory.csv")) &&
+        !eval::ReadEpisodesProvenance(sum).trajectory_csv_sha256.empty())
+      return false;
+    return true;
+  }
+  return may_refuse && PathExists(EvalPath(dir, key, method, item.seed, ".refused.txt"));
 }
 
 TrainItemResult RunTrainItem(const ExperimentConfig& cfg, const ExperimentOptions& opt, const WorkItem& item,
@@ -1024,11 +1032,15 @@ void RunEvalItem(const ExperimentConfig& cfg, const ExperimentOptions& opt, cons
   eo.threads = opt.eval_threads;
   eo.record_episodes = 1;
   const eval::EvalRun run = eval::Evaluate(sc, reward, *pol, eo);
-  eval::WriteTrajectoryCsv(EvalPath(dir, key, m.name, item.seed, ".trajectory.csv"), sc, run.trajectory);
+  const std::string trajectory_csv = EvalPath(dir, key, m.name, item.seed, ".trajectory.csv");
+  eval::WriteTrajectoryCsv(trajectory_csv, sc, run.trajectory);
   // Its checksum first (a crash between the two leaves no episodes file: evaluated again), then the file,
-  // last: its presence marks the evaluation done. The report verifies one against the other.
-  eval::WriteEpisodesCsvWithChecksum(episodes_csv, run.episodes,
-                                     {sc.name, sc.source_path, sc.content_digest, m.learned ? run_dir + "/policy.pt" : m.policy_file});
+  // last: its presence marks the evaluation done. The report verifies one against the other, and the
+  // recording against the SHA-256 the checksum file keeps of it.
+  eval::EpisodesProvenance made_on{sc.name, sc.source_path, sc.content_digest,
+                                   m.learned ? run_dir + "/policy.pt" : m.policy_file};
+  made_on.trajectory_csv = trajectory_csv;
+  eval::WriteEpisodesCsvWithChecksum(episodes_csv, run.episodes, made_on);
 }
 
 StudyProgressTracker::StudyProgressTracker(const ExperimentConfig& cfg, const std::vector<WorkItem>& items,

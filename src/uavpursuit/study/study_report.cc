@@ -497,6 +497,15 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
       if (m.seeds.empty()) continue;
       const std::string csv = EvalPath(dir, sc, m.name, m.seeds.front(), ".trajectory.csv");
       if (!PathExists(csv)) continue;
+      // As the evaluation wrote it (its checksum file keeps its SHA-256; older studies' do not): a recording
+      // cut at a line boundary still parses, and would be drawn as a shorter episode.
+      if (const std::string sum = eval::EpisodesChecksumPath(EvalPath(dir, sc, m.name, m.seeds.front(), ".episodes.csv"));
+          PathExists(sum)) {
+        const std::string want = eval::ReadEpisodesProvenance(sum).trajectory_csv_sha256;
+        if (!want.empty() && want != Sha256OfFile(csv))
+          throw InputError(csv + ": not the recording the evaluation wrote (its SHA-256 differs from the one " + sum +
+                           " records: edited or cut short); delete it and run the study again to record it again");
+      }
       if (replay::IsReplayableTrajectory(csv)) replay_inputs.push_back({csv, m.name});
       const std::string png = fig_dir + "/" + sc + "_" + m.name + "_trajectory.png";
       TrajectoryPlotOptions o;
