@@ -100,8 +100,12 @@ void RunEval(const EvalFlags& f) {
   std::printf("  %-28s %s\n", "evader", DescribeEvader(sc).c_str());
   std::printf("  %-28s %7.1f %%   [%.1f, %.1f] (Wilson 95%%)\n", "success rate", 100 * s.success_rate,
               100 * s.success_ci95[0], 100 * s.success_ci95[1]);
-  std::printf("  %-28s %7.1f s   [%.1f, %.1f] (95%%, successful episodes)\n", "mean capture time",
-              s.mean_capture_time_s, s.capture_time_ci95[0], s.capture_time_ci95[1]);
+  if (std::isfinite(s.capture_time_ci95[0]))
+    std::printf("  %-28s %7.1f s   [%.1f, %.1f] (95%%, successful episodes)\n", "mean capture time",
+                s.mean_capture_time_s, s.capture_time_ci95[0], s.capture_time_ci95[1]);
+  else  // none, or one: no interval
+    std::printf("  %-28s %7.1f s   (%d successful episode%s: no interval)\n", "mean capture time",
+                s.mean_capture_time_s, s.successes, s.successes == 1 ? "" : "s");
   std::printf("  %-28s %7.1f s\n", "median capture time", s.median_capture_time_s);
   std::printf("  %-28s %7d   pursuers lost %d   numerical failures %d\n", "timeouts", s.timeouts,
               s.pursuers_lost, s.numerical_failures);

@@ -188,7 +188,8 @@ void RegisterExperiment(CLI::App& app) {
     std::string cmd = "uavpursuit experiment --config " + f->config + " --out " + f->out +
                       (f->budget_scale != 1.0 ? " --budget-scale " + std::to_string(f->budget_scale) : "") +
                       (f->seeds.empty() ? "" : " --seeds " + f->seeds) +
-                      (f->comms.empty() ? "" : " --comms '" + f->comms + "'");
+                      (f->comms.empty() ? "" : " --comms '" + f->comms + "'") +
+                      (f->partial ? " --report-partial" : "");
     for (const std::string& s : f->sets) cmd += " --set " + s;
     RefuseConfigAmongOutputs(FindDataPath(f->config), f->out, {"report.md", "study.json", "experiment.resolved.yaml"});
     RefuseAnotherCommandsDirectory(f->out, "experiment");

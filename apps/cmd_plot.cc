@@ -51,7 +51,7 @@ void RegisterPlot(CLI::App& app) {
   struct CurveFlags {
     std::vector<std::string> inputs, labels;
     std::string out, title;
-    int window = 1000;
+    int window = 0;
     std::string x = "episodes";
   };
   auto cf = std::make_shared<CurveFlags>();
@@ -61,7 +61,10 @@ void RegisterPlot(CLI::App& app) {
                 "of one method and are drawn as mean with a band; otherwise each input is its own curve.");
   c->add_option("--input", cf->inputs, "metrics.csv files (or run directories holding metrics.csv)")->required()->check(kNotEmpty);
   c->add_option("--label", cf->labels, "One label per --input (default: the file's directory name)");
-  c->add_option("--window", cf->window, "Moving-average window (episodes)")->capture_default_str();
+  c->add_option("--window", cf->window,
+                "Moving-average window (episodes); 0 (default): 1000 as the paper's figures, or a twentieth of the "
+                "shortest run if that is less (the first points average the episodes so far)")
+      ->capture_default_str();
   c->add_option("--x", cf->x,
                 "x axis: episodes, steps (environment steps: decisions summed over the training envs, metrics.csv\n"
                 "env_steps) or wall (the run's wall-clock seconds, wall_time.csv beside metrics.csv); seeds are\n"
@@ -83,7 +86,8 @@ void RegisterPlot(CLI::App& app) {
       if (it == series.end()) series.push_back({label, {path}});
       else it->csv_paths.push_back(path);
     }
-    if (cf->window < 1) throw InputError("--window " + std::to_string(cf->window) + ": must be >= 1 (episodes)");
+    if (cf->window < 0)
+      throw InputError("--window " + std::to_string(cf->window) + ": must be >= 1 (episodes), or 0 (automatic)");
     for (const report::CurveSeries& sr : series)
       for (const std::string& p : sr.csv_paths) RefuseOutputOverInput("--out", cf->out, {{"--input", p}});
     report::CurvePlotOptions o;

@@ -114,7 +114,7 @@ cmp -s "$tmp/e.csv" "$tmp/e.keep" || { echo "FAIL: compare overwrote its input";
 expect2 "replay --out over --input" "the same file as --input" "$bin" replay --input "$tmp/r.csv" --out "$tmp/r.csv"
 expect2 "plot trajectory --out over --input" "--out $tmp/r.csv: must name a .png file" "$bin" plot trajectory --input "$tmp/r.csv" --out "$tmp/r.csv"
 head -c 20 "$tmp/r.csv" | grep -q "^episode,t_s" || { echo "FAIL: replay or plot overwrote its input"; fail=1; }
-expect2 "plot curves --window 0" "--window 0: must be >= 1" "$bin" plot curves --input "$tmp/m.csv" --window 0 --out "$tmp/w.png"
+expect2 "plot curves --window -1" "--window -1: must be >= 1 (episodes), or 0 (automatic)" "$bin" plot curves --input "$tmp/m.csv" --window -1 --out "$tmp/w.png"
 if command -v gnuplot > /dev/null; then
   expect2 "plot to an unwritable path" "/proc/x.png: cannot write" "$bin" plot trajectory --input "$tmp/r.csv" --out /proc/x.png
 fi
@@ -225,6 +225,18 @@ cmp -s "$tmp/kind.csv" "$tmp/kind.before" || { echo "FAIL: a refused compare rep
 printf 'scenarios: [{name: 3v1_fan, file: %s, episodes: 10}]\nmethods: [{name: heuristic, algo: heuristic}]\nseeds: [1]\neval: {episodes: 3, seed: 777}\n' "$fan" > "$tmp/tiny_study.yaml"
 "$bin" experiment --config "$tmp/tiny_study.yaml" --out "$tmp/study" --no-figures > /dev/null ||
   { echo "FAIL: the tiny study did not run"; fail=1; }
+grep -q "| heuristic | 1 | .* | 68.3 | " "$tmp/study/report.md" || { echo "FAIL: the paper's column is missing on the paper's fan"; fail=1; }
+# An entry called 3v1_fan on the hard fan is not the paper's scenario: no paper column (it was matched by the name).
+sed "s|file: $fan|file: $src/scenarios/hard/3v1_fan.yaml|" "$tmp/tiny_study.yaml" > "$tmp/tiny_hard.yaml"
+"$bin" experiment --config "$tmp/tiny_hard.yaml" --out "$tmp/study_hard" --no-figures > /dev/null ||
+  { echo "FAIL: the tiny hard study did not run"; fail=1; }
+grep -q "| heuristic | 1 | .* | n/a | .* | n/a | " "$tmp/study_hard/report.md" ||
+  { echo "FAIL: the paper's figures were put beside the hard fan"; grep heuristic "$tmp/study_hard/report.md"; fail=1; }
+# A study missing a result says so at the top (and on stderr), not only in its cell.
+rm "$tmp/study_hard/eval/3v1_fan/heuristic/"seed0.*
+"$bin" report "$tmp/study_hard" --no-figures > /dev/null 2> "$tmp/partial.err"
+grep -q "Incomplete: 1 of 1 method × scenario results are missing" "$tmp/study_hard/report.md" &&
+  grep -q "1 of 1 results missing" "$tmp/partial.err" || { echo "FAIL: an incomplete report did not say so"; fail=1; }
 expect2 "a study inside a study" "--out $tmp/study/runs: inside the study $tmp/study (its experiment.resolved.yaml)" "$bin" experiment --config "$tmp/tiny_study.yaml" --out "$tmp/study/runs" --no-figures
 if "$bin" eval --scenario "$fan" --policy "$src/models/3v1_fan/brnn/policy.pt" --episodes 1 > /dev/null 2>&1; then  # LibTorch build
   mkdir -p "$tmp/mdl" && cp "$src/models/3v1_fan/brnn/policy.pt" "$tmp/mdl/" && echo '[]' > "$tmp/mdl/manifest.json"

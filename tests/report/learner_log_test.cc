@@ -160,7 +160,7 @@ TEST_F(LearnerPlotTest, MissingFilesAndUnknownStatisticsAreOneLineErrors) {
       << msg;
   fs::remove(fs::path(a) / "learner.csv");
   msg = InputErrorOf([&] { PlotLearnerLogs({{"a", a}}, png, o); });
-  EXPECT_NE(msg.find(a + "/learner.csv: missing (the on-policy learners"), std::string::npos) << msg;
+  EXPECT_NE(msg.find(a + "/learner.csv: missing (not a training run's directory"), std::string::npos) << msg;
   o.window = 0;
   msg = InputErrorOf([&] { PlotLearnerLogs({{"a", a}}, png, o); });
   EXPECT_NE(msg.find("--window must be >= 1"), std::string::npos) << msg;

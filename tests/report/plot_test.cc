@@ -197,8 +197,10 @@ TEST_F(PlotTest, CurvesValidation) {
   const std::string good = Write("good.csv", Metrics(50, 1, 3));
   const std::string png = (dir_ / "c.png").string();
   CurvePlotOptions opt;
-  opt.window = 0;
+  opt.window = -1;
   EXPECT_THROW(PlotCurves({{"a", {good}}}, png, opt), InputError);
+  opt.window = 0;  // automatic: a twentieth of the 50-episode run (not a running mean over 1000)
+  EXPECT_NO_THROW(PlotCurves({{"a", {good}}}, (dir_ / "auto.png").string(), opt));
   opt.window = 10;
   EXPECT_THROW(PlotCurves({}, png, opt), InputError);
   EXPECT_THROW(PlotCurves({{"a", {}}}, png, opt), InputError);

@@ -164,8 +164,8 @@ TEST(MeanWithTIntervalTest, DegenerateSizes) {
   const MeanCi one = MeanWithTInterval({4.5});
   EXPECT_EQ(one.n, 1);
   EXPECT_EQ(one.mean, 4.5);
-  EXPECT_EQ(one.lo, 4.5);
-  EXPECT_EQ(one.hi, 4.5);
+  EXPECT_TRUE(std::isnan(one.lo));  // undefined from one value (was [4.5, 4.5], a zero-width "interval")
+  EXPECT_TRUE(std::isnan(one.hi));
   const MeanCi none = MeanWithTInterval({});
   EXPECT_EQ(none.n, 0);
   EXPECT_TRUE(std::isnan(none.mean));

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <filesystem>
 #include <limits>
 #include <set>
 
@@ -86,9 +87,12 @@ void PlotLearnerLogs(const std::vector<LearnerPlotInput>& runs, const std::strin
   std::vector<LearnerLog> logs;
   for (const LearnerPlotInput& run : runs) {
     const std::string lpath = run.dir + "/learner.csv";
+    std::error_code ec;
+    if (std::filesystem::exists(run.dir, ec) && !std::filesystem::is_directory(run.dir, ec))
+      throw InputError(run.dir + ": a file; --input takes a training run's directory (the one holding learner.csv)");
     if (!PathExists(lpath))
-      throw InputError(lpath + ": missing (the on-policy learners, mappo and mappo_brnn, write it; the replay-based "
-                       "ones do not)");
+      throw InputError(lpath + ": missing (not a training run's directory, or a run from before learner.csv: "
+                       "every learner writes it)");
     logs.push_back(ReadLearnerLog(lpath));
   }
   // Without a choice: the default panels the runs can fill (validation only if every run was validated, a

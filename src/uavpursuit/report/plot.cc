@@ -670,9 +670,17 @@ const char* const kSeriesColors[] = {"#1f5fa8", "#d62728", "#2ca02c", "#ff7f0e",
 
 }  // namespace
 
-void PlotCurves(const std::vector<CurveSeries>& series, const std::string& png_path, const CurvePlotOptions& opt) {
-  if (opt.window < 1)
-    throw InputError(png_path + ": moving-average window must be >= 1, got " + std::to_string(opt.window));
+void PlotCurves(const std::vector<CurveSeries>& series, const std::string& png_path, const CurvePlotOptions& options) {
+  if (options.window < 0)
+    throw InputError(png_path + ": moving-average window must be >= 1 (or 0: automatic), got " +
+                     std::to_string(options.window));
+  CurvePlotOptions opt = options;
+  if (opt.window == 0) {  // automatic: 1000, or a twentieth of the shortest run
+    size_t shortest = static_cast<size_t>(-1);
+    for (const CurveSeries& s : series)
+      for (const std::string& p : s.csv_paths) shortest = std::min(shortest, ReadMetricsCsv(p, CurveAxis::kEpisodes).episode.size());
+    opt.window = static_cast<int>(std::clamp<size_t>(shortest == static_cast<size_t>(-1) ? 1000 : shortest / 20, 1, 1000));
+  }
   CheckSize(opt.width_px, opt.height_px, png_path);
   if (series.empty()) throw InputError(png_path + ": no curve series given");
   for (const CurveSeries& s : series) {

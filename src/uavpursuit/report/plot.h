@@ -47,7 +47,9 @@ struct CurveSeries {
 enum class CurveAxis { kEpisodes, kEnvSteps, kWallSeconds };
 
 struct CurvePlotOptions {
-  int window = 1000;  // trailing moving-average window in episodes (>= 1)
+  /// Trailing moving-average window in episodes (>= 1); 0: the paper's 1000, or a twentieth of the shortest
+  /// run when that is shorter (a 40-episode run smoothed over 1000 is a running mean from its first episode).
+  int window = 0;
   CurveAxis x_axis = CurveAxis::kEpisodes;
   std::string title;
   int width_px = 1400;

@@ -141,7 +141,7 @@ MeanCi MeanWithTInterval(const std::vector<double>& xs, double level) {
   const int n = static_cast<int>(xs.size());
   if (n == 0) return {kNaN, kNaN, kNaN, 0};
   const auto [mean, ssd] = MeanAndSsd(xs);
-  if (n == 1) return {mean, mean, mean, 1};
+  if (n == 1) return {mean, kNaN, kNaN, 1};  // no spread from one value: the interval is undefined, not [x, x]
   const double sd = std::sqrt(ssd / (n - 1));
   const double half = StudentTQuantile(1.0 - 0.5 * (1.0 - level), n - 1) * sd / std::sqrt(static_cast<double>(n));
   return {mean, mean - half, mean + half, n};

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 
 #include "uavpursuit/common/atomic_file.h"
@@ -41,6 +42,7 @@ struct MethodData {
   double collisions = 0;
   int timeouts = 0;
   std::map<int, std::vector<double>> seed_capture_by_episode;  // per seed: capture time of episode i, NaN if not captured
+  std::string flown_scenario;  // the evaluated file's name: key (its evaluations' checksum files record it)
 };
 
 // The evaluation episodes of `a` and `b` from the same initial condition -- seed s of `a` with seed s of `b` if
@@ -76,8 +78,10 @@ MethodData Collect(const std::string& dir, const std::string& scenario, const St
     if (!PathExists(path)) continue;
     // Verified against the SHA-256 its evaluation recorded beside it; a study from before that is read with
     // one warning per file.
-    const auto eps = eval::ReadVerifiedEpisodesCsv(path);
+    eval::EpisodesProvenance prov;
+    const auto eps = eval::ReadVerifiedEpisodesCsv(path, &prov);
     if (eps.empty()) continue;
+    if (d.flown_scenario.empty()) d.flown_scenario = prov.scenario;  // the file's name: (empty: an older study)
     d.seeds_found.push_back(seed);
     int succ = 0;
     std::vector<double> times;
@@ -121,7 +125,10 @@ std::string SuccessCell(const MethodData& d) {
   if (d.n == 0) return "not evaluated";
   if (d.seed_success.size() >= 2) {
     const MeanCi m = MeanWithTInterval(d.seed_success);
-    return F(100 * m.mean) + " [" + F(100 * m.lo) + ", " + F(100 * m.hi) + "]";
+    // A t-interval of few seeds can pass 0 or 100 %; a rate cannot (shown bounded, marked).
+    const bool cut = m.lo < 0 || m.hi > 1;
+    return F(100 * m.mean) + " [" + F(100 * std::max(0.0, m.lo)) + ", " + F(100 * std::min(1.0, m.hi)) + "]" +
+           (cut ? "†" : "");
   }
   const Interval w = WilsonInterval(d.successes, d.n);
   return F(100.0 * d.successes / d.n) + " [" + F(100 * w.lo) + ", " + F(100 * w.hi) + "]";
@@ -136,8 +143,13 @@ std::string CaptureCell(const MethodData& d) {
     const MeanCi m = MeanWithTInterval(finite);
     return F(m.mean) + " [" + F(m.lo) + ", " + F(m.hi) + "]";
   }
+  // One run with captures: the t-interval over its episodes (none from a single capture), marked when the method
+  // has several runs (the other cells of the column are over seeds).
   const MeanCi m = MeanWithTInterval(d.capture_times);
-  return F(m.mean) + " [" + F(m.lo) + ", " + F(m.hi) + "]";
+  if (m.n == 0) return "n/a";
+  const std::string over = d.seeds_found.size() >= 2 ? " (one seed captured; over its episodes)" : "";
+  if (!std::isfinite(m.lo)) return F(m.mean) + " [n/a: " + std::to_string(m.n) + " capture]" + over;
+  return F(m.mean) + " [" + F(m.lo) + ", " + F(m.hi) + "]" + over;
 }
 
 // A run's log as the run wrote it: done.json (checksummed) records the SHA-256 of metrics.csv, validation.csv
@@ -168,9 +180,11 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
   md << "Evaluation: " << index.eval_episodes << " episodes per trained policy (and for each rule), the same "
      << "initial conditions for every method (episode i starts from seed DeriveSeed(" << index.eval_seed
      << ", i)). Success and capture time are the mean across training seeds with a 95 % t-interval (a method "
-     << "with one run, such as a rule, shows its 95 % Wilson / t-interval over episodes). Capture time "
+     << "with one run, such as a rule, shows its 95 % Wilson / t-interval over episodes; † marks an interval over "
+     << "seeds cut at 0 or 100 %, which a t-interval of few seeds can pass). Capture time "
      << "is averaged over successful episodes. Paper columns: the published Tables 2-4.\n\n";
 
+  int cells = 0, not_evaluated = 0;  // the main tables' method x scenario cells, and those without a result
   for (const std::string& sc : index.scenarios) {
     md << "## " << sc << "\n\n";
     std::vector<MethodData> data;
@@ -181,7 +195,9 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
     std::vector<std::string> refusals;
     for (const auto& d : data) {
       PaperFigure pf{NAN, NAN};
-      PaperReference(sc, d.method->algo, &pf);
+      // By what was flown (the scenario file's name: key, as its evaluations record it), not the entry's name:
+      // an entry called 3v1_fan on scenarios/hard/3v1_fan.yaml is not the paper's scenario.
+      PaperReference(d.flown_scenario.empty() ? sc : d.flown_scenario, d.method->algo, &pf);
       std::string success = SuccessCell(d);
       if (d.n == 0) {  // a given policy file that does not fit this scenario
         const std::string why = RefusedReason(dir, sc, *d.method);
@@ -190,6 +206,8 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
           refusals.push_back(d.method->name + ": " + why);
         }
       }
+      ++cells;
+      not_evaluated += success == "not evaluated";
       md << "| " << d.method->name << " | " << d.seeds_found.size() << " | " << success << " | "
          << F(pf.success_pct) << " | " << CaptureCell(d) << " | " << F(pf.capture_time_s) << " | "
          << (d.n ? F(d.collisions / d.n, 2) : "n/a") << " | " << (d.n ? std::to_string(d.timeouts) : "n/a")
@@ -267,6 +285,7 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
     // Validated policy selection (runs trained with `validation:`): which snapshot became policy.pt.
     std::ostringstream sel;
     std::map<std::string, std::string> validated_on;  // method -> validation.scenario, where set
+    std::set<std::string> validated_on_eval_starts;   // methods whose validation episodes are the evaluation's
     for (const auto& m : index.methods) {
       for (int seed : m.seeds) {
         const std::string p = RunDir(dir, sc, m.name, seed) + "/validation.csv";
@@ -280,8 +299,12 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
           try {
             const config::MapReader root = config::LoadYamlFile(cfg);
             if (root.Has("validation")) {
-              const std::string v = root.Map("validation").String("scenario", "");
+              const config::MapReader vm = root.Map("validation");
+              const std::string v = vm.String("scenario", "");
               if (!v.empty()) validated_on[m.name] = v;
+              // The same seed on the same scenario: the validation episodes are the evaluation's first ones.
+              if (v.empty() && static_cast<uint64_t>(vm.Int("seed", -1)) == index.eval_seed)
+                validated_on_eval_starts.insert(m.name);
             }
           } catch (const InputError&) {  // an unreadable config.yaml leaves the note out, not the table
           }
@@ -301,8 +324,16 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
     }
     if (!sel.str().empty()) {
       md << "Policy selection (runs with `validation:`): policy.pt is the snapshot that captured most often on "
-         << "the fixed validation episodes, without exploration noise (ties: shorter mean capture time); the "
-         << "evaluation above uses other initial conditions, so it is not biased by the choice.";
+         << "the fixed validation episodes, without exploration noise (ties: shorter mean capture time); ";
+      if (validated_on_eval_starts.empty()) {
+        md << "the evaluation above uses other initial conditions, so it is not biased by the choice.";
+      } else {
+        std::string names;
+        for (const std::string& n : validated_on_eval_starts) names += (names.empty() ? "" : ", ") + n;
+        md << "**for " << names << " the validation seed is the evaluation's (" << index.eval_seed
+           << "): the policy was chosen on the evaluation's first episodes, so the table above is biased in its "
+           << "favour** (give `eval.seed` or the method's `validation.seed` another value).";
+      }
       for (const auto& [name, file] : validated_on)
         md << " " << name << " validates on `" << file << "` (`validation.scenario`), not on the scenario it trains on.";
       md << "\n\n"
@@ -529,8 +560,18 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
       }
     }
   }
+  std::string text = md.str();
+  if (not_evaluated > 0) {  // said at the top, not only in the cells: a partial study is not a finished one
+    const std::string note = "**Incomplete: " + std::to_string(not_evaluated) + " of " + std::to_string(cells) +
+                             " method × scenario results are missing (\"not evaluated\": runs not finished, or "
+                             "evaluation files removed); the tables compare what is there.**\n\n";
+    const size_t at = text.find("\n## ");
+    text.insert(at == std::string::npos ? text.size() : at + 1, note);
+    std::fprintf(stderr, "warning: %s: %d of %d results missing (not evaluated); the report says so\n", dir.c_str(),
+                 not_evaluated, cells);
+  }
   const std::string out = dir + "/report.md";
-  WriteFileAtomic(out, md.str());
+  WriteFileAtomic(out, text);
   return out;
 }
 
