@@ -645,7 +645,9 @@ TEST(TrainTest, ResumeReproducesUninterruptedRun) {
     // The run's wall time spans both processes (the checkpoint carries the first one's).
     EXPECT_GE(full.wall_total_s, full.wall_s) << algo;
     EXPECT_GT(second.wall_total_s, second.wall_s) << algo;
-    EXPECT_GE(second.wall_total_s, first.wall_total_s) << algo;
+    // (The checkpoint carries the first process's total at its last checkpoint, not at its exit: on a loaded
+    // machine the tail after that checkpoint can outlast the whole second process, hence the slack.)
+    EXPECT_GE(second.wall_total_s + 0.5, first.wall_total_s) << algo;
     EXPECT_EQ(Slurp(part.out_dir + "/metrics.csv"), Slurp(opt.out_dir + "/metrics.csv")) << algo;
     EXPECT_EQ(PolicyActions(part.out_dir + "/policy.pt", sc), PolicyActions(opt.out_dir + "/policy.pt", sc)) << algo;
     // metrics.csv: header and one row per episode.
