@@ -191,7 +191,7 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
     for (const auto& m : index.methods) data.push_back(Collect(dir, sc, m));
 
     md << "| method | runs | success % [95 % CI] | paper % | capture time s [95 % CI] | paper s | "
-          "collisions/episode | timeouts |\n|---|---|---|---|---|---|---|---|\n";
+          "collisions/episode | timeouts (all runs' episodes) |\n|---|---|---|---|---|---|---|---|\n";
     std::vector<std::string> refusals;
     for (const auto& d : data) {
       PaperFigure pf{NAN, NAN};
@@ -402,7 +402,8 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
       std::vector<std::pair<std::string, std::vector<std::string>>> refusals;  // per method: reason, targets
       md << "### Transfer: from " << sc << " to other scenarios\n\n"
          << "Every method on " << sc << " (\"own\": the policies trained there, given policy files, rules) and, "
-         << "unchanged, on each target: success % [95 % CI] / mean capture time s, " << index.eval_episodes
+         << "unchanged, on each target: success % [95 % CI] / mean capture time s (over the successful episodes "
+         << "of all seeds pooled, where the table above averages the seeds' means), " << index.eval_episodes
          << " episodes per policy (the same initial-condition seeds as above); no training on the targets. "
          << "\"refused\": the policy's networks do not fit the target (reasons below the table).\n\n| method |";
       for (const std::string& c : columns) md << " " << c << " |";
