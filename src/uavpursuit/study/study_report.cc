@@ -541,7 +541,8 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
       if (replay::IsReplayableTrajectory(csv)) replay_inputs.push_back({csv, m.name});
       const std::string png = fig_dir + "/" + sc + "_" + m.name + "_trajectory.png";
       TrajectoryPlotOptions o;
-      o.title = sc + ", " + m.name + ": evaluation episode 0 (same initial condition for every method)";
+      o.title = sc + ", " + m.name + (m.learned ? " (training seed " + std::to_string(m.seeds.front()) + ")" : "") +
+                ": evaluation episode 0 (same initial condition for every method)";
       PlotTrajectory(csv, png, o);
       md << "![" << sc << " " << m.name << " trajectory](figures/" << sc << "_" << m.name << "_trajectory.png)\n\n";
     }
