@@ -100,7 +100,9 @@ void RunEval(const EvalFlags& f) {
   std::printf("  %-28s %s\n", "evader", DescribeEvader(sc).c_str());
   std::printf("  %-28s %7.1f %%   [%.1f, %.1f] (Wilson 95%%)\n", "success rate", 100 * s.success_rate,
               100 * s.success_ci95[0], 100 * s.success_ci95[1]);
-  if (std::isfinite(s.capture_time_ci95[0]))
+  if (s.successes == 0)
+    std::printf("  %-28s     n/a     (no successful episode)\n", "mean capture time");
+  else if (std::isfinite(s.capture_time_ci95[0]))
     std::printf("  %-28s %7.1f s   [%.1f, %.1f] (95%%, successful episodes)\n", "mean capture time",
                 s.mean_capture_time_s, s.capture_time_ci95[0], s.capture_time_ci95[1]);
   else  // none, or one: no interval

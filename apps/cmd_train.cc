@@ -137,10 +137,8 @@ void RunTrain(const TrainFlags& f) {
               cfg.num_envs, threads, threads == 1 ? "" : "s", f.out.c_str());
   if (sc.comms.enabled) std::printf("channel: %s\n", sc.comms.Describe().c_str());
   std::fflush(stdout);
-  if (!f.resume && (sc.comms.enabled || !f.comms.empty())) {
-    MakeDirs(f.out);
-    WriteFileAtomic(channel_path, env::CommsToYaml(sc.comms) + "\n");
-  }
+  if (!f.resume && (sc.comms.enabled || !f.comms.empty()))  // once the run holds the directory's lock
+    opt.files_when_locked.push_back({channel_path, env::CommsToYaml(sc.comms) + "\n"});
   const rl::TrainResult r = rl::Train(sc, cfg, opt, [](const rl::TrainProgress& p) {
     char buf[200];
     std::snprintf(buf, sizeof buf, "episode %d/%d  %.1f eps/s  ETA %s  avg reward(1000) %.1f  success(1000) %.1f%%",

@@ -25,6 +25,7 @@
 #include "uavpursuit/common/build_info.h"
 #include "uavpursuit/common/data_path.h"
 #include "uavpursuit/common/error.h"
+#include "uavpursuit/common/integrity.h"
 #include "uavpursuit/common/parallel.h"
 #include "uavpursuit/common/rng.h"
 #include "uavpursuit/config/yaml_reader.h"
@@ -217,12 +218,15 @@ class PyPolicy {
  public:
   // A file path as `eval --policy` takes it: the working directory, else the checkout (FindDataPath).
   PyPolicy(const PyScenario& sc, const std::string& spec) : sc_(sc.sc), spec_(spec), path_(FindDataPath(spec)) {
+    if (PathExists(path_)) sha256_ = Sha256OfFile(path_);  // what is loaded next (a file replaced later is not it)
     proto_ = policy::MakePolicy(path_, *sc_, "policy");
   }
   std::string name() const { return proto_->name(); }
   const std::string& spec() const { return spec_; }
   /// The policy file it was loaded from ("" for a rule).
-  std::string file() const { return PathExists(path_) ? path_ : std::string(); }
+  std::string file() const { return sha256_.empty() ? std::string() : path_; }
+  /// The SHA-256 of the file as it was loaded ("" for a rule).
+  const std::string& file_sha256() const { return sha256_; }
   const env::Scenario& scenario() const { return *sc_; }
   /// A copy of the policy as loaded (what `evaluate` flies: not the file as it is now).
   std::unique_ptr<policy::PursuerPolicy> Clone() const { return proto_->Clone(); }
@@ -259,6 +263,7 @@ class PyPolicy {
   std::shared_ptr<const env::Scenario> sc_;
   std::string spec_;
   std::string path_;  ///< spec_ resolved as a path (FindDataPath)
+  std::string sha256_;  ///< of the file at path_ when it was loaded ("" for a rule)
   std::unique_ptr<policy::PursuerPolicy> proto_;
   std::vector<std::unique_ptr<policy::PursuerPolicy>> clones_;
   std::unique_ptr<ThreadPool> pool_;  ///< Act's threads, kept between calls
@@ -831,8 +836,9 @@ PYBIND11_MODULE(_core, m) {
           run = eval::Evaluate(*sc.sc, reward, *proto, opt);
           if (!record.empty()) eval::WriteTrajectoryCsv(record, *sc.sc, run.trajectory);
           if (!episodes_csv.empty()) {  // `eval --episodes-csv`: the same file and checksum, for `compare`
-            eval::WriteEpisodesCsvWithChecksum(episodes_csv, run.episodes,
-                                               {sc.sc->name, sc.file, sc.FlownDigest(), pol.file()});
+            eval::EpisodesProvenance made_on{sc.sc->name, sc.file, sc.FlownDigest(), pol.file()};
+            made_on.policy_sha256 = pol.file_sha256();  // the policy flown, not the file as it is now
+            eval::WriteEpisodesCsvWithChecksum(episodes_csv, run.episodes, made_on);
           }
         }
         py::list eps;

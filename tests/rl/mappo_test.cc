@@ -177,6 +177,10 @@ TEST(MappoTest, ConfigRulesNameFileKeyAndRule) {
   const TrainConfig d = DefaultTrainConfig("mappo");
   EXPECT_EQ(message("batch_size: " + std::to_string(d.batch_size) + "\n", "mappo"), "no error");
   EXPECT_EQ(message("batch_size: 8\n", "brnn"), "no error");
+  // A stored config (a checkpoint's, a study's resolved one) of an older version may carry one: set back to its
+  // default, so the run still continues.
+  EXPECT_NE(CanonicalTrainConfigYaml("batch_size: 8\n", "stored", "mappo").find("batch_size: " + std::to_string(d.batch_size)),
+            std::string::npos);
   // The resolved config round-trips with its ppo: block; the replay-based learners' configs have none.
   TrainConfig c = DefaultTrainConfig("mappo");
   c.ppo.epochs = 7;

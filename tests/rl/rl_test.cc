@@ -789,7 +789,7 @@ TEST(TrainTest, AResumedRunRefusesADamagedOrReplacedBestPolicy) {
   other.out_dir = TempDir("best_other");
   Train(sc, cfg, other);
   WriteFileAtomic(best, Slurp(other.out_dir + "/policy.pt"));  // a valid policy, not this run's
-  EXPECT_NE(message().find(best + ": not the validated best policy this run wrote"), std::string::npos) << message();
+  EXPECT_NE(message().find(best + ": not the validated best policy this run recorded"), std::string::npos) << message();
   WriteFileAtomic(best, good);
   EXPECT_EQ(message(), "no error");
   EXPECT_EQ(Slurp(opt.out_dir + "/policy.pt"), good);

@@ -122,7 +122,9 @@ void StageEpisodesCsvWithChecksum(StagedFiles* files, const std::string& path, c
   if (!made_on.scenario_file.empty() && PathExists(made_on.scenario_file))
     sum["scenario_file_sha256"] = Sha256OfFile(made_on.scenario_file);
   if (!made_on.scenario_digest.empty()) sum["scenario_digest"] = made_on.scenario_digest;
-  if (!made_on.policy_file.empty() && PathExists(made_on.policy_file)) sum["policy_sha256"] = Sha256OfFile(made_on.policy_file);
+  if (!made_on.policy_sha256.empty()) sum["policy_sha256"] = made_on.policy_sha256;  // the caller's (as loaded)
+  else if (!made_on.policy_file.empty() && PathExists(made_on.policy_file))
+    sum["policy_sha256"] = Sha256OfFile(made_on.policy_file);
   if (!made_on.trajectory_csv.empty() && PathExists(made_on.trajectory_csv))
     sum["trajectory_csv_sha256"] = Sha256OfFile(made_on.trajectory_csv);
   files->Add(EpisodesChecksumPath(path), ChecksummedJsonText(sum));

@@ -30,7 +30,8 @@ std::string EpisodesChecksumPath(const std::string& episodes_csv);
 struct EpisodesProvenance {
   std::string scenario, scenario_file, scenario_digest, policy_file;
   std::string trajectory_csv;  ///< a study's recording of the same evaluation ("" none), hashed beside it
-  std::string scenario_file_sha256, policy_sha256, episodes_csv_sha256, trajectory_csv_sha256;  ///< read back
+  /// Read back; policy_sha256 also written when given (the policy as it was loaded), else hashed from policy_file.
+  std::string scenario_file_sha256, policy_sha256, episodes_csv_sha256, trajectory_csv_sha256;
 };
 
 /// WriteEpisodesCsv with its checksum (EpisodesChecksumPath) written first, so a crash between the two leaves

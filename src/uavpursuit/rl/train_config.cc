@@ -97,24 +97,30 @@ std::vector<Rule> Rules(const TrainConfig& c) {
 struct ReplayOnlyKey {
   const char* key;
   double (*get)(const TrainConfig&);
+  void (*reset)(TrainConfig& c, const TrainConfig& defaults);  ///< back to the default (a stored config)
 };
+// One entry per key: its name, the value as a number, and setting it back to a default.
+#define UAVP_REPLAY_ONLY(field) \
+  {#field, [](const TrainConfig& c) { return static_cast<double>(c.field); }, \
+   [](TrainConfig& c, const TrainConfig& d) { c.field = d.field; }}
 const ReplayOnlyKey kReplayOnly[] = {
-    {"tau", [](const TrainConfig& c) { return c.tau; }},
-    {"batch_size", [](const TrainConfig& c) { return double(c.batch_size); }},
-    {"replay_capacity", [](const TrainConfig& c) { return double(c.replay_capacity); }},
-    {"updates_per_step", [](const TrainConfig& c) { return double(c.updates_per_step); }},
-    {"steps_per_update", [](const TrainConfig& c) { return double(c.steps_per_update); }},
-    {"learning_starts", [](const TrainConfig& c) { return double(c.learning_starts); }},
-    {"noise_start", [](const TrainConfig& c) { return c.noise_start; }},
-    {"noise_end", [](const TrainConfig& c) { return c.noise_end; }},
-    {"noise_decay_episodes", [](const TrainConfig& c) { return double(c.noise_decay_episodes); }},
-    {"critic_warmup_episodes", [](const TrainConfig& c) { return double(c.critic_warmup_episodes); }},
-    {"actor_delay", [](const TrainConfig& c) { return double(c.actor_delay); }},
-    {"huber", [](const TrainConfig& c) { return double(c.huber); }},
-    {"action_l2", [](const TrainConfig& c) { return c.action_l2; }},
-    {"parallel_actor_critic", [](const TrainConfig& c) { return double(c.parallel_actor_critic); }},
-    {"twin_critic", [](const TrainConfig& c) { return double(c.twin_critic); }},
+    UAVP_REPLAY_ONLY(tau),
+    UAVP_REPLAY_ONLY(batch_size),
+    UAVP_REPLAY_ONLY(replay_capacity),
+    UAVP_REPLAY_ONLY(updates_per_step),
+    UAVP_REPLAY_ONLY(steps_per_update),
+    UAVP_REPLAY_ONLY(learning_starts),
+    UAVP_REPLAY_ONLY(noise_start),
+    UAVP_REPLAY_ONLY(noise_end),
+    UAVP_REPLAY_ONLY(noise_decay_episodes),
+    UAVP_REPLAY_ONLY(critic_warmup_episodes),
+    UAVP_REPLAY_ONLY(actor_delay),
+    UAVP_REPLAY_ONLY(huber),
+    UAVP_REPLAY_ONLY(action_l2),
+    UAVP_REPLAY_ONLY(parallel_actor_critic),
+    UAVP_REPLAY_ONLY(twin_critic),
 };
+#undef UAVP_REPLAY_ONLY
 
 std::string ReplayOnlyRule(const std::string& algo) {
   return "a setting of the replay learners, not of " + algo +
@@ -164,7 +170,10 @@ bool Broken(const Rule& r) {
          (r.lo_open ? r.value <= r.lo : r.value < r.lo);
 }
 
-TrainConfig Read(const config::MapReader& m, const std::string& algo_default) {
+// `stored`: a configuration this program wrote (a checkpoint's, a study's resolved one), where a replay learner's
+// key of an on-policy learner is set back to its default instead of refused (older versions accepted and
+// ignored it, so old runs and studies still continue).
+TrainConfig Read(const config::MapReader& m, const std::string& algo_default, bool stored = false) {
   TrainConfig c = DefaultTrainConfig(algo_default);
   std::vector<std::string> learners;
   for (const policy::MethodInfo* l : policy::MethodRegistry::Global().OfKind(policy::MethodKind::kLearned))
@@ -280,9 +289,11 @@ TrainConfig Read(const config::MapReader& m, const std::string& algo_default) {
   if (IsOnPolicy(c.algo)) {
     // Read but unused by an on-policy learner: only its default passes (a resolved config carries it).
     const TrainConfig d = DefaultTrainConfig(c.algo);
-    for (const ReplayOnlyKey& r : kReplayOnly)
-      if (m.Has(r.key) && r.get(c) != r.get(d))
-        m.Fail(r.key, m.String(r.key), ReplayOnlyRule(c.algo));
+    for (const ReplayOnlyKey& r : kReplayOnly) {
+      if (!m.Has(r.key) || r.get(c) == r.get(d)) continue;
+      if (stored) r.reset(c, d);
+      else m.Fail(r.key, m.String(r.key), ReplayOnlyRule(c.algo));
+    }
   }
   if (c.replay_capacity < c.batch_size) {
     throw InputError(m.file() + ": replay_capacity = " + std::to_string(c.replay_capacity) +
@@ -536,7 +547,7 @@ std::string TrainConfigToYaml(const TrainConfig& c) {
 
 std::string CanonicalTrainConfigYaml(const std::string& yaml_text, const std::string& label,
                                      const std::string& algo_default) {
-  return TrainConfigToYaml(ParseTrainConfig(yaml_text, label, algo_default));
+  return TrainConfigToYaml(Read(config::ParseYaml(yaml_text, label), algo_default, /*stored=*/true));
 }
 
 }  // namespace uavpursuit::rl

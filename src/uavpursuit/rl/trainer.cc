@@ -583,9 +583,11 @@ void Run::Window(double* avg_reward, double* success) const {
 TrainResult Run::Go(const std::function<void(const TrainProgress&)>& progress) {
   MakeDirs(opt_.out_dir);
   // Two writers would leave a mix of two runs (a `train` beside another, or beside the study training it).
-  lock_ = std::make_unique<DirectoryLock>(opt_.out_dir, "train");
+  lock_ = std::make_unique<DirectoryLock>(opt_.out_dir, opt_.lock_command);
   if (!opt_.resume && PathExists(ckpt_path_))  // one that finished between the caller's checks and the lock
     throw InputError(opt_.out_dir + ": holds a training run (checkpoint.pt); --resume continues it");
+  if (!opt_.resume)
+    for (const auto& [path, content] : opt_.files_when_locked) WriteFileAtomic(path, content);
   if (opt_.resume) {
     Resume();
   } else {
@@ -664,8 +666,9 @@ TrainResult Run::Go(const std::function<void(const TrainProgress&)>& progress) {
       const std::string best_path = opt_.out_dir + "/policy_best.pt", best = ReadFile(best_path);
       VerifyChecksummedBytes(best, best_path, "policy file", EndsLikeZipArchive);
       if (!st_.best_sha256.empty() && Sha256Hex(best) != st_.best_sha256)
-        throw InputError(best_path + ": not the validated best policy this run wrote (its SHA-256 differs: "
-                         "replaced since); restore it, or train the run again");
+        throw InputError(best_path + ": not the validated best policy this run recorded (its SHA-256 differs): "
+                         "replaced since, or written by a validation after the checkpoint this run resumed from "
+                         "(then resume with a larger --episodes, past that validation); else restore it");
       WriteFileAtomic(opt_.out_dir + "/policy.pt", best);
     } else {
       SavePolicy();

@@ -18,6 +18,8 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "uavpursuit/env/scenario.h"
 #include "uavpursuit/rl/train_config.h"
@@ -35,6 +37,11 @@ struct TrainOptions {
   /// When set and true (common/interrupt.h StopRequested: Ctrl-C), stop at the next episode boundary after
   /// checkpointing, as stop_after_episodes does; TrainResult::interrupted says so.
   const std::atomic<bool>* stop_requested = nullptr;
+  /// The command named when another process holds out_dir's lock ("train"; a study's runs: "experiment").
+  std::string lock_command = "train";
+  /// Files (path, content) written once the lock is held, before the first episode of a fresh run (`train
+  /// --comms` writes channel.yaml so): a refused second writer must not write them either.
+  std::vector<std::pair<std::string, std::string>> files_when_locked;
 };
 
 /// Progress snapshot passed to the callback after every VecEnv step that finished episodes.

@@ -845,8 +845,9 @@ void CheckFinishedWorkScenarios(const ExperimentConfig& cfg, const std::string& 
       auto it = sha.find(policy);
       if (it == sha.end()) it = sha.emplace(policy, PathExists(policy) ? Sha256OfFile(policy) : "").first;
       if (it->second.empty())
-        throw InputError(record + ": made on " + policy + ", which is missing; restore it, or delete the run's "
-                         "evaluations to evaluate the run's policy again");
+        throw InputError(record + ": made on " + policy + ", which is missing; " +
+                         (m.learned ? "restore it, or delete the run's evaluations to evaluate the run's policy again"
+                                    : "restore it (method " + m.name + "'s policy file)"));
       if (p.policy_sha256 != it->second) {
         // Damaged is not edited: say which (the footer tells), and what brings it back.
         try {
@@ -963,6 +964,7 @@ TrainItemResult RunTrainItem(const ExperimentConfig& cfg, const ExperimentOption
   WriteFileAtomic(rev_path, (PathExists(rev_path) ? ReadFile(rev_path) : std::string()) + BuildRevision() +
                                 (to.resume ? " resumed\n" : " started\n"));
   to.env_threads = 1;
+  to.lock_command = "experiment";  // a `train` into this run while the study trains it names the study
   to.stop_after_episodes = opt.stop_after_episodes;
   to.stop_requested = opt.stop_requested;
   const rl::TrainResult res = rl::Train(sc, method.config, to, [&](const rl::TrainProgress& p) {

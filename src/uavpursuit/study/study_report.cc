@@ -193,11 +193,14 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
     md << "| method | runs | success % [95 % CI] | paper % | capture time s [95 % CI] | paper s | "
           "collisions/episode | timeouts (all runs' episodes) |\n|---|---|---|---|---|---|---|---|\n";
     std::vector<std::string> refusals;
+    std::string flown;  // the scenario file's name: key, as any method's evaluations record it
+    for (const auto& d : data)
+      if (flown.empty()) flown = d.flown_scenario;
     for (const auto& d : data) {
       PaperFigure pf{NAN, NAN};
       // By what was flown (the scenario file's name: key, as its evaluations record it), not the entry's name:
       // an entry called 3v1_fan on scenarios/hard/3v1_fan.yaml is not the paper's scenario.
-      PaperReference(d.flown_scenario.empty() ? sc : d.flown_scenario, d.method->algo, &pf);
+      PaperReference(flown.empty() ? sc : flown, d.method->algo, &pf);
       std::string success = SuccessCell(d);
       if (d.n == 0) {  // a given policy file that does not fit this scenario
         const std::string why = RefusedReason(dir, sc, *d.method);
@@ -303,7 +306,7 @@ std::string WriteStudyReport(const std::string& dir, bool figures) {
               const std::string v = vm.String("scenario", "");
               if (!v.empty()) validated_on[m.name] = v;
               // The same seed on the same scenario: the validation episodes are the evaluation's first ones.
-              if (v.empty() && static_cast<uint64_t>(vm.Int("seed", -1)) == index.eval_seed)
+              if (v.empty() && vm.String("seed", "") == std::to_string(index.eval_seed))
                 validated_on_eval_starts.insert(m.name);
             }
           } catch (const InputError&) {  // an unreadable config.yaml leaves the note out, not the table
