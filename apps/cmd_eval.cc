@@ -80,6 +80,9 @@ void RunEval(const EvalFlags& f) {
     return starts_with(head, "episode,seed,");
   });
   const env::RewardConfig reward;
+  // The policy file's SHA-256 as it is loaded: the episodes file records the policy flown, not the file as it
+  // is when the evaluation ends.
+  const std::string policy_sha256 = PathExists(f.policy) ? Sha256OfFile(f.policy) : std::string();
   auto pol = policy::MakePolicy(f.policy, sc);
 
   eval::EvalOptions opt;
@@ -121,10 +124,11 @@ void RunEval(const EvalFlags& f) {
     if (const std::string dir = std::filesystem::path(*p).parent_path().string(); !p->empty() && !dir.empty()) MakeDirs(dir);
   if (!f.out.empty()) files.Add(f.out, eval::EvalSummaryJson(run, sc, f.scenario, pol->name(), f.policy, f.seed));
   if (!f.episodes_csv.empty()) {
-    const std::string policy_file = PathExists(f.policy) ? f.policy : std::string();  // else a rule
+    const std::string policy_file = policy_sha256.empty() ? std::string() : f.policy;  // else a rule
     // What ran: the file's content, and the evader and channel when --evader / --comms changed them.
-    eval::StageEpisodesCsvWithChecksum(&files, f.episodes_csv, run.episodes,
-                                       {sc.name, f.scenario, env::FlownDigest(sc, file_channel, file_evader), policy_file});
+    eval::EpisodesProvenance made_on{sc.name, f.scenario, env::FlownDigest(sc, file_channel, file_evader), policy_file};
+    made_on.policy_sha256 = policy_sha256;
+    eval::StageEpisodesCsvWithChecksum(&files, f.episodes_csv, run.episodes, made_on);
   }
   if (!f.record.empty()) files.Add(f.record, eval::TrajectoryCsvText(sc, run.trajectory));
   files.Commit();
