@@ -26,9 +26,7 @@ void RunCompare(const CompareFlags& f) {
                                          {"B's checksum file", eval::EpisodesChecksumPath(f.b)}});
   // An existing file is replaced only if it is a comparison this command wrote (was: any file, a policy too).
   PrepareOutputFile("--out", f.out, "a comparison (compare's JSON)", [](const std::string& head) {
-    const size_t i = head.find_first_not_of(" \t\r\n");
-    return i != std::string::npos && head[i] == '{' && head.find("\"mcnemar_exact_p\"") != std::string::npos &&
-           head.find("\"only_a\"") != std::string::npos;
+    return JsonObjectWithKeys(head, {"mcnemar_exact_p", "only_a"});
   });
   // The scenario names and scenario files' SHA-256 their checksum files record ("" for files from before them).
   // And their content digests: an edit of comments or spacing is the same scenario.

@@ -68,10 +68,7 @@ void RunEval(const EvalFlags& f) {
   // Every output checked before the episodes run: a bad path fails now, and no other file is replaced.
   const auto starts_with = [](const std::string& head, const std::string& prefix) { return head.rfind(prefix, 0) == 0; };
   PrepareOutputFile("--out", f.out, "an evaluation summary (eval's JSON)", [](const std::string& head) {
-    // Another command's JSON (study.json, demo.json, an evader) is not one: eval's has these keys.
-    const size_t i = head.find_first_not_of(" \t\r\n");
-    return i != std::string::npos && head[i] == '{' && head.find("\"policy_spec\"") != std::string::npos &&
-           head.find("\"successes\"") != std::string::npos;
+    return JsonObjectWithKeys(head, {"policy_spec", "successes"});
   });
   PrepareOutputFile("--record", f.record, "a trajectory CSV", [&](const std::string& head) {
     return starts_with(head, report::kTrajectoryCsvHeaderV1);

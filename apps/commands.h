@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 
 #include <functional>
+#include <initializer_list>
 #include <string>
 #include <utility>
 #include <vector>
@@ -84,6 +85,9 @@ void RefuseAnotherCommandsDirectory(const std::string& out, const std::string& c
 /// refused, naming `kind`. Devices (/dev/null, /dev/full) are left to the write.
 void PrepareOutputFile(const std::string& flag, const std::string& path, const std::string& kind,
                        const std::function<bool(const std::string& head)>& is_own_kind);
+/// An `is_own_kind` test for a command's JSON: `head` is a JSON object naming every one of `keys` (another
+/// command's JSON -- study.json, demo.json, an evader -- does not).
+bool JsonObjectWithKeys(const std::string& head, std::initializer_list<const char*> keys);
 
 /// --no-figures: sets *figures to false (figures are on by default; the help shows no default value).
 void AddNoFiguresFlag(CLI::App* c, bool* figures, const std::string& help = "Skip figures");

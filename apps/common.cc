@@ -137,6 +137,14 @@ void PrepareOutputFile(const std::string& flag, const std::string& path, const s
                    " (another kind of file would be replaced); write elsewhere or delete it first");
 }
 
+bool JsonObjectWithKeys(const std::string& head, std::initializer_list<const char*> keys) {
+  const size_t i = head.find_first_not_of(" \t\r\n");
+  if (i == std::string::npos || head[i] != '{') return false;
+  for (const char* k : keys)
+    if (head.find('"' + std::string(k) + '"') == std::string::npos) return false;
+  return true;
+}
+
 void AddNoFiguresFlag(CLI::App* c, bool* figures, const std::string& help) {
   c->add_flag_callback("--no-figures", [figures] { *figures = false; }, help);
 }
